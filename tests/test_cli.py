@@ -1,0 +1,38 @@
+"""The command line: help for every subcommand, one-line errors, exit status 2."""
+
+import subprocess
+import sys
+
+import pytest
+
+from vsim.cli import COMMANDS, build_parser, main
+
+
+def test_top_level_help_lists_every_command(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    for name in COMMANDS:
+        assert name in out
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_every_subcommand_explains_itself(name, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([name, "--help"])
+    assert exc.value.code == 0
+    assert "usage: vsim " + name in capsys.readouterr().out
+
+
+def test_unknown_command_is_one_line_exit_2():
+    proc = subprocess.run(
+        [sys.executable, "-m", "vsim.cli", "no-such-command"], capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert "invalid choice" in proc.stderr
+
+
+def test_parser_builds():
+    assert build_parser().prog == "vsim"

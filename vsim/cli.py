@@ -1,0 +1,67 @@
+"""The ``vsim`` command line.
+
+Each subcommand lives in its own module under :mod:`vsim.commands` with two
+functions: ``add_arguments(parser)`` and ``run(args) -> int``. Heavy imports
+happen inside ``run`` so that ``--help`` is instant.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from vsim import __version__
+from vsim.errors import VsimError
+
+# name -> (module, one-line help). Keep in the order a new user meets them.
+COMMANDS: dict[str, tuple[str, str]] = {
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line with exit status 2."""
+
+    def error(self, message: str) -> None:  # noqa: D401 - argparse API
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser, every subcommand included."""
+    parser = _Parser(
+        prog="vsim",
+        description=(
+            "Emulate a variable-stability in-flight simulator: a JSBSim host airplane "
+            "made to fly like a linear model airplane (the C-5A of CAL's 1965 B-26 "
+            "programme) by model following and response feedback."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"vsim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, (module_name, help_text) in COMMANDS.items():
+        module = importlib.import_module(module_name)
+        p = sub.add_parser(name, help=help_text, description=(module.__doc__ or help_text).strip())
+        module.add_arguments(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``vsim`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args._module.run(args) or 0)
+    except VsimError as exc:
+        print(f"vsim {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"vsim {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

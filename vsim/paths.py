@@ -1,0 +1,30 @@
+"""Where vsim finds its data: ``models/`` and ``scenarios/`` of the project.
+
+The project is installed editable (``pip install -e .``), so the data folders
+sit beside the package. ``VSIM_MODELS`` overrides the models folder.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from vsim.errors import VsimError
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+
+
+def models_dir() -> Path:
+    """Return the folder holding the aircraft and linear-model data."""
+    path = Path(os.environ.get("VSIM_MODELS", PROJECT_ROOT / "models"))
+    if not path.is_dir():
+        raise VsimError(
+            f"models folder {path} not found; install vsim editable from its checkout "
+            "(pip install -e .) or set VSIM_MODELS"
+        )
+    return path
+
+
+def scenarios_dir() -> Path:
+    """Return the folder holding the shipped scenario and campaign files."""
+    return PROJECT_ROOT / "scenarios"
