@@ -1,0 +1,167 @@
+"""Campaign files, the Dask fan-out, failure isolation and resume.
+
+These tests use stand-in run functions so they check the campaign machinery
+itself in seconds; tests/test_campaign_e2e.py runs real scenarios.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from vsim.campaign import RunSpec, execute_run, load_campaign, read_status, run_campaign
+from vsim.errors import ConfigError
+from vsim.summary import write_summary
+
+
+def write_campaign(folder: Path, body: str) -> Path:
+    (folder / "scen.toml").write_text("# stand-in scenario\n")
+    path = folder / "camp.toml"
+    path.write_text(textwrap.dedent(body))
+    return path
+
+
+GOOD = """
+[campaign]
+name = "tiny"
+seeds = 2
+
+[[matrix]]
+long = ["D", "F"]
+lat = ["T"]
+scenarios = ["scen.toml"]
+"""
+
+
+def fake_run(spec: RunSpec, run_dir: Path) -> dict:
+    if spec.seed == 99:
+        raise RuntimeError("deliberate failure")
+    (run_dir / "metrics.json").write_text(json.dumps({"seed": spec.seed}))
+    return {"complete": True, "gs_dev_rms_dots": 0.1 * spec.seed + (spec.long == "D")}
+
+
+def test_matrix_expands_to_product(tmp_path):
+    camp = load_campaign(write_campaign(tmp_path, GOOD))
+    ids = [r.run_id for r in camp.runs]
+    assert ids == ["D-T__scen__s1", "D-T__scen__s2", "F-T__scen__s1", "F-T__scen__s2"]
+
+
+@pytest.mark.parametrize(
+    "body, match",
+    [
+        (
+            "[campaign]\nname='x'\nseeds=2\nfoo=1\n[[matrix]]\nlong=['F']\nlat=['T']\nscenarios=['scen.toml']\n",
+            r"\[campaign.foo\] unknown key; allowed: aircraft, duration_s",
+        ),
+        (
+            "[campaign]\nname='x'\nseeds=0\n[[matrix]]\nlong=['F']\nlat=['T']\nscenarios=['scen.toml']\n",
+            r"\[campaign.seeds\] must be a positive count",
+        ),
+        (
+            "[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['F']\nlat=['T']\nscenarios=['nope.toml']\n",
+            r"scenario file 'nope.toml' not found",
+        ),
+        ("[campaign]\nname='x'\nseeds=1\n", r"\[matrix\] needs at least one"),
+        ("[campaign\nname='x'", r"not valid TOML"),
+        (
+            "[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['F']\nlat=['T']\nscenarios=['scen.toml']\nwind=3\n",
+            r"\[matrix\[0\].wind\] unknown key",
+        ),
+    ],
+)
+def test_campaign_file_errors_are_one_line(tmp_path, body, match):
+    path = write_campaign(tmp_path, body)
+    with pytest.raises(ConfigError, match=match) as exc:
+        load_campaign(path)
+    assert "\n" not in str(exc.value)
+    assert str(path) in str(exc.value)
+
+
+def test_execute_run_records_failure_without_raising(tmp_path):
+    spec = RunSpec("F-T__scen__s99", str(tmp_path / "scen.toml"), "F", "T", 99)
+    outcome = execute_run(spec, str(tmp_path / spec.run_id), fake_run)
+    assert outcome.status == "failed"
+    assert "deliberate failure" in outcome.error
+    assert read_status(tmp_path / spec.run_id).status == "failed"
+    assert "RuntimeError" in (tmp_path / spec.run_id / "error.txt").read_text()
+
+
+def test_small_campaign_on_local_dask_with_a_failing_run(tmp_path):
+    body = GOOD.replace("seeds = 2", "seeds = [1, 99]")
+    camp = load_campaign(write_campaign(tmp_path, body))
+    out = tmp_path / "out"
+    seen = []
+    outcomes = run_campaign(
+        camp, out, workers=2, run_fn=fake_run, progress=lambda d, t, o: seen.append((d, t))
+    )
+    status = {o.run_id: o.status for o in outcomes}
+    assert status == {
+        "D-T__scen__s1": "complete",
+        "D-T__scen__s99": "failed",
+        "F-T__scen__s1": "complete",
+        "F-T__scen__s99": "failed",
+    }
+    assert sorted(d for d, _ in seen) == [1, 2, 3, 4]
+    paths = write_summary(outcomes, out)
+    text = paths["csv"].read_text()
+    assert "gs_dev_rms_dots" in text and "F" in text
+    assert "deliberate failure" in paths["html"].read_text()
+    # A second pass skips the complete runs and retries only the failed ones.
+    again = run_campaign(camp, out, workers=1, run_fn=fake_run)
+    assert [o.skipped for o in again] == [True, False, True, False]
+
+
+KILL_SCRIPT = """
+import sys, time, json
+from pathlib import Path
+from vsim.campaign import load_campaign, run_campaign
+
+LOG = Path(sys.argv[3])
+
+def slow_run(spec, run_dir):
+    time.sleep(0.6)
+    with open(LOG, "a") as fh:
+        fh.write(spec.run_id + "\\n")
+    return {"complete": True}
+
+if __name__ == "__main__":
+    run_campaign(load_campaign(sys.argv[1]), sys.argv[2], workers=1, run_fn=slow_run)
+"""
+
+
+def test_killed_campaign_resumes_with_no_run_lost_or_repeated(tmp_path):
+    body = GOOD.replace("seeds = 2", "seeds = 4")  # 8 runs, 0.6 s each on one worker
+    camp_path = write_campaign(tmp_path, body)
+    script = tmp_path / "drive.py"
+    script.write_text(KILL_SCRIPT)
+    out, log = tmp_path / "out", tmp_path / "done.log"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    proc = subprocess.Popen(
+        [sys.executable, str(script), str(camp_path), str(out), str(log)],
+        env=env,
+        start_new_session=True,
+    )
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if log.exists() and len(log.read_text().split()) >= 3:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = log.read_text().split()
+    assert 3 <= len(first) < 8, "the campaign should have been killed midway"
+    subprocess.run(
+        [sys.executable, str(script), str(camp_path), str(out), str(log)],
+        env=env,
+        check=True,
+        timeout=120,
+    )
+    done = log.read_text().split()
+    assert sorted(done) == sorted(r.run_id for r in load_campaign(camp_path).runs)
+    assert len(done) == len(set(done)) == 8

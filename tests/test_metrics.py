@@ -1,0 +1,198 @@
+"""Model-following metrics and verdicts, checked against closed forms and the published bars."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vsim.errors import ConfigError, VsimError
+from vsim.history import TimeHistory
+from vsim.metrics import (
+    following_metrics,
+    input_case,
+    load_tolerances,
+    make_row,
+    mismatch,
+    verdicts,
+)
+from vsim.units import KT2FPS
+
+DT_S = 1.0 / 120.0
+# C-5A case 4 short period (seed 001 Sec. 2, Figs. 2-4: omega_sp 0.4 rad/s, zeta_sp 0.7)
+OMEGA, ZETA, STEP_DEG = 0.4, 0.7, 2.0
+
+
+def theta_step_deg(t):
+    """Second-order pitch response to a step, deg (closed form)."""
+    wd = OMEGA * math.sqrt(1 - ZETA**2)
+    decay = np.exp(-ZETA * OMEGA * t)
+    return STEP_DEG * (
+        1 - decay * (np.cos(wd * t) + ZETA / math.sqrt(1 - ZETA**2) * np.sin(wd * t))
+    )
+
+
+def history(t, model_theta, host_theta, engaged=None, with_error=True, meta=None):
+    s = {"model/theta_deg": model_theta, "host/theta_deg": host_theta}
+    if with_error:
+        s["error/theta_deg"] = model_theta - host_theta
+    if engaged is not None:
+        s["vss/engaged"] = engaged.astype(float)
+    return TimeHistory(t, s, meta=meta or {})
+
+
+def test_sinusoidal_error_gives_amplitude_and_amplitude_over_root2():
+    # host = model - A sin(2 pi f t): over whole periods max |e| = A, rms = A / sqrt(2)
+    t = np.arange(0, 60 + 1e-9, DT_S)
+    amp = 0.05
+    model = theta_step_deg(t)
+    host = model - amp * np.sin(2 * np.pi * 0.2 * t)
+    # engaged 5 s to 55 s: exactly 10 periods of 5 s, 600 samples each
+    engaged = (t >= 5.0 - DT_S / 2) & (t < 55.0 - DT_S / 2)
+    host = np.where(engaged, host, model - 3.0)  # a big error while disengaged must not count
+    m = following_metrics(history(t, model, host, engaged))
+    assert m["theta_error_max_deg"] == pytest.approx(amp, rel=1e-9)
+    assert m["theta_error_rms_deg"] == pytest.approx(amp / math.sqrt(2), rel=1e-9)
+    assert m["engaged_from_s"] == pytest.approx(5.0)
+    assert m["engaged_s"] == pytest.approx(50.0, abs=DT_S)
+
+
+def test_time_delay_error_peaks_at_delay_times_peak_rate():
+    # host lags the model by tau: e(t) ~ tau * theta_dot(t); theta_dot peaks where
+    # tan(omega_d t) = sqrt(1 - zeta^2) / zeta, at A * omega * exp(-zeta omega t*)
+    tau_s = 0.05
+    t = np.arange(0, 40 + 1e-9, DT_S)
+    model = theta_step_deg(t)
+    host = theta_step_deg(np.maximum(t - tau_s, 0.0))
+    wd = OMEGA * math.sqrt(1 - ZETA**2)
+    t_star = math.atan(math.sqrt(1 - ZETA**2) / ZETA) / wd
+    rate_max = STEP_DEG * OMEGA * math.exp(-ZETA * OMEGA * t_star)  # deg/s
+    m = following_metrics(history(t, model, host))
+    assert m["theta_error_max_deg"] == pytest.approx(tau_s * rate_max, rel=0.02)
+
+
+def test_mismatch_formed_from_model_and_host_when_no_error_signal():
+    t = np.arange(0, 5, DT_S)
+    model = theta_step_deg(t)
+    th = history(t, model, model - 0.2, with_error=False)
+    assert np.allclose(mismatch(th, "theta_deg"), 0.2)
+    assert mismatch(th, "alpha_deg") is None
+    m = following_metrics(th)
+    assert m["theta_error_max_deg"] == pytest.approx(0.2)
+    assert "alpha_error_max_deg" not in m  # absent quantity: absent key, not a made-up zero
+
+
+def test_all_followed_quantities_get_unit_named_keys():
+    t = np.arange(0, 2, DT_S)
+    sig = {}
+    for name in ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps"):
+        sig[f"model/{name}"] = np.ones_like(t)
+        sig[f"host/{name}"] = np.zeros_like(t)
+    m = following_metrics(TimeHistory(t, sig))
+    for key in (
+        "theta_error_max_deg",
+        "theta_error_rms_deg",
+        "q_error_max_deg_s",
+        "alpha_error_max_deg",
+        "gamma_error_max_deg",
+        "h_dot_error_max_fps",
+        "n_z_error_max_g",
+        "vt_error_max_fps",
+        "vt_error_rms_fps",
+    ):
+        assert m[key] == pytest.approx(1.0)
+
+
+def test_after_input_window_sees_only_the_residual():
+    # doublet-like: 1 deg error while the input is made (t < 8 s), 0.02 deg after
+    t = np.arange(0, 30, DT_S)
+    err = np.where(t < 8.0, 1.0 * np.sin(np.pi * t / 4.0), 0.02)
+    model = theta_step_deg(t)
+    th = history(t, model, model - err, meta={"input_end_s": 8.0})
+    m = following_metrics(th, {"after_input": (8.0, math.inf)})
+    assert m["theta_error_max_deg"] == pytest.approx(1.0, abs=1e-3)
+    assert m["after_input/theta_error_max_deg"] == pytest.approx(0.02)
+    with pytest.raises(VsimError):
+        following_metrics(th, {"bad/name": (0.0, 1.0)})
+
+
+def test_never_engaged_gives_nan_not_zero():
+    t = np.arange(0, 2, DT_S)
+    model = theta_step_deg(t)
+    m = following_metrics(history(t, model, model - 1.0, engaged=np.zeros_like(t, dtype=bool)))
+    assert math.isnan(m["theta_error_max_deg"])
+    rows = verdicts(m, "step")
+    assert rows[0]["value"] is None and rows[0]["passed"] is None
+
+
+def test_tolerances_carry_the_published_bars():
+    tol = load_tolerances()["following"]
+    theta = tol["theta_error_max_deg"]
+    # seed 001 Sec. 2 (on Figs. 2, 5, 8): "generally less than 0.1 degree" for the synthetic step
+    assert theta["cal"]["step"] == 0.1
+    # seed 001 Sec. 2 (on Figs. 3, 6, 9): doublet errors "approach 1.0 degree"
+    assert theta["cal"]["doublet"] == 1.0
+    # 14 CFR Part 60 App. A Table A2A 2.c.10: +/-1.5 deg pitch, +/-2 deg/s, +/-0.10 g
+    assert theta["part60"] == 1.5
+    assert tol["q_error_max_deg_s"]["part60"] == 2.0
+    assert tol["n_z_error_max_g"]["part60"] == 0.10
+    # Table A2A 2.e.1: +/-1.5 deg angle of attack, +/-3 kt airspeed
+    assert tol["alpha_error_max_deg"]["part60"] == 1.5
+    assert tol["vt_error_max_fps"]["part60"] == pytest.approx(3.0 * KT2FPS, abs=0.01)
+    for spec in tol.values():
+        if "part60" in spec:
+            assert "Part 60" in spec["part60_source"]
+
+
+def test_tolerances_carry_table_i():
+    ti = load_tolerances()["table_i"]
+    # seed 001 Table I CALCULATED column and MATCHED IN FLIGHT columns (tau_R 1.4, 1.0, 0.6)
+    assert ti["calculated"]["zeta_d"] == 0.1578
+    assert ti["calculated"]["period_d_s"] == 8.4
+    assert ti["calculated"]["t2_spiral_s"] == 22.5
+    assert ti["columns_tau_r_s"] == [1.4, 1.0, 0.6]
+    assert ti["matched"]["zeta_d"] == [0.16, 0.16, 0.13]
+    assert ti["matched"]["tau_r_s"] == [1.38, 1.0, 0.62]
+    assert ti["matched"]["phi_beta_phase_deg"] == [92.0, 84.0, 89.0]
+
+
+def test_verdicts_step_case_against_cal_and_part60():
+    t = np.arange(0, 20, DT_S)
+    model = theta_step_deg(t)
+    good = following_metrics(history(t, model, model - 0.05 * np.sin(t)))
+    row = verdicts(good, "step")[0]
+    assert row["metric"] == "theta_error_max_deg"
+    assert (row["bar_cal"], row["bar_part60"]) == (0.1, 1.5)
+    assert row["passed_cal"] and row["passed_part60"] and row["passed"]
+    loose = following_metrics(history(t, model, model - 0.3 * np.sin(t)))
+    row = verdicts(loose, "step")[0]
+    assert row["passed_cal"] is False and row["passed_part60"] is True and row["passed"] is False
+    assert verdicts(loose, "doublet")[0]["passed"] is True  # 0.3 deg is inside CAL's 1.0 deg
+    assert verdicts(loose, None)[0]["bar_cal"] is None  # no case: no CAL bar
+    with pytest.raises(VsimError, match="allowed: step, doublet, general"):
+        verdicts(loose, "ramp")
+
+
+def test_make_row_for_other_helpers():
+    row = make_row("loc_dev_max_dots", -0.8, "dots", bar_cal=None, bar_part60=1.0)
+    assert row["passed"] is True and row["passed_cal"] is None
+    assert make_row("x", 1.0, "u")["passed"] is None  # no bar: information only
+    assert make_row("x", float("nan"), "u", bar_cal=1.0)["value"] is None
+
+
+def test_input_case_from_meta_or_argument():
+    th = TimeHistory(np.arange(3.0), {}, meta={"input_kind": "doublet"})
+    assert input_case(th) == "doublet"
+    assert input_case(th, "step") == "step"
+    assert input_case(TimeHistory(np.arange(3.0), {}, meta={"input_kind": "sweep"})) is None
+
+
+def test_bad_tolerances_file_names_file_and_field(tmp_path):
+    bad = tmp_path / "tol.toml"
+    bad.write_text('[following.theta_error_max_deg]\nunit = "deg"\nbarr = 1.0\n')
+    with pytest.raises(
+        ConfigError, match=r"tol\.toml: following\.theta_error_max_deg: unknown key 'barr'"
+    ):
+        load_tolerances(bad)
+    bad.write_text('[following.theta_error_max_deg]\nunit = "deg"\npart60 = 1.5\n')
+    with pytest.raises(ConfigError, match="part60_source"):
+        load_tolerances(bad)

@@ -1,0 +1,174 @@
+"""The Rerun recording: verifies with the rerun CLI and reads back the logged values."""
+
+import math
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from vsim.history import Event, TimeHistory
+from vsim.recording import attitude_quaternions_xyzw, write_recording
+
+rr = pytest.importorskip("rerun")
+DT_S = 1.0 / 120.0
+
+
+def rerun_cli() -> list[str] | None:
+    exe = shutil.which("rerun")
+    if exe:
+        return [exe]
+    probe = subprocess.run([sys.executable, "-m", "rerun", "--version"], capture_output=True)
+    return [sys.executable, "-m", "rerun"] if probe.returncode == 0 else None
+
+
+def verify(path) -> None:
+    cli = rerun_cli()
+    if cli is None:
+        pytest.skip(
+            "rerun CLI absent from this rerun-sdk install (no `rerun`, no `python -m rerun`)"
+        )
+    proc = subprocess.run(
+        [*cli, "rrd", "verify", str(path)], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+def approach_history(duration_s=12.0, n_extra=0):
+    t = np.arange(0, duration_s, DT_S)
+    theta_m = 2.0 * (1 - np.exp(-0.28 * t) * np.cos(0.286 * t))
+    s = {
+        "model/theta_deg": theta_m,
+        "host/theta_deg": theta_m - 0.03 * np.sin(t),
+        "error/theta_deg": 0.03 * np.sin(t),
+        "host/phi_deg": 5.0 * np.sin(0.5 * t),
+        "pilot/stick_in": 0.2 * np.sin(0.3 * t),
+        "surfaces/elevator_deg": -np.sin(0.3 * t),
+        "vss/engaged": (t > 1.0).astype(float),
+        "ils/gs_dev_dots": 0.4 * np.sin(0.2 * t),
+        "ils/loc_dev_dots": -0.2 * np.cos(0.2 * t),
+        "world/north_ft": -20000 + 206.0 * t,
+        "world/east_ft": 30.0 * np.sin(0.1 * t),
+        "world/h_ft": 1100.0 - 10.8 * t,
+        "world/psi_deg": np.full_like(t, 2.0),
+    }
+    for i in range(n_extra):
+        s[f"host/extra_{i}_deg"] = np.sin(0.01 * i * t)
+    events = [Event(1.0, "engage", "VSS engaged"), Event(6.0, "gs_capture", "glide slope")]
+    meta = {
+        "scenario": "scenarios/ils_standard.toml",
+        "long": "D",
+        "lat": "T",
+        "aircraft": "B26",
+        "seed": 3,
+        "dt_s": DT_S,
+        "vsim_version": "0.1.0",
+        "duration_s": duration_s,
+    }
+    return TimeHistory(t, s, events, meta)
+
+
+def read_back(path):
+    """entity path -> list of record batches, plus the store entries (rerun 0.41 chunk API)."""
+    reader = rr.chunk.RrdReader(path)
+    by_entity = {}
+    for chunk in reader.stream().to_chunks():
+        by_entity.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    return reader, by_entity
+
+
+def column(batches, name):
+    import pyarrow as pa
+
+    out = []
+    for b in batches:
+        if name in b.schema.names:
+            col = b.column(name)
+            if pa.types.is_duration(col.type):
+                col = col.cast(pa.int64())  # ns; timedelta would lose the nanoseconds
+            out += col.to_pylist()
+    return out
+
+
+def test_recording_verifies_and_reads_back_values(tmp_path):
+    th = approach_history()
+    path = write_recording(th, tmp_path, metrics={"theta_error_max_deg": 0.03})
+    assert path == tmp_path / "recording.rrd" and not (tmp_path / "recording.rrd.part").exists()
+    verify(path)
+    reader, ents = read_back(path)
+    assert reader.blueprints(), "default blueprint stored with the recording"
+
+    got = np.array([v[0] for v in column(ents["/host/theta_deg"], "Scalars:scalars")])
+    np.testing.assert_allclose(got, th["host/theta_deg"], rtol=0, atol=1e-12)
+    times_ns = column(ents["/host/theta_deg"], "sim_time")
+    np.testing.assert_allclose(np.array(times_ns) / 1e9, th.t_s, atol=1e-9)
+    for name in th.names:
+        assert "/" + name in ents, name
+
+    vss_events = column(ents["/vss/events"], "TextLog:text")
+    assert vss_events == [["engage: VSS engaged"]]
+    assert column(ents["/ils/events"], "TextLog:text") == [["gs_capture: glide slope"]]
+    assert column(ents["/ils/limits/plus_1_dot"], "Scalars:scalars") == [[1.0], [1.0]]
+
+    props = ents["/__properties/vsim"]
+    assert column(props, "complete") == [[True]]
+    assert column(props, "scenario") == [["scenarios/ils_standard.toml"]]
+    assert column(props, "seed") == [[3]]
+    assert column(ents["/__properties/metrics"], "theta_error_max_deg") == [[0.03]]
+
+    # the host's attitude: one Transform3D per sample, at the flown position (x east, y north, z up)
+    xyz = column(ents["/world/host"], "Transform3D:translation")
+    assert len(xyz) == len(th)
+    expected = [th["world/east_ft"][10], th["world/north_ft"][10], th["world/h_ft"][10]]
+    assert xyz[10][0] == pytest.approx(expected, rel=1e-6)  # stored as float32
+    assert (
+        "/world/trajectory" in ents and "/world/runway" in ents and "/world/ils/glide_slope" in ents
+    )
+
+
+def test_attitude_quaternions_closed_form():
+    from scipy.spatial.transform import Rotation
+
+    # psi 90 deg (nose east), theta 10 deg up: body x points (east, north, up) = (cos 10, 0, sin 10)
+    q = attitude_quaternions_xyzw(
+        np.array([90.0, 0.0]), np.array([10.0, 0.0]), np.array([0.0, 30.0])
+    )
+    r = Rotation.from_quat(q)
+    c, s = math.cos(math.radians(10)), math.sin(math.radians(10))
+    np.testing.assert_allclose(r[0].apply([1, 0, 0]), [c, 0, s], atol=1e-12)
+    # level heading north, 30 deg right bank: right wing (body y) points east and 30 deg down
+    c30, s30 = math.cos(math.radians(30)), math.sin(math.radians(30))
+    np.testing.assert_allclose(r[1].apply([0, 1, 0]), [c30, 0, -s30], atol=1e-12)
+    np.testing.assert_allclose(r[1].apply([1, 0, 0]), [0, 1, 0], atol=1e-12)
+
+
+def test_incomplete_run_recording_is_readable_and_marked(tmp_path):
+    full = approach_history()
+    th = full.window(0.0, 7.5)
+    th.complete = False
+    th.failure = "host left the envelope: alpha 21.0 deg > 20 deg"
+    path = write_recording(th, tmp_path)
+    verify(path)
+    _, ents = read_back(path)
+    props = ents["/__properties/vsim"]
+    assert column(props, "complete") == [[False]]
+    assert column(props, "failure") == [[th.failure]]
+    assert column(props, "stopped_at_s")[0][0] == pytest.approx(th.t_s[-1])
+    texts = column(ents["/vss/events"], "TextLog:text")
+    levels = column(ents["/vss/events"], "TextLog:level")
+    assert texts[-1][0].startswith(f"run stopped at t = {th.t_s[-1]:.2f} s: host left the envelope")
+    assert levels[-1] == ["ERROR"]
+
+
+@pytest.mark.slow
+def test_six_minute_history_costs_little(tmp_path):
+    # 6 minutes at 120 Hz (43,200 samples) by ~60 signals, as vsim run produces
+    th = approach_history(duration_s=360.0, n_extra=47)
+    assert len(th) == 43200 and len(th.names) >= 60
+    t0 = time.perf_counter()
+    path = write_recording(th, tmp_path)
+    cost_s = time.perf_counter() - t0
+    assert cost_s < 6.0, f"recording took {cost_s:.2f} s"
+    verify(path)

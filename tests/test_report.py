@@ -1,0 +1,233 @@
+"""HTML report, metrics.json and the report/view commands, from synthetic histories."""
+
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+
+from vsim.cli import main
+from vsim.history import Event, TimeHistory
+from vsim.outputs import write_outputs
+from vsim.report import table_i_rows, thin_for_plot
+
+DT_S = 1.0 / 120.0
+LONG_Q = ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps")
+
+
+def c5a_theta_step_deg(t, omega=0.4, zeta=0.7, amp=2.0):
+    """Case 4 short period (seed 001 Figs. 2-4): second-order pitch step response, deg."""
+    wd = omega * math.sqrt(1 - zeta**2)
+    return amp * (
+        1
+        - np.exp(-zeta * omega * t)
+        * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t))
+    )
+
+
+def step_history(duration_s=20.0):
+    """A synthetic-step run: host = model with a small perturbation (0.04 deg in theta)."""
+    t = np.arange(0, duration_s, DT_S)
+    theta = c5a_theta_step_deg(t)
+    model = {
+        "theta_deg": theta,
+        "q_deg_s": np.gradient(theta, t),
+        "alpha_deg": 0.6 * theta,
+        "gamma_deg": 0.4 * theta,
+        "h_dot_fps": 206.0 * np.radians(0.4 * theta),
+        "n_z_g": 0.02 * np.gradient(theta, t),
+        "vt_fps": -0.5 * theta,
+    }
+    host_err = {"theta_deg": 0.04 * np.sin(1.3 * t)}
+    s = {}
+    for q in LONG_Q:
+        s[f"model/{q}"] = model[q]
+        # B-26 lift-curve slope about twice the C-5A's: host alpha about half (seed 001 Sec. 2)
+        s[f"host/{q}"] = 0.5 * model[q] if q == "alpha_deg" else model[q] - host_err.get(q, 0.0)
+        s[f"error/{q}"] = s[f"model/{q}"] - s[f"host/{q}"]
+    s["pilot/stick_in"] = np.zeros_like(t)
+    s["surfaces/elevator_cmd_deg"] = -2.0 * (t > 1.0)
+    s["surfaces/elevator_deg"] = -2.0 * (t > 1.05)
+    s["vss/engaged"] = np.ones_like(t)
+    meta = {
+        "scenario": "scenarios/c5a_step_case4.toml",
+        "long": "D",
+        "lat": "T",
+        "aircraft": "B26",
+        "seed": 1,
+        "dt_s": DT_S,
+        "vsim_version": "0.1.0",
+        "duration_s": duration_s,
+        "input_kind": "step",
+        "input_end_s": 1.0,
+    }
+    return TimeHistory(t, s, [Event(0.0, "engage", "VSS engaged")], meta)
+
+
+def ils_history(duration_s=30.0):
+    """An ILS-like run: lateral model vs host, deviations in dots, world track; no pitch set."""
+    t = np.arange(0, duration_s, DT_S)
+    s = {}
+    for q, amp in (("beta_deg", 1.0), ("p_deg_s", 4.0), ("r_deg_s", 1.5), ("phi_deg", 8.0)):
+        s[f"model/{q}"] = amp * np.sin(0.75 * t)
+        s[f"host/{q}"] = 0.97 * amp * np.sin(0.75 * t - 0.02)
+    s["surfaces/aileron_deg"] = 3.0 * np.sin(0.2 * t)
+    s["surfaces/rudder_deg"] = 0.5 * np.sin(0.2 * t)
+    s["ils/gs_dev_dots"] = 1.3 * np.sin(0.1 * t)
+    s["ils/loc_dev_dots"] = 0.4 * np.cos(0.1 * t)
+    s["world/north_ft"] = -15000.0 + 206.0 * t
+    s["world/east_ft"] = np.zeros_like(t)
+    s["world/h_ft"] = 800.0 - 10.8 * t
+    s["world/psi_deg"] = np.zeros_like(t)
+    meta = {
+        "scenario": "scenarios/ils_standard.toml",
+        "long": "BASE",
+        "lat": "T",
+        "seed": 2,
+        "table_i": {
+            "tau_r_target_s": 1.0,
+            "vsim": {"zeta_d": 0.157, "period_d_s": 8.41, "tau_r_s": 1.02},
+        },
+    }
+    return TimeHistory(t, s, [Event(5.0, "gs_capture", "glide slope captured")], meta)
+
+
+def figures(html_text):
+    return re.findall(r"<img class='figure' alt='([^']+)' src='data:image/png;base64,", html_text)
+
+
+def test_step_report_has_verdicts_first_and_the_pitch_figures(tmp_path):
+    flat = write_outputs(step_history(), tmp_path)
+    html_text = (tmp_path / "report.html").read_text()
+    assert html_text.index('class="verdicts"') < html_text.index("<img")
+    assert "<code>theta_error_max_deg</code>" in html_text
+    assert figures(html_text) == [
+        "Pitch following",
+        "Responses not followed (Fig. 11)",
+        "Control activity",
+    ]
+    assert "ILS approach" not in html_text and "Table I" not in html_text
+    assert "RUN INCOMPLETE" not in html_text
+    assert "http://" not in html_text and "https://" not in html_text  # self-contained
+
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["case"] == "step" and doc["complete"] is True
+    rows = {r["metric"]: r for r in doc["verdicts"]}
+    theta = rows["theta_error_max_deg"]
+    assert theta["value"] == pytest.approx(0.04, rel=1e-3)  # amplitude of the perturbation
+    assert theta["bar_cal"] == 0.1 and theta["bar_part60"] == 1.5 and theta["passed"] is True
+    # host alpha is half the model's: the mismatch is half the model's peak
+    alpha_peak = float(np.max(np.abs(step_history()["model/alpha_deg"])))
+    assert rows["alpha_error_max_deg"]["value"] == pytest.approx(0.5 * alpha_peak, rel=1e-9)
+    assert flat["theta_error_max_deg"] == theta["value"]
+    assert "after_input/theta_error_max_deg" in flat
+    assert (tmp_path / "recording.rrd").is_file()
+
+
+def test_ils_report_shows_deviations_lateral_and_table_i(tmp_path):
+    extra = [
+        {
+            "metric": "gs_dev_max_dots",
+            "value": 1.3,
+            "unit": "dots",
+            "bar_cal": None,
+            "bar_part60": None,
+            "passed": None,
+        }
+    ]
+    write_outputs(ils_history(), tmp_path, extra_rows=extra, recording=False)
+    html_text = (tmp_path / "report.html").read_text()
+    assert figures(html_text) == [
+        "Lateral-directional responses",
+        "ILS approach",
+        "Control activity",
+    ]
+    assert "<code>gs_dev_max_dots</code>" in html_text
+    assert "Lateral-directional match (as seed 001 Table I)" in html_text
+    assert not (tmp_path / "recording.rrd").exists()
+
+
+def test_table_i_rows_take_cal_column_for_the_nearest_tau_r():
+    rows = {
+        r["parameter"]: r for r in table_i_rows({"tau_r_target_s": 1.0, "vsim": {"zeta_d": 0.157}})
+    }
+    # seed 001 Table I, tau_R = 1.0 column: zeta_d .16, T 8.6 s, tau_R 1.0, angle 84 deg
+    assert rows["zeta_d"] == {
+        "parameter": "zeta_d",
+        "label": "zeta_d",
+        "calculated": 0.1578,
+        "vsim": 0.157,
+        "cal": 0.16,
+    }
+    assert rows["period_d_s"]["cal"] == 8.6 and rows["tau_r_s"]["cal"] == 1.0
+    assert (
+        rows["phi_beta_phase_deg"]["cal"] == 84.0
+        and rows["phi_beta_phase_deg"]["calculated"] == 68.0
+    )
+    assert rows["t2_spiral_s"]["cal"] == "8-10"
+    assert table_i_rows({"tau_r_target_s": 0.6, "vsim": {}})[0]["cal"] == 0.13
+
+
+def test_incomplete_run_says_where_and_why_at_the_top(tmp_path):
+    th = step_history().window(0.0, 12.34)
+    th.complete = False
+    th.failure = "trim lost: elevator saturated at 20 deg"
+    flat = write_outputs(th, tmp_path)
+    html_text = (tmp_path / "report.html").read_text()
+    banner = html_text.index("RUN INCOMPLETE: stopped at t = 12.33 s")  # last sample of the window
+    assert banner < html_text.index("Verdicts")
+    assert "trim lost: elevator saturated at 20 deg" in html_text[banner : banner + 300]
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["complete"] is False and doc["stopped_at_s"] == pytest.approx(th.t_s[-1])
+    assert doc["failure"] == th.failure and flat["complete"] is False
+    assert len(figures(html_text)) == 3  # partial outputs still carry the figures up to the stop
+
+
+def test_thinning_keeps_the_peaks():
+    t = np.arange(0, 360, DT_S)
+    y = np.sin(0.3 * t)
+    y[12345] = 7.0
+    tt, yy = thin_for_plot(t, y, 4000)
+    assert len(tt) <= 4000 + 200 and yy.max() == 7.0 and yy.min() == pytest.approx(-1.0, abs=1e-6)
+    assert np.all(np.diff(tt) > 0)
+
+
+def test_report_command_rebuilds_from_history(tmp_path, capsys):
+    step_history().save(tmp_path)
+    assert main(["report", str(tmp_path), "--case", "doublet", "--no-recording"]) == 0
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["case"] == "doublet" and doc["verdicts"][0]["bar_cal"] == 1.0
+    assert "report.html" in capsys.readouterr().out
+    assert main(["report", str(tmp_path / "nowhere")]) == 2  # one-line VsimError
+
+
+def test_view_command_without_display_prints_how(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    (tmp_path / "recording.rrd").write_bytes(b"")
+    assert main(["view", str(tmp_path)]) == 0
+    assert f"rerun {tmp_path / 'recording.rrd'}" in capsys.readouterr().out
+
+
+def test_view_command_with_display_starts_viewer(tmp_path, monkeypatch):
+    import subprocess
+
+    started = []
+    monkeypatch.setenv("DISPLAY", ":0")
+    monkeypatch.setattr(subprocess, "Popen", lambda cmd, **kw: started.append(cmd))
+    (tmp_path / "recording.rrd").write_bytes(b"")
+    assert main(["view", str(tmp_path)]) == 0
+    assert started and started[0][-1] == str(tmp_path / "recording.rrd")
+    assert main(["view", str(tmp_path / "missing")]) == 2
+
+
+def test_run_stopped_before_its_first_sample_still_gets_outputs(tmp_path):
+    # regression: an empty history (stopped at trim) used to crash the recording's summary
+    th = step_history().window(-1.0, -1.0)
+    th.complete, th.failure = False, "trim failed: elevator saturated"
+    flat = write_outputs(th, tmp_path)
+    assert flat["complete"] is False and flat["theta_error_max_deg"] is None
+    assert "RUN INCOMPLETE: stopped at t = 0.00 s" in (tmp_path / "report.html").read_text()
+    assert (tmp_path / "recording.rrd").stat().st_size > 0

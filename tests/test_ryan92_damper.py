@@ -1,0 +1,128 @@
+"""The Ryan 92 hover pitch-rate damper and the `vsim ryan92` command (seed 004)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from vsim import ryan92, ryan92_damper
+from vsim.cli import main
+from vsim.errors import VsimError
+
+
+def _hurwitz_quartic(dmq: float) -> float:
+    # s^4 + a3 s^3 + a2 s^2 + a1 s + a0 has a root pair on the imaginary axis
+    # where a3 a2 a1 - a1^2 - a3^2 a0 = 0 (Routh-Hurwitz): independent of the
+    # eigenvalue route and of the root finder used by the damper module.
+    _, a3, a2, a1, a0 = np.poly(np.asarray(ryan92.hover_longitudinal(delta_Mq_per_s=dmq).A))
+    return a3 * a2 * a1 - a1**2 - a3**2 * a0
+
+
+def test_open_loop_pitch_oscillation_is_unstable_as_table_4_3():
+    # Table 4.3: .1929 +/- .8855j, doubling in 3.60 s (4 % with the fitted C_m'').
+    p = ryan92_damper.locus_point(0.0)
+    assert p.sigma_osc_per_s == pytest.approx(0.1929, rel=0.04)
+    assert p.omega_d_osc_rad_s == pytest.approx(0.8855, rel=0.02)
+    assert p.nozzle_gain_deg_per_deg_s == 0.0 and p.q_saturation_deg_s is None
+
+
+def test_neutral_gain_satisfies_routh_hurwitz():
+    dmq = ryan92_damper.neutral_delta_Mq()
+    assert dmq < 0
+    assert abs(_hurwitz_quartic(dmq)) < 1e-6 * abs(_hurwitz_quartic(0.0))
+    # just below it the oscillation still grows, just above it decays
+    assert ryan92_damper.locus_point(dmq * 0.98).sigma_osc_per_s > 0
+    assert ryan92_damper.locus_point(dmq * 1.02).sigma_osc_per_s < 0
+
+
+def test_neutral_gain_without_Cm2_also_by_routh_hurwitz():
+    # the cure does not hinge on the uncertain C_m'': with M_u = 0 the
+    # neutral damping differs by under 15 %.
+    a = ryan92_damper.neutral_delta_Mq(cm2=0.0)
+    b = ryan92_damper.neutral_delta_Mq()
+    assert a == pytest.approx(b, rel=0.15)
+
+
+def test_nozzle_gain_from_table_4_2():
+    # M_delta_pn = 1.10 rad/s^2 per 30 deg (Table 4.2) -> K_q = -dM_q / M_dpn,
+    # and K_q q hits the +/-30 deg travel (Table 3.3) at q = 30/K_q deg/s.
+    m_dpn = 1.10 / math.radians(30.0)
+    assert ryan92.hover_pitch_control_per_rad() == pytest.approx(m_dpn, rel=0.01)
+    p = ryan92_damper.locus_point(-1.0)
+    assert p.nozzle_gain_deg_per_deg_s == pytest.approx(1.0 / m_dpn, rel=0.01)
+    assert p.q_saturation_deg_s == pytest.approx(30.0 * m_dpn, rel=0.01)
+
+
+def test_target_zeta_row():
+    dmq = ryan92_damper.delta_Mq_for_zeta(0.35)
+    p = ryan92_damper.locus_point(dmq)
+    assert p.zeta_osc == pytest.approx(0.35, abs=1e-6)
+    assert dmq < ryan92_damper.neutral_delta_Mq()  # more damping than neutral
+    with pytest.raises(VsimError, match="allowed 0 < zeta < 1"):
+        ryan92_damper.delta_Mq_for_zeta(1.5)
+
+
+def test_nozzle_force_barely_changes_the_neutral_gain():
+    # Feeding q to the nozzle also pushes on w (138 lb at 30 deg): with the
+    # whole nozzle column the oscillation at the moment-only neutral gain is
+    # stable but within 0.05 /s of neutral.
+    k = ryan92_damper.nozzle_gain(ryan92_damper.neutral_delta_Mq())
+    ev = ryan92_damper.nozzle_closed_loop_roots(k)
+    sigma = max(ev[np.abs(ev.imag) > 1e-9].real)
+    assert -0.05 < sigma <= 0.0
+
+
+def test_locus_is_monotone_in_damping():
+    zetas = [p.zeta_osc for p in ryan92_damper.root_locus()]
+    assert all(a < b for a, b in zip(zetas, zetas[1:], strict=False))
+
+
+# ------------------------------------------------------------------------- CLI
+
+
+def test_cli_modes_hover_json(capsys):
+    assert main(["ryan92", "modes", "--case", "hover", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    lat = out["lateral"]["report"]
+    pair = next(r for r in lat if r["P_s"] is not None)
+    assert pair["root"] == pytest.approx([-1.214, 0.488], abs=0.002)
+    assert pair["P_s"] == pytest.approx(4.80, rel=0.005)
+    kinds = sorted(m["kind"] for m in out["lateral"]["modes"])
+    assert kinds == ["convergence", "divergence", "oscillation"]
+
+
+@pytest.mark.parametrize("case", ["i", "II", "III", "iv", "V"])
+def test_cli_modes_case_text(case, capsys):
+    assert main(["ryan92", "modes", "--case", case]) == 0
+    text = capsys.readouterr().out
+    for name in ("short_period", "phugoid", "dutch_roll", "roll", "spiral"):
+        assert name in text
+
+
+def test_cli_modes_hover_text(capsys):
+    assert main(["ryan92", "modes", "--case", "HOVER"]) == 0
+    text = capsys.readouterr().out
+    assert "divergence" in text and "double 1.06" in text  # Table 4.3: T1/2 -1.06 s
+
+
+def test_cli_unknown_case_is_one_line_exit_2():
+    proc = subprocess.run([sys.executable, "-m", "vsim.cli", "ryan92", "modes", "--case", "VI"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0
+    assert "I, II, III, IV, V, hover" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_cli_damper_json_and_figure(tmp_path, capsys):
+    fig = tmp_path / "damper.png"
+    assert main(["ryan92", "damper", "--json", "--figure", str(fig)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["neutral"]["sigma_osc_per_s"] == pytest.approx(0.0, abs=1e-8)
+    assert out["target"]["zeta_osc"] == pytest.approx(0.35, abs=1e-6)
+    assert len(out["locus"]) == 17
+    assert fig.stat().st_size > 10_000

@@ -1,0 +1,76 @@
+"""DiscreteStepper: exact ZOH against python-control, timing convention, cost."""
+
+import time
+
+import control as ct
+import numpy as np
+import pytest
+
+from vsim.errors import VsimError
+from vsim.lateral import c5a_lateral
+from vsim.longitudinal import c5a_longitudinal
+from vsim.stepper import DiscreteStepper
+
+DT = 1.0 / 120.0
+
+
+def test_step_input_matches_continuous_forced_response():
+    # A held (step) input is piecewise constant, so ZOH is exact: the discrete
+    # outputs equal the continuous response at the sample times.
+    sys = c5a_longitudinal("F")
+    n = 1200
+    t = np.arange(n + 1) * DT
+    u = np.vstack([np.full(n + 1, np.radians(2.0)), np.full(n + 1, 0.5)])
+    ref = ct.forced_response(sys, t, u).outputs
+    st = DiscreteStepper(sys, DT)
+    got = st.simulate(u[:, :-1].T)
+    # step k returns the outputs at t[k + 1]
+    np.testing.assert_allclose(got.T, ref[:, 1:], rtol=1e-7, atol=1e-10)
+
+
+def test_arbitrary_staircase_matches_c2d_forced_response():
+    sys = c5a_lateral("T")
+    rng = np.random.default_rng(3)
+    n = 600
+    u = rng.normal(size=(n, 2)) * 0.05
+    dsys = ct.c2d(sys, DT, method="zoh")
+    ref = ct.forced_response(dsys, np.arange(n) * DT, u.T).outputs  # y[k] = C x[k] + D u[k]
+    st = DiscreteStepper(sys, DT)
+    got = np.empty((n, sys.noutputs))
+    for k in range(n):
+        got[k] = st.output(u[k])
+        st.step(u[k])
+    np.testing.assert_allclose(got.T, ref, rtol=1e-9, atol=1e-12)
+
+
+def test_reset_and_initial_state_free_response():
+    sys = c5a_longitudinal("BASE")
+    x0 = np.array([2.0, 0.01, 0.0, 0.0])
+    st = DiscreteStepper(sys, DT)
+    st.reset(x0)
+    got = st.simulate(np.zeros((240, 2)))
+    t = np.arange(241) * DT
+    ref = ct.initial_response(sys, t, x0).outputs
+    np.testing.assert_allclose(got.T, ref[:, 1:], rtol=1e-7, atol=1e-10)
+    st.reset()
+    assert not st.x.any()
+    with pytest.raises(VsimError, match="x0 needs 4 values"):
+        st.reset(np.zeros(3))
+
+
+def test_bad_arguments():
+    with pytest.raises(VsimError, match="dt_s must be > 0"):
+        DiscreteStepper(c5a_longitudinal("F"), 0.0)
+    with pytest.raises(VsimError, match="continuous-time"):
+        DiscreteStepper(ct.c2d(c5a_longitudinal("F"), DT), DT)
+    with pytest.raises(VsimError, match="no output 'nope'"):
+        DiscreteStepper(c5a_longitudinal("F"), DT).index("nope")
+
+
+def test_cost_per_step_is_small():
+    st = DiscreteStepper(c5a_lateral("C5A"), DT)
+    u = np.array([0.01, 0.0])
+    t0 = time.perf_counter()
+    for _ in range(12000):  # 100 s at 120 Hz
+        st.step(u)
+    assert time.perf_counter() - t0 < 1.0  # typically ~30 ms

@@ -1,0 +1,244 @@
+"""The C-5A configurations of seed 001 (CAL report, Tables I-III, Appendix I).
+
+Data live in ``models/c5a/longitudinal.toml`` and ``models/c5a/lateral.toml``
+with the seed table beside every number; this module only loads and checks
+them. Every loader takes an optional ``path`` so tests (and users) can point
+it at another file.
+
+Units: ft, s, rad inside; stick gradients in lb/g and in/g as Table II prints.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vsim.errors import ConfigError, VsimError
+from vsim.paths import models_dir
+
+LONG_FILE = "c5a/longitudinal.toml"
+LAT_FILE = "c5a/lateral.toml"
+
+
+@dataclass(frozen=True)
+class LongConfig:
+    """One Table II configuration (seed 001) and its modal targets.
+
+    omega_sp_rad_s is 2*pi*f_nsp_cps; omega_p_rad_s is the Sec. 2 text's
+    0.19 rad/s (Table II's 0.03 cps is the same to its one digit).
+    """
+
+    name: str
+    f_nsp_cps: float
+    omega_sp_rad_s: float
+    zeta_sp: float
+    omega_p_rad_s: float
+    zeta_p: float
+    stick_force_lb_per_g: float
+    stick_travel_in_per_g: float
+    force_per_travel_lb_per_in: float
+    rating_mean: float
+    rating_range: float
+    rating_sd: float
+    n_ratings: int
+    source: str
+
+
+@dataclass(frozen=True)
+class LatConfig:
+    """One lateral-directional configuration: ``C5A`` (Table I) or Table III.
+
+    ``tau_r_s`` roll-mode time constant (s); ``pb2u_max`` peak p*b/(2*V0) for
+    a full-wheel step through the aileron lag (None for ``C5A``, which is the
+    as-supplied roll power). Fields listed in ``lost`` are None because the
+    seed's row is lost (configuration Z).
+    """
+
+    name: str
+    tau_r_s: float | None
+    pb2u_max: float | None
+    rating_mean: float | None
+    rating_range: float | None
+    rating_sd: float | None
+    n_ratings: int | None
+    source: str
+    lost: tuple[str, ...] = ()
+    ratings_recovered: tuple[float, ...] = ()
+    dutch_roll_f_cps: float | None = None
+    dutch_roll_zeta: float | None = None
+    t_double_spiral_flown_s: tuple[float, float] | None = None
+
+    @property
+    def is_lost(self) -> bool:
+        """True when the seed's defining numbers for this row are lost."""
+        return "tau_r_s" in self.lost or "pb2u_max" in self.lost
+
+
+def _resolve(path: str | Path | None, default: str) -> Path:
+    return Path(path) if path is not None else models_dir() / default
+
+
+def load_toml(path: str | Path | None, default: str) -> tuple[Path, dict[str, Any]]:
+    """Read one C-5A data file; malformed or missing files raise ConfigError."""
+    file = _resolve(path, default)
+    try:
+        with open(file, "rb") as fh:
+            return file, tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"{file}: file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{file}: malformed TOML: {exc}") from None
+
+
+def require_number(table: dict[str, Any], key: str, where: str) -> float:
+    """``table[key]`` as a finite float, else a one-line ConfigError naming it."""
+    if key not in table:
+        raise ConfigError(f"{where}: missing field '{key}'")
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ConfigError(f"{where}: field '{key}' must be a finite number, got {value!r}")
+    return float(value)
+
+
+def require_table(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
+    """``data[key]`` as a TOML table, else a one-line ConfigError."""
+    value = data.get(key)
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: missing table [{key}]")
+    return value
+
+
+def _config_list(data: dict[str, Any], file: Path) -> list[dict[str, Any]]:
+    configs = data.get("config")
+    if not isinstance(configs, list) or not configs:
+        raise ConfigError(f"{file}: missing [[config]] entries")
+    for i, c in enumerate(configs):
+        if not isinstance(c.get("name"), str):
+            raise ConfigError(f"{file}: [[config]] entry {i + 1} has no string field 'name'")
+    return configs
+
+
+def _unknown(kind: str, name: str, valid: list[str]) -> VsimError:
+    return VsimError(f"unknown {kind} configuration '{name}'; valid: {', '.join(valid)}")
+
+
+# ---------------------------------------------------------------- longitudinal
+
+
+def long_config_names(path: str | Path | None = None) -> list[str]:
+    """Table II configuration letters in table order (``BASE`` last)."""
+    file, data = load_toml(path, LONG_FILE)
+    return [c["name"] for c in _config_list(data, file)]
+
+
+def long_config(name: str | LongConfig, path: str | Path | None = None) -> LongConfig:
+    """One Table II configuration with its modal targets.
+
+    Parameters
+    ----------
+    name : str or LongConfig
+        A letter of Table II (case-insensitive) or ``BASE``; a LongConfig is
+        returned unchanged.
+    path : path, optional
+        Another longitudinal TOML file (default ``models/c5a/longitudinal.toml``).
+    """
+    if isinstance(name, LongConfig):
+        return name
+    file, data = load_toml(path, LONG_FILE)
+    consts = require_table(data, "constants", str(file))
+    configs = _config_list(data, file)
+    names = [c["name"] for c in configs]
+    key = str(name).strip().upper()
+    match = [c for c in configs if c["name"].upper() == key]
+    if not match:
+        raise _unknown("longitudinal", str(name), names)
+    c = match[0]
+    where = f"{file} [[config]] {c['name']}"
+    f_nsp = require_number(c, "f_nsp_cps", where)
+    n = require_number(c, "n_ratings", where)
+    return LongConfig(
+        name=c["name"],
+        f_nsp_cps=f_nsp,
+        omega_sp_rad_s=2.0 * math.pi * f_nsp,
+        zeta_sp=require_number(consts, "zeta_sp", f"{file} [constants]"),
+        omega_p_rad_s=require_number(consts, "omega_p_rad_s", f"{file} [constants]"),
+        zeta_p=require_number(consts, "zeta_p", f"{file} [constants]"),
+        stick_force_lb_per_g=require_number(c, "stick_force_lb_per_g", where),
+        stick_travel_in_per_g=require_number(c, "stick_travel_in_per_g", where),
+        force_per_travel_lb_per_in=require_number(c, "force_per_travel_lb_per_in", where),
+        rating_mean=require_number(c, "rating_mean", where),
+        rating_range=require_number(c, "rating_range", where),
+        rating_sd=require_number(c, "rating_sd", where),
+        n_ratings=int(n),
+        source=str(c.get("source", f"seed 001 Table II row {c['name']}")),
+    )
+
+
+# --------------------------------------------------------------------- lateral
+
+
+def lat_config_names(path: str | Path | None = None) -> list[str]:
+    """``C5A`` (Table I) then the Table III letters, Z (row lost) last."""
+    file, data = load_toml(path, LAT_FILE)
+    return [c["name"] for c in _config_list(data, file)]
+
+
+def _opt_number(c: dict[str, Any], key: str, where: str) -> float | None:
+    """A required number, or None when the row declares it lost."""
+    if key in c.get("lost", ()):
+        return None
+    return require_number(c, key, where)
+
+
+def lat_config(name: str | LatConfig, path: str | Path | None = None) -> LatConfig:
+    """One lateral configuration: ``C5A`` or a Table III letter.
+
+    Configuration Z is returned with its lost fields None (see ``lost``); the
+    model builder refuses it.
+    """
+    if isinstance(name, LatConfig):
+        return name
+    file, data = load_toml(path, LAT_FILE)
+    configs = _config_list(data, file)
+    names = [c["name"] for c in configs]
+    key = str(name).strip().upper()
+    match = [c for c in configs if c["name"].upper() == key]
+    if not match:
+        raise _unknown("lateral", str(name), names)
+    c = match[0]
+    where = f"{file} [[config]] {c['name']}"
+    lost = tuple(str(x) for x in c.get("lost", ()))
+    t3 = data.get("table_III", {})
+    is_table_iii = c["name"].upper() != "C5A"
+    rating_keys = ("rating_mean", "rating_range", "rating_sd", "n_ratings")
+    ratings: dict[str, float | None] = {}
+    for k in rating_keys:
+        ratings[k] = None if (k in lost or not is_table_iii) else require_number(c, k, where)
+    t2 = t3.get("t_double_spiral_flown_s") if is_table_iii else None
+    return LatConfig(
+        name=c["name"],
+        tau_r_s=_opt_number(c, "tau_r_s", where),
+        pb2u_max=None if not is_table_iii else _opt_number(c, "pb2u_max", where),
+        rating_mean=ratings["rating_mean"],
+        rating_range=ratings["rating_range"],
+        rating_sd=ratings["rating_sd"],
+        n_ratings=None if ratings["n_ratings"] is None else int(ratings["n_ratings"]),
+        source=str(c.get("source", f"seed 001 config {c['name']}")),
+        lost=lost,
+        ratings_recovered=tuple(float(x) for x in c.get("ratings_recovered", ())),
+        dutch_roll_f_cps=t3.get("f_d_cps") if is_table_iii else None,
+        dutch_roll_zeta=t3.get("zeta_d") if is_table_iii else None,
+        t_double_spiral_flown_s=tuple(t2) if t2 else None,
+    )
+
+
+def table_i(path: str | Path | None = None) -> dict[str, Any]:
+    """Table I: ``{"calculated": {...}, "matched": [{...}, ...]}`` as in the TOML."""
+    file, data = load_toml(path, LAT_FILE)
+    t = require_table(data, "table_I", str(file))
+    if not isinstance(t.get("calculated"), dict):
+        raise ConfigError(f"{file}: missing table [table_I.calculated]")
+    return {"calculated": dict(t["calculated"]), "matched": list(t.get("matched", []))}

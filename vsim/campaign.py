@@ -1,0 +1,398 @@
+"""Campaigns: a matrix of configurations x scenarios x seeds run on Dask.
+
+A campaign file (TOML) names the matrix; each run gets its own folder
+``OUT/<run_id>/`` with its history, recording, report and metrics, and a
+``status.json`` written last (atomically). Re-running a campaign skips every
+run whose status says complete, so a campaign killed midway finishes with no
+run lost or repeated. A run that raises is recorded with its error and the
+others go on.
+
+Campaign file::
+
+    [campaign]
+    name = "c5a_program"
+    seeds = 3                 # or an explicit list, e.g. [11, 12, 13]
+    aircraft = "B26"          # optional: host for every run
+    duration_s = 60.0         # optional: shorten every run
+
+    [[matrix]]                # each block is a full product
+    long = ["D", "F"]
+    lat = ["T"]
+    scenarios = ["ils_standard.toml"]   # relative to the campaign file
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+import tomllib
+import traceback
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vsim.errors import ConfigError, VsimError
+
+STATUS_FILE = "status.json"
+_CAMPAIGN_KEYS = {"name", "seeds", "aircraft", "duration_s", "out"}
+_MATRIX_KEYS = {"long", "lat", "scenarios"}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a campaign.
+
+    Parameters
+    ----------
+    run_id : str
+        Folder name of the run, unique in the campaign.
+    scenario : str
+        Absolute path of the scenario file.
+    long, lat : str or None
+        Configuration letters overriding the scenario's (None keeps it).
+    seed : int
+        Turbulence and pilot-remnant seed.
+    aircraft : str or None
+        Host override.
+    duration_s : float or None
+        Duration override, s.
+    """
+
+    run_id: str
+    scenario: str
+    long: str | None
+    lat: str | None
+    seed: int
+    aircraft: str | None = None
+    duration_s: float | None = None
+
+
+@dataclass
+class Campaign:
+    """A parsed campaign file."""
+
+    name: str
+    source: Path
+    runs: list[RunSpec]
+    out: Path | None = None
+
+
+@dataclass
+class RunOutcome:
+    """What one run left behind (the content of its ``status.json``)."""
+
+    run_id: str
+    status: str  # "complete", "incomplete" or "failed"
+    spec: dict[str, Any]
+    metrics: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+    wall_s: float = 0.0
+    skipped: bool = False
+
+
+def _fail(path: Path, key: str, message: str) -> ConfigError:
+    return ConfigError(f"{path}: [{key}] {message}")
+
+
+def load_campaign(path: str | Path) -> Campaign:
+    """Parse and validate a campaign file.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file, the key and the allowed values.
+    """
+    path = Path(path).resolve()
+    if not path.is_file():
+        raise ConfigError(f"{path}: campaign file not found")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    unknown = set(data) - {"campaign", "matrix"}
+    if unknown:
+        raise _fail(path, sorted(unknown)[0], "unknown section; allowed: campaign, matrix")
+    head = data.get("campaign")
+    if not isinstance(head, dict):
+        raise _fail(path, "campaign", "missing section; it needs at least name and seeds")
+    bad = set(head) - _CAMPAIGN_KEYS
+    if bad:
+        raise _fail(
+            path,
+            f"campaign.{sorted(bad)[0]}",
+            f"unknown key; allowed: {', '.join(sorted(_CAMPAIGN_KEYS))}",
+        )
+    name = head.get("name")
+    if not isinstance(name, str) or not name:
+        raise _fail(path, "campaign.name", "must be a non-empty string")
+    seeds = _seeds(path, head.get("seeds"))
+    aircraft = head.get("aircraft")
+    if aircraft is not None and not isinstance(aircraft, str):
+        raise _fail(path, "campaign.aircraft", "must be an aircraft name string")
+    duration = head.get("duration_s")
+    if duration is not None and (
+        not isinstance(duration, int | float) or not math.isfinite(duration) or duration <= 0
+    ):
+        raise _fail(path, "campaign.duration_s", "must be a positive number of seconds")
+    out = head.get("out")
+    matrix = data.get("matrix")
+    if not isinstance(matrix, list) or not matrix:
+        raise _fail(path, "matrix", "needs at least one [[matrix]] block with long, lat, scenarios")
+    runs: list[RunSpec] = []
+    seen: set[str] = set()
+    for i, block in enumerate(matrix):
+        where = f"matrix[{i}]"
+        bad = set(block) - _MATRIX_KEYS
+        if bad:
+            raise _fail(
+                path, f"{where}.{sorted(bad)[0]}", "unknown key; allowed: lat, long, scenarios"
+            )
+        longs = _letters(path, f"{where}.long", block.get("long"))
+        lats = _letters(path, f"{where}.lat", block.get("lat"))
+        scen = block.get("scenarios")
+        if not isinstance(scen, list) or not scen or not all(isinstance(s, str) for s in scen):
+            raise _fail(
+                path, f"{where}.scenarios", "must be a non-empty list of scenario file names"
+            )
+        for s in scen:
+            spath = (path.parent / s).resolve()
+            if not spath.is_file():
+                raise _fail(
+                    path,
+                    f"{where}.scenarios",
+                    f"scenario file {s!r} not found next to the campaign",
+                )
+            for lo in longs:
+                for la in lats:
+                    for seed in seeds:
+                        run_id = f"{lo}-{la}__{spath.stem}__s{seed}"
+                        if run_id in seen:
+                            continue
+                        seen.add(run_id)
+                        runs.append(RunSpec(run_id, str(spath), lo, la, seed, aircraft, duration))
+    _check_letters(path, runs)
+    return Campaign(name, path, runs, (path.parent / out).resolve() if out else None)
+
+
+def _seeds(path: Path, value: Any) -> list[int]:
+    if isinstance(value, bool):
+        value = None
+    if isinstance(value, int) and value > 0:
+        return list(range(1, value + 1))
+    if (
+        isinstance(value, list)
+        and value
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    ):
+        if len(set(value)) != len(value):
+            raise _fail(path, "campaign.seeds", "seeds must be distinct")
+        return list(value)
+    raise _fail(path, "campaign.seeds", "must be a positive count or a list of integer seeds")
+
+
+def _letters(path: Path, key: str, value: Any) -> list[str]:
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise _fail(path, key, "must be a non-empty list of configuration names")
+    return list(value)
+
+
+def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
+    """Reject unknown configuration letters before any worker starts."""
+    try:
+        from vsim import c5a
+    except ImportError:  # models not installed: the runs will say it themselves
+        return
+    longs, lats = set(c5a.long_config_names()), set(c5a.lat_config_names())
+    for r in runs:
+        if r.long not in longs:
+            raise _fail(
+                path,
+                "matrix.long",
+                f"unknown configuration {r.long!r}; valid: {', '.join(sorted(longs))}",
+            )
+        if r.lat not in lats:
+            raise _fail(
+                path,
+                "matrix.lat",
+                f"unknown configuration {r.lat!r}; valid: {', '.join(sorted(lats))}",
+            )
+
+
+def read_status(run_dir: Path) -> RunOutcome | None:
+    """The outcome a run folder records, or None if it never finished."""
+    try:
+        data = json.loads((run_dir / STATUS_FILE).read_text())
+        return RunOutcome(**data)
+    except (OSError, ValueError, TypeError):
+        return None
+
+
+def _write_status(run_dir: Path, outcome: RunOutcome) -> None:
+    tmp = run_dir / (STATUS_FILE + ".part")
+    tmp.write_text(json.dumps(asdict(outcome), indent=2, default=str))
+    tmp.replace(run_dir / STATUS_FILE)
+
+
+def execute_run(
+    spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None = None
+) -> RunOutcome:
+    """Run one spec into ``run_dir`` and record its status; never raises.
+
+    This is what a Dask worker executes. ``run_fn(spec, run_dir) -> metrics``
+    defaults to :func:`run_scenario_spec`.
+    """
+    folder = Path(run_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / STATUS_FILE).unlink(missing_ok=True)
+    fn = run_fn or run_scenario_spec
+    t0 = time.perf_counter()
+    try:
+        metrics = fn(spec, folder)
+        status = "complete" if metrics.get("complete", True) else "incomplete"
+        outcome = RunOutcome(spec.run_id, status, asdict(spec), metrics, None)
+    except VsimError as exc:
+        outcome = RunOutcome(spec.run_id, "failed", asdict(spec), {}, str(exc))
+    except Exception as exc:  # a bug in one run must not stop the campaign
+        tb = traceback.format_exc(limit=8)
+        (folder / "error.txt").write_text(tb)
+        outcome = RunOutcome(
+            spec.run_id, "failed", asdict(spec), {}, f"{type(exc).__name__}: {exc}"
+        )
+    outcome.wall_s = time.perf_counter() - t0
+    _write_status(folder, outcome)
+    return outcome
+
+
+def run_scenario_spec(spec: RunSpec, run_dir: Path) -> dict:
+    """Run a campaign spec through the ordinary ``vsim run`` path."""
+    from vsim.runner import run_scenario_to_dir
+
+    overrides: dict[str, Any] = {"long": spec.long, "lat": spec.lat, "seed": spec.seed}
+    if spec.aircraft:
+        overrides["aircraft"] = spec.aircraft
+    if spec.duration_s:
+        overrides["duration_s"] = spec.duration_s
+    return run_scenario_to_dir(Path(spec.scenario), run_dir, overrides)
+
+
+def run_campaign(
+    campaign: Campaign,
+    out_dir: str | Path,
+    workers: int = 2,
+    scheduler: str | None = None,
+    run_fn: Callable[..., dict] | None = None,
+    progress: Callable[[int, int, RunOutcome], None] | None = None,
+) -> list[RunOutcome]:
+    """Run every spec not already complete; return all outcomes in spec order.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        From :func:`load_campaign`.
+    out_dir : path
+        Campaign output folder; one subfolder per run.
+    workers : int
+        Worker processes of the local Dask cluster (ignored with ``scheduler``).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``).
+    run_fn : callable, optional
+        Replaces :func:`run_scenario_spec` (tests).
+    progress : callable, optional
+        Called as ``progress(done, total, outcome)`` after each run.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "campaign.json").write_text(
+        json.dumps(
+            {
+                "name": campaign.name,
+                "source": str(campaign.source),
+                "runs": [asdict(r) for r in campaign.runs],
+            },
+            indent=2,
+        )
+    )
+    outcomes: dict[str, RunOutcome] = {}
+    todo: list[RunSpec] = []
+    for spec in campaign.runs:
+        prior = read_status(out / spec.run_id)
+        if prior is not None and prior.status == "complete":
+            prior.skipped = True
+            outcomes[spec.run_id] = prior
+        else:
+            todo.append(spec)
+    total = len(campaign.runs)
+    done = len(outcomes)
+    if todo:
+        from dask.distributed import Client, LocalCluster, as_completed
+
+        cluster = None
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = LocalCluster(
+                n_workers=max(1, int(workers)),
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=40,
+            )
+            client = Client(cluster)
+        try:
+            futures = [
+                client.submit(
+                    execute_run,
+                    spec,
+                    str(out / spec.run_id),
+                    run_fn,
+                    key=f"vsim-{spec.run_id}",
+                    pure=False,
+                )
+                for spec in todo
+            ]
+            for fut in as_completed(futures):
+                outcome = fut.result()
+                outcomes[outcome.run_id] = outcome
+                done += 1
+                if progress:
+                    progress(done, total, outcome)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def text_progress(stream: Any = None) -> Callable[[int, int, RunOutcome], None]:
+    """A progress bar for terminals (one line per run when not a terminal)."""
+    stream = stream or sys.stderr
+    tty = hasattr(stream, "isatty") and stream.isatty()
+    t0 = time.perf_counter()
+    failed = 0
+
+    def show(done: int, total: int, outcome: RunOutcome) -> None:
+        nonlocal failed
+        failed += outcome.status != "complete"
+        width = 30
+        fill = int(width * done / max(total, 1))
+        rate = (time.perf_counter() - t0) / max(done, 1)
+        eta = rate * (total - done)
+        line = (
+            f"[{'#' * fill}{'.' * (width - fill)}] {done}/{total} runs, {failed} not complete, "
+            f"ETA {eta:4.0f} s  {outcome.run_id}: {outcome.status}"
+        )
+        stream.write(("\r" + line) if tty else line + "\n")
+        if tty and done == total:
+            stream.write("\n")
+        stream.flush()
+
+    return show
+
+
+def default_workers() -> int:
+    """Worker count for a local cluster: one per core."""
+    return max(1, os.cpu_count() or 1)

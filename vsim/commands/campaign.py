@@ -1,0 +1,64 @@
+"""Run a campaign file (configurations x scenarios x seeds) on Dask.
+
+Each run lands in its own folder under --out with its recording, report and
+metrics; a run that fails is recorded and the others go on; running the same
+command again skips every run already complete. The summary (summary.html,
+summary.csv) lays the objective metrics beside the seed's pilot ratings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", help="campaign TOML file (e.g. scenarios/c5a_program.toml)")
+    parser.add_argument(
+        "--out", help="output folder (default: the file's [campaign] out, else runs/NAME)"
+    )
+    parser.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
+    )
+    parser.add_argument(
+        "--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786"
+    )
+    parser.add_argument(
+        "--dry-run", action="store_true", help="list the runs and which are already complete"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from vsim.campaign import (
+        default_workers,
+        load_campaign,
+        read_status,
+        run_campaign,
+        text_progress,
+    )
+    from vsim.errors import VsimError
+    from vsim.summary import write_summary
+
+    campaign = load_campaign(args.file)
+    out = Path(args.out) if args.out else (campaign.out or Path("runs") / campaign.name)
+    workers = args.workers if args.workers is not None else default_workers()
+    if workers < 1:
+        raise VsimError(f"--workers must be at least 1 (got {workers})")
+    if args.dry_run:
+        for spec in campaign.runs:
+            prior = read_status(out / spec.run_id)
+            state = prior.status if prior else "to run"
+            print(f"{spec.run_id:45s} {state}")
+        return 0
+    print(f"campaign {campaign.name}: {len(campaign.runs)} runs -> {out}", file=sys.stderr)
+    outcomes = run_campaign(
+        campaign, out, workers=workers, scheduler=args.scheduler, progress=text_progress()
+    )
+    paths = write_summary(outcomes, out)
+    bad = [o for o in outcomes if o.status != "complete"]
+    print(f"summary: {paths['html']}  table: {paths['csv']}")
+    for o in bad:
+        print(f"  {o.run_id}: {o.status}: {o.error or 'see its report'}", file=sys.stderr)
+    return 1 if bad else 0

@@ -1,0 +1,38 @@
+"""Rebuild a run's report, metrics and recording from its saved history.
+
+Reads DIR/history.npz and writes DIR/metrics.json, DIR/recording.rrd and
+DIR/report.html (the same outputs `vsim run` leaves), so a report can be
+regenerated after vsim changes without flying the run again.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", metavar="DIR", help="run folder holding history.npz")
+    parser.add_argument(
+        "--case",
+        choices=("step", "doublet", "general"),
+        help="test input, selecting CAL's bars (default: the history's meta input_kind)",
+    )
+    parser.add_argument("--no-recording", action="store_true", help="skip recording.rrd")
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from vsim.history import TimeHistory
+    from vsim.outputs import write_outputs
+
+    run_dir = Path(args.run_dir)
+    th = TimeHistory.load(run_dir)
+    flat = write_outputs(th, run_dir, case=args.case, recording=not args.no_recording)
+    written = ["metrics.json", "report.html"] + ([] if args.no_recording else ["recording.rrd"])
+    for name in written:
+        print(run_dir / name)
+    failed = flat.get("verdicts_failed", 0)
+    state = "complete" if th.complete else f"INCOMPLETE ({th.failure})"
+    print(f"run {state}; {failed} verdict(s) failed")
+    return 0

@@ -1,0 +1,336 @@
+"""Model-following match metrics and their verdicts against published bars.
+
+The mismatch of a quantity is ``error/<x> = model/<x> - host/<x>`` (the runner
+logs it; if it did not, it is formed here from the model and host signals).
+Over the engaged part of the run (``vss/engaged > 0.5`` where that signal
+exists, the whole run otherwise) each followed quantity gets
+
+- ``<x>_error_max_<unit>``: the largest absolute mismatch,
+- ``<x>_error_rms_<unit>``: the root-mean-square mismatch (samples are
+  uniformly spaced, so the sample mean is the time mean).
+
+Verdicts compare the metrics with ``models/tolerances.toml``: CAL's achieved
+values in flight (seed 001) and the 14 CFR Part 60 Table A2A tolerances. A
+verdict row is a plain dict so that other analyses (lateral, ILS) append their
+own rows with :func:`make_row`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vsim.errors import ConfigError, VsimError
+from vsim.history import TimeHistory
+from vsim.paths import models_dir
+
+TOLERANCES_FILE = "tolerances.toml"
+
+# (quantity, unit suffix of the signal name): the longitudinal quantities seed 001
+# compares model and airplane on (Figs. 2-11), plus pitch rate (followed by the law).
+FOLLOWED: tuple[tuple[str, str], ...] = (
+    ("theta", "deg"),
+    ("q", "deg_s"),
+    ("alpha", "deg"),
+    ("gamma", "deg"),
+    ("h_dot", "fps"),
+    ("n_z", "g"),
+    ("vt", "fps"),
+)
+
+ENGAGED_SIGNAL = "vss/engaged"
+CASES = ("step", "doublet", "general")
+
+
+def engaged_mask(th: TimeHistory) -> np.ndarray:
+    """Samples where the VSS is engaged (all samples if the history has no engage signal).
+
+    Parameters
+    ----------
+    th : TimeHistory
+
+    Returns
+    -------
+    ndarray of bool, shape (n,)
+    """
+    if ENGAGED_SIGNAL in th:
+        return np.asarray(th[ENGAGED_SIGNAL] > 0.5)
+    return np.ones(len(th), dtype=bool)
+
+
+def mismatch(th: TimeHistory, name: str) -> np.ndarray | None:
+    """Model minus host for ``name`` (``theta_deg``, ...), or None if not in the history.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    name : str
+        Signal name without its group, unit included.
+
+    Returns
+    -------
+    ndarray or None
+        ``error/<name>`` if logged, else ``model/<name> - host/<name>``, in the
+        signal's unit.
+    """
+    if f"error/{name}" in th:
+        return th[f"error/{name}"]
+    if f"model/{name}" in th and f"host/{name}" in th:
+        return th[f"model/{name}"] - th[f"host/{name}"]
+    return None
+
+
+def _max_rms(err: np.ndarray) -> tuple[float, float]:
+    finite = err[np.isfinite(err)]
+    if finite.size == 0:
+        return math.nan, math.nan
+    return float(np.max(np.abs(finite))), float(np.sqrt(np.mean(finite**2)))
+
+
+def _span_metrics(th: TimeHistory, keep: np.ndarray) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for quantity, unit in FOLLOWED:
+        err = mismatch(th, f"{quantity}_{unit}")
+        if err is None:
+            continue
+        e_max, e_rms = _max_rms(err[keep])
+        out[f"{quantity}_error_max_{unit}"] = e_max
+        out[f"{quantity}_error_rms_{unit}"] = e_rms
+    return out
+
+
+def following_metrics(
+    th: TimeHistory, windows: Mapping[str, tuple[float, float]] | None = None
+) -> dict[str, float]:
+    """Max and rms model-minus-host mismatch of the followed longitudinal quantities.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        A run's history (signal names as in docs/outputs.md).
+    windows : mapping of str to (t0_s, t1_s), optional
+        Extra time windows, s (inclusive; ``math.inf`` allowed), e.g.
+        ``{"after_input": (input_end_s, math.inf)}``. Each adds the same metrics,
+        keyed ``"<window>/<metric>"``, over the engaged samples inside it.
+
+    Returns
+    -------
+    dict of str to float
+        ``theta_error_max_deg``, ``theta_error_rms_deg``, ``q_error_max_deg_s``,
+        ``alpha_error_max_deg``, ``gamma_error_max_deg``, ``h_dot_error_max_fps``,
+        ``n_z_error_max_g``, ``vt_error_max_fps`` and the matching ``_rms_`` keys
+        (only for quantities the history has); ``engaged_s`` (engaged time, s),
+        ``engaged_from_s`` and ``engaged_to_s``. NaN where no engaged sample exists.
+    """
+    keep = engaged_mask(th)
+    out = _span_metrics(th, keep)
+    t_on = th.t_s[keep]
+    dt_s = float(np.median(np.diff(th.t_s))) if len(th) > 1 else 0.0
+    out["engaged_s"] = float(t_on.size * dt_s)
+    out["engaged_from_s"] = float(t_on[0]) if t_on.size else math.nan
+    out["engaged_to_s"] = float(t_on[-1]) if t_on.size else math.nan
+    for wname, (t0_s, t1_s) in (windows or {}).items():
+        if "/" in wname or not wname:
+            raise VsimError(f"window name {wname!r} must be a non-empty word without '/'")
+        inside = keep & (th.t_s >= t0_s) & (th.t_s <= t1_s)
+        for key, value in _span_metrics(th, inside).items():
+            out[f"{wname}/{key}"] = value
+    return out
+
+
+def default_windows(th: TimeHistory) -> dict[str, tuple[float, float]]:
+    """Windows implied by the history's metadata.
+
+    ``meta["input_end_s"]`` (when the test input stops changing, s) gives
+    ``after_input``: CAL's "after the input is made" (seed 001 Sec. 2, Figs. 3, 6, 9).
+    """
+    end = th.meta.get("input_end_s")
+    if end is None or not math.isfinite(float(end)):
+        return {}
+    return {"after_input": (float(end), math.inf)}
+
+
+# ---------------------------------------------------------------- tolerances and verdicts
+
+
+def load_tolerances(path: str | Path | None = None) -> dict[str, Any]:
+    """Read and check ``models/tolerances.toml``.
+
+    Parameters
+    ----------
+    path : path, optional
+        Another tolerances file (default: the models folder's).
+
+    Returns
+    -------
+    dict
+        The parsed file; ``["following"][metric]`` has ``unit`` and optionally
+        ``part60``, ``part60_source``, ``cal`` (case -> bar), ``cal_source``, ``note``.
+    """
+    path = Path(path) if path is not None else models_dir() / TOLERANCES_FILE
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read tolerances ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    following = data.get("following")
+    if not isinstance(following, dict) or not following:
+        raise ConfigError(f"{path}: missing [following.<metric>] tables")
+    allowed = {"unit", "part60", "part60_source", "cal", "cal_source", "note"}
+    for metric, spec in following.items():
+        extra = set(spec) - allowed
+        if extra:
+            raise ConfigError(
+                f"{path}: following.{metric}: unknown key {sorted(extra)[0]!r}; "
+                f"allowed: {', '.join(sorted(allowed))}"
+            )
+        if "unit" not in spec:
+            raise ConfigError(f"{path}: following.{metric}.unit is missing")
+        if "part60" in spec and not spec.get("part60_source"):
+            raise ConfigError(f"{path}: following.{metric}.part60 has no part60_source")
+        for case in spec.get("cal", {}):
+            if case not in CASES:
+                raise ConfigError(
+                    f"{path}: following.{metric}.cal.{case}: unknown case; "
+                    f"allowed: {', '.join(CASES)}"
+                )
+            if case not in spec.get("cal_source", {}):
+                raise ConfigError(f"{path}: following.{metric}.cal.{case} has no cal_source.{case}")
+    return data
+
+
+def _finite_or_none(value: float | None) -> float | None:
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def make_row(
+    metric: str,
+    value: float | None,
+    unit: str,
+    bar_cal: float | None = None,
+    bar_part60: float | None = None,
+    source_cal: str = "",
+    source_part60: str = "",
+    note: str = "",
+) -> dict[str, Any]:
+    """One verdict-table row; ``passed`` is True when the value is inside every bar given.
+
+    Parameters
+    ----------
+    metric : str
+        Metric name, unit in it (``theta_error_max_deg``, ``loc_dev_max_dots``).
+    value : float or None
+        The measured mismatch (absolute value compared; NaN treated as missing).
+    unit : str
+        Display unit.
+    bar_cal, bar_part60 : float, optional
+        Largest allowed value: CAL's achieved figure, Part 60's tolerance.
+    source_cal, source_part60, note : str
+        Where each bar comes from; a remark for the reader.
+
+    Returns
+    -------
+    dict
+        ``metric, value, unit, bar_cal, bar_part60, passed_cal, passed_part60,
+        passed, source_cal, source_part60, note``; a ``passed*`` entry is None
+        when there is no bar or no value.
+    """
+    v = _finite_or_none(value)
+
+    def judge(bar: float | None) -> bool | None:
+        if bar is None or v is None:
+            return None
+        return bool(abs(v) <= bar)
+
+    passed_cal, passed_part60 = judge(bar_cal), judge(bar_part60)
+    judged = [p for p in (passed_cal, passed_part60) if p is not None]
+    return {
+        "metric": metric,
+        "value": v,
+        "unit": unit,
+        "bar_cal": bar_cal,
+        "bar_part60": bar_part60,
+        "passed_cal": passed_cal,
+        "passed_part60": passed_part60,
+        "passed": all(judged) if judged else None,
+        "source_cal": source_cal,
+        "source_part60": source_part60,
+        "note": note,
+    }
+
+
+def verdicts(
+    metrics: Mapping[str, float],
+    case: str | None = None,
+    tolerances: Mapping[str, Any] | None = None,
+) -> list[dict[str, Any]]:
+    """Verdict rows for the following metrics that have an entry in the tolerances.
+
+    Parameters
+    ----------
+    metrics : mapping
+        From :func:`following_metrics` (window keys are not judged).
+    case : {"step", "doublet", "general"}, optional
+        The test input, which selects CAL's bar; None: no CAL bar applies.
+    tolerances : mapping, optional
+        From :func:`load_tolerances` (default: the shipped file).
+
+    Returns
+    -------
+    list of dict
+        Rows as :func:`make_row`, in the order of the tolerances file.
+    """
+    if case is not None and case not in CASES:
+        raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
+    tol = tolerances if tolerances is not None else load_tolerances()
+    rows = []
+    for metric, spec in tol["following"].items():
+        if metric not in metrics:
+            continue
+        cal = spec.get("cal", {})
+        bar_cal = cal.get(case) if case else None
+        rows.append(
+            make_row(
+                metric,
+                metrics[metric],
+                spec["unit"],
+                bar_cal=bar_cal,
+                bar_part60=spec.get("part60"),
+                source_cal=spec.get("cal_source", {}).get(case, "") if bar_cal is not None else "",
+                source_part60=spec.get("part60_source", ""),
+                note=spec.get("note", ""),
+            )
+        )
+    return rows
+
+
+def all_passed(rows: Iterable[Mapping[str, Any]]) -> bool | None:
+    """True if every judged row passed, False if any failed, None if none was judged."""
+    judged = [r["passed"] for r in rows if r.get("passed") is not None]
+    return all(judged) if judged else None
+
+
+def input_case(th: TimeHistory, case: str | None = None) -> str | None:
+    """The test-input case: ``case`` if given, else ``meta["input_kind"]`` if it is a case.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    case : str, optional
+        Explicit choice (``step``, ``doublet``, ``general``).
+    """
+    if case is not None:
+        if case not in CASES:
+            raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
+        return case
+    kind = th.meta.get("input_kind")
+    return kind if kind in CASES else None

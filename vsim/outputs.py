@@ -1,0 +1,153 @@
+"""Everything a run leaves behind besides its history: metrics, recording, report.
+
+``write_outputs(th, DIR)`` writes ``DIR/metrics.json``, ``DIR/recording.rrd``
+and ``DIR/report.html`` from a finished (or stopped) time history. ``vsim
+run`` calls it after saving ``DIR/history.npz``; ``vsim report DIR`` calls it
+again from the saved history.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from vsim import __version__
+from vsim.history import TimeHistory
+
+METRICS_FILE = "metrics.json"
+
+
+def _clean(value: Any) -> Any:
+    """JSON-safe copy: NaN and infinities become null, numpy scalars plain numbers."""
+    if isinstance(value, Mapping):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, str):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _approach_metrics(th: TimeHistory) -> dict[str, Any]:
+    """The ILS task's metrics (vsim.approach) when the history flew the task."""
+    if "ils/gs_dev_dots" not in th or len(th) < 2:
+        return {}
+    from vsim.approach import approach_metrics
+
+    return {k: v for k, v in approach_metrics(th).items() if k != "events"}
+
+
+def _merge(flat: dict[str, Any], more: Mapping[str, Any] | None, source: str) -> None:
+    """Add ``more`` to ``flat`` without overwriting: a clashing key goes in as ``source/key``.
+
+    The approach task's ``theta_error_max_deg`` (outer marker to 200 ft) must not
+    replace the engaged-span value the verdicts judge.
+    """
+    if not isinstance(more, Mapping):
+        return
+    for key, value in more.items():
+        flat[f"{source}/{key}" if key in flat else key] = value
+
+
+def write_outputs(
+    th: TimeHistory,
+    out_dir: str | Path,
+    *,
+    case: str | None = None,
+    windows: Mapping[str, tuple[float, float]] | None = None,
+    extra_rows: Sequence[Mapping[str, Any]] = (),
+    extra_metrics: Mapping[str, Any] | None = None,
+    table_i: Mapping[str, Any] | None = None,
+    recording: bool = True,
+    report: bool = True,
+) -> dict[str, Any]:
+    """Write metrics.json, recording.rrd and report.html for one run.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        The run.
+    out_dir : path
+        The run folder.
+    case : {"step", "doublet", "general"}, optional
+        Test input, selecting CAL's bars; default ``th.meta["input_kind"]``.
+    windows : mapping, optional
+        Extra metric windows (:func:`vsim.metrics.following_metrics`); the
+        ``after_input`` window from ``th.meta["input_end_s"]`` is added by default.
+    extra_rows : sequence of dict
+        Verdict rows from other analyses (lateral, ILS), made with
+        :func:`vsim.metrics.make_row`; rows stored in ``th.meta["verdicts"]`` are
+        added too, so ``vsim report`` rebuilds them from the history.
+    extra_metrics : mapping, optional
+        Further flat metrics, merged into the result, as are ``th.meta["metrics"]``
+        and, for an ILS run, :func:`vsim.approach.approach_metrics` (``gs_dev_rms_dots``,
+        ...). A key already present is kept; the newcomer goes in as
+        ``extra/<key>``, ``meta/<key>`` or ``approach/<key>``.
+    table_i : mapping, optional
+        Lateral Table I summary (:func:`vsim.report.table_i_rows`); default
+        ``th.meta["table_i"]``.
+    recording, report : bool
+        Write the Rerun recording / the HTML report.
+
+    Returns
+    -------
+    dict
+        Flat metrics (numbers only, plus ``complete``), the same as
+        ``metrics.json["metrics"]``: what the campaign summary averages.
+    """
+    from vsim import metrics as vm
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    chosen = vm.input_case(th, case)
+    wins = {**vm.default_windows(th), **(windows or {})}
+    flat: dict[str, Any] = vm.following_metrics(th, wins)
+    for source, more in (
+        ("approach", _approach_metrics(th)),
+        ("meta", th.meta.get("metrics")),
+        ("extra", extra_metrics),
+    ):
+        _merge(flat, more, source)
+    rows = vm.verdicts(flat, chosen)
+    rows += [dict(r) for r in th.meta.get("verdicts", []) or []]
+    rows += [dict(r) for r in extra_rows]
+    flat["complete"] = bool(th.complete)
+    flat["verdicts_failed"] = sum(1 for r in rows if r.get("passed") is False)
+
+    timings: dict[str, float] = {}
+    if recording:
+        from vsim.recording import write_recording
+
+        t0 = time.perf_counter()
+        write_recording(th, out, metrics=flat, rows=rows)
+        timings["recording_s"] = time.perf_counter() - t0
+    if report:
+        from vsim.report import build_report
+
+        t0 = time.perf_counter()
+        build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i)
+        timings["report_s"] = time.perf_counter() - t0
+
+    stop_s = float(th.t_s[-1]) if len(th) else 0.0
+    doc = {
+        "vsim_version": __version__,
+        "complete": bool(th.complete),
+        "failure": th.failure,
+        "stopped_at_s": None if th.complete else stop_s,
+        "case": chosen,
+        "verdicts": rows,
+        "metrics": flat,
+        "windows": {k: list(v) for k, v in wins.items()},
+        "meta": th.meta,
+        "output_cost_s": timings,
+    }
+    tmp = out / (METRICS_FILE + ".part")
+    tmp.write_text(json.dumps(_clean(doc), indent=2, default=str))
+    tmp.replace(out / METRICS_FILE)
+    return _clean(flat)

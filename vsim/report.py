@@ -1,0 +1,600 @@
+"""Self-contained HTML error report of one run: ``DIR/report.html``.
+
+The verdict table comes first, then the figures an engineer expects from
+seed 001: theta_m and theta_a overlaid with the error trace beneath
+(Figures 2-10), alpha, gamma, h-dot, n_z and V of model and host (Figure 11),
+sideslip, roll and yaw rate responses (Figures 15-19), the ILS deviations
+against the +/-1 dot lines, and control activity. A section appears only when
+its signals are in the history. Figures are PNG (matplotlib, Agg backend)
+embedded as base64, so the file can be mailed or archived alone.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vsim import __version__
+from vsim.history import TimeHistory
+
+REPORT_FILE = "report.html"
+
+MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
+HOST_STYLE = {"color": "#d62728", "lw": 1.1, "ls": "--", "label": "host (airplane)"}
+ERROR_STYLE = {"color": "#2ca02c", "lw": 1.1}
+
+_FIG11 = (
+    ("alpha_deg", "alpha, deg"),
+    ("gamma_deg", "gamma, deg"),
+    ("h_dot_fps", "h-dot, ft/s"),
+    ("n_z_g", "n_z, g"),
+    ("vt_fps", "V, ft/s"),
+)
+_LATERAL = (
+    ("beta_deg", "beta, deg", "Fig. 15"),
+    ("p_deg_s", "p, deg/s", "Figs. 16, 19"),
+    ("r_deg_s", "r, deg/s", "Figs. 17, 18"),
+    ("phi_deg", "phi, deg", ""),
+)
+DOTS_SHOWN = 3.0  # deviation plots span +/-3 dots: the 2-dot indicator and a margin
+_SURFACES = (("elevator", "elevator"), ("aileron", "aileron"), ("rudder", "rudder"))
+
+# Parameter labels of seed 001 Table I, in its row order.
+TABLE_I_LABELS = (
+    ("zeta_d", "zeta_d"),
+    ("omega_nd_rad_s", "omega_nd, rad/s"),
+    ("omega_d_rad_s", "omega_d, rad/s"),
+    ("f_d_cps", "f, c/s"),
+    ("period_d_s", "T, s"),
+    ("tau_r_s", "tau_R, s"),
+    ("tau_s_s", "tau_S, s"),
+    ("t2_spiral_s", "time to double T2s, s"),
+    ("phi_beta_ratio", "|phi/beta|"),
+    ("phi_beta_phase_deg", "angle(phi/beta), deg"),
+    ("zeta_phi", "zeta_phi"),
+    ("omega_phi_over_omega_d", "omega_phi/omega_d"),
+)
+
+
+# ---------------------------------------------------------------- figures
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _png(fig: Any) -> str:
+    plt = _pyplot()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def thin_for_plot(
+    t: np.ndarray, y: np.ndarray, max_points: int = 4000
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fewer points, same picture: the min and max of each bin, in time order.
+
+    A 950-pixel-wide plot of 43,200 samples draws the same envelope from 4,000
+    points; peaks are kept exactly (the error maxima the verdicts quote stay visible).
+
+    Parameters
+    ----------
+    t, y : ndarray, shape (n,)
+        Times (s) and values.
+    max_points : int
+        Upper bound on the points returned.
+    """
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    k = int(math.ceil(n / (max_points // 2)))
+    m = n // k * k
+    tb, yb = t[:m].reshape(-1, k), y[:m].reshape(-1, k)
+    lo = np.argmin(np.where(np.isnan(yb), np.inf, yb), axis=1)
+    hi = np.argmax(np.where(np.isnan(yb), -np.inf, yb), axis=1)
+    first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+    rows = np.arange(tb.shape[0])
+    idx = np.column_stack([first, second])
+    t_out = tb[rows[:, None], idx].ravel()
+    y_out = yb[rows[:, None], idx].ravel()
+    return np.concatenate([t_out, t[m:]]), np.concatenate([y_out, y[m:]])
+
+
+def _plot(ax: Any, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
+    ax.plot(*thin_for_plot(t, np.asarray(y, dtype=float)), **style)
+
+
+def _disengaged_spans(th: TimeHistory) -> list[tuple[float, float]]:
+    if "vss/engaged" not in th or len(th) == 0:
+        return []
+    off = ~(th["vss/engaged"] > 0.5)
+    spans, start = [], None
+    for t, o in zip(th.t_s, off, strict=True):
+        if o and start is None:
+            start = t
+        elif not o and start is not None:
+            spans.append((start, t))
+            start = None
+    if start is not None:
+        spans.append((start, th.t_s[-1]))
+    return spans
+
+
+def _decorate(ax: Any, th: TimeHistory) -> None:
+    for t0, t1 in _disengaged_spans(th):
+        ax.axvspan(t0, t1, color="0.85", lw=0, zorder=0)
+    if not th.complete and len(th):
+        ax.axvline(th.t_s[-1], color="k", lw=1.2, ls=":")
+    ax.grid(True, lw=0.4, alpha=0.6)
+
+
+def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
+    plt = _pyplot()
+    fig, axes = plt.subplots(
+        n, 1, sharex=True, figsize=(9.5, 0.9 + height_in * n), squeeze=False, layout="constrained"
+    )
+    return fig, axes[:, 0]
+
+
+def _finish(fig: Any, axes: Any, title: str) -> str:
+    axes[-1].set_xlabel("time, s")
+    fig.suptitle(title, fontsize=11)
+    return _png(fig)
+
+
+def _pairs(th: TimeHistory, names: Sequence[str]) -> list[str]:
+    return [n for n in names if f"model/{n}" in th and f"host/{n}" in th]
+
+
+def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str | None:
+    """theta_m and theta_a overlaid, the error beneath, the elevator below (seed 001 Figs. 2-10)."""
+    if not _pairs(th, ["theta_deg"]):
+        return None
+    from vsim.metrics import mismatch
+
+    elev = [n for n in ("surfaces/elevator_cmd_deg", "surfaces/elevator_deg") if n in th]
+    fig, axes = _stack(3 if elev else 2)
+    t = th.t_s
+    _plot(axes[0], t, th["model/theta_deg"], **MODEL_STYLE)
+    _plot(axes[0], t, th["host/theta_deg"], **HOST_STYLE)
+    axes[0].set_ylabel("theta, deg")
+    axes[0].legend(loc="best", fontsize=8)
+    err = mismatch(th, "theta_deg")
+    _plot(axes[1], t, err, **ERROR_STYLE)
+    finite = np.abs(err[np.isfinite(err)])
+    e_max = float(finite.max()) if finite.size else 0.0
+    axes[1].set_ylabel("eps_theta = theta_m - theta_a, deg", fontsize=8)
+    if bar_deg is not None and bar_deg <= 5.0 * e_max:
+        for s in (1, -1):
+            axes[1].axhline(s * bar_deg, color="0.4", lw=0.8, ls="--")
+        axes[1].text(t[0], bar_deg, f" CAL bar +/-{bar_deg:g} deg", fontsize=7, va="bottom")
+    elif bar_deg is not None:
+        # a bar drawn to scale would flatten the trace; say where it is instead
+        axes[1].text(
+            0.01,
+            0.95,
+            f"CAL bar +/-{bar_deg:g} deg (off scale; max |error| {e_max:.3g} deg)",
+            transform=axes[1].transAxes,
+            fontsize=7,
+            va="top",
+        )
+    if elev:
+        for n in elev:
+            _plot(axes[2], t, th[n], lw=1.0, label=n.split("/")[1])
+        axes[2].set_ylabel("elevator, deg")
+        axes[2].legend(loc="best", fontsize=8)
+    for ax in axes:
+        _decorate(ax, th)
+    return _finish(fig, axes, "Pitch-angle model following (as seed 001 Figs. 2-10)")
+
+
+def figure_fig11(th: TimeHistory) -> str | None:
+    """alpha, gamma, h-dot, n_z, V (and theta) of model and host (seed 001 Fig. 11)."""
+    names = _pairs(th, [n for n, _ in _FIG11])
+    if not names:
+        return None
+    labels = dict(_FIG11)
+    rows = (["theta_deg"] if _pairs(th, ["theta_deg"]) else []) + names
+    fig, axes = _stack(len(rows), 1.5)
+    for ax, n in zip(axes, rows, strict=True):
+        _plot(ax, th.t_s, th[f"model/{n}"], **MODEL_STYLE)
+        _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
+        ax.set_ylabel(labels.get(n, "theta, deg"), fontsize=8)
+        _decorate(ax, th)
+    axes[0].legend(loc="best", fontsize=8)
+    return _finish(fig, axes, "Responses not followed: model vs host (as seed 001 Fig. 11)")
+
+
+def figure_lateral(th: TimeHistory) -> str | None:
+    """Sideslip, roll rate, yaw rate and bank of model and host, inputs beneath (Figs. 15-19)."""
+    names = _pairs(th, [n for n, _, _ in _LATERAL])
+    if not names:
+        return None
+    info = {n: (lab, fig) for n, lab, fig in _LATERAL}
+    inputs = [n for n in ("surfaces/aileron_deg", "surfaces/rudder_deg") if n in th]
+    fig, axes = _stack(len(names) + (1 if inputs else 0), 1.6)
+    for ax, n in zip(axes, names, strict=False):
+        _plot(ax, th.t_s, th[f"model/{n}"], **MODEL_STYLE)
+        _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
+        lab, seedfig = info[n]
+        ax.set_ylabel(lab + (f"\n({seedfig})" if seedfig else ""), fontsize=8)
+    if inputs:
+        for n in inputs:
+            _plot(axes[-1], th.t_s, th[n], lw=1.0, label=n.split("/")[1])
+        axes[-1].set_ylabel("surface, deg", fontsize=8)
+        axes[-1].legend(loc="best", fontsize=8)
+    for ax in axes:
+        _decorate(ax, th)
+    axes[0].legend(loc="best", fontsize=8)
+    return _finish(
+        fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
+    )
+
+
+def figure_ils(th: TimeHistory) -> str | None:
+    """ILS deviations in dots against the +/-1 dot lines; other ILS signals beneath."""
+    dots = [n for n in th.names if n.startswith("ils/") and n.endswith("_dots")]
+    if not dots:
+        return None
+    others = [n for n in th.names if n.startswith("ils/") and n not in dots]
+    fig, axes = _stack(len(dots) + len(others), 1.6)
+    for ax, n in zip(axes, dots + others, strict=True):
+        _plot(ax, th.t_s, th[n], color="#17becf", lw=1.2)
+        if n in dots:
+            for s in (1, -1):
+                ax.axhline(s, color="0.3", lw=0.8, ls="--")
+            ax.axhline(0, color="0.6", lw=0.5)
+            # the indicator's range (full scale is 2 dots); far-off values before
+            # capture or in the flare would flatten the part that matters
+            ax.set_ylim(-DOTS_SHOWN, DOTS_SHOWN)
+        ax.set_ylabel(n.split("/", 1)[1], fontsize=8)
+        _decorate(ax, th)
+    for ev in th.events:
+        for ax in axes:
+            ax.axvline(ev.t_s, color="0.5", lw=0.6, ls="-.")
+        axes[0].annotate(
+            ev.kind,
+            (ev.t_s, 1.0),
+            xycoords=("data", "axes fraction"),
+            rotation=90,
+            fontsize=6,
+            va="top",
+            ha="right",
+        )
+    return _finish(
+        fig, axes, f"ILS approach: deviations against +/-1 dot (shown to +/-{DOTS_SHOWN:g})"
+    )
+
+
+def figure_controls(th: TimeHistory) -> str | None:
+    """Pilot inceptors, surface commands and positions, VSS state."""
+    pilot = [n for n in th.names if n.startswith("pilot/")]
+    surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
+    vss = [n for n in th.names if n.startswith("vss/")]
+    n_axes = len(pilot) + len(surf) + (1 if vss else 0)
+    if n_axes == 0:
+        return None
+    fig, axes = _stack(n_axes, 1.3)
+    i = 0
+    for n in pilot:
+        _plot(axes[i], th.t_s, th[n], color="#9467bd", lw=1.0)
+        axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
+        i += 1
+    for s in surf:
+        for suffix, style in (
+            ("_cmd_deg", {"lw": 1.0, "label": "command"}),
+            ("_deg", {"lw": 1.0, "ls": "--", "label": "position"}),
+        ):
+            if f"surfaces/{s}{suffix}" in th:
+                _plot(axes[i], th.t_s, th[f"surfaces/{s}{suffix}"], **style)
+        axes[i].set_ylabel(f"{s}, deg", fontsize=8)
+        axes[i].legend(loc="best", fontsize=7)
+        i += 1
+    if vss:
+        for n in vss:
+            _plot(axes[i], th.t_s, th[n], lw=1.0, label=n.split("/", 1)[1])
+        axes[i].set_ylabel("VSS", fontsize=8)
+        axes[i].legend(loc="best", fontsize=7)
+    for ax in axes:
+        _decorate(ax, th)
+    return _finish(fig, axes, "Control activity")
+
+
+# ---------------------------------------------------------------- HTML
+
+
+def _fmt(v: Any, digits: int = 4) -> str:
+    if v is None:
+        return "&ndash;"
+    if isinstance(v, bool):
+        return "pass" if v else "FAIL"
+    if isinstance(v, float):
+        return "&ndash;" if not math.isfinite(v) else f"{v:.{digits}g}"
+    return html.escape(str(v))
+
+
+def _verdict_cell(v: bool | None) -> str:
+    if v is None:
+        return '<td class="na">&ndash;</td>'
+    return '<td class="pass">pass</td>' if v else '<td class="fail">FAIL</td>'
+
+
+def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The verdict table: metric, value, unit, CAL bar, Part 60 bar, verdicts, sources."""
+    if not rows:
+        return '<p class="na">No verdicts: the history has no model-following signals.</p>'
+    out = [
+        '<table class="verdicts"><thead><tr><th>metric</th><th>value</th><th>unit</th>'
+        "<th>CAL bar</th><th>vs CAL</th><th>Part 60 bar</th><th>vs Part 60</th>"
+        "<th>verdict</th><th>sources and notes</th></tr></thead><tbody>"
+    ]
+    for r in rows:
+        notes = "; ".join(
+            html.escape(s)
+            for s in (
+                f"CAL: {r.get('source_cal')}" if r.get("source_cal") else "",
+                f"Part 60: {r.get('source_part60')}" if r.get("source_part60") else "",
+                r.get("note", ""),
+            )
+            if s
+        )
+        out.append(
+            f"<tr><td><code>{html.escape(r['metric'])}</code></td><td>{_fmt(r['value'])}</td>"
+            f"<td>{html.escape(str(r['unit']))}</td><td>{_fmt(r['bar_cal'])}</td>"
+            f"{_verdict_cell(r.get('passed_cal'))}<td>{_fmt(r['bar_part60'])}</td>"
+            f"{_verdict_cell(r.get('passed_part60'))}{_verdict_cell(r.get('passed'))}"
+            f'<td class="src">{notes}</td></tr>'
+        )
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> str:
+    judged = {r["metric"] for r in rows}
+    skip = {"complete", "verdicts_failed"}
+    others = {
+        k: v
+        for k, v in metrics.items()
+        if k not in judged and k not in skip and not isinstance(v, Mapping | list)
+    }
+    if not others:
+        return ""
+    body = "".join(
+        f"<tr><td><code>{html.escape(k)}</code></td><td>{_fmt(v)}</td></tr>"
+        for k, v in others.items()
+    )
+    return f"<h2>All metrics</h2><table class='plain'><tbody>{body}</tbody></table>"
+
+
+def table_i_rows(
+    table_i: Mapping[str, Any], tolerances: Mapping[str, Any] | None = None
+) -> list[dict[str, Any]]:
+    """Rows of a seed 001 Table I style comparison: calculated, matched by vsim, by CAL.
+
+    Parameters
+    ----------
+    table_i : mapping
+        ``{"vsim": {param: value}, "tau_r_target_s": 1.4 | 1.0 | 0.6,
+        "calculated": {param: value} (optional, default Table I's)}``; parameter
+        names as in ``models/tolerances.toml`` ``[table_i.calculated]``.
+    tolerances : mapping, optional
+        From :func:`vsim.metrics.load_tolerances`.
+
+    Returns
+    -------
+    list of dict
+        ``parameter, label, calculated, vsim, cal`` (None where not given).
+    """
+    from vsim.metrics import load_tolerances
+
+    tol = tolerances if tolerances is not None else load_tolerances()
+    ref = tol.get("table_i", {})
+    calculated = dict(ref.get("calculated", {}))
+    calculated.update(table_i.get("calculated", {}) or {})
+    vsim_vals = table_i.get("vsim", {}) or {}
+    cal: dict[str, Any] = {}
+    target = table_i.get("tau_r_target_s")
+    cols = ref.get("columns_tau_r_s", [])
+    if target is not None and cols:
+        j = int(np.argmin([abs(float(target) - c) for c in cols]))
+        for k, vals in ref.get("matched", {}).items():
+            cal[k] = vals[j]
+        if "t2_spiral_s_min" in cal:
+            cal["t2_spiral_s"] = f"{cal.pop('t2_spiral_s_min'):g}-{cal.pop('t2_spiral_s_max'):g}"
+    rows = []
+    for key, label in TABLE_I_LABELS:
+        if key in calculated or key in vsim_vals or key in cal:
+            rows.append(
+                {
+                    "parameter": key,
+                    "label": label,
+                    "calculated": calculated.get(key),
+                    "vsim": vsim_vals.get(key),
+                    "cal": cal.get(key),
+                }
+            )
+    return rows
+
+
+def _table_i_html(rows: Sequence[Mapping[str, Any]], target: Any) -> str:
+    head = (
+        "<h2>Lateral-directional match (as seed 001 Table I)</h2>"
+        "<table class='verdicts'><thead><tr><th>parameter</th><th>calculated (C-5A model)</th>"
+        "<th>matched by vsim</th>"
+        f"<th>matched by CAL in flight (tau_R = {_fmt(target)} s)</th></tr></thead><tbody>"
+    )
+    body = "".join(
+        f"<tr><td>{html.escape(r['label'])}</td><td>{_fmt(r['calculated'])}</td>"
+        f"<td>{_fmt(r['vsim'])}</td><td>{_fmt(r['cal'])}</td></tr>"
+        for r in rows
+    )
+    return head + body + "</tbody></table><p class='src'>CAL columns: seed 001 Table I.</p>"
+
+
+_CSS = """
+body{font-family:system-ui,Helvetica,Arial,sans-serif;margin:1.5em auto;max-width:1100px;color:#222}
+h1{font-size:1.4em} h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;margin:.5em 0;font-size:.88em}
+td,th{border:1px solid #bbb;padding:.25em .5em;vertical-align:top}
+th{background:#eee} td.pass{background:#dff0d8;color:#1d5e1d;font-weight:bold}
+td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
+td.src{font-size:.8em;color:#555;max-width:30em} .banner{padding:.8em 1em;margin:1em 0;
+border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
+.ok{border-color:#1d5e1d;background:#e4f3e4}
+img{max-width:100%;border:1px solid #ddd;margin:.4em 0} .caption{font-size:.85em;color:#555}
+"""
+
+
+def build_report(
+    th: TimeHistory,
+    out_dir: str | Path,
+    *,
+    metrics: Mapping[str, Any],
+    rows: Sequence[Mapping[str, Any]],
+    case: str | None = None,
+    table_i: Mapping[str, Any] | None = None,
+    path: str | Path | None = None,
+) -> Path:
+    """Write the self-contained HTML report of one run.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        The run (complete or stopped).
+    out_dir : path
+        Folder; the file is ``out_dir/report.html`` unless ``path`` is given.
+    metrics : mapping
+        Flat metrics (:func:`vsim.metrics.following_metrics` and others).
+    rows : sequence of dict
+        Verdict rows (:func:`vsim.metrics.make_row`), shown first.
+    case : str, optional
+        Test-input case the CAL bars were chosen for.
+    table_i : mapping, optional
+        Lateral match summary for the Table I section (:func:`table_i_rows`);
+        default ``th.meta["table_i"]``.
+    path : path, optional
+        Exact file to write.
+
+    Returns
+    -------
+    Path
+    """
+    from vsim.metrics import all_passed, load_tolerances
+
+    target = Path(path) if path is not None else Path(out_dir) / REPORT_FILE
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tol = load_tolerances()
+    title = html.escape(Path(str(th.meta.get("scenario", "run"))).stem)
+    parts = [
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>vsim report: {title}</title>"
+        f"<style>{_CSS}</style></head><body>"
+    ]
+    parts.append(f"<h1>vsim model-following report: {title}</h1>")
+    stop_s = float(th.t_s[-1]) if len(th) else 0.0
+    if not th.complete:
+        parts.append(
+            f"<div class='banner' id='incomplete'>RUN INCOMPLETE: stopped at t = {stop_s:.2f} s"
+            f" &mdash; {html.escape(th.failure or 'no reason recorded')}. "
+            "Figures and metrics cover "
+            f"0 to {stop_s:.2f} s only.</div>"
+        )
+    overall = all_passed(rows)
+    if overall is not None:
+        cls = "banner ok" if overall and th.complete else "banner"
+        word = "every bar met" if overall else "one or more bars not met"
+        parts.append(f"<div class='{cls}' id='overall'>Verdict: {word}.</div>")
+    parts.append(
+        "<h2>Verdicts</h2><p class='caption'>Test input case: "
+        f"<b>{html.escape(case or 'not stated')}</b>"
+        " (selects CAL's bar; none without a case). Bars: models/tolerances.toml. Mismatch = "
+        "model minus host over the engaged part of the run "
+        f"({_fmt(metrics.get('engaged_from_s'))} to {_fmt(metrics.get('engaged_to_s'))} s).</p>"
+    )
+    parts.append(verdict_table_html(rows))
+    parts.append(_other_metrics_html(metrics, rows))
+
+    ti = table_i if table_i is not None else th.meta.get("table_i")
+    if isinstance(ti, Mapping) and ti.get("vsim"):
+        parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s")))
+
+    bar = None
+    if case:
+        bar = tol["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
+    figures = (
+        (
+            "Pitch following",
+            figure_pitch_following(th, bar),
+            "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
+        ),
+        (
+            "Responses not followed (Fig. 11)",
+            figure_fig11(th),
+            "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
+            "lift-curve slope (seed 001 Sec. 2).",
+        ),
+        ("Lateral-directional responses", figure_lateral(th), "Model vs host, surfaces beneath."),
+        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot."),
+        (
+            "Control activity",
+            figure_controls(th),
+            "Pilot inceptors, surface command and position, VSS.",
+        ),
+    )
+    for name, png, caption in figures:
+        if png is None:
+            continue
+        slug = name.split(" (")[0].lower().replace(" ", "-")
+        parts.append(
+            f"<h2 id='{slug}'>{html.escape(name)}</h2><p class='caption'>{html.escape(caption)}</p>"
+            f"<img class='figure' alt='{html.escape(name)}' src='data:image/png;base64,{png}'>"
+        )
+
+    if th.events or not th.complete:
+        parts.append(
+            "<h2>Events</h2><table class='plain'><thead><tr><th>t, s</th><th>kind</th>"
+            "<th>message</th></tr></thead><tbody>"
+        )
+        parts += [
+            f"<tr><td>{e.t_s:.2f}</td><td>{html.escape(e.kind)}</td><td>{html.escape(e.message)}</td></tr>"
+            for e in th.events
+        ]
+        if not th.complete:
+            parts.append(
+                f"<tr><td>{stop_s:.2f}</td><td>stopped</td>"
+                f"<td>{html.escape(th.failure or '')}</td></tr>"
+            )
+        parts.append("</tbody></table>")
+
+    parts.append("<h2>Run</h2><table class='plain'><tbody>")
+    meta_rows = dict(th.meta)
+    meta_rows.update(
+        {
+            "complete": th.complete,
+            "samples": len(th),
+            "end_s": stop_s,
+            "report_written_by": f"vsim {__version__}",
+        }
+    )
+    parts += [
+        f"<tr><td>{html.escape(str(k))}</td><td>{_fmt(v)}</td></tr>" for k, v in meta_rows.items()
+    ]
+    parts.append("</tbody></table></body></html>")
+
+    tmp = target.with_name(target.name + ".part")
+    tmp.write_text("".join(parts), encoding="utf-8")
+    tmp.replace(target)
+    return target
