@@ -92,6 +92,7 @@ class RunOutcome:
     error: str | None = None
     wall_s: float = 0.0
     skipped: bool = False
+    peak_rss_mb: float = 0.0
 
 
 def _fail(path: Path, key: str, message: str) -> ConfigError:
@@ -263,8 +264,20 @@ def execute_run(
             spec.run_id, "failed", asdict(spec), {}, f"{type(exc).__name__}: {exc}"
         )
     outcome.wall_s = time.perf_counter() - t0
+    outcome.peak_rss_mb = _peak_rss_mb()
     _write_status(folder, outcome)
     return outcome
+
+
+def _peak_rss_mb() -> float:
+    """Peak resident memory of this (worker) process so far, MiB."""
+    try:
+        import resource
+
+        kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+        return kib / 1024.0 if sys.platform != "darwin" else kib / 2**20
+    except (ImportError, OSError):
+        return float("nan")
 
 
 def run_scenario_spec(spec: RunSpec, run_dir: Path) -> dict:

@@ -16,12 +16,15 @@ from vsim.errors import VsimError
 
 # name -> (module, one-line help). Keep in the order a new user meets them.
 COMMANDS: dict[str, tuple[str, str]] = {
+    "run": ("vsim.commands.run", "run one scenario file: history, metrics, recording and report"),
     "campaign": ("vsim.commands.campaign", "run a campaign matrix on Dask, resumable, summarized"),
     "report": ("vsim.commands.report", "rebuild a run's report, metrics, recording from history"),
     "view": ("vsim.commands.view", "open a run's recording in the Rerun Viewer (or say how)"),
     "modes": ("vsim.commands.modes", "modes of the C-5A linear models (Table II/III configs)"),
     "hq": ("vsim.commands.hq", "MIL-F-8785C Levels of C-5A configurations vs pilot ratings"),
     "ryan92": ("vsim.commands.ryan92", "Ryan 92 VTOL: case and hover modes, hover pitch damper"),
+    "calibrate": ("vsim.commands.calibrate", "design and flight-verify the lateral feedback gains"),
+    "host": ("vsim.commands.host", "trim the JSBSim host (B26 ...): trim, modes, L_alpha vs C-5A"),
 }
 
 

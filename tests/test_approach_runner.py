@@ -1,0 +1,93 @@
+"""The ILS task through the runner: pilot slot, wind, events, disengage, the bar on the B-26."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsim import runner
+from vsim.approach import WindSpec, approach_metrics, ils_bar
+from vsim.cli import main
+from vsim.scenario import load_scenario
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def _feedback_law_registered() -> None:
+    # the lateral helper's response-feedback law fills the runner's lateral slot;
+    # register it here too in case the registry line is not in yet
+    from vsim import feedback
+
+    runner.LATERAL_LAWS.setdefault("feedback", feedback.feedback_law_factory)
+
+
+def _linear(name: str, **kw):
+    """A scenario on the python-control host: direct lateral law, steady wind only."""
+    sc = load_scenario(SCENARIOS / name, aircraft="linear", **kw)
+    return replace(sc, lat=replace(sc.lat, law="direct"),
+                   wind=WindSpec(speed_kt=10.0, from_deg=20.0), recording=False, report=False)
+
+
+def test_flare_pass_through_the_runner_on_the_linear_host():
+    th = runner.run(_linear("ils_flare.toml"))
+    assert th.complete, th.failure
+    for name in ("ils/gs_dev_dots", "ils/loc_dev_dots", "ils/gs_dev_ft", "ils/loc_dev_ft",
+                 "ils/phase", "ils/dist_to_threshold_ft", "pilot/theta_cmd_deg"):
+        assert name in th
+    kinds = [e.kind for e in th.events]
+    assert "decision_height" in kinds and "flare" in kinds and "touchdown" in kinds
+    assert th.t_s[-1] < 120.0  # the run ends at touchdown, not at duration_s
+    m = approach_metrics(th)
+    assert m["gs_dev_max_dots"] < 1.0 and m["loc_dev_max_dots"] < 1.0
+    assert th.meta["pilot"]["pitch_crossover_rad_s"] > 0
+    # the logged world frame and the stored ILS agree: the run starts 2 NM out on course
+    from vsim.ils import IlsGeometry, read_ils
+
+    geom = IlsGeometry(**th.meta["ils"])
+    r = read_ils(geom, th["world/north_ft"][0], th["world/east_ft"][0], th["world/h_ft"][0])
+    assert float(r.x_ft) == pytest.approx(12150.0, abs=5.0)
+    assert abs(float(r.gs_dev_ft)) < 1.0
+
+
+def test_safety_pilot_disengages_at_the_flare():
+    sc = _linear("ils_flare.toml")
+    sc = replace(sc, task=replace(sc.task, disengage_at_flare=True))
+    th = runner.run(sc)
+    flare = th.events_of("flare")[0].t_s
+    dis = th.events_of("disengage")
+    assert dis and dis[0].t_s == pytest.approx(flare)
+    k = int(np.searchsorted(th.t_s, flare))
+    assert th["vss/engaged"][k - 1] == 1.0 and th["vss/engaged"][k + 1] == 0.0
+    assert approach_metrics(th)["disengaged_before_flare"] is False
+
+
+def test_runner_is_deterministic_for_a_seed():
+    a = approach_metrics(runner.run(_linear("ils_flare.toml", seed=3, duration_s=60.0)))
+    b = approach_metrics(runner.run(_linear("ils_flare.toml", seed=3, duration_s=60.0)))
+    assert a == b
+
+
+def test_vsim_run_reports_a_schema_error_in_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[scenario]\n[task]\nflare_hight_ft = 40.0\n')
+    assert main(["run", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "bad.toml" in err and "flare_hight_ft" in err and "allowed" in err
+    assert len(err.splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
+    """Config F/T, 18 kt gusting 30: both needles within 1 dot OM to 200 ft, no early disengage."""
+    _feedback_law_registered()
+    sc = load_scenario(SCENARIOS / "ils_standard.toml")
+    assert (sc.aircraft, sc.long.config, sc.lat.config) == ("B26", "F", "T")
+    th = runner.run(replace(sc, recording=False, report=False))
+    assert th.complete, th.failure
+    m = approach_metrics(th)
+    assert ils_bar(m) == [], ils_bar(m)
+    assert m["phase_reached"] in ("flare", "touchdown")
+    assert 240.0 < m["events"]["decision_height"] < 420.0  # about six minutes of approach

@@ -1,0 +1,158 @@
+"""Gain design of the lateral response feedback on linear models (vsim/calibration.py).
+
+The host is the linear B-26-like stand-in (vsim/linear_host.py); the targets
+are the C-5A configurations of seed 001 Table III (vsim/lateral.py). The
+designed loop is checked by closing it again with python-control and naming
+its modes with vsim.modes, independently of the design's own code.
+"""
+
+import math
+import shutil
+
+import control as ct
+import numpy as np
+import pytest
+
+from vsim import calibration as cal
+from vsim.errors import DesignError
+from vsim.flight import FlightCondition
+from vsim.linear_host import LinearHost
+from vsim.modes import find_mode, lateral_modes
+from vsim.sensors import SensorSpec
+
+DEG = math.pi / 180.0
+
+
+@pytest.fixture(scope="module")
+def host_lin():
+    h = LinearHost()
+    h.trim(FlightCondition())
+    return h.linearize()
+
+
+def _closed_loop_python_control(full, gains, spec):
+    """Host + sensors + static gains closed by ct.feedback; states renamed for vsim.modes."""
+    P = full[["beta_rad", "p_rad_s", "r_rad_s", "phi_rad"], ["aileron_cmd_rad", "rudder_cmd_rad"]]
+    lag = [spec.vane_tau_s, spec.gyro_tau_s, spec.gyro_tau_s]
+    sens = ct.append(*[ct.tf2ss(ct.tf(1, [tau, 1])) for tau in lag], ct.ss([], [], [], [[1]]))
+    g = gains
+    K = np.array([[g.ka_beta, g.ka_p, g.ka_r, 0.0], [g.kr_beta, g.kr_p, g.kr_r, 0.0]])
+    cl = ct.feedback(P, ct.series(sens, ct.ss([], np.zeros((0, 4)), np.zeros((2, 0)), K)), sign=1)
+    cl = cl * ct.ss([], [], [], np.array([[g.ga, 0.0], [g.gr_a, g.gr]]))
+    names = list(full.state_labels) + [f"sensor_{i}" for i in range(cl.nstates - full.nstates)]
+    return ct.ss(
+        cl.A,
+        cl.B,
+        cl.C,
+        cl.D,
+        states=names,
+        inputs=["aileron_cmd", "rudder_cmd"],
+        outputs=["beta_rad", "p_rad_s", "r_rad_s", "phi_rad"],
+    )
+
+
+# N (tau_R 0.6 s, (pb/2u)_max 0.22) saturates the stand-in's 20 deg rudder in the full-wheel
+# roll (the C-5A's large adverse sideslip against the stand-in's weathercock stability)
+@pytest.mark.parametrize(
+    "config", ["T", "O", pytest.param("X", marks=pytest.mark.slow),
+               pytest.param("R", marks=pytest.mark.slow)])
+def test_design_reproduces_the_target_modes(host_lin, config):
+    plant = cal.plant_from_linearization(host_lin, 20 * DEG, 20 * DEG, "linear")
+    model = cal.target_model(config)
+    spec = SensorSpec()
+    design = cal.design_gains(plant, model, spec)
+    target = {
+        m.name: m for m in lateral_modes(__import__("vsim.lateral").lateral.c5a_lateral(config))
+    }
+    got = lateral_modes(_closed_loop_python_control(host_lin, design.gains, spec))
+    dr, roll, spiral = (find_mode(got, n) for n in ("dutch_roll", "roll", "spiral"))
+    # the bar (tracker issue 5), with room to spare on the linear model
+    assert dr.zeta == pytest.approx(target["dutch_roll"].zeta, abs=0.002)
+    assert dr.period_s == pytest.approx(target["dutch_roll"].period_s, rel=0.006)
+    assert roll.tau_s == pytest.approx(target["roll"].tau_s, rel=0.01)
+    assert spiral.t_double_s == pytest.approx(target["spiral"].t_double_s, rel=0.03)
+    assert dr.extra["phi_beta_ratio"] == pytest.approx(
+        target["dutch_roll"].extra["phi_beta_ratio"], rel=0.01
+    )
+    assert dr.extra["phi_beta_phase_deg"] == pytest.approx(
+        target["dutch_roll"].extra["phi_beta_phase_deg"], abs=1.0
+    )
+    # roll power: the design's predicted (pb/2u)_max is the Table III figure for the config
+    from vsim.c5a import lat_config
+
+    assert design.predicted["pb2u_max"] == pytest.approx(lat_config(config).pb2u_max, rel=0.01)
+
+
+def test_design_error_names_the_saturated_gain(host_lin):
+    # 1 deg of host aileron cannot give config T's (pb/2u)_max = 0.22 (seed 001 Table III)
+    plant = cal.plant_from_linearization(host_lin, 1.0 * DEG, 20 * DEG, "weak_ailerons")
+    with pytest.raises(DesignError, match=r"aileron saturated by gain .*ga \(delta_a/delta_AS\)"):
+        cal.design_gains(plant, cal.target_model("T"))
+
+
+def test_design_error_names_a_saturated_feedback_gain(host_lin):
+    # with a 2 deg rudder the feedback cannot reshape the host's yawing moments
+    plant = cal.plant_from_linearization(host_lin, 20 * DEG, 2.0 * DEG, "weak_rudder")
+    with pytest.raises(DesignError, match=r"rudder saturated by gain kr_(beta|p|r) \(delta_r/"):
+        cal.design_gains(plant, cal.target_model("T"))
+
+
+def test_bar_errors_and_part60_verdicts():
+    t = {
+        "zeta_d": 0.16,
+        "period_d_s": 8.4,
+        "tau_r_s": 1.0,
+        "spiral_t2_s": 22.5,
+        "phi_beta_ratio": 1.2,
+        "phi_beta_phase_deg": 68.0,
+        "pb2u_max": 0.22,
+        "omega_n_d_rad_s": 0.757,
+    }
+    assert cal.bar_error("zeta_d", 0.17, 0.16) == pytest.approx(1.0)
+    assert cal.bar_error("period_d_s", 8.4 * 1.03, 8.4) == pytest.approx(1.0)
+    assert cal.bar_error("phi_beta_phase_deg", -179.0, 179.0) == pytest.approx(0.4)
+    assert all(cal.within_bar(t, t).values())
+    v = cal.part60_verdicts(t, t)
+    assert all(x["pass"] for x in v.values())
+    # 14 CFR Part 60 Table A2A 2.d.7: +/-0.5 s or 10 % period -> 1 s off on 8.4 s fails
+    bad = dict(t, period_d_s=9.4)
+    assert not cal.part60_verdicts(bad, t)["2.d.7_dutch_roll_period"]["pass"]
+    # 2.d.2: +/-10 % or +/-2 deg/s roll rate
+    assert not cal.part60_verdicts(dict(t, pb2u_max=0.19), t)["2.d.2_roll_rate"]["pass"]
+
+
+def test_cache_round_trip(tmp_path, monkeypatch):
+    from vsim.paths import models_dir
+
+    shutil.copytree(models_dir(), tmp_path / "models")
+    monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
+    g = cal.LateralGains(0.3, -0.4, -0.3, 0.01, 0.1, 1.2, 0.2, -0.3, 0.05)
+    res = cal.Calibration(
+        "T", "testhost", g, {k: 1.0 for k in cal.BAR}, {k: 1.01 for k in cal.BAR}, {}, {}, 2, True
+    )
+    path = cal.save_cached(res, {"host": "testhost", "condition": {"vt_fps": 206.0}})
+    assert path == tmp_path / "models" / "gains" / "testhost.toml"
+    assert cal.load_cached("testhost", "T") == g
+    assert cal.load_cached("testhost", "N") is None
+    text = path.read_text()
+    assert "date = " in text and "[config.T.inputs]" in text
+
+
+def test_saturation_report_names_the_gains_that_clipped():
+    from vsim.feedback import SIGNAL_NAMES
+    from vsim.history import TimeHistory
+
+    t = np.arange(0, 2.0, 0.01)
+    sig = {n: np.zeros_like(t) for n in SIGNAL_NAMES}
+    sig["vss/aileron_saturated"] = (t >= 1.0).astype(float)
+    sig["vss/aileron_ff_deg"] = np.full_like(t, -10.0)
+    sig["vss/p_sensed_deg_s"] = np.where(t >= 0.5, 20.0, 0.0)
+    g = cal.LateralGains(ga=0.5, ka_p=-0.4)
+    res = cal.Calibration("U", "B26", g, {}, {}, {}, {}, 4, False,
+                          {"full_wheel_step": TimeHistory(t, sig)})
+    msg = cal.saturation_report(res)
+    # ka_p * p = -0.4 s * 20 deg/s = -8 deg at the first clipped sample, ga's share -10 deg
+    assert "aileron saturated for 1.0 s in full_wheel_step" in msg
+    assert "ga (delta_a/delta_AS) -10.0 deg, ka_p (delta_a/p) -8.0 deg" in msg
+    sig["vss/aileron_saturated"][:] = 0.0
+    assert cal.saturation_report(res) is None

@@ -1,0 +1,43 @@
+"""Lateral figure scenarios (seed 001 Figures 15-20) with the response-feedback law.
+
+Figures 15-19 compare the host's recorded responses with the C-5A model driven
+by the same inputs. Matching the modes (the bar) does not make the time
+histories identical: the feedback cannot change the host's side-force
+equation (Y_beta, the alpha0 kinematics), so the residues differ. The B26
+tests bound the mismatch at a quarter of each response's peak; the roll-power
+test (Figure 20) holds the bar itself.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from vsim.calibration import run_lateral_scenario
+from vsim.paths import scenarios_dir
+from vsim.scenario import load_scenario
+
+
+def _scenario(name, aircraft, **lat):
+    s = load_scenario(scenarios_dir() / name, aircraft=aircraft)
+    return dataclasses.replace(s, lat=dataclasses.replace(s.lat, gains="design", **lat))
+
+
+def test_roll_power_and_bank_in_1_s_fig_20(tmp_path):
+    th, m = run_lateral_scenario(
+        _scenario("lat_fig20_roll_power.toml", "linear", config="P"), tmp_path)
+    # seed 001 Table III: configuration P has (pb/2u)_max = 0.14
+    assert m["model_pb2u_max"] == pytest.approx(0.14, rel=0.01)
+    assert m["host_pb2u_max"] == pytest.approx(m["model_pb2u_max"], rel=0.05)
+    assert m["host_phi_1s_deg"] == pytest.approx(m["model_phi_1s_deg"], rel=0.15)
+    assert "lat_model/p_deg_s" in th and (tmp_path / "metrics.json").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["lat_fig18_19_rudder.toml", "lat_fig15_17_aileron.toml"])
+def test_b26_responses_follow_the_model_figs_15_19(name):
+    th, m = run_lateral_scenario(_scenario(name, "B26"))
+    for q in ("beta_deg", "p_deg_s", "r_deg_s"):
+        peak = np.max(np.abs(th[f"lat_model/{q}"]))
+        assert peak > 0.5, q
+        assert m[f"lat_{q}_error_max"] < 0.25 * peak, q

@@ -1,0 +1,77 @@
+"""Pitch-angle model-following law: automatic gains and the model-based feedforward."""
+
+import control as ct
+import numpy as np
+import pytest
+
+from vsim.errors import DesignError
+from vsim.flight import FlightCondition
+from vsim.following import (
+    design_feedforward,
+    design_pitch_gains,
+    loop_at_elevator,
+    pitch_plant,
+)
+from vsim.linear_host import LinearHost
+from vsim.longitudinal import c5a_longitudinal
+
+
+@pytest.fixture(scope="module")
+def host_lin():
+    h = LinearHost()
+    h.trim(FlightCondition())
+    return h.linearize()
+
+
+def test_gains_meet_margins_checked_independently(host_lin):
+    dt = 1.0 / 120.0
+    g = design_pitch_gains(host_lin, dt)
+    assert g.k_theta < 0 and g.k_q < 0  # nose-up error -> trailing edge up
+    assert g.phase_margin_deg >= 45.0 and g.gain_margin_db >= 6.0
+    # recompute crossover and phase margin from the frequency response by brute force,
+    # with the delay as an exact exp(-s T) instead of the design's Pade approximant
+    plant = pitch_plant(host_lin)
+    w = np.geomspace(0.1, 200.0, 20000)
+    resp = np.array([complex(v) for v in
+                     (g.k_theta * plant[0, 0](1j * w) + g.k_q * plant[1, 0](1j * w))])
+    resp = resp * np.exp(-1j * w * g.delay_s)
+    k = np.argmin(np.abs(np.abs(resp) - 1.0))
+    assert w[k] == pytest.approx(g.crossover_rad_s, rel=0.02)
+    pm = 180.0 + np.degrees(np.angle(resp[k]))
+    assert pm == pytest.approx(g.phase_margin_deg, abs=1.0)
+    # closed loop stable: linear host plus law (without delay) has no root in the RHP
+    # (the altitude and heading integrators the elevator cannot move stay at 0)
+    L = loop_at_elevator(plant, g.k_theta, g.k_q, 0.0)
+    assert np.all(np.linalg.eigvals(ct.feedback(L, 1).A).real < 1e-9)
+
+
+def test_bandwidth_cap_and_design_error(host_lin):
+    g = design_pitch_gains(host_lin, 1 / 120, max_crossover_rad_s=3.0)
+    assert g.crossover_rad_s <= 3.0 + 1e-9
+    with pytest.raises(DesignError, match="K_theta/K_q"):
+        design_pitch_gains(host_lin, 1 / 120, gain_margin_min_db=200.0)
+
+
+def test_wrong_sign_is_rejected(host_lin):
+    # a host whose elevator acts backwards gets positive gains from the same search
+    flipped = ct.ss(host_lin.A, -np.asarray(host_lin.B), host_lin.C, host_lin.D,
+                    states=host_lin.state_labels, inputs=host_lin.input_labels,
+                    outputs=host_lin.output_labels)
+    g = design_pitch_gains(flipped, 1 / 120)
+    assert g.k_theta > 0 and g.k_q > 0
+
+
+@pytest.mark.parametrize("config", ["K", "BASE", "F"])
+def test_feedforward_inverts_host(host_lin, config):
+    # G_theta(jw) * FF(jw) must equal P_theta(jw) F(jw): the host's theta then is the
+    # model's theta through the properness filter F = 1/(0.03 s + 1)
+    model = c5a_longitudinal(config)
+    ff = design_feedforward(model, host_lin, filter_tau_s=0.03)
+    g = pitch_plant(host_lin)[0, 0]
+    for w in (0.05, 0.3, 1.0, 4.0):
+        s = 1j * w
+        for j in range(2):
+            lhs = complex(g(s)) * complex(ff[0, j](s))
+            rhs = complex(model[0, j](s)) / (0.03 * s + 1.0)
+            assert lhs == pytest.approx(rhs, rel=1e-6, abs=1e-12)
+    assert np.all(np.linalg.eigvals(ff.A).real < 0)

@@ -1,0 +1,156 @@
+"""The pilot model: crossover-model loop design, adaptation, delay, remnant."""
+
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from vsim import c5a
+from vsim.feel import elevator_feel
+from vsim.lateral import c5a_lateral, delta_a_max_rad
+from vsim.longitudinal import c5a_longitudinal
+from vsim.pilot import (
+    WHEEL_LIMIT_DEG,
+    Command,
+    Pilot,
+    PilotParams,
+    adapt_gains,
+    design_loop,
+    emulated_plants,
+)
+
+
+def test_design_on_k_over_s_matches_the_closed_form_crossover():
+    # McRuer's crossover model: on Y_c = K/s with no lead the open loop is
+    # (gain K/s) e^{-tau s}/(T_N s + 1); a phase margin PM puts crossover where
+    # 90 + w tau (deg) + atan(w T_N) = 180 - PM, and |L| = 1 there.
+    p = PilotParams(delay_s=0.25, nm_lag_s=0.1, phase_margin_deg=40.0, gain_margin_db=0.0)
+    k_plant = 2.0
+    plant = ct.ss(ct.tf([k_plant], [1.0, 0.0]))
+    d = design_loop(plant, p, max_crossover_rad_s=50.0, leads_s=[0.0])
+
+    def phase_left(w: float) -> float:
+        return 90.0 + math.degrees(w * 0.25 + math.atan(w * 0.1)) - (180.0 - 40.0)
+
+    wc = brentq(phase_left, 0.1, 10.0)
+    assert d.crossover_rad_s == pytest.approx(wc, rel=0.01)
+    gain = wc * math.sqrt(1 + (wc * 0.1) ** 2) / k_plant
+    assert d.gain == pytest.approx(gain, rel=0.02)
+    assert d.phase_margin_deg == pytest.approx(40.0, abs=0.5)
+
+
+def test_crossover_capped_by_the_pilots_limit():
+    p = PilotParams()
+    plant = ct.ss(ct.tf([1.0], [1.0, 0.0]))
+    d = design_loop(plant, p, max_crossover_rad_s=1.0, leads_s=[0.0])
+    assert d.crossover_rad_s <= 1.0 + 1e-6
+    assert d.crossover_rad_s == pytest.approx(1.0, rel=0.02)
+
+
+def _plants(long_name: str, lat_name: str = "T"):
+    cfg = c5a.long_config(long_name)
+    m = c5a_longitudinal(cfg)
+    feel = elevator_feel(m, cfg.stick_travel_in_per_g, cfg.stick_force_lb_per_g)
+    th, phi, lag = emulated_plants(m, c5a_lateral(lat_name), feel.rad_per_in, delta_a_max_rad())
+    return th, phi, lag, feel
+
+
+def test_sluggish_configuration_flown_at_lower_crossover_with_more_lead():
+    # Table II: 0.064 cps (I) against 0.16 cps (F); the pilot cannot cross the slow
+    # one over as high without more lead, and generating lead costs delay.
+    p = PilotParams()
+    th_f, phi_f, lag_f, _ = _plants("F")
+    th_i, phi_i, lag_i, _ = _plants("I")
+    g_f = adapt_gains(th_f, phi_f, 206.0, p, lag_f, 10.0)
+    g_i = adapt_gains(th_i, phi_i, 206.0, p, lag_i, 10.0)
+    assert g_i.pitch.crossover_rad_s < 0.8 * g_f.pitch.crossover_rad_s
+    assert g_i.pitch.lead_s >= g_f.pitch.lead_s
+    for g in (g_f, g_i):
+        assert g.pitch.phase_margin_deg >= p.phase_margin_deg - 1e-6
+        assert g.roll.phase_margin_deg >= p.phase_margin_deg - 1e-6
+        # outer loops a separation below the inner ones
+        assert g.outer_gamma_rad_s <= g.pitch.crossover_rad_s / p.loop_separation + 1e-9
+        assert g.outer_track_rad_s <= g.roll.crossover_rad_s / p.loop_separation + 1e-9
+
+
+def test_stick_gradient_changes_gain_not_crossover():
+    # J has F's dynamics with 2 in/g instead of 8 in/g (Table II): same loop, 4x less stick
+    p = PilotParams()
+    th_f, *_ = _plants("F")
+    th_j, *_ = _plants("J")
+    d_f = design_loop(th_f, p, p.max_crossover_pitch_rad_s)
+    d_j = design_loop(th_j, p, p.max_crossover_pitch_rad_s)
+    assert d_j.crossover_rad_s == pytest.approx(d_f.crossover_rad_s, rel=1e-3)
+    assert d_j.gain == pytest.approx(d_f.gain / 4.0, rel=1e-3)
+
+
+def test_long_roll_time_constant_flown_at_lower_roll_crossover():
+    # Table III: N (tau_R 0.6 s) against O (1.4 s)
+    p = PilotParams()
+    _, phi_n, _, _ = _plants("F", "N")
+    _, phi_o, _, _ = _plants("F", "O")
+    d_n = design_loop(phi_n, p, p.max_crossover_roll_rad_s)
+    d_o = design_loop(phi_o, p, p.max_crossover_roll_rad_s)
+    assert d_o.crossover_rad_s < d_n.crossover_rad_s
+
+
+def _pilot(seed: int = 0, **kw) -> Pilot:
+    th, phi, lag, feel = _plants("F")
+    p = PilotParams(seed=seed, **kw)
+    g = adapt_gains(th, phi, 206.0, p, lag, 10.0)
+    return Pilot(g, p, 0.01, feel.lb_per_in, 0.5)
+
+
+def _obs(theta_deg: float = 5.0, phi_deg: float = 0.0) -> dict[str, float]:
+    return {"theta_rad": math.radians(theta_deg), "phi_rad": math.radians(phi_deg),
+            "beta_rad": 0.0, "vt_fps": 206.0, "h_dot_fps": 0.0, "n_z_g": 0.0,
+            "track_deg": 0.0, "q_rad_s": 0.0, "p_rad_s": 0.0}
+
+
+def test_pilot_acts_only_after_his_delay():
+    quiet = dict(remnant_force_lb=0.0, remnant_stick_in=0.0, remnant_wheel_lb=0.0)
+    pl = _pilot(**quiet)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=10.0)
+    wheel = [pl.step(_obs(), cmd).wheel_deg for _ in range(60)]
+    # effective delay 0.25 s + lead cost: nothing before 25 steps of 0.01 s
+    assert np.all(np.abs(wheel[:25]) < 1e-12)
+    assert wheel[-1] > 1.0  # then right wheel for a right bank command
+
+
+def test_wheel_held_inside_its_stops():
+    pl = _pilot()
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, wheel_deg=200.0)
+    assert pl.step(_obs(), cmd).wheel_deg <= WHEEL_LIMIT_DEG
+
+
+def test_remnant_is_seeded():
+    cmd = Command(h_dot_cmd_fps=-10.0, vt_cmd_fps=206.0, track_cmd_deg=5.0)
+    runs = []
+    for seed in (7, 7, 8):
+        pl = _pilot(seed=seed)
+        runs.append([pl.step(_obs(), cmd).stick_in for _ in range(200)])
+    assert runs[0] == runs[1]
+    assert runs[0] != runs[2]
+
+
+def test_lighter_spring_turns_the_same_force_remnant_into_more_stick():
+    # seed 001 Sec. 5: with light forces body motions become control inputs.
+    # Same force remnant, 7.5 lb/in (D) against 12.5 lb/in (F): 12.5/7.5 more stick.
+    quiet_loop = dict(remnant_stick_in=0.0, biodynamic_lb_per_g=0.0)
+    th, phi, lag, _ = _plants("F")
+    p = PilotParams(seed=3, **quiet_loop)
+    g = adapt_gains(th, phi, 206.0, p, lag, 10.0)
+    sticks = []
+    for lb_per_in in (12.5, 7.5):
+        pl = Pilot(g, p, 0.01, lb_per_in, 0.5)
+        obs = _obs(theta_deg=0.0)
+        pl.prev["theta_ref"] = 0.0
+        cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+        sticks.append(np.array([pl.step(obs, cmd).stick_in for _ in range(20)]))
+    # before the delay has passed the loop adds nothing: the stick is remnant alone
+    assert np.allclose(sticks[1][:20], sticks[0][:20] * 12.5 / 7.5)
+    assert np.any(np.abs(sticks[0]) > 0)

@@ -1,0 +1,114 @@
+"""The simulation loop on the linear host: signals, determinism, partial history, slots."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsim.history import TimeHistory
+from vsim.linear_host import LinearHost
+from vsim.runner import BASE_SIGNALS, Inceptors, run, run_scenario_to_dir
+from vsim.scenario import load_scenario
+
+SCEN = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+@pytest.fixture(scope="module")
+def forced():
+    s = load_scenario(SCEN / "long_forced_case5.toml", aircraft="linear", duration_s=10.0)
+    return s, run(s)
+
+
+def test_signals_and_meta(forced):
+    s, th = forced
+    assert th.complete and th.failure is None
+    for name in BASE_SIGNALS:
+        assert name in th and np.all(np.isfinite(th[name])), name
+    for key in ("scenario", "long", "lat", "aircraft", "seed", "dt_s", "vsim_version",
+                "duration_s", "gains", "input_kind", "input_end_s"):
+        assert key in th.meta
+    assert th.meta["long"] == "BASE" and th.meta["aircraft"] == "linear"
+    assert len(th) == 1201 and th.t_s[-1] == pytest.approx(10.0)
+    # engaged at trim: model and host start equal; error = model - host everywhere
+    assert th["error/theta_deg"][0] == pytest.approx(0.0, abs=1e-12)
+    for q in ("theta_deg", "alpha_deg", "vt_fps", "gamma_deg", "h_dot_fps", "n_z_g"):
+        assert np.allclose(th[f"error/{q}"], th[f"model/{q}"] - th[f"host/{q}"])
+    assert th.events_of("engage")[0].t_s == 0.0
+
+
+def test_model_elevator_is_stick_through_feel(forced):
+    _, th = forced
+    # BASE: 8 in/g, model short-period n_z per rad from the model: gearing is negative
+    gear = th.meta["feel"]["model_elevator_deg_per_in"]
+    assert gear < 0
+    assert np.allclose(th["vss/model_elevator_deg"], gear * th["pilot/stick_in"])
+    assert np.allclose(th["pilot/stick_lb"], 12.5 * th["pilot/stick_in"])  # 100/8 lb/in
+
+
+def test_same_seed_same_numbers(forced):
+    s, th = forced
+    again = run(s)
+    for name in th.names:
+        assert np.array_equal(th[name], again[name]), name
+    other = run(load_scenario(SCEN / "long_forced_case5.toml", aircraft="linear",
+                              duration_s=10.0, seed=2))
+    assert not np.allclose(th["pilot/stick_in"], other["pilot/stick_in"])
+
+
+class _FailingHost(LinearHost):
+    def step(self):
+        if self.t_s > 1.0:
+            raise RuntimeError("host blew up")
+        super().step()
+
+
+def test_failure_midway_keeps_partial_history(tmp_path):
+    s = load_scenario(SCEN / "long_step_case5.toml", aircraft="linear", duration_s=5.0)
+    th = run(s, host=_FailingHost())
+    assert not th.complete
+    assert "host blew up" in th.failure and "t = 1.0" in th.failure
+    assert 1.0 < th.t_s[-1] < 1.05
+    assert th.events_of("failure")
+    th.save(tmp_path)
+    back = TimeHistory.load(tmp_path)
+    assert not back.complete and back.failure == th.failure
+
+
+class _ThrottlePilot:
+    """A pilot-slot object: holds the stick, adds 0.1 throttle at t = 1 s."""
+
+    def __init__(self, throttle0):
+        self.throttle0 = throttle0
+        self.signals = {"note": 0.0}
+
+    def step(self, t_s, obs):
+        self.signals["note"] = t_s
+        return Inceptors(throttle=self.throttle0 + (0.1 if t_s >= 1.0 else 0.0))
+
+
+def test_pilot_slot_and_throttle_path():
+    s = load_scenario(SCEN / "long_step_case5.toml", aircraft="linear", duration_s=6.0)
+    host = LinearHost()
+    th = run(s, host=host, pilot=_ThrottlePilot(0.5))
+    assert "pilot/note" in th and th["pilot/note"][-1] == pytest.approx(6.0)
+    # Appendix I Note: the host's thrust increment over the host's mass drives the model
+    thrust = th["vss/thrust_accel_fps2"][-1]
+    assert thrust == pytest.approx(0.1 * host.ap.thrust_per_throttle_lbf / host.mass_slug,
+                                   rel=0.01)
+    # a thrust change does not change theta (following holds it) but changes the model speed
+    assert th["model/vt_fps"][-1] - th["model/vt_fps"][0] > 1.0
+    assert abs(th["error/theta_deg"]).max() < 0.01
+
+
+def test_run_to_dir_writes_history_and_metrics(tmp_path):
+    m = run_scenario_to_dir(SCEN / "long_step_case5.toml", tmp_path,
+                            {"aircraft": "linear", "duration_s": 4.0})
+    assert m["complete"] is True
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    for key in ("theta_error_max_deg", "theta_error_rms_deg", "alpha_error_max_deg",
+                "gamma_error_rms_deg", "h_dot_error_max_fps", "n_z_error_rms_g",
+                "vt_error_max_fps"):
+        assert math.isfinite(doc["metrics"][key]), key
+    assert TimeHistory.load(tmp_path).meta["aircraft"] == "linear"

@@ -1,0 +1,37 @@
+"""Run one scenario file: the host flying the C-5A model through the VSS.
+
+Writes DIR/history.npz (the time history), DIR/metrics.json (following
+errors and CAL's bars), DIR/recording.rrd and DIR/report.html. A bad
+scenario is reported as one line naming the file and key (exit 2); a run
+that stops midway keeps its partial history, marked incomplete (exit 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", help="scenario TOML file (e.g. scenarios/long_step_case5.toml)")
+    parser.add_argument("--out", required=True, help="output folder of the run")
+    parser.add_argument("--aircraft", help="host aircraft (B26, a stock JSBSim model, or linear)")
+    parser.add_argument("--long", help="longitudinal configuration letter (Table II), e.g. BASE")
+    parser.add_argument("--lat", help="lateral configuration (Table III letter or C5A)")
+    parser.add_argument("--seed", type=int, help="seed of every random source of the run")
+    parser.add_argument("--duration", type=float, help="run length, s")
+
+
+def run(args: argparse.Namespace) -> int:
+    from vsim.runner import run_scenario_to_dir
+
+    metrics = run_scenario_to_dir(
+        args.scenario,
+        args.out,
+        {"aircraft": args.aircraft, "long": args.long, "lat": args.lat, "seed": args.seed,
+         "duration_s": args.duration},
+    )
+    keys = ("theta_error_max_deg", "theta_error_rms_deg", "after_input/theta_error_max_deg")
+    shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if metrics.get(k) is not None)
+    state = "complete" if metrics.get("complete") else "INCOMPLETE"
+    print(f"{args.scenario}: {state}; {shown}; wrote {args.out}")
+    return 0 if metrics.get("complete") else 1

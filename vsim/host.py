@@ -1,0 +1,1006 @@
+"""The host airplane: a JSBSim aircraft behind one small interface.
+
+This is the only module that knows JSBSim property names; they are all in
+:data:`_P` (the table of named signals) and in :data:`_STOCK_SURFACES`.
+Everything else in vsim sees :data:`vsim.flight.MEASUREMENTS` arrays and
+servo commands in docs/conventions.md signs and units.
+
+Two kinds of aircraft load through :class:`Host`:
+
+* *native* hosts (``models/aircraft/<name>/<name>.xml``, e.g. ``B26``) whose
+  FCS implements the vsim servo interface: ``vsim/{elevator,aileron,rudder}-cmd-rad``
+  in, ``fcs/{elevator,aileron,rudder}-pos-rad`` out, both in vsim signs, with
+  electrohydraulic servo actuators in between (docs/host.md);
+* *stock* JSBSim aircraft (``c310``, ``DHC6`` ...), driven through JSBSim's
+  normalized ``fcs/*-cmd-norm`` commands. Their command scaling and surface
+  signs are probed once at load (in JSBSim's trim mode, where actuators pass
+  straight through); they have no vsim servo model.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from vsim.errors import TrimError, VsimError
+from vsim.flight import FLAP_SETTINGS, INDEX, MEASUREMENTS, FlightCondition, Trim
+from vsim.paths import models_dir
+from vsim.units import DEG2RAD, RAD2DEG
+
+# --- the table of named signals: JSBSim property strings live here only -------------
+_P: dict[str, str] = {
+    # measurements
+    "theta_rad": "attitude/theta-rad",
+    "phi_rad": "attitude/phi-rad",
+    "psi_rad": "attitude/psi-rad",
+    "q_rad_s": "velocities/q-rad_sec",
+    "p_rad_s": "velocities/p-rad_sec",
+    "r_rad_s": "velocities/r-rad_sec",
+    "alpha_rad": "aero/alpha-rad",
+    "beta_rad": "aero/beta-rad",
+    "vt_fps": "velocities/vt-fps",
+    "gamma_rad": "flight-path/gamma-rad",
+    "h_dot_fps": "velocities/h-dot-fps",
+    "nz": "accelerations/Nz",
+    "ny": "accelerations/Ny",
+    "h_ft": "position/h-sl-ft",
+    "h_agl_ft": "position/h-agl-ft",
+    "lat_rad": "position/lat-geod-rad",
+    "lon_rad": "position/long-gc-rad",
+    "earth_radius_ft": "inertial/sea-level-radius_ft",
+    "q_dot": "accelerations/qdot-rad_sec2",
+    "p_dot": "accelerations/pdot-rad_sec2",
+    "r_dot": "accelerations/rdot-rad_sec2",
+    "u_dot": "accelerations/udot-ft_sec2",
+    "v_dot": "accelerations/vdot-ft_sec2",
+    "w_dot": "accelerations/wdot-ft_sec2",
+    "u_fps": "velocities/u-fps",
+    "v_fps": "velocities/v-fps",
+    "w_fps": "velocities/w-fps",
+    "gravity": "accelerations/gravity-ft_sec2",
+    "qbar_psf": "aero/qbar-psf",
+    "rho": "atmosphere/rho-slugs_ft3",
+    "cl_squared": "aero/cl-squared",
+    "mass_slug": "inertia/mass-slugs",
+    "weight_lbf": "inertia/weight-lbs",
+    "wing_area_ft2": "metrics/Sw-sqft",
+    "thrust": "propulsion/engine[{i}]/thrust-lbs",
+    "rpm": "propulsion/engine[{i}]/engine-rpm",
+    "throttle_cmd": "fcs/throttle-cmd-norm[{i}]",
+    "throttle_pos": "fcs/throttle-pos-norm[{i}]",
+    "mixture_cmd": "fcs/mixture-cmd-norm[{i}]",
+    "advance_cmd": "fcs/advance-cmd-norm[{i}]",
+    "flap_cmd": "fcs/flap-cmd-norm",
+    "flap_deg": "fcs/flap-pos-deg",
+    "gear_cmd": "gear/gear-cmd-norm",
+    "fuel_freeze": "propulsion/fuel_freeze",
+    "set_running": "propulsion/set-running",
+    # JSBSim's own pilot/trim commands (FlightGear sense)
+    "elevator_norm": "fcs/elevator-cmd-norm",
+    "pitch_trim_norm": "fcs/pitch-trim-cmd-norm",
+    "aileron_norm": "fcs/aileron-cmd-norm",
+    "roll_trim_norm": "fcs/roll-trim-cmd-norm",
+    "rudder_norm": "fcs/rudder-cmd-norm",
+    "yaw_trim_norm": "fcs/yaw-trim-cmd-norm",
+    # native (vsim servo interface) hosts
+    "elevator_cmd_rad": "vsim/elevator-cmd-rad",
+    "aileron_cmd_rad": "vsim/aileron-cmd-rad",
+    "rudder_cmd_rad": "vsim/rudder-cmd-rad",
+    "elevator_pilot_rad": "fcs/elevator-pilot-rad",
+    "aileron_pilot_rad": "fcs/aileron-pilot-rad",
+    "rudder_pilot_rad": "fcs/rudder-pilot-rad",
+    "servo_bandwidth": "vsim/servo-bandwidth-rad_s",
+    "flap_setting": "vsim/flap-{name}-norm",
+    "elevator_pos_rad": "fcs/elevator-pos-rad",
+    "aileron_pos_rad": "fcs/aileron-pos-rad",
+    "rudder_pos_rad": "fcs/rudder-pos-rad",
+    # atmosphere
+    "wind_n": "atmosphere/wind-north-fps",
+    "wind_e": "atmosphere/wind-east-fps",
+    "wind_d": "atmosphere/wind-down-fps",
+    "wind_psi": "atmosphere/psiw-rad",
+    "ic_wind_mag": "ic/vw-mag-fps",
+    "ic_wind_dir": "ic/vw-dir-deg",
+    "turb_type": "atmosphere/turb-type",
+    "turb_severity": "atmosphere/turbulence/milspec/severity",
+    "turb_w20": "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
+    "turb_seed": "atmosphere/randomseed",
+    "terrain_ft": "position/terrain-elevation-asl-ft",
+    # initial conditions
+    "ic_h": "ic/h-sl-ft",
+    "ic_vt": "ic/vt-fps",
+    "ic_gamma": "ic/gamma-deg",
+    "ic_psi": "ic/psi-true-deg",
+    "ic_psi_rad": "ic/psi-true-rad",
+    "ic_lat": "ic/lat-geod-deg",
+    "ic_lon": "ic/long-gc-deg",
+    "ic_terrain": "ic/terrain-elevation-ft",
+    "ic_beta": "ic/beta-deg",
+    "ic_phi": "ic/phi-deg",
+    "ic_phi_rad": "ic/phi-rad",
+    "ic_theta_rad": "ic/theta-rad",
+    "ic_u": "ic/u-fps",
+    "ic_v": "ic/v-fps",
+    "ic_w": "ic/w-fps",
+    "ic_p": "ic/p-rad_sec",
+    "ic_q": "ic/q-rad_sec",
+    "ic_r": "ic/r-rad_sec",
+}
+
+# Stock aircraft: the surface-position property per channel (vsim sign found by probing).
+_STOCK_SURFACES: dict[str, tuple[str, str]] = {
+    "elevator": ("fcs/elevator-cmd-norm", "fcs/elevator-pos-rad"),
+    "aileron": ("fcs/aileron-cmd-norm", "fcs/left-aileron-pos-rad"),
+    "rudder": ("fcs/rudder-cmd-norm", "fcs/rudder-pos-rad"),
+}
+# Stock flap settings when the aircraft does not publish vsim/flap-<name>-norm.
+_STOCK_FLAPS = {"up": 0.0, "takeoff": 0.333, "approach": 0.333, "landing": 1.0}
+
+# Where CAL flew: Buffalo, NY (the trim position; only the flat-earth origin matters).
+_LAT0_DEG = 42.94
+_LON0_DEG = -78.73
+
+# What JSBSim's trim reports as untrimmable -> the control that ran out.
+_TRIM_AXIS_CONTROL = {
+    "udot": "throttle",
+    "wdot": "angle of attack (lift)",
+    "qdot": "elevator",
+    "pdot": "aileron",
+    "rdot": "rudder",
+    "vdot": "bank angle / sideslip",
+}
+
+_TWO_PI = 2.0 * math.pi
+
+# JSBSim's full-trim axes in its own order, with the residual it reads and its tolerance.
+_TRIM_RESIDUALS = {
+    "wdot": ("w_dot", 1e-3), "udot": ("u_dot", 1e-3), "qdot": ("q_dot", 1e-4),
+    "vdot": ("v_dot", 1e-3), "pdot": ("p_dot", 1e-4), "rdot": ("r_dot", 1e-4),
+}
+
+_LINEAR_STATES = (
+    "vt_fps", "alpha_rad", "theta_rad", "q_rad_s", "h_ft",
+    "beta_rad", "phi_rad", "p_rad_s", "r_rad_s", "psi_rad",
+)
+_FD_STEP = {
+    "vt_fps": 0.5, "alpha_rad": 1e-3, "theta_rad": 1e-3, "q_rad_s": 1e-3, "h_ft": 10.0,
+    "beta_rad": 1e-3, "phi_rad": 1e-3, "p_rad_s": 1e-3, "r_rad_s": 1e-3, "psi_rad": 1e-3,
+}
+_SURFACES = ("elevator", "aileron", "rudder")
+LINEAR_INPUTS = ("elevator_cmd_rad", "aileron_cmd_rad", "rudder_cmd_rad", "throttle")
+LINEAR_OUTPUTS = (
+    "theta_rad", "q_rad_s", "alpha_rad", "beta_rad", "p_rad_s", "r_rad_s", "phi_rad",
+    "psi_rad", "vt_fps", "gamma_rad", "h_dot_fps", "n_z_g", "h_ft", "thrust_lbf",
+    "elevator_rad", "aileron_rad", "rudder_rad", "q_dot_rad_s2",
+)
+
+
+def _jsbsim():
+    import jsbsim  # heavy: imported on first Host
+
+    jsbsim.FGJSBBase().debug_lvl = 0  # no banner or load chatter on stdout (a global)
+    return jsbsim
+
+
+def _flush_c_stdout() -> None:
+    """Flush C stdio (JSBSim's std::cout writes through it, buffered when not a tty)."""
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library handle on this platform
+        pass
+
+
+@contextmanager
+def _captured_stdout() -> Iterator[list[str]]:
+    """Collect what JSBSim's C++ code prints on fd 1 (banner, trim diagnostics)."""
+    lines: list[str] = []
+    try:
+        fd = os.dup(1)
+    except OSError:  # no fd 1 (embedded interpreter): let it through
+        yield lines
+        return
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        sys.stdout.flush()
+        _flush_c_stdout()
+        os.dup2(tmp.fileno(), 1)
+        try:
+            yield lines
+        finally:
+            _flush_c_stdout()
+            os.dup2(fd, 1)
+            os.close(fd)
+            tmp.seek(0)
+            lines.extend(tmp.read().decode(errors="replace").splitlines())
+
+
+def _ned_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Direction-cosine matrix from local north-east-down to body axes (3-2-1 Euler angles)."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return np.array([
+        [ct * cp, ct * sp, -st],
+        [sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct],
+        [cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct],
+    ])
+
+
+def find_aircraft(name: str) -> tuple[Path, bool]:
+    """Return (aircraft folder holding ``<name>/<name>.xml``, native) for a model name.
+
+    Looks in ``models/aircraft`` first (native vsim hosts), then JSBSim's bundled
+    aircraft. Unknown names raise a one-line :class:`VsimError` listing both places.
+    """
+    if not name or "/" in name or "\\" in name or name.startswith("."):
+        raise VsimError(f"aircraft name {name!r}: give a JSBSim model name such as B26 or c310")
+    ours = models_dir() / "aircraft"
+    stock = Path(_jsbsim().get_default_root_dir()) / "aircraft"
+    for folder, native in ((ours, True), (stock, False)):
+        if (folder / name / f"{name}.xml").is_file():
+            return folder, native
+    raise VsimError(
+        f"unknown aircraft {name!r}: no {name}/{name}.xml in {ours} or in {stock}"
+    )
+
+
+class Host:
+    """A JSBSim airplane trimmed at a flight condition and stepped at a fixed rate.
+
+    Parameters
+    ----------
+    aircraft : str
+        JSBSim model name: ``B26`` (models/aircraft) or a stock model (``c310``, ...).
+    dt_s : float
+        Integration step, s (120 Hz by default).
+    terrain_ft : float
+        Terrain elevation above sea level under the whole flight, ft; ``h_agl_ft``
+        is measured from it. Default 0 (sea level).
+
+    Notes
+    -----
+    Call :meth:`trim` before anything else. ``read`` returns a fresh array in
+    :data:`vsim.flight.MEASUREMENTS` order; ``command`` sets absolute servo
+    commands (rad, docs/conventions.md signs) and both throttles, held until
+    the next call; ``step`` advances ``dt_s``.
+    """
+
+    def __init__(self, aircraft: str = "B26", dt_s: float = 1.0 / 120.0, terrain_ft: float = 0.0):
+        if not 1e-4 <= dt_s <= 0.1:
+            raise VsimError(f"Host dt_s = {dt_s}: allowed 1e-4..0.1 s")
+        jsbsim = _jsbsim()
+        folder, native = find_aircraft(aircraft)
+        self.aircraft = aircraft
+        self.native = native
+        self.dt_s = float(dt_s)
+        self.terrain_ft = float(terrain_ft)
+        with _captured_stdout():
+            fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
+            fdm.set_debug_level(0)
+            fdm.set_aircraft_path(str(folder))
+            try:
+                ok = fdm.load_model(aircraft)
+            except jsbsim.BaseError as exc:
+                raise VsimError(f"aircraft {aircraft!r}: JSBSim could not load it: {exc}") from None
+        if not ok:
+            raise VsimError(f"aircraft {aircraft!r}: JSBSim could not load {folder / aircraft}")
+        fdm.set_dt(self.dt_s)
+        fdm.disable_output()  # stock models may ask for CSV logs in JSBSim's install folder
+        self._fdm = fdm
+        self._pm = fdm.get_property_manager()
+        self._n_engines = fdm.get_propulsion().get_num_engines()
+        self._trim: Trim | None = None
+        self._t0_s = 0.0
+        self._wind = (0.0, 0.0, 0.0)
+        self._turbulence: tuple[int, float, int, int] | None = None
+        self._nz_trim = 0.0
+        self._lat0 = self._lon0 = 0.0
+        self._radius_ft = 20925646.0
+        self._cos_lat0 = 1.0
+        self._psi_ref = 0.0
+        self._stock_gain: dict[str, tuple[float, float]] = {}
+        self._stock_sign: dict[str, float] = {}
+        self._stock_norm0 = [0.0, 0.0, 0.0]
+        self.engine_model: dict[str, float] = {}  # filled by linearize()
+        self._stock_rad0 = [0.0, 0.0, 0.0]
+        self._build_nodes()
+        if not native:
+            self._probe_stock_surfaces()
+
+    # --- property access -------------------------------------------------------------
+    def _node(self, key: str, **fmt: object):
+        path = _P[key].format(**fmt) if fmt else _P[key]
+        node = self._pm.get_node(path, True)
+        if node is None:
+            raise VsimError(f"aircraft {self.aircraft!r}: JSBSim property {path} unavailable")
+        return node
+
+    def _get(self, key: str, **fmt: object) -> float:
+        return self._node(key, **fmt).get_double_value()
+
+    def _set(self, key: str, value: float, **fmt: object) -> None:
+        self._node(key, **fmt).set_double_value(float(value))
+
+    def _has(self, key: str, **fmt: object) -> bool:
+        path = _P[key].format(**fmt) if fmt else _P[key]
+        return self._pm.get_node(path, False) is not None
+
+    def _build_nodes(self) -> None:
+        """Cache every node read or written per step (the hot path does no lookups)."""
+        n = self._node
+        self._read_nodes = [
+            n("theta_rad"), n("q_rad_s"), n("alpha_rad"), n("beta_rad"), n("p_rad_s"),
+            n("r_rad_s"), n("phi_rad"), n("psi_rad"), n("vt_fps"), n("gamma_rad"),
+            n("h_dot_fps"), n("nz"), n("h_ft"), n("h_agl_ft"), n("lat_rad"), n("lon_rad"),
+            n("q_dot"), n("ny"), n("p_dot"), n("r_dot"), n("throttle_pos", i=0),
+        ]
+        self._thrust_nodes = [n("thrust", i=i) for i in range(self._n_engines)]
+        self._throttle_nodes = [n("throttle_cmd", i=i) for i in range(self._n_engines)]
+        if self.native:
+            self._surface_nodes = [n(f"{s}_pos_rad") for s in _SURFACES]
+            self._command_nodes = [n(f"{s}_cmd_rad") for s in _SURFACES]
+        else:
+            self._surface_nodes = [
+                self._pm.get_node(_STOCK_SURFACES[s][1], True) for s in _SURFACES
+            ]
+            self._command_nodes = [
+                self._pm.get_node(_STOCK_SURFACES[s][0], True) for s in _SURFACES
+            ]
+        self._buf = np.zeros(len(MEASUREMENTS))
+        # bound methods: the per-step path makes no lookups
+        self._read_getters = [nd.get_double_value for nd in self._read_nodes]
+        self._thrust_getters = [nd.get_double_value for nd in self._thrust_nodes]
+        self._surface_getters = [nd.get_double_value for nd in self._surface_nodes]
+        self._command_setters = [nd.set_double_value for nd in self._command_nodes]
+        self._throttle_setters = [nd.set_double_value for nd in self._throttle_nodes]
+
+    def _probe_stock_surfaces(self) -> None:
+        """Rad per unit normalized command (each side) and vsim sign of a stock FCS.
+
+        In JSBSim's trim mode (actuators pass straight through) each command is set to
+        +/-0.5 at a benign flight state; the surface angle gives the scaling and the
+        angular acceleration it causes gives the sign that makes docs/conventions.md
+        hold: +elevator pitches nose down, +aileron rolls left, +rudder yaws left.
+        """
+        fdm = self._fdm
+        self._set("ic_h", 3000.0)
+        self._set("ic_vt", 150.0)
+        accel = {"elevator": "q_dot", "aileron": "p_dot", "rudder": "r_dot"}
+        fdm.set_trim_status(True)
+        try:
+            with _captured_stdout():
+                fdm.run_ic()
+            for i, s in enumerate(_SURFACES):
+                cmd, pos = self._command_nodes[i], self._surface_nodes[i]
+                gains, moments = [], []
+                for u in (0.5, -0.5):
+                    cmd.set_double_value(u)
+                    fdm.run_ic()
+                    gains.append(pos.get_double_value() / u)
+                    moments.append(self._get(accel[s]))
+                cmd.set_double_value(0.0)
+                fdm.run_ic()
+                if min(abs(g) for g in gains) < 1e-6 or moments[0] == moments[1]:
+                    raise VsimError(
+                        f"aircraft {self.aircraft!r}: {_STOCK_SURFACES[s][1]} does not follow "
+                        f"{_STOCK_SURFACES[s][0]}; it cannot be driven as a vsim host"
+                    )
+                # d(angular acceleration)/d(JSBSim surface angle): its sign fixes vsim's sign
+                slope = (moments[0] - moments[1]) / (0.5 * gains[0] + 0.5 * gains[1])
+                self._stock_sign[s] = -math.copysign(1.0, slope)
+                self._stock_gain[s] = (gains[0], gains[1])  # signed rad per unit, each side
+        finally:
+            fdm.set_trim_status(False)
+
+    # --- trim ------------------------------------------------------------------------
+    def _flap_norm(self, flaps: str | float) -> float:
+        if not isinstance(flaps, str):
+            return float(flaps)
+        if flaps not in FLAP_SETTINGS:
+            raise VsimError(f"flaps {flaps!r}: allowed {', '.join(FLAP_SETTINGS)} or 0..1")
+        if self._has("flap_setting", name=flaps):
+            return self._get("flap_setting", name=flaps)
+        return _STOCK_FLAPS[flaps]
+
+    def trim(self, cond: FlightCondition | None = None) -> Trim:
+        """Trim the host at ``cond`` (wings level, zero sideslip) and make it the reset state.
+
+        Raises
+        ------
+        TrimError
+            Naming the condition and the control that ran out.
+        """
+        cond = FlightCondition() if cond is None else cond
+        fdm = self._fdm
+        turbulence = self._turbulence
+        # Turbulence off before the reset (JSBSim's turbulence filters give NaN at dt 0) and
+        # its settings cleared, so that every run re-applies them from the same state.
+        self._set("turb_type", 0)
+        self._set("turb_severity", 0)
+        self._set("turb_w20", 0.0)
+        # Re-initialize every model (turbulence filters, actuators, engines) so that every
+        # trim, the first one and each reset, starts from the same model state.
+        self._set("ic_vt", cond.vt_fps)
+        self._set("ic_h", cond.h_ft)
+        with _captured_stdout():
+            fdm.reset_to_initial_conditions(0)
+        self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
+        self._set("ic_h", cond.h_ft)
+        self._set("ic_vt", cond.vt_fps)
+        self._set("ic_gamma", cond.gamma_deg)
+        self._set("ic_psi", cond.psi_deg)
+        self._set("ic_beta", 0.0)
+        self._set("ic_phi", 0.0)
+        self._set("ic_lat", _LAT0_DEG)
+        self._set("ic_lon", _LON0_DEG)
+        self._set("ic_terrain", self.terrain_ft)
+        self._set("ic_p", 0.0)
+        self._set("ic_q", 0.0)
+        self._set("ic_r", 0.0)
+        self._set("flap_cmd", self._flap_norm(cond.flaps))
+        self._set("gear_cmd", 1.0 if cond.gear_down else 0.0)
+        self._set("fuel_freeze", 1.0)
+        for key in ("elevator_norm", "pitch_trim_norm", "aileron_norm", "roll_trim_norm",
+                    "rudder_norm", "yaw_trim_norm"):
+            self._set(key, 0.0)
+        if self.native:
+            for node in self._command_nodes:
+                node.set_double_value(0.0)
+        for i in range(self._n_engines):
+            self._set("mixture_cmd", 1.0, i=i)
+            if self.native:  # pitch lever 0 is the native host's approach rpm
+                self._set("advance_cmd", 0.0, i=i)
+            self._set("throttle_cmd", 0.5, i=i)
+        with _captured_stdout() as out:
+            # In JSBSim's trim mode flaps and gear jump to their commands (they would
+            # otherwise be moving through the trim iterations).
+            fdm.set_trim_status(True)
+            fdm.run_ic()
+            fdm.set_trim_status(False)
+            self._set("set_running", -1)
+            for _ in range(10):  # let the engines reach a running state before trimming
+                fdm.run()
+            try:
+                fdm.do_trim(1)  # JSBSim full trim: all six accelerations
+                failed = False
+            except _jsbsim().BaseError:  # TrimFailureError, or a model fault during trim
+                failed = True
+        if failed:
+            raise TrimError(self._trim_failure(cond, out))
+        trim = self._after_trim(cond)
+        if abs(trim.vt_fps - cond.vt_fps) > 0.5 or abs(trim.gamma_deg - cond.gamma_deg) > 0.1:
+            raise TrimError(
+                f"cannot trim {self.aircraft} at {cond.describe()}: JSBSim trim ended at "
+                f"vt {trim.vt_fps:.1f} ft/s, gamma {trim.gamma_deg:.2f} deg"
+            )
+        self._trim = trim
+        self._apply_wind()  # also clears the ~1e-13 ft/s that JSBSim's IC code leaves
+        if any(self._wind):
+            self._impose_wind()
+        self._turbulence = turbulence
+        self._apply_turbulence()
+        return trim
+
+    def _trim_failure(self, cond: FlightCondition, jsbsim_output: list[str]) -> str:
+        """One line: the condition, the axes JSBSim could not balance and what saturated."""
+        said = [ax for ax in _TRIM_AXIS_CONTROL
+                if any(f"{ax} doesn't" in line for line in jsbsim_output)]
+        # JSBSim's own printout may be lost in a buffer; the residual accelerations are not.
+        residual = {ax: abs(self._get(key)) / tol for ax, (key, tol) in _TRIM_RESIDUALS.items()}
+        axes = said or [ax for ax in _TRIM_RESIDUALS if residual[ax] > 10.0]
+        saturated = []
+        throttle = self._get("throttle_cmd", i=0)
+        if throttle >= 0.999:
+            saturated.append("throttle at full")
+        elif throttle <= 0.001:
+            saturated.append("throttle at idle")
+        for key, name in (("elevator_norm", "elevator"), ("pitch_trim_norm", "pitch trim"),
+                          ("aileron_norm", "aileron"), ("rudder_norm", "rudder")):
+            if abs(self._get(key)) >= 0.999:
+                saturated.append(f"{name} at its stop")
+        what = ", ".join(f"{ax} not trimmable ({_TRIM_AXIS_CONTROL[ax]})" for ax in axes[:2])
+        parts = [p for p in (what, ", ".join(saturated)) if p]
+        detail = "; ".join(parts) if parts else "JSBSim trim did not converge"
+        return f"cannot trim {self.aircraft} at {cond.describe()}: {detail}"
+
+    def _after_trim(self, cond: FlightCondition) -> Trim:
+        """Hand the trim surface positions to the vsim commands and record the trim."""
+        if self.native:
+            # The servo inputs keep their values: the pilot channels' share moves to vsim.
+            trims = (
+                self._get("elevator_pilot_rad"),
+                -self._get("aileron_pilot_rad"),
+                -self._get("rudder_pilot_rad"),
+            )
+            for key in ("elevator_norm", "pitch_trim_norm", "aileron_norm", "roll_trim_norm",
+                        "rudder_norm", "yaw_trim_norm"):
+                self._set(key, 0.0)
+            for node, value in zip(self._command_nodes, trims, strict=True):
+                node.set_double_value(value)
+        else:
+            self._stock_norm0 = [nd.get_double_value() for nd in self._command_nodes]
+            self._stock_rad0 = list(self._surfaces())
+        throttle = self._get("throttle_cmd", i=0)
+        for node in self._throttle_nodes:
+            node.set_double_value(throttle)
+        # no run_ic here: JSBSim's trim leaves the trimmed state in the model, not in its IC
+        self._t0_s = self._fdm.get_sim_time()
+        self._nz_trim = self._get("nz")
+        self._lat0 = self._get("lat_rad")
+        self._lon0 = self._get("lon_rad")
+        self._radius_ft = self._get("earth_radius_ft")
+        self._cos_lat0 = math.cos(self._lat0)
+        self._psi_ref = cond.psi_deg * DEG2RAD
+        self._command = np.array([*self._surfaces(), throttle])
+        self._trim_state = self._body_state()
+        surf = self._surfaces()
+        extra = {
+            "engine_rpm": [self._get("rpm", i=i) for i in range(self._n_engines)],
+            "nz_trim": self._nz_trim,
+            "terrain_ft": self.terrain_ft,
+        }
+        return Trim(
+            condition=cond,
+            aircraft=self.aircraft,
+            alpha_deg=self._get("alpha_rad") * RAD2DEG,
+            theta_deg=self._get("theta_rad") * RAD2DEG,
+            beta_deg=self._get("beta_rad") * RAD2DEG,
+            phi_deg=self._get("phi_rad") * RAD2DEG,
+            gamma_deg=self._get("gamma_rad") * RAD2DEG,
+            vt_fps=self._get("vt_fps"),
+            elevator_rad=surf[0],
+            aileron_rad=surf[1],
+            rudder_rad=surf[2],
+            throttle=throttle,
+            thrust_lbf=sum(nd.get_double_value() for nd in self._thrust_nodes),
+            mass_slug=self._get("mass_slug"),
+            weight_lbf=self._get("weight_lbf"),
+            flaps_deg=self._get("flap_deg") if self._has("flap_deg") else float("nan"),
+            gear_down=cond.gear_down,
+            qbar_psf=self._get("qbar_psf"),
+            rho_slug_ft3=self._get("rho"),
+            cl=math.sqrt(max(self._get("cl_squared"), 0.0)),
+            extra=extra,
+        )
+
+    def _surfaces(self) -> tuple[float, float, float]:
+        """Actual surface positions in vsim signs, rad."""
+        if self.native:
+            return tuple(nd.get_double_value() for nd in self._surface_nodes)  # type: ignore[return-value]
+        return tuple(
+            self._stock_sign[s] * nd.get_double_value()
+            for s, nd in zip(_SURFACES, self._surface_nodes, strict=True)
+        )  # type: ignore[return-value]
+
+    # --- running ---------------------------------------------------------------------
+    def _require_trim(self) -> Trim:
+        if self._trim is None:
+            raise VsimError("Host: call trim(condition) before reset/read/step/linearize")
+        return self._trim
+
+    @property
+    def trim_result(self) -> Trim:
+        """The last successful :class:`Trim`."""
+        return self._require_trim()
+
+    @property
+    def mass_slug(self) -> float:
+        """Airplane mass, slug (fuel is frozen, so constant)."""
+        return self._get("mass_slug")
+
+    @property
+    def t_s(self) -> float:
+        """Time since the trim or the last reset, s."""
+        return self._fdm.get_sim_time() - self._t0_s
+
+    def reset(self) -> Trim:
+        """Back to the trimmed state (re-trims at the same condition: deterministic, ~ms)."""
+        return self.trim(self._require_trim().condition)
+
+    def read(self) -> np.ndarray:
+        """Measurements now, a new array in :data:`vsim.flight.MEASUREMENTS` order."""
+        (theta, q, alpha, beta, p, r, phi, psi, vt, gamma, h_dot, nz, h, h_agl, lat, lon,
+         q_dot, ny, p_dot, r_dot, throttle) = [get() for get in self._read_getters]
+        psi_ref = self._psi_ref
+        r_ft = self._radius_ft
+        thrust = 0.0
+        for get in self._thrust_getters:
+            thrust += get()
+        if self.native:
+            e, a, rd = [get() for get in self._surface_getters]
+        else:
+            e, a, rd = self._surfaces()
+        out = self._buf
+        out[:] = (
+            theta, q, alpha, beta, p, r, phi,
+            psi_ref + math.remainder(psi - psi_ref, _TWO_PI), vt, gamma, h_dot,
+            nz - self._nz_trim, h, h_agl, (lat - self._lat0) * r_ft,
+            math.remainder(lon - self._lon0, _TWO_PI) * r_ft * self._cos_lat0,
+            thrust, e, a, rd, q_dot, throttle, ny, p_dot, r_dot,
+        )
+        return out.copy()
+
+    def command(self, elevator_rad: float, aileron_rad: float, rudder_rad: float,
+                throttle: float) -> None:
+        """Set the absolute servo commands (rad, docs/conventions.md signs) and throttles (0..1)."""
+        if self.native:
+            set_e, set_a, set_r = self._command_setters
+            set_e(elevator_rad)
+            set_a(aileron_rad)
+            set_r(rudder_rad)
+        else:
+            for s, node, rad, n0, r0 in zip(_SURFACES, self._command_nodes,
+                                            (elevator_rad, aileron_rad, rudder_rad),
+                                            self._stock_norm0, self._stock_rad0, strict=True):
+                # about the trim: JSBSim's trim offsets stay where its trim put them
+                step = self._stock_sign[s] * (rad - r0)  # JSBSim surface change wanted
+                g_pos, g_neg = self._stock_gain[s]
+                norm = n0 + step / g_pos
+                if norm < 0.0:
+                    norm = n0 + step / g_neg
+                node.set_double_value(max(-1.0, min(1.0, norm)))
+        th = min(1.0, max(0.0, throttle))
+        for set_throttle in self._throttle_setters:
+            set_throttle(th)
+
+    def step(self) -> None:
+        """Advance one ``dt_s``."""
+        self._fdm.run()
+
+    # --- atmosphere ------------------------------------------------------------------
+    def set_wind(self, north_fps: float = 0.0, east_fps: float = 0.0,
+                 down_fps: float = 0.0) -> None:
+        """Steady wind, ft/s: the velocity of the air (``north_fps`` > 0 blows toward north).
+
+        Takes effect at the next :meth:`trim` or :meth:`reset`, which trim at the
+        condition's airspeed and flight-path angle *relative to the air*: the airplane
+        is trimmed in still air and the wind is then added to its ground velocity (a
+        steady uniform wind changes nothing else).
+        """
+        self._wind = (float(north_fps), float(east_fps), float(down_fps))
+
+    def _apply_wind(self, calm: bool = False) -> None:
+        n, e, d = (0.0, 0.0, 0.0) if calm else self._wind
+        # JSBSim's initial condition owns the horizontal wind (run_ic re-applies it); the
+        # direction is where the air moves to.
+        self._set("ic_wind_mag", math.hypot(n, e))
+        self._set("ic_wind_dir", math.degrees(math.atan2(e, n)) if (n or e) else 0.0)
+        self._set("wind_n", n)
+        self._set("wind_e", e)
+        self._set("wind_d", d)
+        if n == 0.0 and e == 0.0:
+            # JSBSim aligns its turbulence axes with the wind azimuth, which calm air leaves
+            # to chance (its sign flips between runs); pin it to north.
+            self._set("wind_psi", 0.0)
+
+    def _impose_wind(self) -> None:
+        """Add the steady wind to the trimmed airplane's ground velocity."""
+        b = self._trim_state
+        wind_body = _ned_to_body(b["phi_rad"], b["theta_rad"], b["psi_rad"]) @ np.array(self._wind)
+        self._set("ic_phi_rad", b["phi_rad"])
+        self._set("ic_theta_rad", b["theta_rad"])
+        self._set("ic_psi_rad", b["psi_rad"])
+        self._set("ic_u", b["u_fps"] + wind_body[0])
+        self._set("ic_v", b["v_fps"] + wind_body[1])
+        self._set("ic_w", b["w_fps"] + wind_body[2])
+        self._set("ic_p", b["p_rad_s"])
+        self._set("ic_q", b["q_rad_s"])
+        self._set("ic_r", b["r_rad_s"])
+        self._set("ic_h", b["h_ft"])
+        self._fdm.set_trim_status(True)  # the servos stay where the trim put them
+        try:
+            self._fdm.run_ic()
+        finally:
+            self._fdm.set_trim_status(False)
+        self._apply_wind()  # the vertical part (JSBSim's IC has none)
+        self._t0_s = self._fdm.get_sim_time()
+        self._lat0 = self._get("lat_rad")
+        self._lon0 = self._get("lon_rad")
+        vt = self._get("vt_fps")
+        if abs(vt - self._trim.vt_fps) > 0.05:  # type: ignore[union-attr]
+            raise VsimError(
+                f"host {self.aircraft}: adding the wind {self._wind} ft/s changed the airspeed "
+                f"to {vt:.2f} ft/s (JSBSim wind conventions changed?)"
+            )
+
+    def set_turbulence(self, severity: int, w20_fps: float, seed: int,
+                       model: str = "tustin") -> None:
+        """JSBSim's MIL-F-8785C / MIL-HDBK-1797 turbulence.
+
+        Parameters
+        ----------
+        severity : int
+            JSBSim's probability-of-exceedance index 0..7 (0 off, 1 light, 3 moderate,
+            4 severe, see docs/host.md).
+        w20_fps : float
+            Wind speed at 20 ft AGL, ft/s (sets the low-altitude intensity).
+        seed : int
+            Seed of JSBSim's turbulence random generator; the same seed and the same
+            run give the same gusts. Re-applied at every :meth:`reset`.
+        model : str
+            ``"tustin"`` (JSBSim turb-type 4) or ``"milspec"`` (Dryden, turb-type 3).
+        """
+        types = {"milspec": 3, "tustin": 4}
+        if model not in types:
+            raise VsimError(f"turbulence model {model!r}: allowed {', '.join(types)}")
+        if not 0 <= int(severity) <= 7:
+            raise VsimError(f"turbulence severity {severity}: allowed 0..7")
+        if w20_fps < 0:
+            raise VsimError(f"turbulence w20_fps {w20_fps}: must be >= 0")
+        self._turbulence = (int(severity), float(w20_fps), int(seed), types[model])
+        self._apply_turbulence()
+
+    def _apply_turbulence(self) -> None:
+        if self._turbulence is None:
+            self._set("turb_type", 0)
+            return
+        severity, w20, seed, kind = self._turbulence
+        self._set("turb_seed", seed)
+        self._set("turb_type", kind if severity > 0 else 0)
+        self._set("turb_severity", severity)
+        self._set("turb_w20", w20)
+
+    # --- linearization ---------------------------------------------------------------
+    def _body_state(self) -> dict[str, float]:
+        keys = ("u_fps", "v_fps", "w_fps", "phi_rad", "theta_rad", "psi_rad",
+                "p_rad_s", "q_rad_s", "r_rad_s", "h_ft")
+        return {k: self._get(k) for k in keys}
+
+    def _pin(self, x: dict[str, float]) -> None:
+        """Put the airplane at state x (vsim linear-state names) and evaluate the model."""
+        vt, a, b = x["vt_fps"], x["alpha_rad"], x["beta_rad"]
+        self._set("ic_phi_rad", x["phi_rad"])
+        self._set("ic_theta_rad", x["theta_rad"])
+        self._set("ic_psi_rad", x["psi_rad"])
+        self._set("ic_u", vt * math.cos(a) * math.cos(b))
+        self._set("ic_v", vt * math.sin(b))
+        self._set("ic_w", vt * math.sin(a) * math.cos(b))
+        self._set("ic_p", x["p_rad_s"])
+        self._set("ic_q", x["q_rad_s"])
+        self._set("ic_r", x["r_rad_s"])
+        self._set("ic_h", x["h_ft"])
+        # twice: JSBSim's alpha-dot terms use the previous pass's accelerations
+        self._fdm.run_ic()
+        self._fdm.run_ic()
+
+    def _derivatives(self) -> np.ndarray:
+        """d/dt of the linear states and the outputs at the pinned state."""
+        u, v, w = self._get("u_fps"), self._get("v_fps"), self._get("w_fps")
+        ud, vd, wd = self._get("u_dot"), self._get("v_dot"), self._get("w_dot")
+        phi, th = self._get("phi_rad"), self._get("theta_rad")
+        p, q, r = self._get("p_rad_s"), self._get("q_rad_s"), self._get("r_rad_s")
+        vt = math.sqrt(u * u + v * v + w * w)
+        vt_dot = (u * ud + v * vd + w * wd) / vt
+        alpha_dot = (u * wd - w * ud) / (u * u + w * w)
+        beta_dot = (vt * vd - v * vt_dot) / (vt * math.sqrt(u * u + w * w))
+        phi_dot = p + (q * math.sin(phi) + r * math.cos(phi)) * math.tan(th)
+        theta_dot = q * math.cos(phi) - r * math.sin(phi)
+        psi_dot = (q * math.sin(phi) + r * math.cos(phi)) / math.cos(th)
+        xdot = [vt_dot, alpha_dot, theta_dot, self._get("q_dot"), self._get("h_dot_fps"),
+                beta_dot, phi_dot, self._get("p_dot"), self._get("r_dot"), psi_dot]
+        outputs = [self._get("gamma_rad"), self._get("h_dot_fps"), self._get("nz"),
+                   self._get("q_dot"), sum(nd.get_double_value() for nd in self._thrust_nodes)]
+        return np.array(xdot + outputs)
+
+    def _set_surfaces(self, surfaces: np.ndarray) -> None:
+        if self.native:
+            for node, value in zip(self._command_nodes, surfaces, strict=True):
+                node.set_double_value(float(value))
+        else:
+            self.command(*surfaces, throttle=self._command[3])
+
+    def _throttle_step(self, throttle: float, seconds: float = 3.0) -> np.ndarray:
+        """Total thrust after a throttle step from the trim, free flight, controls held."""
+        self.reset()
+        surf = self._command[:3]
+        n = int(round(seconds / self.dt_s))
+        thrust = np.empty(n)
+        for k in range(n):
+            self.command(*surf, throttle=throttle)
+            self._fdm.run()
+            thrust[k] = sum(nd.get_double_value() for nd in self._thrust_nodes)
+        return thrust - self._trim.thrust_lbf  # type: ignore[union-attr]
+
+    def _engine_settle(self, x: dict[str, float], throttle: float,
+                       seconds: float = 3.0) -> np.ndarray:
+        """Thrust time history with the airframe held at x: only the engines move."""
+        for node in self._throttle_nodes:
+            node.set_double_value(throttle)
+        n = int(round(seconds / self.dt_s))
+        thrust = np.empty(n)
+        for k in range(n):
+            self._pin(x)
+            self._fdm.run()
+            thrust[k] = sum(nd.get_double_value() for nd in self._thrust_nodes)
+        return thrust
+
+    def linearize(self):
+        """Linear model about the trim: a named python-control StateSpace.
+
+        Central differences of JSBSim's own state derivatives (each perturbed state
+        is set through JSBSim's initial-condition interface and the full model is
+        evaluated in trim mode, where actuators pass straight through), with the
+        engines' internal states frozen. The engines and constant-speed propellers
+        are two equal first-order lags on thrust, identified from the nonlinear model
+        (free-flight throttle steps of +/-0.01; the steady thrust-speed slope with the
+        airframe held at V +/- 2 ft/s); the instantaneous thrust-speed slope is in the
+        airframe block. Native hosts add their first-order servo states. Leaves the
+        host reset to the trim. Steady wind and turbulence are off while linearizing.
+
+        Returns
+        -------
+        control.StateSpace
+            States ``vt_fps, alpha_rad, theta_rad, q_rad_s, h_ft, beta_rad, phi_rad,
+            p_rad_s, r_rad_s, psi_rad, engine_lag_lbf, thrust_lag_lbf`` (+ ``elevator_rad,
+            aileron_rad, rudder_rad`` for native hosts); inputs
+            :data:`LINEAR_INPUTS`; outputs :data:`LINEAR_OUTPUTS`.
+        """
+        import control as ct
+
+        self._require_trim()
+        saved_turb, saved_wind = self._turbulence, self._wind
+        self._turbulence, self._wind = None, (0.0, 0.0, 0.0)
+        self.reset()
+        fdm = self._fdm
+        b0 = self._trim_state
+        uvw = math.hypot(b0["u_fps"], b0["w_fps"])
+        x0 = {
+            "vt_fps": math.sqrt(b0["u_fps"] ** 2 + b0["v_fps"] ** 2 + b0["w_fps"] ** 2),
+            "alpha_rad": math.atan2(b0["w_fps"], b0["u_fps"]),
+            "theta_rad": b0["theta_rad"], "q_rad_s": b0["q_rad_s"], "h_ft": b0["h_ft"],
+            "beta_rad": math.atan2(b0["v_fps"], uvw), "phi_rad": b0["phi_rad"],
+            "p_rad_s": b0["p_rad_s"], "r_rad_s": b0["r_rad_s"], "psi_rad": b0["psi_rad"],
+        }
+        surf0 = np.array(self._command[:3]) if self.native else np.array(self._surfaces())
+        th0 = float(self._command[3])
+        nx, ns = len(_LINEAR_STATES), 3
+        fdm.set_trim_status(True)
+        try:
+            a_rb = np.zeros((15, nx))
+            for j, name in enumerate(_LINEAR_STATES):
+                h = _FD_STEP[name]
+                f = []
+                for sgn in (1.0, -1.0):
+                    xp = dict(x0)
+                    xp[name] += sgn * h
+                    self._pin(xp)
+                    f.append(self._derivatives())
+                a_rb[:, j] = (f[0] - f[1]) / (2.0 * h)
+            b_s = np.zeros((15, ns))
+            for j in range(ns):
+                h = 1e-3
+                f = []
+                for sgn in (1.0, -1.0):
+                    s = surf0.copy()
+                    s[j] += sgn * h
+                    self._set_surfaces(s)
+                    self._pin(x0)
+                    f.append(self._derivatives())
+                self._set_surfaces(surf0)
+                b_s[:, j] = (f[0] - f[1]) / (2.0 * h)
+        finally:
+            fdm.set_trim_status(False)
+        # engines + governors: throttle gain and lag from free-flight throttle steps
+        # (+/-0.01, 3 s: the airspeed moves < 0.1 ft/s), the steady thrust-speed slope
+        # with the airframe held at V +/- 2 ft/s while only the engines run
+        tail = max(1, int(round(1.0 / self.dt_s)))
+        d_th = 0.01
+        steps = [self._throttle_step(th0 + sgn * d_th) for sgn in (1.0, -1.0)]
+        thrust_per_throttle = (steps[0][-tail:].mean() - steps[1][-tail:].mean()) / (2 * d_th)
+        rise = (steps[0] - steps[1]) / (steps[0][-tail:].mean() - steps[1][-tail:].mean())
+        tau_s = _two_lag_fit(rise, self.dt_s)
+        dv = 2.0
+        settled = []
+        for sgn in (1.0, -1.0):
+            xv = dict(x0)
+            xv["vt_fps"] += sgn * dv
+            self.reset()
+            settled.append(self._engine_settle(xv, th0)[-tail:].mean())
+        dthrust_dv_ss = (settled[0] - settled[1]) / (2 * dv)
+        dthrust_dv_inst = a_rb[14, 0]
+        # what a thrust change does to the airframe (moment arms, torque and all): the
+        # derivatives with the engines settled at throttle +/-0.02, airframe held at x0
+        f_thrust = []
+        for sgn in (1.0, -1.0):
+            self.reset()
+            self._engine_settle(x0, th0 + sgn * 0.02)
+            self._pin(x0)
+            f_thrust.append(self._derivatives())
+        b_t = (f_thrust[0] - f_thrust[1]) / (f_thrust[0][14] - f_thrust[1][14])
+
+        # assemble
+        names = list(_LINEAR_STATES) + ["engine_lag_lbf", "thrust_lag_lbf"]
+        if self.native:
+            names += [f"{s}_rad" for s in _SURFACES]
+        n = len(names)
+        iE, iT = nx, nx + 1
+        i_srv = nx + 2
+        A = np.zeros((n, n))
+        B = np.zeros((n, 4))
+        A[:nx, :nx] = a_rb[:nx]
+        A[:nx, iT] = b_t[:nx]
+        # two equal lags: the engines' and governors' thrust follows throttle and speed
+        A[iE, 0] = (dthrust_dv_ss - dthrust_dv_inst) / tau_s
+        A[iE, iE] = -1.0 / tau_s
+        B[iE, 3] = thrust_per_throttle / tau_s
+        A[iT, iE] = 1.0 / tau_s
+        A[iT, iT] = -1.0 / tau_s
+        if self.native:
+            wb = self._get("servo_bandwidth")
+            for j in range(ns):
+                A[:nx, i_srv + j] = b_s[:nx, j]
+                A[i_srv + j, i_srv + j] = -wb
+                B[i_srv + j, j] = wb
+        else:
+            B[:nx, :3] = b_s[:nx]
+        C = np.zeros((len(LINEAR_OUTPUTS), n))
+        D = np.zeros((len(LINEAR_OUTPUTS), 4))
+        row = {name: i for i, name in enumerate(LINEAR_OUTPUTS)}
+        direct = {"theta_rad": 2, "q_rad_s": 3, "alpha_rad": 1, "beta_rad": 5, "p_rad_s": 7,
+                  "r_rad_s": 8, "phi_rad": 6, "psi_rad": 9, "vt_fps": 0, "h_ft": 4}
+        for out, j in direct.items():
+            C[row[out], j] = 1.0
+        for out, k in (("gamma_rad", 10), ("h_dot_fps", 11), ("n_z_g", 12),
+                       ("q_dot_rad_s2", 13), ("thrust_lbf", 14)):
+            C[row[out], :nx] = a_rb[k]
+            if self.native:
+                C[row[out], i_srv:i_srv + 3] = b_s[k]
+            else:
+                D[row[out], :3] = b_s[k]
+        for out, k in (("gamma_rad", 10), ("h_dot_fps", 11), ("n_z_g", 12), ("q_dot_rad_s2", 13)):
+            C[row[out], iT] = b_t[k]
+        C[row["thrust_lbf"], iT] = 1.0
+        for j, s in enumerate(_SURFACES):
+            if self.native:
+                C[row[f"{s}_rad"], i_srv + j] = 1.0
+            else:
+                D[row[f"{s}_rad"], j] = 1.0
+        self._turbulence, self._wind = saved_turb, saved_wind
+        self.reset()
+        lin = ct.ss(A, B, C, D, states=names, inputs=list(LINEAR_INPUTS),
+                    outputs=list(LINEAR_OUTPUTS), name=f"{self.aircraft}_linear")
+        self.engine_model = {
+            "thrust_per_throttle_lbf": float(thrust_per_throttle),
+            "dthrust_dv_steady_lbf_per_fps": float(dthrust_dv_ss),
+            "dthrust_dv_instant_lbf_per_fps": float(dthrust_dv_inst),
+            "tau_s": tau_s,
+        }
+        return lin
+
+    # --- misc ------------------------------------------------------------------------
+    def signal(self, key: str) -> float:
+        """A named signal of the host's property table (diagnostics and tests only)."""
+        if key not in _P or "{" in _P[key]:
+            allowed = ", ".join(k for k in _P if "{" not in _P[k])
+            raise VsimError(f"host signal {key!r}: allowed {allowed}")
+        return self._get(key)
+
+
+def _two_lag_fit(rise: np.ndarray, dt_s: float) -> float:
+    """Time constant tau of 1/(tau s + 1)^2 that best fits a unit step response, s."""
+    t = np.arange(1, len(rise) + 1) * dt_s
+    taus = np.linspace(0.02, 2.0, 397)
+    errs = [np.sum((rise - (1.0 - (1.0 + t / tau) * np.exp(-t / tau))) ** 2) for tau in taus]
+    return float(taus[int(np.argmin(errs))])
+
+
+def l_alpha_per_s(model) -> float:
+    """Lift-curve slope L_alpha, 1/s, of a linear model: minus its alpha-equation alpha term.
+
+    This is the counterpart of the C-5A's ``z_alpha`` (seed 001 Appendix I:
+    z_alpha = -0.3875 /s), i.e. rho V S (CL_alpha + CD) / (2 m) plus the small
+    thrust term; CD adds about 2 % at the B-26 approach condition.
+    """
+    i = model.find_state("alpha_rad")
+    return float(-model.A[i, i])
+
+
+__all__ = ["Host", "find_aircraft", "l_alpha_per_s", "LINEAR_INPUTS", "LINEAR_OUTPUTS",
+           "INDEX", "MEASUREMENTS"]

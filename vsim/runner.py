@@ -1,0 +1,657 @@
+"""The simulation loop: host, analog computer, VSS laws, pilot, safety pilot.
+
+One way, one rate (the host's ``dt_s``), every step (docs/architecture.md)::
+
+    meas = host.read()                           # host airplane at t_k
+    inc = pilot.step(t_k, obs)                   # pilot slot: inceptors at t_k
+    u = [feel(stick) + trim knob + synthetic elevator, throttle - trim throttle]
+    y = computer.outputs(u)                      # C-5A model (perturbations), its thrust
+                                                 # acceleration, the feedforward elevator
+    elevator_cmd = law(theta_m - theta_a, q_m - q_a, feedforward)   (engaged)
+                 | trim + direct stick gearing                       (disengaged)
+    aileron_cmd, rudder_cmd = lateral.step(meas, inc, t_k)  # lateral-law slot
+    safety pilot -> maybe a "disengage" Event
+    buffer.append(row at t_k); host.command(...); host.step(); computer.step(u)
+
+The model (analog computer) is engaged at the host's trim: its states are
+perturbations about the engage condition (the host's measured state at
+engage), and its outputs are logged as ``model/<x>`` = engage value + model
+perturbation so that
+``error/<x> = model/<x> - host/<x>`` is the mismatch of the perturbations.
+
+The two seams other modules fill:
+
+* lateral-law slot: any object with ``step(meas: Mapping[str, float],
+  inceptors, t_s) -> (aileron_cmd_rad, rudder_cmd_rad)`` and a ``signals``
+  dict (full signal names, e.g. ``model/beta_deg``) whose keys are all
+  present from construction on; built by a factory in :data:`LATERAL_LAWS`
+  called as ``factory(scenario, host, trim, dt_s)``. Default ``direct``.
+* pilot slot: any object with ``step(t_s, obs: Mapping[str, float])``
+  returning an object with attributes ``stick_in``, ``stick_lb``,
+  ``wheel_deg``, ``pedal_in``, ``throttle`` (absolute, 0..1) and optionally
+  ``pitch_trim_deg``, ``computer_elevator_deg``, ``stick_by_force``; and a
+  ``signals`` dict logged as ``pilot/<key>``. Default :class:`ScriptedPilot`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vsim import __version__
+from vsim.errors import VsimError
+from vsim.feel import ElevatorFeel, elevator_feel
+from vsim.following import PitchFollowingLaw, design_feedforward, design_pitch_gains
+from vsim.history import Event, TimeHistory
+from vsim.safety import SafetyPilot
+from vsim.scenario import Scenario
+from vsim.units import DEG2RAD, RAD2DEG
+
+# ------------------------------------------------------------------ pilot slot
+
+
+@dataclass
+class Inceptors:
+    """What the pilot (or the test script) does this step; docs/conventions.md signs.
+
+    ``stick_by_force``: the stick position follows ``stick_lb`` through the
+    spring instead of ``stick_in``. ``computer_elevator_deg`` is a synthetic
+    input straight into the analog computer (not through the stick).
+    """
+
+    stick_in: float = 0.0
+    stick_lb: float = 0.0
+    wheel_deg: float = 0.0
+    pedal_in: float = 0.0
+    throttle: float = 0.0
+    pitch_trim_deg: float = 0.0
+    computer_elevator_deg: float = 0.0
+    stick_by_force: bool = False
+
+
+class ScriptedPilot:
+    """The scenario's ``[inputs]`` signals as a pilot (throttle is an increment on trim).
+
+    Channels the scenario leaves out stay at their constant; the returned
+    :class:`Inceptors` object is reused from step to step.
+    """
+
+    CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "wheel_deg", "pedal_in",
+                "throttle", "pitch_trim_deg")
+
+    def __init__(self, scenario: Scenario, throttle_trim: float) -> None:
+        self.moving = [(ch, scenario.inputs[ch]) for ch in self.CHANNELS if ch in scenario.inputs]
+        self.throttle_trim = throttle_trim
+        self.inc = Inceptors(throttle=throttle_trim, stick_by_force="stick_lb" in scenario.inputs)
+        self.signals: dict[str, float] = {}
+
+    def step(self, t_s: float, obs: Mapping[str, float]) -> Inceptors:
+        inc = self.inc
+        for ch, sig in self.moving:
+            v = sig(t_s)
+            setattr(inc, ch, self.throttle_trim + v if ch == "throttle" else v)
+        return inc
+
+
+# ------------------------------------------------------------------ lateral slot
+
+WHEEL_TO_AILERON = 20.0 / 60.0  # deg aileron per deg wheel: full wheel (60 deg) -> 20 deg
+PEDAL_TO_RUDDER_DEG_PER_IN = 20.0 / 3.5  # full pedal (3.5 in) -> 20 deg rudder
+
+
+class DirectLateralLaw:
+    """Wheel -> aileron, pedals -> rudder, about the host's trim; no feedback.
+
+    Right wheel must roll right; a positive aileron rolls left
+    (docs/conventions.md), so the aileron is the negated wheel. Right pedal
+    forward must yaw nose right; a positive rudder yaws nose left, so the
+    rudder is the negated pedal.
+    """
+
+    def __init__(self, trim: Any) -> None:
+        self.aileron_trim_rad = trim.aileron_rad
+        self.rudder_trim_rad = trim.rudder_rad
+        self.signals: dict[str, float] = {}
+
+    def step(self, meas: Mapping[str, float], inc: Any, t_s: float) -> tuple[float, float]:
+        ail = self.aileron_trim_rad - WHEEL_TO_AILERON * inc.wheel_deg * DEG2RAD
+        rud = self.rudder_trim_rad - PEDAL_TO_RUDDER_DEG_PER_IN * inc.pedal_in * DEG2RAD
+        return ail, rud
+
+
+def _direct_lateral(scenario: Scenario, host: Any, trim: Any, dt_s: float) -> DirectLateralLaw:
+    return DirectLateralLaw(trim)
+
+
+def _feedback_lateral(scenario: Scenario, host: Any, trim: Any, dt_s: float) -> Any:
+    # imported here: the lateral response-feedback law is its own module (vsim/feedback.py)
+    from vsim.feedback import feedback_law_factory
+
+    return feedback_law_factory(scenario, host, trim, dt_s)
+
+
+#: name -> factory(scenario, host, trim, dt_s) of the lateral-law slot.
+LATERAL_LAWS: dict[str, Callable[..., Any]] = {
+    "direct": _direct_lateral,
+    "feedback": _feedback_lateral,
+}
+
+
+# ------------------------------------------------------------------ the host
+
+def make_host(aircraft: str, dt_s: float | None) -> Any:
+    """``LinearHost`` for ``"linear"``, else the JSBSim :class:`vsim.host.Host`."""
+    if aircraft == "linear":
+        from vsim.linear_host import LinearHost
+
+        return LinearHost("linear", dt_s or 1.0 / 120.0)
+    from vsim.host import Host
+
+    return Host(aircraft, dt_s) if dt_s else Host(aircraft)
+
+
+# ------------------------------------------------------------------ the analog computer
+
+MODEL_OUTPUTS = ("theta_rad", "q_rad_s", "n_z_g", "alpha_rad", "gamma_rad", "h_dot_fps", "dV_fps")
+
+
+#: States of a host linearization that are the airframe's or a surface servo's; what is
+#: left are the engine (thrust-lag) states.
+AIRFRAME_STATES = (
+    "vt_fps", "dV_fps", "alpha_rad", "theta_rad", "q_rad_s", "h_ft", "beta_rad", "phi_rad",
+    "p_rad_s", "r_rad_s", "psi_rad", "elevator_rad", "aileron_rad", "rudder_rad",
+)
+
+
+def throttle_thrust_filter(host_lin: Any) -> Any:
+    """The host's thrust increment per throttle increment with the airframe held still, lbf.
+
+    Seed 001, Appendix I Note: the model's thrust acceleration is
+    ``Delta T_B26 / m_B26`` with ``Delta T_B26 = (dT/d delta_T)_B26 Delta delta_T``:
+    the thrust the pilot commands with the throttle, not the thrust change that
+    comes with the host's own speed changes (the model's D_V already holds the
+    C-5A's dT/dV). Built from the linearization's engine states (all states but
+    :data:`AIRFRAME_STATES`), its ``throttle`` input and ``thrust_lbf`` output.
+    """
+    import control as ct
+
+    from vsim.errors import DesignError
+
+    if "throttle" not in host_lin.input_labels or "thrust_lbf" not in host_lin.output_labels:
+        raise DesignError(
+            "throttle path: host linearization needs input 'throttle' and output 'thrust_lbf'; "
+            f"has inputs {host_lin.input_labels}, outputs {host_lin.output_labels}"
+        )
+    j = host_lin.input_labels.index("throttle")
+    k = host_lin.output_labels.index("thrust_lbf")
+    eng = [i for i, n in enumerate(host_lin.state_labels) if n not in AIRFRAME_STATES]
+    A = np.asarray(host_lin.A)[np.ix_(eng, eng)]
+    B = np.asarray(host_lin.B)[eng][:, [j]]
+    C = np.asarray(host_lin.C)[[k]][:, eng]
+    D = np.asarray(host_lin.D)[[k]][:, [j]]
+    return ct.ss(A, B, C, D, inputs=["throttle"], outputs=["thrust_lbf"])
+
+
+class AnalogComputer:
+    """The analog computer: C-5A model, throttle-to-thrust path and feedforward, fused.
+
+    One linear system stepped once per host step with exact ZOH
+    (:func:`vsim.stepper.zoh_matrices`): states = engine filter, model,
+    feedforward; inputs ``u = [model elevator (rad), host throttle increment]``;
+    outputs = :data:`MODEL_OUTPUTS`, the model's thrust acceleration
+    (throttle-commanded host thrust / host mass, ft/s^2) and the feedforward
+    elevator (rad). Fusing them makes the per-step cost four small mat-vec
+    products. Perturbations about the engage condition; :meth:`reset` at engage.
+
+    Parameters
+    ----------
+    model : ct.StateSpace
+        C-5A model (inputs ``delta_e_rad``, ``thrust_accel_fps2``).
+    engine : ct.StateSpace
+        :func:`throttle_thrust_filter` of the host (throttle -> lbf).
+    feedforward : ct.StateSpace or None
+        :func:`vsim.following.design_feedforward` (inputs elevator, thrust
+        acceleration, host throttle), or None.
+    mass_slug : float
+        Host mass.
+    dt_s : float
+        Step, s.
+    """
+
+    def __init__(
+        self, model: Any, engine: Any, feedforward: Any, mass_slug: float, dt_s: float
+    ) -> None:
+        from vsim.stepper import zoh_matrices
+
+        Ae, Be, Ce, De = (np.atleast_2d(np.asarray(m, float)) for m in
+                          (engine.A, engine.B, engine.C, engine.D))
+        Am, Bm, Cm, Dm = (np.asarray(m, float) for m in (model.A, model.B, model.C, model.D))
+        ne, nm = Ae.shape[0] if engine.nstates else 0, Am.shape[0]
+        je, jt = model.find_input("delta_e_rad"), model.find_input("thrust_accel_fps2")
+        # thrust acceleration = Cta x_e + Dta u (u = [de, dthr])
+        Cta = np.zeros(ne + nm)
+        Cta[:ne] = (Ce[0, :ne] if ne else 0.0) / mass_slug
+        Dta = np.array([0.0, De[0, 0] / mass_slug])
+        if feedforward is not None:
+            Af, Bf, Cf, Df = (np.atleast_2d(np.asarray(m, float)) for m in
+                              (feedforward.A, feedforward.B, feedforward.C, feedforward.D))
+            nf = feedforward.nstates
+        else:
+            nf = 0
+        n = ne + nm + nf
+        A = np.zeros((n, n))
+        B = np.zeros((n, 2))
+        if ne:
+            A[:ne, :ne] = Ae
+            B[:ne, 1] = Be[:, 0]
+        sm = slice(ne, ne + nm)
+        A[sm, sm] = Am
+        A[sm, : ne + nm] += np.outer(Bm[:, jt], Cta)
+        B[sm, 0] = Bm[:, je]
+        B[sm] += np.outer(Bm[:, jt], Dta)
+        rows = [idx for idx in (model.output_labels.index(o) for o in MODEL_OUTPUTS)]
+        C = np.zeros((len(MODEL_OUTPUTS) + 2, n))
+        D = np.zeros((len(MODEL_OUTPUTS) + 2, 2))
+        C[: len(rows), sm] = Cm[rows]
+        C[: len(rows), : ne + nm] += np.outer(Dm[rows, jt], Cta)
+        D[: len(rows), 0] = Dm[rows, je]
+        D[: len(rows)] += np.outer(Dm[rows, jt], Dta)
+        C[len(rows), : ne + nm] = Cta
+        D[len(rows)] = Dta
+        if nf:
+            # feedforward inputs: (de, thrust accel, dthr)
+            sf = slice(ne + nm, n)
+            A[sf, sf] = Af
+            A[sf, : ne + nm] += np.outer(Bf[:, 1], Cta)
+            B[sf, 0] = Bf[:, 0]
+            B[sf] += np.outer(Bf[:, 1], Dta)
+            B[sf, 1] += Bf[:, 2]
+            C[-1, sf] = Cf[0]
+            C[-1, : ne + nm] += Df[0, 1] * Cta
+            D[-1] = [Df[0, 0] + Df[0, 1] * Dta[0], Df[0, 2] + Df[0, 1] * Dta[1]]
+        self.Phi, self.Gamma = zoh_matrices(A, B, dt_s)
+        self.C, self.D = C, D
+        self.x = np.zeros(n)
+
+    def outputs(self, u: np.ndarray) -> np.ndarray:
+        """``[MODEL_OUTPUTS..., thrust_accel_fps2, elevator_ff_rad]`` at this sample."""
+        return self.C @ self.x + self.D @ u
+
+    def step(self, u: np.ndarray) -> None:
+        self.x = self.Phi @ self.x + self.Gamma @ u
+
+    def reset(self) -> None:
+        self.x = np.zeros_like(self.x)
+
+
+# ------------------------------------------------------------------ signals
+
+_Q = ("theta_deg", "q_deg_s", "alpha_deg", "n_z_g", "vt_fps", "gamma_deg", "h_dot_fps")
+_HOST_LAT = ("beta_deg", "p_deg_s", "r_deg_s", "phi_deg")
+# MODEL_OUTPUTS positions and scales giving the _Q quantities, and the host measurements
+# (vsim.flight.MEASUREMENTS names) giving _Q + _HOST_LAT
+_MODEL_ORDER = np.array([0, 1, 3, 2, 6, 4, 5])
+_MODEL_SCALE = np.array([RAD2DEG, RAD2DEG, RAD2DEG, 1.0, 1.0, RAD2DEG, 1.0])
+_HOST_MEAS = ("theta_rad", "q_rad_s", "alpha_rad", "n_z_g", "vt_fps", "gamma_rad", "h_dot_fps",
+              "beta_rad", "p_rad_s", "r_rad_s", "phi_rad")
+_HOST_SCALE = np.array([RAD2DEG, RAD2DEG, RAD2DEG, 1.0, 1.0, RAD2DEG, 1.0, RAD2DEG, RAD2DEG,
+                        RAD2DEG, RAD2DEG])
+BASE_SIGNALS = (
+    [f"model/{q}" for q in _Q]
+    + [f"host/{q}" for q in _Q + _HOST_LAT]
+    + [f"error/{q}" for q in _Q]
+    + ["pilot/stick_in", "pilot/stick_lb", "pilot/wheel_deg", "pilot/pedal_in",
+       "pilot/throttle", "pilot/pitch_trim_deg", "pilot/computer_elevator_deg"]
+    + ["surfaces/elevator_cmd_deg", "surfaces/elevator_deg", "surfaces/aileron_cmd_deg",
+       "surfaces/aileron_deg", "surfaces/rudder_cmd_deg", "surfaces/rudder_deg"]
+    + ["vss/engaged", "vss/k_theta", "vss/k_q", "vss/k_i", "vss/elevator_i_deg",
+       "vss/elevator_ff_deg", "vss/elevator_fb_deg",
+       "vss/model_elevator_deg", "vss/thrust_accel_fps2", "vss/host_throttle"]
+    + ["world/north_ft", "world/east_ft", "world/h_ft", "world/h_agl_ft", "world/psi_deg"]
+)
+
+
+@dataclass
+class Setup:
+    """Everything the loop needs, built before it starts (errors here are the user's)."""
+
+    host: Any
+    trim: Any
+    model: Any
+    feel: ElevatorFeel
+    law: PitchFollowingLaw
+    gains: Any
+    engine: Any
+    feedforward: Any
+    lateral: Any
+    pilot: Any
+    dt_s: float
+    meta: dict[str, Any]
+
+
+def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None) -> Setup:
+    """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
+    from vsim.c5a import long_config
+    from vsim.longitudinal import c5a_longitudinal
+
+    host = host or make_host(scenario.aircraft, scenario.dt_s)
+    if getattr(scenario, "task", None) is not None:  # ILS task: trim in its steady wind
+        from vsim.approach import apply_wind
+
+        apply_wind(host, scenario)
+    trim = host.trim(scenario.flight_condition())
+    dt_s = host.dt_s
+    cfg = long_config(scenario.long.config)
+    model = c5a_longitudinal(cfg, derivatives=scenario.long.derivatives)
+    feel = elevator_feel(model, cfg.stick_travel_in_per_g, cfg.stick_force_lb_per_g,
+                         kind=scenario.long.feel, vt_ref_fps=trim.vt_fps)
+    host_lin = host.linearize()
+    host.reset()
+    gains = design_pitch_gains(
+        host_lin, dt_s,
+        max_crossover_rad_s=scenario.long.max_crossover_rad_s,
+        phase_margin_min_deg=scenario.long.phase_margin_min_deg,
+        gain_margin_min_db=scenario.long.gain_margin_min_db,
+        integral_ratio=4.0 if scenario.long.integral else None,
+    )
+    ff = design_feedforward(model, host_lin) if scenario.long.feedforward else None
+    engine = throttle_thrust_filter(host_lin)
+    law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s)
+    if lateral is None:
+        if scenario.lat.law not in LATERAL_LAWS:
+            raise VsimError(
+                f"{scenario.path}: lat.law = {scenario.lat.law!r}: allowed "
+                f"{', '.join(LATERAL_LAWS)}"
+            )
+        lateral = LATERAL_LAWS[scenario.lat.law](scenario, host, trim, dt_s)
+    if pilot is None and getattr(scenario, "task", None) is not None:  # ILS task (vsim.approach)
+        from vsim.approach import runner_pilot
+
+        pilot = runner_pilot(scenario, host, trim, model, feel, dt_s)
+    pilot = pilot or ScriptedPilot(scenario, trim.throttle)
+    trim_dict = trim.as_dict() if hasattr(trim, "as_dict") else dict(vars(trim))
+    meta = {
+        "scenario": scenario.path,
+        "scenario_name": scenario.name,
+        "long": cfg.name,
+        "long_f_nsp_cps": cfg.f_nsp_cps,
+        "long_derivatives": scenario.long.derivatives,
+        "lat": scenario.lat.config,
+        "lat_law": scenario.lat.law,
+        "aircraft": scenario.aircraft,
+        "seed": scenario.seed,
+        "dt_s": dt_s,
+        "vsim_version": __version__,
+        "duration_s": scenario.duration_s,
+        "input_kind": scenario.input_kind,
+        "input_end_s": scenario.input_end_s(),
+        "inputs": scenario.input_specs,
+        "gains": gains.as_dict(),
+        "feedforward": bool(ff is not None),
+        "feel": {
+            "kind": feel.kind, "in_per_g": feel.in_per_g, "lb_per_g": feel.lb_per_g,
+            "lb_per_in": feel.lb_per_in, "model_elevator_deg_per_in": feel.rad_per_in * RAD2DEG,
+            "model_nz_g_per_rad_short_period": feel.nz_per_rad,
+        },
+        "trim": {k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
+        "engage_s": scenario.long.engage_s,
+    }
+    if hasattr(pilot, "meta"):  # the ILS pilot's adapted gains and the task
+        meta["pilot"] = pilot.meta
+        if "ils" in pilot.meta:  # runway and beams in the logged world frame
+            meta["ils"] = pilot.meta["ils"]
+    meta["thrust_per_throttle_lbf"] = float(np.asarray(engine.dcgain()).squeeze())
+    return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta)
+
+
+def _signal_names(setup: Setup) -> list[str]:
+    names = list(BASE_SIGNALS)
+    for key in getattr(setup.lateral, "signals", {}):
+        if key not in names:
+            names.append(key)
+    for key in getattr(setup.pilot, "signals", {}):
+        full = key if "/" in key else f"pilot/{key}"
+        if full not in names:
+            names.append(full)
+    return names
+
+
+#: Per-step scalars the loop stores raw (beside the host measurements and the computer
+#: outputs); the named signals are formed from them after the loop, vectorized.
+_RAW = (
+    "stick_in", "stick_lb", "wheel_deg", "pedal_in", "throttle", "pitch_trim_deg",
+    "computer_elevator_deg", "elevator_cmd_rad", "aileron_cmd_rad", "rudder_cmd_rad",
+    "engaged", "ff_rad", "fb_rad", "i_rad", "model_elevator_rad", "host_throttle",
+    "theta0_rad", "alpha0_rad", "gamma0_rad", "vt0_fps", "hdot0_fps",
+)
+_COMPUTER_OUT = MODEL_OUTPUTS + ("thrust_accel_fps2", "elevator_ff_rad")
+
+
+def _signals_from_raw(
+    raw: np.ndarray, meas_names: tuple[str, ...], extra: list[str], gains: Any
+) -> dict[str, np.ndarray]:
+    """Named signals (docs/architecture.md) from the raw per-step rows."""
+    nm, nc = len(meas_names), len(_COMPUTER_OUT)
+    h = {n: raw[:, i] for i, n in enumerate(meas_names)}
+    c = {n: raw[:, nm + i] for i, n in enumerate(_COMPUTER_OUT)}
+    r = {n: raw[:, nm + nc + i] for i, n in enumerate(_RAW)}
+    model = {
+        "theta_deg": (r["theta0_rad"] + c["theta_rad"]) * RAD2DEG,
+        "q_deg_s": c["q_rad_s"] * RAD2DEG,
+        "alpha_deg": (r["alpha0_rad"] + c["alpha_rad"]) * RAD2DEG,
+        "n_z_g": c["n_z_g"],
+        "vt_fps": r["vt0_fps"] + c["dV_fps"],
+        "gamma_deg": (r["gamma0_rad"] + c["gamma_rad"]) * RAD2DEG,
+        "h_dot_fps": r["hdot0_fps"] + c["h_dot_fps"],
+    }
+    host = {
+        "theta_deg": h["theta_rad"] * RAD2DEG, "q_deg_s": h["q_rad_s"] * RAD2DEG,
+        "alpha_deg": h["alpha_rad"] * RAD2DEG, "n_z_g": h["n_z_g"], "vt_fps": h["vt_fps"],
+        "gamma_deg": h["gamma_rad"] * RAD2DEG, "h_dot_fps": h["h_dot_fps"],
+        "beta_deg": h["beta_rad"] * RAD2DEG, "p_deg_s": h["p_rad_s"] * RAD2DEG,
+        "r_deg_s": h["r_rad_s"] * RAD2DEG, "phi_deg": h["phi_rad"] * RAD2DEG,
+    }
+    ones = np.ones(raw.shape[0])
+    out: dict[str, np.ndarray] = {}
+    out.update({f"model/{q}": model[q] for q in _Q})
+    out.update({f"host/{q}": host[q] for q in _Q + _HOST_LAT})
+    out.update({f"error/{q}": model[q] - host[q] for q in _Q})
+    for q in ("stick_in", "stick_lb", "wheel_deg", "pedal_in", "throttle", "pitch_trim_deg",
+              "computer_elevator_deg"):
+        out[f"pilot/{q}"] = r[q]
+    for s in ("elevator", "aileron", "rudder"):
+        out[f"surfaces/{s}_cmd_deg"] = r[f"{s}_cmd_rad"] * RAD2DEG
+        out[f"surfaces/{s}_deg"] = h[f"{s}_rad"] * RAD2DEG
+    out["vss/engaged"] = r["engaged"]
+    out["vss/k_theta"] = gains.k_theta * ones
+    out["vss/k_q"] = gains.k_q * ones
+    out["vss/k_i"] = gains.k_i * ones
+    out["vss/elevator_i_deg"] = r["i_rad"] * RAD2DEG
+    out["vss/elevator_ff_deg"] = r["ff_rad"] * RAD2DEG
+    out["vss/elevator_fb_deg"] = r["fb_rad"] * RAD2DEG
+    out["vss/model_elevator_deg"] = r["model_elevator_rad"] * RAD2DEG
+    out["vss/thrust_accel_fps2"] = c["thrust_accel_fps2"]
+    out["vss/host_throttle"] = r["host_throttle"]
+    out["world/north_ft"] = h["north_ft"]
+    out["world/east_ft"] = h["east_ft"]
+    out["world/h_ft"] = h["h_ft"]
+    out["world/h_agl_ft"] = h["h_agl_ft"]
+    out["world/psi_deg"] = h["psi_rad"] * RAD2DEG
+    for i, name in enumerate(extra):
+        out[name] = raw[:, nm + nc + len(_RAW) + i]
+    return out
+
+
+def run(
+    scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
+    setup: Setup | None = None,
+) -> TimeHistory:
+    """Run ``scenario``; a failure inside the loop returns the partial history, incomplete.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    host, pilot, lateral : optional
+        Objects for the host, pilot and lateral-law slots (default from the scenario).
+    setup : Setup, optional
+        A prepared setup (:func:`prepare`), e.g. to reuse a trimmed host.
+    """
+    from vsim.flight import MEASUREMENTS
+
+    st = setup or prepare(scenario, host, pilot, lateral)
+    host, trim, feel, law, dt_s = st.host, st.trim, st.feel, st.law, st.dt_s
+    pilot_slot, lateral_slot = st.pilot, st.lateral
+    n_steps = int(round(scenario.duration_s / dt_s)) + 1
+    lat_keys = list(getattr(lateral_slot, "signals", {}))
+    pilot_keys = list(getattr(pilot_slot, "signals", {}))
+    extra = [*lat_keys, *(k if "/" in k else f"pilot/{k}" for k in pilot_keys)]
+    nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
+    n_fin = min(nm, 21)  # the measurements every host provides, checked for finiteness
+    raw = np.full((n_steps, nm + nc + len(_RAW) + len(extra)), np.nan)
+    t_log = np.full(n_steps, np.nan)
+    events: list[Event] = []
+
+    def event(t: float, kind: str, message: str = "") -> None:
+        events.append(Event(float(t), kind, message))
+
+    if hasattr(pilot_slot, "bind_events"):  # the ILS task's events go to the log
+        pilot_slot.bind_events(event)
+    computer = AnalogComputer(st.model, st.engine, st.feedforward, host.mass_slug, dt_s)
+    safety = SafetyPilot(scenario.safety.for_speed(trim.vt_fps), dt_s)
+    i_theta, i_q = MEASUREMENTS.index("theta_rad"), MEASUREMENTS.index("q_rad_s")
+    i_phi, i_vt = MEASUREMENTS.index("phi_rad"), MEASUREMENTS.index("vt_fps")
+    i_elev = MEASUREMENTS.index("elevator_rad")
+    engage_s = scenario.long.engage_s - 1e-9
+    direct_rad_per_in = scenario.long.direct_deg_per_in * DEG2RAD
+    elev_trim, thr_trim = trim.elevator_rad, trim.throttle
+    compliant = feel.compliant is not None
+    rad_per_in, lb_per_in = feel.rad_per_in, feel.lb_per_in
+    lo_in, hi_in = feel.fwd_limit_in, feel.aft_limit_in
+    k_theta, k_q = st.gains.k_theta, st.gains.k_q
+    engaged = tripped = False
+    ref = [0.0] * 5  # engage condition: theta, alpha, gamma, vt, h_dot of the host
+    vt_model_fps = trim.vt_fps
+    has_done = hasattr(pilot_slot, "done")
+    has_disengage = hasattr(pilot_slot, "disengage_requested")
+    t_s = 0.0
+    k = -1
+    wall0 = time.perf_counter()
+    failure: str | None = None
+    try:
+        for k in range(n_steps):
+            t_s = k * dt_s
+            m = host.read()
+            if not math.isfinite(float(m[:n_fin].sum())):
+                raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+            ml = m.tolist()
+            obs = dict(zip(MEASUREMENTS, ml, strict=False))
+            inc = pilot_slot.step(t_s, obs)
+            if getattr(inc, "stick_by_force", False):
+                stick_in = feel.stick_from_force(inc.stick_lb)
+            else:
+                stick_in = min(max(float(inc.stick_in), lo_in), hi_in)
+            if k == 0 or (not engaged and not tripped and t_s >= engage_s):
+                ref = [obs["theta_rad"], obs["alpha_rad"], obs["gamma_rad"], obs["vt_fps"],
+                       obs["h_dot_fps"]]
+                if not engaged and not tripped and t_s >= engage_s:
+                    engaged = True
+                    computer.reset()
+                    event(t_s, "engage", f"VSS engaged at trim, configuration {st.meta['long']}")
+            if engaged and has_disengage and pilot_slot.disengage_requested:  # ILS task flare
+                engaged, tripped = False, True
+                event(t_s, "disengage", "safety pilot takes over at the flare (task)")
+            trim_deg = getattr(inc, "pitch_trim_deg", 0.0)
+            comp_deg = getattr(inc, "computer_elevator_deg", 0.0)
+            gear = feel.rad_per_in_at(vt_model_fps) if compliant else rad_per_in
+            de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
+            throttle = min(max(float(inc.throttle), 0.0), 1.0)
+            u_m = np.array([de_model if engaged else 0.0, throttle - thr_trim])
+            y = computer.outputs(u_m)
+            th_m, q_m, _, _, _, _, dv_m, _, ff_rad = y.tolist()
+            vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next step
+            th_err = th_m - (ml[i_theta] - ref[0])
+            q_err = q_m - ml[i_q]
+            if engaged:
+                de_cmd = law.command(th_err, q_err, ff_rad)
+            else:
+                de_cmd = elev_trim + direct_rad_per_in * stick_in
+            ail_cmd, rud_cmd = lateral_slot.step(obs, inc, t_s)
+            if engaged:
+                reason = safety.check(ml[i_theta], ml[i_phi], ml[i_vt], th_err, de_cmd,
+                                      ml[i_elev])
+                if reason:
+                    engaged, tripped = False, True
+                    event(t_s, "disengage", f"safety pilot: {reason}")
+                    de_cmd = elev_trim + direct_rad_per_in * stick_in
+            row = raw[k]
+            row[:nm] = m
+            row[nm:nm + nc] = y
+            vals = [
+                stick_in, lb_per_in * stick_in, inc.wheel_deg, inc.pedal_in, inc.throttle,
+                trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
+                ff_rad if engaged else 0.0,
+                k_theta * th_err + k_q * q_err if engaged else 0.0,
+                law.delta_i_rad if engaged else 0.0, u_m[0], throttle, *ref,
+            ]
+            if extra:
+                vals += [lateral_slot.signals[key] for key in lat_keys]
+                vals += [pilot_slot.signals[key] for key in pilot_keys]
+            row[nm + nc:] = vals
+            t_log[k] = t_s  # the row is complete
+            if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
+                break
+            if k == n_steps - 1:
+                break
+            host.command(de_cmd, ail_cmd, rud_cmd, throttle)
+            host.step()
+            computer.step(u_m)
+    except Exception as exc:  # the partial history is the evidence; keep it
+        failure = f"stopped at t = {t_s:.3f} s: {type(exc).__name__}: {exc}"
+        event(t_s, "failure", failure)
+    meta = dict(st.meta)
+    meta["wall_s"] = time.perf_counter() - wall0
+    n = int(np.count_nonzero(np.isfinite(t_log)))
+    signals = _signals_from_raw(raw[:n], MEASUREMENTS, extra, st.gains)
+    return TimeHistory(t_log[:n].copy(), signals, events, meta, failure is None, failure)
+
+
+def run_scenario_to_dir(
+    path: str | Path, out_dir: str | Path, overrides: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """Load, run and write one scenario: ``history.npz``, ``metrics.json`` and outputs.
+
+    Parameters
+    ----------
+    path : path
+        Scenario file.
+    out_dir : path
+        Run folder (created).
+    overrides : mapping, optional
+        ``aircraft``, ``long``, ``lat``, ``seed``, ``duration_s``; None values ignored.
+
+    Returns
+    -------
+    dict
+        Flat metrics, including ``complete``.
+    """
+    from vsim.outputs import write_outputs
+    from vsim.scenario import load_scenario
+
+    ov = {k: v for k, v in (overrides or {}).items() if v is not None}
+    unknown = set(ov) - {"aircraft", "long", "lat", "seed", "duration_s"}
+    if unknown:
+        raise VsimError(
+            f"run overrides: unknown {sorted(unknown)[0]!r}; allowed aircraft, long, lat, seed, "
+            "duration_s"
+        )
+    scenario = load_scenario(path, **ov)
+    th = run(scenario)
+    out = Path(out_dir)
+    th.save(out)
+    return write_outputs(th, out, recording=scenario.recording, report=scenario.report)

@@ -1,0 +1,333 @@
+"""Scenario files: one TOML file describes one run.
+
+The schema (every table optional except ``[scenario]``; unknown tables and
+keys are rejected with the file, key and allowed values named). It is
+documented for users in docs/scenarios.md; this module is its one
+implementation.
+
+::
+
+    [scenario]
+    name = "long_step_case5"     # default: the file name
+    description = "..."
+    duration_s = 40.0            # run length, s
+    seed = 1                     # seeds every random source of the run
+    dt_s = 0.008333              # optional; default the host's 1/120 s
+
+    [host]
+    aircraft = "B26"             # models/aircraft name, a stock JSBSim aircraft, or "linear"
+
+    [condition]                  # vsim.flight.FlightCondition fields
+    vt_fps = 206.0
+    gamma_deg = -3.0
+    h_ft = 1500.0
+    flaps = "approach"
+    gear_down = true
+
+    [long]
+    config = "BASE"              # Table II letter (vsim.c5a.long_config_names())
+    derivatives = "synthesized"  # or "published"
+    feedforward = true           # model-based feedforward through the host inverse
+    integral = true              # integral of the theta error in the law
+    feel = "spring"              # or "compliant" (vsim.linkage)
+    engage_s = 0.0               # VSS engaged from this time (at trim)
+    max_crossover_rad_s = 25.0   # gain-design limits (vsim.following)
+    phase_margin_min_deg = 45.0
+    gain_margin_min_db = 6.0
+    direct_deg_per_in = -1.5     # host elevator per stick inch when disengaged
+
+    [lat]
+    law = "direct"               # the lateral-law slot (vsim.runner.LATERAL_LAWS)
+    config = "C5A"
+
+    [inputs]                     # scripted pilot and synthetic inputs (vsim.inputs)
+    kind = "step"                # "step", "doublet" or "general": which bar applies
+    computer_elevator_deg = {type = "step", amplitude = -2.0, t_s = 1.0}
+    stick_in = ...               # or stick_lb = ... (through the spring)
+    wheel_deg = ... ; pedal_in = ... ; throttle = ... (increment on trim) ; pitch_trim_deg = ...
+
+    [safety]                     # vsim.safety.SafetyLimits fields
+
+    [outputs]
+    recording = true ; report = true
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from vsim.errors import ConfigError
+from vsim.inputs import Signal, Zero, signal_from_spec
+from vsim.safety import SafetyLimits
+
+INPUT_CHANNELS = (
+    "computer_elevator_deg", "stick_in", "stick_lb", "wheel_deg", "pedal_in", "throttle",
+    "pitch_trim_deg",
+)
+INPUT_KINDS = ("step", "doublet", "general", "none")
+DERIVATIVE_SETS = ("synthesized", "published")
+FEEL_KINDS = ("spring", "compliant")
+
+_CONDITION_KEYS = {
+    "vt_fps": float, "gamma_deg": float, "h_ft": float, "flaps": (str, float),
+    "gear_down": bool, "psi_deg": float,
+}
+
+
+@dataclass(frozen=True)
+class LongSettings:
+    """The ``[long]`` table."""
+
+    config: str = "BASE"
+    derivatives: str = "synthesized"
+    feedforward: bool = True
+    integral: bool = True
+    feel: str = "spring"
+    engage_s: float = 0.0
+    max_crossover_rad_s: float = 25.0
+    phase_margin_min_deg: float = 45.0
+    gain_margin_min_db: float = 6.0
+    direct_deg_per_in: float = -1.5
+
+
+@dataclass(frozen=True)
+class LatSettings:
+    """The ``[lat]`` table."""
+
+    law: str = "direct"
+    config: str = "C5A"
+    # response-feedback law (docs/lateral_vss.md): where its gains come from
+    # ("cache" = models/gains/<aircraft>.toml, designing on a miss; "design" = on the
+    # host's linearization at run start), sensor noise on/off, CAL's aileron lag in/out
+    gains: str = "cache"
+    sensor_noise: bool = True
+    aileron_lag: bool = True
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run, as read from a scenario file (see module docstring)."""
+
+    path: str
+    name: str
+    description: str = ""
+    duration_s: float = 30.0
+    seed: int = 1
+    dt_s: float | None = None
+    aircraft: str = "B26"
+    condition: dict[str, Any] = field(default_factory=dict)
+    long: LongSettings = field(default_factory=LongSettings)
+    lat: LatSettings = field(default_factory=LatSettings)
+    input_kind: str = "none"
+    inputs: dict[str, Signal] = field(default_factory=dict)
+    input_specs: dict[str, Any] = field(default_factory=dict)
+    safety: SafetyLimits = field(default_factory=SafetyLimits)
+    recording: bool = True
+    report: bool = True
+    # --- ILS task tables (vsim.approach, docs/ils_task.md); task None: no ILS task
+    ils: Any = None  # vsim.ils.IlsGeometry
+    task: Any = None  # vsim.approach.TaskSpec
+    wind: Any = None  # vsim.approach.WindSpec
+    pilot_params: Any = None  # vsim.pilot.PilotParams
+    # --- end ILS task tables
+
+    def signal(self, channel: str) -> Signal:
+        """The scripted signal of an input channel (zero if the file gives none)."""
+        return self.inputs.get(channel, Zero())
+
+    def input_end_s(self) -> float:
+        """When the last scripted input stops changing, s."""
+        ends = [s.end_s() for s in self.inputs.values()]
+        return max(ends) if ends else 0.0
+
+    def flight_condition(self) -> Any:
+        """The ``[condition]`` table as a :class:`vsim.flight.FlightCondition`."""
+        from vsim.flight import FlightCondition
+
+        try:
+            return FlightCondition(**self.condition)
+        except Exception as exc:  # FlightCondition names field and allowed range
+            raise ConfigError(f"{self.path}: [condition]: {exc}") from None
+
+
+def _check_keys(table: Any, allowed: list[str] | tuple[str, ...], where: str) -> dict:
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: expected a table, got {table!r}")
+    for key in table:
+        if key not in allowed:
+            raise ConfigError(f"{where}: unknown key {key!r}; allowed: {', '.join(allowed)}")
+    return table
+
+
+def _typed(value: Any, typ: Any, where: str) -> Any:
+    types = typ if isinstance(typ, tuple) else (typ,)
+    for t in types:
+        if t is bool and isinstance(value, bool):
+            return value
+        if t is float and isinstance(value, int | float) and not isinstance(value, bool):
+            return float(value)
+        if t is int and isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if t is str and isinstance(value, str):
+            return value
+    names = " or ".join({bool: "true/false", float: "a number", int: "an integer",
+                         str: "a string"}[t] for t in types)
+    raise ConfigError(f"{where}: expected {names}, got {value!r}")
+
+
+def _choice(value: str, allowed: tuple[str, ...] | list[str], where: str) -> str:
+    if value not in allowed:
+        raise ConfigError(f"{where} = {value!r}: allowed {', '.join(allowed)}")
+    return value
+
+
+def _dataclass_table(cls: type, table: dict, where: str) -> Any:
+    flds = {f.name: f for f in fields(cls)}
+    _check_keys(table, list(flds), where)
+    kwargs = {}
+    for key, value in table.items():
+        default = getattr(cls(), key)
+        typ = type(default) if default is not None else float
+        kwargs[key] = _typed(value, typ, f"{where}.{key}")
+    return cls(**kwargs)
+
+
+def load_scenario(
+    path: str | Path,
+    aircraft: str | None = None,
+    long: str | None = None,
+    lat: str | None = None,
+    seed: int | None = None,
+    duration_s: float | None = None,
+) -> Scenario:
+    """Read and check a scenario file; the keyword arguments override the file.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file, the key and the allowed values.
+    """
+    p = Path(path)
+    where = str(p)
+    try:
+        raw = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{where}: scenario file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{where}: not valid TOML ({exc})") from None
+    tables = ("scenario", "host", "condition", "long", "lat", "inputs", "safety", "outputs",
+              "ils", "task", "wind", "pilot")
+    _check_keys(raw, tables, f"{where}: top level")
+    if "scenario" not in raw:
+        raise ConfigError(f"{where}: missing table [scenario]")
+    sc = _check_keys(raw["scenario"], ("name", "description", "duration_s", "seed", "dt_s"),
+                     f"{where}: [scenario]")
+    name = _typed(sc.get("name", p.stem), str, f"{where}: scenario.name")
+    description = _typed(sc.get("description", ""), str, f"{where}: scenario.description")
+    dur = _typed(sc.get("duration_s", 30.0), float, f"{where}: scenario.duration_s")
+    run_seed = _typed(sc.get("seed", 1), int, f"{where}: scenario.seed")
+    dt_s = sc.get("dt_s")
+    if dt_s is not None:
+        dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
+        if not 0.0 < dt_s <= 0.05:
+            raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 0 < dt_s <= 0.05 s")
+
+    host = _check_keys(raw.get("host", {}), ("aircraft",), f"{where}: [host]")
+    ac = _typed(host.get("aircraft", "B26"), str, f"{where}: host.aircraft")
+
+    cond = _check_keys(raw.get("condition", {}), list(_CONDITION_KEYS), f"{where}: [condition]")
+    condition = {
+        k: _typed(v, _CONDITION_KEYS[k], f"{where}: condition.{k}") for k, v in cond.items()
+    }
+
+    lg = _dataclass_table(LongSettings, raw.get("long", {}), f"{where}: [long]")
+    _choice(lg.derivatives, DERIVATIVE_SETS, f"{where}: long.derivatives")
+    _choice(lg.feel, FEEL_KINDS, f"{where}: long.feel")
+    lt = _dataclass_table(LatSettings, raw.get("lat", {}), f"{where}: [lat]")
+
+    if seed is not None:
+        run_seed = int(seed)
+    inp = _check_keys(raw.get("inputs", {}), ("kind",) + INPUT_CHANNELS, f"{where}: [inputs]")
+    kind = _choice(_typed(inp.get("kind", "none"), str, f"{where}: inputs.kind"), INPUT_KINDS,
+                   f"{where}: inputs.kind")
+    if "stick_in" in inp and "stick_lb" in inp:
+        raise ConfigError(f"{where}: [inputs]: give stick_in or stick_lb, not both")
+    specs = {k: v for k, v in inp.items() if k != "kind"}
+    signals = {
+        k: signal_from_spec(v, f"{where}: inputs.{k}", seed=run_seed) for k, v in specs.items()
+    }
+    safety = SafetyLimits.from_table(raw.get("safety", {}), f"{where}: [safety]")
+    outs = _check_keys(raw.get("outputs", {}), ("recording", "report"), f"{where}: [outputs]")
+    ils_tables = _ils_tables(raw, condition, specs, where)  # ILS task (vsim.approach)
+
+    if long is not None:
+        lg = replace(lg, config=long)
+    if lat is not None:
+        lt = replace(lt, config=lat)
+    if aircraft is not None:
+        ac = aircraft
+    if duration_s is not None:
+        dur = float(duration_s)
+    if dur <= 0:
+        raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0")
+    _check_config(lg.config, where)
+    return Scenario(
+        path=where, name=name, description=description, duration_s=dur, seed=run_seed,
+        dt_s=dt_s, aircraft=ac, condition=condition, long=lg, lat=lt, input_kind=kind,
+        inputs=signals, input_specs=specs, safety=safety,
+        recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
+        report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
+        **ils_tables,
+    )
+
+
+def _ils_tables(raw: dict, condition: dict, specs: dict, where: str) -> dict[str, Any]:
+    """The ILS task's [ils], [task], [wind], [pilot] tables (docs/ils_task.md).
+
+    The host is trimmed at the task's start, so [condition] must not set the
+    keys the start fixes (vt_fps, gamma_deg, h_ft, psi_deg); they are added here.
+    """
+    names = ("ils", "task", "wind", "pilot")
+    if not any(n in raw for n in names):
+        return {}
+    from vsim.approach import (
+        condition_defaults,
+        ils_from_table,
+        pilot_from_table,
+        task_from_table,
+        wind_from_table,
+    )
+
+    if "task" not in raw:
+        given = ", ".join(f"[{n}]" for n in names if n in raw)
+        raise ConfigError(f"{where}: {given} given without a [task] table (the ILS task)")
+    if specs:
+        raise ConfigError(f"{where}: [inputs] channels and a [task] both given; the ILS pilot "
+                          "flies the task: remove the [inputs] channels")
+    for n in names:
+        if n in raw and not isinstance(raw[n], dict):
+            raise ConfigError(f"{where}: [{n}]: expected a table, got {raw[n]!r}")
+    geom = ils_from_table(raw.get("ils", {}), f"{where}: [ils]")
+    task = task_from_table(raw["task"], f"{where}: [task]")
+    wind = wind_from_table(raw.get("wind", {}), f"{where}: [wind]")
+    out = {
+        "ils": geom, "task": task, "wind": wind,
+        "pilot_params": pilot_from_table(raw.get("pilot", {}), f"{where}: [pilot]"),
+    }
+    for key, value in condition_defaults(geom, task, wind).items():
+        if key in condition:
+            raise ConfigError(f"{where}: condition.{key}: set by the [task] start; remove it "
+                              "(move the start with [task] start_* keys)")
+        condition[key] = value
+    return out
+
+
+def _check_config(name: str, where: str) -> None:
+    from vsim.c5a import long_config_names
+
+    names = long_config_names()
+    if name not in names:
+        raise ConfigError(f"{where}: long.config = {name!r}: allowed {', '.join(names)}")
