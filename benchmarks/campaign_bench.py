@@ -66,7 +66,9 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
     }
 
 
-def campaign_throughput(aircraft: str, runs: int, duration_s: float, workers: int) -> dict[str, float]:
+def campaign_throughput(
+    aircraft: str, runs: int, duration_s: float, workers: int
+) -> dict[str, float]:
     """Runs per minute of a campaign of ``runs`` approaches on a local cluster."""
     from vsim.campaign import load_campaign, run_campaign
 
@@ -111,12 +113,24 @@ def main() -> None:
         ("(a) emulation step rate (ILS, full loop)", f"{emu['step_rate']:,.0f} steps/s"),
         ("(a) ratio emulation / bare", f"{emu['step_rate'] / bare:.2f}  (bar >= 0.5)"),
         ("(b) approach simulated time", f"{emu['sim_s']:.0f} s"),
-        ("(b) approach wall: loop + outputs", f"{emu['run_wall_s']:.2f} + {emu['outputs_wall_s']:.2f} s"),
+        (
+            "(b) approach wall: loop + outputs",
+            f"{emu['run_wall_s']:.2f} + {emu['outputs_wall_s']:.2f} s",
+        ),
         ("(b) real-time factor (with outputs)", f"{emu['rt_factor']:.0f}x  (bar >= 200x)"),
         ("(b) real-time factor (loop only)", f"{emu['rt_factor_loop']:.0f}x"),
-        (f"(c) campaign, 1 worker, {args.runs} runs", f"{one['runs_per_min']:.2f} runs/min ({one['wall_s']:.1f} s)"),
-        (f"(c) campaign, 2 workers, {args.runs} runs", f"{two['runs_per_min']:.2f} runs/min ({two['wall_s']:.1f} s)"),
-        ("(c) throughput ratio 2/1 workers", f"{two['runs_per_min'] / one['runs_per_min']:.2f}  (bar >= 1.8)"),
+        (
+            f"(c) campaign, 1 worker, {args.runs} runs",
+            f"{one['runs_per_min']:.2f} runs/min ({one['wall_s']:.1f} s)",
+        ),
+        (
+            f"(c) campaign, 2 workers, {args.runs} runs",
+            f"{two['runs_per_min']:.2f} runs/min ({two['wall_s']:.1f} s)",
+        ),
+        (
+            "(c) throughput ratio 2/1 workers",
+            f"{two['runs_per_min'] / one['runs_per_min']:.2f}  (bar >= 1.8)",
+        ),
         ("(c) scaling efficiency", f"{eff:.0%}"),
         ("(d) peak memory per worker", f"{max(one['peak_rss_mb'], two['peak_rss_mb']):.0f} MiB"),
     ]
