@@ -43,6 +43,19 @@ def _approach_metrics(th: TimeHistory) -> dict[str, Any]:
     return {k: v for k, v in approach_metrics(th).items() if k != "events"}
 
 
+def _approach_rows(flat: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Verdicts of the ILS task: both needles within one dot, outer marker to 200 ft."""
+    from vsim.metrics import make_row
+
+    if "gs_dev_max_dots" not in flat:
+        return []
+    src = "ILS task bar: within +/-1 dot from the outer marker to 200 ft (seed 001 Sec. 4 task)"
+    return [
+        make_row("gs_dev_max_dots", flat.get("gs_dev_max_dots"), "dots", 1.0, None, src),
+        make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots", 1.0, None, src),
+    ]
+
+
 def _merge(flat: dict[str, Any], more: Mapping[str, Any] | None, source: str) -> None:
     """Add ``more`` to ``flat`` without overwriting: a clashing key goes in as ``source/key``.
 
@@ -115,6 +128,7 @@ def write_outputs(
     ):
         _merge(flat, more, source)
     rows = vm.verdicts(flat, chosen)
+    rows += _approach_rows(flat)
     rows += [dict(r) for r in th.meta.get("verdicts", []) or []]
     rows += [dict(r) for r in extra_rows]
     flat["complete"] = bool(th.complete)

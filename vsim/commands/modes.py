@@ -39,8 +39,12 @@ def _table(title: str, modes: list[dict[str, Any]]) -> str:
         f"{'t_half s':>10}{'t_double s':>11}"
     )
     for m in modes:
+        # A real root has a time constant, not a frequency and damping ratio.
+        real = m.get("period_s") is None
+        omega = None if real else m["omega_n_rad_s"]
+        zeta = None if real else m["zeta"]
         lines.append(
-            f"  {m['name']:<13}{_fmt(m['omega_n_rad_s']):>14}{_fmt(m['zeta']):>9}"
+            f"  {m['name']:<13}{_fmt(omega):>14}{_fmt(zeta):>9}"
             f"{_fmt(m['period_s']):>10}{_fmt(m['tau_s']):>10}{_fmt(m.get('t_half_s')):>10}"
             f"{_fmt(m.get('t_double_s')):>11}"
         )

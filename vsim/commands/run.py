@@ -30,8 +30,27 @@ def run(args: argparse.Namespace) -> int:
         {"aircraft": args.aircraft, "long": args.long, "lat": args.lat, "seed": args.seed,
          "duration_s": args.duration},
     )
-    keys = ("theta_error_max_deg", "theta_error_rms_deg", "after_input/theta_error_max_deg")
-    shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if metrics.get(k) is not None)
+    from pathlib import Path
+
+    if "gs_dev_max_dots" in metrics:  # an ILS approach: the task first
+        keys = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+                "theta_error_rms_deg", "touchdown_sink_fps")
+    else:
+        keys = ("theta_error_max_deg", "theta_error_rms_deg", "after_input/theta_error_max_deg")
+    shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if _is_number(metrics.get(k)))
     state = "complete" if metrics.get("complete") else "INCOMPLETE"
-    print(f"{args.scenario}: {state}; {shown}; wrote {args.out}")
+    failed = metrics.get("verdicts_failed")
+    print(f"{args.scenario}: {state}; {shown}")
+    if failed is not None:
+        print(f"  verdicts outside their bar: {failed} (see the verdict table in the report)")
+    out = Path(args.out)
+    for name in ("report.html", "recording.rrd", "metrics.json", "history.npz"):
+        if (out / name).exists():
+            print(f"  {out / name}")
+    if (out / "recording.rrd").exists():
+        print(f"  open the recording: rerun {out / 'recording.rrd'}  (or: vsim view {out})")
     return 0 if metrics.get("complete") else 1
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
