@@ -1,0 +1,41 @@
+"""Seed 000's compliant linkage as the VSS feel option, flown end to end.
+
+The compliant stick (vsim.linkage.CompliantStick through vsim.feel) must give
+Table II's 8 in/g at the engage speed and keep the pitch-following bar of the
+spring feel, since the feel only changes how stick inches become model
+elevator (seed 001 Sec. 2: the stick drives the computer, not the elevator).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsim.runner import prepare, run
+from vsim.scenario import load_scenario
+
+SCEN = Path(__file__).resolve().parents[1] / "scenarios" / "long_doublet_case5.toml"
+
+
+@pytest.fixture(scope="module")
+def compliant_scenario(tmp_path_factory):
+    text = SCEN.read_text().replace('feedforward = true', 'feedforward = true\nfeel = "compliant"')
+    path = tmp_path_factory.mktemp("feel") / "long_doublet_case5_compliant.toml"
+    path.write_text(text)
+    return load_scenario(path, aircraft="linear", duration_s=20.0)
+
+
+def test_compliant_feel_keeps_the_doublet_bar(compliant_scenario):
+    th = run(compliant_scenario)
+    assert th.complete
+    err = np.abs(th["error/theta_deg"])
+    # Seed 001 Sec. 2 (Figs. 3, 6, 9): doublet errors approach 1.0 deg while the input is made.
+    assert err.max() < 1.0
+    # The model's elevator per stick inch follows the compliant gearing at the model's speed.
+    st = prepare(compliant_scenario)
+    assert st.feel.compliant is not None
+    assert st.feel.in_per_g_at(206.0) == pytest.approx(8.0, rel=1e-9)  # Table II BASE: 8 in/g
+    slow, fast = st.feel.in_per_g_at(150.0), st.feel.in_per_g_at(260.0)
+    assert slow > st.feel.in_per_g_at(206.0) > fast
+    # Seed 000: compliance flattens travel per g against speed; a rigid linkage goes as 1/V^2.
+    assert slow / fast < (260.0 / 150.0) ** 2
