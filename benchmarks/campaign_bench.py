@@ -8,12 +8,23 @@
     python benchmarks/campaign_bench.py [--aircraft B26] [--runs 4] [--duration 420]
 
 Prints a table; numbers depend on the machine, so they are reported, never
-asserted.
+asserted. Every number is for the same host (``--aircraft``) flying the same
+scenario (scenarios/ils_standard.toml, its turbulence and wind on):
+
+- (a) the bare rate steps the very host ``runner.prepare`` builds for that run,
+  after a 10 s warm-up, best of three; the emulation rate is the loop alone
+  (``run()``'s own ``wall_s``, setup not counted), after a warm-up run;
+- (b) the approach wall counts everything one run costs: setup (trim,
+  linearization, gain design), loop, history.npz, recording and report;
+- (c) campaign walls include the local Dask cluster's start (a few seconds),
+  stated beside the total; the machine must be otherwise idle for (c) to mean
+  anything (check ``uptime``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import tempfile
 import time
@@ -23,46 +34,91 @@ ROOT = Path(__file__).resolve().parent.parent
 ILS = ROOT / "scenarios" / "ils_standard.toml"
 
 
-def bare_step_rate(aircraft: str, n: int) -> float:
-    """Steps per second of the host alone: JSBSim's own step, trimmed, hands off."""
-    from vsim.flight import FlightCondition
-    from vsim.host import Host
+def bare_step_rate(aircraft: str, duration_s: float) -> dict[str, float]:
+    """The host alone, set up exactly as the ILS run sets it up (same trim, wind, turbulence).
 
-    host = Host(aircraft)
-    host.trim(FlightCondition())
-    t0 = time.perf_counter()
-    for _ in range(n):
-        host.step()
-    return n / (time.perf_counter() - t0)
-
-
-def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
-    """One approach: loop-only step rate, and wall time with all outputs written."""
-    from vsim.outputs import write_outputs
-    from vsim.runner import run
+    ``runner.prepare`` builds the run's host (steady wind and MIL-F-8785C
+    turbulence applied, trimmed at the task's start); it is reset and then
+    stepped hands off. ``step`` is JSBSim's own step; ``io`` adds the
+    ``read`` and ``command`` the loop makes every step. A warm-up of 1200
+    steps (10 s) is excluded; the best of three timings is kept.
+    """
+    from vsim.runner import prepare
     from vsim.scenario import load_scenario
 
     scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
+    st = prepare(scenario)
+    host, trim = st.host, st.trim
+    n = int(round(duration_s / st.dt_s))
+    out = {}
+    for kind in ("step", "io"):
+        best = float("inf")
+        for _ in range(3):
+            host.reset()
+            for _ in range(1200):
+                host.step()
+            t0 = time.perf_counter()
+            if kind == "step":
+                for _ in range(n):
+                    host.step()
+            else:
+                for _ in range(n):
+                    host.read()
+                    host.command(trim.elevator_rad, trim.aileron_rad, trim.rudder_rad,
+                                 trim.throttle)
+                    host.step()
+            best = min(best, time.perf_counter() - t0)
+        out[kind] = n / best
+    return out
+
+
+def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
+    """One approach: setup, loop and outputs timed apart (one run, after a warm-up run)."""
+    from vsim.outputs import write_outputs
+    from vsim.runner import prepare, run
+    from vsim.scenario import load_scenario
+
+    scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
+    run(load_scenario(ILS, aircraft=aircraft, duration_s=20.0))  # warm-up: imports, caches
     t0 = time.perf_counter()
-    th = run(scenario)
+    st = prepare(scenario)
+    t_prep = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    th = run(scenario, setup=st)
     t_run = time.perf_counter() - t0
     out = Path(tempfile.mkdtemp(prefix="vsim-bench-"))
     try:
         t1 = time.perf_counter()
         th.save(out)
+        t_save = time.perf_counter() - t1
+        t1 = time.perf_counter()
         write_outputs(th, out, recording=True, report=True)
         t_out = time.perf_counter() - t1
+        import json
+
+        cost = json.loads((out / "metrics.json").read_text())["output_cost_s"]
+        rrd_mb = (out / "recording.rrd").stat().st_size / 1e6
+        npz_mb = (out / "history.npz").stat().st_size / 1e6
     finally:
         shutil.rmtree(out, ignore_errors=True)
     sim_s = float(th.t_s[-1] - th.t_s[0])
+    loop_s = float(th.meta["wall_s"])  # the loop alone, as run() times it
+    total = t_prep + t_run + t_save + t_out
     return {
         "steps": len(th),
         "sim_s": sim_s,
-        "run_wall_s": t_run,
-        "outputs_wall_s": t_out,
-        "step_rate": len(th) / t_run,
-        "rt_factor": sim_s / (t_run + t_out),
-        "rt_factor_loop": sim_s / t_run,
+        "prepare_s": t_prep,
+        "loop_s": loop_s,
+        "save_s": t_save,
+        "outputs_s": t_out,
+        "recording_s": cost.get("recording_s", float("nan")),
+        "report_s": cost.get("report_s", float("nan")),
+        "rrd_mb": rrd_mb,
+        "npz_mb": npz_mb,
+        "total_s": total,
+        "step_rate": len(th) / loop_s,
+        "rt_factor": sim_s / total,
+        "rt_factor_loop": sim_s / loop_s,
     }
 
 
@@ -92,6 +148,7 @@ def campaign_throughput(
         "runs_per_min": 60.0 * ok / wall,
         "complete": ok,
         "peak_rss_mb": max(o.peak_rss_mb for o in outcomes),
+        "run_wall_sum_s": sum(o.wall_s for o in outcomes),
     }
 
 
@@ -100,32 +157,42 @@ def main() -> None:
     parser.add_argument("--aircraft", default="B26")
     parser.add_argument("--runs", type=int, default=4, help="approaches per campaign timing")
     parser.add_argument("--duration", type=float, default=420.0, help="approach length, s")
-    parser.add_argument("--bare-steps", type=int, default=20000)
+    parser.add_argument("--bare-duration", type=float, default=120.0,
+                        help="simulated seconds of bare host stepping per timing")
     args = parser.parse_args()
 
-    bare = bare_step_rate(args.aircraft, args.bare_steps)
+    bare = bare_step_rate(args.aircraft, args.bare_duration)
     emu = emulation(args.aircraft, args.duration)
     one = campaign_throughput(args.aircraft, args.runs, args.duration, 1)
     two = campaign_throughput(args.aircraft, args.runs, args.duration, 2)
     eff = two["runs_per_min"] / (2.0 * one["runs_per_min"])
     rows = [
-        ("(a) bare JSBSim step rate", f"{bare:,.0f} steps/s"),
+        ("(a) bare JSBSim step rate (step only)", f"{bare['step']:,.0f} steps/s"),
+        ("(a) host step + read + command", f"{bare['io']:,.0f} steps/s"),
         ("(a) emulation step rate (ILS, full loop)", f"{emu['step_rate']:,.0f} steps/s"),
-        ("(a) ratio emulation / bare", f"{emu['step_rate'] / bare:.2f}  (bar >= 0.5)"),
-        ("(b) approach simulated time", f"{emu['sim_s']:.0f} s"),
+        ("(a) ratio emulation / bare step", f"{emu['step_rate'] / bare['step']:.2f}  (bar >= 0.5)"),
+        ("(b) approach simulated time", f"{emu['sim_s']:.0f} s ({emu['steps']} steps)"),
         (
-            "(b) approach wall: loop + outputs",
-            f"{emu['run_wall_s']:.2f} + {emu['outputs_wall_s']:.2f} s",
+            "(b) approach wall: prepare+loop+save+outputs",
+            f"{emu['prepare_s']:.2f} + {emu['loop_s']:.2f} + {emu['save_s']:.2f} + "
+            f"{emu['outputs_s']:.2f} = {emu['total_s']:.2f} s",
         ),
-        ("(b) real-time factor (with outputs)", f"{emu['rt_factor']:.0f}x  (bar >= 200x)"),
+        (
+            "(b) outputs: recording, report",
+            f"{emu['recording_s']:.2f} s ({emu['rrd_mb']:.0f} MB), {emu['report_s']:.2f} s; "
+            f"history.npz {emu['npz_mb']:.0f} MB",
+        ),
+        ("(b) real-time factor (everything)", f"{emu['rt_factor']:.0f}x  (bar >= 200x)"),
         ("(b) real-time factor (loop only)", f"{emu['rt_factor_loop']:.0f}x"),
         (
             f"(c) campaign, 1 worker, {args.runs} runs",
-            f"{one['runs_per_min']:.2f} runs/min ({one['wall_s']:.1f} s)",
+            f"{one['runs_per_min']:.2f} runs/min ({one['wall_s']:.1f} s; runs' own "
+            f"{one['run_wall_sum_s']:.1f} s)",
         ),
         (
             f"(c) campaign, 2 workers, {args.runs} runs",
-            f"{two['runs_per_min']:.2f} runs/min ({two['wall_s']:.1f} s)",
+            f"{two['runs_per_min']:.2f} runs/min ({two['wall_s']:.1f} s; runs' own "
+            f"{two['run_wall_sum_s']:.1f} s over 2 workers)",
         ),
         (
             "(c) throughput ratio 2/1 workers",
@@ -135,7 +202,9 @@ def main() -> None:
         ("(d) peak memory per worker", f"{max(one['peak_rss_mb'], two['peak_rss_mb']):.0f} MiB"),
     ]
     width = max(len(r[0]) for r in rows)
-    print(f"vsim campaign benchmark, host {args.aircraft}")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"vsim campaign benchmark, host {args.aircraft}, {os.cpu_count()} cores, "
+          f"load average at the end {load:.2f}")
     for name, value in rows:
         print(f"  {name:<{width}}  {value}")
 

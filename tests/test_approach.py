@@ -180,6 +180,23 @@ def test_standard_approach_meets_the_bar_on_the_linear_loop(standard_run):
     assert PHASES["touchdown"] == 5
 
 
+def test_standard_approach_is_flown_with_small_slow_power_changes(standard_run):
+    # a heavy-transport pilot: small, slow throttle changes, no chasing of gusts.
+    # OM to 200 ft on the linear loop the lever's rate rms was 0.012 /s with the
+    # airspeed loop at 0.15 rad/s, and it is about 0.006 /s now; the lever
+    # stays well inside its +/-throttle_authority from trim.
+    th = standard_run
+    m = approach_metrics(th)
+    t = th.t_s
+    w = (t >= m["events"]["outer_marker"]) & (t <= m["events"]["decision_height"])
+    thr = th["pilot/throttle"][w]
+    rate = np.diff(thr) / np.diff(t[w])
+    assert float(np.sqrt(np.mean(rate**2))) < 0.009
+    assert float(np.max(np.abs(rate))) <= 0.1 + 1e-9  # PilotParams.throttle_rate_limit_per_s
+    assert float(np.max(np.abs(thr - np.median(thr)))) < 0.2
+    assert m["vt_error_max_kt"] < 10.0  # and still holds the speed within 10 kt
+
+
 def test_same_seed_same_metrics():
     sc = load_scenario(SCENARIOS / "ils_flare.toml")
     a = approach_metrics(fly_linear_scenario(sc, duration_s=60.0))
@@ -208,7 +225,10 @@ def test_offset_pass_s_turns_at_breakout():
     assert th["ils/loc_dev_ft"][k] == pytest.approx(250.0, abs=60.0)  # flown offset
     assert abs(m["lineup_error_ft"]) < 0.5 * 250.0  # most of it removed by the flare
     phi = th["host/phi_deg"][k:]
-    assert phi.min() < -5.0 and phi.max() > 5.0  # left turn then right: an S-turn
+    # left turn then right: an S-turn, flown with a transport pilot's gentle
+    # bank (bank target rate-limited to 4 deg/s and smoothed, docs/ils_task.md)
+    assert phi.min() < -4.0 and phi.max() > 4.0
+    assert int(np.argmin(phi)) < int(np.argmax(phi))
 
 
 def test_wing_down_and_pick_up():

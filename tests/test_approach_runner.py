@@ -91,3 +91,20 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     assert ils_bar(m) == [], ils_bar(m)
     assert m["phase_reached"] in ("flare", "touchdown")
     assert 240.0 < m["events"]["decision_height"] < 420.0  # about six minutes of approach
+    # flown like a transport pilot (docs/ils_task.md, "Smoothness"), OM to 200 ft.
+    # Before the change (airspeed loop 0.15 rad/s, path loop 1.6x below pitch): model
+    # theta rms about its mean 2.5 deg, lever rate rms 0.069 /s with the lever
+    # saturating at trim +/-0.3, wheel rms 11.8 deg, bank 12.3 deg. After: 0.9-1.0 deg,
+    # 0.012-0.014 /s, +/-0.15, 6.6-7.8 deg, 5.9-8.8 deg.
+    t = th.t_s
+    w = (t >= m["events"]["outer_marker"]) & (t <= m["events"]["decision_height"])
+    theta = th["model/theta_deg"][w]
+    assert float(np.std(theta)) < 1.5
+    thr = th["pilot/throttle"][w]
+    assert float(np.sqrt(np.mean((np.diff(thr) / np.diff(t[w])) ** 2))) < 0.03
+    assert float(np.max(np.abs(thr - th.meta["trim"]["throttle"]))) < 0.25
+    assert m["wheel_rms_deg"] < 10.0
+    assert m["bank_max_deg"] < 11.0
+    tc = th["pilot/track_cmd_deg"]
+    tc = tc[np.isfinite(tc)]
+    assert tc.min() >= -180.0 and tc.max() <= 180.0 and tc.min() < 0.0  # wrapped, not 0..360

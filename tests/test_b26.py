@@ -39,13 +39,13 @@ def fly(host: Host, seconds: float, u_fn) -> np.ndarray:
     """Nonlinear run from trim; u_fn(t) -> (d_elev, d_ail, d_rud, d_throttle) offsets."""
     host.reset()
     t = host.trim_result
-    rows = [host.read()]
+    rows = [host.read().copy()]  # read() reuses its buffer
     for k in range(int(round(seconds / host.dt_s))):
         de, da, dr, dth = u_fn(k * host.dt_s)
         host.command(t.elevator_rad + de, t.aileron_rad + da, t.rudder_rad + dr,
                      t.throttle + dth)
         host.step()
-        rows.append(host.read())
+        rows.append(host.read().copy())
     return np.array(rows)
 
 

@@ -30,7 +30,7 @@ def hold(host: Host, seconds: float, de: float = 0.0, da: float = 0.0, dr: float
     for _ in range(int(round(seconds / host.dt_s))):
         host.command(t.elevator_rad + de, t.aileron_rad + da, t.rudder_rad + dr, t.throttle + dth)
         host.step()
-        out.append(host.read())
+        out.append(host.read().copy())  # read() reuses its buffer
     return np.array(out)
 
 
@@ -108,7 +108,7 @@ def test_trim_is_level_flight_force_balance(b26):
 def test_positions_are_flat_earth_distances_and_agl():
     host = Host("B26", terrain_ft=500.0)
     t = host.trim(FlightCondition(psi_deg=90.0))
-    m0 = host.read()
+    m0 = host.read().copy()  # read() reuses its buffer
     assert m0[INDEX["h_agl_ft"]] == pytest.approx(1000.0, abs=0.5)
     assert m0[INDEX["psi_rad"]] == pytest.approx(math.pi / 2, abs=1e-3)
     m = hold(host, 5.0)
@@ -226,14 +226,14 @@ def test_turbulence_arguments_are_checked(b26):
 
 
 @pytest.mark.parametrize(("aircraft", "flaps", "flies"),
-                         [("c310", "approach", False), ("DHC6", "up", True)])
+                         [("c310", "approach", True), ("DHC6", "up", True)])
 def test_stock_jsbsim_airplanes_trim_through_the_same_interface(aircraft, flaps, flies):
     host = Host(aircraft)
     t = host.trim(FlightCondition(flaps=flaps))
     assert t.vt_fps == pytest.approx(206.0, abs=0.1)
     assert t.gamma_deg == pytest.approx(-3.0, abs=0.05)
     assert not host.native
-    if flies:  # the c310's piston engines are not in equilibrium after JSBSim's trim
+    if flies:  # the c310 since its engines are settled after JSBSim's trim (test_host_stock)
         m = hold(host, 5.0)
         assert m[-1, INDEX["vt_fps"]] == pytest.approx(206.0, abs=3.0)
         assert abs(m[-1, INDEX["theta_rad"]] - t.theta_deg * DEG) < 1.0 * DEG

@@ -22,6 +22,7 @@ from vsim.pilot import (
     design_loop,
     emulated_plants,
 )
+from vsim.units import KT2FPS
 
 
 def test_design_on_k_over_s_matches_the_closed_form_crossover():
@@ -154,3 +155,82 @@ def test_lighter_spring_turns_the_same_force_remnant_into_more_stick():
     # before the delay has passed the loop adds nothing: the stick is remnant alone
     assert np.allclose(sticks[1][:20], sticks[0][:20] * 12.5 / 7.5)
     assert np.any(np.abs(sticks[0]) > 0)
+
+
+def _quiet_pilot(**kw) -> Pilot:
+    return _pilot(remnant_force_lb=0.0, remnant_stick_in=0.0, remnant_wheel_lb=0.0,
+                  biodynamic_lb_per_g=0.0, **kw)
+
+
+def test_throttle_ignores_a_speed_error_inside_his_deadband():
+    # a heavy-transport pilot tolerates a few knots: 1 kt slow for 20 s moves the
+    # lever only through the slow integral on the mean (k_v w_v/4 * 1.7 ft/s * 20 s)
+    pl = _quiet_pilot()
+    obs = dict(_obs(), vt_fps=206.0 - 1.0 * KT2FPS)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    thr = [pl.step(obs, cmd).throttle for _ in range(2000)]
+    assert abs(thr[-1] - 0.5) < 0.005
+
+
+def test_throttle_moves_slowly_even_for_a_large_speed_error():
+    # 20 kt slow: he adds power, but never faster than throttle_rate_limit_per_s
+    pl = _quiet_pilot()
+    p = pl.params
+    obs = dict(_obs(), vt_fps=206.0 - 20.0 * KT2FPS)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    thr = np.array([pl.step(obs, cmd).throttle for _ in range(1500)])
+    rate = np.diff(thr) / 0.01
+    assert rate.max() <= p.throttle_rate_limit_per_s + 1e-9
+    assert thr[-1] > 0.5 + 0.1  # he did add power
+    assert thr.max() <= 0.5 + p.throttle_authority + 1e-9
+
+
+def test_vertical_speed_target_changes_at_most_at_his_rate():
+    pl = _quiet_pilot()
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    pl.step(_obs(), cmd)
+    cmd.h_dot_cmd_fps = -15.0  # a glide-slope capture: 15 ft/s at once
+    for _ in range(100):
+        pl.step(_obs(), cmd)
+    # 1 s later his target has moved hdot_cmd_rate_fps2 * 1 s, not 15 ft/s
+    assert pl.signals["h_dot_cmd_fps"] == pytest.approx(-pl.params.hdot_cmd_rate_fps2, rel=0.02)
+
+
+def test_track_command_logged_wrapped_to_plus_minus_180():
+    pl = _quiet_pilot()
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, track_cmd_deg=355.0)
+    pl.step(dict(_obs(), psi_rad=0.0), cmd)
+    assert pl.signals["track_cmd_deg"] == pytest.approx(-5.0)
+
+
+def test_bank_target_smoothed_and_rate_limited():
+    # a 20 deg track error asks for the full 15 deg bank; he rolls toward it at
+    # no more than bank_rate_limit_deg_s
+    pl = _quiet_pilot()
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, track_cmd_deg=20.0)
+    phi = []
+    for _ in range(300):
+        pl.step(dict(_obs(), psi_rad=0.0), cmd)
+        phi.append(pl.signals["phi_cmd_deg"])
+    rate = np.diff(phi) / 0.01
+    assert rate.max() <= pl.params.bank_rate_limit_deg_s + 1e-6
+    assert 0.0 < phi[-1] <= pl.params.bank_limit_deg
+
+
+@pytest.mark.parametrize("name", c5a.long_config_names())
+def test_path_loop_stays_below_pitch_loop_on_a_host_that_lifts_twice_as_fast(name):
+    # seed 001 Sec. 2: the B-26 has about twice the C-5A's lift slope, so its path
+    # lags pitch by about half T_theta2. The path crossover ~ K_gamma / T must stay at
+    # least a factor 2 below the pitch crossover even then (it was 1.6 before: the
+    # pitch oscillation of the B-26 runs).
+    p = PilotParams()
+    th, phi, lag, _ = _plants(name)
+    cfg = c5a.long_config(name)
+    m = c5a_longitudinal(cfg)
+    from vsim.modes import longitudinal_modes
+
+    w_sp = next(md.omega_n_rad_s for md in longitudinal_modes(m) if md.name == "short_period")
+    g = adapt_gains(th, phi, 206.0, p, lag, 10.0, w_sp)
+    k_gamma = g.k_hdot_rad_per_fps * 206.0
+    assert k_gamma / (0.5 * lag) <= g.pitch.crossover_rad_s / 2.0 + 1e-9
+    assert g.k_h_per_s <= g.outer_gamma_rad_s / p.loop_separation + 1e-12

@@ -43,7 +43,7 @@ import numpy as np
 
 from vsim.errors import ConfigError
 from vsim.history import TimeHistory
-from vsim.ils import IlsGeometry, indicated_dots, read_ils
+from vsim.ils import IlsGeometry
 from vsim.pilot import Command
 from vsim.units import DEG2RAD, FPS2KT, KT2FPS, RAD2DEG
 
@@ -236,6 +236,28 @@ class IlsTask:
         if self.spec.start_on_course:
             self.phase = PHASES["glide_slope"]
         self.h_int_ft = intercept_altitude_ft(self.geom, self.spec)
+        # per-step constants of the ILS reading (vsim.ils.read_ils, scalar form)
+        g = self.geom
+        psi = math.radians(g.runway_heading_deg)
+        self._ils_k = (g.threshold_north_ft, g.threshold_east_ft, math.cos(psi), math.sin(psi),
+                       g.runway_elevation_ft, g.gpip_ft, math.tan(math.radians(g.gs_angle_deg)),
+                       g.gs_angle_deg, g.gs_deg_per_dot, g.loc_antenna_ft, g.loc_deg_per_dot)
+        self._gv_a = 1.0 - math.exp(-self.dt_s / 1.0)
+
+    def _read_ils(self, north: float, east: float, h: float) -> tuple[float, ...]:
+        """:func:`vsim.ils.read_ils` for one point, in plain floats (the per-step path).
+
+        Returns ``(x_ft, y_ft, height_ft, gs_dev_dots, gs_dev_ft, loc_dev_dots)``.
+        """
+        tn, te, c, s, elev, gpip, tan_gs, gs_deg, gs_per_dot, loc_ant, loc_per_dot = self._ils_k
+        dn, de = north - tn, east - te
+        x = -(dn * c + de * s)
+        y = -dn * s + de * c
+        height = h - elev
+        gs_dev_deg = math.degrees(math.atan2(height, max(x + gpip, 100.0))) - gs_deg
+        gs_dev_ft = height - (x + gpip) * tan_gs
+        loc_dev_deg = math.degrees(math.atan2(y, max(x + loc_ant, 100.0)))
+        return x, y, height, gs_dev_deg / gs_per_dot, gs_dev_ft, loc_dev_deg / loc_per_dot
 
     def _once(self, t_s: float, kind: str, message: str) -> bool:
         if kind in self._seen:
@@ -252,7 +274,7 @@ class IlsTask:
         vn = (north - self._prev_ne[0]) / self.dt_s
         ve = (east - self._prev_ne[1]) / self.dt_s
         self._prev_ne = (north, east)
-        a = 1.0 - math.exp(-self.dt_s / 1.0)
+        a = self._gv_a
         if self._gv == (0.0, 0.0):
             self._gv = (vn, ve)
         else:
@@ -267,8 +289,7 @@ class IlsTask:
         """
         g, s = self.geom, self.spec
         north, east, h = meas["north_ft"], meas["east_ft"], meas["h_ft"]
-        ils = read_ils(g, north, east, h)
-        x, y, height = float(ils.x_ft), float(ils.y_ft), float(ils.height_ft)
+        x, y, height, gs_dots, gs_dev_ft, loc_dots = self._read_ils(north, east, h)
         vn, ve = self._ground_velocity(north, east)
         gs_fps = math.hypot(vn, ve)
         if gs_fps < 1.0:
@@ -281,8 +302,6 @@ class IlsTask:
         wheel_height = height - s.gear_height_ft
 
         # --- phase transitions and events -----------------------------------
-        loc_dots = float(ils.loc_dev_dots)
-        gs_dots = float(ils.gs_dev_dots)
         if s.start_on_course:
             self._once(t_s, "loc_capture", "started established on the localizer")
             self._once(t_s, "gs_capture", f"started on the glide slope, {x:.0f} ft to go")
@@ -292,7 +311,7 @@ class IlsTask:
         if self.phase <= PHASES["localizer"] and x > 0:
             # capture when the path is close enough that it comes down to him
             lead_ft = gs_rate * 3.0
-            if float(ils.gs_dev_ft) > -lead_ft and abs(loc_dots) < 2.0:
+            if gs_dev_ft > -lead_ft and abs(loc_dots) < 2.0:
                 if self.phase == PHASES["intercept"]:
                     self._once(t_s, "loc_capture", f"localizer at {loc_dots:+.2f} dots")
                 self.phase = PHASES["glide_slope"]
@@ -341,19 +360,19 @@ class IlsTask:
         ph = self.phase
         if ph == PHASES["intercept"] or ph == PHASES["localizer"]:
             dh = height - self.h_int_ft
-            cmd.h_dot_cmd_fps = float(np.clip(-self.k_h_per_s * dh, -s.descent_rate_fps,
-                                              s.descent_rate_fps))
+            cmd.h_dot_cmd_fps = min(max(-self.k_h_per_s * dh, -s.descent_rate_fps),
+                                    s.descent_rate_fps)
         elif ph in (PHASES["glide_slope"], PHASES["visual"]):
             # the needle the pilot sees is pegged; he flies its feet through it
-            dev_ft = float(ils.gs_dev_ft)
+            dev_ft = gs_dev_ft
             if ph == PHASES["glide_slope"]:
-                peg = indicated_dots(gs_dots)
+                peg = min(max(gs_dots, -2.5), 2.5)  # vsim.ils.indicated_dots, scalar
                 dev_ft = dev_ft * (peg / gs_dots) if abs(gs_dots) > 1e-9 else dev_ft
-            # he flies the needle: as its dots shrink toward the runway his gain
-            # in feet grows, up to half again the gain set at the outer marker
-            scale = min(max(g.om_distance_ft / max(x, 1.0), 1.0), 1.5)
-            cmd.h_dot_cmd_fps = -gs_rate - self.k_h_per_s * scale * dev_ft
-            cmd.path_gain_scale = scale
+            # beam-sensitivity compensation: the needle's feet per dot shrink
+            # toward the runway (170 ft at the OM, 23 ft at 200 ft); he lowers
+            # his gain on the needle as it narrows, i.e. flies the deviation in
+            # feet at a constant gain (chasing dots there is what oscillates)
+            cmd.h_dot_cmd_fps = -gs_rate - self.k_h_per_s * dev_ft
         elif ph == PHASES["flare"]:
             tau = s.flare_height_ft / max(gs_rate - s.touchdown_sink_fps, 1.0)
             cmd.h_dot_cmd_fps = -max(wheel_height, 0.0) / tau - s.touchdown_sink_fps
@@ -371,20 +390,20 @@ class IlsTask:
             offset = 0.0
             if ph in (PHASES["localizer"], PHASES["glide_slope"]) and x <= s.offset_start_x_ft:
                 offset = s.lateral_offset_ft
-            k_y = self.k_y_per_s * (1.5 if ph >= PHASES["visual"] else 1.0)
+            k_y = self.k_y_per_s * (3.0 if ph >= PHASES["visual"] else 1.0)
             dchi = -k_y * (y - offset) / max(gs_fps, 50.0)
             lim = s.start_heading_offset_deg if ph <= PHASES["localizer"] else 30.0
             lim = max(abs(lim), 5.0) * DEG2RAD
-            dchi = float(np.clip(dchi, -lim, lim))
+            dchi = min(max(dchi, -lim), lim)
             cmd.track_cmd_deg = (course + dchi * RAD2DEG) % 360.0
 
         self._wing_down(t_s, height, meas, cmd)
 
         self.signals = {
             "gs_dev_dots": gs_dots,
-            "gs_dev_ft": float(ils.gs_dev_ft),
+            "gs_dev_ft": gs_dev_ft,
             "loc_dev_dots": loc_dots,
-            "loc_dev_ft": float(ils.loc_dev_ft),
+            "loc_dev_ft": y,
             "phase": float(self.phase),
             "dist_to_threshold_ft": x,
             "height_ft": height,
@@ -742,6 +761,7 @@ class IlsPilot:
             geom, threshold_north_ft=geom.threshold_north_ft - start.north_ft,
             threshold_east_ft=geom.threshold_east_ft - start.east_ft)
         self.signals: dict[str, float] = {k: math.nan for k in self.SIGNAL_KEYS}
+        self._names: dict[tuple[str, str], str] = {}
 
     def _event(self, t_s: float, kind: str, message: str) -> None:
         if self._sink is not None:
@@ -790,10 +810,13 @@ class IlsPilot:
         cmd = self.task.step(t_s, meas)
         meas["track_deg"] = self.task.track_deg
         inc = self.pilot.step(meas, cmd)
-        for k, v in self.task.signals.items():
-            self.signals[f"ils/{k}"] = v
-        for k, v in self.pilot.signals.items():
-            self.signals[f"pilot/{k}"] = v
+        sig, names = self.signals, self._names
+        for prefix, part in (("ils/", self.task.signals), ("pilot/", self.pilot.signals)):
+            for k, v in part.items():
+                full = names.get((prefix, k))
+                if full is None:  # built once per key, not every step
+                    full = names[(prefix, k)] = prefix + k
+                sig[full] = v
         return inc
 
 

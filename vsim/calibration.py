@@ -172,22 +172,65 @@ class TargetModel:
     lateral_states: np.ndarray | None = None
 
 
-def target_model(config: str) -> TargetModel:
-    """The C-5A lateral model of one Table III configuration (vsim.lateral)."""
+#: prefix of the non-C-5A lateral targets' names (the gains-cache keys): "ryan92_IV" ...
+RYAN92_PREFIX = "ryan92_"
+#: Fraction of the Ryan 92's full aileron (``delta_a_max_rad()``) and 25 deg rudder that full
+#: wheel and full pedal command. The linear Case IV model rolls at 234 deg/s peak for its full
+#: aileron, the B-26 at 250 ft/s at 34 deg/s for its full 18 deg: the host can follow a tenth
+#: of the Ryan's inceptor range (23 deg/s peak, about the C-5A's full-wheel 24 deg/s).
+#: docs/ryan92.md "Emulation on the B-26".
+RYAN92_INCEPTOR_FRACTION = 0.1
+
+
+def target_model(
+    config: str | ct.StateSpace,
+    aileron_max_rad: float | None = None,
+    rudder_max_rad: float | None = None,
+) -> TargetModel:
+    """The lateral model the feedback must make the host fly like.
+
+    Parameters
+    ----------
+    config : str or ct.StateSpace
+        A Table III letter (the C-5A, :mod:`vsim.lateral`), ``"ryan92_<case>"``
+        (:func:`vsim.ryan92.emulation_target`, full wheel = its
+        ``delta_a_max_rad()``, full pedal = the 25 deg rudder of seed 004 Sec.
+        3.1.1), or any StateSpace with inputs ``delta_a_rad, delta_r_rad`` and
+        beta, p, r, phi among its outputs or states (then named by
+        ``sys.name``; its cache key).
+    aileron_max_rad, rudder_max_rad : float, optional
+        Model surfaces for full wheel / full pedal, rad; default the model's own.
+    """
     from vsim import lateral
 
-    sys = lateral.c5a_lateral(config)
+    if isinstance(config, ct.StateSpace):
+        sys, name = config, str(config.name)
+        da_max, dr_max = model_surface_limits()
+    elif str(config).startswith(RYAN92_PREFIX):
+        from vsim import ryan92
+
+        case = ryan92.check_case(str(config)[len(RYAN92_PREFIX):], ryan92.EMULATION_CASES)
+        sys, name = ryan92.emulation_target(case)[1], RYAN92_PREFIX + case
+        da_max = RYAN92_INCEPTOR_FRACTION * ryan92.delta_a_max_rad()
+        dr_max = RYAN92_INCEPTOR_FRACTION * 25.0 * DEG2RAD  # seed 004 Sec. 3.1.1 rudder
+    else:
+        sys, name = lateral.c5a_lateral(config), str(config)
+        da_max, dr_max = model_surface_limits()
+    da_max = da_max if aileron_max_rad is None else float(aileron_max_rad)
+    dr_max = dr_max if rudder_max_rad is None else float(rudder_max_rad)
     ins = list(sys.input_labels)
+    if "delta_a_rad" not in ins or "delta_r_rad" not in ins:
+        raise ConfigError(f"lateral target {name}: inputs {', '.join(ins)}; need delta_a_rad "
+                          "and delta_r_rad")
     cols = [ins.index("delta_a_rad"), ins.index("delta_r_rad")]
     C = np.vstack([_row(sys, n) for n in LAT_OUTPUTS])
-    da_max, dr_max = model_surface_limits()
     return TargetModel(
         np.asarray(sys.A, float),
         np.asarray(sys.B, float)[:, cols],
         C,
         da_max,
         dr_max,
-        str(config),
+        name,
         np.array([s in LAT_OUTPUTS for s in sys.state_labels]),
     )
 
@@ -1378,7 +1421,9 @@ def calibration_metrics(cal: Calibration, model: TargetModel) -> dict[str, Any]:
         "gains_seed_units": cal.gains.seed_gearings_deg_per_deg(
             model.aileron_max_rad, model.rudder_max_rad
         ),
-        "table_I": table_i_comparison(cal.config, cal.target, cal.identified),
+        # Table I is the C-5A's; other targets have no such column
+        "table_I": None if cal.config.startswith(RYAN92_PREFIX)
+        else table_i_comparison(cal.config, cal.target, cal.identified),
         "part60": part60_verdicts(cal.identified, cal.target, fitted_A, model.A),
     }
 

@@ -351,6 +351,7 @@ def run_campaign(
                 n_workers=max(1, int(workers)),
                 threads_per_worker=1,
                 processes=True,
+                host="127.0.0.1",  # scheduler and workers on loopback only
                 dashboard_address=None,
                 silence_logs=40,
             )

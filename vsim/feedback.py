@@ -235,6 +235,7 @@ class ResponseFeedback:
             ) from None
         self.gains = gains
         self._k = gains.as_array()
+        self._kf = self._k.tolist()
         self.model_aileron_max_rad = float(model_aileron_max_rad)
         self.model_rudder_max_rad = float(model_rudder_max_rad)
         self.dt_s = float(dt_s)
@@ -254,7 +255,7 @@ class ResponseFeedback:
 
         self._lag = AileronLag(full_scale=self.model_aileron_max_rad)
         self._sensors = LateralSensors(self.sensor_spec, self.dt_s, self.seed)
-        self._ref: np.ndarray | None = None
+        self._ref: list[float] | None = None
         # every key present from construction on (the runner sizes its columns from it)
         self.signals = dict.fromkeys(SIGNAL_NAMES, 0.0)
 
@@ -294,17 +295,18 @@ class ResponseFeedback:
             true = [float(meas[n]) for n in SENSED]
         else:
             true = [float(meas[i]) for i in self._idx]
-        sensed = self._sensors.step(*true)
+        sensed = self._sensors.step(*true).tolist()
         if self._ref is None:
             # engage reference without the first sample's noise: a noisy reference
             # would be a standing bias that drives the divergent spiral
-            self._ref = self._sensors.clean
-        x = sensed - self._ref
-        k = self._k
+            self._ref = self._sensors.clean.tolist()
+        r = self._ref
+        x0, x1, x2 = sensed[0] - r[0], sensed[1] - r[1], sensed[2] - r[2]
+        k = self._kf  # plain floats: this runs every host step
         da_ff = k[0] * da_m
         dr_ff = k[4] * dr_m + k[8] * da_m
-        da_fb = float(k[1:4] @ x)
-        dr_fb = float(k[5:8] @ x)
+        da_fb = k[1] * x0 + k[2] * x1 + k[3] * x2
+        dr_fb = k[5] * x0 + k[6] * x1 + k[7] * x2
         da = da_ff + da_fb
         dr = dr_ff + dr_fb
         da_sat = abs(da) > self.aileron_limit_rad
@@ -333,9 +335,9 @@ def host_surface_limits(host: Any) -> tuple[float, float]:
     """Aileron and rudder authority of a host, rad (each way).
 
     In order: the host's own ``aileron_limit_rad`` / ``rudder_limit_rad``;
-    the linear stand-in's ``surface_limit_rad``; a stock JSBSim model's
-    probed rad-per-unit command (the normalized command stops at +/-1); a
-    native model's actuator ``clipto`` in its aircraft XML; else EST 20 deg
+    the linear stand-in's ``surface_limit_rad``; a JSBSim host's
+    ``surface_limits_rad`` (the smaller stop of each surface, probed at load);
+    a native model's actuator ``clipto`` in its aircraft XML; else EST 20 deg
     aileron and 25 deg rudder.
     """
     a = getattr(host, "aileron_limit_rad", None)
@@ -345,9 +347,9 @@ def host_surface_limits(host: Any) -> tuple[float, float]:
     ap = getattr(host, "ap", None)
     if ap is not None and hasattr(ap, "surface_limit_rad"):
         return float(ap.surface_limit_rad), float(ap.surface_limit_rad)
-    stock = getattr(host, "_stock_gain", None)
-    if stock:
-        return (min(abs(g) for g in stock["aileron"]), min(abs(g) for g in stock["rudder"]))
+    limits = getattr(host, "surface_limits_rad", None)
+    if limits:  # vsim.host.Host: name -> (min, max) rad, probed at load
+        return (min(abs(v) for v in limits["aileron"]), min(abs(v) for v in limits["rudder"]))
     if getattr(host, "native", False):
         lim = _native_actuator_limits(str(host.aircraft))
         if lim is not None:
@@ -396,7 +398,8 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
     gains = cal.load_cached(scenario.aircraft, lat.config) if mode == "cache" else None
     if gains is None:
         plant = cal.plant_from_linearization(host.linearize(), a_lim, r_lim, scenario.aircraft)
-        gains = cal.design_gains(plant, model, spec).gains
+        tol = float(getattr(lat, "design_tolerance_bars", 0.5))
+        gains = cal.design_gains(plant, model, spec, tolerance=tol).gains
     return ResponseFeedback(
         gains,
         model.aileron_max_rad,

@@ -12,9 +12,10 @@ Two kinds of aircraft load through :class:`Host`:
   in, ``fcs/{elevator,aileron,rudder}-pos-rad`` out, both in vsim signs, with
   electrohydraulic servo actuators in between (docs/host.md);
 * *stock* JSBSim aircraft (``c310``, ``DHC6`` ...), driven through JSBSim's
-  normalized ``fcs/*-cmd-norm`` commands. Their command scaling and surface
+  normalized ``fcs/*-cmd-norm`` commands. Their command-to-angle maps and surface
   signs are probed once at load (in JSBSim's trim mode, where actuators pass
-  straight through); they have no vsim servo model.
+  straight through); they have no vsim servo model. Piston engines are settled
+  at the trim thrust after JSBSim's trim (:meth:`Host._balance_engines`).
 """
 
 from __future__ import annotations
@@ -22,8 +23,10 @@ from __future__ import annotations
 import ctypes
 import math
 import os
+import struct
 import sys
 import tempfile
+from bisect import bisect_right
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -74,6 +77,7 @@ _P: dict[str, str] = {
     "wing_area_ft2": "metrics/Sw-sqft",
     "thrust": "propulsion/engine[{i}]/thrust-lbs",
     "rpm": "propulsion/engine[{i}]/engine-rpm",
+    "map_inhg": "propulsion/engine[{i}]/map-inhg",
     "throttle_cmd": "fcs/throttle-cmd-norm[{i}]",
     "throttle_pos": "fcs/throttle-pos-norm[{i}]",
     "mixture_cmd": "fcs/mixture-cmd-norm[{i}]",
@@ -158,7 +162,12 @@ _TRIM_AXIS_CONTROL = {
     "vdot": "bank angle / sideslip",
 }
 
+#: Turbulence severity names -> JSBSim's MIL-F-8785C probability-of-exceedance index
+#: (FGWinds.h: 3 = light, 1e-2; 4 = moderate, 1e-3; 6 = severe, 1e-5).
+TURBULENCE_SEVERITY: dict[str, int] = {"off": 0, "light": 3, "moderate": 4, "severe": 6}
+
 _TWO_PI = 2.0 * math.pi
+_SETTLE_S = 4.0  # engine settling time per throttle tried by Host._balance_engines, s
 
 # JSBSim's full-trim axes in its own order, with the residual it reads and its tolerance.
 _TRIM_RESIDUALS = {
@@ -266,8 +275,9 @@ class Host:
 
     Notes
     -----
-    Call :meth:`trim` before anything else. ``read`` returns a fresh array in
-    :data:`vsim.flight.MEASUREMENTS` order; ``command`` sets absolute servo
+    Call :meth:`trim` before anything else. ``read`` returns the host's reused
+    array in :data:`vsim.flight.MEASUREMENTS` order (copy to keep it); ``command``
+    sets absolute servo
     commands (rad, docs/conventions.md signs) and both throttles, held until
     the next call; ``step`` advances ``dt_s``.
     """
@@ -296,6 +306,10 @@ class Host:
         self._fdm = fdm
         self._pm = fdm.get_property_manager()
         self._n_engines = fdm.get_propulsion().get_num_engines()
+        # JSBSim piston engines (FGPiston: the only kind with a manifold pressure); their
+        # state survives an evaluation at dt 0, which Host._balance_engines relies on
+        self._pistons = self._n_engines > 0 and all(
+            self._has("map_inhg", i=i) for i in range(self._n_engines))
         self._trim: Trim | None = None
         self._t0_s = 0.0
         self._wind = (0.0, 0.0, 0.0)
@@ -305,14 +319,17 @@ class Host:
         self._radius_ft = 20925646.0
         self._cos_lat0 = 1.0
         self._psi_ref = 0.0
-        self._stock_gain: dict[str, tuple[float, float]] = {}
+        #: Surface travel in vsim signs, rad: name -> (min, max) (the stops of the
+        #: servo, or of a stock FCS's normalized command at -1..1, probed at load).
+        self.surface_limits_rad: dict[str, tuple[float, float]] = {}
         self._stock_sign: dict[str, float] = {}
-        self._stock_norm0 = [0.0, 0.0, 0.0]
+        self._stock_map: dict[str, tuple[list[float], list[float]]] = {}
+        self._stock_trim_summed: dict[str, bool] = {}
+        self._stock_inverse: list[tuple] = []  # per surface, rebuilt at each trim
+        self._throttle_trim: dict[FlightCondition, float] = {}  # engine-balanced throttles
         self.engine_model: dict[str, float] = {}  # filled by linearize()
-        self._stock_rad0 = [0.0, 0.0, 0.0]
         self._build_nodes()
-        if not native:
-            self._probe_stock_surfaces()
+        self._probe_surfaces()
 
     # --- property access -------------------------------------------------------------
     def _node(self, key: str, **fmt: object):
@@ -354,6 +371,10 @@ class Host:
                 self._pm.get_node(_STOCK_SURFACES[s][0], True) for s in _SURFACES
             ]
         self._buf = np.zeros(len(MEASUREMENTS))
+        # one C-level write of all values into the reused buffer (a numpy slice assignment
+        # from a tuple costs three times as much)
+        self._pack_into = struct.Struct(f"{len(MEASUREMENTS)}d").pack_into
+        self._surface_signs = (1.0, 1.0, 1.0)  # stock hosts: set by the probe
         # bound methods: the per-step path makes no lookups
         self._read_getters = [nd.get_double_value for nd in self._read_nodes]
         self._thrust_getters = [nd.get_double_value for nd in self._thrust_nodes]
@@ -361,43 +382,95 @@ class Host:
         self._command_setters = [nd.set_double_value for nd in self._command_nodes]
         self._throttle_setters = [nd.set_double_value for nd in self._throttle_nodes]
 
-    def _probe_stock_surfaces(self) -> None:
-        """Rad per unit normalized command (each side) and vsim sign of a stock FCS.
+    def _probe_surfaces(self) -> None:
+        """Surface travel of each channel, and for stock FCSs the command-to-angle map.
 
-        In JSBSim's trim mode (actuators pass straight through) each command is set to
-        +/-0.5 at a benign flight state; the surface angle gives the scaling and the
-        angular acceleration it causes gives the sign that makes docs/conventions.md
-        hold: +elevator pitches nose down, +aileron rolls left, +rudder yaws left.
+        In JSBSim's trim mode (actuators pass straight through) at a benign flight state:
+
+        * native hosts: the vsim command is driven to +/-1 rad; the clipped surface
+          angles are :attr:`surface_limits_rad`;
+        * stock hosts: the normalized command is swept over -1..1 (the pilot and trim
+          inputs of a stock FCS are summed and clipped to +/-1 before the surface
+          scaling, which is piecewise linear with a break at 0 when the surface's
+          travel is asymmetric, e.g. the DHC6 elevator -0.454..0.244 rad). The map is
+          kept as a broken line (``_stock_map``) and inverted exactly in
+          :meth:`command`. Whether the trim input adds in normalized units is checked
+          (``_stock_trim_summed``). The angular acceleration a deflection causes gives
+          the sign that makes docs/conventions.md hold: +elevator pitches nose down,
+          +aileron rolls left, +rudder yaws left.
         """
         fdm = self._fdm
         self._set("ic_h", 3000.0)
         self._set("ic_vt", 150.0)
-        accel = {"elevator": "q_dot", "aileron": "p_dot", "rudder": "r_dot"}
         fdm.set_trim_status(True)
         try:
             with _captured_stdout():
                 fdm.run_ic()
+            if self.native:
+                for s, cmd, pos in zip(_SURFACES, self._command_nodes, self._surface_nodes,
+                                       strict=True):
+                    ends = []
+                    for u in (-1.0, 1.0):
+                        cmd.set_double_value(u)
+                        fdm.run_ic()
+                        ends.append(pos.get_double_value())
+                    cmd.set_double_value(0.0)
+                    self.surface_limits_rad[s] = (min(ends), max(ends))
+                fdm.run_ic()
+                return
+            accel = {"elevator": "q_dot", "aileron": "p_dot", "rudder": "r_dot"}
             for i, s in enumerate(_SURFACES):
                 cmd, pos = self._command_nodes[i], self._surface_nodes[i]
-                gains, moments = [], []
-                for u in (0.5, -0.5):
+                grid = [k / 20.0 for k in range(-20, 21)]
+                angles, moments = [], {}
+                for u in grid:
                     cmd.set_double_value(u)
                     fdm.run_ic()
-                    gains.append(pos.get_double_value() / u)
-                    moments.append(self._get(accel[s]))
+                    angles.append(pos.get_double_value())
+                    if u in (-0.5, 0.5):
+                        moments[u] = self._get(accel[s])
+                summed = self._trim_sums_with_command(s, grid, angles)
                 cmd.set_double_value(0.0)
                 fdm.run_ic()
-                if min(abs(g) for g in gains) < 1e-6 or moments[0] == moments[1]:
+                steps = np.diff(angles)
+                rising, falling = bool(np.all(steps > 0.0)), bool(np.all(steps < 0.0))
+                if not (rising or falling) or moments[0.5] == moments[-0.5]:
                     raise VsimError(
                         f"aircraft {self.aircraft!r}: {_STOCK_SURFACES[s][1]} does not follow "
-                        f"{_STOCK_SURFACES[s][0]}; it cannot be driven as a vsim host"
+                        f"{_STOCK_SURFACES[s][0]} monotonically; it cannot be driven as a vsim host"
                     )
                 # d(angular acceleration)/d(JSBSim surface angle): its sign fixes vsim's sign
-                slope = (moments[0] - moments[1]) / (0.5 * gains[0] + 0.5 * gains[1])
-                self._stock_sign[s] = -math.copysign(1.0, slope)
-                self._stock_gain[s] = (gains[0], gains[1])  # signed rad per unit, each side
+                slope = (moments[0.5] - moments[-0.5]) / (angles[30] - angles[10])
+                sign = -math.copysign(1.0, slope)
+                xs, ys = _broken_line(grid, [sign * a for a in angles])
+                if ys[0] > ys[-1]:  # ascending vsim angle for the inverse lookup
+                    xs, ys = xs[::-1], ys[::-1]
+                self._stock_sign[s] = sign
+                self._stock_map[s] = (xs, ys)
+                self._stock_trim_summed[s] = summed
+                self.surface_limits_rad[s] = (ys[0], ys[-1])
+            self._surface_signs = tuple(self._stock_sign[s] for s in _SURFACES)
         finally:
             fdm.set_trim_status(False)
+
+    def _trim_sums_with_command(self, surface: str, grid: list[float],
+                                angles: list[float]) -> bool:
+        """True if the channel's trim input adds to its command before the surface scaling."""
+        trim_key = {"elevator": "pitch_trim_norm", "aileron": "roll_trim_norm",
+                    "rudder": "yaw_trim_norm"}[surface]
+        if not self._has(trim_key):
+            return False
+        cmd = self._command_nodes[_SURFACES.index(surface)]
+        pos = self._surface_nodes[_SURFACES.index(surface)]
+        ok = True
+        for u, trim in ((0.2, 0.3), (-0.4, 0.3), (0.1, -0.3), (-0.5, -0.3)):
+            cmd.set_double_value(u)
+            self._set(trim_key, trim)
+            self._fdm.run_ic()
+            want = float(np.interp(u + trim, grid, angles))
+            ok = ok and abs(pos.get_double_value() - want) < 1e-6 + 1e-4 * abs(want)
+        self._set(trim_key, 0.0)
+        return ok
 
     # --- trim ------------------------------------------------------------------------
     def _flap_norm(self, flaps: str | float) -> float:
@@ -474,6 +547,8 @@ class Host:
                 failed = True
         if failed:
             raise TrimError(self._trim_failure(cond, out))
+        if not self.native and self._pistons:
+            self._balance_engines(cond)
         trim = self._after_trim(cond)
         if abs(trim.vt_fps - cond.vt_fps) > 0.5 or abs(trim.gamma_deg - cond.gamma_deg) > 0.1:
             raise TrimError(
@@ -487,6 +562,100 @@ class Host:
         self._turbulence = turbulence
         self._apply_turbulence()
         return trim
+
+    def _balance_engines(self, cond: FlightCondition) -> None:
+        """Stock piston hosts: move the throttle until the engines *settle* at the trim thrust.
+
+        JSBSim's trim finds each engine's steady state by time-marching it alone in
+        0.5 s steps (FGPropulsion::GetSteadyState; a constant-speed governor moves its
+        pitch by 0.5 deg per rpm of error per step there, and bangs between its stops).
+        The result is not what the engine settles at when it runs at the host's step:
+        c310 at throttle 0.625, 18.1 inHg and 104 hp an engine after the trim, 16.3 inHg
+        and 75 hp settled, so the thrust fell from 726 to 340 lbf within a second of
+        free flight. Here the
+        airframe is held at the trimmed state while the engines run at the host's own
+        step; the throttle is adjusted (secant) until the settled thrust is the trim
+        thrust, and the engines stay in that settled state. Propeller levers stay
+        where the stock model starts them (c310: governor at its 700 rpm minimum, so
+        the blades sit on their coarse stop and the propeller acts as a fixed-pitch one).
+
+        Not for turboprops: JSBSim's FGTurboProp restarts from idle N1 after every
+        evaluation at dt 0 (its "trim finished" branch), so it cannot be held; the
+        DHC6 loses about half its thrust for ~3 s after each trim (docs/host.md).
+        """
+        x0 = _linear_state(self._body_state())
+        target = sum(nd.get_double_value() for nd in self._thrust_nodes)
+        tol = max(1.0, 2e-3 * abs(target))
+        tail = max(1, int(round(0.25 / self.dt_s)))
+
+        def settled(throttle: float) -> float:
+            return float(self._engine_settle(x0, throttle, seconds=_SETTLE_S)[-tail:].mean())
+
+        th = self._throttle_trim.get(cond, self._get("throttle_cmd", i=0))
+        thrust = settled(th)
+        th_prev = thrust_prev = None
+        for _ in range(12):
+            if abs(thrust - target) <= tol:
+                break
+            if th_prev is None or thrust == thrust_prev:
+                th_new = th + math.copysign(0.05, target - thrust)
+            else:
+                th_new = th + (target - thrust) * (th - th_prev) / (thrust - thrust_prev)
+            th_new = min(1.0, max(0.0, th_new))
+            if th_new == th:
+                stop = "full" if th >= 1.0 else "idle"
+                raise TrimError(
+                    f"cannot trim {self.aircraft} at {cond.describe()}: the engines settle at "
+                    f"{thrust:.0f} lbf with the throttle at {stop}, the trim needs {target:.0f} lbf"
+                )
+            th_prev, thrust_prev = th, thrust
+            th = th_new
+            thrust = settled(th)
+        else:
+            raise TrimError(
+                f"cannot trim {self.aircraft} at {cond.describe()}: the engines do not settle "
+                f"at the trim thrust {target:.0f} lbf (last {thrust:.0f} lbf, throttle {th:.3f})"
+            )
+        self._throttle_trim[cond] = th
+        self._retrim_moments(x0)
+
+    def _retrim_moments(self, x0: dict[str, float]) -> None:
+        """Zero the angular accelerations again with the engines as they settled.
+
+        The settled engines give the trim thrust at a different power, so a different
+        propeller torque (c310: 104 -> 171 hp an engine, a rolling moment that banked it
+        14 deg in a minute). With the airframe held at the trim state (JSBSim's model
+        evaluated at dt 0: the engines' states do not move), Newton steps on the three
+        normalized surface commands drive qdot, pdot, rdot to zero.
+        """
+        nodes = self._command_nodes
+        keys = ("q_dot", "p_dot", "r_dot")
+
+        def accelerations() -> np.ndarray:
+            self._pin(x0)
+            return np.array([self._get(k) for k in keys])
+
+        self._fdm.set_trim_status(True)
+        try:
+            u = np.array([nd.get_double_value() for nd in nodes])
+            f = accelerations()
+            for _ in range(4):
+                if np.max(np.abs(f)) < 1e-6:
+                    break
+                jac = np.zeros((3, 3))
+                for j in range(3):
+                    du = np.zeros(3)
+                    du[j] = 1e-3
+                    for node, value in zip(nodes, u + du, strict=True):
+                        node.set_double_value(float(value))
+                    jac[:, j] = (accelerations() - f) / 1e-3
+                u = u - np.linalg.solve(jac, f)
+                for node, value in zip(nodes, u, strict=True):
+                    node.set_double_value(float(value))
+                f = accelerations()
+        finally:
+            self._fdm.set_trim_status(False)
+        self._pin(x0)  # the airframe at the trim; the engines keep their settled state
 
     def _trim_failure(self, cond: FlightCondition, jsbsim_output: list[str]) -> str:
         """One line: the condition, the axes JSBSim could not balance and what saturated."""
@@ -525,8 +694,11 @@ class Host:
             for node, value in zip(self._command_nodes, trims, strict=True):
                 node.set_double_value(value)
         else:
-            self._stock_norm0 = [nd.get_double_value() for nd in self._command_nodes]
-            self._stock_rad0 = list(self._surfaces())
+            self._stock_inverse = [
+                self._stock_inverse_at_trim(surface, node.get_double_value(), rad)
+                for surface, node, rad in zip(_SURFACES, self._command_nodes,
+                                              self._surfaces(), strict=True)
+            ]
         throttle = self._get("throttle_cmd", i=0)
         for node in self._throttle_nodes:
             node.set_double_value(throttle)
@@ -579,6 +751,24 @@ class Host:
             for s, nd in zip(_SURFACES, self._surface_nodes, strict=True)
         )  # type: ignore[return-value]
 
+    def _stock_inverse_at_trim(self, surface: str, norm0: float, rad0: float) -> tuple:
+        """The data :func:`_invert` maps a vsim angle with, about this trim.
+
+        ``norm0`` is the normalized command and ``rad0`` the surface angle (vsim signs)
+        JSBSim's trim left. Where the trim input sums with the command (every stock FCS
+        probed so far), the trim's share is a normalized offset; otherwise it is taken
+        as an angle added after the scaling.
+        """
+        xs, ys = self._stock_map[surface]
+        slopes = [(xs[k + 1] - xs[k]) / (ys[k + 1] - ys[k]) for k in range(len(xs) - 1)]
+        inverse = (ys, xs, slopes, ys[0], ys[-1], 0.0, 0.0)
+        if self._stock_trim_summed[surface]:
+            norm_shift = _invert(inverse, rad0) - norm0
+            return (ys, xs, slopes, ys[0], ys[-1], 0.0, norm_shift)
+        rad_shift = rad0 - float(np.interp(norm0, xs if xs[0] < xs[-1] else xs[::-1],
+                                           ys if xs[0] < xs[-1] else ys[::-1]))
+        return (ys, xs, slopes, ys[0], ys[-1], rad_shift, 0.0)
+
     # --- running ---------------------------------------------------------------------
     def _require_trim(self) -> Trim:
         if self._trim is None:
@@ -605,48 +795,53 @@ class Host:
         return self.trim(self._require_trim().condition)
 
     def read(self) -> np.ndarray:
-        """Measurements now, a new array in :data:`vsim.flight.MEASUREMENTS` order."""
-        (theta, q, alpha, beta, p, r, phi, psi, vt, gamma, h_dot, nz, h, h_agl, lat, lon,
-         q_dot, ny, p_dot, r_dot, throttle) = [get() for get in self._read_getters]
-        psi_ref = self._psi_ref
-        r_ft = self._radius_ft
+        """Measurements now, in :data:`vsim.flight.MEASUREMENTS` order.
+
+        Returns
+        -------
+        numpy.ndarray
+            The host's own buffer, overwritten by the next ``read``: copy it
+            (``m.copy()``, ``m.tolist()``) to keep values across steps.
+        """
+        (g_theta, g_q, g_alpha, g_beta, g_p, g_r, g_phi, g_psi, g_vt, g_gamma, g_hdot, g_nz,
+         g_h, g_hagl, g_lat, g_lon, g_qdot, g_ny, g_pdot, g_rdot, g_throttle) = self._read_getters
         thrust = 0.0
         for get in self._thrust_getters:
             thrust += get()
-        if self.native:
-            e, a, rd = [get() for get in self._surface_getters]
-        else:
-            e, a, rd = self._surfaces()
-        out = self._buf
-        out[:] = (
-            theta, q, alpha, beta, p, r, phi,
-            psi_ref + math.remainder(psi - psi_ref, _TWO_PI), vt, gamma, h_dot,
-            nz - self._nz_trim, h, h_agl, (lat - self._lat0) * r_ft,
-            math.remainder(lon - self._lon0, _TWO_PI) * r_ft * self._cos_lat0,
-            thrust, e, a, rd, q_dot, throttle, ny, p_dot, r_dot,
+        get_e, get_a, get_r = self._surface_getters
+        sign_e, sign_a, sign_r = self._surface_signs
+        psi_ref = self._psi_ref
+        r_ft = self._radius_ft
+        self._pack_into(
+            self._buf, 0,
+            g_theta(), g_q(), g_alpha(), g_beta(), g_p(), g_r(), g_phi(),
+            psi_ref + math.remainder(g_psi() - psi_ref, _TWO_PI), g_vt(), g_gamma(), g_hdot(),
+            g_nz() - self._nz_trim, g_h(), g_hagl(), (g_lat() - self._lat0) * r_ft,
+            math.remainder(g_lon() - self._lon0, _TWO_PI) * r_ft * self._cos_lat0,
+            thrust, sign_e * get_e(), sign_a * get_a(), sign_r * get_r(), g_qdot(),
+            g_throttle(), g_ny(), g_pdot(), g_rdot(),
         )
-        return out.copy()
+        return self._buf
 
     def command(self, elevator_rad: float, aileron_rad: float, rudder_rad: float,
                 throttle: float) -> None:
-        """Set the absolute servo commands (rad, docs/conventions.md signs) and throttles (0..1)."""
+        """Set the absolute servo commands (rad, docs/conventions.md signs) and throttles (0..1).
+
+        Stock hosts: each angle is clipped to :attr:`surface_limits_rad` and mapped
+        through the inverse of the FCS's probed command-to-angle broken line, with the
+        offsets JSBSim's trim left in the trim inputs kept where the trim put them.
+        """
+        set_e, set_a, set_r = self._command_setters
         if self.native:
-            set_e, set_a, set_r = self._command_setters
             set_e(elevator_rad)
             set_a(aileron_rad)
             set_r(rudder_rad)
         else:
-            for s, node, rad, n0, r0 in zip(_SURFACES, self._command_nodes,
-                                            (elevator_rad, aileron_rad, rudder_rad),
-                                            self._stock_norm0, self._stock_rad0, strict=True):
-                # about the trim: JSBSim's trim offsets stay where its trim put them
-                step = self._stock_sign[s] * (rad - r0)  # JSBSim surface change wanted
-                g_pos, g_neg = self._stock_gain[s]
-                norm = n0 + step / g_pos
-                if norm < 0.0:
-                    norm = n0 + step / g_neg
-                node.set_double_value(max(-1.0, min(1.0, norm)))
-        th = min(1.0, max(0.0, throttle))
+            inv_e, inv_a, inv_r = self._stock_inverse
+            set_e(_invert(inv_e, elevator_rad))
+            set_a(_invert(inv_a, aileron_rad))
+            set_r(_invert(inv_r, rudder_rad))
+        th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
         for set_throttle in self._throttle_setters:
             set_throttle(th)
 
@@ -710,15 +905,18 @@ class Host:
                 f"to {vt:.2f} ft/s (JSBSim wind conventions changed?)"
             )
 
-    def set_turbulence(self, severity: int, w20_fps: float, seed: int,
+    def set_turbulence(self, severity: str | int, w20_fps: float, seed: int,
                        model: str = "tustin") -> None:
         """JSBSim's MIL-F-8785C / MIL-HDBK-1797 turbulence.
 
         Parameters
         ----------
-        severity : int
-            JSBSim's probability-of-exceedance index 0..7 (0 off, 1 light, 3 moderate,
-            4 severe, see docs/host.md).
+        severity : str or int
+            ``"light"``, ``"moderate"`` or ``"severe"`` (:data:`TURBULENCE_SEVERITY`:
+            JSBSim indices 3, 4, 6), ``"off"``, or JSBSim's probability-of-exceedance
+            index 0..7 itself (FGWinds.h: 0 off, 1 1e-1, 2 2e-2, 3 1e-2 light,
+            4 1e-3 moderate, 5 1e-4, 6 1e-5 severe, 7 1e-6; MIL-F-8785C Fig. 7). It
+            sets the intensity above 2000 ft; below 1000 ft ``w20_fps`` does.
         w20_fps : float
             Wind speed at 20 ft AGL, ft/s (sets the low-altitude intensity).
         seed : int
@@ -730,11 +928,10 @@ class Host:
         types = {"milspec": 3, "tustin": 4}
         if model not in types:
             raise VsimError(f"turbulence model {model!r}: allowed {', '.join(types)}")
-        if not 0 <= int(severity) <= 7:
-            raise VsimError(f"turbulence severity {severity}: allowed 0..7")
+        index = _turbulence_index(severity)
         if w20_fps < 0:
             raise VsimError(f"turbulence w20_fps {w20_fps}: must be >= 0")
-        self._turbulence = (int(severity), float(w20_fps), int(seed), types[model])
+        self._turbulence = (index, float(w20_fps), int(seed), types[model])
         self._apply_turbulence()
 
     def _apply_turbulence(self) -> None:
@@ -849,15 +1046,7 @@ class Host:
         self._turbulence, self._wind = None, (0.0, 0.0, 0.0)
         self.reset()
         fdm = self._fdm
-        b0 = self._trim_state
-        uvw = math.hypot(b0["u_fps"], b0["w_fps"])
-        x0 = {
-            "vt_fps": math.sqrt(b0["u_fps"] ** 2 + b0["v_fps"] ** 2 + b0["w_fps"] ** 2),
-            "alpha_rad": math.atan2(b0["w_fps"], b0["u_fps"]),
-            "theta_rad": b0["theta_rad"], "q_rad_s": b0["q_rad_s"], "h_ft": b0["h_ft"],
-            "beta_rad": math.atan2(b0["v_fps"], uvw), "phi_rad": b0["phi_rad"],
-            "p_rad_s": b0["p_rad_s"], "r_rad_s": b0["r_rad_s"], "psi_rad": b0["psi_rad"],
-        }
+        x0 = _linear_state(self._trim_state)
         surf0 = np.array(self._command[:3]) if self.native else np.array(self._surfaces())
         th0 = float(self._command[3])
         nx, ns = len(_LINEAR_STATES), 3
@@ -983,6 +1172,53 @@ class Host:
         return self._get(key)
 
 
+def _linear_state(b: dict[str, float]) -> dict[str, float]:
+    """The linear-state values (vsim names) of a body-axis state (:meth:`Host._body_state`)."""
+    u, v, w = b["u_fps"], b["v_fps"], b["w_fps"]
+    return {
+        "vt_fps": math.sqrt(u * u + v * v + w * w), "alpha_rad": math.atan2(w, u),
+        "theta_rad": b["theta_rad"], "q_rad_s": b["q_rad_s"], "h_ft": b["h_ft"],
+        "beta_rad": math.atan2(v, math.hypot(u, w)), "phi_rad": b["phi_rad"],
+        "p_rad_s": b["p_rad_s"], "r_rad_s": b["r_rad_s"], "psi_rad": b["psi_rad"],
+    }
+
+
+def _turbulence_index(severity: str | int) -> int:
+    """JSBSim's probability-of-exceedance index for a severity name or index."""
+    if isinstance(severity, str):
+        if severity not in TURBULENCE_SEVERITY:
+            raise VsimError(f"turbulence severity {severity!r}: allowed "
+                            f"{', '.join(TURBULENCE_SEVERITY)} or an index 0..7")
+        return TURBULENCE_SEVERITY[severity]
+    if isinstance(severity, bool) or int(severity) != severity or not 0 <= severity <= 7:
+        raise VsimError(f"turbulence severity {severity!r}: allowed "
+                        f"{', '.join(TURBULENCE_SEVERITY)} or an index 0..7")
+    return int(severity)
+
+
+def _broken_line(xs: list[float], ys: list[float]) -> tuple[list[float], list[float]]:
+    """The corners of a sampled piecewise-linear map (interior collinear points dropped)."""
+    keep_x, keep_y = [xs[0]], [ys[0]]
+    for k in range(1, len(xs) - 1):
+        s_in = (ys[k] - keep_y[-1]) / (xs[k] - keep_x[-1])
+        s_out = (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
+        if abs(s_out - s_in) > 1e-6 * max(abs(s_in), abs(s_out), 1e-9):
+            keep_x.append(xs[k])
+            keep_y.append(ys[k])
+    keep_x.append(xs[-1])
+    keep_y.append(ys[-1])
+    return keep_x, keep_y
+
+
+def _invert(inverse: tuple, rad: float) -> float:
+    """Normalized command for a vsim surface angle (see Host._stock_inverse_at_trim)."""
+    ys, xs, slopes, lo, hi, rad_shift, norm_shift = inverse
+    y = rad - rad_shift
+    y = lo if y < lo else (hi if y > hi else y)
+    k = bisect_right(ys, y, 1, len(ys) - 1) - 1
+    return xs[k] + (y - ys[k]) * slopes[k] - norm_shift
+
+
 def _two_lag_fit(rise: np.ndarray, dt_s: float) -> float:
     """Time constant tau of 1/(tau s + 1)^2 that best fits a unit step response, s."""
     t = np.arange(1, len(rise) + 1) * dt_s
@@ -1003,4 +1239,4 @@ def l_alpha_per_s(model) -> float:
 
 
 __all__ = ["Host", "find_aircraft", "l_alpha_per_s", "LINEAR_INPUTS", "LINEAR_OUTPUTS",
-           "INDEX", "MEASUREMENTS"]
+           "INDEX", "MEASUREMENTS", "TURBULENCE_SEVERITY"]

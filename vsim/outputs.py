@@ -79,6 +79,7 @@ def write_outputs(
     table_i: Mapping[str, Any] | None = None,
     recording: bool = True,
     report: bool = True,
+    recording_rate_hz: float | None | str = "default",
 ) -> dict[str, Any]:
     """Write metrics.json, recording.rrd and report.html for one run.
 
@@ -107,6 +108,10 @@ def write_outputs(
         ``th.meta["table_i"]``.
     recording, report : bool
         Write the Rerun recording / the HTML report.
+    recording_rate_hz : float or None
+        Sample rate of the recording's time series, Hz; default
+        :data:`vsim.recording.RECORDING_RATE_HZ` (30 Hz), None for every sample.
+        The metrics, the report and ``history.npz`` use the full rate.
 
     Returns
     -------
@@ -136,10 +141,11 @@ def write_outputs(
 
     timings: dict[str, float] = {}
     if recording:
-        from vsim.recording import write_recording
+        from vsim.recording import RECORDING_RATE_HZ, write_recording
 
+        rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
         t0 = time.perf_counter()
-        write_recording(th, out, metrics=flat, rows=rows)
+        write_recording(th, out, metrics=flat, rows=rows, rate_hz=rate)
         timings["recording_s"] = time.perf_counter() - t0
     if report:
         from vsim.report import build_report

@@ -65,7 +65,7 @@ import control as ct
 import numpy as np
 
 from vsim.errors import ConfigError, DesignError
-from vsim.units import DEG2RAD, G_FPS2, RAD2DEG
+from vsim.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
 
 WHEEL_LIMIT_DEG = 60.0  # seed 001 Section 4: aileron wheel stops +/-60 deg
 WHEEL_FORCE_FULL_LB = 24.0  # seed 001 Section 4: 24 lb at full throw
@@ -100,14 +100,20 @@ class PilotParams:
         dynamics, where no lead is needed, and about 0.33 s on K/s^2, where
         lead is: generating lead costs delay (and attention).
     loop_separation : float
-        Ratio of an inner loop's crossover to the next outer loop's.
+        Ratio of an inner loop's crossover to the next outer loop's (McRuer
+        et al. 1965 multiloop rule: 3-5; 4 keeps the path loop clear of the
+        pitch loop even on a host that lifts twice as fast as the C-5A).
     trim_tau_s : float
         Time constant of the pilot's trimming integrator, s.
     max_pitch_per_path : float
-        Largest pitch change per unit flight-path error the pilot makes.
+        Largest pitch change per unit flight-path error the pilot makes
+        (deg/deg). The path crossover is about this over the path lag
+        T_theta2, so a host that lifts twice as fast as the C-5A (the B-26,
+        seed 001 Sec. 2) flies it twice as high: 1 keeps that below half the
+        pitch crossover of the best configurations (EST).
     max_bank_per_track : float
-        Largest bank per unit track error he flies (deg/deg; EST, an
-        instrument pilot's 1-2 deg of bank per degree of heading error).
+        Largest bank per unit track error he flies (deg/deg; EST, the
+        instrument rule of thumb: bank no more than the heading change wanted).
     pedal_in_per_deg_beta : float
         Pedal he pushes per degree of sideslip (the ball), in/deg (EST).
     pedal_in_per_deg_wheel : float
@@ -115,18 +121,43 @@ class PilotParams:
         001 Sec. 5: pilots "use the rudder a great deal").
     bank_rate_limit_deg_s : float
         How fast he moves his bank target when turning onto a track, deg/s
-        (a transport pilot rolls in gently; EST). Not applied to a deliberate
-        wing-down.
+        (a transport pilot rolls in gently, 3-5 deg/s; EST). Not applied to
+        a deliberate wing-down.
+    bank_cmd_lag_s : float
+        Smoothing of his bank target, s: he sets a bank and holds it rather
+        than following every wiggle of the track error (EST).
+    drift_tau_s : float
+        Time constant of his drift (track minus heading) estimate, s. He
+        flies heading, smooth on the gyro, corrected by the drift he has seen
+        over the last tens of seconds: the track loop's fast feedback is
+        heading, not the gusty ground track (EST).
     target_lag_s : float
         Smoothing of his own attitude targets before he leads them, s.
     airspeed_crossover_rad_s : float
-        Crossover of his airspeed-on-throttle loop, rad/s (below the phugoid's
-        0.19 rad/s: he does not chase gusts; EST).
+        Crossover of his airspeed-on-throttle loop, rad/s: well below the
+        phugoid's 0.19 rad/s; a heavy-transport pilot makes small, slow
+        power changes and accepts +/-5 kt (EST).
     throttle_authority : float
         Largest lever movement from trim he makes on the approach (EST).
+    throttle_rate_limit_per_s : float
+        Fastest he moves the lever in the speed loop, full travel per s (EST).
+    power_for_path : float
+        Fraction of the power a path change needs (T/W change = flight-path
+        change) that he sets with the pitch change, before the airspeed
+        moves: "attitude plus power", the way a transport is flown onto and
+        off a glide slope; three quarters of it (the lever-to-thrust slope
+        he assumes is uncertain), the speed loop finds the rest (EST).
+    hdot_cmd_rate_fps2 : float
+        Fastest he changes the vertical speed he aims at, ft/s^2 (0.1 g):
+        he pushes over onto the glide slope, he does not jab the stick (EST).
+    airspeed_deadband_kt : float
+        Airspeed error he leaves alone, kt; the integral on the mean error
+        still trims it out slowly (EST).
     vsi_lag_s, airspeed_lag_s : float
         Lags of the vertical-speed and airspeed he perceives, s (instrument
-        lag and his not chasing gusts; EST).
+        lag and his reacting to the mean airspeed, not the gusts: 5 s
+        attenuates the Dryden u-gust, scale L_u/V about 3-8 s below 1000 ft,
+        by 2-3x; EST).
     bank_limit_deg : float
         Largest bank the pilot commands on the approach, deg.
     intercept_angle_deg : float
@@ -147,18 +178,24 @@ class PilotParams:
     max_lead_s: float = 1.5
     crossover_per_omega_sp: float = 2.0
     lead_delay_s_per_s: float = 0.08
-    loop_separation: float = 3.0
+    loop_separation: float = 4.0
     trim_tau_s: float = 8.0
-    max_pitch_per_path: float = 1.5
-    max_bank_per_track: float = 1.5
+    max_pitch_per_path: float = 1.0
+    max_bank_per_track: float = 1.0
     vsi_lag_s: float = 1.0
     pedal_in_per_deg_beta: float = 0.2
     pedal_in_per_deg_wheel: float = 0.02
-    bank_rate_limit_deg_s: float = 10.0
+    bank_rate_limit_deg_s: float = 4.0
+    bank_cmd_lag_s: float = 1.5
+    drift_tau_s: float = 15.0
     target_lag_s: float = 0.1
-    airspeed_crossover_rad_s: float = 0.15
+    airspeed_crossover_rad_s: float = 0.05
     throttle_authority: float = 0.3
-    airspeed_lag_s: float = 2.0
+    throttle_rate_limit_per_s: float = 0.1
+    power_for_path: float = 0.75
+    hdot_cmd_rate_fps2: float = 3.0
+    airspeed_deadband_kt: float = 2.0
+    airspeed_lag_s: float = 5.0
     bank_limit_deg: float = 15.0
     intercept_angle_deg: float = 30.0
     remnant_force_lb: float = 1.0
@@ -214,6 +251,7 @@ class PilotGains:
     k_beta_in_per_rad: float
     outer_gamma_rad_s: float
     outer_track_rad_s: float
+    throttle_per_fps2: float = 0.1
 
 
 FrequencyResponse = Callable[[np.ndarray], np.ndarray]
@@ -396,6 +434,7 @@ def adapt_gains(
         k_v_per_fps=k_v,
         ki_v_per_fps_s=k_v * w_v / 4.0,
         k_beta_in_per_rad=params.pedal_in_per_deg_beta / DEG2RAD,
+        throttle_per_fps2=1.0 / max(throttle_accel_fps2, 1e-6),
         outer_gamma_rad_s=w_gamma,
         outer_track_rad_s=w_track,
     )
@@ -412,7 +451,7 @@ class Command:
     pick-up); ``throttle`` open-loop throttle (flare), None = speed loop;
     ``pitch_bias_deg`` a deliberate pitch change on top of the path loop (the
     flare's round-out); ``path_gain_scale`` multiplies the vertical-speed
-    gain (he flies the glide slope tighter as its dots shrink).
+    gain (1: the ILS task flies the deviation in feet at a constant gain).
     """
 
     h_dot_cmd_fps: float
@@ -534,20 +573,38 @@ class Pilot:
         # band-limited remnant: first-order filtered white noise scaled to unit rms
         self.noise_a = 1.0 - math.exp(-params.remnant_band_rad_s * dt_s)
         self.noise_scale = math.sqrt((2.0 - self.noise_a) / self.noise_a)
-        self.noise = np.zeros(3)
+        self.noise = [0.0, 0.0, 0.0]
         self.prev: dict[str, float] = {}
         self.hdot_seen = _Lag(params.vsi_lag_s, dt_s, math.nan)
         self.theta_tgt = _Lag(params.target_lag_s, dt_s, math.nan)
         self.phi_tgt = _Lag(params.target_lag_s, dt_s, 0.0)
         self.vt_seen = _Lag(params.airspeed_lag_s, dt_s, math.nan)
+        self.drift = _Lag(params.drift_tau_s, dt_s, math.nan)
+        self.phi_smooth = _Lag(params.bank_cmd_lag_s, dt_s, 0.0)
+        self.throttle_cmd = throttle_trim
+        self.hdot_trim = math.nan  # the vertical speed of the trim he starts from
         self.signals: dict[str, float] = {
             "theta_cmd_deg": math.nan, "phi_cmd_deg": math.nan, "h_dot_cmd_fps": math.nan,
             "track_cmd_deg": math.nan, "remnant_lb": math.nan,
         }
 
-    def _remnant(self) -> np.ndarray:
-        self.noise += self.noise_a * (self.rng.standard_normal(3) - self.noise)
-        return self.noise * self.noise_scale
+    #: remnant draws taken from the generator per refill: the same sequence as one
+    #: ``standard_normal(3)`` per step (the generator fills row by row), far cheaper
+    _REMNANT_BLOCK = 4096
+
+    def _remnant(self) -> tuple[float, float, float]:
+        i = getattr(self, "_z_i", self._REMNANT_BLOCK)
+        if i >= self._REMNANT_BLOCK:
+            self._z = self.rng.standard_normal((self._REMNANT_BLOCK, 3)).tolist()
+            i = 0
+        self._z_i = i + 1
+        z0, z1, z2 = self._z[i]
+        n, a, c = self.noise, self.noise_a, self.noise_scale
+        n0 = n[0] + a * (z0 - n[0])
+        n1 = n[1] + a * (z1 - n[1])
+        n2 = n[2] + a * (z2 - n[2])
+        n[0], n[1], n[2] = n0, n1, n2
+        return n0 * c, n1 * c, n2 * c
 
     def _rate(self, name: str, value: float) -> float:
         prev = self.prev.get(name)
@@ -572,7 +629,12 @@ class Pilot:
         if math.isnan(self.hdot_seen.y):
             self.hdot_seen.y, self.vt_seen.y = obs["h_dot_fps"], obs["vt_fps"]
             self.theta_tgt.y = obs["theta_rad"]
-        hdot_err = cmd.h_dot_cmd_fps - self.hdot_seen(obs["h_dot_fps"])
+            self.hdot_trim = obs["h_dot_fps"]
+        hdot_prev = self.prev.get("hdot_cmd", cmd.h_dot_cmd_fps)
+        step = p.hdot_cmd_rate_fps2 * self.dt_s
+        hdot_cmd = min(max(cmd.h_dot_cmd_fps, hdot_prev - step), hdot_prev + step)
+        self.prev["hdot_cmd"] = hdot_cmd
+        hdot_err = hdot_cmd - self.hdot_seen(obs["h_dot_fps"])
         k_hdot = g.k_hdot_rad_per_fps * cmd.path_gain_scale
         self.theta_int += hdot_err * k_hdot * self.dt_s / 10.0
         self.theta_int = min(max(self.theta_int, -5 * DEG2RAD), 5 * DEG2RAD)
@@ -595,7 +657,16 @@ class Pilot:
         if cmd.phi_cmd_deg is not None:
             phi_cmd = cmd.phi_cmd_deg * DEG2RAD
         elif cmd.track_cmd_deg is not None:
-            err = _wrap_deg(cmd.track_cmd_deg - obs["track_deg"]) * DEG2RAD
+            # track = heading (smooth, the gyro) + the drift seen over tens of seconds
+            psi_deg = obs.get("psi_rad", math.nan) * RAD2DEG
+            if math.isfinite(psi_deg):
+                d = _wrap_deg(obs["track_deg"] - psi_deg)
+                if math.isnan(self.drift.y):
+                    self.drift.y = d
+                track_deg = psi_deg + self.drift(d)
+            else:
+                track_deg = obs["track_deg"]
+            err = _wrap_deg(cmd.track_cmd_deg - track_deg) * DEG2RAD
             phi_cmd = g.k_track * err
         else:
             phi_cmd = 0.0
@@ -604,7 +675,9 @@ class Pilot:
         if cmd.phi_cmd_deg is None:
             prev = self.prev.get("phi_cmd", obs["phi_rad"])
             step = p.bank_rate_limit_deg_s * DEG2RAD * self.dt_s
-            phi_cmd = min(max(phi_cmd, prev - step), prev + step)
+            phi_cmd = min(max(self.phi_smooth(phi_cmd), prev - step), prev + step)
+        else:
+            self.phi_smooth.y = phi_cmd  # a deliberate bank: no smoothing after it
         self.prev["phi_cmd"] = phi_cmd
         phi_err = phi_cmd - obs["phi_rad"]
         phi_tgt = self.phi_tgt(phi_cmd)
@@ -624,21 +697,31 @@ class Pilot:
         # throttle: airspeed loop, or the task's open-loop lever
         if cmd.throttle is None:
             v_err = cmd.vt_cmd_fps - self.vt_seen(obs["vt_fps"])
+            # integral on the mean error; proportional only outside the deadband
             self.v_int += v_err * self.dt_s
             lim = p.throttle_authority / max(g.ki_v_per_fps_s, 1e-9)
             self.v_int = min(max(self.v_int, -lim), lim)
-            dthr = g.k_v_per_fps * v_err + g.ki_v_per_fps_s * self.v_int
+            band = p.airspeed_deadband_kt * KT2FPS
+            v_prop = v_err - band if v_err > band else (v_err + band if v_err < -band else 0.0)
+            # power for the path he is asking for: dT/W = d(gamma)
+            dgamma = (hdot_cmd - self.hdot_trim) / max(obs["vt_fps"], 50.0)
+            dthr = (g.k_v_per_fps * v_prop + g.ki_v_per_fps_s * self.v_int
+                    + p.power_for_path * G_FPS2 * dgamma * g.throttle_per_fps2)
             dthr = min(max(dthr, -p.throttle_authority), p.throttle_authority)
             thr_target = self.throttle_trim + dthr
+            step = p.throttle_rate_limit_per_s * self.dt_s
+            thr_target = min(max(thr_target, self.throttle_cmd - step), self.throttle_cmd + step)
         else:
             thr_target = cmd.throttle
-        throttle = self.throttle_lag(min(max(thr_target, 0.0), 1.0))
+        self.throttle_cmd = min(max(thr_target, 0.0), 1.0)
+        throttle = self.throttle_lag(self.throttle_cmd)
 
         self.signals = {
             "theta_cmd_deg": (theta_ref + dtheta_cmd) * RAD2DEG,
             "phi_cmd_deg": phi_cmd * RAD2DEG,
-            "h_dot_cmd_fps": cmd.h_dot_cmd_fps,
-            "track_cmd_deg": cmd.track_cmd_deg if cmd.track_cmd_deg is not None else math.nan,
+            "h_dot_cmd_fps": hdot_cmd,
+            "track_cmd_deg": (_wrap_deg(cmd.track_cmd_deg) if cmd.track_cmd_deg is not None
+                              else math.nan),
             "remnant_lb": force_dist_lb,
         }
         return Inceptors(

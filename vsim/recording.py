@@ -25,6 +25,11 @@ from vsim import __version__
 from vsim.history import TimeHistory
 
 RECORDING_FILE = "recording.rrd"
+#: Default sample rate of the recording's time series, Hz. The loop runs at 120 Hz; a
+#: viewer needs far less, and a campaign of hundreds of 6-minute runs at the full rate
+#: fills disks (about 53 MB a run). Samples are picked, not averaged; history.npz
+#: and every metric keep the full rate (docs/outputs.md).
+RECORDING_RATE_HZ = 30.0
 APPLICATION_ID = "vsim"
 TIMELINE = "sim_time"
 
@@ -336,6 +341,7 @@ def write_recording(
     metrics: Mapping[str, Any] | None = None,
     rows: Sequence[Mapping[str, Any]] | None = None,
     path: str | Path | None = None,
+    rate_hz: float | None = None,
 ) -> Path:
     """Write the run's Rerun recording without a viewer.
 
@@ -351,6 +357,12 @@ def write_recording(
         Verdict rows (:func:`vsim.metrics.make_row`), shown as the ``/report`` text document.
     path : path, optional
         Exact file to write.
+    rate_hz : float or None
+        Sample rate of the recorded time series, Hz (every k-th sample of the
+        history, k = round(1 / (dt rate_hz)), and always the last one); None or
+        a rate at or above the history's records every sample (the default here;
+        ``vsim.outputs.write_outputs``, what runs and campaigns call, passes
+        :data:`RECORDING_RATE_HZ`). Events keep their exact times.
 
     Returns
     -------
@@ -362,6 +374,7 @@ def write_recording(
     """
     import rerun as rr
 
+    th, stride = decimated(th, rate_hz)
     target = Path(path) if path is not None else Path(out_dir) / RECORDING_FILE
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(target.name + ".part")
@@ -377,6 +390,7 @@ def write_recording(
             "complete": bool(th.complete),
             "samples": len(th),
             "stopped_at_s": stopped_at_s,
+            "recording_stride": stride,
         }
     )
     if th.failure:
@@ -407,6 +421,31 @@ def write_recording(
     del rec
     tmp.replace(target)
     return target
+
+
+def decimated(th: TimeHistory, rate_hz: float | None) -> tuple[TimeHistory, int]:
+    """``th`` at about ``rate_hz`` (every k-th sample and the last), and k.
+
+    The run's last sample is kept, so a stopped run's recording still ends where
+    it stopped. ``rate_hz`` None, or not below the history's rate: ``th`` itself.
+    """
+    n = len(th)
+    if rate_hz is None or n < 3:
+        return th, 1
+    if not (rate_hz > 0 and math.isfinite(rate_hz)):
+        from vsim.errors import VsimError
+
+        raise VsimError(f"recording rate_hz = {rate_hz!r}: must be a positive number of Hz")
+    dt_s = float(th.meta.get("dt_s") or np.median(np.diff(th.t_s)))
+    stride = max(1, int(round(1.0 / (dt_s * rate_hz))))
+    if stride == 1:
+        return th, 1
+    idx = np.arange(0, n, stride)
+    if idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    signals = {k: np.asarray(v)[idx] for k, v in th.signals.items()}
+    return TimeHistory(th.t_s[idx], signals, list(th.events), th.meta, th.complete,
+                       th.failure), stride
 
 
 def _send_signals(rec: Any, th: TimeHistory) -> None:

@@ -335,6 +335,39 @@ class Setup:
     meta: dict[str, Any]
 
 
+@dataclass(frozen=True)
+class LongTarget:
+    """The analog computer's model airplane: its name, stick gradients and (Ryan) model.
+
+    ``model`` is None for a C-5A configuration (built with the scenario's
+    derivative set); ``f_nsp_cps`` is the model's short-period frequency.
+    """
+
+    name: str
+    stick_travel_in_per_g: float
+    stick_force_lb_per_g: float
+    f_nsp_cps: float
+    model: Any = None
+
+
+def _long_target(scenario: Scenario) -> LongTarget:
+    """``[long] model``: a Table II configuration or a Ryan 92 case (docs/ryan92.md)."""
+    lg = scenario.long
+    if getattr(lg, "model", "c5a") == "ryan92":
+        from vsim.modes import longitudinal_modes
+        from vsim.ryan92 import emulation_target
+
+        model = emulation_target(lg.case)[0]
+        sp = [m for m in longitudinal_modes(model) if m.name == "short_period"]
+        f_nsp = sp[0].omega_n_rad_s / (2.0 * math.pi) if sp else math.nan
+        return LongTarget(lg.config, lg.stick_in_per_g, lg.stick_lb_per_g, f_nsp, model)
+    from vsim.c5a import long_config
+
+    cfg = long_config(lg.config)
+    return LongTarget(cfg.name, cfg.stick_travel_in_per_g, cfg.stick_force_lb_per_g,
+                      cfg.f_nsp_cps)
+
+
 def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None) -> Setup:
     """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
     from vsim.c5a import long_config
@@ -347,8 +380,9 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         apply_wind(host, scenario)
     trim = host.trim(scenario.flight_condition())
     dt_s = host.dt_s
-    cfg = long_config(scenario.long.config)
-    model = c5a_longitudinal(cfg, derivatives=scenario.long.derivatives)
+    cfg = _long_target(scenario)
+    model = cfg.model or c5a_longitudinal(long_config(cfg.name),
+                                          derivatives=scenario.long.derivatives)
     feel = elevator_feel(model, cfg.stick_travel_in_per_g, cfg.stick_force_lb_per_g,
                          kind=scenario.long.feel, vt_ref_fps=trim.vt_fps)
     host_lin = host.linearize()
@@ -382,6 +416,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         "long": cfg.name,
         "long_f_nsp_cps": cfg.f_nsp_cps,
         "long_derivatives": scenario.long.derivatives,
+        "long_model": getattr(scenario.long, "model", "c5a"),
+        "lat_model": getattr(scenario.lat, "model", "c5a"),
         "lat": scenario.lat.config,
         "lat_law": scenario.lat.law,
         "aircraft": scenario.aircraft,
@@ -488,6 +524,18 @@ def _signals_from_raw(
     return out
 
 
+def _getter(keys: list[str]) -> Callable[[Mapping[str, float]], tuple] | None:
+    """The slot signals ``keys`` as a tuple, in one C call per step (None: no keys)."""
+    from operator import itemgetter
+
+    if not keys:
+        return None
+    if len(keys) == 1:
+        key = keys[0]
+        return lambda d: (d[key],)
+    return itemgetter(*keys)
+
+
 def run(
     scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
     setup: Setup | None = None,
@@ -523,6 +571,10 @@ def run(
     if hasattr(pilot_slot, "bind_events"):  # the ILS task's events go to the log
         pilot_slot.bind_events(event)
     computer = AnalogComputer(st.model, st.engine, st.feedforward, host.mass_slug, dt_s)
+    u_m = np.zeros(2)
+    lat_get, pilot_get = _getter(lat_keys), _getter(pilot_keys)
+    inc_type: type | None = None
+    inc_opt = (False, False, False)
     safety = SafetyPilot(scenario.safety.for_speed(trim.vt_fps), dt_s)
     i_theta, i_q = MEASUREMENTS.index("theta_rad"), MEASUREMENTS.index("q_rad_s")
     i_phi, i_vt = MEASUREMENTS.index("phi_rad"), MEASUREMENTS.index("vt_fps")
@@ -547,12 +599,16 @@ def run(
         for k in range(n_steps):
             t_s = k * dt_s
             m = host.read()
-            if not math.isfinite(float(m[:n_fin].sum())):
-                raise VsimError(f"host state not finite at t = {t_s:.3f} s")
             ml = m.tolist()
+            if not math.isfinite(sum(ml[:n_fin])):  # a NaN or inf anywhere propagates
+                raise VsimError(f"host state not finite at t = {t_s:.3f} s")
             obs = dict(zip(MEASUREMENTS, ml, strict=False))
             inc = pilot_slot.step(t_s, obs)
-            if getattr(inc, "stick_by_force", False):
+            if type(inc) is not inc_type:  # optional attributes looked up once per class
+                inc_type = type(inc)
+                inc_opt = tuple(hasattr(inc, a) for a in
+                                ("stick_by_force", "pitch_trim_deg", "computer_elevator_deg"))
+            if inc_opt[0] and inc.stick_by_force:
                 stick_in = feel.stick_from_force(inc.stick_lb)
             else:
                 stick_in = min(max(float(inc.stick_in), lo_in), hi_in)
@@ -566,12 +622,14 @@ def run(
             if engaged and has_disengage and pilot_slot.disengage_requested:  # ILS task flare
                 engaged, tripped = False, True
                 event(t_s, "disengage", "safety pilot takes over at the flare (task)")
-            trim_deg = getattr(inc, "pitch_trim_deg", 0.0)
-            comp_deg = getattr(inc, "computer_elevator_deg", 0.0)
+            trim_deg = inc.pitch_trim_deg if inc_opt[1] else 0.0
+            comp_deg = inc.computer_elevator_deg if inc_opt[2] else 0.0
             gear = feel.rad_per_in_at(vt_model_fps) if compliant else rad_per_in
             de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
             throttle = min(max(float(inc.throttle), 0.0), 1.0)
-            u_m = np.array([de_model if engaged else 0.0, throttle - thr_trim])
+            u0 = de_model if engaged else 0.0
+            u_m[0] = u0  # one input vector, refilled (used again by computer.step below)
+            u_m[1] = throttle - thr_trim
             y = computer.outputs(u_m)
             th_m, q_m, _, _, _, _, dv_m, _, ff_rad = y.tolist()
             vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next step
@@ -597,11 +655,12 @@ def run(
                 trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
                 ff_rad if engaged else 0.0,
                 k_theta * th_err + k_q * q_err if engaged else 0.0,
-                law.delta_i_rad if engaged else 0.0, u_m[0], throttle, *ref,
+                law.delta_i_rad if engaged else 0.0, u0, throttle, *ref,
             ]
-            if extra:
-                vals += [lateral_slot.signals[key] for key in lat_keys]
-                vals += [pilot_slot.signals[key] for key in pilot_keys]
+            if lat_get is not None:
+                vals += lat_get(lateral_slot.signals)
+            if pilot_get is not None:
+                vals += pilot_get(pilot_slot.signals)
             row[nm + nc:] = vals
             t_log[k] = t_s  # the row is complete
             if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)

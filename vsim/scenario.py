@@ -25,6 +25,8 @@ implementation.
     gear_down = true
 
     [long]
+    model = "c5a"                # or "ryan92": then case = "IV" (III, IV, V), stick_in_per_g
+                                 #   and stick_lb_per_g required, config set to "ryan92_IV"
     config = "BASE"              # Table II letter (vsim.c5a.long_config_names())
     derivatives = "synthesized"  # or "published"
     feedforward = true           # model-based feedforward through the host inverse
@@ -38,6 +40,7 @@ implementation.
 
     [lat]
     law = "direct"               # the lateral-law slot (vsim.runner.LATERAL_LAWS)
+    model = "c5a"                # or "ryan92" with case; config then set to "ryan92_<case>"
     config = "C5A"
 
     [inputs]                     # scripted pilot and synthetic inputs (vsim.inputs)
@@ -69,6 +72,8 @@ INPUT_CHANNELS = (
 )
 INPUT_KINDS = ("step", "doublet", "general", "none")
 DERIVATIVE_SETS = ("synthesized", "published")
+#: model airplanes the analog computer can be (``[long] model``, ``[lat] model``)
+MODELS = ("c5a", "ryan92")
 FEEL_KINDS = ("spring", "compliant")
 
 _CONDITION_KEYS = {
@@ -82,6 +87,12 @@ class LongSettings:
     """The ``[long]`` table."""
 
     config: str = "BASE"
+    # model airplane: "c5a" (config = Table II letter) or "ryan92" (case = Table 3.2
+    # case, config set to "ryan92_<case>"; stick gradients then stated here)
+    model: str = "c5a"
+    case: str = "IV"
+    stick_in_per_g: float = 0.0
+    stick_lb_per_g: float = 0.0
     derivatives: str = "synthesized"
     feedforward: bool = True
     integral: bool = True
@@ -99,12 +110,19 @@ class LatSettings:
 
     law: str = "direct"
     config: str = "C5A"
+    # model airplane: "c5a" (config = Table III letter) or "ryan92" (case; config set to
+    # "ryan92_<case>", the target name and gains-cache key)
+    model: str = "c5a"
+    case: str = "IV"
     # response-feedback law (docs/lateral_vss.md): where its gains come from
     # ("cache" = models/gains/<aircraft>.toml, designing on a miss; "design" = on the
     # host's linearization at run start), sensor noise on/off, CAL's aileron lag in/out
     gains: str = "cache"
     sensor_noise: bool = True
     aileron_lag: bool = True
+    # largest predicted mismatch the gain design accepts, in bar units (vsim.calibration.BAR);
+    # a target beyond the host's authority (the Ryan 92) is flown with its best gains
+    design_tolerance_bars: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -264,16 +282,17 @@ def load_scenario(
     ils_tables = _ils_tables(raw, condition, specs, where)  # ILS task (vsim.approach)
 
     if long is not None:
-        lg = replace(lg, config=long)
+        lg = replace(lg, case=long) if lg.model == "ryan92" else replace(lg, config=long)
     if lat is not None:
-        lt = replace(lt, config=lat)
+        lt = replace(lt, case=lat) if lt.model == "ryan92" else replace(lt, config=lat)
     if aircraft is not None:
         ac = aircraft
     if duration_s is not None:
         dur = float(duration_s)
     if dur <= 0:
         raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0")
-    _check_config(lg.config, where)
+    lg = _resolve_long_model(lg, raw.get("long", {}), where)
+    lt = _resolve_lat_model(lt, raw.get("lat", {}), where)
     return Scenario(
         path=where, name=name, description=description, duration_s=dur, seed=run_seed,
         dt_s=dt_s, aircraft=ac, condition=condition, long=lg, lat=lt, input_kind=kind,
@@ -323,6 +342,51 @@ def _ils_tables(raw: dict, condition: dict, specs: dict, where: str) -> dict[str
                               "(move the start with [task] start_* keys)")
         condition[key] = value
     return out
+
+
+def _ryan_case(case: str, where: str) -> str:
+    from vsim.ryan92 import EMULATION_CASES
+
+    name = case.strip().upper()
+    if name not in EMULATION_CASES:
+        raise ConfigError(f"{where} = {case!r}: allowed {', '.join(EMULATION_CASES)} "
+                          "(Ryan 92 cases inside the B-26 envelope, docs/ryan92.md)")
+    return name
+
+
+def _resolve_long_model(lg: LongSettings, table: dict, where: str) -> LongSettings:
+    """Check ``[long] model`` and its keys; a Ryan case sets ``config = "ryan92_<case>"``."""
+    _choice(lg.model, MODELS, f"{where}: long.model")
+    if lg.model == "c5a":
+        for key in ("case", "stick_in_per_g", "stick_lb_per_g"):
+            if key in table:
+                raise ConfigError(f"{where}: long.{key}: only with long.model = 'ryan92' (the "
+                                  "C-5A's Table II config sets case and stick gradients)")
+        _check_config(lg.config, where)
+        return lg
+    if "config" in table:
+        raise ConfigError(f"{where}: long.config: not with long.model = 'ryan92'; give "
+                          "long.case (III, IV, V)")
+    case = _ryan_case(lg.case, f"{where}: long.case")
+    for key in ("stick_in_per_g", "stick_lb_per_g"):
+        if not getattr(lg, key) > 0.0:
+            raise ConfigError(f"{where}: long.{key}: required > 0 with long.model = 'ryan92' "
+                              "(seed 004 gives no stick gradients; state them)")
+    return replace(lg, case=case, config=f"ryan92_{case}")
+
+
+def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
+    """Check ``[lat] model``; a Ryan case sets ``config = "ryan92_<case>"`` (the cache key)."""
+    _choice(lt.model, MODELS, f"{where}: lat.model")
+    if lt.model == "c5a":
+        if "case" in table:
+            raise ConfigError(f"{where}: lat.case: only with lat.model = 'ryan92'")
+        return lt
+    if "config" in table:
+        raise ConfigError(f"{where}: lat.config: not with lat.model = 'ryan92'; give "
+                          "lat.case (III, IV, V)")
+    case = _ryan_case(lt.case, f"{where}: lat.case")
+    return replace(lt, case=case, config=f"ryan92_{case}")
 
 
 def _check_config(name: str, where: str) -> None:

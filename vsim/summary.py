@@ -3,7 +3,7 @@
 Rows are laid out like seed 001's Tables II and III: one section for the
 longitudinal configurations (flown with a lateral base) and one for the
 lateral configurations (flown with longitudinal BASE). Each row averages a
-configuration pair's runs over scenarios and seeds.
+configuration's runs over its bases, scenarios and seeds (docs/campaigns.md).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import base64
 import csv
 import html
 import io
+import json
 import math
 from collections import defaultdict
 from collections.abc import Sequence
@@ -37,74 +38,127 @@ def _numeric(metrics: dict[str, Any]) -> dict[str, float]:
     return out
 
 
+#: Approach metrics whose Spearman rank correlation with the seed's mean rating the
+#: summary reports, per section (those present in the runs).
+CORRELATED = (
+    "gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+    "theta_error_rms_deg", "vt_error_rms_kt", "bank_max_deg", "bank_max_visual_deg",
+    "stick_rms_in", "stick_rate_rms_in_s", "wheel_rms_deg", "wheel_rate_rms_deg_s",
+    "pilot_nz_rms_g", "lineup_error_ft", "touchdown_sink_fps",
+)
+
+#: Seed 001 columns of each table (Table II p. "Results of longitudinal evaluations",
+#: Table III "Results of lateral-directional evaluation"), as LongConfig/LatConfig fields.
+TABLE_II_COLUMNS = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g",
+                    "stick_lb_per_in", "rating_mean", "rating_range", "rating_sd", "n_ratings")
+TABLE_III_COLUMNS = ("tau_r_s", "pb2u_max", "rating_mean", "rating_range", "rating_sd",
+                     "n_ratings")
+
+
+def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
+    """Run counts and the mean of each numeric metric over the complete runs."""
+    ok = [r for r in runs if r.status == "complete"]
+    values: dict[str, list[float]] = defaultdict(list)
+    for r in ok:
+        for k, v in _numeric(r.metrics).items():
+            values[k].append(v)
+    row: dict[str, Any] = {
+        "runs": len(runs),
+        "complete": len(ok),
+        "failed": sum(r.status == "failed" for r in runs),
+    }
+    for k in sorted(values):
+        if k in {"complete", "seed"}:
+            continue
+        row[k] = float(np.mean(values[k]))
+    return row
+
+
 def aggregate(outcomes: Sequence[RunOutcome]) -> list[dict[str, Any]]:
     """One row per (long, lat) pair: run counts and mean of each numeric metric."""
     groups: dict[tuple[str, str], list[RunOutcome]] = defaultdict(list)
     for o in outcomes:
         groups[(str(o.spec.get("long")), str(o.spec.get("lat")))].append(o)
-    rows = []
-    for (lo, la), runs in sorted(groups.items()):
-        ok = [r for r in runs if r.status == "complete"]
-        values: dict[str, list[float]] = defaultdict(list)
-        for r in ok:
-            for k, v in _numeric(r.metrics).items():
-                values[k].append(v)
-        row: dict[str, Any] = {
-            "long": lo,
-            "lat": la,
-            "runs": len(runs),
-            "complete": len(ok),
-            "failed": sum(r.status == "failed" for r in runs),
-        }
-        for k in sorted(values):
-            if k in {"complete", "seed"}:
-                continue
-            row[k] = float(np.mean(values[k]))
-        rows.append(row)
-    return rows
+    return [{"long": lo, "lat": la, **_mean_row(runs)} for (lo, la), runs in sorted(groups.items())]
 
 
-def _sections(rows: list[dict[str, Any]]) -> tuple[list[dict], list[dict]]:
-    longs_per_lat: dict[str, set[str]] = defaultdict(set)
-    lats_per_long: dict[str, set[str]] = defaultdict(set)
-    for r in rows:
-        longs_per_lat[r["lat"]].add(r["long"])
-        lats_per_long[r["long"]].add(r["lat"])
-    table2 = [r for r in rows if len(longs_per_lat[r["lat"]]) > 1 or len(rows) == 1]
-    table3 = [r for r in rows if len(lats_per_long[r["long"]]) > 1]
-    return table2, table3
+def _order(kind: str, names: set[str]) -> list[str]:
+    """Configurations in the seed's table order, any others after them."""
+    try:
+        from vsim import c5a
+
+        table = c5a.long_config_names() if kind == "long" else c5a.lat_config_names()
+    except ImportError:
+        table = []
+    return [n for n in table if n in names] + sorted(names - set(table))
 
 
 def _ratings(kind: str, name: str) -> dict[str, Any]:
+    """The seed's characteristics and ratings of a configuration (Table II or III)."""
     try:
         from vsim import c5a
 
         cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
     except Exception:  # a configuration without seed ratings (e.g. a Ryan 92 target)
         return {}
-    out = {
-        "rating_mean": getattr(cfg, "rating_mean", None),
-        "rating_range": getattr(cfg, "rating_range", None),
-        "rating_sd": getattr(cfg, "rating_sd", None),
-    }
-    if kind == "long":
-        out["f_nsp_cps"] = getattr(cfg, "f_nsp_cps", None)
-        out["stick_force_lb_per_g"] = getattr(cfg, "stick_force_lb_per_g", None)
-        out["stick_travel_in_per_g"] = getattr(cfg, "stick_travel_in_per_g", None)
-    else:
-        out["tau_r_s"] = getattr(cfg, "tau_r_s", None)
-        out["pb2u_max"] = getattr(cfg, "pb2u_max", None)
+    cols = TABLE_II_COLUMNS if kind == "long" else TABLE_III_COLUMNS
+    out: dict[str, Any] = {}
+    for c in cols:
+        if c == "stick_lb_per_in":
+            f, d = cfg.stick_force_lb_per_g, cfg.stick_travel_in_per_g
+            out[c] = f / d if f and d else None
+        else:
+            out[c] = getattr(cfg, c, None)
     return out
 
 
+def _bases(partners: dict[str, set[str]]) -> set[str]:
+    """The configurations flown with the most partners (more than one): the bases."""
+    most = max((len(v) for v in partners.values()), default=0)
+    return {k for k, v in partners.items() if len(v) == most} if most > 1 else set()
+
+
 def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, Any]]]:
-    """The Table II and Table III style sections, ratings merged in."""
-    rows = aggregate(outcomes)
-    t2, t3 = _sections(rows)
-    return {
-        "longitudinal": [{**_ratings("long", r["long"]), **r} for r in t2],
-        "lateral": [{**_ratings("lat", r["lat"]), **r} for r in t3],
-    }
+    """The Table II and Table III sections, one row per configuration, in the seed's order.
+
+    Longitudinal section: every run flown with a lateral *base* (the lateral
+    configurations flown with the most longitudinal ones: T and P in seed
+    001, Section 4), one row per longitudinal configuration pooling its bases
+    and seeds, as Table II pools the pilots who flew it with P or T. Lateral
+    section: every run flown with the longitudinal base (the longitudinal
+    configuration flown with the most lateral ones: BASE), one row per
+    lateral configuration, as Table III. A campaign of one pair puts it in the
+    longitudinal section.
+    """
+    pairs = {(str(o.spec.get("long")), str(o.spec.get("lat"))) for o in outcomes}
+    longs_per_lat: dict[str, set[str]] = defaultdict(set)
+    lats_per_long: dict[str, set[str]] = defaultdict(set)
+    for lo, la in pairs:
+        longs_per_lat[la].add(lo)
+        lats_per_long[lo].add(la)
+    lat_bases = _bases(longs_per_lat) or ({next(iter(pairs))[1]} if len(pairs) == 1 else set())
+    long_bases = _bases(lats_per_long)
+    by_long: dict[str, list[RunOutcome]] = defaultdict(list)
+    by_lat: dict[str, list[RunOutcome]] = defaultdict(list)
+    for o in outcomes:
+        lo, la = str(o.spec.get("long")), str(o.spec.get("lat"))
+        if la in lat_bases:
+            by_long[lo].append(o)
+        if lo in long_bases:
+            by_lat[la].append(o)
+    longitudinal = []
+    for lo in _order("long", set(by_long)):
+        runs = by_long[lo]
+        bases = "+".join(_order("lat", {str(r.spec.get("lat")) for r in runs}))
+        longitudinal.append({"config": lo, **_ratings("long", lo), "long": lo, "lat": bases,
+                             **_mean_row(runs)})
+    lateral = []
+    for la in _order("lat", set(by_lat)):
+        runs = by_lat[la]
+        bases = "+".join(_order("long", {str(r.spec.get("long")) for r in runs}))
+        lateral.append({"config": la, **_ratings("lat", la), "long": bases, "lat": la,
+                        **_mean_row(runs)})
+    return {"longitudinal": longitudinal, "lateral": lateral}
 
 
 def rank_correlation(rows: list[dict[str, Any]], metric: str) -> float | None:
@@ -123,6 +177,15 @@ def rank_correlation(rows: list[dict[str, Any]], metric: str) -> float | None:
     return None if not np.isfinite(rho) else float(rho)
 
 
+def correlations(tables: dict[str, list[dict[str, Any]]]) -> dict[str, dict[str, float | None]]:
+    """Spearman rho of each :data:`CORRELATED` metric with the mean rating, per section."""
+    out: dict[str, dict[str, float | None]] = {}
+    for name, rows in tables.items():
+        out[name] = {m: rank_correlation(rows, m) for m in CORRELATED
+                     if any(m in r for r in rows)}
+    return out
+
+
 def _primary(rows: list[dict[str, Any]], choices: Sequence[str]) -> str | None:
     for c in choices:
         if any(c in r for r in rows):
@@ -136,7 +199,8 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
     Returns
     -------
     dict
-        Paths written, keyed ``csv`` and ``html``.
+        Paths written, keyed ``csv``, ``html`` and ``json`` (``summary.json``: the
+        tables and the Spearman correlations of :func:`correlations`).
     """
     out = Path(out_dir)
     tables = summary_tables(outcomes)
@@ -152,9 +216,13 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
         writer.writeheader()
         for row in every:
             writer.writerow({k: _fmt(row.get(k)) for k in columns})
+    rhos = correlations(tables)
+    json_path = out / "summary.json"
+    json_path.write_text(json.dumps({"spearman_vs_rating_mean": rhos, "tables": tables},
+                                    indent=2, default=str))
     html_path = out / "summary.html"
-    html_path.write_text(_html(outcomes, tables))
-    return {"csv": csv_path, "html": html_path}
+    html_path.write_text(_html(outcomes, tables, rhos))
+    return {"csv": csv_path, "html": html_path, "json": json_path}
 
 
 def _fmt(v: Any) -> Any:
@@ -182,7 +250,7 @@ def _figure(tables: dict[str, list[dict[str, Any]]]) -> tuple[str, dict[str, flo
             ax.text(0.5, 0.5, "no runs", ha="center", transform=ax.transAxes)
             continue
         pts = [
-            (r["rating_mean"], r[metric], r["long"] if name == "longitudinal" else r["lat"])
+            (r["rating_mean"], r[metric], r["config"])
             for r in rows
             if r.get("rating_mean") is not None and r.get(metric) is not None
         ]
@@ -202,7 +270,8 @@ def _figure(tables: dict[str, list[dict[str, Any]]]) -> tuple[str, dict[str, flo
     return base64.b64encode(buf.getvalue()).decode(), rhos
 
 
-def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]]) -> str:
+def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
+          all_rhos: dict[str, dict[str, float | None]]) -> str:
     png, rhos = _figure(tables)
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
@@ -237,6 +306,12 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 f"<p>Spearman rank correlation of the plotted metric with mean pilot rating: "
                 f"{rhos[name]:+.2f}</p>"
             )
+        if all_rhos.get(name):
+            parts.append("<table><tr><th>metric</th><th>Spearman rho vs mean rating</th></tr>")
+            for m, rho in all_rhos[name].items():
+                shown = "n/a" if rho is None else f"{rho:+.2f}"
+                parts.append(f"<tr><td>{html.escape(m)}</td><td>{shown}</td></tr>")
+            parts.append("</table>")
     parts.append(
         f"<h2>Approach metric against pilot rating</h2><img src='data:image/png;base64,{png}'>"
     )

@@ -59,6 +59,13 @@ def run(args: argparse.Namespace) -> int:
     paths = write_summary(outcomes, out)
     bad = [o for o in outcomes if o.status != "complete"]
     print(f"summary: {paths['html']}  table: {paths['csv']}")
+    import json
+
+    rhos = json.loads(paths["json"].read_text())["spearman_vs_rating_mean"]
+    for section, metric in (("longitudinal", "gs_dev_rms_dots"), ("lateral", "loc_dev_rms_dots")):
+        rho = rhos.get(section, {}).get(metric)
+        if rho is not None:
+            print(f"Spearman rho, {section} section, {metric} vs mean rating: {rho:+.2f}")
     for o in bad:
         print(f"  {o.run_id}: {o.status}: {o.error or 'see its report'}", file=sys.stderr)
     return 1 if bad else 0

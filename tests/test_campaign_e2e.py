@@ -1,0 +1,112 @@
+"""A small real campaign on a local Dask cluster: the real runner, JSBSim host, ILS task.
+
+2 configurations x 1 scenario (ils_standard, cut to 45 s) x 2 seeds, plus one run
+of a copy of the scenario whose approach speed the host cannot trim at; then the
+same campaign again into a fresh folder on a different number of workers.
+"""
+
+import csv
+import json
+import math
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from vsim.campaign import load_campaign, run_campaign
+from vsim.summary import write_summary
+
+ROOT = Path(__file__).resolve().parents[1]
+DURATION_S = 45.0
+
+pytestmark = pytest.mark.slow
+
+
+def _campaign(folder: Path) -> Path:
+    shutil.copy(ROOT / "scenarios" / "ils_standard.toml", folder / "ils_standard.toml")
+    # 100 ft/s (59 kt) is far below the B-26's stall: the trim must fail inside the
+    # real run (TrimError from the host), not in the campaign file's validation
+    text = (ROOT / "scenarios" / "ils_standard.toml").read_text()
+    assert 'end = "touchdown"\n' in text
+    (folder / "ils_untrimmable.toml").write_text(
+        text.replace('end = "touchdown"\n', 'end = "touchdown"\nvt_ref_fps = 100.0\n')
+    )
+    path = folder / "camp.toml"
+    path.write_text(textwrap.dedent(f"""
+        [campaign]
+        name = "e2e"
+        seeds = [1, 2]
+        duration_s = {DURATION_S}
+
+        [[matrix]]
+        long = ["D", "F"]
+        lat = ["T"]
+        scenarios = ["ils_standard.toml"]
+
+        [[matrix]]
+        long = ["F"]
+        lat = ["T"]
+        scenarios = ["ils_untrimmable.toml"]
+    """))
+    return path
+
+
+@pytest.fixture(scope="module")
+def first_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("e2e")
+    camp = load_campaign(_campaign(folder))
+    outcomes = run_campaign(camp, folder / "out", workers=2)
+    return camp, folder, outcomes
+
+
+def test_real_runs_complete_with_their_outputs_and_the_failure_is_reported(first_run):
+    camp, folder, outcomes = first_run
+    status = {o.run_id: o.status for o in outcomes}
+    good = [r.run_id for r in camp.runs if "untrimmable" not in r.run_id]
+    bad = [r.run_id for r in camp.runs if "untrimmable" in r.run_id]
+    assert len(good) == 4 and len(bad) == 2
+    assert all(status[r] == "complete" for r in good), status
+    for o in outcomes:
+        if o.run_id in bad:
+            assert o.status == "failed"
+            assert "cannot trim" in o.error and "vt 100" in o.error, o.error
+            continue
+        run_dir = folder / "out" / o.run_id
+        for name in ("history.npz", "recording.rrd", "report.html", "metrics.json"):
+            assert (run_dir / name).stat().st_size > 0, (o.run_id, name)
+        doc = json.loads((run_dir / "metrics.json").read_text())
+        assert doc["complete"] is True
+        # the run flew the requested 45 s of the approach at 120 Hz
+        assert doc["meta"]["duration_s"] == DURATION_S
+        # 45 s is still the dogleg, before the ILS window of the approach metrics:
+        # the model-following metrics of the engaged span are what it has
+        assert 0 < o.metrics["theta_error_rms_deg"] < 1.0
+        assert math.isfinite(o.metrics["alpha_error_rms_deg"])
+        assert o.peak_rss_mb > 0
+    paths = write_summary(outcomes, folder / "out")
+    rows = list(csv.DictReader(paths["csv"].open()))
+    lon = [r for r in rows if r["section"] == "longitudinal"]
+    assert [r["config"] for r in lon] == ["D", "F"]  # Table II order
+    # Table II ratings (seed 001, Table II): D 4.11, F 3.44
+    assert [float(r["rating_mean"]) for r in lon] == [4.11, 3.44]
+    d, f = lon
+    assert (d["runs"], d["complete"], d["failed"]) == ("2", "2", "0")
+    assert (f["runs"], f["complete"], f["failed"]) == ("4", "2", "2")
+    for r in lon:
+        assert float(r["theta_error_rms_deg"]) > 0
+    page = paths["html"].read_text()
+    assert "cannot trim" in page and "data:image/png;base64," in page
+
+
+def test_same_seeds_give_the_same_metrics_on_another_worker_count(first_run):
+    camp, folder, outcomes = first_run
+    again = run_campaign(camp, folder / "fresh", workers=1)
+    assert not any(o.skipped for o in again)
+    first = {o.run_id: o for o in outcomes}
+    for o in again:
+        assert o.status == first[o.run_id].status
+        assert o.metrics == first[o.run_id].metrics, o.run_id
+    # and the seed matters: two seeds of one configuration differ
+    by_id = {o.run_id: o.metrics for o in again}
+    assert by_id["D-T__ils_standard__s1"] != by_id["D-T__ils_standard__s2"]

@@ -1,0 +1,77 @@
+"""Campaign summary: seed 001's Table II / Table III layout, ratings, rank correlations."""
+
+import csv
+import json
+
+import pytest
+
+from vsim.campaign import RunOutcome
+from vsim.summary import rank_correlation, summary_tables, write_summary
+
+
+def outcome(long: str, lat: str, seed: int, metric: float, status: str = "complete"):
+    spec = {"long": long, "lat": lat, "seed": seed, "scenario": "ils_standard.toml"}
+    metrics = {"complete": status == "complete", "seed": seed, "gs_dev_rms_dots": metric,
+               "loc_dev_rms_dots": 2 * metric, "phase_reached": "touchdown"}
+    return RunOutcome(f"{long}-{lat}__ils__s{seed}", status,
+                      spec, metrics if status == "complete" else {},
+                      None if status == "complete" else "TrimError: cannot trim")
+
+
+def programme():
+    """A miniature of scenarios/c5a_program.toml: longs on bases T and P, lats on BASE."""
+    runs = []
+    for lo, m in (("F", 0.1), ("D", 0.2), ("H", 0.4)):  # deliberately not in table order
+        for lat in ("T", "P"):
+            runs += [outcome(lo, lat, s, m + 0.01 * s) for s in (1, 2)]
+    for la, m in (("W", 0.9), ("N", 0.3), ("O", 0.8)):
+        runs += [outcome("BASE", la, s, m) for s in (1, 2)]
+    runs += [outcome("BASE", "T", 1, 0.25), outcome("BASE", "P", 1, 0.5)]
+    return runs
+
+
+def test_sections_follow_the_seed_tables_and_pool_the_lateral_bases():
+    t = summary_tables(programme())
+    lon, lat = t["longitudinal"], t["lateral"]
+    # seed 001 Table II order D F H ... BASE; each row pools bases T and P
+    assert [r["config"] for r in lon] == ["D", "F", "H", "BASE"]
+    assert all(r["lat"] == "P+T" for r in lon)
+    d = lon[0]
+    assert d["runs"] == 4 and d["complete"] == 4
+    assert d["gs_dev_rms_dots"] == pytest.approx(0.2 + 0.015)
+    # Table II, seed 001: D f_nsp 0.16 cps, 60 lb/g, 8 in/g, 7.5 lb/in, R 4.11, R_N 2, S_R 0.89, n 9
+    assert (d["f_nsp_cps"], d["stick_force_lb_per_g"], d["stick_travel_in_per_g"]) == (0.16, 60, 8)
+    assert d["stick_lb_per_in"] == pytest.approx(7.5)
+    assert (d["rating_mean"], d["rating_range"], d["n_ratings"]) == (4.11, 2, 9)
+    assert d["rating_sd"] == pytest.approx(0.89)
+    # Table III order N O P R T U V W X, on longitudinal BASE
+    assert [r["config"] for r in lat] == ["N", "O", "P", "T", "W"]
+    assert all(r["long"] == "BASE" for r in lat)
+    w = next(r for r in lat if r["config"] == "W")
+    # Table III, seed 001: W tau_R 1.0 s, (pb/2u)max 0.08, R 8.5, S_R 0.51, n 5
+    assert (w["tau_r_s"], w["pb2u_max"], w["rating_mean"], w["n_ratings"]) == (1.0, 0.08, 8.5, 5)
+
+
+def test_spearman_against_the_seed_ratings():
+    rows = summary_tables(programme())["lateral"]
+    # ratings N 4.4, O 8.9, P 6.88, T 4.5, W 8.5 (Table III); metric N .3, O .8, P .5, T .25, W .9
+    # rating ranks N1 T2 P3 W4 O5; metric ranks T1 N2 P3 O4 W5: d^2 = 1+1+0+1+1 = 4
+    expected = 1 - 6 * 4 / (5 * (25 - 1))
+    assert rank_correlation(rows, "gs_dev_rms_dots") == pytest.approx(expected)
+    assert rank_correlation(rows[:2], "gs_dev_rms_dots") is None  # too few to rank
+
+
+def test_failed_runs_count_but_do_not_average(tmp_path):
+    runs = programme() + [outcome("D", "T", 3, 0.0, status="failed")]
+    paths = write_summary(runs, tmp_path)
+    rows = list(csv.DictReader(paths["csv"].open()))
+    d = next(r for r in rows if r["section"] == "longitudinal" and r["config"] == "D")
+    assert (d["runs"], d["complete"], d["failed"]) == ("5", "4", "1")
+    assert float(d["gs_dev_rms_dots"]) == pytest.approx(0.215)
+    doc = json.loads(paths["json"].read_text())
+    rho = doc["spearman_vs_rating_mean"]["lateral"]["gs_dev_rms_dots"]
+    assert rho == pytest.approx(0.8)
+    page = paths["html"].read_text()
+    assert "Table II layout" in page and "Table III layout" in page
+    assert "Approach metric against pilot rating" in page and "data:image/png;base64," in page
+    assert "TrimError: cannot trim" in page
