@@ -11,13 +11,12 @@ Units: ft, s, rad inside; stick gradients in lb/g and in/g as Table II prints.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from vsim.errors import ConfigError, VsimError
-from vsim.paths import models_dir
+from vsim.paths import models_dir, read_toml
 
 LONG_FILE = "c5a/longitudinal.toml"
 LAT_FILE = "c5a/lateral.toml"
@@ -84,13 +83,7 @@ def _resolve(path: str | Path | None, default: str) -> Path:
 def load_toml(path: str | Path | None, default: str) -> tuple[Path, dict[str, Any]]:
     """Read one C-5A data file; malformed or missing files raise ConfigError."""
     file = _resolve(path, default)
-    try:
-        with open(file, "rb") as fh:
-            return file, tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"{file}: file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{file}: malformed TOML: {exc}") from None
+    return file, read_toml(file, "C-5A data file")
 
 
 def require_number(table: dict[str, Any], key: str, where: str) -> float:

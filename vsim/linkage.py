@@ -23,14 +23,13 @@ length (m).
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from vsim.errors import ConfigError, VsimError
-from vsim.paths import models_dir
+from vsim.errors import VsimError
+from vsim.paths import models_dir, read_toml
 from vsim.units import RAD2DEG
 
 KGF2LBF = 2.2046226218  # 1 kgf in lbf (kgf = 9.80665 N)
@@ -41,14 +40,7 @@ ZERO_FILE = "zero_a6m1.toml"
 
 @lru_cache(maxsize=4)
 def _load(filename: str = ZERO_FILE) -> dict:
-    path = models_dir() / "seed000" / filename
-    try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{path}: file not found") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML ({exc})") from exc
+    return read_toml(models_dir() / "seed000" / filename, "seed 000 data file")
 
 
 def zero_data(filename: str = ZERO_FILE) -> dict:

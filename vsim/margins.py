@@ -24,14 +24,13 @@ longitudinal :class:`control.StateSpace` (states found by name), and
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from vsim.errors import ConfigError, VsimError
-from vsim.paths import models_dir
+from vsim.paths import models_dir, read_toml
 from vsim.units import G_SEED_FPS2
 
 # Speed of sound at sea level of the standard atmosphere, ft/s; with the
@@ -725,10 +724,4 @@ def _sqrt_or_error(w2: float, where: str) -> float:
 
 
 def _load_toml(path: Path) -> dict:
-    try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{path}: file not found") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML ({exc})") from exc
+    return read_toml(path, "seed 003 data file")

@@ -28,3 +28,27 @@ def models_dir() -> Path:
 def scenarios_dir() -> Path:
     """Return the folder holding the shipped scenario and campaign files."""
     return PROJECT_ROOT / "scenarios"
+
+
+def read_toml(path: str | Path, what: str = "data file") -> dict:
+    """Read one TOML data file; a missing or malformed file is a one-line ConfigError.
+
+    Parameters
+    ----------
+    path : path
+        The file.
+    what : str
+        What the file is, for the message (``"Ryan 92 data file"``).
+    """
+    import tomllib
+
+    from vsim.errors import ConfigError
+
+    file = Path(path)
+    try:
+        with open(file, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ConfigError(f"{file}: {what} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{file}: malformed TOML ({exc})") from None

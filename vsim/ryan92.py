@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import functools
 import math
-import tomllib
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,7 +31,7 @@ import numpy as np
 from scipy.optimize import fsolve, least_squares
 
 from vsim.errors import ConfigError, VsimError
-from vsim.paths import models_dir
+from vsim.paths import models_dir, read_toml
 from vsim.units import DEG2RAD
 
 CASES: tuple[str, ...] = ("I", "II", "III", "IV", "V")
@@ -64,14 +63,7 @@ _TABLE_ROWS = (
 
 
 def _load(name: str) -> dict[str, Any]:
-    path = models_dir() / "ryan92" / f"{name}.toml"
-    try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{path}: Ryan 92 data file missing") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML ({exc})") from exc
+    return read_toml(models_dir() / "ryan92" / f"{name}.toml", "Ryan 92 data file")
 
 
 def _section(data: dict[str, Any], file: str, name: str, keys: tuple[str, ...]) -> dict[str, Any]:
