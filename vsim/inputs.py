@@ -293,6 +293,8 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
     if isinstance(spec, bool):
         raise ConfigError(f"{where}: expected a number or a signal table, got {spec!r}")
     if isinstance(spec, int | float):
+        if not math.isfinite(spec):
+            raise ConfigError(f"{where}: {spec!r} is not a finite number")
         return Constant(float(spec))
     if isinstance(spec, list):
         out: Signal = Constant(0.0)
@@ -323,6 +325,8 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
             typ = fields[key]
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
             if typ is int and not float(value).is_integer():
                 raise ConfigError(f"{where}.{key}: expected an integer, got {value!r}")
             kwargs[key] = typ(value)
@@ -336,6 +340,8 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
         raise ConfigError(
             f"{where}: unknown signal type {kind!r}; allowed: {', '.join(SIGNAL_KINDS)}"
         )
-    if isinstance(delay_s, bool) or not isinstance(delay_s, int | float):
-        raise ConfigError(f"{where}.delay_s: expected a number, got {delay_s!r}")
+    if isinstance(delay_s, bool) or not isinstance(delay_s, int | float) or not math.isfinite(
+        delay_s
+    ):
+        raise ConfigError(f"{where}.delay_s: expected a finite number, got {delay_s!r}")
     return sig.shifted(float(delay_s)) if delay_s else sig

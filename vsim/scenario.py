@@ -57,6 +57,7 @@ implementation.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -186,6 +187,8 @@ def _typed(value: Any, typ: Any, where: str) -> Any:
         if t is bool and isinstance(value, bool):
             return value
         if t is float and isinstance(value, int | float) and not isinstance(value, bool):
+            if not math.isfinite(value):  # TOML allows nan and inf; no vsim quantity does
+                raise ConfigError(f"{where}: {value!r} is not a finite number")
             return float(value)
         if t is int and isinstance(value, int) and not isinstance(value, bool):
             return value
@@ -289,7 +292,7 @@ def load_scenario(
         ac = aircraft
     if duration_s is not None:
         dur = float(duration_s)
-    if dur <= 0:
+    if not math.isfinite(dur) or dur <= 0:
         raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0")
     lg = _resolve_long_model(lg, raw.get("long", {}), where)
     lt = _resolve_lat_model(lt, raw.get("lat", {}), where)
