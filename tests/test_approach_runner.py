@@ -17,7 +17,7 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def _feedback_law_registered() -> None:
-    # the lateral helper's response-feedback law fills the runner's lateral slot;
+    # the lateral response-feedback law fills the runner's lateral slot;
     # register it here too in case the registry line is not in yet
     from vsim import feedback
 

@@ -172,7 +172,7 @@ def test_verdicts_step_case_against_cal_and_part60():
         verdicts(loose, "ramp")
 
 
-def test_make_row_for_other_helpers():
+def test_make_row_for_other_analyses():
     row = make_row("loc_dev_max_dots", -0.8, "dots", bar_cal=None, bar_part60=1.0)
     assert row["passed"] is True and row["passed_cal"] is None
     assert make_row("x", 1.0, "u")["passed"] is None  # no bar: information only
