@@ -11,7 +11,9 @@ so a full step reaches 98 % of full in 0.60 s.
     a = clip(omega_n^2 (cmd - pos) - 2 zeta omega_n rate, +-a_max)
     rate = clip(rate + a h, +-r_max);  pos = pos + rate h
 
-integrated semi-implicitly with internal substeps of at most 1 ms.
+integrated semi-implicitly with internal substeps of at most 1 ms. While no
+limit can act within a step, the substeps are applied as one precomputed
+linear map (the same scheme, exact to rounding).
 """
 
 from __future__ import annotations
@@ -85,14 +87,51 @@ class AileronLag:
         self.pos = float(pos)
         self.rate = 0.0
 
-    def step(self, cmd: float, dt: float) -> float:
-        """Advance ``dt`` seconds with ``cmd`` held; return the new position."""
-        if dt <= 0.0:
-            return self.pos
+    def _linear_map(self, dt: float) -> tuple[float, ...]:
+        """The ``n`` unlimited sub-steps for ``dt`` as one linear map, and its limit bounds.
+
+        Without clipping, one sub-step maps the error ``e = pos - cmd`` and the
+        rate linearly; ``n`` of them are the n-th power of that matrix, so the
+        step is exact to rounding. The bounds are the largest coefficients of
+        the acceleration and rate seen at any sub-step, so that
+        ``ka_e |e| + ka_r |r| < a_max`` (and alike for the rate) proves no limit
+        acts anywhere in the step.
+        """
         n = max(1, math.ceil(dt / MAX_SUBSTEP_S - 1e-9))
         h = dt / n
         w2 = self.omega_n_rad_s**2
         c2 = 2.0 * self.zeta * self.omega_n_rad_s
+        # rows of the state map after k sub-steps: e_k = a e + b r, r_k = c e + d r
+        a, b, c, d = 1.0, 0.0, 0.0, 1.0
+        ka_e = ka_r = kr_e = kr_r = 0.0
+        for _ in range(n):
+            # acceleration at this sub-step from the state before it
+            acc_e, acc_r = -w2 * a - c2 * c, -w2 * b - c2 * d
+            ka_e, ka_r = max(ka_e, abs(acc_e)), max(ka_r, abs(acc_r))
+            c, d = c + acc_e * h, d + acc_r * h
+            kr_e, kr_r = max(kr_e, abs(c)), max(kr_r, abs(d))
+            a, b = a + c * h, b + d * h
+        key = (dt, self.omega_n_rad_s, self.zeta)
+        self._map = (key, n, h, w2, c2, a, b, c, d, ka_e, ka_r, kr_e, kr_r)
+        return self._map
+
+    def step(self, cmd: float, dt: float) -> float:
+        """Advance ``dt`` seconds with ``cmd`` held; return the new position."""
+        if dt <= 0.0:
+            return self.pos
+        m = getattr(self, "_map", None)
+        if m is None or m[0] != (dt, self.omega_n_rad_s, self.zeta):
+            m = self._linear_map(dt)
+        _, n, h, w2, c2, a, b, c, d, ka_e, ka_r, kr_e, kr_r = m
+        e, r = self.pos - cmd, self.rate
+        ae, ar = abs(e), abs(r)
+        # 1e-9 of margin: the bound is on exact arithmetic, the sub-steps round
+        if (ka_e * ae + ka_r * ar < self.accel_limit * (1.0 - 1e-9)
+                and kr_e * ae + kr_r * ar < self.rate_limit * (1.0 - 1e-9)):
+            self.rate = c * e + d * r
+            self.pos = cmd + (a * e + b * r)
+            return self.pos
+        # a limit may act in this step: the sub-steps themselves
         for _ in range(n):
             acc = w2 * (cmd - self.pos) - c2 * self.rate
             acc = min(max(acc, -self.accel_limit), self.accel_limit)

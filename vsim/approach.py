@@ -243,6 +243,7 @@ class IlsTask:
                        g.runway_elevation_ft, g.gpip_ft, math.tan(math.radians(g.gs_angle_deg)),
                        g.gs_angle_deg, g.gs_deg_per_dot, g.loc_antenna_ft, g.loc_deg_per_dot)
         self._gv_a = 1.0 - math.exp(-self.dt_s / 1.0)
+        self._tan_gs = math.tan(g.gs_angle_deg * DEG2RAD)  # (as the step computed it)
 
     def _read_ils(self, north: float, east: float, h: float) -> tuple[float, ...]:
         """:func:`vsim.ils.read_ils` for one point, in plain floats (the per-step path).
@@ -298,7 +299,7 @@ class IlsTask:
         else:
             track = math.degrees(math.atan2(ve, vn))
         course = g.runway_heading_deg
-        gs_rate = gs_fps * math.tan(g.gs_angle_deg * DEG2RAD)
+        gs_rate = gs_fps * self._tan_gs
         wheel_height = height - s.gear_height_ft
 
         # --- phase transitions and events -----------------------------------
@@ -761,7 +762,7 @@ class IlsPilot:
             geom, threshold_north_ft=geom.threshold_north_ft - start.north_ft,
             threshold_east_ft=geom.threshold_east_ft - start.east_ft)
         self.signals: dict[str, float] = {k: math.nan for k in self.SIGNAL_KEYS}
-        self._names: dict[tuple[str, str], str] = {}
+        self._names: dict[tuple[str, tuple[str, ...]], tuple[str, ...]] = {}
 
     def _event(self, t_s: float, kind: str, message: str) -> None:
         if self._sink is not None:
@@ -812,11 +813,11 @@ class IlsPilot:
         inc = self.pilot.step(meas, cmd)
         sig, names = self.signals, self._names
         for prefix, part in (("ils/", self.task.signals), ("pilot/", self.pilot.signals)):
-            for k, v in part.items():
-                full = names.get((prefix, k))
-                if full is None:  # built once per key, not every step
-                    full = names[(prefix, k)] = prefix + k
-                sig[full] = v
+            keys = tuple(part)
+            full = names.get((prefix, keys))
+            if full is None:  # the prefixed names built once per key set, not every step
+                full = names[(prefix, keys)] = tuple(prefix + k for k in keys)
+            sig.update(zip(full, part.values(), strict=True))
         return inc
 
 

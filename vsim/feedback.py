@@ -175,8 +175,15 @@ class LateralGains:
         }
 
 
+_IS_MAPPING: dict[type, bool] = {}  # per inceptor class: the Mapping check is slow per step
+
+
 def _inceptor(inceptors: Any, name: str) -> float:
-    if isinstance(inceptors, Mapping):
+    kind = type(inceptors)
+    is_map = _IS_MAPPING.get(kind)
+    if is_map is None:
+        is_map = _IS_MAPPING[kind] = isinstance(inceptors, Mapping)
+    if is_map:
         return float(inceptors.get(name, 0.0))
     return float(getattr(inceptors, name, 0.0))
 
@@ -261,8 +268,11 @@ class ResponseFeedback:
 
     def model_commands(self, wheel_deg: float, pedal_in: float) -> tuple[float, float]:
         """Model aileron (before the lag) and rudder commands for the inceptors, rad."""
-        wheel = max(-WHEEL_MAX_DEG, min(WHEEL_MAX_DEG, wheel_deg))
-        pedal = max(-PEDAL_MAX_IN, min(PEDAL_MAX_IN, pedal_in))
+        # max(lo, min(hi, x)) without the calls (the same result, NaN included)
+        wheel = wheel_deg if wheel_deg < WHEEL_MAX_DEG else WHEEL_MAX_DEG
+        wheel = wheel if wheel > -WHEEL_MAX_DEG else -WHEEL_MAX_DEG
+        pedal = pedal_in if pedal_in < PEDAL_MAX_IN else PEDAL_MAX_IN
+        pedal = pedal if pedal > -PEDAL_MAX_IN else -PEDAL_MAX_IN
         return (
             -wheel / WHEEL_MAX_DEG * self.model_aileron_max_rad,
             -pedal / PEDAL_MAX_IN * self.model_rudder_max_rad,
@@ -295,7 +305,7 @@ class ResponseFeedback:
             true = [float(meas[n]) for n in SENSED]
         else:
             true = [float(meas[i]) for i in self._idx]
-        sensed = self._sensors.step(*true).tolist()
+        sensed = self._sensors.step_floats(*true)
         if self._ref is None:
             # engage reference without the first sample's noise: a noisy reference
             # would be a standing bias that drives the divergent spiral
@@ -309,10 +319,13 @@ class ResponseFeedback:
         dr_fb = k[5] * x0 + k[6] * x1 + k[7] * x2
         da = da_ff + da_fb
         dr = dr_ff + dr_fb
-        da_sat = abs(da) > self.aileron_limit_rad
-        dr_sat = abs(dr) > self.rudder_limit_rad
-        da = max(-self.aileron_limit_rad, min(self.aileron_limit_rad, da))
-        dr = max(-self.rudder_limit_rad, min(self.rudder_limit_rad, dr))
+        a_lim, r_lim = self.aileron_limit_rad, self.rudder_limit_rad
+        da_sat = abs(da) > a_lim
+        dr_sat = abs(dr) > r_lim
+        da = da if da < a_lim else a_lim
+        da = da if da > -a_lim else -a_lim
+        dr = dr if dr < r_lim else r_lim
+        dr = dr if dr > -r_lim else -r_lim
         self.signals = {
             "vss/delta_a_model_deg": da_m * RAD2DEG,
             "vss/delta_r_model_deg": dr_m * RAD2DEG,

@@ -523,10 +523,27 @@ class _Channel:
         d = self.design
         central = d.gain * (err + d.lead_s * err_rate)
         # the trim integrator moves the stick's zero toward where it is held
-        self.trim += self.trim_gain * central * self.dt_s / self.params.trim_tau_s
-        self.trim = min(max(self.trim, -self.limit), self.limit)
-        out = self.lag(self.delay(central + self.trim))
-        return min(max(out, -self.limit), self.limit)
+        lim = self.limit
+        _v = self.trim + self.trim_gain * central * self.dt_s / self.params.trim_tau_s
+        if -lim > _v:  # min(max(v, lo), hi), without the calls
+            _v = -lim
+        if lim < _v:
+            _v = lim
+        self.trim = _v
+        # the delay and the lag, inlined (this runs twice every host step)
+        x = central + _v
+        buf = self.delay.buf
+        if buf:
+            buf.append(x)
+            x = buf.popleft()
+        lag = self.lag
+        lag.y += lag.a * (x - lag.y)
+        _v = lag.y
+        if -lim > _v:
+            _v = -lim
+        if lim < _v:
+            _v = lim
+        return _v
 
 
 class Pilot:
@@ -623,40 +640,72 @@ class Pilot:
         cmd : Command
             What the task asks for.
         """
-        g, p = self.gains, self.params
+        g, p, dt = self.gains, self.params, self.dt_s
+        prev = self.prev
+        theta = obs["theta_rad"]
+        h_dot = obs["h_dot_fps"]
         # pitch: vertical-speed error -> pitch attitude command (with a slow
         # integral, the pilot finding the attitude that holds the path)
-        if math.isnan(self.hdot_seen.y):
-            self.hdot_seen.y, self.vt_seen.y = obs["h_dot_fps"], obs["vt_fps"]
-            self.theta_tgt.y = obs["theta_rad"]
-            self.hdot_trim = obs["h_dot_fps"]
-        hdot_prev = self.prev.get("hdot_cmd", cmd.h_dot_cmd_fps)
-        step = p.hdot_cmd_rate_fps2 * self.dt_s
-        hdot_cmd = min(max(cmd.h_dot_cmd_fps, hdot_prev - step), hdot_prev + step)
-        self.prev["hdot_cmd"] = hdot_cmd
-        hdot_err = hdot_cmd - self.hdot_seen(obs["h_dot_fps"])
+        hdot_seen = self.hdot_seen
+        if math.isnan(hdot_seen.y):
+            hdot_seen.y, self.vt_seen.y = h_dot, obs["vt_fps"]
+            self.theta_tgt.y = theta
+            self.hdot_trim = h_dot
+        hdot_prev = prev.get("hdot_cmd", cmd.h_dot_cmd_fps)
+        step = p.hdot_cmd_rate_fps2 * dt
+        _lo = hdot_prev - step
+        _hi = hdot_prev + step
+        _v = cmd.h_dot_cmd_fps
+        if _lo > _v:  # min(max(v, lo), hi), without the calls
+            _v = _lo
+        if _hi < _v:
+            _v = _hi
+        hdot_cmd = _v
+        prev["hdot_cmd"] = hdot_cmd
+        hdot_seen.y += hdot_seen.a * (h_dot - hdot_seen.y)
+        hdot_err = hdot_cmd - hdot_seen.y
         k_hdot = g.k_hdot_rad_per_fps * cmd.path_gain_scale
-        self.theta_int += hdot_err * k_hdot * self.dt_s / 10.0
-        self.theta_int = min(max(self.theta_int, -5 * DEG2RAD), 5 * DEG2RAD)
-        dtheta_cmd = k_hdot * hdot_err + self.theta_int + cmd.pitch_bias_deg * DEG2RAD
-        dtheta_cmd = min(max(dtheta_cmd, -6 * DEG2RAD), 8 * DEG2RAD)
-        theta_ref = self.prev.setdefault("theta_ref", obs["theta_rad"])
-        theta_err = theta_ref + dtheta_cmd - obs["theta_rad"]
+        ti = self.theta_int + hdot_err * k_hdot * dt / 10.0
+        _v = ti
+        if _THETA_INT_MIN > _v:  # min(max(v, lo), hi), without the calls
+            _v = _THETA_INT_MIN
+        if _THETA_INT_MAX < _v:
+            _v = _THETA_INT_MAX
+        self.theta_int = ti = _v
+        dtheta_cmd = k_hdot * hdot_err + ti + cmd.pitch_bias_deg * DEG2RAD
+        _v = dtheta_cmd
+        if _DTHETA_MIN > _v:  # min(max(v, lo), hi), without the calls
+            _v = _DTHETA_MIN
+        if _DTHETA_MAX < _v:
+            _v = _DTHETA_MAX
+        dtheta_cmd = _v
+        theta_ref = prev.get("theta_ref")
+        if theta_ref is None:
+            theta_ref = prev["theta_ref"] = theta
+        theta_err = theta_ref + dtheta_cmd - theta
         # lead on the error he sees: the attitude rate, and the rate of his own
         # (smoothed) attitude target
         theta_tgt = self.theta_tgt(theta_ref + dtheta_cmd)
         stick = self.pitch.step(theta_err, self._rate("theta_tgt", theta_tgt)
                                 - obs.get("q_rad_s", 0.0))
         # remnant and biodynamic force through the spring; position remnant
-        rem = self._remnant()
-        force_dist_lb = p.remnant_force_lb * rem[0] + p.biodynamic_lb_per_g * obs.get("n_z_g", 0.0)
-        stick += force_dist_lb / self.stick_lb_per_in + p.remnant_stick_in * rem[1]
-        stick = min(max(stick, self.stick_limits_in[0]), self.stick_limits_in[1])
+        rem0, rem1, rem2 = self._remnant()
+        force_dist_lb = p.remnant_force_lb * rem0 + p.biodynamic_lb_per_g * obs.get("n_z_g", 0.0)
+        stick += force_dist_lb / self.stick_lb_per_in + p.remnant_stick_in * rem1
+        lo, hi = self.stick_limits_in
+        _v = stick
+        if lo > _v:  # min(max(v, lo), hi), without the calls
+            _v = lo
+        if hi < _v:
+            _v = hi
+        stick = _v
 
         # roll: track -> bank -> wheel
-        if cmd.phi_cmd_deg is not None:
-            phi_cmd = cmd.phi_cmd_deg * DEG2RAD
-        elif cmd.track_cmd_deg is not None:
+        phi = obs["phi_rad"]
+        phi_cmd_deg, track_cmd_deg = cmd.phi_cmd_deg, cmd.track_cmd_deg
+        if phi_cmd_deg is not None:
+            phi_cmd = phi_cmd_deg * DEG2RAD
+        elif track_cmd_deg is not None:
             # track = heading (smooth, the gyro) + the drift seen over tens of seconds
             psi_deg = obs.get("psi_rad", math.nan) * RAD2DEG
             if math.isfinite(psi_deg):
@@ -666,61 +715,104 @@ class Pilot:
                 track_deg = psi_deg + self.drift(d)
             else:
                 track_deg = obs["track_deg"]
-            err = _wrap_deg(cmd.track_cmd_deg - track_deg) * DEG2RAD
+            err = _wrap_deg(track_cmd_deg - track_deg) * DEG2RAD
             phi_cmd = g.k_track * err
         else:
             phi_cmd = 0.0
         lim = p.bank_limit_deg * DEG2RAD
-        phi_cmd = min(max(phi_cmd, -lim), lim)
-        if cmd.phi_cmd_deg is None:
-            prev = self.prev.get("phi_cmd", obs["phi_rad"])
-            step = p.bank_rate_limit_deg_s * DEG2RAD * self.dt_s
-            phi_cmd = min(max(self.phi_smooth(phi_cmd), prev - step), prev + step)
+        _v = phi_cmd
+        if -lim > _v:  # min(max(v, lo), hi), without the calls
+            _v = -lim
+        if lim < _v:
+            _v = lim
+        phi_cmd = _v
+        if phi_cmd_deg is None:
+            phi_prev = prev.get("phi_cmd", phi)
+            step = p.bank_rate_limit_deg_s * DEG2RAD * dt
+            _lo = phi_prev - step
+            _hi = phi_prev + step
+            _v = self.phi_smooth(phi_cmd)
+            if _lo > _v:  # min(max(v, lo), hi), without the calls
+                _v = _lo
+            if _hi < _v:
+                _v = _hi
+            phi_cmd = _v
         else:
             self.phi_smooth.y = phi_cmd  # a deliberate bank: no smoothing after it
-        self.prev["phi_cmd"] = phi_cmd
-        phi_err = phi_cmd - obs["phi_rad"]
+        prev["phi_cmd"] = phi_cmd
+        phi_err = phi_cmd - phi
         phi_tgt = self.phi_tgt(phi_cmd)
         wheel = self.roll.step(phi_err, self._rate("phi_tgt", phi_tgt) - obs.get("p_rad_s", 0.0))
         if cmd.wheel_deg is not None:
             wheel = cmd.wheel_deg
             self.roll.trim = 0.0
-        wheel_force_per_deg = WHEEL_FORCE_FULL_LB / WHEEL_LIMIT_DEG
-        wheel += p.remnant_wheel_lb * rem[2] / wheel_force_per_deg
-        wheel = min(max(wheel, -WHEEL_LIMIT_DEG), WHEEL_LIMIT_DEG)
+        wheel += p.remnant_wheel_lb * rem2 / _WHEEL_FORCE_PER_DEG
+        _v = wheel
+        if -WHEEL_LIMIT_DEG > _v:  # min(max(v, lo), hi), without the calls
+            _v = -WHEEL_LIMIT_DEG
+        if WHEEL_LIMIT_DEG < _v:
+            _v = WHEEL_LIMIT_DEG
+        wheel = _v
 
         # pedals: centre the ball (beta positive -> right pedal)
         pedal = self.pedal_lag(self.pedal_delay(
             g.k_beta_in_per_rad * obs.get("beta_rad", 0.0) + p.pedal_in_per_deg_wheel * wheel))
-        pedal = min(max(pedal, -PEDAL_LIMIT_IN), PEDAL_LIMIT_IN)
+        _v = pedal
+        if -PEDAL_LIMIT_IN > _v:  # min(max(v, lo), hi), without the calls
+            _v = -PEDAL_LIMIT_IN
+        if PEDAL_LIMIT_IN < _v:
+            _v = PEDAL_LIMIT_IN
+        pedal = _v
 
         # throttle: airspeed loop, or the task's open-loop lever
         if cmd.throttle is None:
-            v_err = cmd.vt_cmd_fps - self.vt_seen(obs["vt_fps"])
+            vt = obs["vt_fps"]
+            v_err = cmd.vt_cmd_fps - self.vt_seen(vt)
             # integral on the mean error; proportional only outside the deadband
-            self.v_int += v_err * self.dt_s
             lim = p.throttle_authority / max(g.ki_v_per_fps_s, 1e-9)
-            self.v_int = min(max(self.v_int, -lim), lim)
+            _v = self.v_int + v_err * dt
+            if -lim > _v:  # min(max(v, lo), hi), without the calls
+                _v = -lim
+            if lim < _v:
+                _v = lim
+            self.v_int = v_int = _v
             band = p.airspeed_deadband_kt * KT2FPS
             v_prop = v_err - band if v_err > band else (v_err + band if v_err < -band else 0.0)
             # power for the path he is asking for: dT/W = d(gamma)
-            dgamma = (hdot_cmd - self.hdot_trim) / max(obs["vt_fps"], 50.0)
-            dthr = (g.k_v_per_fps * v_prop + g.ki_v_per_fps_s * self.v_int
+            dgamma = (hdot_cmd - self.hdot_trim) / max(vt, 50.0)
+            dthr = (g.k_v_per_fps * v_prop + g.ki_v_per_fps_s * v_int
                     + p.power_for_path * G_FPS2 * dgamma * g.throttle_per_fps2)
-            dthr = min(max(dthr, -p.throttle_authority), p.throttle_authority)
+            _v = dthr
+            if -p.throttle_authority > _v:  # min(max(v, lo), hi), without the calls
+                _v = -p.throttle_authority
+            if p.throttle_authority < _v:
+                _v = p.throttle_authority
+            dthr = _v
             thr_target = self.throttle_trim + dthr
-            step = p.throttle_rate_limit_per_s * self.dt_s
-            thr_target = min(max(thr_target, self.throttle_cmd - step), self.throttle_cmd + step)
+            step = p.throttle_rate_limit_per_s * dt
+            _lo = self.throttle_cmd - step
+            _hi = self.throttle_cmd + step
+            _v = thr_target
+            if _lo > _v:  # min(max(v, lo), hi), without the calls
+                _v = _lo
+            if _hi < _v:
+                _v = _hi
+            thr_target = _v
         else:
             thr_target = cmd.throttle
-        self.throttle_cmd = min(max(thr_target, 0.0), 1.0)
+        _v = thr_target
+        if 0.0 > _v:  # min(max(v, lo), hi), without the calls
+            _v = 0.0
+        if 1.0 < _v:
+            _v = 1.0
+        self.throttle_cmd = _v
         throttle = self.throttle_lag(self.throttle_cmd)
 
         self.signals = {
             "theta_cmd_deg": (theta_ref + dtheta_cmd) * RAD2DEG,
             "phi_cmd_deg": phi_cmd * RAD2DEG,
             "h_dot_cmd_fps": hdot_cmd,
-            "track_cmd_deg": (_wrap_deg(cmd.track_cmd_deg) if cmd.track_cmd_deg is not None
+            "track_cmd_deg": (_wrap_deg(track_cmd_deg) if track_cmd_deg is not None
                               else math.nan),
             "remnant_lb": force_dist_lb,
         }
@@ -731,6 +823,11 @@ class Pilot:
             throttle=throttle,
             stick_lb=stick * self.stick_lb_per_in,
         )
+
+
+_THETA_INT_MIN, _THETA_INT_MAX = -5 * DEG2RAD, 5 * DEG2RAD
+_DTHETA_MIN, _DTHETA_MAX = -6 * DEG2RAD, 8 * DEG2RAD
+_WHEEL_FORCE_PER_DEG = WHEEL_FORCE_FULL_LB / WHEEL_LIMIT_DEG
 
 
 def _wrap_deg(a: float) -> float:

@@ -144,9 +144,12 @@ def _decorate(ax: Any, th: TimeHistory) -> None:
 
 def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
     plt = _pyplot()
-    fig, axes = plt.subplots(
-        n, 1, sharex=True, figsize=(9.5, 0.9 + height_in * n), squeeze=False, layout="constrained"
-    )
+    height = 0.9 + height_in * n
+    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9.5, height), squeeze=False)
+    # fixed margins in inches: the constrained layout engine cost about half the
+    # report's time (tick boxes of every axis measured before every draw)
+    fig.subplots_adjust(left=0.1, right=0.98, top=1.0 - 0.8 / height, bottom=0.45 / height,
+                        hspace=0.25 * 1.9 / height_in)
     return fig, axes[:, 0]
 
 

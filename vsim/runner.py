@@ -277,17 +277,29 @@ class AnalogComputer:
             D[-1] = [Df[0, 0] + Df[0, 1] * Dta[0], Df[0, 2] + Df[0, 1] * Dta[1]]
         self.Phi, self.Gamma = zoh_matrices(A, B, dt_s)
         self.C, self.D = C, D
+        # outputs and next state from one product: [y; x+] = [[C, D], [Phi, Gamma]] [x; u]
+        self._ny = C.shape[0]
+        self._M = np.block([[C, D], [self.Phi, self.Gamma]])
+        self._next: tuple[np.ndarray, list[float]] | None = None
         self.x = np.zeros(n)
 
     def outputs(self, u: np.ndarray) -> np.ndarray:
         """``[MODEL_OUTPUTS..., thrust_accel_fps2, elevator_ff_rad]`` at this sample."""
-        return self.C @ self.x + self.D @ u
+        r = self._M @ np.concatenate((self.x, u))
+        self._next = (r[self._ny:], u.tolist())  # the next state, if step() gets this u
+        return r[: self._ny]
 
     def step(self, u: np.ndarray) -> None:
-        self.x = self.Phi @ self.x + self.Gamma @ u
+        nxt = self._next
+        self._next = None
+        if nxt is not None and nxt[1] == u.tolist():
+            self.x = nxt[0]
+        else:
+            self.x = self.Phi @ self.x + self.Gamma @ u
 
     def reset(self) -> None:
         self.x = np.zeros_like(self.x)
+        self._next = None
 
 
 # ------------------------------------------------------------------ signals
@@ -647,9 +659,8 @@ def run(
                     engaged, tripped = False, True
                     event(t_s, "disengage", f"safety pilot: {reason}")
                     de_cmd = elev_trim + direct_rad_per_in * stick_in
-            row = raw[k]
-            row[:nm] = m
-            row[nm:nm + nc] = y
+            raw[k, :nm] = m  # (indexing raw directly: cheaper than a row view)
+            raw[k, nm:nm + nc] = y
             vals = [
                 stick_in, lb_per_in * stick_in, inc.wheel_deg, inc.pedal_in, inc.throttle,
                 trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
@@ -661,7 +672,7 @@ def run(
                 vals += lat_get(lateral_slot.signals)
             if pilot_get is not None:
                 vals += pilot_get(pilot_slot.signals)
-            row[nm + nc:] = vals
+            raw[k, nm + nc:] = vals
             t_log[k] = t_s  # the row is complete
             if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
                 break

@@ -84,7 +84,7 @@ class LateralSensors:
     spec: SensorSpec
     dt_s: float
     seed: int = 0
-    _y: np.ndarray = field(init=False, repr=False)
+    _yl: list[float] = field(init=False, repr=False)
     _alpha: np.ndarray = field(init=False, repr=False)
     _sigma: np.ndarray = field(init=False, repr=False)
     _rng: np.random.Generator = field(init=False, repr=False)
@@ -101,11 +101,39 @@ class LateralSensors:
         )
         self.reset()
 
+    #: noise draws taken from the generator per refill: the same sequence as one
+    #: ``standard_normal(3)`` per sample (the generator fills row by row), far cheaper
+    _NOISE_BLOCK = 4096
+
     def reset(self) -> None:
         """Restart the noise sequence and let the first sample initialize the lags."""
         self._rng = np.random.default_rng(self.seed)
-        self._y = np.zeros(3)
+        self._yl = [0.0, 0.0, 0.0]
+        self._al = self._alpha.tolist()
+        self._sl = self._sigma.tolist()
+        self._z: list[list[float]] = []
+        self._z_i = self._NOISE_BLOCK
         self._primed = False
+
+    def step_floats(self, beta_rad: float, p_rad_s: float, r_rad_s: float) -> list[float]:
+        """:meth:`step` in plain floats (the per-step path of the lateral law)."""
+        y = self._yl
+        if not self._primed:
+            # a sensor that has been on before engage reads the trim value, not zero
+            y[0], y[1], y[2] = float(beta_rad), float(p_rad_s), float(r_rad_s)
+            self._primed = True
+        else:
+            a = self._al
+            y[0] = y[0] + a[0] * (beta_rad - y[0])
+            y[1] = y[1] + a[1] * (p_rad_s - y[1])
+            y[2] = y[2] + a[2] * (r_rad_s - y[2])
+        i = self._z_i
+        if i >= self._NOISE_BLOCK:
+            self._z = self._rng.standard_normal((self._NOISE_BLOCK, 3)).tolist()
+            i = 0
+        self._z_i = i + 1
+        z, sg = self._z[i], self._sl
+        return [y[0] + sg[0] * z[0], y[1] + sg[1] * z[1], y[2] + sg[2] * z[2]]
 
     def step(self, beta_rad: float, p_rad_s: float, r_rad_s: float) -> np.ndarray:
         """Sense one sample of the true values.
@@ -115,16 +143,9 @@ class LateralSensors:
         ndarray, shape (3,)
             Sensed (beta_rad, p_rad_s, r_rad_s), lagged and noisy.
         """
-        x = np.array([beta_rad, p_rad_s, r_rad_s], dtype=float)
-        if not self._primed:
-            # a sensor that has been on before engage reads the trim value, not zero
-            self._y = x.copy()
-            self._primed = True
-        else:
-            self._y = self._y + self._alpha * (x - self._y)
-        return self._y + self._sigma * self._rng.standard_normal(3)
+        return np.array(self.step_floats(beta_rad, p_rad_s, r_rad_s))
 
     @property
     def clean(self) -> np.ndarray:
         """The lagged values without the noise of the last sample (beta, p, r)."""
-        return self._y.copy()
+        return np.array(self._yl)
