@@ -137,15 +137,15 @@ def test_time_to_bank_pure_roll_closed_form():
     assert hq.evaluate("time_to_bank_30_s", t).level == 2
 
 
-def test_without_heading_keeps_other_roots():
+def test_spiral_classified_with_the_heading_state_present():
+    """hq grades the spiral from vsim.modes on the full lateral model, psi included:
+    Table I CALCULATED gives T2 = 22.5 s (seed 001), Table III holds it."""
     from vsim.lateral import c5a_lateral
 
     sys = c5a_lateral("T")
-    red = hq._without_heading(sys)
-    assert "psi_rad" not in red.state_labels
-    full = np.sort_complex(np.linalg.eigvals(sys.A))
-    kept = np.sort_complex(np.append(np.linalg.eigvals(red.A), 0.0))
-    np.testing.assert_allclose(kept, full, atol=1e-12)
+    assert "psi_rad" in sys.state_labels
+    r = hq.lateral_criteria(sys)
+    assert r["spiral_t_double_s"].value == pytest.approx(22.5, rel=0.01)
 
 
 # --- C-5A configurations, checked by hand ----------------------------------------------

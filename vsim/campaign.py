@@ -203,10 +203,8 @@ def _letters(path: Path, key: str, value: Any) -> list[str]:
 
 def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
     """Reject unknown configuration letters before any worker starts."""
-    try:
-        from vsim import c5a
-    except ImportError:  # models not installed: the runs will say it themselves
-        return
+    from vsim import c5a
+
     longs, lats = set(c5a.long_config_names()), set(c5a.lat_config_names())
     for r in runs:
         if r.long not in longs:

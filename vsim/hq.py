@@ -363,35 +363,6 @@ def time_to_bank_s(
     return INF
 
 
-def _without_heading(sys):
-    """The model with a pure-integrator heading state removed (eigenvalues otherwise kept).
-
-    psi feeds nothing back in a linear lateral model, but it dominates the
-    spiral's eigenvector (heading keeps turning), which can make a classifier
-    call the spiral "other"; dropping it leaves every other root unchanged.
-    """
-    import control as ct
-
-    names = list(sys.state_labels)
-    idx = [i for i, n in enumerate(names) if n in ("psi_rad", "psi", "heading_rad")]
-    A = np.asarray(sys.A, dtype=float)
-    if len(idx) != 1 or np.any(A[:, idx[0]] != 0.0):
-        return sys
-    keep = [i for i in range(len(names)) if i != idx[0]]
-    C = np.asarray(sys.C, dtype=float)
-    rows = [k for k in range(C.shape[0]) if np.all(C[k, idx[0]] == 0.0)]
-    return ct.ss(
-        A[np.ix_(keep, keep)],
-        np.asarray(sys.B)[keep, :],
-        C[np.ix_(rows, keep)],
-        np.asarray(sys.D)[rows, :],
-        states=[names[i] for i in keep],
-        inputs=list(sys.input_labels),
-        outputs=[list(sys.output_labels)[k] for k in rows],
-        name=f"{sys.name}_no_psi",
-    )
-
-
 def lateral_criteria(
     sys,
     delta_a_max_rad: float | None = None,
@@ -406,7 +377,7 @@ def lateral_criteria(
     """
     from vsim.modes import lateral_modes
 
-    modes = lateral_modes(_without_heading(sys))
+    modes = lateral_modes(sys)
     roll = _mode(modes, "roll", "lateral")
     spiral = _mode(modes, "spiral", "lateral")
     dr = _mode(modes, "dutch_roll", "lateral")

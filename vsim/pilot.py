@@ -524,26 +524,17 @@ class _Channel:
         central = d.gain * (err + d.lead_s * err_rate)
         # the trim integrator moves the stick's zero toward where it is held
         lim = self.limit
-        _v = self.trim + self.trim_gain * central * self.dt_s / self.params.trim_tau_s
-        if -lim > _v:  # min(max(v, lo), hi), without the calls
-            _v = -lim
-        if lim < _v:
-            _v = lim
-        self.trim = _v
+        trim = self.trim + self.trim_gain * central * self.dt_s / self.params.trim_tau_s
+        self.trim = min(max(trim, -lim), lim)
         # the delay and the lag, inlined (this runs twice every host step)
-        x = central + _v
+        x = central + self.trim
         buf = self.delay.buf
         if buf:
             buf.append(x)
             x = buf.popleft()
         lag = self.lag
         lag.y += lag.a * (x - lag.y)
-        _v = lag.y
-        if -lim > _v:
-            _v = -lim
-        if lim < _v:
-            _v = lim
-        return _v
+        return min(max(lag.y, -lim), lim)
 
 
 class Pilot:
@@ -655,30 +646,15 @@ class Pilot:
         step = p.hdot_cmd_rate_fps2 * dt
         _lo = hdot_prev - step
         _hi = hdot_prev + step
-        _v = cmd.h_dot_cmd_fps
-        if _lo > _v:  # min(max(v, lo), hi), without the calls
-            _v = _lo
-        if _hi < _v:
-            _v = _hi
-        hdot_cmd = _v
+        hdot_cmd = min(max(cmd.h_dot_cmd_fps, _lo), _hi)
         prev["hdot_cmd"] = hdot_cmd
         hdot_seen.y += hdot_seen.a * (h_dot - hdot_seen.y)
         hdot_err = hdot_cmd - hdot_seen.y
         k_hdot = g.k_hdot_rad_per_fps * cmd.path_gain_scale
         ti = self.theta_int + hdot_err * k_hdot * dt / 10.0
-        _v = ti
-        if _THETA_INT_MIN > _v:  # min(max(v, lo), hi), without the calls
-            _v = _THETA_INT_MIN
-        if _THETA_INT_MAX < _v:
-            _v = _THETA_INT_MAX
-        self.theta_int = ti = _v
+        self.theta_int = ti = min(max(ti, _THETA_INT_MIN), _THETA_INT_MAX)
         dtheta_cmd = k_hdot * hdot_err + ti + cmd.pitch_bias_deg * DEG2RAD
-        _v = dtheta_cmd
-        if _DTHETA_MIN > _v:  # min(max(v, lo), hi), without the calls
-            _v = _DTHETA_MIN
-        if _DTHETA_MAX < _v:
-            _v = _DTHETA_MAX
-        dtheta_cmd = _v
+        dtheta_cmd = min(max(dtheta_cmd, _DTHETA_MIN), _DTHETA_MAX)
         theta_ref = prev.get("theta_ref")
         if theta_ref is None:
             theta_ref = prev["theta_ref"] = theta
@@ -693,12 +669,7 @@ class Pilot:
         force_dist_lb = p.remnant_force_lb * rem0 + p.biodynamic_lb_per_g * obs.get("n_z_g", 0.0)
         stick += force_dist_lb / self.stick_lb_per_in + p.remnant_stick_in * rem1
         lo, hi = self.stick_limits_in
-        _v = stick
-        if lo > _v:  # min(max(v, lo), hi), without the calls
-            _v = lo
-        if hi < _v:
-            _v = hi
-        stick = _v
+        stick = min(max(stick, lo), hi)
 
         # roll: track -> bank -> wheel
         phi = obs["phi_rad"]
@@ -720,23 +691,13 @@ class Pilot:
         else:
             phi_cmd = 0.0
         lim = p.bank_limit_deg * DEG2RAD
-        _v = phi_cmd
-        if -lim > _v:  # min(max(v, lo), hi), without the calls
-            _v = -lim
-        if lim < _v:
-            _v = lim
-        phi_cmd = _v
+        phi_cmd = min(max(phi_cmd, -lim), lim)
         if phi_cmd_deg is None:
             phi_prev = prev.get("phi_cmd", phi)
             step = p.bank_rate_limit_deg_s * DEG2RAD * dt
             _lo = phi_prev - step
             _hi = phi_prev + step
-            _v = self.phi_smooth(phi_cmd)
-            if _lo > _v:  # min(max(v, lo), hi), without the calls
-                _v = _lo
-            if _hi < _v:
-                _v = _hi
-            phi_cmd = _v
+            phi_cmd = min(max(self.phi_smooth(phi_cmd), _lo), _hi)
         else:
             self.phi_smooth.y = phi_cmd  # a deliberate bank: no smoothing after it
         prev["phi_cmd"] = phi_cmd
@@ -747,22 +708,12 @@ class Pilot:
             wheel = cmd.wheel_deg
             self.roll.trim = 0.0
         wheel += p.remnant_wheel_lb * rem2 / _WHEEL_FORCE_PER_DEG
-        _v = wheel
-        if -WHEEL_LIMIT_DEG > _v:  # min(max(v, lo), hi), without the calls
-            _v = -WHEEL_LIMIT_DEG
-        if WHEEL_LIMIT_DEG < _v:
-            _v = WHEEL_LIMIT_DEG
-        wheel = _v
+        wheel = min(max(wheel, -WHEEL_LIMIT_DEG), WHEEL_LIMIT_DEG)
 
         # pedals: centre the ball (beta positive -> right pedal)
         pedal = self.pedal_lag(self.pedal_delay(
             g.k_beta_in_per_rad * obs.get("beta_rad", 0.0) + p.pedal_in_per_deg_wheel * wheel))
-        _v = pedal
-        if -PEDAL_LIMIT_IN > _v:  # min(max(v, lo), hi), without the calls
-            _v = -PEDAL_LIMIT_IN
-        if PEDAL_LIMIT_IN < _v:
-            _v = PEDAL_LIMIT_IN
-        pedal = _v
+        pedal = min(max(pedal, -PEDAL_LIMIT_IN), PEDAL_LIMIT_IN)
 
         # throttle: airspeed loop, or the task's open-loop lever
         if cmd.throttle is None:
@@ -770,42 +721,22 @@ class Pilot:
             v_err = cmd.vt_cmd_fps - self.vt_seen(vt)
             # integral on the mean error; proportional only outside the deadband
             lim = p.throttle_authority / max(g.ki_v_per_fps_s, 1e-9)
-            _v = self.v_int + v_err * dt
-            if -lim > _v:  # min(max(v, lo), hi), without the calls
-                _v = -lim
-            if lim < _v:
-                _v = lim
-            self.v_int = v_int = _v
+            self.v_int = v_int = min(max(self.v_int + v_err * dt, -lim), lim)
             band = p.airspeed_deadband_kt * KT2FPS
             v_prop = v_err - band if v_err > band else (v_err + band if v_err < -band else 0.0)
             # power for the path he is asking for: dT/W = d(gamma)
             dgamma = (hdot_cmd - self.hdot_trim) / max(vt, 50.0)
             dthr = (g.k_v_per_fps * v_prop + g.ki_v_per_fps_s * v_int
                     + p.power_for_path * G_FPS2 * dgamma * g.throttle_per_fps2)
-            _v = dthr
-            if -p.throttle_authority > _v:  # min(max(v, lo), hi), without the calls
-                _v = -p.throttle_authority
-            if p.throttle_authority < _v:
-                _v = p.throttle_authority
-            dthr = _v
+            dthr = min(max(dthr, -p.throttle_authority), p.throttle_authority)
             thr_target = self.throttle_trim + dthr
             step = p.throttle_rate_limit_per_s * dt
             _lo = self.throttle_cmd - step
             _hi = self.throttle_cmd + step
-            _v = thr_target
-            if _lo > _v:  # min(max(v, lo), hi), without the calls
-                _v = _lo
-            if _hi < _v:
-                _v = _hi
-            thr_target = _v
+            thr_target = min(max(thr_target, _lo), _hi)
         else:
             thr_target = cmd.throttle
-        _v = thr_target
-        if 0.0 > _v:  # min(max(v, lo), hi), without the calls
-            _v = 0.0
-        if 1.0 < _v:
-            _v = 1.0
-        self.throttle_cmd = _v
+        self.throttle_cmd = min(max(thr_target, 0.0), 1.0)
         throttle = self.throttle_lag(self.throttle_cmd)
 
         self.signals = {

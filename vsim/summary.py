@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from vsim.campaign import RunOutcome
+from vsim.errors import VsimError
 
 # The approach metric plotted against pilot rating in each section, first found wins.
 PRIMARY_LONG = ("gs_dev_rms_dots", "theta_error_rms_deg")
@@ -84,22 +85,19 @@ def aggregate(outcomes: Sequence[RunOutcome]) -> list[dict[str, Any]]:
 
 def _order(kind: str, names: set[str]) -> list[str]:
     """Configurations in the seed's table order, any others after them."""
-    try:
-        from vsim import c5a
+    from vsim import c5a
 
-        table = c5a.long_config_names() if kind == "long" else c5a.lat_config_names()
-    except ImportError:
-        table = []
+    table = c5a.long_config_names() if kind == "long" else c5a.lat_config_names()
     return [n for n in table if n in names] + sorted(names - set(table))
 
 
 def _ratings(kind: str, name: str) -> dict[str, Any]:
     """The seed's characteristics and ratings of a configuration (Table II or III)."""
-    try:
-        from vsim import c5a
+    from vsim import c5a
 
+    try:
         cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
-    except Exception:  # a configuration without seed ratings (e.g. a Ryan 92 target)
+    except VsimError:  # a configuration without seed ratings (e.g. a Ryan 92 target)
         return {}
     cols = TABLE_II_COLUMNS if kind == "long" else TABLE_III_COLUMNS
     out: dict[str, Any] = {}
