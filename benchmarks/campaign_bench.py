@@ -103,9 +103,11 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
         shutil.rmtree(out, ignore_errors=True)
     sim_s = float(th.t_s[-1] - th.t_s[0])
     loop_s = float(th.meta["wall_s"])  # the loop alone, as run() times it
+    host_steps = int(round(sim_s / st.dt_s)) + 1  # host steps, not logged rows (frames)
     total = t_prep + t_run + t_save + t_out
     return {
-        "steps": len(th),
+        "steps": host_steps,
+        "rows": len(th),
         "sim_s": sim_s,
         "prepare_s": t_prep,
         "loop_s": loop_s,
@@ -116,7 +118,7 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
         "rrd_mb": rrd_mb,
         "npz_mb": npz_mb,
         "total_s": total,
-        "step_rate": len(th) / loop_s,
+        "step_rate": host_steps / loop_s,
         "rt_factor": sim_s / total,
         "rt_factor_loop": sim_s / loop_s,
     }

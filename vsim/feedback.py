@@ -278,34 +278,46 @@ class ResponseFeedback:
             -pedal / PEDAL_MAX_IN * self.model_rudder_max_rad,
         )
 
-    def step(self, meas: np.ndarray, inceptors: Any, t_s: float) -> tuple[float, float]:
-        """One control step.
+    def frame(self, inceptors: Any, n_steps: int) -> None:
+        """Start an outer frame: the inceptors held for the next ``n_steps`` host steps.
+
+        The wheel's path through CAL's aileron lag and the feed-forward terms
+        depend on the inceptors only, so they are stepped here for the whole
+        frame; :meth:`inner` adds the feedback of the sensed host each step.
+        """
+        wheel_deg = _inceptor(inceptors, "wheel_deg")
+        pedal_in = _inceptor(inceptors, "pedal_in")
+        da_cmd, dr_m = self.model_commands(wheel_deg, pedal_in)
+        if self.use_lag:
+            lag, dt = self._lag, self.dt_s
+            da_m = [lag.step(da_cmd, dt) for _ in range(n_steps)]
+        else:
+            da_m = [da_cmd] * n_steps
+        k = self._kf
+        self._da_m, self._dr_m = da_m, dr_m
+        self._ff_a = [k[0] * a for a in da_m]
+        self._ff_r = [k[4] * dr_m + k[8] * a for a in da_m]
+        self._wheel_lb = wheel_force_lb(wheel_deg)
+        self._pedal_lb = pedal_force_lb(pedal_in)
+
+    def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float
+              ) -> tuple[float, float]:
+        """Host step ``j`` of the frame: sense, feed back, clip at the host's authority.
 
         Parameters
         ----------
-        meas : mapping or ndarray
-            Host measurements by name (the runner's ``obs``) or an array in
-            ``measurement_names`` order; true values, the law applies its own
-            sensor models.
-        inceptors : mapping or object
-            ``wheel_deg`` (right positive) and ``pedal_in`` (right forward positive).
-        t_s : float
-            Time, s (logged only).
+        j : int
+            Step within the frame (0 .. n_steps - 1 of :meth:`frame`).
+        beta_rad, p_rad_s, r_rad_s : float
+            The host's true sideslip, roll and yaw rate now; the law applies its
+            own sensor models.
 
         Returns
         -------
         (aileron_cmd_rad, rudder_cmd_rad)
             Absolute host servo commands, docs/conventions.md signs.
         """
-        wheel_deg = _inceptor(inceptors, "wheel_deg")
-        pedal_in = _inceptor(inceptors, "pedal_in")
-        da_cmd, dr_m = self.model_commands(wheel_deg, pedal_in)
-        da_m = self._lag.step(da_cmd, self.dt_s) if self.use_lag else da_cmd
-        if isinstance(meas, Mapping):
-            true = [float(meas[n]) for n in SENSED]
-        else:
-            true = [float(meas[i]) for i in self._idx]
-        sensed = self._sensors.step_floats(*true)
+        sensed = self._sensors.step_floats(beta_rad, p_rad_s, r_rad_s)
         if self._ref is None:
             # engage reference without the first sample's noise: a noisy reference
             # would be a standing bias that drives the divergent spiral
@@ -313,35 +325,55 @@ class ResponseFeedback:
         r = self._ref
         x0, x1, x2 = sensed[0] - r[0], sensed[1] - r[1], sensed[2] - r[2]
         k = self._kf  # plain floats: this runs every host step
-        da_ff = k[0] * da_m
-        dr_ff = k[4] * dr_m + k[8] * da_m
+        da_ff, dr_ff = self._ff_a[j], self._ff_r[j]
         da_fb = k[1] * x0 + k[2] * x1 + k[3] * x2
         dr_fb = k[5] * x0 + k[6] * x1 + k[7] * x2
         da = da_ff + da_fb
         dr = dr_ff + dr_fb
         a_lim, r_lim = self.aileron_limit_rad, self.rudder_limit_rad
-        da_sat = abs(da) > a_lim
-        dr_sat = abs(dr) > r_lim
-        da = da if da < a_lim else a_lim
-        da = da if da > -a_lim else -a_lim
-        dr = dr if dr < r_lim else r_lim
-        dr = dr if dr > -r_lim else -r_lim
-        self.signals = {
-            "vss/delta_a_model_deg": da_m * RAD2DEG,
-            "vss/delta_r_model_deg": dr_m * RAD2DEG,
-            "vss/aileron_ff_deg": da_ff * RAD2DEG,
-            "vss/aileron_fb_deg": da_fb * RAD2DEG,
-            "vss/rudder_ff_deg": dr_ff * RAD2DEG,
-            "vss/rudder_fb_deg": dr_fb * RAD2DEG,
-            "vss/beta_sensed_deg": sensed[0] * RAD2DEG,
-            "vss/p_sensed_deg_s": sensed[1] * RAD2DEG,
-            "vss/r_sensed_deg_s": sensed[2] * RAD2DEG,
-            "vss/aileron_saturated": float(da_sat),
-            "vss/rudder_saturated": float(dr_sat),
-            "pilot/wheel_lb": wheel_force_lb(wheel_deg),
-            "pilot/pedal_lb": pedal_force_lb(pedal_in),
-        }
-        return self.aileron_trim_rad + da, self.rudder_trim_rad + dr
+        da_c = min(max(da, -a_lim), a_lim)
+        dr_c = min(max(dr, -r_lim), r_lim)
+        if j == 0:  # the frame's logged sample
+            self.signals = {
+                "vss/delta_a_model_deg": self._da_m[0] * RAD2DEG,
+                "vss/delta_r_model_deg": self._dr_m * RAD2DEG,
+                "vss/aileron_ff_deg": da_ff * RAD2DEG,
+                "vss/aileron_fb_deg": da_fb * RAD2DEG,
+                "vss/rudder_ff_deg": dr_ff * RAD2DEG,
+                "vss/rudder_fb_deg": dr_fb * RAD2DEG,
+                "vss/beta_sensed_deg": sensed[0] * RAD2DEG,
+                "vss/p_sensed_deg_s": sensed[1] * RAD2DEG,
+                "vss/r_sensed_deg_s": sensed[2] * RAD2DEG,
+                "vss/aileron_saturated": float(abs(da) > a_lim),
+                "vss/rudder_saturated": float(abs(dr) > r_lim),
+                "pilot/wheel_lb": self._wheel_lb,
+                "pilot/pedal_lb": self._pedal_lb,
+            }
+        return self.aileron_trim_rad + da_c, self.rudder_trim_rad + dr_c
+
+    def step(self, meas: np.ndarray, inceptors: Any, t_s: float) -> tuple[float, float]:
+        """One host step as a frame of one: :meth:`frame` then :meth:`inner`.
+
+        Parameters
+        ----------
+        meas : mapping or ndarray
+            Host measurements by name (the runner's ``obs``) or an array in
+            ``measurement_names`` order; true values.
+        inceptors : mapping or object
+            ``wheel_deg`` (right positive) and ``pedal_in`` (right forward positive).
+        t_s : float
+            Time, s (unused; the slot's signature).
+
+        Returns
+        -------
+        (aileron_cmd_rad, rudder_cmd_rad)
+        """
+        self.frame(inceptors, 1)
+        if isinstance(meas, Mapping):
+            true = [float(meas[n]) for n in SENSED]
+        else:
+            true = [float(meas[i]) for i in self._idx]
+        return self.inner(0, *true)
 
 
 def host_surface_limits(host: Any) -> tuple[float, float]:

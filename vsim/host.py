@@ -27,9 +27,10 @@ import struct
 import sys
 import tempfile
 from bisect import bisect_right
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -844,6 +845,46 @@ class Host:
         th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
         for set_throttle in self._throttle_setters:
             set_throttle(th)
+
+    def inner_io(self) -> tuple[Callable[[], tuple[float, ...]],
+                                Callable[[float, float, float], None], Callable[[], Any]]:
+        """The VSS inner loop's own path to the host: what it reads, writes and steps.
+
+        The runner's inner rate group (every host step) needs only the pitch
+        and lateral feedback signals and the three servo commands; the rest of
+        :meth:`read` and the throttles belong to the outer frame.
+
+        Returns
+        -------
+        read : callable
+            ``read() -> (theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s)``, now.
+        command_surfaces : callable
+            ``command_surfaces(elevator_rad, aileron_rad, rudder_rad)``: as
+            :meth:`command` without the throttles.
+        step : callable
+            :meth:`step` (JSBSim's own, bound).
+        """
+        g = self._read_getters
+        g_theta, g_q, g_beta, g_p, g_r = g[0], g[1], g[3], g[4], g[5]
+
+        def read() -> tuple[float, ...]:
+            return g_theta(), g_q(), g_beta(), g_p(), g_r()
+
+        set_e, set_a, set_r = self._command_setters
+        if self.native:
+            def command_surfaces(elevator_rad: float, aileron_rad: float,
+                                 rudder_rad: float) -> None:
+                set_e(elevator_rad)
+                set_a(aileron_rad)
+                set_r(rudder_rad)
+        else:
+            def command_surfaces(elevator_rad: float, aileron_rad: float,
+                                 rudder_rad: float) -> None:
+                inv_e, inv_a, inv_r = self._stock_inverse  # rebuilt at each trim
+                set_e(_invert(inv_e, elevator_rad))
+                set_a(_invert(inv_a, aileron_rad))
+                set_r(_invert(inv_r, rudder_rad))
+        return read, command_surfaces, self._fdm.run
 
     def step(self) -> None:
         """Advance one ``dt_s``."""

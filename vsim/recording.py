@@ -436,7 +436,7 @@ def decimated(th: TimeHistory, rate_hz: float | None) -> tuple[TimeHistory, int]
         from vsim.errors import VsimError
 
         raise VsimError(f"recording rate_hz = {rate_hz!r}: must be a positive number of Hz")
-    dt_s = float(th.meta.get("dt_s") or np.median(np.diff(th.t_s)))
+    dt_s = float(th.meta.get("log_dt_s") or th.meta.get("dt_s") or np.median(np.diff(th.t_s)))
     stride = max(1, int(round(1.0 / (dt_s * rate_hz))))
     if stride == 1:
         return th, 1

@@ -84,12 +84,13 @@ def _png(fig: Any) -> str:
 
 
 def thin_for_plot(
-    t: np.ndarray, y: np.ndarray, max_points: int = 4000
+    t: np.ndarray, y: np.ndarray, max_points: int = 2000
 ) -> tuple[np.ndarray, np.ndarray]:
     """Fewer points, same picture: the min and max of each bin, in time order.
 
-    A 950-pixel-wide plot of 43,200 samples draws the same envelope from 4,000
-    points; peaks are kept exactly (the error maxima the verdicts quote stay visible).
+    A 950-pixel-wide plot of 43,200 samples draws the same envelope from 2,000
+    points (two a pixel column); peaks are kept exactly (the error maxima the
+    verdicts quote stay visible).
 
     Parameters
     ----------
@@ -150,6 +151,10 @@ def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
     # report's time (tick boxes of every axis measured before every draw)
     fig.subplots_adjust(left=0.1, right=0.98, top=1.0 - 0.8 / height, bottom=0.45 / height,
                         hspace=0.25 * 1.9 / height_in)
+    from matplotlib.ticker import MaxNLocator
+
+    for ax in axes[:, 0]:  # ticks are most of the drawing time: a few per panel
+        ax.yaxis.set_major_locator(MaxNLocator(4))
     return fig, axes[:, 0]
 
 
@@ -175,7 +180,7 @@ def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str
     _plot(axes[0], t, th["model/theta_deg"], **MODEL_STYLE)
     _plot(axes[0], t, th["host/theta_deg"], **HOST_STYLE)
     axes[0].set_ylabel("theta, deg")
-    axes[0].legend(loc="best", fontsize=8)
+    axes[0].legend(loc="upper right", fontsize=8)
     err = mismatch(th, "theta_deg")
     _plot(axes[1], t, err, **ERROR_STYLE)
     finite = np.abs(err[np.isfinite(err)])
@@ -199,7 +204,7 @@ def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str
         for n in elev:
             _plot(axes[2], t, th[n], lw=1.0, label=n.split("/")[1])
         axes[2].set_ylabel("elevator, deg")
-        axes[2].legend(loc="best", fontsize=8)
+        axes[2].legend(loc="upper right", fontsize=8)
     for ax in axes:
         _decorate(ax, th)
     return _finish(fig, axes, "Pitch-angle model following (as seed 001 Figs. 2-10)")
@@ -218,7 +223,7 @@ def figure_fig11(th: TimeHistory) -> str | None:
         _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
         ax.set_ylabel(labels.get(n, "theta, deg"), fontsize=8)
         _decorate(ax, th)
-    axes[0].legend(loc="best", fontsize=8)
+    axes[0].legend(loc="upper right", fontsize=8)
     return _finish(fig, axes, "Responses not followed: model vs host (as seed 001 Fig. 11)")
 
 
@@ -239,10 +244,10 @@ def figure_lateral(th: TimeHistory) -> str | None:
         for n in inputs:
             _plot(axes[-1], th.t_s, th[n], lw=1.0, label=n.split("/")[1])
         axes[-1].set_ylabel("surface, deg", fontsize=8)
-        axes[-1].legend(loc="best", fontsize=8)
+        axes[-1].legend(loc="upper right", fontsize=8)
     for ax in axes:
         _decorate(ax, th)
-    axes[0].legend(loc="best", fontsize=8)
+    axes[0].legend(loc="upper right", fontsize=8)
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
     )
@@ -285,7 +290,18 @@ def figure_ils(th: TimeHistory) -> str | None:
 
 def figure_controls(th: TimeHistory) -> str | None:
     """Pilot inceptors, surface commands and positions, VSS state."""
-    pilot = [n for n in th.names if n.startswith("pilot/")]
+    # a panel for every inceptor and pilot signal that moves; the constant ones
+    # (e.g. the pitch trim an ILS pilot never touches) are named in the title
+    pilot, still = [], []
+    for n in th.names:
+        if n.startswith("pilot/"):
+            y = np.asarray(th[n], dtype=float)
+            fin = y[np.isfinite(y)]
+            if fin.size and np.ptp(fin) > 0.0:
+                pilot.append(n)
+            else:
+                still.append(f"{n.split('/', 1)[1]} {fin[0]:g}" if fin.size
+                             else f"{n.split('/', 1)[1]} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
     vss = [n for n in th.names if n.startswith("vss/")]
     n_axes = len(pilot) + len(surf) + (1 if vss else 0)
@@ -305,16 +321,19 @@ def figure_controls(th: TimeHistory) -> str | None:
             if f"surfaces/{s}{suffix}" in th:
                 _plot(axes[i], th.t_s, th[f"surfaces/{s}{suffix}"], **style)
         axes[i].set_ylabel(f"{s}, deg", fontsize=8)
-        axes[i].legend(loc="best", fontsize=7)
+        axes[i].legend(loc="upper right", fontsize=7)
         i += 1
     if vss:
         for n in vss:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=n.split("/", 1)[1])
         axes[i].set_ylabel("VSS", fontsize=8)
-        axes[i].legend(loc="best", fontsize=7)
+        axes[i].legend(loc="upper right", fontsize=7)
     for ax in axes:
         _decorate(ax, th)
-    return _finish(fig, axes, "Control activity")
+    title = "Control activity"
+    if still:
+        title += "\nconstant: " + ", ".join(still)
+    return _finish(fig, axes, title)
 
 
 # ---------------------------------------------------------------- HTML

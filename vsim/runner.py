@@ -118,11 +118,20 @@ class DirectLateralLaw:
         self.aileron_trim_rad = trim.aileron_rad
         self.rudder_trim_rad = trim.rudder_rad
         self.signals: dict[str, float] = {}
+        self._cmd = (self.aileron_trim_rad, self.rudder_trim_rad)
 
-    def step(self, meas: Mapping[str, float], inc: Any, t_s: float) -> tuple[float, float]:
+    def frame(self, inc: Any, n_steps: int) -> None:
         ail = self.aileron_trim_rad - WHEEL_TO_AILERON * inc.wheel_deg * DEG2RAD
         rud = self.rudder_trim_rad - PEDAL_TO_RUDDER_DEG_PER_IN * inc.pedal_in * DEG2RAD
-        return ail, rud
+        self._cmd = (ail, rud)
+
+    def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float
+              ) -> tuple[float, float]:
+        return self._cmd
+
+    def step(self, meas: Mapping[str, float], inc: Any, t_s: float) -> tuple[float, float]:
+        self.frame(inc, 1)
+        return self._cmd
 
 
 def _direct_lateral(scenario: Scenario, host: Any, trim: Any, dt_s: float) -> DirectLateralLaw:
@@ -277,29 +286,62 @@ class AnalogComputer:
             D[-1] = [Df[0, 0] + Df[0, 1] * Dta[0], Df[0, 2] + Df[0, 1] * Dta[1]]
         self.Phi, self.Gamma = zoh_matrices(A, B, dt_s)
         self.C, self.D = C, D
-        # outputs and next state from one product: [y; x+] = [[C, D], [Phi, Gamma]] [x; u]
         self._ny = C.shape[0]
-        self._M = np.block([[C, D], [self.Phi, self.Gamma]])
-        self._next: tuple[np.ndarray, list[float]] | None = None
+        self._n_frame = 0
+        self._x_next: np.ndarray | None = None
         self.x = np.zeros(n)
 
-    def outputs(self, u: np.ndarray) -> np.ndarray:
-        """``[MODEL_OUTPUTS..., thrust_accel_fps2, elevator_ff_rad]`` at this sample."""
-        r = self._M @ np.concatenate((self.x, u))
-        self._next = (r[self._ny:], u.tolist())  # the next state, if step() gets this u
-        return r[: self._ny]
+    def _frame_matrix(self, n_steps: int) -> None:
+        """One product for a frame of ``n_steps`` with the input held (exact ZOH).
 
-    def step(self, u: np.ndarray) -> None:
-        nxt = self._next
-        self._next = None
-        if nxt is not None and nxt[1] == u.tolist():
-            self.x = nxt[0]
-        else:
-            self.x = self.Phi @ self.x + self.Gamma @ u
+        Rows: every output at the frame's first step; theta, q and the
+        feedforward elevator at each of its steps (what the inner loop needs);
+        the state after the frame. With ``x_j = Phi^j x + G_j u``,
+        ``G_j = sum_{i<j} Phi^i Gamma``, the rows are ``[C Phi^j, C G_j + D]``.
+        """
+        Phi, Gam, C, D = self.Phi, self.Gamma, self.C, self.D
+        nx = Phi.shape[0]
+        inner = [0, 1, self._ny - 1]  # theta_rad, q_rad_s, elevator_ff_rad
+        blocks = [np.hstack([C, D])]
+        P, G = np.eye(nx), np.zeros_like(Gam)
+        per_step = []
+        for _ in range(n_steps):
+            per_step.append(np.hstack([C[inner] @ P, C[inner] @ G + D[inner]]))
+            G = Phi @ G + Gam
+            P = Phi @ P
+        # theta rows for every step, then q rows, then feedforward rows
+        blocks += [np.vstack([r[i] for r in per_step]) for i in range(3)]
+        blocks.append(np.hstack([P, G]))
+        self._F = np.vstack(blocks)
+        self._n_frame = n_steps
+
+    def frame(self, u: np.ndarray, n_steps: int) -> tuple[list[float], list[float], ...]:
+        """Outputs for a frame of ``n_steps`` host steps with ``u`` held.
+
+        Returns
+        -------
+        (y0, theta_rad, q_rad_s, elevator_ff_rad)
+            ``y0`` = ``[MODEL_OUTPUTS..., thrust_accel_fps2, elevator_ff_rad]`` at
+            the frame's first step; then the inner loop's three signals at each
+            step of the frame (lists of ``n_steps``). :meth:`advance` moves the
+            state to the frame's end.
+        """
+        if n_steps != self._n_frame:
+            self._frame_matrix(n_steps)
+        r = (self._F @ np.concatenate((self.x, u))).tolist()
+        ny, n = self._ny, n_steps
+        self._x_next = r[ny + 3 * n:]
+        return (r[:ny], r[ny:ny + n], r[ny + n:ny + 2 * n], r[ny + 2 * n:ny + 3 * n])
+
+    def advance(self) -> None:
+        """The state at the end of the frame :meth:`frame` last computed."""
+        if self._x_next is not None:
+            self.x = np.array(self._x_next)
+            self._x_next = None
 
     def reset(self) -> None:
         self.x = np.zeros_like(self.x)
-        self._next = None
+        self._x_next = None
 
 
 # ------------------------------------------------------------------ signals
@@ -345,6 +387,7 @@ class Setup:
     pilot: Any
     dt_s: float
     meta: dict[str, Any]
+    frame_steps: int = 1
 
 
 @dataclass(frozen=True)
@@ -380,6 +423,31 @@ def _long_target(scenario: Scenario) -> LongTarget:
                       cfg.f_nsp_cps)
 
 
+#: Outer-frame rate of a scenario with an ILS task when its file names none, Hz: the
+#: pilot and the task need no more (his delay is 0.25 s, his crossover under 2.5 rad/s).
+TASK_FRAME_HZ = 30.0
+
+
+def frame_steps(scenario: Scenario, dt_s: float) -> int:
+    """Host steps per outer frame: ``[scenario] frame_hz`` against the host rate.
+
+    Default: :data:`TASK_FRAME_HZ` with an ILS task, else every host step (scripted
+    test inputs are applied at the host rate).
+    """
+    host_hz = 1.0 / dt_s
+    hz = scenario.frame_hz
+    if hz is None:
+        hz = TASK_FRAME_HZ if getattr(scenario, "task", None) is not None else host_hz
+    n = max(1, round(host_hz / hz))
+    if abs(n * hz / host_hz - 1.0) > 1e-6:
+        allowed = ", ".join(f"{host_hz / k:g}" for k in range(1, 13) if host_hz / k >= 1.0)
+        raise VsimError(
+            f"{scenario.path}: scenario.frame_hz = {hz:g}: must divide the host rate "
+            f"{host_hz:g} Hz; allowed {allowed}"
+        )
+    return n
+
+
 def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None) -> Setup:
     """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
     from vsim.c5a import long_config
@@ -392,6 +460,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         apply_wind(host, scenario)
     trim = host.trim(scenario.flight_condition())
     dt_s = host.dt_s
+    n_frame = frame_steps(scenario, dt_s)
     cfg = _long_target(scenario)
     model = cfg.model or c5a_longitudinal(long_config(cfg.name),
                                           derivatives=scenario.long.derivatives)
@@ -419,7 +488,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     if pilot is None and getattr(scenario, "task", None) is not None:  # ILS task (vsim.approach)
         from vsim.approach import runner_pilot
 
-        pilot = runner_pilot(scenario, host, trim, model, feel, dt_s)
+        pilot = runner_pilot(scenario, host, trim, model, feel, dt_s * n_frame)
     pilot = pilot or ScriptedPilot(scenario, trim.throttle)
     trim_dict = trim.as_dict() if hasattr(trim, "as_dict") else dict(vars(trim))
     meta = {
@@ -435,6 +504,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         "aircraft": scenario.aircraft,
         "seed": scenario.seed,
         "dt_s": dt_s,
+        "frame_steps": n_frame,
+        "log_dt_s": dt_s * n_frame,
         "vsim_version": __version__,
         "duration_s": scenario.duration_s,
         "input_kind": scenario.input_kind,
@@ -455,7 +526,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         if "ils" in pilot.meta:  # runway and beams in the logged world frame
             meta["ils"] = pilot.meta["ils"]
     meta["thrust_per_throttle_lbf"] = float(np.asarray(engine.dcgain()).squeeze())
-    return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta)
+    return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
+                 n_frame)
 
 
 def _signal_names(setup: Setup) -> list[str]:
@@ -548,11 +620,57 @@ def _getter(keys: list[str]) -> Callable[[Mapping[str, float]], tuple] | None:
     return itemgetter(*keys)
 
 
+class _StepOnlyLateral:
+    """A lateral-slot object with only ``step(meas, inc, t_s)``, in frames of one step."""
+
+    def __init__(self, law: Any) -> None:
+        self.law = law
+        self.obs: Mapping[str, float] = {}
+        self.inc: Any = None
+        self.t_s = 0.0
+
+    @property
+    def signals(self) -> dict[str, float]:
+        return getattr(self.law, "signals", {})
+
+    def frame(self, inc: Any, n_steps: int) -> None:
+        self.inc = inc
+
+    def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float
+              ) -> tuple[float, float]:
+        return self.law.step(self.obs, self.inc, self.t_s)
+
+
+def _inner_io(host: Any, throttle: list[float]) -> tuple[Callable, Callable, Callable]:
+    """``host.inner_io()``, or the same built on ``read``/``command``/``step``."""
+    if hasattr(host, "inner_io"):
+        return host.inner_io()
+    from vsim.flight import MEASUREMENTS
+
+    pick = _getter(["theta_rad", "q_rad_s", "beta_rad", "p_rad_s", "r_rad_s"])
+    index = {n: i for i, n in enumerate(MEASUREMENTS)}
+
+    def read() -> tuple[float, ...]:
+        return pick(dict(zip(index, host.read().tolist(), strict=False)))
+
+    def command_surfaces(elevator_rad: float, aileron_rad: float, rudder_rad: float) -> None:
+        host.command(elevator_rad, aileron_rad, rudder_rad, throttle[0])
+
+    return read, command_surfaces, host.step
+
+
 def run(
     scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
     setup: Setup | None = None,
 ) -> TimeHistory:
     """Run ``scenario``; a failure inside the loop returns the partial history, incomplete.
+
+    Two rate groups (docs/architecture.md, "Rate groups"): every outer frame
+    (``Setup.frame_steps`` host steps) the host is read in full, the pilot
+    moves the inceptors, the analog computer is solved for the frame, the
+    safety pilot looks and a row is logged; every host step the VSS inner loop
+    (pitch-following law, lateral response feedback) reads the host's
+    feedback signals and commands the servos.
 
     Parameters
     ----------
@@ -567,14 +685,24 @@ def run(
     st = setup or prepare(scenario, host, pilot, lateral)
     host, trim, feel, law, dt_s = st.host, st.trim, st.feel, st.law, st.dt_s
     pilot_slot, lateral_slot = st.pilot, st.lateral
-    n_steps = int(round(scenario.duration_s / dt_s)) + 1
+    n_in = int(st.frame_steps)
+    if not (hasattr(lateral_slot, "frame") and hasattr(lateral_slot, "inner")):
+        if n_in != 1:
+            raise VsimError(
+                f"{scenario.path}: the lateral law {type(lateral_slot).__name__} has no "
+                "frame()/inner(): it runs only with scenario.frame_hz = the host rate"
+            )
+        lateral_slot = _StepOnlyLateral(lateral_slot)
+    step_only = isinstance(lateral_slot, _StepOnlyLateral)
+    dt_frame = dt_s * n_in
+    n_frames = int(round(scenario.duration_s / dt_frame)) + 1
     lat_keys = list(getattr(lateral_slot, "signals", {}))
     pilot_keys = list(getattr(pilot_slot, "signals", {}))
     extra = [*lat_keys, *(k if "/" in k else f"pilot/{k}" for k in pilot_keys)]
     nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
     n_fin = min(nm, 21)  # the measurements every host provides, checked for finiteness
-    raw = np.full((n_steps, nm + nc + len(_RAW) + len(extra)), np.nan)
-    t_log = np.full(n_steps, np.nan)
+    raw = np.full((n_frames, nm + nc + len(_RAW) + len(extra)), np.nan)
+    t_log = np.full(n_frames, np.nan)
     events: list[Event] = []
 
     def event(t: float, kind: str, message: str = "") -> None:
@@ -584,11 +712,15 @@ def run(
         pilot_slot.bind_events(event)
     computer = AnalogComputer(st.model, st.engine, st.feedforward, host.mass_slug, dt_s)
     u_m = np.zeros(2)
+    throttle_cell = [trim.throttle]
+    read_inner, command_surfaces, host_step = _inner_io(host, throttle_cell)
+    lat_frame, lat_inner = lateral_slot.frame, lateral_slot.inner
     lat_get, pilot_get = _getter(lat_keys), _getter(pilot_keys)
     inc_type: type | None = None
     inc_opt = (False, False, False)
-    safety = SafetyPilot(scenario.safety.for_speed(trim.vt_fps), dt_s)
+    safety = SafetyPilot(scenario.safety.for_speed(trim.vt_fps), dt_frame)
     i_theta, i_q = MEASUREMENTS.index("theta_rad"), MEASUREMENTS.index("q_rad_s")
+    i_beta, i_p, i_r = (MEASUREMENTS.index(n) for n in ("beta_rad", "p_rad_s", "r_rad_s"))
     i_phi, i_vt = MEASUREMENTS.index("phi_rad"), MEASUREMENTS.index("vt_fps")
     i_elev = MEASUREMENTS.index("elevator_rad")
     engage_s = scenario.long.engage_s - 1e-9
@@ -598,18 +730,18 @@ def run(
     rad_per_in, lb_per_in = feel.rad_per_in, feel.lb_per_in
     lo_in, hi_in = feel.fwd_limit_in, feel.aft_limit_in
     k_theta, k_q = st.gains.k_theta, st.gains.k_q
+    law_command = law.command
     engaged = tripped = False
     ref = [0.0] * 5  # engage condition: theta, alpha, gamma, vt, h_dot of the host
     vt_model_fps = trim.vt_fps
     has_done = hasattr(pilot_slot, "done")
     has_disengage = hasattr(pilot_slot, "disengage_requested")
     t_s = 0.0
-    k = -1
     wall0 = time.perf_counter()
     failure: str | None = None
     try:
-        for k in range(n_steps):
-            t_s = k * dt_s
+        for k in range(n_frames):
+            t_s = k * dt_frame
             m = host.read()
             ml = m.tolist()
             if not math.isfinite(sum(ml[:n_fin])):  # a NaN or inf anywhere propagates
@@ -639,26 +771,30 @@ def run(
             gear = feel.rad_per_in_at(vt_model_fps) if compliant else rad_per_in
             de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
             throttle = min(max(float(inc.throttle), 0.0), 1.0)
+            throttle_cell[0] = throttle
             u0 = de_model if engaged else 0.0
-            u_m[0] = u0  # one input vector, refilled (used again by computer.step below)
+            u_m[0] = u0
             u_m[1] = throttle - thr_trim
-            y = computer.outputs(u_m)
-            th_m, q_m, _, _, _, _, dv_m, _, ff_rad = y.tolist()
-            vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next step
-            th_err = th_m - (ml[i_theta] - ref[0])
-            q_err = q_m - ml[i_q]
-            if engaged:
-                de_cmd = law.command(th_err, q_err, ff_rad)
-            else:
-                de_cmd = elev_trim + direct_rad_per_in * stick_in
-            ail_cmd, rud_cmd = lateral_slot.step(obs, inc, t_s)
+            y, th_js, q_js, ff_js = computer.frame(u_m, n_in)
+            dv_m, ff_rad = y[6], y[-1]
+            vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next frame
+            if step_only:
+                lateral_slot.obs, lateral_slot.t_s = obs, t_s
+            lat_frame(inc, n_in)
+            theta0 = ref[0]
+            direct_cmd = elev_trim + direct_rad_per_in * stick_in
+            # --- first host step of the frame: logged, checked by the safety pilot
+            th_err = th_js[0] - (ml[i_theta] - theta0)
+            q_err = q_js[0] - ml[i_q]
+            de_cmd = law_command(th_err, q_err, ff_rad) if engaged else direct_cmd
+            ail_cmd, rud_cmd = lat_inner(0, ml[i_beta], ml[i_p], ml[i_r])
             if engaged:
                 reason = safety.check(ml[i_theta], ml[i_phi], ml[i_vt], th_err, de_cmd,
                                       ml[i_elev])
                 if reason:
                     engaged, tripped = False, True
                     event(t_s, "disengage", f"safety pilot: {reason}")
-                    de_cmd = elev_trim + direct_rad_per_in * stick_in
+                    de_cmd = direct_cmd
             raw[k, :nm] = m  # (indexing raw directly: cheaper than a row view)
             raw[k, nm:nm + nc] = y
             vals = [
@@ -676,11 +812,19 @@ def run(
             t_log[k] = t_s  # the row is complete
             if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
                 break
-            if k == n_steps - 1:
+            if k == n_frames - 1:
                 break
             host.command(de_cmd, ail_cmd, rud_cmd, throttle)
-            host.step()
-            computer.step(u_m)
+            host_step()
+            # --- the rest of the frame: the inner loop alone
+            for j in range(1, n_in):
+                theta, q, beta, p, r = read_inner()
+                if engaged:
+                    de_cmd = law_command(th_js[j] - (theta - theta0), q_js[j] - q, ff_js[j])
+                ail_cmd, rud_cmd = lat_inner(j, beta, p, r)
+                command_surfaces(de_cmd, ail_cmd, rud_cmd)
+                host_step()
+            computer.advance()
     except Exception as exc:  # the partial history is the evidence; keep it
         failure = f"stopped at t = {t_s:.3f} s: {type(exc).__name__}: {exc}"
         event(t_s, "failure", failure)

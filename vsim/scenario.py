@@ -13,6 +13,11 @@ implementation.
     duration_s = 40.0            # run length, s
     seed = 1                     # seeds every random source of the run
     dt_s = 0.008333              # optional; default the host's 1/120 s
+    frame_hz = 30.0              # optional: rate of the outer rate group (pilot, task,
+                                 #   analog-computer inputs, safety pilot, logging); the
+                                 #   VSS inner loop runs every host step. Default: 30 Hz
+                                 #   with an ILS [task], else the host rate. Must divide
+                                 #   the host rate (docs/architecture.md, "Rate groups")
 
     [host]
     aircraft = "B26"             # models/aircraft name, a stock JSBSim aircraft, or "linear"
@@ -136,6 +141,7 @@ class Scenario:
     duration_s: float = 30.0
     seed: int = 1
     dt_s: float | None = None
+    frame_hz: float | None = None
     aircraft: str = "B26"
     condition: dict[str, Any] = field(default_factory=dict)
     long: LongSettings = field(default_factory=LongSettings)
@@ -244,7 +250,8 @@ def load_scenario(
     _check_keys(raw, tables, f"{where}: top level")
     if "scenario" not in raw:
         raise ConfigError(f"{where}: missing table [scenario]")
-    sc = _check_keys(raw["scenario"], ("name", "description", "duration_s", "seed", "dt_s"),
+    sc = _check_keys(raw["scenario"],
+                     ("name", "description", "duration_s", "seed", "dt_s", "frame_hz"),
                      f"{where}: [scenario]")
     name = _typed(sc.get("name", p.stem), str, f"{where}: scenario.name")
     description = _typed(sc.get("description", ""), str, f"{where}: scenario.description")
@@ -255,6 +262,14 @@ def load_scenario(
         dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
         if not 0.0 < dt_s <= 0.05:
             raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 0 < dt_s <= 0.05 s")
+    frame_hz = sc.get("frame_hz")
+    if frame_hz is not None:
+        frame_hz = _typed(frame_hz, float, f"{where}: scenario.frame_hz")
+        if not 1.0 <= frame_hz <= 1000.0:
+            raise ConfigError(
+                f"{where}: scenario.frame_hz = {frame_hz}: allowed 1 to 1000 Hz, dividing the "
+                "host rate"
+            )
 
     host = _check_keys(raw.get("host", {}), ("aircraft",), f"{where}: [host]")
     ac = _typed(host.get("aircraft", "B26"), str, f"{where}: host.aircraft")
@@ -298,8 +313,8 @@ def load_scenario(
     lt = _resolve_lat_model(lt, raw.get("lat", {}), where)
     return Scenario(
         path=where, name=name, description=description, duration_s=dur, seed=run_seed,
-        dt_s=dt_s, aircraft=ac, condition=condition, long=lg, lat=lt, input_kind=kind,
-        inputs=signals, input_specs=specs, safety=safety,
+        dt_s=dt_s, frame_hz=frame_hz, aircraft=ac, condition=condition, long=lg, lat=lt,
+        input_kind=kind, inputs=signals, input_specs=specs, safety=safety,
         recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
         **ils_tables,
