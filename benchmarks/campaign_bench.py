@@ -145,9 +145,13 @@ def campaign_throughput(
     finally:
         shutil.rmtree(work, ignore_errors=True)
     ok = sum(o.status == "complete" for o in outcomes)
+    # once the cluster is up and warm: from the first run's start to the last run's end
+    busy = max(o.finished_unix_s for o in outcomes) - min(o.started_unix_s for o in outcomes)
     return {
         "wall_s": wall,
+        "busy_s": busy,
         "runs_per_min": 60.0 * ok / wall,
+        "runs_per_min_busy": 60.0 * ok / busy,
         "complete": ok,
         "peak_rss_mb": max(o.peak_rss_mb for o in outcomes),
         "run_wall_sum_s": sum(o.wall_s for o in outcomes),
@@ -199,6 +203,11 @@ def main() -> None:
         (
             "(c) throughput ratio 2/1 workers",
             f"{two['runs_per_min'] / one['runs_per_min']:.2f}  (bar >= 1.8)",
+        ),
+        (
+            "(c) same, cluster start excluded",
+            f"{two['runs_per_min_busy'] / one['runs_per_min_busy']:.2f}  "
+            f"({one['runs_per_min_busy']:.2f} and {two['runs_per_min_busy']:.2f} runs/min)",
         ),
         ("(c) scaling efficiency", f"{eff:.0%}"),
         ("(d) peak memory per worker", f"{max(one['peak_rss_mb'], two['peak_rss_mb']):.0f} MiB"),

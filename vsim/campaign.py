@@ -93,6 +93,8 @@ class RunOutcome:
     wall_s: float = 0.0
     skipped: bool = False
     peak_rss_mb: float = 0.0
+    started_unix_s: float = 0.0  # when the worker began and ended it (time.time())
+    finished_unix_s: float = 0.0
 
 
 def _fail(path: Path, key: str, message: str) -> ConfigError:
@@ -249,6 +251,7 @@ def execute_run(
     (folder / STATUS_FILE).unlink(missing_ok=True)
     fn = run_fn or run_scenario_spec
     t0 = time.perf_counter()
+    started = time.time()
     try:
         metrics = fn(spec, folder)
         status = "complete" if metrics.get("complete", True) else "incomplete"
@@ -262,9 +265,31 @@ def execute_run(
             spec.run_id, "failed", asdict(spec), {}, f"{type(exc).__name__}: {exc}"
         )
     outcome.wall_s = time.perf_counter() - t0
+    outcome.started_unix_s, outcome.finished_unix_s = started, time.time()
     outcome.peak_rss_mb = _peak_rss_mb()
     _write_status(folder, outcome)
     return outcome
+
+
+def warm_worker() -> float:
+    """Import what a run needs in this (worker) process; seconds it took.
+
+    Run on every worker when the campaign's cluster is up, side by side, so that
+    no worker's first run carries the imports (JSBSim, python-control,
+    matplotlib, the Rerun SDK: about 1.5 s) and a worker that cannot import
+    them fails before any run is given to it.
+    """
+    t0 = time.perf_counter()
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)  # as vsim.report draws: no display on workers
+    import matplotlib.pyplot  # noqa: F401
+
+    import vsim.outputs  # noqa: F401
+    import vsim.recording  # noqa: F401
+    import vsim.report  # noqa: F401
+    import vsim.runner  # noqa: F401
+    return time.perf_counter() - t0
 
 
 def _peak_rss_mb() -> float:
@@ -355,6 +380,8 @@ def run_campaign(
             )
             client = Client(cluster)
         try:
+            if run_fn is None:
+                client.run(warm_worker)
             futures = [
                 client.submit(
                     execute_run,

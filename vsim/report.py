@@ -155,6 +155,7 @@ def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
 
     for ax in axes[:, 0]:  # ticks are most of the drawing time: a few per panel
         ax.yaxis.set_major_locator(MaxNLocator(4))
+    axes[0, 0].xaxis.set_major_locator(MaxNLocator(6))  # shared by the stack
     return fig, axes[:, 0]
 
 
@@ -288,20 +289,42 @@ def figure_ils(th: TimeHistory) -> str | None:
     )
 
 
+_FORCE_OF = {"pilot/stick_lb": "pilot/stick_in", "pilot/wheel_lb": "pilot/wheel_deg",
+             "pilot/pedal_lb": "pilot/pedal_in"}
+
+
+def _spring_gradient(th: TimeHistory, name: str) -> float | None:
+    """The constant ratio of an inceptor force to its position, if it is one (else None)."""
+    pos = _FORCE_OF.get(name)
+    if pos is None or pos not in th:
+        return None
+    f, x = np.asarray(th[name], dtype=float), np.asarray(th[pos], dtype=float)
+    ok = np.isfinite(f) & np.isfinite(x) & (np.abs(x) > 1e-9)
+    if ok.sum() < 2:
+        return None
+    k = float(np.median(f[ok] / x[ok]))
+    return k if np.allclose(f[np.isfinite(f)], k * x[np.isfinite(f)], rtol=1e-9,
+                            atol=1e-9 * max(1.0, float(np.max(np.abs(f[ok]))))) else None
+
+
 def figure_controls(th: TimeHistory) -> str | None:
     """Pilot inceptors, surface commands and positions, VSS state."""
     # a panel for every inceptor and pilot signal that moves; the constant ones
     # (e.g. the pitch trim an ILS pilot never touches) are named in the title
+    # a force that is its inceptor's position times the spring gradient is named, not drawn
     pilot, still = [], []
     for n in th.names:
         if n.startswith("pilot/"):
             y = np.asarray(th[n], dtype=float)
             fin = y[np.isfinite(y)]
-            if fin.size and np.ptp(fin) > 0.0:
+            short = n.split("/", 1)[1]
+            spring = _spring_gradient(th, n)
+            if spring is not None:
+                still.append(f"{short} = {spring:.4g} x {_FORCE_OF[n].split('/', 1)[1]}")
+            elif fin.size and np.ptp(fin) > 0.0:
                 pilot.append(n)
             else:
-                still.append(f"{n.split('/', 1)[1]} {fin[0]:g}" if fin.size
-                             else f"{n.split('/', 1)[1]} (none)")
+                still.append(f"{short} {fin[0]:g}" if fin.size else f"{short} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
     vss = [n for n in th.names if n.startswith("vss/")]
     n_axes = len(pilot) + len(surf) + (1 if vss else 0)
@@ -330,10 +353,10 @@ def figure_controls(th: TimeHistory) -> str | None:
         axes[i].legend(loc="upper right", fontsize=7)
     for ax in axes:
         _decorate(ax, th)
-    title = "Control activity"
     if still:
-        title += "\nconstant: " + ", ".join(still)
-    return _finish(fig, axes, title)
+        fig.text(0.5, 1.0 - 0.56 / fig.get_figheight(), "not drawn: " + ", ".join(still),
+                 ha="center", va="top", fontsize=7, wrap=True)
+    return _finish(fig, axes, "Control activity")
 
 
 # ---------------------------------------------------------------- HTML
