@@ -77,8 +77,13 @@ def test_real_runs_complete_with_their_outputs_and_the_failure_is_reported(first
             assert (run_dir / name).stat().st_size > 0, (o.run_id, name)
         doc = json.loads((run_dir / "metrics.json").read_text())
         assert doc["complete"] is True
-        # the run flew the requested 45 s of the approach at 120 Hz
+        # the run flew the requested 45 s of the approach, host at 120 Hz, pilot and
+        # rows in the ILS task's 30 Hz frame
         assert doc["meta"]["duration_s"] == DURATION_S
+        assert doc["meta"]["dt_s"] == pytest.approx(1 / 120)
+        assert doc["meta"]["frame_steps"] == 4
+        # the worker stamps when it began and ended the run (the benchmark's busy time)
+        assert o.finished_unix_s - o.started_unix_s == pytest.approx(o.wall_s, abs=0.05)
         # 45 s is still the dogleg, before the ILS window of the approach metrics:
         # the model-following metrics of the engaged span are what it has
         assert 0 < o.metrics["theta_error_rms_deg"] < 1.0

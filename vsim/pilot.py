@@ -336,14 +336,21 @@ def design_loop(
         base_resp = plant_resp * (1.0 + 1j * w * lead) * np.exp(-1j * w * tau) / (
             1.0 + 1j * w * params.nm_lag_s)
 
-        def ok(gain: float, base: ct.LTI = base, base_resp: np.ndarray = base_resp
-               ) -> tuple[bool, tuple[float, float, float]]:
+        # closed loop with unity feedback around gain * base, from its matrices:
+        # A - k B (1 + k D)^-1 C (what ct.feedback forms, without the objects)
+        ss_base = ct.ss(base)
+        a, b = np.asarray(ss_base.A), np.asarray(ss_base.B)
+        c, d = np.asarray(ss_base.C), float(np.asarray(ss_base.D).squeeze())
+        bc = b @ c
+
+        def ok(gain: float, a: np.ndarray = a, bc: np.ndarray = bc, d: float = d,
+               base_resp: np.ndarray = base_resp) -> tuple[bool, tuple[float, float, float]]:
             wc, pm, gm = _margins(gain * base_resp, w)
             if (wc > max_crossover_rad_s or pm < params.phase_margin_deg
                     or gm < params.gain_margin_db):
                 return False, (wc, pm, gm)
-            cl = ct.feedback(gain * base, 1)
-            stable = bool(np.all(np.real(cl.poles()) < 0))
+            poles = np.linalg.eigvals(a - (gain / (1.0 + gain * d)) * bc)
+            stable = bool(np.all(poles.real < 0))
             return stable, (wc, pm, gm)
         # unstable plants (the C-5A's divergent spiral) are stable only above
         # some gain: scan a log grid for the highest feasible gain, then refine

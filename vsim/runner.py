@@ -290,6 +290,7 @@ class AnalogComputer:
         self._n_frame = 0
         self._x_next: np.ndarray | None = None
         self.x = np.zeros(n)
+        self._xu = np.zeros(n + 2)  # [state; input], refilled every frame
 
     def _frame_matrix(self, n_steps: int) -> None:
         """One product for a frame of ``n_steps`` with the input held (exact ZOH).
@@ -328,15 +329,19 @@ class AnalogComputer:
         """
         if n_steps != self._n_frame:
             self._frame_matrix(n_steps)
-        r = (self._F @ np.concatenate((self.x, u))).tolist()
-        ny, n = self._ny, n_steps
+        nx, ny, n = self.x.shape[0], self._ny, n_steps
+        xu = self._xu
+        xu[:nx] = self.x
+        xu[nx:] = u
+        r = self._F @ xu
         self._x_next = r[ny + 3 * n:]
-        return (r[:ny], r[ny:ny + n], r[ny + n:ny + 2 * n], r[ny + 2 * n:ny + 3 * n])
+        y = r[:ny + 3 * n].tolist()
+        return (y[:ny], y[ny:ny + n], y[ny + n:ny + 2 * n], y[ny + 2 * n:])
 
     def advance(self) -> None:
         """The state at the end of the frame :meth:`frame` last computed."""
         if self._x_next is not None:
-            self.x = np.array(self._x_next)
+            self.x = self._x_next
             self._x_next = None
 
     def reset(self) -> None:
@@ -701,8 +706,9 @@ def run(
     extra = [*lat_keys, *(k if "/" in k else f"pilot/{k}" for k in pilot_keys)]
     nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
     n_fin = min(nm, 21)  # the measurements every host provides, checked for finiteness
-    raw = np.full((n_frames, nm + nc + len(_RAW) + len(extra)), np.nan)
-    t_log = np.full(n_frames, np.nan)
+    n_cols = nm + nc + len(_RAW) + len(extra)
+    rows: list[list[float]] = []  # one per frame, appended when complete
+    t_log: list[float] = []
     events: list[Event] = []
 
     def event(t: float, kind: str, message: str = "") -> None:
@@ -795,8 +801,6 @@ def run(
                     engaged, tripped = False, True
                     event(t_s, "disengage", f"safety pilot: {reason}")
                     de_cmd = direct_cmd
-            raw[k, :nm] = m  # (indexing raw directly: cheaper than a row view)
-            raw[k, nm:nm + nc] = y
             vals = [
                 stick_in, lb_per_in * stick_in, inc.wheel_deg, inc.pedal_in, inc.throttle,
                 trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
@@ -808,8 +812,8 @@ def run(
                 vals += lat_get(lateral_slot.signals)
             if pilot_get is not None:
                 vals += pilot_get(pilot_slot.signals)
-            raw[k, nm + nc:] = vals
-            t_log[k] = t_s  # the row is complete
+            rows.append(ml + y + vals)  # the row is complete
+            t_log.append(t_s)
             if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
                 break
             if k == n_frames - 1:
@@ -830,9 +834,10 @@ def run(
         event(t_s, "failure", failure)
     meta = dict(st.meta)
     meta["wall_s"] = time.perf_counter() - wall0
-    n = int(np.count_nonzero(np.isfinite(t_log)))
-    signals = _signals_from_raw(raw[:n], MEASUREMENTS, extra, st.gains)
-    return TimeHistory(t_log[:n].copy(), signals, events, meta, failure is None, failure)
+    raw = np.array(rows, dtype=float).reshape(len(rows), n_cols)
+    signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
+    return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
+                       failure)
 
 
 def run_scenario_to_dir(
