@@ -5,20 +5,25 @@
 (c) campaign throughput with 1 and 2 workers, and the scaling efficiency;
 (d) peak memory per worker.
 
-    python benchmarks/campaign_bench.py [--aircraft B26] [--runs 4] [--duration 420]
+    python benchmarks/campaign_bench.py [--aircraft B26] [--runs 8] [--duration 420]
 
 Prints a table; numbers depend on the machine, so they are reported, never
 asserted. Every number is for the same host (``--aircraft``) flying the same
 scenario (scenarios/ils_standard.toml, its turbulence and wind on):
 
 - (a) the bare rate steps the very host ``runner.prepare`` builds for that run,
-  after a 10 s warm-up, best of three; the emulation rate is the loop alone
-  (``run()``'s own ``wall_s``, setup not counted), after a warm-up run;
+  after a 10 s warm-up, best of three; the emulation rate is host steps per
+  second of the loop alone (``run()``'s own ``wall_s``, setup not counted),
+  after a warm-up run; the loop runs the pilot, task and logging in its 30 Hz
+  outer frame and the VSS inner loop every host step (docs/architecture.md),
+  so the history has a row per frame, not per step;
 - (b) the approach wall counts everything one run costs: setup (trim,
   linearization, gain design), loop, history.npz, recording and report;
-- (c) campaign walls include the local Dask cluster's start (a few seconds),
-  stated beside the total; the machine must be otherwise idle for (c) to mean
-  anything (check ``uptime``).
+- (c) campaign walls include the local Dask cluster's start and its workers'
+  imports (about 2 s), stated beside the total; the ratio is also given from
+  the first run's start to the last run's end (the workers' stamps in
+  status.json), which is what a long campaign approaches; the machine must be
+  otherwise idle for (c) to mean anything (check ``uptime``).
 """
 
 from __future__ import annotations
@@ -161,7 +166,7 @@ def campaign_throughput(
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--aircraft", default="B26")
-    parser.add_argument("--runs", type=int, default=4, help="approaches per campaign timing")
+    parser.add_argument("--runs", type=int, default=8, help="approaches per campaign timing")
     parser.add_argument("--duration", type=float, default=420.0, help="approach length, s")
     parser.add_argument("--bare-duration", type=float, default=120.0,
                         help="simulated seconds of bare host stepping per timing")

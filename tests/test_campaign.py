@@ -165,3 +165,20 @@ def test_killed_campaign_resumes_with_no_run_lost_or_repeated(tmp_path):
     done = log.read_text().split()
     assert sorted(done) == sorted(r.run_id for r in load_campaign(camp_path).runs)
     assert len(done) == len(set(done)) == 8
+
+
+def pid_run(spec: RunSpec, run_dir: Path) -> dict:
+    return {"complete": True, "pid": os.getpid()}
+
+
+def test_workers_restarted_between_batches(tmp_path):
+    """restart_every=2 on one worker: 6 runs in 3 batches, 3 worker processes, all complete."""
+    body = GOOD.replace("seeds = 2", "seeds = 3")
+    camp = load_campaign(write_campaign(tmp_path, body))
+    outcomes = run_campaign(camp, tmp_path / "out", workers=1, run_fn=pid_run, restart_every=2)
+    assert [o.status for o in outcomes] == ["complete"] * 6
+    pids = [o.metrics["pid"] for o in outcomes]
+    assert len(set(pids)) == 3, pids
+    # without restarts one worker runs them all
+    again = run_campaign(camp, tmp_path / "again", workers=1, run_fn=pid_run, restart_every=None)
+    assert len({o.metrics["pid"] for o in again}) == 1

@@ -7,6 +7,7 @@ that solution to stepping the same thing N times one step at a time, and the
 runner to its bars at the ILS task's 30 Hz frame.
 """
 
+import json
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -148,3 +149,20 @@ def test_ils_setup_runs_its_pilot_at_the_frame_rate():
     st = prepare(sc)
     assert st.frame_steps == 4
     assert st.pilot.pilot.dt_s == pytest.approx(4 * DT)
+
+
+def test_vsim_run_frame_hz_override(tmp_path, capsys):
+    from vsim.cli import main
+
+    scen = str(SCEN / "long_step_case5.toml")
+    code = main(["run", scen, "--aircraft", "linear", "--duration", "2", "--frame-hz", "50",
+                 "--out", str(tmp_path / "bad")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1
+    assert "frame_hz = 50" in err and "allowed 120, 60, 40, 30" in err
+    assert not (tmp_path / "bad" / "history.npz").exists()
+    out = tmp_path / "ok"
+    assert main(["run", scen, "--aircraft", "linear", "--duration", "2", "--frame-hz", "40",
+                 "--out", str(out)]) == 0
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["meta"]["frame_steps"] == 3

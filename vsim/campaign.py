@@ -315,6 +315,11 @@ def run_scenario_spec(spec: RunSpec, run_dir: Path) -> dict:
     return run_scenario_to_dir(Path(spec.scenario), run_dir, overrides)
 
 
+#: Runs per worker between worker restarts on a local cluster (see :func:`run_campaign`):
+#: about 350 MiB of retained native memory at the measured 7 MiB a run.
+RESTART_EVERY_RUNS = 50
+
+
 def run_campaign(
     campaign: Campaign,
     out_dir: str | Path,
@@ -322,6 +327,7 @@ def run_campaign(
     scheduler: str | None = None,
     run_fn: Callable[..., dict] | None = None,
     progress: Callable[[int, int, RunOutcome], None] | None = None,
+    restart_every: int | None = RESTART_EVERY_RUNS,
 ) -> list[RunOutcome]:
     """Run every spec not already complete; return all outcomes in spec order.
 
@@ -339,6 +345,13 @@ def run_campaign(
         Replaces :func:`run_scenario_spec` (tests).
     progress : callable, optional
         Called as ``progress(done, total, outcome)`` after each run.
+    restart_every : int or None
+        Local cluster only: the runs are given out in batches of this many per
+        worker, and the workers are restarted between batches (None: never).
+        Each recording leaves a few MiB behind in the Rerun SDK's native memory
+        (about 7 MiB per ILS run, measured; not Python objects), so a worker that
+        flew hundreds of runs would hold gigabytes; a restart between batches,
+        when no run is executing, gives it back at the cost of a worker start.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -380,25 +393,32 @@ def run_campaign(
             )
             client = Client(cluster)
         try:
-            if run_fn is None:
-                client.run(warm_worker)
-            futures = [
-                client.submit(
-                    execute_run,
-                    spec,
-                    str(out / spec.run_id),
-                    run_fn,
-                    key=f"vsim-{spec.run_id}",
-                    pure=False,
-                )
-                for spec in todo
-            ]
-            for fut in as_completed(futures):
-                outcome = fut.result()
-                outcomes[outcome.run_id] = outcome
-                done += 1
-                if progress:
-                    progress(done, total, outcome)
+            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+            batch = len(todo)
+            if cluster is not None and restart_every:
+                batch = max(1, int(restart_every)) * n_workers
+            for start in range(0, len(todo), batch):
+                if start:  # between batches: nothing is executing
+                    client.restart()
+                if run_fn is None:
+                    client.run(warm_worker)
+                futures = [
+                    client.submit(
+                        execute_run,
+                        spec,
+                        str(out / spec.run_id),
+                        run_fn,
+                        key=f"vsim-{spec.run_id}",
+                        pure=False,
+                    )
+                    for spec in todo[start:start + batch]
+                ]
+                for fut in as_completed(futures):
+                    outcome = fut.result()
+                    outcomes[outcome.run_id] = outcome
+                    done += 1
+                    if progress:
+                        progress(done, total, outcome)
         finally:
             client.close()
             if cluster is not None:

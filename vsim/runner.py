@@ -852,7 +852,8 @@ def run_scenario_to_dir(
     out_dir : path
         Run folder (created).
     overrides : mapping, optional
-        ``aircraft``, ``long``, ``lat``, ``seed``, ``duration_s``; None values ignored.
+        ``aircraft``, ``long``, ``lat``, ``seed``, ``duration_s``, ``frame_hz``; None
+        values ignored.
 
     Returns
     -------
@@ -863,11 +864,11 @@ def run_scenario_to_dir(
     from vsim.scenario import load_scenario
 
     ov = {k: v for k, v in (overrides or {}).items() if v is not None}
-    unknown = set(ov) - {"aircraft", "long", "lat", "seed", "duration_s"}
+    unknown = set(ov) - {"aircraft", "long", "lat", "seed", "duration_s", "frame_hz"}
     if unknown:
         raise VsimError(
             f"run overrides: unknown {sorted(unknown)[0]!r}; allowed aircraft, long, lat, seed, "
-            "duration_s"
+            "duration_s, frame_hz"
         )
     scenario = load_scenario(path, **ov)
     th = run(scenario)

@@ -229,6 +229,7 @@ def load_scenario(
     lat: str | None = None,
     seed: int | None = None,
     duration_s: float | None = None,
+    frame_hz: float | None = None,
 ) -> Scenario:
     """Read and check a scenario file; the keyword arguments override the file.
 
@@ -262,7 +263,8 @@ def load_scenario(
         dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
         if not 0.0 < dt_s <= 0.05:
             raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 0 < dt_s <= 0.05 s")
-    frame_hz = sc.get("frame_hz")
+    if frame_hz is None:
+        frame_hz = sc.get("frame_hz")
     if frame_hz is not None:
         frame_hz = _typed(frame_hz, float, f"{where}: scenario.frame_hz")
         if not 1.0 <= frame_hz <= 1000.0:

@@ -19,6 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lat", help="lateral configuration (Table III letter or C5A)")
     parser.add_argument("--seed", type=int, help="seed of every random source of the run")
     parser.add_argument("--duration", type=float, help="run length, s")
+    parser.add_argument("--frame-hz", type=float, dest="frame_hz",
+                        help="outer-frame rate (pilot, task, logged rows), Hz; must divide the "
+                             "host rate (120, 60, 40, 30, ...)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -28,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
         args.scenario,
         args.out,
         {"aircraft": args.aircraft, "long": args.long, "lat": args.lat, "seed": args.seed,
-         "duration_s": args.duration},
+         "duration_s": args.duration, "frame_hz": args.frame_hz},
     )
     from pathlib import Path
 
