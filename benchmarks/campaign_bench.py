@@ -126,6 +126,7 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
         "step_rate": host_steps / loop_s,
         "rt_factor": sim_s / total,
         "rt_factor_loop": sim_s / loop_s,
+        "rt_factor_run": sim_s / (t_prep + loop_s),
     }
 
 
@@ -194,6 +195,7 @@ def main() -> None:
             f"history.npz {emu['npz_mb']:.0f} MB",
         ),
         ("(b) real-time factor (everything)", f"{emu['rt_factor']:.0f}x  (bar >= 200x)"),
+        ("(b) real-time factor (the run: prepare + loop)", f"{emu['rt_factor_run']:.0f}x"),
         ("(b) real-time factor (loop only)", f"{emu['rt_factor_loop']:.0f}x"),
         (
             f"(c) campaign, 1 worker, {args.runs} runs",
