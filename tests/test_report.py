@@ -231,3 +231,17 @@ def test_run_stopped_before_its_first_sample_still_gets_outputs(tmp_path):
     assert flat["complete"] is False and flat["theta_error_max_deg"] is None
     assert "RUN INCOMPLETE: stopped at t = 0.00 s" in (tmp_path / "report.html").read_text()
     assert (tmp_path / "recording.rrd").stat().st_size > 0
+
+
+def test_control_panels_skip_what_does_not_move_and_spring_forces():
+    """A linear-spring force (Table II F_ES/delta_ES, BASE 12.5 lb/in) is named, not drawn."""
+    from vsim.report import _spring_gradient
+
+    t = np.linspace(0.0, 10.0, 501)
+    stick = 0.5 * np.sin(t)
+    sig = {"pilot/stick_in": stick, "pilot/stick_lb": 12.5 * stick,
+           "pilot/wheel_deg": 10.0 * np.cos(t), "pilot/wheel_lb": 3.0 + 0.4 * np.cos(t)}
+    th = TimeHistory(t, sig, [], {})
+    assert _spring_gradient(th, "pilot/stick_lb") == pytest.approx(12.5)
+    assert _spring_gradient(th, "pilot/wheel_lb") is None  # an offset: not a spring
+    assert _spring_gradient(th, "pilot/stick_in") is None  # not a force

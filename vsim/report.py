@@ -326,7 +326,15 @@ def figure_controls(th: TimeHistory) -> str | None:
             else:
                 still.append(f"{short} {fin[0]:g}" if fin.size else f"{short} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
-    vss = [n for n in th.names if n.startswith("vss/")]
+    vss = []
+    for n in th.names:
+        if n.startswith("vss/"):
+            y = np.asarray(th[n], dtype=float)
+            fin = y[np.isfinite(y)]
+            if fin.size and np.ptp(fin) > 0.0:
+                vss.append(n)
+            elif fin.size:
+                still.append(f"{n} {fin[0]:g}")
     n_axes = len(pilot) + len(surf) + (1 if vss else 0)
     if n_axes == 0:
         return None
@@ -350,11 +358,13 @@ def figure_controls(th: TimeHistory) -> str | None:
         for n in vss:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=n.split("/", 1)[1])
         axes[i].set_ylabel("VSS", fontsize=8)
-        axes[i].legend(loc="upper right", fontsize=7)
+        axes[i].legend(loc="upper right", fontsize=6, ncol=3)
     for ax in axes:
         _decorate(ax, th)
     if still:
-        fig.text(0.5, 1.0 - 0.56 / fig.get_figheight(), "not drawn: " + ", ".join(still),
+        h_in = fig.get_figheight()
+        fig.subplots_adjust(top=1.0 - 1.05 / h_in)  # room for two lines under the title
+        fig.text(0.5, 1.0 - 0.56 / h_in, "not drawn: " + ", ".join(still),
                  ha="center", va="top", fontsize=7, wrap=True)
     return _finish(fig, axes, "Control activity")
 
