@@ -1,17 +1,22 @@
 """The simulation loop: host, analog computer, VSS laws, pilot, safety pilot.
 
-One way, one rate (the host's ``dt_s``), every step (docs/architecture.md)::
+Two rate groups (docs/architecture.md): an outer frame every ``N`` host steps
+(``Setup.frame_steps``; 30 Hz for an ILS task, every step for scripted
+inputs) and the VSS inner loop every host step::
 
-    meas = host.read()                           # host airplane at t_k
-    inc = pilot.step(t_k, obs)                   # pilot slot: inceptors at t_k
-    u = [feel(stick) + trim knob + synthetic elevator, throttle - trim throttle]
-    y = computer.outputs(u)                      # C-5A model (perturbations), its thrust
-                                                 # acceleration, the feedforward elevator
-    elevator_cmd = law(theta_m - theta_a, q_m - q_a, feedforward)   (engaged)
-                 | trim + direct stick gearing                       (disengaged)
-    aileron_cmd, rudder_cmd = lateral.step(meas, inc, t_k)  # lateral-law slot
-    safety pilot -> maybe a "disengage" Event
-    buffer.append(row at t_k); host.command(...); host.step(); computer.step(u)
+    every frame, t_k = k N dt:
+        meas = host.read()                       # host airplane at t_k
+        inc = pilot.step(t_k, obs)               # pilot slot: inceptors, held for the frame
+        u = [feel(stick) + trim knob + synthetic elevator, throttle - trim throttle]
+        y, theta_m[j], q_m[j], ff[j] = computer.frame(u, N)   # C-5A model for the frame
+        lateral.frame(inc, N)                    # aileron lag and feed-forward
+        safety pilot -> maybe a "disengage" Event; row at t_k logged
+        every host step j = 0 .. N-1:
+            elevator_cmd = law(theta_m[j] - theta_a, q_m[j] - q_a, ff[j])  (engaged)
+                         | trim + direct stick gearing                     (disengaged)
+            aileron_cmd, rudder_cmd = lateral.inner(j, beta, p, r)  # sensors, feedback
+            servos commanded; host.step()
+        computer.advance()
 
 The model (analog computer) is engaged at the host's trim: its states are
 perturbations about the engage condition (the host's measured state at
@@ -21,11 +26,13 @@ perturbation so that
 
 The two seams other modules fill:
 
-* lateral-law slot: any object with ``step(meas: Mapping[str, float],
-  inceptors, t_s) -> (aileron_cmd_rad, rudder_cmd_rad)`` and a ``signals``
-  dict (full signal names, e.g. ``model/beta_deg``) whose keys are all
-  present from construction on; built by a factory in :data:`LATERAL_LAWS`
-  called as ``factory(scenario, host, trim, dt_s)``. Default ``direct``.
+* lateral-law slot: any object with ``frame(inceptors, n_steps)``,
+  ``inner(j, beta_rad, p_rad_s, r_rad_s) -> (aileron_cmd_rad, rudder_cmd_rad)``
+  and a ``signals`` dict (full signal names, e.g. ``model/beta_deg``) whose
+  keys are all present from construction on; built by a factory in
+  :data:`LATERAL_LAWS` called as ``factory(scenario, host, trim, dt_s)``.
+  Default ``direct``. An object with only ``step(meas, inceptors, t_s)``
+  runs in frames of one host step.
 * pilot slot: any object with ``step(t_s, obs: Mapping[str, float])``
   returning an object with attributes ``stick_in``, ``stick_lb``,
   ``wheel_deg``, ``pedal_in``, ``throttle`` (absolute, 0..1) and optionally
@@ -210,13 +217,14 @@ def throttle_thrust_filter(host_lin: Any) -> Any:
 class AnalogComputer:
     """The analog computer: C-5A model, throttle-to-thrust path and feedforward, fused.
 
-    One linear system stepped once per host step with exact ZOH
+    One linear system with exact ZOH at the host step
     (:func:`vsim.stepper.zoh_matrices`): states = engine filter, model,
     feedforward; inputs ``u = [model elevator (rad), host throttle increment]``;
     outputs = :data:`MODEL_OUTPUTS`, the model's thrust acceleration
     (throttle-commanded host thrust / host mass, ft/s^2) and the feedforward
-    elevator (rad). Fusing them makes the per-step cost four small mat-vec
-    products. Perturbations about the engage condition; :meth:`reset` at engage.
+    elevator (rad). :meth:`frame` solves a whole outer frame of host steps
+    with the input held in one product. Perturbations about the engage
+    condition; :meth:`reset` at engage.
 
     Parameters
     ----------
