@@ -93,7 +93,8 @@ def test_frame_steps_defaults_and_errors(tmp_path):
     step = load_scenario(SCEN / "long_step_case5.toml", aircraft="linear")
     ils = load_scenario(SCEN / "ils_standard.toml", aircraft="linear")
     assert frame_steps(step, DT) == 1  # scripted inputs: every host step
-    assert frame_steps(ils, DT) == 4  # the ILS task: 30 Hz
+    assert frame_steps(ils, DT) == 4  # the ILS files say 30 Hz
+    assert frame_steps(replace(ils, frame_hz=None), DT) == 4  # and so does the task default
     assert frame_steps(replace(ils, frame_hz=120.0), DT) == 1
     assert frame_steps(replace(step, frame_hz=40.0), DT) == 3
     with pytest.raises(VsimError) as err:
