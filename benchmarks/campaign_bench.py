@@ -39,7 +39,26 @@ ROOT = Path(__file__).resolve().parent.parent
 ILS = ROOT / "scenarios" / "ils_standard.toml"
 
 
-def bare_step_rate(aircraft: str, duration_s: float) -> dict[str, float]:
+FORCED = ROOT / "scenarios" / "long_forced_case5.toml"
+
+
+def _forced_scenario(aircraft: str) -> object:
+    """Seed 001 Fig. 7's sum-of-sines stick on BASE, lateral feedback on T, 30 Hz frame.
+
+    The VSS at work without the pilot model and the ILS task: what the
+    emulation itself costs a host step.
+    """
+    from dataclasses import replace
+
+    from vsim.scenario import load_scenario
+
+    sc = load_scenario(FORCED, aircraft=aircraft, frame_hz=30.0)
+    return replace(sc, lat=replace(sc.lat, law="feedback", config="T"), recording=False,
+                   report=False)
+
+
+def bare_step_rate(aircraft: str, duration_s: float, scenario: object = None
+                   ) -> dict[str, float]:
     """The host alone, set up exactly as the ILS run sets it up (same trim, wind, turbulence).
 
     ``runner.prepare`` builds the run's host (steady wind and MIL-F-8785C
@@ -51,7 +70,8 @@ def bare_step_rate(aircraft: str, duration_s: float) -> dict[str, float]:
     from vsim.runner import prepare
     from vsim.scenario import load_scenario
 
-    scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
+    if scenario is None:
+        scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
     st = prepare(scenario)
     host, trim = st.host, st.trim
     n = int(round(duration_s / st.dt_s))
@@ -130,6 +150,22 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
     }
 
 
+def forced_emulation(aircraft: str) -> dict[str, float]:
+    """Host steps per second of the forced-response run's loop, and of its host bare."""
+    from vsim.runner import prepare, run
+
+    sc = _forced_scenario(aircraft)
+    run(sc)  # warm-up
+    best = float("inf")
+    for _ in range(3):
+        st = prepare(sc)
+        th = run(sc, setup=st)
+        best = min(best, float(th.meta["wall_s"]))
+    steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
+    bare = bare_step_rate(aircraft, float(th.t_s[-1]), sc)["step"]
+    return {"step_rate": steps / best, "bare": bare}
+
+
 def campaign_throughput(
     aircraft: str, runs: int, duration_s: float, workers: int
 ) -> dict[str, float]:
@@ -175,6 +211,7 @@ def main() -> None:
 
     bare = bare_step_rate(args.aircraft, args.bare_duration)
     emu = emulation(args.aircraft, args.duration)
+    forced = forced_emulation(args.aircraft)
     one = campaign_throughput(args.aircraft, args.runs, args.duration, 1)
     two = campaign_throughput(args.aircraft, args.runs, args.duration, 2)
     eff = two["runs_per_min"] / (2.0 * one["runs_per_min"])
@@ -183,6 +220,11 @@ def main() -> None:
         ("(a) host step + read + command", f"{bare['io']:,.0f} steps/s"),
         ("(a) emulation step rate (ILS, full loop)", f"{emu['step_rate']:,.0f} steps/s"),
         ("(a) ratio emulation / bare step", f"{emu['step_rate'] / bare['step']:.2f}  (bar >= 0.5)"),
+        (
+            "(a) same, scripted stick, no pilot model",
+            f"{forced['step_rate']:,.0f} / {forced['bare']:,.0f} bare steps/s = "
+            f"{forced['step_rate'] / forced['bare']:.2f}  (long_forced_case5, lat feedback T)",
+        ),
         ("(b) approach simulated time", f"{emu['sim_s']:.0f} s ({emu['steps']} steps)"),
         (
             "(b) approach wall: prepare+loop+save+outputs",
