@@ -678,7 +678,7 @@ def run(
 ) -> TimeHistory:
     """Run ``scenario``; a failure inside the loop returns the partial history, incomplete.
 
-    Two rate groups (docs/architecture.md, "Rate groups"): every outer frame
+    Two rate groups (docs/architecture.md, "two rate groups"): every outer frame
     (``Setup.frame_steps`` host steps) the host is read in full, the pilot
     moves the inceptors, the analog computer is solved for the frame, the
     safety pilot looks and a row is logged; every host step the VSS inner loop

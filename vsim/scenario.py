@@ -17,7 +17,7 @@ implementation.
                                  #   analog-computer inputs, safety pilot, logging); the
                                  #   VSS inner loop runs every host step. Default: 30 Hz
                                  #   with an ILS [task], else the host rate. Must divide
-                                 #   the host rate (docs/architecture.md, "Rate groups")
+                                 #   the host rate (docs/architecture.md, "two rate groups")
 
     [host]
     aircraft = "B26"             # models/aircraft name, a stock JSBSim aircraft, or "linear"
