@@ -393,10 +393,9 @@ def run_campaign(
             )
             client = Client(cluster)
         try:
-            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             batch = len(todo)
             if cluster is not None and restart_every:
-                batch = max(1, int(restart_every)) * n_workers
+                batch = max(1, int(restart_every)) * max(1, int(workers))
             for start in range(0, len(todo), batch):
                 if start:  # between batches: nothing is executing
                     client.restart()

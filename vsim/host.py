@@ -832,6 +832,14 @@ class Host:
         through the inverse of the FCS's probed command-to-angle broken line, with the
         offsets JSBSim's trim left in the trim inputs kept where the trim put them.
         """
+        self.command_surfaces(elevator_rad, aileron_rad, rudder_rad)
+        th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
+        for set_throttle in self._throttle_setters:
+            set_throttle(th)
+
+    def command_surfaces(self, elevator_rad: float, aileron_rad: float,
+                         rudder_rad: float) -> None:
+        """:meth:`command` without the throttles (the VSS inner loop's servo write)."""
         set_e, set_a, set_r = self._command_setters
         if self.native:
             set_e(elevator_rad)
@@ -842,9 +850,6 @@ class Host:
             set_e(_invert(inv_e, elevator_rad))
             set_a(_invert(inv_a, aileron_rad))
             set_r(_invert(inv_r, rudder_rad))
-        th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
-        for set_throttle in self._throttle_setters:
-            set_throttle(th)
 
     def inner_io(self) -> tuple[Callable[[], tuple[float, ...]],
                                 Callable[[float, float, float], None], Callable[[], Any]]:
@@ -859,32 +864,17 @@ class Host:
         read : callable
             ``read() -> (theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s)``, now.
         command_surfaces : callable
-            ``command_surfaces(elevator_rad, aileron_rad, rudder_rad)``: as
-            :meth:`command` without the throttles.
+            :meth:`command_surfaces`, bound.
         step : callable
             :meth:`step` (JSBSim's own, bound).
         """
-        g = self._read_getters
+        g = self._read_getters  # in _read_nodes order: theta, q, alpha, beta, p, r, ...
         g_theta, g_q, g_beta, g_p, g_r = g[0], g[1], g[3], g[4], g[5]
 
         def read() -> tuple[float, ...]:
             return g_theta(), g_q(), g_beta(), g_p(), g_r()
 
-        set_e, set_a, set_r = self._command_setters
-        if self.native:
-            def command_surfaces(elevator_rad: float, aileron_rad: float,
-                                 rudder_rad: float) -> None:
-                set_e(elevator_rad)
-                set_a(aileron_rad)
-                set_r(rudder_rad)
-        else:
-            def command_surfaces(elevator_rad: float, aileron_rad: float,
-                                 rudder_rad: float) -> None:
-                inv_e, inv_a, inv_r = self._stock_inverse  # rebuilt at each trim
-                set_e(_invert(inv_e, elevator_rad))
-                set_a(_invert(inv_a, aileron_rad))
-                set_r(_invert(inv_r, rudder_rad))
-        return read, command_surfaces, self._fdm.run
+        return read, self.command_surfaces, self._fdm.run
 
     def step(self) -> None:
         """Advance one ``dt_s``."""

@@ -293,6 +293,13 @@ _FORCE_OF = {"pilot/stick_lb": "pilot/stick_in", "pilot/wheel_lb": "pilot/wheel_
              "pilot/pedal_lb": "pilot/pedal_in"}
 
 
+def _moves(y: np.ndarray) -> tuple[bool, float]:
+    """Whether a signal changes at all, and its first finite value (NaN if none)."""
+    y = np.asarray(y, dtype=float)
+    fin = y[np.isfinite(y)]
+    return bool(fin.size and np.ptp(fin) > 0.0), (float(fin[0]) if fin.size else math.nan)
+
+
 def _spring_gradient(th: TimeHistory, name: str) -> float | None:
     """The constant ratio of an inceptor force to its position, if it is one (else None)."""
     pos = _FORCE_OF.get(name)
@@ -315,26 +322,24 @@ def figure_controls(th: TimeHistory) -> str | None:
     pilot, still = [], []
     for n in th.names:
         if n.startswith("pilot/"):
-            y = np.asarray(th[n], dtype=float)
-            fin = y[np.isfinite(y)]
             short = n.split("/", 1)[1]
             spring = _spring_gradient(th, n)
+            moves, value = _moves(th[n])
             if spring is not None:
                 still.append(f"{short} = {spring:.4g} x {_FORCE_OF[n].split('/', 1)[1]}")
-            elif fin.size and np.ptp(fin) > 0.0:
+            elif moves:
                 pilot.append(n)
             else:
-                still.append(f"{short} {fin[0]:g}" if fin.size else f"{short} (none)")
+                still.append(f"{short} {value:g}" if math.isfinite(value) else f"{short} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
     vss = []
     for n in th.names:
         if n.startswith("vss/"):
-            y = np.asarray(th[n], dtype=float)
-            fin = y[np.isfinite(y)]
-            if fin.size and np.ptp(fin) > 0.0:
+            moves, value = _moves(th[n])
+            if moves:
                 vss.append(n)
-            elif fin.size:
-                still.append(f"{n} {fin[0]:g}")
+            elif math.isfinite(value):
+                still.append(f"{n} {value:g}")
     n_axes = len(pilot) + len(surf) + (1 if vss else 0)
     if n_axes == 0:
         return None

@@ -324,7 +324,9 @@ class AnalogComputer:
         self._F = np.vstack(blocks)
         self._n_frame = n_steps
 
-    def frame(self, u: np.ndarray, n_steps: int) -> tuple[list[float], list[float], ...]:
+    def frame(
+        self, u: np.ndarray, n_steps: int
+    ) -> tuple[list[float], list[float], list[float], list[float]]:
         """Outputs for a frame of ``n_steps`` host steps with ``u`` held.
 
         Returns
@@ -658,13 +660,15 @@ def _inner_io(host: Any, throttle: list[float]) -> tuple[Callable, Callable, Cal
     """``host.inner_io()``, or the same built on ``read``/``command``/``step``."""
     if hasattr(host, "inner_io"):
         return host.inner_io()
-    from vsim.flight import MEASUREMENTS
+    from operator import itemgetter
 
-    pick = _getter(["theta_rad", "q_rad_s", "beta_rad", "p_rad_s", "r_rad_s"])
-    index = {n: i for i, n in enumerate(MEASUREMENTS)}
+    from vsim.flight import INDEX
+
+    pick = itemgetter(*(INDEX[n] for n in ("theta_rad", "q_rad_s", "beta_rad", "p_rad_s",
+                                           "r_rad_s")))
 
     def read() -> tuple[float, ...]:
-        return pick(dict(zip(index, host.read().tolist(), strict=False)))
+        return pick(host.read().tolist())
 
     def command_surfaces(elevator_rad: float, aileron_rad: float, rudder_rad: float) -> None:
         host.command(elevator_rad, aileron_rad, rudder_rad, throttle[0])
