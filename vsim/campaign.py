@@ -26,7 +26,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import secrets
 import sys
+import threading
 import time
 import tomllib
 import traceback
@@ -238,14 +240,26 @@ def _write_status(run_dir: Path, outcome: RunOutcome) -> None:
     tmp.replace(run_dir / STATUS_FILE)
 
 
+#: One run at a time in a worker process, whatever its thread count: a run is
+#: GIL-bound Python (a second thread gains nothing) and the report draws with
+#: pyplot, whose figure registry is not thread-safe.
+_RUN_LOCK = threading.Lock()
+
+
 def execute_run(
     spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None = None
 ) -> RunOutcome:
     """Run one spec into ``run_dir`` and record its status; never raises.
 
     This is what a Dask worker executes. ``run_fn(spec, run_dir) -> metrics``
-    defaults to :func:`run_scenario_spec`.
+    defaults to :func:`run_scenario_spec`. A worker with several threads runs
+    its runs one after the other (:data:`_RUN_LOCK`).
     """
+    with _RUN_LOCK:
+        return _execute_run(spec, run_dir, run_fn)
+
+
+def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None) -> RunOutcome:
     folder = Path(run_dir)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / STATUS_FILE).unlink(missing_ok=True)
@@ -292,6 +306,111 @@ def warm_worker() -> float:
     return time.perf_counter() - t0
 
 
+def check_worker(
+    out_dir: str, probe_name: str, token: str, scenarios: list[str], version: str
+) -> str | None:
+    """What keeps this worker from running the campaign, in one line (None: nothing).
+
+    Run on every worker of a cluster given by address before any run: the
+    workers write into the campaign folder and read the scenario files by
+    the client's paths, so they must see the same filesystem, and they must
+    run the same vsim.
+
+    Parameters
+    ----------
+    out_dir : str
+        The campaign folder, absolute, as the client sees it.
+    probe_name, token : str
+        A file the client wrote into ``out_dir`` and its content.
+    scenarios : list of str
+        The scenario files, absolute paths.
+    version : str
+        The client's ``vsim.__version__``.
+    """
+    from vsim import __version__
+
+    if version != __version__:
+        return f"runs vsim {__version__}, the client {version}"
+    out = Path(out_dir)
+    try:
+        seen = (out / probe_name).read_text()
+    except OSError:
+        seen = None
+    if seen != token:
+        return (f"does not see the campaign folder {out} as the client does "
+                "(a cluster's workers need it on a filesystem they share with the client)")
+    mine = out / f".worker-probe-{os.getpid()}-{secrets.token_hex(4)}"
+    try:
+        mine.write_text("ok")
+        mine.unlink()
+    except OSError as exc:
+        return f"cannot write into the campaign folder {out} ({exc.strerror or exc})"
+    for s in scenarios:
+        if not os.access(s, os.R_OK):
+            return f"cannot read the scenario file {s}"
+    return None
+
+
+#: Seconds to wait for a scheduler given by address to answer, and for it to have a worker.
+CONNECT_TIMEOUT_S = 10.0
+
+
+def check_address(address: str) -> None:
+    """Refuse, in one line, a ``--scheduler`` value that is not ``tcp://HOST:PORT``."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        host, _ = parse_host_port(location)
+        if scheme not in ("tcp", "tls") or not host:
+            raise ValueError(scheme)
+    except (ValueError, TypeError):
+        raise VsimError(
+            f"--scheduler {address!r}: not a scheduler address; expected tcp://HOST:PORT "
+            "(e.g. tcp://10.0.0.5:8786, as `dask scheduler` prints it)"
+        ) from None
+
+
+def _connect(address: str, out: Path, scenarios: list[str], timeout_s: float) -> Any:
+    """A client of the cluster at ``address``, its workers checked (:func:`check_worker`)."""
+    from dask.distributed import Client
+
+    from vsim import __version__
+
+    try:
+        client = Client(address, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError) as exc:
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise VsimError(
+            f"--scheduler {address}: no Dask scheduler answered within {timeout_s:g} s ({why})"
+        ) from None
+    try:
+        try:
+            client.wait_for_workers(1, timeout=timeout_s)
+        except TimeoutError:
+            raise VsimError(
+                f"--scheduler {address}: the scheduler has no worker after {timeout_s:g} s "
+                f"(start one: dask worker {address} --nthreads 1)"
+            ) from None
+        probe = ".campaign-probe"
+        token = secrets.token_hex(16)
+        (out / probe).write_text(token)
+        try:
+            found = client.run(check_worker, str(out), probe, token, scenarios, __version__,
+                               on_error="return")
+        finally:
+            (out / probe).unlink(missing_ok=True)
+        for worker, problem in sorted(found.items()):
+            if isinstance(problem, BaseException):  # e.g. vsim not installed there
+                problem = f"cannot check itself ({type(problem).__name__}: {problem})"
+            if problem:
+                raise VsimError(f"--scheduler {address}: worker {worker} {problem}")
+    except BaseException:
+        client.close()
+        raise
+    return client
+
+
 def _peak_rss_mb() -> float:
     """Peak resident memory of this (worker) process so far, MiB."""
     try:
@@ -328,6 +447,7 @@ def run_campaign(
     run_fn: Callable[..., dict] | None = None,
     progress: Callable[[int, int, RunOutcome], None] | None = None,
     restart_every: int | None = RESTART_EVERY_RUNS,
+    connect_timeout_s: float = CONNECT_TIMEOUT_S,
 ) -> list[RunOutcome]:
     """Run every spec not already complete; return all outcomes in spec order.
 
@@ -340,7 +460,11 @@ def run_campaign(
     workers : int
         Worker processes of the local Dask cluster (ignored with ``scheduler``).
     scheduler : str, optional
-        Address of an existing Dask scheduler (``tcp://host:8786``).
+        Address of an existing Dask scheduler (``tcp://host:8786``). Its
+        workers must share the campaign folder and the scenario files with
+        this process (same paths) and run the same vsim; each is checked
+        before any run (:func:`check_worker`), and the campaign never
+        restarts or closes them.
     run_fn : callable, optional
         Replaces :func:`run_scenario_spec` (tests).
     progress : callable, optional
@@ -352,8 +476,18 @@ def run_campaign(
         (about 7 MiB per ILS run, measured; not Python objects), so a worker that
         flew hundreds of runs would hold gigabytes; a restart between batches,
         when no run is executing, gives it back at the cost of a worker start.
+    connect_timeout_s : float
+        With ``scheduler``: seconds to wait for it to answer and to have a worker.
+
+    Raises
+    ------
+    VsimError
+        With ``scheduler``: one line if it does not answer, has no worker, or a
+        worker fails its check.
     """
-    out = Path(out_dir)
+    if scheduler:
+        check_address(scheduler)  # before anything is written
+    out = Path(out_dir).resolve()  # workers may start elsewhere (another cwd, another host)
     out.mkdir(parents=True, exist_ok=True)
     (out / "campaign.json").write_text(
         json.dumps(
@@ -381,7 +515,8 @@ def run_campaign(
 
         cluster = None
         if scheduler:
-            client = Client(scheduler)
+            client = _connect(scheduler, out, sorted({s.scenario for s in todo}),
+                              connect_timeout_s)
         else:
             cluster = LocalCluster(
                 n_workers=max(1, int(workers)),
@@ -401,6 +536,7 @@ def run_campaign(
                     client.restart()
                 if run_fn is None:
                     client.run(warm_worker)
+                by_key = {f"vsim-{spec.run_id}": spec for spec in todo[start:start + batch]}
                 futures = [
                     client.submit(
                         execute_run,
@@ -413,7 +549,10 @@ def run_campaign(
                     for spec in todo[start:start + batch]
                 ]
                 for fut in as_completed(futures):
-                    outcome = fut.result()
+                    try:
+                        outcome = fut.result()
+                    except Exception as exc:  # the worker died under it (KilledWorker)
+                        outcome = _lost(by_key[fut.key], out, exc)
                     outcomes[outcome.run_id] = outcome
                     done += 1
                     if progress:
@@ -423,6 +562,17 @@ def run_campaign(
             if cluster is not None:
                 cluster.close()
     return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def _lost(spec: RunSpec, out: Path, exc: BaseException) -> RunOutcome:
+    """The outcome of a run whose worker process died (a crash in native code, OOM)."""
+    why = str(exc).splitlines()[0] if str(exc) else ""
+    outcome = RunOutcome(spec.run_id, "failed", asdict(spec), {},
+                         f"worker lost: {type(exc).__name__}: {why}".rstrip(": "))
+    folder = out / spec.run_id
+    folder.mkdir(parents=True, exist_ok=True)
+    _write_status(folder, outcome)  # a failed status is run again by the next pass
+    return outcome
 
 
 def text_progress(stream: Any = None) -> Callable[[int, int, RunOutcome], None]:

@@ -21,7 +21,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--workers", type=int, default=None, help="local worker processes (default: one per core)"
     )
     parser.add_argument(
-        "--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786"
+        "--scheduler",
+        help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786; its workers "
+        "must share --out and the scenario files (same paths) and run the same vsim",
     )
     parser.add_argument(
         "--dry-run", action="store_true", help="list the runs and which are already complete"
@@ -52,7 +54,12 @@ def run(args: argparse.Namespace) -> int:
             state = prior.status if prior else "to run"
             print(f"{spec.run_id:45s} {state}")
         return 0
-    print(f"campaign {campaign.name}: {len(campaign.runs)} runs -> {out}", file=sys.stderr)
+    if args.scheduler and args.workers is not None:
+        print("vsim campaign: --workers is ignored with --scheduler (the cluster's workers run)",
+              file=sys.stderr)
+    where = f"the cluster at {args.scheduler}" if args.scheduler else f"{workers} local workers"
+    print(f"campaign {campaign.name}: {len(campaign.runs)} runs on {where} -> {out}",
+          file=sys.stderr)
     outcomes = run_campaign(
         campaign, out, workers=workers, scheduler=args.scheduler, progress=text_progress()
     )

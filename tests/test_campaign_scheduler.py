@@ -1,0 +1,134 @@
+"""Campaigns on a cluster given by address (``--scheduler``), and lost workers.
+
+A Dask cluster the campaign did not start stands in for a user's own: a
+scheduler and worker processes on loopback, started by the test. The runs are
+stand-ins (tests/test_campaign.py's pattern); tests/test_campaign_e2e.py runs
+real scenarios.
+"""
+
+import json
+import os
+import socket
+import time
+from pathlib import Path
+
+import dask
+import pytest
+from distributed import Client, LocalCluster
+from test_campaign import GOOD, write_campaign
+
+from vsim import __version__
+from vsim.campaign import RunSpec, check_worker, load_campaign, read_status, run_campaign
+from vsim.cli import main
+from vsim.errors import VsimError
+
+
+def stamped_run(spec: RunSpec, run_dir: Path) -> dict:
+    t0 = time.time()
+    time.sleep(0.3)
+    (run_dir / "metrics.json").write_text(json.dumps({"seed": spec.seed}))
+    return {"complete": True, "t0": t0, "t1": time.time(), "pid": os.getpid()}
+
+
+def crashing_run(spec: RunSpec, run_dir: Path) -> dict:
+    if spec.long == "D" and spec.seed == 2:
+        os._exit(3)  # as a segfault in native code would: the worker process is gone
+    return {"complete": True}
+
+
+ONE_STRIKE = {"distributed.scheduler.allowed-failures": 0}  # no retries of a deadly run
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """One worker process with two threads, as `dask worker ADDR --nthreads 2` would give."""
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, host="127.0.0.1",
+                      dashboard_address=None, silence_logs=40) as c:
+        yield c
+
+
+def test_campaign_on_an_existing_cluster(cluster, tmp_path, monkeypatch):
+    camp = load_campaign(write_campaign(tmp_path, GOOD))  # 4 runs
+    monkeypatch.chdir(tmp_path)
+    outcomes = run_campaign(camp, "out", scheduler=cluster.scheduler_address,
+                            run_fn=stamped_run)
+    assert [o.status for o in outcomes] == ["complete"] * 4
+    for o in outcomes:  # the relative folder is the client's, made absolute for the workers
+        assert read_status(tmp_path / "out" / o.run_id).status == "complete"
+    # two threads, one worker: runs one after the other (pyplot is not thread-safe)
+    spans = sorted((o.metrics["t0"], o.metrics["t1"]) for o in outcomes)
+    assert all(a[1] <= b[0] for a, b in zip(spans, spans[1:], strict=False)), spans
+    assert not list((tmp_path / "out").glob(".*probe*")), "the workers' check left files"
+    # the campaign neither closed nor restarted the cluster it was given
+    with Client(cluster.scheduler_address, set_as_default=False) as c:
+        assert len(c.scheduler_info()["workers"]) == 1
+    again = run_campaign(camp, tmp_path / "out", scheduler=cluster.scheduler_address,
+                         run_fn=stamped_run)
+    assert all(o.skipped for o in again)
+
+
+def test_unreachable_scheduler_is_one_line(tmp_path):
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    camp = load_campaign(write_campaign(tmp_path, GOOD))
+    t0 = time.perf_counter()
+    with pytest.raises(VsimError) as err:
+        run_campaign(camp, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}",
+                     run_fn=stamped_run, connect_timeout_s=1.5)
+    assert time.perf_counter() - t0 < 15
+    msg = str(err.value)
+    assert "\n" not in msg and f"tcp://127.0.0.1:{port}" in msg and "no Dask scheduler" in msg
+
+
+@pytest.mark.parametrize("address", ["nonsense", "tcp://host-without-port", "inproc://x"])
+def test_bad_address_is_refused_before_anything_is_written(tmp_path, capsys, address):
+    path = write_campaign(tmp_path, GOOD)
+    rc = main(["campaign", str(path), "--out", str(tmp_path / "out"), "--scheduler", address])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert err[-1].startswith("vsim campaign: error: --scheduler") and "tcp://HOST:PORT" in err[-1]
+    assert not (tmp_path / "out").exists()
+
+
+def test_scheduler_without_workers_is_one_line(tmp_path):
+    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1", dashboard_address=None,
+                      silence_logs=40) as empty:
+        camp = load_campaign(write_campaign(tmp_path, GOOD))
+        with pytest.raises(VsimError, match="has no worker after 1 s"):
+            run_campaign(camp, tmp_path / "out", scheduler=empty.scheduler_address,
+                         run_fn=stamped_run, connect_timeout_s=1.0)
+
+
+def test_worker_check_names_what_is_wrong(tmp_path):
+    scen = tmp_path / "scen.toml"
+    scen.write_text("#\n")
+    (tmp_path / ".probe").write_text("token")
+    ok = check_worker(str(tmp_path), ".probe", "token", [str(scen)], __version__)
+    assert ok is None
+    assert "0.0.0-other" in check_worker(str(tmp_path), ".probe", "token", [], "0.0.0-other")
+    # another filesystem: the client's probe is not there, or is another client's
+    for probe, token in ((".missing", "token"), (".probe", "another client")):
+        msg = check_worker(str(tmp_path), probe, token, [], __version__)
+        assert "does not see the campaign folder" in msg and str(tmp_path) in msg
+    msg = check_worker(str(tmp_path), ".probe", "token", [str(tmp_path / "gone.toml")],
+                       __version__)
+    assert "cannot read the scenario file" in msg and "gone.toml" in msg
+
+
+def test_a_run_that_kills_its_worker_is_failed_and_the_others_go_on(tmp_path):
+    body = GOOD.replace("seeds = 2", "seeds = 3")  # 6 runs, D s2 kills its worker
+    camp = load_campaign(write_campaign(tmp_path, body))
+    with dask.config.set(ONE_STRIKE):
+        outcomes = run_campaign(camp, tmp_path / "out", workers=2, run_fn=crashing_run)
+    status = {o.run_id: o.status for o in outcomes}
+    assert status["D-T__scen__s2"] == "failed"
+    # a run waiting on the same worker is charged with the death too: failed, not lost
+    failed = [o for o in outcomes if o.status == "failed"]
+    assert all(o.error.startswith("worker lost: KilledWorker") for o in failed)
+    assert len(failed) < len(outcomes) - 1, status
+    assert read_status(tmp_path / "out" / "D-T__scen__s2").status == "failed"
+    # the next pass runs exactly the failed ones again
+    again = run_campaign(camp, tmp_path / "out", workers=1, run_fn=stamped_run)
+    assert [o.status for o in again] == ["complete"] * 6
+    assert [not o.skipped for o in again] == [o.status == "failed" for o in outcomes]
