@@ -43,6 +43,9 @@ def test_flare_pass_through_the_runner_on_the_linear_host():
     m = approach_metrics(th)
     assert m["gs_dev_max_dots"] < 1.0 and m["loc_dev_max_dots"] < 1.0
     assert th.meta["pilot"]["pitch_crossover_rad_s"] > 0
+    # configuration F's linear feel, seed 001 Table II: 100 lb/g over 8 in/g = 12.5 lb/in
+    assert m["stick_rms_in"] > 0.01
+    assert m["stick_force_rms_lb"] == pytest.approx(12.5 * m["stick_rms_in"], rel=1e-9)
     # the logged world frame and the stored ILS agree: the run starts 2 NM out on course
     from vsim.ils import IlsGeometry, read_ils
 

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from vsim.campaign import RunOutcome
-from vsim.summary import rank_correlation, summary_tables, write_summary
+from vsim.summary import figure_plan, rank_correlation, summary_tables, write_summary
 
 
 def outcome(long: str, lat: str, seed: int, metric: float, status: str = "complete"):
@@ -73,5 +73,24 @@ def test_failed_runs_count_but_do_not_average(tmp_path):
     assert rho == pytest.approx(0.8)
     page = paths["html"].read_text()
     assert "Table II layout" in page and "Table III layout" in page
-    assert "Approach metric against pilot rating" in page and "data:image/png;base64," in page
+    assert "Approach metrics against pilot rating" in page and "data:image/png;base64," in page
     assert "TrimError: cannot trim" in page
+
+
+def test_html_tables_show_the_approach_metrics_with_their_rank_correlation(tmp_path):
+    runs = programme()
+    for o in runs:
+        o.metrics.update(alpha_error_max_deg=1.0,
+                         stick_force_rms_lb=12.5 * o.metrics["gs_dev_rms_dots"])
+    paths = write_summary(runs, tmp_path)
+    page = paths["html"].read_text()
+    lat_table = page.split("Table III layout")[1].split("</table>")[0]
+    assert "<th>loc_dev_rms_dots</th>" in lat_table and "<th>tau_r_s</th>" in lat_table
+    assert "alpha_error_max_deg" not in page  # in the CSV only
+    assert "alpha_error_max_deg" in paths["csv"].read_text()
+    # the rank-correlation row under the metrics: lateral gs_dev_rms_dots +0.80 (as above)
+    rho_row = lat_table.split("class='rho'")[1]
+    assert "+0.80" in rho_row
+    plan = figure_plan(summary_tables(runs))  # path, then workload; no wheel metric here
+    assert plan == [("longitudinal", "gs_dev_rms_dots"), ("longitudinal", "stick_force_rms_lb"),
+                    ("lateral", "loc_dev_rms_dots"), ("lateral", None)]

@@ -613,7 +613,8 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
         ``vt_error_max_kt``; ``bank_max_deg`` (OM to flare),
         ``bank_max_visual_deg``; ``stick_rate_rms_in_s``,
         ``wheel_rate_rms_deg_s``, ``stick_rms_in``, ``wheel_rms_deg``,
-        ``pedal_rms_in`` (OM to 200 ft); ``theta_error_rms_deg``,
+        ``pedal_rms_in``, ``stick_force_rms_lb``, ``wheel_force_rms_lb`` (OM to
+        200 ft); ``theta_error_rms_deg``,
         ``theta_error_max_deg`` (OM to 200 ft, model - host);
         ``nz_rms_g`` (host), ``pilot_nz_rms_g`` (the model's, driven by the
         pilot's inputs only: runner histories); ``lineup_error_ft`` at the flare; touchdown
@@ -654,6 +655,10 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
             out[f"{key}_rms_{unit}"] = _rms(th[name][ils_win])
             if key != "pedal":
                 out[f"{key}_rate_rms_{unit}_s"] = _rate_rms(t[ils_win], th[name][ils_win])
+    for name, key in (("pilot/stick_lb", "stick"), ("pilot/wheel_lb", "wheel")):
+        # what the pilot feels: with a stiff feel a small travel is a large force
+        if name in th and ils_win.any():
+            out[f"{key}_force_rms_lb"] = _rms(th[name][ils_win])
     if "error/theta_deg" in th and ils_win.any():
         out["theta_error_rms_deg"] = _rms(th["error/theta_deg"][ils_win])
         out["theta_error_max_deg"] = _absmax(th["error/theta_deg"][ils_win])

@@ -24,9 +24,12 @@ import numpy as np
 from vsim.campaign import RunOutcome
 from vsim.errors import VsimError
 
-# The approach metric plotted against pilot rating in each section, first found wins.
+# The metrics plotted against pilot rating in each section, first found wins: the
+# path the pilot held and the control activity it took (a Cooper rating weighs both).
 PRIMARY_LONG = ("gs_dev_rms_dots", "theta_error_rms_deg")
 PRIMARY_LAT = ("loc_dev_rms_dots", "bank_max_deg", "theta_error_rms_deg")
+WORKLOAD_LONG = ("stick_force_rms_lb", "stick_rms_in")
+WORKLOAD_LAT = ("wheel_force_rms_lb", "wheel_rms_deg")
 
 
 def _numeric(metrics: dict[str, Any]) -> dict[str, float]:
@@ -44,7 +47,8 @@ def _numeric(metrics: dict[str, Any]) -> dict[str, float]:
 CORRELATED = (
     "gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
     "theta_error_rms_deg", "vt_error_rms_kt", "bank_max_deg", "bank_max_visual_deg",
-    "stick_rms_in", "stick_rate_rms_in_s", "wheel_rms_deg", "wheel_rate_rms_deg_s",
+    "stick_rms_in", "stick_rate_rms_in_s", "stick_force_rms_lb", "wheel_rms_deg",
+    "wheel_rate_rms_deg_s", "wheel_force_rms_lb",
     "pilot_nz_rms_g", "lineup_error_ft", "touchdown_sink_fps",
 )
 
@@ -229,22 +233,29 @@ def _fmt(v: Any) -> Any:
     return "" if v is None else v
 
 
-def _figure(tables: dict[str, list[dict[str, Any]]]) -> tuple[str, dict[str, float | None]]:
+def figure_plan(tables: dict[str, list[dict[str, Any]]]) -> list[tuple[str, str | None]]:
+    """The summary figure's panels: (section, metric) for path, then workload, per section."""
+    plan: list[tuple[str, str | None]] = []
+    for name, choices in (("longitudinal", (PRIMARY_LONG, WORKLOAD_LONG)),
+                          ("lateral", (PRIMARY_LAT, WORKLOAD_LAT))):
+        plan += [(name, _primary(tables[name], c)) for c in choices]
+    return plan
+
+
+def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    rhos: dict[str, float | None] = {}
-    for ax, (name, choices) in zip(
-        axes, (("longitudinal", PRIMARY_LONG), ("lateral", PRIMARY_LAT)), strict=True
-    ):
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
+    # columns: the two sections; rows: the path metric, then the control activity
+    for idx, (name, metric) in enumerate(figure_plan(tables)):
+        ax = axes[idx % 2, idx // 2]
         rows = tables[name]
-        metric = _primary(rows, choices)
-        ax.set_title(f"{name} configurations")
         ax.set_xlabel("mean pilot rating (seed 001)")
         if metric is None:
+            ax.set_title(f"{name} configurations")
             ax.text(0.5, 0.5, "no runs", ha="center", transform=ax.transAxes)
             continue
         pts = [
@@ -256,27 +267,41 @@ def _figure(tables: dict[str, list[dict[str, Any]]]) -> tuple[str, dict[str, flo
             ax.plot(x, y, "o", color="C0")
             ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4))
         rho = rank_correlation(rows, metric)
-        rhos[name] = rho
+        shown = "" if rho is None else f", Spearman rho {rho:+.2f}"
+        ax.set_title(f"{name} configurations{shown}", fontsize=10)
         ax.set_ylabel(metric)
         ax.grid(True, alpha=0.3)
-        if rho is not None:
-            ax.text(0.02, 0.95, f"Spearman rho = {rho:+.2f}", transform=ax.transAxes, va="top")
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode(), rhos
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+#: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
+_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete", "failed"),
+         "lateral": ("config", *TABLE_III_COLUMNS, "long", "runs", "complete", "failed")}
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    return html.escape("" if v is None else str(v))
 
 
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
           all_rhos: dict[str, dict[str, float | None]]) -> str:
-    png, rhos = _figure(tables)
+    png = _figure(tables)
+    note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
+                            "R (mean rating), R_N (range), S_R (standard deviation), n.",
+            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n."}
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
         "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
         "td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}"
-        ".bad{color:#b00}</style></head><body>",
+        ".bad{color:#b00}.rho td,.rho th{background:#f4f4ff}.note{font-size:90%;color:#444}"
+        "</style></head><body>",
         "<h1>Campaign summary</h1>",
         f"<p>{n_ok} of {len(outcomes)} runs complete.</p>",
     ]
@@ -288,30 +313,28 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         if not rows:
             continue
         parts.append(f"<h2>{title}</h2>")
-        cols: list[str] = []
-        for r in rows:
-            cols += [k for k in r if k not in cols]
+        head = [c for c in _HEAD[name] if any(c in r for r in rows)]
+        metrics = [m for m in CORRELATED if any(m in r for r in rows)]
+        cols = head + metrics
         parts.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>")
         for r in rows:
-            parts.append(
-                "<tr>"
-                + "".join(f"<td>{html.escape(str(_fmt(r.get(c))))}</td>" for c in cols)
-                + "</tr>"
+            parts.append("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>")
+        # the rank correlation under each metric: which of them tracks the pilots' ratings
+        rho_of = all_rhos.get(name, {})
+        parts.append(
+            f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
+            + "".join(
+                f"<td>{'n/a' if rho_of.get(m) is None else f'{rho_of[m]:+.2f}'}</td>"
+                for m in metrics
             )
-        parts.append("</table>")
-        if rhos.get(name) is not None:
-            parts.append(
-                f"<p>Spearman rank correlation of the plotted metric with mean pilot rating: "
-                f"{rhos[name]:+.2f}</p>"
-            )
-        if all_rhos.get(name):
-            parts.append("<table><tr><th>metric</th><th>Spearman rho vs mean rating</th></tr>")
-            for m, rho in all_rhos[name].items():
-                shown = "n/a" if rho is None else f"{rho:+.2f}"
-                parts.append(f"<tr><td>{html.escape(m)}</td><td>{shown}</td></tr>")
-            parts.append("</table>")
+            + "</tr></table>"
+        )
+        parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
+                     f"seeds); every metric of every row: summary.csv. {note[name]}</p>")
     parts.append(
-        f"<h2>Approach metric against pilot rating</h2><img src='data:image/png;base64,{png}'>"
+        "<h2>Approach metrics against pilot rating</h2><p class='note'>Top: the path held "
+        "(glide slope, localizer); bottom: the control activity it took.</p>"
+        f"<img src='data:image/png;base64,{png}'>"
     )
     bad = [o for o in outcomes if o.status != "complete"]
     if bad:

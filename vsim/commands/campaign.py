@@ -69,7 +69,9 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     rhos = json.loads(paths["json"].read_text())["spearman_vs_rating_mean"]
-    for section, metric in (("longitudinal", "gs_dev_rms_dots"), ("lateral", "loc_dev_rms_dots")):
+    for section, metric in (("longitudinal", "gs_dev_rms_dots"),
+                            ("longitudinal", "stick_force_rms_lb"),
+                            ("lateral", "loc_dev_rms_dots"), ("lateral", "wheel_force_rms_lb")):
         rho = rhos.get(section, {}).get(metric)
         if rho is not None:
             print(f"Spearman rho, {section} section, {metric} vs mean rating: {rho:+.2f}")
