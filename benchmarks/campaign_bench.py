@@ -16,7 +16,12 @@ scenario (scenarios/ils_standard.toml, its turbulence and wind on):
   second of the loop alone (``run()``'s own ``wall_s``, setup not counted),
   after a warm-up run; the loop runs the pilot, task and logging in its 30 Hz
   outer frame and the VSS inner loop every host step (docs/architecture.md),
-  so the history has a row per frame, not per step;
+  so the history has a row per frame, not per step; the "host traffic alone"
+  line steps the same host with only the loop's reads and writes at their
+  rates (a full read and command each frame, the inner loop's five reads and
+  three writes each step) and no law: the ceiling of any loop written in
+  Python over JSBSim's bindings, and from it the time a frame has left for
+  the pilot, task, analog computer, VSS laws and log at the 0.5 bar;
 - (b) the approach wall counts everything one run costs: setup (trim,
   linearization, gain design), loop, history.npz, recording and report;
 - (c) campaign walls include the local Dask cluster's start and its workers'
@@ -75,8 +80,11 @@ def bare_step_rate(aircraft: str, duration_s: float, scenario: object = None
     st = prepare(scenario)
     host, trim = st.host, st.trim
     n = int(round(duration_s / st.dt_s))
-    out = {}
-    for kind in ("step", "io"):
+    e, a, r, thr = trim.elevator_rad, trim.aileron_rad, trim.rudder_rad, trim.throttle
+    read_inner, command_surfaces, step = host.inner_io()
+    n_frame = max(1, int(st.frame_steps))
+    out = {"frame_steps": n_frame}
+    for kind in ("step", "io", "floor"):
         best = float("inf")
         for _ in range(3):
             host.reset()
@@ -86,12 +94,20 @@ def bare_step_rate(aircraft: str, duration_s: float, scenario: object = None
             if kind == "step":
                 for _ in range(n):
                     host.step()
-            else:
+            elif kind == "io":
                 for _ in range(n):
                     host.read()
-                    host.command(trim.elevator_rad, trim.aileron_rad, trim.rudder_rad,
-                                 trim.throttle)
+                    host.command(e, a, r, thr)
                     host.step()
+            else:  # the loop's own host traffic at its rates, no law, pilot or log
+                for k in range(n):
+                    if k % n_frame == 0:
+                        host.read().tolist()
+                        host.command(e, a, r, thr)
+                    else:
+                        read_inner()
+                        command_surfaces(e, a, r)
+                    step()
             best = min(best, time.perf_counter() - t0)
         out[kind] = n / best
     return out
@@ -215,11 +231,24 @@ def main() -> None:
     one = campaign_throughput(args.aircraft, args.runs, args.duration, 1)
     two = campaign_throughput(args.aircraft, args.runs, args.duration, 2)
     eff = two["runs_per_min"] / (2.0 * one["runs_per_min"])
+    # what is left a frame for everything but the host traffic, at the bar and now
+    n_f = bare["frame_steps"]
+    budget_us = n_f * 1e6 * (2.0 / bare["step"] - 1.0 / bare["floor"])
+    used_us = n_f * 1e6 * (1.0 / emu["step_rate"] - 1.0 / bare["floor"])
     rows = [
         ("(a) bare JSBSim step rate (step only)", f"{bare['step']:,.0f} steps/s"),
         ("(a) host step + read + command", f"{bare['io']:,.0f} steps/s"),
         ("(a) emulation step rate (ILS, full loop)", f"{emu['step_rate']:,.0f} steps/s"),
         ("(a) ratio emulation / bare step", f"{emu['step_rate'] / bare['step']:.2f}  (bar >= 0.5)"),
+        (
+            "(a) the loop's host traffic alone (no laws)",
+            f"{bare['floor']:,.0f} steps/s = {bare['floor'] / bare['step']:.2f} of bare "
+            f"(frame read + command every {bare['frame_steps']} steps, inner read/write each)",
+        ),
+        (
+            "(a) Python per frame: budget at 0.5 / used",
+            f"{budget_us:.1f} / {used_us:.1f} us (pilot, task, analog computer, VSS laws, log)",
+        ),
         (
             "(a) same, scripted stick, no pilot model",
             f"{forced['step_rate']:,.0f} / {forced['bare']:,.0f} bare steps/s = "

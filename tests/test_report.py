@@ -245,3 +245,115 @@ def test_control_panels_skip_what_does_not_move_and_spring_forces():
     assert _spring_gradient(th, "pilot/stick_lb") == pytest.approx(12.5)
     assert _spring_gradient(th, "pilot/wheel_lb") is None  # an offset: not a spring
     assert _spring_gradient(th, "pilot/stick_in") is None  # not a force
+
+
+def test_ils_figure_marks_every_event_on_every_panel():
+    """One dash-dot line an event across each panel's full height, its name on the top one."""
+    from matplotlib.collections import LineCollection
+
+    from vsim.report import draw_ils
+
+    base = ils_history()
+    times = [0.0, 4.0, 9.5, 12.25, 20.0, 29.0]
+    kinds = ["engage", "loc_capture", "gs_capture", "outer_marker", "decision_height", "flare"]
+    events = [Event(t, k, k) for t, k in zip(times, kinds, strict=True)]
+    th = TimeHistory(base.t_s, {n: base[n] for n in base.names}, events, base.meta)
+    fig = draw_ils(th)
+    assert len(fig.axes) == 2  # gs and loc deviations
+    for ax in fig.axes:
+        lines = [c for c in ax.collections if isinstance(c, LineCollection)]
+        segs = [s for c in lines for s in c.get_segments()]
+        assert sorted(s[0, 0] for s in segs) == pytest.approx(times)
+        assert all(s[0, 0] == s[1, 0] and {s[0, 1], s[1, 1]} == {0.0, 1.0} for s in segs)
+    assert [a.get_text() for a in fig.axes[0].texts] == kinds
+    assert not fig.axes[1].texts
+
+
+def test_disengaged_spans_shade_every_panel_including_an_open_one_and_nan():
+    from matplotlib.patches import Rectangle
+
+    from vsim.report import _disengaged_spans, draw_pitch_following
+
+    th = step_history(10.0)
+    t = th.t_s
+    engaged = np.ones_like(t)
+    engaged[240:480] = 0.0
+    engaged[720] = np.nan  # a lost sample reads as off
+    engaged[960:] = 0.0  # still off at the end of the run
+    signals = {**{n: th[n] for n in th.names}, "vss/engaged": engaged}
+    th = TimeHistory(t, signals, th.events, th.meta)
+    want = [(t[240], t[480]), (t[720], t[721]), (t[960], t[-1])]
+    assert _disengaged_spans(th) == want
+    fig = draw_pitch_following(th)
+    assert len(fig.axes) == 3
+    for ax in fig.axes:
+        rects = [p for p in ax.patches if isinstance(p, Rectangle)]
+        assert [(r.get_x(), r.get_x() + r.get_width()) for r in rects] == pytest.approx(want)
+
+
+def _png_pixels(b64):
+    import base64
+    import io
+
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(b64))))
+
+
+def test_png_is_matplotlibs_own_rendering_without_the_alpha_channel():
+    import io
+
+    from PIL import Image
+
+    from vsim.report import _png, _stack
+
+    fig, axes = _stack(2, 1.0)
+    axes[0].plot([0.0, 1.0, 2.0], [0.0, 1.0, 0.5], label="x")
+    axes[0].legend()
+    axes[1].axvspan(0.5, 1.0, color="0.85")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    theirs = np.asarray(Image.open(buf))
+    ours = _png_pixels(_png(fig))
+    assert theirs.shape == (290, 950, 4) and ours.shape == (290, 950, 3)  # 9.5 x 2.9 in at 100 dpi
+    assert np.all(theirs[..., 3] == 255)  # opaque, so dropping alpha loses nothing
+    assert np.array_equal(ours, theirs[..., :3])
+
+
+def test_stack_builds_only_the_ticks_it_shows_and_draws_what_maxnlocator_draws():
+    from matplotlib.ticker import MaxNLocator
+
+    from vsim.report import _stack
+
+    t = np.linspace(0.0, 368.77, 500)
+
+    def render(plain):
+        fig, axes = _stack(2, 1.0)
+        axes[0].plot(t, 1.3 * np.sin(0.05 * t) + 0.4)
+        axes[1].plot(t, 206.0 + 0.01 * t)
+        if plain:
+            for ax in axes:
+                ax.yaxis.set_major_locator(MaxNLocator(4))
+            axes[0].xaxis.set_major_locator(MaxNLocator(6))
+        fig.canvas.draw()
+        built = sum(len(a.majorTicks) for ax in axes for a in (ax.xaxis, ax.yaxis))
+        return np.asarray(fig.canvas.buffer_rgba()).copy(), built
+
+    ours, built = render(plain=False)
+    theirs, built_plain = render(plain=True)
+    assert np.array_equal(ours, theirs)
+    assert built < built_plain
+
+
+def test_report_leaves_the_garbage_collector_as_it_found_it(tmp_path):
+    import gc
+
+    th = ils_history(5.0)
+    gc.disable()
+    try:
+        write_outputs(th, tmp_path, recording=False)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+    write_outputs(th, tmp_path, recording=False)
+    assert gc.isenabled()

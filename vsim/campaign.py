@@ -241,8 +241,8 @@ def _write_status(run_dir: Path, outcome: RunOutcome) -> None:
 
 
 #: One run at a time in a worker process, whatever its thread count: a run is
-#: GIL-bound Python (a second thread gains nothing) and the report draws with
-#: pyplot, whose figure registry is not thread-safe.
+#: GIL-bound Python (a second thread gains nothing) and matplotlib, which draws
+#: the report, is not thread-safe (its font and text caches are shared).
 _RUN_LOCK = threading.Lock()
 
 
@@ -294,10 +294,9 @@ def warm_worker() -> float:
     them fails before any run is given to it.
     """
     t0 = time.perf_counter()
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)  # as vsim.report draws: no display on workers
-    import matplotlib.pyplot  # noqa: F401
+    import matplotlib.backends.backend_agg  # noqa: F401  (vsim.report draws on Agg canvases)
+    import matplotlib.figure  # noqa: F401
+    import PIL.PngImagePlugin  # noqa: F401
 
     import vsim.outputs  # noqa: F401
     import vsim.recording  # noqa: F401

@@ -12,10 +12,13 @@ embedded as base64, so the file can be mailed or archived alone.
 from __future__ import annotations
 
 import base64
+import contextlib
+import functools
+import gc
 import html
 import io
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +28,7 @@ from vsim import __version__
 from vsim.history import TimeHistory
 
 REPORT_FILE = "report.html"
+PNG_DPI = 100  # 9.5 in wide: 950 pixels, the report's column
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
 HOST_STYLE = {"color": "#d62728", "lw": 1.1, "ls": "--", "label": "host (airplane)"}
@@ -66,21 +70,56 @@ TABLE_I_LABELS = (
 # ---------------------------------------------------------------- figures
 
 
-def _pyplot():
-    import matplotlib
+def _new_figure(width_in: float, height_in: float) -> Any:
+    """An Agg figure outside pyplot: no figure manager to create and close per figure."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=(width_in, height_in), dpi=PNG_DPI)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _png(fig: Any) -> str:
-    plt = _pyplot()
+    """The figure as base64 PNG: RGB, zlib level 3.
+
+    The face is opaque, so the alpha channel matplotlib writes carries nothing;
+    without it, and at level 3 rather than 6, encoding takes half the time and
+    the files are still about 5 % smaller than matplotlib's. Same pixels.
+    """
+    from PIL import Image
+
+    fig.canvas.draw()
+    rgba = fig.canvas.buffer_rgba()
+    image = Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw", "RGBA", 0, 1)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
+    image.convert("RGB").save(buf, format="png", compress_level=3)
     return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+@contextlib.contextmanager
+def _collector_held() -> Iterator[None]:
+    """Keep the cyclic garbage collector off while figures are built; then free them.
+
+    A figure is tens of thousands of objects in reference cycles, alive while it
+    is built, so automatic collections promote them to the oldest generation,
+    where only a full collection (of every object in the process: about 0.1 s
+    after a run) frees them. Collecting the two young generations once at the
+    end frees them for about a third of that. Another thread finishing its own
+    hold first turns collection back on early: slower, never wrong.
+    """
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+            gc.collect(1)
+
+
+def _png_or_none(fig: Any | None) -> str | None:
+    return None if fig is None else _png(fig)
 
 
 def thin_for_plot(
@@ -120,56 +159,78 @@ def _plot(ax: Any, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
 
 
 def _disengaged_spans(th: TimeHistory) -> list[tuple[float, float]]:
+    """(start, end) times, s, of each stretch with the VSS off; a NaN reads as off."""
     if "vss/engaged" not in th or len(th) == 0:
         return []
-    off = ~(th["vss/engaged"] > 0.5)
-    spans, start = [], None
-    for t, o in zip(th.t_s, off, strict=True):
-        if o and start is None:
-            start = t
-        elif not o and start is not None:
-            spans.append((start, t))
-            start = None
-    if start is not None:
-        spans.append((start, th.t_s[-1]))
-    return spans
+    off = ~(np.asarray(th["vss/engaged"]) > 0.5)
+    edges = np.diff(off.astype(np.int8), prepend=0, append=0)
+    t = th.t_s
+    # a span still open at the last sample ends there
+    return [
+        (t[i], t[min(j, len(t) - 1)])
+        for i, j in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True)
+    ]
 
 
-def _decorate(ax: Any, th: TimeHistory) -> None:
-    for t0, t1 in _disengaged_spans(th):
-        ax.axvspan(t0, t1, color="0.85", lw=0, zorder=0)
-    if not th.complete and len(th):
-        ax.axvline(th.t_s[-1], color="k", lw=1.2, ls=":")
-    ax.grid(True, lw=0.4, alpha=0.6)
+def _decorate(axes: Sequence[Any], th: TimeHistory) -> None:
+    spans = _disengaged_spans(th)
+    for ax in axes:
+        for t0, t1 in spans:
+            ax.axvspan(t0, t1, color="0.85", lw=0, zorder=0)
+        if not th.complete and len(th):
+            ax.axvline(th.t_s[-1], color="k", lw=1.2, ls=":")
+        ax.grid(True, lw=0.4, alpha=0.6)
+
+
+@functools.cache
+def _in_view_locator_class() -> type:
+    from matplotlib.ticker import MaxNLocator
+
+    class InViewLocator(MaxNLocator):
+        """A MaxNLocator that hands over only the ticks inside the view.
+
+        MaxNLocator adds a tick beyond each end, which matplotlib builds (a Tick
+        is five artists, the costliest thing a panel creates) and then drops
+        unseen; those were about a third of the ticks a report made.
+        """
+
+        def __call__(self) -> np.ndarray:
+            locs = np.asarray(super().__call__())
+            lo, hi = sorted(self.axis.get_view_interval())
+            # looser than matplotlib's own clip, which still decides the edge ticks
+            slack = 1e-6 * (hi - lo)
+            shown = locs[(locs >= lo - slack) & (locs <= hi + slack)]
+            # with one tick the formatter picks its digits from the view instead
+            return shown if len(shown) >= 2 else locs
+
+    return InViewLocator
 
 
 def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
-    plt = _pyplot()
     height = 0.9 + height_in * n
-    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9.5, height), squeeze=False)
+    fig = _new_figure(9.5, height)
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     # fixed margins in inches: the constrained layout engine cost about half the
     # report's time (tick boxes of every axis measured before every draw)
     fig.subplots_adjust(left=0.1, right=0.98, top=1.0 - 0.8 / height, bottom=0.45 / height,
                         hspace=0.25 * 1.9 / height_in)
-    from matplotlib.ticker import MaxNLocator
-
     for ax in axes[:, 0]:  # ticks are most of the drawing time: a few per panel
-        ax.yaxis.set_major_locator(MaxNLocator(4))
-    axes[0, 0].xaxis.set_major_locator(MaxNLocator(6))  # shared by the stack
+        ax.yaxis.set_major_locator(_in_view_locator_class()(4))
+    axes[0, 0].xaxis.set_major_locator(_in_view_locator_class()(6))  # shared by the stack
     return fig, axes[:, 0]
 
 
-def _finish(fig: Any, axes: Any, title: str) -> str:
+def _finish(fig: Any, axes: Any, title: str) -> Any:
     axes[-1].set_xlabel("time, s")
     fig.suptitle(title, fontsize=11)
-    return _png(fig)
+    return fig
 
 
 def _pairs(th: TimeHistory, names: Sequence[str]) -> list[str]:
     return [n for n in names if f"model/{n}" in th and f"host/{n}" in th]
 
 
-def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str | None:
+def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any | None:
     """theta_m and theta_a overlaid, the error beneath, the elevator below (seed 001 Figs. 2-10)."""
     if not _pairs(th, ["theta_deg"]):
         return None
@@ -206,12 +267,11 @@ def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str
             _plot(axes[2], t, th[n], lw=1.0, label=n.split("/")[1])
         axes[2].set_ylabel("elevator, deg")
         axes[2].legend(loc="upper right", fontsize=8)
-    for ax in axes:
-        _decorate(ax, th)
+    _decorate(axes, th)
     return _finish(fig, axes, "Pitch-angle model following (as seed 001 Figs. 2-10)")
 
 
-def figure_fig11(th: TimeHistory) -> str | None:
+def draw_fig11(th: TimeHistory) -> Any | None:
     """alpha, gamma, h-dot, n_z, V (and theta) of model and host (seed 001 Fig. 11)."""
     names = _pairs(th, [n for n, _ in _FIG11])
     if not names:
@@ -223,12 +283,12 @@ def figure_fig11(th: TimeHistory) -> str | None:
         _plot(ax, th.t_s, th[f"model/{n}"], **MODEL_STYLE)
         _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
         ax.set_ylabel(labels.get(n, "theta, deg"), fontsize=8)
-        _decorate(ax, th)
+    _decorate(axes, th)
     axes[0].legend(loc="upper right", fontsize=8)
     return _finish(fig, axes, "Responses not followed: model vs host (as seed 001 Fig. 11)")
 
 
-def figure_lateral(th: TimeHistory) -> str | None:
+def draw_lateral(th: TimeHistory) -> Any | None:
     """Sideslip, roll rate, yaw rate and bank of model and host, inputs beneath (Figs. 15-19)."""
     names = _pairs(th, [n for n, _, _ in _LATERAL])
     if not names:
@@ -246,15 +306,14 @@ def figure_lateral(th: TimeHistory) -> str | None:
             _plot(axes[-1], th.t_s, th[n], lw=1.0, label=n.split("/")[1])
         axes[-1].set_ylabel("surface, deg", fontsize=8)
         axes[-1].legend(loc="upper right", fontsize=8)
-    for ax in axes:
-        _decorate(ax, th)
+    _decorate(axes, th)
     axes[0].legend(loc="upper right", fontsize=8)
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
     )
 
 
-def figure_ils(th: TimeHistory) -> str | None:
+def draw_ils(th: TimeHistory) -> Any | None:
     """ILS deviations in dots against the +/-1 dot lines; other ILS signals beneath."""
     dots = [n for n in th.names if n.startswith("ils/") and n.endswith("_dots")]
     if not dots:
@@ -271,10 +330,15 @@ def figure_ils(th: TimeHistory) -> str | None:
             # capture or in the flare would flatten the part that matters
             ax.set_ylim(-DOTS_SHOWN, DOTS_SHOWN)
         ax.set_ylabel(n.split("/", 1)[1], fontsize=8)
-        _decorate(ax, th)
-    for ev in th.events:
+    _decorate(axes, th)
+    if th.events:
+        # one collection a panel, not a Line2D an event a panel (a hundred artists);
+        # zorder of a line, so the markers still lie over the traces
+        t_ev = [ev.t_s for ev in th.events]
         for ax in axes:
-            ax.axvline(ev.t_s, color="0.5", lw=0.6, ls="-.")
+            ax.vlines(t_ev, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.5",
+                      lw=0.6, linestyles="-.", zorder=2)
+    for ev in th.events:
         axes[0].annotate(
             ev.kind,
             (ev.t_s, 1.0),
@@ -314,7 +378,7 @@ def _spring_gradient(th: TimeHistory, name: str) -> float | None:
                             atol=1e-9 * max(1.0, float(np.max(np.abs(f[ok]))))) else None
 
 
-def figure_controls(th: TimeHistory) -> str | None:
+def draw_controls(th: TimeHistory) -> Any | None:
     """Pilot inceptors, surface commands and positions, VSS state."""
     # a panel for every inceptor and pilot signal that moves; the constant ones
     # (e.g. the pitch trim an ILS pilot never touches) are named in the title
@@ -364,14 +428,41 @@ def figure_controls(th: TimeHistory) -> str | None:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=n.split("/", 1)[1])
         axes[i].set_ylabel("VSS", fontsize=8)
         axes[i].legend(loc="upper right", fontsize=6, ncol=3)
-    for ax in axes:
-        _decorate(ax, th)
+    _decorate(axes, th)
     if still:
         h_in = fig.get_figheight()
         fig.subplots_adjust(top=1.0 - 1.05 / h_in)  # room for two lines under the title
         fig.text(0.5, 1.0 - 0.56 / h_in, "not drawn: " + ", ".join(still),
                  ha="center", va="top", fontsize=7, wrap=True)
     return _finish(fig, axes, "Control activity")
+
+
+# The report embeds these; the draw_* functions above give the figures themselves.
+
+
+def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str | None:
+    """:func:`draw_pitch_following` as base64 PNG (None without the signals)."""
+    return _png_or_none(draw_pitch_following(th, bar_deg))
+
+
+def figure_fig11(th: TimeHistory) -> str | None:
+    """:func:`draw_fig11` as base64 PNG (None without the signals)."""
+    return _png_or_none(draw_fig11(th))
+
+
+def figure_lateral(th: TimeHistory) -> str | None:
+    """:func:`draw_lateral` as base64 PNG (None without the signals)."""
+    return _png_or_none(draw_lateral(th))
+
+
+def figure_ils(th: TimeHistory) -> str | None:
+    """:func:`draw_ils` as base64 PNG (None without the signals)."""
+    return _png_or_none(draw_ils(th))
+
+
+def figure_controls(th: TimeHistory) -> str | None:
+    """:func:`draw_controls` as base64 PNG (None without the signals)."""
+    return _png_or_none(draw_controls(th))
 
 
 # ---------------------------------------------------------------- HTML
@@ -519,6 +610,30 @@ img{max-width:100%;border:1px solid #ddd;margin:.4em 0} .caption{font-size:.85em
 """
 
 
+def _figures(th: TimeHistory, bar_deg: float | None) -> tuple[tuple[str, str | None, str], ...]:
+    """(section name, base64 PNG or None, caption) of every figure, in report order."""
+    return (
+        (
+            "Pitch following",
+            figure_pitch_following(th, bar_deg),
+            "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
+        ),
+        (
+            "Responses not followed (Fig. 11)",
+            figure_fig11(th),
+            "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
+            "lift-curve slope (seed 001 Sec. 2).",
+        ),
+        ("Lateral-directional responses", figure_lateral(th), "Model vs host, surfaces beneath."),
+        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot."),
+        (
+            "Control activity",
+            figure_controls(th),
+            "Pilot inceptors, surface command and position, VSS.",
+        ),
+    )
+
+
 def build_report(
     th: TimeHistory,
     out_dir: str | Path,
@@ -594,26 +709,8 @@ def build_report(
     bar = None
     if case:
         bar = tol["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
-    figures = (
-        (
-            "Pitch following",
-            figure_pitch_following(th, bar),
-            "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
-        ),
-        (
-            "Responses not followed (Fig. 11)",
-            figure_fig11(th),
-            "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
-            "lift-curve slope (seed 001 Sec. 2).",
-        ),
-        ("Lateral-directional responses", figure_lateral(th), "Model vs host, surfaces beneath."),
-        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot."),
-        (
-            "Control activity",
-            figure_controls(th),
-            "Pilot inceptors, surface command and position, VSS.",
-        ),
-    )
+    with _collector_held():
+        figures = _figures(th, bar)
     for name, png, caption in figures:
         if png is None:
             continue
