@@ -21,8 +21,10 @@ scenario (scenarios/ils_standard.toml, its turbulence and wind on):
   rates (a full read and command each frame, the inner loop's five reads and
   three writes each step) and no law: the ceiling of any loop written in
   Python over JSBSim's bindings, and from it the time a frame has left for
-  the pilot, task, analog computer, VSS laws and log at the 0.5 bar;
-- (b) the approach wall counts everything one run costs: setup (trim,
+  the pilot, task, analog computer, VSS laws and log at the 0.5 bar; the
+  bare and emulated rates are taken back to back three times and the median
+  pair is reported (this machine's speed drifts within minutes);
+- (b) the approach wall counts everything one run costs in a warm worker: setup (trim,
   linearization, gain design), loop, history.npz, recording and report;
 - (c) campaign walls include the local Dask cluster's start and its workers'
   imports (about 2 s), stated beside the total; the ratio is also given from
@@ -114,13 +116,23 @@ def bare_step_rate(aircraft: str, duration_s: float, scenario: object = None
 
 
 def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
-    """One approach: setup, loop and outputs timed apart (one run, after a warm-up run)."""
+    """One approach: setup, loop and outputs timed apart (one run, after a warm-up run).
+
+    The warm-up writes its outputs too, so the outputs' times are those of a
+    warm campaign worker, without the first-use imports (about 0.5 s).
+    """
     from vsim.outputs import write_outputs
     from vsim.runner import prepare, run
     from vsim.scenario import load_scenario
 
     scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
-    run(load_scenario(ILS, aircraft=aircraft, duration_s=20.0))  # warm-up: imports, caches
+    # warm-up: imports and caches, outputs included, as a campaign worker is warm
+    warm = run(load_scenario(ILS, aircraft=aircraft, duration_s=20.0))
+    scratch = Path(tempfile.mkdtemp(prefix="vsim-bench-warm-"))
+    try:
+        write_outputs(warm, scratch, recording=True, report=True)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
     t0 = time.perf_counter()
     st = prepare(scenario)
     t_prep = time.perf_counter() - t0
@@ -167,19 +179,24 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
 
 
 def forced_emulation(aircraft: str) -> dict[str, float]:
-    """Host steps per second of the forced-response run's loop, and of its host bare."""
+    """Host steps per second of the forced-response run's loop and of its host bare.
+
+    Three back-to-back pairs (run, then the bare host); the median pair by ratio.
+    """
     from vsim.runner import prepare, run
 
     sc = _forced_scenario(aircraft)
     run(sc)  # warm-up
-    best = float("inf")
+    pairs = []
     for _ in range(3):
         st = prepare(sc)
         th = run(sc, setup=st)
-        best = min(best, float(th.meta["wall_s"]))
-    steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
-    bare = bare_step_rate(aircraft, float(th.t_s[-1]), sc)["step"]
-    return {"step_rate": steps / best, "bare": bare}
+        steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
+        rate = steps / float(th.meta["wall_s"])
+        bare = bare_step_rate(aircraft, float(th.t_s[-1]), sc)["step"]
+        pairs.append((rate / bare, rate, bare))
+    _, rate, bare = sorted(pairs)[1]
+    return {"step_rate": rate, "bare": bare}
 
 
 def campaign_throughput(
@@ -225,8 +242,16 @@ def main() -> None:
                         help="simulated seconds of bare host stepping per timing")
     args = parser.parse_args()
 
-    bare = bare_step_rate(args.aircraft, args.bare_duration)
-    emu = emulation(args.aircraft, args.duration)
+    # the machine's speed drifts by tens of percent within minutes: bare and emulated
+    # rates are measured back to back, three times, and the median pair is kept
+    pairs = []
+    for _ in range(3):
+        b = bare_step_rate(args.aircraft, args.bare_duration)
+        e_ = emulation(args.aircraft, args.duration)
+        pairs.append((e_["step_rate"] / b["step"], b, e_))
+    pairs.sort(key=lambda x: x[0])
+    ratios = [x[0] for x in pairs]
+    _, bare, emu = pairs[1]
     forced = forced_emulation(args.aircraft)
     one = campaign_throughput(args.aircraft, args.runs, args.duration, 1)
     two = campaign_throughput(args.aircraft, args.runs, args.duration, 2)
@@ -239,7 +264,11 @@ def main() -> None:
         ("(a) bare JSBSim step rate (step only)", f"{bare['step']:,.0f} steps/s"),
         ("(a) host step + read + command", f"{bare['io']:,.0f} steps/s"),
         ("(a) emulation step rate (ILS, full loop)", f"{emu['step_rate']:,.0f} steps/s"),
-        ("(a) ratio emulation / bare step", f"{emu['step_rate'] / bare['step']:.2f}  (bar >= 0.5)"),
+        (
+            "(a) ratio emulation / bare step",
+            f"{ratios[1]:.2f}  (bar >= 0.5; median of 3 back-to-back pairs: "
+            f"{', '.join(f'{r:.2f}' for r in ratios)})",
+        ),
         (
             "(a) the loop's host traffic alone (no laws)",
             f"{bare['floor']:,.0f} steps/s = {bare['floor'] / bare['step']:.2f} of bare "

@@ -43,7 +43,7 @@ ONE_STRIKE = {"distributed.scheduler.allowed-failures": 0}  # no retries of a de
 def cluster():
     """One worker process with two threads, as `dask worker ADDR --nthreads 2` would give."""
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=40) as c:
+                      dashboard_address="127.0.0.1:0", silence_logs=40) as c:
         yield c
 
 
@@ -92,8 +92,8 @@ def test_bad_address_is_refused_before_anything_is_written(tmp_path, capsys, add
 
 
 def test_scheduler_without_workers_is_one_line(tmp_path):
-    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1", dashboard_address=None,
-                      silence_logs=40) as empty:
+    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", silence_logs=40) as empty:
         camp = load_campaign(write_campaign(tmp_path, GOOD))
         with pytest.raises(VsimError, match="has no worker after 1 s"):
             run_campaign(camp, tmp_path / "out", scheduler=empty.scheduler_address,

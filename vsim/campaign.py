@@ -522,7 +522,9 @@ def run_campaign(
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",  # scheduler and workers on loopback only
-                dashboard_address=None,
+                # the scheduler's HTTP server (health, metrics) always starts; on a
+                # free loopback port two campaigns on one machine do not collide
+                dashboard_address="127.0.0.1:0",
                 silence_logs=40,
             )
             client = Client(cluster)
