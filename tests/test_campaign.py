@@ -182,3 +182,30 @@ def test_workers_restarted_between_batches(tmp_path):
     # without restarts one worker runs them all
     again = run_campaign(camp, tmp_path / "again", workers=1, run_fn=pid_run, restart_every=None)
     assert len({o.metrics["pid"] for o in again}) == 1
+
+
+def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
+    from vsim.cli import main
+
+    camp_path = write_campaign(tmp_path, GOOD)  # 4 runs of scen.toml
+    out = tmp_path / "out"
+    run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
+    again = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
+    assert all(o.skipped for o in again)
+    # the scenario is edited: its runs no longer stand for it
+    (tmp_path / "scen.toml").write_text("# stand-in scenario, edited\n")
+    assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run"]) == 0
+    listing = capsys.readouterr().out
+    assert listing.count("complete with other inputs: to run again") == 4
+    third = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
+    assert [o.skipped for o in third] == [False] * 4
+    assert all(o.status == "complete" for o in third)
+    fourth = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
+    assert all(o.skipped for o in fourth)
+    # a status that records no inputs (written before they were recorded) is not reused
+    status = out / "D-T__scen__s1" / "status.json"
+    data = json.loads(status.read_text())
+    data.pop("inputs")
+    status.write_text(json.dumps(data))
+    fifth = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
+    assert [o.skipped for o in fifth] == [False, True, True, True]

@@ -3,9 +3,11 @@
 A campaign file (TOML) names the matrix; each run gets its own folder
 ``OUT/<run_id>/`` with its history, recording, report and metrics, and a
 ``status.json`` written last (atomically). Re-running a campaign skips every
-run whose status says complete, so a campaign killed midway finishes with no
-run lost or repeated. A run that raises is recorded with its error and the
-others go on.
+run whose status says complete with the same inputs (:func:`run_inputs`: the
+spec, the scenario file, the vsim version), so a campaign killed midway
+finishes with no run lost or repeated, and a run whose scenario was edited
+since is run again rather than reused. A run that raises is recorded with
+its error and the others go on.
 
 Campaign file::
 
@@ -97,6 +99,7 @@ class RunOutcome:
     peak_rss_mb: float = 0.0
     started_unix_s: float = 0.0  # when the worker began and ended it (time.time())
     finished_unix_s: float = 0.0
+    inputs: str = ""  # run_inputs() of what was run: a complete run is reused only if equal
 
 
 def _fail(path: Path, key: str, message: str) -> ConfigError:
@@ -225,6 +228,32 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
             )
 
 
+def run_inputs(spec: RunSpec) -> str:
+    """A digest of everything a run's numbers depend on that a campaign can change.
+
+    The spec (configurations, seed, overrides), the scenario file's bytes and
+    the vsim version: a run complete with other inputs (an edited scenario, a
+    new version) is run again, not reused.
+    """
+    import hashlib
+
+    from vsim import __version__
+
+    h = hashlib.sha256()
+    fields = {k: v for k, v in asdict(spec).items() if k != "scenario"}
+    h.update(json.dumps([__version__, fields], sort_keys=True).encode())
+    try:
+        h.update(Path(spec.scenario).read_bytes())
+    except OSError:
+        h.update(b"<unreadable>")
+    return h.hexdigest()[:16]
+
+
+def reusable(prior: RunOutcome | None, inputs: str) -> bool:
+    """Whether a run folder's outcome stands: complete, and of these inputs."""
+    return prior is not None and prior.status == "complete" and prior.inputs == inputs
+
+
 def read_status(run_dir: Path) -> RunOutcome | None:
     """The outcome a run folder records, or None if it never finished."""
     try:
@@ -247,19 +276,22 @@ _RUN_LOCK = threading.Lock()
 
 
 def execute_run(
-    spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None = None
+    spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None = None, inputs: str = ""
 ) -> RunOutcome:
     """Run one spec into ``run_dir`` and record its status; never raises.
 
     This is what a Dask worker executes. ``run_fn(spec, run_dir) -> metrics``
     defaults to :func:`run_scenario_spec`. A worker with several threads runs
-    its runs one after the other (:data:`_RUN_LOCK`).
+    its runs one after the other (:data:`_RUN_LOCK`). ``inputs`` (:func:`run_inputs`)
+    is recorded in the status.
     """
     with _RUN_LOCK:
-        return _execute_run(spec, run_dir, run_fn)
+        outcome = _execute_run(spec, run_dir, run_fn, inputs)
+    return outcome
 
 
-def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None) -> RunOutcome:
+def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None,
+                 inputs: str) -> RunOutcome:
     folder = Path(run_dir)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / STATUS_FILE).unlink(missing_ok=True)
@@ -281,6 +313,7 @@ def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None
     outcome.wall_s = time.perf_counter() - t0
     outcome.started_unix_s, outcome.finished_unix_s = started, time.time()
     outcome.peak_rss_mb = _peak_rss_mb()
+    outcome.inputs = inputs
     _write_status(folder, outcome)
     return outcome
 
@@ -500,9 +533,10 @@ def run_campaign(
     )
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
+    inputs = {spec.run_id: run_inputs(spec) for spec in campaign.runs}
     for spec in campaign.runs:
         prior = read_status(out / spec.run_id)
-        if prior is not None and prior.status == "complete":
+        if reusable(prior, inputs[spec.run_id]):
             prior.skipped = True
             outcomes[spec.run_id] = prior
         else:
@@ -544,6 +578,7 @@ def run_campaign(
                         spec,
                         str(out / spec.run_id),
                         run_fn,
+                        inputs[spec.run_id],
                         key=f"vsim-{spec.run_id}",
                         pure=False,
                     )

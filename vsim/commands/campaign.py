@@ -37,7 +37,9 @@ def run(args: argparse.Namespace) -> int:
         default_workers,
         load_campaign,
         read_status,
+        reusable,
         run_campaign,
+        run_inputs,
         text_progress,
     )
     from vsim.errors import VsimError
@@ -48,12 +50,23 @@ def run(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else default_workers()
     if workers < 1:
         raise VsimError(f"--workers must be at least 1 (got {workers})")
-    if args.dry_run:
-        for spec in campaign.runs:
-            prior = read_status(out / spec.run_id)
-            state = prior.status if prior else "to run"
+    stale = 0
+    for spec in campaign.runs:
+        prior = read_status(out / spec.run_id)
+        fresh = reusable(prior, run_inputs(spec))
+        if prior is None:
+            state = "to run"
+        elif prior.status == "complete" and not fresh:
+            state, stale = "complete with other inputs: to run again", stale + 1
+        else:
+            state = prior.status if fresh else f"{prior.status}: to run again"
+        if args.dry_run:
             print(f"{spec.run_id:45s} {state}")
+    if args.dry_run:
         return 0
+    if stale:
+        print(f"vsim campaign: {stale} runs in {out} were complete with other inputs (scenario "
+              "file or vsim version changed): running them again", file=sys.stderr)
     if args.scheduler and args.workers is not None:
         print("vsim campaign: --workers is ignored with --scheduler (the cluster's workers run)",
               file=sys.stderr)
