@@ -209,3 +209,20 @@ def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
     status.write_text(json.dumps(data))
     fifth = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
     assert [o.skipped for o in fifth] == [False, True, True, True]
+
+
+def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):
+    import shutil
+
+    from vsim.paths import models_dir
+
+    models = tmp_path / "models"
+    shutil.copytree(models_dir(), models)
+    monkeypatch.setenv("VSIM_MODELS", str(models))
+    camp = load_campaign(write_campaign(tmp_path, GOOD))
+    out = tmp_path / "out"
+    run_campaign(camp, out, workers=1, run_fn=fake_run)
+    assert all(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+    gains = sorted(models.rglob("*.toml"))[0]  # e.g. a recalibrated gain cache
+    gains.write_text(gains.read_text() + "\n# recalibrated\n")
+    assert not any(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))

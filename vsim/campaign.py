@@ -228,12 +228,26 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
             )
 
 
-def run_inputs(spec: RunSpec) -> str:
+def models_digest() -> str:
+    """Digest of every file of the models folder (aircraft, C-5A tables, cached gains)."""
+    import hashlib
+
+    from vsim.paths import models_dir
+
+    h = hashlib.sha256()
+    root = models_dir()
+    for f in sorted(p for p in root.rglob("*") if p.is_file()):
+        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def run_inputs(spec: RunSpec, models: str | None = None) -> str:
     """A digest of everything a run's numbers depend on that a campaign can change.
 
-    The spec (configurations, seed, overrides), the scenario file's bytes and
-    the vsim version: a run complete with other inputs (an edited scenario, a
-    new version) is run again, not reused.
+    The spec (configurations, seed, overrides), the scenario file's bytes, the
+    models folder's files and the vsim version: a run complete with other
+    inputs (an edited scenario, recalibrated gains, a new version) is run
+    again, not reused. ``models`` is :func:`models_digest`, if already known.
     """
     import hashlib
 
@@ -241,7 +255,8 @@ def run_inputs(spec: RunSpec) -> str:
 
     h = hashlib.sha256()
     fields = {k: v for k, v in asdict(spec).items() if k != "scenario"}
-    h.update(json.dumps([__version__, fields], sort_keys=True).encode())
+    h.update(json.dumps([__version__, models or models_digest(), fields],
+                        sort_keys=True).encode())
     try:
         h.update(Path(spec.scenario).read_bytes())
     except OSError:
@@ -533,7 +548,8 @@ def run_campaign(
     )
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
-    inputs = {spec.run_id: run_inputs(spec) for spec in campaign.runs}
+    models = models_digest()
+    inputs = {spec.run_id: run_inputs(spec, models) for spec in campaign.runs}
     for spec in campaign.runs:
         prior = read_status(out / spec.run_id)
         if reusable(prior, inputs[spec.run_id]):

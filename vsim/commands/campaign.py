@@ -36,6 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from vsim.campaign import (
         default_workers,
         load_campaign,
+        models_digest,
         read_status,
         reusable,
         run_campaign,
@@ -51,9 +52,10 @@ def run(args: argparse.Namespace) -> int:
     if workers < 1:
         raise VsimError(f"--workers must be at least 1 (got {workers})")
     stale = 0
+    models = models_digest()
     for spec in campaign.runs:
         prior = read_status(out / spec.run_id)
-        fresh = reusable(prior, run_inputs(spec))
+        fresh = reusable(prior, run_inputs(spec, models))
         if prior is None:
             state = "to run"
         elif prior.status == "complete" and not fresh:
@@ -66,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if stale:
         print(f"vsim campaign: {stale} runs in {out} were complete with other inputs (scenario "
-              "file or vsim version changed): running them again", file=sys.stderr)
+              "file, models or vsim version changed): running them again", file=sys.stderr)
     if args.scheduler and args.workers is not None:
         print("vsim campaign: --workers is ignored with --scheduler (the cluster's workers run)",
               file=sys.stderr)
