@@ -68,6 +68,11 @@ def test_matrix_expands_to_product(tmp_path):
             r"scenario file 'nope.toml' not found",
         ),
         ("[campaign]\nname='x'\nseeds=1\n", r"\[matrix\] needs at least one"),
+        (
+            "[campaign]\nname='x'\nseeds=1\noutputs=['report','video']\n[[matrix]]\nlong=['F']\n"
+            "lat=['T']\nscenarios=['scen.toml']\n",
+            r"\[campaign.outputs\] must be a list of recording, report",
+        ),
         ("[campaign\nname='x'", r"not valid TOML"),
         (
             "[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['F']\nlat=['T']\nscenarios=['scen.toml']\nwind=3\n",

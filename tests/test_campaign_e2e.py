@@ -115,3 +115,21 @@ def test_same_seeds_give_the_same_metrics_on_another_worker_count(first_run):
     # and the seed matters: two seeds of one configuration differ
     by_id = {o.run_id: o.metrics for o in again}
     assert by_id["D-T__ils_standard__s1"] != by_id["D-T__ils_standard__s2"]
+
+
+def test_a_lean_campaign_writes_history_and_metrics_only(tmp_path):
+    """``outputs = []``: no recording, no report; the metrics the summary needs are there."""
+    text = _campaign(tmp_path).read_text().replace(
+        f"duration_s = {DURATION_S}", "duration_s = 20.0\noutputs = []")
+    lean = tmp_path / "lean.toml"
+    lean.write_text(text)
+    camp = load_campaign(lean)
+    spec = next(s for s in camp.runs if s.long == "F" and "standard" in s.scenario)
+    assert (spec.recording, spec.report) == (False, False)
+    from vsim.campaign import execute_run
+
+    outcome = execute_run(spec, str(tmp_path / "run"))
+    assert outcome.status == "complete", outcome.error
+    files = sorted(p.name for p in (tmp_path / "run").iterdir())
+    assert files == ["history.npz", "metrics.json", "status.json"], files
+    assert math.isfinite(outcome.metrics["theta_error_rms_deg"])  # the model-following error

@@ -94,3 +94,15 @@ def test_html_tables_show_the_approach_metrics_with_their_rank_correlation(tmp_p
     plan = figure_plan(summary_tables(runs))  # path, then workload; no wheel metric here
     assert plan == [("longitudinal", "gs_dev_rms_dots"), ("longitudinal", "stick_force_rms_lb"),
                     ("lateral", "loc_dev_rms_dots"), ("lateral", None)]
+
+
+def test_runs_are_listed_with_their_reports_linked_where_written(tmp_path):
+    runs = programme() + [outcome("D", "T", 3, 0.0, status="failed")]
+    (tmp_path / "D-T__ils__s1").mkdir()
+    (tmp_path / "D-T__ils__s1" / "report.html").write_text("<html></html>")
+    page = write_summary(runs, tmp_path)["html"].read_text()
+    listing = page.split("<h2>Runs</h2>")[1]
+    assert listing.count("<tr") == len(runs) + 1  # a row a run, and the header
+    assert "<a href='D-T__ils__s1/report.html'>D-T__ils__s1</a>" in listing
+    assert "href='D-T__ils__s2/report.html'" not in listing  # no report written there
+    assert "<tr class='bad'><td style='text-align:left'>D-T__ils__s3</td><td>failed" in listing

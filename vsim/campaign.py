@@ -16,6 +16,7 @@ Campaign file::
     seeds = 3                 # or an explicit list, e.g. [11, 12, 13]
     aircraft = "B26"          # optional: host for every run
     duration_s = 60.0         # optional: shorten every run
+    outputs = ["report"]      # optional: of recording, report (default both)
 
     [[matrix]]                # each block is a full product
     long = ["D", "F"]
@@ -42,7 +43,9 @@ from typing import Any
 from vsim.errors import ConfigError, VsimError
 
 STATUS_FILE = "status.json"
-_CAMPAIGN_KEYS = {"name", "seeds", "aircraft", "duration_s", "out"}
+_CAMPAIGN_KEYS = {"name", "seeds", "aircraft", "duration_s", "out", "outputs"}
+#: What a run may write beside history.npz and metrics.json (``[campaign] outputs``).
+OUTPUTS = ("recording", "report")
 _MATRIX_KEYS = {"long", "lat", "scenarios"}
 
 
@@ -64,6 +67,9 @@ class RunSpec:
         Host override.
     duration_s : float or None
         Duration override, s.
+    recording, report : bool
+        Whether the run writes its Rerun recording and its HTML report (the
+        history and metrics are always written).
     """
 
     run_id: str
@@ -73,6 +79,8 @@ class RunSpec:
     seed: int
     aircraft: str | None = None
     duration_s: float | None = None
+    recording: bool = True
+    report: bool = True
 
 
 @dataclass
@@ -147,6 +155,11 @@ def load_campaign(path: str | Path) -> Campaign:
     ):
         raise _fail(path, "campaign.duration_s", "must be a positive number of seconds")
     out = head.get("out")
+    outputs = head.get("outputs", list(OUTPUTS))
+    if not isinstance(outputs, list) or not all(o in OUTPUTS for o in outputs):
+        raise _fail(path, "campaign.outputs",
+                    f"must be a list of {', '.join(OUTPUTS)} (or [] for history and metrics only)")
+    keep = {o: o in outputs for o in OUTPUTS}
     matrix = data.get("matrix")
     if not isinstance(matrix, list) or not matrix:
         raise _fail(path, "matrix", "needs at least one [[matrix]] block with long, lat, scenarios")
@@ -181,7 +194,8 @@ def load_campaign(path: str | Path) -> Campaign:
                         if run_id in seen:
                             continue
                         seen.add(run_id)
-                        runs.append(RunSpec(run_id, str(spath), lo, la, seed, aircraft, duration))
+                        runs.append(RunSpec(run_id, str(spath), lo, la, seed, aircraft, duration,
+                                            **keep))
     _check_letters(path, runs)
     return Campaign(name, path, runs, (path.parent / out).resolve() if out else None)
 
@@ -473,7 +487,8 @@ def run_scenario_spec(spec: RunSpec, run_dir: Path) -> dict:
     """Run a campaign spec through the ordinary ``vsim run`` path."""
     from vsim.runner import run_scenario_to_dir
 
-    overrides: dict[str, Any] = {"long": spec.long, "lat": spec.lat, "seed": spec.seed}
+    overrides: dict[str, Any] = {"long": spec.long, "lat": spec.lat, "seed": spec.seed,
+                                 "recording": spec.recording, "report": spec.report}
     if spec.aircraft:
         overrides["aircraft"] = spec.aircraft
     if spec.duration_s:

@@ -864,7 +864,8 @@ def run_scenario_to_dir(
     out_dir : path
         Run folder (created).
     overrides : mapping, optional
-        ``aircraft``, ``long``, ``lat``, ``seed``, ``duration_s``, ``frame_hz``; None
+        ``aircraft``, ``long``, ``lat``, ``seed``, ``duration_s``, ``frame_hz``, and
+        ``recording``, ``report`` (bool: replace the scenario's ``[outputs]``); None
         values ignored.
 
     Returns
@@ -872,17 +873,22 @@ def run_scenario_to_dir(
     dict
         Flat metrics, including ``complete``.
     """
+    from dataclasses import replace
+
     from vsim.outputs import write_outputs
     from vsim.scenario import load_scenario
 
     ov = {k: v for k, v in (overrides or {}).items() if v is not None}
+    outputs = {k: bool(ov.pop(k)) for k in ("recording", "report") if k in ov}
     unknown = set(ov) - {"aircraft", "long", "lat", "seed", "duration_s", "frame_hz"}
     if unknown:
         raise VsimError(
             f"run overrides: unknown {sorted(unknown)[0]!r}; allowed aircraft, long, lat, seed, "
-            "duration_s, frame_hz"
+            "duration_s, frame_hz, recording, report"
         )
     scenario = load_scenario(path, **ov)
+    if outputs:
+        scenario = replace(scenario, **outputs)
     th = run(scenario)
     out = Path(out_dir)
     th.save(out)

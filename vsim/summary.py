@@ -223,7 +223,7 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
     json_path.write_text(json.dumps({"spearman_vs_rating_mean": rhos, "tables": tables},
                                     indent=2, default=str))
     html_path = out / "summary.html"
-    html_path.write_text(_html(outcomes, tables, rhos))
+    html_path.write_text(_html(outcomes, tables, rhos, out))
     return {"csv": csv_path, "html": html_path, "json": json_path}
 
 
@@ -289,8 +289,33 @@ def _cell(v: Any) -> str:
     return html.escape("" if v is None else str(v))
 
 
+#: Columns of the list of runs in summary.html (the rest: each run's metrics.json).
+RUN_COLUMNS = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+               "theta_error_rms_deg", "touchdown_sink_fps", "phase_reached")
+
+
+def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
+    """Every run, a row: its folder's report linked, its status, a few metrics."""
+    cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
+    parts = ["<h2>Runs</h2><p class='note'>Each run's report is linked where it was written "
+             "(campaign <code>outputs</code>); its folder holds the history, metrics and "
+             "recording.</p>",
+             "<table><tr><th>run</th><th>status</th>"
+             + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "<th>wall, s</th></tr>"]
+    for o in outcomes:
+        name = html.escape(o.run_id)
+        if (out / o.run_id / "report.html").is_file():
+            name = f"<a href='{html.escape(o.run_id)}/report.html'>{name}</a>"
+        klass = "" if o.status == "complete" else " class='bad'"
+        parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{o.status}</td>"
+                     + "".join(f"<td>{_cell(o.metrics.get(c))}</td>" for c in cols)
+                     + f"<td>{o.wall_s:.1f}</td></tr>")
+    parts.append("</table>")
+    return parts
+
+
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
-          all_rhos: dict[str, dict[str, float | None]]) -> str:
+          all_rhos: dict[str, dict[str, float | None]], out: Path) -> str:
     png = _figure(tables)
     note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
                             "R (mean rating), R_N (range), S_R (standard deviation), n.",
@@ -347,5 +372,6 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 f"<td>{html.escape(str(o.error or ''))}</td></tr>"
             )
         parts.append("</table>")
+    parts += _runs_html(outcomes, out)
     parts.append("</body></html>")
     return "\n".join(parts)
