@@ -283,6 +283,11 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete"
          "lateral": ("config", *TABLE_III_COLUMNS, "long", "runs", "complete", "failed")}
 
 
+def _head(name: str) -> str:
+    """A column name that may break after its underscores."""
+    return html.escape(name).replace("_", "_<wbr>")
+
+
 def _cell(v: Any) -> str:
     if isinstance(v, float):
         return f"{v:.3g}"
@@ -301,7 +306,7 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
              "(campaign <code>outputs</code>); its folder holds the history, metrics and "
              "recording.</p>",
              "<table><tr><th>run</th><th>status</th>"
-             + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "<th>wall, s</th></tr>"]
+             + "".join(f"<th>{_head(c)}</th>" for c in cols) + "<th>wall, s</th></tr>"]
     for o in outcomes:
         name = html.escape(o.run_id)
         if (out / o.run_id / "report.html").is_file():
@@ -323,8 +328,10 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
-        "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+        "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:90%}"
         "td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}"
+        # metric names are long: headers break at their underscores, run names stay whole
+        "th{max-width:6em;font-size:85%}td:first-child{white-space:nowrap}"
         ".bad{color:#b00}.rho td,.rho th{background:#f4f4ff}.note{font-size:90%;color:#444}"
         "</style></head><body>",
         "<h1>Campaign summary</h1>",
@@ -341,7 +348,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
         metrics = [m for m in CORRELATED if any(m in r for r in rows)]
         cols = head + metrics
-        parts.append("<table><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>")
+        parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
         for r in rows:
             parts.append("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>")
         # the rank correlation under each metric: which of them tracks the pilots' ratings
