@@ -84,7 +84,7 @@ def test_html_tables_show_the_approach_metrics_with_their_rank_correlation(tmp_p
                          stick_force_rms_lb=12.5 * o.metrics["gs_dev_rms_dots"])
     paths = write_summary(runs, tmp_path)
     page = paths["html"].read_text()
-    lat_table = page.split("Table III layout")[1].split("</table>")[0]
+    lat_table = page.split("Table III layout")[1].split("</table>")[0].replace("<wbr>", "")
     assert "<th>loc_dev_rms_dots</th>" in lat_table and "<th>tau_r_s</th>" in lat_table
     assert "alpha_error_max_deg" not in page  # in the CSV only
     assert "alpha_error_max_deg" in paths["csv"].read_text()
