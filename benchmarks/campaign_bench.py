@@ -5,7 +5,7 @@
 (c) campaign throughput with 1 and 2 workers, and the scaling efficiency;
 (d) peak memory per worker.
 
-    python benchmarks/campaign_bench.py [--aircraft B26] [--runs 8] [--duration 420]
+    python benchmarks/campaign_bench.py [--aircraft B26] [--runs 16] [--duration 420]
 
 Prints a table; numbers depend on the machine, so they are reported, never
 asserted. Every number is for the same host (``--aircraft``) flying the same
@@ -236,7 +236,7 @@ def campaign_throughput(
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--aircraft", default="B26")
-    parser.add_argument("--runs", type=int, default=8, help="approaches per campaign timing")
+    parser.add_argument("--runs", type=int, default=16, help="approaches per campaign timing")
     parser.add_argument("--duration", type=float, default=420.0, help="approach length, s")
     parser.add_argument("--bare-duration", type=float, default=120.0,
                         help="simulated seconds of bare host stepping per timing")
