@@ -46,6 +46,10 @@ def test_flare_pass_through_the_runner_on_the_linear_host():
     # configuration F's linear feel, seed 001 Table II: 100 lb/g over 8 in/g = 12.5 lb/in
     assert m["stick_rms_in"] > 0.01
     assert m["stick_force_rms_lb"] == pytest.approx(12.5 * m["stick_rms_in"], rel=1e-9)
+    # held to the standard bar; an offset pass (seed 001 Sec. 4's S-turn) is not
+    assert m["standard_pass"] is True
+    th.meta["pilot"]["task"]["lateral_offset_ft"] = 250.0
+    assert approach_metrics(th)["standard_pass"] is False
     # the logged world frame and the stored ILS agree: the run starts 2 NM out on course
     from vsim.ils import IlsGeometry, read_ils
 

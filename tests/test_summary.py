@@ -106,3 +106,31 @@ def test_runs_are_listed_with_their_reports_linked_where_written(tmp_path):
     assert "<a href='D-T__ils__s1/report.html'>D-T__ils__s1</a>" in listing
     assert "href='D-T__ils__s2/report.html'" not in listing  # no report written there
     assert "<tr class='bad'><td style='text-align:left'>D-T__ils__s3</td><td>failed" in listing
+
+
+def test_within_ils_bar_is_the_share_of_runs_that_met_it(tmp_path):
+    runs = programme()
+    for o in runs:  # flat metrics as metrics.json has them: no events, the phase reached
+        o.metrics.update(gs_dev_max_dots=0.5, loc_dev_max_dots=0.4,
+                         disengaged_before_flare=False, phase_reached="touchdown")
+    d2 = next(o for o in runs if o.run_id == "D-T__ils__s2")
+    d2.metrics["gs_dev_max_dots"] = 1.4
+    p1 = next(o for o in runs if o.run_id == "D-P__ils__s1")
+    p1.metrics["phase_reached"] = "visual"  # stopped before the flare
+    d = summary_tables(runs)["longitudinal"][0]
+    assert d["config"] == "D" and d["within_ils_bar"] == pytest.approx(2 / 4)
+    listing = write_summary(runs, tmp_path)["html"].read_text().split("<h2>Runs</h2>")[1]
+    assert "D-T__ils__s2</td><td>complete</td><td style='text-align:left'>" \
+           "gs_dev_max_dots = 1.40 &gt; 1.0</td>" in listing
+    assert "D-P__ils__s1</td><td>complete</td><td style='text-align:left'>no flare reached" \
+           in listing
+    assert "D-T__ils__s1</td><td>complete</td><td style='text-align:left'>met</td>" in listing
+
+
+def test_passes_off_the_beam_on_purpose_are_not_held_to_the_bar():
+    runs = programme()
+    for o in runs:
+        o.metrics.update(gs_dev_max_dots=0.5, loc_dev_max_dots=3.0, standard_pass=False,
+                         disengaged_before_flare=False, phase_reached="touchdown")
+    d = summary_tables(runs)["longitudinal"][0]
+    assert "within_ils_bar" not in d

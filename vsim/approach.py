@@ -620,7 +620,8 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
         pilot's inputs only: runner histories); ``lineup_error_ft`` at the flare; touchdown
         ``touchdown_sink_fps``, ``touchdown_x_ft`` (past the threshold),
         ``touchdown_y_ft``; ``wing_pickup_s``; ``disengaged_before_flare``;
-        ``phase_reached`` and ``events`` (kind -> first time, s).
+        ``phase_reached``; ``standard_pass`` (no intentional offset or wing-down:
+        :func:`ils_bar` applies) and ``events`` (kind -> first time, s).
     """
     out: dict[str, Any] = {}
     t = th.t_s
@@ -688,6 +689,13 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     out["disengaged_before_flare"] = bool(dis and min(dis) < t_flare - 1e-9)
     if "ils/phase" in th:
         out["phase_reached"] = PHASE_NAMES.get(int(np.nanmax(th["ils/phase"])), "unknown")
+    task = (th.meta.get("pilot") or {}).get("task") if isinstance(th.meta.get("pilot"), dict) \
+        else None
+    if isinstance(task, dict):
+        # the offset and wing-down passes leave the localizer on purpose: ils_bar is the
+        # standard approach's bar only
+        out["standard_pass"] = (not task.get("lateral_offset_ft")
+                                and task.get("wing_down_height_ft") is None)
     first: dict[str, float] = {}
     for e in th.events:
         first.setdefault(e.kind, e.t_s)
@@ -699,16 +707,20 @@ def ils_bar(metrics: Mapping[str, Any], dots: float = 1.0) -> list[str]:
     """Failures of the standard-approach bar (empty list: passed).
 
     The bar: glide slope and localizer within +/-``dots`` from the outer
-    marker to 200 ft, no VSS disengage before the flare, the flare reached.
+    marker to 200 ft, no VSS disengage before the flare, the flare reached
+    (a ``flare`` event, or, in metrics.json where the events are left out, a
+    ``phase_reached`` at or past the flare).
     """
     bad = []
     for axis in ("gs", "loc"):
         v = metrics.get(f"{axis}_dev_max_dots", math.nan)
-        if not (v <= dots):
-            bad.append(f"{axis}_dev_max_dots = {v:.2f} > {dots}")
+        if not (v is not None and v <= dots):
+            shown = "none" if v is None or not math.isfinite(v) else f"{v:.2f}"
+            bad.append(f"{axis}_dev_max_dots = {shown} > {dots}")
     if metrics.get("disengaged_before_flare", True):
         bad.append("VSS disengaged before the flare")
-    if "flare" not in metrics.get("events", {}):
+    phase = PHASES.get(str(metrics.get("phase_reached")), -1)
+    if "flare" not in metrics.get("events", {}) and phase < PHASES["flare"]:
         bad.append("no flare reached")
     return bad
 

@@ -45,7 +45,7 @@ def _numeric(metrics: dict[str, Any]) -> dict[str, float]:
 #: Approach metrics whose Spearman rank correlation with the seed's mean rating the
 #: summary reports, per section (those present in the runs).
 CORRELATED = (
-    "gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+    "within_ils_bar", "gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
     "theta_error_rms_deg", "vt_error_rms_kt", "bank_max_deg", "bank_max_visual_deg",
     "stick_rms_in", "stick_rate_rms_in_s", "stick_force_rms_lb", "wheel_rms_deg",
     "wheel_rate_rms_deg_s", "wheel_force_rms_lb",
@@ -60,13 +60,34 @@ TABLE_III_COLUMNS = ("tau_r_s", "pb2u_max", "rating_mean", "rating_range", "rati
                      "n_ratings")
 
 
+def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
+    """A run's failures of the ILS bar (:func:`vsim.approach.ils_bar`).
+
+    None if the run is no ILS approach, or a pass flown off the beam on purpose
+    (``standard_pass`` false: the offset S-turn and wing-down passes).
+    """
+    if "gs_dev_max_dots" not in metrics or metrics.get("standard_pass") is False:
+        return None
+    from vsim.approach import ils_bar
+
+    return ils_bar(metrics)
+
+
 def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
-    """Run counts and the mean of each numeric metric over the complete runs."""
+    """Run counts and the mean of each numeric metric over the complete runs.
+
+    ``within_ils_bar`` is the fraction of the complete standard ILS passes that
+    met the bar (both needles within 1 dot OM to 200 ft, engaged to the flare,
+    flare reached).
+    """
     ok = [r for r in runs if r.status == "complete"]
     values: dict[str, list[float]] = defaultdict(list)
     for r in ok:
         for k, v in _numeric(r.metrics).items():
             values[k].append(v)
+        bar = ils_bar_of(r.metrics)
+        if bar is not None:
+            values["within_ils_bar"].append(float(not bar))
     row: dict[str, Any] = {
         "runs": len(runs),
         "complete": len(ok),
@@ -175,6 +196,8 @@ def rank_correlation(rows: list[dict[str, Any]], metric: str) -> float | None:
     from scipy.stats import spearmanr
 
     x, y = zip(*pairs, strict=True)
+    if len(set(x)) < 2 or len(set(y)) < 2:  # a constant has no rank order (e.g. all met)
+        return None
     rho = spearmanr(x, y).statistic
     return None if not np.isfinite(rho) else float(rho)
 
@@ -297,22 +320,36 @@ def _cell(v: Any) -> str:
 #: Columns of the list of runs in summary.html (the rest: each run's metrics.json).
 RUN_COLUMNS = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
                "theta_error_rms_deg", "touchdown_sink_fps", "phase_reached")
+#: Failures of the ILS bar shown per run, at most (the rest counted).
+_BAR_SHOWN = 2
 
 
 def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     """Every run, a row: its folder's report linked, its status, a few metrics."""
     cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
+    bars = [ils_bar_of(o.metrics) if o.status == "complete" else None for o in outcomes]
+    show_bar = any(b is not None for b in bars)
     parts = ["<h2>Runs</h2><p class='note'>Each run's report is linked where it was written "
              "(campaign <code>outputs</code>); its folder holds the history, metrics and "
-             "recording.</p>",
+             "recording. ILS bar (standard passes; the offset and wing-down passes leave "
+             "the beam on purpose): both needles within 1 dot from the outer marker to "
+             "200 ft, engaged to the flare, flare reached.</p>",
              "<table><tr><th>run</th><th>status</th>"
+             + ("<th>ILS bar</th>" if show_bar else "")
              + "".join(f"<th>{_head(c)}</th>" for c in cols) + "<th>wall, s</th></tr>"]
-    for o in outcomes:
+    for o, bar in zip(outcomes, bars, strict=True):
         name = html.escape(o.run_id)
         if (out / o.run_id / "report.html").is_file():
             name = f"<a href='{html.escape(o.run_id)}/report.html'>{name}</a>"
         klass = "" if o.status == "complete" else " class='bad'"
+        bar_cell = ""
+        if show_bar:
+            text = "" if bar is None else ("met" if not bar else "; ".join(bar[:_BAR_SHOWN])
+                                           + (f" (+{len(bar) - _BAR_SHOWN})"
+                                              if len(bar) > _BAR_SHOWN else ""))
+            bar_cell = f"<td style='text-align:left'>{html.escape(text)}</td>"
         parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{o.status}</td>"
+                     + bar_cell
                      + "".join(f"<td>{_cell(o.metrics.get(c))}</td>" for c in cols)
                      + f"<td>{o.wall_s:.1f}</td></tr>")
     parts.append("</table>")
