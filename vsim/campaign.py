@@ -453,8 +453,8 @@ def _connect(address: str, out: Path, scenarios: list[str], timeout_s: float) ->
                 f"--scheduler {address}: the scheduler has no worker after {timeout_s:g} s "
                 f"(start one: dask worker {address} --nthreads 1)"
             ) from None
-        probe = ".campaign-probe"
         token = secrets.token_hex(16)
+        probe = f".campaign-probe-{token[:8]}"  # two campaigns checking at once do not clash
         (out / probe).write_text(token)
         try:
             found = client.run(check_worker, str(out), probe, token, scenarios, __version__,
