@@ -239,20 +239,23 @@ def test_stock_jsbsim_airplanes_trim_through_the_same_interface(aircraft, flaps,
         assert abs(m[-1, INDEX["theta_rad"]] - t.theta_deg * DEG) < 1.0 * DEG
 
 
-def test_read_and_command_are_cheap_against_a_jsbsim_step(b26):
-    """Cached property nodes: read()+command() must cost less than two JSBSim steps."""
-    b26.reset()
-    t = b26.trim_result
-    n = 2000
+def io_to_step_ratio(host: Host, trim, n: int, repeats: int) -> float:
+    """Best ratio of ``n`` read()+command() pairs to ``n`` JSBSim steps (a ratio, not a time)."""
     ratios = []
-    for _ in range(3):
+    for _ in range(repeats):
         t0 = time.perf_counter()
         for _ in range(n):
-            b26.step()
+            host.step()
         t_step = time.perf_counter() - t0
         t0 = time.perf_counter()
         for _ in range(n):
-            b26.read()
-            b26.command(t.elevator_rad, t.aileron_rad, t.rudder_rad, t.throttle)
+            host.read()
+            host.command(trim.elevator_rad, trim.aileron_rad, trim.rudder_rad, trim.throttle)
         ratios.append((time.perf_counter() - t0) / t_step)
-    assert min(ratios) < 2.0
+    return min(ratios)
+
+
+def test_read_and_command_are_cheap_against_a_jsbsim_step(b26):
+    """Cached property nodes: read()+command() must cost less than two JSBSim steps."""
+    b26.reset()
+    assert io_to_step_ratio(b26, b26.trim_result, 2000, 3) < 2.0

@@ -4,10 +4,10 @@ turbulence severity names, public surface limits, and the cost of read()/command
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
+from test_host import io_to_step_ratio
 
 from vsim.approach import SEVERITIES
 from vsim.errors import VsimError
@@ -173,16 +173,4 @@ def test_read_and_command_cost_less_than_a_jsbsim_step(aircraft):
     """Before this change read()+command() was 0.65-0.8 of fdm.run() on the B26 (docs/host.md)."""
     host = Host(aircraft)
     t = host.trim(FlightCondition())
-    n = 3000
-    ratios = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            host.step()
-        t_step = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        for _ in range(n):
-            host.read()
-            host.command(t.elevator_rad, t.aileron_rad, t.rudder_rad, t.throttle)
-        ratios.append((time.perf_counter() - t0) / t_step)
-    assert min(ratios) < 0.5
+    assert io_to_step_ratio(host, t, 3000, 5) < 0.5
