@@ -283,6 +283,40 @@ def reusable(prior: RunOutcome | None, inputs: str) -> bool:
     return prior is not None and prior.status == "complete" and prior.inputs == inputs
 
 
+@dataclass(frozen=True)
+class PlannedRun:
+    """A campaign run as its folder finds it: what it last left, and what it is now."""
+
+    spec: RunSpec
+    prior: RunOutcome | None  # the folder's status, if any
+    inputs: str  # run_inputs() now
+
+    @property
+    def reuse(self) -> bool:
+        return reusable(self.prior, self.inputs)
+
+    @property
+    def stale(self) -> bool:
+        """Complete, but with other inputs: to be run again."""
+        return self.prior is not None and self.prior.status == "complete" and not self.reuse
+
+    @property
+    def state(self) -> str:
+        if self.prior is None:
+            return "to run"
+        if self.stale:
+            return "complete with other inputs: to run again"
+        return self.prior.status if self.reuse else f"{self.prior.status}: to run again"
+
+
+def plan_runs(campaign: Campaign, out_dir: str | Path) -> list[PlannedRun]:
+    """Every run of ``campaign`` with the status its folder under ``out_dir`` holds."""
+    out = Path(out_dir)
+    models = models_digest()
+    return [PlannedRun(s, read_status(out / s.run_id), run_inputs(s, models))
+            for s in campaign.runs]
+
+
 def read_status(run_dir: Path) -> RunOutcome | None:
     """The outcome a run folder records, or None if it never finished."""
     try:
@@ -315,8 +349,7 @@ def execute_run(
     is recorded in the status.
     """
     with _RUN_LOCK:
-        outcome = _execute_run(spec, run_dir, run_fn, inputs)
-    return outcome
+        return _execute_run(spec, run_dir, run_fn, inputs)
 
 
 def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None,
@@ -563,13 +596,13 @@ def run_campaign(
     )
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
-    models = models_digest()
-    inputs = {spec.run_id: run_inputs(spec, models) for spec in campaign.runs}
-    for spec in campaign.runs:
-        prior = read_status(out / spec.run_id)
-        if reusable(prior, inputs[spec.run_id]):
-            prior.skipped = True
-            outcomes[spec.run_id] = prior
+    inputs: dict[str, str] = {}
+    for planned in plan_runs(campaign, out):
+        spec = planned.spec
+        inputs[spec.run_id] = planned.inputs
+        if planned.reuse:
+            planned.prior.skipped = True
+            outcomes[spec.run_id] = planned.prior
         else:
             todo.append(spec)
     total = len(campaign.runs)

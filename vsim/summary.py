@@ -324,6 +324,16 @@ RUN_COLUMNS = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_de
 _BAR_SHOWN = 2
 
 
+def _bar_text(bar: list[str] | None) -> str:
+    """'met', the first failures of the bar (the rest counted), or '' where it does not apply."""
+    if bar is None:
+        return ""
+    if not bar:
+        return "met"
+    more = len(bar) - _BAR_SHOWN
+    return "; ".join(bar[:_BAR_SHOWN]) + (f" (+{more})" if more > 0 else "")
+
+
 def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     """Every run, a row: its folder's report linked, its status, a few metrics."""
     cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
@@ -342,12 +352,8 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
         if (out / o.run_id / "report.html").is_file():
             name = f"<a href='{html.escape(o.run_id)}/report.html'>{name}</a>"
         klass = "" if o.status == "complete" else " class='bad'"
-        bar_cell = ""
-        if show_bar:
-            text = "" if bar is None else ("met" if not bar else "; ".join(bar[:_BAR_SHOWN])
-                                           + (f" (+{len(bar) - _BAR_SHOWN})"
-                                              if len(bar) > _BAR_SHOWN else ""))
-            bar_cell = f"<td style='text-align:left'>{html.escape(text)}</td>"
+        bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar))}</td>" \
+            if show_bar else ""
         parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{o.status}</td>"
                      + bar_cell
                      + "".join(f"<td>{_cell(o.metrics.get(c))}</td>" for c in cols)

@@ -36,11 +36,8 @@ def run(args: argparse.Namespace) -> int:
     from vsim.campaign import (
         default_workers,
         load_campaign,
-        models_digest,
-        read_status,
-        reusable,
+        plan_runs,
         run_campaign,
-        run_inputs,
         text_progress,
     )
     from vsim.errors import VsimError
@@ -51,21 +48,12 @@ def run(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else default_workers()
     if workers < 1:
         raise VsimError(f"--workers must be at least 1 (got {workers})")
-    stale = 0
-    models = models_digest()
-    for spec in campaign.runs:
-        prior = read_status(out / spec.run_id)
-        fresh = reusable(prior, run_inputs(spec, models))
-        if prior is None:
-            state = "to run"
-        elif prior.status == "complete" and not fresh:
-            state, stale = "complete with other inputs: to run again", stale + 1
-        else:
-            state = prior.status if fresh else f"{prior.status}: to run again"
-        if args.dry_run:
-            print(f"{spec.run_id:45s} {state}")
+    plan = plan_runs(campaign, out)
     if args.dry_run:
+        for planned in plan:
+            print(f"{planned.spec.run_id:45s} {planned.state}")
         return 0
+    stale = sum(planned.stale for planned in plan)
     if stale:
         print(f"vsim campaign: {stale} runs in {out} were complete with other inputs (scenario "
               "file, models or vsim version changed): running them again", file=sys.stderr)
