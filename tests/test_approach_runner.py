@@ -94,6 +94,8 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     assert (sc.aircraft, sc.long.config, sc.lat.config) == ("B26", "F", "T")
     th = runner.run(replace(sc, recording=False, report=False))
     assert th.complete, th.failure
+    # flown closed loop by the pilot model: no lateral model beside it (vsim.lateral_reference)
+    assert "model/beta_deg" not in th and "closed loop" in th.meta["lateral_reference"]
     m = approach_metrics(th)
     assert ils_bar(m) == [], ils_bar(m)
     assert m["phase_reached"] in ("flare", "touchdown")

@@ -15,6 +15,7 @@ from vsim.metrics import (
     mismatch,
     verdicts,
 )
+from vsim.scenario import load_scenario
 from vsim.units import KT2FPS
 
 DT_S = 1.0 / 120.0
@@ -184,6 +185,18 @@ def test_input_case_from_meta_or_argument():
     assert input_case(th) == "doublet"
     assert input_case(th, "step") == "step"
     assert input_case(TimeHistory(np.arange(3.0), {}, meta={"input_kind": "sweep"})) is None
+
+
+def test_a_lateral_input_is_not_one_of_cals_pitch_cases():
+    """Seed 001's step/doublet bars are for elevator inputs (Figs. 2-10), not a wheel step."""
+    from vsim.paths import scenarios_dir
+    from vsim.runner import prepare
+
+    for name, case in (("lat_fig15_17_aileron.toml", None), ("lat_fig18_19_rudder.toml", None),
+                       ("long_step_case5.toml", "step"), ("long_doublet_case5.toml", "doublet")):
+        meta = prepare(load_scenario(scenarios_dir() / name, aircraft="linear",
+                                     lat="C5A")).meta
+        assert input_case(TimeHistory(np.arange(3.0), {}, meta=meta)) == case, name
 
 
 def test_bad_tolerances_file_names_file_and_field(tmp_path):

@@ -1444,26 +1444,26 @@ def table_iii_configs() -> list[str]:
     return [n for n in lat_config_names() if n != "C5A" and not lat_config(n).is_lost]
 
 
-def model_response(th: Any, config: str) -> dict[str, np.ndarray]:
-    """The C-5A model's beta, p, r, phi (deg, deg/s) for the law's logged model commands.
+def model_response(th: Any) -> dict[str, np.ndarray]:
+    """The lateral model's beta, p, r, phi perturbations (deg, deg/s) beside the host.
 
-    What CAL's digital computer did for Figures 15-19: the computed
-    response to the inputs read from the flight record.
+    What CAL's digital computer did for Figures 15-19: the computed response
+    to the inputs read from the flight record. The runner forms it after an
+    open-loop run (:mod:`vsim.lateral_reference`, exact at the host step); here
+    it is taken from the history as perturbations from the run start.
     """
-    model = target_model(config)
-    t = np.asarray(th.t_s, float)
-    dt = float(t[1] - t[0])
-    u = np.column_stack([th["vss/delta_a_model_deg"], th["vss/delta_r_model_deg"]]) * DEG2RAD
-    y = _simulate(model.A, model.B, model.C, u, dt)
-    # outputs sampled before each step: shift by one so y[k] responds to u[:k+1]'s hold
-    y = np.vstack([y[1:], y[-1:]])
-    names = ("beta_deg", "p_deg_s", "r_deg_s", "phi_deg")
-    return {n: y[:, i] * RAD2DEG for i, n in enumerate(names)}
+    from vsim.lateral_reference import LATERAL_SIGNALS
+
+    missing = [n for n in LATERAL_SIGNALS if f"model/{n}" not in th]
+    if missing:
+        why = th.meta.get("lateral_reference") or "the run has no lateral model signals"
+        raise VsimError(f"no lateral model response in this history ({why})")
+    return {n: np.asarray(th[f"model/{n}"]) - th[f"host/{n}"][0] for n in LATERAL_SIGNALS}
 
 
 def lateral_run_metrics(th: Any, config: str, t_input_s: float | None = None) -> dict[str, Any]:
     """Host-versus-model mismatch of one lateral run, and its roll-power numbers."""
-    ref = model_response(th, config)
+    ref = model_response(th)
     t = np.asarray(th.t_s, float)
     out: dict[str, Any] = {"config": config}
     for n, y_m in ref.items():
@@ -1514,7 +1514,7 @@ def run_lateral_scenario(
     t_in = float(th.t_s[moving[0]]) if moving.size else None
     metrics = lateral_run_metrics(th, scenario.lat.config, t_in)
     metrics["gains"] = law.gains.as_dict()
-    for n, y in model_response(th, scenario.lat.config).items():
+    for n, y in model_response(th).items():
         th.signals[f"lat_model/{n}"] = y
         th.signals[f"lat_error/{n}"] = y - (np.asarray(th[f"host/{n}"]) - th[f"host/{n}"][0])
     if out_dir is not None:

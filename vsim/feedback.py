@@ -212,6 +212,10 @@ class ResponseFeedback:
     aileron_lag : bool
         Whether CAL's aileron lag circuit is in the wheel path (it was in
         every evaluation and calibration flight).
+    target : TargetModel, optional
+        The lateral model the gains were designed to make the host fly like
+        (:func:`vsim.calibration.target_model`); kept so that an open-loop run
+        can be compared with it afterwards (:mod:`vsim.lateral_reference`).
     """
 
     def __init__(
@@ -228,6 +232,7 @@ class ResponseFeedback:
         sensors: SensorSpec | None = None,
         seed: int = 0,
         aileron_lag: bool = True,
+        target: Any = None,
     ) -> None:
         if measurement_names is None:
             from vsim.flight import MEASUREMENTS
@@ -253,6 +258,7 @@ class ResponseFeedback:
         self.sensor_spec = sensors if sensors is not None else SensorSpec()
         self.seed = int(seed)
         self.use_lag = bool(aileron_lag)
+        self.target = target
         self.signals: dict[str, float] = {}
         self.reset()
 
@@ -277,6 +283,39 @@ class ResponseFeedback:
             -wheel / WHEEL_MAX_DEG * self.model_aileron_max_rad,
             -pedal / PEDAL_MAX_IN * self.model_rudder_max_rad,
         )
+
+    def replay_model_commands(self, wheel_deg: Sequence[float], pedal_in: Sequence[float],
+                              n_steps: int) -> np.ndarray:
+        """The model commands of every host step of a run, from its logged inceptors.
+
+        What :meth:`frame` fed forward, replayed on a lag at rest (the state
+        :meth:`reset` leaves): each frame's wheel and pedal held for
+        ``n_steps`` host steps through the same wheel path.
+
+        Parameters
+        ----------
+        wheel_deg, pedal_in : sequence of float
+            The inceptors of each outer frame (the history's rows).
+        n_steps : int
+            Host steps per frame.
+
+        Returns
+        -------
+        ndarray, shape (len(wheel_deg) * n_steps, 2)
+            Model aileron (after the lag) and rudder, rad, one row per host step.
+        """
+        from vsim.aileron_lag import AileronLag
+
+        lag, dt = AileronLag(full_scale=self.model_aileron_max_rad), self.dt_s
+        out = np.empty((len(wheel_deg) * n_steps, 2))
+        i = 0
+        for wheel, pedal in zip(wheel_deg, pedal_in, strict=True):
+            da_cmd, dr_m = self.model_commands(float(wheel), float(pedal))
+            for _ in range(n_steps):
+                out[i, 0] = lag.step(da_cmd, dt) if self.use_lag else da_cmd
+                out[i, 1] = dr_m
+                i += 1
+        return out
 
     def frame(self, inceptors: Any, n_steps: int) -> None:
         """Start an outer frame: the inceptors held for the next ``n_steps`` host steps.
@@ -457,4 +496,5 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
         sensors=spec,
         seed=scenario.seed,
         aileron_lag=getattr(lat, "aileron_lag", True),
+        target=model,
     )

@@ -41,9 +41,17 @@ FOLLOWED: tuple[tuple[str, str], ...] = (
     ("h_dot", "fps"),
     ("n_z", "g"),
     ("vt", "fps"),
+    # lateral-directional: present after open-loop runs of the response-feedback law
+    # (vsim.lateral_reference), compared as CAL did in Figs. 15-19
+    ("beta", "deg"),
+    ("p", "deg_s"),
+    ("r", "deg_s"),
+    ("phi", "deg"),
 )
 
 ENGAGED_SIGNAL = "vss/engaged"
+#: scripted input channels that move the pitch axis: only they make a run one of CAL's cases
+PITCH_CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "pitch_trim_deg")
 CASES = ("step", "doublet", "general")
 
 
@@ -107,7 +115,7 @@ def _span_metrics(th: TimeHistory, keep: np.ndarray) -> dict[str, float]:
 def following_metrics(
     th: TimeHistory, windows: Mapping[str, tuple[float, float]] | None = None
 ) -> dict[str, float]:
-    """Max and rms model-minus-host mismatch of the followed longitudinal quantities.
+    """Max and rms model-minus-host mismatch of the followed quantities.
 
     Parameters
     ----------
@@ -123,9 +131,11 @@ def following_metrics(
     dict of str to float
         ``theta_error_max_deg``, ``theta_error_rms_deg``, ``q_error_max_deg_s``,
         ``alpha_error_max_deg``, ``gamma_error_max_deg``, ``h_dot_error_max_fps``,
-        ``n_z_error_max_g``, ``vt_error_max_fps`` and the matching ``_rms_`` keys
-        (only for quantities the history has); ``engaged_s`` (engaged time, s),
-        ``engaged_from_s`` and ``engaged_to_s``. NaN where no engaged sample exists.
+        ``n_z_error_max_g``, ``vt_error_max_fps``, the lateral ``beta_error_max_deg``,
+        ``p_error_max_deg_s``, ``r_error_max_deg_s``, ``phi_error_max_deg`` and the
+        matching ``_rms_`` keys (only for quantities the history has);
+        ``engaged_s`` (engaged time, s), ``engaged_from_s`` and ``engaged_to_s``.
+        NaN where no engaged sample exists.
     """
     keep = engaged_mask(th)
     out = _span_metrics(th, keep)
@@ -322,6 +332,10 @@ def all_passed(rows: Iterable[Mapping[str, Any]]) -> bool | None:
 def input_case(th: TimeHistory, case: str | None = None) -> str | None:
     """The test-input case: ``case`` if given, else ``meta["input_kind"]`` if it is a case.
 
+    A run whose scripted inputs (``meta["inputs"]``) move no pitch channel
+    (:data:`PITCH_CHANNELS`), a lateral figure run, is no case: CAL's bars are
+    for elevator inputs.
+
     Parameters
     ----------
     th : TimeHistory
@@ -333,4 +347,9 @@ def input_case(th: TimeHistory, case: str | None = None) -> str | None:
             raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
         return case
     kind = th.meta.get("input_kind")
+    inputs = th.meta.get("inputs")
+    if isinstance(inputs, Mapping) and inputs and not set(inputs) & set(PITCH_CHANNELS):
+        # CAL's step and doublet bars are for elevator inputs (seed 001 Figs. 2-10); a wheel
+        # step or a rudder doublet is not their case
+        return None
     return kind if kind in CASES else None

@@ -624,7 +624,12 @@ def _figures(th: TimeHistory, bar_deg: float | None) -> tuple[tuple[str, str | N
             "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
             "lift-curve slope (seed 001 Sec. 2).",
         ),
-        ("Lateral-directional responses", figure_lateral(th), "Model vs host, surfaces beneath."),
+        (
+            "Lateral-directional responses",
+            figure_lateral(th),
+            "Model (the lateral target computed after the run for the same inputs, as CAL did "
+            "for seed 001 Figs. 15-19) vs host, surfaces beneath.",
+        ),
         ("ILS approach", figure_ils(th), "Dashed: +/-1 dot."),
         (
             "Control activity",
@@ -711,7 +716,13 @@ def build_report(
         bar = tol["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
     with _collector_held():
         figures = _figures(th, bar)
+    feedback = th.meta.get("lat_law") == "feedback"
+    lateral_note = th.meta.get("lateral_reference") if feedback else None
     for name, png, caption in figures:
+        if png is None and name.startswith("Lateral") and lateral_note:
+            # the response-feedback law flew this run: say why its model is not beside it
+            parts.append(f"<h2 id='lateral-directional-responses'>{html.escape(name)}</h2>"
+                         f"<p class='caption'>Model vs host {html.escape(lateral_note)}.</p>")
         if png is None:
             continue
         slug = name.split(" (")[0].lower().replace(" ", "-")

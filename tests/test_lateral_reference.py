@@ -1,0 +1,142 @@
+"""The lateral model beside open-loop runs (vsim/lateral_reference.py).
+
+Seed 001 Sec. 3, on Figures 15-19: CAL computed the model's responses after the
+flights "so that the input determined from the flight record could be used for
+the computed responses". The runner does the same after a run with scripted
+inceptors; these tests hold the replay to what the law fed the host, the model
+to python-control's own discrete simulation, and the comparison to the physics
+(a different Table III target is visibly worse).
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import pytest
+
+from vsim import runner
+from vsim.approach import WindSpec
+from vsim.calibration import target_model
+from vsim.lateral_reference import LATERAL_SIGNALS, reference_signals
+from vsim.outputs import write_outputs
+from vsim.scenario import load_scenario
+from vsim.units import RAD2DEG
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+@pytest.fixture(scope="module")
+def aileron_run():
+    """Seed 001 Figs. 15-17's quarter-wheel step on the B-26, lateral T, 30 Hz frames."""
+    sc = load_scenario(SCENARIOS / "lat_fig15_17_aileron.toml", frame_hz=30.0)
+    st = runner.prepare(replace(sc, recording=False, report=False))
+    return st, runner.run(sc, setup=st)
+
+
+def test_replayed_commands_are_the_ones_the_law_fed(aileron_run):
+    st, th = aileron_run
+    n = st.frame_steps
+    assert n == 4  # 120 Hz host, 30 Hz frames: the lag moves within each frame
+    u = st.lateral.replay_model_commands(th["pilot/wheel_deg"], th["pilot/pedal_in"], n)
+    assert u.shape == (len(th) * n, 2)
+    # the law logs each frame's first step: the replay reproduces it bit for bit
+    assert np.array_equal(u[::n, 0] * RAD2DEG, th["vss/delta_a_model_deg"])
+    assert np.array_equal(u[::n, 1] * RAD2DEG, th["vss/delta_r_model_deg"])
+    # and the lag really moves inside a frame (a frame-rate replay would miss it)
+    assert np.max(np.abs(np.diff(u[:, 0].reshape(-1, n), axis=1))) > 1e-4
+
+
+def test_model_response_is_python_controls_zoh_simulation(aileron_run):
+    st, th = aileron_run
+    n = st.frame_steps
+    u = st.lateral.replay_model_commands(th["pilot/wheel_deg"], th["pilot/pedal_in"], n)
+    from vsim.lateral import c5a_lateral
+
+    sys = c5a_lateral("T")
+    cols = [list(sys.input_labels).index(k) for k in ("delta_a_rad", "delta_r_rad")]
+    sysd = ct.c2d(ct.ss(sys.A, sys.B[:, cols], np.eye(sys.nstates), 0.0), st.dt_s, "zoh")
+    x = ct.forced_response(sysd, U=u.T).states[:, ::n]  # states at the frame starts
+    labels = list(sys.state_labels)
+    for q, state in zip(LATERAL_SIGNALS, ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad"),
+                        strict=True):
+        ref = x[labels.index(state)] * RAD2DEG
+        mine = th[f"model/{q}"] - th[f"host/{q}"][0]
+        assert np.max(np.abs(mine - ref)) < 1e-9 * max(1.0, np.max(np.abs(ref))), q
+        assert np.array_equal(th[f"error/{q}"], th[f"model/{q}"] - th[f"host/{q}"])
+
+
+def test_host_follows_its_target_better_than_another_configuration(aileron_run):
+    """T (tau_R 1.0 s) flown; the comparison must tell it from N (tau_R 0.6 s, Table III)."""
+    st, th = aileron_run
+    assert th.meta["lateral_reference"].startswith("target T")
+    p_peak = np.max(np.abs(th["model/p_deg_s"] - th["model/p_deg_s"][0]))
+    err_t = np.max(np.abs(th["error/p_deg_s"]))
+    # Part 60 Table A2A 2.d.2: roll rate within 2 deg/s; the B-26 does it within a tenth of
+    # the 6 deg/s peak
+    assert p_peak > 5.0 and err_t < 0.15 * p_peak
+    law_n = replace_target(st.lateral, target_model("N"))
+    err_n = np.max(np.abs(reference_signals(th.signals, law_n, st.frame_steps,
+                                            st.dt_s)["error/p_deg_s"]))
+    assert err_n > 3.0 * err_t
+
+
+def replace_target(law, target):
+    """The same law object with another target (the replay does not touch its state)."""
+    import copy
+
+    other = copy.copy(law)
+    other.target = target
+    return other
+
+
+def test_report_and_verdicts_carry_the_lateral_match(aileron_run, tmp_path):
+    _, th = aileron_run
+    flat = write_outputs(th, tmp_path, recording=False, report=True)
+    assert flat["p_error_max_deg_s"] == pytest.approx(np.max(np.abs(th["error/p_deg_s"])))
+    import json
+
+    rows = {r["metric"]: r for r in json.loads((tmp_path / "metrics.json").read_text())
+            ["verdicts"]}
+    # 14 CFR Part 60 Table A2A 2.d.2 (roll rate +/-2 deg/s) and 2.d.4 (bank +/-2 deg in 20 s)
+    assert rows["p_error_max_deg_s"]["bar_part60"] == 2.0
+    assert rows["p_error_max_deg_s"]["passed"] is True
+    assert rows["phi_error_max_deg"]["bar_part60"] == 2.0
+    assert rows["beta_error_max_deg"]["passed"] is None  # no bar: reported only
+    html = (tmp_path / "report.html").read_text()
+    m = re.search(r"alt='Lateral-directional responses' src='data:image/png;base64,([^']+)'",
+                  html)
+    assert m and base64.b64decode(m.group(1)).startswith(b"\x89PNG")
+
+
+def test_closed_loop_and_direct_runs_get_no_lateral_model(tmp_path):
+    """An ILS pass is flown by the pilot model: the report says why no model is shown."""
+    sc = load_scenario(SCENARIOS / "ils_flare.toml", aircraft="linear", duration_s=5.0,
+                       lat="T")
+    sc = replace(sc, lat=replace(sc.lat, law="feedback", gains="design"), recording=False,
+                 wind=WindSpec(speed_kt=10.0, from_deg=20.0))  # the linear host has no gusts
+    th = runner.run(sc)
+    assert "model/beta_deg" not in th and "closed loop" in th.meta["lateral_reference"]
+    write_outputs(th, tmp_path, recording=False, report=True)
+    html = (tmp_path / "report.html").read_text()
+    assert "Model vs host not formed: the pilot model flies the host closed loop" in html
+    direct = runner.run(load_scenario(SCENARIOS / "long_step_case5.toml", aircraft="linear",
+                                      duration_s=2.0))
+    assert "model/p_deg_s" not in direct
+    assert direct.meta["lateral_reference"].startswith("no lateral model")
+
+
+def test_a_law_reused_without_reset_gets_no_comparison():
+    """The replay starts from rest; a law carried over from another run is not compared."""
+    sc = load_scenario(SCENARIOS / "lat_fig15_17_aileron.toml", frame_hz=30.0, duration_s=3.0)
+    st = runner.prepare(sc)
+    first = runner.run(sc, setup=st)  # stops at 3 s, the wheel held since 1 s: lag moving
+    assert "model/beta_deg" in first
+    st.host.reset()
+    th = runner.run(sc, setup=st)  # the same law object, where the first run left it
+    assert "model/beta_deg" not in th
+    assert "did not start the run at rest" in th.meta["lateral_reference"]
