@@ -140,3 +140,14 @@ def test_a_law_reused_without_reset_gets_no_comparison():
     th = runner.run(sc, setup=st)  # the same law object, where the first run left it
     assert "model/beta_deg" not in th
     assert "did not start the run at rest" in th.meta["lateral_reference"]
+
+
+def test_the_legend_names_the_model_airplane():
+    from vsim.history import TimeHistory
+    from vsim.report import _model_style
+
+    th = TimeHistory(np.arange(2.0), {}, meta={"long_model": "ryan92", "lat_model": "ryan92"})
+    assert _model_style(th, "lat_model")["label"] == "model (Ryan 92 computed after the run)"
+    assert _model_style(th, "long_model")["label"] == "model (Ryan 92 computer)"
+    assert _model_style(TimeHistory(np.arange(2.0), {}), "long_model")["label"] == (
+        "model (C-5A computer)")

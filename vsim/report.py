@@ -31,6 +31,8 @@ REPORT_FILE = "report.html"
 PNG_DPI = 100  # 9.5 in wide: 950 pixels, the report's column
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
+#: the legend's name of each model airplane (``meta["long_model"]``, ``meta["lat_model"]``)
+MODEL_NAMES = {"c5a": "C-5A", "ryan92": "Ryan 92"}
 HOST_STYLE = {"color": "#d62728", "lw": 1.1, "ls": "--", "label": "host (airplane)"}
 ERROR_STYLE = {"color": "#2ca02c", "lw": 1.1}
 
@@ -226,6 +228,13 @@ def _finish(fig: Any, axes: Any, title: str) -> Any:
     return fig
 
 
+def _model_style(th: TimeHistory, axis: str) -> dict[str, Any]:
+    """:data:`MODEL_STYLE` labelled with the run's model airplane on that axis."""
+    name = MODEL_NAMES.get(str(th.meta.get(axis, "c5a")), str(th.meta.get(axis, "c5a")))
+    computed = "computer" if axis == "long_model" else "computed after the run"
+    return {**MODEL_STYLE, "label": f"model ({name} {computed})"}
+
+
 def _pairs(th: TimeHistory, names: Sequence[str]) -> list[str]:
     return [n for n in names if f"model/{n}" in th and f"host/{n}" in th]
 
@@ -239,7 +248,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
     elev = [n for n in ("surfaces/elevator_cmd_deg", "surfaces/elevator_deg") if n in th]
     fig, axes = _stack(3 if elev else 2)
     t = th.t_s
-    _plot(axes[0], t, th["model/theta_deg"], **MODEL_STYLE)
+    _plot(axes[0], t, th["model/theta_deg"], **_model_style(th, "long_model"))
     _plot(axes[0], t, th["host/theta_deg"], **HOST_STYLE)
     axes[0].set_ylabel("theta, deg")
     axes[0].legend(loc="upper right", fontsize=8)
@@ -280,7 +289,7 @@ def draw_fig11(th: TimeHistory) -> Any | None:
     rows = (["theta_deg"] if _pairs(th, ["theta_deg"]) else []) + names
     fig, axes = _stack(len(rows), 1.5)
     for ax, n in zip(axes, rows, strict=True):
-        _plot(ax, th.t_s, th[f"model/{n}"], **MODEL_STYLE)
+        _plot(ax, th.t_s, th[f"model/{n}"], **_model_style(th, "long_model"))
         _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
         ax.set_ylabel(labels.get(n, "theta, deg"), fontsize=8)
     _decorate(axes, th)
@@ -297,7 +306,7 @@ def draw_lateral(th: TimeHistory) -> Any | None:
     inputs = [n for n in ("surfaces/aileron_deg", "surfaces/rudder_deg") if n in th]
     fig, axes = _stack(len(names) + (1 if inputs else 0), 1.6)
     for ax, n in zip(axes, names, strict=False):
-        _plot(ax, th.t_s, th[f"model/{n}"], **MODEL_STYLE)
+        _plot(ax, th.t_s, th[f"model/{n}"], **_model_style(th, "lat_model"))
         _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
         lab, seedfig = info[n]
         ax.set_ylabel(lab + (f"\n({seedfig})" if seedfig else ""), fontsize=8)
