@@ -133,3 +133,48 @@ def test_a_lean_campaign_writes_history_and_metrics_only(tmp_path):
     files = sorted(p.name for p in (tmp_path / "run").iterdir())
     assert files == ["history.npz", "metrics.json", "status.json"], files
     assert math.isfinite(outcome.metrics["theta_error_rms_deg"])  # the model-following error
+
+
+def test_a_model_following_campaign_tabulates_the_lateral_match(tmp_path):
+    """Seed 001 Fig. 20's full-wheel step for two Table III configurations, real runs.
+
+    The summary's Table III rows carry each run's host-versus-model mismatch (the
+    target computed after the run for its inputs) and the Part 60 bar row.
+    """
+    for name in ("lat_fig20_roll_power.toml", "long_step_case5.toml"):
+        shutil.copy(ROOT / "scenarios" / name, tmp_path / name)
+    path = tmp_path / "following.toml"
+    path.write_text(textwrap.dedent("""
+        [campaign]
+        name = "following"
+        seeds = 1
+        outputs = []
+        duration_s = 4.0
+
+        [[matrix]]
+        long = ["BASE"]
+        lat = ["N", "T"]
+        scenarios = ["lat_fig20_roll_power.toml"]
+
+        [[matrix]]
+        long = ["F"]
+        lat = ["C5A"]
+        scenarios = ["long_step_case5.toml"]
+    """))
+    camp = load_campaign(path)
+    outcomes = run_campaign(camp, tmp_path / "out", workers=1)
+    assert [o.status for o in outcomes] == ["complete"] * 3, [o.error for o in outcomes]
+    write_summary(outcomes, tmp_path / "out")
+    rows = {r["config"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))
+            if r["section"] == "lateral"}
+    assert set(rows) == {"N", "T"}
+    for o in outcomes:
+        if o.spec["lat"] in rows:
+            m = json.loads((tmp_path / "out" / o.run_id / "metrics.json").read_text())
+            assert m["meta"]["lateral_reference"].startswith(f"target {o.spec['lat']}")
+            # the host rolls with its target: within Part 60's 2 deg/s (Table A2A 2.d.2)
+            assert 0.0 < m["metrics"]["p_error_max_deg_s"] < 2.0
+            assert float(rows[o.spec["lat"]]["p_error_max_deg_s"]) == pytest.approx(
+                m["metrics"]["p_error_max_deg_s"], rel=1e-5)
+    page = (tmp_path / "out" / "summary.html").read_text()
+    assert "Model following per configuration" in page and "14 CFR Part 60 bar" in page

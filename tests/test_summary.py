@@ -134,3 +134,54 @@ def test_passes_off_the_beam_on_purpose_are_not_held_to_the_bar():
                          disengaged_before_flare=False, phase_reached="touchdown")
     d = summary_tables(runs)["longitudinal"][0]
     assert "within_ils_bar" not in d
+
+
+def following_outcome(long: str, lat: str, scenario: str, err: float):
+    """A scripted-input run: following errors, no approach metrics (vsim.metrics)."""
+    spec = {"long": long, "lat": lat, "seed": 1, "scenario": scenario}
+    metrics = {"complete": True, "theta_error_max_deg": err, "n_z_error_max_g": err / 10,
+               "p_error_max_deg_s": 3 * err, "phi_error_max_deg": 4 * err,
+               "verdicts_failed": 1 if 3 * err > 2.0 else 0}
+    if lat == "C5A":  # wings-level longitudinal run: the direct law, no lateral model
+        del metrics["p_error_max_deg_s"], metrics["phi_error_max_deg"]
+    return RunOutcome(f"{long}-{lat}__{scenario}__s1", "complete", spec, metrics, None)
+
+
+def test_a_model_following_campaign_is_summarized_by_its_errors_and_bars(tmp_path):
+    """scenarios/c5a_following.toml's layout: longitudinal on C5A, lateral on BASE."""
+    runs = [following_outcome(lo, "C5A", "long_step_case5.toml", e)
+            for lo, e in (("D", 0.01), ("J", 0.3), ("BASE", 0.02))]
+    runs += [following_outcome("BASE", la, "lat_fig15_17_aileron.toml", e)
+             for la, e in (("N", 0.8), ("T", 0.2))]
+    tables = summary_tables(runs)
+    # the unrated lateral base under the longitudinal runs is no Table III row
+    assert [r["config"] for r in tables["lateral"]] == ["N", "T"]
+    assert [r["config"] for r in tables["longitudinal"]] == ["D", "J", "BASE"]
+    assert figure_plan(tables) == [
+        ("longitudinal", "theta_error_max_deg"), ("longitudinal", "n_z_error_max_g"),
+        ("lateral", "p_error_max_deg_s"), ("lateral", "phi_error_max_deg")]
+    page = write_summary(runs, tmp_path)["html"].read_text()
+    assert "<h2>Model following per configuration</h2>" in page
+    assert "Approach metrics against pilot rating" not in page
+    lat_table = page.split("Table III layout")[1].split("</table>")[0]
+    assert "p_<wbr>error_<wbr>max_<wbr>deg_<wbr>s" in lat_table and "Spearman" not in lat_table
+    # the bar row: 14 CFR Part 60 Table A2A 2.d.2 roll rate 2 deg/s, 2.d.4 bank 2 deg
+    bar_row = lat_table.split("14 CFR Part 60 bar")[1]
+    assert bar_row.count("<td>2</td>") == 2
+    listing = page.split("<h2>Runs</h2>")[1]
+    assert "ILS bar" not in listing and "verdicts_<wbr>failed" in listing
+
+
+def test_the_shipped_following_campaign_covers_every_rated_configuration():
+    from vsim.c5a import lat_config, long_config_names
+    from vsim.calibration import table_iii_configs
+    from vsim.campaign import load_campaign, plan_runs
+    from vsim.paths import scenarios_dir
+
+    camp = load_campaign(scenarios_dir() / "c5a_following.toml")
+    specs = [p.spec for p in plan_runs(camp, camp.out)]
+    assert {s.long for s in specs if s.lat == "C5A"} == set(long_config_names())
+    assert {s.lat for s in specs if s.long == "BASE" and s.lat != "C5A"} == set(
+        table_iii_configs())
+    assert len(specs) == 10 * 2 + 9 * 3
+    assert lat_config("C5A").rating_mean is None  # the base under the longitudinal runs

@@ -52,6 +52,31 @@ CORRELATED = (
     "pilot_nz_rms_g", "lineup_error_ft", "touchdown_sink_fps",
 )
 
+#: A section whose runs have none of these is a model-following campaign (scripted inputs:
+#: steps, doublets, the lateral figures), summarized by its following errors instead.
+APPROACH_KEYS = ("gs_dev_rms_dots", "loc_dev_rms_dots")
+#: Model-following mismatches (vsim.metrics, docs/outputs.md) shown per section of such a
+#: campaign; the first two of each are the figure's panels.
+FOLLOWING = {
+    "longitudinal": ("theta_error_max_deg", "n_z_error_max_g", "q_error_max_deg_s",
+                     "alpha_error_max_deg", "vt_error_max_fps", "theta_error_rms_deg"),
+    "lateral": ("p_error_max_deg_s", "phi_error_max_deg", "beta_error_max_deg",
+                "r_error_max_deg_s", "theta_error_max_deg"),
+}
+
+
+def is_following(rows: Sequence[dict[str, Any]]) -> bool:
+    """True for a section of scripted-input runs: following errors, no approach metrics."""
+    return bool(rows) and not any(k in r for r in rows for k in APPROACH_KEYS)
+
+
+def part60_bar(metric: str) -> float | None:
+    """The 14 CFR Part 60 bar of a following metric (models/tolerances.toml), or None."""
+    from vsim.metrics import load_tolerances
+
+    return load_tolerances()["following"].get(metric, {}).get("part60")
+
+
 #: Seed 001 columns of each table (Table II p. "Results of longitudinal evaluations",
 #: Table III "Results of lateral-directional evaluation"), as LongConfig/LatConfig fields.
 TABLE_II_COLUMNS = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g",
@@ -163,11 +188,14 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     long_bases = _bases(lats_per_long)
     by_long: dict[str, list[RunOutcome]] = defaultdict(list)
     by_lat: dict[str, list[RunOutcome]] = defaultdict(list)
+    # a lateral base with no Table III row (C5A, the as-supplied airplane under the
+    # longitudinal runs) is no lateral configuration under evaluation
+    unrated = {la for la in lat_bases if _ratings("lat", la).get("rating_mean") is None}
     for o in outcomes:
         lo, la = str(o.spec.get("long")), str(o.spec.get("lat"))
         if la in lat_bases:
             by_long[lo].append(o)
-        if lo in long_bases:
+        if lo in long_bases and not (la in unrated and len(pairs) > 1):
             by_lat[la].append(o)
     longitudinal = []
     for lo in _order("long", set(by_long)):
@@ -257,10 +285,17 @@ def _fmt(v: Any) -> Any:
 
 
 def figure_plan(tables: dict[str, list[dict[str, Any]]]) -> list[tuple[str, str | None]]:
-    """The summary figure's panels: (section, metric) for path, then workload, per section."""
+    """The summary figure's panels: (section, metric), two per section.
+
+    An ILS section plots the path held, then the control activity it took,
+    against the pilot rating; a model-following section (:func:`is_following`)
+    its two first :data:`FOLLOWING` errors per configuration, against Part 60's bar.
+    """
     plan: list[tuple[str, str | None]] = []
     for name, choices in (("longitudinal", (PRIMARY_LONG, WORKLOAD_LONG)),
                           ("lateral", (PRIMARY_LAT, WORKLOAD_LAT))):
+        if is_following(tables[name]):
+            choices = tuple((m,) for m in FOLLOWING[name][:2])
         plan += [(name, _primary(tables[name], c)) for c in choices]
     return plan
 
@@ -271,15 +306,24 @@ def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
-    # columns: the two sections; rows: the path metric, then the control activity
-    for idx, (name, metric) in enumerate(figure_plan(tables)):
-        ax = axes[idx % 2, idx // 2]
+    # columns: the sections that have runs; rows: the path metric, then the control activity
+    shown = [n for n in ("longitudinal", "lateral") if tables.get(n)] or ["longitudinal",
+                                                                          "lateral"]
+    fig, axes = plt.subplots(2, len(shown), figsize=(5 * len(shown), 7.5), squeeze=False)
+    panel_row: dict[str, int] = defaultdict(int)
+    for name, metric in figure_plan(tables):
+        if name not in shown:
+            continue
+        ax = axes[panel_row[name], shown.index(name)]
+        panel_row[name] += 1
         rows = tables[name]
         ax.set_xlabel("mean pilot rating (seed 001)")
         if metric is None:
             ax.set_title(f"{name} configurations")
             ax.text(0.5, 0.5, "no runs", ha="center", transform=ax.transAxes)
+            continue
+        if is_following(rows):
+            _following_panel(ax, name, rows, metric)
             continue
         pts = [
             (r["rating_mean"], r[metric], r["config"])
@@ -299,6 +343,24 @@ def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode()
+
+
+def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric: str) -> None:
+    """A following error per configuration, Part 60's bar dashed across."""
+    pts = [(r["config"], r[metric]) for r in rows if r.get(metric) is not None]
+    x = np.arange(len(pts))
+    bar = part60_bar(metric)
+    colors = ["C3" if bar is not None and v > bar else "C0" for _, v in pts]
+    ax.bar(x, [v for _, v in pts], color=colors)
+    ax.set_xticks(x, [c for c, _ in pts])
+    ax.set_xlabel("configuration (seed 001 Table II)" if name == "longitudinal"
+                  else "configuration (seed 001 Table III)")
+    if bar is not None:
+        ax.axhline(bar, color="0.3", ls="--", lw=1.0, label=f"Part 60 bar {bar:g}")
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"{name} configurations: model following", fontsize=10)
+    ax.set_ylabel(metric)
+    ax.grid(True, axis="y", alpha=0.3)
 
 
 #: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
@@ -337,13 +399,18 @@ def _bar_text(bar: list[str] | None) -> str:
 def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     """Every run, a row: its folder's report linked, its status, a few metrics."""
     cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
+    if not any(k in o.metrics for o in outcomes for k in APPROACH_KEYS):
+        # a model-following campaign: its runs' key mismatches and missed bars
+        pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], "verdicts_failed")
+        cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
     bars = [ils_bar_of(o.metrics) if o.status == "complete" else None for o in outcomes]
     show_bar = any(b is not None for b in bars)
+    bar_note = (" ILS bar (standard passes; the offset and wing-down passes leave "
+                "the beam on purpose): both needles within 1 dot from the outer marker to "
+                "200 ft, engaged to the flare, flare reached." if show_bar else "")
     parts = ["<h2>Runs</h2><p class='note'>Each run's report is linked where it was written "
              "(campaign <code>outputs</code>); its folder holds the history, metrics and "
-             "recording. ILS bar (standard passes; the offset and wing-down passes leave "
-             "the beam on purpose): both needles within 1 dot from the outer marker to "
-             "200 ft, engaged to the flare, flare reached.</p>",
+             f"recording.{bar_note}</p>",
              "<table><tr><th>run</th><th>status</th>"
              + ("<th>ILS bar</th>" if show_bar else "")
              + "".join(f"<th>{_head(c)}</th>" for c in cols) + "<th>wall, s</th></tr>"]
@@ -389,28 +456,49 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             continue
         parts.append(f"<h2>{title}</h2>")
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
-        metrics = [m for m in CORRELATED if any(m in r for r in rows)]
+        following = is_following(rows)
+        pool = (*FOLLOWING[name], "verdicts_failed") if following else CORRELATED
+        metrics = [m for m in pool if any(m in r for r in rows)]
         cols = head + metrics
         parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
         for r in rows:
             parts.append("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>")
-        # the rank correlation under each metric: which of them tracks the pilots' ratings
-        rho_of = all_rhos.get(name, {})
-        parts.append(
-            f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
-            + "".join(
-                f"<td>{'n/a' if rho_of.get(m) is None else f'{rho_of[m]:+.2f}'}</td>"
-                for m in metrics
+        if following:
+            # scripted inputs: the bar each error is held to, not a correlation with ratings
+            bars = [part60_bar(m) for m in metrics]
+            parts.append(
+                f"<tr class='rho'><th colspan='{len(head)}'>14 CFR Part 60 bar</th>"
+                + "".join(f"<td>{'' if b is None else f'{b:g}'}</td>" for b in bars)
+                + "</tr></table>"
             )
-            + "</tr></table>"
-        )
+        else:
+            # the rank correlation under each metric: which of them tracks the pilots' ratings
+            rho_of = all_rhos.get(name, {})
+            parts.append(
+                f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
+                + "".join(
+                    f"<td>{'n/a' if rho_of.get(m) is None else f'{rho_of[m]:+.2f}'}</td>"
+                    for m in metrics
+                )
+                + "</tr></table>"
+            )
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
                      f"seeds); every metric of every row: summary.csv. {note[name]}</p>")
-    parts.append(
-        "<h2>Approach metrics against pilot rating</h2><p class='note'>Top: the path held "
-        "(glide slope, localizer); bottom: the control activity it took.</p>"
-        f"<img src='data:image/png;base64,{png}'>"
-    )
+    if any(is_following(rows) for rows in tables.values()):
+        parts.append(
+            "<h2>Model following per configuration</h2><p class='note'>Scripted inputs: the "
+            "largest model-minus-host mismatch of each configuration's runs (mean over its "
+            "runs), red where it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
+            "Lateral: the target model computed after each run for its inputs, as seed 001 "
+            "Figs. 15-19. verdicts_failed: the bars a run missed, mean.</p>"
+            f"<img src='data:image/png;base64,{png}'>"
+        )
+    else:
+        parts.append(
+            "<h2>Approach metrics against pilot rating</h2><p class='note'>Top: the path held "
+            "(glide slope, localizer); bottom: the control activity it took.</p>"
+            f"<img src='data:image/png;base64,{png}'>"
+        )
     bad = [o for o in outcomes if o.status != "complete"]
     if bad:
         parts.append(
