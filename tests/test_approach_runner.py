@@ -40,6 +40,7 @@ def test_flare_pass_through_the_runner_on_the_linear_host():
     kinds = [e.kind for e in th.events]
     assert "decision_height" in kinds and "flare" in kinds and "touchdown" in kinds
     assert th.t_s[-1] < 120.0  # the run ends at touchdown, not at duration_s
+    assert th.meta["wind"]["speed_kt"] == 10.0 and th.meta["wind"]["turbulence"] == "none"
     m = approach_metrics(th)
     assert m["gs_dev_max_dots"] < 1.0 and m["loc_dev_max_dots"] < 1.0
     assert th.meta["pilot"]["pitch_crossover_rad_s"] > 0

@@ -146,6 +146,19 @@ def test_ils_report_shows_deviations_lateral_and_table_i(tmp_path):
     assert "<code>gs_dev_max_dots</code>" in html_text
     assert "Lateral-directional match (as seed 001 Table I)" in html_text
     assert not (tmp_path / "recording.rrd").exists()
+    assert "id='turbulence'" not in html_text  # calm air (no wind in the meta)
+
+
+def test_a_run_in_turbulence_says_what_the_mismatches_include(tmp_path):
+    th = ils_history(5.0)
+    th.meta["wind"] = {"speed_kt": 18.0, "from_deg": 30.0, "gust_kt": 30.0,
+                       "turbulence": "milspec", "severity": "moderate", "w20_kt": 18.0}
+    write_outputs(th, tmp_path, recording=False)
+    html_text = (tmp_path / "report.html").read_text()
+    note = html_text.split("id='turbulence'>")[1].split("</p>")[0]
+    assert note.startswith("Flown in moderate milspec turbulence")
+    assert "gusts the model does not see" in note
+    assert "<td>wind</td>" in html_text and "gust_kt&#x27;: 30.0" in html_text  # run table
 
 
 def test_table_i_rows_take_cal_column_for_the_nearest_tau_r():

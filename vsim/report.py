@@ -713,6 +713,15 @@ def build_report(
         "model minus host over the engaged part of the run "
         f"({_fmt(metrics.get('engaged_from_s'))} to {_fmt(metrics.get('engaged_to_s'))} s).</p>"
     )
+    wind = th.meta.get("wind")
+    if isinstance(wind, Mapping) and wind.get("turbulence", "none") != "none":
+        parts.append(
+            "<p class='caption' id='turbulence'>Flown in "
+            f"{html.escape(str(wind.get('severity')))} {html.escape(str(wind['turbulence']))} "
+            "turbulence: the host's alpha, n_z and airspeed answer gusts the model does not "
+            "see (vsim's analog computer has no gust input), so their "
+            "mismatches include the host's gust response; pitch attitude is followed "
+            "through it.</p>")
     parts.append(verdict_table_html(rows))
     parts.append(_other_metrics_html(metrics, rows))
 

@@ -540,6 +540,12 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         "trim": {k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
         "engage_s": scenario.long.engage_s,
     }
+    if getattr(scenario, "task", None) is not None:  # the air the ILS task is flown in
+        from dataclasses import asdict
+
+        from vsim.approach import WindSpec
+
+        meta["wind"] = asdict(scenario.wind or WindSpec())
     if hasattr(pilot, "meta"):  # the ILS pilot's adapted gains and the task
         meta["pilot"] = pilot.meta
         if "ils" in pilot.meta:  # runway and beams in the logged world frame
