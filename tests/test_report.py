@@ -260,6 +260,27 @@ def test_control_panels_skip_what_does_not_move_and_spring_forces():
     assert _spring_gradient(th, "pilot/stick_in") is None  # not a force
 
 
+def test_vss_signals_are_drawn_as_the_parts_of_each_law():
+    """Pitch law, lateral law and model surfaces a panel each; sensors left to the recording."""
+    from vsim.report import draw_controls
+
+    t = np.linspace(0.0, 10.0, 301)
+    sig = {"pilot/throttle": 0.6 + 0.01 * np.sin(t), "vss/host_throttle": 0.6 + 0.01 * np.sin(t),
+           "vss/elevator_ff_deg": np.sin(t), "vss/elevator_fb_deg": np.cos(t),
+           "vss/aileron_ff_deg": np.sin(2 * t), "vss/rudder_fb_deg": np.cos(2 * t),
+           "vss/delta_a_model_deg": np.sin(3 * t), "vss/beta_sensed_deg": np.sin(t),
+           "vss/engaged": np.ones_like(t), "vss/elevator_i_deg": np.zeros_like(t)}
+    fig = draw_controls(TimeHistory(t, sig, [], {}))
+    panels = {ax.get_ylabel(): [ln.get_label() for ln in ax.lines if not
+                                ln.get_label().startswith("_")] for ax in fig.axes}
+    assert panels["pitch law, deg"] == ["elevator_ff_deg", "elevator_fb_deg"]  # i: constant
+    assert panels["lateral law, deg"] == ["aileron_ff_deg", "rudder_fb_deg"]
+    assert panels["model surfaces, deg"] == ["delta_a_model_deg"]
+    assert panels["throttle"] == ["pilot lever", "host throttle"]
+    assert len(fig.axes) == 4  # no panel for the sensors or the engage state
+    assert any("vss/elevator_i_deg 0" in tx.get_text() for tx in fig.texts)  # named, not drawn
+
+
 def test_ils_figure_marks_every_event_on_every_panel():
     """One dash-dot line an event across each panel's full height, its name on the top one."""
     from matplotlib.collections import LineCollection

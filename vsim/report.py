@@ -387,6 +387,16 @@ def _spring_gradient(th: TimeHistory, name: str) -> float | None:
                             atol=1e-9 * max(1.0, float(np.max(np.abs(f[ok]))))) else None
 
 
+#: The VSS panels of the control figure: (y label, signals), drawn where they move.
+_VSS_PANELS = (
+    ("pitch law, deg", ("vss/elevator_ff_deg", "vss/elevator_fb_deg", "vss/elevator_i_deg")),
+    ("lateral law, deg", ("vss/aileron_ff_deg", "vss/aileron_fb_deg", "vss/rudder_ff_deg",
+                          "vss/rudder_fb_deg")),
+    ("model surfaces, deg", ("vss/model_elevator_deg", "vss/delta_a_model_deg",
+                             "vss/delta_r_model_deg")),
+)
+
+
 def draw_controls(th: TimeHistory) -> Any | None:
     """Pilot inceptors, surface commands and positions, VSS state."""
     # a panel for every inceptor and pilot signal that moves; the constant ones
@@ -405,15 +415,20 @@ def draw_controls(th: TimeHistory) -> Any | None:
             else:
                 still.append(f"{short} {value:g}" if math.isfinite(value) else f"{short} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
-    vss = []
+    moving = set()
     for n in th.names:
         if n.startswith("vss/"):
             moves, value = _moves(th[n])
             if moves:
-                vss.append(n)
+                moving.add(n)
             elif math.isfinite(value):
                 still.append(f"{n} {value:g}")
-    n_axes = len(pilot) + len(surf) + (1 if vss else 0)
+    # the laws' parts in a panel each (what makes up each surface command); the sensors,
+    # the engage state (the grey spans) and the rest stay in the recording
+    vss = [(label, [n for n in names if n in moving]) for label, names in _VSS_PANELS]
+    vss = [(label, names) for label, names in vss if names]
+    host_throttle = "vss/host_throttle" if "vss/host_throttle" in moving else None
+    n_axes = len(pilot) + len(surf) + len(vss)
     if n_axes == 0:
         return None
     fig, axes = _stack(n_axes, 1.3)
@@ -421,6 +436,11 @@ def draw_controls(th: TimeHistory) -> Any | None:
     for n in pilot:
         _plot(axes[i], th.t_s, th[n], color="#9467bd", lw=1.0)
         axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
+        if n == "pilot/throttle" and host_throttle:  # the lever and what the host was given
+            axes[i].lines[-1].set_label("pilot lever")
+            _plot(axes[i], th.t_s, th[host_throttle], lw=1.0, ls="--", color="C1",
+                  label="host throttle")
+            axes[i].legend(loc="upper right", fontsize=7)
         i += 1
     for s in surf:
         for suffix, style in (
@@ -432,11 +452,12 @@ def draw_controls(th: TimeHistory) -> Any | None:
         axes[i].set_ylabel(f"{s}, deg", fontsize=8)
         axes[i].legend(loc="upper right", fontsize=7)
         i += 1
-    if vss:
-        for n in vss:
+    for label, names in vss:
+        for n in names:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=n.split("/", 1)[1])
-        axes[i].set_ylabel("VSS", fontsize=8)
-        axes[i].legend(loc="upper right", fontsize=6, ncol=3)
+        axes[i].set_ylabel(label, fontsize=8)
+        axes[i].legend(loc="upper right", fontsize=6, ncol=min(len(names), 4))
+        i += 1
     _decorate(axes, th)
     if still:
         h_in = fig.get_figheight()
