@@ -5,4 +5,4 @@ A JSBSim airplane (the host) is made to fly like a linear model airplane
 by pitch-angle model following and lateral-directional response feedback.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
