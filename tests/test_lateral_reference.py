@@ -151,3 +151,14 @@ def test_the_legend_names_the_model_airplane():
     assert _model_style(th, "long_model")["label"] == "model (Ryan 92 computer)"
     assert _model_style(TimeHistory(np.arange(2.0), {}), "long_model")["label"] == (
         "model (C-5A computer)")
+
+
+def test_vsim_run_prints_the_lateral_match(tmp_path, capsys):
+    from vsim.cli import main
+
+    code = main(["run", str(SCENARIOS / "lat_fig18_19_rudder.toml"), "--out",
+                 str(tmp_path / "run"), "--duration", "6"])
+    assert code == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert "complete;" in first and "p_error_max_deg_s" in first and "phi_error_max_deg" in first
+    assert (tmp_path / "run" / "report.html").is_file()  # the figure scenarios now report

@@ -40,6 +40,9 @@ def run(args: argparse.Namespace) -> int:
                 "theta_error_rms_deg", "touchdown_sink_fps")
     else:
         keys = ("theta_error_max_deg", "theta_error_rms_deg", "after_input/theta_error_max_deg")
+        if "p_error_max_deg_s" in metrics:  # the lateral model beside the host (open loop)
+            keys += ("beta_error_max_deg", "p_error_max_deg_s", "r_error_max_deg_s",
+                     "phi_error_max_deg")
     shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if _is_number(metrics.get(k)))
     state = "complete" if metrics.get("complete") else "INCOMPLETE"
     failed = metrics.get("verdicts_failed")
