@@ -162,3 +162,29 @@ def test_vsim_run_prints_the_lateral_match(tmp_path, capsys):
     first = capsys.readouterr().out.splitlines()[0]
     assert "complete;" in first and "p_error_max_deg_s" in first and "phi_error_max_deg" in first
     assert (tmp_path / "run" / "report.html").is_file()  # the figure scenarios now report
+
+
+def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run, tmp_path):
+    """Seed 001 Table I's columns for the run's configuration: model, vsim's host, CAL."""
+    import tomllib
+
+    from vsim.calibration import cached_table_i, gains_file
+
+    _, th = aileron_run
+    ti = th.meta["table_i"]
+    entry = tomllib.loads(gains_file("B26").read_text())["config"]["T"]
+    assert ti["config"] == "T" and ti["tau_r_target_s"] == 1.0  # seed 001 Table III: T 1.0 s
+    assert ti["vsim"]["tau_r_s"] == entry["identified"]["tau_r_s"]
+    assert ti["vsim"]["t2_spiral_s"] == entry["identified"]["spiral_t2_s"]  # report's name
+    assert ti["calculated"]["phi_beta_ratio"] == entry["target"]["phi_beta_ratio"]
+    assert cached_table_i("B26", "ryan92_IV") is None  # no Table III row, no CAL column
+    assert cached_table_i("no_such_host", "T") is None
+    write_outputs(th, tmp_path, recording=False, report=True)
+    html = (tmp_path / "report.html").read_text()
+    table = html.split("Lateral-directional match (as seed 001 Table I)")[1].split("</table>")[0]
+    assert "calculated (configuration T model)" in table
+    assert "zeta_phi" not in table  # the as-supplied C-5A's Table I values are not mixed in
+    # a run whose gains are designed at its start has no calibration to report
+    sc = load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", aircraft="linear", lat="P")
+    st = runner.prepare(replace(sc, lat=replace(sc.lat, gains="design")))
+    assert "table_i" not in st.meta

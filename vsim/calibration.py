@@ -1153,6 +1153,57 @@ def load_cached(host: str, config: str) -> LateralGains | None:
     return LateralGains.from_mapping(entry.get("gains", {}), f"{path}: config.{config}.gains")
 
 
+#: cache keys (``target`` / ``identified``) -> report Table I parameter names
+_TABLE_I_KEYS = {"zeta_d": "zeta_d", "period_d_s": "period_d_s", "tau_r_s": "tau_r_s",
+                 "spiral_t2_s": "t2_spiral_s", "phi_beta_ratio": "phi_beta_ratio",
+                 "phi_beta_phase_deg": "phi_beta_phase_deg", "pb2u_max": "pb2u_max"}
+
+
+def cached_table_i(host: str, config: str) -> dict[str, Any] | None:
+    """The Table I comparison of a cached calibration, for a run flown with its gains.
+
+    ``vsim calibrate`` stores, beside the gains, the target model's modal
+    values and those identified from the host's calibration manoeuvres
+    (models/gains/<host>.toml). A run flown with those gains reports them as
+    seed 001 Table I does: calculated (the configuration's model), matched
+    (vsim's host), and CAL's in flight for the nearest tau_R.
+
+    Returns
+    -------
+    dict or None
+        ``{"config", "tau_r_target_s", "calculated", "vsim", "source"}`` in the
+        report's parameter names (:func:`vsim.report.table_i_rows`), or None
+        when the entry has no identified values or ``config`` is no Table III letter.
+    """
+    import tomllib
+
+    from vsim.c5a import lat_config
+
+    path = gains_file(host)
+    if not path.is_file():
+        return None
+    with open(path, "rb") as f:
+        entry = tomllib.load(f).get("config", {}).get(config)
+    try:
+        tau_r = lat_config(config).tau_r_s
+    except VsimError:  # a target with no Table III row (a Ryan 92 case)
+        return None
+    if not entry or "identified" not in entry or "target" not in entry or tau_r is None:
+        return None
+
+    def renamed(values: dict[str, Any]) -> dict[str, float]:
+        return {_TABLE_I_KEYS[k]: float(v) for k, v in values.items() if k in _TABLE_I_KEYS}
+
+    return {
+        "config": config,
+        "tau_r_target_s": float(tau_r),
+        "calculated": renamed(entry["target"]),
+        "vsim": renamed(entry["identified"]),
+        "source": f"{path.parent.name}/{path.name} [config.{config}], calibrated "
+                  f"{entry.get('date', '?')}",
+    }
+
+
 def save_cached(cal: Calibration, inputs: dict[str, Any]) -> Any:
     """Write (or replace) one configuration's entry in the host's gains file."""
     import datetime

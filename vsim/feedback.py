@@ -259,6 +259,8 @@ class ResponseFeedback:
         self.seed = int(seed)
         self.use_lag = bool(aileron_lag)
         self.target = target
+        #: the cached calibration's Table I comparison (vsim.calibration.cached_table_i)
+        self.table_i: dict[str, Any] | None = None
         self.signals: dict[str, float] = {}
         self.reset()
 
@@ -480,11 +482,13 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
     if mode not in ("cache", "design"):
         raise VsimError(f"{scenario.path}: lat.gains = {mode!r}: allowed cache, design")
     gains = cal.load_cached(scenario.aircraft, lat.config) if mode == "cache" else None
+    # the calibration's identified modes go with its gains only
+    table_i = cal.cached_table_i(scenario.aircraft, lat.config) if gains is not None else None
     if gains is None:
         plant = cal.plant_from_linearization(host.linearize(), a_lim, r_lim, scenario.aircraft)
         tol = float(getattr(lat, "design_tolerance_bars", 0.5))
         gains = cal.design_gains(plant, model, spec, tolerance=tol).gains
-    return ResponseFeedback(
+    law = ResponseFeedback(
         gains,
         model.aileron_max_rad,
         model.rudder_max_rad,
@@ -498,3 +502,5 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
         aileron_lag=getattr(lat, "aileron_lag", True),
         target=model,
     )
+    law.table_i = table_i
+    return law

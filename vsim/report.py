@@ -66,6 +66,7 @@ TABLE_I_LABELS = (
     ("phi_beta_phase_deg", "angle(phi/beta), deg"),
     ("zeta_phi", "zeta_phi"),
     ("omega_phi_over_omega_d", "omega_phi/omega_d"),
+    ("pb2u_max", "(pb/2u)max (Table III)"),
 )
 
 
@@ -570,7 +571,8 @@ def table_i_rows(
     ----------
     table_i : mapping
         ``{"vsim": {param: value}, "tau_r_target_s": 1.4 | 1.0 | 0.6,
-        "calculated": {param: value} (optional, default Table I's)}``; parameter
+        "calculated": {param: value} (optional: the model's values, replacing Table
+        I's calculated column of the as-supplied C-5A)}``; parameter
         names as in ``models/tolerances.toml`` ``[table_i.calculated]``.
     tolerances : mapping, optional
         From :func:`vsim.metrics.load_tolerances`.
@@ -584,8 +586,9 @@ def table_i_rows(
 
     tol = tolerances if tolerances is not None else load_tolerances()
     ref = tol.get("table_i", {})
-    calculated = dict(ref.get("calculated", {}))
-    calculated.update(table_i.get("calculated", {}) or {})
+    # the model's own values when given (a Table III configuration's target), else Table
+    # I's calculated column (the as-supplied C-5A); never a mix of the two airplanes
+    calculated = dict(table_i.get("calculated") or ref.get("calculated", {}))
     vsim_vals = table_i.get("vsim", {}) or {}
     cal: dict[str, Any] = {}
     target = table_i.get("tau_r_target_s")
@@ -611,10 +614,16 @@ def table_i_rows(
     return rows
 
 
-def _table_i_html(rows: Sequence[Mapping[str, Any]], target: Any) -> str:
+def _table_i_html(rows: Sequence[Mapping[str, Any]], target: Any,
+                  ti: Mapping[str, Any] | None = None) -> str:
+    ti = ti or {}
+    model = (f"configuration {html.escape(str(ti['config']))} model" if ti.get("config")
+             else "C-5A model")
+    source = (f" matched by vsim: identified in the calibration of the run's gains "
+              f"({html.escape(str(ti['source']))})." if ti.get("source") else "")
     head = (
         "<h2>Lateral-directional match (as seed 001 Table I)</h2>"
-        "<table class='verdicts'><thead><tr><th>parameter</th><th>calculated (C-5A model)</th>"
+        f"<table class='verdicts'><thead><tr><th>parameter</th><th>calculated ({model})</th>"
         "<th>matched by vsim</th>"
         f"<th>matched by CAL in flight (tau_R = {_fmt(target)} s)</th></tr></thead><tbody>"
     )
@@ -623,7 +632,8 @@ def _table_i_html(rows: Sequence[Mapping[str, Any]], target: Any) -> str:
         f"<td>{_fmt(r['vsim'])}</td><td>{_fmt(r['cal'])}</td></tr>"
         for r in rows
     )
-    return head + body + "</tbody></table><p class='src'>CAL columns: seed 001 Table I.</p>"
+    return (head + body + "</tbody></table><p class='src'>CAL columns: seed 001 Table I."
+            f"{source}</p>")
 
 
 _CSS = """
@@ -748,7 +758,7 @@ def build_report(
 
     ti = table_i if table_i is not None else th.meta.get("table_i")
     if isinstance(ti, Mapping) and ti.get("vsim"):
-        parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s")))
+        parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
 
     bar = None
     if case:
