@@ -179,7 +179,10 @@ def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run,
     assert ti["calculated"]["phi_beta_ratio"] == entry["target"]["phi_beta_ratio"]
     assert cached_table_i("B26", "ryan92_IV") is None  # no Table III row, no CAL column
     assert cached_table_i("no_such_host", "T") is None
-    write_outputs(th, tmp_path, recording=False, report=True)
+    flat = write_outputs(th, tmp_path, recording=False, report=True)
+    # the campaign summary sets these beside Table III's design tau_R and roll power
+    assert flat["identified_tau_r_s"] == entry["identified"]["tau_r_s"]
+    assert flat["identified_pb2u_max"] == entry["identified"]["pb2u_max"]
     html = (tmp_path / "report.html").read_text()
     table = html.split("Lateral-directional match (as seed 001 Table I)")[1].split("</table>")[0]
     assert "calculated (configuration T model)" in table

@@ -144,6 +144,8 @@ def following_outcome(long: str, lat: str, scenario: str, err: float):
                "verdicts_failed": 1 if 3 * err > 2.0 else 0}
     if lat == "C5A":  # wings-level longitudinal run: the direct law, no lateral model
         del metrics["p_error_max_deg_s"], metrics["phi_error_max_deg"]
+    else:  # the calibrated host's roll mode (vsim.outputs: from meta["table_i"])
+        metrics["identified_tau_r_s"] = {"N": 0.604, "T": 1.010}[lat]
     return RunOutcome(f"{long}-{lat}__{scenario}__s1", "complete", spec, metrics, None)
 
 
@@ -165,6 +167,10 @@ def test_a_model_following_campaign_is_summarized_by_its_errors_and_bars(tmp_pat
     assert "Approach metrics against pilot rating" not in page
     lat_table = page.split("Table III layout")[1].split("</table>")[0]
     assert "p_<wbr>error_<wbr>max_<wbr>deg_<wbr>s" in lat_table and "Spearman" not in lat_table
+    # Table III's design tau_R (N 0.6 s, seed 001) beside what the host was calibrated to
+    design, achieved = "tau_<wbr>r_<wbr>s", "identified_<wbr>tau_<wbr>r_<wbr>s"
+    assert lat_table.index(design) < lat_table.index(achieved)
+    assert "<td>0.604</td>" in lat_table
     # the bar row: 14 CFR Part 60 Table A2A 2.d.2 roll rate 2 deg/s, 2.d.4 bank 2 deg
     bar_row = lat_table.split("14 CFR Part 60 bar")[1]
     assert bar_row.count("<td>2</td>") == 2

@@ -43,6 +43,20 @@ def _approach_metrics(th: TimeHistory) -> dict[str, Any]:
     return {k: v for k, v in approach_metrics(th).items() if k != "events"}
 
 
+def _identified(th: TimeHistory) -> dict[str, float]:
+    """The lateral modes the run's gains were calibrated to give the host (``meta["table_i"]``).
+
+    As ``identified_<parameter>`` (``identified_tau_r_s``, ``identified_pb2u_max``, ...):
+    what the campaign summary sets beside the seed's Table III design values.
+    """
+    ti = th.meta.get("table_i")
+    vals = ti.get("vsim") if isinstance(ti, Mapping) else None
+    if not isinstance(vals, Mapping):
+        return {}
+    return {f"identified_{k}": float(v) for k, v in vals.items()
+            if isinstance(v, int | float) and not isinstance(v, bool)}
+
+
 def _approach_rows(flat: Mapping[str, Any]) -> list[dict[str, Any]]:
     """Verdicts of the ILS task: both needles within one dot, outer marker to 200 ft."""
     from vsim.metrics import make_row
@@ -130,6 +144,7 @@ def write_outputs(
         ("approach", _approach_metrics(th)),
         ("meta", th.meta.get("metrics")),
         ("extra", extra_metrics),
+        ("table_i", _identified(th)),
     ):
         _merge(flat, more, source)
     rows = vm.verdicts(flat, chosen)

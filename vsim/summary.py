@@ -365,7 +365,9 @@ def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric:
 
 #: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
 _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete", "failed"),
-         "lateral": ("config", *TABLE_III_COLUMNS, "long", "runs", "complete", "failed")}
+         # beside the seed's design tau_R and roll power: what the calibrated host achieved
+         "lateral": ("config", *TABLE_III_COLUMNS, "identified_tau_r_s", "identified_pb2u_max",
+                     "long", "runs", "complete", "failed")}
 
 
 def _head(name: str) -> str:
