@@ -191,3 +191,26 @@ def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run,
     sc = load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", aircraft="linear", lat="P")
     st = runner.prepare(replace(sc, lat=replace(sc.lat, gains="design")))
     assert "table_i" not in st.meta
+    assert st.meta["lat_gains"] == "designed at the run's start (lat.gains = design)"
+    assert th.meta["lat_gains"] == "B26.toml [config.T]"
+
+
+def test_cached_gains_are_used_only_where_they_were_calibrated():
+    """models/gains/B26.toml [config.T]: 206 ft/s, -3 deg, 1,500 ft, approach flaps, gear down."""
+    from vsim.calibration import cache_mismatch
+    from vsim.flight import FlightCondition
+    from vsim.sensors import SensorSpec
+
+    dt, spec = 1.0 / 120.0, SensorSpec()
+    assert cache_mismatch("B26", "T", FlightCondition(), dt, spec, True) is None
+    assert cache_mismatch("B26", "T", FlightCondition(h_ft=2488.0), dt, spec, True) is None
+    for cond, dt_s, sensors, lag, word in (
+        (FlightCondition(vt_fps=250.0), dt, spec, True, "vt 206"),
+        (FlightCondition(h_ft=5000.0), dt, spec, True, "1500 ft"),
+        (FlightCondition(flaps="up", gear_down=False), dt, spec, True, "flaps"),
+        (FlightCondition(), 1.0 / 60.0, spec, True, "host step"),
+        (FlightCondition(), dt, SensorSpec(vane_tau_s=0.1), True, "vane lag"),
+        (FlightCondition(), dt, spec, False, "aileron lag"),
+    ):
+        assert word in cache_mismatch("B26", "T", cond, dt_s, sensors, lag)
+    assert "no entry" in cache_mismatch("B26", "ryan92_IV", FlightCondition(), dt, spec, True)

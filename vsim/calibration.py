@@ -1153,6 +1153,76 @@ def load_cached(host: str, config: str) -> LateralGains | None:
     return LateralGains.from_mapping(entry.get("gains", {}), f"{path}: config.{config}.gains")
 
 
+#: How far a run's condition may be from the one its cached gains were calibrated at:
+#: airspeed (relative), flight-path angle (deg) and altitude (ft). The altitude band is
+#: the one an ILS approach itself flies through with the same gains (from 2,500 ft to
+#: the ground about the 1,500 ft calibration: 4.5 % in density at equal airspeed).
+#: Flaps, gear, host step, sensor lags and the aileron lag must be the same.
+CACHE_MATCH = {"vt_rel": 0.02, "gamma_deg": 0.5, "h_ft": 1500.0}
+
+
+def cache_mismatch(host: str, config: str, condition: Any, dt_s: float, sensors: SensorSpec,
+                   aileron_lag: bool) -> str | None:
+    """Why the cached gains of ``config`` do not fit this run, or None when they do.
+
+    The gains were designed and flight-verified on the host at one condition,
+    host step and sensor set (the entry's ``inputs``); elsewhere the host's
+    lateral dynamics differ and the gains would not give the target's modes.
+
+    Parameters
+    ----------
+    host, config : str
+        Gains-cache key (models/gains/<host>.toml ``[config.<config>]``).
+    condition : FlightCondition
+        The run's trim condition.
+    dt_s : float
+        The run's host step, s.
+    sensors : SensorSpec
+        The run's sensor lags (noise does not enter the design).
+    aileron_lag : bool
+        Whether the run has CAL's aileron lag.
+
+    Returns
+    -------
+    str or None
+        A short reason naming the first mismatch ("no cache entry" included).
+    """
+    import tomllib
+
+    from vsim.flight import FlightCondition
+
+    path = gains_file(host)
+    entry = None
+    if path.is_file():
+        with open(path, "rb") as f:
+            entry = tomllib.load(f).get("config", {}).get(config)
+    if not entry or "gains" not in entry:
+        return f"no entry for {config} in {path.name}"
+    inp = entry.get("inputs", {})
+    try:
+        cached = FlightCondition(**inp.get("condition", {}))
+    except (TypeError, VsimError):
+        return f"{path.name} [config.{config}.inputs.condition] is not a flight condition"
+    if abs(condition.vt_fps - cached.vt_fps) > CACHE_MATCH["vt_rel"] * cached.vt_fps:
+        return f"calibrated at vt {cached.vt_fps:g} ft/s, run at {condition.vt_fps:g}"
+    if abs(condition.gamma_deg - cached.gamma_deg) > CACHE_MATCH["gamma_deg"]:
+        return f"calibrated at gamma {cached.gamma_deg:g} deg, run at {condition.gamma_deg:g}"
+    if abs(condition.h_ft - cached.h_ft) > CACHE_MATCH["h_ft"]:
+        return f"calibrated at {cached.h_ft:g} ft, run at {condition.h_ft:g}"
+    if condition.flaps != cached.flaps or bool(condition.gear_down) != bool(cached.gear_down):
+        return (f"calibrated with flaps {cached.flaps}, gear {'down' if cached.gear_down else 'up'}"
+                f"; run with flaps {condition.flaps}, gear "
+                f"{'down' if condition.gear_down else 'up'}")
+    checks = (("dt_s", dt_s, "host step"), ("sensor_vane_tau_s", sensors.vane_tau_s, "vane lag"),
+              ("sensor_gyro_tau_s", sensors.gyro_tau_s, "gyro lag"))
+    for key, value, what in checks:
+        if key in inp and abs(float(inp[key]) - float(value)) > 1e-9:
+            return f"calibrated with {what} {float(inp[key]):g} s, run with {float(value):g}"
+    if "aileron_lag" in inp and bool(inp["aileron_lag"]) != bool(aileron_lag):
+        return f"calibrated with the aileron lag {'in' if inp['aileron_lag'] else 'out'}"
+    return None
+
+
 #: cache keys (``target`` / ``identified``) -> report Table I parameter names
 _TABLE_I_KEYS = {"zeta_d": "zeta_d", "period_d_s": "period_d_s", "tau_r_s": "tau_r_s",
                  "spiral_t2_s": "t2_spiral_s", "phi_beta_ratio": "phi_beta_ratio",

@@ -261,6 +261,8 @@ class ResponseFeedback:
         self.target = target
         #: the cached calibration's Table I comparison (vsim.calibration.cached_table_i)
         self.table_i: dict[str, Any] | None = None
+        #: where the gains came from (the cache entry, or why they were designed)
+        self.gains_source: str | None = None
         self.signals: dict[str, float] = {}
         self.reset()
 
@@ -481,9 +483,14 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
     mode = getattr(lat, "gains", "cache")
     if mode not in ("cache", "design"):
         raise VsimError(f"{scenario.path}: lat.gains = {mode!r}: allowed cache, design")
-    gains = cal.load_cached(scenario.aircraft, lat.config) if mode == "cache" else None
+    lag = getattr(lat, "aileron_lag", True)
+    miss = (cal.cache_mismatch(scenario.aircraft, lat.config, trim.condition, dt_s, spec, lag)
+            if mode == "cache" else "lat.gains = design")
+    gains = cal.load_cached(scenario.aircraft, lat.config) if miss is None else None
     # the calibration's identified modes go with its gains only
     table_i = cal.cached_table_i(scenario.aircraft, lat.config) if gains is not None else None
+    source = (f"{cal.gains_file(scenario.aircraft).name} [config.{lat.config}]" if miss is None
+              else f"designed at the run's start ({miss})")
     if gains is None:
         plant = cal.plant_from_linearization(host.linearize(), a_lim, r_lim, scenario.aircraft)
         tol = float(getattr(lat, "design_tolerance_bars", 0.5))
@@ -499,8 +506,8 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
         rudder_limit_rad=r_lim,
         sensors=spec,
         seed=scenario.seed,
-        aileron_lag=getattr(lat, "aileron_lag", True),
+        aileron_lag=lag,
         target=model,
     )
-    law.table_i = table_i
+    law.table_i, law.gains_source = table_i, source
     return law

@@ -540,6 +540,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         "trim": {k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
         "engage_s": scenario.long.engage_s,
     }
+    if getattr(lateral, "gains_source", None):
+        meta["lat_gains"] = lateral.gains_source
     if getattr(lateral, "table_i", None):  # the lateral gains' calibration (report Table I)
         meta["table_i"] = lateral.table_i
     if getattr(scenario, "task", None) is not None:  # the air the ILS task is flown in
