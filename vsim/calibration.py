@@ -1135,8 +1135,8 @@ def gains_file(host: str) -> Any:
     return models_dir() / "gains" / f"{host}.toml"
 
 
-def load_cached(host: str, config: str) -> LateralGains | None:
-    """Cached gains of one host and configuration, or None."""
+def cached_entry(host: str, config: str) -> dict[str, Any] | None:
+    """One configuration's entry of ``models/gains/<host>.toml`` (gains, inputs, modes), or None."""
     import tomllib
 
     path = gains_file(host)
@@ -1147,10 +1147,16 @@ def load_cached(host: str, config: str) -> LateralGains | None:
             data = tomllib.load(f)
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-    entry = data.get("config", {}).get(config)
+    return data.get("config", {}).get(config)
+
+
+def load_cached(host: str, config: str) -> LateralGains | None:
+    """Cached gains of one host and configuration, or None."""
+    entry = cached_entry(host, config)
     if entry is None:
         return None
-    return LateralGains.from_mapping(entry.get("gains", {}), f"{path}: config.{config}.gains")
+    return LateralGains.from_mapping(entry.get("gains", {}),
+                                     f"{gains_file(host)}: config.{config}.gains")
 
 
 #: How far a run's condition may be from the one its cached gains were calibrated at:
@@ -1187,15 +1193,10 @@ def cache_mismatch(host: str, config: str, condition: Any, dt_s: float, sensors:
     str or None
         A short reason naming the first mismatch ("no cache entry" included).
     """
-    import tomllib
-
     from vsim.flight import FlightCondition
 
     path = gains_file(host)
-    entry = None
-    if path.is_file():
-        with open(path, "rb") as f:
-            entry = tomllib.load(f).get("config", {}).get(config)
+    entry = cached_entry(host, config)
     if not entry or "gains" not in entry:
         return f"no entry for {config} in {path.name}"
     inp = entry.get("inputs", {})
@@ -1245,15 +1246,10 @@ def cached_table_i(host: str, config: str) -> dict[str, Any] | None:
         report's parameter names (:func:`vsim.report.table_i_rows`), or None
         when the entry has no identified values or ``config`` is no Table III letter.
     """
-    import tomllib
-
     from vsim.c5a import lat_config
 
     path = gains_file(host)
-    if not path.is_file():
-        return None
-    with open(path, "rb") as f:
-        entry = tomllib.load(f).get("config", {}).get(config)
+    entry = cached_entry(host, config)
     try:
         tau_r = lat_config(config).tau_r_s
     except VsimError:  # a target with no Table III row (a Ryan 92 case)
