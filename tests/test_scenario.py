@@ -72,3 +72,28 @@ def test_cli_bad_scenario_one_line_exit_2(tmp_path):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "bad.toml" in lines[0] and "feedfwd" in lines[0]
+
+
+def test_stick_g_asks_every_feel_for_the_same_manoeuvre():
+    """stick_g x the feel's in/g: seed 001 Table II, D 8 in/g and J 2 in/g (both 0.16 cps)."""
+    import numpy as np
+
+    from vsim.runner import run
+
+    runs = {c: run(load_scenario(SCEN / "long_doublet_quarter_g.toml", aircraft="linear",
+                                 long=c, duration_s=8.0)) for c in ("D", "J")}
+    d, j = runs["D"], runs["J"]
+    # 1/4 g: 2 in of stick at 8 in/g, 0.5 in at 2 in/g
+    assert np.max(d["pilot/stick_in"]) == pytest.approx(2.0)
+    assert np.max(j["pilot/stick_in"]) == pytest.approx(0.5)
+    # the same short period, the same g asked: the same model response
+    np.testing.assert_allclose(d["model/n_z_g"], j["model/n_z_g"], atol=1e-12)
+    assert 0.15 < np.max(d["model/n_z_g"]) < 0.35
+
+
+def test_one_stick_channel_at_a_time(tmp_path):
+    bad = tmp_path / "two.toml"
+    bad.write_text(GOOD + 'stick_in = 1.0\nstick_g = { type = "step", amplitude = 0.1 }\n')
+    with pytest.raises(ConfigError, match="give one of stick_in, stick_lb, stick_g, not "
+                                          "stick_in and stick_g"):
+        load_scenario(bad)

@@ -51,7 +51,7 @@ FOLLOWED: tuple[tuple[str, str], ...] = (
 
 ENGAGED_SIGNAL = "vss/engaged"
 #: scripted input channels that move the pitch axis: only they make a run one of CAL's cases
-PITCH_CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "pitch_trim_deg")
+PITCH_CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "pitch_trim_deg")
 CASES = ("step", "doublet", "general")
 
 

@@ -90,15 +90,23 @@ class ScriptedPilot:
     """The scenario's ``[inputs]`` signals as a pilot (throttle is an increment on trim).
 
     Channels the scenario leaves out stay at their constant; the returned
-    :class:`Inceptors` object is reused from step to step.
+    :class:`Inceptors` object is reused from step to step. ``stick_g`` is a
+    stick input in g of the model's steady normal acceleration: the stick
+    moves ``stick_g`` x ``in_per_g`` inches (the feel's Table II gradient), so
+    one input file asks every configuration for the same manoeuvre.
     """
 
-    CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "wheel_deg", "pedal_in",
-                "throttle", "pitch_trim_deg")
+    CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "wheel_deg",
+                "pedal_in", "throttle", "pitch_trim_deg")
 
-    def __init__(self, scenario: Scenario, throttle_trim: float) -> None:
+    def __init__(self, scenario: Scenario, throttle_trim: float,
+                 in_per_g: float | None = None) -> None:
+        if "stick_g" in scenario.inputs and not (in_per_g and math.isfinite(in_per_g)):
+            raise VsimError(f"{scenario.path}: inputs.stick_g needs the feel's in/g; "
+                            f"got {in_per_g!r}")
         self.moving = [(ch, scenario.inputs[ch]) for ch in self.CHANNELS if ch in scenario.inputs]
         self.throttle_trim = throttle_trim
+        self.in_per_g = in_per_g
         self.inc = Inceptors(throttle=throttle_trim, stick_by_force="stick_lb" in scenario.inputs)
         self.signals: dict[str, float] = {}
 
@@ -106,7 +114,12 @@ class ScriptedPilot:
         inc = self.inc
         for ch, sig in self.moving:
             v = sig(t_s)
-            setattr(inc, ch, self.throttle_trim + v if ch == "throttle" else v)
+            if ch == "throttle":
+                inc.throttle = self.throttle_trim + v
+            elif ch == "stick_g":
+                inc.stick_in = self.in_per_g * v
+            else:
+                setattr(inc, ch, v)
         return inc
 
 
@@ -508,7 +521,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         from vsim.approach import runner_pilot
 
         pilot = runner_pilot(scenario, host, trim, model, feel, dt_s * n_frame)
-    pilot = pilot or ScriptedPilot(scenario, trim.throttle)
+    pilot = pilot or ScriptedPilot(scenario, trim.throttle, feel.in_per_g)
     trim_dict = trim.as_dict() if hasattr(trim, "as_dict") else dict(vars(trim))
     meta = {
         "scenario": scenario.path,

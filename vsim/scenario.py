@@ -51,7 +51,8 @@ implementation.
     [inputs]                     # scripted pilot and synthetic inputs (vsim.inputs)
     kind = "step"                # "step", "doublet" or "general": which bar applies
     computer_elevator_deg = {type = "step", amplitude = -2.0, t_s = 1.0}
-    stick_in = ...               # or stick_lb = ... (through the spring)
+    stick_in = ...               # or stick_lb = ... (through the spring), or stick_g = ...
+                                 # (g of the model's steady n_z: x the feel's in/g, Table II)
     wheel_deg = ... ; pedal_in = ... ; throttle = ... (increment on trim) ; pitch_trim_deg = ...
 
     [safety]                     # vsim.safety.SafetyLimits fields
@@ -73,8 +74,8 @@ from vsim.inputs import Signal, Zero, signal_from_spec
 from vsim.safety import SafetyLimits
 
 INPUT_CHANNELS = (
-    "computer_elevator_deg", "stick_in", "stick_lb", "wheel_deg", "pedal_in", "throttle",
-    "pitch_trim_deg",
+    "computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "wheel_deg", "pedal_in",
+    "throttle", "pitch_trim_deg",
 )
 INPUT_KINDS = ("step", "doublet", "general", "none")
 DERIVATIVE_SETS = ("synthesized", "published")
@@ -291,8 +292,10 @@ def load_scenario(
     inp = _check_keys(raw.get("inputs", {}), ("kind",) + INPUT_CHANNELS, f"{where}: [inputs]")
     kind = _choice(_typed(inp.get("kind", "none"), str, f"{where}: inputs.kind"), INPUT_KINDS,
                    f"{where}: inputs.kind")
-    if "stick_in" in inp and "stick_lb" in inp:
-        raise ConfigError(f"{where}: [inputs]: give stick_in or stick_lb, not both")
+    sticks = [k for k in ("stick_in", "stick_lb", "stick_g") if k in inp]
+    if len(sticks) > 1:
+        raise ConfigError(f"{where}: [inputs]: give one of stick_in, stick_lb, stick_g, "
+                          f"not {' and '.join(sticks)}")
     specs = {k: v for k, v in inp.items() if k != "kind"}
     signals = {
         k: signal_from_spec(v, f"{where}: inputs.{k}", seed=run_seed) for k, v in specs.items()
