@@ -191,3 +191,19 @@ def test_the_shipped_following_campaign_covers_every_rated_configuration():
         table_iii_configs())
     assert len(specs) == 10 * 2 + 9 * 3
     assert lat_config("C5A").rating_mean is None  # the base under the longitudinal runs
+
+
+def test_ils_passes_cut_short_are_still_an_ils_section(tmp_path):
+    """A pass stopped before the outer marker has NaN approach metrics, not a following check."""
+    runs = []
+    for la in ("N", "T"):
+        spec = {"long": "BASE", "lat": la, "seed": 1, "scenario": "ils_standard.toml"}
+        metrics = {"complete": True, "gs_dev_rms_dots": float("nan"),
+                   "theta_error_max_deg": 0.2, "phase_reached": "intercept"}
+        runs.append(RunOutcome(f"BASE-{la}__ils__s1", "complete", spec, metrics, None))
+    tables = summary_tables(runs)
+    assert tables["lateral"][0]["ils_passes"] == 1
+    assert not any(k == "gs_dev_rms_dots" for k in tables["lateral"][0])  # NaN: no mean
+    page = write_summary(runs, tmp_path)["html"].read_text()
+    assert "Approach metrics against pilot rating" in page
+    assert "Model following per configuration" not in page

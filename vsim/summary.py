@@ -65,9 +65,15 @@ FOLLOWING = {
 }
 
 
+def is_ils_run(metrics: dict[str, Any]) -> bool:
+    """True for an ILS pass (its approach metrics, even if NaN for a pass cut short)."""
+    return "phase_reached" in metrics or any(k in metrics for k in APPROACH_KEYS)
+
+
 def is_following(rows: Sequence[dict[str, Any]]) -> bool:
-    """True for a section of scripted-input runs: following errors, no approach metrics."""
-    return bool(rows) and not any(k in r for r in rows for k in APPROACH_KEYS)
+    """True for a section of scripted-input runs: following errors, no ILS pass."""
+    return bool(rows) and not any(r.get("ils_passes") or any(k in r for k in APPROACH_KEYS)
+                                  for r in rows)
 
 
 def part60_bar(metric: str) -> float | None:
@@ -117,6 +123,7 @@ def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
         "runs": len(runs),
         "complete": len(ok),
         "failed": sum(r.status == "failed" for r in runs),
+        "ils_passes": sum(is_ils_run(r.metrics) for r in ok),
     }
     for k in sorted(values):
         if k in {"complete", "seed"}:
@@ -401,7 +408,7 @@ def _bar_text(bar: list[str] | None) -> str:
 def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     """Every run, a row: its folder's report linked, its status, a few metrics."""
     cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
-    if not any(k in o.metrics for o in outcomes for k in APPROACH_KEYS):
+    if not any(is_ils_run(o.metrics) for o in outcomes):
         # a model-following campaign: its runs' key mismatches and missed bars
         pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], "verdicts_failed")
         cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
