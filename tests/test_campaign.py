@@ -231,3 +231,25 @@ def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):
     gains = sorted(models.rglob("*.toml"))[0]  # e.g. a recalibrated gain cache
     gains.write_text(gains.read_text() + "\n# recalibrated\n")
     assert not any(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+
+
+def test_edited_vsim_code_makes_complete_runs_run_again(tmp_path, monkeypatch):
+    """An editable install changes its numbers without a new version: the code is an input."""
+    import shutil
+
+    import vsim
+    from vsim import campaign
+
+    pkg = tmp_path / "pkg"
+    shutil.copytree(Path(vsim.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    before = campaign.code_digest(str(pkg))
+    assert before == campaign.code_digest(str(Path(vsim.__file__).parent))  # same files
+    (pkg / "pilot.py").write_text((pkg / "pilot.py").read_text() + "\n# retuned\n")
+    campaign.code_digest.cache_clear()
+    assert campaign.code_digest(str(pkg)) != before
+    camp = load_campaign(write_campaign(tmp_path, GOOD))
+    out = tmp_path / "out"
+    run_campaign(camp, out, workers=1, run_fn=fake_run)
+    assert all(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+    monkeypatch.setattr(campaign, "code_digest", lambda package=None: "edited-code")
+    assert not any(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))

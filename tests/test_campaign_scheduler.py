@@ -107,6 +107,13 @@ def test_worker_check_names_what_is_wrong(tmp_path):
     ok = check_worker(str(tmp_path), ".probe", "token", [str(scen)], __version__)
     assert ok is None
     assert "0.0.0-other" in check_worker(str(tmp_path), ".probe", "token", [], "0.0.0-other")
+    # the same version with edited source files computes other numbers
+    from vsim.campaign import code_digest
+
+    assert check_worker(str(tmp_path), ".probe", "token", [str(scen)], __version__,
+                        code_digest()) is None
+    msg = check_worker(str(tmp_path), ".probe", "token", [], __version__, "0123456789abcdef")
+    assert "other vsim" in msg and "0123456789abcdef" in msg
     # another filesystem: the client's probe is not there, or is another client's
     for probe, token in ((".missing", "token"), (".probe", "another client")):
         msg = check_worker(str(tmp_path), probe, token, [], __version__)

@@ -26,6 +26,7 @@ Campaign file::
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -255,13 +256,35 @@ def models_digest() -> str:
     return h.hexdigest()
 
 
+@functools.lru_cache(maxsize=4)
+def code_digest(package: str | None = None) -> str:
+    """Digest of vsim's own source files (the package's ``*.py``), once per process.
+
+    Edits to the code that computes a run change its numbers as surely as a
+    new version does; an editable install changes without one.
+
+    Parameters
+    ----------
+    package : str, optional
+        Folder of the package (default: this vsim's).
+    """
+    import hashlib
+
+    root = Path(package) if package else Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
 def run_inputs(spec: RunSpec, models: str | None = None) -> str:
     """A digest of everything a run's numbers depend on that a campaign can change.
 
     The spec (configurations, seed, overrides), the scenario file's bytes, the
-    models folder's files and the vsim version: a run complete with other
-    inputs (an edited scenario, recalibrated gains, a new version) is run
-    again, not reused. ``models`` is :func:`models_digest`, if already known.
+    models folder's files, the vsim version and its source files
+    (:func:`code_digest`): a run complete with other inputs (an edited
+    scenario, recalibrated gains, a new version, edited code) is run again, not
+    reused. ``models`` is :func:`models_digest`, if already known.
     """
     import hashlib
 
@@ -269,7 +292,7 @@ def run_inputs(spec: RunSpec, models: str | None = None) -> str:
 
     h = hashlib.sha256()
     fields = {k: v for k, v in asdict(spec).items() if k != "scenario"}
-    h.update(json.dumps([__version__, models or models_digest(), fields],
+    h.update(json.dumps([__version__, code_digest(), models or models_digest(), fields],
                         sort_keys=True).encode())
     try:
         h.update(Path(spec.scenario).read_bytes())
@@ -401,7 +424,8 @@ def warm_worker() -> float:
 
 
 def check_worker(
-    out_dir: str, probe_name: str, token: str, scenarios: list[str], version: str
+    out_dir: str, probe_name: str, token: str, scenarios: list[str], version: str,
+    code: str | None = None,
 ) -> str | None:
     """What keeps this worker from running the campaign, in one line (None: nothing).
 
@@ -420,11 +444,17 @@ def check_worker(
         The scenario files, absolute paths.
     version : str
         The client's ``vsim.__version__``.
+    code : str, optional
+        The client's :func:`code_digest` (a worker with edited code of the same
+        version would compute other numbers under the same inputs digest).
     """
     from vsim import __version__
 
     if version != __version__:
         return f"runs vsim {__version__}, the client {version}"
+    if code is not None and code != code_digest():
+        return (f"runs other vsim {__version__} source files than the client (code digest "
+                f"{code_digest()}, the client's {code})")
     out = Path(out_dir)
     try:
         seen = (out / probe_name).read_text()
@@ -491,7 +521,7 @@ def _connect(address: str, out: Path, scenarios: list[str], timeout_s: float) ->
         (out / probe).write_text(token)
         try:
             found = client.run(check_worker, str(out), probe, token, scenarios, __version__,
-                               on_error="return")
+                               code_digest(), on_error="return")
         finally:
             (out / probe).unlink(missing_ok=True)
         for worker, problem in sorted(found.items()):
