@@ -32,8 +32,8 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from scipy.linalg import expm
 
+from vsim.stepper import zoh_matrices
 from vsim.units import RAD2DEG
 
 #: compared quantities, in the order of the target's output rows (beta, p, r, phi)
@@ -64,10 +64,7 @@ def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float) 
     """
     A, B, C = (np.asarray(m, float) for m in (target.A, target.B, target.C))
     ns, ni = B.shape
-    M = np.zeros((ns + ni, ns + ni))
-    M[:ns, :ns], M[:ns, ns:] = A, B
-    E = expm(M * dt_s)
-    phi, gam = E[:ns, :ns], E[:ns, ns:]
+    phi, gam = zoh_matrices(A, B, dt_s)
     # a frame of n steps as one map: x' = phi^n x + sum_j phi^(n-1-j) gam u_j
     g = np.empty((n_steps, ns, ni))
     acc = gam
@@ -141,3 +138,35 @@ def why_no_reference(open_loop: bool, law: Any) -> str | None:
         return ("not formed: the pilot model flies the host closed loop, so the model, fed the "
                 "same wheel without the host's gusts, drifts from it (see the lat_fig scenarios)")
     return None
+
+
+def lateral_reference(signals: Mapping[str, np.ndarray], law: Any, open_loop: bool,
+                      n_steps: int, dt_s: float) -> tuple[dict[str, np.ndarray], str]:
+    """The lateral model signals a finished run gets, and the line its metadata keeps.
+
+    Parameters
+    ----------
+    signals : mapping
+        The run's named signals (:func:`reference_signals`); none when it logged no row.
+    law : object
+        The run's lateral law.
+    open_loop : bool
+        The inceptors were scripted.
+    n_steps, dt_s : int, float
+        Host steps per frame; host step, s.
+
+    Returns
+    -------
+    (signals, note)
+        :func:`reference_signals` (empty when none is formed) and, for
+        ``meta["lateral_reference"]``, the target it was formed for or why not.
+    """
+    why = why_no_reference(open_loop, law)
+    if why is not None:
+        return {}, why
+    if not len(signals.get("pilot/wheel_deg", ())):
+        return {}, "not formed: the run logged no row"
+    out = reference_signals(signals, law, n_steps, dt_s)
+    if not out:
+        return {}, "not formed: the lateral law did not start the run at rest"
+    return out, f"target {law.target.config}, driven by the replayed model commands"

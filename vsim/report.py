@@ -650,31 +650,44 @@ img{max-width:100%;border:1px solid #ddd;margin:.4em 0} .caption{font-size:.85em
 """
 
 
-def _figures(th: TimeHistory, bar_deg: float | None) -> tuple[tuple[str, str | None, str], ...]:
-    """(section name, base64 PNG or None, caption) of every figure, in report order."""
+def _figures(
+    th: TimeHistory, bar_deg: float | None
+) -> tuple[tuple[str, str | None, str, str | None], ...]:
+    """(section name, base64 PNG or None, caption, why absent) of every figure, in order.
+
+    ``why absent`` is the line a missing figure still gets: the response-feedback
+    law flew the run, but no lateral model was formed beside it (closed loop).
+    """
+    lateral_why = (f"Model vs host {th.meta['lateral_reference']}."
+                   if th.meta.get("lat_law") == "feedback" and th.meta.get("lateral_reference")
+                   else None)
     return (
         (
             "Pitch following",
             figure_pitch_following(th, bar_deg),
             "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
+            None,
         ),
         (
             "Responses not followed (Fig. 11)",
             figure_fig11(th),
             "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
             "lift-curve slope (seed 001 Sec. 2).",
+            None,
         ),
         (
             "Lateral-directional responses",
             figure_lateral(th),
             "Model (the lateral target computed after the run for the same inputs, as CAL did "
             "for seed 001 Figs. 15-19) vs host, surfaces beneath.",
+            lateral_why,
         ),
-        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot."),
+        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot.", None),
         (
             "Control activity",
             figure_controls(th),
             "Pilot inceptors, surface command and position, VSS.",
+            None,
         ),
     )
 
@@ -765,16 +778,13 @@ def build_report(
         bar = tol["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
     with _collector_held():
         figures = _figures(th, bar)
-    feedback = th.meta.get("lat_law") == "feedback"
-    lateral_note = th.meta.get("lateral_reference") if feedback else None
-    for name, png, caption in figures:
-        if png is None and name.startswith("Lateral") and lateral_note:
-            # the response-feedback law flew this run: say why its model is not beside it
-            parts.append(f"<h2 id='lateral-directional-responses'>{html.escape(name)}</h2>"
-                         f"<p class='caption'>Model vs host {html.escape(lateral_note)}.</p>")
-        if png is None:
-            continue
+    for name, png, caption, why_absent in figures:
         slug = name.split(" (")[0].lower().replace(" ", "-")
+        if png is None:
+            if why_absent:
+                parts.append(f"<h2 id='{slug}'>{html.escape(name)}</h2>"
+                             f"<p class='caption'>{html.escape(why_absent)}</p>")
+            continue
         parts.append(
             f"<h2 id='{slug}'>{html.escape(name)}</h2><p class='caption'>{html.escape(caption)}</p>"
             f"<img class='figure' alt='{html.escape(name)}' src='data:image/png;base64,{png}'>"

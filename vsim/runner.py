@@ -59,7 +59,7 @@ from vsim.errors import VsimError
 from vsim.feel import ElevatorFeel, elevator_feel
 from vsim.following import PitchFollowingLaw, design_feedforward, design_pitch_gains
 from vsim.history import Event, TimeHistory
-from vsim.lateral_reference import reference_signals, why_no_reference
+from vsim.lateral_reference import lateral_reference
 from vsim.safety import SafetyPilot
 from vsim.scenario import Scenario
 from vsim.units import DEG2RAD, RAD2DEG
@@ -875,13 +875,10 @@ def run(
     meta["wall_s"] = time.perf_counter() - wall0
     raw = np.array(rows, dtype=float).reshape(len(rows), n_cols)
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
-    why = why_no_reference(isinstance(pilot_slot, ScriptedPilot), lateral_slot)
-    if why is None and len(rows):  # the lateral model for the same inputs (seed 001 Figs. 15-19)
-        ref_signals = reference_signals(signals, lateral_slot, n_in, dt_s)
-        signals.update(ref_signals)
-        why = (f"target {lateral_slot.target.config}, driven by the replayed model commands"
-               if ref_signals else "not formed: the lateral law did not start the run at rest")
-    meta["lateral_reference"] = why
+    # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
+    ref, meta["lateral_reference"] = lateral_reference(
+        signals, lateral_slot, isinstance(pilot_slot, ScriptedPilot), n_in, dt_s)
+    signals.update(ref)
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
                        failure)
 

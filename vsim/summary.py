@@ -52,8 +52,9 @@ CORRELATED = (
     "pilot_nz_rms_g", "lineup_error_ft", "touchdown_sink_fps",
 )
 
-#: A section whose runs have none of these is a model-following campaign (scripted inputs:
-#: steps, doublets, the lateral figures), summarized by its following errors instead.
+#: A run with any of these is an ILS pass; a section with none is a model-following
+#: campaign (scripted inputs: steps, doublets, the lateral figures), summarized by its
+#: following errors instead.
 APPROACH_KEYS = ("gs_dev_rms_dots", "loc_dev_rms_dots")
 #: Model-following mismatches (vsim.metrics, docs/outputs.md) shown per section of such a
 #: campaign; the first two of each are the figure's panels.
@@ -71,9 +72,8 @@ def is_ils_run(metrics: dict[str, Any]) -> bool:
 
 
 def is_following(rows: Sequence[dict[str, Any]]) -> bool:
-    """True for a section of scripted-input runs: following errors, no ILS pass."""
-    return bool(rows) and not any(r.get("ils_passes") or any(k in r for k in APPROACH_KEYS)
-                                  for r in rows)
+    """True for a section of scripted-input runs: no ILS pass (``ils_passes``) in any row."""
+    return bool(rows) and not any(r.get("ils_passes") for r in rows)
 
 
 def part60_bar(metric: str) -> float | None:
