@@ -253,3 +253,74 @@ def test_edited_vsim_code_makes_complete_runs_run_again(tmp_path, monkeypatch):
     assert all(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
     monkeypatch.setattr(campaign, "code_digest", lambda package=None: "edited-code")
     assert not any(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+
+
+SWEEP = """
+[campaign]
+name = "sweep"
+seeds = 1
+
+[[matrix]]
+long = ["BASE"]
+vary = { zeta_sp = [0.35, 1.3], f_nsp_cps = [0.1, 0.25] }
+lat = ["T"]
+scenarios = ["scen.toml"]
+
+[[matrix]]
+long = ["F", "base@zeta_sp=1.3 , f_nsp_cps=0.25"]
+lat = ["T"]
+scenarios = ["scen.toml"]
+"""
+
+
+def test_a_vary_table_sweeps_derived_configurations(tmp_path):
+    camp = load_campaign(write_campaign(tmp_path, SWEEP))
+    longs = [r.long for r in camp.runs]
+    # every combination, fields in vsim.c5a.DERIVABLE order, values as given; a derived
+    # name written by hand is made canonical, so the same configuration runs once
+    assert longs == ["BASE@f_nsp_cps=0.1,zeta_sp=0.35", "BASE@f_nsp_cps=0.1,zeta_sp=1.3",
+                     "BASE@f_nsp_cps=0.25,zeta_sp=0.35", "BASE@f_nsp_cps=0.25,zeta_sp=1.3", "F"]
+    assert camp.runs[0].run_id == "BASE@f_nsp_cps=0.1,zeta_sp=0.35-T__scen__s1"
+
+
+@pytest.mark.parametrize(
+    "vary, match",
+    [
+        ("3", r"\[matrix\[0\].vary\] must be a table of Table II fields to sweep \(f_nsp_cps, "
+              r"zeta_sp, stick_force_lb_per_g, stick_travel_in_per_g\)"),
+        ("{ omega = [1.0] }", r"\[matrix\[0\].vary.omega\] unknown field; allowed: f_nsp_cps"),
+        ("{ zeta_sp = [] }", r"\[matrix\[0\].vary.zeta_sp\] must be a non-empty list of numbers"),
+        ("{ zeta_sp = ['a'] }", r"\[matrix\[0\].vary.zeta_sp\] must be a non-empty list"),
+        ("{ zeta_sp = [0.3, 0.3] }", r"\[matrix\[0\].vary.zeta_sp\] values must be distinct"),
+        ("{ zeta_sp = [0.3, 9.0] }", r"\[matrix\[0\].vary\] configuration 'BASE@zeta_sp=9': "
+                                     r"zeta_sp = 9 outside 0.05..2"),
+    ],
+)
+def test_bad_sweeps_are_one_line(tmp_path, vary, match):
+    body = ("[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['BASE']\n"
+            f"vary = {vary}\nlat=['T']\nscenarios=['scen.toml']\n")
+    path = write_campaign(tmp_path, body)
+    with pytest.raises(ConfigError, match=match) as exc:
+        load_campaign(path)
+    assert "\n" not in str(exc.value) and str(path) in str(exc.value)
+
+
+def test_a_derived_name_out_of_range_is_refused_before_any_run(tmp_path):
+    body = ("[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['BASE@f_nsp_cps=2']\n"
+            "lat=['T']\nscenarios=['scen.toml']\n")
+    with pytest.raises(ConfigError, match=r"\[matrix\[0\].long\] configuration "
+                                          r"'BASE@f_nsp_cps=2': f_nsp_cps = 2 outside"):
+        load_campaign(write_campaign(tmp_path, body))
+
+
+def test_the_shipped_thumbprint_sweeps_the_short_period_plane():
+    from vsim.c5a import long_config
+
+    camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios"
+                         / "c5a_thumbprint.toml")
+    configs = {long_config(r.long) for r in camp.runs}
+    assert len(camp.runs) == 40 and len(configs) == 20
+    # around seed 001 Table II's three frequencies at its one damping (0.7)
+    assert {c.f_nsp_cps for c in configs} >= {0.064, 0.1, 0.16}
+    assert 0.7 in {c.zeta_sp for c in configs}
+    assert {c.base for c in configs} == {"BASE"} and {r.lat for r in camp.runs} == {"T"}

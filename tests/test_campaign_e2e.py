@@ -178,3 +178,44 @@ def test_a_model_following_campaign_tabulates_the_lateral_match(tmp_path):
                 m["metrics"]["p_error_max_deg_s"], rel=1e-5)
     page = (tmp_path / "out" / "summary.html").read_text()
     assert "Model following per configuration" in page and "14 CFR Part 60 bar" in page
+
+
+def test_a_real_sweep_runs_each_derived_model(tmp_path):
+    """A vary sweep of BASE's short-period damping through Dask, real runs.
+
+    Each run flies its own derived model (its metadata and its Level), and the
+    summary's sweep section carries its following error and predicted Level.
+    """
+    shutil.copy(ROOT / "scenarios" / "long_step_case5.toml", tmp_path / "long_step_case5.toml")
+    path = tmp_path / "sweep.toml"
+    path.write_text(textwrap.dedent("""
+        [campaign]
+        name = "sweep"
+        seeds = 1
+        outputs = []
+        duration_s = 6.0
+
+        [[matrix]]
+        long = ["BASE"]
+        vary = { zeta_sp = [0.2, 0.7] }
+        lat = ["C5A"]
+        scenarios = ["long_step_case5.toml"]
+    """))
+    camp = load_campaign(path)
+    outcomes = run_campaign(camp, tmp_path / "out", workers=1)
+    assert [o.status for o in outcomes] == ["complete"] * 2, [o.error for o in outcomes]
+    for o in outcomes:
+        m = json.loads((tmp_path / "out" / o.run_id / "metrics.json").read_text())
+        assert m["meta"]["long"] == o.spec["long"]
+        # seed 001 Sec. 2's step bar holds on the derived models too
+        assert 0.0 < m["metrics"]["theta_error_max_deg"] < 0.1
+    write_summary(outcomes, tmp_path / "out")
+    rows = {r["config"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))
+            if r["section"] == "sweep"}
+    # MIL-F-8785C Cat C: zeta 0.2 is Level 3 (0.15..0.25); BASE's omega at zeta 0.7 is Level 2
+    assert {k: r["predicted_level"] for k, r in rows.items()} == {
+        "BASE@zeta_sp=0.2": "3", "BASE@zeta_sp=0.7": "2"}
+    page = (tmp_path / "out" / "summary.html").read_text()
+    # scripted inputs: the sweep is held to Part 60's bars, and no rated section is drawn
+    assert "Derived longitudinal configurations" in page and "14 CFR Part 60 bar" in page
+    assert page.count("data:image/png;base64,") == 1  # the sweep's figure alone

@@ -139,3 +139,24 @@ def test_a_run_that_kills_its_worker_is_failed_and_the_others_go_on(tmp_path):
     again = run_campaign(camp, tmp_path / "out", workers=1, run_fn=stamped_run)
     assert [o.status for o in again] == ["complete"] * 6
     assert [not o.skipped for o in again] == [o.status == "failed" for o in outcomes]
+
+
+def test_closing_a_cluster_of_our_own_silences_its_workers_not_a_given_one(cluster):
+    """The heartbeat traceback a closing worker may log (dask/distributed#7192) is kept
+    off the terminal for the campaign's own cluster; a given cluster keeps its logging."""
+    import logging
+
+    from vsim.campaign import _quiet_workers
+
+    def level():
+        return logging.getLogger("distributed").getEffectiveLevel()
+
+    with LocalCluster(n_workers=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", silence_logs=40) as own, \
+            Client(own, set_as_default=False) as client:
+        assert logging.CRITICAL not in set(client.run(level).values())
+        _quiet_workers(client)
+        assert set(client.run(level).values()) == {logging.CRITICAL}
+    with Client(cluster.scheduler_address, set_as_default=False) as client:
+        # run_campaign on a given cluster (test above) left its workers as they were
+        assert logging.CRITICAL not in set(client.run(level).values())

@@ -207,3 +207,67 @@ def test_ils_passes_cut_short_are_still_an_ils_section(tmp_path):
     page = write_summary(runs, tmp_path)["html"].read_text()
     assert "Approach metrics against pilot rating" in page
     assert "Model following per configuration" not in page
+
+
+def thumbprint(values=None):
+    """A 3 x 3 sweep of BASE's short period on lateral T, with F as a rated row."""
+    runs = []
+    for f in (0.064, 0.1, 0.25):
+        for z in (0.2, 0.7, 1.3):
+            name = f"BASE@f_nsp_cps={f},zeta_sp={z}"
+            m = (values or {}).get((f, z), 0.1 / f + abs(z - 0.7))
+            runs += [outcome(name, "T", s, m) for s in (1, 2)]
+    runs += [outcome("F", "T", 1, 0.2)]
+    return runs
+
+
+def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
+    from vsim.hq import c5a_hq
+    from vsim.summary import swept_fields
+
+    t = summary_tables(thumbprint())
+    # the rated row stays in Table II's section; the derived rows form the sweep
+    assert [r["config"] for r in t["longitudinal"]] == ["F"]
+    sweep = t["sweep"]
+    assert [(r["f_nsp_cps"], r["zeta_sp"]) for r in sweep] == [
+        (f, z) for f in (0.064, 0.1, 0.25) for z in (0.2, 0.7, 1.3)]  # numeric order
+    assert swept_fields(sweep) == ["f_nsp_cps", "zeta_sp"]
+    for r in sweep:
+        assert r["base"] == "BASE" and r["rating_mean"] is None and r["runs"] == 2
+        assert r["predicted_level"] == c5a_hq(long=r["config"]).level
+    # zeta 0.2 is Level 3 (MIL-F-8785C Cat C: 0.15..0.25); BASE's omega with zeta 0.7 is
+    # Level 2 (CAP 0.159 < 0.16); 0.25 cps at 0.7 is Level 1
+    level = {(r["f_nsp_cps"], r["zeta_sp"]): r["predicted_level"] for r in sweep}
+    assert level[(0.1, 0.2)] == 3 and level[(0.1, 0.7)] == 2 and level[(0.25, 0.7)] == 1
+    # F (seed 001 Table II: f_nsp 0.16, zeta 0.7) is predicted Level 1 (vsim hq)
+    assert t["longitudinal"][0]["predicted_level"] == 1
+    paths = write_summary(thumbprint(), tmp_path)
+    page = paths["html"].read_text()
+    assert "Derived longitudinal configurations (a sweep; not rated)" in page
+    assert "Spearman rho vs predicted Level" in page
+    assert page.count("data:image/png;base64,") == 2  # the rating figure and the sweep's
+    rows = list(csv.DictReader(paths["csv"].open()))
+    assert sum(r["section"] == "sweep" for r in rows) == 9
+
+
+def test_the_sweep_figure_needs_something_swept():
+    from vsim.summary import sweep_figure
+
+    t = summary_tables(thumbprint())
+    assert sweep_figure(t["sweep"]) is not None
+    one = [r for r in t["sweep"] if r["zeta_sp"] == 0.7]  # f_nsp alone: a line plot
+    assert sweep_figure(one) is not None
+    assert sweep_figure(one[:1]) is None
+
+
+def test_a_metric_that_grows_with_level_correlates_with_it():
+    """Ranked against the predicted Level, a metric equal to the Level has rho = +1."""
+    from vsim.hq import c5a_hq
+
+    values = {}
+    for f in (0.064, 0.1, 0.25):
+        for z in (0.2, 0.7, 1.3):
+            values[(f, z)] = float(c5a_hq(long=f"BASE@f_nsp_cps={f},zeta_sp={z}").level)
+    sweep = summary_tables(thumbprint(values))["sweep"]
+    assert rank_correlation(sweep, "gs_dev_rms_dots", "predicted_level") == pytest.approx(1.0)
+    assert rank_correlation(sweep, "gs_dev_rms_dots") is None  # no pilot rated them

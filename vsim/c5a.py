@@ -11,7 +11,7 @@ Units: ft, s, rad inside; stick gradients in lb/g and in/g as Table II prints.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +27,9 @@ class LongConfig:
     """One Table II configuration (seed 001) and its modal targets.
 
     omega_sp_rad_s is 2*pi*f_nsp_cps; omega_p_rad_s is the Sec. 2 text's
-    0.19 rad/s (Table II's 0.03 cps is the same to its one digit).
+    0.19 rad/s (Table II's 0.03 cps is the same to its one digit). A derived
+    configuration (``base`` set, :func:`derive_long`) has no ratings (None,
+    ``n_ratings`` 0).
     """
 
     name: str
@@ -39,11 +41,17 @@ class LongConfig:
     stick_force_lb_per_g: float
     stick_travel_in_per_g: float
     force_per_travel_lb_per_in: float
-    rating_mean: float
-    rating_range: float
-    rating_sd: float
+    rating_mean: float | None
+    rating_range: float | None
+    rating_sd: float | None
     n_ratings: int
     source: str
+    base: str | None = None  # the Table II row a derived configuration changes
+
+    @property
+    def is_derived(self) -> bool:
+        """True for a configuration of the user's (:func:`derive_long`), unrated."""
+        return self.base is not None
 
 
 @dataclass(frozen=True)
@@ -140,6 +148,9 @@ def long_config(name: str | LongConfig, path: str | Path | None = None) -> LongC
     """
     if isinstance(name, LongConfig):
         return name
+    if DERIVED_SEP in str(name):
+        base, changes = parse_derived_long(str(name))
+        return derive_long(long_config(base, path), changes)
     file, data = load_toml(path, LONG_FILE)
     consts = require_table(data, "constants", str(file))
     configs = _config_list(data, file)
@@ -167,6 +178,123 @@ def long_config(name: str | LongConfig, path: str | Path | None = None) -> LongC
         rating_sd=require_number(c, "rating_sd", where),
         n_ratings=int(n),
         source=str(c.get("source", f"seed 001 Table II row {c['name']}")),
+    )
+
+
+# ------------------------------------------------- derived configurations
+
+#: Separates a Table II row from the fields a derived configuration changes.
+DERIVED_SEP = "@"
+#: Table II fields a derived configuration may change, and the closed range allowed.
+#: f_nsp: from Table II's lowest (below it an overdamped short period's slow root
+#: meets the 0.19 rad/s phugoid and the modes no longer separate) to 0.5 cps, well
+#: inside the B-26 pitch loop's 11 rad/s crossover (docs/longitudinal_vss.md);
+#: zeta_sp: a stable short period, up to MIL-F-8785C's Level 2 upper bound; the
+#: stick gradients within the stick's +/-6 in and 150 lb (vsim.feel).
+DERIVABLE: dict[str, tuple[float, float]] = {
+    "f_nsp_cps": (0.064, 0.5),
+    "zeta_sp": (0.05, 2.0),
+    "stick_force_lb_per_g": (5.0, 300.0),
+    "stick_travel_in_per_g": (0.25, 12.0),
+}
+
+
+def _derivable_text() -> str:
+    return ", ".join(f"{k} {lo:g}..{hi:g}" for k, (lo, hi) in DERIVABLE.items())
+
+
+def parse_derived_long(name: str) -> tuple[str, dict[str, float]]:
+    """``"BASE@zeta_sp=0.35,f_nsp_cps=0.25"`` -> ``("BASE", {"zeta_sp": 0.35, ...})``.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the configuration, the field and the allowed values.
+    """
+    base, _, rest = name.partition(DERIVED_SEP)
+    base = base.strip()
+    changes: dict[str, float] = {}
+    for part in (p.strip() for p in rest.split(",")):
+        if not part:
+            continue
+        key, eq, text = (x.strip() for x in part.partition("="))
+        if key not in DERIVABLE:
+            raise ConfigError(f"configuration {name!r}: unknown field {key!r}; allowed: "
+                              f"{_derivable_text()}")
+        if not eq:
+            raise ConfigError(f"configuration {name!r}: {key} needs a value ({key}=...)")
+        try:
+            value = float(text)
+        except ValueError:
+            raise ConfigError(f"configuration {name!r}: {key} = {text!r} is not a number"
+                              ) from None
+        if key in changes:
+            raise ConfigError(f"configuration {name!r}: {key} given twice")
+        changes[key] = value
+    if not base or not changes:
+        raise ConfigError(f"configuration {name!r}: give a Table II row and at least one "
+                          f"field, e.g. 'BASE@zeta_sp=0.35'; fields: {_derivable_text()}")
+    return base, changes
+
+
+def _exact(value: float) -> str:
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def derived_long_name(base: str, changes: dict[str, float]) -> str:
+    """The canonical name: fields in :data:`DERIVABLE` order, each number exactly.
+
+    Exactly (shortest repr), so the name read back is the same configuration.
+    """
+    fields = ",".join(f"{k}={_exact(changes[k])}" for k in DERIVABLE if k in changes)
+    return f"{base}{DERIVED_SEP}{fields}"
+
+
+def derive_long(base: LongConfig, changes: dict[str, float]) -> LongConfig:
+    """A configuration of the user's: a Table II row with some fields changed.
+
+    What is not changed keeps the row's value (the phugoid of Sec. 2 always);
+    the stick's lb/in follows from lb/g over in/g. The pilots never flew it, so
+    it has no ratings. The model is synthesized for its modes like every row
+    (vsim.longitudinal.synthesize_derivatives).
+
+    Parameters
+    ----------
+    base : LongConfig
+        A Table II row (not itself derived).
+    changes : dict
+        :data:`DERIVABLE` fields and their new values (cps, -, lb/g, in/g).
+    """
+    if base.is_derived:
+        raise ConfigError(f"configuration {base.name!r} is derived already; derive from its "
+                          f"Table II row {base.base!r}")
+    for key, value in changes.items():
+        lo, hi = DERIVABLE.get(key, (None, None))
+        if lo is None:
+            raise ConfigError(f"derived configuration: unknown field {key!r}; allowed: "
+                              f"{_derivable_text()}")
+        if not math.isfinite(value) or not lo <= value <= hi:
+            raise ConfigError(f"configuration {derived_long_name(base.name, changes)!r}: "
+                              f"{key} = {value:g} outside {lo:g}..{hi:g}")
+    f = changes.get("f_nsp_cps", base.f_nsp_cps)
+    lb_g = changes.get("stick_force_lb_per_g", base.stick_force_lb_per_g)
+    in_g = changes.get("stick_travel_in_per_g", base.stick_travel_in_per_g)
+    was = ", ".join(f"{k} {_exact(changes[k])} (row: {getattr(base, k):g})"
+                    for k in DERIVABLE if k in changes)
+    # what is not changed (the phugoid always) is the row's
+    return replace(
+        base,
+        name=derived_long_name(base.name, changes),
+        f_nsp_cps=f,
+        omega_sp_rad_s=2.0 * math.pi * f,
+        zeta_sp=changes.get("zeta_sp", base.zeta_sp),
+        stick_force_lb_per_g=lb_g,
+        stick_travel_in_per_g=in_g,
+        force_per_travel_lb_per_in=lb_g / in_g,
+        rating_mean=None, rating_range=None, rating_sd=None, n_ratings=0,
+        source=f"derived from {base.source}: {was}; not rated",
+        base=base.name,
     )
 
 

@@ -47,7 +47,7 @@ STATUS_FILE = "status.json"
 _CAMPAIGN_KEYS = {"name", "seeds", "aircraft", "duration_s", "out", "outputs"}
 #: What a run may write beside history.npz and metrics.json (``[campaign] outputs``).
 OUTPUTS = ("recording", "report")
-_MATRIX_KEYS = {"long", "lat", "scenarios"}
+_MATRIX_KEYS = {"long", "lat", "scenarios", "vary"}
 
 
 @dataclass(frozen=True)
@@ -171,9 +171,13 @@ def load_campaign(path: str | Path) -> Campaign:
         bad = set(block) - _MATRIX_KEYS
         if bad:
             raise _fail(
-                path, f"{where}.{sorted(bad)[0]}", "unknown key; allowed: lat, long, scenarios"
+                path, f"{where}.{sorted(bad)[0]}",
+                "unknown key; allowed: lat, long, scenarios, vary"
             )
         longs = _letters(path, f"{where}.long", block.get("long"))
+        if "vary" in block:
+            longs = _varied(path, f"{where}.vary", longs, block["vary"])
+        longs = [_canonical_long(path, f"{where}.long", lo) for lo in longs]
         lats = _letters(path, f"{where}.lat", block.get("lat"))
         scen = block.get("scenarios")
         if not isinstance(scen, list) or not scen or not all(isinstance(s, str) for s in scen):
@@ -223,17 +227,70 @@ def _letters(path: Path, key: str, value: Any) -> list[str]:
     return list(value)
 
 
+def _varied(path: Path, key: str, longs: list[str], vary: Any) -> list[str]:
+    """Every ``long`` row with every combination of the ``vary`` values (a sweep).
+
+    ``vary = { zeta_sp = [0.35, 0.7], f_nsp_cps = [0.1, 0.25] }`` turns ``BASE``
+    into four derived configurations (vsim.c5a.derive_long), fields in
+    :data:`vsim.c5a.DERIVABLE` order, values in the order given.
+    """
+    import itertools
+
+    from vsim import c5a
+
+    allowed = ", ".join(c5a.DERIVABLE)
+    if not isinstance(vary, dict) or not vary:
+        raise _fail(path, key, f"must be a table of Table II fields to sweep ({allowed}), "
+                               "each a list of values")
+    for field_name, values in vary.items():
+        if field_name not in c5a.DERIVABLE:
+            raise _fail(path, f"{key}.{field_name}", f"unknown field; allowed: {allowed}")
+        if (not isinstance(values, list) or not values or any(
+                isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
+                for v in values)):
+            raise _fail(path, f"{key}.{field_name}", "must be a non-empty list of numbers")
+        if len(set(values)) != len(values):
+            raise _fail(path, f"{key}.{field_name}", "values must be distinct")
+    names = [f for f in c5a.DERIVABLE if f in vary]
+    out = []
+    for lo in longs:
+        if c5a.DERIVED_SEP in lo:
+            raise _fail(path, key, f"sweeps a Table II row; {lo!r} is derived already")
+        for combo in itertools.product(*(vary[f] for f in names)):
+            name = c5a.derived_long_name(lo.strip().upper(), dict(zip(names, combo, strict=True)))
+            out.append(_canonical_long(path, key, name))  # its range checked, naming vary
+    return out
+
+
+def _canonical_long(path: Path, key: str, name: str) -> str:
+    """A derived configuration under its canonical name (one folder per configuration)."""
+    from vsim import c5a
+
+    if c5a.DERIVED_SEP not in name:
+        return name
+    try:
+        return c5a.long_config(name).name
+    except VsimError as exc:
+        raise _fail(path, key, str(exc)) from None
+
+
 def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
-    """Reject unknown configuration letters before any worker starts."""
+    """Reject unknown configurations (or derived ones out of range) before any worker starts."""
     from vsim import c5a
 
     longs, lats = set(c5a.long_config_names()), set(c5a.lat_config_names())
     for r in runs:
-        if r.long not in longs:
+        if r.long is not None and c5a.DERIVED_SEP in r.long:
+            try:
+                c5a.long_config(r.long)
+            except VsimError as exc:
+                raise _fail(path, "matrix.long", str(exc)) from None
+        elif r.long not in longs:
             raise _fail(
                 path,
                 "matrix.long",
-                f"unknown configuration {r.long!r}; valid: {', '.join(sorted(longs))}",
+                f"unknown configuration {r.long!r}; valid: {', '.join(sorted(longs))}, or a "
+                "row with fields changed ('BASE@zeta_sp=0.35', or a [[matrix]] vary table)",
             )
         if r.lat not in lats:
             raise _fail(
@@ -688,10 +745,31 @@ def run_campaign(
                     if progress:
                         progress(done, total, outcome)
         finally:
+            if cluster is not None:
+                _quiet_workers(client)
             client.close()
             if cluster is not None:
                 cluster.close()
     return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def _silence_distributed() -> None:
+    import logging
+
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+
+
+def _quiet_workers(client: Any) -> None:
+    """Keep our own cluster's closing off the terminal.
+
+    A worker whose heartbeat falls between the scheduler's close and its own
+    logs a traceback at ERROR (dask/distributed#7192, #9032) after a campaign
+    that went well. Only for a cluster the campaign started; best effort.
+    """
+    try:
+        client.run(_silence_distributed)
+    except Exception:  # a worker already gone: nothing left to silence
+        pass
 
 
 def _lost(spec: RunSpec, out: Path, exc: BaseException) -> RunOutcome:

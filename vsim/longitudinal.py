@@ -95,9 +95,14 @@ class LongDerivatives:
 
 
 def published_derivatives(
-    config: str | LongConfig, path: str | Path | None = None
+    config: str | LongConfig, path: str | Path | None = None, nearest: bool = False
 ) -> LongDerivatives:
-    """The p. 18 schedule row for the configuration's f_nsp, as printed."""
+    """The p. 18 schedule row for the configuration's f_nsp, as printed.
+
+    ``nearest``: for a derived configuration whose f_nsp the schedule does not
+    print, the row nearest in f_nsp (the starting point of the synthesis,
+    which re-solves the pitch terms for the configuration's own modes).
+    """
     cfg = long_config(config, path)
     file, data = load_toml(path, LONG_FILE)
     consts = require_table(data, "constants", str(file))
@@ -110,6 +115,9 @@ def published_derivatives(
     found = [
         r for r in rows if abs(require_number(r, "f_nsp_cps", str(file)) - cfg.f_nsp_cps) < 1e-9
     ]
+    if not found and nearest and cfg.is_derived:
+        found = [min(rows, key=lambda r: abs(require_number(r, "f_nsp_cps", str(file))
+                                              - cfg.f_nsp_cps))]
     if not found:
         have = ", ".join(str(r.get("f_nsp_cps")) for r in rows)
         raise ConfigError(
@@ -117,12 +125,12 @@ def published_derivatives(
             f"(configuration {cfg.name}); rows: {have}"
         )
     row = found[0]
-    where = f"{file} [[schedule]] f_nsp_cps={cfg.f_nsp_cps}"
+    where = f"{file} [[schedule]] f_nsp_cps={row['f_nsp_cps']}"
     for term in (*FREE_TERMS, "m_de"):
         values[term] = require_number(row, term, where)
     return LongDerivatives(
         set_name="published",
-        f_nsp_cps=cfg.f_nsp_cps,
+        f_nsp_cps=float(row["f_nsp_cps"]),
         source=str(row.get("source", where)),
         **values,
     )
@@ -204,6 +212,7 @@ def synthesize_derivatives(
     out = replace(
         published,
         set_name="synthesized",
+        f_nsp_cps=cfg.f_nsp_cps,
         source=(
             f"synthesized from {published.source}: free pitch terms re-solved for "
             f"omega_sp {cfg.omega_sp_rad_s:.4f} rad/s, zeta_sp {cfg.zeta_sp}, "
@@ -226,7 +235,7 @@ def long_derivatives(
             f"unknown derivative set '{derivatives}'; valid: {', '.join(DERIVATIVE_SETS)}"
         )
     cfg = long_config(config, path)
-    pub = published_derivatives(cfg, path)
+    pub = published_derivatives(cfg, path, nearest=derivatives == "synthesized")
     return pub if derivatives == "published" else synthesize_derivatives(pub, cfg)
 
 
@@ -256,7 +265,8 @@ def c5a_longitudinal(
     """
     d = long_derivatives(config, derivatives, path)
     A, B, C, D = long_matrices(d)
-    name = long_config(config, path).name
+    # python-control refuses '.' in a system name (a derived configuration's numbers)
+    name = long_config(config, path).name.replace(".", "p")
     return ct.ss(
         A, B, C, D, states=STATES, inputs=INPUTS, outputs=OUTPUTS, name=f"c5a_long_{name}"
     )

@@ -69,7 +69,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from vsim.errors import ConfigError
+from vsim.errors import ConfigError, VsimError
 from vsim.inputs import Signal, Zero, signal_from_spec
 from vsim.safety import SafetyLimits
 
@@ -413,8 +413,15 @@ def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
 
 
 def _check_config(name: str, where: str) -> None:
-    from vsim.c5a import long_config_names
+    from vsim.c5a import DERIVED_SEP, long_config, long_config_names
 
+    if DERIVED_SEP in name:  # a Table II row with fields changed (docs/scenarios.md)
+        try:
+            long_config(name)
+        except VsimError as exc:
+            raise ConfigError(f"{where}: long.config: {exc}") from None
+        return
     names = long_config_names()
     if name not in names:
-        raise ConfigError(f"{where}: long.config = {name!r}: allowed {', '.join(names)}")
+        raise ConfigError(f"{where}: long.config = {name!r}: allowed {', '.join(names)}, "
+                          "or a row with fields changed ('BASE@zeta_sp=0.35')")

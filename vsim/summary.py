@@ -18,6 +18,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import numpy as np
 
@@ -83,6 +84,10 @@ def part60_bar(metric: str) -> float | None:
     return load_tolerances()["following"].get(metric, {}).get("part60")
 
 
+#: The sections laid out like seed 001's tables, rated by its pilots; a "sweep" section
+#: (derived configurations) has no ratings.
+RATED_SECTIONS = ("longitudinal", "lateral")
+
 #: Seed 001 columns of each table (Table II p. "Results of longitudinal evaluations",
 #: Table III "Results of lateral-directional evaluation"), as LongConfig/LatConfig fields.
 TABLE_II_COLUMNS = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g",
@@ -141,11 +146,25 @@ def aggregate(outcomes: Sequence[RunOutcome]) -> list[dict[str, Any]]:
 
 
 def _order(kind: str, names: set[str]) -> list[str]:
-    """Configurations in the seed's table order, any others after them."""
+    """Configurations in the seed's table order, any others after them.
+
+    Derived configurations (``BASE@zeta_sp=0.35``) follow by their row, then by
+    their fields' values in :data:`vsim.c5a.DERIVABLE` order, numerically.
+    """
     from vsim import c5a
 
     table = c5a.long_config_names() if kind == "long" else c5a.lat_config_names()
-    return [n for n in table if n in names] + sorted(names - set(table))
+
+    def key(name: str) -> tuple:
+        if kind == "long" and c5a.DERIVED_SEP in name:
+            try:
+                cfg = c5a.long_config(name)
+            except VsimError:
+                return (1, name, ())
+            return (0, cfg.base, tuple(getattr(cfg, f) for f in c5a.DERIVABLE))
+        return (1, name, ())
+
+    return [n for n in table if n in names] + sorted(names - set(table), key=key)
 
 
 def _ratings(kind: str, name: str) -> dict[str, Any]:
@@ -158,6 +177,10 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
         return {}
     cols = TABLE_II_COLUMNS if kind == "long" else TABLE_III_COLUMNS
     out: dict[str, Any] = {}
+    if kind == "long" and cfg.is_derived:
+        out["base"] = cfg.base
+        out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
+    out["predicted_level"] = predicted_level(kind, name)
     for c in cols:
         if c == "stick_lb_per_in":
             f, d = cfg.stick_force_lb_per_g, cfg.stick_travel_in_per_g
@@ -165,6 +188,22 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
         else:
             out[c] = getattr(cfg, c, None)
     return out
+
+
+def predicted_level(kind: str, name: str) -> int | None:
+    """MIL-F-8785C Level (Class III, Cat C) of the configuration's model (vsim.hq).
+
+    The longitudinal criteria (short-period damping, CAP, phugoid) for a
+    longitudinal configuration, the lateral ones for a lateral one; None where
+    the model is not the C-5A's (a Ryan 92 target) or cannot be graded.
+    """
+    from vsim.hq import c5a_hq
+
+    try:
+        result = c5a_hq(long=name) if kind == "long" else c5a_hq(lat=name)
+    except VsimError:
+        return None
+    return int(result.level)
 
 
 def _bases(partners: dict[str, set[str]]) -> set[str]:
@@ -216,15 +255,22 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
         bases = "+".join(_order("long", {str(r.spec.get("long")) for r in runs}))
         lateral.append({"config": la, **_ratings("lat", la), "long": bases, "lat": la,
                         **_mean_row(runs)})
-    return {"longitudinal": longitudinal, "lateral": lateral}
+    # configurations of the user's (a [[matrix]] vary sweep): no seed row, no rating
+    sweep = [r for r in longitudinal if "base" in r]
+    longitudinal = [r for r in longitudinal if "base" not in r]
+    return {"longitudinal": longitudinal, "lateral": lateral, "sweep": sweep}
 
 
-def rank_correlation(rows: list[dict[str, Any]], metric: str) -> float | None:
-    """Spearman rank correlation between ``metric`` and the mean pilot rating."""
+def rank_correlation(rows: list[dict[str, Any]], metric: str, against: str = "rating_mean"
+                     ) -> float | None:
+    """Spearman rank correlation between ``metric`` and the mean pilot rating.
+
+    ``against``: another column to rank against (a sweep's ``predicted_level``).
+    """
     pairs = [
-        (r[metric], r["rating_mean"])
+        (r[metric], r[against])
         for r in rows
-        if r.get(metric) is not None and r.get("rating_mean") is not None
+        if r.get(metric) is not None and r.get(against) is not None
     ]
     if len(pairs) < 3:
         return None
@@ -241,8 +287,9 @@ def correlations(tables: dict[str, list[dict[str, Any]]]) -> dict[str, dict[str,
     """Spearman rho of each :data:`CORRELATED` metric with the mean rating, per section."""
     out: dict[str, dict[str, float | None]] = {}
     for name, rows in tables.items():
-        out[name] = {m: rank_correlation(rows, m) for m in CORRELATED
-                     if any(m in r for r in rows)}
+        if name in RATED_SECTIONS:
+            out[name] = {m: rank_correlation(rows, m) for m in CORRELATED
+                         if any(m in r for r in rows)}
     return out
 
 
@@ -371,15 +418,138 @@ def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric:
 
 
 #: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
-_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete", "failed"),
+_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "predicted_level", "lat", "runs",
+                          "complete", "failed"),
          # beside the seed's design tau_R and roll power: what the calibrated host achieved
-         "lateral": ("config", *TABLE_III_COLUMNS, "identified_tau_r_s", "identified_pb2u_max",
-                     "long", "runs", "complete", "failed")}
+         "lateral": ("config", *TABLE_III_COLUMNS, "predicted_level", "identified_tau_r_s",
+                     "identified_pb2u_max", "long", "runs", "complete", "failed"),
+         "sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
+                   "stick_force_lb_per_g", "stick_travel_in_per_g", "stick_lb_per_in",
+                   "predicted_level", "lat", "runs", "complete", "failed")}
+
+#: A sweep's swept columns (vsim.c5a.DERIVABLE fields as the section's rows carry them).
+SWEPT = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g")
+
+
+def swept_fields(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The :data:`SWEPT` columns whose value differs between the sweep's rows."""
+    return [f for f in SWEPT if len({r.get(f) for r in rows}) > 1]
+
+
+def sweep_figure(rows: Sequence[dict[str, Any]]) -> str | None:
+    """The sweep's metrics over its swept fields, as base64 PNG (None: nothing swept).
+
+    Two panels: the path held and the control force it took (a following
+    sweep: its first two :data:`FOLLOWING` errors). One swept field: the metric
+    against it. Two or more: each configuration a point on the first two, its
+    value and predicted Level written beside it; on zeta_sp and f_nsp the
+    plane is the classic short-period "thumbprint" (zeta_sp across, omega_sp up)
+    with MIL-F-8785C Category C bounds: zeta_sp 0.35-1.30 (Level 1) and
+    0.25-2.0 (Level 2), and omega_sp from the CAP bounds 0.16-3.6 and 0.096-10
+    1/s^2 times the model's n/alpha (vsim.hq).
+    """
+    swept = swept_fields(rows)
+    if not swept:
+        return None
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    if is_following(rows):
+        metrics = [m for m in FOLLOWING["longitudinal"][:2] if any(m in r for r in rows)]
+    else:
+        metrics = [m for m in (_primary(rows, PRIMARY_LONG), _primary(rows, WORKLOAD_LONG)) if m]
+    if not metrics:
+        return None
+    fig = Figure(figsize=(6.0 * len(metrics), 5.0), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    thumb = {"zeta_sp", "f_nsp_cps"} <= set(swept)
+    if len(swept) >= 2:
+        x_f, y_f = ("zeta_sp", "f_nsp_cps") if thumb else (swept[0], swept[1])
+    for ax, metric in zip(axes, metrics, strict=True):
+        pts = [r for r in rows if r.get(metric) is not None]
+        if len(swept) == 1:
+            f = swept[0]
+            for lat in sorted({str(r.get("lat")) for r in pts}):
+                sel = sorted((r for r in pts if str(r.get("lat")) == lat), key=lambda r: r[f])
+                ax.plot([r[f] for r in sel], [r[metric] for r in sel], "o-", label=f"lat {lat}")
+            ax.set_xlabel(f)
+            ax.set_ylabel(metric)
+            ax.legend(fontsize=8)
+        else:
+            from matplotlib.colors import LogNorm
+            from matplotlib.ticker import FuncFormatter
+
+            scale = 2.0 * math.pi if y_f == "f_nsp_cps" else 1.0
+            xs = [r[x_f] for r in pts]
+            ys = [r[y_f] * scale for r in pts]
+            vals = [r[metric] for r in pts]
+            # one bad corner would wash the rest of the plane into one colour
+            lo, hi = min(vals), max(vals)
+            norm = LogNorm(lo, hi) if lo > 0 and hi > 10 * lo else None
+            art = ax.scatter(xs, ys, c=vals, cmap="viridis_r", norm=norm, s=150,
+                             edgecolors="k", zorder=3)
+            bar = fig.colorbar(art, ax=ax, label=metric)
+            if norm is not None:
+                from matplotlib.ticker import LogLocator, NullFormatter
+
+                bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+                bar.ax.yaxis.set_minor_formatter(NullFormatter())
+            bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            for x, y, v, r in zip(xs, ys, vals, pts, strict=True):
+                lvl = r.get("predicted_level")
+                if lvl is not None:  # the predicted Level inside the point, its value beneath
+                    ax.annotate(str(lvl), (x, y), ha="center", va="center", fontsize=7,
+                                zorder=4)
+                ax.annotate(f"{v:.3g}", (x, y), textcoords="offset points", xytext=(0, -13),
+                            ha="center", fontsize=7)
+            for axis, values in ((ax.xaxis, xs), (ax.yaxis, ys)):
+                # a sweep over a decade or more reads best on a log scale (the thumbprint's)
+                if min(values) > 0 and max(values) >= 3.0 * min(values):
+                    (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+                # ticks at the swept values themselves
+                ticks = sorted(set(values))
+                axis.set_ticks(ticks, [f"{v:.3g}" for v in ticks])
+                axis.set_ticks([], minor=True)
+            ax.margins(0.12)  # room for the values written beneath the edge points
+            ax.set_xlabel(x_f)
+            ax.set_ylabel("omega_sp, rad/s" if y_f == "f_nsp_cps" else y_f)
+            if thumb:
+                _thumbprint_bounds(ax, pts)
+        ax.set_title(metric + (" (in each point: predicted Level)" if len(swept) >= 2 else ""),
+                     fontsize=10)
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def _thumbprint_bounds(ax: Any, rows: Sequence[dict[str, Any]]) -> None:
+    """MIL-F-8785C Cat C short-period bounds on a (zeta_sp, omega_sp) plane."""
+    from vsim.hq import CLASS_III_CAT_C, n_alpha_g_rad
+    from vsim.longitudinal import c5a_longitudinal
+
+    styles = {0: ("C2", "-", "Level 1"), 1: ("C1", "--", "Level 2")}
+    zeta = CLASS_III_CAT_C["short_period_zeta"].levels
+    cap = CLASS_III_CAT_C["cap_s2"].levels
+    n_alpha = n_alpha_g_rad(c5a_longitudinal(str(rows[0]["config"])))
+    for k, (color, ls, label) in styles.items():
+        for z in zeta[k]:
+            ax.axvline(z, color=color, ls=ls, lw=1.0)
+        for c in cap[k]:
+            ax.axhline(math.sqrt(c * n_alpha), color=color, ls=ls, lw=1.0)
+        ax.plot([], [], color=color, ls=ls, label=f"MIL-F-8785C Cat C {label} bound")
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2, fontsize=7, frameon=False)
 
 
 def _head(name: str) -> str:
     """A column name that may break after its underscores."""
     return html.escape(name).replace("_", "_<wbr>")
+
+
+def _rho_text(rho: float | None) -> str:
+    return "n/a" if rho is None else f"{rho:+.2f}"
 
 
 def _cell(v: Any) -> str:
@@ -426,7 +596,7 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     for o, bar in zip(outcomes, bars, strict=True):
         name = html.escape(o.run_id)
         if (out / o.run_id / "report.html").is_file():
-            name = f"<a href='{html.escape(o.run_id)}/report.html'>{name}</a>"
+            name = f"<a href='{html.escape(quote(o.run_id))}/report.html'>{name}</a>"
         klass = "" if o.status == "complete" else " class='bad'"
         bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar))}</td>" \
             if show_bar else ""
@@ -440,10 +610,16 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
 
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
           all_rhos: dict[str, dict[str, float | None]], out: Path) -> str:
-    png = _figure(tables)
+    png = _figure(tables) if any(tables[n] for n in RATED_SECTIONS) else ""
     note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
-                            "R (mean rating), R_N (range), S_R (standard deviation), n.",
-            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n."}
+                            "R (mean rating), R_N (range), S_R (standard deviation), n. "
+                            "predicted_level: MIL-F-8785C Level of the model (vsim hq).",
+            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n. "
+                       "predicted_level: MIL-F-8785C Level of the model (vsim hq).",
+            "sweep": "Table II rows with fields changed (<code>[[matrix]] vary</code>; "
+                     "docs/campaigns.md): no pilot flew them, so each metric is ranked against "
+                     "the model's predicted MIL-F-8785C Level (Class III, Category C: "
+                     "short-period damping, CAP, phugoid) instead of a rating."}
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
@@ -459,14 +635,16 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
     for name, title in (
         ("longitudinal", "Longitudinal configurations (Table II layout)"),
         ("lateral", "Lateral-directional configurations (Table III layout)"),
+        ("sweep", "Derived longitudinal configurations (a sweep; not rated)"),
     ):
-        rows = tables[name]
+        rows = tables.get(name, [])
         if not rows:
             continue
         parts.append(f"<h2>{title}</h2>")
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
         following = is_following(rows)
-        pool = (*FOLLOWING[name], "verdicts_failed") if following else CORRELATED
+        axis = "longitudinal" if name == "sweep" else name
+        pool = (*FOLLOWING[axis], "verdicts_failed") if following else CORRELATED
         metrics = [m for m in pool if any(m in r for r in rows)]
         cols = head + metrics
         parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
@@ -478,6 +656,16 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             parts.append(
                 f"<tr class='rho'><th colspan='{len(head)}'>14 CFR Part 60 bar</th>"
                 + "".join(f"<td>{'' if b is None else f'{b:g}'}</td>" for b in bars)
+                + "</tr></table>"
+            )
+        elif name == "sweep":
+            # no pilot rated these: rank each metric against the model's predicted Level
+            parts.append(
+                f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs predicted Level</th>"
+                + "".join(
+                    f"<td>{_rho_text(rank_correlation(rows, m, 'predicted_level'))}</td>"
+                    for m in metrics
+                )
                 + "</tr></table>"
             )
         else:
@@ -493,7 +681,10 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             )
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
                      f"seeds); every metric of every row: summary.csv. {note[name]}</p>")
-    if any(is_following(rows) for rows in tables.values()):
+        if name == "sweep" and (sweep_png := sweep_figure(rows)) is not None:
+            parts.append(f"<img src='data:image/png;base64,{sweep_png}'>")
+    rated = [n for n in RATED_SECTIONS if tables[n]]  # a sweep alone has no rating to plot
+    if rated and any(is_following(tables[n]) for n in rated):
         parts.append(
             "<h2>Model following per configuration</h2><p class='note'>Scripted inputs: the "
             "largest model-minus-host mismatch of each configuration's runs (mean over its "
@@ -502,7 +693,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             "Figs. 15-19. verdicts_failed: the bars a run missed, mean.</p>"
             f"<img src='data:image/png;base64,{png}'>"
         )
-    else:
+    elif rated:
         parts.append(
             "<h2>Approach metrics against pilot rating</h2><p class='note'>Top: the path held "
             "(glide slope, localizer); bottom: the control activity it took.</p>"

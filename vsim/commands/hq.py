@@ -14,7 +14,9 @@ import argparse
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--long", metavar="CONFIG", help="Table II configuration (D F H I J K L Q S BASE)"
+        "--long", metavar="CONFIG",
+        help="Table II configuration (D F H I J K L Q S BASE), or one with fields "
+        "changed: BASE@zeta_sp=0.35,f_nsp_cps=0.25",
     )
     parser.add_argument(
         "--lat", metavar="CONFIG", help="lateral configuration (C5A or a Table III letter)"

@@ -15,7 +15,9 @@ from typing import Any
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--long", metavar="CONFIG", help="Table II configuration (D F H ... BASE)")
+    parser.add_argument("--long", metavar="CONFIG",
+                        help="Table II configuration (D F H ... BASE), or one with "
+                        "fields changed: BASE@zeta_sp=0.35")
     parser.add_argument("--lat", metavar="CONFIG", help="lateral configuration (C5A or Table III)")
     parser.add_argument(
         "--derivatives",

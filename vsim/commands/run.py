@@ -15,7 +15,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario TOML file (e.g. scenarios/long_step_case5.toml)")
     parser.add_argument("--out", required=True, help="output folder of the run")
     parser.add_argument("--aircraft", help="host aircraft (B26, a stock JSBSim model, or linear)")
-    parser.add_argument("--long", help="longitudinal configuration letter (Table II), e.g. BASE")
+    parser.add_argument("--long",
+                        help="longitudinal configuration letter (Table II), e.g. BASE, or "
+                        "a row with fields changed: BASE@zeta_sp=0.35,f_nsp_cps=0.25")
     parser.add_argument("--lat", help="lateral configuration (Table III letter or C5A)")
     parser.add_argument("--seed", type=int, help="seed of every random source of the run")
     parser.add_argument("--duration", type=float, help="run length, s")
