@@ -286,8 +286,9 @@ def test_a_vary_table_sweeps_derived_configurations(tmp_path):
 @pytest.mark.parametrize(
     "vary, match",
     [
-        ("3", r"\[matrix\[0\].vary\] must be a table of Table II fields to sweep \(f_nsp_cps, "
-              r"zeta_sp, stick_force_lb_per_g, stick_travel_in_per_g\)"),
+        ("3", r"\[matrix\[0\].vary\] must be a table of Table II or III fields to sweep "
+              r"\(f_nsp_cps, zeta_sp, stick_force_lb_per_g, stick_travel_in_per_g, tau_r_s, "
+              r"pb2u_max\)"),
         ("{ omega = [1.0] }", r"\[matrix\[0\].vary.omega\] unknown field; allowed: f_nsp_cps"),
         ("{ zeta_sp = [] }", r"\[matrix\[0\].vary.zeta_sp\] must be a non-empty list of numbers"),
         ("{ zeta_sp = ['a'] }", r"\[matrix\[0\].vary.zeta_sp\] must be a non-empty list"),
@@ -324,3 +325,18 @@ def test_the_shipped_thumbprint_sweeps_the_short_period_plane():
     assert {c.f_nsp_cps for c in configs} >= {0.064, 0.1, 0.16}
     assert 0.7 in {c.zeta_sp for c in configs}
     assert {c.base for c in configs} == {"BASE"} and {r.lat for r in camp.runs} == {"T"}
+
+
+def test_table_iii_fields_sweep_the_lateral_rows(tmp_path):
+    body = ("[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['BASE']\nlat=['T', 'N']\n"
+            "vary = { pb2u_max = [0.1, 0.15], tau_r_s = [0.8], zeta_sp = [0.5] }\n"
+            "scenarios=['scen.toml']\n")
+    camp = load_campaign(write_campaign(tmp_path, body))
+    pairs = [(r.long, r.lat) for r in camp.runs]
+    # each axis swept by its own table's fields: 1 long x (2 rows x 2 x 1) lat
+    assert pairs == [("BASE@zeta_sp=0.5", f"{row}@tau_r_s=0.8,pb2u_max={p}")
+                     for row in ("T", "N") for p in (0.1, 0.15)]
+    bad = body.replace("0.15]", "0.3]")
+    with pytest.raises(ConfigError, match=r"\[matrix\[0\].vary\] configuration "
+                                          r"'T@tau_r_s=0.8,pb2u_max=0.3': pb2u_max = 0.3 outside"):
+        load_campaign(write_campaign(tmp_path, bad))

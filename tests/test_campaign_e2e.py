@@ -211,7 +211,7 @@ def test_a_real_sweep_runs_each_derived_model(tmp_path):
         assert 0.0 < m["metrics"]["theta_error_max_deg"] < 0.1
     write_summary(outcomes, tmp_path / "out")
     rows = {r["config"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))
-            if r["section"] == "sweep"}
+            if r["section"] == "longitudinal_sweep"}
     # MIL-F-8785C Cat C: zeta 0.2 is Level 3 (0.15..0.25); BASE's omega at zeta 0.7 is Level 2
     assert {k: r["predicted_level"] for k, r in rows.items()} == {
         "BASE@zeta_sp=0.2": "3", "BASE@zeta_sp=0.7": "2"}

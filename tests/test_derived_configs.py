@@ -173,3 +173,74 @@ def test_the_b26_follows_a_derived_model_within_cal_bar():
     want, base = q_deg_s(name), q_deg_s("BASE")
     np.testing.assert_allclose(th["model/q_deg_s"], want, atol=1e-6)
     assert np.abs(want - base).max() > 0.1  # BASE's model would not pass
+
+
+# ------------------------------------------------------------------ lateral
+
+def test_a_derived_lateral_row_changes_tau_r_or_roll_power():
+    from vsim.c5a import lat_config
+
+    t = lat_config("T")  # seed 001 Table III row T: tau_R 1.0 s, (pb/2u)max 0.22
+    assert (t.tau_r_s, t.pb2u_max) == (1.0, 0.22)
+    cfg = lat_config("t@pb2u_max=0.1, tau_r_s=0.8")
+    assert cfg.name == "T@tau_r_s=0.8,pb2u_max=0.1" and lat_config(cfg.name) == cfg
+    assert (cfg.tau_r_s, cfg.pb2u_max, cfg.base, cfg.rating_mean) == (0.8, 0.1, "T", None)
+    assert cfg.dutch_roll_zeta == t.dutch_roll_zeta and cfg.is_derived and not t.is_derived
+
+
+@pytest.mark.parametrize(
+    "name, match",
+    [
+        ("C5A@tau_r_s=1", r"'C5A' has no Table III tau_R and roll power; derive from a Table III"),
+        ("Z@tau_r_s=1", r"'Z' has no Table III tau_R"),
+        ("T@zeta_sp=0.5", r"unknown field 'zeta_sp'; allowed: tau_r_s 0.6..1.4, pb2u_max"),
+        ("T@tau_r_s=0.4", r"tau_r_s = 0.4 outside 0.6..1.4"),
+        ("T@pb2u_max=0.3", r"pb2u_max = 0.3 outside 0.05..0.22"),
+    ],
+)
+def test_bad_derived_lateral_names_are_one_line_errors(name, match):
+    from vsim.c5a import lat_config
+
+    with pytest.raises(ConfigError, match=match):
+        lat_config(name)
+
+
+def test_the_lateral_model_has_the_roll_mode_and_power_asked_for():
+    """Roll root -1/tau_R; (pb/2u)max of the full-wheel step through CAL's lag; Dutch
+    roll and spiral those of every Table III row (the C-5A's, seed 001 Table I)."""
+    from vsim.lateral import c5a_lateral, lateral_derivatives, pb2u_max
+    from vsim.modes import lateral_modes
+
+    def modes(name):
+        return {m.name: m for m in lateral_modes(c5a_lateral(name))}
+
+    got, row = modes("T@tau_r_s=0.8,pb2u_max=0.1"), modes("T")
+    assert got["roll"].tau_s == pytest.approx(0.8, rel=1e-9)
+    assert pb2u_max(lateral_derivatives("T@tau_r_s=0.8,pb2u_max=0.1")) == pytest.approx(0.1,
+                                                                                      rel=1e-9)
+    for mode in ("dutch_roll", "spiral"):
+        np.testing.assert_allclose(sorted(got[mode].eigenvalues, key=lambda e: e.imag),
+                                   sorted(row[mode].eigenvalues, key=lambda e: e.imag),
+                                   rtol=1e-8)
+
+
+def test_the_b26_rolls_like_a_derived_lateral_target():
+    """Seed 001 Fig. 20's full-wheel step on T with half its roll power, real run.
+
+    No calibration is cached for a derived name: the gains are designed at the
+    run's start. The target's own peak roll rate is the (pb/2u)max asked for,
+    and the host follows it within Part 60's 2 deg/s (Table A2A 2.d.2).
+    """
+    from vsim.lateral import lateral_derivatives
+    from vsim.runner import run
+    from vsim.scenario import load_scenario
+
+    name = "T@pb2u_max=0.11"
+    th = run(load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", lat=name, duration_s=6.0))
+    assert th.complete and th.meta["lat"] == name
+    assert th.meta["lat_gains"].startswith("designed at the run's start")
+    assert th.meta["lateral_reference"].startswith(f"target {name}")
+    d = lateral_derivatives(name)
+    p_max = np.abs(th["model/p_deg_s"]).max()
+    assert math.radians(p_max) * d.b_ft / (2 * d.V0_fps) == pytest.approx(0.11, rel=0.03)
+    assert np.abs(th["error/p_deg_s"]).max() < 2.0

@@ -228,7 +228,7 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     t = summary_tables(thumbprint())
     # the rated row stays in Table II's section; the derived rows form the sweep
     assert [r["config"] for r in t["longitudinal"]] == ["F"]
-    sweep = t["sweep"]
+    sweep = t["longitudinal_sweep"]
     assert [(r["f_nsp_cps"], r["zeta_sp"]) for r in sweep] == [
         (f, z) for f in (0.064, 0.1, 0.25) for z in (0.2, 0.7, 1.3)]  # numeric order
     assert swept_fields(sweep) == ["f_nsp_cps", "zeta_sp"]
@@ -247,15 +247,15 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     assert "Spearman rho vs predicted Level" in page
     assert page.count("data:image/png;base64,") == 2  # the rating figure and the sweep's
     rows = list(csv.DictReader(paths["csv"].open()))
-    assert sum(r["section"] == "sweep" for r in rows) == 9
+    assert sum(r["section"] == "longitudinal_sweep" for r in rows) == 9
 
 
 def test_the_sweep_figure_needs_something_swept():
     from vsim.summary import sweep_figure
 
     t = summary_tables(thumbprint())
-    assert sweep_figure(t["sweep"]) is not None
-    one = [r for r in t["sweep"] if r["zeta_sp"] == 0.7]  # f_nsp alone: a line plot
+    assert sweep_figure(t["longitudinal_sweep"]) is not None
+    one = [r for r in t["longitudinal_sweep"] if r["zeta_sp"] == 0.7]  # f_nsp alone: a line plot
     assert sweep_figure(one) is not None
     assert sweep_figure(one[:1]) is None
 
@@ -268,6 +268,25 @@ def test_a_metric_that_grows_with_level_correlates_with_it():
     for f in (0.064, 0.1, 0.25):
         for z in (0.2, 0.7, 1.3):
             values[(f, z)] = float(c5a_hq(long=f"BASE@f_nsp_cps={f},zeta_sp={z}").level)
-    sweep = summary_tables(thumbprint(values))["sweep"]
+    sweep = summary_tables(thumbprint(values))["longitudinal_sweep"]
     assert rank_correlation(sweep, "gs_dev_rms_dots", "predicted_level") == pytest.approx(1.0)
     assert rank_correlation(sweep, "gs_dev_rms_dots") is None  # no pilot rated them
+
+
+def test_a_lateral_sweep_is_its_own_section():
+    from vsim.hq import c5a_hq
+    from vsim.summary import sweep_figure, swept_fields
+
+    runs = [outcome("BASE", f"T@tau_r_s={t},pb2u_max={p}", 1, t * p)
+            for t in (0.6, 1.0, 1.4) for p in (0.08, 0.15)]
+    runs += [outcome("BASE", "N", 1, 0.3), outcome("F", "T", 1, 0.2)]
+    t = summary_tables(runs)
+    assert [r["config"] for r in t["lateral"]] == ["N"]  # F-T is in Table II's section
+    sweep = t["lateral_sweep"]
+    assert [(r["tau_r_s"], r["pb2u_max"]) for r in sweep] == [
+        (tau, p) for tau in (0.6, 1.0, 1.4) for p in (0.08, 0.15)]
+    assert swept_fields(sweep) == ["tau_r_s", "pb2u_max"]
+    for r in sweep:
+        assert r["base"] == "T" and r["rating_mean"] is None
+        assert r["predicted_level"] == c5a_hq(lat=r["config"]).level
+    assert sweep_figure(sweep, "lateral") is not None

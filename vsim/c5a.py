@@ -77,6 +77,12 @@ class LatConfig:
     dutch_roll_f_cps: float | None = None
     dutch_roll_zeta: float | None = None
     t_double_spiral_flown_s: tuple[float, float] | None = None
+    base: str | None = None  # the Table III row a derived configuration changes
+
+    @property
+    def is_derived(self) -> bool:
+        """True for a configuration of the user's (:func:`derive_lat`), unrated."""
+        return self.base is not None
 
     @property
     def is_lost(self) -> bool:
@@ -149,7 +155,7 @@ def long_config(name: str | LongConfig, path: str | Path | None = None) -> LongC
     if isinstance(name, LongConfig):
         return name
     if DERIVED_SEP in str(name):
-        base, changes = parse_derived_long(str(name))
+        base, changes = parse_derived(str(name), "long")
         return derive_long(long_config(base, path), changes)
     file, data = load_toml(path, LONG_FILE)
     consts = require_table(data, "constants", str(file))
@@ -183,7 +189,7 @@ def long_config(name: str | LongConfig, path: str | Path | None = None) -> LongC
 
 # ------------------------------------------------- derived configurations
 
-#: Separates a Table II row from the fields a derived configuration changes.
+#: Separates a table row from the fields a derived configuration changes.
 DERIVED_SEP = "@"
 #: Table II fields a derived configuration may change, and the closed range allowed.
 #: f_nsp: from Table II's lowest (below it an overdamped short period's slow root
@@ -197,20 +203,40 @@ DERIVABLE: dict[str, tuple[float, float]] = {
     "stick_force_lb_per_g": (5.0, 300.0),
     "stick_travel_in_per_g": (0.25, 12.0),
 }
+#: Table III fields a derived lateral configuration may change, and their range:
+#: Table III's own span of tau_R, and of roll power down to 0.05. Inside it the
+#: gains designed at a run's start (no calibration is cached for a derived name)
+#: hold the B-26 within Part 60's roll-rate bar; outside it the design misses
+#: (tau_R 0.4 s: the phi/beta phase) or the sideslip runs away (2 s at 0.25:
+#: 16 deg of beta error on seed 001 Fig. 20's full-wheel step). docs/lateral_vss.md.
+DERIVABLE_LAT: dict[str, tuple[float, float]] = {
+    "tau_r_s": (0.6, 1.4),
+    "pb2u_max": (0.05, 0.22),
+}
+_TABLES = {"long": ("Table II", DERIVABLE, "BASE@zeta_sp=0.35"),
+           "lat": ("Table III", DERIVABLE_LAT, "T@tau_r_s=0.8")}
 
 
-def _derivable_text() -> str:
-    return ", ".join(f"{k} {lo:g}..{hi:g}" for k, (lo, hi) in DERIVABLE.items())
+def _derivable_text(kind: str) -> str:
+    return ", ".join(f"{k} {lo:g}..{hi:g}" for k, (lo, hi) in _TABLES[kind][1].items())
 
 
-def parse_derived_long(name: str) -> tuple[str, dict[str, float]]:
+def parse_derived(name: str, kind: str = "long") -> tuple[str, dict[str, float]]:
     """``"BASE@zeta_sp=0.35,f_nsp_cps=0.25"`` -> ``("BASE", {"zeta_sp": 0.35, ...})``.
+
+    Parameters
+    ----------
+    name : str
+        A row, ``@``, then ``field=value`` pairs separated by commas.
+    kind : {"long", "lat"}
+        Table II fields (:data:`DERIVABLE`) or Table III's (:data:`DERIVABLE_LAT`).
 
     Raises
     ------
     ConfigError
         One line naming the configuration, the field and the allowed values.
     """
+    table, derivable, example = _TABLES[kind]
     base, _, rest = name.partition(DERIVED_SEP)
     base = base.strip()
     changes: dict[str, float] = {}
@@ -218,9 +244,9 @@ def parse_derived_long(name: str) -> tuple[str, dict[str, float]]:
         if not part:
             continue
         key, eq, text = (x.strip() for x in part.partition("="))
-        if key not in DERIVABLE:
+        if key not in derivable:
             raise ConfigError(f"configuration {name!r}: unknown field {key!r}; allowed: "
-                              f"{_derivable_text()}")
+                              f"{_derivable_text(kind)}")
         if not eq:
             raise ConfigError(f"configuration {name!r}: {key} needs a value ({key}=...)")
         try:
@@ -232,8 +258,8 @@ def parse_derived_long(name: str) -> tuple[str, dict[str, float]]:
             raise ConfigError(f"configuration {name!r}: {key} given twice")
         changes[key] = value
     if not base or not changes:
-        raise ConfigError(f"configuration {name!r}: give a Table II row and at least one "
-                          f"field, e.g. 'BASE@zeta_sp=0.35'; fields: {_derivable_text()}")
+        raise ConfigError(f"configuration {name!r}: give a {table} row and at least one "
+                          f"field, e.g. '{example}'; fields: {_derivable_text(kind)}")
     return base, changes
 
 
@@ -242,13 +268,27 @@ def _exact(value: float) -> str:
     return text[:-2] if text.endswith(".0") else text
 
 
-def derived_long_name(base: str, changes: dict[str, float]) -> str:
-    """The canonical name: fields in :data:`DERIVABLE` order, each number exactly.
+def derived_name(base: str, changes: dict[str, float], kind: str = "long") -> str:
+    """The canonical name: fields in the table's order, each number exactly.
 
     Exactly (shortest repr), so the name read back is the same configuration.
     """
-    fields = ",".join(f"{k}={_exact(changes[k])}" for k in DERIVABLE if k in changes)
+    derivable = _TABLES[kind][1]
+    fields = ",".join(f"{k}={_exact(changes[k])}" for k in derivable if k in changes)
     return f"{base}{DERIVED_SEP}{fields}"
+
+
+def _check_changes(base_name: str, changes: dict[str, float], kind: str) -> None:
+    """``changes`` within their fields' ranges, else a one-line ConfigError."""
+    derivable = _TABLES[kind][1]
+    for key, value in changes.items():
+        if key not in derivable:
+            raise ConfigError(f"derived configuration: unknown field {key!r}; allowed: "
+                              f"{_derivable_text(kind)}")
+        lo, hi = derivable[key]
+        if not math.isfinite(value) or not lo <= value <= hi:
+            raise ConfigError(f"configuration {derived_name(base_name, changes, kind)!r}: "
+                              f"{key} = {value:g} outside {lo:g}..{hi:g}")
 
 
 def derive_long(base: LongConfig, changes: dict[str, float]) -> LongConfig:
@@ -269,23 +309,14 @@ def derive_long(base: LongConfig, changes: dict[str, float]) -> LongConfig:
     if base.is_derived:
         raise ConfigError(f"configuration {base.name!r} is derived already; derive from its "
                           f"Table II row {base.base!r}")
-    for key, value in changes.items():
-        lo, hi = DERIVABLE.get(key, (None, None))
-        if lo is None:
-            raise ConfigError(f"derived configuration: unknown field {key!r}; allowed: "
-                              f"{_derivable_text()}")
-        if not math.isfinite(value) or not lo <= value <= hi:
-            raise ConfigError(f"configuration {derived_long_name(base.name, changes)!r}: "
-                              f"{key} = {value:g} outside {lo:g}..{hi:g}")
+    _check_changes(base.name, changes, "long")
     f = changes.get("f_nsp_cps", base.f_nsp_cps)
     lb_g = changes.get("stick_force_lb_per_g", base.stick_force_lb_per_g)
     in_g = changes.get("stick_travel_in_per_g", base.stick_travel_in_per_g)
-    was = ", ".join(f"{k} {_exact(changes[k])} (row: {getattr(base, k):g})"
-                    for k in DERIVABLE if k in changes)
     # what is not changed (the phugoid always) is the row's
     return replace(
         base,
-        name=derived_long_name(base.name, changes),
+        name=derived_name(base.name, changes),
         f_nsp_cps=f,
         omega_sp_rad_s=2.0 * math.pi * f,
         zeta_sp=changes.get("zeta_sp", base.zeta_sp),
@@ -293,9 +324,14 @@ def derive_long(base: LongConfig, changes: dict[str, float]) -> LongConfig:
         stick_travel_in_per_g=in_g,
         force_per_travel_lb_per_in=lb_g / in_g,
         rating_mean=None, rating_range=None, rating_sd=None, n_ratings=0,
-        source=f"derived from {base.source}: {was}; not rated",
+        source=f"derived from {base.source}: {_changed(base, changes, DERIVABLE)}; not rated",
         base=base.name,
     )
+
+
+def _changed(base: Any, changes: dict[str, float], derivable: dict[str, Any]) -> str:
+    return ", ".join(f"{k} {_exact(changes[k])} (row: {getattr(base, k):g})"
+                     for k in derivable if k in changes)
 
 
 # --------------------------------------------------------------------- lateral
@@ -315,13 +351,17 @@ def _opt_number(c: dict[str, Any], key: str, where: str) -> float | None:
 
 
 def lat_config(name: str | LatConfig, path: str | Path | None = None) -> LatConfig:
-    """One lateral configuration: ``C5A`` or a Table III letter.
+    """One lateral configuration: ``C5A``, a Table III letter, or one derived from it.
 
     Configuration Z is returned with its lost fields None (see ``lost``); the
-    model builder refuses it.
+    model builder refuses it. ``"T@tau_r_s=0.8,pb2u_max=0.15"`` is row T with
+    those fields changed (:func:`derive_lat`).
     """
     if isinstance(name, LatConfig):
         return name
+    if DERIVED_SEP in str(name):
+        base, changes = parse_derived(str(name), "lat")
+        return derive_lat(lat_config(base, path), changes)
     file, data = load_toml(path, LAT_FILE)
     configs = _config_list(data, file)
     names = [c["name"] for c in configs]
@@ -353,6 +393,38 @@ def lat_config(name: str | LatConfig, path: str | Path | None = None) -> LatConf
         dutch_roll_f_cps=t3.get("f_d_cps") if is_table_iii else None,
         dutch_roll_zeta=t3.get("zeta_d") if is_table_iii else None,
         t_double_spiral_flown_s=tuple(t2) if t2 else None,
+    )
+
+
+def derive_lat(base: LatConfig, changes: dict[str, float]) -> LatConfig:
+    """A lateral configuration of the user's: a Table III row with tau_R or roll power changed.
+
+    The Dutch roll and spiral are the row's (the C-5A's, as for every Table III
+    row: vsim.lateral). Unrated; its response-feedback gains are designed at
+    the run's start, since no calibration of them is cached.
+
+    Parameters
+    ----------
+    base : LatConfig
+        A Table III row (not C5A, not lost, not itself derived).
+    changes : dict
+        :data:`DERIVABLE_LAT` fields and their new values (s, -).
+    """
+    if base.is_derived or base.tau_r_s is None or base.pb2u_max is None:
+        why = "is derived already" if base.is_derived else "has no Table III tau_R and roll power"
+        raise ConfigError(f"lateral configuration {base.name!r} {why}; derive from a Table III "
+                          "row (N O P R T U V W X)")
+    _check_changes(base.name, changes, "lat")
+    return replace(
+        base,
+        name=derived_name(base.name, changes, "lat"),
+        tau_r_s=changes.get("tau_r_s", base.tau_r_s),
+        pb2u_max=changes.get("pb2u_max", base.pb2u_max),
+        rating_mean=None, rating_range=None, rating_sd=None, n_ratings=0,
+        ratings_recovered=(),
+        source=(f"derived from {base.source}: {_changed(base, changes, DERIVABLE_LAT)}; "
+                "not rated"),
+        base=base.name,
     )
 
 

@@ -175,10 +175,11 @@ def load_campaign(path: str | Path) -> Campaign:
                 "unknown key; allowed: lat, long, scenarios, vary"
             )
         longs = _letters(path, f"{where}.long", block.get("long"))
-        if "vary" in block:
-            longs = _varied(path, f"{where}.vary", longs, block["vary"])
-        longs = [_canonical_long(path, f"{where}.long", lo) for lo in longs]
         lats = _letters(path, f"{where}.lat", block.get("lat"))
+        if "vary" in block:
+            longs, lats = _varied(path, f"{where}.vary", longs, lats, block["vary"])
+        longs = [_canonical(path, f"{where}.long", lo, "long") for lo in longs]
+        lats = [_canonical(path, f"{where}.lat", la, "lat") for la in lats]
         scen = block.get("scenarios")
         if not isinstance(scen, list) or not scen or not all(isinstance(s, str) for s in scen):
             raise _fail(
@@ -227,23 +228,26 @@ def _letters(path: Path, key: str, value: Any) -> list[str]:
     return list(value)
 
 
-def _varied(path: Path, key: str, longs: list[str], vary: Any) -> list[str]:
-    """Every ``long`` row with every combination of the ``vary`` values (a sweep).
+def _varied(path: Path, key: str, longs: list[str], lats: list[str], vary: Any
+            ) -> tuple[list[str], list[str]]:
+    """Every row with every combination of the ``vary`` values of its table (a sweep).
 
-    ``vary = { zeta_sp = [0.35, 0.7], f_nsp_cps = [0.1, 0.25] }`` turns ``BASE``
-    into four derived configurations (vsim.c5a.derive_long), fields in
-    :data:`vsim.c5a.DERIVABLE` order, values in the order given.
+    ``vary = { zeta_sp = [0.35, 0.7], f_nsp_cps = [0.1, 0.25] }`` turns long
+    ``BASE`` into four derived configurations (vsim.c5a.derive_long); Table III
+    fields (``tau_r_s``, ``pb2u_max``) sweep the ``lat`` rows the same way
+    (vsim.c5a.derive_lat). Fields in the table's order, values as given.
     """
     import itertools
 
     from vsim import c5a
 
-    allowed = ", ".join(c5a.DERIVABLE)
+    tables = {"long": c5a.DERIVABLE, "lat": c5a.DERIVABLE_LAT}
+    allowed = ", ".join([*c5a.DERIVABLE, *c5a.DERIVABLE_LAT])
     if not isinstance(vary, dict) or not vary:
-        raise _fail(path, key, f"must be a table of Table II fields to sweep ({allowed}), "
-                               "each a list of values")
+        raise _fail(path, key, f"must be a table of Table II or III fields to sweep ({allowed}),"
+                               " each a list of values")
     for field_name, values in vary.items():
-        if field_name not in c5a.DERIVABLE:
+        if not any(field_name in t for t in tables.values()):
             raise _fail(path, f"{key}.{field_name}", f"unknown field; allowed: {allowed}")
         if (not isinstance(values, list) or not values or any(
                 isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
@@ -251,52 +255,58 @@ def _varied(path: Path, key: str, longs: list[str], vary: Any) -> list[str]:
             raise _fail(path, f"{key}.{field_name}", "must be a non-empty list of numbers")
         if len(set(values)) != len(values):
             raise _fail(path, f"{key}.{field_name}", "values must be distinct")
-    names = [f for f in c5a.DERIVABLE if f in vary]
-    out = []
-    for lo in longs:
-        if c5a.DERIVED_SEP in lo:
-            raise _fail(path, key, f"sweeps a Table II row; {lo!r} is derived already")
-        for combo in itertools.product(*(vary[f] for f in names)):
-            name = c5a.derived_long_name(lo.strip().upper(), dict(zip(names, combo, strict=True)))
-            out.append(_canonical_long(path, key, name))  # its range checked, naming vary
-    return out
+    out = {"long": longs, "lat": lats}
+    for kind, table in tables.items():
+        names = [f for f in table if f in vary]
+        if not names:
+            continue
+        swept = []
+        for row in out[kind]:
+            if c5a.DERIVED_SEP in row:
+                raise _fail(path, key, f"sweeps a table row; {row!r} is derived already")
+            for combo in itertools.product(*(vary[f] for f in names)):
+                name = c5a.derived_name(row.strip().upper(), dict(zip(names, combo, strict=True)),
+                                        kind)
+                swept.append(_canonical(path, key, name, kind))  # its range checked, naming vary
+        out[kind] = swept
+    return out["long"], out["lat"]
 
 
-def _canonical_long(path: Path, key: str, name: str) -> str:
+def _canonical(path: Path, key: str, name: str, kind: str) -> str:
     """A derived configuration under its canonical name (one folder per configuration)."""
     from vsim import c5a
 
     if c5a.DERIVED_SEP not in name:
         return name
     try:
-        return c5a.long_config(name).name
+        cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
     except VsimError as exc:
         raise _fail(path, key, str(exc)) from None
+    return cfg.name
 
 
 def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
-    """Reject unknown configurations (or derived ones out of range) before any worker starts."""
+    """Reject unknown configuration letters before any worker starts.
+
+    Derived configurations were checked (range and row) when made canonical.
+    """
     from vsim import c5a
 
     longs, lats = set(c5a.long_config_names()), set(c5a.lat_config_names())
     for r in runs:
-        if r.long is not None and c5a.DERIVED_SEP in r.long:
-            try:
-                c5a.long_config(r.long)
-            except VsimError as exc:
-                raise _fail(path, "matrix.long", str(exc)) from None
-        elif r.long not in longs:
+        if c5a.DERIVED_SEP not in str(r.long) and r.long not in longs:
             raise _fail(
                 path,
                 "matrix.long",
                 f"unknown configuration {r.long!r}; valid: {', '.join(sorted(longs))}, or a "
                 "row with fields changed ('BASE@zeta_sp=0.35', or a [[matrix]] vary table)",
             )
-        if r.lat not in lats:
+        if c5a.DERIVED_SEP not in str(r.lat) and r.lat not in lats:
             raise _fail(
                 path,
                 "matrix.lat",
-                f"unknown configuration {r.lat!r}; valid: {', '.join(sorted(lats))}",
+                f"unknown configuration {r.lat!r}; valid: {', '.join(sorted(lats))}, or a "
+                "Table III row with fields changed ('T@tau_r_s=0.8')",
             )
 
 

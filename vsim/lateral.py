@@ -38,7 +38,15 @@ import control as ct
 import numpy as np
 
 from vsim.aileron_lag import AileronLag
-from vsim.c5a import LAT_FILE, LatConfig, lat_config, load_toml, require_number, require_table
+from vsim.c5a import (
+    DERIVED_SEP,
+    LAT_FILE,
+    LatConfig,
+    lat_config,
+    load_toml,
+    require_number,
+    require_table,
+)
 from vsim.errors import VsimError
 from vsim.stepper import DiscreteStepper
 
@@ -175,7 +183,7 @@ def lat_matrices(d: LatDerivatives) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 def _ss(d: LatDerivatives) -> ct.StateSpace:
     A, B, C, D = lat_matrices(d)
     return ct.ss(A, B, C, D, states=STATES, inputs=INPUTS, outputs=OUTPUTS,
-                 name=f"c5a_lat_{d.config}")
+                 name=f"c5a_lat_{d.config.replace('.', 'p')}")
 
 
 def _char4(d: LatDerivatives) -> np.ndarray:
@@ -275,7 +283,9 @@ def lateral_derivatives(config: str | LatConfig, path: str | Path | None = None)
     synthesis and the (pb/2u) response take about 0.1 s.
     """
     if isinstance(config, str):
-        return _cached_derivatives(config.strip().upper(), None if path is None else str(path))
+        # one cache entry per configuration: a derived name is made canonical first
+        key = lat_config(config, path).name if DERIVED_SEP in config else config.strip().upper()
+        return _cached_derivatives(key, None if path is None else str(path))
     return _derive(config, path)
 
 

@@ -404,6 +404,12 @@ def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
     if lt.model == "c5a":
         if "case" in table:
             raise ConfigError(f"{where}: lat.case: only with lat.model = 'ryan92'")
+        from vsim.c5a import lat_config
+
+        try:  # a letter of Table III (or C5A), or a row with fields changed
+            lat_config(lt.config)
+        except VsimError as exc:
+            raise ConfigError(f"{where}: lat.config: {exc}") from None
         return lt
     if "config" in table:
         raise ConfigError(f"{where}: lat.config: not with lat.model = 'ryan92'; give "

@@ -84,9 +84,11 @@ def part60_bar(metric: str) -> float | None:
     return load_tolerances()["following"].get(metric, {}).get("part60")
 
 
-#: The sections laid out like seed 001's tables, rated by its pilots; a "sweep" section
-#: (derived configurations) has no ratings.
+#: The sections laid out like seed 001's tables, rated by its pilots; a sweep section
+#: (derived configurations, :data:`SWEEPS`) has no ratings.
 RATED_SECTIONS = ("longitudinal", "lateral")
+#: The sweep section of each axis, from its rated section's derived rows.
+SWEEPS = {"longitudinal": "longitudinal_sweep", "lateral": "lateral_sweep"}
 
 #: Seed 001 columns of each table (Table II p. "Results of longitudinal evaluations",
 #: Table III "Results of lateral-directional evaluation"), as LongConfig/LatConfig fields.
@@ -177,9 +179,10 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
         return {}
     cols = TABLE_II_COLUMNS if kind == "long" else TABLE_III_COLUMNS
     out: dict[str, Any] = {}
-    if kind == "long" and cfg.is_derived:
+    if cfg.is_derived:
         out["base"] = cfg.base
-        out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
+        if kind == "long":
+            out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
     out["predicted_level"] = predicted_level(kind, name)
     for c in cols:
         if c == "stick_lb_per_in":
@@ -256,9 +259,11 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
         lateral.append({"config": la, **_ratings("lat", la), "long": bases, "lat": la,
                         **_mean_row(runs)})
     # configurations of the user's (a [[matrix]] vary sweep): no seed row, no rating
-    sweep = [r for r in longitudinal if "base" in r]
-    longitudinal = [r for r in longitudinal if "base" not in r]
-    return {"longitudinal": longitudinal, "lateral": lateral, "sweep": sweep}
+    tables = {"longitudinal": longitudinal, "lateral": lateral}
+    for name, rows in list(tables.items()):
+        tables[SWEEPS[name]] = [r for r in rows if "base" in r]
+        tables[name] = [r for r in rows if "base" not in r]
+    return tables
 
 
 def rank_correlation(rows: list[dict[str, Any]], metric: str, against: str = "rating_mean"
@@ -423,12 +428,17 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "predicted_level", "lat",
          # beside the seed's design tau_R and roll power: what the calibrated host achieved
          "lateral": ("config", *TABLE_III_COLUMNS, "predicted_level", "identified_tau_r_s",
                      "identified_pb2u_max", "long", "runs", "complete", "failed"),
-         "sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
-                   "stick_force_lb_per_g", "stick_travel_in_per_g", "stick_lb_per_in",
-                   "predicted_level", "lat", "runs", "complete", "failed")}
+         "longitudinal_sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
+                                "stick_force_lb_per_g", "stick_travel_in_per_g",
+                                "stick_lb_per_in", "predicted_level", "lat", "runs", "complete",
+                                "failed"),
+         "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "predicted_level", "long",
+                           "runs", "complete", "failed")}
 
-#: A sweep's swept columns (vsim.c5a.DERIVABLE fields as the section's rows carry them).
-SWEPT = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g")
+#: A sweep's swept columns (vsim.c5a.DERIVABLE and DERIVABLE_LAT fields, as its rows
+#: carry them).
+SWEPT = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g", "tau_r_s",
+         "pb2u_max")
 
 
 def swept_fields(rows: Sequence[dict[str, Any]]) -> list[str]:
@@ -436,7 +446,7 @@ def swept_fields(rows: Sequence[dict[str, Any]]) -> list[str]:
     return [f for f in SWEPT if len({r.get(f) for r in rows}) > 1]
 
 
-def sweep_figure(rows: Sequence[dict[str, Any]]) -> str | None:
+def sweep_figure(rows: Sequence[dict[str, Any]], axis: str = "longitudinal") -> str | None:
     """The sweep's metrics over its swept fields, as base64 PNG (None: nothing swept).
 
     Two panels: the path held and the control force it took (a following
@@ -455,9 +465,11 @@ def sweep_figure(rows: Sequence[dict[str, Any]]) -> str | None:
     from matplotlib.figure import Figure
 
     if is_following(rows):
-        metrics = [m for m in FOLLOWING["longitudinal"][:2] if any(m in r for r in rows)]
+        metrics = [m for m in FOLLOWING[axis][:2] if any(m in r for r in rows)]
     else:
-        metrics = [m for m in (_primary(rows, PRIMARY_LONG), _primary(rows, WORKLOAD_LONG)) if m]
+        choices = ((PRIMARY_LONG, WORKLOAD_LONG) if axis == "longitudinal"
+                   else (PRIMARY_LAT, WORKLOAD_LAT))
+        metrics = [m for m in (_primary(rows, c) for c in choices) if m]
     if not metrics:
         return None
     fig = Figure(figsize=(6.0 * len(metrics), 5.0), dpi=100)
@@ -616,10 +628,16 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                             "predicted_level: MIL-F-8785C Level of the model (vsim hq).",
             "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n. "
                        "predicted_level: MIL-F-8785C Level of the model (vsim hq).",
-            "sweep": "Table II rows with fields changed (<code>[[matrix]] vary</code>; "
-                     "docs/campaigns.md): no pilot flew them, so each metric is ranked against "
-                     "the model's predicted MIL-F-8785C Level (Class III, Category C: "
-                     "short-period damping, CAP, phugoid) instead of a rating."}
+            "longitudinal_sweep": "Table II rows with fields changed (<code>[[matrix]] "
+                                  "vary</code>; docs/campaigns.md): no pilot flew them, so each "
+                                  "metric is ranked against the model's predicted MIL-F-8785C "
+                                  "Level (Class III, Category C: short-period damping, CAP, "
+                                  "phugoid) instead of a rating.",
+            "lateral_sweep": "Table III rows with tau_R or roll power changed (<code>[[matrix]] "
+                             "vary</code>): ranked against the model's predicted MIL-F-8785C "
+                             "lateral Level (roll mode, spiral, Dutch roll, time to bank). Their "
+                             "feedback gains were designed at each run's start (no calibration "
+                             "is cached for them: docs/lateral_vss.md)."}
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
@@ -635,7 +653,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
     for name, title in (
         ("longitudinal", "Longitudinal configurations (Table II layout)"),
         ("lateral", "Lateral-directional configurations (Table III layout)"),
-        ("sweep", "Derived longitudinal configurations (a sweep; not rated)"),
+        ("longitudinal_sweep", "Derived longitudinal configurations (a sweep; not rated)"),
+        ("lateral_sweep", "Derived lateral-directional configurations (a sweep; not rated)"),
     ):
         rows = tables.get(name, [])
         if not rows:
@@ -643,7 +662,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         parts.append(f"<h2>{title}</h2>")
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
         following = is_following(rows)
-        axis = "longitudinal" if name == "sweep" else name
+        axis = next((a for a, sw in SWEEPS.items() if sw == name), name)
         pool = (*FOLLOWING[axis], "verdicts_failed") if following else CORRELATED
         metrics = [m for m in pool if any(m in r for r in rows)]
         cols = head + metrics
@@ -658,7 +677,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 + "".join(f"<td>{'' if b is None else f'{b:g}'}</td>" for b in bars)
                 + "</tr></table>"
             )
-        elif name == "sweep":
+        elif name in SWEEPS.values():
             # no pilot rated these: rank each metric against the model's predicted Level
             parts.append(
                 f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs predicted Level</th>"
@@ -681,7 +700,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             )
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
                      f"seeds); every metric of every row: summary.csv. {note[name]}</p>")
-        if name == "sweep" and (sweep_png := sweep_figure(rows)) is not None:
+        if name in SWEEPS.values() and (sweep_png := sweep_figure(rows, axis)) is not None:
             parts.append(f"<img src='data:image/png;base64,{sweep_png}'>")
     rated = [n for n in RATED_SECTIONS if tables[n]]  # a sweep alone has no rating to plot
     if rated and any(is_following(tables[n]) for n in rated):
