@@ -8,6 +8,7 @@ its modes with vsim.modes, independently of the design's own code.
 
 import math
 import shutil
+from dataclasses import replace
 
 import control as ct
 import numpy as np
@@ -136,6 +137,11 @@ def test_cache_round_trip(tmp_path, monkeypatch):
     assert cal.load_cached("testhost", "N") is None
     text = path.read_text()
     assert "date = " in text and "[config.T.inputs]" in text
+    # a derived configuration's name is no bare TOML key: quoted, and the file stays valid
+    derived = "T@tau_r_s=0.8,pb2u_max=0.15"
+    cal.save_cached(replace(res, config=derived), {"host": "testhost"})
+    assert f'[config."{derived}".gains]' in path.read_text()
+    assert cal.load_cached("testhost", derived) == g and cal.load_cached("testhost", "T") == g
 
 
 def test_saturation_report_names_the_gains_that_clipped():

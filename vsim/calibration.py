@@ -30,6 +30,7 @@ spiral time to double 15 %, |phi/beta| 5 %, phase 5 deg, (pb/2u)_max 5 %.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -1320,6 +1321,15 @@ def _toml_value(v: Any) -> str:
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _toml_key(key: str) -> str:
+    """A bare key where TOML allows one, else a quoted one (a derived configuration's
+    name, ``T@tau_r_s=0.8``, has characters a bare key may not)."""
+    return key if _BARE_KEY.fullmatch(key) else _toml_value(key)
+
+
 def _dump_toml(data: dict[str, Any], prefix: str = "") -> str:
     lines: list[str] = []
     tables = []
@@ -1327,10 +1337,10 @@ def _dump_toml(data: dict[str, Any], prefix: str = "") -> str:
         if isinstance(v, dict):
             tables.append((k, v))
         else:
-            lines.append(f"{k} = {_toml_value(v)}")
+            lines.append(f"{_toml_key(k)} = {_toml_value(v)}")
     out = "\n".join(lines) + ("\n" if lines else "")
     for k, v in tables:
-        name = f"{prefix}.{k}" if prefix else k
+        name = f"{prefix}.{_toml_key(k)}" if prefix else _toml_key(k)
         body = _dump_toml(v, name)
         if any(not isinstance(x, dict) for x in v.values()):
             out += f"\n[{name}]\n"

@@ -20,7 +20,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scenario", default=None, help="scenario TOML (default scenarios/lat_calibration.toml)"
     )
-    parser.add_argument("--lat", help="Table III configuration letter, or 'all'")
+    parser.add_argument("--lat", help="Table III configuration letter, a row with fields "
+                        "changed (T@tau_r_s=0.8,pb2u_max=0.15), or 'all'")
     parser.add_argument("--aircraft", help="host aircraft (B26, a stock JSBSim model, or linear)")
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--iterations", type=int, default=4, help="design-fly-identify rounds")
