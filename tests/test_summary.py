@@ -223,7 +223,7 @@ def thumbprint(values=None):
 
 def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     from vsim.hq import c5a_hq
-    from vsim.summary import swept_fields
+    from vsim.sweep import swept_fields
 
     t = summary_tables(thumbprint())
     # the rated row stays in Table II's section; the derived rows form the sweep
@@ -251,13 +251,17 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
 
 
 def test_the_sweep_figure_needs_something_swept():
-    from vsim.summary import sweep_figure
+    from vsim.summary import sweep_metrics
+    from vsim.sweep import sweep_figure
 
     t = summary_tables(thumbprint())
-    assert sweep_figure(t["longitudinal_sweep"]) is not None
-    one = [r for r in t["longitudinal_sweep"] if r["zeta_sp"] == 0.7]  # f_nsp alone: a line plot
-    assert sweep_figure(one) is not None
-    assert sweep_figure(one[:1]) is None
+    rows = t["longitudinal_sweep"]
+    metrics = sweep_metrics(rows, "longitudinal")
+    assert metrics == ["gs_dev_rms_dots"]  # the stand-in runs carry no stick force
+    assert sweep_figure(rows, metrics) is not None
+    one = [r for r in rows if r["zeta_sp"] == 0.7]  # f_nsp alone: a line plot
+    assert sweep_figure(one, metrics) is not None
+    assert sweep_figure(one[:1], metrics) is None and sweep_figure(rows, []) is None
 
 
 def test_a_metric_that_grows_with_level_correlates_with_it():
@@ -275,7 +279,8 @@ def test_a_metric_that_grows_with_level_correlates_with_it():
 
 def test_a_lateral_sweep_is_its_own_section():
     from vsim.hq import c5a_hq
-    from vsim.summary import sweep_figure, swept_fields
+    from vsim.summary import sweep_metrics
+    from vsim.sweep import sweep_figure, swept_fields
 
     runs = [outcome("BASE", f"T@tau_r_s={t},pb2u_max={p}", 1, t * p)
             for t in (0.6, 1.0, 1.4) for p in (0.08, 0.15)]
@@ -289,4 +294,5 @@ def test_a_lateral_sweep_is_its_own_section():
     for r in sweep:
         assert r["base"] == "T" and r["rating_mean"] is None
         assert r["predicted_level"] == c5a_hq(lat=r["config"]).level
-    assert sweep_figure(sweep, "lateral") is not None
+    assert sweep_metrics(sweep, "lateral") == ["loc_dev_rms_dots"]
+    assert sweep_figure(sweep, sweep_metrics(sweep, "lateral")) is not None

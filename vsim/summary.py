@@ -24,6 +24,7 @@ import numpy as np
 
 from vsim.campaign import RunOutcome
 from vsim.errors import VsimError
+from vsim.sweep import sweep_figure
 
 # The metrics plotted against pilot rating in each section, first found wins: the
 # path the pilot held and the control activity it took (a Cooper rating weighs both).
@@ -435,124 +436,14 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "predicted_level", "lat",
          "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "predicted_level", "long",
                            "runs", "complete", "failed")}
 
-#: A sweep's swept columns (vsim.c5a.DERIVABLE and DERIVABLE_LAT fields, as its rows
-#: carry them).
-SWEPT = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g", "tau_r_s",
-         "pb2u_max")
-
-
-def swept_fields(rows: Sequence[dict[str, Any]]) -> list[str]:
-    """The :data:`SWEPT` columns whose value differs between the sweep's rows."""
-    return [f for f in SWEPT if len({r.get(f) for r in rows}) > 1]
-
-
-def sweep_figure(rows: Sequence[dict[str, Any]], axis: str = "longitudinal") -> str | None:
-    """The sweep's metrics over its swept fields, as base64 PNG (None: nothing swept).
-
-    Two panels: the path held and the control force it took (a following
-    sweep: its first two :data:`FOLLOWING` errors). One swept field: the metric
-    against it. Two or more: each configuration a point on the first two, its
-    value and predicted Level written beside it; on zeta_sp and f_nsp the
-    plane is the classic short-period "thumbprint" (zeta_sp across, omega_sp up)
-    with MIL-F-8785C Category C bounds: zeta_sp 0.35-1.30 (Level 1) and
-    0.25-2.0 (Level 2), and omega_sp from the CAP bounds 0.16-3.6 and 0.096-10
-    1/s^2 times the model's n/alpha (vsim.hq).
-    """
-    swept = swept_fields(rows)
-    if not swept:
-        return None
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
+def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
+    """The metrics a sweep section plots: the path held and the control force it took,
+    or, for scripted inputs, its first two :data:`FOLLOWING` errors."""
     if is_following(rows):
-        metrics = [m for m in FOLLOWING[axis][:2] if any(m in r for r in rows)]
-    else:
-        choices = ((PRIMARY_LONG, WORKLOAD_LONG) if axis == "longitudinal"
-                   else (PRIMARY_LAT, WORKLOAD_LAT))
-        metrics = [m for m in (_primary(rows, c) for c in choices) if m]
-    if not metrics:
-        return None
-    fig = Figure(figsize=(6.0 * len(metrics), 5.0), dpi=100)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
-    thumb = {"zeta_sp", "f_nsp_cps"} <= set(swept)
-    if len(swept) >= 2:
-        x_f, y_f = ("zeta_sp", "f_nsp_cps") if thumb else (swept[0], swept[1])
-    for ax, metric in zip(axes, metrics, strict=True):
-        pts = [r for r in rows if r.get(metric) is not None]
-        if len(swept) == 1:
-            f = swept[0]
-            for lat in sorted({str(r.get("lat")) for r in pts}):
-                sel = sorted((r for r in pts if str(r.get("lat")) == lat), key=lambda r: r[f])
-                ax.plot([r[f] for r in sel], [r[metric] for r in sel], "o-", label=f"lat {lat}")
-            ax.set_xlabel(f)
-            ax.set_ylabel(metric)
-            ax.legend(fontsize=8)
-        else:
-            from matplotlib.colors import LogNorm
-            from matplotlib.ticker import FuncFormatter
-
-            scale = 2.0 * math.pi if y_f == "f_nsp_cps" else 1.0
-            xs = [r[x_f] for r in pts]
-            ys = [r[y_f] * scale for r in pts]
-            vals = [r[metric] for r in pts]
-            # one bad corner would wash the rest of the plane into one colour
-            lo, hi = min(vals), max(vals)
-            norm = LogNorm(lo, hi) if lo > 0 and hi > 10 * lo else None
-            art = ax.scatter(xs, ys, c=vals, cmap="viridis_r", norm=norm, s=150,
-                             edgecolors="k", zorder=3)
-            bar = fig.colorbar(art, ax=ax, label=metric)
-            if norm is not None:
-                from matplotlib.ticker import LogLocator, NullFormatter
-
-                bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-                bar.ax.yaxis.set_minor_formatter(NullFormatter())
-            bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-            for x, y, v, r in zip(xs, ys, vals, pts, strict=True):
-                lvl = r.get("predicted_level")
-                if lvl is not None:  # the predicted Level inside the point, its value beneath
-                    ax.annotate(str(lvl), (x, y), ha="center", va="center", fontsize=7,
-                                zorder=4)
-                ax.annotate(f"{v:.3g}", (x, y), textcoords="offset points", xytext=(0, -13),
-                            ha="center", fontsize=7)
-            for axis, values in ((ax.xaxis, xs), (ax.yaxis, ys)):
-                # a sweep over a decade or more reads best on a log scale (the thumbprint's)
-                if min(values) > 0 and max(values) >= 3.0 * min(values):
-                    (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
-                # ticks at the swept values themselves
-                ticks = sorted(set(values))
-                axis.set_ticks(ticks, [f"{v:.3g}" for v in ticks])
-                axis.set_ticks([], minor=True)
-            ax.margins(0.12)  # room for the values written beneath the edge points
-            ax.set_xlabel(x_f)
-            ax.set_ylabel("omega_sp, rad/s" if y_f == "f_nsp_cps" else y_f)
-            if thumb:
-                _thumbprint_bounds(ax, pts)
-        ax.set_title(metric + (" (in each point: predicted Level)" if len(swept) >= 2 else ""),
-                     fontsize=10)
-        ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    return base64.b64encode(buf.getvalue()).decode()
-
-
-def _thumbprint_bounds(ax: Any, rows: Sequence[dict[str, Any]]) -> None:
-    """MIL-F-8785C Cat C short-period bounds on a (zeta_sp, omega_sp) plane."""
-    from vsim.hq import CLASS_III_CAT_C, n_alpha_g_rad
-    from vsim.longitudinal import c5a_longitudinal
-
-    styles = {0: ("C2", "-", "Level 1"), 1: ("C1", "--", "Level 2")}
-    zeta = CLASS_III_CAT_C["short_period_zeta"].levels
-    cap = CLASS_III_CAT_C["cap_s2"].levels
-    n_alpha = n_alpha_g_rad(c5a_longitudinal(str(rows[0]["config"])))
-    for k, (color, ls, label) in styles.items():
-        for z in zeta[k]:
-            ax.axvline(z, color=color, ls=ls, lw=1.0)
-        for c in cap[k]:
-            ax.axhline(math.sqrt(c * n_alpha), color=color, ls=ls, lw=1.0)
-        ax.plot([], [], color=color, ls=ls, label=f"MIL-F-8785C Cat C {label} bound")
-    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2, fontsize=7, frameon=False)
+        return [m for m in FOLLOWING[axis][:2] if any(m in r for r in rows)]
+    choices = ((PRIMARY_LONG, WORKLOAD_LONG) if axis == "longitudinal"
+               else (PRIMARY_LAT, WORKLOAD_LAT))
+    return [m for m in (_primary(rows, c) for c in choices) if m]
 
 
 def _head(name: str) -> str:
@@ -700,7 +591,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             )
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
                      f"seeds); every metric of every row: summary.csv. {note[name]}</p>")
-        if name in SWEEPS.values() and (sweep_png := sweep_figure(rows, axis)) is not None:
+        if name in SWEEPS.values() and (
+                sweep_png := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
             parts.append(f"<img src='data:image/png;base64,{sweep_png}'>")
     rated = [n for n in RATED_SECTIONS if tables[n]]  # a sweep alone has no rating to plot
     if rated and any(is_following(tables[n]) for n in rated):
