@@ -224,7 +224,7 @@ def test_the_lateral_model_has_the_roll_mode_and_power_asked_for():
                                    rtol=1e-8)
 
 
-def test_the_b26_rolls_like_a_derived_lateral_target():
+def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
     """Seed 001 Fig. 20's full-wheel step on T with half its roll power, real run.
 
     No calibration is cached for a derived name: the gains are designed at the
@@ -244,3 +244,10 @@ def test_the_b26_rolls_like_a_derived_lateral_target():
     p_max = np.abs(th["model/p_deg_s"]).max()
     assert math.radians(p_max) * d.b_ft / (2 * d.V0_fps) == pytest.approx(0.11, rel=0.03)
     assert np.abs(th["error/p_deg_s"]).max() < 2.0
+    # no calibration identified the host's modes: the report says how to get them
+    from vsim.outputs import write_outputs
+
+    write_outputs(th, tmp_path, recording=False, report=True)
+    page = (tmp_path / "report.html").read_text()
+    section = page.split("Lateral-directional match (as seed 001 Table I)")[1]
+    assert "Not identified" in section and f"vsim calibrate --lat {name}" in section

@@ -772,6 +772,15 @@ def build_report(
     ti = table_i if table_i is not None else th.meta.get("table_i")
     if isinstance(ti, Mapping) and ti.get("vsim"):
         parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
+    elif str(th.meta.get("lat_gains", "")).startswith("designed at the run's start"):
+        # response feedback on gains no calibration flew: say how to get the comparison
+        lat = html.escape(str(th.meta.get("lat", "")))
+        parts.append(
+            "<h2>Lateral-directional match (as seed 001 Table I)</h2><p class='caption'>Not "
+            f"identified: the response-feedback gains were {html.escape(th.meta['lat_gains'])}, "
+            "without the calibration flights. <code>vsim calibrate --lat "
+            f"{lat} --out DIR</code> flies CAL's calibration manoeuvres, identifies the host's "
+            "modes and caches the gains; later runs then show this table.</p>")
 
     bar = None
     if case:
