@@ -391,3 +391,27 @@ def test_report_leaves_the_garbage_collector_as_it_found_it(tmp_path):
         gc.enable()
     write_outputs(th, tmp_path, recording=False)
     assert gc.isenabled()
+
+
+def test_ils_figure_draws_the_path_against_the_beam_and_the_speed_against_its_command():
+    """Height with the glide-slope beam (height minus the deviation in feet), the airspeed
+    with the task's command; the phase and the distance to go are not panels."""
+    base = ils_history(10.0)
+    t = base.t_s
+    extra = {"ils/height_ft": 800.0 - 10.8 * t, "ils/gs_dev_ft": 20.0 * np.sin(0.3 * t),
+             "ils/phase": np.minimum(t // 4, 2), "ils/dist_to_threshold_ft": 15000 - 180 * t,
+             "ils/loc_dev_ft": 50.0 * np.cos(0.1 * t), "ils/vt_cmd_fps": np.full_like(t, 206.0),
+             "host/vt_fps": 206.0 + 3.0 * np.sin(t)}
+    th = TimeHistory(t, {**{n: base[n] for n in base.names}, **extra}, base.events, base.meta)
+    from vsim.report import draw_ils
+
+    fig = draw_ils(th)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == ["gs_dev_dots", "loc_dev_dots", "height, ft", "airspeed, ft/s",
+                      "loc_dev_ft"]
+    airplane, beam = fig.axes[2].get_lines()[:2]
+    np.testing.assert_allclose(beam.get_ydata(), extra["ils/height_ft"] - extra["ils/gs_dev_ft"])
+    np.testing.assert_allclose(airplane.get_ydata(), extra["ils/height_ft"])
+    speed, command = fig.axes[3].get_lines()[:2]
+    np.testing.assert_allclose(command.get_ydata(), 206.0)
+    np.testing.assert_allclose(speed.get_ydata(), extra["host/vt_fps"])

@@ -323,15 +323,49 @@ def draw_lateral(th: TimeHistory) -> Any | None:
     )
 
 
+#: ILS signals the figure leaves out: the phase is in the events marked on every
+#: panel, the distance to go in their messages, and the glide-slope deviation in feet
+#: is the height panel's gap between the airplane and the beam.
+_ILS_NOT_DRAWN = ("ils/phase", "ils/dist_to_threshold_ft", "ils/gs_dev_ft", "ils/vt_cmd_fps")
+ILS_STYLE = {"color": "#17becf", "lw": 1.2}
+_ILS_ORDER = ("ils/height_ft", "host/vt_fps", "ils/loc_dev_ft", "ils/track_deg",
+              "ils/groundspeed_fps")
+
+
 def draw_ils(th: TimeHistory) -> Any | None:
-    """ILS deviations in dots against the +/-1 dot lines; other ILS signals beneath."""
+    """ILS deviations in dots against the +/-1 dot lines, then the path flown.
+
+    Beneath the needles: the height against the glide-slope beam's (the
+    deviation in feet is their gap), the airspeed against the task's command,
+    and the other task signals (localizer offset in feet, ground speed, track).
+    """
     dots = [n for n in th.names if n.startswith("ils/") and n.endswith("_dots")]
     if not dots:
         return None
-    others = [n for n in th.names if n.startswith("ils/") and n not in dots]
+    others = [n for n in th.names if n.startswith("ils/") and n not in dots
+              and n not in _ILS_NOT_DRAWN]
+    if "ils/vt_cmd_fps" in th and "host/vt_fps" in th:  # airspeed against the command
+        others.append("host/vt_fps")
+    # the vertical path and the speed first, then the lateral path
+    others.sort(key=lambda n: _ILS_ORDER.index(n) if n in _ILS_ORDER else len(_ILS_ORDER))
     fig, axes = _stack(len(dots) + len(others), 1.6)
+    t = th.t_s
     for ax, n in zip(axes, dots + others, strict=True):
-        _plot(ax, th.t_s, th[n], color="#17becf", lw=1.2)
+        label = n.split("/", 1)[1]
+        if n == "ils/height_ft" and "ils/gs_dev_ft" in th:
+            _plot(ax, t, th[n], label="airplane", **ILS_STYLE)
+            _plot(ax, t, th[n] - th["ils/gs_dev_ft"], color="0.35", lw=0.9, ls="--",
+                  label="glide-slope beam")
+            ax.legend(loc="upper right", fontsize=8)
+            label = "height, ft"
+        elif n == "host/vt_fps":
+            _plot(ax, t, th[n], label="airspeed", **ILS_STYLE)
+            _plot(ax, t, th["ils/vt_cmd_fps"], color="0.35", lw=0.9, ls="--",
+                  label="commanded")
+            ax.legend(loc="upper right", fontsize=8)
+            label = "airspeed, ft/s"
+        else:
+            _plot(ax, t, th[n], **ILS_STYLE)
         if n in dots:
             for s in (1, -1):
                 ax.axhline(s, color="0.3", lw=0.8, ls="--")
@@ -339,7 +373,7 @@ def draw_ils(th: TimeHistory) -> Any | None:
             # the indicator's range (full scale is 2 dots); far-off values before
             # capture or in the flare would flatten the part that matters
             ax.set_ylim(-DOTS_SHOWN, DOTS_SHOWN)
-        ax.set_ylabel(n.split("/", 1)[1], fontsize=8)
+        ax.set_ylabel(label, fontsize=8)
     _decorate(axes, th)
     if th.events:
         # one collection a panel, not a Line2D an event a panel (a hundred artists);
@@ -682,7 +716,9 @@ def _figures(
             "for seed 001 Figs. 15-19) vs host, surfaces beneath.",
             lateral_why,
         ),
-        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot.", None),
+        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot; beneath, the height against the "
+         "glide-slope beam and the airspeed against the task's command. Dash-dot: the task's "
+         "events (their list below).", None),
         (
             "Control activity",
             figure_controls(th),
