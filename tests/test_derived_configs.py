@@ -251,3 +251,39 @@ def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
     page = (tmp_path / "report.html").read_text()
     section = page.split("Lateral-directional match (as seed 001 Table I)")[1]
     assert "Not identified" in section and f"vsim calibrate --lat {name}" in section
+
+
+@pytest.mark.parametrize("row, derived", [
+    # seed 001 Table II: F is BASE at 0.16 cps; K is BASE at 0.064 cps; D is F at 60 lb/g
+    ("F", "BASE@f_nsp_cps=0.16"), ("K", "BASE@f_nsp_cps=0.064"),
+    ("D", "F@stick_force_lb_per_g=60"),
+])
+def test_a_table_ii_row_rebuilt_from_another_is_the_same_airplane(row, derived):
+    """Same model matrices and feel; flown, the same numbers to the last bit."""
+    from vsim.runner import run
+    from vsim.scenario import load_scenario
+
+    a, b = long_config(row), long_config(derived)
+    assert (a.f_nsp_cps, a.zeta_sp, a.stick_force_lb_per_g, a.stick_travel_in_per_g,
+            a.force_per_travel_lb_per_in) == (b.f_nsp_cps, b.zeta_sp, b.stick_force_lb_per_g,
+                                              b.stick_travel_in_per_g,
+                                              b.force_per_travel_lb_per_in)
+    sa, sb = c5a_longitudinal(row), c5a_longitudinal(derived)
+    for m in ("A", "B", "C", "D"):
+        np.testing.assert_array_equal(getattr(sa, m), getattr(sb, m))
+    runs = [run(load_scenario(SCENARIOS / "ils_standard.toml", long=c, duration_s=15.0))
+            for c in (row, derived)]
+    assert runs[0].names == runs[1].names
+    for n in runs[0].names:
+        np.testing.assert_array_equal(runs[0][n], runs[1][n], err_msg=n)
+
+
+def test_a_table_iii_row_rebuilt_from_another_is_the_same_model():
+    """Seed 001 Table III: T (tau_R 1.0 s, 0.22) is P (1.0 s, 0.14) with T's roll power;
+    N (0.6 s, 0.22) is X (0.6 s, 0.135) with it."""
+    from vsim.lateral import c5a_lateral
+
+    for row, derived in (("T", "P@pb2u_max=0.22"), ("N", "X@pb2u_max=0.22")):
+        a, b = c5a_lateral(row), c5a_lateral(derived)
+        for m in ("A", "B", "C", "D"):
+            np.testing.assert_allclose(getattr(a, m), getattr(b, m), rtol=1e-12, atol=1e-15)
