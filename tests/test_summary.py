@@ -296,3 +296,16 @@ def test_a_lateral_sweep_is_its_own_section():
         assert r["predicted_level"] == c5a_hq(lat=r["config"]).level
     assert sweep_metrics(sweep, "lateral") == ["loc_dev_rms_dots"]
     assert sweep_figure(sweep, sweep_metrics(sweep, "lateral")) is not None
+
+
+def test_the_predicted_level_is_ranked_against_the_ratings_like_a_metric():
+    """MIL-F-8785C (vsim hq) predicts D F Level 1 and H BASE Level 2; seed 001 Table II
+    rates D 4.11, F 3.44, H 5.66, BASE 4.0. Ranks (ties averaged): levels 1.5 1.5 3.5
+    3.5 against ratings 3 1 4 2, a Spearman rho of 2 / sqrt(4 x 5) = 1/sqrt(5)."""
+    from vsim.summary import correlations
+
+    t = summary_tables(programme())
+    assert {r["config"]: r["predicted_level"] for r in t["longitudinal"]} == {
+        "D": 1, "F": 1, "H": 2, "BASE": 2}
+    rho = correlations(t)["longitudinal"]["predicted_level"]
+    assert rho == pytest.approx(5 ** -0.5, rel=1e-12)

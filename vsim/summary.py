@@ -47,6 +47,8 @@ def _numeric(metrics: dict[str, Any]) -> dict[str, float]:
 #: Approach metrics whose Spearman rank correlation with the seed's mean rating the
 #: summary reports, per section (those present in the runs).
 CORRELATED = (
+    # the model's MIL-F-8785C Level first: how well the specification ranks the pilots
+    "predicted_level",
     "within_ils_bar", "gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
     "theta_error_rms_deg", "vt_error_rms_kt", "bank_max_deg", "bank_max_visual_deg",
     "stick_rms_in", "stick_rate_rms_in_s", "stick_force_rms_lb", "wheel_rms_deg",
@@ -424,11 +426,10 @@ def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric:
 
 
 #: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
-_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "predicted_level", "lat", "runs",
-                          "complete", "failed"),
+_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete", "failed"),
          # beside the seed's design tau_R and roll power: what the calibrated host achieved
-         "lateral": ("config", *TABLE_III_COLUMNS, "predicted_level", "identified_tau_r_s",
-                     "identified_pb2u_max", "long", "runs", "complete", "failed"),
+         "lateral": ("config", *TABLE_III_COLUMNS, "identified_tau_r_s", "identified_pb2u_max",
+                     "long", "runs", "complete", "failed"),
          "longitudinal_sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
                                 "stick_force_lb_per_g", "stick_travel_in_per_g",
                                 "stick_lb_per_in", "predicted_level", "lat", "runs", "complete",
@@ -555,7 +556,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         following = is_following(rows)
         axis = next((a for a, sw in SWEEPS.items() if sw == name), name)
         pool = (*FOLLOWING[axis], "verdicts_failed") if following else CORRELATED
-        metrics = [m for m in pool if any(m in r for r in rows)]
+        metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
         cols = head + metrics
         parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
         for r in rows:
