@@ -309,3 +309,26 @@ def test_the_predicted_level_is_ranked_against_the_ratings_like_a_metric():
         "D": 1, "F": 1, "H": 2, "BASE": 2}
     rho = correlations(t)["longitudinal"]["predicted_level"]
     assert rho == pytest.approx(5 ** -0.5, rel=1e-12)
+
+
+def test_every_panel_of_the_rating_figure_is_drawn():
+    """Path and control-activity panels for both sections, each a point per rated row.
+
+    (A variable reused for the title left every panel after the first one empty.)
+    """
+    from vsim.summary import rating_figure
+
+    runs = programme()
+    for o in runs:  # control activity, as the ILS runs log it
+        o.metrics.update(stick_force_rms_lb=3.0 + o.metrics["gs_dev_rms_dots"],
+                         wheel_force_rms_lb=2.0 + o.metrics["loc_dev_rms_dots"])
+    fig = rating_figure(summary_tables(runs))
+    assert len(fig.axes) == 4
+    titles = [ax.get_title() for ax in fig.axes]
+    ylabels = [ax.get_ylabel() for ax in fig.axes]
+    # axes in row order: path (long, lat), then control activity (long, lat)
+    assert ylabels == ["gs_dev_rms_dots", "loc_dev_rms_dots", "stick_force_rms_lb",
+                       "wheel_force_rms_lb"]
+    assert all("Spearman rho" in t for t in titles), titles
+    # D F H BASE rated in Table II; N O W in Table III (and T, P: BASE-T, BASE-P)
+    assert [len(ax.get_lines()) for ax in fig.axes] == [4, 5, 4, 5]

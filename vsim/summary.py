@@ -362,16 +362,22 @@ def figure_plan(tables: dict[str, list[dict[str, Any]]]) -> list[tuple[str, str 
     return plan
 
 
-def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
-    import matplotlib
+def rating_figure(tables: dict[str, list[dict[str, Any]]]) -> Any:
+    """The rated sections' panels of :func:`figure_plan`, a column per section.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Outside pyplot (an Agg canvas), so campaigns' figures share no global state.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     # columns: the sections that have runs; rows: the path metric, then the control activity
-    shown = [n for n in ("longitudinal", "lateral") if tables.get(n)] or ["longitudinal",
-                                                                          "lateral"]
-    fig, axes = plt.subplots(2, len(shown), figsize=(5 * len(shown), 7.5), squeeze=False)
+    shown = [n for n in RATED_SECTIONS if tables.get(n)] or list(RATED_SECTIONS)
+    fig = Figure(figsize=(5 * len(shown), 7.5), dpi=100)
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, len(shown), squeeze=False)
     panel_row: dict[str, int] = defaultdict(int)
     for name, metric in figure_plan(tables):
         if name not in shown:
@@ -396,14 +402,17 @@ def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
             ax.plot(x, y, "o", color="C0")
             ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4))
         rho = rank_correlation(rows, metric)
-        shown = "" if rho is None else f", Spearman rho {rho:+.2f}"
-        ax.set_title(f"{name} configurations{shown}", fontsize=10)
+        rho_text = "" if rho is None else f", Spearman rho {rho:+.2f}"
+        ax.set_title(f"{name} configurations{rho_text}", fontsize=10)
         ax.set_ylabel(metric)
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
+    return fig
+
+
+def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
+    rating_figure(tables).savefig(buf, format="png")
     return base64.b64encode(buf.getvalue()).decode()
 
 
