@@ -525,10 +525,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
           all_rhos: dict[str, dict[str, float | None]], out: Path) -> str:
     png = _figure(tables) if any(tables[n] for n in RATED_SECTIONS) else ""
     note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
-                            "R (mean rating), R_N (range), S_R (standard deviation), n. "
-                            "predicted_level: MIL-F-8785C Level of the model (vsim hq).",
-            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n. "
-                       "predicted_level: MIL-F-8785C Level of the model (vsim hq).",
+                            "R (mean rating), R_N (range), S_R (standard deviation), n.",
+            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
             "longitudinal_sweep": "Table II rows with fields changed (<code>[[matrix]] "
                                   "vary</code>; docs/campaigns.md): no pilot flew them, so each "
                                   "metric is ranked against the model's predicted MIL-F-8785C "
@@ -600,7 +598,9 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 + "</tr></table>"
             )
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
-                     f"seeds); every metric of every row: summary.csv. {note[name]}</p>")
+                     f"seeds); every metric of every row: summary.csv. {note[name]}"
+                     + (" predicted_level: the MIL-F-8785C Level of the configuration's "
+                        "model (vsim hq)." if "predicted_level" in cols else "") + "</p>")
         if name in SWEEPS.values() and (
                 sweep_png := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
             parts.append(f"<img src='data:image/png;base64,{sweep_png}'>")
