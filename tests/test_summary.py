@@ -2,6 +2,7 @@
 
 import csv
 import json
+from pathlib import Path
 
 import pytest
 
@@ -248,6 +249,10 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     assert page.count("data:image/png;base64,") == 2  # the rating figure and the sweep's
     rows = list(csv.DictReader(paths["csv"].open()))
     assert sum(r["section"] == "longitudinal_sweep" for r in rows) == 9
+    doc = json.loads(paths["json"].read_text())
+    rho = doc["spearman_vs_predicted_level"]["longitudinal_sweep"]["gs_dev_rms_dots"]
+    assert rho == pytest.approx(rank_correlation(sweep, "gs_dev_rms_dots", "predicted_level"))
+    assert "predicted_level" not in doc["spearman_vs_predicted_level"]["longitudinal_sweep"]
 
 
 def test_the_sweep_figure_needs_something_swept():
@@ -332,3 +337,26 @@ def test_every_panel_of_the_rating_figure_is_drawn():
     assert all("Spearman rho" in t for t in titles), titles
     # D F H BASE rated in Table II; N O W in Table III (and T, P: BASE-T, BASE-P)
     assert [len(ax.get_lines()) for ax in fig.axes] == [4, 5, 4, 5]
+
+
+def test_the_campaign_command_prints_a_sweeps_rank_against_predicted_level(
+        tmp_path, monkeypatch, capsys):
+    import vsim.campaign
+    from vsim.cli import main
+
+    (tmp_path / "scen.toml").write_text("# stand-in\n")
+    (tmp_path / "camp.toml").write_text(
+        "[campaign]\nname = 'tp'\nseeds = 1\n[[matrix]]\nlong = ['BASE']\n"
+        "vary = { f_nsp_cps = [0.064, 0.1, 0.25], zeta_sp = [0.2, 0.7, 1.3] }\nlat = ['T']\n"
+        "scenarios = ['scen.toml']\n")
+    def fake_campaign(campaign, out, **kwargs):  # the runs' outcomes, no Dask
+        Path(out).mkdir(parents=True, exist_ok=True)
+        return thumbprint()
+
+    monkeypatch.setattr(vsim.campaign, "run_campaign", fake_campaign)
+    assert main(["campaign", str(tmp_path / "camp.toml"), "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    rho = rank_correlation(summary_tables(thumbprint())["longitudinal_sweep"], "gs_dev_rms_dots",
+                           "predicted_level")
+    assert (f"Spearman rho, longitudinal_sweep section, gs_dev_rms_dots vs predicted Level: "
+            f"{rho:+.2f}") in out

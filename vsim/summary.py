@@ -291,13 +291,20 @@ def rank_correlation(rows: list[dict[str, Any]], metric: str, against: str = "ra
     return None if not np.isfinite(rho) else float(rho)
 
 
-def correlations(tables: dict[str, list[dict[str, Any]]]) -> dict[str, dict[str, float | None]]:
-    """Spearman rho of each :data:`CORRELATED` metric with the mean rating, per section."""
+def correlations(tables: dict[str, list[dict[str, Any]]], against: str = "rating_mean"
+                 ) -> dict[str, dict[str, float | None]]:
+    """Spearman rho of each :data:`CORRELATED` metric with the mean rating, per section.
+
+    ``against = "predicted_level"``: the sweep sections instead (:data:`SWEEPS`),
+    each metric ranked against the predicted MIL-F-8785C Level, since no pilot
+    rated a derived configuration.
+    """
+    sections = RATED_SECTIONS if against == "rating_mean" else tuple(SWEEPS.values())
     out: dict[str, dict[str, float | None]] = {}
-    for name, rows in tables.items():
-        if name in RATED_SECTIONS:
-            out[name] = {m: rank_correlation(rows, m) for m in CORRELATED
-                         if any(m in r for r in rows)}
+    for name in sections:
+        rows = tables.get(name, [])
+        out[name] = {m: rank_correlation(rows, m, against) for m in CORRELATED
+                     if m != against and any(m in r for r in rows)}
     return out
 
 
@@ -333,7 +340,10 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
             writer.writerow({k: _fmt(row.get(k)) for k in columns})
     rhos = correlations(tables)
     json_path = out / "summary.json"
-    json_path.write_text(json.dumps({"spearman_vs_rating_mean": rhos, "tables": tables},
+    json_path.write_text(json.dumps({"spearman_vs_rating_mean": rhos,
+                                     "spearman_vs_predicted_level":
+                                         correlations(tables, "predicted_level"),
+                                     "tables": tables},
                                     indent=2, default=str))
     html_path = out / "summary.html"
     html_path.write_text(_html(outcomes, tables, rhos, out))

@@ -71,13 +71,17 @@ def run(args: argparse.Namespace) -> int:
     print(f"summary: {paths['html']}  table: {paths['csv']}")
     import json
 
-    rhos = json.loads(paths["json"].read_text())["spearman_vs_rating_mean"]
-    for section, metric in (("longitudinal", "gs_dev_rms_dots"),
-                            ("longitudinal", "stick_force_rms_lb"),
-                            ("lateral", "loc_dev_rms_dots"), ("lateral", "wheel_force_rms_lb")):
-        rho = rhos.get(section, {}).get(metric)
-        if rho is not None:
-            print(f"Spearman rho, {section} section, {metric} vs mean rating: {rho:+.2f}")
+    doc = json.loads(paths["json"].read_text())
+    shown = (("gs_dev_rms_dots", "stick_force_rms_lb"), ("loc_dev_rms_dots", "wheel_force_rms_lb"))
+    for key, against, sections in (
+            ("spearman_vs_rating_mean", "mean rating", ("longitudinal", "lateral")),
+            ("spearman_vs_predicted_level", "predicted Level",
+             ("longitudinal_sweep", "lateral_sweep"))):
+        for section, metrics in zip(sections, shown, strict=True):
+            for metric in metrics:
+                rho = doc.get(key, {}).get(section, {}).get(metric)
+                if rho is not None:
+                    print(f"Spearman rho, {section} section, {metric} vs {against}: {rho:+.2f}")
     for o in bad:
         print(f"  {o.run_id}: {o.status}: {o.error or 'see its report'}", file=sys.stderr)
     return 1 if bad else 0
