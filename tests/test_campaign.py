@@ -340,3 +340,15 @@ def test_table_iii_fields_sweep_the_lateral_rows(tmp_path):
     with pytest.raises(ConfigError, match=r"\[matrix\[0\].vary\] configuration "
                                           r"'T@tau_r_s=0.8,pb2u_max=0.3': pb2u_max = 0.3 outside"):
         load_campaign(write_campaign(tmp_path, bad))
+
+
+def test_the_shipped_roll_sweep_sweeps_the_table_iii_plane():
+    from vsim.c5a import lat_config
+
+    camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios"
+                         / "c5a_roll_sweep.toml")
+    configs = {lat_config(r.lat) for r in camp.runs}
+    assert len(camp.runs) == 40 and len(configs) == 20
+    # seed 001 Table III's three roll-mode time constants are on the grid
+    assert {c.tau_r_s for c in configs} >= {0.6, 1.0, 1.4}
+    assert {c.base for c in configs} == {"T"} and {r.long for r in camp.runs} == {"BASE"}
