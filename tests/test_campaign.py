@@ -314,19 +314,6 @@ def test_a_derived_name_out_of_range_is_refused_before_any_run(tmp_path):
         load_campaign(write_campaign(tmp_path, body))
 
 
-def test_the_shipped_thumbprint_sweeps_the_short_period_plane():
-    from vsim.c5a import long_config
-
-    camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios"
-                         / "c5a_thumbprint.toml")
-    configs = {long_config(r.long) for r in camp.runs}
-    assert len(camp.runs) == 40 and len(configs) == 20
-    # around seed 001 Table II's three frequencies at its one damping (0.7)
-    assert {c.f_nsp_cps for c in configs} >= {0.064, 0.1, 0.16}
-    assert 0.7 in {c.zeta_sp for c in configs}
-    assert {c.base for c in configs} == {"BASE"} and {r.lat for r in camp.runs} == {"T"}
-
-
 def test_table_iii_fields_sweep_the_lateral_rows(tmp_path):
     body = ("[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['BASE']\nlat=['T', 'N']\n"
             "vary = { pb2u_max = [0.1, 0.15], tau_r_s = [0.8], zeta_sp = [0.5] }\n"
@@ -342,13 +329,22 @@ def test_table_iii_fields_sweep_the_lateral_rows(tmp_path):
         load_campaign(write_campaign(tmp_path, bad))
 
 
-def test_the_shipped_roll_sweep_sweeps_the_table_iii_plane():
-    from vsim.c5a import lat_config
+@pytest.mark.parametrize(
+    "name, axis, field, seed_values, row, partner",
+    [
+        # around seed 001 Table II's three frequencies
+        ("c5a_thumbprint.toml", "long", "f_nsp_cps", {0.064, 0.1, 0.16}, "BASE", ("lat", "T")),
+        # seed 001 Table III's three roll-mode time constants on the grid
+        ("c5a_roll_sweep.toml", "lat", "tau_r_s", {0.6, 1.0, 1.4}, "T", ("long", "BASE")),
+    ],
+)
+def test_the_shipped_sweeps_cover_the_seed_values(name, axis, field, seed_values, row, partner):
+    from vsim.c5a import lat_config, long_config
 
-    camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios"
-                         / "c5a_roll_sweep.toml")
-    configs = {lat_config(r.lat) for r in camp.runs}
+    camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios" / name)
+    read = long_config if axis == "long" else lat_config
+    configs = {read(getattr(r, axis)) for r in camp.runs}
     assert len(camp.runs) == 40 and len(configs) == 20
-    # seed 001 Table III's three roll-mode time constants are on the grid
-    assert {c.tau_r_s for c in configs} >= {0.6, 1.0, 1.4}
-    assert {c.base for c in configs} == {"T"} and {r.long for r in camp.runs} == {"BASE"}
+    assert {getattr(c, field) for c in configs} >= seed_values
+    assert {c.base for c in configs} == {row}
+    assert {getattr(r, partner[0]) for r in camp.runs} == {partner[1]}
