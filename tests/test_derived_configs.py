@@ -287,3 +287,16 @@ def test_a_table_iii_row_rebuilt_from_another_is_the_same_model():
         a, b = c5a_lateral(row), c5a_lateral(derived)
         for m in ("A", "B", "C", "D"):
             np.testing.assert_allclose(getattr(a, m), getattr(b, m), rtol=1e-12, atol=1e-15)
+
+
+def test_a_derived_point_on_a_seed_row_is_named_for_it():
+    from vsim.c5a import lat_config, seed_row_of
+
+    # seed 001 Table II: F = BASE at 0.16 cps, K = BASE at 0.064 cps, D = F at 60 lb/g
+    assert [seed_row_of(long_config(n)) for n in (
+        "BASE@f_nsp_cps=0.16", "BASE@f_nsp_cps=0.064", "F@stick_force_lb_per_g=60",
+        "BASE@zeta_sp=0.35")] == ["F", "K", "D", None]
+    # Table III: N = (0.6 s, 0.22), V = (1.4 s, 0.14); nothing at (1.0 s, 0.05)
+    assert [seed_row_of(lat_config(n)) for n in (
+        "T@tau_r_s=0.6", "T@tau_r_s=1.4,pb2u_max=0.14", "T@pb2u_max=0.05")] == ["N", "V", None]
+    assert seed_row_of(long_config("F")) is None  # a seed row is no derived point

@@ -242,6 +242,10 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     assert level[(0.1, 0.2)] == 3 and level[(0.1, 0.7)] == 2 and level[(0.25, 0.7)] == 1
     # F (seed 001 Table II: f_nsp 0.16, zeta 0.7) is predicted Level 1 (vsim hq)
     assert t["longitudinal"][0]["predicted_level"] == 1
+    # the points on a Table II row carry its rating: K 5.7 at 0.064 cps, BASE 4.0 at 0.1
+    on_row = {(r["f_nsp_cps"], r["zeta_sp"]): (r["seed_row"], r["seed_rating"])
+              for r in sweep if r["seed_row"]}
+    assert on_row == {(0.064, 0.7): ("K", 5.7), (0.1, 0.7): ("BASE", 4.0)}
     paths = write_summary(thumbprint(), tmp_path)
     page = paths["html"].read_text()
     assert "Derived longitudinal configurations (a sweep; not rated)" in page
@@ -253,6 +257,9 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     rho = doc["spearman_vs_predicted_level"]["longitudinal_sweep"]["gs_dev_rms_dots"]
     assert rho == pytest.approx(rank_correlation(sweep, "gs_dev_rms_dots", "predicted_level"))
     assert "predicted_level" not in doc["spearman_vs_predicted_level"]["longitudinal_sweep"]
+    assert "Spearman rho vs seed rating R (points on a seed row)" in page
+    # two points on seed rows (K, BASE) give no rank order
+    assert doc["spearman_vs_seed_rating"]["longitudinal_sweep"]["gs_dev_rms_dots"] is None
 
 
 def test_the_sweep_figure_needs_something_swept():
@@ -360,3 +367,20 @@ def test_the_campaign_command_prints_a_sweeps_rank_against_predicted_level(
                            "predicted_level")
     assert (f"Spearman rho, longitudinal_sweep section, gs_dev_rms_dots vs predicted Level: "
             f"{rho:+.2f}") in out
+
+
+def test_a_sweep_is_ranked_against_the_seed_ratings_of_its_points_on_seed_rows():
+    """Seed 001 Table III rows N T U P V W as points of a tau_R x roll-power sweep of T."""
+    from vsim.summary import correlations
+
+    rows = {"N": (0.6, 0.22), "T": (1.0, 0.22), "U": (1.4, 0.22), "P": (1.0, 0.14),
+            "V": (1.4, 0.14), "W": (1.0, 0.08)}
+    from vsim.c5a import lat_config
+
+    runs = [outcome("BASE", f"T@tau_r_s={tau},pb2u_max={pb}", 1, lat_config(row).rating_mean)
+            for row, (tau, pb) in rows.items()]
+    runs.append(outcome("BASE", "T@tau_r_s=0.8,pb2u_max=0.1", 1, 0.5))  # on no seed row
+    sweep = summary_tables(runs)["lateral_sweep"]
+    assert {r["seed_row"] for r in sweep} == {*rows, None}
+    rho = correlations({"lateral_sweep": sweep}, "seed_rating")["lateral_sweep"]
+    assert rho["gs_dev_rms_dots"] == pytest.approx(1.0)  # the metric is the rating itself

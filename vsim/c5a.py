@@ -329,6 +329,27 @@ def derive_long(base: LongConfig, changes: dict[str, float]) -> LongConfig:
     )
 
 
+def seed_row_of(cfg: LongConfig | LatConfig) -> str | None:
+    """The seed's row a derived configuration equals in every derivable field, if any.
+
+    ``BASE@f_nsp_cps=0.16`` is Table II's F (same frequency, damping and stick);
+    ``T@tau_r_s=0.6`` is Table III's N. A sweep's point there can be read
+    against that row's pilot rating.
+    """
+    if not cfg.is_derived:
+        return None
+    if isinstance(cfg, LongConfig):
+        rows, fields = [long_config(n) for n in long_config_names()], DERIVABLE
+    else:
+        rows = [c for c in (lat_config(n) for n in lat_config_names())
+                if c.tau_r_s is not None and c.pb2u_max is not None]
+        fields = DERIVABLE_LAT
+    for row in rows:
+        if all(getattr(row, f) == getattr(cfg, f) for f in fields):
+            return row.name
+    return None
+
+
 def _changed(base: Any, changes: dict[str, float], derivable: dict[str, Any]) -> str:
     return ", ".join(f"{k} {_exact(changes[k])} (row: {getattr(base, k):g})"
                      for k in derivable if k in changes)

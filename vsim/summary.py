@@ -184,6 +184,11 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if cfg.is_derived:
         out["base"] = cfg.base
+        # the seed's row it equals, if one: its rating is then the pilots' for this point
+        out["seed_row"] = row = c5a.seed_row_of(cfg)
+        if row is not None:
+            seed = c5a.long_config(row) if kind == "long" else c5a.lat_config(row)
+            out["seed_rating"] = seed.rating_mean
         if kind == "long":
             out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
     out["predicted_level"] = predicted_level(kind, name)
@@ -297,7 +302,8 @@ def correlations(tables: dict[str, list[dict[str, Any]]], against: str = "rating
 
     ``against = "predicted_level"``: the sweep sections instead (:data:`SWEEPS`),
     each metric ranked against the predicted MIL-F-8785C Level, since no pilot
-    rated a derived configuration.
+    rated a derived configuration; ``"seed_rating"``: against the seed's
+    rating of the sweep's points that are one of its rows (``seed_row``).
     """
     sections = RATED_SECTIONS if against == "rating_mean" else tuple(SWEEPS.values())
     out: dict[str, dict[str, float | None]] = {}
@@ -343,6 +349,8 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
     json_path.write_text(json.dumps({"spearman_vs_rating_mean": rhos,
                                      "spearman_vs_predicted_level":
                                          correlations(tables, "predicted_level"),
+                                     "spearman_vs_seed_rating":
+                                         correlations(tables, "seed_rating"),
                                      "tables": tables},
                                     indent=2, default=str))
     html_path = out / "summary.html"
@@ -451,10 +459,10 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete"
                      "long", "runs", "complete", "failed"),
          "longitudinal_sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
                                 "stick_force_lb_per_g", "stick_travel_in_per_g",
-                                "stick_lb_per_in", "predicted_level", "lat", "runs", "complete",
-                                "failed"),
-         "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "predicted_level", "long",
-                           "runs", "complete", "failed")}
+                                "stick_lb_per_in", "seed_row", "seed_rating", "predicted_level",
+                                "lat", "runs", "complete", "failed"),
+         "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "seed_row", "seed_rating",
+                           "predicted_level", "long", "runs", "complete", "failed")}
 
 def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
     """The metrics a sweep section plots: the path held and the control force it took,
@@ -541,12 +549,14 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                                   "vary</code>; docs/campaigns.md): no pilot flew them, so each "
                                   "metric is ranked against the model's predicted MIL-F-8785C "
                                   "Level (Class III, Category C: short-period damping, CAP, "
-                                  "phugoid) instead of a rating.",
+                                  "phugoid) instead of a rating. seed_row: the seed's row a "
+                                  "point equals, and seed_rating its pilots' mean rating R.",
             "lateral_sweep": "Table III rows with tau_R or roll power changed (<code>[[matrix]] "
                              "vary</code>): ranked against the model's predicted MIL-F-8785C "
                              "lateral Level (roll mode, spiral, Dutch roll, time to bank). Their "
                              "feedback gains were designed at each run's start (no calibration "
-                             "is cached for them: docs/lateral_vss.md)."}
+                             "is cached for them: docs/lateral_vss.md). seed_row, seed_rating: "
+                             "the Table III row a point equals, and its mean rating R."}
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
@@ -587,15 +597,15 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 + "</tr></table>"
             )
         elif name in SWEEPS.values():
-            # no pilot rated these: rank each metric against the model's predicted Level
-            parts.append(
-                f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs predicted Level</th>"
-                + "".join(
-                    f"<td>{_rho_text(rank_correlation(rows, m, 'predicted_level'))}</td>"
-                    for m in metrics
-                )
-                + "</tr></table>"
-            )
+            # no pilot rated these: rank each metric against the model's predicted Level,
+            # and against the seed's ratings where a point is one of its rows
+            for against, title in (("predicted_level", "predicted Level"),
+                                   ("seed_rating", "seed rating R (points on a seed row)")):
+                parts.append(
+                    f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs {title}</th>"
+                    + "".join(f"<td>{_rho_text(rank_correlation(rows, m, against))}</td>"
+                              for m in metrics) + "</tr>")
+            parts.append("</table>")
         else:
             # the rank correlation under each metric: which of them tracks the pilots' ratings
             rho_of = all_rhos.get(name, {})

@@ -31,7 +31,8 @@ def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str 
 
     One swept field: each metric against it, a line per table row swept. Two or
     more: each configuration a point on the first two, coloured by its value,
-    its predicted Level inside and its value beneath. On zeta_sp and f_nsp the
+    its predicted Level inside, its value beneath, and above it the seed's row
+    it equals, if one (``seed_row``). On zeta_sp and f_nsp the
     plane is the classic short-period "thumbprint" (zeta_sp across, omega_sp
     up) with MIL-F-8785C Category C bounds: zeta_sp 0.35-1.30 (Level 1) and
     0.25-2.0 (Level 2), and omega_sp from the CAP bounds 0.16-3.6 and
@@ -100,6 +101,11 @@ def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str 
                                 zorder=4, color="white" if dark else "black")
                 ax.annotate(f"{v:.3g}", (x, y), textcoords="offset points", xytext=(0, -13),
                             ha="center", fontsize=7)
+                if r.get("seed_row"):  # the seed's own row: its pilots' rating applies here
+                    rating = r.get("seed_rating")
+                    text = f"= {r['seed_row']}" + ("" if rating is None else f", R {rating:g}")
+                    ax.annotate(text, (x, y), textcoords="offset points", xytext=(0, 9),
+                                ha="center", fontsize=7, fontweight="bold")
             for axis, values in ((ax.xaxis, xs), (ax.yaxis, ys)):
                 # a sweep over a decade or more reads best on a log scale (the thumbprint's)
                 if min(values) > 0 and max(values) >= 3.0 * min(values):
