@@ -294,8 +294,9 @@ def test_a_lateral_sweep_is_its_own_section():
     from vsim.summary import sweep_metrics
     from vsim.sweep import sweep_figure, swept_fields
 
+    # given out of order: the section sorts them numerically (0.08 before 0.15, 1 before 1.4)
     runs = [outcome("BASE", f"T@tau_r_s={t},pb2u_max={p}", 1, t * p)
-            for t in (0.6, 1.0, 1.4) for p in (0.08, 0.15)]
+            for t in (1.4, 0.6, 1.0) for p in (0.15, 0.08)]
     runs += [outcome("BASE", "N", 1, 0.3), outcome("F", "T", 1, 0.2)]
     t = summary_tables(runs)
     assert [r["config"] for r in t["lateral"]] == ["N"]  # F-T is in Table II's section
@@ -384,3 +385,13 @@ def test_a_sweep_is_ranked_against_the_seed_ratings_of_its_points_on_seed_rows()
     assert {r["seed_row"] for r in sweep} == {*rows, None}
     rho = correlations({"lateral_sweep": sweep}, "seed_rating")["lateral_sweep"]
     assert rho["gs_dev_rms_dots"] == pytest.approx(1.0)  # the metric is the rating itself
+
+
+def test_derived_rows_are_ordered_by_their_values_not_their_names():
+    from vsim.summary import _order
+
+    # T@pb2u_max=0.1 keeps T's 1.0 s: after the 0.8 s point, though its name sorts first
+    assert _order("lat", {"T@pb2u_max=0.1", "T@tau_r_s=0.8", "N"}) == [
+        "N", "T@tau_r_s=0.8", "T@pb2u_max=0.1"]
+    assert _order("long", {"BASE@zeta_sp=0.35", "BASE@f_nsp_cps=0.25", "F"}) == [
+        "F", "BASE@zeta_sp=0.35", "BASE@f_nsp_cps=0.25"]  # 0.1 cps before 0.25

@@ -153,20 +153,22 @@ def aggregate(outcomes: Sequence[RunOutcome]) -> list[dict[str, Any]]:
 def _order(kind: str, names: set[str]) -> list[str]:
     """Configurations in the seed's table order, any others after them.
 
-    Derived configurations (``BASE@zeta_sp=0.35``) follow by their row, then by
-    their fields' values in :data:`vsim.c5a.DERIVABLE` order, numerically.
+    Derived configurations (``BASE@zeta_sp=0.35``, ``T@tau_r_s=0.8``) follow by
+    their row, then by their fields' values in table order, numerically.
     """
     from vsim import c5a
 
     table = c5a.long_config_names() if kind == "long" else c5a.lat_config_names()
 
+    fields = c5a.DERIVABLE if kind == "long" else c5a.DERIVABLE_LAT
+
     def key(name: str) -> tuple:
-        if kind == "long" and c5a.DERIVED_SEP in name:
+        if c5a.DERIVED_SEP in name:
             try:
-                cfg = c5a.long_config(name)
+                cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
             except VsimError:
                 return (1, name, ())
-            return (0, cfg.base, tuple(getattr(cfg, f) for f in c5a.DERIVABLE))
+            return (0, cfg.base, tuple(getattr(cfg, f) for f in fields))
         return (1, name, ())
 
     return [n for n in table if n in names] + sorted(names - set(table), key=key)
