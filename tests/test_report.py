@@ -415,3 +415,17 @@ def test_ils_figure_draws_the_path_against_the_beam_and_the_speed_against_its_co
     speed, command = fig.axes[3].get_lines()[:2]
     np.testing.assert_allclose(command.get_ydata(), 206.0)
     np.testing.assert_allclose(speed.get_ydata(), extra["host/vt_fps"])
+
+
+def test_the_pilot_models_commands_are_drawn_with_what_the_airplane_flew():
+    from vsim.report import draw_controls
+
+    t = np.linspace(0.0, 10.0, 301)
+    sig = {"pilot/phi_cmd_deg": 5.0 * np.sin(t), "host/phi_deg": 4.0 * np.sin(t - 0.3),
+           "pilot/remnant_lb": np.cos(7 * t)}  # no airplane signal to pair with
+    fig = draw_controls(TimeHistory(t, sig, [], {}))
+    panels = {ax.get_ylabel(): ax for ax in fig.axes}
+    cmd, flown = panels["phi_cmd_deg"].get_lines()[:2]
+    assert (cmd.get_label(), flown.get_label()) == ("pilot's command", "airplane")
+    np.testing.assert_allclose(flown.get_ydata(), sig["host/phi_deg"])
+    assert len(panels["remnant_lb"].get_lines()) == 1

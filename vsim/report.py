@@ -399,6 +399,11 @@ def draw_ils(th: TimeHistory) -> Any | None:
 
 _FORCE_OF = {"pilot/stick_lb": "pilot/stick_in", "pilot/wheel_lb": "pilot/wheel_deg",
              "pilot/pedal_lb": "pilot/pedal_in"}
+#: The pilot model's commands, each drawn with what the airplane flew: (signal, scale).
+_PILOT_FLOWN = {"pilot/theta_cmd_deg": ("host/theta_deg", 1.0),
+                "pilot/phi_cmd_deg": ("host/phi_deg", 1.0),
+                "pilot/h_dot_cmd_fps": ("host/h_dot_fps", 1.0),
+                "pilot/track_cmd_deg": ("ils/track_deg", 1.0)}
 
 
 def _moves(y: np.ndarray) -> tuple[bool, float]:
@@ -471,6 +476,12 @@ def draw_controls(th: TimeHistory) -> Any | None:
     for n in pilot:
         _plot(axes[i], th.t_s, th[n], color="#9467bd", lw=1.0)
         axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
+        flown = _PILOT_FLOWN.get(n)
+        if flown is not None and flown[0] in th:  # the pilot's aim and what the airplane did
+            axes[i].lines[-1].set_label("pilot's command")
+            _plot(axes[i], th.t_s, np.asarray(th[flown[0]]) * flown[1], lw=0.9, ls="--",
+                  color="0.35", label="airplane")
+            axes[i].legend(loc="upper right", fontsize=7)
         if n == "pilot/throttle" and host_throttle:  # the lever and what the host was given
             axes[i].lines[-1].set_label("pilot lever")
             _plot(axes[i], th.t_s, th[host_throttle], lw=1.0, ls="--", color="C1",
