@@ -339,7 +339,8 @@ def test_png_is_matplotlibs_own_rendering_without_the_alpha_channel():
 
     from PIL import Image
 
-    from vsim.report import _png, _stack
+    from vsim.figures import png_base64
+    from vsim.report import _stack
 
     fig, axes = _stack(2, 1.0)
     axes[0].plot([0.0, 1.0, 2.0], [0.0, 1.0, 0.5], label="x")
@@ -348,7 +349,7 @@ def test_png_is_matplotlibs_own_rendering_without_the_alpha_channel():
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     theirs = np.asarray(Image.open(buf))
-    ours = _png_pixels(_png(fig))
+    ours = _png_pixels(png_base64(fig))
     assert theirs.shape == (290, 950, 4) and ours.shape == (290, 950, 3)  # 9.5 x 2.9 in at 100 dpi
     assert np.all(theirs[..., 3] == 255)  # opaque, so dropping alpha loses nothing
     assert np.array_equal(ours, theirs[..., :3])

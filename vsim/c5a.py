@@ -329,6 +329,11 @@ def derive_long(base: LongConfig, changes: dict[str, float]) -> LongConfig:
     )
 
 
+def table_config(kind: str, name: str) -> LongConfig | LatConfig:
+    """:func:`long_config` for ``kind = "long"``, else :func:`lat_config`."""
+    return long_config(name) if kind == "long" else lat_config(name)
+
+
 def seed_row_of(cfg: LongConfig | LatConfig) -> str | None:
     """The seed's row a derived configuration equals in every derivable field, if any.
 

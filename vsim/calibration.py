@@ -29,6 +29,7 @@ spiral time to double 15 %, |phi/beta| 5 %, phase 5 deg, (pb/2u)_max 5 %.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Callable, Sequence
@@ -1137,18 +1138,30 @@ def gains_file(host: str) -> Any:
 
 
 def cached_entry(host: str, config: str) -> dict[str, Any] | None:
-    """One configuration's entry of ``models/gains/<host>.toml`` (gains, inputs, modes), or None."""
+    """One configuration's entry of ``models/gains/<host>.toml`` (gains, inputs, modes), or None.
+
+    A run's lateral-law factory asks for it three times (the condition check, the
+    gains, Table I): the file is read each time, parsed once per content.
+    """
+    import copy
     import tomllib
 
     path = gains_file(host)
     if not path.is_file():
         return None
-    with open(path, "rb") as f:
-        try:
-            data = tomllib.load(f)
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-    return data.get("config", {}).get(config)
+    try:
+        data = _parsed_gains(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    entry = data.get("config", {}).get(config)
+    return copy.deepcopy(entry)  # the parsed file is shared: callers get their own
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed_gains(text: str) -> dict[str, Any]:
+    import tomllib
+
+    return tomllib.loads(text)
 
 
 def load_cached(host: str, config: str) -> LateralGains | None:

@@ -279,7 +279,7 @@ def _canonical(path: Path, key: str, name: str, kind: str) -> str:
     if c5a.DERIVED_SEP not in name:
         return name
     try:
-        cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
+        cfg = c5a.table_config(kind, name)
     except VsimError as exc:
         raise _fail(path, key, str(exc)) from None
     return cfg.name
@@ -312,13 +312,17 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
 
 def models_digest() -> str:
     """Digest of every file of the models folder (aircraft, C-5A tables, cached gains)."""
-    import hashlib
-
     from vsim.paths import models_dir
 
+    return _tree_digest(models_dir(), "*")
+
+
+def _tree_digest(root: Path, pattern: str) -> str:
+    """SHA-256 of every file under ``root`` matching ``pattern``: relative name and bytes."""
+    import hashlib
+
     h = hashlib.sha256()
-    root = models_dir()
-    for f in sorted(p for p in root.rglob("*") if p.is_file()):
+    for f in sorted(p for p in root.rglob(pattern) if p.is_file()):
         h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
     return h.hexdigest()
 
@@ -335,13 +339,8 @@ def code_digest(package: str | None = None) -> str:
     package : str, optional
         Folder of the package (default: this vsim's).
     """
-    import hashlib
-
     root = Path(package) if package else Path(__file__).resolve().parent
-    h = hashlib.sha256()
-    for f in sorted(root.rglob("*.py")):
-        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
-    return h.hexdigest()[:16]
+    return _tree_digest(root, "*.py")[:16]
 
 
 def run_inputs(spec: RunSpec, models: str | None = None) -> str:

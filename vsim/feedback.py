@@ -310,16 +310,23 @@ class ResponseFeedback:
         """
         from vsim.aileron_lag import AileronLag
 
-        lag, dt = AileronLag(full_scale=self.model_aileron_max_rad), self.dt_s
-        out = np.empty((len(wheel_deg) * n_steps, 2))
-        i = 0
-        for wheel, pedal in zip(wheel_deg, pedal_in, strict=True):
-            da_cmd, dr_m = self.model_commands(float(wheel), float(pedal))
-            for _ in range(n_steps):
-                out[i, 0] = lag.step(da_cmd, dt) if self.use_lag else da_cmd
-                out[i, 1] = dr_m
-                i += 1
-        return out
+        lag = AileronLag(full_scale=self.model_aileron_max_rad)
+        out = np.empty((len(wheel_deg), n_steps, 2))
+        for k, (wheel, pedal) in enumerate(zip(wheel_deg, pedal_in, strict=True)):
+            da_cmd, out[k, :, 1] = self.model_commands(float(wheel), float(pedal))
+            out[k, :, 0] = self._model_aileron(lag, da_cmd, n_steps)
+        return out.reshape(-1, 2)
+
+    def _model_aileron(self, lag: Any, da_cmd: float, n_steps: int) -> list[float]:
+        """The model aileron at each of ``n_steps`` host steps with ``da_cmd`` held.
+
+        Through CAL's aileron lag when the law has it (advancing ``lag``), else the
+        command itself.
+        """
+        if not self.use_lag:
+            return [da_cmd] * n_steps
+        dt = self.dt_s
+        return [lag.step(da_cmd, dt) for _ in range(n_steps)]
 
     def frame(self, inceptors: Any, n_steps: int) -> None:
         """Start an outer frame: the inceptors held for the next ``n_steps`` host steps.
@@ -331,11 +338,7 @@ class ResponseFeedback:
         wheel_deg = _inceptor(inceptors, "wheel_deg")
         pedal_in = _inceptor(inceptors, "pedal_in")
         da_cmd, dr_m = self.model_commands(wheel_deg, pedal_in)
-        if self.use_lag:
-            lag, dt = self._lag, self.dt_s
-            da_m = [lag.step(da_cmd, dt) for _ in range(n_steps)]
-        else:
-            da_m = [da_cmd] * n_steps
+        da_m = self._model_aileron(self._lag, da_cmd, n_steps)
         k = self._kf
         self._da_m, self._dr_m = da_m, dr_m
         self._ff_a = [k[0] * a for a in da_m]
@@ -467,6 +470,11 @@ def _native_actuator_limits(aircraft: str) -> tuple[float, float] | None:
     return out["fcs/aileron-pos-rad"], out["fcs/rudder-pos-rad"]
 
 
+#: How ``meta["lat_gains"]`` starts when no cached calibration fitted the run
+#: (vsim.report then says how to calibrate the gains).
+DESIGNED_AT_START = "designed at the run's start"
+
+
 def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> ResponseFeedback:
     """Runner lateral-slot factory: ``[lat] law = "feedback"``.
 
@@ -490,7 +498,7 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
     # the calibration's identified modes go with its gains only
     table_i = cal.cached_table_i(scenario.aircraft, lat.config) if gains is not None else None
     source = (f"{cal.gains_file(scenario.aircraft).name} [config.{lat.config}]" if miss is None
-              else f"designed at the run's start ({miss})")
+              else f"{DESIGNED_AT_START} ({miss})")
     if gains is None:
         plant = cal.plant_from_linearization(host.linearize(), a_lim, r_lim, scenario.aircraft)
         tol = float(getattr(lat, "design_tolerance_bars", 0.5))

@@ -11,12 +11,10 @@ embedded as base64, so the file can be mailed or archived alone.
 
 from __future__ import annotations
 
-import base64
 import contextlib
 import functools
 import gc
 import html
-import io
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
@@ -25,10 +23,11 @@ from typing import Any
 import numpy as np
 
 from vsim import __version__
+from vsim.feedback import DESIGNED_AT_START
+from vsim.figures import new_figure, png_base64
 from vsim.history import TimeHistory
 
 REPORT_FILE = "report.html"
-PNG_DPI = 100  # 9.5 in wide: 950 pixels, the report's column
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
 #: the legend's name of each model airplane (``meta["long_model"]``, ``meta["lat_model"]``)
@@ -73,33 +72,6 @@ TABLE_I_LABELS = (
 # ---------------------------------------------------------------- figures
 
 
-def _new_figure(width_in: float, height_in: float) -> Any:
-    """An Agg figure outside pyplot: no figure manager to create and close per figure."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width_in, height_in), dpi=PNG_DPI)
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _png(fig: Any) -> str:
-    """The figure as base64 PNG: RGB, zlib level 3.
-
-    The face is opaque, so the alpha channel matplotlib writes carries nothing;
-    without it, and at level 3 rather than 6, encoding takes half the time and
-    the files are still about 5 % smaller than matplotlib's. Same pixels.
-    """
-    from PIL import Image
-
-    fig.canvas.draw()
-    rgba = fig.canvas.buffer_rgba()
-    image = Image.frombuffer("RGBA", (rgba.shape[1], rgba.shape[0]), rgba, "raw", "RGBA", 0, 1)
-    buf = io.BytesIO()
-    image.convert("RGB").save(buf, format="png", compress_level=3)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
 @contextlib.contextmanager
 def _collector_held() -> Iterator[None]:
     """Keep the cyclic garbage collector off while figures are built; then free them.
@@ -122,7 +94,7 @@ def _collector_held() -> Iterator[None]:
 
 
 def _png_or_none(fig: Any | None) -> str | None:
-    return None if fig is None else _png(fig)
+    return None if fig is None else png_base64(fig)
 
 
 def thin_for_plot(
@@ -211,7 +183,7 @@ def _in_view_locator_class() -> type:
 
 def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
     height = 0.9 + height_in * n
-    fig = _new_figure(9.5, height)
+    fig = new_figure(9.5, height)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     # fixed margins in inches: the constrained layout engine cost about half the
     # report's time (tick boxes of every axis measured before every draw)
@@ -399,11 +371,9 @@ def draw_ils(th: TimeHistory) -> Any | None:
 
 _FORCE_OF = {"pilot/stick_lb": "pilot/stick_in", "pilot/wheel_lb": "pilot/wheel_deg",
              "pilot/pedal_lb": "pilot/pedal_in"}
-#: The pilot model's commands, each drawn with what the airplane flew: (signal, scale).
-_PILOT_FLOWN = {"pilot/theta_cmd_deg": ("host/theta_deg", 1.0),
-                "pilot/phi_cmd_deg": ("host/phi_deg", 1.0),
-                "pilot/h_dot_cmd_fps": ("host/h_dot_fps", 1.0),
-                "pilot/track_cmd_deg": ("ils/track_deg", 1.0)}
+#: The pilot model's commands, each drawn with what the airplane flew (same units).
+_PILOT_FLOWN = {"pilot/theta_cmd_deg": "host/theta_deg", "pilot/phi_cmd_deg": "host/phi_deg",
+                "pilot/h_dot_cmd_fps": "host/h_dot_fps", "pilot/track_cmd_deg": "ils/track_deg"}
 
 
 def _moves(y: np.ndarray) -> tuple[bool, float]:
@@ -477,10 +447,9 @@ def draw_controls(th: TimeHistory) -> Any | None:
         _plot(axes[i], th.t_s, th[n], color="#9467bd", lw=1.0)
         axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
         flown = _PILOT_FLOWN.get(n)
-        if flown is not None and flown[0] in th:  # the pilot's aim and what the airplane did
+        if flown is not None and flown in th:  # the pilot's aim and what the airplane did
             axes[i].lines[-1].set_label("pilot's command")
-            _plot(axes[i], th.t_s, np.asarray(th[flown[0]]) * flown[1], lw=0.9, ls="--",
-                  color="0.35", label="airplane")
+            _plot(axes[i], th.t_s, th[flown], lw=0.9, ls="--", color="0.35", label="airplane")
             axes[i].legend(loc="upper right", fontsize=7)
         if n == "pilot/throttle" and host_throttle:  # the lever and what the host was given
             axes[i].lines[-1].set_label("pilot lever")
@@ -819,7 +788,7 @@ def build_report(
     ti = table_i if table_i is not None else th.meta.get("table_i")
     if isinstance(ti, Mapping) and ti.get("vsim"):
         parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
-    elif str(th.meta.get("lat_gains", "")).startswith("designed at the run's start"):
+    elif str(th.meta.get("lat_gains", "")).startswith(DESIGNED_AT_START):
         # response feedback on gains no calibration flew: say how to get the comparison
         lat = html.escape(str(th.meta.get("lat", "")))
         parts.append(

@@ -8,10 +8,8 @@ configuration's runs over its bases, scenarios and seeds (docs/campaigns.md).
 
 from __future__ import annotations
 
-import base64
 import csv
 import html
-import io
 import json
 import math
 from collections import defaultdict
@@ -24,6 +22,7 @@ import numpy as np
 
 from vsim.campaign import RunOutcome
 from vsim.errors import VsimError
+from vsim.figures import new_figure, png_base64
 from vsim.sweep import sweep_figure
 
 # The metrics plotted against pilot rating in each section, first found wins: the
@@ -92,6 +91,10 @@ def part60_bar(metric: str) -> float | None:
 RATED_SECTIONS = ("longitudinal", "lateral")
 #: The sweep section of each axis, from its rated section's derived rows.
 SWEEPS = {"longitudinal": "longitudinal_sweep", "lateral": "lateral_sweep"}
+_AXIS = {sweep: axis for axis, sweep in SWEEPS.items()}
+#: What the summary ranks each metric against (:func:`correlations`): the pilots'
+#: mean rating R (rated sections), the predicted Level and the seed rows' R (sweeps).
+RANKED_AGAINST = ("rating_mean", "predicted_level", "seed_rating")
 
 #: Seed 001 columns of each table (Table II p. "Results of longitudinal evaluations",
 #: Table III "Results of lateral-directional evaluation"), as LongConfig/LatConfig fields.
@@ -165,7 +168,7 @@ def _order(kind: str, names: set[str]) -> list[str]:
     def key(name: str) -> tuple:
         if c5a.DERIVED_SEP in name:
             try:
-                cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
+                cfg = c5a.table_config(kind, name)
             except VsimError:
                 return (1, name, ())
             return (0, cfg.base, tuple(getattr(cfg, f) for f in fields))
@@ -179,7 +182,7 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
     from vsim import c5a
 
     try:
-        cfg = c5a.long_config(name) if kind == "long" else c5a.lat_config(name)
+        cfg = c5a.table_config(kind, name)
     except VsimError:  # a configuration without seed ratings (e.g. a Ryan 92 target)
         return {}
     cols = TABLE_II_COLUMNS if kind == "long" else TABLE_III_COLUMNS
@@ -189,8 +192,7 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
         # the seed's row it equals, if one: its rating is then the pilots' for this point
         out["seed_row"] = row = c5a.seed_row_of(cfg)
         if row is not None:
-            seed = c5a.long_config(row) if kind == "long" else c5a.lat_config(row)
-            out["seed_rating"] = seed.rating_mean
+            out["seed_rating"] = c5a.table_config(kind, row).rating_mean
         if kind == "long":
             out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
     out["predicted_level"] = predicted_level(kind, name)
@@ -201,6 +203,16 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
         else:
             out[c] = getattr(cfg, c, None)
     return out
+
+
+def _rating_mean(kind: str, name: str) -> float | None:
+    """The seed's mean rating of a configuration (None: unrated, or no table row)."""
+    from vsim import c5a
+
+    try:
+        return c5a.table_config(kind, name).rating_mean
+    except VsimError:
+        return None
 
 
 def predicted_level(kind: str, name: str) -> int | None:
@@ -249,7 +261,7 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     by_lat: dict[str, list[RunOutcome]] = defaultdict(list)
     # a lateral base with no Table III row (C5A, the as-supplied airplane under the
     # longitudinal runs) is no lateral configuration under evaluation
-    unrated = {la for la in lat_bases if _ratings("lat", la).get("rating_mean") is None}
+    unrated = {la for la in lat_bases if _rating_mean("lat", la) is None}
     for o in outcomes:
         lo, la = str(o.spec.get("long")), str(o.spec.get("lat"))
         if la in lat_bases:
@@ -346,15 +358,12 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
         writer.writeheader()
         for row in every:
             writer.writerow({k: _fmt(row.get(k)) for k in columns})
-    rhos = correlations(tables)
+    # the rated sections against the pilots' R; the sweeps against the predicted Level and
+    # the seed's R of their points on a seed row
+    rhos = {against: correlations(tables, against) for against in RANKED_AGAINST}
     json_path = out / "summary.json"
-    json_path.write_text(json.dumps({"spearman_vs_rating_mean": rhos,
-                                     "spearman_vs_predicted_level":
-                                         correlations(tables, "predicted_level"),
-                                     "spearman_vs_seed_rating":
-                                         correlations(tables, "seed_rating"),
-                                     "tables": tables},
-                                    indent=2, default=str))
+    json_path.write_text(json.dumps({**{f"spearman_vs_{a}": r for a, r in rhos.items()},
+                                     "tables": tables}, indent=2, default=str))
     html_path = out / "summary.html"
     html_path.write_text(_html(outcomes, tables, rhos, out))
     return {"csv": csv_path, "html": html_path, "json": json_path}
@@ -373,13 +382,22 @@ def figure_plan(tables: dict[str, list[dict[str, Any]]]) -> list[tuple[str, str 
     against the pilot rating; a model-following section (:func:`is_following`)
     its two first :data:`FOLLOWING` errors per configuration, against Part 60's bar.
     """
-    plan: list[tuple[str, str | None]] = []
-    for name, choices in (("longitudinal", (PRIMARY_LONG, WORKLOAD_LONG)),
-                          ("lateral", (PRIMARY_LAT, WORKLOAD_LAT))):
-        if is_following(tables[name]):
-            choices = tuple((m,) for m in FOLLOWING[name][:2])
-        plan += [(name, _primary(tables[name], c)) for c in choices]
-    return plan
+    return [(name, m) for name in RATED_SECTIONS for m in _plotted(tables[name], name)]
+
+
+def _plotted(rows: Sequence[dict[str, Any]], axis: str) -> list[str | None]:
+    """The two metrics a section's figure plots (None where the rows have neither choice).
+
+    The path held and the control activity it took (ILS passes), or the first
+    two :data:`FOLLOWING` errors (scripted inputs).
+    """
+    if is_following(rows):
+        choices: tuple[Sequence[str], ...] = tuple((m,) for m in FOLLOWING[axis][:2])
+    elif axis == "longitudinal":
+        choices = (PRIMARY_LONG, WORKLOAD_LONG)
+    else:
+        choices = (PRIMARY_LAT, WORKLOAD_LAT)
+    return [_primary(rows, c) for c in choices]
 
 
 def rating_figure(tables: dict[str, list[dict[str, Any]]]) -> Any:
@@ -390,13 +408,9 @@ def rating_figure(tables: dict[str, list[dict[str, Any]]]) -> Any:
     matplotlib.figure.Figure
         Outside pyplot (an Agg canvas), so campaigns' figures share no global state.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     # columns: the sections that have runs; rows: the path metric, then the control activity
     shown = [n for n in RATED_SECTIONS if tables.get(n)] or list(RATED_SECTIONS)
-    fig = Figure(figsize=(5 * len(shown), 7.5), dpi=100)
-    FigureCanvasAgg(fig)
+    fig = new_figure(5 * len(shown), 7.5)
     axes = fig.subplots(2, len(shown), squeeze=False)
     panel_row: dict[str, int] = defaultdict(int)
     for name, metric in figure_plan(tables):
@@ -430,12 +444,6 @@ def rating_figure(tables: dict[str, list[dict[str, Any]]]) -> Any:
     return fig
 
 
-def _figure(tables: dict[str, list[dict[str, Any]]]) -> str:
-    buf = io.BytesIO()
-    rating_figure(tables).savefig(buf, format="png")
-    return base64.b64encode(buf.getvalue()).decode()
-
-
 def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric: str) -> None:
     """A following error per configuration, Part 60's bar dashed across."""
     pts = [(r["config"], r[metric]) for r in rows if r.get(metric) is not None]
@@ -467,13 +475,8 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete"
                            "predicted_level", "long", "runs", "complete", "failed")}
 
 def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
-    """The metrics a sweep section plots: the path held and the control force it took,
-    or, for scripted inputs, its first two :data:`FOLLOWING` errors."""
-    if is_following(rows):
-        return [m for m in FOLLOWING[axis][:2] if any(m in r for r in rows)]
-    choices = ((PRIMARY_LONG, WORKLOAD_LONG) if axis == "longitudinal"
-               else (PRIMARY_LAT, WORKLOAD_LAT))
-    return [m for m in (_primary(rows, c) for c in choices) if m]
+    """The metrics a sweep section plots: those of its rated section (:func:`_plotted`)."""
+    return [m for m in _plotted(rows, axis) if m]
 
 
 def _head(name: str) -> str:
@@ -542,8 +545,8 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
 
 
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
-          all_rhos: dict[str, dict[str, float | None]], out: Path) -> str:
-    png = _figure(tables) if any(tables[n] for n in RATED_SECTIONS) else ""
+          rhos: dict[str, dict[str, dict[str, float | None]]], out: Path) -> str:
+    png = png_base64(rating_figure(tables)) if any(tables[n] for n in RATED_SECTIONS) else ""
     note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
                             "R (mean rating), R_N (range), S_R (standard deviation), n.",
             "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
@@ -583,7 +586,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         parts.append(f"<h2>{title}</h2>")
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
         following = is_following(rows)
-        axis = next((a for a, sw in SWEEPS.items() if sw == name), name)
+        axis = _AXIS.get(name, name)
         pool = (*FOLLOWING[axis], "verdicts_failed") if following else CORRELATED
         metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
         cols = head + metrics
@@ -603,20 +606,18 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             # and against the seed's ratings where a point is one of its rows
             for against, title in (("predicted_level", "predicted Level"),
                                    ("seed_rating", "seed rating R (points on a seed row)")):
+                rho_of = rhos[against].get(name, {})
                 parts.append(
                     f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs {title}</th>"
-                    + "".join(f"<td>{_rho_text(rank_correlation(rows, m, against))}</td>"
-                              for m in metrics) + "</tr>")
+                    + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
+                    + "</tr>")
             parts.append("</table>")
         else:
             # the rank correlation under each metric: which of them tracks the pilots' ratings
-            rho_of = all_rhos.get(name, {})
+            rho_of = rhos["rating_mean"].get(name, {})
             parts.append(
                 f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
-                + "".join(
-                    f"<td>{'n/a' if rho_of.get(m) is None else f'{rho_of[m]:+.2f}'}</td>"
-                    for m in metrics
-                )
+                + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
                 + "</tr></table>"
             )
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "

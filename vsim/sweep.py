@@ -9,11 +9,11 @@ MIL-F-8785C bounds.
 
 from __future__ import annotations
 
-import base64
-import io
 import math
 from collections.abc import Sequence
 from typing import Any
+
+from vsim.figures import new_figure, png_base64
 
 #: A sweep's swept columns (vsim.c5a.DERIVABLE and DERIVABLE_LAT fields, as its rows
 #: carry them).
@@ -53,11 +53,7 @@ def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str 
     swept = swept_fields(rows)
     if not swept or not metrics:
         return None
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(6.0 * len(metrics), 5.0), dpi=100)
-    FigureCanvasAgg(fig)
+    fig = new_figure(6.0 * len(metrics), 5.0)
     axes = fig.subplots(1, len(metrics), squeeze=False)[0]
     thumb = {"zeta_sp", "f_nsp_cps"} <= set(swept)
     if len(swept) >= 2:
@@ -123,9 +119,7 @@ def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str 
                      fontsize=10)
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    return base64.b64encode(buf.getvalue()).decode()
+    return png_base64(fig)
 
 
 def _thumbprint_bounds(ax: Any, rows: Sequence[dict[str, Any]]) -> None:
