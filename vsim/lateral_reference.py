@@ -93,10 +93,8 @@ def reference_signals(signals: Mapping[str, np.ndarray], law: Any, n_steps: int,
         ``host/<x>`` for :data:`LATERAL_SIGNALS`, one sample per frame.
     law : ResponseFeedback
         The run's lateral law, with its ``target``; it started the run at rest.
-    n_steps : int
-        Host steps per frame.
-    dt_s : float
-        Host step, s.
+    n_steps, dt_s : int, float
+        Host steps per frame; host step, s.
 
     Returns
     -------
