@@ -35,6 +35,23 @@ def test_save_load_round_trip(tmp_path):
     assert not (tmp_path / "history.npz.part").exists()
 
 
+def test_history_is_stored_not_deflated_and_old_files_still_load(tmp_path):
+    """history.npz is written uncompressed (TimeHistory.save: deflating cost more
+    than a run's report); files written compressed by vsim 0.2.0 still load."""
+    import zipfile
+
+    th = make_history()
+    th.save(tmp_path)
+    with zipfile.ZipFile(tmp_path / "history.npz") as z:
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_STORED}
+    old = tmp_path / "old.npz"
+    with np.load(tmp_path / "history.npz") as data:
+        np.savez_compressed(old, **{k: data[k] for k in data.files})
+    back = TimeHistory.load(old)
+    np.testing.assert_array_equal(back["host/theta_deg"], th["host/theta_deg"])
+    assert back.events == th.events
+
+
 def test_window_and_events():
     th = make_history().window(0.15, 0.35)
     np.testing.assert_allclose(th.t_s, [0.2, 0.3])
