@@ -196,6 +196,21 @@ def test_vertical_speed_target_changes_at_most_at_his_rate():
     assert pl.signals["h_dot_cmd_fps"] == pytest.approx(-pl.params.hdot_cmd_rate_fps2, rel=0.02)
 
 
+def test_first_vertical_speed_target_starts_from_the_vertical_speed_he_has():
+    # the ILS standard pass engages 4 ft/s off its task's first command (-10.8 against
+    # -15): his target must ramp from his own -10.8, not start at -15 and step his
+    # attitude target at engage
+    pl = _quiet_pilot()
+    obs = dict(_obs(), h_dot_fps=-10.8)
+    cmd = Command(h_dot_cmd_fps=-15.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    pl.step(obs, cmd)
+    step = pl.params.hdot_cmd_rate_fps2 * 0.01
+    assert pl.signals["h_dot_cmd_fps"] == pytest.approx(-10.8 - step, abs=1e-9)
+    # so his attitude target moves no more than that step's worth of path gain
+    d_theta_deg = pl.signals["theta_cmd_deg"] - 5.0
+    assert abs(d_theta_deg) < math.degrees(pl.gains.k_hdot_rad_per_fps * 4.2) / 10.0
+
+
 def test_track_command_logged_wrapped_to_plus_minus_180():
     pl = _quiet_pilot()
     cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, track_cmd_deg=355.0)

@@ -303,6 +303,21 @@ def test_ils_figure_marks_every_event_on_every_panel():
     assert not fig.axes[1].texts
 
 
+def test_events_of_one_instant_share_one_label_their_names_side_by_side():
+    # the standard pass's flare, disengage request and disengage fall in one frame
+    from vsim.report import draw_ils
+
+    base = ils_history()
+    events = [Event(20.0, "flare", ""), Event(20.0, "disengage_request", ""),
+              Event(20.2, "disengage", ""), Event(5.0, "gs_capture", ""),
+              Event(29.0, "touchdown", "")]
+    th = TimeHistory(base.t_s, {n: base[n] for n in base.names}, events, base.meta)
+    texts = draw_ils(th).axes[0].texts
+    assert [a.get_text() for a in texts] == [
+        "gs_capture", "flare\ndisengage_request\ndisengage", "touchdown"]
+    assert [a.xy[0] for a in texts] == [5.0, 20.0, 29.0]
+
+
 def test_disengaged_spans_shade_every_panel_including_an_open_one_and_nan():
     from matplotlib.patches import Rectangle
 
@@ -430,3 +445,22 @@ def test_the_pilot_models_commands_are_drawn_with_what_the_airplane_flew():
     assert (cmd.get_label(), flown.get_label()) == ("pilot's command", "airplane")
     np.testing.assert_allclose(flown.get_ydata(), sig["host/phi_deg"])
     assert len(panels["remnant_lb"].get_lines()) == 1
+
+
+def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
+    # standard_pass and disengaged_before_flare are facts about a pass, not bars: a
+    # flare handed to the safety pilot on time used to read "disengaged_before_flare FAIL"
+    from vsim.report import build_report
+
+    th = step_history()
+    th.meta["feedforward"] = True
+    row = {"metric": "theta_error_max_deg", "value": 0.2, "unit": "deg", "bar_cal": 0.1,
+           "passed_cal": False, "bar_part60": 1.5, "passed_part60": True, "passed": False}
+    build_report(th, tmp_path, rows=[row],
+                 metrics={"standard_pass": True, "disengaged_before_flare": False})
+    text = (tmp_path / "report.html").read_text()
+    assert "<code>standard_pass</code></td><td>yes</td>" in text
+    assert "<code>disengaged_before_flare</code></td><td>no</td>" in text
+    assert "<td>feedforward</td><td>yes</td>" in text
+    assert "<td class='fail'>FAIL</td>" in text.replace('"', "'")
+    assert "<td class='pass'>pass</td>" in text.replace('"', "'")

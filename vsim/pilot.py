@@ -649,7 +649,10 @@ class Pilot:
             hdot_seen.y, self.vt_seen.y = h_dot, obs["vt_fps"]
             self.theta_tgt.y = theta
             self.hdot_trim = h_dot
-        hdot_prev = prev.get("hdot_cmd", cmd.h_dot_cmd_fps)
+        # the rate limit starts from the vertical speed he has: starting it from the
+        # task's command stepped the attitude target at engage (a 30 lb push at 0.4 s
+        # on the standard pass, 4 ft/s off the trim's descent)
+        hdot_prev = prev.get("hdot_cmd", self.hdot_trim)
         step = p.hdot_cmd_rate_fps2 * dt
         _lo = hdot_prev - step
         _hi = hdot_prev + step

@@ -25,7 +25,7 @@ import numpy as np
 from vsim import __version__
 from vsim.feedback import DESIGNED_AT_START
 from vsim.figures import new_figure, png_base64
-from vsim.history import TimeHistory
+from vsim.history import Event, TimeHistory
 
 REPORT_FILE = "report.html"
 
@@ -304,6 +304,23 @@ _ILS_ORDER = ("ils/height_ft", "host/vt_fps", "ils/loc_dev_ft", "ils/track_deg",
               "ils/groundspeed_fps")
 
 
+def _event_labels(events: Sequence[Event], t_s: np.ndarray) -> list[tuple[float, list[str]]]:
+    """Events close in time as one label: (time of the first, s; their kinds).
+
+    The flare, the safety pilot's request and the disengage fall in one frame;
+    their names written one over another could not be read. Closer than 1 % of
+    the plotted span (9 pixels of the 950) counts as together.
+    """
+    span = float(t_s[-1] - t_s[0]) if len(t_s) > 1 else 0.0
+    labels: list[tuple[float, list[str]]] = []
+    for ev in sorted(events, key=lambda e: e.t_s):
+        if labels and ev.t_s - labels[-1][0] <= 0.01 * span:
+            labels[-1][1].append(ev.kind)
+        else:
+            labels.append((ev.t_s, [ev.kind]))
+    return labels
+
+
 def draw_ils(th: TimeHistory) -> Any | None:
     """ILS deviations in dots against the +/-1 dot lines, then the path flown.
 
@@ -354,10 +371,10 @@ def draw_ils(th: TimeHistory) -> Any | None:
         for ax in axes:
             ax.vlines(t_ev, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.5",
                       lw=0.6, linestyles="-.", zorder=2)
-    for ev in th.events:
+    for t_s, kinds in _event_labels(th.events, th.t_s):
         axes[0].annotate(
-            ev.kind,
-            (ev.t_s, 1.0),
+            "\n".join(kinds),  # rotated: the names of one instant side by side
+            (t_s, 1.0),
             xycoords=("data", "axes fraction"),
             rotation=90,
             fontsize=6,
@@ -516,8 +533,8 @@ def figure_controls(th: TimeHistory) -> str | None:
 def _fmt(v: Any, digits: int = 4) -> str:
     if v is None:
         return "&ndash;"
-    if isinstance(v, bool):
-        return "pass" if v else "FAIL"
+    if isinstance(v, bool):  # a fact (standard_pass, feedforward); verdicts are _verdict_cell's
+        return "yes" if v else "no"
     if isinstance(v, float):
         return "&ndash;" if not math.isfinite(v) else f"{v:.{digits}g}"
     return html.escape(str(v))
