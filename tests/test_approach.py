@@ -239,3 +239,24 @@ def test_wing_down_and_pick_up():
     # full wheel with (pb/2u)max 0.22 (config T) rolls at up to 24 deg/s: picked up in seconds
     assert 0.5 < m["wing_pickup_s"] < 5.0
     assert m["phase_reached"] == "go_around"
+
+
+def test_first_frame_logs_no_ground_speed_or_track_and_the_next_one_does():
+    # one position gives no velocity: the first frame's ground speed used to be logged
+    # as the airspeed (206 against 175 ft/s into the standard pass's wind) and its
+    # track as the heading, which also set the pilot's drift estimate to zero
+    from vsim.approach import IlsTask
+
+    geom, spec, dt = IlsGeometry(), TaskSpec(), 1.0 / 30.0
+    task = IlsTask(geom, spec, dt, 0.1, 0.01, lambda *a: None)
+    st = start_state(geom, spec)
+    meas = {"north_ft": st.north_ft, "east_ft": st.east_ft, "h_ft": st.h_ft, "phi_rad": 0.0,
+            "psi_rad": math.radians(st.psi_deg), "vt_fps": 206.0, "h_dot_fps": -11.0}
+    task.step(0.0, meas)
+    assert math.isnan(task.signals["groundspeed_fps"])
+    assert math.isnan(task.signals["track_deg"]) and math.isnan(task.track_deg)
+    # 1/30 s later, 5.0 ft north and 3.0 ft east: 175 ft/s on a track of 31 deg
+    task.step(dt, dict(meas, north_ft=st.north_ft + 5.0, east_ft=st.east_ft + 3.0))
+    assert task.signals["groundspeed_fps"] == pytest.approx(math.hypot(150.0, 90.0))
+    assert task.signals["track_deg"] == pytest.approx(math.degrees(math.atan2(3.0, 5.0)))
+

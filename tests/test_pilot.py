@@ -249,3 +249,17 @@ def test_path_loop_stays_below_pitch_loop_on_a_host_that_lifts_twice_as_fast(nam
     k_gamma = g.k_hdot_rad_per_fps * 206.0
     assert k_gamma / (0.5 * lag) <= g.pitch.crossover_rad_s / 2.0 + 1e-9
     assert g.k_h_per_s <= g.outer_gamma_rad_s / p.loop_separation + 1e-12
+
+
+def test_drift_estimate_starts_from_the_first_ground_track_he_sees():
+    # the task has no ground track on its first frame (NaN): he flies the heading and
+    # learns nothing; the first track seen sets the drift at once (it had been set to
+    # zero by a first "track" that was the heading)
+    pl = _quiet_pilot()
+    obs = dict(_obs(), psi_rad=math.radians(30.0), track_deg=math.nan)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, track_cmd_deg=30.0)
+    pl.step(obs, cmd)
+    assert math.isnan(pl.drift.y)
+    assert math.isfinite(pl.signals["phi_cmd_deg"])
+    pl.step(dict(obs, track_deg=25.0), cmd)
+    assert pl.drift.y == pytest.approx(-5.0)

@@ -267,11 +267,14 @@ class IlsTask:
         self.event(t_s, kind, message)
         return True
 
-    def _ground_velocity(self, north: float, east: float) -> tuple[float, float]:
-        """Ground velocity (north, east) ft/s: position differenced, 1 s filter."""
+    def _ground_velocity(self, north: float, east: float) -> tuple[float, float] | None:
+        """Ground velocity (north, east) ft/s: position differenced, 1 s filter.
+
+        None at the first call: one position gives no velocity.
+        """
         if self._prev_ne is None:
             self._prev_ne = (north, east)
-            return self._gv
+            return None
         vn = (north - self._prev_ne[0]) / self.dt_s
         ve = (east - self._prev_ne[1]) / self.dt_s
         self._prev_ne = (north, east)
@@ -291,13 +294,14 @@ class IlsTask:
         g, s = self.geom, self.spec
         north, east, h = meas["north_ft"], meas["east_ft"], meas["h_ft"]
         x, y, height, gs_dots, gs_dev_ft, loc_dots = self._read_ils(north, east, h)
-        vn, ve = self._ground_velocity(north, east)
-        gs_fps = math.hypot(vn, ve)
-        if gs_fps < 1.0:
-            gs_fps = meas["vt_fps"]
-            track = meas["psi_rad"] * RAD2DEG
+        ground = self._ground_velocity(north, east)
+        if ground is None:
+            # the first frame: the task's own logic takes the airspeed for the ground
+            # speed; no ground speed or track is logged or shown to the pilot
+            gs_fps, track = meas["vt_fps"], math.nan
         else:
-            track = math.degrees(math.atan2(ve, vn))
+            gs_fps = math.hypot(*ground)
+            track = math.degrees(math.atan2(ground[1], ground[0]))
         course = g.runway_heading_deg
         gs_rate = gs_fps * self._tan_gs
         wheel_height = height - s.gear_height_ft
@@ -408,7 +412,7 @@ class IlsTask:
             "phase": float(self.phase),
             "dist_to_threshold_ft": x,
             "height_ft": height,
-            "groundspeed_fps": gs_fps,
+            "groundspeed_fps": gs_fps if ground is not None else math.nan,
             "track_deg": track,
             "vt_cmd_fps": cmd.vt_cmd_fps,
         }

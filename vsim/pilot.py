@@ -689,13 +689,18 @@ class Pilot:
         elif track_cmd_deg is not None:
             # track = heading (smooth, the gyro) + the drift seen over tens of seconds
             psi_deg = obs.get("psi_rad", math.nan) * RAD2DEG
-            if math.isfinite(psi_deg):
-                d = _wrap_deg(obs["track_deg"] - psi_deg)
-                if math.isnan(self.drift.y):
+            seen = obs["track_deg"]  # NaN before the task has a ground track
+            if math.isfinite(psi_deg) and math.isfinite(seen):
+                d = _wrap_deg(seen - psi_deg)
+                if math.isnan(self.drift.y):  # the drift he first sees, not zero
                     self.drift.y = d
                 track_deg = psi_deg + self.drift(d)
+            elif math.isfinite(psi_deg):
+                # no ground track yet: the drift he has seen so far, or none
+                drift = self.drift.y
+                track_deg = psi_deg + (drift if math.isfinite(drift) else 0.0)
             else:
-                track_deg = obs["track_deg"]
+                track_deg = seen
             err = _wrap_deg(track_cmd_deg - track_deg) * DEG2RAD
             phi_cmd = g.k_track * err
         else:
