@@ -161,8 +161,8 @@ def test_a_model_following_campaign_is_summarized_by_its_errors_and_bars(tmp_pat
     assert [r["config"] for r in tables["lateral"]] == ["N", "T"]
     assert [r["config"] for r in tables["longitudinal"]] == ["D", "J", "BASE"]
     assert figure_plan(tables) == [
-        ("longitudinal", "theta_error_max_deg"), ("longitudinal", "n_z_error_max_g"),
-        ("lateral", "p_error_max_deg_s"), ("lateral", "phi_error_max_deg")]
+        ("longitudinal", "worst_theta_error_max_deg"), ("longitudinal", "worst_n_z_error_max_g"),
+        ("lateral", "worst_p_error_max_deg_s"), ("lateral", "worst_phi_error_max_deg")]
     page = write_summary(runs, tmp_path)["html"].read_text()
     assert "<h2>Model following per configuration</h2>" in page
     assert "Approach metrics against pilot rating" not in page
@@ -177,6 +177,28 @@ def test_a_model_following_campaign_is_summarized_by_its_errors_and_bars(tmp_pat
     assert bar_row.count("<td>2</td>") == 2
     listing = page.split("<h2>Runs</h2>")[1]
     assert "ILS bar" not in listing and "verdicts_<wbr>failed" in listing
+
+
+def test_a_following_row_is_held_to_the_bar_by_its_worst_run_not_its_mean(tmp_path):
+    # c5a_following's N: bank error 3.87 deg on the aileron step, 0.49 on the rudder
+    # step; their mean 2.18 and a third run's 1.38 would average 1.91, under Part 60's
+    # 2 deg (Table A2A 2.d.4), though the aileron run missed it
+    runs = [following_outcome("BASE", "N", scen, phi / 4)
+            for scen, phi in (("lat_fig15_17_aileron.toml", 3.87),
+                              ("lat_fig18_19_rudder.toml", 0.49),
+                              ("lat_fig20_roll_power.toml", 1.38))]
+    runs += [following_outcome("BASE", "T", "lat_fig15_17_aileron.toml", 0.2)]
+    row = summary_tables(runs)["lateral"][0]
+    assert row["phi_error_max_deg"] == pytest.approx((3.87 + 0.49 + 1.38) / 3)
+    assert row["worst_phi_error_max_deg"] == pytest.approx(3.87)
+    page = write_summary(runs, tmp_path)["html"].read_text()
+    lat_table = page.split("Table III layout")[1].split("</table>")[0]
+    assert "worst_<wbr>phi_<wbr>error_<wbr>max_<wbr>deg" in lat_table
+    assert "<td>3.87</td>" in lat_table and "<td>1.913</td>" not in lat_table
+    csv_row = next(r for r in csv.DictReader(open(tmp_path / "summary.csv"))
+                   if r["config"] == "N")
+    assert float(csv_row["worst_phi_error_max_deg"]) == pytest.approx(3.87)
+    assert float(csv_row["phi_error_max_deg"]) == pytest.approx(1.91333, rel=1e-5)
 
 
 def test_the_shipped_following_campaign_covers_every_rated_configuration():

@@ -69,6 +69,18 @@ FOLLOWING = {
 }
 
 
+#: The mismatch maxima of :data:`FOLLOWING`: a bar holds each run, so a row also keeps
+#: the worst of its runs (``worst_<metric>``), which its section shows against the bar.
+FOLLOWED_MAXIMA = tuple(dict.fromkeys(m for ms in FOLLOWING.values() for m in ms
+                                      if "_error_max_" in m))
+WORST = "worst_"
+
+
+def shown_following(axis: str) -> tuple[str, ...]:
+    """A following section's columns: the worst run of each maximum, the mean of the rest."""
+    return tuple(f"{WORST}{m}" if m in FOLLOWED_MAXIMA else m for m in FOLLOWING[axis])
+
+
 def is_ils_run(metrics: dict[str, Any]) -> bool:
     """True for an ILS pass (its approach metrics, even if NaN for a pass cut short)."""
     return "phase_reached" in metrics or any(k in metrics for k in APPROACH_KEYS)
@@ -80,10 +92,13 @@ def is_following(rows: Sequence[dict[str, Any]]) -> bool:
 
 
 def part60_bar(metric: str) -> float | None:
-    """The 14 CFR Part 60 bar of a following metric (models/tolerances.toml), or None."""
+    """The 14 CFR Part 60 bar of a following metric (models/tolerances.toml), or None.
+
+    ``worst_<metric>`` (the worst run of a row) is held to ``<metric>``'s bar.
+    """
     from vsim.metrics import load_tolerances
 
-    return load_tolerances()["following"].get(metric, {}).get("part60")
+    return load_tolerances()["following"].get(metric.removeprefix(WORST), {}).get("part60")
 
 
 #: The sections laid out like seed 001's tables, rated by its pilots; a sweep section
@@ -142,6 +157,10 @@ def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
         if k in {"complete", "seed"}:
             continue
         row[k] = float(np.mean(values[k]))
+    # a bar is met or missed run by run: a mean of a passing and a failing run could pass
+    for k in FOLLOWED_MAXIMA:
+        if values.get(k):
+            row[f"{WORST}{k}"] = float(np.max(values[k]))
     return row
 
 
@@ -380,7 +399,8 @@ def figure_plan(tables: dict[str, list[dict[str, Any]]]) -> list[tuple[str, str 
 
     An ILS section plots the path held, then the control activity it took,
     against the pilot rating; a model-following section (:func:`is_following`)
-    its two first :data:`FOLLOWING` errors per configuration, against Part 60's bar.
+    the worst run's two first :data:`FOLLOWING` errors per configuration, against Part
+    60's bar.
     """
     return [(name, m) for name in RATED_SECTIONS for m in _plotted(tables[name], name)]
 
@@ -392,7 +412,7 @@ def _plotted(rows: Sequence[dict[str, Any]], axis: str) -> list[str | None]:
     two :data:`FOLLOWING` errors (scripted inputs).
     """
     if is_following(rows):
-        choices: tuple[Sequence[str], ...] = tuple((m,) for m in FOLLOWING[axis][:2])
+        choices: tuple[Sequence[str], ...] = tuple((m,) for m in shown_following(axis)[:2])
     elif axis == "longitudinal":
         choices = (PRIMARY_LONG, WORKLOAD_LONG)
     else:
@@ -456,7 +476,7 @@ def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric:
                   else "configuration (seed 001 Table III)")
     if bar is not None:
         ax.axhline(bar, color="0.3", ls="--", lw=1.0, label=f"Part 60 bar {bar:g}")
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="best", fontsize=8)  # clear of the bars
     ax.set_title(f"{name} configurations: model following", fontsize=10)
     ax.set_ylabel(metric)
     ax.grid(True, axis="y", alpha=0.3)
@@ -587,7 +607,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
         following = is_following(rows)
         axis = _AXIS.get(name, name)
-        pool = (*FOLLOWING[axis], "verdicts_failed") if following else CORRELATED
+        pool = (*shown_following(axis), "verdicts_failed") if following else CORRELATED
         metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
         cols = head + metrics
         parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
@@ -620,8 +640,9 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
                 + "</tr></table>"
             )
+        worst = " worst_: the worst of the row's runs (a bar holds each run)." if following else ""
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
-                     f"seeds); every metric of every row: summary.csv. {note[name]}"
+                     f"seeds); every metric of every row: summary.csv.{worst} {note[name]}"
                      + (" predicted_level: the MIL-F-8785C Level of the configuration's "
                         "model (vsim hq)." if "predicted_level" in cols else "") + "</p>")
         if name in SWEEPS.values() and (
@@ -631,8 +652,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
     if rated and any(is_following(tables[n]) for n in rated):
         parts.append(
             "<h2>Model following per configuration</h2><p class='note'>Scripted inputs: the "
-            "largest model-minus-host mismatch of each configuration's runs (mean over its "
-            "runs), red where it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
+            "largest model-minus-host mismatch of each configuration's worst run, red where "
+            "it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
             "Lateral: the target model computed after each run for its inputs, as seed 001 "
             "Figs. 15-19. verdicts_failed: the bars a run missed, mean.</p>"
             f"<img src='data:image/png;base64,{png}'>"
