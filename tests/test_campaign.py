@@ -75,6 +75,11 @@ def test_matrix_expands_to_product(tmp_path):
         ),
         ("[campaign\nname='x'", r"not valid TOML"),
         (
+            "[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['F']\nlat=['Z']\nscenarios=['scen.toml']\n",
+            r"\[matrix.lat\] configuration 'Z': its Table III row .* lost .*valid: C5A, N, O, P, "
+            r"R, T, U, V, W, X$",
+        ),
+        (
             "[campaign]\nname='x'\nseeds=1\n[[matrix]]\nlong=['F']\nlat=['T']\nscenarios=['scen.toml']\nwind=3\n",
             r"\[matrix\[0\].wind\] unknown key",
         ),

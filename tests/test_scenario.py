@@ -51,6 +51,9 @@ def _write(tmp_path, text):
         (("[long]", '[long]\nderivatives = "guessed"'),
          r"long.derivatives = 'guessed': allowed synthesized"),
         (("[host]", "[condition]\nvt_fps = 5.0\n[host]"), r"\[condition\]: .*vt_fps"),
+        # seed 001 Table III row Z: only its ratings survive the OCR
+        (("[host]", '[lat]\nconfig = "Z"\n[host]'),
+         r"bad.toml: lat.config = 'Z': its Table III row .* lost .*; allowed C5A, N, .*, X, or"),
     ],
 )
 def test_schema_errors_name_file_key_allowed(tmp_path, edit, pattern):

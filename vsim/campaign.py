@@ -292,8 +292,18 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
     """
     from vsim import c5a
 
-    longs, lats = set(c5a.long_config_names()), set(c5a.lat_config_names())
+    longs = set(c5a.long_config_names())
+    # Z's row is lost in the OCR (its ratings survive): no model can be flown
+    lost = {n for n in c5a.lat_config_names() if c5a.lat_config(n).is_lost}
+    lats = set(c5a.lat_config_names()) - lost
     for r in runs:
+        if r.lat in lost:
+            raise _fail(
+                path,
+                "matrix.lat",
+                f"configuration {r.lat!r}: its Table III row (tau_R, (pb/2u)_max) is lost in "
+                f"the seed 001 OCR, so no model can be built; valid: {', '.join(sorted(lats))}",
+            )
         if c5a.DERIVED_SEP not in str(r.long) and r.long not in longs:
             raise _fail(
                 path,

@@ -407,9 +407,17 @@ def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
         from vsim.c5a import lat_config
 
         try:  # a letter of Table III (or C5A), or a row with fields changed
-            lat_config(lt.config)
+            cfg = lat_config(lt.config)
         except VsimError as exc:
             raise ConfigError(f"{where}: lat.config: {exc}") from None
+        if cfg.is_lost:
+            from vsim.c5a import lat_config_names
+
+            flyable = [n for n in lat_config_names() if not lat_config(n).is_lost]
+            raise ConfigError(
+                f"{where}: lat.config = {lt.config!r}: its Table III row (tau_R, "
+                "(pb/2u)_max) is lost in the seed 001 OCR, so no model can be built; "
+                f"allowed {', '.join(flyable)}, or a row with fields changed ('T@tau_r_s=0.8')")
         return lt
     if "config" in table:
         raise ConfigError(f"{where}: lat.config: not with lat.model = 'ryan92'; give "
