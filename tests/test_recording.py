@@ -4,7 +4,6 @@ import math
 import shutil
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -163,12 +162,39 @@ def test_incomplete_run_recording_is_readable_and_marked(tmp_path):
 
 
 @pytest.mark.slow
-def test_six_minute_history_costs_little(tmp_path):
-    # 6 minutes at 120 Hz (43,200 samples) by ~60 signals, as vsim run produces
+def test_six_minute_history_at_full_rate_records_every_sample(tmp_path):
+    # 6 minutes at 120 Hz (43,200 samples) by ~60 signals; its cost is the benchmarks'
+    # (benchmarks/campaign_bench.py), not a test's
     th = approach_history(duration_s=360.0, n_extra=47)
     assert len(th) == 43200 and len(th.names) >= 60
-    t0 = time.perf_counter()
     path = write_recording(th, tmp_path)
-    cost_s = time.perf_counter() - t0
-    assert cost_s < 6.0, f"recording took {cost_s:.2f} s"
     verify(path)
+    _, ents = read_back(path)
+    assert len(column(ents["/host/theta_deg"], "sim_time")) == 43200
+
+
+def test_scenario_recording_rate_reaches_the_recording_and_its_rebuild(tmp_path):
+    # a scripted run logs at the host rate (120 Hz): "full" records every row, the
+    # default 30 Hz every 4th; `vsim report` rebuilds at the rate the scenario chose
+    from pathlib import Path
+
+    from vsim.cli import main
+    from vsim.runner import run_scenario_to_dir
+
+    src = Path(__file__).resolve().parent.parent / "scenarios" / "long_step_case5.toml"
+    counts = {}
+    for rate in ('"full"', "30.0"):
+        scen = tmp_path / f"step_{len(counts)}.toml"
+        scen.write_text(src.read_text() + f"\n[outputs]\nreport = false\nrecording_rate_hz = "
+                        f"{rate}\n")
+        out = tmp_path / f"run_{len(counts)}"
+        run_scenario_to_dir(scen, out, {"duration_s": 2.0})
+        th = TimeHistory.load(out)
+        _, ents = read_back(out / "recording.rrd")
+        counts[rate] = (len(th), len(column(ents["/host/theta_deg"], "sim_time")))
+    rows, full = counts['"full"']
+    assert full == rows == 241  # 2 s at 120 Hz
+    assert counts["30.0"][1] == 61  # every 4th row, and the last
+    assert main(["report", str(tmp_path / "run_0")]) == 0
+    _, ents = read_back(tmp_path / "run_0" / "recording.rrd")
+    assert len(column(ents["/host/theta_deg"], "sim_time")) == 241

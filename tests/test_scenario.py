@@ -100,3 +100,17 @@ def test_one_stick_channel_at_a_time(tmp_path):
     with pytest.raises(ConfigError, match="give one of stick_in, stick_lb, stick_g, not "
                                           "stick_in and stick_g"):
         load_scenario(bad)
+
+
+@pytest.mark.parametrize("value, expected", [("10.0", 10.0), ("60", 60.0), ('"full"', None)])
+def test_recording_rate_is_a_rate_or_full(tmp_path, value, expected):
+    p = _write(tmp_path, GOOD + f"\n[outputs]\nrecording_rate_hz = {value}\n")
+    assert load_scenario(p).recording_rate_hz == expected
+
+
+@pytest.mark.parametrize("value", ["0.0", "-30", "nan", '"fast"', "true"])
+def test_recording_rate_errors_name_the_field_and_the_choices(tmp_path, value):
+    p = _write(tmp_path, GOOD + f"\n[outputs]\nrecording_rate_hz = {value}\n")
+    with pytest.raises(ConfigError, match=r"bad.toml: outputs.recording_rate_hz") as exc:
+        load_scenario(p)
+    assert "\n" not in str(exc.value)

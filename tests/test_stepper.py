@@ -1,6 +1,5 @@
 """DiscreteStepper: exact ZOH against python-control, timing convention, cost."""
 
-import time
 
 import control as ct
 import numpy as np
@@ -67,10 +66,3 @@ def test_bad_arguments():
         DiscreteStepper(c5a_longitudinal("F"), DT).index("nope")
 
 
-def test_cost_per_step_is_small():
-    st = DiscreteStepper(c5a_lateral("C5A"), DT)
-    u = np.array([0.01, 0.0])
-    t0 = time.perf_counter()
-    for _ in range(12000):  # 100 s at 120 Hz
-        st.step(u)
-    assert time.perf_counter() - t0 < 1.0  # typically ~30 ms

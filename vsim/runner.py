@@ -552,6 +552,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         },
         "trim": {k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
         "engage_s": scenario.long.engage_s,
+        # so that `vsim report` rebuilds the recording at the scenario's rate
+        "recording_rate_hz": scenario.recording_rate_hz,
     }
     if getattr(lateral, "gains_source", None):
         meta["lat_gains"] = lateral.gains_source
@@ -923,4 +925,5 @@ def run_scenario_to_dir(
     th = run(scenario)
     out = Path(out_dir)
     th.save(out)
-    return write_outputs(th, out, recording=scenario.recording, report=scenario.report)
+    return write_outputs(th, out, recording=scenario.recording, report=scenario.report,
+                         recording_rate_hz=scenario.recording_rate_hz)

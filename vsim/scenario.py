@@ -59,6 +59,7 @@ implementation.
 
     [outputs]
     recording = true ; report = true
+    recording_rate_hz = 30.0     # the recording's time series; "full": every logged row
 """
 
 from __future__ import annotations
@@ -71,6 +72,7 @@ from typing import Any
 
 from vsim.errors import ConfigError, VsimError
 from vsim.inputs import Signal, Zero, signal_from_spec
+from vsim.recording import RECORDING_RATE_HZ
 from vsim.safety import SafetyLimits
 
 INPUT_CHANNELS = (
@@ -153,6 +155,7 @@ class Scenario:
     safety: SafetyLimits = field(default_factory=SafetyLimits)
     recording: bool = True
     report: bool = True
+    recording_rate_hz: float | None = RECORDING_RATE_HZ  # None: every logged row
     # --- ILS task tables (vsim.approach, docs/ils_task.md); task None: no ILS task
     ils: Any = None  # vsim.ils.IlsGeometry
     task: Any = None  # vsim.approach.TaskSpec
@@ -301,7 +304,10 @@ def load_scenario(
         k: signal_from_spec(v, f"{where}: inputs.{k}", seed=run_seed) for k, v in specs.items()
     }
     safety = SafetyLimits.from_table(raw.get("safety", {}), f"{where}: [safety]")
-    outs = _check_keys(raw.get("outputs", {}), ("recording", "report"), f"{where}: [outputs]")
+    outs = _check_keys(raw.get("outputs", {}), ("recording", "report", "recording_rate_hz"),
+                       f"{where}: [outputs]")
+    rec_rate = _recording_rate(outs.get("recording_rate_hz", RECORDING_RATE_HZ),
+                               f"{where}: outputs.recording_rate_hz")
     ils_tables = _ils_tables(raw, condition, specs, where)  # ILS task (vsim.approach)
 
     if long is not None:
@@ -322,8 +328,18 @@ def load_scenario(
         input_kind=kind, inputs=signals, input_specs=specs, safety=safety,
         recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
-        **ils_tables,
+        recording_rate_hz=rec_rate, **ils_tables,
     )
+
+
+def _recording_rate(value: Any, where: str) -> float | None:
+    """``outputs.recording_rate_hz``: a rate > 0 Hz, or ``"full"`` (None: every logged row)."""
+    if value == "full":
+        return None
+    rate = _typed(value, float, where) if not isinstance(value, str) else math.nan
+    if not rate > 0.0:
+        raise ConfigError(f"{where} = {value!r}: a rate > 0 Hz, or \"full\" (every logged row)")
+    return rate
 
 
 def _ils_tables(raw: dict, condition: dict, specs: dict, where: str) -> dict[str, Any]:

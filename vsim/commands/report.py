@@ -28,7 +28,9 @@ def run(args: argparse.Namespace) -> int:
 
     run_dir = Path(args.run_dir)
     th = TimeHistory.load(run_dir)
-    flat = write_outputs(th, run_dir, case=args.case, recording=not args.no_recording)
+    rate = th.meta.get("recording_rate_hz", "default")  # the scenario's, if it said one
+    flat = write_outputs(th, run_dir, case=args.case, recording=not args.no_recording,
+                         recording_rate_hz=rate)
     written = ["metrics.json", "report.html"] + ([] if args.no_recording else ["recording.rrd"])
     for name in written:
         print(run_dir / name)
