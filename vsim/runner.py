@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 import time
+from array import array
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -748,7 +749,9 @@ def run(
     nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
     n_fin = min(nm, 21)  # the measurements every host provides, checked for finiteness
     n_cols = nm + nc + len(_RAW) + len(extra)
-    rows: list[list[float]] = []  # one per frame, appended when complete
+    # the rows' values as raw doubles, not a list of float objects per frame: a run keeps
+    # 11,000 rows of ~120 values, and two runs side by side on two cores slowed each other
+    rows = array("d")
     t_log: list[float] = []
     events: list[Event] = []
 
@@ -853,7 +856,7 @@ def run(
                 vals += lat_get(lateral_slot.signals)
             if pilot_get is not None:
                 vals += pilot_get(pilot_slot.signals)
-            rows.append(ml + y + vals)  # the row is complete
+            rows.extend(ml + y + vals)
             t_log.append(t_s)
             if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
                 break
@@ -875,7 +878,10 @@ def run(
         event(t_s, "failure", failure)
     meta = dict(st.meta)
     meta["wall_s"] = time.perf_counter() - wall0
-    raw = np.array(rows, dtype=float).reshape(len(rows), n_cols)
+    n_rows = min(len(rows) // n_cols, len(t_log))
+    del rows[n_rows * n_cols:]  # a row cut short by an error is not kept
+    del t_log[n_rows:]
+    raw = np.frombuffer(rows, dtype=float).reshape(n_rows, n_cols)
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
     ref, meta["lateral_reference"] = lateral_reference(
