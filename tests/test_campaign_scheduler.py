@@ -160,3 +160,24 @@ def test_closing_a_cluster_of_our_own_silences_its_workers_not_a_given_one(clust
     with Client(cluster.scheduler_address, set_as_default=False) as client:
         # run_campaign on a given cluster (test above) left its workers as they were
         assert logging.CRITICAL not in set(client.run(level).values())
+
+
+def profiler_run(spec: RunSpec, run_dir: Path) -> dict:
+    """A stand-in run that reports whether its worker's statistical profiler is on."""
+    from vsim.campaign import PROFILER_KEY
+
+    return {"complete": True, "profiler_on": float(bool(dask.config.get(PROFILER_KEY))),
+            "pid": os.getpid()}
+
+
+def test_own_cluster_runs_without_the_worker_profiler_a_given_one_keeps_it(cluster, tmp_path):
+    # Dask samples a running task's stack every 10 ms; on a CPU-bound run that cost
+    # about 3 % (vsim.campaign.PROFILER_KEY). Off on our own workers, restarted ones too.
+    camp = load_campaign(write_campaign(tmp_path, GOOD))  # 4 runs
+    own = run_campaign(camp, tmp_path / "own", workers=1, run_fn=profiler_run,
+                       restart_every=2)
+    assert [o.metrics["profiler_on"] for o in own] == [0.0] * 4
+    assert len({o.metrics["pid"] for o in own}) == 2  # a restart between the two batches
+    given = run_campaign(camp, tmp_path / "given", scheduler=cluster.scheduler_address,
+                         run_fn=profiler_run)
+    assert [o.metrics["profiler_on"] for o in given] == [1.0] * 4

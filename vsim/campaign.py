@@ -635,6 +635,9 @@ def run_scenario_spec(spec: RunSpec, run_dir: Path) -> dict:
     return run_scenario_to_dir(Path(spec.scenario), run_dir, overrides)
 
 
+#: Dask's worker profiler setting, off on the campaign's own local cluster.
+PROFILER_KEY = "distributed.worker.profile.enabled"
+
 #: Runs per worker between worker restarts on a local cluster (see :func:`run_campaign`):
 #: about 350 MiB of retained native memory at the measured 7 MiB a run.
 RESTART_EVERY_RUNS = 50
@@ -730,6 +733,7 @@ def run_campaign(
                 # free loopback port two campaigns on one machine do not collide
                 dashboard_address="127.0.0.1:0",
                 silence_logs=40,
+                config=_worker_config(),  # each worker's, kept across restarts
             )
             client = Client(cluster)
         try:
@@ -770,6 +774,20 @@ def run_campaign(
             if cluster is not None:
                 cluster.close()
     return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def _worker_config() -> dict[str, Any]:
+    """The client's Dask configuration with the workers' statistical profiler off.
+
+    It samples the running run's stack every 10 ms: about 3 % of a CPU-bound
+    run (measured), for a profile nobody reads. Given to each Nanny, which
+    starts its worker (and every restart) with it; a whole copy of the
+    ``distributed`` section, as the Nanny merges it in at the top level only.
+    """
+    import dask
+
+    off = {"distributed": {"worker": {"profile": {"enabled": False}}}}  # PROFILER_KEY
+    return {"distributed": dask.config.merge(dask.config.config, off)["distributed"]}
 
 
 def _silence_distributed() -> None:
