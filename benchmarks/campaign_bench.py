@@ -316,6 +316,11 @@ def main() -> None:
             f"{two['runs_per_min_busy'] / one['runs_per_min_busy']:.2f}  "
             f"({one['runs_per_min_busy']:.2f} and {two['runs_per_min_busy']:.2f} runs/min)",
         ),
+        (
+            "(c) a run beside another / alone",
+            f"{two['run_wall_sum_s'] / one['run_wall_sum_s']:.2f}  (the machine's share of "
+            "the loss: two processes on its two cores slowing each other)",
+        ),
         ("(c) scaling efficiency", f"{eff:.0%}"),
         ("(d) peak memory per worker", f"{max(one['peak_rss_mb'], two['peak_rss_mb']):.0f} MiB"),
     ]
