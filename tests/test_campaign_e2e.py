@@ -135,22 +135,34 @@ def test_a_lean_campaign_writes_history_and_metrics_only(tmp_path):
     assert math.isfinite(outcome.metrics["theta_error_rms_deg"])  # the model-following error
 
 
+def run_short_campaign(tmp_path: Path, name: str, duration_s: float, scenarios: tuple,
+                       matrices: str) -> list:
+    """Real runs on one local worker: one seed, ``duration_s`` long, history and metrics only.
+
+    The shipped ``scenarios`` are copied beside the campaign file; the outcomes are
+    written under ``tmp_path / "out"``.
+    """
+    for scen in scenarios:
+        shutil.copy(ROOT / "scenarios" / scen, tmp_path / scen)
+    path = tmp_path / f"{name}.toml"
+    path.write_text(textwrap.dedent(f"""
+        [campaign]
+        name = "{name}"
+        seeds = 1
+        outputs = []
+        duration_s = {duration_s}
+    """) + textwrap.dedent(matrices))
+    return run_campaign(load_campaign(path), tmp_path / "out", workers=1)
+
+
 def test_a_model_following_campaign_tabulates_the_lateral_match(tmp_path):
     """Seed 001 Fig. 20's full-wheel step for two Table III configurations, real runs.
 
     The summary's Table III rows carry each run's host-versus-model mismatch (the
     target computed after the run for its inputs) and the Part 60 bar row.
     """
-    for name in ("lat_fig20_roll_power.toml", "long_step_case5.toml"):
-        shutil.copy(ROOT / "scenarios" / name, tmp_path / name)
-    path = tmp_path / "following.toml"
-    path.write_text(textwrap.dedent("""
-        [campaign]
-        name = "following"
-        seeds = 1
-        outputs = []
-        duration_s = 4.0
-
+    outcomes = run_short_campaign(tmp_path, "following", 4.0,
+                                  ("lat_fig20_roll_power.toml", "long_step_case5.toml"), """
         [[matrix]]
         long = ["BASE"]
         lat = ["N", "T"]
@@ -160,9 +172,7 @@ def test_a_model_following_campaign_tabulates_the_lateral_match(tmp_path):
         long = ["F"]
         lat = ["C5A"]
         scenarios = ["long_step_case5.toml"]
-    """))
-    camp = load_campaign(path)
-    outcomes = run_campaign(camp, tmp_path / "out", workers=1)
+    """)
     assert [o.status for o in outcomes] == ["complete"] * 3, [o.error for o in outcomes]
     write_summary(outcomes, tmp_path / "out")
     rows = {r["config"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))
@@ -186,23 +196,13 @@ def test_a_real_sweep_runs_each_derived_model(tmp_path):
     Each run flies its own derived model (its metadata and its Level), and the
     summary's sweep section carries its following error and predicted Level.
     """
-    shutil.copy(ROOT / "scenarios" / "long_step_case5.toml", tmp_path / "long_step_case5.toml")
-    path = tmp_path / "sweep.toml"
-    path.write_text(textwrap.dedent("""
-        [campaign]
-        name = "sweep"
-        seeds = 1
-        outputs = []
-        duration_s = 6.0
-
+    outcomes = run_short_campaign(tmp_path, "sweep", 6.0, ("long_step_case5.toml",), """
         [[matrix]]
         long = ["BASE"]
         vary = { zeta_sp = [0.2, 0.7] }
         lat = ["C5A"]
         scenarios = ["long_step_case5.toml"]
-    """))
-    camp = load_campaign(path)
-    outcomes = run_campaign(camp, tmp_path / "out", workers=1)
+    """)
     assert [o.status for o in outcomes] == ["complete"] * 2, [o.error for o in outcomes]
     for o in outcomes:
         m = json.loads((tmp_path / "out" / o.run_id / "metrics.json").read_text())

@@ -369,6 +369,11 @@ def lat_config_names(path: str | Path | None = None) -> list[str]:
     return [c["name"] for c in _config_list(data, file)]
 
 
+def flyable_lat_config_names(path: str | Path | None = None) -> list[str]:
+    """:func:`lat_config_names` whose model can be built: all but Z (row lost in the OCR)."""
+    return [n for n in lat_config_names(path) if not lat_config(n, path).is_lost]
+
+
 def _opt_number(c: dict[str, Any], key: str, where: str) -> float | None:
     """A required number, or None when the row declares it lost."""
     if key in c.get("lost", ()):
@@ -438,8 +443,9 @@ def derive_lat(base: LatConfig, changes: dict[str, float]) -> LatConfig:
     """
     if base.is_derived or base.tau_r_s is None or base.pb2u_max is None:
         why = "is derived already" if base.is_derived else "has no Table III tau_R and roll power"
+        rows = " ".join(n for n in flyable_lat_config_names() if n != "C5A")
         raise ConfigError(f"lateral configuration {base.name!r} {why}; derive from a Table III "
-                          "row (N O P R T U V W X)")
+                          f"row ({rows})")
     _check_changes(base.name, changes, "lat")
     return replace(
         base,

@@ -1579,9 +1579,9 @@ def _json_default(o: Any) -> Any:
 # --------------------------------------------------------------------------- lateral figure runs
 def table_iii_configs() -> list[str]:
     """Table III configurations whose defining row survives (Z is lost in the OCR)."""
-    from vsim.c5a import lat_config, lat_config_names
+    from vsim.c5a import flyable_lat_config_names
 
-    return [n for n in lat_config_names() if n != "C5A" and not lat_config(n).is_lost]
+    return [n for n in flyable_lat_config_names() if n != "C5A"]
 
 
 def model_response(th: Any) -> dict[str, np.ndarray]:

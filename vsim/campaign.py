@@ -293,9 +293,9 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
     from vsim import c5a
 
     longs = set(c5a.long_config_names())
+    lats = set(c5a.flyable_lat_config_names())
     # Z's row is lost in the OCR (its ratings survive): no model can be flown
-    lost = {n for n in c5a.lat_config_names() if c5a.lat_config(n).is_lost}
-    lats = set(c5a.lat_config_names()) - lost
+    lost = set(c5a.lat_config_names()) - lats
     for r in runs:
         if r.lat in lost:
             raise _fail(
@@ -784,10 +784,13 @@ def _worker_config() -> dict[str, Any]:
     starts its worker (and every restart) with it; a whole copy of the
     ``distributed`` section, as the Nanny merges it in at the top level only.
     """
+    import copy
+
     import dask
 
-    off = {"distributed": {"worker": {"profile": {"enabled": False}}}}  # PROFILER_KEY
-    return {"distributed": dask.config.merge(dask.config.config, off)["distributed"]}
+    config = copy.deepcopy(dask.config.config)
+    dask.config.set({PROFILER_KEY: False}, config=config)
+    return {"distributed": config["distributed"]}
 
 
 def _silence_distributed() -> None:

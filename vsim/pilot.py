@@ -695,10 +695,8 @@ class Pilot:
                 if math.isnan(self.drift.y):  # the drift he first sees, not zero
                     self.drift.y = d
                 track_deg = psi_deg + self.drift(d)
-            elif math.isfinite(psi_deg):
-                # no ground track yet: the drift he has seen so far, or none
-                drift = self.drift.y
-                track_deg = psi_deg + (drift if math.isfinite(drift) else 0.0)
+            elif math.isfinite(psi_deg):  # no ground track yet (the task's first frame)
+                track_deg = psi_deg
             else:
                 track_deg = seen
             err = _wrap_deg(track_cmd_deg - track_deg) * DEG2RAD

@@ -133,6 +133,19 @@ def _plot(ax: Any, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
     ax.plot(*thin_for_plot(t, np.asarray(y, dtype=float)), **style)
 
 
+#: The dashed line a signal is read against: its command, its beam, what the airplane flew.
+REFERENCE_STYLE = {"color": "0.35", "lw": 0.9, "ls": "--"}
+
+
+def _against(ax: Any, t: np.ndarray, y: np.ndarray, y_ref: np.ndarray, labels: tuple[str, str],
+             style: Mapping[str, Any], ref_style: Mapping[str, Any] = REFERENCE_STYLE,
+             fontsize: float = 8) -> None:
+    """``y`` and the reference it is read against, each labelled, and their legend."""
+    _plot(ax, t, y, label=labels[0], **style)
+    _plot(ax, t, y_ref, label=labels[1], **ref_style)
+    ax.legend(loc="upper right", fontsize=fontsize)
+
+
 def _disengaged_spans(th: TimeHistory) -> list[tuple[float, float]]:
     """(start, end) times, s, of each stretch with the VSS off; a NaN reads as off."""
     if "vss/engaged" not in th or len(th) == 0:
@@ -300,6 +313,7 @@ def draw_lateral(th: TimeHistory) -> Any | None:
 #: is the height panel's gap between the airplane and the beam.
 _ILS_NOT_DRAWN = ("ils/phase", "ils/dist_to_threshold_ft", "ils/gs_dev_ft", "ils/vt_cmd_fps")
 ILS_STYLE = {"color": "#17becf", "lw": 1.2}
+PILOT_STYLE = {"color": "#9467bd", "lw": 1.0}
 _ILS_ORDER = ("ils/height_ft", "host/vt_fps", "ils/loc_dev_ft", "ils/track_deg",
               "ils/groundspeed_fps")
 
@@ -342,16 +356,11 @@ def draw_ils(th: TimeHistory) -> Any | None:
     for ax, n in zip(axes, dots + others, strict=True):
         label = n.split("/", 1)[1]
         if n == "ils/height_ft" and "ils/gs_dev_ft" in th:
-            _plot(ax, t, th[n], label="airplane", **ILS_STYLE)
-            _plot(ax, t, th[n] - th["ils/gs_dev_ft"], color="0.35", lw=0.9, ls="--",
-                  label="glide-slope beam")
-            ax.legend(loc="upper right", fontsize=8)
+            _against(ax, t, th[n], th[n] - th["ils/gs_dev_ft"], ("airplane", "glide-slope beam"),
+                     ILS_STYLE)
             label = "height, ft"
         elif n == "host/vt_fps":
-            _plot(ax, t, th[n], label="airspeed", **ILS_STYLE)
-            _plot(ax, t, th["ils/vt_cmd_fps"], color="0.35", lw=0.9, ls="--",
-                  label="commanded")
-            ax.legend(loc="upper right", fontsize=8)
+            _against(ax, t, th[n], th["ils/vt_cmd_fps"], ("airspeed", "commanded"), ILS_STYLE)
             label = "airspeed, ft/s"
         else:
             _plot(ax, t, th[n], **ILS_STYLE)
@@ -460,19 +469,18 @@ def draw_controls(th: TimeHistory) -> Any | None:
         return None
     fig, axes = _stack(n_axes, 1.3)
     i = 0
+    t = th.t_s
     for n in pilot:
-        _plot(axes[i], th.t_s, th[n], color="#9467bd", lw=1.0)
-        axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
         flown = _PILOT_FLOWN.get(n)
         if flown is not None and flown in th:  # the pilot's aim and what the airplane did
-            axes[i].lines[-1].set_label("pilot's command")
-            _plot(axes[i], th.t_s, th[flown], lw=0.9, ls="--", color="0.35", label="airplane")
-            axes[i].legend(loc="upper right", fontsize=7)
-        if n == "pilot/throttle" and host_throttle:  # the lever and what the host was given
-            axes[i].lines[-1].set_label("pilot lever")
-            _plot(axes[i], th.t_s, th[host_throttle], lw=1.0, ls="--", color="C1",
-                  label="host throttle")
-            axes[i].legend(loc="upper right", fontsize=7)
+            _against(axes[i], t, th[n], th[flown], ("pilot's command", "airplane"),
+                     PILOT_STYLE, fontsize=7)
+        elif n == "pilot/throttle" and host_throttle:  # the lever and what the host was given
+            _against(axes[i], t, th[n], th[host_throttle], ("pilot lever", "host throttle"),
+                     PILOT_STYLE, {"lw": 1.0, "ls": "--", "color": "C1"}, fontsize=7)
+        else:
+            _plot(axes[i], t, th[n], **PILOT_STYLE)
+        axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
         i += 1
     for s in surf:
         for suffix, style in (

@@ -749,9 +749,9 @@ def run(
     nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
     n_fin = min(nm, 21)  # the measurements every host provides, checked for finiteness
     n_cols = nm + nc + len(_RAW) + len(extra)
-    # the rows' values as raw doubles, not a list of float objects per frame: a run keeps
-    # 11,000 rows of ~120 values, and two runs side by side on two cores slowed each other
-    rows = array("d")
+    # the rows' values as raw doubles, not a list of float objects per frame: a 420 s
+    # approach's 11,000 rows grew the process by 41 MiB as lists, 10 MiB as doubles
+    rows = array("d")  # t_log gets a time when a row is complete
     t_log: list[float] = []
     events: list[Event] = []
 
@@ -878,9 +878,8 @@ def run(
         event(t_s, "failure", failure)
     meta = dict(st.meta)
     meta["wall_s"] = time.perf_counter() - wall0
-    n_rows = min(len(rows) // n_cols, len(t_log))
+    n_rows = len(t_log)
     del rows[n_rows * n_cols:]  # a row cut short by an error is not kept
-    del t_log[n_rows:]
     raw = np.frombuffer(rows, dtype=float).reshape(n_rows, n_cols)
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19

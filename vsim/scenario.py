@@ -427,9 +427,9 @@ def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
         except VsimError as exc:
             raise ConfigError(f"{where}: lat.config: {exc}") from None
         if cfg.is_lost:
-            from vsim.c5a import lat_config_names
+            from vsim.c5a import flyable_lat_config_names
 
-            flyable = [n for n in lat_config_names() if not lat_config(n).is_lost]
+            flyable = flyable_lat_config_names()
             raise ConfigError(
                 f"{where}: lat.config = {lt.config!r}: its Table III row (tau_R, "
                 "(pb/2u)_max) is lost in the seed 001 OCR, so no model can be built; "

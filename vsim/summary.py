@@ -494,6 +494,7 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete"
          "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "seed_row", "seed_rating",
                            "predicted_level", "long", "runs", "complete", "failed")}
 
+
 def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
     """The metrics a sweep section plots: those of its rated section (:func:`_plotted`)."""
     return [m for m in _plotted(rows, axis) if m]
