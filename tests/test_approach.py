@@ -75,6 +75,18 @@ def test_bar_fails_on_a_big_deviation_or_an_early_disengage():
     assert any("disengaged" in b for b in bad)
 
 
+def test_bar_of_a_run_that_never_reached_the_outer_marker_says_so():
+    """A short run has no window: the bar names that, not 'none > 1.0' per needle."""
+    short = {"gs_dev_max_dots": None, "loc_dev_max_dots": math.nan,
+             "disengaged_before_flare": False, "phase_reached": "intercept", "events": {}}
+    assert ils_bar(short) == ["outer marker to 200 ft not flown", "no flare reached"]
+    # one needle measured, the other not (a history without the localizer signal)
+    half = {**short, "gs_dev_max_dots": 0.4, "phase_reached": "flare"}
+    assert ils_bar(half) == ["loc_dev_max_dots not measured"]
+    assert ils_bar({**half, "gs_dev_max_dots": 1.3}) == [
+        "gs_dev_max_dots = 1.30 > 1.0", "loc_dev_max_dots not measured"]
+
+
 # ------------------------------------------------------------------ schema
 
 

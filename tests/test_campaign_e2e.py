@@ -101,7 +101,7 @@ def test_real_runs_complete_with_their_outputs_and_the_failure_is_reported(first
     for r in lon:
         assert float(r["theta_error_rms_deg"]) > 0
     page = paths["html"].read_text()
-    assert "cannot trim" in page and "data:image/png;base64," in page
+    assert "cannot trim" in page and "<svg " in page
 
 
 def test_same_seeds_give_the_same_metrics_on_another_worker_count(first_run):
@@ -218,4 +218,4 @@ def test_a_real_sweep_runs_each_derived_model(tmp_path):
     page = (tmp_path / "out" / "summary.html").read_text()
     # scripted inputs: the sweep is held to Part 60's bars, and no rated section is drawn
     assert "Derived longitudinal configurations" in page and "14 CFR Part 60 bar" in page
-    assert page.count("data:image/png;base64,") == 1  # the sweep's figure alone
+    assert page.count("<svg ") == 1  # the sweep's figure alone

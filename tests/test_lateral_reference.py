@@ -10,7 +10,6 @@ to python-control's own discrete simulation, and the comparison to the physics
 
 from __future__ import annotations
 
-import base64
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -108,9 +107,8 @@ def test_report_and_verdicts_carry_the_lateral_match(aileron_run, tmp_path):
     assert rows["phi_error_max_deg"]["bar_part60"] == 2.0
     assert rows["beta_error_max_deg"]["passed"] is None  # no bar: reported only
     html = (tmp_path / "report.html").read_text()
-    m = re.search(r"alt='Lateral-directional responses' src='data:image/png;base64,([^']+)'",
-                  html)
-    assert m and base64.b64decode(m.group(1)).startswith(b"\x89PNG")
+    m = re.search(r"aria-label='Lateral-directional responses'><svg .*?</svg>", html, re.S)
+    assert m and "model vs host (as seed 001 Figs. 15-19)</text>" in m.group(0)
 
 
 def test_closed_loop_and_direct_runs_get_no_lateral_model(tmp_path):

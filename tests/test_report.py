@@ -94,13 +94,13 @@ def ils_history(duration_s=30.0):
 
 
 def figures(html_text):
-    return re.findall(r"<img class='figure' alt='([^']+)' src='data:image/png;base64,", html_text)
+    return re.findall(r"<div class='figure' role='img' aria-label='([^']+)'><svg ", html_text)
 
 
 def test_step_report_has_verdicts_first_and_the_pitch_figures(tmp_path):
     flat = write_outputs(step_history(), tmp_path)
     html_text = (tmp_path / "report.html").read_text()
-    assert html_text.index('class="verdicts"') < html_text.index("<img")
+    assert html_text.index('class="verdicts"') < html_text.index("<svg")
     assert "<code>theta_error_max_deg</code>" in html_text
     assert figures(html_text) == [
         "Pitch following",
@@ -340,34 +340,47 @@ def test_disengaged_spans_shade_every_panel_including_an_open_one_and_nan():
         assert [(r.get_x(), r.get_x() + r.get_width()) for r in rects] == pytest.approx(want)
 
 
-def _png_pixels(b64):
-    import base64
-    import io
+def _svg_of(markup):
+    """The <svg> element inside figure_html's markup, parsed."""
+    import xml.etree.ElementTree as ET
 
-    from PIL import Image
+    m = re.fullmatch(r"<div class='figure' role='img' aria-label='([^']*)'>"
+                     r"(<svg .*</svg>)\s*</div>", markup, re.S)
+    assert m, markup[:200]
+    # HTML's parser puts <svg> in its namespace; an XML parser must be told
+    return m.group(1), ET.fromstring(
+        m.group(2).replace("<svg ", '<svg xmlns="http://www.w3.org/2000/svg" ', 1))
 
-    return np.asarray(Image.open(io.BytesIO(base64.b64decode(b64))))
 
-
-def test_png_is_matplotlibs_own_rendering_without_the_alpha_channel():
-    import io
-
-    from PIL import Image
-
-    from vsim.figures import png_base64
+def test_figure_html_is_inline_svg_with_text_as_text_and_ids_of_its_own():
+    from vsim.figures import figure_html
     from vsim.report import _stack
 
-    fig, axes = _stack(2, 1.0)
-    axes[0].plot([0.0, 1.0, 2.0], [0.0, 1.0, 0.5], label="x")
-    axes[0].legend()
-    axes[1].axvspan(0.5, 1.0, color="0.85")
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    theirs = np.asarray(Image.open(buf))
-    ours = _png_pixels(png_base64(fig))
-    assert theirs.shape == (290, 950, 4) and ours.shape == (290, 950, 3)  # 9.5 x 2.9 in at 100 dpi
-    assert np.all(theirs[..., 3] == 255)  # opaque, so dropping alpha loses nothing
-    assert np.array_equal(ours, theirs[..., :3])
+    def fig_a():
+        fig, axes = _stack(2, 1.0)
+        axes[0].plot([0.0, 1.0, 2.0], [0.0, 1.0, 0.5], label="theta_m")
+        axes[0].legend()
+        axes[1].plot([0.0, 2.0], [3.0, 3.5], marker="o")
+        axes[1].axvspan(0.5, 1.0, color="0.85")
+        axes[1].set_ylabel("q, deg/s")
+        return fig
+
+    one = figure_html(fig_a(), "Pitch <following>")
+    assert one == figure_html(fig_a(), "Pitch <following>")  # same figure, same markup
+    assert not one.count("<?xml") and "DOCTYPE" not in one and "Matplotlib v" not in one
+    label, svg = _svg_of(one)
+    assert label == "Pitch &lt;following&gt;"
+    ns = "{http://www.w3.org/2000/svg}"
+    assert svg.get("viewBox") == "0 0 684 208.8"  # 9.5 x 2.9 in, in points
+    texts = ["".join(t.itertext()) for t in svg.iter(ns + "text")]
+    assert "theta_m" in texts and "q, deg/s" in texts and "time, s" not in texts
+    # every reference resolves inside this svg; no id that nothing refers to is left
+    ids = [e.get("id") for e in svg.iter() if e.get("id")]
+    refs = set(re.findall(r"url\(#([^)]+)\)", one)) | set(re.findall(r'href="#([^"]+)"', one))
+    assert ids and set(ids) == refs and len(ids) == len(set(ids))
+    # another figure on the same page never reuses them, even one drawn the same
+    _, other = _svg_of(figure_html(fig_a(), "Control activity"))
+    assert not set(ids) & {e.get("id") for e in other.iter() if e.get("id")}
 
 
 def test_stack_builds_only_the_ticks_it_shows_and_draws_what_maxnlocator_draws():

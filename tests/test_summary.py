@@ -74,7 +74,7 @@ def test_failed_runs_count_but_do_not_average(tmp_path):
     assert rho == pytest.approx(0.8)
     page = paths["html"].read_text()
     assert "Table II layout" in page and "Table III layout" in page
-    assert "Approach metrics against pilot rating" in page and "data:image/png;base64," in page
+    assert "Approach metrics against pilot rating" in page and "<svg " in page
     assert "TrimError: cannot trim" in page
 
 
@@ -272,7 +272,7 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
     page = paths["html"].read_text()
     assert "Derived longitudinal configurations (a sweep; not rated)" in page
     assert "Spearman rho vs predicted Level" in page
-    assert page.count("data:image/png;base64,") == 2  # the rating figure and the sweep's
+    assert page.count("<svg ") == 2  # the rating figure and the sweep's
     rows = list(csv.DictReader(paths["csv"].open()))
     assert sum(r["section"] == "longitudinal_sweep" for r in rows) == 9
     doc = json.loads(paths["json"].read_text())

@@ -716,11 +716,15 @@ def ils_bar(metrics: Mapping[str, Any], dots: float = 1.0) -> list[str]:
     ``phase_reached`` at or past the flare).
     """
     bad = []
-    for axis in ("gs", "loc"):
-        v = metrics.get(f"{axis}_dev_max_dots", math.nan)
-        if not (v is not None and v <= dots):
-            shown = "none" if v is None or not math.isfinite(v) else f"{v:.2f}"
-            bad.append(f"{axis}_dev_max_dots = {shown} > {dots}")
+    worst = {axis: metrics.get(f"{axis}_dev_max_dots") for axis in ("gs", "loc")}
+    flown = {axis: v is not None and math.isfinite(v) for axis, v in worst.items()}
+    if not any(flown.values()):  # the run ended before the outer marker, or never got there
+        bad.append("outer marker to 200 ft not flown")
+    for axis, v in worst.items():
+        if flown[axis] and v > dots:
+            bad.append(f"{axis}_dev_max_dots = {v:.2f} > {dots}")
+        elif not flown[axis] and any(flown.values()):
+            bad.append(f"{axis}_dev_max_dots not measured")
     if metrics.get("disengaged_before_flare", True):
         bad.append("VSS disengaged before the flare")
     phase = PHASES.get(str(metrics.get("phase_reached")), -1)

@@ -24,7 +24,7 @@ import numpy as np
 
 from vsim import __version__
 from vsim.feedback import DESIGNED_AT_START
-from vsim.figures import new_figure, png_base64
+from vsim.figures import FIGURE_CSS, figure_html, new_figure
 from vsim.history import Event, TimeHistory
 
 REPORT_FILE = "report.html"
@@ -91,10 +91,6 @@ def _collector_held() -> Iterator[None]:
         if was_on:
             gc.enable()
             gc.collect(1)
-
-
-def _png_or_none(fig: Any | None) -> str | None:
-    return None if fig is None else png_base64(fig)
 
 
 def thin_for_plot(
@@ -507,34 +503,6 @@ def draw_controls(th: TimeHistory) -> Any | None:
     return _finish(fig, axes, "Control activity")
 
 
-# The report embeds these; the draw_* functions above give the figures themselves.
-
-
-def figure_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> str | None:
-    """:func:`draw_pitch_following` as base64 PNG (None without the signals)."""
-    return _png_or_none(draw_pitch_following(th, bar_deg))
-
-
-def figure_fig11(th: TimeHistory) -> str | None:
-    """:func:`draw_fig11` as base64 PNG (None without the signals)."""
-    return _png_or_none(draw_fig11(th))
-
-
-def figure_lateral(th: TimeHistory) -> str | None:
-    """:func:`draw_lateral` as base64 PNG (None without the signals)."""
-    return _png_or_none(draw_lateral(th))
-
-
-def figure_ils(th: TimeHistory) -> str | None:
-    """:func:`draw_ils` as base64 PNG (None without the signals)."""
-    return _png_or_none(draw_ils(th))
-
-
-def figure_controls(th: TimeHistory) -> str | None:
-    """:func:`draw_controls` as base64 PNG (None without the signals)."""
-    return _png_or_none(draw_controls(th))
-
-
 # ---------------------------------------------------------------- HTML
 
 
@@ -685,52 +653,44 @@ td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
 td.src{font-size:.8em;color:#555;max-width:30em} .banner{padding:.8em 1em;margin:1em 0;
 border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
 .ok{border-color:#1d5e1d;background:#e4f3e4}
-img{max-width:100%;border:1px solid #ddd;margin:.4em 0} .caption{font-size:.85em;color:#555}
-"""
+.caption{font-size:.85em;color:#555}
+""" + FIGURE_CSS
 
 
 def _figures(
     th: TimeHistory, bar_deg: float | None
 ) -> tuple[tuple[str, str | None, str, str | None], ...]:
-    """(section name, base64 PNG or None, caption, why absent) of every figure, in order.
+    """(section name, figure markup or None, caption, why absent) of every figure, in order.
 
-    ``why absent`` is the line a missing figure still gets: the response-feedback
-    law flew the run, but no lateral model was formed beside it (closed loop).
+    The markup is :func:`vsim.figures.figure_html`'s inline SVG; None where the
+    run has no signals for the figure. ``why absent`` is the line a missing
+    figure still gets: the response-feedback law flew the run, but no lateral
+    model was formed beside it (closed loop).
     """
     lateral_why = (f"Model vs host {th.meta['lateral_reference']}."
                    if th.meta.get("lat_law") == "feedback" and th.meta.get("lateral_reference")
                    else None)
-    return (
-        (
-            "Pitch following",
-            figure_pitch_following(th, bar_deg),
-            "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
-            None,
-        ),
-        (
-            "Responses not followed (Fig. 11)",
-            figure_fig11(th),
-            "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
-            "lift-curve slope (seed 001 Sec. 2).",
-            None,
-        ),
-        (
-            "Lateral-directional responses",
-            figure_lateral(th),
-            "Model (the lateral target computed after the run for the same inputs, as CAL did "
-            "for seed 001 Figs. 15-19) vs host, surfaces beneath.",
-            lateral_why,
-        ),
-        ("ILS approach", figure_ils(th), "Dashed: +/-1 dot; beneath, the height against the "
-         "glide-slope beam and the airspeed against the task's command. Dash-dot: the task's "
-         "events (their list below).", None),
-        (
-            "Control activity",
-            figure_controls(th),
-            "Pilot inceptors, surface command and position, VSS.",
-            None,
-        ),
+    sections = (
+        ("Pitch following", lambda: draw_pitch_following(th, bar_deg),
+         "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
+         None),
+        ("Responses not followed (Fig. 11)", lambda: draw_fig11(th),
+         "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
+         "lift-curve slope (seed 001 Sec. 2).", None),
+        ("Lateral-directional responses", lambda: draw_lateral(th),
+         "Model (the lateral target computed after the run for the same inputs, as CAL did "
+         "for seed 001 Figs. 15-19) vs host, surfaces beneath.", lateral_why),
+        ("ILS approach", lambda: draw_ils(th),
+         "Dashed: +/-1 dot; beneath, the height against the glide-slope beam and the airspeed "
+         "against the task's command. Dash-dot: the task's events (their list below).", None),
+        ("Control activity", lambda: draw_controls(th),
+         "Pilot inceptors, surface command and position, VSS.", None),
     )
+    out = []
+    for name, draw, caption, why_absent in sections:
+        fig = draw()
+        out.append((name, None if fig is None else figure_html(fig, name), caption, why_absent))
+    return tuple(out)
 
 
 def build_report(
@@ -828,16 +788,16 @@ def build_report(
         bar = tol["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
     with _collector_held():
         figures = _figures(th, bar)
-    for name, png, caption, why_absent in figures:
+    for name, markup, caption, why_absent in figures:
         slug = name.split(" (")[0].lower().replace(" ", "-")
-        if png is None:
+        if markup is None:
             if why_absent:
                 parts.append(f"<h2 id='{slug}'>{html.escape(name)}</h2>"
                              f"<p class='caption'>{html.escape(why_absent)}</p>")
             continue
         parts.append(
             f"<h2 id='{slug}'>{html.escape(name)}</h2><p class='caption'>{html.escape(caption)}</p>"
-            f"<img class='figure' alt='{html.escape(name)}' src='data:image/png;base64,{png}'>"
+            + markup
         )
 
     if th.events or not th.complete:

@@ -22,7 +22,7 @@ import numpy as np
 
 from vsim.campaign import RunOutcome
 from vsim.errors import VsimError
-from vsim.figures import new_figure, png_base64
+from vsim.figures import FIGURE_CSS, figure_html, new_figure
 from vsim.sweep import sweep_figure
 
 # The metrics plotted against pilot rating in each section, first found wins: the
@@ -442,7 +442,8 @@ def rating_figure(tables: dict[str, list[dict[str, Any]]]) -> Any:
         ax.set_xlabel("mean pilot rating (seed 001)")
         if metric is None:
             ax.set_title(f"{name} configurations")
-            ax.text(0.5, 0.5, "no runs", ha="center", transform=ax.transAxes)
+            ax.text(0.5, 0.5, "no metric to plot:\nthe runs measured none of its choices",
+                    ha="center", va="center", transform=ax.transAxes)
             continue
         if is_following(rows):
             _following_panel(ax, name, rows, metric)
@@ -567,7 +568,8 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
 
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
           rhos: dict[str, dict[str, dict[str, float | None]]], out: Path) -> str:
-    png = png_base64(rating_figure(tables)) if any(tables[n] for n in RATED_SECTIONS) else ""
+    rated_fig = (figure_html(rating_figure(tables), "metrics against rating")
+                 if any(tables[n] for n in RATED_SECTIONS) else "")
     note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
                             "R (mean rating), R_N (range), S_R (standard deviation), n.",
             "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
@@ -591,7 +593,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         # metric names are long: headers break at their underscores, run names stay whole
         "th{max-width:6em;font-size:85%}td:first-child{white-space:nowrap}"
         ".bad{color:#b00}.rho td,.rho th{background:#f4f4ff}.note{font-size:90%;color:#444}"
-        "</style></head><body>",
+        f"{FIGURE_CSS}</style></head><body>",
         "<h1>Campaign summary</h1>",
         f"<p>{n_ok} of {len(outcomes)} runs complete.</p>",
     ]
@@ -647,8 +649,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                      + (" predicted_level: the MIL-F-8785C Level of the configuration's "
                         "model (vsim hq)." if "predicted_level" in cols else "") + "</p>")
         if name in SWEEPS.values() and (
-                sweep_png := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
-            parts.append(f"<img src='data:image/png;base64,{sweep_png}'>")
+                sweep_svg := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
+            parts.append(sweep_svg)
     rated = [n for n in RATED_SECTIONS if tables[n]]  # a sweep alone has no rating to plot
     if rated and any(is_following(tables[n]) for n in rated):
         parts.append(
@@ -657,13 +659,13 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             "it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
             "Lateral: the target model computed after each run for its inputs, as seed 001 "
             "Figs. 15-19. verdicts_failed: the bars a run missed, mean.</p>"
-            f"<img src='data:image/png;base64,{png}'>"
+            + rated_fig
         )
     elif rated:
         parts.append(
             "<h2>Approach metrics against pilot rating</h2><p class='note'>Top: the path held "
             "(glide slope, localizer); bottom: the control activity it took.</p>"
-            f"<img src='data:image/png;base64,{png}'>"
+            + rated_fig
         )
     bad = [o for o in outcomes if o.status != "complete"]
     if bad:

@@ -13,7 +13,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from vsim.figures import new_figure, png_base64
+from vsim.figures import figure_html, new_figure
 
 #: A sweep's swept columns (vsim.c5a.DERIVABLE and DERIVABLE_LAT fields, as its rows
 #: carry them).
@@ -27,7 +27,7 @@ def swept_fields(rows: Sequence[dict[str, Any]]) -> list[str]:
 
 
 def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str | None:
-    """``metrics`` over the sweep's swept fields, one panel each, as base64 PNG.
+    """``metrics`` over the sweep's swept fields, one panel each, as inline SVG markup.
 
     One swept field: each metric against it, a line per table row swept. Two or
     more: each configuration a point on the first two, coloured by its value,
@@ -119,7 +119,7 @@ def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str 
                      fontsize=10)
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    return png_base64(fig)
+    return figure_html(fig, "sweep: " + ", ".join(swept))
 
 
 def _thumbprint_bounds(ax: Any, rows: Sequence[dict[str, Any]]) -> None:
