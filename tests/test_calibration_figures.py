@@ -41,3 +41,27 @@ def test_b26_responses_follow_the_model_figs_15_19(name):
         peak = np.max(np.abs(th[f"lat_model/{q}"]))
         assert peak > 0.5, q
         assert m[f"lat_{q}_error_max"] < 0.25 * peak, q
+
+
+@pytest.mark.slow
+def test_b26_small_wheel_pulse_follows_the_model_closely(tmp_path):
+    """Figs. 15-17's pulse at a third of its wheel (5 deg): the bank stays near 11 deg.
+
+    The quarter-wheel pulse banks 33 deg in 20 s, and its bank error (3.9 deg on N)
+    grows about as the square of the input: the host's flight at large bank, not
+    the modes the feedback sets (docs/lateral_vss.md, "Known limits"). At 5 deg of
+    wheel the host follows the calibrated configuration N within 5 % of the
+    model's peak bank and 0.5 deg/s of roll rate (Part 60 2.d.2: 2 deg/s).
+    """
+    from vsim.runner import run
+
+    text = (scenarios_dir() / "lat_fig15_17_aileron.toml").read_text()
+    assert "amplitude = 15.0" in text
+    path = tmp_path / "small_pulse.toml"
+    path.write_text(text.replace("amplitude = 15.0", "amplitude = 5.0"))
+    th = run(load_scenario(path, lat="N"))
+    assert th.complete and th.meta["lat_gains"].startswith("B26.toml [config.N]")
+    phi_m = th["model/phi_deg"] - th["model/phi_deg"][0]
+    assert 9.0 < np.max(np.abs(phi_m)) < 13.0
+    assert np.max(np.abs(th["error/phi_deg"])) < 0.05 * np.max(np.abs(phi_m))
+    assert np.max(np.abs(th["error/p_deg_s"])) < 0.5
