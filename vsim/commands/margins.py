@@ -132,6 +132,9 @@ def _print_tables(tables: dict[str, Any]) -> None:
             print(f"  {label:<24}" + "".join(f"{_f(c['derived'][key], spec):>10}" for c in cases))
 
 
+_MEETS = {"level1": "meets Level 1", "level2": "meets Level 2", "none": "meets neither"}
+
+
 def _print_estimate(title: str, e: dict[str, Any]) -> None:
     print(title)
     print(f"  short period (full model)  omega {e['omega_sp_full_rad_s']:.3f} rad/s, "
@@ -140,7 +143,7 @@ def _print_estimate(title: str, e: dict[str, Any]) -> None:
           f"({e['estimate_error_pct']:+.2f} %), zeta {e['zeta_sp_estimate']:.3f}")
     print(f"  n/alpha {e['n_alpha_g_rad']:.3f} g/rad, CAP {e['cap_s2']:.3f} 1/s^2; seed 003 "
           f"Eq. (36) Category {e['category']} minimums {e['cap_min_level1_s2']:g} Level 1, "
-          f"{e['cap_min_level2_s2']:g} Level 2: meets {e['cap_meets'].replace('level', 'Level ')}")
+          f"{e['cap_min_level2_s2']:g} Level 2: {_MEETS[e['cap_meets']]}")
     if e["category"] == "C":
         print("    (vsim hq grades Category C with MIL-F-8785C's 0.16 for Level 1)")
     if e["r_yy_ft"] is None:
@@ -176,8 +179,8 @@ def run(args: argparse.Namespace) -> int:
     if "seed003" in out:
         _print_tables(out["seed003"])
     if "long" in out:
-        _print_estimate(f"C-5A configuration {out['long']['config']} (seed 001 Table II, "
-                        "206 ft/s)", out["long"])
+        _print_estimate(f"C-5A configuration {out['long']['config']} (seed 001 Table II "
+                        "model, 206 ft/s)", out["long"])
     if "host" in out:
         _print_estimate(f"host {args.host} at 206 ft/s, -3 deg, 1,500 ft, approach flaps",
                         out["host"])
