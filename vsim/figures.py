@@ -34,8 +34,8 @@ def figure_html(fig: Any, name: str) -> str:
     labels are text the browser draws (so a page search finds them), in the
     font family matplotlib lays them out with, falling back to sans-serif.
     Writing it skips Agg's rasterization, glyph rendering and PNG encoding:
-    the run report's four figures took 0.47-0.51 s instead of 0.82-0.93 s
-    (the 420 s ILS approach, 15 Dec 2026). The same figure gives the same
+    the run report's four figures took 0.47-0.51 s instead of 0.82-0.93 s (the
+    main job's 369 s ILS approach, 15 Dec 2026). The same figure gives the same
     markup: its clip-path and marker ids are hashed from ``name`` (so two
     figures of one page never share one), and matplotlib's other element ids,
     which every figure repeats and nothing refers to, are left out.

@@ -5,8 +5,8 @@ seed 001: theta_m and theta_a overlaid with the error trace beneath
 (Figures 2-10), alpha, gamma, h-dot, n_z and V of model and host (Figure 11),
 sideslip, roll and yaw rate responses (Figures 15-19), the ILS deviations
 against the +/-1 dot lines, and control activity. A section appears only when
-its signals are in the history. Figures are PNG (matplotlib, Agg backend)
-embedded as base64, so the file can be mailed or archived alone.
+its signals are in the history. Figures are matplotlib's, written as inline
+SVG (vsim.figures.figure_html), so the file can be mailed or archived alone.
 """
 
 from __future__ import annotations
