@@ -107,7 +107,7 @@ def test_step_report_has_verdicts_first_and_the_pitch_figures(tmp_path):
         "Responses not followed (Fig. 11)",
         "Control activity",
     ]
-    assert "ILS approach" not in html_text and "Table I" not in html_text
+    assert "ILS approach" not in html_text and "(as seed 001 Table I)" not in html_text
     assert "RUN INCOMPLETE" not in html_text
     assert "http://" not in html_text and "https://" not in html_text  # self-contained
 
@@ -477,3 +477,33 @@ def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     assert "<td>feedforward</td><td>yes</td>" in text
     assert "<td class='fail'>FAIL</td>" in text.replace('"', "'")
     assert "<td class='pass'>pass</td>" in text.replace('"', "'")
+
+
+def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp_path):
+    from vsim.hq import c5a_hq
+    from vsim.report import _configurations_html
+
+    th = step_history()
+    th.meta.update(long="F", lat="T")
+    write_outputs(th, tmp_path, recording=False)
+    page = (tmp_path / "report.html").read_text()
+    section = page[page.index("<h2>Configurations flown</h2>"):]
+    assert page.index("<h2>All metrics</h2>") < page.index("<h2>Configurations flown</h2>")
+    assert page.index("<h2>Configurations flown</h2>") < page.index("<svg ")
+    section = section[:section.index("</table>")]
+    # seed 001 Table II row F: f_nsp 0.16 cps, zeta_sp 0.7, 100 lb/g, 8 in/g; R 3.44, range 2,
+    # sd 0.75, 9 ratings. Table III row T: tau_R 1.0 s, (pb/2u)max 0.22; R 4.5, range 1, 4 ratings
+    assert "f_nsp 0.16 cps, zeta_sp 0.7, F_ES/g 100 lb/g, delta_ES/g 8 in/g" in section
+    assert "R 3.44 (range 2, sd 0.75, n 9)" in section
+    assert "tau_R 1 s, (pb/2u)max 0.22" in section and "R 4.5 (range 1, sd 0.57, n 4)" in section
+    cap = c5a_hq(long="F").criteria["cap_s2"]
+    assert f"cap_s2 {cap.value:.3g} (L{cap.level})" in section
+    assert section.count("<b>Level 1</b>") == 2  # vsim hq: F and T both Level 1
+    # a Table II row changed to equal row F reads F's rating; one that equals none has none
+    same = _configurations_html({"long": "BASE@f_nsp_cps=0.16"})
+    assert "as row F, which it equals: R 3.44" in same
+    assert "not flown by the seed's pilots (derived from BASE)" in _configurations_html(
+        {"long": "BASE@zeta_sp=0.35"})
+    assert "<b>Level 3</b>" in _configurations_html({"long": "I"})  # CAP 0.065 (Table II I)
+    # another model airplane (a Ryan 92 case) has no C-5A row to show
+    assert _configurations_html({"long": "F", "long_model": "ryan92"}) == ""
