@@ -488,8 +488,9 @@ def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp
     write_outputs(th, tmp_path, recording=False)
     page = (tmp_path / "report.html").read_text()
     section = page[page.index("<h2>Configurations flown</h2>"):]
-    assert page.index("<h2>All metrics</h2>") < page.index("<h2>Configurations flown</h2>")
-    assert page.index("<h2>Configurations flown</h2>") < page.index("<svg ")
+    # right after the verdicts: what they were flown on
+    assert page.index('class="verdicts"') < page.index("<h2>Configurations flown</h2>")
+    assert page.index("<h2>Configurations flown</h2>") < page.index("<h2>All metrics</h2>")
     section = section[:section.index("</table>")]
     # seed 001 Table II row F: f_nsp 0.16 cps, zeta_sp 0.7, 100 lb/g, 8 in/g; R 3.44, range 2,
     # sd 0.75, 9 ratings. Table III row T: tau_R 1.0 s, (pb/2u)max 0.22; R 4.5, range 1, 4 ratings

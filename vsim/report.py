@@ -847,8 +847,8 @@ def build_report(
             "mismatches include the host's gust response; pitch attitude is followed "
             "through it.</p>")
     parts.append(verdict_table_html(rows))
+    parts.append(_configurations_html(th.meta))  # what the verdicts were flown on
     parts.append(_other_metrics_html(metrics, rows))
-    parts.append(_configurations_html(th.meta))
 
     ti = table_i if table_i is not None else th.meta.get("table_i")
     if isinstance(ti, Mapping) and ti.get("vsim"):
