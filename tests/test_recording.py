@@ -198,3 +198,18 @@ def test_scenario_recording_rate_reaches_the_recording_and_its_rebuild(tmp_path)
     assert main(["report", str(tmp_path / "run_0")]) == 0
     _, ents = read_back(tmp_path / "run_0" / "recording.rrd")
     assert len(column(ents["/host/theta_deg"], "sim_time")) == 241
+
+
+def test_report_document_names_the_configurations_flown():
+    """The recording's /report text carries the configuration beside the verdicts."""
+    from vsim.recording import _rows_markdown
+
+    t = np.linspace(0.0, 1.0, 11)
+    th = TimeHistory(t, {"host/theta_deg": t}, [], {"long": "F", "lat": "T"})
+    text = _rows_markdown(th, [])
+    assert "## Configurations flown" in text
+    # seed 001 Table II F: R 3.44 (range 2, sd 0.75, 9 ratings); Table III T: R 4.5
+    assert ("- **longitudinal (Table II) F**: f_nsp 0.16 cps, zeta_sp 0.7, F_ES/g 100 lb/g, "
+            "delta_ES/g 8 in/g. Pilots: R 3.44 (range 2, sd 0.75, n 9). Predicted Level 1") in text
+    assert "- **lateral (Table III) T**: tau_R 1 s, (pb/2u)max 0.22. Pilots: R 4.5" in text
+    assert "Configurations" not in _rows_markdown(TimeHistory(t, {}, [], {}), [])

@@ -1,5 +1,6 @@
 """HTML report, metrics.json and the report/view commands, from synthetic histories."""
 
+import html
 import json
 import math
 import re
@@ -503,8 +504,8 @@ def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp
     # a Table II row changed to equal row F reads F's rating; one that equals none has none
     same = _configurations_html({"long": "BASE@f_nsp_cps=0.16"})
     assert "as row F, which it equals: R 3.44" in same
-    assert "not flown by the seed's pilots (derived from BASE)" in _configurations_html(
-        {"long": "BASE@zeta_sp=0.35"})
+    assert "not flown by the seed's pilots (derived from BASE)" in html.unescape(
+        _configurations_html({"long": "BASE@zeta_sp=0.35"}))
     assert "<b>Level 3</b>" in _configurations_html({"long": "I"})  # CAP 0.065 (Table II I)
     # another model airplane (a Ryan 92 case) has no C-5A row to show
     assert _configurations_html({"long": "F", "long_model": "ryan92"}) == ""

@@ -18,7 +18,9 @@ spiral, Dutch roll, time to bank 30 deg) needs beta/p/r/phi and a
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -651,3 +653,101 @@ def _jsonable(v: Any) -> Any:
     if isinstance(v, np.integer):
         return int(v)
     return v
+
+
+# ------------------------------------------------------------- the configurations a run flew
+
+#: Seed characteristics shown beside a configuration's rating, by axis (Tables II, III).
+_CONFIG_FIELDS = {
+    "long": (("f_nsp_cps", "f_nsp {} cps"), ("zeta_sp", "zeta_sp {}"),
+             ("stick_force_lb_per_g", "F_ES/g {} lb/g"),
+             ("stick_travel_in_per_g", "delta_ES/g {} in/g")),
+    "lat": (("tau_r_s", "tau_R {} s"), ("pb2u_max", "(pb/2u)max {}")),
+}
+
+
+@dataclass(frozen=True)
+class FlownConfiguration:
+    """One axis of a run's configuration, as text a report or a recording shows.
+
+    Attributes
+    ----------
+    axis : str
+        ``"longitudinal (Table II)"``, ``"lateral (Table III)"`` or
+        ``"lateral (Table I, as supplied)"``.
+    name : str
+        The configuration (``F``, ``T``, ``BASE@zeta_sp=0.35``).
+    characteristics : str
+        Its seed 001 row: f_nsp, zeta_sp, stick per g; or tau_R, (pb/2u)max.
+    rating : str
+        Its pilots' mean rating R with range, sd and count; a derived row
+        that equals a seed row reads that row's; else why there is none.
+    level : int
+        The MIL-F-8785C Level (Class III, Category C) :func:`c5a_hq` predicts.
+    criteria : str
+        Each criterion's value and Level.
+    """
+
+    axis: str
+    name: str
+    characteristics: str
+    rating: str
+    level: int
+    criteria: str
+
+
+def _g(v: float | None, digits: int = 4) -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{v:.{digits}g}"
+
+
+def _names_quantity(c: Criterion) -> bool:
+    """Whether a criterion's unit is the quantity it grades (``phugoid``: ``zeta_p``)."""
+    return c.unit.isidentifier() and not c.name.endswith("_" + c.unit)
+
+
+@functools.lru_cache(maxsize=64)
+def _flown(kind: str, name: str) -> FlownConfiguration | None:
+    from vsim import c5a
+
+    try:
+        cfg = c5a.table_config(kind, name)
+        result = c5a_hq(**{kind: name})
+    except VsimError:  # not a C-5A configuration vsim can grade
+        return None
+    axis = {"long": "longitudinal (Table II)", "lat": "lateral (Table III)"}[kind]
+    if kind == "lat" and name == "C5A":
+        axis = "lateral (Table I, as supplied)"
+    shown = [text.format(_g(getattr(cfg, f))) for f, text in _CONFIG_FIELDS[kind]
+             if getattr(cfg, f, None) is not None]
+    rated, equal = cfg, None
+    if cfg.rating_mean is None and cfg.base:  # a derived row may equal one of the seed's
+        equal = c5a.seed_row_of(cfg)
+        rated = c5a.table_config(kind, equal) if equal else cfg
+    if rated.rating_mean is None:
+        rating = "not flown by the seed's pilots" + (
+            f" (derived from {cfg.base})" if cfg.base else "")
+    else:
+        rating = ((f"as row {equal}, which it equals: " if equal else "")
+                  + f"R {_g(rated.rating_mean, 3)} (range {_g(rated.rating_range, 3)}, "
+                  f"sd {_g(rated.rating_sd, 3)}, n {rated.n_ratings})")
+    criteria = ", ".join(
+        f"{c.name}{' ' + c.unit if _names_quantity(c) else ''} {_g(c.value, 3)} (L{c.level})"
+        for c in result.criteria.values())
+    return FlownConfiguration(axis, name, ", ".join(shown), rating, int(result.level), criteria)
+
+
+def flown_configurations(meta: Mapping[str, Any]) -> list[FlownConfiguration]:
+    """The C-5A configurations a run flew (``meta["long"]``, ``meta["lat"]``), graded.
+
+    An axis whose model is not the C-5A's (``meta["long_model"]``: a Ryan 92
+    case) or that vsim cannot grade is left out. Each configuration is graded
+    once per process.
+    """
+    out = []
+    for kind in ("long", "lat"):
+        name = meta.get(kind)
+        if name and str(meta.get(f"{kind}_model", "c5a")) == "c5a":
+            flown = _flown(kind, str(name))
+            if flown is not None:
+                out.append(flown)
+    return out

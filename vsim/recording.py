@@ -23,6 +23,7 @@ import numpy as np
 
 from vsim import __version__
 from vsim.history import TimeHistory
+from vsim.hq import flown_configurations
 
 RECORDING_FILE = "recording.rrd"
 #: Default sample rate of the recording's time series, Hz. The loop runs at 120 Hz; a
@@ -556,4 +557,9 @@ def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]]) -> str:
             f"| {r['metric']} | {fmt(r['value'])} | {r['unit']} | {fmt(r['bar_cal'])} | "
             f"{fmt(r['bar_part60'])} | {fmt(r['passed'])} |"
         )
+    flown = flown_configurations(th.meta)
+    if flown:  # what the verdicts were flown on (seed 001 Tables II, III; vsim hq)
+        lines += ["", "## Configurations flown", ""]
+        lines += [f"- **{f.axis} {f.name}**: {f.characteristics}. Pilots: {f.rating}. "
+                  f"Predicted Level {f.level}: {f.criteria}." for f in flown]
     return "\n".join(lines)

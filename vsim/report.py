@@ -569,75 +569,19 @@ def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, 
     return f"<h2>All metrics</h2><table class='plain'><tbody>{body}</tbody></table>"
 
 
-#: A configuration's seed characteristics shown beside its rating, by axis (Tables II, III).
-_CONFIG_FIELDS = {
-    "long": (("f_nsp_cps", "f_nsp {} cps"), ("zeta_sp", "zeta_sp {}"),
-             ("stick_force_lb_per_g", "F_ES/g {} lb/g"),
-             ("stick_travel_in_per_g", "delta_ES/g {} in/g")),
-    "lat": (("tau_r_s", "tau_R {} s"), ("pb2u_max", "(pb/2u)max {}")),
-}
-
-
-@functools.lru_cache(maxsize=64)
-def _graded(kind: str, name: str) -> tuple[Any, Any] | None:
-    """(seed 001 table row, vsim.hq result) of a C-5A configuration, or None (no such model)."""
-    from vsim import c5a
-    from vsim.errors import VsimError
-    from vsim.hq import c5a_hq
-
-    try:
-        return c5a.table_config(kind, name), c5a_hq(**{kind: name})
-    except VsimError:
-        return None
-
-
-def _names_quantity(c: Any) -> bool:
-    """Whether a criterion's unit is the quantity it grades (``phugoid``: ``zeta_p``)."""
-    return c.unit.isidentifier() and not c.name.endswith("_" + c.unit)
-
-
 def _configurations_html(meta: Mapping[str, Any]) -> str:
-    """The C-5A configurations flown: the seed's row, its pilots' rating, the predicted Level.
+    """The C-5A configurations flown (:func:`vsim.hq.flown_configurations`) as a table.
 
-    What a flying-qualities engineer reads a run against: seed 001 Table II or III
-    (f_nsp, zeta_sp, stick per g; tau_R, roll power), the mean pilot rating R with
-    its range, standard deviation and count, and the MIL-F-8785C Level that
-    ``vsim hq`` predicts from the configuration's model, each criterion with its
-    own Level. Empty when neither axis flew a C-5A model (a Ryan 92 target).
+    What a flying-qualities engineer reads a run against: the seed 001 row, its
+    pilots' rating and the MIL-F-8785C Level predicted from its model. Empty
+    when neither axis flew a C-5A model (a Ryan 92 target).
     """
-    from vsim import c5a
+    from vsim.hq import flown_configurations
 
-    rows = []
-    for kind, label in (("long", "longitudinal (Table II)"), ("lat", "lateral (Table III)")):
-        name = meta.get(kind)
-        if kind == "lat" and name == "C5A":
-            label = "lateral (Table I, as supplied)"
-        if not name or str(meta.get(f"{kind}_model", "c5a")) != "c5a":
-            continue
-        graded = _graded(kind, str(name))
-        if graded is None:
-            continue
-        cfg, hq = graded
-        shown = [text.format(_fmt(getattr(cfg, f))) for f, text in _CONFIG_FIELDS[kind]
-                 if getattr(cfg, f, None) is not None]
-        rated, equal = cfg, None
-        if cfg.rating_mean is None and cfg.base:  # a derived row may equal one of the seed's
-            equal = c5a.seed_row_of(cfg)
-            rated = c5a.table_config(kind, equal) if equal else cfg
-        if rated.rating_mean is None:
-            rating = "not flown by the seed's pilots" + (
-                f" (derived from {html.escape(cfg.base)})" if cfg.base else "")
-        else:
-            rating = ((f"as row {html.escape(equal)}, which it equals: " if equal else "")
-                      + f"R {_fmt(rated.rating_mean, 3)} (range {_fmt(rated.rating_range, 3)}, "
-                      f"sd {_fmt(rated.rating_sd, 3)}, n {rated.n_ratings})")
-        # a criterion named for its quantity carries its unit; "phugoid" names its zeta_p
-        crit = ", ".join(
-            f"{html.escape(c.name)}{' ' + c.unit if _names_quantity(c) else ''} "
-            f"{_fmt(c.value, 3)} (L{c.level})" for c in hq.criteria.values())
-        rows.append(f"<tr><td>{label}</td><td>{html.escape(str(name))}</td>"
-                    f"<td>{', '.join(shown)}</td><td>{rating}</td>"
-                    f"<td><b>Level {hq.level}</b>: {crit}</td></tr>")
+    rows = [f"<tr><td>{html.escape(f.axis)}</td><td>{html.escape(f.name)}</td>"
+            f"<td>{html.escape(f.characteristics)}</td><td>{html.escape(f.rating)}</td>"
+            f"<td><b>Level {f.level}</b>: {html.escape(f.criteria)}</td></tr>"
+            for f in flown_configurations(meta)]
     if not rows:
         return ""
     return ("<h2>Configurations flown</h2><p class='caption'>Seed 001 Tables II and III: the "
