@@ -157,7 +157,7 @@ def _print_estimate(title: str, e: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute and print."""
     from vsim.c5a import long_config
-    from vsim.longitudinal import c5a_longitudinal
+    from vsim.longitudinal import c5a_longitudinal, long_derivatives
 
     if args.ryy_ft is not None and not (math.isfinite(args.ryy_ft) and args.ryy_ft > 0):
         raise VsimError(f"--ryy-ft {args.ryy_ft}: allowed a radius of gyration > 0 ft")
@@ -168,8 +168,9 @@ def run(args: argparse.Namespace) -> int:
         out["seed003"] = seed003_tables([args.airplane] if args.airplane else list(AIRPLANES))
     if args.long is not None:
         cfg = long_config(args.long)
+        v0_fps = long_derivatives(cfg).V0_fps  # seed 001 Sec. 2: V0 = 206 ft/s
         out["long"] = {"config": cfg.name,
-                       **estimate(c5a_longitudinal(cfg), 206.0, args.ryy_ft, args.category)}
+                       **estimate(c5a_longitudinal(cfg), v0_fps, args.ryy_ft, args.category)}
     if args.host is not None:
         sys, vt = _host_system(args.host)
         out["host"] = {"aircraft": args.host, **estimate(sys, vt, args.ryy_ft, args.category)}
@@ -180,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
         _print_tables(out["seed003"])
     if "long" in out:
         _print_estimate(f"C-5A configuration {out['long']['config']} (seed 001 Table II "
-                        "model, 206 ft/s)", out["long"])
+                        f"model, {out['long']['vt_fps']:g} ft/s)", out["long"])
     if "host" in out:
         _print_estimate(f"host {args.host} at 206 ft/s, -3 deg, 1,500 ft, approach flaps",
                         out["host"])
