@@ -112,8 +112,7 @@ def _host_system(aircraft: str) -> tuple[Any, float]:
     from vsim.host import Host
 
     host = Host(aircraft)
-    trim = host.trim(FlightCondition(vt_fps=206.0, gamma_deg=-3.0, h_ft=1500.0,
-                                     flaps="approach", gear_down=True))
+    trim = host.trim(FlightCondition())  # its defaults are seed 001's approach
     return host.linearize(), float(trim.vt_fps)
 
 
@@ -157,6 +156,7 @@ def _print_estimate(title: str, e: dict[str, Any]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute and print."""
     from vsim.c5a import long_config
+    from vsim.flight import FlightCondition
     from vsim.longitudinal import c5a_longitudinal, long_derivatives
 
     if args.ryy_ft is not None and not (math.isfinite(args.ryy_ft) and args.ryy_ft > 0):
@@ -183,6 +183,5 @@ def run(args: argparse.Namespace) -> int:
         _print_estimate(f"C-5A configuration {out['long']['config']} (seed 001 Table II "
                         f"model, {out['long']['vt_fps']:g} ft/s)", out["long"])
     if "host" in out:
-        _print_estimate(f"host {args.host} at 206 ft/s, -3 deg, 1,500 ft, approach flaps",
-                        out["host"])
+        _print_estimate(f"host {args.host} at {FlightCondition().describe()}", out["host"])
     return 0
