@@ -659,7 +659,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             "it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
             "Lateral: the target model computed after each run for its inputs, as seed 001 "
             "Figs. 15-19; its bank error grows about as the square of the input (Figs. 15-17's "
-            "quarter-wheel pulse banks 33 deg: the host's own flight at large bank, which no "
+            "quarter-wheel pulse banks about 30 deg: the host's own flight at large bank, which no "
             "linear model has; docs/lateral_vss.md, Known limits). "
             "verdicts_failed: the bars a run missed, mean.</p>"
             + rated_fig
