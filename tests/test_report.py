@@ -509,3 +509,33 @@ def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp
     assert "<b>Level 3</b>" in _configurations_html({"long": "I"})  # CAP 0.065 (Table II I)
     # another model airplane (a Ryan 92 case) has no C-5A row to show
     assert _configurations_html({"long": "F", "long_model": "ryan92"}) == ""
+
+
+def test_figures_export_as_files_of_their_own(tmp_path, capsys):
+    """``vsim report DIR --figures png``: each figure of the report as DIR/figures/<section>."""
+    import xml.etree.ElementTree as ET
+
+    from PIL import Image
+
+    from vsim.errors import VsimError
+    from vsim.report import EXPORT_PNG_DPI, export_figures, section_slug
+
+    th = step_history()
+    th.save(tmp_path)
+    assert main(["report", str(tmp_path), "--no-recording", "--figures", "png"]) == 0
+    printed = capsys.readouterr().out.split()
+    shown = figures((tmp_path / "report.html").read_text())
+    want = [tmp_path / "figures" / f"{section_slug(n)}.png" for n in shown]
+    assert [p.name for p in want] == ["pitch-following.png", "responses-not-followed.png",
+                                      "control-activity.png"]
+    assert [str(p) for p in want] == [w for w in printed if w.endswith(".png")]
+    with Image.open(want[0]) as im:  # the report's 9.5 in at 150 dpi
+        assert im.format == "PNG" and im.size[0] == round(9.5 * EXPORT_PNG_DPI)
+    svgs = export_figures(th, tmp_path, "svg")
+    assert [p.suffix for p in svgs] == [".svg"] * 3
+    root = ET.parse(svgs[-1]).getroot()
+    texts = ["".join(t.itertext()) for t in root.iter("{http://www.w3.org/2000/svg}text")]
+    assert "Control activity" in texts  # text as text
+    assert not list((tmp_path / "figures").glob("*.part"))
+    with pytest.raises(VsimError, match="figure format 'jpg': allowed png, svg"):
+        export_figures(th, tmp_path, "jpg")

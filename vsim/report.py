@@ -16,13 +16,14 @@ import functools
 import gc
 import html
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vsim import __version__
+from vsim.errors import VsimError
 from vsim.feedback import DESIGNED_AT_START
 from vsim.figures import FIGURE_CSS, figure_html, new_figure
 from vsim.history import Event, TimeHistory
@@ -680,20 +681,19 @@ border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
 """ + FIGURE_CSS
 
 
-def _figures(
+def _sections(
     th: TimeHistory, bar_deg: float | None
-) -> tuple[tuple[str, str | None, str, str | None], ...]:
-    """(section name, figure markup or None, caption, why absent) of every figure, in order.
+) -> tuple[tuple[str, Callable[[], Any | None], str, str | None], ...]:
+    """(section name, its figure's draw call, caption, why absent) of every figure, in order.
 
-    The markup is :func:`vsim.figures.figure_html`'s inline SVG; None where the
-    run has no signals for the figure. ``why absent`` is the line a missing
-    figure still gets: the response-feedback law flew the run, but no lateral
-    model was formed beside it (closed loop).
+    ``draw()`` gives None where the run has no signals for the figure; ``why
+    absent`` is the line a missing figure still gets: the response-feedback law
+    flew the run, but no lateral model was formed beside it (closed loop).
     """
     lateral_why = (f"Model vs host {th.meta['lateral_reference']}."
                    if th.meta.get("lat_law") == "feedback" and th.meta.get("lateral_reference")
                    else None)
-    sections = (
+    return (
         ("Pitch following", lambda: draw_pitch_following(th, bar_deg),
          "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
          None),
@@ -709,11 +709,86 @@ def _figures(
         ("Control activity", lambda: draw_controls(th),
          "Pilot inceptors, surface command and position, VSS.", None),
     )
+
+
+def section_slug(name: str) -> str:
+    """A report section's anchor and its exported figure's file name: ``pitch-following``."""
+    return name.split(" (")[0].lower().replace(" ", "-")
+
+
+def _figures(
+    th: TimeHistory, bar_deg: float | None
+) -> tuple[tuple[str, str | None, str, str | None], ...]:
+    """(section name, figure markup or None, caption, why absent) of every figure, in order.
+
+    The markup is :func:`vsim.figures.figure_html`'s inline SVG (see :func:`_sections`).
+    """
     out = []
-    for name, draw, caption, why_absent in sections:
+    for name, draw, caption, why_absent in _sections(th, bar_deg):
         fig = draw()
         out.append((name, None if fig is None else figure_html(fig, name), caption, why_absent))
     return tuple(out)
+
+
+def _cal_bar_deg(case: str | None) -> float | None:
+    """CAL's theta-error bar for a test-input case (models/tolerances.toml), deg."""
+    from vsim.metrics import load_tolerances
+
+    if not case:
+        return None
+    return load_tolerances()["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
+
+
+#: File formats :func:`export_figures` writes, and the PNG's resolution.
+EXPORT_FORMATS = ("png", "svg")
+EXPORT_PNG_DPI = 150
+
+
+def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
+                   case: str | None = None) -> list[Path]:
+    """The report's figures as files of their own, for slides and memos.
+
+    Writes ``out_dir/figures/<section>.<fmt>`` (``pitch-following.png``,
+    ``ils-approach.png``, ...) for every figure the run's report draws; PNG at
+    :data:`EXPORT_PNG_DPI` dpi, SVG with its text as text.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    out_dir : path
+        The run folder.
+    fmt : {"png", "svg"}
+    case : str, optional
+        Test-input case (selects CAL's bar line in the pitch-following figure),
+        as for :func:`build_report`.
+
+    Returns
+    -------
+    list of Path
+        The files written, in the report's order.
+    """
+    import matplotlib
+
+    from vsim.metrics import input_case
+
+    if fmt not in EXPORT_FORMATS:
+        raise VsimError(f"figure format {fmt!r}: allowed {', '.join(EXPORT_FORMATS)}")
+    folder = Path(out_dir) / "figures"
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    with _collector_held():
+        for name, draw, _, _ in _sections(th, _cal_bar_deg(input_case(th, case))):
+            fig = draw()
+            if fig is None:
+                continue
+            path = folder / f"{section_slug(name)}.{fmt}"
+            tmp = path.with_name(path.name + ".part")
+            with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": f"vsim:{name}"}):
+                fig.savefig(tmp, format=fmt, dpi=EXPORT_PNG_DPI,
+                            metadata={"Software": None} if fmt == "png" else {"Date": None})
+            tmp.replace(path)
+            written.append(path)
+    return written
 
 
 def build_report(
@@ -807,13 +882,10 @@ def build_report(
             f"{lat} --out DIR</code> flies CAL's calibration manoeuvres, identifies the host's "
             "modes and caches the gains; later runs then show this table.</p>")
 
-    bar = None
-    if case:
-        bar = tol["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
     with _collector_held():
-        figures = _figures(th, bar)
+        figures = _figures(th, _cal_bar_deg(case))
     for name, markup, caption, why_absent in figures:
-        slug = name.split(" (")[0].lower().replace(" ", "-")
+        slug = section_slug(name)
         if markup is None:
             if why_absent:
                 parts.append(f"<h2 id='{slug}'>{html.escape(name)}</h2>"

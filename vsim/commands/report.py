@@ -2,7 +2,9 @@
 
 Reads DIR/history.npz and writes DIR/metrics.json, DIR/recording.rrd and
 DIR/report.html (the same outputs `vsim run` leaves), so a report can be
-regenerated after vsim changes without flying the run again.
+regenerated after vsim changes without flying the run again. ``--figures png``
+(or ``svg``) also writes each of the report's figures as a file of its own,
+DIR/figures/<section>.png, for slides and memos.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="test input, selecting CAL's bars (default: the history's meta input_kind)",
     )
     parser.add_argument("--no-recording", action="store_true", help="skip recording.rrd")
+    parser.add_argument("--figures", choices=("png", "svg"),
+                        help="also write each figure as DIR/figures/<section>.<format>")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -25,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
 
     from vsim.history import TimeHistory
     from vsim.outputs import write_outputs
+    from vsim.report import export_figures
 
     run_dir = Path(args.run_dir)
     th = TimeHistory.load(run_dir)
@@ -34,6 +39,9 @@ def run(args: argparse.Namespace) -> int:
     written = ["metrics.json", "report.html"] + ([] if args.no_recording else ["recording.rrd"])
     for name in written:
         print(run_dir / name)
+    if args.figures:
+        for path in export_figures(th, run_dir, args.figures, case=args.case):
+            print(path)
     failed = flat.get("verdicts_failed", 0)
     state = "complete" if th.complete else f"INCOMPLETE ({th.failure})"
     print(f"run {state}; {failed} verdict(s) failed")
