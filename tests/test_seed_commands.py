@@ -129,8 +129,9 @@ def test_margins_of_a_c5a_configuration_match_vsim_hq(capsys):
     hq_cap = c5a_hq(long="F").criteria["cap_s2"].value
     assert r["cap_s2"] == pytest.approx(hq_cap, rel=1e-9)
     # seed 003 Eq. (36), Category C: 0.15 Level 1, 0.096 Level 2
-    assert (r["cap_min_level1_s2"], r["cap_min_level2_s2"], r["cap_meets"]) == (
+    assert (r["cap_min_level1_s2"], r["cap_min_level2_s2"], r["cap_above_minimum"]) == (
         0.15, 0.096, "level1")
+    assert r["cap_level_mil_f_8785c"] == 1
     assert r["l_mp_ft"] is None and r["dynamic_margin"] is None
     with_r = _json(capsys, "margins", "--json", "--long", "F", "--ryy-ft", "40")["long"]
     assert with_r["l_mp_ft"] == pytest.approx(r["cap_s2"] * 40.0**2 / 32.2)  # Eq. (37)
@@ -161,3 +162,23 @@ def test_margins_bad_options_are_one_line(capsys, argv, message):
     assert _status(["margins", *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and message in err
+
+
+def test_margins_grade_a_cap_above_mil_f_8785c_upper_limit(capsys):
+    """Seed 003 Eq. (36) gives minimums only; MIL-F-8785C Cat C caps Level 1 at 3.6."""
+    import control as ct
+    import numpy as np
+
+    from vsim.commands.margins import estimate
+    from vsim.longitudinal import c5a_longitudinal
+
+    # F's short period (1.005 rad/s) over a tenth of its n/alpha: CAP 10 x 0.408 = 4.08
+    f = c5a_longitudinal("F")
+    c = np.array(f.C, dtype=float)
+    c[list(f.output_labels).index("n_z_g")] *= 0.1
+    light = ct.ss(f.A, f.B, c, f.D, states=f.state_labels, inputs=f.input_labels,
+                  outputs=f.output_labels, name="light")
+    e = estimate(light, 206.0, None, "C")
+    assert e["cap_s2"] == pytest.approx(4.08, abs=0.01)
+    assert e["cap_above_minimum"] == "level1" and e["cap_level_mil_f_8785c"] == 2
+    assert estimate(c5a_longitudinal("F"), 206.0, None, "A")["cap_level_mil_f_8785c"] is None

@@ -79,6 +79,7 @@ def seed003_tables(airplanes: list[str]) -> dict[str, Any]:
 
 def estimate(sys: Any, vt_fps: float, r_yy_ft: float | None, category: str) -> dict[str, Any]:
     """Seed 003's estimators on a linear model, with the CAP minimums of ``category``."""
+    from vsim.hq import evaluate
     from vsim.margins import cap_minimum_s2, minimum_dynamic_margin, short_period_estimate
 
     est = short_period_estimate(sys, vt_fps, r_yy_ft)
@@ -95,7 +96,11 @@ def estimate(sys: Any, vt_fps: float, r_yy_ft: float | None, category: str) -> d
         "category": category,
         "cap_min_level1_s2": q1,
         "cap_min_level2_s2": q2,
-        "cap_meets": "level1" if est.cap_s2 >= q1 else ("level2" if est.cap_s2 >= q2 else "none"),
+        # seed 003 Eq. (36) gives minimums only: which of them the CAP is above
+        "cap_above_minimum": ("level1" if est.cap_s2 >= q1
+                              else ("level2" if est.cap_s2 >= q2 else "none")),
+        # the Level with MIL-F-8785C's upper limits too (vsim hq; Class III, Category C only)
+        "cap_level_mil_f_8785c": evaluate("cap_s2", est.cap_s2).level if category == "C" else None,
         "cap_minimums_source": "seed 003 Eq. (36) (models/seed003/cap_minimum.toml)",
         "r_yy_ft": r_yy_ft,
         "l_mp_ft": est.l_mp_ft,
@@ -131,7 +136,8 @@ def _print_tables(tables: dict[str, Any]) -> None:
             print(f"  {label:<24}" + "".join(f"{_f(c['derived'][key], spec):>10}" for c in cases))
 
 
-_MEETS = {"level1": "meets Level 1", "level2": "meets Level 2", "none": "meets neither"}
+_ABOVE = {"level1": "above the Level 1 minimum", "level2": "above the Level 2 minimum only",
+          "none": "below both"}
 
 
 def _print_estimate(title: str, e: dict[str, Any]) -> None:
@@ -142,9 +148,10 @@ def _print_estimate(title: str, e: dict[str, Any]) -> None:
           f"({e['estimate_error_pct']:+.2f} %), zeta {e['zeta_sp_estimate']:.3f}")
     print(f"  n/alpha {e['n_alpha_g_rad']:.3f} g/rad, CAP {e['cap_s2']:.3f} 1/s^2; seed 003 "
           f"Eq. (36) Category {e['category']} minimums {e['cap_min_level1_s2']:g} Level 1, "
-          f"{e['cap_min_level2_s2']:g} Level 2: {_MEETS[e['cap_meets']]}")
-    if e["category"] == "C":
-        print("    (vsim hq grades Category C with MIL-F-8785C's 0.16 for Level 1)")
+          f"{e['cap_min_level2_s2']:g} Level 2: {_ABOVE[e['cap_above_minimum']]}")
+    if e["cap_level_mil_f_8785c"] is not None:
+        print(f"    vsim hq (MIL-F-8785C Category C, Level 1 0.16 to 3.6): CAP Level "
+              f"{e['cap_level_mil_f_8785c']}")
     if e["r_yy_ft"] is None:
         print("  maneuver point, dynamic margin: give --ryy-ft (no pitch inertia here)")
     else:
