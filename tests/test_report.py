@@ -539,3 +539,14 @@ def test_figures_export_as_files_of_their_own(tmp_path, capsys):
     assert not list((tmp_path / "figures").glob("*.part"))
     with pytest.raises(VsimError, match="figure format 'jpg': allowed png, svg"):
         export_figures(th, tmp_path, "jpg")
+
+
+def test_vsim_run_writes_the_figures_when_asked(tmp_path, capsys):
+    from vsim.paths import scenarios_dir
+
+    out = tmp_path / "run"
+    assert main(["run", str(scenarios_dir() / "long_step_case5.toml"), "--out", str(out),
+                 "--aircraft", "linear", "--duration", "3", "--figures", "svg"]) == 0
+    names = sorted(p.name for p in (out / "figures").iterdir())
+    assert names == ["control-activity.svg", "pitch-following.svg", "responses-not-followed.svg"]
+    assert str(out / "figures" / "pitch-following.svg") in capsys.readouterr().out

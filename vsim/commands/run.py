@@ -1,7 +1,8 @@
 """Run one scenario file: the host flying the C-5A model through the VSS.
 
 Writes DIR/history.npz (the time history), DIR/metrics.json (following
-errors and CAL's bars), DIR/recording.rrd and DIR/report.html. A bad
+errors and CAL's bars), DIR/recording.rrd and DIR/report.html (``--figures
+png`` or ``svg`` adds each figure as DIR/figures/<section>). A bad
 scenario is reported as one line naming the file and key (exit 2); a run
 that stops midway keeps its partial history, marked incomplete (exit 1).
 """
@@ -24,6 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--frame-hz", type=float, dest="frame_hz",
                         help="outer-frame rate (pilot, task, logged rows), Hz; must divide the "
                              "host rate (120, 60, 40, 30, ...)")
+    parser.add_argument("--figures", choices=("png", "svg"),
+                        help="also write each report figure as DIR/figures/<section>.<format>")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -55,6 +58,12 @@ def run(args: argparse.Namespace) -> int:
     for name in ("report.html", "recording.rrd", "metrics.json", "history.npz"):
         if (out / name).exists():
             print(f"  {out / name}")
+    if args.figures:
+        from vsim.history import TimeHistory
+        from vsim.report import export_figures
+
+        for path in export_figures(TimeHistory.load(out), out, args.figures):
+            print(f"  {path}")
     if (out / "recording.rrd").exists():
         print(f"  open the recording: rerun {out / 'recording.rrd'}  (or: vsim view {out})")
     return 0 if metrics.get("complete") else 1
