@@ -133,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
     _check(args.omega, "--omega", "frequencies above 0 rad/s", lambda w: w > 0.0)
     if args.figure and not args.figure.lower().endswith(".png"):
         raise VsimError(f"--figure {args.figure}: allowed a .png file")
-    report = analyse(args.E, args.speeds, args.at, args.omega)
+    # a stiffness ratio given twice is one curve (the report keys them by value)
+    report = analyse(list(dict.fromkeys(args.E)), args.speeds, args.at, args.omega)
     if args.figure:
         write_figure(report, args.figure)
     if args.json:
