@@ -64,8 +64,8 @@ def seed003_tables(airplanes: list[str]) -> dict[str, Any]:
 
     out: dict[str, Any] = {}
     for name in airplanes:
-        cases = []
-        for case in load_cases(AIRPLANES[name]):
+        cases, loaded = [], load_cases(AIRPLANES[name])
+        for case in loaded:
             pm = pitch_margins(case)
             row = {k: getattr(pm, k) for k, _, _ in TABLE_ROWS}
             row.update(l_np_ft=pm.l_np_ft, l_mp_ft=pm.l_mp_ft)
@@ -73,12 +73,32 @@ def seed003_tables(airplanes: list[str]) -> dict[str, Any]:
                           "inputs": {k: v for k, v in asdict(case).items()
                                      if k not in ("airplane", "label", "source")},
                           "derived": row})
-        out[name] = {"airplane": load_cases(AIRPLANES[name])[0].airplane, "cases": cases}
+        out[name] = {"airplane": loaded[0].airplane, "cases": cases}
     return out
 
 
 def estimate(sys: Any, vt_fps: float, r_yy_ft: float | None, category: str) -> dict[str, Any]:
-    """Seed 003's estimators on a linear model, with the CAP minimums of ``category``."""
+    """Seed 003's estimators on a linear model, with the CAP minimums of ``category``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Linear longitudinal model (``alpha_rad`` and ``q_rad_s`` states; an
+        ``n_z_g`` output, if any, gives n/alpha).
+    vt_fps : float
+        Its trim true airspeed, ft/s.
+    r_yy_ft : float or None
+        Pitch radius of gyration, ft: gives the maneuver point and dynamic margin.
+    category : {"A", "B", "C"}
+        Flight-phase category of seed 003 Eq. (36)'s CAP minimums.
+
+    Returns
+    -------
+    dict
+        JSON-ready: short period (full model and estimate), n/alpha (g/rad),
+        CAP (1/s^2) against the minimums and, for Category C, its MIL-F-8785C
+        Level; maneuver point (ft) and dynamic margin with ``r_yy_ft``.
+    """
     from vsim.hq import evaluate
     from vsim.margins import cap_minimum_s2, minimum_dynamic_margin, short_period_estimate
 
