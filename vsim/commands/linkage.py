@@ -54,7 +54,27 @@ def _check(values: list[float], name: str, allowed: str, ok: Any) -> None:
 
 def analyse(E_values: list[float], speeds_mps: list[float], at_mps: float,
             omega_rad_s: list[float]) -> dict[str, Any]:
-    """Per-g gradients, Table 3's increments and the frequency responses, JSON-ready."""
+    """Per-g gradients, Table 3's increments and the frequency responses, JSON-ready.
+
+    Parameters
+    ----------
+    E_values : list of float
+        Stiffness ratios (0 rigid .. 1).
+    speeds_mps : list of float
+        True airspeeds of the per-g rows, m/s.
+    at_mps : float
+        Table 2 speed (50 or 150 m/s) of the frequency responses.
+    omega_rad_s : list of float
+        Frequencies of the responses, rad/s.
+
+    Returns
+    -------
+    dict
+        Stick force per g (kgf/g and lb/g, pull positive), travel per g by E and
+        speed (mm/g, aft positive), the rigid part, Table 3's C_h_delta
+        increments (per rad, by E > 0 and speed) and, by E, |delta_e/delta_s|
+        (rad/rad), |P/delta_s| (kgf/rad) and their phase lags (deg).
+    """
     import numpy as np
 
     from vsim import linkage as lk
