@@ -507,6 +507,9 @@ def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp
     assert "not flown by the seed's pilots (derived from BASE)" in html.unescape(
         _configurations_html({"long": "BASE@zeta_sp=0.35"}))
     assert "<b>Level 3</b>" in _configurations_html({"long": "I"})  # CAP 0.065 (Table II I)
+    # 30 deg of bank in 8.5 s misses even Level 3's 6 s (MIL-F-8785C Table IX, Class III Cat C)
+    weak = _configurations_html({"lat": "T@tau_r_s=1.4,pb2u_max=0.05"})
+    assert "<b>worse than Level 3</b>" in weak and "(beyond L3)" in weak
     # another model airplane (a Ryan 92 case) has no C-5A row to show
     assert _configurations_html({"long": "F", "long_model": "ryan92"}) == ""
 

@@ -696,6 +696,11 @@ class FlownConfiguration:
     criteria: str
 
 
+def level_name(level: int) -> str:
+    """``"Level 2"``; :data:`LEVEL_BEYOND_3` reads ``"worse than Level 3"``."""
+    return "worse than Level 3" if level >= LEVEL_BEYOND_3 else f"Level {level}"
+
+
 def _g(v: float | None, digits: int = 4) -> str:
     return "-" if v is None or not math.isfinite(v) else f"{v:.{digits}g}"
 
@@ -731,7 +736,8 @@ def _flown(kind: str, name: str) -> FlownConfiguration | None:
                   + f"R {_g(rated.rating_mean, 3)} (range {_g(rated.rating_range, 3)}, "
                   f"sd {_g(rated.rating_sd, 3)}, n {rated.n_ratings})")
     criteria = ", ".join(
-        f"{c.name}{' ' + c.unit if _names_quantity(c) else ''} {_g(c.value, 3)} (L{c.level})"
+        f"{c.name}{' ' + c.unit if _names_quantity(c) else ''} {_g(c.value, 3)} "
+        f"({'beyond L3' if c.level >= LEVEL_BEYOND_3 else f'L{c.level}'})"
         for c in result.criteria.values())
     return FlownConfiguration(axis, name, ", ".join(shown), rating, int(result.level), criteria)
 

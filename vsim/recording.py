@@ -23,7 +23,7 @@ import numpy as np
 
 from vsim import __version__
 from vsim.history import TimeHistory
-from vsim.hq import flown_configurations
+from vsim.hq import flown_configurations, level_name
 
 RECORDING_FILE = "recording.rrd"
 #: Default sample rate of the recording's time series, Hz. The loop runs at 120 Hz; a
@@ -561,5 +561,5 @@ def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]]) -> str:
     if flown:  # what the verdicts were flown on (seed 001 Tables II, III; vsim hq)
         lines += ["", "## Configurations flown", ""]
         lines += [f"- **{f.axis} {f.name}**: {f.characteristics}. Pilots: {f.rating}. "
-                  f"Predicted Level {f.level}: {f.criteria}." for f in flown]
+                  f"Predicted {level_name(f.level)}: {f.criteria}." for f in flown]
     return "\n".join(lines)

@@ -577,11 +577,11 @@ def _configurations_html(meta: Mapping[str, Any]) -> str:
     pilots' rating and the MIL-F-8785C Level predicted from its model. Empty
     when neither axis flew a C-5A model (a Ryan 92 target).
     """
-    from vsim.hq import flown_configurations
+    from vsim.hq import flown_configurations, level_name
 
     rows = [f"<tr><td>{html.escape(f.axis)}</td><td>{html.escape(f.name)}</td>"
             f"<td>{html.escape(f.characteristics)}</td><td>{html.escape(f.rating)}</td>"
-            f"<td><b>Level {f.level}</b>: {html.escape(f.criteria)}</td></tr>"
+            f"<td><b>{level_name(f.level)}</b>: {html.escape(f.criteria)}</td></tr>"
             for f in flown_configurations(meta)]
     if not rows:
         return ""

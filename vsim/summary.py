@@ -647,7 +647,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
                      f"seeds); every metric of every row: summary.csv.{worst} {note[name]}"
                      + (" predicted_level: the MIL-F-8785C Level of the configuration's "
-                        "model (vsim hq)." if "predicted_level" in cols else "") + "</p>")
+                        "model (vsim hq; 4: worse than Level 3)." if "predicted_level" in cols
+                        else "") + "</p>")
         if name in SWEEPS.values() and (
                 sweep_svg := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
             parts.append(sweep_svg)
