@@ -44,7 +44,7 @@ def test_b26_responses_follow_the_model_figs_15_19(name):
 
 
 @pytest.mark.slow
-def test_b26_small_wheel_pulse_follows_the_model_closely(tmp_path):
+def test_b26_small_wheel_pulse_follows_the_model_closely():
     """Figs. 15-17's pulse at a third of its wheel (5 deg): the bank stays near 11 deg.
 
     The quarter-wheel pulse banks 33 deg in 20 s, and its bank error (3.9 deg on N)
@@ -53,13 +53,19 @@ def test_b26_small_wheel_pulse_follows_the_model_closely(tmp_path):
     wheel the host follows the calibrated configuration N within 5 % of the
     model's peak bank and 0.5 deg/s of roll rate (Part 60 2.d.2: 2 deg/s).
     """
+    import tomllib
+
     from vsim.runner import run
 
-    text = (scenarios_dir() / "lat_fig15_17_aileron.toml").read_text()
-    assert "amplitude = 15.0" in text
-    path = tmp_path / "small_pulse.toml"
-    path.write_text(text.replace("amplitude = 15.0", "amplitude = 5.0"))
-    th = run(load_scenario(path, lat="N"))
+    small = scenarios_dir() / "lat_fig15_17_small_pulse.toml"
+    quarter = scenarios_dir() / "lat_fig15_17_aileron.toml"
+    a, b = (tomllib.loads(f.read_text()) for f in (small, quarter))
+    # the shipped pulse is the quarter-wheel one at a third of its wheel, nothing else changed
+    assert a["inputs"]["wheel_deg"]["amplitude"] * 3 == b["inputs"]["wheel_deg"]["amplitude"]
+    a["inputs"]["wheel_deg"]["amplitude"] = b["inputs"]["wheel_deg"]["amplitude"]
+    assert {k: v for k, v in a.items() if k != "scenario"} == {
+        k: v for k, v in b.items() if k != "scenario"}
+    th = run(load_scenario(small, lat="N"))
     assert th.complete and th.meta["lat_gains"].startswith("B26.toml [config.N]")
     phi_m = th["model/phi_deg"] - th["model/phi_deg"][0]
     assert 9.0 < np.max(np.abs(phi_m)) < 13.0
