@@ -36,3 +36,17 @@ def test_unknown_command_is_one_line_exit_2():
 
 def test_parser_builds():
     assert build_parser().prog == "vsim"
+
+
+def test_a_reader_that_goes_away_gets_no_traceback():
+    """``vsim linkage | head -1``: the pipe closes early; exit 141, nothing on stderr."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from vsim.cli import main; "
+                             "sys.exit(main(['linkage']))"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # gone before the command prints anything
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err
