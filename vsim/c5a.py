@@ -355,6 +355,18 @@ def seed_row_of(cfg: LongConfig | LatConfig) -> str | None:
     return None
 
 
+def rating_row(cfg: LongConfig | LatConfig) -> tuple[LongConfig | LatConfig, str | None]:
+    """The row whose pilots' ratings apply to ``cfg``, and its name if it is another row.
+
+    A seed row rates itself; a derived configuration equal to a seed row
+    (:func:`seed_row_of`) takes that row's ratings; any other derived one is
+    unrated (itself, ``rating_mean`` None).
+    """
+    equal = seed_row_of(cfg)
+    return (table_config("long" if isinstance(cfg, LongConfig) else "lat", equal)
+            if equal else cfg), equal
+
+
 def _changed(base: Any, changes: dict[str, float], derivable: dict[str, Any]) -> str:
     return ", ".join(f"{k} {_exact(changes[k])} (row: {getattr(base, k):g})"
                      for k in derivable if k in changes)
@@ -367,6 +379,11 @@ def lat_config_names(path: str | Path | None = None) -> list[str]:
     """``C5A`` (Table I) then the Table III letters, Z (row lost) last."""
     file, data = load_toml(path, LAT_FILE)
     return [c["name"] for c in _config_list(data, file)]
+
+
+#: Why configuration Z cannot be flown, in every message that refuses it.
+LOST_ROW = ("its Table III row (tau_R, (pb/2u)_max) is lost in the seed 001 OCR, so no "
+            "model can be built")
 
 
 def flyable_lat_config_names(path: str | Path | None = None) -> list[str]:

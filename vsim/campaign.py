@@ -301,8 +301,7 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
             raise _fail(
                 path,
                 "matrix.lat",
-                f"configuration {r.lat!r}: its Table III row (tau_R, (pb/2u)_max) is lost in "
-                f"the seed 001 OCR, so no model can be built; valid: {', '.join(sorted(lats))}",
+                f"configuration {r.lat!r}: {c5a.LOST_ROW}; valid: {', '.join(sorted(lats))}",
             )
         if c5a.DERIVED_SEP not in str(r.long) and r.long not in longs:
             raise _fail(

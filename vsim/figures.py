@@ -46,10 +46,8 @@ def figure_html(fig: Any, name: str) -> str:
     name : str
         What the figure shows: its accessible label and its ids' salt.
     """
-    import matplotlib
-
     buf = io.StringIO()
-    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": f"vsim:{name}"}):
+    with svg_settings(name):
         fig.savefig(buf, format="svg", metadata=dict.fromkeys(_SVG_METADATA))
     svg = buf.getvalue()
     # an XML declaration, a DOCTYPE and namespaces are XML's: HTML's parser knows <svg>
@@ -58,6 +56,16 @@ def figure_html(fig: Any, name: str) -> str:
     used = set(re.findall(r"url\(#([^)]+)\)", svg)) | set(re.findall(r'href="#([^"]+)"', svg))
     svg = re.sub(r' id="([^"]+)"', lambda m: m.group(0) if m.group(1) in used else "", svg)
     return f"<div class='figure' role='img' aria-label='{html.escape(name)}'>{svg}</div>"
+
+
+def svg_settings(name: str) -> Any:
+    """matplotlib's settings for vsim's SVG: text as text, ids hashed from ``name``.
+
+    A context manager; the same figure then writes the same bytes.
+    """
+    import matplotlib
+
+    return matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": f"vsim:{name}"})
 
 
 _SVG_NS, _XLINK = "http://www.w3.org/2000/svg", "http://www.w3.org/1999/xlink"

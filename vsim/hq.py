@@ -711,7 +711,11 @@ def _names_quantity(c: Criterion) -> bool:
 
 
 @functools.lru_cache(maxsize=64)
-def _flown(kind: str, name: str) -> FlownConfiguration | None:
+def graded_configuration(kind: str, name: str) -> FlownConfiguration | None:
+    """A C-5A configuration (``kind`` ``"long"`` or ``"lat"``) graded, once per process.
+
+    None where it is no C-5A configuration vsim can grade (a Ryan 92 case, row Z).
+    """
     from vsim import c5a
 
     try:
@@ -724,10 +728,7 @@ def _flown(kind: str, name: str) -> FlownConfiguration | None:
         axis = "lateral (Table I, as supplied)"
     shown = [text.format(_g(getattr(cfg, f))) for f, text in _CONFIG_FIELDS[kind]
              if getattr(cfg, f, None) is not None]
-    rated, equal = cfg, None
-    if cfg.rating_mean is None and cfg.base:  # a derived row may equal one of the seed's
-        equal = c5a.seed_row_of(cfg)
-        rated = c5a.table_config(kind, equal) if equal else cfg
+    rated, equal = c5a.rating_row(cfg)  # a derived row may equal one of the seed's
     if rated.rating_mean is None:
         rating = "not flown by the seed's pilots" + (
             f" (derived from {cfg.base})" if cfg.base else "")
@@ -753,7 +754,7 @@ def flown_configurations(meta: Mapping[str, Any]) -> list[FlownConfiguration]:
     for kind in ("long", "lat"):
         name = meta.get(kind)
         if name and str(meta.get(f"{kind}_model", "c5a")) == "c5a":
-            flown = _flown(kind, str(name))
+            flown = graded_configuration(kind, str(name))
             if flown is not None:
                 out.append(flown)
     return out

@@ -41,6 +41,7 @@ from vsim.aileron_lag import AileronLag
 from vsim.c5a import (
     DERIVED_SEP,
     LAT_FILE,
+    LOST_ROW,
     LatConfig,
     lat_config,
     load_toml,
@@ -301,8 +302,7 @@ def _derive(config: str | LatConfig, path: str | Path | None) -> LatDerivatives:
         return base
     if cfg.is_lost or cfg.tau_r_s is None or cfg.pb2u_max is None:
         raise VsimError(
-            f"lateral configuration {cfg.name}: its Table III row (tau_R, (pb/2u)_max) is lost "
-            "in the seed 001 OCR; no model can be built (only pilot ratings survive)"
+            f"lateral configuration {cfg.name}: {LOST_ROW} (only pilot ratings survive)"
         )
     d = synthesize_roll_damping(base, cfg.tau_r_s, cfg.name)
     # Roll power scales the whole aileron (both moments), as CAL's wheel-to-

@@ -25,7 +25,7 @@ import numpy as np
 from vsim import __version__
 from vsim.errors import VsimError
 from vsim.feedback import DESIGNED_AT_START
-from vsim.figures import FIGURE_CSS, figure_html, new_figure
+from vsim.figures import FIGURE_CSS, figure_html, new_figure, svg_settings
 from vsim.history import Event, TimeHistory
 
 REPORT_FILE = "report.html"
@@ -767,8 +767,6 @@ def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
     list of Path
         The files written, in the report's order.
     """
-    import matplotlib
-
     from vsim.metrics import input_case
 
     if fmt not in EXPORT_FORMATS:
@@ -783,7 +781,7 @@ def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
                 continue
             path = folder / f"{section_slug(name)}.{fmt}"
             tmp = path.with_name(path.name + ".part")
-            with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": f"vsim:{name}"}):
+            with svg_settings(name):
                 fig.savefig(tmp, format=fmt, dpi=EXPORT_PNG_DPI,
                             metadata={"Software": None} if fmt == "png" else {"Date": None})
             tmp.replace(path)

@@ -427,13 +427,12 @@ def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
         except VsimError as exc:
             raise ConfigError(f"{where}: lat.config: {exc}") from None
         if cfg.is_lost:
-            from vsim.c5a import flyable_lat_config_names
+            from vsim.c5a import LOST_ROW, flyable_lat_config_names
 
             flyable = flyable_lat_config_names()
             raise ConfigError(
-                f"{where}: lat.config = {lt.config!r}: its Table III row (tau_R, "
-                "(pb/2u)_max) is lost in the seed 001 OCR, so no model can be built; "
-                f"allowed {', '.join(flyable)}, or a row with fields changed ('T@tau_r_s=0.8')")
+                f"{where}: lat.config = {lt.config!r}: {LOST_ROW}; allowed "
+                f"{', '.join(flyable)}, or a row with fields changed ('T@tau_r_s=0.8')")
         return lt
     if "config" in table:
         raise ConfigError(f"{where}: lat.config: not with lat.model = 'ryan92'; give "

@@ -209,9 +209,9 @@ def _ratings(kind: str, name: str) -> dict[str, Any]:
     if cfg.is_derived:
         out["base"] = cfg.base
         # the seed's row it equals, if one: its rating is then the pilots' for this point
-        out["seed_row"] = row = c5a.seed_row_of(cfg)
-        if row is not None:
-            out["seed_rating"] = c5a.table_config(kind, row).rating_mean
+        rated, out["seed_row"] = c5a.rating_row(cfg)
+        if out["seed_row"] is not None:
+            out["seed_rating"] = rated.rating_mean
         if kind == "long":
             out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
     out["predicted_level"] = predicted_level(kind, name)
@@ -241,13 +241,10 @@ def predicted_level(kind: str, name: str) -> int | None:
     longitudinal configuration, the lateral ones for a lateral one; None where
     the model is not the C-5A's (a Ryan 92 target) or cannot be graded.
     """
-    from vsim.hq import c5a_hq
+    from vsim.hq import graded_configuration
 
-    try:
-        result = c5a_hq(long=name) if kind == "long" else c5a_hq(lat=name)
-    except VsimError:
-        return None
-    return int(result.level)
+    graded = graded_configuration(kind, name)
+    return None if graded is None else graded.level
 
 
 def _bases(partners: dict[str, set[str]]) -> set[str]:
