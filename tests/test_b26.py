@@ -148,8 +148,9 @@ def test_modes_are_those_of_a_27000_lb_twin_on_approach(lin):
     """MIL-F-8785C Class III Cat C Level 1 (public-data.md) as the yardstick of plausibility.
 
     The B-26 was a docile airplane; its unaugmented modes should fall inside Level 1
-    (short period zeta 0.35-1.30, Dutch roll zeta >= 0.08 and omega >= 0.4 rad/s, roll
-    time constant <= 1.4 s, spiral time to double >= 12 s) with a short-period frequency
+    (short period zeta 0.35-1.30, phugoid zeta >= 0.04, Dutch roll zeta >= 0.08,
+    zeta omega_n >= 0.10 /s and omega_n >= 0.4 rad/s, roll time constant <= 1.4 s, spiral
+    time to double >= 12 s) with a short-period frequency
     of a 27,000 lb airplane (1-3 rad/s) and a phugoid period near Lanchester's
     pi sqrt(2) V / g = 28 s.
     """
@@ -166,8 +167,8 @@ def test_modes_are_those_of_a_27000_lb_twin_on_approach(lin):
     dr, roll, spiral = (find_mode(lat, n) for n in ("dutch_roll", "roll", "spiral"))
     assert 1.0 < sp.omega_n_rad_s < 3.0 and 0.35 <= sp.zeta <= 1.30
     assert ph.period_s == pytest.approx(math.pi * math.sqrt(2) * 206.0 / 32.174, rel=0.25)
-    assert ph.zeta > 0.0
-    assert dr.zeta >= 0.08 and dr.omega_n_rad_s >= 0.4
+    assert ph.zeta >= 0.04
+    assert dr.zeta >= 0.08 and dr.zeta * dr.omega_n_rad_s >= 0.10 and dr.omega_n_rad_s >= 0.4
     assert 0.0 < roll.tau_s <= 1.4
     assert spiral.t_double_s is None or spiral.t_double_s >= 12.0
 

@@ -37,7 +37,19 @@ TABLE_I = {
     "zeta_phi": 0.274,
     "omega_phi_over_omega_d": 0.739,
 }
-TABLE_III = "NOPRTUVWX"
+# Seed 001 Table III, LATERAL CHARACTERISTICS: tau_R s, (pb/2u)_MAX (row Z is lost).
+TABLE_III_ROWS = {
+    "N": (0.6, 0.22),
+    "O": (1.4, 0.105),
+    "P": (1.0, 0.14),
+    "R": (0.6, 0.07),
+    "T": (1.0, 0.22),
+    "U": (1.4, 0.22),
+    "V": (1.4, 0.14),
+    "W": (1.0, 0.08),
+    "X": (0.6, 0.135),
+}
+TABLE_III = "".join(TABLE_III_ROWS)
 
 
 def table_i_numbers(sys):
@@ -120,11 +132,14 @@ def test_theta0_is_alpha0_plus_glide_path():
 
 @pytest.mark.parametrize("name", TABLE_III)
 def test_table_iii_tau_r_and_roll_power(name):
+    # against the printed table, not the data file the synthesis reads its targets from
+    tau_r, pb2u = TABLE_III_ROWS[name]
     cfg = lat_config(name)
+    assert (cfg.tau_r_s, cfg.pb2u_max) == (tau_r, pb2u)
     d = lateral_derivatives(name)
     roll = find_mode(lateral_modes(c5a_lateral(name)), "roll")
-    assert roll.tau_s == pytest.approx(cfg.tau_r_s, rel=0.02)
-    assert pb2u_max(d) == pytest.approx(cfg.pb2u_max, rel=0.02)
+    assert roll.tau_s == pytest.approx(tau_r, rel=0.02)
+    assert pb2u_max(d) == pytest.approx(pb2u, rel=0.02)
 
 
 @pytest.mark.parametrize("name", TABLE_III)

@@ -79,9 +79,9 @@ def test_design_reproduces_the_target_modes(host_lin, config):
         target["dutch_roll"].extra["phi_beta_phase_deg"], abs=1.0
     )
     # roll power: the design's predicted (pb/2u)_max is the Table III figure for the config
-    from vsim.c5a import lat_config
-
-    assert design.predicted["pb2u_max"] == pytest.approx(lat_config(config).pb2u_max, rel=0.01)
+    # (seed 001 Table III, (pb/2u)_MAX column; printed here, not read from the data file)
+    table_iii_pb2u = {"T": 0.22, "O": 0.105, "X": 0.135, "R": 0.07}
+    assert design.predicted["pb2u_max"] == pytest.approx(table_iii_pb2u[config], rel=0.01)
 
 
 def test_design_error_names_the_saturated_gain(host_lin):
@@ -113,6 +113,10 @@ def test_bar_errors_and_part60_verdicts():
     assert cal.bar_error("period_d_s", 8.4 * 1.03, 8.4) == pytest.approx(1.0)
     assert cal.bar_error("phi_beta_phase_deg", -179.0, 179.0) == pytest.approx(0.4)
     assert all(cal.within_bar(t, t).values())
+    # and outside it: zeta_d 0.015 off (bar +/-0.01), period 4 % long (bar 3 %)
+    out = cal.within_bar(dict(t, zeta_d=0.175, period_d_s=8.4 * 1.04), t)
+    assert not out["zeta_d"] and not out["period_d_s"]
+    assert sum(out.values()) == len(out) - 2
     v = cal.part60_verdicts(t, t)
     assert all(x["pass"] for x in v.values())
     # 14 CFR Part 60 Table A2A 2.d.7: +/-0.5 s or 10 % period -> 1 s off on 8.4 s fails

@@ -99,14 +99,22 @@ def test_an_unknown_row_names_the_rows():
 
 
 def test_every_derivable_range_is_graded_by_the_hq_criteria():
-    """The range's corners have a short period and a phugoid that vsim.hq can tell apart."""
+    """The range's corners have a short period and a phugoid that vsim.hq can tell apart.
+
+    At zeta_sp 0.05 both modes have the phugoid's damping: only their frequencies,
+    seen in CAP = omega_sp^2 / (n/alpha), tell them apart.
+    """
     from vsim.hq import c5a_hq
 
+    n_alpha = 206.0 / 32.2 * 0.3875  # seed 001 App. I: (V0/g)(-z_alpha), g/rad
     (f_lo, f_hi), (z_lo, z_hi) = DERIVABLE["f_nsp_cps"], DERIVABLE["zeta_sp"]
     for f in (f_lo, f_hi):
         for z in (z_lo, 1.0, z_hi):
             r = c5a_hq(long=f"BASE@f_nsp_cps={f},zeta_sp={z}")
             assert r.criteria["short_period_zeta"].value == pytest.approx(z, abs=1e-9)
+            assert r.criteria["cap_s2"].value == pytest.approx(
+                (2 * math.pi * f) ** 2 / n_alpha, rel=1e-6)
+            assert r.criteria["phugoid"].value == pytest.approx(ZETA_P, abs=1e-9)
 
 
 def test_predicted_levels_follow_the_mil_f_8785c_bounds():

@@ -6,7 +6,7 @@ import pytest
 
 from vsim.c5a import long_config
 from vsim.errors import ConfigError
-from vsim.feel import elevator_feel, short_period_steady_state
+from vsim.feel import COMPLIANCE_FRACTION, elevator_feel, short_period_steady_state
 from vsim.longitudinal import c5a_longitudinal
 from vsim.units import G_SEED_FPS2
 
@@ -43,10 +43,11 @@ def test_steady_pull_gives_table_ii_gradients(name):
     nz = y[model.output_labels.index("n_z_g")]
     assert nz[-1] == pytest.approx(0.5, rel=1e-3)
     # and through seed 001's own n_z equation (Sec. 2): dn_z = -(V0/g)(z_alpha alpha + z_de de)
-    # with z_alpha = -0.3875 /s, z_de = -0.0228 (Sec. 2 list), speed held
+    # with z_alpha = -0.3875 /s, z_de = -0.0228 (Sec. 2 list), speed held; exact (1e-14
+    # here), so a model z_alpha off the seed's by a few per cent fails
     alpha = y[model.output_labels.index("alpha_rad")][-1]
     nz_seed = -(206.0 / G_SEED_FPS2) * (-0.3875 * alpha - 0.0228 * de[-1])
-    assert nz_seed == pytest.approx(0.5, rel=0.03)
+    assert nz_seed == pytest.approx(0.5, rel=1e-9)
     assert feel.force_at(0.5 * in_g) == pytest.approx(0.5 * lb_g)
     assert feel.lb_per_in == pytest.approx(lb_g / in_g)
 
@@ -94,11 +95,16 @@ def test_bad_feel_kind():
 
 def test_compliant_feel_hook():
     # seed 000 linkage: Table II gradient at the engage speed; travel per g grows
-    # when slower (rigid part ~ 1/V^2), force per g unchanged
+    # when slower (rigid part ~ 1/V^2), force per g unchanged. The compliant share is
+    # seed 000's at E = 0.535, 50 m/s (seed-notes.md, Eqs. 4, 6-7 with Table 1): rigid
+    # 72.7 mm/g of 95.9, so (95.9 - 72.7) / 95.9 = 0.242; vsim rounds it to 0.24.
+    share = (95.9 - 72.7) / 95.9
+    assert COMPLIANCE_FRACTION == pytest.approx(share, abs=0.005)
+    c = COMPLIANCE_FRACTION
     model = c5a_longitudinal("BASE")
     feel = elevator_feel(model, 8.0, 100.0, kind="compliant", vt_ref_fps=206.0)
     assert feel.in_per_g_at(206.0) == pytest.approx(8.0)
     slow = feel.in_per_g_at(180.0)
-    assert slow == pytest.approx(8.0 * (0.76 * (206.0 / 180.0) ** 2 + 0.24))
+    assert slow == pytest.approx(8.0 * ((1.0 - c) * (206.0 / 180.0) ** 2 + c))
     assert feel.model_elevator_rad(2.0, vt_fps=206.0) == pytest.approx(
         elevator_feel(model, 8.0, 100.0).model_elevator_rad(2.0))

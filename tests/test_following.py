@@ -9,7 +9,6 @@ from vsim.flight import FlightCondition
 from vsim.following import (
     design_feedforward,
     design_pitch_gains,
-    loop_at_elevator,
     pitch_plant,
 )
 from vsim.linear_host import LinearHost
@@ -27,22 +26,32 @@ def test_gains_meet_margins_checked_independently(host_lin):
     dt = 1.0 / 120.0
     g = design_pitch_gains(host_lin, dt)
     assert g.k_theta < 0 and g.k_q < 0  # nose-up error -> trailing edge up
+    assert g.k_i < 0  # the integral acts on the pitch error with K_theta's sign
     assert g.phase_margin_deg >= 45.0 and g.gain_margin_db >= 6.0
-    # recompute crossover and phase margin from the frequency response by brute force,
-    # with the delay as an exact exp(-s T) instead of the design's Pade approximant
+    # recompute crossover, phase and gain margins from the frequency response by brute
+    # force: the whole law (K_theta + K_i/s) theta + K_q q, with the delay as an exact
+    # exp(-s T) instead of the design's Pade approximant
     plant = pitch_plant(host_lin)
     w = np.geomspace(0.1, 200.0, 20000)
-    resp = np.array([complex(v) for v in
-                     (g.k_theta * plant[0, 0](1j * w) + g.k_q * plant[1, 0](1j * w))])
-    resp = resp * np.exp(-1j * w * g.delay_s)
+    s = 1j * w
+    p_theta = np.array([complex(plant[0, 0](v)) for v in s])
+    p_q = np.array([complex(plant[1, 0](v)) for v in s])
+    resp = ((g.k_theta + g.k_i / s) * p_theta + g.k_q * p_q) * np.exp(-s * g.delay_s)
     k = np.argmin(np.abs(np.abs(resp) - 1.0))
-    assert w[k] == pytest.approx(g.crossover_rad_s, rel=0.02)
+    # grid step 0.04 %; the Pade and exact delays differ by < 0.01 deg at crossover
+    assert w[k] == pytest.approx(g.crossover_rad_s, rel=2e-3)
     pm = 180.0 + np.degrees(np.angle(resp[k]))
-    assert pm == pytest.approx(g.phase_margin_deg, abs=1.0)
-    # closed loop stable: linear host plus law (without delay) has no root in the RHP
-    # (the altitude and heading integrators the elevator cannot move stay at 0)
-    L = loop_at_elevator(plant, g.k_theta, g.k_q, 0.0)
-    assert np.all(np.linalg.eigvals(ct.feedback(L, 1).A).real < 1e-9)
+    assert pm == pytest.approx(g.phase_margin_deg, abs=0.1)
+    phase = np.degrees(np.unwrap(np.angle(resp)))
+    (j,) = np.nonzero(np.diff(np.sign(phase + 180.0)))[0]  # the one phase crossover
+    assert -20.0 * np.log10(abs(resp[j])) == pytest.approx(g.gain_margin_db, abs=0.1)
+    # closed loop stable: linear host plus law (without delay) has no root in the RHP,
+    # assembled here by hand: u = -(K_theta theta + K_q q + K_i z), z' = theta
+    A, B, C = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C))
+    assert not np.asarray(plant.D).any()
+    K = np.array([[g.k_theta, g.k_q]])
+    a_cl = np.block([[A - B @ K @ C, -B * g.k_i], [C[[0]], np.zeros((1, 1))]])
+    assert np.all(np.linalg.eigvals(a_cl).real < 1e-9)
 
 
 def test_bandwidth_cap_and_design_error(host_lin):

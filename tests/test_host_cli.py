@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import math
+
+import pytest
 
 from vsim.cli import main
 
@@ -12,14 +15,29 @@ def test_host_trim_json(capsys):
     report = json.loads(capsys.readouterr().out)
     assert report["trimmed"] is True
     assert report["aircraft"] == "B26"
-    # seed 001: the B-26 lift-curve slope is about twice the C-5A's (z_alpha -0.3875 /s)
+    # seed 001 Sec. 2: the B-26 lift-curve slope is "twice that of the C-5A", whose
+    # z_alpha is -0.3875 /sec-rad (Sec. 2 list of constants)
     assert report["c5a_z_alpha_per_s"] == -0.3875
+    assert report["l_alpha_ratio_to_c5a"] == pytest.approx(
+        report["l_alpha_per_s"] / 0.3875, rel=1e-12)
     assert 1.6 <= report["l_alpha_ratio_to_c5a"] <= 2.4
-    assert report["flaps_deg"] == 25.002 or abs(report["flaps_deg"] - 25.0) < 0.01
+    assert abs(report["flaps_deg"] - 25.0) < 0.01
+    # the trim itself: the seed's condition, theta - alpha = gamma, lift = W cos(gamma)
+    assert report["vt_fps"] == pytest.approx(206.0, abs=0.01)
+    assert report["gamma_deg"] == pytest.approx(-3.0, abs=0.01)
+    assert report["theta_deg"] - report["alpha_deg"] == pytest.approx(-3.0, abs=0.05)
+    cl = report["weight_lbf"] * math.cos(math.radians(-3.0)) / (report["qbar_psf"] * 540.0)
+    assert report["cl"] == pytest.approx(cl, rel=0.03)
+    # L_alpha = rho V S (CL_alpha + CD) / (2 m): the report's CL_alpha is CL_alpha + CD,
+    # 5.36 /rad plus the build-up CD 0.024 + 0.025 + 0.020 + 0.045 CL^2 (docs/host.md)
+    cd = 0.024 + 0.025 + 0.020 + 0.045 * report["cl"] ** 2
+    assert report["cl_alpha_per_rad"] == pytest.approx(5.36 + cd, rel=0.03)
     names = {m["name"] for m in report["longitudinal_modes"] + report["lateral_modes"]}
     assert {"short_period", "phugoid", "dutch_roll", "roll", "spiral"} <= names
-    for key in ("alpha_deg", "theta_deg", "elevator_deg", "throttle", "thrust_lbf"):
-        assert isinstance(report[key], float)
+    for m in report["longitudinal_modes"] + report["lateral_modes"]:
+        if m.get("period_s") is not None:  # oscillatory: period = 2 pi / (omega_n sqrt(1 - z^2))
+            wd = m["omega_n_rad_s"] * math.sqrt(1.0 - m["zeta"] ** 2)
+            assert m["period_s"] == pytest.approx(2.0 * math.pi / wd, rel=1e-9), m["name"]
 
 
 def test_host_trim_text(capsys):

@@ -179,6 +179,20 @@ def test_c5a_I_long_level_3_on_cap():
     assert r.level == 3
 
 
+def _lag_delay_s(lat, t_with_lag_s):
+    """How much later than an ideal full-aileron step the lagged one banks 30 deg, s.
+
+    Seed 001 Sec. 3 (Figs. 12-14): CAL's lag turns a full-wheel step into a near-ramp
+    reaching full aileron in 0.6 s; a linear airplane's response to a ramp of 0.6 s is
+    its step response delayed by the ramp's centroid, 0.3 s. (The 2.23 cps, zeta 0.7
+    lag without its rate limit would delay it 2 zeta / omega_n = 0.10 s; no lag, 0.)
+    """
+    from vsim.lateral import c5a_lateral, lateral_derivatives
+
+    da = float(lateral_derivatives(lat).delta_a_max_rad)
+    return t_with_lag_s - hq.time_to_bank_s(c5a_lateral(lat), da)
+
+
 def test_c5a_T_lateral():
     """T: tau_R 1.0 <= 1.4 -> L1; spiral T2 = ln2/0.0307 = 22.6 s >= 12 -> L1 (Table I: 22.5);
     Dutch roll zeta 0.157 >= 0.08, zeta*omega 0.119 >= 0.10, omega 0.757 >= 0.4 -> L1
@@ -191,6 +205,7 @@ def test_c5a_T_lateral():
     assert c["dutch_roll_zeta"].value == pytest.approx(0.1578, rel=0.01)
     assert c["dutch_roll_omega_rad_s"].value == pytest.approx(0.757, rel=0.01)
     assert c["time_to_bank_30_s"].value == pytest.approx(2.1, abs=0.3)
+    assert _lag_delay_s("T", c["time_to_bank_30_s"].value) == pytest.approx(0.3, abs=0.05)
     assert r.level == 1
     flown = hq.c5a_hq(lat="T", spiral_as_flown=True)
     assert flown.criteria["spiral_t_double_s"].value == 8.0  # Table III "8-10", worse end
@@ -202,6 +217,7 @@ def test_c5a_W_lateral_time_to_bank_level_3():
     30/8.62 + tau_R (1.0) + lag ~ 3.5 + 1.0 + 0.3 = 4.8 s: over 4.0, under 6.0 -> L3."""
     c = hq.c5a_hq(lat="W").criteria["time_to_bank_30_s"]
     assert c.value == pytest.approx(4.8, abs=0.3)
+    assert _lag_delay_s("W", c.value) == pytest.approx(0.3, abs=0.05)
     assert c.level == 3
 
 

@@ -77,7 +77,7 @@ def test_host_follows_its_target_better_than_another_configuration(aileron_run):
     err_t = np.max(np.abs(th["error/p_deg_s"]))
     # Part 60 Table A2A 2.d.2: roll rate within 2 deg/s; the B-26 does it within a tenth of
     # the 6 deg/s peak
-    assert p_peak > 5.0 and err_t < 0.15 * p_peak
+    assert p_peak > 5.0 and err_t < 0.1 * p_peak
     law_n = replace_target(st.lateral, target_model("N"))
     err_n = np.max(np.abs(reference_signals(th.signals, law_n, st.frame_steps,
                                             st.dt_s)["error/p_deg_s"]))

@@ -85,7 +85,9 @@ def test_mismatch_formed_from_model_and_host_when_no_error_signal():
 def test_all_followed_quantities_get_unit_named_keys():
     t = np.arange(0, 2, DT_S)
     sig = {}
-    for name in ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps"):
+    # seed 001's longitudinal comparisons (Figs. 2-11) and the lateral ones (Figs. 15-19)
+    for name in ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps",
+                 "beta_deg", "p_deg_s", "r_deg_s", "phi_deg"):
         sig[f"model/{name}"] = np.ones_like(t)
         sig[f"host/{name}"] = np.zeros_like(t)
     m = following_metrics(TimeHistory(t, sig))
@@ -99,6 +101,11 @@ def test_all_followed_quantities_get_unit_named_keys():
         "n_z_error_max_g",
         "vt_error_max_fps",
         "vt_error_rms_fps",
+        "beta_error_max_deg",
+        "p_error_max_deg_s",
+        "r_error_max_deg_s",
+        "phi_error_max_deg",
+        "phi_error_rms_deg",
     ):
         assert m[key] == pytest.approx(1.0)
 

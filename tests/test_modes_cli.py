@@ -1,6 +1,7 @@
 """`vsim modes`: table, JSON fields, one-line errors with exit status 2."""
 
 import json
+import re
 
 import pytest
 
@@ -33,9 +34,24 @@ def test_published_derivatives_flag(capsys):
 
 
 def test_readable_table(capsys):
+    """The printed C5A rows against seed 001 Table I, CALCULATED column (reproducible to
+    1 %, seed-notes.md): omega_nd .757, zeta_d .1578, T 8.4 s, tau_R 1.1 s, tau_s 32.6 s
+    (divergent), T2 22.5 s, |phi/beta| 1.22, 68 deg, zeta_phi .274, omega_phi/omega_d .739."""
     assert main(["modes", "--lat", "C5A"]) == 0
     text = capsys.readouterr().out
-    assert "dutch_roll" in text and "spiral" in text and "|phi/beta| 1.221" in text
+    rows = {line.split()[0]: line.split()[1:] for line in text.splitlines()[2:]}
+    dr, roll, spiral = rows["dutch_roll"], rows["roll"], rows["spiral"]
+    assert float(dr[0]) == pytest.approx(0.757, rel=0.01)
+    assert float(dr[1]) == pytest.approx(0.1578, rel=0.01)
+    assert float(dr[2]) == pytest.approx(8.4, rel=0.01)
+    assert float(roll[3]) == pytest.approx(1.1, rel=0.01)
+    assert float(spiral[3]) == pytest.approx(-32.6, rel=0.01)
+    assert float(spiral[5]) == pytest.approx(22.5, rel=0.01)
+    extras = re.search(r"\|phi/beta\| ([\d.]+), phase ([\d.]+) deg, zeta_phi ([\d.]+), "
+                       r"omega_phi/omega_d ([\d.]+)", text)
+    assert extras, text
+    for got, want in zip(extras.groups(), (1.22, 68.0, 0.274, 0.739), strict=True):
+        assert float(got) == pytest.approx(want, rel=0.01)
 
 
 def test_default_prints_base_and_c5a(capsys):

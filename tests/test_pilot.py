@@ -69,7 +69,7 @@ def test_sluggish_configuration_flown_at_lower_crossover_with_more_lead():
     g_f = adapt_gains(th_f, phi_f, 206.0, p, lag_f, 10.0)
     g_i = adapt_gains(th_i, phi_i, 206.0, p, lag_i, 10.0)
     assert g_i.pitch.crossover_rad_s < 0.8 * g_f.pitch.crossover_rad_s
-    assert g_i.pitch.lead_s >= g_f.pitch.lead_s
+    assert g_i.pitch.lead_s > g_f.pitch.lead_s
     for g in (g_f, g_i):
         assert g.pitch.phase_margin_deg >= p.phase_margin_deg - 1e-6
         assert g.roll.phase_margin_deg >= p.phase_margin_deg - 1e-6
@@ -123,9 +123,13 @@ def test_pilot_acts_only_after_his_delay():
 
 
 def test_wheel_held_inside_its_stops():
-    pl = _pilot()
-    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, wheel_deg=200.0)
-    assert pl.step(_obs(), cmd).wheel_deg <= WHEEL_LIMIT_DEG
+    # seed 001 Sec. 5: the wheel "stopped at +/-60 deg throws"; a command past either stop
+    # is held at that stop (the remnant cannot push it through)
+    for sign in (1.0, -1.0):
+        pl = _pilot()
+        cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, wheel_deg=sign * 200.0)
+        assert pl.step(_obs(), cmd).wheel_deg == sign * WHEEL_LIMIT_DEG
+    assert WHEEL_LIMIT_DEG == 60.0
 
 
 def test_remnant_is_seeded():

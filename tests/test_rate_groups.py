@@ -125,7 +125,7 @@ def test_step_only_lateral_law_refused_in_frames_of_more_than_one():
 
 
 def test_scripted_step_at_30_hz_frame_still_follows():
-    """Seed 001 Sec. 3 bar (0.1 deg after a step) with the stick sampled at 30 Hz.
+    """Seed 001 Sec. 2 bar (0.1 deg after a step, Figs. 2, 5, 8), stick sampled at 30 Hz.
 
     The inner loop still closes every host step; only the inceptors and the
     logged rows are at the frame rate (rows every 1/30 s).

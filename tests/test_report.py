@@ -146,6 +146,14 @@ def test_ils_report_shows_deviations_lateral_and_table_i(tmp_path):
     ]
     assert "<code>gs_dev_max_dots</code>" in html_text
     assert "Lateral-directional match (as seed 001 Table I)" in html_text
+    # each row: Table I's CALCULATED value, the run's (meta["table_i"]["vsim"]), and CAL's
+    # MATCHED IN FLIGHT column for tau_R = 1.0 (seed 001 Table I: zeta_d .1578 / .16,
+    # T 8.4 / 8.6 s, tau_R 1.1 / 1.0 s)
+    assert "(tau_R = 1 s)" in html_text
+    for row in ("<td>zeta_d</td><td>0.1578</td><td>0.157</td><td>0.16</td>",
+                "<td>T, s</td><td>8.4</td><td>8.41</td><td>8.6</td>",
+                "<td>tau_R, s</td><td>1.1</td><td>1.02</td><td>1</td>"):
+        assert row in html_text, row
     assert not (tmp_path / "recording.rrd").exists()
     assert "id='turbulence'" not in html_text  # calm air (no wind in the meta)
 

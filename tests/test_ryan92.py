@@ -154,13 +154,23 @@ def test_table_4_3_lateral_needs_the_ixz_coupling():
     assert np.max(np.abs(got - [-0.159, 0.6529, -1.214, 0.488])) > 0.01
 
 
+# Table 4.3 longitudinal roots as printed: -1.496, -.1456, .1929 +/- .8855j
+# ([real1, real2, sigma, omega_d] in the order of _sorted_features).
+TABLE_4_3_LONG = np.array([-1.496, -0.1456, 0.1929, 0.8855])
+
+
+def test_stored_table_4_3_longitudinal_targets_are_the_printed_ones():
+    # the C_m'' fit aims at the data file's copy of the table: hold it to the report
+    assert ryan92.table_4_3_long_targets() == pytest.approx(TABLE_4_3_LONG, abs=0.0)
+
+
 def test_table_4_3_longitudinal_without_Cm2_is_a_tolerance_match():
     # C_m'' (the multiplier of Table 3.3's M_u) unknown: with M_u = 0 the
     # pitch oscillation and the fast convergence match within 3 %, the slow
     # convergence (-.1456) only within 15 %. Stated tolerances, not a
     # reproduction (seed-notes "004").
     got = _sorted_features(ryan92.hover_longitudinal(cm2=0.0).poles())
-    want = ryan92.table_4_3_long_targets()
+    want = TABLE_4_3_LONG
     rel = np.abs(got - want) / np.abs(want)
     assert rel[0] < 0.01  # -1.496
     assert rel[1] < 0.15  # -.1456
@@ -175,7 +185,7 @@ def test_table_4_3_longitudinal_with_fitted_Cm2_within_3_percent():
     assert cm2 == pytest.approx(ryan92.hover_data()["longitudinal"]["Cm2_fit"], abs=0.002)
     sys = ryan92.hover_longitudinal()
     got = _sorted_features(sys.poles())
-    want = ryan92.table_4_3_long_targets()
+    want = TABLE_4_3_LONG
     assert np.all(np.abs(got - want) / np.abs(want) < 0.03)
     osc = [r for r in report_roots(sys.poles()) if r.period_s is not None][0]
     assert osc.period_s == pytest.approx(6.93, rel=0.04)
@@ -183,7 +193,7 @@ def test_table_4_3_longitudinal_with_fitted_Cm2_within_3_percent():
 
 
 def test_hover_readings_of_the_ocr_are_needed():
-    want = ryan92.table_4_3_long_targets()
+    want = TABLE_4_3_LONG
     # Eq. (37) literally (no -g sin(theta0) theta in w_dot): no longer two
     # real roots and a pair near the table's.
     ev = ryan92.hover_longitudinal(cm2=0.0, gravity_in_w=False).poles()

@@ -1,7 +1,8 @@
 """The Ryan 92 Case IV as the VSS's model airplane on the B-26 (docs/ryan92.md).
 
 Bars: seed 001 Sec. 2 (pitch-angle following: |theta error| < 0.1 deg for the
-synthetic step; < 1.0 deg during and < 0.2 deg after a pilot doublet), and for
+synthetic step; < 1.0 deg during a pilot doublet, then "a small value", taken as
+0.2 deg), and for
 the lateral, the modes the B-26 can make inside its authority (the misses
 measured and explained in docs/ryan92.md "Emulation on the B-26").
 """
@@ -81,13 +82,22 @@ def test_lateral_target_accepts_any_statespace_and_ryan_name() -> None:
     assert by_name.config == "ryan92_IV" and by_sys.config == lat.name
     np.testing.assert_allclose(by_name.A, by_sys.A)
     assert by_name.aileron_max_rad == pytest.approx(0.1 * delta_a_max_rad())
-    # Sec. 4.5.1.4 text figures of Case IV (docs/ryan92.md table): Dutch roll 1.958 rad/s,
-    # zeta .143, phi/beta 2.29, roll tau .298 s
+    # The report prints no Case IV lateral modes (Sec. 4.5.1.4's figures are lost; its text
+    # gives only trends, held in test_ryan92.py): the target's characteristics are checked
+    # against the eigen-decomposition of the Ryan's own state matrix, computed here.
     tgt = cal.target_characteristics(by_name)
-    assert tgt["zeta_d"] == pytest.approx(0.143, abs=0.002)
-    assert 2 * np.pi / tgt["period_d_s"] == pytest.approx(1.958 * np.sqrt(1 - 0.143**2), rel=0.01)
-    assert tgt["tau_r_s"] == pytest.approx(0.298, rel=0.01)
-    assert tgt["phi_beta_ratio"] == pytest.approx(2.29, rel=0.01)
+    labels = list(lat.state_labels)
+    w, vec = np.linalg.eig(np.asarray(lat.A))
+    k = int(np.argmax(w.imag))
+    dutch, mode = w[k], vec[:, k]
+    fastest_real = min(w[np.abs(w.imag) < 1e-9].real)
+    phi_beta = mode[labels.index("phi_rad")] / mode[labels.index("beta_rad")]
+    assert tgt["zeta_d"] == pytest.approx(-dutch.real / abs(dutch), rel=1e-6)
+    assert tgt["omega_n_d_rad_s"] == pytest.approx(abs(dutch), rel=1e-6)
+    assert tgt["period_d_s"] == pytest.approx(2 * np.pi / dutch.imag, rel=1e-6)
+    assert tgt["tau_r_s"] == pytest.approx(-1.0 / fastest_real, rel=1e-6)
+    assert tgt["phi_beta_ratio"] == pytest.approx(abs(phi_beta), rel=1e-6)
+    assert tgt["phi_beta_phase_deg"] == pytest.approx(np.degrees(np.angle(phi_beta)), abs=0.01)
 
 
 # ----------------------------------------------------------------- runs on the B-26
@@ -114,9 +124,13 @@ def test_step_follows_the_ryan_inside_seed_001_bar(step_setup) -> None:
     from vsim.ryan92 import emulation_target
 
     sc, st = step_setup
-    # the computer is the Ryan, not a C-5A: short period 4.94 rad/s (docs/ryan92.md)
+    # the computer is the Ryan, not a C-5A: its short period is the Case IV model's
+    # fastest pair, within 4 % of Table 4.1's |-3.71 +/- 3.54j| = 5.13 rad/s (test_ryan92.py)
     assert st.meta["long"] == "ryan92_IV"
-    assert st.meta["long_f_nsp_cps"] * 2 * np.pi == pytest.approx(4.94, abs=0.01)
+    ev = np.linalg.eigvals(np.asarray(emulation_target("IV")[0].A))
+    w_sp = max(abs(e) for e in ev if abs(e.imag) > 1e-9)
+    assert st.meta["long_f_nsp_cps"] * 2 * np.pi == pytest.approx(w_sp, rel=1e-6)
+    assert w_sp == pytest.approx(abs(complex(-3.71, 3.54)), rel=0.04)
     assert st.trim.vt_fps == pytest.approx(250.0, abs=0.5)
     assert abs(st.trim.gamma_deg if hasattr(st.trim, "gamma_deg") else 0.0) < 0.1
     np.testing.assert_allclose(st.model.A, emulation_target("IV")[0].A)
@@ -160,7 +174,8 @@ def test_pilot_doublet_follows_theta_but_not_n_z() -> None:
     t = np.asarray(th.t_s)
     e = np.abs(np.asarray(th["error/theta_deg"]))
     end = sc.input_end_s()
-    # seed 001 Sec. 2 doublet bar: 1.0 deg during, 0.2 deg after; measured 0.029 / 0.020
+    # seed 001 Sec. 2: doublet errors "approach 1.0 degree ... while the input is being
+    # made", then recede "to a small value" (vsim's bar after: 0.2 deg); measured 0.029 / 0.020
     assert e[t <= end].max() < 0.1
     assert e[t > end].max() < 0.05
     assert following_metrics(th)["theta_error_rms_deg"] < 0.02

@@ -1,5 +1,6 @@
 """Scenario schema: shipped files load; bad files fail with file, key and allowed values."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -25,9 +26,19 @@ computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 1.0 }
 
 @pytest.mark.parametrize("path", sorted(SCEN.glob("long_*.toml")), ids=lambda p: p.name)
 def test_shipped_scenarios_load(path):
+    from vsim.c5a import long_config
+
     s = load_scenario(path)
     assert s.aircraft == "B26" and s.long.config in ("K", "BASE", "F")
     assert s.input_kind in ("step", "doublet", "general")
+    # seed 001 Figs. 2-10 captions: case 4 omega_sp 0.4, case 5 0.628, case 6 1 rad/s; the
+    # first figure of each case a step, the second a doublet, the third forced inputs
+    case = re.search(r"_case(\d)\.toml$", path.name)
+    if case:
+        omega = {"4": 0.4, "5": 0.628, "6": 1.0}[case.group(1)]
+        assert long_config(s.long.config).omega_sp_rad_s == pytest.approx(omega, rel=0.01)
+        kind = path.name.split("_")[1]
+        assert s.input_kind == {"step": "step", "doublet": "doublet", "forced": "general"}[kind]
 
 
 def _write(tmp_path, text):

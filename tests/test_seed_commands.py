@@ -33,14 +33,17 @@ def _json(capsys, *argv):
 def test_linkage_travel_and_force_per_g_are_the_seeds(capsys):
     r = _json(capsys, "linkage", "--json", "--E", "0", "0.535", "--speeds", "50", "150")
     travel = r["stick_travel_mm_per_g"]
-    # seed 000 stick-travel figures (values checked in ../shared/reference/seed-notes.md):
-    # rigid 72.7 and 8.1 mm/g, E = 0.535 95.9 and 31.3 mm/g at 50 and 150 m/s
+    # seed 000 Eq. (4) and (6)-(7) with Table 1's data (its Fig. 3 curves are lost to the
+    # OCR; the reference note seed-notes.md computed them): rigid 72.7 and 8.1 mm/g,
+    # E = 0.535 95.9 and 31.3 mm/g at 50 and 150 m/s
     assert travel["0"] == pytest.approx([72.7, 8.1], abs=0.05)
     assert travel["0.535"] == pytest.approx([95.9, 31.3], abs=0.05)
     assert r["rigid_travel_mm_per_g"] == pytest.approx(travel["0"])
     # Eq. (7): about 6.55 kgf/g whatever the speed and stiffness (pull positive here)
     assert r["stick_force_kgf_per_g"] == pytest.approx(6.55, abs=0.005)
-    assert r["stick_force_lb_per_g"] == pytest.approx(6.548 * 2.2046, rel=1e-3)
+    # 1 kgf = 9.80665 N, 1 lbf = 4.4482216152605 N (exact definitions)
+    assert r["stick_force_lb_per_g"] == pytest.approx(
+        r["stick_force_kgf_per_g"] * 9.80665 / 4.4482216152605, rel=1e-9)
     # Eq. (4): the compliant part is K2 times that force at every speed
     k2_force_mm = 0.535 * r["K2_per_E_m_per_kgf"] * r["stick_force_kgf_per_g"] * 1000.0
     assert [a - b for a, b in zip(travel["0.535"], travel["0"], strict=True)] == pytest.approx(
