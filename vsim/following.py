@@ -184,10 +184,8 @@ def loop_at_elevator(
     return delay_model(delay_s) * law * plant
 
 
-def _closed_loop_stable(
-    plant: ct.StateSpace, k_theta: float, k_q: float, delay_s: float, k_i: float = 0.0
-) -> bool:
-    L = loop_at_elevator(plant, k_theta, k_q, delay_s, k_i)
+def _closed_loop_stable(L: ct.StateSpace) -> bool:
+    """Whether closing ``L`` (:func:`loop_at_elevator`) leaves no unstable mode of its own."""
     cl = ct.feedback(L, 1)
     ol = np.linalg.eigvals(np.asarray(L.A)) if L.nstates else np.array([])
     for p in np.linalg.eigvals(np.asarray(cl.A)):
@@ -252,7 +250,7 @@ def design_pitch_gains(
                 warnings.simplefilter("ignore", RuntimeWarning)
                 gm, pm, _, _, _, _ = ct.stability_margins(L)
             gm_db = 20.0 * math.log10(gm) if np.isfinite(gm) and gm > 0 else math.inf
-            if not _closed_loop_stable(plant, k_theta, k_q, delay_s, k_i):
+            if not _closed_loop_stable(L):
                 last = f"closed loop unstable at crossover {wc:.2f} rad/s"
                 continue
             if pm >= phase_margin_min_deg and gm_db >= gain_margin_min_db:

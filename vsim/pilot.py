@@ -269,29 +269,60 @@ def _pilot_tf(gain: float, lead_s: float, params: PilotParams) -> ct.TransferFun
     return gain * ct.ss(ct.tf([lead_s, 1.0], [params.nm_lag_s, 1.0])) * delay
 
 
-def _margins(resp: np.ndarray, w: np.ndarray) -> tuple[float, float, float]:
-    """(highest crossover rad/s, phase margin deg there, gain margin dB) of a loop response."""
-    mag = np.abs(resp)
-    phase = np.unwrap(np.angle(resp)) * RAD2DEG
-    above = mag >= 1.0
-    if not above.any():
-        return 0.0, 180.0, math.inf
-    k = int(np.nonzero(above)[0][-1])
-    if k == len(w) - 1:
-        return w[-1], -180.0, 0.0
-    f = (0.0 - math.log(mag[k])) / (math.log(mag[k + 1]) - math.log(mag[k]))
-    wc = math.exp(math.log(w[k]) + f * (math.log(w[k + 1]) - math.log(w[k])))
-    ph = phase[k] + f * (phase[k + 1] - phase[k])
-    pm = 180.0 + ph
-    # gain margin: |L| where the phase crosses -180 deg above crossover
-    pm_wrapped = ((pm + 180.0) % 360.0) - 180.0
-    gm = math.inf
-    cross = np.nonzero((phase[:-1] > -180.0) & (phase[1:] <= -180.0))[0]
-    for i in cross:
-        if w[i] >= wc * 0.999:
-            gm = -20.0 * math.log10(max(mag[i], 1e-12))
-            break
-    return wc, pm_wrapped, gm
+def _siso_response(plant: ct.LTI, w: np.ndarray) -> np.ndarray:
+    """``plant(1j w)`` of a SISO system, complex, one value per frequency.
+
+    A state-space plant is solved at every frequency in one batched solve:
+    the same LAPACK solve per frequency that python-control's own fallback
+    loops over (without slycot), the same numbers, about five times faster.
+    """
+    if isinstance(plant, ct.StateSpace) and plant.nstates > 1:
+        a, b, c, d = (np.asarray(m) for m in (plant.A, plant.B, plant.C, plant.D))
+        s = 1j * w
+        x = np.linalg.solve(s[:, None, None] * np.eye(a.shape[0]) - a,
+                            np.broadcast_to(b.astype(complex), (len(w), *b.shape)))
+        return (c @ x + d)[:, 0, 0]
+    return np.asarray(plant(1j * w)).reshape(-1)
+
+
+class _LoopResponse:
+    """A loop's frequency response with its gain factored out, for a search over the gain.
+
+    ``gain * resp`` for a positive gain has the phase of ``resp`` at every
+    frequency, so the phase, its unwrapping and its -180 deg crossings are
+    formed once; only the magnitude is formed for each gain searched.
+    """
+
+    def __init__(self, resp: np.ndarray, w: np.ndarray) -> None:
+        self.w = w
+        self.resp = resp
+        self.phase_deg = np.unwrap(np.angle(resp)) * RAD2DEG
+        ph = self.phase_deg
+        self.cross = np.nonzero((ph[:-1] > -180.0) & (ph[1:] <= -180.0))[0].tolist()
+
+    def margins(self, gain: float) -> tuple[float, float, float]:
+        """(highest crossover rad/s, phase margin deg there, gain margin dB) of ``gain`` x it."""
+        w, phase = self.w, self.phase_deg
+        mag = np.abs(gain * self.resp)
+        above = np.flatnonzero(mag >= 1.0)
+        if not above.size:
+            return 0.0, 180.0, math.inf
+        k = int(above[-1])
+        if k == len(w) - 1:
+            return w[-1], -180.0, 0.0
+        m0, m1 = mag[k], mag[k + 1]
+        f = (0.0 - math.log(m0)) / (math.log(m1) - math.log(m0))
+        wc = math.exp(math.log(w[k]) + f * (math.log(w[k + 1]) - math.log(w[k])))
+        ph = phase[k] + f * (phase[k + 1] - phase[k])
+        pm = 180.0 + ph
+        # gain margin: |L| where the phase crosses -180 deg above crossover
+        pm_wrapped = ((pm + 180.0) % 360.0) - 180.0
+        gm = math.inf
+        for i in self.cross:
+            if w[i] >= wc * 0.999:
+                gm = -20.0 * math.log10(max(mag[i], 1e-12))
+                break
+        return wc, pm_wrapped, gm
 
 
 def design_loop(
@@ -328,7 +359,7 @@ def design_loop(
         leads_s = np.arange(0.0, params.max_lead_s + 1e-9, 0.25)
     w = np.logspace(-2.5, 1.5, 600)
     best: LoopDesign | None = None
-    plant_resp = np.asarray(plant(1j * w)).reshape(-1)
+    plant_resp = _siso_response(plant, w)
     for lead in leads_s:
         base = _pilot_tf(1.0, float(lead), params) * plant
         # margins on the exact delay; closed-loop stability on its Pade approximant
@@ -343,9 +374,11 @@ def design_loop(
         c, d = np.asarray(ss_base.C), float(np.asarray(ss_base.D).squeeze())
         bc = b @ c
 
+        loop = _LoopResponse(base_resp, w)
+
         def ok(gain: float, a: np.ndarray = a, bc: np.ndarray = bc, d: float = d,
-               base_resp: np.ndarray = base_resp) -> tuple[bool, tuple[float, float, float]]:
-            wc, pm, gm = _margins(gain * base_resp, w)
+               loop: _LoopResponse = loop) -> tuple[bool, tuple[float, float, float]]:
+            wc, pm, gm = loop.margins(gain)
             if (wc > max_crossover_rad_s or pm < params.phase_margin_deg
                     or gm < params.gain_margin_db):
                 return False, (wc, pm, gm)
