@@ -40,6 +40,7 @@ def read_toml(path: str | Path, what: str = "data file") -> dict:
     what : str
         What the file is, for the message (``"Ryan 92 data file"``).
     """
+    import copy
     import tomllib
 
     from vsim.errors import ConfigError
@@ -47,8 +48,19 @@ def read_toml(path: str | Path, what: str = "data file") -> dict:
     file = Path(path)
     try:
         with open(file, "rb") as fh:
-            return tomllib.load(fh)
+            stat = os.fstat(fh.fileno())
+            key = (str(file.resolve()), stat.st_mtime_ns, stat.st_size)
+            data = _PARSED.get(key)
+            if data is None:
+                data = _PARSED[key] = tomllib.load(fh)
     except FileNotFoundError:
         raise ConfigError(f"{file}: {what} not found") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{file}: malformed TOML ({exc})") from None
+    # a copy: callers may change what they are given; the parse is what costs
+    return copy.deepcopy(data)
+
+
+#: Parsed data files by (path, modification time, size): a run's setup reads the
+#: C-5A files eight times, a campaign worker hundreds (a parse is about 2.5 ms).
+_PARSED: dict[tuple[str, int, int], dict] = {}
