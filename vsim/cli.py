@@ -21,6 +21,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "campaign": ("vsim.commands.campaign", "run a campaign matrix on Dask, resumable, summarized"),
     "report": ("vsim.commands.report", "rebuild a run's report, metrics, recording from history"),
     "view": ("vsim.commands.view", "open a run's recording in the Rerun Viewer (or say how)"),
+    "compare": ("vsim.commands.compare", "two runs side by side: setup differences, verdicts, "
+                "metrics"),
     "modes": ("vsim.commands.modes", "modes of the C-5A linear models (Table II/III configs)"),
     "hq": ("vsim.commands.hq", "MIL-F-8785C Levels of C-5A configurations vs pilot ratings"),
     "margins": ("vsim.commands.margins",
