@@ -130,6 +130,36 @@ def test_steady_wind_moves_the_ground_track():
     assert m[-1, INDEX["north_ft"]] == pytest.approx(4.0 * ground_speed, rel=0.01)
 
 
+def test_retrim_in_a_crosswind_keeps_heading_and_trim():
+    """A reset (a re-trim) in a steady crosswind starts where the first trim did.
+
+    The wind is added to the trimmed airplane's ground velocity, which JSBSim's initial
+    condition keeps; the next trim must not read it as sideslip. Before the fix, a
+    30 ft/s crosswind turned every reset 7.96 deg off the heading asked for, and
+    ``ils_flare.toml`` started 5.5 deg off its crab (drifting 20 ft/s off the localizer).
+    """
+    host = Host("B26")
+    host.set_wind(0.0, -30.0)  # from the east: a crosswind on a north heading
+    for psi_deg in (0.0, 4.23):
+        first = host.trim(FlightCondition(psi_deg=psi_deg))
+        for retrim in (host.reset, host.reset, lambda: (host.linearize(), host.reset())):
+            retrim()
+            m = host.read()
+            assert m[INDEX["psi_rad"]] / DEG == pytest.approx(psi_deg, abs=1e-6)
+            # the air-relative sideslip of the trim, and its airspeed
+            assert abs(m[INDEX["beta_rad"]]) / DEG < 1e-3
+            assert m[INDEX["vt_fps"]] == pytest.approx(206.0, abs=0.01)
+            again = host.trim_result
+            assert again.alpha_deg == pytest.approx(first.alpha_deg, abs=1e-6)
+            assert again.theta_deg == pytest.approx(first.theta_deg, abs=1e-6)
+    # and a calm trim after the windy ones is the calm trim of a fresh host
+    host.set_wind(0.0, 0.0)
+    calm = host.trim(FlightCondition())
+    fresh = Host("B26").trim(FlightCondition())
+    assert host.read()[INDEX["psi_rad"]] == pytest.approx(0.0, abs=1e-8)
+    assert calm.alpha_deg == pytest.approx(fresh.alpha_deg, abs=1e-6)
+
+
 @pytest.mark.parametrize("aircraft", ["B26", "c310"])
 def test_surface_signs_follow_conventions(aircraft):
     """docs/conventions.md: +elevator nose down, +aileron rolls left, +rudder yaws left."""

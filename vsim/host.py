@@ -509,8 +509,10 @@ class Host:
         self._set("ic_h", cond.h_ft)
         self._set("ic_vt", cond.vt_fps)
         self._set("ic_gamma", cond.gamma_deg)
-        self._set("ic_psi", cond.psi_deg)
+        # sideslip before heading: the initial condition still holds the body velocity of
+        # the last run's windy start, and zeroing beta turns the body to that velocity
         self._set("ic_beta", 0.0)
+        self._set("ic_psi", cond.psi_deg)
         self._set("ic_phi", 0.0)
         self._set("ic_lat", _LAT0_DEG)
         self._set("ic_lon", _LON0_DEG)
