@@ -149,6 +149,17 @@ class TaskSpec:
             raise ConfigError(f"task: vt_ref_fps = {self.vt_ref_fps} outside 100..400")
         if self.descent_rate_fps <= 0:
             raise ConfigError("task: descent_rate_fps must be > 0")
+        if not self.start_x_ft > 0:
+            raise ConfigError(f"task: start_x_ft = {self.start_x_ft} must be > 0 (distance to "
+                              "go to the threshold)")
+        for name in ("intercept_altitude_ft", "wing_down_height_ft", "touchdown_sink_fps"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                raise ConfigError(f"task: {name} = {value} must be > 0")
+        for name in ("wing_down_hold_s", "flare_pitch_time_s", "go_around_height_ft",
+                     "gear_height_ft", "offset_start_x_ft"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"task: {name} = {getattr(self, name)} must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -469,6 +480,8 @@ def _table_to(cls: type, table: Mapping[str, Any], where: str) -> Any:
                 raise ConfigError(f"{where}.{key}: expected a string, got {value!r}")
         elif isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
+        elif not math.isfinite(value):  # TOML allows nan and inf; no task quantity does
+            raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
         kwargs[key] = float(value) if isinstance(value, int | float) and not isinstance(
             value, bool) and not isinstance(default, str) else value
     try:
@@ -484,8 +497,8 @@ def ils_from_table(table: Mapping[str, Any], where: str = "[ils]") -> IlsGeometr
         if "om_distance_ft" in table:
             raise ConfigError(f"{where}: give om_distance_nm or om_distance_ft, not both")
         nm = table.pop("om_distance_nm")
-        if isinstance(nm, bool) or not isinstance(nm, int | float):
-            raise ConfigError(f"{where}.om_distance_nm: expected a number, got {nm!r}")
+        if isinstance(nm, bool) or not isinstance(nm, int | float) or not math.isfinite(nm):
+            raise ConfigError(f"{where}.om_distance_nm: expected a finite number, got {nm!r}")
         table["om_distance_ft"] = float(nm) * 6076.11549
     return _table_to(IlsGeometry, table, where)
 
@@ -527,6 +540,8 @@ class WindSpec:
             )
         if not 0.0 <= self.speed_kt <= 60.0:
             raise ConfigError(f"wind: speed_kt = {self.speed_kt} outside 0..60")
+        if self.w20_kt is not None and not 0.0 <= self.w20_kt <= 60.0:
+            raise ConfigError(f"wind: w20_kt = {self.w20_kt} outside 0..60")
         if self.gust_kt is not None and self.gust_kt < self.speed_kt:
             raise ConfigError(f"wind: gust_kt = {self.gust_kt} below speed_kt = {self.speed_kt}")
 
@@ -565,6 +580,8 @@ def wind_from_table(table: Mapping[str, Any], where: str = "[wind]") -> WindSpec
         else:
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
             kwargs[key] = float(value)
     try:
         return WindSpec(**kwargs)

@@ -123,11 +123,15 @@ def load_campaign(path: str | Path) -> Campaign:
     ConfigError
         One line naming the file, the key and the allowed values.
     """
+    from vsim.paths import read_text
+    from vsim.scenario import DURATION_MAX_S
+
     path = Path(path).resolve()
-    if not path.is_file():
+    if not path.exists():
         raise ConfigError(f"{path}: campaign file not found")
+    text = read_text(path, "campaign file")  # a folder, unreadable, not UTF-8
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML ({exc})") from None
     unknown = set(data) - {"campaign", "matrix"}
@@ -150,12 +154,24 @@ def load_campaign(path: str | Path) -> Campaign:
     aircraft = head.get("aircraft")
     if aircraft is not None and not isinstance(aircraft, str):
         raise _fail(path, "campaign.aircraft", "must be an aircraft name string")
+    if aircraft is not None and aircraft != "linear":
+        from vsim.host import find_aircraft
+
+        try:  # before any worker starts, as the configuration letters are
+            find_aircraft(aircraft)
+        except VsimError as exc:
+            raise _fail(path, "campaign.aircraft", f"{exc} (or \"linear\")") from None
     duration = head.get("duration_s")
     if duration is not None and (
-        not isinstance(duration, int | float) or not math.isfinite(duration) or duration <= 0
+        isinstance(duration, bool) or not isinstance(duration, int | float)
+        or not math.isfinite(duration) or not 0 < duration <= DURATION_MAX_S
     ):
-        raise _fail(path, "campaign.duration_s", "must be a positive number of seconds")
+        raise _fail(path, "campaign.duration_s",
+                    f"must be a positive number of seconds, at most {DURATION_MAX_S:g}")
     out = head.get("out")
+    if out is not None and (not isinstance(out, str) or not out):
+        raise _fail(path, "campaign.out", "must be a folder name (a string), relative to the "
+                    "campaign file")
     outputs = head.get("outputs", list(OUTPUTS))
     if not isinstance(outputs, list) or not all(o in OUTPUTS for o in outputs):
         raise _fail(path, "campaign.outputs",
@@ -168,6 +184,8 @@ def load_campaign(path: str | Path) -> Campaign:
     seen: set[str] = set()
     for i, block in enumerate(matrix):
         where = f"matrix[{i}]"
+        if not isinstance(block, dict):
+            raise _fail(path, where, "must be a [[matrix]] table with long, lat, scenarios")
         bad = set(block) - _MATRIX_KEYS
         if bad:
             raise _fail(
@@ -206,11 +224,19 @@ def load_campaign(path: str | Path) -> Campaign:
     return Campaign(name, path, runs, (path.parent / out).resolve() if out else None)
 
 
+#: Most seeds a campaign's count may ask for (each is a run of every configuration).
+SEEDS_MAX = 10000
+
+
 def _seeds(path: Path, value: Any) -> list[int]:
+    from vsim.scenario import SEED_MAX
+
     if isinstance(value, bool):
         value = None
-    if isinstance(value, int) and value > 0:
+    if isinstance(value, int) and 0 < value <= SEEDS_MAX:
         return list(range(1, value + 1))
+    if isinstance(value, int) and value > SEEDS_MAX:
+        raise _fail(path, "campaign.seeds", f"{value} seeds: allowed a count 1 to {SEEDS_MAX}")
     if (
         isinstance(value, list)
         and value
@@ -218,6 +244,10 @@ def _seeds(path: Path, value: Any) -> list[int]:
     ):
         if len(set(value)) != len(value):
             raise _fail(path, "campaign.seeds", "seeds must be distinct")
+        bad = [v for v in value if not 0 <= v <= SEED_MAX]
+        if bad:
+            raise _fail(path, "campaign.seeds", f"seed {bad[0]}: allowed 0 to {SEED_MAX} "
+                        "(JSBSim's turbulence seed is a C int)")
         return list(value)
     raise _fail(path, "campaign.seeds", "must be a positive count or a list of integer seeds")
 
@@ -690,8 +720,10 @@ def run_campaign(
     """
     if scheduler:
         check_address(scheduler)  # before anything is written
-    out = Path(out_dir).resolve()  # workers may start elsewhere (another cwd, another host)
-    out.mkdir(parents=True, exist_ok=True)
+    from vsim.paths import output_dir
+
+    # workers may start elsewhere (another cwd, another host); a bad folder is one line
+    out = output_dir(Path(out_dir).resolve(), "campaign folder")
     (out / "campaign.json").write_text(
         json.dumps(
             {

@@ -27,6 +27,33 @@ def new_figure(width_in: float, height_in: float) -> Any:
     return fig
 
 
+def figure_path(path: str, option: str = "--figure", formats: tuple[str, ...] = ("png",)) -> str:
+    """A figure file the user named, checked before any work: one line if it cannot be.
+
+    Its suffix must be one of ``formats`` (matplotlib would otherwise append one, or
+    refuse an unknown one only after the work), and its folder must exist.
+
+    Raises
+    ------
+    VsimError
+        Naming the option, the path and the allowed formats.
+    """
+    from pathlib import Path
+
+    from vsim.errors import VsimError
+
+    file = Path(path)
+    dotted = [f".{f}" for f in formats]
+    allowed = " or ".join([", ".join(dotted[:-1]), dotted[-1]] if len(dotted) > 1 else dotted)
+    if path.endswith(("/", "\\")) or file.suffix.lower().lstrip(".") not in formats:
+        raise VsimError(f"{option} {path}: allowed a {allowed} file")
+    if file.is_dir():
+        raise VsimError(f"{option} {path}: a folder; give a {allowed} file")
+    if not file.parent.is_dir():
+        raise VsimError(f"{option} {path}: no folder {file.parent} to write it into")
+    return path
+
+
 def figure_html(fig: Any, name: str) -> str:
     """The figure as inline SVG for an HTML page, in ``<div class='figure'>`` labelled ``name``.
 

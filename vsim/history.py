@@ -8,6 +8,7 @@ Rerun entity path the recording logs it under, the suffix its unit.
 from __future__ import annotations
 
 import json
+import zipfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -154,21 +155,32 @@ class TimeHistory:
             path = path / HISTORY_FILE
         if not path.is_file():
             raise VsimError(f"{path}: no saved time history here (expected {HISTORY_FILE})")
+        if not zipfile.is_zipfile(path):  # cut short, or another file under this name
+            raise VsimError(f"{path}: not a readable vsim time history (not an .npz archive; "
+                            "truncated or not written by vsim)")
         try:
             with np.load(path) as data:
                 header = json.loads(bytes(data["header"]).decode())
-                signals = {n: data[f"s{i}"] for i, n in enumerate(header["names"])}
+                if not isinstance(header, dict) or not isinstance(header.get("meta"), dict):
+                    raise ValueError("its header is not vsim's")
+                names = header["names"]
+                if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+                    raise ValueError("its signal names are not a list of names")
+                signals = {n: data[f"s{i}"] for i, n in enumerate(names)}
                 t_s = data["t_s"]
-        except (OSError, ValueError, KeyError) as exc:
+                if t_s.ndim != 1:
+                    raise ValueError(f"t_s has shape {t_s.shape}")
+                th = cls(
+                    t_s,
+                    signals,
+                    [Event(float(t), str(k), str(m)) for t, k, m in header["events"]],
+                    header["meta"],
+                    bool(header["complete"]),
+                    header["failure"],
+                )
+        except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile) as exc:
             raise VsimError(f"{path}: not a readable vsim time history ({exc})") from None
-        return cls(
-            t_s,
-            signals,
-            [Event(float(t), str(k), str(m)) for t, k, m in header["events"]],
-            header["meta"],
-            bool(header["complete"]),
-            header["failure"],
-        )
+        return th
 
 
 class HistoryBuffer:

@@ -275,6 +275,32 @@ _KINDS: dict[str, tuple[type, dict[str, type]]] = {
 }
 SIGNAL_KINDS = tuple(_KINDS) + ("sum",)
 
+#: Most components of a ``sines`` signal: its peak is scaled on a 2001 x n table.
+SINES_MAX_N = 1000
+#: Largest ``sines`` seed: the run seed's range (vsim.scenario.SEED_MAX).
+_SEED_MAX = 2**31 - 1
+
+
+def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
+    """The fields of a scenario-file signal that have a range: in it, or one line."""
+    def bad(key: str, allowed: str) -> ConfigError:
+        return ConfigError(f"{where}.{key} = {kw[key]!r}: allowed {allowed}")
+
+    if "width_s" in kw and not kw["width_s"] > 0.0:
+        raise bad("width_s", "> 0 s")
+    if "rise_s" in kw and not 0.0 <= kw["rise_s"] <= kw.get("width_s", 1.0):
+        raise bad("rise_s", "0 s to width_s (each corner ramps inside its half)")
+    if kind != "sines":
+        return
+    if "n" in kw and not 1 <= kw["n"] <= SINES_MAX_N:
+        raise bad("n", f"1 to {SINES_MAX_N} components")
+    if not 0 <= kw["seed"] <= _SEED_MAX:
+        raise bad("seed", f"an integer 0 to {_SEED_MAX}")
+    if "duration_s" in kw and not kw["duration_s"] > 0.0:
+        raise bad("duration_s", "> 0 s")
+    if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", 20.0):
+        raise bad("fade_s", "0 s to half of duration_s (faded in and out)")
+
 
 def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
     """Build a signal from a scenario-file value.
@@ -332,10 +358,13 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
             kwargs[key] = typ(value)
         if kind == "sines":
             kwargs.setdefault("seed", seed)
+        _check_ranges(kind, kwargs, where)
         try:
             sig = cls(**kwargs)
         except TypeError as exc:
             raise ConfigError(f"{where}: type {kind!r} is missing a field ({exc})") from None
+        except ConfigError as exc:  # the class's own check: name the file and channel
+            raise ConfigError(f"{where}: {exc}") from None
     else:
         raise ConfigError(
             f"{where}: unknown signal type {kind!r}; allowed: {', '.join(SIGNAL_KINDS)}"

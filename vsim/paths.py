@@ -64,3 +64,54 @@ def read_toml(path: str | Path, what: str = "data file") -> dict:
 #: Parsed data files by (path, modification time, size): a run's setup reads the
 #: C-5A files eight times, a campaign worker hundreds (a parse is about 2.5 ms).
 _PARSED: dict[tuple[str, int, int], dict] = {}
+
+
+def read_text(path: str | Path, what: str) -> str:
+    """The text of a file the user named (a scenario, a campaign); one-line errors.
+
+    A missing file, a folder, an unreadable file or one that is not UTF-8 text
+    is a :class:`~vsim.errors.ConfigError` naming the file and what it should be.
+
+    Parameters
+    ----------
+    path : path
+        The file.
+    what : str
+        What the file is, for the message (``"scenario file"``).
+    """
+    from vsim.errors import ConfigError
+
+    file = Path(path)
+    try:
+        return file.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{file}: {what} not found") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{file}: a folder; give the {what} (a .toml file)") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{file}: not a {what}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ConfigError(f"{file}: cannot read the {what} ({exc.strerror or exc})") from None
+
+
+def output_dir(path: str | Path, what: str = "output folder") -> Path:
+    """Create (if need be) a folder a command writes into; one line if it cannot.
+
+    Called before any work, so a bad ``--out`` (an existing file, a place that
+    cannot be written) costs nothing and leaves nothing half-written.
+
+    Raises
+    ------
+    VsimError
+        Naming the folder and why it cannot be one.
+    """
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise VsimError(f"{folder}: the {what} is an existing file; give a folder") from None
+    except OSError as exc:
+        raise VsimError(f"{folder}: cannot create the {what} ({exc.strerror or exc})") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise VsimError(f"{folder}: cannot write into the {what} (permission denied)")
+    return folder

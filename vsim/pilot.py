@@ -59,7 +59,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import control as ct
 import numpy as np
@@ -210,10 +210,18 @@ class PilotParams:
             raise ConfigError(f"pilot: delay_s = {self.delay_s} outside 0..1 s")
         if not 0.0 <= self.nm_lag_s <= 1.0:
             raise ConfigError(f"pilot: nm_lag_s = {self.nm_lag_s} outside 0..1 s")
-        for name in ("remnant_force_lb", "remnant_stick_in", "biodynamic_lb_per_g",
-                     "remnant_wheel_lb"):
-            if getattr(self, name) < 0:
-                raise ConfigError(f"pilot: {name} must be >= 0")
+        # every other number is a magnitude (a gain, a time, a margin, a limit): >= 0,
+        # and those the loop design divides by or searches up to: > 0
+        positive = ("loop_separation", "trim_tau_s", "max_crossover_pitch_rad_s",
+                    "max_crossover_roll_rad_s", "crossover_per_omega_sp")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "seed" or isinstance(value, bool) or not isinstance(value, int | float):
+                continue
+            if f.name in positive and not value > 0:
+                raise ConfigError(f"pilot: {f.name} = {value} must be > 0")
+            if not value >= 0:
+                raise ConfigError(f"pilot: {f.name} = {value} must be >= 0")
 
 
 @dataclass(frozen=True)

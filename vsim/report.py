@@ -771,8 +771,9 @@ def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
 
     if fmt not in EXPORT_FORMATS:
         raise VsimError(f"figure format {fmt!r}: allowed {', '.join(EXPORT_FORMATS)}")
-    folder = Path(out_dir) / "figures"
-    folder.mkdir(parents=True, exist_ok=True)
+    from vsim.paths import output_dir
+
+    folder = output_dir(Path(out_dir) / "figures", "figures folder")  # one line if a file
     written = []
     with _collector_held():
         for name, draw, _, _ in _sections(th, _cal_bar_deg(input_case(th, case))):

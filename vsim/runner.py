@@ -486,7 +486,16 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     from vsim.c5a import long_config
     from vsim.longitudinal import c5a_longitudinal
 
-    host = host or make_host(scenario.aircraft, scenario.dt_s)
+    if host is None:
+        if scenario.aircraft != "linear":
+            from vsim.host import find_aircraft
+
+            try:  # an unknown name: say which file and field gave it
+                find_aircraft(scenario.aircraft)
+            except VsimError as exc:
+                raise VsimError(f"{scenario.path}: host.aircraft = {scenario.aircraft!r}: "
+                                f"{exc} (or \"linear\")") from None
+        host = make_host(scenario.aircraft, scenario.dt_s)
     if getattr(scenario, "task", None) is not None:  # ILS task: trim in its steady wind
         from vsim.approach import apply_wind
 
@@ -914,6 +923,7 @@ def run_scenario_to_dir(
     from dataclasses import replace
 
     from vsim.outputs import write_outputs
+    from vsim.paths import output_dir
     from vsim.scenario import load_scenario
 
     ov = {k: v for k, v in (overrides or {}).items() if v is not None}
@@ -927,8 +937,8 @@ def run_scenario_to_dir(
     scenario = load_scenario(path, **ov)
     if outputs:
         scenario = replace(scenario, **outputs)
+    out = output_dir(out_dir, "run folder")  # a bad --out fails before the flight, not after
     th = run(scenario)
-    out = Path(out_dir)
     th.save(out)
     return write_outputs(th, out, recording=scenario.recording, report=scenario.report,
                          recording_rate_hz=scenario.recording_rate_hz)

@@ -19,6 +19,7 @@ inputs directly (see docs/architecture.md).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
@@ -59,8 +60,36 @@ class SafetyLimits:
                 )
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
             kwargs[key] = float(value)
-        return cls(**kwargs)
+        limits = cls(**kwargs)
+        limits.check(where)
+        return limits
+
+    def check(self, where: str) -> None:
+        """One line naming the limit if the limits cannot all hold at once.
+
+        The trip thresholds must be above zero and each band's low end below its
+        high end; otherwise the safety pilot would trip at the engage (or never).
+        """
+        for key in ("phi_max_deg", "theta_error_max_deg", "servo_error_deg"):
+            if not getattr(self, key) > 0.0:
+                raise ConfigError(f"{where}.{key} = {getattr(self, key):g}: allowed > 0")
+        if not self.servo_saturation_s >= 0.0:
+            raise ConfigError(f"{where}.servo_saturation_s = {self.servo_saturation_s:g}: "
+                              "allowed >= 0 s")
+        if not self.theta_min_deg < self.theta_max_deg:
+            raise ConfigError(
+                f"{where}: theta_min_deg = {self.theta_min_deg:g}, theta_max_deg = "
+                f"{self.theta_max_deg:g}: allowed theta_min_deg < theta_max_deg")
+        lo, hi = self.vt_min_fps, self.vt_max_fps
+        for key, value in (("vt_min_fps", lo), ("vt_max_fps", hi)):
+            if value is not None and not value > 0.0:
+                raise ConfigError(f"{where}.{key} = {value:g}: allowed > 0 ft/s")
+        if lo is not None and hi is not None and not lo < hi:
+            raise ConfigError(f"{where}: vt_min_fps = {lo:g}, vt_max_fps = {hi:g}: allowed "
+                              "vt_min_fps < vt_max_fps")
 
 
 class SafetyPilot:

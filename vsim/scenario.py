@@ -84,6 +84,17 @@ DERIVATIVE_SETS = ("synthesized", "published")
 #: model airplanes the analog computer can be (``[long] model``, ``[lat] model``)
 MODELS = ("c5a", "ryan92")
 FEEL_KINDS = ("spring", "compliant")
+#: where the lateral response-feedback gains come from (``[lat] gains``, docs/lateral_vss.md)
+LAT_GAINS = ("cache", "design")
+#: Largest seed: JSBSim's turbulence seed (``atmosphere/randomseed``) is a C int, and every
+#: larger seed reaches it as -2**31, so they would all fly the same gusts.
+SEED_MAX = 2**31 - 1
+#: Longest run, s: ten 6-minute approaches. The history is held in memory (a 120 Hz
+#: hour is about 0.5 GB); a run that long is a typo, not a test.
+DURATION_MAX_S = 3600.0
+#: Lowest crossover the pitch-gain design tries (vsim.following.design_pitch_gains):
+#: ``[long] max_crossover_rad_s`` must lie above it.
+MIN_CROSSOVER_RAD_S = 0.3
 
 _CONDITION_KEYS = {
     "vt_fps": float, "gamma_deg": float, "h_ft": float, "flaps": (str, float),
@@ -242,12 +253,13 @@ def load_scenario(
     ConfigError
         One line naming the file, the key and the allowed values.
     """
+    from vsim.paths import read_text
+
     p = Path(path)
     where = str(p)
+    text = read_text(p, "scenario file")  # missing, a folder, unreadable, not UTF-8
     try:
-        raw = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{where}: scenario file not found") from None
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{where}: not valid TOML ({exc})") from None
     tables = ("scenario", "host", "condition", "long", "lat", "inputs", "safety", "outputs",
@@ -265,8 +277,8 @@ def load_scenario(
     dt_s = sc.get("dt_s")
     if dt_s is not None:
         dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
-        if not 0.0 < dt_s <= 0.05:
-            raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 0 < dt_s <= 0.05 s")
+        if not 1e-4 <= dt_s <= 0.05:  # the JSBSim host's lower limit (vsim.host.Host)
+            raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 1e-4 <= dt_s <= 0.05 s")
     if frame_hz is None:
         frame_hz = sc.get("frame_hz")
     if frame_hz is not None:
@@ -292,6 +304,7 @@ def load_scenario(
 
     if seed is not None:
         run_seed = int(seed)
+    check_seed(run_seed, f"{where}: scenario.seed")
     inp = _check_keys(raw.get("inputs", {}), ("kind",) + INPUT_CHANNELS, f"{where}: [inputs]")
     kind = _choice(_typed(inp.get("kind", "none"), str, f"{where}: inputs.kind"), INPUT_KINDS,
                    f"{where}: inputs.kind")
@@ -318,8 +331,14 @@ def load_scenario(
         ac = aircraft
     if duration_s is not None:
         dur = float(duration_s)
-    if not math.isfinite(dur) or dur <= 0:
-        raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0")
+    if not (math.isfinite(dur) and 0 < dur <= DURATION_MAX_S):
+        raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0 and at most "
+                          f"{DURATION_MAX_S:g} s")
+    _check_long_numbers(lg, dur, where)
+    _choice(lt.gains, LAT_GAINS, f"{where}: lat.gains")
+    if not lt.design_tolerance_bars > 0:
+        raise ConfigError(f"{where}: lat.design_tolerance_bars = {lt.design_tolerance_bars}: "
+                          "allowed > 0 (bar units)")
     lg = _resolve_long_model(lg, raw.get("long", {}), where)
     lt = _resolve_lat_model(lt, raw.get("lat", {}), where)
     return Scenario(
@@ -330,6 +349,31 @@ def load_scenario(
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
         recording_rate_hz=rec_rate, **ils_tables,
     )
+
+
+def check_seed(seed: int, where: str) -> int:
+    """A seed of a run: an integer 0 to :data:`SEED_MAX` (``where`` names it)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX:
+        raise ConfigError(f"{where} = {seed!r}: allowed an integer 0 to {SEED_MAX} "
+                          "(JSBSim's turbulence seed is a C int)")
+    return seed
+
+
+def _check_long_numbers(lg: LongSettings, duration_s: float, where: str) -> None:
+    """The ``[long]`` numbers the run and the gain design take: in range, or one line."""
+    if not 0.0 <= lg.engage_s < duration_s:
+        raise ConfigError(f"{where}: long.engage_s = {lg.engage_s}: allowed 0 <= engage_s < "
+                          f"scenario.duration_s ({duration_s:g} s)")
+    if not lg.max_crossover_rad_s > MIN_CROSSOVER_RAD_S:
+        raise ConfigError(f"{where}: long.max_crossover_rad_s = {lg.max_crossover_rad_s}: "
+                          f"allowed above {MIN_CROSSOVER_RAD_S:g} rad/s (the design's lowest "
+                          "crossover)")
+    if not 0.0 <= lg.phase_margin_min_deg < 180.0:
+        raise ConfigError(f"{where}: long.phase_margin_min_deg = {lg.phase_margin_min_deg}: "
+                          "allowed 0 to 180 deg")
+    if not lg.gain_margin_min_db >= 0.0:
+        raise ConfigError(f"{where}: long.gain_margin_min_db = {lg.gain_margin_min_db}: "
+                          "allowed >= 0 dB")
 
 
 def _recording_rate(value: Any, where: str) -> float | None:
@@ -407,10 +451,19 @@ def _resolve_long_model(lg: LongSettings, table: dict, where: str) -> LongSettin
         raise ConfigError(f"{where}: long.config: not with long.model = 'ryan92'; give "
                           "long.case (III, IV, V)")
     case = _ryan_case(lg.case, f"{where}: long.case")
-    for key in ("stick_in_per_g", "stick_lb_per_g"):
-        if not getattr(lg, key) > 0.0:
+    from vsim.c5a import DERIVABLE
+
+    # the ranges of a derived Table II row's gradients: what the stick's travel and force hold
+    ranges = {"stick_in_per_g": DERIVABLE["stick_travel_in_per_g"],
+              "stick_lb_per_g": DERIVABLE["stick_force_lb_per_g"]}
+    for key, (lo, hi) in ranges.items():
+        value = getattr(lg, key)
+        if not value > 0.0:
             raise ConfigError(f"{where}: long.{key}: required > 0 with long.model = 'ryan92' "
                               "(seed 004 gives no stick gradients; state them)")
+        if not lo <= value <= hi:
+            raise ConfigError(f"{where}: long.{key} = {value:g}: allowed {lo:g} to {hi:g} "
+                              "(the stick's +/-6 in and 150 lb, vsim.feel)")
     return replace(lg, case=case, config=f"ryan92_{case}")
 
 

@@ -39,14 +39,18 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from vsim.calibration import run_calibration, run_lateral_scenario, table_iii_configs
-    from vsim.errors import DesignError
-    from vsim.paths import scenarios_dir
+    from vsim.errors import DesignError, VsimError
+    from vsim.paths import output_dir, scenarios_dir
     from vsim.scenario import load_scenario
 
     path = args.scenario or str(scenarios_dir() / "lat_calibration.toml")
+    if args.iterations < 1:
+        raise VsimError(f"--iterations {args.iterations}: allowed 1 or more design-fly-identify "
+                        "rounds")
     out = Path(args.out)
     if args.figure:
         sc = load_scenario(path, aircraft=args.aircraft, lat=args.lat)
+        output_dir(out)  # a bad --out before the flight, not after it
         _, m = run_lateral_scenario(sc, out)
         keys = [k for k in m if k.endswith("_error_max") or "pb2u" in k or "phi_1s" in k]
         print(
@@ -56,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     configs = table_iii_configs() if args.lat == "all" else [args.lat]
+    load_scenario(path, aircraft=args.aircraft, lat=configs[0])  # a bad file before --out
+    output_dir(out)
     summary = {}
     ok = True
     for cfg in configs:

@@ -48,6 +48,13 @@ def run(args: argparse.Namespace) -> int:
     workers = args.workers if args.workers is not None else default_workers()
     if workers < 1:
         raise VsimError(f"--workers must be at least 1 (got {workers})")
+    if not args.dry_run:
+        from vsim.campaign import check_address
+        from vsim.paths import output_dir
+
+        if args.scheduler:
+            check_address(args.scheduler)  # before anything is written
+        output_dir(out, "campaign folder")  # a bad --out before anything is said or started
     plan = plan_runs(campaign, out)
     if args.dry_run:
         for planned in plan:

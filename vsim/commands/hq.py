@@ -71,6 +71,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.figure and not args.compare:
         raise VsimError("--figure needs --compare")
+    if args.figure:
+        from vsim.figures import figure_path
+
+        figure_path(args.figure)  # a .png in a folder that exists, before the comparison
     if args.compare:
         rows = compare_with_ratings(args.derivatives)
         if args.figure:

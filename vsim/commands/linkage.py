@@ -151,8 +151,10 @@ def run(args: argparse.Namespace) -> int:
     _check(args.E, "--E", "stiffness ratios 0 (rigid) to 1", lambda e: 0.0 <= e <= 1.0)
     _check(args.speeds, "--speeds", "airspeeds above 0 m/s", lambda v: v > 0.0)
     _check(args.omega, "--omega", "frequencies above 0 rad/s", lambda w: w > 0.0)
-    if args.figure and not args.figure.lower().endswith(".png"):
-        raise VsimError(f"--figure {args.figure}: allowed a .png file")
+    if args.figure:
+        from vsim.figures import figure_path
+
+        figure_path(args.figure)  # a .png in a folder that exists, before the work
     # a stiffness ratio given twice is one curve (the report keys them by value)
     report = analyse(list(dict.fromkeys(args.E)), args.speeds, args.at, args.omega)
     if args.figure:

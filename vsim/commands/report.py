@@ -27,11 +27,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from vsim.errors import VsimError
     from vsim.history import TimeHistory
     from vsim.outputs import write_outputs
     from vsim.report import export_figures
 
     run_dir = Path(args.run_dir)
+    if run_dir.is_file():  # the outputs go into DIR beside history.npz: DIR is what is named
+        raise VsimError(f"{run_dir}: a file; give the run folder that holds history.npz "
+                        f"(vsim report {run_dir.parent})")
     th = TimeHistory.load(run_dir)
     rate = th.meta.get("recording_rate_hz", "default")  # the scenario's, if it said one
     flat = write_outputs(th, run_dir, case=args.case, recording=not args.no_recording,

@@ -32,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     damper.add_argument("--zeta", type=float, default=None,
                         help="target damping ratio of the pitch oscillation (default 0.35)")
     damper.add_argument("--figure", metavar="PATH",
-                        help="write the root-locus figure (PNG, SVG ...)")
+                        help="write the root-locus figure (.png, .svg or .pdf)")
     damper.add_argument("--json", action="store_true", help="print JSON instead of text")
 
 
@@ -111,6 +111,10 @@ def _run_damper(args: argparse.Namespace) -> int:
     from vsim.ryan92_damper import DEFAULT_ZETA, damper_summary, plot_locus
 
     zeta = DEFAULT_ZETA if args.zeta is None else args.zeta
+    if args.figure:
+        from vsim.figures import figure_path
+
+        figure_path(args.figure, formats=("png", "svg", "pdf"))
     s = damper_summary(zeta)
     if args.figure:
         plot_locus(args.figure, zeta)
