@@ -14,7 +14,7 @@ from vsim.feel import elevator_feel
 from vsim.lateral import c5a_lateral, delta_a_max_rad
 from vsim.longitudinal import c5a_longitudinal
 from vsim.pilot import (
-    WHEEL_LIMIT_DEG,
+    WHEEL_MAX_DEG,
     Command,
     Pilot,
     PilotParams,
@@ -128,8 +128,27 @@ def test_wheel_held_inside_its_stops():
     for sign in (1.0, -1.0):
         pl = _pilot()
         cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, wheel_deg=sign * 200.0)
-        assert pl.step(_obs(), cmd).wheel_deg == sign * WHEEL_LIMIT_DEG
-    assert WHEEL_LIMIT_DEG == 60.0
+        assert pl.step(_obs(), cmd).wheel_deg == sign * WHEEL_MAX_DEG
+    assert WHEEL_MAX_DEG == 60.0
+
+
+def test_pedals_stop_where_the_law_reads_full_pedal():
+    """The pilot's feet stop at the travel the lateral law scales as full pedal
+    (vsim.inceptors.PEDAL_MAX_IN): past it the law would see no more rudder while
+    the logged pedal force still grew (it stopped at 4.0 in against the law's 3.5)."""
+    from vsim.feedback import GAIN_NAMES, LateralGains, ResponseFeedback, pedal_force_lb
+    from vsim.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN
+
+    for sign in (1.0, -1.0):
+        pl = _pilot(remnant_force_lb=0.0, remnant_stick_in=0.0, remnant_wheel_lb=0.0)
+        obs = {**_obs(), "beta_rad": sign * math.radians(60.0)}  # far past full pedal
+        cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+        pedal = [pl.step(obs, cmd).pedal_in for _ in range(400)][-1]
+        assert pedal == pytest.approx(sign * PEDAL_MAX_IN, abs=1e-9)
+        assert pedal_force_lb(pedal) == pytest.approx(sign * PEDAL_LB_PER_IN * PEDAL_MAX_IN)
+        law = ResponseFeedback(LateralGains.from_array([0.0] * len(GAIN_NAMES)), 0.3, 0.4,
+                               1.0 / 120.0)
+        assert law.model_commands(0.0, pedal)[1] == pytest.approx(-sign * 0.4)
 
 
 def test_remnant_is_seeded():

@@ -40,14 +40,9 @@ from typing import Any
 import numpy as np
 
 from vsim.errors import VsimError
+from vsim.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
 from vsim.sensors import SENSED, LateralSensors, SensorSpec
 from vsim.units import RAD2DEG
-
-WHEEL_MAX_DEG = 60.0  # seed 001 Section 5: wheel stopped at +/-60 deg
-WHEEL_FULL_LB = 24.0  # seed 001 Section 5: 24 lb for full throw
-PEDAL_LB_PER_IN = 82.0  # seed 001 Section 3 (feel), seed-notes: 82 lb/in
-#: EST pedal travel each way; the seed gives the force gradient only
-PEDAL_MAX_IN = 3.5
 
 GAIN_NAMES = ("ga", "ka_beta", "ka_p", "ka_r", "gr", "kr_beta", "kr_p", "kr_r", "gr_a")
 #: the seed's names for the eight gains (Section 3 block diagram list)

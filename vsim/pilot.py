@@ -65,12 +65,8 @@ import control as ct
 import numpy as np
 
 from vsim.errors import ConfigError, DesignError
+from vsim.inceptors import PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
 from vsim.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
-
-WHEEL_LIMIT_DEG = 60.0  # seed 001 Section 4: aileron wheel stops +/-60 deg
-WHEEL_FORCE_FULL_LB = 24.0  # seed 001 Section 4: 24 lb at full throw
-PEDAL_LB_PER_IN = 82.0  # seed 001 Section 4: rudder pedal gradient 82 lb/in
-PEDAL_LIMIT_IN = 4.0  # EST: pedal travel stop
 
 
 @dataclass(frozen=True)
@@ -620,7 +616,7 @@ class Pilot:
         self.stick_limits_in = stick_limits_in
         self.rng = np.random.default_rng(params.seed)
         self.pitch = _Channel(gains.pitch, params, dt_s, max(abs(s) for s in stick_limits_in), 1.0)
-        self.roll = _Channel(gains.roll, params, dt_s, WHEEL_LIMIT_DEG, 1.0)
+        self.roll = _Channel(gains.roll, params, dt_s, WHEEL_MAX_DEG, 1.0)
         self.pedal_lag = _Lag(params.nm_lag_s, dt_s)
         self.pedal_delay = _Delay(round(params.delay_s / dt_s))
         self.throttle_lag = _Lag(1.0, dt_s, throttle_trim)  # EST: lever moved over ~1 s
@@ -762,12 +758,12 @@ class Pilot:
             wheel = cmd.wheel_deg
             self.roll.trim = 0.0
         wheel += p.remnant_wheel_lb * rem2 / _WHEEL_FORCE_PER_DEG
-        wheel = min(max(wheel, -WHEEL_LIMIT_DEG), WHEEL_LIMIT_DEG)
+        wheel = min(max(wheel, -WHEEL_MAX_DEG), WHEEL_MAX_DEG)
 
         # pedals: centre the ball (beta positive -> right pedal)
         pedal = self.pedal_lag(self.pedal_delay(
             g.k_beta_in_per_rad * obs.get("beta_rad", 0.0) + p.pedal_in_per_deg_wheel * wheel))
-        pedal = min(max(pedal, -PEDAL_LIMIT_IN), PEDAL_LIMIT_IN)
+        pedal = min(max(pedal, -PEDAL_MAX_IN), PEDAL_MAX_IN)
 
         # throttle: airspeed loop, or the task's open-loop lever
         if cmd.throttle is None:
@@ -812,7 +808,7 @@ class Pilot:
 
 _THETA_INT_MIN, _THETA_INT_MAX = -5 * DEG2RAD, 5 * DEG2RAD
 _DTHETA_MIN, _DTHETA_MAX = -6 * DEG2RAD, 8 * DEG2RAD
-_WHEEL_FORCE_PER_DEG = WHEEL_FORCE_FULL_LB / WHEEL_LIMIT_DEG
+_WHEEL_FORCE_PER_DEG = WHEEL_FULL_LB / WHEEL_MAX_DEG
 
 
 def _wrap_deg(a: float) -> float:
@@ -869,6 +865,6 @@ def emulated_plants(
     ia = long_sys.find_state("alpha_rad")
     a_aa = float(np.asarray(long_sys.A)[ia, ia])
     gamma_lag_s = -1.0 / a_aa if a_aa < 0 else 3.0
-    wheel_gear = -delta_a_max_rad / WHEEL_LIMIT_DEG
+    wheel_gear = -delta_a_max_rad / WHEEL_MAX_DEG
     return (theta * stick_rad_per_in, phi * wheel_gear * ct.ss(aileron_lag_tf()),
             gamma_lag_s)
