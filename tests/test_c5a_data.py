@@ -106,7 +106,10 @@ def test_unknown_long_name_lists_valid(bad):
 
 
 def test_unknown_lat_name_lists_valid():
-    with pytest.raises(VsimError, match=r"valid: C5A, N, O, P"):
+    # Z is a name (its ratings survive) but not a model: the list says so, as the refusal
+    # of Z itself does (c5a.LOST_ROW)
+    with pytest.raises(VsimError, match=r"valid: C5A, N, O, P, .*, X, Z \(ratings only: row "
+                       r"lost\)$"):
         c5a.lat_config("Q")
 
 

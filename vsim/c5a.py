@@ -416,7 +416,9 @@ def lat_config(name: str | LatConfig, path: str | Path | None = None) -> LatConf
     key = str(name).strip().upper()
     match = [c for c in configs if c["name"].upper() == key]
     if not match:
-        raise _unknown("lateral", str(name), names)
+        lost_rows = {c["name"] for c in configs if c.get("lost")}
+        raise _unknown("lateral", str(name),
+                       [f"{n} (ratings only: row lost)" if n in lost_rows else n for n in names])
     c = match[0]
     where = f"{file} [[config]] {c['name']}"
     lost = tuple(str(x) for x in c.get("lost", ()))

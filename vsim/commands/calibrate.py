@@ -7,8 +7,8 @@ identified value is inside the bar, cache the gains in
 models/gains/<host>.toml and write OUT/metrics.json (identified, target,
 Table I comparison, 14 CFR Part 60 verdicts). ``--lat all`` does every Table
 III configuration and adds the Figure 20 table ((pb/2u)_max against the bank
-reached in 1 s). ``--figure SCENARIO`` runs a lat_fig*.toml scenario with
-the response-feedback law and compares the host with the model.
+reached in 1 s). ``--figure --scenario FILE`` runs a lat_fig*.toml scenario
+with the response-feedback law and compares the host with the model.
 """
 
 from __future__ import annotations
