@@ -53,6 +53,39 @@ def test_sections_follow_the_seed_tables_and_pool_the_lateral_bases():
     assert (w["tau_r_s"], w["pb2u_max"], w["rating_mean"], w["n_ratings"]) == (1.0, 0.08, 8.5, 5)
 
 
+def test_a_subset_of_the_programme_keeps_every_run_in_its_table():
+    """Subsets of the programme (a review found them misfiled): D, F x T, P beside
+    BASE x N, T (every longitudinal configuration then has two partners, so "the most
+    partners" made D and F longitudinal bases too), and D, F, H x T beside BASE x N (N
+    had one partner, BASE no more than D: BASE-N was in no section)."""
+    runs = [outcome(lo, la, 1, 0.1) for lo in ("D", "F") for la in ("T", "P")]
+    runs += [outcome("BASE", la, 1, 0.2) for la in ("N", "T")]
+    t = summary_tables(runs)
+    assert [(r["config"], r["lat"], r["runs"]) for r in t["longitudinal"]] == [
+        ("D", "P+T", 2), ("F", "P+T", 2), ("BASE", "T", 1)]
+    assert [(r["config"], r["long"], r["runs"]) for r in t["lateral"]] == [
+        ("N", "BASE", 1), ("T", "BASE", 1)]
+    assert t["other_pairs"] == []
+    runs = [outcome(lo, "T", 1, 0.1) for lo in ("D", "F", "H")] + [outcome("BASE", "N", 1, 0.3)]
+    t = summary_tables(runs)
+    assert [r["config"] for r in t["longitudinal"]] == ["D", "F", "H"]
+    assert [(r["config"], r["long"]) for r in t["lateral"]] == [("N", "BASE")]
+
+
+def test_a_pair_outside_the_seed_design_is_listed_not_dropped(tmp_path):
+    runs = programme() + [outcome("D", "N", 1, 0.7)]  # N under D: no base, not BASE
+    t = summary_tables(runs)
+    assert [(r["config"], r["runs"]) for r in t["other_pairs"]] == [("D / N", 1)]
+    assert t["other_pairs"][0]["gs_dev_rms_dots"] == pytest.approx(0.7)
+    placed = sum(r["runs"] for name in ("longitudinal", "lateral", "other_pairs")
+                 for r in t[name])
+    assert placed - 2 == len(runs)  # BASE-T and BASE-P sit in both tables, as in the seed
+    write_summary(runs, tmp_path)
+    rows = list(csv.DictReader(open(tmp_path / "summary.csv")))
+    assert [r["config"] for r in rows if r["section"] == "other_pairs"] == ["D / N"]
+    assert "Pairs outside the seed's design" in (tmp_path / "summary.html").read_text()
+
+
 def test_spearman_against_the_seed_ratings():
     rows = summary_tables(programme())["lateral"]
     # ratings N 4.4, O 8.9, P 6.88, T 4.5, W 8.5 (Table III); metric N .3, O .8, P .5, T .25, W .9

@@ -106,7 +106,9 @@ def part60_bar(metric: str) -> float | None:
 RATED_SECTIONS = ("longitudinal", "lateral")
 #: The sweep section of each axis, from its rated section's derived rows.
 SWEEPS = {"longitudinal": "longitudinal_sweep", "lateral": "lateral_sweep"}
-_AXIS = {sweep: axis for axis, sweep in SWEEPS.items()}
+#: The section of the pairs flown outside the seed's design (:func:`summary_tables`).
+OTHER = "other_pairs"
+_AXIS = {**{sweep: axis for axis, sweep in SWEEPS.items()}, OTHER: "longitudinal"}
 #: What the summary ranks each metric against (:func:`correlations`): the pilots'
 #: mean rating R (rated sections), the predicted Level and the seed rows' R (sweeps).
 RANKED_AGAINST = ("rating_mean", "predicted_level", "seed_rating")
@@ -253,6 +255,11 @@ def _bases(partners: dict[str, set[str]]) -> set[str]:
     return {k for k, v in partners.items() if len(v) == most} if most > 1 else set()
 
 
+#: Table II's "base for lateral-directional" (seed 001 Sec. 4): the longitudinal
+#: configuration the lateral ones were flown with, wherever a campaign flies it.
+LONG_BASE = "BASE"
+
+
 def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, Any]]]:
     """The Table II and Table III sections, one row per configuration, in the seed's order.
 
@@ -271,8 +278,12 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     for lo, la in pairs:
         longs_per_lat[la].add(lo)
         lats_per_long[lo].add(la)
-    lat_bases = _bases(longs_per_lat) or ({next(iter(pairs))[1]} if len(pairs) == 1 else set())
-    long_bases = _bases(lats_per_long)
+    # a lateral base: flown under more than one longitudinal configuration besides BASE
+    # (T and P in the seed, C5A under the following runs); a subset of the programme (D, F
+    # x T, P beside BASE x N, T) keeps both of its bases, and one stray D x N makes no base
+    lat_bases = ({la for la, lo in longs_per_lat.items() if len(lo - {LONG_BASE}) > 1}
+                 or ({next(iter(pairs))[1]} if len(pairs) == 1 else set()))
+    long_bases = {LONG_BASE} if LONG_BASE in lats_per_long else _bases(lats_per_long)
     by_long: dict[str, list[RunOutcome]] = defaultdict(list)
     by_lat: dict[str, list[RunOutcome]] = defaultdict(list)
     # a lateral base with no Table III row (C5A, the as-supplied airplane under the
@@ -301,6 +312,15 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     for name, rows in list(tables.items()):
         tables[SWEEPS[name]] = [r for r in rows if "base" in r]
         tables[name] = [r for r in rows if "base" not in r]
+    # pairs outside the seed's design (a longitudinal configuration under a lateral one
+    # that is no base): no Table II or III row, but never left out of the summary
+    placed = {id(o) for runs in (*by_long.values(), *by_lat.values()) for o in runs}
+    other: dict[tuple[str, str], list[RunOutcome]] = defaultdict(list)
+    for o in outcomes:
+        if id(o) not in placed:
+            other[(str(o.spec.get("long")), str(o.spec.get("lat")))].append(o)
+    tables[OTHER] = [{"config": f"{lo} / {la}", "long": lo, "lat": la, **_mean_row(runs)}
+                     for (lo, la), runs in sorted(other.items())]
     return tables
 
 
@@ -490,7 +510,8 @@ _HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete"
                                 "stick_lb_per_in", "seed_row", "seed_rating", "predicted_level",
                                 "lat", "runs", "complete", "failed"),
          "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "seed_row", "seed_rating",
-                           "predicted_level", "long", "runs", "complete", "failed")}
+                           "predicted_level", "long", "runs", "complete", "failed"),
+         OTHER: ("config", "long", "lat", "runs", "complete", "failed")}
 
 
 def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
@@ -567,7 +588,11 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
           rhos: dict[str, dict[str, dict[str, float | None]]], out: Path) -> str:
     rated_fig = (figure_html(rating_figure(tables), "metrics against rating")
                  if any(tables[n] for n in RATED_SECTIONS) else "")
-    note = {"longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
+    note = {OTHER: "Each pair's own row: a longitudinal configuration flown under a lateral "
+                   "one that is no base of the campaign's (a base is flown under two or more "
+                   "longitudinal configurations besides BASE), so neither of the seed's "
+                   "tables holds it.",
+            "longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
                             "R (mean rating), R_N (range), S_R (standard deviation), n.",
             "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
             "longitudinal_sweep": "Table II rows with fields changed (<code>[[matrix]] "
@@ -599,6 +624,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         ("lateral", "Lateral-directional configurations (Table III layout)"),
         ("longitudinal_sweep", "Derived longitudinal configurations (a sweep; not rated)"),
         ("lateral_sweep", "Derived lateral-directional configurations (a sweep; not rated)"),
+        (OTHER, "Pairs outside the seed's design (in neither Table II nor Table III: "
+                "the lateral configuration is no base, the longitudinal one not BASE)"),
     ):
         rows = tables.get(name, [])
         if not rows:
@@ -631,6 +658,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                     f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs {title}</th>"
                     + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
                     + "</tr>")
+            parts.append("</table>")
+        elif name == OTHER:  # no rating and no sweep: nothing to rank against
             parts.append("</table>")
         else:
             # the rank correlation under each metric: which of them tracks the pilots' ratings
