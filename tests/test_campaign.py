@@ -353,3 +353,33 @@ def test_the_shipped_sweeps_cover_the_seed_values(name, axis, field, seed_values
     assert {getattr(c, field) for c in configs} >= seed_values
     assert {c.base for c in configs} == {row}
     assert {getattr(r, partner[0]) for r in camp.runs} == {partner[1]}
+
+
+def test_a_rerun_leaves_nothing_of_the_earlier_attempt(tmp_path):
+    """A rerun (after a failure, or with edited inputs) starts from an empty run folder:
+    a review found the earlier report.html kept (and linked from the summary) when the
+    rerun wrote none, and an earlier error.txt beside a run that then completed."""
+    spec = RunSpec("F-T__scen__s99", str(tmp_path / "scen.toml"), "F", "T", 99)
+    folder = tmp_path / spec.run_id
+    assert execute_run(spec, str(folder), fake_run).status == "failed"
+    assert (folder / "error.txt").is_file()
+    (folder / "report.html").write_text("<p>an earlier attempt's report</p>")
+    (folder / "recording.rrd").write_bytes(b"old")
+    done = RunSpec("F-T__scen__s99", spec.scenario, "F", "T", 3)  # now it completes
+    assert execute_run(done, str(folder), fake_run).status == "complete"
+    assert sorted(p.name for p in folder.iterdir()) == ["metrics.json", "status.json"]
+    write_summary([read_status(folder)], tmp_path)
+    assert "report.html" not in (tmp_path / "summary.html").read_text()
+
+
+def test_two_scenario_files_of_one_name_are_refused(tmp_path):
+    # the run id names the scenario by its file name: a second file of that name was
+    # silently dropped (its runs never flown)
+    for sub in ("x", "y"):
+        (tmp_path / sub).mkdir()
+        (tmp_path / sub / "ils.toml").write_text("# stand-in\n")
+    path = write_campaign(tmp_path, GOOD.replace('scenarios = ["scen.toml"]',
+                                                 'scenarios = ["x/ils.toml", "y/ils.toml"]'))
+    with pytest.raises(ConfigError, match=r"\[matrix\[0\]\.scenarios\] two scenario files "
+                                          r"named 'ils.toml' .*rename one"):
+        load_campaign(path)

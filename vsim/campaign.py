@@ -44,6 +44,8 @@ from typing import Any
 from vsim.errors import ConfigError, VsimError
 
 STATUS_FILE = "status.json"
+#: A run's traceback when it failed on a bug (not a VsimError).
+ERROR_FILE = "error.txt"
 _CAMPAIGN_KEYS = {"name", "seeds", "aircraft", "duration_s", "out", "outputs"}
 #: What a run may write beside history.npz and metrics.json (``[campaign] outputs``).
 OUTPUTS = ("recording", "report")
@@ -181,7 +183,7 @@ def load_campaign(path: str | Path) -> Campaign:
     if not isinstance(matrix, list) or not matrix:
         raise _fail(path, "matrix", "needs at least one [[matrix]] block with long, lat, scenarios")
     runs: list[RunSpec] = []
-    seen: set[str] = set()
+    seen: dict[str, Path] = {}  # run id -> its scenario file
     for i, block in enumerate(matrix):
         where = f"matrix[{i}]"
         if not isinstance(block, dict):
@@ -216,8 +218,13 @@ def load_campaign(path: str | Path) -> Campaign:
                     for seed in seeds:
                         run_id = f"{lo}-{la}__{spath.stem}__s{seed}"
                         if run_id in seen:
+                            if seen[run_id] != spath:  # the id names the file, not its folder
+                                raise _fail(path, f"{where}.scenarios",
+                                            f"two scenario files named {spath.name!r} "
+                                            f"({seen[run_id]} and {spath}): a run is named "
+                                            "by its scenario's file name; rename one")
                             continue
-                        seen.add(run_id)
+                        seen[run_id] = spath
                         runs.append(RunSpec(run_id, str(spath), lo, la, seed, aircraft, duration,
                                             **keep))
     _check_letters(path, runs)
@@ -482,9 +489,18 @@ def execute_run(
 
 def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None,
                  inputs: str) -> RunOutcome:
+    from vsim.history import HISTORY_FILE
+    from vsim.outputs import METRICS_FILE
+    from vsim.recording import RECORDING_FILE
+    from vsim.report import REPORT_FILE
+
     folder = Path(run_dir)
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / STATUS_FILE).unlink(missing_ok=True)
+    # a rerun starts clean: a report or error an earlier attempt left must not stand
+    # beside (and be linked from the summary for) a run that did not write it
+    for name in (STATUS_FILE, ERROR_FILE, METRICS_FILE, HISTORY_FILE, RECORDING_FILE,
+                 REPORT_FILE):
+        (folder / name).unlink(missing_ok=True)
     fn = run_fn or run_scenario_spec
     t0 = time.perf_counter()
     started = time.time()
@@ -496,7 +512,7 @@ def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None
         outcome = RunOutcome(spec.run_id, "failed", asdict(spec), {}, str(exc))
     except Exception as exc:  # a bug in one run must not stop the campaign
         tb = traceback.format_exc(limit=8)
-        (folder / "error.txt").write_text(tb)
+        (folder / ERROR_FILE).write_text(tb)
         outcome = RunOutcome(
             spec.run_id, "failed", asdict(spec), {}, f"{type(exc).__name__}: {exc}"
         )

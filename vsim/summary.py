@@ -153,12 +153,19 @@ def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
         "runs": len(runs),
         "complete": len(ok),
         "failed": sum(r.status == "failed" for r in runs),
+        "incomplete": sum(r.status == "incomplete" for r in runs),
         "ils_passes": sum(is_ils_run(r.metrics) for r in ok),
     }
+    fewer = []
     for k in sorted(values):
         if k in {"complete", "seed"}:
             continue
         row[k] = float(np.mean(values[k]))
+        if len(values[k]) < len(ok) and k != "within_ils_bar":
+            fewer.append(f"{k} ({len(values[k])}/{len(ok)})")
+    # a metric some complete runs lack (no touchdown reached, no identification) is the
+    # mean of those that have it: say so, with how many
+    row["metrics_from_fewer_runs"] = "; ".join(fewer) if fewer else None
     # a bar is met or missed run by run: a mean of a passing and a failing run could pass
     for k in FOLLOWED_MAXIMA:
         if values.get(k):
@@ -670,8 +677,13 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 + "</tr></table>"
             )
         worst = " worst_: the worst of the row's runs (a bar holds each run)." if following else ""
+        fewer = [f"{r['config']}: {r['metrics_from_fewer_runs']}" for r in rows
+                 if r.get("metrics_from_fewer_runs")]
+        fewer_text = (" Metrics some complete runs lack, the mean of those that have them: "
+                      + html.escape(" | ".join(fewer)) + "." if fewer else "")
         parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
-                     f"seeds); every metric of every row: summary.csv.{worst} {note[name]}"
+                     f"seeds); every metric of every row: summary.csv.{fewer_text}{worst} "
+                     f"{note[name]}"
                      + (" predicted_level: the MIL-F-8785C Level of the configuration's "
                         "model (vsim hq; 4: worse than Level 3)." if "predicted_level" in cols
                         else "") + "</p>")
