@@ -63,6 +63,11 @@ def test_phugoid_levels():
     assert hq.phugoid_criterion(-0.01, 40.0).level == 4
     with pytest.raises(VsimError, match="time to double"):
         hq.phugoid_criterion(-0.01)
+    # the JSON states Level 3's requirement (MIL-F-8785C 3.2.1.2: T2 >= 55 s), not
+    # "no requirement" (null), which a review found it said
+    bounds = hq.phugoid_criterion(0.05).bounds.as_dict()
+    assert bounds["level3"] == {"t_double_min_s": hq.PHUGOID_L3_T_DOUBLE_MIN_S} == {
+        "t_double_min_s": 55.0}
 
 
 def test_overall_is_worst():

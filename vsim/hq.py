@@ -45,6 +45,9 @@ class Bounds:
     ]
     source: str
     note: str = ""
+    #: A Level's requirement on another quantity than the value (the phugoid's Level 3:
+    #: time to double), as its JSON shows it instead of "no requirement".
+    other: tuple[tuple[int, dict[str, float]], ...] = ()
 
     def level_of(self, value: float) -> int:
         """The best Level whose interval holds ``value``; 4 when none does."""
@@ -60,6 +63,8 @@ class Bounds:
         for k, iv in enumerate(self.levels):
             key = f"level{k + 1}"
             out[key] = None if iv is None else {"min": _jsonable(iv[0]), "max": _jsonable(iv[1])}
+        for level, requirement in self.other:
+            out[f"level{level}"] = dict(requirement)
         out["source"] = self.source
         if self.note:
             out["note"] = self.note
@@ -85,6 +90,7 @@ CLASS_III_CAT_C: dict[str, Bounds] = {
         ((0.04, INF), (0.0, INF), None),
         f"{_MIL} 3.2.1.2; public-data.md",
         "value is zeta_p; Level 3 needs time to double >= 55 s (checked separately).",
+        ((3, {"t_double_min_s": 55.0}),),  # = PHUGOID_L3_T_DOUBLE_MIN_S (a test holds it)
     ),
     "roll_tau_s": Bounds(
         ((0.0, 1.4), (0.0, 3.0), (0.0, 10.0)),
