@@ -69,10 +69,23 @@ class Record:
     name: str = ""
 
     def resampled(self, dt_s: float) -> Record:
-        """The record on a uniform grid of ``dt_s`` (linear interpolation)."""
+        """The record on a uniform grid of ``dt_s``: states sampled, inputs step means.
+
+        The states are interpolated linearly at the grid's instants. Each input
+        sample becomes the input's mean over the step it starts (the trapezoid
+        integral of the record, differenced), which is what the fit's zero-order
+        hold must carry over that step: the value at the step's start delays a
+        smooth input by half a step (25 ms at 0.05 s), which the fitted input lags
+        (at least 1 ms) cannot take back, and identified tau_R 4-6 % short on an
+        exact C-5A plant; a step at a grid instant keeps its value.
+        """
         t = np.arange(self.t_s[0], self.t_s[-1] + 1e-9, dt_s)
         x = np.column_stack([np.interp(t, self.t_s, self.x[:, k]) for k in range(4)])
-        u = np.column_stack([np.interp(t, self.t_s, self.u[:, k]) for k in range(2)])
+        area = np.vstack([np.zeros((1, 2)), np.cumsum(
+            0.5 * (self.u[1:] + self.u[:-1]) * np.diff(self.t_s)[:, None], axis=0)])
+        at = np.column_stack([np.interp(t, self.t_s, area[:, k]) for k in range(2)])
+        last = np.array([[np.interp(t[-1], self.t_s, self.u[:, k]) for k in range(2)]])
+        u = np.vstack([np.diff(at, axis=0) / np.diff(t)[:, None], last])
         return Record(t, x, u, self.name)
 
 
@@ -112,7 +125,11 @@ def _theta_to_matrices(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, float
 
 
 def _simulate(A: np.ndarray, B: np.ndarray, tau_a: float, tau_r: float, rec: Record) -> np.ndarray:
-    """Responses of the 4-state model with input lags to a record's inputs (ZOH)."""
+    """Responses of the 4-state model with input lags to a record's inputs (ZOH).
+
+    Each ``u[k]`` is held over step k; :meth:`Record.resampled` makes it the
+    input's mean over that step.
+    """
     dt = float(rec.t_s[1] - rec.t_s[0])
     n = 6
     F = np.zeros((n, n))
