@@ -50,3 +50,21 @@ def test_a_reader_that_goes_away_gets_no_traceback():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 141
     assert "Traceback" not in err and "BrokenPipeError" not in err, err
+
+
+def test_a_full_disk_is_one_line_not_a_traceback(monkeypatch, capsys):
+    """The machine's errors (a full disk, no permission) end a command with one line
+    naming the file, exit 1; a campaign whose status write met a full disk printed a
+    worker traceback."""
+    import errno
+
+    import vsim.commands.compare as cmd
+
+    def full(args):
+        raise OSError(errno.ENOSPC, "No space left on device", "/runs/F-T__s1/status.json")
+
+    monkeypatch.setattr(cmd, "run", full)
+    assert main(["compare", "a", "b"]) == 1
+    err = capsys.readouterr().err
+    assert err == ("vsim compare: error: No space left on device: "
+                   "/runs/F-T__s1/status.json\n")

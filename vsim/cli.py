@@ -84,6 +84,12 @@ def main(argv: list[str] | None = None) -> int:
         # nothing more, and keep the interpreter's exit flush from raising again
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141  # 128 + SIGPIPE, as a shell reports it
+    except OSError as exc:
+        # the machine's, not the input's: a full disk, a folder taken away, no permission.
+        # One line; what was written before it stays (a campaign resumes from it)
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"vsim {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":
