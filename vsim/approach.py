@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from vsim.errors import ConfigError
+from vsim.errors import ConfigError, table_number
 from vsim.history import TimeHistory
 from vsim.ils import IlsGeometry
 from vsim.pilot import Command
@@ -478,12 +478,9 @@ def _table_to(cls: type, table: Mapping[str, Any], where: str) -> Any:
         elif isinstance(default, str):
             if not isinstance(value, str):
                 raise ConfigError(f"{where}.{key}: expected a string, got {value!r}")
-        elif isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
-        elif not math.isfinite(value):  # TOML allows nan and inf; no task quantity does
-            raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
-        kwargs[key] = float(value) if isinstance(value, int | float) and not isinstance(
-            value, bool) and not isinstance(default, str) else value
+        else:
+            value = table_number(value, f"{where}.{key}")
+        kwargs[key] = value
     try:
         return cls(**kwargs)
     except ConfigError as exc:
@@ -496,10 +493,8 @@ def ils_from_table(table: Mapping[str, Any], where: str = "[ils]") -> IlsGeometr
     if "om_distance_nm" in table:
         if "om_distance_ft" in table:
             raise ConfigError(f"{where}: give om_distance_nm or om_distance_ft, not both")
-        nm = table.pop("om_distance_nm")
-        if isinstance(nm, bool) or not isinstance(nm, int | float) or not math.isfinite(nm):
-            raise ConfigError(f"{where}.om_distance_nm: expected a finite number, got {nm!r}")
-        table["om_distance_ft"] = float(nm) * 6076.11549
+        nm = table_number(table.pop("om_distance_nm"), f"{where}.om_distance_nm")
+        table["om_distance_ft"] = nm * 6076.11549
     return _table_to(IlsGeometry, table, where)
 
 
@@ -578,11 +573,7 @@ def wind_from_table(table: Mapping[str, Any], where: str = "[wind]") -> WindSpec
                 raise ConfigError(f"{where}.{key}: expected a string, got {value!r}")
             kwargs[key] = value
         else:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
-            kwargs[key] = float(value)
+            kwargs[key] = table_number(value, f"{where}.{key}")
     try:
         return WindSpec(**kwargs)
     except ConfigError as exc:

@@ -18,8 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from vsim.errors import VsimError
-
-METRICS_FILE = "metrics.json"
+from vsim.outputs import METRICS_FILE
 
 #: Metadata that differs between any two runs and says nothing about what was flown.
 _META_IGNORED = ("wall_s",)
@@ -118,7 +117,7 @@ def compare_runs(a: dict[str, Any], b: dict[str, Any], all_metrics: bool = False
         both values, its bar and both verdicts, ``changed`` when the verdict
         differs), ``metrics`` (every numeric metric either run has: ``a``, ``b``,
         ``delta`` = b - a and ``relative`` = delta / |a| where both are finite
-        and a is not zero).
+        and a is not zero, ``differs`` when a and b are not the same).
     """
     def run_line(d: dict[str, Any]) -> dict[str, Any]:
         m = d.get("meta", {})
@@ -154,15 +153,16 @@ def compare_runs(a: dict[str, Any], b: dict[str, Any], all_metrics: bool = False
         if x is None and y is None:
             if name in ma and name in mb and not _same(ma[name], mb[name]):
                 metrics.append({"metric": name, "a": ma[name], "b": mb[name],
-                                "delta": None, "relative": None})
+                                "delta": None, "relative": None, "differs": True})
             continue
         delta = rel = None
         if x is not None and y is not None and math.isfinite(x) and math.isfinite(y):
             delta = y - x
             rel = delta / abs(x) if x != 0.0 else None
-        metrics.append({"metric": name, "a": x if x is not None else ma.get(name),
-                        "b": y if y is not None else mb.get(name), "delta": delta,
-                        "relative": rel})
+        a_val = x if x is not None else ma.get(name)
+        b_val = y if y is not None else mb.get(name)
+        metrics.append({"metric": name, "a": a_val, "b": b_val, "delta": delta,
+                        "relative": rel, "differs": not _same(a_val, b_val)})
     return {
         "runs": {"a": run_line(a), "b": run_line(b)},
         "setup": setup_differences(a.get("meta", {}), b.get("meta", {})),
@@ -217,7 +217,7 @@ def format_comparison(c: dict[str, Any], label_a: str, label_b: str,
             mark = "  <-- changed" if v["changed"] else ""
             lines.append(f"  {v['metric']:<{width}}  {_fmt(v['a']):>10}  {_fmt(v['b']):>10}  "
                          f"{_fmt(v['bar']):>7}  {v['a_verdict']} -> {v['b_verdict']}{mark}")
-    rows = [m for m in c["metrics"] if not (changed_only and _same(m["a"], m["b"]))]
+    rows = [m for m in c["metrics"] if m["differs"] or not changed_only]
     lines.append("")
     if rows:
         lines.append("Metrics:" if not changed_only else "Metrics that differ:")

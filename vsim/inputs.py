@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from vsim.errors import ConfigError
+from vsim.errors import ConfigError, table_number
 
 
 class Signal:
@@ -277,8 +277,10 @@ SIGNAL_KINDS = tuple(_KINDS) + ("sum",)
 
 #: Most components of a ``sines`` signal: its peak is scaled on a 2001 x n table.
 SINES_MAX_N = 1000
-#: Largest ``sines`` seed: the run seed's range (vsim.scenario.SEED_MAX).
-_SEED_MAX = 2**31 - 1
+#: Largest seed of a run and of a ``sines`` signal: JSBSim's turbulence seed
+#: (``atmosphere/randomseed``) is a C int, and every larger seed reaches it as -2**31,
+#: so they would all fly the same gusts.
+SEED_MAX = 2**31 - 1
 
 
 def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
@@ -294,8 +296,8 @@ def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
         return
     if "n" in kw and not 1 <= kw["n"] <= SINES_MAX_N:
         raise bad("n", f"1 to {SINES_MAX_N} components")
-    if not 0 <= kw["seed"] <= _SEED_MAX:
-        raise bad("seed", f"an integer 0 to {_SEED_MAX}")
+    if not 0 <= kw["seed"] <= SEED_MAX:
+        raise bad("seed", f"an integer 0 to {SEED_MAX}")
     if "duration_s" in kw and not kw["duration_s"] > 0.0:
         raise bad("duration_s", "> 0 s")
     if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", 20.0):
@@ -349,10 +351,7 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
                     f"{', '.join(list(fields) + ['delay_s'])}"
                 )
             typ = fields[key]
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
+            table_number(value, f"{where}.{key}")
             if typ is int and not float(value).is_integer():
                 raise ConfigError(f"{where}.{key}: expected an integer, got {value!r}")
             kwargs[key] = typ(value)

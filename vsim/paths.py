@@ -31,7 +31,7 @@ def scenarios_dir() -> Path:
 
 
 def read_toml(path: str | Path, what: str = "data file") -> dict:
-    """Read one TOML data file; a missing or malformed file is a one-line ConfigError.
+    """Read one TOML data file; a missing, unreadable or malformed file is a one-line ConfigError.
 
     Parameters
     ----------
@@ -45,25 +45,21 @@ def read_toml(path: str | Path, what: str = "data file") -> dict:
 
     from vsim.errors import ConfigError
 
-    file = Path(path)
-    try:
-        with open(file, "rb") as fh:
-            stat = os.fstat(fh.fileno())
-            key = (str(file.resolve()), stat.st_mtime_ns, stat.st_size)
-            data = _PARSED.get(key)
-            if data is None:
-                data = _PARSED[key] = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"{file}: {what} not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{file}: malformed TOML ({exc})") from None
+    text = read_text(path, what)
+    data = _PARSED.get(text)
+    if data is None:
+        try:
+            data = _PARSED[text] = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"{path}: malformed TOML ({exc})") from None
     # a copy: callers may change what they are given; the parse is what costs
     return copy.deepcopy(data)
 
 
-#: Parsed data files by (path, modification time, size): a run's setup reads the
-#: C-5A files eight times, a campaign worker hundreds (a parse is about 2.5 ms).
-_PARSED: dict[tuple[str, int, int], dict] = {}
+#: Parsed data files by their text: a run's setup reads the C-5A files eight times, a
+#: campaign worker hundreds (a parse is about 2.5 ms, reading the text a few us); an
+#: edited file is parsed again.
+_PARSED: dict[str, dict] = {}
 
 
 def read_text(path: str | Path, what: str) -> str:

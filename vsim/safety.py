@@ -19,11 +19,10 @@ inputs directly (see docs/architecture.md).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from vsim.errors import ConfigError
+from vsim.errors import ConfigError, table_number
 from vsim.units import RAD2DEG
 
 
@@ -58,11 +57,7 @@ class SafetyLimits:
                 raise ConfigError(
                     f"{where}: unknown key {key!r}; allowed: {', '.join(allowed)}"
                 )
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(f"{where}.{key}: expected a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ConfigError(f"{where}.{key}: {value!r} is not a finite number")
-            kwargs[key] = float(value)
+            kwargs[key] = table_number(value, f"{where}.{key}")
         limits = cls(**kwargs)
         limits.check(where)
         return limits

@@ -71,7 +71,7 @@ from pathlib import Path
 from typing import Any
 
 from vsim.errors import ConfigError, VsimError
-from vsim.inputs import Signal, Zero, signal_from_spec
+from vsim.inputs import SEED_MAX, Signal, Zero, signal_from_spec
 from vsim.recording import RECORDING_RATE_HZ
 from vsim.safety import SafetyLimits
 
@@ -86,9 +86,6 @@ MODELS = ("c5a", "ryan92")
 FEEL_KINDS = ("spring", "compliant")
 #: where the lateral response-feedback gains come from (``[lat] gains``, docs/lateral_vss.md)
 LAT_GAINS = ("cache", "design")
-#: Largest seed: JSBSim's turbulence seed (``atmosphere/randomseed``) is a C int, and every
-#: larger seed reaches it as -2**31, so they would all fly the same gusts.
-SEED_MAX = 2**31 - 1
 #: Longest run, s: ten 6-minute approaches. The history is held in memory (a 120 Hz
 #: hour is about 0.5 GB); a run that long is a typo, not a test.
 DURATION_MAX_S = 3600.0

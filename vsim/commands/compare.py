@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     c = compare_runs(a, b, all_metrics=args.all)
     if args.json:
         if args.changed:
-            c["metrics"] = [m for m in c["metrics"] if m["a"] != m["b"]]
+            c["metrics"] = [m for m in c["metrics"] if m["differs"]]
         print(json.dumps({"a": str(file_a), "b": str(file_b), **c}, indent=1, default=str,
                          allow_nan=True))
     else:
