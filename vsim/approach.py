@@ -311,7 +311,9 @@ class IlsTask:
             # speed; no ground speed or track is logged or shown to the pilot
             gs_fps, track = meas["vt_fps"], math.nan
         else:
-            gs_fps = math.hypot(*ground)
+            # sqrt of the sum, not math.hypot: CPython's hypot rounds its own way, and
+            # the compiled loop (vsim.kernels) must give the same bits
+            gs_fps = math.sqrt(ground[0] * ground[0] + ground[1] * ground[1])
             track = math.degrees(math.atan2(ground[1], ground[0]))
         course = g.runway_heading_deg
         gs_rate = gs_fps * self._tan_gs

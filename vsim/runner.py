@@ -715,9 +715,13 @@ def _inner_io(host: Any, throttle: list[float]) -> tuple[Callable, Callable, Cal
     return read, command_surfaces, host.step
 
 
+#: The loops :func:`run` can fly: ``auto`` (compiled where supported) and ``python``.
+ENGINES = ("auto", "python")
+
+
 def run(
     scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
-    setup: Setup | None = None,
+    setup: Setup | None = None, engine: str = "auto",
 ) -> TimeHistory:
     """Run ``scenario``; a failure inside the loop returns the partial history, incomplete.
 
@@ -735,7 +739,13 @@ def run(
         Objects for the host, pilot and lateral-law slots (default from the scenario).
     setup : Setup, optional
         A prepared setup (:func:`prepare`), e.g. to reuse a trimmed host.
+    engine : {"auto", "python"}
+        ``"auto"`` flies the ILS task's setups on the compiled loop
+        (:mod:`vsim.kernels.loop`, the same bits) and every other on this
+        function's own; ``"python"`` flies every setup here (the reference).
     """
+    if engine not in ENGINES:
+        raise VsimError(f"run: engine {engine!r}: allowed {', '.join(ENGINES)}")
     from vsim.flight import MEASUREMENTS
 
     st = setup or prepare(scenario, host, pilot, lateral)
@@ -796,10 +806,20 @@ def run(
     has_done = hasattr(pilot_slot, "done")
     has_disengage = hasattr(pilot_slot, "disengage_requested")
     t_s = 0.0
+    compiled = None
+    if engine == "auto" and not step_only:
+        from vsim.kernels import loop as kernel_loop
+
+        if kernel_loop.supported(st, lateral_slot):
+            compiled = kernel_loop.pack(st, scenario, computer, safety, n_frames, n_cols)
+    clock = [0.0]
     wall0 = time.perf_counter()
     failure: str | None = None
     try:
-        for k in range(n_frames):
+        if compiled is not None:
+            kernel_loop.fly(st, compiled, n_frames, dt_frame, event, t_log, clock,
+                            str(st.meta["long"]))
+        for k in range(n_frames if compiled is None else 0):
             t_s = k * dt_frame
             m = host.read()
             ml = m.tolist()
@@ -883,13 +903,19 @@ def run(
                 host_step()
             computer.advance()
     except Exception as exc:  # the partial history is the evidence; keep it
+        if compiled is not None:
+            t_s = clock[0]
         failure = f"stopped at t = {t_s:.3f} s: {type(exc).__name__}: {exc}"
         event(t_s, "failure", failure)
     meta = dict(st.meta)
     meta["wall_s"] = time.perf_counter() - wall0
+    meta["loop"] = "compiled" if compiled is not None else "python"  # vsim.kernels.loop or here
     n_rows = len(t_log)
-    del rows[n_rows * n_cols:]  # a row cut short by an error is not kept
-    raw = np.frombuffer(rows, dtype=float).reshape(n_rows, n_cols)
+    if compiled is not None:
+        raw = compiled["log"][:n_rows]
+    else:
+        del rows[n_rows * n_cols:]  # a row cut short by an error is not kept
+        raw = np.frombuffer(rows, dtype=float).reshape(n_rows, n_cols)
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
     ref, meta["lateral_reference"] = lateral_reference(

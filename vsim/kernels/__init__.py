@@ -1,0 +1,78 @@
+"""The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
+
+The readable classes (:class:`vsim.approach.IlsTask`, :class:`vsim.pilot.Pilot`,
+:class:`vsim.feedback.ResponseFeedback`, :class:`vsim.following.PitchFollowingLaw`,
+:class:`vsim.safety.SafetyPilot`) are the reference. Each module here holds the same
+arithmetic, in the same order, over flat float64 arrays, so that a compiled run gives
+the same bits as the reference run; ``tests/test_kernel_*.py`` hold them to it.
+
+Conventions shared by the modules:
+
+- ``pack_*(obj, ...)`` (Python) reads a freshly built reference object and returns
+  its parameters ``P`` and state ``S`` as 1-D float64 arrays (integers and flags
+  stored as floats), plus any pre-drawn noise ``Z`` (2-D float64).
+- The compiled functions take ``P`` and ``S`` (and ``Z``) and change ``S`` in place.
+- Python's ``min``/``max`` and numba's agree, NaN included; ``math.hypot`` does not
+  (CPython rounds its own way), so neither the reference nor a kernel uses it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+import numba
+from numba import njit
+
+#: The modules whose source the compiled code depends on: the kernels, and those they
+#: take constants from (numba freezes a global's value into the machine code it caches).
+_SOURCES = ("kernels/*.py", "flight.py", "units.py", "inceptors.py", "pilot.py",
+            "approach.py", "feedback.py", "following.py", "safety.py")
+
+
+def cache_dir() -> Path:
+    """Where the compiled code is cached: one folder per version of its sources.
+
+    numba re-compiles a function when its own file changes, not when a constant it
+    took from another module does, nor when a kernel it calls does; a folder named
+    by the hash of every source the kernels read makes any such change a fresh
+    compile instead of stale machine code. Under ``$VSIM_CACHE_DIR`` (else
+    ``$XDG_CACHE_HOME/vsim``, else ``~/.cache/vsim``; the system's temporary folder
+    when that cannot be written).
+    """
+    pkg = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256(numba.__version__.encode())
+    for pattern in _SOURCES:
+        for path in sorted(pkg.glob(pattern)):
+            digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    base = os.environ.get("VSIM_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "vsim")
+    folder = Path(base) / "numba" / digest.hexdigest()[:16]
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        folder = Path(tempfile.gettempdir()) / "vsim-numba" / folder.name
+        folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+# before any kernel is decorated: numba picks a function's cache folder then
+numba.config.CACHE_DIR = str(cache_dir())
+
+#: The decorator of every compiled function: cached on disk (a process after the first
+#: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
+jit = njit(cache=True, nogil=True)
+
+# The task's command to the pilot (vsim.pilot.Command) as a float64[8]; NaN is None.
+CMD_HDOT = 0  # h_dot_cmd_fps
+CMD_VT = 1  # vt_cmd_fps
+CMD_TRACK = 2  # track_cmd_deg, NaN = None
+CMD_PHI = 3  # phi_cmd_deg, NaN = None
+CMD_WHEEL = 4  # wheel_deg, NaN = None
+CMD_THROTTLE = 5  # throttle, NaN = None
+CMD_PITCH_BIAS = 6  # pitch_bias_deg
+CMD_PATH_GAIN = 7  # path_gain_scale
+CMD_SIZE = 8
