@@ -5,7 +5,7 @@
 (c) campaign throughput with 1 and 2 workers, and the scaling efficiency;
 (d) peak memory per worker.
 
-    python benchmarks/campaign_bench.py [--aircraft B26] [--runs 16] [--duration 420]
+    python benchmarks/campaign_bench.py [--aircraft B26] [--runs 48] [--duration 420]
 
 Prints a table; numbers depend on the machine, so they are reported, never
 asserted. Every number is for the same host (``--aircraft``) flying the same
@@ -14,7 +14,8 @@ scenario (scenarios/ils_standard.toml, its turbulence and wind on):
 - (a) the bare rate steps the very host ``runner.prepare`` builds for that run,
   after a 10 s warm-up, best of three; the emulation rate is host steps per
   second of the loop alone (``run()``'s own ``wall_s``, setup not counted),
-  after a warm-up run; the loop runs the pilot, task and logging in its 30 Hz
+  after a warm-up run; the loop (compiled, ``vsim.kernels.loop``) runs the
+  pilot, task and logging in its 30 Hz
   outer frame and the VSS inner loop every host step (docs/architecture.md),
   so the history has a row per frame, not per step; the "host traffic alone"
   line steps the same host with only the loop's reads and writes at their
@@ -236,7 +237,9 @@ def campaign_throughput(
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--aircraft", default="B26")
-    parser.add_argument("--runs", type=int, default=16, help="approaches per campaign timing")
+    # 48: with the compiled loop a run takes 1.5-2 s, and 16 of them left the cluster's
+    # start (about 2.5 s) a tenth of the campaign's wall
+    parser.add_argument("--runs", type=int, default=48, help="approaches per campaign timing")
     parser.add_argument("--duration", type=float, default=420.0, help="approach length, s")
     parser.add_argument("--bare-duration", type=float, default=120.0,
                         help="simulated seconds of bare host stepping per timing")
@@ -275,13 +278,15 @@ def main() -> None:
             f"(frame read + command every {bare['frame_steps']} steps, inner read/write each)",
         ),
         (
-            "(a) Python per frame: budget at 0.5 / used",
-            f"{budget_us:.1f} / {used_us:.1f} us (pilot, task, analog computer, VSS laws, log)",
+            "(a) a frame beyond host traffic: at 0.5 / used",
+            f"{budget_us:.1f} / {used_us:.1f} us (pilot, task, analog computer, VSS laws, log"
+            + ("; below 0: within the drift of the two timings)" if used_us < 0 else ")"),
         ),
         (
             "(a) same, scripted stick, no pilot model",
             f"{forced['step_rate']:,.0f} / {forced['bare']:,.0f} bare steps/s = "
-            f"{forced['step_rate'] / forced['bare']:.2f}  (long_forced_case5, lat feedback T)",
+            f"{forced['step_rate'] / forced['bare']:.2f}  (long_forced_case5, lat feedback T; "
+            "the reference loop)",
         ),
         ("(b) approach simulated time", f"{emu['sim_s']:.0f} s ({emu['steps']} steps)"),
         (

@@ -62,6 +62,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _say_notes() -> None:
+    """vsim's notes (its logger's INFO, e.g. a first compile) as one stderr line each."""
+    import logging
+
+    log = logging.getLogger("vsim")
+    if not log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("vsim: %(message)s"))
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``vsim`` console script."""
     parser = build_parser()
@@ -69,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    _say_notes()
     try:
         code = int(args._module.run(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit

@@ -342,6 +342,17 @@ class AnalogComputer:
         self._F = np.vstack(blocks)
         self._n_frame = n_steps
 
+    def frame_product(self, n_steps: int) -> tuple[np.ndarray, int]:
+        """The matrix :meth:`frame` multiplies ``[x; u]`` by, and how many outputs lead it.
+
+        Rows: the ``ny`` outputs at the frame's first step, then theta, q and the
+        feedforward elevator at each of its ``n_steps`` steps, then the state after
+        it (what the compiled loop, :mod:`vsim.kernels.loop`, multiplies itself).
+        """
+        if n_steps != self._n_frame:
+            self._frame_matrix(n_steps)
+        return self._F, self._ny
+
     def frame(
         self, u: np.ndarray, n_steps: int
     ) -> tuple[list[float], list[float], list[float], list[float]]:

@@ -70,6 +70,11 @@ def run(args: argparse.Namespace) -> int:
     where = f"the cluster at {args.scheduler}" if args.scheduler else f"{workers} local workers"
     print(f"campaign {campaign.name}: {len(campaign.runs)} runs on {where} -> {out}",
           file=sys.stderr)
+    from vsim.kernels import compiled_here
+
+    if not args.scheduler and not compiled_here():
+        print("vsim campaign: each worker's first ILS run compiles the emulation loop, once "
+              "for this machine (about 10 s)", file=sys.stderr)
     outcomes = run_campaign(
         campaign, out, workers=workers, scheduler=args.scheduler, progress=text_progress()
     )

@@ -62,6 +62,11 @@ def cache_dir() -> Path:
 # before any kernel is decorated: numba picks a function's cache folder then
 numba.config.CACHE_DIR = str(cache_dir())
 
+
+def compiled_here() -> bool:
+    """Whether this machine has the compiled loop cached (else its first use compiles it)."""
+    return any(Path(numba.config.CACHE_DIR).rglob("loop.frame_kernel-*.nbi"))
+
 #: The decorator of every compiled function: cached on disk (a process after the first
 #: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
 jit = njit(cache=True, nogil=True)

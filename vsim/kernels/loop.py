@@ -24,13 +24,14 @@ The runner's own part comes first: ``R_*`` slots in ``P``, ``RS_*`` in ``S``.
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any
 
 import numpy as np
 
 from vsim.flight import MEASUREMENTS
-from vsim.kernels import CMD_SIZE, jit
+from vsim.kernels import CMD_SIZE, compiled_here, jit
 from vsim.kernels import pilot as kp
 from vsim.kernels import task as kt
 from vsim.kernels import vss as kv
@@ -262,11 +263,14 @@ def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_co
     The reference objects are read, not changed: a setup can still be flown by the
     reference loop afterwards.
     """
+    if not compiled_here():
+        logging.getLogger("vsim").info(
+            "compiling the emulation loop for this machine, once (about 10 s)")
     n_in = int(st.frame_steps)
     feel, trim = st.feel, st.trim
-    computer._frame_matrix(n_in)  # noqa: SLF001 - the frame's one product
-    F = np.ascontiguousarray(computer._F)  # noqa: SLF001
-    nx, ny = computer.x.shape[0], computer._ny  # noqa: SLF001
+    F, ny = computer.frame_product(n_in)
+    F = np.ascontiguousarray(F)
+    nx = computer.x.shape[0]
     R = np.zeros(R_SIZE)
     R[R_NIN] = n_in
     R[R_DIRECT] = scenario.long.direct_deg_per_in * DEG2RAD
@@ -290,7 +294,7 @@ def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_co
     SP, SS = kv.pack_safety(safety)
     RS = np.zeros(RS_SIZE + 3 * n_in + nx + 2)
     RS[RS_CMD:RS_CMD + CMD_SIZE] = np.nan
-    RS[OFF_XU_START(n_in):OFF_XU_START(n_in) + nx] = computer.x
+    RS[_xu_start(n_in):_xu_start(n_in) + nx] = computer.x
     parts_p = [R, TP, PP, LP, QP, SP]
     parts_s = [RS, TS, PS, LS, QS, SS, np.zeros(1)]  # the last: the safety trip's branch
     op = np.cumsum([0] + [len(a) for a in parts_p])
@@ -299,7 +303,7 @@ def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_co
     OFF[O_TP], OFF[O_PP], OFF[O_LP], OFF[O_QP], OFF[O_SP], OFF[O_SEND] = op[1:]
     OFF[O_TS], OFF[O_PS], OFF[O_LS], OFF[O_QS], OFF[O_SS], OFF[O_TRIP] = os_[1:7]
     OFF[O_TH] = RS_SIZE
-    OFF[O_XU] = OFF_XU_START(n_in)
+    OFF[O_XU] = _xu_start(n_in)
     return {
         "P": np.concatenate(parts_p), "S": np.concatenate(parts_s), "OFF": OFF,
         "ZP": np.ascontiguousarray(ZP), "ZL": np.ascontiguousarray(ZL), "F": F,
@@ -308,7 +312,7 @@ def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_co
     }
 
 
-def OFF_XU_START(n_in: int) -> int:  # noqa: N802 - a layout constant's function
+def _xu_start(n_in: int) -> int:
     """Where the analog computer's [state; input] starts in the runner's state."""
     return RS_SIZE + 3 * n_in
 
