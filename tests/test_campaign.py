@@ -19,9 +19,12 @@ from vsim.campaign import RunSpec, execute_run, load_campaign, read_status, run_
 from vsim.errors import ConfigError
 from vsim.summary import write_summary
 
+#: The smallest valid scenario file: the campaign loads each matrix scenario up front.
+STAND_IN = "[scenario]\nname = 'stand-in'\n"
+
 
 def write_campaign(folder: Path, body: str) -> Path:
-    (folder / "scen.toml").write_text("# stand-in scenario\n")
+    (folder / "scen.toml").write_text(STAND_IN)
     path = folder / "camp.toml"
     path.write_text(textwrap.dedent(body))
     return path
@@ -203,7 +206,7 @@ def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
     again = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
     assert all(o.skipped for o in again)
     # the scenario is edited: its runs no longer stand for it
-    (tmp_path / "scen.toml").write_text("# stand-in scenario, edited\n")
+    (tmp_path / "scen.toml").write_text(STAND_IN + "# edited\n")
     assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run"]) == 0
     listing = capsys.readouterr().out
     assert listing.count("complete with other inputs: to run again") == 4
@@ -377,9 +380,26 @@ def test_two_scenario_files_of_one_name_are_refused(tmp_path):
     # silently dropped (its runs never flown)
     for sub in ("x", "y"):
         (tmp_path / sub).mkdir()
-        (tmp_path / sub / "ils.toml").write_text("# stand-in\n")
+        (tmp_path / sub / "ils.toml").write_text(STAND_IN)
     path = write_campaign(tmp_path, GOOD.replace('scenarios = ["scen.toml"]',
                                                  'scenarios = ["x/ils.toml", "y/ils.toml"]'))
     with pytest.raises(ConfigError, match=r"\[matrix\[0\]\.scenarios\] two scenario files "
                                           r"named 'ils.toml' .*rename one"):
         load_campaign(path)
+
+
+@pytest.mark.parametrize("scenario, match", [
+    ("[scenario]\nname = 'x'\nduration_s = -1\n", r"duration_s"),
+    ("[scenario\n", r"not valid TOML"),
+    ("[scenario]\nname = 'x'\n[wind]\nspeed_kt = 'fast'\n", r"\[wind\]"),
+])
+def test_a_bad_scenario_file_is_refused_before_any_run(tmp_path, scenario, match):
+    """Every run of a malformed scenario would fail alike: the campaign refuses it up front,
+    in one line naming the campaign, the matrix entry, the scenario file and its error."""
+    path = write_campaign(tmp_path, GOOD)
+    (tmp_path / "scen.toml").write_text(scenario)
+    with pytest.raises(ConfigError, match=match) as exc:
+        load_campaign(path)
+    text = str(exc.value)
+    assert "\n" not in text
+    assert text.startswith(f"{path}: [matrix[0].scenarios] scen.toml: ")

@@ -102,7 +102,7 @@ def test_scheduler_without_workers_is_one_line(tmp_path):
 
 def test_worker_check_names_what_is_wrong(tmp_path):
     scen = tmp_path / "scen.toml"
-    scen.write_text("#\n")
+    scen.write_text("[scenario]\nname = 'stand-in'\n")
     (tmp_path / ".probe").write_text("token")
     ok = check_worker(str(tmp_path), ".probe", "token", [str(scen)], __version__)
     assert ok is None

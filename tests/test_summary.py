@@ -407,7 +407,7 @@ def test_the_campaign_command_prints_a_sweeps_rank_against_predicted_level(
     import vsim.campaign
     from vsim.cli import main
 
-    (tmp_path / "scen.toml").write_text("# stand-in\n")
+    (tmp_path / "scen.toml").write_text("[scenario]\nname = 'stand-in'\n")
     (tmp_path / "camp.toml").write_text(
         "[campaign]\nname = 'tp'\nseeds = 1\n[[matrix]]\nlong = ['BASE']\n"
         "vary = { f_nsp_cps = [0.064, 0.1, 0.25], zeta_sp = [0.2, 0.7, 1.3] }\nlat = ['T']\n"

@@ -184,6 +184,7 @@ def load_campaign(path: str | Path) -> Campaign:
         raise _fail(path, "matrix", "needs at least one [[matrix]] block with long, lat, scenarios")
     runs: list[RunSpec] = []
     seen: dict[str, Path] = {}  # run id -> its scenario file
+    scenario_checks: dict[Path, tuple[str, str, str]] = {}  # file -> (key, long, lat)
     for i, block in enumerate(matrix):
         where = f"matrix[{i}]"
         if not isinstance(block, dict):
@@ -213,6 +214,7 @@ def load_campaign(path: str | Path) -> Campaign:
                     f"{where}.scenarios",
                     f"scenario file {s!r} not found next to the campaign",
                 )
+            scenario_checks.setdefault(spath, (f"{where}.scenarios", longs[0], lats[0]))
             for lo in longs:
                 for la in lats:
                     for seed in seeds:
@@ -228,7 +230,24 @@ def load_campaign(path: str | Path) -> Campaign:
                         runs.append(RunSpec(run_id, str(spath), lo, la, seed, aircraft, duration,
                                             **keep))
     _check_letters(path, runs)
+    for spath, (key, lo, la) in scenario_checks.items():
+        _check_scenario(path, key, spath, aircraft, lo, la, seeds[0], duration)
     return Campaign(name, path, runs, (path.parent / out).resolve() if out else None)
+
+
+def _check_scenario(path: Path, key: str, scenario: Path, aircraft: str | None, long: str,
+                    lat: str, seed: int, duration_s: float | None) -> None:
+    """Load a matrix's scenario file as its first run will: a bad one stops the campaign here.
+
+    Else every run of it would fail the same way, one by one, after the cluster started.
+    """
+    from vsim.scenario import load_scenario
+
+    try:
+        load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
+                      duration_s=duration_s)
+    except VsimError as exc:
+        raise _fail(path, key, f"{scenario.name}: {exc}") from None
 
 
 #: Most seeds a campaign's count may ask for (each is a run of every configuration).
