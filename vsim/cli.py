@@ -89,8 +89,10 @@ def main(argv: list[str] | None = None) -> int:
     except VsimError as exc:
         print(f"vsim {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"vsim {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        saved = getattr(exc, "saved_to", None)  # vsim.runner.RunInterrupted
+        said = f"{exc}; what was flown is in {saved} (incomplete)" if saved else "interrupted"
+        print(f"vsim {args.command}: {said}", file=sys.stderr)
         return 130
     except BrokenPipeError:
         # the reader went away (``vsim run ... | head``): the run's files are written; say

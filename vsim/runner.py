@@ -826,6 +826,7 @@ def run(
     clock = [0.0]
     wall0 = time.perf_counter()
     failure: str | None = None
+    interrupted = False
     try:
         if compiled is not None:
             kernel_loop.fly(st, compiled, n_frames, dt_frame, event, t_log, clock,
@@ -913,6 +914,12 @@ def run(
                 command_surfaces(de_cmd, ail_cmd, rud_cmd)
                 host_step()
             computer.advance()
+    except KeyboardInterrupt:  # the user's stop: the rows so far, then stop (below)
+        if compiled is not None:
+            t_s = clock[0]
+        failure = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
+        event(t_s, "failure", failure)
+        interrupted = True
     except Exception as exc:  # the partial history is the evidence; keep it
         if compiled is not None:
             t_s = clock[0]
@@ -932,8 +939,24 @@ def run(
     ref, meta["lateral_reference"] = lateral_reference(
         signals, lateral_slot, isinstance(pilot_slot, ScriptedPilot), n_in, dt_s)
     signals.update(ref)
-    return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
-                       failure)
+    th = TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
+                     failure)
+    if interrupted:
+        raise RunInterrupted(th)
+    return th
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`run`: still a KeyboardInterrupt, carrying the history so far.
+
+    ``history`` is marked incomplete (its ``failure`` says when); ``saved_to`` is the
+    run folder :func:`run_scenario_to_dir` wrote it into before passing the stop on.
+    """
+
+    def __init__(self, history: TimeHistory) -> None:
+        super().__init__(history.failure)
+        self.history = history
+        self.saved_to: Path | None = None
 
 
 def run_scenario_to_dir(
@@ -975,7 +998,14 @@ def run_scenario_to_dir(
     if outputs:
         scenario = replace(scenario, **outputs)
     out = output_dir(out_dir, "run folder")  # a bad --out fails before the flight, not after
-    th = run(scenario)
+    try:
+        th = run(scenario)
+    except RunInterrupted as stop:  # what was flown stays readable, marked incomplete
+        stop.history.save(out)
+        write_outputs(stop.history, out, recording=scenario.recording, report=scenario.report,
+                      recording_rate_hz=scenario.recording_rate_hz)
+        stop.saved_to = out
+        raise
     th.save(out)
     return write_outputs(th, out, recording=scenario.recording, report=scenario.report,
                          recording_rate_hz=scenario.recording_rate_hz)

@@ -1,0 +1,74 @@
+"""Ctrl-C during a run: what was flown is kept, marked incomplete, and the stop goes on."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vsim import cli
+from vsim.history import TimeHistory
+from vsim.host import Host
+from vsim.runner import RunInterrupted, prepare, run
+from vsim.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+ILS = ROOT / "scenarios" / "ils_standard.toml"
+
+
+class _CtrlC:
+    """A host whose ``after``-th read is where the user presses Ctrl-C."""
+
+    def __init__(self, host, after: int) -> None:  # noqa: ANN001
+        self._host, self._left = host, after
+
+    def __getattr__(self, name: str):  # noqa: ANN204
+        return getattr(self._host, name)
+
+    def read(self) -> np.ndarray:
+        self._left -= 1
+        if self._left < 0:
+            raise KeyboardInterrupt
+        return self._host.read()
+
+
+@pytest.mark.parametrize("engine", ["python", "auto"])
+def test_run_keeps_the_rows_flown(engine: str) -> None:
+    sc = load_scenario(ILS, duration_s=20.0)
+    st = prepare(sc)
+    st = dataclasses.replace(st, host=_CtrlC(st.host, 90))
+    with pytest.raises(RunInterrupted) as stop:
+        run(sc, setup=st, engine=engine)
+    assert isinstance(stop.value, KeyboardInterrupt)  # callers that stop on Ctrl-C still do
+    th = stop.value.history
+    assert len(th) == 90 and not th.complete
+    assert th.failure == "interrupted at t = 3.000 s (Ctrl-C)"  # frame 90 at 30 Hz
+    assert th.events[-1].kind == "failure"
+    assert th.meta["loop"] == ("compiled" if engine == "auto" else "python")
+
+
+def test_vsim_run_writes_the_partial_run_and_exits_130(tmp_path, monkeypatch, capsys) -> None:
+    calls = {"n": 0}
+    real_read = Host.read
+
+    def read(self):  # noqa: ANN001, ANN202
+        calls["n"] += 1
+        if calls["n"] > 150:
+            raise KeyboardInterrupt
+        return real_read(self)
+
+    monkeypatch.setattr(Host, "read", read)
+    out = tmp_path / "run"
+    code = cli.main(["run", str(ILS), "--out", str(out), "--duration", "20"])
+    assert code == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("vsim run: interrupted at t = ")
+    assert err[-1].endswith(f"what was flown is in {out} (incomplete)")
+    th = TimeHistory.load(out)
+    assert not th.complete and 0 < len(th) < 600
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["metrics"]["complete"] is False
+    assert (out / "report.html").exists()
