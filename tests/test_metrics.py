@@ -57,6 +57,15 @@ def test_sinusoidal_error_gives_amplitude_and_amplitude_over_root2():
     assert m["engaged_s"] == pytest.approx(50.0, abs=DT_S)
 
 
+def test_engaged_time_of_a_run_engaged_throughout_is_its_length():
+    """0 to 20 s engaged: 20 s, not 20 s and one sample (each row holds to the next)."""
+    t = np.arange(0, 20 + 1e-9, DT_S)
+    model = theta_step_deg(t)
+    m = following_metrics(history(t, model, model, np.ones(t.size, bool)))
+    assert m["engaged_s"] == pytest.approx(20.0, abs=1e-9)
+    assert (m["engaged_from_s"], m["engaged_to_s"]) == (0.0, pytest.approx(20.0))
+
+
 def test_time_delay_error_peaks_at_delay_times_peak_rate():
     # host lags the model by tau: e(t) ~ tau * theta_dot(t); theta_dot peaks where
     # tan(omega_d t) = sqrt(1 - zeta^2) / zeta, at A * omega * exp(-zeta omega t*)

@@ -141,7 +141,8 @@ def following_metrics(
     out = _span_metrics(th, keep)
     t_on = th.t_s[keep]
     dt_s = float(np.median(np.diff(th.t_s))) if len(th) > 1 else 0.0
-    out["engaged_s"] = float(t_on.size * dt_s)
+    # each row holds until the next: the run's last row starts no interval of its own
+    out["engaged_s"] = float(np.count_nonzero(keep[:-1]) * dt_s)
     out["engaged_from_s"] = float(t_on[0]) if t_on.size else math.nan
     out["engaged_to_s"] = float(t_on[-1]) if t_on.size else math.nan
     for wname, (t0_s, t1_s) in (windows or {}).items():
