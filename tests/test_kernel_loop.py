@@ -108,3 +108,16 @@ def test_scripted_scenario_flies_reference_loop() -> None:
     """A scripted-input scenario is not the ILS task's: the reference loop flies it."""
     th = run(load_scenario(ROOT / "scenarios" / "long_step_case4.toml", duration_s=2.0))
     assert th.meta["loop"] == "python"
+
+
+@pytest.mark.parametrize("aircraft", ["c310", "linear"])
+def test_other_hosts_same_bits(aircraft: str) -> None:
+    """A stock JSBSim host and the linear host: the compiled loop touches a host only
+    through read/command/inner_io, so any host gives the same bits on both loops."""
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=60.0)
+    if aircraft == "linear":  # the linear host has no turbulence model
+        sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
+    sc = dataclasses.replace(sc, aircraft=aircraft)
+    ref, fast = _both(sc)
+    assert ref.meta["aircraft"] == aircraft
+    assert_same_run(ref, fast)
