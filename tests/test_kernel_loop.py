@@ -121,3 +121,55 @@ def test_other_hosts_same_bits(aircraft: str) -> None:
     ref, fast = _both(sc)
     assert ref.meta["aircraft"] == aircraft
     assert_same_run(ref, fast)
+
+
+def test_other_frame_rate_late_engage_and_a_following_trip_same_bits() -> None:
+    """A 60 Hz frame, the VSS engaged at 5 s, and a following-error bar it trips."""
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=40.0,
+                       frame_hz=60.0)
+    sc = dataclasses.replace(
+        sc, long=dataclasses.replace(sc.long, engage_s=5.0),
+        safety=dataclasses.replace(sc.safety, theta_error_max_deg=0.05))
+    ref, fast = _both(sc)
+    kinds = [e.kind for e in ref.events]
+    assert "engage" in kinds and ref.meta["frame_steps"] == 2
+    assert any(e.message.startswith("safety pilot: following error") for e in ref.events)
+    assert_same_run(ref, fast)
+
+
+def test_a_setup_flies_the_compiled_loop_once() -> None:
+    """The compiled loop leaves the setup's pilot and laws at their start, where the
+    reference loop advances them: flying them again would part the loops, so it is refused."""
+    from vsim.errors import VsimError
+
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=2.0)
+    st = prepare(sc)
+    run(sc, setup=st)
+    st.host.reset()
+    with pytest.raises(VsimError, match="prepare\\(\\) a new setup"):
+        run(sc, setup=st)
+
+
+def test_a_host_reading_too_few_measurements_stops_the_run() -> None:
+    """The kernels index the measurements unchecked: a short read is a clear failure."""
+
+    class _Short(_GoesNonFinite):
+        def read(self) -> np.ndarray:
+            return self._host.read()[:21]
+
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=2.0)
+    st = prepare(sc)
+    th = run(sc, setup=dataclasses.replace(st, host=_Short(st.host, 0)))
+    assert not th.complete and "the host reads 21 measurements" in th.failure
+
+
+def test_run_interrupted_crosses_a_process() -> None:
+    import pickle
+
+    from vsim.runner import RunInterrupted
+
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=1.0)
+    th = run(sc)
+    back = pickle.loads(pickle.dumps(RunInterrupted(th, Path("/tmp/x"))))
+    assert isinstance(back, KeyboardInterrupt)
+    assert back.saved_to == Path("/tmp/x") and len(back.history) == len(th)

@@ -729,6 +729,9 @@ def _inner_io(host: Any, throttle: list[float]) -> tuple[Callable, Callable, Cal
 #: The loops :func:`run` can fly: ``auto`` (compiled where supported) and ``python``.
 ENGINES = ("auto", "python")
 
+#: The leading measurements every host provides, checked for finiteness each frame.
+N_FINITE = 21
+
 
 def run(
     scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
@@ -777,7 +780,7 @@ def run(
     pilot_keys = list(getattr(pilot_slot, "signals", {}))
     extra = [*lat_keys, *(k if "/" in k else f"pilot/{k}" for k in pilot_keys)]
     nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
-    n_fin = min(nm, 21)  # the measurements every host provides, checked for finiteness
+    n_fin = min(nm, N_FINITE)
     n_cols = nm + nc + len(_RAW) + len(extra)
     # the rows' values as raw doubles, not a list of float objects per frame: a 420 s
     # approach's 11,000 rows grew the process by 41 MiB as lists, 10 MiB as doubles
@@ -831,89 +834,91 @@ def run(
         if compiled is not None:
             kernel_loop.fly(st, compiled, n_frames, dt_frame, event, t_log, clock,
                             str(st.meta["long"]))
-        for k in range(n_frames if compiled is None else 0):
-            t_s = k * dt_frame
-            m = host.read()
-            ml = m.tolist()
-            if not math.isfinite(sum(ml[:n_fin])):  # a NaN or inf anywhere propagates
-                raise VsimError(f"host state not finite at t = {t_s:.3f} s")
-            obs = dict(zip(MEASUREMENTS, ml, strict=False))
-            inc = pilot_slot.step(t_s, obs)
-            if type(inc) is not inc_type:  # optional attributes looked up once per class
-                inc_type = type(inc)
-                inc_opt = tuple(hasattr(inc, a) for a in
-                                ("stick_by_force", "pitch_trim_deg", "computer_elevator_deg"))
-            if inc_opt[0] and inc.stick_by_force:
-                stick_in = feel.stick_from_force(inc.stick_lb)
-            else:
-                stick_in = min(max(float(inc.stick_in), lo_in), hi_in)
-            if k == 0 or (not engaged and not tripped and t_s >= engage_s):
-                ref = [obs["theta_rad"], obs["alpha_rad"], obs["gamma_rad"], obs["vt_fps"],
-                       obs["h_dot_fps"]]
-                if not engaged and not tripped and t_s >= engage_s:
-                    engaged = True
-                    computer.reset()
-                    event(t_s, "engage", f"VSS engaged at trim, configuration {st.meta['long']}")
-            if engaged and has_disengage and pilot_slot.disengage_requested:  # ILS task flare
-                engaged, tripped = False, True
-                event(t_s, "disengage", "safety pilot takes over at the flare (task)")
-            trim_deg = inc.pitch_trim_deg if inc_opt[1] else 0.0
-            comp_deg = inc.computer_elevator_deg if inc_opt[2] else 0.0
-            gear = feel.rad_per_in_at(vt_model_fps) if compliant else rad_per_in
-            de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
-            throttle = min(max(float(inc.throttle), 0.0), 1.0)
-            throttle_cell[0] = throttle
-            u0 = de_model if engaged else 0.0
-            u_m[0] = u0
-            u_m[1] = throttle - thr_trim
-            y, th_js, q_js, ff_js = computer.frame(u_m, n_in)
-            dv_m, ff_rad = y[6], y[-1]
-            vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next frame
-            if step_only:
-                lateral_slot.obs, lateral_slot.t_s = obs, t_s
-            lat_frame(inc, n_in)
-            theta0 = ref[0]
-            direct_cmd = elev_trim + direct_rad_per_in * stick_in
-            # --- first host step of the frame: logged, checked by the safety pilot
-            th_err = th_js[0] - (ml[i_theta] - theta0)
-            q_err = q_js[0] - ml[i_q]
-            de_cmd = law_command(th_err, q_err, ff_rad) if engaged else direct_cmd
-            ail_cmd, rud_cmd = lat_inner(0, ml[i_beta], ml[i_p], ml[i_r])
-            if engaged:
-                reason = safety.check(ml[i_theta], ml[i_phi], ml[i_vt], th_err, de_cmd,
-                                      ml[i_elev])
-                if reason:
+        else:
+            for k in range(n_frames):
+                t_s = k * dt_frame
+                m = host.read()
+                ml = m.tolist()
+                if not math.isfinite(sum(ml[:n_fin])):  # a NaN or inf anywhere propagates
+                    raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+                obs = dict(zip(MEASUREMENTS, ml, strict=False))
+                inc = pilot_slot.step(t_s, obs)
+                if type(inc) is not inc_type:  # optional attributes looked up once per class
+                    inc_type = type(inc)
+                    inc_opt = tuple(hasattr(inc, a) for a in
+                                    ("stick_by_force", "pitch_trim_deg", "computer_elevator_deg"))
+                if inc_opt[0] and inc.stick_by_force:
+                    stick_in = feel.stick_from_force(inc.stick_lb)
+                else:
+                    stick_in = min(max(float(inc.stick_in), lo_in), hi_in)
+                if k == 0 or (not engaged and not tripped and t_s >= engage_s):
+                    ref = [obs["theta_rad"], obs["alpha_rad"], obs["gamma_rad"], obs["vt_fps"],
+                           obs["h_dot_fps"]]
+                    if not engaged and not tripped and t_s >= engage_s:
+                        engaged = True
+                        computer.reset()
+                        event(t_s, "engage",
+                              f"VSS engaged at trim, configuration {st.meta['long']}")
+                if engaged and has_disengage and pilot_slot.disengage_requested:  # ILS task flare
                     engaged, tripped = False, True
-                    event(t_s, "disengage", f"safety pilot: {reason}")
-                    de_cmd = direct_cmd
-            vals = [
-                stick_in, lb_per_in * stick_in, inc.wheel_deg, inc.pedal_in, inc.throttle,
-                trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
-                ff_rad if engaged else 0.0,
-                k_theta * th_err + k_q * q_err if engaged else 0.0,
-                law.delta_i_rad if engaged else 0.0, u0, throttle, *ref,
-            ]
-            if lat_get is not None:
-                vals += lat_get(lateral_slot.signals)
-            if pilot_get is not None:
-                vals += pilot_get(pilot_slot.signals)
-            rows.extend(ml + y + vals)
-            t_log.append(t_s)
-            if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
-                break
-            if k == n_frames - 1:
-                break
-            host.command(de_cmd, ail_cmd, rud_cmd, throttle)
-            host_step()
-            # --- the rest of the frame: the inner loop alone
-            for j in range(1, n_in):
-                theta, q, beta, p, r = read_inner()
+                    event(t_s, "disengage", "safety pilot takes over at the flare (task)")
+                trim_deg = inc.pitch_trim_deg if inc_opt[1] else 0.0
+                comp_deg = inc.computer_elevator_deg if inc_opt[2] else 0.0
+                gear = feel.rad_per_in_at(vt_model_fps) if compliant else rad_per_in
+                de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
+                throttle = min(max(float(inc.throttle), 0.0), 1.0)
+                throttle_cell[0] = throttle
+                u0 = de_model if engaged else 0.0
+                u_m[0] = u0
+                u_m[1] = throttle - thr_trim
+                y, th_js, q_js, ff_js = computer.frame(u_m, n_in)
+                dv_m, ff_rad = y[6], y[-1]
+                vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next frame
+                if step_only:
+                    lateral_slot.obs, lateral_slot.t_s = obs, t_s
+                lat_frame(inc, n_in)
+                theta0 = ref[0]
+                direct_cmd = elev_trim + direct_rad_per_in * stick_in
+                # --- first host step of the frame: logged, checked by the safety pilot
+                th_err = th_js[0] - (ml[i_theta] - theta0)
+                q_err = q_js[0] - ml[i_q]
+                de_cmd = law_command(th_err, q_err, ff_rad) if engaged else direct_cmd
+                ail_cmd, rud_cmd = lat_inner(0, ml[i_beta], ml[i_p], ml[i_r])
                 if engaged:
-                    de_cmd = law_command(th_js[j] - (theta - theta0), q_js[j] - q, ff_js[j])
-                ail_cmd, rud_cmd = lat_inner(j, beta, p, r)
-                command_surfaces(de_cmd, ail_cmd, rud_cmd)
+                    reason = safety.check(ml[i_theta], ml[i_phi], ml[i_vt], th_err, de_cmd,
+                                          ml[i_elev])
+                    if reason:
+                        engaged, tripped = False, True
+                        event(t_s, "disengage", f"safety pilot: {reason}")
+                        de_cmd = direct_cmd
+                vals = [
+                    stick_in, lb_per_in * stick_in, inc.wheel_deg, inc.pedal_in, inc.throttle,
+                    trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
+                    ff_rad if engaged else 0.0,
+                    k_theta * th_err + k_q * q_err if engaged else 0.0,
+                    law.delta_i_rad if engaged else 0.0, u0, throttle, *ref,
+                ]
+                if lat_get is not None:
+                    vals += lat_get(lateral_slot.signals)
+                if pilot_get is not None:
+                    vals += pilot_get(pilot_slot.signals)
+                rows.extend(ml + y + vals)
+                t_log.append(t_s)
+                if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
+                    break
+                if k == n_frames - 1:
+                    break
+                host.command(de_cmd, ail_cmd, rud_cmd, throttle)
                 host_step()
-            computer.advance()
+                # --- the rest of the frame: the inner loop alone
+                for j in range(1, n_in):
+                    theta, q, beta, p, r = read_inner()
+                    if engaged:
+                        de_cmd = law_command(th_js[j] - (theta - theta0), q_js[j] - q, ff_js[j])
+                    ail_cmd, rud_cmd = lat_inner(j, beta, p, r)
+                    command_surfaces(de_cmd, ail_cmd, rud_cmd)
+                    host_step()
+                computer.advance()
     except KeyboardInterrupt:  # the user's stop: the rows so far, then stop (below)
         if compiled is not None:
             t_s = clock[0]
@@ -953,10 +958,13 @@ class RunInterrupted(KeyboardInterrupt):
     run folder :func:`run_scenario_to_dir` wrote it into before passing the stop on.
     """
 
-    def __init__(self, history: TimeHistory) -> None:
+    def __init__(self, history: TimeHistory, saved_to: Path | None = None) -> None:
         super().__init__(history.failure)
         self.history = history
-        self.saved_to: Path | None = None
+        self.saved_to = saved_to
+
+    def __reduce__(self) -> tuple:  # across a process (a Dask worker): rebuilt from both
+        return (type(self), (self.history, self.saved_to))
 
 
 def run_scenario_to_dir(

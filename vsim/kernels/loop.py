@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +37,11 @@ from vsim.kernels import pilot as kp
 from vsim.kernels import task as kt
 from vsim.kernels import vss as kv
 from vsim.units import DEG2RAD
+
+if TYPE_CHECKING:
+    from vsim.runner import AnalogComputer, Setup
+    from vsim.safety import SafetyPilot
+    from vsim.scenario import Scenario
 
 # --- measurement indices (vsim.flight.MEASUREMENTS; compile-time constants)
 I_THETA = MEASUREMENTS.index("theta_rad")
@@ -69,6 +75,13 @@ R_NY = 13  # analog computer outputs at the frame's first step
 R_NCOLS = 14  # logged columns
 R_SIZE = 15
 
+# --- the logged row after the measurements and the computer's outputs: the loop's own
+# values (vsim.runner._RAW), then the lateral law's, the task's and the pilot's signals
+N_LOOP_VALUES = 21
+N_SIG_LAT = 13  # vsim.feedback.SIGNAL_NAMES
+N_SIG_TASK = 10  # vsim.approach.TASK_SIGNALS
+N_SIG_PILOT = 5  # vsim.pilot.Pilot.signals
+
 # --- the runner's state, S[0:RS_SIZE + ...]
 RS_ENGAGED = 0
 RS_TRIPPED = 1
@@ -77,10 +90,10 @@ RS_DE = 7  # the elevator command held through the frame, rad
 RS_SAFETY = 8  # 6 slots: the safety check's arguments when it tripped
 RS_CMD = 14  # CMD_SIZE slots: the task's command this frame
 RS_INC = RS_CMD + CMD_SIZE  # 5: stick_in, wheel_deg, pedal_in, throttle, stick_lb
-RS_SIG_LAT = RS_INC + 5  # 13: the lateral law's logged signals
-RS_SIG_TASK = RS_SIG_LAT + 13  # 10: the task's
-RS_SIG_PILOT = RS_SIG_TASK + 10  # 5: the pilot model's
-RS_SIZE = RS_SIG_PILOT + 5  # then 3 x n_in: theta, q, feedforward of each step; then xu
+RS_SIG_LAT = RS_INC + 5  # the lateral law's logged signals
+RS_SIG_TASK = RS_SIG_LAT + N_SIG_LAT  # the task's
+RS_SIG_PILOT = RS_SIG_TASK + N_SIG_TASK  # the pilot model's
+RS_SIZE = RS_SIG_PILOT + N_SIG_PILOT  # then 3 x n_in: theta, q, feedforward of each step; then xu
 
 # --- OFF: where each part starts in P and S
 O_TP, O_TS, O_PP, O_PS, O_LP, O_LS, O_QP, O_QS, O_SP, O_SS, O_SEND, O_TH, O_XU, O_TRIP = range(14)
@@ -91,14 +104,37 @@ F_ENGAGE, F_DISENGAGE_TASK, F_TRIP, F_DONE = 1, 2, 4, 8
 
 
 @jit
-def frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log, ev_code, ev_val):  # noqa: ANN001, ANN201
+def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray,
+                 OFF: np.ndarray, ZP: np.ndarray, ZL: np.ndarray, F: np.ndarray,
+                 log: np.ndarray, ev_code: np.ndarray, ev_val: np.ndarray
+                 ) -> tuple[int, int, float, float, float, float]:
     """One outer frame up to the first host step's commands (vsim.runner.run's body).
+
+    Parameters
+    ----------
+    k : int
+        Frame index; its row of ``log``.
+    t_s : float
+        Frame time, ``k`` x frame step, s.
+    m : ndarray
+        The host's measurements now (``vsim.flight.MEASUREMENTS`` order and units).
+    P, S, OFF : ndarray
+        Parameters, state and part offsets (:func:`pack`); ``S`` changes.
+    ZP, ZL : ndarray
+        The pilot's remnant and the lateral sensors' noise draws, a row a call.
+    F : ndarray
+        The analog computer's frame product (:meth:`vsim.runner.AnalogComputer.frame_product`).
+    log : ndarray
+        The logged rows (``vsim.runner`` column order); row ``k`` is written.
+    ev_code, ev_val : ndarray
+        Out: the task's events this frame (:func:`vsim.kernels.task.event_messages`).
 
     Returns
     -------
     (n_events, flags, elevator_rad, aileron_rad, rudder_rad, throttle)
-        ``n_events`` the task's events (in ``ev_code``/``ev_val``), -1 when the
-        host state is not finite (nothing is changed then); ``flags`` the F_* bits.
+        ``n_events`` the task's events, -1 when the host state is not finite
+        (nothing is changed then); ``flags`` the F_* bits; the servo commands
+        (absolute, rad) and the throttle (0..1) for the frame's first host step.
     """
     n_fin = int(P[R_NFIN])
     acc = 0.0
@@ -114,9 +150,9 @@ def frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log, ev_code, ev_val):  # noqa
     SP, SS = P[OFF[O_SP]:OFF[O_SEND]], S[OFF[O_SS]:OFF[O_TRIP]]
     cmd = S[RS_CMD:RS_CMD + CMD_SIZE]
     inc = S[RS_INC:RS_INC + 5]
-    sig_lat = S[RS_SIG_LAT:RS_SIG_LAT + 13]
-    sig_task = S[RS_SIG_TASK:RS_SIG_TASK + 10]
-    sig_pilot = S[RS_SIG_PILOT:RS_SIG_PILOT + 5]
+    sig_lat = S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT]
+    sig_task = S[RS_SIG_TASK:RS_SIG_TASK + N_SIG_TASK]
+    sig_pilot = S[RS_SIG_PILOT:RS_SIG_PILOT + N_SIG_PILOT]
 
     # the pilot slot: the task, then the pilot model on the task's command
     n_ev = kt.task_step(t_s, m, TP, TS, cmd, sig_task, ev_code, ev_val)
@@ -143,6 +179,8 @@ def frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log, ev_code, ev_val):  # noqa
     if engaged and TS[kt.S_DISENGAGE] != 0.0:
         engaged, tripped = False, True
         flags |= F_DISENGAGE_TASK
+    # the ILS pilot has no pitch-trim knob nor computer input; the reference still adds
+    # their zeros, and -0.0 + 0.0 is +0.0: kept for the bits
     trim_deg = 0.0
     comp_deg = 0.0
     de_model = P[R_RAD_PER_IN] * stick_in + (trim_deg + comp_deg) * DEG2RAD
@@ -210,14 +248,14 @@ def frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log, ev_code, ev_val):  # noqa
     row[c + 15] = throttle
     for i in range(5):
         row[c + 16 + i] = S[RS_REF + i]
-    c += 21
-    for i in range(13):
+    c += N_LOOP_VALUES
+    for i in range(N_SIG_LAT):
         row[c + i] = sig_lat[i]
-    c += 13
-    for i in range(10):
+    c += N_SIG_LAT
+    for i in range(N_SIG_TASK):
         row[c + i] = sig_task[i]
-    c += 10
-    for i in range(5):
+    c += N_SIG_TASK
+    for i in range(N_SIG_PILOT):
         row[c + i] = sig_pilot[i]
     if TS[kt.S_DONE] != 0.0:
         flags |= F_DONE
@@ -225,10 +263,24 @@ def frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log, ev_code, ev_val):  # noqa
 
 
 @jit
-def inner_kernel(j, theta, q, beta, p, r, P, S, OFF, ZL):  # noqa: ANN001, ANN201
+def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float,
+                 P: np.ndarray, S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray
+                 ) -> tuple[float, float, float]:
     """Host step ``j`` (1 .. n_in - 1) of the frame: the pitch law and the lateral feedback.
 
-    Returns (elevator_rad, aileron_rad, rudder_rad), the servo commands.
+    Parameters
+    ----------
+    j : int
+        Step within the frame.
+    theta, q, beta, p, r : float
+        The host's theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s now.
+    P, S, OFF, ZL : ndarray
+        As :func:`frame_kernel`'s.
+
+    Returns
+    -------
+    (elevator_rad, aileron_rad, rudder_rad)
+        The servo commands, absolute, rad.
     """
     n_in = int(P[R_NIN])
     th0 = OFF[O_TH]
@@ -239,7 +291,7 @@ def inner_kernel(j, theta, q, beta, p, r, P, S, OFF, ZL):  # noqa: ANN001, ANN20
                                   S[th0 + 2 * n_in + j], QP, QS)
         S[RS_DE] = de_cmd
     LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
-    sig_lat = S[RS_SIG_LAT:RS_SIG_LAT + 13]
+    sig_lat = S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT]
     ail_cmd, rud_cmd = kv.lat_inner(j, beta, p, r, LP, LS, ZL, sig_lat)
     return de_cmd, ail_cmd, rud_cmd
 
@@ -256,13 +308,45 @@ def supported(st: Any, lateral_slot: Any) -> bool:
             and st.feel.compliant is None)
 
 
-def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_cols: int
-         ) -> dict[str, Any]:
+def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: SafetyPilot,
+         n_frames: int, n_cols: int) -> dict[str, Any]:
     """The arrays :func:`frame_kernel` and :func:`inner_kernel` run on, from the setup.
 
-    The reference objects are read, not changed: a setup can still be flown by the
-    reference loop afterwards.
+    The reference objects are read, not changed, and the compiled loop leaves them as
+    they are where the reference loop would advance them; so a setup's pilot and laws
+    fly the compiled loop once (a second run of them is refused: prepare() anew).
+
+    Parameters
+    ----------
+    st : vsim.runner.Setup
+        A setup :func:`supported` accepts.
+    scenario : vsim.scenario.Scenario
+        Its scenario (the engage time, the direct gearing).
+    computer, safety : AnalogComputer, SafetyPilot
+        The run's own, freshly built.
+    n_frames : int
+        Frames the run may fly.
+    n_cols : int
+        The reference loop's logged columns (checked against this loop's layout).
+
+    Raises
+    ------
+    VsimError
+        The setup's pilot and laws have flown the compiled loop already.
     """
+    from vsim.approach import TASK_SIGNALS
+    from vsim.errors import VsimError
+    from vsim.feedback import SIGNAL_NAMES
+    from vsim.runner import _RAW, N_FINITE
+
+    # the row layout is frame_kernel's own: it must be the reference's (a bug if not)
+    assert (len(_RAW), len(SIGNAL_NAMES), len(TASK_SIGNALS), len(st.pilot.pilot.signals)) == (
+        N_LOOP_VALUES, N_SIG_LAT, N_SIG_TASK, N_SIG_PILOT)
+
+    if any(getattr(obj, "_flown_by_kernels", False) for obj in (st.pilot, st.lateral, st.law)):
+        raise VsimError("run: this setup's pilot and laws have flown the compiled loop, which "
+                        "leaves them at their start; prepare() a new setup, or fly both runs "
+                        "with engine='python'")
     if not compiled_here():
         logging.getLogger("vsim").info(
             "compiling the emulation loop for this machine, once (about 10 s)")
@@ -283,10 +367,13 @@ def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_co
     R[R_HI_IN] = feel.aft_limit_in
     R[R_K_THETA] = st.gains.k_theta
     R[R_K_Q] = st.gains.k_q
-    R[R_NFIN] = min(N_MEAS, 21)
+    R[R_NFIN] = min(N_MEAS, N_FINITE)
     R[R_NX] = nx
     R[R_NY] = ny
     R[R_NCOLS] = n_cols
+    if n_cols != N_MEAS + ny + N_LOOP_VALUES + N_SIG_LAT + N_SIG_TASK + N_SIG_PILOT:
+        raise RuntimeError(f"vsim.kernels.loop: the reference logs {n_cols} columns; this "
+                           "loop's row layout (frame_kernel) has not followed it")
     TP, TS = kt.pack_task(st.pilot)
     PP, PS, ZP = kp.pack_pilot(st.pilot.pilot, n_frames)
     LP, LS, ZL = kv.pack_lateral(st.lateral, n_frames * n_in, n_in)
@@ -308,7 +395,7 @@ def pack(st: Any, scenario: Any, computer: Any, safety: Any, n_frames: int, n_co
         "P": np.concatenate(parts_p), "S": np.concatenate(parts_s), "OFF": OFF,
         "ZP": np.ascontiguousarray(ZP), "ZL": np.ascontiguousarray(ZL), "F": F,
         "log": np.zeros((n_frames, n_cols)),
-        "ev_code": np.zeros(16, dtype=np.int64), "ev_val": np.zeros((16, 6)),
+        "ev_code": np.zeros(kt.EV_MAX, dtype=np.int64), "ev_val": np.zeros((kt.EV_MAX, 3)),
     }
 
 
@@ -317,13 +404,34 @@ def _xu_start(n_in: int) -> int:
     return RS_SIZE + 3 * n_in
 
 
-def fly(st: Any, arrays: dict[str, Any], n_frames: int, dt_frame: float,
-        event: Any, t_log: list[float], clock: list[float], meta_long: str) -> np.ndarray:
+def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
+        event: Callable[[float, str, str], None], t_log: list[float], clock: list[float],
+        meta_long: str) -> None:
     """Fly the frames; rows are logged in ``arrays["log"]``, their times in ``t_log``.
 
-    ``clock[0]`` is the frame's time (the failure message's); an exception from the
-    host leaves ``t_log`` as long as the rows that are complete.
+    Parameters
+    ----------
+    st : vsim.runner.Setup
+        The setup :func:`pack` packed (its host is flown).
+    arrays : dict
+        :func:`pack`'s.
+    n_frames : int
+        Frames at most (the task may end the run sooner).
+    dt_frame : float
+        Frame step, s.
+    event : callable
+        ``event(t_s, kind, message)``: where the run's events go.
+    t_log : list of float
+        Out: each complete row's time, s.
+    clock : list of float
+        Out: ``clock[0]`` the frame's time, s (the failure message's).
+    meta_long : str
+        The longitudinal configuration, for the engage event.
+
+    An exception from the host leaves ``t_log`` as long as the rows that are complete.
     """
+    for obj in (st.pilot, st.lateral, st.law):
+        obj._flown_by_kernels = True  # noqa: SLF001 - see pack()
     from vsim.errors import VsimError
 
     host = st.host
@@ -339,6 +447,9 @@ def fly(st: Any, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         t_s = k * dt_frame
         clock[0] = t_s
         m = host_read()
+        if k == 0 and len(m) != N_MEAS:  # the kernels index it unchecked
+            raise VsimError(f"the host reads {len(m)} measurements; the compiled loop needs "
+                            f"the {N_MEAS} of vsim.flight.MEASUREMENTS")
         n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log,
                                                       ev_code, ev_val)
         if n_ev < 0:
@@ -356,10 +467,10 @@ def fly(st: Any, arrays: dict[str, Any], n_frames: int, dt_frame: float,
             de, ail, rud = inner(j, theta, q, beta, p, r, P, S, OFF, ZL)
             command_surfaces(de, ail, rud)
             host_step()
-    return log
 
 
 def _host_io(host: Any, throttle_cell: list[float]) -> tuple[Any, Any, Any]:
+    """The host's inner-loop reads, servo writes and step, as the reference loop takes them."""
     from vsim.runner import _inner_io
 
     return _inner_io(host, throttle_cell)

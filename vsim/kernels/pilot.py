@@ -85,22 +85,17 @@ from vsim.pilot import (
 )
 from vsim.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
 
-# --- measurements the pilot reads (vsim.flight.MEASUREMENTS order). Literals, checked
-# against INDEX below: a compiled, cached kernel keeps the numbers it was built with.
-M_THETA = 0
-M_Q = 1
-M_BETA = 3
-M_P = 4
-M_PHI = 6
-M_PSI = 7
-M_VT = 8
-M_HDOT = 10
-M_NZ = 11
-for _name, _i in (("theta_rad", M_THETA), ("q_rad_s", M_Q), ("beta_rad", M_BETA),
-                  ("p_rad_s", M_P), ("phi_rad", M_PHI), ("psi_rad", M_PSI),
-                  ("vt_fps", M_VT), ("h_dot_fps", M_HDOT), ("n_z_g", M_NZ)):
-    if INDEX[_name] != _i:  # pragma: no cover - vsim.flight reordered: renumber here
-        raise ImportError(f"vsim.kernels.pilot: {_name} is measurement {INDEX[_name]}, not {_i}")
+# --- the measurements the pilot reads (vsim.flight.MEASUREMENTS; compile-time constants,
+# and vsim.kernels.cache_dir hashes vsim/flight.py, so a reordering there re-compiles)
+M_THETA = INDEX["theta_rad"]
+M_Q = INDEX["q_rad_s"]
+M_BETA = INDEX["beta_rad"]
+M_P = INDEX["p_rad_s"]
+M_PHI = INDEX["phi_rad"]
+M_PSI = INDEX["psi_rad"]
+M_VT = INDEX["vt_fps"]
+M_HDOT = INDEX["h_dot_fps"]
+M_NZ = INDEX["n_z_g"]
 
 # --- outputs
 INC_STICK = 0  # stick_in

@@ -71,6 +71,7 @@ from typing import Any
 
 import numpy as np
 
+from vsim.flight import INDEX
 from vsim.kernels import (
     CMD_HDOT,
     CMD_PATH_GAIN,
@@ -82,22 +83,16 @@ from vsim.kernels import (
     CMD_WHEEL,
     jit,
 )
+from vsim.units import DEG2RAD, RAD2DEG
 
-# vsim.units, spelled out: a compiled function freezes the globals it reads into its
-# on-disk cache, which is keyed on this file alone
-DEG2RAD = math.pi / 180.0
-RAD2DEG = 180.0 / math.pi
-
-# --- measurements used (vsim.flight.MEASUREMENTS indices; pack_task checks them, so a
-# reordering there fails loudly instead of reading stale indices from the cache)
-M_PHI = 6
-M_VT = 8
-M_H_DOT = 10
-M_H = 12
-M_NORTH = 14
-M_EAST = 15
-_M_NAMES = {"phi_rad": M_PHI, "vt_fps": M_VT, "h_dot_fps": M_H_DOT, "h_ft": M_H,
-            "north_ft": M_NORTH, "east_ft": M_EAST}
+# --- the measurements the task reads (vsim.flight.MEASUREMENTS; compile-time constants,
+# and vsim.kernels.cache_dir hashes vsim/flight.py, so a reordering there re-compiles)
+M_PHI = INDEX["phi_rad"]
+M_VT = INDEX["vt_fps"]
+M_H_DOT = INDEX["h_dot_fps"]
+M_H = INDEX["h_ft"]
+M_NORTH = INDEX["north_ft"]
+M_EAST = INDEX["east_ft"]
 
 # --- phases (vsim.approach.PHASES)
 PH_INTERCEPT = 0
@@ -256,12 +251,6 @@ def pack_task(ils_pilot: Any) -> tuple[np.ndarray, np.ndarray]:
     P, S : np.ndarray
         float64 arrays of :data:`P_SIZE` and :data:`S_SIZE` (module docstring).
     """
-    from vsim.flight import INDEX
-
-    for name, i in _M_NAMES.items():
-        if INDEX[name] != i:  # the compiled code has the index built in
-            raise RuntimeError(f"vsim.flight.MEASUREMENTS moved {name!r} to {INDEX[name]}; "
-                               f"vsim/kernels/task.py reads it at {i}: update M_*")
     task, start = ils_pilot.task, ils_pilot.start
     g, s = task.geom, task.spec
     tn, te, c, sn, elev, gpip, tan_gs, gs_deg, gs_per_dot, loc_ant, loc_per_dot = task._ils_k
