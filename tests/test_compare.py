@@ -92,3 +92,11 @@ def test_two_real_runs_differ_in_the_seed_alone(tmp_path, capsys):
         if m["delta"] is not None:
             assert m["delta"] == pytest.approx(b[m["metric"]] - a[m["metric"]], abs=1e-12)
     assert any(m["delta"] for m in c["metrics"])  # turbulence and remnant differ
+
+
+def test_which_loop_flew_a_run_is_no_setup_difference():
+    """The compiled and the Python loop give the same bits: not a difference to list."""
+    a = {"seed": 1, "loop": "python", "wall_s": 1.0}
+    b = {"seed": 1, "loop": "compiled", "wall_s": 0.3}
+    assert setup_differences(a, b) == []
+    assert setup_differences(a, {**b, "seed": 2}) == [{"key": "seed", "a": 1, "b": 2}]

@@ -20,8 +20,9 @@ from typing import Any
 from vsim.errors import VsimError
 from vsim.outputs import METRICS_FILE
 
-#: Metadata that differs between any two runs and says nothing about what was flown.
-_META_IGNORED = ("wall_s",)
+#: Metadata that differs between any two runs, or says how a run was computed and not
+#: what was flown: the compiled and the Python loop give the same bits (meta["loop"]).
+_META_IGNORED = ("wall_s", "loop")
 
 #: Metric windows shown only with ``--all``: the same metrics over part of the run.
 _WINDOW_PREFIXES = ("after_input/", "approach/")
@@ -80,7 +81,8 @@ def _same(a: Any, b: Any) -> bool:
 def setup_differences(meta_a: dict[str, Any], meta_b: dict[str, Any]) -> list[dict[str, Any]]:
     """The metadata entries that differ between two runs (``key``, ``a``, ``b``).
 
-    A key one run lacks is listed with None on that side. Wall times are left out.
+    A key one run lacks is listed with None on that side. Wall times and which loop
+    flew the run (the same bits either way) are left out.
     """
     fa, fb = _flatten(meta_a), _flatten(meta_b)
     out = []
