@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_kernel_loop import FaultyHost
 
 from vsim import cli
 from vsim.history import TimeHistory
@@ -19,27 +20,15 @@ ROOT = Path(__file__).resolve().parent.parent
 ILS = ROOT / "scenarios" / "ils_standard.toml"
 
 
-class _CtrlC:
-    """A host whose ``after``-th read is where the user presses Ctrl-C."""
-
-    def __init__(self, host, after: int) -> None:  # noqa: ANN001
-        self._host, self._left = host, after
-
-    def __getattr__(self, name: str):  # noqa: ANN204
-        return getattr(self._host, name)
-
-    def read(self) -> np.ndarray:
-        self._left -= 1
-        if self._left < 0:
-            raise KeyboardInterrupt
-        return self._host.read()
+def _ctrl_c(m: np.ndarray) -> np.ndarray:
+    raise KeyboardInterrupt
 
 
 @pytest.mark.parametrize("engine", ["python", "auto"])
 def test_run_keeps_the_rows_flown(engine: str) -> None:
     sc = load_scenario(ILS, duration_s=20.0)
     st = prepare(sc)
-    st = dataclasses.replace(st, host=_CtrlC(st.host, 90))
+    st = dataclasses.replace(st, host=FaultyHost(st.host, 90, _ctrl_c))  # the 91st read
     with pytest.raises(RunInterrupted) as stop:
         run(sc, setup=st, engine=engine)
     assert isinstance(stop.value, KeyboardInterrupt)  # callers that stop on Ctrl-C still do

@@ -69,11 +69,14 @@ def test_safety_trip_same_bits() -> None:
     assert_same_run(ref, fast)
 
 
-class _GoesNonFinite:
-    """A host whose reads turn to NaN after ``after`` of them (a failed host)."""
+class FaultyHost:
+    """A host whose reads after the first ``after`` come through ``fault`` (a failed host).
 
-    def __init__(self, host, after: int) -> None:  # noqa: ANN001
-        self._host, self._left = host, after
+    ``fault(m)`` returns what the read gives instead, or raises.
+    """
+
+    def __init__(self, host, after: int, fault) -> None:  # noqa: ANN001
+        self._host, self._left, self._fault = host, after, fault
 
     def __getattr__(self, name: str):  # noqa: ANN204
         return getattr(self._host, name)
@@ -81,16 +84,19 @@ class _GoesNonFinite:
     def read(self) -> np.ndarray:
         m = self._host.read()
         self._left -= 1
-        if self._left < 0:
-            m = m.copy()
-            m[0] = math.nan
-        return m
+        return self._fault(m) if self._left < 0 else m
+
+
+def _nan_theta(m: np.ndarray) -> np.ndarray:
+    m = m.copy()
+    m[0] = math.nan
+    return m
 
 
 def test_host_failure_same_partial_history() -> None:
     """A host that goes NaN midway: the same partial history and failure on both loops."""
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=30.0)
-    ref, fast = _both(sc, lambda h: _GoesNonFinite(h, 500))
+    ref, fast = _both(sc, lambda h: FaultyHost(h, 500, _nan_theta))
     assert not ref.complete and "not finite" in ref.failure
     assert len(ref) == 500
     assert_same_run(ref, fast)
@@ -153,13 +159,9 @@ def test_a_setup_flies_the_compiled_loop_once() -> None:
 def test_a_host_reading_too_few_measurements_stops_the_run() -> None:
     """The kernels index the measurements unchecked: a short read is a clear failure."""
 
-    class _Short(_GoesNonFinite):
-        def read(self) -> np.ndarray:
-            return self._host.read()[:21]
-
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=2.0)
     st = prepare(sc)
-    th = run(sc, setup=dataclasses.replace(st, host=_Short(st.host, 0)))
+    th = run(sc, setup=dataclasses.replace(st, host=FaultyHost(st.host, 0, lambda m: m[:21])))
     assert not th.complete and "the host reads 21 measurements" in th.failure
 
 

@@ -821,7 +821,7 @@ def run(
     has_disengage = hasattr(pilot_slot, "disengage_requested")
     t_s = 0.0
     compiled = None
-    if engine == "auto" and not step_only:
+    if engine == "auto":  # (a step-only lateral law is not one the kernels mirror)
         from vsim.kernels import loop as kernel_loop
 
         if kernel_loop.supported(st, lateral_slot):
@@ -919,16 +919,12 @@ def run(
                     command_surfaces(de_cmd, ail_cmd, rud_cmd)
                     host_step()
                 computer.advance()
-    except KeyboardInterrupt:  # the user's stop: the rows so far, then stop (below)
+    except (KeyboardInterrupt, Exception) as exc:  # the partial history is the evidence
         if compiled is not None:
             t_s = clock[0]
-        failure = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
-        event(t_s, "failure", failure)
-        interrupted = True
-    except Exception as exc:  # the partial history is the evidence; keep it
-        if compiled is not None:
-            t_s = clock[0]
-        failure = f"stopped at t = {t_s:.3f} s: {type(exc).__name__}: {exc}"
+        interrupted = isinstance(exc, KeyboardInterrupt)  # the user's stop: passed on below
+        failure = (f"interrupted at t = {t_s:.3f} s (Ctrl-C)" if interrupted
+                   else f"stopped at t = {t_s:.3f} s: {type(exc).__name__}: {exc}")
         event(t_s, "failure", failure)
     meta = dict(st.meta)
     meta["wall_s"] = time.perf_counter() - wall0
@@ -1006,14 +1002,16 @@ def run_scenario_to_dir(
     if outputs:
         scenario = replace(scenario, **outputs)
     out = output_dir(out_dir, "run folder")  # a bad --out fails before the flight, not after
+
+    def write(th: TimeHistory) -> dict[str, Any]:
+        th.save(out)
+        return write_outputs(th, out, recording=scenario.recording, report=scenario.report,
+                             recording_rate_hz=scenario.recording_rate_hz)
+
     try:
         th = run(scenario)
     except RunInterrupted as stop:  # what was flown stays readable, marked incomplete
-        stop.history.save(out)
-        write_outputs(stop.history, out, recording=scenario.recording, report=scenario.report,
-                      recording_rate_hz=scenario.recording_rate_hz)
+        write(stop.history)
         stop.saved_to = out
         raise
-    th.save(out)
-    return write_outputs(th, out, recording=scenario.recording, report=scenario.report,
-                         recording_rate_hz=scenario.recording_rate_hz)
+    return write(th)

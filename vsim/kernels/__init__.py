@@ -18,12 +18,15 @@ Conventions shared by the modules:
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numba
+import numpy as np
 from numba import njit
 
 #: The modules whose source the compiled code depends on: the kernels, and those they
@@ -66,6 +69,30 @@ numba.config.CACHE_DIR = str(cache_dir())
 def compiled_here() -> bool:
     """Whether this machine has the compiled loop cached (else its first use compiles it)."""
     return any(Path(numba.config.CACHE_DIR).rglob("loop.frame_kernel-*.nbi"))
+
+def upcoming_draws(rng: Any, block: list | None, index: int, block_rows: int, n_rows: int
+                   ) -> np.ndarray:
+    """The next ``n_rows`` rows of standard normals a reference object would use.
+
+    The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
+    blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
+    then whole blocks from a copy of ``rng`` (which is left unchanged).
+
+    Returns
+    -------
+    ndarray, shape (n_rows, 3)
+        Row k is the k-th future call's draws.
+    """
+    parts = [np.asarray(block[index:], dtype=float).reshape(-1, 3)] if (
+        block is not None and index < block_rows) else []
+    have = sum(len(z) for z in parts)
+    rng = copy.deepcopy(rng)
+    while have < n_rows:
+        parts.append(rng.standard_normal((block_rows, 3)))
+        have += block_rows
+    rows = np.concatenate(parts) if parts else np.zeros((0, 3))
+    return np.ascontiguousarray(rows[:n_rows])
+
 
 #: The decorator of every compiled function: cached on disk (a process after the first
 #: loads the machine code instead of compiling it), no fast-math (IEEE order kept).

@@ -72,8 +72,7 @@ R_K_Q = 10
 R_NFIN = 11  # the measurements checked for finiteness
 R_NX = 12  # analog computer states
 R_NY = 13  # analog computer outputs at the frame's first step
-R_NCOLS = 14  # logged columns
-R_SIZE = 15
+R_SIZE = 14
 
 # --- the logged row after the measurements and the computer's outputs: the loop's own
 # values (vsim.runner._RAW), then the lateral law's, the task's and the pilot's signals
@@ -327,7 +326,7 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     n_frames : int
         Frames the run may fly.
     n_cols : int
-        The reference loop's logged columns (checked against this loop's layout).
+        The reference loop's logged columns (the log's width).
 
     Raises
     ------
@@ -340,8 +339,10 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     from vsim.runner import _RAW, N_FINITE
 
     # the row layout is frame_kernel's own: it must be the reference's (a bug if not)
-    assert (len(_RAW), len(SIGNAL_NAMES), len(TASK_SIGNALS), len(st.pilot.pilot.signals)) == (
-        N_LOOP_VALUES, N_SIG_LAT, N_SIG_TASK, N_SIG_PILOT)
+    parts = (len(_RAW), len(SIGNAL_NAMES), len(TASK_SIGNALS), len(st.pilot.pilot.signals))
+    if parts != (N_LOOP_VALUES, N_SIG_LAT, N_SIG_TASK, N_SIG_PILOT):
+        raise RuntimeError(f"vsim.kernels.loop: the reference logs {parts} loop values and "
+                           "lateral, task and pilot signals; frame_kernel's row has not followed")
 
     if any(getattr(obj, "_flown_by_kernels", False) for obj in (st.pilot, st.lateral, st.law)):
         raise VsimError("run: this setup's pilot and laws have flown the compiled loop, which "
@@ -353,7 +354,6 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     n_in = int(st.frame_steps)
     feel, trim = st.feel, st.trim
     F, ny = computer.frame_product(n_in)
-    F = np.ascontiguousarray(F)
     nx = computer.x.shape[0]
     R = np.zeros(R_SIZE)
     R[R_NIN] = n_in
@@ -370,10 +370,6 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     R[R_NFIN] = min(N_MEAS, N_FINITE)
     R[R_NX] = nx
     R[R_NY] = ny
-    R[R_NCOLS] = n_cols
-    if n_cols != N_MEAS + ny + N_LOOP_VALUES + N_SIG_LAT + N_SIG_TASK + N_SIG_PILOT:
-        raise RuntimeError(f"vsim.kernels.loop: the reference logs {n_cols} columns; this "
-                           "loop's row layout (frame_kernel) has not followed it")
     TP, TS = kt.pack_task(st.pilot)
     PP, PS, ZP = kp.pack_pilot(st.pilot.pilot, n_frames)
     LP, LS, ZL = kv.pack_lateral(st.lateral, n_frames * n_in, n_in)
@@ -393,7 +389,7 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     OFF[O_XU] = _xu_start(n_in)
     return {
         "P": np.concatenate(parts_p), "S": np.concatenate(parts_s), "OFF": OFF,
-        "ZP": np.ascontiguousarray(ZP), "ZL": np.ascontiguousarray(ZL), "F": F,
+        "ZP": ZP, "ZL": ZL, "F": F,
         "log": np.zeros((n_frames, n_cols)),
         "ev_code": np.zeros(kt.EV_MAX, dtype=np.int64), "ev_val": np.zeros((kt.EV_MAX, 3)),
     }

@@ -55,7 +55,6 @@ A ``None`` of the reference is NaN here (``Command``'s optional fields, per
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -73,6 +72,7 @@ from vsim.kernels import (
     CMD_VT,
     CMD_WHEEL,
     jit,
+    upcoming_draws,
 )
 from vsim.pilot import (
     _DTHETA_MAX,
@@ -224,6 +224,20 @@ _PREV_SLOTS = {
 }
 
 
+#: The pilot's first-order lags (``vsim.pilot._Lag`` attributes): their step factor's
+#: slot in P and their output's in S.
+_LAG_SLOTS = (
+    ("hdot_seen", P_HDOT_SEEN_A, S_HDOT_SEEN_Y),
+    ("vt_seen", P_VT_SEEN_A, S_VT_SEEN_Y),
+    ("theta_tgt", P_THETA_TGT_A, S_THETA_TGT_Y),
+    ("phi_tgt", P_PHI_TGT_A, S_PHI_TGT_Y),
+    ("drift", P_DRIFT_A, S_DRIFT_Y),
+    ("phi_smooth", P_PHI_SMOOTH_A, S_PHI_SMOOTH_Y),
+    ("pedal_lag", P_PEDAL_LAG_A, S_PEDAL_LAG_Y),
+    ("throttle_lag", P_THROTTLE_LAG_A, S_THROTTLE_LAG_Y),
+)
+
+
 def pack_pilot(pilot: Pilot, n_calls: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The pilot's parameters, state and next remnant draws as arrays.
 
@@ -259,14 +273,9 @@ def pack_pilot(pilot: Pilot, n_calls: int) -> tuple[np.ndarray, np.ndarray, np.n
     P[P_THETA_INT_MAX] = _THETA_INT_MAX
     P[P_DTHETA_MIN] = _DTHETA_MIN
     P[P_DTHETA_MAX] = _DTHETA_MAX
-    P[P_HDOT_SEEN_A] = pilot.hdot_seen.a
-    P[P_VT_SEEN_A] = pilot.vt_seen.a
-    P[P_THETA_TGT_A] = pilot.theta_tgt.a
-    P[P_PHI_TGT_A] = pilot.phi_tgt.a
-    P[P_DRIFT_A] = pilot.drift.a
-    P[P_PHI_SMOOTH_A] = pilot.phi_smooth.a
-    P[P_PEDAL_LAG_A] = pilot.pedal_lag.a
-    P[P_THROTTLE_LAG_A] = pilot.throttle_lag.a
+    lags = [(getattr(pilot, name), a_slot, y_slot) for name, a_slot, y_slot in _LAG_SLOTS]
+    for lag, a_slot, _ in lags:
+        P[a_slot] = lag.a
     for ch, base in ((pilot.pitch, P_PITCH_GAIN), (pilot.roll, P_ROLL_GAIN)):
         # the same order of slots for both channels: GAIN, LEAD, LIM, TRIM_GAIN, DT,
         # TRIM_TAU, LAG_A, DL_OFF, DL_N
@@ -302,14 +311,8 @@ def pack_pilot(pilot: Pilot, n_calls: int) -> tuple[np.ndarray, np.ndarray, np.n
     P[P_THR_STEP] = p.throttle_rate_limit_per_s * dt
 
     S = np.zeros(S_BUF + sum(len(b) for b in bufs))
-    S[S_HDOT_SEEN_Y] = pilot.hdot_seen.y
-    S[S_VT_SEEN_Y] = pilot.vt_seen.y
-    S[S_THETA_TGT_Y] = pilot.theta_tgt.y
-    S[S_PHI_TGT_Y] = pilot.phi_tgt.y
-    S[S_DRIFT_Y] = pilot.drift.y
-    S[S_PHI_SMOOTH_Y] = pilot.phi_smooth.y
-    S[S_PEDAL_LAG_Y] = pilot.pedal_lag.y
-    S[S_THROTTLE_LAG_Y] = pilot.throttle_lag.y
+    for lag, _, y_slot in lags:
+        S[y_slot] = lag.y
     S[S_HDOT_TRIM] = pilot.hdot_trim
     S[S_THETA_INT] = pilot.theta_int
     S[S_V_INT] = pilot.v_int
@@ -326,20 +329,10 @@ def pack_pilot(pilot: Pilot, n_calls: int) -> tuple[np.ndarray, np.ndarray, np.n
         # oldest (the deque's left, the next popped) at the ring's index 0: heads stay 0
         S[off:off + len(b)] = list(b)
 
-    # the remnant rows still unused in the pilot's current block, then whole blocks from
-    # a copy of its generator: the reference's sequence, row for row
-    block = Pilot._REMNANT_BLOCK
-    parts: list[np.ndarray] = []
-    i = getattr(pilot, "_z_i", block)
-    if i < block:
-        parts.append(np.asarray(pilot._z[i:], dtype=float).reshape(-1, 3))
-    have = sum(len(z) for z in parts)
-    rng = copy.deepcopy(pilot.rng)
-    while have < n_calls:
-        parts.append(rng.standard_normal((block, 3)))
-        have += block
-    Z = np.concatenate(parts) if parts else np.zeros((0, 3))
-    return P, S, np.ascontiguousarray(Z)
+    block = Pilot._REMNANT_BLOCK  # the pilot takes no block before its first step
+    Z = upcoming_draws(pilot.rng, getattr(pilot, "_z", None), getattr(pilot, "_z_i", block),
+                       block, n_calls)
+    return P, S, Z
 
 
 def command_array(cmd: Command, out: np.ndarray | None = None) -> np.ndarray:

@@ -78,7 +78,7 @@ import numpy as np
 from vsim.feedback import GAIN_NAMES, SIGNAL_NAMES, ResponseFeedback
 from vsim.following import PitchFollowingLaw
 from vsim.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
-from vsim.kernels import jit
+from vsim.kernels import jit, upcoming_draws
 from vsim.safety import SafetyPilot
 from vsim.units import RAD2DEG
 
@@ -169,29 +169,9 @@ _PEDAL_MAX_IN = float(PEDAL_MAX_IN)
 _WHEEL_LB_PER_DEG = WHEEL_FULL_LB / WHEEL_MAX_DEG  # wheel_force_lb's first product
 _PEDAL_LB_PER_IN = float(PEDAL_LB_PER_IN)
 _RAD2DEG = float(RAD2DEG)
-_NOISE_BLOCK = 4096  # LateralSensors._NOISE_BLOCK
 
 
 # --- lateral law ------------------------------------------------------------------------
-
-def _noise(sensors: object, n_rows: int) -> np.ndarray:
-    """The next ``n_rows`` noise rows of ``sensors`` (a LateralSensors), left unchanged.
-
-    The rest of its current block first, then whole blocks from a copy of its generator,
-    drawn as the reference draws them (``standard_normal((4096, 3))``).
-    """
-    block = int(getattr(sensors, "_NOISE_BLOCK", _NOISE_BLOCK))
-    i = int(sensors._z_i)
-    parts = [np.array(sensors._z[i:], dtype=float).reshape(-1, 3)] if i < block else []
-    have = sum(p.shape[0] for p in parts)
-    rng = copy.deepcopy(sensors._rng)
-    while have < n_rows:
-        parts.append(rng.standard_normal((block, 3)))
-        have += block
-    if not parts:
-        return np.zeros((0, 3))
-    return np.ascontiguousarray(np.concatenate(parts)[:n_rows])
-
 
 def pack_lateral(rf: ResponseFeedback, n_steps_total: int, n_in: int
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -259,7 +239,8 @@ def pack_lateral(rf: ResponseFeedback, n_steps_total: int, n_in: int
         S[LAT_S_DR_M] = rf._dr_m
         S[LAT_S_WHEEL_LB] = rf._wheel_lb
         S[LAT_S_PEDAL_LB] = rf._pedal_lb
-    Z = _noise(sen, int(n_steps_total))
+    Z = upcoming_draws(sen._rng, sen._z, int(sen._z_i), int(sen._NOISE_BLOCK),
+                       int(n_steps_total))
     return P, S, Z
 
 
