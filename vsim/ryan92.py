@@ -28,7 +28,7 @@ from typing import Any
 
 import control as ct
 import numpy as np
-from scipy.optimize import fsolve, least_squares
+from scipy.optimize import least_squares
 
 from vsim.errors import ConfigError, VsimError
 from vsim.paths import models_dir, read_toml
@@ -277,16 +277,21 @@ def table_4_1_closure(force_mass_slug: float | None = None) -> tuple[float, floa
     c = conventional_case(case)
     m = c.m_slug if force_mass_slug is None else float(force_mass_slug)
 
-    def residual(x: np.ndarray) -> list[float]:
-        d = _long_derivatives(c, float(x[0]), float(x[1]), "table_4_1", 0.0, m)
+    def char_poly(x_u: float, m_u: float) -> np.ndarray:
+        """det(sI - A) at both printed roots, for the speed terms C_Xu = x_u, C_mu = m_u."""
+        d = _long_derivatives(c, x_u, m_u, "table_4_1", 0.0, m)
         a = _long_matrices(d)[0]
-        return [float(np.linalg.det(s * np.eye(4) - a)) for s in s_roots]
+        return np.array([np.linalg.det(s * np.eye(4) - a) for s in s_roots])
 
-    # Start from the drag estimate's X_u (-3 C_D) and no speed moment.
-    x0 = np.array([-3.0 * drag_estimate_CD(case), 0.0])
-    x, _info, ier, msg = fsolve(residual, x0, full_output=True, xtol=1e-12)
-    if ier != 1:
-        raise VsimError(f"Ryan 92 Table 4.1 phugoid closure did not converge: {msg}")
+    # The speed terms fill only A's first column (X_u, M_u; E does not hold them), and a
+    # determinant is linear in each column: det(sI - A) = p0(s) + p1(s) C_Xu + p2(s) C_mu
+    # exactly, so the two roots are a 2x2 linear system, solved without a start or a tolerance.
+    p0 = char_poly(0.0, 0.0)
+    jac = np.column_stack([char_poly(1.0, 0.0) - p0, char_poly(0.0, 1.0) - p0])
+    if not abs(np.linalg.det(jac)) > 1e-12 * np.abs(jac).max() ** 2:
+        raise VsimError("Ryan 92 Table 4.1 phugoid closure: the printed roots do not fix "
+                        "C_Xu and C_mu (singular system)")
+    x = np.linalg.solve(jac, -p0)
     return float(x[0]), float(x[1])
 
 
