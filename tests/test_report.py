@@ -346,7 +346,8 @@ def test_disengaged_spans_shade_every_panel_including_an_open_one_and_nan():
     assert len(fig.axes) == 3
     for ax in fig.axes:
         rects = [p for p in ax.patches if isinstance(p, Rectangle)]
-        assert [(r.get_x(), r.get_x() + r.get_width()) for r in rects] == pytest.approx(want)
+        spans = [(r.get_x(), r.get_x() + r.get_width()) for r in rects]
+        assert np.asarray(spans) == pytest.approx(np.asarray(want))
 
 
 def _svg_of(markup):
