@@ -17,7 +17,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim import hq
+from vsim import c5a, hq
 from vsim.cli import main
 from vsim.errors import VsimError
 
@@ -276,3 +276,15 @@ def test_cli_compare_and_figure(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["hq", "--compare"]) == 0
     assert "agreement:" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("long_name", c5a.long_config_names())
+def test_cli_text_lists_every_bound_for_every_longitudinal_configuration(long_name, capsys):
+    # The phugoid's Level 3 is a time-to-double requirement (MIL-F-8785C 3.2.1.2: T2 >= 55 s),
+    # not an interval: the text shows it by name instead of failing on it.
+    assert main(["hq", "--long", long_name, "--lat", "T"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    phugoid = next(line for line in lines if line.strip().startswith("phugoid"))
+    assert "3: t_double_min_s 55" in phugoid
+    criteria = [line for line in lines if "Level" in line and "[" in line]
+    assert len(criteria) == len(hq.LONG_CRITERIA) + len(hq.LAT_CRITERIA)

@@ -52,14 +52,21 @@ def _fmt(v) -> str:
 
 
 def _bound_text(b: dict) -> str:
+    """A criterion's Level bounds on one line: ``1: 0.35..1.3; 2: ...; 3: any``.
+
+    A Level whose requirement is on another quantity than the value (the phugoid's
+    Level 3: time to double) is shown by that quantity's name and figure.
+    """
     parts = []
     for k in ("level1", "level2", "level3"):
         iv = b[k]
         if iv is None:
             parts.append(f"{k[-1]}: any")
-        else:
+        elif "min" in iv:
             lo, hi = iv["min"], iv["max"]
             parts.append(f"{k[-1]}: {_fmt(lo)}..{'inf' if hi is None else _fmt(hi)}")
+        else:
+            parts.append(f"{k[-1]}: " + ", ".join(f"{n} {_fmt(v)}" for n, v in iv.items()))
     return "; ".join(parts)
 
 
