@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -223,6 +224,117 @@ def _finite_or_none(value: float | None) -> float | None:
     return value if math.isfinite(value) else None
 
 
+#: A verdict row's ``status``: inside every bar / outside one / nothing to judge it by /
+#: a bar, but no finite value or not the span the scenario asked for (never a pass).
+STATUSES = ("met", "not met", "no bar", "not judged")
+#: Share of the asked span a verdict must judge, else it is not judged.
+MIN_JUDGED_SHARE = 0.95
+
+
+def _s(seconds: float) -> str:
+    """Seconds for a reason: one decimal, no trailing zero (40, 0.5, 13.8)."""
+    return f"{seconds:.1f}".rstrip("0").rstrip(".")
+
+
+@dataclass(frozen=True)
+class VerdictWindow:
+    """The span a verdict judged beside the span the scenario asked it to judge, s.
+
+    Parameters
+    ----------
+    t0_s, t1_s : float
+        First and last engaged sample judged, s (NaN: none).
+    judged_s : float
+        Engaged time judged, s.
+    asked_t0_s, asked_t1_s : float
+        The engaged span the scenario asked for: engage to the planned end (the
+        duration, the task's end or its planned disengage at the flare), s.
+    cut : str
+        Why the engaged span ended before ``asked_t1_s`` (a safety-pilot trip, a
+        stopped run, a test input over before the engage); empty if it did not.
+    """
+
+    t0_s: float
+    t1_s: float
+    judged_s: float
+    asked_t0_s: float
+    asked_t1_s: float
+    cut: str = ""
+
+    @property
+    def asked_s(self) -> float:
+        return self.asked_t1_s - self.asked_t0_s
+
+    def shortfall(self) -> str:
+        """Why this window cannot carry a verdict ("" if it can)."""
+        judged = self.judged_s if math.isfinite(self.judged_s) else 0.0
+        span = f"judged {_s(judged)} s of {_s(self.asked_s)} s asked"
+        if self.cut:
+            return f"{span}: {self.cut}"
+        if not judged >= MIN_JUDGED_SHARE * self.asked_s:
+            return span
+        return ""
+
+    def as_dict(self) -> dict[str, float]:
+        return {"t0_s": self.t0_s, "t1_s": self.t1_s, "judged_s": self.judged_s,
+                "asked_t0_s": self.asked_t0_s, "asked_t1_s": self.asked_t1_s,
+                "asked_s": self.asked_s}
+
+
+def _meta_s(th: TimeHistory, key: str, default: float) -> float:
+    value = th.meta.get(key)
+    if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value):
+        return float(value)
+    return default
+
+
+def _cut(th: TimeHistory, engage_s: float, asked_t1_s: float) -> str:
+    """Why the engaged span stops short of the asked end, or ""."""
+    if not th.complete:
+        return f"run incomplete ({th.failure or 'no reason recorded'})"
+    planned = {e.t_s for e in th.events if e.kind == "disengage_request"}
+    for e in th.events:  # a disengage the task did not plan is the safety pilot's trip
+        if e.kind == "disengage" and e.t_s not in planned and e.t_s < asked_t1_s - 1e-9:
+            return f"safety pilot disengaged at {_s(e.t_s)} s"
+    input_end_s = _meta_s(th, "input_end_s", 0.0)
+    if 0.0 < input_end_s <= engage_s:
+        return f"the test input was over at {_s(input_end_s)} s, before the engage"
+    return ""
+
+
+def verdict_window(th: TimeHistory, metrics: Mapping[str, Any]) -> VerdictWindow:
+    """The engaged span the following verdicts judged, and the span the scenario asked for.
+
+    Asked: ``meta["engage_s"]`` to the planned end, the earlier of ``meta["duration_s"]``,
+    the end of a complete run (an ILS task ends at touchdown) and the task's planned
+    disengage at the flare (a ``disengage_request`` event). A history without those
+    meta entries is asked for its own span.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    metrics : mapping
+        :func:`following_metrics` of ``th`` (``engaged_s``, ``engaged_from_s``, ...).
+    """
+    t = th.t_s
+    first = float(t[0]) if len(th) else 0.0
+    last = float(t[-1]) if len(th) else 0.0
+    engage_s = _meta_s(th, "engage_s", first)
+    asked_t1 = _meta_s(th, "duration_s", last)
+    if th.complete:
+        asked_t1 = min(asked_t1, last)
+    for e in th.events:
+        if e.kind == "disengage_request":
+            asked_t1 = min(asked_t1, e.t_s)
+
+    def get(key: str) -> float:
+        v = metrics.get(key)
+        return float(v) if isinstance(v, int | float) else math.nan
+
+    return VerdictWindow(get("engaged_from_s"), get("engaged_to_s"), get("engaged_s"),
+                         engage_s, asked_t1, _cut(th, engage_s, asked_t1))
+
+
 def make_row(
     metric: str,
     value: float | None,
@@ -232,8 +344,9 @@ def make_row(
     source_cal: str = "",
     source_part60: str = "",
     note: str = "",
+    window: VerdictWindow | None = None,
 ) -> dict[str, Any]:
-    """One verdict-table row; ``passed`` is True when the value is inside every bar given.
+    """One verdict-table row; ``status`` "met" when the value is inside every bar given.
 
     Parameters
     ----------
@@ -247,13 +360,19 @@ def make_row(
         Largest allowed value: CAL's achieved figure, Part 60's tolerance.
     source_cal, source_part60, note : str
         Where each bar comes from; a remark for the reader.
+    window : VerdictWindow, optional
+        The span the value was measured over beside the span asked for; a
+        shortfall (:meth:`VerdictWindow.shortfall`) leaves a value inside its bars
+        "not judged" (one outside them is "not met" all the same).
 
     Returns
     -------
     dict
         ``metric, value, unit, bar_cal, bar_part60, passed_cal, passed_part60,
-        passed, source_cal, source_part60, note``; a ``passed*`` entry is None
-        when there is no bar or no value.
+        passed, status, reason, source_cal, source_part60, note`` and, with a
+        window, ``window`` (:meth:`VerdictWindow.as_dict`). ``status`` is one of
+        :data:`STATUSES`; ``passed`` is True (met), False (not met) or None (no
+        bar, not judged); ``reason`` says why a row is not judged.
     """
     v = _finite_or_none(value)
 
@@ -264,7 +383,20 @@ def make_row(
 
     passed_cal, passed_part60 = judge(bar_cal), judge(bar_part60)
     judged = [p for p in (passed_cal, passed_part60) if p is not None]
-    return {
+    short = window.shortfall() if window is not None else ""
+    reason = ""
+    if bar_cal is None and bar_part60 is None:
+        status, passed = "no bar", None
+    elif v is None:
+        status, passed, reason = "not judged", None, "NaN: no finite value"
+    elif not all(judged):
+        status, passed, reason = "not met", False, short
+    elif short:
+        status, passed, reason = "not judged", None, short
+        passed_cal = passed_part60 = None  # no "pass" cell beside a verdict not given
+    else:
+        status, passed = "met", True
+    row = {
         "metric": metric,
         "value": v,
         "unit": unit,
@@ -272,17 +404,89 @@ def make_row(
         "bar_part60": bar_part60,
         "passed_cal": passed_cal,
         "passed_part60": passed_part60,
-        "passed": all(judged) if judged else None,
+        "passed": passed,
+        "status": status,
+        "reason": reason,
         "source_cal": source_cal,
         "source_part60": source_part60,
         "note": note,
     }
+    if window is not None:
+        row["window"] = window.as_dict()
+    return row
+
+
+def row_status(row: Mapping[str, Any]) -> str:
+    """A row's ``status``; for a row made without one, from ``passed`` and its bars.
+
+    A row with a bar and ``passed`` None (NaN, missing value) is "not judged", never
+    a pass.
+    """
+    status = row.get("status")
+    if status in STATUSES:
+        return str(status)
+    if row.get("passed") is True:
+        return "met"
+    if row.get("passed") is False:
+        return "not met"
+    has_bar = row.get("bar_cal") is not None or row.get("bar_part60") is not None
+    return "not judged" if has_bar else "no bar"
+
+
+def settle_rows(rows: Iterable[Mapping[str, Any]], th: TimeHistory) -> list[dict[str, Any]]:
+    """Every row with its ``status`` and ``reason``; in a stopped run none is "met".
+
+    Rows from other analyses (``meta["verdicts"]``, ``extra_rows``) may lack a
+    status; a run that ended early is never a pass, whatever its window.
+    """
+    out = []
+    for r in rows:
+        row = dict(r)
+        row["status"] = row_status(row)
+        row.setdefault("reason", "NaN: no finite value" if row["status"] == "not judged" else "")
+        if row["status"] == "met" and not th.complete:
+            row.update(status="not judged", passed=None, passed_cal=None, passed_part60=None,
+                       reason=f"run incomplete ({th.failure or 'no reason recorded'})")
+        out.append(row)
+    return out
+
+
+def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
+    """How many rows have each status, keyed by :data:`STATUSES`."""
+    counts = dict.fromkeys(STATUSES, 0)
+    for r in rows:
+        counts[row_status(r)] += 1
+    return counts
+
+
+def read_verdict_rows(run_dir: str | Path) -> list[dict[str, Any]]:
+    """The verdict rows of a run folder's ``metrics.json`` (empty if it has none)."""
+    import json
+
+    try:
+        doc = json.loads((Path(run_dir) / "metrics.json").read_text())
+    except (OSError, ValueError):
+        return []
+    rows = doc.get("verdicts") if isinstance(doc, dict) else None
+    return [r for r in rows if isinstance(r, dict)] if isinstance(rows, list) else []
+
+
+def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``."""
+    counts = verdict_counts(rows)
+    line = f"verdicts outside their bar: {counts['not met']}"
+    if counts["not judged"]:
+        reasons = list(dict.fromkeys(str(r.get("reason") or "no reason") for r in rows
+                                     if row_status(r) == "not judged"))
+        line += f", not judged: {counts['not judged']} ({'; '.join(reasons)})"
+    return line
 
 
 def verdicts(
     metrics: Mapping[str, float],
     case: str | None = None,
     tolerances: Mapping[str, Any] | None = None,
+    window: VerdictWindow | None = None,
 ) -> list[dict[str, Any]]:
     """Verdict rows for the following metrics that have an entry in the tolerances.
 
@@ -294,6 +498,9 @@ def verdicts(
         The test input, which selects CAL's bar; None: no CAL bar applies.
     tolerances : mapping, optional
         From :func:`load_tolerances` (default: the shipped file).
+    window : VerdictWindow, optional
+        The engaged span the metrics cover beside the one asked for
+        (:func:`verdict_window`); without it the span is not checked.
 
     Returns
     -------
@@ -319,15 +526,24 @@ def verdicts(
                 source_cal=spec.get("cal_source", {}).get(case, "") if bar_cal is not None else "",
                 source_part60=spec.get("part60_source", ""),
                 note=spec.get("note", ""),
+                window=window,
             )
         )
     return rows
 
 
 def all_passed(rows: Iterable[Mapping[str, Any]]) -> bool | None:
-    """True if every judged row passed, False if any failed, None if none was judged."""
-    judged = [r["passed"] for r in rows if r.get("passed") is not None]
-    return all(judged) if judged else None
+    """True if every row with a bar met it, False if any did not, else None.
+
+    None: no row has a bar, or one could not be judged (NaN, a short window): that
+    is no pass.
+    """
+    counts = verdict_counts(rows)
+    if counts["not met"]:
+        return False
+    if counts["not judged"] or not counts["met"]:
+        return None
+    return True
 
 
 def input_case(th: TimeHistory, case: str | None = None) -> str | None:

@@ -147,12 +147,15 @@ def write_outputs(
         ("table_i", _identified(th)),
     ):
         _merge(flat, more, source)
-    rows = vm.verdicts(flat, chosen)
+    rows = vm.verdicts(flat, chosen, window=vm.verdict_window(th, flat))
     rows += _approach_rows(flat)
     rows += [dict(r) for r in th.meta.get("verdicts", []) or []]
     rows += [dict(r) for r in extra_rows]
+    rows = vm.settle_rows(rows, th)  # NaN, a short span, a stopped run: never a pass
     flat["complete"] = bool(th.complete)
-    flat["verdicts_failed"] = sum(1 for r in rows if r.get("passed") is False)
+    counts = vm.verdict_counts(rows)
+    flat["verdicts_failed"] = counts["not met"]
+    flat["verdicts_unjudged"] = counts["not judged"]
 
     timings: dict[str, float] = {}
     if recording:

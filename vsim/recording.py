@@ -555,7 +555,7 @@ def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]]) -> str:
     for r in rows:
         lines.append(
             f"| {r['metric']} | {fmt(r['value'])} | {r['unit']} | {fmt(r['bar_cal'])} | "
-            f"{fmt(r['bar_part60'])} | {fmt(r['passed'])} |"
+            f"{fmt(r['bar_part60'])} | {fmt(r.get('status') or r['passed'])} |"
         )
     flown = flown_configurations(th.meta)
     if flown:  # what the verdicts were flown on (seed 001 Tables II, III; vsim hq)

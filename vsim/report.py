@@ -523,6 +523,17 @@ def _verdict_cell(v: bool | None) -> str:
     return '<td class="pass">pass</td>' if v else '<td class="fail">FAIL</td>'
 
 
+def _status_cell(row: Mapping[str, Any]) -> str:
+    """The row's verdict: met / not met / no bar / not judged (with its reason)."""
+    from vsim.metrics import row_status
+
+    status = row_status(row)
+    if status == "not judged":
+        why = html.escape(str(row.get("reason") or "no reason recorded"))
+        return f'<td class="fail">not judged: {why}</td>'
+    return _verdict_cell({"met": True, "not met": False}.get(status))
+
+
 def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
     """The verdict table: metric, value, unit, CAL bar, Part 60 bar, verdicts, sources."""
     if not rows:
@@ -546,7 +557,7 @@ def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
             f"<tr><td><code>{html.escape(r['metric'])}</code></td><td>{_fmt(r['value'])}</td>"
             f"<td>{html.escape(str(r['unit']))}</td><td>{_fmt(r['bar_cal'])}</td>"
             f"{_verdict_cell(r.get('passed_cal'))}<td>{_fmt(r['bar_part60'])}</td>"
-            f"{_verdict_cell(r.get('passed_part60'))}{_verdict_cell(r.get('passed'))}"
+            f"{_verdict_cell(r.get('passed_part60'))}{_status_cell(r)}"
             f'<td class="src">{notes}</td></tr>'
         )
     out.append("</tbody></table>")
@@ -824,7 +835,7 @@ def build_report(
     -------
     Path
     """
-    from vsim.metrics import all_passed, load_tolerances
+    from vsim.metrics import all_passed, load_tolerances, verdict_counts, verdict_line
 
     target = Path(path) if path is not None else Path(out_dir) / REPORT_FILE
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -848,6 +859,9 @@ def build_report(
         cls = "banner ok" if overall and th.complete else "banner"
         word = "every bar met" if overall else "one or more bars not met"
         parts.append(f"<div class='{cls}' id='overall'>Verdict: {word}.</div>")
+    elif verdict_counts(rows)["not judged"]:  # NaN or a short span: no pass
+        parts.append(f"<div class='banner' id='overall'>Verdict: not given; "
+                     f"{html.escape(verdict_line(rows))}.</div>")
     parts.append(
         "<h2>Verdicts</h2><p class='caption'>Test input case: "
         f"<b>{html.escape(case or 'not stated')}</b>"

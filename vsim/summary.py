@@ -563,7 +563,8 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
     if not any(is_ils_run(o.metrics) for o in outcomes):
         # a model-following campaign: its runs' key mismatches and missed bars
-        pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], "verdicts_failed")
+        pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], "verdicts_failed",
+                "verdicts_unjudged")
         cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
     bars = [ils_bar_of(o.metrics) if o.status == "complete" else None for o in outcomes]
     show_bar = any(b is not None for b in bars)
@@ -641,7 +642,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         head = [c for c in _HEAD[name] if any(c in r for r in rows)]
         following = is_following(rows)
         axis = _AXIS.get(name, name)
-        pool = (*shown_following(axis), "verdicts_failed") if following else CORRELATED
+        pool = ((*shown_following(axis), "verdicts_failed", "verdicts_unjudged") if following
+                else CORRELATED)
         metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
         cols = head + metrics
         parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
@@ -700,7 +702,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             "Figs. 15-19; its bank error grows about as the square of the input (Figs. 15-17's "
             "quarter-wheel pulse banks about 30 deg: the host's own flight at large bank, which no "
             "linear model has; docs/lateral_vss.md, Known limits). "
-            "verdicts_failed: the bars a run missed, mean.</p>"
+            "verdicts_failed: the bars a run missed, mean; verdicts_unjudged: the bars a run "
+            "could not be judged by (NaN, a span shorter than asked), mean.</p>"
             + rated_fig
         )
     elif rated:

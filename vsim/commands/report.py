@@ -38,15 +38,16 @@ def run(args: argparse.Namespace) -> int:
                         f"(vsim report {run_dir.parent})")
     th = TimeHistory.load(run_dir)
     rate = th.meta.get("recording_rate_hz", "default")  # the scenario's, if it said one
-    flat = write_outputs(th, run_dir, case=args.case, recording=not args.no_recording,
-                         recording_rate_hz=rate)
+    write_outputs(th, run_dir, case=args.case, recording=not args.no_recording,
+                  recording_rate_hz=rate)
     written = ["metrics.json", "report.html"] + ([] if args.no_recording else ["recording.rrd"])
     for name in written:
         print(run_dir / name)
     if args.figures:
         for path in export_figures(th, run_dir, args.figures, case=args.case):
             print(path)
-    failed = flat.get("verdicts_failed", 0)
+    from vsim.metrics import read_verdict_rows, verdict_line
+
     state = "complete" if th.complete else f"INCOMPLETE ({th.failure})"
-    print(f"run {state}; {failed} verdict(s) failed")
+    print(f"run {state}; {verdict_line(read_verdict_rows(run_dir))}")
     return 0

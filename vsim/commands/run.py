@@ -50,11 +50,11 @@ def run(args: argparse.Namespace) -> int:
                      "phi_error_max_deg")
     shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if _is_number(metrics.get(k)))
     state = "complete" if metrics.get("complete") else "INCOMPLETE"
-    failed = metrics.get("verdicts_failed")
     print(f"{args.scenario}: {state}; {shown}")
-    if failed is not None:
-        print(f"  verdicts outside their bar: {failed} (see the verdict table in the report)")
     out = Path(args.out)
+    from vsim.metrics import read_verdict_rows, verdict_line
+
+    print(f"  {verdict_line(read_verdict_rows(out))} (see the verdict table in the report)")
     for name in ("report.html", "recording.rrd", "metrics.json", "history.npz"):
         if (out / name).exists():
             print(f"  {out / name}")

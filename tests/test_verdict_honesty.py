@@ -1,0 +1,161 @@
+"""Honest verdicts (issues 20, 22): NaN, a short window or a stopped run is never a pass."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import vsim.metrics as vm
+from vsim.cli import main
+from vsim.history import Event, TimeHistory
+from vsim.outputs import write_outputs
+
+DT_S = 1.0 / 120.0
+LONG_Q = ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps")
+
+
+def run_history(duration_s=40.0, engaged_from_s=0.0, engaged_to_s=None, events=(),
+                complete=True, failure=None, meta=None):
+    """A run's history: host = model less a small pitch mismatch (0.04 deg), engaged as asked.
+
+    Samples 0 .. duration_s inclusive, as the runner logs them; ``meta`` as the runner's
+    (``duration_s``, ``engage_s`` 0, a step input).
+    """
+    t = np.arange(int(round(duration_s / DT_S)) + 1) * DT_S
+    theta = 2.0 * (1.0 - np.exp(-0.5 * t))
+    s = {}
+    for i, q in enumerate(LONG_Q):
+        s[f"model/{q}"] = (0.1 + 0.05 * i) * theta
+        s[f"host/{q}"] = s[f"model/{q}"] - (0.04 * np.sin(1.3 * t) if q == "theta_deg" else 0.0)
+        s[f"error/{q}"] = s[f"model/{q}"] - s[f"host/{q}"]
+    end = math.inf if engaged_to_s is None else engaged_to_s
+    s["vss/engaged"] = ((t >= engaged_from_s - 1e-9) & (t < end - 1e-9)).astype(float)
+    base = {"duration_s": duration_s, "engage_s": 0.0, "input_kind": "step",
+            "input_end_s": 1.0, "long": "BASE", "scenario": "scenarios/long_step_case5.toml"}
+    base.update(meta or {})
+    evs = [Event(engaged_from_s, "engage", "VSS engaged"), *events]
+    return TimeHistory(t, s, evs, base, complete, failure)
+
+
+def nan_history():
+    th = run_history(10.0)
+    for name in th.names:
+        if name != "vss/engaged":
+            th.signals[name] = np.full(len(th), np.nan)
+    return th
+
+
+def rows_of(tmp_path):
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    return {r["metric"]: r for r in doc["verdicts"]}, doc["metrics"]
+
+
+# ---------------------------------------------------------------- 1. NaN is no pass
+
+
+def test_a_history_of_nan_is_not_judged_and_counted(tmp_path):
+    flat = write_outputs(nan_history(), tmp_path, recording=False, report=False)
+    rows, metrics = rows_of(tmp_path)
+    barred = [r for r in rows.values() if r["bar_cal"] is not None or r["bar_part60"] is not None]
+    assert barred and all(r["status"] == "not judged" and r["passed"] is None for r in barred)
+    assert all(r["reason"].startswith("NaN") for r in barred)
+    assert flat["verdicts_failed"] == 0 and flat["verdicts_unjudged"] == len(barred)
+    assert metrics["verdicts_unjudged"] == len(barred)
+    assert vm.all_passed(list(rows.values())) is None  # no pass
+    # a row without a bar is information only: "no bar", not "not judged"
+    assert rows["gamma_error_max_deg"]["status"] == "no bar"
+
+
+def test_vsim_report_does_not_call_a_nan_run_a_pass(tmp_path, capsys):
+    nan_history().save(tmp_path)
+    assert main(["report", str(tmp_path), "--no-recording"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "0 verdict(s) failed" not in last
+    assert "verdicts outside their bar: 0, not judged: " in last and "(NaN" in last
+    html = (tmp_path / "report.html").read_text()
+    assert "every bar met" not in html and "not judged" in html
+
+
+def test_an_edited_meta_row_with_a_bar_and_no_value_is_not_judged(tmp_path):
+    th = run_history(10.0, meta={"verdicts": [
+        {"metric": "gs_dev_max_dots", "value": None, "unit": "dots", "bar_cal": 1.0,
+         "bar_part60": None, "passed": None}]})
+    flat = write_outputs(th, tmp_path, recording=False, report=False)
+    rows, _ = rows_of(tmp_path)
+    assert rows["gs_dev_max_dots"]["status"] == "not judged"
+    assert flat["verdicts_unjudged"] == 1 and flat["verdicts_failed"] == 0
+
+
+def test_a_good_run_is_met_and_says_so(tmp_path):
+    flat = write_outputs(run_history(), tmp_path, recording=False, report=True)
+    rows, _ = rows_of(tmp_path)
+    theta = rows["theta_error_max_deg"]
+    assert theta["status"] == "met" and theta["passed"] is True and theta["reason"] == ""
+    assert theta["window"]["judged_s"] == pytest.approx(40.0)
+    assert theta["window"]["asked_s"] == pytest.approx(40.0)
+    assert flat["verdicts_unjudged"] == 0
+    assert "every bar met" in (tmp_path / "report.html").read_text()
+
+
+# ---------------------------------------------------------------- 2. a short window is no pass
+
+
+def test_engaging_at_39_5_s_of_40_s_judges_nothing(tmp_path):
+    th = run_history(40.0, engaged_from_s=39.5)
+    flat = write_outputs(th, tmp_path, recording=False, report=True)
+    rows, _ = rows_of(tmp_path)
+    theta = rows["theta_error_max_deg"]
+    assert theta["status"] == "not judged" and theta["passed"] is None
+    assert theta["reason"] == "judged 0.5 s of 40 s asked"
+    assert theta["window"]["t0_s"] == pytest.approx(39.5)
+    assert theta["window"]["judged_s"] == pytest.approx(0.5)
+    assert flat["verdicts_unjudged"] >= 1
+    assert "every bar met" not in (tmp_path / "report.html").read_text()
+
+
+def test_a_safety_trip_before_the_end_is_not_judged(tmp_path):
+    trip = Event(13.8, "disengage", "safety pilot: pitch attitude error 5.1 deg > 5 deg")
+    th = run_history(40.0, engaged_to_s=13.8, events=[trip])
+    write_outputs(th, tmp_path, recording=False, report=True)
+    rows, _ = rows_of(tmp_path)
+    theta = rows["theta_error_max_deg"]
+    assert theta["status"] == "not judged"
+    assert "safety pilot disengaged at 13.8 s" in theta["reason"]
+    assert "Verdict: every bar met" not in (tmp_path / "report.html").read_text()
+
+
+def test_a_late_trip_inside_95_percent_is_still_not_judged():
+    trip = Event(39.0, "disengage", "safety pilot: bank 61 deg > 60 deg")
+    th = run_history(40.0, engaged_to_s=39.0, events=[trip])
+    m = vm.following_metrics(th)
+    row = vm.verdicts(m, "step", window=vm.verdict_window(th, m))[0]
+    assert row["status"] == "not judged" and "safety pilot" in row["reason"]
+
+
+def test_the_tasks_planned_disengage_at_the_flare_ends_the_asked_span():
+    """An ILS pass hands over at the flare by plan: what was flown to it is judged."""
+    flare = [Event(30.0, "disengage_request", "safety pilot takes the airplane"),
+             Event(30.0, "disengage", "safety pilot takes over at the flare (task)")]
+    th = run_history(35.0, engaged_to_s=30.0, events=flare, meta={"duration_s": 420.0})
+    m = vm.following_metrics(th)
+    w = vm.verdict_window(th, m)
+    assert w.asked_t1_s == pytest.approx(30.0) and w.shortfall() == ""
+    assert vm.verdicts(m, "step", window=w)[0]["status"] == "met"
+
+
+def test_a_stopped_run_is_never_met(tmp_path):
+    th = run_history(40.0, complete=False, failure="stopped at t = 39.9 s: host state not finite")
+    flat = write_outputs(th, tmp_path, recording=False, report=False)
+    rows, _ = rows_of(tmp_path)
+    assert all(r["status"] in ("not judged", "not met", "no bar") for r in rows.values())
+    assert "run incomplete" in rows["theta_error_max_deg"]["reason"]
+    assert flat["verdicts_unjudged"] >= 1
+
+
+def test_the_verdict_line_names_the_reasons():
+    th = run_history(40.0, engaged_from_s=39.5)
+    m = vm.following_metrics(th)
+    line = vm.verdict_line(vm.verdicts(m, "step", window=vm.verdict_window(th, m)))
+    assert line.startswith("verdicts outside their bar: 0, not judged: ")
+    assert "(judged 0.5 s of 40 s asked)" in line
