@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -159,3 +160,68 @@ def test_the_verdict_line_names_the_reasons():
     line = vm.verdict_line(vm.verdicts(m, "step", window=vm.verdict_window(th, m)))
     assert line.startswith("verdicts outside their bar: 0, not judged: ")
     assert "(judged 0.5 s of 40 s asked)" in line
+
+
+# ---------------------------------------------------- 3. a diverging model stops the run
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def diverging_model(monkeypatch):
+    """The analog computer's transition matrix 1 % too large a host step: the model diverges."""
+    from vsim import runner
+
+    built = runner.AnalogComputer.__init__
+
+    def init(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        built(self, *args, **kwargs)
+        self.Phi = self.Phi * 1.01
+
+    monkeypatch.setattr(runner.AnalogComputer, "__init__", init)
+
+
+def test_a_diverging_model_ends_the_run_incomplete_exit_1(diverging_model, tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out", str(out),
+               "--aircraft", "linear", "--duration", "40"])
+    assert rc == 1
+    assert "INCOMPLETE" in capsys.readouterr().out
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False and doc["metrics"]["complete"] is False
+    assert "model " in doc["failure"] and doc["stopped_at_s"] < 40.0
+    th = TimeHistory.load(out)
+    # no logged row holds the diverged model: every kept row is a flight
+    assert np.all(np.abs(th["model/theta_deg"]) <= 180.0)
+    assert any(e.kind == "failure" for e in th.events)
+
+
+def test_a_diverging_model_stops_both_loops_alike(diverging_model):
+    """The ILS task flies the compiled loop: the same check, the same stop, the same rows."""
+    import dataclasses
+
+    from vsim.runner import prepare, run
+    from vsim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", aircraft="linear",
+                       duration_s=10.0)
+    sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
+    ref, fast = (run(sc, setup=prepare(sc), engine=e) for e in ("python", "auto"))
+    assert (ref.meta["loop"], fast.meta["loop"]) == ("python", "compiled")
+    assert not ref.complete and "model " in ref.failure and ref.t_s[-1] < 10.0
+    assert (ref.complete, ref.failure) == (fast.complete, fast.failure)
+    assert np.array_equal(ref.t_s, fast.t_s)
+    for name, a in ref.signals.items():
+        assert np.array_equal(a, fast[name], equal_nan=True), name
+    assert [(e.t_s, e.kind, e.message) for e in ref.events] == \
+        [(e.t_s, e.kind, e.message) for e in fast.events]
+
+
+def test_model_state_fault_names_each_way_a_model_goes_wrong():
+    from vsim.runner import MODEL_STATE_LIMIT, model_state_fault
+
+    assert model_state_fault(1.0, 10.0, 0.1) == ""
+    assert model_state_fault(2.5, math.inf, 0.1) == "model state not finite at t = 2.500 s"
+    assert model_state_fault(2.5, 1.0, math.nan) == "model state not finite at t = 2.500 s"
+    assert "diverged" in model_state_fault(3.0, 2 * MODEL_STATE_LIMIT, 0.1)
+    assert "beyond +/-180 deg" in model_state_fault(3.0, 1.0, -3.2)

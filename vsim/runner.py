@@ -732,6 +732,33 @@ ENGINES = ("auto", "python")
 #: The leading measurements every host provides, checked for finiteness each frame.
 N_FINITE = 21
 
+#: Largest absolute analog-computer state a run goes on with: a model that diverges
+#: (an unstable target, an overflow to 1e300) is no flight, and its run stops there.
+MODEL_STATE_LIMIT = 1e6
+
+
+def model_state_fault(t_s: float, x_max: float, theta_rad: float) -> str:
+    """Why the analog computer's model cannot fly on ("" if it can); both loops ask.
+
+    Parameters
+    ----------
+    t_s : float
+        Frame time, s.
+    x_max : float
+        Largest absolute state of the analog computer at the frame's start.
+    theta_rad : float
+        The model's pitch attitude then (engage value + perturbation), rad.
+    """
+    if not (math.isfinite(x_max) and math.isfinite(theta_rad)):
+        return f"model state not finite at t = {t_s:.3f} s"
+    if x_max > MODEL_STATE_LIMIT:
+        return (f"model state diverged at t = {t_s:.3f} s: |x| = {x_max:.3g} > "
+                f"{MODEL_STATE_LIMIT:g}")
+    if abs(theta_rad) > math.pi:
+        return (f"model theta {theta_rad * RAD2DEG:.1f} deg beyond +/-180 deg at "
+                f"t = {t_s:.3f} s")
+    return ""
+
 
 def run(
     scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
@@ -872,6 +899,9 @@ def run(
                 u_m[0] = u0
                 u_m[1] = throttle - thr_trim
                 y, th_js, q_js, ff_js = computer.frame(u_m, n_in)
+                fault = model_state_fault(t_s, float(np.max(np.abs(computer.x))), ref[0] + y[0])
+                if fault:  # the row is not logged: the run stops at its last good frame
+                    raise VsimError(fault)
                 dv_m, ff_rad = y[6], y[-1]
                 vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next frame
                 if step_only:

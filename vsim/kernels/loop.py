@@ -429,6 +429,7 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
     for obj in (st.pilot, st.lateral, st.law):
         obj._flown_by_kernels = True  # noqa: SLF001 - see pack()
     from vsim.errors import VsimError
+    from vsim.runner import model_state_fault
 
     host = st.host
     n_in = int(st.frame_steps)
@@ -439,6 +440,9 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
     F, log, ev_code, ev_val = arrays["F"], arrays["log"], arrays["ev_code"], arrays["ev_val"]
     inner = inner_kernel
     steps = range(1, n_in)
+    x_model = S[OFF[O_XU]:OFF[O_XU] + int(P[R_NX])]  # a view: the computer's state now
+    i_theta_m = N_MEAS  # the model's theta perturbation in the row, then its engage value
+    i_theta0 = N_MEAS + int(P[R_NY]) + 16
     for k in range(n_frames):
         t_s = k * dt_frame
         clock[0] = t_s
@@ -446,10 +450,17 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         if k == 0 and len(m) != N_MEAS:  # the kernels index it unchecked
             raise VsimError(f"the host reads {len(m)} measurements; the compiled loop needs "
                             f"the {N_MEAS} of vsim.flight.MEASUREMENTS")
+        x_max = float(np.max(np.abs(x_model)))  # before the frame moves it on
         n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log,
                                                       ev_code, ev_val)
         if n_ev < 0:
             raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+        if flags & F_ENGAGE:  # the engage reset the computer before its frame
+            x_max = 0.0
+        fault = model_state_fault(t_s, x_max, log[k, i_theta_m] + log[k, i_theta0])
+        if fault:  # as the reference: the frame's events up to the computer's, no row
+            _events(t_s, n_ev, flags & ~F_TRIP, arrays, event, meta_long)
+            raise VsimError(fault)
         if n_ev or flags & (F_ENGAGE | F_DISENGAGE_TASK | F_TRIP):
             _events(t_s, n_ev, flags, arrays, event, meta_long)
         t_log.append(t_s)
