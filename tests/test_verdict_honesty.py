@@ -225,3 +225,64 @@ def test_model_state_fault_names_each_way_a_model_goes_wrong():
     assert model_state_fault(2.5, 1.0, math.nan) == "model state not finite at t = 2.500 s"
     assert "diverged" in model_state_fault(3.0, 2 * MODEL_STATE_LIMIT, 0.1)
     assert "beyond +/-180 deg" in model_state_fault(3.0, 1.0, -3.2)
+
+
+# ---------------------------------------------------- 4. flown into the ground is no complete run
+
+
+class SinkingHost:
+    """A host whose height above ground reads ``h_agl_ft`` after its first ``after`` reads."""
+
+    def __init__(self, host, after: int, h_agl_ft: float) -> None:  # noqa: ANN001
+        self._host, self._left, self._h = host, after, h_agl_ft
+
+    def __getattr__(self, name: str):  # noqa: ANN204
+        return getattr(self._host, name)
+
+    def read(self) -> np.ndarray:
+        from vsim.flight import MEASUREMENTS
+
+        m = self._host.read()
+        self._left -= 1
+        if self._left < 0:
+            m = m.copy()
+            m[MEASUREMENTS.index("h_agl_ft")] = self._h
+        return m
+
+
+def _flown(sc, engine, after, h_agl_ft):  # noqa: ANN001, ANN202
+    import dataclasses
+
+    from vsim.runner import prepare, run
+
+    st = prepare(sc)
+    st = dataclasses.replace(st, host=SinkingHost(st.host, after, h_agl_ft))
+    return run(sc, setup=st, engine=engine)
+
+
+def test_a_scripted_run_into_the_ground_ends_incomplete_with_an_event():
+    from vsim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "long_step_case5.toml", aircraft="linear",
+                       duration_s=5.0)
+    th = _flown(sc, "python", 300, -0.5)
+    assert not th.complete and "ground contact" in th.failure
+    assert [e.kind for e in th.events if e.kind == "ground_contact"] == ["ground_contact"]
+    assert len(th) == 300 and th.t_s[-1] < 5.0
+
+
+def test_flying_into_the_ground_stops_both_loops_alike():
+    """The ILS task flies the compiled loop: the same check, the same stop and event."""
+    import dataclasses
+
+    from vsim.scenario import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "ils_wing_down.toml", aircraft="linear",
+                       duration_s=5.0)
+    sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
+    ref, fast = (_flown(sc, e, 60, -1.0) for e in ("python", "auto"))
+    assert (ref.meta["loop"], fast.meta["loop"]) == ("python", "compiled")
+    assert not ref.complete and "ground contact" in ref.failure and ref.t_s[-1] < 5.0
+    assert (ref.complete, ref.failure, len(ref)) == (fast.complete, fast.failure, len(fast))
+    assert [(e.t_s, e.kind, e.message) for e in ref.events] == \
+        [(e.t_s, e.kind, e.message) for e in fast.events]

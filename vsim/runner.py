@@ -737,6 +737,20 @@ N_FINITE = 21
 MODEL_STATE_LIMIT = 1e6
 
 
+#: ``h_agl_ft`` (the CG's) at or below which the host has flown into the ground. Not the
+#: gear's height: the wing-down pass's low approach brushes its wheels (CG 7.21 ft, gear
+#: 7.5 ft EST) after the flare's planned disengage, and that is the safety pilot's flight.
+GROUND_FLOOR_FT = 0.0
+
+
+def ground_contact(t_s: float, h_agl_ft: float, floor_ft: float) -> str:
+    """The ground-contact failure at ``t_s`` ("" while ``h_agl_ft`` is above ``floor_ft``)."""
+    if h_agl_ft > floor_ft:
+        return ""
+    return (f"ground contact at t = {t_s:.3f} s: {h_agl_ft:.1f} ft above ground "
+            f"(on the ground at {floor_ft:g} ft)")
+
+
 def model_state_fault(t_s: float, x_max: float, theta_rad: float) -> str:
     """Why the analog computer's model cannot fly on ("" if it can); both loops ask.
 
@@ -833,6 +847,7 @@ def run(
     i_beta, i_p, i_r = (MEASUREMENTS.index(n) for n in ("beta_rad", "p_rad_s", "r_rad_s"))
     i_phi, i_vt = MEASUREMENTS.index("phi_rad"), MEASUREMENTS.index("vt_fps")
     i_elev = MEASUREMENTS.index("elevator_rad")
+    i_hagl, floor_ft = MEASUREMENTS.index("h_agl_ft"), GROUND_FLOOR_FT
     engage_s = scenario.long.engage_s - 1e-9
     direct_rad_per_in = scenario.long.direct_deg_per_in * DEG2RAD
     elev_trim, thr_trim = trim.elevator_rad, trim.throttle
@@ -860,7 +875,7 @@ def run(
     try:
         if compiled is not None:
             kernel_loop.fly(st, compiled, n_frames, dt_frame, event, t_log, clock,
-                            str(st.meta["long"]))
+                            str(st.meta["long"]), floor_ft)
         else:
             for k in range(n_frames):
                 t_s = k * dt_frame
@@ -868,6 +883,10 @@ def run(
                 ml = m.tolist()
                 if not math.isfinite(sum(ml[:n_fin])):  # a NaN or inf anywhere propagates
                     raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+                if ml[i_hagl] <= floor_ft:  # flown into the ground: no flight to judge after
+                    crash = ground_contact(t_s, ml[i_hagl], floor_ft)
+                    event(t_s, "ground_contact", crash)
+                    raise VsimError(crash)
                 obs = dict(zip(MEASUREMENTS, ml, strict=False))
                 inc = pilot_slot.step(t_s, obs)
                 if type(inc) is not inc_type:  # optional attributes looked up once per class

@@ -55,6 +55,7 @@ I_VT = MEASUREMENTS.index("vt_fps")
 I_GAMMA = MEASUREMENTS.index("gamma_rad")
 I_HDOT = MEASUREMENTS.index("h_dot_fps")
 I_ELEV = MEASUREMENTS.index("elevator_rad")
+I_HAGL = MEASUREMENTS.index("h_agl_ft")
 N_MEAS = len(MEASUREMENTS)
 
 # --- the runner's parameters, P[0:R_SIZE]
@@ -402,7 +403,7 @@ def _xu_start(n_in: int) -> int:
 
 def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         event: Callable[[float, str, str], None], t_log: list[float], clock: list[float],
-        meta_long: str) -> None:
+        meta_long: str, floor_ft: float = -math.inf) -> None:
     """Fly the frames; rows are logged in ``arrays["log"]``, their times in ``t_log``.
 
     Parameters
@@ -423,13 +424,16 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         Out: ``clock[0]`` the frame's time, s (the failure message's).
     meta_long : str
         The longitudinal configuration, for the engage event.
+    floor_ft : float
+        ``h_agl_ft`` at which the host is on the ground
+        (:data:`vsim.runner.GROUND_FLOOR_FT`): the run stops there.
 
     An exception from the host leaves ``t_log`` as long as the rows that are complete.
     """
     for obj in (st.pilot, st.lateral, st.law):
         obj._flown_by_kernels = True  # noqa: SLF001 - see pack()
     from vsim.errors import VsimError
-    from vsim.runner import model_state_fault
+    from vsim.runner import ground_contact, model_state_fault
 
     host = st.host
     n_in = int(st.frame_steps)
@@ -455,6 +459,10 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
                                                       ev_code, ev_val)
         if n_ev < 0:
             raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+        if m[I_HAGL] <= floor_ft:  # as the reference: before the task sees the frame
+            crash = ground_contact(t_s, float(m[I_HAGL]), floor_ft)
+            event(t_s, "ground_contact", crash)
+            raise VsimError(crash)
         if flags & F_ENGAGE:  # the engage reset the computer before its frame
             x_max = 0.0
         fault = model_state_fault(t_s, x_max, log[k, i_theta_m] + log[k, i_theta0])
