@@ -174,3 +174,35 @@ def test_read_and_command_cost_less_than_a_jsbsim_step(aircraft):
     host = Host(aircraft)
     t = host.trim(FlightCondition())
     assert io_to_step_ratio(host, t, 3000, 5) < 0.5
+
+
+#: stock models in the jsbsim wheel that refer to FlightGear-only properties: JSBSim's
+#: run_ic raises LogExceptionError for them (jsbsim 1.3.3)
+UNLOADABLE = ("fokker50", "fokker100", "L17", "dr1", "f104", "Pterosaur")
+
+
+def _one_line_exit_2(argv: list[str], capsys, aircraft: str) -> str:
+    from vsim.cli import main
+
+    assert main(argv) == 2  # in this process: a traceback would raise here
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert "Traceback" not in err
+    assert repr(aircraft) in err and "JSBSim" in err, err
+    return err
+
+
+@pytest.mark.parametrize("aircraft", UNLOADABLE)
+def test_host_trim_of_a_model_jsbsim_cannot_initialise_is_one_line(aircraft, capsys):
+    err = _one_line_exit_2(["host", "trim", "--aircraft", aircraft], capsys, aircraft)
+    assert "does not exist" in err  # what JSBSim said: the missing property
+
+
+def test_run_and_calibrate_on_a_model_jsbsim_cannot_initialise_are_one_line(tmp_path, capsys):
+    from pathlib import Path
+
+    scen = Path(__file__).resolve().parent.parent / "scenarios" / "ils_standard.toml"
+    _one_line_exit_2(["run", str(scen), "--aircraft", "f104", "--out", str(tmp_path / "r")],
+                     capsys, "f104")
+    _one_line_exit_2(["calibrate", "--aircraft", "f104", "--no-write", "--iterations", "1",
+                      "--out", str(tmp_path / "c")], capsys, "f104")

@@ -244,10 +244,24 @@ def _check_scenario(path: Path, key: str, scenario: Path, aircraft: str | None, 
     from vsim.scenario import load_scenario
 
     try:
-        load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
-                      duration_s=duration_s)
+        sc = load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
+                           duration_s=duration_s)
+        _check_host(sc.aircraft)
     except VsimError as exc:
         raise _fail(path, key, f"{scenario.name}: {exc}") from None
+
+
+@functools.cache
+def _check_host(aircraft: str) -> None:
+    """Load and initialise a JSBSim host once (~20 ms, no trim).
+
+    A model JSBSim names a file for but cannot run (fokker50, f104, ...) passes the
+    name check; without this every run of it would fail on the workers.
+    """
+    if aircraft != "linear":
+        from vsim.host import Host
+
+        Host(aircraft)
 
 
 #: Most seeds a campaign's count may ask for (each is a run of every configuration).

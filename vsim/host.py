@@ -231,6 +231,29 @@ def _captured_stdout() -> Iterator[list[str]]:
             lines.extend(tmp.read().decode(errors="replace").splitlines())
 
 
+def _jsbsim_said(exc: BaseException, limit: int = 160) -> str:
+    """JSBSim's message, as one short line (its exceptions carry newlines and long paths)."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@contextmanager
+def _jsbsim_faults(aircraft: str, stage: str) -> Iterator[None]:
+    """Turn JSBSim's exceptions while loading or initialising a model into one VsimError.
+
+    Several stock models (fokker50, f104, ...) refer to FlightGear properties that
+    JSBSim alone never creates; JSBSim raises ``jsbsim.BaseError`` subclasses
+    (``LogExceptionError`` from ``run_ic``) for them. Those are the model's fault,
+    not vsim's, so the user gets the aircraft and what JSBSim said.
+    """
+    try:
+        yield
+    except _jsbsim().BaseError as exc:
+        raise VsimError(
+            f"aircraft {aircraft!r}: JSBSim cannot {stage} it: {_jsbsim_said(exc)}"
+        ) from None
+
+
 def _ned_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
     """Direction-cosine matrix from local north-east-down to body axes (3-2-1 Euler angles)."""
     cf, sf = math.cos(phi), math.sin(phi)
@@ -296,10 +319,8 @@ class Host:
             fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
             fdm.set_debug_level(0)
             fdm.set_aircraft_path(str(folder))
-            try:
+            with _jsbsim_faults(aircraft, "load"):
                 ok = fdm.load_model(aircraft)
-            except jsbsim.BaseError as exc:
-                raise VsimError(f"aircraft {aircraft!r}: JSBSim could not load it: {exc}") from None
         if not ok:
             raise VsimError(f"aircraft {aircraft!r}: JSBSim could not load {folder / aircraft}")
         fdm.set_dt(self.dt_s)
@@ -330,7 +351,8 @@ class Host:
         self._throttle_trim: dict[FlightCondition, float] = {}  # engine-balanced throttles
         self.engine_model: dict[str, float] = {}  # filled by linearize()
         self._build_nodes()
-        self._probe_surfaces()
+        with _jsbsim_faults(aircraft, "initialise"):
+            self._probe_surfaces()
 
     # --- property access -------------------------------------------------------------
     def _node(self, key: str, **fmt: object):
@@ -503,7 +525,7 @@ class Host:
         # trim, the first one and each reset, starts from the same model state.
         self._set("ic_vt", cond.vt_fps)
         self._set("ic_h", cond.h_ft)
-        with _captured_stdout():
+        with _captured_stdout(), _jsbsim_faults(self.aircraft, "initialise"):
             fdm.reset_to_initial_conditions(0)
         self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
         self._set("ic_h", cond.h_ft)
@@ -537,12 +559,13 @@ class Host:
         with _captured_stdout() as out:
             # In JSBSim's trim mode flaps and gear jump to their commands (they would
             # otherwise be moving through the trim iterations).
-            fdm.set_trim_status(True)
-            fdm.run_ic()
-            fdm.set_trim_status(False)
-            self._set("set_running", -1)
-            for _ in range(10):  # let the engines reach a running state before trimming
-                fdm.run()
+            with _jsbsim_faults(self.aircraft, "initialise"):
+                fdm.set_trim_status(True)
+                fdm.run_ic()
+                fdm.set_trim_status(False)
+                self._set("set_running", -1)
+                for _ in range(10):  # let the engines reach a running state before trimming
+                    fdm.run()
             try:
                 fdm.do_trim(1)  # JSBSim full trim: all six accelerations
                 failed = False
