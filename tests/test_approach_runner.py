@@ -118,3 +118,27 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     tc = th["pilot/track_cmd_deg"]
     tc = tc[np.isfinite(tc)]
     assert tc.min() >= -180.0 and tc.max() <= 180.0 and tc.min() < 0.0  # wrapped, not 0..360
+
+
+@pytest.mark.parametrize("aircraft", ["B26", "linear"])
+def test_the_task_flies_the_hosts_gear_height_unless_the_scenario_gives_one(aircraft):
+    """Touchdown is declared with the wheels at the runway: the CG height above them is the
+    host's (B26 7.5 ft from its contact points; the linear host states 7.5), recorded in
+    the run's meta; an explicit [task] gear_height_ft still wins."""
+    from vsim.runner import make_host
+
+    def setup(gear_height_ft):
+        sc = load_scenario(SCENARIOS / "ils_flare.toml", aircraft=aircraft)
+        task = replace(sc.task, gear_height_ft=gear_height_ft)
+        return runner.prepare(replace(sc, task=task, lat=replace(sc.lat, law="direct"),
+                                      wind=WindSpec(), recording=False, report=False))
+
+    host_ft = make_host(aircraft, None).gear_height_ft
+    st = setup(None)
+    assert st.pilot.task.spec.gear_height_ft == host_ft
+    assert st.meta["pilot"]["gear_height_ft"] == host_ft
+    assert st.meta["pilot"]["gear_height_from"] == "host"
+    st = setup(3.25)
+    assert st.pilot.task.spec.gear_height_ft == 3.25
+    assert (st.meta["pilot"]["gear_height_ft"], st.meta["pilot"]["gear_height_from"]) == (
+        3.25, "scenario")

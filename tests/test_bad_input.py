@@ -180,7 +180,7 @@ def test_ryan92_stick_gradients_in_the_stick_range(tmp_path):
          r"\[pilot\]: pilot: loop_separation = 0.0 must be > 0"),
         ("[outputs]", "[pilot]\ntrim_tau_s = 0.0\n[outputs]",
          r"\[pilot\]: pilot: trim_tau_s = 0.0"),
-        ("gear_height_ft = 7.5", "gear_height_ft = -10.0",
+        ("flare_height_ft = 50.0", "flare_height_ft = 50.0\ngear_height_ft = -10.0",
          r"\[task\]: task: gear_height_ft = -10.0 must be >= 0"),
         ("start_x_ft = 60000.0", "start_x_ft = -60000.0", r"\[task\]: task: start_x_ft = -60000.0"),
     ],

@@ -206,3 +206,50 @@ def test_run_and_calibrate_on_a_model_jsbsim_cannot_initialise_are_one_line(tmp_
                      capsys, "f104")
     _one_line_exit_2(["calibrate", "--aircraft", "f104", "--no-write", "--iterations", "1",
                       "--out", str(tmp_path / "c")], capsys, "f104")
+
+
+_IN_PER = {"IN": 1.0, "FT": 12.0, "M": 39.37007874}
+_LB_PER = {"LBS": 1.0, "KG": 2.20462262}
+
+
+def _xml_number(elem, tag: str, scale: dict[str, float], default_unit: str) -> float:
+    node = elem.find(tag)
+    return float(node.text) * scale[node.get("unit", default_unit)]
+
+
+def _xml_z_in(location) -> float:
+    return float(location.find("z").text) * _IN_PER[location.get("unit", "IN")]
+
+
+def _xml_cg_above_lowest_wheel_ft(aircraft: str) -> float:
+    """From the aircraft file alone: the loaded CG's z (empty weight at its CG, the point
+    masses, the tanks' contents) minus the lowest BOGEY contact's z, inches -> ft."""
+    import xml.etree.ElementTree as ET
+
+    from vsim.host import find_aircraft
+
+    folder, _ = find_aircraft(aircraft)
+    root = ET.parse(folder / aircraft / f"{aircraft}.xml").getroot()
+    mb = root.find("mass_balance")
+    masses = [(_xml_number(mb, "emptywt", _LB_PER, "LBS"),
+               _xml_z_in(mb.find("location[@name='CG']")))]
+    masses += [(_xml_number(pm, "weight", _LB_PER, "LBS"), _xml_z_in(pm.find("location")))
+               for pm in mb.findall("pointmass")]
+    masses += [(_xml_number(t, "contents", _LB_PER, "LBS"), _xml_z_in(t.find("location")))
+               for t in root.find("propulsion").findall("tank")]
+    cg_z_in = sum(w * z for w, z in masses) / sum(w for w, _ in masses)
+    wheels = [_xml_z_in(c.find("location"))
+              for c in root.find("ground_reactions").findall("contact")
+              if c.get("type") == "BOGEY"]
+    return (cg_z_in - min(wheels)) / 12.0
+
+
+@pytest.mark.parametrize("aircraft, about_ft", [("B26", 7.5), ("c310", 3.7)])
+def test_gear_height_is_the_loaded_cg_above_the_lowest_wheel(aircraft, about_ft):
+    """B26.xml: CG, crew point mass and fuel all at z 60 in, wheels at -30 in: 7.50 ft (the
+    scenarios' old stated 7.5). c310.xml: empty CG z 8.6 in, but 760 lb of people and luggage
+    at 24 in and 640 lb of fuel at 28.3/11.7 in lift the loaded CG to 13.46 in; mains at
+    -31 in: 3.71 ft (3.30 from the empty CG alone)."""
+    got = Host(aircraft).gear_height_ft
+    assert got == pytest.approx(_xml_cg_above_lowest_wheel_ft(aircraft), abs=1e-9)
+    assert got == pytest.approx(about_ft, abs=0.05)

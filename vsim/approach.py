@@ -114,8 +114,11 @@ class TaskSpec:
     disengage_at_flare : bool
         The safety pilot disengages the VSS at the flare (seed 001: the B-26's
         flare did not match the C-5A's; only the initial round-out counted).
-    gear_height_ft : float
-        Height of the wheels below the measured point at touchdown, ft.
+    gear_height_ft : float or None
+        Height of the wheels below the measured point (the CG) at touchdown, ft.
+        None: the host's, from its contact points (:func:`runner_pilot`:
+        ``Host.gear_height_ft``; the linear host states the B26's 7.5 ft); flown
+        without a host (vsim.approach_linear) 0, the measured point is the wheels.
     """
 
     start_x_ft: float = 60000.0
@@ -138,7 +141,7 @@ class TaskSpec:
     end: str = "touchdown"
     go_around_height_ft: float = 10.0
     disengage_at_flare: bool = True
-    gear_height_ft: float = 0.0
+    gear_height_ft: float | None = None
 
     def __post_init__(self) -> None:
         if self.end not in END_MODES:
@@ -158,7 +161,7 @@ class TaskSpec:
                 raise ConfigError(f"task: {name} = {value} must be > 0")
         for name in ("wing_down_hold_s", "flare_pitch_time_s", "go_around_height_ft",
                      "gear_height_ft", "offset_start_x_ft"):
-            if not getattr(self, name) >= 0:
+            if getattr(self, name) is not None and not getattr(self, name) >= 0:
                 raise ConfigError(f"task: {name} = {getattr(self, name)} must be >= 0")
 
 
@@ -244,6 +247,8 @@ class IlsTask:
     touchdown: dict[str, float] = field(default_factory=dict, init=False)
 
     def __post_init__(self) -> None:
+        if self.spec.gear_height_ft is None:  # no host resolved it: the point is the wheels
+            self.spec = replace(self.spec, gear_height_ft=0.0)
         if self.spec.start_on_course:
             self.phase = PHASES["glide_slope"]
         self.h_int_ft = intercept_altitude_ft(self.geom, self.spec)
@@ -792,6 +797,9 @@ class IlsPilot:
         self.pilot = pilot
         self.gains = gains
         self.start = start
+        #: whose gear_height_ft the task flies: "scenario", "host" (set by runner_pilot), or
+        #: "none" (no host: the measured point is the wheels)
+        self.gear_height_from = "scenario" if spec.gear_height_ft is not None else "none"
         #: the ILS in the host's world frame (north/east from the trim point), as logged
         self.host_geom = replace(
             geom, threshold_north_ft=geom.threshold_north_ft - start.north_ft,
@@ -833,6 +841,9 @@ class IlsPilot:
             "start": vars(self.start),
             "ils": asdict(self.host_geom),
             "task": asdict(self.task.spec),
+            # the touchdown height the task used, and whose it is
+            "gear_height_ft": self.task.spec.gear_height_ft,
+            "gear_height_from": self.gear_height_from,
         }
 
     @property
@@ -929,6 +940,8 @@ def runner_pilot(scenario: Any, host: Any, trim: Any, model: Any, feel: Any, dt_
 
     geom = scenario.ils or IlsGeometry()
     spec = scenario.task
+    if spec.gear_height_ft is None:  # the scenario leaves it to the host's contact points
+        spec = replace(spec, gear_height_ft=float(host.gear_height_ft))
     wind = scenario.wind or WindSpec()
     params = scenario.pilot_params or PilotParams()
     params = PilotParams(**{**vars(params), "seed": int(scenario.seed)})
@@ -938,8 +951,10 @@ def runner_pilot(scenario: Any, host: Any, trim: Any, model: Any, feel: Any, dt_
     # thrust roughly proportional to lever at approach power: accel per unit lever
     accel = thrust / max(thr, 0.05) / mass if mass > 0 and thrust > 0 else 10.0
     accel = min(max(accel, 2.0), 40.0)
-    return ils_pilot(geom, spec, params, model, feel, scenario.lat.config, dt_s, thr, accel,
-                     wind)
+    ip = ils_pilot(geom, spec, params, model, feel, scenario.lat.config, dt_s, thr, accel, wind)
+    if scenario.task.gear_height_ft is None:
+        ip.gear_height_from = "host"  # JSBSim's contact points; the linear host's stated value
+    return ip
 
 
 def condition_defaults(geom: IlsGeometry, spec: TaskSpec, wind: WindSpec | None = None

@@ -76,6 +76,10 @@ _P: dict[str, str] = {
     "mass_slug": "inertia/mass-slugs",
     "weight_lbf": "inertia/weight-lbs",
     "wing_area_ft2": "metrics/Sw-sqft",
+    "cg_z_in": "inertia/cg-z-in",
+    "contact_units": "gear/num-units",
+    "wheel_z_in": "gear/unit[{i}]/z-position",  # BOGEY contacts (wheels), structural frame
+    "structure_z_in": "contact/unit[{i}]/z-position",  # STRUCTURE contacts (skids, tips)
     "thrust": "propulsion/engine[{i}]/thrust-lbs",
     "rpm": "propulsion/engine[{i}]/engine-rpm",
     "map_inhg": "propulsion/engine[{i}]/map-inhg",
@@ -810,6 +814,38 @@ class Host:
     def mass_slug(self) -> float:
         """Airplane mass, slug (fuel is frozen, so constant)."""
         return self._get("mass_slug")
+
+    @property
+    def gear_height_ft(self) -> float:
+        """Height of the CG above the lowest wheel, the airplane level, gear extended, ft.
+
+        From JSBSim's ground reactions as loaded: each wheel's (BOGEY contact's)
+        ``z`` in the structural frame, ``gear/unit[i]/z-position``, against the
+        whole airplane's CG, ``inertia/cg-z-in`` (empty weight, point masses and
+        fuel; fuel is frozen, so it is the CG at every trim). JSBSim's properties,
+        not the XML, so units, included files and the loading are JSBSim's own.
+        Level, not at the trim attitude: on the glide path the nose is down (c310
+        -3.1 deg), which would put the nose wheel lowest, and the flare's pitch-up
+        is not known at trim; the main wheels' offset from the CG changes the
+        height by ``dx sin(theta)`` (B26: 2.3 ft aft, 0.1 ft per 2.5 deg). Struts
+        unloaded (contact points as given: touchdown is first contact). A model
+        without wheels uses its structure contact points.
+
+        Raises
+        ------
+        VsimError
+            If the model has no contact points at all.
+        """
+        cg_z_in = self._get("cg_z_in")
+        heights = []
+        for key in ("wheel_z_in", "structure_z_in"):
+            for i in range(int(self._get("contact_units"))):
+                if self._has(key, i=i):
+                    heights.append(cg_z_in - self._get(key, i=i))
+            if heights:
+                return max(heights) / 12.0
+        raise VsimError(f"aircraft {self.aircraft!r}: no ground contact points, so no height "
+                        "of the wheels below the CG; set [task] gear_height_ft")
 
     @property
     def t_s(self) -> float:

@@ -106,6 +106,9 @@ class LinearHost:
         self.dt_s = float(dt_s)
         self.ap = airplane or LinearAirplane()
         self.mass_slug = self.ap.mass_slug
+        #: CG above the wheels, ft: stated, the B26's (its gear 90 in below the CG,
+        #: models/aircraft/B26/B26.xml); the linear airplane has no contact points
+        self.gear_height_ft = 7.5
         self.trim_result: Trim | None = None
         self._gamma0 = 0.0
         self._sys: ct.StateSpace | None = None
