@@ -131,12 +131,13 @@ def test_cache_round_trip(tmp_path, monkeypatch):
 
     shutil.copytree(models_dir(), tmp_path / "models")
     monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
+    monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path / "cache"))
     g = cal.LateralGains(0.3, -0.4, -0.3, 0.01, 0.1, 1.2, 0.2, -0.3, 0.05)
     res = cal.Calibration(
         "T", "testhost", g, {k: 1.0 for k in cal.BAR}, {k: 1.01 for k in cal.BAR}, {}, {}, 2, True
     )
     path = cal.save_cached(res, {"host": "testhost", "condition": {"vt_fps": 206.0}})
-    assert path == tmp_path / "models" / "gains" / "testhost.toml"
+    assert path == tmp_path / "cache" / "gains" / "testhost.toml"
     assert cal.load_cached("testhost", "T") == g
     assert cal.load_cached("testhost", "N") is None
     text = path.read_text()
@@ -166,3 +167,63 @@ def test_saturation_report_names_the_gains_that_clipped():
     assert "ga (delta_a/delta_AS) -10.0 deg, ka_p (delta_a/p) -8.0 deg" in msg
     sig["vss/aileron_saturated"][:] = 0.0
     assert cal.saturation_report(res) is None
+
+
+def _shipped_models(tmp_path, monkeypatch) -> dict:
+    """A copy of models/ as VSIM_MODELS (an unfixed vsim would rewrite the copy, not the
+    tracked files) and an empty user cache; the shipped gains files' bytes."""
+    from vsim.paths import models_dir
+
+    shutil.copytree(models_dir(), tmp_path / "models")
+    monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
+    monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path / "cache"))
+    return {p: p.read_bytes() for p in (tmp_path / "models" / "gains").glob("*.toml")}
+
+
+def _b26_setup(config: str):
+    from vsim import runner
+    from vsim.paths import scenarios_dir
+    from vsim.scenario import load_scenario
+
+    sc = load_scenario(scenarios_dir() / "lat_calibration.toml", lat=config)
+    return runner.prepare(replace(sc, lat=replace(sc.lat, gains="cache")))
+
+
+def test_calibrated_gains_go_to_the_user_cache_and_runs_read_them_first(tmp_path, monkeypatch):
+    import hashlib
+    import tomllib
+
+    shipped = _shipped_models(tmp_path, monkeypatch)
+    entry = tomllib.loads(cal.shipped_gains_file("B26").read_text())["config"]["T"]
+    g = cal.LateralGains.from_mapping({k: 1.01 * v for k, v in entry["gains"].items()}, "test")
+    res = cal.Calibration("T", "B26", g, entry["target"], entry["identified"], {}, {},
+                          1, True)
+    path = cal.save_cached(res, entry["inputs"])  # calibrate's write, as run_calibration calls it
+    assert path == tmp_path / "cache" / "gains" / "B26.toml" and path.is_file()
+    assert {p: p.read_bytes() for p in shipped} == shipped  # models/gains untouched
+    st = _b26_setup("T")  # the user's file first
+    assert st.lateral.gains == g
+    assert st.meta["lat_gains_file"] == {
+        "path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+    st = _b26_setup("N")  # an entry the user's file lacks: the shipped one
+    shipped_b26 = tmp_path / "models" / "gains" / "B26.toml"
+    assert st.meta["lat_gains_file"] == {
+        "path": str(shipped_b26), "sha256": hashlib.sha256(shipped_b26.read_bytes()).hexdigest()}
+
+
+@pytest.mark.slow
+def test_vsim_calibrate_writes_the_user_cache_or_gains_out_never_models(tmp_path, monkeypatch,
+                                                                        capsys):
+    """The whole command on the linear host, one round (about 10 s each)."""
+    from vsim.cli import main
+
+    shipped = _shipped_models(tmp_path, monkeypatch)
+    argv = ["calibrate", "--aircraft", "linear", "--lat", "T", "--iterations", "1"]
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 0
+    cached = tmp_path / "cache" / "gains" / "linear.toml"
+    assert cal.load_cached("linear", "T") is not None and cached.is_file()
+    own = tmp_path / "mine" / "gains.toml"
+    assert main([*argv, "--out", str(tmp_path / "b"), "--gains-out", str(own)]) == 0
+    assert own.is_file() and "[config.T.gains]" in own.read_text()
+    assert {p: p.read_bytes() for p in shipped} == shipped
+    assert not (tmp_path / "models" / "gains" / "linear.toml").exists()

@@ -21,7 +21,8 @@ again until the match is good enough. vsim does the same in three steps:
 3. **Refine**: shift the design aims by the identified-minus-target error
    and redesign, until every identified value is inside the bar
    (:func:`calibrate`). The result is cached per host and configuration in
-   ``models/gains/<host>.toml`` (:func:`save_cached`, :func:`load_cached`).
+   the user's ``<cache>/gains/<host>.toml`` (:func:`save_cached`); runs read
+   it before the shipped ``models/gains/<host>.toml`` (:func:`load_cached`).
 
 The bar (tracker issue 5): zeta_d +/-0.01, Dutch roll period 3 %, tau_R 5 %,
 spiral time to double 15 %, |phi/beta| 5 %, phase 5 deg, (pb/2u)_max 5 %.
@@ -31,9 +32,11 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import control as ct
@@ -1130,31 +1133,82 @@ def _part60_tolerances() -> dict[str, float]:
 
 
 # --------------------------------------------------------------------------- cache
-def gains_file(host: str) -> Any:
-    """``models/gains/<host>.toml``."""
+def shipped_gains_file(host: str) -> Path:
+    """``models/gains/<host>.toml``: the calibrations shipped with vsim (read-only at run time)."""
     from vsim.paths import models_dir
 
     return models_dir() / "gains" / f"{host}.toml"
 
 
-def cached_entry(host: str, config: str) -> dict[str, Any] | None:
-    """One configuration's entry of ``models/gains/<host>.toml`` (gains, inputs, modes), or None.
+def user_gains_file(host: str) -> Path:
+    """``<user cache>/gains/<host>.toml`` (:func:`vsim.paths.user_cache_dir`): where
+    ``vsim calibrate`` writes by default."""
+    from vsim.paths import user_cache_dir
 
+    return user_cache_dir() / "gains" / f"{host}.toml"
+
+
+@dataclass(frozen=True)
+class GainsSource:
+    """Where one configuration's cached entry was read: the file and its text's sha256."""
+
+    path: Path
+    sha256: str
+
+    def as_dict(self) -> dict[str, str]:
+        return {"path": str(self.path), "sha256": self.sha256}
+
+
+def _lookup(host: str, config: str) -> tuple[GainsSource, dict[str, Any]] | None:
+    """The first of the user's and the shipped gains files with ``[config.<config>]``."""
+    import hashlib
+    import tomllib
+
+    for path in (user_gains_file(host), shipped_gains_file(host)):
+        if not path.is_file():
+            continue
+        text = path.read_text(encoding="utf-8")
+        try:
+            data = _parsed_gains(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+        entry = data.get("config", {}).get(config)
+        if entry is not None:
+            return GainsSource(path, hashlib.sha256(text.encode("utf-8")).hexdigest()), entry
+    return None
+
+
+def gains_source(host: str, config: str) -> GainsSource | None:
+    """The gains file a run of ``config`` on ``host`` reads, or None when neither has it."""
+    found = _lookup(host, config)
+    return None if found is None else found[0]
+
+
+def gains_file(host: str, config: str | None = None) -> Path:
+    """The gains file read for ``host`` (and ``config``): the user's calibration first.
+
+    With ``config``: the first of :func:`user_gains_file`, :func:`shipped_gains_file`
+    holding that entry; without it (or when neither does), the user's file if it
+    exists, else the shipped one.
+    """
+    found = _lookup(host, config) if config is not None else None
+    if found is not None:
+        return found[0].path
+    user = user_gains_file(host)
+    return user if user.is_file() else shipped_gains_file(host)
+
+
+def cached_entry(host: str, config: str) -> dict[str, Any] | None:
+    """One configuration's entry (gains, inputs, modes) of the host's gains, or None.
+
+    Looked up in the user's gains file, then the shipped one (:func:`gains_file`).
     A run's lateral-law factory asks for it three times (the condition check, the
     gains, Table I): the file is read each time, parsed once per content.
     """
     import copy
-    import tomllib
 
-    path = gains_file(host)
-    if not path.is_file():
-        return None
-    try:
-        data = _parsed_gains(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-    entry = data.get("config", {}).get(config)
-    return copy.deepcopy(entry)  # the parsed file is shared: callers get their own
+    found = _lookup(host, config)
+    return None if found is None else copy.deepcopy(found[1])  # callers get their own
 
 
 @functools.lru_cache(maxsize=8)
@@ -1170,7 +1224,7 @@ def load_cached(host: str, config: str) -> LateralGains | None:
     if entry is None:
         return None
     return LateralGains.from_mapping(entry.get("gains", {}),
-                                     f"{gains_file(host)}: config.{config}.gains")
+                                     f"{gains_file(host, config)}: config.{config}.gains")
 
 
 #: How far a run's condition may be from the one its cached gains were calibrated at:
@@ -1209,7 +1263,7 @@ def cache_mismatch(host: str, config: str, condition: Any, dt_s: float, sensors:
     """
     from vsim.flight import FlightCondition
 
-    path = gains_file(host)
+    path = gains_file(host, config)
     entry = cached_entry(host, config)
     if not entry or "gains" not in entry:
         return f"no entry for {config} in {path.name}"
@@ -1262,7 +1316,7 @@ def cached_table_i(host: str, config: str) -> dict[str, Any] | None:
     """
     from vsim.c5a import lat_config
 
-    path = gains_file(host)
+    path = gains_file(host, config)
     entry = cached_entry(host, config)
     try:
         tau_r = lat_config(config).tau_r_s
@@ -1284,12 +1338,25 @@ def cached_table_i(host: str, config: str) -> dict[str, Any] | None:
     }
 
 
-def save_cached(cal: Calibration, inputs: dict[str, Any]) -> Any:
-    """Write (or replace) one configuration's entry in the host's gains file."""
+def save_cached(cal: Calibration, inputs: dict[str, Any], path: str | Path | None = None
+                ) -> Path:
+    """Write (or replace) one configuration's entry in a gains file; return the file.
+
+    Parameters
+    ----------
+    cal : Calibration
+    inputs : dict
+        What the calibration was made at (the entry's ``inputs``).
+    path : path, optional
+        The file to write (``vsim calibrate --gains-out``). Default the user's
+        :func:`user_gains_file`, which runs read before the shipped
+        ``models/gains`` file: shipped data is never rewritten at run time.
+        Written whole (a temporary file renamed over it): never half a file.
+    """
     import datetime
     import tomllib
 
-    path = gains_file(cal.host)
+    path = user_gains_file(cal.host) if path is None else Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data: dict[str, Any] = {}
     if path.is_file():
@@ -1312,7 +1379,13 @@ def save_cached(cal: Calibration, inputs: dict[str, Any]) -> Any:
         "# 'target' is the C-5A model (vsim.lateral), 'identified' from the simulated calibration\n"
         "# manoeuvres on the host. Regenerate: vsim calibrate --aircraft <host> --lat <config>\n"
     )
-    path.write_text(header + _dump_toml({"config": dict(sorted(configs.items()))}))
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(header + _dump_toml({"config": dict(sorted(configs.items()))}),
+                       encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
 
 
@@ -1476,6 +1549,7 @@ def run_calibration(
     write_cache: bool = True,
     max_iterations: int = 4,
     log: Callable[[str], None] | None = None,
+    gains_out: str | Path | None = None,
 ) -> dict[str, Any]:
     """Calibrate the scenario's ``lat.config`` on its host; write metrics.json.
 
@@ -1483,6 +1557,8 @@ def run_calibration(
     seed and the ``[lat]`` settings; the manoeuvres are
     :func:`default_manoeuvres`. ``out_dir`` (optional) receives
     ``metrics.json`` and one ``<manoeuvre>/history.npz`` per manoeuvre.
+    With ``write_cache`` a passed calibration's gains go to ``gains_out``, by
+    default the user's gains file (:func:`save_cached`).
 
     Returns
     -------
@@ -1491,7 +1567,6 @@ def run_calibration(
         ``passed``, ``table_I``, ``part60``, ``gains``, ``predicted``, ...
     """
     import json
-    from pathlib import Path
 
     from vsim.feedback import host_surface_limits
 
@@ -1521,7 +1596,7 @@ def run_calibration(
     metrics = calibration_metrics(cal, model)
     metrics["inputs"] = inputs
     if write_cache and cal.passed:
-        metrics["gains_file"] = str(save_cached(cal, inputs))
+        metrics["gains_file"] = str(save_cached(cal, inputs, gains_out))
     if out_dir is not None:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)

@@ -390,10 +390,17 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
 
 
 def models_digest() -> str:
-    """Digest of every file of the models folder (aircraft, C-5A tables, cached gains)."""
-    from vsim.paths import models_dir
+    """Digest of every file of the models folder (aircraft, C-5A tables, shipped gains)
+    and of the user's calibrated gains, which runs read first (vsim.calibration)."""
+    import hashlib
 
-    return _tree_digest(models_dir(), "*")
+    from vsim.paths import models_dir, user_cache_dir
+
+    shipped = _tree_digest(models_dir(), "*")
+    user = user_cache_dir() / "gains"
+    if not user.is_dir() or not any(user.glob("*.toml")):
+        return shipped  # as before there were user gains: complete runs stay complete
+    return hashlib.sha256((shipped + _tree_digest(user, "*.toml")).encode()).hexdigest()
 
 
 def _tree_digest(root: Path, pattern: str) -> str:

@@ -258,6 +258,8 @@ class ResponseFeedback:
         self.table_i: dict[str, Any] | None = None
         #: where the gains came from (the cache entry, or why they were designed)
         self.gains_source: str | None = None
+        #: the cached gains' file, {"path", "sha256"} of its text (None: designed, not read)
+        self.gains_file: dict[str, str] | None = None
         self.signals: dict[str, float] = {}
         self.reset()
 
@@ -492,7 +494,8 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
     gains = cal.load_cached(scenario.aircraft, lat.config) if miss is None else None
     # the calibration's identified modes go with its gains only
     table_i = cal.cached_table_i(scenario.aircraft, lat.config) if gains is not None else None
-    source = (f"{cal.gains_file(scenario.aircraft).name} [config.{lat.config}]" if miss is None
+    read = cal.gains_source(scenario.aircraft, lat.config) if gains is not None else None
+    source = (f"{read.path.name} [config.{lat.config}]" if read is not None
               else f"{DESIGNED_AT_START} ({miss})")
     if gains is None:
         plant = cal.plant_from_linearization(host.linearize(), a_lim, r_lim, scenario.aircraft)
@@ -513,4 +516,5 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> Re
         target=model,
     )
     law.table_i, law.gains_source = table_i, source
+    law.gains_file = read.as_dict() if read is not None else None  # which file, which text
     return law

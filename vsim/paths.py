@@ -25,6 +25,19 @@ def models_dir() -> Path:
     return path
 
 
+def user_cache_dir() -> Path:
+    """vsim's per-user cache folder (not created here): compiled kernels, calibrated gains.
+
+    ``$VSIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/vsim``, else ``~/.cache/vsim``:
+    what vsim writes for itself at run time goes here, never into the shipped,
+    tracked ``models/`` folder.
+    """
+    base = os.environ.get("VSIM_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "vsim")
+    return Path(base)
+
+
 def scenarios_dir() -> Path:
     """Return the folder holding the shipped scenario and campaign files."""
     return PROJECT_ROOT / "scenarios"

@@ -578,6 +578,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     }
     if getattr(lateral, "gains_source", None):
         meta["lat_gains"] = lateral.gains_source
+    if getattr(lateral, "gains_file", None):  # the gains file read: path, sha256 of its text
+        meta["lat_gains_file"] = lateral.gains_file
     if getattr(lateral, "table_i", None):  # the lateral gains' calibration (report Table I)
         meta["table_i"] = lateral.table_i
     if getattr(scenario, "task", None) is not None:  # the air the ILS task is flown in

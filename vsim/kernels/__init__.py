@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import os
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -28,6 +27,8 @@ from typing import Any
 import numba
 import numpy as np
 from numba import njit
+
+from vsim.paths import user_cache_dir
 
 #: The modules whose source the compiled code depends on: the kernels, and those they
 #: take constants from (numba freezes a global's value into the machine code it caches).
@@ -50,10 +51,7 @@ def cache_dir() -> Path:
     for pattern in _SOURCES:
         for path in sorted(pkg.glob(pattern)):
             digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    base = os.environ.get("VSIM_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
-        "vsim")
-    folder = Path(base) / "numba" / digest.hexdigest()[:16]
+    folder = user_cache_dir() / "numba" / digest.hexdigest()[:16]
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:
