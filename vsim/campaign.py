@@ -244,10 +244,24 @@ def _check_scenario(path: Path, key: str, scenario: Path, aircraft: str | None, 
     from vsim.scenario import load_scenario
 
     try:
-        load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
-                      duration_s=duration_s)
+        sc = load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
+                           duration_s=duration_s)
+        _check_host(sc.aircraft)
     except VsimError as exc:
         raise _fail(path, key, f"{scenario.name}: {exc}") from None
+
+
+@functools.cache
+def _check_host(aircraft: str) -> None:
+    """Load and initialise a JSBSim host once (~20 ms, no trim).
+
+    A model JSBSim names a file for but cannot run (fokker50, f104, ...) passes the
+    name check; without this every run of it would fail on the workers.
+    """
+    if aircraft != "linear":
+        from vsim.host import Host
+
+        Host(aircraft)
 
 
 #: Most seeds a campaign's count may ask for (each is a run of every configuration).
@@ -376,10 +390,17 @@ def _check_letters(path: Path, runs: Iterable[RunSpec]) -> None:
 
 
 def models_digest() -> str:
-    """Digest of every file of the models folder (aircraft, C-5A tables, cached gains)."""
-    from vsim.paths import models_dir
+    """Digest of every file of the models folder (aircraft, C-5A tables, shipped gains)
+    and of the user's calibrated gains, which runs read first (vsim.calibration)."""
+    import hashlib
 
-    return _tree_digest(models_dir(), "*")
+    from vsim.paths import models_dir, user_cache_dir
+
+    shipped = _tree_digest(models_dir(), "*")
+    user = user_cache_dir() / "gains"
+    if not user.is_dir() or not any(user.glob("*.toml")):
+        return shipped  # as before there were user gains: complete runs stay complete
+    return hashlib.sha256((shipped + _tree_digest(user, "*.toml")).encode()).hexdigest()
 
 
 def _tree_digest(root: Path, pattern: str) -> str:

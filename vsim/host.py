@@ -76,6 +76,10 @@ _P: dict[str, str] = {
     "mass_slug": "inertia/mass-slugs",
     "weight_lbf": "inertia/weight-lbs",
     "wing_area_ft2": "metrics/Sw-sqft",
+    "cg_z_in": "inertia/cg-z-in",
+    "contact_units": "gear/num-units",
+    "wheel_z_in": "gear/unit[{i}]/z-position",  # BOGEY contacts (wheels), structural frame
+    "structure_z_in": "contact/unit[{i}]/z-position",  # STRUCTURE contacts (skids, tips)
     "thrust": "propulsion/engine[{i}]/thrust-lbs",
     "rpm": "propulsion/engine[{i}]/engine-rpm",
     "map_inhg": "propulsion/engine[{i}]/map-inhg",
@@ -231,6 +235,29 @@ def _captured_stdout() -> Iterator[list[str]]:
             lines.extend(tmp.read().decode(errors="replace").splitlines())
 
 
+def _jsbsim_said(exc: BaseException, limit: int = 160) -> str:
+    """JSBSim's message, as one short line (its exceptions carry newlines and long paths)."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@contextmanager
+def _jsbsim_faults(aircraft: str, stage: str) -> Iterator[None]:
+    """Turn JSBSim's exceptions while loading or initialising a model into one VsimError.
+
+    Several stock models (fokker50, f104, ...) refer to FlightGear properties that
+    JSBSim alone never creates; JSBSim raises ``jsbsim.BaseError`` subclasses
+    (``LogExceptionError`` from ``run_ic``) for them. Those are the model's fault,
+    not vsim's, so the user gets the aircraft and what JSBSim said.
+    """
+    try:
+        yield
+    except _jsbsim().BaseError as exc:
+        raise VsimError(
+            f"aircraft {aircraft!r}: JSBSim cannot {stage} it: {_jsbsim_said(exc)}"
+        ) from None
+
+
 def _ned_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
     """Direction-cosine matrix from local north-east-down to body axes (3-2-1 Euler angles)."""
     cf, sf = math.cos(phi), math.sin(phi)
@@ -296,10 +323,8 @@ class Host:
             fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
             fdm.set_debug_level(0)
             fdm.set_aircraft_path(str(folder))
-            try:
+            with _jsbsim_faults(aircraft, "load"):
                 ok = fdm.load_model(aircraft)
-            except jsbsim.BaseError as exc:
-                raise VsimError(f"aircraft {aircraft!r}: JSBSim could not load it: {exc}") from None
         if not ok:
             raise VsimError(f"aircraft {aircraft!r}: JSBSim could not load {folder / aircraft}")
         fdm.set_dt(self.dt_s)
@@ -330,7 +355,8 @@ class Host:
         self._throttle_trim: dict[FlightCondition, float] = {}  # engine-balanced throttles
         self.engine_model: dict[str, float] = {}  # filled by linearize()
         self._build_nodes()
-        self._probe_surfaces()
+        with _jsbsim_faults(aircraft, "initialise"):
+            self._probe_surfaces()
 
     # --- property access -------------------------------------------------------------
     def _node(self, key: str, **fmt: object):
@@ -503,7 +529,7 @@ class Host:
         # trim, the first one and each reset, starts from the same model state.
         self._set("ic_vt", cond.vt_fps)
         self._set("ic_h", cond.h_ft)
-        with _captured_stdout():
+        with _captured_stdout(), _jsbsim_faults(self.aircraft, "initialise"):
             fdm.reset_to_initial_conditions(0)
         self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
         self._set("ic_h", cond.h_ft)
@@ -537,12 +563,13 @@ class Host:
         with _captured_stdout() as out:
             # In JSBSim's trim mode flaps and gear jump to their commands (they would
             # otherwise be moving through the trim iterations).
-            fdm.set_trim_status(True)
-            fdm.run_ic()
-            fdm.set_trim_status(False)
-            self._set("set_running", -1)
-            for _ in range(10):  # let the engines reach a running state before trimming
-                fdm.run()
+            with _jsbsim_faults(self.aircraft, "initialise"):
+                fdm.set_trim_status(True)
+                fdm.run_ic()
+                fdm.set_trim_status(False)
+                self._set("set_running", -1)
+                for _ in range(10):  # let the engines reach a running state before trimming
+                    fdm.run()
             try:
                 fdm.do_trim(1)  # JSBSim full trim: all six accelerations
                 failed = False
@@ -787,6 +814,38 @@ class Host:
     def mass_slug(self) -> float:
         """Airplane mass, slug (fuel is frozen, so constant)."""
         return self._get("mass_slug")
+
+    @property
+    def gear_height_ft(self) -> float:
+        """Height of the CG above the lowest wheel, the airplane level, gear extended, ft.
+
+        From JSBSim's ground reactions as loaded: each wheel's (BOGEY contact's)
+        ``z`` in the structural frame, ``gear/unit[i]/z-position``, against the
+        whole airplane's CG, ``inertia/cg-z-in`` (empty weight, point masses and
+        fuel; fuel is frozen, so it is the CG at every trim). JSBSim's properties,
+        not the XML, so units, included files and the loading are JSBSim's own.
+        Level, not at the trim attitude: on the glide path the nose is down (c310
+        -3.1 deg), which would put the nose wheel lowest, and the flare's pitch-up
+        is not known at trim; the main wheels' offset from the CG changes the
+        height by ``dx sin(theta)`` (B26: 2.3 ft aft, 0.1 ft per 2.5 deg). Struts
+        unloaded (contact points as given: touchdown is first contact). A model
+        without wheels uses its structure contact points.
+
+        Raises
+        ------
+        VsimError
+            If the model has no contact points at all.
+        """
+        cg_z_in = self._get("cg_z_in")
+        heights = []
+        for key in ("wheel_z_in", "structure_z_in"):
+            for i in range(int(self._get("contact_units"))):
+                if self._has(key, i=i):
+                    heights.append(cg_z_in - self._get(key, i=i))
+            if heights:
+                return max(heights) / 12.0
+        raise VsimError(f"aircraft {self.aircraft!r}: no ground contact points, so no height "
+                        "of the wheels below the CG; set [task] gear_height_ft")
 
     @property
     def t_s(self) -> float:
