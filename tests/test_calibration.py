@@ -132,6 +132,7 @@ def test_cache_round_trip(tmp_path, monkeypatch):
     shutil.copytree(models_dir(), tmp_path / "models")
     monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
     monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("VSIM_GAINS_DIR", raising=False)  # the default place, under the cache
     g = cal.LateralGains(0.3, -0.4, -0.3, 0.01, 0.1, 1.2, 0.2, -0.3, 0.05)
     res = cal.Calibration(
         "T", "testhost", g, {k: 1.0 for k in cal.BAR}, {k: 1.01 for k in cal.BAR}, {}, {}, 2, True
@@ -177,6 +178,7 @@ def _shipped_models(tmp_path, monkeypatch) -> dict:
     shutil.copytree(models_dir(), tmp_path / "models")
     monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
     monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("VSIM_GAINS_DIR", raising=False)  # the default place, under the cache
     return {p: p.read_bytes() for p in (tmp_path / "models" / "gains").glob("*.toml")}
 
 
@@ -227,3 +229,11 @@ def test_vsim_calibrate_writes_the_user_cache_or_gains_out_never_models(tmp_path
     assert own.is_file() and "[config.T.gains]" in own.read_text()
     assert {p: p.read_bytes() for p in shipped} == shipped
     assert not (tmp_path / "models" / "gains" / "linear.toml").exists()
+
+
+def test_vsim_gains_dir_moves_the_users_gains_alone(tmp_path, monkeypatch):
+    monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("VSIM_GAINS_DIR", str(tmp_path / "gains"))
+    assert cal.user_gains_file("B26") == tmp_path / "gains" / "B26.toml"
+    monkeypatch.delenv("VSIM_GAINS_DIR")
+    assert cal.user_gains_file("B26") == tmp_path / "cache" / "gains" / "B26.toml"

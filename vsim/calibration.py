@@ -1142,10 +1142,15 @@ def shipped_gains_file(host: str) -> Path:
 
 def user_gains_file(host: str) -> Path:
     """``<user cache>/gains/<host>.toml`` (:func:`vsim.paths.user_cache_dir`): where
-    ``vsim calibrate`` writes by default."""
+    ``vsim calibrate`` writes by default.
+
+    ``$VSIM_GAINS_DIR`` names another folder for the user's gains alone, keeping the
+    compiled kernels' cache where it is (the test suite flies on the shipped gains so).
+    """
     from vsim.paths import user_cache_dir
 
-    return user_cache_dir() / "gains" / f"{host}.toml"
+    folder = os.environ.get("VSIM_GAINS_DIR")
+    return (Path(folder) if folder else user_cache_dir() / "gains") / f"{host}.toml"
 
 
 @dataclass(frozen=True)
