@@ -137,14 +137,19 @@ class TimeHistory:
         }
         arrays = {f"s{i}": v for i, v in enumerate(self.signals.values())}
         tmp = path.with_name(path.name + ".part")
-        with open(tmp, "wb") as fh:
-            np.savez(
-                fh,
-                t_s=self.t_s,
-                header=np.frombuffer(json.dumps(header, default=_json_default).encode(), np.uint8),
-                **arrays,
-            )
-        tmp.replace(path)
+        try:
+            with open(tmp, "wb") as fh:
+                np.savez(
+                    fh,
+                    t_s=self.t_s,
+                    header=np.frombuffer(json.dumps(header, default=_json_default).encode(),
+                                         np.uint8),
+                    **arrays,
+                )
+            tmp.replace(path)
+        except OSError as exc:  # a full disk: no cut file under either name, the file named
+            tmp.unlink(missing_ok=True)
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
         return path
 
     @classmethod

@@ -17,8 +17,7 @@ from typing import Any
 
 from vsim import __version__
 from vsim.history import TimeHistory
-
-METRICS_FILE = "metrics.json"
+from vsim.runfolder import METRICS_FILE, file_manifest, write_bytes_whole
 
 
 def _clean(value: Any) -> Any:
@@ -182,7 +181,27 @@ def write_outputs(
         "meta": th.meta,
         "output_cost_s": timings,
     }
-    tmp = out / (METRICS_FILE + ".part")
-    tmp.write_text(json.dumps(_clean(doc), indent=2, default=str))
-    tmp.replace(out / METRICS_FILE)
+    doc["files"] = file_manifest(out)  # last: what vsim report / compare check the folder by
+    write_bytes_whole(out / METRICS_FILE, json.dumps(_clean(doc), indent=2, default=str).encode())
     return _clean(flat)
+
+
+def estimate_output_bytes(th: TimeHistory, *, recording: bool = True, report: bool = True,
+                          recording_rate_hz: float | None | str = "default") -> int:
+    """About how many bytes a run's files take (history, metrics, recording, report), high side.
+
+    What :func:`vsim.runfolder.ensure_free_space` checks a disk against before writing.
+    A 6-minute ILS approach: history 7 MB, recording 20 MB at 30 Hz (docs/outputs.md).
+    """
+    history = th.t_s.nbytes + sum(v.nbytes for v in th.signals.values())
+    need = 2 * history + 1_000_000  # history.npz, metrics.json and headroom
+    if recording:
+        from vsim.recording import RECORDING_RATE_HZ
+
+        rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
+        dt_s = float(th.t_s[1] - th.t_s[0]) if len(th) > 1 else 1.0
+        share = 1.0 if rate is None else min(1.0, float(rate) * dt_s * 1.5)
+        need += int(3.5 * history * share) + 1_000_000
+    if report:
+        need += 4_000_000  # inline SVG figures
+    return need

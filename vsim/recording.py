@@ -32,6 +32,8 @@ RECORDING_FILE = "recording.rrd"
 #: and every metric keep the full rate (docs/outputs.md).
 RECORDING_RATE_HZ = 30.0
 APPLICATION_ID = "vsim"
+#: Bound on the SDK's flush into memory, s (a 6-minute approach's takes about 0.4 s).
+FLUSH_TIMEOUT_S = 120.0
 TIMELINE = "sim_time"
 
 COLORS: dict[str, tuple[int, int, int]] = {
@@ -378,9 +380,11 @@ def write_recording(
     th, stride = decimated(th, rate_hz)
     target = Path(path) if path is not None else Path(out_dir) / RECORDING_FILE
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(target.name + ".part")
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(th), send_properties=False)
-    rec.save(tmp, default_blueprint=blueprint(th))
+    # into memory, then written by plain file I/O: the SDK's own file sink could hang in its
+    # flush on a full disk (Ctrl-C could not stop it) and left a cut file to be renamed in
+    memory = rec.memory_recording()
+    rec.send_blueprint(blueprint(th), make_active=False, make_default=True)
 
     rec.send_recording_name(recording_name(th))
     stopped_at_s = float(th.t_s[-1]) if len(th) else 0.0
@@ -417,11 +421,13 @@ def write_recording(
             static=True,
         )
 
-    rec.flush()
+    rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+    data = memory.drain_as_bytes()
     rec.disconnect()
     del rec
-    tmp.replace(target)
-    return target
+    from vsim.runfolder import write_bytes_whole
+
+    return write_bytes_whole(target, data)
 
 
 def decimated(th: TimeHistory, rate_hz: float | None) -> tuple[TimeHistory, int]:

@@ -926,7 +926,6 @@ def build_report(
     ]
     parts.append("</tbody></table></body></html>")
 
-    tmp = target.with_name(target.name + ".part")
-    tmp.write_text("".join(parts), encoding="utf-8")
-    tmp.replace(target)
-    return target
+    from vsim.runfolder import write_bytes_whole
+
+    return write_bytes_whole(target, "".join(parts).encode("utf-8"))

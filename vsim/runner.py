@@ -951,16 +951,19 @@ class RunInterrupted(KeyboardInterrupt):
     """Ctrl-C during :func:`run`: still a KeyboardInterrupt, carrying the history so far.
 
     ``history`` is marked incomplete (its ``failure`` says when); ``saved_to`` is the
-    run folder :func:`run_scenario_to_dir` wrote it into before passing the stop on.
+    run folder :func:`run_scenario_to_dir` wrote it into before passing the stop on,
+    ``missing`` the outputs a second stop, while they were written, left out.
     """
 
-    def __init__(self, history: TimeHistory, saved_to: Path | None = None) -> None:
-        super().__init__(history.failure)
+    def __init__(self, history: TimeHistory, saved_to: Path | None = None,
+                 missing: tuple[str, ...] = ()) -> None:
+        super().__init__(history.failure or "interrupted while writing the outputs (Ctrl-C)")
         self.history = history
         self.saved_to = saved_to
+        self.missing = tuple(missing)
 
-    def __reduce__(self) -> tuple:  # across a process (a Dask worker): rebuilt from both
-        return (type(self), (self.history, self.saved_to))
+    def __reduce__(self) -> tuple:  # across a process (a Dask worker): rebuilt from all three
+        return (type(self), (self.history, self.saved_to, self.missing))
 
 
 def run_scenario_to_dir(
@@ -968,12 +971,16 @@ def run_scenario_to_dir(
 ) -> dict[str, Any]:
     """Load, run and write one scenario: ``history.npz``, ``metrics.json`` and outputs.
 
+    The run is written whole (:mod:`vsim.runfolder`): into a staging folder beside
+    ``out_dir``, swapped in at the end, under a lock that keeps a second vsim out.
+    A rejected input creates no folder.
+
     Parameters
     ----------
     path : path
         Scenario file.
     out_dir : path
-        Run folder (created).
+        Run folder (created; an earlier run there is replaced whole).
     overrides : mapping, optional
         ``aircraft``, ``long``, ``lat``, ``seed``, ``duration_s``, ``frame_hz``, and
         ``recording``, ``report`` (bool: replace the scenario's ``[outputs]``); None
@@ -983,11 +990,18 @@ def run_scenario_to_dir(
     -------
     dict
         Flat metrics, including ``complete``.
+
+    Raises
+    ------
+    RunInterrupted
+        Ctrl-C: what was flown is in ``out_dir``, marked incomplete (``missing``
+        names the outputs a stop while writing them left out).
+    OSError
+        The machine's: a full disk, a read-only folder (the earlier run stays).
     """
     from dataclasses import replace
 
-    from vsim.outputs import write_outputs
-    from vsim.paths import output_dir
+    from vsim.runfolder import staged
     from vsim.scenario import load_scenario
 
     ov = {k: v for k, v in (overrides or {}).items() if v is not None}
@@ -1001,17 +1015,89 @@ def run_scenario_to_dir(
     scenario = load_scenario(path, **ov)
     if outputs:
         scenario = replace(scenario, **outputs)
-    out = output_dir(out_dir, "run folder")  # a bad --out fails before the flight, not after
+    out = Path(out_dir)
+    with staged(out) as stage:  # a bad or busy --out fails before the flight, not after
+        try:
+            th = run(scenario)
+        except RunInterrupted as stop:  # what was flown stays readable, marked incomplete
+            _write_run(stage, stop.history, scenario)
+            stop.saved_to = out
+            raise
+        return _write_run(stage, th, scenario)
 
-    def write(th: TimeHistory) -> dict[str, Any]:
-        th.save(out)
-        return write_outputs(th, out, recording=scenario.recording, report=scenario.report,
-                             recording_rate_hz=scenario.recording_rate_hz)
 
+def _write_run(stage: Any, th: TimeHistory, scenario: Scenario) -> dict[str, Any]:
+    """Write ``th`` and its outputs into the stage and swap it in; a stop midway is kept.
+
+    A Ctrl-C while the outputs are written keeps what is whole (the history, any
+    output finished), with a ``metrics.json`` saying ``complete: false`` and which
+    outputs are missing, and raises :class:`RunInterrupted` naming them.
+    """
+    from vsim.outputs import estimate_output_bytes, write_outputs
+    from vsim.runfolder import ensure_free_space
+
+    folder = stage.begin()
+    ensure_free_space(folder, estimate_output_bytes(
+        th, recording=scenario.recording, report=scenario.report,
+        recording_rate_hz=scenario.recording_rate_hz))
     try:
-        th = run(scenario)
-    except RunInterrupted as stop:  # what was flown stays readable, marked incomplete
-        write(stop.history)
-        stop.saved_to = out
-        raise
-    return write(th)
+        th.save(folder)
+        metrics = write_outputs(th, folder, recording=scenario.recording,
+                                report=scenario.report,
+                                recording_rate_hz=scenario.recording_rate_hz)
+    except KeyboardInterrupt:
+        from vsim.runfolder import signals_deferred
+
+        with signals_deferred():  # a second Ctrl-C must not cut the marking short
+            missing = _mark_cut(folder, th, scenario)
+            if (folder / "history.npz").exists():
+                stage.commit()
+        cut = _cut_history(th, "interrupted while writing the outputs (Ctrl-C)")
+        raise RunInterrupted(cut, stage.target if stage.committed else None, missing) from None
+    try:
+        stage.commit()
+    except KeyboardInterrupt:
+        if not stage.committed:
+            raise
+        # the stop came as the run finished: it is written whole, nothing is lost
+    return metrics
+
+
+def _cut_history(th: TimeHistory, reason: str) -> TimeHistory:
+    """``th`` marked incomplete for ``reason`` unless it already is (it keeps its own)."""
+    from dataclasses import replace
+
+    return th if not th.complete else replace(th, complete=False, failure=reason)
+
+
+def _mark_cut(folder: Path, th: TimeHistory, scenario: Scenario) -> tuple[str, ...]:
+    """Mark a run folder whose outputs a stop cut short; the outputs it lacks.
+
+    Half-written ``.part`` files go; ``metrics.json`` says ``complete: false``,
+    why, and which outputs are missing, and lists the whole files it has.
+    """
+    import json
+
+    from vsim.runfolder import (
+        HISTORY_FILE,
+        METRICS_FILE,
+        RECORDING_FILE,
+        REPORT_FILE,
+        file_manifest,
+        write_bytes_whole,
+    )
+
+    for part in folder.glob("*.part"):
+        part.unlink(missing_ok=True)
+    wanted = [HISTORY_FILE] + [RECORDING_FILE] * scenario.recording + [
+        REPORT_FILE] * scenario.report
+    # metrics.json is written last, so it is never whole here: the metrics are missing
+    missing = tuple(n for n in wanted if not (folder / n).exists()) + ("metrics",)
+    reason = ("interrupted while writing the outputs (Ctrl-C); missing "
+              f"{', '.join(missing)}; vsim report DIR writes them from the history")
+    doc = {"vsim_version": __version__, "complete": False, "failure": reason,
+           "missing_outputs": list(missing), "flight_complete": bool(th.complete),
+           "metrics": {"complete": False}, "verdicts": [], "meta": th.meta,
+           "files": file_manifest(folder)}
+    write_bytes_whole(folder / METRICS_FILE, json.dumps(doc, indent=2, default=str).encode())
+    return missing

@@ -31,9 +31,12 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from vsim.compare import compare_runs, format_comparison, load_run_metrics
+    from vsim.runfolder import check_manifest
 
     file_a, a = load_run_metrics(args.run_a)
     file_b, b = load_run_metrics(args.run_b)
+    for file in (file_a, file_b):  # a folder mixing two runs' files is refused, not compared
+        check_manifest(file.parent)
     c = compare_runs(a, b, all_metrics=args.all)
     if args.json:
         if args.changed:

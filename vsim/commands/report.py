@@ -31,21 +31,29 @@ def run(args: argparse.Namespace) -> int:
     from vsim.history import TimeHistory
     from vsim.outputs import write_outputs
     from vsim.report import export_figures
+    from vsim.runfolder import OTHER_ENTRIES, RUN_FILES, check_manifest, staged
 
     run_dir = Path(args.run_dir)
     if run_dir.is_file():  # the outputs go into DIR beside history.npz: DIR is what is named
         raise VsimError(f"{run_dir}: a file; give the run folder that holds history.npz "
                         f"(vsim report {run_dir.parent})")
     th = TimeHistory.load(run_dir)
+    check_manifest(run_dir)  # a folder mixing two runs is refused, not given a fresh manifest
     rate = th.meta.get("recording_rate_hz", "default")  # the scenario's, if it said one
-    flat = write_outputs(th, run_dir, case=args.case, recording=not args.no_recording,
-                         recording_rate_hz=rate)
-    written = ["metrics.json", "report.html"] + ([] if args.no_recording else ["recording.rrd"])
-    for name in written:
+    rewritten = {"metrics.json", "report.html"} | ({"figures"} if args.figures else set())
+    if not args.no_recording:
+        rewritten.add("recording.rrd")
+    with staged(run_dir) as stage:  # written beside DIR and swapped in: a stop keeps the old
+        folder = stage.begin(keep=[n for n in (*RUN_FILES, *OTHER_ENTRIES) if n not in rewritten])
+        flat = write_outputs(th, folder, case=args.case, recording=not args.no_recording,
+                             recording_rate_hz=rate)
+        figures = (export_figures(th, folder, args.figures, case=args.case) if args.figures
+                   else [])
+        stage.commit()
+    for name in sorted(rewritten - {"figures"}):
         print(run_dir / name)
-    if args.figures:
-        for path in export_figures(th, run_dir, args.figures, case=args.case):
-            print(path)
+    for path in figures:
+        print(run_dir / path.relative_to(folder))
     failed = flat.get("verdicts_failed", 0)
     state = "complete" if th.complete else f"INCOMPLETE ({th.failure})"
     print(f"run {state}; {failed} verdict(s) failed")

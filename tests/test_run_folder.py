@@ -1,0 +1,278 @@
+"""A run folder never lies: one run, whole or marked incomplete, never parts of two (issue 20).
+
+Each test failed on the code before vsim.runfolder: a reused ``--out`` kept the earlier
+run's report beside the new history, a second vsim wrote into a folder being written,
+a full disk hung or left cut files, a Ctrl-C while writing left no metrics, a rejected
+input left an empty folder, a read-only folder was called bad input.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from vsim.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+STEP = """
+[scenario]
+duration_s = 1.0
+[host]
+aircraft = "linear"
+[long]
+config = "BASE"
+[inputs]
+kind = "step"
+computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 0.5 }
+"""
+NO_OUTPUTS = STEP + "[outputs]\nreport = false\nrecording = false\n"
+
+
+def _scenario(tmp_path: Path, text: str = STEP, name: str = "step.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _leftovers(parent: Path) -> list[str]:
+    """Staging, old, lock and .part entries under ``parent``: a run leaves none."""
+    return sorted(p.name for p in parent.rglob("*") if ".vsim-" in p.name
+                  or p.name.endswith(".part"))
+
+
+def _one_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    return err[0]
+
+
+def test_a_reused_out_holds_only_the_new_run(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert (out / "report.html").exists() and (out / "recording.rrd").exists()
+    capsys.readouterr()
+    assert main(["run", str(_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
+                 str(out)]) == 0
+    printed = capsys.readouterr().out
+    # the earlier run's report and recording are gone, not listed as this run's own
+    assert sorted(p.name for p in out.iterdir()) == ["history.npz", "metrics.json"]
+    assert "report.html" not in printed and "recording.rrd" not in printed
+    assert _leftovers(tmp_path) == []
+
+
+def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    files = json.loads((out / "metrics.json").read_text())["files"]
+    on_disk = sorted(p.name for p in out.iterdir() if p.name != "metrics.json")
+    assert sorted(files) == on_disk == ["history.npz", "recording.rrd", "report.html"]
+    for name, entry in files.items():
+        data = (out / name).read_bytes()
+        assert entry == {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+
+
+@pytest.mark.parametrize("damage", ["extra report", "missing history", "changed history"])
+def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, capsys, damage):
+    full, bare = tmp_path / "full", tmp_path / "bare"
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(full)]) == 0
+    assert main(["run", str(_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
+                 str(bare)]) == 0
+    if damage == "extra report":  # another run's report beside this run's history
+        shutil.copy(full / "report.html", bare / "report.html")
+    elif damage == "missing history":
+        (bare / "history.npz").rename(tmp_path / "away.npz")
+        shutil.copy(full / "history.npz", tmp_path / "spare.npz")
+    else:
+        shutil.copy(full / "history.npz", bare / "history.npz")
+    capsys.readouterr()
+    assert main(["compare", str(full), str(bare)]) == 2
+    line = _one_line(capsys)
+    assert str(bare) in line and "not one whole run" in line
+    if damage != "missing history":  # (no history: report says so in its own words, exit 2)
+        before = {p.name: p.read_bytes() for p in bare.iterdir()}
+        assert main(["report", str(bare)]) == 2
+        assert "not one whole run" in _one_line(capsys)
+        assert {p.name: p.read_bytes() for p in bare.iterdir()} == before
+
+
+def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys, monkeypatch):
+    import errno
+
+    import vsim.report
+
+    out = tmp_path / "run"
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def full_disk(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(out / "report.html"))
+
+    monkeypatch.setattr(vsim.report, "build_report", full_disk)
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 1  # after the recording was rewritten
+    assert "No space left on device" in _one_line(capsys)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert _leftovers(tmp_path) == []
+    monkeypatch.undo()
+    assert main(["report", str(out)]) == 0
+    assert main(["compare", str(out), str(out)]) == 0  # its fresh manifest matches
+
+
+def test_a_second_vsim_into_a_folder_being_written_is_refused_before_it_flies(
+        tmp_path, capsys, monkeypatch):
+    import vsim.runner
+    from vsim.runfolder import staged
+
+    out = tmp_path / "run"
+    flown = []
+    real_run = vsim.runner.run
+    monkeypatch.setattr(vsim.runner, "run", lambda *a, **k: flown.append(1) or real_run(*a, **k))
+    with staged(out):  # another vsim holding the folder (flock: per open file, so in-process)
+        assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 2
+    line = _one_line(capsys)
+    assert f"{out}: is being written by another vsim process (pid {os.getpid()})" in line
+    assert flown == [] and not out.exists()
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0  # free again
+
+
+def _tmpfs(where: Path, size: str) -> Path:
+    where.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
+                          capture_output=True)
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here ({done.stderr.decode().strip()})")
+    return where
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    disk = _tmpfs(tmp_path / "disk", "200k")
+    yield disk
+    subprocess.run(["umount", str(disk)], check=False)
+
+
+@pytest.mark.parametrize("checked", [True, False], ids=["free-space check", "writes fail"])
+def test_a_full_disk_is_one_line_exit_1_and_leaves_nothing(small_disk, capsys, monkeypatch,
+                                                           checked):
+    scen = _scenario(small_disk.parent, STEP.replace("duration_s = 1.0", "duration_s = 4.0"))
+    if not checked:  # past the estimate: the writes themselves meet the full disk
+        import vsim.runfolder
+
+        monkeypatch.setattr(vsim.runfolder, "ensure_free_space", lambda folder, need: None)
+    out = small_disk / "run"
+    t0 = time.monotonic()
+    assert main(["run", str(scen), "--out", str(out)]) == 1
+    assert time.monotonic() - t0 < 60  # no hang in the SDK's flush
+    line = _one_line(capsys)
+    assert "No space left on device" in line and str(small_disk) in line
+    assert list(small_disk.iterdir()) == []  # no folder, no .part, no cut recording
+
+
+@pytest.fixture
+def read_only_disk(tmp_path):
+    disk = _tmpfs(tmp_path / "ro", "4m")
+    yield disk
+    subprocess.run(["umount", str(disk)], check=False)
+
+
+def _remount_ro(disk: Path) -> None:
+    done = subprocess.run(["mount", "-o", "remount,ro", str(disk)], capture_output=True)
+    if done.returncode != 0:
+        pytest.skip("cannot remount read-only")
+
+
+def test_a_read_only_out_is_the_machines_error_exit_1(tmp_path, read_only_disk, capsys):
+    _remount_ro(read_only_disk)
+    out = read_only_disk / "run"
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
+    line = _one_line(capsys)
+    assert str(read_only_disk) in line and "Traceback" not in line
+
+
+def test_vsim_report_on_a_read_only_run_folder_is_one_line_exit_1(tmp_path, read_only_disk,
+                                                                   capsys):
+    out = read_only_disk / "run"
+    assert main(["run", str(_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out)]) == 0
+    _remount_ro(read_only_disk)
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 1
+    assert str(read_only_disk) in _one_line(capsys)
+
+
+@pytest.mark.parametrize("how", ["frame_hz", "aircraft", "lat.law", "condition", "untrimmable"])
+def test_a_rejected_input_leaves_no_folder(tmp_path, capsys, how):
+    scen = (ROOT / "scenarios" / "ils_standard.toml").read_text()
+    args: list[str] = []
+    if how == "frame_hz":
+        args = ["--frame-hz", "7"]
+    elif how == "aircraft":
+        args = ["--aircraft", "NOPE"]
+    elif how == "lat.law":
+        scen = scen.replace("[lat]", '[lat]\nlaw = "nope"', 1)
+    elif how == "condition":
+        scen = scen.replace("[host]", "[condition]\nvt_fps = 5.0\n[host]", 1)
+    else:  # 100 ft/s is far below the B-26's stall: the trim fails inside the run
+        scen = scen.replace('end = "touchdown"\n', 'end = "touchdown"\nvt_ref_fps = 100.0\n')
+    path = _scenario(tmp_path, scen, "bad.toml")
+    out = tmp_path / "new" / "run"
+    assert main(["run", str(path), "--out", str(out), "--duration", "2", *args]) == 2
+    _one_line(capsys)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"]  # not even new/
+
+
+def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_missing(
+        tmp_path, capsys, monkeypatch):
+    import vsim.report
+
+    def ctrl_c(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(vsim.report, "build_report", ctrl_c)
+    out = tmp_path / "run"
+    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 130
+    line = _one_line(capsys)
+    assert str(out) in line and "report.html" in line and "metrics" in line
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False and doc["metrics"]["complete"] is False
+    assert "report.html" in doc["missing_outputs"]
+    assert sorted(doc["files"]) == ["history.npz", "recording.rrd"]
+    assert not (out / "report.html").exists() and _leftovers(tmp_path) == []
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 0  # what was missing, written from the history
+
+
+def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
+    scen = (ROOT / "scenarios" / "ils_standard.toml")
+    out = tmp_path / "run"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    code = "import sys; from vsim.cli import main; sys.exit(main())"
+    proc = subprocess.Popen([sys.executable, "-c", code, "run", str(scen), "--out", str(out),
+                             "--duration", "120"], env=env, stderr=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL)
+    lock = tmp_path / "run.vsim-lock"  # taken just before the flight
+    deadline = time.monotonic() + 120
+    while not lock.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        rc = proc.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    err = proc.stderr.read().decode()
+    assert rc == 143, err
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+    assert err.strip().splitlines()[-1].endswith(f"what was flown is in {out} (incomplete)")
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False and _leftovers(tmp_path) == []
