@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
 
 from vsim import __version__
@@ -82,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     _say_notes()
+    stops: list[int] = []
+    handlers = _catch_stops(stops)
     try:
         code = int(args._module.run(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
@@ -90,10 +93,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"vsim {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
-        saved = getattr(exc, "saved_to", None)  # vsim.runner.RunInterrupted
-        said = f"{exc}; what was flown is in {saved} (incomplete)" if saved else "interrupted"
-        print(f"vsim {args.command}: {said}", file=sys.stderr)
-        return 130
+        print(f"vsim {args.command}: {_stopped(exc)}", file=sys.stderr)
+        return 143 if signal.SIGTERM in stops else 130
     except BrokenPipeError:
         # the reader went away (``vsim run ... | head``): the run's files are written; say
         # nothing more, and keep the interpreter's exit flush from raising again
@@ -105,6 +106,50 @@ def main(argv: list[str] | None = None) -> int:
         where = f": {exc.filename}" if exc.filename else ""
         print(f"vsim {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return 1
+    finally:
+        _release_stops(handlers, for_good=argv is None)
+
+
+def _catch_stops(stops: list[int]) -> dict[int, object]:
+    """SIGTERM stops a command as Ctrl-C does (a KeyboardInterrupt), noted in ``stops``.
+
+    The handlers replaced, to put back; none off the main thread (a test's helper).
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+
+    def stop(signum: int, _frame: object) -> None:
+        stops.append(signum)
+        raise KeyboardInterrupt
+
+    return {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+
+
+def _release_stops(handlers: dict[int, object], for_good: bool) -> None:
+    """Put the signal handlers back; the console script ignores stops from here on.
+
+    A Ctrl-C after the command's outcome is said (the interpreter's exit) would only
+    print an "Exception ignored" fragment under an exit status already chosen.
+    """
+    for s, handler in handlers.items():
+        signal.signal(s, signal.SIG_IGN if for_good else handler)
+
+
+def _stopped(exc: KeyboardInterrupt) -> str:
+    """The line for a stopped command: where what was written is, and what it lacks."""
+    saved = getattr(exc, "saved_to", None)  # vsim.runner.RunInterrupted
+    missing = getattr(exc, "missing", ())
+    if saved and missing:
+        return (f"{exc.args[0] if exc.args else 'interrupted'}; what was flown is in {saved} "
+                f"(incomplete: missing {', '.join(missing)}; vsim report {saved} writes them)")
+    if saved:
+        return f"{exc}; what was flown is in {saved} (incomplete)"
+    if missing:  # stopped before the history was whole: nothing was written
+        return f"{exc.args[0] if exc.args else 'interrupted'}; nothing written (an earlier run " \
+               "in the folder is kept)"
+    return "interrupted"
 
 
 if __name__ == "__main__":
