@@ -6,6 +6,7 @@ sit beside the package. ``VSIM_MODELS`` overrides the models folder.
 
 from __future__ import annotations
 
+import errno
 import os
 from pathlib import Path
 
@@ -99,15 +100,21 @@ def output_dir(path: str | Path, what: str = "output folder") -> Path:
     Raises
     ------
     VsimError
-        Naming the folder and why it cannot be one.
+        The folder is an existing file (the input's fault: exit 2).
+    OSError
+        It cannot be created or written (the machine's: exit 1), naming it.
     """
     folder = Path(path)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except FileExistsError:
         raise VsimError(f"{folder}: the {what} is an existing file; give a folder") from None
-    except OSError as exc:
-        raise VsimError(f"{folder}: cannot create the {what} ({exc.strerror or exc})") from None
+    except NotADirectoryError:
+        raise VsimError(f"{folder}: a parent of the {what} is an existing file") from None
+    except OSError as exc:  # the machine's (read-only, no permission, full): exit 1
+        raise OSError(exc.errno, f"cannot create the {what} ({exc.strerror or exc})",
+                      str(folder)) from None
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise VsimError(f"{folder}: cannot write into the {what} (permission denied)")
+        raise OSError(errno.EACCES, f"cannot write into the {what} (read-only or no "
+                      "permission)", str(folder))
     return folder
