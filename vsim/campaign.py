@@ -34,7 +34,6 @@ import secrets
 import sys
 import threading
 import time
-import tomllib
 import traceback
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
@@ -117,6 +116,14 @@ def _fail(path: Path, key: str, message: str) -> ConfigError:
     return ConfigError(f"{path}: [{key}] {message}")
 
 
+def _finite(value: int | float) -> bool:
+    """Whether a TOML number is a finite float (an integer of 400 digits is none)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def load_campaign(path: str | Path) -> Campaign:
     """Parse and validate a campaign file.
 
@@ -125,17 +132,14 @@ def load_campaign(path: str | Path) -> Campaign:
     ConfigError
         One line naming the file, the key and the allowed values.
     """
-    from vsim.paths import read_text
+    from vsim.paths import parse_toml, read_text
     from vsim.scenario import DURATION_MAX_S
 
     path = Path(path).resolve()
     if not path.exists():
         raise ConfigError(f"{path}: campaign file not found")
     text = read_text(path, "campaign file")  # a folder, unreadable, not UTF-8
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    data = parse_toml(text, str(path))  # malformed, or nested too deep
     unknown = set(data) - {"campaign", "matrix"}
     if unknown:
         raise _fail(path, sorted(unknown)[0], "unknown section; allowed: campaign, matrix")
@@ -152,6 +156,9 @@ def load_campaign(path: str | Path) -> Campaign:
     name = head.get("name")
     if not isinstance(name, str) or not name:
         raise _fail(path, "campaign.name", "must be a non-empty string")
+    if not name.isprintable():  # the default folder's name: a NUL is no file name
+        raise _fail(path, "campaign.name", f"{name!r}: allowed printable characters only "
+                    "(it names the default folder runs/NAME)")
     seeds = _seeds(path, head.get("seeds"))
     aircraft = head.get("aircraft")
     if aircraft is not None and not isinstance(aircraft, str):
@@ -166,12 +173,12 @@ def load_campaign(path: str | Path) -> Campaign:
     duration = head.get("duration_s")
     if duration is not None and (
         isinstance(duration, bool) or not isinstance(duration, int | float)
-        or not math.isfinite(duration) or not 0 < duration <= DURATION_MAX_S
+        or not _finite(duration) or not 0 < duration <= DURATION_MAX_S
     ):
         raise _fail(path, "campaign.duration_s",
                     f"must be a positive number of seconds, at most {DURATION_MAX_S:g}")
     out = head.get("out")
-    if out is not None and (not isinstance(out, str) or not out):
+    if out is not None and (not isinstance(out, str) or not out or not out.isprintable()):
         raise _fail(path, "campaign.out", "must be a folder name (a string), relative to the "
                     "campaign file")
     outputs = head.get("outputs", list(OUTPUTS))
@@ -306,7 +313,7 @@ def _varied(path: Path, key: str, longs: list[str], lats: list[str], vary: Any
         if not any(field_name in t for t in tables.values()):
             raise _fail(path, f"{key}.{field_name}", f"unknown field; allowed: {allowed}")
         if (not isinstance(values, list) or not values or any(
-                isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
+                isinstance(v, bool) or not isinstance(v, int | float) or not _finite(v)
                 for v in values)):
             raise _fail(path, f"{key}.{field_name}", "must be a non-empty list of numbers")
         if len(set(values)) != len(values):

@@ -49,9 +49,25 @@ def load_run_metrics(path: str | Path) -> tuple[Path, dict[str, Any]]:
         data = json.loads(file.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise VsimError(f"{file}: not readable as JSON ({exc})") from None
+    except RecursionError:  # the decoder recurses once a level
+        raise VsimError(f"{file}: not a run's metrics (nested too deep to read)") from None
     if not isinstance(data, dict) or not isinstance(data.get("metrics"), dict):
         raise VsimError(f"{file}: not a run's metrics (no 'metrics' table)")
+    _check_tables(file, data)
     return file, data
+
+
+def _check_tables(file: Path, data: dict[str, Any]) -> None:
+    """The parts of a metrics file the comparison walks: of their kind, or one line."""
+    meta = data.get("meta", {})
+    if not isinstance(meta, dict):
+        raise VsimError(f"{file}: not a run's metrics ('meta' is a {type(meta).__name__}, "
+                        "allowed a table)")
+    verdicts = data.get("verdicts", [])
+    if not isinstance(verdicts, list) or not all(
+            isinstance(v, dict) and isinstance(v.get("metric", ""), str) for v in verdicts):
+        raise VsimError(f"{file}: not a run's metrics ('verdicts' allowed a list of tables, "
+                        "each with a metric name)")
 
 
 def _flatten(d: Any, prefix: str = "") -> dict[str, Any]:

@@ -50,6 +50,11 @@ def table_number(value: object, where: str) -> float:
 
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ConfigError(f"{where}: expected a number, got {value!r}")
+    try:
+        value = float(value)
+    except OverflowError:  # a TOML integer has no bound; a float ends near 1.8e308
+        raise ConfigError(f"{where}: an integer of {value.bit_length()} bits: too large "
+                          "for any vsim quantity (a number below 1e308)") from None
     if not math.isfinite(value):
         raise ConfigError(f"{where}: {value!r} is not a finite number")
     return float(value)

@@ -321,9 +321,7 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
     if isinstance(spec, bool):
         raise ConfigError(f"{where}: expected a number or a signal table, got {spec!r}")
     if isinstance(spec, int | float):
-        if not math.isfinite(spec):
-            raise ConfigError(f"{where}: {spec!r} is not a finite number")
-        return Constant(float(spec))
+        return Constant(table_number(spec, where))  # finite, and within a float's range
     if isinstance(spec, list):
         out: Signal = Constant(0.0)
         for i, item in enumerate(spec):
@@ -368,8 +366,7 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
         raise ConfigError(
             f"{where}: unknown signal type {kind!r}; allowed: {', '.join(SIGNAL_KINDS)}"
         )
-    if isinstance(delay_s, bool) or not isinstance(delay_s, int | float) or not math.isfinite(
-        delay_s
-    ):
+    if isinstance(delay_s, bool) or not isinstance(delay_s, int | float):
         raise ConfigError(f"{where}.delay_s: expected a finite number, got {delay_s!r}")
-    return sig.shifted(float(delay_s)) if delay_s else sig
+    delay_s = table_number(delay_s, f"{where}.delay_s")  # finite, within a float's range
+    return sig.shifted(delay_s) if delay_s else sig

@@ -41,19 +41,40 @@ def read_toml(path: str | Path, what: str = "data file") -> dict:
         What the file is, for the message (``"Ryan 92 data file"``).
     """
     import copy
-    import tomllib
-
-    from vsim.errors import ConfigError
 
     text = read_text(path, what)
     data = _PARSED.get(text)
     if data is None:
-        try:
-            data = _PARSED[text] = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+        data = _PARSED[text] = parse_toml(text, str(path), "malformed TOML")
     # a copy: callers may change what they are given; the parse is what costs
     return copy.deepcopy(data)
+
+
+def parse_toml(text: str, where: str, malformed: str = "not valid TOML") -> dict:
+    """Parse the text of a TOML file; malformed or nested too deep is one ConfigError line.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    where : str
+        The file, for the message.
+    malformed : str
+        What the message calls a file that does not parse.
+    """
+    import tomllib
+
+    from vsim.errors import ConfigError
+
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{where}: {malformed} ({exc})") from None
+    except ValueError as exc:  # int() of a literal past Python's 4300-digit limit
+        raise ConfigError(f"{where}: {malformed} ({exc})") from None
+    except RecursionError:  # the parser recurses once an array level: ~490 levels fill the stack
+        raise ConfigError(f"{where}: {malformed} (arrays or tables nested too deep to "
+                          "parse; no vsim file nests more than a few levels)") from None
 
 
 #: Parsed data files by their text: a run's setup reads the C-5A files eight times, a
@@ -75,10 +96,16 @@ def read_text(path: str | Path, what: str) -> str:
     what : str
         What the file is, for the message (``"scenario file"``).
     """
+    import stat
+
     from vsim.errors import ConfigError
 
     file = Path(path)
     try:
+        mode = file.stat().st_mode
+        if not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+            # a FIFO or a device: opening or reading it can block for ever
+            raise ConfigError(f"{file}: not a regular file; give the {what} (a .toml file)")
         return file.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{file}: {what} not found") from None

@@ -65,7 +65,6 @@ implementation.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -89,6 +88,11 @@ LAT_GAINS = ("cache", "design")
 #: Longest run, s: ten 6-minute approaches. The history is held in memory (a 120 Hz
 #: hour is about 0.5 GB); a run that long is a typo, not a test.
 DURATION_MAX_S = 3600.0
+#: ``[outputs] recording_rate_hz`` range, Hz: below it a recording is two points (a
+#: run is at most an hour); above it, every row of the fastest host (dt_s = 1e-4 s).
+#: A rate near zero made the recording's stride overflow after history.npz was written.
+RECORDING_RATE_MIN_HZ = 0.01
+RECORDING_RATE_MAX_HZ = 10000.0
 #: Lowest crossover the pitch-gain design tries (vsim.following.design_pitch_gains):
 #: ``[long] max_crossover_rad_s`` must lie above it.
 MIN_CROSSOVER_RAD_S = 0.3
@@ -199,12 +203,13 @@ def _check_keys(table: Any, allowed: list[str] | tuple[str, ...], where: str) ->
     return table
 
 
-def _typed(value: Any, typ: Any, where: str) -> Any:
+def _typed(value: Any, typ: Any, where: str, allowed: str = "") -> Any:
     types = typ if isinstance(typ, tuple) else (typ,)
     for t in types:
         if t is bool and isinstance(value, bool):
             return value
         if t is float and isinstance(value, int | float) and not isinstance(value, bool):
+            value = _float_or_fail(value, where, allowed)
             if not math.isfinite(value):  # TOML allows nan and inf; no vsim quantity does
                 raise ConfigError(f"{where}: {value!r} is not a finite number")
             return float(value)
@@ -215,6 +220,15 @@ def _typed(value: Any, typ: Any, where: str) -> Any:
     names = " or ".join({bool: "true/false", float: "a number", int: "an integer",
                          str: "a string"}[t] for t in types)
     raise ConfigError(f"{where}: expected {names}, got {value!r}")
+
+
+def _float_or_fail(value: int | float, where: str, allowed: str = "") -> float:
+    """A TOML number as a float; an integer beyond a float's range is one line."""
+    try:
+        return float(value)
+    except OverflowError:  # TOML integers have no bound; a float ends near 1.8e308
+        raise ConfigError(f"{where} = an integer of {value.bit_length()} bits: too large; "
+                          f"allowed {allowed or 'a number below 1e308'}") from None
 
 
 def _choice(value: str, allowed: tuple[str, ...] | list[str], where: str) -> str:
@@ -250,15 +264,12 @@ def load_scenario(
     ConfigError
         One line naming the file, the key and the allowed values.
     """
-    from vsim.paths import read_text
+    from vsim.paths import parse_toml, read_text
 
     p = Path(path)
     where = str(p)
     text = read_text(p, "scenario file")  # missing, a folder, unreadable, not UTF-8
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{where}: not valid TOML ({exc})") from None
+    raw = parse_toml(text, where)  # malformed, or nested too deep
     tables = ("scenario", "host", "condition", "long", "lat", "inputs", "safety", "outputs",
               "ils", "task", "wind", "pilot")
     _check_keys(raw, tables, f"{where}: top level")
@@ -269,7 +280,8 @@ def load_scenario(
                      f"{where}: [scenario]")
     name = _typed(sc.get("name", p.stem), str, f"{where}: scenario.name")
     description = _typed(sc.get("description", ""), str, f"{where}: scenario.description")
-    dur = _typed(sc.get("duration_s", 30.0), float, f"{where}: scenario.duration_s")
+    dur = _typed(sc.get("duration_s", 30.0), float, f"{where}: scenario.duration_s",
+                 f"> 0 and at most {DURATION_MAX_S:g} s")
     run_seed = _typed(sc.get("seed", 1), int, f"{where}: scenario.seed")
     dt_s = sc.get("dt_s")
     if dt_s is not None:
@@ -378,8 +390,9 @@ def _recording_rate(value: Any, where: str) -> float | None:
     if value == "full":
         return None
     rate = _typed(value, float, where) if not isinstance(value, str) else math.nan
-    if not rate > 0.0:
-        raise ConfigError(f"{where} = {value!r}: a rate > 0 Hz, or \"full\" (every logged row)")
+    if not RECORDING_RATE_MIN_HZ <= rate <= RECORDING_RATE_MAX_HZ:
+        raise ConfigError(f"{where} = {value!r}: allowed a rate {RECORDING_RATE_MIN_HZ:g} to "
+                          f"{RECORDING_RATE_MAX_HZ:g} Hz, or \"full\" (every logged row)")
     return rate
 
 
