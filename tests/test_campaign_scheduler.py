@@ -73,15 +73,30 @@ def test_unreachable_scheduler_is_one_line(tmp_path):
         port = s.getsockname()[1]
     camp = load_campaign(write_campaign(tmp_path, GOOD))
     t0 = time.perf_counter()
-    with pytest.raises(VsimError) as err:
+    # the network's, not the input's: exit 1 (an OSError), and at once for a refused port
+    with pytest.raises(ConnectionError) as err:
         run_campaign(camp, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}",
-                     run_fn=stamped_run, connect_timeout_s=1.5)
-    assert time.perf_counter() - t0 < 15
+                     run_fn=stamped_run)  # the default 10 s connect timeout
+    assert time.perf_counter() - t0 < 5
     msg = str(err.value)
     assert "\n" not in msg and f"tcp://127.0.0.1:{port}" in msg and "no Dask scheduler" in msg
+    assert not (tmp_path / "out" / "campaign.json").exists()
 
 
-@pytest.mark.parametrize("address", ["nonsense", "tcp://host-without-port", "inproc://x"])
+def test_unreachable_scheduler_exits_1_with_nothing_written(tmp_path, capsys):
+    path = write_campaign(tmp_path, GOOD)
+    t0 = time.perf_counter()
+    rc = main(["campaign", str(path), "--out", str(tmp_path / "out"), "--scheduler",
+               "tcp://127.0.0.1:1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and time.perf_counter() - t0 < 5
+    assert err[-1].startswith("vsim campaign: error: --scheduler tcp://127.0.0.1:1: no Dask")
+    assert not list((tmp_path / "out").iterdir())
+
+
+@pytest.mark.parametrize("address", ["nonsense", "tcp://host-without-port", "inproc://x",
+                                     "tcp://127.0.0.1:99999", "tcp://127.0.0.1:0",
+                                     "tcp://host:notaport"])
 def test_bad_address_is_refused_before_anything_is_written(tmp_path, capsys, address):
     path = write_campaign(tmp_path, GOOD)
     rc = main(["campaign", str(path), "--out", str(tmp_path / "out"), "--scheduler", address])
@@ -98,6 +113,45 @@ def test_scheduler_without_workers_is_one_line(tmp_path):
         with pytest.raises(VsimError, match="has no worker after 1 s"):
             run_campaign(camp, tmp_path / "out", scheduler=empty.scheduler_address,
                          run_fn=stamped_run, connect_timeout_s=1.0)
+
+
+def test_a_cluster_whose_workers_died_is_said_and_given_up(tmp_path, capfd):
+    """Its runs stay pending on the scheduler: the campaign waited on them without a word."""
+    import signal
+    import subprocess
+    import sys
+
+    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", silence_logs=40) as empty:
+        here = Path(__file__).resolve().parent
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(here.parent), str(here)])}
+        worker = subprocess.Popen(  # a user's `dask worker ADDR`, no nanny to bring it back
+            [sys.executable, "-m", "distributed.cli.dask_worker", empty.scheduler_address,
+             "--no-nanny", "--nthreads", "1"], env=env, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL)
+        try:
+            camp = load_campaign(write_campaign(tmp_path, GOOD))  # 4 runs
+
+            def kill_after_the_first(done, total, outcome):
+                worker.send_signal(signal.SIGKILL)
+                worker.wait()
+
+            t0 = time.perf_counter()
+            with pytest.raises(ConnectionError, match=r"no worker connected to the cluster "
+                                                      r"for \d+ s; 3 runs left"):
+                run_campaign(camp, tmp_path / "out", scheduler=empty.scheduler_address,
+                             run_fn=stamped_run, progress=kill_after_the_first,
+                             connect_timeout_s=30.0, workerless_note_s=0.5,
+                             workerless_timeout_s=2.0)
+            assert time.perf_counter() - t0 < 30
+        finally:
+            worker.kill()
+            worker.wait()
+    notes = [line for line in capfd.readouterr().err.splitlines()
+             if line.startswith("vsim campaign: waiting for workers")]
+    assert notes and notes[0] == "vsim campaign: waiting for workers: 0 connected, 3 runs left"
+    assert sum(read_status(tmp_path / "out" / o.run_id) is not None
+               for o in camp.runs) == 1  # the one written stays; a rerun resumes from it
 
 
 def test_worker_check_names_what_is_wrong(tmp_path):

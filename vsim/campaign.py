@@ -624,37 +624,59 @@ def check_worker(
 
 #: Seconds to wait for a scheduler given by address to answer, and for it to have a worker.
 CONNECT_TIMEOUT_S = 10.0
+#: Seconds between the lines saying a campaign waits on a cluster with no worker, and
+#: how long it waits so before it stops (its runs written so far stay; a rerun resumes).
+WORKERLESS_NOTE_S = 30.0
+WORKERLESS_TIMEOUT_S = 600.0
 
 
-def check_address(address: str) -> None:
-    """Refuse, in one line, a ``--scheduler`` value that is not ``tcp://HOST:PORT``."""
+def check_address(address: str) -> tuple[str, int]:
+    """Refuse, in one line, a ``--scheduler`` value that is not ``tcp://HOST:PORT``.
+
+    Returns
+    -------
+    (host, port)
+    """
     from distributed.comm.addressing import parse_address, parse_host_port
 
     try:
         scheme, location = parse_address(address)
-        host, _ = parse_host_port(location)
-        if scheme not in ("tcp", "tls") or not host:
+        host, port = parse_host_port(location)
+        if scheme not in ("tcp", "tls") or not host or not 1 <= int(port) <= 65535:
             raise ValueError(scheme)
     except (ValueError, TypeError):
         raise VsimError(
-            f"--scheduler {address!r}: not a scheduler address; expected tcp://HOST:PORT "
-            "(e.g. tcp://10.0.0.5:8786, as `dask scheduler` prints it)"
+            f"--scheduler {address!r}: not a scheduler address; expected tcp://HOST:PORT, "
+            "PORT 1 to 65535 (e.g. tcp://10.0.0.5:8786, as `dask scheduler` prints it)"
         ) from None
+    return host, int(port)
+
+
+def _unreachable(address: str, timeout_s: float, why: str) -> ConnectionError:
+    # the network's, not the input's (the address is well-formed): exit 1, as OSError
+    return ConnectionError(
+        f"--scheduler {address}: no Dask scheduler answered ({why}; waited at most "
+        f"{timeout_s:g} s)")
 
 
 def _connect(address: str, out: Path, scenarios: list[str], timeout_s: float) -> Any:
     """A client of the cluster at ``address``, its workers checked (:func:`check_worker`)."""
+    import socket
+
     from dask.distributed import Client
 
     from vsim import __version__
 
+    host, port = check_address(address)
+    try:  # a refused port fails here at once; Dask's connect retries it until its timeout
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as exc:
+        raise _unreachable(address, timeout_s, exc.strerror or str(exc) or "timed out") from None
     try:
         client = Client(address, timeout=f"{timeout_s}s")
-    except (OSError, TimeoutError) as exc:
+    except Exception as exc:  # also a server that is no Dask scheduler (its bytes misread)
         why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise VsimError(
-            f"--scheduler {address}: no Dask scheduler answered within {timeout_s:g} s ({why})"
-        ) from None
+        raise _unreachable(address, timeout_s, why[:200]) from None
     try:
         try:
             client.wait_for_workers(1, timeout=timeout_s)
@@ -723,6 +745,8 @@ def run_campaign(
     progress: Callable[[int, int, RunOutcome], None] | None = None,
     restart_every: int | None = RESTART_EVERY_RUNS,
     connect_timeout_s: float = CONNECT_TIMEOUT_S,
+    workerless_note_s: float = WORKERLESS_NOTE_S,
+    workerless_timeout_s: float = WORKERLESS_TIMEOUT_S,
 ) -> list[RunOutcome]:
     """Run every spec not already complete; return all outcomes in spec order.
 
@@ -753,12 +777,19 @@ def run_campaign(
         when no run is executing, gives it back at the cost of a worker start.
     connect_timeout_s : float
         With ``scheduler``: seconds to wait for it to answer and to have a worker.
+    workerless_note_s, workerless_timeout_s : float
+        While runs are left and the cluster has no worker (all died, or were
+        stopped), a line on stderr every ``workerless_note_s`` seconds, and a
+        :class:`ConnectionError` after ``workerless_timeout_s`` seconds so.
 
     Raises
     ------
     VsimError
-        With ``scheduler``: one line if it does not answer, has no worker, or a
-        worker fails its check.
+        With ``scheduler``: one line if it has no worker, or a worker fails
+        its check.
+    ConnectionError
+        With ``scheduler``: one line if it does not answer (``campaign.json``
+        is then not written); with no worker for ``workerless_timeout_s``.
     """
     if scheduler:
         check_address(scheduler)  # before anything is written
@@ -766,16 +797,6 @@ def run_campaign(
 
     # workers may start elsewhere (another cwd, another host); a bad folder is one line
     out = output_dir(Path(out_dir).resolve(), "campaign folder")
-    (out / "campaign.json").write_text(
-        json.dumps(
-            {
-                "name": campaign.name,
-                "source": str(campaign.source),
-                "runs": [asdict(r) for r in campaign.runs],
-            },
-            indent=2,
-        )
-    )
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
     inputs: dict[str, str] = {}
@@ -789,6 +810,8 @@ def run_campaign(
             todo.append(spec)
     total = len(campaign.runs)
     done = len(outcomes)
+    if not todo:
+        _write_manifest(campaign, out)
     if todo:
         from dask.distributed import Client, LocalCluster, as_completed
 
@@ -810,6 +833,7 @@ def run_campaign(
             )
             client = Client(cluster)
         try:
+            _write_manifest(campaign, out)  # once the cluster is there: not for a dead address
             batch = len(todo)
             if cluster is not None and restart_every:
                 batch = max(1, int(restart_every)) * max(1, int(workers))
@@ -831,7 +855,8 @@ def run_campaign(
                     )
                     for spec in todo[start:start + batch]
                 ]
-                for fut in as_completed(futures):
+                for fut in _as_finished(client, as_completed(futures), total - done,
+                                        workerless_note_s, workerless_timeout_s):
                     try:
                         outcome = fut.result()
                     except Exception as exc:  # the worker died under it (KilledWorker)
@@ -847,6 +872,65 @@ def run_campaign(
             if cluster is not None:
                 cluster.close()
     return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def _write_manifest(campaign: Campaign, out: Path) -> None:
+    (out / "campaign.json").write_text(
+        json.dumps(
+            {
+                "name": campaign.name,
+                "source": str(campaign.source),
+                "runs": [asdict(r) for r in campaign.runs],
+            },
+            indent=2,
+        )
+    )
+
+
+def _as_finished(client: Any, finished: Any, left: int, note_s: float,
+                 timeout_s: float) -> Iterable[Any]:
+    """The futures of ``finished`` (an ``as_completed``) as they finish; never silent.
+
+    A cluster whose workers all died keeps the runs pending, and a plain
+    ``as_completed`` waits on them for ever without a word. While no worker is
+    connected, a line every ``note_s`` s says so; after ``timeout_s`` s so, a
+    :class:`ConnectionError` (the runs written so far stay). ``left``: the
+    campaign's runs not yet done.
+    """
+    poll_s = min(0.2, note_s)
+    noted = time.monotonic()  # the last run finished, or the last look at the workers
+    workerless_since: float | None = None
+    while not finished.is_empty():
+        ready = finished.next_batch(block=False)
+        if ready:
+            left -= len(ready)
+            yield from ready
+            noted = time.monotonic()
+            workerless_since = None
+            continue
+        time.sleep(poll_s)
+        now = time.monotonic()
+        if now - noted < note_s:
+            continue
+        noted = now
+        if _worker_count(client):
+            workerless_since = None
+            continue
+        workerless_since = workerless_since or now
+        if now - workerless_since >= timeout_s:
+            raise ConnectionError(
+                f"no worker connected to the cluster for {now - workerless_since:.0f} s; "
+                f"{left} runs left: restart the workers and the same command resumes")
+        print(f"vsim campaign: waiting for workers: 0 connected, {left} runs left",
+              file=sys.stderr, flush=True)
+
+
+def _worker_count(client: Any) -> int:
+    """Workers the cluster's scheduler has now (0 if it cannot say)."""
+    try:
+        return len(client.scheduler_info()["workers"])
+    except Exception:  # the scheduler itself gone: no worker either
+        return 0
 
 
 def _worker_config() -> dict[str, Any]:
