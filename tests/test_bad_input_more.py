@@ -153,3 +153,26 @@ def test_compare_on_metrics_of_the_wrong_shape(tmp_path, capsys, text, needle):
     for pair in ([bad, good], [good, bad]):
         _one_line_exit_2(["compare", *map(str, pair)], capsys, str(bad / "metrics.json"), needle)
     assert main(["compare", str(good), str(good)]) == 0
+
+
+# ------------------------------------------------------------------ a host vsim cannot fly
+
+
+@pytest.mark.parametrize("where", ["campaign", "scenario"])
+def test_campaign_refuses_a_stock_model_vsim_cannot_fly(tmp_path, capsys, where):
+    """``ball`` is a stock JSBSim model, found by name: the check passed, every run failed."""
+    from vsim.errors import VsimError
+    from vsim.host import Host
+
+    with pytest.raises(VsimError) as single:  # what a single run's setup says
+        Host("ball")
+    scen = GOOD.replace('aircraft = "linear"', 'aircraft = "ball"') if where == "scenario" \
+        else GOOD
+    (tmp_path / "scen.toml").write_text(scen)
+    text = CAMPAIGN.replace("seeds = 1", 'seeds = 1\naircraft = "ball"') if where == "campaign" \
+        else CAMPAIGN
+    camp = _write(tmp_path, text, "camp.toml")
+    key = "[campaign.aircraft]" if where == "campaign" else "[scen.toml: host.aircraft]"
+    _one_line_exit_2(["campaign", str(camp), "--out", str(tmp_path / "out"), "--workers", "1"],
+                     capsys, key, str(single.value))
+    assert not (tmp_path / "out").exists()

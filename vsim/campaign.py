@@ -251,10 +251,34 @@ def _check_scenario(path: Path, key: str, scenario: Path, aircraft: str | None, 
     from vsim.scenario import load_scenario
 
     try:
-        load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
-                      duration_s=duration_s)
+        scen = load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
+                             duration_s=duration_s)
     except VsimError as exc:
         raise _fail(path, key, f"{scenario.name}: {exc}") from None
+    problem = _host_problem(scen.aircraft)
+    if problem:
+        where = "campaign.aircraft" if aircraft else f"{key}] [{scenario.name}: host.aircraft"
+        raise _fail(path, where, problem)
+
+
+@functools.lru_cache(maxsize=16)
+def _host_problem(aircraft: str) -> str | None:
+    """Why a run's host cannot be flown, as a single run's setup finds it (None: it can).
+
+    A stock JSBSim model (``ball``) is found by name, but loading it probes its
+    surfaces (:class:`vsim.host.Host`), and that refuses one vsim cannot drive:
+    about 10 ms, no trim, no flight.
+    """
+    if aircraft == "linear":
+        return None
+    from vsim.host import Host, _captured_stdout
+
+    try:
+        with _captured_stdout():  # a stock model's own chatter (ball: a CSV it cannot open)
+            Host(aircraft)
+    except VsimError as exc:
+        return str(exc)
+    return None
 
 
 #: Most seeds a campaign's count may ask for (each is a run of every configuration).
