@@ -176,3 +176,38 @@ def test_campaign_refuses_a_stock_model_vsim_cannot_fly(tmp_path, capsys, where)
     _one_line_exit_2(["campaign", str(camp), "--out", str(tmp_path / "out"), "--workers", "1"],
                      capsys, key, str(single.value))
     assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------------------ Ctrl-C on a campaign
+
+
+def test_ctrl_c_on_a_campaign_is_one_line(tmp_path):
+    """A terminal's Ctrl-C reaches the whole process group: each Dask worker printed a
+    30-line KeyboardInterrupt traceback before the command's own "interrupted"."""
+    import signal
+    import time
+
+    (tmp_path / "scen.toml").write_text(GOOD)
+    camp = _write(tmp_path, CAMPAIGN.replace("seeds = 1", "seeds = 6"), "camp.toml")
+    out = tmp_path / "out"
+    code = "import sys; from vsim.cli import main; sys.exit(main())"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, "campaign", str(camp), "--out", str(out), "--workers", "1"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)}, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120.0
+        while not list(out.glob("*/status.json")) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert list(out.glob("*/status.json")), "no run written in 120 s"
+        os.killpg(proc.pid, signal.SIGINT)  # as the terminal sends it: to every process
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    lines = err.strip().splitlines()
+    assert proc.returncode == 130, err
+    assert len(lines) <= 3, err
+    assert re.fullmatch(r"vsim campaign: interrupted; [1-6] of 6 runs written, resume with "
+                        r"the same command", lines[-1]), err

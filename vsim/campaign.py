@@ -26,16 +26,18 @@ Campaign file::
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
 import os
 import secrets
+import signal
 import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -844,17 +846,18 @@ def run_campaign(
             client = _connect(scheduler, out, sorted({s.scenario for s in todo}),
                               connect_timeout_s)
         else:
-            cluster = LocalCluster(
-                n_workers=max(1, int(workers)),
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",  # scheduler and workers on loopback only
-                # the scheduler's HTTP server (health, metrics) always starts; on a
-                # free loopback port two campaigns on one machine do not collide
-                dashboard_address="127.0.0.1:0",
-                silence_logs=40,
-                config=_worker_config(),  # each worker's, kept across restarts
-            )
+            with _workers_ignore_sigint():
+                cluster = LocalCluster(
+                    n_workers=max(1, int(workers)),
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",  # scheduler and workers on loopback only
+                    # the scheduler's HTTP server (health, metrics) always starts; on a
+                    # free loopback port two campaigns on one machine do not collide
+                    dashboard_address="127.0.0.1:0",
+                    silence_logs=40,
+                    config=_worker_config(),  # each worker's, kept across restarts
+                )
             client = Client(cluster)
         try:
             _write_manifest(campaign, out)  # once the cluster is there: not for a dead address
@@ -863,7 +866,8 @@ def run_campaign(
                 batch = max(1, int(restart_every)) * max(1, int(workers))
             for start in range(0, len(todo), batch):
                 if start:  # between batches: nothing is executing
-                    client.restart()
+                    with _workers_ignore_sigint() if cluster is not None else _nothing():
+                        client.restart()
                 if run_fn is None:
                     client.run(warm_worker)
                 by_key = {f"vsim-{spec.run_id}": spec for spec in todo[start:start + batch]}
@@ -889,6 +893,14 @@ def run_campaign(
                     done += 1
                     if progress:
                         progress(done, total, outcome)
+        except KeyboardInterrupt:
+            # closing mid-run, Dask logs each cancelled task and lost connection: the
+            # user asked to stop, and hears one line (vsim.cli) of what was kept
+            _silence_distributed()
+            # what the folders hold: a worker may have written a run the client has not heard of
+            written = sum(read_status(out / s.run_id) is not None for s in campaign.runs)
+            raise KeyboardInterrupt(f"interrupted; {written} of {total} runs written, resume "
+                                    "with the same command") from None
         finally:
             if cluster is not None:
                 _quiet_workers(client)
@@ -896,6 +908,29 @@ def run_campaign(
             if cluster is not None:
                 cluster.close()
     return [outcomes[s.run_id] for s in campaign.runs]
+
+
+@contextlib.contextmanager
+def _workers_ignore_sigint() -> Iterator[None]:
+    """Worker processes started inside it ignore SIGINT (inherited through their exec).
+
+    A Ctrl-C at the terminal reaches the whole process group: each worker took it
+    and printed a 30-line KeyboardInterrupt traceback, while this process, which
+    does take it, closes them anyway. A Ctrl-C during the start itself is lost.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers belong to the main thread (a test's campaign in a thread)
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def _nothing() -> Iterator[None]:
+    yield
 
 
 def _write_manifest(campaign: Campaign, out: Path) -> None:

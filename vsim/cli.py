@@ -91,7 +91,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt as exc:
         saved = getattr(exc, "saved_to", None)  # vsim.runner.RunInterrupted
-        said = f"{exc}; what was flown is in {saved} (incomplete)" if saved else "interrupted"
+        said = f"{exc}; what was flown is in {saved} (incomplete)" if saved else (
+            str(exc) or "interrupted")  # a campaign says how many runs it kept
         print(f"vsim {args.command}: {said}", file=sys.stderr)
         return 130
     except BrokenPipeError:
