@@ -26,17 +26,18 @@ Campaign file::
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
 import os
 import secrets
+import signal
 import sys
 import threading
 import time
-import tomllib
 import traceback
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -117,6 +118,14 @@ def _fail(path: Path, key: str, message: str) -> ConfigError:
     return ConfigError(f"{path}: [{key}] {message}")
 
 
+def _finite(value: int | float) -> bool:
+    """Whether a TOML number is a finite float (an integer of 400 digits is none)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def load_campaign(path: str | Path) -> Campaign:
     """Parse and validate a campaign file.
 
@@ -125,17 +134,14 @@ def load_campaign(path: str | Path) -> Campaign:
     ConfigError
         One line naming the file, the key and the allowed values.
     """
-    from vsim.paths import read_text
+    from vsim.paths import parse_toml, read_text
     from vsim.scenario import DURATION_MAX_S
 
     path = Path(path).resolve()
     if not path.exists():
         raise ConfigError(f"{path}: campaign file not found")
     text = read_text(path, "campaign file")  # a folder, unreadable, not UTF-8
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    data = parse_toml(text, str(path))  # malformed, or nested too deep
     unknown = set(data) - {"campaign", "matrix"}
     if unknown:
         raise _fail(path, sorted(unknown)[0], "unknown section; allowed: campaign, matrix")
@@ -152,6 +158,9 @@ def load_campaign(path: str | Path) -> Campaign:
     name = head.get("name")
     if not isinstance(name, str) or not name:
         raise _fail(path, "campaign.name", "must be a non-empty string")
+    if not name.isprintable():  # the default folder's name: a NUL is no file name
+        raise _fail(path, "campaign.name", f"{name!r}: allowed printable characters only "
+                    "(it names the default folder runs/NAME)")
     seeds = _seeds(path, head.get("seeds"))
     aircraft = head.get("aircraft")
     if aircraft is not None and not isinstance(aircraft, str):
@@ -166,12 +175,12 @@ def load_campaign(path: str | Path) -> Campaign:
     duration = head.get("duration_s")
     if duration is not None and (
         isinstance(duration, bool) or not isinstance(duration, int | float)
-        or not math.isfinite(duration) or not 0 < duration <= DURATION_MAX_S
+        or not _finite(duration) or not 0 < duration <= DURATION_MAX_S
     ):
         raise _fail(path, "campaign.duration_s",
                     f"must be a positive number of seconds, at most {DURATION_MAX_S:g}")
     out = head.get("out")
-    if out is not None and (not isinstance(out, str) or not out):
+    if out is not None and (not isinstance(out, str) or not out or not out.isprintable()):
         raise _fail(path, "campaign.out", "must be a folder name (a string), relative to the "
                     "campaign file")
     outputs = head.get("outputs", list(OUTPUTS))
@@ -244,24 +253,34 @@ def _check_scenario(path: Path, key: str, scenario: Path, aircraft: str | None, 
     from vsim.scenario import load_scenario
 
     try:
-        sc = load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
-                           duration_s=duration_s)
-        _check_host(sc.aircraft)
+        scen = load_scenario(scenario, aircraft=aircraft, long=long, lat=lat, seed=seed,
+                             duration_s=duration_s)
     except VsimError as exc:
         raise _fail(path, key, f"{scenario.name}: {exc}") from None
+    problem = _host_problem(scen.aircraft)
+    if problem:
+        where = "campaign.aircraft" if aircraft else f"{key}] [{scenario.name}: host.aircraft"
+        raise _fail(path, where, problem)
 
 
-@functools.cache
-def _check_host(aircraft: str) -> None:
-    """Load and initialise a JSBSim host once (~20 ms, no trim).
+@functools.lru_cache(maxsize=16)
+def _host_problem(aircraft: str) -> str | None:
+    """Why a run's host cannot be flown, as a single run's setup finds it (None: it can).
 
-    A model JSBSim names a file for but cannot run (fokker50, f104, ...) passes the
-    name check; without this every run of it would fail on the workers.
+    A stock JSBSim model (``ball``) is found by name, but loading it probes its
+    surfaces (:class:`vsim.host.Host`), and that refuses one vsim cannot drive:
+    about 10 ms, no trim, no flight.
     """
-    if aircraft != "linear":
-        from vsim.host import Host
+    if aircraft == "linear":
+        return None
+    from vsim.host import Host, _captured_stdout
 
-        Host(aircraft)
+    try:
+        with _captured_stdout():  # a stock model's own chatter (ball: a CSV it cannot open)
+            Host(aircraft)
+    except VsimError as exc:
+        return str(exc)
+    return None
 
 
 #: Most seeds a campaign's count may ask for (each is a run of every configuration).
@@ -320,7 +339,7 @@ def _varied(path: Path, key: str, longs: list[str], lats: list[str], vary: Any
         if not any(field_name in t for t in tables.values()):
             raise _fail(path, f"{key}.{field_name}", f"unknown field; allowed: {allowed}")
         if (not isinstance(values, list) or not values or any(
-                isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v)
+                isinstance(v, bool) or not isinstance(v, int | float) or not _finite(v)
                 for v in values)):
             raise _fail(path, f"{key}.{field_name}", "must be a non-empty list of numbers")
         if len(set(values)) != len(values):
@@ -638,37 +657,59 @@ def check_worker(
 
 #: Seconds to wait for a scheduler given by address to answer, and for it to have a worker.
 CONNECT_TIMEOUT_S = 10.0
+#: Seconds between the lines saying a campaign waits on a cluster with no worker, and
+#: how long it waits so before it stops (its runs written so far stay; a rerun resumes).
+WORKERLESS_NOTE_S = 30.0
+WORKERLESS_TIMEOUT_S = 600.0
 
 
-def check_address(address: str) -> None:
-    """Refuse, in one line, a ``--scheduler`` value that is not ``tcp://HOST:PORT``."""
+def check_address(address: str) -> tuple[str, int]:
+    """Refuse, in one line, a ``--scheduler`` value that is not ``tcp://HOST:PORT``.
+
+    Returns
+    -------
+    (host, port)
+    """
     from distributed.comm.addressing import parse_address, parse_host_port
 
     try:
         scheme, location = parse_address(address)
-        host, _ = parse_host_port(location)
-        if scheme not in ("tcp", "tls") or not host:
+        host, port = parse_host_port(location)
+        if scheme not in ("tcp", "tls") or not host or not 1 <= int(port) <= 65535:
             raise ValueError(scheme)
     except (ValueError, TypeError):
         raise VsimError(
-            f"--scheduler {address!r}: not a scheduler address; expected tcp://HOST:PORT "
-            "(e.g. tcp://10.0.0.5:8786, as `dask scheduler` prints it)"
+            f"--scheduler {address!r}: not a scheduler address; expected tcp://HOST:PORT, "
+            "PORT 1 to 65535 (e.g. tcp://10.0.0.5:8786, as `dask scheduler` prints it)"
         ) from None
+    return host, int(port)
+
+
+def _unreachable(address: str, timeout_s: float, why: str) -> ConnectionError:
+    # the network's, not the input's (the address is well-formed): exit 1, as OSError
+    return ConnectionError(
+        f"--scheduler {address}: no Dask scheduler answered ({why}; waited at most "
+        f"{timeout_s:g} s)")
 
 
 def _connect(address: str, out: Path, scenarios: list[str], timeout_s: float) -> Any:
     """A client of the cluster at ``address``, its workers checked (:func:`check_worker`)."""
+    import socket
+
     from dask.distributed import Client
 
     from vsim import __version__
 
+    host, port = check_address(address)
+    try:  # a refused port fails here at once; Dask's connect retries it until its timeout
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as exc:
+        raise _unreachable(address, timeout_s, exc.strerror or str(exc) or "timed out") from None
     try:
         client = Client(address, timeout=f"{timeout_s}s")
-    except (OSError, TimeoutError) as exc:
+    except Exception as exc:  # also a server that is no Dask scheduler (its bytes misread)
         why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise VsimError(
-            f"--scheduler {address}: no Dask scheduler answered within {timeout_s:g} s ({why})"
-        ) from None
+        raise _unreachable(address, timeout_s, why[:200]) from None
     try:
         try:
             client.wait_for_workers(1, timeout=timeout_s)
@@ -737,6 +778,8 @@ def run_campaign(
     progress: Callable[[int, int, RunOutcome], None] | None = None,
     restart_every: int | None = RESTART_EVERY_RUNS,
     connect_timeout_s: float = CONNECT_TIMEOUT_S,
+    workerless_note_s: float = WORKERLESS_NOTE_S,
+    workerless_timeout_s: float = WORKERLESS_TIMEOUT_S,
 ) -> list[RunOutcome]:
     """Run every spec not already complete; return all outcomes in spec order.
 
@@ -767,12 +810,19 @@ def run_campaign(
         when no run is executing, gives it back at the cost of a worker start.
     connect_timeout_s : float
         With ``scheduler``: seconds to wait for it to answer and to have a worker.
+    workerless_note_s, workerless_timeout_s : float
+        While runs are left and the cluster has no worker (all died, or were
+        stopped), a line on stderr every ``workerless_note_s`` seconds, and a
+        :class:`ConnectionError` after ``workerless_timeout_s`` seconds so.
 
     Raises
     ------
     VsimError
-        With ``scheduler``: one line if it does not answer, has no worker, or a
-        worker fails its check.
+        With ``scheduler``: one line if it has no worker, or a worker fails
+        its check.
+    ConnectionError
+        With ``scheduler``: one line if it does not answer (``campaign.json``
+        is then not written); with no worker for ``workerless_timeout_s``.
     """
     if scheduler:
         check_address(scheduler)  # before anything is written
@@ -780,16 +830,6 @@ def run_campaign(
 
     # workers may start elsewhere (another cwd, another host); a bad folder is one line
     out = output_dir(Path(out_dir).resolve(), "campaign folder")
-    (out / "campaign.json").write_text(
-        json.dumps(
-            {
-                "name": campaign.name,
-                "source": str(campaign.source),
-                "runs": [asdict(r) for r in campaign.runs],
-            },
-            indent=2,
-        )
-    )
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
     inputs: dict[str, str] = {}
@@ -803,6 +843,8 @@ def run_campaign(
             todo.append(spec)
     total = len(campaign.runs)
     done = len(outcomes)
+    if not todo:
+        _write_manifest(campaign, out)
     if todo:
         from dask.distributed import Client, LocalCluster, as_completed
 
@@ -811,25 +853,28 @@ def run_campaign(
             client = _connect(scheduler, out, sorted({s.scenario for s in todo}),
                               connect_timeout_s)
         else:
-            cluster = LocalCluster(
-                n_workers=max(1, int(workers)),
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",  # scheduler and workers on loopback only
-                # the scheduler's HTTP server (health, metrics) always starts; on a
-                # free loopback port two campaigns on one machine do not collide
-                dashboard_address="127.0.0.1:0",
-                silence_logs=40,
-                config=_worker_config(),  # each worker's, kept across restarts
-            )
+            with _workers_ignore_sigint():
+                cluster = LocalCluster(
+                    n_workers=max(1, int(workers)),
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",  # scheduler and workers on loopback only
+                    # the scheduler's HTTP server (health, metrics) always starts; on a
+                    # free loopback port two campaigns on one machine do not collide
+                    dashboard_address="127.0.0.1:0",
+                    silence_logs=40,
+                    config=_worker_config(),  # each worker's, kept across restarts
+                )
             client = Client(cluster)
         try:
+            _write_manifest(campaign, out)  # once the cluster is there: not for a dead address
             batch = len(todo)
             if cluster is not None and restart_every:
                 batch = max(1, int(restart_every)) * max(1, int(workers))
             for start in range(0, len(todo), batch):
                 if start:  # between batches: nothing is executing
-                    client.restart()
+                    with _workers_ignore_sigint() if cluster is not None else _nothing():
+                        client.restart()
                 if run_fn is None:
                     client.run(warm_worker)
                 by_key = {f"vsim-{spec.run_id}": spec for spec in todo[start:start + batch]}
@@ -845,7 +890,8 @@ def run_campaign(
                     )
                     for spec in todo[start:start + batch]
                 ]
-                for fut in as_completed(futures):
+                for fut in _as_finished(client, as_completed(futures), total - done,
+                                        workerless_note_s, workerless_timeout_s):
                     try:
                         outcome = fut.result()
                     except Exception as exc:  # the worker died under it (KilledWorker)
@@ -854,6 +900,14 @@ def run_campaign(
                     done += 1
                     if progress:
                         progress(done, total, outcome)
+        except KeyboardInterrupt:
+            # closing mid-run, Dask logs each cancelled task and lost connection: the
+            # user asked to stop, and hears one line (vsim.cli) of what was kept
+            _silence_distributed()
+            # what the folders hold: a worker may have written a run the client has not heard of
+            written = sum(read_status(out / s.run_id) is not None for s in campaign.runs)
+            raise KeyboardInterrupt(f"interrupted; {written} of {total} runs written, resume "
+                                    "with the same command") from None
         finally:
             if cluster is not None:
                 _quiet_workers(client)
@@ -861,6 +915,88 @@ def run_campaign(
             if cluster is not None:
                 cluster.close()
     return [outcomes[s.run_id] for s in campaign.runs]
+
+
+@contextlib.contextmanager
+def _workers_ignore_sigint() -> Iterator[None]:
+    """Worker processes started inside it ignore SIGINT (inherited through their exec).
+
+    A Ctrl-C at the terminal reaches the whole process group: each worker took it
+    and printed a 30-line KeyboardInterrupt traceback, while this process, which
+    does take it, closes them anyway. A Ctrl-C during the start itself is lost.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers belong to the main thread (a test's campaign in a thread)
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def _nothing() -> Iterator[None]:
+    yield
+
+
+def _write_manifest(campaign: Campaign, out: Path) -> None:
+    (out / "campaign.json").write_text(
+        json.dumps(
+            {
+                "name": campaign.name,
+                "source": str(campaign.source),
+                "runs": [asdict(r) for r in campaign.runs],
+            },
+            indent=2,
+        )
+    )
+
+
+def _as_finished(client: Any, finished: Any, left: int, note_s: float,
+                 timeout_s: float) -> Iterable[Any]:
+    """The futures of ``finished`` (an ``as_completed``) as they finish; never silent.
+
+    A cluster whose workers all died keeps the runs pending, and a plain
+    ``as_completed`` waits on them for ever without a word. While no worker is
+    connected, a line every ``note_s`` s says so; after ``timeout_s`` s so, a
+    :class:`ConnectionError` (the runs written so far stay). ``left``: the
+    campaign's runs not yet done.
+    """
+    poll_s = min(0.2, note_s)
+    noted = time.monotonic()  # the last run finished, or the last look at the workers
+    workerless_since: float | None = None
+    while not finished.is_empty():
+        ready = finished.next_batch(block=False)
+        if ready:
+            left -= len(ready)
+            yield from ready
+            noted = time.monotonic()
+            workerless_since = None
+            continue
+        time.sleep(poll_s)
+        now = time.monotonic()
+        if now - noted < note_s:
+            continue
+        noted = now
+        if _worker_count(client):
+            workerless_since = None
+            continue
+        workerless_since = workerless_since or now
+        if now - workerless_since >= timeout_s:
+            raise ConnectionError(
+                f"no worker connected to the cluster for {now - workerless_since:.0f} s; "
+                f"{left} runs left: restart the workers and the same command resumes")
+        print(f"vsim campaign: waiting for workers: 0 connected, {left} runs left",
+              file=sys.stderr, flush=True)
+
+
+def _worker_count(client: Any) -> int:
+    """Workers the cluster's scheduler has now (0 if it cannot say)."""
+    try:
+        return len(client.scheduler_info()["workers"])
+    except Exception:  # the scheduler itself gone: no worker either
+        return 0
 
 
 def _worker_config() -> dict[str, Any]:

@@ -149,7 +149,7 @@ def _stopped(exc: KeyboardInterrupt) -> str:
     if missing:  # stopped before the history was whole: nothing was written
         return f"{exc.args[0] if exc.args else 'interrupted'}; nothing written (an earlier run " \
                "in the folder is kept)"
-    return "interrupted"
+    return str(exc) or "interrupted"  # a campaign says how many runs it kept
 
 
 if __name__ == "__main__":
