@@ -408,7 +408,8 @@ def test_a_bad_scenario_file_is_refused_before_any_run(tmp_path, scenario, match
 def test_a_host_jsbsim_cannot_initialise_stops_the_campaign_at_load(tmp_path):
     """f104 is a stock file (the name check passes) whose run_ic raises in JSBSim."""
     path = write_campaign(tmp_path, GOOD.replace('seeds = 2', 'seeds = 2\naircraft = "f104"'))
-    with pytest.raises(ConfigError, match=r"\[campaign.aircraft\] aircraft 'f104': JSBSim cannot") as exc:
+    said = r"\[campaign.aircraft\] aircraft 'f104': JSBSim cannot"
+    with pytest.raises(ConfigError, match=said) as exc:
         load_campaign(path)
     assert "\n" not in str(exc.value)
     assert str(path) in str(exc.value)
