@@ -1384,14 +1384,10 @@ def save_cached(cal: Calibration, inputs: dict[str, Any], path: str | Path | Non
         "# 'target' is the C-5A model (vsim.lateral), 'identified' from the simulated calibration\n"
         "# manoeuvres on the host. Regenerate: vsim calibrate --aircraft <host> --lat <config>\n"
     )
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(header + _dump_toml({"config": dict(sorted(configs.items()))}),
-                       encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    from vsim.runfolder import write_bytes_whole
+
+    text = header + _dump_toml({"config": dict(sorted(configs.items()))})
+    return write_bytes_whole(path, text.encode("utf-8"))
 
 
 def _toml_value(v: Any) -> str:

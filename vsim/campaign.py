@@ -521,9 +521,10 @@ def read_status(run_dir: Path) -> RunOutcome | None:
 
 
 def _write_status(run_dir: Path, outcome: RunOutcome) -> None:
-    tmp = run_dir / (STATUS_FILE + ".part")
-    tmp.write_text(json.dumps(asdict(outcome), indent=2, default=str))
-    tmp.replace(run_dir / STATUS_FILE)
+    from vsim.runfolder import write_bytes_whole
+
+    text = json.dumps(asdict(outcome), indent=2, default=str)
+    write_bytes_whole(run_dir / STATUS_FILE, text.encode("utf-8"))
 
 
 #: One run at a time in a worker process, whatever its thread count: a run is
@@ -941,16 +942,11 @@ def _nothing() -> Iterator[None]:
 
 
 def _write_manifest(campaign: Campaign, out: Path) -> None:
-    (out / "campaign.json").write_text(
-        json.dumps(
-            {
-                "name": campaign.name,
-                "source": str(campaign.source),
-                "runs": [asdict(r) for r in campaign.runs],
-            },
-            indent=2,
-        )
-    )
+    from vsim.runfolder import write_bytes_whole
+
+    doc = {"name": campaign.name, "source": str(campaign.source),
+           "runs": [asdict(r) for r in campaign.runs]}
+    write_bytes_whole(out / "campaign.json", json.dumps(doc, indent=2).encode("utf-8"))
 
 
 def _as_finished(client: Any, finished: Any, left: int, note_s: float,
