@@ -1,9 +1,8 @@
-"""A run folder never lies: one run, whole or marked incomplete, never parts of two (issue 20).
+"""A run folder never lies: one run, whole or marked incomplete, never parts of two.
 
-Each test failed on the code before vsim.runfolder: a reused ``--out`` kept the earlier
-run's report beside the new history, a second vsim wrote into a folder being written,
-a full disk hung or left cut files, a Ctrl-C while writing left no metrics, a rejected
-input left an empty folder, a read-only folder was called bad input.
+A reused ``--out`` holds only the new run, a second vsim is kept out of a folder being
+written, a full disk or a read-only folder is one line, a Ctrl-C while writing leaves a
+marked run, a rejected input leaves no folder.
 """
 
 from __future__ import annotations
@@ -97,10 +96,16 @@ def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, c
     assert main(["compare", str(full), str(bare)]) == 2
     line = _one_line(capsys)
     assert str(bare) in line and "not one whole run" in line
-    if damage != "missing history":  # (no history: report says so in its own words, exit 2)
+    if damage == "extra report":  # the advice works: report rewrites it from the history
+        assert f"vsim report {bare} rewrites it" in line
+        assert main(["report", str(bare)]) == 0
+        assert main(["compare", str(full), str(bare)]) == 0
+    elif damage == "changed history":  # the history is not this run's: no report can fix it
+        assert "run the scenario again" in line and "vsim report" not in line
         before = {p.name: p.read_bytes() for p in bare.iterdir()}
         assert main(["report", str(bare)]) == 2
-        assert "not one whole run" in _one_line(capsys)
+        line = _one_line(capsys)
+        assert "not one whole run" in line and "run the scenario again" in line
         assert {p.name: p.read_bytes() for p in bare.iterdir()} == before
 
 
@@ -175,6 +180,18 @@ def test_a_full_disk_is_one_line_exit_1_and_leaves_nothing(small_disk, capsys, m
     line = _one_line(capsys)
     assert "No space left on device" in line and str(small_disk) in line
     assert list(small_disk.iterdir()) == []  # no folder, no .part, no cut recording
+
+
+def test_a_run_folder_that_is_a_mount_point_is_written_and_rewritten(tmp_path, capsys):
+    disk = _tmpfs(tmp_path / "mnt2", "16m")  # docker run -v host:/out: --out /out
+    try:
+        for text in (STEP, NO_OUTPUTS):
+            assert main(["run", str(_scenario(tmp_path, text)), "--out", str(disk)]) == 0
+        assert os.path.ismount(disk)
+        assert sorted(p.name for p in disk.iterdir()) == ["history.npz", "metrics.json"]
+        assert main(["report", str(disk)]) == 0
+    finally:
+        subprocess.run(["umount", str(disk)], check=False)
 
 
 @pytest.fixture
@@ -259,7 +276,7 @@ def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", code, "run", str(scen), "--out", str(out),
                              "--duration", "120"], env=env, stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL)
-    lock = tmp_path / "run.vsim-lock"  # taken just before the flight
+    lock = out / ".vsim-lock"  # taken just before the flight
     deadline = time.monotonic() + 120
     while not lock.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -17,8 +17,7 @@ from typing import Any
 import numpy as np
 
 from vsim.errors import VsimError
-
-HISTORY_FILE = "history.npz"
+from vsim.runfolder import HISTORY_FILE, written_whole
 
 
 @dataclass(frozen=True)
@@ -136,20 +135,14 @@ class TimeHistory:
             "failure": self.failure,
         }
         arrays = {f"s{i}": v for i, v in enumerate(self.signals.values())}
-        tmp = path.with_name(path.name + ".part")
-        try:
-            with open(tmp, "wb") as fh:
-                np.savez(
-                    fh,
-                    t_s=self.t_s,
-                    header=np.frombuffer(json.dumps(header, default=_json_default).encode(),
-                                         np.uint8),
-                    **arrays,
-                )
-            tmp.replace(path)
-        except OSError as exc:  # a full disk: no cut file under either name, the file named
-            tmp.unlink(missing_ok=True)
-            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+        with written_whole(path) as fh:  # a full disk: no cut file under either name
+            np.savez(
+                fh,
+                t_s=self.t_s,
+                header=np.frombuffer(json.dumps(header, default=_json_default).encode(),
+                                     np.uint8),
+                **arrays,
+            )
         return path
 
     @classmethod

@@ -197,14 +197,43 @@ def estimate_output_bytes(th: TimeHistory, *, recording: bool = True, report: bo
     A 6-minute ILS approach: history 7 MB, recording 20 MB at 30 Hz (docs/outputs.md).
     """
     history = th.t_s.nbytes + sum(v.nbytes for v in th.signals.values())
-    need = 2 * history + 1_000_000  # history.npz, metrics.json and headroom
+    dt_s = float(th.t_s[1] - th.t_s[0]) if len(th) > 1 else 1.0
+    return estimate_bytes(history, dt_s, recording=recording, report=report,
+                          recording_rate_hz=recording_rate_hz)
+
+
+#: Signals a run logs, high side (a 6-minute ILS approach logs 81): for the estimate
+#: of a run's outputs before it is flown (:func:`estimate_flight_bytes`).
+SIGNALS_HIGH = 120
+
+
+def estimate_flight_bytes(duration_s: float, log_dt_s: float, *, recording: bool = True,
+                          report: bool = True,
+                          recording_rate_hz: float | None | str = "default") -> int:
+    """About how many bytes a run of ``duration_s`` logged every ``log_dt_s`` will write.
+
+    Before the flight: :data:`SIGNALS_HIGH` float64 signals and the time, a row each
+    ``log_dt_s`` seconds (:func:`estimate_bytes`).
+    """
+    rows = int(duration_s / log_dt_s) + 2
+    return estimate_bytes(rows * (SIGNALS_HIGH + 1) * 8, log_dt_s, recording=recording,
+                          report=report, recording_rate_hz=recording_rate_hz)
+
+
+def estimate_bytes(history_bytes: int, log_dt_s: float, *, recording: bool = True,
+                   report: bool = True, recording_rate_hz: float | None | str = "default") -> int:
+    """Bytes of a run's files for a history of ``history_bytes`` logged every ``log_dt_s``.
+
+    About 2x the history (history.npz, metrics.json, headroom), 3.5x it for the
+    recording at its share of the rows, 4 MB for the report's figures.
+    """
+    need = 2 * history_bytes + 1_000_000  # history.npz, metrics.json and headroom
     if recording:
         from vsim.recording import RECORDING_RATE_HZ
 
         rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
-        dt_s = float(th.t_s[1] - th.t_s[0]) if len(th) > 1 else 1.0
-        share = 1.0 if rate is None else min(1.0, float(rate) * dt_s * 1.5)
-        need += int(3.5 * history * share) + 1_000_000
+        share = 1.0 if rate is None else min(1.0, float(rate) * log_dt_s * 1.5)
+        need += int(3.5 * history_bytes * share) + 1_000_000
     if report:
         need += 4_000_000  # inline SVG figures
     return need

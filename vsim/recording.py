@@ -12,8 +12,10 @@ attitude. Time is the ``sim_time`` timeline, in seconds.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
+import os
 import uuid
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -24,8 +26,8 @@ import numpy as np
 from vsim import __version__
 from vsim.history import TimeHistory
 from vsim.hq import flown_configurations, level_name
+from vsim.runfolder import RECORDING_FILE
 
-RECORDING_FILE = "recording.rrd"
 #: Default sample rate of the recording's time series, Hz. The loop runs at 120 Hz; a
 #: viewer needs far less, and a campaign of hundreds of 6-minute runs at the full rate
 #: fills disks (about 53 MB a run). Samples are picked, not averaged; history.npz
@@ -35,6 +37,20 @@ APPLICATION_ID = "vsim"
 #: Bound on the SDK's flush into memory, s (a 6-minute approach's takes about 0.4 s).
 FLUSH_TIMEOUT_S = 120.0
 TIMELINE = "sim_time"
+#: The SDK's log filter that silences its "Dropping data in MemorySink" warning: a stop
+#: (Ctrl-C) midway drops an unfinished in-memory recording on purpose, and the CLI's
+#: one line says what is missing. Read by the SDK once, when rerun is first imported.
+SDK_LOG_FILTER = "re_sdk::log_sink=error"
+
+
+def _quiet_sdk_log(environ: Any = os.environ) -> None:
+    """Add :data:`SDK_LOG_FILTER` to ``RUST_LOG``, keeping the user's own directives."""
+    current = environ.get("RUST_LOG", "")
+    if "re_sdk::log_sink" not in current:
+        environ["RUST_LOG"] = f"{current},{SDK_LOG_FILTER}" if current else f"warn,{SDK_LOG_FILTER}"
+
+
+_quiet_sdk_log()
 
 COLORS: dict[str, tuple[int, int, int]] = {
     "model": (31, 119, 180),
@@ -421,13 +437,39 @@ def write_recording(
             static=True,
         )
 
-    rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
-    data = memory.drain_as_bytes()
-    rec.disconnect()
-    del rec
+    try:
+        rec.flush(timeout_sec=FLUSH_TIMEOUT_S)  # raises if not all was flushed in time
+        data = memory.drain_as_bytes()
+    except Exception as exc:  # the SDK's own error types; the run's file is named
+        raise OSError(errno.EIO, f"the Rerun SDK did not finish the recording ({exc})",
+                      str(target)) from None
+    finally:
+        rec.disconnect()
+        del rec
     from vsim.runfolder import write_bytes_whole
 
-    return write_bytes_whole(target, data)
+    return write_bytes_whole(target, data, check=check_rrd)
+
+
+def check_rrd(path: Path) -> None:
+    """Raise OSError(EIO) unless ``path`` reads back as a whole recording.
+
+    Whole: the stream's footer is there (the SDK writes it last; a cut file has none)
+    and the file opens with at least one recording in it.
+    """
+    import rerun_bindings
+    from rerun.chunk import RrdReader
+
+    try:
+        if not rerun_bindings.check_for_rrd_footer(str(path)):
+            why = "it has no RRD footer (cut short)"
+        elif not RrdReader(path).recordings():
+            why = "it holds no recording"
+        else:
+            return
+    except Exception as exc:  # the SDK's decode errors
+        why = f"it does not decode ({exc})"
+    raise OSError(errno.EIO, f"the recording did not read back whole: {why}", str(path))
 
 
 def decimated(th: TimeHistory, rate_hz: float | None) -> tuple[TimeHistory, int]:

@@ -27,8 +27,7 @@ from vsim.errors import VsimError
 from vsim.feedback import DESIGNED_AT_START
 from vsim.figures import FIGURE_CSS, figure_html, new_figure, svg_settings
 from vsim.history import Event, TimeHistory
-
-REPORT_FILE = "report.html"
+from vsim.runfolder import REPORT_FILE, write_bytes_whole, written_whole
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
 #: the legend's name of each model airplane (``meta["long_model"]``, ``meta["lat_model"]``)
@@ -792,11 +791,9 @@ def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
             if fig is None:
                 continue
             path = folder / f"{section_slug(name)}.{fmt}"
-            tmp = path.with_name(path.name + ".part")
-            with svg_settings(name):
-                fig.savefig(tmp, format=fmt, dpi=EXPORT_PNG_DPI,
+            with svg_settings(name), written_whole(path) as fh:
+                fig.savefig(fh, format=fmt, dpi=EXPORT_PNG_DPI,
                             metadata={"Software": None} if fmt == "png" else {"Date": None})
-            tmp.replace(path)
             written.append(path)
     return written
 
@@ -939,7 +936,4 @@ def build_report(
         f"<tr><td>{html.escape(str(k))}</td><td>{_fmt(v)}</td></tr>" for k, v in meta_rows.items()
     ]
     parts.append("</tbody></table></body></html>")
-
-    from vsim.runfolder import write_bytes_whole
-
     return write_bytes_whole(target, "".join(parts).encode("utf-8"))

@@ -1,13 +1,25 @@
-"""A run folder written whole: staged beside its target, locked, swapped in, and checkable.
+"""A run folder written whole: staged inside itself, locked, swapped in, and checkable.
 
-``vsim run --out DIR`` and ``vsim report DIR`` never write into ``DIR`` itself: they
-write into ``DIR.vsim-staging-<pid>`` beside it (the same file system), then move the
-old ``DIR`` aside, rename the staging folder to ``DIR`` and delete the old one, so
-``DIR`` always holds one run, never the files of two. ``DIR.vsim-lock`` (an
-``fcntl.flock``, non-blocking) keeps a second vsim process out of ``DIR`` while one
-writes it. ``metrics.json["files"]`` names every file of the run with its size and
-sha256 (:func:`file_manifest`); :func:`check_manifest` refuses a folder that does not
-match it. docs/outputs.md, "A run folder's life".
+``vsim run --out DIR`` and ``vsim report DIR`` keep the folder ``DIR`` itself (its inode,
+mount, mode, owner, ACLs, a shell's cwd in it) and never write a run file in place:
+
+- ``DIR`` (a symlink resolved to its target) is checked, created with its parents
+  just before the flight if new, and locked: ``DIR/.vsim-lock`` (``fcntl.flock``,
+  non-blocking, holding the pid) keeps a second vsim out. Only ``DIR`` need be
+  writable, not its parent. A run that writes nothing removes what was created for it.
+- The run is written into ``DIR/.vsim-staging-<pid>/``, each file through a ``.part``
+  beside it (:func:`written_whole`: fsynced, size-checked, renamed).
+- The swap (:meth:`Stage.commit`, Ctrl-C and SIGTERM held over it) first writes
+  ``DIR/.vsim-incomplete`` (the pid, "being replaced"), removes the old run's entries,
+  renames the staged ones in, ``metrics.json`` and a campaign's ``status.json`` last,
+  and then removes the marker. A folder that still holds the marker (a vsim killed
+  mid-swap) is incomplete: :func:`check_manifest` refuses it, and the next writer,
+  under the lock, replaces it whole.
+- ``metrics.json["files"]`` names every file of the run with its size and sha256
+  (:func:`file_manifest`); :func:`check_manifest` refuses a folder that does not match.
+
+Hidden files a user keeps in ``DIR`` (``.gitkeep``, ``.DS_Store``) are left alone.
+docs/outputs.md, "A run folder's life".
 """
 
 from __future__ import annotations
@@ -17,13 +29,14 @@ import fcntl
 import hashlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from vsim.errors import VsimError
 
@@ -31,13 +44,20 @@ HISTORY_FILE = "history.npz"
 METRICS_FILE = "metrics.json"
 RECORDING_FILE = "recording.rrd"
 REPORT_FILE = "report.html"
+STATUS_FILE = "status.json"
+ERROR_FILE = "error.txt"
+FIGURES_DIR = "figures"
 #: The files of a run the manifest lists (metrics.json, which holds it, is not one).
 RUN_FILES = (HISTORY_FILE, RECORDING_FILE, REPORT_FILE)
 #: What else a run folder may hold: a campaign's status and error, exported figures.
-OTHER_ENTRIES = (METRICS_FILE, "status.json", "error.txt", "figures")
-STAGING_TAG = ".vsim-staging-"
-OLD_TAG = ".vsim-old-"
-LOCK_SUFFIX = ".vsim-lock"
+OTHER_ENTRIES = (METRICS_FILE, STATUS_FILE, ERROR_FILE, FIGURES_DIR)
+STAGING_PREFIX = ".vsim-staging-"
+LOCK_NAME = ".vsim-lock"
+#: Written first and removed last by a swap: a folder holding it is not one whole run.
+MARKER_NAME = ".vsim-incomplete"
+PART_SUFFIX = ".part"
+#: Renamed in last by a swap, in this order: a reader trusts the folder by them.
+_LAST = (METRICS_FILE, STATUS_FILE)
 
 
 class RunFolderBusyError(VsimError):
@@ -63,18 +83,40 @@ def file_manifest(folder: str | Path) -> dict[str, dict[str, Any]]:
     return out
 
 
-def check_manifest(folder: str | Path) -> None:
-    """Refuse a run folder whose files are not the ones its ``metrics.json`` lists.
+def incomplete_swap(folder: str | Path) -> str | None:
+    """What the marker of a swap a killed vsim left in ``folder`` says (None: no marker)."""
+    try:
+        return (Path(folder) / MARKER_NAME).read_text(encoding="utf-8", errors="replace").strip()
+    except OSError:
+        return None
 
-    A folder without ``metrics.json``, or whose ``metrics.json`` has no ``files``
-    manifest (vsim before the manifest), is not checked.
+
+def check_manifest(folder: str | Path, files: Iterable[str] = RUN_FILES) -> None:
+    """Refuse a run folder whose ``files`` are not the ones its ``metrics.json`` lists.
+
+    A folder a vsim was killed in while replacing its run (:data:`MARKER_NAME`) is
+    refused whatever it holds. A folder without ``metrics.json``, or whose
+    ``metrics.json`` has no ``files`` manifest (vsim before the manifest), is not checked.
+
+    Parameters
+    ----------
+    folder : path
+        The run folder.
+    files : iterable of str
+        The run files to check (default all of :data:`RUN_FILES`); ``vsim report``
+        checks only those it keeps, as it rewrites the others from the history.
 
     Raises
     ------
     VsimError
-        Naming the folder and the first file that differs (extra, missing, changed).
+        Naming the folder and the first file that differs (extra, missing, changed),
+        and what makes the folder whole again.
     """
     folder = Path(folder)
+    marker = incomplete_swap(folder)
+    if marker is not None:
+        raise VsimError(f"{folder}: incomplete: a vsim was stopped while replacing its run "
+                        f"({marker or 'no details'}); run the scenario again into it")
     try:
         doc = json.loads((folder / METRICS_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -82,41 +124,70 @@ def check_manifest(folder: str | Path) -> None:
     listed = doc.get("files") if isinstance(doc, dict) else None
     if not isinstance(listed, dict):
         return
-    found = {n for n in RUN_FILES if (folder / n).is_file()}
-    why = None
-    for name in RUN_FILES:
-        entry = listed.get(name)
-        if name in found and not isinstance(entry, dict):
-            why = f"{name} is not one of the run's files (metrics.json does not list it)"
-        elif name not in found and entry is not None:
-            why = f"{name} is missing"
-        elif name in found:
-            path = folder / name
-            if path.stat().st_size != entry.get("bytes") or sha256_file(path) != entry.get(
-                    "sha256"):
-                why = f"{name} was changed since the run wrote it (size or sha256)"
+    for name in files:
+        why = _manifest_mismatch(folder, name, listed.get(name))
         if why:
-            raise VsimError(f"{folder}: not one whole run: {why}; run it again "
-                            "(or vsim report it from its history)")
+            fix = ("run the scenario again into it" if name == HISTORY_FILE
+                   else f"vsim report {folder} rewrites it from the history")
+            raise VsimError(f"{folder}: not one whole run: {why}; {fix}")
 
 
-def write_bytes_whole(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through ``path.part``, checked, and rename it into place.
+def _manifest_mismatch(folder: Path, name: str, entry: Any) -> str | None:
+    """Why ``folder/name`` is not what the manifest's ``entry`` says (None: it is)."""
+    path = folder / name
+    found = path.is_file()
+    if found and not isinstance(entry, dict):
+        return f"{name} is not one of the run's files (metrics.json does not list it)"
+    if not found:
+        return f"{name} is missing" if entry is not None else None
+    if path.stat().st_size != entry.get("bytes") or sha256_file(path) != entry.get("sha256"):
+        return f"{name} was changed since the run wrote it (size or sha256)"
+    return None
 
-    A failure (a full disk) removes the ``.part`` and raises an OSError naming ``path``:
-    a final name never holds a cut file.
+
+def part_path(path: Path) -> Path:
+    """The temporary name :func:`written_whole` writes ``path`` under: beside it, unique."""
+    return path.with_name(f"{path.name}.{os.getpid()}-{secrets.token_hex(3)}{PART_SUFFIX}")
+
+
+@contextmanager
+def written_whole(path: str | Path, check: Callable[[Path], None] | None = None
+                  ) -> Iterator[IO[bytes]]:
+    """A binary file handle whose bytes go to ``path`` whole or not at all.
+
+    Written to a ``.part`` beside ``path`` (the same file system), flushed, fsynced,
+    its size checked against what was written, ``check(part)`` run on it if given
+    (it raises OSError if the bytes are not right), then renamed to ``path``. Any
+    failure removes the ``.part``; an OSError names ``path``, never the ``.part``.
     """
-    tmp = path.with_name(path.name + ".part")
+    path = Path(path)
+    tmp = part_path(path)
     try:
         with open(tmp, "wb") as fh:
-            fh.write(data)
-        if tmp.stat().st_size != len(data):  # a short write the OS did not report
-            raise OSError(errno.EIO, f"wrote {tmp.stat().st_size} of {len(data)} bytes")
-        tmp.replace(path)
+            yield fh
+            fh.flush()
+            size = fh.tell()
+            os.fsync(fh.fileno())
+        on_disk = tmp.stat().st_size
+        if on_disk != size:  # a short write the OS did not report
+            raise OSError(errno.EIO, f"wrote {on_disk} of {size} bytes")
+        if check is not None:
+            check(tmp)
+        os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
         raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
-    return path
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_bytes_whole(path: str | Path, data: bytes,
+                      check: Callable[[Path], None] | None = None) -> Path:
+    """Write ``data`` to ``path`` through :func:`written_whole`; ``path``."""
+    with written_whole(path, check) as fh:
+        fh.write(data)
+    return Path(path)
 
 
 def ensure_free_space(folder: Path, need_bytes: int) -> None:
@@ -162,23 +233,41 @@ def _make_parents(folder: Path) -> list[Path]:
     return missing
 
 
-def _check_target(target: Path) -> None:
-    """A target that is a file, or a folder of someone else's files, is refused (exit 2)."""
+def _ours(name: str) -> bool:
+    """An entry a vsim writer makes in a run folder and removes (lock, staging, marker, part)."""
+    return name.startswith(".vsim-") or name.endswith(PART_SUFFIX)
+
+
+def _check_target(target: Path, shown: Path) -> None:
+    """A target that is a file, or a folder of someone else's files, is refused (exit 2).
+
+    Hidden files (``.gitkeep``, ``.DS_Store``) are allowed, and kept.
+    """
     if target.exists() and not target.is_dir():
-        raise VsimError(f"{target}: the run folder is an existing file; give a folder")
+        raise VsimError(f"{shown}: the run folder is an existing file; give a folder")
     above = next(p for p in target.parents if p.exists())
     if not above.is_dir():
-        raise VsimError(f"{target}: the run folder cannot be made: {above} is an existing file")
+        raise VsimError(f"{shown}: the run folder cannot be made: {above} is an existing file")
     if target.is_dir():
         known = set(RUN_FILES) | set(OTHER_ENTRIES)
         strange = sorted(p.name for p in target.iterdir()
-                         if p.name not in known and not p.name.endswith(".part"))
+                         if p.name not in known and not p.name.startswith(".")
+                         and not _ours(p.name))
         if strange:
-            raise VsimError(f"{target}: holds files that are not a vsim run's ({strange[0]}); "
+            raise VsimError(f"{shown}: holds files that are not a vsim run's ({strange[0]}); "
                             "give a new or empty folder, or a run folder")
 
 
-def _lock(path: Path, target: Path) -> int:
+def _check_writable(target: Path, shown: Path) -> None:
+    """The folder to be written (or the one it is to be made in): an OSError if not writable."""
+    folder = next(p for p in (target, *target.parents) if p.exists())
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OSError(errno.EROFS if _read_only(folder) else errno.EACCES,
+                      "cannot write the run folder (read-only or no permission)",
+                      str(shown if folder == target else folder))
+
+
+def _lock(path: Path, shown: Path) -> int:
     """Take the lock file ``path`` (non-blocking); its fd (RunFolderBusyError if held)."""
     while True:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
@@ -187,9 +276,9 @@ def _lock(path: Path, target: Path) -> int:
         except BlockingIOError:
             pid = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
             os.close(fd)
-            raise RunFolderBusyError(f"{target}: is being written by another vsim "
-                                f"process (pid {pid}); wait for it or give another folder"
-                                ) from None
+            raise RunFolderBusyError(f"{shown}: is being written by another vsim "
+                                     f"process (pid {pid}); wait for it or give another folder"
+                                     ) from None
         try:
             same = os.fstat(fd).st_ino == os.stat(path).st_ino
         except FileNotFoundError:
@@ -201,8 +290,12 @@ def _lock(path: Path, target: Path) -> int:
         os.close(fd)
 
 
-def _remove_tree(path: Path) -> None:
-    shutil.rmtree(path, ignore_errors=True)
+def _remove(path: Path) -> None:
+    """Remove a file, link or folder tree; a symlink itself, never what it points to."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
 
 
 def _link_or_copy(src: str, dst: str) -> None:
@@ -213,16 +306,18 @@ def _link_or_copy(src: str, dst: str) -> None:
 
 
 class Stage:
-    """A run being written: ``path`` (the staging folder) becomes ``target`` on :meth:`commit`."""
+    """A run being written: ``path`` (inside ``target``) swapped in on :meth:`commit`."""
 
-    def __init__(self, target: Path) -> None:
+    def __init__(self, target: Path, shown: Path | None = None) -> None:
         self.target = target
-        self.path = target.with_name(f"{target.name}{STAGING_TAG}{os.getpid()}")
+        self.shown = shown or target
+        self.path = target / f"{STAGING_PREFIX}{os.getpid()}"
         self.committed = False
 
     def begin(self, keep: Iterable[str] = ()) -> Path:
         """Create the staging folder, with the entries ``keep`` of the target linked in."""
-        _remove_tree(self.path)
+        if self.path.exists():
+            _remove(self.path)
         self.path.mkdir()
         for name in keep:
             src = self.target / name
@@ -237,66 +332,82 @@ class Stage:
         return self.path.is_dir()
 
     def commit(self) -> None:
-        """Swap the staging folder in as the target; the old target goes."""
-        old = self.target.with_name(f"{self.target.name}{OLD_TAG}{os.getpid()}")
-        with signals_deferred():  # the two renames are never split by a Ctrl-C
-            moved = self.target.exists()
-            if moved:
-                os.rename(self.target, old)
-            try:
-                os.rename(self.path, self.target)
-            except OSError:
-                if moved:
-                    os.rename(old, self.target)
-                raise
+        """Swap the staged run in for the target's; marked incomplete until it is done."""
+        with signals_deferred():  # the swap is never split by a Ctrl-C
+            write_bytes_whole(self.target / MARKER_NAME,
+                              f"pid {os.getpid()}: being replaced\n".encode())
+            old = [self.target / n for n in (*reversed(_LAST), *RUN_FILES, *OTHER_ENTRIES)]
+            old += [p for p in self.target.iterdir() if p.name.endswith(PART_SUFFIX)]
+            for path in old:
+                if path.exists() or path.is_symlink():
+                    _remove(path)
+            staged = sorted(self.path.iterdir(),
+                            key=lambda p: _LAST.index(p.name) + 1 if p.name in _LAST else 0)
+            for path in staged:
+                os.rename(path, self.target / path.name)
+            self.path.rmdir()
+            (self.target / MARKER_NAME).unlink()
             self.committed = True
-        if moved:
-            _remove_tree(old)
+
+
+def _named(exc: OSError, stage: Stage) -> OSError:
+    """``exc`` naming the user's path (``DIR/recording.rrd``), not the staging folder."""
+    name = exc.filename
+    if isinstance(name, str):
+        for inside in (stage.path, stage.target):
+            try:
+                rel = Path(name).relative_to(inside)
+            except ValueError:
+                continue
+            if rel.name.endswith(PART_SUFFIX):
+                rel = rel.with_name(rel.name.rsplit(".", 2)[0])
+            name = str(stage.shown / rel if str(rel) != "." else stage.shown)
+            break
+    return OSError(exc.errno, exc.strerror or str(exc), name)
 
 
 @contextmanager
 def staged(target: str | Path) -> Iterator[Stage]:
     """Lock ``target`` and give a :class:`Stage` to write it; nothing is left if not committed.
 
-    The target is checked (a file, or a folder of non-run files, is a VsimError),
-    its parent created if need be and checked writable (an OSError naming it: the
-    machine's error), the lock taken (:class:`RunFolderBusyError`), and staging or old
-    folders a killed vsim left beside it removed. On leaving without a commit
-    (an error, a rejected input) the staging folder, and any parent created for
-    it, are removed: no folder appears.
+    The target (a symlink resolved: the lock is on the real folder) is checked (a file,
+    or a folder of non-run files, is a VsimError) and checked writable (an OSError
+    naming it: the machine's error), created with its parents if need be, locked
+    (:class:`RunFolderBusyError`), and staging folders a killed vsim left in it removed.
+    On leaving without a commit (an error, a rejected input) the staging folder goes,
+    and the target and parents created for it: no folder appears. An OSError inside
+    names the user's path, never the staging folder.
     """
-    target = Path(target).absolute()
-    _check_target(target)
-    created = _make_parents(target.parent)
-    lock = target.with_name(target.name + LOCK_SUFFIX)
+    shown = Path(target)
+    real = Path(os.path.realpath(shown))
+    _check_target(real, shown)
+    _check_writable(real, shown)
+    created = _make_parents(real)
+    lock = real / LOCK_NAME
     fd = None
-    stage = Stage(target)
+    stage = Stage(real, shown)
     try:
-        for folder in (target.parent, target):  # the old run is moved aside, then deleted
-            if folder.exists() and not os.access(folder, os.W_OK | os.X_OK):
-                raise OSError(errno.EROFS if _read_only(folder) else errno.EACCES,
-                              "cannot write the run folder (read-only or no permission)",
-                              str(folder))
         try:
-            fd = _lock(lock, target)
+            fd = _lock(lock, shown)
         except OSError as exc:
-            raise OSError(exc.errno, exc.strerror or str(exc), str(lock)) from None
-        for stale in target.parent.glob(f"{target.name}.vsim-*-*"):
-            if STAGING_TAG in stale.name or OLD_TAG in stale.name:
-                _remove_tree(stale)  # a vsim killed outright left it; we hold the lock
+            raise OSError(exc.errno, exc.strerror or str(exc), str(shown / LOCK_NAME)) from None
+        for stale in real.iterdir():
+            if stale.name.startswith(STAGING_PREFIX):
+                _remove(stale)  # a vsim killed outright left it; we hold the lock
         yield stage
+    except OSError as exc:
+        raise _named(exc, stage) from None
     finally:
-        if not stage.committed:
-            _remove_tree(stage.path)
+        if not stage.committed and stage.path.exists():
+            _remove(stage.path)
         if fd is not None:
             lock.unlink(missing_ok=True)  # while holding it: a waiter re-checks the inode
             os.close(fd)
-        if not target.exists():
-            for p in reversed(created):
-                try:
-                    p.rmdir()
-                except OSError:
-                    break
+        for p in reversed(created):  # made for a run that wrote nothing: gone again
+            try:
+                p.rmdir()
+            except OSError:
+                break
 
 
 def _read_only(folder: Path) -> bool:

@@ -1052,7 +1052,7 @@ def run_scenario_to_dir(
     """
     from dataclasses import replace
 
-    from vsim.runfolder import staged
+    from vsim.runfolder import ensure_free_space, staged
     from vsim.scenario import load_scenario
 
     ov = {k: v for k, v in (overrides or {}).items() if v is not None}
@@ -1067,7 +1067,9 @@ def run_scenario_to_dir(
     if outputs:
         scenario = replace(scenario, **outputs)
     out = Path(out_dir)
+    need = _flight_bytes(scenario)
     with staged(out) as stage:  # a bad or busy --out fails before the flight, not after
+        ensure_free_space(stage.target, need)  # not a 6-minute flight for a full disk
         try:
             th = run(scenario)
         except RunInterrupted as stop:  # what was flown stays readable, marked incomplete
@@ -1075,6 +1077,16 @@ def run_scenario_to_dir(
             stop.saved_to = out
             raise
         return _write_run(stage, th, scenario)
+
+
+def _flight_bytes(scenario: Scenario) -> int:
+    """About how many bytes ``scenario``'s run will write (before it is flown), high side."""
+    from vsim.outputs import estimate_flight_bytes
+
+    dt_s = scenario.dt_s or 1.0 / 120.0  # the host's default step (vsim.host)
+    return estimate_flight_bytes(
+        scenario.duration_s, dt_s * frame_steps(scenario, dt_s), recording=scenario.recording,
+        report=scenario.report, recording_rate_hz=scenario.recording_rate_hz)
 
 
 def _write_run(stage: Any, th: TimeHistory, scenario: Scenario) -> dict[str, Any]:
@@ -1097,20 +1109,37 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario) -> dict[str, Any
                                 report=scenario.report,
                                 recording_rate_hz=scenario.recording_rate_hz)
     except KeyboardInterrupt:
-        from vsim.runfolder import signals_deferred
+        from vsim.runfolder import METRICS_FILE, signals_deferred
 
+        if (folder / METRICS_FILE).exists():  # written last: the outputs are whole
+            return _commit_whole(stage, folder)
         with signals_deferred():  # a second Ctrl-C must not cut the marking short
             missing = _mark_cut(folder, th, scenario)
             if (folder / "history.npz").exists():
                 stage.commit()
         cut = _cut_history(th, "interrupted while writing the outputs (Ctrl-C)")
-        raise RunInterrupted(cut, stage.target if stage.committed else None, missing) from None
+        raise RunInterrupted(cut, stage.shown if stage.committed else None, missing) from None
     try:
         stage.commit()
     except KeyboardInterrupt:
         if not stage.committed:
             raise
         # the stop came as the run finished: it is written whole, nothing is lost
+    return metrics
+
+
+def _commit_whole(stage: Any, folder: Path) -> dict[str, Any]:
+    """Swap in a run whose outputs were all written before a stop; its flat metrics."""
+    import json
+
+    from vsim.runfolder import METRICS_FILE
+
+    metrics = json.loads((folder / METRICS_FILE).read_text(encoding="utf-8"))["metrics"]
+    try:
+        stage.commit()
+    except KeyboardInterrupt:
+        if not stage.committed:
+            raise
     return metrics
 
 
@@ -1132,18 +1161,20 @@ def _mark_cut(folder: Path, th: TimeHistory, scenario: Scenario) -> tuple[str, .
     from vsim.runfolder import (
         HISTORY_FILE,
         METRICS_FILE,
+        PART_SUFFIX,
         RECORDING_FILE,
         REPORT_FILE,
         file_manifest,
         write_bytes_whole,
     )
 
-    for part in folder.glob("*.part"):
+    for part in folder.glob(f"*{PART_SUFFIX}"):
         part.unlink(missing_ok=True)
     wanted = [HISTORY_FILE] + [RECORDING_FILE] * scenario.recording + [
         REPORT_FILE] * scenario.report
-    # metrics.json is written last, so it is never whole here: the metrics are missing
-    missing = tuple(n for n in wanted if not (folder / n).exists()) + ("metrics",)
+    missing = tuple(n for n in wanted if not (folder / n).exists())
+    if not (folder / METRICS_FILE).exists():  # a stop before the outputs' metrics.json
+        missing += ("metrics",)
     reason = ("interrupted while writing the outputs (Ctrl-C); missing "
               f"{', '.join(missing)}; vsim report DIR writes them from the history")
     doc = {"vsim_version": __version__, "complete": False, "failure": reason,

@@ -29,10 +29,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import json
+    from pathlib import Path
 
     from vsim.compare import compare_runs, format_comparison, load_run_metrics
-    from vsim.runfolder import check_manifest
+    from vsim.runfolder import check_manifest, incomplete_swap
 
+    for arg in (args.run_a, args.run_b):  # a swap cut short: say so, not "no metrics.json"
+        folder = Path(arg) if Path(arg).is_dir() else Path(arg).parent
+        if incomplete_swap(folder) is not None:
+            check_manifest(folder)
     file_a, a = load_run_metrics(args.run_a)
     file_b, b = load_run_metrics(args.run_b)
     for file in (file_a, file_b):  # a folder mixing two runs' files is refused, not compared

@@ -30,21 +30,33 @@ def run(args: argparse.Namespace) -> int:
     from vsim.errors import VsimError
     from vsim.history import TimeHistory
     from vsim.metrics import read_verdict_rows, verdict_line
-    from vsim.outputs import write_outputs
+    from vsim.outputs import estimate_output_bytes, write_outputs
     from vsim.report import export_figures
-    from vsim.runfolder import OTHER_ENTRIES, RUN_FILES, check_manifest, staged
+    from vsim.runfolder import (
+        OTHER_ENTRIES,
+        RUN_FILES,
+        check_manifest,
+        ensure_free_space,
+        incomplete_swap,
+        staged,
+    )
 
     run_dir = Path(args.run_dir)
     if run_dir.is_file():  # the outputs go into DIR beside history.npz: DIR is what is named
         raise VsimError(f"{run_dir}: a file; give the run folder that holds history.npz "
                         f"(vsim report {run_dir.parent})")
+    if incomplete_swap(run_dir) is not None:  # a swap cut short: say so, whatever is missing
+        check_manifest(run_dir)
     th = TimeHistory.load(run_dir)
-    check_manifest(run_dir)  # a folder mixing two runs is refused, not given a fresh manifest
     rate = th.meta.get("recording_rate_hz", "default")  # the scenario's, if it said one
     rewritten = {"metrics.json", "report.html"} | ({"figures"} if args.figures else set())
     if not args.no_recording:
         rewritten.add("recording.rrd")
-    with staged(run_dir) as stage:  # written beside DIR and swapped in: a stop keeps the old
+    # the files kept must be this run's (the history above all); the others are rewritten
+    check_manifest(run_dir, files=[n for n in RUN_FILES if n not in rewritten])
+    with staged(run_dir) as stage:  # written inside DIR and swapped in: a stop keeps the old
+        ensure_free_space(stage.target, estimate_output_bytes(
+            th, recording=not args.no_recording, report=True, recording_rate_hz=rate))
         folder = stage.begin(keep=[n for n in (*RUN_FILES, *OTHER_ENTRIES) if n not in rewritten])
         write_outputs(th, folder, case=args.case, recording=not args.no_recording,
                       recording_rate_hz=rate)

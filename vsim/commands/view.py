@@ -40,9 +40,12 @@ def run(args: argparse.Namespace) -> int:
 
     from vsim.errors import VsimError
     from vsim.recording import RECORDING_FILE
+    from vsim.runfolder import check_manifest
 
     target = Path(args.run_dir)
     rrd = target if target.suffix == ".rrd" else target / RECORDING_FILE
+    if rrd.name == RECORDING_FILE:  # in a run folder: the folder's own recording, not another's
+        check_manifest(rrd.parent)
     if not rrd.is_file():
         hint = (
             f"; rebuild it with: vsim report {target}" if (target / "history.npz").is_file() else ""
