@@ -11,7 +11,6 @@ import hashlib
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import time
@@ -272,16 +271,24 @@ def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
     scen = (ROOT / "scenarios" / "ils_standard.toml")
     out = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    code = "import sys; from vsim.cli import main; sys.exit(main())"
+    # the process sends itself SIGTERM in mid-flight (its 150th read of the host): where
+    # the stop lands does not hang on the machine's speed
+    code = (
+        "import os, signal, sys\n"
+        "from vsim.host import Host\n"
+        "real, n = Host.read, [0]\n"
+        "def read(self):\n"
+        "    n[0] += 1\n"
+        "    if n[0] == 150:\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    return real(self)\n"
+        "Host.read = read\n"
+        "from vsim.cli import main\n"
+        "sys.exit(main())\n"
+    )
     proc = subprocess.Popen([sys.executable, "-c", code, "run", str(scen), "--out", str(out),
                              "--duration", "120"], env=env, stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL)
-    lock = out / ".vsim-lock"  # taken just before the flight
-    deadline = time.monotonic() + 120
-    while not lock.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(1.0)
-    proc.send_signal(signal.SIGTERM)
     try:
         rc = proc.wait(timeout=120)
     except subprocess.TimeoutExpired:
