@@ -286,3 +286,128 @@ def test_flying_into_the_ground_stops_both_loops_alike():
     assert (ref.complete, ref.failure, len(ref)) == (fast.complete, fast.failure, len(fast))
     assert [(e.t_s, e.kind, e.message) for e in ref.events] == \
         [(e.t_s, e.kind, e.message) for e in fast.events]
+
+
+# ---------------------------------------------------- 5. a stored verdict is judged again
+
+
+def _stored_rows():
+    """Rows as an edited history or metrics.json may hold them: each claims a pass."""
+    claim = {"passed": True, "passed_cal": True, "passed_part60": True, "status": "met",
+             "reason": "", "unit": "deg"}
+    return [
+        {**claim, "metric": "far_max_deg", "value": 99.0, "bar_cal": 1.0, "bar_part60": None},
+        {**claim, "metric": "nan_max_deg", "value": math.nan, "bar_cal": None,
+         "bar_part60": 1.0},
+        {**claim, "metric": "none_max_deg", "value": None, "bar_cal": 1.0, "bar_part60": None},
+        {**claim, "metric": "info_deg", "value": math.nan, "bar_cal": None, "bar_part60": None},
+    ]
+
+
+def test_meta_rows_claiming_a_pass_are_judged_from_value_and_bar(tmp_path, capsys):
+    """The review's history: value 99 against a bar of 1, and NaN, each saved as a pass."""
+    th = run_history(10.0, meta={"verdicts": _stored_rows()})
+    flat = write_outputs(th, tmp_path, recording=False, report=True)
+    rows, _ = rows_of(tmp_path)
+    far = rows["far_max_deg"]
+    assert (far["status"], far["passed"], far["passed_cal"]) == ("not met", False, False)
+    for name in ("nan_max_deg", "none_max_deg"):
+        assert rows[name]["status"] == "not judged" and rows[name]["passed"] is None
+        assert rows[name]["passed_cal"] is None and rows[name]["passed_part60"] is None
+        assert rows[name]["reason"] == vm.NAN_REASON
+    assert rows["info_deg"]["status"] == "no bar" and rows["info_deg"]["passed"] is None
+    assert flat["verdicts_failed"] == 1 and flat["verdicts_unjudged"] == 2
+    html = (tmp_path / "report.html").read_text()
+    assert "every bar met" not in html and "one or more bars not met" in html
+    th.save(tmp_path / "saved")
+    assert main(["report", str(tmp_path / "saved"), "--no-recording"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "verdicts outside their bar: 1, not judged: 2 (NaN: no finite value)" in last
+
+
+def test_extra_rows_claiming_a_pass_are_judged_too(tmp_path):
+    write_outputs(run_history(10.0), tmp_path, extra_rows=_stored_rows(), recording=False,
+                  report=False)
+    rows, _ = rows_of(tmp_path)
+    assert rows["far_max_deg"]["status"] == "not met"
+    assert rows["nan_max_deg"]["status"] == "not judged"
+
+
+def test_an_edited_metrics_json_is_judged_again_when_read(tmp_path):
+    """vsim run and vsim report print their line from metrics.json: not from its claims."""
+    (tmp_path / "metrics.json").write_text(json.dumps(
+        {"complete": True, "verdicts": _stored_rows()}, allow_nan=True))
+    assert [r["status"] for r in vm.read_verdict_rows(tmp_path)] == [
+        "not met", "not judged", "not judged", "no bar"]
+    line = vm.verdict_line(_stored_rows())
+    assert line == "verdicts outside their bar: 1, not judged: 2 (NaN: no finite value)"
+    assert vm.all_passed(_stored_rows()) is False
+
+
+def test_a_stored_not_judged_inside_a_long_enough_window_is_judged_again():
+    """The stored status is never read: nor one withholding a pass it cannot justify."""
+    th = run_history(40.0)
+    m = vm.following_metrics(th)
+    row = vm.verdicts(m, "step", window=vm.verdict_window(th, m))[0]
+    assert row["status"] == "met"
+    edited = {**row, "status": "not judged", "passed": None, "reason": "NaN: no finite value"}
+    assert vm.judge_row(edited)["status"] == "met"
+    # a short window is judged from the row's own window, cut included
+    trip = Event(13.8, "disengage", "safety pilot: pitch attitude error 5.1 deg > 5 deg")
+    short = run_history(40.0, engaged_to_s=13.8, events=[trip])
+    m = vm.following_metrics(short)
+    row = vm.verdicts(m, "step", window=vm.verdict_window(short, m))[0]
+    claimed = {**row, "status": "met", "passed": True, "reason": ""}
+    judged = vm.judge_row(claimed)
+    assert judged["status"] == "not judged" and "safety pilot disengaged" in judged["reason"]
+
+
+# ------------------------------------------- 6. a not-judged reason names its first cause
+
+RECURSION = "stopped at t = 0.00 s: RecursionError: maximum recursion depth exceeded"
+
+
+def test_a_stopped_run_of_nan_names_the_stop_not_the_nan(tmp_path, capsys):
+    """The review's RecursionError run printed "not judged: 5 (NaN: no finite value)"."""
+    th = nan_history()
+    th = TimeHistory(th.t_s, th.signals, th.events, th.meta, False, RECURSION)
+    write_outputs(th, tmp_path, recording=False, report=False)
+    rows, _ = rows_of(tmp_path)
+    barred = [r for r in rows.values() if r["status"] != "no bar"]
+    assert barred and {r["reason"] for r in barred} == {f"run incomplete ({RECURSION})"}
+    th.save(tmp_path / "saved")
+    assert main(["report", str(tmp_path / "saved"), "--no-recording"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last.endswith(f"not judged: {len(barred)} (run incomplete ({RECURSION}))")
+
+
+def test_a_short_window_is_named_before_a_nan_value():
+    th = run_history(40.0, engaged_from_s=39.5)
+    for name in th.names:
+        if name.startswith(("model/", "host/", "error/")):
+            th.signals[name] = np.full(len(th), np.nan)
+    m = vm.following_metrics(th)
+    rows = vm.verdicts(m, "step", window=vm.verdict_window(th, m))
+    barred = [r for r in rows if r["status"] != "no bar"]
+    assert barred and {r["reason"] for r in barred} == {"judged 0.5 s of 40 s asked"}
+
+
+def test_the_verdict_line_counts_each_reason_when_there_are_several():
+    th = run_history(40.0, engaged_from_s=39.5)
+    m = vm.following_metrics(th)
+    short = [r for r in vm.verdicts(m, "step", window=vm.verdict_window(th, m))
+             if r["status"] == "not judged"]
+    nan = [vm.make_row("gs_dev_max_dots", math.nan, "dots", 1.0)]
+    line = vm.verdict_line(short + nan + nan)
+    assert line == (f"verdicts outside their bar: 0, not judged: {len(short) + 2} "
+                    f"({len(short)} judged 0.5 s of 40 s asked; 2 NaN: no finite value)")
+
+
+def test_vsim_run_prints_the_stop_as_the_reason(diverging_model, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out", str(out),
+                 "--aircraft", "linear", "--duration", "40"]) == 1
+    doc = json.loads((out / "metrics.json").read_text())
+    line = next(s for s in capsys.readouterr().out.splitlines() if "verdicts outside" in s)
+    assert f"(run incomplete ({doc['failure']}))" in line
+

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -275,10 +276,21 @@ class VerdictWindow:
             return span
         return ""
 
-    def as_dict(self) -> dict[str, float]:
+    def as_dict(self) -> dict[str, float | str]:
+        """The window as a row carries it: enough for :func:`judge_row` to judge it again."""
         return {"t0_s": self.t0_s, "t1_s": self.t1_s, "judged_s": self.judged_s,
                 "asked_t0_s": self.asked_t0_s, "asked_t1_s": self.asked_t1_s,
-                "asked_s": self.asked_s}
+                "asked_s": self.asked_s, "cut": self.cut}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> VerdictWindow | None:
+        """The window a row carries, or None if it gives no finite asked span."""
+        t = {k: _number(d.get(k)) for k in ("t0_s", "t1_s", "judged_s", "asked_t0_s",
+                                             "asked_t1_s")}
+        if t["asked_t0_s"] is None or t["asked_t1_s"] is None:
+            return None
+        return cls(*(math.nan if v is None else v for v in t.values()),
+                   cut=str(d.get("cut") or ""))
 
 
 def _meta_s(th: TimeHistory, key: str, default: float) -> float:
@@ -372,87 +384,138 @@ def make_row(
         passed, status, reason, source_cal, source_part60, note`` and, with a
         window, ``window`` (:meth:`VerdictWindow.as_dict`). ``status`` is one of
         :data:`STATUSES`; ``passed`` is True (met), False (not met) or None (no
-        bar, not judged); ``reason`` says why a row is not judged.
+        bar, not judged); ``reason`` says why a row is not judged. Judged by
+        :func:`judge_row`, as every row is again when outputs are written.
     """
-    v = _finite_or_none(value)
-
-    def judge(bar: float | None) -> bool | None:
-        if bar is None or v is None:
-            return None
-        return bool(abs(v) <= bar)
-
-    passed_cal, passed_part60 = judge(bar_cal), judge(bar_part60)
-    judged = [p for p in (passed_cal, passed_part60) if p is not None]
-    short = window.shortfall() if window is not None else ""
-    reason = ""
-    if bar_cal is None and bar_part60 is None:
-        status, passed = "no bar", None
-    elif v is None:
-        status, passed, reason = "not judged", None, "NaN: no finite value"
-    elif not all(judged):
-        status, passed, reason = "not met", False, short
-    elif short:
-        status, passed, reason = "not judged", None, short
-        passed_cal = passed_part60 = None  # no "pass" cell beside a verdict not given
-    else:
-        status, passed = "met", True
-    row = {
+    row: dict[str, Any] = {
         "metric": metric,
-        "value": v,
+        "value": _finite_or_none(value),
         "unit": unit,
         "bar_cal": bar_cal,
         "bar_part60": bar_part60,
-        "passed_cal": passed_cal,
-        "passed_part60": passed_part60,
-        "passed": passed,
-        "status": status,
-        "reason": reason,
+        # judge_row fills these in; here so that metrics.json lists them in this order
+        "passed_cal": None,
+        "passed_part60": None,
+        "passed": None,
+        "status": "",
+        "reason": "",
         "source_cal": source_cal,
         "source_part60": source_part60,
         "note": note,
     }
     if window is not None:
         row["window"] = window.as_dict()
-    return row
+    return judge_row(row)
 
 
-def row_status(row: Mapping[str, Any]) -> str:
-    """A row's ``status``; for a row made without one, from ``passed`` and its bars.
+#: The reason of a row whose value is NaN or missing.
+NAN_REASON = "NaN: no finite value"
 
-    A row with a bar and ``passed`` None (NaN, missing value) is "not judged", never
-    a pass.
+
+def _number(value: Any) -> float | None:
+    """``value`` as a finite float; None if it is none (NaN, missing, text, a bool, huge)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        return None
+    try:
+        f = float(value)
+    except OverflowError:  # an int beyond the float range, e.g. from an edited history
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _withheld(row: Mapping[str, Any], value: float | None, failure: str) -> list[str]:
+    """Why a row with a bar cannot be met, first cause first (empty: nothing withholds it).
+
+    The order is what the reason names: the run stopped, then the span judged was
+    short of the one asked (a safety-pilot trip among its causes), then no value.
     """
-    status = row.get("status")
-    if status in STATUSES:
-        return str(status)
-    if row.get("passed") is True:
-        return "met"
-    if row.get("passed") is False:
-        return "not met"
-    has_bar = row.get("bar_cal") is not None or row.get("bar_part60") is not None
-    return "not judged" if has_bar else "no bar"
+    causes = [f"run incomplete ({failure})"] if failure else []
+    window = row.get("window")
+    if window is not None:
+        w = VerdictWindow.from_dict(window) if isinstance(window, Mapping) else None
+        short = "window gives no asked span" if w is None else w.shortfall()
+        if short:
+            causes.append(short)
+    if value is None:
+        causes.append(NAN_REASON)
+    for key in ("bar_cal", "bar_part60"):
+        if row.get(key) is not None and _number(row[key]) is None:
+            causes.append(f"{key} {row[key]!r} is not a finite number")
+    return causes
+
+
+def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, Any]:
+    """The row judged afresh from its value, bars and window: the one verdict of every output.
+
+    A stored ``status``, ``passed``, ``passed_cal``, ``passed_part60`` or ``reason``
+    is never trusted: each is worked out again. A value outside a bar is "not met";
+    else a stopped run, a span short of the one asked (``window``,
+    :meth:`VerdictWindow.as_dict`) or a NaN/missing value leaves it "not judged",
+    ``reason`` naming the first of these; a row without a bar is "no bar".
+
+    Parameters
+    ----------
+    row : mapping
+        ``metric, value, bar_cal, bar_part60`` and optionally ``window`` and
+        ``run_incomplete`` (the run's failure line, set by :func:`settle_rows`).
+    failure : str, optional
+        The run's failure line if it ended early; default the row's ``run_incomplete``.
+
+    Returns
+    -------
+    dict
+        A copy of ``row`` with ``status`` (one of :data:`STATUSES`), ``passed``
+        (True met, False not met, None otherwise), ``passed_cal``, ``passed_part60``
+        and ``reason``.
+    """
+    out = dict(row)
+    if row.get("bar_cal") is None and row.get("bar_part60") is None:
+        out.update(status="no bar", passed=None, passed_cal=None, passed_part60=None,
+                   reason="")
+        return out
+    value = _number(row.get("value"))
+    failure = failure if failure is not None else row.get("run_incomplete")
+    causes = _withheld(row, value, str(failure) if failure else "")
+    judged = {}
+    for key in ("cal", "part60"):
+        bar = _number(row.get(f"bar_{key}"))
+        judged[key] = None if bar is None or value is None else bool(abs(value) <= bar)
+    if False in judged.values():  # a max can only grow: outside its bar over any span
+        status, passed = "not met", False
+    elif causes:
+        status, passed = "not judged", None
+        judged = dict.fromkeys(judged)  # no "pass" cell beside a verdict not given
+    else:
+        status, passed = "met", True
+    out.update(status=status, passed=passed, passed_cal=judged["cal"],
+               passed_part60=judged["part60"], reason=causes[0] if causes else "")
+    return out
+
+
+def row_status(row: Mapping[str, Any], failure: str | None = None) -> str:
+    """The row's status as :func:`judge_row` judges it (a stored one is not read)."""
+    return str(judge_row(row, failure)["status"])
 
 
 def settle_rows(rows: Iterable[Mapping[str, Any]], th: TimeHistory) -> list[dict[str, Any]]:
-    """Every row with its ``status`` and ``reason``; in a stopped run none is "met".
+    """Every row judged (:func:`judge_row`) for the run ``th``; in a stopped run none is "met".
 
-    Rows from other analyses (``meta["verdicts"]``, ``extra_rows``) may lack a
-    status; a run that ended early is never a pass, whatever its window.
+    Rows from other analyses (``meta["verdicts"]``, ``extra_rows``) are judged
+    like the run's own. A stopped run's rows keep its failure line as
+    ``run_incomplete``, so a row read back from ``metrics.json`` is judged the same.
     """
+    failure = None if th.complete else (th.failure or "no reason recorded")
     out = []
     for r in rows:
-        row = dict(r)
-        row["status"] = row_status(row)
-        row.setdefault("reason", "NaN: no finite value" if row["status"] == "not judged" else "")
-        if row["status"] == "met" and not th.complete:
-            row.update(status="not judged", passed=None, passed_cal=None, passed_part60=None,
-                       reason=f"run incomplete ({th.failure or 'no reason recorded'})")
-        out.append(row)
+        row = {k: v for k, v in r.items() if k != "run_incomplete"}
+        if failure is not None:
+            row["run_incomplete"] = failure
+        out.append(judge_row(row))
     return out
 
 
 def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
-    """How many rows have each status, keyed by :data:`STATUSES`."""
+    """How many rows have each status (:func:`row_status`), keyed by :data:`STATUSES`."""
     counts = dict.fromkeys(STATUSES, 0)
     for r in rows:
         counts[row_status(r)] += 1
@@ -460,7 +523,11 @@ def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
 
 
 def read_verdict_rows(run_dir: str | Path) -> list[dict[str, Any]]:
-    """The verdict rows of a run folder's ``metrics.json`` (empty if it has none)."""
+    """The verdict rows of a run folder's ``metrics.json``, judged again (empty if none).
+
+    Each row is judged (:func:`judge_row`) with the file's ``complete`` and
+    ``failure``: a stopped run's rows are never met, whatever they say.
+    """
     import json
 
     try:
@@ -468,17 +535,29 @@ def read_verdict_rows(run_dir: str | Path) -> list[dict[str, Any]]:
     except (OSError, ValueError):
         return []
     rows = doc.get("verdicts") if isinstance(doc, dict) else None
-    return [r for r in rows if isinstance(r, dict)] if isinstance(rows, list) else []
+    if not isinstance(rows, list):
+        return []
+    failure = None if doc.get("complete") is not False else str(
+        doc.get("failure") or "no reason recorded")
+    return [judge_row(r, failure) for r in rows if isinstance(r, dict)]
 
 
 def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
-    """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``."""
-    counts = verdict_counts(rows)
+    """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``.
+
+    The rows not judged are grouped by their reason (:func:`judge_row`), first
+    seen first; with more than one reason each is counted:
+    ``not judged: 5 (3 judged 0.5 s of 40 s asked; 2 NaN: no finite value)``.
+    """
+    judged = [judge_row(r) for r in rows]
+    counts = verdict_counts(judged)
     line = f"verdicts outside their bar: {counts['not met']}"
     if counts["not judged"]:
-        reasons = list(dict.fromkeys(str(r.get("reason") or "no reason") for r in rows
-                                     if row_status(r) == "not judged"))
-        line += f", not judged: {counts['not judged']} ({'; '.join(reasons)})"
+        reasons = Counter(str(r["reason"] or "no reason") for r in judged
+                          if r["status"] == "not judged")
+        text = (next(iter(reasons)) if len(reasons) == 1
+                else "; ".join(f"{n} {why}" for why, n in reasons.items()))
+        line += f", not judged: {counts['not judged']} ({text})"
     return line
 
 
