@@ -411,3 +411,50 @@ def test_vsim_run_prints_the_stop_as_the_reason(diverging_model, tmp_path, capsy
     line = next(s for s in capsys.readouterr().out.splitlines() if "verdicts outside" in s)
     assert f"(run incomplete ({doc['failure']}))" in line
 
+
+# ------------------------------- 7. every output shows the one verdict, not a stored passed
+
+
+def test_the_report_table_judges_each_row_again():
+    from vsim.report import verdict_table_html
+
+    html = verdict_table_html(_stored_rows())
+    far, nan, none, info = html.split("<tr>")[2:]
+    assert '<td class="pass">' not in far and far.count('<td class="fail">FAIL</td>') == 2
+    for row in (nan, none):
+        assert '<td class="pass">' not in row and "not judged: NaN: no finite value" in row
+    assert '<td class="pass">' not in info
+
+
+def test_the_recording_document_judges_each_row_again():
+    from vsim.recording import _rows_markdown
+
+    th = run_history(1.0)
+    text = _rows_markdown(th, _stored_rows())
+    lines = {ln.split(" | ")[0].lstrip("| "): ln for ln in text.splitlines() if " | " in ln}
+    assert lines["far_max_deg"].endswith("| not met |")
+    assert lines["nan_max_deg"].endswith("| not judged: NaN: no finite value |")
+    assert lines["info_deg"].endswith("| no bar |")
+
+
+def _compared_doc(rows, complete=True, failure=None):
+    return {"complete": complete, "failure": failure, "verdicts": rows,
+            "metrics": {"complete": complete}, "meta": {}}
+
+
+def test_compare_judges_each_run_again():
+    from vsim.compare import compare_runs
+
+    stored = _stored_rows()
+    inside = {**stored[0], "metric": "in_max_deg", "value": 0.5}
+    a = _compared_doc([*stored, inside])
+    b = _compared_doc([*stored, inside], complete=False, failure=RECURSION)
+    v = {r["metric"]: r for r in compare_runs(a, b)["verdicts"]}
+    assert (v["far_max_deg"]["a_verdict"], v["far_max_deg"]["b_verdict"]) == ("fail", "fail")
+    # a NaN row on both sides is listed, not dropped as if it had no bar
+    assert (v["nan_max_deg"]["a_verdict"], v["nan_max_deg"]["b_verdict"]) == (
+        "not judged", "not judged")
+    # inside its bar: a pass in the complete run, none in the stopped one
+    assert (v["in_max_deg"]["a_verdict"], v["in_max_deg"]["b_verdict"]) == (
+        "pass", "not judged")
+    assert v["in_max_deg"]["changed"] and "info_deg" not in v

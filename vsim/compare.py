@@ -111,9 +111,22 @@ def setup_differences(meta_a: dict[str, Any], meta_b: dict[str, Any]) -> list[di
     return out
 
 
-def _verdict_state(v: dict[str, Any]) -> str:
-    passed = v.get("passed")
-    return "pass" if passed is True else ("fail" if passed is False else "-")
+#: What the comparison shows for each status of :func:`vsim.metrics.judge_row`.
+_VERDICT_WORDS = {"met": "pass", "not met": "fail", "not judged": "not judged", "no bar": "-"}
+
+
+def _verdict_state(v: dict[str, Any], failure: str | None) -> str:
+    """A run's verdict on one row, judged again (``failure``: the run's, if it stopped)."""
+    from vsim.metrics import row_status
+
+    return _VERDICT_WORDS[row_status(v, failure)] if v else "absent"
+
+
+def _failure(d: dict[str, Any]) -> str | None:
+    """The run's failure line if its metrics.json says it stopped, else None."""
+    if d.get("complete", d["metrics"].get("complete", True)) is not False:
+        return None
+    return str(d.get("failure") or "no reason recorded")
 
 
 def compare_runs(a: dict[str, Any], b: dict[str, Any], all_metrics: bool = False
@@ -150,17 +163,15 @@ def compare_runs(a: dict[str, Any], b: dict[str, Any], all_metrics: bool = False
     vb = {v["metric"]: v for v in b.get("verdicts", []) if isinstance(v, dict) and "metric" in v}
     for name in [*va, *(n for n in vb if n not in va)]:
         x, y = va.get(name, {}), vb.get(name, {})
-        if x.get("passed") is None and y.get("passed") is None:
+        state_a, state_b = _verdict_state(x, _failure(a)), _verdict_state(y, _failure(b))
+        if {state_a, state_b} <= {"-", "absent"}:
             continue  # a metric without a bar on either side is in ``metrics``
         bar = next((s.get(k) for s in (x, y) for k in ("bar_part60", "bar_cal")
                     if s.get(k) is not None), None)
         verdicts.append({
             "metric": name, "unit": x.get("unit") or y.get("unit") or "",
             "a": x.get("value"), "b": y.get("value"), "bar": bar,
-            "a_verdict": _verdict_state(x) if x else "absent",
-            "b_verdict": _verdict_state(y) if y else "absent",
-            "changed": (_verdict_state(x) if x else "absent")
-            != (_verdict_state(y) if y else "absent"),
+            "a_verdict": state_a, "b_verdict": state_b, "changed": state_a != state_b,
         })
     ma, mb = a["metrics"], b["metrics"]
     metrics = []

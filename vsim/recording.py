@@ -541,6 +541,8 @@ def _send_world(rec: Any, th: TimeHistory) -> None:
 
 
 def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]]) -> str:
+    from vsim.metrics import judge_row
+
     def fmt(v: Any) -> str:
         if v is None:
             return "-"
@@ -558,10 +560,12 @@ def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]]) -> str:
         "| metric | value | unit | CAL bar | Part 60 bar | verdict |",
         "|---|---|---|---|---|---|",
     ]
-    for r in rows:
+    for r in map(judge_row, rows):  # the one verdict, never a stored status or passed
+        why = str(r["reason"]).replace("|", "\\|")  # a failure line must not split the cell
+        verdict = r["status"] + (f": {why}" if r["status"] == "not judged" else "")
         lines.append(
             f"| {r['metric']} | {fmt(r['value'])} | {r['unit']} | {fmt(r['bar_cal'])} | "
-            f"{fmt(r['bar_part60'])} | {fmt(r.get('status') or r['passed'])} |"
+            f"{fmt(r['bar_part60'])} | {verdict} |"
         )
     flown = flown_configurations(th.meta)
     if flown:  # what the verdicts were flown on (seed 001 Tables II, III; vsim hq)

@@ -524,10 +524,11 @@ def _verdict_cell(v: bool | None) -> str:
 
 
 def _status_cell(row: Mapping[str, Any]) -> str:
-    """The row's verdict: met / not met / no bar / not judged (with its reason)."""
-    from vsim.metrics import row_status
+    """The row's verdict: met / not met / no bar / not judged (with its reason).
 
-    status = row_status(row)
+    ``row`` as :func:`vsim.metrics.judge_row` returns it.
+    """
+    status = row["status"]
     if status == "not judged":
         why = html.escape(str(row.get("reason") or "no reason recorded"))
         return f'<td class="fail">not judged: {why}</td>'
@@ -536,6 +537,8 @@ def _status_cell(row: Mapping[str, Any]) -> str:
 
 def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
     """The verdict table: metric, value, unit, CAL bar, Part 60 bar, verdicts, sources."""
+    from vsim.metrics import judge_row
+
     if not rows:
         return '<p class="na">No verdicts: the history has no model-following signals.</p>'
     out = [
@@ -543,7 +546,7 @@ def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
         "<th>CAL bar</th><th>vs CAL</th><th>Part 60 bar</th><th>vs Part 60</th>"
         "<th>verdict</th><th>sources and notes</th></tr></thead><tbody>"
     ]
-    for r in rows:
+    for r in map(judge_row, rows):  # every cell from the one verdict, never a stored one
         notes = "; ".join(
             html.escape(s)
             for s in (
