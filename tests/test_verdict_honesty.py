@@ -291,6 +291,9 @@ def test_flying_into_the_ground_stops_both_loops_alike():
 # ---------------------------------------------------- 5. a stored verdict is judged again
 
 
+RECURSION = "stopped at t = 0.00 s: RecursionError: maximum recursion depth exceeded"
+
+
 def _stored_rows():
     """Rows as an edited history or metrics.json may hold them: each claims a pass."""
     claim = {"passed": True, "passed_cal": True, "passed_part60": True, "status": "met",
@@ -362,9 +365,18 @@ def test_a_stored_not_judged_inside_a_long_enough_window_is_judged_again():
     assert judged["status"] == "not judged" and "safety pilot disengaged" in judged["reason"]
 
 
-# ------------------------------------------- 6. a not-judged reason names its first cause
 
-RECURSION = "stopped at t = 0.00 s: RecursionError: maximum recursion depth exceeded"
+def test_a_stopped_runs_metrics_json_claiming_a_pass_is_read_as_not_judged(tmp_path):
+    """The line vsim run and vsim report print: from metrics.json's complete and failure."""
+    inside = {**_stored_rows()[0], "value": 0.5}  # inside its bar, saved as met
+    (tmp_path / "metrics.json").write_text(json.dumps(
+        {"complete": False, "failure": RECURSION, "verdicts": [inside]}))
+    (row,) = vm.read_verdict_rows(tmp_path)
+    assert row["status"] == "not judged" and row["reason"] == f"run incomplete ({RECURSION})"
+    assert vm.verdict_line(vm.read_verdict_rows(tmp_path)) == (
+        f"verdicts outside their bar: 0, not judged: 1 (run incomplete ({RECURSION}))")
+
+# ------------------------------------------- 6. a not-judged reason names its first cause
 
 
 def test_a_stopped_run_of_nan_names_the_stop_not_the_nan(tmp_path, capsys):

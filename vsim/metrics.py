@@ -469,13 +469,15 @@ def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, A
         and ``reason``.
     """
     out = dict(row)
+    failure = str(failure if failure is not None else row.get("run_incomplete") or "")
+    if failure:  # kept on the row: judged again without the run at hand, it says the same
+        out["run_incomplete"] = failure
     if row.get("bar_cal") is None and row.get("bar_part60") is None:
         out.update(status="no bar", passed=None, passed_cal=None, passed_part60=None,
                    reason="")
         return out
     value = _number(row.get("value"))
-    failure = failure if failure is not None else row.get("run_incomplete")
-    causes = _withheld(row, value, str(failure) if failure else "")
+    causes = _withheld(row, value, failure)
     judged = {}
     for key in ("cal", "part60"):
         bar = _number(row.get(f"bar_{key}"))
