@@ -95,6 +95,26 @@ class _Combined(Signal):
 
 
 @dataclass(frozen=True)
+class _Sum(Signal):
+    """The sum of ``terms``, added in order from 0.0 (a list of signals in a scenario).
+
+    A loop, not a chain of ``a + b``: a chain of n terms evaluates n frames deep, and a
+    list of a few hundred would exhaust Python's stack at the run's first step.
+    """
+
+    terms: tuple[Signal, ...]
+
+    def value(self, t_s: float) -> float:
+        total = 0.0
+        for term in self.terms:
+            total = total + term(t_s)
+        return total
+
+    def end_s(self) -> float:
+        return max([0.0, *(term.end_s() for term in self.terms)])
+
+
+@dataclass(frozen=True)
 class Constant(Signal):
     """A constant ``level``."""
 
@@ -274,6 +294,10 @@ _KINDS: dict[str, tuple[type, dict[str, type]]] = {
     ),
 }
 SIGNAL_KINDS = tuple(_KINDS) + ("sum",)
+#: Most levels a scenario's signal may nest (lists and ``sum`` terms inside each other).
+#: Each level is a few frames of Python's stack at every step; the input checks and
+#: the flight must never meet its limit, and no useful input nests more than a few.
+SIGNAL_DEPTH_MAX = 16
 
 #: Most components of a ``sines`` signal: its peak is scaled on a 2001 x n table.
 SINES_MAX_N = 1000
@@ -304,7 +328,7 @@ def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
         raise bad("fade_s", "0 s to half of duration_s (faded in and out)")
 
 
-def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
+def signal_from_spec(spec: Any, where: str, seed: int = 0, depth: int = 0) -> Signal:
     """Build a signal from a scenario-file value.
 
     Parameters
@@ -317,16 +341,24 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
         ``file: key`` used in error messages.
     seed : int
         Default seed of ``sines`` signals that give none (the run's seed).
+    depth : int
+        How many lists and ``sum`` tables hold ``spec`` (at most :data:`SIGNAL_DEPTH_MAX`).
+
+    Raises
+    ------
+    ConfigError
+        One line naming ``where``: an unknown type or key, a bad number, nested too deep.
     """
+    if depth > SIGNAL_DEPTH_MAX:
+        raise ConfigError(f"{where}: signal nested more than {SIGNAL_DEPTH_MAX} levels deep; "
+                          f"allowed at most {SIGNAL_DEPTH_MAX} levels of lists and sum terms")
     if isinstance(spec, bool):
         raise ConfigError(f"{where}: expected a number or a signal table, got {spec!r}")
     if isinstance(spec, int | float):
         return Constant(table_number(spec, where))  # finite, and within a float's range
     if isinstance(spec, list):
-        out: Signal = Constant(0.0)
-        for i, item in enumerate(spec):
-            out = out + signal_from_spec(item, f"{where}[{i}]", seed)
-        return out
+        return _Sum(tuple(signal_from_spec(item, f"{where}[{i}]", seed, depth + 1)
+                          for i, item in enumerate(spec)))
     if not isinstance(spec, Mapping):
         raise ConfigError(f"{where}: expected a number or a signal table, got {spec!r}")
     spec = dict(spec)
@@ -338,7 +370,7 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0) -> Signal:
             raise ConfigError(f"{where}: unknown key {sorted(spec)[0]!r}; allowed: terms, delay_s")
         if not isinstance(terms, list):
             raise ConfigError(f"{where}.terms: expected a list of signal tables")
-        sig = signal_from_spec(terms, f"{where}.terms", seed)
+        sig = signal_from_spec(terms, f"{where}.terms", seed, depth)  # the list adds a level
     elif kind in _KINDS:
         cls, fields = _KINDS[kind]
         kwargs: dict[str, Any] = {}
