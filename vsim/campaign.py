@@ -273,11 +273,10 @@ def _host_problem(aircraft: str) -> str | None:
     """
     if aircraft == "linear":
         return None
-    from vsim.host import Host, _captured_stdout
+    from vsim.runner import make_host
 
     try:
-        with _captured_stdout():  # a stock model's own chatter (ball: a CSV it cannot open)
-            Host(aircraft)
+        make_host(aircraft, None)  # the single run's own loader, its output kept off the terminal
     except VsimError as exc:
         return str(exc)
     return None

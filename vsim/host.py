@@ -21,6 +21,7 @@ Two kinds of aircraft load through :class:`Host`:
 from __future__ import annotations
 
 import ctypes
+import io
 import math
 import os
 import struct
@@ -28,7 +29,7 @@ import sys
 import tempfile
 from bisect import bisect_right
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, redirect_stdout
 from pathlib import Path
 from typing import Any
 
@@ -213,26 +214,48 @@ def _flush_c_stdout() -> None:
 
 
 @contextmanager
-def _captured_stdout() -> Iterator[list[str]]:
-    """Collect what JSBSim's C++ code prints on fd 1 (banner, trim diagnostics)."""
+def captured_stdout() -> Iterator[list[str]]:
+    """Collect what JSBSim prints (banner, model warnings, trim diagnostics).
+
+    Wrap every load of a :class:`Host` in it (:func:`vsim.runner.make_host`): a stock
+    model's own output (``ball`` asks for a CSV file it cannot open, once per
+    initialisation of the surface probe) would otherwise reach the user's terminal.
+    Both of JSBSim's ways out are caught: its C++ code writes on fd 1, and from
+    JSBSim 1.3 its default logger prints through Python's ``sys.stdout``, which need
+    not be fd 1 (a test's capture, a redirected stream).
+
+    Yields
+    ------
+    list of str
+        Filled with the captured lines when the block ends.
+    """
     lines: list[str] = []
+    python_out = io.StringIO()
     try:
         fd = os.dup(1)
-    except OSError:  # no fd 1 (embedded interpreter): let it through
-        yield lines
+    except OSError:  # no fd 1 (embedded interpreter): the Python stream alone
+        fd = -1
+    if fd < 0:
+        try:
+            with redirect_stdout(python_out):
+                yield lines
+        finally:
+            lines.extend(python_out.getvalue().splitlines())
         return
     with tempfile.TemporaryFile(mode="w+b") as tmp:
         sys.stdout.flush()
         _flush_c_stdout()
         os.dup2(tmp.fileno(), 1)
         try:
-            yield lines
+            with redirect_stdout(python_out):
+                yield lines
         finally:
             _flush_c_stdout()
             os.dup2(fd, 1)
             os.close(fd)
             tmp.seek(0)
             lines.extend(tmp.read().decode(errors="replace").splitlines())
+            lines.extend(python_out.getvalue().splitlines())
 
 
 def _jsbsim_said(exc: BaseException, limit: int = 160) -> str:
@@ -319,7 +342,7 @@ class Host:
         self.native = native
         self.dt_s = float(dt_s)
         self.terrain_ft = float(terrain_ft)
-        with _captured_stdout():
+        with captured_stdout():
             fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
             fdm.set_debug_level(0)
             fdm.set_aircraft_path(str(folder))
@@ -431,7 +454,7 @@ class Host:
         self._set("ic_vt", 150.0)
         fdm.set_trim_status(True)
         try:
-            with _captured_stdout():
+            with captured_stdout():
                 fdm.run_ic()
             if self.native:
                 for s, cmd, pos in zip(_SURFACES, self._command_nodes, self._surface_nodes,
@@ -529,7 +552,7 @@ class Host:
         # trim, the first one and each reset, starts from the same model state.
         self._set("ic_vt", cond.vt_fps)
         self._set("ic_h", cond.h_ft)
-        with _captured_stdout(), _jsbsim_faults(self.aircraft, "initialise"):
+        with captured_stdout(), _jsbsim_faults(self.aircraft, "initialise"):
             fdm.reset_to_initial_conditions(0)
         self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
         self._set("ic_h", cond.h_ft)
@@ -560,7 +583,7 @@ class Host:
             if self.native:  # pitch lever 0 is the native host's approach rpm
                 self._set("advance_cmd", 0.0, i=i)
             self._set("throttle_cmd", 0.5, i=i)
-        with _captured_stdout() as out:
+        with captured_stdout() as out:
             # In JSBSim's trim mode flaps and gear jump to their commands (they would
             # otherwise be moving through the trim iterations).
             with _jsbsim_faults(self.aircraft, "initialise"):

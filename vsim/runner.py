@@ -180,14 +180,19 @@ LATERAL_LAWS: dict[str, Callable[..., Any]] = {
 # ------------------------------------------------------------------ the host
 
 def make_host(aircraft: str, dt_s: float | None) -> Any:
-    """``LinearHost`` for ``"linear"``, else the JSBSim :class:`vsim.host.Host`."""
+    """``LinearHost`` for ``"linear"``, else the JSBSim :class:`vsim.host.Host`.
+
+    What JSBSim prints while it loads the model is kept off the terminal
+    (:func:`vsim.host.captured_stdout`); its errors still raise.
+    """
     if aircraft == "linear":
         from vsim.linear_host import LinearHost
 
         return LinearHost("linear", dt_s or 1.0 / 120.0)
-    from vsim.host import Host
+    from vsim.host import Host, captured_stdout
 
-    return Host(aircraft, dt_s) if dt_s else Host(aircraft)
+    with captured_stdout():
+        return Host(aircraft, dt_s) if dt_s else Host(aircraft)
 
 
 # ------------------------------------------------------------------ the analog computer

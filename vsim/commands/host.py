@@ -59,10 +59,11 @@ def subsystem(sys: Any, names: tuple[str, ...]) -> Any:
 
 def analyse(aircraft: str, cond: Any) -> dict[str, Any]:
     """Trim, linearize and collect the report as a JSON-ready dict."""
-    from vsim.host import Host, l_alpha_per_s
+    from vsim.host import Host, captured_stdout, l_alpha_per_s
     from vsim.modes import lateral_modes, longitudinal_modes, mode_as_dict
 
-    host = Host(aircraft)
+    with captured_stdout():  # a stock model's own output, as a run loads it
+        host = Host(aircraft)
     trim = host.trim(cond)
     sys = host.linearize()
     l_alpha = l_alpha_per_s(sys)

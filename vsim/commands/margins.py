@@ -134,9 +134,10 @@ def estimate(sys: Any, vt_fps: float, r_yy_ft: float | None, category: str) -> d
 def _host_system(aircraft: str) -> tuple[Any, float]:
     """The host's linearization at seed 001's approach condition, and its airspeed, ft/s."""
     from vsim.flight import FlightCondition
-    from vsim.host import Host
+    from vsim.host import Host, captured_stdout
 
-    host = Host(aircraft)
+    with captured_stdout():  # a stock model's own output, as a run loads it
+        host = Host(aircraft)
     trim = host.trim(FlightCondition())  # its defaults are seed 001's approach
     return host.linearize(), float(trim.vt_fps)
 
