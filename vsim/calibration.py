@@ -47,6 +47,7 @@ from scipy.optimize import least_squares
 from vsim.errors import ConfigError, DesignError, VsimError
 from vsim.feedback import GAIN_NAMES, SEED_GAIN_NAMES, LateralGains
 from vsim.identify import C5A_SPAN_FT, C5A_V0_FPS, classify_modes, roll_power
+from vsim.paths import output_dir
 from vsim.sensors import SensorSpec, sensor_lags_s
 from vsim.units import DEG2RAD, RAD2DEG
 
@@ -1603,8 +1604,7 @@ def run_calibration(
     if write_cache and cal.passed:
         metrics["gains_file"] = str(save_cached(cal, inputs, gains_out))
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_dir(out_dir)
         for name, th in cal.histories.items():
             th.save(out / name)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default))
@@ -1715,7 +1715,6 @@ def run_lateral_scenario(
     to ``out_dir`` when given.
     """
     import json
-    from pathlib import Path
 
     from vsim import runner
     from vsim.feedback import feedback_law_factory
@@ -1738,8 +1737,7 @@ def run_lateral_scenario(
         th.signals[f"lat_model/{n}"] = y
         th.signals[f"lat_error/{n}"] = y - (np.asarray(th[f"host/{n}"]) - th[f"host/{n}"][0])
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_dir(out_dir)
         th.save(out)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default))
     return th, metrics

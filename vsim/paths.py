@@ -131,11 +131,40 @@ def read_text(path: str | Path, what: str) -> str:
         raise ConfigError(f"{file}: cannot read the {what} ({exc.strerror or exc})") from None
 
 
+def check_output_dir(path: str | Path, what: str = "output folder") -> Path:
+    """Whether :func:`output_dir` could make the folder, without making it; one line if not.
+
+    Called before the work, so a bad ``--out`` costs nothing; the folder itself is
+    made (:func:`output_dir`) once there is something to write, so a refused input
+    or an unreachable cluster leaves no empty folder (nor its parents) behind.
+
+    Raises
+    ------
+    VsimError
+        The folder, or the nearest of its parents that exists, is a file (exit 2).
+    OSError
+        That folder cannot be written into (the machine's: exit 1), naming it.
+    """
+    folder = Path(path)
+    nearest = folder
+    while not nearest.exists() and nearest != nearest.parent:
+        nearest = nearest.parent
+    if not nearest.is_dir():
+        if nearest == folder:
+            raise VsimError(f"{folder}: the {what} is an existing file; give a folder")
+        raise VsimError(f"{folder}: a parent of the {what} is an existing file")
+    if not os.access(nearest, os.W_OK | os.X_OK):
+        what_it_is = f"the {what}" if nearest == folder else f"the parent {nearest} of the {what}"
+        raise OSError(errno.EACCES, f"cannot write into {what_it_is} (read-only or no "
+                      "permission)", str(folder))
+    return folder
+
+
 def output_dir(path: str | Path, what: str = "output folder") -> Path:
     """Create (if need be) a folder a command writes into; one line if it cannot.
 
-    Called before any work, so a bad ``--out`` (an existing file, a place that
-    cannot be written) costs nothing and leaves nothing half-written.
+    Called once there is something to write; :func:`check_output_dir` checks the
+    place before the work.
 
     Raises
     ------

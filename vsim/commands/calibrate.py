@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
 
     from vsim.calibration import run_calibration, run_lateral_scenario, table_iii_configs
     from vsim.errors import DesignError, VsimError
-    from vsim.paths import output_dir, scenarios_dir
+    from vsim.paths import check_output_dir, scenarios_dir
     from vsim.scenario import load_scenario
 
     path = args.scenario or str(scenarios_dir() / "lat_calibration.toml")
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if args.figure:
         sc = load_scenario(path, aircraft=args.aircraft, lat=args.lat)
-        output_dir(out)  # a bad --out before the flight, not after it
+        check_output_dir(out)  # a bad --out before the flight; made once there is a result
         _, m = run_lateral_scenario(sc, out)
         keys = [k for k in m if k.endswith("_error_max") or "pb2u" in k or "phi_1s" in k]
         print(
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     configs = table_iii_configs() if args.lat == "all" else [args.lat]
     load_scenario(path, aircraft=args.aircraft, lat=configs[0])  # a bad file before --out
-    output_dir(out)
+    check_output_dir(out)  # made by the first result: a refused host or trim leaves no folder
     summary = {}
     ok = True
     for cfg in configs:
