@@ -80,7 +80,7 @@ def test_unreachable_scheduler_is_one_line(tmp_path):
     assert time.perf_counter() - t0 < 5
     msg = str(err.value)
     assert "\n" not in msg and f"tcp://127.0.0.1:{port}" in msg and "no Dask scheduler" in msg
-    assert not (tmp_path / "out" / "campaign.json").exists()
+    assert not (tmp_path / "out").exists()
 
 
 def test_unreachable_scheduler_exits_1_with_nothing_written(tmp_path, capsys):
@@ -91,7 +91,7 @@ def test_unreachable_scheduler_exits_1_with_nothing_written(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 1 and time.perf_counter() - t0 < 5
     assert err[-1].startswith("vsim campaign: error: --scheduler tcp://127.0.0.1:1: no Dask")
-    assert not list((tmp_path / "out").iterdir())
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("address", ["nonsense", "tcp://host-without-port", "inproc://x",
@@ -113,6 +113,7 @@ def test_scheduler_without_workers_is_one_line(tmp_path):
         with pytest.raises(VsimError, match="has no worker after 1 s"):
             run_campaign(camp, tmp_path / "out", scheduler=empty.scheduler_address,
                          run_fn=stamped_run, connect_timeout_s=1.0)
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_cluster_whose_workers_died_is_said_and_given_up(tmp_path, capfd):

@@ -717,6 +717,9 @@ def _connect(address: str, out: Path, scenarios: list[str], timeout_s: float) ->
                 f"--scheduler {address}: the scheduler has no worker after {timeout_s:g} s "
                 f"(start one: dask worker {address} --nthreads 1)"
             ) from None
+        from vsim.paths import output_dir
+
+        output_dir(out, "campaign folder")  # the scheduler answered: now the probe needs it
         token = secrets.token_hex(16)
         probe = f".campaign-probe-{token[:8]}"  # two campaigns checking at once do not clash
         (out / probe).write_text(token)
@@ -820,15 +823,61 @@ def run_campaign(
         With ``scheduler``: one line if it has no worker, or a worker fails
         its check.
     ConnectionError
-        With ``scheduler``: one line if it does not answer (``campaign.json``
-        is then not written); with no worker for ``workerless_timeout_s``.
+        With ``scheduler``: one line if it does not answer (the campaign folder
+        is then not made); with no worker for ``workerless_timeout_s``.
+    KeyboardInterrupt
+        Ctrl-C: its message counts the runs written, once the workers are done.
     """
     if scheduler:
         check_address(scheduler)  # before anything is written
-    from vsim.paths import output_dir
+    from vsim.paths import check_output_dir, output_dir
 
-    # workers may start elsewhere (another cwd, another host); a bad folder is one line
-    out = output_dir(Path(out_dir).resolve(), "campaign folder")
+    # workers may start elsewhere (another cwd, another host): they get the absolute path.
+    # The folder is made once there is something to write: a cluster that cannot be
+    # reached, or a worker that fails its check, leaves no empty folder behind.
+    out = check_output_dir(Path(out_dir).resolve(), "campaign folder")
+    outcomes, todo, inputs = _reused_and_todo(campaign, out)
+    if not todo:
+        _write_manifest(campaign, output_dir(out, "campaign folder"))
+        return [outcomes[s.run_id] for s in campaign.runs]
+    if scheduler:
+        client = _connect(scheduler, out, sorted({s.scenario for s in todo}), connect_timeout_s)
+        cluster = None
+    else:
+        client, cluster = _local_cluster(workers)
+    interrupted = False
+    try:
+        _write_manifest(campaign, output_dir(out, "campaign folder"))  # once the cluster is up
+        batch = len(todo)
+        if cluster is not None and restart_every:
+            batch = max(1, int(restart_every)) * max(1, int(workers))
+        waits = (workerless_note_s, workerless_timeout_s)
+        for start in range(0, len(todo), batch):
+            if start:  # between batches: nothing is executing
+                with _workers_ignore_sigint() if cluster is not None else _nothing():
+                    client.restart()
+            _run_batch(client, todo[start:start + batch], out, run_fn, inputs, outcomes,
+                       len(campaign.runs), progress, waits)
+    except KeyboardInterrupt:
+        # closing mid-run, Dask logs each cancelled task and lost connection: the
+        # user asked to stop, and hears one line (vsim.cli) of what was kept
+        _silence_distributed()
+        interrupted = True
+    finally:
+        _close(client, cluster)
+    if interrupted:
+        # counted once the workers are done: each finishes the run it is in (it ignores
+        # SIGINT), and the client has not heard of every run a worker wrote
+        written = sum(read_status(out / s.run_id) is not None for s in campaign.runs)
+        raise KeyboardInterrupt(f"interrupted; {written} of {len(campaign.runs)} runs written, "
+                                "resume with the same command") from None
+    return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def _reused_and_todo(campaign: Campaign, out: Path
+                     ) -> tuple[dict[str, RunOutcome], list[RunSpec], dict[str, str]]:
+    """The outcomes of the runs complete with the same inputs, the specs left to run, and
+    every run's :func:`run_inputs` (recorded in its status), by run id."""
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
     inputs: dict[str, str] = {}
@@ -840,80 +889,67 @@ def run_campaign(
             outcomes[spec.run_id] = planned.prior
         else:
             todo.append(spec)
-    total = len(campaign.runs)
-    done = len(outcomes)
-    if not todo:
-        _write_manifest(campaign, out)
-    if todo:
-        from dask.distributed import Client, LocalCluster, as_completed
+    return outcomes, todo, inputs
 
-        cluster = None
-        if scheduler:
-            client = _connect(scheduler, out, sorted({s.scenario for s in todo}),
-                              connect_timeout_s)
-        else:
-            with _workers_ignore_sigint():
-                cluster = LocalCluster(
-                    n_workers=max(1, int(workers)),
-                    threads_per_worker=1,
-                    processes=True,
-                    host="127.0.0.1",  # scheduler and workers on loopback only
-                    # the scheduler's HTTP server (health, metrics) always starts; on a
-                    # free loopback port two campaigns on one machine do not collide
-                    dashboard_address="127.0.0.1:0",
-                    silence_logs=40,
-                    config=_worker_config(),  # each worker's, kept across restarts
-                )
-            client = Client(cluster)
+
+def _local_cluster(workers: int) -> tuple[Any, Any]:
+    """A client of a new loopback cluster of ``workers`` single-threaded processes."""
+    from dask.distributed import Client, LocalCluster
+
+    with _workers_ignore_sigint():
+        cluster = LocalCluster(
+            n_workers=max(1, int(workers)),
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",  # scheduler and workers on loopback only
+            # the scheduler's HTTP server (health, metrics) always starts; on a
+            # free loopback port two campaigns on one machine do not collide
+            dashboard_address="127.0.0.1:0",
+            silence_logs=40,
+            config=_worker_config(),  # each worker's, kept across restarts
+        )
+    return Client(cluster), cluster
+
+
+def _run_batch(client: Any, specs: list[RunSpec], out: Path, run_fn: Callable[..., dict] | None,
+               inputs: dict[str, str], outcomes: dict[str, RunOutcome], total: int,
+               progress: Callable[[int, int, RunOutcome], None] | None,
+               waits: tuple[float, float]) -> None:
+    """Submit ``specs`` and record each outcome in ``outcomes`` as it comes in.
+
+    ``total``: the campaign's runs (the progress counts against it); ``waits``:
+    :func:`_as_finished`'s note and timeout without a worker, s.
+    """
+    from dask.distributed import as_completed
+
+    if run_fn is None:
+        client.run(warm_worker)
+    by_key = {f"vsim-{spec.run_id}": spec for spec in specs}
+    futures = [
+        client.submit(execute_run, spec, str(out / spec.run_id), run_fn, inputs[spec.run_id],
+                      key=key, pure=False)
+        for key, spec in by_key.items()
+    ]
+    for fut in _as_finished(client, as_completed(futures), total - len(outcomes), *waits):
         try:
-            _write_manifest(campaign, out)  # once the cluster is there: not for a dead address
-            batch = len(todo)
-            if cluster is not None and restart_every:
-                batch = max(1, int(restart_every)) * max(1, int(workers))
-            for start in range(0, len(todo), batch):
-                if start:  # between batches: nothing is executing
-                    with _workers_ignore_sigint() if cluster is not None else _nothing():
-                        client.restart()
-                if run_fn is None:
-                    client.run(warm_worker)
-                by_key = {f"vsim-{spec.run_id}": spec for spec in todo[start:start + batch]}
-                futures = [
-                    client.submit(
-                        execute_run,
-                        spec,
-                        str(out / spec.run_id),
-                        run_fn,
-                        inputs[spec.run_id],
-                        key=f"vsim-{spec.run_id}",
-                        pure=False,
-                    )
-                    for spec in todo[start:start + batch]
-                ]
-                for fut in _as_finished(client, as_completed(futures), total - done,
-                                        workerless_note_s, workerless_timeout_s):
-                    try:
-                        outcome = fut.result()
-                    except Exception as exc:  # the worker died under it (KilledWorker)
-                        outcome = _lost(by_key[fut.key], out, exc)
-                    outcomes[outcome.run_id] = outcome
-                    done += 1
-                    if progress:
-                        progress(done, total, outcome)
-        except KeyboardInterrupt:
-            # closing mid-run, Dask logs each cancelled task and lost connection: the
-            # user asked to stop, and hears one line (vsim.cli) of what was kept
-            _silence_distributed()
-            # what the folders hold: a worker may have written a run the client has not heard of
-            written = sum(read_status(out / s.run_id) is not None for s in campaign.runs)
-            raise KeyboardInterrupt(f"interrupted; {written} of {total} runs written, resume "
-                                    "with the same command") from None
-        finally:
-            if cluster is not None:
-                _quiet_workers(client)
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    return [outcomes[s.run_id] for s in campaign.runs]
+            outcome = fut.result()
+        except Exception as exc:  # the worker died under it (KilledWorker)
+            outcome = _lost(by_key[fut.key], out, exc)
+        outcomes[outcome.run_id] = outcome
+        if progress:
+            progress(len(outcomes), total, outcome)
+
+
+def _close(client: Any, cluster: Any) -> None:
+    """Close the client, and the cluster if the campaign started it (None: a given one).
+
+    Our cluster's workers finish the run they are in before they stop.
+    """
+    if cluster is not None:
+        _quiet_workers(client)
+    client.close()
+    if cluster is not None:
+        cluster.close()
 
 
 @contextlib.contextmanager

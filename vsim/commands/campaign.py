@@ -50,11 +50,11 @@ def run(args: argparse.Namespace) -> int:
         raise VsimError(f"--workers must be at least 1 (got {workers})")
     if not args.dry_run:
         from vsim.campaign import check_address
-        from vsim.paths import output_dir
+        from vsim.paths import check_output_dir
 
         if args.scheduler:
             check_address(args.scheduler)  # before anything is written
-        output_dir(out, "campaign folder")  # a bad --out before anything is said or started
+        check_output_dir(out, "campaign folder")  # a bad --out before anything is said or started
     plan = plan_runs(campaign, out)
     if args.dry_run:
         for planned in plan:
