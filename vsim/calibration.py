@@ -1142,16 +1142,11 @@ def shipped_gains_file(host: str) -> Path:
 
 
 def user_gains_file(host: str) -> Path:
-    """``<user cache>/gains/<host>.toml`` (:func:`vsim.paths.user_cache_dir`): where
-    ``vsim calibrate`` writes by default.
+    """``<user gains folder>/<host>.toml`` (:func:`vsim.paths.user_gains_dir`): where
+    ``vsim calibrate`` writes by default and where a run looks first."""
+    from vsim.paths import user_gains_dir
 
-    ``$VSIM_GAINS_DIR`` names another folder for the user's gains alone, keeping the
-    compiled kernels' cache where it is (the test suite flies on the shipped gains so).
-    """
-    from vsim.paths import user_cache_dir
-
-    folder = os.environ.get("VSIM_GAINS_DIR")
-    return (Path(folder) if folder else user_cache_dir() / "gains") / f"{host}.toml"
+    return user_gains_dir() / f"{host}.toml"
 
 
 @dataclass(frozen=True)

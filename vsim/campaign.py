@@ -412,12 +412,14 @@ def models_digest() -> str:
     and of the user's calibrated gains, which runs read first (vsim.calibration)."""
     import hashlib
 
-    from vsim.paths import models_dir, user_cache_dir
+    from vsim.paths import models_dir, user_gains_dir
 
     shipped = _tree_digest(models_dir(), "*")
-    user = user_cache_dir() / "gains"
+    user = user_gains_dir()
     if not user.is_dir() or not any(user.glob("*.toml")):
-        return shipped  # as before there were user gains: complete runs stay complete
+        # the shipped files' digest alone: no user gains is not an input of its own, so
+        # runs made by a vsim that had no user gains folder stay reusable
+        return shipped
     return hashlib.sha256((shipped + _tree_digest(user, "*.toml")).encode()).hexdigest()
 
 

@@ -39,6 +39,19 @@ def user_cache_dir() -> Path:
     return Path(base)
 
 
+def user_gains_dir() -> Path:
+    """The folder of the user's calibrated gains (not created here).
+
+    ``$VSIM_GAINS_DIR`` if set, else ``<user cache>/gains`` (:func:`user_cache_dir`).
+    The variable moves the gains alone and keeps the compiled kernels' cache where
+    it is (the test suite flies on the shipped gains so). Runs read their gains
+    from it (:func:`vsim.calibration.user_gains_file`) and a campaign's resume
+    digest hashes it (:func:`vsim.campaign.models_digest`): both ask here.
+    """
+    folder = os.environ.get("VSIM_GAINS_DIR")
+    return Path(folder) if folder else user_cache_dir() / "gains"
+
+
 def scenarios_dir() -> Path:
     """Return the folder holding the shipped scenario and campaign files."""
     return PROJECT_ROOT / "scenarios"

@@ -3,10 +3,11 @@
 Default: design the nine gains for a Table III configuration on the
 scenario's host, fly CAL's calibration manoeuvres (aileron pulse and doublet,
 rudder doublet, full-wheel step), identify the modes, refine until every
-identified value is inside the bar, cache the gains in the user's
-$VSIM_CACHE_DIR (else $XDG_CACHE_HOME/vsim, ~/.cache/vsim)/gains/<host>.toml
-or in ``--gains-out FILE`` (never in the shipped models/gains, which runs read
-after the user's file) and write OUT/metrics.json (identified, target,
+identified value is inside the bar, cache the gains in the user's gains
+folder as <host>.toml ($VSIM_GAINS_DIR, else $VSIM_CACHE_DIR/gains, else
+$XDG_CACHE_HOME/vsim/gains, else ~/.cache/vsim/gains) or in ``--gains-out
+FILE`` (never in the shipped models/gains, which runs read after the user's
+file) and write OUT/metrics.json (identified, target,
 Table I comparison, 14 CFR Part 60 verdicts). ``--lat all`` does every Table
 III configuration and adds the Figure 20 table ((pb/2u)_max against the bank
 reached in 1 s). ``--figure --scenario FILE`` runs a lat_fig*.toml scenario
@@ -31,9 +32,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-write", action="store_true", help="write no gains file")
     parser.add_argument(
         "--gains-out", metavar="FILE", default=None,
-        help="gains file to write (default the user cache's gains/<host>.toml: "
-             "$VSIM_CACHE_DIR, else $XDG_CACHE_HOME/vsim, else ~/.cache/vsim; runs read it "
-             "before the shipped models/gains/<host>.toml, which calibrate never rewrites)",
+        help="gains file to write (default <host>.toml in the user's gains folder: "
+             "$VSIM_GAINS_DIR, else $VSIM_CACHE_DIR/gains, else $XDG_CACHE_HOME/vsim/gains, "
+             "else ~/.cache/vsim/gains; runs read it before the shipped "
+             "models/gains/<host>.toml, which calibrate never rewrites)",
     )
     parser.add_argument(
         "--figure",
