@@ -29,7 +29,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import json
-import math
 import os
 import secrets
 import signal
@@ -42,7 +41,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from vsim.errors import ConfigError, VsimError
+from vsim.errors import ConfigError, VsimError, finite_number
 
 STATUS_FILE = "status.json"
 #: A run's traceback when it failed on a bug (not a VsimError).
@@ -118,14 +117,6 @@ def _fail(path: Path, key: str, message: str) -> ConfigError:
     return ConfigError(f"{path}: [{key}] {message}")
 
 
-def _finite(value: int | float) -> bool:
-    """Whether a TOML number is a finite float (an integer of 400 digits is none)."""
-    try:
-        return math.isfinite(value)
-    except OverflowError:
-        return False
-
-
 def load_campaign(path: str | Path) -> Campaign:
     """Parse and validate a campaign file.
 
@@ -174,8 +165,7 @@ def load_campaign(path: str | Path) -> Campaign:
             raise _fail(path, "campaign.aircraft", f"{exc} (or \"linear\")") from None
     duration = head.get("duration_s")
     if duration is not None and (
-        isinstance(duration, bool) or not isinstance(duration, int | float)
-        or not _finite(duration) or not 0 < duration <= DURATION_MAX_S
+        finite_number(duration) is None or not 0 < duration <= DURATION_MAX_S
     ):
         raise _fail(path, "campaign.duration_s",
                     f"must be a positive number of seconds, at most {DURATION_MAX_S:g}")
@@ -337,9 +327,8 @@ def _varied(path: Path, key: str, longs: list[str], lats: list[str], vary: Any
     for field_name, values in vary.items():
         if not any(field_name in t for t in tables.values()):
             raise _fail(path, f"{key}.{field_name}", f"unknown field; allowed: {allowed}")
-        if (not isinstance(values, list) or not values or any(
-                isinstance(v, bool) or not isinstance(v, int | float) or not _finite(v)
-                for v in values)):
+        if (not isinstance(values, list) or not values
+                or any(finite_number(v) is None for v in values)):
             raise _fail(path, f"{key}.{field_name}", "must be a non-empty list of numbers")
         if len(set(values)) != len(values):
             raise _fail(path, f"{key}.{field_name}", "values must be distinct")

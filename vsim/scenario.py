@@ -69,7 +69,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from vsim.errors import ConfigError, VsimError
+from vsim.errors import ConfigError, VsimError, table_number
 from vsim.inputs import SEED_MAX, Signal, Zero, signal_from_spec
 from vsim.recording import RECORDING_RATE_HZ
 from vsim.safety import SafetyLimits
@@ -209,10 +209,7 @@ def _typed(value: Any, typ: Any, where: str, allowed: str = "") -> Any:
         if t is bool and isinstance(value, bool):
             return value
         if t is float and isinstance(value, int | float) and not isinstance(value, bool):
-            value = _float_or_fail(value, where, allowed)
-            if not math.isfinite(value):  # TOML allows nan and inf; no vsim quantity does
-                raise ConfigError(f"{where}: {value!r} is not a finite number")
-            return float(value)
+            return table_number(value, where, allowed)  # finite, within a float's range
         if t is int and isinstance(value, int) and not isinstance(value, bool):
             return value
         if t is str and isinstance(value, str):
@@ -220,15 +217,6 @@ def _typed(value: Any, typ: Any, where: str, allowed: str = "") -> Any:
     names = " or ".join({bool: "true/false", float: "a number", int: "an integer",
                          str: "a string"}[t] for t in types)
     raise ConfigError(f"{where}: expected {names}, got {value!r}")
-
-
-def _float_or_fail(value: int | float, where: str, allowed: str = "") -> float:
-    """A TOML number as a float; an integer beyond a float's range is one line."""
-    try:
-        return float(value)
-    except OverflowError:  # TOML integers have no bound; a float ends near 1.8e308
-        raise ConfigError(f"{where} = an integer of {value.bit_length()} bits: too large; "
-                          f"allowed {allowed or 'a number below 1e308'}") from None
 
 
 def _choice(value: str, allowed: tuple[str, ...] | list[str], where: str) -> str:
