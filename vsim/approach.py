@@ -116,7 +116,7 @@ class TaskSpec:
         flare did not match the C-5A's; only the initial round-out counted).
     gear_height_ft : float or None
         Height of the wheels below the measured point (the CG) at touchdown, ft.
-        None: the host's, from its contact points (:func:`runner_pilot`:
+        None: the host's, from its contact points (:func:`resolve_gear_height`:
         ``Host.gear_height_ft``; the linear host states the B26's 7.5 ft); flown
         without a host (vsim.approach_linear) 0, the measured point is the wheels.
     """
@@ -208,6 +208,23 @@ def intercept_altitude_ft(geom: IlsGeometry, spec: TaskSpec) -> float:
     return float(geom.om_height_ft)
 
 
+def resolve_gear_height(spec: TaskSpec, host: Any = None) -> tuple[TaskSpec, str]:
+    """``spec`` with its touchdown height set, and whose it is.
+
+    The scenario's ``gear_height_ft`` if it gives one (``"scenario"``); else the
+    host's, from its contact points (``Host.gear_height_ft``; the linear host states
+    the B26's 7.5 ft) (``"host"``); with no host (vsim.approach_linear, a bare
+    :class:`IlsTask`) 0 ft, the measured point is the wheels (``"none"``). The host
+    is asked only when the scenario leaves it open: a model without contact points
+    refuses the question.
+    """
+    if spec.gear_height_ft is not None:
+        return spec, "scenario"
+    if host is not None:
+        return replace(spec, gear_height_ft=float(host.gear_height_ft)), "host"
+    return replace(spec, gear_height_ft=0.0), "none"
+
+
 @dataclass
 class IlsTask:
     """The task logic, stepped once per simulation step.
@@ -247,8 +264,7 @@ class IlsTask:
     touchdown: dict[str, float] = field(default_factory=dict, init=False)
 
     def __post_init__(self) -> None:
-        if self.spec.gear_height_ft is None:  # no host resolved it: the point is the wheels
-            self.spec = replace(self.spec, gear_height_ft=0.0)
+        self.spec, _ = resolve_gear_height(self.spec)  # unchanged if IlsPilot resolved it
         if self.spec.start_on_course:
             self.phase = PHASES["glide_slope"]
         self.h_int_ft = intercept_altitude_ft(self.geom, self.spec)
@@ -787,19 +803,19 @@ class IlsPilot:
     )
 
     def __init__(self, geom: IlsGeometry, spec: TaskSpec, pilot: Any, gains: Any, dt_s: float,
-                 start: StartState) -> None:
+                 start: StartState, host: Any = None) -> None:
         from vsim.history import Event
 
         self._Event = Event
         self.events: list[Any] = []
         self._sink: Callable[[float, str, str], None] | None = None
+        #: whose gear_height_ft the task flies: "scenario", "host" or "none" (no host:
+        #: the measured point is the wheels); :func:`resolve_gear_height`
+        spec, self.gear_height_from = resolve_gear_height(spec, host)
         self.task = IlsTask(geom, spec, dt_s, gains.k_h_per_s, gains.k_y_per_s, self._event)
         self.pilot = pilot
         self.gains = gains
         self.start = start
-        #: whose gear_height_ft the task flies: "scenario", "host" (set by runner_pilot), or
-        #: "none" (no host: the measured point is the wheels)
-        self.gear_height_from = "scenario" if spec.gear_height_ft is not None else "none"
         #: the ILS in the host's world frame (north/east from the trim point), as logged
         self.host_geom = replace(
             geom, threshold_north_ft=geom.threshold_north_ft - start.north_ft,
@@ -878,6 +894,7 @@ def ils_pilot(
     throttle_trim: float,
     throttle_accel_fps2: float,
     wind: WindSpec | None = None,
+    host: Any = None,
 ) -> IlsPilot:
     """Build the ILS pilot for one configuration (gains adapted to it).
 
@@ -895,6 +912,9 @@ def ils_pilot(
         Host trim throttle, 0..1.
     throttle_accel_fps2 : float
         Host longitudinal acceleration per unit throttle, ft/s^2.
+    wind : WindSpec, optional
+    host : vsim.host.Host, optional
+        Gives the touchdown height when the task leaves it open (:func:`resolve_gear_height`).
     """
     from vsim.lateral import c5a_lateral, delta_a_max_rad
     from vsim.modes import longitudinal_modes
@@ -907,7 +927,7 @@ def ils_pilot(
     gains = adapt_gains(th_p, phi_p, spec.vt_ref_fps, params, lag, throttle_accel_fps2, w_sp)
     pilot = Pilot(gains, params, dt_s, feel.lb_per_in, throttle_trim,
                   (feel.fwd_limit_in, feel.aft_limit_in))
-    return IlsPilot(geom, spec, pilot, gains, dt_s, start_state(geom, spec, wind))
+    return IlsPilot(geom, spec, pilot, gains, dt_s, start_state(geom, spec, wind), host)
 
 
 def apply_wind(host: Any, scenario: Any) -> None:
@@ -940,8 +960,6 @@ def runner_pilot(scenario: Any, host: Any, trim: Any, model: Any, feel: Any, dt_
 
     geom = scenario.ils or IlsGeometry()
     spec = scenario.task
-    if spec.gear_height_ft is None:  # the scenario leaves it to the host's contact points
-        spec = replace(spec, gear_height_ft=float(host.gear_height_ft))
     wind = scenario.wind or WindSpec()
     params = scenario.pilot_params or PilotParams()
     params = PilotParams(**{**vars(params), "seed": int(scenario.seed)})
@@ -951,10 +969,8 @@ def runner_pilot(scenario: Any, host: Any, trim: Any, model: Any, feel: Any, dt_
     # thrust roughly proportional to lever at approach power: accel per unit lever
     accel = thrust / max(thr, 0.05) / mass if mass > 0 and thrust > 0 else 10.0
     accel = min(max(accel, 2.0), 40.0)
-    ip = ils_pilot(geom, spec, params, model, feel, scenario.lat.config, dt_s, thr, accel, wind)
-    if scenario.task.gear_height_ft is None:
-        ip.gear_height_from = "host"  # JSBSim's contact points; the linear host's stated value
-    return ip
+    return ils_pilot(geom, spec, params, model, feel, scenario.lat.config, dt_s, thr, accel,
+                     wind, host)
 
 
 def condition_defaults(geom: IlsGeometry, spec: TaskSpec, wind: WindSpec | None = None
