@@ -1,9 +1,9 @@
 """Bad input on every command: one line naming the file, the field and what is allowed.
 
-Regressions found by trying broken inputs on each command (the standard: no
-traceback, no hang, no half-written output; exit status 2 for a user error).
-Each case failed before its fix: a traceback, a silent run, a hang, or a message
-that named neither the file nor the field.
+Broken inputs tried on each command (the standard: no traceback, no hang, no
+half-written output; exit status 2 for a user error). What a case guards against:
+a traceback, a silent run, a hang, or a message that names neither the file nor
+the field.
 """
 
 import json

@@ -1,7 +1,7 @@
 """More bad input (issue 20): one line, exit 2 (1 for the machine's), no hang, nothing half-written.
 
-Each case failed before its fix: a traceback (OverflowError, RecursionError, ValueError,
-IndexError after history.npz was written), or a hang (a FIFO as the scenario file).
+What a case guards against: a traceback (OverflowError, RecursionError, ValueError, an
+IndexError once history.npz is written), or a hang (a FIFO as the scenario file).
 """
 
 import json

@@ -6,7 +6,8 @@ from vsim.cli import main
 
 
 def test_a_single_run_of_ball_prints_one_line(tmp_path, capfd):
-    """``ball`` asks for a CSV it cannot open at each probe step: 184 lines on stdout."""
+    """``ball`` asks for a CSV it cannot open at each probe step: about 180 lines unless
+    the load is captured."""
     scen = _write(tmp_path, GOOD.replace('aircraft = "linear"', 'aircraft = "ball"'))
     out = tmp_path / "o"
     rc = main(["run", str(scen), "--out", str(out)])

@@ -1,9 +1,9 @@
 """A run folder never lies: one run, whole or marked incomplete, never parts of two (issue 20).
 
-Each test failed on the code before vsim.runfolder: a reused ``--out`` kept the earlier
-run's report beside the new history, a second vsim wrote into a folder being written,
-a full disk hung or left cut files, a Ctrl-C while writing left no metrics, a rejected
-input left an empty folder, a read-only folder was called bad input.
+What each test guards against: a reused ``--out`` keeping an earlier run's report beside
+the new history, a second vsim writing into a folder being written, a full disk hanging
+or leaving cut files, a Ctrl-C while writing leaving no metrics, a rejected input leaving
+an empty folder, a read-only folder called bad input.
 """
 
 from __future__ import annotations

@@ -42,7 +42,7 @@ def test_the_deepest_allowed_nesting_loads_and_flies_the_step(tmp_path):
 
 
 def test_a_long_flat_list_evaluates_in_order():
-    """A list of 3000 terms was a chain of 3000 additions, each a few stack frames deep."""
+    """A list of 3000 terms is one sum: as 3000 nested additions it would overflow the stack."""
     terms = [0.1 * (i % 7) - 0.2 for i in range(3000)]
     expected = 0.0
     for v in terms:  # the same additions, in the file's order: the same bits

@@ -90,7 +90,8 @@ LAT_GAINS = ("cache", "design")
 DURATION_MAX_S = 3600.0
 #: ``[outputs] recording_rate_hz`` range, Hz: below it a recording is two points (a
 #: run is at most an hour); above it, every row of the fastest host (dt_s = 1e-4 s).
-#: A rate near zero made the recording's stride overflow after history.npz was written.
+#: It is checked with the scenario: a rate near zero gives a recording stride that
+#: overflows, found only once the flight is over and history.npz is written.
 RECORDING_RATE_MIN_HZ = 0.01
 RECORDING_RATE_MAX_HZ = 10000.0
 #: Lowest crossover the pitch-gain design tries (vsim.following.design_pitch_gains):
