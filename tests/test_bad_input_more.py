@@ -1,7 +1,7 @@
 """More bad input (issue 20): one line, exit 2 (1 for the machine's), no hang, nothing half-written.
 
-Each case failed before its fix: a traceback (OverflowError, RecursionError, ValueError,
-IndexError after history.npz was written), or a hang (a FIFO as the scenario file).
+What a case guards against: a traceback (OverflowError, RecursionError, ValueError, an
+IndexError once history.npz is written), or a hang (a FIFO as the scenario file).
 """
 
 import json
@@ -33,16 +33,16 @@ DEEP = "[" * 600 + "]" * 600  # TOML arrays nested 600 deep
          r"scenario.duration_s = an integer of \d+ bits: too large; allowed > 0 and at most "
          r"3600 s"),
         (("amplitude = -2.0", f"amplitude = {HUGE}"),
-         r"inputs.computer_elevator_deg.amplitude: an integer of \d+ bits: too large"),
+         r"inputs.computer_elevator_deg.amplitude = an integer of \d+ bits: too large"),
         (("amplitude = -2.0, t_s = 1.0 }", f"amplitude = -2.0, t_s = 1.0, delay_s = {HUGE} }}"),
-         r"inputs.computer_elevator_deg.delay_s: an integer of \d+ bits"),
+         r"inputs.computer_elevator_deg.delay_s = an integer of \d+ bits"),
         (('kind = "step"', f'kind = "step"\nstick_in = {HUGE}'),
-         r"inputs.stick_in: an integer of \d+ bits"),
+         r"inputs.stick_in = an integer of \d+ bits"),
         (("[long]", f"[long]\nengage_s = {HUGE}"), r"\[long\].engage_s = an integer of \d+ bits"),
         (("[inputs]", f"[condition]\nvt_fps = {HUGE}\n[inputs]"),
          r"condition.vt_fps = an integer of \d+ bits"),
         (("[inputs]", f"[safety]\nphi_max_deg = {HUGE}\n[inputs]"),
-         r"\[safety\].phi_max_deg: an integer of \d+ bits"),
+         r"\[safety\].phi_max_deg = an integer of \d+ bits"),
         # past Python's 4300-digit limit the parser itself raised ValueError
         (("duration_s = 3.0", "duration_s = " + "9" * 5000), r"not valid TOML \(Exceeds the"),
         (("duration_s = 3.0", f"duration_s = 3.0\nx = {DEEP}"),

@@ -1,8 +1,9 @@
 """A run folder never lies: one run, whole or marked incomplete, never parts of two.
 
-A reused ``--out`` holds only the new run, a second vsim is kept out of a folder being
-written, a full disk or a read-only folder is one line, a Ctrl-C while writing leaves a
-marked run, a rejected input leaves no folder.
+What each test guards against: a reused ``--out`` keeping an earlier run's report beside
+the new history, a second vsim writing into a folder being written, a full disk hanging
+or leaving cut files, a Ctrl-C while writing leaving no metrics, a rejected input leaving
+an empty folder, a read-only folder called bad input.
 """
 
 from __future__ import annotations

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import functools
 import math
-import os
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -47,6 +46,7 @@ from scipy.optimize import least_squares
 from vsim.errors import ConfigError, DesignError, VsimError
 from vsim.feedback import GAIN_NAMES, SEED_GAIN_NAMES, LateralGains
 from vsim.identify import C5A_SPAN_FT, C5A_V0_FPS, classify_modes, roll_power
+from vsim.paths import output_dir
 from vsim.sensors import SensorSpec, sensor_lags_s
 from vsim.units import DEG2RAD, RAD2DEG
 
@@ -1141,16 +1141,11 @@ def shipped_gains_file(host: str) -> Path:
 
 
 def user_gains_file(host: str) -> Path:
-    """``<user cache>/gains/<host>.toml`` (:func:`vsim.paths.user_cache_dir`): where
-    ``vsim calibrate`` writes by default.
+    """``<user gains folder>/<host>.toml`` (:func:`vsim.paths.user_gains_dir`): where
+    ``vsim calibrate`` writes by default and where a run looks first."""
+    from vsim.paths import user_gains_dir
 
-    ``$VSIM_GAINS_DIR`` names another folder for the user's gains alone, keeping the
-    compiled kernels' cache where it is (the test suite flies on the shipped gains so).
-    """
-    from vsim.paths import user_cache_dir
-
-    folder = os.environ.get("VSIM_GAINS_DIR")
-    return (Path(folder) if folder else user_cache_dir() / "gains") / f"{host}.toml"
+    return user_gains_dir() / f"{host}.toml"
 
 
 @dataclass(frozen=True)
@@ -1599,8 +1594,7 @@ def run_calibration(
     if write_cache and cal.passed:
         metrics["gains_file"] = str(save_cached(cal, inputs, gains_out))
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_dir(out_dir)
         for name, th in cal.histories.items():
             th.save(out / name)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default))
@@ -1711,7 +1705,6 @@ def run_lateral_scenario(
     to ``out_dir`` when given.
     """
     import json
-    from pathlib import Path
 
     from vsim import runner
     from vsim.feedback import feedback_law_factory
@@ -1734,8 +1727,7 @@ def run_lateral_scenario(
         th.signals[f"lat_model/{n}"] = y
         th.signals[f"lat_error/{n}"] = y - (np.asarray(th[f"host/{n}"]) - th[f"host/{n}"][0])
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_dir(out_dir)
         th.save(out)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default))
     return th, metrics
