@@ -14,7 +14,7 @@ scenario (scenarios/ils_standard.toml, its turbulence and wind on):
 - (a) the bare rate steps the very host ``runner.prepare`` builds for that run,
   after a 10 s warm-up, best of three; the emulation rate is host steps per
   second of the loop alone (``run()``'s own ``wall_s``, setup not counted),
-  after a warm-up run; the loop (compiled, ``vsim.kernels.loop``) runs the
+  after a warm-up run; the loop (compiled, ``vsim.sim.kernels.loop``) runs the
   pilot, task and logging in its 30 Hz
   outer frame and the VSS inner loop every host step (docs/architecture.md),
   so the history has a row per frame, not per step; the "host traffic alone"
@@ -58,7 +58,7 @@ def _forced_scenario(aircraft: str) -> object:
     """
     from dataclasses import replace
 
-    from vsim.scenario import load_scenario
+    from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(FORCED, aircraft=aircraft, frame_hz=30.0)
     return replace(sc, lat=replace(sc.lat, law="feedback", config="T"), recording=False,
@@ -75,8 +75,8 @@ def bare_step_rate(aircraft: str, duration_s: float, scenario: object = None
     ``read`` and ``command`` the loop makes every step. A warm-up of 1200
     steps (10 s) is excluded; the best of three timings is kept.
     """
-    from vsim.runner import prepare
-    from vsim.scenario import load_scenario
+    from vsim.sim.runner import prepare
+    from vsim.sim.scenario import load_scenario
 
     if scenario is None:
         scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
@@ -122,9 +122,9 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
     The warm-up writes its outputs too, so the outputs' times are those of a
     warm campaign worker, without the first-use imports (about 0.5 s).
     """
-    from vsim.outputs import write_outputs
-    from vsim.runner import prepare, run
-    from vsim.scenario import load_scenario
+    from vsim.outputs.write import write_outputs
+    from vsim.sim.runner import prepare, run
+    from vsim.sim.scenario import load_scenario
 
     scenario = load_scenario(ILS, aircraft=aircraft, duration_s=duration_s)
     # warm-up: imports and caches, outputs included, as a campaign worker is warm
@@ -184,7 +184,7 @@ def forced_emulation(aircraft: str) -> dict[str, float]:
 
     Three back-to-back pairs (run, then the bare host); the median pair by ratio.
     """
-    from vsim.runner import prepare, run
+    from vsim.sim.runner import prepare, run
 
     sc = _forced_scenario(aircraft)
     run(sc)  # warm-up
@@ -204,7 +204,7 @@ def campaign_throughput(
     aircraft: str, runs: int, duration_s: float, workers: int
 ) -> dict[str, float]:
     """Runs per minute of a campaign of ``runs`` approaches on a local cluster."""
-    from vsim.campaign import load_campaign, run_campaign
+    from vsim.campaign.execute import load_campaign, run_campaign
 
     work = Path(tempfile.mkdtemp(prefix="vsim-bench-camp-"))
     try:

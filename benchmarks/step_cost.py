@@ -5,7 +5,7 @@ The loop runs in two rate groups (docs/architecture.md): every outer frame
 and the task move the inceptors, the analog computer is solved for the frame
 and a row is logged; every host step the VSS inner loop reads the feedback
 signals and commands the servos. This script times the parts of one frame
-apart, each on the objects ``vsim.runner.prepare`` builds for the scenario,
+apart, each on the objects ``vsim.sim.runner.prepare`` builds for the scenario,
 best of ``--repeat``:
 
 1. bare: JSBSim's own step, ``n`` times;
@@ -13,7 +13,7 @@ best of ``--repeat``:
 3. VSS: the analog computer's frame, the pitch-following law every step and
    the lateral response feedback (frame and every step), fed the trim state;
 4. pilot and task: the ILS pilot model's step, fed the trim state;
-5. the full loop, ``vsim.runner.run`` (its own ``wall_s``), logging included.
+5. the full loop, ``vsim.sim.runner.run`` (its own ``wall_s``), logging included.
 
     python benchmarks/step_cost.py [--aircraft B26] [--scenario scenarios/ils_standard.toml]
 
@@ -51,9 +51,10 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
 
-    from vsim.flight import MEASUREMENTS
-    from vsim.runner import AnalogComputer, prepare, run
-    from vsim.scenario import load_scenario
+    from vsim.core.flight import MEASUREMENTS
+    from vsim.sim.frame import AnalogComputer
+    from vsim.sim.runner import prepare, run
+    from vsim.sim.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, aircraft=args.aircraft, duration_s=args.duration)
     run(load_scenario(args.scenario, aircraft=args.aircraft, duration_s=10.0))  # warm-up
@@ -121,7 +122,7 @@ def main() -> None:
         ("host traffic (reads, writes, steps)", t_traffic),
         ("VSS: computer, pitch law, lateral law", t_vss),
         ("pilot model and ILS task", t_pilot),
-        ("full loop (vsim.runner.run)", t_full),
+        ("full loop (vsim.sim.runner.run)", t_full),
     ]
     for name, us in rows:
         print(f"  {name:40s} {us:7.1f}  ({us / t_bare:4.2f} x bare)")

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vsim.aileron_lag import AileronLag, lag_parameters
+from vsim.targets.aileron_lag import AileronLag, lag_parameters
 
 DT = 1.0 / 1000.0
 

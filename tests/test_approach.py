@@ -8,7 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.approach import (
+from vsim.core.errors import ConfigError
+from vsim.core.history import Event, TimeHistory
+from vsim.core.units import KT2FPS
+from vsim.sim.approach_linear import dryden_sigma_scale, fly_linear_scenario
+from vsim.sim.scenario import load_scenario
+from vsim.task.approach import (
     PHASES,
     TaskSpec,
     WindSpec,
@@ -18,12 +23,7 @@ from vsim.approach import (
     task_from_table,
     wind_from_table,
 )
-from vsim.approach_linear import dryden_sigma_scale, fly_linear_scenario
-from vsim.errors import ConfigError
-from vsim.history import Event, TimeHistory
-from vsim.ils import IlsGeometry
-from vsim.scenario import load_scenario
-from vsim.units import KT2FPS
+from vsim.task.ils import IlsGeometry
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 ILS_FILES = ("ils_standard.toml", "ils_offset_sturn.toml", "ils_wing_down.toml", "ils_flare.toml")
@@ -257,7 +257,7 @@ def test_first_frame_logs_no_ground_speed_or_track_and_the_next_one_does():
     # one position gives no velocity: the first frame's ground speed used to be logged
     # as the airspeed (206 against 175 ft/s into the standard pass's wind) and its
     # track as the heading, which also set the pilot's drift estimate to zero
-    from vsim.approach import IlsTask
+    from vsim.task.approach import IlsTask
 
     geom, spec, dt = IlsGeometry(), TaskSpec(), 1.0 / 30.0
     task = IlsTask(geom, spec, dt, 0.1, 0.01, lambda *a: None)

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim import runner
-from vsim.approach import WindSpec, approach_metrics, ils_bar
-from vsim.cli import main
-from vsim.scenario import load_scenario
+from vsim.cli.main import main
+from vsim.sim import runner
+from vsim.sim.scenario import load_scenario
+from vsim.task.approach import WindSpec, approach_metrics, ils_bar
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -19,9 +19,9 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 def _feedback_law_registered() -> None:
     # the lateral response-feedback law fills the runner's lateral slot;
     # register it here too in case the registry line is not in yet
-    from vsim import feedback
+    from vsim.vss import lateral_setup
 
-    runner.LATERAL_LAWS.setdefault("feedback", feedback.feedback_law_factory)
+    runner.LATERAL_LAWS.setdefault("feedback", lateral_setup.feedback_law_factory)
 
 
 def _linear(name: str, **kw):
@@ -52,7 +52,7 @@ def test_flare_pass_through_the_runner_on_the_linear_host():
     th.meta["pilot"]["task"]["lateral_offset_ft"] = 250.0
     assert approach_metrics(th)["standard_pass"] is False
     # the logged world frame and the stored ILS agree: the run starts 2 NM out on course
-    from vsim.ils import IlsGeometry, read_ils
+    from vsim.task.ils import IlsGeometry, read_ils
 
     geom = IlsGeometry(**th.meta["ils"])
     r = read_ils(geom, th["world/north_ft"][0], th["world/east_ft"][0], th["world/h_ft"][0])
@@ -95,7 +95,8 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     assert (sc.aircraft, sc.long.config, sc.lat.config) == ("B26", "F", "T")
     th = runner.run(replace(sc, recording=False, report=False))
     assert th.complete, th.failure
-    # flown closed loop by the pilot model: no lateral model beside it (vsim.lateral_reference)
+    # flown closed loop by the pilot model: no lateral model beside it
+    # (vsim.targets.lateral_reference)
     assert "model/beta_deg" not in th and "closed loop" in th.meta["lateral_reference"]
     m = approach_metrics(th)
     assert ils_bar(m) == [], ils_bar(m)
@@ -125,7 +126,7 @@ def test_the_task_flies_the_hosts_gear_height_unless_the_scenario_gives_one(airc
     """Touchdown is declared with the wheels at the runway: the CG height above them is the
     host's (B26 7.5 ft from its contact points; the linear host states 7.5), recorded in
     the run's meta; an explicit [task] gear_height_ft still wins."""
-    from vsim.runner import make_host
+    from vsim.sim.runner import make_host
 
     def setup(gear_height_ft):
         sc = load_scenario(SCENARIOS / "ils_flare.toml", aircraft=aircraft)

@@ -9,11 +9,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.errors import TrimError
-from vsim.flight import INDEX, FlightCondition
-from vsim.host import Host, l_alpha_per_s
-from vsim.modes import find_mode, lateral_modes, longitudinal_modes
-from vsim.paths import models_dir
+from vsim.core.errors import TrimError
+from vsim.core.flight import INDEX, FlightCondition
+from vsim.core.modes import find_mode, lateral_modes, longitudinal_modes
+from vsim.core.paths import models_dir
+from vsim.host.jsbsim_host import Host, l_alpha_per_s
 
 DEG = math.pi / 180.0
 

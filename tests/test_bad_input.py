@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import vsim.runner  # noqa: F401  (its imports, ~1.5 s, at collection: not in the first test)
-from vsim.cli import main
-from vsim.errors import ConfigError, VsimError
-from vsim.scenario import load_scenario
+import vsim.sim.runner  # noqa: F401  (its imports, ~1.5 s, at collection: not in the first test)
+from vsim.cli.main import main
+from vsim.core.errors import ConfigError, VsimError
+from vsim.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCEN = ROOT / "scenarios"
@@ -211,7 +211,7 @@ def _history(tmp_path: Path, name: str, header: object, **arrays: np.ndarray) ->
 
 
 def test_report_on_corrupt_histories(tmp_path, capsys):
-    from vsim.history import TimeHistory
+    from vsim.core.history import TimeHistory
 
     good = {"names": ["host/theta_deg"], "events": [], "meta": {}, "complete": True,
             "failure": None}
@@ -232,7 +232,7 @@ def test_report_on_corrupt_histories(tmp_path, capsys):
 
 
 def test_report_on_the_history_file_itself(tmp_path, capsys):
-    from vsim.history import TimeHistory
+    from vsim.core.history import TimeHistory
 
     TimeHistory(np.arange(3.0), {"host/theta_deg": np.zeros(3)}).save(tmp_path / "run")
     npz = tmp_path / "run" / "history.npz"
@@ -241,8 +241,8 @@ def test_report_on_the_history_file_itself(tmp_path, capsys):
 
 
 def test_figures_folder_that_is_a_file(tmp_path):
-    from vsim.history import TimeHistory
-    from vsim.report import export_figures
+    from vsim.core.history import TimeHistory
+    from vsim.outputs.report import export_figures
 
     (tmp_path / "figures").write_text("")
     th = TimeHistory(np.arange(3.0), {"host/theta_deg": np.zeros(3)})
@@ -279,7 +279,7 @@ scenarios = ["scen.toml"]
     ],
 )
 def test_campaign_file_values(tmp_path, edit, pattern):
-    from vsim.campaign import load_campaign
+    from vsim.campaign.execute import load_campaign
 
     (tmp_path / "scen.toml").write_text(GOOD)
     text = CAMPAIGN.replace(*edit)

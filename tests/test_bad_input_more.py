@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 from test_bad_input import CAMPAIGN, GOOD, _one_line_exit_2, _write
 
-from vsim.cli import main
-from vsim.errors import ConfigError
-from vsim.scenario import load_scenario
+from vsim.cli.main import main
+from vsim.core.errors import ConfigError
+from vsim.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 HUGE = "9" * 400  # a TOML integer: no bound in the format, none in Python, past a float's
@@ -68,7 +68,7 @@ def test_a_tiny_recording_rate_is_refused_before_the_flight(tmp_path, capsys):
 
 
 def test_a_data_file_nested_too_deep_is_one_line(tmp_path):
-    from vsim.paths import read_toml
+    from vsim.core.paths import read_toml
 
     p = _write(tmp_path, f"x = {DEEP}\n", "data.toml")
     with pytest.raises(ConfigError, match=r"data.toml: malformed TOML \(arrays or tables "
@@ -79,7 +79,7 @@ def test_a_data_file_nested_too_deep_is_one_line(tmp_path):
 def test_a_fifo_as_the_scenario_file_is_refused_without_blocking(tmp_path):
     fifo = tmp_path / "scen.toml"
     os.mkfifo(fifo)
-    code = ("import sys; from vsim.cli import main; "
+    code = ("import sys; from vsim.cli.main import main; "
             f"sys.exit(main(['run', {str(fifo)!r}, '--out', {str(tmp_path / 'o')!r}]))")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     try:  # opening a FIFO for reading blocks until a writer comes: that was the hang
@@ -109,7 +109,7 @@ def test_a_fifo_as_the_scenario_file_is_refused_without_blocking(tmp_path):
     ],
 )
 def test_campaign_file_numbers_names_and_nesting(tmp_path, edit, pattern):
-    from vsim.campaign import load_campaign
+    from vsim.campaign.execute import load_campaign
 
     (tmp_path / "scen.toml").write_text(GOOD)
     assert edit[0] in CAMPAIGN
@@ -161,8 +161,8 @@ def test_compare_on_metrics_of_the_wrong_shape(tmp_path, capsys, text, needle):
 @pytest.mark.parametrize("where", ["campaign", "scenario"])
 def test_campaign_refuses_a_stock_model_vsim_cannot_fly(tmp_path, capsys, where):
     """``ball`` is a stock JSBSim model, found by name: the check passed, every run failed."""
-    from vsim.errors import VsimError
-    from vsim.host import Host
+    from vsim.core.errors import VsimError
+    from vsim.host.jsbsim_host import Host
 
     with pytest.raises(VsimError) as single:  # what a single run's setup says
         Host("ball")
@@ -190,7 +190,7 @@ def test_ctrl_c_on_a_campaign_is_one_line(tmp_path):
     (tmp_path / "scen.toml").write_text(GOOD)
     camp = _write(tmp_path, CAMPAIGN.replace("seeds = 1", "seeds = 6"), "camp.toml")
     out = tmp_path / "out"
-    code = "import sys; from vsim.cli import main; sys.exit(main())"
+    code = "import sys; from vsim.cli.main import main; sys.exit(main())"
     proc = subprocess.Popen(
         [sys.executable, "-c", code, "campaign", str(camp), "--out", str(out), "--workers", "1"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,

@@ -10,9 +10,9 @@ import shutil
 
 import pytest
 
-from vsim import c5a
-from vsim.errors import ConfigError, VsimError
-from vsim.paths import models_dir
+from vsim.core.errors import ConfigError, VsimError
+from vsim.core.paths import models_dir
+from vsim.targets import c5a
 
 
 def _mean(values):

@@ -6,9 +6,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vsim.c5a import lat_config
-from vsim.errors import VsimError
-from vsim.lateral import (
+from vsim.core.errors import VsimError
+from vsim.core.modes import find_mode, lateral_modes
+from vsim.targets.c5a import lat_config
+from vsim.targets.lateral import (
     INPUTS,
     OUTPUTS,
     STATES,
@@ -20,7 +21,6 @@ from vsim.lateral import (
     listed_derivatives,
     pb2u_max,
 )
-from vsim.modes import find_mode, lateral_modes
 
 # Seed 001 Table I, CALCULATED column.
 TABLE_I = {

@@ -6,9 +6,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.c5a import long_config, long_config_names
-from vsim.errors import ConfigError, VsimError
-from vsim.longitudinal import (
+from vsim.core.errors import ConfigError, VsimError
+from vsim.core.modes import find_mode, longitudinal_modes
+from vsim.core.paths import models_dir
+from vsim.targets.c5a import long_config, long_config_names
+from vsim.targets.longitudinal import (
     FREE_TERMS,
     INPUTS,
     OUTPUTS,
@@ -16,8 +18,6 @@ from vsim.longitudinal import (
     c5a_longitudinal,
     long_derivatives,
 )
-from vsim.modes import find_mode, longitudinal_modes
-from vsim.paths import models_dir
 
 # seed-notes.md (checked from seed 001's Sec. 2 constants and p. 18 schedule):
 # f_nsp cps -> omega_sp, zeta_sp, omega_p, zeta_p of the published set, taken literally.

@@ -1,9 +1,9 @@
-"""Gain design of the lateral response feedback on linear models (vsim/calibration.py).
+"""Gain design of the lateral response feedback on linear models (vsim/analysis/calibration.py).
 
-The host is the linear B-26-like stand-in (vsim/linear_host.py); the targets
-are the C-5A configurations of seed 001 Table III (vsim/lateral.py). The
+The host is the linear B-26-like stand-in (vsim/host/linear_host.py); the targets
+are the C-5A configurations of seed 001 Table III (vsim/targets/lateral.py). The
 designed loop is checked by closing it again with python-control and naming
-its modes with vsim.modes, independently of the design's own code.
+its modes with vsim.core.modes, independently of the design's own code.
 """
 
 import math
@@ -14,12 +14,14 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim import calibration as cal
-from vsim.errors import DesignError
-from vsim.flight import FlightCondition
-from vsim.linear_host import LinearHost
-from vsim.modes import find_mode, lateral_modes
-from vsim.sensors import SensorSpec
+from vsim.analysis import calibration as cal
+from vsim.core.errors import DesignError
+from vsim.core.flight import FlightCondition
+from vsim.core.modes import find_mode, lateral_modes
+from vsim.host.linear_host import LinearHost
+from vsim.vss import gain_design as gd
+from vsim.vss import gains
+from vsim.vss.sensors import SensorSpec
 
 DEG = math.pi / 180.0
 
@@ -32,7 +34,7 @@ def host_lin():
 
 
 def _closed_loop_python_control(full, gains, spec):
-    """Host + sensors + static gains closed by ct.feedback; states renamed for vsim.modes."""
+    """Host + sensors + static gains closed by ct.feedback; states renamed for vsim.core.modes."""
     P = full[["beta_rad", "p_rad_s", "r_rad_s", "phi_rad"], ["aileron_cmd_rad", "rudder_cmd_rad"]]
     lag = [spec.vane_tau_s, spec.gyro_tau_s, spec.gyro_tau_s]
     sens = ct.append(*[ct.tf2ss(ct.tf(1, [tau, 1])) for tau in lag], ct.ss([], [], [], [[1]]))
@@ -58,13 +60,13 @@ def _closed_loop_python_control(full, gains, spec):
     "config", ["T", "O", pytest.param("X", marks=pytest.mark.slow),
                pytest.param("R", marks=pytest.mark.slow)])
 def test_design_reproduces_the_target_modes(host_lin, config):
-    plant = cal.plant_from_linearization(host_lin, 20 * DEG, 20 * DEG, "linear")
-    model = cal.target_model(config)
+    plant = gd.plant_from_linearization(host_lin, 20 * DEG, 20 * DEG, "linear")
+    model = gd.target_model(config)
     spec = SensorSpec()
-    design = cal.design_gains(plant, model, spec)
-    target = {
-        m.name: m for m in lateral_modes(__import__("vsim.lateral").lateral.c5a_lateral(config))
-    }
+    design = gd.design_gains(plant, model, spec)
+    from vsim.targets.lateral import c5a_lateral
+
+    target = {m.name: m for m in lateral_modes(c5a_lateral(config))}
     got = lateral_modes(_closed_loop_python_control(host_lin, design.gains, spec))
     dr, roll, spiral = (find_mode(got, n) for n in ("dutch_roll", "roll", "spiral"))
     # the bar (tracker issue 5), with room to spare on the linear model
@@ -86,16 +88,16 @@ def test_design_reproduces_the_target_modes(host_lin, config):
 
 def test_design_error_names_the_saturated_gain(host_lin):
     # 1 deg of host aileron cannot give config T's (pb/2u)_max = 0.22 (seed 001 Table III)
-    plant = cal.plant_from_linearization(host_lin, 1.0 * DEG, 20 * DEG, "weak_ailerons")
+    plant = gd.plant_from_linearization(host_lin, 1.0 * DEG, 20 * DEG, "weak_ailerons")
     with pytest.raises(DesignError, match=r"aileron saturated by gain .*ga \(delta_a/delta_AS\)"):
-        cal.design_gains(plant, cal.target_model("T"))
+        gd.design_gains(plant, gd.target_model("T"))
 
 
 def test_design_error_names_a_saturated_feedback_gain(host_lin):
     # with a 2 deg rudder the feedback cannot reshape the host's yawing moments
-    plant = cal.plant_from_linearization(host_lin, 20 * DEG, 2.0 * DEG, "weak_rudder")
+    plant = gd.plant_from_linearization(host_lin, 20 * DEG, 2.0 * DEG, "weak_rudder")
     with pytest.raises(DesignError, match=r"rudder saturated by gain kr_(beta|p|r) \(delta_r/"):
-        cal.design_gains(plant, cal.target_model("T"))
+        gd.design_gains(plant, gd.target_model("T"))
 
 
 def test_bar_errors_and_part60_verdicts():
@@ -109,12 +111,12 @@ def test_bar_errors_and_part60_verdicts():
         "pb2u_max": 0.22,
         "omega_n_d_rad_s": 0.757,
     }
-    assert cal.bar_error("zeta_d", 0.17, 0.16) == pytest.approx(1.0)
-    assert cal.bar_error("period_d_s", 8.4 * 1.03, 8.4) == pytest.approx(1.0)
-    assert cal.bar_error("phi_beta_phase_deg", -179.0, 179.0) == pytest.approx(0.4)
-    assert all(cal.within_bar(t, t).values())
+    assert gd.bar_error("zeta_d", 0.17, 0.16) == pytest.approx(1.0)
+    assert gd.bar_error("period_d_s", 8.4 * 1.03, 8.4) == pytest.approx(1.0)
+    assert gd.bar_error("phi_beta_phase_deg", -179.0, 179.0) == pytest.approx(0.4)
+    assert all(gd.within_bar(t, t).values())
     # and outside it: zeta_d 0.015 off (bar +/-0.01), period 4 % long (bar 3 %)
-    out = cal.within_bar(dict(t, zeta_d=0.175, period_d_s=8.4 * 1.04), t)
+    out = gd.within_bar(dict(t, zeta_d=0.175, period_d_s=8.4 * 1.04), t)
     assert not out["zeta_d"] and not out["period_d_s"]
     assert sum(out.values()) == len(out) - 2
     v = cal.part60_verdicts(t, t)
@@ -127,7 +129,7 @@ def test_bar_errors_and_part60_verdicts():
 
 
 def test_cache_round_trip(tmp_path, monkeypatch):
-    from vsim.paths import models_dir
+    from vsim.core.paths import models_dir
 
     shutil.copytree(models_dir(), tmp_path / "models")
     monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
@@ -135,24 +137,24 @@ def test_cache_round_trip(tmp_path, monkeypatch):
     monkeypatch.delenv("VSIM_GAINS_DIR", raising=False)  # the default place, under the cache
     g = cal.LateralGains(0.3, -0.4, -0.3, 0.01, 0.1, 1.2, 0.2, -0.3, 0.05)
     res = cal.Calibration(
-        "T", "testhost", g, {k: 1.0 for k in cal.BAR}, {k: 1.01 for k in cal.BAR}, {}, {}, 2, True
+        "T", "testhost", g, {k: 1.0 for k in gd.BAR}, {k: 1.01 for k in gd.BAR}, {}, {}, 2, True
     )
     path = cal.save_cached(res, {"host": "testhost", "condition": {"vt_fps": 206.0}})
     assert path == tmp_path / "cache" / "gains" / "testhost.toml"
-    assert cal.load_cached("testhost", "T") == g
-    assert cal.load_cached("testhost", "N") is None
+    assert gains.load_cached("testhost", "T") == g
+    assert gains.load_cached("testhost", "N") is None
     text = path.read_text()
     assert "date = " in text and "[config.T.inputs]" in text
     # a derived configuration's name is no bare TOML key: quoted, and the file stays valid
     derived = "T@tau_r_s=0.8,pb2u_max=0.15"
     cal.save_cached(replace(res, config=derived), {"host": "testhost"})
     assert f'[config."{derived}".gains]' in path.read_text()
-    assert cal.load_cached("testhost", derived) == g and cal.load_cached("testhost", "T") == g
+    assert gains.load_cached("testhost", derived) == g and gains.load_cached("testhost", "T") == g
 
 
 def test_saturation_report_names_the_gains_that_clipped():
-    from vsim.feedback import SIGNAL_NAMES
-    from vsim.history import TimeHistory
+    from vsim.core.history import TimeHistory
+    from vsim.vss.feedback import SIGNAL_NAMES
 
     t = np.arange(0, 2.0, 0.01)
     sig = {n: np.zeros_like(t) for n in SIGNAL_NAMES}
@@ -173,7 +175,7 @@ def test_saturation_report_names_the_gains_that_clipped():
 def _shipped_models(tmp_path, monkeypatch) -> dict:
     """A copy of models/ as VSIM_MODELS (an unfixed vsim would rewrite the copy, not the
     tracked files) and an empty user cache; the shipped gains files' bytes."""
-    from vsim.paths import models_dir
+    from vsim.core.paths import models_dir
 
     shutil.copytree(models_dir(), tmp_path / "models")
     monkeypatch.setenv("VSIM_MODELS", str(tmp_path / "models"))
@@ -183,9 +185,9 @@ def _shipped_models(tmp_path, monkeypatch) -> dict:
 
 
 def _b26_setup(config: str):
-    from vsim import runner
-    from vsim.paths import scenarios_dir
-    from vsim.scenario import load_scenario
+    from vsim.core.paths import scenarios_dir
+    from vsim.sim import runner
+    from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(scenarios_dir() / "lat_calibration.toml", lat=config)
     return runner.prepare(replace(sc, lat=replace(sc.lat, gains="cache")))
@@ -196,7 +198,7 @@ def test_calibrated_gains_go_to_the_user_cache_and_runs_read_them_first(tmp_path
     import tomllib
 
     shipped = _shipped_models(tmp_path, monkeypatch)
-    entry = tomllib.loads(cal.shipped_gains_file("B26").read_text())["config"]["T"]
+    entry = tomllib.loads(gains.shipped_gains_file("B26").read_text())["config"]["T"]
     g = cal.LateralGains.from_mapping({k: 1.01 * v for k, v in entry["gains"].items()}, "test")
     res = cal.Calibration("T", "B26", g, entry["target"], entry["identified"], {}, {},
                           1, True)
@@ -217,13 +219,13 @@ def test_calibrated_gains_go_to_the_user_cache_and_runs_read_them_first(tmp_path
 def test_vsim_calibrate_writes_the_user_cache_or_gains_out_never_models(tmp_path, monkeypatch,
                                                                         capsys):
     """The whole command on the linear host, one round (about 10 s each)."""
-    from vsim.cli import main
+    from vsim.cli.main import main
 
     shipped = _shipped_models(tmp_path, monkeypatch)
     argv = ["calibrate", "--aircraft", "linear", "--lat", "T", "--iterations", "1"]
     assert main([*argv, "--out", str(tmp_path / "a")]) == 0
     cached = tmp_path / "cache" / "gains" / "linear.toml"
-    assert cal.load_cached("linear", "T") is not None and cached.is_file()
+    assert gains.load_cached("linear", "T") is not None and cached.is_file()
     own = tmp_path / "mine" / "gains.toml"
     assert main([*argv, "--out", str(tmp_path / "b"), "--gains-out", str(own)]) == 0
     assert own.is_file() and "[config.T.gains]" in own.read_text()
@@ -234,6 +236,6 @@ def test_vsim_calibrate_writes_the_user_cache_or_gains_out_never_models(tmp_path
 def test_vsim_gains_dir_moves_the_users_gains_alone(tmp_path, monkeypatch):
     monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path / "cache"))
     monkeypatch.setenv("VSIM_GAINS_DIR", str(tmp_path / "gains"))
-    assert cal.user_gains_file("B26") == tmp_path / "gains" / "B26.toml"
+    assert gains.user_gains_file("B26") == tmp_path / "gains" / "B26.toml"
     monkeypatch.delenv("VSIM_GAINS_DIR")
-    assert cal.user_gains_file("B26") == tmp_path / "cache" / "gains" / "B26.toml"
+    assert gains.user_gains_file("B26") == tmp_path / "cache" / "gains" / "B26.toml"

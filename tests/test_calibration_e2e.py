@@ -9,8 +9,8 @@ tau_R = 1.0 column): zeta_d .16, T 8.6 s, tau_R 1.0 s, T2 8-10 s against 22.5 s,
 
 import pytest
 
-from vsim.calibration import run_calibration
-from vsim.scenario import LatSettings, Scenario
+from vsim.analysis.calibration import run_calibration
+from vsim.sim.scenario import LatSettings, Scenario
 
 
 def assert_bar(m):

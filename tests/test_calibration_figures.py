@@ -13,9 +13,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vsim.calibration import run_lateral_scenario
-from vsim.paths import scenarios_dir
-from vsim.scenario import load_scenario
+from vsim.analysis.calibration import run_lateral_scenario
+from vsim.core.paths import scenarios_dir
+from vsim.sim.scenario import load_scenario
 
 
 def _scenario(name, aircraft, **lat):
@@ -55,7 +55,7 @@ def test_b26_small_wheel_pulse_follows_the_model_closely():
     """
     import tomllib
 
-    from vsim.runner import run
+    from vsim.sim.runner import run
 
     small = scenarios_dir() / "lat_fig15_17_small_pulse.toml"
     quarter = scenarios_dir() / "lat_fig15_17_aileron.toml"

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from vsim.campaign import RunSpec, execute_run, load_campaign, read_status, run_campaign
-from vsim.errors import ConfigError
-from vsim.summary import write_summary
+from vsim.campaign.execute import RunSpec, execute_run, load_campaign, read_status, run_campaign
+from vsim.campaign.summary import write_summary
+from vsim.core.errors import ConfigError
 
 #: The smallest valid scenario file: the campaign loads each matrix scenario up front.
 STAND_IN = "[scenario]\nname = 'stand-in'\n"
@@ -133,7 +133,7 @@ def test_small_campaign_on_local_dask_with_a_failing_run(tmp_path):
 KILL_SCRIPT = """
 import sys, time, json
 from pathlib import Path
-from vsim.campaign import load_campaign, run_campaign
+from vsim.campaign.execute import load_campaign, run_campaign
 
 LOG = Path(sys.argv[3])
 
@@ -198,7 +198,7 @@ def test_workers_restarted_between_batches(tmp_path):
 
 
 def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
-    from vsim.cli import main
+    from vsim.cli.main import main
 
     camp_path = write_campaign(tmp_path, GOOD)  # 4 runs of scen.toml
     out = tmp_path / "out"
@@ -227,7 +227,7 @@ def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
 def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):
     import shutil
 
-    from vsim.paths import models_dir
+    from vsim.core.paths import models_dir
 
     models = tmp_path / "models"
     shutil.copytree(models_dir(), models)
@@ -246,13 +246,14 @@ def test_edited_vsim_code_makes_complete_runs_run_again(tmp_path, monkeypatch):
     import shutil
 
     import vsim
-    from vsim import campaign
+    from vsim.campaign import execute as campaign
 
     pkg = tmp_path / "pkg"
     shutil.copytree(Path(vsim.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
     before = campaign.code_digest(str(pkg))
     assert before == campaign.code_digest(str(Path(vsim.__file__).parent))  # same files
-    (pkg / "pilot.py").write_text((pkg / "pilot.py").read_text() + "\n# retuned\n")
+    pilot = pkg / "task" / "pilot.py"
+    pilot.write_text(pilot.read_text() + "\n# retuned\n")
     campaign.code_digest.cache_clear()
     assert campaign.code_digest(str(pkg)) != before
     camp = load_campaign(write_campaign(tmp_path, GOOD))
@@ -284,7 +285,7 @@ scenarios = ["scen.toml"]
 def test_a_vary_table_sweeps_derived_configurations(tmp_path):
     camp = load_campaign(write_campaign(tmp_path, SWEEP))
     longs = [r.long for r in camp.runs]
-    # every combination, fields in vsim.c5a.DERIVABLE order, values as given; a derived
+    # every combination, fields in vsim.targets.c5a.DERIVABLE order, values as given; a derived
     # name written by hand is made canonical, so the same configuration runs once
     assert longs == ["BASE@f_nsp_cps=0.1,zeta_sp=0.35", "BASE@f_nsp_cps=0.1,zeta_sp=1.3",
                      "BASE@f_nsp_cps=0.25,zeta_sp=0.35", "BASE@f_nsp_cps=0.25,zeta_sp=1.3", "F"]
@@ -347,7 +348,7 @@ def test_table_iii_fields_sweep_the_lateral_rows(tmp_path):
     ],
 )
 def test_the_shipped_sweeps_cover_the_seed_values(name, axis, field, seed_values, row, partner):
-    from vsim.c5a import lat_config, long_config
+    from vsim.targets.c5a import lat_config, long_config
 
     camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios" / name)
     read = long_config if axis == "long" else lat_config

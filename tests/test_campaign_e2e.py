@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from vsim.campaign import load_campaign, run_campaign
-from vsim.summary import write_summary
+from vsim.campaign.execute import load_campaign, run_campaign
+from vsim.campaign.summary import write_summary
 
 ROOT = Path(__file__).resolve().parents[1]
 DURATION_S = 45.0
@@ -126,7 +126,7 @@ def test_a_lean_campaign_writes_history_and_metrics_only(tmp_path):
     camp = load_campaign(lean)
     spec = next(s for s in camp.runs if s.long == "F" and "standard" in s.scenario)
     assert (spec.recording, spec.report) == (False, False)
-    from vsim.campaign import execute_run
+    from vsim.campaign.execute import execute_run
 
     outcome = execute_run(spec, str(tmp_path / "run"))
     assert outcome.status == "complete", outcome.error

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from test_campaign import GOOD, write_campaign
 
-from vsim.campaign import RunSpec, load_campaign, read_status, run_campaign
+from vsim.campaign.execute import RunSpec, load_campaign, read_status, run_campaign
 
 
 def slow_run(spec: RunSpec, run_dir: Path) -> dict:

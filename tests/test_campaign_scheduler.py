@@ -18,9 +18,9 @@ from distributed import Client, LocalCluster
 from test_campaign import GOOD, write_campaign
 
 from vsim import __version__
-from vsim.campaign import RunSpec, check_worker, load_campaign, read_status, run_campaign
-from vsim.cli import main
-from vsim.errors import VsimError
+from vsim.campaign.execute import RunSpec, check_worker, load_campaign, read_status, run_campaign
+from vsim.cli.main import main
+from vsim.core.errors import VsimError
 
 
 def stamped_run(spec: RunSpec, run_dir: Path) -> dict:
@@ -163,7 +163,7 @@ def test_worker_check_names_what_is_wrong(tmp_path):
     assert ok is None
     assert "0.0.0-other" in check_worker(str(tmp_path), ".probe", "token", [], "0.0.0-other")
     # the same version with edited source files computes other numbers
-    from vsim.campaign import code_digest
+    from vsim.campaign.execute import code_digest
 
     assert check_worker(str(tmp_path), ".probe", "token", [str(scen)], __version__,
                         code_digest()) is None
@@ -201,7 +201,7 @@ def test_closing_a_cluster_of_our_own_silences_its_workers_not_a_given_one(clust
     off the terminal for the campaign's own cluster; a given cluster keeps its logging."""
     import logging
 
-    from vsim.campaign import _quiet_workers
+    from vsim.campaign.execute import _quiet_workers
 
     def level():
         return logging.getLogger("distributed").getEffectiveLevel()
@@ -219,7 +219,7 @@ def test_closing_a_cluster_of_our_own_silences_its_workers_not_a_given_one(clust
 
 def profiler_run(spec: RunSpec, run_dir: Path) -> dict:
     """A stand-in run that reports whether its worker's statistical profiler is on."""
-    from vsim.campaign import PROFILER_KEY
+    from vsim.campaign.execute import PROFILER_KEY
 
     return {"complete": True, "profiler_on": float(bool(dask.config.get(PROFILER_KEY))),
             "pid": os.getpid()}
@@ -227,7 +227,7 @@ def profiler_run(spec: RunSpec, run_dir: Path) -> dict:
 
 def test_own_cluster_runs_without_the_worker_profiler_a_given_one_keeps_it(cluster, tmp_path):
     # Dask samples a running task's stack every 10 ms; on a CPU-bound run that cost
-    # about 3 % (vsim.campaign.PROFILER_KEY). Off on our own workers, restarted ones too.
+    # about 3 % (vsim.campaign.execute.PROFILER_KEY). Off on our own workers, restarted ones too.
     camp = load_campaign(write_campaign(tmp_path, GOOD))  # 4 runs
     own = run_campaign(camp, tmp_path / "own", workers=1, run_fn=profiler_run,
                        restart_every=2)

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from vsim.cli import COMMANDS, build_parser, main
+from vsim.cli.main import COMMANDS, build_parser, main
 
 
 def test_top_level_help_lists_every_command(capsys):
@@ -27,7 +27,7 @@ def test_every_subcommand_explains_itself(name, capsys):
 
 def test_unknown_command_is_one_line_exit_2():
     proc = subprocess.run(
-        [sys.executable, "-m", "vsim.cli", "no-such-command"], capture_output=True, text=True
+        [sys.executable, "-m", "vsim.cli.main", "no-such-command"], capture_output=True, text=True
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
@@ -43,7 +43,7 @@ def test_a_reader_that_goes_away_gets_no_traceback():
     import subprocess
     import sys
 
-    proc = subprocess.Popen([sys.executable, "-c", "import sys; from vsim.cli import main; "
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from vsim.cli.main import main; "
                              "sys.exit(main(['linkage']))"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     proc.stdout.close()  # gone before the command prints anything
@@ -58,7 +58,7 @@ def test_a_full_disk_is_one_line_not_a_traceback(monkeypatch, capsys):
     worker traceback."""
     import errno
 
-    import vsim.commands.compare as cmd
+    import vsim.cli.compare as cmd
 
     def full(args):
         raise OSError(errno.ENOSPC, "No space left on device", "/runs/F-T__s1/status.json")

@@ -5,10 +5,15 @@ import re
 
 import pytest
 
-from vsim.cli import main
-from vsim.compare import compare_runs, format_comparison, load_run_metrics, setup_differences
-from vsim.paths import scenarios_dir
-from vsim.runner import run_scenario_to_dir
+from vsim.analysis.compare import (
+    compare_runs,
+    format_comparison,
+    load_run_metrics,
+    setup_differences,
+)
+from vsim.cli.main import main
+from vsim.core.paths import scenarios_dir
+from vsim.outputs.run_folder import run_scenario_to_dir
 
 
 def _metrics(value, passed, seed=1, gains=-10.0, extra=None):

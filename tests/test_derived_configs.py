@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.c5a import DERIVABLE, long_config
-from vsim.errors import ConfigError, VsimError
-from vsim.longitudinal import c5a_longitudinal, long_derivatives
+from vsim.core.errors import ConfigError, VsimError
+from vsim.targets.c5a import DERIVABLE, long_config
+from vsim.targets.longitudinal import c5a_longitudinal, long_derivatives
 
 # seed 001 Table II row BASE: f_nsp 0.10 cps, zeta_sp 0.7 (Sec. 2 list), 100 lb/g, 8 in/g;
 # phugoid 0.19 rad/s, zeta 0.05 (Sec. 2 text)
@@ -99,12 +99,12 @@ def test_an_unknown_row_names_the_rows():
 
 
 def test_every_derivable_range_is_graded_by_the_hq_criteria():
-    """The range's corners have a short period and a phugoid that vsim.hq can tell apart.
+    """The range's corners have a short period and a phugoid that vsim.analysis.hq can tell apart.
 
     At zeta_sp 0.05 both modes have the phugoid's damping: only their frequencies,
     seen in CAP = omega_sp^2 / (n/alpha), tell them apart.
     """
-    from vsim.hq import c5a_hq
+    from vsim.analysis.hq import c5a_hq
 
     n_alpha = 206.0 / 32.2 * 0.3875  # seed 001 App. I: (V0/g)(-z_alpha), g/rad
     (f_lo, f_hi), (z_lo, z_hi) = DERIVABLE["f_nsp_cps"], DERIVABLE["zeta_sp"]
@@ -123,7 +123,7 @@ def test_predicted_levels_follow_the_mil_f_8785c_bounds():
     CAP = omega_sp^2 / (n/alpha): BASE (0.628 rad/s) is just under Level 1's 0.16; at
     0.25 cps (1.571 rad/s) CAP is 0.16 x (0.25 / 0.10)^2 = 6.25 times BASE's.
     """
-    from vsim.hq import c5a_hq
+    from vsim.analysis.hq import c5a_hq
 
     def level(name, criterion):
         return c5a_hq(long=name).criteria[criterion]
@@ -139,7 +139,7 @@ def test_predicted_levels_follow_the_mil_f_8785c_bounds():
 
 
 def test_a_scenario_takes_a_derived_configuration(tmp_path):
-    from vsim.scenario import load_scenario
+    from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(SCENARIOS / "long_step_case5.toml", long="BASE@zeta_sp=0.35")
     assert sc.long.config == "BASE@zeta_sp=0.35"
@@ -159,8 +159,8 @@ def test_the_b26_follows_a_derived_model_within_cal_bar():
     """
     import control as ct
 
-    from vsim.runner import run
-    from vsim.scenario import load_scenario
+    from vsim.sim.runner import run
+    from vsim.sim.scenario import load_scenario
 
     name = "BASE@f_nsp_cps=0.25,zeta_sp=0.35"
     th = run(load_scenario(SCENARIOS / "long_step_case5.toml", long=name, duration_s=12.0))
@@ -186,7 +186,7 @@ def test_the_b26_follows_a_derived_model_within_cal_bar():
 # ------------------------------------------------------------------ lateral
 
 def test_a_derived_lateral_row_changes_tau_r_or_roll_power():
-    from vsim.c5a import lat_config
+    from vsim.targets.c5a import lat_config
 
     t = lat_config("T")  # seed 001 Table III row T: tau_R 1.0 s, (pb/2u)max 0.22
     assert (t.tau_r_s, t.pb2u_max) == (1.0, 0.22)
@@ -207,7 +207,7 @@ def test_a_derived_lateral_row_changes_tau_r_or_roll_power():
     ],
 )
 def test_bad_derived_lateral_names_are_one_line_errors(name, match):
-    from vsim.c5a import lat_config
+    from vsim.targets.c5a import lat_config
 
     with pytest.raises(ConfigError, match=match):
         lat_config(name)
@@ -216,8 +216,8 @@ def test_bad_derived_lateral_names_are_one_line_errors(name, match):
 def test_the_lateral_model_has_the_roll_mode_and_power_asked_for():
     """Roll root -1/tau_R; (pb/2u)max of the full-wheel step through CAL's lag; Dutch
     roll and spiral those of every Table III row (the C-5A's, seed 001 Table I)."""
-    from vsim.lateral import c5a_lateral, lateral_derivatives, pb2u_max
-    from vsim.modes import lateral_modes
+    from vsim.core.modes import lateral_modes
+    from vsim.targets.lateral import c5a_lateral, lateral_derivatives, pb2u_max
 
     def modes(name):
         return {m.name: m for m in lateral_modes(c5a_lateral(name))}
@@ -239,9 +239,9 @@ def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
     run's start. The target's own peak roll rate is the (pb/2u)max asked for,
     and the host follows it within Part 60's 2 deg/s (Table A2A 2.d.2).
     """
-    from vsim.lateral import lateral_derivatives
-    from vsim.runner import run
-    from vsim.scenario import load_scenario
+    from vsim.sim.runner import run
+    from vsim.sim.scenario import load_scenario
+    from vsim.targets.lateral import lateral_derivatives
 
     name = "T@pb2u_max=0.11"
     th = run(load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", lat=name, duration_s=6.0))
@@ -253,7 +253,7 @@ def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
     assert math.radians(p_max) * d.b_ft / (2 * d.V0_fps) == pytest.approx(0.11, rel=0.03)
     assert np.abs(th["error/p_deg_s"]).max() < 2.0
     # no calibration identified the host's modes: the report says how to get them
-    from vsim.outputs import write_outputs
+    from vsim.outputs.write import write_outputs
 
     write_outputs(th, tmp_path, recording=False, report=True)
     page = (tmp_path / "report.html").read_text()
@@ -268,8 +268,8 @@ def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
 ])
 def test_a_table_ii_row_rebuilt_from_another_is_the_same_airplane(row, derived):
     """Same model matrices and feel; flown, the same numbers to the last bit."""
-    from vsim.runner import run
-    from vsim.scenario import load_scenario
+    from vsim.sim.runner import run
+    from vsim.sim.scenario import load_scenario
 
     a, b = long_config(row), long_config(derived)
     assert (a.f_nsp_cps, a.zeta_sp, a.stick_force_lb_per_g, a.stick_travel_in_per_g,
@@ -289,7 +289,7 @@ def test_a_table_ii_row_rebuilt_from_another_is_the_same_airplane(row, derived):
 def test_a_table_iii_row_rebuilt_from_another_is_the_same_model():
     """Seed 001 Table III: T (tau_R 1.0 s, 0.22) is P (1.0 s, 0.14) with T's roll power;
     N (0.6 s, 0.22) is X (0.6 s, 0.135) with it."""
-    from vsim.lateral import c5a_lateral
+    from vsim.targets.lateral import c5a_lateral
 
     for row, derived in (("T", "P@pb2u_max=0.22"), ("N", "X@pb2u_max=0.22")):
         a, b = c5a_lateral(row), c5a_lateral(derived)
@@ -298,7 +298,7 @@ def test_a_table_iii_row_rebuilt_from_another_is_the_same_model():
 
 
 def test_a_derived_point_on_a_seed_row_is_named_for_it():
-    from vsim.c5a import lat_config, seed_row_of
+    from vsim.targets.c5a import lat_config, seed_row_of
 
     # seed 001 Table II: F = BASE at 0.16 cps, K = BASE at 0.064 cps, D = F at 60 lb/g
     assert [seed_row_of(long_config(n)) for n in (

@@ -1,12 +1,12 @@
-"""The lateral response-feedback law (vsim/feedback.py) and its aileron lag path."""
+"""The lateral response-feedback law (vsim/vss/feedback.py) and its aileron lag path."""
 
 import math
 
 import numpy as np
 import pytest
 
-from vsim.errors import VsimError
-from vsim.feedback import (
+from vsim.core.errors import VsimError
+from vsim.vss.feedback import (
     GAIN_NAMES,
     PEDAL_MAX_IN,
     SIGNAL_NAMES,
@@ -15,7 +15,7 @@ from vsim.feedback import (
     pedal_force_lb,
     wheel_force_lb,
 )
-from vsim.sensors import SensorSpec
+from vsim.vss.sensors import SensorSpec
 
 NAMES = ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad")
 DA_MAX = math.radians(20.0)

@@ -4,11 +4,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.c5a import long_config
-from vsim.errors import ConfigError
-from vsim.feel import COMPLIANCE_FRACTION, elevator_feel, short_period_steady_state
-from vsim.longitudinal import c5a_longitudinal
-from vsim.units import G_SEED_FPS2
+from vsim.core.errors import ConfigError
+from vsim.core.units import G_SEED_FPS2
+from vsim.targets.c5a import long_config
+from vsim.targets.longitudinal import c5a_longitudinal
+from vsim.vss.feel import COMPLIANCE_FRACTION, elevator_feel, short_period_steady_state
 
 
 def _speed_held(model: ct.StateSpace) -> ct.StateSpace:

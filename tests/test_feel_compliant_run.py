@@ -1,6 +1,6 @@
 """Seed 000's compliant linkage as the VSS feel option, flown end to end.
 
-The compliant stick (vsim.linkage.CompliantStick through vsim.feel) must give
+The compliant stick (vsim.vss.linkage.CompliantStick through vsim.vss.feel) must give
 Table II's 8 in/g at the engage speed and keep the pitch-following bar of the
 spring feel, since the feel only changes how stick inches become model
 elevator (seed 001 Sec. 2: the stick drives the computer, not the elevator).
@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.feel import COMPLIANCE_FRACTION
-from vsim.runner import prepare, run
-from vsim.scenario import load_scenario
+from vsim.sim.runner import prepare, run
+from vsim.sim.scenario import load_scenario
+from vsim.vss.feel import COMPLIANCE_FRACTION
 
 SCEN = Path(__file__).resolve().parents[1] / "scenarios" / "long_doublet_case5.toml"
 

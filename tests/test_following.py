@@ -4,15 +4,15 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.errors import DesignError
-from vsim.flight import FlightCondition
-from vsim.following import (
+from vsim.core.errors import DesignError
+from vsim.core.flight import FlightCondition
+from vsim.host.linear_host import LinearHost
+from vsim.targets.longitudinal import c5a_longitudinal
+from vsim.vss.following import (
     design_feedforward,
     design_pitch_gains,
     pitch_plant,
 )
-from vsim.linear_host import LinearHost
-from vsim.longitudinal import c5a_longitudinal
 
 
 @pytest.fixture(scope="module")

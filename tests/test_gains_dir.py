@@ -2,9 +2,9 @@
 
 import pytest
 
-from vsim.calibration import user_gains_file
-from vsim.campaign import models_digest
-from vsim.cli import main
+from vsim.campaign.execute import models_digest
+from vsim.cli.main import main
+from vsim.vss.gains import user_gains_file
 
 
 def test_the_campaign_digest_hashes_the_gains_runs_read(tmp_path, monkeypatch):

@@ -2,9 +2,9 @@
 
 import pytest
 
-from vsim.approach import IlsTask, TaskSpec, resolve_gear_height
-from vsim.errors import ConfigError
-from vsim.ils import IlsGeometry
+from vsim.core.errors import ConfigError
+from vsim.task.approach import IlsTask, TaskSpec, resolve_gear_height
+from vsim.task.ils import IlsGeometry
 
 
 class _Host:

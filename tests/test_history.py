@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from vsim.errors import VsimError
-from vsim.history import HistoryBuffer, TimeHistory
+from vsim.core.errors import VsimError
+from vsim.core.history import HistoryBuffer, TimeHistory
 
 
 def make_history() -> TimeHistory:

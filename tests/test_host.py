@@ -1,4 +1,7 @@
-"""The JSBSim host interface (vsim.host.Host): trim, read, command, signs, errors, atmosphere."""
+"""The JSBSim host interface (vsim.host.jsbsim_host.Host).
+
+Trim, read, command, signs, errors, atmosphere.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +11,9 @@ import time
 import numpy as np
 import pytest
 
-from vsim.errors import TrimError, VsimError
-from vsim.flight import INDEX, MEASUREMENTS, FlightCondition
-from vsim.host import Host, find_aircraft
+from vsim.core.errors import TrimError, VsimError
+from vsim.core.flight import INDEX, MEASUREMENTS, FlightCondition
+from vsim.host.jsbsim_host import Host, find_aircraft
 
 DEG = math.pi / 180.0
 

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 
 def test_host_trim_json(capsys):

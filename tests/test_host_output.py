@@ -2,7 +2,7 @@
 
 from test_bad_input import GOOD, _write
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 
 def test_a_single_run_of_ball_prints_one_line(tmp_path, capfd):
@@ -20,8 +20,9 @@ def test_a_single_run_of_ball_prints_one_line(tmp_path, capfd):
 
 
 def test_the_campaign_check_loads_the_host_as_a_single_run_does(monkeypatch):
-    """One loader: the campaign's pre-check goes through vsim.runner.make_host."""
-    from vsim import campaign, runner
+    """One loader: the campaign's pre-check goes through vsim.sim.runner.make_host."""
+    from vsim.campaign import execute as campaign
+    from vsim.sim import runner
 
     loaded = []
     monkeypatch.setattr(runner, "make_host", lambda aircraft, dt_s: loaded.append(aircraft))

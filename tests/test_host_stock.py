@@ -1,5 +1,8 @@
-"""Stock JSBSim hosts (c310, DHC6) through vsim.host.Host: surface maps, engines after trim,
-turbulence severity names, public surface limits, and the cost of read()/command()."""
+"""Stock JSBSim hosts (c310, DHC6) through vsim.host.jsbsim_host.Host.
+
+Surface maps, engines after trim, turbulence severity names, public surface limits,
+and the cost of read()/command().
+"""
 
 from __future__ import annotations
 
@@ -9,11 +12,11 @@ import numpy as np
 import pytest
 from test_host import io_to_step_ratio
 
-from vsim.approach import SEVERITIES
-from vsim.errors import VsimError
-from vsim.feedback import host_surface_limits
-from vsim.flight import INDEX, FlightCondition
-from vsim.host import TURBULENCE_SEVERITY, Host
+from vsim.core.errors import VsimError
+from vsim.core.flight import INDEX, FlightCondition
+from vsim.host.jsbsim_host import TURBULENCE_SEVERITY, Host
+from vsim.task.approach import SEVERITIES
+from vsim.vss.feedback import host_surface_limits
 
 DEG = math.pi / 180.0
 #: DHC6 Systems/Conventional Controls.xml ranges in vsim signs (aileron flipped: + rolls left)
@@ -139,7 +142,7 @@ def test_turbulence_severity_names_are_jsbsims_exceedance_index(name, index):
     host.trim(FlightCondition())
     host.set_turbulence(name, 15.0, 1)
     assert host.signal("turb_severity") == index
-    host.set_turbulence(index, 15.0, 1)  # the index itself still works (vsim.approach)
+    host.set_turbulence(index, 15.0, 1)  # the index itself still works (vsim.task.approach)
     assert host.signal("turb_severity") == index
     assert SEVERITIES[name] == TURBULENCE_SEVERITY[name]  # the scenarios' names agree
 
@@ -182,7 +185,7 @@ UNLOADABLE = ("fokker50", "fokker100", "L17", "dr1", "f104", "Pterosaur")
 
 
 def _one_line_exit_2(argv: list[str], capsys, aircraft: str) -> str:
-    from vsim.cli import main
+    from vsim.cli.main import main
 
     assert main(argv) == 2  # in this process: a traceback would raise here
     err = capsys.readouterr().err.strip()
@@ -226,7 +229,7 @@ def _xml_cg_above_lowest_wheel_ft(aircraft: str) -> float:
     masses, the tanks' contents) minus the lowest BOGEY contact's z, inches -> ft."""
     import xml.etree.ElementTree as ET
 
-    from vsim.host import find_aircraft
+    from vsim.host.jsbsim_host import find_aircraft
 
     folder, _ = find_aircraft(aircraft)
     root = ET.parse(folder / aircraft / f"{aircraft}.xml").getroot()

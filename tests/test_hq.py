@@ -1,4 +1,4 @@
-"""MIL-F-8785C Class III Category C Levels (vsim.hq) and the `vsim hq` command.
+"""MIL-F-8785C Class III Category C Levels (vsim.analysis.hq) and the `vsim hq` command.
 
 Bounds used (public-data.md; choices in docs/handling_qualities.md):
 short-period zeta L1 0.35-1.30, L2 0.25-2.00, L3 >= 0.15; CAP L1 0.16-3.6,
@@ -17,9 +17,10 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim import c5a, hq
-from vsim.cli import main
-from vsim.errors import VsimError
+from vsim.analysis import hq
+from vsim.cli.main import main
+from vsim.core.errors import VsimError
+from vsim.targets import c5a
 
 N_ALPHA = 206.0 / 32.2 * 0.3875  # seed 001 App. I: (V0/g)(-z_alpha) = 2.4790 g/rad
 
@@ -143,9 +144,9 @@ def test_time_to_bank_pure_roll_closed_form():
 
 
 def test_spiral_classified_with_the_heading_state_present():
-    """hq grades the spiral from vsim.modes on the full lateral model, psi included:
+    """hq grades the spiral from vsim.core.modes on the full lateral model, psi included:
     Table I CALCULATED gives T2 = 22.5 s (seed 001), Table III holds it."""
-    from vsim.lateral import c5a_lateral
+    from vsim.targets.lateral import c5a_lateral
 
     sys = c5a_lateral("T")
     assert "psi_rad" in sys.state_labels
@@ -192,7 +193,7 @@ def _lag_delay_s(lat, t_with_lag_s):
     its step response delayed by the ramp's centroid, 0.3 s. (The 2.23 cps, zeta 0.7
     lag without its rate limit would delay it 2 zeta / omega_n = 0.10 s; no lag, 0.)
     """
-    from vsim.lateral import c5a_lateral, lateral_derivatives
+    from vsim.targets.lateral import c5a_lateral, lateral_derivatives
 
     da = float(lateral_derivatives(lat).delta_a_max_rad)
     return t_with_lag_s - hq.time_to_bank_s(c5a_lateral(lat), da)

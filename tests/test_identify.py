@@ -1,4 +1,4 @@
-"""Modal parameters from time histories (vsim/identify.py)."""
+"""Modal parameters from time histories (vsim/core/identify.py)."""
 
 import math
 
@@ -6,7 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.identify import (
+from vsim.core.identify import (
     Record,
     classify_modes,
     fit_damped_sinusoid,
@@ -14,7 +14,7 @@ from vsim.identify import (
     modal_characteristics,
     roll_power,
 )
-from vsim.lateral import c5a_lateral
+from vsim.targets.lateral import c5a_lateral
 
 LAT = ["beta_rad", "p_rad_s", "r_rad_s", "phi_rad"]
 

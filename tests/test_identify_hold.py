@@ -1,4 +1,4 @@
-"""vsim.identify on an exact plant: no bias from how the fit holds its inputs.
+"""vsim.core.identify on an exact plant: no bias from how the fit holds its inputs.
 
 The records are the C-5A's own four-state lateral model, stepped exactly at the
 host rate (120 Hz) behind CAL's aileron lag, noise-free: the identified modes must
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-import vsim.identify as ident
-from vsim.aileron_lag import AileronLag
-from vsim.lateral import c5a_lateral
+import vsim.core.identify as ident
+from vsim.targets.aileron_lag import AileronLag
+from vsim.targets.lateral import c5a_lateral
 
 STATES = ["beta_rad", "p_rad_s", "r_rad_s", "phi_rad"]
 

@@ -1,4 +1,4 @@
-"""ILS geometry against the FAA/ICAO figures it encodes (vsim/ils.py docstring)."""
+"""ILS geometry against the FAA/ICAO figures it encodes (vsim/task/ils.py docstring)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from vsim.errors import ConfigError
-from vsim.ils import IlsGeometry, ft_per_dot_gs, ft_per_dot_loc, indicated_dots, read_ils
+from vsim.core.errors import ConfigError
+from vsim.task.ils import IlsGeometry, ft_per_dot_gs, ft_per_dot_loc, indicated_dots, read_ils
 
 
 def test_threshold_crossing_height_is_the_aim_55_ft():

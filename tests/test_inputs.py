@@ -1,12 +1,12 @@
-"""Composable test-input signals (vsim.inputs)."""
+"""Composable test-input signals (vsim.sim.inputs)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from vsim.errors import ConfigError
-from vsim.inputs import Doublet, Pulse, Ramp, Step, SumOfSines, signal_from_spec
+from vsim.core.errors import ConfigError
+from vsim.sim.inputs import Doublet, Pulse, Ramp, Step, SumOfSines, signal_from_spec
 
 
 def test_step_and_shift():

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from test_kernel_loop import FaultyHost
 
-from vsim import cli
-from vsim.history import TimeHistory
-from vsim.host import Host
-from vsim.runner import RunInterrupted, prepare, run
-from vsim.scenario import load_scenario
+from vsim.cli import main as cli
+from vsim.core.history import TimeHistory
+from vsim.host.jsbsim_host import Host
+from vsim.sim.runner import RunInterrupted, prepare, run
+from vsim.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 ILS = ROOT / "scenarios" / "ils_standard.toml"

@@ -8,10 +8,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-import vsim.kernels.loop as kernel_loop
-from vsim.kernels import cache_dir
-from vsim.runner import run
-from vsim.scenario import load_scenario
+import vsim.sim.kernels.loop as kernel_loop
+from vsim.sim.kernels import cache_dir
+from vsim.sim.runner import run
+from vsim.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -26,7 +26,7 @@ def _in_fresh_process(code: str, cache: Path) -> str:
 def test_cache_folder_named_by_the_sources(tmp_path: Path) -> None:
     """Under $VSIM_CACHE_DIR, one folder per version of the kernels' sources."""
     folder = Path(_in_fresh_process(
-        "import numba, vsim.kernels as k; print(numba.config.CACHE_DIR)", tmp_path))
+        "import numba, vsim.sim.kernels as k; print(numba.config.CACHE_DIR)", tmp_path))
     assert folder.parent == tmp_path / "numba"
     assert len(folder.name) == 16 and int(folder.name, 16) >= 0
     assert folder.name == cache_dir().name  # the same sources here: the same name
@@ -34,7 +34,7 @@ def test_cache_folder_named_by_the_sources(tmp_path: Path) -> None:
 
 def test_empty_cache_is_not_compiled(tmp_path: Path) -> None:
     assert _in_fresh_process(
-        "from vsim.kernels import compiled_here; print(compiled_here())", tmp_path) == "False"
+        "from vsim.sim.kernels import compiled_here; print(compiled_here())", tmp_path) == "False"
 
 
 def test_first_compile_is_announced(monkeypatch, caplog) -> None:  # noqa: ANN001

@@ -1,4 +1,4 @@
-"""The compiled loop (vsim.kernels.loop) against the reference loop: whole runs, bit for bit.
+"""The compiled loop (vsim.sim.kernels.loop) against the reference loop: whole runs, bit for bit.
 
 A run's numbers must not depend on which loop flew it: every logged signal, every
 event and the run's outcome are compared with ``==`` (NaN equal to NaN), for each
@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.runner import prepare, run
-from vsim.scenario import load_scenario
+from vsim.sim.runner import prepare, run
+from vsim.sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 ILS = sorted(p.name for p in (ROOT / "scenarios").glob("ils_*.toml"))
@@ -103,7 +103,7 @@ def test_host_failure_same_partial_history() -> None:
 
 
 def test_engine_refused() -> None:
-    from vsim.errors import VsimError
+    from vsim.core.errors import VsimError
 
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=1.0)
     with pytest.raises(VsimError, match="engine 'fast': allowed auto, python"):
@@ -146,7 +146,7 @@ def test_other_frame_rate_late_engage_and_a_following_trip_same_bits() -> None:
 def test_a_setup_flies_the_compiled_loop_once() -> None:
     """The compiled loop leaves the setup's pilot and laws at their start, where the
     reference loop advances them: flying them again would part the loops, so it is refused."""
-    from vsim.errors import VsimError
+    from vsim.core.errors import VsimError
 
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=2.0)
     st = prepare(sc)
@@ -168,7 +168,7 @@ def test_a_host_reading_too_few_measurements_stops_the_run() -> None:
 def test_run_interrupted_crosses_a_process() -> None:
     import pickle
 
-    from vsim.runner import RunInterrupted
+    from vsim.sim.runner import RunInterrupted
 
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=1.0)
     th = run(sc)

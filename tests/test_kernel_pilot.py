@@ -1,4 +1,4 @@
-"""vsim.kernels.pilot against the reference pilot model (vsim.pilot.Pilot.step), bit for bit.
+"""vsim.sim.kernels.pilot against the reference pilot (vsim.task.pilot.Pilot.step), bit for bit.
 
 The reference pilot's inputs and outputs are recorded during full runs of the
 reference loop on every shipped ILS scenario, then replayed through the compiled
@@ -21,9 +21,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from vsim.flight import MEASUREMENTS
-from vsim.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG
-from vsim.kernels.pilot import (
+from vsim.core.flight import MEASUREMENTS
+from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG
+from vsim.core.units import KT2FPS
+from vsim.sim.kernels.pilot import (
     INC_SIZE,
     P_K_HDOT,
     S_BUF,
@@ -37,10 +38,9 @@ from vsim.kernels.pilot import (
     pack_pilot,
     pilot_step,
 )
-from vsim.pilot import _THETA_INT_MAX, Command, Inceptors, Pilot
-from vsim.runner import prepare, run
-from vsim.scenario import load_scenario
-from vsim.units import KT2FPS
+from vsim.sim.runner import prepare, run
+from vsim.sim.scenario import load_scenario
+from vsim.task.pilot import _THETA_INT_MAX, Command, Inceptors, Pilot
 
 pytestmark = pytest.mark.slow  # four full 120-420 s runs of the reference loop
 

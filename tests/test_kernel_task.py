@@ -1,4 +1,4 @@
-"""vsim.kernels.task against its reference, vsim.approach.IlsTask, bit for bit.
+"""vsim.sim.kernels.task against its reference, vsim.task.approach.IlsTask, bit for bit.
 
 The reference task is recorded during real runs of the reference loop (every
 shipped ILS scenario, full duration); the kernel is then fed the same inputs and
@@ -20,12 +20,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from vsim.approach import TASK_SIGNALS, IlsTask
-from vsim.flight import MEASUREMENTS
-from vsim.kernels import CMD_SIZE
-from vsim.kernels import task as kt
-from vsim.runner import prepare, run
-from vsim.scenario import load_scenario
+from vsim.core.flight import MEASUREMENTS
+from vsim.sim.kernels import CMD_SIZE
+from vsim.sim.kernels import task as kt
+from vsim.sim.runner import prepare, run
+from vsim.sim.scenario import load_scenario
+from vsim.task.approach import TASK_SIGNALS, IlsTask
 
 pytestmark = pytest.mark.slow  # five full runs of the reference loop: ~11 s
 

@@ -1,4 +1,4 @@
-"""The compiled VSS laws (vsim/kernels/vss.py) give the reference's bits.
+"""The compiled VSS laws (vsim/sim/kernels/vss.py) give the reference's bits.
 
 Each ILS scenario is run on the reference loop with the lateral law's ``frame``/``inner``,
 the pitch law's ``command`` and ``SafetyPilot.check`` recorded; the recorded inputs are
@@ -21,14 +21,14 @@ from typing import Any
 import numpy as np
 import pytest
 
-import vsim.runner
-from vsim.feedback import SIGNAL_NAMES, LateralGains, ResponseFeedback, _inceptor
-from vsim.following import PitchFollowingLaw, PitchGains
-from vsim.kernels import vss
-from vsim.safety import SafetyLimits, SafetyPilot
-from vsim.scenario import load_scenario
-from vsim.sensors import SensorSpec
-from vsim.units import DEG2RAD
+import vsim.sim.runner
+from vsim.core.units import DEG2RAD
+from vsim.sim.kernels import vss
+from vsim.sim.scenario import load_scenario
+from vsim.vss.feedback import SIGNAL_NAMES, LateralGains, ResponseFeedback, _inceptor
+from vsim.vss.following import PitchFollowingLaw, PitchGains
+from vsim.vss.safety import SafetyLimits, SafetyPilot
+from vsim.vss.sensors import SensorSpec
 
 pytestmark = pytest.mark.slow  # four full approaches: ~15 s
 
@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: the reference's return branches of SafetyPilot.check, by the message's start
 #: run() on its Python loop (the reference), where it also has a compiled one
 REFERENCE_LOOP = ({"engine": "python"}
-                  if "engine" in inspect.signature(vsim.runner.run).parameters else {})
+                  if "engine" in inspect.signature(vsim.sim.runner.run).parameters else {})
 SAFETY_CODES = {"elevator servo": vss.SAFE_SERVO, "pitch": vss.SAFE_PITCH,
                 "bank": vss.SAFE_BANK, "airspeed": vss.SAFE_AIRSPEED,
                 "following": vss.SAFE_FOLLOWING}
@@ -102,7 +102,7 @@ class Recording:
 def record(name: str) -> Recording:
     """Run scenario ``name`` on the reference loop, recording the VSS laws' calls."""
     scenario = load_scenario(ROOT / "scenarios" / f"{name}.toml")
-    st = vsim.runner.prepare(scenario)
+    st = vsim.sim.runner.prepare(scenario)
     rf, law, n_in = st.lateral, st.law, int(st.frame_steps)
     dt_frame = st.dt_s * n_in
     n_frames = int(round(scenario.duration_s / dt_frame)) + 1
@@ -144,7 +144,7 @@ def record(name: str) -> Recording:
     rf.frame, rf.inner, law.command = frame, inner, command
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(SafetyPilot, "check", check)
-        th = vsim.runner.run(scenario, setup=st, **REFERENCE_LOOP)
+        th = vsim.sim.runner.run(scenario, setup=st, **REFERENCE_LOOP)
     assert th.complete, th.failure
     return rec
 

@@ -1,4 +1,4 @@
-"""The lateral model beside open-loop runs (vsim/lateral_reference.py).
+"""The lateral model beside open-loop runs (vsim/targets/lateral_reference.py).
 
 Seed 001 Sec. 3, on Figures 15-19: CAL computed the model's responses after the
 flights "so that the input determined from the flight record could be used for
@@ -18,13 +18,13 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim import runner
-from vsim.approach import WindSpec
-from vsim.calibration import target_model
-from vsim.lateral_reference import LATERAL_SIGNALS, reference_signals
-from vsim.outputs import write_outputs
-from vsim.scenario import load_scenario
-from vsim.units import RAD2DEG
+from vsim.core.units import RAD2DEG
+from vsim.outputs.write import write_outputs
+from vsim.sim import runner
+from vsim.sim.scenario import load_scenario
+from vsim.targets.lateral_reference import LATERAL_SIGNALS, reference_signals
+from vsim.task.approach import WindSpec
+from vsim.vss.gain_design import target_model
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -54,7 +54,7 @@ def test_model_response_is_python_controls_zoh_simulation(aileron_run):
     st, th = aileron_run
     n = st.frame_steps
     u = st.lateral.replay_model_commands(th["pilot/wheel_deg"], th["pilot/pedal_in"], n)
-    from vsim.lateral import c5a_lateral
+    from vsim.targets.lateral import c5a_lateral
 
     sys = c5a_lateral("T")
     cols = [list(sys.input_labels).index(k) for k in ("delta_a_rad", "delta_r_rad")]
@@ -141,8 +141,8 @@ def test_a_law_reused_without_reset_gets_no_comparison():
 
 
 def test_the_legend_names_the_model_airplane():
-    from vsim.history import TimeHistory
-    from vsim.report import _model_style
+    from vsim.core.history import TimeHistory
+    from vsim.outputs.report import _model_style
 
     th = TimeHistory(np.arange(2.0), {}, meta={"long_model": "ryan92", "lat_model": "ryan92"})
     assert _model_style(th, "lat_model")["label"] == "model (Ryan 92 computed after the run)"
@@ -152,7 +152,7 @@ def test_the_legend_names_the_model_airplane():
 
 
 def test_vsim_run_prints_the_lateral_match(tmp_path, capsys):
-    from vsim.cli import main
+    from vsim.cli.main import main
 
     code = main(["run", str(SCENARIOS / "lat_fig18_19_rudder.toml"), "--out",
                  str(tmp_path / "run"), "--duration", "6"])
@@ -166,7 +166,7 @@ def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run,
     """Seed 001 Table I's columns for the run's configuration: model, vsim's host, CAL."""
     import tomllib
 
-    from vsim.calibration import cached_table_i, gains_file
+    from vsim.vss.gains import cached_table_i, gains_file
 
     _, th = aileron_run
     ti = th.meta["table_i"]
@@ -195,9 +195,9 @@ def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run,
 
 def test_cached_gains_are_used_only_where_they_were_calibrated():
     """models/gains/B26.toml [config.T]: 206 ft/s, -3 deg, 1,500 ft, approach flaps, gear down."""
-    from vsim.calibration import cache_mismatch
-    from vsim.flight import FlightCondition
-    from vsim.sensors import SensorSpec
+    from vsim.core.flight import FlightCondition
+    from vsim.vss.gains import cache_mismatch
+    from vsim.vss.sensors import SensorSpec
 
     dt, spec = 1.0 / 120.0, SensorSpec()
     assert cache_mismatch("B26", "T", FlightCondition(), dt, spec, True) is None

@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from vsim import linkage as lk
-from vsim.errors import VsimError
+from vsim.core.errors import VsimError
+from vsim.vss import linkage as lk
 
 ST = lk.zero_data()["steady"]
 DY = lk.zero_data()["dynamic"]

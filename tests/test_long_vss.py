@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.runner import run
-from vsim.scenario import load_scenario
+from vsim.sim.runner import run
+from vsim.sim.scenario import load_scenario
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 BAR_STEP_MAX_DEG = 0.1
@@ -81,9 +81,9 @@ def test_fig11_theta_and_speed_match_path_does_not():
 
 def _host(aircraft):
     try:
-        from vsim.host import Host
+        from vsim.host.jsbsim_host import Host
     except ImportError:
-        pytest.skip("vsim.host not available")
+        pytest.skip("vsim.host.jsbsim_host not available")
     return Host
 
 
@@ -114,8 +114,8 @@ STOCK_HOSTS = (("c310", "approach"), ("DHC6", "up"))
 
 def stock_scenario(path):
     """The scenario on the first stock host that trims (its own gains are designed)."""
-    from vsim.errors import TrimError
-    from vsim.flight import FlightCondition
+    from vsim.core.errors import TrimError
+    from vsim.core.flight import FlightCondition
 
     Host = _host("stock")
     for aircraft, flaps in STOCK_HOSTS:
@@ -151,7 +151,7 @@ def _alpha_from_path(th, who, l_alpha, l_v):
 
 def test_b26_fig11_explained_by_lift_slopes():
     _host("B26")
-    from vsim.runner import prepare
+    from vsim.sim.runner import prepare
 
     s = load_scenario(SCEN / "long_fig11.toml", duration_s=20.0)
     st = prepare(s)

@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from vsim import margins as mg
-from vsim.errors import ConfigError, VsimError
+from vsim.analysis import margins as mg
+from vsim.core.errors import ConfigError, VsimError
 
 # Derived rows as printed: (r_yy ft, C_W, C_m(dyn),alpha, C_m(dyn),q(dyn), l_np/c, l_mp/c,
 # l_mp/r_yy, r_yy q_c/g, Mach)
@@ -209,7 +209,7 @@ def test_c5a_fast_short_period_estimate_and_cap():
     """C-5A (seed 001) at 0.16 cps: the estimator is within 2 % of the full roots and
     n/alpha = (V0/g)(-z_alpha) = 206/32.2 * 0.3875 = 2.4790 g/rad (App. I), so
     CAP = (2 pi 0.16)^2 / 2.4790 = 0.4077 s^-2 (synthesized set hits 0.16 cps exactly)."""
-    from vsim.longitudinal import c5a_longitudinal
+    from vsim.targets.longitudinal import c5a_longitudinal
 
     est = mg.short_period_estimate(c5a_longitudinal("F"), 206.0)
     assert abs(est.error_pct) < 2.0
@@ -223,8 +223,8 @@ def test_c5a_fast_short_period_estimate_and_cap():
 def test_c5a_slow_short_period_breaks_the_constant_speed_assumption():
     """At 0.064 cps the C-5A short period (0.40 rad/s) is only twice the phugoid
     (0.19 rad/s) and CAL's synthetic m_theta, m_Vdot terms couple them: the
-    constant-speed estimate is >5 % low, so vsim.hq grades CAP on full roots."""
-    from vsim.longitudinal import c5a_longitudinal
+    constant-speed estimate is >5 % low, so vsim.analysis.hq grades CAP on full roots."""
+    from vsim.targets.longitudinal import c5a_longitudinal
 
     est = mg.short_period_estimate(c5a_longitudinal("I"), 206.0)
     assert est.error_pct < -5.0
@@ -270,9 +270,9 @@ def test_estimator_and_hq_on_a_host_linearization():
     """Any linear model: the 14-state linear host stand-in (servo, engine, altitude states
     in the eigen-analysis) -- estimate within 2 % of its full short period, and CAP from
     hq equals omega_sp^2 / (n/alpha) of the same model."""
-    from vsim import hq
-    from vsim.flight import FlightCondition
-    from vsim.linear_host import LinearHost
+    from vsim.analysis import hq
+    from vsim.core.flight import FlightCondition
+    from vsim.host.linear_host import LinearHost
 
     host = LinearHost()
     host.trim(FlightCondition())
@@ -288,8 +288,8 @@ def test_b26_host_linearization():
     """Seed 003's estimator on the JSBSim B-26 host at the approach condition: within 2 %
     of the full short period, and n/alpha about twice the C-5A's 2.479 g/rad (seed 001
     Sec. 2: the B-26 lift-curve slope is about twice the C-5A's)."""
-    from vsim.flight import FlightCondition
-    from vsim.host import Host
+    from vsim.core.flight import FlightCondition
+    from vsim.host.jsbsim_host import Host
 
     host = Host("B26")
     host.trim(FlightCondition())

@@ -5,9 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vsim.errors import ConfigError, VsimError
-from vsim.history import TimeHistory
-from vsim.metrics import (
+from vsim.analysis.metrics import (
     following_metrics,
     input_case,
     load_tolerances,
@@ -15,8 +13,10 @@ from vsim.metrics import (
     mismatch,
     verdicts,
 )
-from vsim.scenario import load_scenario
-from vsim.units import KT2FPS
+from vsim.core.errors import ConfigError, VsimError
+from vsim.core.history import TimeHistory
+from vsim.core.units import KT2FPS
+from vsim.sim.scenario import load_scenario
 
 DT_S = 1.0 / 120.0
 # C-5A case 4 short period (seed 001 Sec. 2, Figs. 2-4: omega_sp 0.4 rad/s, zeta_sp 0.7)
@@ -205,8 +205,8 @@ def test_input_case_from_meta_or_argument():
 
 def test_a_lateral_input_is_not_one_of_cals_pitch_cases():
     """Seed 001's step/doublet bars are for elevator inputs (Figs. 2-10), not a wheel step."""
-    from vsim.paths import scenarios_dir
-    from vsim.runner import prepare
+    from vsim.core.paths import scenarios_dir
+    from vsim.sim.runner import prepare
 
     for name, case in (("lat_fig15_17_aileron.toml", None), ("lat_fig18_19_rudder.toml", None),
                        ("long_step_case5.toml", "step"), ("long_doublet_case5.toml", "doublet")):

@@ -1,4 +1,4 @@
-"""vsim.modes: closed-form mode numbers, classification, host-style state names."""
+"""vsim.core.modes: closed-form mode numbers, classification, host-style state names."""
 
 import json
 import math
@@ -7,16 +7,16 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.errors import VsimError
-from vsim.lateral import c5a_lateral
-from vsim.longitudinal import c5a_longitudinal
-from vsim.modes import (
+from vsim.core.errors import VsimError
+from vsim.core.modes import (
     find_mode,
     lateral_modes,
     longitudinal_modes,
     mode_as_dict,
     normalize_name,
 )
+from vsim.targets.lateral import c5a_lateral
+from vsim.targets.longitudinal import c5a_longitudinal
 
 
 def test_oscillatory_mode_numbers_closed_form():

@@ -5,7 +5,7 @@ import re
 
 import pytest
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 
 def test_json_long_and_lat(capsys):

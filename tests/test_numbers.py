@@ -1,10 +1,10 @@
-"""One check of a TOML number (vsim.errors): finite, no bool, within a float's range."""
+"""One check of a TOML number (vsim.core.errors): finite, no bool, within a float's range."""
 
 import math
 
 import pytest
 
-from vsim.errors import ConfigError, finite_number, table_number
+from vsim.core.errors import ConfigError, finite_number, table_number
 
 HUGE = int("9" * 400)  # a TOML integer has no bound; float() of it raises OverflowError
 

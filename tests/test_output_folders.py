@@ -2,9 +2,9 @@
 
 import pytest
 
-from vsim.cli import main
-from vsim.errors import VsimError
-from vsim.paths import check_output_dir, scenarios_dir
+from vsim.cli.main import main
+from vsim.core.errors import VsimError
+from vsim.core.paths import check_output_dir, scenarios_dir
 
 CALIBRATION = (scenarios_dir() / "lat_calibration.toml").read_text()
 

@@ -1,8 +1,8 @@
-"""vsim.paths.read_toml: data files parsed once, every caller given its own copy."""
+"""vsim.core.paths.read_toml: data files parsed once, every caller given its own copy."""
 
 import os
 
-from vsim.paths import read_toml
+from vsim.core.paths import read_toml
 
 
 def test_read_toml_copies_and_follows_edits(tmp_path):

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from vsim import c5a
-from vsim.feel import elevator_feel
-from vsim.lateral import c5a_lateral, delta_a_max_rad
-from vsim.longitudinal import c5a_longitudinal
-from vsim.pilot import (
+from vsim.core.units import KT2FPS
+from vsim.targets import c5a
+from vsim.targets.lateral import c5a_lateral, delta_a_max_rad
+from vsim.targets.longitudinal import c5a_longitudinal
+from vsim.task.pilot import (
     WHEEL_MAX_DEG,
     Command,
     Pilot,
@@ -22,7 +22,7 @@ from vsim.pilot import (
     design_loop,
     emulated_plants,
 )
-from vsim.units import KT2FPS
+from vsim.vss.feel import elevator_feel
 
 
 def test_design_on_k_over_s_matches_the_closed_form_crossover():
@@ -134,10 +134,10 @@ def test_wheel_held_inside_its_stops():
 
 def test_pedals_stop_where_the_law_reads_full_pedal():
     """The pilot's feet stop at the travel the lateral law scales as full pedal
-    (vsim.inceptors.PEDAL_MAX_IN): past it the law would see no more rudder while
+    (vsim.core.inceptors.PEDAL_MAX_IN): past it the law would see no more rudder while
     the logged pedal force still grew (it stopped at 4.0 in against the law's 3.5)."""
-    from vsim.feedback import GAIN_NAMES, LateralGains, ResponseFeedback, pedal_force_lb
-    from vsim.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN
+    from vsim.core.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN
+    from vsim.vss.feedback import GAIN_NAMES, LateralGains, ResponseFeedback, pedal_force_lb
 
     for sign in (1.0, -1.0):
         pl = _pilot(remnant_force_lb=0.0, remnant_stick_in=0.0, remnant_wheel_lb=0.0)
@@ -265,7 +265,7 @@ def test_path_loop_stays_below_pitch_loop_on_a_host_that_lifts_twice_as_fast(nam
     th, phi, lag, _ = _plants(name)
     cfg = c5a.long_config(name)
     m = c5a_longitudinal(cfg)
-    from vsim.modes import longitudinal_modes
+    from vsim.core.modes import longitudinal_modes
 
     w_sp = next(md.omega_n_rad_s for md in longitudinal_modes(m) if md.name == "short_period")
     g = adapt_gains(th, phi, 206.0, p, lag, 10.0, w_sp)

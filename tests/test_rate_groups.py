@@ -15,16 +15,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.approach import WindSpec
-from vsim.c5a import long_config
-from vsim.errors import VsimError
-from vsim.feedback import LateralGains, ResponseFeedback
-from vsim.following import design_feedforward
-from vsim.linear_host import LinearHost
-from vsim.longitudinal import c5a_longitudinal
-from vsim.runner import AnalogComputer, frame_steps, prepare, run, throttle_thrust_filter
-from vsim.scenario import load_scenario
-from vsim.sensors import SensorSpec
+from vsim.core.errors import VsimError
+from vsim.host.linear_host import LinearHost
+from vsim.sim.frame import AnalogComputer, throttle_thrust_filter
+from vsim.sim.runner import frame_steps, prepare, run
+from vsim.sim.scenario import load_scenario
+from vsim.targets.c5a import long_config
+from vsim.targets.longitudinal import c5a_longitudinal
+from vsim.task.approach import WindSpec
+from vsim.vss.feedback import LateralGains, ResponseFeedback
+from vsim.vss.following import design_feedforward
+from vsim.vss.sensors import SensorSpec
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 DT = 1.0 / 120.0
@@ -153,7 +154,7 @@ def test_ils_setup_runs_its_pilot_at_the_frame_rate():
 
 
 def test_vsim_run_frame_hz_override(tmp_path, capsys):
-    from vsim.cli import main
+    from vsim.cli.main import main
 
     scen = str(SCEN / "long_step_case5.toml")
     code = main(["run", scen, "--aircraft", "linear", "--duration", "2", "--frame-hz", "50",

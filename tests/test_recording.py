@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from vsim.history import Event, TimeHistory
-from vsim.recording import attitude_quaternions_xyzw, write_recording
+from vsim.core.history import Event, TimeHistory
+from vsim.outputs.recording import attitude_quaternions_xyzw, write_recording
 
 rr = pytest.importorskip("rerun")
 DT_S = 1.0 / 120.0
@@ -178,8 +178,8 @@ def test_scenario_recording_rate_reaches_the_recording_and_its_rebuild(tmp_path)
     # default 30 Hz every 4th; `vsim report` rebuilds at the rate the scenario chose
     from pathlib import Path
 
-    from vsim.cli import main
-    from vsim.runner import run_scenario_to_dir
+    from vsim.cli.main import main
+    from vsim.outputs.run_folder import run_scenario_to_dir
 
     src = Path(__file__).resolve().parent.parent / "scenarios" / "long_step_case5.toml"
     counts = {}
@@ -202,7 +202,7 @@ def test_scenario_recording_rate_reaches_the_recording_and_its_rebuild(tmp_path)
 
 def test_report_document_names_the_configurations_flown():
     """The recording's /report text carries the configuration beside the verdicts."""
-    from vsim.recording import _rows_markdown
+    from vsim.outputs.recording import _rows_markdown
 
     t = np.linspace(0.0, 1.0, 11)
     th = TimeHistory(t, {"host/theta_deg": t}, [], {"long": "F", "lat": "T"})

@@ -8,10 +8,10 @@ import re
 import numpy as np
 import pytest
 
-from vsim.cli import main
-from vsim.history import Event, TimeHistory
-from vsim.outputs import write_outputs
-from vsim.report import table_i_rows, thin_for_plot
+from vsim.cli.main import main
+from vsim.core.history import Event, TimeHistory
+from vsim.outputs.report import table_i_rows, thin_for_plot
+from vsim.outputs.write import write_outputs
 
 DT_S = 1.0 / 120.0
 LONG_Q = ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps")
@@ -257,7 +257,7 @@ def test_run_stopped_before_its_first_sample_still_gets_outputs(tmp_path):
 
 def test_control_panels_skip_what_does_not_move_and_spring_forces():
     """A linear-spring force (Table II F_ES/delta_ES, BASE 12.5 lb/in) is named, not drawn."""
-    from vsim.report import _spring_gradient
+    from vsim.outputs.report import _spring_gradient
 
     t = np.linspace(0.0, 10.0, 501)
     stick = 0.5 * np.sin(t)
@@ -271,7 +271,7 @@ def test_control_panels_skip_what_does_not_move_and_spring_forces():
 
 def test_vss_signals_are_drawn_as_the_parts_of_each_law():
     """Pitch law, lateral law and model surfaces a panel each; sensors left to the recording."""
-    from vsim.report import draw_controls
+    from vsim.outputs.report import draw_controls
 
     t = np.linspace(0.0, 10.0, 301)
     sig = {"pilot/throttle": 0.6 + 0.01 * np.sin(t), "vss/host_throttle": 0.6 + 0.01 * np.sin(t),
@@ -294,7 +294,7 @@ def test_ils_figure_marks_every_event_on_every_panel():
     """One dash-dot line an event across each panel's full height, its name on the top one."""
     from matplotlib.collections import LineCollection
 
-    from vsim.report import draw_ils
+    from vsim.outputs.report import draw_ils
 
     base = ils_history()
     times = [0.0, 4.0, 9.5, 12.25, 20.0, 29.0]
@@ -314,7 +314,7 @@ def test_ils_figure_marks_every_event_on_every_panel():
 
 def test_events_of_one_instant_share_one_label_their_names_side_by_side():
     # the standard pass's flare, disengage request and disengage fall in one frame
-    from vsim.report import draw_ils
+    from vsim.outputs.report import draw_ils
 
     base = ils_history()
     events = [Event(20.0, "flare", ""), Event(20.0, "disengage_request", ""),
@@ -330,7 +330,7 @@ def test_events_of_one_instant_share_one_label_their_names_side_by_side():
 def test_disengaged_spans_shade_every_panel_including_an_open_one_and_nan():
     from matplotlib.patches import Rectangle
 
-    from vsim.report import _disengaged_spans, draw_pitch_following
+    from vsim.outputs.report import _disengaged_spans, draw_pitch_following
 
     th = step_history(10.0)
     t = th.t_s
@@ -363,8 +363,8 @@ def _svg_of(markup):
 
 
 def test_figure_html_is_inline_svg_with_text_as_text_and_ids_of_its_own():
-    from vsim.figures import figure_html
-    from vsim.report import _stack
+    from vsim.core.figures import figure_html
+    from vsim.outputs.report import _stack
 
     def fig_a():
         fig, axes = _stack(2, 1.0)
@@ -396,7 +396,7 @@ def test_figure_html_is_inline_svg_with_text_as_text_and_ids_of_its_own():
 def test_stack_builds_only_the_ticks_it_shows_and_draws_what_maxnlocator_draws():
     from matplotlib.ticker import MaxNLocator
 
-    from vsim.report import _stack
+    from vsim.outputs.report import _stack
 
     t = np.linspace(0.0, 368.77, 500)
 
@@ -442,7 +442,7 @@ def test_ils_figure_draws_the_path_against_the_beam_and_the_speed_against_its_co
              "ils/loc_dev_ft": 50.0 * np.cos(0.1 * t), "ils/vt_cmd_fps": np.full_like(t, 206.0),
              "host/vt_fps": 206.0 + 3.0 * np.sin(t)}
     th = TimeHistory(t, {**{n: base[n] for n in base.names}, **extra}, base.events, base.meta)
-    from vsim.report import draw_ils
+    from vsim.outputs.report import draw_ils
 
     fig = draw_ils(th)
     labels = [ax.get_ylabel() for ax in fig.axes]
@@ -457,7 +457,7 @@ def test_ils_figure_draws_the_path_against_the_beam_and_the_speed_against_its_co
 
 
 def test_the_pilot_models_commands_are_drawn_with_what_the_airplane_flew():
-    from vsim.report import draw_controls
+    from vsim.outputs.report import draw_controls
 
     t = np.linspace(0.0, 10.0, 301)
     sig = {"pilot/phi_cmd_deg": 5.0 * np.sin(t), "host/phi_deg": 4.0 * np.sin(t - 0.3),
@@ -473,7 +473,7 @@ def test_the_pilot_models_commands_are_drawn_with_what_the_airplane_flew():
 def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     # standard_pass and disengaged_before_flare are facts about a pass, not bars: a
     # flare handed to the safety pilot on time used to read "disengaged_before_flare FAIL"
-    from vsim.report import build_report
+    from vsim.outputs.report import build_report
 
     th = step_history()
     th.meta["feedforward"] = True
@@ -490,8 +490,8 @@ def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
 
 
 def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp_path):
-    from vsim.hq import c5a_hq
-    from vsim.report import _configurations_html
+    from vsim.analysis.hq import c5a_hq
+    from vsim.outputs.report import _configurations_html
 
     th = step_history()
     th.meta.update(long="F", lat="T")
@@ -529,8 +529,8 @@ def test_figures_export_as_files_of_their_own(tmp_path, capsys):
 
     from PIL import Image
 
-    from vsim.errors import VsimError
-    from vsim.report import EXPORT_PNG_DPI, export_figures, section_slug
+    from vsim.core.errors import VsimError
+    from vsim.outputs.report import EXPORT_PNG_DPI, export_figures, section_slug
 
     th = step_history()
     th.save(tmp_path)
@@ -554,7 +554,7 @@ def test_figures_export_as_files_of_their_own(tmp_path, capsys):
 
 
 def test_vsim_run_writes_the_figures_when_asked(tmp_path, capsys):
-    from vsim.paths import scenarios_dir
+    from vsim.core.paths import scenarios_dir
 
     out = tmp_path / "run"
     assert main(["run", str(scenarios_dir() / "long_step_case5.toml"), "--out", str(out),

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
 STEP = """
@@ -112,7 +112,7 @@ def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, c
 def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys, monkeypatch):
     import errno
 
-    import vsim.report
+    import vsim.outputs.report
 
     out = tmp_path / "run"
     assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
@@ -121,7 +121,7 @@ def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys,
     def full_disk(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device", str(out / "report.html"))
 
-    monkeypatch.setattr(vsim.report, "build_report", full_disk)
+    monkeypatch.setattr(vsim.outputs.report, "build_report", full_disk)
     capsys.readouterr()
     assert main(["report", str(out)]) == 1  # after the recording was rewritten
     assert "No space left on device" in _one_line(capsys)
@@ -134,13 +134,14 @@ def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys,
 
 def test_a_second_vsim_into_a_folder_being_written_is_refused_before_it_flies(
         tmp_path, capsys, monkeypatch):
-    import vsim.runner
-    from vsim.runfolder import staged
+    import vsim.sim.runner
+    from vsim.core.runfolder import staged
 
     out = tmp_path / "run"
     flown = []
-    real_run = vsim.runner.run
-    monkeypatch.setattr(vsim.runner, "run", lambda *a, **k: flown.append(1) or real_run(*a, **k))
+    real_run = vsim.sim.runner.run
+    monkeypatch.setattr(vsim.sim.runner, "run",
+                        lambda *a, **k: flown.append(1) or real_run(*a, **k))
     with staged(out):  # another vsim holding the folder (flock: per open file, so in-process)
         assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 2
     line = _one_line(capsys)
@@ -170,9 +171,9 @@ def test_a_full_disk_is_one_line_exit_1_and_leaves_nothing(small_disk, capsys, m
                                                            checked):
     scen = _scenario(small_disk.parent, STEP.replace("duration_s = 1.0", "duration_s = 4.0"))
     if not checked:  # past the estimate: the writes themselves meet the full disk
-        import vsim.runfolder
+        import vsim.core.runfolder
 
-        monkeypatch.setattr(vsim.runfolder, "ensure_free_space", lambda folder, need: None)
+        monkeypatch.setattr(vsim.core.runfolder, "ensure_free_space", lambda folder, need: None)
     out = small_disk / "run"
     t0 = time.monotonic()
     assert main(["run", str(scen), "--out", str(out)]) == 1
@@ -248,12 +249,12 @@ def test_a_rejected_input_leaves_no_folder(tmp_path, capsys, how):
 
 def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_missing(
         tmp_path, capsys, monkeypatch):
-    import vsim.report
+    import vsim.outputs.report
 
     def ctrl_c(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(vsim.report, "build_report", ctrl_c)
+    monkeypatch.setattr(vsim.outputs.report, "build_report", ctrl_c)
     out = tmp_path / "run"
     assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 130
     line = _one_line(capsys)
@@ -276,7 +277,7 @@ def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
     # the stop lands does not hang on the machine's speed
     code = (
         "import os, signal, sys\n"
-        "from vsim.host import Host\n"
+        "from vsim.host.jsbsim_host import Host\n"
         "real, n = Host.read, [0]\n"
         "def read(self):\n"
         "    n[0] += 1\n"
@@ -284,7 +285,7 @@ def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
         "        os.kill(os.getpid(), signal.SIGTERM)\n"
         "    return real(self)\n"
         "Host.read = read\n"
-        "from vsim.cli import main\n"
+        "from vsim.cli.main import main\n"
         "sys.exit(main())\n"
     )
     proc = subprocess.Popen([sys.executable, "-c", code, "run", str(scen), "--out", str(out),

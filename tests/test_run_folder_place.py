@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 STEP = """
 [scenario]
@@ -104,7 +104,7 @@ def test_hidden_files_in_a_run_folder_are_allowed_and_kept(tmp_path, capsys):
 
 def test_a_swap_cut_short_is_refused_everywhere_until_a_run_replaces_it(tmp_path, capsys,
                                                                        monkeypatch):
-    import vsim.runfolder
+    import vsim.core.runfolder
 
     out = tmp_path / "run"
     assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
@@ -116,7 +116,7 @@ def test_a_swap_cut_short_is_refused_everywhere_until_a_run_replaces_it(tmp_path
             raise OSError(errno.EIO, "Input/output error", str(dst))
         real_rename(src, dst)
 
-    monkeypatch.setattr(vsim.runfolder.os, "rename", dies_midway)
+    monkeypatch.setattr(vsim.core.runfolder.os, "rename", dies_midway)
     assert main(["run", str(_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 1
     monkeypatch.undo()
     capsys.readouterr()
@@ -144,12 +144,12 @@ def test_vsim_view_refuses_another_runs_recording(tmp_path, capsys, monkeypatch)
 
 def _fail_at_the_write(monkeypatch, code: int) -> None:
     """Every whole-file write fails as a full (ENOSPC) or read-only (EROFS) disk would."""
-    import vsim.runfolder
+    import vsim.core.runfolder
 
     def fails(fd):
         raise OSError(code, os.strerror(code))
 
-    monkeypatch.setattr(vsim.runfolder.os, "fsync", fails)
+    monkeypatch.setattr(vsim.core.runfolder.os, "fsync", fails)
 
 
 @pytest.mark.parametrize("code", [errno.ENOSPC, errno.EROFS], ids=["full", "read-only"])
@@ -181,14 +181,15 @@ def test_vsim_report_on_a_failing_disk_keeps_the_run(tmp_path, capsys, monkeypat
 def test_a_disk_too_small_is_refused_before_the_flight(tmp_path, capsys, monkeypatch):
     import shutil
 
-    import vsim.runfolder
-    import vsim.runner
+    import vsim.core.runfolder
+    import vsim.sim.runner
 
     flown = []
-    real_run = vsim.runner.run
-    monkeypatch.setattr(vsim.runner, "run", lambda *a, **k: flown.append(1) or real_run(*a, **k))
+    real_run = vsim.sim.runner.run
+    monkeypatch.setattr(vsim.sim.runner, "run",
+                        lambda *a, **k: flown.append(1) or real_run(*a, **k))
     usage = shutil.disk_usage(tmp_path)
-    monkeypatch.setattr(vsim.runfolder.shutil, "disk_usage",
+    monkeypatch.setattr(vsim.core.runfolder.shutil, "disk_usage",
                         lambda p: usage._replace(free=200_000))
     out = tmp_path / "run"
     assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
@@ -200,16 +201,17 @@ def test_a_disk_too_small_is_refused_before_the_flight(tmp_path, capsys, monkeyp
 def test_vsim_report_checks_free_space_first(tmp_path, capsys, monkeypatch):
     import shutil
 
-    import vsim.recording
-    import vsim.runfolder
+    import vsim.core.runfolder
+    import vsim.outputs.recording
 
     out = tmp_path / "run"
     assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
     usage = shutil.disk_usage(tmp_path)
-    monkeypatch.setattr(vsim.runfolder.shutil, "disk_usage",
+    monkeypatch.setattr(vsim.core.runfolder.shutil, "disk_usage",
                         lambda p: usage._replace(free=200_000))
     written = []
-    monkeypatch.setattr(vsim.recording, "write_recording", lambda *a, **k: written.append(1))
+    monkeypatch.setattr(vsim.outputs.recording, "write_recording",
+                        lambda *a, **k: written.append(1))
     capsys.readouterr()
     assert main(["report", str(out)]) == 1
     assert "No space left on device" in _one_line(capsys) and written == []
@@ -242,7 +244,7 @@ def test_a_flush_that_fails_is_one_line_naming_the_recording(tmp_path, capsys, m
 
 
 def test_the_sdks_memory_sink_warning_is_silenced():
-    code = ("import vsim.recording, rerun as rr\n"
+    code = ("import vsim.outputs.recording, rerun as rr\n"
             "rec = rr.RecordingStream('x', send_properties=False)\n"
             "m = rec.memory_recording()\n"
             "rec.log('a', rr.Scalars(1.0)); rec.flush(timeout_sec=5)\n"
@@ -255,7 +257,7 @@ def test_the_sdks_memory_sink_warning_is_silenced():
 
 
 def test_the_users_rust_log_is_kept():
-    from vsim.recording import SDK_LOG_FILTER, _quiet_sdk_log
+    from vsim.outputs.recording import SDK_LOG_FILTER, _quiet_sdk_log
 
     env = {"RUST_LOG": "debug"}
     _quiet_sdk_log(env)
@@ -263,15 +265,15 @@ def test_the_users_rust_log_is_kept():
 
 
 def test_a_stop_after_the_outputs_were_written_loses_nothing(tmp_path, capsys, monkeypatch):
-    import vsim.outputs
+    import vsim.outputs.write
 
-    real = vsim.outputs.write_outputs
+    real = vsim.outputs.write.write_outputs
 
     def then_ctrl_c(*args, **kwargs):
         real(*args, **kwargs)
         raise KeyboardInterrupt  # metrics.json is on disk: nothing is missing
 
-    monkeypatch.setattr(vsim.outputs, "write_outputs", then_ctrl_c)
+    monkeypatch.setattr(vsim.outputs.write, "write_outputs", then_ctrl_c)
     out = tmp_path / "run"
     assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
     doc = json.loads((out / "metrics.json").read_text())

@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.history import TimeHistory
-from vsim.linear_host import LinearHost
-from vsim.runner import BASE_SIGNALS, Inceptors, run, run_scenario_to_dir
-from vsim.scenario import load_scenario
+from vsim.core.history import TimeHistory
+from vsim.host.linear_host import LinearHost
+from vsim.outputs.run_folder import run_scenario_to_dir
+from vsim.sim.runner import BASE_SIGNALS, Inceptors, run
+from vsim.sim.scenario import load_scenario
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 

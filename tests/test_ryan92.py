@@ -12,9 +12,9 @@ import shutil
 import numpy as np
 import pytest
 
-from vsim import ryan92
-from vsim.errors import ConfigError, VsimError
-from vsim.ryan92_modes import report_roots, usual_modes
+from vsim.core.errors import ConfigError, VsimError
+from vsim.targets import ryan92
+from vsim.targets.ryan92_modes import report_roots, usual_modes
 
 # ----------------------------------------------------------------- the data files
 
@@ -389,8 +389,8 @@ def test_full_aileron_matches_the_printed_travel():
 def test_emulation_target_names_equal_the_c5a_models():
     # the contract is "follow it like a C-5A configuration": same labels as
     # the C-5A models actually built.
-    from vsim.lateral import c5a_lateral
-    from vsim.longitudinal import c5a_longitudinal
+    from vsim.targets.lateral import c5a_lateral
+    from vsim.targets.longitudinal import c5a_longitudinal
 
     lon, lat = ryan92.emulation_target("IV")
     c_lon, c_lat = c5a_longitudinal("BASE"), c5a_lateral("C5A")

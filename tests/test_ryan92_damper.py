@@ -10,9 +10,10 @@ import sys
 import numpy as np
 import pytest
 
-from vsim import ryan92, ryan92_damper
-from vsim.cli import main
-from vsim.errors import VsimError
+from vsim.analysis import ryan92_damper
+from vsim.cli.main import main
+from vsim.core.errors import VsimError
+from vsim.targets import ryan92
 
 
 def _hurwitz_quartic(dmq: float) -> float:
@@ -111,7 +112,7 @@ def test_cli_modes_hover_text(capsys):
 
 
 def test_cli_unknown_case_is_one_line_exit_2():
-    proc = subprocess.run([sys.executable, "-m", "vsim.cli", "ryan92", "modes", "--case", "VI"],
+    proc = subprocess.run([sys.executable, "-m", "vsim", "ryan92", "modes", "--case", "VI"],
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0

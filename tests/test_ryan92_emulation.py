@@ -15,8 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.errors import ConfigError
-from vsim.scenario import load_scenario
+from vsim.core.errors import ConfigError
+from vsim.sim.scenario import load_scenario
+from vsim.vss import gain_design as gd
 
 ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
@@ -73,19 +74,18 @@ def test_bad_model_or_case_is_one_clear_line(tmp_path: Path, long: str, lat: str
 
 
 def test_lateral_target_accepts_any_statespace_and_ryan_name() -> None:
-    from vsim import calibration as cal
-    from vsim.ryan92 import delta_a_max_rad, emulation_target
+    from vsim.targets.ryan92 import delta_a_max_rad, emulation_target
 
     lat = emulation_target("IV")[1]
-    by_name = cal.target_model("ryan92_IV")
-    by_sys = cal.target_model(lat, aileron_max_rad=0.1, rudder_max_rad=0.2)
+    by_name = gd.target_model("ryan92_IV")
+    by_sys = gd.target_model(lat, aileron_max_rad=0.1, rudder_max_rad=0.2)
     assert by_name.config == "ryan92_IV" and by_sys.config == lat.name
     np.testing.assert_allclose(by_name.A, by_sys.A)
     assert by_name.aileron_max_rad == pytest.approx(0.1 * delta_a_max_rad())
     # The report prints no Case IV lateral modes (Sec. 4.5.1.4's figures are lost; its text
     # gives only trends, held in test_ryan92.py): the target's characteristics are checked
     # against the eigen-decomposition of the Ryan's own state matrix, computed here.
-    tgt = cal.target_characteristics(by_name)
+    tgt = gd.target_characteristics(by_name)
     labels = list(lat.state_labels)
     w, vec = np.linalg.eig(np.asarray(lat.A))
     k = int(np.argmax(w.imag))
@@ -105,14 +105,14 @@ def test_lateral_target_accepts_any_statespace_and_ryan_name() -> None:
 
 @pytest.fixture(scope="module")
 def step_setup():
-    from vsim.runner import prepare
+    from vsim.sim.runner import prepare
 
     sc = load_scenario(SCEN / "ryan92_case4_step.toml")
     return sc, prepare(sc)
 
 
 def _run(sc):
-    from vsim.runner import run
+    from vsim.sim.runner import run
 
     th = run(sc)  # a fresh setup: the law's integrator is not reset between runs
     assert th.complete, th.failure
@@ -120,8 +120,8 @@ def _run(sc):
 
 
 def test_step_follows_the_ryan_inside_seed_001_bar(step_setup) -> None:
-    from vsim.metrics import following_metrics
-    from vsim.ryan92 import emulation_target
+    from vsim.analysis.metrics import following_metrics
+    from vsim.targets.ryan92 import emulation_target
 
     sc, st = step_setup
     # the computer is the Ryan, not a C-5A: its short period is the Case IV model's
@@ -149,8 +149,8 @@ def test_step_follows_the_ryan_inside_seed_001_bar(step_setup) -> None:
 
 def test_rate_limit_makes_the_error_grow_faster_than_the_input(step_setup) -> None:
     """Linear following would double the error for double the step; the rate limit does not."""
-    from vsim.inputs import signal_from_spec
-    from vsim.metrics import following_metrics
+    from vsim.analysis.metrics import following_metrics
+    from vsim.sim.inputs import signal_from_spec
 
     sc, st = step_setup
     small = replace(sc, inputs={"computer_elevator_deg": signal_from_spec(
@@ -165,8 +165,8 @@ def test_rate_limit_makes_the_error_grow_faster_than_the_input(step_setup) -> No
 
 
 def test_pilot_doublet_follows_theta_but_not_n_z() -> None:
-    from vsim.metrics import following_metrics
-    from vsim.runner import run
+    from vsim.analysis.metrics import following_metrics
+    from vsim.sim.runner import run
 
     sc = load_scenario(SCEN / "ryan92_case4_doublet.toml")
     th = run(sc)
@@ -187,8 +187,8 @@ def test_pilot_doublet_follows_theta_but_not_n_z() -> None:
 
 def test_lateral_modes_against_the_ryan_target() -> None:
     """Feedback gains designed for the Ryan on the B-26; modes identified from the flight."""
-    from vsim import calibration as cal
-    from vsim.identify import fit_lateral_model, modal_characteristics
+    from vsim.analysis import calibration as cal
+    from vsim.core.identify import fit_lateral_model, modal_characteristics
 
     sc = load_scenario(SCEN / "ryan92_case4_lateral.toml")
     th, m = cal.run_lateral_scenario(sc)
@@ -196,7 +196,7 @@ def test_lateral_modes_against_the_ryan_target() -> None:
     assert not np.any(np.asarray(th["vss/aileron_saturated"]) > 0.5)
     fitted = fit_lateral_model([cal.record_of(th, "ryan92_lat")])
     ident = modal_characteristics(fitted)
-    tgt = cal.target_characteristics(cal.target_model("ryan92_IV"))
+    tgt = gd.target_characteristics(gd.target_model("ryan92_IV"))
     assert fitted.fit_fraction > 0.99
     # what the B-26 achieves (docs/ryan92.md): zeta .127 vs .143, period 3.53 vs 3.24 s,
     # tau_R .324 vs .298 s, phi/beta 1.70 vs 2.29 (authority-bound), phase 51 vs 54 deg

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsim.errors import ConfigError
-from vsim.runner import run
-from vsim.safety import SafetyLimits, SafetyPilot
-from vsim.scenario import load_scenario
+from vsim.core.errors import ConfigError
+from vsim.sim.runner import run
+from vsim.sim.scenario import load_scenario
+from vsim.vss.safety import SafetyLimits, SafetyPilot
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from vsim.errors import ConfigError
-from vsim.scenario import load_scenario
+from vsim.core.errors import ConfigError
+from vsim.sim.scenario import load_scenario
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 GOOD = """
@@ -26,7 +26,7 @@ computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 1.0 }
 
 @pytest.mark.parametrize("path", sorted(SCEN.glob("long_*.toml")), ids=lambda p: p.name)
 def test_shipped_scenarios_load(path):
-    from vsim.c5a import long_config
+    from vsim.targets.c5a import long_config
 
     s = load_scenario(path)
     assert s.aircraft == "B26" and s.long.config in ("K", "BASE", "F")
@@ -81,7 +81,7 @@ def test_overrides(tmp_path):
 
 def test_cli_bad_scenario_one_line_exit_2(tmp_path):
     p = _write(tmp_path, GOOD.replace("[long]", "[long]\nfeedfwd = true"))
-    r = subprocess.run([sys.executable, "-m", "vsim.cli", "run", str(p), "--out",
+    r = subprocess.run([sys.executable, "-m", "vsim.cli.main", "run", str(p), "--out",
                         str(tmp_path / "o")], capture_output=True, text=True)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
@@ -92,7 +92,7 @@ def test_stick_g_asks_every_feel_for_the_same_manoeuvre():
     """stick_g x the feel's in/g: seed 001 Table II, D 8 in/g and J 2 in/g (both 0.16 cps)."""
     import numpy as np
 
-    from vsim.runner import run
+    from vsim.sim.runner import run
 
     runs = {c: run(load_scenario(SCEN / "long_doublet_quarter_g.toml", aircraft="linear",
                                  long=c, duration_s=8.0)) for c in ("D", "J")}

@@ -29,7 +29,7 @@ def test_non_finite_values_are_one_line_errors(tmp_path, old, new, key):
     bad.write_text(text.replace(old, new, 1))
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "vsim.cli", "run", str(bad), "--out", str(out)],
+        [sys.executable, "-m", "vsim.cli.main", "run", str(bad), "--out", str(out)],
         capture_output=True, text=True,
     )
     assert proc.returncode == 2, proc.stderr

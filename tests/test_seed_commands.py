@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 
 def _status(argv):
@@ -120,7 +120,7 @@ def test_margins_recompute_seed_003_tables(capsys):
 
 
 def test_margins_of_a_c5a_configuration_match_vsim_hq(capsys):
-    from vsim.hq import c5a_hq
+    from vsim.analysis.hq import c5a_hq
 
     r = _json(capsys, "margins", "--json", "--long", "F")["long"]
     assert r["config"] == "F" and "seed003" not in r
@@ -172,8 +172,8 @@ def test_margins_grade_a_cap_above_mil_f_8785c_upper_limit(capsys):
     import control as ct
     import numpy as np
 
-    from vsim.commands.margins import estimate
-    from vsim.longitudinal import c5a_longitudinal
+    from vsim.cli.margins import estimate
+    from vsim.targets.longitudinal import c5a_longitudinal
 
     # F's short period (1.005 rad/s) over a tenth of its n/alpha: CAP 10 x 0.408 = 4.08
     f = c5a_longitudinal("F")

@@ -1,12 +1,12 @@
-"""Sideslip vane and rate gyro models (vsim/sensors.py)."""
+"""Sideslip vane and rate gyro models (vsim/vss/sensors.py)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from vsim.errors import VsimError
-from vsim.sensors import SENSED, LateralSensors, SensorSpec, sensor_lags_s
+from vsim.core.errors import VsimError
+from vsim.vss.sensors import SENSED, LateralSensors, SensorSpec, sensor_lags_s
 
 
 def test_first_order_lag_matches_closed_form():

@@ -3,9 +3,9 @@
 import pytest
 from test_bad_input import GOOD, _one_line_exit_2, _write
 
-from vsim.errors import ConfigError
-from vsim.inputs import SIGNAL_DEPTH_MAX, signal_from_spec
-from vsim.scenario import load_scenario
+from vsim.core.errors import ConfigError
+from vsim.sim.inputs import SIGNAL_DEPTH_MAX, signal_from_spec
+from vsim.sim.scenario import load_scenario
 
 STEP = '{ type = "step", amplitude = -2.0, t_s = 1.0 }'
 

@@ -5,10 +5,10 @@ import control as ct
 import numpy as np
 import pytest
 
-from vsim.errors import VsimError
-from vsim.lateral import c5a_lateral
-from vsim.longitudinal import c5a_longitudinal
-from vsim.stepper import DiscreteStepper
+from vsim.core.errors import VsimError
+from vsim.core.stepper import DiscreteStepper
+from vsim.targets.lateral import c5a_lateral
+from vsim.targets.longitudinal import c5a_longitudinal
 
 DT = 1.0 / 120.0
 

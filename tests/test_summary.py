@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from vsim.campaign import RunOutcome
-from vsim.summary import figure_plan, rank_correlation, summary_tables, write_summary
+from vsim.campaign.execute import RunOutcome
+from vsim.campaign.summary import figure_plan, rank_correlation, summary_tables, write_summary
 
 
 def outcome(long: str, lat: str, seed: int, metric: float, status: str = "complete"):
@@ -171,14 +171,14 @@ def test_passes_off_the_beam_on_purpose_are_not_held_to_the_bar():
 
 
 def following_outcome(long: str, lat: str, scenario: str, err: float):
-    """A scripted-input run: following errors, no approach metrics (vsim.metrics)."""
+    """A scripted-input run: following errors, no approach metrics (vsim.analysis.metrics)."""
     spec = {"long": long, "lat": lat, "seed": 1, "scenario": scenario}
     metrics = {"complete": True, "theta_error_max_deg": err, "n_z_error_max_g": err / 10,
                "p_error_max_deg_s": 3 * err, "phi_error_max_deg": 4 * err,
                "verdicts_failed": 1 if 3 * err > 2.0 else 0}
     if lat == "C5A":  # wings-level longitudinal run: the direct law, no lateral model
         del metrics["p_error_max_deg_s"], metrics["phi_error_max_deg"]
-    else:  # the calibrated host's roll mode (vsim.outputs: from meta["table_i"])
+    else:  # the calibrated host's roll mode (vsim.outputs.write: from meta["table_i"])
         metrics["identified_tau_r_s"] = {"N": 0.604, "T": 1.010}[lat]
     return RunOutcome(f"{long}-{lat}__{scenario}__s1", "complete", spec, metrics, None)
 
@@ -235,10 +235,10 @@ def test_a_following_row_is_held_to_the_bar_by_its_worst_run_not_its_mean(tmp_pa
 
 
 def test_the_shipped_following_campaign_covers_every_rated_configuration():
-    from vsim.c5a import lat_config, long_config_names
-    from vsim.calibration import table_iii_configs
-    from vsim.campaign import load_campaign, plan_runs
-    from vsim.paths import scenarios_dir
+    from vsim.analysis.calibration import table_iii_configs
+    from vsim.campaign.execute import load_campaign, plan_runs
+    from vsim.core.paths import scenarios_dir
+    from vsim.targets.c5a import lat_config, long_config_names
 
     camp = load_campaign(scenarios_dir() / "c5a_following.toml")
     specs = [p.spec for p in plan_runs(camp, camp.out)]
@@ -278,8 +278,8 @@ def thumbprint(values=None):
 
 
 def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
-    from vsim.hq import c5a_hq
-    from vsim.sweep import swept_fields
+    from vsim.analysis.hq import c5a_hq
+    from vsim.campaign.sweep import swept_fields
 
     t = summary_tables(thumbprint())
     # the rated row stays in Table II's section; the derived rows form the sweep
@@ -318,8 +318,8 @@ def test_a_sweep_is_its_own_section_graded_by_predicted_level(tmp_path):
 
 
 def test_the_sweep_figure_needs_something_swept():
-    from vsim.summary import sweep_metrics
-    from vsim.sweep import sweep_figure
+    from vsim.campaign.summary import sweep_metrics
+    from vsim.campaign.sweep import sweep_figure
 
     t = summary_tables(thumbprint())
     rows = t["longitudinal_sweep"]
@@ -333,7 +333,7 @@ def test_the_sweep_figure_needs_something_swept():
 
 def test_a_metric_that_grows_with_level_correlates_with_it():
     """Ranked against the predicted Level, a metric equal to the Level has rho = +1."""
-    from vsim.hq import c5a_hq
+    from vsim.analysis.hq import c5a_hq
 
     values = {}
     for f in (0.064, 0.1, 0.25):
@@ -345,9 +345,9 @@ def test_a_metric_that_grows_with_level_correlates_with_it():
 
 
 def test_a_lateral_sweep_is_its_own_section():
-    from vsim.hq import c5a_hq
-    from vsim.summary import sweep_metrics
-    from vsim.sweep import sweep_figure, swept_fields
+    from vsim.analysis.hq import c5a_hq
+    from vsim.campaign.summary import sweep_metrics
+    from vsim.campaign.sweep import sweep_figure, swept_fields
 
     # given out of order: the section sorts them numerically (0.08 before 0.15, 1 before 1.4)
     runs = [outcome("BASE", f"T@tau_r_s={t},pb2u_max={p}", 1, t * p)
@@ -370,7 +370,7 @@ def test_the_predicted_level_is_ranked_against_the_ratings_like_a_metric():
     """MIL-F-8785C (vsim hq) predicts D F Level 1 and H BASE Level 2; seed 001 Table II
     rates D 4.11, F 3.44, H 5.66, BASE 4.0. Ranks (ties averaged): levels 1.5 1.5 3.5
     3.5 against ratings 3 1 4 2, a Spearman rho of 2 / sqrt(4 x 5) = 1/sqrt(5)."""
-    from vsim.summary import correlations
+    from vsim.campaign.summary import correlations
 
     t = summary_tables(programme())
     assert {r["config"]: r["predicted_level"] for r in t["longitudinal"]} == {
@@ -384,7 +384,7 @@ def test_every_panel_of_the_rating_figure_is_drawn():
 
     (A variable reused for the title left every panel after the first one empty.)
     """
-    from vsim.summary import rating_figure
+    from vsim.campaign.summary import rating_figure
 
     runs = programme()
     for o in runs:  # control activity, as the ILS runs log it
@@ -404,8 +404,8 @@ def test_every_panel_of_the_rating_figure_is_drawn():
 
 def test_the_campaign_command_prints_a_sweeps_rank_against_predicted_level(
         tmp_path, monkeypatch, capsys):
-    import vsim.campaign
-    from vsim.cli import main
+    import vsim.campaign.execute
+    from vsim.cli.main import main
 
     (tmp_path / "scen.toml").write_text("[scenario]\nname = 'stand-in'\n")
     (tmp_path / "camp.toml").write_text(
@@ -416,7 +416,7 @@ def test_the_campaign_command_prints_a_sweeps_rank_against_predicted_level(
         Path(out).mkdir(parents=True, exist_ok=True)
         return thumbprint()
 
-    monkeypatch.setattr(vsim.campaign, "run_campaign", fake_campaign)
+    monkeypatch.setattr(vsim.campaign.execute, "run_campaign", fake_campaign)
     assert main(["campaign", str(tmp_path / "camp.toml"), "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     rho = rank_correlation(summary_tables(thumbprint())["longitudinal_sweep"], "gs_dev_rms_dots",
@@ -427,11 +427,11 @@ def test_the_campaign_command_prints_a_sweeps_rank_against_predicted_level(
 
 def test_a_sweep_is_ranked_against_the_seed_ratings_of_its_points_on_seed_rows():
     """Seed 001 Table III rows N T U P V W as points of a tau_R x roll-power sweep of T."""
-    from vsim.summary import correlations
+    from vsim.campaign.summary import correlations
 
     rows = {"N": (0.6, 0.22), "T": (1.0, 0.22), "U": (1.4, 0.22), "P": (1.0, 0.14),
             "V": (1.4, 0.14), "W": (1.0, 0.08)}
-    from vsim.c5a import lat_config
+    from vsim.targets.c5a import lat_config
 
     runs = [outcome("BASE", f"T@tau_r_s={tau},pb2u_max={pb}", 1, lat_config(row).rating_mean)
             for row, (tau, pb) in rows.items()]
@@ -443,7 +443,7 @@ def test_a_sweep_is_ranked_against_the_seed_ratings_of_its_points_on_seed_rows()
 
 
 def test_derived_rows_are_ordered_by_their_values_not_their_names():
-    from vsim.summary import _order
+    from vsim.campaign.summary import _order
 
     # T@pb2u_max=0.1 keeps T's 1.0 s: after the 0.8 s point, though its name sorts first
     assert _order("lat", {"T@pb2u_max=0.1", "T@tau_r_s=0.8", "N"}) == [

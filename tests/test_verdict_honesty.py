@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import vsim.metrics as vm
-from vsim.cli import main
-from vsim.history import Event, TimeHistory
-from vsim.outputs import write_outputs
+import vsim.analysis.metrics as vm
+from vsim.cli.main import main
+from vsim.core.history import Event, TimeHistory
+from vsim.outputs.write import write_outputs
 
 DT_S = 1.0 / 120.0
 LONG_Q = ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps")
@@ -170,7 +170,7 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.fixture
 def diverging_model(monkeypatch):
     """The analog computer's transition matrix 1 % too large a host step: the model diverges."""
-    from vsim import runner
+    from vsim.sim import runner
 
     built = runner.AnalogComputer.__init__
 
@@ -200,8 +200,8 @@ def test_a_diverging_model_stops_both_loops_alike(diverging_model):
     """The ILS task flies the compiled loop: the same check, the same stop, the same rows."""
     import dataclasses
 
-    from vsim.runner import prepare, run
-    from vsim.scenario import load_scenario
+    from vsim.sim.runner import prepare, run
+    from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", aircraft="linear",
                        duration_s=10.0)
@@ -218,7 +218,7 @@ def test_a_diverging_model_stops_both_loops_alike(diverging_model):
 
 
 def test_model_state_fault_names_each_way_a_model_goes_wrong():
-    from vsim.runner import MODEL_STATE_LIMIT, model_state_fault
+    from vsim.sim.frame import MODEL_STATE_LIMIT, model_state_fault
 
     assert model_state_fault(1.0, 10.0, 0.1) == ""
     assert model_state_fault(2.5, math.inf, 0.1) == "model state not finite at t = 2.500 s"
@@ -240,7 +240,7 @@ class SinkingHost:
         return getattr(self._host, name)
 
     def read(self) -> np.ndarray:
-        from vsim.flight import MEASUREMENTS
+        from vsim.core.flight import MEASUREMENTS
 
         m = self._host.read()
         self._left -= 1
@@ -253,7 +253,7 @@ class SinkingHost:
 def _flown(sc, engine, after, h_agl_ft):  # noqa: ANN001, ANN202
     import dataclasses
 
-    from vsim.runner import prepare, run
+    from vsim.sim.runner import prepare, run
 
     st = prepare(sc)
     st = dataclasses.replace(st, host=SinkingHost(st.host, after, h_agl_ft))
@@ -261,7 +261,7 @@ def _flown(sc, engine, after, h_agl_ft):  # noqa: ANN001, ANN202
 
 
 def test_a_scripted_run_into_the_ground_ends_incomplete_with_an_event():
-    from vsim.scenario import load_scenario
+    from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "long_step_case5.toml", aircraft="linear",
                        duration_s=5.0)
@@ -275,7 +275,7 @@ def test_flying_into_the_ground_stops_both_loops_alike():
     """The ILS task flies the compiled loop: the same check, the same stop and event."""
     import dataclasses
 
-    from vsim.scenario import load_scenario
+    from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "ils_wing_down.toml", aircraft="linear",
                        duration_s=5.0)
@@ -428,7 +428,7 @@ def test_vsim_run_prints_the_stop_as_the_reason(diverging_model, tmp_path, capsy
 
 
 def test_the_report_table_judges_each_row_again():
-    from vsim.report import verdict_table_html
+    from vsim.outputs.report import verdict_table_html
 
     html = verdict_table_html(_stored_rows())
     far, nan, none, info = html.split("<tr>")[2:]
@@ -439,7 +439,7 @@ def test_the_report_table_judges_each_row_again():
 
 
 def test_the_recording_document_judges_each_row_again():
-    from vsim.recording import _rows_markdown
+    from vsim.outputs.recording import _rows_markdown
 
     th = run_history(1.0)
     text = _rows_markdown(th, _stored_rows())
@@ -455,7 +455,7 @@ def _compared_doc(rows, complete=True, failure=None):
 
 
 def test_compare_judges_each_run_again():
-    from vsim.compare import compare_runs
+    from vsim.analysis.compare import compare_runs
 
     stored = _stored_rows()
     inside = {**stored[0], "metric": "in_max_deg", "value": 0.5}

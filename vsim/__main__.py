@@ -2,6 +2,6 @@
 
 import sys
 
-from vsim.cli import main
+from vsim.cli.main import main
 
 sys.exit(main())

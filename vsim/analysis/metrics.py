@@ -1,0 +1,653 @@
+"""Model-following match metrics and their verdicts against published bars.
+
+The mismatch of a quantity is ``error/<x> = model/<x> - host/<x>`` (the runner
+logs it; if it did not, it is formed here from the model and host signals).
+Over the engaged part of the run (``vss/engaged > 0.5`` where that signal
+exists, the whole run otherwise) each followed quantity gets
+
+- ``<x>_error_max_<unit>``: the largest absolute mismatch,
+- ``<x>_error_rms_<unit>``: the root-mean-square mismatch (samples are
+  uniformly spaced, so the sample mean is the time mean).
+
+Verdicts compare the metrics with ``models/tolerances.toml``: CAL's achieved
+values in flight (seed 001) and the 14 CFR Part 60 Table A2A tolerances. A
+verdict row is a plain dict so that other analyses (lateral, ILS) append their
+own rows with :func:`make_row`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections import Counter
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vsim.core.errors import ConfigError, VsimError
+from vsim.core.history import TimeHistory
+from vsim.core.paths import models_dir
+
+TOLERANCES_FILE = "tolerances.toml"
+
+# (quantity, unit suffix of the signal name): the longitudinal quantities seed 001
+# compares model and airplane on (Figs. 2-11), plus pitch rate (followed by the law).
+FOLLOWED: tuple[tuple[str, str], ...] = (
+    ("theta", "deg"),
+    ("q", "deg_s"),
+    ("alpha", "deg"),
+    ("gamma", "deg"),
+    ("h_dot", "fps"),
+    ("n_z", "g"),
+    ("vt", "fps"),
+    # lateral-directional: present after open-loop runs of the response-feedback law
+    # (vsim.targets.lateral_reference), compared as CAL did in Figs. 15-19
+    ("beta", "deg"),
+    ("p", "deg_s"),
+    ("r", "deg_s"),
+    ("phi", "deg"),
+)
+
+ENGAGED_SIGNAL = "vss/engaged"
+#: scripted input channels that move the pitch axis: only they make a run one of CAL's cases
+PITCH_CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "pitch_trim_deg")
+CASES = ("step", "doublet", "general")
+
+
+def engaged_mask(th: TimeHistory) -> np.ndarray:
+    """Samples where the VSS is engaged (all samples if the history has no engage signal).
+
+    Parameters
+    ----------
+    th : TimeHistory
+
+    Returns
+    -------
+    ndarray of bool, shape (n,)
+    """
+    if ENGAGED_SIGNAL in th:
+        return np.asarray(th[ENGAGED_SIGNAL] > 0.5)
+    return np.ones(len(th), dtype=bool)
+
+
+def mismatch(th: TimeHistory, name: str) -> np.ndarray | None:
+    """Model minus host for ``name`` (``theta_deg``, ...), or None if not in the history.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    name : str
+        Signal name without its group, unit included.
+
+    Returns
+    -------
+    ndarray or None
+        ``error/<name>`` if logged, else ``model/<name> - host/<name>``, in the
+        signal's unit.
+    """
+    if f"error/{name}" in th:
+        return th[f"error/{name}"]
+    if f"model/{name}" in th and f"host/{name}" in th:
+        return th[f"model/{name}"] - th[f"host/{name}"]
+    return None
+
+
+def _max_rms(err: np.ndarray) -> tuple[float, float]:
+    finite = err[np.isfinite(err)]
+    if finite.size == 0:
+        return math.nan, math.nan
+    return float(np.max(np.abs(finite))), float(np.sqrt(np.mean(finite**2)))
+
+
+def _span_metrics(th: TimeHistory, keep: np.ndarray) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for quantity, unit in FOLLOWED:
+        err = mismatch(th, f"{quantity}_{unit}")
+        if err is None:
+            continue
+        e_max, e_rms = _max_rms(err[keep])
+        out[f"{quantity}_error_max_{unit}"] = e_max
+        out[f"{quantity}_error_rms_{unit}"] = e_rms
+    return out
+
+
+def following_metrics(
+    th: TimeHistory, windows: Mapping[str, tuple[float, float]] | None = None
+) -> dict[str, float]:
+    """Max and rms model-minus-host mismatch of the followed quantities.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        A run's history (signal names as in docs/outputs.md).
+    windows : mapping of str to (t0_s, t1_s), optional
+        Extra time windows, s (inclusive; ``math.inf`` allowed), e.g.
+        ``{"after_input": (input_end_s, math.inf)}``. Each adds the same metrics,
+        keyed ``"<window>/<metric>"``, over the engaged samples inside it.
+
+    Returns
+    -------
+    dict of str to float
+        ``theta_error_max_deg``, ``theta_error_rms_deg``, ``q_error_max_deg_s``,
+        ``alpha_error_max_deg``, ``gamma_error_max_deg``, ``h_dot_error_max_fps``,
+        ``n_z_error_max_g``, ``vt_error_max_fps``, the lateral ``beta_error_max_deg``,
+        ``p_error_max_deg_s``, ``r_error_max_deg_s``, ``phi_error_max_deg`` and the
+        matching ``_rms_`` keys (only for quantities the history has);
+        ``engaged_s`` (engaged time, s), ``engaged_from_s`` and ``engaged_to_s``.
+        NaN where no engaged sample exists.
+    """
+    keep = engaged_mask(th)
+    out = _span_metrics(th, keep)
+    t_on = th.t_s[keep]
+    dt_s = float(np.median(np.diff(th.t_s))) if len(th) > 1 else 0.0
+    # each row holds until the next: the run's last row starts no interval of its own
+    out["engaged_s"] = float(np.count_nonzero(keep[:-1]) * dt_s)
+    out["engaged_from_s"] = float(t_on[0]) if t_on.size else math.nan
+    out["engaged_to_s"] = float(t_on[-1]) if t_on.size else math.nan
+    for wname, (t0_s, t1_s) in (windows or {}).items():
+        if "/" in wname or not wname:
+            raise VsimError(f"window name {wname!r} must be a non-empty word without '/'")
+        inside = keep & (th.t_s >= t0_s) & (th.t_s <= t1_s)
+        for key, value in _span_metrics(th, inside).items():
+            out[f"{wname}/{key}"] = value
+    return out
+
+
+def default_windows(th: TimeHistory) -> dict[str, tuple[float, float]]:
+    """Windows implied by the history's metadata.
+
+    ``meta["input_end_s"]`` (when the test input stops changing, s) gives
+    ``after_input``: CAL's "after the input is made" (seed 001 Sec. 2, Figs. 3, 6, 9).
+    """
+    end = th.meta.get("input_end_s")
+    if end is None or not math.isfinite(float(end)):
+        return {}
+    return {"after_input": (float(end), math.inf)}
+
+
+# ---------------------------------------------------------------- tolerances and verdicts
+
+
+def load_tolerances(path: str | Path | None = None) -> dict[str, Any]:
+    """Read and check ``models/tolerances.toml``.
+
+    Parameters
+    ----------
+    path : path, optional
+        Another tolerances file (default: the models folder's).
+
+    Returns
+    -------
+    dict
+        The parsed file; ``["following"][metric]`` has ``unit`` and optionally
+        ``part60``, ``part60_source``, ``cal`` (case -> bar), ``cal_source``, ``note``.
+    """
+    path = Path(path) if path is not None else models_dir() / TOLERANCES_FILE
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read tolerances ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from None
+    following = data.get("following")
+    if not isinstance(following, dict) or not following:
+        raise ConfigError(f"{path}: missing [following.<metric>] tables")
+    allowed = {"unit", "part60", "part60_source", "cal", "cal_source", "note"}
+    for metric, spec in following.items():
+        extra = set(spec) - allowed
+        if extra:
+            raise ConfigError(
+                f"{path}: following.{metric}: unknown key {sorted(extra)[0]!r}; "
+                f"allowed: {', '.join(sorted(allowed))}"
+            )
+        if "unit" not in spec:
+            raise ConfigError(f"{path}: following.{metric}.unit is missing")
+        if "part60" in spec and not spec.get("part60_source"):
+            raise ConfigError(f"{path}: following.{metric}.part60 has no part60_source")
+        for case in spec.get("cal", {}):
+            if case not in CASES:
+                raise ConfigError(
+                    f"{path}: following.{metric}.cal.{case}: unknown case; "
+                    f"allowed: {', '.join(CASES)}"
+                )
+            if case not in spec.get("cal_source", {}):
+                raise ConfigError(f"{path}: following.{metric}.cal.{case} has no cal_source.{case}")
+    return data
+
+
+def _finite_or_none(value: float | None) -> float | None:
+    if value is None:
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+#: A verdict row's ``status``: inside every bar / outside one / nothing to judge it by /
+#: a bar, but no finite value or not the span the scenario asked for (never a pass).
+STATUSES = ("met", "not met", "no bar", "not judged")
+#: Share of the asked span a verdict must judge, else it is not judged.
+MIN_JUDGED_SHARE = 0.95
+
+
+def _s(seconds: float) -> str:
+    """Seconds for a reason: one decimal, no trailing zero (40, 0.5, 13.8)."""
+    return f"{seconds:.1f}".rstrip("0").rstrip(".")
+
+
+@dataclass(frozen=True)
+class VerdictWindow:
+    """The span a verdict judged beside the span the scenario asked it to judge, s.
+
+    Parameters
+    ----------
+    t0_s, t1_s : float
+        First and last engaged sample judged, s (NaN: none).
+    judged_s : float
+        Engaged time judged, s.
+    asked_t0_s, asked_t1_s : float
+        The engaged span the scenario asked for: engage to the planned end (the
+        duration, the task's end or its planned disengage at the flare), s.
+    cut : str
+        Why the engaged span ended before ``asked_t1_s`` (a safety-pilot trip, a
+        stopped run, a test input over before the engage); empty if it did not.
+    """
+
+    t0_s: float
+    t1_s: float
+    judged_s: float
+    asked_t0_s: float
+    asked_t1_s: float
+    cut: str = ""
+
+    @property
+    def asked_s(self) -> float:
+        return self.asked_t1_s - self.asked_t0_s
+
+    def shortfall(self) -> str:
+        """Why this window cannot carry a verdict ("" if it can)."""
+        judged = self.judged_s if math.isfinite(self.judged_s) else 0.0
+        span = f"judged {_s(judged)} s of {_s(self.asked_s)} s asked"
+        if self.cut:
+            return f"{span}: {self.cut}"
+        if not judged >= MIN_JUDGED_SHARE * self.asked_s:
+            return span
+        return ""
+
+    def as_dict(self) -> dict[str, float | str]:
+        """The window as a row carries it: enough for :func:`judge_row` to judge it again."""
+        return {"t0_s": self.t0_s, "t1_s": self.t1_s, "judged_s": self.judged_s,
+                "asked_t0_s": self.asked_t0_s, "asked_t1_s": self.asked_t1_s,
+                "asked_s": self.asked_s, "cut": self.cut}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> VerdictWindow | None:
+        """The window a row carries, or None if it gives no finite asked span."""
+        t = {k: _number(d.get(k)) for k in ("t0_s", "t1_s", "judged_s", "asked_t0_s",
+                                             "asked_t1_s")}
+        if t["asked_t0_s"] is None or t["asked_t1_s"] is None:
+            return None
+        return cls(*(math.nan if v is None else v for v in t.values()),
+                   cut=str(d.get("cut") or ""))
+
+
+def _meta_s(th: TimeHistory, key: str, default: float) -> float:
+    value = th.meta.get(key)
+    if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value):
+        return float(value)
+    return default
+
+
+def _cut(th: TimeHistory, engage_s: float, asked_t1_s: float) -> str:
+    """Why the engaged span stops short of the asked end, or ""."""
+    if not th.complete:
+        return f"run incomplete ({th.failure or 'no reason recorded'})"
+    planned = {e.t_s for e in th.events if e.kind == "disengage_request"}
+    for e in th.events:  # a disengage the task did not plan is the safety pilot's trip
+        if e.kind == "disengage" and e.t_s not in planned and e.t_s < asked_t1_s - 1e-9:
+            return f"safety pilot disengaged at {_s(e.t_s)} s"
+    input_end_s = _meta_s(th, "input_end_s", 0.0)
+    if 0.0 < input_end_s <= engage_s:
+        return f"the test input was over at {_s(input_end_s)} s, before the engage"
+    return ""
+
+
+def verdict_window(th: TimeHistory, metrics: Mapping[str, Any]) -> VerdictWindow:
+    """The engaged span the following verdicts judged, and the span the scenario asked for.
+
+    Asked: ``meta["engage_s"]`` to the planned end, the earlier of ``meta["duration_s"]``,
+    the end of a complete run (an ILS task ends at touchdown) and the task's planned
+    disengage at the flare (a ``disengage_request`` event). A history without those
+    meta entries is asked for its own span.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    metrics : mapping
+        :func:`following_metrics` of ``th`` (``engaged_s``, ``engaged_from_s``, ...).
+    """
+    t = th.t_s
+    first = float(t[0]) if len(th) else 0.0
+    last = float(t[-1]) if len(th) else 0.0
+    engage_s = _meta_s(th, "engage_s", first)
+    asked_t1 = _meta_s(th, "duration_s", last)
+    if th.complete:
+        asked_t1 = min(asked_t1, last)
+    for e in th.events:
+        if e.kind == "disengage_request":
+            asked_t1 = min(asked_t1, e.t_s)
+
+    def get(key: str) -> float:
+        v = metrics.get(key)
+        return float(v) if isinstance(v, int | float) else math.nan
+
+    return VerdictWindow(get("engaged_from_s"), get("engaged_to_s"), get("engaged_s"),
+                         engage_s, asked_t1, _cut(th, engage_s, asked_t1))
+
+
+def make_row(
+    metric: str,
+    value: float | None,
+    unit: str,
+    bar_cal: float | None = None,
+    bar_part60: float | None = None,
+    source_cal: str = "",
+    source_part60: str = "",
+    note: str = "",
+    window: VerdictWindow | None = None,
+) -> dict[str, Any]:
+    """One verdict-table row; ``status`` "met" when the value is inside every bar given.
+
+    Parameters
+    ----------
+    metric : str
+        Metric name, unit in it (``theta_error_max_deg``, ``loc_dev_max_dots``).
+    value : float or None
+        The measured mismatch (absolute value compared; NaN treated as missing).
+    unit : str
+        Display unit.
+    bar_cal, bar_part60 : float, optional
+        Largest allowed value: CAL's achieved figure, Part 60's tolerance.
+    source_cal, source_part60, note : str
+        Where each bar comes from; a remark for the reader.
+    window : VerdictWindow, optional
+        The span the value was measured over beside the span asked for; a
+        shortfall (:meth:`VerdictWindow.shortfall`) leaves a value inside its bars
+        "not judged" (one outside them is "not met" all the same).
+
+    Returns
+    -------
+    dict
+        ``metric, value, unit, bar_cal, bar_part60, passed_cal, passed_part60,
+        passed, status, reason, source_cal, source_part60, note`` and, with a
+        window, ``window`` (:meth:`VerdictWindow.as_dict`). ``status`` is one of
+        :data:`STATUSES`; ``passed`` is True (met), False (not met) or None (no
+        bar, not judged); ``reason`` says why a row is not judged. Judged by
+        :func:`judge_row`, as every row is again when outputs are written.
+    """
+    row: dict[str, Any] = {
+        "metric": metric,
+        "value": _finite_or_none(value),
+        "unit": unit,
+        "bar_cal": bar_cal,
+        "bar_part60": bar_part60,
+        # judge_row fills these in; here so that metrics.json lists them in this order
+        "passed_cal": None,
+        "passed_part60": None,
+        "passed": None,
+        "status": "",
+        "reason": "",
+        "source_cal": source_cal,
+        "source_part60": source_part60,
+        "note": note,
+    }
+    if window is not None:
+        row["window"] = window.as_dict()
+    return judge_row(row)
+
+
+#: The reason of a row whose value is NaN or missing.
+NAN_REASON = "NaN: no finite value"
+
+
+def _number(value: Any) -> float | None:
+    """``value`` as a finite float; None if it is none (NaN, missing, text, a bool, huge)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        return None
+    try:
+        f = float(value)
+    except OverflowError:  # an int beyond the float range, e.g. from an edited history
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _withheld(row: Mapping[str, Any], value: float | None, failure: str) -> list[str]:
+    """Why a row with a bar cannot be met, first cause first (empty: nothing withholds it).
+
+    The order is what the reason names: the run stopped, then the span judged was
+    short of the one asked (a safety-pilot trip among its causes), then no value.
+    """
+    causes = [f"run incomplete ({failure})"] if failure else []
+    window = row.get("window")
+    if window is not None:
+        w = VerdictWindow.from_dict(window) if isinstance(window, Mapping) else None
+        short = "window gives no asked span" if w is None else w.shortfall()
+        if short:
+            causes.append(short)
+    if value is None:
+        causes.append(NAN_REASON)
+    for key in ("bar_cal", "bar_part60"):
+        if row.get(key) is not None and _number(row[key]) is None:
+            causes.append(f"{key} {row[key]!r} is not a finite number")
+    return causes
+
+
+def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, Any]:
+    """The row judged afresh from its value, bars and window: the one verdict of every output.
+
+    A stored ``status``, ``passed``, ``passed_cal``, ``passed_part60`` or ``reason``
+    is never trusted: each is worked out again. A value outside a bar is "not met";
+    else a stopped run, a span short of the one asked (``window``,
+    :meth:`VerdictWindow.as_dict`) or a NaN/missing value leaves it "not judged",
+    ``reason`` naming the first of these; a row without a bar is "no bar".
+
+    Parameters
+    ----------
+    row : mapping
+        ``metric, value, bar_cal, bar_part60`` and optionally ``window`` and
+        ``run_incomplete`` (the run's failure line, set by :func:`settle_rows`).
+    failure : str, optional
+        The run's failure line if it ended early; default the row's ``run_incomplete``.
+
+    Returns
+    -------
+    dict
+        A copy of ``row`` with ``status`` (one of :data:`STATUSES`), ``passed``
+        (True met, False not met, None otherwise), ``passed_cal``, ``passed_part60``
+        and ``reason``.
+    """
+    out = dict(row)
+    failure = str(failure if failure is not None else row.get("run_incomplete") or "")
+    if failure:  # kept on the row: judged again without the run at hand, it says the same
+        out["run_incomplete"] = failure
+    if row.get("bar_cal") is None and row.get("bar_part60") is None:
+        out.update(status="no bar", passed=None, passed_cal=None, passed_part60=None,
+                   reason="")
+        return out
+    value = _number(row.get("value"))
+    causes = _withheld(row, value, failure)
+    judged = {}
+    for key in ("cal", "part60"):
+        bar = _number(row.get(f"bar_{key}"))
+        judged[key] = None if bar is None or value is None else bool(abs(value) <= bar)
+    if False in judged.values():  # a max can only grow: outside its bar over any span
+        status, passed = "not met", False
+    elif causes:
+        status, passed = "not judged", None
+        judged = dict.fromkeys(judged)  # no "pass" cell beside a verdict not given
+    else:
+        status, passed = "met", True
+    out.update(status=status, passed=passed, passed_cal=judged["cal"],
+               passed_part60=judged["part60"], reason=causes[0] if causes else "")
+    return out
+
+
+def row_status(row: Mapping[str, Any], failure: str | None = None) -> str:
+    """The row's status as :func:`judge_row` judges it (a stored one is not read)."""
+    return str(judge_row(row, failure)["status"])
+
+
+def settle_rows(rows: Iterable[Mapping[str, Any]], th: TimeHistory) -> list[dict[str, Any]]:
+    """Every row judged (:func:`judge_row`) for the run ``th``; in a stopped run none is "met".
+
+    Rows from other analyses (``meta["verdicts"]``, ``extra_rows``) are judged
+    like the run's own. A stopped run's rows keep its failure line as
+    ``run_incomplete``, so a row read back from ``metrics.json`` is judged the same.
+    """
+    failure = None if th.complete else (th.failure or "no reason recorded")
+    out = []
+    for r in rows:
+        row = {k: v for k, v in r.items() if k != "run_incomplete"}
+        if failure is not None:
+            row["run_incomplete"] = failure
+        out.append(judge_row(row))
+    return out
+
+
+def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
+    """How many rows have each status (:func:`row_status`), keyed by :data:`STATUSES`."""
+    counts = dict.fromkeys(STATUSES, 0)
+    for r in rows:
+        counts[row_status(r)] += 1
+    return counts
+
+
+def read_verdict_rows(run_dir: str | Path) -> list[dict[str, Any]]:
+    """The verdict rows of a run folder's ``metrics.json``, judged again (empty if none).
+
+    Each row is judged (:func:`judge_row`) with the file's ``complete`` and
+    ``failure``: a stopped run's rows are never met, whatever they say.
+    """
+    import json
+
+    try:
+        doc = json.loads((Path(run_dir) / "metrics.json").read_text())
+    except (OSError, ValueError):
+        return []
+    rows = doc.get("verdicts") if isinstance(doc, dict) else None
+    if not isinstance(rows, list):
+        return []
+    failure = None if doc.get("complete") is not False else str(
+        doc.get("failure") or "no reason recorded")
+    return [judge_row(r, failure) for r in rows if isinstance(r, dict)]
+
+
+def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``.
+
+    The rows not judged are grouped by their reason (:func:`judge_row`), first
+    seen first; with more than one reason each is counted:
+    ``not judged: 5 (3 judged 0.5 s of 40 s asked; 2 NaN: no finite value)``.
+    """
+    judged = [judge_row(r) for r in rows]
+    counts = verdict_counts(judged)
+    line = f"verdicts outside their bar: {counts['not met']}"
+    if counts["not judged"]:
+        reasons = Counter(str(r["reason"] or "no reason") for r in judged
+                          if r["status"] == "not judged")
+        text = (next(iter(reasons)) if len(reasons) == 1
+                else "; ".join(f"{n} {why}" for why, n in reasons.items()))
+        line += f", not judged: {counts['not judged']} ({text})"
+    return line
+
+
+def verdicts(
+    metrics: Mapping[str, float],
+    case: str | None = None,
+    tolerances: Mapping[str, Any] | None = None,
+    window: VerdictWindow | None = None,
+) -> list[dict[str, Any]]:
+    """Verdict rows for the following metrics that have an entry in the tolerances.
+
+    Parameters
+    ----------
+    metrics : mapping
+        From :func:`following_metrics` (window keys are not judged).
+    case : {"step", "doublet", "general"}, optional
+        The test input, which selects CAL's bar; None: no CAL bar applies.
+    tolerances : mapping, optional
+        From :func:`load_tolerances` (default: the shipped file).
+    window : VerdictWindow, optional
+        The engaged span the metrics cover beside the one asked for
+        (:func:`verdict_window`); without it the span is not checked.
+
+    Returns
+    -------
+    list of dict
+        Rows as :func:`make_row`, in the order of the tolerances file.
+    """
+    if case is not None and case not in CASES:
+        raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
+    tol = tolerances if tolerances is not None else load_tolerances()
+    rows = []
+    for metric, spec in tol["following"].items():
+        if metric not in metrics:
+            continue
+        cal = spec.get("cal", {})
+        bar_cal = cal.get(case) if case else None
+        rows.append(
+            make_row(
+                metric,
+                metrics[metric],
+                spec["unit"],
+                bar_cal=bar_cal,
+                bar_part60=spec.get("part60"),
+                source_cal=spec.get("cal_source", {}).get(case, "") if bar_cal is not None else "",
+                source_part60=spec.get("part60_source", ""),
+                note=spec.get("note", ""),
+                window=window,
+            )
+        )
+    return rows
+
+
+def all_passed(rows: Iterable[Mapping[str, Any]]) -> bool | None:
+    """True if every row with a bar met it, False if any did not, else None.
+
+    None: no row has a bar, or one could not be judged (NaN, a short window): that
+    is no pass.
+    """
+    counts = verdict_counts(rows)
+    if counts["not met"]:
+        return False
+    if counts["not judged"] or not counts["met"]:
+        return None
+    return True
+
+
+def input_case(th: TimeHistory, case: str | None = None) -> str | None:
+    """The test-input case: ``case`` if given, else ``meta["input_kind"]`` if it is a case.
+
+    A run whose scripted inputs (``meta["inputs"]``) move no pitch channel
+    (:data:`PITCH_CHANNELS`), a lateral figure run, is no case: CAL's bars are
+    for elevator inputs.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    case : str, optional
+        Explicit choice (``step``, ``doublet``, ``general``).
+    """
+    if case is not None:
+        if case not in CASES:
+            raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
+        return case
+    kind = th.meta.get("input_kind")
+    inputs = th.meta.get("inputs")
+    if isinstance(inputs, Mapping) and inputs and not set(inputs) & set(PITCH_CHANNELS):
+        # CAL's step and doublet bars are for elevator inputs (seed 001 Figs. 2-10); a wheel
+        # step or a rudder doublet is not their case
+        return None
+    return kind if kind in CASES else None

@@ -1,0 +1,728 @@
+"""Campaign summary: objective metrics beside the seed's pilot ratings.
+
+Rows are laid out like seed 001's Tables II and III: one section for the
+longitudinal configurations (flown with a lateral base) and one for the
+lateral configurations (flown with longitudinal BASE). Each row averages a
+configuration's runs over its bases, scenarios and seeds (docs/campaigns.md).
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import json
+import math
+from collections import defaultdict
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import numpy as np
+
+from vsim.campaign.execute import RunOutcome
+from vsim.campaign.sweep import sweep_figure
+from vsim.core.errors import VsimError
+from vsim.core.figures import FIGURE_CSS, figure_html, new_figure
+
+# The metrics plotted against pilot rating in each section, first found wins: the
+# path the pilot held and the control activity it took (a Cooper rating weighs both).
+PRIMARY_LONG = ("gs_dev_rms_dots", "theta_error_rms_deg")
+PRIMARY_LAT = ("loc_dev_rms_dots", "bank_max_deg", "theta_error_rms_deg")
+WORKLOAD_LONG = ("stick_force_rms_lb", "stick_rms_in")
+WORKLOAD_LAT = ("wheel_force_rms_lb", "wheel_rms_deg")
+
+
+def _numeric(metrics: dict[str, Any]) -> dict[str, float]:
+    out = {}
+    for k, v in metrics.items():
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            continue
+        if math.isfinite(v):
+            out[k] = float(v)
+    return out
+
+
+#: Approach metrics whose Spearman rank correlation with the seed's mean rating the
+#: summary reports, per section (those present in the runs).
+CORRELATED = (
+    # the model's MIL-F-8785C Level first: how well the specification ranks the pilots
+    "predicted_level",
+    "within_ils_bar", "gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+    "theta_error_rms_deg", "vt_error_rms_kt", "bank_max_deg", "bank_max_visual_deg",
+    "stick_rms_in", "stick_rate_rms_in_s", "stick_force_rms_lb", "wheel_rms_deg",
+    "wheel_rate_rms_deg_s", "wheel_force_rms_lb",
+    "pilot_nz_rms_g", "lineup_error_ft", "touchdown_sink_fps",
+)
+
+#: A run with any of these is an ILS pass; a section with none is a model-following
+#: campaign (scripted inputs: steps, doublets, the lateral figures), summarized by its
+#: following errors instead.
+APPROACH_KEYS = ("gs_dev_rms_dots", "loc_dev_rms_dots")
+#: Model-following mismatches (vsim.analysis.metrics, docs/outputs.md) shown per section of such a
+#: campaign; the first two of each are the figure's panels.
+FOLLOWING = {
+    "longitudinal": ("theta_error_max_deg", "n_z_error_max_g", "q_error_max_deg_s",
+                     "alpha_error_max_deg", "vt_error_max_fps", "theta_error_rms_deg"),
+    "lateral": ("p_error_max_deg_s", "phi_error_max_deg", "beta_error_max_deg",
+                "r_error_max_deg_s", "theta_error_max_deg"),
+}
+
+
+#: The mismatch maxima of :data:`FOLLOWING`: a bar holds each run, so a row also keeps
+#: the worst of its runs (``worst_<metric>``), which its section shows against the bar.
+FOLLOWED_MAXIMA = tuple(dict.fromkeys(m for ms in FOLLOWING.values() for m in ms
+                                      if "_error_max_" in m))
+WORST = "worst_"
+
+
+def shown_following(axis: str) -> tuple[str, ...]:
+    """A following section's columns: the worst run of each maximum, the mean of the rest."""
+    return tuple(f"{WORST}{m}" if m in FOLLOWED_MAXIMA else m for m in FOLLOWING[axis])
+
+
+def is_ils_run(metrics: dict[str, Any]) -> bool:
+    """True for an ILS pass (its approach metrics, even if NaN for a pass cut short)."""
+    return "phase_reached" in metrics or any(k in metrics for k in APPROACH_KEYS)
+
+
+def is_following(rows: Sequence[dict[str, Any]]) -> bool:
+    """True for a section of scripted-input runs: no ILS pass (``ils_passes``) in any row."""
+    return bool(rows) and not any(r.get("ils_passes") for r in rows)
+
+
+def part60_bar(metric: str) -> float | None:
+    """The 14 CFR Part 60 bar of a following metric (models/tolerances.toml), or None.
+
+    ``worst_<metric>`` (the worst run of a row) is held to ``<metric>``'s bar.
+    """
+    from vsim.analysis.metrics import load_tolerances
+
+    return load_tolerances()["following"].get(metric.removeprefix(WORST), {}).get("part60")
+
+
+#: The sections laid out like seed 001's tables, rated by its pilots; a sweep section
+#: (derived configurations, :data:`SWEEPS`) has no ratings.
+RATED_SECTIONS = ("longitudinal", "lateral")
+#: The sweep section of each axis, from its rated section's derived rows.
+SWEEPS = {"longitudinal": "longitudinal_sweep", "lateral": "lateral_sweep"}
+#: The section of the pairs flown outside the seed's design (:func:`summary_tables`).
+OTHER = "other_pairs"
+_AXIS = {**{sweep: axis for axis, sweep in SWEEPS.items()}, OTHER: "longitudinal"}
+#: What the summary ranks each metric against (:func:`correlations`): the pilots'
+#: mean rating R (rated sections), the predicted Level and the seed rows' R (sweeps).
+RANKED_AGAINST = ("rating_mean", "predicted_level", "seed_rating")
+
+#: Seed 001 columns of each table (Table II p. "Results of longitudinal evaluations",
+#: Table III "Results of lateral-directional evaluation"), as LongConfig/LatConfig fields.
+TABLE_II_COLUMNS = ("f_nsp_cps", "zeta_sp", "stick_force_lb_per_g", "stick_travel_in_per_g",
+                    "stick_lb_per_in", "rating_mean", "rating_range", "rating_sd", "n_ratings")
+TABLE_III_COLUMNS = ("tau_r_s", "pb2u_max", "rating_mean", "rating_range", "rating_sd",
+                     "n_ratings")
+
+
+def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
+    """A run's failures of the ILS bar (:func:`vsim.task.approach.ils_bar`).
+
+    None if the run is no ILS approach, or a pass flown off the beam on purpose
+    (``standard_pass`` false: the offset S-turn and wing-down passes).
+    """
+    if "gs_dev_max_dots" not in metrics or metrics.get("standard_pass") is False:
+        return None
+    from vsim.task.approach import ils_bar
+
+    return ils_bar(metrics)
+
+
+def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
+    """Run counts and the mean of each numeric metric over the complete runs.
+
+    ``within_ils_bar`` is the fraction of the complete standard ILS passes that
+    met the bar (both needles within 1 dot OM to 200 ft, engaged to the flare,
+    flare reached).
+    """
+    ok = [r for r in runs if r.status == "complete"]
+    values: dict[str, list[float]] = defaultdict(list)
+    for r in ok:
+        for k, v in _numeric(r.metrics).items():
+            values[k].append(v)
+        bar = ils_bar_of(r.metrics)
+        if bar is not None:
+            values["within_ils_bar"].append(float(not bar))
+    row: dict[str, Any] = {
+        "runs": len(runs),
+        "complete": len(ok),
+        "failed": sum(r.status == "failed" for r in runs),
+        "incomplete": sum(r.status == "incomplete" for r in runs),
+        "ils_passes": sum(is_ils_run(r.metrics) for r in ok),
+    }
+    fewer = []
+    for k in sorted(values):
+        if k in {"complete", "seed"}:
+            continue
+        row[k] = float(np.mean(values[k]))
+        if len(values[k]) < len(ok) and k != "within_ils_bar":
+            fewer.append(f"{k} ({len(values[k])}/{len(ok)})")
+    # a metric some complete runs lack (no touchdown reached, no identification) is the
+    # mean of those that have it: say so, with how many
+    row["metrics_from_fewer_runs"] = "; ".join(fewer) if fewer else None
+    # a bar is met or missed run by run: a mean of a passing and a failing run could pass
+    for k in FOLLOWED_MAXIMA:
+        if values.get(k):
+            row[f"{WORST}{k}"] = float(np.max(values[k]))
+    return row
+
+
+def aggregate(outcomes: Sequence[RunOutcome]) -> list[dict[str, Any]]:
+    """One row per (long, lat) pair: run counts and mean of each numeric metric."""
+    groups: dict[tuple[str, str], list[RunOutcome]] = defaultdict(list)
+    for o in outcomes:
+        groups[(str(o.spec.get("long")), str(o.spec.get("lat")))].append(o)
+    return [{"long": lo, "lat": la, **_mean_row(runs)} for (lo, la), runs in sorted(groups.items())]
+
+
+def _order(kind: str, names: set[str]) -> list[str]:
+    """Configurations in the seed's table order, any others after them.
+
+    Derived configurations (``BASE@zeta_sp=0.35``, ``T@tau_r_s=0.8``) follow by
+    their row, then by their fields' values in table order, numerically.
+    """
+    from vsim.targets import c5a
+
+    table = c5a.long_config_names() if kind == "long" else c5a.lat_config_names()
+
+    fields = c5a.DERIVABLE if kind == "long" else c5a.DERIVABLE_LAT
+
+    def key(name: str) -> tuple:
+        if c5a.DERIVED_SEP in name:
+            try:
+                cfg = c5a.table_config(kind, name)
+            except VsimError:
+                return (1, name, ())
+            return (0, cfg.base, tuple(getattr(cfg, f) for f in fields))
+        return (1, name, ())
+
+    return [n for n in table if n in names] + sorted(names - set(table), key=key)
+
+
+def _ratings(kind: str, name: str) -> dict[str, Any]:
+    """The seed's characteristics and ratings of a configuration (Table II or III)."""
+    from vsim.targets import c5a
+
+    try:
+        cfg = c5a.table_config(kind, name)
+    except VsimError:  # a configuration without seed ratings (e.g. a Ryan 92 target)
+        return {}
+    cols = TABLE_II_COLUMNS if kind == "long" else TABLE_III_COLUMNS
+    out: dict[str, Any] = {}
+    if cfg.is_derived:
+        out["base"] = cfg.base
+        # the seed's row it equals, if one: its rating is then the pilots' for this point
+        rated, out["seed_row"] = c5a.rating_row(cfg)
+        if out["seed_row"] is not None:
+            out["seed_rating"] = rated.rating_mean
+        if kind == "long":
+            out["omega_sp_rad_s"] = cfg.omega_sp_rad_s
+    out["predicted_level"] = predicted_level(kind, name)
+    for c in cols:
+        if c == "stick_lb_per_in":
+            f, d = cfg.stick_force_lb_per_g, cfg.stick_travel_in_per_g
+            out[c] = f / d if f and d else None
+        else:
+            out[c] = getattr(cfg, c, None)
+    return out
+
+
+def _rating_mean(kind: str, name: str) -> float | None:
+    """The seed's mean rating of a configuration (None: unrated, or no table row)."""
+    from vsim.targets import c5a
+
+    try:
+        return c5a.table_config(kind, name).rating_mean
+    except VsimError:
+        return None
+
+
+def predicted_level(kind: str, name: str) -> int | None:
+    """MIL-F-8785C Level (Class III, Cat C) of the configuration's model (vsim.analysis.hq).
+
+    The longitudinal criteria (short-period damping, CAP, phugoid) for a
+    longitudinal configuration, the lateral ones for a lateral one; None where
+    the model is not the C-5A's (a Ryan 92 target) or cannot be graded.
+    """
+    from vsim.analysis.hq import graded_configuration
+
+    graded = graded_configuration(kind, name)
+    return None if graded is None else graded.level
+
+
+def _bases(partners: dict[str, set[str]]) -> set[str]:
+    """The configurations flown with the most partners (more than one): the bases."""
+    most = max((len(v) for v in partners.values()), default=0)
+    return {k for k, v in partners.items() if len(v) == most} if most > 1 else set()
+
+
+#: Table II's "base for lateral-directional" (seed 001 Sec. 4): the longitudinal
+#: configuration the lateral ones were flown with, wherever a campaign flies it.
+LONG_BASE = "BASE"
+
+
+def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, Any]]]:
+    """The Table II and Table III sections, one row per configuration, in the seed's order.
+
+    Longitudinal section: every run flown with a lateral *base* (the lateral
+    configurations flown with the most longitudinal ones: T and P in seed
+    001, Section 4), one row per longitudinal configuration pooling its bases
+    and seeds, as Table II pools the pilots who flew it with P or T. Lateral
+    section: every run flown with the longitudinal base (the longitudinal
+    configuration flown with the most lateral ones: BASE), one row per
+    lateral configuration, as Table III. A campaign of one pair puts it in the
+    longitudinal section.
+    """
+    pairs = {(str(o.spec.get("long")), str(o.spec.get("lat"))) for o in outcomes}
+    longs_per_lat: dict[str, set[str]] = defaultdict(set)
+    lats_per_long: dict[str, set[str]] = defaultdict(set)
+    for lo, la in pairs:
+        longs_per_lat[la].add(lo)
+        lats_per_long[lo].add(la)
+    # a lateral base: flown under more than one longitudinal configuration besides BASE
+    # (T and P in the seed, C5A under the following runs); a subset of the programme (D, F
+    # x T, P beside BASE x N, T) keeps both of its bases, and one stray D x N makes no base
+    lat_bases = ({la for la, lo in longs_per_lat.items() if len(lo - {LONG_BASE}) > 1}
+                 or ({next(iter(pairs))[1]} if len(pairs) == 1 else set()))
+    long_bases = {LONG_BASE} if LONG_BASE in lats_per_long else _bases(lats_per_long)
+    by_long: dict[str, list[RunOutcome]] = defaultdict(list)
+    by_lat: dict[str, list[RunOutcome]] = defaultdict(list)
+    # a lateral base with no Table III row (C5A, the as-supplied airplane under the
+    # longitudinal runs) is no lateral configuration under evaluation
+    unrated = {la for la in lat_bases if _rating_mean("lat", la) is None}
+    for o in outcomes:
+        lo, la = str(o.spec.get("long")), str(o.spec.get("lat"))
+        if la in lat_bases:
+            by_long[lo].append(o)
+        if lo in long_bases and not (la in unrated and len(pairs) > 1):
+            by_lat[la].append(o)
+    longitudinal = []
+    for lo in _order("long", set(by_long)):
+        runs = by_long[lo]
+        bases = "+".join(_order("lat", {str(r.spec.get("lat")) for r in runs}))
+        longitudinal.append({"config": lo, **_ratings("long", lo), "long": lo, "lat": bases,
+                             **_mean_row(runs)})
+    lateral = []
+    for la in _order("lat", set(by_lat)):
+        runs = by_lat[la]
+        bases = "+".join(_order("long", {str(r.spec.get("long")) for r in runs}))
+        lateral.append({"config": la, **_ratings("lat", la), "long": bases, "lat": la,
+                        **_mean_row(runs)})
+    # configurations of the user's (a [[matrix]] vary sweep): no seed row, no rating
+    tables = {"longitudinal": longitudinal, "lateral": lateral}
+    for name, rows in list(tables.items()):
+        tables[SWEEPS[name]] = [r for r in rows if "base" in r]
+        tables[name] = [r for r in rows if "base" not in r]
+    # pairs outside the seed's design (a longitudinal configuration under a lateral one
+    # that is no base): no Table II or III row, but never left out of the summary
+    placed = {id(o) for runs in (*by_long.values(), *by_lat.values()) for o in runs}
+    other: dict[tuple[str, str], list[RunOutcome]] = defaultdict(list)
+    for o in outcomes:
+        if id(o) not in placed:
+            other[(str(o.spec.get("long")), str(o.spec.get("lat")))].append(o)
+    tables[OTHER] = [{"config": f"{lo} / {la}", "long": lo, "lat": la, **_mean_row(runs)}
+                     for (lo, la), runs in sorted(other.items())]
+    return tables
+
+
+def rank_correlation(rows: list[dict[str, Any]], metric: str, against: str = "rating_mean"
+                     ) -> float | None:
+    """Spearman rank correlation between ``metric`` and the mean pilot rating.
+
+    ``against``: another column to rank against (a sweep's ``predicted_level``).
+    """
+    pairs = [
+        (r[metric], r[against])
+        for r in rows
+        if r.get(metric) is not None and r.get(against) is not None
+    ]
+    if len(pairs) < 3:
+        return None
+    from scipy.stats import spearmanr
+
+    x, y = zip(*pairs, strict=True)
+    if len(set(x)) < 2 or len(set(y)) < 2:  # a constant has no rank order (e.g. all met)
+        return None
+    rho = spearmanr(x, y).statistic
+    return None if not np.isfinite(rho) else float(rho)
+
+
+def correlations(tables: dict[str, list[dict[str, Any]]], against: str = "rating_mean"
+                 ) -> dict[str, dict[str, float | None]]:
+    """Spearman rho of each :data:`CORRELATED` metric with the mean rating, per section.
+
+    ``against = "predicted_level"``: the sweep sections instead (:data:`SWEEPS`),
+    each metric ranked against the predicted MIL-F-8785C Level, since no pilot
+    rated a derived configuration; ``"seed_rating"``: against the seed's
+    rating of the sweep's points that are one of its rows (``seed_row``).
+    """
+    sections = RATED_SECTIONS if against == "rating_mean" else tuple(SWEEPS.values())
+    out: dict[str, dict[str, float | None]] = {}
+    for name in sections:
+        rows = tables.get(name, [])
+        out[name] = {m: rank_correlation(rows, m, against) for m in CORRELATED
+                     if m != against and any(m in r for r in rows)}
+    return out
+
+
+def _primary(rows: list[dict[str, Any]], choices: Sequence[str]) -> str | None:
+    for c in choices:
+        if any(c in r for r in rows):
+            return c
+    return None
+
+
+def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[str, Path]:
+    """Write ``summary.csv`` and ``summary.html`` into ``out_dir``.
+
+    Returns
+    -------
+    dict
+        Paths written, keyed ``csv``, ``html`` and ``json`` (``summary.json``: the
+        tables and the Spearman correlations of :func:`correlations`).
+    """
+    out = Path(out_dir)
+    tables = summary_tables(outcomes)
+    every = [dict(section=name, **row) for name, rows in tables.items() for row in rows]
+    columns: list[str] = []
+    for row in every:
+        for k in row:
+            if k not in columns:
+                columns.append(k)
+    csv_path = out / "summary.csv"
+    with open(csv_path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        writer.writeheader()
+        for row in every:
+            writer.writerow({k: _fmt(row.get(k)) for k in columns})
+    # the rated sections against the pilots' R; the sweeps against the predicted Level and
+    # the seed's R of their points on a seed row
+    rhos = {against: correlations(tables, against) for against in RANKED_AGAINST}
+    json_path = out / "summary.json"
+    json_path.write_text(json.dumps({**{f"spearman_vs_{a}": r for a, r in rhos.items()},
+                                     "tables": tables}, indent=2, default=str))
+    html_path = out / "summary.html"
+    html_path.write_text(_html(outcomes, tables, rhos, out))
+    return {"csv": csv_path, "html": html_path, "json": json_path}
+
+
+def _fmt(v: Any) -> Any:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return "" if v is None else v
+
+
+def figure_plan(tables: dict[str, list[dict[str, Any]]]) -> list[tuple[str, str | None]]:
+    """The summary figure's panels: (section, metric), two per section.
+
+    An ILS section plots the path held, then the control activity it took,
+    against the pilot rating; a model-following section (:func:`is_following`)
+    the worst run's two first :data:`FOLLOWING` errors per configuration, against Part
+    60's bar.
+    """
+    return [(name, m) for name in RATED_SECTIONS for m in _plotted(tables[name], name)]
+
+
+def _plotted(rows: Sequence[dict[str, Any]], axis: str) -> list[str | None]:
+    """The two metrics a section's figure plots (None where the rows have neither choice).
+
+    The path held and the control activity it took (ILS passes), or the first
+    two :data:`FOLLOWING` errors (scripted inputs).
+    """
+    if is_following(rows):
+        choices: tuple[Sequence[str], ...] = tuple((m,) for m in shown_following(axis)[:2])
+    elif axis == "longitudinal":
+        choices = (PRIMARY_LONG, WORKLOAD_LONG)
+    else:
+        choices = (PRIMARY_LAT, WORKLOAD_LAT)
+    return [_primary(rows, c) for c in choices]
+
+
+def rating_figure(tables: dict[str, list[dict[str, Any]]]) -> Any:
+    """The rated sections' panels of :func:`figure_plan`, a column per section.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Outside pyplot (an Agg canvas), so campaigns' figures share no global state.
+    """
+    # columns: the sections that have runs; rows: the path metric, then the control activity
+    shown = [n for n in RATED_SECTIONS if tables.get(n)] or list(RATED_SECTIONS)
+    fig = new_figure(5 * len(shown), 7.5)
+    axes = fig.subplots(2, len(shown), squeeze=False)
+    panel_row: dict[str, int] = defaultdict(int)
+    for name, metric in figure_plan(tables):
+        if name not in shown:
+            continue
+        ax = axes[panel_row[name], shown.index(name)]
+        panel_row[name] += 1
+        rows = tables[name]
+        ax.set_xlabel("mean pilot rating (seed 001)")
+        if metric is None:
+            ax.set_title(f"{name} configurations")
+            ax.text(0.5, 0.5, "no metric to plot:\nthe runs measured none of its choices",
+                    ha="center", va="center", transform=ax.transAxes)
+            continue
+        if is_following(rows):
+            _following_panel(ax, name, rows, metric)
+            continue
+        pts = [
+            (r["rating_mean"], r[metric], r["config"])
+            for r in rows
+            if r.get("rating_mean") is not None and r.get(metric) is not None
+        ]
+        for x, y, label in pts:
+            ax.plot(x, y, "o", color="C0")
+            ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 4))
+        rho = rank_correlation(rows, metric)
+        rho_text = "" if rho is None else f", Spearman rho {rho:+.2f}"
+        ax.set_title(f"{name} configurations{rho_text}", fontsize=10)
+        ax.set_ylabel(metric)
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric: str) -> None:
+    """A following error per configuration, Part 60's bar dashed across."""
+    pts = [(r["config"], r[metric]) for r in rows if r.get(metric) is not None]
+    x = np.arange(len(pts))
+    bar = part60_bar(metric)
+    colors = ["C3" if bar is not None and v > bar else "C0" for _, v in pts]
+    ax.bar(x, [v for _, v in pts], color=colors)
+    ax.set_xticks(x, [c for c, _ in pts])
+    ax.set_xlabel("configuration (seed 001 Table II)" if name == "longitudinal"
+                  else "configuration (seed 001 Table III)")
+    if bar is not None:
+        ax.axhline(bar, color="0.3", ls="--", lw=1.0, label=f"Part 60 bar {bar:g}")
+        ax.legend(loc="best", fontsize=8)  # clear of the bars
+    ax.set_title(f"{name} configurations: model following", fontsize=10)
+    ax.set_ylabel(metric)
+    ax.grid(True, axis="y", alpha=0.3)
+
+
+#: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
+_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete", "failed"),
+         # beside the seed's design tau_R and roll power: what the calibrated host achieved
+         "lateral": ("config", *TABLE_III_COLUMNS, "identified_tau_r_s", "identified_pb2u_max",
+                     "long", "runs", "complete", "failed"),
+         "longitudinal_sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
+                                "stick_force_lb_per_g", "stick_travel_in_per_g",
+                                "stick_lb_per_in", "seed_row", "seed_rating", "predicted_level",
+                                "lat", "runs", "complete", "failed"),
+         "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "seed_row", "seed_rating",
+                           "predicted_level", "long", "runs", "complete", "failed"),
+         OTHER: ("config", "long", "lat", "runs", "complete", "failed")}
+
+
+def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
+    """The metrics a sweep section plots: those of its rated section (:func:`_plotted`)."""
+    return [m for m in _plotted(rows, axis) if m]
+
+
+def _head(name: str) -> str:
+    """A column name that may break after its underscores."""
+    return html.escape(name).replace("_", "_<wbr>")
+
+
+def _rho_text(rho: float | None) -> str:
+    return "n/a" if rho is None else f"{rho:+.2f}"
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    return html.escape("" if v is None else str(v))
+
+
+#: Columns of the list of runs in summary.html (the rest: each run's metrics.json).
+RUN_COLUMNS = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+               "theta_error_rms_deg", "touchdown_sink_fps", "phase_reached")
+#: Failures of the ILS bar shown per run, at most (the rest counted).
+_BAR_SHOWN = 2
+
+
+def _bar_text(bar: list[str] | None) -> str:
+    """'met', the first failures of the bar (the rest counted), or '' where it does not apply."""
+    if bar is None:
+        return ""
+    if not bar:
+        return "met"
+    more = len(bar) - _BAR_SHOWN
+    return "; ".join(bar[:_BAR_SHOWN]) + (f" (+{more})" if more > 0 else "")
+
+
+def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
+    """Every run, a row: its folder's report linked, its status, a few metrics."""
+    cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
+    if not any(is_ils_run(o.metrics) for o in outcomes):
+        # a model-following campaign: its runs' key mismatches and missed bars
+        pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], "verdicts_failed",
+                "verdicts_unjudged")
+        cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
+    bars = [ils_bar_of(o.metrics) if o.status == "complete" else None for o in outcomes]
+    show_bar = any(b is not None for b in bars)
+    bar_note = (" ILS bar (standard passes; the offset and wing-down passes leave "
+                "the beam on purpose): both needles within 1 dot from the outer marker to "
+                "200 ft, engaged to the flare, flare reached." if show_bar else "")
+    parts = ["<h2>Runs</h2><p class='note'>Each run's report is linked where it was written "
+             "(campaign <code>outputs</code>); its folder holds the history, metrics and "
+             f"recording.{bar_note}</p>",
+             "<table><tr><th>run</th><th>status</th>"
+             + ("<th>ILS bar</th>" if show_bar else "")
+             + "".join(f"<th>{_head(c)}</th>" for c in cols) + "<th>wall, s</th></tr>"]
+    for o, bar in zip(outcomes, bars, strict=True):
+        name = html.escape(o.run_id)
+        if (out / o.run_id / "report.html").is_file():
+            name = f"<a href='{html.escape(quote(o.run_id))}/report.html'>{name}</a>"
+        klass = "" if o.status == "complete" else " class='bad'"
+        bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar))}</td>" \
+            if show_bar else ""
+        parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{o.status}</td>"
+                     + bar_cell
+                     + "".join(f"<td>{_cell(o.metrics.get(c))}</td>" for c in cols)
+                     + f"<td>{o.wall_s:.1f}</td></tr>")
+    parts.append("</table>")
+    return parts
+
+
+def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
+          rhos: dict[str, dict[str, dict[str, float | None]]], out: Path) -> str:
+    rated_fig = (figure_html(rating_figure(tables), "metrics against rating")
+                 if any(tables[n] for n in RATED_SECTIONS) else "")
+    note = {OTHER: "Each pair's own row: a longitudinal configuration flown under a lateral "
+                   "one that is no base of the campaign's (a base is flown under two or more "
+                   "longitudinal configurations besides BASE), so neither of the seed's "
+                   "tables holds it.",
+            "longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
+                            "R (mean rating), R_N (range), S_R (standard deviation), n.",
+            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
+            "longitudinal_sweep": "Table II rows with fields changed (<code>[[matrix]] "
+                                  "vary</code>; docs/campaigns.md): no pilot flew them, so each "
+                                  "metric is ranked against the model's predicted MIL-F-8785C "
+                                  "Level (Class III, Category C: short-period damping, CAP, "
+                                  "phugoid) instead of a rating. seed_row: the seed's row a "
+                                  "point equals, and seed_rating its pilots' mean rating R.",
+            "lateral_sweep": "Table III rows with tau_R or roll power changed (<code>[[matrix]] "
+                             "vary</code>): ranked against the model's predicted MIL-F-8785C "
+                             "lateral Level (roll mode, spiral, Dutch roll, time to bank). Their "
+                             "feedback gains were designed at each run's start (no calibration "
+                             "is cached for them: docs/lateral_vss.md). seed_row, seed_rating: "
+                             "the Table III row a point equals, and its mean rating R."}
+    n_ok = sum(o.status == "complete" for o in outcomes)
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
+        "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:90%}"
+        "td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}"
+        # metric names are long: headers break at their underscores, run names stay whole
+        "th{max-width:6em;font-size:85%}td:first-child{white-space:nowrap}"
+        ".bad{color:#b00}.rho td,.rho th{background:#f4f4ff}.note{font-size:90%;color:#444}"
+        f"{FIGURE_CSS}</style></head><body>",
+        "<h1>Campaign summary</h1>",
+        f"<p>{n_ok} of {len(outcomes)} runs complete.</p>",
+    ]
+    for name, title in (
+        ("longitudinal", "Longitudinal configurations (Table II layout)"),
+        ("lateral", "Lateral-directional configurations (Table III layout)"),
+        ("longitudinal_sweep", "Derived longitudinal configurations (a sweep; not rated)"),
+        ("lateral_sweep", "Derived lateral-directional configurations (a sweep; not rated)"),
+        (OTHER, "Pairs outside the seed's design (in neither Table II nor Table III: "
+                "the lateral configuration is no base, the longitudinal one not BASE)"),
+    ):
+        rows = tables.get(name, [])
+        if not rows:
+            continue
+        parts.append(f"<h2>{title}</h2>")
+        head = [c for c in _HEAD[name] if any(c in r for r in rows)]
+        following = is_following(rows)
+        axis = _AXIS.get(name, name)
+        pool = ((*shown_following(axis), "verdicts_failed", "verdicts_unjudged") if following
+                else CORRELATED)
+        metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
+        cols = head + metrics
+        parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
+        for r in rows:
+            parts.append("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>")
+        if following:
+            # scripted inputs: the bar each error is held to, not a correlation with ratings
+            bars = [part60_bar(m) for m in metrics]
+            parts.append(
+                f"<tr class='rho'><th colspan='{len(head)}'>14 CFR Part 60 bar</th>"
+                + "".join(f"<td>{'' if b is None else f'{b:g}'}</td>" for b in bars)
+                + "</tr></table>"
+            )
+        elif name in SWEEPS.values():
+            # no pilot rated these: rank each metric against the model's predicted Level,
+            # and against the seed's ratings where a point is one of its rows
+            for against, title in (("predicted_level", "predicted Level"),
+                                   ("seed_rating", "seed rating R (points on a seed row)")):
+                rho_of = rhos[against].get(name, {})
+                parts.append(
+                    f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs {title}</th>"
+                    + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
+                    + "</tr>")
+            parts.append("</table>")
+        elif name == OTHER:  # no rating and no sweep: nothing to rank against
+            parts.append("</table>")
+        else:
+            # the rank correlation under each metric: which of them tracks the pilots' ratings
+            rho_of = rhos["rating_mean"].get(name, {})
+            parts.append(
+                f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
+                + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
+                + "</tr></table>"
+            )
+        worst = " worst_: the worst of the row's runs (a bar holds each run)." if following else ""
+        fewer = [f"{r['config']}: {r['metrics_from_fewer_runs']}" for r in rows
+                 if r.get("metrics_from_fewer_runs")]
+        fewer_text = (" Metrics some complete runs lack, the mean of those that have them: "
+                      + html.escape(" | ".join(fewer)) + "." if fewer else "")
+        parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
+                     f"seeds); every metric of every row: summary.csv.{fewer_text}{worst} "
+                     f"{note[name]}"
+                     + (" predicted_level: the MIL-F-8785C Level of the configuration's "
+                        "model (vsim hq; 4: worse than Level 3)." if "predicted_level" in cols
+                        else "") + "</p>")
+        if name in SWEEPS.values() and (
+                sweep_svg := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
+            parts.append(sweep_svg)
+    rated = [n for n in RATED_SECTIONS if tables[n]]  # a sweep alone has no rating to plot
+    if rated and any(is_following(tables[n]) for n in rated):
+        parts.append(
+            "<h2>Model following per configuration</h2><p class='note'>Scripted inputs: the "
+            "largest model-minus-host mismatch of each configuration's worst run, red where "
+            "it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
+            "Lateral: the target model computed after each run for its inputs, as seed 001 "
+            "Figs. 15-19; its bank error grows about as the square of the input (Figs. 15-17's "
+            "quarter-wheel pulse banks about 30 deg: the host's own flight at large bank, which no "
+            "linear model has; docs/lateral_vss.md, Known limits). "
+            "verdicts_failed: the bars a run missed, mean; verdicts_unjudged: the bars a run "
+            "could not be judged by (NaN, a span shorter than asked), mean.</p>"
+            + rated_fig
+        )
+    elif rated:
+        parts.append(
+            "<h2>Approach metrics against pilot rating</h2><p class='note'>Top: the path held "
+            "(glide slope, localizer); bottom: the control activity it took.</p>"
+            + rated_fig
+        )
+    bad = [o for o in outcomes if o.status != "complete"]
+    if bad:
+        parts.append(
+            "<h2>Runs not complete</h2><table><tr><th>run</th><th>status</th><th>error</th></tr>"
+        )
+        for o in bad:
+            parts.append(
+                f"<tr class='bad'><td>{html.escape(o.run_id)}</td><td>{o.status}</td>"
+                f"<td>{html.escape(str(o.error or ''))}</td></tr>"
+            )
+        parts.append("</table>")
+    parts += _runs_html(outcomes, out)
+    parts.append("</body></html>")
+    return "\n".join(parts)

@@ -1,0 +1,1 @@
+"""One module per ``vsim`` subcommand (see :mod:`vsim.cli.main`)."""

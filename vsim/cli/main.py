@@ -1,0 +1,156 @@
+"""The ``vsim`` command line.
+
+Each subcommand lives in its own module under :mod:`vsim.cli` with two
+functions: ``add_arguments(parser)`` and ``run(args) -> int``. Heavy imports
+happen inside ``run`` so that ``--help`` is instant.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import signal
+import sys
+
+from vsim import __version__
+from vsim.core.errors import VsimError
+
+# name -> (module, one-line help). Keep in the order a new user meets them.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "run": ("vsim.cli.run", "run one scenario file: history, metrics, recording and report"),
+    "campaign": ("vsim.cli.campaign", "run a campaign matrix on Dask, resumable, summarized"),
+    "report": ("vsim.cli.report", "rebuild a run's report, metrics, recording from history"),
+    "view": ("vsim.cli.view", "open a run's recording in the Rerun Viewer (or say how)"),
+    "compare": ("vsim.cli.compare", "two runs side by side: setup differences, verdicts, "
+                "metrics"),
+    "modes": ("vsim.cli.modes", "modes of the C-5A linear models (Table II/III configs)"),
+    "hq": ("vsim.cli.hq", "MIL-F-8785C Levels of C-5A configurations vs pilot ratings"),
+    "margins": ("vsim.cli.margins",
+                "maneuver point, static and dynamic margin, CAP (seed 003)"),
+    "linkage": ("vsim.cli.linkage",
+                "compliant elevator linkage: stick travel and force per g vs speed (seed 000)"),
+    "ryan92": ("vsim.cli.ryan92", "Ryan 92 VTOL: case and hover modes, hover pitch damper"),
+    "calibrate": ("vsim.cli.calibrate", "design and flight-verify the lateral feedback gains"),
+    "host": ("vsim.cli.host", "trim the JSBSim host (B26 ...): trim, modes, L_alpha vs C-5A"),
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors as one line with exit status 2."""
+
+    def error(self, message: str) -> None:  # noqa: D401 - argparse API
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser, every subcommand included."""
+    parser = _Parser(
+        prog="vsim",
+        description=(
+            "Emulate a variable-stability in-flight simulator: a JSBSim host airplane "
+            "made to fly like a linear model airplane (the C-5A of CAL's 1965 B-26 "
+            "programme) by model following and response feedback."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"vsim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, (module_name, help_text) in COMMANDS.items():
+        module = importlib.import_module(module_name)
+        p = sub.add_parser(name, help=help_text, description=(module.__doc__ or help_text).strip())
+        module.add_arguments(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def _say_notes() -> None:
+    """vsim's notes (its logger's INFO, e.g. a first compile) as one stderr line each."""
+    import logging
+
+    log = logging.getLogger("vsim")
+    if not log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("vsim: %(message)s"))
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``vsim`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    _say_notes()
+    stops: list[int] = []
+    handlers = _catch_stops(stops)
+    try:
+        code = int(args._module.run(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+        return code
+    except VsimError as exc:
+        print(f"vsim {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as exc:
+        print(f"vsim {args.command}: {_stopped(exc)}", file=sys.stderr)
+        return 143 if signal.SIGTERM in stops else 130
+    except BrokenPipeError:
+        # the reader went away (``vsim run ... | head``): the run's files are written; say
+        # nothing more, and keep the interpreter's exit flush from raising again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, as a shell reports it
+    except OSError as exc:
+        # the machine's, not the input's: a full disk, a folder taken away, no permission.
+        # One line; what was written before it stays (a campaign resumes from it)
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"vsim {args.command}: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 1
+    finally:
+        _release_stops(handlers, for_good=argv is None)
+
+
+def _catch_stops(stops: list[int]) -> dict[int, object]:
+    """SIGTERM stops a command as Ctrl-C does (a KeyboardInterrupt), noted in ``stops``.
+
+    The handlers replaced, to put back; none off the main thread (a test's helper).
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+
+    def stop(signum: int, _frame: object) -> None:
+        stops.append(signum)
+        raise KeyboardInterrupt
+
+    return {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+
+
+def _release_stops(handlers: dict[int, object], for_good: bool) -> None:
+    """Put the signal handlers back; the console script ignores stops from here on.
+
+    A Ctrl-C after the command's outcome is said (the interpreter's exit) would only
+    print an "Exception ignored" fragment under an exit status already chosen.
+    """
+    for s, handler in handlers.items():
+        signal.signal(s, signal.SIG_IGN if for_good else handler)
+
+
+def _stopped(exc: KeyboardInterrupt) -> str:
+    """The line for a stopped command: where what was written is, and what it lacks."""
+    saved = getattr(exc, "saved_to", None)  # vsim.sim.runner.RunInterrupted
+    missing = getattr(exc, "missing", ())
+    if saved and missing:
+        return (f"{exc.args[0] if exc.args else 'interrupted'}; what was flown is in {saved} "
+                f"(incomplete: missing {', '.join(missing)}; vsim report {saved} writes them)")
+    if saved:
+        return f"{exc}; what was flown is in {saved} (incomplete)"
+    if missing:  # stopped before the history was whole: nothing was written
+        return f"{exc.args[0] if exc.args else 'interrupted'}; nothing written (an earlier run " \
+               "in the folder is kept)"
+    return str(exc) or "interrupted"  # a campaign says how many runs it kept
+
+
+if __name__ == "__main__":
+    sys.exit(main())

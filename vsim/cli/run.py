@@ -1,0 +1,73 @@
+"""Run one scenario file: the host flying the C-5A model through the VSS.
+
+Writes DIR/history.npz (the time history), DIR/metrics.json (following
+errors and CAL's bars), DIR/recording.rrd and DIR/report.html (``--figures
+png`` or ``svg`` adds each figure as DIR/figures/<section>). A bad
+scenario is reported as one line naming the file and key (exit 2); a run
+that stops midway keeps its partial history, marked incomplete (exit 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", help="scenario TOML file (e.g. scenarios/long_step_case5.toml)")
+    parser.add_argument("--out", required=True, help="output folder of the run")
+    parser.add_argument("--aircraft", help="host aircraft (B26, a stock JSBSim model, or linear)")
+    parser.add_argument("--long",
+                        help="longitudinal configuration letter (Table II), e.g. BASE, or "
+                        "a row with fields changed: BASE@zeta_sp=0.35,f_nsp_cps=0.25")
+    parser.add_argument("--lat", help="lateral configuration (Table III letter or C5A)")
+    parser.add_argument("--seed", type=int, help="seed of every random source of the run")
+    parser.add_argument("--duration", type=float, help="run length, s")
+    parser.add_argument("--frame-hz", type=float, dest="frame_hz",
+                        help="outer-frame rate (pilot, task, logged rows), Hz; must divide the "
+                             "host rate (120, 60, 40, 30, ...)")
+    parser.add_argument("--figures", choices=("png", "svg"),
+                        help="also write each report figure as DIR/figures/<section>.<format>")
+
+
+def run(args: argparse.Namespace) -> int:
+    from vsim.outputs.run_folder import run_scenario_to_dir
+
+    metrics = run_scenario_to_dir(
+        args.scenario,
+        args.out,
+        {"aircraft": args.aircraft, "long": args.long, "lat": args.lat, "seed": args.seed,
+         "duration_s": args.duration, "frame_hz": args.frame_hz},
+    )
+    from pathlib import Path
+
+    if "gs_dev_max_dots" in metrics:  # an ILS approach: the task first
+        keys = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_dev_max_dots",
+                "theta_error_rms_deg", "touchdown_sink_fps")
+    else:
+        keys = ("theta_error_max_deg", "theta_error_rms_deg", "after_input/theta_error_max_deg")
+        if "p_error_max_deg_s" in metrics:  # the lateral model beside the host (open loop)
+            keys += ("beta_error_max_deg", "p_error_max_deg_s", "r_error_max_deg_s",
+                     "phi_error_max_deg")
+    shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if _is_number(metrics.get(k)))
+    state = "complete" if metrics.get("complete") else "INCOMPLETE"
+    print(f"{args.scenario}: {state}; {shown}")
+    out = Path(args.out)
+    from vsim.analysis.metrics import read_verdict_rows, verdict_line
+
+    print(f"  {verdict_line(read_verdict_rows(out))} (see the verdict table in the report)")
+    for name in ("report.html", "recording.rrd", "metrics.json", "history.npz"):
+        if (out / name).exists():
+            print(f"  {out / name}")
+    if args.figures:
+        from vsim.core.history import TimeHistory
+        from vsim.outputs.report import export_figures
+
+        for path in export_figures(TimeHistory.load(out), out, args.figures):
+            print(f"  {path}")
+    if (out / "recording.rrd").exists():
+        print(f"  open the recording: rerun {out / 'recording.rrd'}  (or: vsim view {out})")
+    return 0 if metrics.get("complete") else 1
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)

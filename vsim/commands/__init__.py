@@ -1,1 +1,0 @@
-"""One module per ``vsim`` subcommand (see :mod:`vsim.cli`)."""

@@ -1,0 +1,613 @@
+"""Headless Rerun recording of a finished run: ``DIR/recording.rrd``.
+
+Written from the finished :class:`~vsim.core.history.TimeHistory` with
+``send_columns`` (one call per signal for the whole run), never from the
+simulation loop, and never with a viewer or display. The entity tree mirrors
+the system (docs/outputs.md): ``/model``, ``/host``, ``/error``, ``/pilot``,
+``/surfaces``, ``/vss`` (with ``/vss/events``), ``/ils`` (with
+``/ils/events`` and the +/-1 dot lines), and a 3D ``/world`` with the runway,
+the glide-slope and localizer beams, the flown trajectory and the host's
+attitude. Time is the ``sim_time`` timeline, in seconds.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import math
+import os
+import uuid
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vsim import __version__
+from vsim.analysis.hq import flown_configurations, level_name
+from vsim.core.history import TimeHistory
+from vsim.core.runfolder import RECORDING_FILE
+
+APPLICATION_ID = "vsim"
+#: Bound on the SDK's flush into memory, s (a 6-minute approach's takes about 0.4 s).
+FLUSH_TIMEOUT_S = 120.0
+TIMELINE = "sim_time"
+#: The SDK's log filter that silences its "Dropping data in MemorySink" warning: a stop
+#: (Ctrl-C) midway drops an unfinished in-memory recording on purpose, and the CLI's
+#: one line says what is missing. Read by the SDK once, when rerun is first imported.
+SDK_LOG_FILTER = "re_sdk::log_sink=error"
+
+
+def _quiet_sdk_log(environ: Any = os.environ) -> None:
+    """Add :data:`SDK_LOG_FILTER` to ``RUST_LOG``, keeping the user's own directives."""
+    current = environ.get("RUST_LOG", "")
+    if "re_sdk::log_sink" not in current:
+        environ["RUST_LOG"] = f"{current},{SDK_LOG_FILTER}" if current else f"warn,{SDK_LOG_FILTER}"
+
+
+_quiet_sdk_log()
+
+COLORS: dict[str, tuple[int, int, int]] = {
+    "model": (31, 119, 180),
+    "host": (214, 39, 40),
+    "error": (44, 160, 44),
+    "pilot": (148, 103, 189),
+    "surfaces": (255, 127, 14),
+    "vss": (127, 127, 127),
+    "ils": (23, 190, 207),
+}
+
+# Event kinds that belong to the approach rather than to the VSS.
+_ILS_EVENT_WORDS = (
+    "gs",
+    "loc",
+    "ils",
+    "glide",
+    "flare",
+    "phase",
+    "decision",
+    "touchdown",
+    "marker",
+)
+
+RUNWAY_WIDTH_FT = 150.0  # EST: a generic transport runway; vsim.task.ils has no width
+BEAM_LENGTH_FT = 60000.0  # how far out the beams are drawn (about 10 NM)
+
+
+def _json_ready(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _flat_properties(meta: Mapping[str, Any]) -> dict[str, str | float | int | bool]:
+    """Metadata as scalar property values; nested entries as JSON text."""
+    out: dict[str, str | float | int | bool] = {}
+    for key, value in meta.items():
+        value = _json_ready(value)
+        if value is None:
+            continue
+        if isinstance(value, bool | int | float | str):
+            out[str(key)] = value
+        else:
+            out[str(key)] = json.dumps(value, default=str, sort_keys=True)
+    return out
+
+
+def runway_geometry(meta: Mapping[str, Any]) -> dict[str, float]:
+    """Runway and ILS geometry for the 3D scene, from ``meta["ils"]``.
+
+    ``meta["ils"]`` holds :class:`vsim.task.ils.IlsGeometry` fields (as
+    ``dataclasses.asdict`` gives them, plus optionally ``runway_width_ft``);
+    missing fields take that class's defaults, unknown ones are ignored.
+
+    Returns
+    -------
+    dict of str to float
+        ``threshold_north_ft, threshold_east_ft, elevation_ft, heading_deg,
+        length_ft, width_ft, gs_angle_deg, gs_aim_ft, loc_beyond_end_ft,
+        gs_dot_deg, loc_dot_deg, beam_length_ft``.
+    """
+    from dataclasses import fields
+
+    from vsim.task.ils import IlsGeometry
+
+    given = meta.get("ils") if isinstance(meta.get("ils"), Mapping) else {}
+    known = {f.name for f in fields(IlsGeometry)}
+    geom = IlsGeometry(**{k: float(v) for k, v in given.items() if k in known and v is not None})
+    return {
+        "threshold_north_ft": geom.threshold_north_ft,
+        "threshold_east_ft": geom.threshold_east_ft,
+        "elevation_ft": geom.runway_elevation_ft,
+        "heading_deg": geom.runway_heading_deg,
+        "length_ft": geom.runway_length_ft,
+        "width_ft": float(given.get("runway_width_ft", RUNWAY_WIDTH_FT)),
+        "gs_angle_deg": geom.gs_angle_deg,
+        "gs_aim_ft": geom.gpip_ft,
+        "loc_beyond_end_ft": geom.loc_beyond_end_ft,
+        "gs_dot_deg": geom.gs_deg_per_dot,
+        "loc_dot_deg": geom.loc_deg_per_dot,
+        "beam_length_ft": BEAM_LENGTH_FT,
+    }
+
+
+def _enu(north_ft: np.ndarray, east_ft: np.ndarray, up_ft: np.ndarray) -> np.ndarray:
+    """World points in the recording's frame: x east, y north, z up (right-handed), ft."""
+    return np.column_stack([east_ft, north_ft, up_ft])
+
+
+def attitude_quaternions_xyzw(
+    psi_deg: np.ndarray, theta_deg: np.ndarray, phi_deg: np.ndarray
+) -> np.ndarray:
+    """Rotations from body axes (x fwd, y right, z down) to the east-north-up world.
+
+    Parameters
+    ----------
+    psi_deg, theta_deg, phi_deg : ndarray, shape (n,)
+        Heading (nose right of north positive), pitch (nose up), bank (right wing
+        down), deg; docs/conventions.md.
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+        Unit quaternions, scalar last (Rerun's ``xyzw``).
+    """
+    from scipy.spatial.transform import Rotation
+
+    ned_from_body = Rotation.from_euler(
+        "ZYX", np.column_stack([psi_deg, theta_deg, phi_deg]), degrees=True
+    )
+    # NED -> ENU swaps the horizontal axes and flips the vertical (a proper rotation).
+    enu_from_ned = Rotation.from_matrix([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    return (enu_from_ned * ned_from_body).as_quat()
+
+
+def _airframe_strips() -> list[np.ndarray]:
+    """A stick B-26 in body axes (x fwd, y right, z down), ft: fuselage, wing, tail."""
+    return [
+        np.array([[25.0, 0, 0], [-25.0, 0, 0]]),
+        np.array(
+            [[4.0, -35.0, 0], [4.0, 35.0, 0], [-2.0, 35.0, 0], [-2.0, -35.0, 0], [4.0, -35.0, 0]]
+        ),
+        np.array(
+            [
+                [-19.0, -11.0, 0],
+                [-19.0, 11.0, 0],
+                [-24.0, 11.0, 0],
+                [-24.0, -11.0, 0],
+                [-19.0, -11.0, 0],
+            ]
+        ),
+        np.array([[-18.0, 0, 0], [-24.0, 0, -11.0], [-25.0, 0, -11.0], [-25.0, 0, 0]]),
+    ]
+
+
+def _runway_and_beams(
+    geo: Mapping[str, float],
+) -> dict[str, tuple[list[np.ndarray], tuple[int, ...]]]:
+    """Static 3D line strips: runway outline and centreline, GS and LOC beams (+/-1 dot)."""
+    hdg = math.radians(geo["heading_deg"])
+    ux, uy = math.sin(hdg), math.cos(hdg)  # along the runway, (east, north)
+    vx, vy = uy, -ux  # to the right of the runway direction
+    e0, n0, z0 = geo["threshold_east_ft"], geo["threshold_north_ft"], geo["elevation_ft"]
+
+    def point(along_ft: float, right_ft: float, up_ft: float) -> list[float]:
+        return [e0 + along_ft * ux + right_ft * vx, n0 + along_ft * uy + right_ft * vy, z0 + up_ft]
+
+    half_w, length = geo["width_ft"] / 2.0, geo["length_ft"]
+    outline = np.array(
+        [
+            point(0, -half_w, 0),
+            point(length, -half_w, 0),
+            point(length, half_w, 0),
+            point(0, half_w, 0),
+            point(0, -half_w, 0),
+        ]
+    )
+    centre = np.array([point(0, 0, 0.5), point(length, 0, 0.5)])
+    reach = geo["beam_length_ft"]
+    gs_at = geo["gs_aim_ft"]
+    loc_at = length + geo["loc_beyond_end_ft"]
+
+    def gs_line(angle_deg: float) -> np.ndarray:
+        dist = reach
+        return np.array(
+            [point(gs_at, 0, 0), point(gs_at - dist, 0, dist * math.tan(math.radians(angle_deg)))]
+        )
+
+    def loc_line(offset_deg: float) -> np.ndarray:
+        dist = reach + loc_at
+        return np.array(
+            [
+                point(loc_at, 0, 0),
+                point(loc_at - dist, dist * math.tan(math.radians(offset_deg)), 0),
+            ]
+        )
+
+    gs, gd = geo["gs_angle_deg"], geo["gs_dot_deg"]
+    ld = geo["loc_dot_deg"]
+    return {
+        "runway": ([outline, centre], (230, 230, 230)),
+        "ils/glide_slope": ([gs_line(gs)], (255, 0, 255)),
+        "ils/glide_slope_1dot": ([gs_line(gs - gd), gs_line(gs + gd)], (150, 60, 150)),
+        "ils/localizer": ([loc_line(0.0)], (0, 200, 255)),
+        "ils/localizer_1dot": ([loc_line(-ld), loc_line(ld)], (40, 110, 150)),
+    }
+
+
+def recording_id(th: TimeHistory) -> str:
+    """A recording id that is a function of the run (same run, same id)."""
+    key = json.dumps(
+        {"meta": th.meta, "n": len(th), "complete": th.complete}, default=str, sort_keys=True
+    )
+    return str(uuid.uuid5(uuid.NAMESPACE_URL, "vsim:" + key))
+
+
+def recording_name(th: TimeHistory) -> str:
+    """A short human title: scenario, configurations, seed."""
+    scen = Path(str(th.meta.get("scenario", "run"))).stem
+    parts = [scen]
+    if "long" in th.meta or "lat" in th.meta:
+        parts.append(f"{th.meta.get('long', '-')}/{th.meta.get('lat', '-')}")
+    if "seed" in th.meta:
+        parts.append(f"seed {th.meta['seed']}")
+    if not th.complete:
+        parts.append("INCOMPLETE")
+    return " ".join(parts)
+
+
+def _event_entity(kind: str) -> str:
+    low = kind.lower()
+    return "ils/events" if any(w in low for w in _ILS_EVENT_WORDS) else "vss/events"
+
+
+def blueprint(th: TimeHistory) -> Any:
+    """The default Viewer layout: pitch following first, then lateral, controls, ILS, 3D.
+
+    Only panels whose signals exist are included.
+    """
+    import rerun.blueprint as rrb
+
+    have = set(th.names)
+
+    def paths(*names: str) -> list[str]:
+        return [f"/{n}" for n in names if n in have]
+
+    def series(name: str, *names: str) -> Any | None:
+        got = paths(*names)
+        return rrb.TimeSeriesView(origin="/", contents=got, name=name) if got else None
+
+    def pair(q: str) -> tuple[str, str]:
+        return f"model/{q}", f"host/{q}"
+
+    tabs = []
+    pitch = [
+        series("theta: model vs host (deg)", *pair("theta_deg")),
+        series("theta error, model - host (deg)", "error/theta_deg"),
+        series("elevator (deg)", "surfaces/elevator_cmd_deg", "surfaces/elevator_deg"),
+    ]
+    fig11 = [
+        series(label, *pair(q))
+        for label, q in (
+            ("alpha (deg)", "alpha_deg"),
+            ("gamma (deg)", "gamma_deg"),
+            ("h-dot (ft/s)", "h_dot_fps"),
+            ("n_z (g)", "n_z_g"),
+            ("V (ft/s)", "vt_fps"),
+        )
+    ]
+    pitch = [v for v in pitch if v is not None]
+    fig11 = [v for v in fig11 if v is not None]
+    if pitch or fig11:
+        cols = [rrb.Vertical(*pitch, name="pitch following")] if pitch else []
+        if fig11:
+            cols.append(rrb.Vertical(*fig11, name="Fig. 11 quantities"))
+        tabs.append(rrb.Horizontal(*cols, name="Pitch following"))
+    lateral = [
+        series(label, *pair(q), f"error/{q}")
+        for label, q in (
+            ("beta (deg)", "beta_deg"),
+            ("p (deg/s)", "p_deg_s"),
+            ("r (deg/s)", "r_deg_s"),
+            ("phi (deg)", "phi_deg"),
+        )
+    ]
+    lateral = [v for v in lateral if v is not None]
+    if lateral:
+        tabs.append(rrb.Grid(*lateral, name="Lateral"))
+    controls = [
+        series("pilot", *[n for n in th.names if n.startswith("pilot/")]),
+        series("aileron (deg)", "surfaces/aileron_cmd_deg", "surfaces/aileron_deg"),
+        series("rudder (deg)", "surfaces/rudder_cmd_deg", "surfaces/rudder_deg"),
+        series("VSS", *[n for n in th.names if n.startswith("vss/")]),
+    ]
+    controls = [v for v in controls if v is not None]
+    if any(n.startswith(("vss/", "ils/")) for n in have) or th.events or not th.complete:
+        controls.append(
+            rrb.TextLogView(
+                origin="/", contents=["/vss/events/**", "/ils/events/**"], name="events"
+            )
+        )
+    if controls:
+        tabs.append(rrb.Vertical(*controls, name="Controls and VSS"))
+    ils = [n for n in th.names if n.startswith("ils/")]
+    if ils:
+        views = [
+            rrb.TimeSeriesView(
+                origin="/",
+                contents=[f"/{n}", "/ils/limits/**"] if n.endswith("_dots") else [f"/{n}"],
+                name=n,
+            )
+            for n in ils
+        ]
+        tabs.append(rrb.Vertical(*views, name="ILS"))
+    if {"world/north_ft", "world/east_ft", "world/h_ft"} <= have:
+        tabs.append(rrb.Spatial3DView(origin="/world", name="3D approach"))
+    return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=False)
+
+
+def write_recording(
+    th: TimeHistory,
+    out_dir: str | Path,
+    *,
+    metrics: Mapping[str, Any] | None = None,
+    rows: Sequence[Mapping[str, Any]] | None = None,
+    path: str | Path | None = None,
+    rate_hz: float | None = None,
+) -> Path:
+    """Write the run's Rerun recording without a viewer.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        The finished (or stopped) run.
+    out_dir : path
+        Folder; the file is ``out_dir/recording.rrd`` unless ``path`` is given.
+    metrics : mapping, optional
+        Flat metrics, stored as the ``metrics`` recording property.
+    rows : sequence of dict, optional
+        Verdict rows (:func:`vsim.analysis.metrics.make_row`), shown as the ``/report`` text
+        document.
+    path : path, optional
+        Exact file to write.
+    rate_hz : float or None
+        Sample rate of the recorded time series, Hz (every k-th sample of the
+        history, k = round(1 / (dt rate_hz)), and always the last one); None or
+        a rate at or above the history's records every sample (the default here;
+        ``vsim.outputs.write.write_outputs``, what runs and campaigns call, passes
+        :data:`RECORDING_RATE_HZ`). Events keep their exact times.
+
+    Returns
+    -------
+    Path
+        The recording. Written to a temporary name and renamed, so a reader never
+        sees half a file. An incomplete run is recorded up to where it stopped, with
+        ``complete = false`` and the failure in its ``vsim`` properties and as an
+        ERROR entry in ``/vss/events``.
+    """
+    import rerun as rr
+
+    th, stride = decimated(th, rate_hz)
+    target = Path(path) if path is not None else Path(out_dir) / RECORDING_FILE
+    target.parent.mkdir(parents=True, exist_ok=True)
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(th), send_properties=False)
+    # into memory, then written by plain file I/O: the SDK's own file sink could hang in its
+    # flush on a full disk (Ctrl-C could not stop it) and left a cut file to be renamed in
+    memory = rec.memory_recording()
+    rec.send_blueprint(blueprint(th), make_active=False, make_default=True)
+
+    rec.send_recording_name(recording_name(th))
+    stopped_at_s = float(th.t_s[-1]) if len(th) else 0.0
+    props = _flat_properties(th.meta)
+    props.update(
+        {
+            "vsim_version_writer": __version__,
+            "complete": bool(th.complete),
+            "samples": len(th),
+            "stopped_at_s": stopped_at_s,
+            "recording_stride": stride,
+        }
+    )
+    if th.failure:
+        props["failure"] = th.failure
+    rec.send_property("vsim", rr.AnyValues(**props))
+    if metrics:
+        numeric = {
+            k.replace("/", "__"): float(v)
+            for k, v in metrics.items()
+            if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        }
+        if numeric:
+            rec.send_property("metrics", rr.AnyValues(**numeric))
+
+    if len(th):
+        _send_signals(rec, th)
+        _send_events(rec, th, stopped_at_s)
+        _send_world(rec, th)
+    if rows:
+        rec.log(
+            "report",
+            rr.TextDocument(_rows_markdown(th, rows), media_type="text/markdown"),
+            static=True,
+        )
+
+    try:
+        rec.flush(timeout_sec=FLUSH_TIMEOUT_S)  # raises if not all was flushed in time
+        data = memory.drain_as_bytes()
+    except Exception as exc:  # the SDK's own error types; the run's file is named
+        raise OSError(errno.EIO, f"the Rerun SDK did not finish the recording ({exc})",
+                      str(target)) from None
+    finally:
+        rec.disconnect()
+        del rec
+    from vsim.core.runfolder import write_bytes_whole
+
+    return write_bytes_whole(target, data, check=check_rrd)
+
+
+def check_rrd(path: Path) -> None:
+    """Raise OSError(EIO) unless ``path`` reads back as a whole recording.
+
+    Whole: the stream's footer is there (the SDK writes it last; a cut file has none)
+    and the file opens with at least one recording in it.
+    """
+    import rerun_bindings
+    from rerun.chunk import RrdReader
+
+    try:
+        if not rerun_bindings.check_for_rrd_footer(str(path)):
+            why = "it has no RRD footer (cut short)"
+        elif not RrdReader(path).recordings():
+            why = "it holds no recording"
+        else:
+            return
+    except Exception as exc:  # the SDK's decode errors
+        why = f"it does not decode ({exc})"
+    raise OSError(errno.EIO, f"the recording did not read back whole: {why}", str(path))
+
+
+def decimated(th: TimeHistory, rate_hz: float | None) -> tuple[TimeHistory, int]:
+    """``th`` at about ``rate_hz`` (every k-th sample and the last), and k.
+
+    The run's last sample is kept, so a stopped run's recording still ends where
+    it stopped. ``rate_hz`` None, or not below the history's rate: ``th`` itself.
+    """
+    n = len(th)
+    if rate_hz is None or n < 3:
+        return th, 1
+    if not (rate_hz > 0 and math.isfinite(rate_hz)):
+        from vsim.core.errors import VsimError
+
+        raise VsimError(f"recording rate_hz = {rate_hz!r}: must be a positive number of Hz")
+    dt_s = float(th.meta.get("log_dt_s") or th.meta.get("dt_s") or np.median(np.diff(th.t_s)))
+    stride = max(1, int(round(1.0 / (dt_s * rate_hz))))
+    if stride == 1:
+        return th, 1
+    idx = np.arange(0, n, stride)
+    if idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    signals = {k: np.asarray(v)[idx] for k, v in th.signals.items()}
+    return TimeHistory(th.t_s[idx], signals, list(th.events), th.meta, th.complete,
+                       th.failure), stride
+
+
+def _send_signals(rec: Any, th: TimeHistory) -> None:
+    import rerun as rr
+
+    times = rr.TimeColumn(TIMELINE, duration=th.t_s)
+    for name, values in th.signals.items():
+        group = name.split("/", 1)[0]
+        rec.log(name, rr.SeriesLines(names=name, colors=COLORS.get(group), widths=1.5), static=True)
+        rec.send_columns(name, indexes=[times], columns=rr.Scalars.columns(scalars=values))
+    dots = [n for n in th.names if n.startswith("ils/") and n.endswith("_dots")]
+    if dots:
+        # the +/-1 dot lines of seed 001-style ILS plots, as two-sample constant series
+        ends = rr.TimeColumn(TIMELINE, duration=[th.t_s[0], th.t_s[-1]])
+        for label, level in (("plus_1_dot", 1.0), ("minus_1_dot", -1.0)):
+            entity = f"ils/limits/{label}"
+            rec.log(
+                entity, rr.SeriesLines(names=label, colors=(160, 160, 160), widths=1.0), static=True
+            )
+            rec.send_columns(
+                entity, indexes=[ends], columns=rr.Scalars.columns(scalars=[level, level])
+            )
+
+
+def _send_events(rec: Any, th: TimeHistory, stopped_at_s: float) -> None:
+    import rerun as rr
+
+    by_entity: dict[str, list[tuple[float, str, str]]] = {}
+    for ev in th.events:
+        text = f"{ev.kind}: {ev.message}" if ev.message else ev.kind
+        by_entity.setdefault(_event_entity(ev.kind), []).append((ev.t_s, text, "INFO"))
+    if not th.complete:
+        by_entity.setdefault("vss/events", []).append(
+            (
+                stopped_at_s,
+                f"run stopped at t = {stopped_at_s:.2f} s: {th.failure or 'no reason given'}",
+                "ERROR",
+            )
+        )
+    for entity, items in by_entity.items():
+        items.sort(key=lambda item: item[0])
+        rec.send_columns(
+            entity,
+            indexes=[rr.TimeColumn(TIMELINE, duration=[i[0] for i in items])],
+            columns=rr.TextLog.columns(text=[i[1] for i in items], level=[i[2] for i in items]),
+        )
+
+
+def _send_world(rec: Any, th: TimeHistory) -> None:
+    import rerun as rr
+
+    have = set(th.names)
+    geo = runway_geometry(th.meta)
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    for entity, (strips, color) in _runway_and_beams(geo).items():
+        rec.log(f"world/{entity}", rr.LineStrips3D(strips, colors=color, radii=-1.5), static=True)
+    if not {"world/north_ft", "world/east_ft", "world/h_ft"} <= have:
+        return
+    pos = _enu(th["world/north_ft"], th["world/east_ft"], th["world/h_ft"])
+    ok = np.all(np.isfinite(pos), axis=1)
+    rec.log(
+        "world/trajectory",
+        rr.LineStrips3D([pos[ok]], colors=COLORS["host"], radii=-1.5),
+        static=True,
+    )
+    psi = th["world/psi_deg"] if "world/psi_deg" in have else th.signals.get("host/psi_deg")
+    theta = th.signals.get("host/theta_deg")
+    phi = th.signals.get("host/phi_deg")
+    zeros = np.zeros(len(th))
+    quat = attitude_quaternions_xyzw(
+        np.nan_to_num(psi if psi is not None else zeros),
+        np.nan_to_num(theta if theta is not None else zeros),
+        np.nan_to_num(phi if phi is not None else zeros),
+    )
+    t_ok = th.t_s[ok]
+    rec.send_columns(
+        "world/host",
+        indexes=[rr.TimeColumn(TIMELINE, duration=t_ok)],
+        columns=rr.Transform3D.columns(translation=pos[ok], quaternion=quat[ok]),
+    )
+    rec.log(
+        "world/host/airframe",
+        rr.LineStrips3D(_airframe_strips(), colors=(255, 255, 255), radii=-2.0),
+        static=True,
+    )
+
+
+def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]]) -> str:
+    from vsim.analysis.metrics import judge_row
+
+    def fmt(v: Any) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, bool):
+            return "pass" if v else "FAIL"
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        return str(v)
+
+    lines = [f"# {recording_name(th)}", ""]
+    if not th.complete:
+        stop_s = float(th.t_s[-1]) if len(th) else 0.0
+        lines += [f"**Run incomplete**: stopped at t = {stop_s:.2f} s: {th.failure}", ""]
+    lines += [
+        "| metric | value | unit | CAL bar | Part 60 bar | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in map(judge_row, rows):  # the one verdict, never a stored status or passed
+        why = str(r["reason"]).replace("|", "\\|")  # a failure line must not split the cell
+        verdict = r["status"] + (f": {why}" if r["status"] == "not judged" else "")
+        lines.append(
+            f"| {r['metric']} | {fmt(r['value'])} | {r['unit']} | {fmt(r['bar_cal'])} | "
+            f"{fmt(r['bar_part60'])} | {verdict} |"
+        )
+    flown = flown_configurations(th.meta)
+    if flown:  # what the verdicts were flown on (seed 001 Tables II, III; vsim hq)
+        lines += ["", "## Configurations flown", ""]
+        lines += [f"- **{f.axis} {f.name}**: {f.characteristics}. Pilots: {f.rating}. "
+                  f"Predicted {level_name(f.level)}: {f.criteria}." for f in flown]
+    return "\n".join(lines)

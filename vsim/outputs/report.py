@@ -1,0 +1,942 @@
+"""Self-contained HTML error report of one run: ``DIR/report.html``.
+
+The verdict table comes first, then the figures an engineer expects from
+seed 001: theta_m and theta_a overlaid with the error trace beneath
+(Figures 2-10), alpha, gamma, h-dot, n_z and V of model and host (Figure 11),
+sideslip, roll and yaw rate responses (Figures 15-19), the ILS deviations
+against the +/-1 dot lines, and control activity. A section appears only when
+its signals are in the history. Figures are matplotlib's, written as inline
+SVG (vsim.core.figures.figure_html), so the file can be mailed or archived alone.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import gc
+import html
+import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vsim import __version__
+from vsim.core.errors import VsimError
+from vsim.core.figures import FIGURE_CSS, figure_html, new_figure, svg_settings
+from vsim.core.history import Event, TimeHistory
+from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
+from vsim.vss.lateral_setup import DESIGNED_AT_START
+
+MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
+#: the legend's name of each model airplane (``meta["long_model"]``, ``meta["lat_model"]``)
+MODEL_NAMES = {"c5a": "C-5A", "ryan92": "Ryan 92"}
+HOST_STYLE = {"color": "#d62728", "lw": 1.1, "ls": "--", "label": "host (airplane)"}
+ERROR_STYLE = {"color": "#2ca02c", "lw": 1.1}
+
+_FIG11 = (
+    ("alpha_deg", "alpha, deg"),
+    ("gamma_deg", "gamma, deg"),
+    ("h_dot_fps", "h-dot, ft/s"),
+    ("n_z_g", "n_z, g"),
+    ("vt_fps", "V, ft/s"),
+)
+_LATERAL = (
+    ("beta_deg", "beta, deg", "Fig. 15"),
+    ("p_deg_s", "p, deg/s", "Figs. 16, 19"),
+    ("r_deg_s", "r, deg/s", "Figs. 17, 18"),
+    ("phi_deg", "phi, deg", ""),
+)
+DOTS_SHOWN = 3.0  # deviation plots span +/-3 dots: the 2-dot indicator and a margin
+_SURFACES = (("elevator", "elevator"), ("aileron", "aileron"), ("rudder", "rudder"))
+
+# Parameter labels of seed 001 Table I, in its row order.
+TABLE_I_LABELS = (
+    ("zeta_d", "zeta_d"),
+    ("omega_nd_rad_s", "omega_nd, rad/s"),
+    ("omega_d_rad_s", "omega_d, rad/s"),
+    ("f_d_cps", "f, c/s"),
+    ("period_d_s", "T, s"),
+    ("tau_r_s", "tau_R, s"),
+    ("tau_s_s", "tau_S, s"),
+    ("t2_spiral_s", "time to double T2s, s"),
+    ("phi_beta_ratio", "|phi/beta|"),
+    ("phi_beta_phase_deg", "angle(phi/beta), deg"),
+    ("zeta_phi", "zeta_phi"),
+    ("omega_phi_over_omega_d", "omega_phi/omega_d"),
+    ("pb2u_max", "(pb/2u)max (Table III)"),
+)
+
+
+# ---------------------------------------------------------------- figures
+
+
+@contextlib.contextmanager
+def _collector_held() -> Iterator[None]:
+    """Keep the cyclic garbage collector off while figures are built; then free them.
+
+    A figure is tens of thousands of objects in reference cycles, alive while it
+    is built, so automatic collections promote them to the oldest generation,
+    where only a full collection (of every object in the process: about 0.1 s
+    after a run) frees them. Collecting the two young generations once at the
+    end frees them for about a third of that. Another thread finishing its own
+    hold first turns collection back on early: slower, never wrong.
+    """
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+            gc.collect(1)
+
+
+def thin_for_plot(
+    t: np.ndarray, y: np.ndarray, max_points: int = 2000
+) -> tuple[np.ndarray, np.ndarray]:
+    """Fewer points, same picture: the min and max of each bin, in time order.
+
+    A 950-pixel-wide plot of 43,200 samples draws the same envelope from 2,000
+    points (two a pixel column); peaks are kept exactly (the error maxima the
+    verdicts quote stay visible).
+
+    Parameters
+    ----------
+    t, y : ndarray, shape (n,)
+        Times (s) and values.
+    max_points : int
+        Upper bound on the points returned.
+    """
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    k = int(math.ceil(n / (max_points // 2)))
+    m = n // k * k
+    tb, yb = t[:m].reshape(-1, k), y[:m].reshape(-1, k)
+    lo = np.argmin(np.where(np.isnan(yb), np.inf, yb), axis=1)
+    hi = np.argmax(np.where(np.isnan(yb), -np.inf, yb), axis=1)
+    first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+    rows = np.arange(tb.shape[0])
+    idx = np.column_stack([first, second])
+    t_out = tb[rows[:, None], idx].ravel()
+    y_out = yb[rows[:, None], idx].ravel()
+    return np.concatenate([t_out, t[m:]]), np.concatenate([y_out, y[m:]])
+
+
+def _plot(ax: Any, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
+    ax.plot(*thin_for_plot(t, np.asarray(y, dtype=float)), **style)
+
+
+#: The dashed line a signal is read against: its command, its beam, what the airplane flew.
+REFERENCE_STYLE = {"color": "0.35", "lw": 0.9, "ls": "--"}
+
+
+def _against(ax: Any, t: np.ndarray, y: np.ndarray, y_ref: np.ndarray, labels: tuple[str, str],
+             style: Mapping[str, Any], ref_style: Mapping[str, Any] = REFERENCE_STYLE,
+             fontsize: float = 8) -> None:
+    """``y`` and the reference it is read against, each labelled, and their legend."""
+    _plot(ax, t, y, label=labels[0], **style)
+    _plot(ax, t, y_ref, label=labels[1], **ref_style)
+    ax.legend(loc="upper right", fontsize=fontsize)
+
+
+def _disengaged_spans(th: TimeHistory) -> list[tuple[float, float]]:
+    """(start, end) times, s, of each stretch with the VSS off; a NaN reads as off."""
+    if "vss/engaged" not in th or len(th) == 0:
+        return []
+    off = ~(np.asarray(th["vss/engaged"]) > 0.5)
+    edges = np.diff(off.astype(np.int8), prepend=0, append=0)
+    t = th.t_s
+    # a span still open at the last sample ends there
+    return [
+        (t[i], t[min(j, len(t) - 1)])
+        for i, j in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True)
+    ]
+
+
+def _decorate(axes: Sequence[Any], th: TimeHistory) -> None:
+    spans = _disengaged_spans(th)
+    for ax in axes:
+        for t0, t1 in spans:
+            ax.axvspan(t0, t1, color="0.85", lw=0, zorder=0)
+        if not th.complete and len(th):
+            ax.axvline(th.t_s[-1], color="k", lw=1.2, ls=":")
+        ax.grid(True, lw=0.4, alpha=0.6)
+
+
+@functools.cache
+def _in_view_locator_class() -> type:
+    from matplotlib.ticker import MaxNLocator
+
+    class InViewLocator(MaxNLocator):
+        """A MaxNLocator that hands over only the ticks inside the view.
+
+        MaxNLocator adds a tick beyond each end, which matplotlib builds (a Tick
+        is five artists, the costliest thing a panel creates) and then drops
+        unseen; those were about a third of the ticks a report made.
+        """
+
+        def __call__(self) -> np.ndarray:
+            locs = np.asarray(super().__call__())
+            lo, hi = sorted(self.axis.get_view_interval())
+            # looser than matplotlib's own clip, which still decides the edge ticks
+            slack = 1e-6 * (hi - lo)
+            shown = locs[(locs >= lo - slack) & (locs <= hi + slack)]
+            # with one tick the formatter picks its digits from the view instead
+            return shown if len(shown) >= 2 else locs
+
+    return InViewLocator
+
+
+def _stack(n: int, height_in: float = 1.9) -> tuple[Any, Any]:
+    height = 0.9 + height_in * n
+    fig = new_figure(9.5, height)
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)
+    # fixed margins in inches: the constrained layout engine cost about half the
+    # report's time (tick boxes of every axis measured before every draw)
+    fig.subplots_adjust(left=0.1, right=0.98, top=1.0 - 0.8 / height, bottom=0.45 / height,
+                        hspace=0.25 * 1.9 / height_in)
+    for ax in axes[:, 0]:  # ticks are most of the drawing time: a few per panel
+        ax.yaxis.set_major_locator(_in_view_locator_class()(4))
+    axes[0, 0].xaxis.set_major_locator(_in_view_locator_class()(6))  # shared by the stack
+    return fig, axes[:, 0]
+
+
+def _finish(fig: Any, axes: Any, title: str) -> Any:
+    axes[-1].set_xlabel("time, s")
+    fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def _model_style(th: TimeHistory, axis: str) -> dict[str, Any]:
+    """:data:`MODEL_STYLE` labelled with the run's model airplane on that axis."""
+    name = MODEL_NAMES.get(str(th.meta.get(axis, "c5a")), str(th.meta.get(axis, "c5a")))
+    computed = "computer" if axis == "long_model" else "computed after the run"
+    return {**MODEL_STYLE, "label": f"model ({name} {computed})"}
+
+
+def _pairs(th: TimeHistory, names: Sequence[str]) -> list[str]:
+    return [n for n in names if f"model/{n}" in th and f"host/{n}" in th]
+
+
+def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any | None:
+    """theta_m and theta_a overlaid, the error beneath, the elevator below (seed 001 Figs. 2-10)."""
+    if not _pairs(th, ["theta_deg"]):
+        return None
+    from vsim.analysis.metrics import mismatch
+
+    elev = [n for n in ("surfaces/elevator_cmd_deg", "surfaces/elevator_deg") if n in th]
+    fig, axes = _stack(3 if elev else 2)
+    t = th.t_s
+    _plot(axes[0], t, th["model/theta_deg"], **_model_style(th, "long_model"))
+    _plot(axes[0], t, th["host/theta_deg"], **HOST_STYLE)
+    axes[0].set_ylabel("theta, deg")
+    axes[0].legend(loc="upper right", fontsize=8)
+    err = mismatch(th, "theta_deg")
+    _plot(axes[1], t, err, **ERROR_STYLE)
+    finite = np.abs(err[np.isfinite(err)])
+    e_max = float(finite.max()) if finite.size else 0.0
+    axes[1].set_ylabel("eps_theta = theta_m - theta_a, deg", fontsize=8)
+    if bar_deg is not None and bar_deg <= 5.0 * e_max:
+        for s in (1, -1):
+            axes[1].axhline(s * bar_deg, color="0.4", lw=0.8, ls="--")
+        axes[1].text(t[0], bar_deg, f" CAL bar +/-{bar_deg:g} deg", fontsize=7, va="bottom")
+    elif bar_deg is not None:
+        # a bar drawn to scale would flatten the trace; say where it is instead
+        axes[1].text(
+            0.01,
+            0.95,
+            f"CAL bar +/-{bar_deg:g} deg (off scale; max |error| {e_max:.3g} deg)",
+            transform=axes[1].transAxes,
+            fontsize=7,
+            va="top",
+        )
+    if elev:
+        for n in elev:
+            _plot(axes[2], t, th[n], lw=1.0, label=n.split("/")[1])
+        axes[2].set_ylabel("elevator, deg")
+        axes[2].legend(loc="upper right", fontsize=8)
+    _decorate(axes, th)
+    return _finish(fig, axes, "Pitch-angle model following (as seed 001 Figs. 2-10)")
+
+
+def draw_fig11(th: TimeHistory) -> Any | None:
+    """alpha, gamma, h-dot, n_z, V (and theta) of model and host (seed 001 Fig. 11)."""
+    names = _pairs(th, [n for n, _ in _FIG11])
+    if not names:
+        return None
+    labels = dict(_FIG11)
+    rows = (["theta_deg"] if _pairs(th, ["theta_deg"]) else []) + names
+    fig, axes = _stack(len(rows), 1.5)
+    for ax, n in zip(axes, rows, strict=True):
+        _plot(ax, th.t_s, th[f"model/{n}"], **_model_style(th, "long_model"))
+        _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
+        ax.set_ylabel(labels.get(n, "theta, deg"), fontsize=8)
+    _decorate(axes, th)
+    axes[0].legend(loc="upper right", fontsize=8)
+    return _finish(fig, axes, "Responses not followed: model vs host (as seed 001 Fig. 11)")
+
+
+def draw_lateral(th: TimeHistory) -> Any | None:
+    """Sideslip, roll rate, yaw rate and bank of model and host, inputs beneath (Figs. 15-19)."""
+    names = _pairs(th, [n for n, _, _ in _LATERAL])
+    if not names:
+        return None
+    info = {n: (lab, fig) for n, lab, fig in _LATERAL}
+    inputs = [n for n in ("surfaces/aileron_deg", "surfaces/rudder_deg") if n in th]
+    fig, axes = _stack(len(names) + (1 if inputs else 0), 1.6)
+    for ax, n in zip(axes, names, strict=False):
+        _plot(ax, th.t_s, th[f"model/{n}"], **_model_style(th, "lat_model"))
+        _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
+        lab, seedfig = info[n]
+        ax.set_ylabel(lab + (f"\n({seedfig})" if seedfig else ""), fontsize=8)
+    if inputs:
+        for n in inputs:
+            _plot(axes[-1], th.t_s, th[n], lw=1.0, label=n.split("/")[1])
+        axes[-1].set_ylabel("surface, deg", fontsize=8)
+        axes[-1].legend(loc="upper right", fontsize=8)
+    _decorate(axes, th)
+    axes[0].legend(loc="upper right", fontsize=8)
+    return _finish(
+        fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
+    )
+
+
+#: ILS signals the figure leaves out: the phase is in the events marked on every
+#: panel, the distance to go in their messages, and the glide-slope deviation in feet
+#: is the height panel's gap between the airplane and the beam.
+_ILS_NOT_DRAWN = ("ils/phase", "ils/dist_to_threshold_ft", "ils/gs_dev_ft", "ils/vt_cmd_fps")
+ILS_STYLE = {"color": "#17becf", "lw": 1.2}
+PILOT_STYLE = {"color": "#9467bd", "lw": 1.0}
+_ILS_ORDER = ("ils/height_ft", "host/vt_fps", "ils/loc_dev_ft", "ils/track_deg",
+              "ils/groundspeed_fps")
+
+
+def _event_labels(events: Sequence[Event], t_s: np.ndarray) -> list[tuple[float, list[str]]]:
+    """Events close in time as one label: (time of the first, s; their kinds).
+
+    The flare, the safety pilot's request and the disengage fall in one frame;
+    their names written one over another could not be read. Closer than 1 % of
+    the plotted span (9 pixels of the 950) counts as together.
+    """
+    span = float(t_s[-1] - t_s[0]) if len(t_s) > 1 else 0.0
+    labels: list[tuple[float, list[str]]] = []
+    for ev in sorted(events, key=lambda e: e.t_s):
+        if labels and ev.t_s - labels[-1][0] <= 0.01 * span:
+            labels[-1][1].append(ev.kind)
+        else:
+            labels.append((ev.t_s, [ev.kind]))
+    return labels
+
+
+def draw_ils(th: TimeHistory) -> Any | None:
+    """ILS deviations in dots against the +/-1 dot lines, then the path flown.
+
+    Beneath the needles: the height against the glide-slope beam's (the
+    deviation in feet is their gap), the airspeed against the task's command,
+    and the other task signals (localizer offset in feet, ground speed, track).
+    """
+    dots = [n for n in th.names if n.startswith("ils/") and n.endswith("_dots")]
+    if not dots:
+        return None
+    others = [n for n in th.names if n.startswith("ils/") and n not in dots
+              and n not in _ILS_NOT_DRAWN]
+    if "ils/vt_cmd_fps" in th and "host/vt_fps" in th:  # airspeed against the command
+        others.append("host/vt_fps")
+    # the vertical path and the speed first, then the lateral path
+    others.sort(key=lambda n: _ILS_ORDER.index(n) if n in _ILS_ORDER else len(_ILS_ORDER))
+    fig, axes = _stack(len(dots) + len(others), 1.6)
+    t = th.t_s
+    for ax, n in zip(axes, dots + others, strict=True):
+        label = n.split("/", 1)[1]
+        if n == "ils/height_ft" and "ils/gs_dev_ft" in th:
+            _against(ax, t, th[n], th[n] - th["ils/gs_dev_ft"], ("airplane", "glide-slope beam"),
+                     ILS_STYLE)
+            label = "height, ft"
+        elif n == "host/vt_fps":
+            _against(ax, t, th[n], th["ils/vt_cmd_fps"], ("airspeed", "commanded"), ILS_STYLE)
+            label = "airspeed, ft/s"
+        else:
+            _plot(ax, t, th[n], **ILS_STYLE)
+        if n in dots:
+            for s in (1, -1):
+                ax.axhline(s, color="0.3", lw=0.8, ls="--")
+            ax.axhline(0, color="0.6", lw=0.5)
+            # the indicator's range (full scale is 2 dots); far-off values before
+            # capture or in the flare would flatten the part that matters
+            ax.set_ylim(-DOTS_SHOWN, DOTS_SHOWN)
+        ax.set_ylabel(label, fontsize=8)
+    _decorate(axes, th)
+    if th.events:
+        # one collection a panel, not a Line2D an event a panel (a hundred artists);
+        # zorder of a line, so the markers still lie over the traces
+        t_ev = [ev.t_s for ev in th.events]
+        for ax in axes:
+            ax.vlines(t_ev, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.5",
+                      lw=0.6, linestyles="-.", zorder=2)
+    for t_s, kinds in _event_labels(th.events, th.t_s):
+        axes[0].annotate(
+            "\n".join(kinds),  # rotated: the names of one instant side by side
+            (t_s, 1.0),
+            xycoords=("data", "axes fraction"),
+            rotation=90,
+            fontsize=6,
+            va="top",
+            ha="right",
+        )
+    return _finish(
+        fig, axes, f"ILS approach: deviations against +/-1 dot (shown to +/-{DOTS_SHOWN:g})"
+    )
+
+
+_FORCE_OF = {"pilot/stick_lb": "pilot/stick_in", "pilot/wheel_lb": "pilot/wheel_deg",
+             "pilot/pedal_lb": "pilot/pedal_in"}
+#: The pilot model's commands, each drawn with what the airplane flew (same units).
+_PILOT_FLOWN = {"pilot/theta_cmd_deg": "host/theta_deg", "pilot/phi_cmd_deg": "host/phi_deg",
+                "pilot/h_dot_cmd_fps": "host/h_dot_fps", "pilot/track_cmd_deg": "ils/track_deg"}
+
+
+def _moves(y: np.ndarray) -> tuple[bool, float]:
+    """Whether a signal changes at all, and its first finite value (NaN if none)."""
+    y = np.asarray(y, dtype=float)
+    fin = y[np.isfinite(y)]
+    return bool(fin.size and np.ptp(fin) > 0.0), (float(fin[0]) if fin.size else math.nan)
+
+
+def _spring_gradient(th: TimeHistory, name: str) -> float | None:
+    """The constant ratio of an inceptor force to its position, if it is one (else None)."""
+    pos = _FORCE_OF.get(name)
+    if pos is None or pos not in th:
+        return None
+    f, x = np.asarray(th[name], dtype=float), np.asarray(th[pos], dtype=float)
+    ok = np.isfinite(f) & np.isfinite(x) & (np.abs(x) > 1e-9)
+    if ok.sum() < 2:
+        return None
+    k = float(np.median(f[ok] / x[ok]))
+    return k if np.allclose(f[np.isfinite(f)], k * x[np.isfinite(f)], rtol=1e-9,
+                            atol=1e-9 * max(1.0, float(np.max(np.abs(f[ok]))))) else None
+
+
+#: The VSS panels of the control figure: (y label, signals), drawn where they move.
+_VSS_PANELS = (
+    ("pitch law, deg", ("vss/elevator_ff_deg", "vss/elevator_fb_deg", "vss/elevator_i_deg")),
+    ("lateral law, deg", ("vss/aileron_ff_deg", "vss/aileron_fb_deg", "vss/rudder_ff_deg",
+                          "vss/rudder_fb_deg")),
+    ("model surfaces, deg", ("vss/model_elevator_deg", "vss/delta_a_model_deg",
+                             "vss/delta_r_model_deg")),
+)
+
+
+def draw_controls(th: TimeHistory) -> Any | None:
+    """Pilot inceptors, surface commands and positions, VSS state."""
+    # a panel for every inceptor and pilot signal that moves; the constant ones
+    # (e.g. the pitch trim an ILS pilot never touches) are named in the title
+    # a force that is its inceptor's position times the spring gradient is named, not drawn
+    pilot, still = [], []
+    for n in th.names:
+        if n.startswith("pilot/"):
+            short = n.split("/", 1)[1]
+            spring = _spring_gradient(th, n)
+            moves, value = _moves(th[n])
+            if spring is not None:
+                still.append(f"{short} = {spring:.4g} x {_FORCE_OF[n].split('/', 1)[1]}")
+            elif moves:
+                pilot.append(n)
+            else:
+                still.append(f"{short} {value:g}" if math.isfinite(value) else f"{short} (none)")
+    surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
+    moving = set()
+    for n in th.names:
+        if n.startswith("vss/"):
+            moves, value = _moves(th[n])
+            if moves:
+                moving.add(n)
+            elif math.isfinite(value):
+                still.append(f"{n} {value:g}")
+    # the laws' parts in a panel each (what makes up each surface command); the sensors,
+    # the engage state (the grey spans) and the rest stay in the recording
+    vss = [(label, [n for n in names if n in moving]) for label, names in _VSS_PANELS]
+    vss = [(label, names) for label, names in vss if names]
+    host_throttle = "vss/host_throttle" if "vss/host_throttle" in moving else None
+    n_axes = len(pilot) + len(surf) + len(vss)
+    if n_axes == 0:
+        return None
+    fig, axes = _stack(n_axes, 1.3)
+    i = 0
+    t = th.t_s
+    for n in pilot:
+        flown = _PILOT_FLOWN.get(n)
+        if flown is not None and flown in th:  # the pilot's aim and what the airplane did
+            _against(axes[i], t, th[n], th[flown], ("pilot's command", "airplane"),
+                     PILOT_STYLE, fontsize=7)
+        elif n == "pilot/throttle" and host_throttle:  # the lever and what the host was given
+            _against(axes[i], t, th[n], th[host_throttle], ("pilot lever", "host throttle"),
+                     PILOT_STYLE, {"lw": 1.0, "ls": "--", "color": "C1"}, fontsize=7)
+        else:
+            _plot(axes[i], t, th[n], **PILOT_STYLE)
+        axes[i].set_ylabel(n.split("/", 1)[1], fontsize=8)
+        i += 1
+    for s in surf:
+        for suffix, style in (
+            ("_cmd_deg", {"lw": 1.0, "label": "command"}),
+            ("_deg", {"lw": 1.0, "ls": "--", "label": "position"}),
+        ):
+            if f"surfaces/{s}{suffix}" in th:
+                _plot(axes[i], th.t_s, th[f"surfaces/{s}{suffix}"], **style)
+        axes[i].set_ylabel(f"{s}, deg", fontsize=8)
+        axes[i].legend(loc="upper right", fontsize=7)
+        i += 1
+    for label, names in vss:
+        for n in names:
+            _plot(axes[i], th.t_s, th[n], lw=1.0, label=n.split("/", 1)[1])
+        axes[i].set_ylabel(label, fontsize=8)
+        axes[i].legend(loc="upper right", fontsize=6, ncol=min(len(names), 4))
+        i += 1
+    _decorate(axes, th)
+    if still:
+        h_in = fig.get_figheight()
+        fig.subplots_adjust(top=1.0 - 1.05 / h_in)  # room for two lines under the title
+        fig.text(0.5, 1.0 - 0.56 / h_in, "not drawn: " + ", ".join(still),
+                 ha="center", va="top", fontsize=7, wrap=True)
+    return _finish(fig, axes, "Control activity")
+
+
+# ---------------------------------------------------------------- HTML
+
+
+def _fmt(v: Any, digits: int = 4) -> str:
+    if v is None:
+        return "&ndash;"
+    if isinstance(v, bool):  # a fact (standard_pass, feedforward); verdicts are _verdict_cell's
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return "&ndash;" if not math.isfinite(v) else f"{v:.{digits}g}"
+    return html.escape(str(v))
+
+
+def _verdict_cell(v: bool | None) -> str:
+    if v is None:
+        return '<td class="na">&ndash;</td>'
+    return '<td class="pass">pass</td>' if v else '<td class="fail">FAIL</td>'
+
+
+def _status_cell(row: Mapping[str, Any]) -> str:
+    """The row's verdict: met / not met / no bar / not judged (with its reason).
+
+    ``row`` as :func:`vsim.analysis.metrics.judge_row` returns it.
+    """
+    status = row["status"]
+    if status == "not judged":
+        why = html.escape(str(row.get("reason") or "no reason recorded"))
+        return f'<td class="fail">not judged: {why}</td>'
+    return _verdict_cell({"met": True, "not met": False}.get(status))
+
+
+def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The verdict table: metric, value, unit, CAL bar, Part 60 bar, verdicts, sources."""
+    from vsim.analysis.metrics import judge_row
+
+    if not rows:
+        return '<p class="na">No verdicts: the history has no model-following signals.</p>'
+    out = [
+        '<table class="verdicts"><thead><tr><th>metric</th><th>value</th><th>unit</th>'
+        "<th>CAL bar</th><th>vs CAL</th><th>Part 60 bar</th><th>vs Part 60</th>"
+        "<th>verdict</th><th>sources and notes</th></tr></thead><tbody>"
+    ]
+    for r in map(judge_row, rows):  # every cell from the one verdict, never a stored one
+        notes = "; ".join(
+            html.escape(s)
+            for s in (
+                f"CAL: {r.get('source_cal')}" if r.get("source_cal") else "",
+                f"Part 60: {r.get('source_part60')}" if r.get("source_part60") else "",
+                r.get("note", ""),
+            )
+            if s
+        )
+        out.append(
+            f"<tr><td><code>{html.escape(r['metric'])}</code></td><td>{_fmt(r['value'])}</td>"
+            f"<td>{html.escape(str(r['unit']))}</td><td>{_fmt(r['bar_cal'])}</td>"
+            f"{_verdict_cell(r.get('passed_cal'))}<td>{_fmt(r['bar_part60'])}</td>"
+            f"{_verdict_cell(r.get('passed_part60'))}{_status_cell(r)}"
+            f'<td class="src">{notes}</td></tr>'
+        )
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> str:
+    judged = {r["metric"] for r in rows}
+    skip = {"complete", "verdicts_failed"}
+    others = {
+        k: v
+        for k, v in metrics.items()
+        if k not in judged and k not in skip and not isinstance(v, Mapping | list)
+    }
+    if not others:
+        return ""
+    body = "".join(
+        f"<tr><td><code>{html.escape(k)}</code></td><td>{_fmt(v)}</td></tr>"
+        for k, v in others.items()
+    )
+    return f"<h2>All metrics</h2><table class='plain'><tbody>{body}</tbody></table>"
+
+
+def _configurations_html(meta: Mapping[str, Any]) -> str:
+    """The C-5A configurations flown (:func:`vsim.analysis.hq.flown_configurations`) as a table.
+
+    What a flying-qualities engineer reads a run against: the seed 001 row, its
+    pilots' rating and the MIL-F-8785C Level predicted from its model. Empty
+    when neither axis flew a C-5A model (a Ryan 92 target).
+    """
+    from vsim.analysis.hq import flown_configurations, level_name
+
+    rows = [f"<tr><td>{html.escape(f.axis)}</td><td>{html.escape(f.name)}</td>"
+            f"<td>{html.escape(f.characteristics)}</td><td>{html.escape(f.rating)}</td>"
+            f"<td><b>{level_name(f.level)}</b>: {html.escape(f.criteria)}</td></tr>"
+            for f in flown_configurations(meta)]
+    if not rows:
+        return ""
+    return ("<h2>Configurations flown</h2><p class='caption'>Seed 001 Tables II and III: the "
+            "configuration's characteristics and its pilots' mean rating R (Cooper scale); the "
+            "MIL-F-8785C Level (Class III, Category C) that <code>vsim hq</code> predicts from "
+            "its model, with each criterion's own.</p><table class='plain'><thead><tr><th>axis"
+            "</th><th>configuration</th><th>seed characteristics</th><th>pilot rating</th>"
+            "<th>predicted</th></tr></thead><tbody>" + "".join(rows) + "</tbody></table>")
+
+
+def table_i_rows(
+    table_i: Mapping[str, Any], tolerances: Mapping[str, Any] | None = None
+) -> list[dict[str, Any]]:
+    """Rows of a seed 001 Table I style comparison: calculated, matched by vsim, by CAL.
+
+    Parameters
+    ----------
+    table_i : mapping
+        ``{"vsim": {param: value}, "tau_r_target_s": 1.4 | 1.0 | 0.6,
+        "calculated": {param: value} (optional: the model's values, replacing Table
+        I's calculated column of the as-supplied C-5A)}``; parameter
+        names as in ``models/tolerances.toml`` ``[table_i.calculated]``.
+    tolerances : mapping, optional
+        From :func:`vsim.analysis.metrics.load_tolerances`.
+
+    Returns
+    -------
+    list of dict
+        ``parameter, label, calculated, vsim, cal`` (None where not given).
+    """
+    from vsim.analysis.metrics import load_tolerances
+
+    tol = tolerances if tolerances is not None else load_tolerances()
+    ref = tol.get("table_i", {})
+    # the model's own values when given (a Table III configuration's target), else Table
+    # I's calculated column (the as-supplied C-5A); never a mix of the two airplanes
+    calculated = dict(table_i.get("calculated") or ref.get("calculated", {}))
+    vsim_vals = table_i.get("vsim", {}) or {}
+    cal: dict[str, Any] = {}
+    target = table_i.get("tau_r_target_s")
+    cols = ref.get("columns_tau_r_s", [])
+    if target is not None and cols:
+        j = int(np.argmin([abs(float(target) - c) for c in cols]))
+        for k, vals in ref.get("matched", {}).items():
+            cal[k] = vals[j]
+        if "t2_spiral_s_min" in cal:
+            cal["t2_spiral_s"] = f"{cal.pop('t2_spiral_s_min'):g}-{cal.pop('t2_spiral_s_max'):g}"
+    rows = []
+    for key, label in TABLE_I_LABELS:
+        if key in calculated or key in vsim_vals or key in cal:
+            rows.append(
+                {
+                    "parameter": key,
+                    "label": label,
+                    "calculated": calculated.get(key),
+                    "vsim": vsim_vals.get(key),
+                    "cal": cal.get(key),
+                }
+            )
+    return rows
+
+
+def _table_i_html(rows: Sequence[Mapping[str, Any]], target: Any,
+                  ti: Mapping[str, Any] | None = None) -> str:
+    ti = ti or {}
+    model = (f"configuration {html.escape(str(ti['config']))} model" if ti.get("config")
+             else "C-5A model")
+    source = (f" matched by vsim: identified in the calibration of the run's gains "
+              f"({html.escape(str(ti['source']))})." if ti.get("source") else "")
+    head = (
+        "<h2>Lateral-directional match (as seed 001 Table I)</h2>"
+        f"<table class='verdicts'><thead><tr><th>parameter</th><th>calculated ({model})</th>"
+        "<th>matched by vsim</th>"
+        f"<th>matched by CAL in flight (tau_R = {_fmt(target)} s)</th></tr></thead><tbody>"
+    )
+    body = "".join(
+        f"<tr><td>{html.escape(r['label'])}</td><td>{_fmt(r['calculated'])}</td>"
+        f"<td>{_fmt(r['vsim'])}</td><td>{_fmt(r['cal'])}</td></tr>"
+        for r in rows
+    )
+    return (head + body + "</tbody></table><p class='src'>CAL columns: seed 001 Table I."
+            f"{source}</p>")
+
+
+_CSS = """
+body{font-family:system-ui,Helvetica,Arial,sans-serif;margin:1.5em auto;max-width:1100px;color:#222}
+h1{font-size:1.4em} h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;margin:.5em 0;font-size:.88em}
+td,th{border:1px solid #bbb;padding:.25em .5em;vertical-align:top}
+th{background:#eee} td.pass{background:#dff0d8;color:#1d5e1d;font-weight:bold}
+td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
+td.src{font-size:.8em;color:#555;max-width:30em} .banner{padding:.8em 1em;margin:1em 0;
+border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
+.ok{border-color:#1d5e1d;background:#e4f3e4}
+.caption{font-size:.85em;color:#555}
+""" + FIGURE_CSS
+
+
+def _sections(
+    th: TimeHistory, bar_deg: float | None
+) -> tuple[tuple[str, Callable[[], Any | None], str, str | None], ...]:
+    """(section name, its figure's draw call, caption, why absent) of every figure, in order.
+
+    ``draw()`` gives None where the run has no signals for the figure; ``why
+    absent`` is the line a missing figure still gets: the response-feedback law
+    flew the run, but no lateral model was formed beside it (closed loop).
+    """
+    lateral_why = (f"Model vs host {th.meta['lateral_reference']}."
+                   if th.meta.get("lat_law") == "feedback" and th.meta.get("lateral_reference")
+                   else None)
+    return (
+        ("Pitch following", lambda: draw_pitch_following(th, bar_deg),
+         "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
+         None),
+        ("Responses not followed (Fig. 11)", lambda: draw_fig11(th),
+         "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
+         "lift-curve slope (seed 001 Sec. 2).", None),
+        ("Lateral-directional responses", lambda: draw_lateral(th),
+         "Model (the lateral target computed after the run for the same inputs, as CAL did "
+         "for seed 001 Figs. 15-19) vs host, surfaces beneath.", lateral_why),
+        ("ILS approach", lambda: draw_ils(th),
+         "Dashed: +/-1 dot; beneath, the height against the glide-slope beam and the airspeed "
+         "against the task's command. Dash-dot: the task's events (their list below).", None),
+        ("Control activity", lambda: draw_controls(th),
+         "Pilot inceptors, surface command and position, VSS.", None),
+    )
+
+
+def section_slug(name: str) -> str:
+    """A report section's anchor and its exported figure's file name: ``pitch-following``."""
+    return name.split(" (")[0].lower().replace(" ", "-")
+
+
+def _figures(
+    th: TimeHistory, bar_deg: float | None
+) -> tuple[tuple[str, str | None, str, str | None], ...]:
+    """(section name, figure markup or None, caption, why absent) of every figure, in order.
+
+    The markup is :func:`vsim.core.figures.figure_html`'s inline SVG (see :func:`_sections`).
+    """
+    out = []
+    for name, draw, caption, why_absent in _sections(th, bar_deg):
+        fig = draw()
+        out.append((name, None if fig is None else figure_html(fig, name), caption, why_absent))
+    return tuple(out)
+
+
+def _cal_bar_deg(case: str | None) -> float | None:
+    """CAL's theta-error bar for a test-input case (models/tolerances.toml), deg."""
+    from vsim.analysis.metrics import load_tolerances
+
+    if not case:
+        return None
+    return load_tolerances()["following"].get("theta_error_max_deg", {}).get("cal", {}).get(case)
+
+
+#: File formats :func:`export_figures` writes, and the PNG's resolution.
+EXPORT_FORMATS = ("png", "svg")
+EXPORT_PNG_DPI = 150
+
+
+def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
+                   case: str | None = None) -> list[Path]:
+    """The report's figures as files of their own, for slides and memos.
+
+    Writes ``out_dir/figures/<section>.<fmt>`` (``pitch-following.png``,
+    ``ils-approach.png``, ...) for every figure the run's report draws; PNG at
+    :data:`EXPORT_PNG_DPI` dpi, SVG with its text as text.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    out_dir : path
+        The run folder.
+    fmt : {"png", "svg"}
+    case : str, optional
+        Test-input case (selects CAL's bar line in the pitch-following figure),
+        as for :func:`build_report`.
+
+    Returns
+    -------
+    list of Path
+        The files written, in the report's order.
+    """
+    from vsim.analysis.metrics import input_case
+
+    if fmt not in EXPORT_FORMATS:
+        raise VsimError(f"figure format {fmt!r}: allowed {', '.join(EXPORT_FORMATS)}")
+    from vsim.core.paths import output_dir
+
+    folder = output_dir(Path(out_dir) / "figures", "figures folder")  # one line if a file
+    written = []
+    with _collector_held():
+        for name, draw, _, _ in _sections(th, _cal_bar_deg(input_case(th, case))):
+            fig = draw()
+            if fig is None:
+                continue
+            path = folder / f"{section_slug(name)}.{fmt}"
+            with svg_settings(name), written_whole(path) as fh:
+                fig.savefig(fh, format=fmt, dpi=EXPORT_PNG_DPI,
+                            metadata={"Software": None} if fmt == "png" else {"Date": None})
+            written.append(path)
+    return written
+
+
+def build_report(
+    th: TimeHistory,
+    out_dir: str | Path,
+    *,
+    metrics: Mapping[str, Any],
+    rows: Sequence[Mapping[str, Any]],
+    case: str | None = None,
+    table_i: Mapping[str, Any] | None = None,
+    path: str | Path | None = None,
+) -> Path:
+    """Write the self-contained HTML report of one run.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        The run (complete or stopped).
+    out_dir : path
+        Folder; the file is ``out_dir/report.html`` unless ``path`` is given.
+    metrics : mapping
+        Flat metrics (:func:`vsim.analysis.metrics.following_metrics` and others).
+    rows : sequence of dict
+        Verdict rows (:func:`vsim.analysis.metrics.make_row`), shown first.
+    case : str, optional
+        Test-input case the CAL bars were chosen for.
+    table_i : mapping, optional
+        Lateral match summary for the Table I section (:func:`table_i_rows`);
+        default ``th.meta["table_i"]``.
+    path : path, optional
+        Exact file to write.
+
+    Returns
+    -------
+    Path
+    """
+    from vsim.analysis.metrics import all_passed, load_tolerances, verdict_counts, verdict_line
+
+    target = Path(path) if path is not None else Path(out_dir) / REPORT_FILE
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tol = load_tolerances()
+    title = html.escape(Path(str(th.meta.get("scenario", "run"))).stem)
+    parts = [
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>vsim report: {title}</title>"
+        f"<style>{_CSS}</style></head><body>"
+    ]
+    parts.append(f"<h1>vsim model-following report: {title}</h1>")
+    stop_s = float(th.t_s[-1]) if len(th) else 0.0
+    if not th.complete:
+        parts.append(
+            f"<div class='banner' id='incomplete'>RUN INCOMPLETE: stopped at t = {stop_s:.2f} s"
+            f" &mdash; {html.escape(th.failure or 'no reason recorded')}. "
+            "Figures and metrics cover "
+            f"0 to {stop_s:.2f} s only.</div>"
+        )
+    overall = all_passed(rows)
+    if overall is not None:
+        cls = "banner ok" if overall and th.complete else "banner"
+        word = "every bar met" if overall else "one or more bars not met"
+        parts.append(f"<div class='{cls}' id='overall'>Verdict: {word}.</div>")
+    elif verdict_counts(rows)["not judged"]:  # NaN or a short span: no pass
+        parts.append(f"<div class='banner' id='overall'>Verdict: not given; "
+                     f"{html.escape(verdict_line(rows))}.</div>")
+    parts.append(
+        "<h2>Verdicts</h2><p class='caption'>Test input case: "
+        f"<b>{html.escape(case or 'not stated')}</b>"
+        " (selects CAL's bar; none without a case). Bars: models/tolerances.toml. Mismatch = "
+        "model minus host over the engaged part of the run "
+        f"({_fmt(metrics.get('engaged_from_s'))} to {_fmt(metrics.get('engaged_to_s'))} s).</p>"
+    )
+    wind = th.meta.get("wind")
+    if isinstance(wind, Mapping) and wind.get("turbulence", "none") != "none":
+        parts.append(
+            "<p class='caption' id='turbulence'>Flown in "
+            f"{html.escape(str(wind.get('severity')))} {html.escape(str(wind['turbulence']))} "
+            "turbulence: the host's alpha, n_z and airspeed answer gusts the model does not "
+            "see (vsim's analog computer has no gust input), so their "
+            "mismatches include the host's gust response; pitch attitude is followed "
+            "through it.</p>")
+    parts.append(verdict_table_html(rows))
+    parts.append(_configurations_html(th.meta))  # what the verdicts were flown on
+    parts.append(_other_metrics_html(metrics, rows))
+
+    ti = table_i if table_i is not None else th.meta.get("table_i")
+    if isinstance(ti, Mapping) and ti.get("vsim"):
+        parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
+    elif str(th.meta.get("lat_gains", "")).startswith(DESIGNED_AT_START):
+        # response feedback on gains no calibration flew: say how to get the comparison
+        lat = html.escape(str(th.meta.get("lat", "")))
+        parts.append(
+            "<h2>Lateral-directional match (as seed 001 Table I)</h2><p class='caption'>Not "
+            f"identified: the response-feedback gains were {html.escape(th.meta['lat_gains'])}, "
+            "without the calibration flights. <code>vsim calibrate --lat "
+            f"{lat} --out DIR</code> flies CAL's calibration manoeuvres, identifies the host's "
+            "modes and caches the gains; later runs then show this table.</p>")
+
+    with _collector_held():
+        figures = _figures(th, _cal_bar_deg(case))
+    for name, markup, caption, why_absent in figures:
+        slug = section_slug(name)
+        if markup is None:
+            if why_absent:
+                parts.append(f"<h2 id='{slug}'>{html.escape(name)}</h2>"
+                             f"<p class='caption'>{html.escape(why_absent)}</p>")
+            continue
+        parts.append(
+            f"<h2 id='{slug}'>{html.escape(name)}</h2><p class='caption'>{html.escape(caption)}</p>"
+            + markup
+        )
+
+    if th.events or not th.complete:
+        parts.append(
+            "<h2>Events</h2><table class='plain'><thead><tr><th>t, s</th><th>kind</th>"
+            "<th>message</th></tr></thead><tbody>"
+        )
+        parts += [
+            f"<tr><td>{e.t_s:.2f}</td><td>{html.escape(e.kind)}</td><td>{html.escape(e.message)}</td></tr>"
+            for e in th.events
+        ]
+        if not th.complete:
+            parts.append(
+                f"<tr><td>{stop_s:.2f}</td><td>stopped</td>"
+                f"<td>{html.escape(th.failure or '')}</td></tr>"
+            )
+        parts.append("</tbody></table>")
+
+    parts.append("<h2>Run</h2><table class='plain'><tbody>")
+    meta_rows = dict(th.meta)
+    meta_rows.update(
+        {
+            "complete": th.complete,
+            "samples": len(th),
+            "end_s": stop_s,
+            "report_written_by": f"vsim {__version__}",
+        }
+    )
+    parts += [
+        f"<tr><td>{html.escape(str(k))}</td><td>{_fmt(v)}</td></tr>" for k, v in meta_rows.items()
+    ]
+    parts.append("</tbody></table></body></html>")
+    return write_bytes_whole(target, "".join(parts).encode("utf-8"))

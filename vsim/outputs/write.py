@@ -1,0 +1,240 @@
+"""Everything a run leaves behind besides its history: metrics, recording, report.
+
+``write_outputs(th, DIR)`` writes ``DIR/metrics.json``, ``DIR/recording.rrd``
+and ``DIR/report.html`` from a finished (or stopped) time history. ``vsim
+run`` calls it after saving ``DIR/history.npz``; ``vsim report DIR`` calls it
+again from the saved history.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from vsim import __version__
+from vsim.core.history import TimeHistory
+from vsim.core.runfolder import METRICS_FILE, file_manifest, write_bytes_whole
+
+
+def _clean(value: Any) -> Any:
+    """JSON-safe copy: NaN and infinities become null, numpy scalars plain numbers."""
+    if isinstance(value, Mapping):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, str):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _approach_metrics(th: TimeHistory) -> dict[str, Any]:
+    """The ILS task's metrics (vsim.task.approach) when the history flew the task."""
+    if "ils/gs_dev_dots" not in th or len(th) < 2:
+        return {}
+    from vsim.task.approach import approach_metrics
+
+    return {k: v for k, v in approach_metrics(th).items() if k != "events"}
+
+
+def _identified(th: TimeHistory) -> dict[str, float]:
+    """The lateral modes the run's gains were calibrated to give the host (``meta["table_i"]``).
+
+    As ``identified_<parameter>`` (``identified_tau_r_s``, ``identified_pb2u_max``, ...):
+    what the campaign summary sets beside the seed's Table III design values.
+    """
+    ti = th.meta.get("table_i")
+    vals = ti.get("vsim") if isinstance(ti, Mapping) else None
+    if not isinstance(vals, Mapping):
+        return {}
+    return {f"identified_{k}": float(v) for k, v in vals.items()
+            if isinstance(v, int | float) and not isinstance(v, bool)}
+
+
+def _approach_rows(flat: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Verdicts of the ILS task: both needles within one dot, outer marker to 200 ft."""
+    from vsim.analysis.metrics import make_row
+
+    if "gs_dev_max_dots" not in flat:
+        return []
+    src = "ILS task bar: within +/-1 dot from the outer marker to 200 ft (seed 001 Sec. 4 task)"
+    return [
+        make_row("gs_dev_max_dots", flat.get("gs_dev_max_dots"), "dots", 1.0, None, src),
+        make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots", 1.0, None, src),
+    ]
+
+
+def _merge(flat: dict[str, Any], more: Mapping[str, Any] | None, source: str) -> None:
+    """Add ``more`` to ``flat`` without overwriting: a clashing key goes in as ``source/key``.
+
+    The approach task's ``theta_error_max_deg`` (outer marker to 200 ft) must not
+    replace the engaged-span value the verdicts judge.
+    """
+    if not isinstance(more, Mapping):
+        return
+    for key, value in more.items():
+        flat[f"{source}/{key}" if key in flat else key] = value
+
+
+def write_outputs(
+    th: TimeHistory,
+    out_dir: str | Path,
+    *,
+    case: str | None = None,
+    windows: Mapping[str, tuple[float, float]] | None = None,
+    extra_rows: Sequence[Mapping[str, Any]] = (),
+    extra_metrics: Mapping[str, Any] | None = None,
+    table_i: Mapping[str, Any] | None = None,
+    recording: bool = True,
+    report: bool = True,
+    recording_rate_hz: float | None | str = "default",
+) -> dict[str, Any]:
+    """Write metrics.json, recording.rrd and report.html for one run.
+
+    Parameters
+    ----------
+    th : TimeHistory
+        The run.
+    out_dir : path
+        The run folder.
+    case : {"step", "doublet", "general"}, optional
+        Test input, selecting CAL's bars; default ``th.meta["input_kind"]``.
+    windows : mapping, optional
+        Extra metric windows (:func:`vsim.analysis.metrics.following_metrics`); the
+        ``after_input`` window from ``th.meta["input_end_s"]`` is added by default.
+    extra_rows : sequence of dict
+        Verdict rows from other analyses (lateral, ILS), made with
+        :func:`vsim.analysis.metrics.make_row`; rows stored in ``th.meta["verdicts"]`` are
+        added too, so ``vsim report`` rebuilds them from the history.
+    extra_metrics : mapping, optional
+        Further flat metrics, merged into the result, as are ``th.meta["metrics"]``
+        and, for an ILS run, :func:`vsim.task.approach.approach_metrics` (``gs_dev_rms_dots``,
+        ...). A key already present is kept; the newcomer goes in as
+        ``extra/<key>``, ``meta/<key>`` or ``approach/<key>``.
+    table_i : mapping, optional
+        Lateral Table I summary (:func:`vsim.outputs.report.table_i_rows`); default
+        ``th.meta["table_i"]``.
+    recording, report : bool
+        Write the Rerun recording / the HTML report.
+    recording_rate_hz : float or None
+        Sample rate of the recording's time series, Hz; default
+        :data:`vsim.sim.scenario.RECORDING_RATE_HZ` (30 Hz), None for every sample.
+        The metrics, the report and ``history.npz`` use the full rate.
+
+    Returns
+    -------
+    dict
+        Flat metrics (numbers only, plus ``complete``), the same as
+        ``metrics.json["metrics"]``: what the campaign summary averages.
+    """
+    from vsim.analysis import metrics as vm
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    chosen = vm.input_case(th, case)
+    wins = {**vm.default_windows(th), **(windows or {})}
+    flat: dict[str, Any] = vm.following_metrics(th, wins)
+    for source, more in (
+        ("approach", _approach_metrics(th)),
+        ("meta", th.meta.get("metrics")),
+        ("extra", extra_metrics),
+        ("table_i", _identified(th)),
+    ):
+        _merge(flat, more, source)
+    rows = vm.verdicts(flat, chosen, window=vm.verdict_window(th, flat))
+    rows += _approach_rows(flat)
+    rows += [dict(r) for r in th.meta.get("verdicts", []) or []]
+    rows += [dict(r) for r in extra_rows]
+    rows = vm.settle_rows(rows, th)  # NaN, a short span, a stopped run: never a pass
+    flat["complete"] = bool(th.complete)
+    counts = vm.verdict_counts(rows)
+    flat["verdicts_failed"] = counts["not met"]
+    flat["verdicts_unjudged"] = counts["not judged"]
+
+    timings: dict[str, float] = {}
+    if recording:
+        from vsim.outputs.recording import write_recording
+        from vsim.sim.scenario import RECORDING_RATE_HZ
+
+        rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
+        t0 = time.perf_counter()
+        write_recording(th, out, metrics=flat, rows=rows, rate_hz=rate)
+        timings["recording_s"] = time.perf_counter() - t0
+    if report:
+        from vsim.outputs.report import build_report
+
+        t0 = time.perf_counter()
+        build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i)
+        timings["report_s"] = time.perf_counter() - t0
+
+    stop_s = float(th.t_s[-1]) if len(th) else 0.0
+    doc = {
+        "vsim_version": __version__,
+        "complete": bool(th.complete),
+        "failure": th.failure,
+        "stopped_at_s": None if th.complete else stop_s,
+        "case": chosen,
+        "verdicts": rows,
+        "metrics": flat,
+        "windows": {k: list(v) for k, v in wins.items()},
+        "meta": th.meta,
+        "output_cost_s": timings,
+    }
+    doc["files"] = file_manifest(out)  # last: what vsim report / compare check the folder by
+    write_bytes_whole(out / METRICS_FILE, json.dumps(_clean(doc), indent=2, default=str).encode())
+    return _clean(flat)
+
+
+def estimate_output_bytes(th: TimeHistory, *, recording: bool = True, report: bool = True,
+                          recording_rate_hz: float | None | str = "default") -> int:
+    """About how many bytes a run's files take (history, metrics, recording, report), high side.
+
+    What :func:`vsim.core.runfolder.ensure_free_space` checks a disk against before writing.
+    A 6-minute ILS approach: history 7 MB, recording 20 MB at 30 Hz (docs/outputs.md).
+    """
+    history = th.t_s.nbytes + sum(v.nbytes for v in th.signals.values())
+    dt_s = float(th.t_s[1] - th.t_s[0]) if len(th) > 1 else 1.0
+    return estimate_bytes(history, dt_s, recording=recording, report=report,
+                          recording_rate_hz=recording_rate_hz)
+
+
+#: Signals a run logs, high side (a 6-minute ILS approach logs 81): for the estimate
+#: of a run's outputs before it is flown (:func:`estimate_flight_bytes`).
+SIGNALS_HIGH = 120
+
+
+def estimate_flight_bytes(duration_s: float, log_dt_s: float, *, recording: bool = True,
+                          report: bool = True,
+                          recording_rate_hz: float | None | str = "default") -> int:
+    """About how many bytes a run of ``duration_s`` logged every ``log_dt_s`` will write.
+
+    Before the flight: :data:`SIGNALS_HIGH` float64 signals and the time, a row each
+    ``log_dt_s`` seconds (:func:`estimate_bytes`).
+    """
+    rows = int(duration_s / log_dt_s) + 2
+    return estimate_bytes(rows * (SIGNALS_HIGH + 1) * 8, log_dt_s, recording=recording,
+                          report=report, recording_rate_hz=recording_rate_hz)
+
+
+def estimate_bytes(history_bytes: int, log_dt_s: float, *, recording: bool = True,
+                   report: bool = True, recording_rate_hz: float | None | str = "default") -> int:
+    """Bytes of a run's files for a history of ``history_bytes`` logged every ``log_dt_s``.
+
+    About 2x the history (history.npz, metrics.json, headroom), 3.5x it for the
+    recording at its share of the rows, 4 MB for the report's figures.
+    """
+    need = 2 * history_bytes + 1_000_000  # history.npz, metrics.json and headroom
+    if recording:
+        from vsim.sim.scenario import RECORDING_RATE_HZ
+
+        rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
+        share = 1.0 if rate is None else min(1.0, float(rate) * log_dt_s * 1.5)
+        need += int(3.5 * history_bytes * share) + 1_000_000
+    if report:
+        need += 4_000_000  # inline SVG figures
+    return need

@@ -1,0 +1,109 @@
+"""The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
+
+The readable classes (:class:`vsim.task.approach.IlsTask`, :class:`vsim.task.pilot.Pilot`,
+:class:`vsim.vss.feedback.ResponseFeedback`, :class:`vsim.vss.following.PitchFollowingLaw`,
+:class:`vsim.vss.safety.SafetyPilot`) are the reference. Each module here holds the same
+arithmetic, in the same order, over flat float64 arrays, so that a compiled run gives
+the same bits as the reference run; ``tests/test_kernel_*.py`` hold them to it.
+
+Conventions shared by the modules:
+
+- ``pack_*(obj, ...)`` (Python) reads a freshly built reference object and returns
+  its parameters ``P`` and state ``S`` as 1-D float64 arrays (integers and flags
+  stored as floats), plus any pre-drawn noise ``Z`` (2-D float64).
+- The compiled functions take ``P`` and ``S`` (and ``Z``) and change ``S`` in place.
+- Python's ``min``/``max`` and numba's agree, NaN included; ``math.hypot`` does not
+  (CPython rounds its own way), so neither the reference nor a kernel uses it.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numba
+import numpy as np
+from numba import njit
+
+from vsim.core.paths import user_cache_dir
+
+#: The modules whose source the compiled code depends on: the kernels, and those they
+#: take constants from (numba freezes a global's value into the machine code it caches).
+_SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/flight.py", "core/units.py",
+            "core/inceptors.py", "task/pilot.py", "task/approach.py", "vss/feedback.py",
+            "vss/following.py", "vss/safety.py")
+
+
+def cache_dir() -> Path:
+    """Where the compiled code is cached: one folder per version of its sources.
+
+    numba re-compiles a function when its own file changes, not when a constant it
+    took from another module does, nor when a kernel it calls does; a folder named
+    by the hash of every source the kernels read makes any such change a fresh
+    compile instead of stale machine code. Under ``$VSIM_CACHE_DIR`` (else
+    ``$XDG_CACHE_HOME/vsim``, else ``~/.cache/vsim``; the system's temporary folder
+    when that cannot be written).
+    """
+    pkg = Path(__file__).resolve().parents[2]
+    digest = hashlib.sha256(numba.__version__.encode())
+    for pattern in _SOURCES:
+        for path in sorted(pkg.glob(pattern)):
+            digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    folder = user_cache_dir() / "numba" / digest.hexdigest()[:16]
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        folder = Path(tempfile.gettempdir()) / "vsim-numba" / folder.name
+        folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+# before any kernel is decorated: numba picks a function's cache folder then
+numba.config.CACHE_DIR = str(cache_dir())
+
+
+def compiled_here() -> bool:
+    """Whether this machine has the compiled loop cached (else its first use compiles it)."""
+    return any(Path(numba.config.CACHE_DIR).rglob("loop.frame_kernel-*.nbi"))
+
+def upcoming_draws(rng: Any, block: list | None, index: int, block_rows: int, n_rows: int
+                   ) -> np.ndarray:
+    """The next ``n_rows`` rows of standard normals a reference object would use.
+
+    The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
+    blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
+    then whole blocks from a copy of ``rng`` (which is left unchanged).
+
+    Returns
+    -------
+    ndarray, shape (n_rows, 3)
+        Row k is the k-th future call's draws.
+    """
+    parts = [np.asarray(block[index:], dtype=float).reshape(-1, 3)] if (
+        block is not None and index < block_rows) else []
+    have = sum(len(z) for z in parts)
+    rng = copy.deepcopy(rng)
+    while have < n_rows:
+        parts.append(rng.standard_normal((block_rows, 3)))
+        have += block_rows
+    rows = np.concatenate(parts) if parts else np.zeros((0, 3))
+    return np.ascontiguousarray(rows[:n_rows])
+
+
+#: The decorator of every compiled function: cached on disk (a process after the first
+#: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
+jit = njit(cache=True, nogil=True)
+
+# The task's command to the pilot (vsim.task.pilot.Command) as a float64[8]; NaN is None.
+CMD_HDOT = 0  # h_dot_cmd_fps
+CMD_VT = 1  # vt_cmd_fps
+CMD_TRACK = 2  # track_cmd_deg, NaN = None
+CMD_PHI = 3  # phi_cmd_deg, NaN = None
+CMD_WHEEL = 4  # wheel_deg, NaN = None
+CMD_THROTTLE = 5  # throttle, NaN = None
+CMD_PITCH_BIAS = 6  # pitch_bias_deg
+CMD_PATH_GAIN = 7  # path_gain_scale
+CMD_SIZE = 8

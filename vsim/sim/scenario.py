@@ -1,0 +1,514 @@
+"""Scenario files: one TOML file describes one run.
+
+The schema (every table optional except ``[scenario]``; unknown tables and
+keys are rejected with the file, key and allowed values named). It is
+documented for users in docs/scenarios.md; this module is its one
+implementation.
+
+::
+
+    [scenario]
+    name = "long_step_case5"     # default: the file name
+    description = "..."
+    duration_s = 40.0            # run length, s
+    seed = 1                     # seeds every random source of the run
+    dt_s = 0.008333              # optional; default the host's 1/120 s
+    frame_hz = 30.0              # optional: rate of the outer rate group (pilot, task,
+                                 #   analog-computer inputs, safety pilot, logging); the
+                                 #   VSS inner loop runs every host step. Default: 30 Hz
+                                 #   with an ILS [task], else the host rate. Must divide
+                                 #   the host rate (docs/architecture.md, "two rate groups")
+
+    [host]
+    aircraft = "B26"             # models/aircraft name, a stock JSBSim aircraft, or "linear"
+
+    [condition]                  # vsim.core.flight.FlightCondition fields
+    vt_fps = 206.0
+    gamma_deg = -3.0
+    h_ft = 1500.0
+    flaps = "approach"
+    gear_down = true
+
+    [long]
+    model = "c5a"                # or "ryan92": then case = "IV" (III, IV, V), stick_in_per_g
+                                 #   and stick_lb_per_g required, config set to "ryan92_IV"
+    config = "BASE"              # Table II letter (vsim.targets.c5a.long_config_names())
+    derivatives = "synthesized"  # or "published"
+    feedforward = true           # model-based feedforward through the host inverse
+    integral = true              # integral of the theta error in the law
+    feel = "spring"              # or "compliant" (vsim.vss.linkage)
+    engage_s = 0.0               # VSS engaged from this time (at trim)
+    max_crossover_rad_s = 25.0   # gain-design limits (vsim.vss.following)
+    phase_margin_min_deg = 45.0
+    gain_margin_min_db = 6.0
+    direct_deg_per_in = -1.5     # host elevator per stick inch when disengaged
+
+    [lat]
+    law = "direct"               # the lateral-law slot (vsim.sim.runner.LATERAL_LAWS)
+    model = "c5a"                # or "ryan92" with case; config then set to "ryan92_<case>"
+    config = "C5A"
+
+    [inputs]                     # scripted pilot and synthetic inputs (vsim.sim.inputs)
+    kind = "step"                # "step", "doublet" or "general": which bar applies
+    computer_elevator_deg = {type = "step", amplitude = -2.0, t_s = 1.0}
+    stick_in = ...               # or stick_lb = ... (through the spring), or stick_g = ...
+                                 # (g of the model's steady n_z: x the feel's in/g, Table II)
+    wheel_deg = ... ; pedal_in = ... ; throttle = ... (increment on trim) ; pitch_trim_deg = ...
+
+    [safety]                     # vsim.vss.safety.SafetyLimits fields
+
+    [outputs]
+    recording = true ; report = true
+    recording_rate_hz = 30.0     # the recording's time series; "full": every logged row
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from vsim.core.errors import ConfigError, VsimError, table_number
+from vsim.sim.inputs import SEED_MAX, Signal, Zero, signal_from_spec
+from vsim.vss.safety import SafetyLimits
+
+INPUT_CHANNELS = (
+    "computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "wheel_deg", "pedal_in",
+    "throttle", "pitch_trim_deg",
+)
+INPUT_KINDS = ("step", "doublet", "general", "none")
+DERIVATIVE_SETS = ("synthesized", "published")
+#: model airplanes the analog computer can be (``[long] model``, ``[lat] model``)
+MODELS = ("c5a", "ryan92")
+FEEL_KINDS = ("spring", "compliant")
+#: where the lateral response-feedback gains come from (``[lat] gains``, docs/lateral_vss.md)
+LAT_GAINS = ("cache", "design")
+#: Longest run, s: ten 6-minute approaches. The history is held in memory (a 120 Hz
+#: hour is about 0.5 GB); a run that long is a typo, not a test.
+DURATION_MAX_S = 3600.0
+#: ``[outputs] recording_rate_hz`` range, Hz: below it a recording is two points (a
+#: run is at most an hour); above it, every row of the fastest host (dt_s = 1e-4 s).
+#: It is checked with the scenario: a rate near zero gives a recording stride that
+#: overflows, found only once the flight is over and history.npz is written.
+RECORDING_RATE_MIN_HZ = 0.01
+RECORDING_RATE_MAX_HZ = 10000.0
+#: Lowest crossover the pitch-gain design tries (vsim.vss.following.design_pitch_gains):
+#: ``[long] max_crossover_rad_s`` must lie above it.
+MIN_CROSSOVER_RAD_S = 0.3
+
+_CONDITION_KEYS = {
+    "vt_fps": float, "gamma_deg": float, "h_ft": float, "flaps": (str, float),
+    "gear_down": bool, "psi_deg": float,
+}
+
+#: Default sample rate of the recording's time series, Hz. The loop runs at 120 Hz; a
+#: viewer needs far less, and a campaign of hundreds of 6-minute runs at the full rate
+#: fills disks (about 53 MB a run). Samples are picked, not averaged; history.npz
+#: and every metric keep the full rate (docs/outputs.md).
+RECORDING_RATE_HZ = 30.0
+
+
+@dataclass(frozen=True)
+class LongSettings:
+    """The ``[long]`` table."""
+
+    config: str = "BASE"
+    # model airplane: "c5a" (config = Table II letter) or "ryan92" (case = Table 3.2
+    # case, config set to "ryan92_<case>"; stick gradients then stated here)
+    model: str = "c5a"
+    case: str = "IV"
+    stick_in_per_g: float = 0.0
+    stick_lb_per_g: float = 0.0
+    derivatives: str = "synthesized"
+    feedforward: bool = True
+    integral: bool = True
+    feel: str = "spring"
+    engage_s: float = 0.0
+    max_crossover_rad_s: float = 25.0
+    phase_margin_min_deg: float = 45.0
+    gain_margin_min_db: float = 6.0
+    direct_deg_per_in: float = -1.5
+
+
+@dataclass(frozen=True)
+class LatSettings:
+    """The ``[lat]`` table."""
+
+    law: str = "direct"
+    config: str = "C5A"
+    # model airplane: "c5a" (config = Table III letter) or "ryan92" (case; config set to
+    # "ryan92_<case>", the target name and gains-cache key)
+    model: str = "c5a"
+    case: str = "IV"
+    # response-feedback law (docs/lateral_vss.md): where its gains come from
+    # ("cache" = models/gains/<aircraft>.toml, designing on a miss; "design" = on the
+    # host's linearization at run start), sensor noise on/off, CAL's aileron lag in/out
+    gains: str = "cache"
+    sensor_noise: bool = True
+    aileron_lag: bool = True
+    # largest predicted mismatch the gain design accepts, in bar units
+    # (vsim.vss.gain_design.BAR);
+    # a target beyond the host's authority (the Ryan 92) is flown with its best gains
+    design_tolerance_bars: float = 0.5
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run, as read from a scenario file (see module docstring)."""
+
+    path: str
+    name: str
+    description: str = ""
+    duration_s: float = 30.0
+    seed: int = 1
+    dt_s: float | None = None
+    frame_hz: float | None = None
+    aircraft: str = "B26"
+    condition: dict[str, Any] = field(default_factory=dict)
+    long: LongSettings = field(default_factory=LongSettings)
+    lat: LatSettings = field(default_factory=LatSettings)
+    input_kind: str = "none"
+    inputs: dict[str, Signal] = field(default_factory=dict)
+    input_specs: dict[str, Any] = field(default_factory=dict)
+    safety: SafetyLimits = field(default_factory=SafetyLimits)
+    recording: bool = True
+    report: bool = True
+    recording_rate_hz: float | None = RECORDING_RATE_HZ  # None: every logged row
+    # --- ILS task tables (vsim.task.approach, docs/ils_task.md); task None: no ILS task
+    ils: Any = None  # vsim.task.ils.IlsGeometry
+    task: Any = None  # vsim.task.approach.TaskSpec
+    wind: Any = None  # vsim.task.approach.WindSpec
+    pilot_params: Any = None  # vsim.task.pilot.PilotParams
+    # --- end ILS task tables
+
+    def signal(self, channel: str) -> Signal:
+        """The scripted signal of an input channel (zero if the file gives none)."""
+        return self.inputs.get(channel, Zero())
+
+    def input_end_s(self) -> float:
+        """When the last scripted input stops changing, s."""
+        ends = [s.end_s() for s in self.inputs.values()]
+        return max(ends) if ends else 0.0
+
+    def flight_condition(self) -> Any:
+        """The ``[condition]`` table as a :class:`vsim.core.flight.FlightCondition`."""
+        from vsim.core.flight import FlightCondition
+
+        try:
+            return FlightCondition(**self.condition)
+        except Exception as exc:  # FlightCondition names field and allowed range
+            raise ConfigError(f"{self.path}: [condition]: {exc}") from None
+
+
+def _check_keys(table: Any, allowed: list[str] | tuple[str, ...], where: str) -> dict:
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: expected a table, got {table!r}")
+    for key in table:
+        if key not in allowed:
+            raise ConfigError(f"{where}: unknown key {key!r}; allowed: {', '.join(allowed)}")
+    return table
+
+
+def _typed(value: Any, typ: Any, where: str, allowed: str = "") -> Any:
+    types = typ if isinstance(typ, tuple) else (typ,)
+    for t in types:
+        if t is bool and isinstance(value, bool):
+            return value
+        if t is float and isinstance(value, int | float) and not isinstance(value, bool):
+            return table_number(value, where, allowed)  # finite, within a float's range
+        if t is int and isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if t is str and isinstance(value, str):
+            return value
+    names = " or ".join({bool: "true/false", float: "a number", int: "an integer",
+                         str: "a string"}[t] for t in types)
+    raise ConfigError(f"{where}: expected {names}, got {value!r}")
+
+
+def _choice(value: str, allowed: tuple[str, ...] | list[str], where: str) -> str:
+    if value not in allowed:
+        raise ConfigError(f"{where} = {value!r}: allowed {', '.join(allowed)}")
+    return value
+
+
+def _dataclass_table(cls: type, table: dict, where: str) -> Any:
+    flds = {f.name: f for f in fields(cls)}
+    _check_keys(table, list(flds), where)
+    kwargs = {}
+    for key, value in table.items():
+        default = getattr(cls(), key)
+        typ = type(default) if default is not None else float
+        kwargs[key] = _typed(value, typ, f"{where}.{key}")
+    return cls(**kwargs)
+
+
+def load_scenario(
+    path: str | Path,
+    aircraft: str | None = None,
+    long: str | None = None,
+    lat: str | None = None,
+    seed: int | None = None,
+    duration_s: float | None = None,
+    frame_hz: float | None = None,
+) -> Scenario:
+    """Read and check a scenario file; the keyword arguments override the file.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file, the key and the allowed values.
+    """
+    from vsim.core.paths import parse_toml, read_text
+
+    p = Path(path)
+    where = str(p)
+    text = read_text(p, "scenario file")  # missing, a folder, unreadable, not UTF-8
+    raw = parse_toml(text, where)  # malformed, or nested too deep
+    tables = ("scenario", "host", "condition", "long", "lat", "inputs", "safety", "outputs",
+              "ils", "task", "wind", "pilot")
+    _check_keys(raw, tables, f"{where}: top level")
+    if "scenario" not in raw:
+        raise ConfigError(f"{where}: missing table [scenario]")
+    sc = _check_keys(raw["scenario"],
+                     ("name", "description", "duration_s", "seed", "dt_s", "frame_hz"),
+                     f"{where}: [scenario]")
+    name = _typed(sc.get("name", p.stem), str, f"{where}: scenario.name")
+    description = _typed(sc.get("description", ""), str, f"{where}: scenario.description")
+    dur = _typed(sc.get("duration_s", 30.0), float, f"{where}: scenario.duration_s",
+                 f"> 0 and at most {DURATION_MAX_S:g} s")
+    run_seed = _typed(sc.get("seed", 1), int, f"{where}: scenario.seed")
+    dt_s = sc.get("dt_s")
+    if dt_s is not None:
+        dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
+        if not 1e-4 <= dt_s <= 0.05:  # the JSBSim host's lower limit (vsim.host.jsbsim_host.Host)
+            raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 1e-4 <= dt_s <= 0.05 s")
+    if frame_hz is None:
+        frame_hz = sc.get("frame_hz")
+    if frame_hz is not None:
+        frame_hz = _typed(frame_hz, float, f"{where}: scenario.frame_hz")
+        if not 1.0 <= frame_hz <= 1000.0:
+            raise ConfigError(
+                f"{where}: scenario.frame_hz = {frame_hz}: allowed 1 to 1000 Hz, dividing the "
+                "host rate"
+            )
+
+    host = _check_keys(raw.get("host", {}), ("aircraft",), f"{where}: [host]")
+    ac = _typed(host.get("aircraft", "B26"), str, f"{where}: host.aircraft")
+
+    cond = _check_keys(raw.get("condition", {}), list(_CONDITION_KEYS), f"{where}: [condition]")
+    condition = {
+        k: _typed(v, _CONDITION_KEYS[k], f"{where}: condition.{k}") for k, v in cond.items()
+    }
+
+    lg = _dataclass_table(LongSettings, raw.get("long", {}), f"{where}: [long]")
+    _choice(lg.derivatives, DERIVATIVE_SETS, f"{where}: long.derivatives")
+    _choice(lg.feel, FEEL_KINDS, f"{where}: long.feel")
+    lt = _dataclass_table(LatSettings, raw.get("lat", {}), f"{where}: [lat]")
+
+    if seed is not None:
+        run_seed = int(seed)
+    check_seed(run_seed, f"{where}: scenario.seed")
+    inp = _check_keys(raw.get("inputs", {}), ("kind",) + INPUT_CHANNELS, f"{where}: [inputs]")
+    kind = _choice(_typed(inp.get("kind", "none"), str, f"{where}: inputs.kind"), INPUT_KINDS,
+                   f"{where}: inputs.kind")
+    sticks = [k for k in ("stick_in", "stick_lb", "stick_g") if k in inp]
+    if len(sticks) > 1:
+        raise ConfigError(f"{where}: [inputs]: give one of stick_in, stick_lb, stick_g, "
+                          f"not {' and '.join(sticks)}")
+    specs = {k: v for k, v in inp.items() if k != "kind"}
+    signals = {
+        k: signal_from_spec(v, f"{where}: inputs.{k}", seed=run_seed) for k, v in specs.items()
+    }
+    safety = SafetyLimits.from_table(raw.get("safety", {}), f"{where}: [safety]")
+    outs = _check_keys(raw.get("outputs", {}), ("recording", "report", "recording_rate_hz"),
+                       f"{where}: [outputs]")
+    rec_rate = _recording_rate(outs.get("recording_rate_hz", RECORDING_RATE_HZ),
+                               f"{where}: outputs.recording_rate_hz")
+    ils_tables = _ils_tables(raw, condition, specs, where)  # ILS task (vsim.task.approach)
+
+    if long is not None:
+        lg = replace(lg, case=long) if lg.model == "ryan92" else replace(lg, config=long)
+    if lat is not None:
+        lt = replace(lt, case=lat) if lt.model == "ryan92" else replace(lt, config=lat)
+    if aircraft is not None:
+        ac = aircraft
+    if duration_s is not None:
+        dur = float(duration_s)
+    if not (math.isfinite(dur) and 0 < dur <= DURATION_MAX_S):
+        raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0 and at most "
+                          f"{DURATION_MAX_S:g} s")
+    _check_long_numbers(lg, dur, where)
+    _choice(lt.gains, LAT_GAINS, f"{where}: lat.gains")
+    if not lt.design_tolerance_bars > 0:
+        raise ConfigError(f"{where}: lat.design_tolerance_bars = {lt.design_tolerance_bars}: "
+                          "allowed > 0 (bar units)")
+    lg = _resolve_long_model(lg, raw.get("long", {}), where)
+    lt = _resolve_lat_model(lt, raw.get("lat", {}), where)
+    return Scenario(
+        path=where, name=name, description=description, duration_s=dur, seed=run_seed,
+        dt_s=dt_s, frame_hz=frame_hz, aircraft=ac, condition=condition, long=lg, lat=lt,
+        input_kind=kind, inputs=signals, input_specs=specs, safety=safety,
+        recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
+        report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
+        recording_rate_hz=rec_rate, **ils_tables,
+    )
+
+
+def check_seed(seed: int, where: str) -> int:
+    """A seed of a run: an integer 0 to :data:`SEED_MAX` (``where`` names it)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX:
+        raise ConfigError(f"{where} = {seed!r}: allowed an integer 0 to {SEED_MAX} "
+                          "(JSBSim's turbulence seed is a C int)")
+    return seed
+
+
+def _check_long_numbers(lg: LongSettings, duration_s: float, where: str) -> None:
+    """The ``[long]`` numbers the run and the gain design take: in range, or one line."""
+    if not 0.0 <= lg.engage_s < duration_s:
+        raise ConfigError(f"{where}: long.engage_s = {lg.engage_s}: allowed 0 <= engage_s < "
+                          f"scenario.duration_s ({duration_s:g} s)")
+    if not lg.max_crossover_rad_s > MIN_CROSSOVER_RAD_S:
+        raise ConfigError(f"{where}: long.max_crossover_rad_s = {lg.max_crossover_rad_s}: "
+                          f"allowed above {MIN_CROSSOVER_RAD_S:g} rad/s (the design's lowest "
+                          "crossover)")
+    if not 0.0 <= lg.phase_margin_min_deg < 180.0:
+        raise ConfigError(f"{where}: long.phase_margin_min_deg = {lg.phase_margin_min_deg}: "
+                          "allowed 0 to 180 deg")
+    if not lg.gain_margin_min_db >= 0.0:
+        raise ConfigError(f"{where}: long.gain_margin_min_db = {lg.gain_margin_min_db}: "
+                          "allowed >= 0 dB")
+
+
+def _recording_rate(value: Any, where: str) -> float | None:
+    """``outputs.recording_rate_hz``: a rate > 0 Hz, or ``"full"`` (None: every logged row)."""
+    if value == "full":
+        return None
+    rate = _typed(value, float, where) if not isinstance(value, str) else math.nan
+    if not RECORDING_RATE_MIN_HZ <= rate <= RECORDING_RATE_MAX_HZ:
+        raise ConfigError(f"{where} = {value!r}: allowed a rate {RECORDING_RATE_MIN_HZ:g} to "
+                          f"{RECORDING_RATE_MAX_HZ:g} Hz, or \"full\" (every logged row)")
+    return rate
+
+
+def _ils_tables(raw: dict, condition: dict, specs: dict, where: str) -> dict[str, Any]:
+    """The ILS task's [ils], [task], [wind], [pilot] tables (docs/ils_task.md).
+
+    The host is trimmed at the task's start, so [condition] must not set the
+    keys the start fixes (vt_fps, gamma_deg, h_ft, psi_deg); they are added here.
+    """
+    names = ("ils", "task", "wind", "pilot")
+    if not any(n in raw for n in names):
+        return {}
+    from vsim.task.approach import (
+        condition_defaults,
+        ils_from_table,
+        pilot_from_table,
+        task_from_table,
+        wind_from_table,
+    )
+
+    if "task" not in raw:
+        given = ", ".join(f"[{n}]" for n in names if n in raw)
+        raise ConfigError(f"{where}: {given} given without a [task] table (the ILS task)")
+    if specs:
+        raise ConfigError(f"{where}: [inputs] channels and a [task] both given; the ILS pilot "
+                          "flies the task: remove the [inputs] channels")
+    for n in names:
+        if n in raw and not isinstance(raw[n], dict):
+            raise ConfigError(f"{where}: [{n}]: expected a table, got {raw[n]!r}")
+    geom = ils_from_table(raw.get("ils", {}), f"{where}: [ils]")
+    task = task_from_table(raw["task"], f"{where}: [task]")
+    wind = wind_from_table(raw.get("wind", {}), f"{where}: [wind]")
+    out = {
+        "ils": geom, "task": task, "wind": wind,
+        "pilot_params": pilot_from_table(raw.get("pilot", {}), f"{where}: [pilot]"),
+    }
+    for key, value in condition_defaults(geom, task, wind).items():
+        if key in condition:
+            raise ConfigError(f"{where}: condition.{key}: set by the [task] start; remove it "
+                              "(move the start with [task] start_* keys)")
+        condition[key] = value
+    return out
+
+
+def _ryan_case(case: str, where: str) -> str:
+    from vsim.targets.ryan92 import EMULATION_CASES
+
+    name = case.strip().upper()
+    if name not in EMULATION_CASES:
+        raise ConfigError(f"{where} = {case!r}: allowed {', '.join(EMULATION_CASES)} "
+                          "(Ryan 92 cases inside the B-26 envelope, docs/ryan92.md)")
+    return name
+
+
+def _resolve_long_model(lg: LongSettings, table: dict, where: str) -> LongSettings:
+    """Check ``[long] model`` and its keys; a Ryan case sets ``config = "ryan92_<case>"``."""
+    _choice(lg.model, MODELS, f"{where}: long.model")
+    if lg.model == "c5a":
+        for key in ("case", "stick_in_per_g", "stick_lb_per_g"):
+            if key in table:
+                raise ConfigError(f"{where}: long.{key}: only with long.model = 'ryan92' (the "
+                                  "C-5A's Table II config sets case and stick gradients)")
+        _check_config(lg.config, where)
+        return lg
+    if "config" in table:
+        raise ConfigError(f"{where}: long.config: not with long.model = 'ryan92'; give "
+                          "long.case (III, IV, V)")
+    case = _ryan_case(lg.case, f"{where}: long.case")
+    from vsim.targets.c5a import DERIVABLE
+
+    # the ranges of a derived Table II row's gradients: what the stick's travel and force hold
+    ranges = {"stick_in_per_g": DERIVABLE["stick_travel_in_per_g"],
+              "stick_lb_per_g": DERIVABLE["stick_force_lb_per_g"]}
+    for key, (lo, hi) in ranges.items():
+        value = getattr(lg, key)
+        if not value > 0.0:
+            raise ConfigError(f"{where}: long.{key}: required > 0 with long.model = 'ryan92' "
+                              "(seed 004 gives no stick gradients; state them)")
+        if not lo <= value <= hi:
+            raise ConfigError(f"{where}: long.{key} = {value:g}: allowed {lo:g} to {hi:g} "
+                              "(the stick's +/-6 in and 150 lb, vsim.vss.feel)")
+    return replace(lg, case=case, config=f"ryan92_{case}")
+
+
+def _resolve_lat_model(lt: LatSettings, table: dict, where: str) -> LatSettings:
+    """Check ``[lat] model``; a Ryan case sets ``config = "ryan92_<case>"`` (the cache key)."""
+    _choice(lt.model, MODELS, f"{where}: lat.model")
+    if lt.model == "c5a":
+        if "case" in table:
+            raise ConfigError(f"{where}: lat.case: only with lat.model = 'ryan92'")
+        from vsim.targets.c5a import lat_config
+
+        try:  # a letter of Table III (or C5A), or a row with fields changed
+            cfg = lat_config(lt.config)
+        except VsimError as exc:
+            raise ConfigError(f"{where}: lat.config: {exc}") from None
+        if cfg.is_lost:
+            from vsim.targets.c5a import LOST_ROW, flyable_lat_config_names
+
+            flyable = flyable_lat_config_names()
+            raise ConfigError(
+                f"{where}: lat.config = {lt.config!r}: {LOST_ROW}; allowed "
+                f"{', '.join(flyable)}, or a row with fields changed ('T@tau_r_s=0.8')")
+        return lt
+    if "config" in table:
+        raise ConfigError(f"{where}: lat.config: not with lat.model = 'ryan92'; give "
+                          "lat.case (III, IV, V)")
+    case = _ryan_case(lt.case, f"{where}: lat.case")
+    return replace(lt, case=case, config=f"ryan92_{case}")
+
+
+def _check_config(name: str, where: str) -> None:
+    from vsim.targets.c5a import DERIVED_SEP, long_config, long_config_names
+
+    if DERIVED_SEP in name:  # a Table II row with fields changed (docs/scenarios.md)
+        try:
+            long_config(name)
+        except VsimError as exc:
+            raise ConfigError(f"{where}: long.config: {exc}") from None
+        return
+    names = long_config_names()
+    if name not in names:
+        raise ConfigError(f"{where}: long.config = {name!r}: allowed {', '.join(names)}, "
+                          "or a row with fields changed ('BASE@zeta_sp=0.35')")

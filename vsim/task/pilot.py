@@ -1,0 +1,870 @@
+"""A pilot model that flies the emulated C-5A through its inceptors only.
+
+The pilot moves the stick (inches, aft positive), the wheel (degrees, right
+positive, +/-60 deg stops), the pedals (inches, right pedal forward positive)
+and the throttle (0..1), as docs/conventions.md defines them. He sees what a
+pilot of CAL's B-26 saw: attitude, heading, airspeed, vertical speed, ILS
+needles, radar height and the ball (sideslip), all taken from the HOST
+airplane's measurements.
+
+Structure (McRuer's multiloop pilot)
+------------------------------------
+- Inner loops: pitch attitude -> stick and bank angle -> wheel. Each has the
+  human's effective time delay ``delay_s`` (0.25 s: McRuer, Graham, Krendel
+  and Reisener, AFFDL-TR-65-15, 1965, and McRuer & Krendel, AGARD-AG-188,
+  1974, give tau_e = 0.2-0.3 s for compensatory attitude tracking) and a
+  first-order neuromuscular lag ``nm_lag_s`` (0.1 s, same sources' T_N),
+  a pilot lead ``T_L`` and gain ``K``:
+  ``Y_p = K (T_L s + 1) exp(-tau s) / (T_N s + 1)``, plus a slow trim
+  integrator (the pilot re-trimming, time constant ``trim_tau_s``).
+- Outer loops (task guidance, :func:`guidance`): glide-slope deviation ->
+  vertical-speed command -> pitch attitude; localizer deviation -> track
+  command -> bank angle; airspeed -> throttle; sideslip (the ball) -> pedals.
+
+Adaptation to the configuration (crossover model)
+-------------------------------------------------
+A pilot adapts so that near crossover the open loop looks like
+``omega_c exp(-tau s)/s`` (McRuer's crossover model). :func:`design_loop`
+does that numerically for each inner loop of the configuration flown: it
+tries the leads a pilot can generate (0..``max_lead_s``), and for each the
+highest gain whose loop keeps ``phase_margin_deg`` and ``gain_margin_db``
+(checked with the delay as a 3rd-order Pade approximant) with crossover not
+above ``max_crossover_rad_s``; it keeps the lead giving the highest
+crossover, preferring the smaller lead within 10 %. Generating lead costs
+effective delay (``lead_delay_s_per_s``), as McRuer and Jex found. A sluggish
+configuration (low short-period frequency, long roll time constant) cannot
+be crossed over high without excessive lead, so it is flown with a lower
+crossover and tracks worse; it is not flown unstable. Outer loops are set
+by bandwidth separation (a factor ``loop_separation`` below the loop
+inside), the usual multiloop rule of thumb (McRuer et al. 1965).
+
+Remnant (what makes light, sensitive sticks worse)
+--------------------------------------------------
+Seed 001, Section 5: "At too low a stick force gradient, the pilot's body
+motions, during turbulence, become definite control inputs ... with higher
+forces, the pilot's inadvertent inputs result in smaller airplane
+responses." The pilot's stick output therefore carries, all seeded:
+a force remnant (``remnant_force_lb`` rms, band-limited to
+``remnant_band_rad_s``) plus a biodynamic force ``biodynamic_lb_per_g``
+times the host's normal acceleration, both turned into stick travel by the
+configuration's spring (lb/in); and a position remnant
+``remnant_stick_in`` rms. A force disturbance of F lb gives F/(lb/g) g and a
+position one x in gives x/(in/g) g, so 60 lb/g and 2 in/g sticks suffer
+more, as the pilots said. The wheel gets the same kind of force remnant.
+All remnant levels are stated estimates (EST), not seed data.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields, replace
+
+import control as ct
+import numpy as np
+
+from vsim.core.errors import ConfigError, DesignError
+from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
+from vsim.core.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
+
+
+@dataclass(frozen=True)
+class PilotParams:
+    """The pilot's fixed human properties and habits.
+
+    Parameters
+    ----------
+    delay_s : float
+        Effective time delay, s (McRuer: 0.2-0.3 s).
+    nm_lag_s : float
+        Neuromuscular first-order lag, s (about 0.1 s).
+    phase_margin_deg, gain_margin_db : float
+        Margins the pilot keeps on each inner loop (crossover-model
+        regression: about 30-50 deg).
+    max_crossover_pitch_rad_s, max_crossover_roll_rad_s : float
+        Highest crossover the pilot attempts in attitude tracking, rad/s.
+    max_lead_s : float
+        Largest lead time constant the pilot generates, s.
+    crossover_per_omega_sp : float
+        Highest pitch crossover he attempts, as a multiple of the short-period
+        frequency (an airplane much slower than the loop he wants is flown
+        more loosely, not forced: forcing it saturates the stick; EST).
+    lead_delay_s_per_s : float
+        Extra effective delay per second of lead generated, s/s. McRuer and
+        Jex (IEEE Trans. HFE-8, 1967) report tau_e about 0.2 s on K/s
+        dynamics, where no lead is needed, and about 0.33 s on K/s^2, where
+        lead is: generating lead costs delay (and attention).
+    loop_separation : float
+        Ratio of an inner loop's crossover to the next outer loop's (McRuer
+        et al. 1965 multiloop rule: 3-5; 4 keeps the path loop clear of the
+        pitch loop even on a host that lifts twice as fast as the C-5A).
+    trim_tau_s : float
+        Time constant of the pilot's trimming integrator, s.
+    max_pitch_per_path : float
+        Largest pitch change per unit flight-path error the pilot makes
+        (deg/deg). The path crossover is about this over the path lag
+        T_theta2, so a host that lifts twice as fast as the C-5A (the B-26,
+        seed 001 Sec. 2) flies it twice as high: 1 keeps that below half the
+        pitch crossover of the best configurations (EST).
+    max_bank_per_track : float
+        Largest bank per unit track error he flies (deg/deg; EST, the
+        instrument rule of thumb: bank no more than the heading change wanted).
+    pedal_in_per_deg_beta : float
+        Pedal he pushes per degree of sideslip (the ball), in/deg (EST).
+    pedal_in_per_deg_wheel : float
+        Pedal he leads with per degree of wheel, against adverse yaw (EST; seed
+        001 Sec. 5: pilots "use the rudder a great deal").
+    bank_rate_limit_deg_s : float
+        How fast he moves his bank target when turning onto a track, deg/s
+        (a transport pilot rolls in gently, 3-5 deg/s; EST). Not applied to
+        a deliberate wing-down.
+    bank_cmd_lag_s : float
+        Smoothing of his bank target, s: he sets a bank and holds it rather
+        than following every wiggle of the track error (EST).
+    drift_tau_s : float
+        Time constant of his drift (track minus heading) estimate, s. He
+        flies heading, smooth on the gyro, corrected by the drift he has seen
+        over the last tens of seconds: the track loop's fast feedback is
+        heading, not the gusty ground track (EST).
+    target_lag_s : float
+        Smoothing of his own attitude targets before he leads them, s.
+    airspeed_crossover_rad_s : float
+        Crossover of his airspeed-on-throttle loop, rad/s: well below the
+        phugoid's 0.19 rad/s; a heavy-transport pilot makes small, slow
+        power changes and accepts +/-5 kt (EST).
+    throttle_authority : float
+        Largest lever movement from trim he makes on the approach (EST).
+    throttle_rate_limit_per_s : float
+        Fastest he moves the lever in the speed loop, full travel per s (EST).
+    power_for_path : float
+        Fraction of the power a path change needs (T/W change = flight-path
+        change) that he sets with the pitch change, before the airspeed
+        moves: "attitude plus power", the way a transport is flown onto and
+        off a glide slope; three quarters of it (the lever-to-thrust slope
+        he assumes is uncertain), the speed loop finds the rest (EST).
+    hdot_cmd_rate_fps2 : float
+        Fastest he changes the vertical speed he aims at, ft/s^2 (0.1 g):
+        he pushes over onto the glide slope, he does not jab the stick (EST).
+    airspeed_deadband_kt : float
+        Airspeed error he leaves alone, kt; the integral on the mean error
+        still trims it out slowly (EST).
+    vsi_lag_s, airspeed_lag_s : float
+        Lags of the vertical-speed and airspeed he perceives, s (instrument
+        lag and his reacting to the mean airspeed, not the gusts: 5 s
+        attenuates the Dryden u-gust, scale L_u/V about 3-8 s below 1000 ft,
+        by 2-3x; EST).
+    bank_limit_deg : float
+        Largest bank the pilot commands on the approach, deg.
+    intercept_angle_deg : float
+        Largest track angle to the localizer he flies when intercepting, deg.
+    remnant_force_lb, remnant_stick_in, biodynamic_lb_per_g,
+    remnant_wheel_lb, remnant_band_rad_s : float
+        Remnant levels (EST, see module docstring).
+    seed : int
+        Seed of the remnant generator.
+    """
+
+    delay_s: float = 0.25
+    nm_lag_s: float = 0.1
+    phase_margin_deg: float = 50.0
+    gain_margin_db: float = 6.0
+    max_crossover_pitch_rad_s: float = 2.5
+    max_crossover_roll_rad_s: float = 2.5
+    max_lead_s: float = 1.5
+    crossover_per_omega_sp: float = 2.0
+    lead_delay_s_per_s: float = 0.08
+    loop_separation: float = 4.0
+    trim_tau_s: float = 8.0
+    max_pitch_per_path: float = 1.0
+    max_bank_per_track: float = 1.0
+    vsi_lag_s: float = 1.0
+    pedal_in_per_deg_beta: float = 0.2
+    pedal_in_per_deg_wheel: float = 0.02
+    bank_rate_limit_deg_s: float = 4.0
+    bank_cmd_lag_s: float = 1.5
+    drift_tau_s: float = 15.0
+    target_lag_s: float = 0.1
+    airspeed_crossover_rad_s: float = 0.05
+    throttle_authority: float = 0.3
+    throttle_rate_limit_per_s: float = 0.1
+    power_for_path: float = 0.75
+    hdot_cmd_rate_fps2: float = 3.0
+    airspeed_deadband_kt: float = 2.0
+    airspeed_lag_s: float = 5.0
+    bank_limit_deg: float = 15.0
+    intercept_angle_deg: float = 30.0
+    remnant_force_lb: float = 1.0
+    remnant_stick_in: float = 0.03
+    biodynamic_lb_per_g: float = 5.0
+    remnant_wheel_lb: float = 0.5
+    remnant_band_rad_s: float = 3.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.delay_s <= 1.0:
+            raise ConfigError(f"pilot: delay_s = {self.delay_s} outside 0..1 s")
+        if not 0.0 <= self.nm_lag_s <= 1.0:
+            raise ConfigError(f"pilot: nm_lag_s = {self.nm_lag_s} outside 0..1 s")
+        # every other number is a magnitude (a gain, a time, a margin, a limit): >= 0,
+        # and those the loop design divides by or searches up to: > 0
+        positive = ("loop_separation", "trim_tau_s", "max_crossover_pitch_rad_s",
+                    "max_crossover_roll_rad_s", "crossover_per_omega_sp")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "seed" or isinstance(value, bool) or not isinstance(value, int | float):
+                continue
+            if f.name in positive and not value > 0:
+                raise ConfigError(f"pilot: {f.name} = {value} must be > 0")
+            if not value >= 0:
+                raise ConfigError(f"pilot: {f.name} = {value} must be >= 0")
+
+
+@dataclass(frozen=True)
+class LoopDesign:
+    """One pilot loop ``K (T_L s + 1) e^{-tau s} / (T_N s + 1)`` and what it achieves."""
+
+    gain: float
+    lead_s: float
+    crossover_rad_s: float
+    phase_margin_deg: float
+    gain_margin_db: float
+
+
+@dataclass(frozen=True)
+class PilotGains:
+    """All loop gains of the pilot for one configuration.
+
+    Units: ``pitch.gain`` in of stick per rad of pitch error;
+    ``roll.gain`` deg of wheel per rad of bank error; ``k_hdot`` rad of
+    pitch per (ft/s) of vertical-speed error; ``k_h`` (ft/s) of vertical
+    speed per ft of path deviation; ``k_track`` rad of bank per rad of track
+    error; ``k_y`` rad of track per ft of lateral deviation (÷ speed folded
+    in); ``k_v`` throttle per ft/s; ``k_beta`` in of pedal per rad of
+    sideslip.
+    """
+
+    pitch: LoopDesign
+    roll: LoopDesign
+    k_hdot_rad_per_fps: float
+    k_h_per_s: float
+    k_track: float
+    k_y_per_s: float
+    k_v_per_fps: float
+    ki_v_per_fps_s: float
+    k_beta_in_per_rad: float
+    outer_gamma_rad_s: float
+    outer_track_rad_s: float
+    throttle_per_fps2: float = 0.1
+
+
+FrequencyResponse = Callable[[np.ndarray], np.ndarray]
+
+
+def effective_delay_s(params: PilotParams, lead_s: float) -> float:
+    """The pilot's effective delay when he generates ``lead_s`` of lead, s."""
+    return params.delay_s + params.lead_delay_s_per_s * lead_s
+
+
+def _pilot_tf(gain: float, lead_s: float, params: PilotParams) -> ct.TransferFunction:
+    tau = effective_delay_s(params, lead_s)
+    num, den = ct.pade(tau, 3) if tau > 0 else ([1.0], [1.0])
+    delay = ct.ss(ct.tf(num, den))
+    return gain * ct.ss(ct.tf([lead_s, 1.0], [params.nm_lag_s, 1.0])) * delay
+
+
+def _siso_response(plant: ct.LTI, w: np.ndarray) -> np.ndarray:
+    """``plant(1j w)`` of a SISO system, complex, one value per frequency.
+
+    A state-space plant is solved at every frequency in one batched solve:
+    the same LAPACK solve per frequency that python-control's own fallback
+    loops over (without slycot), the same numbers, about five times faster.
+    """
+    if isinstance(plant, ct.StateSpace) and plant.nstates > 1:
+        a, b, c, d = (np.asarray(m) for m in (plant.A, plant.B, plant.C, plant.D))
+        s = 1j * w
+        x = np.linalg.solve(s[:, None, None] * np.eye(a.shape[0]) - a,
+                            np.broadcast_to(b.astype(complex), (len(w), *b.shape)))
+        return (c @ x + d)[:, 0, 0]
+    return np.asarray(plant(1j * w)).reshape(-1)
+
+
+class _LoopResponse:
+    """A loop's frequency response with its gain factored out, for a search over the gain.
+
+    ``gain * resp`` for a positive gain has the phase of ``resp`` at every
+    frequency, so the phase, its unwrapping and its -180 deg crossings are
+    formed once; only the magnitude is formed for each gain searched.
+    """
+
+    def __init__(self, resp: np.ndarray, w: np.ndarray) -> None:
+        self.w = w
+        self.resp = resp
+        self.phase_deg = np.unwrap(np.angle(resp)) * RAD2DEG
+        ph = self.phase_deg
+        self.cross = np.nonzero((ph[:-1] > -180.0) & (ph[1:] <= -180.0))[0].tolist()
+
+    def margins(self, gain: float) -> tuple[float, float, float]:
+        """(highest crossover rad/s, phase margin deg there, gain margin dB) of ``gain`` x it."""
+        w, phase = self.w, self.phase_deg
+        mag = np.abs(gain * self.resp)
+        above = np.flatnonzero(mag >= 1.0)
+        if not above.size:
+            return 0.0, 180.0, math.inf
+        k = int(above[-1])
+        if k == len(w) - 1:
+            return w[-1], -180.0, 0.0
+        m0, m1 = mag[k], mag[k + 1]
+        f = (0.0 - math.log(m0)) / (math.log(m1) - math.log(m0))
+        wc = math.exp(math.log(w[k]) + f * (math.log(w[k + 1]) - math.log(w[k])))
+        ph = phase[k] + f * (phase[k + 1] - phase[k])
+        pm = 180.0 + ph
+        # gain margin: |L| where the phase crosses -180 deg above crossover
+        pm_wrapped = ((pm + 180.0) % 360.0) - 180.0
+        gm = math.inf
+        for i in self.cross:
+            if w[i] >= wc * 0.999:
+                gm = -20.0 * math.log10(max(mag[i], 1e-12))
+                break
+        return wc, pm_wrapped, gm
+
+
+def design_loop(
+    plant: ct.LTI,
+    params: PilotParams,
+    max_crossover_rad_s: float,
+    leads_s: Sequence[float] | None = None,
+) -> LoopDesign:
+    """Crossover-model design of one inner loop around ``plant``.
+
+    Parameters
+    ----------
+    plant : ct.LTI
+        SISO response of the controlled attitude to the inceptor (rad per
+        inch or per deg), including feel gearing and actuator lags.
+    params : PilotParams
+        Delay, lag, margins, lead limit.
+    max_crossover_rad_s : float
+        Highest crossover the pilot attempts.
+    leads_s : sequence of float, optional
+        Leads to try (default 0..max_lead_s in 0.25 s steps).
+
+    Returns
+    -------
+    LoopDesign
+
+    Raises
+    ------
+    DesignError
+        If no positive gain gives a stable loop with the margins (names the
+        plant's poles).
+    """
+    if leads_s is None:
+        leads_s = np.arange(0.0, params.max_lead_s + 1e-9, 0.25)
+    w = np.logspace(-2.5, 1.5, 600)
+    best: LoopDesign | None = None
+    plant_resp = _siso_response(plant, w)
+    for lead in leads_s:
+        base = _pilot_tf(1.0, float(lead), params) * plant
+        # margins on the exact delay; closed-loop stability on its Pade approximant
+        tau = effective_delay_s(params, float(lead))
+        base_resp = plant_resp * (1.0 + 1j * w * lead) * np.exp(-1j * w * tau) / (
+            1.0 + 1j * w * params.nm_lag_s)
+
+        # closed loop with unity feedback around gain * base, from its matrices:
+        # A - k B (1 + k D)^-1 C (what ct.feedback forms, without the objects)
+        ss_base = ct.ss(base)
+        a, b = np.asarray(ss_base.A), np.asarray(ss_base.B)
+        c, d = np.asarray(ss_base.C), float(np.asarray(ss_base.D).squeeze())
+        bc = b @ c
+
+        loop = _LoopResponse(base_resp, w)
+
+        def ok(gain: float, a: np.ndarray = a, bc: np.ndarray = bc, d: float = d,
+               loop: _LoopResponse = loop) -> tuple[bool, tuple[float, float, float]]:
+            wc, pm, gm = loop.margins(gain)
+            if (wc > max_crossover_rad_s or pm < params.phase_margin_deg
+                    or gm < params.gain_margin_db):
+                return False, (wc, pm, gm)
+            poles = np.linalg.eigvals(a - (gain / (1.0 + gain * d)) * bc)
+            stable = bool(np.all(poles.real < 0))
+            return stable, (wc, pm, gm)
+        # unstable plants (the C-5A's divergent spiral) are stable only above
+        # some gain: scan a log grid for the highest feasible gain, then refine
+        grid = np.logspace(-4, 5, 46)
+        feas = [ok(float(k))[0] for k in grid]
+        if not any(feas):
+            continue
+        i = max(j for j, f in enumerate(feas) if f)
+        lo = float(grid[i])
+        hi = float(grid[i + 1]) if i + 1 < len(grid) else lo * 10.0
+        for _ in range(25):
+            mid = 0.5 * (lo + hi)
+            if ok(mid)[0]:
+                lo = mid
+            else:
+                hi = mid
+        _, (wc, pm, gm) = ok(lo)
+        cand = LoopDesign(lo, float(lead), wc, pm, gm)
+        if best is None or cand.crossover_rad_s > 1.1 * best.crossover_rad_s:
+            best = cand
+    if best is None:
+        raise DesignError(
+            f"pilot: no stable attitude loop with {params.phase_margin_deg} deg phase margin "
+            f"around a plant with poles {np.round(ct.poles(plant), 3)}"
+        )
+    return best
+
+
+def adapt_gains(
+    theta_per_stick: ct.LTI,
+    phi_per_wheel: ct.LTI,
+    vt_fps: float,
+    params: PilotParams,
+    gamma_lag_s: float,
+    throttle_accel_fps2: float,
+    omega_sp_rad_s: float | None = None,
+) -> PilotGains:
+    """The pilot's gains for one configuration (crossover-model adaptation).
+
+    Parameters
+    ----------
+    theta_per_stick : ct.LTI
+        Pitch attitude (rad) per inch of stick of the EMULATED airplane.
+    phi_per_wheel : ct.LTI
+        Bank angle (rad) per deg of wheel, aileron lag included.
+    vt_fps : float
+        Approach airspeed, ft/s.
+    params : PilotParams
+    gamma_lag_s : float
+        Flight-path lag behind pitch attitude (T_theta2 = 1/(-z_alpha)), s.
+    throttle_accel_fps2 : float
+        Longitudinal acceleration per unit throttle, ft/s^2.
+    omega_sp_rad_s : float, optional
+        Short-period frequency of the airplane flown; the pilot does not try to
+        cross the pitch loop over above ``crossover_per_omega_sp`` times it.
+    """
+    wc_pitch = params.max_crossover_pitch_rad_s
+    if omega_sp_rad_s is not None:
+        wc_pitch = min(wc_pitch, params.crossover_per_omega_sp * omega_sp_rad_s)
+    pitch = design_loop(theta_per_stick, params, wc_pitch)
+    roll = design_loop(phi_per_wheel, params, params.max_crossover_roll_rad_s)
+    sep = params.loop_separation
+    # flight path: gamma/theta ~ 1/(T s + 1); a pitch change K*dgamma gives a
+    # path crossover about K/T (for w > 1/T): pick it a separation below pitch.
+    w_gamma = pitch.crossover_rad_s / sep
+    # at most a degree of pitch per degree of path error: the host's own path
+    # lag (the B-26 lifts twice as fast, seed 001 Sec. 2) must not close this
+    # loop onto the pitch loop
+    k_gamma = min(max(w_gamma * gamma_lag_s, 0.3), params.max_pitch_per_path)
+    w_gamma = k_gamma / max(gamma_lag_s, 1e-3)
+    w_gamma = min(w_gamma, pitch.crossover_rad_s / sep)
+    k_h = w_gamma / sep
+    # heading: chi/phi = (g/V)/s, crossover K_track g/V
+    w_track = roll.crossover_rad_s / sep
+    k_track = min(w_track * vt_fps / G_FPS2, params.max_bank_per_track)
+    w_track = k_track * G_FPS2 / vt_fps
+    k_y = w_track / sep
+    # airspeed on throttle: dV/dthrottle ~ a/s
+    w_v = params.airspeed_crossover_rad_s
+    k_v = w_v / max(throttle_accel_fps2, 1e-6)
+    return PilotGains(
+        pitch=pitch,
+        roll=roll,
+        k_hdot_rad_per_fps=k_gamma / vt_fps,
+        k_h_per_s=k_h,
+        k_track=k_track,
+        k_y_per_s=k_y,
+        k_v_per_fps=k_v,
+        ki_v_per_fps_s=k_v * w_v / 4.0,
+        k_beta_in_per_rad=params.pedal_in_per_deg_beta / DEG2RAD,
+        throttle_per_fps2=1.0 / max(throttle_accel_fps2, 1e-6),
+        outer_gamma_rad_s=w_gamma,
+        outer_track_rad_s=w_track,
+    )
+
+
+@dataclass
+class Command:
+    """What the pilot is trying to do this instant (set by the task).
+
+    ``h_dot_cmd_fps`` vertical speed wanted; ``track_cmd_deg`` ground track
+    wanted (None: use ``phi_cmd_deg``); ``phi_cmd_deg`` bank wanted (overrides
+    the track loop when not None); ``vt_cmd_fps`` airspeed; ``wheel_deg``
+    an open-loop wheel input (overrides the bank loop: wing-down and rapid
+    pick-up); ``throttle`` open-loop throttle (flare), None = speed loop;
+    ``pitch_bias_deg`` a deliberate pitch change on top of the path loop (the
+    flare's round-out); ``path_gain_scale`` multiplies the vertical-speed
+    gain (1: the ILS task flies the deviation in feet at a constant gain).
+    """
+
+    h_dot_cmd_fps: float
+    vt_cmd_fps: float
+    track_cmd_deg: float | None = None
+    phi_cmd_deg: float | None = None
+    wheel_deg: float | None = None
+    throttle: float | None = None
+    pitch_bias_deg: float = 0.0
+    path_gain_scale: float = 1.0
+
+
+@dataclass
+class Inceptors:
+    """Inceptor positions, docs/conventions.md signs."""
+
+    stick_in: float = 0.0
+    wheel_deg: float = 0.0
+    pedal_in: float = 0.0
+    throttle: float = 0.0
+    stick_lb: float = 0.0
+
+
+class _Delay:
+    """A pure transport delay of whole samples."""
+
+    def __init__(self, n: int) -> None:
+        self.buf: deque[float] = deque([0.0] * max(n, 0))
+
+    def __call__(self, x: float) -> float:
+        if not self.buf:
+            return x
+        self.buf.append(x)
+        return self.buf.popleft()
+
+
+class _Lag:
+    """First-order lag, exact for a held input over one step."""
+
+    def __init__(self, tau_s: float, dt_s: float, y0: float = 0.0) -> None:
+        self.a = 1.0 - math.exp(-dt_s / tau_s) if tau_s > 0 else 1.0
+        self.y = y0
+
+    def __call__(self, x: float) -> float:
+        self.y += self.a * (x - self.y)
+        return self.y
+
+
+@dataclass
+class _Channel:
+    """One attitude loop: lead, delay, lag, trim integrator."""
+
+    design: LoopDesign
+    params: PilotParams
+    dt_s: float
+    limit: float
+    trim_gain: float
+    delay: _Delay = field(init=False)
+    lag: _Lag = field(init=False)
+    prev_err: float | None = field(default=None, init=False)
+    trim: float = field(default=0.0, init=False)
+
+    def __post_init__(self) -> None:
+        tau = effective_delay_s(self.params, self.design.lead_s)
+        self.delay = _Delay(round(tau / self.dt_s))
+        self.lag = _Lag(self.params.nm_lag_s, self.dt_s)
+
+    def step(self, err: float, err_rate: float) -> float:
+        d = self.design
+        central = d.gain * (err + d.lead_s * err_rate)
+        # the trim integrator moves the stick's zero toward where it is held
+        lim = self.limit
+        trim = self.trim + self.trim_gain * central * self.dt_s / self.params.trim_tau_s
+        self.trim = min(max(trim, -lim), lim)
+        # the delay and the lag, inlined (this runs twice every host step)
+        x = central + self.trim
+        buf = self.delay.buf
+        if buf:
+            buf.append(x)
+            x = buf.popleft()
+        lag = self.lag
+        lag.y += lag.a * (x - lag.y)
+        return min(max(lag.y, -lim), lim)
+
+
+class Pilot:
+    """The pilot: inner attitude loops with delay, lag and remnant; outer loops.
+
+    Parameters
+    ----------
+    gains : PilotGains
+        From :func:`adapt_gains` for the configuration flown.
+    params : PilotParams
+    dt_s : float
+        Step, s.
+    stick_lb_per_in : float
+        The configuration's stick spring (Table II F_ES/delta_ES), lb/in.
+    throttle_trim : float
+        Trim throttle, 0..1.
+    stick_limits_in : (float, float)
+        Forward (negative) and aft stick stops, in.
+    """
+
+    def __init__(
+        self,
+        gains: PilotGains,
+        params: PilotParams,
+        dt_s: float,
+        stick_lb_per_in: float,
+        throttle_trim: float,
+        stick_limits_in: tuple[float, float] = (-6.0, 6.0),
+    ) -> None:
+        self.gains = gains
+        self.params = params
+        self.dt_s = dt_s
+        self.stick_lb_per_in = stick_lb_per_in
+        self.throttle_trim = throttle_trim
+        self.stick_limits_in = stick_limits_in
+        self.rng = np.random.default_rng(params.seed)
+        self.pitch = _Channel(gains.pitch, params, dt_s, max(abs(s) for s in stick_limits_in), 1.0)
+        self.roll = _Channel(gains.roll, params, dt_s, WHEEL_MAX_DEG, 1.0)
+        self.pedal_lag = _Lag(params.nm_lag_s, dt_s)
+        self.pedal_delay = _Delay(round(params.delay_s / dt_s))
+        self.throttle_lag = _Lag(1.0, dt_s, throttle_trim)  # EST: lever moved over ~1 s
+        self.v_int = 0.0
+        self.theta_int = 0.0
+        # band-limited remnant: first-order filtered white noise scaled to unit rms
+        self.noise_a = 1.0 - math.exp(-params.remnant_band_rad_s * dt_s)
+        self.noise_scale = math.sqrt((2.0 - self.noise_a) / self.noise_a)
+        self.noise = [0.0, 0.0, 0.0]
+        self.prev: dict[str, float] = {}
+        self.hdot_seen = _Lag(params.vsi_lag_s, dt_s, math.nan)
+        self.theta_tgt = _Lag(params.target_lag_s, dt_s, math.nan)
+        self.phi_tgt = _Lag(params.target_lag_s, dt_s, 0.0)
+        self.vt_seen = _Lag(params.airspeed_lag_s, dt_s, math.nan)
+        self.drift = _Lag(params.drift_tau_s, dt_s, math.nan)
+        self.phi_smooth = _Lag(params.bank_cmd_lag_s, dt_s, 0.0)
+        self.throttle_cmd = throttle_trim
+        self.hdot_trim = math.nan  # the vertical speed of the trim he starts from
+        self.signals: dict[str, float] = {
+            "theta_cmd_deg": math.nan, "phi_cmd_deg": math.nan, "h_dot_cmd_fps": math.nan,
+            "track_cmd_deg": math.nan, "remnant_lb": math.nan,
+        }
+
+    #: remnant draws taken from the generator per refill: the same sequence as one
+    #: ``standard_normal(3)`` per step (the generator fills row by row), far cheaper
+    _REMNANT_BLOCK = 4096
+
+    def _remnant(self) -> tuple[float, float, float]:
+        i = getattr(self, "_z_i", self._REMNANT_BLOCK)
+        if i >= self._REMNANT_BLOCK:
+            self._z = self.rng.standard_normal((self._REMNANT_BLOCK, 3)).tolist()
+            i = 0
+        self._z_i = i + 1
+        z0, z1, z2 = self._z[i]
+        n, a, c = self.noise, self.noise_a, self.noise_scale
+        n0 = n[0] + a * (z0 - n[0])
+        n1 = n[1] + a * (z1 - n[1])
+        n2 = n[2] + a * (z2 - n[2])
+        n[0], n[1], n[2] = n0, n1, n2
+        return n0 * c, n1 * c, n2 * c
+
+    def _rate(self, name: str, value: float) -> float:
+        prev = self.prev.get(name)
+        self.prev[name] = value
+        return 0.0 if prev is None else (value - prev) / self.dt_s
+
+    def step(self, obs: Mapping[str, float], cmd: Command) -> Inceptors:
+        """One pilot step.
+
+        Parameters
+        ----------
+        obs : mapping
+            ``theta_rad``, ``phi_rad``, ``beta_rad``, ``vt_fps``,
+            ``h_dot_fps``, ``n_z_g``, ``track_deg`` (ground track), ``q_rad_s``,
+            ``p_rad_s``: what the pilot perceives (the host airplane's).
+        cmd : Command
+            What the task asks for.
+        """
+        g, p, dt = self.gains, self.params, self.dt_s
+        prev = self.prev
+        theta = obs["theta_rad"]
+        h_dot = obs["h_dot_fps"]
+        # pitch: vertical-speed error -> pitch attitude command (with a slow
+        # integral, the pilot finding the attitude that holds the path)
+        hdot_seen = self.hdot_seen
+        if math.isnan(hdot_seen.y):
+            hdot_seen.y, self.vt_seen.y = h_dot, obs["vt_fps"]
+            self.theta_tgt.y = theta
+            self.hdot_trim = h_dot
+        # the rate limit starts from the vertical speed he has: starting it from the
+        # task's command stepped the attitude target at engage (a 30 lb push at 0.4 s
+        # on the standard pass, 4 ft/s off the trim's descent)
+        hdot_prev = prev.get("hdot_cmd", self.hdot_trim)
+        step = p.hdot_cmd_rate_fps2 * dt
+        _lo = hdot_prev - step
+        _hi = hdot_prev + step
+        hdot_cmd = min(max(cmd.h_dot_cmd_fps, _lo), _hi)
+        prev["hdot_cmd"] = hdot_cmd
+        hdot_seen.y += hdot_seen.a * (h_dot - hdot_seen.y)
+        hdot_err = hdot_cmd - hdot_seen.y
+        k_hdot = g.k_hdot_rad_per_fps * cmd.path_gain_scale
+        ti = self.theta_int + hdot_err * k_hdot * dt / 10.0
+        self.theta_int = ti = min(max(ti, _THETA_INT_MIN), _THETA_INT_MAX)
+        dtheta_cmd = k_hdot * hdot_err + ti + cmd.pitch_bias_deg * DEG2RAD
+        dtheta_cmd = min(max(dtheta_cmd, _DTHETA_MIN), _DTHETA_MAX)
+        theta_ref = prev.get("theta_ref")
+        if theta_ref is None:
+            theta_ref = prev["theta_ref"] = theta
+        theta_err = theta_ref + dtheta_cmd - theta
+        # lead on the error he sees: the attitude rate, and the rate of his own
+        # (smoothed) attitude target
+        theta_tgt = self.theta_tgt(theta_ref + dtheta_cmd)
+        stick = self.pitch.step(theta_err, self._rate("theta_tgt", theta_tgt)
+                                - obs.get("q_rad_s", 0.0))
+        # remnant and biodynamic force through the spring; position remnant
+        rem0, rem1, rem2 = self._remnant()
+        force_dist_lb = p.remnant_force_lb * rem0 + p.biodynamic_lb_per_g * obs.get("n_z_g", 0.0)
+        stick += force_dist_lb / self.stick_lb_per_in + p.remnant_stick_in * rem1
+        lo, hi = self.stick_limits_in
+        stick = min(max(stick, lo), hi)
+
+        # roll: track -> bank -> wheel
+        phi = obs["phi_rad"]
+        phi_cmd_deg, track_cmd_deg = cmd.phi_cmd_deg, cmd.track_cmd_deg
+        if phi_cmd_deg is not None:
+            phi_cmd = phi_cmd_deg * DEG2RAD
+        elif track_cmd_deg is not None:
+            # track = heading (smooth, the gyro) + the drift seen over tens of seconds
+            psi_deg = obs.get("psi_rad", math.nan) * RAD2DEG
+            seen = obs["track_deg"]  # NaN before the task has a ground track
+            if math.isfinite(psi_deg) and math.isfinite(seen):
+                d = _wrap_deg(seen - psi_deg)
+                if math.isnan(self.drift.y):  # the drift he first sees, not zero
+                    self.drift.y = d
+                track_deg = psi_deg + self.drift(d)
+            elif math.isfinite(psi_deg):  # no ground track yet (the task's first frame)
+                track_deg = psi_deg
+            else:
+                track_deg = seen
+            err = _wrap_deg(track_cmd_deg - track_deg) * DEG2RAD
+            phi_cmd = g.k_track * err
+        else:
+            phi_cmd = 0.0
+        lim = p.bank_limit_deg * DEG2RAD
+        phi_cmd = min(max(phi_cmd, -lim), lim)
+        if phi_cmd_deg is None:
+            phi_prev = prev.get("phi_cmd", phi)
+            step = p.bank_rate_limit_deg_s * DEG2RAD * dt
+            _lo = phi_prev - step
+            _hi = phi_prev + step
+            phi_cmd = min(max(self.phi_smooth(phi_cmd), _lo), _hi)
+        else:
+            self.phi_smooth.y = phi_cmd  # a deliberate bank: no smoothing after it
+        prev["phi_cmd"] = phi_cmd
+        phi_err = phi_cmd - phi
+        phi_tgt = self.phi_tgt(phi_cmd)
+        wheel = self.roll.step(phi_err, self._rate("phi_tgt", phi_tgt) - obs.get("p_rad_s", 0.0))
+        if cmd.wheel_deg is not None:
+            wheel = cmd.wheel_deg
+            self.roll.trim = 0.0
+        wheel += p.remnant_wheel_lb * rem2 / _WHEEL_FORCE_PER_DEG
+        wheel = min(max(wheel, -WHEEL_MAX_DEG), WHEEL_MAX_DEG)
+
+        # pedals: centre the ball (beta positive -> right pedal)
+        pedal = self.pedal_lag(self.pedal_delay(
+            g.k_beta_in_per_rad * obs.get("beta_rad", 0.0) + p.pedal_in_per_deg_wheel * wheel))
+        pedal = min(max(pedal, -PEDAL_MAX_IN), PEDAL_MAX_IN)
+
+        # throttle: airspeed loop, or the task's open-loop lever
+        if cmd.throttle is None:
+            vt = obs["vt_fps"]
+            v_err = cmd.vt_cmd_fps - self.vt_seen(vt)
+            # integral on the mean error; proportional only outside the deadband
+            lim = p.throttle_authority / max(g.ki_v_per_fps_s, 1e-9)
+            self.v_int = v_int = min(max(self.v_int + v_err * dt, -lim), lim)
+            band = p.airspeed_deadband_kt * KT2FPS
+            v_prop = v_err - band if v_err > band else (v_err + band if v_err < -band else 0.0)
+            # power for the path he is asking for: dT/W = d(gamma)
+            dgamma = (hdot_cmd - self.hdot_trim) / max(vt, 50.0)
+            dthr = (g.k_v_per_fps * v_prop + g.ki_v_per_fps_s * v_int
+                    + p.power_for_path * G_FPS2 * dgamma * g.throttle_per_fps2)
+            dthr = min(max(dthr, -p.throttle_authority), p.throttle_authority)
+            thr_target = self.throttle_trim + dthr
+            step = p.throttle_rate_limit_per_s * dt
+            _lo = self.throttle_cmd - step
+            _hi = self.throttle_cmd + step
+            thr_target = min(max(thr_target, _lo), _hi)
+        else:
+            thr_target = cmd.throttle
+        self.throttle_cmd = min(max(thr_target, 0.0), 1.0)
+        throttle = self.throttle_lag(self.throttle_cmd)
+
+        self.signals = {
+            "theta_cmd_deg": (theta_ref + dtheta_cmd) * RAD2DEG,
+            "phi_cmd_deg": phi_cmd * RAD2DEG,
+            "h_dot_cmd_fps": hdot_cmd,
+            "track_cmd_deg": (_wrap_deg(track_cmd_deg) if track_cmd_deg is not None
+                              else math.nan),
+            "remnant_lb": force_dist_lb,
+        }
+        return Inceptors(
+            stick_in=stick,
+            wheel_deg=wheel,
+            pedal_in=pedal,
+            throttle=throttle,
+            stick_lb=stick * self.stick_lb_per_in,
+        )
+
+
+_THETA_INT_MIN, _THETA_INT_MAX = -5 * DEG2RAD, 5 * DEG2RAD
+_DTHETA_MIN, _DTHETA_MAX = -6 * DEG2RAD, 8 * DEG2RAD
+_WHEEL_FORCE_PER_DEG = WHEEL_FULL_LB / WHEEL_MAX_DEG
+
+
+def _wrap_deg(a: float) -> float:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def with_seed(params: PilotParams, seed: int) -> PilotParams:
+    """``params`` with another remnant seed."""
+    return replace(params, seed=int(seed))
+
+
+def aileron_lag_tf(f_n_cps: float = 2.23, zeta: float = 0.7) -> ct.TransferFunction:
+    """Linear part of CAL's aileron lag circuit (seed 001 Sec. 3: 2.23 cps, zeta 0.7)."""
+    wn = 2.0 * math.pi * f_n_cps
+    return ct.tf([wn * wn], [1.0, 2.0 * zeta * wn, wn * wn])
+
+
+def emulated_plants(
+    long_sys: ct.StateSpace,
+    lat_sys: ct.StateSpace,
+    stick_rad_per_in: float,
+    delta_a_max_rad: float,
+) -> tuple[ct.LTI, ct.LTI, float]:
+    """What the pilot flies: theta per stick inch, phi per wheel degree, path lag.
+
+    Parameters
+    ----------
+    long_sys, lat_sys : ct.StateSpace
+        The C-5A models (vsim.targets.longitudinal / vsim.targets.lateral naming).
+    stick_rad_per_in : float
+        Model elevator per inch of stick (vsim.vss.feel, negative).
+    delta_a_max_rad : float
+        Model aileron at full wheel (60 deg), rad; aileron positive rolls left,
+        wheel positive rolls right, so the gearing is negative.
+
+    Returns
+    -------
+    theta_per_stick, phi_per_wheel, gamma_lag_s
+        ``gamma_lag_s`` is T_theta2 = -1 / A[alpha, alpha] (flight path
+        lags pitch attitude by it).
+    """
+    it = long_sys.find_output("theta_rad")
+    je = long_sys.find_input("delta_e_rad")
+    theta = ct.ss(long_sys.A, long_sys.B[:, [je]], long_sys.C[[it], :], long_sys.D[[it], [je]])
+    # (the short-period frequency for adapt_gains: vsim.core.modes.longitudinal_modes)
+    ip = lat_sys.find_output("phi_rad")
+    ja = lat_sys.find_input("delta_a_rad")
+    # heading integrates the others and feeds nothing back: drop it (its pole
+    # at the origin would only be cancelled numerically)
+    keep = [i for i, n in enumerate(lat_sys.state_labels) if n != "psi_rad"]
+    a_lat = np.asarray(lat_sys.A)[np.ix_(keep, keep)]
+    phi = ct.ss(a_lat, np.asarray(lat_sys.B)[keep][:, [ja]],
+                np.asarray(lat_sys.C)[[ip]][:, keep], np.asarray(lat_sys.D)[[ip]][:, [ja]])
+    ia = long_sys.find_state("alpha_rad")
+    a_aa = float(np.asarray(long_sys.A)[ia, ia])
+    gamma_lag_s = -1.0 / a_aa if a_aa < 0 else 3.0
+    wheel_gear = -delta_a_max_rad / WHEEL_MAX_DEG
+    return (theta * stick_rad_per_in, phi * wheel_gear * ct.ss(aileron_lag_tf()),
+            gamma_lag_s)

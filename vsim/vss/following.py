@@ -1,0 +1,476 @@
+"""Pitch-angle model following: the law and its automatic gain design.
+
+The law (seed 001, Section 2 and Figure 1, plus a model-based feedforward)::
+
+    elevator_cmd = elevator_trim + delta_ff
+                   + K_theta (theta_m - theta_a) + K_q (q_m - q_a)
+
+``theta`` and ``q`` are perturbations from the engage condition; ``_m`` is
+the model (analog computer), ``_a`` the host airplane. Gains are negative
+in docs/conventions.md signs: a nose-up error needs trailing-edge-up
+elevator.
+
+Gain design (:func:`design_pitch_gains`), from the host's own
+linearization so that any host that trims can be used. The loop is broken
+at the elevator command: ``L(s) = (K_theta G_theta(s) + K_q G_q(s)) D(s)``
+with ``G_theta``, ``G_q`` the host's theta and q responses to
+``elevator_cmd_rad`` (servo included) and ``D(s)`` a Pade approximation of
+the loop's sampling delay (one step of computation delay plus half a step
+of zero-order hold). The PD zero sits a fixed factor ``zero_ratio`` below
+the crossover (``K_theta / K_q = omega_c / zero_ratio``) and ``K_q`` puts
+``|L(j omega_c)| = 1``; the crossover is swept down from
+``max_crossover_rad_s`` and the highest one whose gain and phase margins
+(``control.stability_margins``) meet the minimums, with a stable closed
+loop, is taken.
+
+Feedforward (:func:`design_feedforward`): the elevator that makes the
+host's linearized theta equal the model's theta, ``delta_ff = G_theta(s)^-1
+P_theta(s) F(s) u_m``, where ``P_theta`` is the model's theta response to
+its inputs ``u_m`` (elevator and thrust acceleration) and ``F`` a low-pass
+of just enough order to make the inverse proper (the servo and the sampling
+delay cannot be inverted). With it the feedback only corrects what the
+linearization gets wrong, so the following error stays small over the
+whole response instead of growing with the model's steady theta (PD
+feedback alone leaves ``theta_m / (1 + L(0))``). Host zeros in the right
+half plane (or on the axis) are reflected, giving the stable approximate
+inverse.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from scipy.linalg import eig
+
+from vsim.core.errors import DesignError
+
+INTEGRAL_LIMIT_RAD = math.radians(5.0)
+THETA_NAMES = ("theta_rad", "theta")
+Q_NAMES = ("q_rad_s", "q")
+ELEVATOR_INPUTS = ("elevator_cmd_rad", "elevator_cmd", "delta_e_rad")
+
+
+@dataclass(frozen=True)
+class PitchGains:
+    """Gains of the pitch-following loop and the margins they were designed to.
+
+    Attributes
+    ----------
+    k_theta : float
+        Elevator per pitch-angle error, rad/rad (negative).
+    k_q : float
+        Elevator per pitch-rate error, rad/(rad/s) (negative).
+    k_i : float
+        Elevator per integrated pitch-angle error, rad/(rad s) (negative; 0 = none).
+    crossover_rad_s : float
+        Gain crossover of the loop broken at the elevator, rad/s.
+    gain_margin_db, phase_margin_deg : float
+        Margins of that loop, sampling delay included.
+    delay_s : float
+        Delay modelled in the design, s.
+    method : str
+        How the gains were found.
+    """
+
+    k_theta: float
+    k_q: float
+    crossover_rad_s: float
+    gain_margin_db: float
+    phase_margin_deg: float
+    delay_s: float
+    method: str
+    k_i: float = 0.0
+
+    def as_dict(self) -> dict[str, float | str]:
+        return {
+            "k_theta": self.k_theta,
+            "k_q": self.k_q,
+            "k_i": self.k_i,
+            "crossover_rad_s": self.crossover_rad_s,
+            "gain_margin_db": self.gain_margin_db,
+            "phase_margin_deg": self.phase_margin_deg,
+            "delay_s": self.delay_s,
+            "method": self.method,
+        }
+
+
+def _index(labels: list[str], names: tuple[str, ...]) -> int | None:
+    for name in names:
+        if name in labels:
+            return labels.index(name)
+    return None
+
+
+#: States dropped from a host linearization before design: lateral-directional ones and
+#: altitude. In symmetric flight the elevator couples to them only through numerical
+#: noise of the linearization, and a near-cancelled unstable spiral (or the slow
+#: density-altitude root) would otherwise defeat the closed-loop stability check and
+#: leave pole-zero pairs in the feedforward that do not cancel exactly.
+NON_PITCH_STATES = (
+    "beta_rad", "phi_rad", "p_rad_s", "r_rad_s", "psi_rad", "aileron_rad", "rudder_rad",
+    "h_ft",
+)
+
+
+def longitudinal_subsystem(host_lin: ct.StateSpace) -> ct.StateSpace:
+    """``host_lin`` without the :data:`NON_PITCH_STATES` (found by name), all inputs/outputs."""
+    keep = [i for i, n in enumerate(host_lin.state_labels) if n not in NON_PITCH_STATES]
+    A = np.asarray(host_lin.A)[np.ix_(keep, keep)]
+    return ct.ss(
+        A, np.asarray(host_lin.B)[keep], np.asarray(host_lin.C)[:, keep], host_lin.D,
+        states=[host_lin.state_labels[i] for i in keep], inputs=host_lin.input_labels,
+        outputs=host_lin.output_labels,
+    )
+
+
+def pitch_plant(host_lin: ct.StateSpace) -> ct.StateSpace:
+    """The host's (theta, q) response to the elevator command, longitudinal states only.
+
+    Outputs are found by name among the linearization's outputs, then its
+    states (``theta_rad``/``theta``, ``q_rad_s``/``q``); the input is
+    ``elevator_cmd_rad``; :data:`NON_PITCH_STATES` are dropped first.
+    """
+    host_lin = longitudinal_subsystem(host_lin)
+    j = _index(host_lin.input_labels, ELEVATOR_INPUTS)
+    if j is None:
+        raise DesignError(
+            f"host linearization has no elevator command input {ELEVATOR_INPUTS}; "
+            f"inputs {host_lin.input_labels}"
+        )
+    rows = []
+    for names in (THETA_NAMES, Q_NAMES):
+        k = _index(host_lin.output_labels, names)
+        if k is not None:
+            rows.append((np.asarray(host_lin.C)[k], float(np.asarray(host_lin.D)[k, j])))
+            continue
+        k = _index(host_lin.state_labels, names)
+        if k is None:
+            raise DesignError(
+                f"host linearization has no output or state {names[0]!r}; "
+                f"outputs {host_lin.output_labels} states {host_lin.state_labels}"
+            )
+        c = np.zeros(host_lin.nstates)
+        c[k] = 1.0
+        rows.append((c, 0.0))
+    C = np.vstack([r[0] for r in rows])
+    D = np.array([[rows[0][1]], [rows[1][1]]])
+    return ct.ss(
+        host_lin.A, np.asarray(host_lin.B)[:, [j]], C, D,
+        inputs=["elevator_cmd_rad"], outputs=["theta_rad", "q_rad_s"],
+    )
+
+
+def delay_model(delay_s: float) -> ct.StateSpace:
+    """Second-order Pade approximation of a pure delay (unity if ``delay_s`` is 0)."""
+    if delay_s <= 0:
+        return ct.ss([], [], [], [[1.0]])
+    num, den = ct.pade(delay_s, 2)
+    return ct.ss(ct.tf(num, den))
+
+
+def loop_at_elevator(
+    plant: ct.StateSpace, k_theta: float, k_q: float, delay_s: float, k_i: float = 0.0
+):
+    """``L(s)`` of the loop broken at the elevator command (negative-feedback convention)."""
+    # u = K_theta (theta_m - theta_a) + ...: the feedback part is u = -K y with K = [K_theta, K_q]
+    if k_i:
+        law = ct.ss([[0.0]], [[1.0, 0.0]], [[k_i]], [[k_theta, k_q]])
+    else:
+        law = ct.ss([], [], [], [[k_theta, k_q]])
+    return delay_model(delay_s) * law * plant
+
+
+def _closed_loop_stable(L: ct.StateSpace) -> bool:
+    """Whether closing ``L`` (:func:`loop_at_elevator`) leaves no unstable mode of its own."""
+    cl = ct.feedback(L, 1)
+    ol = np.linalg.eigvals(np.asarray(L.A)) if L.nstates else np.array([])
+    for p in np.linalg.eigvals(np.asarray(cl.A)):
+        if p.real > 1e-9:
+            # modes the elevator cannot move (e.g. a lateral spiral in a full
+            # host linearization) keep their open-loop root; those are not ours
+            if ol.size == 0 or np.min(np.abs(ol - p)) > 1e-6 * max(1.0, abs(p)):
+                return False
+    return True
+
+
+def design_pitch_gains(
+    host_lin: ct.StateSpace,
+    dt_s: float,
+    max_crossover_rad_s: float = 25.0,
+    min_crossover_rad_s: float = 0.3,
+    zero_ratio: float = 4.0,
+    phase_margin_min_deg: float = 45.0,
+    gain_margin_min_db: float = 6.0,
+    integral_ratio: float | None = 4.0,
+) -> PitchGains:
+    """Pitch-following gains from the host's linearization (see module docstring).
+
+    Parameters
+    ----------
+    host_lin : ct.StateSpace
+        ``Host.linearize()``: input ``elevator_cmd_rad``, theta and q among
+        its outputs or states (rad, rad/s), servo included.
+    dt_s : float
+        The loop's step, s; 1.5 steps of delay are modelled.
+    max_crossover_rad_s, min_crossover_rad_s : float
+        Crossover search range, rad/s.
+    zero_ratio : float
+        ``omega_c / (K_theta / K_q)``.
+    phase_margin_min_deg, gain_margin_min_db : float
+        Minimum margins.
+    integral_ratio : float or None
+        Integral action with its zero a further factor below the PD zero,
+        ``K_i / K_theta = omega_c / (zero_ratio * integral_ratio)``; None: PD only.
+
+    Raises
+    ------
+    DesignError
+        If no crossover in the range meets the margins (names K_theta/K_q).
+    """
+    plant = pitch_plant(host_lin)
+    delay_s = 1.5 * dt_s
+    last = "no candidate evaluated"
+    for wc in np.geomspace(max_crossover_rad_s, min_crossover_rad_s, 60):
+        wz = wc / zero_ratio
+        wi = wz / integral_ratio if integral_ratio else 0.0
+        unit = loop_at_elevator(plant, wz, 1.0, delay_s, wz * wi)
+        mag = abs(complex(unit(1j * wc)))
+        if not np.isfinite(mag) or mag == 0.0:
+            continue
+        for sign in (-1.0, 1.0):
+            k_q = sign / mag
+            k_theta = k_q * wz
+            k_i = k_theta * wi
+            L = loop_at_elevator(plant, k_theta, k_q, delay_s, k_i)
+            with warnings.catch_warnings():  # control's margin search warns on NaN phases
+                warnings.simplefilter("ignore", RuntimeWarning)
+                gm, pm, _, _, _, _ = ct.stability_margins(L)
+            gm_db = 20.0 * math.log10(gm) if np.isfinite(gm) and gm > 0 else math.inf
+            if not _closed_loop_stable(L):
+                last = f"closed loop unstable at crossover {wc:.2f} rad/s"
+                continue
+            if pm >= phase_margin_min_deg and gm_db >= gain_margin_min_db:
+                kind = (f"PID, zeros at omega_c/{zero_ratio:g} and "
+                        f"omega_c/{zero_ratio * integral_ratio:g}" if integral_ratio
+                        else f"PD, zero at omega_c/{zero_ratio:g}")
+                return PitchGains(
+                    float(k_theta), float(k_q), float(wc), float(gm_db), float(pm),
+                    delay_s,
+                    f"{kind}, highest crossover <= {max_crossover_rad_s:g} rad/s with "
+                    f"PM >= {phase_margin_min_deg:g} deg and GM >= {gain_margin_min_db:g} dB",
+                    float(k_i),
+                )
+            last = f"crossover {wc:.2f} rad/s: PM {pm:.1f} deg, GM {gm_db:.1f} dB"
+    raise DesignError(
+        f"pitch following: no K_theta/K_q with crossover in [{min_crossover_rad_s}, "
+        f"{max_crossover_rad_s}] rad/s meets PM >= {phase_margin_min_deg} deg and "
+        f"GM >= {gain_margin_min_db} dB (last: {last})"
+    )
+
+
+# --- feedforward ------------------------------------------------------------------------
+
+def _zeros_poles_gain(
+    sys: ct.StateSpace, w0: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, complex]:
+    """Zeros, poles and gain of a SISO state-space model, common pole-zero pairs cancelled.
+
+    Zeros are the finite generalized eigenvalues of the Rosenbrock pencil;
+    modes the input cannot excite or the output cannot see show up as a
+    zero on top of their pole and are cancelled here (no slycot needed).
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    poles = list(np.linalg.eigvals(A)) if n else []
+    M = np.block([[A, B], [C, D]])
+    N = np.zeros_like(M)
+    N[:n, :n] = np.eye(n)
+    zeros: list[complex] = []
+    if n:
+        with np.errstate(all="ignore"):
+            ev = eig(M, N, right=False)
+        zeros = [z for z in ev if np.isfinite(z) and abs(z) < 1e8]
+    keep_z = []
+    for z in zeros:
+        if poles:
+            d = np.abs(np.array(poles) - z)
+            k = int(np.argmin(d))
+            if d[k] <= 1e-5 * max(1.0, abs(z)):
+                poles.pop(k)
+                continue
+        keep_z.append(z)
+    z_arr, p_arr = np.array(keep_z, complex), np.array(poles, complex)
+    s0 = 1j * w0
+    value = complex(np.asarray(sys(s0)).squeeze())
+    shape = np.prod(s0 - z_arr) / np.prod(s0 - p_arr)
+    return z_arr, p_arr, value / shape
+
+
+def _stable(roots: np.ndarray, min_real: float = 0.02) -> np.ndarray:
+    """Reflect right-half-plane roots and push near-axis ones to ``-min_real``."""
+    out = roots.copy()
+    for k, r in enumerate(out):
+        re = -abs(r.real)
+        out[k] = complex(min(re, -min_real), r.imag)
+    return out
+
+
+def _real_zpk(z: np.ndarray, p: np.ndarray, k: complex) -> ct.StateSpace:
+    num = np.real_if_close(np.poly(z) * k, tol=1e6) if z.size else np.array([k])
+    den = np.real_if_close(np.poly(p), tol=1e6) if p.size else np.array([1.0])
+    return ct.ss(ct.tf(np.real(num), np.real(den)))
+
+
+def design_feedforward(
+    model: ct.StateSpace,
+    host_lin: ct.StateSpace,
+    filter_tau_s: float = 0.01,
+    model_inputs: tuple[str, ...] = ("delta_e_rad", "thrust_accel_fps2"),
+    host_throttle: bool = True,
+) -> ct.StateSpace:
+    """Model-based feedforward ``delta_ff = G_theta^-1 (P_theta u_m - G_thr dthr) F``.
+
+    The first part makes the host's linearized theta follow the model's
+    theta (see module docstring). The second cancels the host's own pitch
+    response to the pilot's throttle (``G_thr``: host theta per throttle):
+    the throttle moves the host throttles directly (seed 001 App. I Note),
+    and without it the host's speed change would pitch it away from the
+    model until the feedback caught up.
+
+    Parameters
+    ----------
+    model : ct.StateSpace
+        The model (analog computer), output ``theta_rad``.
+    host_lin : ct.StateSpace
+        The host linearization (see :func:`pitch_plant`); input ``throttle``
+        needed when ``host_throttle``.
+    filter_tau_s : float
+        Time constant of each pole of the properness filter ``F``, s. The
+        default 0.01 s puts it at 100 rad/s: far above the loop crossover
+        (about 11 rad/s on the B26), below the 377 rad/s Nyquist frequency of
+        a 120 Hz loop.
+    model_inputs : tuple of str
+        Model inputs the feedforward is driven by (in this order).
+    host_throttle : bool
+        Add the last input ``host_throttle`` (perturbation from trim, 0..1 units).
+
+    Returns
+    -------
+    ct.StateSpace
+        Inputs ``model_inputs`` (+ ``host_throttle``), output ``elevator_ff_rad``
+        (perturbation, rad).
+    """
+    g = pitch_plant(host_lin)[0, 0]
+    zg, pg, kg = _zeros_poles_gain(g)
+    zg = _stable(zg)
+    reldeg_g = len(pg) - len(zg)
+    i_theta = model.output_labels.index("theta_rad")
+    paths = []
+    for name in model_inputs:
+        j = model.find_input(name)
+        if j is None:
+            raise DesignError(
+                f"feedforward: model has no input {name!r}; has {model.input_labels}"
+            )
+        paths.append((name, model[i_theta, j], 1.0))
+    names = list(model_inputs)
+    if host_throttle:
+        if "throttle" not in host_lin.input_labels:
+            raise DesignError(
+                "feedforward: host linearization has no 'throttle' input; "
+                f"has {host_lin.input_labels}"
+            )
+        jt = host_lin.input_labels.index("throttle")
+        lon = longitudinal_subsystem(host_lin)
+        thr = ct.ss(lon.A, np.asarray(lon.B)[:, [jt]],
+                    np.asarray(pitch_plant(host_lin).C)[[0]], [[0.0]])
+        paths.append(("host_throttle", thr, -1.0))
+        names.append("host_throttle")
+    parts = []
+    for _, sys, sign in paths:
+        zp, pp, kp = _zeros_poles_gain(sys)
+        if abs(kp) < 1e-14 or not np.isfinite(kp):
+            parts.append(ct.ss([], [], [], [[0.0]]))
+            continue
+        order = max(reldeg_g - (len(pp) - len(zp)), 0)
+        pf = np.full(order, -1.0 / filter_tau_s, complex)
+        kf = (1.0 / filter_tau_s) ** order
+        # FF = P F / G: zeros = P zeros + G poles, poles = P poles + F poles + G zeros;
+        # pole-zero pairs common to both (modes of the host both paths share) cancel
+        zz, pz = _cancel(np.concatenate([zp, pg]), np.concatenate([pp, pf, zg]))
+        parts.append(_real_zpk(zz, pz, sign * kp * kf / kg))
+    ff = parts[0]
+    for part in parts[1:]:
+        ff = ct.append(ff, part)
+    summed = ct.ss([], [], [], np.ones((1, len(parts)))) * ff
+    return ct.ss(
+        summed.A, summed.B, summed.C, summed.D, inputs=names, outputs=["elevator_ff_rad"],
+    )
+
+
+def _cancel(
+    zeros: np.ndarray, poles: np.ndarray, tol: float = 1e-6
+) -> tuple[np.ndarray, np.ndarray]:
+    """Remove zero/pole pairs that coincide (relative ``tol``)."""
+    z, p = list(zeros), list(poles)
+    keep = []
+    for zz in z:
+        if p:
+            d = np.abs(np.array(p) - zz)
+            k = int(np.argmin(d))
+            if d[k] <= tol * max(1.0, abs(zz)):
+                p.pop(k)
+                continue
+        keep.append(zz)
+    return np.array(keep, complex), np.array(p, complex)
+
+
+class PitchFollowingLaw:
+    """The law, evaluated once per host step.
+
+    The feedforward elevator is computed by the analog computer
+    (:class:`vsim.sim.frame.AnalogComputer`, which steps the filter of
+    :func:`design_feedforward` with the model) and passed in.
+
+    Parameters
+    ----------
+    gains : PitchGains
+    elevator_trim_rad : float
+        Host trim elevator, rad.
+    dt_s : float
+        Step, s (for the integral).
+    """
+
+    def __init__(self, gains: PitchGains, elevator_trim_rad: float, dt_s: float) -> None:
+        self.gains = gains
+        self.elevator_trim_rad = float(elevator_trim_rad)
+        self.dt_s = float(dt_s)
+        self.integral_rad_s = 0.0
+        self.delta_i_rad = 0.0
+        self._i_lim = INTEGRAL_LIMIT_RAD / abs(gains.k_i) if gains.k_i else 0.0
+
+    def command(
+        self, theta_err_rad: float, q_err_rad_s: float, delta_ff_rad: float = 0.0
+    ) -> float:
+        """Elevator command (absolute, rad) for this step; advances the integral.
+
+        ``theta_err_rad`` = theta_m - theta_a, ``q_err_rad_s`` = q_m - q_a
+        (perturbations), ``delta_ff_rad`` the feedforward elevator.
+        """
+        if self.gains.k_i:
+            # forward-Euler integral, held to INTEGRAL_LIMIT_RAD of elevator (anti-windup)
+            self.integral_rad_s += theta_err_rad * self.dt_s
+            lim = self._i_lim
+            self.integral_rad_s = min(max(self.integral_rad_s, -lim), lim)
+            self.delta_i_rad = self.gains.k_i * self.integral_rad_s
+        return (
+            self.elevator_trim_rad
+            + delta_ff_rad
+            + self.delta_i_rad
+            + self.gains.k_theta * theta_err_rad
+            + self.gains.k_q * q_err_rad_s
+        )

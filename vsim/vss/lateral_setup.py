@@ -1,0 +1,68 @@
+"""The lateral response-feedback law built for a run: its gains found or designed.
+
+The runner's lateral-slot factory for ``[lat] law = "feedback"``: the gains come from
+the user's or the shipped gains file (:mod:`vsim.vss.gains`) when an entry fits the
+run's flight condition, step and sensors, else they are designed at the run's start on
+the host's linearization (:mod:`vsim.vss.gain_design`). docs/lateral_vss.md.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from vsim.core.errors import VsimError
+from vsim.vss import gain_design
+from vsim.vss import gains as cache
+from vsim.vss.feedback import ResponseFeedback, host_surface_limits
+from vsim.vss.sensors import SensorSpec
+
+#: How ``meta["lat_gains"]`` starts when no cached calibration fitted the run
+#: (vsim.outputs.report then says how to calibrate the gains).
+DESIGNED_AT_START = "designed at the run's start"
+
+
+def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float) -> ResponseFeedback:
+    """Runner lateral-slot factory: ``[lat] law = "feedback"``.
+
+    Gains per ``lat.gains``: ``cache`` reads models/gains/<aircraft>.toml
+    (designing on the host's linearization when the entry is missing),
+    ``design`` designs at run start. See docs/lateral_vss.md.
+    """
+    lat = scenario.lat
+    model = gain_design.target_model(lat.config)
+    a_lim, r_lim = host_surface_limits(host)
+    spec = SensorSpec() if getattr(lat, "sensor_noise", True) else SensorSpec().quiet()
+    mode = getattr(lat, "gains", "cache")
+    if mode not in ("cache", "design"):
+        raise VsimError(f"{scenario.path}: lat.gains = {mode!r}: allowed cache, design")
+    lag = getattr(lat, "aileron_lag", True)
+    miss = (cache.cache_mismatch(scenario.aircraft, lat.config, trim.condition, dt_s, spec, lag)
+            if mode == "cache" else "lat.gains = design")
+    gains = cache.load_cached(scenario.aircraft, lat.config) if miss is None else None
+    # the calibration's identified modes go with its gains only
+    table_i = cache.cached_table_i(scenario.aircraft, lat.config) if gains is not None else None
+    read = cache.gains_source(scenario.aircraft, lat.config) if gains is not None else None
+    source = (f"{read.path.name} [config.{lat.config}]" if read is not None
+              else f"{DESIGNED_AT_START} ({miss})")
+    if gains is None:
+        plant = gain_design.plant_from_linearization(host.linearize(), a_lim, r_lim,
+                                                     scenario.aircraft)
+        tol = float(getattr(lat, "design_tolerance_bars", 0.5))
+        gains = gain_design.design_gains(plant, model, spec, tolerance=tol).gains
+    law = ResponseFeedback(
+        gains,
+        model.aileron_max_rad,
+        model.rudder_max_rad,
+        dt_s,
+        aileron_trim_rad=trim.aileron_rad,
+        rudder_trim_rad=trim.rudder_rad,
+        aileron_limit_rad=a_lim,
+        rudder_limit_rad=r_lim,
+        sensors=spec,
+        seed=scenario.seed,
+        aileron_lag=lag,
+        target=model,
+    )
+    law.table_i, law.gains_source = table_i, source
+    law.gains_file = read.as_dict() if read is not None else None  # which file, which text
+    return law
