@@ -13,7 +13,8 @@ from vsim.core.errors import TrimError
 from vsim.core.flight import INDEX, FlightCondition
 from vsim.core.modes import find_mode, lateral_modes, longitudinal_modes
 from vsim.core.paths import models_dir
-from vsim.host.jsbsim_host import Host, l_alpha_per_s
+from vsim.host.jsbsim_host import Host
+from vsim.host.linearize import l_alpha_per_s
 
 DEG = math.pi / 180.0
 

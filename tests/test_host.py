@@ -13,7 +13,8 @@ import pytest
 
 from vsim.core.errors import TrimError, VsimError
 from vsim.core.flight import INDEX, MEASUREMENTS, FlightCondition
-from vsim.host.jsbsim_host import Host, find_aircraft
+from vsim.host.jsbsim_host import Host
+from vsim.host.model import find_aircraft
 
 DEG = math.pi / 180.0
 

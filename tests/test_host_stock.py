@@ -14,7 +14,8 @@ from test_host import io_to_step_ratio
 
 from vsim.core.errors import VsimError
 from vsim.core.flight import INDEX, FlightCondition
-from vsim.host.jsbsim_host import TURBULENCE_SEVERITY, Host
+from vsim.host.atmosphere import TURBULENCE_SEVERITY
+from vsim.host.jsbsim_host import Host
 from vsim.task.approach import SEVERITIES
 from vsim.vss.feedback import host_surface_limits
 
@@ -229,7 +230,7 @@ def _xml_cg_above_lowest_wheel_ft(aircraft: str) -> float:
     masses, the tanks' contents) minus the lowest BOGEY contact's z, inches -> ft."""
     import xml.etree.ElementTree as ET
 
-    from vsim.host.jsbsim_host import find_aircraft
+    from vsim.host.model import find_aircraft
 
     folder, _ = find_aircraft(aircraft)
     root = ET.parse(folder / aircraft / f"{aircraft}.xml").getroot()

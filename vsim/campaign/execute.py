@@ -157,7 +157,7 @@ def load_campaign(path: str | Path) -> Campaign:
     if aircraft is not None and not isinstance(aircraft, str):
         raise _fail(path, "campaign.aircraft", "must be an aircraft name string")
     if aircraft is not None and aircraft != "linear":
-        from vsim.host.jsbsim_host import find_aircraft
+        from vsim.host.model import find_aircraft
 
         try:  # before any worker starts, as the configuration letters are
             find_aircraft(aircraft)

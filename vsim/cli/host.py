@@ -60,7 +60,9 @@ def subsystem(sys: Any, names: tuple[str, ...]) -> Any:
 def analyse(aircraft: str, cond: Any) -> dict[str, Any]:
     """Trim, linearize and collect the report as a JSON-ready dict."""
     from vsim.core.modes import lateral_modes, longitudinal_modes, mode_as_dict
-    from vsim.host.jsbsim_host import Host, captured_stdout, l_alpha_per_s
+    from vsim.host.jsbsim_host import Host
+    from vsim.host.linearize import l_alpha_per_s
+    from vsim.host.model import captured_stdout
 
     with captured_stdout():  # a stock model's own output, as a run loads it
         host = Host(aircraft)

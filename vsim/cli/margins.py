@@ -134,7 +134,8 @@ def estimate(sys: Any, vt_fps: float, r_yy_ft: float | None, category: str) -> d
 def _host_system(aircraft: str) -> tuple[Any, float]:
     """The host's linearization at seed 001's approach condition, and its airspeed, ft/s."""
     from vsim.core.flight import FlightCondition
-    from vsim.host.jsbsim_host import Host, captured_stdout
+    from vsim.host.jsbsim_host import Host
+    from vsim.host.model import captured_stdout
 
     with captured_stdout():  # a stock model's own output, as a run loads it
         host = Host(aircraft)

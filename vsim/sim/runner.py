@@ -201,7 +201,8 @@ def make_host(aircraft: str, dt_s: float | None) -> Any:
         from vsim.host.linear_host import LinearHost
 
         return LinearHost("linear", dt_s or 1.0 / 120.0)
-    from vsim.host.jsbsim_host import Host, captured_stdout
+    from vsim.host.jsbsim_host import Host
+    from vsim.host.model import captured_stdout
 
     with captured_stdout():
         return Host(aircraft, dt_s) if dt_s else Host(aircraft)
@@ -299,7 +300,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
 
     if host is None:
         if scenario.aircraft != "linear":
-            from vsim.host.jsbsim_host import find_aircraft
+            from vsim.host.model import find_aircraft
 
             try:  # an unknown name: say which file and field gave it
                 find_aircraft(scenario.aircraft)

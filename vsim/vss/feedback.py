@@ -449,7 +449,7 @@ def _native_actuator_limits(aircraft: str) -> tuple[float, float] | None:
     """``clipto`` of fcs/aileron-pos-rad and fcs/rudder-pos-rad in a native host's XML."""
     import xml.etree.ElementTree as ET
 
-    from vsim.host.jsbsim_host import find_aircraft
+    from vsim.host.model import find_aircraft
 
     folder, _ = find_aircraft(aircraft)
     path = folder / aircraft / f"{aircraft}.xml"

@@ -1,0 +1,141 @@
+"""The engines: settling stock piston engines at the trim thrust, and thrust responses.
+
+:class:`EngineBalance` is the part of :class:`vsim.host.jsbsim_host.Host` that runs the
+engines alone with the airframe held (:meth:`EngineBalance._engine_settle`) or in free
+flight (:meth:`EngineBalance._throttle_step`), for the trim and for the linearization.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vsim.core.errors import TrimError
+from vsim.core.flight import FlightCondition
+from vsim.host.model import _linear_state
+
+_SETTLE_S = 4.0  # engine settling time per throttle tried by Host._balance_engines, s
+
+
+class EngineBalance:
+    """Engine settling, a part of :class:`vsim.host.jsbsim_host.Host` (uses its nodes)."""
+
+    def _balance_engines(self, cond: FlightCondition) -> None:
+        """Stock piston hosts: move the throttle until the engines *settle* at the trim thrust.
+
+        JSBSim's trim finds each engine's steady state by time-marching it alone in
+        0.5 s steps (FGPropulsion::GetSteadyState; a constant-speed governor moves its
+        pitch by 0.5 deg per rpm of error per step there, and bangs between its stops).
+        The result is not what the engine settles at when it runs at the host's step:
+        c310 at throttle 0.625, 18.1 inHg and 104 hp an engine after the trim, 16.3 inHg
+        and 75 hp settled, so the thrust fell from 726 to 340 lbf within a second of
+        free flight. Here the
+        airframe is held at the trimmed state while the engines run at the host's own
+        step; the throttle is adjusted (secant) until the settled thrust is the trim
+        thrust, and the engines stay in that settled state. Propeller levers stay
+        where the stock model starts them (c310: governor at its 700 rpm minimum, so
+        the blades sit on their coarse stop and the propeller acts as a fixed-pitch one).
+
+        Not for turboprops: JSBSim's FGTurboProp restarts from idle N1 after every
+        evaluation at dt 0 (its "trim finished" branch), so it cannot be held; the
+        DHC6 loses about half its thrust for ~3 s after each trim (docs/host.md).
+        """
+        x0 = _linear_state(self._body_state())
+        target = sum(nd.get_double_value() for nd in self._thrust_nodes)
+        tol = max(1.0, 2e-3 * abs(target))
+        tail = max(1, int(round(0.25 / self.dt_s)))
+
+        def settled(throttle: float) -> float:
+            return float(self._engine_settle(x0, throttle, seconds=_SETTLE_S)[-tail:].mean())
+
+        th = self._throttle_trim.get(cond, self._get("throttle_cmd", i=0))
+        thrust = settled(th)
+        th_prev = thrust_prev = None
+        for _ in range(12):
+            if abs(thrust - target) <= tol:
+                break
+            if th_prev is None or thrust == thrust_prev:
+                th_new = th + math.copysign(0.05, target - thrust)
+            else:
+                th_new = th + (target - thrust) * (th - th_prev) / (thrust - thrust_prev)
+            th_new = min(1.0, max(0.0, th_new))
+            if th_new == th:
+                stop = "full" if th >= 1.0 else "idle"
+                raise TrimError(
+                    f"cannot trim {self.aircraft} at {cond.describe()}: the engines settle at "
+                    f"{thrust:.0f} lbf with the throttle at {stop}, the trim needs {target:.0f} lbf"
+                )
+            th_prev, thrust_prev = th, thrust
+            th = th_new
+            thrust = settled(th)
+        else:
+            raise TrimError(
+                f"cannot trim {self.aircraft} at {cond.describe()}: the engines do not settle "
+                f"at the trim thrust {target:.0f} lbf (last {thrust:.0f} lbf, throttle {th:.3f})"
+            )
+        self._throttle_trim[cond] = th
+        self._retrim_moments(x0)
+
+    def _retrim_moments(self, x0: dict[str, float]) -> None:
+        """Zero the angular accelerations again with the engines as they settled.
+
+        The settled engines give the trim thrust at a different power, so a different
+        propeller torque (c310: 104 -> 171 hp an engine, a rolling moment that banked it
+        14 deg in a minute). With the airframe held at the trim state (JSBSim's model
+        evaluated at dt 0: the engines' states do not move), Newton steps on the three
+        normalized surface commands drive qdot, pdot, rdot to zero.
+        """
+        nodes = self._command_nodes
+        keys = ("q_dot", "p_dot", "r_dot")
+
+        def accelerations() -> np.ndarray:
+            self._pin(x0)
+            return np.array([self._get(k) for k in keys])
+
+        self._fdm.set_trim_status(True)
+        try:
+            u = np.array([nd.get_double_value() for nd in nodes])
+            f = accelerations()
+            for _ in range(4):
+                if np.max(np.abs(f)) < 1e-6:
+                    break
+                jac = np.zeros((3, 3))
+                for j in range(3):
+                    du = np.zeros(3)
+                    du[j] = 1e-3
+                    for node, value in zip(nodes, u + du, strict=True):
+                        node.set_double_value(float(value))
+                    jac[:, j] = (accelerations() - f) / 1e-3
+                u = u - np.linalg.solve(jac, f)
+                for node, value in zip(nodes, u, strict=True):
+                    node.set_double_value(float(value))
+                f = accelerations()
+        finally:
+            self._fdm.set_trim_status(False)
+        self._pin(x0)  # the airframe at the trim; the engines keep their settled state
+
+    def _throttle_step(self, throttle: float, seconds: float = 3.0) -> np.ndarray:
+        """Total thrust after a throttle step from the trim, free flight, controls held."""
+        self.reset()
+        surf = self._command[:3]
+        n = int(round(seconds / self.dt_s))
+        thrust = np.empty(n)
+        for k in range(n):
+            self.command(*surf, throttle=throttle)
+            self._fdm.run()
+            thrust[k] = sum(nd.get_double_value() for nd in self._thrust_nodes)
+        return thrust - self._trim.thrust_lbf  # type: ignore[union-attr]
+
+    def _engine_settle(self, x: dict[str, float], throttle: float,
+                       seconds: float = 3.0) -> np.ndarray:
+        """Thrust time history with the airframe held at x: only the engines move."""
+        for node in self._throttle_nodes:
+            node.set_double_value(throttle)
+        n = int(round(seconds / self.dt_s))
+        thrust = np.empty(n)
+        for k in range(n):
+            self._pin(x)
+            self._fdm.run()
+            thrust[k] = sum(nd.get_double_value() for nd in self._thrust_nodes)
+        return thrust
