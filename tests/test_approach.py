@@ -13,17 +13,10 @@ from vsim.core.history import Event, TimeHistory
 from vsim.core.units import KT2FPS
 from vsim.sim.approach_linear import dryden_sigma_scale, fly_linear_scenario
 from vsim.sim.scenario import load_scenario
-from vsim.task.approach import (
-    PHASES,
-    TaskSpec,
-    WindSpec,
-    approach_metrics,
-    ils_bar,
-    start_state,
-    task_from_table,
-    wind_from_table,
-)
 from vsim.task.ils import IlsGeometry
+from vsim.task.metrics import approach_metrics, ils_bar
+from vsim.task.spec import PHASES, TaskSpec, WindSpec, start_state
+from vsim.task.tables import task_from_table, wind_from_table
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 ILS_FILES = ("ils_standard.toml", "ils_offset_sturn.toml", "ils_wing_down.toml", "ils_flare.toml")

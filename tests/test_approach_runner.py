@@ -11,7 +11,8 @@ import pytest
 from vsim.cli.main import main
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
-from vsim.task.approach import WindSpec, approach_metrics, ils_bar
+from vsim.task.metrics import approach_metrics, ils_bar
+from vsim.task.spec import WindSpec
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 

@@ -3,8 +3,9 @@
 import pytest
 
 from vsim.core.errors import ConfigError
-from vsim.task.approach import IlsTask, TaskSpec, resolve_gear_height
+from vsim.task.approach import IlsTask
 from vsim.task.ils import IlsGeometry
+from vsim.task.spec import TaskSpec, resolve_gear_height
 
 
 class _Host:

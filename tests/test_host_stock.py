@@ -16,7 +16,7 @@ from vsim.core.errors import VsimError
 from vsim.core.flight import INDEX, FlightCondition
 from vsim.host.atmosphere import TURBULENCE_SEVERITY
 from vsim.host.jsbsim_host import Host
-from vsim.task.approach import SEVERITIES
+from vsim.task.spec import SEVERITIES
 from vsim.vss.feedback import host_surface_limits
 
 DEG = math.pi / 180.0
@@ -143,7 +143,7 @@ def test_turbulence_severity_names_are_jsbsims_exceedance_index(name, index):
     host.trim(FlightCondition())
     host.set_turbulence(name, 15.0, 1)
     assert host.signal("turb_severity") == index
-    host.set_turbulence(index, 15.0, 1)  # the index itself still works (vsim.task.approach)
+    host.set_turbulence(index, 15.0, 1)  # the index itself still works (vsim.task.spec.SEVERITIES)
     assert host.signal("turb_severity") == index
     assert SEVERITIES[name] == TURBULENCE_SEVERITY[name]  # the scenarios' names agree
 

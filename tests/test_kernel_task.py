@@ -25,7 +25,8 @@ from vsim.sim.kernels import CMD_SIZE
 from vsim.sim.kernels import task as kt
 from vsim.sim.runner import prepare, run
 from vsim.sim.scenario import load_scenario
-from vsim.task.approach import TASK_SIGNALS, IlsTask
+from vsim.task.approach import IlsTask
+from vsim.task.spec import TASK_SIGNALS
 
 pytestmark = pytest.mark.slow  # five full runs of the reference loop: ~11 s
 

@@ -23,7 +23,7 @@ from vsim.outputs.write import write_outputs
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
 from vsim.targets.lateral_reference import LATERAL_SIGNALS, reference_signals
-from vsim.task.approach import WindSpec
+from vsim.task.spec import WindSpec
 from vsim.vss.gain_design import target_model
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"

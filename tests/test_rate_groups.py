@@ -22,7 +22,7 @@ from vsim.sim.runner import frame_steps, prepare, run
 from vsim.sim.scenario import load_scenario
 from vsim.targets.c5a import long_config
 from vsim.targets.longitudinal import c5a_longitudinal
-from vsim.task.approach import WindSpec
+from vsim.task.spec import WindSpec
 from vsim.vss.feedback import LateralGains, ResponseFeedback
 from vsim.vss.following import design_feedforward
 from vsim.vss.sensors import SensorSpec

@@ -122,14 +122,14 @@ TABLE_III_COLUMNS = ("tau_r_s", "pb2u_max", "rating_mean", "rating_range", "rati
 
 
 def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
-    """A run's failures of the ILS bar (:func:`vsim.task.approach.ils_bar`).
+    """A run's failures of the ILS bar (:func:`vsim.task.metrics.ils_bar`).
 
     None if the run is no ILS approach, or a pass flown off the beam on purpose
     (``standard_pass`` false: the offset S-turn and wing-down passes).
     """
     if "gs_dev_max_dots" not in metrics or metrics.get("standard_pass") is False:
         return None
-    from vsim.task.approach import ils_bar
+    from vsim.task.metrics import ils_bar
 
     return ils_bar(metrics)
 

@@ -34,10 +34,10 @@ def _clean(value: Any) -> Any:
 
 
 def _approach_metrics(th: TimeHistory) -> dict[str, Any]:
-    """The ILS task's metrics (vsim.task.approach) when the history flew the task."""
+    """The ILS task's metrics (vsim.task.metrics) when the history flew the task."""
     if "ils/gs_dev_dots" not in th or len(th) < 2:
         return {}
-    from vsim.task.approach import approach_metrics
+    from vsim.task.metrics import approach_metrics
 
     return {k: v for k, v in approach_metrics(th).items() if k != "events"}
 
@@ -113,7 +113,7 @@ def write_outputs(
         added too, so ``vsim report`` rebuilds them from the history.
     extra_metrics : mapping, optional
         Further flat metrics, merged into the result, as are ``th.meta["metrics"]``
-        and, for an ILS run, :func:`vsim.task.approach.approach_metrics` (``gs_dev_rms_dots``,
+        and, for an ILS run, :func:`vsim.task.metrics.approach_metrics` (``gs_dev_rms_dots``,
         ...). A key already present is kept; the newcomer goes in as
         ``extra/<key>``, ``meta/<key>`` or ``approach/<key>``.
     table_i : mapping, optional

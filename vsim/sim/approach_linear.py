@@ -32,9 +32,10 @@ from scipy.linalg import expm
 
 from vsim.core.history import HistoryBuffer, TimeHistory
 from vsim.core.units import DEG2RAD, G_SEED_FPS2, RAD2DEG
-from vsim.task.approach import TaskSpec, WindSpec, ils_pilot, start_state
 from vsim.task.ils import IlsGeometry
 from vsim.task.pilot import PilotParams
+from vsim.task.slot import ils_pilot
+from vsim.task.spec import TaskSpec, WindSpec, start_state
 
 #: longitudinal acceleration per unit throttle, ft/s^2 (EST: B-26 about 8,500 lbf
 #: total thrust at 122 kt over 840 slug; the App. I "Note" applies host thrust/mass)

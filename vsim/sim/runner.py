@@ -309,7 +309,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                                 f"{exc} (or \"linear\")") from None
         host = make_host(scenario.aircraft, scenario.dt_s)
     if getattr(scenario, "task", None) is not None:  # ILS task: trim in its steady wind
-        from vsim.task.approach import apply_wind
+        from vsim.task.slot import apply_wind
 
         apply_wind(host, scenario)
     trim = host.trim(scenario.flight_condition())
@@ -339,9 +339,9 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                 f"{', '.join(LATERAL_LAWS)}"
             )
         lateral = LATERAL_LAWS[scenario.lat.law](scenario, host, trim, dt_s)
-    # the ILS task (vsim.task.approach)
+    # the ILS task (vsim.task.slot)
     if pilot is None and getattr(scenario, "task", None) is not None:
-        from vsim.task.approach import runner_pilot
+        from vsim.task.slot import runner_pilot
 
         pilot = runner_pilot(scenario, host, trim, model, feel, dt_s * n_frame)
     pilot = pilot or ScriptedPilot(scenario, trim.throttle, feel.in_per_g)
@@ -387,7 +387,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     if getattr(scenario, "task", None) is not None:  # the air the ILS task is flown in
         from dataclasses import asdict
 
-        from vsim.task.approach import WindSpec
+        from vsim.task.spec import WindSpec
 
         meta["wind"] = asdict(scenario.wind or WindSpec())
     if hasattr(pilot, "meta"):  # the ILS pilot's adapted gains and the task

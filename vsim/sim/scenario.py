@@ -175,10 +175,10 @@ class Scenario:
     recording: bool = True
     report: bool = True
     recording_rate_hz: float | None = RECORDING_RATE_HZ  # None: every logged row
-    # --- ILS task tables (vsim.task.approach, docs/ils_task.md); task None: no ILS task
+    # --- ILS task tables (vsim.task.tables, docs/ils_task.md); task None: no ILS task
     ils: Any = None  # vsim.task.ils.IlsGeometry
-    task: Any = None  # vsim.task.approach.TaskSpec
-    wind: Any = None  # vsim.task.approach.WindSpec
+    task: Any = None  # vsim.task.spec.TaskSpec
+    wind: Any = None  # vsim.task.spec.WindSpec
     pilot_params: Any = None  # vsim.task.pilot.PilotParams
     # --- end ILS task tables
 
@@ -325,7 +325,7 @@ def load_scenario(
                        f"{where}: [outputs]")
     rec_rate = _recording_rate(outs.get("recording_rate_hz", RECORDING_RATE_HZ),
                                f"{where}: outputs.recording_rate_hz")
-    ils_tables = _ils_tables(raw, condition, specs, where)  # ILS task (vsim.task.approach)
+    ils_tables = _ils_tables(raw, condition, specs, where)  # ILS task (vsim.task.tables)
 
     if long is not None:
         lg = replace(lg, case=long) if lg.model == "ryan92" else replace(lg, config=long)
@@ -400,13 +400,8 @@ def _ils_tables(raw: dict, condition: dict, specs: dict, where: str) -> dict[str
     names = ("ils", "task", "wind", "pilot")
     if not any(n in raw for n in names):
         return {}
-    from vsim.task.approach import (
-        condition_defaults,
-        ils_from_table,
-        pilot_from_table,
-        task_from_table,
-        wind_from_table,
-    )
+    from vsim.task.slot import condition_defaults
+    from vsim.task.tables import ils_from_table, pilot_from_table, task_from_table, wind_from_table
 
     if "task" not in raw:
         given = ", ".join(f"[{n}]" for n in names if n in raw)

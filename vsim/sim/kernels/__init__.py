@@ -33,8 +33,8 @@ from vsim.core.paths import user_cache_dir
 #: The modules whose source the compiled code depends on: the kernels, and those they
 #: take constants from (numba freezes a global's value into the machine code it caches).
 _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/flight.py", "core/units.py",
-            "core/inceptors.py", "task/pilot.py", "task/approach.py", "vss/feedback.py",
-            "vss/following.py", "vss/safety.py")
+            "core/inceptors.py", "task/pilot.py", "task/approach.py", "task/spec.py",
+            "task/slot.py", "vss/feedback.py", "vss/following.py", "vss/safety.py")
 
 
 def cache_dir() -> Path:

@@ -1,7 +1,7 @@
 """The runner's loop for the ILS task, compiled: the same frames, the same bits.
 
 :func:`vsim.sim.runner.run` flies this loop when the setup is the ILS task's (an
-:class:`~vsim.task.approach.IlsPilot` with its :class:`~vsim.task.pilot.Pilot`, the
+:class:`~vsim.task.slot.IlsPilot` with its :class:`~vsim.task.pilot.Pilot`, the
 :class:`~vsim.vss.feedback.ResponseFeedback` lateral law, the
 :class:`~vsim.vss.following.PitchFollowingLaw` and a spring feel). Each 30 Hz frame
 Python reads the host and calls :func:`frame_kernel` once: the task, the pilot
@@ -79,7 +79,7 @@ R_SIZE = 14
 # values (vsim.sim.frame.RAW), then the lateral law's, the task's and the pilot's signals
 N_LOOP_VALUES = 21
 N_SIG_LAT = 13  # vsim.vss.feedback.SIGNAL_NAMES
-N_SIG_TASK = 10  # vsim.task.approach.TASK_SIGNALS
+N_SIG_TASK = 10  # vsim.task.spec.TASK_SIGNALS
 N_SIG_PILOT = 5  # vsim.task.pilot.Pilot.signals
 
 # --- the runner's state, S[0:RS_SIZE + ...]
@@ -298,8 +298,8 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
 
 def supported(st: Any, lateral_slot: Any) -> bool:
     """Whether the compiled loop flies this setup (else the reference loop does)."""
-    from vsim.task.approach import IlsPilot
     from vsim.task.pilot import Pilot
+    from vsim.task.slot import IlsPilot
     from vsim.vss.feedback import ResponseFeedback
     from vsim.vss.following import PitchFollowingLaw
 
@@ -336,7 +336,7 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     """
     from vsim.core.errors import VsimError
     from vsim.sim.frame import N_FINITE, RAW
-    from vsim.task.approach import TASK_SIGNALS
+    from vsim.task.spec import TASK_SIGNALS
     from vsim.vss.feedback import SIGNAL_NAMES
 
     # the row layout is frame_kernel's own: it must be the reference's (a bug if not)

@@ -2,7 +2,7 @@
 
 :func:`pilot_step` is the reference ``Pilot.step`` (with ``_Channel.step``, ``_Lag``,
 ``_Delay``, ``_remnant``, ``_rate`` and ``_wrap_deg``) as the ILS runner calls it through
-:meth:`vsim.task.approach.IlsPilot.step`: the host's measurements, the task's ground track and
+:meth:`vsim.task.slot.IlsPilot.step`: the host's measurements, the task's ground track and
 its :class:`~vsim.task.pilot.Command`. Every operation is the reference's, in its order and
 association, so the results are the same bits (``tests/test_kernel_pilot.py`` holds it to
 that). Products of constants the reference forms every step (``rate * dt`` and the like)

@@ -2,7 +2,7 @@
 
 The reference is :class:`vsim.task.approach.IlsTask` (``step``, ``_read_ils``,
 ``_ground_velocity``, ``_once``, ``_wing_down``) with the part of
-:meth:`vsim.task.approach.IlsPilot.step` before the pilot model: the trim point's
+:meth:`vsim.task.slot.IlsPilot.step` before the pilot model: the trim point's
 ``start.north_ft``/``east_ft`` added to the host's north/east. :func:`task_step`
 does the same arithmetic in the same order, so it gives the same bits.
 
@@ -31,7 +31,7 @@ slot                      value
 ``P_COURSE``              runway heading, deg
 ``P_OM_X``                outer marker distance, ft
 ``P_DH``                  decision height, ft
-``P_VT_REF`` ...          the :class:`~vsim.task.approach.TaskSpec` fields (flags 0/1;
+``P_VT_REF`` ...          the :class:`~vsim.task.spec.TaskSpec` fields (flags 0/1;
                           ``P_END_GA`` 1 for ``end = "go_around"``; ``P_WING_ON`` 1 when
                           ``wing_down_height_ft`` is not None)
 ========================= ==========================================================
@@ -41,7 +41,7 @@ slot                      value
 ========================= ==========================================================
 slot                      value
 ========================= ==========================================================
-``S_PHASE``               phase code (``vsim.task.approach.PHASES``)
+``S_PHASE``               phase code (``vsim.task.spec.PHASES``)
 ``S_DONE``                task.done (0/1)
 ``S_DISENGAGE``           task.disengage_requested (0/1)
 ``S_TRACK``               task.track_deg after the step, deg (NaN at the first step)
@@ -94,7 +94,7 @@ M_H = INDEX["h_ft"]
 M_NORTH = INDEX["north_ft"]
 M_EAST = INDEX["east_ft"]
 
-# --- phases (vsim.task.approach.PHASES)
+# --- phases (vsim.task.spec.PHASES)
 PH_INTERCEPT = 0
 PH_LOCALIZER = 1
 PH_GLIDE_SLOPE = 2
@@ -243,7 +243,7 @@ def pack_task(ils_pilot: Any) -> tuple[np.ndarray, np.ndarray]:
 
     Parameters
     ----------
-    ils_pilot : vsim.task.approach.IlsPilot
+    ils_pilot : vsim.task.slot.IlsPilot
         Read only (``.task`` and ``.start``); not modified.
 
     Returns
@@ -347,7 +347,7 @@ def task_step(t_s, meas, P, S, cmd, sig, ev_code, ev_val):
     cmd : float64[8]
         Out: the :class:`vsim.task.pilot.Command` (``CMD_*`` slots, NaN for None).
     sig : float64[10]
-        Out: ``task.signals`` in ``vsim.task.approach.TASK_SIGNALS`` order.
+        Out: ``task.signals`` in ``vsim.task.spec.TASK_SIGNALS`` order.
     ev_code : int64[16]
         Out: codes (``EV_*``) of the events raised this step, in order.
     ev_val : float64[16, 6]
