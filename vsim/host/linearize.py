@@ -7,6 +7,7 @@ differentiates JSBSim's own state derivatives and identifies the engines' lags.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -60,10 +61,40 @@ class Linearization:
         saved_turb, saved_wind = self._turbulence, self._wind
         self._turbulence, self._wind = None, (0.0, 0.0, 0.0)
         self.reset()
-        fdm = self._fdm
         x0 = _linear_state(self._trim_state)
         surf0 = np.array(self._command[:3]) if self.native else np.array(self._surfaces())
         th0 = float(self._command[3])
+        a_rb, b_s = self._airframe_jacobians(x0, surf0)
+        engines = self._engine_lags(x0, th0)
+        engines["dthrust_dv_instant_lbf_per_fps"] = a_rb[14, 0]
+        b_t = engines.pop("b_t")
+        names, A, B, C, D = self._assemble(a_rb, b_s, b_t, engines)
+        self._turbulence, self._wind = saved_turb, saved_wind
+        self.reset()
+        lin = ct.ss(A, B, C, D, states=names, inputs=list(LINEAR_INPUTS),
+                    outputs=list(LINEAR_OUTPUTS), name=f"{self.aircraft}_linear")
+        self.engine_model = {
+            "thrust_per_throttle_lbf": float(engines["thrust_per_throttle_lbf"]),
+            "dthrust_dv_steady_lbf_per_fps": float(engines["dthrust_dv_steady_lbf_per_fps"]),
+            "dthrust_dv_instant_lbf_per_fps": float(engines["dthrust_dv_instant_lbf_per_fps"]),
+            "tau_s": engines["tau_s"],
+        }
+        return lin
+
+    def _airframe_jacobians(self, x0: dict[str, float], surf0: np.ndarray
+                            ) -> tuple[np.ndarray, np.ndarray]:
+        """Central differences of :meth:`_derivatives` in the states and the surfaces.
+
+        In JSBSim's trim mode (actuators pass straight through, engines frozen).
+
+        Returns
+        -------
+        a_rb : numpy.ndarray
+            (15, 10): d(derivatives)/d(state), per unit of each :data:`_LINEAR_STATES`.
+        b_s : numpy.ndarray
+            (15, 3): d(derivatives)/d(surface command), per rad.
+        """
+        fdm = self._fdm
         nx, ns = len(_LINEAR_STATES), 3
         fdm.set_trim_status(True)
         try:
@@ -91,9 +122,23 @@ class Linearization:
                 b_s[:, j] = (f[0] - f[1]) / (2.0 * h)
         finally:
             fdm.set_trim_status(False)
-        # engines + governors: throttle gain and lag from free-flight throttle steps
-        # (+/-0.01, 3 s: the airspeed moves < 0.1 ft/s), the steady thrust-speed slope
-        # with the airframe held at V +/- 2 ft/s while only the engines run
+        return a_rb, b_s
+
+    def _engine_lags(self, x0: dict[str, float], th0: float) -> dict[str, Any]:
+        """The engines and governors identified from the nonlinear model.
+
+        Throttle gain and lag from free-flight throttle steps (+/-0.01, 3 s: the airspeed
+        moves < 0.1 ft/s), the steady thrust-speed slope with the airframe held at
+        V +/- 2 ft/s while only the engines run, and what a thrust change does to the
+        airframe (moment arms, torque and all): the derivatives with the engines settled
+        at throttle +/-0.02, airframe held at x0.
+
+        Returns
+        -------
+        dict
+            ``thrust_per_throttle_lbf``, ``tau_s`` (s), ``dthrust_dv_steady_lbf_per_fps``
+            and ``b_t`` (15,): d(derivatives)/d(thrust), per lbf.
+        """
         tail = max(1, int(round(1.0 / self.dt_s)))
         d_th = 0.01
         steps = [self._throttle_step(th0 + sgn * d_th) for sgn in (1.0, -1.0)]
@@ -108,9 +153,6 @@ class Linearization:
             self.reset()
             settled.append(self._engine_settle(xv, th0)[-tail:].mean())
         dthrust_dv_ss = (settled[0] - settled[1]) / (2 * dv)
-        dthrust_dv_inst = a_rb[14, 0]
-        # what a thrust change does to the airframe (moment arms, torque and all): the
-        # derivatives with the engines settled at throttle +/-0.02, airframe held at x0
         f_thrust = []
         for sgn in (1.0, -1.0):
             self.reset()
@@ -118,8 +160,15 @@ class Linearization:
             self._pin(x0)
             f_thrust.append(self._derivatives())
         b_t = (f_thrust[0] - f_thrust[1]) / (f_thrust[0][14] - f_thrust[1][14])
+        return {"thrust_per_throttle_lbf": thrust_per_throttle, "tau_s": tau_s,
+                "dthrust_dv_steady_lbf_per_fps": dthrust_dv_ss, "b_t": b_t}
 
-        # assemble
+    def _assemble(self, a_rb: np.ndarray, b_s: np.ndarray, b_t: np.ndarray,
+                  engines: dict[str, Any]) -> tuple[list[str], np.ndarray, np.ndarray,
+                                                    np.ndarray, np.ndarray]:
+        """The state names and A, B, C, D of :meth:`linearize` from its pieces."""
+        nx, ns = len(_LINEAR_STATES), 3
+        tau_s = engines["tau_s"]
         names = list(_LINEAR_STATES) + ["engine_lag_lbf", "thrust_lag_lbf"]
         if self.native:
             names += [f"{s}_rad" for s in _SURFACES]
@@ -131,9 +180,10 @@ class Linearization:
         A[:nx, :nx] = a_rb[:nx]
         A[:nx, iT] = b_t[:nx]
         # two equal lags: the engines' and governors' thrust follows throttle and speed
-        A[iE, 0] = (dthrust_dv_ss - dthrust_dv_inst) / tau_s
+        A[iE, 0] = (engines["dthrust_dv_steady_lbf_per_fps"]
+                    - engines["dthrust_dv_instant_lbf_per_fps"]) / tau_s
         A[iE, iE] = -1.0 / tau_s
-        B[iE, 3] = thrust_per_throttle / tau_s
+        B[iE, 3] = engines["thrust_per_throttle_lbf"] / tau_s
         A[iT, iE] = 1.0 / tau_s
         A[iT, iT] = -1.0 / tau_s
         if self.native:
@@ -144,6 +194,13 @@ class Linearization:
                 B[i_srv + j, j] = wb
         else:
             B[:nx, :3] = b_s[:nx]
+        C, D = self._output_matrices(a_rb, b_s, b_t, n, i_srv, iT)
+        return names, A, B, C, D
+
+    def _output_matrices(self, a_rb: np.ndarray, b_s: np.ndarray, b_t: np.ndarray, n: int,
+                         i_srv: int, iT: int) -> tuple[np.ndarray, np.ndarray]:
+        """C and D of :meth:`linearize`: :data:`LINEAR_OUTPUTS` from the states and inputs."""
+        nx = len(_LINEAR_STATES)
         C = np.zeros((len(LINEAR_OUTPUTS), n))
         D = np.zeros((len(LINEAR_OUTPUTS), 4))
         row = {name: i for i, name in enumerate(LINEAR_OUTPUTS)}
@@ -166,17 +223,7 @@ class Linearization:
                 C[row[f"{s}_rad"], i_srv + j] = 1.0
             else:
                 D[row[f"{s}_rad"], j] = 1.0
-        self._turbulence, self._wind = saved_turb, saved_wind
-        self.reset()
-        lin = ct.ss(A, B, C, D, states=names, inputs=list(LINEAR_INPUTS),
-                    outputs=list(LINEAR_OUTPUTS), name=f"{self.aircraft}_linear")
-        self.engine_model = {
-            "thrust_per_throttle_lbf": float(thrust_per_throttle),
-            "dthrust_dv_steady_lbf_per_fps": float(dthrust_dv_ss),
-            "dthrust_dv_instant_lbf_per_fps": float(dthrust_dv_inst),
-            "tau_s": tau_s,
-        }
-        return lin
+        return C, D
 
     def _derivatives(self) -> np.ndarray:
         """d/dt of the linear states and the outputs at the pinned state."""

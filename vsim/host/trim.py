@@ -75,34 +75,7 @@ class Trimming:
         with captured_stdout(), _jsbsim_faults(self.aircraft, "initialise"):
             fdm.reset_to_initial_conditions(0)
         self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
-        self._set("ic_h", cond.h_ft)
-        self._set("ic_vt", cond.vt_fps)
-        self._set("ic_gamma", cond.gamma_deg)
-        # sideslip before heading: the initial condition still holds the body velocity of
-        # the last run's windy start, and zeroing beta turns the body to that velocity
-        self._set("ic_beta", 0.0)
-        self._set("ic_psi", cond.psi_deg)
-        self._set("ic_phi", 0.0)
-        self._set("ic_lat", _LAT0_DEG)
-        self._set("ic_lon", _LON0_DEG)
-        self._set("ic_terrain", self.terrain_ft)
-        self._set("ic_p", 0.0)
-        self._set("ic_q", 0.0)
-        self._set("ic_r", 0.0)
-        self._set("flap_cmd", self._flap_norm(cond.flaps))
-        self._set("gear_cmd", 1.0 if cond.gear_down else 0.0)
-        self._set("fuel_freeze", 1.0)
-        for key in ("elevator_norm", "pitch_trim_norm", "aileron_norm", "roll_trim_norm",
-                    "rudder_norm", "yaw_trim_norm"):
-            self._set(key, 0.0)
-        if self.native:
-            for node in self._command_nodes:
-                node.set_double_value(0.0)
-        for i in range(self._n_engines):
-            self._set("mixture_cmd", 1.0, i=i)
-            if self.native:  # pitch lever 0 is the native host's approach rpm
-                self._set("advance_cmd", 0.0, i=i)
-            self._set("throttle_cmd", 0.5, i=i)
+        self._set_initial_condition(cond)
         with captured_stdout() as out:
             # In JSBSim's trim mode flaps and gear jump to their commands (they would
             # otherwise be moving through the trim iterations).
@@ -135,6 +108,37 @@ class Trimming:
         self._turbulence = turbulence
         self._apply_turbulence()
         return trim
+
+    def _set_initial_condition(self, cond: FlightCondition) -> None:
+        """Set JSBSim's initial condition, controls, flaps, gear and engines for ``cond``."""
+        self._set("ic_h", cond.h_ft)
+        self._set("ic_vt", cond.vt_fps)
+        self._set("ic_gamma", cond.gamma_deg)
+        # sideslip before heading: the initial condition still holds the body velocity of
+        # the last run's windy start, and zeroing beta turns the body to that velocity
+        self._set("ic_beta", 0.0)
+        self._set("ic_psi", cond.psi_deg)
+        self._set("ic_phi", 0.0)
+        self._set("ic_lat", _LAT0_DEG)
+        self._set("ic_lon", _LON0_DEG)
+        self._set("ic_terrain", self.terrain_ft)
+        self._set("ic_p", 0.0)
+        self._set("ic_q", 0.0)
+        self._set("ic_r", 0.0)
+        self._set("flap_cmd", self._flap_norm(cond.flaps))
+        self._set("gear_cmd", 1.0 if cond.gear_down else 0.0)
+        self._set("fuel_freeze", 1.0)
+        for key in ("elevator_norm", "pitch_trim_norm", "aileron_norm", "roll_trim_norm",
+                    "rudder_norm", "yaw_trim_norm"):
+            self._set(key, 0.0)
+        if self.native:
+            for node in self._command_nodes:
+                node.set_double_value(0.0)
+        for i in range(self._n_engines):
+            self._set("mixture_cmd", 1.0, i=i)
+            if self.native:  # pitch lever 0 is the native host's approach rpm
+                self._set("advance_cmd", 0.0, i=i)
+            self._set("throttle_cmd", 0.5, i=i)
 
     def _trim_failure(self, cond: FlightCondition, jsbsim_output: list[str]) -> str:
         """One line: the condition, the axes JSBSim could not balance and what saturated."""
