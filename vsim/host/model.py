@@ -239,7 +239,7 @@ def find_aircraft(name: str) -> tuple[Path, bool]:
 
 
 def _linear_state(b: dict[str, float]) -> dict[str, float]:
-    """The linear-state values (vsim names) of a body-axis state (:meth:`Host._body_state`)."""
+    """The linear-state values (vsim names) of a body-axis state (``Host._body_state``)."""
     u, v, w = b["u_fps"], b["v_fps"], b["w_fps"]
     return {
         "vt_fps": math.sqrt(u * u + v * v + w * w), "alpha_rad": math.atan2(w, u),

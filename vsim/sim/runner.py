@@ -195,7 +195,7 @@ def make_host(aircraft: str, dt_s: float | None) -> Any:
     """``LinearHost`` for ``"linear"``, else the JSBSim :class:`vsim.host.jsbsim_host.Host`.
 
     What JSBSim prints while it loads the model is kept off the terminal
-    (:func:`vsim.host.jsbsim_host.captured_stdout`); its errors still raise.
+    (:func:`vsim.host.model.captured_stdout`); its errors still raise.
     """
     if aircraft == "linear":
         from vsim.host.linear_host import LinearHost

@@ -151,6 +151,10 @@ class IlsTask:
 
         ``meas`` needs ``north_ft``, ``east_ft``, ``h_ft`` (world, ft),
         ``phi_rad``, ``psi_rad``, ``vt_fps``, ``h_dot_fps``.
+
+        One function of about 135 lines on purpose: :mod:`vsim.sim.kernels.task` mirrors
+        it statement for statement and the kernel tests hold the two bit-equal; split
+        alone, it would no longer read beside its compiled copy.
         """
         g, s = self.geom, self.spec
         north, east, h = meas["north_ft"], meas["east_ft"], meas["h_ft"]

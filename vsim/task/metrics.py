@@ -67,6 +67,11 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
         ``touchdown_y_ft``; ``wing_pickup_s``; ``disengaged_before_flare``;
         ``phase_reached``; ``standard_pass`` (no intentional offset or wing-down:
         :func:`ils_bar` applies) and ``events`` (kind -> first time, s).
+
+    Notes
+    -----
+    One function of about 100 lines: a flat list of independent metrics, a few lines
+    each, in the order ``metrics.json`` lists them.
     """
     out: dict[str, Any] = {}
     t = th.t_s
