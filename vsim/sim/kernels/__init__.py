@@ -1,10 +1,13 @@
 """The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
 
-The readable classes (:class:`vsim.task.approach.IlsTask`, :class:`vsim.task.pilot.Pilot`,
-:class:`vsim.vss.feedback.ResponseFeedback`, :class:`vsim.vss.following.PitchFollowingLaw`,
-:class:`vsim.vss.safety.SafetyPilot`) are the reference. Each module here holds the same
-arithmetic, in the same order, over flat float64 arrays, so that a compiled run gives
-the same bits as the reference run; ``tests/test_kernel_*.py`` hold them to it.
+The laws already written once (:func:`vsim.vss.safety.safety_check`,
+:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`)
+are ``@jit`` step functions in their own modules, which their classes and this
+package both call. For the rest the readable classes (:class:`vsim.task.approach.IlsTask`,
+:class:`vsim.task.pilot.Pilot`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
+the reference: each module here holds the same arithmetic, in the same order, over flat
+float64 arrays, so that a compiled run gives the same bits as the reference run;
+``tests/test_kernel_*.py`` hold them to it.
 
 Conventions shared by the modules:
 
@@ -19,50 +22,15 @@ Conventions shared by the modules:
 from __future__ import annotations
 
 import copy
-import hashlib
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numba
 import numpy as np
-from numba import njit
 
-from vsim.core.paths import user_cache_dir
+from vsim.core.compiled import cache_dir, jit
 
-#: The modules whose source the compiled code depends on: the kernels, and those they
-#: take constants from (numba freezes a global's value into the machine code it caches).
-_SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/flight.py", "core/units.py",
-            "core/inceptors.py", "task/pilot.py", "task/approach.py", "vss/feedback.py",
-            "vss/following.py", "vss/safety.py")
-
-
-def cache_dir() -> Path:
-    """Where the compiled code is cached: one folder per version of its sources.
-
-    numba re-compiles a function when its own file changes, not when a constant it
-    took from another module does, nor when a kernel it calls does; a folder named
-    by the hash of every source the kernels read makes any such change a fresh
-    compile instead of stale machine code. Under ``$VSIM_CACHE_DIR`` (else
-    ``$XDG_CACHE_HOME/vsim``, else ``~/.cache/vsim``; the system's temporary folder
-    when that cannot be written).
-    """
-    pkg = Path(__file__).resolve().parents[2]
-    digest = hashlib.sha256(numba.__version__.encode())
-    for pattern in _SOURCES:
-        for path in sorted(pkg.glob(pattern)):
-            digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    folder = user_cache_dir() / "numba" / digest.hexdigest()[:16]
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        folder = Path(tempfile.gettempdir()) / "vsim-numba" / folder.name
-        folder.mkdir(parents=True, exist_ok=True)
-    return folder
-
-
-# before any kernel is decorated: numba picks a function's cache folder then
-numba.config.CACHE_DIR = str(cache_dir())
+__all__ = ["cache_dir", "compiled_here", "jit", "upcoming_draws"]
 
 
 def compiled_here() -> bool:
@@ -92,10 +60,6 @@ def upcoming_draws(rng: Any, block: list | None, index: int, block_rows: int, n_
     rows = np.concatenate(parts) if parts else np.zeros((0, 3))
     return np.ascontiguousarray(rows[:n_rows])
 
-
-#: The decorator of every compiled function: cached on disk (a process after the first
-#: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
-jit = njit(cache=True, nogil=True)
 
 # The task's command to the pilot (vsim.task.pilot.Command) as a float64[8]; NaN is None.
 CMD_HDOT = 0  # h_dot_cmd_fps

@@ -1,0 +1,59 @@
+"""The decorator every compiled law uses, and where numba caches their machine code.
+
+A law is written once, as a ``@jit`` step function over float64 arrays, in its own
+layer (``vsim/vss``, ``vsim/targets``, ...); its class calls it from Python and
+``vsim.sim.kernels`` calls it from the compiled loop. This module sits in the lowest
+layer so that every law can import :data:`jit` without importing ``vsim.sim``.
+``NUMBA_DISABLE_JIT=1`` turns every such function back into the plain Python it is
+written in.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import tempfile
+from pathlib import Path
+
+import numba
+from numba import njit
+
+from vsim.core.paths import user_cache_dir
+
+#: The modules whose source the compiled code depends on (globs under ``vsim/``): the
+#: kernels, the laws they call, and those they take constants from (numba freezes a
+#: global's value into the machine code it caches).
+_SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight.py",
+            "core/units.py", "core/inceptors.py", "task/pilot.py", "task/approach.py",
+            "vss/feedback.py", "vss/following.py", "vss/safety.py", "targets/aileron_lag.py")
+
+
+def cache_dir() -> Path:
+    """Where the compiled code is cached: one folder per version of its sources.
+
+    numba re-compiles a function when its own file changes, not when a constant it
+    took from another module does, nor when a kernel it calls does; a folder named
+    by the hash of every source the kernels read makes any such change a fresh
+    compile instead of stale machine code. Under ``$VSIM_CACHE_DIR`` (else
+    ``$XDG_CACHE_HOME/vsim``, else ``~/.cache/vsim``; the system's temporary folder
+    when that cannot be written).
+    """
+    pkg = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256(numba.__version__.encode())
+    for pattern in _SOURCES:
+        for path in sorted(pkg.glob(pattern)):
+            digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    folder = user_cache_dir() / "numba" / digest.hexdigest()[:16]
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        folder = Path(tempfile.gettempdir()) / "vsim-numba" / folder.name
+        folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+# before any law is decorated: numba picks a function's cache folder then
+numba.config.CACHE_DIR = str(cache_dir())
+
+#: The decorator of every compiled function: cached on disk (a process after the first
+#: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
+jit = njit(cache=True, nogil=True)
