@@ -9,6 +9,8 @@ from vsim.core.flight import FlightCondition
 from vsim.host.linear_host import LinearHost
 from vsim.targets.longitudinal import c5a_longitudinal
 from vsim.vss.following import (
+    PitchFollowingLaw,
+    PitchGains,
     design_feedforward,
     design_pitch_gains,
     pitch_plant,
@@ -84,3 +86,30 @@ def test_feedforward_inverts_host(host_lin, config):
             rhs = complex(model[0, j](s)) / (0.03 * s + 1.0)
             assert lhs == pytest.approx(rhs, rel=1e-6, abs=1e-12)
     assert np.all(np.linalg.eigvals(ff.A).real < 0)
+
+
+def test_law_is_pd_plus_clipped_forward_euler_integral():
+    """command = trim + ff + K_i I + K_theta e + K_q q, I = sum(e dt) held to 5 deg / |K_i|."""
+    k_theta, k_q, k_i, trim, dt = -10.4, -3.8, -7.2, -0.05, 1.0 / 120.0
+    pd = PitchFollowingLaw(PitchGains(k_theta, k_q, 11.0, 16.0, 47.0, 0.0125, "t"), trim, dt)
+    for e, q, ff in ((0.01, -0.02, 0.003), (-0.2, 0.1, 0.0), (0.0, 0.0, -0.01)):
+        want = trim + ff + k_theta * e + k_q * q
+        assert pd.command(e, q, ff) == pytest.approx(want, rel=1e-14)
+        assert pd.integral_rad_s == 0.0 and pd.delta_i_rad == 0.0
+    pid = PitchFollowingLaw(PitchGains(k_theta, k_q, 11.0, 16.0, 47.0, 0.0125, "t", k_i),
+                            trim, dt)
+    lim = np.radians(5.0) / abs(k_i)  # rad s of integral: 5 deg of elevator
+    e = 0.3
+    n_free = int(lim / (e * dt))  # steps before the clip acts
+    for n in range(1, n_free + 1):
+        out = pid.command(e, 0.0)
+        assert pid.integral_rad_s == pytest.approx(n * e * dt, rel=1e-9)
+    assert out == pytest.approx(trim + k_i * n_free * e * dt + k_theta * e, rel=1e-9)
+    for _ in range(50):  # held at the bound, however long the error lasts
+        out = pid.command(e, 0.0)
+    assert pid.integral_rad_s == pytest.approx(lim, rel=1e-15)
+    assert pid.delta_i_rad == pytest.approx(k_i * lim, rel=1e-15)
+    assert out == pytest.approx(trim + np.radians(-5.0) + k_theta * e, rel=1e-12)
+    for _ in range(2 * n_free + 50):  # and the other way down to the other bound
+        pid.command(-e, 0.0)
+    assert pid.integral_rad_s == pytest.approx(-lim, rel=1e-15)

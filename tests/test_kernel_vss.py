@@ -1,17 +1,16 @@
 """The compiled VSS laws (vsim/sim/kernels/vss.py) give the reference's bits.
 
-Each ILS scenario is run on the reference loop with the lateral law's ``frame``/``inner``,
-the pitch law's ``command`` and ``SafetyPilot.check`` recorded; the recorded inputs are
+Each ILS scenario is run on the reference loop with the lateral law's ``frame``/``inner``
+recorded; the recorded inputs are
 replayed through the kernels (packed from the same objects before the run) and every
 output compared with ``==`` (NaN with NaN, and the sign of zero too). Branches no
 scenario reaches (the aileron lag's limited sub-steps at full wheel from rest, surface
-and integral saturation, every safety trip) get synthetic inputs fed to a fresh
+saturation) get synthetic inputs fed to a fresh
 reference object and the kernel alike.
 """
 
 from __future__ import annotations
 
-import copy
 import inspect
 import math
 from dataclasses import dataclass, field
@@ -22,39 +21,25 @@ import numpy as np
 import pytest
 
 import vsim.sim.runner
-from vsim.core.units import DEG2RAD
 from vsim.sim.kernels import vss
 from vsim.sim.scenario import load_scenario
+from vsim.targets.aileron_lag import LAG_P_KA_E, LAG_P_KR_R
 from vsim.vss.feedback import SIGNAL_NAMES, LateralGains, ResponseFeedback, _inceptor
-from vsim.vss.following import PitchFollowingLaw, PitchGains
-from vsim.vss.safety import SafetyLimits, SafetyPilot
 from vsim.vss.sensors import SensorSpec
 
 pytestmark = pytest.mark.slow  # four full approaches: ~15 s
 
 SCENARIOS = ("ils_standard", "ils_offset_sturn", "ils_wing_down", "ils_flare")
 ROOT = Path(__file__).resolve().parents[1]
-#: the reference's return branches of SafetyPilot.check, by the message's start
 #: run() on its Python loop (the reference), where it also has a compiled one
 REFERENCE_LOOP = ({"engine": "python"}
                   if "engine" in inspect.signature(vsim.sim.runner.run).parameters else {})
-SAFETY_CODES = {"elevator servo": vss.SAFE_SERVO, "pitch": vss.SAFE_PITCH,
-                "bank": vss.SAFE_BANK, "airspeed": vss.SAFE_AIRSPEED,
-                "following": vss.SAFE_FOLLOWING}
-
-
 def same(a: float, b: float) -> bool:
     """Bit-level agreement of two floats: ``==`` with the sign of zero, NaN equal NaN."""
     a, b = float(a), float(b)
     if math.isnan(a) or math.isnan(b):
         return math.isnan(a) and math.isnan(b)
     return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
-
-
-def safety_code(reason: str | None) -> int:
-    if reason is None:
-        return vss.SAFE_NONE
-    return next(c for start, c in SAFETY_CODES.items() if reason.startswith(start))
 
 
 class _Inc:
@@ -71,8 +56,7 @@ def lag_branch_recorder(rf: ResponseFeedback, branches: list[bool]) -> None:
     the kernel's results are checked against the reference's, not against this).
     """
     lag = rf._lag
-    m = copy.deepcopy(lag)._linear_map(rf.dt_s)
-    ka_e, ka_r, kr_e, kr_r = m[9:13]
+    ka_e, ka_r, kr_e, kr_r = lag.parameters(rf.dt_s)[LAG_P_KA_E:LAG_P_KR_R + 1]
     orig = lag.step
 
     def step(cmd: float, dt: float) -> float:
@@ -91,11 +75,8 @@ class Recording:
 
     name: str
     lat: tuple[np.ndarray, np.ndarray, np.ndarray]
-    pitch: tuple[np.ndarray, np.ndarray]
-    safety: tuple[np.ndarray, np.ndarray]
     events: list[tuple] = field(default_factory=list)
     lag_limited: list[bool] = field(default_factory=list)
-    i_lim: float = 0.0
     n_in: int = 1
 
 
@@ -103,15 +84,12 @@ def record(name: str) -> Recording:
     """Run scenario ``name`` on the reference loop, recording the VSS laws' calls."""
     scenario = load_scenario(ROOT / "scenarios" / f"{name}.toml")
     st = vsim.sim.runner.prepare(scenario)
-    rf, law, n_in = st.lateral, st.law, int(st.frame_steps)
-    dt_frame = st.dt_s * n_in
-    n_frames = int(round(scenario.duration_s / dt_frame)) + 1
-    sp = SafetyPilot(scenario.safety.for_speed(st.trim.vt_fps), dt_frame)
-    rec = Recording(name, vss.pack_lateral(rf, n_frames * n_in, n_in), vss.pack_pitch(law),
-                    vss.pack_safety(sp), i_lim=law._i_lim, n_in=n_in)
+    rf, n_in = st.lateral, int(st.frame_steps)
+    n_frames = int(round(scenario.duration_s / (st.dt_s * n_in))) + 1
+    rec = Recording(name, vss.pack_lateral(rf, n_frames * n_in, n_in), n_in=n_in)
     ev = rec.events
     lag_branch_recorder(rf, rec.lag_limited)
-    frame0, inner0, command0 = rf.frame, rf.inner, law.command
+    frame0, inner0 = rf.frame, rf.inner
 
     def frame(inc: Any, n_steps: int) -> None:
         frame0(inc, n_steps)
@@ -128,35 +106,17 @@ def record(name: str) -> Recording:
         ev.append(("inner", j, beta, p, r, out, sig))
         return out
 
-    def command(th: float, q: float, ff: float = 0.0) -> float:
-        out = command0(th, q, ff)
-        ev.append(("command", th, q, ff, out, law.delta_i_rad, law.integral_rad_s))
-        return out
-
-    check0 = SafetyPilot.check
-
-    def check(self: SafetyPilot, *args: float) -> str | None:
-        assert self.limits == sp.limits and self.dt_s == sp.dt_s  # built as the test's
-        out = check0(self, *args)
-        ev.append(("check", args, out, self.saturated_s))
-        return out
-
-    rf.frame, rf.inner, law.command = frame, inner, command
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(SafetyPilot, "check", check)
-        th = vsim.sim.runner.run(scenario, setup=st, **REFERENCE_LOOP)
+    rf.frame, rf.inner = frame, inner
+    th = vsim.sim.runner.run(scenario, setup=st, **REFERENCE_LOOP)
     assert th.complete, th.failure
     return rec
 
 
-def replay(rec: Recording, lat: tuple | None = None, pitch: tuple | None = None,
-           safety: tuple | None = None) -> str | None:
+def replay(rec: Recording, lat: tuple | None = None) -> str | None:
     """Feed the recorded calls to the kernels; the first disagreement, or None."""
     P, S, Z = (a.copy() for a in (lat or rec.lat))
-    PP, PS = (a.copy() for a in (pitch or rec.pitch))
-    SP, SS = (a.copy() for a in (safety or rec.safety))
     sig = np.zeros(vss.LAT_N_SIG)
-    counts = dict.fromkeys(("frame", "inner", "command", "check"), 0)
+    counts = dict.fromkeys(("frame", "inner"), 0)
 
     def bad(kind: str, what: str, got: Any, want: Any) -> str:
         return f"{rec.name}: {kind} call {counts[kind]}: {what}: kernel {got!r} != ref {want!r}"
@@ -177,7 +137,7 @@ def replay(rec: Recording, lat: tuple | None = None, pitch: tuple | None = None,
                                      ("pedal_lb", vss.LAT_S_PEDAL_LB, pedal_lb)):
                 if not same(S[slot], want):
                     return bad(kind, what, S[slot], want)
-        elif kind == "inner":
+        else:
             _, j, beta, p, r, out, want_sig = e
             got = vss.lat_inner(j, beta, p, r, P, S, Z, sig)
             for what, g, w in zip(("aileron_cmd", "rudder_cmd"), got, out, strict=True):
@@ -187,23 +147,6 @@ def replay(rec: Recording, lat: tuple | None = None, pitch: tuple | None = None,
                 for what, g, w in zip(SIGNAL_NAMES, sig, want_sig, strict=True):
                     if not same(g, w):
                         return bad(kind, what, float(g), w)
-        elif kind == "command":
-            _, th, q, ff, out, delta_i, integral = e
-            got = vss.pitch_command(th, q, ff, PP, PS)
-            for what, g, w in (("elevator_cmd", got, out),
-                               ("delta_i_rad", PS[vss.PITCH_S_DELTA_I], delta_i),
-                               ("integral_rad_s", PS[vss.PITCH_S_INTEGRAL], integral)):
-                if not same(g, w):
-                    return bad(kind, what, g, w)
-        else:
-            _, args, reason, saturated_s = e
-            code = vss.safety_check(*args, SP, SS)
-            if code != safety_code(reason):
-                return bad(kind, "code", code, reason)
-            if not same(SS[vss.SAFE_S_SATURATED_S], saturated_s):
-                return bad(kind, "saturated_s", SS[vss.SAFE_S_SATURATED_S], saturated_s)
-            if code and vss.safety_message(code, *args, SP, SS) != reason:
-                return bad(kind, "message", vss.safety_message(code, *args, SP, SS), reason)
         counts[kind] += 1
     return None
 
@@ -217,7 +160,7 @@ def recordings() -> dict[str, Recording]:
 def test_ils_runs_replay_bit_for_bit(recordings: dict[str, Recording], name: str) -> None:
     rec = recordings[name]
     kinds = {e[0] for e in rec.events}
-    assert kinds == {"frame", "inner", "command", "check"}
+    assert kinds == {"frame", "inner"}
     assert replay(rec) is None
 
 
@@ -230,11 +173,10 @@ def test_ils_runs_branches(recordings: dict[str, Recording]) -> None:
         assert len(inner) > 2 * 4096  # the sensor noise refilled across blocks
         # the lag's one-map step, and its limited sub-steps (large wheel moves)
         assert any(rec.lag_limited) and not all(rec.lag_limited)
-        assert any(e[0] == "check" and e[2] is None for e in rec.events)
 
 
 def test_one_ulp_in_p_is_seen(recordings: dict[str, Recording]) -> None:
-    """The comparison is sharp: one ulp in one parameter of each law shows."""
+    """The comparison is sharp: one ulp in one parameter of the law shows."""
     rec = recordings["ils_standard"]
     P, S, Z = rec.lat
     k = vss.LAT_P_K + 1  # ka_beta, a feedback gain every inner() uses
@@ -243,11 +185,6 @@ def test_one_ulp_in_p_is_seen(recordings: dict[str, Recording]) -> None:
     P2[k] = np.nextafter(P[k], np.inf)
     miss = replay(rec, lat=(P2, S, Z))
     assert miss is not None and "inner call" in miss
-    PP, PS = rec.pitch
-    PP2 = PP.copy()
-    PP2[vss.PITCH_P_K_THETA] = np.nextafter(PP[vss.PITCH_P_K_THETA], np.inf)
-    miss = replay(rec, pitch=(PP2, PS))
-    assert miss is not None and "command call" in miss
 
 
 # --- synthetic cases ----------------------------------------------------------------------
@@ -369,100 +306,6 @@ def test_lateral_kernel_guards() -> None:
     vss.lat_frame(0.0, 0.0, 2, P, S)
     with pytest.raises(IndexError):
         vss.lat_inner(0, 0.0, 0.0, 0.0, P, S, Z, sig)  # the noise is used up
-    before = (rf._sensors._z_i, rf._lag.pos, getattr(rf._lag, "_map", None))
+    before = (rf._sensors._z_i, rf._lag.pos, rf._lag._key)
     vss.pack_lateral(rf, 10_000, 4)
-    assert (rf._sensors._z_i, rf._lag.pos, getattr(rf._lag, "_map", None)) == before
-
-
-def _pitch_case(law: PitchFollowingLaw, inputs: np.ndarray) -> None:
-    P, S = vss.pack_pitch(law)
-    for k, (th, q, ff) in enumerate(inputs):
-        want = law.command(th, q, ff)
-        got = vss.pitch_command(th, q, ff, P, S)
-        assert same(got, want), (k, got, want)
-        assert same(S[vss.PITCH_S_DELTA_I], law.delta_i_rad), k
-        assert same(S[vss.PITCH_S_INTEGRAL], law.integral_rad_s), k
-
-
-def test_pitch_integral_limits_and_pd_only() -> None:
-    rng = np.random.default_rng(8)
-    inputs = np.column_stack([
-        np.concatenate([np.full(400, 0.3), np.full(800, -0.3), rng.normal(0, 0.01, 300)]),
-        rng.normal(0.0, 0.05, 1500), rng.normal(0.0, 0.02, 1500)])
-    pid = PitchFollowingLaw(PitchGains(-10.4, -3.8, 11.0, 16.0, 47.0, 0.0125, "t", -7.2),
-                            -0.05, 1.0 / 120.0)
-    _pitch_case(pid, inputs)
-    assert pid._i_lim > 0.0
-    pid2 = PitchFollowingLaw(pid.gains, -0.05, 1.0 / 120.0)
-    seen = []
-    for th, q, ff in inputs:
-        pid2.command(th, q, ff)
-        seen.append(abs(pid2.integral_rad_s) == pid2._i_lim)
-    assert any(seen) and not all(seen)  # the anti-windup clip acted, both ways below
-    pd = PitchFollowingLaw(PitchGains(-10.4, -3.8, 11.0, 16.0, 47.0, 0.0125, "t"), 0.02, 0.01)
-    _pitch_case(pd, inputs)
-    _pitch_case(PitchFollowingLaw(pid.gains, -0.05, 1.0 / 120.0),
-                np.array([[float("nan"), 0.0, 0.0], [0.1, 0.0, 0.0]]))
-
-
-def _safety_case(sp: SafetyPilot, inputs: list[tuple[float, ...]]) -> set[int]:
-    P, S = vss.pack_safety(sp)
-    codes = set()
-    for k, args in enumerate(inputs):
-        want = sp.check(*args)
-        code = vss.safety_check(*args, P, S)
-        assert code == safety_code(want), (k, args, code, want)
-        assert same(S[vss.SAFE_S_SATURATED_S], sp.saturated_s), k
-        if code:
-            assert vss.safety_message(code, *args, P, S) == want, k
-        codes.add(code)
-    return codes
-
-
-def _safety_inputs() -> list[tuple[float, ...]]:
-    d = DEG2RAD
-    ok = (2.0 * d, 1.0 * d, 200.0, 0.5 * d, -0.05, -0.05 + 0.5 * d)
-    nan = float("nan")
-
-    def w(**kw: float) -> tuple[float, ...]:
-        keys = ("theta", "phi", "vt", "err", "cmd", "elev")
-        return tuple(kw.get(k, v) for k, v in zip(keys, ok, strict=True))
-
-    seq = [ok]
-    seq += [w(cmd=0.1, elev=0.1 - 3.0 * d)] * 20  # servo held off for 20 frames
-    seq += [ok, w(cmd=0.1, elev=0.1 + 2.0 * d)]  # exactly at the error limit: not saturated
-    seq += [w(theta=30.0 * d), w(theta=-20.0 * d), w(theta=nan), w(theta=25.0 * d),
-            w(theta=-15.0 * d)]
-    seq += [w(phi=50.0 * d), w(phi=-46.0 * d), w(phi=nan), w(phi=45.0 * d)]
-    seq += [w(vt=100.0), w(vt=400.0), w(vt=nan), w(vt=154.5)]
-    seq += [w(err=3.5 * d), w(err=-4.0 * d), w(err=nan), w(err=3.0 * d)]
-    seq += [w(cmd=nan)] * 3 + [w(cmd=0.2, elev=nan)]
-    # two trips at once: the earlier branch wins
-    seq += [w(theta=40.0 * d, phi=60.0 * d, vt=50.0, err=10.0 * d)]
-    seq += [w(cmd=0.5, elev=0.0, theta=40.0 * d)] * 20
-    return seq
-
-
-def test_safety_every_branch_and_message() -> None:
-    limits = SafetyLimits().for_speed(206.0)
-    codes = _safety_case(SafetyPilot(limits, 1.0 / 30.0), _safety_inputs())
-    assert codes == {0, 1, 2, 3, 4, 5}
-    # a tenth-second frame and a zero saturation time; explicit airspeed limits
-    _safety_case(SafetyPilot(limits, 0.1), _safety_inputs())
-    other = SafetyLimits(theta_min_deg=-5.5, theta_max_deg=12.25, phi_max_deg=30.0,
-                         vt_min_fps=150.0, vt_max_fps=250.0, theta_error_max_deg=1.5,
-                         servo_error_deg=0.75, servo_saturation_s=0.0)
-    assert _safety_case(SafetyPilot(other, 1.0 / 120.0), _safety_inputs()) >= {1, 2, 3, 4, 5}
-    with pytest.raises(ValueError):
-        vss.safety_message(vss.SAFE_NONE, *_safety_inputs()[0], *vss.pack_safety(
-            SafetyPilot(limits, 0.1)))
-
-
-def test_safety_one_ulp_at_a_limit_is_seen() -> None:
-    sp = SafetyPilot(SafetyLimits().for_speed(206.0), 1.0 / 30.0)
-    args = (25.0 * DEG2RAD, 0.0, 206.0, 0.0, 0.0, 0.0)  # exactly 25.0 deg once in degrees
-    assert args[0] * (180.0 / math.pi) == 25.0
-    P, S = vss.pack_safety(sp)
-    assert sp.check(*args) is None and vss.safety_check(*args, P, S) == vss.SAFE_NONE
-    P[vss.SAFE_P_THETA_MAX] = np.nextafter(P[vss.SAFE_P_THETA_MAX], -np.inf)
-    assert vss.safety_check(*args, P, S) == vss.SAFE_PITCH
+    assert (rf._sensors._z_i, rf._lag.pos, rf._lag._key) == before

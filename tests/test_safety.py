@@ -64,3 +64,31 @@ def test_disengage_event_and_run_continues():
     expect = trim_deg - 1.5 * th["pilot/stick_in"][after]
     assert np.allclose(th["surfaces/elevator_cmd_deg"][after], expect)
     assert th.t_s[-1] == pytest.approx(12.0)
+
+
+def test_limits_are_inclusive_and_the_first_trip_wins():
+    """Each band holds at its edges; with every trip at once the servo's is reported."""
+    lim = SafetyLimits().for_speed(200.0)  # 150 .. 260 ft/s
+    # pitch and airspeed exactly at their edges; bank and error just inside theirs
+    # (3 deg does not come back from radians as exactly 3)
+    edge = dict(theta_rad=np.radians(lim.theta_max_deg),
+                phi_rad=np.radians(-0.999 * lim.phi_max_deg), vt_fps=lim.vt_min_fps,
+                theta_error_rad=np.radians(0.999 * lim.theta_error_max_deg),
+                elevator_cmd_rad=np.radians(1.0), elevator_rad=0.0)
+    assert np.degrees(edge["theta_rad"]) == lim.theta_max_deg  # the edge survives degrees
+    assert SafetyPilot(lim, 0.01).check(**edge) is None
+    assert SafetyPilot(lim, 0.01).check(**{**edge, "vt_fps": lim.vt_max_fps}) is None
+    worst = dict(theta_rad=np.radians(40.0), phi_rad=np.radians(60.0), vt_fps=50.0,
+                 theta_error_rad=np.radians(10.0), elevator_cmd_rad=np.radians(10.0),
+                 elevator_rad=0.0)
+    sp = SafetyPilot(lim, 0.1)
+    reasons = [sp.check(**worst) for _ in range(7)]
+    assert all(r.startswith("pitch 40.0 deg") for r in reasons[:5])  # 0.5 s: not yet
+    assert reasons[5] == ("elevator servo saturated: command-position 10.0 deg > 2 deg "
+                          "for 0.60 s")
+    assert sp.saturated_s == pytest.approx(0.7)
+    for key, start in (("phi_rad", "bank 60.0"), ("vt_fps", "airspeed 50.0"),
+                       ("theta_error_rad", "following error 10.00")):
+        args = {**edge, key: worst[key]}
+        assert SafetyPilot(lim, 0.01).check(**args).startswith(start), key
+    assert "nan" in SafetyPilot(lim, 0.01).check(**{**edge, "theta_rad": float("nan")})

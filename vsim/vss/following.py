@@ -46,9 +46,24 @@ import control as ct
 import numpy as np
 from scipy.linalg import eig
 
+from vsim.core.compiled import jit
 from vsim.core.errors import DesignError
 
 INTEGRAL_LIMIT_RAD = math.radians(5.0)
+
+# The law's parameters P (float64[PITCH_P_SIZE]) ...
+PITCH_P_TRIM = 0  # host trim elevator, rad
+PITCH_P_DT = 1  # step, s
+PITCH_P_K_THETA = 2  # rad/rad
+PITCH_P_K_Q = 3  # rad/(rad/s)
+PITCH_P_K_I = 4  # rad/(rad s)
+PITCH_P_I_ON = 5  # 1.0 if k_i is nonzero (Python truth: NaN counts as on)
+PITCH_P_I_LIM = 6  # the integral's bound, rad s
+PITCH_P_SIZE = 7
+# ... and its state S (float64[PITCH_S_SIZE])
+PITCH_S_INTEGRAL = 0  # integrated pitch-angle error, rad s
+PITCH_S_DELTA_I = 1  # the integral's elevator, rad
+PITCH_S_SIZE = 2
 THETA_NAMES = ("theta_rad", "theta")
 Q_NAMES = ("q_rad_s", "q")
 ELEVATOR_INPUTS = ("elevator_cmd_rad", "elevator_cmd", "delta_e_rad")
@@ -429,8 +444,40 @@ def _cancel(
     return np.array(keep, complex), np.array(p, complex)
 
 
+@jit
+def pitch_command(theta_err_rad: float, q_err_rad_s: float, delta_ff_rad: float,
+                  P: np.ndarray, S: np.ndarray) -> float:
+    """Elevator command (absolute, rad) for this step; advances the integral in ``S``.
+
+    Parameters
+    ----------
+    theta_err_rad : float
+        theta_m - theta_a (perturbations), rad.
+    q_err_rad_s : float
+        q_m - q_a, rad/s.
+    delta_ff_rad : float
+        The feedforward elevator, rad.
+    P, S : ndarray
+        The law's parameters and state (module constants ``PITCH_P_*``, ``PITCH_S_*``).
+    """
+    if P[PITCH_P_I_ON] != 0.0:
+        # forward-Euler integral, held to INTEGRAL_LIMIT_RAD of elevator (anti-windup)
+        integral = S[PITCH_S_INTEGRAL] + theta_err_rad * P[PITCH_P_DT]
+        lim = P[PITCH_P_I_LIM]
+        integral = min(max(integral, -lim), lim)
+        S[PITCH_S_INTEGRAL] = integral
+        S[PITCH_S_DELTA_I] = P[PITCH_P_K_I] * integral
+    return (
+        P[PITCH_P_TRIM]
+        + delta_ff_rad
+        + S[PITCH_S_DELTA_I]
+        + P[PITCH_P_K_THETA] * theta_err_rad
+        + P[PITCH_P_K_Q] * q_err_rad_s
+    )
+
+
 class PitchFollowingLaw:
-    """The law, evaluated once per host step.
+    """The law, evaluated once per host step: a thin wrapper of :func:`pitch_command`.
 
     The feedforward elevator is computed by the analog computer
     (:class:`vsim.sim.frame.AnalogComputer`, which steps the filter of
@@ -449,9 +496,31 @@ class PitchFollowingLaw:
         self.gains = gains
         self.elevator_trim_rad = float(elevator_trim_rad)
         self.dt_s = float(dt_s)
-        self.integral_rad_s = 0.0
-        self.delta_i_rad = 0.0
         self._i_lim = INTEGRAL_LIMIT_RAD / abs(gains.k_i) if gains.k_i else 0.0
+        P = np.zeros(PITCH_P_SIZE)
+        P[PITCH_P_TRIM] = self.elevator_trim_rad
+        P[PITCH_P_DT] = self.dt_s
+        P[PITCH_P_K_THETA] = gains.k_theta
+        P[PITCH_P_K_Q] = gains.k_q
+        P[PITCH_P_K_I] = gains.k_i
+        P[PITCH_P_I_ON] = 1.0 if gains.k_i else 0.0
+        P[PITCH_P_I_LIM] = self._i_lim
+        self._P = P
+        self._S = np.zeros(PITCH_S_SIZE)
+
+    @property
+    def integral_rad_s(self) -> float:
+        """Integrated pitch-angle error, rad s."""
+        return float(self._S[PITCH_S_INTEGRAL])
+
+    @property
+    def delta_i_rad(self) -> float:
+        """The integral's share of the elevator command, rad."""
+        return float(self._S[PITCH_S_DELTA_I])
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the law's parameters and state, for the compiled loop."""
+        return self._P.copy(), self._S.copy()
 
     def command(
         self, theta_err_rad: float, q_err_rad_s: float, delta_ff_rad: float = 0.0
@@ -461,16 +530,5 @@ class PitchFollowingLaw:
         ``theta_err_rad`` = theta_m - theta_a, ``q_err_rad_s`` = q_m - q_a
         (perturbations), ``delta_ff_rad`` the feedforward elevator.
         """
-        if self.gains.k_i:
-            # forward-Euler integral, held to INTEGRAL_LIMIT_RAD of elevator (anti-windup)
-            self.integral_rad_s += theta_err_rad * self.dt_s
-            lim = self._i_lim
-            self.integral_rad_s = min(max(self.integral_rad_s, -lim), lim)
-            self.delta_i_rad = self.gains.k_i * self.integral_rad_s
-        return (
-            self.elevator_trim_rad
-            + delta_ff_rad
-            + self.delta_i_rad
-            + self.gains.k_theta * theta_err_rad
-            + self.gains.k_q * q_err_rad_s
-        )
+        return pitch_command(float(theta_err_rad), float(q_err_rad_s), float(delta_ff_rad),
+                             self._P, self._S)

@@ -37,6 +37,8 @@ from vsim.sim.kernels import CMD_SIZE, compiled_here, jit
 from vsim.sim.kernels import pilot as kp
 from vsim.sim.kernels import task as kt
 from vsim.sim.kernels import vss as kv
+from vsim.vss import following as kf
+from vsim.vss import safety as ks
 
 if TYPE_CHECKING:
     from vsim.sim.frame import AnalogComputer, Setup
@@ -204,10 +206,10 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     direct_cmd = P[R_ELEV_TRIM] + P[R_DIRECT] * stick_in
     th_err = r[ny] - (m[I_THETA] - theta0)
     q_err = r[ny + n_in] - m[I_Q]
-    de_cmd = kv.pitch_command(th_err, q_err, ff_rad, QP, QS) if engaged else direct_cmd
+    de_cmd = kf.pitch_command(th_err, q_err, ff_rad, QP, QS) if engaged else direct_cmd
     ail_cmd, rud_cmd = kv.lat_inner(0, m[I_BETA], m[I_P], m[I_R], LP, LS, ZL, sig_lat)
     if engaged:
-        code = kv.safety_check(m[I_THETA], m[I_PHI], m[I_VT], th_err, de_cmd, m[I_ELEV], SP, SS)
+        code = ks.safety_check(m[I_THETA], m[I_PHI], m[I_VT], th_err, de_cmd, m[I_ELEV], SP, SS)
         if code != 0:
             S[RS_SAFETY] = m[I_THETA]
             S[RS_SAFETY + 1] = m[I_PHI]
@@ -243,7 +245,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     row[c + 10] = 1.0 if engaged else 0.0
     row[c + 11] = ff_rad if engaged else 0.0
     row[c + 12] = P[R_K_THETA] * th_err + P[R_K_Q] * q_err if engaged else 0.0
-    row[c + 13] = QS[kv.PITCH_S_DELTA_I] if engaged else 0.0
+    row[c + 13] = QS[kf.PITCH_S_DELTA_I] if engaged else 0.0
     row[c + 14] = u0
     row[c + 15] = throttle
     for i in range(5):
@@ -287,7 +289,7 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     de_cmd = S[RS_DE]
     if S[RS_ENGAGED] != 0.0:
         QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
-        de_cmd = kv.pitch_command(S[th0 + j] - (theta - S[RS_REF]), S[th0 + n_in + j] - q,
+        de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), S[th0 + n_in + j] - q,
                                   S[th0 + 2 * n_in + j], QP, QS)
         S[RS_DE] = de_cmd
     LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
@@ -374,8 +376,8 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     TP, TS = kt.pack_task(st.pilot)
     PP, PS, ZP = kp.pack_pilot(st.pilot.pilot, n_frames)
     LP, LS, ZL = kv.pack_lateral(st.lateral, n_frames * n_in, n_in)
-    QP, QS = kv.pack_pitch(st.law)
-    SP, SS = kv.pack_safety(safety)
+    QP, QS = st.law.packed()
+    SP, SS = safety.packed()
     RS = np.zeros(RS_SIZE + 3 * n_in + nx + 2)
     RS[RS_CMD:RS_CMD + CMD_SIZE] = np.nan
     RS[_xu_start(n_in):_xu_start(n_in) + nx] = computer.x
@@ -505,4 +507,4 @@ def _events(t_s: float, n_ev: int, flags: int, arrays: dict[str, Any], event: An
         args = [float(v) for v in S[RS_SAFETY:RS_SAFETY + 6]]
         code = int(S[OFF[O_TRIP]])
         SP, SS = P[OFF[O_SP]:OFF[O_SEND]], S[OFF[O_SS]:OFF[O_TRIP]]
-        event(t_s, "disengage", f"safety pilot: {kv.safety_message(code, *args, SP, SS)}")
+        event(t_s, "disengage", f"safety pilot: {ks.safety_message(code, *args, SP, SS)}")

@@ -1,0 +1,50 @@
+"""``NUMBA_DISABLE_JIT=1`` runs the laws' one source as plain Python, to the same metrics."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: metrics that measure the machine (wall time, output cost), not the flight
+MACHINE_KEYS = ("wall_s", "output_cost", "realtime", "_cost_s")
+
+pytestmark = pytest.mark.slow  # two short approaches, one of them uncompiled: ~20 s
+
+
+def _metrics(out: Path, disable_jit: bool) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    if disable_jit:
+        env["NUMBA_DISABLE_JIT"] = "1"
+    code = "import sys; from vsim.cli.main import main; sys.exit(main())"
+    scenario = ROOT / "scenarios" / "ils_standard.toml"
+    subprocess.run([sys.executable, "-c", code, "run", str(scenario), "--out", str(out),
+                    "--duration", "8"], env=env, check=True, capture_output=True, timeout=600)
+    return json.loads((out / "metrics.json").read_text(encoding="utf-8"))
+
+
+def test_plain_python_gives_the_compiled_metrics(tmp_path: Path) -> None:
+    compiled = _metrics(tmp_path / "jit", disable_jit=False)
+    plain = _metrics(tmp_path / "nojit", disable_jit=True)
+    assert compiled["complete"] and plain["complete"]
+    a, b = compiled["metrics"], plain["metrics"]
+    assert set(a) == set(b)
+    assert a["theta_error_max_deg"] > 0.0  # the VSS was engaged: the laws ran
+    checked = 0
+    for key in sorted(a):
+        if any(m in key for m in MACHINE_KEYS) or not isinstance(a[key], (int, float)):
+            continue
+        x, y = float(a[key]), float(b[key])
+        if math.isnan(x) or math.isnan(y):
+            assert math.isnan(x) and math.isnan(y), key
+            continue
+        assert y == pytest.approx(x, rel=1e-9, abs=1e-300), key
+        checked += 1
+    assert checked > 20
