@@ -1,15 +1,85 @@
-"""Settings every test shares.
+"""Settings and fixtures every test shares.
 
 The user's calibrated gains (``vsim calibrate`` writes them to the user's cache, and runs
 read them before the shipped ones) would make a developer's tests fly other gains than
 CI's: the suite reads and writes its own empty gains folder instead, for itself and the
 processes it starts. The compiled kernels' cache stays the user's (a new one would
 recompile the loop in every session).
+
+Fixtures (CONTRIBUTING.md, "Tests"): the project's folders (:data:`ROOT`,
+:data:`SCENARIOS`, :data:`MODELS`, also as fixtures of those names in lower case), a
+trimmed B-26 host for tests that only read it (``b26_trimmed``), and the standard ILS
+approach flown once on the linear loop (``ils_standard_linear``), for tests that read its
+time history. Session-scoped fixtures are shared by every test that asks: never re-trim,
+set wind on or edit what they give; a test that flies ``b26_trimmed`` resets it first
+(``Host.reset``: back to its trim).
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import pytest
+
+if TYPE_CHECKING:
+    from vsim.core.history import TimeHistory
+    from vsim.host.jsbsim_host import Host
 
 os.environ["VSIM_GAINS_DIR"] = tempfile.mkdtemp(prefix="vsim-test-gains-")
+
+#: The checkout: ``vsim/``, ``scenarios/``, ``models/`` and ``tests/`` are in it.
+ROOT = Path(__file__).resolve().parents[1]
+#: The shipped scenario files.
+SCENARIOS = ROOT / "scenarios"
+#: The shipped model data (aircraft, C-5A tables, gains): read-only.
+MODELS = ROOT / "models"
+
+
+@pytest.fixture(scope="session")
+def root() -> Path:
+    """The checkout's folder (:data:`ROOT`)."""
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def scenarios() -> Path:
+    """The shipped scenarios' folder (:data:`SCENARIOS`)."""
+    return SCENARIOS
+
+
+@pytest.fixture(scope="session")
+def models() -> Path:
+    """The shipped models' folder (:data:`MODELS`), read-only."""
+    return MODELS
+
+
+@pytest.fixture(scope="session")
+def b26_trimmed() -> Host:
+    """The JSBSim B-26 trimmed at the default approach condition, for reading only.
+
+    Its trim result and surface limits may be read, and it may be linearized or flown
+    from a ``reset()`` (back to the trim); a test that re-trims it or sets wind or
+    turbulence on it builds its own host (about a second).
+    """
+    from vsim.core.flight import FlightCondition
+    from vsim.host.jsbsim_host import Host
+
+    host = Host("B26")
+    host.trim(FlightCondition())
+    return host
+
+
+@pytest.fixture(scope="session")
+def ils_standard_linear() -> TimeHistory:
+    """``ils_standard.toml`` as shipped, flown whole on the linear loop, once a session.
+
+    Read its signals and events; do not write into them (every test gets the same
+    arrays). About six minutes of simulated approach.
+    """
+    from vsim.sim.approach_linear import fly_linear_scenario
+    from vsim.sim.scenario import load_scenario
+
+    return fly_linear_scenario(load_scenario(SCENARIOS / "ils_standard.toml"))

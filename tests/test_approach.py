@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 
 from vsim.core.errors import ConfigError
 from vsim.core.history import Event, TimeHistory
@@ -25,7 +26,6 @@ from vsim.task.approach import (
 )
 from vsim.task.ils import IlsGeometry
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 ILS_FILES = ("ils_standard.toml", "ils_offset_sturn.toml", "ils_wing_down.toml", "ils_flare.toml")
 
 
@@ -169,13 +169,8 @@ def test_wind_vector_points_downwind():
 # ------------------------------------------------------------------ flown (linear loop)
 
 
-@pytest.fixture(scope="module")
-def standard_run():
-    return fly_linear_scenario(load_scenario(SCENARIOS / "ils_standard.toml"))
-
-
-def test_standard_approach_meets_the_bar_on_the_linear_loop(standard_run):
-    th = standard_run
+def test_standard_approach_meets_the_bar_on_the_linear_loop(ils_standard_linear):
+    th = ils_standard_linear
     m = approach_metrics(th)
     assert ils_bar(m) == [], ils_bar(m)
     kinds = [e.kind for e in th.events]
@@ -192,12 +187,12 @@ def test_standard_approach_meets_the_bar_on_the_linear_loop(standard_run):
     assert PHASES["touchdown"] == 5
 
 
-def test_standard_approach_is_flown_with_small_slow_power_changes(standard_run):
+def test_standard_approach_is_flown_with_small_slow_power_changes(ils_standard_linear):
     # a heavy-transport pilot: small, slow throttle changes, no chasing of gusts.
     # OM to 200 ft on the linear loop the lever's rate rms was 0.012 /s with the
     # airspeed loop at 0.15 rad/s, and it is about 0.006 /s now; the lever
     # stays well inside its +/-throttle_authority from trim.
-    th = standard_run
+    th = ils_standard_linear
     m = approach_metrics(th)
     t = th.t_s
     w = (t >= m["events"]["outer_marker"]) & (t <= m["events"]["decision_height"])

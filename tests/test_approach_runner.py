@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 
 from vsim.cli.main import main
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
 from vsim.task.approach import WindSpec, approach_metrics, ils_bar
-
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def _feedback_law_registered() -> None:

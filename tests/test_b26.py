@@ -19,15 +19,8 @@ DEG = math.pi / 180.0
 
 
 @pytest.fixture(scope="module")
-def b26() -> Host:
-    host = Host("B26")
-    host.trim(FlightCondition())
-    return host
-
-
-@pytest.fixture(scope="module")
-def lin(b26: Host) -> ct.StateSpace:
-    return b26.linearize()
+def lin(b26_trimmed: Host) -> ct.StateSpace:
+    return b26_trimmed.linearize()
 
 
 def c5a_z_alpha() -> float:
@@ -59,20 +52,20 @@ def linear_run(sys: ct.StateSpace, dt: float, seconds: float, u_fn) -> dict[str,
     return {name: res.outputs[i] for i, name in enumerate(sys.output_labels)}
 
 
-def test_l_alpha_is_about_twice_the_c5a(lin, b26):
+def test_l_alpha_is_about_twice_the_c5a(lin, b26_trimmed):
     """Seed 001 p. 'Model following': the B-26 L_alpha is twice the C-5A's (z_alpha -0.3875 /s)."""
     ratio = l_alpha_per_s(lin) / -c5a_z_alpha()
     assert 1.6 <= ratio <= 2.4
     # closed form from the documented build-up: rho V S (CL_alpha + CD) / (2 m), CL_alpha
     # 5.36 /rad (docs/host.md), CD = drag / (qbar S) at the trim
-    t = b26.trim_result
+    t = b26_trimmed.trim_result
     cd = 0.024 + 0.025 + 0.020 + 0.045 * t.cl**2
     closed = t.rho_slug_ft3 * t.vt_fps * 540.0 * (5.36 + cd) / (2.0 * t.mass_slug)
     assert l_alpha_per_s(lin) == pytest.approx(closed, rel=0.04)
 
 
-def test_trim_at_the_seed_condition(b26):
-    t = b26.trim_result
+def test_trim_at_the_seed_condition(b26_trimmed):
+    t = b26_trimmed.trim_result
     assert t.vt_fps == pytest.approx(206.0, abs=0.01)
     assert t.gamma_deg == pytest.approx(-3.0, abs=0.01)
     assert -2.0 < t.alpha_deg < 6.0
@@ -81,10 +74,10 @@ def test_trim_at_the_seed_condition(b26):
     assert t.mass_slug * 32.174 == pytest.approx(27000.0, rel=1e-3)
 
 
-def test_hands_off_sixty_seconds_after_trim(b26):
+def test_hands_off_sixty_seconds_after_trim(b26_trimmed):
     """No VSS: 60 s with the trim controls held, airspeed within 5 ft/s, pitch within 1 deg."""
-    m = fly(b26, 60.0, lambda t: (0.0, 0.0, 0.0, 0.0))
-    t = b26.trim_result
+    m = fly(b26_trimmed, 60.0, lambda t: (0.0, 0.0, 0.0, 0.0))
+    t = b26_trimmed.trim_result
     assert np.max(np.abs(m[:, INDEX["vt_fps"]] - t.vt_fps)) < 5.0
     assert np.max(np.abs(m[:, INDEX["theta_rad"]] - t.theta_deg * DEG)) < 1.0 * DEG
 
@@ -118,7 +111,7 @@ def doublet(amplitude: float, half_s: float):
         ("throttle", 0.01, 1e9, 6.0, ("thrust_lbf", "vt_fps")),
     ],
 )
-def test_linearization_matches_the_nonlinear_model(b26, lin, channel, amplitude, half_s,
+def test_linearization_matches_the_nonlinear_model(b26_trimmed, lin, channel, amplitude, half_s,
                                                    seconds, signals):
     """Finite-difference check: a small input on JSBSim and on the linear model agree."""
     shape = doublet(amplitude, half_s)
@@ -129,8 +122,8 @@ def test_linearization_matches_the_nonlinear_model(b26, lin, channel, amplitude,
         u[j] = shape(t)
         return tuple(u)
 
-    m = fly(b26, seconds, offsets)
-    y = linear_run(lin, b26.dt_s, seconds, lambda t: np.array(offsets(t)))
+    m = fly(b26_trimmed, seconds, offsets)
+    y = linear_run(lin, b26_trimmed.dt_s, seconds, lambda t: np.array(offsets(t)))
     floor = {"vt_fps": 0.05}  # ft/s: the elevator doublet moves the airspeed ~0.1 ft/s
     # JSBSim's propeller governor overshoots and hunts (about 2 s period); the linear
     # model's two lags get the gain and the mean rise of the thrust, not the hunting.
@@ -173,9 +166,9 @@ def test_modes_are_those_of_a_27000_lb_twin_on_approach(lin):
     assert spiral.t_double_s is None or spiral.t_double_s >= 12.0
 
 
-def test_cannot_trim_below_the_documented_stall(b26):
+def test_cannot_trim_below_the_documented_stall(b26_trimmed):
     """Approach flaps: CLmax 1.77 (make_aero_tables.py) gives Vs = 158 ft/s at 1,500 ft."""
-    rho = b26.trim_result.rho_slug_ft3
+    rho = b26_trimmed.trim_result.rho_slug_ft3
     vs = math.sqrt(2.0 * 27000.0 / (rho * 540.0 * 1.768))
     host = Host("B26")
     with pytest.raises(TrimError, match="angle of attack"):
@@ -185,12 +178,12 @@ def test_cannot_trim_below_the_documented_stall(b26):
 
 
 @pytest.mark.slow
-def test_linearization_agrees_with_jsbsims_own(b26, lin):
+def test_linearization_agrees_with_jsbsims_own(b26_trimmed, lin):
     """JSBSim's FGLinearization (slow here: it forms the Jacobian one element at a time)."""
     import jsbsim
 
-    b26.reset()
-    jl = jsbsim.FGLinearization(b26._fdm)
+    b26_trimmed.reset()
+    jl = jsbsim.FGLinearization(b26_trimmed._fdm)
     A, B = np.asarray(jl.system_matrix), np.asarray(jl.input_matrix)
     xj = {n: i for i, n in enumerate(jl.x_names)}
     uj = {n: i for i, n in enumerate(jl.u_names)}

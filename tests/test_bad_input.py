@@ -13,13 +13,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 import vsim.sim.runner  # noqa: F401  (its imports, ~1.5 s, at collection: not in the first test)
 from vsim.cli.main import main
 from vsim.core.errors import ConfigError, VsimError
 from vsim.sim.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
 SCEN = ROOT / "scenarios"
 GOOD = """
 [scenario]

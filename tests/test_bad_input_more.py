@@ -12,13 +12,13 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 from test_bad_input import CAMPAIGN, GOOD, _one_line_exit_2, _write
 
 from vsim.cli.main import main
 from vsim.core.errors import ConfigError
 from vsim.sim.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
 HUGE = "9" * 400  # a TOML integer: no bound in the format, none in Python, past a float's
 DEEP = "[" * 600 + "]" * 600  # TOML arrays nested 600 deep
 

@@ -13,11 +13,11 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from vsim.campaign.execute import load_campaign, run_campaign
 from vsim.campaign.summary import write_summary
 
-ROOT = Path(__file__).resolve().parents[1]
 DURATION_S = 45.0
 
 pytestmark = pytest.mark.slow

@@ -7,10 +7,10 @@ the summary lays them out on the short-period plane.
 """
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 
 from vsim.core.errors import ConfigError, VsimError
 from vsim.targets.c5a import DERIVABLE, long_config
@@ -20,7 +20,6 @@ from vsim.targets.longitudinal import c5a_longitudinal, long_derivatives
 # phugoid 0.19 rad/s, zeta 0.05 (Sec. 2 text)
 BASE_F_NSP, BASE_ZETA, BASE_LB_G, BASE_IN_G = 0.10, 0.7, 100.0, 8.0
 OMEGA_P, ZETA_P = 0.19, 0.05
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def _quadratic_roots(omega: float, zeta: float) -> np.ndarray:

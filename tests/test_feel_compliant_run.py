@@ -6,16 +6,15 @@ spring feel, since the feel only changes how stick inches become model
 elevator (seed 001 Sec. 2: the stick drives the computer, not the elevator).
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 
 from vsim.sim.runner import prepare, run
 from vsim.sim.scenario import load_scenario
 from vsim.vss.feel import COMPLIANCE_FRACTION
 
-SCEN = Path(__file__).resolve().parents[1] / "scenarios" / "long_doublet_case5.toml"
+SCEN = SCENARIOS / "long_doublet_case5.toml"
 
 
 @pytest.fixture(scope="module")

@@ -18,13 +18,6 @@ from vsim.host.jsbsim_host import Host, find_aircraft
 DEG = math.pi / 180.0
 
 
-@pytest.fixture(scope="module")
-def b26() -> Host:
-    host = Host("B26")
-    host.trim(FlightCondition())
-    return host
-
-
 def hold(host: Host, seconds: float, de: float = 0.0, da: float = 0.0, dr: float = 0.0,
          dth: float = 0.0) -> np.ndarray:
     """Fly ``seconds`` with surfaces offset from trim (rad) and throttle offset; all readings."""
@@ -81,10 +74,10 @@ def test_read_before_trim_is_an_error():
         Host("B26").reset()
 
 
-def test_trimmed_read_matches_condition(b26):
-    b26.reset()
-    m = b26.read()
-    t = b26.trim_result
+def test_trimmed_read_matches_condition(b26_trimmed):
+    b26_trimmed.reset()
+    m = b26_trimmed.read()
+    t = b26_trimmed.trim_result
     assert m.shape == (len(MEASUREMENTS),)
     assert m[INDEX["vt_fps"]] == pytest.approx(206.0, abs=0.01)
     assert m[INDEX["gamma_rad"]] == pytest.approx(-3.0 * DEG, abs=1e-4)
@@ -101,9 +94,9 @@ def test_trimmed_read_matches_condition(b26):
     assert 0.05 < t.throttle < 0.95
 
 
-def test_trim_is_level_flight_force_balance(b26):
+def test_trim_is_level_flight_force_balance(b26_trimmed):
     """Closed form: lift ~ W cos(gamma), so CL = W cos(gamma) / (qbar S) (thrust, alpha small)."""
-    t = b26.trim_result
+    t = b26_trimmed.trim_result
     cl = t.weight_lbf * math.cos(t.gamma_deg * DEG) / (t.qbar_psf * 540.0)
     assert t.cl == pytest.approx(cl, rel=0.03)
 
@@ -186,15 +179,15 @@ def test_surface_signs_follow_conventions(aircraft):
         step, rel=rel)
 
 
-def test_servo_is_first_order_lag_with_rate_limit(b26):
+def test_servo_is_first_order_lag_with_rate_limit(b26_trimmed):
     """B26 servos: 22 rad/s lag (small steps) and 60 deg/s rate limit (large steps)."""
-    b26.reset()
-    e0 = b26.trim_result.elevator_rad
+    b26_trimmed.reset()
+    e0 = b26_trimmed.trim_result.elevator_rad
     small = 0.2 * DEG
-    m = hold(b26, 0.25, de=small)  # 30 steps
-    t_s = np.arange(1, len(m) + 1) * b26.dt_s
+    m = hold(b26_trimmed, 0.25, de=small)  # 30 steps
+    t_s = np.arange(1, len(m) + 1) * b26_trimmed.dt_s
     # JSBSim's lag is the Tustin (bilinear) form of 22/(s+22): y_k = a (u_k + u_k-1) + b y_k-1
-    w, dt = 22.0, b26.dt_s
+    w, dt = 22.0, b26_trimmed.dt_s
     a, b = w * dt / (2.0 + w * dt), (2.0 - w * dt) / (2.0 + w * dt)
     tustin, y, u_prev = [], 0.0, 0.0
     for _ in t_s:
@@ -205,28 +198,28 @@ def test_servo_is_first_order_lag_with_rate_limit(b26):
     np.testing.assert_allclose(got, tustin, rtol=0, atol=0.01 * small)
     # and the continuous lag it stands for, once past the first samples
     assert got[-1] == pytest.approx(small * (1.0 - math.exp(-w * t_s[-1])), rel=0.01)
-    b26.reset()
-    m = hold(b26, 0.1, de=10.0 * DEG)
-    rate = np.diff(m[:, INDEX["elevator_rad"]]) / b26.dt_s
+    b26_trimmed.reset()
+    m = hold(b26_trimmed, 0.1, de=10.0 * DEG)
+    rate = np.diff(m[:, INDEX["elevator_rad"]]) / b26_trimmed.dt_s
     assert np.max(np.abs(rate)) == pytest.approx(60.0 * DEG, rel=0.01)
 
 
-def test_throttle_adds_thrust_and_is_clipped(b26):
-    b26.reset()
-    t0 = b26.trim_result.thrust_lbf
-    m = hold(b26, 3.0, dth=0.1)
+def test_throttle_adds_thrust_and_is_clipped(b26_trimmed):
+    b26_trimmed.reset()
+    t0 = b26_trimmed.trim_result.thrust_lbf
+    m = hold(b26_trimmed, 3.0, dth=0.1)
     assert m[-1, INDEX["thrust_lbf"]] > t0 + 200.0
-    b26.reset()
-    m = hold(b26, 0.1, dth=5.0)
+    b26_trimmed.reset()
+    m = hold(b26_trimmed, 0.1, dth=5.0)
     assert m[-1, INDEX["throttle"]] == pytest.approx(1.0)
 
 
-def test_reset_repeats_the_run_exactly(b26):
-    b26.reset()
-    a = hold(b26, 1.0, de=1.0 * DEG)
-    b26.reset()
-    assert b26.t_s == 0.0
-    b = hold(b26, 1.0, de=1.0 * DEG)
+def test_reset_repeats_the_run_exactly(b26_trimmed):
+    b26_trimmed.reset()
+    a = hold(b26_trimmed, 1.0, de=1.0 * DEG)
+    b26_trimmed.reset()
+    assert b26_trimmed.t_s == 0.0
+    b = hold(b26_trimmed, 1.0, de=1.0 * DEG)
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
 
 
@@ -251,11 +244,11 @@ def test_turbulence_is_seeded_and_deterministic():
     assert np.std(gusty(7, "milspec")[:, beta]) > 0.05 * DEG
 
 
-def test_turbulence_arguments_are_checked(b26):
+def test_turbulence_arguments_are_checked(b26_trimmed):
     with pytest.raises(VsimError, match="severity"):
-        b26.set_turbulence(9, 15.0, 1)
+        b26_trimmed.set_turbulence(9, 15.0, 1)
     with pytest.raises(VsimError, match="tustin"):
-        b26.set_turbulence(3, 15.0, 1, model="vonkarman")
+        b26_trimmed.set_turbulence(3, 15.0, 1, model="vonkarman")
 
 
 @pytest.mark.parametrize(("aircraft", "flaps", "flies"),
@@ -288,7 +281,7 @@ def io_to_step_ratio(host: Host, trim, n: int, repeats: int) -> float:
     return min(ratios)
 
 
-def test_read_and_command_are_cheap_against_a_jsbsim_step(b26):
+def test_read_and_command_are_cheap_against_a_jsbsim_step(b26_trimmed):
     """Cached property nodes: read()+command() must cost less than two JSBSim steps."""
-    b26.reset()
-    assert io_to_step_ratio(b26, b26.trim_result, 2000, 3) < 2.0
+    b26_trimmed.reset()
+    assert io_to_step_ratio(b26_trimmed, b26_trimmed.trim_result, 2000, 3) < 2.0

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 from test_host import io_to_step_ratio
 
 from vsim.core.errors import VsimError
@@ -202,9 +203,7 @@ def test_host_trim_of_a_model_jsbsim_cannot_initialise_is_one_line(aircraft, cap
 
 
 def test_run_and_calibrate_on_a_model_jsbsim_cannot_initialise_are_one_line(tmp_path, capsys):
-    from pathlib import Path
-
-    scen = Path(__file__).resolve().parent.parent / "scenarios" / "ils_standard.toml"
+    scen = SCENARIOS / "ils_standard.toml"
     _one_line_exit_2(["run", str(scen), "--aircraft", "f104", "--out", str(tmp_path / "r")],
                      capsys, "f104")
     _one_line_exit_2(["calibrate", "--aircraft", "f104", "--no-write", "--iterations", "1",

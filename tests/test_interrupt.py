@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 from test_kernel_loop import FaultyHost
 
 from vsim.cli import main as cli
@@ -16,7 +16,6 @@ from vsim.host.jsbsim_host import Host
 from vsim.sim.runner import RunInterrupted, prepare, run
 from vsim.sim.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
 ILS = ROOT / "scenarios" / "ils_standard.toml"
 
 

@@ -8,12 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+from conftest import ROOT
+
 import vsim.sim.kernels.loop as kernel_loop
 from vsim.sim.kernels import cache_dir
 from vsim.sim.runner import run
 from vsim.sim.scenario import load_scenario
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def _in_fresh_process(code: str, cache: Path) -> str:

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from vsim.sim.runner import prepare, run
 from vsim.sim.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
 ILS = sorted(p.name for p in (ROOT / "scenarios").glob("ils_*.toml"))
 
 

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import re
 from dataclasses import replace
-from pathlib import Path
 
 import control as ct
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 
 from vsim.core.units import RAD2DEG
 from vsim.outputs.write import write_outputs
@@ -25,8 +25,6 @@ from vsim.sim.scenario import load_scenario
 from vsim.targets.lateral_reference import LATERAL_SIGNALS, reference_signals
 from vsim.task.approach import WindSpec
 from vsim.vss.gain_design import target_model
-
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 @pytest.fixture(scope="module")

@@ -7,15 +7,14 @@ input ends); general pilot inputs, "quite small" (taken as < 0.3 deg rms).
 """
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS as SCEN
 
 from vsim.sim.runner import run
 from vsim.sim.scenario import load_scenario
 
-SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 BAR_STEP_MAX_DEG = 0.1
 BAR_DOUBLET_MAX_DEG = 1.0
 BAR_DOUBLET_AFTER_DEG = 0.2

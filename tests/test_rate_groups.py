@@ -10,10 +10,10 @@ runner to its bars at the ILS task's 30 Hz frame.
 import json
 import math
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS as SCEN
 
 from vsim.core.errors import VsimError
 from vsim.host.linear_host import LinearHost
@@ -27,7 +27,6 @@ from vsim.vss.feedback import LateralGains, ResponseFeedback
 from vsim.vss.following import design_feedforward
 from vsim.vss.sensors import SensorSpec
 
-SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 DT = 1.0 / 120.0
 
 

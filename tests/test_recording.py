@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS
 
 from vsim.core.history import Event, TimeHistory
 from vsim.outputs.recording import attitude_quaternions_xyzw, write_recording
@@ -176,12 +177,11 @@ def test_six_minute_history_at_full_rate_records_every_sample(tmp_path):
 def test_scenario_recording_rate_reaches_the_recording_and_its_rebuild(tmp_path):
     # a scripted run logs at the host rate (120 Hz): "full" records every row, the
     # default 30 Hz every 4th; `vsim report` rebuilds at the rate the scenario chose
-    from pathlib import Path
 
     from vsim.cli.main import main
     from vsim.outputs.run_folder import run_scenario_to_dir
 
-    src = Path(__file__).resolve().parent.parent / "scenarios" / "long_step_case5.toml"
+    src = SCENARIOS / "long_step_case5.toml"
     counts = {}
     for rate in ('"full"', "30.0"):
         scen = tmp_path / f"step_{len(counts)}.toml"

@@ -18,10 +18,10 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from vsim.cli.main import main
 
-ROOT = Path(__file__).resolve().parent.parent
 STEP = """
 [scenario]
 duration_s = 1.0

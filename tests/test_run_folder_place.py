@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from vsim.cli.main import main
 
@@ -250,7 +251,7 @@ def test_the_sdks_memory_sink_warning_is_silenced():
             "rec.log('a', rr.Scalars(1.0)); rec.flush(timeout_sec=5)\n"
             "del m; rec.disconnect(); del rec\n")
     env = {k: v for k, v in os.environ.items() if k != "RUST_LOG"}
-    env["PYTHONPATH"] = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = str(ROOT)
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert b"Dropping data" not in done.stderr, done.stderr

@@ -2,18 +2,16 @@
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS as SCEN
 
 from vsim.core.history import TimeHistory
 from vsim.host.linear_host import LinearHost
 from vsim.outputs.run_folder import run_scenario_to_dir
 from vsim.sim.runner import BASE_SIGNALS, Inceptors, run
 from vsim.sim.scenario import load_scenario
-
-SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 @pytest.fixture(scope="module")

@@ -14,12 +14,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from vsim.core.errors import ConfigError
 from vsim.sim.scenario import load_scenario
 from vsim.vss import gain_design as gd
 
-ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
 
 

@@ -1,17 +1,15 @@
 """Safety-pilot disengage trips and the run going on after a trip."""
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SCENARIOS as SCEN
 
 from vsim.core.errors import ConfigError
 from vsim.sim.runner import run
 from vsim.sim.scenario import load_scenario
 from vsim.vss.safety import SafetyLimits, SafetyPilot
-
-SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def _pilot(**kw):

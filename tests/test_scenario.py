@@ -3,14 +3,13 @@
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from conftest import SCENARIOS as SCEN
 
 from vsim.core.errors import ConfigError
 from vsim.sim.scenario import load_scenario
 
-SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 GOOD = """
 [scenario]
 duration_s = 5.0

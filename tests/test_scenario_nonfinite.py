@@ -6,11 +6,11 @@ the runner with a ValueError and ``amplitude = nan`` ran silently.
 
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from conftest import SCENARIOS
 
-SCEN = Path(__file__).resolve().parents[1] / "scenarios" / "long_step_case5.toml"
+SCEN = SCENARIOS / "long_step_case5.toml"
 
 
 @pytest.mark.parametrize(

@@ -2,10 +2,10 @@
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 import vsim.analysis.metrics as vm
 from vsim.cli.main import main
@@ -164,7 +164,6 @@ def test_the_verdict_line_names_the_reasons():
 
 # ---------------------------------------------------- 3. a diverging model stops the run
 
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture
