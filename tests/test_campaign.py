@@ -1,7 +1,9 @@
 """Campaign files, the Dask fan-out, failure isolation and resume.
 
 These tests use stand-in run functions so they check the campaign machinery
-itself in seconds; tests/test_campaign_e2e.py runs real scenarios.
+itself in seconds; which runs a pass reuses is checked on the plan, without a
+cluster (tests/test_campaign_plan.py has the planning's pure functions);
+tests/test_campaign_e2e.py runs real scenarios.
 """
 
 import json
@@ -14,8 +16,17 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ROOT, SCENARIOS
 
-from vsim.campaign.execute import RunSpec, execute_run, load_campaign, read_status, run_campaign
+from vsim.campaign.execute import (
+    RunSpec,
+    execute_run,
+    load_campaign,
+    plan_runs,
+    read_status,
+    run_campaign,
+    split_plan,
+)
 from vsim.campaign.summary import write_summary
 from vsim.core.errors import ConfigError
 
@@ -154,7 +165,7 @@ def test_killed_campaign_resumes_with_no_run_lost_or_repeated(tmp_path):
     script = tmp_path / "drive.py"
     script.write_text(KILL_SCRIPT)
     out, log = tmp_path / "out", tmp_path / "done.log"
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(
         [sys.executable, str(script), str(camp_path), str(out), str(log)],
         env=env,
@@ -197,31 +208,39 @@ def test_workers_restarted_between_batches(tmp_path):
     assert len({o.metrics["pid"] for o in again}) == 1
 
 
+def fly_here(camp_path: Path, out: Path) -> list[bool]:
+    """One pass of a campaign without a cluster: which runs its plan reuses (in spec order,
+    as run_campaign's ``skipped``), the others executed here as a worker would."""
+    plan = plan_runs(load_campaign(camp_path), out)
+    _, todo, inputs = split_plan(plan)
+    for spec in todo:
+        assert execute_run(spec, str(out / spec.run_id), fake_run, inputs[spec.run_id]
+                           ).status == "complete"
+    return [p.reuse for p in plan]
+
+
 def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
     from vsim.cli.main import main
 
     camp_path = write_campaign(tmp_path, GOOD)  # 4 runs of scen.toml
     out = tmp_path / "out"
-    run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
-    again = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
-    assert all(o.skipped for o in again)
+    assert fly_here(camp_path, out) == [False] * 4
+    assert fly_here(camp_path, out) == [True] * 4
     # the scenario is edited: its runs no longer stand for it
     (tmp_path / "scen.toml").write_text(STAND_IN + "# edited\n")
     assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run"]) == 0
     listing = capsys.readouterr().out
     assert listing.count("complete with other inputs: to run again") == 4
-    third = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
-    assert [o.skipped for o in third] == [False] * 4
-    assert all(o.status == "complete" for o in third)
-    fourth = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
-    assert all(o.skipped for o in fourth)
+    assert fly_here(camp_path, out) == [False] * 4
+    assert all(read_status(out / r.run_id).status == "complete"
+               for r in load_campaign(camp_path).runs)
+    assert fly_here(camp_path, out) == [True] * 4
     # a status that records no inputs (written before they were recorded) is not reused
     status = out / "D-T__scen__s1" / "status.json"
     data = json.loads(status.read_text())
     data.pop("inputs")
     status.write_text(json.dumps(data))
-    fifth = run_campaign(load_campaign(camp_path), out, workers=1, run_fn=fake_run)
-    assert [o.skipped for o in fifth] == [False, True, True, True]
+    assert fly_here(camp_path, out) == [False, True, True, True]
 
 
 def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):
@@ -232,13 +251,13 @@ def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):
     models = tmp_path / "models"
     shutil.copytree(models_dir(), models)
     monkeypatch.setenv("VSIM_MODELS", str(models))
-    camp = load_campaign(write_campaign(tmp_path, GOOD))
+    camp_path = write_campaign(tmp_path, GOOD)
     out = tmp_path / "out"
-    run_campaign(camp, out, workers=1, run_fn=fake_run)
-    assert all(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+    fly_here(camp_path, out)
+    assert all(fly_here(camp_path, out))
     gains = sorted(models.rglob("*.toml"))[0]  # e.g. a recalibrated gain cache
     gains.write_text(gains.read_text() + "\n# recalibrated\n")
-    assert not any(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+    assert not any(fly_here(camp_path, out))
 
 
 def test_edited_vsim_code_makes_complete_runs_run_again(tmp_path, monkeypatch):
@@ -256,12 +275,12 @@ def test_edited_vsim_code_makes_complete_runs_run_again(tmp_path, monkeypatch):
     pilot.write_text(pilot.read_text() + "\n# retuned\n")
     campaign.code_digest.cache_clear()
     assert campaign.code_digest(str(pkg)) != before
-    camp = load_campaign(write_campaign(tmp_path, GOOD))
+    camp_path = write_campaign(tmp_path, GOOD)
     out = tmp_path / "out"
-    run_campaign(camp, out, workers=1, run_fn=fake_run)
-    assert all(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+    fly_here(camp_path, out)
+    assert all(fly_here(camp_path, out))
     monkeypatch.setattr(campaign, "code_digest", lambda package=None: "edited-code")
-    assert not any(o.skipped for o in run_campaign(camp, out, workers=1, run_fn=fake_run))
+    assert not any(fly_here(camp_path, out))
 
 
 SWEEP = """
@@ -350,7 +369,7 @@ def test_table_iii_fields_sweep_the_lateral_rows(tmp_path):
 def test_the_shipped_sweeps_cover_the_seed_values(name, axis, field, seed_values, row, partner):
     from vsim.targets.c5a import lat_config, long_config
 
-    camp = load_campaign(Path(__file__).resolve().parent.parent / "scenarios" / name)
+    camp = load_campaign(SCENARIOS / name)
     read = long_config if axis == "long" else lat_config
     configs = {read(getattr(r, axis)) for r in camp.runs}
     assert len(camp.runs) == 40 and len(configs) == 20

@@ -36,7 +36,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -214,24 +214,42 @@ def load_campaign(path: str | Path) -> Campaign:
                     f"scenario file {s!r} not found next to the campaign",
                 )
             scenario_checks.setdefault(spath, (f"{where}.scenarios", longs[0], lats[0]))
-            for lo in longs:
-                for la in lats:
-                    for seed in seeds:
-                        run_id = f"{lo}-{la}__{spath.stem}__s{seed}"
-                        if run_id in seen:
-                            if seen[run_id] != spath:  # the id names the file, not its folder
-                                raise _fail(path, f"{where}.scenarios",
-                                            f"two scenario files named {spath.name!r} "
-                                            f"({seen[run_id]} and {spath}): a run is named "
-                                            "by its scenario's file name; rename one")
-                            continue
-                        seen[run_id] = spath
-                        runs.append(RunSpec(run_id, str(spath), lo, la, seed, aircraft, duration,
-                                            **keep))
+            for spec in expand_runs(longs, lats, spath, seeds, aircraft=aircraft,
+                                    duration_s=duration, **keep):
+                if spec.run_id in seen:
+                    if seen[spec.run_id] != spath:  # the id names the file, not its folder
+                        raise _fail(path, f"{where}.scenarios",
+                                    f"two scenario files named {spath.name!r} "
+                                    f"({seen[spec.run_id]} and {spath}): a run is named "
+                                    "by its scenario's file name; rename one")
+                    continue
+                seen[spec.run_id] = spath
+                runs.append(spec)
     _check_letters(path, runs)
     for spath, (key, lo, la) in scenario_checks.items():
         _check_scenario(path, key, spath, aircraft, lo, la, seeds[0], duration)
     return Campaign(name, path, runs, (path.parent / out).resolve() if out else None)
+
+
+def expand_runs(longs: Sequence[str], lats: Sequence[str], scenario: Path, seeds: Sequence[int],
+                **spec: Any) -> list[RunSpec]:
+    """The runs of one matrix block's scenario file: long x lat x seed, in that order; no I/O.
+
+    ``spec``: the :class:`RunSpec` fields every run shares (aircraft, duration_s,
+    recording, report).
+    """
+    return [RunSpec(make_run_id(lo, la, scenario, seed), str(scenario), lo, la, seed, **spec)
+            for lo in longs for la in lats for seed in seeds]
+
+
+def make_run_id(long: str, lat: str, scenario: Path, seed: int) -> str:
+    """A run's folder name: its configurations, its scenario file's stem and its seed.
+
+    ``make_run_id("F", "T", Path("a/ils_standard.toml"), 2) == "F-T__ils_standard__s2"``;
+    the file's folder is not in it, so two scenario files of one name collide
+    (:func:`load_campaign` refuses that).
+    """
+    return f"{long}-{lat}__{scenario.stem}__s{seed}"
 
 
 def _check_scenario(path: Path, key: str, scenario: Path, aircraft: str | None, long: str,
@@ -840,9 +858,7 @@ def run_campaign(
     interrupted = False
     try:
         _write_manifest(campaign, output_dir(out, "campaign folder"))  # once the cluster is up
-        batch = len(todo)
-        if cluster is not None and restart_every:
-            batch = max(1, int(restart_every)) * max(1, int(workers))
+        batch = batch_size(len(todo), workers, restart_every if cluster is not None else None)
         waits = (workerless_note_s, workerless_timeout_s)
         for start in range(0, len(todo), batch):
             if start:  # between batches: nothing is executing
@@ -870,10 +886,20 @@ def _reused_and_todo(campaign: Campaign, out: Path
                      ) -> tuple[dict[str, RunOutcome], list[RunSpec], dict[str, str]]:
     """The outcomes of the runs complete with the same inputs, the specs left to run, and
     every run's :func:`run_inputs` (recorded in its status), by run id."""
+    return split_plan(plan_runs(campaign, out))
+
+
+def split_plan(plan: Iterable[PlannedRun]
+               ) -> tuple[dict[str, RunOutcome], list[RunSpec], dict[str, str]]:
+    """Split a plan (:func:`plan_runs`) into what stands and what is to run; no I/O.
+
+    Returns the outcomes reused (marked ``skipped``), the specs left to run in plan
+    order, and every run's :func:`run_inputs`, each by run id.
+    """
     outcomes: dict[str, RunOutcome] = {}
     todo: list[RunSpec] = []
     inputs: dict[str, str] = {}
-    for planned in plan_runs(campaign, out):
+    for planned in plan:
         spec = planned.spec
         inputs[spec.run_id] = planned.inputs
         if planned.reuse:
@@ -882,6 +908,17 @@ def _reused_and_todo(campaign: Campaign, out: Path
         else:
             todo.append(spec)
     return outcomes, todo, inputs
+
+
+def batch_size(todo: int, workers: int, restart_every: int | None) -> int:
+    """Runs given out between two worker restarts: ``restart_every`` per worker.
+
+    ``restart_every`` None or 0 (never restart, or a cluster the campaign did not
+    start): all ``todo`` runs in one batch.
+    """
+    if not restart_every:
+        return todo
+    return max(1, int(restart_every)) * max(1, int(workers))
 
 
 def _local_cluster(workers: int) -> tuple[Any, Any]:

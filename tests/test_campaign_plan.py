@@ -1,0 +1,117 @@
+"""Campaign planning as pure functions: run ids, matrix expansion, reuse, batches, digests.
+
+No Dask cluster starts here (tests/test_campaign.py and tests/test_campaign_scheduler.py
+keep the end-to-end cluster passes); each function is given its inputs and checked
+against the rule its docstring states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import pytest
+
+from vsim.campaign.execute import (
+    PlannedRun,
+    RunOutcome,
+    RunSpec,
+    batch_size,
+    expand_runs,
+    make_run_id,
+    reusable,
+    run_inputs,
+    split_plan,
+)
+
+
+def test_a_run_id_names_the_configurations_the_file_stem_and_the_seed():
+    assert make_run_id("F", "T", Path("/a/b/ils_standard.toml"), 2) == "F-T__ils_standard__s2"
+    # the folder is not in the id: two files of one name collide (load_campaign refuses)
+    assert make_run_id("D", "W", Path("/x/s.toml"), 0) == make_run_id("D", "W", Path("s.toml"), 0)
+
+
+def test_a_block_expands_long_by_lat_by_seed_in_that_order():
+    scen = Path("/c/scen.toml")
+    runs = expand_runs(["D", "F"], ["T", "W"], scen, [3, 1], aircraft="linear",
+                       duration_s=30.0, recording=False, report=True)
+    assert [(r.long, r.lat, r.seed) for r in runs] == [
+        ("D", "T", 3), ("D", "T", 1), ("D", "W", 3), ("D", "W", 1),
+        ("F", "T", 3), ("F", "T", 1), ("F", "W", 3), ("F", "W", 1)]
+    assert [r.run_id for r in runs] == [make_run_id(r.long, r.lat, scen, r.seed) for r in runs]
+    assert all(r.scenario == str(scen) and r.aircraft == "linear" and r.duration_s == 30.0
+               and r.recording is False and r.report is True for r in runs)
+    # the defaults of a spec when the campaign gives none
+    (only,) = expand_runs(["F"], ["T"], scen, [1])
+    assert (only.aircraft, only.duration_s, only.recording, only.report) == (
+        None, None, True, True)
+
+
+def _spec(run_id: str) -> RunSpec:
+    return RunSpec(run_id, "/c/scen.toml", "F", "T", 1)
+
+
+def _prior(run_id: str, status: str, inputs: str) -> RunOutcome:
+    return RunOutcome(run_id, status, asdict(_spec(run_id)), {"complete": status == "complete"},
+                      inputs=inputs)
+
+
+PRIORS = {  # run id -> (what its folder holds, the reuse rule's answer, the dry run's word)
+    "new": (None, False, "to run"),
+    "same": (_prior("same", "complete", "abc"), True, "complete"),
+    "edited": (_prior("edited", "complete", "old"), False,
+               "complete with other inputs: to run again"),
+    "failed": (_prior("failed", "failed", "abc"), False, "failed: to run again"),
+    "cut": (_prior("cut", "incomplete", "abc"), False, "incomplete: to run again"),
+    "unrecorded": (_prior("unrecorded", "complete", ""), False,
+                   "complete with other inputs: to run again"),
+}
+
+
+@pytest.mark.parametrize("run_id", list(PRIORS))
+def test_only_a_complete_run_of_the_same_inputs_is_reused(run_id):
+    prior, reuse, state = PRIORS[run_id]
+    planned = PlannedRun(_spec(run_id), prior, "abc")
+    assert reusable(prior, "abc") is reuse
+    assert planned.reuse is reuse
+    assert planned.stale is (prior is not None and prior.status == "complete" and not reuse)
+    assert planned.state == state
+
+
+def test_a_plan_splits_into_reused_outcomes_and_runs_left_in_order():
+    plan = [PlannedRun(_spec(k), prior, "abc") for k, (prior, _, _) in PRIORS.items()]
+    outcomes, todo, inputs = split_plan(plan)
+    assert list(outcomes) == ["same"] and outcomes["same"].skipped is True
+    assert [s.run_id for s in todo] == ["new", "edited", "failed", "cut", "unrecorded"]
+    assert inputs == {k: "abc" for k in PRIORS}
+    assert split_plan([]) == ({}, [], {})
+
+
+@pytest.mark.parametrize(("todo", "workers", "restart_every", "want"), [
+    (120, 2, 50, 100),  # 50 runs per worker between restarts
+    (7, 3, 2, 6),
+    (7, 0, 2, 2),  # at least one worker's worth
+    (7, 2, None, 7),  # never restarted (or a cluster the campaign did not start): one batch
+    (7, 2, 0, 7),
+])
+def test_runs_are_given_out_restart_every_per_worker(todo, workers, restart_every, want):
+    assert batch_size(todo, workers, restart_every) == want
+
+
+def test_the_inputs_digest_follows_the_spec_the_scenario_and_the_models(tmp_path):
+    scen = tmp_path / "scen.toml"
+    scen.write_text("[scenario]\n")
+    spec = RunSpec("F-T__scen__s1", str(scen), "F", "T", 1)
+    base = run_inputs(spec, "models-1")
+    assert run_inputs(spec, "models-1") == base  # a digest, not a stamp
+    assert run_inputs(RunSpec(**{**asdict(spec), "seed": 2}), "models-1") != base
+    assert run_inputs(RunSpec(**{**asdict(spec), "duration_s": 5.0}), "models-1") != base
+    assert run_inputs(spec, "models-2") != base
+    # the scenario's bytes count, not where the file lies
+    moved = tmp_path / "elsewhere.toml"
+    moved.write_text("[scenario]\n")
+    assert run_inputs(RunSpec(**{**asdict(spec), "scenario": str(moved)}), "models-1") == base
+    scen.write_text("[scenario]\n# edited\n")
+    assert run_inputs(spec, "models-1") != base
+    scen.unlink()  # an unreadable scenario is an input of its own, not an error
+    assert run_inputs(spec, "models-1") not in (base, "")
