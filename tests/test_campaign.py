@@ -159,6 +159,7 @@ if __name__ == "__main__":
 """
 
 
+@pytest.mark.slow  # two campaign processes; the fast lane checks the plan (test_campaign_plan)
 def test_killed_campaign_resumes_with_no_run_lost_or_repeated(tmp_path):
     body = GOOD.replace("seeds = 2", "seeds = 4")  # 8 runs, 0.6 s each on one worker
     camp_path = write_campaign(tmp_path, body)
@@ -195,6 +196,7 @@ def pid_run(spec: RunSpec, run_dir: Path) -> dict:
     return {"complete": True, "pid": os.getpid()}
 
 
+@pytest.mark.slow  # three worker starts; the fast lane checks batch_size (test_campaign_plan)
 def test_workers_restarted_between_batches(tmp_path):
     """restart_every=2 on one worker: 6 runs in 3 batches, 3 worker processes, all complete."""
     body = GOOD.replace("seeds = 2", "seeds = 3")
