@@ -56,9 +56,12 @@ def models() -> Path:
     return MODELS
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def b26_trimmed() -> Host:
-    """The JSBSim B-26 trimmed at the default approach condition, for reading only.
+    """The JSBSim B-26 trimmed at the default approach condition, one per test file.
+
+    Not one per session: what a file's tests do to the host's engines is not all undone
+    by ``reset()`` (test_b26's runs left test_host's throttle step without thrust).
 
     Its trim result and surface limits may be read, and it may be linearized or flown
     from a ``reset()`` (back to the trim); a test that re-trims it or sets wind or
