@@ -38,6 +38,27 @@ SCENARIOS = ROOT / "scenarios"
 MODELS = ROOT / "models"
 
 
+#: A one-second pitch step on the linear host: the cheapest whole run.
+STEP_SCENARIO = """
+[scenario]
+duration_s = 1.0
+[host]
+aircraft = "linear"
+[long]
+config = "BASE"
+[inputs]
+kind = "step"
+computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 0.5 }
+"""
+
+
+def write_scenario(folder: Path, text: str = STEP_SCENARIO, name: str = "step.toml") -> Path:
+    """``text`` written as ``folder/name``; the file's path."""
+    path = folder / name
+    path.write_text(text)
+    return path
+
+
 @pytest.fixture(scope="session")
 def root() -> Path:
     """The checkout's folder (:data:`ROOT`)."""

@@ -18,28 +18,11 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, STEP_SCENARIO, write_scenario
 
 from vsim.cli.main import main
 
-STEP = """
-[scenario]
-duration_s = 1.0
-[host]
-aircraft = "linear"
-[long]
-config = "BASE"
-[inputs]
-kind = "step"
-computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 0.5 }
-"""
-NO_OUTPUTS = STEP + "[outputs]\nreport = false\nrecording = false\n"
-
-
-def _scenario(tmp_path: Path, text: str = STEP, name: str = "step.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+NO_OUTPUTS = STEP_SCENARIO + "[outputs]\nreport = false\nrecording = false\n"
 
 
 def _leftovers(parent: Path) -> list[str]:
@@ -56,10 +39,10 @@ def _one_line(capsys) -> str:
 
 def test_a_reused_out_holds_only_the_new_run(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     assert (out / "report.html").exists() and (out / "recording.rrd").exists()
     capsys.readouterr()
-    assert main(["run", str(_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
                  str(out)]) == 0
     printed = capsys.readouterr().out
     # the earlier run's report and recording are gone, not listed as this run's own
@@ -70,7 +53,7 @@ def test_a_reused_out_holds_only_the_new_run(tmp_path, capsys):
 
 def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path):
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     files = json.loads((out / "metrics.json").read_text())["files"]
     on_disk = sorted(p.name for p in out.iterdir() if p.name != "metrics.json")
     assert sorted(files) == on_disk == ["history.npz", "recording.rrd", "report.html"]
@@ -82,8 +65,8 @@ def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path):
 @pytest.mark.parametrize("damage", ["extra report", "missing history", "changed history"])
 def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, capsys, damage):
     full, bare = tmp_path / "full", tmp_path / "bare"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(full)]) == 0
-    assert main(["run", str(_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(full)]) == 0
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
                  str(bare)]) == 0
     if damage == "extra report":  # another run's report beside this run's history
         shutil.copy(full / "report.html", bare / "report.html")
@@ -115,7 +98,7 @@ def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys,
     import vsim.outputs.report
 
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def full_disk(*args, **kwargs):
@@ -143,11 +126,11 @@ def test_a_second_vsim_into_a_folder_being_written_is_refused_before_it_flies(
     monkeypatch.setattr(vsim.sim.runner, "run",
                         lambda *a, **k: flown.append(1) or real_run(*a, **k))
     with staged(out):  # another vsim holding the folder (flock: per open file, so in-process)
-        assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 2
+        assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 2
     line = _one_line(capsys)
     assert f"{out}: is being written by another vsim process (pid {os.getpid()})" in line
     assert flown == [] and not out.exists()
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0  # free again
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0  # free again
 
 
 def _tmpfs(where: Path, size: str) -> Path:
@@ -169,7 +152,8 @@ def small_disk(tmp_path):
 @pytest.mark.parametrize("checked", [True, False], ids=["free-space check", "writes fail"])
 def test_a_full_disk_is_one_line_exit_1_and_leaves_nothing(small_disk, capsys, monkeypatch,
                                                            checked):
-    scen = _scenario(small_disk.parent, STEP.replace("duration_s = 1.0", "duration_s = 4.0"))
+    four_s = STEP_SCENARIO.replace("duration_s = 1.0", "duration_s = 4.0")
+    scen = write_scenario(small_disk.parent, four_s)
     if not checked:  # past the estimate: the writes themselves meet the full disk
         import vsim.core.runfolder
 
@@ -186,8 +170,8 @@ def test_a_full_disk_is_one_line_exit_1_and_leaves_nothing(small_disk, capsys, m
 def test_a_run_folder_that_is_a_mount_point_is_written_and_rewritten(tmp_path, capsys):
     disk = _tmpfs(tmp_path / "mnt2", "16m")  # docker run -v host:/out: --out /out
     try:
-        for text in (STEP, NO_OUTPUTS):
-            assert main(["run", str(_scenario(tmp_path, text)), "--out", str(disk)]) == 0
+        for text in (STEP_SCENARIO, NO_OUTPUTS):
+            assert main(["run", str(write_scenario(tmp_path, text)), "--out", str(disk)]) == 0
         assert os.path.ismount(disk)
         assert sorted(p.name for p in disk.iterdir()) == ["history.npz", "metrics.json"]
         assert main(["report", str(disk)]) == 0
@@ -211,7 +195,7 @@ def _remount_ro(disk: Path) -> None:
 def test_a_read_only_out_is_the_machines_error_exit_1(tmp_path, read_only_disk, capsys):
     _remount_ro(read_only_disk)
     out = read_only_disk / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 1
     line = _one_line(capsys)
     assert str(read_only_disk) in line and "Traceback" not in line
 
@@ -219,7 +203,7 @@ def test_a_read_only_out_is_the_machines_error_exit_1(tmp_path, read_only_disk, 
 def test_vsim_report_on_a_read_only_run_folder_is_one_line_exit_1(tmp_path, read_only_disk,
                                                                    capsys):
     out = read_only_disk / "run"
-    assert main(["run", str(_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out)]) == 0
     _remount_ro(read_only_disk)
     capsys.readouterr()
     assert main(["report", str(out)]) == 1
@@ -240,7 +224,7 @@ def test_a_rejected_input_leaves_no_folder(tmp_path, capsys, how):
         scen = scen.replace("[host]", "[condition]\nvt_fps = 5.0\n[host]", 1)
     else:  # 100 ft/s is far below the B-26's stall: the trim fails inside the run
         scen = scen.replace('end = "touchdown"\n', 'end = "touchdown"\nvt_ref_fps = 100.0\n')
-    path = _scenario(tmp_path, scen, "bad.toml")
+    path = write_scenario(tmp_path, scen, "bad.toml")
     out = tmp_path / "new" / "run"
     assert main(["run", str(path), "--out", str(out), "--duration", "2", *args]) == 2
     _one_line(capsys)
@@ -256,7 +240,7 @@ def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_mi
 
     monkeypatch.setattr(vsim.outputs.report, "build_report", ctrl_c)
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 130
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
     line = _one_line(capsys)
     assert str(out) in line and "report.html" in line and "metrics" in line
     doc = json.loads((out / "metrics.json").read_text())

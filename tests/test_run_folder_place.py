@@ -16,28 +16,11 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, STEP_SCENARIO, write_scenario
 
 from vsim.cli.main import main
 
-STEP = """
-[scenario]
-duration_s = 1.0
-[host]
-aircraft = "linear"
-[long]
-config = "BASE"
-[inputs]
-kind = "step"
-computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 0.5 }
-"""
-BARE = STEP + "[outputs]\nreport = false\nrecording = false\n"
-
-
-def _scenario(tmp_path: Path, text: str = STEP, name: str = "step.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+BARE = STEP_SCENARIO + "[outputs]\nreport = false\nrecording = false\n"
 
 
 def _one_line(capsys) -> str:
@@ -53,10 +36,10 @@ def _vsim_entries(folder: Path) -> list[str]:
 
 def test_a_rerun_keeps_the_folder_its_mode_and_never_writes_the_parent(tmp_path, capsys):
     out = tmp_path / "parent" / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     out.chmod(0o2751)  # setgid and a mode of the user's choosing
     ino, parent_mtime = out.stat().st_ino, out.parent.stat().st_mtime_ns
-    assert main(["run", str(_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 0
     assert out.stat().st_ino == ino and (out.stat().st_mode & 0o7777) == 0o2751
     assert out.parent.stat().st_mtime_ns == parent_mtime  # nothing made or renamed beside it
     assert sorted(p.name for p in out.iterdir()) == ["history.npz", "metrics.json"]
@@ -66,7 +49,7 @@ def test_a_rerun_keeps_the_folder_its_mode_and_never_writes_the_parent(tmp_path,
 def test_vsim_report_from_inside_the_folder_leaves_the_shell_in_it(tmp_path, capsys,
                                                                   monkeypatch):
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     monkeypatch.chdir(out)
     assert main(["report", ".", "--no-recording"]) == 0
     assert Path(os.getcwd()).samefile(out) and (Path(".") / "report.html").is_file()
@@ -75,9 +58,9 @@ def test_vsim_report_from_inside_the_folder_leaves_the_shell_in_it(tmp_path, cap
 
 def test_a_symlinked_out_writes_its_target_and_stays_a_link(tmp_path, capsys):
     real, link = tmp_path / "real4", tmp_path / "link4"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(real)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(real)]) == 0
     link.symlink_to(real)
-    assert main(["run", str(_scenario(tmp_path, BARE, "bare.toml")), "--out", str(link)]) == 0
+    assert main(["run", str(write_scenario(tmp_path, BARE, "bare.toml")), "--out", str(link)]) == 0
     assert link.is_symlink() and link.resolve() == real
     assert sorted(p.name for p in real.iterdir()) == ["history.npz", "metrics.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bare.toml", "link4", "real4",
@@ -88,7 +71,7 @@ def test_a_glob_character_in_out_leaves_other_folders_alone(tmp_path, capsys):
     other = tmp_path / "a1.vsim-staging-999"  # matched by the pattern a[1].vsim-*-*
     other.mkdir()
     (other / "keep.txt").write_text("not vsim's to delete")
-    assert main(["run", str(_scenario(tmp_path, BARE)), "--out", str(tmp_path / "a[1]")]) == 0
+    assert main(["run", str(write_scenario(tmp_path, BARE)), "--out", str(tmp_path / "a[1]")]) == 0
     assert (other / "keep.txt").is_file()
 
 
@@ -96,9 +79,9 @@ def test_hidden_files_in_a_run_folder_are_allowed_and_kept(tmp_path, capsys):
     out = tmp_path / "run"
     out.mkdir()
     (out / ".gitkeep").write_text("")
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     (out / ".DS_Store").write_bytes(b"\0finder")
-    assert main(["run", str(_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [".DS_Store", ".gitkeep", "history.npz",
                                                      "metrics.json"]
 
@@ -108,7 +91,7 @@ def test_a_swap_cut_short_is_refused_everywhere_until_a_run_replaces_it(tmp_path
     import vsim.core.runfolder
 
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     real_rename, calls = os.rename, []
 
     def dies_midway(src, dst):  # as a vsim killed between two renames of the swap
@@ -118,22 +101,22 @@ def test_a_swap_cut_short_is_refused_everywhere_until_a_run_replaces_it(tmp_path
         real_rename(src, dst)
 
     monkeypatch.setattr(vsim.core.runfolder.os, "rename", dies_midway)
-    assert main(["run", str(_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 1
+    assert main(["run", str(write_scenario(tmp_path, BARE, "bare.toml")), "--out", str(out)]) == 1
     monkeypatch.undo()
     capsys.readouterr()
     for argv in (["report", str(out)], ["compare", str(out), str(out)], ["view", str(out)]):
         assert main(argv) == 2, argv
         line = _one_line(capsys)
         assert f"{out}: incomplete" in line and "being replaced" in line, argv
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     assert main(["compare", str(out), str(out)]) == 0
     assert _vsim_entries(tmp_path) == []
 
 
 def test_vsim_view_refuses_another_runs_recording(tmp_path, capsys, monkeypatch):
     full, bare = tmp_path / "full", tmp_path / "bare"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(full)]) == 0
-    assert main(["run", str(_scenario(tmp_path, BARE, "bare.toml")), "--out", str(bare)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(full)]) == 0
+    assert main(["run", str(write_scenario(tmp_path, BARE, "bare.toml")), "--out", str(bare)]) == 0
     (bare / "recording.rrd").write_bytes((full / "recording.rrd").read_bytes())
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -158,7 +141,7 @@ def test_a_failing_disk_names_the_users_file_and_leaves_nothing(tmp_path, capsys
                                                                monkeypatch, code):
     out = tmp_path / "new" / "run"
     _fail_at_the_write(monkeypatch, code)
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 1
     line = _one_line(capsys)
     assert os.strerror(code) in line and line.endswith(f": {out / 'history.npz'}")
     assert "staging" not in line and "Traceback" not in line
@@ -168,7 +151,7 @@ def test_a_failing_disk_names_the_users_file_and_leaves_nothing(tmp_path, capsys
 @pytest.mark.parametrize("code", [errno.ENOSPC, errno.EROFS], ids=["full", "read-only"])
 def test_vsim_report_on_a_failing_disk_keeps_the_run(tmp_path, capsys, monkeypatch, code):
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     _fail_at_the_write(monkeypatch, code)
     capsys.readouterr()
@@ -193,7 +176,7 @@ def test_a_disk_too_small_is_refused_before_the_flight(tmp_path, capsys, monkeyp
     monkeypatch.setattr(vsim.core.runfolder.shutil, "disk_usage",
                         lambda p: usage._replace(free=200_000))
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 1
     line = _one_line(capsys)
     assert "No space left on device" in line and line.endswith(f": {out}")
     assert flown == [] and not out.exists()
@@ -206,7 +189,7 @@ def test_vsim_report_checks_free_space_first(tmp_path, capsys, monkeypatch):
     import vsim.outputs.recording
 
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     usage = shutil.disk_usage(tmp_path)
     monkeypatch.setattr(vsim.core.runfolder.shutil, "disk_usage",
                         lambda p: usage._replace(free=200_000))
@@ -225,7 +208,7 @@ def test_a_cut_recording_never_goes_under_its_name(tmp_path, capsys, monkeypatch
     monkeypatch.setattr(MemoryRecording, "drain_as_bytes",
                         lambda self: real_drain(self)[:-64])  # the stream's end lost
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 1
     line = _one_line(capsys)
     assert "did not read back whole" in line and line.endswith(f": {out / 'recording.rrd'}")
     assert not out.exists()
@@ -239,7 +222,7 @@ def test_a_flush_that_fails_is_one_line_naming_the_recording(tmp_path, capsys, m
 
     monkeypatch.setattr(rr.RecordingStream, "flush", times_out)
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 1
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 1
     line = _one_line(capsys)
     assert "flush timed out" in line and line.endswith(f": {out / 'recording.rrd'}")
 
@@ -276,7 +259,7 @@ def test_a_stop_after_the_outputs_were_written_loses_nothing(tmp_path, capsys, m
 
     monkeypatch.setattr(vsim.outputs.write, "write_outputs", then_ctrl_c)
     out = tmp_path / "run"
-    assert main(["run", str(_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["complete"] is True and "missing_outputs" not in doc
     assert main(["compare", str(out), str(out)]) == 0
