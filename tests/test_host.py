@@ -286,3 +286,19 @@ def test_read_and_command_are_cheap_against_a_jsbsim_step(b26_trimmed):
     """Cached property nodes: read()+command() must cost less than two JSBSim steps."""
     b26_trimmed.reset()
     assert io_to_step_ratio(b26_trimmed, b26_trimmed.trim_result, 2000, 3) < 2.0
+
+
+@pytest.mark.slow
+def test_a_reset_after_jsbsims_own_linearization_flies_again():
+    # FGLinearization suspends JSBSim's integration and leaves it so: after it, a
+    # reset host stood still (time 0, thrust deaf to the throttle) until trim resumed it
+    import jsbsim
+
+    host = Host("B26")
+    host.trim(FlightCondition())
+    jsbsim.FGLinearization(host._fdm)
+    host.reset()
+    t0 = host.trim_result.thrust_lbf
+    m = hold(host, 3.0, dth=0.1)
+    assert host.t_s == pytest.approx(3.0, abs=host.dt_s)
+    assert m[-1, INDEX["thrust_lbf"]] > t0 + 200.0

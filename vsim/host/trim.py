@@ -74,6 +74,11 @@ class Trimming:
         self._set("ic_h", cond.h_ft)
         with captured_stdout(), _jsbsim_faults(self.aircraft, "initialise"):
             fdm.reset_to_initial_conditions(0)
+        if fdm.get_delta_t() != self.dt_s:
+            # JSBSim's own FGLinearization leaves the step at 0 (integration suspended,
+            # and resuming restores its 0): a host whose time stands still would "fly"
+            # every later run without moving
+            fdm.set_dt(self.dt_s)
         self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
         self._set_initial_condition(cond)
         with captured_stdout() as out:
