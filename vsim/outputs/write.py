@@ -159,11 +159,9 @@ def write_outputs(
     timings: dict[str, float] = {}
     if recording:
         from vsim.outputs.recording import write_recording
-        from vsim.sim.scenario import RECORDING_RATE_HZ
 
-        rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
         t0 = time.perf_counter()
-        write_recording(th, out, metrics=flat, rows=rows, rate_hz=rate)
+        write_recording(th, out, metrics=flat, rows=rows, rate_hz=_rate_hz(recording_rate_hz))
         timings["recording_s"] = time.perf_counter() - t0
     if report:
         from vsim.outputs.report import build_report
@@ -230,11 +228,17 @@ def estimate_bytes(history_bytes: int, log_dt_s: float, *, recording: bool = Tru
     """
     need = 2 * history_bytes + 1_000_000  # history.npz, metrics.json and headroom
     if recording:
-        from vsim.sim.scenario import RECORDING_RATE_HZ
-
-        rate = RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
+        rate = _rate_hz(recording_rate_hz)
         share = 1.0 if rate is None else min(1.0, float(rate) * log_dt_s * 1.5)
         need += int(3.5 * history_bytes * share) + 1_000_000
     if report:
         need += 4_000_000  # inline SVG figures
     return need
+
+
+def _rate_hz(recording_rate_hz: float | None | str) -> float | None:
+    """The recording's sample rate, Hz: ``"default"`` is the scenario default's
+    (:data:`vsim.sim.scenario.RECORDING_RATE_HZ`), None every logged row."""
+    from vsim.sim.scenario import RECORDING_RATE_HZ
+
+    return RECORDING_RATE_HZ if recording_rate_hz == "default" else recording_rate_hz
