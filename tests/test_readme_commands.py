@@ -10,7 +10,6 @@ the command itself offers (``vsim run --duration``, ``vsim campaign --dry-run``,
 from __future__ import annotations
 
 import hashlib
-import os
 import re
 import shlex
 import subprocess
@@ -61,13 +60,12 @@ def _argv(command: str) -> list[str]:
 def outcomes(tmp_path_factory) -> dict[str, object]:
     work = tmp_path_factory.mktemp("readme")
     (work / "scenarios").symlink_to(ROOT / "scenarios")
-    env = dict(os.environ)
     done = {"models before": _models_digest()}
     for command in readme_commands():
         if any(flag in command for flag in NOT_RUN):
             continue
         done[command] = subprocess.run(
-            [sys.executable, "-m", "vsim", *_argv(command)], cwd=work, env=env,
+            [sys.executable, "-m", "vsim", *_argv(command)], cwd=work,
             capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL)
     done["models after"] = _models_digest()
     return done
