@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
 import pytest
 
 if TYPE_CHECKING:
@@ -107,3 +109,22 @@ def ils_standard_linear() -> TimeHistory:
     from vsim.sim.scenario import load_scenario
 
     return fly_linear_scenario(load_scenario(SCENARIOS / "ils_standard.toml"))
+
+
+class FaultyHost:
+    """A host whose reads after the first ``after`` come through ``fault`` (a failed host).
+
+    ``fault(m)`` returns what the read gives instead, or raises.
+    """
+
+    def __init__(self, host: Host, after: int, fault: Callable[[np.ndarray], np.ndarray]
+                 ) -> None:
+        self._host, self._left, self._fault = host, after, fault
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._host, name)
+
+    def read(self) -> np.ndarray:
+        m = self._host.read()
+        self._left -= 1
+        return self._fault(m) if self._left < 0 else m

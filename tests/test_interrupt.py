@@ -7,8 +7,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import ROOT
-from test_kernel_loop import FaultyHost
+from conftest import ROOT, FaultyHost
 
 from vsim.cli import main as cli
 from vsim.core.history import TimeHistory
@@ -23,19 +22,17 @@ def _ctrl_c(m: np.ndarray) -> np.ndarray:
     raise KeyboardInterrupt
 
 
-@pytest.mark.parametrize("engine", ["python", "auto"])
-def test_run_keeps_the_rows_flown(engine: str) -> None:
+def test_run_keeps_the_rows_flown() -> None:
     sc = load_scenario(ILS, duration_s=20.0)
     st = prepare(sc)
     st = dataclasses.replace(st, host=FaultyHost(st.host, 90, _ctrl_c))  # the 91st read
     with pytest.raises(RunInterrupted) as stop:
-        run(sc, setup=st, engine=engine)
+        run(sc, setup=st)
     assert isinstance(stop.value, KeyboardInterrupt)  # callers that stop on Ctrl-C still do
     th = stop.value.history
     assert len(th) == 90 and not th.complete
     assert th.failure == "interrupted at t = 3.000 s (Ctrl-C)"  # frame 90 at 30 Hz
     assert th.events[-1].kind == "failure"
-    assert th.meta["loop"] == ("compiled" if engine == "auto" else "python")
 
 
 def test_vsim_run_writes_the_partial_run_and_exits_130(tmp_path, monkeypatch, capsys) -> None:

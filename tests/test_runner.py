@@ -10,8 +10,9 @@ from conftest import SCENARIOS as SCEN
 from vsim.core.history import TimeHistory
 from vsim.host.linear_host import LinearHost
 from vsim.outputs.run_folder import run_scenario_to_dir
-from vsim.sim.runner import BASE_SIGNALS, Inceptors, run
+from vsim.sim.runner import BASE_SIGNALS, run
 from vsim.sim.scenario import load_scenario
+from vsim.sim.slots import Inceptors
 
 
 @pytest.fixture(scope="module")

@@ -195,25 +195,21 @@ def test_a_diverging_model_ends_the_run_incomplete_exit_1(diverging_model, tmp_p
     assert any(e.kind == "failure" for e in th.events)
 
 
-def test_a_diverging_model_stops_both_loops_alike(diverging_model):
-    """The ILS task flies the compiled loop: the same check, the same stop, the same rows."""
+def test_a_diverging_model_stops_the_ils_run(diverging_model):
+    """The ILS task's run on a diverging model: stopped at the fault, no row after it."""
     import dataclasses
 
-    from vsim.sim.runner import prepare, run
+    from vsim.sim.runner import run
     from vsim.sim.scenario import load_scenario
 
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", aircraft="linear",
                        duration_s=10.0)
     sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
-    ref, fast = (run(sc, setup=prepare(sc), engine=e) for e in ("python", "auto"))
-    assert (ref.meta["loop"], fast.meta["loop"]) == ("python", "compiled")
-    assert not ref.complete and "model " in ref.failure and ref.t_s[-1] < 10.0
-    assert (ref.complete, ref.failure) == (fast.complete, fast.failure)
-    assert np.array_equal(ref.t_s, fast.t_s)
-    for name, a in ref.signals.items():
-        assert np.array_equal(a, fast[name], equal_nan=True), name
-    assert [(e.t_s, e.kind, e.message) for e in ref.events] == \
-        [(e.t_s, e.kind, e.message) for e in fast.events]
+    th = run(sc)
+    assert not th.complete and "model " in th.failure and th.t_s[-1] < 10.0
+    assert th.events[-1].kind == "failure"
+    theta_m = np.asarray(th["model/theta_deg"])
+    assert np.all(np.isfinite(theta_m)) and np.all(np.abs(theta_m) <= 180.0)
 
 
 def test_model_state_fault_names_each_way_a_model_goes_wrong():
@@ -249,14 +245,14 @@ class SinkingHost:
         return m
 
 
-def _flown(sc, engine, after, h_agl_ft):  # noqa: ANN001, ANN202
+def _flown(sc, after, h_agl_ft):  # noqa: ANN001, ANN202
     import dataclasses
 
     from vsim.sim.runner import prepare, run
 
     st = prepare(sc)
     st = dataclasses.replace(st, host=SinkingHost(st.host, after, h_agl_ft))
-    return run(sc, setup=st, engine=engine)
+    return run(sc, setup=st)
 
 
 def test_a_scripted_run_into_the_ground_ends_incomplete_with_an_event():
@@ -264,14 +260,14 @@ def test_a_scripted_run_into_the_ground_ends_incomplete_with_an_event():
 
     sc = load_scenario(ROOT / "scenarios" / "long_step_case5.toml", aircraft="linear",
                        duration_s=5.0)
-    th = _flown(sc, "python", 300, -0.5)
+    th = _flown(sc, 300, -0.5)
     assert not th.complete and "ground contact" in th.failure
     assert [e.kind for e in th.events if e.kind == "ground_contact"] == ["ground_contact"]
     assert len(th) == 300 and th.t_s[-1] < 5.0
 
 
-def test_flying_into_the_ground_stops_both_loops_alike():
-    """The ILS task flies the compiled loop: the same check, the same stop and event."""
+def test_an_ils_run_into_the_ground_ends_incomplete_with_an_event():
+    """The ILS task's run: the same check, the same stop and event as a scripted run's."""
     import dataclasses
 
     from vsim.sim.scenario import load_scenario
@@ -279,12 +275,10 @@ def test_flying_into_the_ground_stops_both_loops_alike():
     sc = load_scenario(ROOT / "scenarios" / "ils_wing_down.toml", aircraft="linear",
                        duration_s=5.0)
     sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
-    ref, fast = (_flown(sc, e, 60, -1.0) for e in ("python", "auto"))
-    assert (ref.meta["loop"], fast.meta["loop"]) == ("python", "compiled")
-    assert not ref.complete and "ground contact" in ref.failure and ref.t_s[-1] < 5.0
-    assert (ref.complete, ref.failure, len(ref)) == (fast.complete, fast.failure, len(fast))
-    assert [(e.t_s, e.kind, e.message) for e in ref.events] == \
-        [(e.t_s, e.kind, e.message) for e in fast.events]
+    th = _flown(sc, 60, -1.0)
+    assert not th.complete and "ground contact" in th.failure and th.t_s[-1] < 5.0
+    assert len(th) == 15  # 60 reads: the linear host's inner steps read it too, 4 a frame
+    assert [e.kind for e in th.events if e.kind == "ground_contact"] == ["ground_contact"]
 
 
 # ---------------------------------------------------- 5. a stored verdict is judged again

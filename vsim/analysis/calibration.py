@@ -553,6 +553,7 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
     from dataclasses import replace as dc_replace
 
     from vsim.sim import runner
+    from vsim.sim.slots import ScriptedPilot
     from vsim.vss.feedback import ResponseFeedback, host_surface_limits
 
     model = target_model(scenario.lat.config)
@@ -583,7 +584,7 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
             input_specs={"manoeuvre": man.name},
         )
         setup.host.reset()
-        st = dc_replace(setup, lateral=law, pilot=runner.ScriptedPilot(sc, setup.trim.throttle))
+        st = dc_replace(setup, lateral=law, pilot=ScriptedPilot(sc, setup.trim.throttle))
         th = runner.run(sc, setup=st)
         if not th.complete:
             raise VsimError(

@@ -25,7 +25,8 @@ from vsim.core.paths import user_cache_dir
 _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight.py",
             "core/units.py", "core/inceptors.py", "task/pilot.py", "task/approach.py",
             "task/spec.py", "task/slot.py", "vss/feedback.py", "vss/following.py",
-            "vss/safety.py", "targets/aileron_lag.py")
+            "vss/safety.py", "targets/aileron_lag.py", "vss/feel.py", "vss/linkage.py",
+            "vss/direct.py")
 
 
 def cache_dir() -> Path:

@@ -47,8 +47,7 @@ from __future__ import annotations
 
 import math
 import time
-from array import array
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -57,8 +56,9 @@ import numpy as np
 
 from vsim import __version__
 from vsim.core.errors import VsimError
+from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
-from vsim.core.units import DEG2RAD, RAD2DEG
+from vsim.core.units import RAD2DEG
 from vsim.sim.frame import (
     GROUND_FLOOR_FT,
     MODEL_OUTPUTS,
@@ -66,110 +66,18 @@ from vsim.sim.frame import (
     RAW,
     AnalogComputer,
     Setup,
-    ground_contact,
-    inner_io,
-    model_state_fault,
     throttle_thrust_filter,
 )
+from vsim.sim.kernels import loop as kernel_loop
 from vsim.sim.scenario import Scenario
+from vsim.sim.slots import ScriptedPilot, lateral_slot
 from vsim.targets.lateral_reference import lateral_reference
+from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
 from vsim.vss.following import PitchFollowingLaw, design_feedforward, design_pitch_gains
 from vsim.vss.safety import SafetyPilot
 
-# ------------------------------------------------------------------ pilot slot
-
-
-@dataclass
-class Inceptors:
-    """What the pilot (or the test script) does this step; docs/conventions.md signs.
-
-    ``stick_by_force``: the stick position follows ``stick_lb`` through the
-    spring instead of ``stick_in``. ``computer_elevator_deg`` is a synthetic
-    input straight into the analog computer (not through the stick).
-    """
-
-    stick_in: float = 0.0
-    stick_lb: float = 0.0
-    wheel_deg: float = 0.0
-    pedal_in: float = 0.0
-    throttle: float = 0.0
-    pitch_trim_deg: float = 0.0
-    computer_elevator_deg: float = 0.0
-    stick_by_force: bool = False
-
-
-class ScriptedPilot:
-    """The scenario's ``[inputs]`` signals as a pilot (throttle is an increment on trim).
-
-    Channels the scenario leaves out stay at their constant; the returned
-    :class:`Inceptors` object is reused from step to step. ``stick_g`` is a
-    stick input in g of the model's steady normal acceleration: the stick
-    moves ``stick_g`` x ``in_per_g`` inches (the feel's Table II gradient), so
-    one input file asks every configuration for the same manoeuvre.
-    """
-
-    CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "wheel_deg",
-                "pedal_in", "throttle", "pitch_trim_deg")
-
-    def __init__(self, scenario: Scenario, throttle_trim: float,
-                 in_per_g: float | None = None) -> None:
-        if "stick_g" in scenario.inputs and not (in_per_g and math.isfinite(in_per_g)):
-            raise VsimError(f"{scenario.path}: inputs.stick_g needs the feel's in/g; "
-                            f"got {in_per_g!r}")
-        self.moving = [(ch, scenario.inputs[ch]) for ch in self.CHANNELS if ch in scenario.inputs]
-        self.throttle_trim = throttle_trim
-        self.in_per_g = in_per_g
-        self.inc = Inceptors(throttle=throttle_trim, stick_by_force="stick_lb" in scenario.inputs)
-        self.signals: dict[str, float] = {}
-
-    def step(self, t_s: float, obs: Mapping[str, float]) -> Inceptors:
-        inc = self.inc
-        for ch, sig in self.moving:
-            v = sig(t_s)
-            if ch == "throttle":
-                inc.throttle = self.throttle_trim + v
-            elif ch == "stick_g":
-                inc.stick_in = self.in_per_g * v
-            else:
-                setattr(inc, ch, v)
-        return inc
-
-
 # ------------------------------------------------------------------ lateral slot
-
-WHEEL_TO_AILERON = 20.0 / 60.0  # deg aileron per deg wheel: full wheel (60 deg) -> 20 deg
-PEDAL_TO_RUDDER_DEG_PER_IN = 20.0 / 3.5  # full pedal (3.5 in) -> 20 deg rudder
-
-
-class DirectLateralLaw:
-    """Wheel -> aileron, pedals -> rudder, about the host's trim; no feedback.
-
-    Right wheel must roll right; a positive aileron rolls left
-    (docs/conventions.md), so the aileron is the negated wheel. Right pedal
-    forward must yaw nose right; a positive rudder yaws nose left, so the
-    rudder is the negated pedal.
-    """
-
-    def __init__(self, trim: Any) -> None:
-        self.aileron_trim_rad = trim.aileron_rad
-        self.rudder_trim_rad = trim.rudder_rad
-        self.signals: dict[str, float] = {}
-        self._cmd = (self.aileron_trim_rad, self.rudder_trim_rad)
-
-    def frame(self, inc: Any, n_steps: int) -> None:
-        ail = self.aileron_trim_rad - WHEEL_TO_AILERON * inc.wheel_deg * DEG2RAD
-        rud = self.rudder_trim_rad - PEDAL_TO_RUDDER_DEG_PER_IN * inc.pedal_in * DEG2RAD
-        self._cmd = (ail, rud)
-
-    def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float
-              ) -> tuple[float, float]:
-        return self._cmd
-
-    def step(self, meas: Mapping[str, float], inc: Any, t_s: float) -> tuple[float, float]:
-        self.frame(inc, 1)
-        return self._cmd
-
 
 def _direct_lateral(scenario: Scenario, host: Any, trim: Any, dt_s: float) -> DirectLateralLaw:
     return DirectLateralLaw(trim)
@@ -469,262 +377,97 @@ def _signals_from_raw(
     return out
 
 
-def _getter(keys: list[str]) -> Callable[[Mapping[str, float]], tuple] | None:
-    """The slot signals ``keys`` as a tuple, in one C call per step (None: no keys)."""
-    from operator import itemgetter
-
-    if not keys:
-        return None
-    if len(keys) == 1:
-        key = keys[0]
-        return lambda d: (d[key],)
-    return itemgetter(*keys)
-
-
-class _StepOnlyLateral:
-    """A lateral-slot object with only ``step(meas, inc, t_s)``, in frames of one step."""
-
-    def __init__(self, law: Any) -> None:
-        self.law = law
-        self.obs: Mapping[str, float] = {}
-        self.inc: Any = None
-        self.t_s = 0.0
-
-    @property
-    def signals(self) -> dict[str, float]:
-        return getattr(self.law, "signals", {})
-
-    def frame(self, inc: Any, n_steps: int) -> None:
-        self.inc = inc
-
-    def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float
-              ) -> tuple[float, float]:
-        return self.law.step(self.obs, self.inc, self.t_s)
+def _slots(st: Setup) -> kernel_loop.Slots:
+    """The setup's slot occupants as the loop flies them, and the logged signal columns."""
+    pilot_mode, lat_mode = kernel_loop.slot_modes(st)
+    lateral = st.lateral
+    if lat_mode == kernel_loop.LAT_GIVEN:
+        lateral = lateral_slot(lateral, int(st.frame_steps), str(st.meta["scenario"]))
+    lat_keys = list(getattr(lateral, "signals", {}))
+    pilot_keys = [k if "/" in k else f"pilot/{k}" for k in getattr(st.pilot, "signals", {})]
+    col_lat = len(MEASUREMENTS) + len(_COMPUTER_OUT) + len(RAW)
+    python_pilot = pilot_mode == kernel_loop.PILOT_GIVEN and not kernel_loop.scripted(st.pilot)
+    return kernel_loop.Slots(
+        pilot_mode, lat_mode,
+        pilot=st.pilot if python_pilot else None,
+        lateral=lateral if lat_mode == kernel_loop.LAT_GIVEN else None,
+        col_lat=col_lat, col_pilot=col_lat + len(lat_keys),
+        lat_keys=lat_keys, pilot_keys=pilot_keys, n_finite=min(len(MEASUREMENTS), N_FINITE))
 
 
-#: The loops :func:`run` can fly: ``auto`` (compiled where supported) and ``python``.
-ENGINES = ("auto", "python")
-
-def run(
-    scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
-    setup: Setup | None = None, engine: str = "auto",
-) -> TimeHistory:
+def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
+        setup: Setup | None = None) -> TimeHistory:
     """Run ``scenario``; a failure inside the loop returns the partial history, incomplete.
 
     Two rate groups (docs/architecture.md, "two rate groups"): every outer frame
     (``Setup.frame_steps`` host steps) the host is read in full, the pilot
     moves the inceptors, the analog computer is solved for the frame, the
     safety pilot looks and a row is logged; every host step the VSS inner loop
-    (pitch-following law, lateral response feedback) reads the host's
-    feedback signals and commands the servos.
+    (pitch-following law, lateral law) reads the host's feedback signals and
+    commands the servos. One loop flies every run (:mod:`vsim.sim.kernels.loop`).
 
     Parameters
     ----------
     scenario : Scenario
     host, pilot, lateral : optional
-        Objects for the host, pilot and lateral-law slots (default from the scenario).
+        Objects for the host, pilot and lateral-law slots (default from the scenario;
+        :class:`vsim.sim.slots.PilotSlot`, :class:`vsim.sim.slots.LateralSlot`).
     setup : Setup, optional
         A prepared setup (:func:`prepare`), e.g. to reuse a trimmed host.
-    engine : {"auto", "python"}
-        ``"auto"`` flies the ILS task's setups on the compiled loop
-        (:mod:`vsim.sim.kernels.loop`, the same bits) and every other on this
-        function's own; ``"python"`` flies every setup here (the reference).
-    """
-    if engine not in ENGINES:
-        raise VsimError(f"run: engine {engine!r}: allowed {', '.join(ENGINES)}")
-    from vsim.core.flight import MEASUREMENTS
 
+    Raises
+    ------
+    RunInterrupted
+        Ctrl-C: the history so far rides on it.
+    """
     st = setup or prepare(scenario, host, pilot, lateral)
-    host, trim, feel, law, dt_s = st.host, st.trim, st.feel, st.law, st.dt_s
-    pilot_slot, lateral_slot = st.pilot, st.lateral
-    n_in = int(st.frame_steps)
-    if not (hasattr(lateral_slot, "frame") and hasattr(lateral_slot, "inner")):
-        if n_in != 1:
-            raise VsimError(
-                f"{scenario.path}: the lateral law {type(lateral_slot).__name__} has no "
-                "frame()/inner(): it runs only with scenario.frame_hz = the host rate"
-            )
-        lateral_slot = _StepOnlyLateral(lateral_slot)
-    step_only = isinstance(lateral_slot, _StepOnlyLateral)
-    dt_frame = dt_s * n_in
+    slots = _slots(st)
+    dt_frame = st.dt_s * int(st.frame_steps)
     n_frames = int(round(scenario.duration_s / dt_frame)) + 1
-    lat_keys = list(getattr(lateral_slot, "signals", {}))
-    pilot_keys = list(getattr(pilot_slot, "signals", {}))
-    extra = [*lat_keys, *(k if "/" in k else f"pilot/{k}" for k in pilot_keys)]
-    nm, nc = len(MEASUREMENTS), len(_COMPUTER_OUT)
-    n_fin = min(nm, N_FINITE)
-    n_cols = nm + nc + len(RAW) + len(extra)
-    # the rows' values as raw doubles, not a list of float objects per frame: a 420 s
-    # approach's 11,000 rows grew the process by 41 MiB as lists, 10 MiB as doubles
-    rows = array("d")  # t_log gets a time when a row is complete
-    t_log: list[float] = []
+    n_cols = slots.col_pilot + len(slots.pilot_keys)
     events: list[Event] = []
 
     def event(t: float, kind: str, message: str = "") -> None:
         events.append(Event(float(t), kind, message))
 
-    if hasattr(pilot_slot, "bind_events"):  # the ILS task's events go to the log
-        pilot_slot.bind_events(event)
-    computer = AnalogComputer(st.model, st.engine, st.feedforward, host.mass_slug, dt_s)
-    u_m = np.zeros(2)
-    throttle_cell = [trim.throttle]
-    read_inner, command_surfaces, host_step = inner_io(host, throttle_cell)
-    lat_frame, lat_inner = lateral_slot.frame, lateral_slot.inner
-    lat_get, pilot_get = _getter(lat_keys), _getter(pilot_keys)
-    inc_type: type | None = None
-    inc_opt = (False, False, False)
-    safety = SafetyPilot(scenario.safety.for_speed(trim.vt_fps), dt_frame)
-    i_theta, i_q = MEASUREMENTS.index("theta_rad"), MEASUREMENTS.index("q_rad_s")
-    i_beta, i_p, i_r = (MEASUREMENTS.index(n) for n in ("beta_rad", "p_rad_s", "r_rad_s"))
-    i_phi, i_vt = MEASUREMENTS.index("phi_rad"), MEASUREMENTS.index("vt_fps")
-    i_elev = MEASUREMENTS.index("elevator_rad")
-    i_hagl, floor_ft = MEASUREMENTS.index("h_agl_ft"), GROUND_FLOOR_FT
-    engage_s = scenario.long.engage_s - 1e-9
-    direct_rad_per_in = scenario.long.direct_deg_per_in * DEG2RAD
-    elev_trim, thr_trim = trim.elevator_rad, trim.throttle
-    compliant = feel.compliant is not None
-    rad_per_in, lb_per_in = feel.rad_per_in, feel.lb_per_in
-    lo_in, hi_in = feel.fwd_limit_in, feel.aft_limit_in
-    k_theta, k_q = st.gains.k_theta, st.gains.k_q
-    law_command = law.command
-    engaged = tripped = False
-    ref = [0.0] * 5  # engage condition: theta, alpha, gamma, vt, h_dot of the host
-    vt_model_fps = trim.vt_fps
-    has_done = hasattr(pilot_slot, "done")
-    has_disengage = hasattr(pilot_slot, "disengage_requested")
-    t_s = 0.0
-    compiled = None
-    if engine == "auto":  # (a step-only lateral law is not one the kernels mirror)
-        from vsim.sim.kernels import loop as kernel_loop
-
-        if kernel_loop.supported(st, lateral_slot):
-            compiled = kernel_loop.pack(st, scenario, computer, safety, n_frames, n_cols)
+    if hasattr(st.pilot, "bind_events"):  # the ILS task's events go to the log
+        st.pilot.bind_events(event)
+    computer = AnalogComputer(st.model, st.engine, st.feedforward, st.host.mass_slug, st.dt_s)
+    safety = SafetyPilot(scenario.safety.for_speed(st.trim.vt_fps), dt_frame)
+    arrays = kernel_loop.pack(st, scenario, computer, safety, slots, n_frames, n_cols, dt_frame)
+    t_log: list[float] = []
     clock = [0.0]
     wall0 = time.perf_counter()
     failure: str | None = None
     interrupted = False
     try:
-        if compiled is not None:
-            kernel_loop.fly(st, compiled, n_frames, dt_frame, event, t_log, clock,
-                            str(st.meta["long"]), floor_ft)
-        else:
-            for k in range(n_frames):
-                t_s = k * dt_frame
-                m = host.read()
-                ml = m.tolist()
-                if not math.isfinite(sum(ml[:n_fin])):  # a NaN or inf anywhere propagates
-                    raise VsimError(f"host state not finite at t = {t_s:.3f} s")
-                if ml[i_hagl] <= floor_ft:  # flown into the ground: no flight to judge after
-                    crash = ground_contact(t_s, ml[i_hagl], floor_ft)
-                    event(t_s, "ground_contact", crash)
-                    raise VsimError(crash)
-                obs = dict(zip(MEASUREMENTS, ml, strict=False))
-                inc = pilot_slot.step(t_s, obs)
-                if type(inc) is not inc_type:  # optional attributes looked up once per class
-                    inc_type = type(inc)
-                    inc_opt = tuple(hasattr(inc, a) for a in
-                                    ("stick_by_force", "pitch_trim_deg", "computer_elevator_deg"))
-                if inc_opt[0] and inc.stick_by_force:
-                    stick_in = feel.stick_from_force(inc.stick_lb)
-                else:
-                    stick_in = min(max(float(inc.stick_in), lo_in), hi_in)
-                if k == 0 or (not engaged and not tripped and t_s >= engage_s):
-                    ref = [obs["theta_rad"], obs["alpha_rad"], obs["gamma_rad"], obs["vt_fps"],
-                           obs["h_dot_fps"]]
-                    if not engaged and not tripped and t_s >= engage_s:
-                        engaged = True
-                        computer.reset()
-                        event(t_s, "engage",
-                              f"VSS engaged at trim, configuration {st.meta['long']}")
-                if engaged and has_disengage and pilot_slot.disengage_requested:  # ILS task flare
-                    engaged, tripped = False, True
-                    event(t_s, "disengage", "safety pilot takes over at the flare (task)")
-                trim_deg = inc.pitch_trim_deg if inc_opt[1] else 0.0
-                comp_deg = inc.computer_elevator_deg if inc_opt[2] else 0.0
-                gear = feel.rad_per_in_at(vt_model_fps) if compliant else rad_per_in
-                de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
-                throttle = min(max(float(inc.throttle), 0.0), 1.0)
-                throttle_cell[0] = throttle
-                u0 = de_model if engaged else 0.0
-                u_m[0] = u0
-                u_m[1] = throttle - thr_trim
-                y, th_js, q_js, ff_js = computer.frame(u_m, n_in)
-                fault = model_state_fault(t_s, float(np.max(np.abs(computer.x))), ref[0] + y[0])
-                if fault:  # the row is not logged: the run stops at its last good frame
-                    raise VsimError(fault)
-                dv_m, ff_rad = y[6], y[-1]
-                vt_model_fps = ref[3] + dv_m  # the compliant feel's speed, used from the next frame
-                if step_only:
-                    lateral_slot.obs, lateral_slot.t_s = obs, t_s
-                lat_frame(inc, n_in)
-                theta0 = ref[0]
-                direct_cmd = elev_trim + direct_rad_per_in * stick_in
-                # --- first host step of the frame: logged, checked by the safety pilot
-                th_err = th_js[0] - (ml[i_theta] - theta0)
-                q_err = q_js[0] - ml[i_q]
-                de_cmd = law_command(th_err, q_err, ff_rad) if engaged else direct_cmd
-                ail_cmd, rud_cmd = lat_inner(0, ml[i_beta], ml[i_p], ml[i_r])
-                if engaged:
-                    reason = safety.check(ml[i_theta], ml[i_phi], ml[i_vt], th_err, de_cmd,
-                                          ml[i_elev])
-                    if reason:
-                        engaged, tripped = False, True
-                        event(t_s, "disengage", f"safety pilot: {reason}")
-                        de_cmd = direct_cmd
-                vals = [
-                    stick_in, lb_per_in * stick_in, inc.wheel_deg, inc.pedal_in, inc.throttle,
-                    trim_deg, comp_deg, de_cmd, ail_cmd, rud_cmd, 1.0 if engaged else 0.0,
-                    ff_rad if engaged else 0.0,
-                    k_theta * th_err + k_q * q_err if engaged else 0.0,
-                    law.delta_i_rad if engaged else 0.0, u0, throttle, *ref,
-                ]
-                if lat_get is not None:
-                    vals += lat_get(lateral_slot.signals)
-                if pilot_get is not None:
-                    vals += pilot_get(pilot_slot.signals)
-                rows.extend(ml + y + vals)
-                t_log.append(t_s)
-                if has_done and pilot_slot.done:  # the ILS task ended (touchdown, go-around)
-                    break
-                if k == n_frames - 1:
-                    break
-                host.command(de_cmd, ail_cmd, rud_cmd, throttle)
-                host_step()
-                # --- the rest of the frame: the inner loop alone
-                for j in range(1, n_in):
-                    theta, q, beta, p, r = read_inner()
-                    if engaged:
-                        de_cmd = law_command(th_js[j] - (theta - theta0), q_js[j] - q, ff_js[j])
-                    ail_cmd, rud_cmd = lat_inner(j, beta, p, r)
-                    command_surfaces(de_cmd, ail_cmd, rud_cmd)
-                    host_step()
-                computer.advance()
+        kernel_loop.fly(st, arrays, slots, n_frames, dt_frame, event, t_log, clock,
+                        str(st.meta["long"]), GROUND_FLOOR_FT)
     except (KeyboardInterrupt, Exception) as exc:  # the partial history is the evidence
-        if compiled is not None:
-            t_s = clock[0]
         interrupted = isinstance(exc, KeyboardInterrupt)  # the user's stop: passed on below
-        failure = (f"interrupted at t = {t_s:.3f} s (Ctrl-C)" if interrupted
-                   else f"stopped at t = {t_s:.3f} s: {type(exc).__name__}: {exc}")
-        event(t_s, "failure", failure)
-    meta = dict(st.meta)
-    meta["wall_s"] = time.perf_counter() - wall0
-    meta["loop"] = "compiled" if compiled is not None else "python"  # vsim.sim.kernels.loop or here
-    n_rows = len(t_log)
-    if compiled is not None:
-        raw = compiled["log"][:n_rows]
-    else:
-        del rows[n_rows * n_cols:]  # a row cut short by an error is not kept
-        raw = np.frombuffer(rows, dtype=float).reshape(n_rows, n_cols)
-    signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
-    # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
-    ref, meta["lateral_reference"] = lateral_reference(
-        signals, lateral_slot, isinstance(pilot_slot, ScriptedPilot), n_in, dt_s)
-    signals.update(ref)
-    th = TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
-                     failure)
+        failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted
+                   else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
+        event(clock[0], "failure", failure)
+    th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure)
+    th.meta["wall_s"] = time.perf_counter() - wall0
     if interrupted:
         raise RunInterrupted(th)
     return th
+
+
+def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[float],
+             events: list[Event], failure: str | None) -> TimeHistory:
+    """The run's time history: named signals, the lateral reference, metadata."""
+    extra = [*slots.lat_keys, *slots.pilot_keys]
+    signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
+    meta = dict(st.meta)
+    # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
+    lat = slots.lateral if slots.lateral is not None else st.lateral
+    ref, meta["lateral_reference"] = lateral_reference(
+        signals, lat, kernel_loop.scripted(st.pilot), int(st.frame_steps), st.dt_s)
+    signals.update(ref)
+    return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
+                       failure)
 
 
 class RunInterrupted(KeyboardInterrupt):

@@ -39,8 +39,10 @@ from typing import Any
 import control as ct
 import numpy as np
 
-from vsim.core.errors import ConfigError, DesignError
+from vsim.core.compiled import jit
+from vsim.core.errors import ConfigError, DesignError, VsimError
 from vsim.core.units import DEG2RAD
+from vsim.vss.linkage import M2IN, travel_m_per_g_at
 
 STICK_AFT_LIMIT_IN = 6.0
 STICK_FWD_LIMIT_IN = -6.0
@@ -93,6 +95,56 @@ def short_period_steady_state(
     return out
 
 
+# --- the feel's slots in its packed array (ElevatorFeel.packed)
+FEEL_FWD_IN, FEEL_AFT_IN, FEEL_FORCE_LIMIT_LB, FEEL_LB_PER_IN = 0, 1, 2, 3
+FEEL_RAD_PER_IN, FEEL_NZ_PER_RAD, FEEL_COMPLIANT = 4, 5, 6
+FEEL_RIGID_REF_M, FEEL_VT_REF_MPS, FEEL_COMPLIANCE, FEEL_FORCE_KGF = 7, 8, 9, 10
+FEEL_SIZE = 11
+
+
+@jit
+def clip_stick_in(stick_in: float, fwd_limit_in: float, aft_limit_in: float) -> float:
+    """The stick held inside its travel stops, in (aft positive)."""
+    return min(max(stick_in, fwd_limit_in), aft_limit_in)
+
+
+@jit
+def stick_from_force_in(force_lb: float, force_limit_lb: float, lb_per_in: float,
+                        fwd_limit_in: float, aft_limit_in: float) -> float:
+    """Where the spring stick sits under the pilot's force (clipped at his limit), in."""
+    f = min(max(force_lb, -force_limit_lb), force_limit_lb)
+    return clip_stick_in(f / lb_per_in, fwd_limit_in, aft_limit_in)
+
+
+@jit
+def stick_position_in(stick_in: float, force_lb: float, by_force: bool,
+                      feel: np.ndarray) -> float:
+    """The stick's position: the pilot's, inside the stops, or where his force puts it, in.
+
+    ``feel`` is :meth:`ElevatorFeel.packed`.
+    """
+    if by_force:
+        return stick_from_force_in(force_lb, feel[FEEL_FORCE_LIMIT_LB], feel[FEEL_LB_PER_IN],
+                                   feel[FEEL_FWD_IN], feel[FEEL_AFT_IN])
+    return clip_stick_in(stick_in, feel[FEEL_FWD_IN], feel[FEEL_AFT_IN])
+
+
+@jit
+def gearing_rad_per_in(vt_fps: float, feel: np.ndarray) -> float:
+    """Model elevator per inch of stick at the model's airspeed, rad/in.
+
+    The spring's gearing is the Table II gradient's at every speed; the compliant
+    linkage's travel per g follows seed 000 Eq. (4) (:func:`travel_m_per_g_at`), so its
+    gearing changes with ``vt_fps`` (> 0).
+    """
+    if feel[FEEL_COMPLIANT] == 0.0:
+        return feel[FEEL_RAD_PER_IN]
+    travel_m = travel_m_per_g_at(vt_fps * 0.3048, feel[FEEL_RIGID_REF_M],
+                                 feel[FEEL_VT_REF_MPS], feel[FEEL_COMPLIANCE],
+                                 feel[FEEL_FORCE_KGF])[1]
+    return 1.0 / (travel_m * M2IN * feel[FEEL_NZ_PER_RAD])
+
+
 @dataclass(frozen=True)
 class ElevatorFeel:
     """Spring stick geared to the model's elevator.
@@ -129,7 +181,12 @@ class ElevatorFeel:
 
     def rad_per_in_at(self, vt_fps: float | None = None) -> float:
         """Model elevator per inch at an airspeed, rad/in."""
-        return 1.0 / (self.in_per_g_at(vt_fps) * self.nz_per_rad)
+        if self.compliant is None or vt_fps is None:
+            return self.rad_per_in
+        if not vt_fps > 0:
+            raise VsimError(f"feel: model airspeed {vt_fps} ft/s; the compliant linkage "
+                            "needs > 0")
+        return float(gearing_rad_per_in(vt_fps, self.packed()))
 
     @property
     def lb_per_in(self) -> float:
@@ -143,12 +200,28 @@ class ElevatorFeel:
 
     def clip_stick(self, stick_in: float) -> float:
         """Stick position held inside the travel stops, in."""
-        return float(min(max(stick_in, self.fwd_limit_in), self.aft_limit_in))
+        return float(clip_stick_in(stick_in, self.fwd_limit_in, self.aft_limit_in))
 
     def stick_from_force(self, force_lb: float) -> float:
         """Where the spring stick sits under the pilot's force, in."""
-        f = min(max(force_lb, -self.force_limit_lb), self.force_limit_lb)
-        return self.clip_stick(f / self.lb_per_in)
+        return float(stick_from_force_in(force_lb, self.force_limit_lb, self.lb_per_in,
+                                         self.fwd_limit_in, self.aft_limit_in))
+
+    def packed(self) -> np.ndarray:
+        """The feel as :func:`stick_position_in` and :func:`gearing_rad_per_in` read it.
+
+        Slots ``FEEL_*``; the compliant linkage's (``FEEL_COMPLIANT`` 1) follow the spring's.
+        """
+        out = np.zeros(FEEL_SIZE)
+        out[FEEL_FWD_IN], out[FEEL_AFT_IN] = self.fwd_limit_in, self.aft_limit_in
+        out[FEEL_FORCE_LIMIT_LB], out[FEEL_LB_PER_IN] = self.force_limit_lb, self.lb_per_in
+        out[FEEL_RAD_PER_IN], out[FEEL_NZ_PER_RAD] = self.rad_per_in, self.nz_per_rad
+        c = self.compliant
+        if c is not None:
+            out[FEEL_COMPLIANT] = 1.0
+            out[FEEL_RIGID_REF_M], out[FEEL_VT_REF_MPS] = c.rigid_travel_m_per_g_ref, c.vt_ref_mps
+            out[FEEL_COMPLIANCE], out[FEEL_FORCE_KGF] = c.compliance_m_per_kgf, c.force_kgf_per_g
+        return out
 
     def force_at(self, stick_in: float) -> float:
         """Spring force at a stick position, lb (pull positive)."""

@@ -28,6 +28,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from vsim.core.compiled import jit
 from vsim.core.errors import VsimError
 from vsim.core.paths import models_dir, read_toml
 from vsim.core.units import RAD2DEG
@@ -356,6 +357,29 @@ class StickPerG:
         return self.travel_m_per_g * 1000.0
 
 
+@jit
+def travel_m_per_g_at(vt_mps: float, rigid_ref_m_per_g: float, vt_ref_mps: float,
+                      compliance_m_per_kgf: float, force_kgf_per_g: float
+                      ) -> tuple[float, float]:
+    """Eq. (4) at one airspeed: the rigid part ``~ 1/V^2`` and the whole travel per g.
+
+    Parameters
+    ----------
+    vt_mps : float
+        True airspeed, m/s (> 0).
+    rigid_ref_m_per_g, vt_ref_mps : float
+        The rigid linkage's travel per g at the reference airspeed, m/g; that speed, m/s.
+    compliance_m_per_kgf, force_kgf_per_g : float
+        ``K2``, m/kgf; the (speed-independent) force per g, kgf/g.
+
+    Returns
+    -------
+    (rigid_m_per_g, travel_m_per_g)
+    """
+    rigid = rigid_ref_m_per_g * (vt_ref_mps / vt_mps) ** 2
+    return rigid, rigid + compliance_m_per_kgf * force_kgf_per_g
+
+
 @dataclass(frozen=True)
 class CompliantStick:
     """Stick travel and force per g behind a compliant linkage (seed 000, Eqs. 4, 6, 7).
@@ -446,12 +470,11 @@ class CompliantStick:
         """Stick gradients at true airspeed ``vt_mps`` (m/s); pull positive, m/g and kgf/g."""
         if vt_mps <= 0:
             raise VsimError(f"CompliantStick.per_g: airspeed {vt_mps} m/s; must be > 0")
-        rigid = self.rigid_travel_m_per_g_ref * (self.vt_ref_mps / vt_mps) ** 2
-        return StickPerG(
-            travel_m_per_g=rigid + self.compliance_m_per_kgf * self.force_kgf_per_g,
-            force_kgf_per_g=self.force_kgf_per_g,
-            rigid_travel_m_per_g=rigid,
-        )
+        rigid, travel = travel_m_per_g_at(vt_mps, self.rigid_travel_m_per_g_ref,
+                                          self.vt_ref_mps, self.compliance_m_per_kgf,
+                                          self.force_kgf_per_g)
+        return StickPerG(travel_m_per_g=travel, force_kgf_per_g=self.force_kgf_per_g,
+                         rigid_travel_m_per_g=rigid)
 
     def per_g_fps(self, vt_fps: float) -> StickPerG:
         """:meth:`per_g` for an airspeed in ft/s (use ``.travel_in_per_g``, ``.force_lb_per_g``)."""

@@ -1,25 +1,21 @@
-"""The runner's loop for the ILS task, compiled: the same frames, the same bits.
+"""The emulation loop, compiled: one loop for every run.
 
-:func:`vsim.sim.runner.run` flies this loop when the setup is the ILS task's (an
-:class:`~vsim.task.slot.IlsPilot` with its :class:`~vsim.task.pilot.Pilot`, the
-:class:`~vsim.vss.feedback.ResponseFeedback` lateral law, the
-:class:`~vsim.vss.following.PitchFollowingLaw` and a spring feel). Each 30 Hz frame
-Python reads the host and calls :func:`frame_kernel` once: the task, the pilot
-model, the analog computer's frame, the lateral law's frame, the first host
-step's pitch law, lateral feedback and safety check, and the logged row. Each
-further host step of the frame Python reads the five feedback signals and calls
-:func:`inner_kernel` (the pitch law and the lateral feedback). Only the host's
-reads, writes and steps stay in Python: they are JSBSim's.
+Each outer frame Python reads the host and calls :func:`frame_kernel` once: the pilot
+slot (the ILS task and the pilot model compiled, or a row of inceptors given), the
+feel, the analog computer's frame and its divergence check, the lateral law's frame,
+the first host step's pitch law, lateral law and safety check, and the logged row.
+Each further host step of the frame Python reads the five feedback signals and calls
+:func:`inner_kernel` (the pitch law and the lateral law). Only the host's reads,
+writes and steps stay in Python (they are JSBSim's), and the occupants of a slot that
+are not compiled (:mod:`vsim.sim.slots`): a Python pilot's answer is written into the
+frame's row of inceptors, a Python lateral law's commands replace the kernel's.
 
-The reference is ``vsim.sim.runner.run(..., engine="python")``: its loop, statement
-by statement, is what these kernels compute, and ``tests/test_kernel_loop.py``
-holds a whole run of each shipped ILS scenario to it bit for bit.
-
-Layout: every component's parameters and state (``vsim.sim.kernels.task``,
-``pilot``, ``vss``) are packed one after another into one parameter array ``P``
-and one state array ``S`` (one argument each instead of a dozen: a numba call
-costs about 85 ns an array argument); ``OFF`` holds where each part starts.
-The runner's own part comes first: ``R_*`` slots in ``P``, ``RS_*`` in ``S``.
+Layout: every part's parameters and state (the task, the pilot model, the lateral
+law, the pitch law, the safety pilot) are packed one after another into one parameter
+array ``P`` and one state array ``S`` (one argument each instead of a dozen: a numba
+call costs about 85 ns an array argument); ``OFF`` holds where each part starts. The
+loop's own part comes first: ``R_*`` slots in ``P`` (then the feel,
+:meth:`vsim.vss.feel.ElevatorFeel.packed`), ``RS_*`` in ``S``.
 """
 
 from __future__ import annotations
@@ -27,6 +23,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -37,8 +34,11 @@ from vsim.sim.kernels import CMD_SIZE, compiled_here, jit
 from vsim.sim.kernels import pilot as kp
 from vsim.sim.kernels import task as kt
 from vsim.sim.kernels import vss as kv
+from vsim.sim.slots import INC_COLUMNS, Inceptors
 from vsim.vss import following as kf
 from vsim.vss import safety as ks
+from vsim.vss.direct import direct_commands
+from vsim.vss.feel import FEEL_LB_PER_IN, FEEL_SIZE, gearing_rad_per_in, stick_position_in
 
 if TYPE_CHECKING:
     from vsim.sim.frame import AnalogComputer, Setup
@@ -60,22 +60,37 @@ I_ELEV = MEASUREMENTS.index("elevator_rad")
 I_HAGL = MEASUREMENTS.index("h_agl_ft")
 N_MEAS = len(MEASUREMENTS)
 
-# --- the runner's parameters, P[0:R_SIZE]
+# --- the pilot slot's and the lateral slot's occupants
+PILOT_ILS = 0  # the ILS task and the pilot model, compiled
+PILOT_GIVEN = 1  # a row of inceptors a frame (a script's table, or a Python pilot's answer)
+LAT_FEEDBACK = 0  # the response feedback, compiled
+LAT_DIRECT = 1  # the direct law, compiled
+LAT_GIVEN = 2  # a Python law: its commands replace the kernel's
+
+# --- the inceptor row's columns (vsim.sim.slots.INC_COLUMNS)
+C_STICK_IN, C_WHEEL, C_PEDAL, C_THROTTLE, C_STICK_LB, C_TRIM, C_COMP, C_BY_FORCE, C_DISENGAGE = (
+    range(9))
+
+# --- the loop's parameters, P[0:R_SIZE], then the feel's FEEL_SIZE
 R_NIN = 0  # host steps a frame
 R_ENGAGE_S = 1  # engage time less 1e-9, s
 R_DIRECT = 2  # direct elevator gearing, rad/in
 R_ELEV_TRIM = 3  # host trim elevator, rad
 R_THR_TRIM = 4  # trim throttle, 0..1
-R_RAD_PER_IN = 5  # the model's elevator gearing, rad/in
-R_LB_PER_IN = 6  # the stick spring, lb/in
-R_LO_IN = 7  # forward stick stop, in
-R_HI_IN = 8  # aft stick stop, in
-R_K_THETA = 9
-R_K_Q = 10
-R_NFIN = 11  # the measurements checked for finiteness
-R_NX = 12  # analog computer states
-R_NY = 13  # analog computer outputs at the frame's first step
-R_SIZE = 14
+R_K_THETA = 5
+R_K_Q = 6
+R_NFIN = 7  # the measurements checked for finiteness
+R_NX = 8  # analog computer states
+R_NY = 9  # analog computer outputs at the frame's first step
+R_PILOT = 10  # PILOT_*
+R_LAT = 11  # LAT_*
+R_AIL_TRIM = 12  # host aileron trim, rad (the direct law)
+R_RUD_TRIM = 13  # host rudder trim, rad
+R_COL_LAT = 14  # the lateral law's first signal column in the row
+R_COL_PILOT = 15  # the task's and the pilot model's first signal column
+R_STATE_LIMIT = 16  # largest |analog computer state| the run goes on with
+R_FEEL = 17
+R_SIZE = R_FEEL + FEEL_SIZE
 
 # --- the logged row after the measurements and the computer's outputs: the loop's own
 # values (vsim.sim.frame.RAW), then the lateral law's, the task's and the pilot's signals
@@ -84,13 +99,16 @@ N_SIG_LAT = 13  # vsim.vss.feedback.SIGNAL_NAMES
 N_SIG_TASK = 10  # vsim.task.spec.TASK_SIGNALS
 N_SIG_PILOT = 5  # vsim.task.pilot.Pilot.signals
 
-# --- the runner's state, S[0:RS_SIZE + ...]
+# --- the loop's state, S[0:RS_SIZE + ...]
 RS_ENGAGED = 0
 RS_TRIPPED = 1
 RS_REF = 2  # 5 slots: theta, alpha, gamma, vt, h_dot at engage (the perturbations' zero)
 RS_DE = 7  # the elevator command held through the frame, rad
 RS_SAFETY = 8  # 6 slots: the safety check's arguments when it tripped
-RS_CMD = 14  # CMD_SIZE slots: the task's command this frame
+RS_VT_MODEL = 14  # the model's airspeed at the last frame, ft/s (the compliant feel's)
+RS_LATCMD = 15  # 2 slots: the direct law's commands held through the frame, rad
+RS_FAULT = 17  # 2 slots: the model's largest |state| and theta when it faulted
+RS_CMD = 19  # CMD_SIZE slots: the task's command this frame
 RS_INC = RS_CMD + CMD_SIZE  # 5: stick_in, wheel_deg, pedal_in, throttle, stick_lb
 RS_SIG_LAT = RS_INC + 5  # the lateral law's logged signals
 RS_SIG_TASK = RS_SIG_LAT + N_SIG_LAT  # the task's
@@ -100,22 +118,183 @@ RS_SIZE = RS_SIG_PILOT + N_SIG_PILOT  # then 3 x n_in: theta, q, feedforward of 
 # --- OFF: where each part starts in P and S
 O_TP, O_TS, O_PP, O_PS, O_LP, O_LS, O_QP, O_QS, O_SP, O_SS, O_SEND, O_TH, O_XU, O_TRIP = range(14)
 
-# --- the flags frame_kernel returns (the runner's events, in the order the reference
-# emits them after the task's own)
-F_ENGAGE, F_DISENGAGE_TASK, F_TRIP, F_DONE = 1, 2, 4, 8
+# --- the flags frame_kernel returns (the loop's events, in the order they are emitted
+# after the task's own)
+F_ENGAGE, F_DISENGAGE_TASK, F_TRIP, F_DONE, F_FAULT = 1, 2, 4, 8, 16
+
+
+@jit
+def _pilot_slot(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray,
+                OFF: np.ndarray, ZP: np.ndarray, INC: np.ndarray, ev_code: np.ndarray,
+                ev_val: np.ndarray) -> tuple[int, float, float, float, float, float, float,
+                                             bool, bool]:
+    """The frame's inceptors: the ILS task and pilot model, or row ``k`` of ``INC``.
+
+    Returns
+    -------
+    (n_events, stick_in, wheel_deg, pedal_in, throttle, trim_deg, computer_deg,
+     disengage, done)
+        The stick inside its stops (or where the force puts it), in; the throttle as
+        asked (not yet clipped); the pitch-trim knob and the computer's synthetic
+        elevator, deg; whether the task hands over to the safety pilot, whether it ended.
+    """
+    feel = P[R_FEEL:R_FEEL + FEEL_SIZE]
+    if P[R_PILOT] == PILOT_ILS:
+        TP, TS = P[OFF[O_TP]:OFF[O_PP]], S[OFF[O_TS]:OFF[O_PS]]
+        PP, PS = P[OFF[O_PP]:OFF[O_LP]], S[OFF[O_PS]:OFF[O_LS]]
+        cmd = S[RS_CMD:RS_CMD + CMD_SIZE]
+        inc = S[RS_INC:RS_INC + 5]
+        n_ev = kt.task_step(t_s, m, TP, TS, cmd, S[RS_SIG_TASK:RS_SIG_TASK + N_SIG_TASK],
+                            ev_code, ev_val)
+        kp.pilot_step(m, TS[kt.S_TRACK], cmd, PP, PS, ZP, inc,
+                      S[RS_SIG_PILOT:RS_SIG_PILOT + N_SIG_PILOT])
+        stick_in = stick_position_in(inc[0], 0.0, False, feel)
+        # the ILS pilot has no pitch-trim knob nor computer input: their zeros still add,
+        # and -0.0 + 0.0 is +0.0
+        return (n_ev, stick_in, inc[1], inc[2], inc[3], 0.0, 0.0,
+                TS[kt.S_DISENGAGE] != 0.0, TS[kt.S_DONE] != 0.0)
+    row = INC[k]
+    stick_in = stick_position_in(row[C_STICK_IN], row[C_STICK_LB], row[C_BY_FORCE] != 0.0, feel)
+    return (0, stick_in, row[C_WHEEL], row[C_PEDAL], row[C_THROTTLE], row[C_TRIM], row[C_COMP],
+            row[C_DISENGAGE] != 0.0, False)
+
+
+@jit
+def _engage(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray, xu: np.ndarray,
+            disengage: bool) -> tuple[bool, int]:
+    """The VSS's engage (at trim, the computer reset) and the task's hand-over.
+
+    Returns
+    -------
+    (engaged, flags)
+    """
+    flags = 0
+    engaged = S[RS_ENGAGED] != 0.0
+    tripped = S[RS_TRIPPED] != 0.0
+    engage_s = P[R_ENGAGE_S]
+    if k == 0 or (not engaged and not tripped and t_s >= engage_s):
+        S[RS_REF] = m[I_THETA]
+        S[RS_REF + 1] = m[I_ALPHA]
+        S[RS_REF + 2] = m[I_GAMMA]
+        S[RS_REF + 3] = m[I_VT]
+        S[RS_REF + 4] = m[I_HDOT]
+        if not engaged and not tripped and t_s >= engage_s:
+            engaged = True
+            for i in range(int(P[R_NX])):  # AnalogComputer.reset
+                xu[i] = 0.0
+            flags |= F_ENGAGE
+    if engaged and disengage:
+        engaged = False
+        S[RS_TRIPPED] = 1.0
+        flags |= F_DISENGAGE_TASK
+    S[RS_ENGAGED] = 1.0 if engaged else 0.0
+    return engaged, flags
+
+
+@jit
+def _computer_frame(P: np.ndarray, S: np.ndarray, OFF: np.ndarray, F: np.ndarray,
+                    xu: np.ndarray, u0: float, throttle: float) -> tuple[np.ndarray, bool]:
+    """The analog computer's frame: one product of ``F`` with ``[state; input]``.
+
+    The per-step theta, q and feedforward go to ``S``; the state moves to the frame's
+    end. Returns the product and whether the model had diverged (the state is then left
+    as it was, and ``S[RS_FAULT:]`` holds its largest state and theta).
+    """
+    nx, ny, n_in = int(P[R_NX]), int(P[R_NY]), int(P[R_NIN])
+    xu[nx] = u0
+    xu[nx + 1] = throttle - P[R_THR_TRIM]
+    r = np.dot(F, xu)
+    x_max = 0.0
+    for i in range(nx):  # NaN propagates, as in numpy's max
+        a = abs(xu[i])
+        if a > x_max or a != a:
+            x_max = a
+    theta_m = S[RS_REF] + r[0]
+    if (not (math.isfinite(x_max) and math.isfinite(theta_m)) or x_max > P[R_STATE_LIMIT]
+            or abs(theta_m) > math.pi):
+        S[RS_FAULT] = x_max
+        S[RS_FAULT + 1] = theta_m
+        return r, True
+    th0 = OFF[O_TH]
+    for i in range(3 * n_in):
+        S[th0 + i] = r[ny + i]
+    for i in range(nx):
+        xu[i] = r[ny + 3 * n_in + i]
+    S[RS_VT_MODEL] = S[RS_REF + 3] + r[6]  # the model's dV: the compliant feel's next speed
+    return r, False
+
+
+@jit
+def _lateral_frame(wheel_deg: float, pedal_in: float, m: np.ndarray, P: np.ndarray,
+                   S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray) -> tuple[float, float]:
+    """The lateral law's frame and its first host step's commands (absolute, rad)."""
+    mode = P[R_LAT]
+    if mode == LAT_FEEDBACK:
+        LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
+        kv.lat_frame(wheel_deg, pedal_in, int(P[R_NIN]), LP, LS)
+        return kv.lat_inner(0, m[I_BETA], m[I_P], m[I_R], LP, LS, ZL,
+                            S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT])
+    if mode == LAT_DIRECT:
+        ail, rud = direct_commands(wheel_deg, pedal_in, P[R_AIL_TRIM], P[R_RUD_TRIM])
+        S[RS_LATCMD] = ail
+        S[RS_LATCMD + 1] = rud
+        return ail, rud
+    return 0.0, 0.0  # LAT_GIVEN: Python's law answers
+
+
+@jit
+def _safety(m: np.ndarray, th_err: float, de_cmd: float, P: np.ndarray, S: np.ndarray,
+            OFF: np.ndarray) -> bool:
+    """The safety pilot's look at the frame; True when he takes over."""
+    SP, SS = P[OFF[O_SP]:OFF[O_SEND]], S[OFF[O_SS]:OFF[O_TRIP]]
+    code = ks.safety_check(m[I_THETA], m[I_PHI], m[I_VT], th_err, de_cmd, m[I_ELEV], SP, SS)
+    if code == 0:
+        return False
+    S[RS_SAFETY] = m[I_THETA]
+    S[RS_SAFETY + 1] = m[I_PHI]
+    S[RS_SAFETY + 2] = m[I_VT]
+    S[RS_SAFETY + 3] = th_err
+    S[RS_SAFETY + 4] = de_cmd
+    S[RS_SAFETY + 5] = m[I_ELEV]
+    S[OFF[O_TRIP]] = code  # the trip's branch, for its message
+    return True
+
+
+@jit
+def _log_row(row: np.ndarray, m: np.ndarray, r: np.ndarray, P: np.ndarray, S: np.ndarray,
+             vals: np.ndarray) -> None:
+    """The frame's row: measurements, the computer's outputs, the loop's values, signals."""
+    ny = int(P[R_NY])
+    for i in range(N_MEAS):
+        row[i] = m[i]
+    for i in range(ny):
+        row[N_MEAS + i] = r[i]
+    c = N_MEAS + ny
+    for i in range(16):
+        row[c + i] = vals[i]
+    for i in range(5):
+        row[c + 16 + i] = S[RS_REF + i]
+    if P[R_LAT] == LAT_FEEDBACK:
+        c = int(P[R_COL_LAT])
+        for i in range(N_SIG_LAT):
+            row[c + i] = S[RS_SIG_LAT + i]
+    if P[R_PILOT] == PILOT_ILS:
+        c = int(P[R_COL_PILOT])
+        for i in range(N_SIG_TASK + N_SIG_PILOT):
+            row[c + i] = S[RS_SIG_TASK + i]
 
 
 @jit
 def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray,
                  OFF: np.ndarray, ZP: np.ndarray, ZL: np.ndarray, F: np.ndarray,
-                 log: np.ndarray, ev_code: np.ndarray, ev_val: np.ndarray
+                 INC: np.ndarray, log: np.ndarray, ev_code: np.ndarray, ev_val: np.ndarray
                  ) -> tuple[int, int, float, float, float, float]:
-    """One outer frame up to the first host step's commands (vsim.sim.runner.run's body).
+    """One outer frame up to the first host step's commands.
 
     Parameters
     ----------
     k : int
-        Frame index; its row of ``log``.
+        Frame index; its row of ``log`` (and of ``INC``).
     t_s : float
         Frame time, ``k`` x frame step, s.
     m : ndarray
@@ -126,6 +305,8 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
         The pilot's remnant and the lateral sensors' noise draws, a row a call.
     F : ndarray
         The analog computer's frame product (:meth:`vsim.sim.frame.AnalogComputer.frame_product`).
+    INC : ndarray
+        The given inceptors, a row a frame (:data:`vsim.sim.slots.INC_COLUMNS`).
     log : ndarray
         The logged rows (``vsim.sim.runner`` column order); row ``k`` is written.
     ev_code, ev_val : ndarray
@@ -135,131 +316,62 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     -------
     (n_events, flags, elevator_rad, aileron_rad, rudder_rad, throttle)
         ``n_events`` the task's events, -1 when the host state is not finite
-        (nothing is changed then); ``flags`` the F_* bits; the servo commands
-        (absolute, rad) and the throttle (0..1) for the frame's first host step.
+        (nothing is changed then); ``flags`` the F_* bits (``F_FAULT``: the model
+        diverged, no row logged); the servo commands (absolute, rad) and the
+        throttle (0..1) for the frame's first host step.
     """
-    n_fin = int(P[R_NFIN])
     acc = 0.0
-    for i in range(n_fin):  # sum() of the reference: a NaN or inf anywhere propagates
+    for i in range(int(P[R_NFIN])):  # a NaN or inf anywhere propagates
         acc += m[i]
     if not math.isfinite(acc):
         return -1, 0, 0.0, 0.0, 0.0, 0.0
-    n_in = int(P[R_NIN])
-    TP, TS = P[OFF[O_TP]:OFF[O_PP]], S[OFF[O_TS]:OFF[O_PS]]
-    PP, PS = P[OFF[O_PP]:OFF[O_LP]], S[OFF[O_PS]:OFF[O_LS]]
-    LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
-    QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
-    SP, SS = P[OFF[O_SP]:OFF[O_SEND]], S[OFF[O_SS]:OFF[O_TRIP]]
-    cmd = S[RS_CMD:RS_CMD + CMD_SIZE]
-    inc = S[RS_INC:RS_INC + 5]
-    sig_lat = S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT]
-    sig_task = S[RS_SIG_TASK:RS_SIG_TASK + N_SIG_TASK]
-    sig_pilot = S[RS_SIG_PILOT:RS_SIG_PILOT + N_SIG_PILOT]
-
-    # the pilot slot: the task, then the pilot model on the task's command
-    n_ev = kt.task_step(t_s, m, TP, TS, cmd, sig_task, ev_code, ev_val)
-    kp.pilot_step(m, TS[kt.S_TRACK], cmd, PP, PS, ZP, inc, sig_pilot)
-    stick_in = min(max(inc[0], P[R_LO_IN]), P[R_HI_IN])
-
-    flags = 0
-    engaged = S[RS_ENGAGED] != 0.0
-    tripped = S[RS_TRIPPED] != 0.0
-    engage_s = P[R_ENGAGE_S]
+    n_ev, stick_in, wheel, pedal, thr_in, trim_deg, comp_deg, disengage, done = _pilot_slot(
+        k, t_s, m, P, S, OFF, ZP, INC, ev_code, ev_val)
     nx = int(P[R_NX])
     xu = S[OFF[O_XU]:OFF[O_XU] + nx + 2]
-    if k == 0 or (not engaged and not tripped and t_s >= engage_s):
-        S[RS_REF] = m[I_THETA]
-        S[RS_REF + 1] = m[I_ALPHA]
-        S[RS_REF + 2] = m[I_GAMMA]
-        S[RS_REF + 3] = m[I_VT]
-        S[RS_REF + 4] = m[I_HDOT]
-        if not engaged and not tripped and t_s >= engage_s:
-            engaged = True
-            for i in range(nx):  # AnalogComputer.reset
-                xu[i] = 0.0
-            flags |= F_ENGAGE
-    if engaged and TS[kt.S_DISENGAGE] != 0.0:
-        engaged, tripped = False, True
-        flags |= F_DISENGAGE_TASK
-    # the ILS pilot has no pitch-trim knob nor computer input; the reference still adds
-    # their zeros, and -0.0 + 0.0 is +0.0: kept for the bits
-    trim_deg = 0.0
-    comp_deg = 0.0
-    de_model = P[R_RAD_PER_IN] * stick_in + (trim_deg + comp_deg) * DEG2RAD
-    throttle = min(max(inc[3], 0.0), 1.0)
+    engaged, flags = _engage(k, t_s, m, P, S, xu, disengage)
+    feel = P[R_FEEL:R_FEEL + FEEL_SIZE]
+    gear = gearing_rad_per_in(S[RS_VT_MODEL], feel)
+    de_model = gear * stick_in + (trim_deg + comp_deg) * DEG2RAD
+    throttle = min(max(thr_in, 0.0), 1.0)
     u0 = de_model if engaged else 0.0
-
-    # the analog computer's frame (AnalogComputer.frame), its state moved to the end
+    r, fault = _computer_frame(P, S, OFF, F, xu, u0, throttle)
+    if fault:
+        return n_ev, flags | F_FAULT, 0.0, 0.0, 0.0, 0.0
     ny = int(P[R_NY])
-    xu[nx] = u0
-    xu[nx + 1] = throttle - P[R_THR_TRIM]
-    r = np.dot(F, xu)
-    th0 = OFF[O_TH]
-    for i in range(3 * n_in):
-        S[th0 + i] = r[ny + i]
-    for i in range(nx):
-        xu[i] = r[ny + 3 * n_in + i]
     ff_rad = r[ny - 1]
-
-    kv.lat_frame(inc[1], inc[2], n_in, LP, LS)
-    theta0 = S[RS_REF]
+    ail_cmd, rud_cmd = _lateral_frame(wheel, pedal, m, P, S, OFF, ZL)
     direct_cmd = P[R_ELEV_TRIM] + P[R_DIRECT] * stick_in
-    th_err = r[ny] - (m[I_THETA] - theta0)
-    q_err = r[ny + n_in] - m[I_Q]
+    th_err = r[ny] - (m[I_THETA] - S[RS_REF])
+    q_err = r[ny + int(P[R_NIN])] - m[I_Q]
+    QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
     de_cmd = kf.pitch_command(th_err, q_err, ff_rad, QP, QS) if engaged else direct_cmd
-    ail_cmd, rud_cmd = kv.lat_inner(0, m[I_BETA], m[I_P], m[I_R], LP, LS, ZL, sig_lat)
-    if engaged:
-        code = ks.safety_check(m[I_THETA], m[I_PHI], m[I_VT], th_err, de_cmd, m[I_ELEV], SP, SS)
-        if code != 0:
-            S[RS_SAFETY] = m[I_THETA]
-            S[RS_SAFETY + 1] = m[I_PHI]
-            S[RS_SAFETY + 2] = m[I_VT]
-            S[RS_SAFETY + 3] = th_err
-            S[RS_SAFETY + 4] = de_cmd
-            S[RS_SAFETY + 5] = m[I_ELEV]
-            S[OFF[O_TRIP]] = code  # the trip's branch, for its message
-            engaged, tripped = False, True
-            flags |= F_TRIP
-            de_cmd = direct_cmd
-    S[RS_ENGAGED] = 1.0 if engaged else 0.0
-    S[RS_TRIPPED] = 1.0 if tripped else 0.0
+    if engaged and _safety(m, th_err, de_cmd, P, S, OFF):
+        engaged = False
+        S[RS_ENGAGED] = 0.0
+        S[RS_TRIPPED] = 1.0
+        flags |= F_TRIP
+        de_cmd = direct_cmd
     S[RS_DE] = de_cmd
-
-    # the logged row: measurements, the computer's outputs, the loop's values, signals
-    row = log[k]
-    for i in range(N_MEAS):
-        row[i] = m[i]
-    for i in range(ny):
-        row[N_MEAS + i] = r[i]
-    c = N_MEAS + ny
-    row[c] = stick_in
-    row[c + 1] = P[R_LB_PER_IN] * stick_in
-    row[c + 2] = inc[1]
-    row[c + 3] = inc[2]
-    row[c + 4] = inc[3]
-    row[c + 5] = trim_deg
-    row[c + 6] = comp_deg
-    row[c + 7] = de_cmd
-    row[c + 8] = ail_cmd
-    row[c + 9] = rud_cmd
-    row[c + 10] = 1.0 if engaged else 0.0
-    row[c + 11] = ff_rad if engaged else 0.0
-    row[c + 12] = P[R_K_THETA] * th_err + P[R_K_Q] * q_err if engaged else 0.0
-    row[c + 13] = QS[kf.PITCH_S_DELTA_I] if engaged else 0.0
-    row[c + 14] = u0
-    row[c + 15] = throttle
-    for i in range(5):
-        row[c + 16 + i] = S[RS_REF + i]
-    c += N_LOOP_VALUES
-    for i in range(N_SIG_LAT):
-        row[c + i] = sig_lat[i]
-    c += N_SIG_LAT
-    for i in range(N_SIG_TASK):
-        row[c + i] = sig_task[i]
-    c += N_SIG_TASK
-    for i in range(N_SIG_PILOT):
-        row[c + i] = sig_pilot[i]
-    if TS[kt.S_DONE] != 0.0:
+    vals = np.empty(16)
+    vals[0] = stick_in
+    vals[1] = feel[FEEL_LB_PER_IN] * stick_in
+    vals[2] = wheel
+    vals[3] = pedal
+    vals[4] = thr_in
+    vals[5] = trim_deg
+    vals[6] = comp_deg
+    vals[7] = de_cmd
+    vals[8] = ail_cmd
+    vals[9] = rud_cmd
+    vals[10] = 1.0 if engaged else 0.0
+    vals[11] = ff_rad if engaged else 0.0
+    vals[12] = P[R_K_THETA] * th_err + P[R_K_Q] * q_err if engaged else 0.0
+    vals[13] = QS[kf.PITCH_S_DELTA_I] if engaged else 0.0
+    vals[14] = u0
+    vals[15] = throttle
+    _log_row(log[k], m, r, P, S, vals)
+    if done:
         flags |= F_DONE
     return n_ev, flags, de_cmd, ail_cmd, rud_cmd, throttle
 
@@ -268,7 +380,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
 def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float,
                  P: np.ndarray, S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray
                  ) -> tuple[float, float, float]:
-    """Host step ``j`` (1 .. n_in - 1) of the frame: the pitch law and the lateral feedback.
+    """Host step ``j`` (1 .. n_in - 1) of the frame: the pitch law and the lateral law.
 
     Parameters
     ----------
@@ -282,7 +394,7 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     Returns
     -------
     (elevator_rad, aileron_rad, rudder_rad)
-        The servo commands, absolute, rad.
+        The servo commands, absolute, rad (the lateral two are 0 for a Python law).
     """
     n_in = int(P[R_NIN])
     th0 = OFF[O_TH]
@@ -292,94 +404,129 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
         de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), S[th0 + n_in + j] - q,
                                   S[th0 + 2 * n_in + j], QP, QS)
         S[RS_DE] = de_cmd
-    LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
-    sig_lat = S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT]
-    ail_cmd, rud_cmd = kv.lat_inner(j, beta, p, r, LP, LS, ZL, sig_lat)
-    return de_cmd, ail_cmd, rud_cmd
+    mode = P[R_LAT]
+    if mode == LAT_FEEDBACK:
+        LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
+        ail_cmd, rud_cmd = kv.lat_inner(j, beta, p, r, LP, LS, ZL,
+                                        S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT])
+        return de_cmd, ail_cmd, rud_cmd
+    if mode == LAT_DIRECT:
+        return de_cmd, S[RS_LATCMD], S[RS_LATCMD + 1]
+    return de_cmd, 0.0, 0.0
 
 
-def supported(st: Any, lateral_slot: Any) -> bool:
-    """Whether the compiled loop flies this setup (else the reference loop does)."""
+# ------------------------------------------------------------------ Python's side
+
+
+@dataclass
+class Slots:
+    """The slots' occupants as the loop flies them, and where their signals are logged.
+
+    ``pilot_mode``/``lat_mode`` are the ``PILOT_*``/``LAT_*`` codes; ``pilot`` and
+    ``lateral`` are the Python objects called every frame (None when compiled);
+    ``col_lat``/``col_pilot`` the rows' first columns of the lateral and pilot signals.
+    """
+
+    pilot_mode: int
+    lat_mode: int
+    pilot: Any = None
+    lateral: Any = None
+    col_lat: int = 0
+    col_pilot: int = 0
+    lat_keys: list[str] = field(default_factory=list)
+    pilot_keys: list[str] = field(default_factory=list)
+    n_finite: int = N_MEAS
+
+
+def slot_modes(st: Setup) -> tuple[int, int]:
+    """Which occupants of the setup's slots the kernels fly compiled (``PILOT_*``, ``LAT_*``)."""
     from vsim.task.pilot import Pilot
     from vsim.task.slot import IlsPilot
+    from vsim.vss.direct import DirectLateralLaw
     from vsim.vss.feedback import ResponseFeedback
-    from vsim.vss.following import PitchFollowingLaw
 
-    return (type(st.pilot) is IlsPilot and type(st.pilot.pilot) is Pilot
-            and type(lateral_slot) is ResponseFeedback and type(st.law) is PitchFollowingLaw
-            and st.feel.compliant is None)
+    ils = type(st.pilot) is IlsPilot and type(st.pilot.pilot) is Pilot
+    pilot_mode = PILOT_ILS if ils else PILOT_GIVEN
+    lat_mode = {ResponseFeedback: LAT_FEEDBACK, DirectLateralLaw: LAT_DIRECT}.get(
+        type(st.lateral), LAT_GIVEN)
+    return pilot_mode, lat_mode
+
+
+def scripted(pilot: Any) -> bool:
+    """Whether the pilot slot holds a script the loop reads as a table."""
+    from vsim.sim.slots import ScriptedPilot
+
+    return type(pilot) is ScriptedPilot
+
+
+def _check_layout(st: Setup, slots: Slots) -> None:
+    """The kernels' row layout must be the loop's (a bug if not)."""
+    from vsim.sim.frame import RAW
+    from vsim.task.spec import TASK_SIGNALS
+    from vsim.vss.feedback import SIGNAL_NAMES
+
+    if len(RAW) != N_LOOP_VALUES or len(SIGNAL_NAMES) != N_SIG_LAT or len(TASK_SIGNALS) != (
+            N_SIG_TASK):
+        raise RuntimeError("vsim.sim.kernels.loop: the logged values have changed; "
+                           "frame_kernel's row has not followed")
+    if slots.pilot_mode == PILOT_ILS and len(slots.pilot_keys) != N_SIG_TASK + N_SIG_PILOT:
+        raise RuntimeError("vsim.sim.kernels.loop: the ILS pilot logs "
+                           f"{len(slots.pilot_keys)} signals; the kernels write "
+                           f"{N_SIG_TASK + N_SIG_PILOT}")
 
 
 def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: SafetyPilot,
-         n_frames: int, n_cols: int) -> dict[str, Any]:
+         slots: Slots, n_frames: int, n_cols: int, dt_frame: float) -> dict[str, Any]:
     """The arrays :func:`frame_kernel` and :func:`inner_kernel` run on, from the setup.
 
-    The reference objects are read, not changed, and the compiled loop leaves them as
-    they are where the reference loop would advance them; so a setup's pilot and laws
-    fly the compiled loop once (a second run of them is refused: prepare() anew).
+    The compiled occupants (the ILS pilot, the response feedback, the pitch law) are
+    copied, not changed: a setup flies again from the same start (reset its host).
 
     Parameters
     ----------
     st : vsim.sim.frame.Setup
-        A setup :func:`supported` accepts.
+        The setup.
     scenario : vsim.sim.scenario.Scenario
         Its scenario (the engage time, the direct gearing).
     computer, safety : AnalogComputer, SafetyPilot
         The run's own, freshly built.
+    slots : Slots
+        The occupants and the signal columns.
     n_frames : int
         Frames the run may fly.
     n_cols : int
-        The reference loop's logged columns (the log's width).
-
-    Raises
-    ------
-    VsimError
-        The setup's pilot and laws have flown the compiled loop already.
+        The logged columns (the log's width).
+    dt_frame : float
+        Frame step, s (a script's inceptors are tabled at ``k`` x ``dt_frame``).
     """
-    from vsim.core.errors import VsimError
-    from vsim.sim.frame import N_FINITE, RAW
-    from vsim.task.spec import TASK_SIGNALS
-    from vsim.vss.feedback import SIGNAL_NAMES
+    from vsim.sim.frame import MODEL_STATE_LIMIT, N_FINITE
 
-    # the row layout is frame_kernel's own: it must be the reference's (a bug if not)
-    parts = (len(RAW), len(SIGNAL_NAMES), len(TASK_SIGNALS), len(st.pilot.pilot.signals))
-    if parts != (N_LOOP_VALUES, N_SIG_LAT, N_SIG_TASK, N_SIG_PILOT):
-        raise RuntimeError(f"vsim.sim.kernels.loop: the reference logs {parts} loop values and "
-                           "lateral, task and pilot signals; frame_kernel's row has not followed")
-
-    if any(getattr(obj, "_flown_by_kernels", False) for obj in (st.pilot, st.lateral, st.law)):
-        raise VsimError("run: this setup's pilot and laws have flown the compiled loop, which "
-                        "leaves them at their start; prepare() a new setup, or fly both runs "
-                        "with engine='python'")
+    _check_layout(st, slots)
     if not compiled_here():
         logging.getLogger("vsim").info(
             "compiling the emulation loop for this machine, once (about 10 s)")
     n_in = int(st.frame_steps)
-    feel, trim = st.feel, st.trim
     F, ny = computer.frame_product(n_in)
     nx = computer.x.shape[0]
-    R = np.zeros(R_SIZE)
-    R[R_NIN] = n_in
-    R[R_DIRECT] = scenario.long.direct_deg_per_in * DEG2RAD
-    R[R_ENGAGE_S] = scenario.long.engage_s - 1e-9
-    R[R_ELEV_TRIM] = trim.elevator_rad
-    R[R_THR_TRIM] = trim.throttle
-    R[R_RAD_PER_IN] = feel.rad_per_in
-    R[R_LB_PER_IN] = feel.lb_per_in
-    R[R_LO_IN] = feel.fwd_limit_in
-    R[R_HI_IN] = feel.aft_limit_in
-    R[R_K_THETA] = st.gains.k_theta
-    R[R_K_Q] = st.gains.k_q
+    R = _loop_parameters(st, scenario, slots, n_in, nx, ny)
     R[R_NFIN] = min(N_MEAS, N_FINITE)
-    R[R_NX] = nx
-    R[R_NY] = ny
-    TP, TS = kt.pack_task(st.pilot)
-    PP, PS, ZP = kp.pack_pilot(st.pilot.pilot, n_frames)
-    LP, LS, ZL = kv.pack_lateral(st.lateral, n_frames * n_in, n_in)
+    R[R_STATE_LIMIT] = MODEL_STATE_LIMIT
+    empty = np.zeros(0)
+    TP = TS = PP = PS = LP = LS = empty
+    ZP = ZL = np.zeros((1, 3))
+    INC = np.zeros((1, len(INC_COLUMNS)))
+    if slots.pilot_mode == PILOT_ILS:
+        TP, TS = kt.pack_task(st.pilot)
+        PP, PS, ZP = kp.pack_pilot(st.pilot.pilot, n_frames)
+    else:
+        INC = _inceptor_table(st, slots, n_frames, dt_frame)
+    if slots.lat_mode == LAT_FEEDBACK:
+        LP, LS, ZL = kv.pack_lateral(st.lateral, n_frames * n_in, n_in)
     QP, QS = st.law.packed()
     SP, SS = safety.packed()
     RS = np.zeros(RS_SIZE + 3 * n_in + nx + 2)
     RS[RS_CMD:RS_CMD + CMD_SIZE] = np.nan
+    RS[RS_VT_MODEL] = st.trim.vt_fps
     RS[_xu_start(n_in):_xu_start(n_in) + nx] = computer.x
     parts_p = [R, TP, PP, LP, QP, SP]
     parts_s = [RS, TS, PS, LS, QS, SS, np.zeros(1)]  # the last: the safety trip's branch
@@ -392,18 +539,49 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     OFF[O_XU] = _xu_start(n_in)
     return {
         "P": np.concatenate(parts_p), "S": np.concatenate(parts_s), "OFF": OFF,
-        "ZP": ZP, "ZL": ZL, "F": F,
+        "ZP": ZP, "ZL": ZL, "F": F, "INC": INC,
         "log": np.zeros((n_frames, n_cols)),
         "ev_code": np.zeros(kt.EV_MAX, dtype=np.int64), "ev_val": np.zeros((kt.EV_MAX, 3)),
     }
 
 
+def _loop_parameters(st: Setup, scenario: Scenario, slots: Slots, n_in: int, nx: int,
+                     ny: int) -> np.ndarray:
+    """The loop's own ``R_*`` parameters and the feel."""
+    trim = st.trim
+    R = np.zeros(R_SIZE)
+    R[R_NIN] = n_in
+    R[R_DIRECT] = scenario.long.direct_deg_per_in * DEG2RAD
+    R[R_ENGAGE_S] = scenario.long.engage_s - 1e-9
+    R[R_ELEV_TRIM] = trim.elevator_rad
+    R[R_THR_TRIM] = trim.throttle
+    R[R_K_THETA] = st.gains.k_theta
+    R[R_K_Q] = st.gains.k_q
+    R[R_NX] = nx
+    R[R_NY] = ny
+    R[R_PILOT] = slots.pilot_mode
+    R[R_LAT] = slots.lat_mode
+    R[R_AIL_TRIM] = getattr(st.lateral, "aileron_trim_rad", trim.aileron_rad)
+    R[R_RUD_TRIM] = getattr(st.lateral, "rudder_trim_rad", trim.rudder_rad)
+    R[R_COL_LAT] = slots.col_lat
+    R[R_COL_PILOT] = slots.col_pilot
+    R[R_FEEL:R_FEEL + FEEL_SIZE] = st.feel.packed()
+    return R
+
+
+def _inceptor_table(st: Setup, slots: Slots, n_frames: int, dt_frame: float) -> np.ndarray:
+    """A script's inceptors at every frame; zeros a Python pilot's answers overwrite."""
+    if slots.pilot is None and scripted(st.pilot):
+        return st.pilot.table(np.array([k * dt_frame for k in range(n_frames)]))
+    return np.zeros((n_frames, len(INC_COLUMNS)))
+
+
 def _xu_start(n_in: int) -> int:
-    """Where the analog computer's [state; input] starts in the runner's state."""
+    """Where the analog computer's [state; input] starts in the loop's state."""
     return RS_SIZE + 3 * n_in
 
 
-def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
+def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame: float,
         event: Callable[[float, str, str], None], t_log: list[float], clock: list[float],
         meta_long: str, floor_ft: float = -math.inf) -> None:
     """Fly the frames; rows are logged in ``arrays["log"]``, their times in ``t_log``.
@@ -414,6 +592,8 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         The setup :func:`pack` packed (its host is flown).
     arrays : dict
         :func:`pack`'s.
+    slots : Slots
+        The occupants; ``slots.pilot``/``slots.lateral`` are called from Python.
     n_frames : int
         Frames at most (the task may end the run sooner).
     dt_frame : float
@@ -430,51 +610,51 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         ``h_agl_ft`` at which the host is on the ground
         (:data:`vsim.sim.frame.GROUND_FLOOR_FT`): the run stops there.
 
-    An exception from the host leaves ``t_log`` as long as the rows that are complete.
+    An exception from the host or a Python occupant leaves ``t_log`` as long as the
+    rows that are complete.
     """
-    for obj in (st.pilot, st.lateral, st.law):
-        obj._flown_by_kernels = True  # noqa: SLF001 - see pack()
     from vsim.core.errors import VsimError
-    from vsim.sim.frame import ground_contact, model_state_fault
+    from vsim.sim.frame import ground_contact, inner_io, model_state_fault
 
     host = st.host
     n_in = int(st.frame_steps)
     throttle_cell = [float(st.trim.throttle)]  # a host without inner_io() commands it too
-    read_inner, command_surfaces, host_step = _host_io(host, throttle_cell)
+    read_inner, command_surfaces, host_step = inner_io(host, throttle_cell)
     host_read, host_command = host.read, host.command
     P, S, OFF, ZP, ZL = (arrays[k] for k in ("P", "S", "OFF", "ZP", "ZL"))
-    F, log, ev_code, ev_val = arrays["F"], arrays["log"], arrays["ev_code"], arrays["ev_val"]
+    F, INC, log = arrays["F"], arrays["INC"], arrays["log"]
+    ev_code, ev_val = arrays["ev_code"], arrays["ev_val"]
+    ask_pilot = _python_pilot(slots, INC, log)
+    lat_frame, lat_inner = _python_lateral(slots, log, n_in, int(P[R_NY]))
     inner = inner_kernel
     steps = range(1, n_in)
-    x_model = S[OFF[O_XU]:OFF[O_XU] + int(P[R_NX])]  # a view: the computer's state now
-    i_theta_m = N_MEAS  # the model's theta perturbation in the row, then its engage value
-    i_theta0 = N_MEAS + int(P[R_NY]) + 16
     for k in range(n_frames):
         t_s = k * dt_frame
         clock[0] = t_s
         m = host_read()
         if k == 0 and len(m) != N_MEAS:  # the kernels index it unchecked
-            raise VsimError(f"the host reads {len(m)} measurements; the compiled loop needs "
+            raise VsimError(f"the host reads {len(m)} measurements; the loop needs "
                             f"the {N_MEAS} of vsim.core.flight.MEASUREMENTS")
-        x_max = float(np.max(np.abs(x_model)))  # before the frame moves it on
-        n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, log,
-                                                      ev_code, ev_val)
-        if n_ev < 0:
-            raise VsimError(f"host state not finite at t = {t_s:.3f} s")
-        if m[I_HAGL] <= floor_ft:  # as the reference: before the task sees the frame
+        if m[I_HAGL] <= floor_ft and math.isfinite(float(np.sum(m[:int(P[R_NFIN])]))):
             crash = ground_contact(t_s, float(m[I_HAGL]), floor_ft)
             event(t_s, "ground_contact", crash)
             raise VsimError(crash)
-        if flags & F_ENGAGE:  # the engage reset the computer before its frame
-            x_max = 0.0
-        fault = model_state_fault(t_s, x_max, log[k, i_theta_m] + log[k, i_theta0])
-        if fault:  # as the reference: the frame's events up to the computer's, no row
-            _events(t_s, n_ev, flags & ~F_TRIP, arrays, event, meta_long)
-            raise VsimError(fault)
+        inc = ask_pilot(k, t_s, m) if ask_pilot is not None else None
+        n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, INC,
+                                                      log, ev_code, ev_val)
+        if n_ev < 0:
+            raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+        if flags & F_FAULT:  # the frame's events up to the computer's, no row
+            _events(t_s, n_ev, flags, arrays, event, meta_long)
+            raise VsimError(model_state_fault(t_s, float(S[RS_FAULT]), float(S[RS_FAULT + 1])))
+        if lat_frame is not None:
+            ail, rud = lat_frame(k, t_s, m, inc)
         if n_ev or flags & (F_ENGAGE | F_DISENGAGE_TASK | F_TRIP):
             _events(t_s, n_ev, flags, arrays, event, meta_long)
         t_log.append(t_s)
-        if flags & F_DONE or k == n_frames - 1:
+        if flags & F_DONE or (slots.pilot is not None and getattr(slots.pilot, "done", False)):
+            break
+        if k == n_frames - 1:
             break
         throttle_cell[0] = thr
         host_command(de, ail, rud, thr)
@@ -482,15 +662,82 @@ def fly(st: Setup, arrays: dict[str, Any], n_frames: int, dt_frame: float,
         for j in steps:
             theta, q, beta, p, r = read_inner()
             de, ail, rud = inner(j, theta, q, beta, p, r, P, S, OFF, ZL)
+            if lat_inner is not None:
+                ail, rud = lat_inner(j, beta, p, r)
             command_surfaces(de, ail, rud)
             host_step()
 
 
-def _host_io(host: Any, throttle_cell: list[float]) -> tuple[Any, Any, Any]:
-    """The host's inner-loop reads, servo writes and step, as the reference loop takes them."""
-    from vsim.sim.frame import inner_io
+def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
+                  ) -> Callable[..., Any] | None:
+    """``ask(k, t_s, m)``: a Python pilot's answer, written into row ``k`` of ``INC``.
 
-    return inner_io(host, throttle_cell)
+    His signals go straight into row ``k`` of the log (the kernel leaves those columns).
+    """
+    pilot = slots.pilot
+    if pilot is None:
+        return None
+    from vsim.sim.slots import read_inceptors
+
+    asks_off = hasattr(pilot, "disengage_requested")
+    get = _getter(list(pilot.signals)) if slots.pilot_keys else None
+    c0, c1 = slots.col_pilot, slots.col_pilot + len(slots.pilot_keys)
+    n_fin = slots.n_finite
+
+    def ask(k: int, t_s: float, m: np.ndarray) -> Any:
+        if not math.isfinite(float(np.sum(m[:n_fin]))):  # the kernel says so, unasked
+            return None
+        inc = pilot.step(t_s, dict(zip(MEASUREMENTS, m.tolist(), strict=False)))
+        row = INC[k]
+        row[:C_DISENGAGE] = read_inceptors(inc)
+        row[C_DISENGAGE] = 1.0 if asks_off and pilot.disengage_requested else 0.0
+        if get is not None:
+            log[k, c0:c1] = get(pilot.signals)
+        return inc
+
+    return ask
+
+
+def _python_lateral(slots: Slots, log: np.ndarray, n_in: int, ny: int
+                    ) -> tuple[Callable[..., Any] | None, Callable[..., Any] | None]:
+    """A Python lateral law's frame (``(k, t_s, m, inc) -> commands``) and inner steps."""
+    law = slots.lateral
+    if law is None:
+        return None, None
+    needs_obs = getattr(law, "needs_obs", False)
+    get = _getter(slots.lat_keys)
+    c_lat, c_loop = slots.col_lat, N_MEAS + ny  # the loop's values: vsim.sim.frame.RAW
+    law_frame, law_inner = law.frame, law.inner
+
+    def frame(k: int, t_s: float, m: np.ndarray, inc: Any) -> tuple[float, float]:
+        row = log[k]
+        if inc is None:  # a compiled pilot's: the logged row is his
+            inc = Inceptors(stick_in=row[c_loop], wheel_deg=row[c_loop + 2],
+                            pedal_in=row[c_loop + 3], throttle=row[c_loop + 4],
+                            pitch_trim_deg=row[c_loop + 5],
+                            computer_elevator_deg=row[c_loop + 6])
+        if needs_obs:
+            law.obs, law.t_s = dict(zip(MEASUREMENTS, m.tolist(), strict=False)), t_s
+        law_frame(inc, n_in)
+        ail, rud = law_inner(0, float(m[I_BETA]), float(m[I_P]), float(m[I_R]))
+        row[c_loop + 8], row[c_loop + 9] = ail, rud
+        if get is not None:
+            row[c_lat:c_lat + len(slots.lat_keys)] = get(law.signals)
+        return ail, rud
+
+    return frame, law_inner
+
+
+def _getter(keys: list[str]) -> Callable[[Any], tuple] | None:
+    """The signals ``keys`` of a mapping as a tuple, in one C call (None: no keys)."""
+    from operator import itemgetter
+
+    if not keys:
+        return None
+    if len(keys) == 1:
+        key = keys[0]
+        return lambda d: (d[key],)
+    return itemgetter(*keys)
 
 
 def _events(t_s: float, n_ev: int, flags: int, arrays: dict[str, Any], event: Any,
