@@ -13,6 +13,7 @@ from vsim.core.units import KT2FPS
 from vsim.targets import c5a
 from vsim.targets.lateral import c5a_lateral, delta_a_max_rad
 from vsim.targets.longitudinal import c5a_longitudinal
+from vsim.task import pilot_law as law
 from vsim.task.pilot import (
     WHEEL_MAX_DEG,
     Command,
@@ -172,7 +173,7 @@ def test_lighter_spring_turns_the_same_force_remnant_into_more_stick():
     for lb_per_in in (12.5, 7.5):
         pl = Pilot(g, p, 0.01, lb_per_in, 0.5)
         obs = _obs(theta_deg=0.0)
-        pl.prev["theta_ref"] = 0.0
+        pl.S[law.S_HAS_THETA_REF], pl.S[law.S_PREV_THETA_REF] = 1.0, 0.0  # held at 0
         cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
         sticks.append(np.array([pl.step(obs, cmd).stick_in for _ in range(20)]))
     # before the delay has passed the loop adds nothing: the stick is remnant alone
@@ -282,7 +283,7 @@ def test_drift_estimate_starts_from_the_first_ground_track_he_sees():
     obs = dict(_obs(), psi_rad=math.radians(30.0), track_deg=math.nan)
     cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, track_cmd_deg=30.0)
     pl.step(obs, cmd)
-    assert math.isnan(pl.drift.y)
+    assert math.isnan(pl.S[law.S_DRIFT_Y])
     assert math.isfinite(pl.signals["phi_cmd_deg"])
     pl.step(dict(obs, track_deg=25.0), cmd)
-    assert pl.drift.y == pytest.approx(-5.0)
+    assert pl.S[law.S_DRIFT_Y] == pytest.approx(-5.0)

@@ -10,11 +10,15 @@ written in.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numba
+import numpy as np
 from numba import njit
 
 from vsim.core.paths import user_cache_dir
@@ -23,7 +27,7 @@ from vsim.core.paths import user_cache_dir
 #: kernels, the laws they call, and those they take constants from (numba freezes a
 #: global's value into the machine code it caches).
 _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight.py",
-            "core/units.py", "core/inceptors.py", "task/pilot.py", "task/approach.py",
+            "core/units.py", "core/inceptors.py", "task/pilot_law.py", "task/approach.py",
             "task/spec.py", "task/slot.py", "vss/feedback.py", "vss/following.py",
             "vss/safety.py", "targets/aileron_lag.py")
 
@@ -58,3 +62,27 @@ numba.config.CACHE_DIR = str(cache_dir())
 #: The decorator of every compiled function: cached on disk (a process after the first
 #: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
 jit = njit(cache=True, nogil=True)
+
+
+def upcoming_draws(rng: Any, block: Sequence | np.ndarray | None, index: int, block_rows: int,
+                   n_rows: int) -> np.ndarray:
+    """The next ``n_rows`` rows of standard normals a law drawing in blocks would use.
+
+    The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
+    blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
+    then whole blocks from a copy of ``rng`` (which is left unchanged).
+
+    Returns
+    -------
+    ndarray, shape (n_rows, 3)
+        Row k is the k-th future call's draws.
+    """
+    parts = [np.asarray(block[index:], dtype=float).reshape(-1, 3)] if (
+        block is not None and index < block_rows) else []
+    have = sum(len(z) for z in parts)
+    rng = copy.deepcopy(rng)
+    while have < n_rows:
+        parts.append(rng.standard_normal((block_rows, 3)))
+        have += block_rows
+    rows = np.concatenate(parts) if parts else np.zeros((0, 3))
+    return np.ascontiguousarray(rows[:n_rows])

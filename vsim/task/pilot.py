@@ -57,16 +57,17 @@ All remnant levels are stated estimates (EST), not seed data.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, fields, replace
 
 import control as ct
 import numpy as np
 
 from vsim.core.errors import ConfigError, DesignError
-from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
+from vsim.core.flight import MEASUREMENTS
+from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG
 from vsim.core.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
+from vsim.task import pilot_law as law
 
 
 @dataclass(frozen=True)
@@ -519,70 +520,13 @@ class Inceptors:
     stick_lb: float = 0.0
 
 
-class _Delay:
-    """A pure transport delay of whole samples."""
-
-    def __init__(self, n: int) -> None:
-        self.buf: deque[float] = deque([0.0] * max(n, 0))
-
-    def __call__(self, x: float) -> float:
-        if not self.buf:
-            return x
-        self.buf.append(x)
-        return self.buf.popleft()
-
-
-class _Lag:
-    """First-order lag, exact for a held input over one step."""
-
-    def __init__(self, tau_s: float, dt_s: float, y0: float = 0.0) -> None:
-        self.a = 1.0 - math.exp(-dt_s / tau_s) if tau_s > 0 else 1.0
-        self.y = y0
-
-    def __call__(self, x: float) -> float:
-        self.y += self.a * (x - self.y)
-        return self.y
-
-
-@dataclass
-class _Channel:
-    """One attitude loop: lead, delay, lag, trim integrator."""
-
-    design: LoopDesign
-    params: PilotParams
-    dt_s: float
-    limit: float
-    trim_gain: float
-    delay: _Delay = field(init=False)
-    lag: _Lag = field(init=False)
-    prev_err: float | None = field(default=None, init=False)
-    trim: float = field(default=0.0, init=False)
-
-    def __post_init__(self) -> None:
-        tau = effective_delay_s(self.params, self.design.lead_s)
-        self.delay = _Delay(round(tau / self.dt_s))
-        self.lag = _Lag(self.params.nm_lag_s, self.dt_s)
-
-    def step(self, err: float, err_rate: float) -> float:
-        d = self.design
-        central = d.gain * (err + d.lead_s * err_rate)
-        # the trim integrator moves the stick's zero toward where it is held
-        lim = self.limit
-        trim = self.trim + self.trim_gain * central * self.dt_s / self.params.trim_tau_s
-        self.trim = min(max(trim, -lim), lim)
-        # the delay and the lag, inlined (this runs twice every host step)
-        x = central + self.trim
-        buf = self.delay.buf
-        if buf:
-            buf.append(x)
-            x = buf.popleft()
-        lag = self.lag
-        lag.y += lag.a * (x - lag.y)
-        return min(max(lag.y, -lim), lim)
-
-
 class Pilot:
     """The pilot: inner attitude loops with delay, lag and remnant; outer loops.
+
+    A thin wrapper of :func:`vsim.task.pilot_law.pilot_step`: it checks its inputs,
+    packs the law's parameters ``P`` and state ``S`` (float64 arrays, layout in
+    :mod:`vsim.task.pilot_law`) once, and steps them from Python; the compiled loop
+    steps a copy of the same arrays (:func:`vsim.task.pilot_law.pack_pilot`).
 
     Parameters
     ----------
@@ -615,53 +559,15 @@ class Pilot:
         self.throttle_trim = throttle_trim
         self.stick_limits_in = stick_limits_in
         self.rng = np.random.default_rng(params.seed)
-        self.pitch = _Channel(gains.pitch, params, dt_s, max(abs(s) for s in stick_limits_in), 1.0)
-        self.roll = _Channel(gains.roll, params, dt_s, WHEEL_MAX_DEG, 1.0)
-        self.pedal_lag = _Lag(params.nm_lag_s, dt_s)
-        self.pedal_delay = _Delay(round(params.delay_s / dt_s))
-        self.throttle_lag = _Lag(1.0, dt_s, throttle_trim)  # EST: lever moved over ~1 s
-        self.v_int = 0.0
-        self.theta_int = 0.0
-        # band-limited remnant: first-order filtered white noise scaled to unit rms
-        self.noise_a = 1.0 - math.exp(-params.remnant_band_rad_s * dt_s)
-        self.noise_scale = math.sqrt((2.0 - self.noise_a) / self.noise_a)
-        self.noise = [0.0, 0.0, 0.0]
-        self.prev: dict[str, float] = {}
-        self.hdot_seen = _Lag(params.vsi_lag_s, dt_s, math.nan)
-        self.theta_tgt = _Lag(params.target_lag_s, dt_s, math.nan)
-        self.phi_tgt = _Lag(params.target_lag_s, dt_s, 0.0)
-        self.vt_seen = _Lag(params.airspeed_lag_s, dt_s, math.nan)
-        self.drift = _Lag(params.drift_tau_s, dt_s, math.nan)
-        self.phi_smooth = _Lag(params.bank_cmd_lag_s, dt_s, 0.0)
-        self.throttle_cmd = throttle_trim
-        self.hdot_trim = math.nan  # the vertical speed of the trim he starts from
-        self.signals: dict[str, float] = {
-            "theta_cmd_deg": math.nan, "phi_cmd_deg": math.nan, "h_dot_cmd_fps": math.nan,
-            "track_cmd_deg": math.nan, "remnant_lb": math.nan,
-        }
-
-    #: remnant draws taken from the generator per refill: the same sequence as one
-    #: ``standard_normal(3)`` per step (the generator fills row by row), far cheaper
-    _REMNANT_BLOCK = 4096
-
-    def _remnant(self) -> tuple[float, float, float]:
-        i = getattr(self, "_z_i", self._REMNANT_BLOCK)
-        if i >= self._REMNANT_BLOCK:
-            self._z = self.rng.standard_normal((self._REMNANT_BLOCK, 3)).tolist()
-            i = 0
-        self._z_i = i + 1
-        z0, z1, z2 = self._z[i]
-        n, a, c = self.noise, self.noise_a, self.noise_scale
-        n0 = n[0] + a * (z0 - n[0])
-        n1 = n[1] + a * (z1 - n[1])
-        n2 = n[2] + a * (z2 - n[2])
-        n[0], n[1], n[2] = n0, n1, n2
-        return n0 * c, n1 * c, n2 * c
-
-    def _rate(self, name: str, value: float) -> float:
-        prev = self.prev.get(name)
-        self.prev[name] = value
-        return 0.0 if prev is None else (value - prev) / self.dt_s
+        #: the remnant block being used, row ``S[S_CALLS]`` next; none before the first step
+        self.remnant_rows = np.zeros((0, 3))
+        self.P, self.S = _pack(gains, params, dt_s, stick_lb_per_in, throttle_trim,
+                               stick_limits_in)
+        self.signals: dict[str, float] = dict.fromkeys(law.SIGNAL_KEYS, math.nan)
+        self._meas = np.zeros(len(MEASUREMENTS))
+        self._cmd = np.empty(law.CMD_SIZE)
+        self._inc = np.empty(law.INC_SIZE)
+        self._sig = np.empty(law.SIG_SIZE)
 
     def step(self, obs: Mapping[str, float], cmd: Command) -> Inceptors:
         """One pilot step.
@@ -669,150 +575,105 @@ class Pilot:
         Parameters
         ----------
         obs : mapping
-            ``theta_rad``, ``phi_rad``, ``beta_rad``, ``vt_fps``,
-            ``h_dot_fps``, ``n_z_g``, ``track_deg`` (ground track), ``q_rad_s``,
-            ``p_rad_s``: what the pilot perceives (the host airplane's).
+            What the pilot perceives (the host airplane's): ``theta_rad``,
+            ``phi_rad``, ``vt_fps``, ``h_dot_fps``, and, 0 when absent, ``beta_rad``,
+            ``q_rad_s``, ``p_rad_s`` (rad/s), ``n_z_g``; ``psi_rad`` (NaN when absent)
+            and ``track_deg`` (the task's ground track, NaN before it has one; read
+            only when the track loop flies).
         cmd : Command
             What the task asks for.
         """
-        g, p, dt = self.gains, self.params, self.dt_s
-        prev = self.prev
-        theta = obs["theta_rad"]
-        h_dot = obs["h_dot_fps"]
-        # pitch: vertical-speed error -> pitch attitude command (with a slow
-        # integral, the pilot finding the attitude that holds the path)
-        hdot_seen = self.hdot_seen
-        if math.isnan(hdot_seen.y):
-            hdot_seen.y, self.vt_seen.y = h_dot, obs["vt_fps"]
-            self.theta_tgt.y = theta
-            self.hdot_trim = h_dot
-        # the rate limit starts from the vertical speed he has: starting it from the
-        # task's command stepped the attitude target at engage (a 30 lb push at 0.4 s
-        # on the standard pass, 4 ft/s off the trim's descent)
-        hdot_prev = prev.get("hdot_cmd", self.hdot_trim)
-        step = p.hdot_cmd_rate_fps2 * dt
-        _lo = hdot_prev - step
-        _hi = hdot_prev + step
-        hdot_cmd = min(max(cmd.h_dot_cmd_fps, _lo), _hi)
-        prev["hdot_cmd"] = hdot_cmd
-        hdot_seen.y += hdot_seen.a * (h_dot - hdot_seen.y)
-        hdot_err = hdot_cmd - hdot_seen.y
-        k_hdot = g.k_hdot_rad_per_fps * cmd.path_gain_scale
-        ti = self.theta_int + hdot_err * k_hdot * dt / 10.0
-        self.theta_int = ti = min(max(ti, _THETA_INT_MIN), _THETA_INT_MAX)
-        dtheta_cmd = k_hdot * hdot_err + ti + cmd.pitch_bias_deg * DEG2RAD
-        dtheta_cmd = min(max(dtheta_cmd, _DTHETA_MIN), _DTHETA_MAX)
-        theta_ref = prev.get("theta_ref")
-        if theta_ref is None:
-            theta_ref = prev["theta_ref"] = theta
-        theta_err = theta_ref + dtheta_cmd - theta
-        # lead on the error he sees: the attitude rate, and the rate of his own
-        # (smoothed) attitude target
-        theta_tgt = self.theta_tgt(theta_ref + dtheta_cmd)
-        stick = self.pitch.step(theta_err, self._rate("theta_tgt", theta_tgt)
-                                - obs.get("q_rad_s", 0.0))
-        # remnant and biodynamic force through the spring; position remnant
-        rem0, rem1, rem2 = self._remnant()
-        force_dist_lb = p.remnant_force_lb * rem0 + p.biodynamic_lb_per_g * obs.get("n_z_g", 0.0)
-        stick += force_dist_lb / self.stick_lb_per_in + p.remnant_stick_in * rem1
-        lo, hi = self.stick_limits_in
-        stick = min(max(stick, lo), hi)
-
-        # roll: track -> bank -> wheel
-        phi = obs["phi_rad"]
-        phi_cmd_deg, track_cmd_deg = cmd.phi_cmd_deg, cmd.track_cmd_deg
-        if phi_cmd_deg is not None:
-            phi_cmd = phi_cmd_deg * DEG2RAD
-        elif track_cmd_deg is not None:
-            # track = heading (smooth, the gyro) + the drift seen over tens of seconds
-            psi_deg = obs.get("psi_rad", math.nan) * RAD2DEG
-            seen = obs["track_deg"]  # NaN before the task has a ground track
-            if math.isfinite(psi_deg) and math.isfinite(seen):
-                d = _wrap_deg(seen - psi_deg)
-                if math.isnan(self.drift.y):  # the drift he first sees, not zero
-                    self.drift.y = d
-                track_deg = psi_deg + self.drift(d)
-            elif math.isfinite(psi_deg):  # no ground track yet (the task's first frame)
-                track_deg = psi_deg
-            else:
-                track_deg = seen
-            err = _wrap_deg(track_cmd_deg - track_deg) * DEG2RAD
-            phi_cmd = g.k_track * err
-        else:
-            phi_cmd = 0.0
-        lim = p.bank_limit_deg * DEG2RAD
-        phi_cmd = min(max(phi_cmd, -lim), lim)
-        if phi_cmd_deg is None:
-            phi_prev = prev.get("phi_cmd", phi)
-            step = p.bank_rate_limit_deg_s * DEG2RAD * dt
-            _lo = phi_prev - step
-            _hi = phi_prev + step
-            phi_cmd = min(max(self.phi_smooth(phi_cmd), _lo), _hi)
-        else:
-            self.phi_smooth.y = phi_cmd  # a deliberate bank: no smoothing after it
-        prev["phi_cmd"] = phi_cmd
-        phi_err = phi_cmd - phi
-        phi_tgt = self.phi_tgt(phi_cmd)
-        wheel = self.roll.step(phi_err, self._rate("phi_tgt", phi_tgt) - obs.get("p_rad_s", 0.0))
-        if cmd.wheel_deg is not None:
-            wheel = cmd.wheel_deg
-            self.roll.trim = 0.0
-        wheel += p.remnant_wheel_lb * rem2 / _WHEEL_FORCE_PER_DEG
-        wheel = min(max(wheel, -WHEEL_MAX_DEG), WHEEL_MAX_DEG)
-
-        # pedals: centre the ball (beta positive -> right pedal)
-        pedal = self.pedal_lag(self.pedal_delay(
-            g.k_beta_in_per_rad * obs.get("beta_rad", 0.0) + p.pedal_in_per_deg_wheel * wheel))
-        pedal = min(max(pedal, -PEDAL_MAX_IN), PEDAL_MAX_IN)
-
-        # throttle: airspeed loop, or the task's open-loop lever
-        if cmd.throttle is None:
-            vt = obs["vt_fps"]
-            v_err = cmd.vt_cmd_fps - self.vt_seen(vt)
-            # integral on the mean error; proportional only outside the deadband
-            lim = p.throttle_authority / max(g.ki_v_per_fps_s, 1e-9)
-            self.v_int = v_int = min(max(self.v_int + v_err * dt, -lim), lim)
-            band = p.airspeed_deadband_kt * KT2FPS
-            v_prop = v_err - band if v_err > band else (v_err + band if v_err < -band else 0.0)
-            # power for the path he is asking for: dT/W = d(gamma)
-            dgamma = (hdot_cmd - self.hdot_trim) / max(vt, 50.0)
-            dthr = (g.k_v_per_fps * v_prop + g.ki_v_per_fps_s * v_int
-                    + p.power_for_path * G_FPS2 * dgamma * g.throttle_per_fps2)
-            dthr = min(max(dthr, -p.throttle_authority), p.throttle_authority)
-            thr_target = self.throttle_trim + dthr
-            step = p.throttle_rate_limit_per_s * dt
-            _lo = self.throttle_cmd - step
-            _hi = self.throttle_cmd + step
-            thr_target = min(max(thr_target, _lo), _hi)
-        else:
-            thr_target = cmd.throttle
-        self.throttle_cmd = min(max(thr_target, 0.0), 1.0)
-        throttle = self.throttle_lag(self.throttle_cmd)
-
-        self.signals = {
-            "theta_cmd_deg": (theta_ref + dtheta_cmd) * RAD2DEG,
-            "phi_cmd_deg": phi_cmd * RAD2DEG,
-            "h_dot_cmd_fps": hdot_cmd,
-            "track_cmd_deg": (_wrap_deg(track_cmd_deg) if track_cmd_deg is not None
-                              else math.nan),
-            "remnant_lb": force_dist_lb,
-        }
-        return Inceptors(
-            stick_in=stick,
-            wheel_deg=wheel,
-            pedal_in=pedal,
-            throttle=throttle,
-            stick_lb=stick * self.stick_lb_per_in,
-        )
+        m = self._meas
+        m[law.M_THETA] = obs["theta_rad"]
+        m[law.M_PHI] = obs["phi_rad"]
+        m[law.M_VT] = obs["vt_fps"]
+        m[law.M_HDOT] = obs["h_dot_fps"]
+        m[law.M_Q] = obs.get("q_rad_s", 0.0)
+        m[law.M_P] = obs.get("p_rad_s", 0.0)
+        m[law.M_BETA] = obs.get("beta_rad", 0.0)
+        m[law.M_NZ] = obs.get("n_z_g", 0.0)
+        m[law.M_PSI] = obs.get("psi_rad", math.nan)
+        track_loop = cmd.phi_cmd_deg is None and cmd.track_cmd_deg is not None
+        track_deg = float(obs["track_deg"]) if track_loop else math.nan
+        if self.S[law.S_CALLS] >= len(self.remnant_rows):
+            # the next block of the one stream the compiled loop also draws from
+            self.remnant_rows = self.rng.standard_normal((law.REMNANT_BLOCK, 3))
+            self.S[law.S_CALLS] = 0.0
+        law.pilot_step(m, track_deg, law.command_array(cmd, self._cmd), self.P, self.S,
+                       self.remnant_rows, self._inc, self._sig)
+        self.signals = dict(zip(law.SIGNAL_KEYS, self._sig.tolist(), strict=True))
+        return Inceptors(*self._inc.tolist())
 
 
-_THETA_INT_MIN, _THETA_INT_MAX = -5 * DEG2RAD, 5 * DEG2RAD
-_DTHETA_MIN, _DTHETA_MAX = -6 * DEG2RAD, 8 * DEG2RAD
-_WHEEL_FORCE_PER_DEG = WHEEL_FULL_LB / WHEEL_MAX_DEG
+def _pack(
+    gains: PilotGains,
+    params: PilotParams,
+    dt_s: float,
+    stick_lb_per_in: float,
+    throttle_trim: float,
+    stick_limits_in: tuple[float, float],
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(P, S)`` of :func:`vsim.task.pilot_law.pilot_step` for a pilot at rest.
 
+    Products the step would form every time (``rate * dt``, limits in rad) are
+    formed here once; the state starts with NaN where the first step sets it from
+    what the pilot sees (his perceived vertical speed and airspeed, his drift).
+    """
+    g, p, dt = gains, params, dt_s
+    # pure delays in whole steps; generating lead costs delay (effective_delay_s)
+    n_delay = (round(effective_delay_s(p, g.pitch.lead_s) / dt),
+               round(effective_delay_s(p, g.roll.lead_s) / dt), round(p.delay_s / dt))
+    n_delay = tuple(max(n, 0) for n in n_delay)
+    offs = (law.S_BUF, law.S_BUF + n_delay[0], law.S_BUF + n_delay[0] + n_delay[1])
+    P = np.zeros(law.P_SIZE)
+    P[law.P_DT], P[law.P_DEG2RAD], P[law.P_RAD2DEG] = dt, DEG2RAD, RAD2DEG
+    P[law.P_HDOT_STEP] = p.hdot_cmd_rate_fps2 * dt
+    P[law.P_K_HDOT] = g.k_hdot_rad_per_fps
+    P[law.P_THETA_INT_MIN], P[law.P_THETA_INT_MAX] = law.THETA_INT_MIN, law.THETA_INT_MAX
+    P[law.P_DTHETA_MIN], P[law.P_DTHETA_MAX] = law.DTHETA_MIN, law.DTHETA_MAX
+    lags = ((law.P_HDOT_SEEN_A, p.vsi_lag_s), (law.P_VT_SEEN_A, p.airspeed_lag_s),
+            (law.P_THETA_TGT_A, p.target_lag_s), (law.P_PHI_TGT_A, p.target_lag_s),
+            (law.P_DRIFT_A, p.drift_tau_s), (law.P_PHI_SMOOTH_A, p.bank_cmd_lag_s),
+            (law.P_PEDAL_LAG_A, p.nm_lag_s),
+            (law.P_THROTTLE_LAG_A, 1.0))  # EST: the lever moved over ~1 s
+    for slot, tau in lags:
+        P[slot] = law.lag_factor(tau, dt)
+    channels = ((law.P_PITCH_GAIN, g.pitch, max(abs(s) for s in stick_limits_in), offs[0],
+                 n_delay[0]),
+                (law.P_ROLL_GAIN, g.roll, WHEEL_MAX_DEG, offs[1], n_delay[1]))
+    for base, design, limit, off, n in channels:
+        P[base:base + 9] = (design.gain, design.lead_s, limit, 1.0, dt, p.trim_tau_s,
+                            law.lag_factor(p.nm_lag_s, dt), off, n)
+    P[law.P_PEDAL_DL_OFF], P[law.P_PEDAL_DL_N] = offs[2], n_delay[2]
+    # band-limited remnant: first-order filtered white noise scaled to unit rms
+    noise_a = 1.0 - math.exp(-p.remnant_band_rad_s * dt)
+    P[law.P_NOISE_A], P[law.P_NOISE_SCALE] = noise_a, math.sqrt((2.0 - noise_a) / noise_a)
+    P[law.P_REM_FORCE], P[law.P_BIODYN] = p.remnant_force_lb, p.biodynamic_lb_per_g
+    P[law.P_STICK_LB_PER_IN], P[law.P_REM_STICK] = stick_lb_per_in, p.remnant_stick_in
+    P[law.P_STICK_LO], P[law.P_STICK_HI] = stick_limits_in
+    P[law.P_REM_WHEEL], P[law.P_WHEEL_FORCE_PER_DEG] = p.remnant_wheel_lb, law.WHEEL_FORCE_PER_DEG
+    P[law.P_WHEEL_MAX] = WHEEL_MAX_DEG
+    P[law.P_K_TRACK] = g.k_track
+    P[law.P_BANK_LIM] = p.bank_limit_deg * DEG2RAD
+    P[law.P_BANK_STEP] = p.bank_rate_limit_deg_s * DEG2RAD * dt
+    P[law.P_K_BETA], P[law.P_PEDAL_PER_WHEEL] = g.k_beta_in_per_rad, p.pedal_in_per_deg_wheel
+    P[law.P_PEDAL_MAX] = PEDAL_MAX_IN
+    P[law.P_V_INT_LIM] = p.throttle_authority / max(g.ki_v_per_fps_s, 1e-9)
+    P[law.P_BAND] = p.airspeed_deadband_kt * KT2FPS
+    P[law.P_K_V], P[law.P_KI_V] = g.k_v_per_fps, g.ki_v_per_fps_s
+    P[law.P_PFP_G] = p.power_for_path * G_FPS2
+    P[law.P_THR_PER_FPS2], P[law.P_THR_AUTH] = g.throttle_per_fps2, p.throttle_authority
+    P[law.P_THR_TRIM] = throttle_trim
+    P[law.P_THR_STEP] = p.throttle_rate_limit_per_s * dt
 
-def _wrap_deg(a: float) -> float:
-    return (a + 180.0) % 360.0 - 180.0
+    S = np.zeros(law.S_BUF + sum(n_delay))
+    # set by the first step from what he sees: his vertical speed, airspeed and
+    # attitude, the trim's vertical speed; the drift by the first ground track
+    for slot in (law.S_HDOT_SEEN_Y, law.S_VT_SEEN_Y, law.S_THETA_TGT_Y, law.S_DRIFT_Y,
+                 law.S_HDOT_TRIM):
+        S[slot] = math.nan
+    S[law.S_THROTTLE_LAG_Y] = S[law.S_THROTTLE_CMD] = throttle_trim
+    return P, S
 
 
 def with_seed(params: PilotParams, seed: int) -> PilotParams:

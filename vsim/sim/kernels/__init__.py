@@ -1,10 +1,10 @@
 """The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
 
 The laws already written once (:func:`vsim.vss.safety.safety_check`,
-:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`)
-are ``@jit`` step functions in their own modules, which their classes and this
-package both call. For the rest the readable classes (:class:`vsim.task.approach.IlsTask`,
-:class:`vsim.task.pilot.Pilot`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
+:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`,
+:func:`vsim.task.pilot_law.pilot_step`) are ``@jit`` step functions in their own modules,
+which their classes and this package both call. For the rest the readable classes
+(:class:`vsim.task.approach.IlsTask`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
 the reference: each module here holds the same arithmetic, in the same order, over flat
 float64 arrays, so that a compiled run gives the same bits as the reference run;
 ``tests/test_kernel_*.py`` hold them to it.
@@ -21,53 +21,30 @@ Conventions shared by the modules:
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
-from typing import Any
 
 import numba
-import numpy as np
 
-from vsim.core.compiled import cache_dir, jit
+from vsim.core.compiled import cache_dir, jit, upcoming_draws
 
-__all__ = ["cache_dir", "compiled_here", "jit", "upcoming_draws"]
+# the task's command to the pilot, as the pilot's law lays it out (NaN is None)
+from vsim.task.pilot_law import (
+    CMD_HDOT,
+    CMD_PATH_GAIN,
+    CMD_PHI,
+    CMD_PITCH_BIAS,
+    CMD_SIZE,
+    CMD_THROTTLE,
+    CMD_TRACK,
+    CMD_VT,
+    CMD_WHEEL,
+)
+
+__all__ = ["CMD_HDOT", "CMD_PATH_GAIN", "CMD_PHI", "CMD_PITCH_BIAS", "CMD_SIZE", "CMD_THROTTLE",
+           "CMD_TRACK", "CMD_VT", "CMD_WHEEL", "cache_dir", "compiled_here", "jit",
+           "upcoming_draws"]
 
 
 def compiled_here() -> bool:
     """Whether this machine has the compiled loop cached (else its first use compiles it)."""
     return any(Path(numba.config.CACHE_DIR).rglob("loop.frame_kernel-*.nbi"))
-
-def upcoming_draws(rng: Any, block: list | None, index: int, block_rows: int, n_rows: int
-                   ) -> np.ndarray:
-    """The next ``n_rows`` rows of standard normals a reference object would use.
-
-    The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
-    blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
-    then whole blocks from a copy of ``rng`` (which is left unchanged).
-
-    Returns
-    -------
-    ndarray, shape (n_rows, 3)
-        Row k is the k-th future call's draws.
-    """
-    parts = [np.asarray(block[index:], dtype=float).reshape(-1, 3)] if (
-        block is not None and index < block_rows) else []
-    have = sum(len(z) for z in parts)
-    rng = copy.deepcopy(rng)
-    while have < n_rows:
-        parts.append(rng.standard_normal((block_rows, 3)))
-        have += block_rows
-    rows = np.concatenate(parts) if parts else np.zeros((0, 3))
-    return np.ascontiguousarray(rows[:n_rows])
-
-
-# The task's command to the pilot (vsim.task.pilot.Command) as a float64[8]; NaN is None.
-CMD_HDOT = 0  # h_dot_cmd_fps
-CMD_VT = 1  # vt_cmd_fps
-CMD_TRACK = 2  # track_cmd_deg, NaN = None
-CMD_PHI = 3  # phi_cmd_deg, NaN = None
-CMD_WHEEL = 4  # wheel_deg, NaN = None
-CMD_THROTTLE = 5  # throttle, NaN = None
-CMD_PITCH_BIAS = 6  # pitch_bias_deg
-CMD_PATH_GAIN = 7  # path_gain_scale
-CMD_SIZE = 8
