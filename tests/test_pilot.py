@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import control as ct
 import numpy as np
 import pytest
 from scipy.optimize import brentq
+from scipy.signal import lfilter
 
+from vsim.core.flight import MEASUREMENTS
+from vsim.core.inceptors import WHEEL_FULL_LB
 from vsim.core.units import KT2FPS
 from vsim.targets import c5a
 from vsim.targets.lateral import c5a_lateral, delta_a_max_rad
@@ -17,10 +21,12 @@ from vsim.task import pilot_law as law
 from vsim.task.pilot import (
     WHEEL_MAX_DEG,
     Command,
+    LoopDesign,
     Pilot,
     PilotParams,
     adapt_gains,
     design_loop,
+    effective_delay_s,
     emulated_plants,
 )
 from vsim.vss.feel import elevator_feel
@@ -287,3 +293,185 @@ def test_drift_estimate_starts_from_the_first_ground_track_he_sees():
     assert math.isfinite(pl.signals["phi_cmd_deg"])
     pl.step(dict(obs, track_deg=25.0), cmd)
     assert pl.S[law.S_DRIFT_Y] == pytest.approx(-5.0)
+
+
+# ------------------------------------------------- the step law against closed forms
+
+_QUIET = dict(remnant_force_lb=0.0, remnant_stick_in=0.0, remnant_wheel_lb=0.0,
+              biodynamic_lb_per_g=0.0)
+
+
+def _law_pilot(lead_s: float = 0.5, **kw) -> Pilot:
+    """A quiet pilot with a hand-set roll and pitch loop (gain, lead) and no trim drift.
+
+    ``trim_tau_s`` 1e300 s keeps the trim integrator's share below one ulp, and
+    ``target_lag_s`` 0 holds the lead's target rate at 0, so each channel is the bare
+    ``K (T_L s + 1) e^{-tau s} / (T_N s + 1)`` on the error it sees.
+    """
+    th, phi, lag, feel = _plants("F")
+    p = PilotParams(**{**_QUIET, "trim_tau_s": 1e300, "target_lag_s": 0.0, **kw})
+    g = adapt_gains(th, phi, 206.0, p, lag, 10.0)
+    g = replace(g, roll=LoopDesign(40.0, lead_s, 2.0, 50.0, 6.0),
+                pitch=LoopDesign(8.0, lead_s, 2.0, 50.0, 6.0))
+    return Pilot(g, p, 0.01, feel.lb_per_in, 0.5)
+
+
+def _lag_step(t_s: np.ndarray, tau_s: float) -> np.ndarray:
+    """Unit step response of ``1 / (tau s + 1)`` at ``t_s`` (0 before the step)."""
+    return np.where(t_s >= 0.0, 1.0 - np.exp(-np.maximum(t_s, 0.0) / tau_s), 0.0)
+
+
+@pytest.mark.parametrize("delay_s", [0.25, 0.0])
+def test_each_delay_is_the_effective_delay_in_whole_steps(delay_s):
+    # nothing reaches the wheel or pedal before tau / dt steps, and then at once;
+    # generating lead costs lead_delay_s_per_s of delay in the attitude loops only
+    pl = _law_pilot(delay_s=delay_s)
+    dt = pl.dt_s
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=2.0)
+    obs = dict(_obs(), beta_rad=math.radians(2.0))
+    wheel, pedal = [], []
+    for _ in range(80):
+        inc = pl.step(obs, cmd)
+        wheel.append(inc.wheel_deg)
+        pedal.append(inc.pedal_in)
+    tau_roll = effective_delay_s(pl.params, 0.5)
+    assert tau_roll == pytest.approx(delay_s + 0.04)
+    # the ball loop generates no lead: the pedal's delay is delay_s itself
+    for series, tau in ((wheel, tau_roll), (pedal, delay_s)):
+        first = int(np.flatnonzero(series)[0])
+        assert abs(first * dt - tau) <= dt / 2 + 1e-12
+        assert np.all(np.asarray(series[:first]) == 0.0)
+
+
+def test_attitude_channel_is_gain_lead_delay_and_first_order_lag():
+    # constant bank error e and roll rate p: the wheel is K (e - T_L p) through the
+    # delay and the neuromuscular lag, w(t) = K (e - T_L p) (1 - exp(-(t - tau)/T_N))
+    pl = _law_pilot(nm_lag_s=0.1)
+    dt, k, lead = pl.dt_s, pl.gains.roll.gain, pl.gains.roll.lead_s
+    e, p = math.radians(3.0), math.radians(2.0)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=3.0)
+    obs = dict(_obs(phi_deg=0.0), p_rad_s=p)
+    wheel = np.array([pl.step(obs, cmd).wheel_deg for _ in range(150)])
+    n = round((pl.params.delay_s + pl.params.lead_delay_s_per_s * lead) / dt)
+    # a sample held over the step: the output at step j has had (j - n + 1) steps of it
+    t = (np.arange(150) - n + 1) * dt
+    want = k * (e - lead * p) * _lag_step(t - 1e-12, 0.1)
+    np.testing.assert_allclose(wheel, want, rtol=1e-9, atol=1e-12)
+    # 63 % of the final value one T_N after the delay
+    assert wheel[n + 9] / (k * (e - lead * p)) == pytest.approx(1.0 - math.exp(-1.0), rel=1e-9)
+
+
+def test_pitch_channel_answers_an_attitude_error_the_same_way():
+    # held 1 deg below the attitude he engaged at, with no path error: the stick is
+    # K_theta e through the delay and the lag (and aft for nose-up)
+    pl = _law_pilot(lead_s=0.0)
+    dt, k = pl.dt_s, pl.gains.pitch.gain
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    stick = [pl.step(_obs(theta_deg=5.0), cmd).stick_in]
+    stick += [pl.step(_obs(theta_deg=4.0), cmd).stick_in for _ in range(99)]
+    n = round(pl.params.delay_s / dt)
+    t = (np.arange(100) - 1 - n + 1) * dt  # the error starts at step 1
+    want = k * math.radians(1.0) * _lag_step(t - 1e-12, pl.params.nm_lag_s)
+    np.testing.assert_allclose(stick, want, rtol=1e-9, atol=1e-12)
+
+
+def test_remnant_is_the_seeded_stream_band_limited():
+    # each step takes the next row of standard_normal((4096, 3)) blocks of the
+    # pilot's seed (stick force, stick position, wheel force), through
+    # n_k = n_{k-1} + a (z_k - n_{k-1}), a = 1 - exp(-w_b dt), scaled to unit rms
+    p_kw = dict(remnant_force_lb=1.5, remnant_stick_in=0.03, remnant_wheel_lb=0.5,
+                biodynamic_lb_per_g=0.0, seed=11)
+    pl = _pilot(**p_kw)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    n = 6000  # across a block
+    force, wheel = np.empty(n), np.empty(n)
+    for i in range(n):
+        wheel[i] = pl.step(_obs(), cmd).wheel_deg
+        force[i] = pl.signals["remnant_lb"]
+    z = np.random.default_rng(11).standard_normal((8192, 3))[:n]
+    a = 1.0 - math.exp(-pl.params.remnant_band_rad_s * pl.dt_s)
+    unit = lfilter([a], [1.0, a - 1.0], z, axis=0) * math.sqrt((2.0 - a) / a)
+    np.testing.assert_allclose(force, 1.5 * unit[:, 0], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(wheel, 0.5 * unit[:, 2] / (WHEEL_FULL_LB / WHEEL_MAX_DEG),
+                               rtol=1e-9, atol=1e-12)
+
+
+def test_remnant_statistics_rms_and_bandwidth():
+    # the force remnant has the stated rms and the autocorrelation exp(-w_b |t|) of
+    # first-order noise of bandwidth w_b; the stick adds the position remnant to the
+    # force over the spring, independent, so their powers add
+    pl = _pilot(remnant_force_lb=2.0, remnant_stick_in=0.05, biodynamic_lb_per_g=0.0,
+                seed=4)
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    n = 60000
+    force, stick = np.empty(n), np.empty(n)
+    for i in range(n):
+        stick[i] = pl.step(_obs(), cmd).stick_in
+        force[i] = pl.signals["remnant_lb"]
+    rms = math.sqrt(np.mean(force**2))
+    assert rms == pytest.approx(2.0, rel=0.08)
+    assert abs(force.mean()) < 0.15 * rms
+    lag = round(1.0 / (pl.params.remnant_band_rad_s * pl.dt_s))  # one correlation time
+    rho = np.mean(force[:-lag] * force[lag:]) / np.mean(force**2)
+    assert rho == pytest.approx(math.exp(-lag * pl.dt_s * pl.params.remnant_band_rad_s),
+                                abs=0.08)
+    want = math.hypot(2.0 / pl.stick_lb_per_in, 0.05)
+    assert math.sqrt(np.mean(stick**2)) == pytest.approx(want, rel=0.08)
+
+
+@pytest.mark.parametrize("n_z_g", [40.0, -40.0])
+def test_stick_held_at_its_stops_and_its_force_is_the_spring_times_travel(n_z_g):
+    # a biodynamic push far past the stops: the stick sits on the stop, exactly
+    th, phi, lag, feel = _plants("F")
+    p = PilotParams(**{**_QUIET, "biodynamic_lb_per_g": 50.0})
+    g = adapt_gains(th, phi, 206.0, p, lag, 10.0)
+    pl = Pilot(g, p, 0.01, feel.lb_per_in, 0.5, stick_limits_in=(-5.0, 7.0))
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    inc = pl.step(dict(_obs(), n_z_g=n_z_g), cmd)
+    assert inc.stick_in == (7.0 if n_z_g > 0 else -5.0)
+    assert inc.stick_lb == inc.stick_in * feel.lb_per_in
+    assert pl.signals["remnant_lb"] == 50.0 * n_z_g
+
+
+@pytest.mark.parametrize(("lever", "held"), [(1.5, 1.0), (-0.5, 0.0), (0.8, 0.8)])
+def test_open_loop_lever_is_a_one_second_lag_inside_its_travel(lever, held):
+    # the task's lever, clipped to 0..1, reaches the throttle through a 1 s lag
+    pl = _quiet_pilot()
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0, throttle=lever)
+    thr = np.array([pl.step(_obs(), cmd).throttle for _ in range(300)])
+    t = np.arange(1, 301) * pl.dt_s
+    np.testing.assert_allclose(thr, held + (0.5 - held) * np.exp(-t / 1.0), rtol=1e-9)
+
+
+@pytest.mark.parametrize(("h_dot_cmd", "limit_deg"), [(200.0, 8.0), (-200.0, -6.0)])
+def test_attitude_target_limited_to_plus_8_minus_6_deg(h_dot_cmd, limit_deg):
+    # a vertical-speed error that would ask for tens of degrees: he pitches at most
+    # 8 deg up or 6 deg down from the attitude he started at
+    pl = _quiet_pilot()
+    cmd = Command(h_dot_cmd_fps=h_dot_cmd, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    for _ in range(3000):
+        pl.step(_obs(theta_deg=5.0), cmd)
+    assert pl.signals["theta_cmd_deg"] == pytest.approx(5.0 + limit_deg, abs=1e-9)
+
+
+def test_packed_arrays_continue_the_pilot_where_it_is():
+    # the compiled loop steps a copy (pack_pilot): from mid-block it must give what the
+    # pilot itself gives next, and packing must leave the pilot and its generator alone
+    pl = _pilot(seed=2)
+    cmd = Command(h_dot_cmd_fps=-10.0, vt_cmd_fps=200.0, track_cmd_deg=8.0)
+    obs = dict(_obs(), psi_rad=0.1, track_deg=4.0, n_z_g=1.0)
+    for _ in range(4090):  # six rows left in the first remnant block
+        pl.step(obs, cmd)
+    state, S0 = pl.rng.bit_generator.state, pl.S.copy()
+    P, S, Z = law.pack_pilot(pl, 20)
+    assert pl.rng.bit_generator.state == state and np.array_equal(pl.S, S0, equal_nan=True)
+    meas = np.array([obs.get(name, 0.0) for name in MEASUREMENTS])
+    inc, sig = np.empty(law.INC_SIZE), np.empty(law.SIG_SIZE)
+    for _ in range(20):
+        want = pl.step(obs, cmd)
+        law.pilot_step(meas, 4.0, law.command_array(cmd), P, S, Z, inc, sig)
+        assert inc.tolist() == [want.stick_in, want.wheel_deg, want.pedal_in, want.throttle,
+                                want.stick_lb]
+        assert sig.tolist() == list(pl.signals.values())
+    with pytest.raises(IndexError):  # no more draws than were packed
+        law.pilot_step(meas, 4.0, law.command_array(cmd), P, S, Z, inc, sig)
