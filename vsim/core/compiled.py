@@ -23,7 +23,7 @@ from vsim.core.paths import user_cache_dir
 #: kernels, the laws they call, and those they take constants from (numba freezes a
 #: global's value into the machine code it caches).
 _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight.py",
-            "core/units.py", "core/inceptors.py", "task/pilot.py", "task/approach.py",
+            "core/units.py", "core/inceptors.py", "task/pilot.py", "task/task_law.py",
             "task/spec.py", "task/slot.py", "vss/feedback.py", "vss/following.py",
             "vss/safety.py", "targets/aileron_lag.py")
 

@@ -1,10 +1,10 @@
 """The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
 
-The laws already written once (:func:`vsim.vss.safety.safety_check`,
-:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`)
-are ``@jit`` step functions in their own modules, which their classes and this
-package both call. For the rest the readable classes (:class:`vsim.task.approach.IlsTask`,
-:class:`vsim.task.pilot.Pilot`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
+The laws already written once (:func:`vsim.task.task_law.task_step`,
+:func:`vsim.vss.safety.safety_check`, :func:`vsim.vss.following.pitch_command`,
+:func:`vsim.targets.aileron_lag.lag_step`) are ``@jit`` step functions in their own
+modules, which their classes and this package both call. For the rest the readable
+classes (:class:`vsim.task.pilot.Pilot`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
 the reference: each module here holds the same arithmetic, in the same order, over flat
 float64 arrays, so that a compiled run gives the same bits as the reference run;
 ``tests/test_kernel_*.py`` hold them to it.
@@ -29,8 +29,21 @@ import numba
 import numpy as np
 
 from vsim.core.compiled import cache_dir, jit
+from vsim.task.task_law import (  # the command's layout is the task's (re-exported here)
+    CMD_HDOT,
+    CMD_PATH_GAIN,
+    CMD_PHI,
+    CMD_PITCH_BIAS,
+    CMD_SIZE,
+    CMD_THROTTLE,
+    CMD_TRACK,
+    CMD_VT,
+    CMD_WHEEL,
+)
 
-__all__ = ["cache_dir", "compiled_here", "jit", "upcoming_draws"]
+__all__ = ["CMD_HDOT", "CMD_PATH_GAIN", "CMD_PHI", "CMD_PITCH_BIAS", "CMD_SIZE", "CMD_THROTTLE",
+           "CMD_TRACK", "CMD_VT", "CMD_WHEEL", "cache_dir", "compiled_here", "jit",
+           "upcoming_draws"]
 
 
 def compiled_here() -> bool:
@@ -59,15 +72,3 @@ def upcoming_draws(rng: Any, block: list | None, index: int, block_rows: int, n_
         have += block_rows
     rows = np.concatenate(parts) if parts else np.zeros((0, 3))
     return np.ascontiguousarray(rows[:n_rows])
-
-
-# The task's command to the pilot (vsim.task.pilot.Command) as a float64[8]; NaN is None.
-CMD_HDOT = 0  # h_dot_cmd_fps
-CMD_VT = 1  # vt_cmd_fps
-CMD_TRACK = 2  # track_cmd_deg, NaN = None
-CMD_PHI = 3  # phi_cmd_deg, NaN = None
-CMD_WHEEL = 4  # wheel_deg, NaN = None
-CMD_THROTTLE = 5  # throttle, NaN = None
-CMD_PITCH_BIAS = 6  # pitch_bias_deg
-CMD_PATH_GAIN = 7  # path_gain_scale
-CMD_SIZE = 8
