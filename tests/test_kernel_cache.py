@@ -11,7 +11,7 @@ from pathlib import Path
 from conftest import ROOT
 
 import vsim.sim.kernels.loop as kernel_loop
-from vsim.sim.kernels import cache_dir
+from vsim.core.compiled import cache_dir
 from vsim.sim.runner import run
 from vsim.sim.scenario import load_scenario
 

@@ -68,6 +68,17 @@ from vsim.core.compiled import jit, upcoming_draws
 from vsim.core.flight import INDEX
 from vsim.core.inceptors import WHEEL_FULL_LB, WHEEL_MAX_DEG
 from vsim.core.units import DEG2RAD
+from vsim.task.command import (
+    CMD_HDOT,
+    CMD_PATH_GAIN,
+    CMD_PHI,
+    CMD_PITCH_BIAS,
+    CMD_SIZE,
+    CMD_THROTTLE,
+    CMD_TRACK,
+    CMD_VT,
+    CMD_WHEEL,
+)
 
 #: remnant rows drawn from the generator per refill: the same sequence as one
 #: ``standard_normal(3)`` per step (the generator fills row by row), far cheaper
@@ -78,17 +89,6 @@ THETA_INT_MIN, THETA_INT_MAX = -5 * DEG2RAD, 5 * DEG2RAD
 DTHETA_MIN, DTHETA_MAX = -6 * DEG2RAD, 8 * DEG2RAD
 #: wheel force per degree at the wheel's full throw, lb/deg (the remnant is a force)
 WHEEL_FORCE_PER_DEG = WHEEL_FULL_LB / WHEEL_MAX_DEG
-
-# --- the task's command to the pilot (Command) as a float64[CMD_SIZE]; NaN is None
-CMD_HDOT = 0  # h_dot_cmd_fps
-CMD_VT = 1  # vt_cmd_fps
-CMD_TRACK = 2  # track_cmd_deg, NaN = None
-CMD_PHI = 3  # phi_cmd_deg, NaN = None
-CMD_WHEEL = 4  # wheel_deg, NaN = None
-CMD_THROTTLE = 5  # throttle, NaN = None
-CMD_PITCH_BIAS = 6  # pitch_bias_deg
-CMD_PATH_GAIN = 7  # path_gain_scale
-CMD_SIZE = 8
 
 # --- the measurements the pilot reads (compile-time constants: vsim.core.compiled's
 # cache folder hashes vsim/core/flight.py, so a reordering there re-compiles)

@@ -1,22 +1,22 @@
-"""The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
+"""The emulation loop compiled (:mod:`vsim.sim.kernels.loop`).
 
-The laws already written once (:func:`vsim.vss.safety.safety_check`,
-:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`,
-:func:`vsim.task.pilot_law.pilot_step`) are ``@jit`` step functions in their own modules,
-which their classes and this package both call. For the rest the readable classes
-(:class:`vsim.task.approach.IlsTask`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
-the reference: each module here holds the same arithmetic, in the same order, over flat
-float64 arrays, so that a compiled run gives the same bits as the reference run;
-``tests/test_kernel_*.py`` hold them to it.
+Every law is written once, as a ``@jit`` step function in its own layer's module, which
+its class calls from Python and the loop calls compiled: the ILS task
+(:func:`vsim.task.task_law.task_step`), the pilot model
+(:func:`vsim.task.pilot_law.pilot_step`), the lateral response feedback and its sensors
+(:mod:`vsim.vss.feedback_law`), the direct law (:func:`vsim.vss.direct.direct_commands`),
+the feel (:mod:`vsim.vss.feel`), the pitch-following law
+(:func:`vsim.vss.following.pitch_command`), the safety pilot
+(:func:`vsim.vss.safety.safety_check`) and the aileron lag
+(:func:`vsim.targets.aileron_lag.lag_step`).
 
-Conventions shared by the modules:
+Conventions shared by the laws:
 
-- ``pack_*(obj, ...)`` (Python) reads a freshly built reference object and returns
-  its parameters ``P`` and state ``S`` as 1-D float64 arrays (integers and flags
-  stored as floats), plus any pre-drawn noise ``Z`` (2-D float64).
+- ``pack_*(obj, ...)`` / ``obj.packed()`` (Python) return a law's parameters ``P`` and
+  state ``S`` as 1-D float64 arrays (integers and flags stored as floats), plus any
+  pre-drawn noise ``Z`` (2-D float64); the object is not changed.
 - The compiled functions take ``P`` and ``S`` (and ``Z``) and change ``S`` in place.
-- Python's ``min``/``max`` and numba's agree, NaN included; ``math.hypot`` does not
-  (CPython rounds its own way), so neither the reference nor a kernel uses it.
+- ``math.hypot`` is not used: CPython and numba round it their own ways.
 """
 
 from __future__ import annotations
@@ -25,24 +25,9 @@ from pathlib import Path
 
 import numba
 
-from vsim.core.compiled import cache_dir, jit, upcoming_draws
+from vsim.core.compiled import jit
 
-# the task's command to the pilot, as the pilot's law lays it out (NaN is None)
-from vsim.task.pilot_law import (
-    CMD_HDOT,
-    CMD_PATH_GAIN,
-    CMD_PHI,
-    CMD_PITCH_BIAS,
-    CMD_SIZE,
-    CMD_THROTTLE,
-    CMD_TRACK,
-    CMD_VT,
-    CMD_WHEEL,
-)
-
-__all__ = ["CMD_HDOT", "CMD_PATH_GAIN", "CMD_PHI", "CMD_PITCH_BIAS", "CMD_SIZE", "CMD_THROTTLE",
-           "CMD_TRACK", "CMD_VT", "CMD_WHEEL", "cache_dir", "compiled_here", "jit",
-           "upcoming_draws"]
+__all__ = ["compiled_here", "jit"]
 
 
 def compiled_here() -> bool:

@@ -30,11 +30,12 @@ import numpy as np
 
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.units import DEG2RAD
-from vsim.sim.kernels import CMD_SIZE, compiled_here, jit
-from vsim.sim.kernels import task as kt
+from vsim.sim.kernels import compiled_here, jit
 from vsim.sim.kernels import vss as kv
 from vsim.sim.slots import INC_COLUMNS, Inceptors
 from vsim.task import pilot_law as kp
+from vsim.task import task_law as kt
+from vsim.task.command import CMD_SIZE
 from vsim.vss import following as kf
 from vsim.vss import safety as ks
 from vsim.vss.direct import direct_commands
@@ -310,7 +311,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     log : ndarray
         The logged rows (``vsim.sim.runner`` column order); row ``k`` is written.
     ev_code, ev_val : ndarray
-        Out: the task's events this frame (:func:`vsim.sim.kernels.task.event_messages`).
+        Out: the task's events this frame (:func:`vsim.task.task_law.event_messages`).
 
     Returns
     -------

@@ -56,9 +56,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from vsim.core.compiled import jit, upcoming_draws
 from vsim.core.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
 from vsim.core.units import RAD2DEG
-from vsim.sim.kernels import jit, upcoming_draws
 from vsim.targets.aileron_lag import LAG_P_SIZE, LAG_S_POS, LAG_S_RATE, LAG_S_SIZE, lag_step
 from vsim.vss.feedback import GAIN_NAMES, SIGNAL_NAMES, ResponseFeedback
 
