@@ -5,16 +5,20 @@ layer (``vsim/vss``, ``vsim/targets``, ...); its class calls it from Python and
 ``vsim.sim.kernels`` calls it from the compiled loop. This module sits in the lowest
 layer so that every law can import :data:`jit` without importing ``vsim.sim``.
 ``NUMBA_DISABLE_JIT=1`` turns every such function back into the plain Python it is
-written in.
+written in. :func:`upcoming_draws` is here too: a law that draws noise in Python
+blocks hands the compiled loop the same rows, and a law below ``sim`` packs them.
 """
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numba
+import numpy as np
 from numba import njit
 
 from vsim.core.paths import user_cache_dir
@@ -58,3 +62,40 @@ numba.config.CACHE_DIR = str(cache_dir())
 #: The decorator of every compiled function: cached on disk (a process after the first
 #: loads the machine code instead of compiling it), no fast-math (IEEE order kept).
 jit = njit(cache=True, nogil=True)
+
+
+def upcoming_draws(rng: Any, block: list | np.ndarray | None, index: int, block_rows: int,
+                   n_rows: int) -> np.ndarray:
+    """The next ``n_rows`` rows of standard normals a reference object would use.
+
+    The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
+    blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
+    then whole blocks from a copy of ``rng`` (which is left unchanged).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The object's generator (copied, not advanced).
+    block : list or ndarray or None
+        The block of rows the object is taking rows from (None or empty: none yet).
+    index : int
+        The row of ``block`` the next call takes.
+    block_rows : int
+        Rows the object draws at a refill (> 0).
+    n_rows : int
+        Rows wanted.
+
+    Returns
+    -------
+    ndarray, shape (n_rows, 3)
+        Row k is the k-th future call's draws.
+    """
+    parts = [np.asarray(block[index:], dtype=float).reshape(-1, 3)] if (
+        block is not None and index < block_rows) else []
+    have = sum(len(z) for z in parts)
+    rng = copy.deepcopy(rng)
+    while have < n_rows:
+        parts.append(rng.standard_normal((block_rows, 3)))
+        have += block_rows
+    rows = np.concatenate(parts) if parts else np.zeros((0, 3))
+    return np.ascontiguousarray(rows[:n_rows])

@@ -21,14 +21,11 @@ Conventions shared by the modules:
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
-from typing import Any
 
 import numba
-import numpy as np
 
-from vsim.core.compiled import cache_dir, jit
+from vsim.core.compiled import cache_dir, jit, upcoming_draws
 
 __all__ = ["cache_dir", "compiled_here", "jit", "upcoming_draws"]
 
@@ -36,30 +33,6 @@ __all__ = ["cache_dir", "compiled_here", "jit", "upcoming_draws"]
 def compiled_here() -> bool:
     """Whether this machine has the compiled loop cached (else its first use compiles it)."""
     return any(Path(numba.config.CACHE_DIR).rglob("loop.frame_kernel-*.nbi"))
-
-def upcoming_draws(rng: Any, block: list | None, index: int, block_rows: int, n_rows: int
-                   ) -> np.ndarray:
-    """The next ``n_rows`` rows of standard normals a reference object would use.
-
-    The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
-    blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
-    then whole blocks from a copy of ``rng`` (which is left unchanged).
-
-    Returns
-    -------
-    ndarray, shape (n_rows, 3)
-        Row k is the k-th future call's draws.
-    """
-    parts = [np.asarray(block[index:], dtype=float).reshape(-1, 3)] if (
-        block is not None and index < block_rows) else []
-    have = sum(len(z) for z in parts)
-    rng = copy.deepcopy(rng)
-    while have < n_rows:
-        parts.append(rng.standard_normal((block_rows, 3)))
-        have += block_rows
-    rows = np.concatenate(parts) if parts else np.zeros((0, 3))
-    return np.ascontiguousarray(rows[:n_rows])
-
 
 # The task's command to the pilot (vsim.task.pilot.Command) as a float64[8]; NaN is None.
 CMD_HDOT = 0  # h_dot_cmd_fps
