@@ -1,11 +1,14 @@
-"""The lateral response-feedback law (vsim/vss/feedback.py) and its aileron lag path."""
+"""The lateral response-feedback law (vsim/vss/feedback.py, vsim/vss/feedback_law.py)."""
 
 import math
 
+import control as ct
 import numpy as np
 import pytest
 
 from vsim.core.errors import VsimError
+from vsim.targets.aileron_lag import AileronLag
+from vsim.vss import feedback_law as fl
 from vsim.vss.feedback import (
     GAIN_NAMES,
     PEDAL_MAX_IN,
@@ -141,3 +144,161 @@ def test_gain_tables():
     assert LateralGains.from_mapping(old, "x").gr_a == 0.0
     with pytest.raises(VsimError, match="beta_rad"):
         ResponseFeedback(g, DA_MAX, DR_MAX, DT, ("p_rad_s",))
+
+
+def test_direct_law_gearing_and_signs():
+    # full wheel (60 deg) -> 20 deg aileron, full pedal (3.5 in) -> 20 deg rudder; right
+    # wheel rolls right and right pedal yaws nose right, so both surfaces go negative
+    # (docs/conventions.md: +delta_a rolls left, +delta_r yaws nose left)
+    assert fl.WHEEL_TO_AILERON == 20.0 / 60.0
+    assert fl.PEDAL_TO_RUDDER_DEG_PER_IN == 20.0 / 3.5
+    a, r = fl.direct_lateral(60.0, 0.0, 0.01, -0.02)
+    assert (a, r) == (pytest.approx(0.01 - math.radians(20.0), rel=1e-14), -0.02)
+    a, r = fl.direct_lateral(0.0, 3.5, 0.01, -0.02)
+    assert (a, r) == (0.01, pytest.approx(-0.02 - math.radians(20.0), rel=1e-14))
+    a, r = fl.direct_lateral(-15.0, -1.0, 0.0, 0.0)
+    assert a == pytest.approx(math.radians(5.0)) and r == pytest.approx(math.radians(20 / 3.5))
+
+
+def test_inceptor_stops_limit_the_model_commands():
+    lw = law()
+    assert lw.model_commands(60.0, PEDAL_MAX_IN) == (pytest.approx(-DA_MAX), pytest.approx(-DR_MAX))
+    assert lw.model_commands(90.0, 2 * PEDAL_MAX_IN) == lw.model_commands(60.0, PEDAL_MAX_IN)
+    assert lw.model_commands(-75.0, -9.0) == (pytest.approx(DA_MAX), pytest.approx(DR_MAX))
+    assert lw.model_commands(-15.0, 0.25 * PEDAL_MAX_IN) == (
+        pytest.approx(0.25 * DA_MAX), pytest.approx(-0.25 * DR_MAX))
+
+
+def test_commands_clip_at_trim_plus_authority_each_way():
+    g = LateralGains(ga=1.0, gr=1.0)
+    a_lim, r_lim = 0.05, 0.04
+    for sign in (1.0, -1.0):
+        lw = law(g, lag=False, aileron_trim_rad=0.01, rudder_trim_rad=-0.02,
+                 aileron_limit_rad=a_lim, rudder_limit_rad=r_lim)
+        a, r = lw.step(np.zeros(4), {"wheel_deg": sign * 60.0, "pedal_in": sign * 3.5}, 0.0)
+        # full wheel / pedal ask for 20 / 25 deg: beyond the authority, so the stop
+        assert (a, r) == (0.01 - sign * a_lim, -0.02 - sign * r_lim)
+        assert lw.signals["vss/aileron_saturated"] == lw.signals["vss/rudder_saturated"] == 1.0
+        # the logged feed-forward is the demand, not the clipped command
+        assert lw.signals["vss/aileron_ff_deg"] == pytest.approx(-sign * 20.0)
+        a, r = lw.step(np.zeros(4), {"wheel_deg": sign * 6.0, "pedal_in": 0.0}, 0.0)
+        assert a == pytest.approx(0.01 - sign * 0.1 * DA_MAX) and r == -0.02
+        assert lw.signals["vss/aileron_saturated"] == lw.signals["vss/rudder_saturated"] == 0.0
+
+
+def test_feedback_sees_the_lagged_sensors():
+    # engaged at rest, then a sideslip step: the first feedback is the vane's one-step
+    # response, ka_beta * 0.01 * (1 - exp(-dt / tau)), and the gyros' alike
+    spec = SensorSpec(vane_tau_s=0.05, gyro_tau_s=0.02, vane_noise_rad=0.0, gyro_noise_rad_s=0.0)
+    lw = law(LateralGains(ga=0.0, gr=0.0, ka_beta=2.0, kr_r=-3.0), lag=False, sensors=spec)
+    lw.step(np.zeros(4), {}, 0.0)
+    a, r = lw.step(np.array([0.01, 0.0, 0.02, 0.0]), {}, DT)
+    assert a == pytest.approx(2.0 * 0.01 * (1.0 - math.exp(-DT / 0.05)), rel=1e-12)
+    assert r == pytest.approx(-3.0 * 0.02 * (1.0 - math.exp(-DT / 0.02)), rel=1e-12)
+
+
+def test_a_host_gone_nan_is_not_hidden_by_the_clip():
+    lw = law(LateralGains(ka_p=0.1, kr_p=0.1), aileron_limit_rad=0.2, rudder_limit_rad=0.2)
+    lw.step(np.zeros(4), {}, 0.0)
+    a, r = lw.step(np.array([0.0, math.nan, 0.0, 0.0]), {}, DT)
+    assert math.isnan(a) and math.isnan(r)
+
+
+def test_wheel_path_is_the_lags_transfer_function():
+    # a 1 % wheel step stays inside the rate and acceleration limits: the model aileron
+    # is then the lag's omega_n^2 / (s^2 + 2 zeta omega_n s + omega_n^2) step response
+    lag = AileronLag()
+    wn, zeta = lag.omega_n_rad_s, lag.zeta
+    lw = law(LateralGains(ga=1.0))
+    n = 120
+    da = np.empty(n)
+    for k in range(n):
+        lw.step(np.zeros(4), {"wheel_deg": 0.6}, k * DT)
+        da[k] = lw.signals["vss/delta_a_model_deg"]
+    t = DT * np.arange(n + 1)
+    _, y = ct.step_response(ct.tf([wn * wn], [1.0, 2.0 * zeta * wn, wn * wn]), T=t)
+    y = np.asarray(y)[1:]  # the lag steps before the frame's sample is logged
+    full = -0.01 * math.degrees(DA_MAX)
+    assert np.max(np.abs(da - full * y)) < 0.01 * abs(full)
+    assert da[-1] == pytest.approx(full, rel=2e-3)
+
+
+def test_replayed_commands_follow_the_frames():
+    lw = law(LateralGains(ga=1.0))
+    wheel, pedal, n = [0.0, 30.0, 30.0, -10.0], [0.0, 0.0, 1.0, -1.0], 4
+    u = lw.replay_model_commands(wheel, pedal, n)
+    assert u.shape == (len(wheel) * n, 2)
+    for k, (w, p) in enumerate(zip(wheel, pedal, strict=True)):
+        lw.frame({"wheel_deg": w, "pedal_in": p}, n)
+        for j in range(n):
+            lw.inner(j, 0.0, 0.0, 0.0)
+            if j == 0:
+                assert u[k * n, 0] == pytest.approx(math.radians(
+                    lw.signals["vss/delta_a_model_deg"]), rel=1e-15, abs=0.0)
+        assert np.all(u[k * n:(k + 1) * n, 1] == lw.model_commands(w, p)[1])
+    assert np.all(np.diff(u[n:2 * n, 0]) < 0.0)  # the lag moves within a frame
+    with pytest.raises(ValueError, match="pedal"):
+        lw.replay_model_commands(wheel, pedal[:2], n)
+
+
+def _inputs(k: int) -> tuple[float, float, float, float, float]:
+    return 40.0 * math.sin(0.07 * k), 0.5 * math.cos(0.05 * k), 0.01 * math.sin(0.3 * k), \
+        0.02 * math.cos(0.2 * k), -0.01 * math.sin(0.1 * k)
+
+
+def test_packed_arrays_carry_the_law_on():
+    """The compiled loop's arrays, packed mid-run, continue the law where it stands."""
+    lw = law(LateralGains(ga=0.9, ka_beta=0.3, ka_p=0.08, ka_r=-0.2, gr=1.1, kr_beta=-0.5,
+                          kr_p=0.02, kr_r=0.6, gr_a=0.15), sensors=SensorSpec(), seed=5)
+    n = 4
+    for k in range(1100):  # across a noise block (4096 samples), the lag moving
+        w, p, *x = _inputs(k)
+        lw.frame({"wheel_deg": w, "pedal_in": p}, n)
+        for j in range(n):
+            lw.inner(j, *x)
+    lw.frame({"wheel_deg": 12.0, "pedal_in": 0.2}, n)
+    lw.inner(0, 0.0, 0.0, 0.0)
+    state = (lw._S.copy(), lw._rng.bit_generator.state)
+    P, S, Z = fl.pack_lateral(lw, 3 + 400 * n, n)
+    assert np.array_equal(lw._S, state[0]) and lw._rng.bit_generator.state == state[1]
+    sig = np.zeros(fl.LAT_N_SIG)
+    for j in range(1, n):  # the frame under way
+        assert fl.lat_inner(j, 0.0, 0.0, 0.0, P, S, Z, sig) == lw.inner(j, 0.0, 0.0, 0.0)
+    for k in range(400):
+        w, p, *x = _inputs(k)
+        lw.frame({"wheel_deg": w, "pedal_in": p}, n)
+        fl.lat_frame(w, p, n, P, S)
+        for j in range(n):
+            assert fl.lat_inner(j, *x, P, S, Z, sig) == lw.inner(j, *x)
+        assert np.array_equal(sig, list(lw.signals.values()))
+
+
+def test_compiled_step_guards():
+    P, S, Z = fl.pack_lateral(law(), 2, 2)
+    sig = np.zeros(fl.LAT_N_SIG)
+    with pytest.raises(IndexError):
+        fl.lat_frame(0.0, 0.0, 3, P, S)  # more steps than packed room
+    fl.lat_frame(0.0, 0.0, 2, P, S)
+    with pytest.raises(IndexError):
+        fl.lat_inner(2, 0.0, 0.0, 0.0, P, S, Z, sig)  # beyond the frame
+    fl.lat_inner(0, 0.0, 0.0, 0.0, P, S, Z, sig)
+    fl.lat_inner(1, 0.0, 0.0, 0.0, P, S, Z, sig)
+    fl.lat_frame(0.0, 0.0, 2, P, S)
+    with pytest.raises(IndexError):
+        fl.lat_inner(0, 0.0, 0.0, 0.0, P, S, Z, sig)  # the noise is used up
+    lw = law()
+    lw.frame({}, 3)
+    with pytest.raises(ValueError, match="3 steps"):
+        fl.pack_lateral(lw, 1, 2)
+
+
+def test_engage_reference_is_the_clean_sample():
+    # a noisy reference would be a standing bias that drives the divergent spiral: the
+    # first sample's feedback is its noise alone, ka_beta * sigma * z0
+    lw = law(LateralGains(ga=0.0, gr=0.0, ka_beta=2.0), lag=False,
+             sensors=SensorSpec(0.0, 0.0, 1e-3, 0.0), seed=3)
+    z0 = np.random.default_rng(3).standard_normal(3)
+    a, _ = lw.step(np.array([0.02, 0.0, 0.0, 0.0]), {}, 0.0)
+    assert a == pytest.approx(2.0 * 1e-3 * z0[0], rel=1e-12)
+    a, _ = lw.step(np.array([0.02, 0.0, 0.0, 0.0]), {}, DT)  # steady: noise only again
+    assert abs(a) < 2.0 * 1e-3 * 5.0

@@ -28,8 +28,8 @@ from vsim.core.paths import user_cache_dir
 #: global's value into the machine code it caches).
 _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight.py",
             "core/units.py", "core/inceptors.py", "task/pilot.py", "task/approach.py",
-            "task/spec.py", "task/slot.py", "vss/feedback.py", "vss/following.py",
-            "vss/safety.py", "targets/aileron_lag.py")
+            "task/spec.py", "task/slot.py", "vss/feedback_law.py", "vss/sensors.py",
+            "vss/following.py", "vss/safety.py", "targets/aileron_lag.py")
 
 
 def cache_dir() -> Path:

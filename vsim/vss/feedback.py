@@ -39,12 +39,30 @@ from typing import Any
 
 import numpy as np
 
+from vsim.core.compiled import upcoming_draws
 from vsim.core.errors import VsimError
-from vsim.core.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
+from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG
 from vsim.core.units import RAD2DEG
-from vsim.vss.sensors import SENSED, LateralSensors, SensorSpec
+from vsim.vss import feedback_law as fl
+from vsim.vss.feedback_law import GAIN_NAMES, SIGNAL_NAMES, pedal_force_lb, wheel_force_lb
+from vsim.vss.sensors import SENSED, SensorSpec, sensor_parameters
 
-GAIN_NAMES = ("ga", "ka_beta", "ka_p", "ka_r", "gr", "kr_beta", "kr_p", "kr_r", "gr_a")
+__all__ = [
+    "GAIN_NAMES",
+    "NOISE_BLOCK",
+    "SEED_GAIN_NAMES",
+    "SIGNAL_NAMES",
+    "LateralGains",
+    "ResponseFeedback",
+    "host_surface_limits",
+    "pedal_force_lb",
+    "wheel_force_lb",
+]
+
+#: rows of sensor noise drawn at a refill: the same sequence as one
+#: ``standard_normal(3)`` per sample (the generator fills row by row), far cheaper
+NOISE_BLOCK = 4096
+
 #: the seed's names for the eight gains (Section 3 block diagram list)
 SEED_GAIN_NAMES = {
     "ga": "delta_a/delta_AS",
@@ -57,34 +75,6 @@ SEED_GAIN_NAMES = {
     "kr_r": "delta_r/r",
     "gr_a": "delta_r/delta_AS",
 }
-
-
-#: the law's logged signals (TimeHistory names)
-SIGNAL_NAMES = (
-    "vss/delta_a_model_deg",
-    "vss/delta_r_model_deg",
-    "vss/aileron_ff_deg",
-    "vss/aileron_fb_deg",
-    "vss/rudder_ff_deg",
-    "vss/rudder_fb_deg",
-    "vss/beta_sensed_deg",
-    "vss/p_sensed_deg_s",
-    "vss/r_sensed_deg_s",
-    "vss/aileron_saturated",
-    "vss/rudder_saturated",
-    "pilot/wheel_lb",
-    "pilot/pedal_lb",
-)
-
-
-def wheel_force_lb(wheel_deg: float) -> float:
-    """Wheel force for a wheel angle (linear spring), lb, right positive."""
-    return WHEEL_FULL_LB / WHEEL_MAX_DEG * float(wheel_deg)
-
-
-def pedal_force_lb(pedal_in: float) -> float:
-    """Pedal force for a pedal displacement (torsion bar), lb, right positive."""
-    return PEDAL_LB_PER_IN * float(pedal_in)
 
 
 @dataclass(frozen=True)
@@ -186,6 +176,12 @@ def _inceptor(inceptors: Any, name: str) -> float:
 class ResponseFeedback:
     """The lateral response-feedback law (runner lateral-slot object).
 
+    A thin wrapper of the compiled law (:mod:`vsim.vss.feedback_law`): it checks and
+    packs its parameters and state into float64 arrays, draws the sensor noise, and
+    names the logged signals; :meth:`frame` and :meth:`inner` are the compiled
+    :func:`~vsim.vss.feedback_law.lat_frame` and :func:`~vsim.vss.feedback_law.lat_inner`
+    the compiled loop calls too.
+
     Parameters
     ----------
     gains : LateralGains
@@ -203,7 +199,7 @@ class ResponseFeedback:
     sensors : SensorSpec, optional
         Sensor lags and noise (default :class:`SensorSpec`).
     seed : int
-        Seed of the sensor noise.
+        Seed of the sensor noise (``numpy.random.default_rng``).
     aileron_lag : bool
         Whether CAL's aileron lag circuit is in the wheel path (it was in
         every evaluation and calibration flight).
@@ -241,8 +237,6 @@ class ResponseFeedback:
                 f"lateral feedback needs beta_rad, p_rad_s, r_rad_s among measurements ({exc})"
             ) from None
         self.gains = gains
-        self._k = gains.as_array()
-        self._kf = self._k.tolist()
         self.model_aileron_max_rad = float(model_aileron_max_rad)
         self.model_rudder_max_rad = float(model_rudder_max_rad)
         self.dt_s = float(dt_s)
@@ -260,30 +254,72 @@ class ResponseFeedback:
         self.gains_source: str | None = None
         #: the cached gains' file, {"path", "sha256"} of its text (None: designed, not read)
         self.gains_file: dict[str, str] | None = None
+        self._P = self._parameters()
         self.signals: dict[str, float] = {}
         self.reset()
 
-    def reset(self) -> None:
-        """Back to the engage state: lag at rest, sensors re-primed."""
+    def _parameters(self) -> np.ndarray:
+        """The compiled law's ``P`` (room for frames of one step; :meth:`frame` grows it)."""
         from vsim.targets.aileron_lag import AileronLag
 
-        self._lag = AileronLag(full_scale=self.model_aileron_max_rad)
-        self._sensors = LateralSensors(self.sensor_spec, self.dt_s, self.seed)
-        self._ref: list[float] | None = None
+        P = np.zeros(fl.LAT_P_SIZE)
+        P[fl.LAT_P_K:fl.LAT_P_K + len(GAIN_NAMES)] = self.gains.as_array()
+        P[fl.LAT_P_DA_MAX] = self.model_aileron_max_rad
+        P[fl.LAT_P_DR_MAX] = self.model_rudder_max_rad
+        P[fl.LAT_P_DT] = self.dt_s
+        P[fl.LAT_P_AIL_TRIM] = self.aileron_trim_rad
+        P[fl.LAT_P_RUD_TRIM] = self.rudder_trim_rad
+        P[fl.LAT_P_AIL_LIM] = self.aileron_limit_rad
+        P[fl.LAT_P_RUD_LIM] = self.rudder_limit_rad
+        # checks dt_s > 0 too, which the lag's map needs
+        P[fl.LAT_P_SEN:fl.LAT_P_USE_LAG] = sensor_parameters(self.sensor_spec, self.dt_s)
+        P[fl.LAT_P_USE_LAG] = 1.0 if self.use_lag else 0.0
+        lag = AileronLag(full_scale=self.model_aileron_max_rad)
+        P[fl.LAT_P_LAG:fl.LAT_P_LAG_END] = lag.parameters(self.dt_s)
+        P[fl.LAT_P_N_IN] = 1
+        return P
+
+    def reset(self) -> None:
+        """Back to the engage state: lag at rest, sensors re-primed, noise restarted."""
+        self._S = np.zeros(fl.LAT_S_ARR + 3 * int(self._P[fl.LAT_P_N_IN]))
+        self._rng = np.random.default_rng(self.seed)
+        # the noise block rows are taken from (S[LAT_S_CALL] the next); drawn when needed
+        self._z = np.zeros((0, 3))
+        self._sig = np.zeros(fl.LAT_N_SIG)
         # every key present from construction on (the runner sizes its columns from it)
         self.signals = dict.fromkeys(SIGNAL_NAMES, 0.0)
 
+    def packed(self, n_steps_total: int, n_in: int
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The law now as the compiled loop's ``P``, ``S``, ``Z`` (the law is not changed).
+
+        Parameters
+        ----------
+        n_steps_total : int
+            How many :func:`~vsim.vss.feedback_law.lat_inner` calls ``Z`` must cover.
+        n_in : int
+            Most host steps per frame (room in ``S`` for the frame's arrays).
+        """
+        n_in = int(n_in)
+        if n_in < 1:
+            raise ValueError(f"pack_lateral: n_in = {n_in}: need >= 1")
+        n_cur = int(self._S[fl.LAT_S_N_STEPS])
+        if n_cur > n_in:
+            raise ValueError(f"pack_lateral: the current frame has {n_cur} steps > n_in")
+        P = self._P.copy()
+        P[fl.LAT_P_N_IN] = n_in
+        S = np.zeros(fl.LAT_S_ARR + 3 * n_in)
+        used = fl.LAT_S_ARR + 3 * n_cur
+        S[:used] = self._S[:used]
+        S[fl.LAT_S_CALL] = 0.0  # Z starts at the next row
+        Z = upcoming_draws(self._rng, self._z, int(self._S[fl.LAT_S_CALL]), NOISE_BLOCK,
+                           int(n_steps_total))
+        return P, S, Z
+
     def model_commands(self, wheel_deg: float, pedal_in: float) -> tuple[float, float]:
         """Model aileron (before the lag) and rudder commands for the inceptors, rad."""
-        # max(lo, min(hi, x)) without the calls (the same result, NaN included)
-        wheel = wheel_deg if wheel_deg < WHEEL_MAX_DEG else WHEEL_MAX_DEG
-        wheel = wheel if wheel > -WHEEL_MAX_DEG else -WHEEL_MAX_DEG
-        pedal = pedal_in if pedal_in < PEDAL_MAX_IN else PEDAL_MAX_IN
-        pedal = pedal if pedal > -PEDAL_MAX_IN else -PEDAL_MAX_IN
-        return (
-            -wheel / WHEEL_MAX_DEG * self.model_aileron_max_rad,
-            -pedal / PEDAL_MAX_IN * self.model_rudder_max_rad,
-        )
+        return fl.model_commands(float(wheel_deg), float(pedal_in), self.model_aileron_max_rad,
+                                 self.model_rudder_max_rad)
 
     def replay_model_commands(self, wheel_deg: Sequence[float], pedal_in: Sequence[float],
                               n_steps: int) -> np.ndarray:
@@ -296,7 +332,7 @@ class ResponseFeedback:
         Parameters
         ----------
         wheel_deg, pedal_in : sequence of float
-            The inceptors of each outer frame (the history's rows).
+            The inceptors of each outer frame (the history's rows), deg and in.
         n_steps : int
             Host steps per frame.
 
@@ -305,25 +341,12 @@ class ResponseFeedback:
         ndarray, shape (len(wheel_deg) * n_steps, 2)
             Model aileron (after the lag) and rudder, rad, one row per host step.
         """
-        from vsim.targets.aileron_lag import AileronLag
-
-        lag = AileronLag(full_scale=self.model_aileron_max_rad)
-        out = np.empty((len(wheel_deg), n_steps, 2))
-        for k, (wheel, pedal) in enumerate(zip(wheel_deg, pedal_in, strict=True)):
-            da_cmd, out[k, :, 1] = self.model_commands(float(wheel), float(pedal))
-            out[k, :, 0] = self._model_aileron(lag, da_cmd, n_steps)
-        return out.reshape(-1, 2)
-
-    def _model_aileron(self, lag: Any, da_cmd: float, n_steps: int) -> list[float]:
-        """The model aileron at each of ``n_steps`` host steps with ``da_cmd`` held.
-
-        Through CAL's aileron lag when the law has it (advancing ``lag``), else the
-        command itself.
-        """
-        if not self.use_lag:
-            return [da_cmd] * n_steps
-        dt = self.dt_s
-        return [lag.step(da_cmd, dt) for _ in range(n_steps)]
+        wheel = np.ascontiguousarray(wheel_deg, dtype=float).reshape(-1)
+        pedal = np.ascontiguousarray(pedal_in, dtype=float).reshape(-1)
+        if wheel.shape != pedal.shape:
+            raise ValueError(f"replay_model_commands: {wheel.size} wheel and {pedal.size} "
+                             "pedal samples")
+        return fl.replay_model_commands(wheel, pedal, int(n_steps), self._P)
 
     def frame(self, inceptors: Any, n_steps: int) -> None:
         """Start an outer frame: the inceptors held for the next ``n_steps`` host steps.
@@ -332,16 +355,13 @@ class ResponseFeedback:
         depend on the inceptors only, so they are stepped here for the whole
         frame; :meth:`inner` adds the feedback of the sensed host each step.
         """
-        wheel_deg = _inceptor(inceptors, "wheel_deg")
-        pedal_in = _inceptor(inceptors, "pedal_in")
-        da_cmd, dr_m = self.model_commands(wheel_deg, pedal_in)
-        da_m = self._model_aileron(self._lag, da_cmd, n_steps)
-        k = self._kf
-        self._da_m, self._dr_m = da_m, dr_m
-        self._ff_a = [k[0] * a for a in da_m]
-        self._ff_r = [k[4] * dr_m + k[8] * a for a in da_m]
-        self._wheel_lb = wheel_force_lb(wheel_deg)
-        self._pedal_lb = pedal_force_lb(pedal_in)
+        if n_steps > self._P[fl.LAT_P_N_IN]:  # room for a longer frame; the state stays
+            S = np.zeros(fl.LAT_S_ARR + 3 * int(n_steps))
+            S[:fl.LAT_S_ARR] = self._S[:fl.LAT_S_ARR]
+            self._S = S
+            self._P[fl.LAT_P_N_IN] = n_steps
+        fl.lat_frame(_inceptor(inceptors, "wheel_deg"), _inceptor(inceptors, "pedal_in"),
+                     n_steps, self._P, self._S)
 
     def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float
               ) -> tuple[float, float]:
@@ -352,47 +372,22 @@ class ResponseFeedback:
         j : int
             Step within the frame (0 .. n_steps - 1 of :meth:`frame`).
         beta_rad, p_rad_s, r_rad_s : float
-            The host's true sideslip, roll and yaw rate now; the law applies its
-            own sensor models.
+            The host's true sideslip (rad), roll and yaw rate (rad/s) now; the law
+            applies its own sensor models.
 
         Returns
         -------
         (aileron_cmd_rad, rudder_cmd_rad)
-            Absolute host servo commands, docs/conventions.md signs.
+            Absolute host servo commands, rad, docs/conventions.md signs.
         """
-        sensed = self._sensors.step_floats(beta_rad, p_rad_s, r_rad_s)
-        if self._ref is None:
-            # engage reference without the first sample's noise: a noisy reference
-            # would be a standing bias that drives the divergent spiral
-            self._ref = self._sensors.clean.tolist()
-        r = self._ref
-        x0, x1, x2 = sensed[0] - r[0], sensed[1] - r[1], sensed[2] - r[2]
-        k = self._kf  # plain floats: this runs every host step
-        da_ff, dr_ff = self._ff_a[j], self._ff_r[j]
-        da_fb = k[1] * x0 + k[2] * x1 + k[3] * x2
-        dr_fb = k[5] * x0 + k[6] * x1 + k[7] * x2
-        da = da_ff + da_fb
-        dr = dr_ff + dr_fb
-        a_lim, r_lim = self.aileron_limit_rad, self.rudder_limit_rad
-        da_c = min(max(da, -a_lim), a_lim)
-        dr_c = min(max(dr, -r_lim), r_lim)
+        S = self._S
+        if S[fl.LAT_S_CALL] >= self._z.shape[0]:
+            self._z = self._rng.standard_normal((NOISE_BLOCK, 3))
+            S[fl.LAT_S_CALL] = 0.0
+        out = fl.lat_inner(j, beta_rad, p_rad_s, r_rad_s, self._P, S, self._z, self._sig)
         if j == 0:  # the frame's logged sample
-            self.signals = {
-                "vss/delta_a_model_deg": self._da_m[0] * RAD2DEG,
-                "vss/delta_r_model_deg": self._dr_m * RAD2DEG,
-                "vss/aileron_ff_deg": da_ff * RAD2DEG,
-                "vss/aileron_fb_deg": da_fb * RAD2DEG,
-                "vss/rudder_ff_deg": dr_ff * RAD2DEG,
-                "vss/rudder_fb_deg": dr_fb * RAD2DEG,
-                "vss/beta_sensed_deg": sensed[0] * RAD2DEG,
-                "vss/p_sensed_deg_s": sensed[1] * RAD2DEG,
-                "vss/r_sensed_deg_s": sensed[2] * RAD2DEG,
-                "vss/aileron_saturated": float(abs(da) > a_lim),
-                "vss/rudder_saturated": float(abs(dr) > r_lim),
-                "pilot/wheel_lb": self._wheel_lb,
-                "pilot/pedal_lb": self._pedal_lb,
-            }
-        return self.aileron_trim_rad + da_c, self.rudder_trim_rad + dr_c
+            self.signals = dict(zip(SIGNAL_NAMES, self._sig.tolist(), strict=True))
+        return out
 
     def step(self, meas: np.ndarray, inceptors: Any, t_s: float) -> tuple[float, float]:
         """One host step as a frame of one: :meth:`frame` then :meth:`inner`.
@@ -417,7 +412,6 @@ class ResponseFeedback:
         else:
             true = [float(meas[i]) for i in self._idx]
         return self.inner(0, *true)
-
 
 def host_surface_limits(host: Any) -> tuple[float, float]:
     """Aileron and rudder authority of a host, rad (each way).

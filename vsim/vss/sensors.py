@@ -11,22 +11,26 @@ instrumentation, not seed data:
   per sample.
 
 Each sensor is a discrete first-order lag integrated exactly over one step
-(``y += (1 - exp(-dt/tau)) * (x - y)``), plus seeded Gaussian noise. The same
-time constants enter the linear design model (:func:`sensor_lags_s`) so the
-gain design sees the lags the simulation has.
+(``y += (1 - exp(-dt/tau)) * (x - y)``), plus Gaussian noise. The sample is
+written once, :func:`sense` (compiled by numba), over the parameters
+:func:`sensor_parameters` packs; the lateral law's compiled step calls it with
+its seeded draws (:mod:`vsim.vss.feedback_law`). The same time constants enter
+the linear design model (:func:`sensor_lags_s`) so the gain design sees the
+lags the simulation has.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from vsim.core.compiled import jit
 from vsim.core.errors import VsimError
 from vsim.core.units import DEG2RAD
 
-#: names of the sensed quantities, in the order :class:`LateralSensors` returns them
+#: names of the sensed quantities, in the order :func:`sense` returns them
 SENSED = ("beta_rad", "p_rad_s", "r_rad_s")
 
 
@@ -67,85 +71,82 @@ def sensor_lags_s(spec: SensorSpec) -> tuple[float, float, float]:
     return (spec.vane_tau_s, spec.gyro_tau_s, spec.gyro_tau_s)
 
 
-@dataclass
-class LateralSensors:
-    """Vane and gyros sampled once per host step.
+#: the sensors' parameters, float64[SEN_P_SIZE] (in a law's own ``P``): the lag's
+#: one-step factor of beta, p, r, then the noise standard deviation of each
+SEN_P_ALPHA = 0  # 3
+SEN_P_SIGMA = 3  # 3
+SEN_P_SIZE = 6
+#: the sensors' state, float64[SEN_S_SIZE]: the lagged (clean) values, then 1.0 once
+#: the first sample has set them
+SEN_S_Y = 0  # 3
+SEN_S_PRIMED = 3
+SEN_S_SIZE = 4
+
+
+def sensor_parameters(spec: SensorSpec, dt_s: float) -> np.ndarray:
+    """The sensors' ``P`` for samples every ``dt_s`` seconds (:func:`sense`'s layout).
 
     Parameters
     ----------
     spec : SensorSpec
         Lags and noise levels.
     dt_s : float
-        Sample interval, s (the host step).
-    seed : int
-        Seed of the noise generator (``numpy.random.default_rng``).
+        Sample interval, s (the host step); finite and > 0.
+
+    Returns
+    -------
+    ndarray, float64[SEN_P_SIZE]
+        ``1 - exp(-dt/tau)`` of beta, p, r (1 for tau 0: no lag), then the noise
+        standard deviations, rad and rad/s.
     """
+    if not (dt_s > 0.0 and math.isfinite(dt_s)):
+        raise VsimError(f"sensor dt_s={dt_s!r}: must be a positive number of seconds")
+    taus = np.array(sensor_lags_s(spec))
+    P = np.zeros(SEN_P_SIZE)
+    # exact step response of a first-order lag over one sample; tau 0 -> pass-through
+    P[SEN_P_ALPHA:SEN_P_ALPHA + 3] = np.where(
+        taus > 0.0, 1.0 - np.exp(-dt_s / np.maximum(taus, 1e-12)), 1.0)
+    P[SEN_P_SIGMA:SEN_P_SIGMA + 3] = (spec.vane_noise_rad, spec.gyro_noise_rad_s,
+                                      spec.gyro_noise_rad_s)
+    return P
 
-    spec: SensorSpec
-    dt_s: float
-    seed: int = 0
-    _yl: list[float] = field(init=False, repr=False)
-    _alpha: np.ndarray = field(init=False, repr=False)
-    _sigma: np.ndarray = field(init=False, repr=False)
-    _rng: np.random.Generator = field(init=False, repr=False)
-    _primed: bool = field(init=False, repr=False)
 
-    def __post_init__(self) -> None:
-        if not (self.dt_s > 0.0 and math.isfinite(self.dt_s)):
-            raise VsimError(f"sensor dt_s={self.dt_s!r}: must be a positive number of seconds")
-        taus = np.array(sensor_lags_s(self.spec))
-        # exact step response of a first-order lag over one sample; tau 0 -> pass-through
-        self._alpha = np.where(taus > 0.0, 1.0 - np.exp(-self.dt_s / np.maximum(taus, 1e-12)), 1.0)
-        self._sigma = np.array(
-            [self.spec.vane_noise_rad, self.spec.gyro_noise_rad_s, self.spec.gyro_noise_rad_s]
-        )
-        self.reset()
+@jit
+def sense(beta_rad: float, p_rad_s: float, r_rad_s: float, P: np.ndarray, S: np.ndarray,
+          z: np.ndarray) -> tuple[float, float, float]:
+    """One sample of the vane and the two gyros.
 
-    #: noise draws taken from the generator per refill: the same sequence as one
-    #: ``standard_normal(3)`` per sample (the generator fills row by row), far cheaper
-    _NOISE_BLOCK = 4096
+    Parameters
+    ----------
+    beta_rad, p_rad_s, r_rad_s : float
+        True sideslip (rad), roll and yaw rate (rad/s).
+    P : ndarray, float64[SEN_P_SIZE]
+        From :func:`sensor_parameters`.
+    S : ndarray, float64[SEN_S_SIZE]
+        The lags' state (zeros before the first sample); advanced in place.
+    z : ndarray, float64[3]
+        This sample's standard normal draws (beta, p, r).
 
-    def reset(self) -> None:
-        """Restart the noise sequence and let the first sample initialize the lags."""
-        self._rng = np.random.default_rng(self.seed)
-        self._yl = [0.0, 0.0, 0.0]
-        self._al = self._alpha.tolist()
-        self._sl = self._sigma.tolist()
-        self._z: list[list[float]] = []
-        self._z_i = self._NOISE_BLOCK
-        self._primed = False
-
-    def step_floats(self, beta_rad: float, p_rad_s: float, r_rad_s: float) -> list[float]:
-        """:meth:`step` in plain floats (the per-step path of the lateral law)."""
-        y = self._yl
-        if not self._primed:
-            # a sensor that has been on before engage reads the trim value, not zero
-            y[0], y[1], y[2] = float(beta_rad), float(p_rad_s), float(r_rad_s)
-            self._primed = True
-        else:
-            a = self._al
-            y[0] = y[0] + a[0] * (beta_rad - y[0])
-            y[1] = y[1] + a[1] * (p_rad_s - y[1])
-            y[2] = y[2] + a[2] * (r_rad_s - y[2])
-        i = self._z_i
-        if i >= self._NOISE_BLOCK:
-            self._z = self._rng.standard_normal((self._NOISE_BLOCK, 3)).tolist()
-            i = 0
-        self._z_i = i + 1
-        z, sg = self._z[i], self._sl
-        return [y[0] + sg[0] * z[0], y[1] + sg[1] * z[1], y[2] + sg[2] * z[2]]
-
-    def step(self, beta_rad: float, p_rad_s: float, r_rad_s: float) -> np.ndarray:
-        """Sense one sample of the true values.
-
-        Returns
-        -------
-        ndarray, shape (3,)
-            Sensed (beta_rad, p_rad_s, r_rad_s), lagged and noisy.
-        """
-        return np.array(self.step_floats(beta_rad, p_rad_s, r_rad_s))
-
-    @property
-    def clean(self) -> np.ndarray:
-        """The lagged values without the noise of the last sample (beta, p, r)."""
-        return np.array(self._yl)
+    Returns
+    -------
+    (beta_rad, p_rad_s, r_rad_s) : (float, float, float)
+        Sensed: lagged, plus noise.
+    """
+    if S[SEN_S_PRIMED] == 0.0:
+        # a sensor that has been on before engage reads the trim value, not zero
+        y0 = beta_rad
+        y1 = p_rad_s
+        y2 = r_rad_s
+        S[SEN_S_PRIMED] = 1.0
+    else:
+        y0 = S[SEN_S_Y + 0]
+        y1 = S[SEN_S_Y + 1]
+        y2 = S[SEN_S_Y + 2]
+        y0 = y0 + P[SEN_P_ALPHA + 0] * (beta_rad - y0)
+        y1 = y1 + P[SEN_P_ALPHA + 1] * (p_rad_s - y1)
+        y2 = y2 + P[SEN_P_ALPHA + 2] * (r_rad_s - y2)
+    S[SEN_S_Y + 0] = y0
+    S[SEN_S_Y + 1] = y1
+    S[SEN_S_Y + 2] = y2
+    return (y0 + P[SEN_P_SIGMA + 0] * z[0], y1 + P[SEN_P_SIGMA + 1] * z[1],
+            y2 + P[SEN_P_SIGMA + 2] * z[2])

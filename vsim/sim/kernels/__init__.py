@@ -1,10 +1,11 @@
 """The emulation loop compiled: the ILS task, the pilot model and the VSS laws in numba.
 
 The laws already written once (:func:`vsim.vss.safety.safety_check`,
-:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`)
+:func:`vsim.vss.following.pitch_command`, :func:`vsim.targets.aileron_lag.lag_step`,
+:mod:`vsim.vss.feedback_law`)
 are ``@jit`` step functions in their own modules, which their classes and this
 package both call. For the rest the readable classes (:class:`vsim.task.approach.IlsTask`,
-:class:`vsim.task.pilot.Pilot`, :class:`vsim.vss.feedback.ResponseFeedback`) are still
+:class:`vsim.task.pilot.Pilot`) are still
 the reference: each module here holds the same arithmetic, in the same order, over flat
 float64 arrays, so that a compiled run gives the same bits as the reference run;
 ``tests/test_kernel_*.py`` hold them to it.

@@ -36,7 +36,7 @@ from vsim.core.units import DEG2RAD
 from vsim.sim.kernels import CMD_SIZE, compiled_here, jit
 from vsim.sim.kernels import pilot as kp
 from vsim.sim.kernels import task as kt
-from vsim.sim.kernels import vss as kv
+from vsim.vss import feedback_law as kv
 from vsim.vss import following as kf
 from vsim.vss import safety as ks
 
