@@ -5,7 +5,8 @@ layer (``vsim/vss``, ``vsim/targets``, ...); its class calls it from Python and
 ``vsim.sim.kernels`` calls it from the compiled loop. This module sits in the lowest
 layer so that every law can import :data:`jit` without importing ``vsim.sim``.
 ``NUMBA_DISABLE_JIT=1`` turns every such function back into the plain Python it is
-written in.
+written in. :func:`upcoming_draws` is here too: a law that draws noise in Python
+blocks hands the compiled loop the same rows, and a law below ``sim`` packs them.
 """
 
 from __future__ import annotations
@@ -28,10 +29,9 @@ from vsim.core.paths import user_cache_dir
 #: global's value into the machine code it caches).
 _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight.py",
             "core/units.py", "core/inceptors.py", "task/pilot_law.py", "task/task_law.py",
-            "task/command.py",
-            "task/spec.py", "task/slot.py", "vss/feedback.py", "vss/following.py",
-            "vss/safety.py", "targets/aileron_lag.py", "vss/feel.py", "vss/linkage.py",
-            "vss/direct.py")
+            "task/command.py", "task/spec.py", "task/slot.py", "vss/feedback_law.py",
+            "vss/sensors.py", "vss/following.py", "vss/safety.py", "targets/aileron_lag.py",
+            "vss/feel.py", "vss/linkage.py", "vss/direct.py")
 
 
 def cache_dir() -> Path:
@@ -73,6 +73,19 @@ def upcoming_draws(rng: Any, block: Sequence | np.ndarray | None, index: int, bl
     The pilot's remnant and the lateral sensors draw ``standard_normal((block_rows, 3))``
     blocks and take a row per call: the rows of the current ``block`` from ``index`` on,
     then whole blocks from a copy of ``rng`` (which is left unchanged).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The object's generator (copied, not advanced).
+    block : list or ndarray or None
+        The block of rows the object is taking rows from (None or empty: none yet).
+    index : int
+        The row of ``block`` the next call takes.
+    block_rows : int
+        Rows the object draws at a refill (> 0).
+    n_rows : int
+        Rows wanted.
 
     Returns
     -------

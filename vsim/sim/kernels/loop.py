@@ -31,11 +31,11 @@ import numpy as np
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.units import DEG2RAD
 from vsim.sim.kernels import compiled_here, jit
-from vsim.sim.kernels import vss as kv
 from vsim.sim.slots import INC_COLUMNS, Inceptors
 from vsim.task import pilot_law as kp
 from vsim.task import task_law as kt
 from vsim.task.command import CMD_SIZE
+from vsim.vss import feedback_law as kv
 from vsim.vss import following as kf
 from vsim.vss import safety as ks
 from vsim.vss.direct import direct_commands
