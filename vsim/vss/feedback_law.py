@@ -58,10 +58,16 @@ from typing import Any
 import numpy as np
 
 from vsim.core.compiled import jit
-from vsim.targets.aileron_lag import LAG_S_SIZE, lag_step
+from vsim.core.inceptors import PEDAL_LB_PER_IN, PEDAL_MAX_IN, WHEEL_FULL_LB, WHEEL_MAX_DEG
+from vsim.core.units import DEG2RAD, RAD2DEG
+from vsim.targets.aileron_lag import LAG_P_SIZE, LAG_S_POS, LAG_S_RATE, LAG_S_SIZE, lag_step
 from vsim.vss.sensors import (
+    SEN_P_ALPHA,
+    SEN_P_SIGMA,
     SEN_P_SIZE,
+    SEN_S_PRIMED,
     SEN_S_SIZE,
+    SEN_S_Y,
     sense,
 )
 
@@ -86,6 +92,56 @@ SIGNAL_NAMES = (
     "pilot/pedal_lb",
 )
 LAT_N_SIG = len(SIGNAL_NAMES)
+
+# --- P --------------------------------------------------------------------------------
+LAT_P_K = 0  # 9 gains, GAIN_NAMES order
+LAT_P_DA_MAX = 9
+LAT_P_DR_MAX = 10
+LAT_P_DT = 11
+LAT_P_AIL_TRIM = 12
+LAT_P_RUD_TRIM = 13
+LAT_P_AIL_LIM = 14
+LAT_P_RUD_LIM = 15
+LAT_P_SEN = 16  # SEN_P_SIZE: the sensors' P
+LAT_P_ALPHA = LAT_P_SEN + SEN_P_ALPHA
+LAT_P_SIGMA = LAT_P_SEN + SEN_P_SIGMA
+LAT_P_USE_LAG = LAT_P_SEN + SEN_P_SIZE
+LAT_P_LAG = LAT_P_USE_LAG + 1  # LAG_P_SIZE: the aileron lag's P
+LAT_P_LAG_END = LAT_P_LAG + LAG_P_SIZE
+LAT_P_N_IN = LAT_P_LAG_END
+LAT_P_SIZE = LAT_P_N_IN + 1
+assert len(GAIN_NAMES) == LAT_P_DA_MAX - LAT_P_K
+
+# --- S --------------------------------------------------------------------------------
+LAT_S_SEN = 0  # SEN_S_SIZE: the sensors' S
+LAT_S_Y = LAT_S_SEN + SEN_S_Y
+LAT_S_PRIMED = LAT_S_SEN + SEN_S_PRIMED
+LAT_S_REF_SET = LAT_S_SEN + SEN_S_SIZE
+LAT_S_REF = LAT_S_REF_SET + 1  # 3
+LAT_S_CALL = LAT_S_REF + 3
+LAT_S_LAG = LAT_S_CALL + 1  # LAG_S_SIZE: the aileron lag's S
+LAT_S_LAG_POS = LAT_S_LAG + LAG_S_POS
+LAT_S_LAG_RATE = LAT_S_LAG + LAG_S_RATE
+LAT_S_DR_M = LAT_S_LAG + LAG_S_SIZE
+LAT_S_WHEEL_LB = LAT_S_DR_M + 1
+LAT_S_PEDAL_LB = LAT_S_DR_M + 2
+LAT_S_N_STEPS = LAT_S_DR_M + 3
+LAT_S_ARR = LAT_S_N_STEPS + 1  # then 3 per host step: da_m, ff_a, ff_r
+
+# module constants as plain floats: numba freezes globals at compile time
+_WHEEL_MAX_DEG = float(WHEEL_MAX_DEG)
+_PEDAL_MAX_IN = float(PEDAL_MAX_IN)
+_WHEEL_LB_PER_DEG = WHEEL_FULL_LB / WHEEL_MAX_DEG
+_PEDAL_LB_PER_IN = float(PEDAL_LB_PER_IN)
+_RAD2DEG = float(RAD2DEG)
+_DEG2RAD = float(DEG2RAD)
+
+
+@jit
+def wheel_force_lb(wheel_deg: float) -> float:
+    """Wheel force for a wheel angle (linear spring: 24 lb at 60 deg), lb, right positive."""
+    return _WHEEL_LB_PER_DEG * wheel_deg
+
 
 @jit
 def pedal_force_lb(pedal_in: float) -> float:
