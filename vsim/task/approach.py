@@ -50,6 +50,7 @@ import numpy as np
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.units import DEG2RAD
 from vsim.task import task_law as law
+from vsim.task.command import CMD_SIZE
 from vsim.task.ils import IlsGeometry
 from vsim.task.pilot import Command
 from vsim.task.spec import (
@@ -176,7 +177,7 @@ class IlsTask:
         self.S = initial_state(self.spec)
         # the step's in and out arrays, allocated once
         self._meas = np.zeros(len(MEASUREMENTS))
-        self._cmd = np.empty(law.CMD_SIZE)
+        self._cmd = np.empty(CMD_SIZE)
         self._sig = np.empty(len(TASK_SIGNALS))
         self._ev_code = np.zeros(law.EV_MAX, dtype=np.int64)
         self._ev_val = np.zeros((law.EV_MAX, 3))

@@ -68,6 +68,7 @@ from vsim.core.flight import MEASUREMENTS
 from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG
 from vsim.core.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
 from vsim.task import pilot_law as law
+from vsim.task.command import CMD_SIZE
 
 
 @dataclass(frozen=True)
@@ -565,7 +566,7 @@ class Pilot:
                                stick_limits_in)
         self.signals: dict[str, float] = dict.fromkeys(law.SIGNAL_KEYS, math.nan)
         self._meas = np.zeros(len(MEASUREMENTS))
-        self._cmd = np.empty(law.CMD_SIZE)
+        self._cmd = np.empty(CMD_SIZE)
         self._inc = np.empty(law.INC_SIZE)
         self._sig = np.empty(law.SIG_SIZE)
 

@@ -4,8 +4,8 @@ Every law is written once, as a ``@jit`` step function in its own layer's module
 its class calls from Python and the loop calls compiled: the ILS task
 (:func:`vsim.task.task_law.task_step`), the pilot model
 (:func:`vsim.task.pilot_law.pilot_step`), the lateral response feedback and its
-sensors (:mod:`vsim.vss.feedback_law`, :mod:`vsim.vss.sensors`), the direct law (:func:`vsim.vss.direct.direct_commands`),
-the feel (:mod:`vsim.vss.feel`), the pitch-following law
+sensors (:mod:`vsim.vss.feedback_law`, :mod:`vsim.vss.sensors`), the direct law
+(:func:`vsim.vss.direct.direct_commands`), the feel (:mod:`vsim.vss.feel`), the pitch-following law
 (:func:`vsim.vss.following.pitch_command`), the safety pilot
 (:func:`vsim.vss.safety.safety_check`) and the aileron lag
 (:func:`vsim.targets.aileron_lag.lag_step`).
