@@ -126,16 +126,18 @@ def test_closed_loop_and_direct_runs_get_no_lateral_model(tmp_path):
     assert direct.meta["lateral_reference"].startswith("no lateral model")
 
 
-def test_a_law_reused_without_reset_gets_no_comparison():
-    """The replay starts from rest; a law carried over from another run is not compared."""
+def test_a_law_flown_again_starts_at_rest_and_is_compared():
+    """The loop flies a copy of the law's state: a second run starts it at rest again, so
+    its replay is what the host was fed and the comparison is formed, the same as the first."""
     sc = load_scenario(SCENARIOS / "lat_fig15_17_aileron.toml", frame_hz=30.0, duration_s=3.0)
     st = runner.prepare(sc)
     first = runner.run(sc, setup=st)  # stops at 3 s, the wheel held since 1 s: lag moving
     assert "model/beta_deg" in first
     st.host.reset()
-    th = runner.run(sc, setup=st)  # the same law object, where the first run left it
-    assert "model/beta_deg" not in th
-    assert "did not start the run at rest" in th.meta["lateral_reference"]
+    th = runner.run(sc, setup=st)  # the same law object
+    assert "model/beta_deg" in th
+    assert np.array_equal(th["vss/delta_a_model_deg"], first["vss/delta_a_model_deg"])
+    assert np.ptp(th["vss/delta_a_model_deg"]) > 1.0
 
 
 def test_the_legend_names_the_model_airplane():

@@ -8,11 +8,12 @@ import pytest
 from conftest import SCENARIOS as SCEN
 
 from vsim.core.history import TimeHistory
+from vsim.core.inceptors import Inceptors
 from vsim.host.linear_host import LinearHost
 from vsim.outputs.run_folder import run_scenario_to_dir
 from vsim.sim.runner import BASE_SIGNALS, run
 from vsim.sim.scenario import load_scenario
-from vsim.sim.slots import Inceptors
+from vsim.sim.slots import BasePilot
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +77,7 @@ def test_failure_midway_keeps_partial_history(tmp_path):
     assert not back.complete and back.failure == th.failure
 
 
-class _ThrottlePilot:
+class _ThrottlePilot(BasePilot):
     """A pilot-slot object: holds the stick, adds 0.1 throttle at t = 1 s."""
 
     def __init__(self, throttle0):

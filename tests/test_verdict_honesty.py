@@ -277,7 +277,7 @@ def test_an_ils_run_into_the_ground_ends_incomplete_with_an_event():
     sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
     th = _flown(sc, 60, -1.0)
     assert not th.complete and "ground contact" in th.failure and th.t_s[-1] < 5.0
-    assert len(th) == 15  # 60 reads: the linear host's inner steps read it too, 4 a frame
+    assert len(th) == 60
     assert [e.kind for e in th.events if e.kind == "ground_contact"] == ["ground_contact"]
 
 

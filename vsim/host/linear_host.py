@@ -22,7 +22,9 @@ nose down; aileron positive rolls left; rudder positive yaws nose left).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from operator import itemgetter
 from typing import Any
 
 import control as ct
@@ -30,7 +32,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from vsim.core.errors import TrimError, VsimError
-from vsim.core.flight import MEASUREMENTS, Trim
+from vsim.core.flight import INDEX, MEASUREMENTS, Trim
 from vsim.core.units import DEG2RAD, G_FPS2
 
 STATES = (
@@ -113,6 +115,7 @@ class LinearHost:
         self._gamma0 = 0.0
         self._sys: ct.StateSpace | None = None
         self.t_s = 0.0
+        self._throttle = 0.0
 
     # --- Host interface -------------------------------------------------------------
     def trim(self, cond: Any) -> Trim:
@@ -161,12 +164,31 @@ class LinearHost:
         """Servo commands, absolute (rad, throttle 0..1), clipped at the surface limits."""
         tr = self._need_trim()
         lim = self.ap.surface_limit_rad
+        self._throttle = throttle
         self.u = np.array([
             float(np.clip(elevator_rad, -lim, lim)) - tr.elevator_rad,
             float(np.clip(aileron_rad, -lim, lim)) - tr.aileron_rad,
             float(np.clip(rudder_rad, -lim, lim)) - tr.rudder_rad,
             float(np.clip(throttle, 0.0, 1.0)) - tr.throttle,
         ])
+
+    def inner_io(self) -> tuple[Callable[[], tuple[float, ...]],
+                                Callable[[float, float, float], None], Callable[[], None]]:
+        """The inner loop's reads (theta, q, beta, p, r), servo writes and step.
+
+        The surfaces are commanded with the last :meth:`command`'s throttle.
+        """
+        pick = itemgetter(*(INDEX[n] for n in ("theta_rad", "q_rad_s", "beta_rad", "p_rad_s",
+                                               "r_rad_s")))
+
+        def read() -> tuple[float, ...]:
+            return pick(self.read().tolist())
+
+        def command_surfaces(elevator_rad: float, aileron_rad: float, rudder_rad: float
+                             ) -> None:
+            self.command(elevator_rad, aileron_rad, rudder_rad, self._throttle)
+
+        return read, command_surfaces, self.step
 
     def step(self) -> None:
         """Advance one ``dt_s`` (exact for the linear dynamics with held commands)."""

@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -243,26 +242,6 @@ RAW = (
     "engaged", "ff_rad", "fb_rad", "i_rad", "model_elevator_rad", "host_throttle",
     "theta0_rad", "alpha0_rad", "gamma0_rad", "vt0_fps", "hdot0_fps",
 )
-
-
-def inner_io(host: Any, throttle: list[float]) -> tuple[Callable, Callable, Callable]:
-    """``host.inner_io()``, or the same built on ``read``/``command``/``step``."""
-    if hasattr(host, "inner_io"):
-        return host.inner_io()
-    from operator import itemgetter
-
-    from vsim.core.flight import INDEX
-
-    pick = itemgetter(*(INDEX[n] for n in ("theta_rad", "q_rad_s", "beta_rad", "p_rad_s",
-                                           "r_rad_s")))
-
-    def read() -> tuple[float, ...]:
-        return pick(host.read().tolist())
-
-    def command_surfaces(elevator_rad: float, aileron_rad: float, rudder_rad: float) -> None:
-        host.command(elevator_rad, aileron_rad, rudder_rad, throttle[0])
-
-    return read, command_surfaces, host.step
 
 
 #: The leading measurements every host provides, checked for finiteness each frame.

@@ -59,6 +59,7 @@ from vsim.core.errors import VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
 from vsim.core.units import RAD2DEG
+from vsim.host.protocol import HostSlot
 from vsim.sim.frame import (
     GROUND_FLOOR_FT,
     MODEL_OUTPUTS,
@@ -70,7 +71,7 @@ from vsim.sim.frame import (
 )
 from vsim.sim.kernels import loop as kernel_loop
 from vsim.sim.scenario import Scenario
-from vsim.sim.slots import ScriptedPilot, lateral_slot
+from vsim.sim.slots import PilotSlot, ScriptedPilot, lateral_slot
 from vsim.targets.lateral_reference import lateral_reference
 from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
@@ -377,12 +378,25 @@ def _signals_from_raw(
     return out
 
 
+def _check_slots(st: Setup, where: str) -> None:
+    """The setup's host and pilot must fill their slots (the lateral law is adapted)."""
+    if not isinstance(st.host, HostSlot):
+        raise VsimError(f"{where}: the host {type(st.host).__name__} is not a host slot "
+                        "(vsim.host.protocol.HostSlot)")
+    if not isinstance(st.pilot, PilotSlot):
+        raise VsimError(f"{where}: the pilot {type(st.pilot).__name__} is not a pilot slot "
+                        "(vsim.sim.slots.PilotSlot: step, signals, done, "
+                        "disengage_requested, bind_events; BasePilot has the defaults)")
+
+
 def _slots(st: Setup) -> kernel_loop.Slots:
     """The setup's slot occupants as the loop flies them, and the logged signal columns."""
+    where = str(st.meta["scenario"])
+    _check_slots(st, where)
     pilot_mode, lat_mode = kernel_loop.slot_modes(st)
     lateral = st.lateral
     if lat_mode == kernel_loop.LAT_GIVEN:
-        lateral = lateral_slot(lateral, int(st.frame_steps), str(st.meta["scenario"]))
+        lateral = lateral_slot(lateral, int(st.frame_steps), where)
     lat_keys = list(getattr(lateral, "signals", {}))
     pilot_keys = [k if "/" in k else f"pilot/{k}" for k in getattr(st.pilot, "signals", {})]
     col_lat = len(MEASUREMENTS) + len(_COMPUTER_OUT) + len(RAW)
@@ -430,8 +444,7 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     def event(t: float, kind: str, message: str = "") -> None:
         events.append(Event(float(t), kind, message))
 
-    if hasattr(st.pilot, "bind_events"):  # the ILS task's events go to the log
-        st.pilot.bind_events(event)
+    st.pilot.bind_events(event)  # the ILS task's events go to the log
     computer = AnalogComputer(st.model, st.engine, st.feedforward, st.host.mass_slug, st.dt_s)
     safety = SafetyPilot(scenario.safety.for_speed(st.trim.vt_fps), dt_frame)
     arrays = kernel_loop.pack(st, scenario, computer, safety, slots, n_frames, n_cols, dt_frame)

@@ -12,34 +12,15 @@ for the lateral law, every host step): slower, the same loop.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from vsim.core.errors import VsimError
+from vsim.core.inceptors import Inceptors
 from vsim.sim.scenario import Scenario
-
-
-@dataclass
-class Inceptors:
-    """What the pilot (or the test script) does this frame; docs/conventions.md signs.
-
-    ``stick_by_force``: the stick position follows ``stick_lb`` through the
-    spring instead of ``stick_in``. ``computer_elevator_deg`` is a synthetic
-    input straight into the analog computer (not through the stick).
-    """
-
-    stick_in: float = 0.0
-    stick_lb: float = 0.0
-    wheel_deg: float = 0.0
-    pedal_in: float = 0.0
-    throttle: float = 0.0
-    pitch_trim_deg: float = 0.0
-    computer_elevator_deg: float = 0.0
-    stick_by_force: bool = False
-
 
 #: Columns of the inceptor table the compiled loop reads a row of each frame
 #: (:meth:`ScriptedPilot.table`, or a Python pilot's answer written there).
@@ -51,17 +32,41 @@ INC_COLUMNS = ("stick_in", "wheel_deg", "pedal_in", "throttle", "stick_lb", "pit
 class PilotSlot(Protocol):
     """The pilot slot: ``step`` answers the frame's inceptors; ``signals`` are logged.
 
-    The answer needs ``stick_in``, ``stick_lb``, ``wheel_deg``, ``pedal_in`` and
-    ``throttle`` (absolute, 0..1); ``pitch_trim_deg``, ``computer_elevator_deg`` and
-    ``stick_by_force`` are read when present. Optional on the slot: ``done`` (the
-    task ended), ``disengage_requested`` (the task hands over to the safety pilot),
-    ``bind_events(sink)`` and ``meta`` (for the run's metadata). ``signals`` keys are
-    logged as ``pilot/<key>`` unless they name their own group (``ils/...``).
+    ``step(t_s, obs)`` gets the frame's time (s) and the host's measurements by name
+    (``vsim.core.flight.MEASUREMENTS``) and returns :class:`vsim.core.inceptors.Inceptors`.
+    ``done``: the task has ended (the run stops after the frame); ``disengage_requested``:
+    the task hands the airplane to the safety pilot; ``bind_events(sink)`` sends the
+    slot's events to ``sink(t_s, kind, message)``. ``signals`` keys are logged as
+    ``pilot/<key>`` unless they name their own group (``ils/...``). :class:`BasePilot`
+    gives the defaults.
     """
 
     signals: Mapping[str, float]
 
-    def step(self, t_s: float, obs: Mapping[str, float]) -> Any: ...
+    @property
+    def done(self) -> bool: ...
+
+    @property
+    def disengage_requested(self) -> bool: ...
+
+    def bind_events(self, sink: Callable[[float, str, str], None]) -> None: ...
+
+    def step(self, t_s: float, obs: Mapping[str, float]) -> Inceptors: ...
+
+
+class BasePilot:
+    """A pilot-slot occupant's defaults: no task to end, no hand-over, no events."""
+
+    signals: Mapping[str, float] = MappingProxyType({})
+    done = False
+    disengage_requested = False
+
+    def bind_events(self, sink: Callable[[float, str, str], None]) -> None:
+        """No events of its own."""
+
+    def step(self, t_s: float, obs: Mapping[str, float]) -> Inceptors:
+        """Hands off: override."""
+        return Inceptors()
 
 
 @runtime_checkable
@@ -88,8 +93,6 @@ class StepOnlyLateral:
     The loop sets :attr:`obs` (the frame's measurements) and :attr:`t_s` before
     :meth:`frame`.
     """
-
-    needs_obs = True
 
     def __init__(self, law: Any) -> None:
         self.law = law
@@ -129,7 +132,7 @@ def lateral_slot(law: Any, frame_steps: int, where: str) -> LateralSlot:
     return StepOnlyLateral(law)
 
 
-class ScriptedPilot:
+class ScriptedPilot(BasePilot):
     """The scenario's ``[inputs]`` signals as a pilot (throttle is an increment on trim).
 
     Channels the scenario leaves out stay at their constant. ``stick_g`` is a stick
@@ -178,10 +181,8 @@ class ScriptedPilot:
         return Inceptors(**row)
 
 
-def read_inceptors(inc: Any) -> list[float]:
-    """A pilot's answer as the first eight :data:`INC_COLUMNS` (absent options are 0)."""
+def read_inceptors(inc: Inceptors) -> list[float]:
+    """A pilot's answer as the first eight :data:`INC_COLUMNS`."""
     return [float(inc.stick_in), float(inc.wheel_deg), float(inc.pedal_in),
-            float(inc.throttle), float(inc.stick_lb),
-            float(getattr(inc, "pitch_trim_deg", 0.0)),
-            float(getattr(inc, "computer_elevator_deg", 0.0)),
-            1.0 if getattr(inc, "stick_by_force", False) else 0.0]
+            float(inc.throttle), float(inc.stick_lb), float(inc.pitch_trim_deg),
+            float(inc.computer_elevator_deg), 1.0 if inc.stick_by_force else 0.0]

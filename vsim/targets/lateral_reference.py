@@ -29,7 +29,7 @@ the calm-air lateral scenarios (scenarios/lat_fig*.toml) are the evidence.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -120,6 +120,21 @@ def reference_signals(signals: Mapping[str, np.ndarray], law: Any, n_steps: int,
     return out
 
 
+@runtime_checkable
+class FollowsLateralModel(Protocol):
+    """A lateral law that makes the host follow a lateral model airplane.
+
+    ``target`` is the model (``control.StateSpace``, inputs model aileron and rudder,
+    rad); ``replay_model_commands(wheel_deg, pedal_in, n_steps)`` gives the model's
+    surface commands, one row a host step, for the logged inceptors.
+    """
+
+    target: Any
+
+    def replay_model_commands(self, wheel_deg: Any, pedal_in: Any, n_steps: int
+                              ) -> np.ndarray: ...
+
+
 def why_no_reference(open_loop: bool, law: Any) -> str | None:
     """Why a run gets no lateral model comparison, or None when it does.
 
@@ -130,7 +145,7 @@ def why_no_reference(open_loop: bool, law: Any) -> str | None:
     law : object
         The run's lateral law.
     """
-    if getattr(law, "target", None) is None or not hasattr(law, "replay_model_commands"):
+    if not isinstance(law, FollowsLateralModel) or law.target is None:
         return "no lateral model: the lateral law is not response feedback to a model"
     if not open_loop:
         return ("not formed: the pilot model flies the host closed loop, so the model, fed the "

@@ -65,7 +65,7 @@ import numpy as np
 
 from vsim.core.errors import ConfigError, DesignError
 from vsim.core.flight import MEASUREMENTS
-from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG
+from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG, Inceptors
 from vsim.core.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
 from vsim.task import pilot_law as law
 from vsim.task.command import CMD_SIZE
@@ -508,17 +508,6 @@ class Command:
     throttle: float | None = None
     pitch_bias_deg: float = 0.0
     path_gain_scale: float = 1.0
-
-
-@dataclass
-class Inceptors:
-    """Inceptor positions, docs/conventions.md signs."""
-
-    stick_in: float = 0.0
-    wheel_deg: float = 0.0
-    pedal_in: float = 0.0
-    throttle: float = 0.0
-    stick_lb: float = 0.0
 
 
 class Pilot:

@@ -53,8 +53,8 @@ block at a time from the pilot's generator.
 Inputs: ``meas`` in ``vsim.core.flight.MEASUREMENTS`` order, ``cmd`` a
 :class:`~vsim.task.pilot.Command` as float64[CMD_SIZE] (``CMD_*``, NaN for None; a
 command field that is NaN itself reads as None). Outputs: ``inc`` float64[INC_SIZE]
-(the :class:`~vsim.task.pilot.Inceptors`, ``INC_*``), ``sig`` float64[SIG_SIZE]
-(``Pilot.signals`` in :data:`SIGNAL_KEYS` order).
+(the first five fields of :class:`~vsim.core.inceptors.Inceptors`, ``INC_*``), ``sig``
+float64[SIG_SIZE] (``Pilot.signals`` in :data:`SIGNAL_KEYS` order).
 """
 
 from __future__ import annotations

@@ -29,9 +29,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from vsim.core.flight import MEASUREMENTS
+from vsim.core.inceptors import Inceptors
 from vsim.core.units import DEG2RAD
 from vsim.sim.kernels import compiled_here, jit
-from vsim.sim.slots import INC_COLUMNS, Inceptors
+from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral
 from vsim.task import pilot_law as kp
 from vsim.task import task_law as kt
 from vsim.task.command import CMD_SIZE
@@ -562,8 +563,9 @@ def _loop_parameters(st: Setup, scenario: Scenario, slots: Slots, n_in: int, nx:
     R[R_NY] = ny
     R[R_PILOT] = slots.pilot_mode
     R[R_LAT] = slots.lat_mode
-    R[R_AIL_TRIM] = getattr(st.lateral, "aileron_trim_rad", trim.aileron_rad)
-    R[R_RUD_TRIM] = getattr(st.lateral, "rudder_trim_rad", trim.rudder_rad)
+    if slots.lat_mode == LAT_DIRECT:
+        R[R_AIL_TRIM] = st.lateral.aileron_trim_rad
+        R[R_RUD_TRIM] = st.lateral.rudder_trim_rad
     R[R_COL_LAT] = slots.col_lat
     R[R_COL_PILOT] = slots.col_pilot
     R[R_FEEL:R_FEEL + FEEL_SIZE] = st.feel.packed()
@@ -615,12 +617,11 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
     rows that are complete.
     """
     from vsim.core.errors import VsimError
-    from vsim.sim.frame import ground_contact, inner_io, model_state_fault
+    from vsim.sim.frame import ground_contact, model_state_fault
 
     host = st.host
     n_in = int(st.frame_steps)
-    throttle_cell = [float(st.trim.throttle)]  # a host without inner_io() commands it too
-    read_inner, command_surfaces, host_step = inner_io(host, throttle_cell)
+    read_inner, command_surfaces, host_step = host.inner_io()
     host_read, host_command = host.read, host.command
     P, S, OFF, ZP, ZL = (arrays[k] for k in ("P", "S", "OFF", "ZP", "ZL"))
     F, INC, log = arrays["F"], arrays["INC"], arrays["log"]
@@ -653,11 +654,10 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         if n_ev or flags & (F_ENGAGE | F_DISENGAGE_TASK | F_TRIP):
             _events(t_s, n_ev, flags, arrays, event, meta_long)
         t_log.append(t_s)
-        if flags & F_DONE or (slots.pilot is not None and getattr(slots.pilot, "done", False)):
+        if flags & F_DONE or (slots.pilot is not None and slots.pilot.done):
             break
         if k == n_frames - 1:
             break
-        throttle_cell[0] = thr
         host_command(de, ail, rud, thr)
         host_step()
         for j in steps:
@@ -680,7 +680,6 @@ def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
         return None
     from vsim.sim.slots import read_inceptors
 
-    asks_off = hasattr(pilot, "disengage_requested")
     get = _getter(list(pilot.signals)) if slots.pilot_keys else None
     c0, c1 = slots.col_pilot, slots.col_pilot + len(slots.pilot_keys)
     n_fin = slots.n_finite
@@ -691,7 +690,7 @@ def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
         inc = pilot.step(t_s, dict(zip(MEASUREMENTS, m.tolist(), strict=False)))
         row = INC[k]
         row[:C_DISENGAGE] = read_inceptors(inc)
-        row[C_DISENGAGE] = 1.0 if asks_off and pilot.disengage_requested else 0.0
+        row[C_DISENGAGE] = 1.0 if pilot.disengage_requested else 0.0
         if get is not None:
             log[k, c0:c1] = get(pilot.signals)
         return inc
@@ -705,7 +704,7 @@ def _python_lateral(slots: Slots, log: np.ndarray, n_in: int, ny: int
     law = slots.lateral
     if law is None:
         return None, None
-    needs_obs = getattr(law, "needs_obs", False)
+    needs_obs = isinstance(law, StepOnlyLateral)
     get = _getter(slots.lat_keys)
     c_lat, c_loop = slots.col_lat, N_MEAS + ny  # the loop's values: vsim.sim.frame.RAW
     law_frame, law_inner = law.frame, law.inner
