@@ -27,20 +27,13 @@ After a run with scripted inceptors and the response-feedback law, the
 lateral target model is computed for the same inputs and added as
 ``model/`` and ``error/`` beta, p, r, phi (:mod:`vsim.targets.lateral_reference`).
 
-The two seams other modules fill:
-
-* lateral-law slot: any object with ``frame(inceptors, n_steps)``,
-  ``inner(j, beta_rad, p_rad_s, r_rad_s) -> (aileron_cmd_rad, rudder_cmd_rad)``
-  and a ``signals`` dict (full signal names, e.g. ``model/beta_deg``) whose
-  keys are all present from construction on; built by a factory in
-  :data:`LATERAL_LAWS` called as ``factory(scenario, host, trim, dt_s)``.
-  Default ``direct``. An object with only ``step(meas, inceptors, t_s)``
-  runs in frames of one host step.
-* pilot slot: any object with ``step(t_s, obs: Mapping[str, float])``
-  returning an object with attributes ``stick_in``, ``stick_lb``,
-  ``wheel_deg``, ``pedal_in``, ``throttle`` (absolute, 0..1) and optionally
-  ``pitch_trim_deg``, ``computer_elevator_deg``, ``stick_by_force``; and a
-  ``signals`` dict logged as ``pilot/<key>``. Default :class:`ScriptedPilot`.
+The slots (:mod:`vsim.sim.slots`): the pilot slot (:class:`~vsim.sim.slots.PilotSlot`;
+default :class:`~vsim.sim.slots.ScriptedPilot`, the ILS task's
+:class:`~vsim.task.slot.IlsPilot` when the scenario has a task) and the lateral-law
+slot (:class:`~vsim.sim.slots.LateralSlot`, built by a factory in :data:`LATERAL_LAWS`
+called as ``factory(scenario, host, trim, dt_s)``; default ``direct``). The host fills
+:class:`vsim.host.protocol.HostSlot`. One loop flies every run
+(:mod:`vsim.sim.kernels.loop`).
 """
 
 from __future__ import annotations
@@ -76,6 +69,7 @@ from vsim.targets.lateral_reference import lateral_reference
 from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
 from vsim.vss.following import PitchFollowingLaw, design_feedforward, design_pitch_gains
+from vsim.vss.lateral_setup import feedback_law_factory
 from vsim.vss.safety import SafetyPilot
 
 # ------------------------------------------------------------------ lateral slot
@@ -85,9 +79,6 @@ def _direct_lateral(scenario: Scenario, host: Any, trim: Any, dt_s: float) -> Di
 
 
 def _feedback_lateral(scenario: Scenario, host: Any, trim: Any, dt_s: float) -> Any:
-    # imported here: the lateral response-feedback law is its own module (vsim/vss/feedback.py)
-    from vsim.vss.lateral_setup import feedback_law_factory
-
     return feedback_law_factory(scenario, host, trim, dt_s)
 
 
