@@ -156,7 +156,7 @@ def emulation(aircraft: str, duration_s: float) -> dict[str, float]:
     finally:
         shutil.rmtree(out, ignore_errors=True)
     sim_s = float(th.t_s[-1] - th.t_s[0])
-    loop_s = float(th.meta["wall_s"])  # the loop alone, as run() times it
+    loop_s = float(th.meta.wall_s)  # the loop alone, as run() times it
     host_steps = int(round(sim_s / st.dt_s)) + 1  # host steps, not logged rows (frames)
     total = t_prep + t_run + t_save + t_out
     return {
@@ -193,7 +193,7 @@ def forced_emulation(aircraft: str) -> dict[str, float]:
         st = prepare(sc)
         th = run(sc, setup=st)
         steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
-        rate = steps / float(th.meta["wall_s"])
+        rate = steps / float(th.meta.wall_s)
         bare = bare_step_rate(aircraft, float(th.t_s[-1]), sc)["step"]
         pairs.append((rate / bare, rate, bare))
     _, rate, bare = sorted(pairs)[1]

@@ -53,7 +53,7 @@ def scenario_pair(kind: str, aircraft: str) -> tuple[float, float, int]:
     st = prepare(sc)
     th = run(sc, setup=st)
     steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
-    return steps / float(th.meta["wall_s"]), bare_rate(st.host, steps, st.trim), steps
+    return steps / float(th.meta.wall_s), bare_rate(st.host, steps, st.trim), steps
 
 
 def calibration_pair(aircraft: str) -> tuple[float, float, int]:
@@ -67,7 +67,7 @@ def calibration_pair(aircraft: str) -> tuple[float, float, int]:
     gains = feedback_law_factory(sc, setup.host, setup.trim, setup.dt_s).gains
     th = fly(default_manoeuvres()[0], gains)
     steps = int(round(float(th.t_s[-1]) / setup.dt_s)) + 1
-    return steps / float(th.meta["wall_s"]), bare_rate(setup.host, steps, setup.trim), steps
+    return steps / float(th.meta.wall_s), bare_rate(setup.host, steps, setup.trim), steps
 
 
 def main() -> None:

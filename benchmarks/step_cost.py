@@ -113,7 +113,7 @@ def main() -> None:
     loops = []
     for _ in range(args.repeat):
         th = run(scenario, setup=prepare(scenario))
-        loops.append(float(th.meta["wall_s"]) / len(th) * 1e6)
+        loops.append(float(th.meta.wall_s) / len(th) * 1e6)
     t_full = min(loops)
     print(f"{args.aircraft}, {Path(args.scenario).name}: {frames} frames of {n_in} host steps "
           f"({1.0 / dt_frame:g} Hz), best of {args.repeat}, us per frame")

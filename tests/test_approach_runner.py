@@ -39,21 +39,21 @@ def test_flare_pass_through_the_runner_on_the_linear_host():
     kinds = [e.kind for e in th.events]
     assert "decision_height" in kinds and "flare" in kinds and "touchdown" in kinds
     assert th.t_s[-1] < 120.0  # the run ends at touchdown, not at duration_s
-    assert th.meta["wind"]["speed_kt"] == 10.0 and th.meta["wind"]["turbulence"] == "none"
+    assert th.meta.wind["speed_kt"] == 10.0 and th.meta.wind["turbulence"] == "none"
     m = approach_metrics(th)
     assert m["gs_dev_max_dots"] < 1.0 and m["loc_dev_max_dots"] < 1.0
-    assert th.meta["pilot"]["pitch_crossover_rad_s"] > 0
+    assert th.meta.pilot["pitch_crossover_rad_s"] > 0
     # configuration F's linear feel, seed 001 Table II: 100 lb/g over 8 in/g = 12.5 lb/in
     assert m["stick_rms_in"] > 0.01
     assert m["stick_force_rms_lb"] == pytest.approx(12.5 * m["stick_rms_in"], rel=1e-9)
     # held to the standard bar; an offset pass (seed 001 Sec. 4's S-turn) is not
     assert m["standard_pass"] is True
-    th.meta["pilot"]["task"]["lateral_offset_ft"] = 250.0
+    th.meta.pilot["task"]["lateral_offset_ft"] = 250.0
     assert approach_metrics(th)["standard_pass"] is False
     # the logged world frame and the stored ILS agree: the run starts 2 NM out on course
     from vsim.task.ils import IlsGeometry, read_ils
 
-    geom = IlsGeometry(**th.meta["ils"])
+    geom = IlsGeometry(**th.meta.ils)
     r = read_ils(geom, th["world/north_ft"][0], th["world/east_ft"][0], th["world/h_ft"][0])
     assert float(r.x_ft) == pytest.approx(12150.0, abs=5.0)
     assert abs(float(r.gs_dev_ft)) < 1.0
@@ -96,7 +96,7 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     assert th.complete, th.failure
     # flown closed loop by the pilot model: no lateral model beside it
     # (vsim.targets.lateral_reference)
-    assert "model/beta_deg" not in th and "closed loop" in th.meta["lateral_reference"]
+    assert "model/beta_deg" not in th and "closed loop" in th.meta.lateral_reference
     m = approach_metrics(th)
     assert ils_bar(m) == [], ils_bar(m)
     assert m["phase_reached"] in ("flare", "touchdown")
@@ -112,7 +112,7 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     assert float(np.std(theta)) < 1.5
     thr = th["pilot/throttle"][w]
     assert float(np.sqrt(np.mean((np.diff(thr) / np.diff(t[w])) ** 2))) < 0.03
-    assert float(np.max(np.abs(thr - th.meta["trim"]["throttle"]))) < 0.25
+    assert float(np.max(np.abs(thr - th.meta.trim["throttle"]))) < 0.25
     assert m["wheel_rms_deg"] < 10.0
     assert m["bank_max_deg"] < 11.0
     tc = th["pilot/track_cmd_deg"]
@@ -136,9 +136,9 @@ def test_the_task_flies_the_hosts_gear_height_unless_the_scenario_gives_one(airc
     host_ft = make_host(aircraft, None).gear_height_ft
     st = setup(None)
     assert st.pilot.task.spec.gear_height_ft == host_ft
-    assert st.meta["pilot"]["gear_height_ft"] == host_ft
-    assert st.meta["pilot"]["gear_height_from"] == "host"
+    assert st.meta.pilot["gear_height_ft"] == host_ft
+    assert st.meta.pilot["gear_height_from"] == "host"
     st = setup(3.25)
     assert st.pilot.task.spec.gear_height_ft == 3.25
-    assert (st.meta["pilot"]["gear_height_ft"], st.meta["pilot"]["gear_height_from"]) == (
+    assert (st.meta.pilot["gear_height_ft"], st.meta.pilot["gear_height_from"]) == (
         3.25, "scenario")

@@ -207,11 +207,11 @@ def test_calibrated_gains_go_to_the_user_cache_and_runs_read_them_first(tmp_path
     assert {p: p.read_bytes() for p in shipped} == shipped  # models/gains untouched
     st = _b26_setup("T")  # the user's file first
     assert st.lateral.gains == g
-    assert st.meta["lat_gains_file"] == {
+    assert st.meta.lat_gains_file == {
         "path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
     st = _b26_setup("N")  # an entry the user's file lacks: the shipped one
     shipped_b26 = tmp_path / "models" / "gains" / "B26.toml"
-    assert st.meta["lat_gains_file"] == {
+    assert st.meta.lat_gains_file == {
         "path": str(shipped_b26), "sha256": hashlib.sha256(shipped_b26.read_bytes()).hexdigest()}
 
 

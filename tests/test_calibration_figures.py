@@ -66,7 +66,7 @@ def test_b26_small_wheel_pulse_follows_the_model_closely():
     assert {k: v for k, v in a.items() if k != "scenario"} == {
         k: v for k, v in b.items() if k != "scenario"}
     th = run(load_scenario(small, lat="N"))
-    assert th.complete and th.meta["lat_gains"].startswith("B26.toml [config.N]")
+    assert th.complete and th.meta.lat_gains.startswith("B26.toml [config.N]")
     phi_m = th["model/phi_deg"] - th["model/phi_deg"][0]
     assert 9.0 < np.max(np.abs(phi_m)) < 13.0
     assert np.max(np.abs(th["error/phi_deg"])) < 0.05 * np.max(np.abs(phi_m))

@@ -163,9 +163,9 @@ def test_the_b26_follows_a_derived_model_within_cal_bar():
 
     name = "BASE@f_nsp_cps=0.25,zeta_sp=0.35"
     th = run(load_scenario(SCENARIOS / "long_step_case5.toml", long=name, duration_s=12.0))
-    assert th.complete and th.meta["long"] == name
+    assert th.complete and th.meta.long == name
     assert np.abs(th["model/theta_deg"] - th["host/theta_deg"]).max() < 0.1
-    dt = th.meta["dt_s"]
+    dt = th.meta.dt_s
     n = int(round(th.t_s[-1] / dt)) + 1
     t = np.arange(n) * dt
     # scenarios/long_step_case5.toml: -2 deg (nose up) into the computer from t = 1 s
@@ -244,9 +244,9 @@ def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
 
     name = "T@pb2u_max=0.11"
     th = run(load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", lat=name, duration_s=6.0))
-    assert th.complete and th.meta["lat"] == name
-    assert th.meta["lat_gains"].startswith("designed at the run's start")
-    assert th.meta["lateral_reference"].startswith(f"target {name}")
+    assert th.complete and th.meta.lat == name
+    assert th.meta.lat_gains.startswith("designed at the run's start")
+    assert th.meta.lateral_reference.startswith(f"target {name}")
     d = lateral_derivatives(name)
     p_max = np.abs(th["model/p_deg_s"]).max()
     assert math.radians(p_max) * d.b_ft / (2 * d.V0_fps) == pytest.approx(0.11, rel=0.03)

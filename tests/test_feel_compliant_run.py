@@ -39,7 +39,7 @@ def test_compliant_feel_keeps_the_doublet_bar(compliant_scenario):
     c = COMPLIANCE_FRACTION
     v_prev = np.r_[th["model/vt_fps"][0], th["model/vt_fps"][:-1]]
     in_per_g = 8.0 * ((1.0 - c) * (206.0 / v_prev) ** 2 + c)
-    nz_per_rad = th.meta["feel"]["model_nz_g_per_rad_short_period"]
+    nz_per_rad = th.meta.feel.model_nz_g_per_rad_short_period
     stick = th["pilot/stick_in"]
     moved = np.abs(stick) > 0.5
     assert moved.sum() > 100 and np.ptp(v_prev[moved]) > 2.0

@@ -5,6 +5,7 @@ import pytest
 
 from vsim.core.errors import VsimError
 from vsim.core.history import HistoryBuffer, TimeHistory
+from vsim.core.run_meta import RunMeta
 
 
 def make_history() -> TimeHistory:
@@ -30,7 +31,7 @@ def test_save_load_round_trip(tmp_path):
     np.testing.assert_array_equal(back.t_s, th.t_s)
     np.testing.assert_array_equal(back["model/theta_deg"], th["model/theta_deg"])
     assert back.events == th.events
-    assert back.meta == {"seed": 3, "dt_s": 0.1}
+    assert back.meta == RunMeta(seed=3, dt_s=0.1)
     assert back.complete is False and back.failure == "stopped at t=0.4 s"
     assert not (tmp_path / "history.npz.part").exists()
 

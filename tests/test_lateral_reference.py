@@ -70,7 +70,7 @@ def test_model_response_is_python_controls_zoh_simulation(aileron_run):
 def test_host_follows_its_target_better_than_another_configuration(aileron_run):
     """T (tau_R 1.0 s) flown; the comparison must tell it from N (tau_R 0.6 s, Table III)."""
     st, th = aileron_run
-    assert th.meta["lateral_reference"].startswith("target T")
+    assert th.meta.lateral_reference.startswith("target T")
     p_peak = np.max(np.abs(th["model/p_deg_s"] - th["model/p_deg_s"][0]))
     err_t = np.max(np.abs(th["error/p_deg_s"]))
     # Part 60 Table A2A 2.d.2: roll rate within 2 deg/s; the B-26 does it within a tenth of
@@ -116,14 +116,14 @@ def test_closed_loop_and_direct_runs_get_no_lateral_model(tmp_path):
     sc = replace(sc, lat=replace(sc.lat, law="feedback", gains="design"), recording=False,
                  wind=WindSpec(speed_kt=10.0, from_deg=20.0))  # the linear host has no gusts
     th = runner.run(sc)
-    assert "model/beta_deg" not in th and "closed loop" in th.meta["lateral_reference"]
+    assert "model/beta_deg" not in th and "closed loop" in th.meta.lateral_reference
     write_outputs(th, tmp_path, recording=False, report=True)
     html = (tmp_path / "report.html").read_text()
     assert "Model vs host not formed: the pilot model flies the host closed loop" in html
     direct = runner.run(load_scenario(SCENARIOS / "long_step_case5.toml", aircraft="linear",
                                       duration_s=2.0))
     assert "model/p_deg_s" not in direct
-    assert direct.meta["lateral_reference"].startswith("no lateral model")
+    assert direct.meta.lateral_reference.startswith("no lateral model")
 
 
 def test_a_law_reused_without_reset_gets_no_comparison():
@@ -135,7 +135,7 @@ def test_a_law_reused_without_reset_gets_no_comparison():
     st.host.reset()
     th = runner.run(sc, setup=st)  # the same law object, where the first run left it
     assert "model/beta_deg" not in th
-    assert "did not start the run at rest" in th.meta["lateral_reference"]
+    assert "did not start the run at rest" in th.meta.lateral_reference
 
 
 def test_the_legend_names_the_model_airplane():
@@ -167,7 +167,7 @@ def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run,
     from vsim.vss.gains import cached_table_i, gains_file
 
     _, th = aileron_run
-    ti = th.meta["table_i"]
+    ti = th.meta.table_i
     entry = tomllib.loads(gains_file("B26").read_text())["config"]["T"]
     assert ti["config"] == "T" and ti["tau_r_target_s"] == 1.0  # seed 001 Table III: T 1.0 s
     assert ti["vsim"]["tau_r_s"] == entry["identified"]["tau_r_s"]
@@ -186,9 +186,9 @@ def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run,
     # a run whose gains are designed at its start has no calibration to report
     sc = load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", aircraft="linear", lat="P")
     st = runner.prepare(replace(sc, lat=replace(sc.lat, gains="design")))
-    assert "table_i" not in st.meta
-    assert st.meta["lat_gains"] == "designed at the run's start (lat.gains = design)"
-    assert th.meta["lat_gains"] == "B26.toml [config.T]"
+    assert st.meta.table_i is None
+    assert st.meta.lat_gains == "designed at the run's start (lat.gains = design)"
+    assert th.meta.lat_gains == "B26.toml [config.T]"
 
 
 def test_cached_gains_are_used_only_where_they_were_calibrated():

@@ -24,7 +24,7 @@ BAR_FORCED_RMS_DEG = 0.3
 def _errors(th):
     e = np.abs(th["error/theta_deg"][th["vss/engaged"] > 0.5])
     t = th.t_s[th["vss/engaged"] > 0.5]
-    after = e[t > th.meta["input_end_s"]]
+    after = e[t > th.meta.input_end_s]
     return float(e.max()), float(np.sqrt(np.mean(e**2))), float(after.max()) if after.size else 0.0
 
 
@@ -51,7 +51,7 @@ def test_linear_host_meets_a_tenth_of_the_bar(kind, case):
 
 
 def _fig11_deltas(th, t_end_s=15.0):
-    n = int(t_end_s / th.meta["dt_s"])
+    n = int(t_end_s / th.meta.dt_s)
     return {
         q: (th[f"model/{q}"][:n] - th[f"model/{q}"][0], th[f"host/{q}"][:n] - th[f"host/{q}"][0])
         for q in ("theta_deg", "vt_fps", "alpha_deg", "gamma_deg", "h_dot_fps")
@@ -133,12 +133,12 @@ def test_stock_host_meets_cal_bar_with_its_own_gains(kind):
     th = run(s)
     _check(th, {"forced": "general"}.get(kind, kind))
     b26 = run(load_scenario(SCEN / f"long_{kind}_case6.toml"))
-    assert th.meta["gains"]["k_q"] != pytest.approx(b26.meta["gains"]["k_q"], rel=0.1)
+    assert th.meta.gains["k_q"] != pytest.approx(b26.meta.gains["k_q"], rel=0.1)
 
 
 def _alpha_from_path(th, who, l_alpha, l_v):
     """alpha from alpha_dot = q - L_alpha alpha - L_V dV along the logged q and V."""
-    dt = th.meta["dt_s"]
+    dt = th.meta.dt_s
     q = np.radians(th[f"{who}/q_deg_s"])
     dv = th[f"{who}/vt_fps"] - th[f"{who}/vt_fps"][0]
     a, out = 0.0, np.empty(q.size)

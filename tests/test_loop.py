@@ -88,7 +88,7 @@ def test_other_hosts_fly_the_approach(aircraft: str) -> None:
     if aircraft == "linear":  # the linear host has no turbulence model
         sc = dataclasses.replace(sc, wind=dataclasses.replace(sc.wind, turbulence="none"))
     th = run(dataclasses.replace(sc, aircraft=aircraft))
-    assert th.complete and th.meta["aircraft"] == aircraft and len(th) == 1801
+    assert th.complete and th.meta.aircraft == aircraft and len(th) == 1801
     # the VSS makes the host follow the model's pitch: the error a twentieth of the motion
     # (c310 0.25 deg rms of 7.7 deg; the linear host 0.0002 of 1.4)
     theta_m = th["model/theta_deg"]
@@ -104,7 +104,7 @@ def test_other_frame_rate_late_engage_and_a_following_trip() -> None:
         safety=dataclasses.replace(sc.safety, theta_error_max_deg=0.05))
     th = run(sc)
     engage = [e.t_s for e in th.events if e.kind == "engage"]
-    assert engage == [5.0] and th.meta["frame_steps"] == 2
+    assert engage == [5.0] and th.meta.frame_steps == 2
     trip = [e for e in th.events if e.message.startswith("safety pilot: following error")]
     assert trip and trip[0].t_s > 5.0
     assert np.all(th["vss/engaged"][th.t_s < 5.0] == 0.0)

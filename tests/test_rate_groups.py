@@ -133,7 +133,7 @@ def test_scripted_step_at_30_hz_frame_still_follows():
     sc = load_scenario(SCEN / "long_step_case5.toml", aircraft="linear", duration_s=20.0)
     th120 = run(sc)
     th30 = run(replace(sc, frame_hz=30.0))
-    assert th30.meta["frame_steps"] == 4 and th30.meta["log_dt_s"] == pytest.approx(4 * DT)
+    assert th30.meta.frame_steps == 4 and th30.meta.log_dt_s == pytest.approx(4 * DT)
     assert np.diff(th30.t_s) == pytest.approx(np.full(len(th30) - 1, 4 * DT))
     e30 = np.max(np.abs(th30["error/theta_deg"]))
     e120 = np.max(np.abs(th120["error/theta_deg"]))

@@ -4,12 +4,14 @@ import html
 import json
 import math
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from vsim.cli.main import main
 from vsim.core.history import Event, TimeHistory
+from vsim.core.run_meta import RunMeta
 from vsim.outputs.report import table_i_rows, thin_for_plot
 from vsim.outputs.write import write_outputs
 
@@ -146,7 +148,7 @@ def test_ils_report_shows_deviations_lateral_and_table_i(tmp_path):
     ]
     assert "<code>gs_dev_max_dots</code>" in html_text
     assert "Lateral-directional match (as seed 001 Table I)" in html_text
-    # each row: Table I's CALCULATED value, the run's (meta["table_i"]["vsim"]), and CAL's
+    # each row: Table I's CALCULATED value, the run's (meta.table_i["vsim"]), and CAL's
     # MATCHED IN FLIGHT column for tau_R = 1.0 (seed 001 Table I: zeta_d .1578 / .16,
     # T 8.4 / 8.6 s, tau_R 1.1 / 1.0 s)
     assert "(tau_R = 1 s)" in html_text
@@ -160,8 +162,9 @@ def test_ils_report_shows_deviations_lateral_and_table_i(tmp_path):
 
 def test_a_run_in_turbulence_says_what_the_mismatches_include(tmp_path):
     th = ils_history(5.0)
-    th.meta["wind"] = {"speed_kt": 18.0, "from_deg": 30.0, "gust_kt": 30.0,
-                       "turbulence": "milspec", "severity": "moderate", "w20_kt": 18.0}
+    th.meta = replace(th.meta, wind={"speed_kt": 18.0, "from_deg": 30.0, "gust_kt": 30.0,
+                                     "turbulence": "milspec", "severity": "moderate",
+                                     "w20_kt": 18.0})
     write_outputs(th, tmp_path, recording=False)
     html_text = (tmp_path / "report.html").read_text()
     note = html_text.split("id='turbulence'>")[1].split("</p>")[0]
@@ -476,7 +479,7 @@ def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     from vsim.outputs.report import build_report
 
     th = step_history()
-    th.meta["feedforward"] = True
+    th.meta = replace(th.meta, feedforward=True)
     row = {"metric": "theta_error_max_deg", "value": 0.2, "unit": "deg", "bar_cal": 0.1,
            "passed_cal": False, "bar_part60": 1.5, "passed_part60": True, "passed": False}
     build_report(th, tmp_path, rows=[row],
@@ -494,7 +497,7 @@ def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp
     from vsim.outputs.report import _configurations_html
 
     th = step_history()
-    th.meta.update(long="F", lat="T")
+    th.meta = replace(th.meta, long="F", lat="T")
     write_outputs(th, tmp_path, recording=False)
     page = (tmp_path / "report.html").read_text()
     section = page[page.index("<h2>Configurations flown</h2>"):]
@@ -511,16 +514,16 @@ def test_report_names_the_configurations_flown_with_their_ratings_and_levels(tmp
     assert f"cap_s2 {cap.value:.3g} (L{cap.level})" in section
     assert section.count("<b>Level 1</b>") == 2  # vsim hq: F and T both Level 1
     # a Table II row changed to equal row F reads F's rating; one that equals none has none
-    same = _configurations_html({"long": "BASE@f_nsp_cps=0.16"})
+    same = _configurations_html(RunMeta(long="BASE@f_nsp_cps=0.16"))
     assert "as row F, which it equals: R 3.44" in same
     assert "not flown by the seed's pilots (derived from BASE)" in html.unescape(
-        _configurations_html({"long": "BASE@zeta_sp=0.35"}))
-    assert "<b>Level 3</b>" in _configurations_html({"long": "I"})  # CAP 0.065 (Table II I)
+        _configurations_html(RunMeta(long="BASE@zeta_sp=0.35")))
+    assert "<b>Level 3</b>" in _configurations_html(RunMeta(long="I"))  # CAP 0.065 (Table II I)
     # 30 deg of bank in 8.5 s misses even Level 3's 6 s (MIL-F-8785C Table IX, Class III Cat C)
-    weak = _configurations_html({"lat": "T@tau_r_s=1.4,pb2u_max=0.05"})
+    weak = _configurations_html(RunMeta(lat="T@tau_r_s=1.4,pb2u_max=0.05"))
     assert "<b>worse than Level 3</b>" in weak and "(beyond L3)" in weak
     # another model airplane (a Ryan 92 case) has no C-5A row to show
-    assert _configurations_html({"long": "F", "long_model": "ryan92"}) == ""
+    assert _configurations_html(RunMeta(long="F", long_model="ryan92")) == ""
 
 
 def test_figures_export_as_files_of_their_own(tmp_path, capsys):

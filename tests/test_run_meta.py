@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 
+from vsim.core.history import TimeHistory
 from vsim.core.run_meta import RECORDING_RATE_HZ, FeelMeta, RunMeta
 
 
@@ -69,3 +70,10 @@ def test_numpy_and_path_values_are_written_as_json_types():
     assert d["scenario"] == "a/b.toml" and type(d["seed"]) is int and d["inputs"]["x"] == [1, 2]
     json.dumps(d)  # no default= needed
 
+
+def test_time_history_saves_and_loads_its_run_meta(tmp_path):
+    th = TimeHistory(np.arange(3.0), {"host/q_deg_s": np.zeros(3)}, meta=full_meta())
+    th.save(tmp_path)
+    assert TimeHistory.load(tmp_path).meta == full_meta()
+    # a script's plain dict is read as an old history's would be
+    assert TimeHistory(np.arange(2.0), {}, meta={"seed": 4}).meta == RunMeta(seed=4)

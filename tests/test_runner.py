@@ -28,8 +28,8 @@ def test_signals_and_meta(forced):
         assert name in th and np.all(np.isfinite(th[name])), name
     for key in ("scenario", "long", "lat", "aircraft", "seed", "dt_s", "vsim_version",
                 "duration_s", "gains", "input_kind", "input_end_s"):
-        assert key in th.meta
-    assert th.meta["long"] == "BASE" and th.meta["aircraft"] == "linear"
+        assert th.meta.to_json_dict()[key] is not None, key
+    assert th.meta.long == "BASE" and th.meta.aircraft == "linear"
     assert len(th) == 1201 and th.t_s[-1] == pytest.approx(10.0)
     # engaged at trim: model and host start equal; error = model - host everywhere
     assert th["error/theta_deg"][0] == pytest.approx(0.0, abs=1e-12)
@@ -41,7 +41,7 @@ def test_signals_and_meta(forced):
 def test_model_elevator_is_stick_through_feel(forced):
     _, th = forced
     # BASE: 8 in/g, model short-period n_z per rad from the model: gearing is negative
-    gear = th.meta["feel"]["model_elevator_deg_per_in"]
+    gear = th.meta.feel.model_elevator_deg_per_in
     assert gear < 0
     assert np.allclose(th["vss/model_elevator_deg"], gear * th["pilot/stick_in"])
     assert np.allclose(th["pilot/stick_lb"], 12.5 * th["pilot/stick_in"])  # 100/8 lb/in
@@ -111,4 +111,20 @@ def test_run_to_dir_writes_history_and_metrics(tmp_path):
                 "gamma_error_rms_deg", "h_dot_error_max_fps", "n_z_error_rms_g",
                 "vt_error_max_fps"):
         assert math.isfinite(doc["metrics"][key]), key
-    assert TimeHistory.load(tmp_path).meta["aircraft"] == "linear"
+    assert TimeHistory.load(tmp_path).meta.aircraft == "linear"
+
+
+def test_a_real_run_records_the_scenarios_values_in_its_run_meta(tmp_path):
+    from vsim.core.run_meta import FeelMeta, RunMeta
+
+    s = load_scenario(SCEN / "long_step_case4.toml", duration_s=2.0)
+    th = run(s)
+    meta = th.meta
+    assert isinstance(meta, RunMeta) and isinstance(meta.feel, FeelMeta)
+    assert s.dt_s is None and meta.dt_s == pytest.approx(1 / 120)  # the host's own step
+    assert (meta.aircraft, meta.seed) == ("B26", 1) == (s.aircraft, s.seed)
+    assert meta.frame_steps == 1 and meta.log_dt_s == meta.dt_s  # scripted: every step
+    assert (meta.long, meta.input_kind, meta.duration_s) == ("K", "step", 2.0)
+    assert meta.wall_s > 0 and meta.lateral_reference
+    th.save(tmp_path)
+    assert TimeHistory.load(tmp_path).meta == meta

@@ -126,10 +126,10 @@ def test_step_follows_the_ryan_inside_seed_001_bar(step_setup) -> None:
     sc, st = step_setup
     # the computer is the Ryan, not a C-5A: its short period is the Case IV model's
     # fastest pair, within 4 % of Table 4.1's |-3.71 +/- 3.54j| = 5.13 rad/s (test_ryan92.py)
-    assert st.meta["long"] == "ryan92_IV"
+    assert st.meta.long == "ryan92_IV"
     ev = np.linalg.eigvals(np.asarray(emulation_target("IV")[0].A))
     w_sp = max(abs(e) for e in ev if abs(e.imag) > 1e-9)
-    assert st.meta["long_f_nsp_cps"] * 2 * np.pi == pytest.approx(w_sp, rel=1e-6)
+    assert st.meta.long_f_nsp_cps * 2 * np.pi == pytest.approx(w_sp, rel=1e-6)
     assert w_sp == pytest.approx(abs(complex(-3.71, 3.54)), rel=0.04)
     assert st.trim.vt_fps == pytest.approx(250.0, abs=0.5)
     assert abs(st.trim.gamma_deg if hasattr(st.trim, "gamma_deg") else 0.0) < 0.1
@@ -143,7 +143,7 @@ def test_step_follows_the_ryan_inside_seed_001_bar(step_setup) -> None:
     assert m["theta_error_max_deg"] < 0.1
     assert m["theta_error_rms_deg"] < 0.03
     # the 0.2 deg step already reaches the 60 deg/s servo rate limit (docs/host.md)
-    rate = np.abs(np.diff(th["surfaces/elevator_deg"])) / th.meta["dt_s"]
+    rate = np.abs(np.diff(th["surfaces/elevator_deg"])) / th.meta.dt_s
     assert rate.max() > 55.0
 
 
@@ -159,7 +159,7 @@ def test_rate_limit_makes_the_error_grow_faster_than_the_input(step_setup) -> No
     th_big = _run(sc)
     e_small = following_metrics(th_small)["theta_error_max_deg"]
     e_big = following_metrics(th_big)["theta_error_max_deg"]
-    rate = np.abs(np.diff(th_small["surfaces/elevator_deg"])) / th_small.meta["dt_s"]
+    rate = np.abs(np.diff(th_small["surfaces/elevator_deg"])) / th_small.meta.dt_s
     assert rate.max() < 58.0  # the 0.1 deg step stays (just) under the limit
     assert e_big / e_small > 3.0  # measured 4.9
 

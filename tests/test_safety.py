@@ -58,7 +58,7 @@ def test_disengage_event_and_run_continues():
     assert np.all(th["vss/engaged"][after] == 0.0)
     assert np.all(th["vss/engaged"][th.t_s < ev[0].t_s] == 1.0)
     # disengaged: host elevator = trim + direct stick gearing (-1.5 deg/in by default)
-    trim_deg = np.degrees(th.meta["trim"]["elevator_rad"])
+    trim_deg = np.degrees(th.meta.trim["elevator_rad"])
     expect = trim_deg - 1.5 * th["pilot/stick_in"][after]
     assert np.allclose(th["surfaces/elevator_cmd_deg"][after], expect)
     assert th.t_s[-1] == pytest.approx(12.0)

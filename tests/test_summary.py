@@ -178,7 +178,7 @@ def following_outcome(long: str, lat: str, scenario: str, err: float):
                "verdicts_failed": 1 if 3 * err > 2.0 else 0}
     if lat == "C5A":  # wings-level longitudinal run: the direct law, no lateral model
         del metrics["p_error_max_deg_s"], metrics["phi_error_max_deg"]
-    else:  # the calibrated host's roll mode (vsim.outputs.write: from meta["table_i"])
+    else:  # the calibrated host's roll mode (vsim.outputs.write: from meta.table_i)
         metrics["identified_tau_r_s"] = {"N": 0.604, "T": 1.010}[lat]
     return RunOutcome(f"{long}-{lat}__{scenario}__s1", "complete", spec, metrics, None)
 

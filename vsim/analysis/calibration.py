@@ -42,6 +42,7 @@ from scipy.linalg import expm
 from vsim.core.errors import ConfigError, DesignError, VsimError
 from vsim.core.identify import C5A_SPAN_FT, C5A_V0_FPS, roll_power
 from vsim.core.paths import output_dir
+from vsim.core.run_meta import RunMeta
 from vsim.core.units import DEG2RAD, RAD2DEG
 from vsim.vss.feedback import GAIN_NAMES, SEED_GAIN_NAMES, LateralGains
 from vsim.vss.gain_design import (
@@ -153,7 +154,7 @@ def fly_direct(
             buf.append(t, [row[k] for k in buf.names])
             host.command(trim.elevator_rad, a_cmd, r_cmd, trim.throttle)
             host.step()
-        return buf.finish({"manoeuvre": man.name, "dt_s": host.dt_s})
+        return buf.finish(RunMeta(manoeuvre=man.name, dt_s=host.dt_s))
 
     return fly
 
@@ -590,7 +591,7 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
             raise VsimError(
                 f"calibration manoeuvre {man.name} failed on {scenario.aircraft}: {th.failure}"
             )
-        th.meta["manoeuvre"] = man.name
+        th.meta = dc_replace(th.meta, manoeuvre=man.name)
         return th
 
     return fly, setup
@@ -775,7 +776,7 @@ def model_response(th: Any) -> dict[str, np.ndarray]:
 
     missing = [n for n in LATERAL_SIGNALS if f"model/{n}" not in th]
     if missing:
-        why = th.meta.get("lateral_reference") or "the run has no lateral model signals"
+        why = th.meta.lateral_reference or "the run has no lateral model signals"
         raise VsimError(f"no lateral model response in this history ({why})")
     return {n: np.asarray(th[f"model/{n}"]) - th[f"host/{n}"][0] for n in LATERAL_SIGNALS}
 

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from vsim.core.errors import VsimError
+from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import METRICS_FILE
 
 #: Metadata that differs between any two runs, or says how a run was computed and not
@@ -151,9 +152,12 @@ def compare_runs(a: dict[str, Any], b: dict[str, Any], all_metrics: bool = False
         and a is not zero, ``differs`` when a and b are not the same).
     """
     def run_line(d: dict[str, Any]) -> dict[str, Any]:
-        m = d.get("meta", {})
-        return {k: m.get(k, d.get(k)) for k in ("scenario_name", "long", "lat", "aircraft",
-                                                "seed", "vsim_version")} | {
+        m = RunMeta.from_json_dict(d.get("meta", {}))
+        return {
+            "scenario_name": m.scenario_name, "long": m.long, "lat": m.lat,
+            "aircraft": m.aircraft, "seed": m.seed,
+            # a metrics file whose meta lacks it still says at its top which vsim wrote it
+            "vsim_version": m.vsim_version or d.get("vsim_version"),
             "complete": bool(d.get("complete", d["metrics"].get("complete", True))),
             "failure": d.get("failure"),
         }

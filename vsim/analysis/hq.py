@@ -20,13 +20,13 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from vsim.core.errors import VsimError
+from vsim.core.run_meta import RunMeta
 from vsim.core.units import DEG2RAD, G_SEED_FPS2
 
 LEVEL_BEYOND_3 = 4  # misses the Level 3 bound: "worse than Level 3"
@@ -751,17 +751,17 @@ def graded_configuration(kind: str, name: str) -> FlownConfiguration | None:
     return FlownConfiguration(axis, name, ", ".join(shown), rating, int(result.level), criteria)
 
 
-def flown_configurations(meta: Mapping[str, Any]) -> list[FlownConfiguration]:
-    """The C-5A configurations a run flew (``meta["long"]``, ``meta["lat"]``), graded.
+def flown_configurations(meta: RunMeta) -> list[FlownConfiguration]:
+    """The C-5A configurations a run flew (``meta.long``, ``meta.lat``), graded.
 
-    An axis whose model is not the C-5A's (``meta["long_model"]``: a Ryan 92
+    An axis whose model is not the C-5A's (``meta.long_model``: a Ryan 92
     case) or that vsim cannot grade is left out. Each configuration is graded
     once per process.
     """
     out = []
-    for kind in ("long", "lat"):
-        name = meta.get(kind)
-        if name and str(meta.get(f"{kind}_model", "c5a")) == "c5a":
+    for kind, name, model in (("long", meta.long, meta.long_model),
+                              ("lat", meta.lat, meta.lat_model)):
+        if name and model == "c5a":
             flown = graded_configuration(kind, str(name))
             if flown is not None:
                 out.append(flown)

@@ -159,10 +159,10 @@ def following_metrics(
 def default_windows(th: TimeHistory) -> dict[str, tuple[float, float]]:
     """Windows implied by the history's metadata.
 
-    ``meta["input_end_s"]`` (when the test input stops changing, s) gives
+    ``meta.input_end_s`` (when the test input stops changing, s) gives
     ``after_input``: CAL's "after the input is made" (seed 001 Sec. 2, Figs. 3, 6, 9).
     """
-    end = th.meta.get("input_end_s")
+    end = th.meta.input_end_s
     if end is None or not math.isfinite(float(end)):
         return {}
     return {"after_input": (float(end), math.inf)}
@@ -293,8 +293,8 @@ class VerdictWindow:
                    cut=str(d.get("cut") or ""))
 
 
-def _meta_s(th: TimeHistory, key: str, default: float) -> float:
-    value = th.meta.get(key)
+def _finite_s(value: float | None, default: float) -> float:
+    """A time the metadata recorded, s; ``default`` when it holds none (or not a number)."""
     if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value):
         return float(value)
     return default
@@ -308,7 +308,7 @@ def _cut(th: TimeHistory, engage_s: float, asked_t1_s: float) -> str:
     for e in th.events:  # a disengage the task did not plan is the safety pilot's trip
         if e.kind == "disengage" and e.t_s not in planned and e.t_s < asked_t1_s - 1e-9:
             return f"safety pilot disengaged at {_s(e.t_s)} s"
-    input_end_s = _meta_s(th, "input_end_s", 0.0)
+    input_end_s = _finite_s(th.meta.input_end_s, 0.0)
     if 0.0 < input_end_s <= engage_s:
         return f"the test input was over at {_s(input_end_s)} s, before the engage"
     return ""
@@ -317,7 +317,7 @@ def _cut(th: TimeHistory, engage_s: float, asked_t1_s: float) -> str:
 def verdict_window(th: TimeHistory, metrics: Mapping[str, Any]) -> VerdictWindow:
     """The engaged span the following verdicts judged, and the span the scenario asked for.
 
-    Asked: ``meta["engage_s"]`` to the planned end, the earlier of ``meta["duration_s"]``,
+    Asked: ``meta.engage_s`` to the planned end, the earlier of ``meta.duration_s``,
     the end of a complete run (an ILS task ends at touchdown) and the task's planned
     disengage at the flare (a ``disengage_request`` event). A history without those
     meta entries is asked for its own span.
@@ -331,8 +331,8 @@ def verdict_window(th: TimeHistory, metrics: Mapping[str, Any]) -> VerdictWindow
     t = th.t_s
     first = float(t[0]) if len(th) else 0.0
     last = float(t[-1]) if len(th) else 0.0
-    engage_s = _meta_s(th, "engage_s", first)
-    asked_t1 = _meta_s(th, "duration_s", last)
+    engage_s = _finite_s(th.meta.engage_s, first)
+    asked_t1 = _finite_s(th.meta.duration_s, last)
     if th.complete:
         asked_t1 = min(asked_t1, last)
     for e in th.events:
@@ -502,7 +502,7 @@ def row_status(row: Mapping[str, Any], failure: str | None = None) -> str:
 def settle_rows(rows: Iterable[Mapping[str, Any]], th: TimeHistory) -> list[dict[str, Any]]:
     """Every row judged (:func:`judge_row`) for the run ``th``; in a stopped run none is "met".
 
-    Rows from other analyses (``meta["verdicts"]``, ``extra_rows``) are judged
+    Rows from other analyses (``meta.verdicts``, ``extra_rows``) are judged
     like the run's own. A stopped run's rows keep its failure line as
     ``run_incomplete``, so a row read back from ``metrics.json`` is judged the same.
     """
@@ -628,9 +628,9 @@ def all_passed(rows: Iterable[Mapping[str, Any]]) -> bool | None:
 
 
 def input_case(th: TimeHistory, case: str | None = None) -> str | None:
-    """The test-input case: ``case`` if given, else ``meta["input_kind"]`` if it is a case.
+    """The test-input case: ``case`` if given, else ``meta.input_kind`` if it is a case.
 
-    A run whose scripted inputs (``meta["inputs"]``) move no pitch channel
+    A run whose scripted inputs (``meta.inputs``) move no pitch channel
     (:data:`PITCH_CHANNELS`), a lateral figure run, is no case: CAL's bars are
     for elevator inputs.
 
@@ -644,8 +644,8 @@ def input_case(th: TimeHistory, case: str | None = None) -> str | None:
         if case not in CASES:
             raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
         return case
-    kind = th.meta.get("input_kind")
-    inputs = th.meta.get("inputs")
+    kind = th.meta.input_kind
+    inputs = th.meta.inputs
     if isinstance(inputs, Mapping) and inputs and not set(inputs) & set(PITCH_CHANNELS):
         # CAL's step and doublet bars are for elevator inputs (seed 001 Figs. 2-10); a wheel
         # step or a rudder doublet is not their case

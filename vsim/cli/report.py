@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if incomplete_swap(run_dir) is not None:  # a swap cut short: say so, whatever is missing
         check_manifest(run_dir)
     th = TimeHistory.load(run_dir)
-    rate = th.meta.get("recording_rate_hz", "default")  # the scenario's, if it said one
+    rate = th.meta.recording_rate_hz  # the scenario's (RunMeta's default if it said none)
     rewritten = {"metrics.json", "report.html"} | ({"figures"} if args.figures else set())
     if not args.no_recording:
         rewritten.add("recording.rrd")

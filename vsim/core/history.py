@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import zipfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from vsim.core.errors import VsimError
+from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import HISTORY_FILE, written_whole
 
 
@@ -51,8 +52,9 @@ class TimeHistory:
         Named signals, ``group/quantity_unit``.
     events : list of Event
         Events in time order.
-    meta : dict
-        Scenario file, configurations, host, seed, vsim version, dt_s, ...
+    meta : RunMeta
+        Scenario file, configurations, host, seed, vsim version, dt_s, ... A plain
+        mapping (a script's, or an older vsim's) is read by :meth:`RunMeta.from_json_dict`.
     complete : bool
         False when the run stopped before its planned end.
     failure : str or None
@@ -62,11 +64,13 @@ class TimeHistory:
     t_s: np.ndarray
     signals: dict[str, np.ndarray]
     events: list[Event] = field(default_factory=list)
-    meta: dict[str, Any] = field(default_factory=dict)
+    meta: RunMeta = field(default_factory=RunMeta)
     complete: bool = True
     failure: str | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.meta, Mapping):
+            self.meta = RunMeta.from_json_dict(self.meta)
         self.t_s = np.asarray(self.t_s, dtype=float)
         n = self.t_s.shape[0]
         for name, values in self.signals.items():
@@ -106,7 +110,7 @@ class TimeHistory:
             self.t_s[keep],
             {k: v[keep] for k, v in self.signals.items()},
             [e for e in self.events if t0_s <= e.t_s <= t1_s],
-            dict(self.meta),
+            self.meta,  # frozen: shared, not copied
             self.complete,
             self.failure,
         )
@@ -130,7 +134,7 @@ class TimeHistory:
         header = {
             "names": self.names,
             "events": [[e.t_s, e.kind, e.message] for e in self.events],
-            "meta": self.meta,
+            "meta": self.meta.to_json_dict(),
             "complete": self.complete,
             "failure": self.failure,
         }
@@ -172,7 +176,7 @@ class TimeHistory:
                     t_s,
                     signals,
                     [Event(float(t), str(k), str(m)) for t, k, m in header["events"]],
-                    header["meta"],
+                    RunMeta.from_json_dict(header["meta"]),
                     bool(header["complete"]),
                     header["failure"],
                 )
@@ -216,7 +220,8 @@ class HistoryBuffer:
         self.events.append(Event(float(t_s), kind, message))
 
     def finish(
-        self, meta: dict[str, Any], complete: bool = True, failure: str | None = None
+        self, meta: RunMeta | Mapping[str, Any], complete: bool = True,
+        failure: str | None = None,
     ) -> TimeHistory:
         """The samples written so far as a :class:`TimeHistory`."""
         n = self.n

@@ -26,6 +26,7 @@ import numpy as np
 from vsim import __version__
 from vsim.analysis.hq import flown_configurations, level_name
 from vsim.core.history import TimeHistory
+from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import RECORDING_FILE
 
 APPLICATION_ID = "vsim"
@@ -96,10 +97,10 @@ def _flat_properties(meta: Mapping[str, Any]) -> dict[str, str | float | int | b
     return out
 
 
-def runway_geometry(meta: Mapping[str, Any]) -> dict[str, float]:
-    """Runway and ILS geometry for the 3D scene, from ``meta["ils"]``.
+def runway_geometry(meta: RunMeta) -> dict[str, float]:
+    """Runway and ILS geometry for the 3D scene, from ``meta.ils``.
 
-    ``meta["ils"]`` holds :class:`vsim.task.ils.IlsGeometry` fields (as
+    ``meta.ils`` holds :class:`vsim.task.ils.IlsGeometry` fields (as
     ``dataclasses.asdict`` gives them, plus optionally ``runway_width_ft``);
     missing fields take that class's defaults, unknown ones are ignored.
 
@@ -114,7 +115,7 @@ def runway_geometry(meta: Mapping[str, Any]) -> dict[str, float]:
 
     from vsim.task.ils import IlsGeometry
 
-    given = meta.get("ils") if isinstance(meta.get("ils"), Mapping) else {}
+    given = meta.ils if isinstance(meta.ils, Mapping) else {}
     known = {f.name for f in fields(IlsGeometry)}
     geom = IlsGeometry(**{k: float(v) for k, v in given.items() if k in known and v is not None})
     return {
@@ -240,19 +241,21 @@ def _runway_and_beams(
 def recording_id(th: TimeHistory) -> str:
     """A recording id that is a function of the run (same run, same id)."""
     key = json.dumps(
-        {"meta": th.meta, "n": len(th), "complete": th.complete}, default=str, sort_keys=True
+        {"meta": th.meta.to_json_dict(), "n": len(th), "complete": th.complete}, default=str,
+        sort_keys=True,
     )
     return str(uuid.uuid5(uuid.NAMESPACE_URL, "vsim:" + key))
 
 
 def recording_name(th: TimeHistory) -> str:
     """A short human title: scenario, configurations, seed."""
-    scen = Path(str(th.meta.get("scenario", "run"))).stem
+    meta = th.meta
+    scen = Path(str(meta.scenario or "run")).stem
     parts = [scen]
-    if "long" in th.meta or "lat" in th.meta:
-        parts.append(f"{th.meta.get('long', '-')}/{th.meta.get('lat', '-')}")
-    if "seed" in th.meta:
-        parts.append(f"seed {th.meta['seed']}")
+    if meta.long is not None or meta.lat is not None:
+        parts.append(f"{meta.long or '-'}/{meta.lat or '-'}")
+    if meta.seed is not None:
+        parts.append(f"seed {meta.seed}")
     if not th.complete:
         parts.append("INCOMPLETE")
     return " ".join(parts)
@@ -400,7 +403,7 @@ def write_recording(
 
     rec.send_recording_name(recording_name(th))
     stopped_at_s = float(th.t_s[-1]) if len(th) else 0.0
-    props = _flat_properties(th.meta)
+    props = _flat_properties(th.meta.to_json_dict())
     props.update(
         {
             "vsim_version_writer": __version__,
@@ -481,7 +484,7 @@ def decimated(th: TimeHistory, rate_hz: float | None) -> tuple[TimeHistory, int]
         from vsim.core.errors import VsimError
 
         raise VsimError(f"recording rate_hz = {rate_hz!r}: must be a positive number of Hz")
-    dt_s = float(th.meta.get("log_dt_s") or th.meta.get("dt_s") or np.median(np.diff(th.t_s)))
+    dt_s = float(th.meta.log_dt_s or th.meta.dt_s or np.median(np.diff(th.t_s)))
     stride = max(1, int(round(1.0 / (dt_s * rate_hz))))
     if stride == 1:
         return th, 1

@@ -26,11 +26,12 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
+from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
 from vsim.vss.lateral_setup import DESIGNED_AT_START
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
-#: the legend's name of each model airplane (``meta["long_model"]``, ``meta["lat_model"]``)
+#: the legend's name of each model airplane (``meta.long_model``, ``meta.lat_model``)
 MODEL_NAMES = {"c5a": "C-5A", "ryan92": "Ryan 92"}
 HOST_STYLE = {"color": "#d62728", "lw": 1.1, "ls": "--", "label": "host (airplane)"}
 ERROR_STYLE = {"color": "#2ca02c", "lw": 1.1}
@@ -212,7 +213,8 @@ def _finish(fig: Any, axes: Any, title: str) -> Any:
 
 def _model_style(th: TimeHistory, axis: str) -> dict[str, Any]:
     """:data:`MODEL_STYLE` labelled with the run's model airplane on that axis."""
-    name = MODEL_NAMES.get(str(th.meta.get(axis, "c5a")), str(th.meta.get(axis, "c5a")))
+    model = th.meta.long_model if axis == "long_model" else th.meta.lat_model
+    name = MODEL_NAMES.get(model, model)
     computed = "computer" if axis == "long_model" else "computed after the run"
     return {**MODEL_STYLE, "label": f"model ({name} {computed})"}
 
@@ -583,7 +585,7 @@ def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, 
     return f"<h2>All metrics</h2><table class='plain'><tbody>{body}</tbody></table>"
 
 
-def _configurations_html(meta: Mapping[str, Any]) -> str:
+def _configurations_html(meta: RunMeta) -> str:
     """The C-5A configurations flown (:func:`vsim.analysis.hq.flown_configurations`) as a table.
 
     What a flying-qualities engineer reads a run against: the seed 001 row, its
@@ -703,8 +705,8 @@ def _sections(
     absent`` is the line a missing figure still gets: the response-feedback law
     flew the run, but no lateral model was formed beside it (closed loop).
     """
-    lateral_why = (f"Model vs host {th.meta['lateral_reference']}."
-                   if th.meta.get("lat_law") == "feedback" and th.meta.get("lateral_reference")
+    lateral_why = (f"Model vs host {th.meta.lateral_reference}."
+                   if th.meta.lat_law == "feedback" and th.meta.lateral_reference
                    else None)
     return (
         ("Pitch following", lambda: draw_pitch_following(th, bar_deg),
@@ -827,7 +829,7 @@ def build_report(
         Test-input case the CAL bars were chosen for.
     table_i : mapping, optional
         Lateral match summary for the Table I section (:func:`table_i_rows`);
-        default ``th.meta["table_i"]``.
+        default ``th.meta.table_i``.
     path : path, optional
         Exact file to write.
 
@@ -840,7 +842,7 @@ def build_report(
     target = Path(path) if path is not None else Path(out_dir) / REPORT_FILE
     target.parent.mkdir(parents=True, exist_ok=True)
     tol = load_tolerances()
-    title = html.escape(Path(str(th.meta.get("scenario", "run"))).stem)
+    title = html.escape(Path(str(th.meta.scenario or "run")).stem)
     parts = [
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>vsim report: {title}</title>"
         f"<style>{_CSS}</style></head><body>"
@@ -869,7 +871,7 @@ def build_report(
         "model minus host over the engaged part of the run "
         f"({_fmt(metrics.get('engaged_from_s'))} to {_fmt(metrics.get('engaged_to_s'))} s).</p>"
     )
-    wind = th.meta.get("wind")
+    wind = th.meta.wind
     if isinstance(wind, Mapping) and wind.get("turbulence", "none") != "none":
         parts.append(
             "<p class='caption' id='turbulence'>Flown in "
@@ -882,15 +884,15 @@ def build_report(
     parts.append(_configurations_html(th.meta))  # what the verdicts were flown on
     parts.append(_other_metrics_html(metrics, rows))
 
-    ti = table_i if table_i is not None else th.meta.get("table_i")
+    ti = table_i if table_i is not None else th.meta.table_i
     if isinstance(ti, Mapping) and ti.get("vsim"):
         parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
-    elif str(th.meta.get("lat_gains", "")).startswith(DESIGNED_AT_START):
+    elif (th.meta.lat_gains or "").startswith(DESIGNED_AT_START):
         # response feedback on gains no calibration flew: say how to get the comparison
-        lat = html.escape(str(th.meta.get("lat", "")))
+        lat = html.escape(th.meta.lat or "")
         parts.append(
             "<h2>Lateral-directional match (as seed 001 Table I)</h2><p class='caption'>Not "
-            f"identified: the response-feedback gains were {html.escape(th.meta['lat_gains'])}, "
+            f"identified: the response-feedback gains were {html.escape(th.meta.lat_gains)}, "
             "without the calibration flights. <code>vsim calibrate --lat "
             f"{lat} --out DIR</code> flies CAL's calibration manoeuvres, identifies the host's "
             "modes and caches the gains; later runs then show this table.</p>")
@@ -926,7 +928,7 @@ def build_report(
         parts.append("</tbody></table>")
 
     parts.append("<h2>Run</h2><table class='plain'><tbody>")
-    meta_rows = dict(th.meta)
+    meta_rows = th.meta.to_json_dict()
     meta_rows.update(
         {
             "complete": th.complete,

@@ -181,7 +181,7 @@ def _mark_cut(folder: Path, th: TimeHistory, scenario: Scenario) -> tuple[str, .
               f"{', '.join(missing)}; vsim report DIR writes them from the history")
     doc = {"vsim_version": __version__, "complete": False, "failure": reason,
            "missing_outputs": list(missing), "flight_complete": bool(th.complete),
-           "metrics": {"complete": False}, "verdicts": [], "meta": th.meta,
+           "metrics": {"complete": False}, "verdicts": [], "meta": th.meta.to_json_dict(),
            "files": file_manifest(folder)}
     write_bytes_whole(folder / METRICS_FILE, json.dumps(doc, indent=2, default=str).encode())
     return missing

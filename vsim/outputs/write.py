@@ -43,12 +43,12 @@ def _approach_metrics(th: TimeHistory) -> dict[str, Any]:
 
 
 def _identified(th: TimeHistory) -> dict[str, float]:
-    """The lateral modes the run's gains were calibrated to give the host (``meta["table_i"]``).
+    """The lateral modes the run's gains were calibrated to give the host (``meta.table_i``).
 
     As ``identified_<parameter>`` (``identified_tau_r_s``, ``identified_pb2u_max``, ...):
     what the campaign summary sets beside the seed's Table III design values.
     """
-    ti = th.meta.get("table_i")
+    ti = th.meta.table_i
     vals = ti.get("vsim") if isinstance(ti, Mapping) else None
     if not isinstance(vals, Mapping):
         return {}
@@ -103,22 +103,22 @@ def write_outputs(
     out_dir : path
         The run folder.
     case : {"step", "doublet", "general"}, optional
-        Test input, selecting CAL's bars; default ``th.meta["input_kind"]``.
+        Test input, selecting CAL's bars; default ``th.meta.input_kind``.
     windows : mapping, optional
         Extra metric windows (:func:`vsim.analysis.metrics.following_metrics`); the
-        ``after_input`` window from ``th.meta["input_end_s"]`` is added by default.
+        ``after_input`` window from ``th.meta.input_end_s`` is added by default.
     extra_rows : sequence of dict
         Verdict rows from other analyses (lateral, ILS), made with
-        :func:`vsim.analysis.metrics.make_row`; rows stored in ``th.meta["verdicts"]`` are
+        :func:`vsim.analysis.metrics.make_row`; rows stored in ``th.meta.verdicts`` are
         added too, so ``vsim report`` rebuilds them from the history.
     extra_metrics : mapping, optional
-        Further flat metrics, merged into the result, as are ``th.meta["metrics"]``
+        Further flat metrics, merged into the result, as are ``th.meta.metrics``
         and, for an ILS run, :func:`vsim.task.metrics.approach_metrics` (``gs_dev_rms_dots``,
         ...). A key already present is kept; the newcomer goes in as
         ``extra/<key>``, ``meta/<key>`` or ``approach/<key>``.
     table_i : mapping, optional
         Lateral Table I summary (:func:`vsim.outputs.report.table_i_rows`); default
-        ``th.meta["table_i"]``.
+        ``th.meta.table_i``.
     recording, report : bool
         Write the Rerun recording / the HTML report.
     recording_rate_hz : float or None
@@ -141,14 +141,14 @@ def write_outputs(
     flat: dict[str, Any] = vm.following_metrics(th, wins)
     for source, more in (
         ("approach", _approach_metrics(th)),
-        ("meta", th.meta.get("metrics")),
+        ("meta", th.meta.metrics),
         ("extra", extra_metrics),
         ("table_i", _identified(th)),
     ):
         _merge(flat, more, source)
     rows = vm.verdicts(flat, chosen, window=vm.verdict_window(th, flat))
     rows += _approach_rows(flat)
-    rows += [dict(r) for r in th.meta.get("verdicts", []) or []]
+    rows += [dict(r) for r in th.meta.verdicts or []]
     rows += [dict(r) for r in extra_rows]
     rows = vm.settle_rows(rows, th)  # NaN, a short span, a stopped run: never a pass
     flat["complete"] = bool(th.complete)
@@ -180,7 +180,7 @@ def write_outputs(
         "verdicts": rows,
         "metrics": flat,
         "windows": {k: list(v) for k, v in wins.items()},
-        "meta": th.meta,
+        "meta": th.meta.to_json_dict(),
         "output_cost_s": timings,
     }
     doc["files"] = file_manifest(out)  # last: what vsim report / compare check the folder by

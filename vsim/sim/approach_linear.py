@@ -31,6 +31,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from vsim.core.history import HistoryBuffer, TimeHistory
+from vsim.core.run_meta import RunMeta
 from vsim.core.units import DEG2RAD, G_SEED_FPS2, RAD2DEG
 from vsim.task.ils import IlsGeometry
 from vsim.task.pilot import PilotParams
@@ -241,10 +242,10 @@ def fly_linear(
         north += (v_h * math.cos(chi) + wn_fps) * dt_s
         east += (v_h * math.sin(chi) + we_fps) * dt_s
         h += h_dot * dt_s
-    meta = {
-        "scenario": "linear", "long": long_config, "lat": lat_config, "aircraft": "linear-c5a",
-        "seed": seed, "dt_s": dt_s, "duration_s": t,
-        "pilot": {
+    meta = RunMeta(
+        scenario="linear", long=long_config, lat=lat_config, aircraft="linear-c5a",
+        seed=seed, dt_s=dt_s, duration_s=t,
+        pilot={
             "pitch_gain_in_per_rad": gains.pitch.gain, "pitch_lead_s": gains.pitch.lead_s,
             "pitch_crossover_rad_s": gains.pitch.crossover_rad_s,
             "roll_gain_deg_per_rad": gains.roll.gain, "roll_lead_s": gains.roll.lead_s,
@@ -252,10 +253,10 @@ def fly_linear(
             "path_crossover_rad_s": gains.outer_gamma_rad_s,
             "track_crossover_rad_s": gains.outer_track_rad_s,
         },
-        "touchdown": task.touchdown,
-        "ils": asdict(geom),
-        "task": asdict(spec),
-    }
+        touchdown=task.touchdown,
+        ils=asdict(geom),
+        task=asdict(spec),
+    )
     return buf.finish(meta, complete=True)
 
 
@@ -271,5 +272,5 @@ def fly_linear_scenario(scenario: object, duration_s: float | None = None,
         params, seed=int(scenario.seed), dt_s=dt_s,
         duration_s=duration_s if duration_s is not None else scenario.duration_s,
     )
-    th.meta["scenario"] = scenario.path
+    th.meta = replace(th.meta, scenario=None if scenario.path is None else str(scenario.path))
     return th

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from vsim.core.run_meta import RunMeta
 from vsim.core.units import RAD2DEG
 from vsim.vss.feel import ElevatorFeel
 from vsim.vss.following import PitchFollowingLaw
@@ -231,7 +232,7 @@ class Setup:
     lateral: Any
     pilot: Any
     dt_s: float
-    meta: dict[str, Any]
+    meta: RunMeta
     frame_steps: int = 1
 
 

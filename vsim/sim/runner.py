@@ -48,7 +48,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +58,7 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
+from vsim.core.run_meta import FeelMeta, RunMeta
 from vsim.core.units import RAD2DEG
 from vsim.sim.frame import (
     GROUND_FLOOR_FT,
@@ -253,58 +254,64 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
 
         pilot = runner_pilot(scenario, host, trim, model, feel, dt_s * n_frame)
     pilot = pilot or ScriptedPilot(scenario, trim.throttle, feel.in_per_g)
+    meta = _run_meta(scenario, cfg, trim, feel, gains, engine, ff, lateral, pilot, dt_s,
+                     n_frame)
+    return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
+                 n_frame)
+
+
+def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, engine: Any,
+              ff: Any, lateral: Any, pilot: Any, dt_s: float, n_frame: int) -> RunMeta:
+    """What :func:`prepare` built, as the run's metadata (``history.npz``'s ``meta``)."""
     trim_dict = trim.as_dict() if hasattr(trim, "as_dict") else dict(vars(trim))
-    meta = {
-        "scenario": scenario.path,
-        "scenario_name": scenario.name,
-        "long": cfg.name,
-        "long_f_nsp_cps": cfg.f_nsp_cps,
-        "long_derivatives": scenario.long.derivatives,
-        "long_model": getattr(scenario.long, "model", "c5a"),
-        "lat_model": getattr(scenario.lat, "model", "c5a"),
-        "lat": scenario.lat.config,
-        "lat_law": scenario.lat.law,
-        "aircraft": scenario.aircraft,
-        "seed": scenario.seed,
-        "dt_s": dt_s,
-        "frame_steps": n_frame,
-        "log_dt_s": dt_s * n_frame,
-        "vsim_version": __version__,
-        "duration_s": scenario.duration_s,
-        "input_kind": scenario.input_kind,
-        "input_end_s": scenario.input_end_s(),
-        "inputs": scenario.input_specs,
-        "gains": gains.as_dict(),
-        "feedforward": bool(ff is not None),
-        "feel": {
-            "kind": feel.kind, "in_per_g": feel.in_per_g, "lb_per_g": feel.lb_per_g,
-            "lb_per_in": feel.lb_per_in, "model_elevator_deg_per_in": feel.rad_per_in * RAD2DEG,
-            "model_nz_g_per_rad_short_period": feel.nz_per_rad,
-        },
-        "trim": {k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
-        "engage_s": scenario.long.engage_s,
-        # so that `vsim report` rebuilds the recording at the scenario's rate
-        "recording_rate_hz": scenario.recording_rate_hz,
-    }
-    if getattr(lateral, "gains_source", None):
-        meta["lat_gains"] = lateral.gains_source
-    if getattr(lateral, "gains_file", None):  # the gains file read: path, sha256 of its text
-        meta["lat_gains_file"] = lateral.gains_file
-    if getattr(lateral, "table_i", None):  # the lateral gains' calibration (report Table I)
-        meta["table_i"] = lateral.table_i
+    wind = None
     if getattr(scenario, "task", None) is not None:  # the air the ILS task is flown in
         from dataclasses import asdict
 
         from vsim.task.spec import WindSpec
 
-        meta["wind"] = asdict(scenario.wind or WindSpec())
-    if hasattr(pilot, "meta"):  # the ILS pilot's adapted gains and the task
-        meta["pilot"] = pilot.meta
-        if "ils" in pilot.meta:  # runway and beams in the logged world frame
-            meta["ils"] = pilot.meta["ils"]
-    meta["thrust_per_throttle_lbf"] = float(np.asarray(engine.dcgain()).squeeze())
-    return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
-                 n_frame)
+        wind = asdict(scenario.wind or WindSpec())
+    # the ILS pilot's adapted gains and the task; its runway and beams in the world frame
+    pilot_meta = pilot.meta if hasattr(pilot, "meta") else None
+    return RunMeta(
+        scenario=None if scenario.path is None else str(scenario.path),
+        scenario_name=scenario.name,
+        long=cfg.name,
+        long_f_nsp_cps=cfg.f_nsp_cps,
+        long_derivatives=scenario.long.derivatives,
+        long_model=getattr(scenario.long, "model", "c5a"),
+        lat_model=getattr(scenario.lat, "model", "c5a"),
+        lat=scenario.lat.config,
+        lat_law=scenario.lat.law,
+        aircraft=scenario.aircraft,
+        seed=scenario.seed,
+        dt_s=dt_s,
+        frame_steps=n_frame,
+        log_dt_s=dt_s * n_frame,
+        vsim_version=__version__,
+        duration_s=scenario.duration_s,
+        input_kind=scenario.input_kind,
+        input_end_s=scenario.input_end_s(),
+        inputs=scenario.input_specs,
+        gains=gains.as_dict(),
+        feedforward=bool(ff is not None),
+        feel=FeelMeta(
+            kind=feel.kind, in_per_g=feel.in_per_g, lb_per_g=feel.lb_per_g,
+            lb_per_in=feel.lb_per_in, model_elevator_deg_per_in=feel.rad_per_in * RAD2DEG,
+            model_nz_g_per_rad_short_period=feel.nz_per_rad),
+        trim={k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
+        engage_s=scenario.long.engage_s,
+        # so that `vsim report` rebuilds the recording at the scenario's rate
+        recording_rate_hz=scenario.recording_rate_hz,
+        lat_gains=getattr(lateral, "gains_source", None) or None,
+        # the gains file read (path, sha256 of its text); their calibration (report Table I)
+        lat_gains_file=getattr(lateral, "gains_file", None) or None,
+        table_i=getattr(lateral, "table_i", None) or None,
+        wind=wind,
+        pilot=pilot_meta,
+        ils=pilot_meta.get("ils") if pilot_meta is not None else None,
+        thrust_per_throttle_lbf=float(np.asarray(engine.dcgain()).squeeze()),
+    )
 
 
 def _signal_names(setup: Setup) -> list[str]:
@@ -382,7 +389,7 @@ def _slots(st: Setup) -> kernel_loop.Slots:
     pilot_mode, lat_mode = kernel_loop.slot_modes(st)
     lateral = st.lateral
     if lat_mode == kernel_loop.LAT_GIVEN:
-        lateral = lateral_slot(lateral, int(st.frame_steps), str(st.meta["scenario"]))
+        lateral = lateral_slot(lateral, int(st.frame_steps), str(st.meta.scenario))
     lat_keys = list(getattr(lateral, "signals", {}))
     pilot_keys = [k if "/" in k else f"pilot/{k}" for k in getattr(st.pilot, "signals", {})]
     col_lat = len(MEASUREMENTS) + len(_COMPUTER_OUT) + len(RAW)
@@ -442,14 +449,14 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     interrupted = False
     try:
         kernel_loop.fly(st, arrays, slots, n_frames, dt_frame, event, t_log, clock,
-                        str(st.meta["long"]), GROUND_FLOOR_FT)
+                        str(st.meta.long), GROUND_FLOOR_FT)
     except (KeyboardInterrupt, Exception) as exc:  # the partial history is the evidence
         interrupted = isinstance(exc, KeyboardInterrupt)  # the user's stop: passed on below
         failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted
                    else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
         event(clock[0], "failure", failure)
     th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure)
-    th.meta["wall_s"] = time.perf_counter() - wall0
+    th.meta = replace(th.meta, wall_s=time.perf_counter() - wall0)
     if interrupted:
         raise RunInterrupted(th)
     return th
@@ -460,12 +467,12 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
     """The run's time history: named signals, the lateral reference, metadata."""
     extra = [*slots.lat_keys, *slots.pilot_keys]
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
-    meta = dict(st.meta)
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
     lat = slots.lateral if slots.lateral is not None else st.lateral
-    ref, meta["lateral_reference"] = lateral_reference(
+    ref, why = lateral_reference(
         signals, lat, kernel_loop.scripted(st.pilot), int(st.frame_steps), st.dt_s)
     signals.update(ref)
+    meta = replace(st.meta, lateral_reference=why)
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
                        failure)
 

@@ -70,6 +70,7 @@ from pathlib import Path
 from typing import Any
 
 from vsim.core.errors import ConfigError, VsimError, table_number
+from vsim.core.run_meta import RECORDING_RATE_HZ as RUN_RECORDING_RATE_HZ
 from vsim.sim.inputs import SEED_MAX, Signal, Zero, signal_from_spec
 from vsim.vss.safety import SafetyLimits
 
@@ -102,11 +103,12 @@ _CONDITION_KEYS = {
     "gear_down": bool, "psi_deg": float,
 }
 
-#: Default sample rate of the recording's time series, Hz. The loop runs at 120 Hz; a
+#: Default sample rate of the recording's time series, Hz (defined beside the run's
+#: metadata, whose default it also is). The loop runs at 120 Hz; a
 #: viewer needs far less, and a campaign of hundreds of 6-minute runs at the full rate
 #: fills disks (about 53 MB a run). Samples are picked, not averaged; history.npz
 #: and every metric keep the full rate (docs/outputs.md).
-RECORDING_RATE_HZ = 30.0
+RECORDING_RATE_HZ = RUN_RECORDING_RATE_HZ
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ lateral match beside the pitch following:
 A run flown by the pilot model is closed loop: the pilot steers the host, and
 the model, fed the same wheel but seeing none of the host's gusts or of its
 own divergent spiral corrected, drifts away from it within seconds. No
-comparison is formed for such runs (``meta["lateral_reference"]`` says why);
+comparison is formed for such runs (``RunMeta.lateral_reference`` says why);
 the calm-air lateral scenarios (scenarios/lat_fig*.toml) are the evidence.
 """
 
@@ -157,7 +157,7 @@ def lateral_reference(signals: Mapping[str, np.ndarray], law: Any, open_loop: bo
     -------
     (signals, note)
         :func:`reference_signals` (empty when none is formed) and, for
-        ``meta["lateral_reference"]``, the target it was formed for or why not.
+        ``RunMeta.lateral_reference``, the target it was formed for or why not.
     """
     why = why_no_reference(open_loop, law)
     if why is not None:

@@ -139,7 +139,7 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     out["disengaged_before_flare"] = bool(dis and min(dis) < t_flare - 1e-9)
     if "ils/phase" in th:
         out["phase_reached"] = PHASE_NAMES.get(int(np.nanmax(th["ils/phase"])), "unknown")
-    pilot_meta = th.meta.get("pilot")
+    pilot_meta = th.meta.pilot
     task = pilot_meta.get("task") if isinstance(pilot_meta, dict) else None
     if isinstance(task, dict):
         # the offset and wing-down passes leave the localizer on purpose: ils_bar is the

@@ -16,7 +16,7 @@ from vsim.vss import gains as cache
 from vsim.vss.feedback import ResponseFeedback, host_surface_limits
 from vsim.vss.sensors import SensorSpec
 
-#: How ``meta["lat_gains"]`` starts when no cached calibration fitted the run
+#: How ``RunMeta.lat_gains`` starts when no cached calibration fitted the run
 #: (vsim.outputs.report then says how to calibrate the gains).
 DESIGNED_AT_START = "designed at the run's start"
 
