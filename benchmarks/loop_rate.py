@@ -11,7 +11,8 @@ outputs) over the bare steps per second; best of ``--repeat`` pairs, taken back 
 - ``forced``: scenarios/long_forced_case5.toml as shipped (the scripted stick applied
   every host step, so a frame each step);
 - ``calibration``: the first calibration manoeuvre (a quarter-wheel pulse, 27 s)
-  with the response feedback of scenarios/lat_calibration.toml, flown by ``vsim.analysis.calibration.fly_runner``.
+  with the response feedback of scenarios/lat_calibration.toml, flown by
+  ``vsim.analysis.calibration.fly_runner``.
 
     python benchmarks/loop_rate.py [--aircraft B26] [--repeat 3] [--only ils,forced]
 """
@@ -53,7 +54,7 @@ def scenario_pair(kind: str, aircraft: str) -> tuple[float, float, int]:
     st = prepare(sc)
     th = run(sc, setup=st)
     steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
-    return steps / float(th.meta["wall_s"]), bare_rate(st.host, steps, st.trim), steps
+    return steps / float(th.meta.wall_s), bare_rate(st.host, steps, st.trim), steps
 
 
 def calibration_pair(aircraft: str) -> tuple[float, float, int]:
@@ -67,7 +68,7 @@ def calibration_pair(aircraft: str) -> tuple[float, float, int]:
     gains = feedback_law_factory(sc, setup.host, setup.trim, setup.dt_s).gains
     th = fly(default_manoeuvres()[0], gains)
     steps = int(round(float(th.t_s[-1]) / setup.dt_s)) + 1
-    return steps / float(th.meta["wall_s"]), bare_rate(setup.host, steps, setup.trim), steps
+    return steps / float(th.meta.wall_s), bare_rate(setup.host, steps, setup.trim), steps
 
 
 def main() -> None:

@@ -41,7 +41,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +51,7 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
+from vsim.core.run_meta import FeelMeta, RunMeta
 from vsim.core.units import RAD2DEG
 from vsim.host.protocol import HostSlot
 from vsim.sim.frame import (
@@ -153,7 +154,7 @@ class LongTarget:
 def _long_target(scenario: Scenario) -> LongTarget:
     """``[long] model``: a Table II configuration or a Ryan 92 case (docs/ryan92.md)."""
     lg = scenario.long
-    if getattr(lg, "model", "c5a") == "ryan92":
+    if lg.model == "ryan92":
         from vsim.core.modes import longitudinal_modes
         from vsim.targets.ryan92 import emulation_target
 
@@ -182,7 +183,7 @@ def frame_steps(scenario: Scenario, dt_s: float) -> int:
     host_hz = 1.0 / dt_s
     hz = scenario.frame_hz
     if hz is None:
-        hz = TASK_FRAME_HZ if getattr(scenario, "task", None) is not None else host_hz
+        hz = TASK_FRAME_HZ if scenario.task is not None else host_hz
     n = max(1, round(host_hz / hz))
     if abs(n * hz / host_hz - 1.0) > 1e-6:
         allowed = ", ".join(f"{host_hz / k:g}" for k in range(1, 13) if host_hz / k >= 1.0)
@@ -208,7 +209,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                 raise VsimError(f"{scenario.path}: host.aircraft = {scenario.aircraft!r}: "
                                 f"{exc} (or \"linear\")") from None
         host = make_host(scenario.aircraft, scenario.dt_s)
-    if getattr(scenario, "task", None) is not None:  # ILS task: trim in its steady wind
+    if scenario.task is not None:  # ILS task: trim in its steady wind
         from vsim.task.slot import apply_wind
 
         apply_wind(host, scenario)
@@ -240,71 +241,78 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
             )
         lateral = LATERAL_LAWS[scenario.lat.law](scenario, host, trim, dt_s)
     # the ILS task (vsim.task.slot)
-    if pilot is None and getattr(scenario, "task", None) is not None:
+    if pilot is None and scenario.task is not None:
         from vsim.task.slot import runner_pilot
 
         pilot = runner_pilot(scenario, host, trim, model, feel, dt_s * n_frame)
     pilot = pilot or ScriptedPilot(scenario, trim.throttle, feel.in_per_g)
-    trim_dict = trim.as_dict() if hasattr(trim, "as_dict") else dict(vars(trim))
-    meta = {
-        "scenario": scenario.path,
-        "scenario_name": scenario.name,
-        "long": cfg.name,
-        "long_f_nsp_cps": cfg.f_nsp_cps,
-        "long_derivatives": scenario.long.derivatives,
-        "long_model": getattr(scenario.long, "model", "c5a"),
-        "lat_model": getattr(scenario.lat, "model", "c5a"),
-        "lat": scenario.lat.config,
-        "lat_law": scenario.lat.law,
-        "aircraft": scenario.aircraft,
-        "seed": scenario.seed,
-        "dt_s": dt_s,
-        "frame_steps": n_frame,
-        "log_dt_s": dt_s * n_frame,
-        "vsim_version": __version__,
-        "duration_s": scenario.duration_s,
-        "input_kind": scenario.input_kind,
-        "input_end_s": scenario.input_end_s(),
-        "inputs": scenario.input_specs,
-        "gains": gains.as_dict(),
-        "feedforward": bool(ff is not None),
-        "feel": {
-            "kind": feel.kind, "in_per_g": feel.in_per_g, "lb_per_g": feel.lb_per_g,
-            "lb_per_in": feel.lb_per_in, "model_elevator_deg_per_in": feel.rad_per_in * RAD2DEG,
-            "model_nz_g_per_rad_short_period": feel.nz_per_rad,
-        },
-        "trim": {k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
-        "engage_s": scenario.long.engage_s,
-        # so that `vsim report` rebuilds the recording at the scenario's rate
-        "recording_rate_hz": scenario.recording_rate_hz,
-    }
-    if getattr(lateral, "gains_source", None):
-        meta["lat_gains"] = lateral.gains_source
-    if getattr(lateral, "gains_file", None):  # the gains file read: path, sha256 of its text
-        meta["lat_gains_file"] = lateral.gains_file
-    if getattr(lateral, "table_i", None):  # the lateral gains' calibration (report Table I)
-        meta["table_i"] = lateral.table_i
-    if getattr(scenario, "task", None) is not None:  # the air the ILS task is flown in
-        from dataclasses import asdict
-
-        from vsim.task.spec import WindSpec
-
-        meta["wind"] = asdict(scenario.wind or WindSpec())
-    if hasattr(pilot, "meta"):  # the ILS pilot's adapted gains and the task
-        meta["pilot"] = pilot.meta
-        if "ils" in pilot.meta:  # runway and beams in the logged world frame
-            meta["ils"] = pilot.meta["ils"]
-    meta["thrust_per_throttle_lbf"] = float(np.asarray(engine.dcgain()).squeeze())
+    _check_slots(host, pilot, str(scenario.path))
+    meta = _run_meta(scenario, cfg, trim, feel, gains, engine, ff, lateral, pilot, dt_s,
+                     n_frame)
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
                  n_frame)
 
 
+def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, engine: Any,
+              ff: Any, lateral: Any, pilot: Any, dt_s: float, n_frame: int) -> RunMeta:
+    """What :func:`prepare` built, as the run's metadata (``history.npz``'s ``meta``)."""
+    trim_dict = trim.as_dict()
+    wind = None
+    if scenario.task is not None:  # the air the ILS task is flown in
+        from dataclasses import asdict
+
+        from vsim.task.spec import WindSpec
+
+        wind = asdict(scenario.wind or WindSpec())
+    # the ILS pilot's adapted gains and the task; its runway and beams in the world frame
+    pilot_meta = pilot.meta
+    return RunMeta(
+        scenario=None if scenario.path is None else str(scenario.path),
+        scenario_name=scenario.name,
+        long=cfg.name,
+        long_f_nsp_cps=cfg.f_nsp_cps,
+        long_derivatives=scenario.long.derivatives,
+        long_model=scenario.long.model,
+        lat_model=scenario.lat.model,
+        lat=scenario.lat.config,
+        lat_law=scenario.lat.law,
+        aircraft=scenario.aircraft,
+        seed=scenario.seed,
+        dt_s=dt_s,
+        frame_steps=n_frame,
+        log_dt_s=dt_s * n_frame,
+        vsim_version=__version__,
+        duration_s=scenario.duration_s,
+        input_kind=scenario.input_kind,
+        input_end_s=scenario.input_end_s(),
+        inputs=scenario.input_specs,
+        gains=gains.as_dict(),
+        feedforward=bool(ff is not None),
+        feel=FeelMeta(
+            kind=feel.kind, in_per_g=feel.in_per_g, lb_per_g=feel.lb_per_g,
+            lb_per_in=feel.lb_per_in, model_elevator_deg_per_in=feel.rad_per_in * RAD2DEG,
+            model_nz_g_per_rad_short_period=feel.nz_per_rad),
+        trim={k: v for k, v in trim_dict.items() if isinstance(v, int | float | str | bool)},
+        engage_s=scenario.long.engage_s,
+        # so that `vsim report` rebuilds the recording at the scenario's rate
+        recording_rate_hz=scenario.recording_rate_hz,
+        lat_gains=getattr(lateral, "gains_source", None) or None,
+        # the gains file read (path, sha256 of its text); their calibration (report Table I)
+        lat_gains_file=getattr(lateral, "gains_file", None) or None,
+        table_i=getattr(lateral, "table_i", None) or None,
+        wind=wind,
+        pilot=pilot_meta,
+        ils=pilot_meta.get("ils") if pilot_meta is not None else None,
+        thrust_per_throttle_lbf=float(np.asarray(engine.dcgain()).squeeze()),
+    )
+
+
 def _signal_names(setup: Setup) -> list[str]:
     names = list(BASE_SIGNALS)
-    for key in getattr(setup.lateral, "signals", {}):
+    for key in setup.lateral.signals:
         if key not in names:
             names.append(key)
-    for key in getattr(setup.pilot, "signals", {}):
+    for key in setup.pilot.signals:
         full = key if "/" in key else f"pilot/{key}"
         if full not in names:
             names.append(full)
@@ -369,27 +377,27 @@ def _signals_from_raw(
     return out
 
 
-def _check_slots(st: Setup, where: str) -> None:
-    """The setup's host and pilot must fill their slots (the lateral law is adapted)."""
-    if not isinstance(st.host, HostSlot):
-        raise VsimError(f"{where}: the host {type(st.host).__name__} is not a host slot "
+def _check_slots(host: Any, pilot: Any, where: str) -> None:
+    """The host and the pilot must fill their slots (the lateral law is adapted)."""
+    if not isinstance(host, HostSlot):
+        raise VsimError(f"{where}: the host {type(host).__name__} is not a host slot "
                         "(vsim.host.protocol.HostSlot)")
-    if not isinstance(st.pilot, PilotSlot):
-        raise VsimError(f"{where}: the pilot {type(st.pilot).__name__} is not a pilot slot "
+    if not isinstance(pilot, PilotSlot):
+        raise VsimError(f"{where}: the pilot {type(pilot).__name__} is not a pilot slot "
                         "(vsim.sim.slots.PilotSlot: step, signals, done, "
-                        "disengage_requested, bind_events; BasePilot has the defaults)")
+                        "disengage_requested, meta, bind_events; BasePilot has the defaults)")
 
 
 def _slots(st: Setup) -> kernel_loop.Slots:
     """The setup's slot occupants as the loop flies them, and the logged signal columns."""
-    where = str(st.meta["scenario"])
-    _check_slots(st, where)
+    where = str(st.meta.scenario)
+    _check_slots(st.host, st.pilot, where)
     pilot_mode, lat_mode = kernel_loop.slot_modes(st)
     lateral = st.lateral
     if lat_mode == kernel_loop.LAT_GIVEN:
         lateral = lateral_slot(lateral, int(st.frame_steps), where)
-    lat_keys = list(getattr(lateral, "signals", {}))
-    pilot_keys = [k if "/" in k else f"pilot/{k}" for k in getattr(st.pilot, "signals", {})]
+    lat_keys = list(lateral.signals)
+    pilot_keys = [k if "/" in k else f"pilot/{k}" for k in st.pilot.signals]
     col_lat = len(MEASUREMENTS) + len(_COMPUTER_OUT) + len(RAW)
     python_pilot = pilot_mode == kernel_loop.PILOT_GIVEN and not kernel_loop.scripted(st.pilot)
     return kernel_loop.Slots(
@@ -446,14 +454,14 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     interrupted = False
     try:
         kernel_loop.fly(st, arrays, slots, n_frames, dt_frame, event, t_log, clock,
-                        str(st.meta["long"]), GROUND_FLOOR_FT)
+                        str(st.meta.long), GROUND_FLOOR_FT)
     except (KeyboardInterrupt, Exception) as exc:  # the partial history is the evidence
         interrupted = isinstance(exc, KeyboardInterrupt)  # the user's stop: passed on below
         failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted
                    else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
         event(clock[0], "failure", failure)
     th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure)
-    th.meta["wall_s"] = time.perf_counter() - wall0
+    th.meta = replace(th.meta, wall_s=time.perf_counter() - wall0)
     if interrupted:
         raise RunInterrupted(th)
     return th
@@ -464,12 +472,12 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
     """The run's time history: named signals, the lateral reference, metadata."""
     extra = [*slots.lat_keys, *slots.pilot_keys]
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
-    meta = dict(st.meta)
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
     lat = slots.lateral if slots.lateral is not None else st.lateral
-    ref, meta["lateral_reference"] = lateral_reference(
+    ref, why = lateral_reference(
         signals, lat, kernel_loop.scripted(st.pilot), int(st.frame_steps), st.dt_s)
     signals.update(ref)
+    meta = replace(st.meta, lateral_reference=why)
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
                        failure)
 

@@ -37,8 +37,8 @@ class PilotSlot(Protocol):
     ``done``: the task has ended (the run stops after the frame); ``disengage_requested``:
     the task hands the airplane to the safety pilot; ``bind_events(sink)`` sends the
     slot's events to ``sink(t_s, kind, message)``. ``signals`` keys are logged as
-    ``pilot/<key>`` unless they name their own group (``ils/...``). :class:`BasePilot`
-    gives the defaults.
+    ``pilot/<key>`` unless they name their own group (``ils/...``); ``meta`` (or None)
+    goes into the run's metadata. :class:`BasePilot` gives the defaults.
     """
 
     signals: Mapping[str, float]
@@ -48,6 +48,9 @@ class PilotSlot(Protocol):
 
     @property
     def disengage_requested(self) -> bool: ...
+
+    @property
+    def meta(self) -> Mapping[str, Any] | None: ...
 
     def bind_events(self, sink: Callable[[float, str, str], None]) -> None: ...
 
@@ -60,6 +63,7 @@ class BasePilot:
     signals: Mapping[str, float] = MappingProxyType({})
     done = False
     disengage_requested = False
+    meta: Mapping[str, Any] | None = None
 
     def bind_events(self, sink: Callable[[float, str, str], None]) -> None:
         """No events of its own."""
