@@ -177,3 +177,12 @@ def test_b26_same_seed_same_numbers():
     a, b = run(s), run(s)
     for name in a.names:
         assert np.array_equal(a[name], b[name]), name
+
+
+def test_b26_fig11_wings_held_by_the_scripted_leveler():
+    """Without the leveler the B-26 spirals to -17.6 deg of bank by 60 s of Figure 11."""
+    _host("B26")
+    th = run(load_scenario(SCEN / "long_fig11.toml"))
+    assert th.complete, th.failure
+    assert th.meta["wing_leveler"]["on"] is True
+    assert np.abs(th["host/phi_deg"]).max() < 1.0

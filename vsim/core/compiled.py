@@ -31,7 +31,8 @@ _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight
             "core/units.py", "core/inceptors.py", "task/pilot_law.py", "task/task_law.py",
             "task/command.py", "task/spec.py", "task/slot.py", "vss/feedback_law.py",
             "vss/sensors.py", "vss/following.py", "vss/safety.py", "targets/aileron_lag.py",
-            "vss/feel.py", "vss/linkage.py", "vss/direct.py")
+            "vss/feel.py", "vss/linkage.py", "vss/direct.py",
+            "vss/wing_leveler.py")
 
 
 def cache_dir() -> Path:

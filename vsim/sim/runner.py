@@ -64,7 +64,7 @@ from vsim.sim.frame import (
 )
 from vsim.sim.kernels import loop as kernel_loop
 from vsim.sim.scenario import Scenario
-from vsim.sim.slots import PilotSlot, ScriptedPilot, lateral_slot
+from vsim.sim.slots import PilotSlot, ScriptedPilot, lateral_slot, wing_leveler_meta
 from vsim.targets.lateral_reference import lateral_reference
 from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
@@ -295,6 +295,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         if "ils" in pilot.meta:  # runway and beams in the logged world frame
             meta["ils"] = pilot.meta["ils"]
     meta["thrust_per_throttle_lbf"] = float(np.asarray(engine.dcgain()).squeeze())
+    meta["wing_leveler"] = wing_leveler_meta(scenario, pilot)
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
                  n_frame)
 

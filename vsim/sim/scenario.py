@@ -151,6 +151,11 @@ class LatSettings:
     # (vsim.vss.gain_design.BAR);
     # a target beyond the host's authority (the Ryan 92) is flown with its best gains
     design_tolerance_bars: float = 0.5
+    # the scripted wing-leveler (vsim.vss.wing_leveler): a wheel that holds the bank at
+    # bank_hold_deg; when the file does not say, on for a run with no [task] and no
+    # wheel_deg or pedal_in input (load_scenario)
+    wing_leveler: bool = True
+    bank_hold_deg: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -345,6 +350,7 @@ def load_scenario(
                           "allowed > 0 (bar units)")
     lg = _resolve_long_model(lg, raw.get("long", {}), where)
     lt = _resolve_lat_model(lt, raw.get("lat", {}), where)
+    lt = _resolve_wing_leveler(lt, raw.get("lat", {}), specs, ils_tables.get("task"), where)
     return Scenario(
         path=where, name=name, description=description, duration_s=dur, seed=run_seed,
         dt_s=dt_s, frame_hz=frame_hz, aircraft=ac, condition=condition, long=lg, lat=lt,
@@ -353,6 +359,27 @@ def load_scenario(
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
         recording_rate_hz=rec_rate, **ils_tables,
     )
+
+
+def _resolve_wing_leveler(lt: LatSettings, table: dict, specs: dict, task: Any,
+                          where: str) -> LatSettings:
+    """``[lat] wing_leveler``: as given, else on for a script with no wheel or pedals.
+
+    CAL's pilots held the wings level through the longitudinal records; a scripted run
+    that moves neither the wheel nor the pedals gets the scripted wing-leveler
+    (vsim.vss.wing_leveler) unless the file turns it off. The ILS task's pilot flies
+    his own wheel, so the leveler is not for a run with a ``[task]``.
+    """
+    if not -60.0 <= lt.bank_hold_deg <= 60.0:
+        raise ConfigError(f"{where}: lat.bank_hold_deg = {lt.bank_hold_deg}: allowed -60 to "
+                          "60 deg (right wing down positive)")
+    if "wing_leveler" in table:
+        if lt.wing_leveler and task is not None:
+            raise ConfigError(f"{where}: lat.wing_leveler = true: only for a scripted run "
+                              "(the [task]'s pilot flies the wheel)")
+        return lt
+    scripted_lateral = "wheel_deg" in specs or "pedal_in" in specs
+    return replace(lt, wing_leveler=task is None and not scripted_lateral)
 
 
 def check_seed(seed: int, where: str) -> int:

@@ -181,6 +181,27 @@ class ScriptedPilot(BasePilot):
         return Inceptors(**row)
 
 
+def wing_leveler_on(scenario: Scenario, pilot: Any) -> bool:
+    """Whether the scripted wing-leveler flies: the scenario asks and a script holds the slot.
+
+    The leveler (:mod:`vsim.vss.wing_leveler`) is what a pilot holding the wings adds to
+    a script (a :class:`ScriptedPilot`, or a subclass answering from Python); a pilot
+    model or any other Python pilot flies his own wheel.
+    """
+    return bool(scenario.lat.wing_leveler) and isinstance(pilot, ScriptedPilot)
+
+
+def wing_leveler_meta(scenario: Scenario, pilot: Any) -> dict[str, Any]:
+    """The run metadata's ``wing_leveler``: on or off, the bank it holds, its gains."""
+    from vsim.vss import wing_leveler as wl
+
+    return {"on": wing_leveler_on(scenario, pilot),
+            "bank_hold_deg": float(scenario.lat.bank_hold_deg),
+            "k_phi_deg_per_deg": wl.K_PHI_DEG_PER_DEG,
+            "k_p_deg_per_deg_s": wl.K_P_DEG_PER_DEG_S,
+            "wheel_limit_deg": wl.WHEEL_LIMIT_DEG}
+
+
 def read_inceptors(inc: Inceptors) -> list[float]:
     """A pilot's answer as the first eight :data:`INC_COLUMNS`."""
     return [float(inc.stick_in), float(inc.wheel_deg), float(inc.pedal_in),

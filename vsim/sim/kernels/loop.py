@@ -41,6 +41,7 @@ from vsim.vss import following as kf
 from vsim.vss import safety as ks
 from vsim.vss.direct import direct_commands
 from vsim.vss.feel import FEEL_LB_PER_IN, FEEL_SIZE, gearing_rad_per_in, stick_position_in
+from vsim.vss.wing_leveler import LEVEL_SIZE, leveler_wheel_deg
 
 if TYPE_CHECKING:
     from vsim.sim.frame import AnalogComputer, Setup
@@ -73,7 +74,8 @@ LAT_GIVEN = 2  # a Python law: its commands replace the kernel's
 C_STICK_IN, C_WHEEL, C_PEDAL, C_THROTTLE, C_STICK_LB, C_TRIM, C_COMP, C_BY_FORCE, C_DISENGAGE = (
     range(9))
 
-# --- the loop's parameters, P[0:R_SIZE], then the feel's FEEL_SIZE
+# --- the loop's parameters, P[0:R_SIZE]: the loop's own, the feel's FEEL_SIZE, the
+# wing-leveler's LEVEL_SIZE
 R_NIN = 0  # host steps a frame
 R_ENGAGE_S = 1  # engage time less 1e-9, s
 R_DIRECT = 2  # direct elevator gearing, rad/in
@@ -92,7 +94,8 @@ R_COL_LAT = 14  # the lateral law's first signal column in the row
 R_COL_PILOT = 15  # the task's and the pilot model's first signal column
 R_STATE_LIMIT = 16  # largest |analog computer state| the run goes on with
 R_FEEL = 17
-R_SIZE = R_FEEL + FEEL_SIZE
+R_LEVEL = R_FEEL + FEEL_SIZE  # the wing-leveler's LEVEL_SIZE (vsim.vss.wing_leveler)
+R_SIZE = R_LEVEL + LEVEL_SIZE
 
 # --- the logged row after the measurements and the computer's outputs: the loop's own
 # values (vsim.sim.frame.RAW), then the lateral law's, the task's and the pilot's signals
@@ -329,6 +332,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
         return -1, 0, 0.0, 0.0, 0.0, 0.0
     n_ev, stick_in, wheel, pedal, thr_in, trim_deg, comp_deg, disengage, done = _pilot_slot(
         k, t_s, m, P, S, OFF, ZP, INC, ev_code, ev_val)
+    wheel += leveler_wheel_deg(m[I_PHI], m[I_P], P[R_LEVEL:R_LEVEL + LEVEL_SIZE])
     nx = int(P[R_NX])
     xu = S[OFF[O_XU]:OFF[O_XU] + nx + 2]
     engaged, flags = _engage(k, t_s, m, P, S, xu, disengage)
@@ -569,7 +573,16 @@ def _loop_parameters(st: Setup, scenario: Scenario, slots: Slots, n_in: int, nx:
     R[R_COL_LAT] = slots.col_lat
     R[R_COL_PILOT] = slots.col_pilot
     R[R_FEEL:R_FEEL + FEEL_SIZE] = st.feel.packed()
+    R[R_LEVEL:R_LEVEL + LEVEL_SIZE] = leveler_parameters(st, scenario)
     return R
+
+
+def leveler_parameters(st: Setup, scenario: Scenario) -> np.ndarray:
+    """The wing-leveler's parameters (:func:`vsim.vss.wing_leveler.pack_leveler`)."""
+    from vsim.sim.slots import wing_leveler_on
+    from vsim.vss.wing_leveler import pack_leveler
+
+    return pack_leveler(wing_leveler_on(scenario, st.pilot), scenario.lat.bank_hold_deg)
 
 
 def _inceptor_table(st: Setup, slots: Slots, n_frames: int, dt_frame: float) -> np.ndarray:
