@@ -113,3 +113,38 @@ def test_law_is_pd_plus_clipped_forward_euler_integral():
     for _ in range(2 * n_free + 50):  # and the other way down to the other bound
         pid.command(-e, 0.0)
     assert pid.integral_rad_s == pytest.approx(-lim, rel=1e-15)
+
+
+def test_euler_pitch_rate_is_theta_dot():
+    """theta-dot = q cos(phi) - r sin(phi): a level turn at constant theta gives zero."""
+    import math
+
+    from vsim.vss.following import euler_pitch_rate
+
+    phi, psi_dot, theta = math.radians(45.0), 0.156, math.radians(2.0)
+    q = psi_dot * math.cos(theta) * math.sin(phi)  # the turn's body rates
+    r = psi_dot * math.cos(theta) * math.cos(phi)
+    assert euler_pitch_rate(q, r, phi) == pytest.approx(0.0, abs=1e-15)
+    assert euler_pitch_rate(0.1, 0.3, 0.0) == 0.1
+
+
+def test_turn_gains_solve_the_speed_held_pitch_equations(b26_trimmed):
+    """The turn's elevator: alpha-dot and q-dot zero with q forced, speed and theta held."""
+    from vsim.vss.following import longitudinal_subsystem, turn_gains
+
+    lin = b26_trimmed.linearize()
+    k_q, k_f = turn_gains(lin)
+    assert k_q < 0  # a turn's body pitch rate needs trailing edge up
+    lon = longitudinal_subsystem(lin)
+    names = list(lon.state_labels)
+    keep = [i for i, n in enumerate(names) if n not in ("vt_fps", "theta_rad")]
+    A, B = np.asarray(lon.A)[np.ix_(keep, keep)], np.asarray(lon.B)[keep, 0]
+    sub = [names[i] for i in keep]
+    iq, ia = sub.index("q_rad_s"), sub.index("alpha_rad")
+    for q, f, de in ((0.1, 0.0, k_q * 0.1), (0.0, 0.05, k_f * 0.05)):
+        # the steady states with q and the command fixed: the others from A's rows
+        others = [i for i in range(len(sub)) if i != iq]
+        rhs = -(A[:, iq] * q + B * de)
+        rhs[ia] -= f
+        x, *_ = np.linalg.lstsq(A[:, others], rhs, rcond=None)
+        assert np.allclose(A[:, others] @ x, rhs, atol=1e-9)

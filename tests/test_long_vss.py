@@ -95,6 +95,8 @@ def test_b26_meets_cal_bar_all_cases(kind, case):
     _check(th, kind)
     if kind != "doublet":  # the aim: a tenth of CAL's bar (doublets: see test below)
         _check(th, kind, scale=0.1)
+    if kind == "step":  # issue 22: wings held, rate term in Euler axes
+        assert _errors(th)[0] < 0.01
 
 
 @pytest.mark.parametrize("case", [4, 5, 6])
@@ -186,3 +188,36 @@ def test_b26_fig11_wings_held_by_the_scripted_leveler():
     assert th.complete, th.failure
     assert th.meta["wing_leveler"]["on"] is True
     assert np.abs(th["host/phi_deg"]).max() < 1.0
+
+
+TURN_45 = """
+[scenario]
+name = "turn45"
+duration_s = 40.0
+[long]
+config = "BASE"
+[lat]
+wing_leveler = true
+bank_hold_deg = 45.0
+[safety]
+phi_max_deg = 60.0
+"""
+
+
+def test_b26_follows_theta_through_a_45_deg_banked_turn(tmp_path):
+    """The bank hold rolls to 45 deg and holds it 30 s; theta is followed in Euler axes.
+
+    The old law's rate term compared the model's q with the host's body q (6 deg/s of
+    it in this turn at constant theta): 2.06 deg of theta error held.
+    """
+    _host("B26")
+    p = tmp_path / "turn45.toml"
+    p.write_text(TURN_45, encoding="utf-8")
+    th = run(load_scenario(p))
+    assert th.complete, th.failure
+    assert not th.events_of("disengage")
+    phi = th["host/phi_deg"]
+    held = th.t_s >= th.t_s[np.argmax(phi > 44.0)]
+    assert th.t_s[held][-1] - th.t_s[held][0] > 30.0
+    assert np.all(np.abs(phi[held] - 45.0) < 3.0)
+    assert np.abs(th["error/theta_deg"][held]).max() < 0.02

@@ -303,17 +303,18 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         Returns
         -------
         read : callable
-            ``read() -> (theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s)``, now.
+            ``read() -> (theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s, phi_rad)``, now
+            (phi for the pitch law's Euler pitch rate).
         command_surfaces : callable
             :meth:`command_surfaces`, bound.
         step : callable
             :meth:`step` (JSBSim's own, bound).
         """
         g = self._read_getters  # in _read_nodes order: theta, q, alpha, beta, p, r, ...
-        g_theta, g_q, g_beta, g_p, g_r = g[0], g[1], g[3], g[4], g[5]
+        g_theta, g_q, g_beta, g_p, g_r, g_phi = g[0], g[1], g[3], g[4], g[5], g[6]
 
         def read() -> tuple[float, ...]:
-            return g_theta(), g_q(), g_beta(), g_p(), g_r()
+            return g_theta(), g_q(), g_beta(), g_p(), g_r(), g_phi()
 
         return read, self.command_surfaces, self._fdm.run
 

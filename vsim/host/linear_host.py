@@ -174,12 +174,12 @@ class LinearHost:
 
     def inner_io(self) -> tuple[Callable[[], tuple[float, ...]],
                                 Callable[[float, float, float], None], Callable[[], None]]:
-        """The inner loop's reads (theta, q, beta, p, r), servo writes and step.
+        """The inner loop's reads (theta, q, beta, p, r, phi), servo writes and step.
 
         The surfaces are commanded with the last :meth:`command`'s throttle.
         """
         pick = itemgetter(*(INDEX[n] for n in ("theta_rad", "q_rad_s", "beta_rad", "p_rad_s",
-                                               "r_rad_s")))
+                                               "r_rad_s", "phi_rad")))
 
         def read() -> tuple[float, ...]:
             return pick(self.read().tolist())

@@ -60,7 +60,7 @@ class HostSlot(Protocol):
 
     def inner_io(self) -> tuple[Callable[[], tuple[float, ...]],
                                 Callable[[float, float, float], None], Callable[[], Any]]:
-        """The inner loop's path: read theta, q, beta, p, r; command the surfaces; step."""
+        """The inner loop's path: read theta, q, beta, p, r, phi; command the surfaces; step."""
 
     def set_wind(self, north_fps: float, east_fps: float, down_fps: float) -> None:
         """A steady wind, ft/s (from the north is negative north_fps)."""

@@ -51,7 +51,7 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
-from vsim.core.units import RAD2DEG
+from vsim.core.units import G_FPS2, RAD2DEG
 from vsim.host.protocol import HostSlot
 from vsim.sim.frame import (
     GROUND_FLOOR_FT,
@@ -68,7 +68,12 @@ from vsim.sim.slots import PilotSlot, ScriptedPilot, lateral_slot, wing_leveler_
 from vsim.targets.lateral_reference import lateral_reference
 from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
-from vsim.vss.following import PitchFollowingLaw, design_feedforward, design_pitch_gains
+from vsim.vss.following import (
+    PitchFollowingLaw,
+    design_feedforward,
+    design_pitch_gains,
+    turn_gains,
+)
 from vsim.vss.lateral_setup import feedback_law_factory
 from vsim.vss.safety import SafetyPilot
 
@@ -231,7 +236,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     )
     ff = design_feedforward(model, host_lin) if scenario.long.feedforward else None
     engine = throttle_thrust_filter(host_lin)
-    law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s)
+    turn = (*turn_gains(host_lin), G_FPS2 / trim.vt_fps) if ff is not None else None
+    law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s, turn)
     if lateral is None:
         if scenario.lat.law not in LATERAL_LAWS:
             raise VsimError(

@@ -3,10 +3,12 @@
 The law (seed 001, Section 2 and Figure 1, plus a model-based feedforward)::
 
     elevator_cmd = elevator_trim + delta_ff
-                   + K_theta (theta_m - theta_a) + K_q (q_m - q_a)
+                   + K_theta (theta_m - theta_a) + K_q (q_m - theta-dot_a)
 
 ``theta`` and ``q`` are perturbations from the engage condition; ``_m`` is
-the model (analog computer), ``_a`` the host airplane. Gains are negative
+the model (analog computer), ``_a`` the host airplane. The model's ``q`` is its
+theta-dot, so the host's rate is its Euler pitch rate
+(:func:`euler_pitch_rate`), not its body q, which differs in a bank. Gains are negative
 in docs/conventions.md signs: a nose-up error needs trailing-edge-up
 elevator.
 
@@ -59,7 +61,10 @@ PITCH_P_K_Q = 3  # rad/(rad/s)
 PITCH_P_K_I = 4  # rad/(rad s)
 PITCH_P_I_ON = 5  # 1.0 if k_i is nonzero (Python truth: NaN counts as on)
 PITCH_P_I_LIM = 6  # the integral's bound, rad s
-PITCH_P_SIZE = 7
+PITCH_P_TURN_Q = 7  # turn feedforward: elevator per body pitch rate of the turn, rad/(rad/s)
+PITCH_P_TURN_G = 8  # ... per lost lift of gravity along z, rad/(rad/s) (turn_gains)
+PITCH_P_G_OVER_V = 9  # g / V at engage, 1/s
+PITCH_P_SIZE = 10
 # ... and its state S (float64[PITCH_S_SIZE])
 PITCH_S_INTEGRAL = 0  # integrated pitch-angle error, rad s
 PITCH_S_DELTA_I = 1  # the integral's elevator, rad
@@ -444,6 +449,85 @@ def _cancel(
     return np.array(keep, complex), np.array(p, complex)
 
 
+def turn_gains(host_lin: ct.StateSpace) -> tuple[float, float]:
+    """The steady elevator of a level turn, per its body pitch rate and per its lift.
+
+    A turn at bank phi and constant theta asks of the host a body pitch rate
+    ``q_turn = r tan(phi)`` and the lift that gravity's share along its z axis no
+    longer gives, ``f_turn = (g/V) cos(theta) (cos(phi) - 1)`` in the alpha equation
+    (rad/s). Neither is in the model (wings level) nor in the linearized feedforward,
+    so without this the integral carries it (theta error 0.08 deg held at 45 deg of
+    bank on the B-26, 0.017 with it). The gains solve the host's longitudinal linearization,
+    speed and theta held, for the steady elevator command with q forced to
+    ``q_turn`` and ``f_turn`` added to alpha-dot.
+
+    Returns
+    -------
+    (k_q, k_f) : tuple of float
+        Elevator command per ``q_turn``, rad/(rad/s), and per ``f_turn``, rad/(rad/s).
+    """
+    lon = longitudinal_subsystem(host_lin)
+    labels = list(lon.state_labels)
+    held = [n for n in ("vt_fps", "theta_rad") if n in labels]
+    keep = [i for i, n in enumerate(labels) if n not in held]
+    A = np.asarray(lon.A)[np.ix_(keep, keep)]
+    names = [labels[i] for i in keep]
+    j_e = _index(list(lon.input_labels), ELEVATOR_INPUTS)
+    i_q, i_a = _index(names, Q_NAMES), _index(names, ("alpha_rad", "alpha"))
+    if j_e is None or i_q is None or i_a is None:
+        raise DesignError(f"turn feedforward: host linearization needs alpha, q and an "
+                          f"elevator command; states {labels}, inputs {lon.input_labels}")
+    b = np.asarray(lon.B)[keep, j_e]
+    unknown = [i for i in range(len(keep)) if i != i_q]
+    M = np.column_stack([A[:, unknown], b])  # the other states and the command
+    rhs_q = -A[:, i_q]
+    rhs_f = np.zeros(len(keep))
+    rhs_f[i_a] = -1.0
+    k_q = float(np.linalg.solve(M, rhs_q)[-1])
+    k_f = float(np.linalg.solve(M, rhs_f)[-1])
+    return k_q, k_f
+
+
+@jit
+def turn_elevator_rad(theta_rad: float, phi_rad: float, r_rad_s: float,
+                      P: np.ndarray) -> float:
+    """The turn's steady elevator (:func:`turn_gains`) at the host's attitude now, rad.
+
+    Parameters
+    ----------
+    theta_rad, phi_rad : float
+        The host's pitch and bank, rad.
+    r_rad_s : float
+        The host's body yaw rate, rad/s (nose right positive).
+    P : ndarray
+        The law's parameters (``PITCH_P_TURN_*``, ``PITCH_P_G_OVER_V``).
+    """
+    c = math.cos(phi_rad)
+    q_turn = r_rad_s * math.sin(phi_rad) / c
+    f_turn = P[PITCH_P_G_OVER_V] * math.cos(theta_rad) * (c - 1.0)
+    return P[PITCH_P_TURN_Q] * q_turn + P[PITCH_P_TURN_G] * f_turn
+
+
+@jit
+def euler_pitch_rate(q_rad_s: float, r_rad_s: float, phi_rad: float) -> float:
+    """The host's Euler pitch rate, theta-dot = q cos(phi) - r sin(phi), rad/s.
+
+    The model's q is its theta-dot (a wings-level linear model); the host's body q
+    is not in a bank: ``q = theta-dot cos(phi) + psi-dot cos(theta) sin(phi)``, so a
+    turn at 45 deg of bank on the B-26 (psi-dot 9 deg/s) puts 6 deg/s of body q on a
+    constant theta. The law's rate term compares like with like
+    (docs/longitudinal_vss.md, "Axes of the rate term").
+
+    Parameters
+    ----------
+    q_rad_s, r_rad_s : float
+        The host's body pitch and yaw rates, rad/s (nose up, nose right positive).
+    phi_rad : float
+        The host's bank, rad (right wing down positive).
+    """
+    return q_rad_s * math.cos(phi_rad) - r_rad_s * math.sin(phi_rad)
+
+
 @jit
 def pitch_command(theta_err_rad: float, q_err_rad_s: float, delta_ff_rad: float,
                   P: np.ndarray, S: np.ndarray) -> float:
@@ -454,7 +538,7 @@ def pitch_command(theta_err_rad: float, q_err_rad_s: float, delta_ff_rad: float,
     theta_err_rad : float
         theta_m - theta_a (perturbations), rad.
     q_err_rad_s : float
-        q_m - q_a, rad/s.
+        q_m - theta-dot_a (:func:`euler_pitch_rate`), rad/s.
     delta_ff_rad : float
         The feedforward elevator, rad.
     P, S : ndarray
@@ -490,9 +574,13 @@ class PitchFollowingLaw:
         Host trim elevator, rad.
     dt_s : float
         Step, s (for the integral).
+    turn : (k_q, k_f, g_over_v_1_s), optional
+        The turn feedforward's gains (:func:`turn_gains`) and g/V at engage, 1/s;
+        None: no turn feedforward.
     """
 
-    def __init__(self, gains: PitchGains, elevator_trim_rad: float, dt_s: float) -> None:
+    def __init__(self, gains: PitchGains, elevator_trim_rad: float, dt_s: float,
+                 turn: tuple[float, float, float] | None = None) -> None:
         self.gains = gains
         self.elevator_trim_rad = float(elevator_trim_rad)
         self.dt_s = float(dt_s)
@@ -505,6 +593,8 @@ class PitchFollowingLaw:
         P[PITCH_P_K_I] = gains.k_i
         P[PITCH_P_I_ON] = 1.0 if gains.k_i else 0.0
         P[PITCH_P_I_LIM] = self._i_lim
+        if turn is not None:  # (k_q, k_f) of turn_gains and g/V at engage, 1/s
+            P[PITCH_P_TURN_Q], P[PITCH_P_TURN_G], P[PITCH_P_G_OVER_V] = turn
         self._P = P
         self._S = np.zeros(PITCH_S_SIZE)
 
@@ -527,8 +617,9 @@ class PitchFollowingLaw:
     ) -> float:
         """Elevator command (absolute, rad) for this step; advances the integral.
 
-        ``theta_err_rad`` = theta_m - theta_a, ``q_err_rad_s`` = q_m - q_a
-        (perturbations), ``delta_ff_rad`` the feedforward elevator.
+        ``theta_err_rad`` = theta_m - theta_a, ``q_err_rad_s`` = q_m - theta-dot_a
+        (the host's Euler pitch rate, :func:`euler_pitch_rate`; perturbations),
+        ``delta_ff_rad`` the feedforward elevator.
         """
         return pitch_command(float(theta_err_rad), float(q_err_rad_s), float(delta_ff_rad),
                              self._P, self._S)

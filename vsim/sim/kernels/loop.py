@@ -4,7 +4,7 @@ Each outer frame Python reads the host and calls :func:`frame_kernel` once: the 
 slot (the ILS task and the pilot model compiled, or a row of inceptors given), the
 feel, the analog computer's frame and its divergence check, the lateral law's frame,
 the first host step's pitch law, lateral law and safety check, and the logged row.
-Each further host step of the frame Python reads the five feedback signals and calls
+Each further host step of the frame Python reads the six feedback signals and calls
 :func:`inner_kernel` (the pitch law and the lateral law). Only the host's reads,
 writes and steps stay in Python (they are JSBSim's), and the occupants of a slot that
 are not compiled (:mod:`vsim.sim.slots`): a Python pilot's answer is written into the
@@ -349,9 +349,10 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     ail_cmd, rud_cmd = _lateral_frame(wheel, pedal, m, P, S, OFF, ZL)
     direct_cmd = P[R_ELEV_TRIM] + P[R_DIRECT] * stick_in
     th_err = r[ny] - (m[I_THETA] - S[RS_REF])
-    q_err = r[ny + int(P[R_NIN])] - m[I_Q]
+    q_err = r[ny + int(P[R_NIN])] - kf.euler_pitch_rate(m[I_Q], m[I_R], m[I_PHI])
     QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
-    de_cmd = kf.pitch_command(th_err, q_err, ff_rad, QP, QS) if engaged else direct_cmd
+    turn_rad = kf.turn_elevator_rad(m[I_THETA], m[I_PHI], m[I_R], QP)
+    de_cmd = kf.pitch_command(th_err, q_err, ff_rad + turn_rad, QP, QS) if engaged else direct_cmd
     if engaged and _safety(m, th_err, de_cmd, P, S, OFF):
         engaged = False
         S[RS_ENGAGED] = 0.0
@@ -371,7 +372,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     vals[8] = ail_cmd
     vals[9] = rud_cmd
     vals[10] = 1.0 if engaged else 0.0
-    vals[11] = ff_rad if engaged else 0.0
+    vals[11] = ff_rad + turn_rad if engaged else 0.0
     vals[12] = P[R_K_THETA] * th_err + P[R_K_Q] * q_err if engaged else 0.0
     vals[13] = QS[kf.PITCH_S_DELTA_I] if engaged else 0.0
     vals[14] = u0
@@ -384,7 +385,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
 
 @jit
 def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float,
-                 P: np.ndarray, S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray
+                 phi: float, P: np.ndarray, S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray
                  ) -> tuple[float, float, float]:
     """Host step ``j`` (1 .. n_in - 1) of the frame: the pitch law and the lateral law.
 
@@ -392,8 +393,8 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     ----------
     j : int
         Step within the frame.
-    theta, q, beta, p, r : float
-        The host's theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s now.
+    theta, q, beta, p, r, phi : float
+        The host's theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s, phi_rad now.
     P, S, OFF, ZL : ndarray
         As :func:`frame_kernel`'s.
 
@@ -407,8 +408,9 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     de_cmd = S[RS_DE]
     if S[RS_ENGAGED] != 0.0:
         QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
-        de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), S[th0 + n_in + j] - q,
-                                  S[th0 + 2 * n_in + j], QP, QS)
+        q_err = S[th0 + n_in + j] - kf.euler_pitch_rate(q, r, phi)
+        ff = S[th0 + 2 * n_in + j] + kf.turn_elevator_rad(theta, phi, r, QP)
+        de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), q_err, ff, QP, QS)
         S[RS_DE] = de_cmd
     mode = P[R_LAT]
     if mode == LAT_FEEDBACK:
@@ -674,8 +676,8 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         host_command(de, ail, rud, thr)
         host_step()
         for j in steps:
-            theta, q, beta, p, r = read_inner()
-            de, ail, rud = inner(j, theta, q, beta, p, r, P, S, OFF, ZL)
+            theta, q, beta, p, r, phi = read_inner()
+            de, ail, rud = inner(j, theta, q, beta, p, r, phi, P, S, OFF, ZL)
             if lat_inner is not None:
                 ail, rud = lat_inner(j, beta, p, r)
             command_surfaces(de, ail, rud)
