@@ -3,7 +3,7 @@
 For each kind of run the one loop flies, the scenario is prepared, flown once to warm
 the caches, prepared again and flown; then the very host that flew it is reset and
 stepped bare for as many steps, with the trim's commands held. The ratio is the run's
-host steps per second of loop (``meta["wall_s"]``: the loop alone, no setup, no
+host steps per second of loop (``meta.wall_s``: the loop alone, no setup, no
 outputs) over the bare steps per second; best of ``--repeat`` pairs, taken back to back
 (the machine's speed drifts within minutes).
 

@@ -119,6 +119,9 @@ class RunMeta:
         The host's trim, its scalar entries (:class:`vsim.core.flight.Trim`).
     thrust_per_throttle_lbf : float or None
         Host thrust per unit throttle at trim (steady state), lbf.
+    wing_leveler : dict or None
+        The scripted wing-leveler: ``on``, ``bank_hold_deg`` and its gains
+        (:func:`vsim.sim.slots.wing_leveler_meta`).
 
     lat_gains : str or None
         Where the lateral response-feedback gains came from.
@@ -186,6 +189,7 @@ class RunMeta:
     touchdown: dict[str, float] | None = field(default=None, metadata=_OPTIONAL)
     task: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     thrust_per_throttle_lbf: float | None = field(default=None, metadata=_OPTIONAL)
+    wing_leveler: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     lateral_reference: str | None = field(default=None, metadata=_OPTIONAL)
     wall_s: float | None = field(default=None, metadata=_OPTIONAL)
     manoeuvre: str | None = field(default=None, metadata=_OPTIONAL)

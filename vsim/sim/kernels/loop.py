@@ -4,7 +4,7 @@ Each outer frame Python reads the host and calls :func:`frame_kernel` once: the 
 slot (the ILS task and the pilot model compiled, or a row of inceptors given), the
 feel, the analog computer's frame and its divergence check, the lateral law's frame,
 the first host step's pitch law, lateral law and safety check, and the logged row.
-Each further host step of the frame Python reads the five feedback signals and calls
+Each further host step of the frame Python reads the six feedback signals and calls
 :func:`inner_kernel` (the pitch law and the lateral law). Only the host's reads,
 writes and steps stay in Python (they are JSBSim's), and the occupants of a slot that
 are not compiled (:mod:`vsim.sim.slots`): a Python pilot's answer is written into the
@@ -41,6 +41,7 @@ from vsim.vss import following as kf
 from vsim.vss import safety as ks
 from vsim.vss.direct import direct_commands
 from vsim.vss.feel import FEEL_LB_PER_IN, FEEL_SIZE, gearing_rad_per_in, stick_position_in
+from vsim.vss.wing_leveler import LEVEL_SIZE, leveler_wheel_deg
 
 if TYPE_CHECKING:
     from vsim.sim.frame import AnalogComputer, Setup
@@ -73,7 +74,8 @@ LAT_GIVEN = 2  # a Python law: its commands replace the kernel's
 C_STICK_IN, C_WHEEL, C_PEDAL, C_THROTTLE, C_STICK_LB, C_TRIM, C_COMP, C_BY_FORCE, C_DISENGAGE = (
     range(9))
 
-# --- the loop's parameters, P[0:R_SIZE], then the feel's FEEL_SIZE
+# --- the loop's parameters, P[0:R_SIZE]: the loop's own, the feel's FEEL_SIZE, the
+# wing-leveler's LEVEL_SIZE
 R_NIN = 0  # host steps a frame
 R_ENGAGE_S = 1  # engage time less 1e-9, s
 R_DIRECT = 2  # direct elevator gearing, rad/in
@@ -92,7 +94,8 @@ R_COL_LAT = 14  # the lateral law's first signal column in the row
 R_COL_PILOT = 15  # the task's and the pilot model's first signal column
 R_STATE_LIMIT = 16  # largest |analog computer state| the run goes on with
 R_FEEL = 17
-R_SIZE = R_FEEL + FEEL_SIZE
+R_LEVEL = R_FEEL + FEEL_SIZE  # the wing-leveler's LEVEL_SIZE (vsim.vss.wing_leveler)
+R_SIZE = R_LEVEL + LEVEL_SIZE
 
 # --- the logged row after the measurements and the computer's outputs: the loop's own
 # values (vsim.sim.frame.RAW), then the lateral law's, the task's and the pilot's signals
@@ -329,6 +332,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
         return -1, 0, 0.0, 0.0, 0.0, 0.0
     n_ev, stick_in, wheel, pedal, thr_in, trim_deg, comp_deg, disengage, done = _pilot_slot(
         k, t_s, m, P, S, OFF, ZP, INC, ev_code, ev_val)
+    wheel += leveler_wheel_deg(m[I_PHI], m[I_P], P[R_LEVEL:R_LEVEL + LEVEL_SIZE])
     nx = int(P[R_NX])
     xu = S[OFF[O_XU]:OFF[O_XU] + nx + 2]
     engaged, flags = _engage(k, t_s, m, P, S, xu, disengage)
@@ -345,9 +349,10 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     ail_cmd, rud_cmd = _lateral_frame(wheel, pedal, m, P, S, OFF, ZL)
     direct_cmd = P[R_ELEV_TRIM] + P[R_DIRECT] * stick_in
     th_err = r[ny] - (m[I_THETA] - S[RS_REF])
-    q_err = r[ny + int(P[R_NIN])] - m[I_Q]
+    q_err = r[ny + int(P[R_NIN])] - kf.euler_pitch_rate(m[I_Q], m[I_R], m[I_PHI])
     QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
-    de_cmd = kf.pitch_command(th_err, q_err, ff_rad, QP, QS) if engaged else direct_cmd
+    turn_rad = kf.turn_elevator_rad(m[I_THETA], m[I_PHI], m[I_R], QP)
+    de_cmd = kf.pitch_command(th_err, q_err, ff_rad + turn_rad, QP, QS) if engaged else direct_cmd
     if engaged and _safety(m, th_err, de_cmd, P, S, OFF):
         engaged = False
         S[RS_ENGAGED] = 0.0
@@ -367,7 +372,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     vals[8] = ail_cmd
     vals[9] = rud_cmd
     vals[10] = 1.0 if engaged else 0.0
-    vals[11] = ff_rad if engaged else 0.0
+    vals[11] = ff_rad + turn_rad if engaged else 0.0
     vals[12] = P[R_K_THETA] * th_err + P[R_K_Q] * q_err if engaged else 0.0
     vals[13] = QS[kf.PITCH_S_DELTA_I] if engaged else 0.0
     vals[14] = u0
@@ -380,7 +385,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
 
 @jit
 def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float,
-                 P: np.ndarray, S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray
+                 phi: float, P: np.ndarray, S: np.ndarray, OFF: np.ndarray, ZL: np.ndarray
                  ) -> tuple[float, float, float]:
     """Host step ``j`` (1 .. n_in - 1) of the frame: the pitch law and the lateral law.
 
@@ -388,8 +393,8 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     ----------
     j : int
         Step within the frame.
-    theta, q, beta, p, r : float
-        The host's theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s now.
+    theta, q, beta, p, r, phi : float
+        The host's theta_rad, q_rad_s, beta_rad, p_rad_s, r_rad_s, phi_rad now.
     P, S, OFF, ZL : ndarray
         As :func:`frame_kernel`'s.
 
@@ -403,8 +408,9 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     de_cmd = S[RS_DE]
     if S[RS_ENGAGED] != 0.0:
         QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
-        de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), S[th0 + n_in + j] - q,
-                                  S[th0 + 2 * n_in + j], QP, QS)
+        q_err = S[th0 + n_in + j] - kf.euler_pitch_rate(q, r, phi)
+        ff = S[th0 + 2 * n_in + j] + kf.turn_elevator_rad(theta, phi, r, QP)
+        de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), q_err, ff, QP, QS)
         S[RS_DE] = de_cmd
     mode = P[R_LAT]
     if mode == LAT_FEEDBACK:
@@ -569,7 +575,16 @@ def _loop_parameters(st: Setup, scenario: Scenario, slots: Slots, n_in: int, nx:
     R[R_COL_LAT] = slots.col_lat
     R[R_COL_PILOT] = slots.col_pilot
     R[R_FEEL:R_FEEL + FEEL_SIZE] = st.feel.packed()
+    R[R_LEVEL:R_LEVEL + LEVEL_SIZE] = leveler_parameters(st, scenario)
     return R
+
+
+def leveler_parameters(st: Setup, scenario: Scenario) -> np.ndarray:
+    """The wing-leveler's parameters (:func:`vsim.vss.wing_leveler.pack_leveler`)."""
+    from vsim.sim.slots import wing_leveler_on
+    from vsim.vss.wing_leveler import pack_leveler
+
+    return pack_leveler(wing_leveler_on(scenario, st.pilot), scenario.lat.bank_hold_deg)
 
 
 def _inceptor_table(st: Setup, slots: Slots, n_frames: int, dt_frame: float) -> np.ndarray:
@@ -661,8 +676,8 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         host_command(de, ail, rud, thr)
         host_step()
         for j in steps:
-            theta, q, beta, p, r = read_inner()
-            de, ail, rud = inner(j, theta, q, beta, p, r, P, S, OFF, ZL)
+            theta, q, beta, p, r, phi = read_inner()
+            de, ail, rud = inner(j, theta, q, beta, p, r, phi, P, S, OFF, ZL)
             if lat_inner is not None:
                 ail, rud = lat_inner(j, beta, p, r)
             command_surfaces(de, ail, rud)
