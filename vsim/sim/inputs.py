@@ -8,8 +8,9 @@ so a scenario builds its inputs from a handful of primitives.
 
 Primitives
 ----------
-Constant, Step, Pulse, Doublet, Ramp, SumOfSines (seeded random phases)
-and Zero. :func:`signal_from_spec` builds one from a scenario-file table.
+Constant, Step, Pulse, Doublet, Ramp, SumOfSines (seeded random phases),
+Chirp and Multisine (frequency sweeps, for vsim.analysis.freq) and Zero.
+:func:`signal_from_spec` builds one from a scenario-file table.
 """
 
 from __future__ import annotations
@@ -271,6 +272,156 @@ class SumOfSines(Signal):
         return self.t_s + self.duration_s
 
 
+def _fade(t: float, duration_s: float, fade_s: float) -> float:
+    """Linear fade in over the first and out over the last ``fade_s`` of ``duration_s`` (0..1)."""
+    if fade_s <= 0.0:
+        return 1.0
+    return max(0.0, min(1.0, t / fade_s, (duration_s - t) / fade_s))
+
+
+SWEEPS = ("linear", "log")
+
+
+@dataclass(frozen=True)
+class Chirp(Signal):
+    """A frequency sweep: ``amplitude sin(phi(t))`` from ``w0_rad_s`` to ``w1_rad_s``.
+
+    The instantaneous frequency ``w(t) = dphi/dt`` (rad/s) goes from ``w0_rad_s`` at
+    ``t_s`` to ``w1_rad_s`` at ``t_s + duration_s``: linearly (``sweep = "linear"``,
+    ``w = w0 + (w1 - w0) t / T``) or exponentially (``"log"``, ``w = w0 (w1/w0)^(t/T)``,
+    the same time in every decade). ``phi(0) = 0``; faded in and out linearly over
+    ``fade_s`` s. Zero outside ``[t_s, t_s + duration_s]``.
+    """
+
+    amplitude: float
+    w0_rad_s: float = 0.1
+    w1_rad_s: float = 10.0
+    sweep: str = "log"
+    t_s: float = 0.0
+    duration_s: float = 60.0
+    fade_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (self.w0_rad_s > 0.0 and self.w1_rad_s > 0.0):
+            raise ConfigError(f"Chirp: need w0_rad_s, w1_rad_s > 0, got {self.w0_rad_s}, "
+                              f"{self.w1_rad_s}")
+        if self.sweep not in SWEEPS:
+            raise ConfigError(f"Chirp: sweep {self.sweep!r}; allowed {', '.join(SWEEPS)}")
+        if self.sweep == "log" and self.w0_rad_s == self.w1_rad_s:
+            raise ConfigError("Chirp: a log sweep needs w0_rad_s != w1_rad_s")
+
+    def frequency_rad_s(self, t_s: float) -> float:
+        """The instantaneous frequency at ``t_s`` (rad/s), held at the ends outside the sweep."""
+        x = min(max((t_s - self.t_s) / self.duration_s, 0.0), 1.0)
+        w0, w1 = self.w0_rad_s, self.w1_rad_s
+        return w0 + (w1 - w0) * x if self.sweep == "linear" else w0 * (w1 / w0) ** x
+
+    def phase_rad(self, t_s: float) -> float:
+        """The sweep's phase ``phi(t)`` (rad), the integral of its frequency from ``t_s``."""
+        t, big_t = t_s - self.t_s, self.duration_s
+        w0, w1 = self.w0_rad_s, self.w1_rad_s
+        if self.sweep == "linear":
+            return w0 * t + 0.5 * (w1 - w0) * t * t / big_t
+        k = math.log(w1 / w0)
+        return w0 * big_t / k * (math.exp(k * t / big_t) - 1.0)
+
+    def value(self, t_s: float) -> float:
+        t = t_s - self.t_s
+        if t < 0.0 or t > self.duration_s:
+            return 0.0
+        fade = _fade(t, self.duration_s, self.fade_s)
+        return fade * self.amplitude * math.sin(self.phase_rad(t_s))
+
+    def end_s(self) -> float:
+        return self.t_s + self.duration_s
+
+
+@dataclass(frozen=True)
+class Multisine(Signal):
+    """Schroeder-phased sum of ``n`` equal sines, log-spaced over a band, periodic.
+
+    The tones are harmonics of ``w_base = 2 pi / period_s`` (rad/s): the ``n`` log-spaced
+    frequencies from ``w_min_rad_s`` to ``w_max_rad_s`` rounded to the nearest harmonic,
+    a tone that falls on a harmonic already taken moved to the next free one. So every
+    whole period holds each tone a whole number of cycles and a spectrum over whole
+    periods has lines at the tones only. ``period_s`` (default ``0``: ``4 pi /
+    w_min_rad_s``, the lowest tone the second harmonic) must give ``w_base <=
+    w_min_rad_s``. Schroeder's phases for equal powers (Schroeder 1970) keep the crest
+    factor (peak over rms) low: each tone's group delay is the power below it times the
+    period, ``phi_k = phi_(k-1) - (w_k - w_(k-1)) period_s (k - 1) / n`` (k = 1..n), which
+    for consecutive harmonics is his ``phi_k = -pi k (k - 1) / n`` (crest factor about
+    1.7 against ``sqrt(2 n)`` for equal phases; log-spaced tones reach about 3). Scaled
+    so the peak over a period is ``amplitude``; on from ``t_s`` for ``duration_s``,
+    faded in and out linearly over ``fade_s``.
+    """
+
+    amplitude: float
+    w_min_rad_s: float = 0.1
+    w_max_rad_s: float = 10.0
+    n: int = 20
+    period_s: float = 0.0
+    t_s: float = 0.0
+    duration_s: float = 120.0
+    fade_s: float = 0.0
+    _tones_rad_s: np.ndarray = field(init=False, repr=False, compare=False)
+    _phases: np.ndarray = field(init=False, repr=False, compare=False)
+    _scale: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.w_min_rad_s < self.w_max_rad_s:
+            raise ConfigError(f"Multisine: need 0 < w_min_rad_s < w_max_rad_s, got "
+                              f"{self.w_min_rad_s}, {self.w_max_rad_s}")
+        if self.n < 1:
+            raise ConfigError(f"Multisine: n must be >= 1, got {self.n}")
+        period = self.base_period_s()
+        w_base = 2.0 * math.pi / period
+        if w_base > self.w_min_rad_s * (1.0 + 1e-9):
+            raise ConfigError(f"Multisine: period_s = {period:g} s is shorter than the lowest "
+                              f"tone's period {2.0 * math.pi / self.w_min_rad_s:g} s")
+        harmonics: list[int] = []
+        for w in np.geomspace(self.w_min_rad_s, self.w_max_rad_s, self.n):
+            k = max(1, round(w / w_base))
+            while k in harmonics:
+                k += 1
+            harmonics.append(k)
+        tones = w_base * np.array(harmonics, dtype=float)
+        steps = -np.diff(tones) * period * np.arange(1, self.n) / self.n
+        phases = np.concatenate(([0.0], np.cumsum(steps)))
+        t = np.linspace(0.0, period, 4096 + 64 * self.n, endpoint=False)
+        peak = float(np.max(np.abs(np.sin(np.outer(t, tones) + phases).sum(axis=1))))
+        object.__setattr__(self, "_tones_rad_s", tones)
+        object.__setattr__(self, "_phases", phases)
+        object.__setattr__(self, "_scale", self.amplitude / peak)
+
+    def base_period_s(self) -> float:
+        """The period the tones repeat in (s): ``period_s``, or ``4 pi / w_min_rad_s``."""
+        return self.period_s if self.period_s > 0.0 else 4.0 * math.pi / self.w_min_rad_s
+
+    @property
+    def tones_rad_s(self) -> np.ndarray:
+        """The tones' frequencies (rad/s), ascending."""
+        return self._tones_rad_s.copy()
+
+    @property
+    def tone_amplitude(self) -> float:
+        """Each tone's amplitude (the signal's unit)."""
+        return self._scale
+
+    def crest_factor(self) -> float:
+        """Peak over rms of one period (the sum of equal sines: rms ``sqrt(n / 2)``)."""
+        return 1.0 / (self._scale * math.sqrt(0.5 * self.n))
+
+    def value(self, t_s: float) -> float:
+        t = t_s - self.t_s
+        if t < 0.0 or t > self.duration_s:
+            return 0.0
+        fade = _fade(t, self.duration_s, self.fade_s)
+        return fade * self._scale * float(np.sin(self._tones_rad_s * t + self._phases).sum())
+
+    def end_s(self) -> float:
+        return self.t_s + self.duration_s
+
+
 # --- scenario-file construction -------------------------------------------------------
 
 _KINDS: dict[str, tuple[type, dict[str, type]]] = {
@@ -292,7 +443,34 @@ _KINDS: dict[str, tuple[type, dict[str, type]]] = {
             "fade_s": float,
         },
     ),
+    "chirp": (
+        Chirp,
+        {
+            "amplitude": float,
+            "w0_rad_s": float,
+            "w1_rad_s": float,
+            "sweep": str,
+            "t_s": float,
+            "duration_s": float,
+            "fade_s": float,
+        },
+    ),
+    "multisine": (
+        Multisine,
+        {
+            "amplitude": float,
+            "w_min_rad_s": float,
+            "w_max_rad_s": float,
+            "n": int,
+            "period_s": float,
+            "t_s": float,
+            "duration_s": float,
+            "fade_s": float,
+        },
+    ),
 }
+#: The kinds that sweep a band (vsim.analysis.freq estimates a frequency response from them).
+SWEEP_KINDS = ("chirp", "multisine")
 SIGNAL_KINDS = tuple(_KINDS) + ("sum",)
 #: Most levels a scenario's signal may nest (lists and ``sum`` terms inside each other).
 #: Each level is a few frames of Python's stack at every step; the input checks and
@@ -301,6 +479,12 @@ SIGNAL_DEPTH_MAX = 16
 
 #: Most components of a ``sines`` signal: its peak is scaled on a 2001 x n table.
 SINES_MAX_N = 1000
+#: Most tones of a ``multisine``: its peak is scaled on a table of (4096 + 64 n) x n.
+MULTISINE_MAX_N = 200
+#: Band a sweep may span (rad/s): below, a period outlasts a run; above, the host's 60 Hz
+#: Nyquist frequency (377 rad/s) at its 120 Hz step.
+SWEEP_W_MIN_RAD_S, SWEEP_W_MAX_RAD_S = 1e-3, 300.0
+
 #: Largest seed of a run and of a ``sines`` signal: JSBSim's turbulence seed
 #: (``atmosphere/randomseed``) is a C int, and every larger seed reaches it as -2**31,
 #: so they would all fly the same gusts.
@@ -316,6 +500,9 @@ def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
         raise bad("width_s", "> 0 s")
     if "rise_s" in kw and not 0.0 <= kw["rise_s"] <= kw.get("width_s", 1.0):
         raise bad("rise_s", "0 s to width_s (each corner ramps inside its half)")
+    if kind in SWEEP_KINDS:
+        _check_sweep(kind, kw, bad)
+        return
     if kind != "sines":
         return
     if "n" in kw and not 1 <= kw["n"] <= SINES_MAX_N:
@@ -326,6 +513,35 @@ def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
         raise bad("duration_s", "> 0 s")
     if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", 20.0):
         raise bad("fade_s", "0 s to half of duration_s (faded in and out)")
+
+
+def _check_sweep(kind: str, kw: dict[str, Any], bad: Callable[[str, str], ConfigError]) -> None:
+    """The ranges of a ``chirp`` or ``multisine`` table's fields (``bad`` makes the line)."""
+    band = f"{SWEEP_W_MIN_RAD_S:g} to {SWEEP_W_MAX_RAD_S:g} rad/s"
+    lo, hi = ("w0_rad_s", "w1_rad_s") if kind == "chirp" else ("w_min_rad_s", "w_max_rad_s")
+    for key in (lo, hi):
+        if key in kw and not SWEEP_W_MIN_RAD_S <= kw[key] <= SWEEP_W_MAX_RAD_S:
+            raise bad(key, band)
+    if kind == "multisine" and kw.get(lo, 0.1) >= kw.get(hi, 10.0):
+        raise bad(hi if hi in kw else lo, f"w_min_rad_s < w_max_rad_s, each {band}")
+    if kind == "chirp" and "sweep" in kw and kw["sweep"] not in SWEEPS:
+        raise bad("sweep", " or ".join(f'"{s}"' for s in SWEEPS))
+    if kind == "chirp" and kw.get("sweep", "log") == "log" and kw.get(lo, 0.1) == kw.get(hi, 10.0):
+        raise bad(hi if hi in kw else lo, "w1_rad_s != w0_rad_s for a log sweep")
+    if "duration_s" in kw and not kw["duration_s"] > 0.0:
+        raise bad("duration_s", "> 0 s")
+    default_s = 60.0 if kind == "chirp" else 120.0
+    if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", default_s):
+        raise bad("fade_s", "0 s to half of duration_s (faded in and out)")
+    if kind == "multisine":
+        if "n" in kw and not 1 <= kw["n"] <= MULTISINE_MAX_N:
+            raise bad("n", f"1 to {MULTISINE_MAX_N} tones")
+        period = kw.get("period_s", 0.0)
+        if period and not period >= 2.0 * math.pi / kw.get(lo, 0.1) * (1.0 - 1e-9):
+            raise bad("period_s", "0 (the default, 4 pi / w_min_rad_s) or at least the "
+                      "lowest tone's period 2 pi / w_min_rad_s")
+        if not 0.0 <= period <= 3600.0:
+            raise bad("period_s", "0 to 3600 s")
 
 
 def signal_from_spec(spec: Any, where: str, seed: int = 0, depth: int = 0) -> Signal:
@@ -381,6 +597,11 @@ def signal_from_spec(spec: Any, where: str, seed: int = 0, depth: int = 0) -> Si
                     f"{', '.join(list(fields) + ['delay_s'])}"
                 )
             typ = fields[key]
+            if typ is str:  # a choice (a chirp's sweep): checked by _check_ranges
+                if not isinstance(value, str):
+                    raise ConfigError(f"{where}.{key}: expected a string, got {value!r}")
+                kwargs[key] = value
+                continue
             table_number(value, f"{where}.{key}")
             if typ is int and not float(value).is_integer():
                 raise ConfigError(f"{where}.{key}: expected an integer, got {value!r}")
