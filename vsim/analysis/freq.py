@@ -165,7 +165,7 @@ def estimate_response(x: np.ndarray, y: np.ndarray, dt_s: float, w_rad_s: np.nda
     for nperseg, window, noverlap in plans:
         w, sxx, syy, sxy = _spectra(x, y, fs, nperseg, window, noverlap)
         seg_s = nperseg * dt_s
-        resolved = w_grid * seg_s / (2.0 * math.pi) >= (1.0 if period_s else MIN_CYCLES)
+        resolved = w_grid * seg_s / (2.0 * math.pi) >= (1.0 - 1e-6 if period_s else MIN_CYCLES)
         resolved &= w_grid <= w[-1]
         sxx_g, syy_g, sxy_g = _at(w, w_grid, sxx), _at(w, w_grid, syy), _at(w, w_grid, sxy)
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "campaign": ("vsim.cli.campaign", "run a campaign matrix on Dask, resumable, summarized"),
     "report": ("vsim.cli.report", "rebuild a run's report, metrics, recording from history"),
     "view": ("vsim.cli.view", "open a run's recording in the Rerun Viewer (or say how)"),
+    "freq": ("vsim.cli.freq", "frequency-domain validation of a sweep run: host/model "
+             "response, delay, MUAD"),
     "compare": ("vsim.cli.compare", "two runs side by side: setup differences, verdicts, "
                 "metrics"),
     "modes": ("vsim.cli.modes", "modes of the C-5A linear models (Table II/III configs)"),

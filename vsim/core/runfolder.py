@@ -47,10 +47,11 @@ REPORT_FILE = "report.html"
 STATUS_FILE = "status.json"
 ERROR_FILE = "error.txt"
 FIGURES_DIR = "figures"
+FREQ_FILE = "freq.json"  # vsim freq's analysis of a sweep run (vsim.analysis.freq)
 #: The files of a run the manifest lists (metrics.json, which holds it, is not one).
 RUN_FILES = (HISTORY_FILE, RECORDING_FILE, REPORT_FILE)
 #: What else a run folder may hold: a campaign's status and error, exported figures.
-OTHER_ENTRIES = (METRICS_FILE, STATUS_FILE, ERROR_FILE, FIGURES_DIR)
+OTHER_ENTRIES = (METRICS_FILE, STATUS_FILE, ERROR_FILE, FIGURES_DIR, FREQ_FILE)
 STAGING_PREFIX = ".vsim-staging-"
 LOCK_NAME = ".vsim-lock"
 #: Written first and removed last by a swap: a folder holding it is not one whole run.

@@ -1,0 +1,81 @@
+"""Frequency-domain validation of a run flown with a sweep input (chirp or multisine).
+
+Reads DIR/history.npz, estimates for each followed quantity of the swept axis
+(theta, q; phi, p, beta, r) the host/model frequency response with coherence, the
+equivalent added delay, the largest gain and phase mismatch, a low-order fit
+K e^{-tau s}/(T s + 1) of the mismatch, and the MIL-STD-1797A MUAD verdict over
+0.1-10 rad/s (models/muad.toml). Prints one line per quantity and writes
+DIR/freq.json and a Bode figure, DIR/figures/freq_bode.png (or ``--figure svg``).
+docs/frequency.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", metavar="DIR", help="run folder holding history.npz")
+    parser.add_argument("--figure", choices=("png", "svg", "none"), default="png",
+                        help="Bode figure format in DIR/figures (default png)")
+
+
+def _line(name: str, q: dict) -> str:
+    m = q["muad"]
+    verdict = {True: "PASS", False: "FAIL", None: "NOT JUDGED"}[m["verdict"]]
+    window = m["window_rad_s"]
+    band = f"{window[0]:.3g}-{window[1]:.3g} rad/s" if window else "no band"
+    return (f"{name:10s} {band:18s} coherence mean {q['coherence_mean']:.3f} min "
+            f"{m['coherence_min']:.3f}  delay {q['added_delay_ms']:6.1f} ms  "
+            f"max |gain| {q['gain_mismatch_max_db']:+.2f} dB  max |phase| "
+            f"{q['phase_mismatch_max_deg']:+.1f} deg  MUAD margin {m['margin_min']:.0%}  "
+            f"{verdict}: {m['why']}")
+
+
+def _no_nan(v: object) -> object:
+    """``v`` with every NaN float as None (JSON has no NaN)."""
+    import math
+
+    if isinstance(v, dict):
+        return {k: _no_nan(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_no_nan(x) for x in v]
+    return None if isinstance(v, float) and math.isnan(v) else v
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from vsim.analysis.freq import analyse_history
+    from vsim.core.errors import VsimError
+    from vsim.core.history import TimeHistory
+    from vsim.core.runfolder import FIGURES_DIR, FREQ_FILE, written_whole
+    from vsim.outputs.freq_figures import draw_bode, save_figure
+
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "history.npz").is_file():
+        raise VsimError(f"{run_dir}: no history.npz here; give a run folder (vsim run --out)")
+    th = TimeHistory.load(run_dir)
+    try:
+        result = analyse_history(th)
+    except VsimError as exc:
+        raise VsimError(f"{run_dir}: {exc}") from None
+    text = json.dumps(_no_nan(result), indent=1)
+    with written_whole(run_dir / FREQ_FILE) as f:
+        f.write(text.encode())
+    print(f"{run_dir / 'freq.json'}: {result['channel']} sweep, {result['axis']} axis, record "
+          f"{result['record_s'][0]:.1f}-{result['record_s'][1]:.1f} s")
+    for problem in result["problems"]:
+        print(f"  note: {problem}")
+    for name, q in result["quantities"].items():
+        print("  " + _line(name, q))
+    if args.figure != "none":
+        fig = draw_bode(result)
+        out = run_dir / FIGURES_DIR / f"freq_bode.{args.figure}"
+        out.parent.mkdir(exist_ok=True)
+        save_figure(fig, out)
+        print(f"  {out}")
+    verdict = {True: "PASS", False: "FAIL", None: "NOT JUDGED"}[result["verdict"]]
+    print(f"MUAD bar ({', '.join(result['bar_quantities'])}): {verdict}")
+    return 0
