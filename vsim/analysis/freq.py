@@ -39,6 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from vsim.core.run_meta import RunMeta
+
 #: The followed quantities, by the axis a swept input excites (model/x against host/x).
 AXES: dict[str, tuple[str, ...]] = {
     "pitch": ("theta_deg", "q_deg_s"),
@@ -372,10 +374,10 @@ def _window(window: Sequence[float] | None) -> str:
     return "nothing" if window is None else f"{window[0]:.3g}-{window[1]:.3g} rad/s"
 
 
-def sweep_of(meta: Mapping[str, Any]) -> tuple[str, Any] | None:
+def sweep_of(meta: RunMeta) -> tuple[str, Any] | None:
     """The run's swept input channel and its signal (vsim.sim.inputs), or None.
 
-    The first channel of ``meta["inputs"]`` (the scenario's specs) whose table, or a
+    The first channel of ``meta.inputs`` (the scenario's specs) whose table, or a
     table in its list or ``sum``, is a ``chirp`` or ``multisine``.
     """
     from vsim.sim.inputs import signal_from_spec
@@ -390,7 +392,7 @@ def sweep_of(meta: Mapping[str, Any]) -> tuple[str, Any] | None:
                 return find(spec.get("terms"))
         return None
 
-    for channel, spec in dict(meta.get("inputs") or {}).items():
+    for channel, spec in dict(meta.inputs or {}).items():
         found = find(spec)
         if found is not None and channel in INPUT_CHANNELS:
             return channel, signal_from_spec(found, f"run meta: inputs.{channel}")
