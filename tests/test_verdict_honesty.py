@@ -318,7 +318,8 @@ def test_meta_rows_claiming_a_pass_are_judged_from_value_and_bar(tmp_path, capsy
     th.save(tmp_path / "saved")
     assert main(["report", str(tmp_path / "saved"), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert "verdicts outside their bar: 1, not judged: 2 (NaN: no finite value)" in last
+    assert ("verdicts outside their bar: 1 (not met: far_max_deg 99 deg (CAL bar 1)), "
+            "not judged: 2 (NaN: no finite value)") in last
 
 
 def test_extra_rows_claiming_a_pass_are_judged_too(tmp_path):
@@ -336,7 +337,8 @@ def test_an_edited_metrics_json_is_judged_again_when_read(tmp_path):
     assert [r["status"] for r in vm.read_verdict_rows(tmp_path)] == [
         "not met", "not judged", "not judged", "no bar"]
     line = vm.verdict_line(_stored_rows())
-    assert line == "verdicts outside their bar: 1, not judged: 2 (NaN: no finite value)"
+    assert line == ("verdicts outside their bar: 1 (not met: far_max_deg 99 deg (CAL bar 1)), "
+                    "not judged: 2 (NaN: no finite value)")
     assert vm.all_passed(_stored_rows()) is False
 
 
@@ -463,3 +465,99 @@ def test_compare_judges_each_run_again():
     assert (v["in_max_deg"]["a_verdict"], v["in_max_deg"]["b_verdict"]) == (
         "pass", "not judged")
     assert v["in_max_deg"]["changed"] and "info_deg" not in v
+
+
+# ------------------- 8. the verdicts say which part of the run they judged (issue 22)
+
+
+def _tripped(after_err_deg=1.29, trip_s=13.8):
+    """The issue's run: the safety pilot let go at 13.8 s; the pitch error grew after it."""
+    trip = Event(trip_s, "disengage", "safety pilot: bank 45.2 deg > 45 deg")
+    th = run_history(40.0, engaged_to_s=trip_s, events=[trip])
+    after = th.t_s >= trip_s
+    ramp_deg = after_err_deg * np.clip((th.t_s - trip_s) / 10.0, 0.0, 1.0)
+    th.signals["host/theta_deg"] = np.where(after, th["model/theta_deg"] - ramp_deg,
+                                            th["host/theta_deg"])
+    th.signals["error/theta_deg"] = th["model/theta_deg"] - th["host/theta_deg"]
+    return th
+
+
+def test_a_tripped_run_says_what_was_judged_and_what_came_after(tmp_path):
+    flat = write_outputs(_tripped(), tmp_path, recording=False, report=True)
+    rows, metrics = rows_of(tmp_path)
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    # the error after the trip is reported, beside the verdict, and not judged
+    assert metrics["after_disengage/theta_error_max_deg"] == pytest.approx(1.29, abs=1e-9)
+    theta = rows["theta_error_max_deg"]
+    assert theta["value"] < 0.05 and theta["status"] == "not judged"
+    assert theta["value_after_disengage"] == pytest.approx(1.29)
+    assert theta["window"]["t1_s"] < 13.8 and theta["window"]["asked_t1_s"] == 40.0
+    assert flat["judged_partly"] is True and doc["judged"]["partly"] is True
+    headline = doc["judged"]["headline"]
+    assert headline.startswith("partly judged: 0-13.8 s of 0-40 s; safety pilot disengaged "
+                               "at 13.8 s (bank 45.2 deg > 45 deg)")
+    assert "after it the host flew on its own: theta error up to 1.29 deg (not judged)" in headline
+    html = (tmp_path / "report.html").read_text()
+    banner = html.split("id='overall'>", 1)[1].split("</div>", 1)[0]
+    assert banner.startswith("Verdict: partly judged: 0-13.8 s of 0-40 s")
+    assert "inside their bar over the span judged: 5 of 5" in banner
+    assert "every bar met" not in html and "after the disengage: 1.29" in html
+
+
+def test_a_late_engage_is_partly_judged_in_the_report_line(tmp_path, capsys):
+    th = run_history(40.0, engaged_from_s=39.5, meta={"engage_s": 39.5})
+    th.save(tmp_path)
+    assert main(["report", str(tmp_path), "--no-recording"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last.startswith("run complete, partly judged: 39.5-40 s; the test input was over "
+                           "at 1 s, before the engage; verdicts outside their bar: 0")
+    assert "(judged 0.5 s: the test input was over at 1 s, before the engage)" in last
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["metrics"]["judged_partly"] is True
+    assert "every bar met" not in (tmp_path / "report.html").read_text()
+
+
+def test_a_whole_run_judged_says_so(tmp_path):
+    flat = write_outputs(run_history(), tmp_path, recording=False, report=True)
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert flat["judged_partly"] is False
+    assert doc["judged"]["headline"] == "judged 0-40 s of 0-40 s"
+    assert not any(k.startswith("after_disengage/") for k in flat)
+    assert "Verdict: every bar met; judged 0-40 s of 0-40 s." in (
+        tmp_path / "report.html").read_text()
+
+
+def test_vsim_run_into_the_ground_says_partly_judged(monkeypatch, tmp_path, capsys):
+    import dataclasses
+
+    from vsim.sim import runner
+
+    prepare = runner.prepare
+
+    def sinking(sc, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        st = prepare(sc, *args, **kwargs)
+        return dataclasses.replace(st, host=SinkingHost(st.host, 300, -0.5))
+
+    monkeypatch.setattr(runner, "prepare", sinking)
+    out = tmp_path / "run"
+    rc = main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out", str(out),
+               "--aircraft", "linear", "--duration", "5"])
+    lines = capsys.readouterr().out.splitlines()
+    assert rc == 1 and "INCOMPLETE, PARTLY JUDGED" in lines[0]
+    assert lines[1].startswith("  partly judged: 0-2.5 s of 0-5 s; run incomplete (")
+    assert "ground contact" in lines[1]
+    html = (out / "report.html").read_text()
+    assert "Verdict: partly judged: 0-2.5 s of 0-5 s" in html
+
+
+def test_the_verdict_line_names_the_bars_missed(tmp_path, capsys):
+    th = run_history(40.0)
+    th.signals["error/theta_deg"] = th["error/theta_deg"] * 8.0  # 0.32 deg: past CAL's 0.1
+    th.save(tmp_path)
+    assert main(["report", str(tmp_path), "--no-recording"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last == ("run complete; verdicts outside their bar: 1 (not met: "
+                    "theta_error_max_deg 0.32 deg (CAL bar 0.1))")
+    html = (tmp_path / "report.html").read_text()
+    assert ("Verdict: one or more bars not met (not met: theta_error_max_deg 0.32 deg "
+            "(CAL bar 0.1)); judged 0-40 s of 0-40 s.") in html

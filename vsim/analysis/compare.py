@@ -26,7 +26,7 @@ from vsim.core.runfolder import METRICS_FILE
 _META_IGNORED = ("wall_s", "loop")
 
 #: Metric windows shown only with ``--all``: the same metrics over part of the run.
-_WINDOW_PREFIXES = ("after_input/", "approach/")
+_WINDOW_PREFIXES = ("after_input/", "approach/", "after_disengage/")
 
 
 def load_run_metrics(path: str | Path) -> tuple[Path, dict[str, Any]]:

@@ -52,6 +52,9 @@ FOLLOWED: tuple[tuple[str, str], ...] = (
 )
 
 ENGAGED_SIGNAL = "vss/engaged"
+#: Prefix of the metrics over the samples after the last engaged one (the VSS let go
+#: before the run ended): what the host flew on its own, reported and never judged.
+AFTER_DISENGAGE = "after_disengage"
 #: scripted input channels that move the pitch axis: only they make a run one of CAL's cases
 PITCH_CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "pitch_trim_deg")
 CASES = ("step", "doublet", "general")
@@ -137,7 +140,10 @@ def following_metrics(
         ``p_error_max_deg_s``, ``r_error_max_deg_s``, ``phi_error_max_deg`` and the
         matching ``_rms_`` keys (only for quantities the history has);
         ``engaged_s`` (engaged time, s), ``engaged_from_s`` and ``engaged_to_s``.
-        NaN where no engaged sample exists.
+        NaN where no engaged sample exists. When the VSS disengaged before the run's
+        last sample (a safety-pilot trip, the flare), the same metrics over the
+        disengaged samples after the last engaged one, keyed
+        ``"after_disengage/<metric>"``: information, never judged against a bar.
     """
     keep = engaged_mask(th)
     out = _span_metrics(th, keep)
@@ -147,6 +153,11 @@ def following_metrics(
     out["engaged_s"] = float(np.count_nonzero(keep[:-1]) * dt_s)
     out["engaged_from_s"] = float(t_on[0]) if t_on.size else math.nan
     out["engaged_to_s"] = float(t_on[-1]) if t_on.size else math.nan
+    if t_on.size:  # what the host flew once the VSS let go: reported, never judged
+        after = ~keep & (th.t_s > t_on[-1])
+        if after.any():
+            for key, value in _span_metrics(th, after).items():
+                out[f"{AFTER_DISENGAGE}/{key}"] = value
     for wname, (t0_s, t1_s) in (windows or {}).items():
         if "/" in wname or not wname:
             raise VsimError(f"window name {wname!r} must be a non-empty word without '/'")
@@ -270,6 +281,8 @@ class VerdictWindow:
         """Why this window cannot carry a verdict ("" if it can)."""
         judged = self.judged_s if math.isfinite(self.judged_s) else 0.0
         span = f"judged {_s(judged)} s of {_s(self.asked_s)} s asked"
+        if self.cut and _s(judged) == _s(self.asked_s):  # the asked span itself was short
+            span = f"judged {_s(judged)} s"
         if self.cut:
             return f"{span}: {self.cut}"
         if not judged >= MIN_JUDGED_SHARE * self.asked_s:
@@ -307,7 +320,8 @@ def _cut(th: TimeHistory, engage_s: float, asked_t1_s: float) -> str:
     planned = {e.t_s for e in th.events if e.kind == "disengage_request"}
     for e in th.events:  # a disengage the task did not plan is the safety pilot's trip
         if e.kind == "disengage" and e.t_s not in planned and e.t_s < asked_t1_s - 1e-9:
-            return f"safety pilot disengaged at {_s(e.t_s)} s"
+            trip = e.message.removeprefix("safety pilot:").strip()
+            return f"safety pilot disengaged at {_s(e.t_s)} s" + (f" ({trip})" if trip else "")
     input_end_s = _finite_s(th.meta.input_end_s, 0.0)
     if 0.0 < input_end_s <= engage_s:
         return f"the test input was over at {_s(input_end_s)} s, before the engage"
@@ -345,6 +359,131 @@ def verdict_window(th: TimeHistory, metrics: Mapping[str, Any]) -> VerdictWindow
 
     return VerdictWindow(get("engaged_from_s"), get("engaged_to_s"), get("engaged_s"),
                          engage_s, asked_t1, _cut(th, engage_s, asked_t1))
+
+
+def _span_s(t0_s: float, t1_s: float) -> str:
+    """``0-13.8 s`` (``nothing`` when the span has no finite end)."""
+    if not (math.isfinite(t0_s) and math.isfinite(t1_s)):
+        return "nothing"
+    return f"{_s(t0_s)}-{_s(t1_s)} s"
+
+
+def _after_text(metrics: Mapping[str, Any]) -> str:
+    """What the host did once the VSS let go: its largest pitch (or first) error after."""
+    prefix = f"{AFTER_DISENGAGE}/"
+    keys = [f"{prefix}theta_error_max_deg"] + sorted(
+        k for k in metrics if k.startswith(prefix) and "_error_max_" in k)
+    for key in keys:
+        value = _number(metrics.get(key))
+        if value is not None:
+            quantity, unit = key.removeprefix(prefix).split("_error_max_")
+            unit = unit.replace("_s", "/s")
+            return (f"after it the host flew on its own: {quantity} error up to "
+                    f"{value:.3g} {unit} (not judged)")
+    return ""
+
+
+@dataclass(frozen=True)
+class JudgedSpan:
+    """The span a run's following verdicts judged, against the span intended, in words.
+
+    Parameters
+    ----------
+    window : VerdictWindow
+        The span judged and the span asked for (engage to the planned end).
+    partly : bool
+        The span judged falls short of the one asked (a late engage after the test
+        input, a safety-pilot trip, ground contact or another stop, a short run): no
+        "every bar met" can be said of the run.
+    headline : str
+        ``judged 0-60 s of 0-60 s`` or ``partly judged: 0-13.8 s of 0-60 s; safety
+        pilot disengaged at 13.8 s (bank 45 deg ...); after it the host flew on its
+        own: theta error up to 1.29 deg (not judged)``.
+    """
+
+    window: VerdictWindow
+    partly: bool
+    headline: str
+
+    def as_dict(self) -> dict[str, Any]:
+        """As ``metrics.json["judged"]`` holds it: the window, ``partly``, ``headline``."""
+        return {**self.window.as_dict(), "partly": self.partly, "headline": self.headline}
+
+
+def judged_span(rows: Sequence[Mapping[str, Any]],
+                metrics: Mapping[str, Any]) -> JudgedSpan | None:
+    """What part of the run the verdicts judged and what happened after it.
+
+    Worked out from the first row with a ``window`` (the following verdicts) and the
+    run's failure line on it (``run_incomplete``), never from a stored headline.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Verdict rows (:func:`make_row`, :func:`settle_rows`).
+    metrics : mapping
+        The run's flat metrics (``after_disengage/...`` from :func:`following_metrics`).
+
+    Returns
+    -------
+    JudgedSpan or None
+        None when no row carries a window.
+    """
+    for row in rows:
+        w = row.get("window")
+        window = VerdictWindow.from_dict(w) if isinstance(w, Mapping) else None
+        if window is not None:
+            break
+    else:
+        return None
+    failure = str(row.get("run_incomplete") or "")
+    why = window.cut or window.shortfall() or (f"run incomplete ({failure})" if failure else "")
+    judged, asked = (_span_s(window.t0_s, window.t1_s),
+                     _span_s(window.asked_t0_s, window.asked_t1_s))
+    if not why:
+        return JudgedSpan(window, False, f"judged {judged} of {asked}")
+    span = judged if judged == asked else f"{judged} of {asked}"
+    text = "; ".join(t for t in (f"partly judged: {span}", why, _after_text(metrics)) if t)
+    return JudgedSpan(window, True, text)
+
+
+def _inside_bars(rows: Sequence[Mapping[str, Any]]) -> tuple[int, int]:
+    """(rows whose value is inside every bar they have, rows with a bar)."""
+    barred = [r for r in rows if r.get("bar_cal") is not None or r.get("bar_part60") is not None]
+    inside = 0
+    for r in barred:
+        value = _number(r.get("value"))
+        bars = [_number(r.get(k)) for k in ("bar_cal", "bar_part60") if r.get(k) is not None]
+        inside += value is not None and all(b is not None and abs(value) <= b for b in bars)
+    return inside, len(barred)
+
+
+def verdict_headline(rows: Sequence[Mapping[str, Any]], metrics: Mapping[str, Any]) -> str:
+    """The run's verdict in one sentence: the bars, and which part of the run was judged.
+
+    ``every bar met; judged 0-60 s of 0-60 s`` only when every row with a bar is met
+    over the whole span asked. A span short of it (:func:`judged_span`) leads:
+    ``partly judged: 0-13.8 s of 0-60 s; <why>; <after>; inside their bar over the
+    span judged: 5 of 5``, then any rows outside their bar (:func:`not_met_text`).
+    Otherwise ``one or more bars not met (not met: ...)`` or ``not given (...)``.
+    """
+    judged = [judge_row(r) for r in rows]
+    overall = all_passed(judged)
+    span = judged_span(judged, metrics)
+    outside = not_met_text(judged)
+    if span is not None and span.partly:
+        inside, barred = _inside_bars(judged)
+        tail = f"inside their bar over the span judged: {inside} of {barred}" if barred else ""
+        return "; ".join(t for t in (span.headline, tail, outside) if t)
+    if overall is False:
+        text = f"one or more bars not met ({outside})"
+    elif overall:
+        text = "every bar met"
+    elif verdict_counts(judged)["not judged"]:
+        text = f"not given ({verdict_line(judged)})"
+    else:
+        text = "no bar to judge by"
+    return f"{text}; {span.headline}" if span else text
 
 
 def make_row(
@@ -524,36 +663,80 @@ def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
     return counts
 
 
-def read_verdict_rows(run_dir: str | Path) -> list[dict[str, Any]]:
-    """The verdict rows of a run folder's ``metrics.json``, judged again (empty if none).
+def read_run_verdicts(run_dir: str | Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """The verdict rows of a run folder's ``metrics.json``, judged again, and its metrics.
 
     Each row is judged (:func:`judge_row`) with the file's ``complete`` and
-    ``failure``: a stopped run's rows are never met, whatever they say.
+    ``failure``: a stopped run's rows are never met, whatever they say. Empty
+    rows and metrics if the file is missing or holds none.
     """
     import json
 
     try:
         doc = json.loads((Path(run_dir) / "metrics.json").read_text())
     except (OSError, ValueError):
-        return []
-    rows = doc.get("verdicts") if isinstance(doc, dict) else None
+        return [], {}
+    if not isinstance(doc, dict):
+        return [], {}
+    rows = doc.get("verdicts")
+    metrics = doc.get("metrics") if isinstance(doc.get("metrics"), dict) else {}
     if not isinstance(rows, list):
-        return []
+        return [], metrics
     failure = None if doc.get("complete") is not False else str(
         doc.get("failure") or "no reason recorded")
-    return [judge_row(r, failure) for r in rows if isinstance(r, dict)]
+    return [judge_row(r, failure) for r in rows if isinstance(r, dict)], metrics
+
+
+def read_verdict_rows(run_dir: str | Path) -> list[dict[str, Any]]:
+    """The verdict rows of a run folder's ``metrics.json``, judged again (empty if none).
+
+    As :func:`read_run_verdicts`, without the metrics.
+    """
+    return read_run_verdicts(run_dir)[0]
+
+
+#: Rows outside their bar a line names, at most (the rest counted).
+NAMED_NOT_MET = 3
+
+
+def _outside(row: Mapping[str, Any]) -> str:
+    """``theta_error_max_deg 0.312 deg (CAL bar 0.1)``: a row outside its bar, and which."""
+    bars = [f"{who} bar {row[f'bar_{key}']:g}" for key, who in (("cal", "CAL"),
+                                                                 ("part60", "Part 60"))
+            if row.get(f"passed_{key}") is False]
+    value = _number(row.get("value"))
+    shown = "?" if value is None else f"{value:.3g}"
+    return f"{row['metric']} {shown} {row.get('unit', '')} ({', '.join(bars)})"
+
+
+def not_met_text(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``not met: theta_error_max_deg 0.312 deg (CAL bar 0.1); ...`` ("" if none is).
+
+    The first :data:`NAMED_NOT_MET` rows outside their bar, judged again
+    (:func:`judge_row`), the rest counted (``+2 more``).
+    """
+    out = [r for r in map(judge_row, rows) if r["status"] == "not met"]
+    if not out:
+        return ""
+    more = len(out) - NAMED_NOT_MET
+    return ("not met: " + "; ".join(_outside(r) for r in out[:NAMED_NOT_MET])
+            + (f"; +{more} more" if more > 0 else ""))
 
 
 def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
     """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``.
 
-    The rows not judged are grouped by their reason (:func:`judge_row`), first
-    seen first; with more than one reason each is counted:
+    The rows outside their bar are named (:func:`not_met_text`):
+    ``verdicts outside their bar: 1 (not met: theta_error_max_deg 0.312 deg (CAL bar
+    0.1)), ...``. The rows not judged are grouped by their reason (:func:`judge_row`),
+    first seen first; with more than one reason each is counted:
     ``not judged: 5 (3 judged 0.5 s of 40 s asked; 2 NaN: no finite value)``.
     """
     judged = [judge_row(r) for r in rows]
     counts = verdict_counts(judged)
     line = f"verdicts outside their bar: {counts['not met']}"
+    if counts["not met"]:
+        line += f" ({not_met_text(judged)})"
     if counts["not judged"]:
         reasons = Counter(str(r["reason"] or "no reason") for r in judged
                           if r["status"] == "not judged")
@@ -586,7 +769,9 @@ def verdicts(
     Returns
     -------
     list of dict
-        Rows as :func:`make_row`, in the order of the tolerances file.
+        Rows as :func:`make_row`, in the order of the tolerances file; when the VSS
+        disengaged before the run's end, each with ``value_after_disengage``, the
+        metric over the disengaged samples after it (information, never judged).
     """
     if case is not None and case not in CASES:
         raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
@@ -610,6 +795,9 @@ def verdicts(
                 window=window,
             )
         )
+        after = metrics.get(f"{AFTER_DISENGAGE}/{metric}")
+        if after is not None:  # what the host flew once the VSS let go: shown, not judged
+            rows[-1]["value_after_disengage"] = _finite_or_none(after)
     return rows
 
 

@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from vsim.analysis.metrics import read_verdict_rows, verdict_line
+    from vsim.analysis.metrics import judged_span, read_run_verdicts, verdict_line
     from vsim.core.errors import VsimError
     from vsim.core.history import TimeHistory
     from vsim.core.runfolder import (
@@ -68,5 +68,9 @@ def run(args: argparse.Namespace) -> int:
     for path in figures:
         print(run_dir / path.relative_to(folder))
     state = "complete" if th.complete else f"INCOMPLETE ({th.failure})"
-    print(f"run {state}; {verdict_line(read_verdict_rows(run_dir))}")
+    rows, stored = read_run_verdicts(run_dir)
+    span = judged_span(rows, stored)
+    if span is not None and span.partly:  # a trip, a late engage, a stop: which part
+        state += f", {span.headline}"
+    print(f"run {state}; {verdict_line(rows)}")
     return 0

@@ -49,12 +49,18 @@ def run(args: argparse.Namespace) -> int:
             keys += ("beta_error_max_deg", "p_error_max_deg_s", "r_error_max_deg_s",
                      "phi_error_max_deg")
     shown = ", ".join(f"{k} {metrics[k]:.4f}" for k in keys if _is_number(metrics.get(k)))
-    state = "complete" if metrics.get("complete") else "INCOMPLETE"
-    print(f"{args.scenario}: {state}; {shown}")
     out = Path(args.out)
-    from vsim.analysis.metrics import read_verdict_rows, verdict_line
+    from vsim.analysis.metrics import judged_span, read_run_verdicts, verdict_line
 
-    print(f"  {verdict_line(read_verdict_rows(out))} (see the verdict table in the report)")
+    rows, stored = read_run_verdicts(out)
+    span = judged_span(rows, stored)
+    state = "complete" if metrics.get("complete") else "INCOMPLETE"
+    if span is not None and span.partly:  # a trip, a late engage, a stop: say so first
+        state += ", PARTLY JUDGED"
+    print(f"{args.scenario}: {state}; {shown}")
+    if span is not None:
+        print(f"  {span.headline}")
+    print(f"  {verdict_line(rows)} (see the verdict table in the report)")
     for name in ("report.html", "recording.rrd", "metrics.json", "history.npz"):
         if (out / name).exists():
             print(f"  {out / name}")

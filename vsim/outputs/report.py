@@ -530,10 +530,14 @@ def _status_cell(row: Mapping[str, Any]) -> str:
     ``row`` as :func:`vsim.analysis.metrics.judge_row` returns it.
     """
     status = row["status"]
+    after = row.get("value_after_disengage")
+    after = (f"<br><span class='after'>after the disengage: {_fmt(after)} (not judged)</span>"
+             if isinstance(after, int | float) and not isinstance(after, bool) else "")
     if status == "not judged":
         why = html.escape(str(row.get("reason") or "no reason recorded"))
-        return f'<td class="fail">not judged: {why}</td>'
-    return _verdict_cell({"met": True, "not met": False}.get(status))
+        return f'<td class="fail">not judged: {why}{after}</td>'
+    cell = _verdict_cell({"met": True, "not met": False}.get(status))
+    return cell.replace("</td>", f"{after}</td>") if after else cell
 
 
 def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -689,7 +693,8 @@ table{border-collapse:collapse;margin:.5em 0;font-size:.88em}
 td,th{border:1px solid #bbb;padding:.25em .5em;vertical-align:top}
 th{background:#eee} td.pass{background:#dff0d8;color:#1d5e1d;font-weight:bold}
 td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
-td.src{font-size:.8em;color:#555;max-width:30em} .banner{padding:.8em 1em;margin:1em 0;
+td.src{font-size:.8em;color:#555;max-width:30em}
+.after{font-size:.85em;font-weight:normal;color:#555} .banner{padding:.8em 1em;margin:1em 0;
 border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
 .ok{border-color:#1d5e1d;background:#e4f3e4}
 .caption{font-size:.85em;color:#555}
@@ -837,7 +842,12 @@ def build_report(
     -------
     Path
     """
-    from vsim.analysis.metrics import all_passed, load_tolerances, verdict_counts, verdict_line
+    from vsim.analysis.metrics import (
+        all_passed,
+        load_tolerances,
+        verdict_counts,
+        verdict_headline,
+    )
 
     target = Path(path) if path is not None else Path(out_dir) / REPORT_FILE
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -856,14 +866,10 @@ def build_report(
             "Figures and metrics cover "
             f"0 to {stop_s:.2f} s only.</div>"
         )
-    overall = all_passed(rows)
-    if overall is not None:
-        cls = "banner ok" if overall and th.complete else "banner"
-        word = "every bar met" if overall else "one or more bars not met"
-        parts.append(f"<div class='{cls}' id='overall'>Verdict: {word}.</div>")
-    elif verdict_counts(rows)["not judged"]:  # NaN or a short span: no pass
-        parts.append(f"<div class='banner' id='overall'>Verdict: not given; "
-                     f"{html.escape(verdict_line(rows))}.</div>")
+    headline = verdict_headline(rows, metrics)  # the bars, and the part of the run judged
+    if all_passed(rows) is not None or verdict_counts(rows)["not judged"]:
+        cls = "banner ok" if headline.startswith("every bar met") and th.complete else "banner"
+        parts.append(f"<div class='{cls}' id='overall'>Verdict: {html.escape(headline)}.</div>")
     parts.append(
         "<h2>Verdicts</h2><p class='caption'>Test input case: "
         f"<b>{html.escape(case or 'not stated')}</b>"

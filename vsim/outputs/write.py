@@ -155,6 +155,8 @@ def write_outputs(
     counts = vm.verdict_counts(rows)
     flat["verdicts_failed"] = counts["not met"]
     flat["verdicts_unjudged"] = counts["not judged"]
+    span = vm.judged_span(rows, flat)  # a trip, a late engage, a stop: partly judged
+    flat["judged_partly"] = bool(span is not None and span.partly)
 
     timings: dict[str, float] = {}
     if recording:
@@ -178,6 +180,7 @@ def write_outputs(
         "stopped_at_s": None if th.complete else stop_s,
         "case": chosen,
         "verdicts": rows,
+        "judged": None if span is None else span.as_dict(),
         "metrics": flat,
         "windows": {k: list(v) for k, v in wins.items()},
         "meta": th.meta.to_json_dict(),
