@@ -450,3 +450,19 @@ def test_derived_rows_are_ordered_by_their_values_not_their_names():
         "N", "T@tau_r_s=0.8", "T@pb2u_max=0.1"]
     assert _order("long", {"BASE@zeta_sp=0.35", "BASE@f_nsp_cps=0.25", "F"}) == [
         "F", "BASE@zeta_sp=0.35", "BASE@f_nsp_cps=0.25"]  # 0.1 cps before 0.25
+
+
+def test_partly_judged_runs_are_marked_and_counted_not_passed(tmp_path):
+    """A run the safety pilot disengaged is complete, but its verdicts are no pass."""
+    runs = [following_outcome(lo, "C5A", "long_step_case5.toml", e)
+            for lo, e in (("D", 0.01), ("J", 0.3))]
+    runs[1].metrics["judged_partly"] = True
+    tables = summary_tables(runs)
+    rows = {r["config"]: r for r in tables["longitudinal"]}
+    assert (rows["D"]["partly_judged"], rows["J"]["partly_judged"]) == (0, 1)
+    assert "judged_partly" not in rows["J"]  # a flag, counted, never averaged
+    page = write_summary(runs, tmp_path)["html"].read_text()
+    assert "2 of 2 runs complete. 1 of them partly judged" in page
+    listing = page.split("<h2>Runs</h2>")[1]
+    assert "<tr class='bad'><td style='text-align:left'>J-C5A__long_step_case5.toml__s1</td>" \
+           "<td>complete, partly judged</td>" in listing

@@ -134,6 +134,15 @@ def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
     return ils_bar(metrics)
 
 
+def partly_judged(outcome: RunOutcome) -> bool:
+    """The run's verdicts judged only part of it (``judged_partly`` in its metrics).
+
+    A safety-pilot trip, an engage after the test input, a stop: its verdicts are
+    no pass, whatever its means (:func:`vsim.analysis.metrics.judged_span`).
+    """
+    return outcome.metrics.get("judged_partly") is True
+
+
 def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
     """Run counts and the mean of each numeric metric over the complete runs.
 
@@ -155,6 +164,8 @@ def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
         "failed": sum(r.status == "failed" for r in runs),
         "incomplete": sum(r.status == "incomplete" for r in runs),
         "ils_passes": sum(is_ils_run(r.metrics) for r in ok),
+        # the VSS not engaged for the span asked (a trip, a late engage): no pass
+        "partly_judged": sum(partly_judged(r) for r in ok),
     }
     fewer = []
     for k in sorted(values):
@@ -581,10 +592,11 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
         name = html.escape(o.run_id)
         if (out / o.run_id / "report.html").is_file():
             name = f"<a href='{html.escape(quote(o.run_id))}/report.html'>{name}</a>"
-        klass = "" if o.status == "complete" else " class='bad'"
+        status = o.status + (", partly judged" if partly_judged(o) else "")
+        klass = "" if status == "complete" else " class='bad'"
         bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar))}</td>" \
             if show_bar else ""
-        parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{o.status}</td>"
+        parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{status}</td>"
                      + bar_cell
                      + "".join(f"<td>{_cell(o.metrics.get(c))}</td>" for c in cols)
                      + f"<td>{o.wall_s:.1f}</td></tr>")
@@ -616,6 +628,10 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                              "is cached for them: docs/lateral_vss.md). seed_row, seed_rating: "
                              "the Table III row a point equals, and its mean rating R."}
     n_ok = sum(o.status == "complete" for o in outcomes)
+    n_partly = sum(partly_judged(o) for o in outcomes if o.status == "complete")
+    partly = (f" {n_partly} of them partly judged: the VSS was not engaged for the whole "
+              "span asked (a safety-pilot trip, an engage after the test input), so their "
+              "verdicts are no pass (see each run's report)." if n_partly else "")
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
         "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:90%}"
@@ -625,7 +641,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         ".bad{color:#b00}.rho td,.rho th{background:#f4f4ff}.note{font-size:90%;color:#444}"
         f"{FIGURE_CSS}</style></head><body>",
         "<h1>Campaign summary</h1>",
-        f"<p>{n_ok} of {len(outcomes)} runs complete.</p>",
+        f"<p>{n_ok} of {len(outcomes)} runs complete.{partly}</p>",
     ]
     for name, title in (
         ("longitudinal", "Longitudinal configurations (Table II layout)"),
