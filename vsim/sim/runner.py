@@ -55,7 +55,6 @@ from vsim.core.run_meta import FeelMeta, RunMeta
 from vsim.core.units import G_FPS2, RAD2DEG
 from vsim.host.protocol import HostSlot
 from vsim.sim.frame import (
-    GROUND_FLOOR_FT,
     MODEL_OUTPUTS,
     N_FINITE,
     RAW,
@@ -461,7 +460,7 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     interrupted = False
     try:
         kernel_loop.fly(st, arrays, slots, n_frames, dt_frame, event, t_log, clock,
-                        str(st.meta.long), GROUND_FLOOR_FT)
+                        str(st.meta.long))
     except (KeyboardInterrupt, Exception) as exc:  # the partial history is the evidence
         interrupted = isinstance(exc, KeyboardInterrupt)  # the user's stop: passed on below
         failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted

@@ -25,7 +25,7 @@ from vsim.sim.scenario import Scenario
 #: Columns of the inceptor table the compiled loop reads a row of each frame
 #: (:meth:`ScriptedPilot.table`, or a Python pilot's answer written there).
 INC_COLUMNS = ("stick_in", "wheel_deg", "pedal_in", "throttle", "stick_lb", "pitch_trim_deg",
-               "computer_elevator_deg", "stick_by_force", "disengage")
+               "computer_elevator_deg", "stick_by_force", "disengage", "done")
 
 
 @runtime_checkable
@@ -181,6 +181,7 @@ class ScriptedPilot(BasePilot):
         """The inceptors at ``t_s`` (``obs`` is not read: the script does not look)."""
         row = dict(zip(INC_COLUMNS, self.table(np.array([t_s]))[0].tolist(), strict=True))
         row.pop("disengage")
+        row.pop("done")
         row["stick_by_force"] = bool(row["stick_by_force"])
         return Inceptors(**row)
 

@@ -71,8 +71,8 @@ LAT_DIRECT = 1  # the direct law, compiled
 LAT_GIVEN = 2  # a Python law: its commands replace the kernel's
 
 # --- the inceptor row's columns (vsim.sim.slots.INC_COLUMNS)
-C_STICK_IN, C_WHEEL, C_PEDAL, C_THROTTLE, C_STICK_LB, C_TRIM, C_COMP, C_BY_FORCE, C_DISENGAGE = (
-    range(9))
+(C_STICK_IN, C_WHEEL, C_PEDAL, C_THROTTLE, C_STICK_LB, C_TRIM, C_COMP, C_BY_FORCE, C_DISENGAGE,
+ C_DONE) = range(10)
 
 # --- the loop's parameters, P[0:R_SIZE]: the loop's own, the feel's FEEL_SIZE, the
 # wing-leveler's LEVEL_SIZE
@@ -93,7 +93,9 @@ R_RUD_TRIM = 13  # host rudder trim, rad
 R_COL_LAT = 14  # the lateral law's first signal column in the row
 R_COL_PILOT = 15  # the task's and the pilot model's first signal column
 R_STATE_LIMIT = 16  # largest |analog computer state| the run goes on with
-R_FEEL = 17
+R_FLOOR_FT = 17  # h_agl_ft at which the host is on the ground (vsim.sim.frame.GROUND_FLOOR_FT)
+R_LAST_FRAME = 18  # the run's last frame index
+R_FEEL = 19
 R_LEVEL = R_FEEL + FEEL_SIZE  # the wing-leveler's LEVEL_SIZE (vsim.vss.wing_leveler)
 R_SIZE = R_LEVEL + LEVEL_SIZE
 
@@ -126,6 +128,7 @@ O_TP, O_TS, O_PP, O_PS, O_LP, O_LS, O_QP, O_QS, O_SP, O_SS, O_SEND, O_TH, O_XU, 
 # --- the flags frame_kernel returns (the loop's events, in the order they are emitted
 # after the task's own)
 F_ENGAGE, F_DISENGAGE_TASK, F_TRIP, F_DONE, F_FAULT = 1, 2, 4, 8, 16
+F_NOT_FINITE, F_GROUND, F_EVENTS, F_LAST, F_SHORT_READ = 32, 64, 128, 256, 512
 
 
 @jit
@@ -161,7 +164,7 @@ def _pilot_slot(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray,
     row = INC[k]
     stick_in = stick_position_in(row[C_STICK_IN], row[C_STICK_LB], row[C_BY_FORCE] != 0.0, feel)
     return (0, stick_in, row[C_WHEEL], row[C_PEDAL], row[C_THROTTLE], row[C_TRIM], row[C_COMP],
-            row[C_DISENGAGE] != 0.0, False)
+            row[C_DISENGAGE] != 0.0, row[C_DONE] != 0.0)
 
 
 @jit
@@ -320,16 +323,21 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     Returns
     -------
     (n_events, flags, elevator_rad, aileron_rad, rudder_rad, throttle)
-        ``n_events`` the task's events, -1 when the host state is not finite
-        (nothing is changed then); ``flags`` the F_* bits (``F_FAULT``: the model
-        diverged, no row logged); the servo commands (absolute, rad) and the
-        throttle (0..1) for the frame's first host step.
+        ``n_events`` the task's events; ``flags`` the F_* bits, 0 on most frames
+        (``F_SHORT_READ``, ``F_NOT_FINITE``, ``F_GROUND``: the host's read cannot be
+        flown, nothing is changed; ``F_FAULT``: the model diverged, no row logged;
+        ``F_LAST``: the run's last frame); the servo commands (absolute, rad) and
+        the throttle (0..1) for the frame's first host step.
     """
+    if m.shape[0] != N_MEAS:  # the kernels index the measurements unchecked
+        return 0, F_SHORT_READ, 0.0, 0.0, 0.0, 0.0
     acc = 0.0
     for i in range(int(P[R_NFIN])):  # a NaN or inf anywhere propagates
         acc += m[i]
     if not math.isfinite(acc):
-        return -1, 0, 0.0, 0.0, 0.0, 0.0
+        return 0, F_NOT_FINITE, 0.0, 0.0, 0.0, 0.0
+    if m[I_HAGL] <= P[R_FLOOR_FT]:  # flown into the ground: no flight to judge after
+        return 0, F_GROUND, 0.0, 0.0, 0.0, 0.0
     n_ev, stick_in, wheel, pedal, thr_in, trim_deg, comp_deg, disengage, done = _pilot_slot(
         k, t_s, m, P, S, OFF, ZP, INC, ev_code, ev_val)
     wheel += leveler_wheel_deg(m[I_PHI], m[I_P], P[R_LEVEL:R_LEVEL + LEVEL_SIZE])
@@ -380,6 +388,10 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     _log_row(log[k], m, r, P, S, vals)
     if done:
         flags |= F_DONE
+    if n_ev:
+        flags |= F_EVENTS
+    if k == P[R_LAST_FRAME]:
+        flags |= F_LAST
     return n_ev, flags, de_cmd, ail_cmd, rud_cmd, throttle
 
 
@@ -507,7 +519,7 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     dt_frame : float
         Frame step, s (a script's inceptors are tabled at ``k`` x ``dt_frame``).
     """
-    from vsim.sim.frame import MODEL_STATE_LIMIT, N_FINITE
+    from vsim.sim.frame import GROUND_FLOOR_FT, MODEL_STATE_LIMIT, N_FINITE
 
     _check_layout(st, slots)
     if not compiled_here():
@@ -519,6 +531,8 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     R = _loop_parameters(st, scenario, slots, n_in, nx, ny)
     R[R_NFIN] = min(N_MEAS, N_FINITE)
     R[R_STATE_LIMIT] = MODEL_STATE_LIMIT
+    R[R_FLOOR_FT] = GROUND_FLOOR_FT
+    R[R_LAST_FRAME] = n_frames - 1
     empty = np.zeros(0)
     TP = TS = PP = PS = LP = LS = empty
     ZP = ZL = np.zeros((1, 3))
@@ -601,7 +615,7 @@ def _xu_start(n_in: int) -> int:
 
 def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame: float,
         event: Callable[[float, str, str], None], t_log: list[float], clock: list[float],
-        meta_long: str, floor_ft: float = -math.inf) -> None:
+        meta_long: str) -> None:
     """Fly the frames; rows are logged in ``arrays["log"]``, their times in ``t_log``.
 
     Parameters
@@ -624,16 +638,10 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         Out: ``clock[0]`` the frame's time, s (the failure message's).
     meta_long : str
         The longitudinal configuration, for the engage event.
-    floor_ft : float
-        ``h_agl_ft`` at which the host is on the ground
-        (:data:`vsim.sim.frame.GROUND_FLOOR_FT`): the run stops there.
 
     An exception from the host or a Python occupant leaves ``t_log`` as long as the
     rows that are complete.
     """
-    from vsim.core.errors import VsimError
-    from vsim.sim.frame import ground_contact, model_state_fault
-
     host = st.host
     n_in = int(st.frame_steps)
     read_inner, command_surfaces, host_step = host.inner_io()
@@ -649,29 +657,15 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         t_s = k * dt_frame
         clock[0] = t_s
         m = host_read()
-        if k == 0 and len(m) != N_MEAS:  # the kernels index it unchecked
-            raise VsimError(f"the host reads {len(m)} measurements; the loop needs "
-                            f"the {N_MEAS} of vsim.core.flight.MEASUREMENTS")
-        if m[I_HAGL] <= floor_ft and math.isfinite(float(np.sum(m[:int(P[R_NFIN])]))):
-            crash = ground_contact(t_s, float(m[I_HAGL]), floor_ft)
-            event(t_s, "ground_contact", crash)
-            raise VsimError(crash)
         inc = ask_pilot(k, t_s, m) if ask_pilot is not None else None
         n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, INC,
                                                       log, ev_code, ev_val)
-        if n_ev < 0:
-            raise VsimError(f"host state not finite at t = {t_s:.3f} s")
-        if flags & F_FAULT:  # the frame's events up to the computer's, no row
-            _events(t_s, n_ev, flags, arrays, event, meta_long)
-            raise VsimError(model_state_fault(t_s, float(S[RS_FAULT]), float(S[RS_FAULT + 1])))
+        if flags:  # the rare frame: events, a stop
+            _frame_events(t_s, m, n_ev, flags, arrays, event, meta_long)
         if lat_frame is not None:
             ail, rud = lat_frame(k, t_s, m, inc)
-        if n_ev or flags & (F_ENGAGE | F_DISENGAGE_TASK | F_TRIP):
-            _events(t_s, n_ev, flags, arrays, event, meta_long)
         t_log.append(t_s)
-        if flags & F_DONE or (slots.pilot is not None and slots.pilot.done):
-            break
-        if k == n_frames - 1:
+        if flags & (F_DONE | F_LAST):
             break
         host_command(de, ail, rud, thr)
         host_step()
@@ -684,6 +678,28 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
             host_step()
 
 
+def _frame_events(t_s: float, m: np.ndarray, n_ev: int, flags: int, arrays: dict[str, Any],
+                  event: Callable[[float, str, str], None], meta_long: str) -> None:
+    """A frame's events; raises where the frame stops the run (no row logged then)."""
+    from vsim.core.errors import VsimError
+    from vsim.sim.frame import GROUND_FLOOR_FT, ground_contact, model_state_fault
+
+    if flags & F_SHORT_READ:
+        raise VsimError(f"the host reads {len(m)} measurements; the loop needs "
+                        f"the {N_MEAS} of vsim.core.flight.MEASUREMENTS")
+    if flags & F_NOT_FINITE:
+        raise VsimError(f"host state not finite at t = {t_s:.3f} s")
+    if flags & F_GROUND:
+        crash = ground_contact(t_s, float(m[I_HAGL]), GROUND_FLOOR_FT)
+        event(t_s, "ground_contact", crash)
+        raise VsimError(crash)
+    if flags & ~(F_DONE | F_LAST):
+        _events(t_s, n_ev, flags, arrays, event, meta_long)
+    if flags & F_FAULT:  # the frame's events up to the computer's, then the stop
+        S = arrays["S"]
+        raise VsimError(model_state_fault(t_s, float(S[RS_FAULT]), float(S[RS_FAULT + 1])))
+
+
 def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
                   ) -> Callable[..., Any] | None:
     """``ask(k, t_s, m)``: a Python pilot's answer, written into row ``k`` of ``INC``.
@@ -693,19 +709,22 @@ def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
     pilot = slots.pilot
     if pilot is None:
         return None
+    from vsim.sim.frame import GROUND_FLOOR_FT
     from vsim.sim.slots import read_inceptors
 
     get = _getter(list(pilot.signals)) if slots.pilot_keys else None
     c0, c1 = slots.col_pilot, slots.col_pilot + len(slots.pilot_keys)
     n_fin = slots.n_finite
+    floor_ft = GROUND_FLOOR_FT
 
     def ask(k: int, t_s: float, m: np.ndarray) -> Any:
-        if not math.isfinite(float(np.sum(m[:n_fin]))):  # the kernel says so, unasked
-            return None
+        if not math.isfinite(float(np.sum(m[:n_fin]))) or m[I_HAGL] <= floor_ft:
+            return None  # the kernel stops the run at this frame: he is not asked
         inc = pilot.step(t_s, dict(zip(MEASUREMENTS, m.tolist(), strict=False)))
         row = INC[k]
         row[:C_DISENGAGE] = read_inceptors(inc)
         row[C_DISENGAGE] = 1.0 if pilot.disengage_requested else 0.0
+        row[C_DONE] = 1.0 if pilot.done else 0.0
         if get is not None:
             log[k, c0:c1] = get(pilot.signals)
         return inc
