@@ -70,14 +70,26 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
 
     Notes
     -----
-    One function of about 100 lines: a flat list of independent metrics, a few lines
-    each, in the order ``metrics.json`` lists them.
+    A flat list of independent metrics, a few lines each, in the order
+    ``metrics.json`` lists them; each helper below computes one group.
     """
-    out: dict[str, Any] = {}
     t = th.t_s
     ils_win = _window_mask(th, ("outer_marker", "gs_capture"), ("decision_height",))
     if not ils_win.any():
         ils_win = np.zeros_like(t, dtype=bool)
+    out: dict[str, Any] = {}
+    out.update(_ils_deviations(th, ils_win))
+    out.update(_speed_and_bank(th, ils_win))
+    out.update(_control_activity(th, ils_win))
+    out.update(_tracking(th, ils_win))
+    out.update(_landing(th))
+    out.update(_outcome(th))
+    return out
+
+
+def _ils_deviations(th: TimeHistory, ils_win: np.ndarray) -> dict[str, float]:
+    """Glide-slope and localizer deviation, rms and peak, OM to 200 ft (dots and ft)."""
+    out: dict[str, float] = {}
     for axis in ("gs", "loc"):
         for unit in ("dots", "ft"):
             name = f"ils/{axis}_dev_{unit}"
@@ -88,6 +100,12 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
             else:
                 out[f"{axis}_dev_rms_{unit}"] = math.nan
                 out[f"{axis}_dev_max_{unit}"] = math.nan
+    return out
+
+
+def _speed_and_bank(th: TimeHistory, ils_win: np.ndarray) -> dict[str, float]:
+    """Airspeed error (kt, OM to 200 ft) and peak bank (deg, OM and breakout to flare)."""
+    out: dict[str, float] = {}
     vt_name = "host/vt_fps" if "host/vt_fps" in th else "model/vt_fps"
     if vt_name in th and "ils/vt_cmd_fps" in th and ils_win.any():
         err = (th[vt_name] - th["ils/vt_cmd_fps"])[ils_win] * FPS2KT
@@ -99,6 +117,13 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     if phi_name in th:
         out["bank_max_deg"] = _absmax(th[phi_name][flare_win]) if flare_win.any() else math.nan
         out["bank_max_visual_deg"] = _absmax(th[phi_name][vis_win]) if vis_win.any() else math.nan
+    return out
+
+
+def _control_activity(th: TimeHistory, ils_win: np.ndarray) -> dict[str, float]:
+    """The pilot's control travel, rate and force rms, OM to 200 ft (in, deg, lb)."""
+    out: dict[str, float] = {}
+    t = th.t_s
     for name, key, unit in (("pilot/stick_in", "stick", "in"),
                             ("pilot/wheel_deg", "wheel", "deg"),
                             ("pilot/pedal_in", "pedal", "in")):
@@ -110,6 +135,12 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
         # what the pilot feels: with a stiff feel a small travel is a large force
         if name in th and ils_win.any():
             out[f"{key}_force_rms_lb"] = _rms(th[name][ils_win])
+    return out
+
+
+def _tracking(th: TimeHistory, ils_win: np.ndarray) -> dict[str, float]:
+    """Model-following pitch error (deg) and normal load factor rms (g), OM to 200 ft."""
+    out: dict[str, float] = {}
     if "error/theta_deg" in th and ils_win.any():
         out["theta_error_rms_deg"] = _rms(th["error/theta_deg"][ils_win])
         out["theta_error_max_deg"] = _absmax(th["error/theta_deg"][ils_win])
@@ -119,6 +150,13 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     if "model/n_z_g" in th and "vss/engaged" in th and ils_win.any():
         # the analog computer sees only the pilot's inputs: what he commands
         out["pilot_nz_rms_g"] = _rms(th["model/n_z_g"][ils_win])
+    return out
+
+
+def _landing(th: TimeHistory) -> dict[str, float]:
+    """Lineup at the flare (ft), the touchdown's sink (ft/s) and place (ft), wing pickup (s)."""
+    out: dict[str, float] = {}
+    t = th.t_s
     flare = th.events_of("flare")
     if flare and "ils/loc_dev_ft" in th:
         k = int(np.searchsorted(t, flare[0].t_s))
@@ -134,6 +172,13 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     up, lvl = th.events_of("wing_pickup"), th.events_of("wings_level")
     if up and lvl:
         out["wing_pickup_s"] = lvl[0].t_s - up[0].t_s
+    return out
+
+
+def _outcome(th: TimeHistory) -> dict[str, Any]:
+    """Disengaged before the flare, the last phase, whether the bar applies, first events (s)."""
+    out: dict[str, Any] = {}
+    flare = th.events_of("flare")
     dis = [e.t_s for e in th.events if e.kind == "disengage"]
     t_flare = flare[0].t_s if flare else math.inf
     out["disengaged_before_flare"] = bool(dis and min(dis) < t_flare - 1e-9)
