@@ -12,6 +12,7 @@ configuration that cannot be matched inside them raises
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import control as ct
@@ -501,40 +502,14 @@ def design_gains(
     keys = _MATCH_KEYS + ("r_peak_rudder_deg_s",)
 
     def evaluate(k: np.ndarray) -> dict[str, float] | None:
-        A, B, C = closed_loop(plant, LateralGains.from_array(k), sensors)
-        if np.max(np.linalg.eigvals(A).real) > 1.0:
-            return None
-        mask = None
-        if plant.lateral_states is not None:
-            mask = np.zeros(A.shape[0], bool)
-            mask[: plant.A.shape[0]] = plant.lateral_states
-        cmd = closed_loop_commands(plant, LateralGains.from_array(k), sensors)
-        try:
-            return characteristics(A, B, C, steps, mask, cmd)
-        except VsimError:
-            return None
+        return _evaluate(plant, sensors, steps, k)
 
     beta_ref = np.asarray(aim["_beta_aileron"])
     # weak: the modes are the bar; a 25 % rms sideslip mismatch costs one bar unit
     beta_scale = 0.25 * max(float(np.max(np.abs(beta_ref))), 1e-4)
-    n_res = len(_MATCH_KEYS) + 4 + len(GAIN_NAMES)
 
     def residual(k: np.ndarray) -> np.ndarray:
-        ch = evaluate(k)
-        if ch is None:
-            return np.full(n_res, 50.0)
-        res = [bar_error(n, ch[n], aim[n]) for n in _MATCH_KEYS]
-        res.append((ch["r_peak_rudder_deg_s"] / aim["r_peak_rudder_deg_s"] - 1.0) / 0.05)
-        e_beta = ch["_beta_aileron"] - beta_ref
-        res.append(float(np.sqrt(np.mean(e_beta**2))) / beta_scale)
-        # the full-wheel roll must fit the surface authority: the linear loop may ask for
-        # up to SATURATION_ALLOWANCE over the stop (a brief clip the flight check judges)
-        wall = SATURATION_ALLOWANCE - 0.02
-        res.append(max(0.0, ch["aileron_peak_rad"] / plant.aileron_limit_rad - wall) / 0.02)
-        res.append(max(0.0, ch["rudder_peak_rad"] / plant.rudder_limit_rad - wall) / 0.02)
-        # a whisper of gain size, to pick the gentlest of equally good solutions
-        res.extend(1e-3 * k / span)
-        return np.array(res)
+        return _residual(plant, evaluate(k), k, aim, beta_ref, beta_scale, span)
 
     guesses = [_initial_guess(plant, model, lo, hi)] if start is None else [start.as_array()]
     if start is None:
@@ -543,17 +518,7 @@ def design_gains(
             np.clip(guesses[0] + 0.1 * span * rng.standard_normal(span.size), lo, hi)
             for _ in range(1)
         ]
-    best = None
-    for g in guesses:
-        g = np.clip(g, lo + 1e-9 * span, hi - 1e-9 * span)
-        sol = least_squares(
-            residual, g, bounds=(lo, hi), x_scale=span, diff_step=1e-6, max_nfev=120
-        )
-        if best is None or sol.cost < best.cost:
-            best = sol
-        if np.max(np.abs(sol.fun[: len(keys)])) < 0.05:
-            break
-    k = best.x
+    k = _best_fit(residual, guesses, lo, hi, len(keys))
     ch = evaluate(k)
     gains = LateralGains.from_array(k)
     if ch is None:
@@ -562,10 +527,84 @@ def design_gains(
         )
     errs = {n: bar_error(n, ch[n], aim[n]) for n in _MATCH_KEYS}
     worst = max(errs, key=lambda n: abs(errs[n]))
+    _check_authority(plant, model, gains, sensors, steps, ch, errs[worst], worst, tolerance)
+    if abs(errs[worst]) > tolerance:
+        _raise_mismatch(plant, model, k, lo, hi, errs[worst], worst)
+    return Design(gains, ch, aim, errs)
+
+
+def _evaluate(plant: LateralPlant, sensors: SensorSpec, steps: StepInputs,
+              k: np.ndarray) -> dict[str, float] | None:
+    """The closed loop's characteristics with gains ``k`` (None: unstable or unmeasurable)."""
+    A, B, C = closed_loop(plant, LateralGains.from_array(k), sensors)
+    if np.max(np.linalg.eigvals(A).real) > 1.0:
+        return None
+    mask = None
+    if plant.lateral_states is not None:
+        mask = np.zeros(A.shape[0], bool)
+        mask[: plant.A.shape[0]] = plant.lateral_states
+    cmd = closed_loop_commands(plant, LateralGains.from_array(k), sensors)
+    try:
+        return characteristics(A, B, C, steps, mask, cmd)
+    except VsimError:
+        return None
+
+
+def _residual(plant: LateralPlant, ch: dict[str, float] | None, k: np.ndarray,
+              aim: dict[str, float], beta_ref: np.ndarray, beta_scale: float,
+              span: np.ndarray) -> np.ndarray:
+    """The least-squares residual of gains ``k`` with characteristics ``ch``, bar units.
+
+    One term per matched characteristic, the rudder-step yaw rate peak, the sideslip
+    history's rms, the two surfaces' overshoot past the allowance, and a whisper of
+    each gain's size; 50 everywhere for an unstable loop.
+    """
+    n_res = len(_MATCH_KEYS) + 4 + len(GAIN_NAMES)
+    if ch is None:
+        return np.full(n_res, 50.0)
+    res = [bar_error(n, ch[n], aim[n]) for n in _MATCH_KEYS]
+    res.append((ch["r_peak_rudder_deg_s"] / aim["r_peak_rudder_deg_s"] - 1.0) / 0.05)
+    e_beta = ch["_beta_aileron"] - beta_ref
+    res.append(float(np.sqrt(np.mean(e_beta**2))) / beta_scale)
+    # the full-wheel roll must fit the surface authority: the linear loop may ask for
+    # up to SATURATION_ALLOWANCE over the stop (a brief clip the flight check judges)
+    wall = SATURATION_ALLOWANCE - 0.02
+    res.append(max(0.0, ch["aileron_peak_rad"] / plant.aileron_limit_rad - wall) / 0.02)
+    res.append(max(0.0, ch["rudder_peak_rad"] / plant.rudder_limit_rad - wall) / 0.02)
+    # a whisper of gain size, to pick the gentlest of equally good solutions
+    res.extend(1e-3 * k / span)
+    return np.array(res)
+
+
+def _best_fit(residual: Callable[[np.ndarray], np.ndarray], guesses: list[np.ndarray],
+              lo: np.ndarray, hi: np.ndarray, n_keys: int) -> np.ndarray:
+    """The gains of the lowest-cost fit from the guesses, stopping at a near-exact one."""
+    span = hi - lo
+    best = None
+    for g in guesses:
+        g = np.clip(g, lo + 1e-9 * span, hi - 1e-9 * span)
+        sol = least_squares(
+            residual, g, bounds=(lo, hi), x_scale=span, diff_step=1e-6, max_nfev=120
+        )
+        if best is None or sol.cost < best.cost:
+            best = sol
+        if np.max(np.abs(sol.fun[:n_keys])) < 0.05:
+            break
+    return best.x
+
+
+def _check_authority(plant: LateralPlant, model: TargetModel, gains: LateralGains,
+                     sensors: SensorSpec, steps: StepInputs, ch: dict[str, float],
+                     worst_err: float, worst: str, tolerance: float) -> None:
+    """Raise DesignError when the full-wheel roll saturates a surface, naming the gains.
+
+    Saturation past the allowance always fails; near it, only when the worst
+    characteristic (``worst``, ``worst_err`` bars) also misses by more than ``tolerance``.
+    """
     for surf, lim in (("aileron", plant.aileron_limit_rad), ("rudder", plant.rudder_limit_rad)):
         peak = ch[f"{surf}_peak_rad"]
         if peak > lim * SATURATION_ALLOWANCE or (
-            abs(errs[worst]) > tolerance and peak > lim * (SATURATION_ALLOWANCE - 0.03)
+            abs(worst_err) > tolerance and peak > lim * (SATURATION_ALLOWANCE - 0.03)
         ):
             terms = _surface_terms(plant, gains, sensors, steps, 0 if surf == "aileron" else 1)
             order = sorted(terms, key=lambda n: -abs(terms[n]))
@@ -576,31 +615,35 @@ def design_gains(
             )
             raise DesignError(
                 f"configuration {model.config} on host {plant.name}: {worst} misses by "
-                f"{errs[worst]:+.2f} bars; the full-wheel roll needs {peak * RAD2DEG:.1f} deg of "
+                f"{worst_err:+.2f} bars; the full-wheel roll needs {peak * RAD2DEG:.1f} deg of "
                 f"{surf} against the host's {lim * RAD2DEG:.1f} deg: {surf} saturated by "
                 f"gain {which} (servo authority)"
             )
-    if abs(errs[worst]) > tolerance:
-        at_bound = [
-            GAIN_NAMES[i]
-            for i in range(len(GAIN_NAMES))
-            if min(k[i] - lo[i], hi[i] - k[i]) < 1e-4 * span[i]
-        ]
-        if at_bound:
-            which = ", ".join(
-                f"{n} ({SEED_GAIN_NAMES[n]}) = {k[GAIN_NAMES.index(n)]:.4g} at its bound "
-                f"[{lo[GAIN_NAMES.index(n)]:.4g}, {hi[GAIN_NAMES.index(n)]:.4g}]"
-                for n in at_bound
-            )
-            raise DesignError(
-                f"configuration {model.config} on host {plant.name}: {worst} misses the target by "
-                f"{errs[worst]:+.2f} bars with gain saturated: {which} (servo authority)"
-            )
+
+
+def _raise_mismatch(plant: LateralPlant, model: TargetModel, k: np.ndarray, lo: np.ndarray,
+                    hi: np.ndarray, worst_err: float, worst: str) -> None:
+    """Raise DesignError for a mismatch over the tolerance, naming any gain at its bound."""
+    span = hi - lo
+    at_bound = [
+        GAIN_NAMES[i]
+        for i in range(len(GAIN_NAMES))
+        if min(k[i] - lo[i], hi[i] - k[i]) < 1e-4 * span[i]
+    ]
+    if at_bound:
+        which = ", ".join(
+            f"{n} ({SEED_GAIN_NAMES[n]}) = {k[GAIN_NAMES.index(n)]:.4g} at its bound "
+            f"[{lo[GAIN_NAMES.index(n)]:.4g}, {hi[GAIN_NAMES.index(n)]:.4g}]"
+            for n in at_bound
+        )
         raise DesignError(
             f"configuration {model.config} on host {plant.name}: {worst} misses the target by "
-            f"{errs[worst]:+.2f} bars; no gain is at its authority bound"
+            f"{worst_err:+.2f} bars with gain saturated: {which} (servo authority)"
         )
-    return Design(gains, ch, aim, errs)
+    raise DesignError(
+        f"configuration {model.config} on host {plant.name}: {worst} misses the target by "
+        f"{worst_err:+.2f} bars; no gain is at its authority bound"
+    )
 
 
 def _surface_terms(
