@@ -835,18 +835,31 @@ def build_report(
     -------
     Path
     """
-    from vsim.analysis.metrics import all_passed, load_tolerances, verdict_counts, verdict_line
+    from vsim.analysis.metrics import load_tolerances
 
     target = Path(path) if path is not None else Path(out_dir) / REPORT_FILE
     target.parent.mkdir(parents=True, exist_ok=True)
     tol = load_tolerances()
+    stop_s = float(th.t_s[-1]) if len(th) else 0.0
+    parts = _head_html(th, rows, stop_s)
+    parts += _verdicts_html(th, metrics, rows, case)
+    parts += _lateral_match_html(th, table_i, tol)
+    parts += _figure_sections_html(th, case)
+    parts += _events_html(th, stop_s)
+    parts += _run_html(th, stop_s)
+    return write_bytes_whole(target, "".join(parts).encode("utf-8"))
+
+
+def _head_html(th: TimeHistory, rows: Sequence[Mapping[str, Any]], stop_s: float) -> list[str]:
+    """The page's head, title and banners: the run incomplete (at ``stop_s``, s), the verdict."""
+    from vsim.analysis.metrics import all_passed, verdict_counts, verdict_line
+
     title = html.escape(Path(str(th.meta.get("scenario", "run"))).stem)
     parts = [
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>vsim report: {title}</title>"
         f"<style>{_CSS}</style></head><body>"
     ]
     parts.append(f"<h1>vsim model-following report: {title}</h1>")
-    stop_s = float(th.t_s[-1]) if len(th) else 0.0
     if not th.complete:
         parts.append(
             f"<div class='banner' id='incomplete'>RUN INCOMPLETE: stopped at t = {stop_s:.2f} s"
@@ -862,6 +875,13 @@ def build_report(
     elif verdict_counts(rows)["not judged"]:  # NaN or a short span: no pass
         parts.append(f"<div class='banner' id='overall'>Verdict: not given; "
                      f"{html.escape(verdict_line(rows))}.</div>")
+    return parts
+
+
+def _verdicts_html(th: TimeHistory, metrics: Mapping[str, Any],
+                   rows: Sequence[Mapping[str, Any]], case: str | None) -> list[str]:
+    """The verdicts section: its caption, the turbulence note, the table, configurations."""
+    parts = []
     parts.append(
         "<h2>Verdicts</h2><p class='caption'>Test input case: "
         f"<b>{html.escape(case or 'not stated')}</b>"
@@ -881,7 +901,13 @@ def build_report(
     parts.append(verdict_table_html(rows))
     parts.append(_configurations_html(th.meta))  # what the verdicts were flown on
     parts.append(_other_metrics_html(metrics, rows))
+    return parts
 
+
+def _lateral_match_html(th: TimeHistory, table_i: Mapping[str, Any] | None,
+                        tol: Mapping[str, Any]) -> list[str]:
+    """The Table I section, or how to get it when the gains were designed at the start."""
+    parts = []
     ti = table_i if table_i is not None else th.meta.get("table_i")
     if isinstance(ti, Mapping) and ti.get("vsim"):
         parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
@@ -894,7 +920,12 @@ def build_report(
             "without the calibration flights. <code>vsim calibrate --lat "
             f"{lat} --out DIR</code> flies CAL's calibration manoeuvres, identifies the host's "
             "modes and caches the gains; later runs then show this table.</p>")
+    return parts
 
+
+def _figure_sections_html(th: TimeHistory, case: str | None) -> list[str]:
+    """One section per figure, with its caption, or why it is absent."""
+    parts = []
     with _collector_held():
         figures = _figures(th, _cal_bar_deg(case))
     for name, markup, caption, why_absent in figures:
@@ -908,7 +939,12 @@ def build_report(
             f"<h2 id='{slug}'>{html.escape(name)}</h2><p class='caption'>{html.escape(caption)}</p>"
             + markup
         )
+    return parts
 
+
+def _events_html(th: TimeHistory, stop_s: float) -> list[str]:
+    """The events table, ending with the stop (at ``stop_s``, s) of an incomplete run."""
+    parts = []
     if th.events or not th.complete:
         parts.append(
             "<h2>Events</h2><table class='plain'><thead><tr><th>t, s</th><th>kind</th>"
@@ -924,7 +960,12 @@ def build_report(
                 f"<td>{html.escape(th.failure or '')}</td></tr>"
             )
         parts.append("</tbody></table>")
+    return parts
 
+
+def _run_html(th: TimeHistory, stop_s: float) -> list[str]:
+    """The run's metadata table and the page's end."""
+    parts = []
     parts.append("<h2>Run</h2><table class='plain'><tbody>")
     meta_rows = dict(th.meta)
     meta_rows.update(
@@ -939,4 +980,4 @@ def build_report(
         f"<tr><td>{html.escape(str(k))}</td><td>{_fmt(v)}</td></tr>" for k, v in meta_rows.items()
     ]
     parts.append("</tbody></table></body></html>")
-    return write_bytes_whole(target, "".join(parts).encode("utf-8"))
+    return parts
