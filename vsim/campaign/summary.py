@@ -592,29 +592,45 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     return parts
 
 
+#: The note under each section's table: what its rows are and what they are ranked against.
+_SECTION_NOTES = {
+    OTHER: "Each pair's own row: a longitudinal configuration flown under a lateral "
+           "one that is no base of the campaign's (a base is flown under two or more "
+           "longitudinal configurations besides BASE), so neither of the seed's "
+           "tables holds it.",
+    "longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
+                    "R (mean rating), R_N (range), S_R (standard deviation), n.",
+    "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
+    "longitudinal_sweep": "Table II rows with fields changed (<code>[[matrix]] "
+                          "vary</code>; docs/campaigns.md): no pilot flew them, so each "
+                          "metric is ranked against the model's predicted MIL-F-8785C "
+                          "Level (Class III, Category C: short-period damping, CAP, "
+                          "phugoid) instead of a rating. seed_row: the seed's row a "
+                          "point equals, and seed_rating its pilots' mean rating R.",
+    "lateral_sweep": "Table III rows with tau_R or roll power changed (<code>[[matrix]] "
+                     "vary</code>): ranked against the model's predicted MIL-F-8785C "
+                     "lateral Level (roll mode, spiral, Dutch roll, time to bank). Their "
+                     "feedback gains were designed at each run's start (no calibration "
+                     "is cached for them: docs/lateral_vss.md). seed_row, seed_rating: "
+                     "the Table III row a point equals, and its mean rating R.",
+}
+
+#: The sections of the summary page, in order, and their titles.
+_SECTIONS = (
+    ("longitudinal", "Longitudinal configurations (Table II layout)"),
+    ("lateral", "Lateral-directional configurations (Table III layout)"),
+    ("longitudinal_sweep", "Derived longitudinal configurations (a sweep; not rated)"),
+    ("lateral_sweep", "Derived lateral-directional configurations (a sweep; not rated)"),
+    (OTHER, "Pairs outside the seed's design (in neither Table II nor Table III: "
+            "the lateral configuration is no base, the longitudinal one not BASE)"),
+)
+
+
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
           rhos: dict[str, dict[str, dict[str, float | None]]], out: Path) -> str:
+    """The summary page: one section per table, the rating figure, the runs' index."""
     rated_fig = (figure_html(rating_figure(tables), "metrics against rating")
                  if any(tables[n] for n in RATED_SECTIONS) else "")
-    note = {OTHER: "Each pair's own row: a longitudinal configuration flown under a lateral "
-                   "one that is no base of the campaign's (a base is flown under two or more "
-                   "longitudinal configurations besides BASE), so neither of the seed's "
-                   "tables holds it.",
-            "longitudinal": "Seed 001 Table II: f_nsp, zeta_sp, stick force and travel per g, "
-                            "R (mean rating), R_N (range), S_R (standard deviation), n.",
-            "lateral": "Seed 001 Table III: tau_R, (pb/2u)_max, R, R_N, S_R, n.",
-            "longitudinal_sweep": "Table II rows with fields changed (<code>[[matrix]] "
-                                  "vary</code>; docs/campaigns.md): no pilot flew them, so each "
-                                  "metric is ranked against the model's predicted MIL-F-8785C "
-                                  "Level (Class III, Category C: short-period damping, CAP, "
-                                  "phugoid) instead of a rating. seed_row: the seed's row a "
-                                  "point equals, and seed_rating its pilots' mean rating R.",
-            "lateral_sweep": "Table III rows with tau_R or roll power changed (<code>[[matrix]] "
-                             "vary</code>): ranked against the model's predicted MIL-F-8785C "
-                             "lateral Level (roll mode, spiral, Dutch roll, time to bank). Their "
-                             "feedback gains were designed at each run's start (no calibration "
-                             "is cached for them: docs/lateral_vss.md). seed_row, seed_rating: "
-                             "the Table III row a point equals, and its mean rating R."}
     n_ok = sum(o.status == "complete" for o in outcomes)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
@@ -627,71 +643,80 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         "<h1>Campaign summary</h1>",
         f"<p>{n_ok} of {len(outcomes)} runs complete.</p>",
     ]
-    for name, title in (
-        ("longitudinal", "Longitudinal configurations (Table II layout)"),
-        ("lateral", "Lateral-directional configurations (Table III layout)"),
-        ("longitudinal_sweep", "Derived longitudinal configurations (a sweep; not rated)"),
-        ("lateral_sweep", "Derived lateral-directional configurations (a sweep; not rated)"),
-        (OTHER, "Pairs outside the seed's design (in neither Table II nor Table III: "
-                "the lateral configuration is no base, the longitudinal one not BASE)"),
-    ):
+    for name, title in _SECTIONS:
         rows = tables.get(name, [])
-        if not rows:
-            continue
-        parts.append(f"<h2>{title}</h2>")
-        head = [c for c in _HEAD[name] if any(c in r for r in rows)]
-        following = is_following(rows)
-        axis = _AXIS.get(name, name)
-        pool = ((*shown_following(axis), "verdicts_failed", "verdicts_unjudged") if following
-                else CORRELATED)
-        metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
-        cols = head + metrics
-        parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
-        for r in rows:
-            parts.append("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>")
-        if following:
-            # scripted inputs: the bar each error is held to, not a correlation with ratings
-            bars = [part60_bar(m) for m in metrics]
+        if rows:
+            parts += _section_html(name, title, rows, rhos)
+    parts += _rated_html(tables, rated_fig)
+    parts += _incomplete_html(outcomes)
+    parts += _runs_html(outcomes, out)
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def _section_html(name: str, title: str, rows: list[dict[str, Any]],
+                  rhos: dict[str, dict[str, dict[str, float | None]]]) -> list[str]:
+    """One section of the page: its table, the bars or rank correlations under it, a note."""
+    parts = [f"<h2>{title}</h2>"]
+    head = [c for c in _HEAD[name] if any(c in r for r in rows)]
+    following = is_following(rows)
+    axis = _AXIS.get(name, name)
+    pool = ((*shown_following(axis), "verdicts_failed", "verdicts_unjudged") if following
+            else CORRELATED)
+    metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
+    cols = head + metrics
+    parts.append("<table><tr>" + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>")
+    for r in rows:
+        parts.append("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>")
+    if following:
+        # scripted inputs: the bar each error is held to, not a correlation with ratings
+        bars = [part60_bar(m) for m in metrics]
+        parts.append(
+            f"<tr class='rho'><th colspan='{len(head)}'>14 CFR Part 60 bar</th>"
+            + "".join(f"<td>{'' if b is None else f'{b:g}'}</td>" for b in bars)
+            + "</tr></table>"
+        )
+    elif name in SWEEPS.values():
+        # no pilot rated these: rank each metric against the model's predicted Level,
+        # and against the seed's ratings where a point is one of its rows
+        for against, title in (("predicted_level", "predicted Level"),
+                               ("seed_rating", "seed rating R (points on a seed row)")):
+            rho_of = rhos[against].get(name, {})
             parts.append(
-                f"<tr class='rho'><th colspan='{len(head)}'>14 CFR Part 60 bar</th>"
-                + "".join(f"<td>{'' if b is None else f'{b:g}'}</td>" for b in bars)
-                + "</tr></table>"
-            )
-        elif name in SWEEPS.values():
-            # no pilot rated these: rank each metric against the model's predicted Level,
-            # and against the seed's ratings where a point is one of its rows
-            for against, title in (("predicted_level", "predicted Level"),
-                                   ("seed_rating", "seed rating R (points on a seed row)")):
-                rho_of = rhos[against].get(name, {})
-                parts.append(
-                    f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs {title}</th>"
-                    + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
-                    + "</tr>")
-            parts.append("</table>")
-        elif name == OTHER:  # no rating and no sweep: nothing to rank against
-            parts.append("</table>")
-        else:
-            # the rank correlation under each metric: which of them tracks the pilots' ratings
-            rho_of = rhos["rating_mean"].get(name, {})
-            parts.append(
-                f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
+                f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs {title}</th>"
                 + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
-                + "</tr></table>"
-            )
-        worst = " worst_: the worst of the row's runs (a bar holds each run)." if following else ""
-        fewer = [f"{r['config']}: {r['metrics_from_fewer_runs']}" for r in rows
-                 if r.get("metrics_from_fewer_runs")]
-        fewer_text = (" Metrics some complete runs lack, the mean of those that have them: "
-                      + html.escape(" | ".join(fewer)) + "." if fewer else "")
-        parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
-                     f"seeds); every metric of every row: summary.csv.{fewer_text}{worst} "
-                     f"{note[name]}"
-                     + (" predicted_level: the MIL-F-8785C Level of the configuration's "
-                        "model (vsim hq; 4: worse than Level 3)." if "predicted_level" in cols
-                        else "") + "</p>")
-        if name in SWEEPS.values() and (
-                sweep_svg := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
-            parts.append(sweep_svg)
+                + "</tr>")
+        parts.append("</table>")
+    elif name == OTHER:  # no rating and no sweep: nothing to rank against
+        parts.append("</table>")
+    else:
+        # the rank correlation under each metric: which of them tracks the pilots' ratings
+        rho_of = rhos["rating_mean"].get(name, {})
+        parts.append(
+            f"<tr class='rho'><th colspan='{len(head)}'>Spearman rho vs mean rating R</th>"
+            + "".join(f"<td>{_rho_text(rho_of.get(m))}</td>" for m in metrics)
+            + "</tr></table>"
+        )
+    worst = " worst_: the worst of the row's runs (a bar holds each run)." if following else ""
+    fewer = [f"{r['config']}: {r['metrics_from_fewer_runs']}" for r in rows
+             if r.get("metrics_from_fewer_runs")]
+    fewer_text = (" Metrics some complete runs lack, the mean of those that have them: "
+                  + html.escape(" | ".join(fewer)) + "." if fewer else "")
+    parts.append(f"<p class='note'>Means over each row's complete runs (all passes and "
+                 f"seeds); every metric of every row: summary.csv.{fewer_text}{worst} "
+                 f"{_SECTION_NOTES[name]}"
+                 + (" predicted_level: the MIL-F-8785C Level of the configuration's "
+                    "model (vsim hq; 4: worse than Level 3)." if "predicted_level" in cols
+                    else "") + "</p>")
+    if name in SWEEPS.values() and (
+            sweep_svg := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
+        parts.append(sweep_svg)
+    return parts
+
+
+def _rated_html(tables: dict[str, list[dict[str, Any]]], rated_fig: str) -> list[str]:
+    """The figure of metrics against rating, with the caption its kind of run needs."""
+    parts: list[str] = []
     rated = [n for n in RATED_SECTIONS if tables[n]]  # a sweep alone has no rating to plot
     if rated and any(is_following(tables[n]) for n in rated):
         parts.append(
@@ -712,6 +737,12 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
             "(glide slope, localizer); bottom: the control activity it took.</p>"
             + rated_fig
         )
+    return parts
+
+
+def _incomplete_html(outcomes: Sequence[RunOutcome]) -> list[str]:
+    """The table of the runs that did not complete, with their errors."""
+    parts: list[str] = []
     bad = [o for o in outcomes if o.status != "complete"]
     if bad:
         parts.append(
@@ -723,6 +754,4 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
                 f"<td>{html.escape(str(o.error or ''))}</td></tr>"
             )
         parts.append("</table>")
-    parts += _runs_html(outcomes, out)
-    parts.append("</body></html>")
-    return "\n".join(parts)
+    return parts
