@@ -125,10 +125,40 @@ def load_campaign(path: str | Path) -> Campaign:
     ConfigError
         One line naming the file, the key and the allowed values.
     """
-    from vsim.core.paths import parse_toml, read_text
-    from vsim.sim.scenario import DURATION_MAX_S
-
     path = Path(path).resolve()
+    data = _read_campaign(path)
+    head = _campaign_head(path, data.get("campaign"))
+    matrix = data.get("matrix")
+    if not isinstance(matrix, list) or not matrix:
+        raise _fail(path, "matrix", "needs at least one [[matrix]] block with long, lat, scenarios")
+    runs: list[RunSpec] = []
+    seen: dict[str, Path] = {}  # run id -> its scenario file
+    scenario_checks: dict[Path, tuple[str, str, str]] = {}  # file -> (key, long, lat)
+    for i, block in enumerate(matrix):
+        _block_runs(path, f"matrix[{i}]", block, head, runs, seen, scenario_checks)
+    _check_letters(path, runs)
+    for spath, (key, lo, la) in scenario_checks.items():
+        _check_scenario(path, key, spath, head.aircraft, lo, la, head.seeds[0], head.duration_s)
+    out = head.out
+    return Campaign(head.name, path, runs, (path.parent / out).resolve() if out else None)
+
+
+@dataclass(frozen=True)
+class _Head:
+    """The validated ``[campaign]`` section: what every run of the campaign shares."""
+
+    name: str
+    seeds: list[int]
+    aircraft: str | None
+    duration_s: float | None
+    out: str | None
+    keep: dict[str, bool]  # output -> written
+
+
+def _read_campaign(path: Path) -> dict[str, Any]:
+    """The campaign file's TOML, its sections checked against the allowed two."""
+    from vsim.core.paths import parse_toml, read_text
+
     if not path.exists():
         raise ConfigError(f"{path}: campaign file not found")
     text = read_text(path, "campaign file")  # a folder, unreadable, not UTF-8
@@ -136,7 +166,13 @@ def load_campaign(path: str | Path) -> Campaign:
     unknown = set(data) - {"campaign", "matrix"}
     if unknown:
         raise _fail(path, sorted(unknown)[0], "unknown section; allowed: campaign, matrix")
-    head = data.get("campaign")
+    return data
+
+
+def _campaign_head(path: Path, head: object) -> _Head:
+    """Validate the ``[campaign]`` section: name, seeds, aircraft, duration, out, outputs."""
+    from vsim.sim.scenario import DURATION_MAX_S
+
     if not isinstance(head, dict):
         raise _fail(path, "campaign", "missing section; it needs at least name and seeds")
     bad = set(head) - _CAMPAIGN_KEYS
@@ -178,57 +214,57 @@ def load_campaign(path: str | Path) -> Campaign:
         raise _fail(path, "campaign.outputs",
                     f"must be a list of {', '.join(OUTPUTS)} (or [] for history and metrics only)")
     keep = {o: o in outputs for o in OUTPUTS}
-    matrix = data.get("matrix")
-    if not isinstance(matrix, list) or not matrix:
-        raise _fail(path, "matrix", "needs at least one [[matrix]] block with long, lat, scenarios")
-    runs: list[RunSpec] = []
-    seen: dict[str, Path] = {}  # run id -> its scenario file
-    scenario_checks: dict[Path, tuple[str, str, str]] = {}  # file -> (key, long, lat)
-    for i, block in enumerate(matrix):
-        where = f"matrix[{i}]"
-        if not isinstance(block, dict):
-            raise _fail(path, where, "must be a [[matrix]] table with long, lat, scenarios")
-        bad = set(block) - _MATRIX_KEYS
-        if bad:
+    return _Head(name, seeds, aircraft, duration, out, keep)
+
+
+def _block_runs(path: Path, where: str, block: object, head: _Head, runs: list[RunSpec],
+                seen: dict[str, Path], scenario_checks: dict[Path, tuple[str, str, str]]
+                ) -> None:
+    """Validate one ``[[matrix]]`` block and append its new runs to ``runs``.
+
+    ``seen`` (run id -> scenario file) and ``scenario_checks`` (file -> (key, first
+    long, first lat)) are shared across the blocks and updated in place: a run two
+    blocks name is flown once.
+    """
+    if not isinstance(block, dict):
+        raise _fail(path, where, "must be a [[matrix]] table with long, lat, scenarios")
+    bad = set(block) - _MATRIX_KEYS
+    if bad:
+        raise _fail(
+            path, f"{where}.{sorted(bad)[0]}",
+            "unknown key; allowed: lat, long, scenarios, vary"
+        )
+    longs = _letters(path, f"{where}.long", block.get("long"))
+    lats = _letters(path, f"{where}.lat", block.get("lat"))
+    if "vary" in block:
+        longs, lats = _varied(path, f"{where}.vary", longs, lats, block["vary"])
+    longs = [_canonical(path, f"{where}.long", lo, "long") for lo in longs]
+    lats = [_canonical(path, f"{where}.lat", la, "lat") for la in lats]
+    scen = block.get("scenarios")
+    if not isinstance(scen, list) or not scen or not all(isinstance(s, str) for s in scen):
+        raise _fail(
+            path, f"{where}.scenarios", "must be a non-empty list of scenario file names"
+        )
+    for s in scen:
+        spath = (path.parent / s).resolve()
+        if not spath.is_file():
             raise _fail(
-                path, f"{where}.{sorted(bad)[0]}",
-                "unknown key; allowed: lat, long, scenarios, vary"
+                path,
+                f"{where}.scenarios",
+                f"scenario file {s!r} not found next to the campaign",
             )
-        longs = _letters(path, f"{where}.long", block.get("long"))
-        lats = _letters(path, f"{where}.lat", block.get("lat"))
-        if "vary" in block:
-            longs, lats = _varied(path, f"{where}.vary", longs, lats, block["vary"])
-        longs = [_canonical(path, f"{where}.long", lo, "long") for lo in longs]
-        lats = [_canonical(path, f"{where}.lat", la, "lat") for la in lats]
-        scen = block.get("scenarios")
-        if not isinstance(scen, list) or not scen or not all(isinstance(s, str) for s in scen):
-            raise _fail(
-                path, f"{where}.scenarios", "must be a non-empty list of scenario file names"
-            )
-        for s in scen:
-            spath = (path.parent / s).resolve()
-            if not spath.is_file():
-                raise _fail(
-                    path,
-                    f"{where}.scenarios",
-                    f"scenario file {s!r} not found next to the campaign",
-                )
-            scenario_checks.setdefault(spath, (f"{where}.scenarios", longs[0], lats[0]))
-            for spec in expand_runs(longs, lats, spath, seeds, aircraft=aircraft,
-                                    duration_s=duration, **keep):
-                if spec.run_id in seen:
-                    if seen[spec.run_id] != spath:  # the id names the file, not its folder
-                        raise _fail(path, f"{where}.scenarios",
-                                    f"two scenario files named {spath.name!r} "
-                                    f"({seen[spec.run_id]} and {spath}): a run is named "
-                                    "by its scenario's file name; rename one")
-                    continue
-                seen[spec.run_id] = spath
-                runs.append(spec)
-    _check_letters(path, runs)
-    for spath, (key, lo, la) in scenario_checks.items():
-        _check_scenario(path, key, spath, aircraft, lo, la, seeds[0], duration)
-    return Campaign(name, path, runs, (path.parent / out).resolve() if out else None)
+        scenario_checks.setdefault(spath, (f"{where}.scenarios", longs[0], lats[0]))
+        for spec in expand_runs(longs, lats, spath, head.seeds, aircraft=head.aircraft,
+                                duration_s=head.duration_s, **head.keep):
+            if spec.run_id in seen:
+                if seen[spec.run_id] != spath:  # the id names the file, not its folder
+                    raise _fail(path, f"{where}.scenarios",
+                                f"two scenario files named {spath.name!r} "
+                                f"({seen[spec.run_id]} and {spath}): a run is named "
+                                "by its scenario's file name; rename one")
+                continue
+            seen[spec.run_id] = spath
+            runs.append(spec)
 
 
 def expand_runs(longs: Sequence[str], lats: Sequence[str], scenario: Path, seeds: Sequence[int],
@@ -850,16 +886,51 @@ def run_campaign(
     if not todo:
         _write_manifest(campaign, output_dir(out, "campaign folder"))
         return [outcomes[s.run_id] for s in campaign.runs]
+    client, cluster = _cluster(scheduler, workers, out, todo, connect_timeout_s)
+    interrupted = _run_on_cluster(
+        client, cluster, campaign, todo, out, run_fn, inputs, outcomes, progress,
+        batch_size(len(todo), workers, restart_every if cluster is not None else None),
+        (workerless_note_s, workerless_timeout_s))
+    if interrupted:
+        raise _interrupted(campaign, out) from None
+    return [outcomes[s.run_id] for s in campaign.runs]
+
+
+def _interrupted(campaign: Campaign, out: Path) -> KeyboardInterrupt:
+    """The Ctrl-C that stopped the campaign, its message counting the runs written."""
+    # counted once the workers are done: each finishes the run it is in (it ignores
+    # SIGINT), and the client has not heard of every run a worker wrote
+    written = sum(read_status(out / s.run_id) is not None for s in campaign.runs)
+    return KeyboardInterrupt(f"interrupted; {written} of {len(campaign.runs)} runs written, "
+                             "resume with the same command")
+
+
+def _cluster(scheduler: str | None, workers: int, out: Path, todo: Sequence[RunSpec],
+             connect_timeout_s: float) -> tuple[Any, Any | None]:
+    """(client, local cluster or None): the scheduler's, checked, or a new local one."""
     if scheduler:
         client = _connect(scheduler, out, sorted({s.scenario for s in todo}), connect_timeout_s)
         cluster = None
     else:
         client, cluster = _local_cluster(workers)
+    return client, cluster
+
+
+def _run_on_cluster(client: Any, cluster: Any | None, campaign: Campaign,
+                    todo: Sequence[RunSpec], out: Path, run_fn: Callable[..., dict] | None,
+                    inputs: dict[str, str], outcomes: dict[str, RunOutcome],
+                    progress: Callable[[int, int, RunOutcome], None] | None, batch: int,
+                    waits: tuple[float, float]) -> bool:
+    """Write the manifest, fly ``todo`` in batches of ``batch`` runs, close the cluster.
+
+    ``outcomes`` is filled in place; ``waits`` is (note, timeout) in seconds while
+    the cluster has no worker. Returns True when Ctrl-C stopped it.
+    """
+    from vsim.core.paths import output_dir
+
     interrupted = False
     try:
         _write_manifest(campaign, output_dir(out, "campaign folder"))  # once the cluster is up
-        batch = batch_size(len(todo), workers, restart_every if cluster is not None else None)
-        waits = (workerless_note_s, workerless_timeout_s)
         for start in range(0, len(todo), batch):
             if start:  # between batches: nothing is executing
                 with _workers_ignore_sigint() if cluster is not None else _nothing():
@@ -873,13 +944,7 @@ def run_campaign(
         interrupted = True
     finally:
         _close(client, cluster)
-    if interrupted:
-        # counted once the workers are done: each finishes the run it is in (it ignores
-        # SIGINT), and the client has not heard of every run a worker wrote
-        written = sum(read_status(out / s.run_id) is not None for s in campaign.runs)
-        raise KeyboardInterrupt(f"interrupted; {written} of {len(campaign.runs)} runs written, "
-                                "resume with the same command") from None
-    return [outcomes[s.run_id] for s in campaign.runs]
+    return interrupted
 
 
 def _reused_and_todo(campaign: Campaign, out: Path
