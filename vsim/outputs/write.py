@@ -132,10 +132,29 @@ def write_outputs(
         Flat metrics (numbers only, plus ``complete``), the same as
         ``metrics.json["metrics"]``: what the campaign summary averages.
     """
-    from vsim.analysis import metrics as vm
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    chosen, wins, flat, rows = _metrics_and_verdicts(th, case, windows, extra_rows,
+                                                     extra_metrics)
+    timings = _write_views(th, out, flat, rows, chosen, table_i, recording=recording,
+                           report=report, recording_rate_hz=recording_rate_hz)
+    _write_metrics_file(th, out, chosen, rows, flat, wins, timings)
+    return _clean(flat)
+
+
+def _metrics_and_verdicts(
+    th: TimeHistory,
+    case: str | None,
+    windows: Mapping[str, tuple[float, float]] | None,
+    extra_rows: Sequence[Mapping[str, Any]],
+    extra_metrics: Mapping[str, Any] | None,
+) -> tuple[str | None, dict[str, tuple[float, float]], dict[str, Any], list[dict[str, Any]]]:
+    """(input case, windows in s, flat metrics, verdict rows) of one run, settled.
+
+    The arguments are :func:`write_outputs`'s.
+    """
+    from vsim.analysis import metrics as vm
+
     chosen = vm.input_case(th, case)
     wins = {**vm.default_windows(th), **(windows or {})}
     flat: dict[str, Any] = vm.following_metrics(th, wins)
@@ -155,7 +174,13 @@ def write_outputs(
     counts = vm.verdict_counts(rows)
     flat["verdicts_failed"] = counts["not met"]
     flat["verdicts_unjudged"] = counts["not judged"]
+    return chosen, wins, flat, rows
 
+
+def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[dict[str, Any]],
+                 chosen: str | None, table_i: Mapping[str, Any] | None, *, recording: bool,
+                 report: bool, recording_rate_hz: float | None | str) -> dict[str, float]:
+    """Write the recording and the report as asked; their wall times, s, by file."""
     timings: dict[str, float] = {}
     if recording:
         from vsim.outputs.recording import write_recording
@@ -169,7 +194,13 @@ def write_outputs(
         t0 = time.perf_counter()
         build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i)
         timings["report_s"] = time.perf_counter() - t0
+    return timings
 
+
+def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
+                        rows: list[dict[str, Any]], flat: dict[str, Any],
+                        wins: dict[str, tuple[float, float]], timings: dict[str, float]) -> None:
+    """Write ``metrics.json``, last: its file list names every file the folder holds."""
     stop_s = float(th.t_s[-1]) if len(th) else 0.0
     doc = {
         "vsim_version": __version__,
@@ -185,7 +216,6 @@ def write_outputs(
     }
     doc["files"] = file_manifest(out)  # last: what vsim report / compare check the folder by
     write_bytes_whole(out / METRICS_FILE, json.dumps(_clean(doc), indent=2, default=str).encode())
-    return _clean(flat)
 
 
 def estimate_output_bytes(th: TimeHistory, *, recording: bool = True, report: bool = True,
