@@ -17,7 +17,7 @@ import json
 import math
 import os
 import uuid
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -283,6 +283,21 @@ def blueprint(th: TimeHistory) -> Any:
         return f"model/{q}", f"host/{q}"
 
     tabs = []
+    tabs += _pitch_tab(rrb, series, pair)
+    tabs += _lateral_tab(rrb, series, pair)
+    tabs += _controls_tab(rrb, th, series)
+    tabs += _ils_tab(rrb, th)
+    if {"world/north_ft", "world/east_ft", "world/h_ft"} <= have:
+        tabs.append(rrb.Spatial3DView(origin="/world", name="3D approach"))
+    return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=False)
+
+
+#: A blueprint's time-series view of the named signals that exist (None: none of them).
+_Series = Callable[..., Any]
+
+
+def _pitch_tab(rrb: Any, series: _Series, pair: Callable[[str], tuple[str, str]]) -> list[Any]:
+    """The pitch-following tab: theta and elevator, beside the Fig. 11 quantities."""
     pitch = [
         series("theta: model vs host (deg)", *pair("theta_deg")),
         series("theta error, model - host (deg)", "error/theta_deg"),
@@ -300,11 +315,17 @@ def blueprint(th: TimeHistory) -> Any:
     ]
     pitch = [v for v in pitch if v is not None]
     fig11 = [v for v in fig11 if v is not None]
-    if pitch or fig11:
-        cols = [rrb.Vertical(*pitch, name="pitch following")] if pitch else []
-        if fig11:
-            cols.append(rrb.Vertical(*fig11, name="Fig. 11 quantities"))
-        tabs.append(rrb.Horizontal(*cols, name="Pitch following"))
+    if not (pitch or fig11):
+        return []
+    cols = [rrb.Vertical(*pitch, name="pitch following")] if pitch else []
+    if fig11:
+        cols.append(rrb.Vertical(*fig11, name="Fig. 11 quantities"))
+    return [rrb.Horizontal(*cols, name="Pitch following")]
+
+
+def _lateral_tab(rrb: Any, series: _Series, pair: Callable[[str], tuple[str, str]]
+                 ) -> list[Any]:
+    """The lateral tab: beta, p, r and phi, model, host and error."""
     lateral = [
         series(label, *pair(q), f"error/{q}")
         for label, q in (
@@ -315,8 +336,12 @@ def blueprint(th: TimeHistory) -> Any:
         )
     ]
     lateral = [v for v in lateral if v is not None]
-    if lateral:
-        tabs.append(rrb.Grid(*lateral, name="Lateral"))
+    return [rrb.Grid(*lateral, name="Lateral")] if lateral else []
+
+
+def _controls_tab(rrb: Any, th: TimeHistory, series: _Series) -> list[Any]:
+    """The controls tab: the pilot's inputs, the surfaces, the VSS and the events log."""
+    have = set(th.names)
     controls = [
         series("pilot", *[n for n in th.names if n.startswith("pilot/")]),
         series("aileron (deg)", "surfaces/aileron_cmd_deg", "surfaces/aileron_deg"),
@@ -330,22 +355,23 @@ def blueprint(th: TimeHistory) -> Any:
                 origin="/", contents=["/vss/events/**", "/ils/events/**"], name="events"
             )
         )
-    if controls:
-        tabs.append(rrb.Vertical(*controls, name="Controls and VSS"))
+    return [rrb.Vertical(*controls, name="Controls and VSS")] if controls else []
+
+
+def _ils_tab(rrb: Any, th: TimeHistory) -> list[Any]:
+    """The ILS tab: one view per ``ils/`` signal, the needles with their limits."""
     ils = [n for n in th.names if n.startswith("ils/")]
-    if ils:
-        views = [
-            rrb.TimeSeriesView(
-                origin="/",
-                contents=[f"/{n}", "/ils/limits/**"] if n.endswith("_dots") else [f"/{n}"],
-                name=n,
-            )
-            for n in ils
-        ]
-        tabs.append(rrb.Vertical(*views, name="ILS"))
-    if {"world/north_ft", "world/east_ft", "world/h_ft"} <= have:
-        tabs.append(rrb.Spatial3DView(origin="/world", name="3D approach"))
-    return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=False)
+    if not ils:
+        return []
+    views = [
+        rrb.TimeSeriesView(
+            origin="/",
+            contents=[f"/{n}", "/ils/limits/**"] if n.endswith("_dots") else [f"/{n}"],
+            name=n,
+        )
+        for n in ils
+    ]
+    return [rrb.Vertical(*views, name="ILS")]
 
 
 def write_recording(
@@ -400,6 +426,29 @@ def write_recording(
 
     rec.send_recording_name(recording_name(th))
     stopped_at_s = float(th.t_s[-1]) if len(th) else 0.0
+    _send_properties(rec, th, metrics, stride, stopped_at_s)
+    if len(th):
+        _send_signals(rec, th)
+        _send_events(rec, th, stopped_at_s)
+        _send_world(rec, th)
+    if rows:
+        rec.log(
+            "report",
+            rr.TextDocument(_rows_markdown(th, rows), media_type="text/markdown"),
+            static=True,
+        )
+    data = _drained(rec, memory, target)
+    del rec  # the stream's native buffers go before the file is written
+    from vsim.core.runfolder import write_bytes_whole
+
+    return write_bytes_whole(target, data, check=check_rrd)
+
+
+def _send_properties(rec: Any, th: TimeHistory, metrics: Mapping[str, Any] | None,
+                     stride: int, stopped_at_s: float) -> None:
+    """Send the ``vsim`` properties (the run's meta, completeness) and the finite metrics."""
+    import rerun as rr
+
     props = _flat_properties(th.meta)
     props.update(
         {
@@ -422,17 +471,15 @@ def write_recording(
         if numeric:
             rec.send_property("metrics", rr.AnyValues(**numeric))
 
-    if len(th):
-        _send_signals(rec, th)
-        _send_events(rec, th, stopped_at_s)
-        _send_world(rec, th)
-    if rows:
-        rec.log(
-            "report",
-            rr.TextDocument(_rows_markdown(th, rows), media_type="text/markdown"),
-            static=True,
-        )
 
+def _drained(rec: Any, memory: Any, target: Path) -> bytes:
+    """Flush the stream and take its bytes from memory; close it, whatever happens.
+
+    Raises
+    ------
+    OSError
+        EIO naming ``target`` when the SDK does not finish in time or fails.
+    """
     try:
         rec.flush(timeout_sec=FLUSH_TIMEOUT_S)  # raises if not all was flushed in time
         data = memory.drain_as_bytes()
@@ -441,10 +488,7 @@ def write_recording(
                       str(target)) from None
     finally:
         rec.disconnect()
-        del rec
-    from vsim.core.runfolder import write_bytes_whole
-
-    return write_bytes_whole(target, data, check=check_rrd)
+    return data
 
 
 def check_rrd(path: Path) -> None:
