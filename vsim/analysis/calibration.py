@@ -47,6 +47,7 @@ from vsim.vss.feedback import GAIN_NAMES, SEED_GAIN_NAMES, LateralGains
 from vsim.vss.gain_design import (
     BAR,
     RYAN92_PREFIX,
+    Design,
     LateralPlant,
     TargetModel,
     bar_error,
@@ -308,53 +309,19 @@ def calibrate(
     gains = start
     limit: str | None = None
     for it in range(1, max_iterations + 1):
-        try:
-            design = design_gains(plant, model, sensors, aim=aim, start=gains)
-        except DesignError as exc:
-            if best is None:
-                raise
-            # the refined aim is out of reach (usually roll power at the aileron stop):
-            # keep refining the rest with the roll-power aim of the last flown design
-            try:
-                aim = dict(aim, pb2u_max=best.aim["pb2u_max"])
-                design = design_gains(plant, model, sensors, aim=aim, start=gains)
-                limit = f"roll-power refinement held: {exc}"
-            except DesignError as exc2:
-                limit = str(exc2)
-                if log:
-                    log(f"  round {it}: refinement stopped: {exc2}")
-                break
+        design, aim, note = _design_round(plant, model, sensors, aim, gains, best, it, log)
+        if note is not None:
+            limit = note
+        if design is None:
+            break
         gains = design.gains
-        histories = {m.name: fly(m, gains) for m in mans}
-        ident, fitted = identify_histories(histories, mans)
-        errs = {k: bar_error(k, ident[k], target[k]) for k in BAR}
-        worst = max(abs(v) for v in errs.values())
-        if log:
-            log(
-                f"  round {it}: worst {worst:.2f} bar ("
-                + ", ".join(f"{k} {v:+.2f}" for k, v in errs.items())
-                + ")"
-            )
-        cal = Calibration(
-            model.config,
-            plant.name,
-            gains,
-            target,
-            ident,
-            design.predicted,
-            errs,
-            it,
-            worst <= 1.0,
-            histories,
-            fitted,
-            dict(aim),
-            sensors,
-        )
+        cal = _flown_round(plant, model, target, fly, sensors, mans, design, aim, it, log)
+        worst = max(abs(v) for v in cal.bar_errors.values())
         if best is None or worst < max(abs(v) for v in best.bar_errors.values()):
             best = cal
         if worst <= margin:
             break
-        aim = _refined_aim(aim, ident, target)
+        aim = _refined_aim(aim, cal.identified, target)
     assert best is not None
     best.iterations = it
     best.limit = limit
@@ -363,6 +330,68 @@ def calibrate(
         if sat:
             best.limit = sat
     return best
+
+
+def _design_round(plant: LateralPlant, model: TargetModel, sensors: SensorSpec,
+                  aim: dict[str, float], gains: LateralGains | None,
+                  best: Calibration | None, it: int, log: Callable[[str], None] | None
+                  ) -> tuple[Design | None, dict[str, float], str | None]:
+    """One round's design: (design, or None to stop refining; the aim; a limit note or None).
+
+    A refined aim out of reach after a flown round is retried with that round's
+    roll-power aim; the first round's DesignError propagates.
+    """
+    try:
+        return design_gains(plant, model, sensors, aim=aim, start=gains), aim, None
+    except DesignError as exc:
+        if best is None:
+            raise
+        # the refined aim is out of reach (usually roll power at the aileron stop):
+        # keep refining the rest with the roll-power aim of the last flown design
+        try:
+            aim = dict(aim, pb2u_max=best.aim["pb2u_max"])
+            design = design_gains(plant, model, sensors, aim=aim, start=gains)
+            return design, aim, f"roll-power refinement held: {exc}"
+        except DesignError as exc2:
+            if log:
+                log(f"  round {it}: refinement stopped: {exc2}")
+            return None, aim, str(exc2)
+
+
+def _flown_round(plant: LateralPlant, model: TargetModel, target: dict[str, float], fly: FlyFn,
+                 sensors: SensorSpec, mans: Sequence[Manoeuvre], design: Design,
+                 aim: dict[str, float], it: int, log: Callable[[str], None] | None
+                 ) -> Calibration:
+    """Fly the manoeuvres on the design's gains and identify; the round's calibration.
+
+    ``target`` is the model's characteristics the identified ones are judged against.
+    """
+    gains = design.gains
+    histories = {m.name: fly(m, gains) for m in mans}
+    ident, fitted = identify_histories(histories, mans)
+    errs = {k: bar_error(k, ident[k], target[k]) for k in BAR}
+    worst = max(abs(v) for v in errs.values())
+    if log:
+        log(
+            f"  round {it}: worst {worst:.2f} bar ("
+            + ", ".join(f"{k} {v:+.2f}" for k, v in errs.items())
+            + ")"
+        )
+    return Calibration(
+        model.config,
+        plant.name,
+        gains,
+        target,
+        ident,
+        design.predicted,
+        errs,
+        it,
+        worst <= 1.0,
+        histories,
+        fitted,
+        dict(aim),
+        sensors,
+    )
 
 
 def saturation_report(cal: Calibration) -> str | None:
