@@ -61,65 +61,84 @@ def sweep_figure(rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str 
     for ax, metric in zip(axes, metrics, strict=True):
         pts = [r for r in rows if r.get(metric) is not None]
         if len(swept) == 1:
-            f = swept[0]
-            for base in sorted({str(r.get("base")) for r in pts}):
-                sel = sorted((r for r in pts if str(r.get("base")) == base), key=lambda r: r[f])
-                ax.plot([r[f] for r in sel], [r[metric] for r in sel], "o-", label=f"row {base}")
-            ax.set_xlabel(f)
-            ax.set_ylabel(metric)
-            ax.legend(fontsize=8)
+            _line_panel(ax, pts, swept[0], metric)
         else:
-            from matplotlib.colors import LogNorm
-            from matplotlib.ticker import FuncFormatter
-
-            scale = 2.0 * math.pi if y_f == "f_nsp_cps" else 1.0
-            xs = [r[x_f] for r in pts]
-            ys = [r[y_f] * scale for r in pts]
-            vals = [r[metric] for r in pts]
-            # one bad corner would wash the rest of the plane into one colour
-            lo, hi = min(vals), max(vals)
-            norm = LogNorm(lo, hi) if lo > 0 and hi > 10 * lo else None
-            art = ax.scatter(xs, ys, c=vals, cmap="viridis_r", norm=norm, s=150,
-                             edgecolors="k", zorder=3)
-            bar = fig.colorbar(art, ax=ax, label=metric)
-            if norm is not None:
-                from matplotlib.ticker import LogLocator, NullFormatter
-
-                bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
-                bar.ax.yaxis.set_minor_formatter(NullFormatter())
-            bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-            for x, y, v, r in zip(xs, ys, vals, pts, strict=True):
-                lvl = r.get("predicted_level")
-                if lvl is not None:  # the predicted Level inside the point, its value beneath
-                    red, green, blue, _ = art.cmap(art.norm(v))
-                    dark = 0.299 * red + 0.587 * green + 0.114 * blue < 0.5
-                    ax.annotate(str(lvl), (x, y), ha="center", va="center", fontsize=7,
-                                zorder=4, color="white" if dark else "black")
-                ax.annotate(f"{v:.3g}", (x, y), textcoords="offset points", xytext=(0, -13),
-                            ha="center", fontsize=7)
-                if r.get("seed_row"):  # the seed's own row: its pilots' rating applies here
-                    rating = r.get("seed_rating")
-                    text = f"= {r['seed_row']}" + ("" if rating is None else f", R {rating:g}")
-                    ax.annotate(text, (x, y), textcoords="offset points", xytext=(0, 9),
-                                ha="center", fontsize=7, fontweight="bold")
-            for axis, values in ((ax.xaxis, xs), (ax.yaxis, ys)):
-                # a sweep over a decade or more reads best on a log scale (the thumbprint's)
-                if min(values) > 0 and max(values) >= 3.0 * min(values):
-                    (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
-                # ticks at the swept values themselves
-                ticks = sorted(set(values))
-                axis.set_ticks(ticks, [f"{v:.3g}" for v in ticks])
-                axis.set_ticks([], minor=True)
-            ax.margins(0.12)  # room for the values written beneath the edge points
-            ax.set_xlabel(x_f)
-            ax.set_ylabel("omega_sp, rad/s" if y_f == "f_nsp_cps" else y_f)
-            if thumb:
-                _thumbprint_bounds(ax, pts)
+            _plane_panel(fig, ax, pts, x_f, y_f, metric, thumb)
         ax.set_title(metric + (" (in each point: predicted Level)" if len(swept) >= 2 else ""),
                      fontsize=10)
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return figure_html(fig, "sweep: " + ", ".join(swept))
+
+
+def _line_panel(ax: Any, pts: Sequence[dict[str, Any]], f: str, metric: str) -> None:
+    """One swept field: ``metric`` against ``f``, a line per table row swept."""
+    for base in sorted({str(r.get("base")) for r in pts}):
+        sel = sorted((r for r in pts if str(r.get("base")) == base), key=lambda r: r[f])
+        ax.plot([r[f] for r in sel], [r[metric] for r in sel], "o-", label=f"row {base}")
+    ax.set_xlabel(f)
+    ax.set_ylabel(metric)
+    ax.legend(fontsize=8)
+
+
+def _plane_panel(fig: Any, ax: Any, pts: Sequence[dict[str, Any]], x_f: str, y_f: str,
+                 metric: str, thumb: bool) -> None:
+    """Two or more swept fields: each configuration a point on (``x_f``, ``y_f``), coloured.
+
+    ``f_nsp_cps`` is drawn as omega_sp, rad/s; ``thumb`` adds the short-period bounds.
+    """
+    from matplotlib.colors import LogNorm
+    from matplotlib.ticker import FuncFormatter
+
+    scale = 2.0 * math.pi if y_f == "f_nsp_cps" else 1.0
+    xs = [r[x_f] for r in pts]
+    ys = [r[y_f] * scale for r in pts]
+    vals = [r[metric] for r in pts]
+    # one bad corner would wash the rest of the plane into one colour
+    lo, hi = min(vals), max(vals)
+    norm = LogNorm(lo, hi) if lo > 0 and hi > 10 * lo else None
+    art = ax.scatter(xs, ys, c=vals, cmap="viridis_r", norm=norm, s=150,
+                     edgecolors="k", zorder=3)
+    bar = fig.colorbar(art, ax=ax, label=metric)
+    if norm is not None:
+        from matplotlib.ticker import LogLocator, NullFormatter
+
+        bar.ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        bar.ax.yaxis.set_minor_formatter(NullFormatter())
+    bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    _annotate_points(ax, art, xs, ys, vals, pts)
+    for axis, values in ((ax.xaxis, xs), (ax.yaxis, ys)):
+        # a sweep over a decade or more reads best on a log scale (the thumbprint's)
+        if min(values) > 0 and max(values) >= 3.0 * min(values):
+            (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+        # ticks at the swept values themselves
+        ticks = sorted(set(values))
+        axis.set_ticks(ticks, [f"{v:.3g}" for v in ticks])
+        axis.set_ticks([], minor=True)
+    ax.margins(0.12)  # room for the values written beneath the edge points
+    ax.set_xlabel(x_f)
+    ax.set_ylabel("omega_sp, rad/s" if y_f == "f_nsp_cps" else y_f)
+    if thumb:
+        _thumbprint_bounds(ax, pts)
+
+
+def _annotate_points(ax: Any, art: Any, xs: Sequence[float], ys: Sequence[float],
+                     vals: Sequence[float], pts: Sequence[dict[str, Any]]) -> None:
+    """Each point's predicted Level inside it, its value beneath, its seed row above."""
+    for x, y, v, r in zip(xs, ys, vals, pts, strict=True):
+        lvl = r.get("predicted_level")
+        if lvl is not None:  # the predicted Level inside the point, its value beneath
+            red, green, blue, _ = art.cmap(art.norm(v))
+            dark = 0.299 * red + 0.587 * green + 0.114 * blue < 0.5
+            ax.annotate(str(lvl), (x, y), ha="center", va="center", fontsize=7,
+                        zorder=4, color="white" if dark else "black")
+        ax.annotate(f"{v:.3g}", (x, y), textcoords="offset points", xytext=(0, -13),
+                    ha="center", fontsize=7)
+        if r.get("seed_row"):  # the seed's own row: its pilots' rating applies here
+            rating = r.get("seed_rating")
+            text = f"= {r['seed_row']}" + ("" if rating is None else f", R {rating:g}")
+            ax.annotate(text, (x, y), textcoords="offset points", xytext=(0, 9),
+                        ha="center", fontsize=7, fontweight="bold")
 
 
 def _thumbprint_bounds(ax: Any, rows: Sequence[dict[str, Any]]) -> None:
