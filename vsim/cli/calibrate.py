@@ -17,6 +17,8 @@ with the response-feedback law and compares the host with the model.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+from typing import Any
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -45,10 +47,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
-    from pathlib import Path
-
-    from vsim.analysis.calibration import run_calibration, run_lateral_scenario, table_iii_configs
+    from vsim.analysis.calibration import table_iii_configs
     from vsim.core.errors import DesignError, VsimError
     from vsim.core.paths import check_output_dir, scenarios_dir
     from vsim.sim.scenario import load_scenario
@@ -59,16 +58,7 @@ def run(args: argparse.Namespace) -> int:
                         "rounds")
     out = Path(args.out)
     if args.figure:
-        sc = load_scenario(path, aircraft=args.aircraft, lat=args.lat)
-        check_output_dir(out)  # a bad --out before the flight; made once there is a result
-        _, m = run_lateral_scenario(sc, out)
-        keys = [k for k in m if k.endswith("_error_max") or "pb2u" in k or "phi_1s" in k]
-        print(
-            f"{path}: lat {sc.lat.config} on {sc.aircraft}: "
-            + ", ".join(f"{k} {m[k]:.4g}" for k in keys)
-            + f"; wrote {out}"
-        )
-        return 0
+        return _figure_run(args, path, out)
     configs = table_iii_configs() if args.lat == "all" else [args.lat]
     load_scenario(path, aircraft=args.aircraft, lat=configs[0])  # a bad file before --out
     check_output_dir(out)  # made by the first result: a refused host or trim leaves no folder
@@ -78,15 +68,7 @@ def run(args: argparse.Namespace) -> int:
         sc = load_scenario(path, aircraft=args.aircraft, lat=cfg)
         print(f"calibrating lat {sc.lat.config} on {sc.aircraft}")
         try:
-            m = run_calibration(
-                sc,
-                out / sc.lat.config if len(configs) > 1 else out,
-                use_cache=not args.no_cache,
-                write_cache=not args.no_write,
-                max_iterations=args.iterations,
-                log=print,
-                gains_out=args.gains_out,
-            )
+            m = _calibrate_one(args, sc, out / sc.lat.config if len(configs) > 1 else out)
         except DesignError as exc:
             if len(configs) == 1:
                 raise
@@ -99,35 +81,75 @@ def run(args: argparse.Namespace) -> int:
         errs = ", ".join(f"{k} {v:+.2f}" for k, v in m["bar_errors"].items())
         print(f"  {cfg}: {'PASS' if m['passed'] else 'FAIL'} (bar units: {errs})")
     if len(configs) > 1:
-        done = {c: m for c, m in summary.items() if "identified" in m}
-        fig20 = {
-            c: {
-                "target_pb2u_max": m["target"]["pb2u_max"],
-                "identified_pb2u_max": m["identified"]["pb2u_max"],
-                "target_phi_1s_deg": m["target"]["phi_1s_deg"],
-                "identified_phi_1s_deg": m["identified"].get("phi_1s_deg"),
-            }
-            for c, m in done.items()
-        }
-        keys = (
-            "identified",
-            "target",
-            "bar_errors",
-            "passed",
-            "part60",
-            "refinement_limit",
-            "design_error",
-        )
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "metrics.json").write_text(
-            json.dumps(
-                {
-                    "passed": ok,
-                    "configs": {c: {k: m[k] for k in keys if k in m} for c, m in summary.items()},
-                    "figure_20": fig20,
-                },
-                indent=2,
-            )
-        )
+        _write_summary(out, summary, ok)
     print(f"wrote {out}")
     return 0 if ok else 1
+
+
+def _figure_run(args: argparse.Namespace, path: str, out: Path) -> int:
+    """``--figure``: fly the scenario as a lateral figure run and print its errors."""
+    from vsim.analysis.calibration import run_lateral_scenario
+    from vsim.core.paths import check_output_dir
+    from vsim.sim.scenario import load_scenario
+
+    sc = load_scenario(path, aircraft=args.aircraft, lat=args.lat)
+    check_output_dir(out)  # a bad --out before the flight; made once there is a result
+    _, m = run_lateral_scenario(sc, out)
+    keys = [k for k in m if k.endswith("_error_max") or "pb2u" in k or "phi_1s" in k]
+    print(
+        f"{path}: lat {sc.lat.config} on {sc.aircraft}: "
+        + ", ".join(f"{k} {m[k]:.4g}" for k in keys)
+        + f"; wrote {out}"
+    )
+    return 0
+
+
+def _calibrate_one(args: argparse.Namespace, sc: Any, out: Path) -> dict[str, Any]:
+    """Calibrate one configuration's scenario into ``out``, as the options ask."""
+    from vsim.analysis.calibration import run_calibration
+
+    return run_calibration(
+        sc,
+        out,
+        use_cache=not args.no_cache,
+        write_cache=not args.no_write,
+        max_iterations=args.iterations,
+        log=print,
+        gains_out=args.gains_out,
+    )
+
+
+def _write_summary(out: Path, summary: dict[str, dict[str, Any]], ok: bool) -> None:
+    """Write ``metrics.json`` of ``--lat all``: each configuration's result and Fig. 20."""
+    import json
+
+    done = {c: m for c, m in summary.items() if "identified" in m}
+    fig20 = {
+        c: {
+            "target_pb2u_max": m["target"]["pb2u_max"],
+            "identified_pb2u_max": m["identified"]["pb2u_max"],
+            "target_phi_1s_deg": m["target"]["phi_1s_deg"],
+            "identified_phi_1s_deg": m["identified"].get("phi_1s_deg"),
+        }
+        for c, m in done.items()
+    }
+    keys = (
+        "identified",
+        "target",
+        "bar_errors",
+        "passed",
+        "part60",
+        "refinement_limit",
+        "design_error",
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(
+        json.dumps(
+            {
+                "passed": ok,
+                "configs": {c: {k: m[k] for k in keys if k in m} for c, m in summary.items()},
+                "figure_20": fig20,
+            },
+            indent=2,
+        )
+    )
