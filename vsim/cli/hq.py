@@ -71,9 +71,6 @@ def _bound_text(b: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
-
-    from vsim.analysis.hq import c5a_hq, compare_with_ratings, comparison_figure
     from vsim.core.errors import VsimError
 
     if args.figure and not args.compare:
@@ -83,55 +80,73 @@ def run(args: argparse.Namespace) -> int:
 
         figure_path(args.figure)  # a .png in a folder that exists, before the comparison
     if args.compare:
-        rows = compare_with_ratings(args.derivatives)
-        if args.figure:
-            comparison_figure(rows, args.figure)
-        if args.json:
-            print(
-                json.dumps(
-                    [
-                        {
-                            "axis": r.axis,
-                            "config": r.name,
-                            "predicted_level": r.predicted_level,
-                            "rating_mean": r.rating_mean,
-                            "rating_range": r.rating_range,
-                            "rating_level": r.rating_level,
-                            "agrees": r.agrees,
-                            "limiting_criteria": list(r.worst),
-                            "predicted_level_spiral_as_flown": r.predicted_level_spiral_flown,
-                        }
-                        for r in rows
-                    ],
-                    indent=2,
-                )
-            )
-            return 0
-        print(
-            f"{'axis':12s} {'config':6s} {'pred L':>6s} {'rating':>6s} {'range':>5s} "
-            f"{'rating L':>8s}  {'agree':5s}  {'L spiral flown':>14s}  limiting criteria"
-        )
-        for r in rows:
-            flown = (
-                "-"
-                if r.predicted_level_spiral_flown is None
-                else str(r.predicted_level_spiral_flown)
-            )
-            print(
-                f"{r.axis:12s} {r.name:6s} {r.predicted_level:6d} {r.rating_mean:6.2f} "
-                f"{r.rating_range:5.1f} {r.rating_level:8d}  {'yes' if r.agrees else 'NO':5s}  "
-                f"{flown:>14s}  {', '.join(r.worst)}"
-            )
-        n_ok = sum(r.agrees for r in rows)
-        print(f"agreement: {n_ok} of {len(rows)} configurations (Level 4 = worse than Level 3)")
-        lat = [r for r in rows if r.axis == "lateral"]
-        n_flown = sum(r.predicted_level_spiral_flown == r.rating_level for r in lat)
-        print(f"lateral with the spiral as flown (8 s): {n_flown} of {len(lat)} agree")
-        if args.figure:
-            print(f"figure written: {args.figure}")
-        return 0
+        return _compare(args)
     if args.long is None and args.lat is None:
         raise VsimError("give --long CONFIG and/or --lat CONFIG, or --compare")
+    return _levels(args)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    """``--compare``: every configuration's predicted Level against the pilots' ratings."""
+    import json
+
+    from vsim.analysis.hq import compare_with_ratings, comparison_figure
+
+    rows = compare_with_ratings(args.derivatives)
+    if args.figure:
+        comparison_figure(rows, args.figure)
+    if args.json:
+        print(
+            json.dumps(
+                [
+                    {
+                        "axis": r.axis,
+                        "config": r.name,
+                        "predicted_level": r.predicted_level,
+                        "rating_mean": r.rating_mean,
+                        "rating_range": r.rating_range,
+                        "rating_level": r.rating_level,
+                        "agrees": r.agrees,
+                        "limiting_criteria": list(r.worst),
+                        "predicted_level_spiral_as_flown": r.predicted_level_spiral_flown,
+                    }
+                    for r in rows
+                ],
+                indent=2,
+            )
+        )
+        return 0
+    print(
+        f"{'axis':12s} {'config':6s} {'pred L':>6s} {'rating':>6s} {'range':>5s} "
+        f"{'rating L':>8s}  {'agree':5s}  {'L spiral flown':>14s}  limiting criteria"
+    )
+    for r in rows:
+        flown = (
+            "-"
+            if r.predicted_level_spiral_flown is None
+            else str(r.predicted_level_spiral_flown)
+        )
+        print(
+            f"{r.axis:12s} {r.name:6s} {r.predicted_level:6d} {r.rating_mean:6.2f} "
+            f"{r.rating_range:5.1f} {r.rating_level:8d}  {'yes' if r.agrees else 'NO':5s}  "
+            f"{flown:>14s}  {', '.join(r.worst)}"
+        )
+    n_ok = sum(r.agrees for r in rows)
+    print(f"agreement: {n_ok} of {len(rows)} configurations (Level 4 = worse than Level 3)")
+    lat = [r for r in rows if r.axis == "lateral"]
+    n_flown = sum(r.predicted_level_spiral_flown == r.rating_level for r in lat)
+    print(f"lateral with the spiral as flown (8 s): {n_flown} of {len(lat)} agree")
+    if args.figure:
+        print(f"figure written: {args.figure}")
+    return 0
+
+
+def _levels(args: argparse.Namespace) -> int:
+    """``--long``/``--lat``: one configuration's criteria, their Levels and the overall one."""
+    import json
+
+    from vsim.analysis.hq import c5a_hq
+
     res = c5a_hq(args.long, args.lat, args.derivatives, args.spiral_as_flown)
     d = res.as_dict()
     if args.json:
