@@ -367,47 +367,9 @@ def design_loop(
     best: LoopDesign | None = None
     plant_resp = _siso_response(plant, w)
     for lead in leads_s:
-        base = _pilot_tf(1.0, float(lead), params) * plant
-        # margins on the exact delay; closed-loop stability on its Pade approximant
-        tau = effective_delay_s(params, float(lead))
-        base_resp = plant_resp * (1.0 + 1j * w * lead) * np.exp(-1j * w * tau) / (
-            1.0 + 1j * w * params.nm_lag_s)
-
-        # closed loop with unity feedback around gain * base, from its matrices:
-        # A - k B (1 + k D)^-1 C (what ct.feedback forms, without the objects)
-        ss_base = ct.ss(base)
-        a, b = np.asarray(ss_base.A), np.asarray(ss_base.B)
-        c, d = np.asarray(ss_base.C), float(np.asarray(ss_base.D).squeeze())
-        bc = b @ c
-
-        loop = _LoopResponse(base_resp, w)
-
-        def ok(gain: float, a: np.ndarray = a, bc: np.ndarray = bc, d: float = d,
-               loop: _LoopResponse = loop) -> tuple[bool, tuple[float, float, float]]:
-            wc, pm, gm = loop.margins(gain)
-            if (wc > max_crossover_rad_s or pm < params.phase_margin_deg
-                    or gm < params.gain_margin_db):
-                return False, (wc, pm, gm)
-            poles = np.linalg.eigvals(a - (gain / (1.0 + gain * d)) * bc)
-            stable = bool(np.all(poles.real < 0))
-            return stable, (wc, pm, gm)
-        # unstable plants (the C-5A's divergent spiral) are stable only above
-        # some gain: scan a log grid for the highest feasible gain, then refine
-        grid = np.logspace(-4, 5, 46)
-        feas = [ok(float(k))[0] for k in grid]
-        if not any(feas):
+        cand = _lead_design(plant, plant_resp, w, float(lead), params, max_crossover_rad_s)
+        if cand is None:
             continue
-        i = max(j for j, f in enumerate(feas) if f)
-        lo = float(grid[i])
-        hi = float(grid[i + 1]) if i + 1 < len(grid) else lo * 10.0
-        for _ in range(25):
-            mid = 0.5 * (lo + hi)
-            if ok(mid)[0]:
-                lo = mid
-            else:
-                hi = mid
-        _, (wc, pm, gm) = ok(lo)
-        cand = LoopDesign(lo, float(lead), wc, pm, gm)
         if best is None or cand.crossover_rad_s > 1.1 * best.crossover_rad_s:
             best = cand
     if best is None:
@@ -416,6 +378,54 @@ def design_loop(
             f"around a plant with poles {np.round(ct.poles(plant), 3)}"
         )
     return best
+
+
+def _lead_design(plant: ct.LTI, plant_resp: np.ndarray, w: np.ndarray, lead: float,
+                 params: PilotParams, max_crossover_rad_s: float) -> LoopDesign | None:
+    """The highest-gain loop with one pilot lead (s) that keeps the margins (None: none does).
+
+    ``plant_resp`` is the plant's frequency response at ``w`` (rad/s).
+    """
+    base = _pilot_tf(1.0, float(lead), params) * plant
+    # margins on the exact delay; closed-loop stability on its Pade approximant
+    tau = effective_delay_s(params, float(lead))
+    base_resp = plant_resp * (1.0 + 1j * w * lead) * np.exp(-1j * w * tau) / (
+        1.0 + 1j * w * params.nm_lag_s)
+
+    # closed loop with unity feedback around gain * base, from its matrices:
+    # A - k B (1 + k D)^-1 C (what ct.feedback forms, without the objects)
+    ss_base = ct.ss(base)
+    a, b = np.asarray(ss_base.A), np.asarray(ss_base.B)
+    c, d = np.asarray(ss_base.C), float(np.asarray(ss_base.D).squeeze())
+    bc = b @ c
+
+    loop = _LoopResponse(base_resp, w)
+
+    def ok(gain: float) -> tuple[bool, tuple[float, float, float]]:
+        wc, pm, gm = loop.margins(gain)
+        if (wc > max_crossover_rad_s or pm < params.phase_margin_deg
+                or gm < params.gain_margin_db):
+            return False, (wc, pm, gm)
+        poles = np.linalg.eigvals(a - (gain / (1.0 + gain * d)) * bc)
+        stable = bool(np.all(poles.real < 0))
+        return stable, (wc, pm, gm)
+    # unstable plants (the C-5A's divergent spiral) are stable only above
+    # some gain: scan a log grid for the highest feasible gain, then refine
+    grid = np.logspace(-4, 5, 46)
+    feas = [ok(float(k))[0] for k in grid]
+    if not any(feas):
+        return None
+    i = max(j for j, f in enumerate(feas) if f)
+    lo = float(grid[i])
+    hi = float(grid[i + 1]) if i + 1 < len(grid) else lo * 10.0
+    for _ in range(25):
+        mid = 0.5 * (lo + hi)
+        if ok(mid)[0]:
+            lo = mid
+        else:
+            hi = mid
+    _, (wc, pm, gm) = ok(lo)
+    return LoopDesign(lo, float(lead), wc, pm, gm)
 
 
 def adapt_gains(
