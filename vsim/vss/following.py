@@ -383,6 +383,26 @@ def design_feedforward(
     zg, pg, kg = _zeros_poles_gain(g)
     zg = _stable(zg)
     reldeg_g = len(pg) - len(zg)
+    paths, names = _feedforward_paths(model, host_lin, model_inputs, host_throttle)
+    parts = [_path_feedforward(sys, sign, zg, pg, kg, reldeg_g, filter_tau_s)
+             for _, sys, sign in paths]
+    ff = parts[0]
+    for part in parts[1:]:
+        ff = ct.append(ff, part)
+    summed = ct.ss([], [], [], np.ones((1, len(parts)))) * ff
+    return ct.ss(
+        summed.A, summed.B, summed.C, summed.D, inputs=names, outputs=["elevator_ff_rad"],
+    )
+
+
+def _feedforward_paths(model: ct.StateSpace, host_lin: ct.StateSpace,
+                       model_inputs: tuple[str, ...], host_throttle: bool
+                       ) -> tuple[list[tuple[str, ct.StateSpace, float]], list[str]]:
+    """The paths the feedforward inverts, (input, theta per input, sign), and input names.
+
+    One per model input (the model's theta), and with ``host_throttle`` the host's
+    own theta per throttle, negated: it is cancelled.
+    """
     i_theta = model.output_labels.index("theta_rad")
     paths = []
     for name in model_inputs:
@@ -405,26 +425,25 @@ def design_feedforward(
                     np.asarray(pitch_plant(host_lin).C)[[0]], [[0.0]])
         paths.append(("host_throttle", thr, -1.0))
         names.append("host_throttle")
-    parts = []
-    for _, sys, sign in paths:
-        zp, pp, kp = _zeros_poles_gain(sys)
-        if abs(kp) < 1e-14 or not np.isfinite(kp):
-            parts.append(ct.ss([], [], [], [[0.0]]))
-            continue
-        order = max(reldeg_g - (len(pp) - len(zp)), 0)
-        pf = np.full(order, -1.0 / filter_tau_s, complex)
-        kf = (1.0 / filter_tau_s) ** order
-        # FF = P F / G: zeros = P zeros + G poles, poles = P poles + F poles + G zeros;
-        # pole-zero pairs common to both (modes of the host both paths share) cancel
-        zz, pz = _cancel(np.concatenate([zp, pg]), np.concatenate([pp, pf, zg]))
-        parts.append(_real_zpk(zz, pz, sign * kp * kf / kg))
-    ff = parts[0]
-    for part in parts[1:]:
-        ff = ct.append(ff, part)
-    summed = ct.ss([], [], [], np.ones((1, len(parts)))) * ff
-    return ct.ss(
-        summed.A, summed.B, summed.C, summed.D, inputs=names, outputs=["elevator_ff_rad"],
-    )
+    return paths, names
+
+
+def _path_feedforward(sys: ct.StateSpace, sign: float, zg: np.ndarray, pg: np.ndarray,
+                      kg: complex, reldeg_g: int, filter_tau_s: float) -> ct.StateSpace:
+    """One path's ``sign P F / G``, with ``G``'s (stabilized) zeros, poles and gain given.
+
+    ``F`` has as many poles at ``-1/filter_tau_s`` (1/s) as make the path proper.
+    """
+    zp, pp, kp = _zeros_poles_gain(sys)
+    if abs(kp) < 1e-14 or not np.isfinite(kp):
+        return ct.ss([], [], [], [[0.0]])
+    order = max(reldeg_g - (len(pp) - len(zp)), 0)
+    pf = np.full(order, -1.0 / filter_tau_s, complex)
+    kf = (1.0 / filter_tau_s) ** order
+    # FF = P F / G: zeros = P zeros + G poles, poles = P poles + F poles + G zeros;
+    # pole-zero pairs common to both (modes of the host both paths share) cancel
+    zz, pz = _cancel(np.concatenate([zp, pg]), np.concatenate([pp, pf, zg]))
+    return _real_zpk(zz, pz, sign * kp * kf / kg)
 
 
 def _cancel(
