@@ -11,7 +11,8 @@ outputs) over the bare steps per second; best of ``--repeat`` pairs, taken back 
 - ``forced``: scenarios/long_forced_case5.toml as shipped (the scripted stick applied
   every host step, so a frame each step);
 - ``calibration``: the first calibration manoeuvre (a quarter-wheel pulse, 27 s)
-  with the response feedback of scenarios/lat_calibration.toml, flown by ``vsim.analysis.calibration.fly_runner``.
+  with the response feedback of scenarios/lat_calibration.toml, flown by
+  ``vsim.analysis.calibration.fly_runner``.
 
     python benchmarks/loop_rate.py [--aircraft B26] [--repeat 3] [--only ils,forced]
 """
