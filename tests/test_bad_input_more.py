@@ -181,6 +181,7 @@ def test_campaign_refuses_a_stock_model_vsim_cannot_fly(tmp_path, capsys, where)
 # ------------------------------------------------------------------ Ctrl-C on a campaign
 
 
+@pytest.mark.slow  # a `vsim campaign` process on a local cluster, 7 s
 def test_ctrl_c_on_a_campaign_is_one_line(tmp_path):
     """A terminal's Ctrl-C reaches the whole process group: each Dask worker printed a
     30-line KeyboardInterrupt traceback before the command's own "interrupted"."""

@@ -3,6 +3,7 @@
 import time
 from pathlib import Path
 
+import pytest
 from test_campaign import GOOD, write_campaign
 
 from vsim.campaign.execute import RunSpec, load_campaign, read_status, run_campaign
@@ -13,6 +14,7 @@ def slow_run(spec: RunSpec, run_dir: Path) -> dict:
     return {"complete": True}
 
 
+@pytest.mark.slow  # a local Dask cluster, 6 s; the fast lane has test_campaign's
 def test_the_interrupted_count_includes_the_run_a_worker_was_finishing(tmp_path):
     camp = load_campaign(write_campaign(tmp_path, GOOD))  # 4 runs
     out = tmp_path / "out"

@@ -47,6 +47,10 @@ def cluster():
         yield c
 
 
+# The tests on the module's cluster start and lose worker processes, 2-8 s each: the
+# whole suite runs them; the fast lane keeps the address checks and test_campaign's run
+# on a local cluster.
+@pytest.mark.slow
 def test_campaign_on_an_existing_cluster(cluster, tmp_path, monkeypatch):
     camp = load_campaign(write_campaign(tmp_path, GOOD))  # 4 runs
     monkeypatch.chdir(tmp_path)
@@ -116,6 +120,7 @@ def test_scheduler_without_workers_is_one_line(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_cluster_whose_workers_died_is_said_and_given_up(tmp_path, capfd):
     """Its runs stay pending on the scheduler: the campaign waited on them without a word."""
     import signal
@@ -178,6 +183,7 @@ def test_worker_check_names_what_is_wrong(tmp_path):
     assert "cannot read the scenario file" in msg and "gone.toml" in msg
 
 
+@pytest.mark.slow
 def test_a_run_that_kills_its_worker_is_failed_and_the_others_go_on(tmp_path):
     body = GOOD.replace("seeds = 2", "seeds = 3")  # 6 runs, D s2 kills its worker
     camp = load_campaign(write_campaign(tmp_path, body))
@@ -196,6 +202,7 @@ def test_a_run_that_kills_its_worker_is_failed_and_the_others_go_on(tmp_path):
     assert [not o.skipped for o in again] == [o.status == "failed" for o in outcomes]
 
 
+@pytest.mark.slow
 def test_closing_a_cluster_of_our_own_silences_its_workers_not_a_given_one(cluster):
     """The heartbeat traceback a closing worker may log (dask/distributed#7192) is kept
     off the terminal for the campaign's own cluster; a given cluster keeps its logging."""
@@ -225,6 +232,7 @@ def profiler_run(spec: RunSpec, run_dir: Path) -> dict:
             "pid": os.getpid()}
 
 
+@pytest.mark.slow
 def test_own_cluster_runs_without_the_worker_profiler_a_given_one_keeps_it(cluster, tmp_path):
     # Dask samples a running task's stack every 10 ms; on a CPU-bound run that cost
     # about 3 % (vsim.campaign.execute.PROFILER_KEY). Off on our own workers, restarted ones too.

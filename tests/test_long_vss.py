@@ -127,7 +127,9 @@ def stock_scenario(path):
     pytest.fail(f"no stock host of {STOCK_HOSTS} trims at the seed's condition")
 
 
-@pytest.mark.parametrize("kind", ["step", "doublet", "forced"])
+# the step in the fast lane; the doublet and the forced input fly the same host and gains
+@pytest.mark.parametrize("kind", ["step", pytest.param("doublet", marks=pytest.mark.slow),
+                                  pytest.param("forced", marks=pytest.mark.slow)])
 def test_stock_host_meets_cal_bar_with_its_own_gains(kind):
     s = stock_scenario(SCEN / f"long_{kind}_case6.toml")
     th = run(s)

@@ -81,7 +81,9 @@ def test_a_host_reading_too_few_measurements_stops_the_run() -> None:
     assert not th.complete and "the host reads 21 measurements" in th.failure
 
 
-@pytest.mark.parametrize("aircraft", ["c310", "linear"])
+# the c310 flies 60 s of JSBSim (about 11 s); the linear host flies the same task in the fast
+# lane, and tests/test_host_stock.py flies the c310 itself
+@pytest.mark.parametrize("aircraft", [pytest.param("c310", marks=pytest.mark.slow), "linear"])
 def test_other_hosts_fly_the_approach(aircraft: str) -> None:
     """A stock JSBSim host and the linear host fly the ILS task to its gates."""
     sc = load_scenario(ILS, duration_s=60.0)

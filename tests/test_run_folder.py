@@ -253,6 +253,7 @@ def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_mi
     assert main(["report", str(out)]) == 0  # what was missing, written from the history
 
 
+@pytest.mark.slow  # a `vsim run` process, 4.5 s; Ctrl-C's path is test_interrupt's
 def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
     scen = (ROOT / "scenarios" / "ils_standard.toml")
     out = tmp_path / "run"

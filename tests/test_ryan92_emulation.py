@@ -185,6 +185,9 @@ def test_pilot_doublet_follows_theta_but_not_n_z() -> None:
     assert np.max(np.abs(th["error/n_z_g"])) > 0.3 * nz_m
 
 
+# 10 s of design, flight and identification; the fit itself is test_identify's, the
+# design on the B-26 test_calibration's, both in the fast lane
+@pytest.mark.slow
 def test_lateral_modes_against_the_ryan_target() -> None:
     """Feedback gains designed for the Ryan on the B-26; modes identified from the flight."""
     from vsim.analysis import calibration as cal

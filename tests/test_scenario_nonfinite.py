@@ -16,10 +16,11 @@ SCEN = SCENARIOS / "long_step_case5.toml"
 @pytest.mark.parametrize(
     "old, new, key",
     [
+        # each a `vsim run` process (about 2 s): the first in the fast lane, the rest in CI
         ("duration_s = 40.0", "duration_s = nan", "scenario.duration_s"),
-        ("vt_fps = 206.0", "vt_fps = nan", "vt_fps"),
-        ("amplitude = -2.0", "amplitude = inf", "amplitude"),
-        ("t_s = 1.0", "t_s = -inf", "t_s"),
+        pytest.param("vt_fps = 206.0", "vt_fps = nan", "vt_fps", marks=pytest.mark.slow),
+        pytest.param("amplitude = -2.0", "amplitude = inf", "amplitude", marks=pytest.mark.slow),
+        pytest.param("t_s = 1.0", "t_s = -inf", "t_s", marks=pytest.mark.slow),
     ],
 )
 def test_non_finite_values_are_one_line_errors(tmp_path, old, new, key):

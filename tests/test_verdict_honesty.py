@@ -195,6 +195,7 @@ def test_a_diverging_model_ends_the_run_incomplete_exit_1(diverging_model, tmp_p
     assert any(e.kind == "failure" for e in th.events)
 
 
+@pytest.mark.slow  # an ILS flight, 3.4 s; the step run's divergence above is the fast one
 def test_a_diverging_model_stops_the_ils_run(diverging_model):
     """The ILS task's run on a diverging model: stopped at the fault, no row after it."""
     import dataclasses
@@ -266,6 +267,7 @@ def test_a_scripted_run_into_the_ground_ends_incomplete_with_an_event():
     assert len(th) == 300 and th.t_s[-1] < 5.0
 
 
+@pytest.mark.slow  # an ILS flight, 3.7 s; the scripted run into the ground is the fast one
 def test_an_ils_run_into_the_ground_ends_incomplete_with_an_event():
     """The ILS task's run: the same check, the same stop and event as a scripted run's."""
     import dataclasses
