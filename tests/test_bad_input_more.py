@@ -76,6 +76,7 @@ def test_a_data_file_nested_too_deep_is_one_line(tmp_path):
         read_toml(p)
 
 
+@pytest.mark.slow  # a `vsim run` process, 2.4 s
 def test_a_fifo_as_the_scenario_file_is_refused_without_blocking(tmp_path):
     fifo = tmp_path / "scen.toml"
     os.mkfifo(fifo)

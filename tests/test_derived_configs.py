@@ -231,6 +231,10 @@ def test_the_lateral_model_has_the_roll_mode_and_power_asked_for():
                                    rtol=1e-8)
 
 
+# a B-26 flight with gains designed at its start, 2.9 s: the derived model's roll power is
+# test_the_lateral_model_has_the_roll_mode_and_power_asked_for's, the roll followed within
+# the bar tests/test_calibration_figures.py's Fig. 20 run
+@pytest.mark.slow
 def test_the_b26_rolls_like_a_derived_lateral_target(tmp_path):
     """Seed 001 Fig. 20's full-wheel step on T with half its roll power, real run.
 

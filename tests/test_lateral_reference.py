@@ -109,6 +109,7 @@ def test_report_and_verdicts_carry_the_lateral_match(aileron_run, tmp_path):
     assert m and "model vs host (as seed 001 Figs. 15-19)</text>" in m.group(0)
 
 
+@pytest.mark.slow  # two flights with gains designed at their start, 2.2 s
 def test_closed_loop_and_direct_runs_get_no_lateral_model(tmp_path):
     """An ILS pass is flown by the pilot model: the report says why no model is shown."""
     sc = load_scenario(SCENARIOS / "ils_flare.toml", aircraft="linear", duration_s=5.0,

@@ -78,6 +78,7 @@ def test_overrides(tmp_path):
     assert (s.long.config, s.seed, s.duration_s, s.aircraft) == ("F", 9, 2.0, "x")
 
 
+@pytest.mark.slow  # a `vsim run` process, 2.8 s; tests/test_bad_input.py calls main() in-process
 def test_cli_bad_scenario_one_line_exit_2(tmp_path):
     p = _write(tmp_path, GOOD.replace("[long]", "[long]\nfeedfwd = true"))
     r = subprocess.run([sys.executable, "-m", "vsim.cli.main", "run", str(p), "--out",
