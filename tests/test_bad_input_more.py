@@ -76,6 +76,7 @@ def test_a_data_file_nested_too_deep_is_one_line(tmp_path):
         read_toml(p)
 
 
+@pytest.mark.slow  # a `vsim run` process, 2.4 s
 def test_a_fifo_as_the_scenario_file_is_refused_without_blocking(tmp_path):
     fifo = tmp_path / "scen.toml"
     os.mkfifo(fifo)
@@ -181,6 +182,7 @@ def test_campaign_refuses_a_stock_model_vsim_cannot_fly(tmp_path, capsys, where)
 # ------------------------------------------------------------------ Ctrl-C on a campaign
 
 
+@pytest.mark.slow  # a `vsim campaign` process on a local cluster, 7 s
 def test_ctrl_c_on_a_campaign_is_one_line(tmp_path):
     """A terminal's Ctrl-C reaches the whole process group: each Dask worker printed a
     30-line KeyboardInterrupt traceback before the command's own "interrupted"."""
