@@ -303,3 +303,103 @@ def test_engage_reference_is_the_clean_sample():
     assert a == pytest.approx(2.0 * 1e-3 * z0[0], rel=1e-12)
     a, _ = lw.step(np.array([0.02, 0.0, 0.0, 0.0]), {}, DT)  # steady: noise only again
     assert abs(a) < 2.0 * 1e-3 * 5.0
+
+
+# --------------------------------------------------------------------------- servo compensation
+TAU_SERVO = 1.0 / 22.0  # the B26's aileron and rudder servos (B26.xml <lag> 22)
+
+
+def _lead_response(tau, tau_f, x):
+    P = np.zeros(3)
+    P[:] = fl.servo_lead(tau, tau_f, DT)
+    S = np.zeros(2)
+    return np.array([fl.lead_step(v, P, S, 0, 0) for v in x])
+
+
+def _jsbsim_lag(x, bandwidth=22.0):
+    # JSBSim's FGActuator lag: Tustin, ca = dt C / (2 + dt C), cb = (2 - dt C) / (2 + dt C)
+    ca = DT * bandwidth / (2.0 + DT * bandwidth)
+    cb = (2.0 - DT * bandwidth) / (2.0 + DT * bandwidth)
+    y, prev_x, prev_y = np.empty(x.size), 0.0, 0.0
+    for k, v in enumerate(x):
+        prev_y = ca * (v + prev_x) + cb * prev_y
+        prev_x = v
+        y[k] = prev_y
+    return y
+
+
+@pytest.mark.parametrize("tau_f", [0.5 * DT, 0.01])
+def test_servo_lead_is_the_tustin_map_of_the_continuous_lead(tau_f):
+    # (tau s + 1) / (tau_f s + 1): python-control's Tustin discretization, sample for sample,
+    # and the continuous closed form at the prewarped frequency (2/dt) tan(w dt / 2)
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal(400)
+    lead = ct.tf([TAU_SERVO, 1.0], [tau_f, 1.0])
+    ref = ct.forced_response(ct.c2d(lead, DT, "tustin"), U=x).outputs
+    got = _lead_response(TAU_SERVO, tau_f, x)
+    assert np.max(np.abs(got - ref)) < 1e-10 * np.max(np.abs(ref))
+    b0, b1, a1 = fl.servo_lead(TAU_SERVO, tau_f, DT)
+    for w in (0.5, 3.0, 8.0, 50.0):
+        z = np.exp(1j * w * DT)
+        h_disc = (b0 + b1 / z) / (1.0 + a1 / z)
+        warped = 2.0 / DT * math.tan(w * DT / 2.0)
+        h_cont = (1j * warped * TAU_SERVO + 1.0) / (1j * warped * tau_f + 1.0)
+        assert h_disc == pytest.approx(h_cont, rel=1e-12)
+
+
+def test_servo_after_its_lead_is_the_half_step_average():
+    # the lead and JSBSim's Tustin servo: exactly Tustin(1 / (tau_f s + 1)) at tau_f = dt/2,
+    # the two-step average, 4.2 ms of delay in place of the servo's 45.5 ms
+    rng = np.random.default_rng(4)
+    x = rng.standard_normal(300)
+    y = _jsbsim_lag(_lead_response(TAU_SERVO, 0.5 * DT, x))
+    avg = 0.5 * (x + np.concatenate([[0.0], x[:-1]]))
+    assert np.max(np.abs(y - avg)) < 1e-10
+    # at 8 rad/s: phase -w dt/2 = -1.9 deg where the servo alone lags 20 deg
+    z = np.exp(1j * 8.0 * DT)
+    b0, b1, a1 = fl.servo_lead(TAU_SERVO, 0.5 * DT, DT)
+    assert a1 == pytest.approx(0.0, abs=1e-15)
+    ca = DT * 22.0 / (2.0 + DT * 22.0)
+    cb = (2.0 - DT * 22.0) / (2.0 + DT * 22.0)
+    servo = ca * (1.0 + 1.0 / z) / (1.0 - cb / z)
+    assert math.degrees(np.angle(servo)) == pytest.approx(-20.0, abs=0.5)
+    assert np.angle(servo * (b0 + b1 / z)) == pytest.approx(-4.0 * DT, rel=1e-9)
+    assert fl.servo_lead(0.0, 0.5 * DT, DT) == (1.0, 0.0, 0.0)  # no servo: identity
+
+
+def test_feed_forward_goes_through_each_surfaces_lead():
+    g = LateralGains(ga=1.3, gr=0.8, gr_a=0.2)
+    taus = (TAU_SERVO, 0.03)
+    plain, comp = law(g), law(g, servo_tau_s=taus)
+    n = 90
+    wheel = 5.0 * np.sin(np.arange(n) * DT * 6.0)
+    pedal = np.where(np.arange(n) > 30, 0.5, 0.0)
+    ff = np.empty((n, 2))
+    ref = np.empty((n, 2))
+    for k in range(n):
+        inc = {"wheel_deg": wheel[k], "pedal_in": pedal[k]}
+        plain.step(np.zeros(4), inc, k * DT)
+        comp.step(np.zeros(4), inc, k * DT)
+        ref[k] = plain.signals["vss/aileron_ff_deg"], plain.signals["vss/rudder_ff_deg"]
+        ff[k] = comp.signals["vss/aileron_ff_deg"], comp.signals["vss/rudder_ff_deg"]
+    for s in (0, 1):
+        want = _lead_response(taus[s], 0.5 * DT, ref[:, s])
+        assert np.max(np.abs(ff[:, s] - want)) < 1e-9
+    # the model commands are the model's, not compensated
+    assert comp.signals["vss/delta_a_model_deg"] == plain.signals["vss/delta_a_model_deg"]
+    # the packed state carries the leads on: a copy flies the same next step
+    P, S, Z = comp.packed(4, 1)
+    fl.lat_frame(1.0, 0.2, 1, P, S)
+    comp.frame({"wheel_deg": 1.0, "pedal_in": 0.2}, 1)
+    assert S[fl.LAT_S_ARR + 1] == comp._S[fl.LAT_S_ARR + 1]
+
+
+def test_host_servo_lags_read_the_servo_models(b26_trimmed):
+    from types import SimpleNamespace
+
+    from vsim.host.linear_host import LinearHost
+    from vsim.vss.feedback import host_servo_lags
+
+    assert host_servo_lags(b26_trimmed) == pytest.approx((1.0 / 22.0, 1.0 / 22.0))
+    assert host_servo_lags(LinearHost()) == (0.05, 0.05)
+    assert host_servo_lags(SimpleNamespace(native=False)) == (0.0, 0.0)  # stock: none

@@ -555,13 +555,14 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
 
     from vsim.sim import runner
     from vsim.sim.slots import ScriptedPilot
-    from vsim.vss.feedback import ResponseFeedback, host_surface_limits
+    from vsim.vss.feedback import ResponseFeedback, host_servo_lags, host_surface_limits
 
     model = target_model(scenario.lat.config)
     spec = SensorSpec() if scenario.lat.sensor_noise else SensorSpec().quiet()
     placeholder = _PlaceholderLaw()
     setup = runner.prepare(scenario, host=host, lateral=placeholder)
     a_lim, r_lim = host_surface_limits(setup.host)
+    servo_tau_s = host_servo_lags(setup.host)
 
     def fly(man: Manoeuvre, gains: LateralGains) -> Any:
         law = ResponseFeedback(
@@ -576,6 +577,7 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
             sensors=spec,
             seed=scenario.seed,
             aileron_lag=scenario.lat.aileron_lag,
+            servo_tau_s=servo_tau_s,
         )
         sc = dc_replace(
             scenario,

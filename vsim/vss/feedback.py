@@ -21,6 +21,11 @@ delta_r/delta_RP gearings, kept dimensionless here (host surface rad per model
 surface rad); :meth:`LateralGains.seed_gearings_deg_per_deg` gives them per
 wheel degree / pedal inch as the seed names them.
 
+Each surface's feed-forward goes through a lead that inverts the host's servo on
+that surface (``servo_tau_s``, :func:`host_servo_lags`;
+:func:`vsim.vss.feedback_law.servo_lead`), as the pitch feedforward inverts the
+elevator servo: the B26's 22 rad/s servos would add 45 ms to the roll.
+
 Feel (seed 001 Section 3 and Section 5): wheel stops at +/-60 deg with 24 lb at
 full throw (springs, linear: 0.4 lb/deg); pedals 82 lb/in (torsion bar).
 
@@ -51,9 +56,11 @@ __all__ = [
     "GAIN_NAMES",
     "NOISE_BLOCK",
     "SEED_GAIN_NAMES",
+    "SERVO_LEAD_TAU_F_STEPS",
     "SIGNAL_NAMES",
     "LateralGains",
     "ResponseFeedback",
+    "host_servo_lags",
     "host_surface_limits",
     "pedal_force_lb",
     "wheel_force_lb",
@@ -62,6 +69,11 @@ __all__ = [
 #: rows of sensor noise drawn at a refill: the same sequence as one
 #: ``standard_normal(3)`` per sample (the generator fills row by row), far cheaper
 NOISE_BLOCK = 4096
+
+#: The lag the compensated servos keep, in host steps: half a step, the least whose
+#: Tustin lead has no negative (ringing) pole; servo and lead are then the two-step
+#: average ``(x[k] + x[k-1]) / 2``, 4.2 ms of delay at 120 Hz (docs/lateral_vss.md)
+SERVO_LEAD_TAU_F_STEPS = 0.5
 
 #: the seed's names for the eight gains (Section 3 block diagram list)
 SEED_GAIN_NAMES = {
@@ -207,6 +219,14 @@ class ResponseFeedback:
         The lateral model the gains were designed to make the host fly like
         (:func:`vsim.vss.gain_design.target_model`); kept so that an open-loop run
         can be compared with it afterwards (:mod:`vsim.targets.lateral_reference`).
+    servo_tau_s : (float, float)
+        Time constants of the host's aileron and rudder servos, s
+        (:func:`host_servo_lags`); each surface's feed-forward goes through the lead
+        that inverts its servo (:func:`vsim.vss.feedback_law.servo_lead`). 0: no
+        servo, no lead (the default).
+    servo_lead_tau_f_s : float, optional
+        The lag the compensated servo keeps, s (default :data:`SERVO_LEAD_TAU_F_STEPS`
+        host steps).
     """
 
     def __init__(
@@ -224,6 +244,8 @@ class ResponseFeedback:
         seed: int = 0,
         aileron_lag: bool = True,
         target: Any = None,
+        servo_tau_s: tuple[float, float] = (0.0, 0.0),
+        servo_lead_tau_f_s: float | None = None,
     ) -> None:
         if measurement_names is None:
             from vsim.core.flight import MEASUREMENTS
@@ -248,6 +270,9 @@ class ResponseFeedback:
         self.seed = int(seed)
         self.use_lag = bool(aileron_lag)
         self.target = target
+        self.servo_tau_s = (float(servo_tau_s[0]), float(servo_tau_s[1]))
+        self.servo_lead_tau_f_s = (SERVO_LEAD_TAU_F_STEPS * self.dt_s
+                                   if servo_lead_tau_f_s is None else float(servo_lead_tau_f_s))
         #: the cached calibration's Table I comparison (vsim.vss.gains.cached_table_i)
         self.table_i: dict[str, Any] | None = None
         #: where the gains came from (the cache entry, or why they were designed)
@@ -276,6 +301,9 @@ class ResponseFeedback:
         P[fl.LAT_P_USE_LAG] = 1.0 if self.use_lag else 0.0
         lag = AileronLag(full_scale=self.model_aileron_max_rad)
         P[fl.LAT_P_LAG:fl.LAT_P_LAG_END] = lag.parameters(self.dt_s)
+        for k, tau in enumerate(self.servo_tau_s):
+            P[fl.LAT_P_LEAD + 3 * k:fl.LAT_P_LEAD + 3 * k + 3] = fl.servo_lead(
+                tau, self.servo_lead_tau_f_s, self.dt_s)
         P[fl.LAT_P_N_IN] = 1
         return P
 
@@ -439,8 +467,40 @@ def host_surface_limits(host: Any) -> tuple[float, float]:
     return math.radians(20.0), math.radians(25.0)
 
 
-def _native_actuator_limits(aircraft: str) -> tuple[float, float] | None:
-    """``clipto`` of fcs/aileron-pos-rad and fcs/rudder-pos-rad in a native host's XML."""
+def host_servo_lags(host: Any) -> tuple[float, float]:
+    """Time constants of a host's aileron and rudder servos, s (0: none to invert).
+
+    In order: the host's own ``servo_tau_s`` (a pair); the linear stand-in's
+    ``servo_tau_s``; a native JSBSim model's actuator ``<lag>`` (rad/s) in its
+    aircraft XML (B26: 22 rad/s, 45.5 ms, both); else 0 (the stock JSBSim airplanes
+    have no servo model).
+    """
+    own = getattr(host, "servo_tau_s", None)
+    if own is not None:
+        return float(own[0]), float(own[1])
+    ap = getattr(host, "ap", None)
+    if ap is not None and hasattr(ap, "servo_tau_s"):
+        return float(ap.servo_tau_s), float(ap.servo_tau_s)
+    if getattr(host, "native", False):
+        acts = _native_actuators(str(host.aircraft))
+        taus = []
+        for name in _SERVOS:
+            text = acts[name].findtext("lag") if name in acts else None
+            try:
+                bandwidth = float(text) if text is not None else 0.0
+            except ValueError:  # a property or function: not a constant to invert
+                bandwidth = 0.0
+            taus.append(1.0 / bandwidth if bandwidth > 0.0 else 0.0)
+        return taus[0], taus[1]
+    return 0.0, 0.0
+
+
+#: a native host's aileron and rudder actuators (JSBSim properties)
+_SERVOS = ("fcs/aileron-pos-rad", "fcs/rudder-pos-rad")
+
+
+def _native_actuators(aircraft: str) -> dict[str, Any]:
+    """A native host's aileron and rudder ``<actuator>`` elements, by name (may be empty)."""
     import xml.etree.ElementTree as ET
 
     from vsim.host.model import find_aircraft
@@ -448,13 +508,18 @@ def _native_actuator_limits(aircraft: str) -> tuple[float, float] | None:
     folder, _ = find_aircraft(aircraft)
     path = folder / aircraft / f"{aircraft}.xml"
     if not path.is_file():
-        return None
+        return {}
     root = ET.parse(path).getroot()
+    return {act.get("name", ""): act for act in root.iter("actuator")
+            if act.get("name", "") in _SERVOS}
+
+
+def _native_actuator_limits(aircraft: str) -> tuple[float, float] | None:
+    """``clipto`` of fcs/aileron-pos-rad and fcs/rudder-pos-rad in a native host's XML."""
     out = {}
-    for act in root.iter("actuator"):
-        name = act.get("name", "")
+    for name, act in _native_actuators(aircraft).items():
         clip = act.find("clipto")
-        if clip is not None and name in ("fcs/aileron-pos-rad", "fcs/rudder-pos-rad"):
+        if clip is not None:
             out[name] = min(abs(float(clip.findtext("min"))), abs(float(clip.findtext("max"))))
     if len(out) != 2:
         return None

@@ -25,6 +25,8 @@ LAT_P_SEN + i       the sensors' ``P`` (:func:`vsim.vss.sensors.sensor_parameter
 LAT_P_USE_LAG       1.0: the aileron lag is in the wheel path
 LAT_P_LAG + i       the aileron lag's :func:`vsim.targets.aileron_lag.lag_step` ``P``
                     for the host step (i = 0..13)
+LAT_P_LEAD + 3 s    servo compensation of surface s (0 aileron, 1 rudder): the
+  + 0, 1, 2         coefficients b0, b1, a1 of :func:`servo_lead` (identity: 1, 0, 0)
 LAT_P_N_IN          capacity of the per-step arrays in ``S`` (steps per frame)
 ==================  ===========================================================
 
@@ -41,8 +43,10 @@ LAT_S_DR_M          the frame's model rudder command, rad
 LAT_S_WHEEL_LB      the frame's wheel force, lb
 LAT_S_PEDAL_LB      the frame's pedal force, lb
 LAT_S_N_STEPS       steps in the current frame
+LAT_S_LEAD + 2 s    the servo compensation of surface s: its last input and output, rad
+  + 0, 1
 LAT_S_ARR + 3 j     host step j of the frame: model aileron (after the lag), rad;
-  + 1, + 2          then the aileron and rudder feed-forward, rad
+  + 1, + 2          then the aileron and rudder feed-forward (servo-compensated), rad
 ==================  ===========================================================
 
 ``Z`` (float64[n, 3]): standard normal draws of the sensors, a row a :func:`lat_inner`.
@@ -108,7 +112,8 @@ LAT_P_SIGMA = LAT_P_SEN + SEN_P_SIGMA
 LAT_P_USE_LAG = LAT_P_SEN + SEN_P_SIZE
 LAT_P_LAG = LAT_P_USE_LAG + 1  # LAG_P_SIZE: the aileron lag's P
 LAT_P_LAG_END = LAT_P_LAG + LAG_P_SIZE
-LAT_P_N_IN = LAT_P_LAG_END
+LAT_P_LEAD = LAT_P_LAG_END  # 2 x 3: servo_lead's b0, b1, a1 for aileron, rudder
+LAT_P_N_IN = LAT_P_LEAD + 6
 LAT_P_SIZE = LAT_P_N_IN + 1
 assert len(GAIN_NAMES) == LAT_P_DA_MAX - LAT_P_K
 
@@ -126,7 +131,8 @@ LAT_S_DR_M = LAT_S_LAG + LAG_S_SIZE
 LAT_S_WHEEL_LB = LAT_S_DR_M + 1
 LAT_S_PEDAL_LB = LAT_S_DR_M + 2
 LAT_S_N_STEPS = LAT_S_DR_M + 3
-LAT_S_ARR = LAT_S_N_STEPS + 1  # then 3 per host step: da_m, ff_a, ff_r
+LAT_S_LEAD = LAT_S_N_STEPS + 1  # 2 x 2: the leads' last input and output
+LAT_S_ARR = LAT_S_LEAD + 4  # then 3 per host step: da_m, ff_a, ff_r
 
 # module constants as plain floats: numba freezes globals at compile time
 _WHEEL_MAX_DEG = float(WHEEL_MAX_DEG)
@@ -185,12 +191,58 @@ def model_aileron(da_cmd_rad: float, P: np.ndarray, lag_s: np.ndarray) -> float:
     return da_cmd_rad
 
 
+def servo_lead(tau_s: float, tau_f_s: float, dt_s: float) -> tuple[float, float, float]:
+    """The servo compensation ``(tau s + 1) / (tau_f s + 1)``, Tustin at the host step.
+
+    A host servo ``1 / (tau s + 1)`` stepped by Tustin's rule, as JSBSim's actuator
+    ``<lag>`` is (``ca = dt C / (2 + dt C)``, ``cb = (2 - dt C) / (2 + dt C)``), times this
+    lead is exactly the Tustin map of ``1 / (tau_f s + 1)``: the servo's lag is replaced by
+    ``tau_f`` (docs/lateral_vss.md, "Servo compensation").
+
+    Parameters
+    ----------
+    tau_s : float
+        The servo's time constant, s (0: no servo, the identity).
+    tau_f_s : float
+        The lag left in its place, s (> 0).
+    dt_s : float
+        Host step, s.
+
+    Returns
+    -------
+    (b0, b1, a1) : (float, float, float)
+        ``y[k] = b0 x[k] + b1 x[k-1] - a1 y[k-1]`` (:func:`lead_step`).
+    """
+    if not (dt_s > 0.0 and tau_s >= 0.0 and tau_f_s > 0.0):
+        raise ValueError(f"servo_lead: tau {tau_s} s, tau_f {tau_f_s} s, dt {dt_s} s: "
+                         "need tau >= 0, tau_f > 0, dt > 0")
+    if tau_s == 0.0:
+        return 1.0, 0.0, 0.0
+    c = 2.0 / dt_s
+    den = tau_f_s * c + 1.0
+    return (tau_s * c + 1.0) / den, (1.0 - tau_s * c) / den, (1.0 - tau_f_s * c) / den
+
+
+@jit
+def lead_step(x: float, P: np.ndarray, S: np.ndarray, ip: int, i_s: int) -> float:
+    """One host step of a servo compensation: input ``x``, its output (rad).
+
+    ``P[ip:ip + 3]`` are :func:`servo_lead`'s b0, b1, a1; ``S[i_s]``, ``S[i_s + 1]`` the
+    last input and output (advanced).
+    """
+    y = P[ip] * x + P[ip + 1] * S[i_s] - P[ip + 2] * S[i_s + 1]
+    S[i_s] = x
+    S[i_s + 1] = y
+    return y
+
+
 @jit
 def lat_frame(wheel_deg: float, pedal_in: float, n_steps: int, P: np.ndarray,
               S: np.ndarray) -> None:
     """Start an outer frame: the wheel path and feed-forward for ``n_steps`` host steps.
 
-    They depend on the inceptors only, so the frame's are computed here;
+    They depend on the inceptors only, so the frame's are computed here, each
+    surface's feed-forward through the lead that inverts its servo (:func:`servo_lead`);
     :func:`lat_inner` adds the feedback each step.
 
     Parameters
@@ -215,8 +267,9 @@ def lat_frame(wheel_deg: float, pedal_in: float, n_steps: int, P: np.ndarray,
         a = model_aileron(da_cmd, P, lag_s)
         i = LAT_S_ARR + 3 * j
         S[i] = a
-        S[i + 1] = k0 * a
-        S[i + 2] = kr4 + k8 * a
+        # each surface's feed-forward through the lead that inverts its servo
+        S[i + 1] = lead_step(k0 * a, P, S, LAT_P_LEAD, LAT_S_LEAD)
+        S[i + 2] = lead_step(kr4 + k8 * a, P, S, LAT_P_LEAD + 3, LAT_S_LEAD + 2)
     S[LAT_S_DR_M] = dr_m
     S[LAT_S_WHEEL_LB] = wheel_force_lb(wheel_deg)
     S[LAT_S_PEDAL_LB] = pedal_force_lb(pedal_in)
@@ -353,9 +406,11 @@ __all__ = [
     "SIGNAL_NAMES",
     "lat_frame",
     "lat_inner",
+    "lead_step",
     "model_commands",
     "pack_lateral",
     "pedal_force_lb",
     "replay_model_commands",
+    "servo_lead",
     "wheel_force_lb",
 ]
