@@ -60,3 +60,14 @@ def test_bad_bank_hold_and_task_are_one_line(tmp_path):
                  else text + "\n[lat]\nwing_leveler = true\n", encoding="utf-8")
     with pytest.raises(ConfigError, match="lat.wing_leveler = true: only for a scripted run"):
         load_scenario(p)
+
+
+def test_a_loose_hold_is_the_files_gains(tmp_path):
+    s = load_scenario(_scenario(tmp_path, "wing_leveler = true\nleveler_k_phi_deg_per_deg = 0.2"
+                                "\nleveler_k_p_deg_per_deg_s = 0", "[inputs]\nwheel_deg = 1.0\n"))
+    assert (s.lat.leveler_k_phi_deg_per_deg, s.lat.leveler_k_p_deg_per_deg_s) == (0.2, 0.0)
+    P = pack_leveler(True, 0.0, 0.2, 0.0)
+    assert leveler_wheel_deg(math.radians(2.0), math.radians(5.0), P) == pytest.approx(-0.4)
+    assert load_scenario(SCEN / "freq_roll.toml").lat.leveler_k_phi_deg_per_deg == 0.2
+    with pytest.raises(ConfigError, match=r"lat.leveler_k_p_deg_per_deg_s = -1.0: allowed 0 to 5"):
+        load_scenario(_scenario(tmp_path, "leveler_k_p_deg_per_deg_s = -1.0"))

@@ -73,6 +73,7 @@ from vsim.core.errors import ConfigError, VsimError, table_number
 from vsim.core.run_meta import RECORDING_RATE_HZ as RUN_RECORDING_RATE_HZ
 from vsim.sim.inputs import SEED_MAX, Signal, Zero, signal_from_spec
 from vsim.vss.safety import SafetyLimits
+from vsim.vss.wing_leveler import K_P_DEG_PER_DEG_S, K_PHI_DEG_PER_DEG, LEVELER_GAIN_MAX
 
 INPUT_CHANNELS = (
     "computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "wheel_deg", "pedal_in",
@@ -155,9 +156,12 @@ class LatSettings:
     design_tolerance_bars: float = 0.5
     # the scripted wing-leveler (vsim.vss.wing_leveler): a wheel that holds the bank at
     # bank_hold_deg; when the file does not say, on for a run with no [task] and no
-    # wheel_deg or pedal_in input (load_scenario)
+    # wheel_deg or pedal_in input (load_scenario); its gains, wheel deg per deg of bank
+    # error and per deg/s of roll rate (a loose hold for a wheel sweep: freq_roll.toml)
     wing_leveler: bool = True
     bank_hold_deg: float = 0.0
+    leveler_k_phi_deg_per_deg: float = K_PHI_DEG_PER_DEG
+    leveler_k_p_deg_per_deg_s: float = K_P_DEG_PER_DEG_S
 
 
 @dataclass(frozen=True)
@@ -375,6 +379,11 @@ def _resolve_wing_leveler(lt: LatSettings, table: dict, specs: dict, task: Any,
     if not -60.0 <= lt.bank_hold_deg <= 60.0:
         raise ConfigError(f"{where}: lat.bank_hold_deg = {lt.bank_hold_deg}: allowed -60 to "
                           "60 deg (right wing down positive)")
+    for key in ("leveler_k_phi_deg_per_deg", "leveler_k_p_deg_per_deg_s"):
+        k = getattr(lt, key)
+        if not 0.0 <= k <= LEVELER_GAIN_MAX:
+            raise ConfigError(f"{where}: lat.{key} = {k}: allowed 0 to {LEVELER_GAIN_MAX:g} "
+                              "(wheel deg per deg of bank, or per deg/s of roll rate)")
     if "wing_leveler" in table:
         if lt.wing_leveler and task is not None:
             raise ConfigError(f"{where}: lat.wing_leveler = true: only for a scripted run "

@@ -201,8 +201,8 @@ def wing_leveler_meta(scenario: Scenario, pilot: Any) -> dict[str, Any]:
 
     return {"on": wing_leveler_on(scenario, pilot),
             "bank_hold_deg": float(scenario.lat.bank_hold_deg),
-            "k_phi_deg_per_deg": wl.K_PHI_DEG_PER_DEG,
-            "k_p_deg_per_deg_s": wl.K_P_DEG_PER_DEG_S,
+            "k_phi_deg_per_deg": float(scenario.lat.leveler_k_phi_deg_per_deg),
+            "k_p_deg_per_deg_s": float(scenario.lat.leveler_k_p_deg_per_deg_s),
             "wheel_limit_deg": wl.WHEEL_LIMIT_DEG}
 
 

@@ -30,6 +30,8 @@ from vsim.core.units import RAD2DEG
 K_PHI_DEG_PER_DEG = 1.0
 #: wheel per roll rate, deg/(deg/s)
 K_P_DEG_PER_DEG_S = 0.5
+#: the largest gain a scenario may give either term (``[lat] leveler_k_*``)
+LEVELER_GAIN_MAX = 5.0
 #: the leveler's wheel authority, deg (the wheel's travel is +/-60 deg)
 WHEEL_LIMIT_DEG = 15.0
 
@@ -42,12 +44,25 @@ LEVEL_PHI_HOLD_DEG = 4  # the bank it holds, deg (right wing down positive)
 LEVEL_SIZE = 5
 
 
-def pack_leveler(on: bool, phi_hold_deg: float = 0.0) -> np.ndarray:
-    """The leveler's parameters: on or off, holding ``phi_hold_deg`` (deg)."""
+def pack_leveler(on: bool, phi_hold_deg: float = 0.0,
+                 k_phi_deg_per_deg: float = K_PHI_DEG_PER_DEG,
+                 k_p_deg_per_deg_s: float = K_P_DEG_PER_DEG_S) -> np.ndarray:
+    """The leveler's parameters: on or off, holding ``phi_hold_deg`` (deg), its gains.
+
+    Parameters
+    ----------
+    on : bool
+        Whether it flies.
+    phi_hold_deg : float
+        The bank it holds, deg.
+    k_phi_deg_per_deg, k_p_deg_per_deg_s : float
+        Wheel per bank error (deg/deg) and per roll rate (deg/(deg/s)); a loose hold
+        (``[lat] leveler_k_phi_deg_per_deg``) leaves a wheel sweep's band alone.
+    """
     P = np.zeros(LEVEL_SIZE)
     P[LEVEL_ON] = 1.0 if on else 0.0
-    P[LEVEL_K_PHI] = K_PHI_DEG_PER_DEG
-    P[LEVEL_K_P] = K_P_DEG_PER_DEG_S
+    P[LEVEL_K_PHI] = float(k_phi_deg_per_deg)
+    P[LEVEL_K_P] = float(k_p_deg_per_deg_s)
     P[LEVEL_LIMIT_DEG] = WHEEL_LIMIT_DEG
     P[LEVEL_PHI_HOLD_DEG] = float(phi_hold_deg)
     return P

@@ -584,7 +584,9 @@ def leveler_parameters(st: Setup, scenario: Scenario) -> np.ndarray:
     from vsim.sim.slots import wing_leveler_on
     from vsim.vss.wing_leveler import pack_leveler
 
-    return pack_leveler(wing_leveler_on(scenario, st.pilot), scenario.lat.bank_hold_deg)
+    lt = scenario.lat
+    return pack_leveler(wing_leveler_on(scenario, st.pilot), lt.bank_hold_deg,
+                        lt.leveler_k_phi_deg_per_deg, lt.leveler_k_p_deg_per_deg_s)
 
 
 def _inceptor_table(st: Setup, slots: Slots, n_frames: int, dt_frame: float) -> np.ndarray:
