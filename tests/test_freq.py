@@ -107,3 +107,48 @@ def test_muad_bounds_match_the_published_coefficients():
     assert b["phase_upper_deg"][0] == pytest.approx(30.05, abs=0.05)
     assert b["phase_lower_deg"][0] == pytest.approx(-13.66 - math.degrees(0.0072), abs=0.05)
     assert env.band_rad_s == (0.1, 10.0) and env.margin_min == 0.5
+
+
+def test_lateral_model_response_is_the_zoh_target():
+    """The roll reference: config T's exact discrete response to its model aileron."""
+    import control as ct
+
+    from vsim.analysis.freq import lateral_model_response
+    from vsim.core.run_meta import RunMeta
+    from vsim.vss.gain_design import target_model
+
+    w = np.array([0.1, 1.0, 10.0])
+    meta = RunMeta(lat_law="feedback", lat="T", frame_steps=1)
+    g = lateral_model_response(meta, w, DT_S)
+    tm = target_model("T")
+    sysd = ct.c2d(ct.ss(tm.A, tm.B[:, :1], tm.C, 0), DT_S, "zoh")
+    ref = np.array([sysd(np.exp(1j * x * DT_S))[:, 0] for x in w])
+    for i, q in enumerate(("beta_deg", "p_deg_s", "r_deg_s", "phi_deg")):
+        np.testing.assert_allclose(g[q], ref[:, i], rtol=1e-9)
+    assert lateral_model_response(RunMeta(lat_law="direct", lat="T"), w, DT_S) is None
+
+
+def test_exact_model_reference_recovers_a_delay_on_an_unstable_target():
+    """Host = config T's periodic steady state, delayed 6 host steps (50 ms)."""
+    from vsim.analysis.freq import analyse_quantity_exact_model, lateral_model_response
+    from vsim.core.run_meta import RunMeta
+
+    ms = Multisine(1.0, w_min_rad_s=0.1, w_max_rad_s=10.0, n=20, period_s=63.0,
+                   duration_s=3 * 63.0)
+    n_per = round(ms.base_period_s() / DT_S)
+    t = np.arange(3 * n_per) * DT_S
+    u = ms.sample(t)
+    aileron = -0.3 * u  # the model aileron: any fixed linear path of the wheel
+    bins = 2 * np.pi * np.fft.rfftfreq(n_per, DT_S)[1:]  # no DC (the model integrates)
+    g = lateral_model_response(RunMeta(lat_law="feedback", lat="T", frame_steps=1), bins, DT_S)
+    spectrum = np.fft.rfft(aileron[:n_per])
+    spectrum[1:] *= g["p_deg_s"] * np.exp(-1j * bins * 6 * DT_S)
+    spectrum[0] = 0.0
+    host = np.tile(np.fft.irfft(spectrum, n_per), 3)
+    w = ms.tones_rad_s
+    g_w = lateral_model_response(RunMeta(lat_law="feedback", lat="T", frame_steps=1), w, DT_S)
+    res = analyse_quantity_exact_model(u, aileron, host, DT_S, w, ms.base_period_s(),
+                                       g_w["p_deg_s"], load_muad())
+    assert res["added_delay_ms"] == pytest.approx(50.0, abs=0.5)
+    assert abs(res["gain_mismatch_max_db"]) < 0.01
+    assert min(res["coherence"]) > 0.999

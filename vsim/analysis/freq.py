@@ -61,6 +61,8 @@ INPUT_CHANNELS = {
     "pedal_in": ("pilot/pedal_in", "yaw"),
 }
 SWEEP_TYPES = ("chirp", "multisine")
+#: The model aileron the lateral target was replayed from (after CAL's lag), deg.
+MODEL_AILERON = "vss/delta_a_model_deg"
 #: Fewest cycles of a frequency a Hann segment must hold to estimate it.
 MIN_CYCLES = 3.0
 #: Shortest Hann segment, s: a delay tau between reference and output biases a segment's
@@ -429,6 +431,68 @@ def analyse_quantity(u: np.ndarray, model: np.ndarray, host: np.ndarray, dt_s: f
     mis = estimate_response(model, host, dt_s, w_rad_s, period_s)
     h_model = estimate_response(u, model, dt_s, w_rad_s, period_s)
     h_host = estimate_response(u, host, dt_s, w_rad_s, period_s)
+    return _judged(mis, h_model, h_host, env)
+
+
+def analyse_quantity_exact_model(u: np.ndarray, model_input: np.ndarray, host: np.ndarray,
+                                 dt_s: float, w_rad_s: np.ndarray, period_s: float | None,
+                                 g_model: np.ndarray, env: MuadEnvelope) -> dict[str, Any]:
+    """One quantity against a linear model's exact response to its own logged input.
+
+    For a model whose time history cannot be the reference (the lateral target replayed
+    after the run: an unstable spiral, +0.031 1/s for config T, makes it drift from the
+    slow part of any wheel): ``model = G(z) model_input`` with ``G`` known, so the model's
+    response is ``G`` times the measured ``model_input/u`` and the mismatch is
+    ``(host/model_input) / G`` (H1 on ``model_input``, a noise-free function of the swept
+    input), its coherence that of ``host`` with ``model_input``.
+
+    Parameters
+    ----------
+    u, model_input, host : ndarray
+        The swept input, the model's own input (the model aileron after CAL's lag, deg)
+        and the host's quantity, one sample a host step.
+    g_model : ndarray of complex
+        The model's discrete frequency response from ``model_input`` to the quantity at
+        ``w_rad_s`` (:func:`lateral_model_response`).
+    """
+    h_in = estimate_response(u, model_input, dt_s, w_rad_s, period_s)
+    h_dh = estimate_response(model_input, host, dt_s, w_rad_s, period_s)
+    mis = Response(w_rad_s, h_dh.h / g_model, h_dh.coherence)
+    h_model = Response(w_rad_s, h_in.h * g_model, h_in.coherence)
+    h_host = estimate_response(u, host, dt_s, w_rad_s, period_s)
+    return _judged(mis, h_model, h_host, env)
+
+
+def lateral_model_response(meta: RunMeta, w_rad_s: np.ndarray, dt_s: float
+                           ) -> dict[str, np.ndarray] | None:
+    """The lateral target's response to its aileron at ``w_rad_s``, per quantity (deg/deg).
+
+    The target the run's response feedback followed (``meta.lat``), stepped as
+    :func:`vsim.targets.lateral_reference.model_response` steps it: zero-order hold at
+    the host step ``dt_s``, row ``k`` the state before step ``k``'s aileron, so
+    ``G(z) = C (z I - Phi)^-1 Gamma`` at ``z = e^{j w dt}``. None for a run with no
+    lateral model (another law, or rows not one a host step).
+    """
+    from vsim.core.stepper import zoh_matrices
+    from vsim.targets.lateral_reference import LATERAL_SIGNALS
+    from vsim.vss.gain_design import RYAN92_PREFIX, target_model
+
+    if meta.lat_law != "feedback" or not meta.lat or int(meta.frame_steps or 1) != 1:
+        return None
+    name = meta.lat if meta.lat_model == "c5a" else RYAN92_PREFIX + str(meta.lat)
+    tm = target_model(name)
+    phi, gam = zoh_matrices(np.asarray(tm.A, float), np.asarray(tm.B, float), dt_s)
+    C = np.asarray(tm.C, float)
+    eye = np.eye(phi.shape[0])
+    g = np.array([C @ np.linalg.solve(np.exp(1j * w * dt_s) * eye - phi, gam[:, 0])
+                  for w in np.asarray(w_rad_s, float)])
+    return {q: g[:, i] for i, q in enumerate(LATERAL_SIGNALS)}
+
+
+def _judged(mis: Response, h_model: Response, h_host: Response,
+            env: MuadEnvelope) -> dict[str, Any]:
+    """The JSON-ready result of one quantity from its three estimates."""
+    w_rad_s = mis.w_rad_s
     lo, hi = env.band_rad_s
     band = (w_rad_s >= lo * (1 - env.band_cover_tolerance)) & (
         w_rad_s <= hi * (1 + env.band_cover_tolerance))
@@ -485,12 +549,23 @@ def analyse_history(th: Any, env: MuadEnvelope | None = None) -> dict[str, Any]:
                            "record_s": [t0, t1], "period_s": period, "dt_s": dt_s,
                            "bar_quantities": list(BAR_QUANTITIES[axis]),
                            "problems": _problems(th, t0, t1), "quantities": {}}
+    no_rudder = "vss/delta_r_model_deg" not in th or np.ptp(th["vss/delta_r_model_deg"]) == 0
+    exact = (lateral_model_response(th.meta, w, dt_s)
+             if axis == "roll" and MODEL_AILERON in th and no_rudder else None)
+    out["model_reference"] = (
+        "the lateral target's exact response to the logged model aileron (its replayed "
+        "time history drifts in the unstable spiral)" if exact is not None
+        else "the model's logged time history")
     for q in AXES[axis]:
         m_name, h_name = f"model/{q}", f"host/{q}"
         if m_name not in th or h_name not in th or u_name not in th:
             continue
-        res = analyse_quantity(th[u_name][keep], th[m_name][keep], th[h_name][keep], dt_s, w,
-                               period, env)
+        if exact is not None:
+            res = analyse_quantity_exact_model(th[u_name][keep], th[MODEL_AILERON][keep],
+                                               th[h_name][keep], dt_s, w, period, exact[q], env)
+        else:
+            res = analyse_quantity(th[u_name][keep], th[m_name][keep], th[h_name][keep], dt_s,
+                                   w, period, env)
         if out["problems"]:
             res["muad"]["verdict"] = None
             res["muad"]["why"] = "not judged: " + "; ".join(out["problems"])
