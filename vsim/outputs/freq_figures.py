@@ -1,8 +1,8 @@
 """Bode figures of a sweep run's frequency-domain validation (vsim.analysis.freq).
 
-One column per followed quantity: the host's and the model's gain over the swept
-input (dB), the mismatch host/model gain (dB) and phase (deg) with the MUAD envelope
-shaded (models/muad.toml), and the mismatch's coherence with its bar.
+One column per followed quantity: the host's and the model's gain (dB) and phase (deg)
+over the swept input, the mismatch host/model gain (dB) and phase (deg) with the MUAD
+envelope shaded (models/muad.toml), and the mismatch's coherence with its bar.
 """
 
 from __future__ import annotations
@@ -16,53 +16,99 @@ import numpy as np
 from vsim.core.figures import new_figure
 
 ENVELOPE_STYLE = {"color": "#2ca02c", "alpha": 0.15, "lw": 0}
-HOST_STYLE = {"color": "#d62728", "marker": "o", "ms": 3, "lw": 1.0, "label": "host"}
-MODEL_STYLE = {"color": "#1f77b4", "marker": "s", "ms": 3, "lw": 1.0, "label": "model"}
-MISMATCH_STYLE = {"color": "k", "marker": "o", "ms": 3, "lw": 1.0, "label": "host/model"}
+BOUND_STYLE = {"color": "#2ca02c", "lw": 0.8}
+HOST_STYLE = {"color": "#d62728", "marker": "o", "ms": 3, "lw": 1.0, "label": "host (B-26 + VSS)"}
+MODEL_STYLE = {"color": "#1f77b4", "marker": "s", "ms": 3, "lw": 1.0, "ls": "--",
+               "label": "model (analog computer)"}
+MISMATCH_STYLE = {"color": "k", "marker": "o", "ms": 3, "lw": 1.0, "label": "mismatch host/model"}
+#: a followed quantity's or an input's name and unit in the figure
+LABELS = {
+    "theta_deg": ("theta", "deg"), "q_deg_s": ("q", "deg/s"), "phi_deg": ("phi", "deg"),
+    "p_deg_s": ("p", "deg/s"), "beta_deg": ("beta", "deg"), "r_deg_s": ("r", "deg/s"),
+    "computer_elevator_deg": ("computer elevator", "deg"), "stick_in": ("stick", "in"),
+    "stick_lb": ("stick", "in"), "stick_g": ("stick", "in"), "wheel_deg": ("wheel", "deg"),
+    "pedal_in": ("pedals", "in"), "pitch_trim_deg": ("pitch trim", "deg"),
+}
 
 
 def _arr(v: Any) -> np.ndarray:
     return np.array([np.nan if x is None else x for x in v], dtype=float)
 
 
+def label(name: str) -> str:
+    """``theta, deg`` for ``theta_deg`` (the name itself when not in :data:`LABELS`)."""
+    text, unit = LABELS.get(name, (name, ""))
+    return f"{text}, {unit}" if unit else text
+
+
+VERDICT_WORDS = {True: "PASS", False: "FAIL", None: "not judged"}
+
+
 def draw_bode(result: Mapping[str, Any]) -> Any:
-    """The Bode figure of ``vsim.analysis.freq.analyse_history``'s result (matplotlib)."""
+    """The Bode figure of ``vsim.analysis.freq.analyse_history``'s result (matplotlib).
+
+    One column per followed quantity; rows: the host's and the model's gain and phase
+    over the swept input, the mismatch host/model in gain and in phase with the MUAD
+    envelope shaded (models/muad.toml, over its judged band), and the mismatch's
+    coherence with its bar. Frequency on a log axis, rad/s.
+    """
     from vsim.analysis.freq import load_muad
 
     env = load_muad()
     names = list(result["quantities"])
-    fig = new_figure(3.2 * max(1, len(names)), 8.0)
-    axes = fig.subplots(4, max(1, len(names)), squeeze=False, sharex=True)
+    n = max(1, len(names))
+    fig = new_figure(max(6.0, 3.1 * n), 10.5)
+    axes = fig.subplots(5, n, squeeze=False, sharex=True)
     w_env = np.geomspace(*env.band_rad_s, 200)
     b = env.at(w_env)
+    channel = result["channel"]
+    u_name, u_unit = LABELS.get(channel, (channel, ""))
+    env_label = "MUAD envelope (MIL-STD-1797A)"
     for col, name in enumerate(names):
         q = result["quantities"][name]
         w = _arr(q["w_rad_s"])
+        y_name, y_unit = LABELS.get(name, (name, ""))
+        ratio_unit = f" ({y_unit}/{u_unit})" if y_unit and u_unit else ""
         ax = axes[:, col]
-        ax[0].semilogx(w, _arr(q["model_gain_db"]), **MODEL_STYLE)
         ax[0].semilogx(w, _arr(q["host_gain_db"]), **HOST_STYLE)
-        ax[0].set_title(f"{name} / {result['channel']}", fontsize=9)
-        ax[0].set_ylabel("gain, dB")
-        ax[1].fill_between(w_env, b["gain_lower_db"], b["gain_upper_db"], **ENVELOPE_STYLE,
-                           label="MUAD")
-        ax[1].semilogx(w, _arr(q["mismatch_gain_db"]), **MISMATCH_STYLE)
-        ax[1].set_ylabel("mismatch gain, dB")
-        ax[2].fill_between(w_env, b["phase_lower_deg"], b["phase_upper_deg"], **ENVELOPE_STYLE,
-                           label="MUAD")
-        ax[2].semilogx(w, _arr(q["mismatch_phase_deg"]), **MISMATCH_STYLE)
-        ax[2].set_ylabel("mismatch phase, deg")
-        ax[3].semilogx(w, _arr(q["coherence"]), **MISMATCH_STYLE)
-        ax[3].axhline(env.coherence_min, color="0.5", ls="--", lw=0.8)
-        ax[3].set_ylim(0.0, 1.05)
-        ax[3].set_ylabel("coherence")
-        ax[3].set_xlabel("w, rad/s")
+        ax[0].semilogx(w, _arr(q["model_gain_db"]), **MODEL_STYLE)
+        ax[0].set_title(f"{y_name} / {u_name}", fontsize=10)
+        ax[0].set_ylabel(f"|{y_name}/{u_name}|, dB{ratio_unit}", fontsize=8)
+        ax[1].semilogx(w, _arr(q["host_phase_deg"]), **HOST_STYLE)
+        ax[1].semilogx(w, _arr(q["model_phase_deg"]), **MODEL_STYLE)
+        ax[1].set_ylabel(f"phase {y_name}/{u_name}, deg", fontsize=8)
+        ax[2].fill_between(w_env, b["gain_lower_db"], b["gain_upper_db"], **ENVELOPE_STYLE,
+                           label=env_label)
+        ax[2].semilogx(w_env, b["gain_upper_db"], **BOUND_STYLE)
+        ax[2].semilogx(w_env, b["gain_lower_db"], **BOUND_STYLE)
+        ax[2].semilogx(w, _arr(q["mismatch_gain_db"]), **MISMATCH_STYLE)
+        ax[2].set_ylabel("mismatch gain, dB", fontsize=8)
+        ax[3].fill_between(w_env, b["phase_lower_deg"], b["phase_upper_deg"], **ENVELOPE_STYLE,
+                           label=env_label)
+        ax[3].semilogx(w_env, b["phase_upper_deg"], **BOUND_STYLE)
+        ax[3].semilogx(w_env, b["phase_lower_deg"], **BOUND_STYLE)
+        ax[3].semilogx(w, _arr(q["mismatch_phase_deg"]), **MISMATCH_STYLE)
+        ax[3].set_ylabel("mismatch phase, deg", fontsize=8)
+        ax[4].semilogx(w, _arr(q["coherence"]), **MISMATCH_STYLE)
+        ax[4].axhline(env.coherence_min, color="0.4", ls="--", lw=0.8,
+                      label=f"bar {env.coherence_min:g}")
+        ax[4].set_ylim(0.0, 1.05)
+        ax[4].set_ylabel("coherence (mismatch)", fontsize=8)
+        ax[4].set_xlabel("frequency, rad/s")
         m = q["muad"]
-        verdict = {True: "PASS", False: "FAIL", None: "not judged"}[m["verdict"]]
-        ax[1].set_title(f"MUAD {verdict}, delay {q['added_delay_ms']:.0f} ms", fontsize=8)
+        margin = m.get("margin_min")
+        margin_text = ("" if margin is None or not np.isfinite(margin)
+                       else f", {margin:.0%} margin left")
+        ax[2].set_title(f"MUAD {VERDICT_WORDS[m['verdict']]}{margin_text}", fontsize=8)
+        delay = q.get("added_delay_ms")
+        if delay is not None and np.isfinite(delay):
+            ax[3].set_title(f"added delay {delay:.0f} ms (phase slope)", fontsize=8)
         for a in ax:
             a.grid(True, which="both", lw=0.3)
-    axes[0, 0].legend(fontsize=7)
-    axes[1, 0].legend(fontsize=7)
+            a.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    axes[2, 0].legend(fontsize=7, loc="upper right")
+    axes[4, 0].legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     return fig
 
