@@ -73,10 +73,10 @@ def draw_bode(result: Mapping[str, Any]) -> Any:
         ax[0].semilogx(w, _arr(q["host_gain_db"]), **HOST_STYLE)
         ax[0].semilogx(w, _arr(q["model_gain_db"]), **MODEL_STYLE)
         ax[0].set_title(f"{y_name} / {u_name}", fontsize=10)
-        ax[0].set_ylabel(f"|{y_name}/{u_name}|, dB{ratio_unit}", fontsize=8)
+        ax[0].set_ylabel(f"gain, dB{ratio_unit}", fontsize=8)
         ax[1].semilogx(w, _arr(q["host_phase_deg"]), **HOST_STYLE)
         ax[1].semilogx(w, _arr(q["model_phase_deg"]), **MODEL_STYLE)
-        ax[1].set_ylabel(f"phase {y_name}/{u_name}, deg", fontsize=8)
+        ax[1].set_ylabel("phase, deg", fontsize=8)
         ax[2].fill_between(w_env, b["gain_lower_db"], b["gain_upper_db"], **ENVELOPE_STYLE,
                            label=env_label)
         ax[2].semilogx(w_env, b["gain_upper_db"], **BOUND_STYLE)

@@ -696,6 +696,61 @@ border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
 """ + FIGURE_CSS
 
 
+def frequency_section_html(th: TimeHistory) -> str:
+    """The frequency-domain section of a run flown with a sweep input, else "".
+
+    The Bode figure (:func:`vsim.outputs.freq_figures.draw_bode`: host and model gain
+    and phase, the mismatch with the MUAD envelope, coherence) and a table per followed
+    quantity: band judged, coherence, added delay, largest gain and phase mismatch,
+    MUAD margin left and verdict (docs/frequency.md). A record cut short, a band not
+    covered or a VSS disengaged in the sweep is "not judged", never a pass.
+    """
+    from vsim.analysis.freq import analyse_history, load_muad, sweep_of
+    from vsim.outputs.freq_figures import VERDICT_WORDS, draw_bode, label
+
+    if not len(th) or sweep_of(th.meta) is None:
+        return ""
+    result = analyse_history(th)
+    env = load_muad()
+    words = {True: '<td class="pass">PASS</td>', False: '<td class="fail">FAIL</td>'}
+    rows = []
+    for name, q in result["quantities"].items():
+        m = q["muad"]
+        window = m["window_rad_s"]
+        band = f"{window[0]:.3g}&ndash;{window[1]:.3g}" if window else "&ndash;"
+        bar = "yes" if name in result["bar_quantities"] else "reported"
+        verdict = words.get(m["verdict"], '<td class="na">not judged</td>')
+        rows.append(
+            f"<tr><td>{html.escape(label(name))}</td><td>{bar}</td><td>{band}</td>"
+            f"<td>{_fmt(m['coherence_min'], 3)}</td><td>{_fmt(q['coherence_mean'], 3)}</td>"
+            f"<td>{_fmt(q['added_delay_ms'], 3)}</td><td>{_fmt(q['gain_mismatch_max_db'], 3)}"
+            f"</td><td>{_fmt(q['phase_mismatch_max_deg'], 3)}</td>"
+            f"<td>{_fmt(100.0 * m['margin_min'], 3)}</td>{verdict}"
+            f"<td class='src'>{html.escape(m['why'])}</td></tr>")
+    lo, hi = env.band_rad_s
+    overall = VERDICT_WORDS[result["verdict"]]
+    cls = "banner ok" if result["verdict"] else "banner"
+    bars = ", ".join(q.split("_")[0] for q in result["bar_quantities"])
+    with _collector_held():
+        figure = figure_html(draw_bode(result), "Frequency response")
+    notes = "".join(f"<li>{html.escape(p)}</li>" for p in result["problems"])
+    return (
+        "<h2 id='frequency-response'>Frequency response</h2><p class='caption'>"
+        f"{html.escape(label(result['channel']))} sweep ({html.escape(result['axis'])} axis), "
+        f"record {result['record_s'][0]:.1f}&ndash;{result['record_s'][1]:.1f} s; the mismatch "
+        f"is host over model ({html.escape(result.get('model_reference', 'the model'))}). "
+        f"Bars (issue 22): inside the MIL-STD-1797A MUAD envelopes over {lo:g}&ndash;{hi:g} "
+        f"rad/s with at least {env.margin_min:.0%} of the envelope's margin left, coherence "
+        f">= {env.coherence_min:g} at every point (models/muad.toml, docs/frequency.md).</p>"
+        f"<div class='{cls}' id='freq-verdict'>MUAD bar ({html.escape(bars)}): {overall}.</div>"
+        + (f"<ul class='caption'>{notes}</ul>" if notes else "")
+        + "<table class='verdicts' id='freq-table'><thead><tr><th>quantity</th><th>bar</th>"
+        "<th>band judged, rad/s</th><th>coherence min</th><th>coherence mean</th>"
+        "<th>added delay, ms</th><th>max gain mismatch, dB</th><th>max phase mismatch, deg</th>"
+        "<th>MUAD margin left, %</th><th>verdict</th><th>why</th></tr></thead><tbody>"
+        + "".join(rows) + "</tbody></table>" + figure)
+
+
 def _sections(
     th: TimeHistory, bar_deg: float | None
 ) -> tuple[tuple[str, Callable[[], Any | None], str, str | None], ...]:
@@ -910,6 +965,8 @@ def build_report(
             f"<h2 id='{slug}'>{html.escape(name)}</h2><p class='caption'>{html.escape(caption)}</p>"
             + markup
         )
+
+    parts.append(frequency_section_html(th))
 
     if th.events or not th.complete:
         parts.append(

@@ -1,0 +1,54 @@
+"""The report's frequency-response section (vsim.outputs.report.frequency_section_html)."""
+
+import numpy as np
+from scipy import signal
+
+from vsim.core.history import TimeHistory
+from vsim.core.run_meta import RunMeta
+from vsim.outputs.report import build_report, frequency_section_html
+from vsim.sim.inputs import Multisine
+
+DT_S = 1.0 / 30.0
+SPEC = {"type": "multisine", "amplitude": 0.5, "w_min_rad_s": 0.1, "w_max_rad_s": 10.0,
+        "n": 12, "period_s": 63.0, "t_s": 0.0, "duration_s": 189.0}
+
+
+def _run(t_end_s=190.0, delay_steps=1, engaged=True):
+    """A synthetic pitch sweep: host = model delayed ``delay_steps`` rows."""
+    ms = Multisine(0.5, w_min_rad_s=0.1, w_max_rad_s=10.0, n=12, period_s=63.0,
+                   duration_s=189.0)
+    t = np.arange(0.0, t_end_s, DT_S)
+    u = ms.sample(t)
+    _, theta, _ = signal.lsim(signal.lti([4.0], [1.0, 2.8, 4.0, 0.0]), u, t)
+    _, q, _ = signal.lsim(signal.lti([4.0], [1.0, 2.8, 4.0]), u, t)
+    sig = {"pilot/computer_elevator_deg": u, "vss/engaged": np.ones_like(t) * engaged}
+    for name, y in (("theta_deg", theta), ("q_deg_s", q)):
+        sig[f"model/{name}"] = y
+        sig[f"host/{name}"] = np.concatenate((np.zeros(delay_steps), y[:-delay_steps]))
+    meta = RunMeta(scenario="synthetic_sweep.toml", dt_s=DT_S,
+                   inputs={"computer_elevator_deg": SPEC})
+    return TimeHistory(t, sig, [], meta, True, None)
+
+
+def test_a_sweep_gets_the_section_with_its_numbers():
+    text = frequency_section_html(_run())
+    assert "<h2 id='frequency-response'>Frequency response</h2>" in text
+    assert "MUAD bar (theta, q): PASS" in text
+    assert text.count('<td class="pass">PASS</td>') == 2
+    assert "<svg" in text and "MUAD envelope (MIL-STD-1797A)" in text
+    assert ">33.3<" in text  # a row of 30 Hz: 33.3 ms of added delay, as measured
+
+
+def test_a_run_cut_short_is_not_judged():
+    text = frequency_section_html(_run(t_end_s=150.0))
+    assert "MUAD bar (theta, q): not judged" in text
+    assert "PASS" not in text
+    assert text.count('<td class="na">not judged</td>') == 2
+
+
+def test_no_sweep_no_section(tmp_path):
+    th = _run()
+    th.meta = RunMeta(scenario="x.toml", dt_s=DT_S, inputs={"computer_elevator_deg": 1.0})
+    assert frequency_section_html(th) == ""
+    page = build_report(_run(), tmp_path, metrics={}, rows=[]).read_text(encoding="utf-8")
+    assert "id='freq-table'" in page
