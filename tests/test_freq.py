@@ -152,3 +152,26 @@ def test_exact_model_reference_recovers_a_delay_on_an_unstable_target():
     assert res["added_delay_ms"] == pytest.approx(50.0, abs=0.5)
     assert abs(res["gain_mismatch_max_db"]) < 0.01
     assert min(res["coherence"]) > 0.999
+
+
+@pytest.mark.slow
+def test_freq_pitch_on_the_b26_is_inside_muad():
+    """scenarios/freq_pitch.toml flown on the B26 (190 s, three 63 s periods: the fewest
+    the estimator judges, the first being the transient), as measured: theta 72 %, q 77 %
+    of the MUAD margin left, coherence >= 0.995, |added delay| 4-6 ms."""
+    from conftest import SCENARIOS
+
+    from vsim.analysis.freq import analyse_history
+    from vsim.sim.runner import run
+    from vsim.sim.scenario import load_scenario
+
+    th = run(load_scenario(SCENARIOS / "freq_pitch.toml"))
+    assert th.complete and th.meta.wing_leveler["on"]
+    res = analyse_history(th)
+    assert res["problems"] == [] and res["verdict"] is True
+    for name in ("theta_deg", "q_deg_s"):
+        q = res["quantities"][name]
+        assert q["muad"]["covered"] and q["muad"]["coherence_min"] >= 0.99
+        assert q["muad"]["margin_min"] >= 0.65  # the bar is 0.5; a broken law is far below
+        assert abs(q["added_delay_ms"]) < 15.0
+        assert abs(q["gain_mismatch_max_db"]) < 1.2
