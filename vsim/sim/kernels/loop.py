@@ -293,11 +293,31 @@ def _log_row(row: np.ndarray, m: np.ndarray, r: np.ndarray, P: np.ndarray, S: np
 
 
 @jit
+def _unflyable(m: np.ndarray, P: np.ndarray) -> int:
+    """Why the host's read cannot be flown (``F_SHORT_READ``, ``F_NOT_FINITE``,
+    ``F_GROUND``), or 0."""
+    if m.shape[0] != N_MEAS:  # the kernels index the measurements unchecked
+        return F_SHORT_READ
+    acc = 0.0
+    for i in range(int(P[R_NFIN])):  # a NaN or inf anywhere propagates
+        acc += m[i]
+    if not math.isfinite(acc):
+        return F_NOT_FINITE
+    if m[I_HAGL] <= P[R_FLOOR_FT]:  # flown into the ground: no flight to judge after
+        return F_GROUND
+    return 0
+
+
+@jit
 def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray,
                  OFF: np.ndarray, ZP: np.ndarray, ZL: np.ndarray, F: np.ndarray,
                  INC: np.ndarray, log: np.ndarray, ev_code: np.ndarray, ev_val: np.ndarray
                  ) -> tuple[int, int, float, float, float, float]:
     """One outer frame up to the first host step's commands.
+
+    Long because it is the frame's one sequence, each part reading the locals of the
+    parts before it (the inceptors, the engage, the computer's product, the pitch law);
+    the parts that stand alone are helpers of their own.
 
     Parameters
     ----------
@@ -329,15 +349,9 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
         ``F_LAST``: the run's last frame); the servo commands (absolute, rad) and
         the throttle (0..1) for the frame's first host step.
     """
-    if m.shape[0] != N_MEAS:  # the kernels index the measurements unchecked
-        return 0, F_SHORT_READ, 0.0, 0.0, 0.0, 0.0
-    acc = 0.0
-    for i in range(int(P[R_NFIN])):  # a NaN or inf anywhere propagates
-        acc += m[i]
-    if not math.isfinite(acc):
-        return 0, F_NOT_FINITE, 0.0, 0.0, 0.0, 0.0
-    if m[I_HAGL] <= P[R_FLOOR_FT]:  # flown into the ground: no flight to judge after
-        return 0, F_GROUND, 0.0, 0.0, 0.0, 0.0
+    stop = _unflyable(m, P)
+    if stop:
+        return 0, stop, 0.0, 0.0, 0.0, 0.0
     n_ev, stick_in, wheel, pedal, thr_in, trim_deg, comp_deg, disengage, done = _pilot_slot(
         k, t_s, m, P, S, OFF, ZP, INC, ev_code, ev_val)
     wheel += leveler_wheel_deg(m[I_PHI], m[I_P], P[R_LEVEL:R_LEVEL + LEVEL_SIZE])
