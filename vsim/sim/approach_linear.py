@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from scipy.linalg import expm
@@ -84,6 +85,72 @@ class _Gusts:
         return out[0], out[1], out[2]
 
 
+@dataclass
+class _Plants:
+    """The C-5A models discretized at the loop's step, gust inputs appended (ZOH).
+
+    The gust columns are the aerodynamic columns of A: ``dV`` and ``alpha`` for the
+    longitudinal model (less gravity's share of dV/dalpha, since gamma = theta - alpha),
+    ``beta`` for the lateral one.
+    """
+
+    long_sys: Any
+    lat_sys: Any
+    phi_l: np.ndarray
+    gam_l: np.ndarray
+    phi_y: np.ndarray
+    gam_y: np.ndarray
+    c_nz: np.ndarray
+    d_nz: np.ndarray
+
+    @classmethod
+    def build(cls, long_sys: Any, lat_sys: Any, dt_s: float) -> _Plants:
+        al, bl = np.asarray(long_sys.A), np.asarray(long_sys.B)
+        iv, ia = long_sys.find_state("dV_fps"), long_sys.find_state("alpha_rad")
+        gust_l = al[:, [iv, ia]].copy()
+        gust_l[iv, 1] -= G_SEED_FPS2  # gravity's share of dV/dalpha (gamma = theta - alpha)
+        phi_l, gam_l = _zoh(al, np.hstack([bl, gust_l]), dt_s)
+        alat, blat = np.asarray(lat_sys.A), np.asarray(lat_sys.B)
+        gust_y = alat[:, [lat_sys.find_state("beta_rad")]]
+        phi_y, gam_y = _zoh(alat, np.hstack([blat, gust_y]), dt_s)
+        inz = long_sys.find_output("n_z_g")
+        return cls(long_sys, lat_sys, phi_l, gam_l, phi_y, gam_y,
+                   np.asarray(long_sys.C)[inz], np.asarray(long_sys.D)[inz])
+
+    def index(self, name: str) -> int:
+        """A state's index, longitudinal or lateral."""
+        sys = self.long_sys if name in self.long_sys.state_labels else self.lat_sys
+        return sys.find_state(name)
+
+
+#: The fast loop's logged signals, in its rows' order.
+_NAMES = [
+    "model/theta_deg", "model/q_deg_s", "model/alpha_deg", "model/n_z_g", "model/vt_fps",
+    "model/gamma_deg", "model/h_dot_fps", "model/beta_deg", "model/p_deg_s",
+    "model/r_deg_s", "model/phi_deg",
+    "host/theta_deg", "host/phi_deg", "host/vt_fps", "host/h_dot_fps", "host/n_z_g",
+    "world/north_ft", "world/east_ft", "world/h_ft", "world/psi_deg",
+    "pilot/stick_in", "pilot/stick_lb", "pilot/wheel_deg", "pilot/pedal_in",
+    "pilot/throttle", "pilot/theta_cmd_deg", "pilot/phi_cmd_deg", "pilot/h_dot_cmd_fps",
+    "surfaces/aileron_deg",
+    "gust/u_fps", "gust/v_fps", "gust/w_fps",
+]
+_ILS_KEYS = ("gs_dev_dots", "gs_dev_ft", "loc_dev_dots", "loc_dev_ft", "phase",
+             "dist_to_threshold_ft", "height_ft", "groundspeed_fps", "track_deg", "vt_cmd_fps")
+
+
+@dataclass
+class _Flight:
+    """The fast loop's state: the models' perturbations, the position and the gusts."""
+
+    xl: np.ndarray
+    xy: np.ndarray
+    north_ft: float
+    east_ft: float
+    h_ft: float
+    delta_a_rad: float = 0.0
+
+
 def fly_linear(
     long_config: str = "F",
     lat_config: str = "T",
@@ -105,146 +172,127 @@ def fly_linear(
         gains.
     """
     from vsim.targets import c5a
+    from vsim.targets.aileron_lag import AileronLag
     from vsim.targets.lateral import c5a_lateral, delta_a_max_rad
     from vsim.targets.longitudinal import c5a_longitudinal
     from vsim.vss.feel import elevator_feel
 
-    geom = geom or IlsGeometry()
-    spec = spec or TaskSpec()
-    wind = wind or WindSpec()
+    geom, spec, wind = geom or IlsGeometry(), spec or TaskSpec(), wind or WindSpec()
     params = params or PilotParams(seed=seed)
     lcfg = c5a.long_config(long_config)
     long_sys = c5a_longitudinal(lcfg)
-    lat_sys = c5a_lateral(lat_config)
     feel = elevator_feel(long_sys, lcfg.stick_travel_in_per_g, lcfg.stick_force_lb_per_g)
-    da_max = delta_a_max_rad()
-    v0 = spec.vt_ref_fps
     ip = ils_pilot(geom, spec, params, long_sys, feel, lat_config, dt_s, THROTTLE_TRIM,
                    THROTTLE_ACCEL_FPS2, wind)
-    gains, pilot, task = ip.gains, ip.pilot, ip.task
-
-    # plants, discretized; gust inputs are the aerodynamic columns of A
-    al, bl = np.asarray(long_sys.A), np.asarray(long_sys.B)
-    iv, ia = long_sys.find_state("dV_fps"), long_sys.find_state("alpha_rad")
-    ith, iq = long_sys.find_state("theta_rad"), long_sys.find_state("q_rad_s")
-    gust_l = al[:, [iv, ia]].copy()
-    gust_l[iv, 1] -= G_SEED_FPS2  # remove gravity's share of dV/dalpha (gamma = theta - alpha)
-    phi_l, gam_l = _zoh(al, np.hstack([bl, gust_l]), dt_s)
-    alat, blat = np.asarray(lat_sys.A), np.asarray(lat_sys.B)
-    ib, ip_ = lat_sys.find_state("beta_rad"), lat_sys.find_state("p_rad_s")
-    ir, iphi = lat_sys.find_state("r_rad_s"), lat_sys.find_state("phi_rad")
-    ipsi = lat_sys.find_state("psi_rad")
-    gust_y = alat[:, [ib]]
-    phi_y, gam_y = _zoh(alat, np.hstack([blat, gust_y]), dt_s)
-    ja, jr = lat_sys.find_input("delta_a_rad"), lat_sys.find_input("delta_r_rad")
-    inz = long_sys.find_output("n_z_g")
-    c_nz = np.asarray(long_sys.C)[inz]
-    d_nz = np.asarray(long_sys.D)[inz]
-
-    # aileron lag: the same second-order circuit, linear (vsim.targets.aileron_lag when present)
-    try:
-        from vsim.targets.aileron_lag import AileronLag
-
-        lag = AileronLag()
-        lag_step = lambda cmd: lag.step(cmd, dt_s)  # noqa: E731
-    except ImportError:  # pragma: no cover - before vsim/targets/aileron_lag.py lands
-        wn, z = 2.0 * math.pi * 2.23, 0.7
-        a_lag = np.array([[0.0, 1.0], [-wn * wn, -2 * z * wn]])
-        pa, ga = _zoh(a_lag, np.array([[0.0], [wn * wn]]), dt_s)
-        xl = np.zeros(2)
-
-        def lag_step(cmd: float) -> float:
-            nonlocal xl
-            xl = pa @ xl + ga[:, 0] * cmd
-            return float(xl[0])
-
+    plants = _Plants.build(long_sys, c5a_lateral(lat_config), dt_s)
+    lag = AileronLag()
     st = start_state(geom, spec, wind)
-    theta0 = lcfg_alpha0 = 0.139 + st.gamma_deg * DEG2RAD
-    del lcfg_alpha0
-    xl_state = np.zeros(al.shape[0])
-    xy_state = np.zeros(alat.shape[0])
-    north, east, h = st.north_ft, st.east_ft, st.h_ft
-    psi0 = st.psi_deg * DEG2RAD
-    wn_fps, we_fps, _ = wind.wind_ned_fps()
-    rng = np.random.default_rng(seed)
-    gusts = _Gusts(rng, wind.w20_fps if wind.turbulence != "none" else 0.0, dt_s)
-
-    names = [
-        "model/theta_deg", "model/q_deg_s", "model/alpha_deg", "model/n_z_g", "model/vt_fps",
-        "model/gamma_deg", "model/h_dot_fps", "model/beta_deg", "model/p_deg_s",
-        "model/r_deg_s", "model/phi_deg",
-        "host/theta_deg", "host/phi_deg", "host/vt_fps", "host/h_dot_fps", "host/n_z_g",
-        "world/north_ft", "world/east_ft", "world/h_ft", "world/psi_deg",
-        "pilot/stick_in", "pilot/stick_lb", "pilot/wheel_deg", "pilot/pedal_in",
-        "pilot/throttle", "pilot/theta_cmd_deg", "pilot/phi_cmd_deg", "pilot/h_dot_cmd_fps",
-        "surfaces/aileron_deg",
-        "gust/u_fps", "gust/v_fps", "gust/w_fps",
-    ] + [f"ils/{k}" for k in ("gs_dev_dots", "gs_dev_ft", "loc_dev_dots", "loc_dev_ft", "phase",
-                              "dist_to_threshold_ft", "height_ft", "groundspeed_fps",
-                              "track_deg", "vt_cmd_fps")]
+    fl = _Flight(np.zeros(plants.phi_l.shape[0]), np.zeros(plants.phi_y.shape[0]),
+                 st.north_ft, st.east_ft, st.h_ft)
+    gusts = _Gusts(np.random.default_rng(seed),
+                   wind.w20_fps if wind.turbulence != "none" else 0.0, dt_s)
     n_steps = int(round(duration_s / dt_s)) + 1
-    buf = HistoryBuffer(names, n_steps)
+    buf = HistoryBuffer(_NAMES + [f"ils/{k}" for k in _ILS_KEYS], n_steps)
     ip.bind_events(buf.event)
     inc = None
-    delta_a = 0.0
     t = 0.0
+    da_max = delta_a_max_rad()
     for k in range(n_steps):
         t = k * dt_s
-        ug, vg, wg = gusts.step(h - geom.runway_elevation_ft, v0)
-        dv, alpha, dtheta, q = (xl_state[iv], xl_state[ia], xl_state[ith], xl_state[iq])
-        beta, p, r, phi, dpsi = (xy_state[ib], xy_state[ip_], xy_state[ir], xy_state[iphi],
-                                 xy_state[ipsi])
-        gamma = st.gamma_deg * DEG2RAD + dtheta - alpha
-        vt = v0 + dv
-        psi = psi0 + dpsi
-        x_aero = xl_state.copy()
-        x_aero[iv] += ug
-        x_aero[ia] += wg / v0
-        u_prev = 0.0 if inc is None else feel.model_elevator_rad(inc.stick_in)
-        n_z = float(c_nz @ x_aero + d_nz[0] * u_prev)
-        h_dot = vt * math.sin(gamma)
-        meas = {
-            "theta_rad": theta0 + dtheta, "q_rad_s": q, "phi_rad": phi, "psi_rad": psi,
-            "beta_rad": beta + vg / v0, "p_rad_s": p, "r_rad_s": r, "vt_fps": vt + ug,
-            "h_dot_fps": h_dot, "n_z_g": n_z, "north_ft": north, "east_ft": east, "h_ft": h,
-        }
-        inc = ip.step(t, dict(meas, north_ft=north - st.north_ft, east_ft=east - st.east_ft))
-        row = [
-            (theta0 + dtheta) * RAD2DEG, q * RAD2DEG, alpha * RAD2DEG, n_z, vt + ug,
-            gamma * RAD2DEG, h_dot, beta * RAD2DEG, p * RAD2DEG, r * RAD2DEG, phi * RAD2DEG,
-            (theta0 + dtheta) * RAD2DEG, phi * RAD2DEG, vt + ug, h_dot, n_z,
-            north, east, h, psi * RAD2DEG,
-            inc.stick_in, inc.stick_lb, inc.wheel_deg, inc.pedal_in, inc.throttle,
-            pilot.signals["theta_cmd_deg"], pilot.signals["phi_cmd_deg"],
-            pilot.signals["h_dot_cmd_fps"],
-            delta_a * RAD2DEG, ug, vg, wg,
-        ] + [task.signals[k] for k in ("gs_dev_dots", "gs_dev_ft", "loc_dev_dots", "loc_dev_ft",
-                                       "phase", "dist_to_threshold_ft", "height_ft",
-                                       "groundspeed_fps", "track_deg", "vt_cmd_fps")]
-        buf.append(t, row)
-        if task.done:
+        g = gusts.step(fl.h_ft - geom.runway_elevation_ft, spec.vt_ref_fps)
+        meas, row, kin = _measure(fl, plants, st, spec, feel, inc, g)
+        inc = ip.step(t, dict(meas, north_ft=fl.north_ft - st.north_ft,
+                              east_ft=fl.east_ft - st.east_ft))
+        buf.append(t, row + _pilot_row(inc, ip, fl, g))
+        if ip.task.done:
             break
-        # advance the plants one step
-        delta_e = feel.model_elevator_rad(inc.stick_in)
-        thrust = (inc.throttle - THROTTLE_TRIM) * THROTTLE_ACCEL_FPS2
-        u_long = np.array([0.0, 0.0, ug, wg / v0])
-        u_long[long_sys.find_input("delta_e_rad")] = delta_e
-        u_long[long_sys.find_input("thrust_accel_fps2")] = thrust
-        xl_state = phi_l @ xl_state + gam_l @ u_long
-        delta_a = lag_step(-inc.wheel_deg / 60.0 * da_max)
-        u_lat = np.zeros(3)
-        u_lat[ja] = delta_a
-        u_lat[jr] = RUDDER_RAD_PER_IN * inc.pedal_in
-        u_lat[2] = vg / v0
-        xy_state = phi_y @ xy_state + gam_y @ u_lat
-        chi = psi + beta
-        v_h = vt * math.cos(gamma)
-        north += (v_h * math.cos(chi) + wn_fps) * dt_s
-        east += (v_h * math.sin(chi) + we_fps) * dt_s
-        h += h_dot * dt_s
-    meta = RunMeta(
+        fl.delta_a_rad = lag.step(-inc.wheel_deg / 60.0 * da_max, dt_s)
+        _advance(fl, plants, kin, meas["h_dot_fps"], inc, feel, g, spec.vt_ref_fps, wind, dt_s)
+    return buf.finish(_linear_meta(long_config, lat_config, seed, dt_s, t, ip, geom, spec),
+                      complete=True)
+
+
+def _measure(fl: _Flight, plants: _Plants, st: Any, spec: TaskSpec, feel: Any, inc: Any,
+             gust: tuple[float, float, float]
+             ) -> tuple[dict[str, float], list[float], tuple[float, float, float, float]]:
+    """What the pilot sees (the air-relative beta, speed; theta absolute), the row's
+    model and host part (perfect following: the host is the model), and the kinematics
+    the position moves by (gamma rad, airspeed ft/s, psi rad, body beta rad)."""
+    ug, vg, wg = gust
+    v0 = spec.vt_ref_fps
+    ix = plants.index
+    dv, alpha = fl.xl[ix("dV_fps")], fl.xl[ix("alpha_rad")]
+    dtheta, q = fl.xl[ix("theta_rad")], fl.xl[ix("q_rad_s")]
+    beta, p, r = fl.xy[ix("beta_rad")], fl.xy[ix("p_rad_s")], fl.xy[ix("r_rad_s")]
+    phi, dpsi = fl.xy[ix("phi_rad")], fl.xy[ix("psi_rad")]
+    theta0 = 0.139 + st.gamma_deg * DEG2RAD
+    gamma = st.gamma_deg * DEG2RAD + dtheta - alpha
+    vt = v0 + dv
+    psi = st.psi_deg * DEG2RAD + dpsi
+    x_aero = fl.xl.copy()
+    x_aero[ix("dV_fps")] += ug
+    x_aero[ix("alpha_rad")] += wg / v0
+    u_prev = 0.0 if inc is None else feel.model_elevator_rad(inc.stick_in)
+    n_z = float(plants.c_nz @ x_aero + plants.d_nz[0] * u_prev)
+    h_dot = vt * math.sin(gamma)
+    meas = {
+        "theta_rad": theta0 + dtheta, "q_rad_s": q, "phi_rad": phi, "psi_rad": psi,
+        "beta_rad": beta + vg / v0, "p_rad_s": p, "r_rad_s": r, "vt_fps": vt + ug,
+        "h_dot_fps": h_dot, "n_z_g": n_z, "north_ft": fl.north_ft, "east_ft": fl.east_ft,
+        "h_ft": fl.h_ft,
+    }
+    row = [
+        (theta0 + dtheta) * RAD2DEG, q * RAD2DEG, alpha * RAD2DEG, n_z, vt + ug,
+        gamma * RAD2DEG, h_dot, beta * RAD2DEG, p * RAD2DEG, r * RAD2DEG, phi * RAD2DEG,
+        (theta0 + dtheta) * RAD2DEG, phi * RAD2DEG, vt + ug, h_dot, n_z,
+        fl.north_ft, fl.east_ft, fl.h_ft, psi * RAD2DEG,
+    ]
+    return meas, row, (gamma, vt, psi, beta)
+
+
+def _pilot_row(inc: Any, ip: Any, fl: _Flight, gust: tuple[float, float, float]
+               ) -> list[float]:
+    """The row's pilot, surface, gust and task part."""
+    sig = ip.pilot.signals
+    return [
+        inc.stick_in, inc.stick_lb, inc.wheel_deg, inc.pedal_in, inc.throttle,
+        sig["theta_cmd_deg"], sig["phi_cmd_deg"], sig["h_dot_cmd_fps"],
+        fl.delta_a_rad * RAD2DEG, *gust,
+    ] + [ip.task.signals[k] for k in _ILS_KEYS]
+
+
+def _advance(fl: _Flight, plants: _Plants, kin: tuple[float, float, float, float],
+             h_dot_fps: float, inc: Any, feel: Any, gust: tuple[float, float, float],
+             v0: float, wind: WindSpec, dt_s: float) -> None:
+    """The models and the position one step on, the inceptors and gusts held."""
+    ug, vg, wg = gust
+    long_sys, lat_sys = plants.long_sys, plants.lat_sys
+    u_long = np.array([0.0, 0.0, ug, wg / v0])
+    u_long[long_sys.find_input("delta_e_rad")] = feel.model_elevator_rad(inc.stick_in)
+    u_long[long_sys.find_input("thrust_accel_fps2")] = (
+        (inc.throttle - THROTTLE_TRIM) * THROTTLE_ACCEL_FPS2)
+    fl.xl = plants.phi_l @ fl.xl + plants.gam_l @ u_long
+    u_lat = np.zeros(3)
+    u_lat[lat_sys.find_input("delta_a_rad")] = fl.delta_a_rad
+    u_lat[lat_sys.find_input("delta_r_rad")] = RUDDER_RAD_PER_IN * inc.pedal_in
+    u_lat[2] = vg / v0
+    fl.xy = plants.phi_y @ fl.xy + plants.gam_y @ u_lat
+    wn_fps, we_fps, _ = wind.wind_ned_fps()
+    gamma, vt, psi, beta = kin
+    chi = psi + beta
+    v_h = vt * math.cos(gamma)
+    fl.north_ft += (v_h * math.cos(chi) + wn_fps) * dt_s
+    fl.east_ft += (v_h * math.sin(chi) + we_fps) * dt_s
+    fl.h_ft += h_dot_fps * dt_s
+
+
+def _linear_meta(long_config: str, lat_config: str, seed: int, dt_s: float, t_s: float,
+                 ip: Any, geom: IlsGeometry, spec: TaskSpec) -> RunMeta:
+    """The fast loop's run metadata: the pilot's gains, the touchdown, the task."""
+    gains = ip.gains
+    return RunMeta(
         scenario="linear", long=long_config, lat=lat_config, aircraft="linear-c5a",
-        seed=seed, dt_s=dt_s, duration_s=t,
+        seed=seed, dt_s=dt_s, duration_s=t_s,
         pilot={
             "pitch_gain_in_per_rad": gains.pitch.gain, "pitch_lead_s": gains.pitch.lead_s,
             "pitch_crossover_rad_s": gains.pitch.crossover_rad_s,
@@ -253,11 +301,10 @@ def fly_linear(
             "path_crossover_rad_s": gains.outer_gamma_rad_s,
             "track_crossover_rad_s": gains.outer_track_rad_s,
         },
-        touchdown=task.touchdown,
+        touchdown=ip.task.touchdown,
         ils=asdict(geom),
         task=asdict(spec),
     )
-    return buf.finish(meta, complete=True)
 
 
 def fly_linear_scenario(scenario: object, duration_s: float | None = None,
