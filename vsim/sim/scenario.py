@@ -254,6 +254,54 @@ def _dataclass_table(cls: type, table: dict, where: str) -> Any:
     return cls(**kwargs)
 
 
+def _scenario_table(sc: Any, p: Path, where: str, frame_hz: float | None
+                    ) -> tuple[str, str, float, int, float | None, float | None]:
+    """``[scenario]``: (name, description, duration_s, seed, dt_s, frame_hz), checked.
+
+    ``frame_hz`` given (the caller's override) wins over the file's.
+    """
+    sc = _check_keys(sc, ("name", "description", "duration_s", "seed", "dt_s", "frame_hz"),
+                     f"{where}: [scenario]")
+    name = _typed(sc.get("name", p.stem), str, f"{where}: scenario.name")
+    description = _typed(sc.get("description", ""), str, f"{where}: scenario.description")
+    dur = _typed(sc.get("duration_s", 30.0), float, f"{where}: scenario.duration_s",
+                 f"> 0 and at most {DURATION_MAX_S:g} s")
+    run_seed = _typed(sc.get("seed", 1), int, f"{where}: scenario.seed")
+    dt_s = sc.get("dt_s")
+    if dt_s is not None:
+        dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
+        if not 1e-4 <= dt_s <= 0.05:  # the JSBSim host's lower limit (vsim.host.jsbsim_host.Host)
+            raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 1e-4 <= dt_s <= 0.05 s")
+    if frame_hz is None:
+        frame_hz = sc.get("frame_hz")
+    if frame_hz is not None:
+        frame_hz = _typed(frame_hz, float, f"{where}: scenario.frame_hz")
+        if not 1.0 <= frame_hz <= 1000.0:
+            raise ConfigError(
+                f"{where}: scenario.frame_hz = {frame_hz}: allowed 1 to 1000 Hz, dividing the "
+                "host rate"
+            )
+
+    return name, description, dur, run_seed, dt_s, frame_hz
+
+
+def _inputs_table(inp: Any, where: str, run_seed: int
+                  ) -> tuple[str, dict[str, Any], dict[str, Signal]]:
+    """``[inputs]``: (kind, the channels' specs, their signals), checked."""
+    inp = _check_keys(inp, ("kind",) + INPUT_CHANNELS, f"{where}: [inputs]")
+    kind = _choice(_typed(inp.get("kind", "none"), str, f"{where}: inputs.kind"), INPUT_KINDS,
+                   f"{where}: inputs.kind")
+    sticks = [k for k in ("stick_in", "stick_lb", "stick_g") if k in inp]
+    if len(sticks) > 1:
+        raise ConfigError(f"{where}: [inputs]: give one of stick_in, stick_lb, stick_g, "
+                          f"not {' and '.join(sticks)}")
+    specs = {k: v for k, v in inp.items() if k != "kind"}
+    signals = {
+        k: signal_from_spec(v, f"{where}: inputs.{k}", seed=run_seed) for k, v in specs.items()
+    }
+    return kind, specs, signals
+
+
 def load_scenario(
     path: str | Path,
     aircraft: str | None = None,
@@ -281,28 +329,8 @@ def load_scenario(
     _check_keys(raw, tables, f"{where}: top level")
     if "scenario" not in raw:
         raise ConfigError(f"{where}: missing table [scenario]")
-    sc = _check_keys(raw["scenario"],
-                     ("name", "description", "duration_s", "seed", "dt_s", "frame_hz"),
-                     f"{where}: [scenario]")
-    name = _typed(sc.get("name", p.stem), str, f"{where}: scenario.name")
-    description = _typed(sc.get("description", ""), str, f"{where}: scenario.description")
-    dur = _typed(sc.get("duration_s", 30.0), float, f"{where}: scenario.duration_s",
-                 f"> 0 and at most {DURATION_MAX_S:g} s")
-    run_seed = _typed(sc.get("seed", 1), int, f"{where}: scenario.seed")
-    dt_s = sc.get("dt_s")
-    if dt_s is not None:
-        dt_s = _typed(dt_s, float, f"{where}: scenario.dt_s")
-        if not 1e-4 <= dt_s <= 0.05:  # the JSBSim host's lower limit (vsim.host.jsbsim_host.Host)
-            raise ConfigError(f"{where}: scenario.dt_s = {dt_s}: allowed 1e-4 <= dt_s <= 0.05 s")
-    if frame_hz is None:
-        frame_hz = sc.get("frame_hz")
-    if frame_hz is not None:
-        frame_hz = _typed(frame_hz, float, f"{where}: scenario.frame_hz")
-        if not 1.0 <= frame_hz <= 1000.0:
-            raise ConfigError(
-                f"{where}: scenario.frame_hz = {frame_hz}: allowed 1 to 1000 Hz, dividing the "
-                "host rate"
-            )
+    name, description, dur, run_seed, dt_s, frame_hz = _scenario_table(
+        raw["scenario"], p, where, frame_hz)
 
     host = _check_keys(raw.get("host", {}), ("aircraft",), f"{where}: [host]")
     ac = _typed(host.get("aircraft", "B26"), str, f"{where}: host.aircraft")
@@ -320,17 +348,7 @@ def load_scenario(
     if seed is not None:
         run_seed = int(seed)
     check_seed(run_seed, f"{where}: scenario.seed")
-    inp = _check_keys(raw.get("inputs", {}), ("kind",) + INPUT_CHANNELS, f"{where}: [inputs]")
-    kind = _choice(_typed(inp.get("kind", "none"), str, f"{where}: inputs.kind"), INPUT_KINDS,
-                   f"{where}: inputs.kind")
-    sticks = [k for k in ("stick_in", "stick_lb", "stick_g") if k in inp]
-    if len(sticks) > 1:
-        raise ConfigError(f"{where}: [inputs]: give one of stick_in, stick_lb, stick_g, "
-                          f"not {' and '.join(sticks)}")
-    specs = {k: v for k, v in inp.items() if k != "kind"}
-    signals = {
-        k: signal_from_spec(v, f"{where}: inputs.{k}", seed=run_seed) for k, v in specs.items()
-    }
+    kind, specs, signals = _inputs_table(raw.get("inputs", {}), where, run_seed)
     safety = SafetyLimits.from_table(raw.get("safety", {}), f"{where}: [safety]")
     outs = _check_keys(raw.get("outputs", {}), ("recording", "report", "recording_rate_hz"),
                        f"{where}: [outputs]")
@@ -342,10 +360,8 @@ def load_scenario(
         lg = replace(lg, case=long) if lg.model == "ryan92" else replace(lg, config=long)
     if lat is not None:
         lt = replace(lt, case=lat) if lt.model == "ryan92" else replace(lt, config=lat)
-    if aircraft is not None:
-        ac = aircraft
-    if duration_s is not None:
-        dur = float(duration_s)
+    ac = ac if aircraft is None else aircraft
+    dur = dur if duration_s is None else float(duration_s)
     if not (math.isfinite(dur) and 0 < dur <= DURATION_MAX_S):
         raise ConfigError(f"{where}: scenario.duration_s = {dur}: must be > 0 and at most "
                           f"{DURATION_MAX_S:g} s")
