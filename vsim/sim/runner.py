@@ -466,8 +466,9 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
         failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted
                    else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
         event(clock[0], "failure", failure)
+    wall_s = time.perf_counter() - wall0  # the loop's, not the history's assembly
     th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure)
-    th.meta = replace(th.meta, wall_s=time.perf_counter() - wall0)
+    th.meta = replace(th.meta, wall_s=wall_s)
     if interrupted:
         raise RunInterrupted(th)
     return th
