@@ -114,6 +114,35 @@ class Atmosphere:
         self._set("turb_severity", severity)
         self._set("turb_w20", w20)
 
+    def gust(self) -> tuple[float, float, float]:
+        """The gust the airplane feels now, as air-relative increments in body axes.
+
+        JSBSim's total wind less the steady wind (:meth:`set_wind`): its turbulence and
+        any discrete gust, the part of the air's motion that is not uniform and steady,
+        turned into body axes, and its turbulence rotation rates. Signs are those of
+        :mod:`vsim.sim.approach_linear`: the aerodynamics act on ``beta + v_g/V``,
+        ``p + p_g``, ``r + r_g`` (JSBSim: ``velocities/p-aero-rad_sec = p - p_turb``,
+        so ``p_g = -p_turb``; the air moving toward the right wing at ``w_y`` gives
+        ``v_g = -w_y``).
+
+        Returns
+        -------
+        (v_g_fps, p_g_rad_s, r_g_rad_s)
+            Side gust, ft/s; roll and yaw gust rates, rad/s.
+        """
+        nodes = getattr(self, "_gust_nodes", None)
+        if nodes is None:
+            nodes = self._gust_nodes = tuple(
+                self._pm.get_node(path, True).get_double_value for path in (
+                    "atmosphere/total-wind-north-fps", "atmosphere/total-wind-east-fps",
+                    "atmosphere/total-wind-down-fps", "atmosphere/wind-north-fps",
+                    "atmosphere/wind-east-fps", "atmosphere/wind-down-fps",
+                    "atmosphere/p-turb-rad_sec", "atmosphere/r-turb-rad_sec",
+                    "attitude/phi-rad", "attitude/theta-rad", "attitude/psi-rad"))
+        tn, te, td, wn, we, wd, p_turb, r_turb, phi, theta, psi = (g() for g in nodes)
+        w_y = _ned_to_body(phi, theta, psi)[1] @ np.array([tn - wn, te - we, td - wd])
+        return -float(w_y), -p_turb, -r_turb
+
 
 def _ned_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
     """Direction-cosine matrix from local north-east-down to body axes (3-2-1 Euler angles)."""

@@ -116,6 +116,8 @@ class LinearHost:
         self._sys: ct.StateSpace | None = None
         self.t_s = 0.0
         self._throttle = 0.0
+        self._side_gust: Callable[[float], float] | None = None
+        self._gust_beta = np.zeros(len(STATES))  # the state derivative per rad of v_g/V
 
     # --- Host interface -------------------------------------------------------------
     def trim(self, cond: Any) -> Trim:
@@ -131,6 +133,14 @@ class LinearHost:
         self._phi = expm(
             np.block([[self._sys.A, self._sys.B], [np.zeros((4, 18))]]) * self.dt_s
         )
+        # the side gust's input: the beta column of A, all aerodynamic here (Y_beta,
+        # L_beta, N_beta), held over a step as the commands are
+        n = len(STATES)
+        ib = STATES.index("beta_rad")
+        col = np.zeros((n + 1, n + 1))
+        col[:n, :n], col[:n, n] = self._sys.A, self._sys.A[:, ib]
+        self._gust_beta = self._sys.A[:, ib].copy()
+        self._gust_gamma = expm(col * self.dt_s)[:n, n]
         weight = self.ap.mass_slug * G_FPS2
         thrust0 = self.ap.drag0_lbf + weight * math.sin(self._gamma0)
         rho = 0.0023769 * (1.0 - 6.875e-6 * cond.h_ft) ** 4.256  # ISA troposphere
@@ -196,6 +206,9 @@ class LinearHost:
         v, gam, psi = self._speed_path_heading()
         n = len(STATES)
         self.x = self._phi[:n, :n] @ self.x + self._phi[:n, n:] @ self.u
+        if self._side_gust is not None:  # held at the step's midpoint
+            self.x += self._gust_gamma * (self._side_gust(self.t_s + 0.5 * self.dt_s)
+                                          / self.ap.vt_fps)
         self.x[STATES.index("h_ft")] += self.dt_s * self.ap.vt_fps * math.sin(self._gamma0)
         self._north += self.dt_s * v * math.cos(gam) * math.cos(psi)
         self._east += self.dt_s * v * math.cos(gam) * math.sin(psi)
@@ -205,7 +218,8 @@ class LinearHost:
         """Measurements in :data:`MEASUREMENTS` order (absolute values, conventions' signs)."""
         tr = self._need_trim()
         x = dict(zip(STATES, self.x, strict=True))
-        xdot = self._sys.A @ self.x + self._sys.B @ self.u
+        beta_g = self.gust()[0] / self.ap.vt_fps
+        xdot = self._sys.A @ self.x + self._sys.B @ self.u + self._gust_beta * beta_g
         d = dict(zip(STATES, xdot, strict=True))
         v, gam, psi = self._speed_path_heading()
         gamma_dot = d["theta_rad"] - d["alpha_rad"]
@@ -213,7 +227,7 @@ class LinearHost:
             "theta_rad": tr.theta_deg * DEG2RAD + x["theta_rad"],
             "q_rad_s": x["q_rad_s"],
             "alpha_rad": tr.alpha_deg * DEG2RAD + x["alpha_rad"],
-            "beta_rad": x["beta_rad"],
+            "beta_rad": x["beta_rad"] + beta_g,  # the vane's: air-relative
             "p_rad_s": x["p_rad_s"],
             "r_rad_s": x["r_rad_s"],
             "phi_rad": x["phi_rad"],
@@ -246,9 +260,29 @@ class LinearHost:
         """Accepted and ignored: the linear host has no atmosphere."""
 
     def set_turbulence(self, severity: float, w20_fps: float = 0.0, seed: int = 0) -> None:
-        """Only ``severity == 0`` (no turbulence model in the linear host)."""
+        """Only ``severity == 0`` (no turbulence model in the linear host; see
+        :meth:`set_side_gust` for a known gust)."""
         if severity:
             raise VsimError("linear host: no turbulence model; set turbulence severity 0")
+
+    def set_side_gust(self, v_g_fps: Callable[[float], float] | None) -> None:
+        """A known side gust, for tests: ``v_g_fps(t_s)``, ft/s, or None (calm air).
+
+        It enters as JSBSim's turbulence does, as an air-relative offset of the
+        sideslip the aerodynamics act on, ``beta + v_g/V`` (the columns of Y_beta,
+        L_beta, N_beta), held over each step at its midpoint; :meth:`read`'s
+        ``beta_rad`` is the air-relative one, as a vane senses it.
+        """
+        self._side_gust = v_g_fps
+
+    def gust(self) -> tuple[float, float, float]:
+        """The gust now: ``(v_g_fps, p_g_rad_s, r_g_rad_s)`` (no gust rates here).
+
+        Signs as :meth:`vsim.host.jsbsim_host.Host.gust`.
+        """
+        if self._side_gust is None:
+            return 0.0, 0.0, 0.0
+        return float(self._side_gust(self.t_s)), 0.0, 0.0
 
     # --- internals -------------------------------------------------------------------
     def _need_trim(self) -> Trim:
