@@ -94,9 +94,14 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     assert (sc.aircraft, sc.long.config, sc.lat.config) == ("B26", "F", "T")
     th = runner.run(replace(sc, recording=False, report=False))
     assert th.complete, th.failure
-    # flown closed loop by the pilot model: no lateral model beside it
-    # (vsim.targets.lateral_reference)
-    assert "model/beta_deg" not in th and "closed loop" in th.meta.lateral_reference
+    # flown closed loop by the pilot model: the lateral model beside it restarts from the
+    # host's state every 20 s and feels the gust the host felt (vsim.targets.lateral_reference;
+    # 2026-12-24: side gust 6.7 ft/s rms, roll gust 2.8 deg/s rms)
+    assert "closed loop" in th.meta.lateral_reference
+    assert "gust the host felt" in th.meta.lateral_reference
+    for q in ("beta_deg", "p_deg_s", "r_deg_s", "phi_deg"):
+        assert f"model/{q}" in th and np.all(np.isfinite(th[f"error/{q}"])), q
+    assert np.sqrt(np.mean(th["gust/v_fps"] ** 2)) > 2.0  # moderate MIL-F-8785C turbulence
     m = approach_metrics(th)
     assert ils_bar(m) == [], ils_bar(m)
     assert m["phase_reached"] in ("flare", "touchdown")

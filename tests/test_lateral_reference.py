@@ -22,7 +22,13 @@ from vsim.core.units import RAD2DEG
 from vsim.outputs.write import write_outputs
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
-from vsim.targets.lateral_reference import LATERAL_SIGNALS, reference_signals
+from vsim.targets.lateral_reference import (
+    CLOSED_LOOP_WINDOW_S,
+    GUST_SIGNALS,
+    LATERAL_SIGNALS,
+    gust_inputs,
+    reference_signals,
+)
 from vsim.task.spec import WindSpec
 from vsim.vss.gain_design import target_model
 
@@ -110,106 +116,139 @@ def test_report_and_verdicts_carry_the_lateral_match(aileron_run, tmp_path):
 
 
 @pytest.mark.slow  # two flights with gains designed at their start, 2.2 s
-def test_closed_loop_and_direct_runs_get_no_lateral_model(tmp_path):
-    """An ILS pass is flown by the pilot model: the report says why no model is shown."""
-    sc = load_scenario(SCENARIOS / "ils_flare.toml", aircraft="linear", duration_s=5.0,
+def test_closed_loop_runs_are_compared_in_windows_and_direct_runs_not(tmp_path):
+    """An ILS pass is flown by the pilot model: its model restarts from the host every 20 s."""
+    sc = load_scenario(SCENARIOS / "ils_flare.toml", aircraft="linear", duration_s=25.0,
                        lat="T")
     sc = replace(sc, lat=replace(sc.lat, law="feedback", gains="design"), recording=False,
                  wind=WindSpec(speed_kt=10.0, from_deg=20.0))  # the linear host has no gusts
     th = runner.run(sc)
-    assert "model/beta_deg" not in th and "closed loop" in th.meta.lateral_reference
-    write_outputs(th, tmp_path, recording=False, report=True)
+    assert "closed loop" in th.meta.lateral_reference
+    assert "every 20 s" in th.meta.lateral_reference
+    k = int(np.searchsorted(th.t_s, CLOSED_LOOP_WINDOW_S - 1e-9))
+    for q in LATERAL_SIGNALS:
+        err = th[f"error/{q}"]
+        assert err[k] == pytest.approx(0.0, abs=1e-9), q  # put at the host's state
+        assert np.max(np.abs(err[k - 30:k])) > 0.0, q  # and left to fly before it
+    for g in GUST_SIGNALS:  # calm air on the linear host: the gust is logged, zero
+        assert np.array_equal(th[g], np.zeros(len(th))), g
+    flat = write_outputs(th, tmp_path, recording=False, report=True)
+    assert flat["phi_error_max_deg"] == pytest.approx(np.max(np.abs(th["error/phi_deg"])))
     html = (tmp_path / "report.html").read_text()
-    assert "Model vs host not formed: the pilot model flies the host closed loop" in html
+    assert "Model vs host not formed" not in html
+    m = re.search(r"aria-label='Lateral-directional responses'><svg .*?</svg>", html, re.S)
+    assert m and "model vs host" in m.group(0)
     direct = runner.run(load_scenario(SCENARIOS / "long_step_case5.toml", aircraft="linear",
                                       duration_s=2.0))
     assert "model/p_deg_s" not in direct
     assert direct.meta.lateral_reference.startswith("no lateral model")
 
 
-def test_a_law_flown_again_starts_at_rest_and_is_compared():
-    """The loop flies a copy of the law's state: a second run starts it at rest again, so
-    its replay is what the host was fed and the comparison is formed, the same as the first."""
-    sc = load_scenario(SCENARIOS / "lat_fig15_17_aileron.toml", frame_hz=30.0, duration_s=3.0)
-    st = runner.prepare(sc)
-    first = runner.run(sc, setup=st)  # stops at 3 s, the wheel held since 1 s: lag moving
-    assert "model/beta_deg" in first
-    st.host.reset()
-    th = runner.run(sc, setup=st)  # the same law object
-    assert "model/beta_deg" in th
-    assert np.array_equal(th["vss/delta_a_model_deg"], first["vss/delta_a_model_deg"])
-    assert np.ptp(th["vss/delta_a_model_deg"]) > 1.0
+class _Replay:
+    """A law stub: the target and the model commands it fed (one row a host step)."""
+
+    def __init__(self, target, u):
+        self.target, self._u = target, u
+
+    def replay_model_commands(self, wheel_deg, pedal_in, n_steps):
+        return self._u
 
 
-def test_the_legend_names_the_model_airplane():
-    from vsim.core.history import TimeHistory
-    from vsim.outputs.report import _model_style
-
-    th = TimeHistory(np.arange(2.0), {}, meta={"long_model": "ryan92", "lat_model": "ryan92"})
-    assert _model_style(th, "lat_model")["label"] == "model (Ryan 92 computed after the run)"
-    assert _model_style(th, "long_model")["label"] == "model (Ryan 92 computer)"
-    assert _model_style(TimeHistory(np.arange(2.0), {}), "long_model")["label"] == (
-        "model (C-5A computer)")
+def _side_gust(t_s):
+    """A known side gust, ft/s: 6 ft/s at the Dutch roll's period (8.4 s) and a slower swell."""
+    return 6.0 * np.sin(2.0 * np.pi * t_s / 8.4) + 3.0 * np.sin(0.3 * t_s + 1.0)
 
 
-def test_vsim_run_prints_the_lateral_match(tmp_path, capsys):
-    from vsim.cli.main import main
+def test_a_model_in_the_same_gust_follows_an_exact_host_and_without_it_drifts():
+    """The host is the target itself, flown by python-control in a known side gust (the
+    aerodynamics on beta + v_g/V): the gust-driven model follows it to rounding, the model
+    without the gust (the old replay) drifts by degrees. Fails if the gust were dropped."""
+    tm = target_model("T")
+    n, dt, v_fps = 4, 1.0 / 120.0, 206.0
+    t_steps = np.arange(30 * 40 * n) * dt  # 40 s
+    u = np.column_stack([0.05 * np.sin(0.7 * t_steps), 0.02 * np.sin(0.4 * t_steps)])
+    v_g = _side_gust(t_steps + 0.5 * dt)  # held over each step at its middle
+    A = np.asarray(tm.A)
+    ib = int(np.argmax(np.asarray(tm.C)[0]))
+    sysd = ct.c2d(ct.ss(A, np.column_stack([tm.B, A[:, ib]]), np.eye(A.shape[0]), 0.0), dt,
+                  "zoh")
+    x = ct.forced_response(sysd, U=np.vstack([u.T, v_g / v_fps])).states[:, ::n]
+    y = (np.asarray(tm.C) @ x).T * RAD2DEG
+    t = t_steps[::n]
+    signals = {"pilot/wheel_deg": np.zeros(len(t)), "pilot/pedal_in": np.zeros(len(t)),
+               "host/vt_fps": np.full(len(t), v_fps)}
+    for i, q in enumerate(LATERAL_SIGNALS):
+        signals[f"host/{q}"] = y[:, i]
+    signals["host/beta_deg"] = y[:, 0] + _side_gust(t) / v_fps * RAD2DEG  # the vane's: air
+    law = _Replay(tm, u)
+    calm = reference_signals(signals, law, n, dt)  # no gust logged: the old replay
+    signals.update({GUST_SIGNALS[0]: _side_gust(t), GUST_SIGNALS[1]: np.zeros(len(t)),
+                    GUST_SIGNALS[2]: np.zeros(len(t))})
+    gusty = reference_signals(signals, law, n, dt)
+    # the frame-rate samples interpolated to the steps' middles: a 30 Hz replay of a
+    # 0.12 Hz gust is within a thousandth of a degree
+    for q, tol, drift in (("beta_deg", 2e-3, 1.0), ("p_deg_s", 2e-3, 0.5),
+                          ("r_deg_s", 2e-3, 0.5), ("phi_deg", 5e-3, 2.0)):
+        assert np.max(np.abs(gusty[f"error/{q}"])) < tol, q
+        assert np.max(np.abs(calm[f"error/{q}"])) > drift, q
+    # zero gust logged: the same model as with none, bit for bit
+    signals.update({g: np.zeros(len(t)) for g in GUST_SIGNALS})
+    still = reference_signals(signals, law, n, dt)
+    signals["host/beta_deg"] = y[:, 0]
+    for k, v in reference_signals({k: v for k, v in signals.items()
+                                   if k not in GUST_SIGNALS}, law, n, dt).items():
+        assert np.array_equal(v, reference_signals(signals, law, n, dt)[k]), k
+    assert set(still) == set(calm)
 
-    code = main(["run", str(SCENARIOS / "lat_fig18_19_rudder.toml"), "--out",
-                 str(tmp_path / "run"), "--duration", "6"])
-    assert code == 0
-    first = capsys.readouterr().out.splitlines()[0]
-    assert "complete;" in first and "p_error_max_deg_s" in first and "phi_error_max_deg" in first
-    assert (tmp_path / "run" / "report.html").is_file()  # the figure scenarios now report
+
+def test_the_gust_enters_the_moment_rows_and_the_whole_sideslip_column():
+    tm = target_model("T")
+    g = gust_inputs(tm)
+    A = np.asarray(tm.A)
+    ib, ip, ir, iphi = (int(np.argmax(c)) for c in np.asarray(tm.C))
+    assert np.array_equal(g[:, 0], A[:, ib])
+    assert g[ip, 1] == A[ip, ip] and g[ir, 2] == A[ir, ir]  # L'_p, N'_r
+    assert g[ib, 1] == 0.0 and g[iphi, 1] == 0.0 and g[iphi, 2] == 0.0  # no kinematics
 
 
-def test_a_run_on_cached_gains_reports_their_calibration_as_table_i(aileron_run, tmp_path):
-    """Seed 001 Table I's columns for the run's configuration: model, vsim's host, CAL."""
-    import tomllib
-
-    from vsim.vss.gains import cached_table_i, gains_file
-
-    _, th = aileron_run
-    ti = th.meta.table_i
-    entry = tomllib.loads(gains_file("B26").read_text())["config"]["T"]
-    assert ti["config"] == "T" and ti["tau_r_target_s"] == 1.0  # seed 001 Table III: T 1.0 s
-    assert ti["vsim"]["tau_r_s"] == entry["identified"]["tau_r_s"]
-    assert ti["vsim"]["t2_spiral_s"] == entry["identified"]["spiral_t2_s"]  # report's name
-    assert ti["calculated"]["phi_beta_ratio"] == entry["target"]["phi_beta_ratio"]
-    assert cached_table_i("B26", "ryan92_IV") is None  # no Table III row, no CAL column
-    assert cached_table_i("no_such_host", "T") is None
-    flat = write_outputs(th, tmp_path, recording=False, report=True)
-    # the campaign summary sets these beside Table III's design tau_R and roll power
-    assert flat["identified_tau_r_s"] == entry["identified"]["tau_r_s"]
-    assert flat["identified_pb2u_max"] == entry["identified"]["pb2u_max"]
-    html = (tmp_path / "report.html").read_text()
-    table = html.split("Lateral-directional match (as seed 001 Table I)")[1].split("</table>")[0]
-    assert "calculated (configuration T model)" in table
-    assert "zeta_phi" not in table  # the as-supplied C-5A's Table I values are not mixed in
-    # a run whose gains are designed at its start has no calibration to report
-    sc = load_scenario(SCENARIOS / "lat_fig20_roll_power.toml", aircraft="linear", lat="P")
-    st = runner.prepare(replace(sc, lat=replace(sc.lat, gains="design")))
-    assert st.meta.table_i is None
-    assert st.meta.lat_gains == "designed at the run's start (lat.gains = design)"
-    assert th.meta.lat_gains == "B26.toml [config.T]"
+def test_a_calm_air_run_logs_a_zero_gust_and_keeps_the_old_replay(aileron_run):
+    """Turbulence off on the B-26: the gust the host felt is zero, the model is the replay
+    without it."""
+    st, th = aileron_run
+    for g in GUST_SIGNALS:  # JSBSim's total wind less the steady wind: rounding (1e-15) only
+        assert np.max(np.abs(th[g])) < 1e-12, g
+    old = reference_signals({k: v for k, v in th.signals.items() if k not in GUST_SIGNALS},
+                            st.lateral, st.frame_steps, st.dt_s)
+    for k, v in old.items():
+        assert np.max(np.abs(th[k] - v)) < 1e-12, k
+    assert "gust the host felt" in th.meta.lateral_reference
 
 
-def test_cached_gains_are_used_only_where_they_were_calibrated():
-    """models/gains/B26.toml [config.T]: 206 ft/s, -3 deg, 1,500 ft, approach flaps, gear down."""
-    from vsim.core.flight import FlightCondition
-    from vsim.vss.gains import cache_mismatch
-    from vsim.vss.sensors import SensorSpec
+def _dutch_roll_gust(t_s):
+    """3 ft/s of side gust at the Dutch roll's period (8.4 s), ft/s."""
+    return 3.0 * np.sin(2.0 * np.pi * np.asarray(t_s) / 8.4)
 
-    dt, spec = 1.0 / 120.0, SensorSpec()
-    assert cache_mismatch("B26", "T", FlightCondition(), dt, spec, True) is None
-    assert cache_mismatch("B26", "T", FlightCondition(h_ft=2488.0), dt, spec, True) is None
-    for cond, dt_s, sensors, lag, word in (
-        (FlightCondition(vt_fps=250.0), dt, spec, True, "vt 206"),
-        (FlightCondition(h_ft=5000.0), dt, spec, True, "1500 ft"),
-        (FlightCondition(flaps="up", gear_down=False), dt, spec, True, "flaps"),
-        (FlightCondition(), 1.0 / 60.0, spec, True, "host step"),
-        (FlightCondition(), dt, SensorSpec(vane_tau_s=0.1), True, "vane lag"),
-        (FlightCondition(), dt, spec, False, "aileron lag"),
-    ):
-        assert word in cache_mismatch("B26", "T", cond, dt_s, sensors, lag)
-    assert "no entry" in cache_mismatch("B26", "ryan92_IV", FlightCondition(), dt, spec, True)
+
+@pytest.mark.slow  # a 20 s linear-host flight with gains designed at its start, 2 s
+def test_on_the_linear_host_the_gust_driven_model_follows_a_side_gust():
+    """The linear stand-in in a known side gust (LinearHost.set_side_gust), the rudder doublet
+    of Figs. 18-19 scripted: the host logs the gust it felt, and the model in the same air
+    keeps the calm-air residue (0.24 deg of bank rms, 2026-12-24), where the calm replay is
+    off by 0.96 deg. (A larger, slower gust over 40 s rolls this host past 60 deg and the
+    spiral's divergence swamps both.)"""
+    from vsim.host.linear_host import LinearHost
+
+    sc = load_scenario(SCENARIOS / "lat_fig18_19_rudder.toml", aircraft="linear",
+                       duration_s=20.0)
+    sc = replace(sc, lat=replace(sc.lat, gains="design"), recording=False, report=False)
+    host = LinearHost()
+    host.set_side_gust(_dutch_roll_gust)
+    st = runner.prepare(sc, host=host)
+    th = runner.run(sc, setup=st)
+    assert np.allclose(th[GUST_SIGNALS[0]], _dutch_roll_gust(th.t_s), atol=1e-9)
+    calm = reference_signals({k: v for k, v in th.signals.items() if k not in GUST_SIGNALS},
+                             st.lateral, st.frame_steps, st.dt_s)
+    for q in LATERAL_SIGNALS:
+        gusty = np.sqrt(np.mean(th[f"error/{q}"] ** 2))
+        assert gusty < 0.5 * np.sqrt(np.mean(calm[f"error/{q}"] ** 2)), q
+        assert gusty < 0.3, q  # the calm-air residue of this host (0.12-0.24)

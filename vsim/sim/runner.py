@@ -23,9 +23,9 @@ perturbations about the engage condition (the host's measured state at
 engage), and its outputs are logged as ``model/<x>`` = engage value + model
 perturbation so that
 ``error/<x> = model/<x> - host/<x>`` is the mismatch of the perturbations.
-After a run with scripted inceptors and the response-feedback law, the
-lateral target model is computed for the same inputs and added as
-``model/`` and ``error/`` beta, p, r, phi (:mod:`vsim.targets.lateral_reference`).
+After a run with the response-feedback law, the lateral target model is computed
+for the same inputs and the gust the host felt (``gust/``, logged a frame) and added
+as ``model/`` and ``error/`` beta, p, r, phi (:mod:`vsim.targets.lateral_reference`).
 
 The slots (:mod:`vsim.sim.slots`): the pilot slot (:class:`~vsim.sim.slots.PilotSlot`;
 default :class:`~vsim.sim.slots.ScriptedPilot`, the ILS task's
@@ -65,7 +65,7 @@ from vsim.sim.frame import (
 from vsim.sim.kernels import loop as kernel_loop
 from vsim.sim.scenario import Scenario
 from vsim.sim.slots import PilotSlot, ScriptedPilot, lateral_slot, wing_leveler_meta
-from vsim.targets.lateral_reference import lateral_reference
+from vsim.targets.lateral_reference import GUST_SIGNALS, lateral_reference
 from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
 from vsim.vss.following import (
@@ -453,6 +453,8 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     computer = AnalogComputer(st.model, st.engine, st.feedforward, st.host.mass_slug, st.dt_s)
     safety = SafetyPilot(scenario.safety.for_speed(st.trim.vt_fps), dt_frame)
     arrays = kernel_loop.pack(st, scenario, computer, safety, slots, n_frames, n_cols, dt_frame)
+    if callable(getattr(st.host, "gust", None)):  # the gust the host felt, a row a frame
+        arrays["gust"] = np.zeros((n_frames, len(GUST_SIGNALS)))
     t_log: list[float] = []
     clock = [0.0]
     wall0 = time.perf_counter()
@@ -466,7 +468,8 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
         failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted
                    else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
         event(clock[0], "failure", failure)
-    th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure)
+    gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
+    th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
     th.meta = replace(th.meta, wall_s=time.perf_counter() - wall0)
     if interrupted:
         raise RunInterrupted(th)
@@ -474,10 +477,14 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
 
 
 def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[float],
-             events: list[Event], failure: str | None) -> TimeHistory:
-    """The run's time history: named signals, the lateral reference, metadata."""
+             events: list[Event], failure: str | None, gust: np.ndarray | None = None
+             ) -> TimeHistory:
+    """The run's time history: named signals, the gust, the lateral reference, metadata."""
     extra = [*slots.lat_keys, *slots.pilot_keys]
     signals = _signals_from_raw(raw, MEASUREMENTS, extra, st.gains)
+    if gust is not None:  # (v_g ft/s, p_g rad/s, r_g rad/s) -> GUST_SIGNALS' units
+        signals.update(zip(GUST_SIGNALS, (gust[:, 0], gust[:, 1] * RAD2DEG,
+                                          gust[:, 2] * RAD2DEG), strict=True))
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
     lat = slots.lateral if slots.lateral is not None else st.lateral
     ref, why = lateral_reference(

@@ -1,17 +1,23 @@
-"""The lateral model beside an open-loop run: what the host was made to fly like.
+"""The lateral model beside a run: what the host was made to fly like.
 
 The response-feedback system makes the host's lateral-directional modes those
 of the model; nothing in the loop computes the model's own response. CAL
 checked the match the same way after the flights (seed 001, Sec. 3, on
 Figures 15-19): "The responses were computed after the flight time histories
 were obtained so that the input determined from the flight record could be
-used for the computed responses." vsim does the same after a run whose
-inceptors are scripted, so the report, the recording and the metrics show the
-lateral match beside the pitch following:
+used for the computed responses." vsim does the same after a run, so the
+report, the recording and the metrics show the lateral match beside the pitch
+following:
 
 - the model commands of every host step are replayed from the logged wheel
   and pedal through the law's own wheel path (CAL's aileron lag included,
   :meth:`vsim.vss.feedback.ResponseFeedback.replay_model_commands`);
+- the gust the host felt (:data:`GUST_SIGNALS`, logged a frame from the host's
+  ``gust()``: JSBSim's turbulence) drives the model too, as air-relative
+  offsets (:func:`gust_inputs`): the aerodynamic columns act on ``beta +
+  v_g/V``, and the moment rows on ``p + p_g`` and ``r + r_g``; the model's
+  sideslip output is the air-relative one, ``beta + v_g/V``, as the host's
+  vane and JSBSim's ``aero/beta-rad`` are;
 - the target model (``law.target``, the C-5A Table III configuration or the
   Ryan 92 case) is stepped exactly (zero-order hold at the host step), from
   rest at the run start, when the law starts from rest too;
@@ -19,11 +25,13 @@ lateral match beside the pitch following:
   perturbation, and ``error/<x> = model/<x> - host/<x>``, for ``beta_deg``,
   ``p_deg_s``, ``r_deg_s`` and ``phi_deg``, sampled at the history's rows.
 
-A run flown by the pilot model is closed loop: the pilot steers the host, and
-the model, fed the same wheel but seeing none of the host's gusts or of its
-own divergent spiral corrected, drifts away from it within seconds. No
-comparison is formed for such runs (``RunMeta.lateral_reference`` says why);
-the calm-air lateral scenarios (scenarios/lat_fig*.toml) are the evidence.
+A run flown by the pilot model (the ILS approach) is closed loop: the pilot
+steers the host, and a linear model with a divergent spiral (the C-5A's T2 is
+22.6 s), fed the same wheel over minutes, drifts from it however well the modes
+match. Its model is therefore flown in windows of :data:`CLOSED_LOOP_WINDOW_S`
+(Part 60 2.d.4 judges the bank over 20 s): at each window's start the model is
+put at the host's beta (less the gust's), p, r and phi, then flown open loop on
+the logged inputs and gust; each window's error starts at zero.
 """
 
 from __future__ import annotations
@@ -34,13 +42,66 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from vsim.core.stepper import zoh_matrices
-from vsim.core.units import RAD2DEG
+from vsim.core.units import DEG2RAD, RAD2DEG
 
 #: compared quantities, in the order of the target's output rows (beta, p, r, phi)
 LATERAL_SIGNALS = ("beta_deg", "p_deg_s", "r_deg_s", "phi_deg")
+#: the gust the host felt, a sample a frame, as air-relative increments in body axes
+#: (signs of vsim.sim.approach_linear: the aerodynamics act on beta + v_g/V, p + p_g,
+#: r + r_g; vsim.host.jsbsim_host.Host.gust)
+GUST_SIGNALS = ("gust/v_fps", "gust/p_deg_s", "gust/r_deg_s")
+#: a closed-loop run's model restarts from the host's state this often, s (Part 60 App. A
+#: Table A2A 2.d.4: the bank within 2 deg in 20 s)
+CLOSED_LOOP_WINDOW_S = 20.0
 
 
-def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float) -> np.ndarray:
+def _state_rows(C: np.ndarray) -> list[int]:
+    """The states beta, p, r, phi are (the target's output rows pick one state each)."""
+    rows = []
+    for c in C:
+        i = int(np.argmax(np.abs(c)))
+        if c[i] != 1.0 or np.count_nonzero(c) != 1:
+            raise ValueError("lateral target: an output of beta, p, r, phi is not one state")
+        rows.append(i)
+    return rows
+
+
+def gust_inputs(target: Any) -> np.ndarray:
+    """The target's input columns for the gust: beta_g = v_g/V (rad), p_g, r_g (rad/s).
+
+    The sideslip column of ``A`` is all aerodynamic (Y_beta, L'_beta, N'_beta) and is
+    taken whole. The rate columns also carry kinematics (``phi' = p + theta0 r``, the
+    ``alpha0 p - r`` of the sideslip equation), so only their moment rows are taken:
+    ``L'_p, N'_p`` and ``L'_r, N'_r``; the side force of a gust rate (Y_p, Y_r) is left out.
+
+    Returns
+    -------
+    ndarray, shape (n_states, 3)
+    """
+    A = np.asarray(target.A, float)
+    ib, ip, ir, _ = _state_rows(np.asarray(target.C, float))
+    out = np.zeros((A.shape[0], 3))
+    out[:, 0] = A[:, ib]
+    for col, j in ((1, ip), (2, ir)):
+        out[[ip, ir], col] = A[[ip, ir], j]
+    return out
+
+
+def _per_step(frames: np.ndarray, n_steps: int) -> np.ndarray:
+    """A signal sampled at the frames' starts, at the middle of each host step.
+
+    Linear between samples (the last frame holds its own): the replay knows the next
+    frame's gust, which the host felt through the frame.
+    """
+    nxt = np.vstack([frames[1:], frames[-1:]])
+    f = (np.arange(n_steps) + 0.5) / n_steps
+    return (frames[:, None, :] + f[None, :, None] * (nxt - frames)[:, None, :]).reshape(
+        -1, frames.shape[1])
+
+
+def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float,
+                   gust_steps: np.ndarray | None = None,
+                   restarts: Mapping[int, np.ndarray] | None = None) -> np.ndarray:
     """The target's beta, p, r, phi at the start of every frame, from rest, rad.
 
     Parameters
@@ -54,6 +115,13 @@ def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float) 
         Host steps per frame.
     dt_s : float
         Host step, s.
+    gust_steps : ndarray, shape (n_frames * n_steps, 3), optional
+        The gust of every host step, held over it: ``v_g/V`` (rad), ``p_g``, ``r_g``
+        (rad/s) through :func:`gust_inputs`. The returned beta is the model's own
+        (inertial); the caller adds the gust's ``v_g/V`` for the air-relative one.
+    restarts : mapping of int to ndarray, optional
+        Frame index to the model's beta, p, r, phi there (rad, rad/s): the state is set
+        to them (its other states to zero) before that frame's row is taken.
 
     Returns
     -------
@@ -63,6 +131,9 @@ def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float) 
         with was read before that frame's commands).
     """
     A, B, C = (np.asarray(m, float) for m in (target.A, target.B, target.C))
+    if gust_steps is not None:
+        B = np.hstack([B, gust_inputs(target)])
+        u_steps = np.hstack([u_steps, gust_steps])
     ns, ni = B.shape
     phi, gam = zoh_matrices(A, B, dt_s)
     # a frame of n steps as one map: x' = phi^n x + sum_j phi^(n-1-j) gam u_j
@@ -74,27 +145,33 @@ def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float) 
     phi_n = np.linalg.matrix_power(phi, n_steps)
     n_frames = u_steps.shape[0] // n_steps
     w = np.einsum("jsi,kji->ks", g, u_steps[: n_frames * n_steps].reshape(n_frames, n_steps, ni))
+    rows = _state_rows(C) if restarts else []
     x = np.zeros(ns)
     xs = np.empty((n_frames, ns))
     for k in range(n_frames):
+        if restarts and k in restarts:
+            x = np.zeros(ns)
+            x[rows] = restarts[k]
         xs[k] = x
         x = phi_n @ x + w[k]
     return xs @ C.T
-
-
 def reference_signals(signals: Mapping[str, np.ndarray], law: Any, n_steps: int,
-                      dt_s: float) -> dict[str, np.ndarray]:
+                      dt_s: float, window_s: float | None = None) -> dict[str, np.ndarray]:
     """``model/<x>`` and ``error/<x>`` of the lateral quantities for a finished run.
 
     Parameters
     ----------
     signals : mapping
         The run's named signals: ``pilot/wheel_deg``, ``pilot/pedal_in`` and
-        ``host/<x>`` for :data:`LATERAL_SIGNALS`, one sample per frame.
+        ``host/<x>`` for :data:`LATERAL_SIGNALS`, one sample per frame; with
+        :data:`GUST_SIGNALS` and ``host/vt_fps``, the gust drives the model too.
     law : ResponseFeedback
         The run's lateral law, with its ``target``; it started the run at rest.
     n_steps, dt_s : int, float
         Host steps per frame; host step, s.
+    window_s : float, optional
+        Restart the model from the host's state every ``window_s`` (a closed-loop
+        run, :data:`CLOSED_LOOP_WINDOW_S`); None: one flight from rest.
 
     Returns
     -------
@@ -110,13 +187,35 @@ def reference_signals(signals: Mapping[str, np.ndarray], law: Any, n_steps: int,
         # a law that did not start the run at rest (reused without reset): the replay
         # would not be what the host was fed
         return {}
-    y = model_response(law.target, u, n_steps, dt_s) * RAD2DEG
+    n_frames = u.shape[0] // n_steps
+    host = np.column_stack([np.asarray(signals[f"host/{n}"], float)[:n_frames]
+                            for n in LATERAL_SIGNALS]).reshape(n_frames, len(LATERAL_SIGNALS))
+    beta_g_deg = np.zeros(n_frames)  # the gust's air-relative sideslip, deg
+    gust_steps = None
+    if n_frames and all(k in signals for k in GUST_SIGNALS):
+        vt = np.asarray(signals["host/vt_fps"], float)[:n_frames]
+        gust = np.column_stack([np.asarray(signals[GUST_SIGNALS[0]], float)[:n_frames] / vt,
+                                *(np.asarray(signals[k], float)[:n_frames] * DEG2RAD
+                                  for k in GUST_SIGNALS[1:])])
+        beta_g_deg = gust[:, 0] * RAD2DEG
+        gust_steps = _per_step(gust, n_steps)
+    # the perturbations' zero: the host at the run start, less the gust it felt then
+    zero = host[0].copy() if n_frames else np.zeros(len(LATERAL_SIGNALS))
+    if n_frames:
+        zero[0] -= beta_g_deg[0]
+    restarts = None
+    if window_s and n_frames:
+        every = max(1, int(round(window_s / (n_steps * dt_s))))
+        own = host - zero
+        own[:, 0] -= beta_g_deg  # the model's sideslip state is relative to the steady air
+        restarts = {k: own[k] * DEG2RAD for k in range(every, n_frames, every)}
+    y = model_response(law.target, u, n_steps, dt_s, gust_steps, restarts) * RAD2DEG
+    y[:, 0] += beta_g_deg
     out: dict[str, np.ndarray] = {}
     for i, name in enumerate(LATERAL_SIGNALS):
-        host = np.asarray(signals[f"host/{name}"], float)
-        model = host[0] + y[:, i] if host.size else y[:, i]
+        model = zero[i] + y[:, i]
         out[f"model/{name}"] = model
-        out[f"error/{name}"] = model - host
+        out[f"error/{name}"] = model - host[:, i]
     return out
 
 
@@ -141,15 +240,14 @@ def why_no_reference(open_loop: bool, law: Any) -> str | None:
     Parameters
     ----------
     open_loop : bool
-        The inceptors were scripted (no pilot model closing a loop on the host).
+        The inceptors were scripted (no pilot model closing a loop on the host); a
+        closed-loop run is compared in windows (:data:`CLOSED_LOOP_WINDOW_S`).
     law : object
         The run's lateral law.
     """
+    del open_loop  # both are formed; the kind sets the windows (lateral_reference)
     if not isinstance(law, FollowsLateralModel) or law.target is None:
         return "no lateral model: the lateral law is not response feedback to a model"
-    if not open_loop:
-        return ("not formed: the pilot model flies the host closed loop, so the model, fed the "
-                "same wheel without the host's gusts, drifts from it (see the lat_fig scenarios)")
     return None
 
 
@@ -164,7 +262,8 @@ def lateral_reference(signals: Mapping[str, np.ndarray], law: Any, open_loop: bo
     law : object
         The run's lateral law.
     open_loop : bool
-        The inceptors were scripted.
+        The inceptors were scripted: one flight of the model from rest; otherwise
+        (the pilot model flies the host) windows of :data:`CLOSED_LOOP_WINDOW_S`.
     n_steps, dt_s : int, float
         Host steps per frame; host step, s.
 
@@ -179,7 +278,13 @@ def lateral_reference(signals: Mapping[str, np.ndarray], law: Any, open_loop: bo
         return {}, why
     if not len(signals.get("pilot/wheel_deg", ())):
         return {}, "not formed: the run logged no row"
-    out = reference_signals(signals, law, n_steps, dt_s)
+    window = None if open_loop else CLOSED_LOOP_WINDOW_S
+    out = reference_signals(signals, law, n_steps, dt_s, window)
     if not out:
         return {}, "not formed: the lateral law did not start the run at rest"
-    return out, f"target {law.target.config}, driven by the replayed model commands"
+    gust = ("and the gust the host felt" if all(k in signals for k in GUST_SIGNALS)
+            else "in calm air (the host logs no gust)")
+    how = ("" if open_loop else
+           f"; closed loop (the pilot flies the host), so restarted from the host's state "
+           f"every {CLOSED_LOOP_WINDOW_S:g} s")
+    return out, f"target {law.target.config}, driven by the replayed model commands {gust}{how}"

@@ -651,12 +651,16 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
     ev_code, ev_val = arrays["ev_code"], arrays["ev_val"]
     ask_pilot = _python_pilot(slots, INC, log)
     lat_frame, lat_inner = _python_lateral(slots, log, n_in, int(P[R_NY]))
+    gust_log = arrays.get("gust")  # the host's gust a frame (vsim.sim.runner.GUST_SIGNALS)
+    host_gust = getattr(host, "gust", None) if gust_log is not None else None
     inner = inner_kernel
     steps = range(1, n_in)
     for k in range(n_frames):
         t_s = k * dt_frame
         clock[0] = t_s
         m = host_read()
+        if host_gust is not None:
+            gust_log[k] = host_gust()
         inc = ask_pilot(k, t_s, m) if ask_pilot is not None else None
         n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, INC,
                                                       log, ev_code, ev_val)
