@@ -67,3 +67,10 @@ class HostSlot(Protocol):
 
     def set_turbulence(self, severity: Any, w20_fps: float, seed: int) -> None:
         """MIL-F-8785C turbulence of a severity, or off."""
+
+    @property
+    def gusty(self) -> bool:
+        """Whether the air moves other than steadily (then :meth:`gust` is logged)."""
+
+    def gust(self) -> tuple[float, float, float]:
+        """The gust felt now: side gust ft/s, roll and yaw gust rates rad/s (air-relative)."""
