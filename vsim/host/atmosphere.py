@@ -145,8 +145,14 @@ class Atmosphere:
                     "atmosphere/p-turb-rad_sec", "atmosphere/r-turb-rad_sec",
                     "attitude/phi-rad", "attitude/theta-rad", "attitude/psi-rad"))
         tn, te, td, wn, we, wd, p_turb, r_turb, phi, theta, psi = (g() for g in nodes)
-        w_y = _ned_to_body(phi, theta, psi)[1] @ np.array([tn - wn, te - we, td - wd])
-        return -float(w_y), -p_turb, -r_turb
+        # the body y row of the NED-to-body direction cosines (3-2-1), in scalars: this is
+        # read every frame, and a 3x3 array there cost the ILS loop a fifth of its speed
+        cf, sf = math.cos(phi), math.sin(phi)
+        st_ = math.sin(theta)
+        cp, sp = math.cos(psi), math.sin(psi)
+        w_y = ((sf * st_ * cp - cf * sp) * (tn - wn) + (sf * st_ * sp + cf * cp) * (te - we)
+               + sf * math.cos(theta) * (td - wd))
+        return -w_y, -p_turb, -r_turb
 
 
 def _ned_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
