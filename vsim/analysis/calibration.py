@@ -573,7 +573,8 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
     """A flyer that runs each manoeuvre through :func:`vsim.sim.runner.run`.
 
     The longitudinal VSS holds the C-5A pitch attitude during the lateral
-    manoeuvres, as on CAL's calibration flights. The host is trimmed once
+    manoeuvres, as on CAL's calibration flights; the wheel and pedals are the
+    manoeuvre's alone (no scripted wing-leveler). The host is trimmed once
     (:func:`vsim.sim.runner.prepare`) and reset before every manoeuvre.
 
     Returns
@@ -608,12 +609,15 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
             aileron_lag=scenario.lat.aileron_lag,
             servo_tau_s=servo_tau_s,
         )
+        # the manoeuvre is the whole wheel: no scripted wing-leveler adds to it (the
+        # calibration scenario has no wheel input, so its file would turn one on)
         sc = dc_replace(
             scenario,
             duration_s=man.duration_s,
             input_kind="none",
             inputs={"wheel_deg": man.wheel_deg, "pedal_in": man.pedal_in},
             input_specs={"manoeuvre": man.name},
+            lat=dc_replace(scenario.lat, wing_leveler=False),
         )
         setup.host.reset()
         st = dc_replace(setup, lateral=law, pilot=ScriptedPilot(sc, setup.trim.throttle))
