@@ -334,3 +334,11 @@ def test_calibrate_iterations_and_out(tmp_path, capsys):
     (tmp_path / "file").write_text("")
     _one_line_exit_2(["calibrate", "--out", str(tmp_path / "file"), "--no-write", "--lat", "T"],
                      capsys, "output folder is an existing file")
+
+
+def test_calibrate_sizes(tmp_path, capsys):
+    out = tmp_path / "cal"
+    _one_line_exit_2(["calibrate", "--out", str(out), "--no-write", "--lat", "T",
+                      "--sizes", "small,huge"], capsys,
+                     "--sizes small,huge: allowed a comma-separated list of small, quarter, full")
+    assert not out.exists()  # refused before any flight

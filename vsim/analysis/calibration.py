@@ -76,9 +76,13 @@ class Manoeuvre:
     duration_s : float
         Record length, s.
     use_for : str
-        ``modes`` (fed to the model fit) or ``roll_power`` (full-wheel step).
+        ``modes`` (fed to the refinement's model fit), ``roll_power`` (full-wheel
+        step) or ``amplitude`` (flown once on the final gains, identified by size).
     t_input_s : float
         Start of the input, s.
+    size : str
+        Input size, one of :data:`SIZES`: the amplitude check identifies the
+        modes from each size's records apart.
     """
 
     name: str
@@ -87,6 +91,7 @@ class Manoeuvre:
     duration_s: float
     use_for: str = "modes"
     t_input_s: float = 1.0
+    size: str = "quarter"
 
 
 def default_manoeuvres() -> list[Manoeuvre]:
@@ -104,8 +109,54 @@ def default_manoeuvres() -> list[Manoeuvre]:
         Manoeuvre("aileron_pulse", Pulse(15.0, 1.0, 2.0), zero, 26.0),
         Manoeuvre("aileron_doublet", Doublet(15.0, 1.0, 1.5, 0.2), zero, 26.0),
         Manoeuvre("rudder_doublet", zero, Doublet(1.0, 1.0, 2.0, 0.2), 28.0),
-        Manoeuvre("full_wheel_step", Step(60.0, 1.0), zero, 5.0, use_for="roll_power"),
+        Manoeuvre("full_wheel_step", Step(60.0, 1.0), zero, 5.0, use_for="roll_power",
+                  size="full"),
     ]
+
+
+#: Input sizes of the amplitude check (:func:`amplitude_manoeuvres`), smallest first
+SIZES = ("small", "quarter", "full")
+#: The mode parameters whose spread over the sizes is reported (:func:`mode_spread`)
+SPREAD_KEYS = ("spiral_t2_s", "tau_r_s", "omega_n_d_rad_s", "omega_d_rad_s", "zeta_d",
+               "period_d_s", "phi_beta_ratio", "phi_beta_phase_deg")
+
+
+def amplitude_manoeuvres(sizes: Sequence[str] = SIZES) -> list[Manoeuvre]:
+    """The mode manoeuvres of each input size besides the quarter set (``use_for = amplitude``).
+
+    ``quarter`` is :func:`default_manoeuvres`' set (quarter wheel, 15 deg; 1 in of
+    pedal, 0.29 of its 3.5 in), whose records the refinement already has.
+    ``small`` is a third of it (5 deg of wheel, Figs. 15-17's small pulse; 0.3 in).
+    ``full`` is full wheel (60 deg) and full pedal (3.5 in) as doublets, 1 s and
+    2 s each way: a full-wheel pulse banks past the safety pilot's 45 deg within
+    the record (the full-wheel step's bank passes 45 deg 2.8 s after the input),
+    a doublet returns the wings near level. Each record is 26-28 s, as the
+    quarter set's.
+    """
+    from vsim.sim.inputs import Constant, Doublet, Pulse
+
+    zero = Constant(0.0)
+    sets = {
+        "small": [
+            Manoeuvre("aileron_pulse_small", Pulse(5.0, 1.0, 2.0), zero, 26.0,
+                      use_for="amplitude", size="small"),
+            Manoeuvre("aileron_doublet_small", Doublet(5.0, 1.0, 1.5, 0.2), zero, 26.0,
+                      use_for="amplitude", size="small"),
+            Manoeuvre("rudder_doublet_small", zero, Doublet(0.3, 1.0, 2.0, 0.2), 28.0,
+                      use_for="amplitude", size="small"),
+        ],
+        "quarter": [],
+        "full": [
+            Manoeuvre("aileron_doublet_full", Doublet(60.0, 1.0, 1.0, 0.2), zero, 26.0,
+                      use_for="amplitude", size="full"),
+            Manoeuvre("rudder_doublet_full", zero, Doublet(3.5, 1.0, 2.0, 0.2), 28.0,
+                      use_for="amplitude", size="full"),
+        ],
+    }
+    bad = [z for z in sizes if z not in sets]
+    if bad:
+        raise ConfigError(f"calibration sizes {', '.join(bad)}: allowed {', '.join(SIZES)}")
+    return [m for z in SIZES if z in sizes for m in sets[z]]
 
 
 FlyFn = Callable[[Manoeuvre, LateralGains], Any]
@@ -196,6 +247,7 @@ def identify_histories(
         )
     fitted = fit_lateral_model(recs)
     out = modal_characteristics(fitted)
+    out["omega_d_rad_s"] = 2.0 * math.pi / out["period_d_s"]
     out["fit_fraction"] = fitted.fit_fraction
     steps = [m for m in manoeuvres if m.use_for == "roll_power"]
     if steps:
@@ -207,6 +259,71 @@ def identify_histories(
         out["pb2u_max"] = roll_power(t, p - p[0], m.t_input_s, window_s=m.duration_s - m.t_input_s)
         out["phi_1s_deg"] = float(np.interp(m.t_input_s + 1.0, t, phi - phi[0])) * RAD2DEG
     return out, fitted
+
+
+def identify_sizes(
+    histories: dict[str, Any], manoeuvres: Sequence[Manoeuvre], target: dict[str, float]
+) -> dict[str, Any]:
+    """The modes identified from each input size's records apart, and their spread.
+
+    ``manoeuvres`` are the quarter set (``use_for = modes``) and
+    :func:`amplitude_manoeuvres`; each size's mode records (aileron and rudder)
+    are fitted together (:func:`vsim.core.identify.fit_lateral_model`).
+
+    Returns
+    -------
+    dict
+        ``sizes``: per size its ``manoeuvres``, ``identified`` (:data:`SPREAD_KEYS`,
+        ``fit_fraction``), ``bar_errors`` and ``within_bar`` (the Table I-style bars
+        of :data:`~vsim.vss.gain_design.BAR` but roll power, which only the
+        full-wheel step gives); ``spread``: per :data:`SPREAD_KEYS` parameter its
+        ``min``, ``max`` and ``target``; ``failures``: one line per size and
+        parameter outside its bar; ``passed``.
+    """
+    from vsim.core.identify import fit_lateral_model, modal_characteristics
+
+    sizes: dict[str, Any] = {}
+    failures = []
+    for size in SIZES:
+        mans = [m for m in manoeuvres if m.size == size and m.use_for in ("modes", "amplitude")]
+        if not mans:
+            continue
+        fitted = fit_lateral_model([record_of(histories[m.name], m.name) for m in mans])
+        ident = modal_characteristics(fitted)
+        ident["omega_d_rad_s"] = 2.0 * math.pi / ident["period_d_s"]
+        errs = {k: bar_error(k, ident[k], target[k]) for k in BAR if k != "pb2u_max"}
+        bad = [k for k, v in errs.items() if abs(v) > 1.0]
+        failures += [f"{size}: {k} {ident[k]:.4g} against {target[k]:.4g} ({errs[k]:+.2f} bars)"
+                     for k in bad]
+        sizes[size] = {
+            "manoeuvres": [m.name for m in mans],
+            "identified": {k: float(ident[k]) for k in SPREAD_KEYS},
+            "fit_fraction": float(fitted.fit_fraction),
+            "bar_errors": {k: float(v) for k, v in errs.items()},
+            "within_bar": not bad,
+        }
+    tgt = dict(target)
+    tgt["omega_d_rad_s"] = 2.0 * math.pi / target["period_d_s"]
+    spread = {
+        k: {
+            "min": min(z["identified"][k] for z in sizes.values()),
+            "max": max(z["identified"][k] for z in sizes.values()),
+            "target": float(tgt[k]) if k in tgt else None,
+        }
+        for k in SPREAD_KEYS
+    }
+    return {"sizes": sizes, "spread": spread, "failures": failures, "passed": not failures}
+
+
+def spread_lines(amplitude: dict[str, Any]) -> list[str]:
+    """The amplitude check for a terminal: one line per parameter, then the failures."""
+    names = ", ".join(amplitude["sizes"])
+    out = [f"  modes across input sizes ({names}): min - max (target)"]
+    for k, v in amplitude["spread"].items():
+        tgt = "" if v["target"] is None else f" ({v['target']:.4g})"
+        out.append(f"    {k:20s} {v['min']:.4g} - {v['max']:.4g}{tgt}")
+    out += [f"    outside the bar: {f}" for f in amplitude["failures"]]
+    return out
 
 
 # --------------------------------------------------------------------------- refinement
@@ -691,6 +808,7 @@ def run_calibration(
     max_iterations: int = 4,
     log: Callable[[str], None] | None = None,
     gains_out: str | Path | None = None,
+    sizes: Sequence[str] = SIZES,
 ) -> dict[str, Any]:
     """Calibrate the scenario's ``lat.config`` on its host; write metrics.json.
 
@@ -699,7 +817,9 @@ def run_calibration(
     :func:`default_manoeuvres`. ``out_dir`` (optional) receives
     ``metrics.json`` and one ``<manoeuvre>/history.npz`` per manoeuvre.
     With ``write_cache`` a passed calibration's gains go to ``gains_out``, by
-    default the user's gains file (:func:`save_cached`).
+    default the user's gains file (:func:`save_cached`). With more than one of
+    :data:`SIZES` in ``sizes`` the final gains fly :func:`amplitude_manoeuvres` too
+    and ``amplitude`` holds the modes identified per size (:func:`identify_sizes`).
 
     Returns
     -------
@@ -736,6 +856,8 @@ def run_calibration(
     }
     metrics = calibration_metrics(cal, model)
     metrics["inputs"] = inputs
+    if len(set(sizes)) > 1:
+        metrics["amplitude"] = _amplitude_check(cal, fly, sizes, log)
     if write_cache and cal.passed:
         metrics["gains_file"] = str(save_cached(cal, inputs, gains_out))
     if out_dir is not None:
@@ -751,6 +873,23 @@ def run_calibration(
             f"({cal.bar_errors[worst]:+.2f} bars) after {cal.iterations} rounds: {cal.limit}"
         )
     return metrics
+
+
+def _amplitude_check(cal: Calibration, fly: FlyFn, sizes: Sequence[str],
+                     log: Callable[[str], None] | None) -> dict[str, Any]:
+    """Fly the other sizes' manoeuvres on the calibrated gains; the modes per size.
+
+    The records join ``cal.histories`` (so ``run_calibration`` saves them).
+    """
+    extra = amplitude_manoeuvres(sizes)
+    for m in extra:
+        cal.histories[m.name] = fly(m, cal.gains)
+    quarter = [m for m in default_manoeuvres() if m.use_for == "modes" and "quarter" in sizes]
+    amp = identify_sizes(cal.histories, quarter + extra, cal.target)
+    if log:
+        for line in spread_lines(amp):
+            log(line)
+    return amp
 
 
 def calibration_metrics(cal: Calibration, model: TargetModel) -> dict[str, Any]:

@@ -40,6 +40,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
              "models/gains/<host>.toml, which calibrate never rewrites)",
     )
     parser.add_argument(
+        "--sizes", default="small,quarter,full",
+        help="input sizes whose modes are identified apart on the calibrated gains, "
+             "comma-separated from small (5 deg wheel, 0.3 in pedal), quarter (15 deg, 1 in: "
+             "the refinement's set), full (60 deg, 3.5 in); 'quarter' alone flies no more "
+             "(default small,quarter,full)",
+    )
+    parser.add_argument(
         "--figure",
         action="store_true",
         help="run the scenario as a lateral figure run instead of calibrating",
@@ -57,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         raise VsimError(f"--iterations {args.iterations}: allowed 1 or more design-fly-identify "
                         "rounds")
     out = Path(args.out)
+    _sizes(args.sizes)  # a bad list before any flight
     if args.figure:
         return _figure_run(args, path, out)
     configs = table_iii_configs() if args.lat == "all" else [args.lat]
@@ -116,7 +124,20 @@ def _calibrate_one(args: argparse.Namespace, sc: Any, out: Path) -> dict[str, An
         max_iterations=args.iterations,
         log=print,
         gains_out=args.gains_out,
+        sizes=_sizes(args.sizes),
     )
+
+
+def _sizes(text: str) -> tuple[str, ...]:
+    """``--sizes small,quarter,full`` as a tuple; a bad name is a one-line error."""
+    from vsim.analysis.calibration import SIZES
+    from vsim.core.errors import ConfigError
+
+    sizes = tuple(z.strip() for z in text.split(",") if z.strip())
+    bad = [z for z in sizes if z not in SIZES]
+    if bad or not sizes:
+        raise ConfigError(f"--sizes {text}: allowed a comma-separated list of {', '.join(SIZES)}")
+    return sizes
 
 
 def _write_summary(out: Path, summary: dict[str, dict[str, Any]], ok: bool) -> None:
@@ -141,6 +162,7 @@ def _write_summary(out: Path, summary: dict[str, dict[str, Any]], ok: bool) -> N
         "part60",
         "refinement_limit",
         "design_error",
+        "amplitude",
     )
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(
