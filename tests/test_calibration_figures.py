@@ -71,3 +71,33 @@ def test_b26_small_wheel_pulse_follows_the_model_closely():
     assert 9.0 < np.max(np.abs(phi_m)) < 13.0
     assert np.max(np.abs(th["error/phi_deg"])) < 0.05 * np.max(np.abs(phi_m))
     assert np.max(np.abs(th["error/p_deg_s"])) < 0.5
+
+
+def _fig20_flown_to_its_end(th, m):
+    """Fig. 20's record ends without a safety-pilot trip, after the first peak of p."""
+    assert not th.events_of("disengage"), th.events_of("disengage")
+    assert th.t_s[-1] == pytest.approx(3.5)
+    t = np.asarray(th.t_s)
+    p = np.asarray(th["lat_model/p_deg_s"])
+    assert t[int(np.argmax(p))] < t[-1] - 0.1  # the model's p_max is inside the record
+    # the model itself stays inside the safety pilot's 45 deg (it banked 50 deg at 4 s)
+    assert np.max(np.abs(th["lat_model/phi_deg"])) < 45.0
+
+
+def test_fig_20_is_flown_to_its_end_without_a_trip():
+    th, m = run_lateral_scenario(_scenario("lat_fig20_roll_power.toml", "linear", config="T"))
+    _fig20_flown_to_its_end(th, m)
+    assert m["model_pb2u_max"] == pytest.approx(0.22, rel=0.01)
+
+
+@pytest.mark.slow
+def test_b26_fig_20_is_flown_to_its_end_within_part_60():
+    """The shipped gains (the suite's gains folder is empty): no trip; roll rate within
+    Part 60 2.d.2 (2 deg/s), bank within 2.d.4's 2 deg, roll power inside its 5 % bar.
+    The linear stand-in test above checks the record's sizing on every run."""
+    s = load_scenario(scenarios_dir() / "lat_fig20_roll_power.toml")
+    th, m = run_lateral_scenario(s)
+    _fig20_flown_to_its_end(th, m)
+    assert m["lat_p_deg_s_error_max"] < 2.0
+    assert m["lat_phi_deg_error_max"] < 2.0
+    assert m["host_pb2u_max"] == pytest.approx(m["model_pb2u_max"], rel=0.05)
