@@ -101,3 +101,34 @@ def test_b26_fig_20_is_flown_to_its_end_within_part_60():
     assert m["lat_p_deg_s_error_max"] < 2.0
     assert m["lat_phi_deg_error_max"] < 2.0
     assert m["host_pb2u_max"] == pytest.approx(m["model_pb2u_max"], rel=0.05)
+    # yaw rate in each airplane's stability axes within the 2 deg/s rate bar (0.70 flown);
+    # in body axes it is 2.98 deg/s, 2.4 of it p sin(5.8 deg) of the two trim alphas
+    assert m["lat_r_stab_deg_s_error_max"] < 2.0
+
+
+def test_rates_are_compared_in_both_airplanes_stability_axes_too():
+    """The same stability-axis roll, seen at two trim alphas (B26 2.15 deg, C-5A 7.96 deg):
+    the body yaw rates differ by p sin(5.8 deg), the stability-axis ones not at all."""
+    from vsim.analysis.calibration import lateral_run_metrics
+    from vsim.core.history import TimeHistory
+
+    t = np.linspace(0.0, 3.5, 351)
+    p_s = 23.4 * np.clip(t - 1.0, 0.0, 1.0)  # a roll at up to 23.4 deg/s
+    r_s = -1.0 * np.sin(t)
+    a_h, a_m = np.radians(2.15), np.radians(7.96)
+
+    def body(a):
+        return p_s * np.cos(a) - r_s * np.sin(a), p_s * np.sin(a) + r_s * np.cos(a)
+
+    (p_h, r_h), (p_m, r_m) = body(a_h), body(a_m)
+    zero = np.zeros_like(t)
+    sig = {"host/beta_deg": zero, "host/phi_deg": zero, "host/p_deg_s": p_h,
+           "host/r_deg_s": r_h, "host/alpha_deg": zero + 2.15,
+           "model/beta_deg": zero, "model/phi_deg": zero, "model/p_deg_s": p_m,
+           "model/r_deg_s": r_m}
+    m = lateral_run_metrics(TimeHistory(t, sig), "T", model_alpha0_deg=7.96)
+    assert m["lat_r_deg_s_error_max"] == pytest.approx(23.4 * np.sin(a_m - a_h), rel=0.02)
+    assert m["lat_r_stab_deg_s_error_max"] < 1e-9
+    assert m["lat_p_stab_deg_s_error_max"] < 1e-9
+    assert m["model_r_stab_deg_s_peak"] == pytest.approx(-1.0, abs=1e-3)
+    assert "lat_r_stab_deg_s_error_max" not in lateral_run_metrics(TimeHistory(t, sig), "T")

@@ -955,8 +955,18 @@ def model_response(th: Any) -> dict[str, np.ndarray]:
     return {n: np.asarray(th[f"model/{n}"]) - th[f"host/{n}"][0] for n in LATERAL_SIGNALS}
 
 
-def lateral_run_metrics(th: Any, config: str, t_input_s: float | None = None) -> dict[str, Any]:
-    """Host-versus-model mismatch of one lateral run, and its roll-power numbers."""
+def lateral_run_metrics(th: Any, config: str, t_input_s: float | None = None,
+                        model_alpha0_deg: float | None = None) -> dict[str, Any]:
+    """Host-versus-model mismatch of one lateral run, and its roll-power numbers.
+
+    p and r are compared in each airplane's body axes, as CAL compared its gyros
+    with the computed responses. With ``model_alpha0_deg`` (the model's trim angle
+    of attack) and ``host/alpha_deg`` logged, the rate perturbations are also
+    compared in each airplane's stability axes (rotated by its own trim alpha):
+    ``lat_p_stab_deg_s_error_max``, ``lat_r_stab_deg_s_error_max`` and the model's
+    peaks. Rolling at p through an angle of attack difference d_alpha puts
+    p sin(d_alpha) into the body yaw rate of one airplane and not the other.
+    """
     ref = model_response(th)
     t = np.asarray(th.t_s, float)
     out: dict[str, Any] = {"config": config}
@@ -967,6 +977,18 @@ def lateral_run_metrics(th: Any, config: str, t_input_s: float | None = None) ->
         out[f"lat_{n}_error_rms"] = float(np.sqrt(np.mean(e**2)))
         out[f"model_{n}_peak"] = float(y_m[np.argmax(np.abs(y_m))])
         out[f"host_{n}_peak"] = float(y_h[np.argmax(np.abs(y_h))])
+    if model_alpha0_deg is not None and "host/alpha_deg" in th:
+        a_h = float(th["host/alpha_deg"][0]) * DEG2RAD
+        a_m = model_alpha0_deg * DEG2RAD
+        p_h, r_h = (np.asarray(th[f"host/{n}"]) - th[f"host/{n}"][0]
+                    for n in ("p_deg_s", "r_deg_s"))
+        stab_h = _stability_axes(p_h, r_h, a_h)
+        stab_m = _stability_axes(ref["p_deg_s"], ref["r_deg_s"], a_m)
+        out["host_alpha0_deg"] = a_h * RAD2DEG
+        out["model_alpha0_deg"] = float(model_alpha0_deg)
+        for n, y_m, y_h in zip(("p_stab_deg_s", "r_stab_deg_s"), stab_m, stab_h, strict=True):
+            out[f"lat_{n}_error_max"] = float(np.max(np.abs(y_m - y_h)))
+            out[f"model_{n}_peak"] = float(y_m[np.argmax(np.abs(y_m))])
     if t_input_s is not None:
         p_h = (np.asarray(th["host/p_deg_s"]) - th["host/p_deg_s"][0]) * DEG2RAD
         win = float(t[-1] - t_input_s)
@@ -977,6 +999,13 @@ def lateral_run_metrics(th: Any, config: str, t_input_s: float | None = None) ->
         )
         out["model_phi_1s_deg"] = float(np.interp(t_input_s + 1.0, t, ref["phi_deg"]))
     return out
+
+
+def _stability_axes(p: np.ndarray, r: np.ndarray, alpha_rad: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Body-axis roll and yaw rates rotated into stability axes at ``alpha_rad``."""
+    c, s = math.cos(alpha_rad), math.sin(alpha_rad)
+    return p * c + r * s, -p * s + r * c
 
 
 def run_lateral_scenario(
@@ -1005,7 +1034,12 @@ def run_lateral_scenario(
     wheel = np.asarray(th["pilot/wheel_deg"])
     moving = np.flatnonzero(np.abs(wheel) > 1e-9)
     t_in = float(th.t_s[moving[0]]) if moving.size else None
-    metrics = lateral_run_metrics(th, scenario.lat.config, t_in)
+    a0 = None
+    if scenario.lat.model == "c5a":
+        from vsim.targets.lateral import lateral_derivatives
+
+        a0 = lateral_derivatives(scenario.lat.config).alpha0_rad * RAD2DEG
+    metrics = lateral_run_metrics(th, scenario.lat.config, t_in, model_alpha0_deg=a0)
     metrics["gains"] = law.gains.as_dict()
     for n, y in model_response(th).items():
         th.signals[f"lat_model/{n}"] = y
