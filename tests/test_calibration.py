@@ -93,6 +93,7 @@ def test_design_error_names_the_saturated_gain(host_lin):
         gd.design_gains(plant, gd.target_model("T"))
 
 
+@pytest.mark.slow  # 3 s; the design-error path is in the fast lane by the gain test above
 def test_design_error_names_a_saturated_feedback_gain(host_lin):
     # with a 2 deg rudder the feedback cannot reshape the host's yawing moments
     plant = gd.plant_from_linearization(host_lin, 20 * DEG, 2.0 * DEG, "weak_rudder")

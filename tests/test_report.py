@@ -556,6 +556,7 @@ def test_figures_export_as_files_of_their_own(tmp_path, capsys):
         export_figures(th, tmp_path, "jpg")
 
 
+@pytest.mark.slow  # 2.4 s; the export itself is in the fast lane (the test above)
 def test_vsim_run_writes_the_figures_when_asked(tmp_path, capsys):
     from vsim.core.paths import scenarios_dir
 
