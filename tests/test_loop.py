@@ -148,3 +148,39 @@ def test_run_interrupted_crosses_a_process() -> None:
     back = pickle.loads(pickle.dumps(RunInterrupted(th, Path("/tmp/x"))))
     assert isinstance(back, KeyboardInterrupt)
     assert back.saved_to == Path("/tmp/x") and len(back.history) == len(th)
+
+
+class _WheelRecorder:
+    """A Python lateral law that holds the trim and records the wheel it is handed."""
+
+    def __init__(self, trim) -> None:  # noqa: ANN001
+        self.trim, self.wheels = trim, []
+        self.signals: dict[str, float] = {}
+
+    def frame(self, inc, n_steps: int) -> None:  # noqa: ANN001
+        self.wheels.append(inc.wheel_deg)
+
+    def inner(self, j: int, beta_rad: float, p_rad_s: float, r_rad_s: float):  # noqa: ANN201
+        return self.trim.aileron_rad, self.trim.rudder_rad
+
+
+def test_a_python_lateral_law_is_handed_the_wing_levelers_wheel() -> None:
+    """The leveler adds its wheel in the frame: a Python law flies the total the log shows."""
+    sc = load_scenario(STEP, duration_s=6.0)
+    st = prepare(sc)
+    law = _WheelRecorder(st.trim)
+    th = run(sc, setup=dataclasses.replace(st, pilot=_PythonScript(st.pilot), lateral=law))
+    assert th.meta.wing_leveler["on"]
+    assert np.array_equal(np.array(law.wheels), th["pilot/wheel_deg"])
+    assert np.ptp(th["pilot/wheel_deg"]) > 0.0  # the leveler moved it
+
+
+def test_a_pilot_signal_named_like_the_loops_own_is_refused() -> None:
+    from vsim.core.errors import VsimError
+
+    sc = load_scenario(STEP, duration_s=1.0)
+    st = prepare(sc)
+    slot = _PythonScript(st.pilot)
+    slot.signals = {"stick_in": 0.0}
+    with pytest.raises(VsimError, match="pilot/stick_in are the loop's own names"):
+        run(sc, setup=dataclasses.replace(st, pilot=slot))

@@ -22,7 +22,7 @@ from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import METRICS_FILE
 
 #: Metadata that differs between any two runs, or says how a run was computed and not
-#: what was flown: the compiled and the Python loop give the same bits (meta["loop"]).
+#: what was flown: its wall time, and the loop's name that older vsim versions wrote.
 _META_IGNORED = ("wall_s", "loop")
 
 #: Metric windows shown only with ``--all``: the same metrics over part of the run.

@@ -313,18 +313,6 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
     )
 
 
-def _signal_names(setup: Setup) -> list[str]:
-    names = list(BASE_SIGNALS)
-    for key in setup.lateral.signals:
-        if key not in names:
-            names.append(key)
-    for key in setup.pilot.signals:
-        full = key if "/" in key else f"pilot/{key}"
-        if full not in names:
-            names.append(full)
-    return names
-
-
 _COMPUTER_OUT = MODEL_OUTPUTS + ("thrust_accel_fps2", "elevator_ff_rad")
 
 
@@ -405,6 +393,10 @@ def _slots(st: Setup) -> kernel_loop.Slots:
     lat_keys = list(lateral.signals)
     pilot_keys = [k if "/" in k else f"pilot/{k}" for k in st.pilot.signals]
     col_lat = len(MEASUREMENTS) + len(_COMPUTER_OUT) + len(RAW)
+    clash = sorted(set(pilot_keys) & {*BASE_SIGNALS, *lat_keys})
+    if clash:  # its column would overwrite the loop's own
+        raise VsimError(f"{where}: the pilot's signals {', '.join(clash)} are the loop's own "
+                        "names; give them other keys")
     python_pilot = pilot_mode == kernel_loop.PILOT_GIVEN and not kernel_loop.scripted(st.pilot)
     return kernel_loop.Slots(
         pilot_mode, lat_mode,
@@ -477,6 +469,13 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     return th
 
 
+def _open_loop(st: Setup) -> bool:
+    """Whether the run's inceptors were scripted with nothing closing a loop on the host:
+    a script, and no wing-leveler holding its bank."""
+    leveler_on = bool((st.meta.wing_leveler or {}).get("on", False))
+    return isinstance(st.pilot, ScriptedPilot) and not leveler_on
+
+
 def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[float],
              events: list[Event], failure: str | None, gust: np.ndarray | None = None
              ) -> TimeHistory:
@@ -489,7 +488,7 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
     # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
     lat = slots.lateral if slots.lateral is not None else st.lateral
     ref, why = lateral_reference(
-        signals, lat, kernel_loop.scripted(st.pilot), int(st.frame_steps), st.dt_s)
+        signals, lat, _open_loop(st), int(st.frame_steps), st.dt_s)
     signals.update(ref)
     meta = replace(st.meta, lateral_reference=why)
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,

@@ -211,9 +211,9 @@ def runner_pilot(scenario: Any, host: Any, trim: Any, model: Any, feel: Any, dt_
     wind = scenario.wind or WindSpec()
     params = scenario.pilot_params or PilotParams()
     params = PilotParams(**{**vars(params), "seed": int(scenario.seed)})
-    mass = float(getattr(host, "mass_slug", 0.0) or 0.0)
-    thr = float(getattr(trim, "throttle", 0.5))
-    thrust = float(getattr(trim, "thrust_lbf", 0.0))
+    mass = float(host.mass_slug)
+    thr = float(trim.throttle)
+    thrust = float(trim.thrust_lbf)
     # thrust roughly proportional to lever at approach power: accel per unit lever
     accel = thrust / max(thr, 0.05) / mass if mass > 0 and thrust > 0 else 10.0
     accel = min(max(accel, 2.0), 40.0)

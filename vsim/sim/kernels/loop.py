@@ -32,7 +32,7 @@ from vsim.core.flight import MEASUREMENTS
 from vsim.core.inceptors import Inceptors
 from vsim.core.units import DEG2RAD
 from vsim.sim.kernels import compiled_here, jit
-from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral
+from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral, read_inceptors
 from vsim.task import pilot_law as kp
 from vsim.task import task_law as kt
 from vsim.task.command import CMD_SIZE
@@ -770,6 +770,10 @@ def _python_lateral(slots: Slots, log: np.ndarray, n_in: int, ny: int
                             pedal_in=row[c_loop + 3], throttle=row[c_loop + 4],
                             pitch_trim_deg=row[c_loop + 5],
                             computer_elevator_deg=row[c_loop + 6])
+        elif inc.wheel_deg != row[c_loop + 2]:  # the wing-leveler's wheel, added in the frame
+            vals = read_inceptors(inc)
+            vals[1] = float(row[c_loop + 2])
+            inc = Inceptors(*vals[:7], stick_by_force=vals[7] != 0.0)
         if needs_obs:
             law.obs, law.t_s = dict(zip(MEASUREMENTS, m.tolist(), strict=False)), t_s
         law_frame(inc, n_in)
