@@ -56,7 +56,6 @@ from vsim.core.units import G_FPS2, RAD2DEG
 from vsim.host.protocol import HostSlot
 from vsim.sim.frame import (
     MODEL_OUTPUTS,
-    N_FINITE,
     RAW,
     AnalogComputer,
     Setup,
@@ -403,7 +402,7 @@ def _slots(st: Setup) -> kernel_loop.Slots:
         pilot=st.pilot if python_pilot else None,
         lateral=lateral if lat_mode == kernel_loop.LAT_GIVEN else None,
         col_lat=col_lat, col_pilot=col_lat + len(lat_keys),
-        lat_keys=lat_keys, pilot_keys=pilot_keys, n_finite=min(len(MEASUREMENTS), N_FINITE))
+        lat_keys=lat_keys, pilot_keys=pilot_keys)
 
 
 def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,

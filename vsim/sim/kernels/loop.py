@@ -32,7 +32,7 @@ from vsim.core.flight import MEASUREMENTS
 from vsim.core.inceptors import Inceptors
 from vsim.core.units import DEG2RAD
 from vsim.sim.kernels import compiled_here, jit
-from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral, read_inceptors
+from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral
 from vsim.task import pilot_law as kp
 from vsim.task import task_law as kt
 from vsim.task.command import CMD_SIZE
@@ -120,7 +120,8 @@ RS_INC = RS_CMD + CMD_SIZE  # 5: stick_in, wheel_deg, pedal_in, throttle, stick_
 RS_SIG_LAT = RS_INC + 5  # the lateral law's logged signals
 RS_SIG_TASK = RS_SIG_LAT + N_SIG_LAT  # the task's
 RS_SIG_PILOT = RS_SIG_TASK + N_SIG_TASK  # the pilot model's
-RS_SIZE = RS_SIG_PILOT + N_SIG_PILOT  # then 3 x n_in: theta, q, feedforward of each step; then xu
+RS_VALS = RS_SIG_PILOT + N_SIG_PILOT  # 16: the frame's loop values, before they are logged
+RS_SIZE = RS_VALS + 16  # then 3 x n_in: theta, q, feedforward of each step; then xu
 
 # --- OFF: where each part starts in P and S
 O_TP, O_TS, O_PP, O_PS, O_LP, O_LS, O_QP, O_QS, O_SP, O_SS, O_SEND, O_TH, O_XU, O_TRIP = range(14)
@@ -382,7 +383,7 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
         flags |= F_TRIP
         de_cmd = direct_cmd
     S[RS_DE] = de_cmd
-    vals = np.empty(16)
+    vals = S[RS_VALS:RS_VALS + 16]  # scratch: no allocation a frame
     vals[0] = stick_in
     vals[1] = feel[FEEL_LB_PER_IN] * stick_in
     vals[2] = wheel
@@ -469,7 +470,6 @@ class Slots:
     col_pilot: int = 0
     lat_keys: list[str] = field(default_factory=list)
     pilot_keys: list[str] = field(default_factory=list)
-    n_finite: int = N_MEAS
 
 
 def slot_modes(st: Setup) -> tuple[int, int]:
@@ -665,7 +665,7 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
     P, S, OFF, ZP, ZL = (arrays[k] for k in ("P", "S", "OFF", "ZP", "ZL"))
     F, INC, log = arrays["F"], arrays["INC"], arrays["log"]
     ev_code, ev_val = arrays["ev_code"], arrays["ev_val"]
-    ask_pilot = _python_pilot(slots, INC, log)
+    ask_pilot = _python_pilot(slots, INC, log, P)
     lat_frame, lat_inner = _python_lateral(slots, log, n_in, int(P[R_NY]))
     gust_log = arrays.get("gust")  # the host's gust a frame (vsim.sim.runner.GUST_SIGNALS)
     host_gust = host.gust if gust_log is not None else None
@@ -677,13 +677,14 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         m = host_read()
         if host_gust is not None:
             gust_log[k] = host_gust()
-        inc = ask_pilot(k, t_s, m) if ask_pilot is not None else None
+        if ask_pilot is not None:
+            ask_pilot(k, t_s, m)
         n_ev, flags, de, ail, rud, thr = frame_kernel(k, t_s, m, P, S, OFF, ZP, ZL, F, INC,
                                                       log, ev_code, ev_val)
         if flags:  # the rare frame: events, a stop
             _frame_events(t_s, m, n_ev, flags, arrays, event, meta_long)
         if lat_frame is not None:
-            ail, rud = lat_frame(k, t_s, m, inc)
+            ail, rud = lat_frame(k, t_s, m)
         t_log.append(t_s)
         if flags & (F_DONE | F_LAST):
             break
@@ -720,26 +721,24 @@ def _frame_events(t_s: float, m: np.ndarray, n_ev: int, flags: int, arrays: dict
         raise VsimError(model_state_fault(t_s, float(S[RS_FAULT]), float(S[RS_FAULT + 1])))
 
 
-def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
+def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray, P: np.ndarray
                   ) -> Callable[..., Any] | None:
     """``ask(k, t_s, m)``: a Python pilot's answer, written into row ``k`` of ``INC``.
 
     His signals go straight into row ``k`` of the log (the kernel leaves those columns).
+    A read the kernel will refuse (:func:`_unflyable`) is not shown to him.
     """
     pilot = slots.pilot
     if pilot is None:
         return None
-    from vsim.sim.frame import GROUND_FLOOR_FT
     from vsim.sim.slots import read_inceptors
 
     get = _getter(list(pilot.signals)) if slots.pilot_keys else None
     c0, c1 = slots.col_pilot, slots.col_pilot + len(slots.pilot_keys)
-    n_fin = slots.n_finite
-    floor_ft = GROUND_FLOOR_FT
 
     def ask(k: int, t_s: float, m: np.ndarray) -> Any:
-        if not math.isfinite(float(np.sum(m[:n_fin]))) or m[I_HAGL] <= floor_ft:
-            return None  # the kernel stops the run at this frame: he is not asked
+        if _unflyable(m, P):
+            return None
         inc = pilot.step(t_s, dict(zip(MEASUREMENTS, m.tolist(), strict=False)))
         row = INC[k]
         row[:C_DISENGAGE] = read_inceptors(inc)
@@ -754,7 +753,7 @@ def _python_pilot(slots: Slots, INC: np.ndarray, log: np.ndarray
 
 def _python_lateral(slots: Slots, log: np.ndarray, n_in: int, ny: int
                     ) -> tuple[Callable[..., Any] | None, Callable[..., Any] | None]:
-    """A Python lateral law's frame (``(k, t_s, m, inc) -> commands``) and inner steps."""
+    """A Python lateral law's frame (``(k, t_s, m) -> commands``) and inner steps."""
     law = slots.lateral
     if law is None:
         return None, None
@@ -763,17 +762,14 @@ def _python_lateral(slots: Slots, log: np.ndarray, n_in: int, ny: int
     c_lat, c_loop = slots.col_lat, N_MEAS + ny  # the loop's values: vsim.sim.frame.RAW
     law_frame, law_inner = law.frame, law.inner
 
-    def frame(k: int, t_s: float, m: np.ndarray, inc: Any) -> tuple[float, float]:
+    def frame(k: int, t_s: float, m: np.ndarray) -> tuple[float, float]:
         row = log[k]
-        if inc is None:  # a compiled pilot's: the logged row is his
-            inc = Inceptors(stick_in=row[c_loop], wheel_deg=row[c_loop + 2],
-                            pedal_in=row[c_loop + 3], throttle=row[c_loop + 4],
-                            pitch_trim_deg=row[c_loop + 5],
-                            computer_elevator_deg=row[c_loop + 6])
-        elif inc.wheel_deg != row[c_loop + 2]:  # the wing-leveler's wheel, added in the frame
-            vals = read_inceptors(inc)
-            vals[1] = float(row[c_loop + 2])
-            inc = Inceptors(*vals[:7], stick_by_force=vals[7] != 0.0)
+        # the inceptors the frame flew, as logged: the stick where the feel put it, the
+        # wheel with the wing-leveler's share, whoever the pilot was
+        inc = Inceptors(stick_in=row[c_loop], stick_lb=row[c_loop + 1],
+                        wheel_deg=row[c_loop + 2], pedal_in=row[c_loop + 3],
+                        throttle=row[c_loop + 4], pitch_trim_deg=row[c_loop + 5],
+                        computer_elevator_deg=row[c_loop + 6])
         if needs_obs:
             law.obs, law.t_s = dict(zip(MEASUREMENTS, m.tolist(), strict=False)), t_s
         law_frame(inc, n_in)
@@ -800,7 +796,7 @@ def _getter(keys: list[str]) -> Callable[[Any], tuple] | None:
 
 def _events(t_s: float, n_ev: int, flags: int, arrays: dict[str, Any], event: Any,
             meta_long: str) -> None:
-    """The frame's events, as the reference loop emits them and in its order."""
+    """The frame's events in the order they happened: the task's, engage, hand-over, trip."""
     for kind, message in kt.event_messages(arrays["ev_code"], arrays["ev_val"], n_ev):
         event(t_s, kind, message)
     if flags & F_ENGAGE:
