@@ -1,8 +1,8 @@
-"""What both emulation loops share: the analog computer, the setup, the frame's checks.
+"""The loop's pieces outside the kernels: the analog computer, the setup, the frame's checks.
 
 :func:`vsim.sim.runner.run` flies a :class:`Setup` built by
-:func:`vsim.sim.runner.prepare`, in its reference loop or the compiled one
-(:mod:`vsim.sim.kernels.loop`); each uses the pieces here, so neither imports the other.
+:func:`vsim.sim.runner.prepare` on the one loop (:mod:`vsim.sim.kernels.loop`), which
+multiplies the analog computer's frame product and words its stops with the messages here.
 """
 
 from __future__ import annotations
@@ -268,7 +268,7 @@ def ground_contact(t_s: float, h_agl_ft: float, floor_ft: float) -> str:
 
 
 def model_state_fault(t_s: float, x_max: float, theta_rad: float) -> str:
-    """Why the analog computer's model cannot fly on ("" if it can); both loops ask.
+    """Why the analog computer's model cannot fly on ("" if it can), in words.
 
     Parameters
     ----------
