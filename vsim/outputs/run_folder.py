@@ -121,12 +121,7 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario) -> dict[str, Any
                 stage.commit()
         cut = _cut_history(th, "interrupted while writing the outputs (Ctrl-C)")
         raise RunInterrupted(cut, stage.shown if stage.committed else None, missing) from None
-    try:
-        stage.commit()
-    except KeyboardInterrupt:
-        if not stage.committed:
-            raise
-        # the stop came as the run finished: it is written whole, nothing is lost
+    _commit(stage)
     return metrics
 
 
@@ -137,12 +132,18 @@ def _commit_whole(stage: Any, folder: Path) -> dict[str, Any]:
     from vsim.core.runfolder import METRICS_FILE
 
     metrics = json.loads((folder / METRICS_FILE).read_text(encoding="utf-8"))["metrics"]
+    _commit(stage)
+    return metrics
+
+
+def _commit(stage: Any) -> None:
+    """Swap the staged run in; a Ctrl-C that lands after the swap is not a loss."""
     try:
         stage.commit()
     except KeyboardInterrupt:
         if not stage.committed:
             raise
-    return metrics
+        # the stop came as the run finished: it is written whole, nothing is lost
 
 
 def _cut_history(th: TimeHistory, reason: str) -> TimeHistory:
