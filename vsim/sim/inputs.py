@@ -262,11 +262,8 @@ class SumOfSines(Signal):
         t = t_s - self.t_s
         if t < 0.0 or t > self.duration_s:
             return 0.0
-        fade = 1.0
-        if self.fade_s > 0.0:
-            fade = min(1.0, t / self.fade_s, (self.duration_s - t) / self.fade_s)
         s = np.sin(2.0 * math.pi * self._freqs_hz * t + self._phases)
-        return fade * float(self._amps @ s)
+        return _fade(t, self.duration_s, self.fade_s) * float(self._amps @ s)
 
     def end_s(self) -> float:
         return self.t_s + self.duration_s
@@ -509,9 +506,16 @@ def _check_ranges(kind: str, kw: dict[str, Any], where: str) -> None:
         raise bad("n", f"1 to {SINES_MAX_N} components")
     if not 0 <= kw["seed"] <= SEED_MAX:
         raise bad("seed", f"an integer 0 to {SEED_MAX}")
+    _check_span(kw, 20.0, bad)
+
+
+def _check_span(kw: dict[str, Any], default_s: float,
+                bad: Callable[[str, str], ConfigError]) -> None:
+    """A faded signal's ``duration_s`` (> 0) and ``fade_s`` (at most half of it; the
+    duration defaults to ``default_s``)."""
     if "duration_s" in kw and not kw["duration_s"] > 0.0:
         raise bad("duration_s", "> 0 s")
-    if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", 20.0):
+    if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", default_s):
         raise bad("fade_s", "0 s to half of duration_s (faded in and out)")
 
 
@@ -528,11 +532,7 @@ def _check_sweep(kind: str, kw: dict[str, Any], bad: Callable[[str, str], Config
         raise bad("sweep", " or ".join(f'"{s}"' for s in SWEEPS))
     if kind == "chirp" and kw.get("sweep", "log") == "log" and kw.get(lo, 0.1) == kw.get(hi, 10.0):
         raise bad(hi if hi in kw else lo, "w1_rad_s != w0_rad_s for a log sweep")
-    if "duration_s" in kw and not kw["duration_s"] > 0.0:
-        raise bad("duration_s", "> 0 s")
-    default_s = 60.0 if kind == "chirp" else 120.0
-    if "fade_s" in kw and not 0.0 <= kw["fade_s"] <= 0.5 * kw.get("duration_s", default_s):
-        raise bad("fade_s", "0 s to half of duration_s (faded in and out)")
+    _check_span(kw, 60.0 if kind == "chirp" else 120.0, bad)
     if kind == "multisine":
         if "n" in kw and not 1 <= kw["n"] <= MULTISINE_MAX_N:
             raise bad("n", f"1 to {MULTISINE_MAX_N} tones")
