@@ -238,6 +238,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s, turn, coupling)
     if lateral is None:
         lateral = _lateral_law(scenario, host, trim, dt_s, host_lin, six)
+    if six is not None:
+        six = _with_follower(scenario, six, lateral, host_lin, dt_s, dt_s * n_frame)
     # the ILS task (vsim.task.slot)
     if pilot is None and scenario.task is not None:
         from vsim.task.slot import runner_pilot
@@ -341,6 +343,34 @@ def _lateral_law(scenario: Scenario, host: Any, trim: Any, dt_s: float, host_lin
         closed = side_force_closed(host_lin, six.k_side_force)
         return feedback_law_factory(scenario, host, trim, dt_s, host_lin=closed)
     return factory(scenario, host, trim, dt_s)
+
+
+def _with_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any, dt_s: float,
+                   dt_frame_s: float) -> Any:
+    """six_dof with ``[vss] lateral = "explicit"``: the design with its explicit lateral
+    follower (vsim.vss.lateral_follow), flown around the response feedback's wheel path.
+
+    Only for the compiled response feedback (``[lat] law = "feedback"``): its wheel path
+    and target are the model's; another lateral law keeps its own commands.
+    """
+    from vsim.vss.feedback import ResponseFeedback
+
+    if (scenario.vss_lateral != "explicit" or type(lateral) is not ResponseFeedback
+            or lateral.target is None):
+        return six
+    from vsim.core.errors import DesignError
+    from vsim.vss.lateral_follow import design_lateral_follower
+
+    try:
+        follow = design_lateral_follower(
+            host_lin, lateral.target, dt_s, dt_frame_s,
+            (lateral.aileron_trim_rad, lateral.rudder_trim_rad),
+            (lateral.aileron_limit_rad, lateral.rudder_limit_rad),
+            str(getattr(lateral.target, "config", "")))
+    except DesignError as exc:
+        raise VsimError(f"{scenario.path}: vss.lateral = \"explicit\": {exc}; or "
+                        "vss.lateral = \"response\"") from None
+    return replace(six, lateral=follow)
 
 
 def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: Any,
@@ -545,7 +575,11 @@ def _six_keys(st: Setup) -> list[str]:
         return []
     from vsim.vss.six_dof_law import POSITION_NAMES, SIGNAL_NAMES
 
-    return [*SIGNAL_NAMES, *POSITION_NAMES]
+    if kernel_loop.follower(st) is None:
+        return [*SIGNAL_NAMES, *POSITION_NAMES]
+    from vsim.vss import lateral_follow
+
+    return [*SIGNAL_NAMES, *POSITION_NAMES, *lateral_follow.SIGNAL_NAMES]
 
 
 def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None,
@@ -658,15 +692,31 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
     if gust is not None:  # (v_g ft/s, p_g rad/s, r_g rad/s) -> GUST_SIGNALS' units
         signals.update(zip(GUST_SIGNALS, (gust[:, 0], gust[:, 1] * RAD2DEG,
                                           gust[:, 2] * RAD2DEG), strict=True))
-    # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19
+    # the lateral model for the same inputs, as CAL computed it for seed 001 Figs. 15-19;
+    # six_dof's explicit follower flew it in the loop (its model/ signals are logged)
     lat = slots.lateral if slots.lateral is not None else st.lateral
-    ref, why = lateral_reference(
-        signals, lat, _open_loop(st), int(st.frame_steps), st.dt_s,
-        trim_inceptors(st.lateral_trim, lat, signals))
+    if kernel_loop.follower(st) is not None:
+        ref, why = _followed_lateral(signals, kernel_loop.follower(st).target)
+    else:
+        ref, why = lateral_reference(
+            signals, lat, _open_loop(st), int(st.frame_steps), st.dt_s,
+            trim_inceptors(st.lateral_trim, lat, signals))
     signals.update(ref)
     meta = replace(st.meta, lateral_reference=why)
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
                        failure)
+
+
+def _followed_lateral(signals: dict[str, np.ndarray], target: str
+                      ) -> tuple[dict[str, np.ndarray], str]:
+    """``error/`` beta, p, r, phi of the explicit lateral follower's model, flown in the
+    loop, against the host; and the line the metadata keeps."""
+    from vsim.targets.lateral_reference import LATERAL_SIGNALS
+
+    out = {f"error/{n}": signals[f"model/{n}"] - signals[f"host/{n}"] for n in LATERAL_SIGNALS}
+    return out, (f"target {target}, flown in the loop by the explicit lateral follower "
+                 "(six_dof, vss.lateral = \"explicit\") from the wheel, pedal and the gust "
+                 "the host felt")
 
 
 class RunInterrupted(KeyboardInterrupt):

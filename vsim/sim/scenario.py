@@ -67,6 +67,9 @@ implementation.
                                  #   explicit model following in six degrees of freedom
                                  #   (direct lift, throttle, side force), for a host
                                  #   fitted with force controls (docs/six_dof.md)
+    lateral = "explicit"         # six_dof's aileron, rudder and side force: the lateral
+                                 #   model in the loop, followed explicitly (default), or
+                                 #   "response": response feedback, side force on Y_beta
 
     [outputs]
     recording = true ; report = true
@@ -95,6 +98,9 @@ INPUT_KINDS = ("step", "doublet", "general", "none")
 #: ``[vss] mode``: CAL's pitch-angle following, or six-degree-of-freedom explicit
 #: model following on a host with force controls (docs/six_dof.md)
 VSS_MODES = ("pitch", "six_dof")
+#: ``[vss] lateral`` in six_dof with ``[lat] law = "feedback"``: the explicit lateral
+#: follower (vsim.vss.lateral_follow) or the response feedback (docs/six_dof.md)
+VSS_LATERAL = ("explicit", "response")
 DERIVATIVE_SETS = ("synthesized", "published")
 FEEL_KINDS = ("spring", "compliant")
 #: where the lateral response-feedback gains come from (``[lat] gains``, docs/lateral_vss.md)
@@ -209,6 +215,7 @@ class Scenario:
     report: bool = True
     recording_rate_hz: float | None = RECORDING_RATE_HZ  # None: every logged row
     vss_mode: str = "pitch"  # [vss] mode: one of VSS_MODES
+    vss_lateral: str = "explicit"  # [vss] lateral: one of VSS_LATERAL (six_dof only)
     # --- ILS task tables (vsim.task.tables, docs/ils_task.md); task None: no ILS task
     ils: Any = None  # vsim.task.ils.IlsGeometry
     task: Any = None  # vsim.task.spec.TaskSpec
@@ -393,6 +400,7 @@ def load_scenario(
         recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
         recording_rate_hz=rec_rate, vss_mode=_vss_mode(raw.get("vss", {}), vss_mode, where),
+        vss_lateral=_vss_lateral(raw.get("vss", {}), where),
         **ils_tables,
     )
 
@@ -407,10 +415,16 @@ def _check_lat_numbers(lt: LatSettings, where: str) -> None:
 
 def _vss_mode(table: Any, override: str | None, where: str) -> str:
     """``[vss] mode`` (``override``, the command line's, wins): one of :data:`VSS_MODES`."""
-    vss = _check_keys(table, ("mode",), f"{where}: [vss]")
+    vss = _check_keys(table, ("mode", "lateral"), f"{where}: [vss]")
     mode = override if override is not None else vss.get("mode", "pitch")
     mode = _typed(mode, str, f"{where}: vss.mode")
     return _choice(mode, VSS_MODES, f"{where}: vss.mode")
+
+
+def _vss_lateral(table: Any, where: str) -> str:
+    """``[vss] lateral``: one of :data:`VSS_LATERAL` (read in six_dof only)."""
+    lateral = _typed(table.get("lateral", "explicit"), str, f"{where}: vss.lateral")
+    return _choice(lateral, VSS_LATERAL, f"{where}: vss.lateral")
 
 
 def _resolve_wing_leveler(lt: LatSettings, table: dict, specs: dict, task: Any,

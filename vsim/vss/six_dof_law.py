@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -200,6 +201,9 @@ class SixDofDesign:
     inverse: ExplicitInverse
     limits: dict[str, ForceServo]
     dt_frame_s: float
+    #: the explicit lateral follower (vsim.vss.lateral_follow.LateralFollowDesign), or
+    #: None: the response feedback with the side force setting Y_beta
+    lateral: Any = None
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -213,6 +217,8 @@ class SixDofDesign:
                                  "rate_limit_rad_s": v.rate_limit_rad_s}
                              for k, v in self.limits.items()},
             "dt_frame_s": self.dt_frame_s,
+            "lateral": (self.lateral.as_dict() if self.lateral is not None
+                        else {"law": "response", "k_side_force": self.k_side_force}),
         }
 
 
@@ -437,8 +443,8 @@ def _limited(cmd: float, last: float, lo: float, hi: float, rate: float, dt: flo
 
 @jit
 def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_rad: float,
-                 dlc_ff_rad: float, throttle_ff: float, P: np.ndarray, S: np.ndarray
-                 ) -> tuple[float, float, float, int]:
+                 dlc_ff_rad: float, throttle_ff: float, P: np.ndarray, S: np.ndarray,
+                 sf_ff_rad: float) -> tuple[float, float, float, int]:
     """The force controls' commands for this frame; advances the integrals in ``S``.
 
     Parameters
@@ -455,6 +461,9 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
         The explicit feedforward (the analog computer's), rad and throttle 0..1 units.
     P, S : ndarray
         The law's parameters and state (``X_P_*``, ``X_S_*``).
+    sf_ff_rad : float
+        The explicit lateral follower's side force (vsim.vss.lateral_follow), rad; 0
+        with the response feedback (then ``X_P_K_SF`` sets the host's Y_beta).
 
     Returns
     -------
@@ -471,7 +480,7 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
     vi = min(max(S[X_S_VI] + v_err_fps * dt, -V_INTEGRAL_LIMIT), V_INTEGRAL_LIMIT)
     S[X_S_VI] = vi
     thr_fb = P[X_P_K_V] * v_err_fps + P[X_P_K_VI] * vi
-    sf = P[X_P_K_SF] * (beta_rad - S[X_S_BETA0])
+    sf = sf_ff_rad + P[X_P_K_SF] * (beta_rad - S[X_S_BETA0])
     lo, hi = P[X_P_DLC_LO], P[X_P_DLC_HI]
     dlc = _limited(dlc, S[X_S_DLC], lo, hi, P[X_P_DLC_RATE], dt)
     S[X_S_SAT_DLC] = S[X_S_SAT_DLC] + dt if (dlc <= lo or dlc >= hi) else 0.0

@@ -39,6 +39,7 @@ from vsim.task import task_law as kt
 from vsim.task.command import CMD_SIZE
 from vsim.vss import feedback_law as kv
 from vsim.vss import following as kf
+from vsim.vss import lateral_follow as lf
 from vsim.vss import safety as ks
 from vsim.vss import six_dof_law as kx
 from vsim.vss.direct import direct_commands
@@ -102,7 +103,8 @@ R_SIX = 19  # 1.0: the six_dof mode's force controls fly (vsim.vss.six_dof_law)
 R_COL_SIX = 20  # their signals' first column in the row
 R_NU = 21  # analog computer inputs: 2 (model elevator, throttle); 5 in six_dof: the gust
 # (u_g, alpha_g) and the bank's load factor 1/cos(phi) - 1 (vsim.sim.frame.AnalogComputer)
-R_FEEL = 22
+R_LATF = 22  # 1.0: six_dof's explicit lateral follower flies (vsim.vss.lateral_follow)
+R_FEEL = 23
 R_LEVEL = R_FEEL + FEEL_SIZE  # the wing-leveler's LEVEL_SIZE (vsim.vss.wing_leveler)
 R_SIZE = R_LEVEL + LEVEL_SIZE
 
@@ -113,6 +115,7 @@ N_SIG_LAT = 13  # vsim.vss.feedback.SIGNAL_NAMES
 N_SIG_TASK = 10  # vsim.task.spec.TASK_SIGNALS
 N_SIG_PILOT = 5  # vsim.task.pilot.Pilot.signals
 N_SIG_SIX = len(kx.SIGNAL_NAMES)  # the six_dof law's, then its POSITION_NAMES (Python's)
+N_SIG_LATF = len(lf.SIGNAL_NAMES)  # then the lateral follower's
 #: ``S[OFF[O_TRIP]]`` of a six_dof saturation trip: this plus the law's SAT_* code
 TRIP_SIX = 100
 
@@ -307,6 +310,10 @@ def _log_row(row: np.ndarray, m: np.ndarray, r: np.ndarray, P: np.ndarray, S: np
         c = int(P[R_COL_SIX])
         for i in range(N_SIG_SIX):
             row[c + i] = XS[kx.X_S_SIG + i]
+        if P[R_LATF] != 0.0:  # after the force controls' positions (Python's two)
+            c += N_SIG_SIX + 2
+            for i in range(N_SIG_LATF):
+                row[c + i] = XS[kx.X_S_SIZE + lf.LF_S_SIG + i]
 
 
 @jit
@@ -406,10 +413,16 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
         de_cmd = direct_cmd
     host_thr = throttle
     if P[R_SIX] != 0.0:
-        host_thr, engaged, trip = _six_dof(k, flags, m, r, throttle, engaged, P, S, OFF)
+        rf_ail, rf_rud, sf_ff = ail_cmd, rud_cmd, 0.0
+        if P[R_LATF] != 0.0:
+            ail_cmd, rud_cmd, sf_ff = _lat_follow_frame(k, flags, m, ail_cmd, rud_cmd,
+                                                        engaged, P, S, OFF)
+        host_thr, engaged, trip = _six_dof(k, flags, m, r, throttle, engaged, P, S, OFF,
+                                           sf_ff)
         if trip:
             flags |= F_TRIP
             de_cmd = direct_cmd
+            ail_cmd, rud_cmd = rf_ail, rf_rud
     S[RS_DE] = de_cmd
     vals = S[RS_VALS:RS_VALS + 16]  # scratch: no allocation a frame
     vals[0] = stick_in
@@ -466,12 +479,13 @@ def _six_dof_off(XS: np.ndarray) -> None:
 
 @jit
 def _six_dof(k: int, flags: int, m: np.ndarray, r: np.ndarray, throttle: float,
-             engaged: bool, P: np.ndarray, S: np.ndarray, OFF: np.ndarray
-             ) -> tuple[float, bool, bool]:
+             engaged: bool, P: np.ndarray, S: np.ndarray, OFF: np.ndarray,
+             sf_ff_rad: float) -> tuple[float, bool, bool]:
     """The six_dof mode's force controls and throttle for the frame (vsim.vss.six_dof_law).
 
     Their commands are left in the law's state (``X_S_DLC``, ``X_S_SF``) for Python to
     send; zero (the trim settings) and the pilot's throttle while disengaged.
+    ``sf_ff_rad`` is the explicit lateral follower's side force (0 without it).
 
     Returns
     -------
@@ -493,7 +507,7 @@ def _six_dof(k: int, flags: int, m: np.ndarray, r: np.ndarray, throttle: float,
     gamma_err = (r[4] - alpha_g) - ((m[I_THETA] - m[I_ALPHA]) - (ref[0] - ref[1]))
     v_err = r[6] - (m[I_VT] - ref[3])
     _dlc, dthr, _sf, sat = kx.six_dof_step(gamma_err, r[2] - m[I_NZ], v_err, m[I_BETA],
-                                           r[ny - 3], r[ny - 2], XP, XS)
+                                           r[ny - 3], r[ny - 2], XP, XS, sf_ff_rad)
     if sat:  # the safety pilot takes over: force controls to trim, the pilot's throttle
         S[RS_ENGAGED] = 0.0
         S[RS_TRIPPED] = 1.0
@@ -501,6 +515,50 @@ def _six_dof(k: int, flags: int, m: np.ndarray, r: np.ndarray, throttle: float,
         _six_dof_off(XS)
         return throttle, False, True
     return min(max(P[R_THR_TRIM] + dthr, 0.0), 1.0), True, False
+
+
+@jit
+def _lat_follow_frame(k: int, flags: int, m: np.ndarray, ail_rad: float, rud_rad: float,
+                      engaged: bool, P: np.ndarray, S: np.ndarray, OFF: np.ndarray
+                      ) -> tuple[float, float, float]:
+    """The explicit lateral follower's first host step of the frame
+    (:func:`vsim.vss.lateral_follow.follower_step`), after the response feedback's
+    frame: its wheel path gives the model's surfaces.
+
+    Returns
+    -------
+    (aileron_rad, rudder_rad, side_force_rad)
+        The follower's while engaged; else the response feedback's ``ail_rad``,
+        ``rud_rad`` (the safety pilot's fallback) and no side force. Disengaged, the
+        model is put on the host's state every frame: nothing follows it then, and the
+        C-5A's divergent spiral fed the pilot's wheel open loop would run away (over
+        minutes, to a range whose stored grid hides the engaged span's errors).
+    """
+    FP, FS = P[OFF[O_XP] + kx.X_P_SIZE:], S[OFF[O_XS] + kx.X_S_SIZE:]
+    if k == 0 or flags & F_ENGAGE or not engaged:  # disengaged: the model on the host
+        lf.follower_engage(m[I_BETA], m[I_P], m[I_R], m[I_PHI], m[I_Q], FS)
+    LS = S[OFF[O_LS]:OFF[O_QS]]
+    a, rr, sf = lf.follower_step(True, m[I_BETA], m[I_P], m[I_R], m[I_PHI], m[I_Q],
+                                 LS[kv.LAT_S_ARR], LS[kv.LAT_S_DR_M], FP, FS)
+    if not engaged:
+        return ail_rad, rud_rad, 0.0
+    return a, rr, sf
+
+
+@jit
+def _lat_follow_inner(j: int, beta: float, p: float, r: float, phi: float, q: float,
+                      ail_rad: float, rud_rad: float, P: np.ndarray, S: np.ndarray,
+                      OFF: np.ndarray) -> tuple[float, float]:
+    """Host step ``j`` of the explicit lateral follower: its aileron and rudder while
+    engaged (the side force is held through the frame), else the response feedback's."""
+    FP, FS = P[OFF[O_XP] + kx.X_P_SIZE:], S[OFF[O_XS] + kx.X_S_SIZE:]
+    LS = S[OFF[O_LS]:OFF[O_QS]]
+    i = kv.LAT_S_ARR + 3 * j
+    a, rr, _sf = lf.follower_step(False, beta, p, r, phi, q, LS[i], LS[kv.LAT_S_DR_M], FP,
+                                  FS)
+    if S[RS_ENGAGED] == 0.0:
+        return ail_rad, rud_rad
+    return a, rr
 
 
 @jit
@@ -537,6 +595,9 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
         LP, LS = P[OFF[O_LP]:OFF[O_QP]], S[OFF[O_LS]:OFF[O_QS]]
         ail_cmd, rud_cmd = kv.lat_inner(j, beta, p, r, LP, LS, ZL,
                                         S[RS_SIG_LAT:RS_SIG_LAT + N_SIG_LAT])
+        if P[R_LATF] != 0.0:
+            ail_cmd, rud_cmd = _lat_follow_inner(j, beta, p, r, phi, q, ail_cmd, rud_cmd, P,
+                                                 S, OFF)
         return de_cmd, ail_cmd, rud_cmd
     if mode == LAT_DIRECT:
         return de_cmd, S[RS_LATCMD], S[RS_LATCMD + 1]
@@ -761,9 +822,7 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
         LP, LS, ZL = kv.pack_lateral(st.lateral, n_frames * n_in, n_in)
     QP, QS = st.law.packed()
     SP, SS = safety.packed()
-    XP = XS = empty
-    if st.six_dof is not None:
-        XP, XS = kx.pack_six_dof(st.six_dof, st.trim.vt_fps, computer.explicit_input_lead)
+    XP, XS = _six_dof_parts(st, computer, R)
     RS = np.zeros(RS_SIZE + 3 * n_in + nx + computer.n_inputs)
     RS[RS_CMD:RS_CMD + CMD_SIZE] = np.nan
     RS[RS_VT_MODEL] = st.trim.vt_fps
@@ -785,6 +844,21 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
         "log": np.zeros((n_frames, n_cols)),
         "ev_code": np.zeros(kt.EV_MAX, dtype=np.int64), "ev_val": np.zeros((kt.EV_MAX, 3)),
     })
+
+
+def _six_dof_parts(st: Setup, computer: AnalogComputer, R: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The six_dof law's parameters and state, the explicit lateral follower's after them
+    (then ``R[R_LATF]`` is set); empty in pitch mode."""
+    if st.six_dof is None:
+        return np.zeros(0), np.zeros(0)
+    XP, XS = kx.pack_six_dof(st.six_dof, st.trim.vt_fps, computer.explicit_input_lead)
+    if follower(st) is None:
+        return XP, XS
+    FP, FS = lf.pack_follower(follower(st))
+    XP[kx.X_P_K_SF] = 0.0  # the side force is the follower's
+    R[R_LATF] = 1.0
+    return np.concatenate([XP, FP]), np.concatenate([XS, FS])
 
 
 def _loop_parameters(st: Setup, scenario: Scenario, slots: Slots, n_in: int, nx: int,
@@ -901,7 +975,7 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
     ask_pilot = _python_pilot(slots, INC, log, P)
     lat_frame, lat_inner = _python_lateral(slots, log, n_in, int(P[R_NY]))
     gust_log = arrays.get("gust")  # the host's gust a frame (vsim.sim.runner.GUST_SIGNALS)
-    host_gust = host.gust if gust_log is not None else None
+    host_gust = _follower_gust(st, arrays, host.gust) if gust_log is not None else None
     model_gust = _model_gust(st, arrays, gust_log is not None)
     forces, positions, x_dlc, c_pos = _python_forces(host, slots, arrays["OFF"])
     tap_at = tap_every if tap is not None and tap_every > 0 else -1
@@ -1003,6 +1077,35 @@ def _fly_every_step(host: Any, arrays: dict[str, Any], n_frames: int, dt_frame: 
         clock[0] = k * dt_frame
         raise
     clock[0] = k * dt_frame
+
+
+def follower(st: Setup) -> Any:
+    """The setup's explicit lateral follower design (vsim.vss.lateral_follow), or None."""
+    return getattr(st.six_dof, "lateral", None) if st.six_dof is not None else None
+
+
+def _follower_gust(st: Setup, arrays: dict[str, Any], read: Callable[[], Any]
+                   ) -> Callable[[], Any]:
+    """``read`` (the host's lateral gust), also putting it into the explicit lateral
+    follower's gust inputs (``v_g/V`` rad, ``p_g``, ``r_g`` rad/s); ``read`` itself
+    without a follower."""
+    if follower(st) is None:
+        return read
+    P, S, OFF = arrays["P"], arrays["S"], arrays["OFF"]
+    if P[R_LATF] == 0.0:
+        return read
+    at = int(OFF[O_XS]) + kx.X_S_SIZE + lf.LF_S_GUST
+    xg = S[at:at + 3]  # a view: written in place
+    inv_v = 1.0 / st.trim.vt_fps
+
+    def put() -> Any:
+        g = read()
+        xg[0] = g[0] * inv_v
+        xg[1] = g[1]
+        xg[2] = g[2]
+        return g
+
+    return put
 
 
 def _python_forces(host: Any, slots: Slots, OFF: np.ndarray
