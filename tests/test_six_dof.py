@@ -351,15 +351,21 @@ def ils_turbulent(tmp_path_factory) -> dict:
 
 
 @pytest.mark.slow
-def test_b26_dlc_flies_the_calm_ils_approach_engaged_within_the_longitudinal_bars(tmp_path):
+def test_b26_dlc_flies_the_calm_ils_approach_engaged_within_every_bar(tmp_path):
     """Calm air (the 18 kt wind kept): the whole-flap DLC holds the F/T approach from
-    start to touchdown (the outer-60 % flap reached its travel at 73.4 s), and every
-    longitudinal verdict is met over the whole run (docs/six_dof.md, the ILS table)."""
+    start to touchdown (the outer-60 % flap reached its travel at 73.4 s), every
+    longitudinal verdict is met over the whole run, and with the explicit lateral
+    follower (the default) so are the lateral ones, roll rate and bank (Part 60 2 deg/s,
+    2 deg; the response feedback left the bank 15.6 deg off): docs/six_dof.md, the ILS
+    table. Sideslip and yaw rate have no Part 60 bar; they are held to the bank's."""
     m = _fly_ils_on_b26_dlc(tmp_path, "none")
     assert m["complete"] and not m["judged"]["partly"]
     rows = {v["metric"]: v for v in m["verdicts"]}
-    for metric in _LONG_VERDICTS:
+    for metric in (*_LONG_VERDICTS, "p_error_max_deg_s", "phi_error_max_deg"):
         assert rows[metric]["status"] == "met", (metric, rows[metric]["value"])
+    assert "explicit lateral follower" in json.dumps(m)
+    for metric in ("beta_error_max_deg", "r_error_max_deg_s"):
+        assert rows[metric]["value"] < 2.0, (metric, rows[metric]["value"])
 
 
 @pytest.mark.slow
@@ -373,7 +379,8 @@ def test_b26_dlc_holds_the_turbulent_ils_approach_longer_than_the_60_percent_fla
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="B26-DLC in moderate turbulence: the flap reaches its "
                    "travel at 72.1 s as the C-5A's speed wanders 175-227 ft/s against the lift "
-                   "slopes' difference; n_z, V, p, phi miss (docs/six_dof.md, 'The limit')")
+                   "slopes' difference; n_z and V miss, p and phi now within their bars "
+                   "(docs/six_dof.md, 'The limit')")
 def test_b26_dlc_meets_every_verdict_of_the_turbulent_ils_approach(ils_turbulent):
     assert not ils_turbulent["judged"]["partly"]
     assert all(v["status"] in ("met", "no bar") for v in ils_turbulent["verdicts"])
