@@ -32,9 +32,8 @@ pilot's own wheel history in a closed loop (docs/lateral_vss.md: beta keeps a re
 and the spiral diverges apart over minutes), and the lateral model was then formed
 only after the run (:mod:`vsim.targets.lateral_reference`); with side force the
 host's three lateral force and moment equations can all be set, so the inverse is
-square and exact for a linear host (Reynolds and Pruner's TIFS explicit model
-following; Weingarten, "History of in-flight simulation at General Dynamics /
-Calspan", J. Aircraft 42(2), 2005, as recalled, not looked up here).
+square and exact for a linear host, as TIFS's explicit model following was
+(docs/host.md says what public TIFS material was found).
 """
 
 from __future__ import annotations
