@@ -209,6 +209,13 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         return self._get("mass_slug")
 
     @property
+    def inertia_ratio_pr(self) -> float:
+        """``(I_zz - I_xx) / I_yy``: the rigid body's q-dot per p r, 1 (JSBSim's inertias)."""
+        ixx, iyy, izz = (self._fdm.get_property_value(f"inertia/i{a}{a}-slugs_ft2")
+                         for a in "xyz")
+        return (izz - ixx) / iyy
+
+    @property
     def gear_height_ft(self) -> float:
         """Height of the CG above the lowest wheel, the airplane level, gear extended, ft.
 

@@ -59,8 +59,14 @@ class Trimming:
             return self._get("flap_setting", name=flaps)
         return _STOCK_FLAPS[flaps]
 
-    def trim(self, cond: FlightCondition | None = None) -> Trim:
+    def trim(self, cond: FlightCondition | None = None, phi_deg: float = 0.0) -> Trim:
         """Trim the host at ``cond`` (wings level, zero sideslip) and make it the reset state.
+
+        With ``phi_deg`` (right wing down positive, deg) not 0: JSBSim's turn trim
+        instead (its mode 5: a coordinated turn at that bank, ball centred, turning at
+        ``psi-dot = g tan(phi) / V``), for :mod:`vsim.host.turn_trims`; a host trimmed
+        so resets to the wings-level trim of ``cond`` no more (measure on a host of its
+        own).
 
         Raises
         ------
@@ -88,6 +94,8 @@ class Trimming:
             fdm.set_dt(self.dt_s)
         self._apply_wind(calm=True)  # trim in still air; a steady wind is added after
         self._set_initial_condition(cond)
+        if phi_deg:
+            self._set("ic_phi", phi_deg)
         with captured_stdout() as out:
             # In JSBSim's trim mode flaps and gear jump to their commands (they would
             # otherwise be moving through the trim iterations).
@@ -102,7 +110,8 @@ class Trimming:
                 for _ in range(10):  # let the engines reach a running state before trimming
                     fdm.run()
             try:
-                fdm.do_trim(1)  # JSBSim full trim: all six accelerations
+                # JSBSim full trim (all six accelerations), or its turn trim
+                fdm.do_trim(5 if phi_deg else 1)
                 failed = False
             except _jsbsim().BaseError:  # TrimFailureError, or a model fault during trim
                 failed = True
@@ -115,7 +124,7 @@ class Trimming:
             first = cond not in self._throttle_trim
             self._balance_engines(cond)
             if first:  # once more from the settled throttle, as every reset will trim
-                return self.trim(cond)
+                return self.trim(cond, phi_deg)
         trim = self._after_trim(cond)
         if abs(trim.vt_fps - cond.vt_fps) > 0.5 or abs(trim.gamma_deg - cond.gamma_deg) > 0.1:
             raise TrimError(

@@ -1,0 +1,60 @@
+"""JSBSim's turn trim (Host.trim with a bank) and the steady-turn elevator table."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vsim.core.flight import FlightCondition
+from vsim.core.units import G_FPS2
+
+
+def _host():
+    try:
+        from vsim.host.jsbsim_host import Host
+    except ImportError:
+        pytest.skip("vsim.host.jsbsim_host not available")
+    return Host("B26", 1.0 / 120.0)
+
+
+def test_a_banked_trim_is_a_level_coordinated_turn():
+    """At 30 deg of bank: load factor 1/cos(phi), psi-dot g tan(phi)/V, the ball centred;
+    and back wings level the trim is the wings-level one."""
+    host = _host()
+    cond = FlightCondition()
+    level = host.trim(cond)
+    tr = host.trim(cond, 30.0)
+    phi = math.radians(30.0)
+    assert host._get("phi_rad") == pytest.approx(phi, abs=1e-6)
+    assert host._get("nz") == pytest.approx(1.0 / math.cos(phi), rel=0.01)
+    psi_dot = G_FPS2 * math.tan(phi) / cond.vt_fps
+    r = host._get("r_rad_s")
+    q = host._get("q_rad_s")
+    theta = math.radians(tr.theta_deg)
+    assert (q * math.sin(phi) + r * math.cos(phi)) / math.cos(theta) == pytest.approx(
+        psi_dot, rel=0.01)
+    assert abs(host._get("ny")) < 0.01  # ball centred
+    assert tr.elevator_rad < level.elevator_rad  # more trailing edge up in the turn
+    # to JSBSim's trim tolerance only (1e-8 rad here: why the runs' own host is never
+    # trimmed in a bank, vsim.host.turn_trims)
+    again = host.trim(cond)
+    assert again.elevator_rad == pytest.approx(level.elevator_rad, abs=1e-6)
+
+
+def test_the_table_is_zero_at_the_condition_and_grows_with_bank():
+    from vsim.host.turn_trims import turn_trim_table
+
+    host = _host()
+    cond = FlightCondition()
+    t = turn_trim_table(host, cond, (-30.0, 0.0, 30.0, 45.0), (1.0, 1.08))
+    i0 = list(t.phi_deg).index(0.0)
+    assert t.elevator_rad[0, i0] == 0.0
+    assert t.vt_fps[1] / t.vt_fps[0] == pytest.approx(1.08)
+    # trailing edge up grows with bank, less at the higher speed
+    row = t.elevator_rad[0]
+    assert row[3] < row[2] < row[1] and row[0] < row[1]
+    assert np.all(t.elevator_rad[1, 2:] - t.elevator_rad[1, i0]
+                  > t.elevator_rad[0, 2:] - t.elevator_rad[0, i0])
+    back = type(t).from_json_dict(t.as_json_dict())
+    assert np.array_equal(back.elevator_rad, t.elevator_rad)
+
