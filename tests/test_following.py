@@ -156,7 +156,8 @@ def test_turn_coupling_gains_solve_the_same_equations_for_the_yaw_rate(b26_trimm
     from vsim.vss.following import longitudinal_subsystem, turn_coupling_gains, turn_gains
 
     lin = b26_trimmed.linearize()
-    k_r, k_slip = turn_coupling_gains(lin)
+    k_r, k_slip, k_pr, _ = turn_coupling_gains(lin)
+    assert k_pr == 0.0  # no inertia ratio given
     assert k_slip == turn_gains(lin)[1]  # the same alpha-dot forcing as the turn's lift
     full = list(lin.state_labels)
     a_qr = np.asarray(lin.A)[full.index("q_rad_s"), full.index("r_rad_s")]
@@ -185,6 +186,7 @@ def test_turn_elevator_without_coupling_is_the_steady_gains_bit_for_bit():
         PITCH_P_TURN_Q,
         PITCH_P_TURN_R,
         PITCH_P_TURN_SLIP,
+        PITCH_S_SIZE,
         turn_elevator_rad,
     )
 
@@ -193,7 +195,65 @@ def test_turn_elevator_without_coupling_is_the_steady_gains_bit_for_bit():
     theta, phi, beta, p, r = 0.013, 0.0037, -0.0021, 0.0008, -0.0009
     c = math.cos(phi)
     old = -1.16 * (r * math.sin(phi) / c) + -0.83 * (0.156 * math.cos(theta) * (c - 1.0))
-    assert turn_elevator_rad(theta, phi, beta, p, r, P) == old
+    S = np.zeros(PITCH_S_SIZE)
+    assert turn_elevator_rad(theta, phi, beta, p, r, 206.0, P, S) == old
+    assert not S.any()  # no lag state moved
     P[PITCH_P_TURN_R], P[PITCH_P_TURN_SLIP] = 0.136, -0.83
     extra = 0.136 * r + 0.83 * math.tan(beta) * p
-    assert turn_elevator_rad(theta, phi, beta, p, r, P) == pytest.approx(old + extra, rel=1e-12)
+    assert turn_elevator_rad(theta, phi, beta, p, r, 206.0, P, S) == pytest.approx(
+        old + extra, rel=1e-12)
+
+
+def test_the_roll_in_s_inertial_and_alpha_lag_terms_meet_their_closed_forms(b26_trimmed):
+    """k_pr per unit inertia ratio is the two-state short period's elevator per q-dot,
+    -1 / (M_de - M_alpha Z_de / Z_alpha); tau is the slowest mode of the longitudinal
+    system (speed, theta held) with q pinned and the servo's surface solving the q row,
+    found here as an eigenvalue over every remaining state (engine lags included)."""
+    from vsim.vss.following import longitudinal_subsystem, turn_coupling_gains
+
+    lin = b26_trimmed.linearize()
+    _, _, k_pr, tau_s = turn_coupling_gains(lin, 1.0)
+    lon = longitudinal_subsystem(lin)
+    n = list(lon.state_labels)
+    A = np.asarray(lon.A)
+    a, q, e = n.index("alpha_rad"), n.index("q_rad_s"), n.index("elevator_rad")
+    m_de_eff = A[q, e] - A[q, a] * A[a, e] / A[a, a]
+    assert k_pr == pytest.approx(-1.0 / m_de_eff, rel=0.03)
+    assert k_pr > 0  # a nose-up p r is held with trailing edge down
+    free = [i for i, s in enumerate(n) if s not in ("vt_fps", "theta_rad", "q_rad_s",
+                                                      "elevator_rad", "h_ft")]
+    # the surface from the q row (q-dot = 0 with q fixed): e = -A[q, free] x / A[q, e]
+    red = A[np.ix_(free, free)] - np.outer(A[free, e], A[q, free]) / A[q, e]
+    lam = np.linalg.eigvals(red)
+    lam_alpha = lam[np.argmin(np.abs(lam - (-1.0 / tau_s)))]
+    assert abs(lam_alpha.imag) < 1e-9 and -1.0 / lam_alpha.real == pytest.approx(tau_s, rel=0.05)
+    assert 0.5 < tau_s < 3.0  # B-26: 1.27 s
+
+
+def test_turn_table_is_bilinear_and_held_at_its_edges():
+    import math
+
+    from vsim.vss.following import (
+        PITCH_P_SIZE,
+        PITCH_P_TT_NVT,
+        PITCH_P_TT_PHI0,
+        pack_turn_table,
+        turn_table_rad,
+    )
+
+    phi = np.radians([-10.0, 0.0, 10.0, 20.0])
+    vt = np.array([190.0, 200.0, 210.0])
+    table = np.array([[0.01 * i + 0.1 * j ** 2 for j in range(4)] for i in range(3)])
+    packed = pack_turn_table(phi, vt, table)
+    P = np.zeros(PITCH_P_SIZE + table.size)
+    P[PITCH_P_TT_PHI0:PITCH_P_TT_NVT + 1] = packed[:6]
+    P[PITCH_P_SIZE:] = packed[6:]
+    for i in range(3):
+        for j in range(4):
+            assert turn_table_rad(phi[j], vt[i], P) == pytest.approx(table[i, j], abs=1e-14)
+    # halfway in both: the mean of the four corners
+    mid = turn_table_rad(math.radians(15.0), 205.0, P)
+    assert mid == pytest.approx(table[1:3, 2:4].mean(), rel=1e-12)
+    # outside the grid: the edge's value
+    assert turn_table_rad(math.radians(40.0), 250.0, P) == pytest.approx(table[2, 3])
+    assert turn_table_rad(math.radians(-30.0), 100.0, P) == pytest.approx(table[0, 0])

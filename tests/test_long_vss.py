@@ -199,6 +199,7 @@ duration_s = 40.0
 [long]
 config = "BASE"
 turn_coupling = true
+turn_trims = true
 [lat]
 wing_leveler = true
 bank_hold_deg = 45.0
@@ -213,9 +214,10 @@ def test_b26_follows_theta_through_a_45_deg_banked_turn(tmp_path):
     The old law's rate term compared the model's q with the host's body q (6 deg/s of
     it in this turn at constant theta): 2.06 deg of theta error held. Issue 22's bar,
     0.02 deg, is judged on the held turn and on the whole run from the wheel input on
-    (the leveler's wheel, t = 0): the roll-in does not meet it yet (0.050 deg with
-    ``turn_coupling``, docs/longitudinal_vss.md), so that part is an expected failure
-    that says its number, and CAL's step bar (0.1 deg) is asserted on the whole run.
+    (the leveler's wheel, t = 0), roll-in included: with the steady turn's elevator
+    from the host's turn trims and the roll-in's couplings (``turn_trims``,
+    ``turn_coupling``, docs/longitudinal_vss.md) the integral has little left to wind.
+    The roll-in must still be the leveler's: 44 deg within 10 s.
     """
     _host("B26")
     p = tmp_path / "turn45.toml"
@@ -225,11 +227,9 @@ def test_b26_follows_theta_through_a_45_deg_banked_turn(tmp_path):
     assert not th.events_of("disengage")
     phi = th["host/phi_deg"]
     held = th.t_s >= th.t_s[np.argmax(phi > 44.0)]
+    assert th.t_s[held][0] < 10.0
     assert th.t_s[held][-1] - th.t_s[held][0] > 30.0
     assert np.all(np.abs(phi[held] - 45.0) < 3.0)
     err = np.abs(th["error/theta_deg"])
     assert err[held].max() < 0.02
-    whole = err[th.t_s >= 0.0].max()
-    assert whole < BAR_STEP_MAX_DEG
-    if whole >= 0.02:
-        pytest.xfail(f"issue 22: roll-in theta error {whole:.4f} deg >= 0.02")
+    assert err[th.t_s >= 0.0].max() < 0.02

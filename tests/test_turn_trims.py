@@ -58,3 +58,13 @@ def test_the_table_is_zero_at_the_condition_and_grows_with_bank():
     back = type(t).from_json_dict(t.as_json_dict())
     assert np.array_equal(back.elevator_rad, t.elevator_rad)
 
+
+def test_equivalent_airspeed_uses_jsbsims_density():
+    from vsim.vss.following import equivalent_airspeed_fps
+
+    host = _host()
+    for h in (700.0, 2500.0):
+        host.trim(FlightCondition(h_ft=h))
+        sigma = host._fdm.get_property_value("atmosphere/sigma")
+        assert equivalent_airspeed_fps(200.0, h) == (
+            pytest.approx(200.0 * math.sqrt(sigma), rel=2e-5))

@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from vsim import __version__
-from vsim.core.errors import VsimError
+from vsim.core.errors import ConfigError, VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import FeelMeta, RunMeta
@@ -71,6 +71,7 @@ from vsim.vss.following import (
     PitchFollowingLaw,
     design_feedforward,
     design_pitch_gains,
+    pack_turn_table,
     turn_coupling_gains,
     turn_gains,
 )
@@ -233,9 +234,10 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     engine = throttle_thrust_filter(host_lin)
     on = ff is not None or six is not None
     turn = (*turn_gains(host_lin), G_FPS2 / trim.vt_fps) if on else None
-    coupling = (turn_coupling_gains(host_lin)
+    coupling = (turn_coupling_gains(host_lin, getattr(host, "inertia_ratio_pr", 0.0))
                 if turn is not None and scenario.long.turn_coupling else None)
-    law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s, turn, coupling)
+    law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s, turn, coupling,
+                            _turn_table(scenario, host) if turn is not None else None)
     if lateral is None:
         lateral = _lateral_law(scenario, host, trim, dt_s, host_lin, six)
     # the ILS task (vsim.task.slot)
@@ -251,6 +253,23 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         meta = replace(meta, feedforward=True, six_dof=six.as_dict())
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
                  n_frame, lateral_trim=lateral_trim, six_dof=six)
+
+
+def _turn_table(scenario: Scenario, host: Any) -> np.ndarray | None:
+    """``[long] turn_trims``: the host's steady-turn elevator table, packed for the law.
+
+    Measured by JSBSim's turn trim on a host of its own and cached
+    (:func:`vsim.host.turn_trims.run_turn_trims`); None when the scenario does not ask.
+    """
+    if not scenario.long.turn_trims:
+        return None
+    if not hasattr(host, "native"):
+        raise ConfigError(f"{scenario.path}: long.turn_trims = true: needs a JSBSim host "
+                          f"(host.aircraft = {scenario.aircraft!r} has no turn trim)")
+    from vsim.host.turn_trims import run_turn_trims
+
+    table = run_turn_trims(host, scenario.flight_condition())
+    return pack_turn_table(np.radians(table.phi_deg), table.vt_fps, table.elevator_rad)
 
 
 def _lateral_trim(scenario: Scenario, host: Any, pilot: Any, lateral: Any) -> Any:

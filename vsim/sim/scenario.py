@@ -40,7 +40,8 @@ implementation.
     derivatives = "synthesized"  # or "published"
     feedforward = true           # model-based feedforward through the host inverse
     integral = true              # integral of the theta error in the law
-    turn_coupling = false        # turn feedforward's yaw-rate and sideslip-roll terms
+    turn_coupling = false        # turn feedforward's yaw-rate, sideslip-roll, p r terms
+    turn_trims = false           # its steady part from the host's JSBSim turn trims
     feel = "spring"              # or "compliant" (vsim.vss.linkage)
     engage_s = 0.0               # VSS engaged from this time (at trim)
     max_crossover_rad_s = 25.0   # gain-design limits (vsim.vss.following)
@@ -144,9 +145,12 @@ class LongSettings:
     derivatives: str = "synthesized"
     feedforward: bool = True
     integral: bool = True
-    # the turn feedforward's roll-in couplings, yaw rate and sideslip roll
+    # the turn feedforward's roll-in couplings, yaw rate, sideslip roll (lagged) and p r
     # (vsim.vss.following.turn_coupling_gains); off: wings-level runs as before
     turn_coupling: bool = False
+    # the turn feedforward's steady part from JSBSim turn trims of the host over bank
+    # and airspeed (vsim.host.turn_trims, cached) instead of its linearization
+    turn_trims: bool = False
     feel: str = "spring"
     engage_s: float = 0.0
     max_crossover_rad_s: float = 25.0

@@ -66,11 +66,23 @@ PITCH_P_TURN_G = 8  # ... per lost lift of gravity along z, rad/(rad/s) (turn_ga
 PITCH_P_G_OVER_V = 9  # g / V at engage, 1/s
 PITCH_P_TURN_R = 10  # ... per body yaw rate (the host's own q-dot per r), rad/(rad/s)
 PITCH_P_TURN_SLIP = 11  # ... per alpha-dot of rolling in a sideslip, rad/(rad/s)
-PITCH_P_SIZE = 12
+PITCH_P_TURN_PR = 12  # ... per p r, the roll-in's inertial pitch coupling, rad/(rad/s)^2
+# the steady turn's elevator from the host's turn trims (pack_turn_table), when
+# PITCH_P_TT_NPHI > 0: it then replaces the linearized TURN_Q/TURN_G terms
+PITCH_P_TT_PHI0 = 13  # first bank of the grid, rad
+PITCH_P_TT_DPHI = 14  # its bank step, rad
+PITCH_P_TT_NPHI = 15  # banks (0: no table)
+PITCH_P_TT_VT0 = 16  # first equivalent airspeed, ft/s
+PITCH_P_TT_DVT = 17  # its step, ft/s
+PITCH_P_TT_NVT = 18  # equivalent airspeeds
+PITCH_P_SLIP_LAG = 19  # the sideslip roll's lag, one host step over its time constant
+PITCH_P_SIZE = 20  # ... then the table's n_vt x n_phi values, rad, row by row
 # ... and its state S (float64[PITCH_S_SIZE])
 PITCH_S_INTEGRAL = 0  # integrated pitch-angle error, rad s
 PITCH_S_DELTA_I = 1  # the integral's elevator, rad
-PITCH_S_SIZE = 2
+PITCH_S_VEAS = 2  # the host's equivalent airspeed at the frame, ft/s (the turn table's)
+PITCH_S_SLIP = 3  # the sideslip roll's lagged elevator, rad
+PITCH_S_SIZE = 4
 THETA_NAMES = ("theta_rad", "theta")
 Q_NAMES = ("q_rad_s", "q")
 ELEVATOR_INPUTS = ("elevator_cmd_rad", "elevator_cmd", "delta_e_rad")
@@ -518,8 +530,9 @@ def turn_gains(host_lin: ct.StateSpace) -> tuple[float, float]:
     return k_q, k_f
 
 
-def turn_coupling_gains(host_lin: ct.StateSpace) -> tuple[float, float]:
-    """The roll-in's two couplings into pitch the steady turn gains leave out.
+def turn_coupling_gains(host_lin: ct.StateSpace, inertia_ratio: float = 0.0
+                        ) -> tuple[float, float, float]:
+    """The roll-in's couplings into pitch the steady turn gains leave out.
 
     Measured on the B-26 through a 45 deg roll-in (15 deg of wheel, direct lateral law,
     sideslip up to 4.8 deg): 4.5 s in, :func:`turn_gains` asked 1.6 deg more trailing
@@ -538,21 +551,77 @@ def turn_coupling_gains(host_lin: ct.StateSpace) -> tuple[float, float]:
     longitudinal linearization with speed, theta and q held, for ``A[:, r]`` added to
     the state derivatives, and for a unit forcing of alpha-dot (``k_f``).
 
+    A third, second order (so not in any linearization at wings level): the rigid body's
+    own ``q-dot = (I_zz - I_xx) p r / I_yy`` (B-26: 0.955 p r; its I_xz is 0, and the
+    product of inertia's ``I_xz (r^2 - p^2)`` is not added), nose up while rolling right
+    and yawing right: about 0.15 deg of elevator at 6.5 deg/s of p and 4.4 of r, 4.5 s
+    into that roll-in, and nothing once the bank is held (p ~ 0). Its gain is the
+    steady elevator for a unit q-dot forcing, speed, theta and q held, times the
+    inertia ratio.
+
+    The sideslip roll's elevator is steady only once the alpha it moves has settled:
+    with theta held by the loop (so q held at ``q_turn``), the elevator solves the q-dot
+    row and alpha is left with one mode,
+    ``alpha-dot = (Z_alpha - Z_de M_alpha / M_de) alpha + ...`` (B-26:
+    -0.790 /s, tau 1.27 s), through which a forcing of alpha-dot reaches the elevator. So
+    ``k_slip`` is applied through a first-order lag of that ``tau`` (applied at once, it
+    asked 0.3 deg of trailing edge down 2 s into the roll-in, before alpha had fallen,
+    and too little 3 s later). The yaw rate's and p r's forcings are of q-dot, which
+    the elevator meets at once.
+
+    Parameters
+    ----------
+    host_lin : ct.StateSpace
+        ``Host.linearize()`` at wings level.
+    inertia_ratio : float
+        ``(I_zz - I_xx) / I_yy`` of the host (0: no inertial term).
+
     Returns
     -------
-    (k_r, k_slip) : tuple of float
+    (k_r, k_slip, k_pr, tau_s) : tuple of float
         Elevator command per body yaw rate, rad/(rad/s) (0 when the linearization has
-        no ``r_rad_s``), and per ``-tan(beta) p``, rad/(rad/s).
+        no ``r_rad_s``), per ``-tan(beta) p``, rad/(rad/s), and per ``p r``,
+        rad/(rad/s)^2; the alpha mode's time constant, s.
+
+    Raises
+    ------
+    DesignError
+        When that alpha mode is not stable (no lag can be given).
     """
     lon = longitudinal_subsystem(host_lin)
     labels = list(lon.state_labels)
     keep = [n for n in labels if n not in ("vt_fps", "theta_rad")]
     full = list(host_lin.state_labels)
-    if "r_rad_s" not in full:
-        return 0.0, turn_gains(host_lin)[1]
-    a_r = np.asarray(host_lin.A)[[full.index(n) for n in keep], full.index("r_rad_s")]
     M, _ = _turn_system(lon)
-    return float(np.linalg.solve(M, -a_r)[-1]), turn_gains(host_lin)[1]
+    e_q = np.zeros(len(keep))
+    e_q[_index(keep, Q_NAMES)] = 1.0
+    k_pr = float(np.linalg.solve(M, -e_q)[-1]) * float(inertia_ratio)
+    tau_s = alpha_lag_s(lon)
+    if "r_rad_s" not in full:
+        return 0.0, turn_gains(host_lin)[1], k_pr, tau_s
+    a_r = np.asarray(host_lin.A)[[full.index(n) for n in keep], full.index("r_rad_s")]
+    return float(np.linalg.solve(M, -a_r)[-1]), turn_gains(host_lin)[1], k_pr, tau_s
+
+
+def alpha_lag_s(lon: ct.StateSpace) -> float:
+    """Time constant of alpha with q held and the elevator meeting the q-dot row, s.
+
+    ``-1 / (Z_alpha - Z_de M_alpha / M_de)`` of the longitudinal subsystem ``lon``
+    (:func:`longitudinal_subsystem`), ``Z``/``M`` its alpha and q rows; the elevator's
+    column is the servo state ``elevator_rad`` when it has one (the servo is fast next
+    to this mode), else the command input (see :func:`turn_coupling_gains`).
+    """
+    labels = list(lon.state_labels)
+    A = np.asarray(lon.A)
+    i_a, i_q = _index(labels, ("alpha_rad", "alpha")), _index(labels, Q_NAMES)
+    if "elevator_rad" in labels:
+        col = A[:, labels.index("elevator_rad")]
+    else:
+        col = np.asarray(lon.B)[:, _index(list(lon.input_labels), ELEVATOR_INPUTS)]
+    lam = A[i_a, i_a] - col[i_a] * A[i_q, i_a] / col[i_q]
+    if not lam < 0.0:
+        raise DesignError(f"turn coupling: alpha with q held is not stable ({lam:.3g} /s)")
+    return float(-1.0 / lam)
 
 
 def _turn_system(lon: ct.StateSpace) -> tuple[np.ndarray, np.ndarray]:
@@ -576,14 +645,82 @@ def _turn_system(lon: ct.StateSpace) -> tuple[np.ndarray, np.ndarray]:
     return np.column_stack([A[:, unknown], b]), A[:, i_q]
 
 
+def pack_turn_table(phi_rad: np.ndarray, vt_fps: np.ndarray,
+                    elevator_rad: np.ndarray) -> np.ndarray:
+    """The ``PITCH_P_TT_*`` header and values of a steady-turn elevator table.
+
+    Parameters
+    ----------
+    phi_rad : ndarray, shape (n_phi,)
+        Banks, uniform and ascending, rad.
+    vt_fps : ndarray, shape (n_vt,)
+        Equivalent airspeeds, uniform and ascending, ft/s.
+    elevator_rad : ndarray, shape (n_vt, n_phi)
+        Elevator command less the engage trim, rad (vsim.host.turn_trims).
+
+    Returns
+    -------
+    ndarray
+        The six ``PITCH_P_TT_*`` values, then the ``n_vt * n_phi`` of the table (the
+        law puts them at ``PITCH_P_SIZE``).
+    """
+    phi, vt = np.asarray(phi_rad, float), np.asarray(vt_fps, float)
+    table = np.asarray(elevator_rad, float)
+    if phi.size < 2 or vt.size < 2 or table.shape != (vt.size, phi.size):
+        raise DesignError(f"turn table: {vt.size} x {phi.size} grid, values {table.shape}")
+    head = [phi[0], (phi[-1] - phi[0]) / (phi.size - 1), phi.size,
+            vt[0], (vt[-1] - vt[0]) / (vt.size - 1), vt.size]
+    return np.concatenate([head, table.reshape(-1)])
+
+
+@jit
+def _grid_at(x: float, x0: float, dx: float, n: int) -> tuple[int, float]:
+    """Cell and fraction of ``x`` on a uniform grid, held at its ends."""
+    u = min(max((x - x0) / dx, 0.0), n - 1.0)
+    i = min(int(u), n - 2)
+    return i, u - i
+
+
+@jit
+def equivalent_airspeed_fps(vt_fps: float, h_ft: float) -> float:
+    """``vt sqrt(sigma)``, sigma the ISA troposphere's density ratio at ``h_ft``, ft/s.
+
+    The turn table's speed axis: the 45 deg turn at constant theta descends 850 ft in
+    40 s, and the elevator of a load factor follows the dynamic pressure, not the true
+    airspeed (2.6 % more density there: 0.2 deg less alpha). The ISA formula matches
+    JSBSim's ``atmosphere/sigma`` to 1e-5 from 650 to 3000 ft.
+    """
+    return vt_fps * math.sqrt((1.0 - 6.87559e-6 * h_ft) ** 4.25588)
+
+
+@jit
+def turn_table_rad(phi_rad: float, veas_fps: float, P: np.ndarray) -> float:
+    """The steady turn's elevator from the host's turn trims (:func:`pack_turn_table`), rad.
+
+    Bilinear in bank and equivalent airspeed (:func:`equivalent_airspeed_fps`), held at
+    the grid's edges.
+    """
+    n_phi, n_vt = int(P[PITCH_P_TT_NPHI]), int(P[PITCH_P_TT_NVT])
+    j, fp = _grid_at(phi_rad, P[PITCH_P_TT_PHI0], P[PITCH_P_TT_DPHI], n_phi)
+    i, fv = _grid_at(veas_fps, P[PITCH_P_TT_VT0], P[PITCH_P_TT_DVT], n_vt)
+    k = PITCH_P_SIZE + i * n_phi + j
+    lo = P[k] * (1.0 - fp) + P[k + 1] * fp
+    hi = P[k + n_phi] * (1.0 - fp) + P[k + n_phi + 1] * fp
+    return lo * (1.0 - fv) + hi * fv
+
+
 @jit
 def turn_elevator_rad(theta_rad: float, phi_rad: float, beta_rad: float, p_rad_s: float,
-                      r_rad_s: float, P: np.ndarray) -> float:
+                      r_rad_s: float, veas_fps: float, P: np.ndarray, S: np.ndarray
+                      ) -> float:
     """The turn's steady elevator (:func:`turn_gains`) at the host's attitude now, rad.
 
     With ``PITCH_P_TURN_R`` and ``PITCH_P_TURN_SLIP`` set (:func:`turn_coupling_gains`,
-    ``[long] turn_coupling``) also the yaw rate's and the sideslip roll's; when they
-    are 0 the sum is the steady gains' bit for bit.
+    ``[long] turn_coupling``) also the yaw rate's and the sideslip roll's, and with
+    ``PITCH_P_TURN_PR`` the roll-in's inertial coupling; with a turn table
+    (``PITCH_P_TT_NPHI`` > 0, ``[long] turn_trims``) the steady part is the host's
+    turn trims' instead of the linearized gains'. When all of those are 0 the sum is
+    the steady gains' bit for bit.
 
     Parameters
     ----------
@@ -591,15 +728,29 @@ def turn_elevator_rad(theta_rad: float, phi_rad: float, beta_rad: float, p_rad_s
         The host's pitch, bank and sideslip, rad.
     p_rad_s, r_rad_s : float
         The host's body roll and yaw rates, rad/s (right roll, nose right positive).
+    veas_fps : float
+        The host's equivalent airspeed, ft/s (:func:`equivalent_airspeed_fps`; read by
+        the turn table only).
     P : ndarray
-        The law's parameters (``PITCH_P_TURN_*``, ``PITCH_P_G_OVER_V``).
+        The law's parameters (``PITCH_P_TURN_*``, ``PITCH_P_G_OVER_V``, ``PITCH_P_TT_*``).
     """
+    # alpha-dot's roll-in-sideslip share, alpha ~ 0: -tan(beta) p (turn_coupling_gains),
+    # through the lag of the alpha it moves (turn_coupling_gains' tau)
+    slip = -(P[PITCH_P_TURN_SLIP] * math.tan(beta_rad) * p_rad_s)
+    if P[PITCH_P_SLIP_LAG] > 0.0:
+        S[PITCH_S_SLIP] += (slip - S[PITCH_S_SLIP]) * P[PITCH_P_SLIP_LAG]
+        slip = S[PITCH_S_SLIP]
+    if P[PITCH_P_TT_NPHI] > 0.0:
+        # the trims hold the steady turn's yaw rate share (k_r r) too
+        return turn_table_rad(phi_rad, veas_fps, P) + slip + P[PITCH_P_TURN_PR] * p_rad_s * r_rad_s
     c = math.cos(phi_rad)
     q_turn = r_rad_s * math.sin(phi_rad) / c
     f_turn = P[PITCH_P_G_OVER_V] * math.cos(theta_rad) * (c - 1.0)
-    # alpha-dot's roll-in-sideslip share, alpha ~ 0: -tan(beta) p (turn_coupling_gains)
-    coupling = P[PITCH_P_TURN_R] * r_rad_s - P[PITCH_P_TURN_SLIP] * math.tan(beta_rad) * p_rad_s
-    return P[PITCH_P_TURN_Q] * q_turn + P[PITCH_P_TURN_G] * f_turn + coupling
+    steady = P[PITCH_P_TURN_Q] * q_turn + P[PITCH_P_TURN_G] * f_turn
+    coupling = P[PITCH_P_TURN_R] * r_rad_s + slip
+    if P[PITCH_P_TURN_PR] != 0.0:
+        coupling += P[PITCH_P_TURN_PR] * p_rad_s * r_rad_s
+    return steady + coupling
 
 
 @jit
@@ -671,18 +822,24 @@ class PitchFollowingLaw:
     turn : (k_q, k_f, g_over_v_1_s), optional
         The turn feedforward's gains (:func:`turn_gains`) and g/V at engage, 1/s;
         None: no turn feedforward.
-    coupling : (k_r, k_slip), optional
+    coupling : (k_r, k_slip[, k_pr]), optional
         With ``turn``: the roll-in's couplings (:func:`turn_coupling_gains`); None: 0.
+    turn_table : ndarray, optional
+        With ``turn``: :func:`pack_turn_table`'s values, the steady turn's elevator from
+        the host's turn trims, in place of ``turn``'s linearized gains (``k_r`` is then
+        dropped too: the trims hold the steady yaw rate's share); None: no table.
     """
 
     def __init__(self, gains: PitchGains, elevator_trim_rad: float, dt_s: float,
                  turn: tuple[float, float, float] | None = None,
-                 coupling: tuple[float, float] | None = None) -> None:
+                 coupling: tuple[float, ...] | None = None,
+                 turn_table: np.ndarray | None = None) -> None:
         self.gains = gains
         self.elevator_trim_rad = float(elevator_trim_rad)
         self.dt_s = float(dt_s)
         self._i_lim = INTEGRAL_LIMIT_RAD / abs(gains.k_i) if gains.k_i else 0.0
-        P = np.zeros(PITCH_P_SIZE)
+        table = turn_table if turn is not None and turn_table is not None else np.zeros(0)
+        P = np.zeros(PITCH_P_SIZE + max(table.size - 6, 0))
         P[PITCH_P_TRIM] = self.elevator_trim_rad
         P[PITCH_P_DT] = self.dt_s
         P[PITCH_P_K_THETA] = gains.k_theta
@@ -693,7 +850,13 @@ class PitchFollowingLaw:
         if turn is not None:  # (k_q, k_f) of turn_gains and g/V at engage, 1/s
             P[PITCH_P_TURN_Q], P[PITCH_P_TURN_G], P[PITCH_P_G_OVER_V] = turn
             if coupling is not None:
-                P[PITCH_P_TURN_R], P[PITCH_P_TURN_SLIP] = coupling
+                P[PITCH_P_TURN_R], P[PITCH_P_TURN_SLIP] = coupling[:2]
+                if len(coupling) > 3:  # the pr gain, and the alpha lag's time constant
+                    P[PITCH_P_TURN_PR] = coupling[2]
+                    P[PITCH_P_SLIP_LAG] = self.dt_s / coupling[3]
+            if table.size:
+                P[PITCH_P_TT_PHI0:PITCH_P_TT_NVT + 1] = table[:6]
+                P[PITCH_P_SIZE:] = table[6:]
         self._P = P
         self._S = np.zeros(PITCH_S_SIZE)
 

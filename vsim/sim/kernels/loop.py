@@ -61,6 +61,7 @@ I_PHI = MEASUREMENTS.index("phi_rad")
 I_VT = MEASUREMENTS.index("vt_fps")
 I_GAMMA = MEASUREMENTS.index("gamma_rad")
 I_HDOT = MEASUREMENTS.index("h_dot_fps")
+I_H = MEASUREMENTS.index("h_ft")
 I_ELEV = MEASUREMENTS.index("elevator_rad")
 I_HAGL = MEASUREMENTS.index("h_agl_ft")
 I_NZ = MEASUREMENTS.index("n_z_g")
@@ -395,8 +396,10 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
     th_err = r[ny] - (m[I_THETA] - S[RS_REF])
     q_err = r[ny + int(P[R_NIN])] - kf.euler_pitch_rate(m[I_Q], m[I_R], m[I_PHI])
     QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
+    # the turn table's equivalent airspeed, also for the frame's inner steps
+    QS[kf.PITCH_S_VEAS] = kf.equivalent_airspeed_fps(m[I_VT], m[I_H])
     turn_rad = kf.turn_elevator_rad(m[I_THETA], m[I_PHI], m[I_BETA], m[I_P], m[I_R],
-                                    QP)
+                                    QS[kf.PITCH_S_VEAS], QP, QS)
     de_cmd = kf.pitch_command(th_err, q_err, ff_rad + turn_rad, QP, QS) if engaged else direct_cmd
     if engaged and _safety(m, th_err, de_cmd, P, S, OFF):
         engaged = False
@@ -529,7 +532,8 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     if S[RS_ENGAGED] != 0.0:
         QP, QS = P[OFF[O_QP]:OFF[O_SP]], S[OFF[O_QS]:OFF[O_SS]]
         q_err = S[th0 + n_in + j] - kf.euler_pitch_rate(q, r, phi)
-        ff = S[th0 + 2 * n_in + j] + kf.turn_elevator_rad(theta, phi, beta, p, r, QP)
+        ff = S[th0 + 2 * n_in + j] + kf.turn_elevator_rad(theta, phi, beta, p, r,
+                                                             QS[kf.PITCH_S_VEAS], QP, QS)
         de_cmd = kf.pitch_command(S[th0 + j] - (theta - S[RS_REF]), q_err, ff, QP, QS)
         S[RS_DE] = de_cmd
     mode = P[R_LAT]
