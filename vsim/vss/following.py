@@ -68,7 +68,7 @@ PITCH_P_TURN_R = 10  # ... per body yaw rate (the host's own q-dot per r), rad/(
 PITCH_P_TURN_SLIP = 11  # ... per alpha-dot of rolling in a sideslip, rad/(rad/s)
 PITCH_P_TURN_PR = 12  # ... per p r, the roll-in's inertial pitch coupling, rad/(rad/s)^2
 # the steady turn's elevator from the host's turn trims (pack_turn_table), when
-# PITCH_P_TT_NPHI > 0: it then replaces the linearized TURN_Q/TURN_G terms
+# PITCH_P_TT_NPHI > 0: it then replaces the linearized TURN_Q/TURN_G/TURN_R terms
 PITCH_P_TT_PHI0 = 13  # first bank of the grid, rad
 PITCH_P_TT_DPHI = 14  # its bank step, rad
 PITCH_P_TT_NPHI = 15  # banks (0: no table)
@@ -531,7 +531,7 @@ def turn_gains(host_lin: ct.StateSpace) -> tuple[float, float]:
 
 
 def turn_coupling_gains(host_lin: ct.StateSpace, inertia_ratio: float = 0.0
-                        ) -> tuple[float, float, float]:
+                        ) -> tuple[float, float, float, float]:
     """The roll-in's couplings into pitch the steady turn gains leave out.
 
     Measured on the B-26 through a 45 deg roll-in (15 deg of wheel, direct lateral law,
@@ -822,8 +822,9 @@ class PitchFollowingLaw:
     turn : (k_q, k_f, g_over_v_1_s), optional
         The turn feedforward's gains (:func:`turn_gains`) and g/V at engage, 1/s;
         None: no turn feedforward.
-    coupling : (k_r, k_slip[, k_pr]), optional
-        With ``turn``: the roll-in's couplings (:func:`turn_coupling_gains`); None: 0.
+    coupling : (k_r, k_slip[, k_pr, tau_s]), optional
+        With ``turn``: the roll-in's couplings and the sideslip roll's lag
+        (:func:`turn_coupling_gains`); None: 0.
     turn_table : ndarray, optional
         With ``turn``: :func:`pack_turn_table`'s values, the steady turn's elevator from
         the host's turn trims, in place of ``turn``'s linearized gains (``k_r`` is then
