@@ -148,3 +148,42 @@ def test_load_missing_is_one_line_error(tmp_path):
 def test_shape_mismatch_rejected():
     with pytest.raises(ValueError, match="shape"):
         TimeHistory(np.arange(3.0), {"a/x": np.arange(4.0)})
+
+
+def test_arrow_array_keeps_numpy_bytes_and_nan_as_values():
+    import pyarrow as pa
+
+    from vsim.core.history import arrow_array
+
+    for v in (np.array([1.5, np.nan, -np.inf, 3e-300]), np.array([0.25, np.nan], np.float32),
+              np.array([-3, 0, 127], np.int8), np.arange(5, dtype=np.int32)[::2]):
+        arr = arrow_array(v)
+        expected = pa.array(v)
+        assert arr.type == expected.type and arr.null_count == 0 == expected.null_count
+        assert arr.to_numpy().tobytes() == np.ascontiguousarray(v).tobytes()
+    with pytest.raises(TypeError):
+        arrow_array(np.zeros((2, 2)))
+
+
+def test_saving_a_history_does_not_import_pandas(tmp_path):
+    # pa.array asks pandas whether a numpy array is a Series: 0.8 s of a run (issue 25)
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = (
+        "import sys, numpy as np\n"
+        "from vsim.core.history import HistoryBuffer, TimeHistory\n"
+        "buf = HistoryBuffer(['host/theta_deg', 'vss/engaged'], capacity=4)\n"
+        "for i, theta in enumerate([1.0, 2.0, np.nan, 4.0]):\n"
+        "    buf.append(i / 30.0, [theta, 1.0])\n"
+        "th = buf.finish({'seed': 1, 'dt_s': 1 / 120})\n"
+        f"th.save({str(tmp_path)!r})\n"
+        "print('pandas' in sys.modules)\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "PYTHONPATH": str(root)})
+    assert out.stdout.strip() == "False"
+    assert TimeHistory.load(tmp_path)["vss/engaged"].tolist() == [1.0] * 4

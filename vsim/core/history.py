@@ -165,12 +165,12 @@ class TimeHistory:
         import pyarrow as pa
 
         fields = [pa.field(T_COLUMN, pa.float64(), metadata={"unit": "s"})]
-        columns = [pa.array(self.t_s, pa.float64())]
+        columns = [arrow_array(np.asarray(self.t_s, dtype=np.float64))]
         for name, values in self.signals.items():
             stored = stored_column(values)
             fields.append(pa.field(name, pa.from_numpy_dtype(stored.dtype),
                                    metadata={"unit": unit_of(name)}))
-            columns.append(pa.array(stored))
+            columns.append(arrow_array(stored))
         header = {
             "vsim.format": HISTORY_FORMAT,
             "vsim.meta": self.meta.to_json_dict(),
@@ -286,6 +286,22 @@ def history_path(folder: str | Path) -> Path | None:
         if (Path(folder) / name).is_file():
             return Path(folder) / name
     return None
+
+
+def arrow_array(values: np.ndarray) -> Any:
+    """A 1-D numeric numpy array as a ``pyarrow.Array`` of its dtype, no nulls, same bytes.
+
+    ``pa.array`` asks pandas first whether the object is a Series (pyarrow's shim
+    imports pandas on its first question: 0.8 s of a ``vsim run``, issue 25), so the
+    history and the recording hand numpy's buffer to arrow directly. The values are
+    the same bytes: NaN stays a NaN value, not a null, as ``pa.array`` leaves it.
+    """
+    import pyarrow as pa
+
+    v = np.ascontiguousarray(values)
+    if v.ndim != 1 or v.dtype.kind not in "iuf":
+        raise TypeError(f"arrow_array: a 1-D int or float array, not {v.dtype} {v.shape}")
+    return pa.Array.from_buffers(pa.from_numpy_dtype(v.dtype), len(v), [None, pa.py_buffer(v)])
 
 
 def stored_column(values: np.ndarray) -> np.ndarray:

@@ -399,16 +399,16 @@ def frequency_result(th: TimeHistory) -> dict[str, Any] | None:
 def _send_bode(rec: Any, freq: Mapping[str, Any]) -> None:
     """The Bode data on the ``log10_w`` timeline: ``/freq/<quantity>`` (host, model, mismatch
     gain and phase, coherence) and ``/freq/muad`` (the envelope's bounds, the coherence bar)."""
-    import pyarrow as pa
     import rerun as rr
 
     from vsim.analysis.freq import load_muad
+    from vsim.core.history import arrow_array
 
     def send(entity: str, w: np.ndarray, comps: Mapping[str, np.ndarray]) -> None:
         key = np.round(FREQ_TIMELINE_SCALE * np.log10(w)).astype(np.int64)
         _, first = np.unique(key, return_index=True)  # two tones on one step: the first
         cols = [rr.ComponentColumn(rr.ComponentDescriptor(f"freq:{n}", archetype="freq"),
-                                   rr.AnyBatchValue(n, pa.array(np.asarray(v, float)[first])))
+                                   rr.AnyBatchValue(n, arrow_array(np.asarray(v, float)[first])))
                 for n, v in comps.items()]
         rec.send_columns(entity, indexes=[rr.TimeColumn(FREQ_TIMELINE, sequence=key[first])],
                          columns=cols)
@@ -568,10 +568,9 @@ def send_signals(rec: Any, th: TimeHistory, *, limits: bool = True,
     pixel of any view under 1,000 pixels tall. The grid's zero low bits are what the
     file's LZ4 packs: the main job's signals 1.35 MB to 0.96 MB (recording 2.64 to 2.25 MB).
     """
-    import pyarrow as pa
     import rerun as rr
 
-    from vsim.core.history import quantized
+    from vsim.core.history import arrow_array, quantized
     from vsim.outputs.recording_layout import engaged_window, split_name
 
     t0, t1 = engaged_window(th) if whole_run else (0.0, 0.0)
@@ -582,7 +581,7 @@ def send_signals(rec: Any, th: TimeHistory, *, limits: bool = True,
         v = np.asarray(values, dtype=float)
         if whole_run and v.size > 1 and np.all(v == v[0]):
             desc = rr.ComponentDescriptor(component, archetype=component.split(":", 1)[0])
-            rec.log(entity, [rr.AnyBatchValue(desc, pa.array(v[:1]))], static=True)
+            rec.log(entity, [rr.AnyBatchValue(desc, arrow_array(v[:1]))], static=True)
             continue
         kind = storage_dtype(v)
         span = _view_span(v, in_window) if whole_run and kind is np.float32 else 0.0
@@ -593,7 +592,7 @@ def send_signals(rec: Any, th: TimeHistory, *, limits: bool = True,
     for entity, comps in entities.items():
         cols = [rr.ComponentColumn(
             rr.ComponentDescriptor(component, archetype=component.split(":", 1)[0]),
-            rr.AnyBatchValue(component, pa.array(v))) for component, v in comps]
+            rr.AnyBatchValue(component, arrow_array(v))) for component, v in comps]
         rec.send_columns(entity, indexes=[times], columns=cols)
     dots = [n for n in th.names if n.startswith("ils/") and n.endswith("_dots")]
     if dots and limits:
