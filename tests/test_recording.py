@@ -399,9 +399,10 @@ def test_a_recording_child_that_fails_says_so_naming_the_file(tmp_path, monkeypa
     monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
     child = recording_child.RecordingChild(approach_history(duration_s=2.0), tmp_path,
                                            metrics={}, rows=[], rate_hz=None)
-    with pytest.raises(OSError, match=r"recording\.rrd: the recording's process failed \(exit 1\)"
-                       r": .*No module named vsim\.outputs\.no_such_module"):
+    with pytest.raises(OSError, match=r"the recording's process failed \(exit 1\)"
+                       r": .*No module named vsim\.outputs\.no_such_module") as err:
         child.wait()
+    assert err.value.filename == str(tmp_path / "recording.rrd")
     child.stop()
 
 

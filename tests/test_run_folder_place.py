@@ -204,6 +204,10 @@ def test_vsim_report_checks_free_space_first(tmp_path, capsys, monkeypatch):
 def test_a_cut_recording_never_goes_under_its_name(tmp_path, capsys, monkeypatch):
     from rerun._memory import MemoryRecording
 
+    import vsim.cli.run
+
+    # the SDK patched in this process: vsim run writes the recording here, not apart
+    monkeypatch.setattr(vsim.cli.run, "RECORDING_APART", False)
     real_drain = MemoryRecording.drain_as_bytes
     monkeypatch.setattr(MemoryRecording, "drain_as_bytes",
                         lambda self: real_drain(self)[:-64])  # the stream's end lost
@@ -220,6 +224,9 @@ def test_a_flush_that_fails_is_one_line_naming_the_recording(tmp_path, capsys, m
     def times_out(self, *, timeout_sec=0.0):
         raise RuntimeError("flush timed out")
 
+    import vsim.cli.run
+
+    monkeypatch.setattr(vsim.cli.run, "RECORDING_APART", False)  # the SDK patched here
     monkeypatch.setattr(rr.RecordingStream, "flush", times_out)
     out = tmp_path / "run"
     assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 1

@@ -12,6 +12,10 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+#: Write the recording in a child process beside the report (vsim.outputs.recording_child):
+#: its imports and its writing on the second core, off the run's fixed cost (issue 25).
+#: A live view streams from this process, so it writes the recording here too.
+RECORDING_APART = True
 #: Where a Rerun Viewer started with ``rerun`` listens (rerun-sdk 0.47).
 DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
 
@@ -55,16 +59,22 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from vsim.analysis.metrics import judged_span, read_run_verdicts
+    from vsim.outputs import recording_child
     from vsim.outputs.run_folder import run_scenario_to_dir
 
-    metrics = run_scenario_to_dir(
-        args.scenario,
-        args.out,
-        {"aircraft": args.aircraft, "target": args.target, "long": args.long, "lat": args.lat,
-         "seed": args.seed, "duration_s": args.duration, "frame_hz": args.frame_hz,
-         "vss_mode": args.vss_mode, "recording": False if args.no_recording else None},
-        live=_live(args),
-    )
+    live = _live(args)
+    try:
+        metrics = run_scenario_to_dir(
+            args.scenario,
+            args.out,
+            {"aircraft": args.aircraft, "target": args.target, "long": args.long,
+             "lat": args.lat, "seed": args.seed, "duration_s": args.duration,
+             "frame_hz": args.frame_hz, "vss_mode": args.vss_mode,
+             "recording": False if args.no_recording else None},
+            live=live, recording_apart=RECORDING_APART and live is None,
+        )
+    finally:
+        recording_child.close()  # its one recording written (or the run stopped): it exits
     out = Path(args.out)
     rows, stored = read_run_verdicts(out)
     span = judged_span(rows, stored)

@@ -7,6 +7,11 @@ itself keeps each one's stream, its threads and their heap for the rest of its l
 is replaced after :data:`RECORDINGS_PER_CHILD` of them, giving all of it back; the
 worker never imports rerun. The child writes while the parent draws the report.
 
+``vsim run`` writes its recording so too, for speed (issue 25's fixed cost): the child is
+started as soon as the scenario is read (:func:`prestart`) and imports rerun while the
+parent trims and flies; the recording is then written on the second core while the
+parent draws the report, and the parent imports neither rerun nor pandas.
+
 Why one child for several recordings: a child's start (Python, numpy, pyarrow, rerun)
 costs 1.2 s of CPU, as much as the recording; a child per run made a 60-s approach
 cost 3.6-4.6 s of CPU instead of 2.3-3.0 (three runs, loaded machine).
@@ -23,6 +28,7 @@ answers on its standard output, so the file holds what one written in the parent
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import pickle
 import subprocess
@@ -75,7 +81,9 @@ class _Process:
             why = f"(exit {self.proc.returncode}): {(lines or ['no message'])[-1]}"
         else:
             why = f"(exit 1): {reply[1]}"
-        raise OSError(f"{target}: the recording's process failed {why}")
+        # errno and file apart, as the in-process writer's errors are: the run folder's
+        # stage then names the user's path, not its staging folder (vsim.core.runfolder)
+        raise OSError(errno.EIO, f"the recording's process failed {why}", str(target))
 
     def close(self) -> None:
         """Let it finish: end of input, it exits."""
@@ -96,6 +104,21 @@ def _process() -> _Process:
     if proc is None or proc.proc.poll() is not None:
         proc = _threads.process = _Process()
     return proc
+
+
+def prestart() -> None:
+    """Start this thread's child now, if it has none, so that its imports (Python, numpy,
+    pyarrow, rerun: about 1.2 s of CPU) run beside the parent's trim and flight instead of
+    after them: ``vsim run`` calls it as soon as its scenario is read."""
+    _process()
+
+
+def close() -> None:
+    """Let this thread's child finish (end of its input) and wait for it, if it has one."""
+    proc = getattr(_threads, "process", None)
+    if proc is not None:
+        _forget(proc)
+        proc.close()
 
 
 def _forget(proc: _Process) -> None:
@@ -182,6 +205,7 @@ def main() -> int:
     """The child: write each recording its input asks for, answer each; exit at its end."""
     inp, out = sys.stdin.buffer, sys.stdout.buffer
     sys.stdout = sys.stderr  # the answers own standard output
+    _warm_up()
     while len(head := inp.read(_HEAD)) == _HEAD:
         args = pickle.loads(inp.read(int.from_bytes(head, "little")))
         from vsim.core.memory import release_freed_memory
@@ -199,6 +223,22 @@ def main() -> int:
         out.write(len(data).to_bytes(_HEAD, "little") + data)
         out.flush()
     return 0
+
+
+def _warm_up() -> None:
+    """Import what a recording needs before the first one arrives: the child is started
+    early (:func:`prestart`), so this runs while the parent still flies."""
+    import numpy as np
+    import pyarrow as pa
+    import rerun  # noqa: F401
+    import rerun.blueprint  # noqa: F401
+
+    import vsim.outputs.recording  # noqa: F401
+    import vsim.outputs.recording_layout  # noqa: F401
+
+    # rerun's archetypes build their arrays with pa.array, whose first call imports
+    # pandas (pyarrow asks it whether the array is a Series): that import too, now
+    pa.array(np.zeros(1))
 
 
 if __name__ == "__main__":

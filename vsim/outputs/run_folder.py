@@ -43,7 +43,9 @@ def run_scenario_to_dir(
         A Rerun Viewer fed while the run flies and sent the rest once it is written.
     recording_apart : bool
         Write the recording in a child process beside the report
-        (:func:`vsim.outputs.write.write_outputs`): a campaign worker's memory stays flat.
+        (:func:`vsim.outputs.write.write_outputs`), started before the flight
+        (:func:`vsim.outputs.recording_child.prestart`): a campaign worker's memory stays
+        flat, and ``vsim run`` writes the recording on the second core.
 
     Returns
     -------
@@ -75,6 +77,10 @@ def run_scenario_to_dir(
     scenario = load_scenario(path, **ov)
     if outputs:
         scenario = replace(scenario, **outputs)
+    if recording_apart and scenario.recording:  # its imports beside the flight
+        from vsim.outputs.recording_child import prestart
+
+        prestart()
     out = Path(out_dir)
     need = _flight_bytes(scenario)
     with staged(out) as stage:  # a bad or busy --out fails before the flight, not after
