@@ -439,3 +439,23 @@ def test_legends_name_the_line_not_the_column():
     lay = Layout(_flare_history(), rrb, rr)
     assert [s.label for s in lay.series(["model/theta_deg", "host/theta_deg"])] == [
         "model", "host"]
+
+
+def test_a_prestarted_child_is_used_by_the_next_recording_and_ended_by_close(tmp_path,
+                                                                             monkeypatch):
+    """vsim run starts the child before the flight; close() ends it, sent a recording or not."""
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+    recording_child.prestart()
+    early = recording_child._threads.process.proc
+    child = recording_child.RecordingChild(approach_history(duration_s=2.0), tmp_path,
+                                           metrics={}, rows=[], rate_hz=None)
+    assert child._proc.proc is early  # the recording went to the child started before
+    verify(child.wait())
+    recording_child.close()
+    assert early.returncode == 0 and recording_child._threads.process is None
+    recording_child.prestart()  # a run that never sends one (a rejected input): ended at once
+    unused = recording_child._threads.process.proc
+    recording_child.close()
+    assert unused.returncode is not None

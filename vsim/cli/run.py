@@ -58,8 +58,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from vsim.analysis.metrics import judged_span, read_run_verdicts
     from vsim.outputs import recording_child
+
+    apart = RECORDING_APART and not (args.spawn or args.connect)
+    if apart and not args.no_recording:  # first: its imports beside this process's
+        recording_child.prestart()
+    from vsim.analysis.metrics import judged_span, read_run_verdicts
     from vsim.outputs.run_folder import run_scenario_to_dir
 
     live = _live(args)
@@ -71,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
              "lat": args.lat, "seed": args.seed, "duration_s": args.duration,
              "frame_hz": args.frame_hz, "vss_mode": args.vss_mode,
              "recording": False if args.no_recording else None},
-            live=live, recording_apart=RECORDING_APART and live is None,
+            live=live, recording_apart=apart,
         )
     finally:
         recording_child.close()  # its one recording written (or the run stopped): it exits

@@ -114,11 +114,17 @@ def prestart() -> None:
 
 
 def close() -> None:
-    """Let this thread's child finish (end of its input) and wait for it, if it has one."""
+    """End this thread's child, if it has one: let it finish (end of its input) and wait,
+    or, if it was never sent a recording (a rejected input, a stop, a run without one),
+    end it at once rather than wait for its imports."""
     proc = getattr(_threads, "process", None)
     if proc is not None:
         _forget(proc)
-        proc.close()
+        if proc.written:
+            proc.close()
+        else:
+            proc.kill()
+            proc.err.close()
 
 
 def _forget(proc: _Process) -> None:
@@ -230,10 +236,14 @@ def _warm_up() -> None:
     early (:func:`prestart`), so this runs while the parent still flies."""
     import numpy as np
     import pyarrow as pa
+
+    import vsim.outputs.recording  # noqa: F401
+    from vsim.core.memory import purge_native_heap_promptly
+
+    purge_native_heap_promptly()  # before rerun loads, as vsim.outputs.recording_layout does
     import rerun  # noqa: F401
     import rerun.blueprint  # noqa: F401
 
-    import vsim.outputs.recording  # noqa: F401
     import vsim.outputs.recording_layout  # noqa: F401
 
     # rerun's archetypes build their arrays with pa.array, whose first call imports
