@@ -231,14 +231,17 @@ def test_a_rejected_input_leaves_no_folder(tmp_path, capsys, how):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"]  # not even new/
 
 
+@pytest.mark.parametrize("apart", [False, True], ids=["recording_here", "recording_apart"])
 def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_missing(
-        tmp_path, capsys, monkeypatch):
+        tmp_path, capsys, monkeypatch, apart):
+    import vsim.cli.run
     import vsim.outputs.report
 
     def ctrl_c(*args, **kwargs):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(vsim.outputs.report, "build_report", ctrl_c)
+    monkeypatch.setattr(vsim.cli.run, "RECORDING_APART", apart)
     out = tmp_path / "run"
     assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
     line = _one_line(capsys)
@@ -246,7 +249,13 @@ def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_mi
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["complete"] is False and doc["metrics"]["complete"] is False
     assert "report.html" in doc["missing_outputs"]
-    assert sorted(doc["files"]) == ["history.parquet", "recording.rrd"]
+    if apart:  # the child is ended with the stop: its recording is whole, or named missing
+        assert "recording.rrd" in [*doc["files"], *doc["missing_outputs"]]
+        assert ("recording.rrd" in doc["files"]) == (out / "recording.rrd").exists()
+        doc["files"] = [f for f in doc["files"] if f != "recording.rrd"]
+        assert sorted(doc["files"]) == ["history.parquet"]
+    else:  # written before the report: kept
+        assert sorted(doc["files"]) == ["history.parquet", "recording.rrd"]
     assert not (out / "report.html").exists() and _leftovers(tmp_path) == []
     monkeypatch.undo()
     capsys.readouterr()

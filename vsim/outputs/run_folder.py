@@ -60,23 +60,9 @@ def run_scenario_to_dir(
     OSError
         The machine's: a full disk, a read-only folder (the earlier run stays).
     """
-    from dataclasses import replace
-
     from vsim.core.runfolder import ensure_free_space, staged
-    from vsim.sim.scenario import load_scenario
 
-    ov = {k: v for k, v in (overrides or {}).items() if v is not None}
-    outputs = {k: bool(ov.pop(k)) for k in ("recording", "report") if k in ov}
-    unknown = set(ov) - {"aircraft", "target", "long", "lat", "seed", "duration_s", "frame_hz",
-                         "vss_mode"}
-    if unknown:
-        raise VsimError(
-            f"run overrides: unknown {sorted(unknown)[0]!r}; allowed aircraft, target, long, lat, "
-            "seed, duration_s, frame_hz, vss_mode, recording, report"
-        )
-    scenario = load_scenario(path, **ov)
-    if outputs:
-        scenario = replace(scenario, **outputs)
+    scenario = _scenario_with(path, overrides)
     if recording_apart and scenario.recording:  # its imports beside the flight
         from vsim.outputs.recording_child import prestart
 
@@ -100,6 +86,25 @@ def run_scenario_to_dir(
 
     release_freed_memory()  # a campaign worker's next run starts from what it needs
     return metrics
+
+
+def _scenario_with(path: str | Path, overrides: Mapping[str, Any] | None) -> Scenario:
+    """The scenario file read with :func:`run_scenario_to_dir`'s overrides (None: ignored)."""
+    from dataclasses import replace
+
+    from vsim.sim.scenario import load_scenario
+
+    ov = {k: v for k, v in (overrides or {}).items() if v is not None}
+    outputs = {k: bool(ov.pop(k)) for k in ("recording", "report") if k in ov}
+    unknown = set(ov) - {"aircraft", "target", "long", "lat", "seed", "duration_s", "frame_hz",
+                         "vss_mode"}
+    if unknown:
+        raise VsimError(
+            f"run overrides: unknown {sorted(unknown)[0]!r}; allowed aircraft, target, long, lat, "
+            "seed, duration_s, frame_hz, vss_mode, recording, report"
+        )
+    scenario = load_scenario(path, **ov)
+    return replace(scenario, **outputs) if outputs else scenario
 
 
 def _flight_bytes(scenario: Scenario) -> int:
