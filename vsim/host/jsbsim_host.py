@@ -51,6 +51,58 @@ from vsim.host.trim import Trimming
 _TWO_PI = 2.0 * math.pi
 
 
+def _thrust_sum(getters: list[Callable[[], float]]) -> Callable[[], float]:
+    """The engines' thrust summed ``0.0 + t_0 + t_1 ...``, lbf (one or two written out:
+    a loop costs a read as much as a getter)."""
+    if len(getters) == 1:
+        (t0,) = getters
+        return lambda: 0.0 + t0()
+    if len(getters) == 2:
+        t0, t1 = getters
+        return lambda: 0.0 + t0() + t1()
+    every = tuple(getters)
+
+    def thrust() -> float:
+        total = 0.0
+        for get in every:
+            total += get()
+        return total
+
+    return thrust
+
+
+def _signed(get: Callable[[], float], sign: float) -> Callable[[], float]:
+    """A stock host's surface getter in vsim signs."""
+    return lambda: sign * get()
+
+
+def _inverted(host: Host, i: int, put: Callable[[float], None]) -> Callable[[float], None]:
+    """A stock host's surface ``i`` set in rad through its probed inverse (the inverse of
+    the trim at the time of the call, as :meth:`Host.command_surfaces`)."""
+    return lambda angle_rad: put(_invert(host._stock_inverse[i], angle_rad))
+
+
+class _ReaderRef:
+    """A reference :meth:`Host.read` subtracts or scales by (the trim's heading, load
+    factor, position; a stock host's surface signs), kept in the instance; setting it
+    binds a new reader, so the reader holds the references as locals instead of looking
+    six attributes up every host step, and whoever sets one (the trim, the wind, the
+    probe) needs to know nothing of it."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.key = "_ref" + name
+
+    def __get__(self, obj: Any, owner: type | None = None) -> Any:
+        if obj is None:
+            return self
+        return obj.__dict__[self.key]
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.__dict__[self.key] = value
+        if "_read_now" in obj.__dict__:  # the nodes are bound: bind the reader anew
+            obj._read_now = obj._reader()
+
+
 class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
     """A JSBSim airplane trimmed at a flight condition and stepped at a fixed rate.
 
@@ -72,6 +124,14 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
     commands (rad, docs/conventions.md signs) and both throttles, held until
     the next call; ``step`` advances ``dt_s``.
     """
+
+    _psi_ref = _ReaderRef()
+    _nz_trim = _ReaderRef()
+    _lat0 = _ReaderRef()
+    _lon0 = _ReaderRef()
+    _radius_ft = _ReaderRef()
+    _cos_lat0 = _ReaderRef()
+    _surface_signs = _ReaderRef()
 
     def __init__(self, aircraft: str = "B26", dt_s: float = 1.0 / 120.0, terrain_ft: float = 0.0):
         if not 1e-4 <= dt_s <= 0.1:
@@ -261,42 +321,40 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         return self._read_now()
 
     def _reader(self) -> Callable[[], np.ndarray]:
-        """:meth:`read`'s body, its getters bound once (it runs every host step).
+        """:meth:`read`'s body, its getters and the trim's references bound once (it runs
+        every host step).
 
-        The trim's references (heading, load factor, position) are read from the host
-        at each call: a trim or a wind changes them. A native host's surfaces are read
-        as they are (its signs are vsim's); a stock host's through the probed signs.
-        The thrust is summed as ``0.0 + t_0 + t_1 ...`` as it always was.
+        The references (heading, load factor, position, a stock host's surface signs)
+        are bound as they are now: setting any of them (a trim, a wind, the probe)
+        binds a new reader (:class:`_ReaderRef`), so a read never sees stale ones and
+        never looks them up. A native host's surfaces are read as they are (its signs
+        are vsim's); a stock host's through the probed signs. The thrust is summed as
+        ``0.0 + t_0 + t_1 ...`` as it always was (one or two engines written out).
         """
         (g_theta, g_q, g_alpha, g_beta, g_p, g_r, g_phi, g_psi, g_vt, g_gamma, g_hdot, g_nz,
          g_h, g_hagl, g_lat, g_lon, g_qdot, g_ny, g_pdot, g_rdot, g_throttle) = self._read_getters
-        thrust_getters = tuple(self._thrust_getters)
+        thrust = _thrust_sum(self._thrust_getters)
         get_e, get_a, get_r = self._surface_getters
+        if not self.native:
+            get_e, get_a, get_r = (_signed(g, sign) for g, sign in zip(
+                self._surface_getters, self._surface_signs, strict=True))
         buf = self._buf
         view = memoryview(buf)  # pack_into reaches a memoryview's memory faster than numpy's
         pack_into = self._pack_into
         remainder = math.remainder
-        native = self.native
+        psi_ref, r_ft, nz_trim = self._psi_ref, self._radius_ft, self._nz_trim
+        lat0, lon0, cos_lat0 = self._lat0, self._lon0, self._cos_lat0
 
         def read() -> np.ndarray:
-            thrust = 0.0
-            for get in thrust_getters:
-                thrust += get()
-            if native:
-                e, a, r = get_e(), get_a(), get_r()
-            else:
-                sign_e, sign_a, sign_r = self._surface_signs
-                e, a, r = sign_e * get_e(), sign_a * get_a(), sign_r * get_r()
-            psi_ref = self._psi_ref
-            r_ft = self._radius_ft
             pack_into(
                 view, 0,
                 g_theta(), g_q(), g_alpha(), g_beta(), g_p(), g_r(), g_phi(),
                 psi_ref + remainder(g_psi() - psi_ref, _TWO_PI), g_vt(), g_gamma(),
-                g_hdot(), g_nz() - self._nz_trim, g_h(), g_hagl(),
-                (g_lat() - self._lat0) * r_ft,
-                remainder(g_lon() - self._lon0, _TWO_PI) * r_ft * self._cos_lat0,
-                thrust, e, a, r, g_qdot(), g_throttle(), g_ny(), g_pdot(), g_rdot(),
+                g_hdot(), g_nz() - nz_trim, g_h(), g_hagl(),
+                (g_lat() - lat0) * r_ft,
+                remainder(g_lon() - lon0, _TWO_PI) * r_ft * cos_lat0,
+                thrust(), get_e(), get_a(), get_r(), g_qdot(), g_throttle(), g_ny(), g_pdot(),
+                g_rdot(),
             )
             return buf
 
@@ -399,6 +457,33 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
             set_r(rudder_rad)
 
         return read, command_surfaces, self._fdm.run
+
+    def servo_io(self) -> tuple[Callable[[float], None], Callable[[float], None],
+                                Callable[[float], None], Callable[[float], None],
+                                Callable[[], Any]]:
+        """The every-step loop's writes and step: one call a value, nothing between.
+
+        Returns
+        -------
+        (set_elevator, set_aileron, set_rudder, set_throttle, step)
+            Each setter takes what :meth:`command` takes for it (absolute rad, vsim
+            signs; the throttle 0..1, clipped, to every engine); a native host's servo
+            setters are JSBSim's own, bound; a stock host's map through the probed
+            inverse as :meth:`command_surfaces` does. ``step`` is :meth:`step`'s JSBSim
+            call, bound.
+        """
+        throttle_setters = tuple(self._throttle_setters)
+
+        def set_throttle(throttle: float) -> None:
+            th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
+            for set_one in throttle_setters:
+                set_one(th)
+
+        if self.native:
+            set_e, set_a, set_r = self._command_setters
+            return set_e, set_a, set_r, set_throttle, self._fdm.run
+        setters = tuple(_inverted(self, i, put) for i, put in enumerate(self._command_setters))
+        return (*setters, set_throttle, self._fdm.run)
 
     def step(self) -> None:
         """Advance one ``dt_s``."""
