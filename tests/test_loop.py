@@ -197,7 +197,8 @@ def _scripted(tmp_path: Path, inputs: str, duration_s: float = 3.0) -> object:
 
 
 class _ThrottleLog:
-    """A host that keeps every throttle its ``command`` was given."""
+    """A host that keeps every throttle its ``command`` or its ``servo_io`` throttle
+    setter (the every-step loop's) was given."""
 
     def __init__(self, host: object) -> None:
         self._host, self.throttles = host, []
@@ -209,6 +210,15 @@ class _ThrottleLog:
                 throttle: float) -> None:
         self.throttles.append(throttle)
         self._host.command(elevator_rad, aileron_rad, rudder_rad, throttle)
+
+    def servo_io(self) -> tuple:
+        set_e, set_a, set_r, set_throttle, step = self._host.servo_io()
+
+        def logged(throttle: float) -> None:
+            self.throttles.append(throttle)
+            set_throttle(throttle)
+
+        return set_e, set_a, set_r, logged, step
 
 
 def test_a_scripted_throttle_reaches_the_host_at_each_change(tmp_path: Path) -> None:

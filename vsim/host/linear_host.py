@@ -256,6 +256,27 @@ class LinearHost:
 
         return read, command_surfaces, self.step
 
+    def servo_io(self) -> tuple[Callable[[float], None], Callable[[float], None],
+                                Callable[[float], None], Callable[[float], None],
+                                Callable[[], None]]:
+        """The every-step loop's setters and step: the values are held and go to
+        :meth:`command` together at the step (with the last throttle set)."""
+        held = [0.0, 0.0, 0.0]
+
+        def put(i: int) -> Callable[[float], None]:
+            def set_one(value: float) -> None:
+                held[i] = value
+            return set_one
+
+        def set_throttle(throttle: float) -> None:
+            self._throttle = throttle
+
+        def step() -> None:
+            self.command(held[0], held[1], held[2], self._throttle)
+            self.step()
+
+        return put(0), put(1), put(2), set_throttle, step
+
     def step(self) -> None:
         """Advance one ``dt_s`` (exact for the linear dynamics with held commands)."""
         self._need_trim()

@@ -65,6 +65,13 @@ class HostSlot(Protocol):
                                 Callable[[float, float, float], None], Callable[[], Any]]:
         """The inner loop's path: read theta, q, beta, p, r, phi; command the surfaces; step."""
 
+    def servo_io(self) -> tuple[Callable[[float], None], Callable[[float], None],
+                                Callable[[float], None], Callable[[float], None],
+                                Callable[[], Any]]:
+        """The every-step loop's path: set the elevator, aileron, rudder (absolute, rad)
+        and throttle (0..1) one value a call, then step (the commands as :meth:`command`
+        leaves them once all four are set)."""
+
     def set_wind(self, north_fps: float, east_fps: float, down_fps: float) -> None:
         """A steady wind, ft/s (from the north is negative north_fps)."""
 

@@ -962,17 +962,20 @@ def _fly_every_step(host: Any, arrays: dict[str, Any], n_frames: int, dt_frame: 
     (scripted inputs, calibration manoeuvres): a read, one kernel call, the commands and
     the step a row, nothing else (the same rows, events and stops as :func:`fly`).
 
-    The throttle is written only when it changes (a script holds it for most of a run):
-    between, the servo commands go alone; writing the same throttle again changes
-    nothing in the host. ``clock[0]`` is set only when something raises.
+    Each Python operation here costs every host step (about 50 ns a call), so: the
+    servos are set through the host's own setters (:meth:`servo_io`, no wrapper call
+    between); the throttle is written only when it changes (a script holds it for most
+    of a run; writing the same throttle again changes nothing in the host); the rows'
+    times go to ``t_log`` after the loop, as ``k * dt_frame`` (the values the kernel was
+    given); ``clock[0]`` is set only at the end.
     """
-    host_read, host_command = host.read, host.command
-    _read_inner, command_surfaces, host_step = host.inner_io()
+    host_read = host.read
+    set_e, set_a, set_r, set_throttle, host_step = host.servo_io()
     W, I = arrays["W"], arrays["I"]
     m_typed, frame = None, frame_step
     tap_at = tap_every if tap is not None and tap_every > 0 else -1
     thr_held = math.nan  # never equal: the first row writes the throttle
-    k = 0
+    k = rows = 0  # rows: those complete (logged), whatever raises
     try:
         for k in range(n_frames):
             t_s = k * dt_frame
@@ -985,24 +988,31 @@ def _fly_every_step(host: Any, arrays: dict[str, Any], n_frames: int, dt_frame: 
             if flags:  # the rare frame: events, a stop
                 _frame_events(t_s, m, flags, arrays, event, meta_long)
                 if flags & (F_DONE | F_LAST):
-                    t_log.append(t_s)
+                    rows = k + 1
                     if k == tap_at:
+                        _times_up_to(t_log, rows, dt_frame)
                         tap()
                     break
-            t_log.append(t_s)
-            if k == tap_at:
+            rows = k + 1
+            if k == tap_at:  # the tap reads t_log: the times so far first
+                _times_up_to(t_log, rows, dt_frame)
                 tap()
                 tap_at += tap_every
-            if thr == thr_held:
-                command_surfaces(de, ail, rud)
-            else:
-                host_command(de, ail, rud, thr)
+            set_e(de)
+            set_a(ail)
+            set_r(rud)
+            if thr != thr_held:
+                set_throttle(thr)
                 thr_held = thr
             host_step()
-    except BaseException:
+    finally:
+        _times_up_to(t_log, rows, dt_frame)
         clock[0] = k * dt_frame
-        raise
-    clock[0] = k * dt_frame
+
+
+def _times_up_to(t_log: list[float], rows: int, dt_frame: float) -> None:
+    """``t_log`` made ``rows`` long: row ``j``'s time is ``j * dt_frame``, s."""
+    t_log.extend([j * dt_frame for j in range(len(t_log), rows)])
 
 
 def _python_forces(host: Any, slots: Slots, OFF: np.ndarray
