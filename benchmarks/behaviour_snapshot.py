@@ -12,6 +12,10 @@ when any metric is beyond ``--rel``, appears in one file only, or a run is missi
     python benchmarks/behaviour_snapshot.py record after.json
     python benchmarks/behaviour_snapshot.py compare before.json after.json
 
+While iterating, ``--only`` flies (or compares) the named runs alone, e.g. ``--only
+long_forced_case5.toml,"calibrate --lat T"``: ``compare --only`` leaves the other runs
+of a full recording out.
+
 A run's wall time and the output phase's cost are left out: they are the machine's.
 """
 
@@ -30,6 +34,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Metrics that measure the machine, not the physics.
 MACHINE_KEYS = ("wall_s", "output_cost", "realtime", "_cost_s")
+#: The calibration run's name in a recording.
+CALIBRATION = "calibrate --lat T"
 
 
 def run_scenarios() -> list[Path]:
@@ -52,18 +58,24 @@ def _metrics(folder: Path) -> dict:
             if not any(m in k for m in MACHINE_KEYS) and not isinstance(v, dict | list)}
 
 
-def record(path: Path) -> None:
-    """Fly every run and write their metrics to ``path``."""
+def record(path: Path, only: set[str] | None = None) -> None:
+    """Fly every run (or those named in ``only``) and write their metrics to ``path``."""
     out: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for scen in run_scenarios():
+            if only is not None and scen.name not in only:
+                continue
             folder = Path(tmp) / scen.stem
             _vsim(["run", str(scen), "--out", str(folder)])
             out[scen.name] = _metrics(folder)
             print(f"{scen.name}: {len(out[scen.name])} metrics", flush=True)
         folder = Path(tmp) / "calibrate_T"
+        if only is not None and CALIBRATION not in only:
+            path.write_text(json.dumps(out, indent=1, sort_keys=True), encoding="utf-8")
+            print(f"{len(out)} runs -> {path}")
+            return
         _vsim(["calibrate", "--lat", "T", "--no-write", "--out", str(folder)])
-        out["calibrate --lat T"] = _metrics(folder)
+        out[CALIBRATION] = _metrics(folder)
     path.write_text(json.dumps(out, indent=1, sort_keys=True), encoding="utf-8")
     print(f"{len(out)} runs -> {path}")
 
@@ -78,10 +90,14 @@ def _differs(a: object, b: object, rel: float) -> str:
     return "beyond"
 
 
-def compare(a_path: Path, b_path: Path, rel: float) -> int:
-    """Print what differs between two recordings; 1 if anything is beyond ``rel``."""
+def compare(a_path: Path, b_path: Path, rel: float, only: set[str] | None = None) -> int:
+    """Print what differs between two recordings (of the runs in ``only``, if given); 1
+    if anything is beyond ``rel``."""
     a = json.loads(a_path.read_text(encoding="utf-8"))
     b = json.loads(b_path.read_text(encoding="utf-8"))
+    if only is not None:
+        a = {k: v for k, v in a.items() if k in only}
+        b = {k: v for k, v in b.items() if k in only}
     bad = 0
     for run in sorted(set(a) | set(b)):
         if run not in a or run not in b:
@@ -109,15 +125,19 @@ def main() -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     rec = sub.add_parser("record", help="fly every shipped run and write its metrics")
     rec.add_argument("out", type=Path)
+    rec.add_argument("--only", help="comma-separated runs (scenario file names, "
+                     f"{CALIBRATION!r}); default every run")
     cmp_ = sub.add_parser("compare", help="what differs between two recordings")
     cmp_.add_argument("a", type=Path)
     cmp_.add_argument("b", type=Path)
     cmp_.add_argument("--rel", type=float, default=1e-9)
+    cmp_.add_argument("--only", help="comma-separated runs to compare; default every run")
     args = parser.parse_args()
+    only = set(args.only.split(",")) if args.only else None
     if args.command == "record":
-        record(args.out)
+        record(args.out, only)
         return 0
-    return compare(args.a, args.b, args.rel)
+    return compare(args.a, args.b, args.rel, only)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,12 @@ shared machine a pair's two halves may meet different loads: the spread says how
   with the response feedback of scenarios/lat_calibration.toml, flown by
   ``vsim.analysis.calibration.fly_runner``.
 
+``--clock cpu`` times both halves in the thread's CPU time instead of the wall clock
+(the loop's: ``vsim.sim.kernels.loop.fly`` wrapped): on a loaded machine the time the
+process waits for a core is left out of both, the caches shared with the others are not.
+
     python benchmarks/loop_rate.py [--aircraft B26] [--repeat 3] [--only ils,forced]
+                                   [--clock wall|cpu]
 """
 
 from __future__ import annotations
@@ -25,6 +30,29 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+#: The clock both halves of a pair are timed by (``--clock``), and the loop's last time.
+CLOCK = {"now": time.perf_counter, "loop_s": 0.0}
+
+
+def _time_the_loop() -> None:
+    """Wrap the loop so that its time on ``CLOCK`` is kept (the CPU clock's case)."""
+    from vsim.sim.kernels import loop
+
+    fly = loop.fly
+
+    def timed(*args: object, **kwargs: object) -> None:
+        t0 = CLOCK["now"]()
+        try:
+            fly(*args, **kwargs)
+        finally:
+            CLOCK["loop_s"] = CLOCK["now"]() - t0
+
+    loop.fly = timed
+
+
+def loop_s(th: object) -> float:
+    """The loop's time of the run just flown, s: ``meta.wall_s``, or on the CPU clock."""
+    return float(th.meta.wall_s) if CLOCK["now"] is time.perf_counter else CLOCK["loop_s"]
 
 
 def bare_rate(host: object, n_steps: int, trim: object) -> float:
@@ -34,10 +62,11 @@ def bare_rate(host: object, n_steps: int, trim: object) -> float:
     for _ in range(120):
         host.step()
     step = host.step
-    t0 = time.perf_counter()
+    now = CLOCK["now"]
+    t0 = now()
     for _ in range(n_steps):
         step()
-    return n_steps / (time.perf_counter() - t0)
+    return n_steps / (now() - t0)
 
 
 def _scenario(kind: str, aircraft: str) -> object:
@@ -55,7 +84,7 @@ def scenario_pair(kind: str, aircraft: str) -> tuple[float, float, int]:
     st = prepare(sc)
     th = run(sc, setup=st)
     steps = int(round(float(th.t_s[-1]) / st.dt_s)) + 1
-    return steps / float(th.meta.wall_s), bare_rate(st.host, steps, st.trim), steps
+    return steps / loop_s(th), bare_rate(st.host, steps, st.trim), steps
 
 
 def calibration_pair(aircraft: str) -> tuple[float, float, int]:
@@ -69,7 +98,7 @@ def calibration_pair(aircraft: str) -> tuple[float, float, int]:
     gains = feedback_law_factory(sc, setup.host, setup.trim, setup.dt_s).gains
     th = fly(default_manoeuvres()[0], gains)
     steps = int(round(float(th.t_s[-1]) / setup.dt_s)) + 1
-    return steps / float(th.meta.wall_s), bare_rate(setup.host, steps, setup.trim), steps
+    return steps / loop_s(th), bare_rate(setup.host, steps, setup.trim), steps
 
 
 def main() -> None:
@@ -77,7 +106,11 @@ def main() -> None:
     parser.add_argument("--aircraft", default="B26")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--only", default="ils,forced,calibration")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     args = parser.parse_args()
+    if args.clock == "cpu":
+        CLOCK["now"] = time.thread_time
+        _time_the_loop()
     kinds = args.only.split(",")
     for kind in kinds:
         pair = (lambda: calibration_pair(args.aircraft)) if kind == "calibration" else (
