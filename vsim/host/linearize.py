@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from vsim.core.errors import VsimError
 from vsim.host.model import _SURFACES, FORCE_CONTROLS, _linear_state
 
 _LINEAR_STATES = (
@@ -92,6 +93,52 @@ class Linearization:
             "tau_s": engines["tau_s"],
         }
         return lin
+
+    def flap_curve(self, deflections_rad: np.ndarray) -> np.ndarray:
+        """The direct-lift flap's own increments over its travel, as :meth:`linearize`
+        sees them.
+
+        The airplane is pinned at its trim (wind and turbulence off) with the flap at each
+        deflection, the other surfaces at trim, and JSBSim's derivatives evaluated in trim
+        mode, as the linearization's central differences are, so the curve's slope at the
+        rigging is the linearization's ``dlc`` column. Leaves the host reset to the trim.
+
+        Parameters
+        ----------
+        deflections_rad : array_like, shape (n,)
+            Flap positions about its rigging, rad (positive trailing edge down).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3)
+            V-dot (ft/s^2), alpha-dot (rad/s) and q-dot (rad/s^2) at each deflection, less
+            their values at the rigging.
+        """
+        self._require_trim()
+        if not self._force_command_nodes:
+            raise VsimError(f"host {self.aircraft!r} has no direct-lift flap")
+        saved_turb, saved_wind = self._turbulence, self._wind
+        self._turbulence, self._wind = None, (0.0, 0.0, 0.0)
+        self.reset()
+        x0 = _linear_state(self._trim_state)
+        surf0 = np.concatenate([np.array(self._command[:3]),
+                                np.zeros(len(self._force_command_nodes))])
+        rows = []
+        self._fdm.set_trim_status(True)
+        try:
+            for d in [0.0, *np.asarray(deflections_rad, float)]:
+                s = surf0.copy()
+                s[3] = d  # FORCE_CONTROLS[0], the flap
+                self._set_surfaces(s)
+                self._pin(x0)
+                rows.append(self._derivatives()[[0, 1, 3]])
+            self._set_surfaces(surf0)
+        finally:
+            self._fdm.set_trim_status(False)
+            self._turbulence, self._wind = saved_turb, saved_wind
+            self.reset()
+        out = np.array(rows)
+        return out[1:] - out[0]
 
     def _airframe_jacobians(self, x0: dict[str, float], surf0: np.ndarray
                             ) -> tuple[np.ndarray, np.ndarray]:

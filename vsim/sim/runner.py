@@ -324,7 +324,14 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
             "that has them (linear_dlc, B26-DLC), or vss.mode = \"pitch\"")
     lat = scenario.lat
     y_beta_model = float(gain_design.target_model(lat.config, target=lat.target or None).A[0, 0])
-    return design_six_dof(host_lin, gains, trim.vt_fps, dt_frame_s, limits, y_beta_model)
+    curve = None
+    if hasattr(host, "flap_curve"):  # a JSBSim host: its flap's lift is not linear
+        from vsim.host.flap_curve import run_flap_curve
+
+        c = run_flap_curve(host, scenario.flight_condition(), limits["dlc"].travel_rad)
+        curve = (c.deflection_rad, c.increments)
+    return design_six_dof(host_lin, gains, trim.vt_fps, dt_frame_s, limits, y_beta_model,
+                          flap_curve=curve)
 
 
 def _lateral_law(scenario: Scenario, host: Any, trim: Any, dt_s: float, host_lin: Any,

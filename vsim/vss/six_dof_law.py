@@ -88,7 +88,12 @@ X_P_SF_RATE = 13
 X_P_SAT_S = 14  # SATURATION_S
 X_P_U_LEAD = 15  # 6: the feedforward's lead on the input's steps, (elevator, dlc,
 # throttle) x (model elevator rad, host throttle) (AnalogComputer.explicit_input_lead), s
-X_P_SIZE = 21
+X_P_CURVE_N = 21  # points of the flap's lift-curve tables (flap_tables), 0: a linear flap
+X_P_CURVE = 22  # 3 tables of CURVE_MAX: the linear-equivalent command (ascending), rad,
+# and at it the flap's deflection, rad, and the elevator's correction, rad
+#: Most points of a flap's lift-curve tables
+CURVE_MAX = 48
+X_P_SIZE = X_P_CURVE + 3 * CURVE_MAX
 # ... its state S ...
 X_S_GI = 0  # integrated flight-path error, rad s
 X_S_VI = 1  # integrated airspeed error, ft
@@ -98,7 +103,8 @@ X_S_SAT_DLC = 4  # time the dlc command has sat at its travel, s
 X_S_SAT_SF = 5
 X_S_BETA0 = 6  # sideslip at engage, rad
 X_S_U_LAST = 7  # 2: the analog computer's input last frame (model elevator, throttle)
-X_S_SIG = 9  # the logged signals (SIGNAL_NAMES), in this order
+X_S_DE_FLAP = 9  # the elevator's correction for the flap's curve this frame, rad
+X_S_SIG = 10  # the logged signals (SIGNAL_NAMES), in this order
 #: The law's signals, logged every frame.
 SIGNAL_NAMES = (
     "surfaces/dlc_cmd_deg", "vss/dlc_ff_deg", "surfaces/side_force_cmd_deg",
@@ -204,6 +210,9 @@ class SixDofDesign:
     #: the explicit lateral follower (vsim.vss.lateral_follow.LateralFollowDesign), or
     #: None: the response feedback with the side force setting Y_beta
     lateral: Any = None
+    #: the flap's lift-curve tables (:func:`flap_tables`, shape (3, n)), or None: a flap
+    #: whose increments are linear in its deflection (the stand-in's)
+    flap: np.ndarray | None = None
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -219,6 +228,10 @@ class SixDofDesign:
             "dt_frame_s": self.dt_frame_s,
             "lateral": (self.lateral.as_dict() if self.lateral is not None
                         else {"law": "response", "k_side_force": self.k_side_force}),
+            **({} if self.flap is None else {"flap_curve": {
+                k: [float(v) for v in row] for k, row in zip(
+                    ("command_rad", "deflection_rad", "elevator_rad"), self.flap,
+                    strict=True)}}),
         }
 
 
@@ -264,7 +277,8 @@ def _pid(g: PitchGains) -> ct.StateSpace:
 def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
                    dt_frame_s: float, limits: dict[str, ForceServo], y_beta_model_1_s: float,
                    max_dlc_crossover_rad_s: float = 8.0,
-                   max_throttle_crossover_rad_s: float = 2.0) -> SixDofDesign:
+                   max_throttle_crossover_rad_s: float = 2.0,
+                   flap_curve: tuple[np.ndarray, np.ndarray] | None = None) -> SixDofDesign:
     """The force controls' gains on the host's linearization (see the module docstring).
 
     Parameters
@@ -285,6 +299,10 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     max_dlc_crossover_rad_s, max_throttle_crossover_rad_s : float
         Highest crossovers swept, rad/s: the direct lift is kept under its servo and
         the frame's delay, the throttle under its engines' lags.
+    flap_curve : (ndarray (n,), ndarray (n, 3)), optional
+        The flap's deflections, rad, and its V-dot, alpha-dot, q-dot increments there
+        (:func:`vsim.host.flap_curve.run_flap_curve`): the law turns its command into a
+        deflection through them (:func:`flap_tables`). None: a linear flap.
 
     Raises
     ------
@@ -311,8 +329,60 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
                            6.0, None, "six_dof throttle (airspeed)", ("K_Vi", "K_V"))
     y_beta_h, y_sf = _side_force_derivatives(host_lin)
     k_sf = (y_beta_model_1_s - y_beta_h) / y_sf
+    flap = None if flap_curve is None else flap_tables(*flap_curve, inverse)
     return SixDofDesign(dlc, throttle, float(k_sf), y_beta_h, float(y_beta_model_1_s), y_sf,
-                        inverse, limits, float(dt_frame_s))
+                        inverse, limits, float(dt_frame_s), flap=flap)
+
+
+def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: ExplicitInverse
+                ) -> np.ndarray:
+    """The flap's command turned into a deflection through its own curve.
+
+    The inverse counts on the flap's increments being ``b d`` (``b`` its column of the
+    host's control matrix); the host's are ``f(d)``, so a deflection ``d`` leaves
+    ``r(d) = f(d) - b d`` (B26-DLC: the lift's quadratic, 13 % at 11 deg). On the
+    alpha-dot and q-dot rows, the elevator and the flap moved by ``-B2^-1 r2(d)``
+    (``B2`` their 2x2 block) give the host ``B u`` there exactly, so the law's command
+    ``u_dlc`` (the linear inverse's and its feedback's) is met by the deflection ``d``
+    with ``d + [B2^-1 r2(d)]_dlc = u_dlc``: a monotone curve, inverted by interpolation
+    in the compiled law, and the elevator takes ``-[B2^-1 r2(d)]_e`` at that ``d``. The
+    V-dot row's residual (the flap's drag) is left to the throttle's feedback: led
+    through the engines' 0.8 s lag, a throttle correction made B26-DLC's case 6 doublet
+    follow the speed worse (0.37 / 0.39 ft/s, against 0.29 without it).
+
+    Parameters
+    ----------
+    deflection_rad : ndarray, shape (n,)
+        Flap positions, ascending, rad.
+    increments : ndarray, shape (n, 3)
+        V-dot (ft/s^2), alpha-dot (rad/s), q-dot (rad/s^2) there, less the rigging's.
+    inverse : ExplicitInverse
+        The host's inverse (:func:`explicit_inverse`).
+
+    Returns
+    -------
+    ndarray, shape (3, n)
+        Rows: the command ``u_dlc`` (ascending), rad; the deflection there, rad; the
+        elevator's correction, rad.
+
+    Raises
+    ------
+    DesignError
+        Too many points, or a curve the command cannot be inverted through (a flap whose
+        lift does not grow with its deflection over the travel).
+    """
+    d = np.asarray(deflection_rad, float)
+    f = np.asarray(increments, float).reshape(len(d), 3)
+    if not 2 <= len(d) <= CURVE_MAX:
+        raise DesignError(f"six_dof: flap curve of {len(d)} points; 2 to {CURVE_MAX} allowed")
+    b = np.linalg.inv(inverse.b_inv)  # rows V-dot, alpha-dot, q-dot; elevator, dlc, throttle
+    b2 = b[1:, :2]
+    w = (f[:, 1:] - np.outer(d, b[1:, 1])) @ np.linalg.inv(b2).T  # B2^-1 r2(d), a row each
+    cmd = d + w[:, 1]
+    if np.any(np.diff(cmd) <= 0.0):
+        raise DesignError("six_dof: the direct-lift flap's lift does not grow with its "
+                          "deflection over its travel; its command cannot be inverted")
+    return np.vstack([cmd, d, -w[:, 0]])
 
 
 def _speed_held(plant: ct.StateSpace, labels: list[str]) -> ct.StateSpace:
@@ -407,6 +477,11 @@ def pack_six_dof(design: SixDofDesign, vt_fps: float, input_lead: np.ndarray
     P[X_P_SF_RATE] = sf.rate_limit_rad_s
     P[X_P_SAT_S] = SATURATION_S
     P[X_P_U_LEAD:X_P_U_LEAD + 6] = np.asarray(input_lead, float).reshape(6)
+    if design.flap is not None:
+        n = design.flap.shape[1]
+        P[X_P_CURVE_N] = n
+        for k in range(3):
+            P[X_P_CURVE + k * CURVE_MAX:X_P_CURVE + k * CURVE_MAX + n] = design.flap[k]
     return P, np.zeros(X_S_SIZE)
 
 
@@ -470,7 +545,10 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
     (dlc_rad, throttle, side_force_rad, saturated)
         Direct lift and side force about their trim settings, inside their travel and
         rates; the throttle increment on trim; ``SAT_DLC``/``SAT_SF`` once a force
-        control has sat at its travel for ``X_P_SAT_S`` (else 0).
+        control has sat at its travel for ``X_P_SAT_S`` (else 0). With the flap's curve
+        (``X_P_CURVE_N`` > 0) the direct-lift command is met through it and
+        ``S[X_S_DE_FLAP]`` holds the elevator's correction for the frame
+        (:func:`flap_tables`).
     """
     dt = P[X_P_DT]
     gi = min(max(S[X_S_GI] + gamma_err_rad * dt, -GAMMA_INTEGRAL_LIMIT), GAMMA_INTEGRAL_LIMIT)
@@ -481,6 +559,13 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
     S[X_S_VI] = vi
     thr_fb = P[X_P_K_V] * v_err_fps + P[X_P_K_VI] * vi
     sf = sf_ff_rad + P[X_P_K_SF] * (beta_rad - S[X_S_BETA0])
+    n = int(P[X_P_CURVE_N])
+    if n > 0:  # the command met through the flap's own curve (flap_tables)
+        c = X_P_CURVE
+        u = P[c:c + n]
+        dlc_cmd = dlc
+        dlc = np.interp(dlc_cmd, u, P[c + CURVE_MAX:c + CURVE_MAX + n])
+        S[X_S_DE_FLAP] = np.interp(dlc_cmd, u, P[c + 2 * CURVE_MAX:c + 2 * CURVE_MAX + n])
     lo, hi = P[X_P_DLC_LO], P[X_P_DLC_HI]
     dlc = _limited(dlc, S[X_S_DLC], lo, hi, P[X_P_DLC_RATE], dt)
     S[X_S_SAT_DLC] = S[X_S_SAT_DLC] + dt if (dlc <= lo or dlc >= hi) else 0.0

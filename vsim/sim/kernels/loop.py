@@ -423,6 +423,8 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
             flags |= F_TRIP
             de_cmd = direct_cmd
             ail_cmd, rud_cmd = rf_ail, rf_rud
+        elif engaged:  # the elevator's share of the flap's curve (six_dof_law.flap_tables)
+            de_cmd += S[OFF[O_XS] + kx.X_S_DE_FLAP]
     S[RS_DE] = de_cmd
     vals = S[RS_VALS:RS_VALS + 16]  # scratch: no allocation a frame
     vals[0] = stick_in
@@ -473,6 +475,7 @@ def _six_dof_off(XS: np.ndarray) -> None:
     """The force controls back at their rigging, and logged so (the VSS disengaged)."""
     XS[kx.X_S_DLC] = 0.0
     XS[kx.X_S_SF] = 0.0
+    XS[kx.X_S_DE_FLAP] = 0.0
     XS[kx.X_S_SIG] = 0.0  # surfaces/dlc_cmd_deg
     XS[kx.X_S_SIG + 2] = 0.0  # surfaces/side_force_cmd_deg
 
@@ -514,6 +517,10 @@ def _six_dof(k: int, flags: int, m: np.ndarray, r: np.ndarray, throttle: float,
         S[OFF[O_TRIP]] = TRIP_SIX + sat
         _six_dof_off(XS)
         return throttle, False, True
+    if XP[kx.X_P_CURVE_N] > 0.0:  # the flap's curve: the elevator's share, every step
+        n_in, th0 = int(P[R_NIN]), OFF[O_TH]
+        for j in range(1, n_in):
+            S[th0 + 2 * n_in + j] += XS[kx.X_S_DE_FLAP]
     return min(max(P[R_THR_TRIM] + dthr, 0.0), 1.0), True, False
 
 
