@@ -238,3 +238,21 @@ def test_host_trim_reports_force_controls_and_coupled_modes(capsys):
     assert f["dlc"]["per_rad"]["n_z_g"] > 0.5 and f["sideforce"]["per_rad"]["n_y_g"] > 0.3
     rows = {r["name"]: r for r in report["coupled_modes"]}
     assert rows["dutch_roll"]["change"]["zeta_pct"] > 0.0
+
+
+def test_the_flap_curve_the_law_inverts_is_the_aircraft_files_quadratic():
+    """The flap's alpha-dot increments over its travel, measured as the linearization
+    measures slopes (vsim.host.flap_curve), follow the generator's CL b d + c d^2 (its
+    curvature is what the six_dof law inverts): one scale factor over the whole travel."""
+    mod = _make_dlc()
+    b, c = mod.flap_quadratic(mod.FLAP_CL)
+    host = Host("B26-DLC")  # its own: the curve resets the host it is measured on
+    host.trim(FlightCondition())
+    d = np.radians([-20.0, -15.0, -10.0, -5.0, 5.0, 10.0, 15.0, 20.0])
+    f = host.flap_curve(d)
+    ratio = f[:, 1] / (b * d + c * d * d)
+    assert ratio.mean() < 0.0  # more lift, alpha-dot down
+    assert np.ptp(ratio) < 1e-3 * abs(ratio.mean())
+    # a straight line through the rigging would be 26 % off at -20 deg against +20
+    assert f[0, 1] / f[-1, 1] == pytest.approx((b * d[0] + c * d[0] ** 2)
+                                               / (b * d[-1] + c * d[-1] ** 2), rel=1e-3)

@@ -224,8 +224,10 @@ def test_a_pitch_run_is_judged_as_pitch_angle_following():
 
 # ------------------------------------------------------------------ the JSBSim B26-DLC
 
-_B26_MISSES = "B26-DLC: n_z 0.013-0.017 g against 0.010 on the faster configurations' "\
-    "inputs, the flap at 6-11 deg of its 20 (docs/six_dof.md, 'Where the bars are not met')"
+_B26_MISSES = "B26-DLC: n_z 0.0108-0.0156 g against 0.010 on the faster configurations' "\
+    "inputs with the flap met through its lift curve; at the same flight-path rate the "\
+    "C-5A's n_z and the host's differ by up to 0.012-0.019 g (docs/six_dof.md, 'Where the "\
+    "bars are not met')"
 B26_MANOEUVRES = [
     "long_step_case5",
     pytest.param("long_step_case4", marks=pytest.mark.slow),  # case 5 checks the same law
@@ -384,3 +386,44 @@ def test_b26_dlc_holds_the_turbulent_ils_approach_longer_than_the_60_percent_fla
 def test_b26_dlc_meets_every_verdict_of_the_turbulent_ils_approach(ils_turbulent):
     assert not ils_turbulent["judged"]["partly"]
     assert all(v["status"] in ("met", "no bar") for v in ils_turbulent["verdicts"])
+
+
+def test_the_flap_tables_meet_the_command_through_a_curved_lift():
+    """flap_tables on the stand-in's inverse with a quadratic lift on the flap: at every
+    point the deflection and the elevator's correction give the alpha-dot and q-dot rows
+    exactly what the linear command asks; a linear flap gives the identity; and the
+    compiled law meets a command through the tables."""
+    from vsim.vss import six_dof_law as kx
+
+    _, lin = _lin()
+    inv = explicit_inverse(lin)
+    b = np.linalg.inv(inv.b_inv)
+    d = np.radians(np.linspace(-20.0, 20.0, 41))
+    linear = np.outer(d, b[:, 1])
+    ident = kx.flap_tables(d, linear, inv)
+    assert np.allclose(ident[0], d, atol=1e-15) and np.allclose(ident[2], 0.0, atol=1e-15)
+    curved = linear.copy()
+    curved[:, 1] *= 1.0 - 0.68 * d  # B26-DLC's -0.766 / 1.127
+    t = kx.flap_tables(d, curved, inv)
+    got = np.outer(t[2], b[1:, 0]) + curved[:, 1:]  # elevator share + the flap's own
+    assert np.allclose(got, np.outer(t[0], b[1:, 1]), rtol=0, atol=1e-12)
+    assert np.all(np.diff(t[0]) > 0.0)
+    with pytest.raises(Exception, match="does not grow"):
+        kx.flap_tables(d, np.outer(d * d, b[:, 1]), inv)
+    # the law: a command of 8 deg through the tables (interpolated 1 deg apart)
+    design = replace(_design_for_tables(lin), flap=t)
+    P, S = kx.pack_six_dof(design, 206.0, np.zeros(6))
+    P[kx.X_P_DLC_RATE] = 1e3  # not rate-limited from zero in one step
+    dlc, _thr, _sf, _code = kx.six_dof_step(0.0, 0.0, 0.0, 0.0, math.radians(8.0), 0.0, P, S,
+                                            0.0)
+    lift = b[1, 1] * dlc * (1.0 - 0.68 * dlc) + b[1, 0] * S[kx.X_S_DE_FLAP]
+    assert lift == pytest.approx(b[1, 1] * math.radians(8.0), rel=2e-4)
+    assert dlc > math.radians(8.0)  # the curve asks for more flap than the line
+
+
+
+def _design_for_tables(lin):
+    """The stand-in's six_dof design, as a run prepares it."""
+    sc = load_scenario(SCENARIOS / "long_step_case5.toml", aircraft="linear_dlc",
+                       vss_mode="six_dof")
+    return runner.prepare(sc).six_dof
