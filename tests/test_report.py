@@ -14,6 +14,7 @@ from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import RunMeta
 from vsim.outputs.report import table_i_rows, thin_for_plot
 from vsim.outputs.write import write_outputs
+from vsim.vss.lateral_setup import DESIGNED_AT_START
 
 DT_S = 1.0 / 120.0
 LONG_Q = ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps")
@@ -730,3 +731,29 @@ def test_a_six_dof_run_in_turbulence_says_the_model_flew_the_hosts_air(tmp_path)
     note = (tmp_path / "report.html").read_text().split("id='turbulence'>")[1].split("</p>")[0]
     assert "the model flies the host's air" in note
     assert "does not see" not in note
+
+
+def test_a_six_dof_report_says_what_its_axes_followed(tmp_path):
+    """In six_dof the flap and throttle follow Fig. 11's quantities and the lateral model
+    flies in the loop (docs/six_dof.md): the report must not call them "not followed" or
+    "computed after the run", nor send the user to calibrate for Table I; pitch mode
+    keeps CAL's wording."""
+    th = ils_history(5.0)
+    for side, k in (("model", 1.0), ("host", 0.98)):  # Fig. 11's pair: its section drawn
+        th.signals[f"{side}/alpha_deg"] = k * 2.0 * np.sin(0.75 * th.t_s)
+    lat = {"law": "explicit", "target": "T"}
+    six = replace(th.meta, vss_mode="six_dof", six_dof={"lateral": lat}, table_i=None,
+                  lat_law="feedback", lat="T", lat_gains=f"{DESIGNED_AT_START} (x)")
+    for meta, out in ((six, tmp_path / "six"), (th.meta, tmp_path / "pitch")):
+        th.meta = meta
+        write_outputs(th, out, recording=False)
+    six_html = (tmp_path / "six" / "report.html").read_text()
+    pitch_html = (tmp_path / "pitch" / "report.html").read_text()
+    assert "Responses not followed" not in six_html
+    assert "Flight path and speed (Fig. 11)" in six_html
+    assert "computed after the run" not in six_html
+    assert "flies CAL's calibration manoeuvres" not in six_html
+    assert "followed explicitly in the loop" in six_html
+    assert "Responses not followed (Fig. 11)" in pitch_html
+    assert "Flight path and speed" not in pitch_html
+    assert "computed after the run" in pitch_html

@@ -455,11 +455,22 @@ def _finish(fig: Any, axes: Any, title: str) -> Any:
     return fig
 
 
+def lateral_in_loop(th: TimeHistory) -> bool:
+    """Whether the lateral model flew in the loop (six_dof's explicit lateral follower).
+
+    Otherwise a lateral model is formed after the run for the same inputs, as CAL did.
+    """
+    six = th.meta.six_dof
+    lat = six.get("lateral") if isinstance(six, Mapping) else None
+    return isinstance(lat, Mapping) and lat.get("law") == "explicit"
+
+
 def _model_style(th: TimeHistory, axis: str) -> dict[str, Any]:
     """:data:`MODEL_STYLE` labelled with the run's model airplane on that axis."""
     model = th.meta.long_model if axis == "long_model" else th.meta.lat_model
     name = MODEL_NAMES.get(model, model)
-    computed = "computer" if axis == "long_model" else "computed after the run"
+    computed = ("computer" if axis == "long_model" or lateral_in_loop(th)
+                else "computed after the run")
     return {**MODEL_STYLE, "label": f"model ({name} {computed})"}
 
 
@@ -555,7 +566,10 @@ def draw_fig11(th: TimeHistory) -> Any | None:
     _decorate(axes, th)
     axes[0].legend(loc="upper left", fontsize=7)
     _add_zoom(fig, axes, th, zoom_window(th))
-    return _finish(fig, axes, "Responses not followed: model vs host (as seed 001 Fig. 11)")
+    title = ("Flight path and speed followed (six_dof): model vs host (seed 001 Fig. 11's)"
+             if th.meta.vss_mode == "six_dof"
+             else "Responses not followed: model vs host (as seed 001 Fig. 11)")
+    return _finish(fig, axes, title)
 
 
 def draw_lateral(th: TimeHistory) -> Any | None:
@@ -1145,16 +1159,25 @@ def _sections(
     lateral_why = (f"Model vs host {th.meta.lateral_reference}."
                    if th.meta.lat_law == "feedback" and th.meta.lateral_reference
                    else None)
+    fig11 = (("Flight path and speed (Fig. 11)",
+              "Followed in six_dof: the direct-lift flap follows the flight path and the "
+              "throttle the airspeed (docs/six_dof.md); pitch-angle following leaves these to "
+              "the host's own lift-curve slope (seed 001 Sec. 2).")
+             if th.meta.vss_mode == "six_dof" else
+             ("Responses not followed (Fig. 11)",
+              "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the "
+              "host's own lift-curve slope (seed 001 Sec. 2)."))
+    lateral = ("Model (the lateral target flown in the loop by six_dof's explicit lateral "
+               "follower, from the same wheel, pedal and gust) vs host, surfaces beneath."
+               if lateral_in_loop(th) else
+               "Model (the lateral target computed after the run for the same inputs, as CAL "
+               "did for seed 001 Figs. 15-19) vs host, surfaces beneath.")
     return (
         ("Pitch following", lambda: draw_pitch_following(th, bar_deg),
          "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",
          None),
-        ("Responses not followed (Fig. 11)", lambda: draw_fig11(th),
-         "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the host's own "
-         "lift-curve slope (seed 001 Sec. 2).", None),
-        ("Lateral-directional responses", lambda: draw_lateral(th),
-         "Model (the lateral target computed after the run for the same inputs, as CAL did "
-         "for seed 001 Figs. 15-19) vs host, surfaces beneath.", lateral_why),
+        (fig11[0], lambda: draw_fig11(th), fig11[1], None),
+        ("Lateral-directional responses", lambda: draw_lateral(th), lateral, lateral_why),
         ("ILS approach", lambda: draw_ils(th),
          "Dashed: +/-1 dot; beneath, the height against the glide-slope beam and the airspeed "
          "against the task's command. Dash-dot: the task's events (their list below).", None),
@@ -1371,6 +1394,14 @@ def _lateral_match_html(th: TimeHistory, table_i: Mapping[str, Any] | None,
     ti = table_i if table_i is not None else th.meta.table_i
     if isinstance(ti, Mapping) and ti.get("vsim"):
         parts.append(_table_i_html(table_i_rows(ti, tol), ti.get("tau_r_target_s"), ti))
+    elif lateral_in_loop(th):
+        parts.append(
+            "<h2>Lateral-directional match (as seed 001 Table I)</h2><p class='caption'>Not "
+            "identified: in six_dof the lateral model is followed explicitly in the loop "
+            "(<code>vss.lateral = \"explicit\"</code>, docs/six_dof.md), so the host's own "
+            "modes are not the model's to identify; the following is in the lateral figure "
+            "below. Table I applies to CAL's response feedback "
+            "(<code>vss.lateral = \"response\"</code> or pitch mode).</p>")
     elif (th.meta.lat_gains or "").startswith(DESIGNED_AT_START):
         # response feedback on gains no calibration flew: say how to get the comparison
         lat = html.escape(th.meta.lat or "")
