@@ -422,6 +422,33 @@ def test_the_flap_tables_meet_the_command_through_a_curved_lift():
 
 
 
+def test_the_flaps_elevator_share_is_for_the_flap_as_set_when_rate_limited():
+    """A command the flap's rate limit holds back: the elevator's correction is the one
+    for the deflection the flap is given, so the alpha-dot and q-dot rows still see one
+    linear-equivalent command (flap_tables' exactness), not the correction of a
+    deflection the flap has not reached."""
+    from vsim.vss import six_dof_law as kx
+
+    _, lin = _lin()
+    inv = explicit_inverse(lin)
+    b = np.linalg.inv(inv.b_inv)
+    d = np.radians(np.linspace(-20.0, 20.0, 41))
+    curved = np.outer(d, b[:, 1])
+    curved[:, 1] *= 1.0 - 0.68 * d  # B26-DLC's -0.766 / 1.127, on alpha-dot only
+    t = kx.flap_tables(d, curved, inv)
+    P, S = kx.pack_six_dof(replace(_design_for_tables(lin), flap=t), 206.0, np.zeros(6))
+    step_rad = math.radians(2.0)
+    P[kx.X_P_DLC_RATE] = step_rad / P[kx.X_P_DT]  # 2 deg a frame
+    dlc, _thr, _sf, _code = kx.six_dof_step(0.0, 0.0, 0.0, 0.0, math.radians(12.0), 0.0, P,
+                                            S, 0.0)
+    assert dlc == pytest.approx(step_rad, rel=1e-12)  # held back: 2 of about 13 deg
+    de = S[kx.X_S_DE_FLAP]
+    u_alpha = (b[1, 1] * dlc * (1.0 - 0.68 * dlc) + b[1, 0] * de) / b[1, 1]
+    u_q = (b[2, 1] * dlc + b[2, 0] * de) / b[2, 1]
+    assert u_alpha == pytest.approx(u_q, rel=2e-4)
+    assert u_q < math.radians(3.0)  # the command the flap as set meets, not the 12 deg
+
+
 def _design_for_tables(lin):
     """The stand-in's six_dof design, as a run prepares it."""
     sc = load_scenario(SCENARIOS / "long_step_case5.toml", aircraft="linear_dlc",

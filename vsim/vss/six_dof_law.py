@@ -547,7 +547,7 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
         rates; the throttle increment on trim; ``SAT_DLC``/``SAT_SF`` once a force
         control has sat at its travel for ``X_P_SAT_S`` (else 0). With the flap's curve
         (``X_P_CURVE_N`` > 0) the direct-lift command is met through it and
-        ``S[X_S_DE_FLAP]`` holds the elevator's correction for the frame
+        ``S[X_S_DE_FLAP]`` holds the elevator's correction for the flap as set this frame
         (:func:`flap_tables`).
     """
     dt = P[X_P_DT]
@@ -560,14 +560,14 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
     thr_fb = P[X_P_K_V] * v_err_fps + P[X_P_K_VI] * vi
     sf = sf_ff_rad + P[X_P_K_SF] * (beta_rad - S[X_S_BETA0])
     n = int(P[X_P_CURVE_N])
+    c = X_P_CURVE
     if n > 0:  # the command met through the flap's own curve (flap_tables)
-        c = X_P_CURVE
-        u = P[c:c + n]
-        dlc_cmd = dlc
-        dlc = np.interp(dlc_cmd, u, P[c + CURVE_MAX:c + CURVE_MAX + n])
-        S[X_S_DE_FLAP] = np.interp(dlc_cmd, u, P[c + 2 * CURVE_MAX:c + 2 * CURVE_MAX + n])
+        dlc = np.interp(dlc, P[c:c + n], P[c + CURVE_MAX:c + CURVE_MAX + n])
     lo, hi = P[X_P_DLC_LO], P[X_P_DLC_HI]
     dlc = _limited(dlc, S[X_S_DLC], lo, hi, P[X_P_DLC_RATE], dt)
+    if n > 0:  # the elevator's share for the flap as set (rate limit, travel), not as asked
+        S[X_S_DE_FLAP] = np.interp(dlc, P[c + CURVE_MAX:c + CURVE_MAX + n],
+                                   P[c + 2 * CURVE_MAX:c + 2 * CURVE_MAX + n])
     S[X_S_SAT_DLC] = S[X_S_SAT_DLC] + dt if (dlc <= lo or dlc >= hi) else 0.0
     lo, hi = P[X_P_SF_LO], P[X_P_SF_HI]
     sf = _limited(sf, S[X_S_SF], lo, hi, P[X_P_SF_RATE], dt)
