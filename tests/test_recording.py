@@ -406,6 +406,24 @@ def test_a_recording_child_that_fails_says_so_naming_the_file(tmp_path, monkeypa
     child.stop()
 
 
+def test_a_child_that_answers_an_error_is_ended_not_left_running(tmp_path, monkeypatch):
+    """A write the child fails (its folder is a file: what a full disk answers too) is
+    the parent's OSError, and the child, forgotten, has exited rather than left waiting
+    on its input (a campaign worker would keep one per failed recording)."""
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("")
+    child = recording_child.RecordingChild(approach_history(duration_s=2.0), not_a_folder,
+                                           metrics={}, rows=[], rate_hz=None)
+    proc = child._proc
+    with pytest.raises(OSError, match=r"the recording's process failed \(exit 1\)"):
+        child.wait()
+    assert proc.proc.returncode is not None and proc.err.closed
+    assert getattr(recording_child._threads, "process", None) is None
+
+
 def test_one_recording_child_writes_several_then_gives_way_to_a_new_one(tmp_path, monkeypatch):
     """Its start is shared by RECORDINGS_PER_CHILD runs; then it exits, its streams with it."""
     from vsim.outputs import recording_child

@@ -183,7 +183,11 @@ class RecordingChild:
         try:
             proc.receive(self.target)
         except OSError:
+            # an error answered leaves the child alive, reading: ended here, not left
+            # running, its pipes and error file open, until the collector finds it
             _forget(proc)
+            proc.kill()
+            proc.err.close()
             raise
         proc.written += 1
         if proc.written >= RECORDINGS_PER_CHILD:  # its streams given back, a new one next
