@@ -257,3 +257,22 @@ def test_turn_table_is_bilinear_and_held_at_its_edges():
     # outside the grid: the edge's value
     assert turn_table_rad(math.radians(40.0), 250.0, P) == pytest.approx(table[2, 3])
     assert turn_table_rad(math.radians(-30.0), 100.0, P) == pytest.approx(table[0, 0])
+
+
+def test_a_turn_table_on_an_uneven_grid_is_refused():
+    """The law looks a cell up from the first point and one step: a grid that is not
+    uniform would be read at the wrong banks, so it is refused, naming the axis."""
+    from vsim.core.errors import DesignError
+    from vsim.vss.following import pack_turn_table
+
+    table = np.zeros((3, 4))
+    vt = np.array([190.0, 200.0, 210.0])
+    with pytest.raises(DesignError, match="bank grid"):
+        pack_turn_table(np.radians([-10.0, 0.0, 10.0, 30.0]), vt, table)
+    with pytest.raises(DesignError, match="airspeed grid"):
+        pack_turn_table(np.radians([-10.0, 0.0, 10.0, 20.0]), vt[::-1], table)
+    # the runs' own grids (vsim.host.turn_trims) pass, to their float rounding
+    from vsim.host.turn_trims import PHI_GRID_DEG, VT_FRACTIONS
+
+    pack_turn_table(np.radians(PHI_GRID_DEG), 206.0 * 0.98 * np.array(VT_FRACTIONS),
+                    np.zeros((len(VT_FRACTIONS), len(PHI_GRID_DEG))))

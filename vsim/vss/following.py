@@ -668,6 +668,11 @@ def pack_turn_table(phi_rad: np.ndarray, vt_fps: np.ndarray,
     table = np.asarray(elevator_rad, float)
     if phi.size < 2 or vt.size < 2 or table.shape != (vt.size, phi.size):
         raise DesignError(f"turn table: {vt.size} x {phi.size} grid, values {table.shape}")
+    for name, axis in (("bank", phi), ("airspeed", vt)):  # the lookup takes a step, not a list
+        steps = np.diff(axis)
+        if not np.all(steps > 0.0) or np.ptp(steps) > 1e-9 * abs(axis).max():
+            raise DesignError(f"turn table: the {name} grid {axis.tolist()} is not uniform "
+                              "and ascending")
     head = [phi[0], (phi[-1] - phi[0]) / (phi.size - 1), phi.size,
             vt[0], (vt[-1] - vt[0]) / (vt.size - 1), vt.size]
     return np.concatenate([head, table.reshape(-1)])
