@@ -68,3 +68,28 @@ def test_equivalent_airspeed_uses_jsbsims_density():
         sigma = host._fdm.get_property_value("atmosphere/sigma")
         assert equivalent_airspeed_fps(200.0, h) == (
             pytest.approx(200.0 * math.sqrt(sigma), rel=2e-5))
+
+
+def test_turn_trims_that_cannot_be_measured_are_one_line_naming_the_file_and_field(
+        tmp_path, monkeypatch):
+    """A grid speed the host does not trim at (near the stall) is the option's failure:
+    a ConfigError naming the scenario file, ``long.turn_trims`` and the way out."""
+    from vsim.core.errors import ConfigError, VsimError
+    from vsim.host import turn_trims
+    from vsim.sim import runner
+    from vsim.sim.scenario import load_scenario
+
+    path = tmp_path / "s.toml"
+    path.write_text("[scenario]\n[long]\nturn_trims = true\n")
+    scenario = load_scenario(path)
+
+    def no_trim(host, cond):
+        raise VsimError("turn trims: cannot trim B26 at vt 140.0 ft/s: the elevator ran out")
+
+    monkeypatch.setattr(turn_trims, "run_turn_trims", no_trim)
+    host = type("JsbsimLike", (), {"native": True})()
+    with pytest.raises(ConfigError) as err:
+        runner._turn_table(scenario, host)
+    msg = str(err.value)
+    assert "\n" not in msg and str(path) in msg and "long.turn_trims" in msg
+    assert "vt 140.0" in msg and "long.turn_trims = false" in msg

@@ -270,7 +270,12 @@ def _turn_table(scenario: Scenario, host: Any) -> np.ndarray | None:
                           f"(host.aircraft = {scenario.aircraft!r} has no turn trim)")
     from vsim.host.turn_trims import run_turn_trims
 
-    table = run_turn_trims(host, scenario.flight_condition())
+    try:
+        table = run_turn_trims(host, scenario.flight_condition())
+    except VsimError as exc:  # a speed of the grid the host does not trim at: the option's
+        raise ConfigError(f"{scenario.path}: long.turn_trims = true: {exc}; allowed where "
+                          "the host trims wings level over the grid's speeds, or "
+                          "long.turn_trims = false") from None
     return pack_turn_table(np.radians(table.phi_deg), table.vt_fps, table.elevator_rad)
 
 
