@@ -114,3 +114,30 @@ def test_run_schedule_is_cached_and_leaves_the_run_host_alone(tmp_path, monkeypa
     # file, same condition; fresh hosts agree to JSBSim's trim tolerance)
     ail, _ = measured.surfaces(np.array([trim_before.throttle]), np.array([cond.vt_fps]))
     assert abs(ail[0] - trim_before.aileron_rad) * RAD2DEG < 0.05
+
+
+def test_a_measurements_key_follows_the_engine_files_an_aircraft_borrows(tmp_path,
+                                                                         monkeypatch):
+    """B26-DLC reads its engines and propellers from the B26's folder
+    (``file="../../B26/Engines/..."``): an edit there changes what its cached flap
+    curve, turn trims and trim schedule measure, so it changes their key; an edit to a
+    file it does not read (the B26's own airframe) does not."""
+    import shutil
+    from types import SimpleNamespace
+
+    from vsim.core.flight import FlightCondition
+    from vsim.core.paths import models_dir
+    from vsim.host import trim_schedule
+
+    shutil.copytree(models_dir() / "aircraft", tmp_path / "aircraft")
+    monkeypatch.setattr(trim_schedule, "models_dir", lambda: tmp_path)
+    host = SimpleNamespace(aircraft="B26-DLC", dt_s=1.0 / 120.0, terrain_ft=0.0)
+    cond = FlightCondition()
+    before = trim_schedule.host_digest(host, cond, "flap")
+    airframe = tmp_path / "aircraft" / "B26" / "B26.xml"
+    airframe.write_text(airframe.read_text() + "\n<!-- not B26-DLC's -->\n")
+    assert trim_schedule.host_digest(host, cond, "flap") == before
+    engine = tmp_path / "aircraft" / "B26" / "Engines" / "R-2800-79.xml"
+    assert engine.is_file()
+    engine.write_text(engine.read_text() + "\n<!-- an edited engine -->\n")
+    assert trim_schedule.host_digest(host, cond, "flap") != before

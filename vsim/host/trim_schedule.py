@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import tempfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
@@ -218,9 +219,31 @@ def host_digest(host: Any, cond: Any, *what: Any) -> str:
                         sort_keys=True, default=str).encode())
     folder = models_dir() / "aircraft" / host.aircraft
     code = Path(__file__).parent
-    for f in sorted([*folder.rglob("*.xml"), *code.glob("*.py")]):
+    for f in [*aircraft_files(folder), *sorted(code.glob("*.py"))]:
         h.update(f.name.encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:24]
+
+
+def aircraft_files(folder: Path) -> list[Path]:
+    """The XML files a JSBSim aircraft folder is read from: its own, and those its files
+    name with ``file="..."`` outside it (B26-DLC's engines and propellers are the B26's,
+    ``../../B26/Engines/...``), each once, sorted.
+
+    A reference is looked for as JSBSim does, beside the aircraft file and in its
+    ``Engines`` and ``Systems`` folders, with ``.xml`` added; one that resolves to no
+    file (JSBSim's own, a stock aircraft's) adds nothing.
+    """
+    own = sorted(folder.rglob("*.xml"))
+    found = {f.resolve() for f in own}
+    named = []
+    for f in own:
+        for ref in re.findall(r'\bfile\s*=\s*"([^"]+)"', f.read_text(errors="replace")):
+            for base in (folder, folder / "Engines", folder / "Systems"):
+                for cand in (base / ref, base / f"{ref}.xml"):
+                    if cand.is_file() and cand.resolve() not in found:
+                        found.add(cand.resolve())
+                        named.append(cand.resolve())
+    return own + sorted(named)
 
 
 def _schedule_to_json(schedule: LateralTrimSchedule) -> dict[str, Any]:
