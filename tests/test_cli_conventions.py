@@ -160,3 +160,19 @@ def test_linkage_writes_only_under_out(tmp_path, monkeypatch, capsys):
     assert main(["linkage", "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == doc
     assert (tmp_path / "runs" / "linkage" / "linkage.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(("outputs", "started"), [
+    ("[outputs]\nrecording = false\n", False), ("[outputs]\nreport = false\n", True), ("", True)])
+def test_run_starts_a_recording_child_only_for_a_file_that_records(tmp_path, monkeypatch,
+                                                                   outputs, started):
+    """A file with ``recording = false`` starts no child (its imports cost about 1.2 s of
+    CPU); the child is started before the scenario is loaded, from the file's own words."""
+    from vsim.outputs import recording_child
+
+    calls: list[int] = []
+    monkeypatch.setattr(recording_child, "prestart", lambda: calls.append(1))
+    path = write_scenario(tmp_path, STEP_SCENARIO + outputs)
+    assert main(["run", str(path), "--out", str(tmp_path / "run"), "--duration", "0.5"]) == 0
+    assert bool(calls) is started
+    assert (tmp_path / "run" / "recording.rrd").exists() is started

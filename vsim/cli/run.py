@@ -61,8 +61,8 @@ def run(args: argparse.Namespace) -> int:
     from vsim.outputs import recording_child
 
     apart = RECORDING_APART and not (args.spawn or args.connect)
-    if apart and not args.no_recording:  # first: its imports beside this process's
-        recording_child.prestart()
+    if apart and not args.no_recording and _file_records(args.scenario):
+        recording_child.prestart()  # first: its imports beside this process's
     from vsim.analysis.metrics import judged_span, read_run_verdicts
     from vsim.outputs.run_folder import run_scenario_to_dir
 
@@ -95,6 +95,23 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_text(args, out, metrics, rows, span, files)
     return code
+
+
+def _file_records(path: str) -> bool:
+    """Whether the scenario file asks for a recording (``[outputs] recording``, default
+    true), read before the run's heavy imports so that a run without one starts no child.
+
+    A file that cannot be read or parsed here answers true: the scenario's own loading
+    reports it (one line, exit 2), and the child is ended then.
+    """
+    import tomllib
+
+    try:
+        with open(path, "rb") as f:
+            outputs = tomllib.load(f).get("outputs", {})
+    except (OSError, tomllib.TOMLDecodeError):
+        return True
+    return not (isinstance(outputs, dict) and outputs.get("recording") is False)
 
 
 def _print_text(args: argparse.Namespace, out: Any, metrics: dict[str, Any],
