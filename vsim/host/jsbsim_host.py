@@ -71,6 +71,19 @@ def _thrust_sum(getters: list[Callable[[], float]]) -> Callable[[], float]:
     return thrust
 
 
+def _throttle_writer(setters: tuple[Callable[[float], None], ...]
+                     ) -> Callable[[float], None]:
+    """The throttle written to every engine, clipped to 0..1: :meth:`Host.command`'s and
+    :meth:`Host.servo_io`'s one writer."""
+
+    def set_throttle(throttle: float) -> None:
+        th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
+        for set_one in setters:
+            set_one(th)
+
+    return set_throttle
+
+
 def _signed(get: Callable[[], float], sign: float) -> Callable[[], float]:
     """A stock host's surface getter in vsim signs."""
     return lambda: sign * get()
@@ -240,7 +253,8 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         self._thrust_getters = [nd.get_double_value for nd in self._thrust_nodes]
         self._surface_getters = [nd.get_double_value for nd in self._surface_nodes]
         self._command_setters = [nd.set_double_value for nd in self._command_nodes]
-        self._throttle_setters = [nd.set_double_value for nd in self._throttle_nodes]
+        self._set_throttle = _throttle_writer(
+            tuple(nd.set_double_value for nd in self._throttle_nodes))
         self._read_now = self._reader()
 
     def _surfaces(self) -> tuple[float, float, float]:
@@ -376,9 +390,7 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         offsets JSBSim's trim left in the trim inputs kept where the trim put them.
         """
         self.command_surfaces(elevator_rad, aileron_rad, rudder_rad)
-        th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
-        for set_throttle in self._throttle_setters:
-            set_throttle(th)
+        self._set_throttle(throttle)
 
     def command_surfaces(self, elevator_rad: float, aileron_rad: float,
                          rudder_rad: float) -> None:
@@ -479,13 +491,7 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
             inverse as :meth:`command_surfaces` does. ``step`` is :meth:`step`'s JSBSim
             call, bound.
         """
-        throttle_setters = tuple(self._throttle_setters)
-
-        def set_throttle(throttle: float) -> None:
-            th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
-            for set_one in throttle_setters:
-                set_one(th)
-
+        set_throttle = self._set_throttle
         if self.native:
             set_e, set_a, set_r = self._command_setters
             return set_e, set_a, set_r, set_throttle, self._fdm.run
