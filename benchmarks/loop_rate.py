@@ -11,9 +11,9 @@ shared machine a pair's two halves may meet different loads: the spread says how
 - ``ils``: scenarios/ils_standard.toml, the pilot model and the ILS task, 30 Hz frames;
 - ``forced``: scenarios/long_forced_case5.toml as shipped (the scripted stick applied
   every host step, so a frame each step);
-- ``calibration``: the first calibration manoeuvre (a quarter-wheel pulse, 27 s)
-  with the response feedback of scenarios/lat_calibration.toml, flown by
-  ``vsim.analysis.calibration.fly_runner``.
+- ``calibration``: the four calibration manoeuvres of configuration T (quarter-wheel
+  pulse and doublet, rudder doublet, full-wheel step: 85 s) with the response feedback
+  of scenarios/lat_calibration.toml, flown by ``vsim.analysis.calibration.fly_runner``.
 
 ``--clock cpu`` times both halves in the thread's CPU time instead of the wall clock
 (the loop's: ``vsim.sim.kernels.loop.fly`` wrapped): on a loaded machine the time the
@@ -88,7 +88,9 @@ def scenario_pair(kind: str, aircraft: str) -> tuple[float, float, int]:
 
 
 def calibration_pair(aircraft: str) -> tuple[float, float, int]:
-    """The same for the first calibration manoeuvre of configuration T."""
+    """The same for the calibration set of configuration T, its four manoeuvres flown
+    one after another (85 s, 10,000 host steps: a window four times the first alone's,
+    whose 75 ms a load spike moved by a third); the bare half steps as many."""
     from vsim.analysis.calibration import default_manoeuvres, fly_runner
     from vsim.sim.scenario import load_scenario
     from vsim.vss.lateral_setup import feedback_law_factory
@@ -96,9 +98,12 @@ def calibration_pair(aircraft: str) -> tuple[float, float, int]:
     sc = load_scenario(ROOT / "scenarios" / "lat_calibration.toml", aircraft=aircraft)
     fly, setup = fly_runner(sc)
     gains = feedback_law_factory(sc, setup.host, setup.trim, setup.dt_s).gains
-    th = fly(default_manoeuvres()[0], gains)
-    steps = int(round(float(th.t_s[-1]) / setup.dt_s)) + 1
-    return steps / loop_s(th), bare_rate(setup.host, steps, setup.trim), steps
+    steps, loop_total_s = 0, 0.0
+    for manoeuvre in default_manoeuvres():
+        th = fly(manoeuvre, gains)
+        steps += int(round(float(th.t_s[-1]) / setup.dt_s)) + 1
+        loop_total_s += loop_s(th)
+    return steps / loop_total_s, bare_rate(setup.host, steps, setup.trim), steps
 
 
 def main() -> None:
