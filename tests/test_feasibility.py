@@ -330,3 +330,57 @@ def test_the_navion_pass_at_its_own_176_fps_is_refused_before_flight(tmp_path: P
         prepare(load_scenario(f))
     msg = str(err.value)
     assert "\n" not in msg and "stall_margin" in msg and "176 ft/s" in msg, msg
+
+
+def test_wheel_reach_is_the_largest_wheel_a_run_can_put_in() -> None:
+    """The roll-power check's wheel: full wheel for the ILS pilot (his wing pickup) and
+    for a script that steps it (Fig. 20's 60 deg); a script's largest wheel plus the
+    wing-leveler's 15 deg otherwise (seed 001 Sec. 4: the wheel stops at 60 deg)."""
+    from vsim.core.inceptors import WHEEL_MAX_DEG
+    from vsim.sim.runner import wheel_reach
+    from vsim.vss.wing_leveler import WHEEL_LIMIT_DEG
+
+    def reach(name: str) -> float:
+        return wheel_reach(load_scenario(SCENARIOS / name))
+
+    assert reach("ils_standard.toml") == 1.0
+    assert reach("lat_fig20_roll_power.toml") == 1.0
+    pitch = load_scenario(SCENARIOS / "freq_pitch.toml")
+    assert "wheel_deg" not in pitch.inputs
+    assert wheel_reach(pitch) == (WHEEL_LIMIT_DEG / WHEEL_MAX_DEG
+                                  if pitch.lat.wing_leveler else 0.0)
+    roll = load_scenario(SCENARIOS / "freq_roll.toml")  # a multisine of 2 deg peak
+    t = np.arange(0.0, roll.duration_s, 0.01)
+    peak = max(abs(roll.inputs["wheel_deg"](x)) for x in t)
+    assert 1.9 < peak <= 2.0 + 1e-9
+    assert wheel_reach(roll) == pytest.approx((peak + WHEEL_LIMIT_DEG) / WHEEL_MAX_DEG,
+                                              rel=1e-3)
+    assert wheel_reach(roll, scripted=False) == 1.0  # a given pilot may use it all
+
+
+def test_roll_power_is_judged_at_the_wheel_the_run_reaches() -> None:
+    """configuration T's target rolls faster at full wheel than the B26 on full aileron
+    (ratio 1.08): the ILS approach is warned, a pitch sweep that never moves the wheel
+    past the leveler's quarter is not (the models are linear in the wheel)."""
+    from vsim.sim.runner import _long_target, feasibility_findings
+    from vsim.vss.following import design_pitch_gains
+
+    found = {}
+    for name in ("ils_standard", "freq_pitch"):
+        sc = load_scenario(SCENARIOS / f"{name}.toml")
+        host, trim, lin = _host_at(sc)
+        gains = design_pitch_gains(lin, host.dt_s)
+        found[name] = [f for f in feasibility_findings(
+            sc, _long_target(sc).model, gains, lin, trim, host) if f.limit == "roll_power"]
+    assert [f.severity for f in found["ils_standard"]] == ["warning"]
+    assert "after full wheel" in found["ils_standard"][0].message
+    assert found["freq_pitch"] == []
+    assert check(math.nan, math.nan, 23.8, 22.1, -6.0, None, wheel_reach=0.26) == []
+    full = check(math.nan, math.nan, 23.8, 22.1, -6.0, None)
+    assert "full wheel" in full[0].message
+    share = check(math.nan, math.nan, 30.0, 22.1, -6.0, None, wheel_reach=0.9)
+    assert share[0].severity == "warning" and "90 % of full" in share[0].message
+    assert "27 deg/s" in share[0].message  # the target's rate at that wheel
+    # beyond the host at full wheel stays an error whatever the run's wheel
+    assert _limits(check(math.nan, math.nan, 60.0, 22.1, -6.0, None, wheel_reach=0.1)) == {
+        "roll_power": "error"}

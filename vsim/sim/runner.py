@@ -38,6 +38,7 @@ called as ``factory(scenario, host, trim, dt_s)``; default ``direct``). The host
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -226,7 +227,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         gain_margin_min_db=scenario.long.gain_margin_min_db,
         integral_ratio=4.0 if scenario.long.integral else None,
     )
-    _check_feasible(scenario, model, gains, host_lin, trim, host)
+    _check_feasible(scenario, model, gains, host_lin, trim, host,
+                    pilot is None and lateral is None)
     six = _six_dof_design(scenario, host, trim, host_lin, gains, dt_s * n_frame)
     # six_dof: the explicit feedforward (the analog computer's) replaces the pitch one
     ff = (design_feedforward(model, host_lin) if scenario.long.feedforward and six is None
@@ -404,15 +406,42 @@ def _with_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any, dt
     return replace(six, lateral=follow)
 
 
+def wheel_reach(scenario: Scenario, scripted: bool = True) -> float:
+    """The largest share of full wheel the run can put in, 0..1.
+
+    The ILS task's pilot can put in full wheel (his wing pickup), and so can a run
+    whose pilot or lateral law is given to :func:`prepare` (``scripted`` false: e.g. a
+    calibration's manoeuvres, which bring their own wheel); a script puts in its wheel
+    input's largest value (sampled every 10 ms over the run) plus the scripted
+    wing-leveler's authority when the leveler flies
+    (:data:`vsim.vss.wing_leveler.WHEEL_LIMIT_DEG`).
+    """
+    from vsim.core.inceptors import WHEEL_MAX_DEG
+    from vsim.vss.wing_leveler import WHEEL_LIMIT_DEG
+
+    if scenario.task is not None or not scripted:
+        return 1.0
+    wheel = scenario.inputs.get("wheel_deg")
+    peak_deg = 0.0
+    if wheel is not None:
+        n = int(math.ceil(scenario.duration_s / 0.01)) + 1
+        peak_deg = max(abs(float(wheel(k * 0.01))) for k in range(n))
+    if scenario.lat.wing_leveler:
+        peak_deg += WHEEL_LIMIT_DEG
+    return min(peak_deg / WHEEL_MAX_DEG, 1.0)
+
+
 def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: Any,
-                         trim: Any, host: Any) -> list[Any]:
+                         trim: Any, host: Any, scripted: bool = True) -> list[Any]:
     """What :func:`prepare` checks before the flight (vsim.vss.feasibility), unraised.
 
     A host that publishes its lift (``lift_limit``: the JSBSim host) is checked for
     its stall margin, measured on a host of its own (:mod:`vsim.host.lift_limit`: the
     run's host is left as its trim left it); the linear stand-in has no stall. The
     roll-mode check is made for the response-feedback lateral law, which gives the
-    target its roll mode.
+    target its roll mode. The roll-power check judges the largest wheel the run can
+    put in (:func:`wheel_reach`; ``scripted``: the scenario's own pilot flies), not
+    full wheel a script never reaches.
     """
     from vsim.targets.registry import lat_model_for_key
     from vsim.vss.feasibility import findings_for
@@ -429,11 +458,12 @@ def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: A
         lift = run_lift_limit(host, scenario.flight_condition())
     return findings_for(model, lat, gains, host_lin, trim,
                         getattr(host, "surface_limits_rad", None), lift=lift,
-                        roll_feedback=lt.law == "feedback")
+                        roll_feedback=lt.law == "feedback",
+                        wheel_reach=wheel_reach(scenario, scripted))
 
 
 def _check_feasible(scenario: Scenario, model: Any, gains: Any, host_lin: Any, trim: Any,
-                    host: Any) -> None:
+                    host: Any, scripted: bool = True) -> None:
     """Before the flight: can the host follow the target (:func:`feasibility_findings`)?
 
     An impossibility is a one-line error (exit 2); a limit near is one warning line
@@ -444,7 +474,7 @@ def _check_feasible(scenario: Scenario, model: Any, gains: Any, host_lin: Any, t
     from vsim.vss.feasibility import enforce
 
     where = str(scenario.path) if scenario.path is not None else scenario.name
-    found = feasibility_findings(scenario, model, gains, host_lin, trim, host)
+    found = feasibility_findings(scenario, model, gains, host_lin, trim, host, scripted)
     for line in enforce(found, where):
         logging.getLogger("vsim").warning(line)
 

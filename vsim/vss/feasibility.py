@@ -77,7 +77,8 @@ def check(omega_sp_rad_s: float, crossover_rad_s: float, target_roll_rate_deg_s:
           host_roll_rate_deg_s: float, elevator_trim_deg: float,
           elevator_limits_deg: tuple[float, float] | None, *, vt_fps: float = math.nan,
           v_stall_fps: float = math.nan, roll_mode_rad_s: float = math.nan,
-          host_roll_mode_max_rad_s: float = math.nan) -> list[Finding]:
+          host_roll_mode_max_rad_s: float = math.nan, wheel_reach: float = 1.0
+          ) -> list[Finding]:
     """The findings for a target and a host, in numbers (nan skips a check).
 
     Parameters
@@ -87,7 +88,8 @@ def check(omega_sp_rad_s: float, crossover_rad_s: float, target_roll_rate_deg_s:
     crossover_rad_s : float
         The pitch-following loop's gain crossover on this host, rad/s.
     target_roll_rate_deg_s, host_roll_rate_deg_s : float
-        Roll rate 2 s after full wheel (target) and full aileron (host), deg/s.
+        Roll rate 2 s after the run's largest wheel (target) and full aileron (host),
+        deg/s.
     elevator_trim_deg : float
         Host elevator at trim, deg (docs/conventions.md signs).
     elevator_limits_deg : (float, float) or None
@@ -98,10 +100,12 @@ def check(omega_sp_rad_s: float, crossover_rad_s: float, target_roll_rate_deg_s:
         Target roll-mode bandwidth 1/tau_r, rad/s.
     host_roll_mode_max_rad_s : float
         The fastest roll subsidence the host allows (:func:`roll_mode_limit_rad_s`), rad/s.
+    wheel_reach : float
+        That largest wheel as a share of full wheel (1: full wheel), 0..1.
     """
     out: list[Finding] = []
     out += _pitch_bandwidth(omega_sp_rad_s, crossover_rad_s)
-    out += _roll_power(target_roll_rate_deg_s, host_roll_rate_deg_s)
+    out += _roll_power(target_roll_rate_deg_s, host_roll_rate_deg_s, wheel_reach)
     out += _surface_travel(elevator_trim_deg, elevator_limits_deg)
     out += _stall_margin(vt_fps, v_stall_fps)
     out += _roll_mode(roll_mode_rad_s, host_roll_mode_max_rad_s)
@@ -123,22 +127,33 @@ def _pitch_bandwidth(omega_sp_rad_s: float, crossover_rad_s: float) -> list[Find
     return []
 
 
-def _roll_power(target_roll_rate_deg_s: float, host_roll_rate_deg_s: float) -> list[Finding]:
+def _roll_power(target_roll_rate_deg_s: float, host_roll_rate_deg_s: float,
+                wheel_reach: float = 1.0) -> list[Finding]:
+    """Target roll rate (at full wheel) against the host's: an error beyond the host at
+    full wheel; a warning when the largest wheel the run puts in (``wheel_reach`` of
+    full) would saturate the host's aileron."""
     if not (math.isfinite(target_roll_rate_deg_s) and host_roll_rate_deg_s > 0.0):
         return []
     ratio = target_roll_rate_deg_s / host_roll_rate_deg_s
-    text = (f"target rolls {target_roll_rate_deg_s:.3g} deg/s {ROLL_T_S:g} s after full "
-            f"wheel, the host {host_roll_rate_deg_s:.3g} deg/s on full aileron "
-            f"(ratio {ratio:.2f}")
     if ratio > ROLL_ERROR_RATIO:
-        return [Finding("roll_power", "error",
-                        f"{text}, above {ROLL_ERROR_RATIO}): beyond the host's roll "
-                        "power; give the target less aileron for full wheel (lat "
-                        "delta_a_max_deg)")]
-    if ratio > ROLL_WARN_RATIO:
+        text = _roll_text(target_roll_rate_deg_s, host_roll_rate_deg_s, 1.0)
+        return [Finding("roll_power", "error", f"{text}, above {ROLL_ERROR_RATIO}): beyond "
+                        "the host's roll power; give the target less aileron for full wheel "
+                        "(lat delta_a_max_deg)")]
+    reach = min(max(wheel_reach, 0.0), 1.0)
+    if ratio * reach > ROLL_WARN_RATIO:
+        wheel = "full wheel" if reach >= 1.0 else "that wheel"
+        text = _roll_text(target_roll_rate_deg_s * reach, host_roll_rate_deg_s, reach)
         return [Finding("roll_power", "warning", f"{text}, above {ROLL_WARN_RATIO:g}): "
-                        "full wheel held will saturate the host's aileron")]
+                        f"{wheel} held will saturate the host's aileron")]
     return []
+
+
+def _roll_text(target_deg_s: float, host_deg_s: float, reach: float) -> str:
+    wheel = ("full wheel" if reach >= 1.0 else
+             f"the run's largest wheel ({100.0 * reach:.0f} % of full)")
+    return (f"target rolls {target_deg_s:.3g} deg/s {ROLL_T_S:g} s after {wheel}, the host "
+            f"{host_deg_s:.3g} deg/s on full aileron (ratio {target_deg_s / host_deg_s:.2f}")
 
 
 def _surface_travel(elevator_trim_deg: float,
@@ -278,8 +293,14 @@ def roll_rate_after_step_deg_s(sys: Any, input_name: str, amplitude_rad: float,
 
 def findings_for(long_model: Any, lat_model: Any, gains: Any, host_lin: Any, trim: Any,
                  surface_limits_rad: dict[str, tuple[float, float]] | None,
-                 lift: Any = None, roll_feedback: bool = False) -> list[Finding]:
+                 lift: Any = None, roll_feedback: bool = False,
+                 wheel_reach: float = 1.0) -> list[Finding]:
     """:func:`check` of a run's setup: its target models, pitch gains, host and trim.
+
+    ``wheel_reach`` is the largest share of full wheel the run puts in (0..1): the
+    roll-power warning judges the target's roll rate at that wheel (the models are
+    linear in it), so a run that never holds full wheel is not warned of what full
+    wheel would do; the error (a target beyond the host at full wheel) stands for any run.
 
     ``lat_model`` is a :class:`vsim.targets.registry.LatModel` (None: no roll checks);
     ``lift`` the host's :class:`vsim.host.protocol.LiftLimit` at the trim (None: no
@@ -313,7 +334,7 @@ def findings_for(long_model: Any, lat_model: Any, gains: Any, host_lin: Any, tri
     return check(omega_sp, float(gains.crossover_rad_s), target_p, host_p,
                  float(trim.elevator_rad) * RAD2DEG, elev_deg, vt_fps=float(trim.vt_fps),
                  v_stall_fps=v_stall, roll_mode_rad_s=roll_mode,
-                 host_roll_mode_max_rad_s=host_roll_max)
+                 host_roll_mode_max_rad_s=host_roll_max, wheel_reach=wheel_reach)
 
 
 def enforce(findings: list[Finding], where: str) -> list[str]:
