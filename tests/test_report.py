@@ -757,3 +757,25 @@ def test_a_six_dof_report_says_what_its_axes_followed(tmp_path):
     assert "Responses not followed (Fig. 11)" in pitch_html
     assert "Flight path and speed" not in pitch_html
     assert "computed after the run" in pitch_html
+
+
+def test_the_lateral_figures_zoom_is_on_its_largest_engaged_bank_error():
+    """The lateral overlays zoom where the bank was followed worst, not where theta was
+    (a new user's review: the failing lateral verdicts are p and phi)."""
+    from vsim.outputs.report import ZOOM_WIDTH_S, draw_lateral, zoom_window
+
+    th = _approach_like(spike_s=40.0)  # the theta spike at 40 s
+    t = th.t_s
+    phi_m = 5.0 * np.sin(0.1 * t)
+    phi_err = 0.1 * np.sin(t) + 3.0 * np.exp(-((t - 80.0) / 0.5) ** 2)  # bank's at 80 s
+    for q, m, e in (("phi_deg", phi_m, phi_err), ("p_deg_s", np.cos(t), 0.0 * t),
+                    ("beta_deg", 0.0 * t, 0.0 * t), ("r_deg_s", 0.0 * t, 0.0 * t)):
+        th.signals[f"model/{q}"], th.signals[f"host/{q}"] = m, m - e
+    assert 0.5 * sum(zoom_window(th)) == pytest.approx(40.0, abs=0.05)
+    assert 0.5 * sum(zoom_window(th, "phi_deg")) == pytest.approx(80.0, abs=0.05)
+    fig = draw_lateral(th)
+    zooms = [ax for ax in fig.axes if ax.get_title().startswith("zoom")]
+    assert zooms and "bank" in zooms[0].get_title()
+    t0, t1 = zooms[0].get_xlim()
+    assert t1 - t0 == pytest.approx(ZOOM_WIDTH_S) and 0.5 * (t0 + t1) == pytest.approx(
+        80.0, abs=0.05)

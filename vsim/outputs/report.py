@@ -296,12 +296,15 @@ ZOOM_AFTER_S = 60.0
 ZOOM_WIDTH_S = 20.0
 
 
-def zoom_window(th: TimeHistory) -> tuple[float, float] | None:
+def zoom_window(th: TimeHistory, quantity: str = "theta_deg"
+                ) -> tuple[float, float] | None:
     """The span a long run's overlays are shown again beside themselves, s (None if short).
 
-    :data:`ZOOM_WIDTH_S` around the largest theta error while engaged (where the
-    emulation was worst), kept inside the engaged span; a run without that error,
-    the window around the middle of its engaged span.
+    :data:`ZOOM_WIDTH_S` around the largest error of ``quantity`` (``model/`` less
+    ``host/``; theta for the longitudinal figures, bank for the lateral one) while
+    engaged (where the emulation was worst on the figure's axis), kept inside the
+    engaged span; a run without that error, the window around the middle of its
+    engaged span.
     """
     t = th.t_s
     if len(t) < 2 or t[-1] - t[0] <= ZOOM_AFTER_S:
@@ -313,8 +316,8 @@ def zoom_window(th: TimeHistory) -> tuple[float, float] | None:
         engaged[:] = True
     lo, hi = float(t[engaged][0]), float(t[engaged][-1])
     center = 0.5 * (lo + hi)
-    if "model/theta_deg" in th and "host/theta_deg" in th:
-        err = np.abs(np.asarray(th["model/theta_deg"]) - np.asarray(th["host/theta_deg"]))
+    if f"model/{quantity}" in th and f"host/{quantity}" in th:
+        err = np.abs(np.asarray(th[f"model/{quantity}"]) - np.asarray(th[f"host/{quantity}"]))
         err = np.where(engaged & np.isfinite(err), err, -1.0)
         if err.max() >= 0.0:
             center = float(t[int(np.argmax(err))])
@@ -324,7 +327,7 @@ def zoom_window(th: TimeHistory) -> tuple[float, float] | None:
 
 
 def _add_zoom(fig: Any, axes: Sequence[Any], th: TimeHistory,
-              window: tuple[float, float] | None) -> None:
+              window: tuple[float, float] | None, what: str = "theta") -> None:
     """Each panel's traces again over ``window``, in a column beside it, every sample drawn.
 
     The full run keeps about two thirds of the width; the window is outlined on it.
@@ -356,7 +359,7 @@ def _add_zoom(fig: Any, axes: Sequence[Any], th: TimeHistory,
         zooms.append(z)
     for z in zooms[:-1]:
         z.tick_params(labelbottom=False)
-    zooms[0].set_title(f"zoom {t0:.0f}-{t1:.0f} s: largest engaged theta error", fontsize=7)
+    zooms[0].set_title(f"zoom {t0:.0f}-{t1:.0f} s: largest engaged {what} error", fontsize=7)
     zooms[-1].set_xlabel("time, s", fontsize=8)
     _decorate(zooms, th)
 
@@ -592,7 +595,7 @@ def draw_lateral(th: TimeHistory) -> Any | None:
         axes[-1].legend(loc="upper left", fontsize=7)
     _decorate(axes, th)
     axes[0].legend(loc="upper left", fontsize=7)
-    _add_zoom(fig, axes, th, zoom_window(th))
+    _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "bank")
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
     )
