@@ -779,3 +779,24 @@ def test_the_lateral_figures_zoom_is_on_its_largest_engaged_bank_error():
     t0, t1 = zooms[0].get_xlim()
     assert t1 - t0 == pytest.approx(ZOOM_WIDTH_S) and 0.5 * (t0 + t1) == pytest.approx(
         80.0, abs=0.05)
+
+
+@pytest.mark.parametrize("height_in", [4.0, 20.0])
+def test_a_figure_title_keeps_clear_of_the_note_under_it(height_in):
+    """The title sits a fixed distance below the figure's top, the control activity's
+    "not drawn" note under it, on a short figure and on a tall one alike (on a 20 in
+    stack matplotlib's default title, 2 % of the height down, covered the note)."""
+    from vsim.core.figures import new_figure
+    from vsim.outputs.report import NOTE_TOP_IN, _finish
+
+    fig = new_figure(9.5, height_in)
+    ax = fig.subplots(1, 1)
+    note = fig.text(0.5, 1.0 - NOTE_TOP_IN / height_in, "not drawn: x 0, y 1", ha="center",
+                    va="top", fontsize=7)
+    _finish(fig, [ax], "Control activity")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    title_box = fig._suptitle.get_window_extent(renderer)
+    note_box = note.get_window_extent(renderer)
+    assert title_box.y0 > note_box.y1  # the title wholly above the note
+    assert fig.bbox.y1 - title_box.y1 < 0.15 * fig.dpi  # near the top on either height

@@ -452,9 +452,17 @@ def _stack(n: int, height_in: float = 1.9, top_in: float = 0.8) -> tuple[Any, An
     return fig, axes[:, 0]
 
 
+#: The figure title's top below the figure's top edge, in: a fixed distance, so that on
+#: a tall stack it keeps clear of a note under it (matplotlib's default, 2 % of the
+#: height, put the control-activity figure's title over its "not drawn" line)
+TITLE_TOP_IN = 0.08
+#: That note's top below the figure's top edge, in (under an 11-pt title line)
+NOTE_TOP_IN = 0.36
+
+
 def _finish(fig: Any, axes: Any, title: str) -> Any:
     axes[-1].set_xlabel("time, s")
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title, fontsize=11, y=1.0 - TITLE_TOP_IN / fig.get_figheight(), va="top")
     return fig
 
 
@@ -855,7 +863,7 @@ def draw_controls(th: TimeHistory) -> Any | None:
     if still:
         h_in = fig.get_figheight()
         fig.subplots_adjust(top=1.0 - 1.05 / h_in)  # room for two lines under the title
-        fig.text(0.5, 1.0 - 0.56 / h_in, "not drawn: " + ", ".join(still),
+        fig.text(0.5, 1.0 - NOTE_TOP_IN / h_in, "not drawn: " + ", ".join(still),
                  ha="center", va="top", fontsize=7, wrap=True)
     return _finish(fig, axes, "Control activity")
 
