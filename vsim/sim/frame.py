@@ -357,6 +357,10 @@ class Setup:
     lateral_trim: Any = None
     #: the six_dof mode's design (vsim.vss.six_dof_law.SixDofDesign); None: pitch mode
     six_dof: Any = None
+    #: pitch mode's explicit lateral follower, aileron and rudder
+    #: (vsim.vss.lateral_follow.LateralFollowDesign, ``[vss] lateral = "explicit"``);
+    #: None: the response feedback flies alone (six_dof's follower is ``six_dof.lateral``)
+    lateral_follow: Any = None
 
 
 #: Per-step scalars the loop stores raw (beside the host measurements and the computer

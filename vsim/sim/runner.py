@@ -240,8 +240,9 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                             _turn_table(scenario, host) if turn is not None else None)
     if lateral is None:
         lateral = _lateral_law(scenario, host, trim, dt_s, host_lin, six)
-    if six is not None:
-        six = _with_follower(scenario, six, lateral, host_lin, dt_s, dt_s * n_frame)
+    follow = _explicit_follower(scenario, six, lateral, host_lin, dt_s, dt_s * n_frame)
+    if six is not None and follow is not None:
+        six = replace(six, lateral=follow)
     # the ILS task (vsim.task.slot)
     if pilot is None and scenario.task is not None:
         from vsim.task.slot import runner_pilot
@@ -253,8 +254,11 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                      n_frame)
     if six is not None:
         meta = replace(meta, feedforward=True, six_dof=six.as_dict())
+    elif follow is not None:  # pitch mode's explicit follower: what the report names
+        meta = replace(meta, extra={**meta.extra, "lateral_follow": follow.as_dict()})
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
-                 n_frame, lateral_trim=lateral_trim, six_dof=six)
+                 n_frame, lateral_trim=lateral_trim, six_dof=six,
+                 lateral_follow=follow if six is None else None)
 
 
 def _turn_table(scenario: Scenario, host: Any) -> np.ndarray | None:
@@ -285,12 +289,17 @@ def _lateral_trim(scenario: Scenario, host: Any, pilot: Any, lateral: Any) -> An
     Measured (65 JSBSim trims, about 2 s) when the scenario's ILS pilot model flies a
     JSBSim host through the response-feedback law: the pilot holds the host's own trim
     with a standing wheel that the model airplane must not be fed
-    (:mod:`vsim.host.trim_schedule`). None otherwise: a scripted run's inputs are the
+    (:mod:`vsim.host.trim_schedule`). None otherwise (pitch mode's explicit follower
+    flies the model in the loop; no replay to correct): a scripted run's inputs are the
     manoeuvre's, and the linear stand-in's trim does not move with power.
     """
+    from vsim.sim.scenario import vss_lateral_of
+
     if (scenario.task is None or pilot is not None or lateral is not None
             or scenario.lat.law != "feedback" or not hasattr(host, "native")):
         return None
+    if scenario.vss_mode != "six_dof" and vss_lateral_of(scenario) == "explicit":
+        return None  # the model flies in the loop, trimmed with the host (not replayed)
     from vsim.host.trim_schedule import run_trim_schedule
 
     try:
@@ -376,32 +385,48 @@ def _lateral_law(scenario: Scenario, host: Any, trim: Any, dt_s: float, host_lin
     return factory(scenario, host, trim, dt_s)
 
 
-def _with_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any, dt_s: float,
-                   dt_frame_s: float) -> Any:
-    """six_dof with ``[vss] lateral = "explicit"``: the design with its explicit lateral
-    follower (vsim.vss.lateral_follow), flown around the response feedback's wheel path.
+def _explicit_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any,
+                       dt_s: float, dt_frame_s: float) -> Any:
+    """``[vss] lateral = "explicit"``: the explicit lateral follower
+    (vsim.vss.lateral_follow), flown around the response feedback's wheel path; None
+    with ``"response"`` (pitch mode's default).
 
+    six_dof's commands aileron, rudder and side force; pitch mode's (a host without side
+    force, the classic B26) aileron and rudder, the inverse the 2 x 2 of p-dot and r-dot.
     Only for the compiled response feedback (``[lat] law = "feedback"``): its wheel path
-    and target are the model's; another lateral law keeps its own commands.
+    and target are the model's. In six_dof another lateral law keeps its own commands;
+    in pitch mode asking for the follower with another law is the user's error.
+
+    Raises
+    ------
+    VsimError
+        One line: a design the host cannot fly, or (pitch mode) no feedback law.
     """
+    from vsim.sim.scenario import vss_lateral_of
     from vsim.vss.feedback import ResponseFeedback
 
-    if (scenario.vss_lateral != "explicit" or type(lateral) is not ResponseFeedback
-            or lateral.target is None):
-        return six
+    if vss_lateral_of(scenario) != "explicit":
+        return None
+    if type(lateral) is not ResponseFeedback or lateral.target is None:
+        if six is None:
+            raise VsimError(f"{scenario.path}: vss.lateral = \"explicit\": flies the "
+                            f"feedback law's wheel path (lat.law = {scenario.lat.law!r}); "
+                            "allowed with lat.law = \"feedback\", or vss.lateral = "
+                            "\"response\"")
+        return None
     from vsim.core.errors import DesignError
-    from vsim.vss.lateral_follow import design_lateral_follower
+    from vsim.vss.lateral_follow import COMMANDS, TWO_COMMANDS, design_lateral_follower
 
     try:
-        follow = design_lateral_follower(
+        return design_lateral_follower(
             host_lin, lateral.target, dt_s, dt_frame_s,
             (lateral.aileron_trim_rad, lateral.rudder_trim_rad),
             (lateral.aileron_limit_rad, lateral.rudder_limit_rad),
-            str(getattr(lateral.target, "config", "")))
+            str(getattr(lateral.target, "config", "")),
+            COMMANDS if six is not None else TWO_COMMANDS)
     except DesignError as exc:
         raise VsimError(f"{scenario.path}: vss.lateral = \"explicit\": {exc}; or "
                         "vss.lateral = \"response\"") from None
-    return replace(six, lateral=follow)
 
 
 def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: Any,
@@ -597,13 +622,20 @@ def _slots(st: Setup) -> kernel_loop.Slots:
         lateral=lateral if lat_mode == kernel_loop.LAT_GIVEN else None,
         col_lat=col_lat, col_pilot=col_pilot,
         lat_keys=lat_keys, pilot_keys=pilot_keys,
-        col_six=col_pilot + len(pilot_keys) if st.six_dof is not None else -1)
+        col_six=col_pilot + len(pilot_keys) if st.six_dof is not None else -1,
+        col_follow=(col_pilot + len(pilot_keys) if st.six_dof is None
+                    and kernel_loop.follower(st) is not None else -1))
 
 
 def _six_keys(st: Setup) -> list[str]:
-    """The six_dof law's logged signals and its force controls' positions (none: pitch)."""
+    """The six_dof law's logged signals and its force controls' positions, the explicit
+    lateral follower's after them (pitch mode: the follower's alone, or none)."""
     if st.six_dof is None:
-        return []
+        if kernel_loop.follower(st) is None:
+            return []
+        from vsim.vss import lateral_follow
+
+        return list(lateral_follow.SIGNAL_NAMES)
     from vsim.vss.six_dof_law import POSITION_NAMES, SIGNAL_NAMES
 
     if kernel_loop.follower(st) is None:
@@ -727,7 +759,8 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
     # six_dof's explicit follower flew it in the loop (its model/ signals are logged)
     lat = slots.lateral if slots.lateral is not None else st.lateral
     if kernel_loop.follower(st) is not None:
-        ref, why = _followed_lateral(signals, kernel_loop.follower(st).target)
+        mode = "six_dof" if st.six_dof is not None else "pitch mode, aileron and rudder"
+        ref, why = _followed_lateral(signals, kernel_loop.follower(st).target, mode)
     else:
         ref, why = lateral_reference(
             signals, lat, _open_loop(st), int(st.frame_steps), st.dt_s,
@@ -738,7 +771,7 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
                        failure)
 
 
-def _followed_lateral(signals: dict[str, np.ndarray], target: str
+def _followed_lateral(signals: dict[str, np.ndarray], target: str, mode: str
                       ) -> tuple[dict[str, np.ndarray], str]:
     """``error/`` beta, p, r, phi of the explicit lateral follower's model, flown in the
     loop, against the host; and the line the metadata keeps."""
@@ -746,7 +779,7 @@ def _followed_lateral(signals: dict[str, np.ndarray], target: str
 
     out = {f"error/{n}": signals[f"model/{n}"] - signals[f"host/{n}"] for n in LATERAL_SIGNALS}
     return out, (f"target {target}, flown in the loop by the explicit lateral follower "
-                 "(six_dof, vss.lateral = \"explicit\") from the wheel, pedal and the gust "
+                 f"({mode}, vss.lateral = \"explicit\") from the wheel, pedal and the gust "
                  "the host felt")
 
 

@@ -219,7 +219,8 @@ class Scenario:
     report: bool = True
     recording_rate_hz: float | None = RECORDING_RATE_HZ  # None: every logged row
     vss_mode: str = "pitch"  # [vss] mode: one of VSS_MODES
-    vss_lateral: str = "explicit"  # [vss] lateral: one of VSS_LATERAL (six_dof only)
+    #: [vss] lateral: one of VSS_LATERAL; "" is the mode's default (:func:`vss_lateral_of`)
+    vss_lateral: str = ""
     # --- ILS task tables (vsim.task.tables, docs/ils_task.md); task None: no ILS task
     ils: Any = None  # vsim.task.ils.IlsGeometry
     task: Any = None  # vsim.task.spec.TaskSpec
@@ -397,14 +398,15 @@ def load_scenario(
     _check_lat_numbers(lt, where)
     lg, lt = _resolve_models(raw, lg, lt, where, p.parent, target, long, lat, target_axes)
     lt = _resolve_wing_leveler(lt, raw.get("lat", {}), specs, ils_tables.get("task"), where)
+    mode = _vss_mode(raw.get("vss", {}), vss_mode, where)
     return Scenario(
         path=where, name=name, description=description, duration_s=dur, seed=run_seed,
         dt_s=dt_s, frame_hz=frame_hz, aircraft=ac, condition=condition, long=lg, lat=lt,
         input_kind=kind, inputs=signals, input_specs=specs, safety=safety,
         recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
-        recording_rate_hz=rec_rate, vss_mode=_vss_mode(raw.get("vss", {}), vss_mode, where),
-        vss_lateral=_vss_lateral(raw.get("vss", {}), where),
+        recording_rate_hz=rec_rate, vss_mode=mode,
+        vss_lateral=_vss_lateral(raw.get("vss", {}), mode, where),
         **ils_tables,
     )
 
@@ -425,10 +427,22 @@ def _vss_mode(table: Any, override: str | None, where: str) -> str:
     return _choice(mode, VSS_MODES, f"{where}: vss.mode")
 
 
-def _vss_lateral(table: Any, where: str) -> str:
-    """``[vss] lateral``: one of :data:`VSS_LATERAL` (read in six_dof only)."""
-    lateral = _typed(table.get("lateral", "explicit"), str, f"{where}: vss.lateral")
+def _vss_lateral(table: Any, mode: str, where: str) -> str:
+    """``[vss] lateral``: one of :data:`VSS_LATERAL`; absent, the mode's default
+    (:func:`vss_lateral_of`: "explicit" in six_dof, "response" in pitch mode)."""
+    if "lateral" not in table:
+        return "explicit" if mode == "six_dof" else "response"
+    lateral = _typed(table["lateral"], str, f"{where}: vss.lateral")
     return _choice(lateral, VSS_LATERAL, f"{where}: vss.lateral")
+
+
+def vss_lateral_of(scenario: Scenario) -> str:
+    """The lateral law the scenario's VSS mode flies: ``[vss] lateral`` as given, else
+    ``"explicit"`` in six_dof and ``"response"`` (CAL's response feedback, the seed's
+    system) in pitch mode."""
+    if scenario.vss_lateral:
+        return scenario.vss_lateral
+    return "explicit" if scenario.vss_mode == "six_dof" else "response"
 
 
 def _resolve_wing_leveler(lt: LatSettings, table: dict, specs: dict, task: Any,

@@ -1,7 +1,11 @@
-"""Explicit lateral model following: the six_dof mode's aileron, rudder and side force.
+"""Explicit lateral model following: aileron, rudder and, with panels, side force.
 
 The ``six_dof`` mode's lateral law by default (``[vss] lateral = "explicit"``,
-docs/six_dof.md), after the Calspan/USAF TIFS: the lateral target (beta, p, r, phi)
+docs/six_dof.md), after the Calspan/USAF TIFS, and the pitch mode's on a host without
+side force when asked (``[vss] lateral = "explicit"``, docs/lateral_vss.md): with two
+commands (:data:`TWO_COMMANDS`) the inverse is the 2 x 2 of the p-dot and r-dot rows
+over aileron and rudder, and beta follows from the host's own side-force equation
+(its Y_beta and its alpha0 kinematics, not the model's). The lateral target (beta, p, r, phi)
 runs in the loop, every host step, from the same wheel path the response feedback
 uses (CAL's aileron lag, :func:`vsim.vss.feedback_law.lat_frame`) and the gust the
 host feels (as :func:`vsim.targets.lateral_reference.gust_inputs` forms it); the three
@@ -53,6 +57,8 @@ from vsim.targets.lateral_reference import gust_inputs
 HOST_STATES = ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad")
 #: the commands the inverse solves for, in this order
 COMMANDS = ("aileron_cmd_rad", "rudder_cmd_rad", "sideforce_cmd_rad")
+#: a host without side force (the classic B26): aileron and rudder set p-dot and r-dot
+TWO_COMMANDS = COMMANDS[:2]
 #: Bryson's weights of the feedback design: the errors and commands that cost alike
 #: (beta rad, p rad/s, r rad/s, phi rad; aileron, rudder, side force rad). The errors
 #: are a quarter of Part 60's roll bars (2 deg/s, 2 deg); the commands a fifth of
@@ -103,11 +109,12 @@ class LateralInverse:
     ----------
     a_eff : ndarray (4, 4)
         Rows beta-dot, p-dot, r-dot, phi-dot; columns beta, p, r, phi (rad, rad/s).
-    b_eff : ndarray (4, 3)
-        Those rows per command (aileron, rudder, side force, rad); the phi row is zero.
+    b_eff : ndarray (4, n)
+        Those rows per command (aileron, rudder and, with three, side force, rad); the
+        phi row is zero.
     a_q : ndarray (3,)
         Rows beta-dot, p-dot, r-dot per pitch rate (the host's coupling), 1/s.
-    lead_s : ndarray (3,)
+    lead_s : ndarray (n,)
         Each command's servo lag, s.
     """
 
@@ -117,9 +124,22 @@ class LateralInverse:
     lead_s: np.ndarray
 
     @property
+    def n_commands(self) -> int:
+        """3 (aileron, rudder, side force) or 2 (aileron, rudder)."""
+        return int(self.b_eff.shape[1])
+
+    @property
+    def rows(self) -> list[int]:
+        """The rows the commands set: beta-dot, p-dot, r-dot; p-dot and r-dot with two."""
+        return [0, 1, 2] if self.n_commands == 3 else [1, 2]
+
+    @property
     def b_inv(self) -> np.ndarray:
-        """Commands per unit of beta-dot, p-dot, r-dot (3 x 3)."""
-        return np.linalg.inv(self.b_eff[:3])
+        """Commands per unit of beta-dot, p-dot, r-dot (n x 3); with two commands the
+        beta-dot column is zero (no control sets it)."""
+        out = np.zeros((self.n_commands, 3))
+        out[:, self.rows] = np.linalg.inv(self.b_eff[self.rows])
+        return out
 
 
 def _index(labels: list[str], name: str, what: str) -> int:
@@ -129,23 +149,34 @@ def _index(labels: list[str], name: str, what: str) -> int:
     return labels.index(name)
 
 
-def lateral_inverse(host_lin: ct.StateSpace) -> LateralInverse:
-    """The host's beta, p, r, phi block with its three commands' servos residualized.
+def lateral_inverse(host_lin: ct.StateSpace, commands: tuple[str, ...] = COMMANDS
+                    ) -> LateralInverse:
+    """The host's beta, p, r, phi block with its commands' servos residualized.
 
     The servo states (those the three commands drive) are set quasi-steady,
     ``x_f = -A_ff^-1 (A_fs x + B_f u)``; each command's path ``G(s)`` is then
     ``G(0) - s T + ...`` with ``T = A_sf A_ff^-2 B_f``, and ``T_j ~ tau_j G(0)_j``
     (least squares) is its lag.
 
+    Parameters
+    ----------
+    host_lin : ct.StateSpace
+        ``Host.linearize()``.
+    commands : tuple of str
+        :data:`COMMANDS` (three: square in beta-dot, p-dot, r-dot) or
+        :data:`TWO_COMMANDS` (square in p-dot, r-dot).
+
     Raises
     ------
     DesignError
-        A state or command missing, or commands that cannot set beta-dot, p-dot and
-        r-dot independently.
+        A state or command missing, or commands that cannot set their rows
+        independently.
     """
     labels, ins = list(host_lin.state_labels), list(host_lin.input_labels)
     slow = [_index(labels, n, "state") for n in HOST_STATES]
-    cols = [_index(ins, n, "input") for n in COMMANDS]
+    cols = [_index(ins, n, "input") for n in commands]
+    nc = len(cols)
+    rows = [0, 1, 2] if nc == 3 else [1, 2]
     A, B = np.asarray(host_lin.A, float), np.asarray(host_lin.B, float)[:, cols]
     fast = [i for i in range(len(labels)) if i not in slow and np.any(B[i] != 0.0)]
     Asf, Aff, Bs, Bf = A[np.ix_(slow, fast)], A[np.ix_(fast, fast)], B[slow], B[fast]
@@ -153,13 +184,15 @@ def lateral_inverse(host_lin: ct.StateSpace) -> LateralInverse:
     a_eff = A[np.ix_(slow, slow)] - Asf @ Affi @ A[np.ix_(fast, slow)]
     g0 = Bs - Asf @ Affi @ Bf
     t1 = Asf @ Affi @ Affi @ Bf
-    cond = np.linalg.cond(g0[:3])
+    cond = np.linalg.cond(g0[rows])
     if cond > 1e8:
-        raise DesignError("six_dof lateral: the host's aileron, rudder and side force cannot "
-                          f"set beta-dot, p-dot and r-dot independently (condition {cond:.3g})")
+        what = ("six_dof lateral: the host's aileron, rudder and side force cannot set "
+                "beta-dot, p-dot and r-dot" if nc == 3 else
+                "explicit lateral: the host's aileron and rudder cannot set p-dot and r-dot")
+        raise DesignError(f"{what} independently (condition {cond:.3g})")
     iq = labels.index("q_rad_s") if "q_rad_s" in labels else None
     a_q = A[slow[:3], iq] if iq is not None else np.zeros(3)
-    lead = np.array([float(g0[:, j] @ t1[:, j] / (g0[:, j] @ g0[:, j])) for j in range(3)])
+    lead = np.array([float(g0[:, j] @ t1[:, j] / (g0[:, j] @ g0[:, j])) for j in range(nc)])
     return LateralInverse(a_eff, g0, np.asarray(a_q, float), np.maximum(lead, 0.0))
 
 
@@ -169,8 +202,9 @@ class LateralFollowDesign:
 
     ``k_x``, ``k_w`` give the feedforward (lead included) per model state and per model
     input (aileron, rudder, gust beta_g, p_g, r_g); ``k_q`` per host pitch rate;
-    ``k_e`` (3 x 4) the feedback per following error; ``closed_loop_poles`` of the whole
-    host with the feedback and the delays closed (1/s).
+    ``k_e`` (n x 4) the feedback per following error; a row per command (3, or 2 on a
+    host without side force); ``closed_loop_poles`` of the whole host with the feedback
+    and the delays closed (1/s).
     """
 
     inverse: LateralInverse
@@ -188,21 +222,23 @@ class LateralFollowDesign:
 
     def as_dict(self) -> dict[str, object]:
         slowest = float(np.max(self.closed_loop_poles.real))
+        nc = self.inverse.n_commands
         return {
-            "law": "explicit", "target": self.target,
+            "law": "explicit", "target": self.target, "commands": list(COMMANDS[:nc]),
             "b_eff": self.inverse.b_eff[:3].tolist(), "lead_s": self.inverse.lead_s.tolist(),
             "k_e": self.k_e.tolist(), "error_scale_rad": list(ERROR_SCALE),
-            "command_scale_rad": list(COMMAND_SCALE), "slowest_pole_1_s": slowest,
+            "command_scale_rad": list(COMMAND_SCALE[:nc]), "slowest_pole_1_s": slowest,
         }
 
 
 def feedback_gains(inv: LateralInverse) -> np.ndarray:
     """LQR gains ``u_fb = K e`` on the error dynamics ``e_dot = A_eff e - B_eff u_fb``.
 
-    Bryson's weights (:data:`ERROR_SCALE`, :data:`COMMAND_SCALE`).
+    Bryson's weights (:data:`ERROR_SCALE`, :data:`COMMAND_SCALE`, the inverse's
+    commands' own).
     """
     Q = np.diag(1.0 / np.square(ERROR_SCALE))
-    R = np.diag(1.0 / np.square(COMMAND_SCALE))
+    R = np.diag(1.0 / np.square(COMMAND_SCALE[:inv.n_commands]))
     K, _, _ = ct.lqr(inv.a_eff, inv.b_eff, Q, R)
     return np.asarray(K, float)
 
@@ -212,7 +248,8 @@ def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[floa
     """Poles of the host's lateral block with servos, ``u = -K (beta, p, r, phi)``
     closed through a first-order Pade delay per command."""
     labels, ins = list(host_lin.state_labels), list(host_lin.input_labels)
-    cols = [_index(ins, n, "input") for n in COMMANDS]
+    nc = len(delays_s)
+    cols = [_index(ins, n, "input") for n in COMMANDS[:nc]]
     B = np.asarray(host_lin.B, float)[:, cols]
     keep = [_index(labels, n, "state") for n in HOST_STATES]
     keep += [i for i in range(len(labels)) if i not in keep and np.any(B[i] != 0.0)]
@@ -220,7 +257,7 @@ def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[floa
     n = len(keep)
     C = np.zeros((4, n))
     C[range(4), range(4)] = 1.0
-    plant = ct.ss(A, B[keep], C, np.zeros((4, 3)))
+    plant = ct.ss(A, B[keep], C, np.zeros((4, nc)))
     dl = [ct.ss(ct.tf(*ct.pade(d, 1))) if d > 0 else ct.ss([], [], [], [[1.0]])
           for d in delays_s]
     delay = ct.append(*dl)
@@ -230,8 +267,8 @@ def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[floa
 
 def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float,
                             dt_frame_s: float, trims_rad: tuple[float, float],
-                            limits_rad: tuple[float, float], target_name: str = ""
-                            ) -> LateralFollowDesign:
+                            limits_rad: tuple[float, float], target_name: str = "",
+                            commands: tuple[str, ...] = COMMANDS) -> LateralFollowDesign:
     """The explicit lateral follower for a host and a lateral target (module docstring).
 
     Parameters
@@ -247,6 +284,11 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
         step).
     trims_rad, limits_rad : (float, float)
         The host's aileron and rudder trim and authority about it, rad.
+    target_name : str
+        The target's name, for the metadata.
+    commands : tuple of str
+        :data:`COMMANDS` (a host with side force) or :data:`TWO_COMMANDS` (aileron and
+        rudder: beta is left to the host's own side-force equation).
 
     Raises
     ------
@@ -254,7 +296,8 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
         A host whose commands the inverse cannot use, or a loop the design leaves
         unstable.
     """
-    inv = lateral_inverse(host_lin)
+    inv = lateral_inverse(host_lin, commands)
+    nc = inv.n_commands
     A_m, B_m, C_m = (np.asarray(m, float) for m in (target.A, target.B, target.C))  # type: ignore[attr-defined]
     nx = A_m.shape[0]
     if nx > NX_MAX:
@@ -272,9 +315,10 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
     k_xl = k_x + tau @ k_x @ A_m  # u_ff + tau u_ff-dot, u_ff-dot = k_x x_dot_m
     k_wl = k_w + tau @ k_x @ B_w
     k_e = feedback_gains(inv)
-    poles = _closed_poles(host_lin, k_e, (1.5 * dt_s, 1.5 * dt_s, 1.5 * dt_frame_s))
+    poles = _closed_poles(host_lin, k_e, (1.5 * dt_s, 1.5 * dt_s, 1.5 * dt_frame_s)[:nc])
     if np.max(poles.real) >= 0.0:
-        raise DesignError("six_dof lateral: the following-error feedback leaves the host "
+        raise DesignError(f"{'six_dof' if nc == 3 else 'explicit'} lateral: the "
+                          "following-error feedback leaves the host "
                           f"unstable (pole at {np.max(poles.real):.3g} 1/s)")
     phi, gam = zoh_matrices(A_m, B_w, dt_s)
     rows = tuple(int(np.argmax(np.abs(c))) for c in C_m)
@@ -285,9 +329,13 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
 
 
 def pack_follower(d: LateralFollowDesign) -> tuple[np.ndarray, np.ndarray]:
-    """The follower's parameters and state (``LF_P_*``, ``LF_S_*``) for the compiled loop."""
+    """The follower's parameters and state (``LF_P_*``, ``LF_S_*``) for the compiled loop.
+
+    Three command rows always: a two-command design's side-force row is zero, so the one
+    compiled step flies both (its third command 0)."""
     P = np.zeros(LF_P_SIZE)
     nx = d.phi.shape[0]
+    nc = d.k_e.shape[0]
     P[LF_P_NX] = nx
     P[LF_P_AIL_TRIM], P[LF_P_RUD_TRIM] = d.trims_rad
     P[LF_P_AIL_LIM], P[LF_P_RUD_LIM] = d.limits_rad
@@ -297,13 +345,15 @@ def pack_follower(d: LateralFollowDesign) -> tuple[np.ndarray, np.ndarray]:
     gam = np.zeros((NX_MAX, NW))
     gam[:nx] = d.gamma
     kx = np.zeros((3, NX_MAX))
-    kx[:, :nx] = d.k_x
+    kx[:nc, :nx] = d.k_x
+    kw, kq, ke = np.zeros((3, NW)), np.zeros(3), np.zeros((3, 4))
+    kw[:nc], kq[:nc], ke[:nc] = d.k_w, d.k_q, d.k_e
     P[LF_P_PHI:LF_P_GAM] = phi.ravel()
     P[LF_P_GAM:LF_P_KX] = gam.ravel()
     P[LF_P_KX:LF_P_KW] = kx.ravel()
-    P[LF_P_KW:LF_P_KQ] = d.k_w.ravel()
-    P[LF_P_KQ:LF_P_KE] = d.k_q
-    P[LF_P_KE:LF_P_SIZE] = d.k_e.ravel()
+    P[LF_P_KW:LF_P_KQ] = kw.ravel()
+    P[LF_P_KQ:LF_P_KE] = kq
+    P[LF_P_KE:LF_P_SIZE] = ke.ravel()
     return P, np.zeros(LF_S_SIZE)
 
 

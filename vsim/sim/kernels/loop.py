@@ -101,10 +101,11 @@ R_STATE_LIMIT = 16  # largest |analog computer state| the run goes on with
 R_FLOOR_FT = 17  # h_agl_ft at which the host is on the ground (vsim.sim.frame.GROUND_FLOOR_FT)
 R_LAST_FRAME = 18  # the run's last frame index
 R_SIX = 19  # 1.0: the six_dof mode's force controls fly (vsim.vss.six_dof_law)
-R_COL_SIX = 20  # their signals' first column in the row
+R_COL_SIX = 20  # their signals' first column in the row (pitch mode: the follower's)
 R_NU = 21  # analog computer inputs: 2 (model elevator, throttle); 5 in six_dof: the gust
 # (u_g, alpha_g) and the bank's load factor 1/cos(phi) - 1 (vsim.sim.frame.AnalogComputer)
-R_LATF = 22  # 1.0: six_dof's explicit lateral follower flies (vsim.vss.lateral_follow)
+R_LATF = 22  # 1.0: the explicit lateral follower flies (vsim.vss.lateral_follow): six_dof's
+# after its law's parts, or pitch mode's (aileron and rudder) in their place
 R_FEEL = 23
 R_LEVEL = R_FEEL + FEEL_SIZE  # the wing-leveler's LEVEL_SIZE (vsim.vss.wing_leveler)
 R_SIZE = R_LEVEL + LEVEL_SIZE
@@ -315,6 +316,10 @@ def _log_row(row: np.ndarray, m: np.ndarray, r: np.ndarray, P: np.ndarray, S: np
             c += N_SIG_SIX + 2
             for i in range(N_SIG_LATF):
                 row[c + i] = XS[kx.X_S_SIZE + lf.LF_S_SIG + i]
+    elif P[R_LATF] != 0.0:  # pitch mode's follower: its signals in the six_dof's place
+        c = int(P[R_COL_SIX])
+        for i in range(N_SIG_LATF):
+            row[c + i] = XS[lf.LF_S_SIG + i]
 
 
 @jit
@@ -428,6 +433,9 @@ def frame_kernel(k: int, t_s: float, m: np.ndarray, P: np.ndarray, S: np.ndarray
             ail_cmd, rud_cmd = rf_ail, rf_rud
         elif engaged:  # the elevator's share of the flap's curve (six_dof_law.flap_tables)
             de_cmd += S[OFF[O_XS] + kx.X_S_DE_FLAP]
+    elif P[R_LATF] != 0.0:  # pitch mode: aileron and rudder follow explicitly
+        ail_cmd, rud_cmd, _sf = _lat_follow_frame(k, flags, m, ail_cmd, rud_cmd, engaged, P,
+                                                  S, OFF)
     S[RS_DE] = de_cmd
     vals = S[RS_VALS:RS_VALS + 16]  # scratch: no allocation a frame
     vals[0] = stick_in
@@ -528,12 +536,22 @@ def _six_dof(k: int, flags: int, m: np.ndarray, r: np.ndarray, throttle: float,
 
 
 @jit
+def _follower_at(P: np.ndarray, OFF: np.ndarray) -> tuple[int, int]:
+    """Where the explicit lateral follower's parameters and state start in ``P``, ``S``:
+    after the six_dof law's, or in their place in pitch mode."""
+    if P[R_SIX] != 0.0:
+        return OFF[O_XP] + kx.X_P_SIZE, OFF[O_XS] + kx.X_S_SIZE
+    return OFF[O_XP], OFF[O_XS]
+
+
+@jit
 def _lat_follow_frame(k: int, flags: int, m: np.ndarray, ail_rad: float, rud_rad: float,
                       engaged: bool, P: np.ndarray, S: np.ndarray, OFF: np.ndarray
                       ) -> tuple[float, float, float]:
     """The explicit lateral follower's first host step of the frame
     (:func:`vsim.vss.lateral_follow.follower_step`), after the response feedback's
-    frame: its wheel path gives the model's surfaces.
+    frame: its wheel path gives the model's surfaces. Pitch mode's follower (aileron and
+    rudder) returns no side force (its third command row is zero).
 
     Returns
     -------
@@ -544,7 +562,8 @@ def _lat_follow_frame(k: int, flags: int, m: np.ndarray, ail_rad: float, rud_rad
         C-5A's divergent spiral fed the pilot's wheel open loop would run away (over
         minutes, to a range whose stored grid hides the engaged span's errors).
     """
-    FP, FS = P[OFF[O_XP] + kx.X_P_SIZE:], S[OFF[O_XS] + kx.X_S_SIZE:]
+    at_p, at_s = _follower_at(P, OFF)
+    FP, FS = P[at_p:], S[at_s:]
     if k == 0 or flags & F_ENGAGE or not engaged:  # disengaged: the model on the host
         lf.follower_engage(m[I_BETA], m[I_P], m[I_R], m[I_PHI], m[I_Q], FS)
     LS = S[OFF[O_LS]:OFF[O_QS]]
@@ -561,7 +580,8 @@ def _lat_follow_inner(j: int, beta: float, p: float, r: float, phi: float, q: fl
                       OFF: np.ndarray) -> tuple[float, float]:
     """Host step ``j`` of the explicit lateral follower: its aileron and rudder while
     engaged (the side force is held through the frame), else the response feedback's."""
-    FP, FS = P[OFF[O_XP] + kx.X_P_SIZE:], S[OFF[O_XS] + kx.X_S_SIZE:]
+    at_p, at_s = _follower_at(P, OFF)
+    FP, FS = P[at_p:], S[at_s:]
     LS = S[OFF[O_LS]:OFF[O_QS]]
     i = kv.LAT_S_ARR + 3 * j
     a, rr, _sf = lf.follower_step(False, beta, p, r, phi, q, LS[i], LS[kv.LAT_S_DR_M], FP,
@@ -742,6 +762,8 @@ class Slots:
     pilot_keys: list[str] = field(default_factory=list)
     #: the six_dof law's signals' first column (its positions follow), -1: pitch mode
     col_six: int = -1
+    #: pitch mode's explicit lateral follower's signals' first column, -1: none flies
+    col_follow: int = -1
 
 
 def slot_modes(st: Setup) -> tuple[int, int]:
@@ -860,9 +882,12 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
 def _six_dof_parts(st: Setup, computer: AnalogComputer, R: np.ndarray
                    ) -> tuple[np.ndarray, np.ndarray]:
     """The six_dof law's parameters and state, the explicit lateral follower's after them
-    (then ``R[R_LATF]`` is set); empty in pitch mode."""
+    (then ``R[R_LATF]`` is set); in pitch mode the follower's alone, or empty."""
     if st.six_dof is None:
-        return np.zeros(0), np.zeros(0)
+        if follower(st) is None:
+            return np.zeros(0), np.zeros(0)
+        R[R_LATF] = 1.0
+        return lf.pack_follower(follower(st))
     XP, XS = kx.pack_six_dof(st.six_dof, st.trim.vt_fps, computer.explicit_input_lead)
     if follower(st) is None:
         return XP, XS
@@ -895,7 +920,8 @@ def _loop_parameters(st: Setup, scenario: Scenario, slots: Slots, n_in: int, nx:
     R[R_COL_LAT] = slots.col_lat
     R[R_COL_PILOT] = slots.col_pilot
     R[R_SIX] = 1.0 if st.six_dof is not None else 0.0
-    R[R_COL_SIX] = slots.col_six
+    # six_dof's signals, or in pitch mode the explicit lateral follower's (its only ones)
+    R[R_COL_SIX] = slots.col_six if slots.col_six >= 0 else slots.col_follow
     R[R_FEEL:R_FEEL + FEEL_SIZE] = st.feel.packed()
     R[R_LEVEL:R_LEVEL + LEVEL_SIZE] = leveler_parameters(st, scenario)
     return R
@@ -1101,8 +1127,11 @@ def _times_up_to(t_log: list[float], rows: int, dt_frame: float) -> None:
 
 
 def follower(st: Setup) -> Any:
-    """The setup's explicit lateral follower design (vsim.vss.lateral_follow), or None."""
-    return getattr(st.six_dof, "lateral", None) if st.six_dof is not None else None
+    """The setup's explicit lateral follower design (vsim.vss.lateral_follow), or None:
+    six_dof's (``st.six_dof.lateral``) or pitch mode's (``st.lateral_follow``)."""
+    if st.six_dof is not None:
+        return getattr(st.six_dof, "lateral", None)
+    return getattr(st, "lateral_follow", None)
 
 
 def _follower_gust(st: Setup, arrays: dict[str, Any], read: Callable[[], Any]
@@ -1115,7 +1144,7 @@ def _follower_gust(st: Setup, arrays: dict[str, Any], read: Callable[[], Any]
     P, S, OFF = arrays["P"], arrays["S"], arrays["OFF"]
     if P[R_LATF] == 0.0:
         return read
-    at = int(OFF[O_XS]) + kx.X_S_SIZE + lf.LF_S_GUST
+    at = int(OFF[O_XS]) + (kx.X_S_SIZE if P[R_SIX] != 0.0 else 0) + lf.LF_S_GUST
     xg = S[at:at + 3]  # a view: written in place
     inv_v = 1.0 / st.trim.vt_fps
 
