@@ -32,7 +32,8 @@ _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight
             "task/command.py", "task/spec.py", "task/slot.py", "vss/feedback_law.py",
             "vss/sensors.py", "vss/following.py", "vss/safety.py", "targets/aileron_lag.py",
             "vss/feel.py", "vss/linkage.py", "vss/direct.py",
-            "vss/wing_leveler.py", "vss/six_dof_law.py", "host/protocol.py")
+            "vss/wing_leveler.py", "vss/six_dof_law.py", "vss/lateral_follow.py",
+            "host/protocol.py")
 
 
 def cache_dir() -> Path:
