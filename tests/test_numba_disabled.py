@@ -49,12 +49,18 @@ mode = "six_dof"
 """
 
 
-@pytest.mark.parametrize("six_dof", [False, True], ids=["pitch_ils", "six_dof_lateral"])
-def test_plain_python_gives_the_compiled_metrics(tmp_path: Path, six_dof: bool) -> None:
+#: pitch mode's explicit lateral follower (aileron and rudder) on the classic stand-in
+PITCH_EXPLICIT_WHEEL = (SIX_DOF_WHEEL.replace('"linear_dlc"', '"linear"')
+                        .replace('mode = "six_dof"', 'lateral = "explicit"'))
+
+
+@pytest.mark.parametrize("six_dof", [False, True, "pitch"],
+                         ids=["pitch_ils", "six_dof_lateral", "pitch_explicit_lateral"])
+def test_plain_python_gives_the_compiled_metrics(tmp_path: Path, six_dof: bool | str) -> None:
     scenario, duration = None, "8"
     if six_dof:
         scenario, duration = tmp_path / "six.toml", "3"
-        scenario.write_text(SIX_DOF_WHEEL)
+        scenario.write_text(PITCH_EXPLICIT_WHEEL if six_dof == "pitch" else SIX_DOF_WHEEL)
     compiled = _metrics(tmp_path / "jit", False, scenario, duration)
     plain = _metrics(tmp_path / "nojit", True, scenario, duration)
     assert compiled["complete"] and plain["complete"]

@@ -423,7 +423,9 @@ def _explicit_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any
             (lateral.aileron_trim_rad, lateral.rudder_trim_rad),
             (lateral.aileron_limit_rad, lateral.rudder_limit_rad),
             str(getattr(lateral.target, "config", "")),
-            COMMANDS if six is not None else TWO_COMMANDS)
+            COMMANDS if six is not None else TWO_COMMANDS,
+            # pitch mode: the hold's half step and the host's input delay led as well
+            0.0 if six is not None else (lateral.input_delay_steps + 0.5) * dt_s)
     except DesignError as exc:
         raise VsimError(f"{scenario.path}: vss.lateral = \"explicit\": {exc}; or "
                         "vss.lateral = \"response\"") from None

@@ -84,13 +84,15 @@ LF_P_KX = LF_P_GAM + NX_MAX * NW  # 3 x NX_MAX: feedforward (lead included) per 
 LF_P_KW = LF_P_KX + 3 * NX_MAX  # 3 x NW: per model input
 LF_P_KQ = LF_P_KW + 3 * NW  # 3: per host pitch rate (its coupling), rad per rad/s
 LF_P_KE = LF_P_KQ + 3  # 3 x 4: feedback per error (beta, p, r, phi)
-LF_P_SIZE = LF_P_KE + 12
+LF_P_KWD = LF_P_KE + 12  # 3 x 2: lead per model surface's change over a step (rad per rad)
+LF_P_SIZE = LF_P_KWD + 6
 # ... its state S ...
 LF_S_X = 0  # NX_MAX: the model's state
 LF_S_GUST = NX_MAX  # 3: the gust this frame, beta_g (rad), p_g, r_g (rad/s)
 LF_S_REF = LF_S_GUST + 3  # 4: the host's beta, p, r, phi at engage
 LF_S_Q0 = LF_S_REF + 4  # the host's q at engage
-LF_S_SIG = LF_S_Q0 + 1
+LF_S_W_PREV = LF_S_Q0 + 1  # 2: the model aileron and rudder a step ago, rad (NaN: none)
+LF_S_SIG = LF_S_W_PREV + 2
 #: the follower's logged signals: the model (absolute, as the lateral reference's
 #: ``model/``; beta air-relative, as the host's vane), then its feedforward
 SIGNAL_NAMES = (
@@ -219,6 +221,9 @@ class LateralFollowDesign:
     limits_rad: tuple[float, float]
     closed_loop_poles: np.ndarray
     target: str
+    #: lead per model surface's change over a host step (aileron, rudder), n x 2; zero
+    #: in six_dof
+    k_wd: np.ndarray | None = None
 
     def as_dict(self) -> dict[str, object]:
         slowest = float(np.max(self.closed_loop_poles.real))
@@ -236,11 +241,27 @@ def feedback_gains(inv: LateralInverse) -> np.ndarray:
 
     Bryson's weights (:data:`ERROR_SCALE`, :data:`COMMAND_SCALE`, the inverse's
     commands' own).
+
+    With two commands nothing sets beta-dot, so the host's sideslip is its own: the
+    inverse takes the host's measured sideslip in place of the model's in its moment
+    rows (``K``'s beta column ``B^-1 A_eff[p, r rows, beta]``: the sideslip error's
+    rolling and yawing moments cancelled, so the p and r errors do not feel the
+    sideslip residue), and the LQR is designed on what is left, p, r and phi, with the
+    sideslip error unweighted (its own mode, Y_beta, is stable); were it weighted, the
+    LQR would steer p and r away from the model to pull the host's beta along.
     """
+    nc = inv.n_commands
     Q = np.diag(1.0 / np.square(ERROR_SCALE))
-    R = np.diag(1.0 / np.square(COMMAND_SCALE[:inv.n_commands]))
-    K, _, _ = ct.lqr(inv.a_eff, inv.b_eff, Q, R)
-    return np.asarray(K, float)
+    R = np.diag(1.0 / np.square(COMMAND_SCALE[:nc]))
+    if nc == 3:
+        K, _, _ = ct.lqr(inv.a_eff, inv.b_eff, Q, R)
+        return np.asarray(K, float)
+    cancel = np.zeros((nc, 4))
+    cancel[:, 0] = inv.b_inv @ inv.a_eff[:3, 0]
+    a_left = inv.a_eff - inv.b_eff @ cancel  # the error dynamics with the cancellation
+    Q[0, 0] = 0.0
+    K, _, _ = ct.lqr(a_left, inv.b_eff, Q, R)
+    return np.asarray(K, float) + cancel
 
 
 def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[float, ...]
@@ -268,7 +289,8 @@ def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[floa
 def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float,
                             dt_frame_s: float, trims_rad: tuple[float, float],
                             limits_rad: tuple[float, float], target_name: str = "",
-                            commands: tuple[str, ...] = COMMANDS) -> LateralFollowDesign:
+                            commands: tuple[str, ...] = COMMANDS, advance_s: float = 0.0
+                            ) -> LateralFollowDesign:
     """The explicit lateral follower for a host and a lateral target (module docstring).
 
     Parameters
@@ -289,6 +311,12 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
     commands : tuple of str
         :data:`COMMANDS` (a host with side force) or :data:`TWO_COMMANDS` (aileron and
         rudder: beta is left to the host's own side-force equation).
+    advance_s : float
+        Time the feedforward is led beyond each servo's lag, s: the command computed at a
+        host step acts over the next (half a step of hold) and a JSBSim host moves one
+        step after that (:func:`vsim.vss.feedback.host_input_delay_steps`); pitch mode
+        leads both (1.5 steps on the B26), as the response feedback's phase advance
+        does. 0 (six_dof): the servo's lag alone.
 
     Raises
     ------
@@ -311,9 +339,13 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
     b_inv = inv.b_inv
     k_x = b_inv @ (C_m[:3] @ A_m - inv.a_eff[:3] @ C_m)
     k_w = b_inv @ (C_m[:3] @ B_w - np.hstack([np.zeros((3, 2)), g_host]))
-    tau = np.diag(inv.lead_s)
+    tau = np.diag(inv.lead_s + advance_s)
     k_xl = k_x + tau @ k_x @ A_m  # u_ff + tau u_ff-dot, u_ff-dot = k_x x_dot_m
     k_wl = k_w + tau @ k_x @ B_w
+    # two commands (pitch mode): also the lead of the model surfaces' own direct terms
+    # (the C-5A's L_da, N_dr act on p-dot and r-dot at once), from their change over
+    # the last step; six_dof's design leaves it out (0), as it was measured
+    k_wd = tau @ k_w[:, :2] / dt_s if nc == 2 else np.zeros((nc, 2))
     k_e = feedback_gains(inv)
     poles = _closed_poles(host_lin, k_e, (1.5 * dt_s, 1.5 * dt_s, 1.5 * dt_frame_s)[:nc])
     if np.max(poles.real) >= 0.0:
@@ -325,7 +357,7 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
     return LateralFollowDesign(inv, k_xl, k_wl, -b_inv @ inv.a_q, k_e, phi, gam,
                                rows, (float(trims_rad[0]), float(trims_rad[1])),
                                (float(limits_rad[0]), float(limits_rad[1])), poles,
-                               target_name)
+                               target_name, k_wd)
 
 
 def pack_follower(d: LateralFollowDesign) -> tuple[np.ndarray, np.ndarray]:
@@ -346,15 +378,20 @@ def pack_follower(d: LateralFollowDesign) -> tuple[np.ndarray, np.ndarray]:
     gam[:nx] = d.gamma
     kx = np.zeros((3, NX_MAX))
     kx[:nc, :nx] = d.k_x
-    kw, kq, ke = np.zeros((3, NW)), np.zeros(3), np.zeros((3, 4))
+    kw, kq, ke, kwd = np.zeros((3, NW)), np.zeros(3), np.zeros((3, 4)), np.zeros((3, 2))
     kw[:nc], kq[:nc], ke[:nc] = d.k_w, d.k_q, d.k_e
+    if d.k_wd is not None:
+        kwd[:nc] = d.k_wd
     P[LF_P_PHI:LF_P_GAM] = phi.ravel()
     P[LF_P_GAM:LF_P_KX] = gam.ravel()
     P[LF_P_KX:LF_P_KW] = kx.ravel()
     P[LF_P_KW:LF_P_KQ] = kw.ravel()
     P[LF_P_KQ:LF_P_KE] = kq
-    P[LF_P_KE:LF_P_SIZE] = ke.ravel()
-    return P, np.zeros(LF_S_SIZE)
+    P[LF_P_KE:LF_P_KWD] = ke.ravel()
+    P[LF_P_KWD:LF_P_SIZE] = kwd.ravel()
+    S = np.zeros(LF_S_SIZE)
+    S[LF_S_W_PREV:LF_S_W_PREV + 2] = np.nan  # no step before the first
+    return P, S
 
 
 @jit
@@ -368,6 +405,8 @@ def follower_engage(beta_rad: float, p_rad_s: float, r_rad_s: float, phi_rad: fl
     S[LF_S_REF + 2] = r_rad_s
     S[LF_S_REF + 3] = phi_rad
     S[LF_S_Q0] = q_rad_s
+    S[LF_S_W_PREV] = np.nan  # the surfaces' change starts from the engage step
+    S[LF_S_W_PREV + 1] = np.nan
 
 
 @jit
@@ -410,6 +449,13 @@ def follower_step(log: bool, beta_rad: float, p_rad_s: float, r_rad_s: float,
     e[2] = ym[2] - (r_rad_s - S[LF_S_REF + 2])
     e[3] = ym[3] - (phi_rad - S[LF_S_REF + 3])
     dq = q_rad_s - S[LF_S_Q0]
+    if math.isnan(S[LF_S_W_PREV]):
+        S[LF_S_W_PREV] = da_m_rad
+        S[LF_S_W_PREV + 1] = dr_m_rad
+    dw0 = da_m_rad - S[LF_S_W_PREV]
+    dw1 = dr_m_rad - S[LF_S_W_PREV + 1]
+    S[LF_S_W_PREV] = da_m_rad
+    S[LF_S_W_PREV + 1] = dr_m_rad
     u = np.empty(3)
     ff = np.empty(3)
     for c in range(3):
@@ -418,6 +464,7 @@ def follower_step(log: bool, beta_rad: float, p_rad_s: float, r_rad_s: float,
             acc += P[LF_P_KX + c * NX_MAX + i] * S[LF_S_X + i]
         for i in range(NW):
             acc += P[LF_P_KW + c * NW + i] * w[i]
+        acc += P[LF_P_KWD + 2 * c] * dw0 + P[LF_P_KWD + 2 * c + 1] * dw1
         ff[c] = acc
         fb = 0.0
         for i in range(4):
