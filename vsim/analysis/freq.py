@@ -549,12 +549,17 @@ def analyse_history(th: Any, env: MuadEnvelope | None = None) -> dict[str, Any]:
                            "bar_quantities": list(BAR_QUANTITIES[axis]),
                            "problems": _problems(th, t0, t1), "quantities": {}}
     no_rudder = "vss/delta_r_model_deg" not in th or np.ptp(th["vss/delta_r_model_deg"]) == 0
+    # an explicit follower flew the model in the loop: the host followed that history
+    # (its spiral's drift too), which is the reference; a replay is not what it followed
+    in_loop = "flown in the loop" in str(getattr(th.meta, "lateral_reference", "") or "")
     exact = (lateral_model_response(th.meta, w, dt_s)
-             if axis == "roll" and MODEL_AILERON in th and no_rudder else None)
+             if axis == "roll" and MODEL_AILERON in th and no_rudder and not in_loop
+             else None)
     out["model_reference"] = (
         "the lateral target's exact response to the logged model aileron (its replayed "
         "time history drifts in the unstable spiral)" if exact is not None
-        else "the model's logged time history")
+        else "the model's logged time history" + (
+            " (flown in the loop by the explicit lateral follower)" if in_loop else ""))
     for q in AXES[axis]:
         m_name, h_name = f"model/{q}", f"host/{q}"
         if m_name not in th or h_name not in th or u_name not in th:
