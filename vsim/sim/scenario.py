@@ -398,15 +398,13 @@ def load_scenario(
     _check_lat_numbers(lt, where)
     lg, lt = _resolve_models(raw, lg, lt, where, p.parent, target, long, lat, target_axes)
     lt = _resolve_wing_leveler(lt, raw.get("lat", {}), specs, ils_tables.get("task"), where)
-    mode = _vss_mode(raw.get("vss", {}), vss_mode, where)
     return Scenario(
         path=where, name=name, description=description, duration_s=dur, seed=run_seed,
         dt_s=dt_s, frame_hz=frame_hz, aircraft=ac, condition=condition, long=lg, lat=lt,
         input_kind=kind, inputs=signals, input_specs=specs, safety=safety,
         recording=_typed(outs.get("recording", True), bool, f"{where}: outputs.recording"),
         report=_typed(outs.get("report", True), bool, f"{where}: outputs.report"),
-        recording_rate_hz=rec_rate, vss_mode=mode,
-        vss_lateral=_vss_lateral(raw.get("vss", {}), mode, where),
+        recording_rate_hz=rec_rate, **_vss(raw.get("vss", {}), vss_mode, where),
         **ils_tables,
     )
 
@@ -425,6 +423,12 @@ def _vss_mode(table: Any, override: str | None, where: str) -> str:
     mode = override if override is not None else vss.get("mode", "pitch")
     mode = _typed(mode, str, f"{where}: vss.mode")
     return _choice(mode, VSS_MODES, f"{where}: vss.mode")
+
+
+def _vss(table: Any, override: str | None, where: str) -> dict[str, str]:
+    """``[vss]``: the mode (``override`` wins) and the lateral law it flies."""
+    mode = _vss_mode(table, override, where)
+    return {"vss_mode": mode, "vss_lateral": _vss_lateral(table, mode, where)}
 
 
 def _vss_lateral(table: Any, mode: str, where: str) -> str:
