@@ -107,16 +107,16 @@ def test_two_commands_give_a_host_with_the_models_side_force_the_model_exactly()
     assert np.max(np.abs(err)) < 1e-9
 
 
-def test_two_commands_follow_p_r_and_phi_exactly_with_the_hosts_own_sideslip():
-    """With its own Y_beta (and no side force of its surfaces) the host's beta departs
-    from the model's: nothing sets beta-dot. The inverse takes the host's sideslip in
-    its moment rows, so p, r and phi still follow to numerical precision: what
-    explicit following without side force leaves is the sideslip alone."""
+def test_two_commands_leave_the_hosts_own_side_force_equation():
+    """With its own Y_beta the host's beta departs from the model's (nothing sets
+    beta-dot), and through L_beta and N_beta p and r carry a residue the feedback
+    holds small: what explicit following without side force leaves."""
     err, model = _errors("own")
     beta_peak = np.max(np.abs(model[0]))
-    assert np.max(np.abs(err[0])) > 0.05 * beta_peak  # beta is the host's own
-    assert np.max(np.abs(model[1])) > 0.02
-    assert np.max(np.abs(err[1:])) < 1e-9
+    assert np.max(np.abs(err[0])) > 0.01 * beta_peak  # not followed exactly
+    assert np.max(np.abs(err[1:])) > 1e-6
+    assert np.max(np.abs(err[1])) < 0.2 * np.max(np.abs(model[1]))
+    assert np.max(np.abs(err[3])) < 0.2 * np.max(np.abs(model[3]))
 
 
 def test_the_compiled_step_flies_two_commands_with_no_side_force():

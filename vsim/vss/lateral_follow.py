@@ -242,26 +242,17 @@ def feedback_gains(inv: LateralInverse) -> np.ndarray:
     Bryson's weights (:data:`ERROR_SCALE`, :data:`COMMAND_SCALE`, the inverse's
     commands' own).
 
-    With two commands nothing sets beta-dot, so the host's sideslip is its own: the
-    inverse takes the host's measured sideslip in place of the model's in its moment
-    rows (``K``'s beta column ``B^-1 A_eff[p, r rows, beta]``: the sideslip error's
-    rolling and yawing moments cancelled, so the p and r errors do not feel the
-    sideslip residue), and the LQR is designed on what is left, p, r and phi, with the
-    sideslip error unweighted (its own mode, Y_beta, is stable); were it weighted, the
-    LQR would steer p and r away from the model to pull the host's beta along.
+    With two commands (no side force) the same weights: nothing sets beta-dot, and the
+    LQR spreads the sideslip residue over p and r. Cancelling the sideslip error's
+    moments instead (``K``'s beta column ``B^-1 A_eff[p, r; beta]``, beta unweighted)
+    follows p and r exactly and leaves beta to the host: measured on the B26's Figs.
+    15-17 pulse, beta error 3.51 deg against 0.72 with these weights (r 0.016 against
+    0.63 deg/s, p and phi alike), so the weights stay (docs/lateral_vss.md).
     """
-    nc = inv.n_commands
     Q = np.diag(1.0 / np.square(ERROR_SCALE))
-    R = np.diag(1.0 / np.square(COMMAND_SCALE[:nc]))
-    if nc == 3:
-        K, _, _ = ct.lqr(inv.a_eff, inv.b_eff, Q, R)
-        return np.asarray(K, float)
-    cancel = np.zeros((nc, 4))
-    cancel[:, 0] = inv.b_inv @ inv.a_eff[:3, 0]
-    a_left = inv.a_eff - inv.b_eff @ cancel  # the error dynamics with the cancellation
-    Q[0, 0] = 0.0
-    K, _, _ = ct.lqr(a_left, inv.b_eff, Q, R)
-    return np.asarray(K, float) + cancel
+    R = np.diag(1.0 / np.square(COMMAND_SCALE[:inv.n_commands]))
+    K, _, _ = ct.lqr(inv.a_eff, inv.b_eff, Q, R)
+    return np.asarray(K, float)
 
 
 def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[float, ...]
