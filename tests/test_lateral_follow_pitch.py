@@ -207,3 +207,28 @@ def test_the_classic_stand_in_follows_a_wheel_doublet_in_pitch_mode(tmp_path):
     assert np.max(np.abs(th.signals["model/phi_deg"])) > 2.0  # the model banks
     assert np.max(np.abs(mismatch(th, "p_deg_s"))) < 0.1 * bars["p_error_max_deg_s"]["part60"]
     assert np.max(np.abs(mismatch(th, "phi_deg"))) < 0.1 * bars["phi_error_max_deg"]["part60"]
+
+
+# slow: 120 s of the shipped ILS approach on the B26 with its trims and designs (about
+# 60 s); the closed-form tests above check the same law's algebra
+@pytest.mark.slow
+def test_the_b26_ils_approach_meets_the_lateral_bars_with_explicit_following():
+    """scenarios/ils_standard.toml (F/T, moderate turbulence) in pitch mode with
+    ``[vss] lateral = "explicit"``, its first 120 s: the model flown in the loop, roll
+    rate and bank within Part 60's bars (the response feedback misses both there: 3.72
+    deg/s and 11.9 deg over the pass, docs/lateral_vss.md)."""
+    from vsim.analysis.metrics import load_tolerances, mismatch
+    from vsim.core.paths import scenarios_dir
+    from vsim.sim import runner
+
+    sc = load_scenario(scenarios_dir() / "ils_standard.toml")
+    assert vss_lateral_of(sc) == "response"  # as shipped
+    th = runner.run(replace(sc, vss_lateral="explicit", duration_s=120.0))
+    assert th.complete and "explicit lateral follower (pitch mode" in th.meta.lateral_reference
+    engaged = th.signals["vss/engaged"] > 0.5
+    assert engaged.sum() > 0.8 * engaged.size
+    bars = load_tolerances()["following"]
+    for q, bar in (("p_deg_s", "p_error_max_deg_s"), ("phi_deg", "phi_error_max_deg")):
+        err = np.max(np.abs(mismatch(th, q)[engaged]))
+        assert err < bars[bar]["part60"], (q, err)
+    assert np.max(np.abs(th.signals["host/phi_deg"][engaged])) > 5.0  # a real approach
