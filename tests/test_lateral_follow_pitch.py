@@ -154,7 +154,7 @@ def test_pitch_modes_default_is_still_response_feedback(tmp_path):
 
     st = runner.prepare(sc)
     assert st.lateral_follow is None and st.six_dof is None
-    assert "lateral_follow" not in st.meta.extra
+    assert st.meta.lateral_follow is None and not st.meta.lateral_flown_in_loop
 
 
 @pytest.mark.parametrize("value", ['"x"', "1"])
@@ -202,7 +202,10 @@ def test_the_classic_stand_in_follows_a_wheel_doublet_in_pitch_mode(tmp_path):
 
     th = runner.run(load_scenario(write_scenario(tmp_path, _WHEEL_RUN)))
     assert th.complete and "explicit lateral follower (pitch mode" in th.meta.lateral_reference
-    assert th.meta.extra["lateral_follow"]["commands"] == list(lf.TWO_COMMANDS)
+    assert th.meta.lateral_follow["commands"] == list(lf.TWO_COMMANDS)
+    from vsim.outputs.report import lateral_in_loop
+
+    assert th.meta.lateral_in_loop is True and lateral_in_loop(th)  # the report says so
     bars = load_tolerances()["following"]
     assert np.max(np.abs(th.signals["model/phi_deg"])) > 2.0  # the model banks
     assert np.max(np.abs(mismatch(th, "p_deg_s"))) < 0.1 * bars["p_error_max_deg_s"]["part60"]

@@ -77,3 +77,17 @@ def test_time_history_saves_and_loads_its_run_meta(tmp_path):
     assert TimeHistory.load(tmp_path).meta == full_meta()
     # a script's plain dict is read as an old history's would be
     assert TimeHistory(np.arange(2.0), {}, meta={"seed": 4}).meta == RunMeta(seed=4)
+
+
+def test_whether_the_lateral_target_flew_in_the_loop_is_read_from_old_histories_too():
+    """``lateral_in_loop`` is written by the run; a history from before it says so by its
+    six_dof design's lateral law (the only explicit follower then)."""
+    from vsim.core.run_meta import RunMeta
+
+    assert RunMeta.from_json_dict({"lateral_in_loop": True}).lateral_flown_in_loop
+    assert not RunMeta.from_json_dict({}).lateral_flown_in_loop
+    old = {"six_dof": {"lateral": {"law": "explicit"}}}
+    assert RunMeta.from_json_dict(old).lateral_flown_in_loop
+    assert not RunMeta.from_json_dict({"six_dof": {"lateral": {"law": "response"}}}
+                                      ).lateral_flown_in_loop
+    assert "lateral_in_loop" not in RunMeta.from_json_dict({}).to_json_dict()  # optional

@@ -143,6 +143,15 @@ class RunMeta:
         The lateral gains' calibration, as seed 001 Table I.
     lateral_reference : str or None
         The lateral target the run was compared with, or why none was formed.
+    lateral_in_loop : bool or None
+        True when the lateral target flew in the loop (the explicit lateral follower,
+        ``[vss] lateral = "explicit"``: six_dof's, or pitch mode's on aileron and rudder),
+        so ``model/`` beta, p, r, phi are the loop's; absent when the lateral model was
+        formed after the run (:attr:`lateral_flown_in_loop` reads older histories).
+    lateral_follow : dict or None
+        Pitch mode's explicit lateral follower design
+        (:meth:`vsim.vss.lateral_follow.LateralFollowDesign.as_dict`; six_dof keeps its
+        follower in ``six_dof["lateral"]``).
     wind : dict or None
         The air an ILS task was flown in (:class:`vsim.task.spec.WindSpec` fields).
     pilot : dict or None
@@ -205,11 +214,22 @@ class RunMeta:
     six_dof: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     wing_leveler: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     lateral_reference: str | None = field(default=None, metadata=_OPTIONAL)
+    lateral_in_loop: bool | None = field(default=None, metadata=_OPTIONAL)
+    lateral_follow: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     wall_s: float | None = field(default=None, metadata=_OPTIONAL)
     manoeuvre: str | None = field(default=None, metadata=_OPTIONAL)
     metrics: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     verdicts: list[dict[str, Any]] | None = field(default=None, metadata=_OPTIONAL)
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def lateral_flown_in_loop(self) -> bool:
+        """Whether the lateral target flew in the loop (:attr:`lateral_in_loop`); a history
+        written before that key says so by its six_dof design's lateral law."""
+        if self.lateral_in_loop is not None:
+            return bool(self.lateral_in_loop)
+        lat = self.six_dof.get("lateral") if isinstance(self.six_dof, Mapping) else None
+        return isinstance(lat, Mapping) and lat.get("law") == "explicit"
 
     def to_json_dict(self) -> dict[str, Any]:
         """The metadata as JSON-ready values, under the keys ``metrics.json`` has always had.

@@ -467,13 +467,12 @@ def _finish(fig: Any, axes: Any, title: str) -> Any:
 
 
 def lateral_in_loop(th: TimeHistory) -> bool:
-    """Whether the lateral model flew in the loop (six_dof's explicit lateral follower).
+    """Whether the lateral model flew in the loop (the explicit lateral follower, in
+    six_dof or pitch mode: :attr:`vsim.core.run_meta.RunMeta.lateral_flown_in_loop`).
 
     Otherwise a lateral model is formed after the run for the same inputs, as CAL did.
     """
-    six = th.meta.six_dof
-    lat = six.get("lateral") if isinstance(six, Mapping) else None
-    return isinstance(lat, Mapping) and lat.get("law") == "explicit"
+    return th.meta.lateral_flown_in_loop
 
 
 def _model_style(th: TimeHistory, axis: str) -> dict[str, Any]:
@@ -1178,7 +1177,7 @@ def _sections(
              ("Responses not followed (Fig. 11)",
               "Pitch-angle following leaves alpha, gamma, h-dot and transient n_z to the "
               "host's own lift-curve slope (seed 001 Sec. 2)."))
-    lateral = ("Model (the lateral target flown in the loop by six_dof's explicit lateral "
+    lateral = ("Model (the lateral target flown in the loop by the explicit lateral "
                "follower, from the same wheel, pedal and gust) vs host, surfaces beneath."
                if lateral_in_loop(th) else
                "Model (the lateral target computed after the run for the same inputs, as CAL "

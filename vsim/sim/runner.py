@@ -257,7 +257,9 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     if six is not None:
         meta = replace(meta, feedforward=True, six_dof=six.as_dict())
     elif follow is not None:  # pitch mode's explicit follower: what the report names
-        meta = replace(meta, extra={**meta.extra, "lateral_follow": follow.as_dict()})
+        meta = replace(meta, lateral_follow=follow.as_dict())
+    if follow is not None:
+        meta = replace(meta, lateral_in_loop=True)
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
                  n_frame, lateral_trim=lateral_trim, six_dof=six,
                  lateral_follow=follow if six is None else None)
