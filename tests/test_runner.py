@@ -129,3 +129,23 @@ def test_a_real_run_records_the_scenarios_values_in_its_run_meta(tmp_path):
     assert meta.wall_s > 0 and meta.lateral_reference
     th.save(tmp_path)
     assert TimeHistory.load(tmp_path).meta == meta
+
+
+def test_pitch_rate_is_compared_as_the_hosts_euler_rate(forced):
+    """The model's q is its theta-dot (a wings-level linear model), so ``error/q_deg_s``
+    is model q less the host's theta-dot = q cos(phi) - r sin(phi), logged as
+    ``host/theta_dot_deg_s``; ``host/q_deg_s`` stays the body rate."""
+    from vsim.sim.runner import host_theta_dot_deg_s
+
+    _, th = forced
+    assert np.array_equal(th["error/q_deg_s"], th["model/q_deg_s"] - th["host/theta_dot_deg_s"])
+    # a coordinated turn at constant theta: body q and r are the turn rate's share,
+    # psi-dot cos(theta) (sin(phi), cos(phi)); theta-dot is zero (Etkin's Euler rates)
+    phi = np.radians([0.0, 15.0, 30.0, 45.0, -45.0])
+    theta, psi_dot = math.radians(4.0), math.radians(9.0)
+    q = psi_dot * math.cos(theta) * np.sin(phi)
+    r = psi_dot * math.cos(theta) * np.cos(phi)
+    assert np.allclose(host_theta_dot_deg_s(q, r, phi), 0.0, atol=1e-12)
+    # wings level it is the body q itself
+    assert host_theta_dot_deg_s(np.array([0.1]), np.array([0.3]), np.array([0.0]))[0] == (
+        pytest.approx(math.degrees(0.1), rel=1e-15))

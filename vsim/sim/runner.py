@@ -72,6 +72,7 @@ from vsim.vss.following import (
     PitchFollowingLaw,
     design_feedforward,
     design_pitch_gains,
+    euler_pitch_rate,
     pack_turn_table,
     turn_coupling_gains,
     turn_gains,
@@ -567,6 +568,15 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
 _COMPUTER_OUT = MODEL_OUTPUTS + COMPUTER_EXTRA
 
 
+def host_theta_dot_deg_s(q_rad_s: np.ndarray, r_rad_s: np.ndarray, phi_rad: np.ndarray
+                         ) -> np.ndarray:
+    """The host's Euler pitch rate, deg/s, sample by sample: the pitch law's own
+    :func:`vsim.vss.following.euler_pitch_rate` (body rates rad/s, bank rad), what a
+    wings-level linear model's q is."""
+    rate = np.vectorize(euler_pitch_rate, otypes=[float])
+    return rate(q_rad_s, r_rad_s, phi_rad) * RAD2DEG if len(q_rad_s) else q_rad_s * RAD2DEG
+
+
 def _signals_from_raw(
     raw: np.ndarray, meas_names: tuple[str, ...], extra: list[str], gains: Any
 ) -> dict[str, np.ndarray]:
@@ -596,6 +606,12 @@ def _signals_from_raw(
     out.update({f"model/{q}": model[q] for q in _Q})
     out.update({f"host/{q}": host[q] for q in _Q + _HOST_LAT})
     out.update({f"error/{q}": model[q] - host[q] for q in _Q})
+    # the model's q is its theta-dot (a wings-level linear model): the host's is compared
+    # in the same terms, theta-dot = q cos(phi) - r sin(phi), not its body q, which in a
+    # bank holds the turn's rate too (docs/longitudinal_vss.md, "Consistent axes")
+    theta_dot = host_theta_dot_deg_s(h["q_rad_s"], h["r_rad_s"], h["phi_rad"])
+    out["host/theta_dot_deg_s"] = theta_dot
+    out["error/q_deg_s"] = model["q_deg_s"] - theta_dot
     for q in ("stick_in", "stick_lb", "wheel_deg", "pedal_in", "throttle", "pitch_trim_deg",
               "computer_elevator_deg"):
         out[f"pilot/{q}"] = r[q]
