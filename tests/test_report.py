@@ -800,3 +800,34 @@ def test_a_figure_title_keeps_clear_of_the_note_under_it(height_in):
     note_box = note.get_window_extent(renderer)
     assert title_box.y0 > note_box.y1  # the title wholly above the note
     assert fig.bbox.y1 - title_box.y1 < 0.15 * fig.dpi  # near the top on either height
+
+
+def test_the_lateral_figure_marks_where_the_model_restarted_from_the_host():
+    """A closed-loop run's lateral model restarts from the host every 20 s (its trace
+    jumps there by design): each lateral panel gets a dotted line at 20, 40, ... s, the
+    legend and the caption say why (a new user's review took the jumps for a fault)."""
+    from dataclasses import replace as dc_replace
+
+    from vsim.outputs.report import _sections, draw_lateral, restart_times
+
+    th = _approach_like(duration_s=60.0, disengage_s=59.0)
+    t = th.t_s
+    for q in ("phi_deg", "p_deg_s", "beta_deg", "r_deg_s"):
+        th.signals[f"model/{q}"], th.signals[f"host/{q}"] = np.sin(t), np.sin(t) + 0.01
+    th.meta = dc_replace(th.meta, lateral_restart_s=20.0, lat_law="feedback",
+                         lateral_reference="target T, ...")
+    assert list(restart_times(th)) == pytest.approx([20.0, 40.0])  # 60 s: t ends at 59.97
+    fig = draw_lateral(th)
+    panels = [ax for ax in fig.axes if not ax.get_title().startswith("zoom")][:4]
+    for ax in panels:
+        xs = sorted(line.get_xdata()[0] for line in ax.get_lines()
+                    if line.get_gid() == "restart")
+        assert xs == pytest.approx([20.0, 40.0])
+    labels = panels[0].get_legend_handles_labels()[1]
+    assert "model restarted from the host" in labels
+    caption = next(c for name, _, c, _ in _sections(th, None) if name.startswith("Lateral"))
+    assert "every 20 s (dotted lines)" in caption
+    th.meta = dc_replace(th.meta, lateral_restart_s=None)  # open loop: no line, no words
+    assert len(restart_times(th)) == 0
+    caption = next(c for name, _, c, _ in _sections(th, None) if name.startswith("Lateral"))
+    assert "dotted" not in caption

@@ -143,6 +143,10 @@ class RunMeta:
         The lateral gains' calibration, as seed 001 Table I.
     lateral_reference : str or None
         The lateral target the run was compared with, or why none was formed.
+    lateral_restart_s : float or None
+        How often the lateral model formed after a closed-loop run was restarted from
+        the host's state, s (the first restart that far after the start); absent when it
+        ran from the start alone (open loop) or flew in the loop.
     lateral_in_loop : bool or None
         True when the lateral target flew in the loop (the explicit lateral follower,
         ``[vss] lateral = "explicit"``: six_dof's, or pitch mode's on aileron and rudder),
@@ -214,6 +218,7 @@ class RunMeta:
     six_dof: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     wing_leveler: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     lateral_reference: str | None = field(default=None, metadata=_OPTIONAL)
+    lateral_restart_s: float | None = field(default=None, metadata=_OPTIONAL)
     lateral_in_loop: bool | None = field(default=None, metadata=_OPTIONAL)
     lateral_follow: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     wall_s: float | None = field(default=None, metadata=_OPTIONAL)

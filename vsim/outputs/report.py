@@ -364,6 +364,25 @@ def _add_zoom(fig: Any, axes: Sequence[Any], th: TimeHistory,
     _decorate(zooms, th)
 
 
+def restart_times(th: TimeHistory) -> np.ndarray:
+    """When the lateral model formed after a closed-loop run restarted from the host's
+    state, s (:attr:`vsim.core.run_meta.RunMeta.lateral_restart_s`; none: empty)."""
+    every = th.meta.lateral_restart_s
+    if not every or not len(th) or not math.isfinite(every) or every <= 0.0:
+        return np.zeros(0)
+    return np.arange(1, int(th.t_s[-1] / every + 1e-9) + 1) * every
+
+
+def _mark_restarts(axes: Sequence[Any], th: TimeHistory) -> None:
+    """A dotted line on each lateral panel where the model restarted from the host: the
+    model trace jumps there by design, and its error starts again from zero."""
+    times = restart_times(th)
+    for ax in axes:
+        for i, t in enumerate(times):
+            ax.axvline(t, color="0.45", lw=0.7, ls=(0, (1, 2)), zorder=1, gid="restart",
+                       label="model restarted from the host" if i == 0 else None)
+
+
 def _disengaged_spans(th: TimeHistory) -> list[tuple[float, float]]:
     """(start, end) times, s, of each stretch with the VSS off; a NaN reads as off."""
     if "vss/engaged" not in th or len(th) == 0:
@@ -601,6 +620,7 @@ def draw_lateral(th: TimeHistory) -> Any | None:
         axes[-1].set_ylabel("surface, deg", fontsize=8)
         axes[-1].legend(loc="upper left", fontsize=7)
     _decorate(axes, th)
+    _mark_restarts(axes[:len(names)], th)
     axes[0].legend(loc="upper left", fontsize=7)
     _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "bank")
     return _finish(
@@ -1181,7 +1201,11 @@ def _sections(
                "follower, from the same wheel, pedal and gust) vs host, surfaces beneath."
                if lateral_in_loop(th) else
                "Model (the lateral target computed after the run for the same inputs, as CAL "
-               "did for seed 001 Figs. 15-19) vs host, surfaces beneath.")
+               "did for seed 001 Figs. 15-19) vs host, surfaces beneath."
+               + (f" The pilot closes the loop, so the model is restarted from the host's "
+                  f"state every {th.meta.lateral_restart_s:g} s (dotted lines): its trace "
+                  "jumps there and its error starts again from zero."
+                  if th.meta.lateral_restart_s else ""))
     return (
         ("Pitch following", lambda: draw_pitch_following(th, bar_deg),
          "theta_m (model) and theta_a (host) overlaid, error beneath; grey: VSS disengaged.",

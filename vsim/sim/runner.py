@@ -65,7 +65,12 @@ from vsim.sim.frame import (
 from vsim.sim.kernels import loop as kernel_loop
 from vsim.sim.scenario import Scenario
 from vsim.sim.slots import PilotSlot, ScriptedPilot, lateral_slot, wing_leveler_meta
-from vsim.targets.lateral_reference import GUST_SIGNALS, lateral_reference
+from vsim.targets.lateral_reference import (
+    CLOSED_LOOP_WINDOW_S,
+    GUST_SIGNALS,
+    lateral_reference,
+    restart_frames,
+)
 from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
 from vsim.vss.following import (
@@ -816,9 +821,18 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
             signals, lat, _open_loop(st), int(st.frame_steps), st.dt_s,
             trim_inceptors(st.lateral_trim, lat, signals))
     signals.update(ref)
-    meta = replace(st.meta, lateral_reference=why)
+    meta = replace(st.meta, lateral_reference=why, lateral_restart_s=_restart_s(st, ref))
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
                        failure)
+
+
+def _restart_s(st: Setup, ref: dict[str, np.ndarray]) -> float | None:
+    """How often the lateral model formed after the run restarts from the host, s (None:
+    none formed, flown in the loop, or open loop, which runs from the start alone)."""
+    if not ref or kernel_loop.follower(st) is not None or _open_loop(st):
+        return None
+    dt_frame = st.dt_s * int(st.frame_steps)
+    return restart_frames(CLOSED_LOOP_WINDOW_S, dt_frame) * dt_frame
 
 
 def _followed_lateral(signals: dict[str, np.ndarray], target: str, mode: str

@@ -59,6 +59,12 @@ GUST_SIGNALS = ("gust/v_fps", "gust/p_deg_s", "gust/r_deg_s")
 CLOSED_LOOP_WINDOW_S = 20.0
 
 
+def restart_frames(window_s: float, dt_frame_s: float) -> int:
+    """Frames between a closed-loop model's restarts from the host (``window_s`` apart,
+    to the nearest frame; at least one)."""
+    return max(1, int(round(window_s / dt_frame_s)))
+
+
 def _state_rows(C: np.ndarray) -> list[int]:
     """The states beta, p, r, phi are (the target's output rows pick one state each)."""
     rows = []
@@ -219,7 +225,7 @@ def reference_signals(signals: Mapping[str, np.ndarray], law: Any, n_steps: int,
         zero[0] -= beta_g_deg[0]
     restarts = None
     if window_s and n_frames:
-        every = max(1, int(round(window_s / (n_steps * dt_s))))
+        every = restart_frames(window_s, n_steps * dt_s)
         own = host - zero
         own[:, 0] -= beta_g_deg  # the model's sideslip state is relative to the steady air
         restarts = {k: own[k] * DEG2RAD for k in range(every, n_frames, every)}
