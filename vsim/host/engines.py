@@ -16,7 +16,7 @@ import numpy as np
 
 from vsim.core.errors import TrimError, VsimError
 from vsim.core.flight import FlightCondition
-from vsim.host.model import _linear_state, find_aircraft
+from vsim.host.model import _linear_state, _pin_values, find_aircraft
 
 _SETTLE_S = 4.0  # engine settling time per throttle tried by Host._balance_engines, s
 
@@ -208,8 +208,10 @@ class EngineBalance:
             node.set_double_value(throttle)
         n = int(round(seconds / self.dt_s))
         thrust = np.empty(n)
+        pinned = _pin_values(x)  # the same state every step: its writes computed once
+        pin_at, run = self._pin_at, self._fdm.run
         for k in range(n):
-            self._pin(x)
-            self._fdm.run()
+            pin_at(pinned)
+            run()
             thrust[k] = sum(nd.get_double_value() for nd in self._thrust_nodes)
         return thrust

@@ -36,11 +36,13 @@ from vsim.host.engines import EngineBalance
 from vsim.host.linearize import Linearization
 from vsim.host.model import (
     _P,
+    _PIN_KEYS,
     _STOCK_SURFACES,
     _SURFACES,
     FORCE_CONTROLS,
     _jsbsim,
     _jsbsim_faults,
+    _pin_values,
     captured_stdout,
     find_aircraft,
 )
@@ -256,6 +258,10 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         self._set_throttle = _throttle_writer(
             tuple(nd.set_double_value for nd in self._throttle_nodes))
         self._read_now = self._reader()
+        # _pin's ten initial-condition writes, in its order: the engine balance pins the
+        # airframe at every one of its steps (about 9,000 a run), where a lookup by name
+        # cost as much as JSBSim's own work
+        self._pin_setters = tuple(n(k).set_double_value for k in _PIN_KEYS)
 
     def _surfaces(self) -> tuple[float, float, float]:
         """Actual surface positions in vsim signs, rad."""
@@ -510,17 +516,12 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
 
     def _pin(self, x: dict[str, float]) -> None:
         """Put the airplane at state x (vsim linear-state names) and evaluate the model."""
-        vt, a, b = x["vt_fps"], x["alpha_rad"], x["beta_rad"]
-        self._set("ic_phi_rad", x["phi_rad"])
-        self._set("ic_theta_rad", x["theta_rad"])
-        self._set("ic_psi_rad", x["psi_rad"])
-        self._set("ic_u", vt * math.cos(a) * math.cos(b))
-        self._set("ic_v", vt * math.sin(b))
-        self._set("ic_w", vt * math.sin(a) * math.cos(b))
-        self._set("ic_p", x["p_rad_s"])
-        self._set("ic_q", x["q_rad_s"])
-        self._set("ic_r", x["r_rad_s"])
-        self._set("ic_h", x["h_ft"])
+        self._pin_at(_pin_values(x))
+
+    def _pin_at(self, values: tuple[float, ...]) -> None:
+        """:meth:`_pin` at :func:`_pin_values`' values (a state pinned many times: once)."""
+        for set_value, value in zip(self._pin_setters, values, strict=True):
+            set_value(value)
         # twice: JSBSim's alpha-dot terms use the previous pass's accelerations
         self._fdm.run_ic()
         self._fdm.run_ic()

@@ -260,3 +260,18 @@ def _linear_state(b: dict[str, float]) -> dict[str, float]:
         "beta_rad": math.atan2(v, math.hypot(u, w)), "phi_rad": b["phi_rad"],
         "p_rad_s": b["p_rad_s"], "r_rad_s": b["r_rad_s"], "psi_rad": b["psi_rad"],
     }
+
+
+#: The initial-condition properties :meth:`Host._pin` writes, in its order.
+_PIN_KEYS = ("ic_phi_rad", "ic_theta_rad", "ic_psi_rad", "ic_u", "ic_v", "ic_w", "ic_p",
+             "ic_q", "ic_r", "ic_h")
+
+
+def _pin_values(x: dict[str, float]) -> tuple[float, ...]:
+    """The values of :data:`_PIN_KEYS` that put the airplane at x (vsim linear-state
+    names: body velocities from vt, alpha and beta)."""
+    vt, a, b = x["vt_fps"], x["alpha_rad"], x["beta_rad"]
+    return (float(x["phi_rad"]), float(x["theta_rad"]), float(x["psi_rad"]),
+            float(vt * math.cos(a) * math.cos(b)), float(vt * math.sin(b)),
+            float(vt * math.sin(a) * math.cos(b)), float(x["p_rad_s"]), float(x["q_rad_s"]),
+            float(x["r_rad_s"]), float(x["h_ft"]))
