@@ -1,5 +1,7 @@
 """C-5A lateral model: Table I CALCULATED from Appendix I, Table III synthesis."""
 
+import dataclasses
+import json
 import math
 from dataclasses import replace
 
@@ -203,3 +205,31 @@ def test_the_shipped_file_named_by_its_path_hits_the_cache_the_default_fills():
     by_default = lateral_derivatives("T")
     assert lateral_derivatives("T", models_dir() / LAT_FILE) is by_default
     assert lateral_derivatives("t", str(models_dir() / "c5a" / ".." / LAT_FILE)) is by_default
+
+
+def test_a_synthesized_set_read_from_the_user_cache_is_the_computed_one(tmp_path, monkeypatch):
+    """The disk store of a synthesized set gives back the very floats the synthesis gives,
+    is read instead of synthesizing again, and a damaged file is computed anew."""
+    from vsim.targets import lateral
+
+    monkeypatch.setenv("VSIM_CACHE_DIR", str(tmp_path))
+    computed = lateral._derive("T", None)
+    first = lateral._stored_derivatives("T", None)  # computed and written
+    files = list((tmp_path / lateral.STORE_FOLDER).glob("*.json"))
+    assert len(files) == 1
+    assert first == computed
+
+    def no_synthesis(*args):
+        raise AssertionError("synthesized again though stored")
+
+    monkeypatch.setattr(lateral, "_derive", no_synthesis)
+    read = lateral._stored_derivatives("T", None)
+    assert read == computed
+    for f in dataclasses.fields(read):  # bit for bit, not within rounding
+        a, b = getattr(read, f.name), getattr(computed, f.name)
+        assert type(a) is type(b) and (a == b if isinstance(a, str) else a.hex() == b.hex())
+
+    monkeypatch.setattr(lateral, "_derive", lambda *a: computed)
+    files[0].write_text('{"config": "T", "V0_fps": ')  # a write cut short
+    assert lateral._stored_derivatives("T", None) == computed
+    assert lateral.LatDerivatives(**json.loads(files[0].read_text())) == computed

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import errno
 import os
+import tempfile
 from pathlib import Path
 
 from vsim.core.errors import VsimError
@@ -50,6 +51,20 @@ def user_gains_dir() -> Path:
     """
     folder = os.environ.get("VSIM_GAINS_DIR")
     return Path(folder) if folder else user_cache_dir() / "gains"
+
+
+def write_quietly(path: Path, text: str) -> None:
+    """Write a cache file whole (a temporary file renamed) or not at all: a cache that
+    cannot be written (read-only home, full disk) costs the next run the measurement (the
+    host's trims, a target's synthesis) again, no more."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except OSError:
+        pass
 
 
 def scenarios_dir() -> Path:

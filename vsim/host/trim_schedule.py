@@ -19,9 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import re
-import tempfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -30,7 +28,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from vsim.core.errors import TrimError, VsimError
-from vsim.core.paths import models_dir, user_cache_dir
+from vsim.core.paths import models_dir, user_cache_dir, write_quietly
 
 #: Airspeeds of the grid, as fractions of the condition's (an ILS pass flies 0.9-1.17)
 VT_FRACTIONS = (0.85, 0.93, 1.0, 1.08, 1.17)
@@ -256,16 +254,3 @@ def _schedule_from_json(doc: dict[str, Any]) -> LateralTrimSchedule:
     """The schedule back from :func:`_schedule_to_json`'s dict."""
     return LateralTrimSchedule(*(np.asarray(doc[k], dtype=float)
                                  for k in ("vt_fps", "throttle", "aileron_rad", "rudder_rad")))
-
-
-def write_quietly(path: Path, text: str) -> None:
-    """Write a cache file whole (a temporary file renamed) or not at all: a cache that
-    cannot be written (read-only home, full disk) costs the next run the trims, no more."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except OSError:
-        pass

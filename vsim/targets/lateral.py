@@ -280,8 +280,9 @@ def pb2u_max(d: LatDerivatives) -> float:
 def lateral_derivatives(config: str | LatConfig, path: str | Path | None = None) -> LatDerivatives:
     """The derivative set of one lateral configuration (module docstring).
 
-    Results for named configurations are cached per (name, path): the
-    synthesis and the (pb/2u) response take about 0.1 s.
+    Results for named configurations are cached per (name, path), in the
+    process and in the user cache (:func:`_stored_derivatives`): the synthesis
+    and the (pb/2u) response take about 0.13 s.
     """
     if isinstance(config, str):
         # one cache entry per configuration: a derived name is made canonical first
@@ -306,7 +307,56 @@ def _cache_path(path: str | Path | None) -> str | None:
 
 @functools.lru_cache(maxsize=64)
 def _cached_derivatives(name: str, path: str | None) -> LatDerivatives:
-    return _derive(name, path)
+    return _stored_derivatives(name, path)
+
+
+#: The user cache's folder of synthesized derivative sets (:func:`_stored_derivatives`).
+STORE_FOLDER = "lat_derivatives"
+
+
+def _stored_derivatives(name: str, path: str | None) -> LatDerivatives:
+    """:func:`_derive` of a named configuration, kept in the user cache between processes.
+
+    The synthesis and the full-wheel response (about 0.13 s of every run's set-up with a
+    lateral target) give the same floats for the same inputs, so they are read from
+    ``<user cache>/lat_derivatives/<digest>.json`` (:func:`_store_digest`: the name, the
+    data file's bytes, the code and the libraries that compute them), written as JSON
+    (a float's shortest repr reads back as the same float), never from ``models/``.
+    A missing, partial or unreadable file is computed again and rewritten.
+    """
+    import json
+
+    from vsim.core.paths import user_cache_dir, write_quietly
+
+    try:
+        file = user_cache_dir() / STORE_FOLDER / f"{_store_digest(name, path)}.json"
+    except OSError:  # the data file unreadable: _derive says which, in one line
+        return _derive(name, path)
+    try:
+        return LatDerivatives(**json.loads(file.read_text()))
+    except (OSError, ValueError, TypeError):
+        pass
+    d = _derive(name, path)
+    write_quietly(file, json.dumps(asdict(d)))
+    return d
+
+
+def _store_digest(name: str, path: str | None) -> str:
+    """What a stored derivative set depends on: its name, the data file, code, libraries."""
+    import hashlib
+
+    import scipy
+
+    from vsim.core.paths import models_dir
+
+    h = hashlib.sha256(repr((name, path, np.__version__, scipy.__version__,
+                             ct.__version__)).encode())
+    data = Path(path) if path is not None else models_dir() / LAT_FILE
+    code = sorted(Path(__file__).parent.glob("*.py")) + [
+        Path(__file__).parents[1] / "core" / "stepper.py"]
+    for f in [data, *code]:
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:24]
 
 
 def _derive(config: str | LatConfig, path: str | Path | None) -> LatDerivatives:
