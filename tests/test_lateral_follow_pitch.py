@@ -235,3 +235,30 @@ def test_the_b26_ils_approach_meets_the_lateral_bars_with_explicit_following():
         err = np.max(np.abs(mismatch(th, q)[engaged]))
         assert err < bars[bar]["part60"], (q, err)
     assert np.max(np.abs(th.signals["host/phi_deg"][engaged])) > 5.0  # a real approach
+
+
+# slow: scenarios/freq_roll.toml flown on the B26 (189 s: three 63 s periods of a 20-tone
+# wheel multisine), about 90 s; the closed forms above check the law itself
+@pytest.mark.slow
+def test_freq_roll_with_explicit_following_is_inside_muad_with_half_its_margin():
+    """Issue 22's roll bar: inside MUAD over 0.1-10 rad/s with at least 50 % of the
+    envelope's margin left. Measured 24 Dec 2026 against the model flown in the loop
+    (the reference the host followed, its spiral's drift included): phi 95 %, p 89 %;
+    with CAL's response feedback p 52 %, phi -13 %."""
+    import dataclasses
+
+    from conftest import SCENARIOS
+
+    from vsim.analysis.freq import analyse_history
+    from vsim.sim import runner
+
+    sc = load_scenario(SCENARIOS / "freq_roll.toml")
+    assert sc.vss_mode == "pitch" and sc.vss_lateral == "response"  # shipped: CAL's law
+    th = runner.run(dataclasses.replace(sc, vss_lateral="explicit"))
+    assert th.complete and th.meta.lateral_flown_in_loop
+    res = analyse_history(th)
+    assert "flown in the loop" in res["model_reference"]
+    for name in ("phi_deg", "p_deg_s"):
+        muad = res["quantities"][name]["muad"]
+        assert muad["covered"] and muad["coherence_min"] >= 0.95, name
+        assert muad["margin_min"] >= 0.5, (name, muad["margin_min"])

@@ -551,7 +551,7 @@ def analyse_history(th: Any, env: MuadEnvelope | None = None) -> dict[str, Any]:
     no_rudder = "vss/delta_r_model_deg" not in th or np.ptp(th["vss/delta_r_model_deg"]) == 0
     # an explicit follower flew the model in the loop: the host followed that history
     # (its spiral's drift too), which is the reference; a replay is not what it followed
-    in_loop = "flown in the loop" in str(getattr(th.meta, "lateral_reference", "") or "")
+    in_loop = bool(getattr(th.meta, "lateral_flown_in_loop", False))
     exact = (lateral_model_response(th.meta, w, dt_s)
              if axis == "roll" and MODEL_AILERON in th and no_rudder and not in_loop
              else None)
