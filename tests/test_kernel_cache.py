@@ -12,6 +12,7 @@ from conftest import ROOT
 
 import vsim.sim.kernels.loop as kernel_loop
 from vsim.core.compiled import cache_dir
+from vsim.sim.kernels import compiled_here, loop_cache_folder
 from vsim.sim.runner import run
 from vsim.sim.scenario import load_scenario
 
@@ -37,6 +38,28 @@ def test_empty_cache_is_not_compiled(tmp_path: Path) -> None:
         "from vsim.sim.kernels import compiled_here; print(compiled_here())", tmp_path) == "False"
 
 
+def test_another_checkouts_cache_is_not_this_ones(tmp_path: Path) -> None:
+    """numba keeps a subfolder per checkout path (``kernels_<sha1 of the folder>``): the
+    loop another checkout compiled under the same cache folder is no cache of this one."""
+    code = ("import numba, pathlib, vsim.sim.kernels as k; d = pathlib.Path(numba.config."
+            "CACHE_DIR) / 'kernels_0123456789abcdef0123456789abcdef01234567'; "
+            "d.mkdir(parents=True); (d / 'loop.frame_step-1082.py311.nbi').write_bytes(b''); "
+            "print(k.compiled_here())")
+    assert _in_fresh_process(code, tmp_path) == "False"
+
+
+def test_compiled_here_reads_where_numba_writes() -> None:
+    """The folder :func:`compiled_here` looks in is the one numba's own cache of
+    ``frame_step`` names (its locator's path), and after a run it holds the index."""
+    sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=0.5)
+    run(sc)  # compiled, or loaded from this checkout's cache
+    numba_folder = Path(kernel_loop.frame_step._cache._cache_path)
+    assert numba_folder == loop_cache_folder()
+    assert numba_folder.parent == cache_dir()
+    assert any(numba_folder.glob("loop.frame_step-*.nbi"))
+    assert compiled_here()
+
+
 def test_first_compile_is_announced(monkeypatch, caplog) -> None:  # noqa: ANN001
     """A run that will compile says so on the vsim logger (the CLI prints it); a cached one not."""
     sc = load_scenario(ROOT / "scenarios" / "ils_standard.toml", duration_s=1.0)
@@ -47,4 +70,4 @@ def test_first_compile_is_announced(monkeypatch, caplog) -> None:  # noqa: ANN00
     monkeypatch.setattr(kernel_loop, "compiled_here", lambda: False)
     with caplog.at_level(logging.INFO, logger="vsim"):
         run(sc)
-    assert "compiling the emulation loop for this machine, once" in caplog.text
+    assert "compiling the emulation loop (numba), once for this checkout" in caplog.text

@@ -123,11 +123,11 @@ def _run_plan(args: argparse.Namespace, campaign: Any, out: Path, workers: int,
         log.warning("campaign: --workers is ignored with --scheduler (the cluster's workers run)")
     where = f"the cluster at {args.scheduler}" if args.scheduler else f"{workers} local workers"
     log.info(f"campaign {campaign.name}: {campaign_plan_line(plan, where)} -> {out}")
-    from vsim.sim.kernels import compiled_here
+    from vsim.sim.kernels import COMPILE_COST_TEXT, compiled_here
 
     if any(not p.reuse for p in plan) and not args.scheduler and not compiled_here():
-        log.info("campaign: each worker's first ILS run compiles the emulation loop, once "
-                 "for this machine (about 10 s)")
+        log.info("campaign: each worker's first run compiles the emulation loop (numba), "
+                 f"once for this checkout: {COMPILE_COST_TEXT}")
     progress = text_progress() if log.isEnabledFor(logging.INFO) else None  # -q: no bar
     outcomes = run_campaign(
         campaign, out, workers=workers, scheduler=args.scheduler, progress=progress

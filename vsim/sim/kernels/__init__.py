@@ -21,15 +21,39 @@ Conventions shared by the laws:
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
 import numba
+from numba.core.caching import UserProvidedCacheLocator
 
 from vsim.core.compiled import jit
 
-__all__ = ["compiled_here", "jit"]
+__all__ = ["compiled_here", "jit", "loop_cache_folder"]
+
+#: What a first compile of the loop costs, as the notice says it: 58 s and 80 s with an
+#: empty cache on the shared 2-core development machine (numba 0.68, 24 Dec 2026, README).
+COMPILE_COST_TEXT = "about 1-1.5 min"
+
+
+def loop_cache_folder() -> Path:
+    """The folder this checkout's numba reads and writes the loop's machine code in.
+
+    numba keeps one subfolder of its cache folder (``numba.config.CACHE_DIR``, which
+    :mod:`vsim.core.compiled` names by the kernels' sources) per folder of source
+    files: ``<folder name>_<sha1 of the folder's absolute path>``
+    (``numba.core.caching._CacheLocator.get_suitable_cache_subpath``). Another
+    checkout of the same sources has its own, which this one never reads.
+    """
+    # the path as imported, not resolved: numba hashes os.path.abspath of the code's file
+    loop_py = os.path.join(os.path.dirname(os.path.abspath(__file__)), "loop.py")
+    return Path(numba.config.CACHE_DIR) / UserProvidedCacheLocator.get_suitable_cache_subpath(
+        loop_py)
 
 
 def compiled_here() -> bool:
-    """Whether this machine has the compiled loop cached (else its first use compiles it)."""
-    return any(Path(numba.config.CACHE_DIR).rglob("loop.frame_step-*.nbi"))
+    """Whether this checkout's numba has the compiled loop cached (else its first use
+    compiles it): the index of ``frame_step`` for this Python in :func:`loop_cache_folder`."""
+    tag = f"py{sys.version_info[0]}{sys.version_info[1]}{getattr(sys, 'abiflags', '')}"
+    return any(loop_cache_folder().glob(f"loop.frame_step-*.{tag}.nbi"))

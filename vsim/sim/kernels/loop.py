@@ -32,7 +32,7 @@ import numpy as np
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.inceptors import Inceptors
 from vsim.core.units import DEG2RAD, RAD2DEG
-from vsim.sim.kernels import compiled_here, jit
+from vsim.sim.kernels import COMPILE_COST_TEXT, compiled_here, jit, loop_cache_folder
 from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral
 from vsim.task import pilot_law as kp
 from vsim.task import task_law as kt
@@ -810,7 +810,10 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     _check_layout(st, slots)
     if not compiled_here():
         logging.getLogger("vsim").info(
-            "compiling the emulation loop for this machine, once (about 10 s)")
+            f"compiling the emulation loop (numba), once for this checkout: "
+            f"{COMPILE_COST_TEXT}; later runs read it from {loop_cache_folder()}")
+    else:
+        logging.getLogger(__name__).debug(f"loop machine code: cache hit, {loop_cache_folder()}")
     n_in = int(st.frame_steps)
     F, ny = computer.frame_product(n_in)
     nx = computer.x.shape[0]
