@@ -160,3 +160,29 @@ def test_linkage_writes_only_under_out(tmp_path, monkeypatch, capsys):
     assert main(["linkage", "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == doc
     assert (tmp_path / "runs" / "linkage" / "linkage.png").read_bytes()[:4] == b"\x89PNG"
+
+
+#: What ``-v`` says of a run (issue 25): the stages that take time or decide something.
+VERBOSE_LINES = ("scenario 'ils_standard' loaded from", "host B26 loaded in",
+                 "host trimmed: vt ", "trim_schedules: cache ", "lateral gains T: cache ",
+                 "pitch gains designed: k_theta ", "setup ready in", "loop started: up to ",
+                 "loop ended at t = ", "wrote history.parquet (", "wrote report.html (",
+                 "wrote recording.rrd (", "wrote metrics.json (")
+
+
+@pytest.mark.parametrize("argv", [["-v"], [], ["-q"]])
+def test_verbose_tells_the_stages_and_only_verbose(tmp_path, argv, capsys):
+    """``-v`` puts a debug line on stderr for each stage of a short ILS run; the default
+    and ``-q`` none of them."""
+    assert main([*argv, "run", str(ROOT / "scenarios" / "ils_standard.toml"), "--duration",
+                 "2", "--out", str(tmp_path / "run")]) == 0
+    err = capsys.readouterr().err
+    said = [line for line in VERBOSE_LINES if line in err]
+    assert said == (list(VERBOSE_LINES) if argv == ["-v"] else []), err
+    if argv == ["-v"]:  # with the numbers: trim values, sizes, seconds
+        assert re.search(r"host trimmed: vt \d+\.\d ft/s, alpha -?\d+\.\d\d deg", err), err
+        assert re.search(r"wrote metrics\.json \([\d,]+ kB\) in \d+\.\d\d s", err), err
+        assert "loop machine code: cache hit" in err or "compiling the emulation loop" in err
+    else:
+        assert "loop machine code" not in err
+

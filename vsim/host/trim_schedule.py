@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import re
 import tempfile
+import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -31,6 +33,8 @@ import numpy as np
 
 from vsim.core.errors import TrimError, VsimError
 from vsim.core.paths import models_dir, user_cache_dir
+
+log = logging.getLogger(__name__)
 
 #: Airspeeds of the grid, as fractions of the condition's (an ILS pass flies 0.9-1.17)
 VT_FRACTIONS = (0.85, 0.93, 1.0, 1.08, 1.17)
@@ -197,11 +201,19 @@ def measured_on_own_host(host: Any, cond: Any, folder: str, what: tuple[Any, ...
     """
     path = user_cache_dir() / folder / f"{host_digest(host, cond, *what)}.json"
     try:
-        return from_json(json.loads(path.read_text()))
+        found = from_json(json.loads(path.read_text()))
+        log.debug(f"{folder}: cache hit, {path}")
+        return found
     except (OSError, ValueError, KeyError, TypeError):
         pass
+    # a first run's silent tens of seconds otherwise (the trim schedule: 65 JSBSim trims)
+    log.info(f"{folder}: measuring {host.aircraft} at this condition on a host of its own, "
+             f"once (cached in {path.parent})")
+    t0 = time.perf_counter()
     result = measure(type(host)(host.aircraft, host.dt_s, host.terrain_ft))
     write_quietly(path, json.dumps(to_json(result)))
+    log.debug(f"{folder}: cache miss, measured in {time.perf_counter() - t0:.1f} s, "
+              f"written {path}")
     return result
 
 

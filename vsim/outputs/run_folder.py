@@ -7,6 +7,7 @@ What ``vsim run`` and every campaign run call. The folder is written through
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,8 @@ from vsim.core.history import TimeHistory
 from vsim.sim import runner
 from vsim.sim.runner import RunInterrupted, frame_steps
 from vsim.sim.scenario import Scenario
+
+log = logging.getLogger(__name__)
 
 
 def run_scenario_to_dir(
@@ -63,6 +66,9 @@ def run_scenario_to_dir(
     from vsim.core.runfolder import ensure_free_space, staged
 
     scenario = _scenario_with(path, overrides)
+    log.debug(f"scenario {scenario.name!r} loaded from {path}: long {scenario.long.config}, "
+              f"lat {scenario.lat.config}, host {scenario.aircraft}, {scenario.duration_s:g} s, "
+              f"seed {scenario.seed}")
     if recording_apart and scenario.recording:  # its imports beside the flight
         from vsim.outputs.recording_child import prestart
 
@@ -125,8 +131,10 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
     output finished), with a ``metrics.json`` saying ``complete: false`` and which
     outputs are missing, and raises :class:`RunInterrupted` naming them.
     """
-    from vsim.core.runfolder import ensure_free_space
-    from vsim.outputs.write import estimate_output_bytes, write_outputs
+    import time
+
+    from vsim.core.runfolder import HISTORY_FILE, ensure_free_space
+    from vsim.outputs.write import estimate_output_bytes, log_written, write_outputs
 
     folder = stage.begin()
     th = th.as_stored()  # the metrics of the history as saved: vsim report gives the same
@@ -134,7 +142,9 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
         th, recording=scenario.recording, report=scenario.report,
         recording_rate_hz=scenario.recording_rate_hz))
     try:
+        t0 = time.perf_counter()
         th.save(folder)
+        log_written(folder / HISTORY_FILE, t0)
         metrics = write_outputs(th, folder, recording=scenario.recording,
                                 report=scenario.report,
                                 recording_rate_hz=scenario.recording_rate_hz,

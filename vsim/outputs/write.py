@@ -9,6 +9,7 @@ again from the saved history.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -18,6 +19,18 @@ from typing import Any
 from vsim import __version__
 from vsim.core.history import TimeHistory
 from vsim.core.runfolder import METRICS_FILE, file_manifest, write_bytes_whole
+
+log = logging.getLogger(__name__)
+
+
+def log_written(path: Path, t0_s: float) -> None:
+    """Say on the debug log that ``path`` was written: its size and the seconds since
+    ``t0_s`` (a ``time.perf_counter()`` reading); nothing for a file that is not there."""
+    try:
+        size_kb = path.stat().st_size / 1024.0
+    except OSError:
+        return
+    log.debug(f"wrote {path.name} ({size_kb:,.0f} kB) in {time.perf_counter() - t0_s:.2f} s")
 
 
 def _clean(value: Any) -> Any:
@@ -238,15 +251,18 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
 
             release_freed_memory()  # the SDK's freed buffers, kept by glibc's arenas otherwise
             timings["recording_s"] = time.perf_counter() - t_rec
+            log_written(out / "recording.rrd", t_rec)
         if report:
             from vsim.outputs.report import build_report
 
             t0 = time.perf_counter()
             build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i)
             timings["report_s"] = time.perf_counter() - t0
+            log_written(out / "report.html", t0)
         if child is not None:
             child.wait()
             timings["recording_s"] = time.perf_counter() - t_rec
+            log_written(out / "recording.rrd", t_rec)
     finally:
         if child is not None:  # a stop or an error here: the child goes with it
             child.stop()
@@ -273,7 +289,9 @@ def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
         "output_cost_s": timings,
     }
     doc["files"] = file_manifest(out)  # last: what vsim report / compare check the folder by
+    t0 = time.perf_counter()
     write_bytes_whole(out / METRICS_FILE, json.dumps(_clean(doc), indent=2, default=str).encode())
+    log_written(out / METRICS_FILE, t0)
 
 
 def estimate_output_bytes(th: TimeHistory, *, recording: bool = True, report: bool = True,

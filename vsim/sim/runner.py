@@ -38,6 +38,7 @@ called as ``factory(scenario, host, trim, dt_s)``; default ``direct``). The host
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -77,6 +78,8 @@ from vsim.vss.following import (
 )
 from vsim.vss.lateral_setup import feedback_law_factory
 from vsim.vss.safety import SafetyPilot
+
+log = logging.getLogger(__name__)
 
 # ------------------------------------------------------------------ lateral slot
 
@@ -195,6 +198,7 @@ def frame_steps(scenario: Scenario, dt_s: float) -> int:
 
 def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None) -> Setup:
     """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
+    t0 = time.perf_counter()
     if host is None:
         if scenario.aircraft not in ("linear", "linear_dlc"):
             from vsim.host.model import find_aircraft
@@ -205,11 +209,14 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                 raise VsimError(f"{scenario.path}: host.aircraft = {scenario.aircraft!r}: "
                                 f"{exc} (or \"linear\")") from None
         host = make_host(scenario.aircraft, scenario.dt_s)
+        log.debug(f"host {scenario.aircraft} loaded in {time.perf_counter() - t0:.2f} s "
+                  f"(step {host.dt_s:.6g} s)")
     if scenario.task is not None:  # ILS task: trim in its steady wind
         from vsim.task.slot import apply_wind
 
         apply_wind(host, scenario)
     trim = host.trim(scenario.flight_condition())  # first: an untrimmable run says so
+    log.debug(f"host trimmed: {_trim_text(trim)}")
     lateral_trim = _lateral_trim(scenario, host, pilot, lateral)
     dt_s = host.dt_s
     n_frame = frame_steps(scenario, dt_s)
@@ -226,6 +233,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         gain_margin_min_db=scenario.long.gain_margin_min_db,
         integral_ratio=4.0 if scenario.long.integral else None,
     )
+    log.debug(f"pitch gains designed: {_gains_text(gains)}")
     _check_feasible(scenario, model, gains, host_lin, trim, host)
     six = _six_dof_design(scenario, host, trim, host_lin, gains, dt_s * n_frame)
     # six_dof: the explicit feedforward (the analog computer's) replaces the pitch one
@@ -253,8 +261,25 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                      n_frame)
     if six is not None:
         meta = replace(meta, feedforward=True, six_dof=six.as_dict())
+    log.debug(f"setup ready in {time.perf_counter() - t0:.2f} s")
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
                  n_frame, lateral_trim=lateral_trim, six_dof=six)
+
+
+def _trim_text(trim: Any) -> str:
+    """The trim's values a reader checks, in one line (docs/conventions.md signs)."""
+    return (f"vt {trim.vt_fps:.1f} ft/s, alpha {trim.alpha_deg:.2f} deg, theta "
+            f"{trim.theta_deg:.2f} deg, gamma {trim.gamma_deg:.2f} deg, elevator "
+            f"{trim.elevator_rad * RAD2DEG:.2f} deg, throttle {trim.throttle:.3f}, thrust "
+            f"{trim.thrust_lbf:.0f} lbf, flaps {trim.flaps_deg:g} deg")
+
+
+def _gains_text(gains: Any) -> str:
+    """The pitch-following gains and their margins, in one line."""
+    return (f"k_theta {gains.k_theta:.4g}, k_q {gains.k_q:.4g}, k_i {gains.k_i:.4g}, "
+            f"crossover {gains.crossover_rad_s:.2f} rad/s, phase margin "
+            f"{gains.phase_margin_deg:.1f} deg, gain margin {gains.gain_margin_db:.1f} dB "
+            f"({gains.method})")
 
 
 def _turn_table(scenario: Scenario, host: Any) -> np.ndarray | None:
@@ -296,9 +321,7 @@ def _lateral_trim(scenario: Scenario, host: Any, pilot: Any, lateral: Any) -> An
     try:
         return run_trim_schedule(host, scenario.flight_condition())
     except VsimError as exc:  # a host that trims at its condition but not across the grid
-        import logging
-
-        logging.getLogger("vsim").warning(
+        log.warning(
             f"{scenario.path}: the lateral match is fed the pilot's whole wheel and pedal: "
             f"{exc}")
         return None
@@ -667,6 +690,8 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     failure: str | None = None
     interrupted = False
     tap, tap_every = _tap(watch, st, slots, arrays, t_log, dt_frame)
+    log.debug(f"loop started: up to {n_frames} frames of {st.frame_steps} host steps "
+              f"({scenario.duration_s:g} s)")
     try:
         kernel_loop.fly(st, arrays, slots, n_frames, dt_frame, event, t_log, clock,
                         str(st.meta.long), tap, tap_every)
@@ -676,6 +701,9 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
                    else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
         event(clock[0], "failure", failure)
     wall_s = time.perf_counter() - wall0  # the loop's, not the history's assembly
+    log.debug(f"loop ended at t = {clock[0]:.2f} s: {len(t_log)} frames logged, "
+              f"wall {wall_s:.2f} s"
+              + (f" ({failure})" if failure else ""))
     gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
     th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
     th.meta = replace(th.meta, wall_s=wall_s)

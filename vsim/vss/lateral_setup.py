@@ -8,6 +8,8 @@ the host's linearization (:mod:`vsim.vss.gain_design`). docs/lateral_vss.md.
 
 from __future__ import annotations
 
+import logging
+import time
 from typing import Any
 
 from vsim.core.errors import VsimError
@@ -25,6 +27,8 @@ from vsim.vss.sensors import SensorSpec
 #: How ``RunMeta.lat_gains`` starts when no cached calibration fitted the run
 #: (vsim.outputs.report then says how to calibrate the gains).
 DESIGNED_AT_START = "designed at the run's start"
+
+log = logging.getLogger(__name__)
 
 
 def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
@@ -56,10 +60,15 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
     source = (f"{read.path.name} [config.{lat.config}]" if read is not None
               else f"{DESIGNED_AT_START} ({miss})")
     if gains is None:
+        t0 = time.perf_counter()
         lin = host_lin if host_lin is not None else host.linearize()
         plant = gain_design.plant_from_linearization(lin, a_lim, r_lim, scenario.aircraft)
         tol = float(getattr(lat, "design_tolerance_bars", 0.5))
         gains = gain_design.design_gains(plant, model, spec, tolerance=tol).gains
+        log.debug(f"lateral gains {lat.config}: cache miss ({miss}); designed in "
+                  f"{time.perf_counter() - t0:.1f} s")
+    else:
+        log.debug(f"lateral gains {lat.config}: cache hit, {source}")
     law = ResponseFeedback(
         gains,
         model.aileron_max_rad,
