@@ -105,3 +105,41 @@ def test_which_loop_flew_a_run_is_no_setup_difference():
     b = {"seed": 1, "loop": "compiled", "wall_s": 0.3}
     assert setup_differences(a, b) == []
     assert setup_differences(a, {**b, "seed": 2}) == [{"key": "seed", "a": 1, "b": 2}]
+
+
+def test_a_designed_number_differs_only_beyond_its_tolerance():
+    """Solver noise in a design (the pilot's phase margin met to 1e-9) is no setup
+    difference; a real change of the same number, or of an input, is (DESIGN_REL_TOL)."""
+    from vsim.analysis.compare import DESIGN_REL_TOL
+
+    a = {"pilot": {"pitch_phase_margin_deg": 50.0000002402, "pitch_gain": 0.5},
+         "gains": {"phase_margin_deg": 45.0}, "duration_s": 366.0}
+    b = {"pilot": {"pitch_phase_margin_deg": 50.0000001785, "pitch_gain": 0.5},
+         "gains": {"phase_margin_deg": 45.0 * (1 + 0.5 * DESIGN_REL_TOL)},
+         "duration_s": 366.0 * (1 + 0.5 * DESIGN_REL_TOL)}  # an input: exact
+    assert setup_differences(a, b) == [{"key": "duration_s", "a": 366.0,
+                                        "b": b["duration_s"]}]
+    b["pilot"]["pitch_gain"] = 0.5 * (1 + 3 * DESIGN_REL_TOL)  # a gain the pilot adapted
+    assert [d["key"] for d in setup_differences(a, b)] == ["duration_s", "pilot.pitch_gain"]
+    text = format_comparison(compare_runs({"meta": a, "metrics": {}},
+                                          {"meta": b, "metrics": {}}), "A", "B")
+    assert f"within {DESIGN_REL_TOL:g} relative count as the same" in text
+
+
+def test_a_derived_rows_fields_are_recorded_and_compared():
+    """``BASE@zeta_sp=0.35``: the run's metadata holds the row's zeta_sp, stick gradients
+    and frequency, so vsim compare shows ``long_zeta_sp  0.7 -> 0.35`` (seed 001 Table II)."""
+    from vsim.sim.runner import prepare
+    from vsim.sim.scenario import load_scenario
+    from vsim.targets.c5a import long_config
+
+    base = long_config("BASE")
+    metas = [prepare(load_scenario(scenarios_dir() / "long_step_case5.toml", aircraft="linear",
+                                   long=name)).meta.to_json_dict()
+             for name in ("BASE", "BASE@zeta_sp=0.35")]
+    assert metas[0]["long_zeta_sp"] == base.zeta_sp
+    assert metas[0]["long_stick_force_lb_per_g"] == base.stick_force_lb_per_g
+    assert metas[0]["long_stick_travel_in_per_g"] == base.stick_travel_in_per_g
+    diff = {d["key"]: (d["a"], d["b"]) for d in setup_differences(*metas)}
+    assert diff["long_zeta_sp"] == (base.zeta_sp, 0.35)
+    assert "long_f_nsp_cps" not in diff and "long_stick_force_lb_per_g" not in diff

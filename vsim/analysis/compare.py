@@ -25,6 +25,18 @@ from vsim.core.runfolder import METRICS_FILE
 #: what was flown: its wall time, and the loop's name that older vsim versions wrote.
 _META_IGNORED = ("wall_s", "loop")
 
+#: Setup entries that are the result of an iterative design or trim, not of an input: the
+#: host's trim (JSBSim's trim), the pitch-following gains and margins, the ILS pilot's
+#: adapted loops, the six_dof design and the lateral calibration. Two runs' values of these
+#: count as the same when within :data:`DESIGN_REL_TOL`: the solvers stop at their own
+#: tolerance, so a design that met the same target twice (the pilot's 50 deg phase margin:
+#: 50.0000002402 and 50.0000001785) is not a setup difference.
+_DESIGNED = ("trim", "gains", "pilot", "six_dof", "table_i", "thrust_per_throttle_lbf")
+
+#: Relative tolerance of a designed setup number (of the larger magnitude; 1e-12 absolute
+#: near zero): far below any change a user makes, far above the solvers' noise (1e-9).
+DESIGN_REL_TOL = 1e-6
+
 #: Metric windows shown only with ``--all``: the same metrics over part of the run.
 _WINDOW_PREFIXES = ("after_input/", "approach/", "after_disengage/")
 
@@ -95,11 +107,21 @@ def _same(a: Any, b: Any) -> bool:
     return a == b
 
 
+def _same_design(a: Any, b: Any) -> bool:
+    """Two designed setup numbers within :data:`DESIGN_REL_TOL` (else :func:`_same`)."""
+    fa, fb = _number(a), _number(b)
+    if fa is None or fb is None or not (math.isfinite(fa) and math.isfinite(fb)):
+        return _same(a, b)
+    return abs(fa - fb) <= max(DESIGN_REL_TOL * max(abs(fa), abs(fb)), 1e-12)
+
+
 def setup_differences(meta_a: dict[str, Any], meta_b: dict[str, Any]) -> list[dict[str, Any]]:
     """The metadata entries that differ between two runs (``key``, ``a``, ``b``).
 
     A key one run lacks is listed with None on that side. Wall times and which loop
-    flew the run (the same bits either way) are left out.
+    flew the run (the same bits either way) are left out; a designed number
+    (:data:`_DESIGNED`: trim, gains, the pilot's loops) differs only beyond
+    :data:`DESIGN_REL_TOL` relative.
     """
     fa, fb = _flatten(meta_a), _flatten(meta_b)
     out = []
@@ -107,7 +129,8 @@ def setup_differences(meta_a: dict[str, Any], meta_b: dict[str, Any]) -> list[di
         if key in _META_IGNORED:
             continue
         a, b = fa.get(key), fb.get(key)
-        if not _same(a, b):
+        same = _same_design if key.split(".", 1)[0] in _DESIGNED else _same
+        if not same(a, b):
             out.append({"key": key, "a": a, "b": b})
     return out
 
@@ -233,7 +256,9 @@ def format_comparison(c: dict[str, Any], label_a: str, label_b: str,
                      f"vsim {_fmt(r['vsim_version'])}, {state}")
     lines.append("")
     if c["setup"]:
-        lines.append(f"Setup differences ({len(c['setup'])}):")
+        lines.append(f"Setup differences ({len(c['setup'])}; designed numbers, such as the "
+                     f"trim, gains and the pilot's loops, within {DESIGN_REL_TOL:g} relative "
+                     "count as the same):")
         width = max(len(d["key"]) for d in c["setup"])
         for d in c["setup"]:
             a, b = _fmt(d["a"]), _fmt(d["b"])

@@ -77,6 +77,12 @@ class RunMeta:
         Longitudinal configuration flown (``BASE``, a Table II letter, ``ryan92_IV``).
     long_f_nsp_cps : float or None
         Its short-period natural frequency, cycles/s.
+    long_zeta_sp : float or None
+        Its short-period damping ratio.
+    long_stick_force_lb_per_g, long_stick_travel_in_per_g : float or None
+        Its stick force and travel per g, lb/g and in/g: with the two above, every
+        field a derived row (``BASE@zeta_sp=0.35``) may change, so that ``vsim
+        compare`` shows what such a row changed.
     long_derivatives : str or None
         Derivative set of the C-5A model (``synthesized`` or ``published``).
     long_model, lat_model : str
@@ -171,6 +177,9 @@ class RunMeta:
     scenario_name: str | None = None
     long: str | None = None
     long_f_nsp_cps: float | None = None
+    long_zeta_sp: float | None = None
+    long_stick_force_lb_per_g: float | None = None
+    long_stick_travel_in_per_g: float | None = None
     long_derivatives: str | None = None
     long_model: str = "c5a"
     lat_model: str = "c5a"

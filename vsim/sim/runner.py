@@ -158,6 +158,7 @@ class LongTarget:
     stick_force_lb_per_g: float
     f_nsp_cps: float
     model: Any = None
+    zeta_sp: float = float("nan")
 
 
 def _long_target(scenario: Scenario) -> LongTarget:
@@ -168,7 +169,7 @@ def _long_target(scenario: Scenario) -> LongTarget:
     m = long_model_for_key(lg.config, lg.derivatives, lg.target or lg.model)
     stick_in = m.stick_in_per_g if m.stick_in_per_g is not None else lg.stick_in_per_g
     stick_lb = m.stick_lb_per_g if m.stick_lb_per_g is not None else lg.stick_lb_per_g
-    return LongTarget(m.key, stick_in, stick_lb, m.f_nsp_cps, m.system)
+    return LongTarget(m.key, stick_in, stick_lb, m.f_nsp_cps, m.system, m.zeta_sp)
 
 
 #: Outer-frame rate of a scenario with an ILS task when its file names none, Hz: the
@@ -490,6 +491,10 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
         scenario_name=scenario.name,
         long=cfg.name,
         long_f_nsp_cps=cfg.f_nsp_cps,
+        # every field a derived row may change (``BASE@zeta_sp=0.35``), for vsim compare
+        long_zeta_sp=cfg.zeta_sp,
+        long_stick_force_lb_per_g=cfg.stick_force_lb_per_g,
+        long_stick_travel_in_per_g=cfg.stick_travel_in_per_g,
         long_derivatives=scenario.long.derivatives,
         long_model=scenario.long.model,
         lat_model=scenario.lat.model,

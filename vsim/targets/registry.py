@@ -42,7 +42,8 @@ class LongModel:
 
     ``stick_in_per_g`` / ``stick_lb_per_g`` None: the target gives no stick
     gradients and the scenario must state them. ``f_nsp_cps``: short period's
-    undamped frequency (nan when the model has none).
+    undamped frequency (nan when the model has none); ``zeta_sp`` its damping ratio
+    (the table's for a Table II row, else the model's short-period mode's).
     """
 
     key: str
@@ -54,6 +55,7 @@ class LongModel:
     f_nsp_cps: float
     V0_fps: float
     source: str
+    zeta_sp: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -304,7 +306,8 @@ def _long_cached(name: str, path: str, config: str | None, derivatives: str) -> 
         c = long_config(config, data)
         sys = c5a_longitudinal(c, derivatives=derivatives, path=data)
         return LongModel(c.name, tf.name, c.name, sys, c.stick_travel_in_per_g,
-                         c.stick_force_lb_per_g, c.f_nsp_cps, tf.V0_fps, c.source)
+                         c.stick_force_lb_per_g, c.f_nsp_cps, tf.V0_fps, c.source,
+                         c.zeta_sp)
     if form == "ryan92_report":
         from vsim.targets import ryan92
 
@@ -318,15 +321,17 @@ def _long_cached(name: str, path: str, config: str | None, derivatives: str) -> 
     else:
         sys = forms.long_from_loes(axis["transfer_function"], tf.condition, f"{name}_long",
                                    f"{where}.transfer_function")
-    return LongModel(key_of(tf, config), tf.name, config, sys, gi, gl, _f_nsp_cps(sys),
-                     tf.V0_fps, str(axis.get("source", tf.source)))
+    f_nsp, zeta = _short_period(sys)
+    return LongModel(key_of(tf, config), tf.name, config, sys, gi, gl, f_nsp,
+                     tf.V0_fps, str(axis.get("source", tf.source)), zeta)
 
 
-def _f_nsp_cps(sys: ct.StateSpace) -> float:
+def _short_period(sys: ct.StateSpace) -> tuple[float, float]:
+    """The model's short-period frequency, cycles/s, and damping ratio (nan: no such mode)."""
     from vsim.core.modes import longitudinal_modes
 
     sp = [m for m in longitudinal_modes(sys) if m.name == "short_period"]
-    return sp[0].omega_n_rad_s / (2.0 * math.pi) if sp else math.nan
+    return (sp[0].omega_n_rad_s / (2.0 * math.pi), sp[0].zeta) if sp else (math.nan, math.nan)
 
 
 def lat_model(ref: str, config: str | None = None, base_dir: Path | None = None) -> LatModel:
