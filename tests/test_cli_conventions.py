@@ -186,3 +186,22 @@ def test_verbose_tells_the_stages_and_only_verbose(tmp_path, argv, capsys):
     else:
         assert "loop machine code" not in err
 
+
+def test_run_line_gives_the_runs_end_beside_the_judged_span(tmp_path, capsys):
+    """``judged 0-340.3 s of 0-340.4 s`` never said the run flew to 366.1 s: the line now
+    gives the run's first and last logged times and its rows, as its history holds them."""
+    from vsim.core.history import TimeHistory
+
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    th = TimeHistory.load(out)
+    line = next(x for x in text.splitlines() if "the run flew" in x)
+    assert line.startswith("  judged ")
+    t0, t1 = (f"{t:.1f}".removesuffix(".0") for t in (th.t_s[0], th.t_s[-1]))
+    assert line.endswith(f"; the run flew {t0}-{t1} s ({len(th):,} rows)"), line
+    stored = json.loads((out / "metrics.json").read_text())["flown"]
+    assert stored == {"t0_s": float(th.t_s[0]), "t1_s": float(th.t_s[-1]), "rows": len(th)}
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out),
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["flown"] == stored

@@ -115,13 +115,37 @@ def _print_text(args: argparse.Namespace, out: Any, metrics: dict[str, Any],
     if span is not None and span.partly:  # a trip, a late engage, a stop: say so first
         state += ", PARTLY JUDGED"
     print(f"{args.scenario}: {state}; {shown}")
-    if span is not None:
-        print(f"  {span.headline}")
+    flown = _flown_text(out)
+    if span is not None or flown:
+        print("  " + "; ".join(x for x in (span.headline if span else "", flown) if x))
     print(f"  {verdict_line(rows)} (see the verdict table in the report)")
     for path in files:
         print(f"  {path}")
     if (out / "recording.rrd").exists():
         print(f"  open the recording: rerun {out / 'recording.rrd'}  (or: vsim view {out})")
+
+
+def _flown(out: Any) -> dict[str, Any] | None:
+    """``metrics.json["flown"]`` of the run folder (its first and last times, its rows);
+    None for a file without it (an older vsim's)."""
+    import json
+    from pathlib import Path
+
+    try:
+        flown = json.loads((Path(out) / "metrics.json").read_text()).get("flown")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return flown if isinstance(flown, dict) else None
+
+
+def _flown_text(out: Any) -> str:
+    """``the run flew 0-366.1 s (10,985 rows)``; "" when the folder does not say."""
+    flown = _flown(out)
+    try:  # as the judged span writes its times: a tenth of a second, "0" not "0.0"
+        t0, t1 = (f"{float(flown[k]):.1f}".removesuffix(".0") for k in ("t0_s", "t1_s"))
+        return f"the run flew {t0}-{t1} s ({int(flown['rows']):,} rows)"
+    except (KeyError, TypeError, ValueError):
+        return ""
 
 
 def _print_json(args: argparse.Namespace, out: Any, metrics: dict[str, Any],
@@ -135,6 +159,7 @@ def _print_json(args: argparse.Namespace, out: Any, metrics: dict[str, Any],
         "status": "complete" if metrics.get("complete") else "incomplete",
         "exit_status": code,
         "judged": None if span is None else span.as_dict(),
+        "flown": _flown(out),
         "not_met": [r.get("metric") for r in rows if r.get("status") == "not met"],
         "verdicts": rows,
         "metrics": metrics,

@@ -283,6 +283,7 @@ def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
         "case": chosen,
         "verdicts": rows,
         "judged": None if span is None else span.as_dict(),
+        "flown": flown_span(th),
         "metrics": flat,
         "windows": {k: list(v) for k, v in wins.items()},
         "meta": th.meta.to_json_dict(),
@@ -292,6 +293,15 @@ def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
     t0 = time.perf_counter()
     write_bytes_whole(out / METRICS_FILE, json.dumps(_clean(doc), indent=2, default=str).encode())
     log_written(out / METRICS_FILE, t0)
+
+
+def flown_span(th: TimeHistory) -> dict[str, Any]:
+    """What the run flew, beside what its verdicts judged (``metrics.json["flown"]``):
+    its first and last logged times, s, and its rows (an ILS approach flies on past the
+    disengage to its touchdown)."""
+    n = len(th)
+    return {"t0_s": float(th.t_s[0]) if n else None,
+            "t1_s": float(th.t_s[-1]) if n else None, "rows": n}
 
 
 def estimate_output_bytes(th: TimeHistory, *, recording: bool = True, report: bool = True,
