@@ -176,3 +176,48 @@ def test_run_starts_a_recording_child_only_for_a_file_that_records(tmp_path, mon
     assert main(["run", str(path), "--out", str(tmp_path / "run"), "--duration", "0.5"]) == 0
     assert bool(calls) is started
     assert (tmp_path / "run" / "recording.rrd").exists() is started
+
+
+#: What ``-v`` says of a run (issue 25): the stages that take time or decide something.
+VERBOSE_LINES = ("scenario 'ils_standard' loaded from", "host B26 loaded in",
+                 "host trimmed: vt ", "trim_schedules: cache ", "lateral gains T: cache ",
+                 "pitch gains designed: k_theta ", "setup ready in", "loop started: up to ",
+                 "loop ended at t = ", "wrote history.parquet (", "wrote report.html (",
+                 "wrote recording.rrd (", "wrote metrics.json (")
+
+
+@pytest.mark.parametrize("argv", [["-v"], [], ["-q"]])
+def test_verbose_tells_the_stages_and_only_verbose(tmp_path, argv, capsys):
+    """``-v`` puts a debug line on stderr for each stage of a short ILS run; the default
+    and ``-q`` none of them."""
+    assert main([*argv, "run", str(ROOT / "scenarios" / "ils_standard.toml"), "--duration",
+                 "2", "--out", str(tmp_path / "run")]) == 0
+    err = capsys.readouterr().err
+    said = [line for line in VERBOSE_LINES if line in err]
+    assert said == (list(VERBOSE_LINES) if argv == ["-v"] else []), err
+    if argv == ["-v"]:  # with the numbers: trim values, sizes, seconds
+        assert re.search(r"host trimmed: vt \d+\.\d ft/s, alpha -?\d+\.\d\d deg", err), err
+        assert re.search(r"wrote metrics\.json \([\d,]+ kB\) in \d+\.\d\d s", err), err
+        assert "loop machine code: cache hit" in err or "compiling the emulation loop" in err
+    else:
+        assert "loop machine code" not in err
+
+
+def test_run_line_gives_the_runs_end_beside_the_judged_span(tmp_path, capsys):
+    """``judged 0-340.3 s of 0-340.4 s`` never said the run flew to 366.1 s: the line now
+    gives the run's first and last logged times and its rows, as its history holds them."""
+    from vsim.core.history import TimeHistory
+
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    th = TimeHistory.load(out)
+    line = next(x for x in text.splitlines() if "the run flew" in x)
+    assert line.startswith("  judged ")
+    t0, t1 = (f"{t:.1f}".removesuffix(".0") for t in (th.t_s[0], th.t_s[-1]))
+    assert line.endswith(f"; the run flew {t0}-{t1} s ({len(th):,} rows)"), line
+    stored = json.loads((out / "metrics.json").read_text())["flown"]
+    assert stored == {"t0_s": float(th.t_s[0]), "t1_s": float(th.t_s[-1]), "rows": len(th)}
+    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS)), "--out", str(out),
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["flown"] == stored
