@@ -52,3 +52,43 @@ def test_no_sweep_no_section(tmp_path):
     assert frequency_section_html(th) == ""
     page = build_report(_run(), tmp_path, metrics={}, rows=[]).read_text(encoding="utf-8")
     assert "id='freq-table'" in page
+
+
+def _written(tmp_path, th):
+    """``th`` written as a run folder (no recording): its report and its judged rows."""
+    from vsim.analysis.metrics import read_verdict_rows
+    from vsim.outputs.write import write_outputs
+
+    write_outputs(th, tmp_path, recording=False)
+    return (tmp_path / "report.html").read_text(), read_verdict_rows(tmp_path)
+
+
+def _banner(html):
+    return html.split("id='overall'>", 1)[1].split("</div>", 1)[0]
+
+
+def test_a_sweep_cut_short_is_not_every_bar_met(tmp_path):
+    # the review's `vsim run freq_pitch.toml --duration 30`: the time-domain bars met,
+    # the MUAD bars not judged (record 0-189 s); the banner said "every bar met (2 of 2)"
+    html, rows = _written(tmp_path, _run(t_end_s=30.0))
+    muad = {r["metric"]: r for r in rows if r["metric"].endswith("_muad")}
+    assert set(muad) == {"theta_muad", "q_muad"}
+    assert {r["status"] for r in muad.values()} == {"not judged"}
+    assert all("before the sweep's record" in r["reason"] for r in muad.values())
+    banner = _banner(html)
+    assert "every bar met" not in banner and "banner ok" not in html.split("id='overall'")[0]
+    assert "not judged: 2" in banner
+    from vsim.analysis.metrics import verdict_counts
+
+    assert verdict_counts(rows)["not judged"] == 2
+
+
+def test_a_whole_sweep_counts_its_muad_bars_as_met(tmp_path):
+    html, rows = _written(tmp_path, _run())
+    from vsim.analysis.metrics import verdict_counts
+
+    muad = [r for r in rows if r["metric"].endswith("_muad")]
+    assert [r["status"] for r in muad] == ["met", "met"]
+    time_domain = [r for r in rows if not r["metric"].endswith("_muad")]
+    assert verdict_counts(rows)["met"] == verdict_counts(time_domain)["met"] + 2
+    assert _banner(html).startswith("Verdict: every bar met")

@@ -587,3 +587,30 @@ def _problems(th: Any, t0: float, t1: float) -> list[str]:
         if eng.size and np.any(eng < 0.5):
             found.append("the VSS was disengaged during the sweep")
     return found
+
+
+def muad_rows(result: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The MUAD bars of :func:`analyse_history`'s result as verdict rows, one per bar quantity.
+
+    What lets a sweep run's headline and summary count its frequency-domain bars with
+    the time-domain ones (:func:`vsim.analysis.metrics.frequency_row`): a record cut
+    short is "not judged" there too, never hidden behind "every bar met". A bar
+    quantity the history lacks is a row not judged.
+    """
+    from vsim.analysis.metrics import frequency_row
+
+    rows = []
+    for name in result.get("bar_quantities", ()):
+        q = result.get("quantities", {}).get(name)
+        if q is None:
+            rows.append(frequency_row(name, None, None, "not in the history"))
+            continue
+        m = q["muad"]
+        margin = m.get("margin_min")
+        rows.append(frequency_row(name, margin if _finite(margin) else None, m["verdict"],
+                                  str(m.get("why") or "")))
+    return rows
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)

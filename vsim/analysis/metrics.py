@@ -743,6 +743,8 @@ def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, A
     failure = str(failure if failure is not None else row.get("run_incomplete") or "")
     if failure:  # kept on the row: judged again without the run at hand, it says the same
         out["run_incomplete"] = failure
+    if FREQUENCY_VERDICT in row:
+        return _judged_frequency(out, failure)
     if row.get("by_design"):
         by_design = _judged_by_design(dict(out), failure)
         if by_design is not None:
@@ -763,6 +765,63 @@ def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, A
         status, passed = "met", True
     out.update(status=status, passed=passed, passed_cal=judged["cal"],
                passed_part60=judged["part60"], reason=causes[0] if causes else "")
+    return out
+
+
+#: The key of a frequency-domain row (:func:`frequency_row`): the MUAD verdict of
+#: ``vsim.analysis.freq.judge_muad``, True, False or None (not judged).
+FREQUENCY_VERDICT = "muad_verdict"
+
+
+def frequency_row(quantity: str, margin_left: float | None, verdict: bool | None,
+                  why: str) -> dict[str, Any]:
+    """A verdict row for one followed quantity's MUAD bar (docs/frequency.md).
+
+    Counted, named and grouped with the time-domain rows (:func:`verdict_counts`,
+    :func:`verdict_headline`, :func:`verdict_line`); judged again by :func:`judge_row`
+    from its MUAD verdict, which only the frequency analysis of the history can
+    work out again (a stopped run's is never met).
+
+    Parameters
+    ----------
+    quantity : str
+        The followed quantity as the analysis names it (``theta_deg``, ``p_deg_s``); the
+        row is ``theta_muad``, ``p_muad``.
+    margin_left : float or None
+        The least share of the MUAD envelope's margin left over the band, fraction
+        (1 a perfect match; shown as a percentage).
+    verdict : bool or None
+        True inside the bar, False outside, None not judged.
+    why : str
+        The analysis's reason, without a leading "not judged: ".
+    """
+    value = None if margin_left is None else 100.0 * margin_left
+    return judge_row({
+        "metric": f"{quantity.split('_')[0]}_muad", "value": _finite_or_none(value),
+        "unit": "% MUAD margin left", "bar_cal": None, "bar_part60": None,
+        "passed_cal": None, "passed_part60": None, "passed": None, "status": "",
+        "reason": "", "source_cal": "", "source_part60": "",
+        "note": "MIL-STD-1797A MUAD envelopes, models/muad.toml (the Frequency response "
+                "section)",
+        FREQUENCY_VERDICT: verdict, "muad_why": why.removeprefix("not judged: "),
+    })
+
+
+def _judged_frequency(out: dict[str, Any], failure: str) -> dict[str, Any]:
+    """A frequency-domain row judged: outside MUAD is "not met" over any record; a stopped
+    run or the analysis's "not judged" leaves it not judged; else "met"."""
+    verdict = out.get(FREQUENCY_VERDICT)
+    why = str(out.get("muad_why") or "")
+    if verdict is False:
+        status, passed, reason = "not met", False, ""
+    elif failure:
+        status, passed, reason = "not judged", None, f"run incomplete ({failure})"
+    elif verdict is True:
+        status, passed, reason = "met", True, ""
+    else:
+        status, passed, reason = "not judged", None, why or "no reason recorded"
+    out.update(status=status, passed=passed, passed_cal=None, passed_part60=None,
+               reason=reason)
     return out
 
 
@@ -826,6 +885,8 @@ def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
 def read_run_verdicts(run_dir: str | Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """The verdict rows of a run folder's ``metrics.json``, judged again, and its metrics.
 
+    The rows are ``verdicts`` and, for a sweep run, ``frequency_verdicts`` (the MUAD bars).
+
     Each row is judged (:func:`judge_row`) with the file's ``complete`` and
     ``failure``: a stopped run's rows are never met, whatever they say. Empty
     rows and metrics if the file is missing or holds none.
@@ -842,6 +903,8 @@ def read_run_verdicts(run_dir: str | Path) -> tuple[list[dict[str, Any]], dict[s
     metrics = doc.get("metrics") if isinstance(doc.get("metrics"), dict) else {}
     if not isinstance(rows, list):
         return [], metrics
+    more = doc.get("frequency_verdicts")  # a sweep's MUAD bars, counted with the rest
+    rows = rows + (more if isinstance(more, list) else [])
     failure = None if doc.get("complete") is not False else str(
         doc.get("failure") or "no reason recorded")
     return [judge_row(r, failure) for r in rows if isinstance(r, dict)], metrics
@@ -889,6 +952,9 @@ def _outside(row: Mapping[str, Any]) -> str:
             if row.get(f"passed_{key}") is False]
     value = _number(row.get("value"))
     shown = "?" if value is None else f"{value:.3g}"
+    if FREQUENCY_VERDICT in row:  # its bar is the MUAD envelope's: the analysis says how
+        shown = "?" if value is None else f"{value:.0f} %"
+        return f"{row['metric']} {shown} margin left ({row.get('muad_why', '')})"
     return f"{row['metric']} {shown} {row.get('unit', '')} ({', '.join(bars)})"
 
 

@@ -141,11 +141,27 @@ def write_outputs(
     out.mkdir(parents=True, exist_ok=True)
     chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
                                                            extra_metrics)
-    timings = _write_views(th, out, flat, rows, chosen, table_i, recording=recording,
-                           report=report, recording_rate_hz=recording_rate_hz,
-                           apart=recording_apart)
-    _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span)
+    # a sweep's MUAD bars, counted with the rows in every view (the flat counts and the
+    # verdicts list stay the time domain's: metrics.json keeps them apart)
+    freq_rows = frequency_rows(th)
+    timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
+                           recording=recording, report=report,
+                           recording_rate_hz=recording_rate_hz, apart=recording_apart)
+    _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span, freq_rows)
     return _clean(flat)
+
+
+def frequency_rows(th: TimeHistory) -> list[dict[str, Any]]:
+    """The MUAD verdict rows of a run flown with a sweep input (docs/frequency.md), else [].
+
+    Stored in ``metrics.json["frequency_verdicts"]``; a stopped run's are never met.
+    """
+    from vsim.analysis.freq import analyse_history, muad_rows, sweep_of
+    from vsim.analysis.metrics import settle_rows
+
+    if not len(th) or sweep_of(th.meta) is None:
+        return []
+    return settle_rows(muad_rows(analyse_history(th)), th)
 
 
 def run_metrics(th: TimeHistory, case: str | None = None
@@ -256,7 +272,7 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
 def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
                         rows: list[dict[str, Any]], flat: dict[str, Any],
                         wins: dict[str, tuple[float, float]], timings: dict[str, float],
-                        span: Any) -> None:
+                        span: Any, freq_rows: Sequence[Mapping[str, Any]] = ()) -> None:
     """Write ``metrics.json``, last: its file list names every file the folder holds."""
     stop_s = float(th.t_s[-1]) if len(th) else 0.0
     doc = {
@@ -266,6 +282,7 @@ def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
         "stopped_at_s": None if th.complete else stop_s,
         "case": chosen,
         "verdicts": rows,
+        "frequency_verdicts": list(freq_rows),
         "judged": None if span is None else span.as_dict(),
         "metrics": flat,
         "windows": {k: list(v) for k, v in wins.items()},
