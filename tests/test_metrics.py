@@ -312,29 +312,35 @@ def test_the_headline_groups_met_not_met_and_by_design():
 
     rows = verdicts(APPROACH_MAXIMA, mode="pitch_following")
     head = verdict_headline(rows, {})
-    assert head.startswith("one or more bars not met: 2 of 4 met; not met: "
+    assert head.startswith("one or more bars not met: 2 met, 2 not met, 5 not followed by "
+                           "design; not met: "
                            "p_error_max_deg_s 5.73 deg/s (Part 60 bar 2); "
                            "phi_error_max_deg 3.1 deg (Part 60 bar 2); "
                            "not followed by design in pitch-angle following: "
                            "alpha 4.07 deg, gamma 5.69 deg, h-dot 18.7 ft/s, n_z 0.361 g, "
                            "airspeed 19.7 ft/s")
-    # the line names every verdict outside its bar, those set aside by design too
+    # the line: the same count as the headline, then every verdict outside its bar named,
+    # those set aside by design in their own group with the bar each misses
     line = verdict_line(rows)
-    assert line.startswith("verdicts outside their bar: 2 (not met: p_error_max_deg_s ")
-    for name in ("alpha_error_max_deg 4.07 deg (Part 60 bar 1.5)",
-                 "n_z_error_max_g 0.361 g (Part 60 bar 0.1)",
-                 "vt_error_max_fps 19.7 ft/s (Part 60 bar 5.06)"):
+    assert line.startswith("verdicts: 2 met, 2 not met, 5 not followed by design; not met: "
+                           "p_error_max_deg_s ")
+    for name in ("alpha_error_max_deg 4.07 deg (outside the Part 60 bar 1.5)",
+                 "n_z_error_max_g 0.361 g (outside the Part 60 bar 0.1)",
+                 "vt_error_max_fps 19.7 ft/s (outside the Part 60 bar 5.06)"):
         assert name in line
     # vsim's own bar, in the Part 60 column, never called a Part 60 bar
-    assert "gamma_error_max_deg 5.69 deg (vsim's bar, derived from Part 60 2.e.1: 1.5)" in line
-    assert "h_dot_error_max_fps 18.7 ft/s (vsim's bar, derived from Part 60 2.e.1: 5.39)" in line
+    assert ("gamma_error_max_deg 5.69 deg (outside the vsim's bar, derived from Part 60 "
+            "2.e.1: 1.5)") in line
+    assert ("h_dot_error_max_fps 18.7 ft/s (outside the vsim's bar, derived from Part 60 "
+            "2.e.1: 5.39)") in line
     reason = by_design_reason(rows)
     assert "seed 001 Sec. 2" in reason and "lift-curve slope" in reason
     # followed quantities only: every bar met reads so, with the exceptions named
     ok = verdicts({**APPROACH_MAXIMA, "p_error_max_deg_s": 1.0, "phi_error_max_deg": 1.0},
                   mode="pitch_following")
-    assert verdict_headline(ok, {}).startswith("every bar met (4 of 4); not followed by "
-                                               "design in pitch-angle following: alpha")
+    assert verdict_headline(ok, {}).startswith(
+        "every bar met: 4 met, 0 not met, 5 not followed by design; not followed by design in "
+        "pitch-angle following: alpha")
 
 
 def test_more_than_three_failures_are_all_named():

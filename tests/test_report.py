@@ -631,12 +631,16 @@ def test_the_report_groups_verdicts_and_says_the_reason_by_design_once(tmp_path)
     assert "one or more bars not met" not in banner
     reason = "the B-26 lift-curve slope is about twice the C-5A"
     assert text.count(reason) == 1 and "seed 001 Sec. 2 and Fig. 11" in banner
-    # the table: one group each, the alpha bar still shown and failed
+    # the table: one group each, named as the banner counts them
+    assert banner.startswith("Verdict: every bar met: 2 met, 0 not met, 5 not followed by design")
     groups = re.findall(r"<tr class='group'><th colspan='9'>([^<(]+)", text)
     assert [g.split(":")[0].strip() for g in groups] == [
         "Met", "Not followed by design in pitch-angle following", "No bar"]
+    # the alpha bar still shown and missed, but in the group's colour: no red FAIL beside
+    # "not followed by design" (the review's table had both in one row)
     alpha = re.search(r"<code>alpha_error_max_deg</code>.*?</tr>", text).group(0)
-    assert "<td>1.5</td>" in alpha and '<td class="fail">FAIL</td>' in alpha
+    assert "<td>1.5</td>" in alpha and '<td class="design">outside</td>' in alpha
+    assert "FAIL" not in alpha and 'class="fail"' not in alpha
     assert "not followed by design" in alpha
 
 

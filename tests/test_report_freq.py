@@ -77,7 +77,8 @@ def test_a_sweep_cut_short_is_not_every_bar_met(tmp_path):
     assert all("before the sweep's record" in r["reason"] for r in muad.values())
     banner = _banner(html)
     assert "every bar met" not in banner and "banner ok" not in html.split("id='overall'")[0]
-    assert "not judged: 2" in banner
+    assert "2 not judged" in banner
+    assert "not judged: theta_muad, q_muad (the run ends at 30.0 s" in banner
     from vsim.analysis.metrics import verdict_counts
 
     assert verdict_counts(rows)["not judged"] == 2

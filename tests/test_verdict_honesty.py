@@ -73,7 +73,8 @@ def test_vsim_report_does_not_call_a_nan_run_a_pass(tmp_path, capsys):
     assert main(["report", str(tmp_path), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     assert "0 verdict(s) failed" not in last
-    assert "verdicts outside their bar: 0, not judged: " in last and "(NaN" in last
+    assert "verdicts: 0 met, 0 not met, " in last and "not judged: theta_error_max_deg" in last
+    assert "(NaN" in last
     html = (tmp_path / "report.html").read_text()
     assert "every bar met" not in html and "not judged" in html
 
@@ -158,8 +159,8 @@ def test_the_verdict_line_names_the_reasons():
     th = run_history(40.0, engaged_from_s=39.5)
     m = vm.following_metrics(th)
     line = vm.verdict_line(vm.verdicts(m, "step", window=vm.verdict_window(th, m)))
-    assert line.startswith("verdicts outside their bar: 0, not judged: ")
-    assert "(judged 0.5 s of 40 s asked)" in line
+    assert line.startswith("verdicts: 0 met, 0 not met, ")
+    assert "not judged: theta_error_max_deg" in line and "(judged 0.5 s of 40 s asked)" in line
 
 
 # ---------------------------------------------------- 3. a diverging model stops the run
@@ -320,8 +321,8 @@ def test_meta_rows_claiming_a_pass_are_judged_from_value_and_bar(tmp_path, capsy
     th.save(tmp_path / "saved")
     assert main(["report", str(tmp_path / "saved"), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert ("verdicts outside their bar: 1 (not met: far_max_deg 99 deg (CAL bar 1)), "
-            "not judged: 2 (NaN: no finite value)") in last
+    assert "; not met: far_max_deg 99 deg (CAL bar 1); " in last
+    assert last.endswith("; not judged: nan_max_deg, none_max_deg (NaN: no finite value)")
 
 
 def test_extra_rows_claiming_a_pass_are_judged_too(tmp_path):
@@ -339,8 +340,8 @@ def test_an_edited_metrics_json_is_judged_again_when_read(tmp_path):
     assert [r["status"] for r in vm.read_verdict_rows(tmp_path)] == [
         "not met", "not judged", "not judged", "no bar"]
     line = vm.verdict_line(_stored_rows())
-    assert line == ("verdicts outside their bar: 1 (not met: far_max_deg 99 deg (CAL bar 1)), "
-                    "not judged: 2 (NaN: no finite value)")
+    assert line == ("verdicts: 0 met, 1 not met, 2 not judged; not met: far_max_deg 99 deg "
+                    "(CAL bar 1); not judged: nan_max_deg, none_max_deg (NaN: no finite value)")
     assert vm.all_passed(_stored_rows()) is False
 
 
@@ -371,7 +372,8 @@ def test_a_stopped_runs_metrics_json_claiming_a_pass_is_read_as_not_judged(tmp_p
     (row,) = vm.read_verdict_rows(tmp_path)
     assert row["status"] == "not judged" and row["reason"] == f"run incomplete ({RECURSION})"
     assert vm.verdict_line(vm.read_verdict_rows(tmp_path)) == (
-        f"verdicts outside their bar: 0, not judged: 1 (run incomplete ({RECURSION}))")
+        f"verdicts: 0 met, 0 not met, 1 not judged; not judged: far_max_deg (run incomplete "
+        f"({RECURSION}))")
 
 # ------------------------------------------- 6. a not-judged reason names its first cause
 
@@ -387,7 +389,8 @@ def test_a_stopped_run_of_nan_names_the_stop_not_the_nan(tmp_path, capsys):
     th.save(tmp_path / "saved")
     assert main(["report", str(tmp_path / "saved"), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert last.endswith(f"not judged: {len(barred)} (run incomplete ({RECURSION}))")
+    assert f"{len(barred)} not judged; not judged: " in last
+    assert last.endswith(f"{barred[-1]['metric']} (run incomplete ({RECURSION}))")
 
 
 def test_a_short_window_is_named_before_a_nan_value():
@@ -408,8 +411,10 @@ def test_the_verdict_line_counts_each_reason_when_there_are_several():
              if r["status"] == "not judged"]
     nan = [vm.make_row("gs_dev_max_dots", math.nan, "dots", 1.0)]
     line = vm.verdict_line(short + nan + nan)
-    assert line == (f"verdicts outside their bar: 0, not judged: {len(short) + 2} "
-                    f"({len(short)} judged 0.5 s of 40 s asked; 2 NaN: no finite value)")
+    names = ", ".join(r["metric"] for r in short)
+    assert line == (f"verdicts: 0 met, 0 not met, {len(short) + 2} not judged; not judged: "
+                    f"{names} (judged 0.5 s of 40 s asked); gs_dev_max_dots, gs_dev_max_dots "
+                    "(NaN: no finite value)")
 
 
 def test_vsim_run_prints_the_stop_as_the_reason(diverging_model, tmp_path, capsys):
@@ -417,7 +422,7 @@ def test_vsim_run_prints_the_stop_as_the_reason(diverging_model, tmp_path, capsy
     assert main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out", str(out),
                  "--aircraft", "linear", "--duration", "40"]) == 1
     doc = json.loads((out / "metrics.json").read_text())
-    line = next(s for s in capsys.readouterr().out.splitlines() if "verdicts outside" in s)
+    line = next(s for s in capsys.readouterr().out.splitlines() if "verdicts: " in s)
     assert f"(run incomplete ({doc['failure']}))" in line
 
 
@@ -515,7 +520,7 @@ def test_a_late_engage_is_partly_judged_in_the_report_line(tmp_path, capsys):
     assert main(["report", str(tmp_path), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     assert last.startswith("run complete, partly judged: 39.5-40 s; the test input was over "
-                           "at 1 s, before the engage; verdicts outside their bar: 0")
+                           "at 1 s, before the engage; verdicts: 0 met, 0 not met, ")
     assert "(judged 0.5 s: the test input was over at 1 s, before the engage)" in last
     doc = json.loads((tmp_path / "metrics.json").read_text())
     assert doc["metrics"]["judged_partly"] is True
@@ -530,7 +535,8 @@ def test_a_whole_run_judged_says_so(tmp_path):
     assert not any(k.startswith("after_disengage/") for k in flat)
     html = (tmp_path / "report.html").read_text()
     # the met bars counted, then what pitch-angle following leaves to the host, named
-    assert "Verdict: every bar met (2 of 2); not followed by design in pitch-angle " in html
+    assert ("Verdict: every bar met: 2 met, 0 not met, 5 not followed by design; not followed"
+            " by design in pitch-angle ") in html
     assert "; judged 0-40 s of 0-40 s." in html
 
 
@@ -563,9 +569,63 @@ def test_the_verdict_line_names_the_bars_missed(tmp_path, capsys):
     th.save(tmp_path)
     assert main(["report", str(tmp_path), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert last == ("run complete; verdicts outside their bar: 1 (not met: "
-                    "theta_error_max_deg 0.32 deg (CAL bar 0.1))")
+    assert last.startswith("run complete; verdicts: 1 met, 1 not met, 5 not followed by "
+                           "design; not met: theta_error_max_deg 0.32 deg (CAL bar 0.1); not "
+                           "followed by design in pitch-angle following: alpha_error_max_deg ")
+    assert last.endswith("vt_error_max_fps 0 ft/s (inside its bar)")
     html = (tmp_path / "report.html").read_text()
-    assert ("Verdict: one or more bars not met: 1 of 2 met; not met: theta_error_max_deg "
-            "0.32 deg (CAL bar 0.1); not followed by design in pitch-angle following: ") in html
+    # the banner counts and names the groups as the CLI's line does
+    assert ("Verdict: one or more bars not met: 1 met, 1 not met, 5 not followed by design; "
+            "not met: theta_error_max_deg 0.32 deg (CAL bar 0.1); not followed by design in "
+            "pitch-angle following: ") in html
     assert "; judged 0-40 s of 0-40 s." in html
+
+
+# ------------------------ 8. a row not judged says why from its window, and is named
+
+
+def test_an_approach_ended_before_its_window_is_not_flown_and_named():
+    """The review's ils_standard --duration 30: "not judged: 2 (NaN: no finite value)"."""
+    from vsim.outputs.report import verdict_table_html
+    from vsim.outputs.write import _approach_rows
+
+    flat = {"gs_dev_max_dots": math.nan, "loc_dev_max_dots": math.nan,
+            "events": {"engage": 0.0}}
+    rows = vm.settle_rows(_approach_rows(flat), run_history(30.0))
+    why = "not flown: the run ended before its outer marker to 200 ft window"
+    assert [(r["status"], r["reason"]) for r in rows] == [("not judged", why)] * 2
+    line = vm.verdict_line(rows)
+    assert line == f"verdicts: 0 met, 0 not met, 2 not judged; not judged: gs_dev_max_dots, " \
+                   f"loc_dev_max_dots ({why})"
+    head = vm.verdict_headline(rows, {})
+    assert head.startswith("not every bar judged: 0 met, 0 not met, 2 not judged; not judged: "
+                           "gs_dev_max_dots, loc_dev_max_dots")
+    # styled apart from a FAIL: no red cell for a verdict not given
+    table = verdict_table_html(rows)
+    assert 'class="fail"' not in table and table.count('<td class="unjudged">not judged') == 2
+
+
+def test_an_approach_ended_inside_its_window_is_not_judged_unless_already_missed():
+    from vsim.outputs.write import _approach_rows
+
+    flat = {"gs_dev_max_dots": 0.4, "loc_dev_max_dots": 1.7,
+            "events": {"outer_marker": 20.0}}  # no decision_height: the window not whole
+    gs, loc = vm.settle_rows(_approach_rows(flat), run_history(30.0))
+    assert (gs["status"], gs["reason"]) == (
+        "not judged", "the run ended inside its outer marker to 200 ft window")
+    assert loc["status"] == "not met"  # a max can only grow: outside its bar over any span
+    whole = {**flat, "events": {"outer_marker": 20.0, "decision_height": 80.0}}
+    assert [r["status"] for r in vm.settle_rows(_approach_rows(whole), run_history(30.0))] \
+        == ["met", "not met"]
+
+
+def test_a_not_judged_banner_is_neither_green_nor_red(tmp_path):
+    th = run_history(40.0, engaged_from_s=39.5, meta={"engage_s": 39.5})
+    write_outputs(th, tmp_path, recording=False, report=True,
+                  extra_rows=[vm.make_row("gs_dev_max_dots", math.nan, "dots", 1.0)])
+    html = (tmp_path / "report.html").read_text()
+    assert "<div class='banner' id='overall'>" in html  # partly judged: a span cut short
+    write_outputs(run_history(40.0), tmp_path / "b", recording=False, report=True,
+                  extra_rows=[vm.make_row("gs_dev_max_dots", math.nan, "dots", 1.0)])
+    html = (tmp_path / "b" / "report.html").read_text()
+    assert "<div class='banner unjudged' id='overall'>Verdict: not every bar judged: " in html

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -536,48 +535,49 @@ def _inside_bars(rows: Sequence[Mapping[str, Any]]) -> tuple[int, int]:
 
 
 def verdict_headline(rows: Sequence[Mapping[str, Any]], metrics: Mapping[str, Any]) -> str:
-    """The run's verdict in one sentence: the bars, the exceptions by design, the span judged.
+    """The run's verdict in one sentence: the lead, the one count, each group named.
 
-    ``every bar met (9 of 9)`` only when every row with a bar, other than the
-    quantities the run's VSS mode does not follow by design, is met over the whole
-    span asked; those follow by name (:func:`by_design_text`), then the span
-    (``judged 0-60 s of 0-60 s``). A span short of it (:func:`judged_span`) leads:
-    ``partly judged: 0-13.8 s of 0-60 s; <why>; <after>; inside their bar over the
-    span judged: 5 of 5``, then every row outside its bar (:func:`not_met_text`).
-    Otherwise ``one or more bars not met: 7 of 9 met; not met: ...`` or ``not given
-    (...)``.
+    The lead: ``every bar met`` only when every row with a bar is met (the rows the
+    VSS mode does not follow by design set apart, :func:`by_design_text`) and the span
+    asked was judged whole; ``one or more bars not met``; ``not every bar judged``
+    (none missed, one or more not judged); ``no bar to judge by``. A span short of
+    the one asked (:func:`judged_span`) leads instead: ``partly judged: 0-13.8 s of
+    0-60 s; <why>; <after>``. Then the count (:func:`counts_text`: met, not met, not
+    followed by design, not judged, as the CLI's line and the verdict table name them),
+    every row not met, not followed by design and not judged by name, and the span
+    (``judged 0-60 s of 0-60 s``).
     """
     judged = [judge_row(r) for r in rows]
-    overall = all_passed(judged)
-    span = judged_span(judged, metrics)
-    outside = not_met_text(judged)
-    design = by_design_text(judged, bars=False)  # their bars: the verdict table's
     counts = verdict_counts(judged)
-    barred = counts["met"] + counts["not met"]
+    span = judged_span(judged, metrics)
+    named = [t for t in (not_met_text(judged), by_design_text(judged, bars=False),
+                         not_judged_text(judged)) if t]
     if span is not None and span.partly:
-        inside, barred_all = _inside_bars([r for r in judged if r["status"] != "by design"])
-        tail = (f"inside their bar over the span judged: {inside} of {barred_all}"
-                if barred_all else "")
-        return "; ".join(t for t in (span.headline, tail, outside, design) if t)
-    if overall is False:
-        text = f"one or more bars not met: {counts['met']} of {barred} met; {outside}"
-    elif overall:
-        text = f"every bar met ({counts['met']} of {barred})"
+        inside, barred = _inside_bars([r for r in judged if r["status"] != "by design"])
+        tail = [f"inside their bar over the span judged: {inside} of {barred}"] if barred else []
+        return "; ".join([span.headline, counts_text(judged), *tail, *named])
+    if counts["not met"]:
+        lead = "one or more bars not met"
     elif counts["not judged"]:
-        text = f"not given ({verdict_line(judged)})"
+        lead = "not every bar judged"
+    elif counts["met"]:
+        lead = "every bar met"
     else:
-        text = "no bar to judge by"
-    return "; ".join(t for t in (text, design, span.headline if span else "") if t)
+        lead = "no bar to judge by"
+    return "; ".join([f"{lead}: {counts_text(judged)}", *named,
+                      *([span.headline] if span else [])])
 
 
 def by_design_text(rows: Sequence[Mapping[str, Any]], bars: bool = True,
                    outside_only: bool = False) -> str:
-    """``not followed by design in pitch-angle following: alpha_error_max_deg 4.07 deg (Part
-    60 bar 1.5); gamma_error_max_deg 5.69 deg (no bar)`` ("" if no row is "by design").
+    """``not followed by design in pitch-angle following: alpha_error_max_deg 4.07 deg
+    (outside the Part 60 bar 1.5); vt_error_max_fps 0.13 ft/s (inside its bar)`` ("" if
+    no row is "by design").
 
     Every such row, judged again (:func:`judge_row`), named with its value and (with
-    ``bars``) its bars, missed or not; without ``bars`` by its quantity alone (``alpha
-    4.07 deg, h-dot 18.7 ft/s``); with ``outside_only`` only those outside a bar.
+    ``bars``) each bar it is outside, or "inside its bar" / "no bar"; without ``bars`` by
+    its quantity alone (``alpha 4.07 deg, h-dot 18.7 ft/s``); with ``outside_only`` only
+    those outside a bar.
     The mode's reason is :func:`by_design_reason`'s.
     """
     out = [r for r in map(judge_row, rows) if r["status"] == "by design"
@@ -587,14 +587,13 @@ def by_design_text(rows: Sequence[Mapping[str, Any]], bars: bool = True,
     title = mode_exceptions(str(out[0]["by_design"])).title
     named = []
     for r in out:
-        missed = [bar_text(r, key) for key in ("cal", "part60")
+        missed = [f"outside the {bar_text(r, key)}" for key in ("cal", "part60")
                   if r.get(f"passed_{key}") is False]
-        inside = [f"inside the {bar_text(r, key)}" for key in ("cal", "part60")
-                  if r.get(f"passed_{key}")]
+        inside = any(r.get(f"passed_{key}") for key in ("cal", "part60"))
         value = _number(r.get("value"))
         shown = "?" if value is None else f"{value:.3g}"
-        if bars:
-            held = ", ".join(missed + inside) or "no bar"
+        if bars:  # the bars missed by name; one met is the verdict table's to show
+            held = ", ".join(missed) or ("inside its bar" if inside else "no bar")
             named.append(f"{r['metric']} {shown} {r.get('unit', '')} ({held})")
         else:  # a headline's: the quantity and its value, the rest in the verdict table
             quantity = r["metric"].split("_error_")[0]
@@ -698,7 +697,9 @@ def _withheld(row: Mapping[str, Any], value: float | None, failure: str) -> list
     """Why a row with a bar cannot be met, first cause first (empty: nothing withholds it).
 
     The order is what the reason names: the run stopped, then the span judged was
-    short of the one asked (a safety-pilot trip among its causes), then no value.
+    short of the one asked (a safety-pilot trip among its causes), then the run ended
+    inside (``window_cut``) or before (``window_not_flown``) the window the metric
+    has (the ILS task's "outer marker to 200 ft"), then no value.
     """
     causes = [f"run incomplete ({failure})"] if failure else []
     window = row.get("window")
@@ -707,7 +708,12 @@ def _withheld(row: Mapping[str, Any], value: float | None, failure: str) -> list
         short = "window gives no asked span" if w is None else w.shortfall()
         if short:
             causes.append(short)
-    if value is None:
+    if row.get("window_cut"):  # the run ended inside the window the metric has
+        causes.append(f"the run ended inside its {row['window_cut']} window")
+    unflown = row.get("window_not_flown")
+    if value is None and unflown:  # no value because the run never reached its window
+        causes.append(f"not flown: the run ended before its {unflown} window")
+    elif value is None:
         causes.append(NAN_REASON)
     for key in ("bar_cal", "bar_part60"):
         if row.get(key) is not None and _number(row[key]) is None:
@@ -970,31 +976,47 @@ def not_met_text(rows: Sequence[Mapping[str, Any]]) -> str:
     return "not met: " + "; ".join(_outside(r) for r in out)
 
 
-def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
-    """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``.
+#: The groups every verdict is counted in, in the words every output uses (the CLI's
+#: line, the report's banner and its table): :data:`STATUSES` by name, "no bar" left out.
+GROUP_NAMES = {"met": "met", "not met": "not met", "by design": "not followed by design",
+               "not judged": "not judged"}
 
-    The rows outside their bar are named (:func:`not_met_text`):
-    ``verdicts outside their bar: 1 (not met: theta_error_max_deg 0.312 deg (CAL bar
-    0.1)), ...``; then the rows the VSS mode does not follow by design, each named
-    (:func:`by_design_text`). The rows not judged are grouped by their reason (:func:`judge_row`),
-    first seen first; with more than one reason each is counted:
-    ``not judged: 5 (3 judged 0.5 s of 40 s asked; 2 NaN: no finite value)``.
+
+def counts_text(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``2 met, 1 not met, 5 not followed by design, 2 not judged``: the one count.
+
+    Met and not met always; the other groups when they hold a row. Rows judged
+    again (:func:`judge_row`); "no bar" rows are information, not verdicts.
+    """
+    counts = verdict_counts(rows)
+    return ", ".join(f"{counts[k]} {name}" for k, name in GROUP_NAMES.items()
+                     if counts[k] or k in ("met", "not met"))
+
+
+def not_judged_text(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``not judged: gs_dev_max_dots, loc_dev_max_dots (not flown: ...)`` ("" if none).
+
+    Every row not judged, named, grouped by its reason (first seen first).
+    """
+    named: dict[str, list[str]] = {}
+    for r in map(judge_row, rows):
+        if r["status"] == "not judged":
+            named.setdefault(str(r["reason"] or "no reason recorded"), []).append(r["metric"])
+    return "not judged: " + "; ".join(f"{', '.join(m)} ({why})" for why, m in named.items()) \
+        if named else ""
+
+
+def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``verdicts: 2 met, 1 not met, 5 not followed by design, 2 not judged; not met: ...``.
+
+    The one count (:func:`counts_text`), then every row of each group but "met" named:
+    outside its bar with the bar (:func:`not_met_text`), not followed by design with
+    its value and bars (:func:`by_design_text`), not judged with its reason
+    (:func:`not_judged_text`). The report's banner says the same (:func:`verdict_headline`).
     """
     judged = [judge_row(r) for r in rows]
-    counts = verdict_counts(judged)
-    line = f"verdicts outside their bar: {counts['not met']}"
-    if counts["not met"]:
-        line += f" ({not_met_text(judged)})"
-    design = by_design_text(judged, outside_only=True)
-    if design:  # outside their bar too, though no failure of the emulation: named
-        line += f", {design}"
-    if counts["not judged"]:
-        reasons = Counter(str(r["reason"] or "no reason") for r in judged
-                          if r["status"] == "not judged")
-        text = (next(iter(reasons)) if len(reasons) == 1
-                else "; ".join(f"{n} {why}" for why, n in reasons.items()))
-        line += f", not judged: {counts['not judged']} ({text})"
-    return line
+    named = (not_met_text(judged), by_design_text(judged), not_judged_text(judged))
+    return "; ".join([f"verdicts: {counts_text(judged)}", *(t for t in named if t)])
 
 
 def verdicts(

@@ -885,9 +885,9 @@ def _status_cell(row: Mapping[str, Any]) -> str:
     after = row.get("value_after_disengage")
     after = (f"<br><span class='after'>after the disengage: {_fmt(after)} (not judged)</span>"
              if isinstance(after, int | float) and not isinstance(after, bool) else "")
-    if status == "not judged":
+    if status == "not judged":  # no verdict given: styled apart from a FAIL, never red
         why = html.escape(str(row.get("reason") or "no reason recorded"))
-        return f'<td class="fail">not judged: {why}{after}</td>'
+        return f'<td class="unjudged">not judged: {why}{after}</td>'
     if status == "by design":
         return f'<td class="design">not followed by design{after}</td>'
     cell = _verdict_cell({"met": True, "not met": False}.get(status))
@@ -945,10 +945,20 @@ def _verdict_row_html(r: Mapping[str, Any]) -> str:
     return (
         f"<tr><td><code>{html.escape(r['metric'])}</code></td><td>{_fmt(r['value'])}</td>"
         f"<td>{html.escape(str(r['unit']))}</td><td>{_fmt(r['bar_cal'])}</td>"
-        f"{_verdict_cell(r.get('passed_cal'))}<td>{_part60_bar_cell(r)}</td>"
-        f"{_verdict_cell(r.get('passed_part60'))}{_status_cell(r)}"
+        f"{_bar_cell(r, 'cal')}<td>{_part60_bar_cell(r)}</td>"
+        f"{_bar_cell(r, 'part60')}{_status_cell(r)}"
         f'<td class="src">{notes}</td></tr>'
     )
+
+
+def _bar_cell(r: Mapping[str, Any], key: str) -> str:
+    """The "vs CAL" or "vs Part 60" cell: pass / FAIL, or, for a row not followed by design,
+    inside / outside in the group's colour (its bar is shown, but missing it is no failure
+    of the emulation, so it is never a red FAIL beside "not followed by design")."""
+    v = r.get(f"passed_{key}")
+    if r.get("status") == "by design" and v is not None:
+        return f'<td class="design">{"inside" if v else "outside"}</td>'
+    return _verdict_cell(v)
 
 
 def _part60_bar_cell(r: Mapping[str, Any]) -> str:
@@ -1081,11 +1091,12 @@ td,th{border:1px solid #bbb;padding:.25em .5em;vertical-align:top}
 th{background:#eee} td.pass{background:#dff0d8;color:#1d5e1d;font-weight:bold}
 td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
 td.design{background:#e8eef7;color:#2b4a75} tr.group th{text-align:left;background:#f7f7f7}
+td.unjudged{background:#fcf4dc;color:#7a5a00;font-style:italic}
 .why{font-weight:normal;font-size:.85em;margin-top:.4em}
 td.src{font-size:.8em;color:#555;max-width:30em}
 .after{font-size:.85em;font-weight:normal;color:#555} .banner{padding:.8em 1em;margin:1em 0;
 border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
-.ok{border-color:#1d5e1d;background:#e4f3e4}
+.ok{border-color:#1d5e1d;background:#e4f3e4} .unjudged{border-color:#b8860b;background:#fcf4dc}
 .caption{font-size:.85em;color:#555}
 span.kv{white-space:nowrap;margin-right:.9em} span.kv b,div.sub b{font-weight:600;color:#444}
 div.sub{margin:.15em 0 .15em .8em}
@@ -1343,7 +1354,9 @@ def _head_html(th: TimeHistory, rows: Sequence[Mapping[str, Any]], metrics: Mapp
         )
     headline = verdict_headline(rows, metrics)  # the bars, and the part of the run judged
     if all_passed(rows) is not None or verdict_counts(rows)["not judged"]:
-        cls = "banner ok" if headline.startswith("every bar met") and th.complete else "banner"
+        # green only for every bar met; amber where none is missed but some are not judged
+        cls = ("banner ok" if headline.startswith("every bar met") and th.complete else
+               "banner unjudged" if headline.startswith("not every bar judged") else "banner")
         reason = by_design_reason(rows)  # said once, here
         why = (f"<div class='why' id='by-design'>Not followed by design: "
                f"{html.escape(reason)}.</div>" if reason else "")

@@ -63,10 +63,19 @@ def _approach_rows(flat: Mapping[str, Any]) -> list[dict[str, Any]]:
     if "gs_dev_max_dots" not in flat:
         return []
     src = "ILS task bar: within +/-1 dot from the outer marker to 200 ft (seed 001 Sec. 4 task)"
-    return [
+    rows = [
         make_row("gs_dev_max_dots", flat.get("gs_dev_max_dots"), "dots", 1.0, None, src),
         make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots", 1.0, None, src),
     ]
+    # the window the metrics have (vsim.task.metrics.approach_metrics), from the events the
+    # run reached: a run that ended before it, or inside it, is not judged on it
+    events = flat.get("events") if isinstance(flat.get("events"), Mapping) else {}
+    window = "outer marker to 200 ft"
+    if not {"outer_marker", "gs_capture"} & set(events):
+        rows = [{**r, "window_not_flown": window} for r in rows]
+    elif "decision_height" not in events:
+        rows = [{**r, "window_cut": window} for r in rows]
+    return rows
 
 
 def _merge(flat: dict[str, Any], more: Mapping[str, Any] | None, source: str) -> None:
