@@ -20,16 +20,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="Bode figure format in DIR/figures (default png)")
 
 
-def _line(name: str, q: dict) -> str:
+def _line(name: str, q: dict, problems: list[str]) -> str:
+    """One quantity's line; a reason the notes above already give is not said again, and
+    a quantity with no estimate at all gets no row of NaNs."""
     m = q["muad"]
     verdict = {True: "PASS", False: "FAIL", None: "NOT JUDGED"}[m["verdict"]]
+    why = str(m["why"]).removeprefix("not judged: ")
+    if problems and why == "; ".join(problems):
+        why = "the note above"
+    if not _finite(q.get("coherence_mean")) and not _finite(m.get("margin_min")):
+        return f"{name:10s} no estimate  {verdict}: {why}"
     window = m["window_rad_s"]
     band = f"{window[0]:.3g}-{window[1]:.3g} rad/s" if window else "no band"
     return (f"{name:10s} {band:18s} coherence mean {q['coherence_mean']:.3f} min "
             f"{m['coherence_min']:.3f}  delay {q['added_delay_ms']:6.1f} ms  "
             f"max |gain| {q['gain_mismatch_max_db']:+.2f} dB  max |phase| "
             f"{q['phase_mismatch_max_deg']:+.1f} deg  MUAD margin {m['margin_min']:.0%}  "
-            f"{verdict}: {m['why']}")
+            f"{verdict}: {why}")
+
+
+def _finite(v: object) -> bool:
+    import math
+
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _no_nan(v: object) -> object:
@@ -69,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     for problem in result["problems"]:
         print(f"  note: {problem}")
     for name, q in result["quantities"].items():
-        print("  " + _line(name, q))
+        print("  " + _line(name, q, result["problems"]))
     if args.figure != "none":
         fig = draw_bode(result)
         out = run_dir / FIGURES_DIR / f"freq_bode.{args.figure}"
@@ -78,4 +91,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {out}")
     verdict = {True: "PASS", False: "FAIL", None: "NOT JUDGED"}[result["verdict"]]
     print(f"MUAD bar ({', '.join(result['bar_quantities'])}): {verdict}")
+    # 0 whatever the verdict, as vsim run's and vsim report's exit status is the command's,
+    # not the verdicts' (docs/outputs.md): the analysis was made and written; a script
+    # reads the verdict in freq.json (2 for bad input, 1 for the machine's errors)
     return 0

@@ -106,11 +106,37 @@ def draw_bode(result: Mapping[str, Any]) -> Any:
         for a in ax:
             a.grid(True, which="both", lw=0.3)
             a.tick_params(labelsize=7)
+        _note_empty_panels(ax, q)
     axes[0, 0].legend(fontsize=7, loc="lower left")
     axes[2, 0].legend(fontsize=7, loc="upper right")
     axes[4, 0].legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     return fig
+
+
+#: Each panel's plotted estimates (keys of a quantity's result), row by row; the MUAD
+#: panels (2, 3) keep their envelope and the coherence (4) its 0-1 scale.
+PANEL_DATA = (("host_gain_db", "model_gain_db"), ("host_phase_deg", "model_phase_deg"),
+              ("mismatch_gain_db",), ("mismatch_phase_deg",), ("coherence",))
+
+
+def _note_empty_panels(ax: Any, q: Mapping[str, Any]) -> None:
+    """A panel with no finite estimate says so in words, not as empty axes on a default
+    scale: "not judged: <why>" on the first, "no estimate" on the others."""
+    import textwrap
+
+    why = str(q["muad"].get("why") or "no estimate").removeprefix("not judged: ")
+    first = True
+    for row, keys in enumerate(PANEL_DATA):
+        if any(np.isfinite(_arr(q.get(k, []))).any() for k in keys):
+            continue
+        text = "\n".join(textwrap.wrap(f"not judged: {why}", 34)) if first else "no estimate"
+        first = False
+        ax[row].text(0.5, 0.5, text, transform=ax[row].transAxes, ha="center", va="center",
+                     fontsize=8, color="#7a5a00",
+                     bbox={"boxstyle": "round", "fc": "#fcf4dc", "ec": "#b8860b"})
+        if row in (0, 1):  # nothing on them to scale: no ticks of a default range
+            ax[row].set_yticks([])
 
 
 def save_figure(fig: Any, path: str | Path) -> Path:
