@@ -101,6 +101,7 @@ def test_frame_steps_defaults_and_errors(tmp_path):
         frame_steps(replace(step, frame_hz=50.0), DT)
     msg = str(err.value)
     assert "frame_hz = 50" in msg and "120, 60, 40, 30" in msg and "\n" not in msg
+
     bad = tmp_path / "bad.toml"
     bad.write_text('[scenario]\nframe_hz = 0.5\n')
     with pytest.raises(VsimError, match="bad.toml: scenario.frame_hz = 0.5: allowed"):
@@ -108,6 +109,24 @@ def test_frame_steps_defaults_and_errors(tmp_path):
     bad.write_text('[scenario]\nframe_hz = "fast"\n')
     with pytest.raises(VsimError, match="scenario.frame_hz: expected a number"):
         load_scenario(bad)
+
+
+
+def test_every_frame_rate_offered_is_accepted_as_printed():
+    """The review: --frame-hz 7 offered 17.1429, which --frame-hz 17.1429 then refused."""
+    from vsim.sim.runner import allowed_frame_rates
+
+    step = load_scenario(SCEN / "long_step_case5.toml", aircraft="linear")
+    with pytest.raises(VsimError) as err:
+        frame_steps(replace(step, frame_hz=7.0), DT)
+    offered = str(err.value).split("allowed ", 1)[1].split(" (", 1)[0].split(", ")
+    assert offered == allowed_frame_rates(1.0 / DT)
+    assert "17.1429" not in offered and "13.3333" not in offered
+    for text in offered:  # each, typed back, flies at a whole number of host steps
+        n = frame_steps(replace(step, frame_hz=float(text)), DT)
+        assert n * float(text) == pytest.approx(1.0 / DT, rel=1e-6)
+    # 120/11 prints as 10.9091, within 1e-6 of it: accepted as printed, so offered
+    assert offered == ["120", "60", "40", "30", "24", "20", "15", "12", "10.9091", "10"]
 
 
 def test_step_only_lateral_law_refused_in_frames_of_more_than_one():

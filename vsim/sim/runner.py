@@ -183,14 +183,30 @@ def frame_steps(scenario: Scenario, dt_s: float) -> int:
     hz = scenario.frame_hz
     if hz is None:
         hz = TASK_FRAME_HZ if scenario.task is not None else host_hz
-    n = max(1, round(host_hz / hz))
-    if abs(n * hz / host_hz - 1.0) > 1e-6:
-        allowed = ", ".join(f"{host_hz / k:g}" for k in range(1, 13) if host_hz / k >= 1.0)
+    if not _divides(hz, host_hz):
         raise VsimError(
             f"{scenario.path}: scenario.frame_hz = {hz:g}: must divide the host rate "
-            f"{host_hz:g} Hz; allowed {allowed}"
+            f"{host_hz:g} Hz; allowed {', '.join(allowed_frame_rates(host_hz))} (the host "
+            "rate over a whole number)"
         )
-    return n
+    return max(1, round(host_hz / hz))
+
+
+def _divides(hz: float, host_hz: float) -> bool:
+    """Whether ``hz`` is the host rate over a whole number (to 1e-6 of it)."""
+    n = max(1, round(host_hz / hz))
+    return abs(n * hz / host_hz - 1.0) <= 1e-6
+
+
+def allowed_frame_rates(host_hz: float, most: int = 12) -> list[str]:
+    """The outer-frame rates to offer, Hz, as printed: ``host_hz / k`` for k = 1..``most``
+    (at least 1 Hz) whose printed text is itself accepted (:func:`_divides`).
+
+    120 Hz gives 120, 60, 40, 30, 24, 20, 15, 12, 10.9091, 10: 17.1429 (120/7) and 13.3333 (120/9)
+    are left out, since those texts, typed back, miss the rate by more than 1e-6.
+    """
+    texts = (f"{host_hz / k:g}" for k in range(1, most + 1) if host_hz / k >= 1.0)
+    return [t for t in texts if _divides(float(t), host_hz)]
 
 
 def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None) -> Setup:
