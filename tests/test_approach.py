@@ -180,6 +180,19 @@ def test_standard_approach_meets_the_bar_on_the_linear_loop(ils_standard_linear)
     assert PHASES["touchdown"] == 5
 
 
+def test_flare_and_touchdown_say_sink_with_one_sign(ils_standard_linear):
+    # the review: "flare: sink -8.8 ft/s" beside "touchdown: sink 1.4 ft/s"; a sink is
+    # positive down (docs/conventions.md: h_dot climb positive), in both messages
+    th = ils_standard_linear
+    for kind in ("flare", "touchdown"):
+        (event,) = th.events_of(kind)
+        sink = float(event.message.split("sink ", 1)[1].split(" ft/s", 1)[0])
+        i = int(np.searchsorted(th.t_s, event.t_s))
+        h_dot = th["host/h_dot_fps"][max(i - 1, 0):i + 2]  # the rows about the event
+        assert sink > 0.0, event.message
+        assert np.min(np.abs(-h_dot - sink)) < 0.5, (event.message, h_dot)
+
+
 def test_standard_approach_is_flown_with_small_slow_power_changes(ils_standard_linear):
     # a heavy-transport pilot: small, slow throttle changes, no chasing of gusts.
     # OM to 200 ft on the linear loop the lever's rate rms was 0.012 /s with the

@@ -237,7 +237,9 @@ _MESSAGES: dict[int, tuple[str, Callable[[list[float]], str]]] = {
     EV_OFFSET: ("offset_start", lambda v: f"flying {v[0]:+.0f} ft offset"),
     EV_DH: ("decision_height", lambda v: f"gs {v[0]:+.2f} dots, loc {v[1]:+.2f} dots"),
     EV_BREAKOUT: ("breakout", lambda v: f"VFR, {v[0]:+.0f} ft from centreline"),
-    EV_FLARE: ("flare", lambda v: f"sink {v[0]:.1f} ft/s, y {v[1]:+.0f} ft"),
+    # a sink is positive down in every message (h_dot is climb positive, docs/conventions.md):
+    # the flare's value is h_dot, the touchdown's already -h_dot
+    EV_FLARE: ("flare", lambda v: f"sink {-v[0] + 0.0:.1f} ft/s, y {v[1]:+.0f} ft"),
     EV_DISENGAGE: ("disengage_request", lambda v: "safety pilot takes the airplane"),
     EV_TOUCHDOWN: ("touchdown", lambda v: (f"sink {v[0]:.1f} ft/s, {v[1]:.0f} ft past "
                                            f"threshold, y {v[2]:+.0f} ft")),
