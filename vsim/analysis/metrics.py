@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -536,48 +535,49 @@ def _inside_bars(rows: Sequence[Mapping[str, Any]]) -> tuple[int, int]:
 
 
 def verdict_headline(rows: Sequence[Mapping[str, Any]], metrics: Mapping[str, Any]) -> str:
-    """The run's verdict in one sentence: the bars, the exceptions by design, the span judged.
+    """The run's verdict in one sentence: the lead, the one count, each group named.
 
-    ``every bar met (9 of 9)`` only when every row with a bar, other than the
-    quantities the run's VSS mode does not follow by design, is met over the whole
-    span asked; those follow by name (:func:`by_design_text`), then the span
-    (``judged 0-60 s of 0-60 s``). A span short of it (:func:`judged_span`) leads:
-    ``partly judged: 0-13.8 s of 0-60 s; <why>; <after>; inside their bar over the
-    span judged: 5 of 5``, then every row outside its bar (:func:`not_met_text`).
-    Otherwise ``one or more bars not met: 7 of 9 met; not met: ...`` or ``not given
-    (...)``.
+    The lead: ``every bar met`` only when every row with a bar is met (the rows the
+    VSS mode does not follow by design set apart, :func:`by_design_text`) and the span
+    asked was judged whole; ``one or more bars not met``; ``not every bar judged``
+    (none missed, one or more not judged); ``no bar to judge by``. A span short of
+    the one asked (:func:`judged_span`) leads instead: ``partly judged: 0-13.8 s of
+    0-60 s; <why>; <after>``. Then the count (:func:`counts_text`: met, not met, not
+    followed by design, not judged, as the CLI's line and the verdict table name them),
+    every row not met, not followed by design and not judged by name, and the span
+    (``judged 0-60 s of 0-60 s``).
     """
     judged = [judge_row(r) for r in rows]
-    overall = all_passed(judged)
-    span = judged_span(judged, metrics)
-    outside = not_met_text(judged)
-    design = by_design_text(judged, bars=False)  # their bars: the verdict table's
     counts = verdict_counts(judged)
-    barred = counts["met"] + counts["not met"]
+    span = judged_span(judged, metrics)
+    named = [t for t in (not_met_text(judged), by_design_text(judged, bars=False),
+                         not_judged_text(judged)) if t]
     if span is not None and span.partly:
-        inside, barred_all = _inside_bars([r for r in judged if r["status"] != "by design"])
-        tail = (f"inside their bar over the span judged: {inside} of {barred_all}"
-                if barred_all else "")
-        return "; ".join(t for t in (span.headline, tail, outside, design) if t)
-    if overall is False:
-        text = f"one or more bars not met: {counts['met']} of {barred} met; {outside}"
-    elif overall:
-        text = f"every bar met ({counts['met']} of {barred})"
+        inside, barred = _inside_bars([r for r in judged if r["status"] != "by design"])
+        tail = [f"inside their bar over the span judged: {inside} of {barred}"] if barred else []
+        return "; ".join([span.headline, counts_text(judged), *tail, *named])
+    if counts["not met"]:
+        lead = "one or more bars not met"
     elif counts["not judged"]:
-        text = f"not given ({verdict_line(judged)})"
+        lead = "not every bar judged"
+    elif counts["met"]:
+        lead = "every bar met"
     else:
-        text = "no bar to judge by"
-    return "; ".join(t for t in (text, design, span.headline if span else "") if t)
+        lead = "no bar to judge by"
+    return "; ".join([f"{lead}: {counts_text(judged)}", *named,
+                      *([span.headline] if span else [])])
 
 
 def by_design_text(rows: Sequence[Mapping[str, Any]], bars: bool = True,
                    outside_only: bool = False) -> str:
-    """``not followed by design in pitch-angle following: alpha_error_max_deg 4.07 deg (Part
-    60 bar 1.5); gamma_error_max_deg 5.69 deg (no bar)`` ("" if no row is "by design").
+    """``not followed by design in pitch-angle following: alpha_error_max_deg 4.07 deg
+    (outside the Part 60 bar 1.5); vt_error_max_fps 0.13 ft/s (inside its bar)`` ("" if
+    no row is "by design").
 
     Every such row, judged again (:func:`judge_row`), named with its value and (with
-    ``bars``) its bars, missed or not; without ``bars`` by its quantity alone (``alpha
-    4.07 deg, h-dot 18.7 ft/s``); with ``outside_only`` only those outside a bar.
+    ``bars``) each bar it is outside, or "inside its bar" / "no bar"; without ``bars`` by
+    its quantity alone (``alpha 4.07 deg, h-dot 18.7 ft/s``); with ``outside_only`` only
+    those outside a bar.
     The mode's reason is :func:`by_design_reason`'s.
     """
     out = [r for r in map(judge_row, rows) if r["status"] == "by design"
@@ -587,14 +587,13 @@ def by_design_text(rows: Sequence[Mapping[str, Any]], bars: bool = True,
     title = mode_exceptions(str(out[0]["by_design"])).title
     named = []
     for r in out:
-        missed = [bar_text(r, key) for key in ("cal", "part60")
+        missed = [f"outside the {bar_text(r, key)}" for key in ("cal", "part60")
                   if r.get(f"passed_{key}") is False]
-        inside = [f"inside the {bar_text(r, key)}" for key in ("cal", "part60")
-                  if r.get(f"passed_{key}")]
+        inside = any(r.get(f"passed_{key}") for key in ("cal", "part60"))
         value = _number(r.get("value"))
         shown = "?" if value is None else f"{value:.3g}"
-        if bars:
-            held = ", ".join(missed + inside) or "no bar"
+        if bars:  # the bars missed by name; one met is the verdict table's to show
+            held = ", ".join(missed) or ("inside its bar" if inside else "no bar")
             named.append(f"{r['metric']} {shown} {r.get('unit', '')} ({held})")
         else:  # a headline's: the quantity and its value, the rest in the verdict table
             quantity = r["metric"].split("_error_")[0]
@@ -698,7 +697,9 @@ def _withheld(row: Mapping[str, Any], value: float | None, failure: str) -> list
     """Why a row with a bar cannot be met, first cause first (empty: nothing withholds it).
 
     The order is what the reason names: the run stopped, then the span judged was
-    short of the one asked (a safety-pilot trip among its causes), then no value.
+    short of the one asked (a safety-pilot trip among its causes), then the run ended
+    inside (``window_cut``) or before (``window_not_flown``) the window the metric
+    has (the ILS task's "outer marker to 200 ft"), then no value.
     """
     causes = [f"run incomplete ({failure})"] if failure else []
     window = row.get("window")
@@ -707,7 +708,12 @@ def _withheld(row: Mapping[str, Any], value: float | None, failure: str) -> list
         short = "window gives no asked span" if w is None else w.shortfall()
         if short:
             causes.append(short)
-    if value is None:
+    if row.get("window_cut"):  # the run ended inside the window the metric has
+        causes.append(f"the run ended inside its {row['window_cut']} window")
+    unflown = row.get("window_not_flown")
+    if value is None and unflown:  # no value because the run never reached its window
+        causes.append(f"not flown: the run ended before its {unflown} window")
+    elif value is None:
         causes.append(NAN_REASON)
     for key in ("bar_cal", "bar_part60"):
         if row.get(key) is not None and _number(row[key]) is None:
@@ -743,6 +749,8 @@ def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, A
     failure = str(failure if failure is not None else row.get("run_incomplete") or "")
     if failure:  # kept on the row: judged again without the run at hand, it says the same
         out["run_incomplete"] = failure
+    if FREQUENCY_VERDICT in row:
+        return _judged_frequency(out, failure)
     if row.get("by_design"):
         by_design = _judged_by_design(dict(out), failure)
         if by_design is not None:
@@ -763,6 +771,63 @@ def judge_row(row: Mapping[str, Any], failure: str | None = None) -> dict[str, A
         status, passed = "met", True
     out.update(status=status, passed=passed, passed_cal=judged["cal"],
                passed_part60=judged["part60"], reason=causes[0] if causes else "")
+    return out
+
+
+#: The key of a frequency-domain row (:func:`frequency_row`): the MUAD verdict of
+#: ``vsim.analysis.freq.judge_muad``, True, False or None (not judged).
+FREQUENCY_VERDICT = "muad_verdict"
+
+
+def frequency_row(quantity: str, margin_left: float | None, verdict: bool | None,
+                  why: str) -> dict[str, Any]:
+    """A verdict row for one followed quantity's MUAD bar (docs/frequency.md).
+
+    Counted, named and grouped with the time-domain rows (:func:`verdict_counts`,
+    :func:`verdict_headline`, :func:`verdict_line`); judged again by :func:`judge_row`
+    from its MUAD verdict, which only the frequency analysis of the history can
+    work out again (a stopped run's is never met).
+
+    Parameters
+    ----------
+    quantity : str
+        The followed quantity as the analysis names it (``theta_deg``, ``p_deg_s``); the
+        row is ``theta_muad``, ``p_muad``.
+    margin_left : float or None
+        The least share of the MUAD envelope's margin left over the band, fraction
+        (1 a perfect match; shown as a percentage).
+    verdict : bool or None
+        True inside the bar, False outside, None not judged.
+    why : str
+        The analysis's reason, without a leading "not judged: ".
+    """
+    value = None if margin_left is None else 100.0 * margin_left
+    return judge_row({
+        "metric": f"{quantity.split('_')[0]}_muad", "value": _finite_or_none(value),
+        "unit": "% MUAD margin left", "bar_cal": None, "bar_part60": None,
+        "passed_cal": None, "passed_part60": None, "passed": None, "status": "",
+        "reason": "", "source_cal": "", "source_part60": "",
+        "note": "MIL-STD-1797A MUAD envelopes, models/muad.toml (the Frequency response "
+                "section)",
+        FREQUENCY_VERDICT: verdict, "muad_why": why.removeprefix("not judged: "),
+    })
+
+
+def _judged_frequency(out: dict[str, Any], failure: str) -> dict[str, Any]:
+    """A frequency-domain row judged: outside MUAD is "not met" over any record; a stopped
+    run or the analysis's "not judged" leaves it not judged; else "met"."""
+    verdict = out.get(FREQUENCY_VERDICT)
+    why = str(out.get("muad_why") or "")
+    if verdict is False:
+        status, passed, reason = "not met", False, ""
+    elif failure:
+        status, passed, reason = "not judged", None, f"run incomplete ({failure})"
+    elif verdict is True:
+        status, passed, reason = "met", True, ""
+    else:
+        status, passed, reason = "not judged", None, why or "no reason recorded"
+    out.update(status=status, passed=passed, passed_cal=None, passed_part60=None,
+               reason=reason)
     return out
 
 
@@ -826,6 +891,8 @@ def verdict_counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
 def read_run_verdicts(run_dir: str | Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """The verdict rows of a run folder's ``metrics.json``, judged again, and its metrics.
 
+    The rows are ``verdicts`` and, for a sweep run, ``frequency_verdicts`` (the MUAD bars).
+
     Each row is judged (:func:`judge_row`) with the file's ``complete`` and
     ``failure``: a stopped run's rows are never met, whatever they say. Empty
     rows and metrics if the file is missing or holds none.
@@ -842,6 +909,8 @@ def read_run_verdicts(run_dir: str | Path) -> tuple[list[dict[str, Any]], dict[s
     metrics = doc.get("metrics") if isinstance(doc.get("metrics"), dict) else {}
     if not isinstance(rows, list):
         return [], metrics
+    more = doc.get("frequency_verdicts")  # a sweep's MUAD bars, counted with the rest
+    rows = rows + (more if isinstance(more, list) else [])
     failure = None if doc.get("complete") is not False else str(
         doc.get("failure") or "no reason recorded")
     return [judge_row(r, failure) for r in rows if isinstance(r, dict)], metrics
@@ -889,6 +958,9 @@ def _outside(row: Mapping[str, Any]) -> str:
             if row.get(f"passed_{key}") is False]
     value = _number(row.get("value"))
     shown = "?" if value is None else f"{value:.3g}"
+    if FREQUENCY_VERDICT in row:  # its bar is the MUAD envelope's: the analysis says how
+        shown = "?" if value is None else f"{value:.0f} %"
+        return f"{row['metric']} {shown} margin left ({row.get('muad_why', '')})"
     return f"{row['metric']} {shown} {row.get('unit', '')} ({', '.join(bars)})"
 
 
@@ -904,31 +976,47 @@ def not_met_text(rows: Sequence[Mapping[str, Any]]) -> str:
     return "not met: " + "; ".join(_outside(r) for r in out)
 
 
-def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
-    """``verdicts outside their bar: 0, not judged: 5 (NaN: no finite value)``.
+#: The groups every verdict is counted in, in the words every output uses (the CLI's
+#: line, the report's banner and its table): :data:`STATUSES` by name, "no bar" left out.
+GROUP_NAMES = {"met": "met", "not met": "not met", "by design": "not followed by design",
+               "not judged": "not judged"}
 
-    The rows outside their bar are named (:func:`not_met_text`):
-    ``verdicts outside their bar: 1 (not met: theta_error_max_deg 0.312 deg (CAL bar
-    0.1)), ...``; then the rows the VSS mode does not follow by design, each named
-    (:func:`by_design_text`). The rows not judged are grouped by their reason (:func:`judge_row`),
-    first seen first; with more than one reason each is counted:
-    ``not judged: 5 (3 judged 0.5 s of 40 s asked; 2 NaN: no finite value)``.
+
+def counts_text(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``2 met, 1 not met, 5 not followed by design, 2 not judged``: the one count.
+
+    Met and not met always; the other groups when they hold a row. Rows judged
+    again (:func:`judge_row`); "no bar" rows are information, not verdicts.
+    """
+    counts = verdict_counts(rows)
+    return ", ".join(f"{counts[k]} {name}" for k, name in GROUP_NAMES.items()
+                     if counts[k] or k in ("met", "not met"))
+
+
+def not_judged_text(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``not judged: gs_dev_max_dots, loc_dev_max_dots (not flown: ...)`` ("" if none).
+
+    Every row not judged, named, grouped by its reason (first seen first).
+    """
+    named: dict[str, list[str]] = {}
+    for r in map(judge_row, rows):
+        if r["status"] == "not judged":
+            named.setdefault(str(r["reason"] or "no reason recorded"), []).append(r["metric"])
+    return "not judged: " + "; ".join(f"{', '.join(m)} ({why})" for why, m in named.items()) \
+        if named else ""
+
+
+def verdict_line(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``verdicts: 2 met, 1 not met, 5 not followed by design, 2 not judged; not met: ...``.
+
+    The one count (:func:`counts_text`), then every row of each group but "met" named:
+    outside its bar with the bar (:func:`not_met_text`), not followed by design with
+    its value and bars (:func:`by_design_text`), not judged with its reason
+    (:func:`not_judged_text`). The report's banner says the same (:func:`verdict_headline`).
     """
     judged = [judge_row(r) for r in rows]
-    counts = verdict_counts(judged)
-    line = f"verdicts outside their bar: {counts['not met']}"
-    if counts["not met"]:
-        line += f" ({not_met_text(judged)})"
-    design = by_design_text(judged, outside_only=True)
-    if design:  # outside their bar too, though no failure of the emulation: named
-        line += f", {design}"
-    if counts["not judged"]:
-        reasons = Counter(str(r["reason"] or "no reason") for r in judged
-                          if r["status"] == "not judged")
-        text = (next(iter(reasons)) if len(reasons) == 1
-                else "; ".join(f"{n} {why}" for why, n in reasons.items()))
-        line += f", not judged: {counts['not judged']} ({text})"
-    return line
+    named = (not_met_text(judged), by_design_text(judged), not_judged_text(judged))
+    return "; ".join([f"verdicts: {counts_text(judged)}", *(t for t in named if t)])
 
 
 def verdicts(

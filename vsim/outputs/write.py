@@ -76,10 +76,19 @@ def _approach_rows(flat: Mapping[str, Any]) -> list[dict[str, Any]]:
     if "gs_dev_max_dots" not in flat:
         return []
     src = "ILS task bar: within +/-1 dot from the outer marker to 200 ft (seed 001 Sec. 4 task)"
-    return [
+    rows = [
         make_row("gs_dev_max_dots", flat.get("gs_dev_max_dots"), "dots", 1.0, None, src),
         make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots", 1.0, None, src),
     ]
+    # the window the metrics have (vsim.task.metrics.approach_metrics), from the events the
+    # run reached: a run that ended before it, or inside it, is not judged on it
+    events = flat.get("events") if isinstance(flat.get("events"), Mapping) else {}
+    window = "outer marker to 200 ft"
+    if not {"outer_marker", "gs_capture"} & set(events):
+        rows = [{**r, "window_not_flown": window} for r in rows]
+    elif "decision_height" not in events:
+        rows = [{**r, "window_cut": window} for r in rows]
+    return rows
 
 
 def _merge(flat: dict[str, Any], more: Mapping[str, Any] | None, source: str) -> None:
@@ -154,11 +163,27 @@ def write_outputs(
     out.mkdir(parents=True, exist_ok=True)
     chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
                                                            extra_metrics)
-    timings = _write_views(th, out, flat, rows, chosen, table_i, recording=recording,
-                           report=report, recording_rate_hz=recording_rate_hz,
-                           apart=recording_apart)
-    _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span)
+    # a sweep's MUAD bars, counted with the rows in every view (the flat counts and the
+    # verdicts list stay the time domain's: metrics.json keeps them apart)
+    freq_rows = frequency_rows(th)
+    timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
+                           recording=recording, report=report,
+                           recording_rate_hz=recording_rate_hz, apart=recording_apart)
+    _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span, freq_rows)
     return _clean(flat)
+
+
+def frequency_rows(th: TimeHistory) -> list[dict[str, Any]]:
+    """The MUAD verdict rows of a run flown with a sweep input (docs/frequency.md), else [].
+
+    Stored in ``metrics.json["frequency_verdicts"]``; a stopped run's are never met.
+    """
+    from vsim.analysis.freq import analyse_history, muad_rows, sweep_of
+    from vsim.analysis.metrics import settle_rows
+
+    if not len(th) or sweep_of(th.meta) is None:
+        return []
+    return settle_rows(muad_rows(analyse_history(th)), th)
 
 
 def run_metrics(th: TimeHistory, case: str | None = None
@@ -272,7 +297,7 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
 def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
                         rows: list[dict[str, Any]], flat: dict[str, Any],
                         wins: dict[str, tuple[float, float]], timings: dict[str, float],
-                        span: Any) -> None:
+                        span: Any, freq_rows: Sequence[Mapping[str, Any]] = ()) -> None:
     """Write ``metrics.json``, last: its file list names every file the folder holds."""
     stop_s = float(th.t_s[-1]) if len(th) else 0.0
     doc = {
@@ -282,6 +307,7 @@ def _write_metrics_file(th: TimeHistory, out: Path, chosen: str | None,
         "stopped_at_s": None if th.complete else stop_s,
         "case": chosen,
         "verdicts": rows,
+        "frequency_verdicts": list(freq_rows),
         "judged": None if span is None else span.as_dict(),
         "flown": flown_span(th),
         "metrics": flat,
