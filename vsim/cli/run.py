@@ -109,7 +109,7 @@ def _file_records(path: str) -> bool:
     try:
         with open(path, "rb") as f:
             outputs = tomllib.load(f).get("outputs", {})
-    except (OSError, tomllib.TOMLDecodeError):
+    except (OSError, ValueError):  # no file, a folder, not text, not TOML
         return True
     return not (isinstance(outputs, dict) and outputs.get("recording") is False)
 
