@@ -82,6 +82,13 @@ def test_a_sweep_cut_short_is_not_every_bar_met(tmp_path):
     from vsim.analysis.metrics import verdict_counts
 
     assert verdict_counts(rows)["not judged"] == 2
+    # the flat counts a campaign summary reads hold them too
+    import json
+
+    flat = json.loads((tmp_path / "metrics.json").read_text())["metrics"]
+    time_domain = [r for r in rows if not r["metric"].endswith("_muad")]
+    assert flat["verdicts_unjudged"] == verdict_counts(time_domain)["not judged"] + 2
+    assert flat["verdicts_failed"] == verdict_counts(rows)["not met"]
 
 
 def test_a_whole_sweep_counts_its_muad_bars_as_met(tmp_path):

@@ -163,9 +163,10 @@ def write_outputs(
     out.mkdir(parents=True, exist_ok=True)
     chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
                                                            extra_metrics)
-    # a sweep's MUAD bars, counted with the rows in every view (the flat counts and the
-    # verdicts list stay the time domain's: metrics.json keeps them apart)
+    # a sweep's MUAD bars, counted with the rows in every view and in the flat counts
+    # (the verdicts list stays the time domain's: metrics.json keeps them apart)
     freq_rows = frequency_rows(th)
+    _count_frequency_rows(flat, freq_rows)
     timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
                            recording=recording, report=report,
                            recording_rate_hz=recording_rate_hz, apart=recording_apart)
@@ -205,7 +206,23 @@ def run_metrics(th: TimeHistory, case: str | None = None
         ``metrics.json``'s ``metrics`` and ``verdicts``, JSON-safe (NaN as None).
     """
     _, _, flat, rows, _ = _metrics_and_verdicts(th, case, None, (), None)
-    return _clean(flat), _clean(rows)
+    freq_rows = frequency_rows(th)
+    _count_frequency_rows(flat, freq_rows)
+    return _clean(flat), _clean(rows + freq_rows)
+
+
+def _count_frequency_rows(flat: dict[str, Any], freq_rows: Sequence[Mapping[str, Any]]
+                          ) -> None:
+    """Add a sweep's MUAD rows to the flat verdict counts, so that a campaign summary
+    (which reads ``verdicts_failed``) and the banner count the same bars."""
+    from vsim.analysis import metrics as vm
+
+    if not freq_rows:
+        return
+    counts = vm.verdict_counts(list(freq_rows))
+    flat["verdicts_failed"] += counts["not met"]
+    flat["verdicts_unjudged"] += counts["not judged"]
+    flat["verdicts_by_design"] += counts["by design"]
 
 
 def _metrics_and_verdicts(
