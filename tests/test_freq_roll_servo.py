@@ -77,3 +77,16 @@ def test_roll_rate_follows_with_the_servos_compensated(tmp_path, monkeypatch):
     # the limit below 1 rad/s is the Dutch roll's residue, there without the servos too
     dutch = np.argmin(np.abs(w - 0.75))
     assert 5.0 < phase[dutch] < 12.0 and 3.0 < plain[3][dutch] < 12.0
+
+
+@pytest.mark.slow
+def test_roll_rate_follows_within_the_bar_down_to_the_dutch_roll_when_explicit(tmp_path):
+    # The same sweep with pitch mode's explicit lateral follower ([vss] lateral =
+    # "explicit"), judged against the model it flew. Measured 24 Dec 2026: added delay
+    # -2.9 ms (LOES -1.9), max phase mismatch 0.96 deg up to 8 rad/s, 0.96 at the Dutch
+    # roll (0.75 rad/s), where response feedback's residue leaves +8.0 deg (above).
+    path = tmp_path / "freq_roll_explicit.toml"
+    path.write_text(SCENARIO + '[vss]\nlateral = "explicit"\n')
+    delay, loes, w, phase = _roll_rate_mismatch(path)
+    assert abs(delay) <= 10.0 and abs(loes) <= 10.0  # the bar
+    assert np.max(np.abs(phase[w <= 8.0])) < 5.0  # the bar, the Dutch roll included
