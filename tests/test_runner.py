@@ -27,6 +27,8 @@ def test_signals_and_meta(forced):
     assert th.complete and th.failure is None
     for name in BASE_SIGNALS:
         assert name in th and np.all(np.isfinite(th[name])), name
+    # every host/ signal the run writes is listed (a slot's key is checked against them)
+    assert {n for n in th.signals if n.startswith("host/")} <= set(BASE_SIGNALS)
     for key in ("scenario", "long", "lat", "aircraft", "seed", "dt_s", "vsim_version",
                 "duration_s", "gains", "input_kind", "input_end_s"):
         assert th.meta.to_json_dict()[key] is not None, key

@@ -139,6 +139,7 @@ _HOST_SCALE = np.array([RAD2DEG, RAD2DEG, RAD2DEG, 1.0, 1.0, RAD2DEG, 1.0, RAD2D
 BASE_SIGNALS = (
     [f"model/{q}" for q in _Q]
     + [f"host/{q}" for q in _Q + _HOST_LAT]
+    + ["host/theta_dot_deg_s"]  # the Euler pitch rate error/q_deg_s is judged against
     + [f"error/{q}" for q in _Q]
     + ["pilot/stick_in", "pilot/stick_lb", "pilot/wheel_deg", "pilot/pedal_in",
        "pilot/throttle", "pilot/pitch_trim_deg", "pilot/computer_elevator_deg"]
