@@ -175,3 +175,39 @@ def test_freq_pitch_on_the_b26_is_inside_muad():
         assert q["muad"]["margin_min"] >= 0.65  # the bar is 0.5; a broken law is far below
         assert abs(q["added_delay_ms"]) < 15.0
         assert abs(q["gain_mismatch_max_db"]) < 1.2
+
+
+def _roll_sweep_history(**meta_fields):
+    """A roll multisine's history (model = host, the model aileron the wheel's): only the
+    metadata says how the lateral model was formed."""
+    from vsim.core.history import TimeHistory
+    from vsim.core.run_meta import RunMeta
+
+    spec = {"type": "multisine", "amplitude": 2.0, "w_min_rad_s": 0.1, "w_max_rad_s": 10.0,
+            "n": 20, "period_s": 63.0, "duration_s": 189.0}
+    ms = Multisine(2.0, w_min_rad_s=0.1, w_max_rad_s=10.0, n=20, period_s=63.0,
+                   duration_s=189.0)
+    t = np.arange(0.0, 189.0, 0.05)
+    u = ms.sample(t)
+    _, y, _ = signal.lsim(signal.lti([1.0], [1.0, 1.0]), u, t)
+    sig = {"pilot/wheel_deg": u, "vss/delta_a_model_deg": -0.3 * u, "vss/engaged": t * 0 + 1}
+    for q in ("phi_deg", "p_deg_s", "beta_deg", "r_deg_s"):
+        sig[f"model/{q}"] = y
+        sig[f"host/{q}"] = y
+    meta = RunMeta(inputs={"wheel_deg": spec}, lat_law="feedback", lat="T", frame_steps=1,
+                   **meta_fields)
+    return TimeHistory(t, sig, meta=meta)
+
+
+def test_a_roll_sweep_flown_in_the_loop_is_judged_on_the_typed_key():
+    """``lateral_in_loop`` (RunMeta's typed key) sends the sweep to the model's logged
+    history, whatever the reference's wording; a replayed model keeps the exact one."""
+    from vsim.analysis.freq import analyse_history
+
+    flown = analyse_history(_roll_sweep_history(lateral_in_loop=True,
+                                                lateral_reference="target T"))
+    assert "flown in the loop" in flown["model_reference"]
+    assert flown["quantities"]["p_deg_s"]["gain_mismatch_max_db"] == pytest.approx(0.0,
+                                                                                 abs=1e-6)
+    replayed = analyse_history(_roll_sweep_history(lateral_reference="target T"))
+    assert replayed["model_reference"].startswith("the lateral target's exact response")

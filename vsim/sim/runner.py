@@ -288,7 +288,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                      n_frame)
     if six is not None:
         meta = replace(meta, feedforward=True, six_dof=six.as_dict())
-    elif follow is not None:  # pitch mode's explicit follower: what the report names
+    elif follow is not None:  # pitch mode's explicit follower design, for the record
         meta = replace(meta, lateral_follow=follow.as_dict())
     if follow is not None:
         meta = replace(meta, lateral_in_loop=True)
