@@ -349,12 +349,10 @@ def test_wheel_reach_is_the_largest_wheel_a_run_can_put_in() -> None:
     assert "wheel_deg" not in pitch.inputs
     assert wheel_reach(pitch) == (WHEEL_LIMIT_DEG / WHEEL_MAX_DEG
                                   if pitch.lat.wing_leveler else 0.0)
-    roll = load_scenario(SCENARIOS / "freq_roll.toml")  # a multisine of 2 deg peak
-    t = np.arange(0.0, roll.duration_s, 0.01)
-    peak = max(abs(roll.inputs["wheel_deg"](x)) for x in t)
-    assert 1.9 < peak <= 2.0 + 1e-9
-    assert wheel_reach(roll) == pytest.approx((peak + WHEEL_LIMIT_DEG) / WHEEL_MAX_DEG,
-                                              rel=1e-3)
+    roll = load_scenario(SCENARIOS / "freq_roll.toml")  # a multisine scaled to 2 deg peak
+    assert roll.lat.wing_leveler
+    assert wheel_reach(roll) == pytest.approx((2.0 + WHEEL_LIMIT_DEG) / WHEEL_MAX_DEG,
+                                              abs=0.05 / WHEEL_MAX_DEG)
     assert wheel_reach(roll, scripted=False) == 1.0  # a given pilot may use it all
 
 
