@@ -262,3 +262,25 @@ def test_freq_roll_with_explicit_following_is_inside_muad_with_half_its_margin()
         muad = res["quantities"][name]["muad"]
         assert muad["covered"] and muad["coherence_min"] >= 0.95, name
         assert muad["margin_min"] >= 0.5, (name, muad["margin_min"])
+
+
+# slow: Figs. 15-17's pulse flown on the B26 (25 s), about 20 s
+@pytest.mark.slow
+def test_figs_15_17_at_full_size_keep_the_bank_within_part_60_when_explicit():
+    """Issue 22: Figs. 15-17 at full size (CAL's 15 deg wheel pulse, the bank near
+    30 deg) within Part 60 2.d.4's 2 deg of bank. CAL's response feedback misses it
+    (3.77 deg: it matches the modes, not the response); the explicit follower measured
+    0.49 deg on 24 Dec 2026, roll rate 0.50 deg/s (2.d.2: 2 deg/s)."""
+    import dataclasses
+
+    from conftest import SCENARIOS
+
+    from vsim.sim import runner
+
+    sc = load_scenario(SCENARIOS / "lat_fig15_17_aileron.toml")
+    th = runner.run(dataclasses.replace(sc, vss_lateral="explicit"))
+    assert th.complete and th.meta.lateral_flown_in_loop and not th.events_of("disengage")
+    phi_m = np.asarray(th["model/phi_deg"])
+    assert np.max(np.abs(phi_m - phi_m[0])) > 25.0  # full size: the model banks ~30 deg
+    assert np.max(np.abs(th["error/phi_deg"])) < 2.0
+    assert np.max(np.abs(th["error/p_deg_s"])) < 2.0
