@@ -101,12 +101,17 @@ def _file_records(path: str) -> bool:
     """Whether the scenario file asks for a recording (``[outputs] recording``, default
     true), read before the run's heavy imports so that a run without one starts no child.
 
-    A file that cannot be read or parsed here answers true: the scenario's own loading
-    reports it (one line, exit 2), and the child is ended then.
+    A file that cannot be read or parsed here, or is not a regular file (a FIFO would
+    block the open), answers true: the scenario's own loading reports it (one line,
+    exit 2), and the child is ended then.
     """
+    import os
+    import stat
     import tomllib
 
     try:
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO's open would block
+            return True
         with open(path, "rb") as f:
             outputs = tomllib.load(f).get("outputs", {})
     except (OSError, ValueError):  # no file, a folder, not text, not TOML
