@@ -128,3 +128,54 @@ class FaultyHost:
         m = self._host.read()
         self._left -= 1
         return self._fault(m) if self._left < 0 else m
+
+
+def follower_closed_loop(target, host, design) -> tuple[np.ndarray, np.ndarray]:
+    """A lateral model and a known linear host flown together by an explicit follower.
+
+    The closed form of docs/lateral_vss.md: the host ``x_dot = A x + G w + B u`` with
+    its own gust response ``G`` (its aerodynamic columns), the follower's commands
+    ``u = K_x x_m + K_w w + K_e (C_m x_m - x)`` from the model's state and inputs, flown
+    from rest with a wheel doublet, a pedal step and a side gust over 20 s.
+
+    Parameters
+    ----------
+    target : control.StateSpace
+        The lateral model (beta, p, r, phi outputs, rad and rad/s).
+    host : control.StateSpace
+        The host, states beta, p, r, phi (rad, rad/s), inputs the follower's commands.
+    design : vsim.vss.lateral_follow.LateralFollowDesign
+        The follower's gains for that host and model.
+
+    Returns
+    -------
+    err, model : numpy.ndarray
+        The following errors (model less host: beta, p, r, phi) and the model's outputs,
+        rows of 2,000 samples 0.01 s apart.
+    """
+    import control as ct
+
+    from vsim.targets.lateral_reference import gust_inputs
+
+    Am, Cm = np.asarray(target.A, float), np.asarray(target.C, float)
+    Bw = np.hstack([np.asarray(target.B, float), gust_inputs(target)])
+    Ah, Bh = np.asarray(host.A, float), np.asarray(host.B, float)
+    Gh = np.zeros((4, 5))
+    Gh[:3, 2] = Ah[:3, 0]
+    Gh[1:3, 3] = Ah[1:3, 1]
+    Gh[1:3, 4] = Ah[1:3, 2]
+    nm = Am.shape[0]
+    A = np.zeros((nm + 4, nm + 4))
+    A[:nm, :nm] = Am
+    A[nm:, :nm] = Bh @ (design.k_x + design.k_e @ Cm)
+    A[nm:, nm:] = Ah - Bh @ design.k_e
+    B = np.vstack([Bw, Gh + Bh @ design.k_w])
+    C = np.hstack([Cm, -np.eye(4)])
+    t = np.arange(0.0, 20.0, 0.01)
+    w = np.zeros((5, t.size))
+    w[0] = 0.05 * np.sin(1.5 * t) * (t < 6.0)  # model aileron, rad
+    w[1] = 0.02 * (t > 3.0)  # model rudder, rad
+    w[2] = 0.01 * np.sin(0.7 * t)  # side gust v_g/V
+    err = ct.forced_response(ct.ss(A, B, C, np.zeros((4, 5))), t, w).outputs
+    model = ct.forced_response(ct.ss(Am, Bw, Cm, np.zeros((4, 5))), t, w).outputs
+    return err, model

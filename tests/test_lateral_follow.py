@@ -9,7 +9,7 @@ import math
 import control as ct
 import numpy as np
 import pytest
-from conftest import write_scenario
+from conftest import follower_closed_loop, write_scenario
 
 from vsim.cli.main import main
 from vsim.core.errors import ConfigError
@@ -61,31 +61,9 @@ def test_the_follower_gives_a_known_host_the_model_to_numerical_precision():
     host = _known_host(target)
     d = lf.design_lateral_follower(host, target, DT_S, DT_S, (0.0, 0.0), (1.0, 1.0), "T")
     assert np.allclose(d.inverse.lead_s, 0.0)  # no servos: no lead
-    Am, Cm = np.asarray(target.A, float), np.asarray(target.C, float)
-    from vsim.targets.lateral_reference import gust_inputs
-
-    Bw = np.hstack([np.asarray(target.B, float), gust_inputs(target)])
-    Ah, Bh = np.asarray(host.A, float), np.asarray(host.B, float)
-    Gh = np.zeros((4, 5))  # the host's own gust response (the aerodynamic columns)
-    Gh[:3, 2] = Ah[:3, 0]
-    Gh[1:3, 3] = Ah[1:3, 1]
-    Gh[1:3, 4] = Ah[1:3, 2]
-    nm = Am.shape[0]
-    A = np.zeros((nm + 4, nm + 4))
-    A[:nm, :nm] = Am
-    A[nm:, :nm] = Bh @ (d.k_x + d.k_e @ Cm)
-    A[nm:, nm:] = Ah - Bh @ d.k_e
-    B = np.vstack([Bw, Gh + Bh @ d.k_w])
-    C = np.hstack([Cm, -np.eye(4)])  # model less host: beta, p, r, phi
-    t = np.arange(0.0, 20.0, 0.01)
-    w = np.zeros((5, t.size))
-    w[0] = 0.05 * np.sin(1.5 * t) * (t < 6.0)  # model aileron, rad
-    w[1] = 0.02 * (t > 3.0)  # model rudder
-    w[2] = 0.01 * np.sin(0.7 * t)  # side gust v_g/V
-    resp = ct.forced_response(ct.ss(A, B, C, np.zeros((4, 5))), t, w)
-    model = ct.forced_response(ct.ss(Am, Bw, Cm, np.zeros((4, 5))), t, w).outputs
+    err, model = follower_closed_loop(target, host, d)
     assert np.max(np.abs(model[3])) > 0.05  # the model banks (rad): a real test
-    assert np.max(np.abs(resp.outputs)) < 1e-9
+    assert np.max(np.abs(err)) < 1e-9
 
 
 def test_the_compiled_step_is_the_designs_law():

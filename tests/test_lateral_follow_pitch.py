@@ -11,14 +11,13 @@ from dataclasses import replace
 import control as ct
 import numpy as np
 import pytest
-from conftest import write_scenario
+from conftest import follower_closed_loop, write_scenario
 
 from vsim.cli.main import main
 from vsim.core.errors import ConfigError, VsimError
 from vsim.core.flight import FlightCondition
 from vsim.host.linear_host import LinearAirplane, LinearHost
 from vsim.sim.scenario import load_scenario, vss_lateral_of
-from vsim.targets.lateral_reference import gust_inputs
 from vsim.vss import lateral_follow as lf
 from vsim.vss.gain_design import target_model
 
@@ -61,8 +60,8 @@ def _known_host(target, side_force_row: str) -> ct.StateSpace:
 
 
 def _errors(side_force_row: str) -> tuple[np.ndarray, np.ndarray]:
-    """Host and follower flown together from rest (closed form, ``ct.forced_response``)
-    with a wheel doublet, a pedal step and a side gust: the errors (beta, p, r, phi
+    """Host and follower flown together from rest (closed form,
+    :func:`conftest.follower_closed_loop`): the errors (beta, p, r, phi
     model less host, rad) and the model's outputs."""
     target = target_model("T")
     if side_force_row == "model":  # and no side force of the model's surfaces (Y_dr):
@@ -73,28 +72,7 @@ def _errors(side_force_row: str) -> tuple[np.ndarray, np.ndarray]:
     d = lf.design_lateral_follower(host, target, DT_S, DT_S, (0.0, 0.0), (1.0, 1.0), "T",
                                    lf.TWO_COMMANDS)
     assert np.allclose(d.inverse.lead_s, 0.0) and d.k_e.shape == (2, 4)
-    Am, Cm = np.asarray(target.A, float), np.asarray(target.C, float)
-    Bw = np.hstack([np.asarray(target.B, float), gust_inputs(target)])
-    Ah, Bh = np.asarray(host.A, float), np.asarray(host.B, float)
-    Gh = np.zeros((4, 5))  # the host's own gust response (its aerodynamic columns)
-    Gh[:3, 2] = Ah[:3, 0]
-    Gh[1:3, 3] = Ah[1:3, 1]
-    Gh[1:3, 4] = Ah[1:3, 2]
-    nm = Am.shape[0]
-    A = np.zeros((nm + 4, nm + 4))
-    A[:nm, :nm] = Am
-    A[nm:, :nm] = Bh @ (d.k_x + d.k_e @ Cm)
-    A[nm:, nm:] = Ah - Bh @ d.k_e
-    B = np.vstack([Bw, Gh + Bh @ d.k_w])
-    C = np.hstack([Cm, -np.eye(4)])
-    t = np.arange(0.0, 20.0, 0.01)
-    w = np.zeros((5, t.size))
-    w[0] = 0.05 * np.sin(1.5 * t) * (t < 6.0)  # model aileron, rad
-    w[1] = 0.02 * (t > 3.0)  # model rudder
-    w[2] = 0.01 * np.sin(0.7 * t)  # side gust v_g/V
-    err = ct.forced_response(ct.ss(A, B, C, np.zeros((4, 5))), t, w).outputs
-    model = ct.forced_response(ct.ss(Am, Bw, Cm, np.zeros((4, 5))), t, w).outputs
-    return err, model
+    return follower_closed_loop(target, host, d)
 
 
 def test_two_commands_give_a_host_with_the_models_side_force_the_model_exactly():
