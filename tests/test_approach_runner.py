@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
 from conftest import SCENARIOS
+from scipy.signal import lfilter
 
 from vsim.cli.main import main
+from vsim.core.units import KT2FPS
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
 from vsim.task.metrics import approach_metrics, ils_bar
@@ -123,6 +126,26 @@ def test_standard_approach_on_the_b26_meets_the_bar(tmp_path):
     tc = th["pilot/track_cmd_deg"]
     tc = tc[np.isfinite(tc)]
     assert tc.min() >= -180.0 and tc.max() <= 180.0 and tc.min() < 0.0  # wrapped, not 0..360
+    _holds_the_speed_within_the_atp_band(th, m)
+
+
+def _holds_the_speed_within_the_atp_band(th, m) -> None:
+    """The speed he holds meets the FAA ATP test's +/-5 kt on a precision approach
+    (PilotParams.airspeed_crossover_rad_s): the airspeed he reads (the host's; in pitch
+    mode the C-5A model's differs from it by the two airplanes' drag, by design) through
+    a 10 s lag, the mean a pilot holds in moderate turbulence, not each gust. Inside the
+    band for at least 95 % of OM to 200 ft and 90 % of the approach from the start to
+    200 ft. Measured 2026-12-24: 100 % and 100 %; the earlier speed loop (0.05 rad/s, 2 kt
+    deadband, 0.75 of the power for the path) 66 % and 53 %, 8-13 kt fast for 70 s at
+    the intercept altitude."""
+    t = th.t_s
+    a = 1.0 - math.exp(-(t[1] - t[0]) / 10.0)
+    err = lfilter([a], [1.0, a - 1.0], th["host/vt_fps"] - th["ils/vt_cmd_fps"])
+    inside = np.abs(err) <= 5.0 * KT2FPS
+    dh = m["events"]["decision_height"]
+    om = (t >= m["events"]["outer_marker"]) & (t <= dh)
+    assert float(np.mean(inside[om])) >= 0.95
+    assert float(np.mean(inside[t <= dh])) >= 0.90
 
 
 @pytest.mark.parametrize("aircraft", ["B26", "linear"])

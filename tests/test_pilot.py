@@ -193,13 +193,36 @@ def _quiet_pilot(**kw) -> Pilot:
 
 
 def test_throttle_ignores_a_speed_error_inside_his_deadband():
-    # a heavy-transport pilot tolerates a few knots: 1 kt slow for 20 s moves the
-    # lever only through the slow integral on the mean (k_v w_v/4 * 1.7 ft/s * 20 s)
+    # inside his deadband (a speed he sees from the first step, so no lag) the lever
+    # moves only through the slow integral on the mean: at most ki * error * 20 s
     pl = _quiet_pilot()
-    obs = dict(_obs(), vt_fps=206.0 - 1.0 * KT2FPS)
+    err_fps = pl.params.airspeed_deadband_kt * KT2FPS
+    obs = dict(_obs(), vt_fps=206.0 - err_fps)
     cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
     thr = [pl.step(obs, cmd).throttle for _ in range(2000)]
-    assert abs(thr[-1] - 0.5) < 0.005
+    assert 0.0 < thr[-1] - 0.5 <= pl.gains.ki_v_per_fps_s * err_fps * 20.0 + 1e-12
+
+
+def test_throttle_starts_taking_out_a_3_kt_error_within_20_s():
+    """The FAA ATP test's +/-5 kt on a precision approach (PilotParams'
+    airspeed_crossover_rad_s) needs a speed loop that answers a few knots: 3 kt slow
+    (after his 5 s airspeed lag has seen it), the lever he sets asks an acceleration
+    that would remove the error in under 20 s (0.12 rad/s through his 1 kt deadband:
+    6 s; the earlier 0.05 rad/s with 2 kt: 32 s), and no more than his loop's
+    closed form ``k_v (err - band) + ki int(err)`` asks."""
+    pl = _quiet_pilot()
+    cmd = Command(h_dot_cmd_fps=0.0, vt_cmd_fps=206.0, phi_cmd_deg=0.0)
+    pl.step(_obs(), cmd)  # on speed at the first step: the lag then starts from 206
+    err_fps, dt, accel_fps2 = 3.0 * KT2FPS, 0.01, 10.0  # _pilot's lever slope
+    obs = dict(_obs(), vt_fps=206.0 - err_fps)
+    thr = np.array([pl.step(obs, cmd).throttle for _ in range(3000)])
+    t_s = dt * np.arange(1, 3001)
+    seen = err_fps * (1.0 - np.exp(-t_s / pl.params.airspeed_lag_s))
+    band = pl.params.airspeed_deadband_kt * KT2FPS
+    asked_fps2 = (thr[-1] - 0.5) * accel_fps2
+    assert err_fps / asked_fps2 < 20.0
+    g = pl.gains
+    assert thr[-1] - 0.5 <= g.k_v_per_fps * (seen[-1] - band) + g.ki_v_per_fps_s * seen.sum() * dt
 
 
 def test_throttle_moves_slowly_even_for_a_large_speed_error():

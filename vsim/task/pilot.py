@@ -137,9 +137,15 @@ class PilotParams:
     target_lag_s : float
         Smoothing of his own attitude targets before he leads them, s.
     airspeed_crossover_rad_s : float
-        Crossover of his airspeed-on-throttle loop, rad/s: well below the
-        phugoid's 0.19 rad/s; a heavy-transport pilot makes small, slow
-        power changes and accepts +/-5 kt (EST).
+        Crossover of his airspeed-on-throttle loop, rad/s (EST): 0.12, 3.4x below
+        the path loop he closes with pitch (0.41 rad/s on configuration F, inside
+        McRuer's 3-5 separation) and below the phugoid's 0.19 rad/s. The standard he
+        flies to is the FAA airline transport pilot test's +/-5 kt on a precision
+        approach (FAA-S-8081-5D, Area V Task C; as recalled, the excerpt found did
+        not show the number; the instrument rating's ACS asks +/-10 kt). The earlier
+        0.05 rad/s with a 2 kt deadband let the speed he sees sit 8-13 kt fast for
+        70 s at the intercept altitude of the turbulent standard pass
+        (docs/ils_task.md, "The speed loop").
     throttle_authority : float
         Largest lever movement from trim he makes on the approach (EST).
     throttle_rate_limit_per_s : float
@@ -148,14 +154,17 @@ class PilotParams:
         Fraction of the power a path change needs (T/W change = flight-path
         change) that he sets with the pitch change, before the airspeed
         moves: "attitude plus power", the way a transport is flown onto and
-        off a glide slope; three quarters of it (the lever-to-thrust slope
-        he assumes is uncertain), the speed loop finds the rest (EST).
+        off a glide slope; half of it (the lever-to-thrust slope he assumes is
+        uncertain), the speed loop finds the rest (EST). Three quarters of it, with
+        the 0.12 rad/s speed loop, pulled the lever to its 0.3 from trim at the
+        glide-slope push-over of the turbulent standard pass; half keeps it within
+        0.22 (docs/ils_task.md, "The speed loop").
     hdot_cmd_rate_fps2 : float
         Fastest he changes the vertical speed he aims at, ft/s^2 (0.1 g):
         he pushes over onto the glide slope, he does not jab the stick (EST).
     airspeed_deadband_kt : float
-        Airspeed error he leaves alone, kt; the integral on the mean error
-        still trims it out slowly (EST).
+        Airspeed error he leaves alone, kt: 1 kt, a fifth of the +/-5 kt he holds;
+        the integral on the mean error still trims it out slowly (EST).
     vsi_lag_s, airspeed_lag_s : float
         Lags of the vertical-speed and airspeed he perceives, s (instrument
         lag and his reacting to the mean airspeed, not the gusts: 5 s
@@ -203,12 +212,12 @@ class PilotParams:
     bank_cmd_lag_s: float = 1.5
     drift_tau_s: float = 15.0
     target_lag_s: float = 0.1
-    airspeed_crossover_rad_s: float = 0.05
+    airspeed_crossover_rad_s: float = 0.12
     throttle_authority: float = 0.3
     throttle_rate_limit_per_s: float = 0.1
-    power_for_path: float = 0.75
+    power_for_path: float = 0.5
     hdot_cmd_rate_fps2: float = 3.0
-    airspeed_deadband_kt: float = 2.0
+    airspeed_deadband_kt: float = 1.0
     airspeed_lag_s: float = 5.0
     bank_limit_deg: float = 15.0
     max_wheel_per_bank: float = math.inf
