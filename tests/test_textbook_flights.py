@@ -107,12 +107,13 @@ def test_navion_ils_is_flown_to_touchdown_inside_the_pitch_following_bar() -> No
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="2026-12-23, on the B26's rated engines (2,000 hp "
-                   "held): the 747's localizer reaches 1.60 dots, the Navion's glide slope "
-                   "1.29 (both inside 1 dot on the unrated engines: loc 0.80, gs 0.76); "
-                   "the pilot model's approach was tuned before the engine rating")
 @pytest.mark.parametrize("name", ["b747_ils", "navion_ils"])
 def test_textbook_ils_needles_stay_inside_one_dot(name: str) -> None:
+    """Both needles inside 1 dot from the OM to 200 ft. On the B26's rated engines
+    (2026-12-23) the 747's localizer reached 1.60 dots and the Navion's glide slope 1.29
+    with the pilot's loose speed loop (0.05 rad/s, 2 kt deadband); with his speed held to
+    the ATP test's +/-5 kt (vsim.task.pilot, 2026-12-24) loc 0.41 / gs 0.41 dots (747)
+    and gs 0.81 / loc 0.14 dots (Navion)."""
     misses = _flown(name)[3]
     assert misses == [], misses
 
