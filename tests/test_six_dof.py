@@ -110,9 +110,8 @@ MANOEUVRES = [
     pytest.param("long_step_case6", marks=pytest.mark.slow),
     "long_doublet_case5",
     pytest.param("long_doublet_case4", marks=pytest.mark.slow),
-    pytest.param("long_doublet_case6", marks=[pytest.mark.slow, pytest.mark.xfail(
-        strict=True, reason="n_z error 0.0107 g against 0.010 measured on linear_dlc, at the "
-        "end of the stick's 0.3 s reversal (docs/six_dof.md)")]),
+    # met since the n_z blend (0.0076 g; 0.0107 without it, test_the_n_z_blend_...)
+    pytest.param("long_doublet_case6", marks=pytest.mark.slow),
     "long_forced_case5",
     pytest.param("long_forced_case4", marks=pytest.mark.slow),
     pytest.param("long_forced_case6", marks=pytest.mark.slow),
@@ -224,10 +223,6 @@ def test_a_pitch_run_is_judged_as_pitch_angle_following():
 
 # ------------------------------------------------------------------ the JSBSim B26-DLC
 
-_B26_MISSES = "B26-DLC: n_z 0.0108-0.0156 g against 0.010 on the faster configurations' "\
-    "inputs with the flap met through its lift curve; at the same flight-path rate the "\
-    "C-5A's n_z and the host's differ by up to 0.012-0.019 g (docs/six_dof.md, 'Where the "\
-    "bars are not met')"
 B26_MANOEUVRES = [
     "long_step_case5",
     pytest.param("long_step_case4", marks=pytest.mark.slow),  # case 5 checks the same law
@@ -236,7 +231,9 @@ B26_MANOEUVRES = [
     # met since the flap spans the whole flap (n_z 0.0093 g, V 0.17 ft/s; was 0.0104, 0.42)
     pytest.param("long_doublet_case5", marks=pytest.mark.slow),
     pytest.param("long_forced_case4", marks=pytest.mark.slow),
-    *(pytest.param(n, marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=_B26_MISSES)])
+    # met since the n_z blend (docs/six_dof.md, "The n_z blend"): without it n_z 0.0108,
+    # 0.0129, 0.0156 g; case 6's forced response is also flown in the blend's own test
+    *(pytest.param(n, marks=pytest.mark.slow)
       for n in ("long_doublet_case6", "long_forced_case5", "long_forced_case6")),
 ]
 
@@ -249,6 +246,77 @@ def test_b26_dlc_follows_alpha_and_n_z_within_a_tenth_of_part_60(name):
     for key, metric in (("alpha_deg", "alpha_error_max_deg"), ("n_z_g", "n_z_error_max_g"),
                         ("vt_fps", "vt_error_max_fps"), ("theta_deg", "theta_error_max_deg")):
         assert _max(th, f"error/{key}") < _tenth_part60(metric), key
+
+
+# ------------------------------------------------------------------ the n_z blend
+
+
+def test_the_blends_crossover_is_the_tolerances_and_its_weights_a_tenth_of_part_60():
+    """Bryson's rule on the two bars: the flight-path rate that integrates to the alpha
+    bar in 1/w_B s is the n_z bar's, w_B = (g/V) tol_nz / tol_alpha (closed form)."""
+    from vsim.vss import six_dof_law as kx
+
+    assert kx.BLEND_NZ_TOL_G == pytest.approx(_tenth_part60("n_z_error_max_g"), rel=1e-12)
+    assert math.degrees(kx.BLEND_ALPHA_TOL_RAD) == pytest.approx(
+        _tenth_part60("alpha_error_max_deg"), rel=1e-12)
+    share, washout, w_b = kx.blend_split(206.0)
+    assert w_b == pytest.approx(G_FPS2 / 206.0 * 0.010 / math.radians(0.15), rel=1e-12)
+    assert 0.59 < w_b < 0.60  # rad/s at the manoeuvres' 206 ft/s
+    assert (share, washout) == (kx.BLEND_SHARE, kx.BLEND_WASHOUT_RATIO * w_b)
+
+
+def _blend_law(share: float):
+    from vsim.vss import six_dof_law as kx
+
+    _, lin = _lin()
+    design = replace(_design_for_tables(lin), blend_share=share)
+    P, S = kx.pack_six_dof(design, 206.0, np.zeros(6))
+    P[kx.X_P_DLC_RATE] = 1e3
+    P[kx.X_P_DLC_LO], P[kx.X_P_DLC_HI] = -1e3, 1e3
+    return kx, P, S
+
+
+def test_the_blend_changes_nothing_where_the_two_airplanes_kinematics_agree():
+    """With n_z exactly (V/g) gamma-dot (K = 0) the complementary filter reads the
+    flight-path error itself, so the blended law commands what the unblended one does
+    (to the filter's Euler step, dt/T small); a steady K moves the blended error by the
+    closed form h (g/V) K / w."""
+    v_fps = 206.0
+    kx, P1, S1 = _blend_law(0.6)
+    _, P0, S0 = _blend_law(0.0)
+    dt = P1[kx.X_P_DT]
+    t = np.arange(0.0, 20.0, dt)
+    e = 0.002 * np.sin(0.8 * t)  # rad, a slow flight-path error
+    nz = v_fps / G_FPS2 * 0.002 * 0.8 * np.cos(0.8 * t)  # its n_z, g
+    got = np.array([[kx.six_dof_step(a, b, 0.0, 0.0, 0.0, 0.0, P, S, 0.0)[0]
+                     for P, S in ((P1, S1), (P0, S0))] for a, b in zip(e, nz, strict=True)])
+    scale = np.abs(got[:, 1]).max()
+    assert np.abs(got[:, 0] - got[:, 1]).max() < 0.02 * scale
+    # a steady K alone (no flight-path error): the filter settles at (g/V) K / w
+    k_g = 0.01
+    _, P, S = _blend_law(0.6)
+    for _ in range(int(60.0 / dt)):
+        kx.six_dof_step(0.0, k_g, 0.0, 0.0, 0.0, 0.0, P, S, 0.0)
+    w = P[kx.X_P_BLEND_W]
+    assert S[kx.X_S_GB] == pytest.approx(G_FPS2 / v_fps * k_g / w, rel=1e-3)
+
+
+def test_the_n_z_blend_holds_n_z_where_the_flight_path_alone_did_not(monkeypatch):
+    """linear_dlc's case 6 doublet: following the flight path alone left n_z 0.0107 g
+    (its K, the C-5A's own n_z less (V/g) gamma-dot, the flap cannot follow with alpha);
+    the blend moves part of K into the flight-path rate and both are within their tenth
+    of Part 60."""
+    from vsim.vss import six_dof_law as kx
+
+    th = _flown("long_doublet_case6")
+    assert th.meta.six_dof["n_z_blend"]["share"] == kx.BLEND_SHARE
+    assert _max(th, "error/n_z_g") < _tenth_part60("n_z_error_max_g")
+    assert _max(th, "error/alpha_deg") < _tenth_part60("alpha_error_max_deg")
+    monkeypatch.setattr(kx, "BLEND_SHARE", 0.0)
+    off = _flown("long_doublet_case6")
+    assert off.meta.six_dof["n_z_blend"]["share"] == 0.0
+    assert _max(off, "error/n_z_g") > _tenth_part60("n_z_error_max_g")
+    assert _max(off, "error/n_z_g") > 1.3 * _max(th, "error/n_z_g")
 
 
 def test_b26_dlc_in_pitch_mode_keeps_figure_11s_alpha_mismatch():

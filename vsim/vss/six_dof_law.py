@@ -7,7 +7,9 @@ model following, feedforward) plus feedback of what the inverse gets wrong:
 * elevator  -> theta (the pitch law of :mod:`vsim.vss.following`, its feedforward
   replaced by the explicit one below);
 * direct-lift flaps -> flight path: ``gamma = theta - alpha`` through the air, with the
-  n_z error as its rate term (``gamma-dot = (g/V) n_z``) and an integral;
+  n_z error as its rate term (``gamma-dot = (g/V) n_z``) and an integral, its error
+  blended with the n_z error's integral (:func:`blend_split`): the two airplanes' n_z
+  differ at the same flight-path rate, and the blend shares that between n_z and alpha;
 * throttle -> airspeed (PI);
 * side-force surfaces -> the model's side-force derivative: response feedback of
   beta that makes the host's ``Y_beta`` the model's (the aileron and rudder keep the
@@ -69,6 +71,15 @@ GAMMA_INTEGRAL_LIMIT = 0.2
 V_INTEGRAL_LIMIT = 200.0
 #: Seconds a force control may sit at its travel before the safety pilot disengages.
 SATURATION_S = 0.5
+#: The n_z blend's weights (:func:`blend_split`): a tenth of the Part 60 tolerances of
+#: normal load factor (0.1 g) and angle of attack (1.5 deg), models/tolerances.toml, the
+#: bars the manoeuvres are held to (Bryson's rule: each error weighted by its bar)
+BLEND_NZ_TOL_G = 0.010
+BLEND_ALPHA_TOL_RAD = math.radians(0.15)
+#: The share of K the flight path takes above the washout, and the washout as a fraction
+#: of the tolerances' crossover (blend_split; docs/six_dof.md, "The n_z blend")
+BLEND_SHARE = 0.6
+BLEND_WASHOUT_RATIO = 0.5
 
 # The law's parameters P ...
 X_P_DT = 0  # the law's step (the outer frame), s
@@ -93,7 +104,9 @@ X_P_CURVE = 22  # 3 tables of CURVE_MAX: the linear-equivalent command (ascendin
 # and at it the flap's deflection, rad, and the elevator's correction, rad
 #: Most points of a flap's lift-curve tables
 CURVE_MAX = 48
-X_P_SIZE = X_P_CURVE + 3 * CURVE_MAX
+X_P_BLEND_H = X_P_CURVE + 3 * CURVE_MAX  # the n_z blend's share h of the flight path (0: none)
+X_P_BLEND_W = X_P_BLEND_H + 1  # its washout, rad/s (blend_split)
+X_P_SIZE = X_P_BLEND_W + 1
 # ... its state S ...
 X_S_GI = 0  # integrated flight-path error, rad s
 X_S_VI = 1  # integrated airspeed error, ft
@@ -104,7 +117,8 @@ X_S_SAT_SF = 5
 X_S_BETA0 = 6  # sideslip at engage, rad
 X_S_U_LAST = 7  # 2: the analog computer's input last frame (model elevator, throttle)
 X_S_DE_FLAP = 9  # the elevator's correction for the flap's curve this frame, rad
-X_S_SIG = 10  # the logged signals (SIGNAL_NAMES), in this order
+X_S_GB = 10  # the complementary (n_z-integrated) flight-path error, rad (blend_split)
+X_S_SIG = 11  # the logged signals (SIGNAL_NAMES), in this order
 #: The law's signals, logged every frame.
 SIGNAL_NAMES = (
     "surfaces/dlc_cmd_deg", "vss/dlc_ff_deg", "surfaces/side_force_cmd_deg",
@@ -213,6 +227,12 @@ class SixDofDesign:
     #: the flap's lift-curve tables (:func:`flap_tables`, shape (3, n)), or None: a flap
     #: whose increments are linear in its deflection (the stand-in's)
     flap: np.ndarray | None = None
+    #: the n_z blend (:func:`blend_split`): the share h of K the flight path takes and
+    #: its washout, rad/s; 0, 0: the flap follows the flight path alone
+    blend_share: float = 0.0
+    blend_washout_rad_s: float = 0.0
+    #: the blend's design as run metadata (share, washout, crossover, the loop's margins)
+    blend: dict[str, float] | None = None
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -226,6 +246,7 @@ class SixDofDesign:
                                  "rate_limit_rad_s": v.rate_limit_rad_s}
                              for k, v in self.limits.items()},
             "dt_frame_s": self.dt_frame_s,
+            "n_z_blend": self.blend,
             "lateral": (self.lateral.as_dict() if self.lateral is not None
                         else {"law": "response", "k_side_force": self.k_side_force}),
             **({} if self.flap is None else {"flap_curve": {
@@ -322,6 +343,9 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     # speed unstable until the throttle closes (B26-DLC: a root at +0.018 /s)
     held = _close(_speed_held(plant, list(lon.state_labels)), _pid(pitch), [0, 1], 0, delay_in)
     dlc = _dlc_gains(held, delay_out, max_dlc_crossover_rad_s)
+    share, washout, w_b = blend_split(vt_fps)
+    blend = {"share": share, "washout_rad_s": washout, "crossover_rad_s": w_b,
+             **_blend_margins(held, dlc, share, washout, delay_out)}
     cl1 = _close(plant, _pid(pitch), [0, 1], 0, delay_in)
     cl2 = _close(cl1, _pid(dlc), [2, 3], 1, delay_out)
     thr = _with_integral(cl2[4, 2])
@@ -331,7 +355,8 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     k_sf = (y_beta_model_1_s - y_beta_h) / y_sf
     flap = None if flap_curve is None else flap_tables(*flap_curve, inverse)
     return SixDofDesign(dlc, throttle, float(k_sf), y_beta_h, float(y_beta_model_1_s), y_sf,
-                        inverse, limits, float(dt_frame_s), flap=flap)
+                        inverse, limits, float(dt_frame_s), flap=flap,
+                        blend_share=share, blend_washout_rad_s=washout, blend=blend)
 
 
 def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: ExplicitInverse
@@ -383,6 +408,56 @@ def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: Exp
         raise DesignError("six_dof: the direct-lift flap's lift does not grow with its "
                           "deflection over its travel; its command cannot be inverted")
     return np.vstack([cmd, d, -w[:, 0]])
+
+
+def blend_split(vt_fps: float) -> tuple[float, float, float]:
+    """The direct-lift loop's split of ``K`` between n_z and the flight path.
+
+    ``K``, what the C-5A's n_z and the host's differ by at the same flight-path rate
+    (docs/six_dof.md), is the same whatever the flap does: with theta held,
+    ``e_nz = (V/g) e_gamma-dot + K``, so holding n_z costs flight path (alpha) and the
+    reverse. The loop's error is ``(1 - h) e_gamma + h e_c``, with ``e_c`` the flight-path
+    error of a complementary filter, ``e_c-dot = w (e_gamma - e_c) + (g/V) e_nz``: above the
+    washout ``w`` the loop so leaves ``(1 - h) K`` in n_z and takes ``h (g/V) K`` into the
+    flight-path rate; below it (a step's steady K) n_z takes K and alpha returns.
+
+    Weighting each error by its bar (Bryson's rule, LQ on ``e_gamma-dot`` with costs
+    ``(e_nz / tol_nz)^2 + (e_alpha / tol_alpha)^2``) gives the first-order split with
+    crossover ``w_B = (g/V) tol_nz / tol_alpha`` (0.60 rad/s at 206 ft/s): on the
+    manoeuvres it met neither bar (a step's steady K integrates into alpha), so the share
+    is fixed at ``BLEND_SHARE`` above a washout at ``BLEND_WASHOUT_RATIO`` of ``w_B``.
+
+    Returns
+    -------
+    (share, washout_rad_s, crossover_rad_s)
+        ``h``, ``w`` and ``w_B``.
+    """
+    w_b = G_FPS2 / vt_fps * BLEND_NZ_TOL_G / BLEND_ALPHA_TOL_RAD
+    return BLEND_SHARE, BLEND_WASHOUT_RATIO * w_b, w_b
+
+
+def _blended(held: ct.StateSpace, share: float, washout_rad_s: float) -> ct.StateSpace:
+    """The direct-lift plant's outputs (gamma, gamma-dot) as the blended loop reads them:
+    ``(1 - h) gamma + h e_c`` and gamma-dot (:func:`blend_split`)."""
+    two = held[[2, 3], 1]
+    filt = ct.ss([[-washout_rad_s]], [[washout_rad_s, 1.0]], [[share]], [[1.0 - share, 0.0]])
+    sensor = ct.append(filt, ct.ss([], [], [], [[1.0]]))
+    sel = ct.ss([], [], [], [[1.0, 0.0], [0.0, 1.0], [0.0, 1.0]])
+    return sensor * sel * two
+
+
+def _blend_margins(held: ct.StateSpace, dlc: PitchGains, share: float, washout_rad_s: float,
+                   delay_s: float) -> dict[str, float]:
+    """The direct-lift loop's margins with the blend in its sensing; a closed loop that
+    is not stable is a :class:`DesignError`."""
+    plant = _blended(held, share, washout_rad_s)
+    loop = delay_model(delay_s) * _pid(dlc) * plant
+    if np.any(np.real(ct.poles(ct.feedback(loop, 1))) >= 0.0):
+        raise DesignError("six_dof: the direct-lift loop is not stable with the n_z blend "
+                          f"(share {share:g}, washout {washout_rad_s:.3g} rad/s)")
+    gm, pm, _, _, _, _ = ct.stability_margins(loop)
+    return {"phase_margin_deg": float(pm),
+            "gain_margin_db": float(20.0 * np.log10(gm)) if np.isfinite(gm) else math.inf}
 
 
 def _speed_held(plant: ct.StateSpace, labels: list[str]) -> ct.StateSpace:
@@ -477,6 +552,7 @@ def pack_six_dof(design: SixDofDesign, vt_fps: float, input_lead: np.ndarray
     P[X_P_SF_RATE] = sf.rate_limit_rad_s
     P[X_P_SAT_S] = SATURATION_S
     P[X_P_U_LEAD:X_P_U_LEAD + 6] = np.asarray(input_lead, float).reshape(6)
+    P[X_P_BLEND_H], P[X_P_BLEND_W] = design.blend_share, design.blend_washout_rad_s
     if design.flap is not None:
         n = design.flap.shape[1]
         P[X_P_CURVE_N] = n
@@ -525,7 +601,8 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
     Parameters
     ----------
     gamma_err_rad : float
-        Model less host flight-path angle through the air (theta - alpha), rad.
+        Model less host flight-path angle through the air (theta - alpha), rad; the
+        loop follows it blended with the n_z error's (``X_P_BLEND_*``, :func:`blend_split`).
     nz_err_g : float
         Model less host normal-load-factor increment, g.
     v_err_fps : float
@@ -551,10 +628,17 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
         (:func:`flap_tables`).
     """
     dt = P[X_P_DT]
-    gi = min(max(S[X_S_GI] + gamma_err_rad * dt, -GAMMA_INTEGRAL_LIMIT), GAMMA_INTEGRAL_LIMIT)
+    g_over_v = P[X_P_G_OVER_V]
+    # the flight-path error with K moved into it by the blend (blend_split): the n_z
+    # error integrated and washed out towards the flight-path error, mixed in by h
+    gb = S[X_S_GB] + dt * (P[X_P_BLEND_W] * (gamma_err_rad - S[X_S_GB]) + g_over_v * nz_err_g)
+    S[X_S_GB] = gb
+    h = P[X_P_BLEND_H]
+    e_rad = (1.0 - h) * gamma_err_rad + h * gb
+    gi = min(max(S[X_S_GI] + e_rad * dt, -GAMMA_INTEGRAL_LIMIT), GAMMA_INTEGRAL_LIMIT)
     S[X_S_GI] = gi
-    dlc = (dlc_ff_rad + P[X_P_K_G] * gamma_err_rad
-           + P[X_P_K_GD] * P[X_P_G_OVER_V] * nz_err_g + P[X_P_K_GI] * gi)
+    dlc = (dlc_ff_rad + P[X_P_K_G] * e_rad
+           + P[X_P_K_GD] * g_over_v * nz_err_g + P[X_P_K_GI] * gi)
     vi = min(max(S[X_S_VI] + v_err_fps * dt, -V_INTEGRAL_LIMIT), V_INTEGRAL_LIMIT)
     S[X_S_VI] = vi
     thr_fb = P[X_P_K_V] * v_err_fps + P[X_P_K_VI] * vi
