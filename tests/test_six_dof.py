@@ -442,13 +442,14 @@ def test_b26_dlc_flies_the_calm_ils_approach_engaged_within_every_bar(tmp_path):
 def test_b26_dlc_holds_the_turbulent_ils_approach_longer_than_the_60_percent_flap(
         ils_turbulent):
     """Moderate turbulence: the outer-60 % flap (0.23 g at travel) tripped the safety
-    pilot at 16.0 s; the whole flap (0.38 g) at 72.1 s. Held to at least 60 s."""
+    pilot at 16.0 s; the whole flap (0.38 g) at 72.1 s (72.3 s with the n_z blend).
+    Held to at least 60 s."""
     assert ils_turbulent["judged"]["t1_s"] >= 60.0
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="B26-DLC in moderate turbulence: the flap reaches its "
-                   "travel at 72.1 s as the C-5A's speed wanders 175-227 ft/s against the lift "
+                   "travel at 72.3 s as the C-5A's speed wanders 175-227 ft/s against the lift "
                    "slopes' difference; n_z and V miss, p and phi now within their bars "
                    "(docs/six_dof.md, 'The limit')")
 def test_b26_dlc_meets_every_verdict_of_the_turbulent_ils_approach(ils_turbulent):
