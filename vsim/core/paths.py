@@ -56,15 +56,28 @@ def user_gains_dir() -> Path:
 def write_quietly(path: Path, text: str) -> None:
     """Write a cache file whole (a temporary file renamed) or not at all: a cache that
     cannot be written (read-only home, full disk) costs the next run the measurement (the
-    host's trims, a target's synthesis) again, no more."""
+    host's trims, a target's synthesis) again, no more.
+
+    A write that fails after the temporary file was made (a full disk mid-write, text
+    the encoding cannot take, Ctrl-C) removes it: no ``*.tmp`` is left beside the cache.
+    Only an OSError is swallowed; anything else is raised once the file is gone.
+    """
+    tmp: str | None = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
         with os.fdopen(fd, "w") as fh:
             fh.write(text)
         os.replace(tmp, path)
+        tmp = None  # renamed: nothing left to remove
     except OSError:
         pass
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:  # already gone, or the folder turned read-only: nothing to do
+                pass
 
 
 def scenarios_dir() -> Path:
