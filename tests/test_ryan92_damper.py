@@ -111,6 +111,50 @@ def test_cli_modes_hover_text(capsys):
     assert "divergence" in text and "double 1.06" in text  # Table 4.3: T1/2 -1.06 s
 
 
+def _usual_lines(text: str) -> dict[str, str]:
+    """``vsim ryan92 modes``'s "usual" lines of every axis: mode name -> its text."""
+    out, on = {}, False
+    for line in text.splitlines():
+        if line.startswith("  usual:"):
+            on = True
+        elif on and line.startswith("    "):
+            name, _, rest = line.strip().partition("  ")
+            out.setdefault(name.strip(), rest.strip())
+        else:
+            on = False
+    return out
+
+
+def test_cli_modes_real_roots_are_time_constants(capsys):
+    """A real root is T = -1/lambda (or its time to double), never an omega_n and a zeta;
+    a complex pair is omega_n and zeta: each checked against the system's own poles."""
+    assert main(["ryan92", "modes", "--case", "IV"]) == 0
+    usual = _usual_lines(capsys.readouterr().out)
+    lat = ryan92.conventional_lateral("IV").poles()
+    roll = min(p.real for p in lat if abs(p.imag) < 1e-9)  # the fastest real root
+    assert "omega_n" not in usual["roll"] and "zeta" not in usual["roll"]
+    assert f"T = {-1.0 / roll:.4g} s" in usual["roll"]
+    # the phugoid of case IV is two real roots (Table 4.1 closure): two time constants
+    slow = sorted(p.real for p in ryan92.conventional_longitudinal("IV").poles()
+                  if abs(p.imag) < 1e-9)
+    assert "omega_n" not in usual["phugoid"]
+    for lam in slow:
+        assert f"T = {-1.0 / lam:.4g} s" in usual["phugoid"]
+    pair = next(p for p in lat if p.imag > 1e-9)  # the Dutch roll: its omega_n and zeta
+    assert f"omega_n {abs(pair):.4g} rad/s, zeta {-pair.real / abs(pair):.3g}" \
+        in usual["dutch_roll"]
+    assert "neutral" in usual["other"]  # the heading integrator: no time constant at all
+
+
+def test_cli_modes_hover_divergence_is_time_to_double(capsys):
+    assert main(["ryan92", "modes", "--case", "hover"]) == 0
+    usual = _usual_lines(capsys.readouterr().out)
+    lam = max(p.real for p in ryan92.hover_lateral().poles() if abs(p.imag) < 1e-9)
+    line = usual["other (divergence)"]
+    assert lam > 0 and "omega_n" not in line and "zeta" not in line
+    assert f"unstable: time to double {math.log(2.0) / lam:.4g} s" in line
+
+
 def test_cli_unknown_case_is_one_line_exit_2():
     proc = subprocess.run([sys.executable, "-m", "vsim", "ryan92", "modes", "--case", "VI"],
                           capture_output=True, text=True)

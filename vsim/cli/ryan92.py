@@ -78,6 +78,8 @@ def _modes_payload(case: str, phugoid: str) -> dict[str, Any]:
 
 
 def _print_modes(payload: dict[str, Any]) -> None:
+    from vsim.core.modes import mode_text
+
     cond = payload["condition"]
     head = ", ".join(f"{k} {v}" for k, v in cond.items())
     print(f"Ryan 92 {head}")
@@ -91,20 +93,11 @@ def _print_modes(payload: dict[str, Any]) -> None:
             root = f"{re_:9.4f}" + (f" +/- {im:.4f}j" if im else "")
             cols = f"{_fmt(r['P_s'])} {_fmt(r['T_half_s'])} {_fmt(r['omega_cps'], '9.3f')}"
             print(f"    {root:24s} {cols}")
-        print("  usual: omega_n rad/s, zeta, damped period s, time to half/double s")
+        print("  usual: a pair's omega_n, zeta, damped period; a real root's T = -1/lambda")
         for m in block["modes"]:
             kind = m.get("kind", "")
-            half = m.get("t_half_s")
-            dbl = m.get("t_double_s")
-            if half is not None:
-                t = f"half {half:.3f}"
-            elif dbl is not None:
-                t = f"double {dbl:.3f}"
-            else:
-                t = "neutral"
             name = m["name"] + (f" ({kind})" if kind else "")
-            print(f"    {name:26s} omega_n {m['omega_n_rad_s']:7.4f}  zeta {m['zeta']:7.3f}  "
-                  f"period {_fmt(m['period_s'], '7.2f')}  {t}")
+            print(f"    {name:26s} {mode_text(m['eigenvalues'])}")
 
 
 def _run_damper(args: argparse.Namespace) -> int:

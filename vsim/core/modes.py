@@ -440,6 +440,58 @@ def mode_as_dict(mode: Mode) -> dict[str, Any]:
     return out
 
 
+#: Below this |lambda|, 1/s, a real root reads as neutral (a heading integrator's 1e-17).
+NEUTRAL_PER_S = 1e-9
+
+
+def mode_text(eigenvalues: Any) -> str:
+    """A mode as a reader wants it: a pair's omega_n and zeta, a real root's time constant.
+
+    A real root has no frequency and no damping ratio (its ``omega_n = |lambda|`` and
+    ``zeta = +/-1`` of :class:`Mode` are bookkeeping): it is ``T = -1/lambda`` s with its
+    time to half, or, unstable, its time to double. An overdamped pair is its two real
+    roots. What ``vsim ryan92 modes`` prints for each mode.
+
+    Parameters
+    ----------
+    eigenvalues : sequence of complex or of [real, imag]
+        The mode's roots, 1/s (:attr:`Mode.eigenvalues`, or ``mode_as_dict``'s pairs).
+
+    Returns
+    -------
+    str
+        ``omega_n 4.941 rad/s, zeta 0.699, period 1.78 s, time to half 0.201 s``;
+        ``T = 0.2985 s (time to half 0.207 s)``; ``unstable: time to double 1.062 s
+        (lambda +0.6527 1/s)``; ``two real roots: T = 6.024 s (...); T = 15.34 s (...)``.
+    """
+    roots = [complex(*e) if isinstance(e, list | tuple) else complex(e) for e in eigenvalues]
+    pair = next((r for r in roots if abs(r.imag) > 0.0), None)
+    if pair is not None:
+        wn, sigma = abs(pair), -pair.real
+        text = (f"omega_n {wn:.4g} rad/s, zeta {sigma / wn:.3g}, "
+                f"period {2.0 * math.pi / abs(pair.imag):.3g} s")
+        return f"{text}, {_amplitude_text(sigma)}"
+    parts = [_real_root_text(r.real) for r in sorted(roots, key=lambda r: -r.real)]
+    return parts[0] if len(parts) == 1 else f"{len(parts)} real roots: " + "; ".join(parts)
+
+
+def _amplitude_text(sigma_per_s: float) -> str:
+    """Time to half (``sigma > 0``) or to double an amplitude, s; neutral at 0."""
+    if abs(sigma_per_s) < NEUTRAL_PER_S:
+        return "neutral"
+    t = math.log(2.0) / abs(sigma_per_s)
+    return f"time to half {t:.3g} s" if sigma_per_s > 0 else f"unstable: time to double {t:.4g} s"
+
+
+def _real_root_text(lam_per_s: float) -> str:
+    """One real root ``lambda``, 1/s: its time constant, or how fast it diverges."""
+    if abs(lam_per_s) < NEUTRAL_PER_S:
+        return "root at 0: neutral (no time constant)"
+    if lam_per_s > 0:
+        return f"{_amplitude_text(-lam_per_s)} (lambda {lam_per_s:+.4g} 1/s)"
+    return f"T = {-1.0 / lam_per_s:.4g} s ({_amplitude_text(-lam_per_s)})"
+
+
 def find_mode(modes: list[Mode], name: str) -> Mode:
     """The first mode called ``name``; VsimError if absent."""
     for m in modes:
