@@ -835,3 +835,97 @@ def test_the_lateral_figure_marks_where_the_model_restarted_from_the_host():
     assert len(restart_times(th)) == 0
     caption = next(c for name, _, c, _ in _sections(th, None) if name.startswith("Lateral"))
     assert "dotted" not in caption
+
+
+def _every_figure_history(duration_s=90.0):
+    """A run that draws every report figure with a legend, each trace sweeping its panel's
+    whole height all the time (a legend inside any panel would lie on it): pitch with the
+    elevator, Fig. 11, lateral with the restarts, the ILS's height and speed against
+    their references, the control activity's pairs and VSS parts."""
+    from dataclasses import replace as dc_replace
+
+    t = np.arange(0.0, duration_s, 1.0 / 30.0)
+    wave = np.sin(2.3 * t) * (1.0 + 0.2 * np.sin(0.05 * t))
+    sig = {"vss/engaged": (t < duration_s - 10.0).astype(float)}
+    for i, q in enumerate(LONG_Q + ("beta_deg", "p_deg_s", "r_deg_s", "phi_deg")):
+        model = (1.0 + i) * wave
+        sig[f"model/{q}"], sig[f"host/{q}"] = model, 0.97 * model + 0.01 * np.cos(t)
+    sig.update({
+        "surfaces/elevator_cmd_deg": wave, "surfaces/elevator_deg": 0.98 * wave,
+        "surfaces/aileron_cmd_deg": wave, "surfaces/aileron_deg": 0.9 * wave,
+        "surfaces/rudder_deg": -0.5 * wave,
+        "ils/gs_dev_dots": 1.5 * wave, "ils/height_ft": 800.0 + 30.0 * wave,
+        "ils/gs_dev_ft": 30.0 * np.cos(2.3 * t), "ils/vt_cmd_fps": 206.0 + 0.0 * t,
+        "pilot/throttle": 0.6 + 0.1 * wave, "vss/host_throttle": 0.6 + 0.09 * wave,
+        "pilot/theta_cmd_deg": 1.02 * sig["host/theta_deg"],
+        "vss/elevator_ff_deg": wave, "vss/elevator_fb_deg": -wave,
+        "vss/aileron_ff_deg": wave, "vss/rudder_fb_deg": -wave,
+    })
+    th = TimeHistory(t, sig, [Event(5.0, "gs_capture", "glide slope captured")], {})
+    th.meta = dc_replace(th.meta, lateral_restart_s=20.0, lat_law="feedback",
+                         lateral_reference="target T, ...")
+    return th
+
+
+def _legend_boxes(fig):
+    """(legend, its box in pixels) of every axes' and figure legend of a drawn figure."""
+    renderer = fig.canvas.get_renderer()
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    return [(leg, leg.get_window_extent(renderer)) for leg in legends + list(fig.legends)]
+
+
+def _assert_legends_cover_no_trace(fig, what):
+    """Each legend lies outside every panel, or where a panel has no data point of its
+    traces (every vertex drawn, in pixels), and inside the figure."""
+    fig.canvas.draw()
+    boxes = _legend_boxes(fig)
+    assert boxes, f"{what}: no legend to check"
+    for leg, box in boxes:
+        texts = [tx.get_text() for tx in leg.get_texts()]
+        assert fig.bbox.x0 - 1 <= box.x0 and box.x1 <= fig.bbox.x1 + 1, (what, texts)
+        assert fig.bbox.y0 - 1 <= box.y0 and box.y1 <= fig.bbox.y1 + 1, (what, texts)
+        for ax in fig.axes:
+            if not box.overlaps(ax.bbox):
+                continue
+            for line in ax.get_lines():
+                xy = line.get_transform().transform(np.asarray(line.get_xydata(), float))
+                xy = xy[np.isfinite(xy).all(axis=1)]
+                shown = ((xy[:, 0] >= ax.bbox.x0) & (xy[:, 0] <= ax.bbox.x1)
+                         & (xy[:, 1] >= ax.bbox.y0) & (xy[:, 1] <= ax.bbox.y1))
+                under = ((xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1)
+                         & (xy[:, 1] >= box.y0) & (xy[:, 1] <= box.y1))
+                assert not (shown & under).any(), (
+                    f"{what}: legend {texts} covers {int((shown & under).sum())} points of "
+                    f"{line.get_label()!r} in the panel {ax.get_ylabel()!r}")
+
+
+def test_no_legend_of_the_report_covers_a_trace():
+    """Every report figure's legends sit outside the panels (above each, in the gap a
+    shared time axis leaves), never on the data (the review: the lateral legend over
+    beta's first seconds, control activity's over the throttle)."""
+    from vsim.outputs.report import _sections, fit_to_pixels, unlabelled_x_axes_as_lines
+
+    th = _every_figure_history()
+    drawn = 0
+    for name, draw, _, _ in _sections(th, 0.5):
+        fig = draw()
+        if fig is None:
+            continue
+        fit_to_pixels(fig, fig.dpi)  # as the report draws it
+        unlabelled_x_axes_as_lines(fig)
+        _assert_legends_cover_no_trace(fig, name)
+        drawn += 1
+    assert drawn == 5  # pitch, Fig. 11, lateral, ILS, controls: each with its legends
+
+
+def test_the_bode_figure_has_one_legend_clear_of_its_panels():
+    from test_freq import _roll_sweep_history
+
+    from vsim.analysis.freq import analyse_history
+    from vsim.outputs.freq_figures import draw_bode
+
+    fig = draw_bode(analyse_history(_roll_sweep_history(lateral_in_loop=True)))
+    _assert_legends_cover_no_trace(fig, "Bode")
+    assert len(_legend_boxes(fig)) == 1  # one for the figure, every entry once
+    for _, box in _legend_boxes(fig):
+        assert not any(box.overlaps(ax.bbox) for ax in fig.axes)

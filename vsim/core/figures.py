@@ -55,6 +55,30 @@ def figure_path(path: str, option: str = "--figure", formats: tuple[str, ...] = 
     return path
 
 
+def legend_above(ax: Any, fontsize: float = 7.0) -> Any | None:
+    """The panel's legend in one row just above it, left-aligned: it covers no trace.
+
+    A legend inside the axes covered the traces where they ran (the lateral overlays'
+    first seconds, the throttle's top, the ILS speed at the flare), and ``loc="best"``
+    searches every vertex of a long trace for a place. Above the panel there is no data:
+    a stack's panels have a gap between them (the shared time axis labels only the
+    bottom one) and the first panel has the title's margin. Entries are side by side,
+    without a frame; a panel without labelled artists gets none (None).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    fontsize : float
+        Of the entries, pt.
+    """
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return None
+    return ax.legend(handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.0),
+                     ncol=len(handles), fontsize=fontsize, frameon=False, borderaxespad=0.15,
+                     borderpad=0.1, handlelength=1.8, handletextpad=0.5, columnspacing=1.2)
+
+
 def figure_html(fig: Any, name: str) -> str:
     """The figure as inline SVG for an HTML page, in ``<div class='figure'>`` labelled ``name``.
 

@@ -107,11 +107,27 @@ def draw_bode(result: Mapping[str, Any]) -> Any:
             a.grid(True, which="both", lw=0.3)
             a.tick_params(labelsize=7)
         _note_empty_panels(ax, q)
-    axes[0, 0].legend(fontsize=7, loc="lower left")
-    axes[2, 0].legend(fontsize=7, loc="upper right")
-    axes[4, 0].legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
+    _figure_legend(fig, [axes[0, 0], axes[2, 0], axes[4, 0]])
     return fig
+
+
+#: The figure legend's band at the top of the Bode figure, in.
+LEGEND_BAND_IN = 0.35
+
+
+def _figure_legend(fig: Any, axes: list[Any]) -> None:
+    """One legend for the figure, in a band above the panels: inside a panel it covered
+    the envelope's bound (the mismatch gain) or the first points of a gain curve."""
+    seen: dict[str, Any] = {}
+    for ax in axes:
+        for handle, text in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(text, handle)
+    top = 1.0 - LEGEND_BAND_IN / fig.get_figheight()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, top))
+    if seen:
+        fig.legend(list(seen.values()), list(seen), loc="upper center",
+                   bbox_to_anchor=(0.5, 1.0), ncol=min(len(seen), 3), fontsize=7,
+                   frameon=False)
 
 
 #: Each panel's plotted estimates (keys of a quantity's result), row by row; the MUAD

@@ -24,7 +24,7 @@ import numpy as np
 
 from vsim import __version__
 from vsim.core.errors import VsimError
-from vsim.core.figures import FIGURE_CSS, figure_html, new_figure, svg_settings
+from vsim.core.figures import FIGURE_CSS, figure_html, legend_above, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
 from vsim.core.labels import readable, split_unit
 from vsim.core.run_meta import RunMeta
@@ -287,7 +287,7 @@ def _against(ax: Any, t: np.ndarray, y: np.ndarray, y_ref: np.ndarray, labels: t
     """``y`` and the reference it is read against, each labelled, and their legend."""
     _plot(ax, t, y, label=labels[0], **style)
     _plot(ax, t, y_ref, label=labels[1], **ref_style)
-    ax.legend(loc="upper right", fontsize=fontsize)
+    legend_above(ax, fontsize)
 
 
 #: A run longer than this gets a zoomed window beside its overlays, s.
@@ -553,7 +553,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
     _plot(axes[0], t, th["model/theta_deg"], **_model_style(th, "long_model"))
     _plot(axes[0], t, th["host/theta_deg"], **HOST_STYLE)
     _ylabel(axes[0], "theta, deg")
-    axes[0].legend(loc="upper left", fontsize=7)
+    legend_above(axes[0])
     err = mismatch(th, "theta_deg")
     _plot(axes[1], t, err, **ERROR_STYLE)
     e_max = _scale_to_engaged(axes[1], err, _engaged(th), "deg")
@@ -574,7 +574,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
             _plot(axes[2], t, th[n], label="command" if n.endswith("_cmd_deg") else "position",
                   **style)
         _ylabel(axes[2], "elevator, deg")
-        axes[2].legend(loc="upper left", fontsize=7)
+        legend_above(axes[2])
     _decorate(axes, th)
     _add_zoom(fig, axes, th, zoom_window(th))
     return _finish(fig, axes, "Pitch-angle model following (as seed 001 Figs. 2-10)")
@@ -593,7 +593,7 @@ def draw_fig11(th: TimeHistory) -> Any | None:
         _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
         _ylabel(ax, labels.get(n, "theta, deg"))
     _decorate(axes, th)
-    axes[0].legend(loc="upper left", fontsize=7)
+    legend_above(axes[0])
     _add_zoom(fig, axes, th, zoom_window(th))
     title = ("Flight path and speed followed (six_dof): model vs host (seed 001 Fig. 11's)"
              if th.meta.vss_mode == "six_dof"
@@ -618,10 +618,10 @@ def draw_lateral(th: TimeHistory) -> Any | None:
         for n in inputs:
             _plot(axes[-1], th.t_s, th[n], lw=1.0, label=_words(n))
         axes[-1].set_ylabel("surface, deg", fontsize=8)
-        axes[-1].legend(loc="upper left", fontsize=7)
+        legend_above(axes[-1])
     _decorate(axes, th)
     _mark_restarts(axes[:len(names)], th)
-    axes[0].legend(loc="upper left", fontsize=7)
+    legend_above(axes[0])
     _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "bank")
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
@@ -870,13 +870,13 @@ def draw_controls(th: TimeHistory) -> Any | None:
             if f"surfaces/{s}{suffix}" in th:
                 _plot(axes[i], th.t_s, th[f"surfaces/{s}{suffix}"], **style)
         axes[i].set_ylabel(f"{s}, deg", fontsize=8)
-        axes[i].legend(loc="upper right", fontsize=7)
+        legend_above(axes[i])
         i += 1
     for label, names in vss:
         for n in names:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=_words(n))
         axes[i].set_ylabel(label, fontsize=8)
-        axes[i].legend(loc="upper right", fontsize=6, ncol=min(len(names), 4))
+        legend_above(axes[i], 6.5)
         i += 1
     _decorate(axes, th)
     if still:
