@@ -537,8 +537,8 @@ def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     build_report(th, tmp_path, rows=[row],
                  metrics={"standard_pass": True, "disengaged_before_flare": False})
     text = (tmp_path / "report.html").read_text()
-    assert "<code>standard_pass</code></td><td>yes</td>" in text
-    assert "<code>disengaged_before_flare</code></td><td>no</td>" in text
+    assert "<td>standard pass</td><td class='num'>yes</td>" in text
+    assert "<td>disengaged before flare</td><td class='num'>no</td>" in text
     assert "<td>feedforward</td><td>yes</td>" in text
     assert "<td class='fail'>FAIL</td>" in text.replace('"', "'")
     assert "<td class='pass'>pass</td>" in text.replace('"', "'")
@@ -929,3 +929,40 @@ def test_the_bode_figure_has_one_legend_clear_of_its_panels():
     assert len(_legend_boxes(fig)) == 1  # one for the figure, every entry once
     for _, box in _legend_boxes(fig):
         assert not any(box.overlaps(ax.bbox) for ax in fig.axes)
+
+
+def _table_rows(text, table_id):
+    """The cells of each body row of the report's table ``table_id``, tags stripped."""
+    table = text.split(f"id='{table_id}'")[1].split("</table>")[0]
+    body = table.split("<tbody>")[1]
+    return [[html.unescape(re.sub(r"<[^>]+>", "", c)).strip()
+             for c in re.findall(r"<td[^>]*>(.*?)</td>", row, re.S)]
+            for row in re.findall(r"<tr>(.*?)</tr>", body, re.S)]
+
+
+def test_all_metrics_gives_each_its_words_unit_and_the_digits_that_matter(tmp_path):
+    """The "All metrics" table: the name in words (its group said first), the value to
+    three significant digits, the unit from the name's suffix, the key beside it."""
+    from vsim.outputs.report import build_report
+
+    metrics = {"theta_error_rms_deg": 0.0424531, "after_disengage/q_error_max_deg_s": 7.03187,
+               "stick_rate_rms_in_s": 1.99961, "touchdown_x_ft": 4766.21,
+               "gs_dev_rms_dots": 0.116812, "engaged_to_s": 340.333, "verdicts_unjudged": 2,
+               "identified_tau_r_s": 1.002, "standard_pass": True, "bank_max_deg": None,
+               "identified_phi_beta_ratio": 1.18623}
+    build_report(step_history(), tmp_path, rows=[], metrics=metrics)
+    rows = {r[3]: r[:3] for r in _table_rows((tmp_path / "report.html").read_text(),
+                                             "all-metrics")}
+    assert set(rows) == set(metrics)
+    assert rows["theta_error_rms_deg"] == ["theta error rms", "0.0425", "deg"]
+    assert rows["after_disengage/q_error_max_deg_s"] == [
+        "after the disengage: q error max", "7.03", "deg/s"]
+    assert rows["stick_rate_rms_in_s"] == ["stick rate rms", "2.00", "in/s"]  # not seconds
+    assert rows["touchdown_x_ft"] == ["touchdown x", "4,766", "ft"]
+    assert rows["gs_dev_rms_dots"] == ["glide-slope deviation rms", "0.117", "dots"]
+    assert rows["engaged_to_s"] == ["engaged to", "340", "s"]
+    assert rows["verdicts_unjudged"] == ["verdicts unjudged", "2", ""]  # a count, whole
+    assert rows["identified_tau_r_s"] == ["identified tau_R", "1.00", "s"]
+    assert rows["standard_pass"] == ["standard pass", "yes", ""]
+    assert rows["bank_max_deg"] == ["bank max", "\u2013", "deg"]  # not flown
+    assert rows["identified_phi_beta_ratio"] == ["identified phi/beta ratio", "1.19", ""]

@@ -12,11 +12,14 @@ from __future__ import annotations
 #: Unit suffixes, longest first where one ends another (``_deg_s`` before ``_s``), and
 #: how a report prints each.
 UNITS: tuple[tuple[str, str], ...] = (
-    ("_deg_s", "deg/s"), ("_in_s", "in/s"), ("_rad_s", "rad/s"), ("_fps2", "ft/s^2"),
-    ("_lb_per_g", "lb/g"), ("_in_per_g", "in/g"), ("_lb_per_in", "lb/in"),
-    ("_deg", "deg"), ("_fps", "ft/s"), ("_ft", "ft"), ("_in", "in"), ("_lb", "lb"),
-    ("_dots", "dots"), ("_kt", "kt"), ("_cps", "c/s"), ("_g", "g"), ("_s", "s"),
-    ("_s2", "s^-2"), ("_pct", "%"),
+    ("_deg_per_deg_s", "deg/(deg/s)"), ("_deg_per_deg", "deg/deg"), ("_deg_per_in", "deg/in"),
+    ("_in_per_rad", "in/rad"), ("_deg_per_rad", "deg/rad"), ("_deg_s", "deg/s"),
+    ("_in_s", "in/s"), ("_rad_s", "rad/s"),
+    ("_fps2", "ft/s^2"), ("_lb_per_g", "lb/g"), ("_in_per_g", "in/g"), ("_lb_per_in", "lb/in"),
+    ("_slug_ft3", "slug/ft^3"), ("_deg", "deg"), ("_rad", "rad"), ("_fps", "ft/s"),
+    ("_ft", "ft"), ("_in", "in"), ("_lbf", "lbf"), ("_lb", "lb"), ("_slug", "slug"),
+    ("_psf", "lb/ft^2"), ("_dots", "dots"), ("_kt", "kt"), ("_cps", "c/s"), ("_hz", "Hz"),
+    ("_db", "dB"), ("_ms", "ms"), ("_g", "g"), ("_s", "s"), ("_s2", "s^-2"), ("_pct", "%"),
 )
 
 #: Words of vsim's names a reader would not guess, spelled out (whole words only).
@@ -41,7 +44,7 @@ NAMES = {
     "rating_mean": "R, mean rating", "rating_range": "R_N, range",
     "rating_sd": "S_R, sd", "n_ratings": "n, ratings",
     "f_nsp_cps": "f_nsp, c/s", "zeta_sp": "zeta_sp", "tau_r_s": "tau_R, s",
-    "pb2u_max": "(pb/2u) max",
+    "pb2u_max": "(pb/2u) max", "engaged_s": "time engaged, s",
 }
 
 #: Named quantities of an error metric (``alpha_error_max_deg``): the symbol, not a word.
@@ -98,10 +101,54 @@ def _words(stem: str) -> str:
 
 #: Symbols of two parts kept whole (``tau_r`` is tau_R, not "tau r").
 SYMBOLS = {"tau_r": "tau_R", "delta_a": "delta_a", "delta_r": "delta_r", "delta_e": "delta_e",
-           "zeta_sp": "zeta_sp", "zeta_d": "zeta_d", "omega_sp": "omega_sp"}
+           "zeta_sp": "zeta_sp", "zeta_d": "zeta_d", "omega_sp": "omega_sp",
+           "phi_beta": "phi/beta", "period_d": "Dutch-roll period", "t2_spiral": "spiral T2"}
 
 
 def _spelt(stem: str) -> str:
     for symbol, shown in SYMBOLS.items():  # a symbol's underscore is no word break
         stem = stem.replace(symbol, shown.replace("_", "~"))
     return " ".join(WORDS.get(w, w) for w in stem.split("_") if w).replace("~", "_")
+
+
+#: A metric's group (``after_disengage/theta_error_max_deg``) as a table says it first.
+GROUPS = {"after_disengage": "after the disengage", "after_input": "after the input",
+          "approach": "approach"}
+
+
+def name_and_unit(name: str) -> tuple[str, str]:
+    """A metric's or field's words and its unit apart, for a table's two columns.
+
+    ``("after the disengage: theta error max", "deg")`` from
+    ``after_disengage/theta_error_max_deg``; ``("standard pass", "")`` from
+    ``standard_pass``. The unit is the name's suffix (:data:`UNITS`), the words
+    :func:`readable`'s without it; a group prefix is said first, in words.
+    """
+    group, _, short = name.rpartition("/")
+    unit = split_unit(short)[1]
+    words = readable(short)
+    if unit and words.endswith(f", {unit}"):
+        words = words[: -len(unit) - 2]
+    if group:
+        words = f"{GROUPS.get(group, group.replace('_', ' '))}: {words}"
+    return words, unit
+
+
+def significant(value: float, digits: int = 3) -> str:
+    """A measured number to the digits that matter: ``digits`` significant, no exponent
+    from 1e-4 to 1e6, thousands grouped, trailing zeros kept (``1.00``: known to 3).
+
+    ``0.04245`` -> ``0.0425``, ``1.002`` -> ``1.00``, ``340.33`` -> ``340``,
+    ``4766.2`` -> ``4,766``, ``0`` -> ``0``; NaN and inf -> ``-``.
+    """
+    import math
+
+    if not math.isfinite(value):
+        return "-"
+    if value == 0.0:
+        return "0"
+    if abs(value) >= 10 ** (digits - 1) and abs(value) < 1e6:
+        return f"{value:,.0f}"  # the whole number: no digit of it is noise at this size
+    if abs(value) < 1e-4 or abs(value) >= 1e6:
+        return f"{value:.{digits - 1}e}"
+    return f"{value:#.{digits}g}".rstrip(".")

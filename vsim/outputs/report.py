@@ -26,7 +26,7 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, legend_above, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
-from vsim.core.labels import readable, split_unit
+from vsim.core.labels import name_and_unit, readable, significant, split_unit
 from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
 from vsim.vss.lateral_setup import DESIGNED_AT_START
@@ -1000,6 +1000,12 @@ def _part60_bar_cell(r: Mapping[str, Any]) -> str:
 
 
 def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> str:
+    """Every metric without a verdict row: its name in words, value, unit, and its key.
+
+    The unit is the key's suffix (:func:`vsim.core.labels.name_and_unit`), the value to
+    three significant digits (:func:`metric_value_html`): an rms of 0.04245 deg is read as
+    0.0425, not to the sixteen digits metrics.json keeps; the key is how to find it there.
+    """
     judged = {r["metric"] for r in rows}
     skip = {"complete", "verdicts_failed"}
     others = {
@@ -1009,11 +1015,31 @@ def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, 
     }
     if not others:
         return ""
-    body = "".join(
-        f"<tr><td><code>{html.escape(k)}</code></td><td>{_fmt(v)}</td></tr>"
-        for k, v in others.items()
-    )
-    return f"<h2>All metrics</h2><table class='plain'><tbody>{body}</tbody></table>"
+    body = []
+    for k, v in others.items():
+        words, unit = name_and_unit(k)
+        body.append(f"<tr><td>{html.escape(words)}</td><td class='num'>{metric_value_html(v)}"
+                    f"</td><td>{html.escape(unit)}</td><td><code>{html.escape(k)}</code></td>"
+                    "</tr>")
+    return ("<h2>All metrics</h2><p class='caption'>Every metric of metrics.json without a "
+            "verdict row above, to three significant digits; &ndash;: not flown or not "
+            "defined for this run.</p><table class='plain' id='all-metrics'><thead><tr>"
+            "<th>metric</th><th>value</th><th>unit</th><th>key in metrics.json</th></tr>"
+            "</thead><tbody>" + "".join(body) + "</tbody></table>")
+
+
+def metric_value_html(v: Any, digits: int = 3) -> str:
+    """A metric's value for a table: a count whole, a fact yes or no, a measurement to
+    ``digits`` significant digits (:func:`vsim.core.labels.significant`), none as a dash."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "&ndash;"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return html.escape(significant(v, digits))
+    return html.escape(str(v))
 
 
 def _configurations_html(meta: RunMeta) -> str:
@@ -1123,7 +1149,7 @@ td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
 td.design{background:#e8eef7;color:#2b4a75} tr.group th{text-align:left;background:#f7f7f7}
 td.unjudged{background:#fcf4dc;color:#7a5a00;font-style:italic}
 .why{font-weight:normal;font-size:.85em;margin-top:.4em}
-td.src{font-size:.8em;color:#555;max-width:30em}
+td.src{font-size:.8em;color:#555;max-width:30em} td.num{text-align:right}
 .after{font-size:.85em;font-weight:normal;color:#555} .banner{padding:.8em 1em;margin:1em 0;
 border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
 .ok{border-color:#1d5e1d;background:#e4f3e4} .unjudged{border-color:#b8860b;background:#fcf4dc}
