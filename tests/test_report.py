@@ -172,7 +172,7 @@ def test_a_run_in_turbulence_says_what_the_mismatches_include(tmp_path):
     assert note.startswith("Flown in moderate milspec turbulence")
     assert "gusts the model does not see" in note
     # the run table: the wind record's entries, each number to its digits, no Python dict
-    assert "<td>wind</td>" in html_text and "<b>gust_kt</b> 30</span>" in html_text
+    assert "<td>wind</td>" in html_text and "<b>gust</b> 30 kt</span>" in html_text
     assert "&#x27;gust_kt&#x27;" not in html_text
 
 
@@ -966,3 +966,33 @@ def test_all_metrics_gives_each_its_words_unit_and_the_digits_that_matter(tmp_pa
     assert rows["standard_pass"] == ["standard pass", "yes", ""]
     assert rows["bank_max_deg"] == ["bank max", "\u2013", "deg"]  # not flown
     assert rows["identified_phi_beta_ratio"] == ["identified phi/beta ratio", "1.19", ""]
+
+
+def test_the_run_table_gives_angles_in_degrees_and_each_fields_unit(tmp_path):
+    """The trim's surfaces were printed in JSBSim's radians (elevator_rad -0.06184): the
+    Run table gives degrees, a field's unit in its own column, a record's with each entry."""
+    from vsim.outputs.report import build_report
+
+    th = step_history()
+    trim = {"alpha_deg": 2.483, "elevator_rad": -0.06184, "aileron_rad": -0.01107,
+            "throttle": 0.5707, "thrust_lbf": 1620.0, "gear_down": True}
+    pilot = {"pitch_gain_in_per_rad": 27.21, "roll_gain_deg_per_rad": 104.8,
+             "start": {"h_ft": 2488.0, "gamma_rad": -0.05236}}
+    feel = {"in_per_g": 8.0, "lb_per_in": 12.5}
+    th.meta = replace(th.meta, trim=trim, pilot=pilot, feel=feel)
+    build_report(th, tmp_path, rows=[], metrics={})
+    text = (tmp_path / "report.html").read_text()
+    rows = {r[0]: r[1:] for r in _table_rows(text, "run")}
+    assert all(len(r) == 2 for r in rows.values())  # value and unit in every row
+    assert rows["dt_s"][1] == "s" and rows["duration_s"] == ["20", "s"]
+    assert rows["samples"][1] == "" and rows["seed"] == ["1", ""]
+    got = rows["trim"][0]
+    assert "_rad" not in got and "rad" not in got.split()
+    assert f"elevator {math.degrees(-0.06184):.4g} deg" in got  # -3.543 deg
+    assert f"aileron {math.degrees(-0.01107):.4g} deg" in got
+    assert "alpha 2.483 deg" in got and "thrust 1620 lbf" in got and "gear_down yes" in got
+    # a gain per radian is no angle: its name and value stay; a nested angle converts
+    assert "pitch_gain 27.21 in/rad" in rows["pilot"][0]
+    assert "roll_gain 104.8 deg/rad" in rows["pilot"][0]
+    assert "in_per_g 8 in/g" in rows["feel"][0] and "lb_per_in 12.5 lb/in" in rows["feel"][0]
+    assert f"gamma {math.degrees(-0.05236):.4g} deg" in rows["pilot"][0]

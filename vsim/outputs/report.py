@@ -26,7 +26,7 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, legend_above, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
-from vsim.core.labels import name_and_unit, readable, significant, split_unit
+from vsim.core.labels import UNITS, name_and_unit, readable, significant, split_unit
 from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
 from vsim.vss.lateral_setup import DESIGNED_AT_START
@@ -1529,10 +1529,15 @@ def _events_html(th: TimeHistory, stop_s: float) -> list[str]:
 
 
 def _run_html(th: TimeHistory, stop_s: float) -> list[str]:
-    """The run's metadata table and the page's end."""
+    """The run's metadata table, a field a row with its unit, and the page's end.
+
+    Angles are in degrees (:func:`in_degrees`: the trim's surfaces were radians); a
+    field's unit is its name's suffix, a record's entries each carry their own.
+    """
     parts = []
-    parts.append("<h2>Run</h2><table class='plain'><tbody>")
-    meta_rows = th.meta.to_json_dict()
+    parts.append("<h2>Run</h2><table class='plain' id='run'><thead><tr><th>field</th>"
+                 "<th>value</th><th>unit</th></tr></thead><tbody>")
+    meta_rows = in_degrees(th.meta.to_json_dict())
     meta_rows.update(
         {
             "complete": th.complete,
@@ -1541,18 +1546,41 @@ def _run_html(th: TimeHistory, stop_s: float) -> list[str]:
             "report_written_by": f"vsim {__version__}",
         }
     )
-    parts += [
-        f"<tr><td>{html.escape(str(k))}</td><td>{meta_value_html(v)}</td></tr>"
-        for k, v in meta_rows.items()
-    ]
+    for k, v in meta_rows.items():
+        unit = "" if isinstance(v, Mapping) else split_unit(str(k))[1]
+        parts.append(f"<tr><td>{html.escape(str(k))}</td><td>{meta_value_html(v)}</td>"
+                     f"<td>{html.escape(unit)}</td></tr>")
     parts.append("</tbody></table></body></html>")
     return parts
 
 
+def in_degrees(v: Any) -> Any:
+    """``v`` with every angle named ``*_rad`` given as ``*_deg`` in degrees, at any depth.
+
+    The trim record keeps JSBSim's radians (``elevator_rad -0.06184``); a test report
+    reads degrees (-3.543). A gain per radian (``*_per_rad``) is not an angle and keeps
+    its name and value.
+    """
+    if isinstance(v, Mapping):
+        out = {}
+        for k, x in v.items():
+            key = str(k)
+            if (key.endswith("_rad") and not key.endswith("_per_rad")
+                    and isinstance(x, int | float) and not isinstance(x, bool)):
+                out[key.removesuffix("_rad") + "_deg"] = math.degrees(x)
+            else:
+                out[k] = in_degrees(x)
+        return out
+    if isinstance(v, list | tuple):
+        return [in_degrees(x) for x in v]
+    return v
+
+
 def meta_value_html(v: Any, digits: int = 4) -> str:
     """A metadata value as a reader wants it: numbers to ``digits`` significant digits,
-    a record as its entries (``k_theta -10.46  k_q -3.818 ...``), nested records
-    indented under their name, lists comma-separated; never a Python repr.
+    a record as its entries, each with its unit (``k_theta -10.46  crossover 10.96 rad/s
+    ...``), nested records indented under their name, lists comma-separated; never a
+    Python repr.
     """
     if isinstance(v, Mapping):
         if not v:
@@ -1562,6 +1590,13 @@ def meta_value_html(v: Any, digits: int = 4) -> str:
             inner = meta_value_html(x, digits)
             if isinstance(x, Mapping) and x:
                 items.append(f"<div class='sub'><b>{html.escape(str(k))}</b>: {inner}</div>")
+                continue
+            # a name that is all unit (the feel's ``in_per_g``) keeps its name
+            whole = dict(UNITS).get(f"_{k}")
+            stem, unit = (str(k), whole) if whole else split_unit(str(k))
+            if unit and isinstance(x, int | float) and not isinstance(x, bool):
+                items.append(f"<span class='kv'><b>{html.escape(stem)}</b> {inner} "
+                             f"{html.escape(unit)}</span>")
             else:
                 items.append(f"<span class='kv'><b>{html.escape(str(k))}</b> {inner}</span>")
         return " ".join(items)
