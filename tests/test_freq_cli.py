@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from vsim.cli.main import main
 from vsim.core.history import TimeHistory
@@ -68,3 +69,53 @@ def test_freq_on_a_run_cut_short_says_why_once_and_draws_a_note(tmp_path, capsys
         "not judged: the run ends at 30.0 s")
     assert all(n == ["no estimate"] for n in notes[1:])  # phase, mismatch, coherence
     assert len(fig.axes[0].get_yticks()) == 0  # no default +/-0.04 scale on nothing
+
+
+def _pitch_rate_run(tmp_path, euler_rate=True):
+    """A pitch sweep whose host flies the model's theta exactly, its Euler rate theta-dot
+    equal to the model's q, while its body q reads 1.5 times that (as in a steady bank,
+    where q = theta-dot / cos(phi) plus the turn's share)."""
+    ms = {"type": "multisine", "amplitude": 1.0, "w_min_rad_s": 0.1, "w_max_rad_s": 10.0,
+          "n": 12, "period_s": 63.0, "duration_s": 189.0}
+    sig = Multisine(1.0, 0.1, 10.0, n=12, period_s=63.0, duration_s=189.0)
+    t = np.arange(0.0, 190.0, 1 / 120)
+    u = sig.sample(t)
+    q = u.copy()  # the model's q (deg/s) and, integrated, its theta
+    theta = np.cumsum(q) / 120
+    signals = {"pilot/computer_elevator_deg": u, "model/theta_deg": theta,
+               "host/theta_deg": theta, "model/q_deg_s": q, "host/q_deg_s": 1.5 * q,
+               "vss/engaged": np.ones(t.size)}
+    if euler_rate:
+        signals["host/theta_dot_deg_s"] = q
+    TimeHistory(t, signals, meta={"inputs": {"computer_elevator_deg": ms}}).save(tmp_path)
+    return tmp_path
+
+
+def test_freq_judges_the_pitch_rate_against_the_hosts_euler_rate(tmp_path, capsys):
+    """vsim freq's q response is the model's q against host/theta_dot_deg_s, what the run's
+    pitch-rate error is judged on (docs/architecture.md), not the host's body q."""
+    from vsim.analysis.freq import analyse_history
+    from vsim.outputs.freq_figures import draw_bode
+    from vsim.outputs.report import frequency_section_html
+
+    run = _pitch_rate_run(tmp_path)
+    assert main(["freq", str(run), "--figure", "none"]) == 0
+    assert "model/q_deg_s against host/theta_dot_deg_s" in capsys.readouterr().out
+    q = json.loads((run / "freq.json").read_text())["quantities"]["q_deg_s"]
+    assert q["host_signal"] == "host/theta_dot_deg_s"
+    assert abs(q["gain_mismatch_max_db"]) < 0.01  # body q would be 20 log10 1.5 = 3.52 dB
+    th = TimeHistory.load(run)
+    fig = draw_bode(analyse_history(th))
+    assert [ax.get_title() for ax in fig.axes[:2]][1] == "theta-dot / computer elevator"
+    section = frequency_section_html(th)
+    assert "<td>theta-dot, deg/s</td>" in section and "MUAD bar (theta, theta-dot)" in section
+    assert "Euler pitch rate" in section
+
+
+def test_freq_says_when_an_old_history_has_only_the_body_q(tmp_path):
+    from vsim.analysis.freq import analyse_history
+
+    q = analyse_history(TimeHistory.load(_pitch_rate_run(tmp_path, euler_rate=False)))[
+        "quantities"]["q_deg_s"]
+    assert q["host_signal"] == "host/q_deg_s"
+    assert abs(q["gain_mismatch_max_db"]) == pytest.approx(20 * np.log10(1.5), abs=0.01)

@@ -60,6 +60,11 @@ INPUT_CHANNELS = {
     "wheel_deg": ("pilot/wheel_deg", "roll"),
     "pedal_in": ("pilot/pedal_in", "yaw"),
 }
+#: The host signal a followed quantity is judged against where it is not ``host/<q>``: the
+#: model's q is its theta-dot, so it is compared with the host's Euler pitch rate
+#: q cos(phi) - r sin(phi), as ``error/q_deg_s`` and the pitch law compare it
+#: (docs/longitudinal_vss.md); a history logged before that signal falls back to body q.
+HOST_SIGNALS = {"q_deg_s": "host/theta_dot_deg_s"}
 SWEEP_TYPES = ("chirp", "multisine")
 #: The model aileron the lateral target was replayed from (after CAL's lag), deg.
 MODEL_AILERON = "vss/delta_a_model_deg"
@@ -561,7 +566,9 @@ def analyse_history(th: Any, env: MuadEnvelope | None = None) -> dict[str, Any]:
         else "the model's logged time history" + (
             " (flown in the loop by the explicit lateral follower)" if in_loop else ""))
     for q in AXES[axis]:
-        m_name, h_name = f"model/{q}", f"host/{q}"
+        m_name, h_name = f"model/{q}", HOST_SIGNALS.get(q, f"host/{q}")
+        if h_name not in th:
+            h_name = f"host/{q}"
         if m_name not in th or h_name not in th or u_name not in th:
             continue
         if exact is not None:
@@ -573,6 +580,7 @@ def analyse_history(th: Any, env: MuadEnvelope | None = None) -> dict[str, Any]:
         if out["problems"]:
             res["muad"]["verdict"] = None
             res["muad"]["why"] = "not judged: " + "; ".join(out["problems"])
+        res["host_signal"] = h_name
         out["quantities"][q] = res
     bars = [out["quantities"].get(q, {}).get("muad", {}).get("verdict")
             for q in BAR_QUANTITIES[axis]]

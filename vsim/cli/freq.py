@@ -83,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  note: {problem}")
     for name, q in result["quantities"].items():
         print("  " + _line(name, q, result["problems"]))
+    pitch_rate = result["quantities"].get("q_deg_s", {}).get("host_signal")
+    if pitch_rate:  # the model's q is its theta-dot: say what the host's side was
+        print(f"  q_deg_s: model/q_deg_s against {pitch_rate}, as error/q_deg_s is judged")
     if args.figure != "none":
         fig = draw_bode(result)
         out = run_dir / FIGURES_DIR / f"freq_bode.{args.figure}"

@@ -23,7 +23,7 @@ MODEL_STYLE = {"color": "#1f77b4", "marker": "s", "ms": 3, "lw": 1.0, "ls": "--"
 MISMATCH_STYLE = {"color": "k", "marker": "o", "ms": 3, "lw": 1.0, "label": "mismatch host/model"}
 #: a followed quantity's or an input's name and unit in the figure
 LABELS = {
-    "theta_deg": ("theta", "deg"), "q_deg_s": ("q", "deg/s"), "phi_deg": ("phi", "deg"),
+    "theta_deg": ("theta", "deg"), "q_deg_s": ("theta-dot", "deg/s"), "phi_deg": ("phi", "deg"),
     "p_deg_s": ("p", "deg/s"), "beta_deg": ("beta", "deg"), "r_deg_s": ("r", "deg/s"),
     "computer_elevator_deg": ("computer elevator", "deg"), "stick_in": ("stick", "in"),
     "stick_lb": ("stick", "in"), "stick_g": ("stick", "in"), "wheel_deg": ("wheel", "deg"),
@@ -35,9 +35,24 @@ def _arr(v: Any) -> np.ndarray:
     return np.array([np.nan if x is None else x for x in v], dtype=float)
 
 
-def label(name: str) -> str:
-    """``theta, deg`` for ``theta_deg`` (the name itself when not in :data:`LABELS`)."""
+#: What the pitch rate is when it was judged against the host's body q (a history logged
+#: before ``host/theta_dot_deg_s``): said, since in a bank the two differ.
+BODY_Q = "q (host body q)"
+
+
+def _name(name: str, host_signal: str | None = None) -> tuple[str, str]:
+    """(words, unit) of a quantity as judged: the pitch rate is the model's q (its
+    theta-dot) against the host's Euler rate theta-dot, unless the history had only q."""
     text, unit = LABELS.get(name, (name, ""))
+    if name == "q_deg_s" and host_signal == "host/q_deg_s":
+        text = BODY_Q
+    return text, unit
+
+
+def label(name: str, host_signal: str | None = None) -> str:
+    """``theta, deg`` for ``theta_deg`` (the name itself when not in :data:`LABELS`);
+    ``theta-dot, deg/s`` for ``q_deg_s``, judged against ``host/theta_dot_deg_s``."""
+    text, unit = _name(name, host_signal)
     return f"{text}, {unit}" if unit else text
 
 
@@ -67,7 +82,7 @@ def draw_bode(result: Mapping[str, Any]) -> Any:
     for col, name in enumerate(names):
         q = result["quantities"][name]
         w = _arr(q["w_rad_s"])
-        y_name, y_unit = LABELS.get(name, (name, ""))
+        y_name, y_unit = _name(name, q.get("host_signal"))
         ratio_unit = f" ({y_unit}/{u_unit})" if y_unit and u_unit else ""
         ax = axes[:, col]
         ax[0].semilogx(w, _arr(q["host_gain_db"]), **HOST_STYLE)

@@ -1184,7 +1184,8 @@ def frequency_section_html(th: TimeHistory) -> str:
         bar = "yes" if name in result["bar_quantities"] else "reported"
         verdict = words.get(m["verdict"], '<td class="na">not judged</td>')
         rows.append(
-            f"<tr><td>{html.escape(label(name))}</td><td>{bar}</td><td>{band}</td>"
+            f"<tr><td>{html.escape(label(name, q.get('host_signal')))}</td><td>{bar}</td>"
+            f"<td>{band}</td>"
             f"<td>{_fmt(m['coherence_min'], 3)}</td><td>{_fmt(q['coherence_mean'], 3)}</td>"
             f"<td>{_fmt(q['added_delay_ms'], 3)}</td><td>{_fmt(q['gain_mismatch_max_db'], 3)}"
             f"</td><td>{_fmt(q['phase_mismatch_max_deg'], 3)}</td>"
@@ -1193,7 +1194,9 @@ def frequency_section_html(th: TimeHistory) -> str:
     lo, hi = env.band_rad_s
     overall = VERDICT_WORDS[result["verdict"]]
     cls = "banner ok" if result["verdict"] else "banner"
-    bars = ", ".join(q.split("_")[0] for q in result["bar_quantities"])
+    quantities = result["quantities"]
+    bars = ", ".join(label(q, quantities.get(q, {}).get("host_signal")).split(", ")[0]
+                     for q in result["bar_quantities"])
     with _collector_held():
         figure = figure_html(draw_bode(result), "Frequency response")
     notes = "".join(f"<li>{html.escape(p)}</li>" for p in result["problems"])
@@ -1204,7 +1207,8 @@ def frequency_section_html(th: TimeHistory) -> str:
         f"is host over model ({html.escape(result.get('model_reference', 'the model'))}). "
         f"Bars (issue 22): inside the MIL-STD-1797A MUAD envelopes over {lo:g}&ndash;{hi:g} "
         f"rad/s with at least {env.margin_min:.0%} of the envelope's margin left, coherence "
-        f">= {env.coherence_min:g} at every point (models/muad.toml, docs/frequency.md).</p>"
+        f">= {env.coherence_min:g} at every point (models/muad.toml, docs/frequency.md)."
+        f"{_pitch_rate_note(quantities)}</p>"
         f"<div class='{cls}' id='freq-verdict'>MUAD bar ({html.escape(bars)}): {overall}.</div>"
         + (f"<ul class='caption'>{notes}</ul>" if notes else "")
         + "<table class='verdicts' id='freq-table'><thead><tr><th>quantity</th><th>bar</th>"
@@ -1212,6 +1216,21 @@ def frequency_section_html(th: TimeHistory) -> str:
         "<th>added delay, ms</th><th>max gain mismatch, dB</th><th>max phase mismatch, deg</th>"
         "<th>MUAD margin left, %</th><th>verdict</th><th>why</th></tr></thead><tbody>"
         + "".join(rows) + "</tbody></table>" + figure)
+
+
+def _pitch_rate_note(quantities: Mapping[str, Any]) -> str:
+    """What the sweep's pitch rate compares: what the run's pitch-rate error is judged on."""
+    q = quantities.get("q_deg_s")
+    if q is None:
+        return ""
+    if q.get("host_signal") == "host/q_deg_s":
+        return (" The pitch rate compares the model's q with the host's body q: this history, "
+                "from an older vsim, has no host/theta_dot_deg_s, so a bank's turn rate "
+                "counts in it.")
+    return (" The pitch rate is judged as the run's pitch-rate error is: the model's q (its "
+            "theta-dot) against the host's Euler pitch rate theta-dot = q cos(phi) - r "
+            "sin(phi) (host/theta_dot_deg_s); the host's body q, the same at wings level, "
+            "is left to the recording.")
 
 
 def _sections(
