@@ -297,6 +297,20 @@ def test_vss_signals_are_drawn_as_the_parts_of_each_law():
     assert any("vss/elevator_i_deg 0" in tx.get_text() for tx in fig.texts)  # named, not drawn
 
 
+def test_the_constants_not_drawn_are_named_to_four_digits():
+    """The control figure's "not drawn" note gave a gain to six digits (vss/k_theta
+    -10.4618, throttle 0.664508): four are what a gain or a lever is read to."""
+    from vsim.outputs.report import draw_controls
+
+    t = np.linspace(0.0, 10.0, 301)
+    sig = {"pilot/wheel_deg": np.sin(t), "pilot/throttle": np.full_like(t, 0.664508),
+           "vss/k_theta": np.full_like(t, -10.4618), "vss/elevator_ff_deg": np.sin(t)}
+    note = " ".join(tx.get_text() for tx in draw_controls(TimeHistory(t, sig, [], {})).texts
+                    if tx.get_text().startswith("not drawn"))
+    assert "throttle 0.6645" in note and "vss/k_theta -10.46" in note
+    assert "0.664508" not in note and "10.4618" not in note
+
+
 def test_ils_figure_marks_every_event_on_every_panel():
     """One dash-dot line an event across each panel's full height, its name on the top one."""
     from matplotlib.collections import LineCollection

@@ -829,7 +829,8 @@ def draw_controls(th: TimeHistory) -> Any | None:
             elif moves:
                 pilot.append(n)
             else:
-                still.append(f"{short} {value:g}" if math.isfinite(value) else f"{short} (none)")
+                still.append(f"{short} {value:.4g}" if math.isfinite(value)
+                             else f"{short} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
     moving = set()
     for n in th.names:
@@ -838,7 +839,7 @@ def draw_controls(th: TimeHistory) -> Any | None:
             if moves:
                 moving.add(n)
             elif math.isfinite(value):
-                still.append(f"{n} {value:g}")
+                still.append(f"{n} {value:.4g}")  # a gain to 4 digits, a flag as 0 or 1
     # the laws' parts in a panel each (what makes up each surface command); the sensors,
     # the engage state (the grey spans) and the rest stay in the recording
     vss = [(label, [n for n in names if n in moving]) for label, names in _VSS_PANELS]
