@@ -25,6 +25,7 @@ def _run(t_end_s=190.0, delay_steps=1, engaged=True):
     for name, y in (("theta_deg", theta), ("q_deg_s", q)):
         sig[f"model/{name}"] = y
         sig[f"host/{name}"] = np.concatenate((np.zeros(delay_steps), y[:-delay_steps]))
+    sig["host/theta_dot_deg_s"] = sig["host/q_deg_s"]  # wings level: the Euler rate is q
     meta = RunMeta(scenario="synthetic_sweep.toml", dt_s=DT_S,
                    inputs={"computer_elevator_deg": SPEC})
     return TimeHistory(t, sig, [], meta, True, None)
@@ -33,7 +34,7 @@ def _run(t_end_s=190.0, delay_steps=1, engaged=True):
 def test_a_sweep_gets_the_section_with_its_numbers():
     text = frequency_section_html(_run())
     assert "<h2 id='frequency-response'>Frequency response</h2>" in text
-    assert "MUAD bar (theta, q): PASS" in text
+    assert "MUAD bar (theta, theta-dot): PASS" in text
     assert text.count('<td class="pass">PASS</td>') == 2
     assert "<svg" in text and "MUAD envelope (MIL-STD-1797A)" in text
     assert ">33.3<" in text  # a row of 30 Hz: 33.3 ms of added delay, as measured
@@ -41,7 +42,7 @@ def test_a_sweep_gets_the_section_with_its_numbers():
 
 def test_a_run_cut_short_is_not_judged():
     text = frequency_section_html(_run(t_end_s=150.0))
-    assert "MUAD bar (theta, q): not judged" in text
+    assert "MUAD bar (theta, theta-dot): not judged" in text
     assert "PASS" not in text
     assert text.count('<td class="na">not judged</td>') == 2
 
