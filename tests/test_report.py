@@ -172,7 +172,7 @@ def test_a_run_in_turbulence_says_what_the_mismatches_include(tmp_path):
     assert note.startswith("Flown in moderate milspec turbulence")
     assert "gusts the model does not see" in note
     # the run table: the wind record's entries, each number to its digits, no Python dict
-    assert "<td>wind</td>" in html_text and "<b>gust_kt</b> 30</span>" in html_text
+    assert "<td>wind</td>" in html_text and "<b>gust</b> 30 kt</span>" in html_text
     assert "&#x27;gust_kt&#x27;" not in html_text
 
 
@@ -295,6 +295,20 @@ def test_vss_signals_are_drawn_as_the_parts_of_each_law():
     assert panels["throttle, 0-1"] == ["pilot lever", "host throttle"]
     assert len(fig.axes) == 4  # no panel for the sensors or the engage state
     assert any("vss/elevator_i_deg 0" in tx.get_text() for tx in fig.texts)  # named, not drawn
+
+
+def test_the_constants_not_drawn_are_named_to_four_digits():
+    """The control figure's "not drawn" note gave a gain to six digits (vss/k_theta
+    -10.4618, throttle 0.664508): four are what a gain or a lever is read to."""
+    from vsim.outputs.report import draw_controls
+
+    t = np.linspace(0.0, 10.0, 301)
+    sig = {"pilot/wheel_deg": np.sin(t), "pilot/throttle": np.full_like(t, 0.664508),
+           "vss/k_theta": np.full_like(t, -10.4618), "vss/elevator_ff_deg": np.sin(t)}
+    note = " ".join(tx.get_text() for tx in draw_controls(TimeHistory(t, sig, [], {})).texts
+                    if tx.get_text().startswith("not drawn"))
+    assert "throttle 0.6645" in note and "vss/k_theta -10.46" in note
+    assert "0.664508" not in note and "10.4618" not in note
 
 
 def test_ils_figure_marks_every_event_on_every_panel():
@@ -537,8 +551,8 @@ def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     build_report(th, tmp_path, rows=[row],
                  metrics={"standard_pass": True, "disengaged_before_flare": False})
     text = (tmp_path / "report.html").read_text()
-    assert "<code>standard_pass</code></td><td>yes</td>" in text
-    assert "<code>disengaged_before_flare</code></td><td>no</td>" in text
+    assert "<td>standard pass</td><td class='num'>yes</td>" in text
+    assert "<td>disengaged before flare</td><td class='num'>no</td>" in text
     assert "<td>feedforward</td><td>yes</td>" in text
     assert "<td class='fail'>FAIL</td>" in text.replace('"', "'")
     assert "<td class='pass'>pass</td>" in text.replace('"', "'")
@@ -835,3 +849,164 @@ def test_the_lateral_figure_marks_where_the_model_restarted_from_the_host():
     assert len(restart_times(th)) == 0
     caption = next(c for name, _, c, _ in _sections(th, None) if name.startswith("Lateral"))
     assert "dotted" not in caption
+
+
+def _every_figure_history(duration_s=90.0):
+    """A run that draws every report figure with a legend, each trace sweeping its panel's
+    whole height all the time (a legend inside any panel would lie on it): pitch with the
+    elevator, Fig. 11, lateral with the restarts, the ILS's height and speed against
+    their references, the control activity's pairs and VSS parts."""
+    from dataclasses import replace as dc_replace
+
+    t = np.arange(0.0, duration_s, 1.0 / 30.0)
+    wave = np.sin(2.3 * t) * (1.0 + 0.2 * np.sin(0.05 * t))
+    sig = {"vss/engaged": (t < duration_s - 10.0).astype(float)}
+    for i, q in enumerate(LONG_Q + ("beta_deg", "p_deg_s", "r_deg_s", "phi_deg")):
+        model = (1.0 + i) * wave
+        sig[f"model/{q}"], sig[f"host/{q}"] = model, 0.97 * model + 0.01 * np.cos(t)
+    sig.update({
+        "surfaces/elevator_cmd_deg": wave, "surfaces/elevator_deg": 0.98 * wave,
+        "surfaces/aileron_cmd_deg": wave, "surfaces/aileron_deg": 0.9 * wave,
+        "surfaces/rudder_deg": -0.5 * wave,
+        "ils/gs_dev_dots": 1.5 * wave, "ils/height_ft": 800.0 + 30.0 * wave,
+        "ils/gs_dev_ft": 30.0 * np.cos(2.3 * t), "ils/vt_cmd_fps": 206.0 + 0.0 * t,
+        "pilot/throttle": 0.6 + 0.1 * wave, "vss/host_throttle": 0.6 + 0.09 * wave,
+        "pilot/theta_cmd_deg": 1.02 * sig["host/theta_deg"],
+        "vss/elevator_ff_deg": wave, "vss/elevator_fb_deg": -wave,
+        "vss/aileron_ff_deg": wave, "vss/rudder_fb_deg": -wave,
+    })
+    th = TimeHistory(t, sig, [Event(5.0, "gs_capture", "glide slope captured")], {})
+    th.meta = dc_replace(th.meta, lateral_restart_s=20.0, lat_law="feedback",
+                         lateral_reference="target T, ...")
+    return th
+
+
+def _legend_boxes(fig):
+    """(legend, its box in pixels) of every axes' and figure legend of a drawn figure."""
+    renderer = fig.canvas.get_renderer()
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    return [(leg, leg.get_window_extent(renderer)) for leg in legends + list(fig.legends)]
+
+
+def _assert_legends_cover_no_trace(fig, what):
+    """Each legend lies outside every panel, or where a panel has no data point of its
+    traces (every vertex drawn, in pixels), and inside the figure."""
+    fig.canvas.draw()
+    boxes = _legend_boxes(fig)
+    assert boxes, f"{what}: no legend to check"
+    for leg, box in boxes:
+        texts = [tx.get_text() for tx in leg.get_texts()]
+        assert fig.bbox.x0 - 1 <= box.x0 and box.x1 <= fig.bbox.x1 + 1, (what, texts)
+        assert fig.bbox.y0 - 1 <= box.y0 and box.y1 <= fig.bbox.y1 + 1, (what, texts)
+        for ax in fig.axes:
+            if not box.overlaps(ax.bbox):
+                continue
+            for line in ax.get_lines():
+                xy = line.get_transform().transform(np.asarray(line.get_xydata(), float))
+                xy = xy[np.isfinite(xy).all(axis=1)]
+                shown = ((xy[:, 0] >= ax.bbox.x0) & (xy[:, 0] <= ax.bbox.x1)
+                         & (xy[:, 1] >= ax.bbox.y0) & (xy[:, 1] <= ax.bbox.y1))
+                under = ((xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1)
+                         & (xy[:, 1] >= box.y0) & (xy[:, 1] <= box.y1))
+                assert not (shown & under).any(), (
+                    f"{what}: legend {texts} covers {int((shown & under).sum())} points of "
+                    f"{line.get_label()!r} in the panel {ax.get_ylabel()!r}")
+
+
+def test_no_legend_of_the_report_covers_a_trace():
+    """Every report figure's legends sit outside the panels (above each, in the gap a
+    shared time axis leaves), never on the data (the review: the lateral legend over
+    beta's first seconds, control activity's over the throttle)."""
+    from vsim.outputs.report import _sections, fit_to_pixels, unlabelled_x_axes_as_lines
+
+    th = _every_figure_history()
+    drawn = 0
+    for name, draw, _, _ in _sections(th, 0.5):
+        fig = draw()
+        if fig is None:
+            continue
+        fit_to_pixels(fig, fig.dpi)  # as the report draws it
+        unlabelled_x_axes_as_lines(fig)
+        _assert_legends_cover_no_trace(fig, name)
+        drawn += 1
+    assert drawn == 5  # pitch, Fig. 11, lateral, ILS, controls: each with its legends
+
+
+def test_the_bode_figure_has_one_legend_clear_of_its_panels():
+    from test_freq import _roll_sweep_history
+
+    from vsim.analysis.freq import analyse_history
+    from vsim.outputs.freq_figures import draw_bode
+
+    fig = draw_bode(analyse_history(_roll_sweep_history(lateral_in_loop=True)))
+    _assert_legends_cover_no_trace(fig, "Bode")
+    assert len(_legend_boxes(fig)) == 1  # one for the figure, every entry once
+    for _, box in _legend_boxes(fig):
+        assert not any(box.overlaps(ax.bbox) for ax in fig.axes)
+
+
+def _table_rows(text, table_id):
+    """The cells of each body row of the report's table ``table_id``, tags stripped."""
+    table = text.split(f"id='{table_id}'")[1].split("</table>")[0]
+    body = table.split("<tbody>")[1]
+    return [[html.unescape(re.sub(r"<[^>]+>", "", c)).strip()
+             for c in re.findall(r"<td[^>]*>(.*?)</td>", row, re.S)]
+            for row in re.findall(r"<tr>(.*?)</tr>", body, re.S)]
+
+
+def test_all_metrics_gives_each_its_words_unit_and_the_digits_that_matter(tmp_path):
+    """The "All metrics" table: the name in words (its group said first), the value to
+    three significant digits, the unit from the name's suffix, the key beside it."""
+    from vsim.outputs.report import build_report
+
+    metrics = {"theta_error_rms_deg": 0.0424531, "after_disengage/q_error_max_deg_s": 7.03187,
+               "stick_rate_rms_in_s": 1.99961, "touchdown_x_ft": 4766.21,
+               "gs_dev_rms_dots": 0.116812, "engaged_to_s": 340.333, "verdicts_unjudged": 2,
+               "identified_tau_r_s": 1.002, "standard_pass": True, "bank_max_deg": None,
+               "identified_phi_beta_ratio": 1.18623}
+    build_report(step_history(), tmp_path, rows=[], metrics=metrics)
+    rows = {r[3]: r[:3] for r in _table_rows((tmp_path / "report.html").read_text(),
+                                             "all-metrics")}
+    assert set(rows) == set(metrics)
+    assert rows["theta_error_rms_deg"] == ["theta error rms", "0.0425", "deg"]
+    assert rows["after_disengage/q_error_max_deg_s"] == [
+        "after the disengage: q error max", "7.03", "deg/s"]
+    assert rows["stick_rate_rms_in_s"] == ["stick rate rms", "2.00", "in/s"]  # not seconds
+    assert rows["touchdown_x_ft"] == ["touchdown x", "4,766", "ft"]
+    assert rows["gs_dev_rms_dots"] == ["glide-slope deviation rms", "0.117", "dots"]
+    assert rows["engaged_to_s"] == ["engaged to", "340", "s"]
+    assert rows["verdicts_unjudged"] == ["verdicts unjudged", "2", ""]  # a count, whole
+    assert rows["identified_tau_r_s"] == ["identified tau_R", "1.00", "s"]
+    assert rows["standard_pass"] == ["standard pass", "yes", ""]
+    assert rows["bank_max_deg"] == ["bank max", "\u2013", "deg"]  # not flown
+    assert rows["identified_phi_beta_ratio"] == ["identified phi/beta ratio", "1.19", ""]
+
+
+def test_the_run_table_gives_angles_in_degrees_and_each_fields_unit(tmp_path):
+    """The trim's surfaces were printed in JSBSim's radians (elevator_rad -0.06184): the
+    Run table gives degrees, a field's unit in its own column, a record's with each entry."""
+    from vsim.outputs.report import build_report
+
+    th = step_history()
+    trim = {"alpha_deg": 2.483, "elevator_rad": -0.06184, "aileron_rad": -0.01107,
+            "throttle": 0.5707, "thrust_lbf": 1620.0, "gear_down": True}
+    pilot = {"pitch_gain_in_per_rad": 27.21, "roll_gain_deg_per_rad": 104.8,
+             "start": {"h_ft": 2488.0, "gamma_rad": -0.05236}}
+    feel = {"in_per_g": 8.0, "lb_per_in": 12.5}
+    th.meta = replace(th.meta, trim=trim, pilot=pilot, feel=feel)
+    build_report(th, tmp_path, rows=[], metrics={})
+    text = (tmp_path / "report.html").read_text()
+    rows = {r[0]: r[1:] for r in _table_rows(text, "run")}
+    assert all(len(r) == 2 for r in rows.values())  # value and unit in every row
+    assert rows["dt_s"][1] == "s" and rows["duration_s"] == ["20", "s"]
+    assert rows["samples"][1] == "" and rows["seed"] == ["1", ""]
+    got = rows["trim"][0]
+    assert "_rad" not in got and "rad" not in got.split()
+    assert f"elevator {math.degrees(-0.06184):.4g} deg" in got  # -3.543 deg
+    assert f"aileron {math.degrees(-0.01107):.4g} deg" in got
+    assert "alpha 2.483 deg" in got and "thrust 1620 lbf" in got and "gear_down yes" in got
+    # a gain per radian is no angle: its name and value stay; a nested angle converts
+    assert "pitch_gain 27.21 in/rad" in rows["pilot"][0]
+    assert "roll_gain 104.8 deg/rad" in rows["pilot"][0]
+    assert "in_per_g 8 in/g" in rows["feel"][0] and "lb_per_in 12.5 lb/in" in rows["feel"][0]
+    assert f"gamma {math.degrees(-0.05236):.4g} deg" in rows["pilot"][0]

@@ -24,9 +24,9 @@ import numpy as np
 
 from vsim import __version__
 from vsim.core.errors import VsimError
-from vsim.core.figures import FIGURE_CSS, figure_html, new_figure, svg_settings
+from vsim.core.figures import FIGURE_CSS, figure_html, legend_above, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
-from vsim.core.labels import readable, split_unit
+from vsim.core.labels import UNITS, name_and_unit, readable, significant, split_unit
 from vsim.core.run_meta import RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
 from vsim.vss.lateral_setup import DESIGNED_AT_START
@@ -287,7 +287,7 @@ def _against(ax: Any, t: np.ndarray, y: np.ndarray, y_ref: np.ndarray, labels: t
     """``y`` and the reference it is read against, each labelled, and their legend."""
     _plot(ax, t, y, label=labels[0], **style)
     _plot(ax, t, y_ref, label=labels[1], **ref_style)
-    ax.legend(loc="upper right", fontsize=fontsize)
+    legend_above(ax, fontsize)
 
 
 #: A run longer than this gets a zoomed window beside its overlays, s.
@@ -553,7 +553,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
     _plot(axes[0], t, th["model/theta_deg"], **_model_style(th, "long_model"))
     _plot(axes[0], t, th["host/theta_deg"], **HOST_STYLE)
     _ylabel(axes[0], "theta, deg")
-    axes[0].legend(loc="upper left", fontsize=7)
+    legend_above(axes[0])
     err = mismatch(th, "theta_deg")
     _plot(axes[1], t, err, **ERROR_STYLE)
     e_max = _scale_to_engaged(axes[1], err, _engaged(th), "deg")
@@ -574,7 +574,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
             _plot(axes[2], t, th[n], label="command" if n.endswith("_cmd_deg") else "position",
                   **style)
         _ylabel(axes[2], "elevator, deg")
-        axes[2].legend(loc="upper left", fontsize=7)
+        legend_above(axes[2])
     _decorate(axes, th)
     _add_zoom(fig, axes, th, zoom_window(th))
     return _finish(fig, axes, "Pitch-angle model following (as seed 001 Figs. 2-10)")
@@ -593,7 +593,7 @@ def draw_fig11(th: TimeHistory) -> Any | None:
         _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
         _ylabel(ax, labels.get(n, "theta, deg"))
     _decorate(axes, th)
-    axes[0].legend(loc="upper left", fontsize=7)
+    legend_above(axes[0])
     _add_zoom(fig, axes, th, zoom_window(th))
     title = ("Flight path and speed followed (six_dof): model vs host (seed 001 Fig. 11's)"
              if th.meta.vss_mode == "six_dof"
@@ -618,10 +618,10 @@ def draw_lateral(th: TimeHistory) -> Any | None:
         for n in inputs:
             _plot(axes[-1], th.t_s, th[n], lw=1.0, label=_words(n))
         axes[-1].set_ylabel("surface, deg", fontsize=8)
-        axes[-1].legend(loc="upper left", fontsize=7)
+        legend_above(axes[-1])
     _decorate(axes, th)
     _mark_restarts(axes[:len(names)], th)
-    axes[0].legend(loc="upper left", fontsize=7)
+    legend_above(axes[0])
     _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "bank")
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
@@ -829,7 +829,8 @@ def draw_controls(th: TimeHistory) -> Any | None:
             elif moves:
                 pilot.append(n)
             else:
-                still.append(f"{short} {value:g}" if math.isfinite(value) else f"{short} (none)")
+                still.append(f"{short} {value:.4g}" if math.isfinite(value)
+                             else f"{short} (none)")
     surf = [s for s, _ in _SURFACES if f"surfaces/{s}_deg" in th or f"surfaces/{s}_cmd_deg" in th]
     moving = set()
     for n in th.names:
@@ -838,7 +839,7 @@ def draw_controls(th: TimeHistory) -> Any | None:
             if moves:
                 moving.add(n)
             elif math.isfinite(value):
-                still.append(f"{n} {value:g}")
+                still.append(f"{n} {value:.4g}")  # a gain to 4 digits, a flag as 0 or 1
     # the laws' parts in a panel each (what makes up each surface command); the sensors,
     # the engage state (the grey spans) and the rest stay in the recording
     vss = [(label, [n for n in names if n in moving]) for label, names in _VSS_PANELS]
@@ -870,13 +871,13 @@ def draw_controls(th: TimeHistory) -> Any | None:
             if f"surfaces/{s}{suffix}" in th:
                 _plot(axes[i], th.t_s, th[f"surfaces/{s}{suffix}"], **style)
         axes[i].set_ylabel(f"{s}, deg", fontsize=8)
-        axes[i].legend(loc="upper right", fontsize=7)
+        legend_above(axes[i])
         i += 1
     for label, names in vss:
         for n in names:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=_words(n))
         axes[i].set_ylabel(label, fontsize=8)
-        axes[i].legend(loc="upper right", fontsize=6, ncol=min(len(names), 4))
+        legend_above(axes[i], 6.5)
         i += 1
     _decorate(axes, th)
     if still:
@@ -1000,6 +1001,12 @@ def _part60_bar_cell(r: Mapping[str, Any]) -> str:
 
 
 def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> str:
+    """Every metric without a verdict row: its name in words, value, unit, and its key.
+
+    The unit is the key's suffix (:func:`vsim.core.labels.name_and_unit`), the value to
+    three significant digits (:func:`metric_value_html`): an rms of 0.04245 deg is read as
+    0.0425, not to the sixteen digits metrics.json keeps; the key is how to find it there.
+    """
     judged = {r["metric"] for r in rows}
     skip = {"complete", "verdicts_failed"}
     others = {
@@ -1009,11 +1016,31 @@ def _other_metrics_html(metrics: Mapping[str, Any], rows: Sequence[Mapping[str, 
     }
     if not others:
         return ""
-    body = "".join(
-        f"<tr><td><code>{html.escape(k)}</code></td><td>{_fmt(v)}</td></tr>"
-        for k, v in others.items()
-    )
-    return f"<h2>All metrics</h2><table class='plain'><tbody>{body}</tbody></table>"
+    body = []
+    for k, v in others.items():
+        words, unit = name_and_unit(k)
+        body.append(f"<tr><td>{html.escape(words)}</td><td class='num'>{metric_value_html(v)}"
+                    f"</td><td>{html.escape(unit)}</td><td><code>{html.escape(k)}</code></td>"
+                    "</tr>")
+    return ("<h2>All metrics</h2><p class='caption'>Every metric of metrics.json without a "
+            "verdict row above, to three significant digits; &ndash;: not flown or not "
+            "defined for this run.</p><table class='plain' id='all-metrics'><thead><tr>"
+            "<th>metric</th><th>value</th><th>unit</th><th>key in metrics.json</th></tr>"
+            "</thead><tbody>" + "".join(body) + "</tbody></table>")
+
+
+def metric_value_html(v: Any, digits: int = 3) -> str:
+    """A metric's value for a table: a count whole, a fact yes or no, a measurement to
+    ``digits`` significant digits (:func:`vsim.core.labels.significant`), none as a dash."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "&ndash;"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return html.escape(significant(v, digits))
+    return html.escape(str(v))
 
 
 def _configurations_html(meta: RunMeta) -> str:
@@ -1123,7 +1150,7 @@ td.fail{background:#f2dede;color:#a12020;font-weight:bold} td.na{color:#888}
 td.design{background:#e8eef7;color:#2b4a75} tr.group th{text-align:left;background:#f7f7f7}
 td.unjudged{background:#fcf4dc;color:#7a5a00;font-style:italic}
 .why{font-weight:normal;font-size:.85em;margin-top:.4em}
-td.src{font-size:.8em;color:#555;max-width:30em}
+td.src{font-size:.8em;color:#555;max-width:30em} td.num{text-align:right}
 .after{font-size:.85em;font-weight:normal;color:#555} .banner{padding:.8em 1em;margin:1em 0;
 border:2px solid #a12020;background:#f9e3e3;font-weight:bold}
 .ok{border-color:#1d5e1d;background:#e4f3e4} .unjudged{border-color:#b8860b;background:#fcf4dc}
@@ -1158,7 +1185,8 @@ def frequency_section_html(th: TimeHistory) -> str:
         bar = "yes" if name in result["bar_quantities"] else "reported"
         verdict = words.get(m["verdict"], '<td class="na">not judged</td>')
         rows.append(
-            f"<tr><td>{html.escape(label(name))}</td><td>{bar}</td><td>{band}</td>"
+            f"<tr><td>{html.escape(label(name, q.get('host_signal')))}</td><td>{bar}</td>"
+            f"<td>{band}</td>"
             f"<td>{_fmt(m['coherence_min'], 3)}</td><td>{_fmt(q['coherence_mean'], 3)}</td>"
             f"<td>{_fmt(q['added_delay_ms'], 3)}</td><td>{_fmt(q['gain_mismatch_max_db'], 3)}"
             f"</td><td>{_fmt(q['phase_mismatch_max_deg'], 3)}</td>"
@@ -1167,7 +1195,9 @@ def frequency_section_html(th: TimeHistory) -> str:
     lo, hi = env.band_rad_s
     overall = VERDICT_WORDS[result["verdict"]]
     cls = "banner ok" if result["verdict"] else "banner"
-    bars = ", ".join(q.split("_")[0] for q in result["bar_quantities"])
+    quantities = result["quantities"]
+    bars = ", ".join(label(q, quantities.get(q, {}).get("host_signal")).split(", ")[0]
+                     for q in result["bar_quantities"])
     with _collector_held():
         figure = figure_html(draw_bode(result), "Frequency response")
     notes = "".join(f"<li>{html.escape(p)}</li>" for p in result["problems"])
@@ -1178,7 +1208,8 @@ def frequency_section_html(th: TimeHistory) -> str:
         f"is host over model ({html.escape(result.get('model_reference', 'the model'))}). "
         f"Bars (issue 22): inside the MIL-STD-1797A MUAD envelopes over {lo:g}&ndash;{hi:g} "
         f"rad/s with at least {env.margin_min:.0%} of the envelope's margin left, coherence "
-        f">= {env.coherence_min:g} at every point (models/muad.toml, docs/frequency.md).</p>"
+        f">= {env.coherence_min:g} at every point (models/muad.toml, docs/frequency.md)."
+        f"{_pitch_rate_note(quantities)}</p>"
         f"<div class='{cls}' id='freq-verdict'>MUAD bar ({html.escape(bars)}): {overall}.</div>"
         + (f"<ul class='caption'>{notes}</ul>" if notes else "")
         + "<table class='verdicts' id='freq-table'><thead><tr><th>quantity</th><th>bar</th>"
@@ -1186,6 +1217,21 @@ def frequency_section_html(th: TimeHistory) -> str:
         "<th>added delay, ms</th><th>max gain mismatch, dB</th><th>max phase mismatch, deg</th>"
         "<th>MUAD margin left, %</th><th>verdict</th><th>why</th></tr></thead><tbody>"
         + "".join(rows) + "</tbody></table>" + figure)
+
+
+def _pitch_rate_note(quantities: Mapping[str, Any]) -> str:
+    """What the sweep's pitch rate compares: what the run's pitch-rate error is judged on."""
+    q = quantities.get("q_deg_s")
+    if q is None:
+        return ""
+    if q.get("host_signal") == "host/q_deg_s":
+        return (" The pitch rate compares the model's q with the host's body q: this history, "
+                "from an older vsim, has no host/theta_dot_deg_s, so a bank's turn rate "
+                "counts in it.")
+    return (" The pitch rate is judged as the run's pitch-rate error is: the model's q (its "
+            "theta-dot) against the host's Euler pitch rate theta-dot = q cos(phi) - r "
+            "sin(phi) (host/theta_dot_deg_s); the host's body q, the same at wings level, "
+            "is left to the recording.")
 
 
 def _sections(
@@ -1503,10 +1549,15 @@ def _events_html(th: TimeHistory, stop_s: float) -> list[str]:
 
 
 def _run_html(th: TimeHistory, stop_s: float) -> list[str]:
-    """The run's metadata table and the page's end."""
+    """The run's metadata table, a field a row with its unit, and the page's end.
+
+    Angles are in degrees (:func:`in_degrees`: the trim's surfaces were radians); a
+    field's unit is its name's suffix, a record's entries each carry their own.
+    """
     parts = []
-    parts.append("<h2>Run</h2><table class='plain'><tbody>")
-    meta_rows = th.meta.to_json_dict()
+    parts.append("<h2>Run</h2><table class='plain' id='run'><thead><tr><th>field</th>"
+                 "<th>value</th><th>unit</th></tr></thead><tbody>")
+    meta_rows = in_degrees(th.meta.to_json_dict())
     meta_rows.update(
         {
             "complete": th.complete,
@@ -1515,18 +1566,41 @@ def _run_html(th: TimeHistory, stop_s: float) -> list[str]:
             "report_written_by": f"vsim {__version__}",
         }
     )
-    parts += [
-        f"<tr><td>{html.escape(str(k))}</td><td>{meta_value_html(v)}</td></tr>"
-        for k, v in meta_rows.items()
-    ]
+    for k, v in meta_rows.items():
+        unit = "" if isinstance(v, Mapping) else split_unit(str(k))[1]
+        parts.append(f"<tr><td>{html.escape(str(k))}</td><td>{meta_value_html(v)}</td>"
+                     f"<td>{html.escape(unit)}</td></tr>")
     parts.append("</tbody></table></body></html>")
     return parts
 
 
+def in_degrees(v: Any) -> Any:
+    """``v`` with every angle named ``*_rad`` given as ``*_deg`` in degrees, at any depth.
+
+    The trim record keeps JSBSim's radians (``elevator_rad -0.06184``); a test report
+    reads degrees (-3.543). A gain per radian (``*_per_rad``) is not an angle and keeps
+    its name and value.
+    """
+    if isinstance(v, Mapping):
+        out = {}
+        for k, x in v.items():
+            key = str(k)
+            if (key.endswith("_rad") and not key.endswith("_per_rad")
+                    and isinstance(x, int | float) and not isinstance(x, bool)):
+                out[key.removesuffix("_rad") + "_deg"] = math.degrees(x)
+            else:
+                out[k] = in_degrees(x)
+        return out
+    if isinstance(v, list | tuple):
+        return [in_degrees(x) for x in v]
+    return v
+
+
 def meta_value_html(v: Any, digits: int = 4) -> str:
     """A metadata value as a reader wants it: numbers to ``digits`` significant digits,
-    a record as its entries (``k_theta -10.46  k_q -3.818 ...``), nested records
-    indented under their name, lists comma-separated; never a Python repr.
+    a record as its entries, each with its unit (``k_theta -10.46  crossover 10.96 rad/s
+    ...``), nested records indented under their name, lists comma-separated; never a
+    Python repr.
     """
     if isinstance(v, Mapping):
         if not v:
@@ -1536,6 +1610,13 @@ def meta_value_html(v: Any, digits: int = 4) -> str:
             inner = meta_value_html(x, digits)
             if isinstance(x, Mapping) and x:
                 items.append(f"<div class='sub'><b>{html.escape(str(k))}</b>: {inner}</div>")
+                continue
+            # a name that is all unit (the feel's ``in_per_g``) keeps its name
+            whole = dict(UNITS).get(f"_{k}")
+            stem, unit = (str(k), whole) if whole else split_unit(str(k))
+            if unit and isinstance(x, int | float) and not isinstance(x, bool):
+                items.append(f"<span class='kv'><b>{html.escape(stem)}</b> {inner} "
+                             f"{html.escape(unit)}</span>")
             else:
                 items.append(f"<span class='kv'><b>{html.escape(str(k))}</b> {inner}</span>")
         return " ".join(items)
