@@ -248,6 +248,22 @@ def test_b26_dlc_follows_alpha_and_n_z_within_a_tenth_of_part_60(name):
         assert _max(th, f"error/{key}") < _tenth_part60(metric), key
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["long_doublet_quarter_g", "long_fig11"])
+@pytest.mark.parametrize("aircraft", ["B26-DLC", "linear_dlc"])
+def test_the_blend_holds_on_manoeuvres_it_was_not_chosen_on(name, aircraft):
+    """The blend's share and washout were swept on the step, doublet case 6 and forced
+    cases 5-6 (docs/six_dof.md, "The n_z blend"); the quarter-g doublet and Fig. 11's
+    input were not in that sweep. Measured 2026-12-24: alpha 0.049-0.115 deg, n_z
+    0.0050-0.0066 g against the tenth's 0.15 deg and 0.010 g."""
+    sc = load_scenario(SCENARIOS / f"{name}.toml", aircraft=aircraft, vss_mode="six_dof")
+    th = runner.run(sc)
+    assert th.complete and th.meta.vss_mode == "six_dof"
+    for key, metric in (("alpha_deg", "alpha_error_max_deg"), ("n_z_g", "n_z_error_max_g"),
+                        ("vt_fps", "vt_error_max_fps"), ("theta_deg", "theta_error_max_deg")):
+        assert _max(th, f"error/{key}") < _tenth_part60(metric), key
+
+
 # ------------------------------------------------------------------ the n_z blend
 
 
