@@ -9,18 +9,10 @@ name the same way.
 
 from __future__ import annotations
 
-#: Unit suffixes, longest first where one ends another (``_deg_s`` before ``_s``), and
-#: how a report prints each.
-UNITS: tuple[tuple[str, str], ...] = (
-    ("_deg_per_deg_s", "deg/(deg/s)"), ("_deg_per_deg", "deg/deg"), ("_deg_per_in", "deg/in"),
-    ("_in_per_rad", "in/rad"), ("_deg_per_rad", "deg/rad"), ("_deg_s", "deg/s"),
-    ("_in_s", "in/s"), ("_rad_s", "rad/s"),
-    ("_fps2", "ft/s^2"), ("_lb_per_g", "lb/g"), ("_in_per_g", "in/g"), ("_lb_per_in", "lb/in"),
-    ("_slug_ft3", "slug/ft^3"), ("_deg", "deg"), ("_rad", "rad"), ("_fps", "ft/s"),
-    ("_ft", "ft"), ("_in", "in"), ("_lbf", "lbf"), ("_lb", "lb"), ("_slug", "slug"),
-    ("_psf", "lb/ft^2"), ("_dots", "dots"), ("_kt", "kt"), ("_cps", "c/s"), ("_hz", "Hz"),
-    ("_db", "dB"), ("_ms", "ms"), ("_g", "g"), ("_s", "s"), ("_s2", "s^-2"), ("_pct", "%"),
-)
+from vsim.core.units import SUFFIX_UNITS, split_unit
+
+#: Unit suffixes and how a report prints each (:data:`vsim.core.units.SUFFIX_UNITS`).
+UNITS: tuple[tuple[str, str], ...] = tuple((suffix, shown) for suffix, shown, _ in SUFFIX_UNITS)
 
 #: Words of vsim's names a reader would not guess, spelled out (whole words only).
 WORDS = {
@@ -50,13 +42,6 @@ NAMES = {
 #: Named quantities of an error metric (``alpha_error_max_deg``): the symbol, not a word.
 QUANTITIES = ("theta", "q", "alpha", "gamma", "h_dot", "n_z", "vt", "beta", "p", "r", "phi")
 
-
-def split_unit(name: str) -> tuple[str, str]:
-    """``("elevator_cmd", "deg")`` from ``elevator_cmd_deg``; ``(name, "")`` without a unit."""
-    for suffix, unit in UNITS:
-        if name.endswith(suffix) and len(name) > len(suffix):
-            return name[: -len(suffix)], unit
-    return name, ""
 
 
 def readable(name: str) -> str:

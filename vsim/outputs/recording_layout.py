@@ -24,6 +24,7 @@ import numpy as np
 
 from vsim.core.history import TimeHistory
 from vsim.core.memory import purge_native_heap_promptly
+from vsim.core.units import split_unit
 
 purge_native_heap_promptly()  # before this module's rerun import: each recording's leftovers
 
@@ -48,11 +49,6 @@ PALETTE: tuple[tuple[int, int, int], ...] = (
     (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
     (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
 
-#: name suffix -> unit, longest first (docs/conventions.md: names carry units)
-UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
-    ("_deg_s", "deg/s"), ("_fps2", "ft/s^2"), ("_fps", "ft/s"), ("_deg", "deg"),
-    ("_dots", "dots"), ("_ft", "ft"), ("_in", "in"), ("_lb", "lb"), ("_db", "dB"),
-    ("_g", "g"), ("_s", "s"))
 #: vertical-axis margin beyond the window's data, as a share of its span
 Y_MARGIN = 0.08
 
@@ -61,9 +57,9 @@ def unit_of(name: str, values: np.ndarray | None = None) -> str:
     """The unit a signal is plotted in: from its name's suffix, else ``on/off`` for a
     flag (every finite value 0 or 1), ``0..1`` for a throttle, else its own name (a
     quantity of no known unit is never put on another's axis)."""
-    for suffix, unit in UNIT_SUFFIXES:
-        if name.endswith(suffix):
-            return unit
+    unit = split_unit(name.rsplit("/", 1)[-1])[1]
+    if unit:
+        return unit
     if "throttle" in name:
         return "0..1"
     if values is not None:
@@ -112,10 +108,7 @@ def legend_label(name: str) -> str:
     side kept: ``surfaces/elevator_cmd_deg`` -> ``elevator command``, ``error/theta_deg``
     -> ``error theta``."""
     group, _, quantity = name.rpartition("/")
-    for suffix, _unit in UNIT_SUFFIXES:
-        if quantity.endswith(suffix) and len(quantity) > len(suffix):
-            quantity = quantity[: -len(suffix)]
-            break
+    quantity = split_unit(quantity)[0]
     words = quantity.replace("_cmd", " command").replace("_", " ").strip()
     if group == "surfaces" and "command" not in words:
         return f"{words} position"
