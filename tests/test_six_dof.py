@@ -211,6 +211,34 @@ def test_the_summary_puts_the_modes_side_by_side(tmp_path):
     assert (tmp_path / "six_dof" / "summary.html").is_file()
 
 
+def test_a_run_the_safety_pilot_disengaged_is_counted_not_averaged(tmp_path):
+    """A six_dof run that tripped at 39 s flew its end with the host on its own: its
+    metrics are not the mode's. It is counted as not judged whole, with its engaged
+    time, and the means are the whole runs' (none here: no mean, no change)."""
+    from vsim.campaign.execute import RunOutcome
+    from vsim.campaign.modes import mode_table, mode_table_html
+
+    def run(mode, seed, stick, partly, engaged):
+        spec = {"long": "BASE", "lat": "T", "seed": seed, "scenario": "ils_standard.toml",
+                "vss_mode": mode}
+        metrics = {"complete": True, "stick_rms_in": stick, "judged_partly": partly,
+                   "engaged_s": engaged}
+        return RunOutcome(f"BASE-T__{mode}__s{seed}", "complete", spec, metrics)
+
+    rows = mode_table([run("pitch", 1, 0.5, False, 340.0), run("pitch", 2, 0.7, False, 341.0),
+                       run("six_dof", 1, 4.8, True, 39.3), run("six_dof", 2, 0.6, False, 340.0)])
+    r = rows[0]
+    assert (r["runs@six_dof"], r["whole@six_dof"], r["engaged_s@six_dof"]) == (2, 1, 39.3)
+    assert r["stick_rms_in@pitch"] == pytest.approx(0.6)
+    assert r["stick_rms_in@six_dof"] == pytest.approx(0.6)  # the tripped run's 4.8 left out
+    assert r["stick_rms_in@change"] == pytest.approx(0.0)
+    page = "".join(mode_table_html(rows, ["pitch", "six_dof"]))
+    assert "1 of 2 (39.3)" in page and "class='scroll'" in page
+    assert "stick rms, in" in page  # the header in words, not the column's name
+    tripped = mode_table([run("pitch", 1, 0.5, False, 340.0), run("six_dof", 1, 4.8, True, 39.3)])
+    assert tripped[0]["stick_rms_in@six_dof"] is None and "stick_rms_in@change" not in tripped[0]
+
+
 def test_a_pitch_run_is_judged_as_pitch_angle_following():
     """The scenario's "pitch" (recorded in the meta) is the verdicts' pitch_following."""
     from vsim.analysis.metrics import vss_mode

@@ -21,6 +21,7 @@ from urllib.parse import quote
 import numpy as np
 
 from vsim.campaign.execute import RunOutcome
+from vsim.campaign.modes import mode_table, mode_table_html, split_by_mode
 from vsim.campaign.sweep import sweep_figure
 from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, new_figure
@@ -437,8 +438,6 @@ def write_summary(outcomes: Sequence[RunOutcome], out_dir: str | Path) -> dict[s
         Paths written, keyed ``csv``, ``html`` and ``json`` (``summary.json``: the
         tables and the Spearman correlations of :func:`correlations`).
     """
-    from vsim.campaign.modes import mode_table, mode_table_html, split_by_mode
-
     out = Path(out_dir)
     every_run = list(outcomes)
     by_mode = split_by_mode(every_run)
@@ -716,7 +715,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         # own box, the page does not; run names stay whole
         "th{max-width:7.5em;font-size:85%;vertical-align:bottom}td:first-child{white-space:nowrap}"
         ".scroll{max-width:100%;overflow-x:auto;margin:.5em 0}body{max-width:1150px}"
-        ".bad{color:#b00}.rho td,.rho th{background:#f4f4ff}.note{font-size:90%;color:#444}"
+        ".bad{color:#b00}.amber{color:#a60}.rho td,.rho th{background:#f4f4ff}"
+        ".note{font-size:90%;color:#444}"
         f"{FIGURE_CSS}</style></head><body>",
         "<h1>Campaign summary</h1>",
         f"<p>{n_ok} of {len(outcomes)} runs complete.{partly}</p>",
