@@ -8,7 +8,8 @@ inputs held constant over each step (matrix exponential of the augmented
 
 from __future__ import annotations
 
-import control as ct
+from typing import Any
+
 import numpy as np
 import scipy.linalg
 
@@ -36,7 +37,7 @@ def zoh_matrices(A: np.ndarray, B: np.ndarray, dt_s: float) -> tuple[np.ndarray,
 
 
 class DiscreteStepper:
-    """Step a continuous ``control.StateSpace`` with exact ZOH.
+    """Step a continuous named system with exact ZOH.
 
     Timing convention: :meth:`step` takes the input u held over
     [t, t + dt), advances the state to t + dt and returns the outputs AT
@@ -47,14 +48,14 @@ class DiscreteStepper:
 
     Parameters
     ----------
-    sys : control.StateSpace
+    sys : control.StateSpace or vsim.core.statespace.StateSpace
         Continuous-time model (dt = 0).
     dt_s : float
         Step (s); default 1/120 s, the host's rate.
     """
 
-    def __init__(self, sys: ct.StateSpace, dt_s: float = DEFAULT_DT_S) -> None:
-        if not ct.isctime(sys, strict=True):
+    def __init__(self, sys: Any, dt_s: float = DEFAULT_DT_S) -> None:
+        if getattr(sys, "dt", None) != 0:  # python-control's isctime(strict=True)
             raise VsimError(f"DiscreteStepper: system {sys.name} must be continuous-time")
         if not (dt_s > 0.0):
             raise VsimError(f"DiscreteStepper: dt_s must be > 0, got {dt_s}")

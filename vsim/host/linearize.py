@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from vsim.core.errors import VsimError
+from vsim.core.statespace import StateSpace
 from vsim.host.model import _SURFACES, FORCE_CONTROLS, _linear_state
 
 _LINEAR_STATES = (
@@ -43,7 +44,11 @@ class Linearization:
     """Linearization, a part of :class:`vsim.host.jsbsim_host.Host` (uses its nodes)."""
 
     def linearize(self):
-        """Linear model about the trim: a named python-control StateSpace.
+        """:meth:`linearize_matrices` as a named python-control StateSpace (for analysis)."""
+        return self.linearize_matrices().to_control()
+
+    def linearize_matrices(self) -> StateSpace:
+        """Linear model about the trim: a named :class:`vsim.core.statespace.StateSpace`.
 
         Central differences of JSBSim's own state derivatives (each perturbed state
         is set through JSBSim's initial-condition interface and the full model is
@@ -57,15 +62,13 @@ class Linearization:
 
         Returns
         -------
-        control.StateSpace
+        vsim.core.statespace.StateSpace
             States ``vt_fps, alpha_rad, theta_rad, q_rad_s, h_ft, beta_rad, phi_rad,
             p_rad_s, r_rad_s, psi_rad, engine_lag_lbf, thrust_lag_lbf`` (+ ``elevator_rad,
             aileron_rad, rudder_rad`` for native hosts, then ``dlc_rad, sideforce_rad``
             for a host with force controls); inputs :data:`LINEAR_INPUTS` (+
             :data:`FORCE_INPUTS`); outputs :data:`LINEAR_OUTPUTS` (+ :data:`FORCE_OUTPUTS`).
         """
-        import control as ct
-
         self._require_trim()
         saved_turb, saved_wind = self._turbulence, self._wind
         self._turbulence, self._wind = None, (0.0, 0.0, 0.0)
@@ -82,10 +85,10 @@ class Linearization:
         self._turbulence, self._wind = saved_turb, saved_wind
         self.reset()
         forces = bool(self._force_command_nodes)
-        lin = ct.ss(A, B, C, D, states=names,
-                    inputs=list(LINEAR_INPUTS) + (list(FORCE_INPUTS) if forces else []),
-                    outputs=list(LINEAR_OUTPUTS) + (list(FORCE_OUTPUTS) if forces else []),
-                    name=f"{self.aircraft}_linear")
+        lin = StateSpace(A, B, C, D, tuple(names),
+                         (*LINEAR_INPUTS, *(FORCE_INPUTS if forces else ())),
+                         (*LINEAR_OUTPUTS, *(FORCE_OUTPUTS if forces else ())),
+                         f"{self.aircraft}_linear")
         self.engine_model = {
             "thrust_per_throttle_lbf": float(engines["thrust_per_throttle_lbf"]),
             "dthrust_dv_steady_lbf_per_fps": float(engines["dthrust_dv_steady_lbf_per_fps"]),

@@ -33,11 +33,12 @@ import functools
 import math
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from vsim.core.errors import VsimError
+from vsim.core.statespace import StateSpace
 from vsim.core.stepper import DiscreteStepper
 from vsim.targets.aileron_lag import AileronLag
 from vsim.targets.c5a import (
@@ -50,6 +51,9 @@ from vsim.targets.c5a import (
     require_number,
     require_table,
 )
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 STATES = ["beta_rad", "p_rad_s", "r_rad_s", "phi_rad", "psi_rad"]
 INPUTS = ["delta_a_rad", "delta_r_rad"]
@@ -181,10 +185,10 @@ def lat_matrices(d: LatDerivatives) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     return A, B, C, D
 
 
-def _ss(d: LatDerivatives) -> ct.StateSpace:
+def _ss(d: LatDerivatives) -> StateSpace:
     A, B, C, D = lat_matrices(d)
-    return ct.ss(A, B, C, D, states=STATES, inputs=INPUTS, outputs=OUTPUTS,
-                 name=f"c5a_lat_{d.config.replace('.', 'p')}")
+    return StateSpace(A, B, C, D, STATES, INPUTS, OUTPUTS,
+                      f"c5a_lat_{d.config.replace('.', 'p')}")
 
 
 def _char4(d: LatDerivatives) -> np.ndarray:
@@ -344,13 +348,14 @@ def _stored_derivatives(name: str, path: str | None) -> LatDerivatives:
 def _store_digest(name: str, path: str | None) -> str:
     """What a stored derivative set depends on: its name, the data file, code, libraries."""
     import hashlib
+    from importlib import metadata  # python-control's version without its 2-s import
 
     import scipy
 
     from vsim.core.paths import models_dir
 
     h = hashlib.sha256(repr((name, path, np.__version__, scipy.__version__,
-                             ct.__version__)).encode())
+                             metadata.version("control"))).encode())
     data = Path(path) if path is not None else models_dir() / LAT_FILE
     code = sorted(Path(__file__).parent.glob("*.py")) + [
         Path(__file__).parents[1] / "core" / "stepper.py"]
@@ -403,4 +408,10 @@ def c5a_lateral(config: str | LatConfig = "C5A", path: str | Path | None = None)
         (positive yaws left); outputs the states and a_y_g (lateral specific
         force, g). Full wheel is delta_a_max_rad() of aileron.
     """
+    return c5a_lateral_matrices(config, path).to_control()
+
+
+def c5a_lateral_matrices(config: str | LatConfig = "C5A", path: str | Path | None = None
+                         ) -> StateSpace:
+    """:func:`c5a_lateral` as the run path carries it (:mod:`vsim.core.statespace`)."""
     return _ss(lateral_derivatives(config, path))

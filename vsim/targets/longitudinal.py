@@ -24,11 +24,12 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from vsim.core.errors import ConfigError, VsimError
+from vsim.core.statespace import StateSpace
 from vsim.targets.c5a import (
     LONG_FILE,
     LongConfig,
@@ -37,6 +38,9 @@ from vsim.targets.c5a import (
     require_number,
     require_table,
 )
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 STATES = ["dV_fps", "alpha_rad", "theta_rad", "q_rad_s"]
 INPUTS = ["delta_e_rad", "thrust_accel_fps2"]
@@ -270,10 +274,15 @@ def c5a_longitudinal(
         up), alpha_rad, gamma_rad (= theta - alpha), h_dot_fps (= V0 gamma,
         climb positive), dV_fps. All perturbations from trim.
     """
+    return c5a_longitudinal_matrices(config, derivatives, path).to_control()
+
+
+def c5a_longitudinal_matrices(
+    config: str | LongConfig, derivatives: str = "synthesized", path: str | Path | None = None
+) -> StateSpace:
+    """:func:`c5a_longitudinal` as the run path carries it (:mod:`vsim.core.statespace`)."""
     d = long_derivatives(config, derivatives, path)
     A, B, C, D = long_matrices(d)
     # python-control refuses '.' in a system name (a derived configuration's numbers)
     name = long_config(config, path).name.replace(".", "p")
-    return ct.ss(
-        A, B, C, D, states=STATES, inputs=INPUTS, outputs=OUTPUTS, name=f"c5a_long_{name}"
-    )
+    return StateSpace(A, B, C, D, STATES, INPUTS, OUTPUTS, f"c5a_long_{name}")

@@ -19,15 +19,17 @@ import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import control as ct
+from typing import TYPE_CHECKING, Any
 
 from vsim.core.errors import ConfigError, VsimError
 from vsim.core.paths import models_dir
+from vsim.core.statespace import StateSpace
 from vsim.core.units import DEG2RAD
 from vsim.targets import forms
 from vsim.targets.target_file import AXIS_NAMES, FAMILY_FORMS, TargetFile, load_target_file
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 #: Folder of the shipped target files, under models/.
 TARGETS_DIR = "targets"
@@ -44,12 +46,14 @@ class LongModel:
     gradients and the scenario must state them. ``f_nsp_cps``: short period's
     undamped frequency (nan when the model has none); ``zeta_sp`` its damping ratio
     (the table's for a Table II row, else the model's short-period mode's).
+    ``matrices`` is the system as the run flies it; ``system`` the same as a
+    python-control ``StateSpace``, built on first use (for analysis).
     """
 
     key: str
     target: str
     config: str | None
-    system: ct.StateSpace
+    matrices: StateSpace
     stick_in_per_g: float | None
     stick_lb_per_g: float | None
     f_nsp_cps: float
@@ -57,25 +61,36 @@ class LongModel:
     source: str
     zeta_sp: float = math.nan
 
+    @functools.cached_property
+    def system(self) -> ct.StateSpace:
+        """:attr:`matrices` as a python-control ``StateSpace`` (imports python-control)."""
+        return self.matrices.to_control()
+
 
 @dataclass(frozen=True)
 class LatModel:
     """A lateral target as the loop flies it: the system and full-wheel/pedal surfaces.
 
     ``alpha0_rad`` is the body axes' trim angle of attack of the model's p and r
-    (None: the model's rates are compared as they are).
+    (None: the model's rates are compared as they are). ``matrices`` and ``system``
+    as :class:`LongModel`'s.
     """
 
     key: str
     target: str
     config: str | None
-    system: ct.StateSpace
+    matrices: StateSpace
     delta_a_max_rad: float
     delta_r_max_rad: float
     alpha0_rad: float | None
     V0_fps: float
     b_ft: float
     source: str
+
+    @functools.cached_property
+    def system(self) -> ct.StateSpace:
+        """:attr:`matrices` as a python-control ``StateSpace`` (imports python-control)."""
+        return self.matrices.to_control()
 
 
 # ------------------------------------------------------------------ finding files
@@ -300,11 +315,11 @@ def _long_cached(name: str, path: str, config: str | None, derivatives: str) -> 
     gi, gl = axis.get("stick_in_per_g"), axis.get("stick_lb_per_g")
     if form == "appendix_i_table":
         from vsim.targets.c5a import long_config
-        from vsim.targets.longitudinal import c5a_longitudinal
+        from vsim.targets.longitudinal import c5a_longitudinal_matrices
 
         data = _data_path(tf, "long")
         c = long_config(config, data)
-        sys = c5a_longitudinal(c, derivatives=derivatives, path=data)
+        sys = c5a_longitudinal_matrices(c, derivatives=derivatives, path=data)
         return LongModel(c.name, tf.name, c.name, sys, c.stick_travel_in_per_g,
                          c.stick_force_lb_per_g, c.f_nsp_cps, tf.V0_fps, c.source,
                          c.zeta_sp)
@@ -322,7 +337,7 @@ def _long_cached(name: str, path: str, config: str | None, derivatives: str) -> 
         sys = forms.long_from_loes(axis["transfer_function"], tf.condition, f"{name}_long",
                                    f"{where}.transfer_function")
     f_nsp, zeta = _short_period(sys)
-    return LongModel(key_of(tf, config), tf.name, config, sys, gi, gl, f_nsp,
+    return LongModel(key_of(tf, config), tf.name, config, StateSpace.of(sys), gi, gl, f_nsp,
                      tf.V0_fps, str(axis.get("source", tf.source)), zeta)
 
 
@@ -354,7 +369,7 @@ def _lat_cached(name: str, path: str, config: str | None) -> LatModel:
         data = _data_path(tf, "lat")
         d = lateral.lateral_derivatives(config, data)
         return LatModel(str(config), tf.name, config,
-                        lateral.c5a_lateral(config, data), d.delta_a_max_rad,
+                        lateral.c5a_lateral_matrices(config, data), d.delta_a_max_rad,
                         lateral.delta_r_max_rad(data), d.alpha0_rad, d.V0_fps, d.b_ft,
                         d.source)
     if form == "ryan92_report":
@@ -363,7 +378,7 @@ def _lat_cached(name: str, path: str, config: str | None) -> LatModel:
         k = forms.number(axis, "inceptor_fraction", where)
         sys = ryan92.conventional_lateral(ryan92.check_case(config))
         dr = k * forms.number(axis, "delta_r_max_deg", where) * DEG2RAD
-        return LatModel(key_of(tf, config), tf.name, config, sys,
+        return LatModel(key_of(tf, config), tf.name, config, StateSpace.of(sys),
                         k * ryan92.delta_a_max_rad(), dr, None, tf.V0_fps, math.nan,
                         str(axis.get("source", tf.source)))
     da = forms.number(axis, "delta_a_max_deg", where) * DEG2RAD
@@ -382,7 +397,8 @@ def _lat_cached(name: str, path: str, config: str | None) -> LatModel:
         sys = forms.lat_from_loes(axis["transfer_function"], tf.condition, label,
                                   f"{where}.transfer_function", da, b_ft)
         a0 = 0.0
-    return LatModel(key_of(tf, None), tf.name, None, sys, da, dr, a0, tf.V0_fps, b_ft,
+    return LatModel(key_of(tf, None), tf.name, None, StateSpace.of(sys), da, dr, a0,
+                    tf.V0_fps, b_ft,
                     str(axis.get("source", tf.source)))
 
 
