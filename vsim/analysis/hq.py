@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
+from vsim.core.design_cache import cached_design
 from vsim.core.errors import VsimError
 from vsim.core.run_meta import RunMeta
 from vsim.core.units import DEG2RAD, G_SEED_FPS2
@@ -783,7 +784,23 @@ def graded_configuration(kind: str, name: str) -> FlownConfiguration | None:
     """A C-5A configuration (``kind`` ``"long"`` or ``"lat"``) graded, once per process.
 
     None where it is no C-5A configuration vsim can grade (a Ryan 92 case, row Z).
+    Kept in the design cache (:mod:`vsim.core.design_cache`) keyed by the
+    configuration, the C-5A data files and the grading code: a run's report and
+    recording name their configuration's Level without importing python-control.
     """
+    from vsim.core.paths import models_dir
+    from vsim.targets import c5a
+
+    data = [(f, (models_dir() / f).read_bytes()) for f in (c5a.LONG_FILE, c5a.LAT_FILE)]
+    found = cached_design(
+        "graded_configuration", (kind, name, data), ("analysis", "core", "targets"),
+        lambda: _graded(kind, name), lambda g: None if g is None else asdict(g),
+        lambda doc: None if doc is None else FlownConfiguration(**doc))
+    return found
+
+
+def _graded(kind: str, name: str) -> FlownConfiguration | None:
+    """:func:`graded_configuration`'s grading (python-control's criteria)."""
     from vsim.targets import c5a
 
     try:

@@ -11,6 +11,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import asdict, replace
 from typing import Any
 
+from vsim.core.design_cache import cached_design
+from vsim.core.statespace import as_control
 from vsim.task.approach import IlsTask
 from vsim.task.ils import IlsGeometry
 from vsim.task.spec import (
@@ -151,7 +153,7 @@ def ils_pilot(
     ----------
     geom, spec : IlsGeometry, TaskSpec
     params : vsim.task.pilot.PilotParams
-    long_model : ct.StateSpace
+    long_model : vsim.core.statespace.StateSpace or control.StateSpace
         The C-5A longitudinal model the VSS makes the host follow.
     feel : vsim.vss.feel.ElevatorFeel
     lat_config : str
@@ -168,22 +170,70 @@ def ils_pilot(
         The lateral target's name or file (vsim.targets.registry), when the key alone
         may not find it.
     """
-    from vsim.core.modes import longitudinal_modes
     from vsim.targets.registry import lat_model_for_key
-    from vsim.task.pilot import Pilot, adapt_gains, emulated_ball_plant, emulated_plants
+    from vsim.task.pilot import Pilot
 
     lat = lat_model_for_key(lat_config, lat_target)
-    th_p, phi_p, lag = emulated_plants(long_model, lat.system, feel.rad_per_in,
-                                       lat.delta_a_max_rad)
-    w_sp = next((m.omega_n_rad_s for m in longitudinal_modes(long_model)
-                 if m.name == "short_period"), None)
-    # his pedal gain on the ball adapted to the target's Dutch roll (pilot.ball_gain)
-    ball = emulated_ball_plant(lat.system, lat.delta_r_max_rad)
-    gains = adapt_gains(th_p, phi_p, spec.vt_ref_fps, params, lag, throttle_accel_fps2, w_sp,
-                        ball)
+    gains = pilot_gains(long_model, lat, feel.rad_per_in, spec.vt_ref_fps, params,
+                        throttle_accel_fps2)
     pilot = Pilot(gains, params, dt_s, feel.lb_per_in, throttle_trim,
                   (feel.fwd_limit_in, feel.aft_limit_in))
     return IlsPilot(geom, spec, pilot, gains, dt_s, start_state(geom, spec, wind), host)
+
+
+def pilot_gains(long_model: Any, lat: Any, stick_rad_per_in: float, vt_fps: float,
+                params: Any, throttle_accel_fps2: float) -> Any:
+    """The pilot's gains adapted to the airplane he flies, from the design cache.
+
+    :func:`vsim.task.pilot.adapt_gains` on the emulated plants (the model's pitch per
+    stick, its bank per wheel through the aileron lag, its ball per pedal), kept in
+    :mod:`vsim.core.design_cache` keyed by both models' matrices, the gearing, the
+    speed, the pilot's parameters and the throttle's authority: a run designed before
+    imports no python-control.
+
+    Parameters
+    ----------
+    long_model : StateSpace
+        The longitudinal model (``theta_rad`` per ``delta_e_rad``).
+    lat : vsim.targets.registry.LatModel
+        The lateral target (its matrices and full-wheel and full-pedal surfaces).
+    stick_rad_per_in : float
+        Elevator per inch of stick, rad/in (the feel's gearing).
+    vt_fps : float
+        The task's reference airspeed, ft/s.
+    params : vsim.task.pilot.PilotParams
+        The pilot's parameters; its ``seed`` (his remnant's draws only) is left out of
+        the key, so runs that differ in seed share one design.
+    throttle_accel_fps2 : float
+        Host acceleration per unit throttle, ft/s^2.
+
+    Returns
+    -------
+    vsim.task.pilot.PilotGains
+    """
+    from vsim.task.pilot import LoopDesign, PilotGains
+
+    def design() -> Any:
+        from vsim.core.modes import longitudinal_modes
+        from vsim.task.pilot import adapt_gains, emulated_ball_plant, emulated_plants
+
+        lat_sys = lat.matrices.to_control()
+        th_p, phi_p, lag = emulated_plants(as_control(long_model), lat_sys,
+                                           stick_rad_per_in, lat.delta_a_max_rad)
+        w_sp = next((m.omega_n_rad_s for m in longitudinal_modes(long_model)
+                     if m.name == "short_period"), None)
+        # his pedal gain on the ball adapted to the target's Dutch roll (pilot.ball_gain)
+        ball = emulated_ball_plant(lat_sys, lat.delta_r_max_rad)
+        return adapt_gains(th_p, phi_p, vt_fps, params, lag, throttle_accel_fps2, w_sp, ball)
+
+    def from_json(doc: dict[str, Any]) -> Any:
+        loops = {k: LoopDesign(**doc.pop(k)) for k in ("pitch", "roll")}
+        return PilotGains(**loops, **doc)
+
+    inputs = (long_model, lat.matrices, lat.delta_a_max_rad, lat.delta_r_max_rad,
+              stick_rad_per_in, vt_fps, replace(params, seed=0), throttle_accel_fps2)
+    return cached_design("pilot_gains", inputs, ("core", "targets", "task"), design,
+                         asdict, from_json)
 
 
 def apply_wind(host: Any, scenario: Any) -> None:

@@ -43,15 +43,22 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 from scipy.linalg import eig
 
 from vsim.core.compiled import jit
+from vsim.core.design_cache import cached_design
 from vsim.core.errors import DesignError
+from vsim.core.statespace import StateSpace, as_control
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 INTEGRAL_LIMIT_RAD = math.radians(5.0)
+#: vsim's packages whose code the cached designs here come from (vsim.core.design_cache)
+DESIGN_PACKAGES = ("core", "vss")
 
 # The law's parameters P (float64[PITCH_P_SIZE]) ...
 PITCH_P_TRIM = 0  # host trim elevator, rad
@@ -150,14 +157,18 @@ NON_PITCH_STATES = (
 )
 
 
-def longitudinal_subsystem(host_lin: ct.StateSpace) -> ct.StateSpace:
-    """``host_lin`` without the :data:`NON_PITCH_STATES` (found by name), all inputs/outputs."""
+def longitudinal_subsystem(host_lin: Any) -> StateSpace:
+    """``host_lin`` without the :data:`NON_PITCH_STATES` (found by name), all inputs/outputs.
+
+    Matrices and names (:class:`vsim.core.statespace.StateSpace`): the run reads them
+    for the turn gains without python-control; ``.to_control()`` for its algebra.
+    """
     keep = [i for i, n in enumerate(host_lin.state_labels) if n not in NON_PITCH_STATES]
     A = np.asarray(host_lin.A)[np.ix_(keep, keep)]
-    return ct.ss(
+    return StateSpace(
         A, np.asarray(host_lin.B)[keep], np.asarray(host_lin.C)[:, keep], host_lin.D,
-        states=[host_lin.state_labels[i] for i in keep], inputs=host_lin.input_labels,
-        outputs=host_lin.output_labels,
+        tuple(host_lin.state_labels[i] for i in keep), tuple(host_lin.input_labels),
+        tuple(host_lin.output_labels),
     )
 
 
@@ -168,6 +179,8 @@ def pitch_plant(host_lin: ct.StateSpace) -> ct.StateSpace:
     states (``theta_rad``/``theta``, ``q_rad_s``/``q``); the input is
     ``elevator_cmd_rad``; :data:`NON_PITCH_STATES` are dropped first.
     """
+    import control as ct
+
     host_lin = longitudinal_subsystem(host_lin)
     j = _index(host_lin.input_labels, ELEVATOR_INPUTS)
     if j is None:
@@ -200,6 +213,8 @@ def pitch_plant(host_lin: ct.StateSpace) -> ct.StateSpace:
 
 def delay_model(delay_s: float) -> ct.StateSpace:
     """Second-order Pade approximation of a pure delay (unity if ``delay_s`` is 0)."""
+    import control as ct
+
     if delay_s <= 0:
         return ct.ss([], [], [], [[1.0]])
     num, den = ct.pade(delay_s, 2)
@@ -210,6 +225,8 @@ def loop_at_elevator(
     plant: ct.StateSpace, k_theta: float, k_q: float, delay_s: float, k_i: float = 0.0
 ):
     """``L(s)`` of the loop broken at the elevator command (negative-feedback convention)."""
+    import control as ct
+
     # u = K_theta (theta_m - theta_a) + ...: the feedback part is u = -K y with K = [K_theta, K_q]
     if k_i:
         law = ct.ss([[0.0]], [[1.0, 0.0]], [[k_i]], [[k_theta, k_q]])
@@ -220,6 +237,8 @@ def loop_at_elevator(
 
 def _closed_loop_stable(L: ct.StateSpace) -> bool:
     """Whether closing ``L`` (:func:`loop_at_elevator`) leaves no unstable mode of its own."""
+    import control as ct
+
     cl = ct.feedback(L, 1)
     ol = np.linalg.eigvals(np.asarray(L.A)) if L.nstates else np.array([])
     for p in np.linalg.eigvals(np.asarray(cl.A)):
@@ -264,10 +283,21 @@ def design_pitch_gains(
     ------
     DesignError
         If no crossover in the range meets the margins (names K_theta/K_q).
+
+    Notes
+    -----
+    Kept in the design cache (:mod:`vsim.core.design_cache`) keyed by the
+    linearization's matrices and names and every argument, so a run that was designed
+    before imports no python-control.
     """
-    return sweep_gains(pitch_plant(host_lin), 1.5 * dt_s, max_crossover_rad_s,
-                       min_crossover_rad_s, zero_ratio, phase_margin_min_deg,
-                       gain_margin_min_db, integral_ratio)
+    settings = (dt_s, max_crossover_rad_s, min_crossover_rad_s, zero_ratio,
+                phase_margin_min_deg, gain_margin_min_db, integral_ratio)
+    return cached_design(
+        "pitch_gains", (host_lin, settings), DESIGN_PACKAGES,
+        lambda: sweep_gains(pitch_plant(host_lin), 1.5 * dt_s, max_crossover_rad_s,
+                            min_crossover_rad_s, zero_ratio, phase_margin_min_deg,
+                            gain_margin_min_db, integral_ratio),
+        lambda g: g.as_dict(), lambda doc: PitchGains(**doc))
 
 
 def sweep_gains(
@@ -288,6 +318,8 @@ def sweep_gains(
     ``K_theta y + K_q y-dot (+ K_i integral y)`` (the :class:`PitchGains` fields) in
     the sign that meets the margins. ``loop`` and ``names`` word the error.
     """
+    import control as ct
+
     last = "no candidate evaluated"
     for wc in np.geomspace(max_crossover_rad_s, min_crossover_rad_s, 60):
         wz = wc / zero_ratio
@@ -375,6 +407,8 @@ def _stable(roots: np.ndarray, min_real: float = 0.02) -> np.ndarray:
 
 
 def _real_zpk(z: np.ndarray, p: np.ndarray, k: complex) -> ct.StateSpace:
+    import control as ct
+
     num = np.real_if_close(np.poly(z) * k, tol=1e6) if z.size else np.array([k])
     den = np.real_if_close(np.poly(p), tol=1e6) if p.size else np.array([1.0])
     return ct.ss(ct.tf(np.real(num), np.real(den)))
@@ -419,6 +453,8 @@ def design_feedforward(
         Inputs ``model_inputs`` (+ ``host_throttle``), output ``elevator_ff_rad``
         (perturbation, rad).
     """
+    import control as ct
+
     g = pitch_plant(host_lin)[0, 0]
     zg, pg, kg = _zeros_poles_gain(g)
     zg = _stable(zg)
@@ -435,6 +471,24 @@ def design_feedforward(
     )
 
 
+def feedforward_matrices(model: Any, host_lin: Any, filter_tau_s: float = 0.01,
+                         model_inputs: tuple[str, ...] = ("delta_e_rad", "thrust_accel_fps2"),
+                         host_throttle: bool = True) -> StateSpace:
+    """:func:`design_feedforward`'s system as matrices, from the design cache.
+
+    The run's analog computer reads only its matrices and names; kept in
+    :mod:`vsim.core.design_cache` keyed by both systems and every argument, the
+    design (and python-control's import) is done once per model and host condition.
+    """
+    settings = (filter_tau_s, tuple(model_inputs), host_throttle)
+    return cached_design(
+        "feedforward", (model, host_lin, settings), DESIGN_PACKAGES,
+        lambda: StateSpace.of(design_feedforward(
+            as_control(model), as_control(host_lin), filter_tau_s, model_inputs,
+            host_throttle)),
+        StateSpace.as_json, StateSpace.from_json)
+
+
 def _feedforward_paths(model: ct.StateSpace, host_lin: ct.StateSpace,
                        model_inputs: tuple[str, ...], host_throttle: bool
                        ) -> tuple[list[tuple[str, ct.StateSpace, float]], list[str]]:
@@ -443,6 +497,8 @@ def _feedforward_paths(model: ct.StateSpace, host_lin: ct.StateSpace,
     One per model input (the model's theta), and with ``host_throttle`` the host's
     own theta per throttle, negated: it is cancelled.
     """
+    import control as ct
+
     i_theta = model.output_labels.index("theta_rad")
     paths = []
     for name in model_inputs:
@@ -474,6 +530,8 @@ def _path_feedforward(sys: ct.StateSpace, sign: float, zg: np.ndarray, pg: np.nd
 
     ``F`` has as many poles at ``-1/filter_tau_s`` (1/s) as make the path proper.
     """
+    import control as ct
+
     zp, pp, kp = _zeros_poles_gain(sys)
     if abs(kp) < 1e-14 or not np.isfinite(kp):
         return ct.ss([], [], [], [[0.0]])
