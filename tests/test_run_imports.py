@@ -23,7 +23,7 @@ _PROBE = (
     "from vsim.cli.main import main\n"
     "code = main(sys.argv[1:])\n"
     "print(json.dumps({'code': code, 'loaded': sorted(m for m in ('rerun', 'pandas', 'control',"
-    " 'scipy.signal', 'matplotlib.pyplot') if m in sys.modules)}))\n"
+    " 'scipy.signal', 'scipy.stats', 'matplotlib.pyplot') if m in sys.modules)}))\n"
 )
 
 
@@ -46,6 +46,23 @@ def test_vsim_run_writes_every_output_without_rerun_or_pandas_in_its_process(tmp
     from test_recording import verify
 
     verify(out / "recording.rrd")
+
+
+@pytest.mark.slow  # two vsim processes (about 10 s); tests/test_design_cache.py checks the cache
+def test_vsim_run_of_a_designed_scenario_imports_no_python_control(tmp_path):
+    """Issue 25: python-control (2-3 s with scipy.signal and scipy.stats) is off the run
+    path once a scenario's designs are cached: the first run may design, the second
+    reads them (vsim.core.design_cache) and writes every output without it."""
+    for n in (1, 2):
+        out = tmp_path / f"run{n}"
+        got = _run_probe("run", str(SCENARIOS / "ils_standard.toml"), "--duration", "2",
+                         "--out", str(out), "-q")
+        assert got["code"] == 0
+    for m in ("control", "scipy.signal", "scipy.stats"):
+        assert m not in got["loaded"], got["loaded"]
+    for name in ("history.parquet", "metrics.json", "recording.rrd", "report.html"):
+        assert (out / name).stat().st_size > 0
+    assert "MIL-F-8785C Level" in (out / "report.html").read_text()  # graded, from the cache
 
 
 def test_a_recording_child_that_fails_in_vsim_run_is_one_line_naming_the_file(

@@ -37,7 +37,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import least_squares
-from scipy.signal import lfilter, savgol_filter
 
 from vsim.core.errors import VsimError
 
@@ -154,6 +153,8 @@ def _zoh_response(Phi: np.ndarray, Gam: np.ndarray, u: np.ndarray) -> np.ndarray
     (:func:`scipy.signal.lfilter`), falling back to the plain loop when the
     eigenvectors are ill-conditioned.
     """
+    from scipy.signal import lfilter  # 1.3 s to import: only where a response is fitted
+
     mu, V = np.linalg.eig(Phi)
     if np.linalg.cond(V) < 1e8:
         w = np.linalg.solve(V, Gam @ u.T)  # modes x samples
@@ -170,6 +171,8 @@ def _zoh_response(Phi: np.ndarray, Gam: np.ndarray, u: np.ndarray) -> np.ndarray
 
 
 def _equation_error(records: Sequence[Record]) -> np.ndarray:
+    from scipy.signal import savgol_filter  # 1.3 s to import: only where a fit is started
+
     rows_x, rows_d = [], []
     for rec in records:
         dt = float(rec.t_s[1] - rec.t_s[0])

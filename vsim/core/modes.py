@@ -52,13 +52,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 import scipy.linalg
 
 from vsim.core.errors import VsimError
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 MODE_NAMES = ("short_period", "phugoid", "dutch_roll", "roll", "spiral", "other")
 V_REF_FPS = 206.0  # side velocity -> sideslip for |phi/beta| (C-5A V0, seed 001)
@@ -467,6 +469,7 @@ def coupled_modes(sys: ct.StateSpace, long_states: tuple[str, ...],
         (decoupled, coupled) per named mode, longitudinal first; ``"other"`` modes left
         out. The coupled Mode carries no Dutch-roll extras.
     """
+    import control as ct
     from scipy.optimize import linear_sum_assignment
 
     labels = list(sys.state_labels)

@@ -31,9 +31,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from operator import itemgetter
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 from scipy.linalg import expm
 
@@ -41,6 +40,9 @@ from vsim.core.errors import TrimError, VsimError
 from vsim.core.flight import INDEX, MEASUREMENTS, Trim
 from vsim.core.units import DEG2RAD, G_FPS2
 from vsim.host.protocol import ForceControls, ForceServo
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 STATES = (
     "dV_fps", "alpha_rad", "theta_rad", "q_rad_s", "h_ft", "elevator_rad", "dthrust_lbf",
@@ -388,6 +390,8 @@ class LinearHost:
         return v, gam, x["psi_rad"]
 
     def _build(self) -> ct.StateSpace:
+        import control as ct
+
         ap = self.ap
         n = len(self.states)
         i = {s: k for k, s in enumerate(self.states)}

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from vsim.core.run_meta import RunMeta
+from vsim.core.statespace import StateSpace
 from vsim.core.units import G_FPS2, G_SEED_FPS2, RAD2DEG
 from vsim.vss.feel import ElevatorFeel
 from vsim.vss.following import PitchFollowingLaw
@@ -38,7 +39,7 @@ AIRFRAME_STATES = (
 )
 
 
-def throttle_thrust_filter(host_lin: Any) -> Any:
+def throttle_thrust_filter(host_lin: Any) -> StateSpace:
     """The host's thrust increment per throttle increment with the airframe held still, lbf.
 
     Seed 001, Appendix I Note: the model's thrust acceleration is
@@ -48,8 +49,6 @@ def throttle_thrust_filter(host_lin: Any) -> Any:
     C-5A's dT/dV). Built from the linearization's engine states (all states but
     :data:`AIRFRAME_STATES`), its ``throttle`` input and ``thrust_lbf`` output.
     """
-    import control as ct
-
     from vsim.core.errors import DesignError
 
     if "throttle" not in host_lin.input_labels or "thrust_lbf" not in host_lin.output_labels:
@@ -64,7 +63,7 @@ def throttle_thrust_filter(host_lin: Any) -> Any:
     B = np.asarray(host_lin.B)[eng][:, [j]]
     C = np.asarray(host_lin.C)[[k]][:, eng]
     D = np.asarray(host_lin.D)[[k]][:, [j]]
-    return ct.ss(A, B, C, D, inputs=["throttle"], outputs=["thrust_lbf"])
+    return StateSpace(A, B, C, D, inputs=("throttle",), outputs=("thrust_lbf",))
 
 
 class AnalogComputer:

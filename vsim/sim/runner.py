@@ -53,6 +53,7 @@ from vsim.core.errors import ConfigError, VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import FeelMeta, RunMeta
+from vsim.core.statespace import StateSpace
 from vsim.core.units import G_FPS2, RAD2DEG
 from vsim.host.protocol import HostSlot
 from vsim.sim.frame import (
@@ -76,9 +77,9 @@ from vsim.vss.direct import DirectLateralLaw
 from vsim.vss.feel import elevator_feel
 from vsim.vss.following import (
     PitchFollowingLaw,
-    design_feedforward,
     design_pitch_gains,
     euler_pitch_rate,
+    feedforward_matrices,
     pack_turn_table,
     turn_coupling_gains,
     turn_gains,
@@ -177,7 +178,7 @@ def _long_target(scenario: Scenario) -> LongTarget:
     m = long_model_for_key(lg.config, lg.derivatives, lg.target or lg.model)
     stick_in = m.stick_in_per_g if m.stick_in_per_g is not None else lg.stick_in_per_g
     stick_lb = m.stick_lb_per_g if m.stick_lb_per_g is not None else lg.stick_lb_per_g
-    return LongTarget(m.key, stick_in, stick_lb, m.f_nsp_cps, m.system, m.zeta_sp)
+    return LongTarget(m.key, stick_in, stick_lb, m.f_nsp_cps, m.matrices, m.zeta_sp)
 
 
 #: Outer-frame rate of a scenario with an ILS task when its file names none, Hz: the
@@ -249,7 +250,10 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     model = cfg.model
     feel = elevator_feel(model, cfg.stick_travel_in_per_g, cfg.stick_force_lb_per_g,
                          kind=scenario.long.feel, vt_ref_fps=trim.vt_fps)
-    host_lin = host.linearize()
+    # matrices and names (vsim.core.statespace): the run's designs are cached, so a run
+    # designed before never imports python-control (docs/outputs.md, fixed cost)
+    matrices = getattr(host, "linearize_matrices", None)
+    host_lin = matrices() if matrices is not None else StateSpace.of(host.linearize())
     host.reset()
     gains = design_pitch_gains(
         host_lin, dt_s,
@@ -263,7 +267,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                     pilot is None and lateral is None)
     six = _six_dof_design(scenario, host, trim, host_lin, gains, dt_s * n_frame)
     # six_dof: the explicit feedforward (the analog computer's) replaces the pitch one
-    ff = (design_feedforward(model, host_lin) if scenario.long.feedforward and six is None
+    ff = (feedforward_matrices(model, host_lin) if scenario.long.feedforward and six is None
           else None)
     engine = throttle_thrust_filter(host_lin)
     on = ff is not None or six is not None

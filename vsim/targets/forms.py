@@ -22,15 +22,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 
 from vsim.core.errors import ConfigError, VsimError
 from vsim.targets import lateral as lat_mod
 from vsim.targets import longitudinal as long_mod
 from vsim.targets.target_file import check_keys, matrix, names, number
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 _APPENDIX_I = ("D_V", "D_alpha", "D_theta", "z_Vdot", "z_V", "z_alpha", "z_theta",
                "z_alphadot", "z_thetadot", "z_de", "m_q", "m_alpha", "m_alphadot", "m_theta",
@@ -49,6 +51,8 @@ _LOES_LAT = ("tau_r_s", "omega_d_rad_s", "zeta_d", "T_s_s", "Y_beta_per_s", "L_d
 
 def _ss_long(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, states: list[str],
              name: str) -> ct.StateSpace:
+    import control as ct
+
     return ct.ss(A, B, C, D, states=states, inputs=long_mod.INPUTS,
                  outputs=long_mod.OUTPUTS, name=name.replace(".", "p").replace("-", "_"))
 
@@ -155,6 +159,8 @@ def lat_derivatives(t: dict[str, Any], cond: dict[str, float], name: str, where:
 
 def lat_ss(d: lat_mod.LatDerivatives, name: str) -> ct.StateSpace:
     """The lateral StateSpace of a derivative set (vsim.targets.lateral.lat_matrices)."""
+    import control as ct
+
     A, B, C, D = lat_mod.lat_matrices(d)
     return ct.ss(A, B, C, D, states=lat_mod.STATES, inputs=lat_mod.INPUTS,
                  outputs=lat_mod.OUTPUTS, name=name.replace(".", "p").replace("-", "_"))
@@ -211,6 +217,8 @@ def long_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, 
     q_rad_s (others allowed: a delay, an actuator); inputs delta_e_rad and optionally
     thrust_accel_fps2. Outputs not given as C, D rows are computed (:func:`long_outputs`).
     """
+    import control as ct
+
     A, B, states, inputs = _state_space(t, "long", where)
     th0 = math.radians(cond.get("alpha0_deg", 0.0) + cond.get("gamma0_deg", 0.0))
     C, D = long_outputs(A, B, states, cond["V0_fps"], cond.get("g_fps2", 32.2), th0)
@@ -225,6 +233,8 @@ def lat_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, w
     phi_rad (psi_rad added as r/cos(theta0) when absent); inputs delta_a_rad and
     optionally delta_r_rad. a_y_g is computed from the beta' row (side force).
     """
+    import control as ct
+
     A, B, states, _ = _state_space(t, "lat", where)
     if "psi_rad" not in states:
         th0 = math.radians(cond.get("alpha0_deg", 0.0) + cond.get("gamma0_deg", 0.0))
@@ -287,6 +297,8 @@ def solve_for_poly(build: Callable[[np.ndarray], np.ndarray], x0: np.ndarray,
 
 def pade(tau_s: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """State-space Pade approximation of e^(-tau s) (order 1 or 2)."""
+    import control as ct
+
     num, den = ct.pade(tau_s, order)
     sys = ct.ss(ct.tf(num, den))
     return (np.asarray(sys.A, float), np.asarray(sys.B, float), np.asarray(sys.C, float),
@@ -324,6 +336,8 @@ def long_from_loes(t: dict[str, Any], cond: dict[str, float], name: str, where: 
     tau_e is a Pade delay (``pade_order``, default 2) on the elevator. Keys: s, rad/s;
     M_de_per_s2 default -1 (the feel scales the stick to the stick gradients anyway).
     """
+    import control as ct
+
     check_keys(t, _LOES_LONG, where)
     v = {k: number(t, k, where) for k in ("omega_sp_rad_s", "zeta_sp", "T_theta2_s",
                                           "omega_p_rad_s", "zeta_p")}
@@ -368,6 +382,8 @@ def lat_from_loes(t: dict[str, Any], cond: dict[str, float], name: str, where: s
     in stability axes with Y_beta (default -0.1 /s), Y_dr and N_dr as given and
     (L_beta, L_p, L_r, N_beta, N_r) solved so the four roots are the stated ones.
     """
+    import control as ct
+
     check_keys(t, _LOES_LAT, where)
     tau_r, wd, zd, ts = (number(t, k, where) for k in ("tau_r_s", "omega_d_rad_s", "zeta_d",
                                                        "T_s_s"))

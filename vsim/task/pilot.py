@@ -59,8 +59,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from vsim.core.errors import ConfigError, DesignError
@@ -69,6 +69,9 @@ from vsim.core.inceptors import PEDAL_MAX_IN, WHEEL_MAX_DEG, Inceptors
 from vsim.core.units import DEG2RAD, G_FPS2, KT2FPS, RAD2DEG
 from vsim.task import pilot_law as law
 from vsim.task.command import CMD_SIZE
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 
 @dataclass(frozen=True)
@@ -286,6 +289,8 @@ def effective_delay_s(params: PilotParams, lead_s: float) -> float:
 
 
 def _pilot_tf(gain: float, lead_s: float, params: PilotParams) -> ct.TransferFunction:
+    import control as ct
+
     tau = effective_delay_s(params, lead_s)
     num, den = ct.pade(tau, 3) if tau > 0 else ([1.0], [1.0])
     delay = ct.ss(ct.tf(num, den))
@@ -299,6 +304,8 @@ def _siso_response(plant: ct.LTI, w: np.ndarray) -> np.ndarray:
     the same LAPACK solve per frequency that python-control's own fallback
     loops over (without slycot), the same numbers, about five times faster.
     """
+    import control as ct
+
     if isinstance(plant, ct.StateSpace) and plant.nstates > 1:
         a, b, c, d = (np.asarray(m) for m in (plant.A, plant.B, plant.C, plant.D))
         s = 1j * w
@@ -383,6 +390,8 @@ def design_loop(
         If no positive gain gives a stable loop with the margins (names the
         plant's poles).
     """
+    import control as ct
+
     if leads_s is None:
         leads_s = np.arange(0.0, params.max_lead_s + 1e-9, 0.25)
     w = np.logspace(-2.5, 1.5, 600)
@@ -412,6 +421,8 @@ def _lead_design(plant: ct.LTI, plant_resp: np.ndarray, w: np.ndarray, lead: flo
 
     ``plant_resp`` is the plant's frequency response at ``w`` (rad/s).
     """
+    import control as ct
+
     base = _pilot_tf(1.0, float(lead), params) * plant
     # margins on the exact delay; closed-loop stability on its Pade approximant
     tau = effective_delay_s(params, float(lead))
@@ -537,6 +548,8 @@ def _ball_loop_zeta(beta_per_pedal: ct.StateSpace, k_in_per_rad: float,
     The Dutch roll is the closed loop's complex pair nearest the airplane's own (the
     delay's Pade poles lie far from it).
     """
+    import control as ct
+
     open_poles = np.linalg.eigvals(np.asarray(beta_per_pedal.A))
     dutch = open_poles[np.argmax(np.abs(open_poles.imag))]
     num, den = ct.pade(params.delay_s, 3) if params.delay_s > 0 else ([1.0], [1.0])
@@ -763,6 +776,8 @@ def with_seed(params: PilotParams, seed: int) -> PilotParams:
 
 def aileron_lag_tf(f_n_cps: float = 2.23, zeta: float = 0.7) -> ct.TransferFunction:
     """Linear part of CAL's aileron lag circuit (seed 001 Sec. 3: 2.23 cps, zeta 0.7)."""
+    import control as ct
+
     wn = 2.0 * math.pi * f_n_cps
     return ct.tf([wn * wn], [1.0, 2.0 * zeta * wn, wn * wn])
 
@@ -791,6 +806,8 @@ def emulated_plants(
         ``gamma_lag_s`` is T_theta2 = -1 / A[alpha, alpha] (flight path
         lags pitch attitude by it).
     """
+    import control as ct
+
     it = long_sys.find_output("theta_rad")
     je = long_sys.find_input("delta_e_rad")
     theta = ct.ss(long_sys.A, long_sys.B[:, [je]], long_sys.C[[it], :], long_sys.D[[it], [je]])
@@ -817,6 +834,8 @@ def emulated_ball_plant(lat_sys: ct.StateSpace, delta_r_max_rad: float) -> ct.St
     Full pedal (``PEDAL_MAX_IN``) is ``delta_r_max_rad`` of model rudder, right pedal
     negative rudder (vsim.vss.feedback_law.model_commands).
     """
+    import control as ct
+
     keep = [i for i, n in enumerate(lat_sys.state_labels) if n != "psi_rad"]
     ib = lat_sys.find_output("beta_rad")
     jr = lat_sys.find_input("delta_r_rad")

@@ -315,7 +315,7 @@ def findings_for(long_model: Any, lat_model: Any, gains: Any, host_lin: Any, tri
     limits = surface_limits_rad or {}
     ail = limits.get("aileron")
     if lat_model is not None:
-        target_p = roll_rate_after_step_deg_s(lat_model.system, "delta_a_rad",
+        target_p = roll_rate_after_step_deg_s(lat_model.matrices, "delta_a_rad",
                                               lat_model.delta_a_max_rad)
         if ail is not None:
             host_p = roll_rate_after_step_deg_s(host_lin, "aileron_cmd_rad",
@@ -323,7 +323,7 @@ def findings_for(long_model: Any, lat_model: Any, gains: Any, host_lin: Any, tri
     if lat_model is not None and roll_feedback and ail is not None:
         from vsim.vss.gain_design import AUTHORITY_REF
 
-        roll = [m for m in lateral_modes(lat_model.system, lat_model.V0_fps)
+        roll = [m for m in lateral_modes(lat_model.matrices, lat_model.V0_fps)
                 if m.name == "roll" and m.tau_s > 0.0]
         roll_mode = 1.0 / roll[0].tau_s if roll else math.nan
         host_roll_max = host_roll_mode_limit_rad_s(host_lin, min(abs(ail[0]), abs(ail[1])),

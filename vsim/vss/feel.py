@@ -34,15 +34,17 @@ scenario.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 
 from vsim.core.compiled import jit
 from vsim.core.errors import ConfigError, DesignError, VsimError
 from vsim.core.units import DEG2RAD
 from vsim.vss.linkage import M2IN, travel_m_per_g_at
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 STICK_AFT_LIMIT_IN = 6.0
 STICK_FWD_LIMIT_IN = -6.0

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import least_squares
@@ -31,6 +31,9 @@ from vsim.core.identify import (
 from vsim.core.units import DEG2RAD, RAD2DEG
 from vsim.vss.feedback import GAIN_NAMES, SEED_GAIN_NAMES, LateralGains
 from vsim.vss.sensors import SensorSpec, sensor_lags_s
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 LAT_OUTPUTS = ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad")
 DESIGN_DT_S = 0.025
@@ -180,14 +183,14 @@ def target_model(
     target : str, optional
         The target's name or file, when the key alone may not find it.
     """
-    if isinstance(config, ct.StateSpace):
+    if not isinstance(config, str):  # a system (python-control's or vsim's StateSpace)
         sys, name = config, str(config.name)
         da_max, dr_max = model_surface_limits()
     else:
         from vsim.targets.registry import lat_model_for_key
 
         m = lat_model_for_key(str(config), target)
-        sys, name, da_max, dr_max = m.system, m.key, m.delta_a_max_rad, m.delta_r_max_rad
+        sys, name, da_max, dr_max = m.matrices, m.key, m.delta_a_max_rad, m.delta_r_max_rad
     da_max = da_max if aileron_max_rad is None else float(aileron_max_rad)
     dr_max = dr_max if rudder_max_rad is None else float(rudder_max_rad)
     ins = list(sys.input_labels)

@@ -44,14 +44,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from vsim.core.compiled import jit
 from vsim.core.errors import DesignError
 from vsim.core.stepper import zoh_matrices
 from vsim.targets.lateral_reference import gust_inputs
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 #: the host's lateral states the follower compares, in the target's output order
 HOST_STATES = ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad")
@@ -249,6 +252,8 @@ def feedback_gains(inv: LateralInverse) -> np.ndarray:
     15-17 pulse, beta error 3.51 deg against 0.72 with these weights (r 0.016 against
     0.63 deg/s, p and phi alike), so the weights stay (docs/lateral_vss.md).
     """
+    import control as ct
+
     Q = np.diag(1.0 / np.square(ERROR_SCALE))
     R = np.diag(1.0 / np.square(COMMAND_SCALE[:inv.n_commands]))
     K, _, _ = ct.lqr(inv.a_eff, inv.b_eff, Q, R)
@@ -259,6 +264,8 @@ def _closed_poles(host_lin: ct.StateSpace, k_e: np.ndarray, delays_s: tuple[floa
                   ) -> np.ndarray:
     """Poles of the host's lateral block with servos, ``u = -K (beta, p, r, phi)``
     closed through a first-order Pade delay per command."""
+    import control as ct
+
     labels, ins = list(host_lin.state_labels), list(host_lin.input_labels)
     nc = len(delays_s)
     cols = [_index(ins, n, "input") for n in COMMANDS[:nc]]

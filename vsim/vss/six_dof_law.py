@@ -39,9 +39,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 
 from vsim.core.compiled import jit
@@ -55,6 +54,9 @@ from vsim.vss.following import (
     longitudinal_subsystem,
     sweep_gains,
 )
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 #: The force controls' command inputs in a host linearization (vsim.host.linearize's
 #: FORCE_INPUTS on B26-DLC, vsim.host.linear_host's on linear_dlc)
@@ -257,6 +259,8 @@ def _outputs(lon: ct.StateSpace, vt_fps: float) -> tuple[np.ndarray, np.ndarray]
 def _close(plant: ct.StateSpace, law: ct.StateSpace, out_rows: list[int], in_col: int,
            delay_s: float) -> ct.StateSpace:
     """``plant`` with ``u[in_col] -= delay * law * y[out_rows]`` closed (negative feedback)."""
+    import control as ct
+
     k = delay_model(delay_s) * law
     ny, nu = plant.noutputs, plant.ninputs
     sel = np.zeros((len(out_rows), ny))
@@ -269,6 +273,8 @@ def _close(plant: ct.StateSpace, law: ct.StateSpace, out_rows: list[int], in_col
 
 def _pid(g: PitchGains) -> ct.StateSpace:
     """The swept law (:func:`vsim.vss.following.loop_at_elevator`'s) as a system."""
+    import control as ct
+
     if g.k_i:
         return ct.ss([[0.0]], [[1.0, 0.0]], [[g.k_i]], [[g.k_theta, g.k_q]])
     return ct.ss([], [], [], [[g.k_theta, g.k_q]])
@@ -309,6 +315,8 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     DesignError
         A loop without margins, or a host whose commands the inverse cannot use.
     """
+    import control as ct
+
     inverse = explicit_inverse(host_lin)
     lon = longitudinal_subsystem(host_lin)
     ins = list(lon.input_labels)
@@ -387,6 +395,8 @@ def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: Exp
 
 def _speed_held(plant: ct.StateSpace, labels: list[str]) -> ct.StateSpace:
     """``plant`` with its airspeed state removed (the speed held at trim)."""
+    import control as ct
+
     iv = _find(labels, SLOW_NAMES[0], "state")
     keep = [i for i in range(len(labels)) if i != iv]
     A, B, C = (np.asarray(m, float) for m in (plant.A, plant.B, plant.C))
@@ -417,6 +427,8 @@ def _dlc_gains(held: ct.StateSpace, delay_s: float, max_crossover_rad_s: float
 def _with_integral(v: ct.StateSpace) -> ct.StateSpace:
     """A one-input, one-output ``v`` as (integral of its output, its output): the PD
     sweep on it is a PI on the output."""
+    import control as ct
+
     A, B, C, D = (np.asarray(m, float) for m in (v.A, v.B, v.C, v.D))
     n = A.shape[0]
     Ai = np.zeros((n + 1, n + 1))
@@ -449,6 +461,8 @@ def _side_force_derivatives(host_lin: ct.StateSpace) -> tuple[float, float]:
 def side_force_closed(host_lin: ct.StateSpace, k_sf: float) -> ct.StateSpace:
     """``host_lin`` with the side-force response feedback ``sf = k_sf beta`` closed
     (what the lateral response feedback is designed on in ``six_dof``)."""
+    import control as ct
+
     labels = list(host_lin.state_labels)
     ib = _find(labels, ("beta_rad",), "state")
     j = _find(list(host_lin.input_labels), (SIDE_FORCE_INPUT,), "input")
