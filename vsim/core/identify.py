@@ -36,7 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
-from scipy.optimize import least_squares
 
 from vsim.core.errors import VsimError
 
@@ -226,6 +225,8 @@ def fit_lateral_model(records: Sequence[Record], dt_fit_s: float = 0.05) -> Fitt
     lo[19:] = 1e-3
     hi[19:] = 0.5
     theta0[19:] = np.clip(theta0[19:], 1e-3, 0.5)
+    from scipy.optimize import least_squares  # 0.3-0.7 s to import: only when fitting
+
     sol = least_squares(residual, theta0, bounds=(lo, hi), x_scale="jac", max_nfev=400)
     A, B, ta, tr = _theta_to_matrices(sol.x)
     err = np.vstack([_simulate(A, B, ta, tr, r) - r.x for r in recs])
@@ -426,6 +427,8 @@ def fit_damped_sinusoid(t_s: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     def model(th: np.ndarray) -> np.ndarray:
         a, sig, w, ph, c0, c1, c2 = th
         return a * np.exp(sig * t) * np.cos(w * t + ph) + c0 + c1 * t + c2 * t**2
+
+    from scipy.optimize import least_squares
 
     amp = float(np.max(np.abs(yd))) or 1.0
     best = None

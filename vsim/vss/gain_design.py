@@ -18,7 +18,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg import expm
-from scipy.optimize import least_squares
 
 from vsim.core.errors import ConfigError, DesignError, VsimError
 from vsim.core.identify import (
@@ -584,6 +583,8 @@ def _residual(plant: LateralPlant, ch: dict[str, float] | None, k: np.ndarray,
 def _best_fit(residual: Callable[[np.ndarray], np.ndarray], guesses: list[np.ndarray],
               lo: np.ndarray, hi: np.ndarray, n_keys: int) -> np.ndarray:
     """The gains of the lowest-cost fit from the guesses, stopping at a near-exact one."""
+    from scipy.optimize import least_squares  # 0.3-0.7 s to import: only when designing
+
     span = hi - lo
     best = None
     for g in guesses:
