@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from vsim.core.errors import ConfigError, VsimError
+from vsim.core.statespace import StateSpace
 from vsim.targets import lateral as lat_mod
 from vsim.targets import longitudinal as long_mod
 from vsim.targets.target_file import check_keys, matrix, names, number
@@ -50,11 +51,9 @@ _LOES_LAT = ("tau_r_s", "omega_d_rad_s", "zeta_d", "T_s_s", "Y_beta_per_s", "L_d
 
 
 def _ss_long(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, states: list[str],
-             name: str) -> ct.StateSpace:
-    import control as ct
-
-    return ct.ss(A, B, C, D, states=states, inputs=long_mod.INPUTS,
-                 outputs=long_mod.OUTPUTS, name=name.replace(".", "p").replace("-", "_"))
+             name: str) -> StateSpace:
+    return StateSpace(A, B, C, D, tuple(states), long_mod.INPUTS, long_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 def long_outputs(A: np.ndarray, B: np.ndarray, states: list[str], V0_fps: float,
@@ -87,7 +86,7 @@ def _numbers(table: dict[str, Any], keys: tuple[str, ...], where: str) -> dict[s
 
 
 def long_from_derivatives(t: dict[str, Any], cond: dict[str, float], name: str, where: str
-                          ) -> ct.StateSpace:
+                          ) -> StateSpace:
     """``form = "derivatives"``, longitudinal (module docstring; ``axes`` chooses the set).
 
     ``appendix_i``: seed 001's equations and units (vsim.targets.longitudinal).
@@ -157,13 +156,12 @@ def lat_derivatives(t: dict[str, Any], cond: dict[str, float], name: str, where:
         delta_a_max_rad=delta_a_max_rad, source=where, **v)
 
 
-def lat_ss(d: lat_mod.LatDerivatives, name: str) -> ct.StateSpace:
-    """The lateral StateSpace of a derivative set (vsim.targets.lateral.lat_matrices)."""
-    import control as ct
-
+def lat_ss(d: lat_mod.LatDerivatives, name: str) -> StateSpace:
+    """The lateral system of a derivative set (vsim.targets.lateral.lat_matrices), as the
+    run carries it (:mod:`vsim.core.statespace`; ``.to_control()`` for analysis)."""
     A, B, C, D = lat_mod.lat_matrices(d)
-    return ct.ss(A, B, C, D, states=lat_mod.STATES, inputs=lat_mod.INPUTS,
-                 outputs=lat_mod.OUTPUTS, name=name.replace(".", "p").replace("-", "_"))
+    return StateSpace(A, B, C, D, lat_mod.STATES, lat_mod.INPUTS, lat_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 # ------------------------------------------------------------------- state space
@@ -212,29 +210,25 @@ def _override_rows(t: dict[str, Any], C: np.ndarray, D: np.ndarray, outputs: lis
 
 
 def long_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, where: str
-                          ) -> ct.StateSpace:
+                          ) -> StateSpace:
     """``form = "state_space"``, longitudinal: states include dV_fps, alpha_rad, theta_rad,
     q_rad_s (others allowed: a delay, an actuator); inputs delta_e_rad and optionally
     thrust_accel_fps2. Outputs not given as C, D rows are computed (:func:`long_outputs`).
     """
-    import control as ct
-
     A, B, states, inputs = _state_space(t, "long", where)
     th0 = math.radians(cond.get("alpha0_deg", 0.0) + cond.get("gamma0_deg", 0.0))
     C, D = long_outputs(A, B, states, cond["V0_fps"], cond.get("g_fps2", 32.2), th0)
     _override_rows(t, C, D, long_mod.OUTPUTS, states, long_mod.INPUTS, where)
-    return ct.ss(A, B, C, D, states=states, inputs=long_mod.INPUTS, outputs=long_mod.OUTPUTS,
-                 name=name.replace(".", "p").replace("-", "_"))
+    return StateSpace(A, B, C, D, tuple(states), long_mod.INPUTS, long_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 def lat_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, where: str
-                         ) -> ct.StateSpace:
+                         ) -> StateSpace:
     """``form = "state_space"``, lateral: states include beta_rad, p_rad_s, r_rad_s,
     phi_rad (psi_rad added as r/cos(theta0) when absent); inputs delta_a_rad and
     optionally delta_r_rad. a_y_g is computed from the beta' row (side force).
     """
-    import control as ct
-
     A, B, states, _ = _state_space(t, "lat", where)
     if "psi_rad" not in states:
         th0 = math.radians(cond.get("alpha0_deg", 0.0) + cond.get("gamma0_deg", 0.0))
@@ -257,8 +251,8 @@ def lat_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, w
         C[5, states.index(s)] = k * (A[ib, states.index(s)] + extra)
     D[5] = k * B[ib]
     _override_rows(t, C, D, lat_mod.OUTPUTS, states, lat_mod.INPUTS, where)
-    return ct.ss(A, B, C, D, states=states, inputs=lat_mod.INPUTS, outputs=lat_mod.OUTPUTS,
-                 name=name.replace(".", "p").replace("-", "_"))
+    return StateSpace(A, B, C, D, tuple(states), lat_mod.INPUTS, lat_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 # ------------------------------------------------------- low-order equivalent systems

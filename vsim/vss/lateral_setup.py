@@ -61,7 +61,9 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
               else f"{DESIGNED_AT_START} ({miss})")
     if gains is None:
         t0 = time.perf_counter()
-        lin = host_lin if host_lin is not None else host.linearize()
+        # matrices where the host gives them: the design reads no python-control system
+        own = getattr(host, "linearize_matrices", host.linearize)
+        lin = host_lin if host_lin is not None else own()
         plant = gain_design.plant_from_linearization(lin, a_lim, r_lim, scenario.aircraft)
         tol = float(getattr(lat, "design_tolerance_bars", 0.5))
         gains = gain_design.design_gains(plant, model, spec, tolerance=tol).gains
