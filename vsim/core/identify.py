@@ -36,8 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
-from scipy.optimize import least_squares
-from scipy.signal import lfilter, savgol_filter
 
 from vsim.core.errors import VsimError
 
@@ -154,6 +152,8 @@ def _zoh_response(Phi: np.ndarray, Gam: np.ndarray, u: np.ndarray) -> np.ndarray
     (:func:`scipy.signal.lfilter`), falling back to the plain loop when the
     eigenvectors are ill-conditioned.
     """
+    from scipy.signal import lfilter  # 1.3 s to import: only where a response is fitted
+
     mu, V = np.linalg.eig(Phi)
     if np.linalg.cond(V) < 1e8:
         w = np.linalg.solve(V, Gam @ u.T)  # modes x samples
@@ -170,6 +170,8 @@ def _zoh_response(Phi: np.ndarray, Gam: np.ndarray, u: np.ndarray) -> np.ndarray
 
 
 def _equation_error(records: Sequence[Record]) -> np.ndarray:
+    from scipy.signal import savgol_filter  # 1.3 s to import: only where a fit is started
+
     rows_x, rows_d = [], []
     for rec in records:
         dt = float(rec.t_s[1] - rec.t_s[0])
@@ -223,6 +225,8 @@ def fit_lateral_model(records: Sequence[Record], dt_fit_s: float = 0.05) -> Fitt
     lo[19:] = 1e-3
     hi[19:] = 0.5
     theta0[19:] = np.clip(theta0[19:], 1e-3, 0.5)
+    from scipy.optimize import least_squares  # 0.3-0.7 s to import: only when fitting
+
     sol = least_squares(residual, theta0, bounds=(lo, hi), x_scale="jac", max_nfev=400)
     A, B, ta, tr = _theta_to_matrices(sol.x)
     err = np.vstack([_simulate(A, B, ta, tr, r) - r.x for r in recs])
@@ -423,6 +427,8 @@ def fit_damped_sinusoid(t_s: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     def model(th: np.ndarray) -> np.ndarray:
         a, sig, w, ph, c0, c1, c2 = th
         return a * np.exp(sig * t) * np.cos(w * t + ph) + c0 + c1 * t + c2 * t**2
+
+    from scipy.optimize import least_squares
 
     amp = float(np.max(np.abs(yd))) or 1.0
     best = None

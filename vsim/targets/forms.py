@@ -22,15 +22,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control as ct
 import numpy as np
 
 from vsim.core.errors import ConfigError, VsimError
+from vsim.core.statespace import StateSpace
 from vsim.targets import lateral as lat_mod
 from vsim.targets import longitudinal as long_mod
 from vsim.targets.target_file import check_keys, matrix, names, number
+
+if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
+    import control as ct
 
 _APPENDIX_I = ("D_V", "D_alpha", "D_theta", "z_Vdot", "z_V", "z_alpha", "z_theta",
                "z_alphadot", "z_thetadot", "z_de", "m_q", "m_alpha", "m_alphadot", "m_theta",
@@ -48,9 +51,9 @@ _LOES_LAT = ("tau_r_s", "omega_d_rad_s", "zeta_d", "T_s_s", "Y_beta_per_s", "L_d
 
 
 def _ss_long(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, states: list[str],
-             name: str) -> ct.StateSpace:
-    return ct.ss(A, B, C, D, states=states, inputs=long_mod.INPUTS,
-                 outputs=long_mod.OUTPUTS, name=name.replace(".", "p").replace("-", "_"))
+             name: str) -> StateSpace:
+    return StateSpace(A, B, C, D, tuple(states), long_mod.INPUTS, long_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 def long_outputs(A: np.ndarray, B: np.ndarray, states: list[str], V0_fps: float,
@@ -83,7 +86,7 @@ def _numbers(table: dict[str, Any], keys: tuple[str, ...], where: str) -> dict[s
 
 
 def long_from_derivatives(t: dict[str, Any], cond: dict[str, float], name: str, where: str
-                          ) -> ct.StateSpace:
+                          ) -> StateSpace:
     """``form = "derivatives"``, longitudinal (module docstring; ``axes`` chooses the set).
 
     ``appendix_i``: seed 001's equations and units (vsim.targets.longitudinal).
@@ -153,11 +156,12 @@ def lat_derivatives(t: dict[str, Any], cond: dict[str, float], name: str, where:
         delta_a_max_rad=delta_a_max_rad, source=where, **v)
 
 
-def lat_ss(d: lat_mod.LatDerivatives, name: str) -> ct.StateSpace:
-    """The lateral StateSpace of a derivative set (vsim.targets.lateral.lat_matrices)."""
+def lat_ss(d: lat_mod.LatDerivatives, name: str) -> StateSpace:
+    """The lateral system of a derivative set (vsim.targets.lateral.lat_matrices), as the
+    run carries it (:mod:`vsim.core.statespace`; ``.to_control()`` for analysis)."""
     A, B, C, D = lat_mod.lat_matrices(d)
-    return ct.ss(A, B, C, D, states=lat_mod.STATES, inputs=lat_mod.INPUTS,
-                 outputs=lat_mod.OUTPUTS, name=name.replace(".", "p").replace("-", "_"))
+    return StateSpace(A, B, C, D, lat_mod.STATES, lat_mod.INPUTS, lat_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 # ------------------------------------------------------------------- state space
@@ -206,7 +210,7 @@ def _override_rows(t: dict[str, Any], C: np.ndarray, D: np.ndarray, outputs: lis
 
 
 def long_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, where: str
-                          ) -> ct.StateSpace:
+                          ) -> StateSpace:
     """``form = "state_space"``, longitudinal: states include dV_fps, alpha_rad, theta_rad,
     q_rad_s (others allowed: a delay, an actuator); inputs delta_e_rad and optionally
     thrust_accel_fps2. Outputs not given as C, D rows are computed (:func:`long_outputs`).
@@ -215,12 +219,12 @@ def long_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, 
     th0 = math.radians(cond.get("alpha0_deg", 0.0) + cond.get("gamma0_deg", 0.0))
     C, D = long_outputs(A, B, states, cond["V0_fps"], cond.get("g_fps2", 32.2), th0)
     _override_rows(t, C, D, long_mod.OUTPUTS, states, long_mod.INPUTS, where)
-    return ct.ss(A, B, C, D, states=states, inputs=long_mod.INPUTS, outputs=long_mod.OUTPUTS,
-                 name=name.replace(".", "p").replace("-", "_"))
+    return StateSpace(A, B, C, D, tuple(states), long_mod.INPUTS, long_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 def lat_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, where: str
-                         ) -> ct.StateSpace:
+                         ) -> StateSpace:
     """``form = "state_space"``, lateral: states include beta_rad, p_rad_s, r_rad_s,
     phi_rad (psi_rad added as r/cos(theta0) when absent); inputs delta_a_rad and
     optionally delta_r_rad. a_y_g is computed from the beta' row (side force).
@@ -247,8 +251,8 @@ def lat_from_state_space(t: dict[str, Any], cond: dict[str, float], name: str, w
         C[5, states.index(s)] = k * (A[ib, states.index(s)] + extra)
     D[5] = k * B[ib]
     _override_rows(t, C, D, lat_mod.OUTPUTS, states, lat_mod.INPUTS, where)
-    return ct.ss(A, B, C, D, states=states, inputs=lat_mod.INPUTS, outputs=lat_mod.OUTPUTS,
-                 name=name.replace(".", "p").replace("-", "_"))
+    return StateSpace(A, B, C, D, tuple(states), lat_mod.INPUTS, lat_mod.OUTPUTS,
+                      name.replace(".", "p").replace("-", "_"))
 
 
 # ------------------------------------------------------- low-order equivalent systems
@@ -287,6 +291,8 @@ def solve_for_poly(build: Callable[[np.ndarray], np.ndarray], x0: np.ndarray,
 
 def pade(tau_s: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """State-space Pade approximation of e^(-tau s) (order 1 or 2)."""
+    import control as ct
+
     num, den = ct.pade(tau_s, order)
     sys = ct.ss(ct.tf(num, den))
     return (np.asarray(sys.A, float), np.asarray(sys.B, float), np.asarray(sys.C, float),
@@ -324,6 +330,8 @@ def long_from_loes(t: dict[str, Any], cond: dict[str, float], name: str, where: 
     tau_e is a Pade delay (``pade_order``, default 2) on the elevator. Keys: s, rad/s;
     M_de_per_s2 default -1 (the feel scales the stick to the stick gradients anyway).
     """
+    import control as ct
+
     check_keys(t, _LOES_LONG, where)
     v = {k: number(t, k, where) for k in ("omega_sp_rad_s", "zeta_sp", "T_theta2_s",
                                           "omega_p_rad_s", "zeta_p")}
@@ -368,6 +376,8 @@ def lat_from_loes(t: dict[str, Any], cond: dict[str, float], name: str, where: s
     in stability axes with Y_beta (default -0.1 /s), Y_dr and N_dr as given and
     (L_beta, L_p, L_r, N_beta, N_r) solved so the four roots are the stated ones.
     """
+    import control as ct
+
     check_keys(t, _LOES_LAT, where)
     tau_r, wd, zd, ts = (number(t, k, where) for k in ("tau_r_s", "omega_d_rad_s", "zeta_d",
                                                        "T_s_s"))
