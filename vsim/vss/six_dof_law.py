@@ -447,6 +447,8 @@ def blend_split(vt_fps: float) -> tuple[float, float, float]:
 def _blended(held: ct.StateSpace, share: float, washout_rad_s: float) -> ct.StateSpace:
     """The direct-lift plant's outputs (gamma, gamma-dot) as the blended loop reads them:
     ``(1 - h) gamma + h e_c`` and gamma-dot (:func:`blend_split`)."""
+    import control as ct
+
     two = held[[2, 3], 1]
     filt = ct.ss([[-washout_rad_s]], [[washout_rad_s, 1.0]], [[share]], [[1.0 - share, 0.0]])
     sensor = ct.append(filt, ct.ss([], [], [], [[1.0]]))
@@ -458,6 +460,8 @@ def _blend_margins(held: ct.StateSpace, dlc: PitchGains, share: float, washout_r
                    delay_s: float) -> dict[str, float]:
     """The direct-lift loop's margins with the blend in its sensing; a closed loop that
     is not stable is a :class:`DesignError`."""
+    import control as ct
+
     plant = _blended(held, share, washout_rad_s)
     loop = delay_model(delay_s) * _pid(dlc) * plant
     if np.any(np.real(ct.poles(ct.feedback(loop, 1))) >= 0.0):
