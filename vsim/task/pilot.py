@@ -172,7 +172,10 @@ class PilotParams:
         Lags of the vertical-speed and airspeed he perceives, s (instrument
         lag and his reacting to the mean airspeed, not the gusts: 5 s
         attenuates the Dryden u-gust, scale L_u/V about 3-8 s below 1000 ft,
-        by 2-3x; EST).
+        by 2-3x; EST). Higher up it passes most of it: at 2,000 ft L_u is
+        1,750 ft (8.5 s), and on the standard pass's first 40 s the 7.3 ft/s
+        rms of ``u_g`` reads as 4.5 ft/s rms (docs/ils_task.md, "The early
+        six_dof trips").
     bank_limit_deg : float
         Largest bank the pilot commands on the approach, deg.
     max_wheel_per_bank : float
