@@ -301,6 +301,33 @@ def test_the_blend_changes_nothing_where_the_two_airplanes_kinematics_agree():
     assert S[kx.X_S_GB] == pytest.approx(G_FPS2 / v_fps * k_g / w, rel=1e-3)
 
 
+def test_the_speed_integral_stops_at_a_throttle_stop_and_the_throttle_leaves_it_at_once():
+    """Conditional integration (six_dof_law.throttle_limited): held 10 s at the idle stop
+    by a 5 ft/s fast host (model slower), the integral keeps what it had at the stop, so
+    when the error turns the throttle leaves the stop on the first frame; without the
+    take-back the integral grows by 5 ft/s x 10 s = 50 ft s and the throttle stays at
+    idle while the error pays it back (the turbulent ILS: 12.4 ft/s at 60.8 s)."""
+    kx, P, S = _blend_law(0.0)
+    dt = P[kx.X_P_DT]
+    trim = 0.575
+    for _ in range(int(10.0 / dt)):
+        dthr = kx.six_dof_step(0.0, 0.0, -5.0, 0.0, 0.0, -trim, P, S, 0.0)[1]
+        assert kx.throttle_limited(trim, dthr, -5.0, P, S) == 0.0
+    assert S[kx.X_S_VI] == pytest.approx(0.0, abs=1e-12)
+    # the error turns: the throttle is off the stop at once, by the PI's own numbers
+    dthr = kx.six_dof_step(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, P, S, 0.0)[1]
+    thr = kx.throttle_limited(trim, dthr, 1.0, P, S)
+    assert thr == pytest.approx(trim + P[kx.X_P_K_V] * 1.0 + P[kx.X_P_K_VI] * dt, rel=1e-9)
+    # inside the range nothing is taken back; at the top stop an error asking less is kept
+    S[kx.X_S_VI] = 0.0
+    dthr = kx.six_dof_step(0.0, 0.0, 0.5, 0.0, 0.0, 0.0, P, S, 0.0)[1]
+    assert 0.0 < kx.throttle_limited(trim, dthr, 0.5, P, S) < 1.0
+    assert S[kx.X_S_VI] == pytest.approx(0.5 * dt, rel=1e-12)
+    dthr = kx.six_dof_step(0.0, 0.0, -2.0, 0.0, 0.0, 2.0, P, S, 0.0)[1]
+    assert kx.throttle_limited(trim, dthr, -2.0, P, S) == 1.0
+    assert S[kx.X_S_VI] == pytest.approx((0.5 - 2.0) * dt, rel=1e-12)
+
+
 def test_the_n_z_blend_holds_n_z_where_the_flight_path_alone_did_not(monkeypatch):
     """linear_dlc's case 6 doublet: following the flight path alone left n_z 0.0107 g
     (its K, the C-5A's own n_z less (V/g) gamma-dot, the flap cannot follow with alpha);
@@ -446,6 +473,17 @@ def test_b26_dlc_holds_the_turbulent_ils_approach_longer_than_the_60_percent_fla
     pilot's speed hold (+/-5 kt, vsim.task.pilot) the flap first reaches its travel at
     69.7 s (before it, at 15.9 s, with the model 11 ft/s slow in its 10 s mean)."""
     assert ils_turbulent["judged"]["t1_s"] >= 60.0
+
+
+@pytest.mark.slow
+def test_the_turbulent_ils_speed_error_is_not_a_wound_up_speed_integral(ils_turbulent):
+    """With the speed integral held at a throttle stop (throttle_limited) the worst speed
+    error of the turbulent approach is the host at idle short of the model's deceleration
+    (docs/six_dof.md, "The throttle's limit"), within twice Part 60's 3 kt; an integral
+    that kept growing at the idle stop overshot to 12.4 ft/s at the full stop at 60.8 s."""
+    rows = {v["metric"]: v for v in ils_turbulent["verdicts"]}
+    v = rows["vt_error_max_fps"]
+    assert v["value"] < 2.0 * v["bar_part60"], v["value"]
 
 
 @pytest.mark.slow

@@ -673,6 +673,39 @@ def six_dof_step(gamma_err_rad: float, nz_err_g: float, v_err_fps: float, beta_r
     return dlc, throttle_ff + thr_fb, sf, code
 
 
+@jit
+def throttle_limited(throttle_trim: float, dthr: float, v_err_fps: float, P: np.ndarray,
+                     S: np.ndarray) -> float:
+    """The host's throttle (0..1) for the law's increment ``dthr`` on its trim setting.
+
+    At a stop the frame's step of the airspeed integral is taken back when the error
+    would drive the throttle further into it (conditional integration): the engines
+    cannot give more, and an integral that kept growing there (ILS in moderate
+    turbulence: 39 ft s at the idle stop, 0.26 of throttle) is paid back as an overshoot
+    to the other stop once the speed error turns.
+
+    Parameters
+    ----------
+    throttle_trim : float
+        The host's trim throttle, 0..1.
+    dthr : float
+        :func:`six_dof_step`'s throttle increment on trim, 0..1 units.
+    v_err_fps : float
+        Model less host airspeed this frame, ft/s (the integral's input).
+    P, S : ndarray
+        The law's parameters and state (``X_P_*``, ``X_S_*``).
+
+    Returns
+    -------
+    float
+        The throttle, inside 0..1.
+    """
+    thr = throttle_trim + dthr
+    if (thr >= 1.0 and v_err_fps > 0.0) or (thr <= 0.0 and v_err_fps < 0.0):
+        S[X_S_VI] -= v_err_fps * P[X_P_DT]
+    return min(max(thr, 0.0), 1.0)
+
+
 def saturation_message(code: int, P: np.ndarray) -> str:
     """The safety pilot's reason for a :func:`six_dof_step` saturation ``code``."""
     what, lo, hi = (("direct-lift flap", P[X_P_DLC_LO], P[X_P_DLC_HI]) if code == SAT_DLC

@@ -532,7 +532,7 @@ def _six_dof(k: int, flags: int, m: np.ndarray, r: np.ndarray, throttle: float,
         n_in, th0 = int(P[R_NIN]), OFF[O_TH]
         for j in range(1, n_in):
             S[th0 + 2 * n_in + j] += XS[kx.X_S_DE_FLAP]
-    return min(max(P[R_THR_TRIM] + dthr, 0.0), 1.0), True, False
+    return kx.throttle_limited(P[R_THR_TRIM], dthr, v_err, XP, XS), True, False
 
 
 @jit
