@@ -17,7 +17,7 @@ import pytest
 from conftest import SCENARIOS, write_scenario
 
 from vsim.cli.main import main
-from vsim.core.errors import ConfigError, VsimError
+from vsim.core.errors import ConfigError, DesignError, VsimError
 from vsim.core.flight import FlightCondition
 from vsim.core.units import DEG2RAD, G_FPS2
 from vsim.host.linear_host import DLC_AIRPLANE, LinearHost
@@ -328,6 +328,69 @@ def test_the_speed_integral_stops_at_a_throttle_stop_and_the_throttle_leaves_it_
     assert S[kx.X_S_VI] == pytest.approx((0.5 - 2.0) * dt, rel=1e-12)
 
 
+def test_the_throttle_is_met_through_the_engines_thrust_curve():
+    """thrust_table on a known convex curve (a quadratic thrust, the shape of B26-DLC's:
+    flat at idle): the command u = (T(th) - T(th0)) / T'(th0) gives back th exactly at
+    the table's points and to the curve's chord between them; near the trim it is the
+    line (the design's gains unchanged); beyond idle's u the throttle is at the stop and
+    the speed integral held there."""
+    from vsim.vss import six_dof_law as kx
+
+    th0 = 0.575
+    grid = np.unique(np.concatenate([np.linspace(0.0, 1.0, 21), [th0 - 0.02, th0, th0 + 0.02]]))
+
+    def thrust_lbf(th):
+        return -1800.0 + 2000.0 * th + 8000.0 * th ** 2
+
+    table = kx.thrust_table(grid, thrust_lbf(grid), th0)
+    slope = 2000.0 + 16000.0 * th0  # T'(th0): a quadratic's chord across th0 is its tangent
+    _, P, S = _blend_law(0.0)
+    n = table.shape[1]
+    P[kx.X_P_THR_N] = n
+    P[kx.X_P_THR:kx.X_P_THR + n] = table[0]
+    P[kx.X_P_THR + kx.CURVE_MAX:kx.X_P_THR + kx.CURVE_MAX + n] = table[1]
+    for th in (0.05, 0.3, 0.575, 0.8, 0.95):
+        u = (thrust_lbf(th) - thrust_lbf(th0)) / slope
+        assert kx.throttle_limited(th0, u, 0.0, P, S) == pytest.approx(th, abs=2e-3), th
+    # one segment from the trim: the line to the curvature over 0.02 of throttle (1.4 %)
+    assert kx.throttle_limited(th0, 0.001, 0.0, P, S) - th0 == pytest.approx(0.001, rel=0.02)
+    # the line would have put u = -0.35 at throttle 0.225; the curve needs idle's 0.0-0.1
+    u = -0.35
+    assert kx.throttle_limited(th0, u, 0.0, P, S) < 0.1 < th0 + u
+    # below idle's u: the stop, and the integral's step taken back
+    S[kx.X_S_VI] = 0.0
+    dthr = kx.six_dof_step(0.0, 0.0, -5.0, 0.0, 0.0, table[0, 0] - 0.1, P, S, 0.0)[1]
+    assert kx.throttle_limited(th0, dthr, -5.0, P, S) == 0.0
+    assert S[kx.X_S_VI] == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(DesignError):
+        kx.thrust_table(grid, -thrust_lbf(grid), th0)
+
+
+@pytest.mark.slow
+def test_b26_dlc_thrust_curve_passes_through_its_trim_and_ends_at_its_stops():
+    """The engines' curve (EngineBalance.thrust_curve), airframe pinned at the ILS trim:
+    at the trim throttle it gives the trim's thrust (the trim settled the engines there),
+    it grows with the throttle, idle is below zero (windmilling propellers) and full is
+    inside the two engines' 2 x 2,000 hp at 206 ft/s (2 x 550 x 2,000 / 206 = 10,680 lbf
+    with a propeller efficiency of 1)."""
+    from vsim.host.jsbsim_host import Host
+    from vsim.vss import six_dof_law as kx
+
+    cond = load_scenario(SCENARIOS / "ils_standard.toml", aircraft="B26-DLC",
+                         vss_mode="six_dof").flight_condition()
+    host = Host("B26-DLC")
+    trim = host.trim(cond)
+    grid = np.array([0.0, trim.throttle - 0.02, trim.throttle, trim.throttle + 0.02, 1.0])
+    thrust = host.thrust_curve(grid)
+    # within 1 %: each point settles 4 s from the one before (the trim's own balance is
+    # to 0.2 % of its thrust from the trim's state)
+    assert thrust[2] == pytest.approx(trim.thrust_lbf, rel=0.01)
+    assert np.all(np.diff(thrust) > 0.0)
+    assert thrust[0] < 0.0 < thrust[-1] < 2 * 550.0 * 2000.0 / trim.vt_fps
+    table = kx.thrust_table(grid, thrust, trim.throttle)
+    assert table[0, 2] == 0.0 and table[1, 2] == 0.0
+
+
 def test_the_n_z_blend_holds_n_z_where_the_flight_path_alone_did_not(monkeypatch):
     """linear_dlc's case 6 doublet: following the flight path alone left n_z 0.0107 g
     (its K, the C-5A's own n_z less (V/g) gamma-dot, the flap cannot follow with alpha);
@@ -479,19 +542,21 @@ def test_b26_dlc_holds_the_turbulent_ils_approach_longer_than_the_60_percent_fla
 def test_the_turbulent_ils_speed_error_is_not_a_wound_up_speed_integral(ils_turbulent):
     """With the speed integral held at a throttle stop (throttle_limited) the worst speed
     error of the turbulent approach is the host at idle short of the model's deceleration
-    (docs/six_dof.md, "The throttle's limit"), within twice Part 60's 3 kt; an integral
-    that kept growing at the idle stop overshot to 12.4 ft/s at the full stop at 60.8 s."""
+    (docs/six_dof.md, "The turbulent approach's two misses"), within twice Part 60's 3 kt;
+    an integral that kept growing at the idle stop overshot to 12.4 ft/s at the full stop
+    at 60.8 s."""
     rows = {v["metric"]: v for v in ils_turbulent["verdicts"]}
     v = rows["vt_error_max_fps"]
     assert v["value"] < 2.0 * v["bar_part60"], v["value"]
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="B26-DLC in moderate turbulence: the flap reaches its "
-                   "travel and trips at 72 s; the pilot holds the mean speed within "
-                   "+/-5 kt, the gust's air-relative speed (8.9 ft/s rms about it) and alpha_g on "
-                   "the lift slopes' difference use the flap up; n_z and V miss "
-                   "(docs/six_dof.md, 'The limit')")
+@pytest.mark.xfail(strict=True, reason="B26-DLC in moderate turbulence, flown to its end: V "
+                   "6.7 ft/s (bar 5.06) with the host at idle 46-54 s, the following asking up "
+                   "to 2,600 lbf (3.1 ft/s^2) more deceleration than the B26's idle gives; n_z "
+                   "0.118 g (bar 0.1) in one- or two-frame spikes of the gust through the two "
+                   "lift slopes, above what the flap's 30 Hz loop follows (docs/six_dof.md, "
+                   "'The turbulent approach's two misses')")
 def test_b26_dlc_meets_every_verdict_of_the_turbulent_ils_approach(ils_turbulent):
     assert not ils_turbulent["judged"]["partly"]
     assert all(v["status"] in ("met", "no bar") for v in ils_turbulent["verdicts"])

@@ -189,6 +189,33 @@ class EngineBalance:
             self._fdm.set_trim_status(False)
         self._pin(x0)  # the airframe at the trim; the engines keep their settled state
 
+    def thrust_curve(self, throttles: np.ndarray) -> np.ndarray:
+        """The engines' settled thrust at each throttle, the airframe held at its trim.
+
+        Each throttle is run for ``_SETTLE_S`` at the host's step with the airplane
+        pinned at the trimmed state (airspeed, altitude: only the engines move, as the
+        trim's own balance does); the last 0.25 s's mean is taken. Leaves the host reset
+        to the trim.
+
+        Parameters
+        ----------
+        throttles : array_like, shape (n,)
+            Throttle settings, 0..1.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            Total thrust of the engines there, lbf.
+        """
+        self._require_trim()  # type: ignore[attr-defined]
+        self.reset()  # type: ignore[attr-defined]
+        x0 = _linear_state(self._body_state())  # type: ignore[attr-defined]
+        tail = max(1, int(round(0.25 / self.dt_s)))
+        out = np.array([float(self._engine_settle(x0, float(th), seconds=_SETTLE_S)[-tail:].mean())
+                        for th in np.asarray(throttles, float)])
+        self.reset()  # type: ignore[attr-defined]
+        return out
+
     def _throttle_step(self, throttle: float, seconds: float = 3.0) -> np.ndarray:
         """Total thrust after a throttle step from the trim, free flight, controls held."""
         self.reset()

@@ -414,8 +414,14 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
 
         c = run_flap_curve(host, scenario.flight_condition(), limits["dlc"].travel_rad)
         curve = (c.deflection_rad, c.increments)
+    thrust = None
+    if hasattr(host, "thrust_curve"):  # a JSBSim host: its thrust is not linear in throttle
+        from vsim.host.thrust_curve import run_thrust_curve
+
+        tc = run_thrust_curve(host, scenario.flight_condition(), trim.throttle)
+        thrust = (tc.throttle, tc.thrust_lbf, tc.throttle_trim)
     return design_six_dof(host_lin, gains, trim.vt_fps, dt_frame_s, limits, y_beta_model,
-                          flap_curve=curve)
+                          flap_curve=curve, thrust_curve=thrust)
 
 
 def _lateral_law(scenario: Scenario, host: Any, trim: Any, dt_s: float, host_lin: Any,

@@ -106,7 +106,10 @@ X_P_CURVE = 22  # 3 tables of CURVE_MAX: the linear-equivalent command (ascendin
 CURVE_MAX = 48
 X_P_BLEND_H = X_P_CURVE + 3 * CURVE_MAX  # the n_z blend's share h of the flight path (0: none)
 X_P_BLEND_W = X_P_BLEND_H + 1  # its washout, rad/s (blend_split)
-X_P_SIZE = X_P_BLEND_W + 1
+X_P_THR_N = X_P_BLEND_W + 1  # points of the engines' thrust table (thrust_table), 0: a line
+X_P_THR = X_P_THR_N + 1  # 2 tables of CURVE_MAX: the linear-equivalent throttle increment
+# (ascending) and the host's throttle increment on trim that gives it, 0..1 units
+X_P_SIZE = X_P_THR + 2 * CURVE_MAX
 # ... its state S ...
 X_S_GI = 0  # integrated flight-path error, rad s
 X_S_VI = 1  # integrated airspeed error, ft
@@ -233,6 +236,9 @@ class SixDofDesign:
     blend_washout_rad_s: float = 0.0
     #: the blend's design as run metadata (share, washout, crossover, the loop's margins)
     blend: dict[str, float] | None = None
+    #: the engines' thrust table (:func:`thrust_table`, shape (2, n)), or None: thrust
+    #: linear in the throttle over its whole travel (the stand-in's)
+    thrust: np.ndarray | None = None
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -253,6 +259,9 @@ class SixDofDesign:
                 k: [float(v) for v in row] for k, row in zip(
                     ("command_rad", "deflection_rad", "elevator_rad"), self.flap,
                     strict=True)}}),
+            **({} if self.thrust is None else {"thrust_curve": {
+                k: [float(v) for v in row] for k, row in zip(
+                    ("command", "throttle_increment"), self.thrust, strict=True)}}),
         }
 
 
@@ -299,7 +308,9 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
                    dt_frame_s: float, limits: dict[str, ForceServo], y_beta_model_1_s: float,
                    max_dlc_crossover_rad_s: float = 8.0,
                    max_throttle_crossover_rad_s: float = 2.0,
-                   flap_curve: tuple[np.ndarray, np.ndarray] | None = None) -> SixDofDesign:
+                   flap_curve: tuple[np.ndarray, np.ndarray] | None = None,
+                   thrust_curve: tuple[np.ndarray, np.ndarray, float] | None = None
+                   ) -> SixDofDesign:
     """The force controls' gains on the host's linearization (see the module docstring).
 
     Parameters
@@ -324,6 +335,10 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
         The flap's deflections, rad, and its V-dot, alpha-dot, q-dot increments there
         (:func:`vsim.host.flap_curve.run_flap_curve`): the law turns its command into a
         deflection through them (:func:`flap_tables`). None: a linear flap.
+    thrust_curve : (ndarray (n,), ndarray (n,), float), optional
+        The engines' settled thrust, lbf, at throttle settings, and the trim throttle
+        (:func:`vsim.host.thrust_curve.run_thrust_curve`): the throttle command is met
+        through it (:func:`thrust_table`). None: thrust linear in the throttle.
 
     Raises
     ------
@@ -354,9 +369,11 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     y_beta_h, y_sf = _side_force_derivatives(host_lin)
     k_sf = (y_beta_model_1_s - y_beta_h) / y_sf
     flap = None if flap_curve is None else flap_tables(*flap_curve, inverse)
+    thrust = None if thrust_curve is None else thrust_table(*thrust_curve)
     return SixDofDesign(dlc, throttle, float(k_sf), y_beta_h, float(y_beta_model_1_s), y_sf,
                         inverse, limits, float(dt_frame_s), flap=flap,
-                        blend_share=share, blend_washout_rad_s=washout, blend=blend)
+                        blend_share=share, blend_washout_rad_s=washout, blend=blend,
+                        thrust=thrust)
 
 
 def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: ExplicitInverse
@@ -408,6 +425,56 @@ def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: Exp
         raise DesignError("six_dof: the direct-lift flap's lift does not grow with its "
                           "deflection over its travel; its command cannot be inverted")
     return np.vstack([cmd, d, -w[:, 0]])
+
+
+def thrust_table(throttle: np.ndarray, thrust_lbf: np.ndarray, throttle_trim: float
+                 ) -> np.ndarray:
+    """The throttle command met through the engines' own thrust curve.
+
+    The inverse's throttle is the linearization's slope at the trim; the host's settled
+    thrust ``T(th)`` is not a line (B26-DLC at 206 ft/s: its slope at throttle 0.3 is
+    42 % of the trim's, and idle gives -3,490 lbf about the trim where the line says
+    -7,050). The law's throttle increment ``u`` (feedforward plus feedback, the line's
+    units) is met by the throttle ``th`` with ``(T(th) - T(th0)) / T'(th0) = u``, ``T'``
+    the curve's own slope across the trim (so near the trim nothing changes); ``u``
+    beyond the table's ends is the host's idle or full stop.
+
+    Parameters
+    ----------
+    throttle : ndarray, shape (n,)
+        Throttle settings, ascending, 0..1, with ``throttle_trim`` and a point either
+        side of it.
+    thrust_lbf : ndarray, shape (n,)
+        The engines' settled thrust there, lbf.
+    throttle_trim : float
+        The trim's throttle.
+
+    Returns
+    -------
+    ndarray, shape (2, n)
+        Rows: the command ``u`` (ascending), 0..1 units; the throttle increment on the
+        trim that gives it.
+
+    Raises
+    ------
+    DesignError
+        Too many points, a trim not among them, or thrust that does not grow with the
+        throttle (a command that cannot be inverted).
+    """
+    th = np.asarray(throttle, float)
+    t = np.asarray(thrust_lbf, float)
+    if not 3 <= len(th) <= CURVE_MAX:
+        raise DesignError(f"six_dof: thrust curve of {len(th)} points; 3 to {CURVE_MAX} allowed")
+    hits = np.flatnonzero(th == throttle_trim)
+    if len(hits) != 1 or not 0 < hits[0] < len(th) - 1:
+        raise DesignError("six_dof: the thrust curve has no point either side of the trim "
+                          f"throttle {throttle_trim:g}")
+    i = int(hits[0])
+    slope = (t[i + 1] - t[i - 1]) / (th[i + 1] - th[i - 1])
+    if np.any(np.diff(t) <= 0.0) or slope <= 0.0:
+        raise DesignError("six_dof: the host's thrust does not grow with its throttle; "
+                          "the throttle command cannot be inverted")
+    return np.vstack([(t - t[i]) / slope, th - throttle_trim])
 
 
 def blend_split(vt_fps: float) -> tuple[float, float, float]:
@@ -558,6 +625,11 @@ def pack_six_dof(design: SixDofDesign, vt_fps: float, input_lead: np.ndarray
         P[X_P_CURVE_N] = n
         for k in range(3):
             P[X_P_CURVE + k * CURVE_MAX:X_P_CURVE + k * CURVE_MAX + n] = design.flap[k]
+    if design.thrust is not None:
+        n = design.thrust.shape[1]
+        P[X_P_THR_N] = n
+        for k in range(2):
+            P[X_P_THR + k * CURVE_MAX:X_P_THR + k * CURVE_MAX + n] = design.thrust[k]
     return P, np.zeros(X_S_SIZE)
 
 
@@ -678,9 +750,11 @@ def throttle_limited(throttle_trim: float, dthr: float, v_err_fps: float, P: np.
                      S: np.ndarray) -> float:
     """The host's throttle (0..1) for the law's increment ``dthr`` on its trim setting.
 
-    At a stop the frame's step of the airspeed integral is taken back when the error
-    would drive the throttle further into it (conditional integration): the engines
-    cannot give more, and an integral that kept growing there (ILS in moderate
+    With the engines' thrust table (``X_P_THR_N`` > 0, :func:`thrust_table`) the
+    increment, in the linearization's units, is met through the host's own curve. At a
+    stop the frame's step of the airspeed integral is taken back when the error would
+    drive the throttle further into it (conditional integration): the engines cannot
+    give more, and an integral that kept growing there (ILS in moderate
     turbulence: 39 ft s at the idle stop, 0.26 of throttle) is paid back as an overshoot
     to the other stop once the speed error turns.
 
@@ -700,8 +774,16 @@ def throttle_limited(throttle_trim: float, dthr: float, v_err_fps: float, P: np.
     float
         The throttle, inside 0..1.
     """
-    thr = throttle_trim + dthr
-    if (thr >= 1.0 and v_err_fps > 0.0) or (thr <= 0.0 and v_err_fps < 0.0):
+    n = int(P[X_P_THR_N])
+    if n > 0:  # met through the engines' own curve (thrust_table); its ends are the stops
+        c = X_P_THR
+        lo, hi = P[c], P[c + n - 1]
+        at_top, at_idle = dthr >= hi, dthr <= lo
+        thr = throttle_trim + np.interp(dthr, P[c:c + n], P[c + CURVE_MAX:c + CURVE_MAX + n])
+    else:
+        thr = throttle_trim + dthr
+        at_top, at_idle = thr >= 1.0, thr <= 0.0
+    if (at_top and v_err_fps > 0.0) or (at_idle and v_err_fps < 0.0):
         S[X_S_VI] -= v_err_fps * P[X_P_DT]
     return min(max(thr, 0.0), 1.0)
 
