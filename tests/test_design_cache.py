@@ -121,3 +121,46 @@ def test_cached_pilot_gains_are_adapt_gains_exactly(cache):
     assert _count(cache / "pilot_gains") == 1  # the remnant's seed is no input of the design
     pilot_gains(model, lat, 0.05, 221.0, params, 12.0)
     assert _count(cache / "pilot_gains") == 2
+
+
+@pytest.mark.parametrize("text", ["0", "null", '"pitch"', "[]"])
+def test_a_cache_file_of_another_layout_is_designed_again(cache, text):
+    """A file that parses but is no record (a scalar, a list where the pilot's gains'
+    dict belongs: hand-edited, another tool's) is a miss, not a crash of the run."""
+    calls = []
+
+    def design():
+        calls.append(1)
+        return {"pitch": {"gain": 0.5}, "k": 0.25}
+
+    def from_json(doc):  # as vsim.task.slot.pilot_gains reads its record
+        return {"pitch": dict(doc.pop("pitch")), **doc}
+
+    def get():
+        return design_cache.cached_design("probe", (1.0,), ("core",), design,
+                                          lambda d: d, from_json)
+
+    get()
+    (path,) = (cache / "probe").glob("*.json")
+    path.write_text(text)
+    assert get() == {"pitch": {"gain": 0.5}, "k": 0.25} and len(calls) == 2
+    assert json.loads(path.read_text())["k"] == 0.25  # written whole again
+
+
+def test_a_cache_folder_that_cannot_be_written_still_gives_the_design(tmp_path, monkeypatch):
+    """A read-only or impossible cache (here under a regular file: a root process ignores
+    a folder's permissions) costs the design each run, no more: no error, no file."""
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    monkeypatch.setenv("VSIM_CACHE_DIR", str(blocker / "cache"))
+    calls = []
+
+    def design():
+        calls.append(1)
+        return [0.1 + 0.2]
+
+    for _ in range(2):
+        got = design_cache.cached_design("probe", (2.0,), ("core",), design,
+                                         lambda d: d, lambda d: d)
+        assert got == [0.1 + 0.2]
+    assert len(calls) == 2 and blocker.read_text() == ""

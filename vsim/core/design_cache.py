@@ -115,7 +115,9 @@ def cached_design(what: str, inputs: Any, packages: Sequence[str], design: Calla
         found = from_json(json.loads(path.read_text()))
         log.debug(f"design {what}: cache hit, {path}")
         return found
-    except (OSError, ValueError, KeyError, TypeError, IndexError):
+    # a file missing, torn (ValueError) or of another layout: a scalar where a record
+    # belongs has no .pop or keys (AttributeError), a list no names (TypeError)
+    except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError):
         pass
     result = design()
     write_quietly(path, json.dumps(to_json(result)))
