@@ -164,3 +164,15 @@ def test_a_cache_folder_that_cannot_be_written_still_gives_the_design(tmp_path, 
                                          lambda d: d, lambda d: d)
         assert got == [0.1 + 0.2]
     assert len(calls) == 2 and blocker.read_text() == ""
+
+
+def test_installing_slycot_is_a_miss(cache, monkeypatch):
+    """python-control's frequency response (the pitch gains' margin sweep) runs on
+    slycot's tb05ad when slycot imports, on numpy's solve when not: other bits, so a
+    design made without it is not the one a run with it would make."""
+    inputs = (np.eye(2), 0.5)
+    before = design_cache.design_digest("probe", inputs, ("core",))
+    real = design_cache._version
+    monkeypatch.setattr(design_cache, "_version",
+                        lambda dist: "0.6.0" if dist == "slycot" else real(dist))
+    assert design_cache.design_digest("probe", inputs, ("core",)) != before

@@ -8,10 +8,10 @@ bit for bit, so :func:`cached_design` keeps each result in
 ``<user cache>/designs/<folder>/<digest>.json``, as
 :func:`vsim.host.trim_schedule.measured_on_own_host` keeps the trim schedule: the
 digest is of every input (the matrices' bytes, names, settings), the code of the
-packages that compute the design, and the numerical libraries' versions; JSON
-writes a float's shortest repr, which reads back as the same float. A file that is
-missing, torn or of another layout is a miss: the design is computed (importing
-python-control then) and written whole (:func:`vsim.core.paths.write_quietly`).
+packages that compute the design, and the numerical libraries' versions (slycot's
+presence among them); JSON writes a float's shortest repr, which reads back as the
+same float. A file that is missing, torn or of another layout is a miss: the design is
+computed (importing python-control then) and written whole (:func:`vsim.core.paths.write_quietly`).
 """
 
 from __future__ import annotations
@@ -32,8 +32,11 @@ from vsim.core.paths import user_cache_dir, write_quietly
 log = logging.getLogger(__name__)
 
 T = TypeVar("T")
-#: The libraries a design's numbers come from (their versions are in every key).
-LIBRARIES = ("numpy", "scipy", "control")
+#: The libraries a design's numbers come from (their versions are in every key). slycot
+#: too, "absent" when it is not installed: python-control evaluates a frequency response
+#: with slycot's tb05ad when it can import it (StateSpace.horner), else with numpy's
+#: solve, so the same inputs give other bits once slycot is installed or removed.
+LIBRARIES = ("numpy", "scipy", "control", "slycot")
 _VSIM = Path(__file__).resolve().parents[1]
 
 
