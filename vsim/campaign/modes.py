@@ -53,9 +53,18 @@ def split_by_mode(outcomes: Sequence[Any]) -> dict[str, list[Any]]:
     return dict(sorted(by.items(), key=lambda kv: (kv[0] != DEFAULT_MODE, kv[0])))
 
 
+def partly_judged(outcome: Any) -> bool:
+    """The run's verdicts judged only part of it (``judged_partly`` in its metrics).
+
+    A safety-pilot trip, an engage after the test input, a stop: its verdicts are
+    no pass, whatever its means (:func:`vsim.analysis.metrics.judged_span`).
+    """
+    return outcome.metrics.get("judged_partly") is True
+
+
 def judged_whole(outcome: Any) -> bool:
     """A complete run whose verdicts judged all of it (the VSS engaged throughout)."""
-    return outcome.status == "complete" and outcome.metrics.get("judged_partly") is not True
+    return outcome.status == "complete" and not partly_judged(outcome)
 
 
 def _stem(outcome: Any) -> str:

@@ -21,7 +21,7 @@ from urllib.parse import quote
 import numpy as np
 
 from vsim.campaign.execute import RunOutcome
-from vsim.campaign.modes import mode_table, mode_table_html, split_by_mode
+from vsim.campaign.modes import mode_table, mode_table_html, partly_judged, split_by_mode
 from vsim.campaign.sweep import sweep_figure
 from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, new_figure
@@ -151,15 +151,6 @@ def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
             and sink > bar:
         bad.append(f"touchdown sink {sink:.1f} ft/s > {bar:g}")
     return bad
-
-
-def partly_judged(outcome: RunOutcome) -> bool:
-    """The run's verdicts judged only part of it (``judged_partly`` in its metrics).
-
-    A safety-pilot trip, an engage after the test input, a stop: its verdicts are
-    no pass, whatever its means (:func:`vsim.analysis.metrics.judged_span`).
-    """
-    return outcome.metrics.get("judged_partly") is True
 
 
 #: A run's counts (bars missed, not judged, set aside by design): a row sums them over its
