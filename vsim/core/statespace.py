@@ -115,6 +115,10 @@ class StateSpace:
         Evaluated as python-control 0.10 evaluates ``sys(0)`` without slycot (``solve``
         of the complex ``0 I - A``, a one-state system divided out, the real part kept
         when the imaginary is zero), so a run's metadata reads the same bits either way.
+        A system of two or more states whose ``A`` is singular (a pure integrator) has no
+        finite gain: this raises :class:`numpy.linalg.LinAlgError` where python-control
+        returns inf; the run path's only caller, the engines' first-order thrust filter,
+        has one state.
         """
         x = np.complex128(0.0)
         n = self.nstates
