@@ -539,6 +539,31 @@ def test_the_pilot_models_commands_are_drawn_with_what_the_airplane_flew():
     assert len(panels["remnant, lb"].get_lines()) == 1
 
 
+def test_a_six_dof_report_draws_its_force_controls_and_their_travel():
+    """The direct-lift flap and the side-force panels (a trip's cause: "direct-lift flap at
+    its travel for more than 0.5 s") are drawn with their command, position and travel,
+    the travel from the run's design (+/-0.3491 rad = +/-20.0 deg for the flap); the
+    direct-lift and throttle laws' parts have their panels."""
+    from vsim.outputs.report import draw_controls
+
+    t = np.linspace(0.0, 10.0, 301)
+    sig = {"surfaces/dlc_cmd_deg": 19.0 * np.sin(t), "surfaces/dlc_deg": 18.0 * np.sin(t),
+           "surfaces/side_force_deg": 3.0 * np.cos(t), "vss/dlc_ff_deg": 9.0 * np.sin(t),
+           "vss/throttle_ff": 0.1 * np.sin(t), "vss/throttle_fb": 0.05 * np.cos(t)}
+    design = {"force_servos": {"dlc": {"travel_rad": [-0.3491, 0.3491]},
+                               "sideforce": {"travel_rad": [-0.4363, 0.4363]}}}
+    fig = draw_controls(TimeHistory(t, sig, [], {"vss_mode": "six_dof", "six_dof": design}))
+    panels = {ax.get_ylabel(): ax for ax in fig.axes}
+    flap = panels["direct-lift flap, deg"]
+    stops = sorted(line.get_ydata()[0] for line in flap.get_lines()
+                   if line.get_linestyle() == ":")
+    assert stops == pytest.approx([-20.0, 20.0], abs=0.01)
+    side = [line.get_ydata()[0] for line in panels["side-force panels, deg"].get_lines()
+            if line.get_linestyle() == ":"]
+    assert sorted(side) == pytest.approx([-25.0, 25.0], abs=0.01)
+    assert "direct-lift law, deg" in panels and "throttle law, 0-1" in panels
+
+
 def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     # standard_pass and disengaged_before_flare are facts about a pass, not bars: a
     # flare handed to the safety pilot on time used to read "disengaged_before_flare FAIL"

@@ -51,7 +51,10 @@ _LATERAL = (
     ("phi_deg", "phi, deg", ""),
 )
 DOTS_SHOWN = 3.0  # deviation plots span +/-3 dots: the 2-dot indicator and a margin
-_SURFACES = (("elevator", "elevator"), ("aileron", "aileron"), ("rudder", "rudder"))
+_SURFACES = (("elevator", "elevator"), ("aileron", "aileron"), ("rudder", "rudder"),
+             ("dlc", "direct-lift flap"), ("side_force", "side-force panels"))
+#: six_dof's force controls: their surface in the history, their servo in the design
+_FORCE_SERVOS = {"dlc": "dlc", "side_force": "sideforce"}
 
 # Parameter labels of seed 001 Table I, in its row order.
 TABLE_I_LABELS = (
@@ -810,7 +813,37 @@ _VSS_PANELS = (
                           "vss/rudder_fb_deg")),
     ("model surfaces, deg", ("vss/model_elevator_deg", "vss/delta_a_model_deg",
                              "vss/delta_r_model_deg")),
+    ("direct-lift law, deg", ("vss/dlc_ff_deg",)),
+    ("throttle law, 0-1", ("vss/throttle_ff", "vss/throttle_fb")),
 )
+
+
+def _force_travel_deg(th: TimeHistory, surface: str) -> tuple[float, float] | None:
+    """A six_dof force control's travel, deg, from the run's design (None for the
+    elevator, aileron and rudder, or a run without it)."""
+    servo = _FORCE_SERVOS.get(surface)
+    design = getattr(th.meta, "six_dof", None) if servo else None
+    travel = ((design or {}).get("force_servos") or {}).get(servo, {}).get("travel_rad")
+    if not isinstance(travel, list | tuple) or len(travel) != 2:
+        return None
+    return math.degrees(float(travel[0])), math.degrees(float(travel[1]))
+
+
+def _draw_surface(ax: Any, th: TimeHistory, surface: str) -> None:
+    """A surface's command and position, deg; a force control's travel as dotted lines
+    (the safety pilot trips when it sits there for 0.5 s, docs/six_dof.md)."""
+    for suffix, style in (
+        ("_cmd_deg", {"lw": 1.0, "label": "command"}),
+        ("_deg", {"lw": 1.0, "ls": "--", "label": "position"}),
+    ):
+        if f"surfaces/{surface}{suffix}" in th:
+            _plot(ax, th.t_s, th[f"surfaces/{surface}{suffix}"], **style)
+    travel = _force_travel_deg(th, surface)
+    if travel is not None:
+        for k, stop in enumerate(travel):
+            ax.axhline(stop, color="0.4", lw=0.8, ls=":", label="travel" if k == 0 else None)
+    ax.set_ylabel(f"{dict(_SURFACES)[surface]}, deg", fontsize=8)
+    legend_above(ax)
 
 
 def draw_controls(th: TimeHistory) -> Any | None:
@@ -864,14 +897,7 @@ def draw_controls(th: TimeHistory) -> Any | None:
         _ylabel(axes[i], readable(n))
         i += 1
     for s in surf:
-        for suffix, style in (
-            ("_cmd_deg", {"lw": 1.0, "label": "command"}),
-            ("_deg", {"lw": 1.0, "ls": "--", "label": "position"}),
-        ):
-            if f"surfaces/{s}{suffix}" in th:
-                _plot(axes[i], th.t_s, th[f"surfaces/{s}{suffix}"], **style)
-        axes[i].set_ylabel(f"{s}, deg", fontsize=8)
-        legend_above(axes[i])
+        _draw_surface(axes[i], th, s)
         i += 1
     for label, names in vss:
         for n in names:
