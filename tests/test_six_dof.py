@@ -205,6 +205,8 @@ def test_the_summary_puts_the_modes_side_by_side(tmp_path):
     paths = write_summary(outcomes, tmp_path)
     page = paths["html"].read_text()
     assert "VSS modes side by side" in page
+    # the headline counts every mode's runs, not only the tables' (the pitch runs)
+    assert "4 of 4 runs complete. By VSS mode: pitch 2 of 2, six_dof 2 of 2" in page
     # the tables are the pitch runs' (2 runs), the six_dof ones summarized on their own
     lon = json.loads(paths["json"].read_text())
     assert lon["vss_modes"][0]["runs@six_dof"] == 2
@@ -235,6 +237,11 @@ def test_a_run_the_safety_pilot_disengaged_is_counted_not_averaged(tmp_path):
     page = "".join(mode_table_html(rows, ["pitch", "six_dof"]))
     assert "1 of 2 (39.3)" in page and "class='scroll'" in page
     assert "stick rms, in" in page  # the header in words, not the column's name
+    from vsim.campaign.modes import PILOT_METRICS
+
+    wide = [dict(r, **{f"{m}@{x}": 1.0 for m in PILOT_METRICS for x in ("pitch", "six_dof")})]
+    page = "".join(mode_table_html(wide, ["pitch", "six_dof"]))
+    assert page.count("<table>") == 2  # six quantities, three a table: it fits the page
     tripped = mode_table([run("pitch", 1, 0.5, False, 340.0), run("six_dof", 1, 4.8, True, 39.3)])
     assert tripped[0]["stick_rms_in@six_dof"] is None and "stick_rms_in@change" not in tripped[0]
 

@@ -38,6 +38,8 @@ FOLLOWING_ERRORS = (
     "h_dot_error_max_fps", "theta_error_max_deg",
 )
 COMPARED = PILOT_METRICS + FOLLOWING_ERRORS
+#: Quantities in one table of the page: three of (modes + change) columns fit 1,150 px.
+PER_TABLE = 3
 
 
 def mode_of(outcome: Any) -> str:
@@ -114,8 +116,8 @@ def _mean(runs: Sequence[Any], metric: str) -> float | None:
 
 def mode_table_html(rows: Sequence[dict[str, Any]], modes: Sequence[str]) -> list[str]:
     """The side-by-side section of the summary page (empty without rows): the pilot
-    model's metrics and the following errors, each a table that scrolls if wider than
-    the page, with the runs judged whole in each mode first."""
+    model's metrics and the following errors, three quantities a table (each still
+    scrolls in its box if wider than the page), the runs judged whole in each mode first."""
     if not rows or len(modes) < 2:
         return []
     out = ["<h2 id='vss-modes'>VSS modes side by side</h2>",
@@ -129,8 +131,10 @@ def mode_table_html(rows: Sequence[dict[str, Any]], modes: Sequence[str]) -> lis
                            ("The following errors", FOLLOWING_ERRORS)):
         shown = [m for m in metrics if any(r.get(f"{m}@{x}") is not None
                                            for r in rows for x in modes)]
-        if shown:
-            out += [f"<h3>{html.escape(title)}</h3>", *_table(rows, modes, shown)]
+        if shown:  # three quantities a table: it fits the page and its print
+            out.append(f"<h3>{html.escape(title)}</h3>")
+            for k in range(0, len(shown), PER_TABLE):
+                out += _table(rows, modes, shown[k:k + PER_TABLE])
     return out
 
 

@@ -685,6 +685,26 @@ _SECTIONS = (
 )
 
 
+def _headline(outcomes: Sequence[RunOutcome], every_run: Sequence[RunOutcome]) -> str:
+    """How many runs of the campaign are complete and how many partly judged, in every VSS
+    mode; with several modes, whose runs the tables are."""
+    n_ok = sum(o.status == "complete" for o in every_run)
+    n_partly = sum(partly_judged(o) for o in every_run if o.status == "complete")
+    text = f"{n_ok} of {len(every_run)} runs complete."
+    by_mode = split_by_mode(every_run)
+    if len(by_mode) > 1:
+        counts = ", ".join(f"{m} {sum(o.status == 'complete' for o in runs)} of {len(runs)}"
+                           for m, runs in by_mode.items())
+        text += (f" By VSS mode: {counts}; the tables below are the {next(iter(by_mode))} "
+                 f"runs' ({len(outcomes)}), the modes are compared under 'VSS modes side "
+                 "by side'.")
+    if n_partly:
+        text += (f" {n_partly} of them partly judged: the VSS was not engaged for the whole "
+                 "span asked (a safety-pilot trip, an engage after the test input), so their "
+                 "verdicts are no pass (see each run's report).")
+    return text
+
+
 def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]],
           rhos: dict[str, dict[str, dict[str, float | None]]], out: Path,
           modes_html: Sequence[str] = (), every_run: Sequence[RunOutcome] | None = None
@@ -693,11 +713,6 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
     side (a campaign of several), the runs' index (``every_run``, default ``outcomes``)."""
     rated_fig = (figure_html(rating_figure(tables), "metrics against rating")
                  if any(tables[n] for n in RATED_SECTIONS) else "")
-    n_ok = sum(o.status == "complete" for o in outcomes)
-    n_partly = sum(partly_judged(o) for o in outcomes if o.status == "complete")
-    partly = (f" {n_partly} of them partly judged: the VSS was not engaged for the whole "
-              "span asked (a safety-pilot trip, an engage after the test input), so their "
-              "verdicts are no pass (see each run's report)." if n_partly else "")
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>vsim campaign summary</title>",
         "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:90%}"
@@ -710,7 +725,7 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         ".note{font-size:90%;color:#444}"
         f"{FIGURE_CSS}</style></head><body>",
         "<h1>Campaign summary</h1>",
-        f"<p>{n_ok} of {len(outcomes)} runs complete.{partly}</p>",
+        f"<p>{_headline(outcomes, every_run or outcomes)}</p>",
     ]
     for name, title in _SECTIONS:
         rows = tables.get(name, [])
