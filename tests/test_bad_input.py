@@ -194,7 +194,7 @@ def test_ils_task_tables(tmp_path, old, new, pattern):
 def test_unknown_aircraft_names_file_and_field(tmp_path, capsys):
     scen = _write(tmp_path, GOOD.replace('aircraft = "linear"', 'aircraft = "NOPE"'))
     _one_line_exit_2(["run", str(scen), "--out", str(tmp_path / "o")], capsys,
-                     f"{scen}: host.aircraft = 'NOPE': unknown aircraft", "linear")
+                     f"{scen}: host.aircraft = 'NOPE': unknown aircraft", "linear_dlc")
 
 
 # ------------------------------------------------------------------ vsim report

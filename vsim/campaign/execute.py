@@ -231,7 +231,8 @@ def _campaign_head(path: Path, head: object, outputs_table: object = None) -> _H
         try:  # before any worker starts, as the configuration letters are
             find_aircraft(aircraft)
         except VsimError as exc:
-            raise _fail(path, "campaign.aircraft", f"{exc} (or \"linear\")") from None
+            raise _fail(path, "campaign.aircraft",
+                        f"{exc} (or \"linear\", \"linear_dlc\")") from None
     duration = head.get("duration_s")
     if duration is not None and (
         finite_number(duration) is None or not 0 < duration <= DURATION_MAX_S

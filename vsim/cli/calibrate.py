@@ -33,7 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--target", metavar="NAME|FILE",
                         help="model airplane whose lateral axis is calibrated (vsim targets): "
                         "navion, b747_approach, ryan92:IV, a target file; --lat picks its row")
-    parser.add_argument("--aircraft", help="host aircraft (B26, a stock JSBSim model, or linear)")
+    parser.add_argument("--aircraft", help="host aircraft (B26; B26-DLC, with the force "
+                        "controls six_dof needs; a stock JSBSim model; linear or linear_dlc)")
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--iterations", type=int, default=4, help="design-fly-identify rounds")
     parser.add_argument("--no-cache", action="store_true",

@@ -23,7 +23,8 @@ DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario TOML file (e.g. scenarios/long_step_case5.toml)")
     parser.add_argument("--out", required=True, help="output folder of the run")
-    parser.add_argument("--aircraft", help="host aircraft (B26, a stock JSBSim model, or linear)")
+    parser.add_argument("--aircraft", help="host aircraft (B26; B26-DLC, with the force "
+                        "controls six_dof needs; a stock JSBSim model; linear or linear_dlc)")
     parser.add_argument("--long",
                         help="longitudinal configuration letter (Table II), e.g. BASE, or "
                         "a row with fields changed: BASE@zeta_sp=0.35,f_nsp_cps=0.25")

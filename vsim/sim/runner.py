@@ -233,7 +233,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
                 find_aircraft(scenario.aircraft)
             except VsimError as exc:
                 raise VsimError(f"{scenario.path}: host.aircraft = {scenario.aircraft!r}: "
-                                f"{exc} (or \"linear\")") from None
+                                f"{exc} (or \"linear\", \"linear_dlc\")") from None
         host = make_host(scenario.aircraft, scenario.dt_s)
         log.debug(f"host {scenario.aircraft} loaded in {time.perf_counter() - t0:.2f} s "
                   f"(step {host.dt_s:.6g} s)")
