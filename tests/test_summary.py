@@ -163,6 +163,23 @@ def test_within_ils_bar_is_the_share_of_runs_that_met_it(tmp_path):
     assert "D-T__ils__s1</td><td>complete</td><td style='text-align:left'>met</td>" in listing
 
 
+def test_a_run_cut_before_the_outer_marker_is_not_judged_against_the_bar(tmp_path):
+    """A ``duration_s`` smoke run that ends before the outer marker, still engaged, neither
+    meets nor misses the ILS bar (it counted as a miss: "within ILS bar 0"); a trip before
+    the outer marker is still a miss."""
+    runs = programme()
+    for o in runs:  # every run ended at 60 s, in the localizer phase, engaged
+        o.metrics.update(gs_dev_max_dots=None, loc_dev_max_dots=None,
+                         disengaged_before_flare=False, phase_reached="localizer")
+    assert "within_ils_bar" not in summary_tables(runs)["longitudinal"][0]
+    listing = write_summary(runs, tmp_path)["html"].read_text().split("<h2>Runs</h2>")[1]
+    assert "not judged: the run ended before the outer marker" in listing
+    tripped = next(o for o in runs if o.run_id == "D-T__ils__s2")
+    tripped.metrics["disengaged_before_flare"] = True
+    d = summary_tables(runs)["longitudinal"][0]
+    assert d["within_ils_bar"] == 0.0  # the one judged run: a miss
+
+
 def test_passes_off_the_beam_on_purpose_are_not_held_to_the_bar():
     runs = programme()
     for o in runs:

@@ -153,6 +153,18 @@ def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
     return bad
 
 
+#: The failure :func:`vsim.task.metrics.ils_bar` names for a run that never reached the
+#: outer marker.
+NOT_FLOWN = "outer marker to 200 ft not flown"
+
+
+def ils_bar_unjudged(metrics: dict[str, Any], bar: list[str]) -> bool:
+    """The run ended before the outer marker with the VSS still engaged (a ``duration_s``
+    shorter than the approach): the bar is not judged, neither met nor missed. A trip
+    before the outer marker is a miss (the VSS disengaged before the flare)."""
+    return NOT_FLOWN in bar and metrics.get("disengaged_before_flare") is False
+
+
 #: A run's counts (bars missed, not judged, set aside by design): a row sums them over its
 #: runs, since a mean of 0.667 bars missed says less than "2 bars missed in 3 runs".
 COUNTED = ("verdicts_failed", "verdicts_unjudged", "verdicts_by_design")
@@ -172,7 +184,7 @@ def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
         for k, v in _numeric(r.metrics).items():
             values[k].append(v)
         bar = ils_bar_of(r.metrics)
-        if bar is not None:
+        if bar is not None and not ils_bar_unjudged(r.metrics, bar):
             values["within_ils_bar"].append(float(not bar))
     row: dict[str, Any] = {
         "runs": len(runs),
@@ -604,14 +616,17 @@ RUN_COLUMNS = ("gs_dev_rms_dots", "gs_dev_max_dots", "loc_dev_rms_dots", "loc_de
 _BAR_SHOWN = 2
 
 
-def _bar_text(bar: list[str] | None) -> str:
-    """'met', the first failures of the bar (the rest counted), or '' where it does not apply."""
+def _bar_text(bar: list[str] | None, metrics: dict[str, Any]) -> str:
+    """'met', the first failures of the bar (``(+n)``: n more not shown), 'not judged' for
+    a run that ended before the outer marker, or '' where the bar does not apply."""
     if bar is None:
         return ""
     if not bar:
         return "met"
+    if ils_bar_unjudged(metrics, bar):
+        return "not judged: the run ended before the outer marker"
     more = len(bar) - _BAR_SHOWN
-    return "; ".join(bar[:_BAR_SHOWN]) + (f" (+{more})" if more > 0 else "")
+    return "; ".join(bar[:_BAR_SHOWN]) + (f" (+{more} more)" if more > 0 else "")
 
 
 def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
@@ -641,7 +656,7 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
             name = f"<a href='{html.escape(quote(o.run_id))}/report.html'>{name}</a>"
         status = o.status + (", partly judged" if partly_judged(o) else "")
         klass = "" if status == "complete" else " class='bad'"
-        bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar))}</td>" \
+        bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar, o.metrics))}</td>" \
             if show_bar else ""
         parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{status}</td>"
                      + bar_cell
