@@ -564,6 +564,17 @@ def test_a_six_dof_report_draws_its_force_controls_and_their_travel():
     assert "direct-lift law, deg" in panels and "throttle law, 0-1" in panels
 
 
+def test_a_run_without_a_test_input_case_says_why_it_has_no_cal_bar(tmp_path):
+    """An ILS approach flies none of seed 001's test input cases: the caption says CAL's
+    bars are for those, not "Test input case: not stated", which read as a setup error."""
+    from vsim.outputs.report import build_report
+
+    build_report(step_history(), tmp_path, rows=[], metrics={})
+    page = (tmp_path / "report.html").read_text()
+    assert "not stated" not in page
+    assert "No CAL bar: CAL's bars are for its test input cases" in page
+
+
 def test_facts_read_yes_or_no_and_only_verdicts_read_pass_or_fail(tmp_path):
     # standard_pass and disengaged_before_flare are facts about a pass, not bars: a
     # flare handed to the safety pilot on time used to read "disengaged_before_flare FAIL"

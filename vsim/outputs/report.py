@@ -1475,10 +1475,13 @@ def _verdicts_html(th: TimeHistory, metrics: Mapping[str, Any],
                    rows: Sequence[Mapping[str, Any]], case: str | None) -> list[str]:
     """The verdicts section: its caption, the turbulence note, the table, configurations."""
     parts = []
+    # CAL's bars are per test input case (seed 001's step, doublet and forced cases); a
+    # run without one (an ILS approach, a sweep) is judged against Part 60 and vsim's bars
+    bar_of = (f"Test input case: <b>{html.escape(case)}</b> (selects CAL's bar). " if case
+              else "No CAL bar: CAL's bars are for its test input cases (seed 001's steps, "
+              "doublets and forced responses), and this run flies none. ")
     parts.append(
-        "<h2>Verdicts</h2><p class='caption'>Test input case: "
-        f"<b>{html.escape(case or 'not stated')}</b>"
-        " (selects CAL's bar; none without a case). Bars: models/tolerances.toml. Mismatch = "
+        f"<h2>Verdicts</h2><p class='caption'>{bar_of}Bars: models/tolerances.toml. Mismatch = "
         "model minus host over the engaged part of the run "
         f"({_fmt(metrics.get('engaged_from_s'))} to {_fmt(metrics.get('engaged_to_s'))} s).</p>"
     )
