@@ -329,7 +329,8 @@ def test_ils_figure_marks_every_event_on_every_panel():
         segs = [s for c in lines for s in c.get_segments()]
         assert sorted(s[0, 0] for s in segs) == pytest.approx(times)
         assert all(s[0, 0] == s[1, 0] and {s[0, 1], s[1, 1]} == {0.0, 1.0} for s in segs)
-    assert [a.get_text() for a in fig.axes[0].texts] == [k.replace("_", " ") for k in kinds]
+    assert [a.get_text().strip("\u2190\u2192 ") for a in fig.axes[0].texts] == [
+        k.replace("_", " ") for k in kinds]
     assert not fig.axes[1].texts
 
 
@@ -343,9 +344,15 @@ def test_events_of_one_instant_share_one_label_their_names_side_by_side():
               Event(29.0, "touchdown", "")]
     th = TimeHistory(base.t_s, {n: base[n] for n in base.names}, events, base.meta)
     texts = draw_ils(th).axes[0].texts
-    assert [a.get_text() for a in texts] == [
+    assert [a.get_text().strip("\u2190\u2192 ") for a in texts] == [
         "gs capture", "flare, disengage request, disengage", "touchdown"]
     assert [a.get_position()[0] for a in texts] == [5.0, 20.0, 29.0]
+    # each label's arrow touches its own line: left of a label drawn right of its line,
+    # right of one that ends at its line (the panel's right end, where touchdown sits)
+    for a in texts:
+        right = a.get_horizontalalignment() == "right"
+        assert a.get_text().endswith("\u2192") if right else a.get_text().startswith("\u2190")
+    assert texts[-1].get_horizontalalignment() == "right"
 
 
 def test_event_labels_never_overlap_however_close_the_events():

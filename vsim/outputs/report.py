@@ -665,7 +665,17 @@ _EVENT_CHAR_IN = 0.62 * EVENT_FONT_PT / 72.0
 
 
 def _event_text(kinds: Sequence[str]) -> str:
-    return ", ".join(k.replace("_", " ") for k in kinds)
+    """The label's words and room for its arrow (:func:`_pointed`)."""
+    return ", ".join(k.replace("_", " ") for k in kinds) + "  "
+
+
+def _pointed(text: str, right: bool) -> str:
+    """The label with an arrow at the end that touches its event's line: a label right of
+    its line starts with one pointing left, a label ending at its line (at the panel's
+    right end) ends with one pointing right, so two labels near one line never read as
+    the other's."""
+    words = text.rstrip()
+    return f"{words} \u2192" if right else f"\u2190 {words}"
 
 
 def _label_span(t_s: float, text: str, t0: float, t1: float, axes_in: float
@@ -719,7 +729,7 @@ def _place_event_labels(ax: Any, labels: Sequence[tuple[float, list[str]]],
         right = b == t_ev
         where = offset_copy(base, fig=fig, x=-0.03 if right else 0.03,
                             y=0.03 + EVENT_ROW_IN * k, units="inches")
-        ax.text(t_ev, 1.0, text, transform=where, fontsize=EVENT_FONT_PT,
+        ax.text(t_ev, 1.0, _pointed(text, right), transform=where, fontsize=EVENT_FONT_PT,
                 ha="right" if right else "left", va="bottom", color="0.25", clip_on=False)
 
 
