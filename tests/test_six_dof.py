@@ -320,7 +320,8 @@ def _blend_law(share: float):
     from vsim.vss import six_dof_law as kx
 
     _, lin = _lin()
-    design = replace(_design_for_tables(lin), blend_share=share)
+    design = _design_for_tables(lin)
+    design = replace(design, blend=replace(design.blend, share=share))
     P, S = kx.pack_six_dof(design, 206.0, np.zeros(6))
     P[kx.X_P_DLC_RATE] = 1e3
     P[kx.X_P_DLC_LO], P[kx.X_P_DLC_HI] = -1e3, 1e3

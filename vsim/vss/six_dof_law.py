@@ -40,7 +40,7 @@ the airplane right (beta grows), as :class:`vsim.host.protocol.ForceControls` sa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -208,6 +208,27 @@ def explicit_inverse(host_lin: ct.StateSpace) -> ExplicitInverse:
 
 
 @dataclass(frozen=True)
+class NzBlend:
+    """The direct-lift loop's n_z blend (:func:`blend_split`) and its loop's margins.
+
+    Attributes
+    ----------
+    share : float
+        The share h of K the flight path takes above the washout (0: none).
+    washout_rad_s, crossover_rad_s : float
+        The washout w and the tolerances' crossover w_B, rad/s.
+    phase_margin_deg, gain_margin_db : float
+        The direct-lift loop's margins with the blend in its sensing.
+    """
+
+    share: float
+    washout_rad_s: float
+    crossover_rad_s: float
+    phase_margin_deg: float
+    gain_margin_db: float
+
+
+@dataclass(frozen=True)
 class SixDofDesign:
     """The force controls' gains, their loops' margins and the host's limits.
 
@@ -232,12 +253,8 @@ class SixDofDesign:
     #: the flap's lift-curve tables (:func:`flap_tables`, shape (3, n)), or None: a flap
     #: whose increments are linear in its deflection (the stand-in's)
     flap: np.ndarray | None = None
-    #: the n_z blend (:func:`blend_split`): the share h of K the flight path takes and
-    #: its washout, rad/s; 0, 0: the flap follows the flight path alone
-    blend_share: float = 0.0
-    blend_washout_rad_s: float = 0.0
-    #: the blend's design as run metadata (share, washout, crossover, the loop's margins)
-    blend: dict[str, float] | None = None
+    #: the n_z blend (:func:`blend_split`), or None: the flap follows the flight path alone
+    blend: NzBlend | None = None
     #: the engines' thrust table (:func:`thrust_table`, shape (2, n)), or None: thrust
     #: linear in the throttle over its whole travel (the stand-in's)
     thrust: np.ndarray | None = None
@@ -254,7 +271,7 @@ class SixDofDesign:
                                  "rate_limit_rad_s": v.rate_limit_rad_s}
                              for k, v in self.limits.items()},
             "dt_frame_s": self.dt_frame_s,
-            "n_z_blend": self.blend,
+            "n_z_blend": None if self.blend is None else asdict(self.blend),
             "lateral": (self.lateral.as_dict() if self.lateral is not None
                         else {"law": "response", "k_side_force": self.k_side_force}),
             **({} if self.flap is None else {"flap_curve": {
@@ -367,8 +384,7 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     held = _close(_speed_held(plant, list(lon.state_labels)), _pid(pitch), [0, 1], 0, delay_in)
     dlc = _dlc_gains(held, delay_out, max_dlc_crossover_rad_s)
     share, washout, w_b = blend_split(vt_fps)
-    blend = {"share": share, "washout_rad_s": washout, "crossover_rad_s": w_b,
-             **_blend_margins(held, dlc, share, washout, delay_out)}
+    blend = NzBlend(share, washout, w_b, *_blend_margins(held, dlc, share, washout, delay_out))
     cl1 = _close(plant, _pid(pitch), [0, 1], 0, delay_in)
     cl2 = _close(cl1, _pid(dlc), [2, 3], 1, delay_out)
     thr = _with_integral(cl2[4, 2])
@@ -380,8 +396,7 @@ def design_six_dof(host_lin: ct.StateSpace, pitch: PitchGains, vt_fps: float,
     thrust = None if thrust_curve is None else thrust_table(*thrust_curve)
     return SixDofDesign(dlc, throttle, float(k_sf), y_beta_h, float(y_beta_model_1_s), y_sf,
                         inverse, limits, float(dt_frame_s), flap=flap,
-                        blend_share=share, blend_washout_rad_s=washout, blend=blend,
-                        thrust=thrust)
+                        blend=blend, thrust=thrust)
 
 
 def flap_tables(deflection_rad: np.ndarray, increments: np.ndarray, inverse: ExplicitInverse
@@ -524,9 +539,9 @@ def _blended(held: ct.StateSpace, share: float, washout_rad_s: float) -> ct.Stat
 
 
 def _blend_margins(held: ct.StateSpace, dlc: PitchGains, share: float, washout_rad_s: float,
-                   delay_s: float) -> dict[str, float]:
-    """The direct-lift loop's margins with the blend in its sensing; a closed loop that
-    is not stable is a :class:`DesignError`."""
+                   delay_s: float) -> tuple[float, float]:
+    """The direct-lift loop's phase margin, deg, and gain margin, dB, with the blend in its
+    sensing; a closed loop that is not stable is a :class:`DesignError`."""
     import control as ct
 
     plant = _blended(held, share, washout_rad_s)
@@ -535,8 +550,7 @@ def _blend_margins(held: ct.StateSpace, dlc: PitchGains, share: float, washout_r
         raise DesignError("six_dof: the direct-lift loop is not stable with the n_z blend "
                           f"(share {share:g}, washout {washout_rad_s:.3g} rad/s)")
     gm, pm, _, _, _, _ = ct.stability_margins(loop)
-    return {"phase_margin_deg": float(pm),
-            "gain_margin_db": float(20.0 * np.log10(gm)) if np.isfinite(gm) else math.inf}
+    return float(pm), float(20.0 * np.log10(gm)) if np.isfinite(gm) else math.inf
 
 
 def _speed_held(plant: ct.StateSpace, labels: list[str]) -> ct.StateSpace:
@@ -637,7 +651,8 @@ def pack_six_dof(design: SixDofDesign, vt_fps: float, input_lead: np.ndarray
     P[X_P_SF_RATE] = sf.rate_limit_rad_s
     P[X_P_SAT_S] = SATURATION_S
     P[X_P_U_LEAD:X_P_U_LEAD + 6] = np.asarray(input_lead, float).reshape(6)
-    P[X_P_BLEND_H], P[X_P_BLEND_W] = design.blend_share, design.blend_washout_rad_s
+    if design.blend is not None:
+        P[X_P_BLEND_H], P[X_P_BLEND_W] = design.blend.share, design.blend.washout_rad_s
     if design.flap is not None:
         n = design.flap.shape[1]
         P[X_P_CURVE_N] = n
