@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from vsim.core.errors import finite_number
 from vsim.core.run_meta import RunMeta
 
 #: The followed quantities, by the axis a swept input excites (model/x against host/x).
@@ -620,10 +621,7 @@ def muad_rows(result: Mapping[str, Any]) -> list[dict[str, Any]]:
             continue
         m = q["muad"]
         margin = m.get("margin_min")
-        rows.append(frequency_row(name, margin if _finite(margin) else None, m["verdict"],
+        rows.append(frequency_row(name, finite_number(margin), m["verdict"],
                                   str(m.get("why") or "")))
     return rows
 
-
-def _finite(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)

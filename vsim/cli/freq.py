@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import argparse
 
+from vsim.core.errors import finite_number
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run_dir", metavar="DIR", help="run folder holding history.parquet")
@@ -28,7 +30,8 @@ def _line(name: str, q: dict, problems: list[str]) -> str:
     why = str(m["why"]).removeprefix("not judged: ")
     if problems and why == "; ".join(problems):
         why = "the note above"
-    if not _finite(q.get("coherence_mean")) and not _finite(m.get("margin_min")):
+    if finite_number(q.get("coherence_mean")) is None \
+            and finite_number(m.get("margin_min")) is None:
         return f"{name:10s} no estimate  {verdict}: {why}"
     window = m["window_rad_s"]
     band = f"{window[0]:.3g}-{window[1]:.3g} rad/s" if window else "no band"
@@ -37,12 +40,6 @@ def _line(name: str, q: dict, problems: list[str]) -> str:
             f"max |gain| {q['gain_mismatch_max_db']:+.2f} dB  max |phase| "
             f"{q['phase_mismatch_max_deg']:+.1f} deg  MUAD margin {m['margin_min']:.0%}  "
             f"{verdict}: {why}")
-
-
-def _finite(v: object) -> bool:
-    import math
-
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _no_nan(v: object) -> object:
