@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from vsim.core.errors import finite_number
 from vsim.core.labels import readable, significant
 
 #: The mode of a run whose spec names none (its scenario's default).
@@ -93,9 +94,8 @@ def mode_table(outcomes: Sequence[Any]) -> list[dict[str, Any]]:
             runs = by.get(m, [])
             row[f"runs@{m}"] = len(runs)
             row[f"whole@{m}"] = sum(judged_whole(o) for o in runs)
-            row[f"engaged_s@{m}"] = min((float(o.metrics["engaged_s"]) for o in runs
-                                         if isinstance(o.metrics.get("engaged_s"), int | float)),
-                                        default=None)
+            engaged = [finite_number(o.metrics.get("engaged_s")) for o in runs]
+            row[f"engaged_s@{m}"] = min((e for e in engaged if e is not None), default=None)
         for metric in COMPARED:
             means = {m: _mean([o for o in by.get(m, []) if judged_whole(o)], metric)
                      for m in modes}

@@ -153,15 +153,12 @@ def ils_bar_of(metrics: dict[str, Any]) -> list[str] | None:
     return bad
 
 
-#: The failure :func:`vsim.task.metrics.ils_bar` names for a run that never reached the
-#: outer marker.
-NOT_FLOWN = "outer marker to 200 ft not flown"
-
-
 def ils_bar_unjudged(metrics: dict[str, Any], bar: list[str]) -> bool:
     """The run ended before the outer marker with the VSS still engaged (a ``duration_s``
     shorter than the approach): the bar is not judged, neither met nor missed. A trip
     before the outer marker is a miss (the VSS disengaged before the flare)."""
+    from vsim.task.metrics import NOT_FLOWN
+
     return NOT_FLOWN in bar and metrics.get("disengaged_before_flare") is False
 
 

@@ -198,6 +198,10 @@ def _outcome(th: TimeHistory) -> dict[str, Any]:
     return out
 
 
+#: The failure :func:`ils_bar` names for a run that never reached the outer marker.
+NOT_FLOWN = "outer marker to 200 ft not flown"
+
+
 def ils_bar(metrics: Mapping[str, Any], dots: float = 1.0) -> list[str]:
     """Failures of the standard-approach bar (empty list: passed).
 
@@ -210,7 +214,7 @@ def ils_bar(metrics: Mapping[str, Any], dots: float = 1.0) -> list[str]:
     worst = {axis: metrics.get(f"{axis}_dev_max_dots") for axis in ("gs", "loc")}
     flown = {axis: v is not None and math.isfinite(v) for axis, v in worst.items()}
     if not any(flown.values()):  # the run ended before the outer marker, or never got there
-        bad.append("outer marker to 200 ft not flown")
+        bad.append(NOT_FLOWN)
     for axis, v in worst.items():
         if flown[axis] and v > dots:
             bad.append(f"{axis}_dev_max_dots = {v:.2f} > {dots}")
