@@ -31,6 +31,11 @@ class Atmosphere:
         """
         self._wind = (float(north_fps), float(east_fps), float(down_fps))
 
+    @property
+    def wind_ned_fps(self) -> tuple[float, float, float]:
+        """The steady wind :meth:`set_wind` gave (north, east, down), ft/s."""
+        return self._wind
+
     def _apply_wind(self, calm: bool = False) -> None:
         n, e, d = (0.0, 0.0, 0.0) if calm else self._wind
         # JSBSim's initial condition owns the horizontal wind (run_ic re-applies it); the

@@ -226,6 +226,7 @@ def allowed_frame_rates(host_hz: float, most: int = 12) -> list[str]:
 def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = None) -> Setup:
     """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
     t0 = time.perf_counter()
+    own_host = host is None  # a caller's host (calibration, tests) linearizes itself
     if host is None:
         if scenario.aircraft not in ("linear", "linear_dlc"):
             from vsim.host.model import find_aircraft
@@ -251,11 +252,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     model = cfg.model
     feel = elevator_feel(model, cfg.stick_travel_in_per_g, cfg.stick_force_lb_per_g,
                          kind=scenario.long.feel, vt_ref_fps=trim.vt_fps)
-    # matrices and names (vsim.core.statespace): the run's designs are cached, so a run
-    # designed before never imports python-control (docs/outputs.md, fixed cost)
-    matrices = getattr(host, "linearize_matrices", None)
-    host_lin = matrices() if matrices is not None else StateSpace.of(host.linearize())
-    host.reset()
+    host_lin = _host_linearization(host, own_host)
     gains = design_pitch_gains(
         host_lin, dt_s,
         max_crossover_rad_s=scenario.long.max_crossover_rad_s,
@@ -301,6 +298,27 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     return Setup(host, trim, model, feel, law, gains, engine, ff, lateral, pilot, dt_s, meta,
                  n_frame, lateral_trim=lateral_trim, six_dof=six,
                  lateral_follow=follow if six is None else None)
+
+
+def _host_linearization(host: Any, own_host: bool) -> Any:
+    """The host's linear model about its trim, as matrices and names.
+
+    A JSBSim host that :func:`prepare` made is linearized on a fresh host of its own,
+    cached (:func:`vsim.host.lin_cache.run_linearization`): the run's host stays as its
+    trim left it, so a run flies the same bits whether the matrices were measured or
+    read, and needs no reset (a re-trim) after. A host a caller passed in linearizes
+    itself and is reset, as before (calibration and tests hold to those bits).
+    Matrices and names (vsim.core.statespace): the run's designs are cached, so a run
+    designed before never imports python-control (docs/outputs.md, fixed cost).
+    """
+    if own_host and hasattr(host, "native"):  # the JSBSim host, not the linear stand-in
+        from vsim.host.lin_cache import run_linearization
+
+        return run_linearization(host)
+    matrices = getattr(host, "linearize_matrices", None)
+    host_lin = matrices() if matrices is not None else StateSpace.of(host.linearize())
+    host.reset()
+    return host_lin
 
 
 def _trim_text(trim: Any) -> str:
