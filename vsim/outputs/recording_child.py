@@ -8,9 +8,12 @@ is replaced after :data:`RECORDINGS_PER_CHILD` of them, giving all of it back; t
 worker never imports rerun. The child writes while the parent draws the report.
 
 ``vsim run`` writes its recording so too, for speed (issue 25's fixed cost): the child is
-started as soon as the scenario is read (:func:`prestart`) and imports rerun while the
-parent trims and flies; the recording is then written on the second core while the
-parent draws the report, and the parent imports neither rerun nor pandas.
+started as soon as the scenario is read (:func:`prestart`) and imports rerun and
+matplotlib while the parent trims and flies; the recording is then written on the second
+core while the parent draws the report, and the parent imports neither rerun nor pandas.
+Once its recording is written, the child draws the report's figures from the last one
+back while the parent draws them from the first on (:class:`FigureClaims`), so the
+report's figures too are drawn on both cores.
 
 Why one child for several recordings: a child's start (Python, numpy, pyarrow, rerun)
 costs 1.2 s of CPU, as much as the recording; a child per run made a 60-s approach
@@ -31,6 +34,7 @@ import contextlib
 import errno
 import os
 import pickle
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -67,13 +71,14 @@ class _Process:
         self.proc.stdin.write(len(payload).to_bytes(_HEAD, "little") + payload)
         self.proc.stdin.flush()
 
-    def receive(self, target: Path) -> None:
-        """The child's answer; OSError naming ``target`` when it failed or died."""
+    def receive(self, target: Path) -> dict[int, str | None]:
+        """The child's answer: the report's figures it drew (by index); OSError naming
+        ``target`` when it failed or died."""
         head = self.proc.stdout.read(_HEAD)
         reply = (pickle.loads(self.proc.stdout.read(int.from_bytes(head, "little")))
                  if len(head) == _HEAD else None)
         if reply is not None and reply[0] == "ok":
-            return
+            return reply[2]
         if reply is None:  # it died: its exit status and its last line of error
             self.kill()
             self.err.seek(0)
@@ -132,8 +137,31 @@ def _forget(proc: _Process) -> None:
         _threads.process = None
 
 
+class FigureClaims:
+    """Who draws each of a report's figures, when two processes share them: the first to
+    create figure ``i``'s file in ``folder`` (``O_EXCL``: one of two creations fails)."""
+
+    def __init__(self, folder: str | Path) -> None:
+        self.folder = Path(folder)
+
+    def take(self, index: int) -> bool:
+        """True when this process is the first to take figure ``index``."""
+        try:
+            os.close(os.open(self.folder / str(index), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            return False
+        except FileNotFoundError:  # the folder is gone: the other stopped sharing
+            return False
+        return True
+
+
 class RecordingChild:
     """One run's recording, sent to this thread's child: then :meth:`wait` ed for.
+
+    With ``figures_case`` (not ``False``), the child also draws some of the run's report
+    figures once the recording is written (:func:`vsim.outputs.report.draw_taken`), while
+    this process draws the others: the object is the report's
+    :class:`vsim.outputs.report.FigureShare`.
 
     Parameters
     ----------
@@ -143,21 +171,30 @@ class RecordingChild:
         Its folder (the file is ``out_dir/recording.rrd``).
     metrics, rows, rate_hz :
         :func:`vsim.outputs.recording.write_recording`'s.
+    figures_case : str or None or False
+        The report's test-input case (:func:`vsim.outputs.report.build_report`'s
+        ``case``) when the child shares its figures; False: it draws none.
     """
 
     def __init__(self, th: TimeHistory, out_dir: str | Path, *,
                  metrics: Mapping[str, Any] | None, rows: Sequence[Mapping[str, Any]] | None,
-                 rate_hz: float | None) -> None:
+                 rate_hz: float | None, figures_case: str | None | bool = False) -> None:
         from vsim.analysis.hq import flown_configurations
 
         # graded here, where the report grades them too (cached): the child would
         # otherwise import python-control and design the model airplanes to grade them
         flown = flown_configurations(th.meta)
+        self._claims = (None if figures_case is False else
+                        FigureClaims(tempfile.mkdtemp(prefix="vsim-figures-")))
+        figures = (None if self._claims is None else
+                   {"claims": str(self._claims.folder), "case": figures_case})
         payload = pickle.dumps(
             {"th": th, "out_dir": str(out_dir), "metrics": dict(metrics or {}),
-             "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz, "flown": list(flown)},
+             "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz, "flown": list(flown),
+             "figures": figures},
             protocol=pickle.HIGHEST_PROTOCOL)
         self.target = Path(out_dir) / "recording.rrd"
+        self._answer: dict[int, str | None] | OSError | None = None
         self._proc: _Process | None = _process()
         try:
             self._proc.send(payload)
@@ -168,6 +205,16 @@ class RecordingChild:
             with contextlib.suppress(OSError):  # dead at its start too: wait() says why
                 self._proc.send(payload)
 
+    def take(self, index: int) -> bool:
+        """Whether this process draws report figure ``index`` (the child did not take it)."""
+        return self._claims is None or self._claims.take(index)
+
+    def drawn(self) -> dict[int, str | None]:
+        """The figures the child drew, once it has answered; ``{}`` if it failed (its
+        error is raised by :meth:`wait`)."""
+        answer = self._receive()
+        return {} if isinstance(answer, OSError) else answer
+
     def wait(self) -> Path:
         """The recording, once the child has written it.
 
@@ -177,23 +224,37 @@ class RecordingChild:
             The child failed (the machine's error, as a full disk is), naming the file:
             its error, or its exit status and last line of error if it died.
         """
+        answer = self._receive()
+        if isinstance(answer, OSError):
+            raise answer
+        return self.target
+
+    def _receive(self) -> dict[int, str | None] | OSError:
+        """The child's one answer, read once (the figures, or its error)."""
+        if self._answer is not None:
+            return self._answer
         proc, self._proc = self._proc, None
         if proc is None:
-            raise OSError(f"{self.target}: the recording was stopped")
+            self._drop_claims()
+            self._answer = OSError(f"{self.target}: the recording was stopped")
+            return self._answer
         try:
-            proc.receive(self.target)
-        except OSError:
+            self._answer = proc.receive(self.target)
+        except OSError as exc:
             # an error answered leaves the child alive, reading: ended here, not left
             # running, its pipes and error file open, until the collector finds it
             _forget(proc)
             proc.kill()
             proc.err.close()
-            raise
+            self._answer = exc
+            return exc
+        finally:  # answered (or dead): it takes no more
+            self._drop_claims()
         proc.written += 1
         if proc.written >= RECORDINGS_PER_CHILD:  # its streams given back, a new one next
             _forget(proc)
             proc.close()
-        return self.target
+        return self._answer
 
     def stop(self) -> None:
         """End the child if this recording is still being written (Ctrl-C, an error)."""
@@ -201,6 +262,12 @@ class RecordingChild:
             self._proc.kill()
             _forget(self._proc)
             self._proc = None
+        self._drop_claims()
+
+    def _drop_claims(self) -> None:
+        if self._claims is not None:
+            shutil.rmtree(self._claims.folder, ignore_errors=True)
+            self._claims = None
 
 
 def _child_env() -> dict[str, str]:
@@ -219,20 +286,37 @@ def main() -> int:
     while len(head := inp.read(_HEAD)) == _HEAD:
         args = pickle.loads(inp.read(int.from_bytes(head, "little")))
         from vsim.core.memory import release_freed_memory
-        from vsim.outputs.recording import write_recording
 
-        try:
-            write_recording(args["th"], args["out_dir"], metrics=args["metrics"],
-                            rows=args["rows"], rate_hz=args["rate_hz"], flown=args["flown"])
-            reply: tuple[str, str] = ("ok", "")
-        except Exception as exc:  # noqa: BLE001 - the parent raises it, naming the file
-            traceback.print_exc()
-            reply = ("error", f"{type(exc).__name__}: {exc}")
+        reply = _write(args)
         release_freed_memory()
         data = pickle.dumps(reply)
         out.write(len(data).to_bytes(_HEAD, "little") + data)
         out.flush()
     return 0
+
+
+def _write(args: dict[str, Any]) -> tuple[str, str, dict[int, str | None]]:
+    """One recording, then the report figures it takes: ("ok", "", figures) or
+    ("error", why, {}) (then it takes none: the parent draws them all)."""
+    from vsim.outputs.recording import write_recording
+
+    try:
+        write_recording(args["th"], args["out_dir"], metrics=args["metrics"],
+                        rows=args["rows"], rate_hz=args["rate_hz"], flown=args["flown"])
+    except Exception as exc:  # noqa: BLE001 - the parent raises it, naming the file
+        traceback.print_exc()
+        return ("error", f"{type(exc).__name__}: {exc}", {})
+    figures = args.get("figures")
+    if figures is None:
+        return ("ok", "", {})
+    from vsim.outputs.report import draw_taken
+
+    try:
+        return ("ok", "", draw_taken(args["th"], figures["case"],
+                                     FigureClaims(figures["claims"]).take))
+    except Exception:  # noqa: BLE001 - the parent draws what was taken, raising it there
+        traceback.print_exc()
+        return ("ok", "", {})
 
 
 def _exit_now(code: int) -> None:
@@ -265,6 +349,11 @@ def _warm_up() -> None:
     # rerun's archetypes build their arrays with pa.array, whose first call imports
     # pandas (pyarrow asks it whether the array is a Series): that import too, now
     pa.array(np.zeros(1))
+    # the report's figures it may share (RecordingChild's figures_case): matplotlib too
+    import vsim.outputs.report  # noqa: F401
+    from vsim.core.figures import new_figure
+
+    new_figure(1.0, 1.0)
 
 
 if __name__ == "__main__":

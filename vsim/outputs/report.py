@@ -18,7 +18,7 @@ import html
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -1325,21 +1325,78 @@ def section_slug(name: str) -> str:
     return name.split(" (")[0].lower().replace(" ", "-")
 
 
+class FigureShare(Protocol):
+    """Another process drawing some of a report's figures while this one draws the rest.
+
+    :class:`vsim.outputs.recording_child.RecordingChild` is one: the recording's child,
+    once its recording is written, takes figures from the last one back while this
+    process takes them from the first one on (:func:`draw_taken`), each figure once.
+    """
+
+    def take(self, index: int) -> bool:
+        """Whether this process draws figure ``index`` (False: the other took it)."""
+        ...
+
+    def drawn(self) -> Mapping[int, str | None]:
+        """The other's figures' markup by index, once drawn; ``{}`` if it failed."""
+        ...
+
+
 def _figures(
-    th: TimeHistory, bar_deg: float | None
+    th: TimeHistory, bar_deg: float | None, share: FigureShare | None = None
 ) -> tuple[tuple[str, str | None, str, str | None], ...]:
     """(section name, figure markup or None, caption, why absent) of every figure, in order.
 
     The markup is :func:`vsim.core.figures.figure_html`'s inline SVG (see :func:`_sections`).
+    With ``share``, this process draws figures from the first on while the other takes
+    them from the last back (they meet where one finds the next one taken); any the other
+    took but did not send (it failed) are drawn here, so its error is raised here too.
     """
-    out = []
-    for name, draw, caption, why_absent in _sections(th, bar_deg):
-        fig = draw()
-        if fig is not None:
-            fit_to_pixels(fig, fig.dpi)
-            unlabelled_x_axes_as_lines(fig)
-        out.append((name, None if fig is None else figure_html(fig, name), caption, why_absent))
-    return tuple(out)
+    sections = _sections(th, bar_deg)
+    mine: dict[int, str | None] = {}
+    for i, section in enumerate(sections):
+        if share is not None and not share.take(i):
+            break
+        mine[i] = _markup(section)
+    theirs = share.drawn() if share is not None and len(mine) < len(sections) else {}
+    return tuple(
+        (name, mine[i] if i in mine else theirs[i] if i in theirs else _markup(sections[i]),
+         caption, why_absent)
+        for i, (name, _, caption, why_absent) in enumerate(sections))
+
+
+def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool]
+               ) -> dict[int, str | None]:
+    """The report's figures this process takes, from the last one back (the other side of
+    :func:`_figures`' ``share``): markup (None: no figure) by index.
+
+    Parameters
+    ----------
+    th : TimeHistory
+    case : str, optional
+        The test-input case, as :func:`build_report`'s.
+    take : callable
+        ``take(index)``: True when this process draws that figure; the first False ends.
+    """
+    sections = _sections(th, _cal_bar_deg(case))
+    out: dict[int, str | None] = {}
+    with _collector_held():
+        for i in reversed(range(len(sections))):
+            if not take(i):
+                break
+            out[i] = _markup(sections[i])
+    return out
+
+
+def _markup(section: tuple[str, Callable[[], Any], str, str | None]) -> str | None:
+    """One section's figure as inline SVG markup; None when it has none."""
+    name, draw = section[0], section[1]
+    fig = draw()
+    if fig is None:
+        return None
+    fit_to_pixels(fig, fig.dpi)
+    unlabelled_x_axes_as_lines(fig)
+    return figure_html(fig, name)
 
 
 def _cal_bar_deg(case: str | None) -> float | None:
@@ -1411,6 +1468,7 @@ def build_report(
     case: str | None = None,
     table_i: Mapping[str, Any] | None = None,
     path: str | Path | None = None,
+    share: FigureShare | None = None,
 ) -> Path:
     """Write the self-contained HTML report of one run.
 
@@ -1431,6 +1489,9 @@ def build_report(
         default ``th.meta.table_i``.
     path : path, optional
         Exact file to write.
+    share : FigureShare, optional
+        Another process that draws some of the figures meanwhile (the recording's
+        child): the same page, sooner on two cores.
 
     Returns
     -------
@@ -1445,7 +1506,7 @@ def build_report(
     parts = _head_html(th, rows, metrics, stop_s)
     parts += _verdicts_html(th, metrics, rows, case)
     parts += _lateral_match_html(th, table_i, tol)
-    parts += _figure_sections_html(th, case)
+    parts += _figure_sections_html(th, case, share)
     parts.append(frequency_section_html(th))  # a sweep's Bode figure and MUAD verdicts
     parts += _events_html(th, stop_s)
     parts += _run_html(th, stop_s)
@@ -1553,11 +1614,12 @@ def _lateral_match_html(th: TimeHistory, table_i: Mapping[str, Any] | None,
     return parts
 
 
-def _figure_sections_html(th: TimeHistory, case: str | None) -> list[str]:
+def _figure_sections_html(th: TimeHistory, case: str | None,
+                          share: FigureShare | None = None) -> list[str]:
     """One section per figure, with its caption, or why it is absent."""
     parts = []
     with _collector_held():
-        figures = _figures(th, _cal_bar_deg(case))
+        figures = _figures(th, _cal_bar_deg(case), share)
     for name, markup, caption, why_absent in figures:
         slug = section_slug(name)
         if markup is None:

@@ -321,7 +321,9 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
     """Write the recording and the report as asked; their wall times, s, by file.
 
     ``apart``: the recording by a child process, started first and waited for after the
-    report (its time is then from its start to its end, beside the report's).
+    report (its time is then from its start to its end, beside the report's); with a
+    report too, the child then draws some of its figures while this process draws the
+    others (:class:`vsim.outputs.report.FigureShare`).
     """
     timings: dict[str, float] = {}
     child = None
@@ -330,7 +332,8 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
         from vsim.outputs.recording_child import RecordingChild
 
         child = RecordingChild(th, out, metrics=flat, rows=rows,
-                               rate_hz=_rate_hz(recording_rate_hz))
+                               rate_hz=_rate_hz(recording_rate_hz),
+                               figures_case=chosen if report else False)
     try:
         if recording and not apart:
             from vsim.outputs.recording import write_recording
@@ -345,7 +348,8 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
             from vsim.outputs.report import build_report
 
             t0 = time.perf_counter()
-            build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i)
+            build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i,
+                         share=child)
             timings["report_s"] = time.perf_counter() - t0
             log_written(out / "report.html", t0)
         if child is not None:

@@ -1,0 +1,133 @@
+"""A run's report figures shared with the recording's child (issue 25's fixed cost).
+
+The child, once its recording is written, draws figures from the last one back while the
+run's process draws them from the first one on (vsim.outputs.report.FigureShare); the
+page must be the one a single process draws, whoever drew which figure.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+
+import pytest
+from conftest import SCENARIOS
+
+from vsim.outputs import recording_child
+from vsim.outputs import report as rep
+from vsim.outputs.recording_child import FigureClaims, RecordingChild
+from vsim.outputs.write import run_metrics, write_outputs
+
+
+@pytest.fixture(scope="module")
+def short_approach():
+    """The shipped ILS approach's first 4 s, flown: every figure of its report has data."""
+    from vsim.sim.runner import run
+    from vsim.sim.scenario import load_scenario
+
+    sc = load_scenario(SCENARIOS / "ils_standard.toml")
+    return run(dataclasses.replace(sc, duration_s=4.0))
+
+
+@pytest.fixture()
+def own_child(monkeypatch):
+    """A recording child of this test's own (not one another test left running)."""
+    monkeypatch.setattr(recording_child, "_threads", threading.local())
+    yield
+    recording_child.close()
+
+
+@pytest.fixture(scope="module")
+def alone(short_approach):
+    """The figures as one process draws them all."""
+    with rep._collector_held():
+        return rep._figures(short_approach, rep._cal_bar_deg(None))
+
+
+def test_the_childs_figures_are_the_ones_this_process_draws(short_approach, alone, tmp_path,
+                                                           own_child):
+    """Given every figure (this process takes none before it asks), the child's markup
+    is byte for byte what this process draws: fonts, ids and numbers alike."""
+    th = short_approach
+    metrics, rows = run_metrics(th)
+    child = RecordingChild(th, tmp_path, metrics=metrics, rows=rows, rate_hz=10.0,
+                           figures_case=None)
+    theirs = child.drawn()
+    child.wait()
+    assert sorted(theirs) == list(range(len(alone))) and len(alone) == 5
+    assert [theirs[i] for i in range(len(alone))] == [m for _, m, _, _ in alone]
+    assert all(m and m.startswith("<div class='figure'") for m in theirs.values())
+    assert not child._claims  # its claims folder is gone with the answer
+
+
+class _Split:
+    """A share where the other process takes figures ``first_theirs`` on; ``fail``: it
+    drew them but never sent them (it failed)."""
+
+    def __init__(self, th, first_theirs: int, fail: bool = False) -> None:
+        self.th, self.first, self.fail, self.asked = th, first_theirs, fail, 0
+
+    def take(self, index: int) -> bool:
+        return index < self.first
+
+    def drawn(self):
+        self.asked += 1
+        if self.fail:
+            return {}
+        return rep.draw_taken(self.th, None, lambda i: i >= self.first)
+
+
+@pytest.mark.parametrize(("first_theirs", "fail"),
+                         [(0, False), (2, False), (4, False), (5, False), (2, True)])
+def test_every_split_of_the_figures_gives_the_page_one_process_draws(short_approach, alone,
+                                                                     first_theirs, fail):
+    th = short_approach
+    share = _Split(th, first_theirs, fail)
+    with rep._collector_held():
+        shared = rep._figures(th, rep._cal_bar_deg(None), share)
+    assert shared == alone
+    assert share.asked == (first_theirs < 5)  # asked only when it took some
+
+
+def test_each_figure_is_taken_once_by_two_claimants(tmp_path):
+    """Taken from both ends, as the run and its child do, every index goes to exactly one,
+    and a claims folder removed (the run stopped sharing) takes nothing more."""
+    a, b = FigureClaims(tmp_path), FigureClaims(tmp_path)
+    got_a = [i for i in range(5) if a.take(i)]
+    assert got_a == [0, 1, 2, 3, 4]
+    assert not any(b.take(i) for i in range(5))
+    c, d = FigureClaims(tmp_path / "x"), FigureClaims(tmp_path / "x")
+    (tmp_path / "x").mkdir()
+    assert c.take(0) and d.take(4) and not d.take(0) and c.take(1)
+    (tmp_path / "x" / "0").unlink()
+    for f in (tmp_path / "x").iterdir():
+        f.unlink()
+    (tmp_path / "x").rmdir()
+    assert not c.take(2)
+
+
+def test_a_run_written_with_its_child_has_the_report_a_lone_process_writes(
+        short_approach, tmp_path, own_child):
+    th = short_approach
+    write_outputs(th, tmp_path / "shared", recording_apart=True)
+    write_outputs(th, tmp_path / "alone", recording=False)
+    shared, alone = ((tmp_path / f / "report.html").read_bytes() for f in ("shared", "alone"))
+    assert shared == alone
+    assert (tmp_path / "shared" / "recording.rrd").stat().st_size > 0
+
+
+def test_a_child_whose_recording_fails_leaves_the_report_whole_and_says_so(
+        short_approach, tmp_path, own_child):
+    """The recording fails (its folder is a file); the child then takes no figure, this
+    process draws them all, and the error names the recording."""
+    th = short_approach
+    metrics, rows = run_metrics(th)
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("")
+    child = RecordingChild(th, not_a_folder, metrics=metrics, rows=rows, rate_hz=10.0,
+                           figures_case=None)
+    rep.build_report(th, tmp_path / "out", metrics=metrics, rows=rows, share=child)
+    with pytest.raises(OSError, match=r"the recording's process failed \(exit 1\)"):
+        child.wait()
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert page.count("<div class='figure'") == 5
