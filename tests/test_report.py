@@ -11,10 +11,9 @@ import pytest
 
 from vsim.cli.main import main
 from vsim.core.history import Event, TimeHistory
-from vsim.core.run_meta import RunMeta
+from vsim.core.run_meta import DESIGNED_AT_START, RunMeta
 from vsim.outputs.report import table_i_rows, thin_for_plot
 from vsim.outputs.write import write_outputs
-from vsim.vss.lateral_setup import DESIGNED_AT_START
 
 DT_S = 1.0 / 120.0
 LONG_Q = ("theta_deg", "q_deg_s", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g", "vt_fps")

@@ -27,6 +27,10 @@ import numpy as np
 #: every metric keep their exact times and the full rate.
 RECORDING_RATE_HZ = 10.0
 
+#: How :attr:`RunMeta.lat_gains` starts when no cached calibration fitted the run
+#: (vsim.vss.lateral_setup designs them; vsim.outputs.report then says how to calibrate).
+DESIGNED_AT_START = "designed at the run's start"
+
 #: Field metadata of the parts only some runs have: left out of the JSON when None,
 #: as vsim wrote them before there was a RunMeta.
 _OPTIONAL = {"optional": True}

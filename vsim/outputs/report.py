@@ -27,9 +27,8 @@ from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, legend_above, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
 from vsim.core.labels import UNITS, name_and_unit, readable, significant, split_unit
-from vsim.core.run_meta import RunMeta
+from vsim.core.run_meta import DESIGNED_AT_START, RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
-from vsim.vss.lateral_setup import DESIGNED_AT_START
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
 #: the legend's name of each model airplane (``meta.long_model``, ``meta.lat_model``)

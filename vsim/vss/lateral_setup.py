@@ -13,6 +13,7 @@ import time
 from typing import Any
 
 from vsim.core.errors import VsimError
+from vsim.core.run_meta import DESIGNED_AT_START
 from vsim.vss import gain_design
 from vsim.vss import gains as cache
 from vsim.vss.feedback import (
@@ -23,10 +24,6 @@ from vsim.vss.feedback import (
     host_surface_limits,
 )
 from vsim.vss.sensors import SensorSpec
-
-#: How ``RunMeta.lat_gains`` starts when no cached calibration fitted the run
-#: (vsim.outputs.report then says how to calibrate the gains).
-DESIGNED_AT_START = "designed at the run's start"
 
 log = logging.getLogger(__name__)
 
