@@ -23,16 +23,20 @@ from vsim.vss.feedback import LateralGains, ResponseFeedback
 from vsim.vss.gain_design import target_model
 from vsim.vss.sensors import SensorSpec
 
+#: A grid of four points for the cache's test: what it checks (the run's host never
+#: re-trimmed, the file read back to the same bits) does not depend on the grid's size,
+#: and it costs 4 JSBSim trims where the run's grid costs 65
+SMALL_GRID = ((0.93, 1.0), (-1.0, 0.0))
+
 
 @dataclass(frozen=True)
 class Measured:
-    """The run's schedule about 206 ft/s, -3 deg, measured once for the module (65 JSBSim
-    trims), and the run's host around it."""
+    """A schedule measured once for the module into an empty cache (on ``SMALL_GRID``),
+    and the run's host around it."""
 
     host: object  # the run's B26: trimmed before the schedule was measured
     cond: FlightCondition
     schedule: object  # vsim.host.trim_schedule.LateralTrimSchedule
-    trim_before: object  # the run's host's own trim at ``cond``
     state_before: np.ndarray  # its measurements before the schedule, and after
     state_after: np.ndarray
     cache: Path  # the user cache it was written into
@@ -40,31 +44,48 @@ class Measured:
 
 @pytest.fixture(scope="module")
 def measured(tmp_path_factory):
-    from vsim.host.trim_schedule import run_trim_schedule
+    from vsim.host import trim_schedule
+
+    full_grid = trim_schedule.lateral_trim_schedule
+
+    def small(own, cond):
+        return full_grid(own, cond, *SMALL_GRID)
 
     cache = tmp_path_factory.mktemp("cache")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("VSIM_CACHE_DIR", str(cache))
+        mp.setattr(trim_schedule, "lateral_trim_schedule", small)
         host = runner.make_host("B26", None)
         cond = FlightCondition()
-        trim_before = host.trim(cond)
+        host.trim(cond)
         state_before = host.read().copy()
-        schedule = run_trim_schedule(host, cond)
-        return Measured(host, cond, schedule, trim_before, state_before, host.read().copy(),
-                        cache)
+        schedule = trim_schedule.run_trim_schedule(host, cond)
+        return Measured(host, cond, schedule, state_before, host.read().copy(), cache)
 
 
 @pytest.fixture(scope="module")
-def b26_schedule(measured):
-    """A B26 to trim fresh points on, and the run's schedule."""
-    return measured.host, measured.cond, measured.schedule
+def b26_schedule():
+    """A B26 trimmed at the run's condition (to trim fresh points on), its trim, and the
+    run's schedule on its own 65-point grid.
+
+    The schedule is the one a run reads: from the user's cache when a run (or an earlier
+    session) measured it for these host files and this code, else measured now (65 JSBSim
+    trims, about 10 s) and kept there. A read one is the measured one to the bit
+    (``test_run_schedule_is_cached_and_leaves_the_run_host_alone``).
+    """
+    from vsim.host.trim_schedule import run_trim_schedule
+
+    host = runner.make_host("B26", None)
+    cond = FlightCondition()
+    trim = host.trim(cond)
+    return host, cond, trim, run_trim_schedule(host, cond)
 
 
 def test_schedule_gives_jsbsims_trim_between_its_points(b26_schedule):
     """Off the grid (its rows 175-241 ft/s, gamma -7..5 deg a degree apart) a fresh JSBSim trim's
     aileron and rudder are read back from the throttle and airspeed within 0.05 and
     0.02 deg, over a 3 deg span of aileron."""
-    host, cond, sched = b26_schedule
+    host, cond, _, sched = b26_schedule
     for vt, gam in ((190.0, -4.5), (225.0, 0.5), (215.0, 3.5)):
         tr = host.trim(replace(cond, vt_fps=vt, gamma_deg=gam))
         ail, rud = sched.surfaces(np.array([tr.throttle]), np.array([tr.vt_fps]))
@@ -76,7 +97,7 @@ def test_more_power_needs_right_aileron_and_more_speed_less(b26_schedule):
     """Propellers turning clockwise seen from behind (the B26's sense 1) roll it left: the
     trim aileron goes negative (right roll, docs/conventions.md) with power, by more than
     2 deg from idle descent to climb power, and a faster airplane needs less of it."""
-    _, cond, sched = b26_schedule
+    _, cond, _, sched = b26_schedule
     thr = np.array([0.4, 0.8, 0.8])
     vt = np.array([cond.vt_fps, cond.vt_fps, 1.15 * cond.vt_fps])
     ail, _ = sched.surfaces(thr, vt)
@@ -130,13 +151,17 @@ def test_run_schedule_is_cached_and_leaves_the_run_host_alone(measured, monkeypa
     monkeypatch.setenv("VSIM_CACHE_DIR", str(measured.cache))
     assert np.array_equal(measured.state_after, measured.state_before)  # never re-trimmed
     assert list((measured.cache / "trim_schedules").glob("*.json"))
+    assert measured.schedule.throttle.shape == (2, 2)  # measured on the small grid
     read = run_trim_schedule(measured.host, measured.cond)
     for name in ("vt_fps", "throttle", "aileron_rad", "rudder_rad"):
         assert np.array_equal(getattr(read, name), getattr(measured.schedule, name)), name
-    # the measured trim aileron at the run's condition is the run's own trim's (same host
-    # file, same condition; fresh hosts agree to JSBSim's trim tolerance)
-    tr = measured.trim_before
-    ail, _ = measured.schedule.surfaces(np.array([tr.throttle]), np.array([measured.cond.vt_fps]))
+
+
+def test_the_schedule_at_the_runs_condition_is_the_runs_own_trim(b26_schedule):
+    """The run's schedule's aileron at the run's trim throttle and speed is the run's own
+    trim's (same host file, same condition; fresh hosts agree to JSBSim's trim tolerance)."""
+    _, cond, tr, sched = b26_schedule
+    ail, _ = sched.surfaces(np.array([tr.throttle]), np.array([cond.vt_fps]))
     assert abs(ail[0] - tr.aileron_rad) * RAD2DEG < 0.05
 
 
