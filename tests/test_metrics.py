@@ -212,14 +212,27 @@ def test_input_case_from_meta_or_argument():
 
 
 def test_a_lateral_input_is_not_one_of_cals_pitch_cases():
-    """Seed 001's step/doublet bars are for elevator inputs (Figs. 2-10), not a wheel step."""
+    """Seed 001's step/doublet bars are for elevator inputs (Figs. 2-10), not a wheel step.
+
+    A run's metadata carries the scenario's own ``input_kind`` and ``inputs`` (checked on
+    one prepared run, the pitch step's); the four files are judged from those. (A prepare
+    of each cost 5-7 s of CPU: the lateral files design their gains on the linear host.)
+    """
     from vsim.core.paths import scenarios_dir
+    from vsim.core.run_meta import RunMeta
     from vsim.sim.runner import prepare
 
+    def scenario(name):
+        return load_scenario(scenarios_dir() / name, aircraft="linear", lat="C5A")
+
+    step = scenario("long_step_case5.toml")
+    meta = prepare(step).meta
+    assert (meta.input_kind, meta.inputs) == (step.input_kind, step.input_specs)
+    assert input_case(TimeHistory(np.arange(3.0), {}, meta=meta)) == "step"
     for name, case in (("lat_fig15_17_aileron.toml", None), ("lat_fig18_19_rudder.toml", None),
                        ("long_step_case5.toml", "step"), ("long_doublet_case5.toml", "doublet")):
-        meta = prepare(load_scenario(scenarios_dir() / name, aircraft="linear",
-                                     lat="C5A")).meta
+        sc = scenario(name)
+        meta = RunMeta(input_kind=sc.input_kind, inputs=sc.input_specs)
         assert input_case(TimeHistory(np.arange(3.0), {}, meta=meta)) == case, name
 
 
