@@ -186,7 +186,10 @@ VERBOSE_LINES = ("scenario 'ils_standard' loaded from", "host B26 loaded in",
                  "wrote recording.rrd (", "wrote metrics.json (")
 
 
-@pytest.mark.parametrize("argv", [["-v"], [], ["-q"]])
+# -q in the slow lane (a 2 s ILS run with its outputs, 3.5 CPU-s): the fast lane has the
+# default's case here (no stage line without -v) and -q's logger level, WARNING, above
+# the default's (test_quiet_and_verbose_set_the_vsim_logger)
+@pytest.mark.parametrize("argv", [["-v"], [], pytest.param(["-q"], marks=pytest.mark.slow)])
 def test_verbose_tells_the_stages_and_only_verbose(tmp_path, argv, capsys):
     """``-v`` puts a debug line on stderr for each stage of a short ILS run; the default
     and ``-q`` none of them."""
