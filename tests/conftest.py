@@ -18,6 +18,7 @@ set wind on or edit what they give; a test that flies ``b26_trimmed`` resets it 
 from __future__ import annotations
 
 import os
+import subprocess
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -38,6 +39,26 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 #: The shipped model data (aircraft, C-5A tables, gains): read-only.
 MODELS = ROOT / "models"
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """Detach the disks test_run_folder mounted in a session that never tore them down.
+
+    Its tmpfs disks (a read-only one among them) are unmounted by its fixtures; a session
+    killed before its teardown leaves them mounted inside a folder that pytest later moves
+    to ``garbage-*`` and then cannot delete, warning in every session after. Only mounts
+    in those folders are touched: pytest renames a folder to ``garbage-`` once no session
+    holds it.
+    """
+    try:
+        mounts = Path("/proc/self/mounts").read_text().splitlines()
+    except OSError:
+        return
+    for line in mounts:
+        fields = line.split()
+        if len(fields) > 2 and fields[2] == "tmpfs" and "/pytest-of-" in fields[1] \
+                and "/garbage-" in fields[1]:
+            subprocess.run(["umount", "-l", fields[1]], capture_output=True, check=False)
 
 
 #: A one-second pitch step on the linear host: the cheapest whole run.

@@ -142,11 +142,26 @@ def _tmpfs(where: Path, size: str) -> Path:
     return where
 
 
+def _unmount(disk: Path) -> None:
+    """Take ``disk`` away so that pytest can delete its folder later.
+
+    A plain ``umount`` can meet a busy disk (a process of the run still holding a file
+    there), and a disk left mounted read-only made every later session's clean-up of
+    /tmp/pytest-of-<user> warn that it could not remove it: then detach it lazily (gone
+    from the tree now, freed when its last user lets go), or at least make it writable.
+    """
+    for cmd in (["umount", str(disk)], ["umount", "-l", str(disk)],
+                ["mount", "-o", "remount,rw", str(disk)]):
+        if subprocess.run(cmd, capture_output=True).returncode == 0:
+            break
+    assert not os.path.ismount(disk), f"{disk} is still mounted"
+
+
 @pytest.fixture
 def small_disk(tmp_path):
     disk = _tmpfs(tmp_path / "disk", "200k")
     yield disk
-    subprocess.run(["umount", str(disk)], check=False)
+    _unmount(disk)
 
 
 @pytest.mark.parametrize("checked", [True, False], ids=["free-space check", "writes fail"])
@@ -176,14 +191,14 @@ def test_a_run_folder_that_is_a_mount_point_is_written_and_rewritten(tmp_path, c
         assert sorted(p.name for p in disk.iterdir()) == ["history.parquet", "metrics.json"]
         assert main(["report", str(disk)]) == 0
     finally:
-        subprocess.run(["umount", str(disk)], check=False)
+        _unmount(disk)
 
 
 @pytest.fixture
 def read_only_disk(tmp_path):
     disk = _tmpfs(tmp_path / "ro", "4m")
     yield disk
-    subprocess.run(["umount", str(disk)], check=False)
+    _unmount(disk)
 
 
 def _remount_ro(disk: Path) -> None:
