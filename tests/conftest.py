@@ -24,8 +24,15 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-import pytest
+# One BLAS thread per test process, set before numpy loads OpenBLAS: the fast lane runs
+# one worker a core, and OpenBLAS's own threads (one a core, spinning while they wait)
+# only fought the other worker for it. The least-squares fits (identification, the gain
+# designs) took 12.6 CPU-s in test_identify_hold and test_calibration_amplitude with them,
+# 4.3 without, at the same results; the processes the tests start inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 if TYPE_CHECKING:
     from vsim.core.history import TimeHistory
