@@ -1,10 +1,13 @@
 """Live viewing (vsim run --spawn / --connect): the sink set-up, without a viewer.
 
-Nothing listens at the address the run streams to: the run must neither hang nor fail,
-its folder is written as without a viewer, and the feed saw the rows as they flew.
+Nothing listens at the address the run streams to, or what listens hangs up at once: the
+run must neither hang nor fail, its folder is written as without a viewer, and the feed
+saw the rows as they flew.
 """
 
 import socket
+import threading
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -21,11 +24,45 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_run_streams_to_an_absent_viewer_without_hanging(tmp_path):
+@pytest.fixture
+def viewer_port(request) -> Iterator[int]:
+    """A port where no viewer answers: nothing listens (``absent``), or a listener closes
+    each connection as it comes (``hangs up``)."""
+    if request.param == "absent":
+        yield _free_port()
+        return
+    srv = socket.create_server(("127.0.0.1", 0))
+    # accept() times out (s) so that the thread sees the test's end: closing the socket
+    # does not wake an accept() that waits on Linux
+    srv.settimeout(0.05)
+    done = threading.Event()
+
+    def hang_up() -> None:
+        while not done.is_set():
+            try:
+                conn, _ = srv.accept()
+            except TimeoutError:
+                continue
+            conn.close()
+
+    thread = threading.Thread(target=hang_up, daemon=True)
+    thread.start()
+    yield srv.getsockname()[1]
+    done.set()
+    thread.join(timeout=5.0)
+    srv.close()
+
+
+# "absent" in the slow lane: rerun's client retries the connection for 5 s at shutdown
+# (12 s of the fast lane's wall, 1 s of CPU); "hangs up" holds the run to the same bars
+# (completes, writes its folder, feeds its rows) in 2 s
+@pytest.mark.parametrize(
+    "viewer_port", ["hangs up", pytest.param("absent", marks=pytest.mark.slow)], indirect=True)
+def test_run_streams_to_an_absent_viewer_without_hanging(tmp_path, viewer_port):
     from vsim.outputs.live import FLUSH_TIMEOUT_S, LiveView
     from vsim.outputs.run_folder import run_scenario_to_dir
 
-    live = LiveView(url=f"rerun+http://127.0.0.1:{_free_port()}/proxy", rate_hz=10.0,
+    live = LiveView(url=f"rerun+http://127.0.0.1:{viewer_port}/proxy", rate_hz=10.0,
                     every_s=0.5)
     fed = []
     rows = live.rows
