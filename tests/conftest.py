@@ -18,13 +18,21 @@ set wind on or edit what they give; a test that flies ``b26_trimmed`` resets it 
 from __future__ import annotations
 
 import os
+import subprocess
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-import pytest
+# One BLAS thread per test process, set before numpy loads OpenBLAS: the fast lane runs
+# one worker a core, and OpenBLAS's own threads (one a core, spinning while they wait)
+# only fought the other worker for it. The least-squares fits (identification, the gain
+# designs) took 12.6 CPU-s in test_identify_hold and test_calibration_amplitude with them,
+# 4.3 without, at the same results; the processes the tests start inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 if TYPE_CHECKING:
     from vsim.core.history import TimeHistory
@@ -38,6 +46,26 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 #: The shipped model data (aircraft, C-5A tables, gains): read-only.
 MODELS = ROOT / "models"
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """Detach the disks test_run_folder mounted in a session that never tore them down.
+
+    Its tmpfs disks (a read-only one among them) are unmounted by its fixtures; a session
+    killed before its teardown leaves them mounted inside a folder that pytest later moves
+    to ``garbage-*`` and then cannot delete, warning in every session after. Only mounts
+    in those folders are touched: pytest renames a folder to ``garbage-`` once no session
+    holds it.
+    """
+    try:
+        mounts = Path("/proc/self/mounts").read_text().splitlines()
+    except OSError:
+        return
+    for line in mounts:
+        fields = line.split()
+        if len(fields) > 2 and fields[2] == "tmpfs" and "/pytest-of-" in fields[1] \
+                and "/garbage-" in fields[1]:
+            subprocess.run(["umount", "-l", fields[1]], capture_output=True, check=False)
 
 
 #: A one-second pitch step on the linear host: the cheapest whole run.
