@@ -153,8 +153,23 @@ def _say_notes(verbosity: int = 0) -> None:
     log.setLevel({-1: logging.WARNING, 1: logging.DEBUG}.get(verbosity, logging.INFO))
 
 
+def one_blas_thread() -> None:
+    """One OpenBLAS thread for this process and the ones it starts, unless the user set it.
+
+    numpy's and scipy's OpenBLAS start a thread a core, which spin after each call: vsim's
+    matrices are a few dozen rows (the loop is numba's, the designs small), so the second
+    thread only took a core from the recording's child or a campaign's other worker. A
+    10-s ``vsim run``: 4.2-5.0 s of CPU before, 3.9-4.1 s after. Read by OpenBLAS when
+    it loads, so it acts on a console run (before numpy is imported) and on the processes
+    a run starts (the recording's child, a campaign's Dask workers); a notebook that has
+    imported numpy keeps its threads.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``vsim`` console script."""
+    one_blas_thread()
     words = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(words)
     args = parser.parse_args(words)
