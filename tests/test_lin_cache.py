@@ -120,3 +120,26 @@ def test_the_key_changes_with_the_wind_the_trim_and_the_aircraft_file(tmp_path, 
     xml.write_text(xml.read_text() + "\n<!-- -->\n")
     monkeypatch.setenv("VSIM_MODELS", str(models))
     assert linearization_digest(_trimmed(sc)) != key
+
+
+def test_a_lateral_design_at_start_leaves_the_run_host_at_its_trim(lin_cache, monkeypatch):
+    """``[lat] gains = "design"`` (or a gains-cache miss): the lateral gains are designed
+    on prepare's linearization, so the run's host still reads as a host just trimmed and
+    never linearizes itself (it did, and was re-trimmed, before: 0.35 s and other bits)."""
+    from vsim.core.run_meta import DESIGNED_AT_START
+    from vsim.host.jsbsim_host import Host
+
+    sc = load_scenario(ILS, duration_s=10.0)
+    sc = replace(sc, lat=replace(sc.lat, gains="design"))
+    linearized = []
+    own = Host.linearize_matrices
+
+    def counted(self):
+        linearized.append(self)
+        return own(self)
+
+    monkeypatch.setattr(Host, "linearize_matrices", counted)
+    st = runner.prepare(sc)
+    assert st.meta.lat_gains.startswith(DESIGNED_AT_START)
+    assert not any(h is st.host for h in linearized)
+    assert np.array_equal(st.host.read(), _trimmed(sc).read())

@@ -465,6 +465,8 @@ def _lateral_law(scenario: Scenario, host: Any, trim: Any, dt_s: float, host_lin
 
         closed = side_force_closed(host_lin, six.k_side_force)
         return feedback_law_factory(scenario, host, trim, dt_s, host_lin=closed)
+    if factory is _feedback_lateral:  # a design at start: on prepare's linearization
+        return feedback_law_factory(scenario, host, trim, dt_s, design_lin=host_lin)
     return factory(scenario, host, trim, dt_s)
 
 

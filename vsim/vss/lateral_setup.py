@@ -29,7 +29,7 @@ log = logging.getLogger(__name__)
 
 
 def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
-                         host_lin: Any = None) -> ResponseFeedback:
+                         host_lin: Any = None, design_lin: Any = None) -> ResponseFeedback:
     """Runner lateral-slot factory: ``[lat] law = "feedback"``.
 
     Gains per ``lat.gains``: ``cache`` reads models/gains/<aircraft>.toml
@@ -37,6 +37,9 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
     ``design`` designs at run start. See docs/lateral_vss.md. ``host_lin`` given
     (the six_dof mode's host with its side-force loop closed,
     :func:`vsim.vss.six_dof_law.side_force_closed`): designed on it, no cache.
+    ``design_lin`` given (:func:`vsim.sim.runner.prepare`'s linearization of this host at
+    ``trim``): a design at the run's start is made on it, not on the host linearized
+    again, which would move prepare's host from its trim (vsim.host.lin_cache).
     """
     lat = scenario.lat
     model = gain_design.target_model(lat.config, target=lat.target or None)
@@ -60,7 +63,8 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
         t0 = time.perf_counter()
         # matrices where the host gives them: the design reads no python-control system
         own = getattr(host, "linearize_matrices", host.linearize)
-        lin = host_lin if host_lin is not None else own()
+        lin = (host_lin if host_lin is not None
+               else design_lin if design_lin is not None else own())
         plant = gain_design.plant_from_linearization(lin, a_lim, r_lim, scenario.aircraft)
         tol = float(getattr(lat, "design_tolerance_bars", 0.5))
         gains = gain_design.design_gains(plant, model, spec, tolerance=tol).gains
