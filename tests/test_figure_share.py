@@ -131,3 +131,28 @@ def test_a_child_whose_recording_fails_leaves_the_report_whole_and_says_so(
         child.wait()
     page = (tmp_path / "out" / "report.html").read_text()
     assert page.count("<div class='figure'") == 5
+
+
+def test_a_wait_interrupted_ends_the_child_so_the_next_run_reads_its_own_answer(
+        short_approach, tmp_path, own_child, monkeypatch):
+    """Ctrl-C while this process waits for the child's answer (a notebook, which then runs
+    again on the same thread): the child is ended, not kept with that answer unread in its
+    pipe, which the next recording would read as its own (and put the interrupted run's
+    figures in the next report)."""
+    th = short_approach
+    metrics, rows = run_metrics(th)
+    child = RecordingChild(th, tmp_path / "a", metrics=metrics, rows=rows, rate_hz=10.0,
+                           figures_case=None)
+    proc = recording_child._threads.process
+
+    def interrupted(self, target):
+        raise KeyboardInterrupt
+
+    with monkeypatch.context() as mp:
+        mp.setattr(recording_child._Process, "receive", interrupted)
+        with pytest.raises(KeyboardInterrupt):
+            child.drawn()
+    assert proc.proc.poll() is not None  # ended, its answer with it
+    assert getattr(recording_child._threads, "process", None) is None
+    child.stop()
+    assert recording_child._process() is not proc  # the next recording's is a new one

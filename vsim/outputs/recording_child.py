@@ -240,12 +240,17 @@ class RecordingChild:
             return self._answer
         try:
             self._answer = proc.receive(self.target)
-        except OSError as exc:
+        except BaseException as exc:
             # an error answered leaves the child alive, reading: ended here, not left
-            # running, its pipes and error file open, until the collector finds it
+            # running, its pipes and error file open, until the collector finds it. A
+            # read interrupted (Ctrl-C in a notebook, which then runs again) would leave
+            # this answer in the pipe, read as the next recording's: its figures in the
+            # next run's report. Ended so too.
             _forget(proc)
             proc.kill()
             proc.err.close()
+            if not isinstance(exc, OSError):
+                raise
             self._answer = exc
             return exc
         finally:  # answered (or dead): it takes no more
