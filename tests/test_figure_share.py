@@ -156,3 +156,22 @@ def test_a_wait_interrupted_ends_the_child_so_the_next_run_reads_its_own_answer(
     assert getattr(recording_child._threads, "process", None) is None
     child.stop()
     assert recording_child._process() is not proc  # the next recording's is a new one
+
+
+def test_a_child_that_cannot_start_leaves_no_claims_folder(short_approach, tmp_path,
+                                                           monkeypatch, own_child):
+    """Popen failing (no memory, no such interpreter) is the caller's OSError, and the
+    figures' claims folder made for the child is not left in the temporary folder."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+
+    def no_child():
+        raise OSError(12, "Cannot allocate memory")
+
+    monkeypatch.setattr(recording_child, "_process", no_child)
+    metrics, rows = run_metrics(short_approach)
+    with pytest.raises(OSError, match="Cannot allocate memory"):
+        RecordingChild(short_approach, tmp_path / "out", metrics=metrics, rows=rows,
+                       rate_hz=10.0, figures_case=None)
+    assert not list(tmp_path.glob("vsim-figures-*"))

@@ -188,14 +188,19 @@ class RecordingChild:
                         FigureClaims(tempfile.mkdtemp(prefix="vsim-figures-")))
         figures = (None if self._claims is None else
                    {"claims": str(self._claims.folder), "case": figures_case})
-        payload = pickle.dumps(
-            {"th": th, "out_dir": str(out_dir), "metrics": dict(metrics or {}),
-             "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz, "flown": list(flown),
-             "figures": figures},
-            protocol=pickle.HIGHEST_PROTOCOL)
         self.target = Path(out_dir) / "recording.rrd"
         self._answer: dict[int, str | None] | OSError | None = None
-        self._proc: _Process | None = _process()
+        self._proc: _Process | None = None
+        try:
+            payload = pickle.dumps(
+                {"th": th, "out_dir": str(out_dir), "metrics": dict(metrics or {}),
+                 "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz,
+                 "flown": list(flown), "figures": figures},
+                protocol=pickle.HIGHEST_PROTOCOL)
+            self._proc = _process()
+        except BaseException:  # no child to share with: its claims folder goes now
+            self._drop_claims()
+            raise
         try:
             self._proc.send(payload)
         except OSError:  # it died since its last recording (a Ctrl-C reached it): anew
