@@ -148,10 +148,10 @@ def _unmount(disk: Path) -> None:
     A plain ``umount`` can meet a busy disk (a process of the run still holding a file
     there), and a disk left mounted read-only made every later session's clean-up of
     /tmp/pytest-of-<user> warn that it could not remove it: then detach it lazily (gone
-    from the tree now, freed when its last user lets go), or at least make it writable.
+    from the tree now, freed when its last user lets go). A disk still mounted fails the
+    teardown: pytest could not remove its folder.
     """
-    for cmd in (["umount", str(disk)], ["umount", "-l", str(disk)],
-                ["mount", "-o", "remount,rw", str(disk)]):
+    for cmd in (["umount", str(disk)], ["umount", "-l", str(disk)]):
         if subprocess.run(cmd, capture_output=True).returncode == 0:
             break
     assert not os.path.ismount(disk), f"{disk} is still mounted"
