@@ -23,8 +23,13 @@ _PROBE = (
 )
 
 
+#: What OpenBLAS reads for its thread count, in its order (a Dask test earlier in the same
+#: worker may leave OMP_NUM_THREADS=1 in the environment, which OpenBLAS obeys too).
+_BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+
+
 def _threads(mode: str) -> int:
-    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    env = {k: v for k, v in os.environ.items() if k not in _BLAS_THREAD_VARS}
     env["PYTHONPATH"] = str(ROOT)
     done = subprocess.run([sys.executable, "-c", _PROBE, mode], capture_output=True,
                           text=True, env=env, check=True, timeout=120)
