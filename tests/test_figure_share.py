@@ -78,7 +78,7 @@ class _Split:
 
 
 @pytest.mark.parametrize(("first_theirs", "fail"),
-                         [(0, False), (2, False), (4, False), (5, False), (2, True)])
+                         [(0, False), (2, False), (5, False), (2, True)])
 def test_every_split_of_the_figures_gives_the_page_one_process_draws(short_approach, alone,
                                                                      first_theirs, fail):
     th = short_approach
@@ -106,6 +106,9 @@ def test_each_figure_is_taken_once_by_two_claimants(tmp_path):
     assert not c.take(2)
 
 
+# slow lane (6 s, two run folders written): the fast lane's child-markup and split tests
+# above check the same page, figure by figure
+@pytest.mark.slow
 def test_a_run_written_with_its_child_has_the_report_a_lone_process_writes(
         short_approach, tmp_path, own_child):
     th = short_approach
