@@ -178,3 +178,15 @@ def test_a_child_that_cannot_start_leaves_no_claims_folder(short_approach, tmp_p
         RecordingChild(short_approach, tmp_path / "out", metrics=metrics, rows=rows,
                        rate_hz=10.0, figures_case=None)
     assert not list(tmp_path.glob("vsim-figures-*"))
+
+
+def test_only_a_child_started_for_a_report_imports_matplotlib_before_its_first_figure(
+        own_child):
+    """``vsim run`` prestarts its child to draw figures (matplotlib in its warm-up); a child
+    started by a recording alone (a campaign's without reports, a test's) imports it on its
+    first figure, if any: the figures it draws then are checked above."""
+    recording_child.prestart()
+    assert recording_child.FIGURES_FLAG in recording_child._threads.process.proc.args
+    recording_child.close()
+    recording_child.prestart(figures=False)
+    assert recording_child.FIGURES_FLAG not in recording_child._threads.process.proc.args

@@ -57,14 +57,23 @@ _HEAD = 8  # bytes of a message's length, little-endian, before its pickle
 _threads = threading.local()
 
 
-class _Process:
-    """One child process and how many recordings it has written."""
+#: The child's flag to import matplotlib and the report in its warm-up (:func:`prestart`).
+FIGURES_FLAG = "--figures"
 
-    def __init__(self) -> None:
+
+class _Process:
+    """One child process and how many recordings it has written.
+
+    ``figures``: it imports what drawing the report's figures needs in its warm-up too
+    (matplotlib and the report: 0.3-0.45 s of CPU, about 27 MiB); else on its first
+    figure (a child that never draws one, as a campaign's without reports, never does).
+    """
+
+    def __init__(self, figures: bool = False) -> None:
         self.err = tempfile.TemporaryFile()  # a file: a full pipe would stall the child
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", __name__], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-            stderr=self.err, env=_child_env())
+            [sys.executable, "-m", __name__, *([FIGURES_FLAG] if figures else [])],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err, env=_child_env())
         self.written = 0
 
     def send(self, payload: bytes) -> None:
@@ -103,19 +112,20 @@ class _Process:
         self.proc.wait()
 
 
-def _process() -> _Process:
-    """This thread's child, started if it has none."""
+def _process(figures: bool = False) -> _Process:
+    """This thread's child, started if it has none (``figures``: :class:`_Process`'s)."""
     proc = getattr(_threads, "process", None)
     if proc is None or proc.proc.poll() is not None:
-        proc = _threads.process = _Process()
+        proc = _threads.process = _Process(figures)
     return proc
 
 
-def prestart() -> None:
+def prestart(figures: bool = True) -> None:
     """Start this thread's child now, if it has none, so that its imports (Python, numpy,
-    pyarrow, rerun: about 1.2 s of CPU) run beside the parent's trim and flight instead of
-    after them: ``vsim run`` calls it as soon as its scenario is read."""
-    _process()
+    pyarrow, rerun: about 1.2 s of CPU; with ``figures``, matplotlib and the report too)
+    run beside the parent's trim and flight instead of after them: ``vsim run`` calls it
+    as soon as its scenario is read."""
+    _process(figures)
 
 
 def close() -> None:
@@ -292,7 +302,7 @@ def main() -> int:
     """The child: write each recording its input asks for, answer each; exit at its end."""
     inp, out = sys.stdin.buffer, sys.stdout.buffer
     sys.stdout = sys.stderr  # the answers own standard output
-    _warm_up()
+    _warm_up(FIGURES_FLAG in sys.argv[1:])
     while len(head := inp.read(_HEAD)) == _HEAD:
         args = pickle.loads(inp.read(int.from_bytes(head, "little")))
         from vsim.core.memory import release_freed_memory
@@ -341,9 +351,10 @@ def _exit_now(code: int) -> None:
     os._exit(code)
 
 
-def _warm_up() -> None:
-    """Import what a recording needs before the first one arrives: the child is started
-    early (:func:`prestart`), so this runs while the parent still flies."""
+def _warm_up(figures: bool) -> None:
+    """Import what a recording needs before the first one arrives (and with ``figures``
+    what the report's figures need): the child is started early (:func:`prestart`), so
+    this runs while the parent still flies."""
     import numpy as np
     import pyarrow as pa
 
@@ -359,7 +370,9 @@ def _warm_up() -> None:
     # rerun's archetypes build their arrays with pa.array, whose first call imports
     # pandas (pyarrow asks it whether the array is a Series): that import too, now
     pa.array(np.zeros(1))
-    # the report's figures it may share (RecordingChild's figures_case): matplotlib too
+    if not figures:
+        return
+    # the report's figures it will share (RecordingChild's figures_case): matplotlib too
     import vsim.outputs.report  # noqa: F401
     from vsim.core.figures import new_figure
 

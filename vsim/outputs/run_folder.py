@@ -72,7 +72,7 @@ def run_scenario_to_dir(
     if recording_apart and scenario.recording:  # its imports beside the flight
         from vsim.outputs.recording_child import prestart
 
-        prestart()
+        prestart(figures=scenario.report)  # and the report's, when it draws some
     out = Path(out_dir)
     need = _flight_bytes(scenario)
     with staged(out) as stage:  # a bad or busy --out fails before the flight, not after
