@@ -460,14 +460,16 @@ def _lateral_law(scenario: Scenario, host: Any, trim: Any, dt_s: float, host_lin
             f"{', '.join(LATERAL_LAWS)}"
         )
     factory = LATERAL_LAWS[scenario.lat.law]
-    if six is not None and factory is _feedback_lateral:
+    if factory is not _feedback_lateral:
+        return factory(scenario, host, trim, dt_s)
+    closed = None
+    if six is not None:
         from vsim.vss.six_dof_law import side_force_closed
 
         closed = side_force_closed(host_lin, six.k_side_force)
-        return feedback_law_factory(scenario, host, trim, dt_s, host_lin=closed)
-    if factory is _feedback_lateral:  # a design at start: on prepare's linearization
-        return feedback_law_factory(scenario, host, trim, dt_s, design_lin=host_lin)
-    return factory(scenario, host, trim, dt_s)
+    # a design at the run's start is made on prepare's linearization, not the host's again
+    return feedback_law_factory(scenario, host, trim, dt_s, host_lin=closed,
+                                design_lin=host_lin)
 
 
 def _explicit_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any,
