@@ -52,12 +52,7 @@ def linearization_digest(host: Any) -> str:
 
 def _what(host: Any) -> tuple[Any, ...]:
     """The measurement's name and what the key adds to the host's files and condition."""
-    return ("linearization", _wind(host), trim_digest(host.trim_result))
-
-
-def _wind(host: Any) -> tuple[float, float, float]:
-    n, e, d = (float(w) for w in host.wind_ned_fps)
-    return n, e, d
+    return ("linearization", host.wind_ned_fps, trim_digest(host.trim_result))
 
 
 def run_linearization(host: Any) -> StateSpace:
@@ -82,7 +77,7 @@ def run_linearization(host: Any) -> StateSpace:
     """
     trim = host.trim_result
     cond = trim.condition
-    wind_fps = _wind(host)
+    wind_fps = host.wind_ned_fps
 
     def measure(own: Any) -> tuple[StateSpace, dict[str, Any]]:
         # the run's host had its wind before its trim; its turbulence is off while it
