@@ -1389,13 +1389,18 @@ def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool]
 
 def _markup(section: tuple[str, Callable[[], Any], str, str | None]) -> str | None:
     """One section's figure as inline SVG markup; None when it has none."""
-    name, draw = section[0], section[1]
+    fig = _drawn(section[1])
+    return None if fig is None else figure_html(fig, section[0])
+
+
+def _drawn(draw: Callable[[], Any], dpi: float | None = None) -> Any:
+    """A section's figure drawn and fitted to ``dpi``'s pixels (default the figure's own:
+    the report's), its unlabelled time axes as lines; None when it has none."""
     fig = draw()
-    if fig is None:
-        return None
-    fit_to_pixels(fig, fig.dpi)
-    unlabelled_x_axes_as_lines(fig)
-    return figure_html(fig, name)
+    if fig is not None:
+        fit_to_pixels(fig, fig.dpi if dpi is None else dpi)
+        unlabelled_x_axes_as_lines(fig)
+    return fig
 
 
 def _cal_bar_deg(case: str | None) -> float | None:
@@ -1445,11 +1450,9 @@ def export_figures(th: TimeHistory, out_dir: str | Path, fmt: str = "png",
     written = []
     with _collector_held():
         for name, draw, _, _ in _sections(th, _cal_bar_deg(input_case(th, case))):
-            fig = draw()
+            fig = _drawn(draw, EXPORT_PNG_DPI)
             if fig is None:
                 continue
-            fit_to_pixels(fig, EXPORT_PNG_DPI)
-            unlabelled_x_axes_as_lines(fig)
             path = folder / f"{section_slug(name)}.{fmt}"
             with svg_settings(name), written_whole(path) as fh:
                 fig.savefig(fh, format=fmt, dpi=EXPORT_PNG_DPI,
