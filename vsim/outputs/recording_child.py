@@ -158,9 +158,7 @@ class FigureClaims:
         """True when this process is the first to take figure ``index``."""
         try:
             os.close(os.open(self.folder / str(index), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
-        except FileExistsError:
-            return False
-        except FileNotFoundError:  # the folder is gone: the other stopped sharing
+        except (FileExistsError, FileNotFoundError):  # taken, or the sharing has ended
             return False
         return True
 
