@@ -399,14 +399,15 @@ def test_feed_forward_goes_through_each_surfaces_lead():
 
 
 def test_host_servo_lags_read_the_servo_models(b26_trimmed):
-    from types import SimpleNamespace
-
     from vsim.host.linear_host import LinearHost
-    from vsim.vss.feedback import host_servo_lags
+    from vsim.host.servos import jsbsim_lateral_servos
 
-    assert host_servo_lags(b26_trimmed) == pytest.approx((1.0 / 22.0, 1.0 / 22.0))
-    assert host_servo_lags(LinearHost()) == (0.05, 0.05)
-    assert host_servo_lags(SimpleNamespace(native=False)) == (0.0, 0.0)  # stock: none
+    # B26.xml's actuators: <lag> 22.0 </lag> (rad/s) on the aileron and the rudder
+    assert b26_trimmed.lateral_servos().lag_s == pytest.approx((1.0 / 22.0, 1.0 / 22.0))
+    assert LinearHost().lateral_servos().lag_s == (0.05, 0.05)  # LinearAirplane.servo_tau_s
+    stock = jsbsim_lateral_servos("c310", False, {"aileron": (-0.2, 0.3), "rudder": (-0.4, 0.35)})
+    assert stock.lag_s == (0.0, 0.0)  # a stock airplane's surfaces follow at once
+    assert stock.rate_limit_rad_s == (math.inf, math.inf)
 
 
 def test_servo_lead_and_advance_take_back_the_half_step_and_the_hosts_step():
@@ -435,7 +436,6 @@ def test_host_input_delay_is_one_step_on_jsbsim(b26_trimmed):
     # linear stand-in, an exact hold, moves p in step k
     from vsim.core.flight import MEASUREMENTS
     from vsim.host.linear_host import LinearHost
-    from vsim.vss.feedback import host_input_delay_steps
 
     def first_p_step(host):
         host.reset()
@@ -451,13 +451,13 @@ def test_host_input_delay_is_one_step_on_jsbsim(b26_trimmed):
                 return k - 2
         return None
 
-    assert host_input_delay_steps(b26_trimmed) == 1
+    assert b26_trimmed.lateral_servos().input_delay_steps == 1
     assert first_p_step(b26_trimmed) == 1
     lin = LinearHost()
     from vsim.core.flight import FlightCondition
 
     lin.trim(FlightCondition())
-    assert host_input_delay_steps(lin) == 0
+    assert lin.lateral_servos().input_delay_steps == 0
     assert first_p_step(lin) == 0
 
 
@@ -465,7 +465,6 @@ def test_advance_is_capped_at_the_servos_rate_limit():
     # a pedal step (5 deg of rudder) moves the lead's output 30 deg in one step: its
     # extrapolation is held to 1.5 steps of 60 deg/s (0.75 deg); a slow ramp is not capped
     from vsim.host.linear_host import LinearHost
-    from vsim.vss.feedback import host_servo_rate_limits
 
     n, rate = 1.5, math.radians(60.0)
     cap = n * DT * rate
@@ -480,10 +479,9 @@ def test_advance_is_capped_at_the_servos_rate_limit():
              servo_rate_limit_rad_s=(rate, 2.0 * rate))
     i = fl.LAT_P_LEAD + fl.LAT_P_LEAD_STRIDE
     assert lw._P[i + 3] == n and lw._P[i + 4] == pytest.approx(2.0 * cap)
-    assert host_servo_rate_limits(LinearHost()) == (math.inf, math.inf)
+    assert LinearHost().lateral_servos().rate_limit_rad_s == (math.inf, math.inf)
 
 
 def test_host_servo_rate_limits_read_the_b26_actuators(b26_trimmed):
-    from vsim.vss.feedback import host_servo_rate_limits
-
-    assert host_servo_rate_limits(b26_trimmed) == pytest.approx((1.0472, 1.0472))  # B26.xml
+    rates = b26_trimmed.lateral_servos().rate_limit_rad_s
+    assert rates == pytest.approx((1.0472, 1.0472))  # B26.xml <rate_limit>

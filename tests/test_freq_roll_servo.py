@@ -64,9 +64,13 @@ def test_roll_rate_follows_with_the_servos_compensated(tmp_path, monkeypatch):
     path = tmp_path / "freq_roll_servo.toml"
     path.write_text(SCENARIO)
     comp = _roll_rate_mismatch(path)
-    from vsim.vss import lateral_setup
+    import dataclasses
 
-    monkeypatch.setattr(lateral_setup, "host_servo_lags", lambda host: (0.0, 0.0))
+    from vsim.host.jsbsim_host import Host
+
+    servos = Host.lateral_servos
+    monkeypatch.setattr(Host, "lateral_servos",
+                        lambda host: dataclasses.replace(servos(host), lag_s=(0.0, 0.0)))
     plain = _roll_rate_mismatch(path)
     assert plain[0] > 45.0 and plain[1] > 45.0
     assert abs(comp[0]) <= 10.0 and abs(comp[1]) <= 10.0  # the bar

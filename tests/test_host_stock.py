@@ -17,8 +17,8 @@ from vsim.core.errors import VsimError
 from vsim.core.flight import INDEX, FlightCondition
 from vsim.host.atmosphere import TURBULENCE_SEVERITY
 from vsim.host.jsbsim_host import Host
+from vsim.host.servos import jsbsim_lateral_servos
 from vsim.task.spec import SEVERITIES
-from vsim.vss.feedback import host_surface_limits
 
 DEG = math.pi / 180.0
 #: DHC6 Systems/Conventional Controls.xml ranges in vsim signs (aileron flipped: + rolls left)
@@ -157,13 +157,11 @@ def test_turbulence_severity_errors_name_the_allowed_values():
         host.set_turbulence(2.5, 15.0, 1)
 
 
-def test_calibration_surface_limits_use_the_public_attribute(c310):
-    class Stub:
-        surface_limits_rad = {"aileron": (-0.2, 0.3), "rudder": (-0.4, 0.35)}
-
-    assert host_surface_limits(Stub()) == pytest.approx((0.2, 0.35))
+def test_lateral_servo_limits_are_the_smaller_probed_stops(c310):
+    probed = {"aileron": (-0.2, 0.3), "rudder": (-0.4, 0.35)}
+    assert jsbsim_lateral_servos("c310", False, probed).limit_rad == pytest.approx((0.2, 0.35))
     # c310: the smaller aileron stop (14 deg) and the rudder's 27 deg
-    assert host_surface_limits(c310) == pytest.approx((14 * C310_GAIN, 27 * C310_GAIN))
+    assert c310.lateral_servos().limit_rad == pytest.approx((14 * C310_GAIN, 27 * C310_GAIN))
 
 
 def test_read_reuses_one_buffer(c310):

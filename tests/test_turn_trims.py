@@ -71,7 +71,7 @@ def test_equivalent_airspeed_uses_jsbsims_density():
 
 
 def test_turn_trims_that_cannot_be_measured_are_one_line_naming_the_file_and_field(
-        tmp_path, monkeypatch):
+        tmp_path, monkeypatch, b26_trimmed):
     """A grid speed the host does not trim at (near the stall) is the option's failure:
     a ConfigError naming the scenario file, ``long.turn_trims`` and the way out."""
     from vsim.core.errors import ConfigError, VsimError
@@ -87,9 +87,8 @@ def test_turn_trims_that_cannot_be_measured_are_one_line_naming_the_file_and_fie
         raise VsimError("turn trims: cannot trim B26 at vt 140.0 ft/s: the elevator ran out")
 
     monkeypatch.setattr(turn_trims, "run_turn_trims", no_trim)
-    host = type("JsbsimLike", (), {"native": True})()
     with pytest.raises(ConfigError) as err:
-        runner._turn_table(scenario, host)
+        runner._turn_table(scenario, b26_trimmed)
     msg = str(err.value)
     assert "\n" not in msg and str(path) in msg and "long.turn_trims" in msg
     assert "vt 140.0" in msg and "long.turn_trims = false" in msg

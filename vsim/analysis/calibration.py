@@ -707,22 +707,15 @@ def fly_runner(scenario: Any, host: Any = None) -> tuple[FlyFn, Any]:
 
     from vsim.sim import runner
     from vsim.sim.slots import ScriptedPilot
-    from vsim.vss.feedback import (
-        ResponseFeedback,
-        host_input_delay_steps,
-        host_servo_lags,
-        host_servo_rate_limits,
-        host_surface_limits,
-    )
+    from vsim.vss.feedback import ResponseFeedback
 
     model = target_model(scenario.lat.config, target=scenario.lat.target or None)
     spec = SensorSpec() if scenario.lat.sensor_noise else SensorSpec().quiet()
     placeholder = _PlaceholderLaw()
     setup = runner.prepare(scenario, host=host, lateral=placeholder)
-    a_lim, r_lim = host_surface_limits(setup.host)
-    servo_tau_s = host_servo_lags(setup.host)
-    delay_steps = host_input_delay_steps(setup.host)
-    rate_limits = host_servo_rate_limits(setup.host)
+    servos = setup.host.lateral_servos()
+    (a_lim, r_lim), servo_tau_s = servos.limit_rad, servos.lag_s
+    delay_steps, rate_limits = servos.input_delay_steps, servos.rate_limit_rad_s
 
     def fly(man: Manoeuvre, gains: LateralGains) -> Any:
         law = ResponseFeedback(
@@ -851,10 +844,8 @@ def run_calibration(
     """
     import json
 
-    from vsim.vss.feedback import host_surface_limits
-
     fly, setup = fly_runner(scenario, host)
-    a_lim, r_lim = host_surface_limits(setup.host)
+    a_lim, r_lim = setup.host.lateral_servos().limit_rad
     plant = plant_from_linearization(setup.host.linearize(), a_lim, r_lim, scenario.aircraft)
     setup.host.reset()
     model = target_model(scenario.lat.config, target=scenario.lat.target or None)

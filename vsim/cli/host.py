@@ -75,7 +75,7 @@ _FORCE_DERIVATIVES = (
 def force_controls(host: Any, sys: Any, trim: Any) -> dict[str, Any]:
     """The force controls' servos, trim positions and derivatives (per rad), by name."""
     out: dict[str, Any] = {}
-    for name, servo in getattr(host, "force_servos", {}).items():
+    for name, servo in host.force_servos.items():
         j = sys.state_labels.index(f"{name}_rad")
         derivs = {}
         for label, kind, var in _FORCE_DERIVATIVES:

@@ -48,7 +48,8 @@ from vsim.host.model import (
     find_aircraft,
 )
 from vsim.host.probe import SurfaceProbe, _invert
-from vsim.host.protocol import ForceControls, ForceServo
+from vsim.host.protocol import ForceControls, ForceServo, LateralServos
+from vsim.host.servos import jsbsim_lateral_servos
 from vsim.host.trim import Trimming
 
 _TWO_PI = 2.0 * math.pi
@@ -299,6 +300,12 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
     def mass_slug(self) -> float:
         """Airplane mass, slug (fuel is frozen, so constant)."""
         return self._get("mass_slug")
+
+    def lateral_servos(self) -> LateralServos:
+        """Its aileron and rudder servos: the travel probed at load, a native host's
+        actuator lags and rate limits from its aircraft file (a stock host's surfaces
+        have none), and JSBSim's one step of input delay (:mod:`vsim.host.servos`)."""
+        return jsbsim_lateral_servos(self.aircraft, self.native, self.surface_limits_rad)
 
     @property
     def inertia_ratio_pr(self) -> float:

@@ -38,8 +38,9 @@ from scipy.linalg import expm
 
 from vsim.core.errors import TrimError, VsimError
 from vsim.core.flight import INDEX, MEASUREMENTS, Trim
+from vsim.core.statespace import StateSpace
 from vsim.core.units import DEG2RAD, G_FPS2
-from vsim.host.protocol import ForceControls, ForceServo
+from vsim.host.protocol import ForceControls, ForceServo, LateralServos
 
 if TYPE_CHECKING:  # annotations only: python-control is imported where a design needs it
     import control as ct
@@ -131,6 +132,11 @@ class LinearHost:
     airplane : LinearAirplane
         Derivatives; the default is the B-26-like stand-in.
     """
+
+    #: the stand-in has no drag petals (vsim.host.protocol.ForceControlHost)
+    speed_brake: ForceServo | None = None
+    #: nor inertial coupling: its pitch equation has no p r term
+    inertia_ratio_pr: float = 0.0
 
     def __init__(
         self, aircraft: str = "linear", dt_s: float = 1.0 / 120.0,
@@ -336,6 +342,17 @@ class LinearHost:
         """The continuous linear model, perturbations about trim, named signals."""
         self._need_trim()
         return self._sys
+
+    def linearize_matrices(self) -> StateSpace:
+        """:meth:`linearize` as matrices and names (vsim.core.statespace)."""
+        return StateSpace.of(self.linearize())
+
+    def lateral_servos(self) -> LateralServos:
+        """Its aileron and rudder servos: the airplane's one travel and lag for both, no
+        rate limit, and no delay (its step is the exact zero-order hold of its commands)."""
+        lim, tau = self.ap.surface_limit_rad, self.ap.servo_tau_s
+        return LateralServos(limit_rad=(lim, lim), lag_s=(tau, tau),
+                             rate_limit_rad_s=(math.inf, math.inf), input_delay_steps=0)
 
     def set_wind(self, north_fps: float, east_fps: float, down_fps: float) -> None:
         """Accepted and ignored: the linear host has no atmosphere."""

@@ -17,6 +17,29 @@ import numpy as np
 from vsim.core.flight import FlightCondition, Trim
 
 
+@dataclass(frozen=True)
+class LateralServos:
+    """A host's aileron and rudder servos, as the lateral laws are designed for them.
+
+    Attributes
+    ----------
+    limit_rad : tuple of float
+        (aileron, rudder) travel each way from neutral, rad: the smaller stop of each.
+    lag_s : tuple of float
+        (aileron, rudder) first-order lag time constants, s (0: no servo to invert).
+    rate_limit_rad_s : tuple of float
+        (aileron, rudder) rate limits, rad/s (inf: none).
+    input_delay_steps : int
+        Host steps a servo command waits beyond a zero-order hold before it moves the
+        rates (a JSBSim host: 1, vsim.host.jsbsim_host.Host.lateral_servos).
+    """
+
+    limit_rad: tuple[float, float]
+    lag_s: tuple[float, float]
+    rate_limit_rad_s: tuple[float, float]
+    input_delay_steps: int
+
+
 @runtime_checkable
 class HostSlot(Protocol):
     """A host airplane the VSS flies.
@@ -31,10 +54,13 @@ class HostSlot(Protocol):
         Its mass, slug (the analog computer's thrust acceleration).
     gear_height_ft : float
         Wheels below the CG on the ground, ft (the ILS task's touchdown height).
+    force_servos : dict
+        Its force controls' servos by name (:class:`ForceServo`); empty: none.
     """
 
     aircraft: str
     dt_s: float
+    force_servos: dict[str, ForceServo]
 
     @property
     def mass_slug(self) -> float: ...
@@ -50,6 +76,17 @@ class HostSlot(Protocol):
 
     def linearize(self) -> Any:
         """The linear model about the trim (a ``control.StateSpace``)."""
+
+    def linearize_matrices(self) -> Any:
+        """:meth:`linearize` as a :class:`vsim.core.statespace.StateSpace` (no
+        python-control: what the designs read)."""
+
+    def lateral_servos(self) -> LateralServos:
+        """Its aileron and rudder servos (the lateral laws' limits, lags, delay)."""
+
+    @property
+    def inertia_ratio_pr(self) -> float:
+        """``(I_zz - I_xx) / I_yy``: the rigid body's q-dot per p r, 1 (0: none modelled)."""
 
     def read(self) -> np.ndarray:
         """The measurements now, ``vsim.core.flight.MEASUREMENTS`` order and units."""
@@ -164,9 +201,12 @@ class ForceControlHost(HostSlot, Protocol):
     ----------
     force_servos : dict
         ``{"dlc": ForceServo, "sideforce": ForceServo}``; empty on a host without them.
+    speed_brake : ForceServo or None
+        Its drag petals (B26-DLC's), None without them.
     """
 
     force_servos: dict[str, ForceServo]
+    speed_brake: ForceServo | None
 
     def command_forces(self, dlc_rad: float, sideforce_rad: float,
                        speedbrake_rad: float = 0.0) -> None:
@@ -175,3 +215,34 @@ class ForceControlHost(HostSlot, Protocol):
 
     def force_positions(self) -> ForceControls:
         """The force controls' positions now, rad."""
+
+
+@runtime_checkable
+class JsbsimSlot(HostSlot, Protocol):
+    """A host that is its aircraft's JSBSim model (:class:`vsim.host.jsbsim_host.Host`).
+
+    What only such a host gives is measured on it, or on a fresh copy of it loaded from
+    the same files: the lateral trim schedule, the steady-turn trims, the linearization
+    the run is designed on, the lift limit, the direct-lift flap's and the engines'
+    curves. A wrapper that hands these through (a test's faulty host) fills it too.
+
+    Attributes
+    ----------
+    native : bool
+        Whether its flight controls are vsim's own (``models/aircraft``), not a stock
+        JSBSim airplane's mapped through their probed command-to-angle lines.
+    surface_limits_rad : dict
+        ``{"elevator" | "aileron" | "rudder": (min, max)}``, rad, probed at load.
+    """
+
+    native: bool
+    surface_limits_rad: dict[str, tuple[float, float]]
+
+    def lift_limit(self) -> LiftLimit:
+        """Its maximum lift at the trim and the 1-g stall speed it gives."""
+
+    def flap_curve(self, deflections_rad: np.ndarray) -> np.ndarray:
+        """The direct-lift flap's own increments over its travel."""
+
+    def thrust_curve(self, throttles: np.ndarray) -> np.ndarray:
+        """The engines' settled thrust at each throttle, lbf."""

@@ -54,9 +54,8 @@ from vsim.core.errors import ConfigError, VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import FeelMeta, RunMeta
-from vsim.core.statespace import StateSpace
 from vsim.core.units import G_FPS2, RAD2DEG
-from vsim.host.protocol import HostSlot
+from vsim.host.protocol import ForceControlHost, HostSlot, JsbsimSlot
 from vsim.sim.frame import (
     COMPUTER_EXTRA,
     MODEL_OUTPUTS,
@@ -75,6 +74,7 @@ from vsim.targets.lateral_reference import (
     restart_frames,
 )
 from vsim.vss.direct import DirectLateralLaw
+from vsim.vss.feedback import ResponseFeedback
 from vsim.vss.feel import elevator_feel
 from vsim.vss.following import (
     PitchFollowingLaw,
@@ -270,7 +270,7 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     engine = throttle_thrust_filter(host_lin)
     on = ff is not None or six is not None
     turn = (*turn_gains(host_lin), G_FPS2 / trim.vt_fps) if on else None
-    coupling = (turn_coupling_gains(host_lin, getattr(host, "inertia_ratio_pr", 0.0))
+    coupling = (turn_coupling_gains(host_lin, host.inertia_ratio_pr)
                 if turn is not None and scenario.long.turn_coupling else None)
     law = PitchFollowingLaw(gains, trim.elevator_rad, dt_s, turn, coupling,
                             _turn_table(scenario, host) if turn is not None else None)
@@ -311,12 +311,11 @@ def _host_linearization(host: Any, own_host: bool) -> Any:
     Matrices and names (vsim.core.statespace): the run's designs are cached, so a run
     designed before never imports python-control (docs/outputs.md, fixed cost).
     """
-    if own_host and hasattr(host, "native"):  # the JSBSim host, not the linear stand-in
+    if own_host and isinstance(host, JsbsimSlot):  # not the linear stand-in
         from vsim.host.lin_cache import run_linearization
 
         return run_linearization(host)
-    matrices = getattr(host, "linearize_matrices", None)
-    host_lin = matrices() if matrices is not None else StateSpace.of(host.linearize())
+    host_lin = host.linearize_matrices()
     host.reset()
     return host_lin
 
@@ -345,7 +344,7 @@ def _turn_table(scenario: Scenario, host: Any) -> np.ndarray | None:
     """
     if not scenario.long.turn_trims:
         return None
-    if not hasattr(host, "native"):
+    if not isinstance(host, JsbsimSlot):
         raise ConfigError(f"{scenario.path}: long.turn_trims = true: needs a JSBSim host "
                           f"(host.aircraft = {scenario.aircraft!r} has no turn trim)")
     from vsim.host.turn_trims import run_turn_trims
@@ -372,7 +371,7 @@ def _lateral_trim(scenario: Scenario, host: Any, pilot: Any, lateral: Any) -> An
     from vsim.sim.scenario import vss_lateral_of
 
     if (scenario.task is None or pilot is not None or lateral is not None
-            or scenario.lat.law != "feedback" or not hasattr(host, "native")):
+            or scenario.lat.law != "feedback" or not isinstance(host, JsbsimSlot)):
         return None
     if scenario.vss_mode != "six_dof" and vss_lateral_of(scenario) == "explicit":
         return None  # the model flies in the loop, trimmed with the host (not replayed)
@@ -400,7 +399,7 @@ def trim_inceptors(schedule: Any, law: Any, signals: dict[str, np.ndarray]
     (wheel_deg, pedal_in) or None
         None without a schedule, a law that inverts its feed-forward, or rows.
     """
-    if schedule is None or not hasattr(law, "inceptors_for_surfaces"):
+    if schedule is None or not isinstance(law, ResponseFeedback):
         return None
     thr = np.asarray(signals.get("pilot/throttle", ()), float)
     if not thr.size:
@@ -423,8 +422,8 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
     from vsim.vss import gain_design
     from vsim.vss.six_dof_law import design_six_dof
 
-    limits = dict(getattr(host, "force_servos", None) or {})  # vsim.host.protocol's slot
-    if not {"dlc", "sideforce"} <= set(limits) or not hasattr(host, "command_forces"):
+    limits = dict(host.force_servos)
+    if not {"dlc", "sideforce"} <= set(limits) or not isinstance(host, ForceControlHost):
         raise VsimError(
             f"{scenario.path}: vss.mode = \"six_dof\": host {scenario.aircraft!r} has no "
             "force controls (direct-lift flaps, side-force surfaces); allowed with a host "
@@ -432,18 +431,18 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
     lat = scenario.lat
     y_beta_model = float(gain_design.target_model(lat.config, target=lat.target or None).A[0, 0])
     curve = None
-    if hasattr(host, "flap_curve"):  # a JSBSim host: its flap's lift is not linear
+    if isinstance(host, JsbsimSlot):  # its flap's lift is not linear
         from vsim.host.flap_curve import run_flap_curve
 
         c = run_flap_curve(host, scenario.flight_condition(), limits["dlc"].travel_rad)
         curve = (c.deflection_rad, c.increments)
     thrust = None
-    if hasattr(host, "thrust_curve"):  # a JSBSim host: its thrust is not linear in throttle
+    if isinstance(host, JsbsimSlot):  # its thrust is not linear in throttle
         from vsim.host.thrust_curve import run_thrust_curve
 
         tc = run_thrust_curve(host, scenario.flight_condition(), trim.throttle)
         thrust = (tc.throttle, tc.thrust_lbf, tc.throttle_trim)
-    brake = getattr(host, "speed_brake", None)  # B26-DLC's drag petals, else None
+    brake = host.speed_brake  # B26-DLC's drag petals, else None
     if brake is not None:  # their drag at the trim (the host is trimmed at the run's)
         brake = (brake, host.speed_brake_drag_lbf())
     return design_six_dof(host_lin, gains, trim.vt_fps, dt_frame_s, limits, y_beta_model,
@@ -563,13 +562,13 @@ def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: A
         lat = lat_model_for_key(lt.config, lt.target or lt.model)
     except VsimError:  # a lateral slot with no target model: no roll check
         lat = None
-    lift = None
-    if hasattr(host, "lift_limit"):
+    lift = limits = None  # the linear stand-in: no stall, no probed stops to judge
+    if isinstance(host, JsbsimSlot):
         from vsim.host.lift_limit import run_lift_limit
 
         lift = run_lift_limit(host, scenario.flight_condition())
-    return findings_for(model, lat, gains, host_lin, trim,
-                        getattr(host, "surface_limits_rad", None), lift=lift,
+        limits = host.surface_limits_rad
+    return findings_for(model, lat, gains, host_lin, trim, limits, lift=lift,
                         roll_feedback=lt.law == "feedback",
                         wheel_reach=wheel_reach(scenario, scripted))
 
@@ -604,6 +603,8 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
         wind = asdict(scenario.wind or WindSpec())
     # the ILS pilot's adapted gains and the task; its runway and beams in the world frame
     pilot_meta = pilot.meta
+    # the response feedback's gains: which file or design, and its calibration
+    feedback = lateral if isinstance(lateral, ResponseFeedback) else None
     return RunMeta(
         scenario=None if scenario.path is None else str(scenario.path),
         scenario_name=scenario.name,
@@ -639,10 +640,10 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
         engage_s=scenario.long.engage_s,
         # so that `vsim report` rebuilds the recording at the scenario's rate
         recording_rate_hz=scenario.recording_rate_hz,
-        lat_gains=getattr(lateral, "gains_source", None) or None,
+        lat_gains=(feedback.gains_source or None) if feedback is not None else None,
         # the gains file read (path, sha256 of its text); their calibration (report Table I)
-        lat_gains_file=getattr(lateral, "gains_file", None) or None,
-        table_i=getattr(lateral, "table_i", None) or None,
+        lat_gains_file=(feedback.gains_file or None) if feedback is not None else None,
+        table_i=(feedback.table_i or None) if feedback is not None else None,
         wind=wind,
         pilot=pilot_meta,
         ils=pilot_meta.get("ils") if pilot_meta is not None else None,

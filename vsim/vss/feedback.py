@@ -22,7 +22,7 @@ surface rad); :meth:`LateralGains.seed_gearings_deg_per_deg` gives them per
 wheel degree / pedal inch as the seed names them.
 
 Each surface's feed-forward goes through a lead that inverts the host's servo on
-that surface (``servo_tau_s``, :func:`host_servo_lags`;
+that surface (``servo_tau_s``, :meth:`vsim.host.protocol.HostSlot.lateral_servos`;
 :func:`vsim.vss.feedback_law.servo_lead`), as the pitch feedforward inverts the
 elevator servo: the B26's 22 rad/s servos would add 45 ms to the roll.
 
@@ -60,10 +60,6 @@ __all__ = [
     "SIGNAL_NAMES",
     "LateralGains",
     "ResponseFeedback",
-    "host_input_delay_steps",
-    "host_servo_lags",
-    "host_servo_rate_limits",
-    "host_surface_limits",
     "pedal_force_lb",
     "wheel_force_lb",
 ]
@@ -222,20 +218,22 @@ class ResponseFeedback:
         (:func:`vsim.vss.gain_design.target_model`); kept so that an open-loop run
         can be compared with it afterwards (:mod:`vsim.targets.lateral_reference`).
     servo_tau_s : (float, float)
-        Time constants of the host's aileron and rudder servos, s
-        (:func:`host_servo_lags`); each surface's feed-forward goes through the lead
-        that inverts its servo (:func:`vsim.vss.feedback_law.servo_lead`). 0: no
+        Time constants of the host's aileron and rudder servos, s (the host's
+        :class:`vsim.host.protocol.LateralServos`); each surface's feed-forward goes
+        through the lead that inverts its servo (:func:`vsim.vss.feedback_law.servo_lead`). 0: no
         servo, no lead (the default).
     servo_lead_tau_f_s : float, optional
         The lag the compensated servo keeps, s (default :data:`SERVO_LEAD_TAU_F_STEPS`
         host steps).
     input_delay_steps : int
         Host steps between a servo command and its first effect on the host's rates
-        beyond a zero-order hold (:func:`host_input_delay_steps`: 1 on a JSBSim host).
+        beyond a zero-order hold (the host's ``LateralServos.input_delay_steps``: 1 on a
+        JSBSim host).
         With a lead on, the feed-forward is advanced by it plus ``servo_lead_tau_f_s``
         (:meth:`servo_advance_steps`).
     servo_rate_limit_rad_s : (float, float)
-        The aileron and rudder servos' rate limits, rad/s (:func:`host_servo_rate_limits`;
+        The aileron and rudder servos' rate limits, rad/s (the host's
+        ``LateralServos``;
         inf: none); the advance is capped at its steps of them.
     """
 
@@ -499,129 +497,3 @@ class ResponseFeedback:
         else:
             true = [float(meas[i]) for i in self._idx]
         return self.inner(0, *true)
-
-def host_surface_limits(host: Any) -> tuple[float, float]:
-    """Aileron and rudder authority of a host, rad (each way).
-
-    In order: the host's own ``aileron_limit_rad`` / ``rudder_limit_rad``;
-    the linear stand-in's ``surface_limit_rad``; a JSBSim host's
-    ``surface_limits_rad`` (the smaller stop of each surface, probed at load);
-    a native model's actuator ``clipto`` in its aircraft XML; else EST 20 deg
-    aileron and 25 deg rudder.
-    """
-    a = getattr(host, "aileron_limit_rad", None)
-    r = getattr(host, "rudder_limit_rad", None)
-    if a is not None and r is not None:
-        return float(a), float(r)
-    ap = getattr(host, "ap", None)
-    if ap is not None and hasattr(ap, "surface_limit_rad"):
-        return float(ap.surface_limit_rad), float(ap.surface_limit_rad)
-    limits = getattr(host, "surface_limits_rad", None)
-    if limits:  # vsim.host.jsbsim_host.Host: name -> (min, max) rad, probed at load
-        return (min(abs(v) for v in limits["aileron"]), min(abs(v) for v in limits["rudder"]))
-    if getattr(host, "native", False):
-        lim = _native_actuator_limits(str(host.aircraft))
-        if lim is not None:
-            return lim
-    return math.radians(20.0), math.radians(25.0)
-
-
-def host_input_delay_steps(host: Any) -> int:
-    """Host steps a servo command waits beyond a zero-order hold before it moves the rates.
-
-    The host's own ``input_delay_steps`` if it has one; the linear stand-in: 0 (its step
-    is the exact zero-order hold of its commands); a JSBSim host: 1, measured on the B26
-    (tests/test_feedback.py): JSBSim's ``Run`` calls ``Propagate`` before the FCS and the
-    aerodynamics, so the surface a command moves at step k enters the rates' (Euler)
-    integration at step k + 1, where the exact hold the target model is stepped with
-    (vsim.targets.lateral_reference) responds at step k.
-    """
-    own = getattr(host, "input_delay_steps", None)
-    if own is not None:
-        return int(own)
-    if getattr(host, "ap", None) is not None:
-        return 0
-    return 1
-
-
-def host_servo_rate_limits(host: Any) -> tuple[float, float]:
-    """Rate limits of a host's aileron and rudder servos, rad/s (inf: none).
-
-    The host's own ``servo_rate_limit_rad_s`` (a pair); a native JSBSim model's actuator
-    ``<rate_limit>`` (B26: 1.0472, 60 deg/s, both); else none (the linear stand-in's
-    servos and the stock airplanes').
-    """
-    own = getattr(host, "servo_rate_limit_rad_s", None)
-    if own is not None:
-        return float(own[0]), float(own[1])
-    if getattr(host, "ap", None) is None and getattr(host, "native", False):
-        acts = _native_actuators(str(host.aircraft))
-        out = []
-        for name in _SERVOS:
-            text = acts[name].findtext("rate_limit") if name in acts else None
-            try:
-                rate = float(text) if text is not None else math.inf
-            except ValueError:  # a property or a sense-dependent pair: not one constant
-                rate = math.inf
-            out.append(rate if rate > 0.0 else math.inf)
-        return out[0], out[1]
-    return math.inf, math.inf
-
-
-def host_servo_lags(host: Any) -> tuple[float, float]:
-    """Time constants of a host's aileron and rudder servos, s (0: none to invert).
-
-    In order: the host's own ``servo_tau_s`` (a pair); the linear stand-in's
-    ``servo_tau_s``; a native JSBSim model's actuator ``<lag>`` (rad/s) in its
-    aircraft XML (B26: 22 rad/s, 45.5 ms, both); else 0 (the stock JSBSim airplanes
-    have no servo model).
-    """
-    own = getattr(host, "servo_tau_s", None)
-    if own is not None:
-        return float(own[0]), float(own[1])
-    ap = getattr(host, "ap", None)
-    if ap is not None and hasattr(ap, "servo_tau_s"):
-        return float(ap.servo_tau_s), float(ap.servo_tau_s)
-    if getattr(host, "native", False):
-        acts = _native_actuators(str(host.aircraft))
-        taus = []
-        for name in _SERVOS:
-            text = acts[name].findtext("lag") if name in acts else None
-            try:
-                bandwidth = float(text) if text is not None else 0.0
-            except ValueError:  # a property or function: not a constant to invert
-                bandwidth = 0.0
-            taus.append(1.0 / bandwidth if bandwidth > 0.0 else 0.0)
-        return taus[0], taus[1]
-    return 0.0, 0.0
-
-
-#: a native host's aileron and rudder actuators (JSBSim properties)
-_SERVOS = ("fcs/aileron-pos-rad", "fcs/rudder-pos-rad")
-
-
-def _native_actuators(aircraft: str) -> dict[str, Any]:
-    """A native host's aileron and rudder ``<actuator>`` elements, by name (may be empty)."""
-    import xml.etree.ElementTree as ET
-
-    from vsim.host.model import find_aircraft
-
-    folder, _ = find_aircraft(aircraft)
-    path = folder / aircraft / f"{aircraft}.xml"
-    if not path.is_file():
-        return {}
-    root = ET.parse(path).getroot()
-    return {act.get("name", ""): act for act in root.iter("actuator")
-            if act.get("name", "") in _SERVOS}
-
-
-def _native_actuator_limits(aircraft: str) -> tuple[float, float] | None:
-    """``clipto`` of fcs/aileron-pos-rad and fcs/rudder-pos-rad in a native host's XML."""
-    out = {}
-    for name, act in _native_actuators(aircraft).items():
-        clip = act.find("clipto")
-        if clip is not None:
-            out[name] = min(abs(float(clip.findtext("min"))), abs(float(clip.findtext("max"))))
-    if len(out) != 2:
-        return None
-    return out["fcs/aileron-pos-rad"], out["fcs/rudder-pos-rad"]

@@ -236,7 +236,7 @@ def lead_step(x: float, P: np.ndarray, S: np.ndarray, ip: int, i_s: int) -> floa
     extrapolated ``n`` steps ahead, ``(1 + n) y[k] - n y[k-1]``: ``1 + n (1 - z^-1)``, a
     lead of ``n dt`` at low frequency (+0.11 dB at 10 rad/s for n = 1.5 at 120 Hz) that
     takes back the host's delays the lead cannot
-    (:func:`vsim.vss.feedback.host_input_delay_steps`), with no state beyond the lead's
+    (``vsim.host.protocol.LateralServos.input_delay_steps``), with no state beyond the lead's
     own last output. The extrapolation is capped at ``n`` steps of the servo's rate
     limit: a command moving faster (a pedal step, held per frame) is one the servo
     cannot follow, and extrapolating it would only add a spike for the limiter to trim.

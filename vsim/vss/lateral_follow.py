@@ -312,7 +312,7 @@ def design_lateral_follower(host_lin: ct.StateSpace, target: object, dt_s: float
     advance_s : float
         Time the feedforward is led beyond each servo's lag, s: the command computed at a
         host step acts over the next (half a step of hold) and a JSBSim host moves one
-        step after that (:func:`vsim.vss.feedback.host_input_delay_steps`); pitch mode
+        step after that (``vsim.host.protocol.LateralServos.input_delay_steps``); pitch mode
         leads both (1.5 steps on the B26), as the response feedback's phase advance
         does. 0 (six_dof): the servo's lag alone.
 

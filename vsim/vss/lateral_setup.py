@@ -16,13 +16,7 @@ from vsim.core.errors import VsimError
 from vsim.core.run_meta import DESIGNED_AT_START
 from vsim.vss import gain_design
 from vsim.vss import gains as cache
-from vsim.vss.feedback import (
-    ResponseFeedback,
-    host_input_delay_steps,
-    host_servo_lags,
-    host_servo_rate_limits,
-    host_surface_limits,
-)
+from vsim.vss.feedback import ResponseFeedback
 from vsim.vss.sensors import SensorSpec
 
 log = logging.getLogger(__name__)
@@ -43,12 +37,13 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
     """
     lat = scenario.lat
     model = gain_design.target_model(lat.config, target=lat.target or None)
-    a_lim, r_lim = host_surface_limits(host)
-    spec = SensorSpec() if getattr(lat, "sensor_noise", True) else SensorSpec().quiet()
-    mode = getattr(lat, "gains", "cache")
+    servos = host.lateral_servos()
+    a_lim, r_lim = servos.limit_rad
+    spec = SensorSpec() if lat.sensor_noise else SensorSpec().quiet()
+    mode = lat.gains
     if mode not in ("cache", "design"):
         raise VsimError(f"{scenario.path}: lat.gains = {mode!r}: allowed cache, design")
-    lag = getattr(lat, "aileron_lag", True)
+    lag = lat.aileron_lag
     miss = (cache.cache_mismatch(scenario.aircraft, lat.config, trim.condition, dt_s, spec, lag)
             if mode == "cache" else "lat.gains = design")
     if host_lin is not None:  # a cached calibration is of the host without side force
@@ -61,12 +56,11 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
               else f"{DESIGNED_AT_START} ({miss})")
     if gains is None:
         t0 = time.perf_counter()
-        # matrices where the host gives them: the design reads no python-control system
-        own = getattr(host, "linearize_matrices", host.linearize)
+        # matrices: the design reads no python-control system
         lin = (host_lin if host_lin is not None
-               else design_lin if design_lin is not None else own())
+               else design_lin if design_lin is not None else host.linearize_matrices())
         plant = gain_design.plant_from_linearization(lin, a_lim, r_lim, scenario.aircraft)
-        tol = float(getattr(lat, "design_tolerance_bars", 0.5))
+        tol = float(lat.design_tolerance_bars)
         gains = gain_design.design_gains(plant, model, spec, tolerance=tol).gains
         log.debug(f"lateral gains {lat.config}: cache miss ({miss}); designed in "
                   f"{time.perf_counter() - t0:.1f} s")
@@ -85,9 +79,9 @@ def feedback_law_factory(scenario: Any, host: Any, trim: Any, dt_s: float,
         seed=scenario.seed,
         aileron_lag=lag,
         target=model,
-        servo_tau_s=host_servo_lags(host),
-        input_delay_steps=host_input_delay_steps(host),
-        servo_rate_limit_rad_s=host_servo_rate_limits(host),
+        servo_tau_s=servos.lag_s,
+        input_delay_steps=servos.input_delay_steps,
+        servo_rate_limit_rad_s=servos.rate_limit_rad_s,
     )
     law.table_i, law.gains_source = table_i, source
     law.gains_file = read.as_dict() if read is not None else None  # which file, which text
