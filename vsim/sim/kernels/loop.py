@@ -1136,8 +1136,8 @@ def follower(st: Setup) -> Any:
     """The setup's explicit lateral follower design (vsim.vss.lateral_follow), or None:
     six_dof's (``st.six_dof.lateral``) or pitch mode's (``st.lateral_follow``)."""
     if st.six_dof is not None:
-        return getattr(st.six_dof, "lateral", None)
-    return getattr(st, "lateral_follow", None)
+        return st.six_dof.lateral
+    return st.lateral_follow
 
 
 def _follower_gust(st: Setup, arrays: dict[str, Any], read: Callable[[], Any]
