@@ -398,7 +398,7 @@ def test_feed_forward_goes_through_each_surfaces_lead():
     assert S[fl.LAT_S_ARR + 1] == comp._S[fl.LAT_S_ARR + 1]
 
 
-def test_host_servo_lags_read_the_servo_models(b26_trimmed):
+def test_lateral_servo_lags_read_the_servo_models(b26_trimmed):
     from vsim.host.linear_host import LinearHost
     from vsim.host.servos import jsbsim_lateral_servos
 
@@ -482,6 +482,6 @@ def test_advance_is_capped_at_the_servos_rate_limit():
     assert LinearHost().lateral_servos().rate_limit_rad_s == (math.inf, math.inf)
 
 
-def test_host_servo_rate_limits_read_the_b26_actuators(b26_trimmed):
+def test_lateral_servo_rate_limits_read_the_b26_actuators(b26_trimmed):
     rates = b26_trimmed.lateral_servos().rate_limit_rad_s
     assert rates == pytest.approx((1.0472, 1.0472))  # B26.xml <rate_limit>

@@ -161,7 +161,11 @@ def test_lateral_servo_limits_are_the_smaller_probed_stops(c310):
     probed = {"aileron": (-0.2, 0.3), "rudder": (-0.4, 0.35)}
     assert jsbsim_lateral_servos("c310", False, probed).limit_rad == pytest.approx((0.2, 0.35))
     # c310: the smaller aileron stop (14 deg) and the rudder's 27 deg
-    assert c310.lateral_servos().limit_rad == pytest.approx((14 * C310_GAIN, 27 * C310_GAIN))
+    own = c310.lateral_servos()
+    assert own.limit_rad == pytest.approx((14 * C310_GAIN, 27 * C310_GAIN))
+    # a stock airplane has no servo model (its surfaces follow at once), JSBSim's step
+    assert own.lag_s == (0.0, 0.0) and own.rate_limit_rad_s == (math.inf, math.inf)
+    assert own.input_delay_steps == 1
 
 
 def test_read_reuses_one_buffer(c310):

@@ -180,8 +180,8 @@ def fly_direct(
         law.reset()
         from vsim.core.flight import MEASUREMENTS
 
-        meas_names = list(getattr(host, "measurement_names", MEASUREMENTS))
-        idx = {n: meas_names.index(n) for n in ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad")}
+        # HostSlot.read: the measurements in MEASUREMENTS order
+        idx = {n: MEASUREMENTS.index(n) for n in ("beta_rad", "p_rad_s", "r_rad_s", "phi_rad")}
         n = int(round(man.duration_s / host.dt_s))
         buf = None
         for _ in range(n + 1):

@@ -241,6 +241,10 @@ class LinearHost:
             lo, hi = self.force_servos[name].travel_rad
             self.u[4 + k] = float(np.clip(value, lo, hi))
 
+    def speed_brake_drag_lbf(self) -> float:
+        """0 lbf: the stand-in has no drag petals (:attr:`speed_brake` None)."""
+        return 0.0
+
     def force_positions(self) -> ForceControls:
         """The direct-lift flap and side-force surface positions, rad."""
         if not self.has_force_controls:

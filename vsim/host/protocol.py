@@ -8,6 +8,7 @@ and a side-force generator, ``B26-DLC``), with their values and servos as datacl
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
@@ -64,6 +65,14 @@ class HostSlot(Protocol):
 
     @property
     def mass_slug(self) -> float: ...
+
+    @property
+    def t_s(self) -> float:
+        """Time since the trim or the last reset, s."""
+
+    @property
+    def trim_result(self) -> Trim:
+        """The last trim (:meth:`trim`'s answer)."""
 
     @property
     def gear_height_ft(self) -> float: ...
@@ -216,33 +225,36 @@ class ForceControlHost(HostSlot, Protocol):
     def force_positions(self) -> ForceControls:
         """The force controls' positions now, rad."""
 
+    def speed_brake_drag_lbf(self) -> float:
+        """The drag petals' drag per unit ``sin`` of their opening now, lbf (0 without)."""
 
-@runtime_checkable
-class JsbsimSlot(HostSlot, Protocol):
-    """A host that is its aircraft's JSBSim model (:class:`vsim.host.jsbsim_host.Host`).
 
-    What only such a host gives is measured on it, or on a fresh copy of it loaded from
-    the same files: the lateral trim schedule, the steady-turn trims, the linearization
-    the run is designed on, the lift limit, the direct-lift flap's and the engines'
-    curves. A wrapper that hands these through (a test's faulty host) fills it too.
 
-    Attributes
-    ----------
-    native : bool
-        Whether its flight controls are vsim's own (``models/aircraft``), not a stock
-        JSBSim airplane's mapped through their probed command-to-angle lines.
-    surface_limits_rad : dict
-        ``{"elevator" | "aileron" | "rudder": (min, max)}``, rad, probed at load.
+_ABSENT = object()
+
+
+def missing_members(obj: object, slot: type) -> list[str]:
+    """The members of the Protocol ``slot`` (and its bases) that ``obj`` lacks, sorted.
+
+    Looked up without running a property (a host's ``gear_height_ft`` may raise for an
+    airplane without wheels); a wrapper whose ``__getattr__`` hands members through
+    (tests/conftest.py's ``FaultyHost``) has them.
     """
-
-    native: bool
-    surface_limits_rad: dict[str, tuple[float, float]]
-
-    def lift_limit(self) -> LiftLimit:
-        """Its maximum lift at the trim and the 1-g stall speed it gives."""
-
-    def flap_curve(self, deflections_rad: np.ndarray) -> np.ndarray:
-        """The direct-lift flap's own increments over its travel."""
-
-    def thrust_curve(self, throttles: np.ndarray) -> np.ndarray:
-        """The engines' settled thrust at each throttle, lbf."""
+    names: set[str] = set()
+    for base in slot.__mro__:
+        if base is Protocol or not getattr(base, "_is_protocol", False):
+            continue
+        names |= set(getattr(base, "__annotations__", {}))
+        names |= {n for n in vars(base) if not n.startswith("_")}
+    missing = []
+    for name in sorted(names):
+        if inspect.getattr_static(obj, name, _ABSENT) is not _ABSENT:
+            continue
+        if callable(getattr(type(obj), "__getattr__", None)):
+            try:
+                getattr(obj, name)
+                continue
+            except AttributeError:
+                pass
+        missing.append(name)
+    return missing

@@ -55,7 +55,8 @@ from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import FeelMeta, RunMeta
 from vsim.core.units import G_FPS2, RAD2DEG
-from vsim.host.protocol import ForceControlHost, HostSlot, JsbsimSlot
+from vsim.host.jsbsim_host import Host as JsbsimHost
+from vsim.host.protocol import ForceControlHost, HostSlot, missing_members
 from vsim.sim.frame import (
     COMPUTER_EXTRA,
     MODEL_OUTPUTS,
@@ -227,6 +228,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
     t0 = time.perf_counter()
     own_host = host is None  # a caller's host (calibration, tests) linearizes itself
+    if host is not None:  # what the set-up asks of it, before any is asked
+        _check_host(host, str(scenario.path))
     if host is None:
         if scenario.aircraft not in ("linear", "linear_dlc"):
             from vsim.host.model import find_aircraft
@@ -311,7 +314,7 @@ def _host_linearization(host: Any, own_host: bool) -> Any:
     Matrices and names (vsim.core.statespace): the run's designs are cached, so a run
     designed before never imports python-control (docs/outputs.md, fixed cost).
     """
-    if own_host and isinstance(host, JsbsimSlot):  # not the linear stand-in
+    if own_host and isinstance(host, JsbsimHost):  # not the linear stand-in
         from vsim.host.lin_cache import run_linearization
 
         return run_linearization(host)
@@ -344,7 +347,7 @@ def _turn_table(scenario: Scenario, host: Any) -> np.ndarray | None:
     """
     if not scenario.long.turn_trims:
         return None
-    if not isinstance(host, JsbsimSlot):
+    if not isinstance(host, JsbsimHost):
         raise ConfigError(f"{scenario.path}: long.turn_trims = true: needs a JSBSim host "
                           f"(host.aircraft = {scenario.aircraft!r} has no turn trim)")
     from vsim.host.turn_trims import run_turn_trims
@@ -371,7 +374,7 @@ def _lateral_trim(scenario: Scenario, host: Any, pilot: Any, lateral: Any) -> An
     from vsim.sim.scenario import vss_lateral_of
 
     if (scenario.task is None or pilot is not None or lateral is not None
-            or scenario.lat.law != "feedback" or not isinstance(host, JsbsimSlot)):
+            or scenario.lat.law != "feedback" or not isinstance(host, JsbsimHost)):
         return None
     if scenario.vss_mode != "six_dof" and vss_lateral_of(scenario) == "explicit":
         return None  # the model flies in the loop, trimmed with the host (not replayed)
@@ -423,7 +426,7 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
     from vsim.vss.six_dof_law import design_six_dof
 
     limits = dict(host.force_servos)
-    if not {"dlc", "sideforce"} <= set(limits) or not isinstance(host, ForceControlHost):
+    if not {"dlc", "sideforce"} <= set(limits) or missing_members(host, ForceControlHost):
         raise VsimError(
             f"{scenario.path}: vss.mode = \"six_dof\": host {scenario.aircraft!r} has no "
             "force controls (direct-lift flaps, side-force surfaces); allowed with a host "
@@ -431,13 +434,13 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
     lat = scenario.lat
     y_beta_model = float(gain_design.target_model(lat.config, target=lat.target or None).A[0, 0])
     curve = None
-    if isinstance(host, JsbsimSlot):  # its flap's lift is not linear
+    if isinstance(host, JsbsimHost):  # its flap's lift is not linear
         from vsim.host.flap_curve import run_flap_curve
 
         c = run_flap_curve(host, scenario.flight_condition(), limits["dlc"].travel_rad)
         curve = (c.deflection_rad, c.increments)
     thrust = None
-    if isinstance(host, JsbsimSlot):  # its thrust is not linear in throttle
+    if isinstance(host, JsbsimHost):  # its thrust is not linear in throttle
         from vsim.host.thrust_curve import run_thrust_curve
 
         tc = run_thrust_curve(host, scenario.flight_condition(), trim.throttle)
@@ -508,7 +511,7 @@ def _explicit_follower(scenario: Scenario, six: Any, lateral: Any, host_lin: Any
             host_lin, lateral.target, dt_s, dt_frame_s,
             (lateral.aileron_trim_rad, lateral.rudder_trim_rad),
             (lateral.aileron_limit_rad, lateral.rudder_limit_rad),
-            str(getattr(lateral.target, "config", "")),
+            str(lateral.target.config),
             COMMANDS if six is not None else TWO_COMMANDS,
             # pitch mode: the hold's half step and the host's input delay led as well
             0.0 if six is not None else (lateral.input_delay_steps + 0.5) * dt_s)
@@ -546,8 +549,8 @@ def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: A
                          trim: Any, host: Any, scripted: bool = True) -> list[Any]:
     """What :func:`prepare` checks before the flight (vsim.vss.feasibility), unraised.
 
-    A host that publishes its lift (``lift_limit``: the JSBSim host) is checked for
-    its stall margin, measured on a host of its own (:mod:`vsim.host.lift_limit`: the
+    A JSBSim host is checked for its stall margin and against its probed surface
+    stops, its lift measured on a host of its own (:mod:`vsim.host.lift_limit`: the
     run's host is left as its trim left it); the linear stand-in has no stall. The
     roll-mode check is made for the response-feedback lateral law, which gives the
     target its roll mode. The roll-power check judges the largest wheel the run can
@@ -563,7 +566,7 @@ def feasibility_findings(scenario: Scenario, model: Any, gains: Any, host_lin: A
     except VsimError:  # a lateral slot with no target model: no roll check
         lat = None
     lift = limits = None  # the linear stand-in: no stall, no probed stops to judge
-    if isinstance(host, JsbsimSlot):
+    if isinstance(host, JsbsimHost):
         from vsim.host.lift_limit import run_lift_limit
 
         lift = run_lift_limit(host, scenario.flight_condition())
@@ -725,11 +728,17 @@ def _signals_from_raw(
     return out
 
 
+def _check_host(host: Any, where: str) -> None:
+    """The host must fill its slot: one line naming what it lacks."""
+    missing = missing_members(host, HostSlot)
+    if missing:
+        raise VsimError(f"{where}: the host {type(host).__name__} is not a host slot "
+                        f"(vsim.host.protocol.HostSlot): it has no {', '.join(missing)}")
+
+
 def _check_slots(host: Any, pilot: Any, where: str) -> None:
     """The host and the pilot must fill their slots (the lateral law is adapted)."""
-    if not isinstance(host, HostSlot):
-        raise VsimError(f"{where}: the host {type(host).__name__} is not a host slot "
-                        "(vsim.host.protocol.HostSlot)")
+    _check_host(host, where)
     if not isinstance(pilot, PilotSlot):
         raise VsimError(f"{where}: the pilot {type(pilot).__name__} is not a pilot slot "
                         "(vsim.sim.slots.PilotSlot: step, signals, done, "

@@ -233,8 +233,7 @@ class ResponseFeedback:
         (:meth:`servo_advance_steps`).
     servo_rate_limit_rad_s : (float, float)
         The aileron and rudder servos' rate limits, rad/s (the host's
-        ``LateralServos``;
-        inf: none); the advance is capped at its steps of them.
+        ``LateralServos``; inf: none); the advance is capped at its steps of them.
     """
 
     def __init__(
