@@ -181,12 +181,35 @@ def diverging_model(monkeypatch):
     monkeypatch.setattr(runner.AnalogComputer, "__init__", init)
 
 
-def test_a_diverging_model_ends_the_run_incomplete_exit_1(diverging_model, tmp_path, capsys):
-    out = tmp_path / "run"
-    rc = main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out", str(out),
-               "--aircraft", "linear", "--duration", "40"])
+@pytest.fixture(scope="module")
+def diverged_run(tmp_path_factory):
+    """``vsim run`` of the step on a diverging model (:func:`diverging_model`), once a
+    module: its exit code, what it printed on stdout and its run folder (read, never
+    written)."""
+    import contextlib
+    import io
+
+    from vsim.sim import runner
+
+    built = runner.AnalogComputer.__init__
+
+    def init(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        built(self, *args, **kwargs)
+        self.Phi = self.Phi * 1.01
+
+    out = tmp_path_factory.mktemp("diverged") / "run"
+    printed = io.StringIO()
+    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(printed):
+        mp.setattr(runner.AnalogComputer, "__init__", init)
+        rc = main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out",
+                   str(out), "--aircraft", "linear", "--duration", "40"])
+    return rc, printed.getvalue(), out
+
+
+def test_a_diverging_model_ends_the_run_incomplete_exit_1(diverged_run):
+    rc, printed, out = diverged_run
     assert rc == 1
-    assert "INCOMPLETE" in capsys.readouterr().out
+    assert "INCOMPLETE" in printed
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["complete"] is False and doc["metrics"]["complete"] is False
     assert "model " in doc["failure"] and doc["stopped_at_s"] < 40.0
@@ -417,12 +440,11 @@ def test_the_verdict_line_counts_each_reason_when_there_are_several():
                     "(NaN: no finite value)")
 
 
-def test_vsim_run_prints_the_stop_as_the_reason(diverging_model, tmp_path, capsys):
-    out = tmp_path / "run"
-    assert main(["run", str(ROOT / "scenarios" / "long_step_case5.toml"), "--out", str(out),
-                 "--aircraft", "linear", "--duration", "40"]) == 1
+def test_vsim_run_prints_the_stop_as_the_reason(diverged_run):
+    rc, printed, out = diverged_run
+    assert rc == 1
     doc = json.loads((out / "metrics.json").read_text())
-    line = next(s for s in capsys.readouterr().out.splitlines() if "verdicts: " in s)
+    line = next(s for s in printed.splitlines() if "verdicts: " in s)
     assert f"(run incomplete ({doc['failure']}))" in line
 
 
