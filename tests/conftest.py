@@ -89,6 +89,34 @@ def write_scenario(folder: Path, text: str = STEP_SCENARIO, name: str = "step.to
     return path
 
 
+@pytest.fixture(scope="module")
+def flown_pair(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """:data:`STEP_SCENARIO` run by ``vsim run`` whole (``full``: history, report,
+    recording, metrics) and without report or recording (``bare``), once a test file.
+
+    For tests that need a finished run folder to read, damage or report again: they work
+    on their own copy (:func:`copy_pair`) and never write into these.
+    """
+    from vsim.cli.main import main
+
+    folder = tmp_path_factory.mktemp("flown_pair")
+    full, bare = folder / "full", folder / "bare"
+    assert main(["run", str(write_scenario(folder)), "--out", str(full)]) == 0
+    bare_text = STEP_SCENARIO + "[outputs]\nreport = false\nrecording = false\n"
+    assert main(["run", str(write_scenario(folder, bare_text, "bare.toml")), "--out",
+                 str(bare)]) == 0
+    return full, bare
+
+
+def copy_pair(pair: tuple[Path, Path], parent: Path) -> tuple[Path, Path]:
+    """The run folders of ``pair`` (:func:`flown_pair`) copied to ``parent/full`` and
+    ``parent/bare``."""
+    import shutil
+
+    return (Path(shutil.copytree(pair[0], parent / "full")),
+            Path(shutil.copytree(pair[1], parent / "bare")))
+
+
 @pytest.fixture(scope="session")
 def root() -> Path:
     """The checkout's folder (:data:`ROOT`)."""

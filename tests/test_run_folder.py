@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, STEP_SCENARIO, write_scenario
+from conftest import ROOT, STEP_SCENARIO, copy_pair, write_scenario
 
 from vsim.cli.main import main
 
@@ -51,27 +51,8 @@ def test_a_reused_out_holds_only_the_new_run(tmp_path, capsys):
     assert _leftovers(tmp_path) == []
 
 
-@pytest.fixture(scope="module")
-def flown_pair(tmp_path_factory) -> tuple[Path, Path]:
-    """The step run written whole (``full``: history, report, recording, metrics) and
-    without report or recording (``bare``), once a module: tests copy them
-    (:func:`_copy_pair`) and never write into these."""
-    folder = tmp_path_factory.mktemp("flown_pair")
-    full, bare = folder / "full", folder / "bare"
-    assert main(["run", str(write_scenario(folder)), "--out", str(full)]) == 0
-    assert main(["run", str(write_scenario(folder, NO_OUTPUTS, "bare.toml")), "--out",
-                 str(bare)]) == 0
-    return full, bare
-
-
-def _copy_pair(pair: tuple[Path, Path], parent: Path) -> tuple[Path, Path]:
-    """The two run folders of ``pair`` copied into ``parent`` (as ``full`` and ``bare``)."""
-    return (Path(shutil.copytree(pair[0], parent / "full")),
-            Path(shutil.copytree(pair[1], parent / "bare")))
-
-
 def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path, flown_pair):
-    out, _ = _copy_pair(flown_pair, tmp_path)
+    out, _ = copy_pair(flown_pair, tmp_path)
     files = json.loads((out / "metrics.json").read_text())["files"]
     on_disk = sorted(p.name for p in out.iterdir() if p.name != "metrics.json")
     assert sorted(files) == on_disk == ["history.parquet", "recording.rrd", "report.html"]
@@ -83,7 +64,7 @@ def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path, flown_
 @pytest.mark.parametrize("damage", ["extra report", "missing history", "changed history"])
 def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, capsys, damage,
                                                                      flown_pair):
-    full, bare = _copy_pair(flown_pair, tmp_path)
+    full, bare = copy_pair(flown_pair, tmp_path)
     if damage == "extra report":  # another run's report beside this run's history
         shutil.copy(full / "report.html", bare / "report.html")
     elif damage == "missing history":
@@ -114,7 +95,7 @@ def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys,
 
     import vsim.outputs.report
 
-    out, _ = _copy_pair(flown_pair, tmp_path)
+    out, _ = copy_pair(flown_pair, tmp_path)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def full_disk(*args, **kwargs):

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, STEP_SCENARIO, write_scenario
+from conftest import ROOT, STEP_SCENARIO, copy_pair, write_scenario
 
 from vsim.cli.main import main
 
@@ -47,9 +47,8 @@ def test_a_rerun_keeps_the_folder_its_mode_and_never_writes_the_parent(tmp_path,
 
 
 def test_vsim_report_from_inside_the_folder_leaves_the_shell_in_it(tmp_path, capsys,
-                                                                  monkeypatch):
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+                                                                  monkeypatch, flown_pair):
+    out, _ = copy_pair(flown_pair, tmp_path)
     monkeypatch.chdir(out)
     assert main(["report", ".", "--no-recording"]) == 0
     assert Path(os.getcwd()).samefile(out) and (Path(".") / "report.html").is_file()
@@ -113,10 +112,8 @@ def test_a_swap_cut_short_is_refused_everywhere_until_a_run_replaces_it(tmp_path
     assert _vsim_entries(tmp_path) == []
 
 
-def test_vsim_view_refuses_another_runs_recording(tmp_path, capsys, monkeypatch):
-    full, bare = tmp_path / "full", tmp_path / "bare"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(full)]) == 0
-    assert main(["run", str(write_scenario(tmp_path, BARE, "bare.toml")), "--out", str(bare)]) == 0
+def test_vsim_view_refuses_another_runs_recording(tmp_path, capsys, monkeypatch, flown_pair):
+    full, bare = copy_pair(flown_pair, tmp_path)
     (bare / "recording.rrd").write_bytes((full / "recording.rrd").read_bytes())
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
@@ -149,9 +146,9 @@ def test_a_failing_disk_names_the_users_file_and_leaves_nothing(tmp_path, capsys
 
 
 @pytest.mark.parametrize("code", [errno.ENOSPC, errno.EROFS], ids=["full", "read-only"])
-def test_vsim_report_on_a_failing_disk_keeps_the_run(tmp_path, capsys, monkeypatch, code):
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+def test_vsim_report_on_a_failing_disk_keeps_the_run(tmp_path, capsys, monkeypatch, code,
+                                                      flown_pair):
+    out, _ = copy_pair(flown_pair, tmp_path)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     _fail_at_the_write(monkeypatch, code)
     capsys.readouterr()
@@ -182,14 +179,13 @@ def test_a_disk_too_small_is_refused_before_the_flight(tmp_path, capsys, monkeyp
     assert flown == [] and not out.exists()
 
 
-def test_vsim_report_checks_free_space_first(tmp_path, capsys, monkeypatch):
+def test_vsim_report_checks_free_space_first(tmp_path, capsys, monkeypatch, flown_pair):
     import shutil
 
     import vsim.core.runfolder
     import vsim.outputs.recording
 
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+    out, _ = copy_pair(flown_pair, tmp_path)
     usage = shutil.disk_usage(tmp_path)
     monkeypatch.setattr(vsim.core.runfolder.shutil, "disk_usage",
                         lambda p: usage._replace(free=200_000))
