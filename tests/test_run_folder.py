@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, STEP_SCENARIO, write_scenario
+from conftest import ROOT, STEP_SCENARIO, copy_pair, write_scenario
 
 from vsim.cli.main import main
 
@@ -51,9 +51,8 @@ def test_a_reused_out_holds_only_the_new_run(tmp_path, capsys):
     assert _leftovers(tmp_path) == []
 
 
-def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path):
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path, flown_pair):
+    out, _ = copy_pair(flown_pair, tmp_path)
     files = json.loads((out / "metrics.json").read_text())["files"]
     on_disk = sorted(p.name for p in out.iterdir() if p.name != "metrics.json")
     assert sorted(files) == on_disk == ["history.parquet", "recording.rrd", "report.html"]
@@ -63,11 +62,9 @@ def test_metrics_json_lists_every_file_with_its_size_and_sha256(tmp_path):
 
 
 @pytest.mark.parametrize("damage", ["extra report", "missing history", "changed history"])
-def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, capsys, damage):
-    full, bare = tmp_path / "full", tmp_path / "bare"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(full)]) == 0
-    assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
-                 str(bare)]) == 0
+def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, capsys, damage,
+                                                                     flown_pair):
+    full, bare = copy_pair(flown_pair, tmp_path)
     if damage == "extra report":  # another run's report beside this run's history
         shutil.copy(full / "report.html", bare / "report.html")
     elif damage == "missing history":
@@ -92,13 +89,13 @@ def test_report_and_compare_refuse_a_folder_that_is_not_its_manifest(tmp_path, c
         assert {p.name: p.read_bytes() for p in bare.iterdir()} == before
 
 
-def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys, monkeypatch):
+def test_vsim_report_that_fails_midway_keeps_the_old_run_whole(tmp_path, capsys, monkeypatch,
+                                                               flown_pair):
     import errno
 
     import vsim.outputs.report
 
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+    out, _ = copy_pair(flown_pair, tmp_path)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def full_disk(*args, **kwargs):
