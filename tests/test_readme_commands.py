@@ -10,6 +10,7 @@ the command itself offers (``vsim run --duration``, ``vsim campaign --dry-run``,
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 import shlex
 import subprocess
@@ -60,12 +61,13 @@ def _argv(command: str) -> list[str]:
 def outcomes(tmp_path_factory) -> dict[str, object]:
     work = tmp_path_factory.mktemp("readme")
     (work / "scenarios").symlink_to(ROOT / "scenarios")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
     done = {"models before": _models_digest()}
     for command in readme_commands():
         if any(flag in command for flag in NOT_RUN):
             continue
-        done[command] = subprocess.run(
-            [sys.executable, "-m", "vsim", *_argv(command)], cwd=work,
+        done[command] = subprocess.run(  # this checkout's vsim, not another installed one
+            [sys.executable, "-m", "vsim", *_argv(command)], cwd=work, env=env,
             capture_output=True, text=True, timeout=900, stdin=subprocess.DEVNULL)
     done["models after"] = _models_digest()
     done["left in the folder"] = sorted(p.name for p in work.iterdir())
