@@ -7,6 +7,7 @@ both take effect at the next trim or reset.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -140,6 +141,13 @@ class Atmosphere:
         (v_g_fps, p_g_rad_s, r_g_rad_s)
             Side gust, ft/s; roll and yaw gust rates, rad/s.
         """
+        read = getattr(self, "_gust_side", None)
+        if read is None:  # bound once: it is read every frame
+            read = self._gust_side = _side_gust_reader(self._gust_getters())
+        return read()
+
+    def _gust_getters(self) -> tuple[Callable[[], float], ...]:
+        """The winds', turbulence rates' and attitude's getters the gusts are read from."""
         nodes = getattr(self, "_gust_nodes", None)
         if nodes is None:
             nodes = self._gust_nodes = tuple(
@@ -149,15 +157,7 @@ class Atmosphere:
                     "atmosphere/wind-east-fps", "atmosphere/wind-down-fps",
                     "atmosphere/p-turb-rad_sec", "atmosphere/r-turb-rad_sec",
                     "attitude/phi-rad", "attitude/theta-rad", "attitude/psi-rad"))
-        tn, te, td, wn, we, wd, p_turb, r_turb, phi, theta, psi = (g() for g in nodes)
-        # the body y row of the NED-to-body direction cosines (3-2-1), in scalars: this is
-        # read every frame, and a 3x3 array there cost the ILS loop a fifth of its speed
-        cf, sf = math.cos(phi), math.sin(phi)
-        st_ = math.sin(theta)
-        cp, sp = math.cos(psi), math.sin(psi)
-        w_y = ((sf * st_ * cp - cf * sp) * (tn - wn) + (sf * st_ * sp + cf * cp) * (te - we)
-               + sf * math.cos(theta) * (td - wd))
-        return -w_y, -p_turb, -r_turb
+        return nodes
 
     def gust_longitudinal(self) -> tuple[float, float]:
         """The gust's air-relative increments along body x and z, ft/s.
@@ -172,8 +172,7 @@ class Atmosphere:
         -------
         (u_g_fps, w_g_fps)
         """
-        self.gust()  # builds the nodes
-        tn, te, td, wn, we, wd, _p, _r, phi, theta, psi = (g() for g in self._gust_nodes)
+        tn, te, td, wn, we, wd, _p, _r, phi, theta, psi = (g() for g in self._gust_getters())
         dn, de, dd = tn - wn, te - we, td - wd
         cf, sf = math.cos(phi), math.sin(phi)
         ct_, st_ = math.cos(theta), math.sin(theta)
@@ -182,6 +181,31 @@ class Atmosphere:
         w_z = ((cf * st_ * cp + sf * sp) * dn + (cf * st_ * sp - sf * cp) * de
                + cf * ct_ * dd)
         return -w_x, -w_z
+
+
+def _side_gust_reader(getters: tuple[Callable[[], float], ...]
+                      ) -> Callable[[], tuple[float, float, float]]:
+    """:meth:`Atmosphere.gust`'s body with its eleven getters bound as locals.
+
+    Read every frame of a turbulent run: unpacked once here, the read took 0.50 us
+    against 0.96 us with the getters called through a generator each time.
+    """
+    g_tn, g_te, g_td, g_wn, g_we, g_wd, g_p, g_r, g_phi, g_theta, g_psi = getters
+    cos, sin = math.cos, math.sin
+
+    def read() -> tuple[float, float, float]:
+        tn, te, td, wn, we, wd = g_tn(), g_te(), g_td(), g_wn(), g_we(), g_wd()
+        p_turb, r_turb, phi, theta, psi = g_p(), g_r(), g_phi(), g_theta(), g_psi()
+        # the body y row of the NED-to-body direction cosines (3-2-1), in scalars: a 3x3
+        # array there cost the ILS loop a fifth of its speed
+        cf, sf = cos(phi), sin(phi)
+        st_ = sin(theta)
+        cp, sp = cos(psi), sin(psi)
+        w_y = ((sf * st_ * cp - cf * sp) * (tn - wn) + (sf * st_ * sp + cf * cp) * (te - we)
+               + sf * cos(theta) * (td - wd))
+        return -w_y, -p_turb, -r_turb
+
+    return read
 
 
 def _ned_to_body(phi: float, theta: float, psi: float) -> np.ndarray:
