@@ -47,15 +47,22 @@ def test_the_b26_fills_the_slot_and_so_does_a_wrapper_of_it(b26_trimmed):
     assert 0.0 < b26_trimmed.inertia_ratio_pr < 1.0
 
 
+def _stand_in_without(*names: str, **extra: object) -> type:
+    """A class with the linear stand-in's members but ``names`` (not inheriting them)."""
+    members = {n: v for cls in reversed(LinearHost.__mro__[:-1]) for n, v in vars(cls).items()
+               if n not in names and not (n.startswith("__") and n != "__init__")}
+    return type("OldHost", (), {**members, **extra})
+
+
 def test_a_host_without_a_member_of_the_slot_is_one_line_naming_it():
     from vsim.sim.runner import prepare
     from vsim.sim.scenario import load_scenario
 
-    # a host written before the slot asked for its servos: the stand-in's members, but not
-    # that one (a class of its own, not inheriting it)
-    members = {n: v for cls in reversed(LinearHost.__mro__[:-1]) for n, v in vars(cls).items()
-               if n != "lateral_servos" and not (n.startswith("__") and n != "__init__")}
-    host = type("OldHost", (), members)()
+    def trim(self, cond):  # noqa: ANN001, ANN202
+        raise AssertionError("the host was asked to trim before it was checked")
+
+    # a host written before the slot asked for its servos
+    host = _stand_in_without("lateral_servos", trim=trim)()
     assert missing_members(host, HostSlot) == ["lateral_servos"]
     sc = load_scenario(SCENARIOS / "long_step_case4.toml", aircraft="linear")
     with pytest.raises(VsimError) as err:
@@ -63,6 +70,30 @@ def test_a_host_without_a_member_of_the_slot_is_one_line_naming_it():
     msg = str(err.value)
     assert "\n" not in msg and "long_step_case4.toml" in msg
     assert "OldHost" in msg and "HostSlot" in msg and "lateral_servos" in msg
+
+
+def test_missing_members_reads_attributes_and_runs_no_property():
+    ran = []
+
+    class Wheelless(LinearHost):
+        @property
+        def gear_height_ft(self) -> float:  # an airplane without contact points
+            ran.append("gear_height_ft")
+            raise VsimError("no ground contact points")
+
+        @gear_height_ft.setter
+        def gear_height_ft(self, value: float) -> None:  # LinearHost.__init__ sets it
+            pass
+
+    host = Wheelless()
+    assert missing_members(host, HostSlot) == [] and ran == []
+    del host.dt_s  # an attribute the slot annotates, set in __init__
+    assert missing_members(host, HostSlot) == ["dt_s"]
+    # through a wrapper: what the wrapped host lacks is missing, what raises is there
+    short = _stand_in_without("lateral_servos", "inertia_ratio_pr")()
+    assert missing_members(FaultyHost(short, 10, lambda m: m), HostSlot) == [
+        "inertia_ratio_pr", "lateral_servos"]
+    assert missing_members(FaultyHost(Wheelless(), 10, lambda m: m), HostSlot) == []
 
 
 def test_a_native_hosts_servos_are_read_per_surface(tmp_path, monkeypatch):

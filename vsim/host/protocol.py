@@ -237,8 +237,10 @@ def missing_members(obj: object, slot: type) -> list[str]:
     """The members of the Protocol ``slot`` (and its bases) that ``obj`` lacks, sorted.
 
     Looked up without running a property (a host's ``gear_height_ft`` may raise for an
-    airplane without wheels); a wrapper whose ``__getattr__`` hands members through
-    (tests/conftest.py's ``FaultyHost``) has them.
+    airplane without wheels). A wrapper whose ``__getattr__`` hands members through
+    (tests/conftest.py's ``FaultyHost``) has them: what it does not find statically is
+    fetched through it, and a member whose fetch raises anything but AttributeError is
+    there (its error is for whoever reads it).
     """
     names: set[str] = set()
     for base in slot.__mro__:
@@ -256,5 +258,7 @@ def missing_members(obj: object, slot: type) -> list[str]:
                 continue
             except AttributeError:
                 pass
+            except Exception:  # noqa: BLE001  (present: it answered, with an error)
+                continue
         missing.append(name)
     return missing
