@@ -187,7 +187,7 @@ def _side_gust_reader(getters: tuple[Callable[[], float], ...]
                       ) -> Callable[[], tuple[float, float, float]]:
     """:meth:`Atmosphere.gust`'s body with its eleven getters bound as locals.
 
-    Read every frame of a turbulent run: unpacked once here, the read took 0.50 us
+    Read every frame of a turbulent run: unpacked once here, the read took 0.59 us
     against 0.96 us with the getters called through a generator each time.
     """
     g_tn, g_te, g_td, g_wn, g_we, g_wd, g_p, g_r, g_phi, g_theta, g_psi = getters
