@@ -45,8 +45,10 @@ def jsbsim_lateral_servos(aircraft: str, native: bool,
     lag, rate = (0.0, 0.0), (math.inf, math.inf)
     if native:
         acts = _actuators(aircraft)
-        lag = tuple(_lag_s(acts.get(name)) for name in _SERVOS)
-        rate = tuple(_rate_rad_s(acts.get(name)) for name in _SERVOS)
+        bandwidths = [_constant(acts.get(name), "lag") for name in _SERVOS]  # rad/s
+        rates = [_constant(acts.get(name), "rate_limit") for name in _SERVOS]
+        lag = tuple(1.0 / b if b > 0.0 else 0.0 for b in bandwidths)
+        rate = tuple(r if r > 0.0 else math.inf for r in rates)
     return LateralServos(limit_rad=limit, lag_s=lag, rate_limit_rad_s=rate,
                          input_delay_steps=JSBSIM_INPUT_DELAY_STEPS)
 
@@ -62,21 +64,11 @@ def _actuators(aircraft: str) -> dict[str, Any]:
             if act.get("name", "") in _SERVOS}
 
 
-def _lag_s(act: Any) -> float:
-    """An actuator's first-order lag as a time constant, s (0: none, or not a constant)."""
-    text = act.findtext("lag") if act is not None else None
+def _constant(act: Any, tag: str) -> float:
+    """An actuator's ``<tag>`` as one number; 0 when it has none, or when it is not one
+    constant (a property, a function, a sense-dependent pair): nothing to design for."""
+    text = act.findtext(tag) if act is not None else None
     try:
-        bandwidth = float(text) if text is not None else 0.0
-    except ValueError:  # a property or function: not a constant to invert
-        bandwidth = 0.0
-    return 1.0 / bandwidth if bandwidth > 0.0 else 0.0
-
-
-def _rate_rad_s(act: Any) -> float:
-    """An actuator's rate limit, rad/s (inf: none, or not one constant)."""
-    text = act.findtext("rate_limit") if act is not None else None
-    try:
-        rate = float(text) if text is not None else math.inf
-    except ValueError:  # a property or a sense-dependent pair: not one constant
-        rate = math.inf
-    return rate if rate > 0.0 else math.inf
+        return float(text) if text is not None else 0.0
+    except ValueError:
+        return 0.0
