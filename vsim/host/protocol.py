@@ -8,6 +8,7 @@ and a side-force generator, ``B26-DLC``), with their values and servos as datacl
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -229,8 +230,19 @@ class ForceControlHost(HostSlot, Protocol):
         """The drag petals' drag per unit ``sin`` of their opening now, lbf (0 without)."""
 
 
-
 _ABSENT = object()
+
+
+@functools.cache
+def _members(slot: type) -> tuple[str, ...]:
+    """A Protocol's public members, its bases' with them, sorted (a class's are fixed)."""
+    names: set[str] = set()
+    for base in slot.__mro__:
+        if base is Protocol or not getattr(base, "_is_protocol", False):
+            continue
+        names |= set(getattr(base, "__annotations__", {}))
+        names |= {n for n in vars(base) if not n.startswith("_")}
+    return tuple(sorted(names))
 
 
 def missing_members(obj: object, slot: type) -> list[str]:
@@ -242,14 +254,8 @@ def missing_members(obj: object, slot: type) -> list[str]:
     fetched through it, and a member whose fetch raises anything but AttributeError is
     there (its error is for whoever reads it).
     """
-    names: set[str] = set()
-    for base in slot.__mro__:
-        if base is Protocol or not getattr(base, "_is_protocol", False):
-            continue
-        names |= set(getattr(base, "__annotations__", {}))
-        names |= {n for n in vars(base) if not n.startswith("_")}
     missing = []
-    for name in sorted(names):
+    for name in _members(slot):
         if inspect.getattr_static(obj, name, _ABSENT) is not _ABSENT:
             continue
         if callable(getattr(type(obj), "__getattr__", None)):

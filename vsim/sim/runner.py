@@ -228,9 +228,9 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
     """Trim the host, build model, feel, gains, laws and pilot for ``scenario``."""
     t0 = time.perf_counter()
     own_host = host is None  # a caller's host (calibration, tests) linearizes itself
-    if host is not None:  # what the set-up asks of it, before any is asked
+    if not own_host:  # what the set-up asks of it, before any is asked
         _check_host(host, str(scenario.path))
-    if host is None:
+    else:
         if scenario.aircraft not in ("linear", "linear_dlc"):
             from vsim.host.model import find_aircraft
 
@@ -433,16 +433,13 @@ def _six_dof_design(scenario: Scenario, host: Any, trim: Any, host_lin: Any, gai
             "that has them (linear_dlc, B26-DLC), or vss.mode = \"pitch\"")
     lat = scenario.lat
     y_beta_model = float(gain_design.target_model(lat.config, target=lat.target or None).A[0, 0])
-    curve = None
-    if isinstance(host, JsbsimHost):  # its flap's lift is not linear
+    curve = thrust = None  # the linear stand-in's flap and thrust are linear
+    if isinstance(host, JsbsimHost):  # a JSBSim host's are not: measured, cached
         from vsim.host.flap_curve import run_flap_curve
+        from vsim.host.thrust_curve import run_thrust_curve
 
         c = run_flap_curve(host, scenario.flight_condition(), limits["dlc"].travel_rad)
         curve = (c.deflection_rad, c.increments)
-    thrust = None
-    if isinstance(host, JsbsimHost):  # its thrust is not linear in throttle
-        from vsim.host.thrust_curve import run_thrust_curve
-
         tc = run_thrust_curve(host, scenario.flight_condition(), trim.throttle)
         thrust = (tc.throttle, tc.thrust_lbf, tc.throttle_trim)
     brake = host.speed_brake  # B26-DLC's drag petals, else None
@@ -606,8 +603,9 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
         wind = asdict(scenario.wind or WindSpec())
     # the ILS pilot's adapted gains and the task; its runway and beams in the world frame
     pilot_meta = pilot.meta
-    # the response feedback's gains: which file or design, and its calibration
-    feedback = lateral if isinstance(lateral, ResponseFeedback) else None
+    # the response feedback's gains: which file or design, the file read, its calibration
+    lat_gains, gains_file, table_i = ((lateral.gains_source, lateral.gains_file, lateral.table_i)
+                                      if isinstance(lateral, ResponseFeedback) else (None,) * 3)
     return RunMeta(
         scenario=None if scenario.path is None else str(scenario.path),
         scenario_name=scenario.name,
@@ -643,10 +641,10 @@ def _run_meta(scenario: Scenario, cfg: Any, trim: Any, feel: Any, gains: Any, en
         engage_s=scenario.long.engage_s,
         # so that `vsim report` rebuilds the recording at the scenario's rate
         recording_rate_hz=scenario.recording_rate_hz,
-        lat_gains=(feedback.gains_source or None) if feedback is not None else None,
+        lat_gains=lat_gains or None,
         # the gains file read (path, sha256 of its text); their calibration (report Table I)
-        lat_gains_file=(feedback.gains_file or None) if feedback is not None else None,
-        table_i=(feedback.table_i or None) if feedback is not None else None,
+        lat_gains_file=gains_file or None,
+        table_i=table_i or None,
         wind=wind,
         pilot=pilot_meta,
         ils=pilot_meta.get("ils") if pilot_meta is not None else None,
