@@ -52,9 +52,13 @@ def test_run_without_out_writes_nothing_and_matches_the_cli_run(tmp_path, monkey
     assert main(["run", str(scen), "--out", str(tmp_path / "cli")]) == 0
     doc = json.loads((tmp_path / "cli" / "metrics.json").read_text())
     assert [r["metric"] for r in result.verdicts] == [r["metric"] for r in doc["verdicts"]]
-    # the CLI's metrics are of the history as stored (float32): equal to that rounding
-    for key in ("theta_error_max_deg", "theta_error_rms_deg"):
-        assert result.metrics[key] == pytest.approx(doc["metrics"][key], rel=1e-5)
+    # both judge the history as a folder stores it (float32): the same numbers, to the bit
+    # (the review's notebook differed in 93 of 111: theta_error_max_deg 0.17321266 against
+    # the folder's 0.17321777)
+    differ = {k for k, v in doc["metrics"].items()
+              if isinstance(v, float) and result.metrics.get(k) != v}
+    assert not differ, sorted(differ)
+    assert "rows" in repr(result.history) and len(repr(result.history)) < 200
 
 
 def test_run_with_out_then_load_run_reads_the_folder(tmp_path):

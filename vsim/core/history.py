@@ -95,6 +95,14 @@ class TimeHistory:
     def __len__(self) -> int:
         return int(self.t_s.shape[0])
 
+    def __repr__(self) -> str:
+        """One line for a notebook (the arrays are what ``to_pandas()`` shows)."""
+        span = f"{self.t_s[0]:g}-{self.t_s[-1]:g} s" if len(self) else "no rows"
+        state = "complete" if self.complete else f"incomplete: {self.failure}"
+        name = self.meta.scenario or "run"
+        return (f"TimeHistory({name!s}, {len(self):,} rows, {span}, "
+                f"{len(self.signals)} signals, {len(self.events)} events, {state})")
+
     @property
     def names(self) -> list[str]:
         """Signal names in insertion order."""

@@ -132,7 +132,9 @@ def run(scenario: str | Path, *, long: str | None = None, lat: str | None = None
     Returns
     -------
     RunResult
-        History, metrics and verdicts; with ``out``, as read back from the folder.
+        History, metrics and verdicts; with ``out``, as read back from the folder;
+        without, the history rounded as a folder stores it (its float32 columns), so
+        the metrics are those a run folder of the same run holds.
 
     Raises
     ------
@@ -154,7 +156,10 @@ def run(scenario: str | Path, *, long: str | None = None, lat: str | None = None
     if unknown:
         raise VsimError(f"vsim.run: unknown argument {unknown[0]!r}; allowed long, lat, out, "
                         f"{', '.join(allowed)} (recording, report with out=)")
-    th = runner.run(load_scenario(scenario, **{k: v for k, v in args.items() if v is not None}))
+    # as a run folder stores it (float32 where the file does): the same metrics, to the
+    # bit, as vsim run --out and load_run give for the same scenario and seed
+    th = runner.run(load_scenario(scenario, **{k: v for k, v in args.items() if v is not None})
+                    ).as_stored()
     metrics, verdicts = run_metrics(th)
     return RunResult(th, metrics, verdicts)
 
