@@ -133,7 +133,19 @@ def test_closed_loop_runs_are_compared_in_windows_and_direct_runs_not(tmp_path):
     assert not any(g in th for g in GUST_SIGNALS)  # calm air on the linear host: none read
     flat = write_outputs(th, tmp_path, recording=False, report=True)
     assert flat["phi_error_max_deg"] == pytest.approx(np.max(np.abs(th["error/phi_deg"])))
+    # response feedback gives the modes, not a pilot-flown run's response: its barred
+    # lateral rows are set apart by design (the scripted aileron run's are judged, above)
+    import json
+
+    rows = {r["metric"]: r for r in json.loads((tmp_path / "metrics.json").read_text())
+            ["verdicts"]}
+    for metric in ("p_error_max_deg_s", "phi_error_max_deg"):
+        assert rows[metric]["status"] == "by design", metric
+        assert rows[metric]["by_design"] == "response_feedback_closed_loop"
+        assert rows[metric]["bar_part60"] == 2.0  # the bar kept and shown
+    assert rows["beta_error_max_deg"]["status"] == "no bar"  # no bar: reported, as before
     html = (tmp_path / "report.html").read_text()
+    assert "Not followed by design in lateral response feedback on a pilot-flown run:" in html
     assert "Model vs host not formed" not in html
     m = re.search(r"aria-label='Lateral-directional responses'><svg .*?</svg>", html, re.S)
     assert m and "model vs host" in m.group(0)

@@ -293,7 +293,8 @@ def test_a_six_dof_mode_judges_every_followed_quantity():
     table = verdict_table_html(list(rows.values()))
     gamma = table.split("<code>gamma_error_max_deg</code>", 1)[1].split("</tr>", 1)[0]
     assert "1.5<br><small>vsim&#x27;s bar, derived from Part 60 2.e.1</small>" in gamma
-    assert "vsim&#x27;s bar, derived from Part 60 2.e.1: derived from 14 CFR" in gamma
+    assert "vsim&#x27;s bar: derived from 14 CFR" in gamma
+    assert "2.e.1: derived" not in gamma  # the label and the source each say it once
     assert "Part 60: " not in gamma
     alpha = table.split("<code>alpha_error_max_deg</code>", 1)[1].split("</tr>", 1)[0]
     assert "Part 60: 14 CFR" in alpha and "vsim&#x27;s bar" not in alpha
@@ -327,8 +328,8 @@ def test_the_headline_groups_met_not_met_and_by_design():
     head = verdict_headline(rows, {})
     assert head.startswith("one or more bars not met: 2 met, 2 not met, 5 not followed by "
                            "design; not met: "
-                           "p_error_max_deg_s 5.73 deg/s (Part 60 bar 2); "
-                           "phi_error_max_deg 3.1 deg (Part 60 bar 2); "
+                           "p_error_max_deg_s 5.73 deg/s (Part 60 bar 2 deg/s); "
+                           "phi_error_max_deg 3.1 deg (Part 60 bar 2 deg); "
                            "not followed by design in pitch-angle following: "
                            "alpha 4.07 deg, gamma 5.69 deg, h-dot 18.7 ft/s, n_z 0.361 g, "
                            "airspeed 19.7 ft/s")
@@ -337,15 +338,15 @@ def test_the_headline_groups_met_not_met_and_by_design():
     line = verdict_line(rows)
     assert line.startswith("verdicts: 2 met, 2 not met, 5 not followed by design; not met: "
                            "p_error_max_deg_s ")
-    for name in ("alpha_error_max_deg 4.07 deg (outside the Part 60 bar 1.5)",
-                 "n_z_error_max_g 0.361 g (outside the Part 60 bar 0.1)",
-                 "vt_error_max_fps 19.7 ft/s (outside the Part 60 bar 5.06)"):
+    for name in ("alpha_error_max_deg 4.07 deg (outside the Part 60 bar 1.5 deg)",
+                 "n_z_error_max_g 0.361 g (outside the Part 60 bar 0.1 g)",
+                 "vt_error_max_fps 19.7 ft/s (outside the Part 60 bar 5.06 ft/s)"):
         assert name in line
     # vsim's own bar, in the Part 60 column, never called a Part 60 bar
-    assert ("gamma_error_max_deg 5.69 deg (outside the vsim's bar, derived from Part 60 "
-            "2.e.1: 1.5)") in line
-    assert ("h_dot_error_max_fps 18.7 ft/s (outside the vsim's bar, derived from Part 60 "
-            "2.e.1: 5.39)") in line
+    assert ("gamma_error_max_deg 5.69 deg (outside vsim's bar, derived from Part 60 "
+            "2.e.1: 1.5 deg)") in line
+    assert ("h_dot_error_max_fps 18.7 ft/s (outside vsim's bar, derived from Part 60 "
+            "2.e.1: 5.39 ft/s)") in line
     reason = by_design_reason(rows)
     assert "seed 001 Sec. 2" in reason and "lift-curve slope" in reason
     # followed quantities only: every bar met reads so, with the exceptions named
@@ -354,6 +355,54 @@ def test_the_headline_groups_met_not_met_and_by_design():
     assert verdict_headline(ok, {}).startswith(
         "every bar met: 4 met, 0 not met, 5 not followed by design; not followed by design in "
         "pitch-angle following: alpha")
+
+
+def test_a_pilot_flown_response_feedback_run_sets_its_lateral_rows_apart():
+    """Response feedback gives the host the model's modes (seed 001 Sec. 3, Table I), not
+    its response in a closed loop through the pilot: p and phi keep Part 60's bars
+    (2.d.2, 2.d.4) and values, grouped by design in their own group and reason."""
+    from types import SimpleNamespace
+
+    from vsim.analysis.metrics import (
+        LATERAL_CLOSED_LOOP,
+        by_design_reasons,
+        lateral_mode,
+        verdict_headline,
+    )
+
+    assert lateral_mode(SimpleNamespace(lateral_restart_s=20.0)) == LATERAL_CLOSED_LOOP
+    for scripted in (SimpleNamespace(lateral_restart_s=None), SimpleNamespace()):
+        assert lateral_mode(scripted) is None  # one flight from rest: judged
+    rows = {r["metric"]: r for r in verdicts(APPROACH_MAXIMA, mode="pitch_following",
+                                              lateral=LATERAL_CLOSED_LOOP)}
+    for metric in ("p_error_max_deg_s", "phi_error_max_deg"):
+        assert rows[metric]["status"] == "by design"
+        assert rows[metric]["passed_part60"] is False  # 5.73 > 2 deg/s, 3.1 > 2 deg: shown
+    assert rows["theta_error_max_deg"]["status"] == "met"  # followed: judged as ever
+    head = verdict_headline(list(rows.values()), {})
+    assert head.startswith("every bar met: 2 met, 0 not met, 7 not followed by design; "
+                           "not followed by design in pitch-angle following: alpha 4.07 deg")
+    assert head.endswith("; not followed by design in lateral response feedback on a "
+                         "pilot-flown run: p 5.73 deg/s, phi 3.1 deg")
+    titles = [t for t, _ in by_design_reasons(list(rows.values()))]
+    assert titles == ["pitch-angle following", "lateral response feedback on a pilot-flown run"]
+
+
+def test_a_headline_says_when_a_quantity_set_apart_is_inside_its_bar():
+    """The review's long_step_case5 banner named alpha 0.682 deg among the exceptions of
+    an 'every bar met' run without saying it was inside its 1.5-deg bar."""
+    from vsim.analysis.metrics import verdict_headline
+
+    small = {**APPROACH_MAXIMA, "alpha_error_max_deg": 0.682, "gamma_error_max_deg": 0.681,
+             "h_dot_error_max_fps": 1.0, "n_z_error_max_g": 0.05, "vt_error_max_fps": 1.0,
+             "p_error_max_deg_s": 1.0, "phi_error_max_deg": 1.0}
+    head = verdict_headline(verdicts(small, mode="pitch_following"), {})
+    assert head.endswith("alpha 0.682 deg, gamma 0.681 deg, h-dot 1 ft/s, n_z 0.05 g, "
+                         "airspeed 1 ft/s, each inside its bar")
+    mixed = verdict_headline(verdicts({**small, "n_z_error_max_g": 0.361},
+                                      mode="pitch_following"), {})
+    assert "alpha 0.682 deg (inside its bar), " in mixed
+    assert ", n_z 0.361 g, airspeed 1 ft/s (inside its bar)" in mixed  # 0.361 > 0.1 g
 
 
 def test_more_than_three_failures_are_all_named():

@@ -344,7 +344,7 @@ def test_meta_rows_claiming_a_pass_are_judged_from_value_and_bar(tmp_path, capsy
     th.save(tmp_path / "saved")
     assert main(["report", str(tmp_path / "saved"), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
-    assert "; not met: far_max_deg 99 deg (CAL bar 1); " in last
+    assert "; not met: far_max_deg 99 deg (CAL bar 1 deg); " in last
     assert last.endswith("; not judged: nan_max_deg, none_max_deg (NaN: no finite value)")
 
 
@@ -364,7 +364,7 @@ def test_an_edited_metrics_json_is_judged_again_when_read(tmp_path):
         "not met", "not judged", "not judged", "no bar"]
     line = vm.verdict_line(_stored_rows())
     assert line == ("verdicts: 0 met, 1 not met, 2 not judged; not met: far_max_deg 99 deg "
-                    "(CAL bar 1); not judged: nan_max_deg, none_max_deg (NaN: no finite value)")
+                    "(CAL bar 1 deg); not judged: nan_max_deg, none_max_deg (NaN: no finite value)")
     assert vm.all_passed(_stored_rows()) is False
 
 
@@ -556,7 +556,7 @@ def test_a_tripped_runs_headline_gives_one_tally_that_adds_up():
     assert head.startswith("partly judged: 0-39.2 s of 0-340.7 s; " + cut + "; of 7 bars: ")
     assert head.count(cut) == 1  # the cause once, not again in each group's reason
     assert "2 met (gs_dev_max_dots, loc_dev_max_dots)" in head
-    assert "1 not met (n_z_error_max_g 0.119 g, outside the Part 60 bar 0.1)" in head
+    assert "1 not met (n_z_error_max_g 0.119 g, outside the Part 60 bar 0.1 g)" in head
     assert ("3 not judged as the run was cut short, though inside their bar over 0-39.2 s "
             "(theta, q, h-dot)") in head
     assert "1 not judged: vt_error_max_fps (" in head  # no value: a reason of its own
@@ -621,13 +621,13 @@ def test_the_verdict_line_names_the_bars_missed(tmp_path, capsys):
     assert main(["report", str(tmp_path), "--no-recording"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     assert last.startswith("run complete; verdicts: 1 met, 1 not met, 5 not followed by "
-                           "design; not met: theta_error_max_deg 0.32 deg (CAL bar 0.1); not "
+                           "design; not met: theta_error_max_deg 0.32 deg (CAL bar 0.1 deg); not "
                            "followed by design in pitch-angle following: alpha_error_max_deg ")
     assert last.endswith("vt_error_max_fps 0 ft/s (inside its bar)")
     html = (tmp_path / "report.html").read_text()
     # the banner counts and names the groups as the CLI's line does
     assert ("Verdict: one or more bars not met: 1 met, 1 not met, 5 not followed by design; "
-            "not met: theta_error_max_deg 0.32 deg (CAL bar 0.1); not followed by design in "
+            "not met: theta_error_max_deg 0.32 deg (CAL bar 0.1 deg); not followed by design in "
             "pitch-angle following: ") in html
     assert "; judged 0-40 s of 0-40 s." in html
 

@@ -293,7 +293,23 @@ NOT_FOLLOWED_BY_DESIGN: dict[str, ModeExceptions] = {
         "n_z are the host's own (seed 001 Sec. 2 and Fig. 11), and so is its speed, which "
         "answers its own drag, thrust and gusts"),
     "six_dof": ModeExceptions("six_dof", "six-degree-of-freedom following", (), ""),
+    # not a VSS mode: the lateral law's, on a run the pilot model flies (lateral_mode)
+    "response_feedback_closed_loop": ModeExceptions(
+        "response_feedback_closed_loop", "lateral response feedback on a pilot-flown run",
+        ("beta", "p", "r", "phi"),
+        "CAL's lateral system, response feedback, gives the host the model's "
+        "lateral-directional modes (seed 001 Sec. 3 and Table I), not the model's "
+        "response to turbulence: the gust rolls and yaws the host through its own "
+        "damping, which the gyro feedback does not reshape, and the gains are set at one "
+        "airspeed; the pilot closes the loop on the host, and the model is flown beside "
+        "it in 20-s windows. Part 60's roll-rate and bank bars are for a scripted test, "
+        "which the scripted lateral runs judge; [vss] lateral = \"explicit\" follows "
+        "these quantities (docs/lateral_vss.md)"),
 }
+
+#: The :data:`NOT_FOLLOWED_BY_DESIGN` entry of the lateral response feedback on a run the
+#: pilot model flies (:func:`lateral_mode`).
+LATERAL_CLOSED_LOOP = "response_feedback_closed_loop"
 
 
 #: The scenario's ``[vss] mode`` names (vsim.sim.scenario.VSS_MODES, what a run's meta
@@ -313,6 +329,20 @@ def vss_mode(meta: Any) -> str:
         mode = meta.extra.get("vss_mode")
     mode = str(mode) if mode else DEFAULT_VSS_MODE
     return MODE_ALIASES.get(mode, mode)
+
+
+def lateral_mode(meta: Any) -> str | None:
+    """The lateral law's :data:`NOT_FOLLOWED_BY_DESIGN` entry for a run, or None.
+
+    :data:`LATERAL_CLOSED_LOOP` when the lateral model was formed after a run the pilot
+    model flew, beside response feedback (``meta.lateral_restart_s`` set: the model
+    restarted from the host every 20 s, vsim.targets.lateral_reference); None for a
+    scripted run (one flight from rest: its beta, p, r and phi are judged, as CAL
+    compared seed 001 Figs. 15-19), a lateral model flown in the loop (the explicit
+    follower, six_dof), or no lateral model.
+    """
+    restart = getattr(meta, "lateral_restart_s", None)
+    return LATERAL_CLOSED_LOOP if isinstance(restart, int | float) and restart > 0 else None
 
 
 def mode_exceptions(mode: str | None) -> ModeExceptions:
@@ -541,7 +571,9 @@ def _outside_words(row: Mapping[str, Any]) -> str:
     its parentheses, for a list that sits in parentheses."""
     text = _outside(row)
     head, _, bars = text.rpartition(" (")
-    return f"{head}, outside the {bars.removesuffix(')')}" if head else text
+    bars = bars.removesuffix(")")
+    article = "" if bars.startswith("vsim's") else "the "  # a possessive takes none
+    return f"{head}, outside {article}{bars}" if head else text
 
 
 def _partly_text(judged: Sequence[Mapping[str, Any]], span: JudgedSpan) -> str:
@@ -621,35 +653,68 @@ def by_design_text(rows: Sequence[Mapping[str, Any]], bars: bool = True,
     Every such row, judged again (:func:`judge_row`), named with its value and (with
     ``bars``) each bar it is outside, or "inside its bar" / "no bar"; without ``bars`` by
     its quantity alone (``alpha 4.07 deg, h-dot 18.7 ft/s``); with ``outside_only`` only
-    those outside a bar.
-    The mode's reason is :func:`by_design_reason`'s.
+    those outside a bar. Rows set apart by different entries (the VSS mode's, the lateral
+    law's: :func:`lateral_mode`) are one group each, in the order their first row comes.
+    The reasons are :func:`by_design_reasons`'.
     """
     out = [r for r in map(judge_row, rows) if r["status"] == "by design"
            and (not outside_only or False in (r.get("passed_cal"), r.get("passed_part60")))]
-    if not out:
-        return ""
-    title = mode_exceptions(str(out[0]["by_design"])).title
-    named = []
+    groups: dict[str, list[dict[str, Any]]] = {}
     for r in out:
-        missed = [f"outside the {bar_text(r, key)}" for key in ("cal", "part60")
-                  if r.get(f"passed_{key}") is False]
-        inside = any(r.get(f"passed_{key}") for key in ("cal", "part60"))
-        value = _number(r.get("value"))
-        shown = "?" if value is None else f"{value:.3g}"
-        if bars:  # the bars missed by name; one met is the verdict table's to show
-            held = ", ".join(missed) or ("inside its bar" if inside else "no bar")
-            named.append(f"{r['metric']} {shown} {r.get('unit', '')} ({held})")
-        else:  # a headline's: the quantity and its value, the rest in the verdict table
-            named.append(f"{_quantity_word(r['metric'])} {shown} {r.get('unit', '')}")
-    return f"not followed by design in {title}: " + ("; " if bars else ", ").join(named)
+        groups.setdefault(str(r["by_design"]), []).append(r)
+    return "; ".join(
+        f"not followed by design in {mode_exceptions(key).title}: "
+        + ("; ".join(_by_design_named(r, True) for r in group) if bars
+           else _by_design_words(group))
+        for key, group in groups.items())
+
+
+def _inside(r: Mapping[str, Any]) -> bool:
+    """A judged row inside a bar and outside none."""
+    cells = [r.get(f"passed_{key}") for key in ("cal", "part60")]
+    return True in cells and False not in cells
+
+
+def _by_design_words(group: Sequence[Mapping[str, Any]]) -> str:
+    """A headline's group: each quantity and value; those inside their bars said so, once
+    for the group when every one is (``alpha 0.682 deg, gamma 0.681 deg, each inside its
+    bar``), else each (so a reader never takes one inside for an exception missed)."""
+    inside = [_inside(r) for r in group]
+    if all(inside):
+        return ", ".join(_by_design_named(r, False) for r in group) + ", each inside its bar"
+    return ", ".join(_by_design_named(r, False) + (" (inside its bar)" if ok else "")
+                     for r, ok in zip(group, inside, strict=True))
+
+
+def _by_design_named(r: Mapping[str, Any], bars: bool) -> str:
+    """One "by design" row in :func:`by_design_text`: its value and the bars it misses."""
+    value = _number(r.get("value"))
+    shown = "?" if value is None else f"{value:.3g}"
+    if not bars:  # a headline's: the quantity and its value, the rest in the verdict table
+        return f"{_quantity_word(r['metric'])} {shown} {r.get('unit', '')}"
+    missed = [outside_text(r, key) for key in ("cal", "part60")
+              if r.get(f"passed_{key}") is False]
+    inside = any(r.get(f"passed_{key}") for key in ("cal", "part60"))
+    held = ", ".join(missed) or ("inside its bar" if inside else "no bar")
+    return f"{r['metric']} {shown} {r.get('unit', '')} ({held})"
+
+
+def by_design_reasons(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, str]]:
+    """Why the "by design" rows are not followed: (title, reason) of each entry they name
+    (the VSS mode's, the lateral law's), in the order their first row comes."""
+    keys = dict.fromkeys(str(r["by_design"]) for r in map(judge_row, rows)
+                         if r["status"] == "by design")
+    found = [mode_exceptions(k) for k in keys]
+    return [(e.title, e.reason) for e in found if e.reason]
 
 
 def by_design_reason(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Why the "by design" rows are not followed: their VSS mode's reason ("" if none)."""
-    for r in rows:
-        if r.get("by_design"):
-            return mode_exceptions(str(r["by_design"])).reason
-    return ""
+    """Why the "by design" rows are not followed, in one text ("" if none): each entry's
+    reason (:func:`by_design_reasons`), after its title when there are two or more."""
+    found = by_design_reasons(rows)
+    if len(found) == 1:
+        return found[0][1]
+    return "; ".join(f"{title}: {reason}" for title, reason in found)
 
 
 def make_row(
@@ -891,8 +956,11 @@ def _judged_by_design(out: dict[str, Any], failure: str) -> dict[str, Any] | Non
 
     None when the run cannot carry a verdict on it (a stop, a short span, no value)
     and no bar is already missed: it is then judged like any other row ("not
-    judged", or "no bar"), never set aside as by design where nothing was measured.
+    judged", or "no bar"), never set aside as by design where nothing was measured;
+    and None for a row with no bar at all: it stays "no bar", reported for information.
     """
+    if out.get("bar_cal") is None and out.get("bar_part60") is None:
+        return None
     value = _number(out.get("value"))
     causes = _withheld(out, value, failure)
     judged = _bar_cells(out, value)
@@ -990,11 +1058,19 @@ def bar_name(row: Mapping[str, Any], key: str) -> str:
 
 
 def bar_text(row: Mapping[str, Any], key: str) -> str:
-    """``CAL bar 0.1``, ``Part 60 bar 1.5`` or ``vsim's bar, derived from Part 60 2.e.1:
-    1.5``: a row's bar with its name."""
+    """``CAL bar 0.1 deg``, ``Part 60 bar 1.5 deg`` or ``vsim's bar, derived from Part 60
+    2.e.1: 1.5 deg``: a row's bar with its name and the row's unit."""
     name = bar_name(row, key)
     sep = ": " if row.get("bar_part60_label") and key == "part60" else " "
-    return f"{name}{sep}{row[f'bar_{key}']:g}"
+    unit = f" {row['unit']}" if row.get("unit") else ""
+    return f"{name}{sep}{row[f'bar_{key}']:g}{unit}"
+
+
+def outside_text(row: Mapping[str, Any], key: str) -> str:
+    """``outside the Part 60 bar 1.5 deg``, ``outside vsim's bar, derived from ...``: a
+    row's missed bar after "outside" (a possessive takes no article)."""
+    text = bar_text(row, key)
+    return f"outside {text}" if text.startswith("vsim's") else f"outside the {text}"
 
 
 def _outside(row: Mapping[str, Any]) -> str:
@@ -1075,6 +1151,7 @@ def verdicts(
     tolerances: Mapping[str, Any] | None = None,
     window: VerdictWindow | None = None,
     mode: str | None = None,
+    lateral: str | None = None,
 ) -> list[dict[str, Any]]:
     """Verdict rows for the following metrics that have an entry in the tolerances.
 
@@ -1092,6 +1169,9 @@ def verdicts(
     mode : str, optional
         The run's VSS mode (:func:`vss_mode`; default :data:`DEFAULT_VSS_MODE`): the
         rows of the quantities it does not follow by design are marked ``by_design``.
+    lateral : str, optional
+        The lateral law's entry (:func:`lateral_mode`): the lateral rows it covers are
+        marked ``by_design`` with it.
 
     Returns
     -------
@@ -1103,7 +1183,7 @@ def verdicts(
     if case is not None and case not in CASES:
         raise VsimError(f"unknown test case {case!r}; allowed: {', '.join(CASES)}")
     tol = tolerances if tolerances is not None else load_tolerances()
-    exempt = mode_exceptions(mode)
+    exempts = [mode_exceptions(mode), *([mode_exceptions(lateral)] if lateral else [])]
     rows = []
     for metric, spec in tol["following"].items():
         if metric not in metrics:
@@ -1121,7 +1201,7 @@ def verdicts(
                 source_part60=spec.get("part60_source", spec.get("vsim_source", "")),
                 note=spec.get("note", ""),
                 window=window,
-                by_design=exempt.mode if exempt.covers(metric) else "",
+                by_design=next((e.mode for e in exempts if e.covers(metric)), ""),
             )
         )
         if "vsim" in spec:  # judged beside Part 60's, named as vsim's own

@@ -674,7 +674,7 @@ def _send_world(rec: Any, th: TimeHistory) -> None:
 def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]],
                    metrics: Mapping[str, Any] | None = None,
                    flown: Sequence[Any] | None = None) -> str:
-    from vsim.analysis.metrics import judge_row, judged_span, verdict_line
+    from vsim.analysis.metrics import by_design_reasons, judge_row, judged_span, verdict_line
 
     def fmt(v: Any) -> str:
         if v is None:
@@ -694,6 +694,8 @@ def _rows_markdown(th: TimeHistory, rows: Sequence[Mapping[str, Any]],
         lines += [f"**{span.headline}**", ""]
     if rows:
         lines += [verdict_line(rows), ""]
+        lines += [f"*Not followed by design in {title}*: {reason}." for title, reason
+                  in by_design_reasons(rows)] + [""]
     lines += [f"*Opens in a Rerun Viewer {viewer_needed()}; the views show the engaged run "
               "(zoom out for the rest).*", ""]
     lines += [

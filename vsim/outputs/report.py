@@ -995,12 +995,21 @@ def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
         group = [r for r in judged if r["status"] == status]
         if not group:
             continue
-        title = mode_exceptions(str(group[0].get("by_design") or "")).title
-        out.append(f"<tr class='group'><th colspan='9'>{html.escape(heading.format(title=title))}"
-                   f" ({len(group)})</th></tr>")
-        out += [_verdict_row_html(r) for r in group]
+        # the "by design" rows: one group for each entry that sets them apart (the VSS
+        # mode's, the lateral law's), each under its own title
+        keys = dict.fromkeys(str(r.get("by_design") or "") for r in group)
+        for key in keys if status == "by design" else [""]:
+            part = [r for r in group if status != "by design" or str(r["by_design"]) == key]
+            title = mode_exceptions(key).title
+            out.append(f"<tr class='group'><th colspan='9'>"
+                       f"{html.escape(heading.format(title=title))} ({len(part)})</th></tr>")
+            out += [_verdict_row_html(r) for r in part]
     out.append("</tbody></table>")
     return "".join(out)
+
+
+#: What a bar vsim derived itself is called before its source ("derived from ...").
+_DERIVED = "vsim's bar"
 
 
 def _verdict_row_html(r: Mapping[str, Any]) -> str:
@@ -1009,7 +1018,8 @@ def _verdict_row_html(r: Mapping[str, Any]) -> str:
         html.escape(s)
         for s in (
             f"CAL: {r.get('source_cal')}" if r.get("source_cal") else "",
-            f"{r.get('bar_part60_label') or 'Part 60'}: {r.get('source_part60')}"
+            # a derived bar's source says "derived from ...": its label would say it twice
+            f"{_DERIVED if r.get('bar_part60_label') else 'Part 60'}: {r.get('source_part60')}"
             if r.get("source_part60") else "",
             "" if r.get("by_design") else r.get("note", ""),
         )
@@ -1520,7 +1530,7 @@ def _head_html(th: TimeHistory, rows: Sequence[Mapping[str, Any]], metrics: Mapp
     """The page's head, title and banners: the run incomplete (at ``stop_s``, s), the verdict."""
     from vsim.analysis.metrics import (
         all_passed,
-        by_design_reason,
+        by_design_reasons,
         verdict_counts,
         verdict_headline,
     )
@@ -1543,9 +1553,11 @@ def _head_html(th: TimeHistory, rows: Sequence[Mapping[str, Any]], metrics: Mapp
         # green only for every bar met; amber where none is missed but some are not judged
         cls = ("banner ok" if headline.startswith("every bar met") and th.complete else
                "banner unjudged" if headline.startswith("not every bar judged") else "banner")
-        reason = by_design_reason(rows)  # said once, here
-        why = (f"<div class='why' id='by-design'>Not followed by design: "
-               f"{html.escape(reason)}.</div>" if reason else "")
+        reasons = by_design_reasons(rows)  # said once, here
+        ids = [" id='by-design'", *[""] * len(reasons)]  # the first: the tests' anchor
+        why = "".join(
+            f"<div class='why'{ids[i]}>Not followed by design in {html.escape(title)}: "
+            f"{html.escape(reason)}.</div>" for i, (title, reason) in enumerate(reasons))
         parts.append(f"<div class='{cls}' id='overall'>Verdict: {html.escape(headline)}.{why}"
                      "</div>")
     return parts

@@ -296,7 +296,8 @@ def _metrics_and_verdicts(
     ):
         _merge(flat, more, source)
     rows = vm.verdicts(flat, chosen, window=vm.verdict_window(th, flat),
-                       mode=vm.vss_mode(th.meta))  # what the mode does not follow: by design
+                       mode=vm.vss_mode(th.meta),  # what the mode does not follow: by design
+                       lateral=vm.lateral_mode(th.meta))  # and the lateral law, pilot-flown
     from vsim.task.metrics import first_events
 
     # the run's events, not flat's: the approach's metrics leave theirs out of metrics.json
