@@ -582,13 +582,13 @@ def test_a_whole_run_judged_says_so(tmp_path):
     flat = write_outputs(run_history(), tmp_path, recording=False, report=True)
     doc = json.loads((tmp_path / "metrics.json").read_text())
     assert flat["judged_partly"] is False
-    assert doc["judged"]["headline"] == "judged 0-40 s of 0-40 s"
+    assert doc["judged"]["headline"] == "judged 0-40 s, the whole span asked"
     assert not any(k.startswith("after_disengage/") for k in flat)
     html = (tmp_path / "report.html").read_text()
     # the met bars counted, then what pitch-angle following leaves to the host, named
     assert ("Verdict: every bar met: 2 met, 0 not met, 5 not followed by design; not followed"
             " by design in pitch-angle ") in html
-    assert "; judged 0-40 s of 0-40 s." in html
+    assert "; judged 0-40 s, the whole span asked." in html
 
 
 def test_vsim_run_into_the_ground_says_partly_judged(monkeypatch, tmp_path, capsys):
@@ -629,7 +629,7 @@ def test_the_verdict_line_names_the_bars_missed(tmp_path, capsys):
     assert ("Verdict: one or more bars not met: 1 met, 1 not met, 5 not followed by design; "
             "not met: theta_error_max_deg 0.32 deg (CAL bar 0.1 deg); not followed by design in "
             "pitch-angle following: ") in html
-    assert "; judged 0-40 s of 0-40 s." in html
+    assert "; judged 0-40 s, the whole span asked." in html
 
 
 # ------------------------ 8. a row not judged says why from its window, and is named
@@ -669,6 +669,32 @@ def test_an_approach_ended_inside_its_window_is_not_judged_unless_already_missed
     assert [r["status"] for r in vm.settle_rows(_approach_rows(whole, whole["events"]),
                                                  run_history(30.0))] \
         == ["met", "not met"]
+
+
+def test_an_off_beam_pass_reports_its_localizer_without_the_standard_bar():
+    """The review's ils_wing_down: 'loc_dev_max_dots 1.81 dots (CAL bar 1)' FAIL on a pass
+    that holds a wing down on purpose; its glide slope is judged as any approach's."""
+    from vsim.outputs.write import OFF_BEAM_NOTE, _approach_rows
+
+    events = {"outer_marker": 20.0, "decision_height": 80.0}
+    flat = {"gs_dev_max_dots": 0.53, "loc_dev_max_dots": 1.81, "standard_pass": False}
+    gs, loc = vm.settle_rows(_approach_rows(flat, events), run_history(30.0))
+    assert gs["status"] == "met" and gs["bar_cal"] == 1.0
+    assert (loc["status"], loc["bar_cal"], loc["note"]) == ("no bar", None, OFF_BEAM_NOTE)
+    standard = vm.settle_rows(_approach_rows({**flat, "standard_pass": True}, events),
+                              run_history(30.0))
+    assert [r["status"] for r in standard] == ["met", "not met"]  # 1.81 > 1 dot
+
+
+def test_a_span_judged_to_a_frame_of_its_end_is_the_whole_span():
+    """The review's wing-down line 'judged 0-341.8 s of 0-341.9 s' with no cut: its last
+    engaged sample one 1/30-s frame before the planned end."""
+    def head(t1_s):
+        w = vm.VerdictWindow(0.0, t1_s, 341.867, 0.0, 341.867)
+        return vm.judged_span([{"window": w.as_dict()}], {}).headline
+
+    assert head(341.833) == "judged 0-341.9 s, the whole span asked"
+    assert head(330.0) == "judged 0-330 s of 0-341.9 s"  # 96.5 %: judged, but not whole
 
 
 def test_a_not_judged_banner_is_neither_green_nor_red(tmp_path):

@@ -467,6 +467,17 @@ def verdict_window(th: TimeHistory, metrics: Mapping[str, Any]) -> VerdictWindow
                          engage_s, asked_t1, _cut(th, engage_s, asked_t1))
 
 
+#: How far a judged span's first and last samples may lie inside the span asked and
+#: still be called the whole of it, s: a frame (1/30 s) and the display's tenth.
+WHOLE_SPAN_TOL_S = 0.1
+
+
+def _whole(window: VerdictWindow) -> bool:
+    """The window judged the span asked, to :data:`WHOLE_SPAN_TOL_S` at each end."""
+    return (abs(window.t0_s - window.asked_t0_s) <= WHOLE_SPAN_TOL_S
+            and abs(window.t1_s - window.asked_t1_s) <= WHOLE_SPAN_TOL_S)
+
+
 def _span_s(t0_s: float, t1_s: float) -> str:
     """``0-13.8 s`` (``nothing`` when the span has no finite end)."""
     if not (math.isfinite(t0_s) and math.isfinite(t1_s)):
@@ -547,6 +558,8 @@ def judged_span(rows: Sequence[Mapping[str, Any]],
     judged, asked = (_span_s(window.t0_s, window.t1_s),
                      _span_s(window.asked_t0_s, window.asked_t1_s))
     if not why:
+        if _whole(window):  # its last sample a frame before the planned end is still whole
+            return JudgedSpan(window, False, f"judged {asked}, the whole span asked")
         return JudgedSpan(window, False, f"judged {judged} of {asked}")
     span = judged if judged == asked else f"{judged} of {asked}"
     text = "; ".join(t for t in (f"partly judged: {span}", why, _after_text(metrics)) if t)

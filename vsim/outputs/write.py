@@ -69,6 +69,12 @@ def _identified(th: TimeHistory) -> dict[str, float]:
             if isinstance(v, int | float) and not isinstance(v, bool)}
 
 
+#: The localizer row's note on a pass flown off the beam on purpose.
+OFF_BEAM_NOTE = ("no bar: this pass leaves the localizer on purpose (a lateral offset and "
+                 "S-turn, or a wing held down), so the standard approach's 1-dot bar is not "
+                 "its bar; reported for information")
+
+
 def _approach_rows(flat: Mapping[str, Any], events: Mapping[str, float],
                    th: TimeHistory | None = None) -> list[dict[str, Any]]:
     """Verdicts of the ILS task: both needles within one dot, outer marker to 200 ft.
@@ -83,9 +89,14 @@ def _approach_rows(flat: Mapping[str, Any], events: Mapping[str, float],
     if "gs_dev_max_dots" not in flat:
         return []
     src = "ILS task bar: within +/-1 dot from the outer marker to 200 ft (seed 001 Sec. 4 task)"
+    # an offset S-turn or wing-down pass leaves the localizer on purpose (vsim.task.metrics
+    # standard_pass): its needle is reported, the standard approach's bar is not its bar
+    off_beam = flat.get("standard_pass") is False
     rows = [
         make_row("gs_dev_max_dots", flat.get("gs_dev_max_dots"), "dots", 1.0, None, src),
-        make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots", 1.0, None, src),
+        make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots",
+                 None if off_beam else 1.0, None, "" if off_beam else src,
+                 note=OFF_BEAM_NOTE if off_beam else ""),
     ]
     # the window the metrics have (vsim.task.metrics.approach_metrics), from the events the
     # run reached: a run that ended before it, or inside it, is not judged on it
