@@ -862,6 +862,54 @@ def test_the_lateral_figures_zoom_is_on_its_largest_engaged_bank_error():
         80.0, abs=0.05)
 
 
+def _fig11_with_a_touchdown_spike(duration_s=120.0, disengage_s=100.0):
+    """Fig. 11's quantities followed loosely while engaged; after the disengage the host's
+    n_z kicks to 2.4 g at a touchdown and every other quantity runs off, as the main job's
+    (its engaged n_z mismatch 0.37 g drawn on a 0-2.4 g axis was a flat line)."""
+    t = np.arange(0.0, duration_s, 1.0 / 30.0)
+    on = t < disengage_s
+    wave = np.sin(0.7 * t)
+    base = {"theta_deg": 2.0, "alpha_deg": 3.0, "gamma_deg": -3.0, "h_dot_fps": -11.0,
+            "n_z_g": 0.0, "vt_fps": 206.0}
+    amp = {"theta_deg": 2.0, "alpha_deg": 1.5, "gamma_deg": 1.0, "h_dot_fps": 4.0,
+           "n_z_g": 0.15, "vt_fps": 8.0}
+    after = {"theta_deg": 6.0, "alpha_deg": 12.0, "gamma_deg": 9.0, "h_dot_fps": 40.0,
+             "n_z_g": 2.4, "vt_fps": 60.0}  # each far beyond its engaged range
+    sig = {"vss/engaged": on.astype(float)}
+    spike = np.exp(-((t - 110.0) / 0.3) ** 2)
+    for q in base:
+        model = base[q] + amp[q] * wave
+        host = base[q] + 1.2 * amp[q] * np.sin(0.7 * t - 0.3)
+        sig[f"model/{q}"], sig[f"host/{q}"] = model, np.where(on, host, host + after[q] * spike)
+    return TimeHistory(t, sig, [], {})
+
+
+def test_fig11s_panels_are_scaled_to_the_engaged_part_and_say_what_they_clip():
+    """Each Fig. 11 panel's limits hold every engaged sample of model and host, and not the
+    touchdown after the disengage; the note says how far that went (as the pitch error)."""
+    from vsim.outputs.report import draw_fig11
+
+    th = _fig11_with_a_touchdown_spike()
+    fig = draw_fig11(th)
+    on = th["vss/engaged"] > 0.5
+    panels = [ax for ax in fig.axes if not ax.get_title().startswith("zoom")][:6]
+    labels = [ax.get_ylabel() for ax in panels]
+    # the model's n_z and the host's (less its trim) are increments from 1 g
+    assert labels == ["theta, deg", "alpha, deg", "gamma, deg", "h-dot, ft/s",
+                      "Delta n_z, g", "V, ft/s"]
+    for ax, q in zip(panels, ("theta_deg", "alpha_deg", "gamma_deg", "h_dot_fps", "n_z_g",
+                              "vt_fps"), strict=True):
+        both = np.concatenate([th[f"model/{q}"][on], th[f"host/{q}"][on]])
+        lo, hi = ax.get_ylim()
+        assert lo < both.min() and hi > both.max(), q
+        assert hi - lo < 1.3 * np.ptp(both), q  # filled by the engaged range
+        peak = th[f"host/{q}"][~on].max()
+        assert hi < peak, q  # the spike clipped, not drawn to scale
+        note = [tx.get_text() for tx in ax.texts if "off scale" in tx.get_text()]
+        unit = ax.get_ylabel().rsplit(", ", 1)[1]
+        assert note == [f"disengaged (shaded): up to {peak:.3g} {unit}, off scale"], q
+
+
 @pytest.mark.parametrize("height_in", [4.0, 20.0])
 def test_a_figure_title_keeps_clear_of_the_note_under_it(height_in):
     """The title sits a fixed distance below the figure's top, the control activity's

@@ -40,7 +40,9 @@ _FIG11 = (
     ("alpha_deg", "alpha, deg"),
     ("gamma_deg", "gamma, deg"),
     ("h_dot_fps", "h-dot, ft/s"),
-    ("n_z_g", "n_z, g"),
+    # model and host n_z are both the increment from the trim's 1 g (docs/conventions.md;
+    # the host's less its trim value), so a level flight reads 0, not 1
+    ("n_z_g", "Delta n_z, g"),
     ("vt_fps", "V, ft/s"),
 )
 _LATERAL = (
@@ -518,24 +520,34 @@ def _engaged(th: TimeHistory) -> np.ndarray:
     return np.asarray(th["vss/engaged"]) > 0.5
 
 
-def _scale_to_engaged(ax: Any, err: np.ndarray, engaged: np.ndarray, unit: str) -> float:
-    """Scale an error panel to its engaged samples; say how far the rest went off it.
+def _scale_to_engaged(ax: Any, traces: Sequence[np.ndarray], engaged: np.ndarray,
+                      unit: str) -> float:
+    """Scale a panel to its traces' engaged samples; say how far the rest went off it.
 
     The disengaged part (shaded) is clipped: after the safety pilot takes the
-    airplane the error grows to degrees, which drawn to scale hid the engaged
-    0.06 deg rms. Returns the largest engaged |error|.
+    airplane the theta error grows to degrees and the touchdown kicks n_z to 2.4 g,
+    which drawn to scale hid the engaged 0.06 deg rms and the 0.37 g the n_z verdict
+    quotes. The limits are the engaged samples' range of every trace and 12 % of it
+    either side; a disengaged sample beyond them is named in a note, its value (the
+    farthest above, below, or both). Returns the largest engaged |value|.
     """
-    fin = np.isfinite(err)
-    inside = err[fin & engaged]
+    values = [np.asarray(y, dtype=float) for y in traces]
+    inside = np.concatenate([y[engaged & np.isfinite(y)] for y in values])
     if not inside.size:
         return 0.0
     lo, hi = float(inside.min()), float(inside.max())
     pad = 0.12 * max(hi - lo, 1e-3)
     ax.set_ylim(lo - pad, hi + pad)
-    outside = err[fin & ~engaged]
-    if outside.size and (outside.max() > hi + pad or outside.min() < lo - pad):
-        ax.text(0.99, 0.04, f"disengaged (shaded): up to {np.abs(outside).max():.3g} {unit}, "
-                "off scale", transform=ax.transAxes, fontsize=7, ha="right", va="bottom",
+    outside = np.concatenate([y[~engaged & np.isfinite(y)] for y in values])
+    above = outside.size and outside.max() > hi + pad
+    below = outside.size and outside.min() < lo - pad
+    if above or below:
+        if above and below:
+            reach = f"{outside.min():.3g} to {outside.max():.3g}"
+        else:
+            reach = f"up to {outside.max():.3g}" if above else f"down to {outside.min():.3g}"
+        ax.text(0.99, 0.04, f"disengaged (shaded): {reach} {unit}, off scale",
+                transform=ax.transAxes, fontsize=7, ha="right", va="bottom",
                 bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1})
     return float(np.abs(inside).max())
 
@@ -560,7 +572,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
     legend_above(axes[0])
     err = mismatch(th, "theta_deg")
     _plot(axes[1], t, err, **ERROR_STYLE)
-    e_max = _scale_to_engaged(axes[1], err, _engaged(th), "deg")
+    e_max = _scale_to_engaged(axes[1], [err], _engaged(th), "deg")
     _ylabel(axes[1], "theta_m - theta_a, deg")
     if bar_deg is not None and bar_deg <= 5.0 * e_max:
         for s in (1, -1):
@@ -585,17 +597,24 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
 
 
 def draw_fig11(th: TimeHistory) -> Any | None:
-    """alpha, gamma, h-dot, n_z, V (and theta) of model and host (seed 001 Fig. 11)."""
+    """alpha, gamma, h-dot, n_z, V (and theta) of model and host (seed 001 Fig. 11).
+
+    Each panel is scaled to its engaged samples (:func:`_scale_to_engaged`), as the
+    pitch figure's error: the touchdown after the disengage put 2.4 g on the n_z axis.
+    """
     names = _pairs(th, [n for n, _ in _FIG11])
     if not names:
         return None
-    labels = dict(_FIG11)
+    labels = {"theta_deg": "theta, deg", **dict(_FIG11)}
     rows = (["theta_deg"] if _pairs(th, ["theta_deg"]) else []) + names
     fig, axes = _stack(len(rows), 1.5)
+    engaged = _engaged(th)
     for ax, n in zip(axes, rows, strict=True):
-        _plot(ax, th.t_s, th[f"model/{n}"], **_model_style(th, "long_model"))
-        _plot(ax, th.t_s, th[f"host/{n}"], **HOST_STYLE)
-        _ylabel(ax, labels.get(n, "theta, deg"))
+        model, host = th[f"model/{n}"], th[f"host/{n}"]
+        _plot(ax, th.t_s, model, **_model_style(th, "long_model"))
+        _plot(ax, th.t_s, host, **HOST_STYLE)
+        _scale_to_engaged(ax, [model, host], engaged, labels[n].rsplit(", ", 1)[-1])
+        _ylabel(ax, labels[n])
     _decorate(axes, th)
     legend_above(axes[0])
     _add_zoom(fig, axes, th, zoom_window(th))
