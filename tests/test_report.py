@@ -372,6 +372,10 @@ def test_event_labels_never_overlap_however_close_the_events():
         renderer = fig.canvas.get_renderer()
         boxes = [tx.get_window_extent(renderer) for tx in fig.axes[0].texts]
         assert len(boxes) >= 6
+        # the zoom's title beside them (its panel narrowed to make room)
+        zoom_titles = [ax.title for ax in fig.axes if ax.get_title().startswith("zoom")]
+        assert len(zoom_titles) == 1
+        boxes += [zoom_titles[0].get_window_extent(renderer)]
         for i, a in enumerate(boxes):
             assert a.x0 >= 0 and a.x1 <= fig.bbox.width  # on the figure
             for b in boxes[i + 1:]:
@@ -908,6 +912,84 @@ def test_fig11s_panels_are_scaled_to_the_engaged_part_and_say_what_they_clip():
         note = [tx.get_text() for tx in ax.texts if "off scale" in tx.get_text()]
         unit = ax.get_ylabel().rsplit(", ", 1)[1]
         assert note == [f"disengaged (shaded): up to {peak:.3g} {unit}, off scale"], q
+
+
+def _ils_approach(duration_s=120.0):
+    """A long ILS run flown to the beam from 3 dots below (its largest deviation, 10 s),
+    graded from the outer marker (30 s) to 200 ft (90 s) with its largest deviation, 0.7
+    dots, at 60 s; 1.5 dots after 200 ft (100 s), outside the graded window."""
+    base = ils_history(duration_s)
+    t = base.t_s
+    gs = (-3.0 * np.exp(-((t - 10.0) / 4.0) ** 2) + 0.7 * np.exp(-((t - 60.0) / 2.0) ** 2)
+          + 1.5 * np.exp(-((t - 100.0) / 2.0) ** 2))
+    extra = {"ils/gs_dev_dots": gs, "ils/height_ft": 1500.0 - 11.0 * t,
+             "ils/gs_dev_ft": 20.0 * gs, "ils/vt_cmd_fps": np.full_like(t, 206.0),
+             "host/vt_fps": 206.0 + 3.0 * np.sin(t), "ils/track_deg": np.sin(0.1 * t),
+             "vss/engaged": (t < 110.0).astype(float)}
+    events = [Event(0.0, "engage", ""), Event(30.0, "outer_marker", ""),
+              Event(30.0, "gs_capture", ""), Event(90.0, "decision_height", ""),
+              Event(110.0, "flare", ""), Event(110.0, "disengage", "")]
+    return TimeHistory(t, {**{n: base[n] for n in base.names}, **extra}, events, base.meta)
+
+
+def test_the_ils_figure_zooms_its_needles_and_overlays_on_the_graded_peak():
+    """Beside the deviations and the height and speed overlays, a zoom on the largest
+    glide-slope deviation of the window the ILS verdict grades (outer marker to 200 ft),
+    not the capture from 3 dots below nor the 1.5 dots after 200 ft; the single traces
+    keep the narrower width, so every panel's time axis stays under the one above."""
+    from vsim.outputs.report import ZOOM_WIDTH_S, draw_ils
+
+    fig = draw_ils(_ils_approach())
+    zooms = [ax for ax in fig.axes if ax.get_xlim()[1] - ax.get_xlim()[0] < 2 * ZOOM_WIDTH_S]
+    panels = [ax for ax in fig.axes if ax not in zooms]
+    assert [ax.get_ylabel() for ax in panels][:5] == [
+        "glide-slope\ndeviation, dots", "localizer\ndeviation, dots", "height, ft",
+        "airspeed, ft/s", "track, deg"]
+    assert len(zooms) == 4  # the two needles, height vs beam, airspeed vs command
+    assert "glide-slope" in zooms[0].get_title() and "outer marker to 200 ft" in \
+        zooms[0].get_title().replace("\n", " ")
+    for z, ax in zip(zooms, panels, strict=False):
+        t0, t1 = z.get_xlim()
+        assert t1 - t0 == pytest.approx(ZOOM_WIDTH_S) and 0.5 * (t0 + t1) == pytest.approx(
+            60.0, abs=0.05)
+        box, full = z.get_position(), ax.get_position()
+        assert box.x0 > full.x1 and box.y0 == pytest.approx(full.y0)  # beside its panel
+    assert len({round(ax.get_position().x1, 6) for ax in panels}) == 1
+    lo, hi = zooms[0].get_ylim()
+    assert lo <= -1.0 and hi >= 1.0  # the needle's zoom read against its +/-1 dot lines
+
+
+def test_the_control_figure_zooms_its_overlays_on_the_largest_servo_gap():
+    """The pilot's commands with what the airplane flew and each surface's command with
+    its position get a zoom, on the largest engaged command-minus-position gap (the
+    rudder's at 70 s, not the 5 deg after the disengage), the surface named; a single
+    trace does not, its panel as narrow as the others."""
+    from vsim.outputs.report import ZOOM_WIDTH_S, draw_controls
+
+    t = np.arange(0.0, 120.0, 1.0 / 30.0)
+    on = t < 100.0
+    wave = np.sin(0.9 * t)
+    sig = {"vss/engaged": on.astype(float), "pilot/remnant_lb": np.cos(7.0 * t),
+           "pilot/theta_cmd_deg": 2.0 * wave, "host/theta_deg": 1.9 * np.sin(0.9 * t - 0.2)}
+    for s, k in (("elevator", -3.0), ("aileron", 4.0), ("rudder", 2.0)):
+        sig[f"surfaces/{s}_cmd_deg"] = k * wave
+        sig[f"surfaces/{s}_deg"] = k * 0.98 * wave
+    sig["surfaces/rudder_deg"] = (sig["surfaces/rudder_deg"]
+                                  - 1.5 * np.exp(-((t - 70.0) / 0.5) ** 2)
+                                  - 5.0 * np.exp(-((t - 110.0) / 0.5) ** 2))
+    fig = draw_controls(TimeHistory(t, sig, [], {}))
+    zooms = [ax for ax in fig.axes if ax.get_xlim()[1] - ax.get_xlim()[0] < 2 * ZOOM_WIDTH_S]
+    panels = [ax for ax in fig.axes if ax not in zooms]
+    by_y = {round(ax.get_position().y0, 6): ax.get_ylabel() for ax in panels}
+    assert sorted(by_y[round(z.get_position().y0, 6)] for z in zooms) == [
+        "aileron, deg", "elevator, deg", "rudder, deg", "theta command, deg"]
+    assert "remnant, lb" in by_y.values()  # drawn, not zoomed
+    title = zooms[0].get_title().replace("\n", " ")
+    assert title.startswith("zoom 60-80 s:") and "rudder command - position" in title
+    for z in zooms:
+        t0, t1 = z.get_xlim()
+        assert 0.5 * (t0 + t1) == pytest.approx(70.0, abs=0.05)
+    assert len({round(ax.get_position().x1, 6) for ax in panels}) == 1
 
 
 @pytest.mark.parametrize("height_in", [4.0, 20.0])

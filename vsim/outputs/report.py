@@ -312,41 +312,71 @@ def zoom_window(th: TimeHistory, quantity: str = "theta_deg"
     engaged span; a run without that error, the window around the middle of its
     engaged span.
     """
+    err = None
+    if f"model/{quantity}" in th and f"host/{quantity}" in th:
+        err = np.asarray(th[f"model/{quantity}"]) - np.asarray(th[f"host/{quantity}"])
+    return window_at_largest(th, err)
+
+
+def window_at_largest(th: TimeHistory, value: np.ndarray | None,
+                      where: np.ndarray | None = None) -> tuple[float, float] | None:
+    """:data:`ZOOM_WIDTH_S` around the largest engaged ``|value|``, s (None if the run is short).
+
+    Only the samples that are engaged and ``where`` (all of them when None) compete;
+    the window is then kept inside the engaged span. Without a finite such sample
+    (``value`` None), the window around the middle of the engaged span.
+    """
     t = th.t_s
     if len(t) < 2 or t[-1] - t[0] <= ZOOM_AFTER_S:
         return None
-    engaged = np.ones(len(t), bool)
-    if "vss/engaged" in th:
-        engaged = np.asarray(th["vss/engaged"]) > 0.5
+    engaged = _engaged(th).copy()
     if not engaged.any():
         engaged[:] = True
     lo, hi = float(t[engaged][0]), float(t[engaged][-1])
     center = 0.5 * (lo + hi)
-    if f"model/{quantity}" in th and f"host/{quantity}" in th:
-        err = np.abs(np.asarray(th[f"model/{quantity}"]) - np.asarray(th[f"host/{quantity}"]))
-        err = np.where(engaged & np.isfinite(err), err, -1.0)
-        if err.max() >= 0.0:
-            center = float(t[int(np.argmax(err))])
+    if value is not None:
+        size = np.abs(np.asarray(value, dtype=float))
+        pick = engaged & np.isfinite(size) & (True if where is None else where)
+        if pick.any():
+            center = float(t[int(np.argmax(np.where(pick, size, -1.0)))])
     half = 0.5 * min(ZOOM_WIDTH_S, hi - lo) if hi > lo else 0.5 * ZOOM_WIDTH_S
     center = min(max(center, lo + half), hi - half) if hi - lo >= 2 * half else center
     return center - half, center + half
 
 
+#: The share of a panel's width its full-run trace keeps when a zoom sits beside it.
+ZOOM_FULL_SHARE = 0.70
+#: A zoom's title is wrapped at this many characters: wider, it runs off the figure.
+ZOOM_TITLE_CHARS = 42
+
+
 def _add_zoom(fig: Any, axes: Sequence[Any], th: TimeHistory,
-              window: tuple[float, float] | None, what: str = "theta") -> None:
+              window: tuple[float, float] | None, why: str = "largest engaged theta error",
+              only: Sequence[bool] | None = None) -> list[Any]:
     """Each panel's traces again over ``window``, in a column beside it, every sample drawn.
 
-    The full run keeps about two thirds of the width; the window is outlined on it.
+    The full run keeps :data:`ZOOM_FULL_SHARE` of the width; the window is outlined on
+    it. The column's title gives the window and ``why`` it was chosen. With ``only``
+    (a flag a panel) just the flagged panels get a zoom, every panel the narrower
+    width (their time axes stay one above another): a figure of many single traces
+    zooms its overlays, not each trace, at a fifth of the bytes a zoom costs (the main
+    job's control activity: 6.7 kB each). Returns the zoom axes, one a zoomed panel
+    (none when ``window`` is None).
     """
     if window is None:
-        return
+        return []
+    import textwrap
+
     t0, t1 = window
     zooms = []
-    for ax in axes:
+    for ax, zoomed in zip(axes, only if only is not None else [True] * len(axes), strict=True):
         pos = ax.get_position()
         width = pos.x1 - pos.x0
-        ax.set_position([pos.x0, pos.y0, 0.70 * width, pos.height])
-        z = fig.add_axes([pos.x0 + 0.76 * width, pos.y0, 0.24 * width, pos.height])
+        ax.set_position([pos.x0, pos.y0, ZOOM_FULL_SHARE * width, pos.height])
+        if not zoomed:
+            continue
+        z = fig.add_axes([pos.x0 + (ZOOM_FULL_SHARE + 0.06) * width, pos.y0,
+                          (0.94 - ZOOM_FULL_SHARE) * width, pos.height])
         for line in ax.get_lines():
             full = getattr(line, "vsim_full", None)
             if full is None:
@@ -365,9 +395,11 @@ def _add_zoom(fig: Any, axes: Sequence[Any], th: TimeHistory,
         zooms.append(z)
     for z in zooms[:-1]:
         z.tick_params(labelbottom=False)
-    zooms[0].set_title(f"zoom {t0:.0f}-{t1:.0f} s: largest engaged {what} error", fontsize=7)
+    title = f"zoom {t0:.0f}-{t1:.0f} s: {why}"
+    zooms[0].set_title("\n".join(textwrap.wrap(title, ZOOM_TITLE_CHARS)), fontsize=7)
     zooms[-1].set_xlabel("time, s", fontsize=8)
     _decorate(zooms, th)
+    return zooms
 
 
 def restart_times(th: TimeHistory) -> np.ndarray:
@@ -645,7 +677,7 @@ def draw_lateral(th: TimeHistory) -> Any | None:
     _decorate(axes, th)
     _mark_restarts(axes[:len(names)], th)
     legend_above(axes[0])
-    _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "bank")
+    _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "largest engaged bank error")
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
     )
@@ -753,6 +785,31 @@ def _place_event_labels(ax: Any, labels: Sequence[tuple[float, list[str]]],
                 ha="right" if right else "left", va="bottom", color="0.25", clip_on=False)
 
 
+#: The deviation signals an ILS zoom is chosen by, in order, and their words.
+_ILS_ZOOM_ON = (("ils/gs_dev_dots", "glide-slope"), ("ils/loc_dev_dots", "localizer"))
+
+
+def ils_zoom(th: TimeHistory, dots: Sequence[str]) -> tuple[tuple[float, float] | None, str]:
+    """The ILS figure's zoom window, s, and why it is there (the window None if short).
+
+    Around the largest engaged glide-slope deviation (the localizer's in a run
+    without one) over the window the approach is graded in, outer marker to 200 ft
+    (:func:`vsim.task.metrics.graded_window`): the peak the ILS verdict quotes. Before
+    the capture the airplane flies to the beam, 3 dots off it by design; a run that
+    never reached the outer marker has the largest engaged deviation instead.
+    """
+    from vsim.task.metrics import graded_window
+
+    name, words = next(((n, w) for n, w in _ILS_ZOOM_ON if n in dots), (None, ""))
+    if name is None:
+        return window_at_largest(th, None), "middle of the engaged run"
+    graded = graded_window(th)
+    if graded.any():
+        return (window_at_largest(th, th[name], graded),
+                f"largest {words} deviation, outer marker to 200 ft")
+    return window_at_largest(th, th[name]), f"largest engaged {words} deviation"
+
+
 def draw_ils(th: TimeHistory) -> Any | None:
     """ILS deviations in dots against the +/-1 dot lines, then the path flown.
 
@@ -769,8 +826,11 @@ def draw_ils(th: TimeHistory) -> Any | None:
         others.append("host/vt_fps")
     # the vertical path and the speed first, then the lateral path
     others.sort(key=lambda n: _ILS_ORDER.index(n) if n in _ILS_ORDER else len(_ILS_ORDER))
+    window, why = ils_zoom(th, dots)
     labels = _event_labels(th.events, th.t_s)
-    levels = _label_levels(labels, th.t_s, STACK_AXES_IN)
+    # laid out on the width the full run keeps beside a zoom
+    levels = _label_levels(labels, th.t_s,
+                           STACK_AXES_IN * (ZOOM_FULL_SHARE if window else 1.0))
     # a row of labels above the first panel for each level the events need
     fig, axes = _stack(len(dots) + len(others), 1.6,
                        top_in=0.8 + EVENT_ROW_IN * (max(levels, default=-1) + 1))
@@ -795,6 +855,14 @@ def draw_ils(th: TimeHistory) -> Any | None:
             ax.set_ylim(-DOTS_SHOWN, DOTS_SHOWN)
         _ylabel(ax, label)
     _decorate(axes, th)
+    # the needles and what is read against a reference (the beam, the command)
+    zoomed = [n in dots or n in ("ils/height_ft", "host/vt_fps") for n in dots + others]
+    zooms = _add_zoom(fig, axes, th, window, why, only=zoomed)
+    for z, n in zip(zooms, [n for n, z in zip(dots + others, zoomed, strict=True) if z],
+                    strict=False):
+        if n in dots:  # read against the bar; the +/-1 lines widen the zoom to show it
+            for s in (1, -1):
+                z.axhline(s, color="0.3", lw=0.8, ls="--")
     if th.events:
         # one collection a panel, not a Line2D an event a panel (a hundred artists);
         # zorder of a line, so the markers still lie over the traces
@@ -802,6 +870,10 @@ def draw_ils(th: TimeHistory) -> Any | None:
         for ax in axes:
             ax.vlines(t_ev, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors="0.5",
                       lw=0.6, linestyles="-.", zorder=2)
+        in_window = [t for t in t_ev if window and window[0] <= t <= window[1]]
+        for z in zooms if in_window else ():
+            z.vlines(in_window, 0.0, 1.0, transform=z.get_xaxis_transform(), colors="0.5",
+                     lw=0.6, linestyles="-.", zorder=2)
     _place_event_labels(axes[0], labels, levels)
     return _finish(
         fig, axes, f"ILS approach: deviations against +/-1 dot (shown to +/-{DOTS_SHOWN:g})"
@@ -879,6 +951,28 @@ def _draw_surface(ax: Any, th: TimeHistory, surface: str) -> None:
     legend_above(ax)
 
 
+def controls_zoom(th: TimeHistory, surfaces: Sequence[str]
+                  ) -> tuple[tuple[float, float] | None, str]:
+    """The control-activity figure's zoom window, s, and why it is there (None if short).
+
+    Around the largest engaged gap between a surface's command and its position, deg,
+    of any surface drawn (where a servo's lag or rate limit showed most, the surface
+    named); a run without a command and position of one, around the largest engaged
+    theta error (:func:`zoom_window`), as the pitch figure's.
+    """
+    gaps = {s: np.abs(np.asarray(th[f"surfaces/{s}_cmd_deg"], dtype=float)
+                      - np.asarray(th[f"surfaces/{s}_deg"], dtype=float))
+            for s in surfaces if f"surfaces/{s}_cmd_deg" in th and f"surfaces/{s}_deg" in th}
+    engaged = _engaged(th)
+    peaks = {s: float(np.nanmax(np.where(engaged, g, np.nan))) for s, g in gaps.items()
+             if np.isfinite(np.where(engaged, g, np.nan)).any()}
+    if not peaks:
+        return zoom_window(th), "largest engaged theta error"
+    worst = max(peaks, key=peaks.__getitem__)
+    return (window_at_largest(th, gaps[worst]),
+            f"largest engaged {dict(_SURFACES)[worst]} command - position")
+
+
 def draw_controls(th: TimeHistory) -> Any | None:
     """Pilot inceptors, surface commands and positions, VSS state."""
     # a panel for every inceptor and pilot signal that moves; the constant ones
@@ -919,6 +1013,7 @@ def draw_controls(th: TimeHistory) -> Any | None:
     fig, axes = _stack(n_axes, 1.3)
     i = 0
     t = th.t_s
+    paired = []  # the panels of a signal and what it is read against: zoomed
     for n in pilot:
         flown = _PILOT_FLOWN.get(n)
         if flown is not None and flown in th:  # the pilot's aim and what the airplane did
@@ -929,16 +1024,19 @@ def draw_controls(th: TimeHistory) -> Any | None:
                      PILOT_STYLE, {"lw": 1.0, "ls": "--", "color": "C1"}, fontsize=7)
         else:
             _plot(axes[i], t, th[n], **PILOT_STYLE)
+        paired.append(len(axes[i].get_lines()) > 1)
         _ylabel(axes[i], readable(n))
         i += 1
     for s in surf:
         _draw_surface(axes[i], th, s)
+        paired.append(f"surfaces/{s}_cmd_deg" in th and f"surfaces/{s}_deg" in th)
         i += 1
     for label, names in vss:
         for n in names:
             _plot(axes[i], th.t_s, th[n], lw=1.0, label=_words(n))
         axes[i].set_ylabel(label, fontsize=8)
         legend_above(axes[i], 6.5)
+        paired.append(False)
         i += 1
     _decorate(axes, th)
     if still:
@@ -946,6 +1044,8 @@ def draw_controls(th: TimeHistory) -> Any | None:
         fig.subplots_adjust(top=1.0 - 1.05 / h_in)  # room for two lines under the title
         fig.text(0.5, 1.0 - NOTE_TOP_IN / h_in, "not drawn: " + ", ".join(still),
                  ha="center", va="top", fontsize=7, wrap=True)
+    if any(paired):  # after the panels' last move: the zoom narrows them
+        _add_zoom(fig, axes, th, *controls_zoom(th, surf), only=paired)
     return _finish(fig, axes, "Control activity")
 
 

@@ -44,6 +44,15 @@ def _rate_rms(t: np.ndarray, a: np.ndarray) -> float:
     return _rms(np.diff(a) / np.diff(t))
 
 
+def graded_window(th: TimeHistory) -> np.ndarray:
+    """The samples of the window "OM to 200 ft" the approach is graded over (bool).
+
+    From the ``outer_marker`` (or ``gs_capture`` for a run started inside it) event
+    to the ``decision_height`` event; none without either start.
+    """
+    return _window_mask(th, ("outer_marker", "gs_capture"), ("decision_height",))
+
+
 def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     """Approach metrics of one run, for ``metrics.json``.
 
@@ -73,10 +82,7 @@ def approach_metrics(th: TimeHistory) -> dict[str, Any]:
     A flat list of independent metrics, a few lines each, in the order
     ``metrics.json`` lists them; each helper below computes one group.
     """
-    t = th.t_s
-    ils_win = _window_mask(th, ("outer_marker", "gs_capture"), ("decision_height",))
-    if not ils_win.any():
-        ils_win = np.zeros_like(t, dtype=bool)
+    ils_win = graded_window(th)
     out: dict[str, Any] = {}
     out.update(_ils_deviations(th, ils_win))
     out.update(_speed_and_bank(th, ils_win))
