@@ -535,7 +535,7 @@ def test_a_tripped_run_says_what_was_judged_and_what_came_after(tmp_path):
     assert ("; of 7 bars: 0 met, 0 not met, 7 not judged as the run was cut short, though "
             "inside their bar over 0-13.8 s (theta, q, alpha, gamma, h-dot, n_z, airspeed)."
             in banner)
-    assert "every bar met" not in html and "after the disengage: 1.29" in html
+    assert "every bar met" not in html and "after the disengage: 1.29 deg (not judged)" in html
 
 
 def test_a_tripped_runs_headline_gives_one_tally_that_adds_up():

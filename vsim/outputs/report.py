@@ -1075,8 +1075,9 @@ def _status_cell(row: Mapping[str, Any]) -> str:
     """
     status = row["status"]
     after = row.get("value_after_disengage")
-    after = (f"<br><span class='after'>after the disengage: {_fmt(after)} (not judged)</span>"
-             if isinstance(after, int | float) and not isinstance(after, bool) else "")
+    unit = html.escape(str(row.get("unit") or ""))
+    after = (f"<br><span class='after'>after the disengage: {_fmt(after)} {unit} (not judged)"
+             "</span>" if isinstance(after, int | float) and not isinstance(after, bool) else "")
     if status == "not judged":  # no verdict given: styled apart from a FAIL, never red
         why = html.escape(str(row.get("reason") or "no reason recorded"))
         return f'<td class="unjudged">not judged: {why}{after}</td>'
