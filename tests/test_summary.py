@@ -628,9 +628,9 @@ def test_a_section_too_wide_for_the_page_is_split_seed_columns_first(tmp_path):
     page = write_summary(runs, tmp_path)["html"].read_text()
     section = page.split("Table III layout")[1].split("<h2>")[0]
     tables = section.split("</table>")[:-1]
-    # 12 seed and count columns (judged whole among them), 16 metrics: the seed's table,
-    # then the metrics 10 and 6
-    assert [t.count("<th><span") for t in tables] == [12, 11, 7]
+    # 13 seed and count columns (judged whole and the tests pooled among them), 16 metrics:
+    # the seed's table, then the metrics 10 and 6
+    assert [t.count("<th><span") for t in tables] == [13, 11, 7]
     assert "title='tau_r_s'" in tables[0] and "class='rho'" not in tables[0]
     for t in tables[1:]:  # each metrics table led by the configuration, rho under it
         assert t.index("title='config'") < t.index("title='", t.index("title='config'") + 1)
@@ -667,3 +667,53 @@ def test_each_modes_tables_average_only_the_runs_judged_whole(tmp_path):
     assert (f["config"], f["judged_whole"], f["gs_dev_rms_dots"]) == ("F", 2, pytest.approx(0.3))
     side = json.loads((tmp_path / "summary.json").read_text())["vss_modes"][0]
     assert side["gs_dev_rms_dots@six_dof"] == pytest.approx(f["gs_dev_rms_dots"])
+
+
+def test_a_rows_runs_are_those_that_test_its_axis(tmp_path):
+    """c5a_following's BASE: its pitch runs on C5A, and the lateral figures on BASE-T.
+
+    A full-wheel roll on BASE-T is a test of T's lateral following (seed 001 Sec. 3),
+    not of BASE's pitch following: pooled into Table II's BASE row, its 0.35 g of n_z
+    error made BASE the worst pitch follower of the campaign, from runs with no pitch
+    input at all. An ILS pass flies both axes and stays in both tables.
+    """
+    from vsim.core.paths import scenarios_dir
+
+    def run(lat: str, scenario: str, n_z_g: float, alpha_deg: float, long: str = "BASE"):
+        o = following_outcome(long, lat, str(scenarios_dir() / scenario), 0.02)
+        o.metrics.update(n_z_error_max_g=n_z_g, alpha_error_max_deg=alpha_deg,
+                         verdicts_failed=0 if lat == "C5A" else 1)
+        return o
+
+    runs = [run("C5A", "long_step_case5.toml", 0.017, 0.68),
+            run("C5A", "long_doublet_quarter_g.toml", 0.074, 0.94),
+            run("T", "lat_fig15_17_aileron.toml", 0.2, 2.0),
+            run("T", "lat_fig20_roll_power.toml", 0.351, 4.03),
+            run("T", "lat_fig18_19_rudder.toml", 0.05, 0.5)]
+    runs += [run("N", "lat_fig15_17_aileron.toml", 0.1, 1.0),
+             run("C5A", "long_step_case5.toml", 0.03, 0.8, "D"),
+             run("C5A", "long_step_case5.toml", 0.03, 0.8, "F")]
+    tables = summary_tables(runs)
+    assert [r["config"] for r in tables["longitudinal"]] == ["D", "F", "BASE"]
+    base = tables["longitudinal"][2]
+    assert (base["config"], base["lat"], base["runs"]) == ("BASE", "C5A", 2)
+    assert base["tests"] == "long_step_case5, long_doublet_quarter_g"
+    assert base["worst_n_z_error_max_g"] == pytest.approx(0.074)
+    assert base["worst_alpha_error_max_deg"] == pytest.approx(0.94)
+    assert base["verdicts_failed"] == 0
+    t = next(r for r in tables["lateral"] if r["config"] == "T")
+    assert (t["long"], t["runs"]) == ("BASE", 3)
+    assert t["tests"] == "lat_fig15_17_aileron, lat_fig20_roll_power, lat_fig18_19_rudder"
+    assert [r["config"] for r in tables["lateral"]] == ["N", "T"]
+    assert tables["other_pairs"] == []
+    page = write_summary(runs, tmp_path)["html"].read_text()
+    long_table = page.split("Table II layout")[1].split("</table>")[0]
+    assert "title='tests'" in long_table and "<td>long_step_case5, long_doublet_quarter_g" \
+        in long_table
+    assert "pools the runs that test the longitudinal configuration" in page
+    # an ILS pass (the pilot flies stick and wheel) tests both: in both tables, as in the seed
+    ils = outcome("BASE", "T", 1, 0.3)
+    ils.spec["scenario"] = str(scenarios_dir() / "ils_standard.toml")
+    tables = summary_tables([ils, outcome("BASE", "N", 1, 0.2), outcome("D", "T", 1, 0.1)])
+    assert [r["config"] for r in tables["longitudinal"]] == ["D", "BASE"]
+    assert [r["config"] for r in tables["lateral"]] == ["N", "T"]

@@ -9,6 +9,7 @@ configuration's runs over its bases, scenarios and seeds (docs/campaigns.md).
 from __future__ import annotations
 
 import csv
+import functools
 import html
 import json
 import math
@@ -239,6 +240,53 @@ def _cfg(spec: dict[str, Any], kind: str) -> str:
     return name if row is None else f"{name}:{row}"
 
 
+#: Scripted input channels that test the lateral-directional axis (the wheel, the pedals);
+#: :data:`vsim.analysis.metrics.PITCH_CHANNELS` and the throttle test the longitudinal one.
+LATERAL_CHANNELS = ("wheel_deg", "pedal_in")
+#: Both axes: an ILS pass (the pilot flies stick and wheel), a run with no scripted input
+#: (a hold in turbulence), or a run whose scenario file can no longer be read.
+BOTH_AXES = frozenset(("long", "lat"))
+
+
+@functools.lru_cache(maxsize=256)
+def _scenario_axes(path: str) -> frozenset[str]:
+    """The axes a scenario file's run tests (:func:`tested_axes`), once per file."""
+    from vsim.analysis.metrics import PITCH_CHANNELS
+    from vsim.sim.scenario import load_scenario
+
+    try:
+        scenario = load_scenario(path)
+    except VsimError:  # moved or edited since: pooled as before, on both axes
+        return BOTH_AXES
+    if scenario.task is not None or not scenario.inputs:
+        return BOTH_AXES
+    channels = set(scenario.inputs)
+    axes = {"long"} if channels & {*PITCH_CHANNELS, "throttle"} else set()
+    if channels & set(LATERAL_CHANNELS):
+        axes.add("lat")
+    return frozenset(axes) or BOTH_AXES
+
+
+def tested_axes(spec: dict[str, Any]) -> frozenset[str]:
+    """The axes a run tests, from its scenario's ``[inputs]`` and ``[task]``: ``long``,
+    ``lat`` or both.
+
+    A scripted pitch input (elevator into the computer, stick, pitch trim, throttle)
+    tests the longitudinal configuration; a wheel or pedal input the lateral one
+    (:data:`LATERAL_CHANNELS`); an ILS pass, or a run with no scripted input, both
+    (:data:`BOTH_AXES`). A Table II row pools only the runs that test ``long``, a Table
+    III row only those that test ``lat``: a full-wheel roll on BASE-T measures T's
+    following, not BASE's (seed 001 Sec. 3 flew the lateral figures on BASE).
+    """
+    return _scenario_axes(str(spec.get("scenario", "")))
+
+
+def _pooled_tests(runs: Sequence[RunOutcome]) -> str:
+    """The scenarios a row's runs flew (file stems, first seen first): what it pools."""
+    stems = dict.fromkeys(Path(str(r.spec.get("scenario", ""))).stem for r in runs)
+    return ", ".join(s for s in stems if s)
+
+
 def aggregate(outcomes: Sequence[RunOutcome]) -> list[dict[str, Any]]:
     """One row per (long, lat) pair: run counts and mean of each numeric metric."""
     groups: dict[tuple[str, str], list[RunOutcome]] = defaultdict(list)
@@ -380,6 +428,10 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     configuration flown with the most lateral ones: BASE), one row per
     lateral configuration, as Table III. A campaign of one pair puts it in the
     longitudinal section.
+
+    Each row pools only the runs that test its axis (:func:`tested_axes`): a Table II
+    row the pitch tests and ILS passes, a Table III row the lateral tests and ILS
+    passes; ``tests`` names the scenarios it pools.
     """
     pairs = {(_cfg(o.spec, "long"), _cfg(o.spec, "lat")) for o in outcomes}
     longs_per_lat: dict[str, set[str]] = defaultdict(set)
@@ -396,22 +448,23 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     unrated = {la for la in lat_bases if _rating_mean("lat", la) is None}
     for o in outcomes:
         lo, la = _cfg(o.spec, "long"), _cfg(o.spec, "lat")
-        if la in lat_bases:
+        axes = tested_axes(o.spec)  # a row pools only the runs that test its axis
+        if la in lat_bases and "long" in axes:
             by_long[lo].append(o)
-        if lo in long_bases and not (la in unrated and len(pairs) > 1):
+        if lo in long_bases and "lat" in axes and not (la in unrated and len(pairs) > 1):
             by_lat[la].append(o)
     longitudinal = []
     for lo in _order("long", set(by_long)):
         runs = by_long[lo]
         bases = "+".join(_order("lat", {_cfg(r.spec, "lat") for r in runs}))
         longitudinal.append({"config": lo, **_ratings("long", lo), "long": lo, "lat": bases,
-                             **_mean_row(runs)})
+                             "tests": _pooled_tests(runs), **_mean_row(runs)})
     lateral = []
     for la in _order("lat", set(by_lat)):
         runs = by_lat[la]
         bases = "+".join(_order("long", {_cfg(r.spec, "long") for r in runs}))
         lateral.append({"config": la, **_ratings("lat", la), "long": bases, "lat": la,
-                        **_mean_row(runs)})
+                        "tests": _pooled_tests(runs), **_mean_row(runs)})
     # configurations of the user's (a [[matrix]] vary sweep): no seed row, no rating
     tables = {"longitudinal": longitudinal, "lateral": lateral}
     for name, rows in list(tables.items()):
@@ -424,7 +477,8 @@ def summary_tables(outcomes: Sequence[RunOutcome]) -> dict[str, list[dict[str, A
     for o in outcomes:
         if id(o) not in placed:
             other[(_cfg(o.spec, "long"), _cfg(o.spec, "lat"))].append(o)
-    tables[OTHER] = [{"config": f"{lo} / {la}", "long": lo, "lat": la, **_mean_row(runs)}
+    tables[OTHER] = [{"config": f"{lo} / {la}", "long": lo, "lat": la,
+                      "tests": _pooled_tests(runs), **_mean_row(runs)}
                      for (lo, la), runs in sorted(other.items())]
     return tables
 
@@ -689,18 +743,20 @@ def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric:
 
 
 #: Columns of a section's HTML table before the approach metrics (the CSV has every metric).
-_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "runs", "complete",
+#: ``tests``: the scenarios a row pools (:func:`tested_axes`: those that test its axis).
+_HEAD = {"longitudinal": ("config", *TABLE_II_COLUMNS, "lat", "tests", "runs", "complete",
                           "judged_whole", "failed"),
          # beside the seed's design tau_R and roll power: what the calibrated host achieved
          "lateral": ("config", *TABLE_III_COLUMNS, "identified_tau_r_s", "identified_pb2u_max",
-                     "long", "runs", "complete", "judged_whole", "failed"),
+                     "long", "tests", "runs", "complete", "judged_whole", "failed"),
          "longitudinal_sweep": ("config", "base", "f_nsp_cps", "omega_sp_rad_s", "zeta_sp",
                                 "stick_force_lb_per_g", "stick_travel_in_per_g",
                                 "stick_lb_per_in", "seed_row", "seed_rating", "predicted_level",
-                                "lat", "runs", "complete", "judged_whole", "failed"),
+                                "lat", "tests", "runs", "complete", "judged_whole", "failed"),
          "lateral_sweep": ("config", "base", "tau_r_s", "pb2u_max", "seed_row", "seed_rating",
-                           "predicted_level", "long", "runs", "complete", "judged_whole", "failed"),
-         OTHER: ("config", "long", "lat", "runs", "complete", "judged_whole", "failed")}
+                           "predicted_level", "long", "tests", "runs", "complete",
+                           "judged_whole", "failed"),
+         OTHER: ("config", "long", "lat", "tests", "runs", "complete", "judged_whole", "failed")}
 
 
 def sweep_metrics(rows: Sequence[dict[str, Any]], axis: str) -> list[str]:
@@ -803,6 +859,14 @@ _SECTION_NOTES = {
                      "is cached for them: docs/lateral_vss.md). seed_row, seed_rating: "
                      "the Table III row a point equals, and its mean rating R.",
 }
+
+#: Which runs a section's row pools (:func:`tested_axes`), by the section's axis.
+_POOLS = {"longitudinal": "A row pools the runs that test the longitudinal configuration "
+                          "(a pitch input: elevator, stick, trim, throttle; or an ILS pass), "
+                          "whatever their lateral one; tests: their scenarios.",
+          "lateral": "A row pools the runs that test the lateral configuration (a wheel or "
+                     "pedal input, or an ILS pass); tests: their scenarios.",
+          OTHER: "A row pools every run of its pair; tests: their scenarios."}
 
 #: The sections of the summary page, in order, and their titles.
 _SECTIONS = (
@@ -949,9 +1013,10 @@ def _section_html(name: str, title: str, rows: list[dict[str, Any]],
     cut_text = (f" {runs_were} cut short (partly judged: a safety-pilot trip, a late "
                 "engage): counted under complete and left out of the means (the host flew "
                 "the end on its own); missed bars still count." if cut else "")
+    pools = _POOLS[name if name == OTHER else axis]
     parts.append(f"<p class='note'>Means over each row's runs judged whole (judged whole: "
                  f"the VSS engaged throughout; all passes and seeds); every metric of every "
-                 f"row: summary.csv.{cut_text}{fewer_text}{worst} "
+                 f"row: summary.csv. {pools}{cut_text}{fewer_text}{worst} "
                  f"{_SECTION_NOTES[name]}"
                  + (" predicted_level: the MIL-F-8785C Level of the configuration's "
                     "model (vsim hq; 4: worse than Level 3)." if "predicted_level" in head + metrics
