@@ -249,6 +249,30 @@ def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
     assert fly_here(camp_path, out) == [False, True, True, True]
 
 
+def test_a_run_flown_without_its_recording_is_flown_again_for_it(tmp_path, capsys):
+    """Flown with --no-recording, then without: the dry run and the command name the
+    recording, not other inputs (nothing the numbers depend on changed)."""
+    from vsim.campaign.execute import without_recordings
+    from vsim.cli.campaign import rerun_reasons
+    from vsim.cli.main import main
+
+    camp_path = write_campaign(tmp_path, GOOD)  # 4 runs of scen.toml
+    out = tmp_path / "out"
+    _, todo, inputs = split_plan(plan_runs(without_recordings(load_campaign(camp_path)), out))
+    for spec in todo:
+        execute_run(spec, str(out / spec.run_id), fake_run, inputs[spec.run_id])
+    assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run",
+                 "--no-recording"]) == 0
+    assert capsys.readouterr().out.count(" complete\n") == 4
+    assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run"]) == 0
+    listing = capsys.readouterr().out
+    assert listing.count("complete without the recording now asked for: to run again") == 4
+    assert "other inputs" not in listing
+    assert rerun_reasons(plan_runs(load_campaign(camp_path), out), out) == [
+        f"campaign: 4 runs in {out} were complete without the recording now asked for "
+        "(their inputs unchanged): running them again"]
+
+
 def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):
     import shutil
 

@@ -68,6 +68,57 @@ PRIORS = {  # run id -> (what its folder holds, the reuse rule's answer, the dry
 }
 
 
+def _bare(run_id: str, inputs: str = "abc", **outputs: bool) -> RunOutcome:
+    """A complete run written without the outputs given False (``--no-recording``)."""
+    prior = _prior(run_id, "complete", inputs)
+    prior.spec.update(outputs)
+    return prior
+
+
+#: run id -> (its folder, changed_inputs, missing_outputs, the dry run's word), all of them
+#: complete and to run again (the spec asks for the recording and the report)
+RERUNS = {
+    "edited": (PRIORS["edited"][0], True, (), "complete with other inputs: to run again"),
+    "bare": (_bare("bare", recording=False), False, ("recording",),
+             "complete without the recording now asked for: to run again"),
+    "bare_both": (_bare("bare_both", recording=False, report=False), False,
+                  ("recording", "report"),
+                  "complete without the recording and report now asked for: to run again"),
+    # other inputs too: flown again for them whatever its outputs
+    "bare_edited": (_bare("bare_edited", "old", recording=False), True, (),
+                    "complete with other inputs: to run again"),
+}
+
+
+@pytest.mark.parametrize("run_id", list(RERUNS))
+def test_a_complete_run_flown_again_says_why(run_id):
+    prior, changed, missing, state = RERUNS[run_id]
+    planned = PlannedRun(_spec(run_id), prior, "abc")
+    assert not planned.reuse and planned.stale
+    assert planned.changed_inputs is changed
+    assert planned.missing_outputs == missing
+    assert planned.state == state
+
+
+def test_the_command_says_why_complete_runs_fly_again(tmp_path):
+    """An output now asked for is no change of inputs (a review found the recording's
+    absence reported as 'scenario file, models or vsim version changed')."""
+    from vsim.cli.campaign import rerun_reasons
+
+    plan = [PlannedRun(_spec(k), prior, "abc") for k, (prior, *_) in RERUNS.items()]
+    plan += [PlannedRun(_spec(k), prior, "abc") for k, (prior, *_) in PRIORS.items()
+             if k != "edited"]
+    assert rerun_reasons(plan, tmp_path) == [
+        # edited, bare_edited, unrecorded (no inputs recorded)
+        f"campaign: 3 runs in {tmp_path} were complete with other inputs (scenario file, "
+        "models or vsim version changed): running them again",
+        f"campaign: 1 runs in {tmp_path} were complete without the recording now asked for "
+        "(their inputs unchanged): running them again",
+        f"campaign: 1 runs in {tmp_path} were complete without the recording and report now "
+        "asked for (their inputs unchanged): running them again"]
+    assert rerun_reasons([PlannedRun(_spec("same"), PRIORS["same"][0], "abc")], tmp_path) == []
+
+
 @pytest.mark.parametrize("run_id", list(PRIORS))
 def test_only_a_complete_run_of_the_same_inputs_is_reused(run_id):
     prior, reuse, state = PRIORS[run_id]

@@ -672,15 +672,33 @@ class PlannedRun:
 
     @property
     def stale(self) -> bool:
-        """Complete, but with other inputs: to be run again."""
+        """Complete, but to be run again: with other inputs, or an output now asked for
+        missing (:attr:`changed_inputs`, :attr:`missing_outputs`)."""
         return self.prior is not None and self.prior.status == "complete" and not self.reuse
+
+    @property
+    def changed_inputs(self) -> bool:
+        """Complete with other inputs (:func:`run_inputs`: scenario file, models, vsim)."""
+        return self.stale and self.prior is not None and self.prior.inputs != self.inputs
+
+    @property
+    def missing_outputs(self) -> tuple[str, ...]:
+        """The outputs (:data:`OUTPUTS`) this run now asks for that its complete run of the
+        same inputs did not write (a run flown with ``--no-recording``, now without)."""
+        if not self.stale or self.changed_inputs or self.prior is None:
+            return ()
+        return tuple(o for o in OUTPUTS
+                     if getattr(self.spec, o) and not self.prior.spec.get(o, True))
 
     @property
     def state(self) -> str:
         if self.prior is None:
             return "to run"
-        if self.stale:
+        if self.changed_inputs:
             return "complete with other inputs: to run again"
+        if self.missing_outputs:
+            return f"complete without the {' and '.join(self.missing_outputs)} now asked " \
+                   "for: to run again"
         return self.prior.status if self.reuse else f"{self.prior.status}: to run again"
 
 

@@ -61,6 +61,28 @@ def campaign_plan_line(plan: list, where: str) -> str:
     return f"{total} runs, {done} complete already: {todo} to fly on {where}"
 
 
+def rerun_reasons(plan: list, out: Path) -> list[str]:
+    """Why complete runs are flown again, one line per reason: other inputs (the scenario
+    file, models, vsim changed), or an output now asked for that they did not write.
+
+    ``plan``: :func:`vsim.campaign.execute.plan_runs`'s.
+    """
+    lines = []
+    changed = sum(p.changed_inputs for p in plan)
+    if changed:
+        lines.append(f"campaign: {changed} runs in {out} were complete with other inputs "
+                     "(scenario file, models or vsim version changed): running them again")
+    missing: dict[tuple[str, ...], int] = {}
+    for p in plan:
+        if p.missing_outputs:
+            missing[p.missing_outputs] = missing.get(p.missing_outputs, 0) + 1
+    for outputs, n in missing.items():
+        what = " and ".join(outputs)
+        lines.append(f"campaign: {n} runs in {out} were complete without the {what} now "
+                     "asked for (their inputs unchanged): running them again")
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     from vsim.campaign.execute import default_workers, load_campaign, plan_runs
     from vsim.core.errors import VsimError
@@ -115,10 +137,8 @@ def _run_plan(args: argparse.Namespace, campaign: Any, out: Path, workers: int,
     from vsim.campaign.execute import run_campaign, text_progress
     from vsim.campaign.summary import write_summary
 
-    stale = sum(planned.stale for planned in plan)
-    if stale:
-        log.warning(f"campaign: {stale} runs in {out} were complete with other inputs "
-                    "(scenario file, models or vsim version changed): running them again")
+    for line in rerun_reasons(plan, out):
+        log.warning(line)
     if args.scheduler and args.workers is not None:
         log.warning("campaign: --workers is ignored with --scheduler (the cluster's workers run)")
     where = f"the cluster at {args.scheduler}" if args.scheduler else f"{workers} local workers"
