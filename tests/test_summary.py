@@ -717,3 +717,49 @@ def test_a_rows_runs_are_those_that_test_its_axis(tmp_path):
     tables = summary_tables([ils, outcome("BASE", "N", 1, 0.2), outcome("D", "T", 1, 0.1)])
     assert [r["config"] for r in tables["longitudinal"]] == ["D", "BASE"]
     assert [r["config"] for r in tables["lateral"]] == ["N", "T"]
+
+
+def test_a_quantity_not_followed_by_design_is_grey_and_counted_not_red(tmp_path):
+    """Pitch-angle following follows theta and q only (seed 001 Sec. 2): the host's n_z
+    and alpha are its own, and each run's verdicts count their bars as by design. The
+    summary drew D, J and BASE's n_z red over Part 60's 0.1 g and showed no by-design
+    count, though 'verdicts failed' was 0. In six_dof, which follows n_z, red is a miss."""
+    from matplotlib.colors import to_rgba
+
+    from vsim.campaign.summary import BAR_COLORS, rating_figure
+    from vsim.core.paths import scenarios_dir
+
+    def runs(mode: str | None):
+        out = []
+        for lo, n_z in (("D", 0.154), ("J", 0.154), ("BASE", 0.074)):
+            o = following_outcome(lo, "C5A", str(scenarios_dir() / "long_step_case5.toml"),
+                                  0.02)
+            o.spec["vss_mode"] = mode
+            o.metrics.update(n_z_error_max_g=n_z, verdicts_by_design=5)
+            out.append(o)
+        return out
+
+    tables = summary_tables(runs(None))
+    assert [r["not_followed_by_design"] for r in tables["longitudinal"]] == [
+        "pitch-angle following: alpha, gamma, h_dot, n_z, vt"] * 3
+
+    def n_z_colors(tables):
+        fig = rating_figure(tables)
+        return [p.get_facecolor() for p in fig.axes[1].patches]
+
+    assert n_z_colors(tables) == [to_rgba(BAR_COLORS["design"])] * 3
+    page = write_summary(runs(None), tmp_path)["html"].read_text()
+    long_table = page.split("Table II layout")[1].split("<h2>")[0]
+    assert "title='verdicts_by_design'>verdicts by design<" in long_table
+    by_design_cells = long_table.split("title='verdicts_by_design'")[1]
+    assert by_design_cells.count("<td>5</td>") == 3  # 5 bars a run, one run a row
+    assert "<td class='design' title='not followed by design in pitch-angle following " \
+           "(seed 001 Sec. 2)'>0.154</td>" in long_table
+    assert "<td>0.02</td>" in long_table  # theta: followed, and plain
+    assert "0.1: not followed by design" in long_table and ">1.5<" in long_table
+    assert "where the configuration's VSS mode does not follow the quantity by design" in page
+    # six_dof follows n_z: the same errors over the bar are misses, red
+    six = summary_tables(runs("six_dof"))
+    assert six["longitudinal"][0]["not_followed_by_design"] is None
+    over, within = to_rgba(BAR_COLORS["over"]), to_rgba(BAR_COLORS["within"])
+    assert n_z_colors(six) == [over, over, within]

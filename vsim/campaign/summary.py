@@ -16,7 +16,7 @@ import math
 from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 from urllib.parse import quote
 
 import numpy as np
@@ -220,6 +220,8 @@ def _mean_row(runs: Sequence[RunOutcome]) -> dict[str, Any]:
         row[k] = float(np.mean(values[k]))
         if len(values[k]) < len(whole):
             fewer.append(f"{k} ({len(values[k])}/{len(whole)})")
+    # what the runs' mode does not follow: its bars are drawn, never a miss
+    row[DESIGN] = not_followed_by_design(runs)
     # a metric some runs judged whole lack (no touchdown reached, no identification) is
     # the mean of those that have it: say so, with how many
     row["metrics_from_fewer_runs"] = "; ".join(fewer) if fewer else None
@@ -248,23 +250,30 @@ LATERAL_CHANNELS = ("wheel_deg", "pedal_in")
 BOTH_AXES = frozenset(("long", "lat"))
 
 
+class ScenarioFacts(NamedTuple):
+    """What the summary reads from a run's scenario file (:func:`_scenario_facts`)."""
+
+    axes: frozenset[str]  # the axes its run tests (:func:`tested_axes`)
+    vss_mode: str | None  # its [vss] mode (vsim.sim.scenario.VSS_MODES); None: unread
+
+
 @functools.lru_cache(maxsize=256)
-def _scenario_axes(path: str) -> frozenset[str]:
-    """The axes a scenario file's run tests (:func:`tested_axes`), once per file."""
+def _scenario_facts(path: str) -> ScenarioFacts:
+    """The axes a scenario file's run tests and its VSS mode, once per file."""
     from vsim.analysis.metrics import PITCH_CHANNELS
     from vsim.sim.scenario import load_scenario
 
     try:
         scenario = load_scenario(path)
     except VsimError:  # moved or edited since: pooled as before, on both axes
-        return BOTH_AXES
+        return ScenarioFacts(BOTH_AXES, None)
     if scenario.task is not None or not scenario.inputs:
-        return BOTH_AXES
+        return ScenarioFacts(BOTH_AXES, scenario.vss_mode)
     channels = set(scenario.inputs)
     axes = {"long"} if channels & {*PITCH_CHANNELS, "throttle"} else set()
     if channels & set(LATERAL_CHANNELS):
         axes.add("lat")
-    return frozenset(axes) or BOTH_AXES
+    return ScenarioFacts(frozenset(axes) or BOTH_AXES, scenario.vss_mode)
 
 
 def tested_axes(spec: dict[str, Any]) -> frozenset[str]:
@@ -278,7 +287,51 @@ def tested_axes(spec: dict[str, Any]) -> frozenset[str]:
     III row only those that test ``lat``: a full-wheel roll on BASE-T measures T's
     following, not BASE's (seed 001 Sec. 3 flew the lateral figures on BASE).
     """
-    return _scenario_axes(str(spec.get("scenario", "")))
+    return _scenario_facts(str(spec.get("scenario", ""))).axes
+
+
+#: A row's column of the quantities its runs' VSS mode does not follow, by design:
+#: ``pitch-angle following: alpha, gamma, h_dot, n_z, vt`` (:func:`not_followed_by_design`).
+DESIGN = "not_followed_by_design"
+
+
+def not_followed_by_design(runs: Sequence[RunOutcome]) -> str | None:
+    """The quantities none of ``runs``' VSS modes follow, by design, after the modes' title:
+    ``pitch-angle following: alpha, gamma, h_dot, n_z, vt`` (None: every quantity followed).
+
+    A run's mode is its spec's ``vss_mode``, else its scenario's, else pitch-angle
+    following; what each mode leaves is :data:`vsim.analysis.metrics.NOT_FOLLOWED_BY_DESIGN`.
+    Their errors are the host's own (pitch-angle following: the B-26's lift-curve slope,
+    seed 001 Sec. 2), so a row's bars on them are drawn but never a miss, as each run's
+    verdicts count them (``verdicts_by_design``).
+    """
+    from vsim.analysis.metrics import FOLLOWED, MODE_ALIASES, mode_exceptions
+
+    common: set[str] | None = None
+    titles: dict[str, None] = {}
+    for r in runs:
+        mode = r.spec.get("vss_mode") or _scenario_facts(str(r.spec.get("scenario", ""))
+                                                         ).vss_mode
+        exceptions = mode_exceptions(MODE_ALIASES.get(mode, mode) if mode else None)
+        titles[exceptions.title] = None
+        quantities = set(exceptions.quantities)
+        common = quantities if common is None else common & quantities
+    shown = [q for q, _ in FOLLOWED if q in (common or ())]
+    return f"{' and '.join(titles)}: {', '.join(shown)}" if shown else None
+
+
+def by_design(row: dict[str, Any], metric: str) -> bool:
+    """True when ``metric`` (``worst_n_z_error_max_g``, ``alpha_error_max_deg``) measures a
+    quantity the row's runs do not follow by design (its :data:`DESIGN` column)."""
+    _, quantities = design_of(row)
+    name = metric.removeprefix(WORST)
+    return "_error_" in name and name.split("_error_")[0] in quantities
+
+
+def design_of(row: dict[str, Any]) -> tuple[str, tuple[str, ...]]:
+    """A row's :data:`DESIGN` column read back: (the modes' title, the quantities)."""
+    title, _, quantities = str(row.get(DESIGN) or "").rpartition(": ")
+    return title, tuple(q for q in quantities.split(", ") if q)
 
 
 def _pooled_tests(runs: Sequence[RunOutcome]) -> str:
@@ -718,6 +771,40 @@ def _empty_panel(ax: Any, title: str, why: str) -> None:
     ax.set_yticks([])
 
 
+#: A following panel's bar colours: within the bar, over it (a miss), and a quantity the
+#: row's VSS mode does not follow by design (the host's own: neither a pass nor a miss).
+BAR_COLORS = {"within": "C0", "over": "C3", "design": "0.7"}
+
+
+#: Head room a following panel adds above its bars per line of its legend, as a fraction.
+LEGEND_LINE_ROOM = 0.12
+
+
+def _bar_kind(row: dict[str, Any], metric: str, bar: float | None) -> str:
+    """A row's bar in a following panel: ``design``, ``over`` or ``within`` (:data:`BAR_COLORS`)."""
+    if by_design(row, metric):
+        return "design"
+    return "over" if bar is not None and row[metric] > bar else "within"
+
+
+def _bar_legend(ax: Any, rows: Sequence[dict[str, Any]], metric: str, kinds: set[str]) -> None:
+    """The panel's legend: the Part 60 line, and a grey bar's meaning if one is drawn."""
+    from matplotlib.patches import Patch
+
+    handles, _ = ax.get_legend_handles_labels()
+    if "over" in kinds:
+        handles.append(Patch(color=BAR_COLORS["over"], label="over the bar (a miss)"))
+    if "design" in kinds:
+        title = next(design_of(r)[0] for r in rows if by_design(r, metric))
+        handles.append(Patch(color=BAR_COLORS["design"],
+                             label=f"not followed by design in\n{title} (seed 001 Sec. 2)"))
+    if handles:
+        # room above the tallest bar for the legend's lines, so it covers none of them
+        lines = sum(1 + str(h.get_label()).count("\n") for h in handles)
+        ax.set_ylim(0.0, ax.get_ylim()[1] * (1.0 + LEGEND_LINE_ROOM * lines))
+        ax.legend(handles=handles, loc="upper right", fontsize=8)
+
+
 def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric: str) -> None:
     """A following error per configuration, Part 60's bar dashed across."""
     pts = [(r["config"], r[metric]) for r in rows if r.get(metric) is not None]
@@ -728,14 +815,14 @@ def _following_panel(ax: Any, name: str, rows: Sequence[dict[str, Any]], metric:
         return
     x = np.arange(len(pts))
     bar = part60_bar(metric)
-    colors = ["C3" if bar is not None and v > bar else "C0" for _, v in pts]
-    ax.bar(x, [v for _, v in pts], color=colors)
+    kinds = [_bar_kind(r, metric, bar) for r in rows if r.get(metric) is not None]
+    ax.bar(x, [v for _, v in pts], color=[BAR_COLORS[k] for k in kinds])
     ax.set_xticks(x, [c for c, _ in pts])
     ax.set_xlabel("configuration (seed 001 Table II)" if name == "longitudinal"
                   else "configuration (seed 001 Table III)")
     if bar is not None:
         ax.axhline(bar, color="0.3", ls="--", lw=1.0, label=f"Part 60 bar {bar:g}")
-        ax.legend(loc="best", fontsize=8)  # clear of the bars
+    _bar_legend(ax, rows, metric, set(kinds))
     ax.yaxis.get_major_formatter().set_useOffset(False)  # bars from zero: no offset needed
     ax.set_title(title, fontsize=10)
     ax.set_ylabel(readable(metric))
@@ -805,8 +892,7 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
     if not any(is_ils_run(o.metrics) for o in outcomes):
         # a model-following campaign: its runs' key mismatches and missed bars
-        pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], "verdicts_failed",
-                "verdicts_unjudged")
+        pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], *COUNTED)
         cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
     bars = [ils_bar_of(o.metrics) if o.status == "complete" else None for o in outcomes]
     show_bar = any(b is not None for b in bars)
@@ -826,12 +912,13 @@ def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
         if (out / o.run_id / "report.html").is_file():
             name = f"<a href='{html.escape(quote(o.run_id))}/report.html'>{name}</a>"
         status = o.status + (", partly judged" if partly_judged(o) else "")
+        shown = {**o.metrics, DESIGN: not_followed_by_design([o])}  # its own mode's greys
         klass = "" if status == "complete" else " class='bad'"
         bar_cell = f"<td style='text-align:left'>{html.escape(_bar_text(bar, o.metrics))}</td>" \
             if show_bar else ""
         parts.append(f"<tr{klass}><td style='text-align:left'>{name}</td><td>{status}</td>"
                      + bar_cell
-                     + "".join(f"<td>{_cell(o.metrics.get(c))}</td>" for c in cols)
+                     + "".join(_td(shown, c) for c in cols)
                      + f"<td>{o.wall_s:.1f}</td></tr>")
     parts.append("</table></div>")
     return parts
@@ -916,6 +1003,8 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
         "th{max-width:7.5em;font-size:85%;vertical-align:bottom}td:first-child{white-space:nowrap}"
         ".scroll{max-width:100%;overflow-x:auto;margin:.5em 0}body{max-width:1150px}"
         ".bad{color:#b00}.amber{color:#a60}.rho td,.rho th{background:#f4f4ff}"
+        # a quantity the VSS mode does not follow by design: neither a pass nor a miss
+        ".design{color:#777;font-style:italic}"
         ".note{font-size:90%;color:#444}"
         f"{FIGURE_CSS}</style></head><body>",
         "<h1>Campaign summary</h1>",
@@ -938,9 +1027,29 @@ def _html(outcomes: Sequence[RunOutcome], tables: dict[str, list[dict[str, Any]]
 MAX_COLUMNS, METRIC_COLUMNS = 18, 10
 
 
+def _td(row: dict[str, Any], column: str) -> str:
+    """A table cell; a quantity the row's mode does not follow by design in grey, titled."""
+    if not by_design(row, column):
+        return f"<td>{_cell(row.get(column))}</td>"
+    why = html.escape(f"not followed by design in {design_of(row)[0]} (seed 001 Sec. 2)")
+    return f"<td class='design' title='{why}'>{_cell(row.get(column))}</td>"
+
+
+def _bar_cell(metric: str, rows: Sequence[dict[str, Any]]) -> str:
+    """The Part 60 bar of a metric, and 'not followed by design' where no row is held to
+    it (every row's mode leaves the quantity the host's own)."""
+    bar = part60_bar(metric)
+    if bar is None:
+        return ""
+    if rows and all(by_design(r, metric) for r in rows):
+        return f"<span class='design'>{bar:g}: not followed by design</span>"
+    return f"{bar:g}"
+
+
 def _footers(name: str, metrics: Sequence[str],
              rhos: dict[str, dict[str, dict[str, float | None]]],
-             following: bool) -> list[tuple[str, list[str]]]:
+             following: bool, rows: Sequence[dict[str, Any]] = ()
+             ) -> list[tuple[str, list[str]]]:
     """The rows under a section's metrics: (label, a cell per metric).
 
     Scripted inputs: the bar each error is held to, not a correlation with ratings; a
@@ -949,8 +1058,7 @@ def _footers(name: str, metrics: Sequence[str],
     rank correlation with the pilots' mean rating; the other pairs: none.
     """
     if following:
-        return [("14 CFR Part 60 bar",
-                 ["" if (b := part60_bar(m)) is None else f"{b:g}" for m in metrics])]
+        return [("14 CFR Part 60 bar", [_bar_cell(m, rows) for m in metrics])]
     if name in SWEEPS.values():
         return [(f"Spearman rho vs {title}",
                  [_rho_text(rhos[against].get(name, {}).get(m)) for m in metrics])
@@ -981,8 +1089,7 @@ def _tables_html(head: Sequence[str], metrics: Sequence[str], rows: Sequence[dic
         cols = lead + shown
         body = ["<div class='scroll'><table><tr>"
                 + "".join(f"<th>{_head(c)}</th>" for c in cols) + "</tr>"]
-        body += ["<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>"
-                 for r in rows]
+        body += ["<tr>" + "".join(_td(r, c) for c in cols) + "</tr>" for r in rows]
         if shown:
             at = [metrics.index(m) for m in shown]
             body += [f"<tr class='rho'><th colspan='{len(lead)}'>{label}</th>"
@@ -999,10 +1106,9 @@ def _section_html(name: str, title: str, rows: list[dict[str, Any]],
     head = [c for c in _HEAD[name] if any(c in r for r in rows)]
     following = is_following(rows)
     axis = _AXIS.get(name, name)
-    pool = ((*shown_following(axis), "verdicts_failed", "verdicts_unjudged") if following
-            else CORRELATED)
+    pool = ((*shown_following(axis), *COUNTED) if following else CORRELATED)
     metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
-    parts += _tables_html(head, metrics, rows, _footers(name, metrics, rhos, following))
+    parts += _tables_html(head, metrics, rows, _footers(name, metrics, rhos, following, rows))
     worst = " worst: the worst of the row's runs (a bar holds each run)." if following else ""
     fewer = [f"{r['config']}: {r['metrics_from_fewer_runs']}" for r in rows
              if r.get("metrics_from_fewer_runs")]
@@ -1035,7 +1141,11 @@ def _rated_html(tables: dict[str, list[dict[str, Any]]], rated_fig: str) -> list
         parts.append(
             "<h2>Model following per configuration</h2><p class='note'>Scripted inputs: the "
             "largest model-minus-host mismatch of each configuration's worst run, red where "
-            "it exceeds the 14 CFR Part 60 Table A2A bar (dashed). "
+            "it exceeds the 14 CFR Part 60 Table A2A bar (dashed); grey (in the tables: grey "
+            "italics) where the configuration's VSS mode does not follow the quantity by design "
+            "(pitch-angle following follows theta and q only: the B-26's lift-curve slope is "
+            "about twice the C-5A's, seed 001 Sec. 2 and Fig. 11; verdicts by design below): "
+            "its bar is drawn for reference, neither met nor missed. "
             "Lateral: the target model computed after each run for its inputs, as seed 001 "
             "Figs. 15-19; its bank error grows about as the square of the input (Figs. 15-17's "
             "quarter-wheel pulse banks about 30 deg: the host's own flight at large bank, which no "
