@@ -195,8 +195,26 @@ def test_the_dask_dashboard_address_is_given_with_what_its_pages_need(monkeypatc
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",
                         lambda name, *a: None if name == "bokeh" else real(name, *a))
-    assert dashboard_note(client) == ("Dask dashboard at http://127.0.0.1:40123/status "
-                                      "(its pages need bokeh: pip install 'bokeh>=3.1')")
+    assert dashboard_note(client) == (
+        "Dask dashboard at http://127.0.0.1:40123/status (its pages need bokeh, vsim's "
+        "dashboard extra: pip install -e '.[dashboard]' in vsim's checkout, or pip install "
+        "'bokeh>=3.1')")
+    # the extra the line names is vsim's, and installs bokeh no older than distributed's floor
+    import tomllib
+
+    from conftest import ROOT
+    from distributed.versions import BOKEH_REQUIREMENT
+    from packaging.requirements import Requirement
+
+    from vsim.campaign.execute import DASHBOARD_EXTRA
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]
+    (bokeh,) = [Requirement(r) for r in extras[DASHBOARD_EXTRA]]
+    assert bokeh.name == "bokeh"
+    assert bokeh.specifier.contains("3.9.2")  # checked with distributed 2026.11
+    for version in ("2.4.3", "3.0.3", "3.1.0"):  # never one distributed's dashboard refuses
+        assert bokeh.specifier.contains(version) <= BOKEH_REQUIREMENT.specifier.contains(version)
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: object())
     assert dashboard_note(client) == "Dask dashboard at http://127.0.0.1:40123/status"
 

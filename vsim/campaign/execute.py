@@ -1086,11 +1086,16 @@ def _cluster(scheduler: str | None, workers: int, out: Path, todo: Sequence[RunS
     return client, cluster
 
 
+#: vsim's optional extra that installs the Dask dashboard's bokeh (pyproject.toml).
+DASHBOARD_EXTRA = "dashboard"
+
+
 def dashboard_note(client: Any) -> str:
     """Where the cluster's Dask dashboard is, to watch the runs' progress ("" if none).
 
     Its pages are drawn by bokeh, which vsim does not need; without it the address
-    answers, but with no page, so the line says how to get them.
+    answers, but with no page, so the line says how to get them: vsim's
+    :data:`DASHBOARD_EXTRA` extra (pyproject.toml), or bokeh itself.
     """
     import importlib.util
 
@@ -1101,7 +1106,9 @@ def dashboard_note(client: Any) -> str:
     if not link:
         return ""
     if importlib.util.find_spec("bokeh") is None:
-        return f"Dask dashboard at {link} (its pages need bokeh: pip install 'bokeh>=3.1')"
+        return (f"Dask dashboard at {link} (its pages need bokeh, vsim's {DASHBOARD_EXTRA} "
+                f"extra: pip install -e '.[{DASHBOARD_EXTRA}]' in vsim's checkout, or pip "
+                "install 'bokeh>=3.1')")
     return f"Dask dashboard at {link}"
 
 
