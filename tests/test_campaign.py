@@ -141,6 +141,49 @@ def test_small_campaign_on_local_dask_with_a_failing_run(tmp_path):
     assert [o.skipped for o in again] == [True, False, True, False]
 
 
+FEASIBILITY = ("scen.toml: feasibility warning: roll_power: target rolls 23.8 deg/s 2 s after "
+               "full wheel, the host 22.2 deg/s on full aileron")
+
+
+def warning_run(spec: RunSpec, run_dir: Path) -> dict:
+    """A run whose set-up warns as vsim.sim.runner's feasibility check does: the same
+    line every run, a second one for D."""
+    import logging
+
+    logging.getLogger("vsim").warning(FEASIBILITY)
+    if spec.long == "D":
+        logging.getLogger("vsim").warning("scen.toml: feasibility warning: D's own")
+    return fake_run(spec, run_dir)
+
+
+def test_a_runs_warnings_are_kept_with_it(tmp_path):
+    spec = RunSpec("D-T__scen__s1", "scen.toml", "D", "T", 1)
+    outcome = execute_run(spec, str(tmp_path / spec.run_id), warning_run)
+    assert outcome.warnings == [FEASIBILITY, "scen.toml: feasibility warning: D's own"]
+    assert read_status(tmp_path / spec.run_id).warnings == outcome.warnings
+    import logging
+
+    assert not any(isinstance(h, logging.Handler) and type(h).__name__ == "_Caught"
+                   for h in logging.getLogger("vsim").handlers)  # the run's handler is gone
+
+
+def test_a_warning_every_run_gives_is_said_once_a_campaign(tmp_path, capfd, caplog):
+    """A campaign's workers each printed the same feasibility warning, once a run (three
+    lines for three runs of lat_fig20_roll_power on BASE-T); the command now says each
+    distinct line once."""
+    camp = load_campaign(write_campaign(tmp_path, GOOD.replace("seeds = 2", "seeds = 3")))
+    with caplog.at_level("WARNING", logger="vsim"):
+        outcomes = run_campaign(camp, tmp_path / "out", workers=2, run_fn=warning_run)
+    assert all(o.warnings[0] == FEASIBILITY for o in outcomes)  # 6 runs, each warned
+    said = [r.getMessage() for r in caplog.records if "feasibility warning" in r.getMessage()]
+    assert len(said) == 2 and said[0].startswith(FEASIBILITY)
+    assert sum(m.startswith("scen.toml: feasibility warning: D's own") for m in said) == 1
+    # and no worker printed its own on stderr (the workers share this process's); the
+    # command's one line is there too where a test before this one gave vsim's logger
+    # its stderr handler (vsim.cli.main)
+    assert capfd.readouterr().err.count(FEASIBILITY) <= 1
+
+
 KILL_SCRIPT = """
 import sys, time, json
 from pathlib import Path

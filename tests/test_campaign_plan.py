@@ -129,6 +129,23 @@ def test_only_a_complete_run_of_the_same_inputs_is_reused(run_id):
     assert planned.state == state
 
 
+def test_a_warning_is_new_until_another_run_of_this_pass_gave_it():
+    from vsim.campaign.execute import new_warnings
+
+    def said(run_id: str, *lines: str, skipped: bool = False) -> RunOutcome:
+        o = _prior(run_id, "complete", "abc")
+        o.warnings, o.skipped = list(lines), skipped
+        return o
+
+    first = said("a", "w1", "w1", "w2")
+    assert new_warnings(first, {"a": first}) == ["w1", "w2"]  # repeated in a run: once
+    second = said("b", "w1", "w3")
+    assert new_warnings(second, {"a": first, "b": second}) == ["w3"]
+    # a run reused from an earlier pass said its warnings then, not in this one
+    old = said("c", "w3", skipped=True)
+    assert new_warnings(second, {"c": old, "b": second}) == ["w1", "w3"]
+
+
 def test_a_plan_splits_into_reused_outcomes_and_runs_left_in_order():
     plan = [PlannedRun(_spec(k), prior, "abc") for k, (prior, _, _) in PRIORS.items()]
     outcomes, todo, inputs = split_plan(plan)

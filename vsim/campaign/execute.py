@@ -36,6 +36,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import json
+import logging
 import os
 import secrets
 import signal
@@ -126,6 +127,9 @@ class RunOutcome:
     started_unix_s: float = 0.0  # when the worker began and ended it (time.time())
     finished_unix_s: float = 0.0
     inputs: str = ""  # run_inputs() of what was run: a complete run is reused only if equal
+    # the warning lines vsim's logger gave while it ran (a feasibility warning): the command
+    # says each distinct one once a campaign (:func:`new_warnings`), not once a run
+    warnings: list[str] = field(default_factory=list)
 
 
 def _fail(path: Path, key: str, message: str) -> ConfigError:
@@ -763,6 +767,19 @@ def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None
     fn = run_fn or run_scenario_spec
     t0 = time.perf_counter()
     started = time.time()
+    with _caught_warnings() as warned:
+        outcome = _outcome_of(fn, spec, folder)
+    outcome.warnings = warned
+    outcome.wall_s = time.perf_counter() - t0
+    outcome.started_unix_s, outcome.finished_unix_s = started, time.time()
+    outcome.peak_rss_mb = _peak_rss_mb()
+    outcome.inputs = inputs
+    _write_status(folder, outcome)
+    return outcome
+
+
+def _outcome_of(fn: Callable[..., dict], spec: RunSpec, folder: Path) -> RunOutcome:
+    """Run ``fn(spec, folder)``: its outcome, ``failed`` with its error if it raised."""
     try:
         metrics = fn(spec, folder)
         status = "complete" if metrics.get("complete", True) else "incomplete"
@@ -775,12 +792,45 @@ def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None
         outcome = RunOutcome(
             spec.run_id, "failed", asdict(spec), {}, f"{type(exc).__name__}: {exc}"
         )
-    outcome.wall_s = time.perf_counter() - t0
-    outcome.started_unix_s, outcome.finished_unix_s = started, time.time()
-    outcome.peak_rss_mb = _peak_rss_mb()
-    outcome.inputs = inputs
-    _write_status(folder, outcome)
     return outcome
+
+
+class _Caught(logging.Handler):
+    """Keeps the lines of the records it is given (:func:`_caught_warnings`)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.lines: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.lines.append(record.getMessage())
+
+
+@contextlib.contextmanager
+def _caught_warnings() -> Iterator[list[str]]:
+    """The warning lines vsim's logger gives inside the block, kept for the run's outcome.
+
+    In a worker process vsim's logger has no handler of its own, so each line went to
+    stderr through Python's last-resort handler, once a run: three runs of one scenario,
+    three identical feasibility warnings. With this handler the worker says nothing; the
+    command says each distinct line once (:func:`new_warnings`). Where the logger has
+    handlers (a run in the command's own process), they still get every record.
+    """
+    handler = _Caught()
+    logger = logging.getLogger("vsim")
+    logger.addHandler(handler)
+    try:
+        yield handler.lines
+    finally:
+        logger.removeHandler(handler)
+
+
+def new_warnings(outcome: RunOutcome, outcomes: dict[str, RunOutcome]) -> list[str]:
+    """``outcome``'s warning lines that no other run of this campaign gave (``outcomes``:
+    those in so far; the runs reused from an earlier pass said theirs then)."""
+    said = {w for o in outcomes.values() if o is not outcome and not o.skipped
+            for w in o.warnings}
+    return [w for w in dict.fromkeys(outcome.warnings) if w not in said]
 
 
 def warm_worker() -> float:
@@ -1226,6 +1276,10 @@ def _run_batch(client: Any, specs: list[RunSpec], out: Path, run_fn: Callable[..
         except Exception as exc:  # the worker died under it (KilledWorker)
             outcome = _lost(by_key[fut.key], out, exc)
         outcomes[outcome.run_id] = outcome
+        for line in new_warnings(outcome, outcomes):  # once a campaign, not once a run
+            logging.getLogger("vsim").warning(
+                f"{line} ({outcome.run_id}; said once a campaign, every run's in its "
+                "status.json)")
         if progress:
             progress(len(outcomes), total, outcome)
 
