@@ -141,6 +141,49 @@ def test_small_campaign_on_local_dask_with_a_failing_run(tmp_path):
     assert [o.skipped for o in again] == [True, False, True, False]
 
 
+FEASIBILITY = ("scen.toml: feasibility warning: roll_power: target rolls 23.8 deg/s 2 s after "
+               "full wheel, the host 22.2 deg/s on full aileron")
+
+
+def warning_run(spec: RunSpec, run_dir: Path) -> dict:
+    """A run whose set-up warns as vsim.sim.runner's feasibility check does: the same
+    line every run, a second one for D."""
+    import logging
+
+    logging.getLogger("vsim").warning(FEASIBILITY)
+    if spec.long == "D":
+        logging.getLogger("vsim").warning("scen.toml: feasibility warning: D's own")
+    return fake_run(spec, run_dir)
+
+
+def test_a_runs_warnings_are_kept_with_it(tmp_path):
+    spec = RunSpec("D-T__scen__s1", "scen.toml", "D", "T", 1)
+    outcome = execute_run(spec, str(tmp_path / spec.run_id), warning_run)
+    assert outcome.warnings == [FEASIBILITY, "scen.toml: feasibility warning: D's own"]
+    assert read_status(tmp_path / spec.run_id).warnings == outcome.warnings
+    import logging
+
+    assert not any(isinstance(h, logging.Handler) and type(h).__name__ == "_Caught"
+                   for h in logging.getLogger("vsim").handlers)  # the run's handler is gone
+
+
+def test_a_warning_every_run_gives_is_said_once_a_campaign(tmp_path, capfd, caplog):
+    """A campaign's workers each printed the same feasibility warning, once a run (three
+    lines for three runs of lat_fig20_roll_power on BASE-T); the command now says each
+    distinct line once."""
+    camp = load_campaign(write_campaign(tmp_path, GOOD.replace("seeds = 2", "seeds = 3")))
+    with caplog.at_level("WARNING", logger="vsim"):
+        outcomes = run_campaign(camp, tmp_path / "out", workers=2, run_fn=warning_run)
+    assert all(o.warnings[0] == FEASIBILITY for o in outcomes)  # 6 runs, each warned
+    said = [r.getMessage() for r in caplog.records if "feasibility warning" in r.getMessage()]
+    assert len(said) == 2 and said[0].startswith(FEASIBILITY)
+    assert sum(m.startswith("scen.toml: feasibility warning: D's own") for m in said) == 1
+    # and no worker printed its own on stderr (the workers share this process's); the
+    # command's one line is there too where a test before this one gave vsim's logger
+    # its stderr handler (vsim.cli.main)
+    assert capfd.readouterr().err.count(FEASIBILITY) <= 1
+
+
 KILL_SCRIPT = """
 import sys, time, json
 from pathlib import Path
@@ -247,6 +290,30 @@ def test_a_run_complete_with_other_inputs_is_run_again(tmp_path, capsys):
     data.pop("inputs")
     status.write_text(json.dumps(data))
     assert fly_here(camp_path, out) == [False, True, True, True]
+
+
+def test_a_run_flown_without_its_recording_is_flown_again_for_it(tmp_path, capsys):
+    """Flown with --no-recording, then without: the dry run and the command name the
+    recording, not other inputs (nothing the numbers depend on changed)."""
+    from vsim.campaign.execute import without_recordings
+    from vsim.cli.campaign import rerun_reasons
+    from vsim.cli.main import main
+
+    camp_path = write_campaign(tmp_path, GOOD)  # 4 runs of scen.toml
+    out = tmp_path / "out"
+    _, todo, inputs = split_plan(plan_runs(without_recordings(load_campaign(camp_path)), out))
+    for spec in todo:
+        execute_run(spec, str(out / spec.run_id), fake_run, inputs[spec.run_id])
+    assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run",
+                 "--no-recording"]) == 0
+    assert capsys.readouterr().out.count(" complete\n") == 4
+    assert main(["campaign", str(camp_path), "--out", str(out), "--dry-run"]) == 0
+    listing = capsys.readouterr().out
+    assert listing.count("complete without the recording now asked for: to run again") == 4
+    assert "other inputs" not in listing
+    assert rerun_reasons(plan_runs(load_campaign(camp_path), out), out) == [
+        f"campaign: 4 runs in {out} were complete without the recording now asked for "
+        "(their inputs unchanged): running them again"]
 
 
 def test_edited_model_data_makes_complete_runs_run_again(tmp_path, monkeypatch):

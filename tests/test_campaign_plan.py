@@ -68,6 +68,57 @@ PRIORS = {  # run id -> (what its folder holds, the reuse rule's answer, the dry
 }
 
 
+def _bare(run_id: str, inputs: str = "abc", **outputs: bool) -> RunOutcome:
+    """A complete run written without the outputs given False (``--no-recording``)."""
+    prior = _prior(run_id, "complete", inputs)
+    prior.spec.update(outputs)
+    return prior
+
+
+#: run id -> (its folder, changed_inputs, missing_outputs, the dry run's word), all of them
+#: complete and to run again (the spec asks for the recording and the report)
+RERUNS = {
+    "edited": (PRIORS["edited"][0], True, (), "complete with other inputs: to run again"),
+    "bare": (_bare("bare", recording=False), False, ("recording",),
+             "complete without the recording now asked for: to run again"),
+    "bare_both": (_bare("bare_both", recording=False, report=False), False,
+                  ("recording", "report"),
+                  "complete without the recording and report now asked for: to run again"),
+    # other inputs too: flown again for them whatever its outputs
+    "bare_edited": (_bare("bare_edited", "old", recording=False), True, (),
+                    "complete with other inputs: to run again"),
+}
+
+
+@pytest.mark.parametrize("run_id", list(RERUNS))
+def test_a_complete_run_flown_again_says_why(run_id):
+    prior, changed, missing, state = RERUNS[run_id]
+    planned = PlannedRun(_spec(run_id), prior, "abc")
+    assert not planned.reuse and planned.stale
+    assert planned.changed_inputs is changed
+    assert planned.missing_outputs == missing
+    assert planned.state == state
+
+
+def test_the_command_says_why_complete_runs_fly_again(tmp_path):
+    """An output now asked for is no change of inputs (a review found the recording's
+    absence reported as 'scenario file, models or vsim version changed')."""
+    from vsim.cli.campaign import rerun_reasons
+
+    plan = [PlannedRun(_spec(k), prior, "abc") for k, (prior, *_) in RERUNS.items()]
+    plan += [PlannedRun(_spec(k), prior, "abc") for k, (prior, *_) in PRIORS.items()
+             if k != "edited"]
+    assert rerun_reasons(plan, tmp_path) == [
+        # edited, bare_edited, unrecorded (no inputs recorded)
+        f"campaign: 3 runs in {tmp_path} were complete with other inputs (scenario file, "
+        "models or vsim version changed): running them again",
+        f"campaign: 1 runs in {tmp_path} were complete without the recording now asked for "
+        "(their inputs unchanged): running them again",
+        f"campaign: 1 runs in {tmp_path} were complete without the recording and report now "
+        "asked for (their inputs unchanged): running them again"]
+    assert rerun_reasons([PlannedRun(_spec("same"), PRIORS["same"][0], "abc")], tmp_path) == []
+
+
 @pytest.mark.parametrize("run_id", list(PRIORS))
 def test_only_a_complete_run_of_the_same_inputs_is_reused(run_id):
     prior, reuse, state = PRIORS[run_id]
@@ -76,6 +127,23 @@ def test_only_a_complete_run_of_the_same_inputs_is_reused(run_id):
     assert planned.reuse is reuse
     assert planned.stale is (prior is not None and prior.status == "complete" and not reuse)
     assert planned.state == state
+
+
+def test_a_warning_is_new_until_another_run_of_this_pass_gave_it():
+    from vsim.campaign.execute import new_warnings
+
+    def said(run_id: str, *lines: str, skipped: bool = False) -> RunOutcome:
+        o = _prior(run_id, "complete", "abc")
+        o.warnings, o.skipped = list(lines), skipped
+        return o
+
+    first = said("a", "w1", "w1", "w2")
+    assert new_warnings(first, {"a": first}) == ["w1", "w2"]  # repeated in a run: once
+    second = said("b", "w1", "w3")
+    assert new_warnings(second, {"a": first, "b": second}) == ["w3"]
+    # a run reused from an earlier pass said its warnings then, not in this one
+    old = said("c", "w3", skipped=True)
+    assert new_warnings(second, {"c": old, "b": second}) == ["w1", "w3"]
 
 
 def test_a_plan_splits_into_reused_outcomes_and_runs_left_in_order():
@@ -144,8 +212,26 @@ def test_the_dask_dashboard_address_is_given_with_what_its_pages_need(monkeypatc
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",
                         lambda name, *a: None if name == "bokeh" else real(name, *a))
-    assert dashboard_note(client) == ("Dask dashboard at http://127.0.0.1:40123/status "
-                                      "(its pages need bokeh: pip install 'bokeh>=3.1')")
+    assert dashboard_note(client) == (
+        "Dask dashboard at http://127.0.0.1:40123/status (its pages need bokeh, vsim's "
+        "dashboard extra: pip install -e '.[dashboard]' in vsim's checkout, or pip install "
+        "'bokeh>=3.1')")
+    # the extra the line names is vsim's, and installs bokeh no older than distributed's floor
+    import tomllib
+
+    from conftest import ROOT
+    from distributed.versions import BOKEH_REQUIREMENT
+    from packaging.requirements import Requirement
+
+    from vsim.campaign.execute import DASHBOARD_EXTRA
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]
+    (bokeh,) = [Requirement(r) for r in extras[DASHBOARD_EXTRA]]
+    assert bokeh.name == "bokeh"
+    assert bokeh.specifier.contains("3.9.2")  # checked with distributed 2026.11
+    for version in ("2.4.3", "3.0.3", "3.1.0"):  # never one distributed's dashboard refuses
+        assert bokeh.specifier.contains(version) <= BOKEH_REQUIREMENT.specifier.contains(version)
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: object())
     assert dashboard_note(client) == "Dask dashboard at http://127.0.0.1:40123/status"
 

@@ -36,6 +36,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import json
+import logging
 import os
 import secrets
 import signal
@@ -126,6 +127,9 @@ class RunOutcome:
     started_unix_s: float = 0.0  # when the worker began and ended it (time.time())
     finished_unix_s: float = 0.0
     inputs: str = ""  # run_inputs() of what was run: a complete run is reused only if equal
+    # the warning lines vsim's logger gave while it ran (a feasibility warning): the command
+    # says each distinct one once a campaign (:func:`new_warnings`), not once a run
+    warnings: list[str] = field(default_factory=list)
 
 
 def _fail(path: Path, key: str, message: str) -> ConfigError:
@@ -672,15 +676,33 @@ class PlannedRun:
 
     @property
     def stale(self) -> bool:
-        """Complete, but with other inputs: to be run again."""
+        """Complete, but to be run again: with other inputs, or an output now asked for
+        missing (:attr:`changed_inputs`, :attr:`missing_outputs`)."""
         return self.prior is not None and self.prior.status == "complete" and not self.reuse
+
+    @property
+    def changed_inputs(self) -> bool:
+        """Complete with other inputs (:func:`run_inputs`: scenario file, models, vsim)."""
+        return self.stale and self.prior is not None and self.prior.inputs != self.inputs
+
+    @property
+    def missing_outputs(self) -> tuple[str, ...]:
+        """The outputs (:data:`OUTPUTS`) this run now asks for that its complete run of the
+        same inputs did not write (a run flown with ``--no-recording``, now without)."""
+        if not self.stale or self.changed_inputs or self.prior is None:
+            return ()
+        return tuple(o for o in OUTPUTS
+                     if getattr(self.spec, o) and not self.prior.spec.get(o, True))
 
     @property
     def state(self) -> str:
         if self.prior is None:
             return "to run"
-        if self.stale:
+        if self.changed_inputs:
             return "complete with other inputs: to run again"
+        if self.missing_outputs:
+            return f"complete without the {' and '.join(self.missing_outputs)} now asked " \
+                   "for: to run again"
         return self.prior.status if self.reuse else f"{self.prior.status}: to run again"
 
 
@@ -745,6 +767,19 @@ def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None
     fn = run_fn or run_scenario_spec
     t0 = time.perf_counter()
     started = time.time()
+    with _caught_warnings() as warned:
+        outcome = _outcome_of(fn, spec, folder)
+    outcome.warnings = warned
+    outcome.wall_s = time.perf_counter() - t0
+    outcome.started_unix_s, outcome.finished_unix_s = started, time.time()
+    outcome.peak_rss_mb = _peak_rss_mb()
+    outcome.inputs = inputs
+    _write_status(folder, outcome)
+    return outcome
+
+
+def _outcome_of(fn: Callable[..., dict], spec: RunSpec, folder: Path) -> RunOutcome:
+    """Run ``fn(spec, folder)``: its outcome, ``failed`` with its error if it raised."""
     try:
         metrics = fn(spec, folder)
         status = "complete" if metrics.get("complete", True) else "incomplete"
@@ -757,12 +792,45 @@ def _execute_run(spec: RunSpec, run_dir: str, run_fn: Callable[..., dict] | None
         outcome = RunOutcome(
             spec.run_id, "failed", asdict(spec), {}, f"{type(exc).__name__}: {exc}"
         )
-    outcome.wall_s = time.perf_counter() - t0
-    outcome.started_unix_s, outcome.finished_unix_s = started, time.time()
-    outcome.peak_rss_mb = _peak_rss_mb()
-    outcome.inputs = inputs
-    _write_status(folder, outcome)
     return outcome
+
+
+class _Caught(logging.Handler):
+    """Keeps the lines of the records it is given (:func:`_caught_warnings`)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.lines: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.lines.append(record.getMessage())
+
+
+@contextlib.contextmanager
+def _caught_warnings() -> Iterator[list[str]]:
+    """The warning lines vsim's logger gives inside the block, kept for the run's outcome.
+
+    In a worker process vsim's logger has no handler of its own, so each line went to
+    stderr through Python's last-resort handler, once a run: three runs of one scenario,
+    three identical feasibility warnings. With this handler the worker says nothing; the
+    command says each distinct line once (:func:`new_warnings`). Where the logger has
+    handlers (a run in the command's own process), they still get every record.
+    """
+    handler = _Caught()
+    logger = logging.getLogger("vsim")
+    logger.addHandler(handler)
+    try:
+        yield handler.lines
+    finally:
+        logger.removeHandler(handler)
+
+
+def new_warnings(outcome: RunOutcome, outcomes: dict[str, RunOutcome]) -> list[str]:
+    """``outcome``'s warning lines that no other run of this campaign gave (``outcomes``:
+    those in so far; the runs reused from an earlier pass said theirs then)."""
+    said = {w for o in outcomes.values() if o is not outcome and not o.skipped
+            for w in o.warnings}
+    return [w for w in dict.fromkeys(outcome.warnings) if w not in said]
 
 
 def warm_worker() -> float:
@@ -1068,11 +1136,16 @@ def _cluster(scheduler: str | None, workers: int, out: Path, todo: Sequence[RunS
     return client, cluster
 
 
+#: vsim's optional extra that installs the Dask dashboard's bokeh (pyproject.toml).
+DASHBOARD_EXTRA = "dashboard"
+
+
 def dashboard_note(client: Any) -> str:
     """Where the cluster's Dask dashboard is, to watch the runs' progress ("" if none).
 
     Its pages are drawn by bokeh, which vsim does not need; without it the address
-    answers, but with no page, so the line says how to get them.
+    answers, but with no page, so the line says how to get them: vsim's
+    :data:`DASHBOARD_EXTRA` extra (pyproject.toml), or bokeh itself.
     """
     import importlib.util
 
@@ -1083,7 +1156,9 @@ def dashboard_note(client: Any) -> str:
     if not link:
         return ""
     if importlib.util.find_spec("bokeh") is None:
-        return f"Dask dashboard at {link} (its pages need bokeh: pip install 'bokeh>=3.1')"
+        return (f"Dask dashboard at {link} (its pages need bokeh, vsim's {DASHBOARD_EXTRA} "
+                f"extra: pip install -e '.[{DASHBOARD_EXTRA}]' in vsim's checkout, or pip "
+                "install 'bokeh>=3.1')")
     return f"Dask dashboard at {link}"
 
 
@@ -1201,6 +1276,10 @@ def _run_batch(client: Any, specs: list[RunSpec], out: Path, run_fn: Callable[..
         except Exception as exc:  # the worker died under it (KilledWorker)
             outcome = _lost(by_key[fut.key], out, exc)
         outcomes[outcome.run_id] = outcome
+        for line in new_warnings(outcome, outcomes):  # once a campaign, not once a run
+            logging.getLogger("vsim").warning(
+                f"{line} ({outcome.run_id}; said once a campaign, every run's in its "
+                "status.json)")
         if progress:
             progress(len(outcomes), total, outcome)
 
