@@ -763,3 +763,21 @@ def test_a_quantity_not_followed_by_design_is_grey_and_counted_not_red(tmp_path)
     assert six["longitudinal"][0]["not_followed_by_design"] is None
     over, within = to_rgba(BAR_COLORS["over"]), to_rgba(BAR_COLORS["within"])
     assert n_z_colors(six) == [over, over, within]
+
+
+def test_a_scenario_edited_in_a_long_session_is_read_again(tmp_path):
+    """The axes a run tests are read once per file version, not once per process."""
+    import os
+    import shutil
+
+    from vsim.campaign.summary import tested_axes
+
+    scen = tmp_path / "s.toml"
+    root = Path(__file__).resolve().parent.parent
+    shutil.copy(root / "scenarios" / "long_step_case5.toml", scen)
+    assert tested_axes({"scenario": str(scen)}) == frozenset({"long"})
+    text = (root / "scenarios" / "lat_fig15_17_aileron.toml").read_text()
+    scen.write_text(text)
+    st = scen.stat()
+    os.utime(scen, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))  # a later version
+    assert tested_axes({"scenario": str(scen)}) == frozenset({"lat"})

@@ -257,9 +257,20 @@ class ScenarioFacts(NamedTuple):
     vss_mode: str | None  # its [vss] mode (vsim.sim.scenario.VSS_MODES); None: unread
 
 
-@functools.lru_cache(maxsize=256)
 def _scenario_facts(path: str) -> ScenarioFacts:
-    """The axes a scenario file's run tests and its VSS mode, once per file."""
+    """The axes a scenario file's run tests and its VSS mode, read once per file version
+    (its modification time: a file edited in a long-lived session is read again)."""
+    try:
+        stamp = Path(path).stat().st_mtime_ns
+    except OSError:
+        stamp = -1
+    return _read_scenario_facts(path, stamp)
+
+
+@functools.lru_cache(maxsize=256)
+def _read_scenario_facts(path: str, stamp: int) -> ScenarioFacts:
+    """:func:`_scenario_facts` of the file at ``path`` as of ``stamp`` (ns; -1: unread)."""
+    del stamp  # the cache's key only
     from vsim.analysis.metrics import PITCH_CHANNELS
     from vsim.sim.scenario import load_scenario
 
