@@ -6,18 +6,25 @@ rate, in the recording's entities (one per group, docs/outputs.md). When the run
 written, :meth:`LiveView.finish` sends the rest: the rows after the last feed, the
 signals only the finished history has (the lateral model, the gust), the events, the
 3D scene, the report text and the layout. ``recording.rrd`` is written as without a
-viewer. A viewer that is not there, or goes away, costs the run nothing: the SDK
-buffers, the last flush is bounded by :data:`FLUSH_TIMEOUT_S`, and a failure is one
-line on stderr.
+viewer. A viewer that is not there costs the run one line on stderr: the address is
+probed first (:data:`PROBE_TIMEOUT_S`), as the SDK's own client would retry it 5 s on
+connecting and 5 s more on closing, whatever flush timeout it is given (rerun-sdk 0.47).
+One that goes away or stops answering costs one line and at most the last flush
+(:data:`FLUSH_TIMEOUT_S`) and the close (:data:`CLOSE_TIMEOUT_S`).
 """
 
 from __future__ import annotations
 
+import logging
 import math
+import os
+import socket
 import sys
+import threading
 import uuid
 from collections.abc import Mapping, Sequence
 from typing import Any
+from urllib.parse import urlsplit
 
 import numpy as np
 
@@ -29,6 +36,83 @@ purge_native_heap_promptly()  # before this module's rerun import: each recordin
 
 #: Bound on the live stream's last flush, s: a viewer that does not answer is given up.
 FLUSH_TIMEOUT_S = 3.0
+#: Bound on closing the live stream, s: the SDK's close waits without end on a peer that
+#: took the connection and never answers (a Viewer stopped, a port something else holds).
+CLOSE_TIMEOUT_S = 2.0
+#: Bound on the check that something listens at ``--connect``'s address, s: a local
+#: Viewer accepts in well under a millisecond; a remote one across a WAN in ~0.3 s.
+PROBE_TIMEOUT_S = 1.0
+#: The port a Rerun Viewer's gRPC server listens on when the address names none.
+DEFAULT_VIEWER_PORT = 9876
+
+
+def listening(url: str, timeout_s: float = PROBE_TIMEOUT_S) -> str | None:
+    """Why nothing can be streamed to ``url``, or None when something accepts there.
+
+    Parameters
+    ----------
+    url : str
+        A Viewer's gRPC address (``rerun+http://127.0.0.1:9876/proxy``).
+    timeout_s : float
+        Longest wait for the TCP connection, s.
+
+    Returns
+    -------
+    str or None
+        One clause for the user (no Viewer listens, the name does not resolve), else None.
+    """
+    parts = urlsplit(url)
+    host = parts.hostname or "127.0.0.1"
+    try:
+        port = parts.port or DEFAULT_VIEWER_PORT
+    except ValueError:
+        return f"{url} names no port"
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s):
+            return None
+    except OSError as exc:  # refused, timed out, no such host
+        return f"no Rerun Viewer listens at {host}:{port} ({exc.strerror or exc})"
+
+
+def close(rec: Any, timeout_s: float = CLOSE_TIMEOUT_S) -> bool:
+    """Disconnect a recording stream, waiting at most ``timeout_s`` (s).
+
+    Returns
+    -------
+    bool
+        True if closed. False if the SDK still waits on its peer: the disconnect is left
+        to a daemon thread, and the SDK's exit hook, which would wait on the same peer at
+        the interpreter's exit, is dropped (the run's files are written by then).
+    """
+    closer = threading.Thread(target=rec.disconnect, name="vsim-live-close", daemon=True)
+    closer.start()
+    closer.join(timeout_s)
+    if not closer.is_alive():
+        return True
+    import rerun
+
+    rerun.unregister_shutdown()
+    return False
+
+
+def import_rerun_quietly() -> Any:
+    """``rerun``, its Rust log (WARN/ERROR lines with colour escapes) off unless -v.
+
+    The SDK reads RUST_LOG once, when its bindings load; vsim says what went wrong in its
+    own line. A RUST_LOG the user set stands, and vsim's ``-v`` (the ``vsim`` logger at
+    DEBUG) leaves the SDK's default. The variable is put back after the import, so that
+    a spawned Viewer and any other child inherit the user's environment.
+    """
+    if "rerun" in sys.modules or "RUST_LOG" in os.environ or \
+            logging.getLogger("vsim").isEnabledFor(logging.DEBUG):
+        import rerun
+        return rerun
+    os.environ["RUST_LOG"] = "off"
+    try:
+        import rerun
+    finally:
+        del os.environ["RUST_LOG"]
+    return rerun
 
 
 class LiveView:
@@ -48,10 +132,6 @@ class LiveView:
 
     def __init__(self, spawn: bool = False, url: str | None = None,
                  rate_hz: float | None = RECORDING_RATE_HZ, every_s: float = 1.0) -> None:
-        import rerun as rr
-
-        from vsim.outputs.recording import APPLICATION_ID
-
         self.every_s = float(every_s)
         self.rate_hz = rate_hz
         self.rows_sent = 0
@@ -59,7 +139,15 @@ class LiveView:
         self.names_sent: set[str] = set()
         self._next_row = 0  # index of the next logged row, across feeds
         self._k: int | None = None  # rows between rows sent
-        self.rec: Any = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
+        self.rec: Any = None
+        absent = None if spawn else listening(url or "")
+        if absent:  # before the SDK's import (~1 s): the run owes it nothing
+            self._fail(absent)
+            return
+        rr = import_rerun_quietly()
+        from vsim.outputs.recording import APPLICATION_ID
+
+        self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=str(uuid.uuid4()))
         try:
             if spawn:
                 self.rec.spawn(connect=True, detach_process=True)
@@ -122,5 +210,7 @@ class LiveView:
         except Exception as exc:  # the SDK's: a viewer that never answered
             self._fail(f"the live stream did not finish ({exc})")
         finally:
-            rec.disconnect()
+            said = self.rec is None
             self.rec = None
+            if not close(rec) and not said:
+                self._fail(f"the Rerun Viewer did not answer in {CLOSE_TIMEOUT_S:g} s")
