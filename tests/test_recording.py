@@ -297,6 +297,37 @@ def test_layout_opens_on_the_engaged_run_one_unit_a_view():
     assert not any("vss/k_theta" in names for _, names in views)  # a constant gain: not drawn
 
 
+def test_every_signal_a_run_logs_is_in_a_view_of_one_quantity_kind_and_unit(tmp_path):
+    """An ILS approach in turbulence: each signal that moves is drawn (the 3D view draws
+    the world position and heading; the Fig. 11 errors are the gap between the model and
+    host lines), each view one unit, the pilot's inceptors apart
+    from its commands and the VSS's laws apart (the report's Control activity split)."""
+    from vsim.outputs.recording_layout import FIG11, blueprint, unit_of, vss_part
+    from vsim.outputs.run_folder import run_scenario_to_dir
+
+    run_scenario_to_dir(SCENARIOS / "ils_standard.toml", tmp_path / "run",
+                        {"duration_s": 4.0, "report": False, "recording": False})
+    th = TimeHistory.load(tmp_path / "run")
+    made = []
+    blueprint(th, report=True, layout=made)
+    lay = made[0]
+    drawn = {n for _, names in lay.made for n in names}
+    in_3d = {"world/north_ft", "world/east_ft", "world/h_ft", "world/psi_deg"}
+    fig11_errors = {f"error/{q}" for _, q, _ in FIG11}  # its model and host lines show them
+    assert {"gust/v_fps", "gust/p_deg_s", "gust/r_deg_s"} <= lay.have  # it flew in turbulence
+    assert lay.have - in_3d - fig11_errors - drawn == set()
+    assert {f"model/{q}" for _, q, _ in FIG11} <= drawn
+    for title, names in lay.made:
+        assert len({unit_of(n, np.asarray(th[n])) for n in names}) == 1, (title, names)
+        pilot = [n for n in names if n.startswith("pilot/")]
+        assert len({"_cmd" in n for n in pilot}) <= 1, (title, names)
+        assert len({vss_part(n) for n in names if n.startswith("vss/")}) <= 1, (title, names)
+    titles = [title for title, _ in lay.made]
+    for title in ("VSS pitch law (deg)", "VSS lateral law (deg)", "pilot (deg)",
+                  "pilot commands (deg)", "turbulence (ft/s)", "turbulence (deg/s)"):
+        assert title in titles, titles
+
+
 def test_recording_states_its_viewer_and_has_the_report_tab(tmp_path):
     from vsim.analysis.metrics import make_row
 

@@ -260,20 +260,30 @@ def _keep(views: Iterable[Any | None]) -> list[Any]:
     return [v for v in views if v is not None]
 
 
+#: The Fig. 11 quantities: (title, quantity, unit), model vs host in one view. Their
+#: errors (``error/alpha_deg``, ...) get no view: pitch following does not hold these
+#: (seed 001 Fig. 11), so the gap is plain between the two lines, and each view costs
+#: the file 12 kB and each line 6.5 kB (the metrics give the errors' peaks).
+FIG11 = (("alpha", "alpha_deg", "deg"), ("gamma", "gamma_deg", "deg"),
+         ("h-dot", "h_dot_fps", "ft/s"), ("n_z", "n_z_g", "g"), ("V", "vt_fps", "ft/s"))
+
+
 def _pitch_tab(lay: Layout) -> list[Any]:
-    """Pitch following (theta, its error, the elevator) beside the Fig. 11 quantities."""
+    """Pitch following (theta, q, their errors, the elevator) beside the Fig. 11
+    quantities."""
     pair = ("model/{}", "host/{}")
     pitch = _keep([
         lay.view("theta: model vs host (deg)", lay.series([p.format("theta_deg") for p in pair])),
         lay.view("theta error, model - host (deg)", lay.series(["error/theta_deg"])),
+        # the error is model q less the host's Euler pitch rate (vsim.sim.runner)
+        lay.view("pitch rate: model q, host q and theta-dot (deg/s)",
+                 lay.series(["model/q_deg_s", "host/q_deg_s", "host/theta_dot_deg_s"])),
+        lay.view("q error, model q - host theta-dot (deg/s)", lay.series(["error/q_deg_s"])),
         lay.view("elevator: command and position (deg)",
                  lay.series(["surfaces/elevator_cmd_deg", "surfaces/elevator_deg"])),
     ])
-    fig11 = _keep([
-        lay.view(label, lay.series([p.format(q) for p in pair]))
-        for label, q in (("alpha (deg)", "alpha_deg"), ("gamma (deg)", "gamma_deg"),
-                         ("h-dot (ft/s)", "h_dot_fps"), ("n_z (g)", "n_z_g"),
-                         ("V (ft/s)", "vt_fps"))])
+    fig11 = _keep([lay.view(f"{label} ({unit})", lay.series([p.format(q) for p in pair]))
+                   for label, q, unit in FIG11])
     if not (pitch or fig11):
         return []
     rrb = lay.rrb
@@ -284,7 +294,8 @@ def _pitch_tab(lay: Layout) -> list[Any]:
 
 
 def _lateral_tab(lay: Layout) -> list[Any]:
-    """beta, p, r and phi: model and host in one view, the error in the next (same unit)."""
+    """beta, p, r and phi: model and host in one view, the error in the next (same unit);
+    the turbulence (``gust/``: side gust, ft/s; roll and yaw gust rates, deg/s)."""
     views = []
     for label, q, unit in (("beta", "beta_deg", "deg"), ("p", "p_deg_s", "deg/s"),
                            ("r", "r_deg_s", "deg/s"), ("phi", "phi_deg", "deg")):
@@ -292,24 +303,49 @@ def _lateral_tab(lay: Layout) -> list[Any]:
                               lay.series([f"model/{q}", f"host/{q}"])))
         views.append(lay.view(f"{label} error ({unit})", lay.series([f"error/{q}"])))
     views = _keep(views)
+    views += lay.by_unit("turbulence", [n for n in lay.th.names if n.startswith("gust/")])
     return [lay.rrb.Grid(*views, name="Lateral")] if views else []
 
 
+def vss_part(name: str) -> str:
+    """The view family of a ``vss/`` signal, as the report's Control activity figure
+    splits the VSS: its pitch law, its lateral law, the model's surfaces, the sensors."""
+    quantity = name.split("/", 1)[-1]
+    if "model" in quantity:
+        return "VSS model surfaces"
+    if quantity.endswith(("_sensed_deg", "_sensed_deg_s")):
+        return "VSS sensed"
+    if quantity.startswith(("elevator_", "dlc_")):
+        return "VSS pitch law"
+    if quantity.startswith(("aileron_", "rudder_")):
+        return "VSS lateral law"
+    if "throttle" in quantity or "thrust" in quantity:
+        return "VSS speed law"
+    return "VSS"
+
+
 def _controls_tab(lay: Layout) -> list[Any]:
-    """The pilot's inputs and the VSS, one view per unit; the surfaces; the events log.
+    """The pilot's inceptors apart from its attitude and path commands (``_cmd``), the
+    surfaces, the VSS by law, one view per unit; the events log.
 
     The gains (``vss/k_*``) are constant over a run and each of its own unit: they are in
     the data and the ``vsim`` properties, not drawn."""
     th = lay.th
     pilot = [n for n in th.names if n.startswith("pilot/")]
-    vss = [n for n in th.names if n.startswith("vss/") and not n.startswith("vss/k_")]
-    views = lay.by_unit("pilot", pilot)
+    commands = [n for n in pilot if "_cmd" in n]
+    views = lay.by_unit("pilot", [n for n in pilot if n not in commands])
+    views += lay.by_unit("pilot commands", commands)
     views += _keep([
         lay.view("aileron: command and position (deg)",
                  lay.series(["surfaces/aileron_cmd_deg", "surfaces/aileron_deg"])),
         lay.view("rudder: command and position (deg)",
                  lay.series(["surfaces/rudder_cmd_deg", "surfaces/rudder_deg"]))])
-    views += lay.by_unit("VSS", vss)
+    parts: dict[str, list[str]] = {}
+    for n in th.names:
+        if n.startswith("vss/") and not n.startswith("vss/k_"):
+            parts.setdefault(vss_part(n), []).append(n)
+    for title, names in parts.items():
+        views += lay.by_unit(title, names)
     if any(n.startswith(("vss/", "ils/")) for n in lay.have) or th.events or not th.complete:
         views.append(lay.rrb.TextLogView(
             origin="/", contents=["/vss/events/**", "/ils/events/**"], name="events"))
@@ -320,6 +356,8 @@ def _ils_tab(lay: Layout) -> list[Any]:
     """The needles together with their limits (dots), then one view per other ``ils/``
     signal (its unit in the name)."""
     ils = [n for n in lay.th.names if n.startswith("ils/") and n in lay.have]
+    # the CG's height above the ground (the 3D view draws the rest of world/)
+    ils += [n for n in ("world/h_agl_ft",) if n in lay.have]
     dots = [n for n in ils if n.endswith("_dots")]
     views = [lay.view("deviations (dots)", lay.series(dots), ["/ils/limits/**"])] if dots else []
     for n in (n for n in ils if n not in dots):
