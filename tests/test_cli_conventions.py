@@ -55,6 +55,16 @@ def test_help_reads_as_text(name, capsys):
         assert not re.match(r"\s*examples?: +\S", line, re.IGNORECASE), line
 
 
+def test_run_help_fits_a_terminal(capsys, monkeypatch):
+    """``vsim run --help`` in an 80-column terminal: argparse wraps the options to it, and
+    the description, kept as written (RawDescriptionHelpFormatter), is wrapped to match."""
+    monkeypatch.setenv("COLUMNS", "80")
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = capsys.readouterr().out
+    assert max(len(line) for line in text.splitlines()) <= 80, text
+
+
 def test_top_level_help_shows_examples_one_a_line(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])

@@ -1,10 +1,11 @@
 """Run one scenario file: the host flying the C-5A model through the VSS.
 
-Writes DIR/history.parquet (the time history, named signals with units), DIR/metrics.json (following
-errors and CAL's bars), DIR/recording.rrd and DIR/report.html (``--figures
-png`` or ``svg`` adds each figure as DIR/figures/<section>). A bad
-scenario is reported as one line naming the file and key (exit 2); a run
-that stops midway keeps its partial history, marked incomplete (exit 1).
+Writes DIR/history.parquet (the time history, named signals with units),
+DIR/metrics.json (following errors and CAL's bars), DIR/recording.rrd and
+DIR/report.html (``--figures png`` or ``svg`` adds each figure as
+DIR/figures/<section>). A bad scenario is reported as one line naming the
+file and key (exit 2); a run that stops midway keeps its partial history,
+marked incomplete (exit 1).
 """
 
 from __future__ import annotations
