@@ -120,6 +120,35 @@ def test_an_absent_viewer_is_given_up_before_the_flight(tmp_path, viewer_port, c
                    "(Connection refused); recording.rrd is still written"], err
 
 
+def test_the_probe_says_nothing_listens_only_where_it_knows():
+    from vsim.outputs.live import listening
+
+    port = _free_port()
+    said = listening(f"rerun+http://127.0.0.1:{port}/proxy")
+    assert said is not None and f"127.0.0.1:{port}" in said and "Connection refused" in said
+    with socket.create_server(("127.0.0.1", 0)) as srv:
+        assert listening(f"rerun+http://127.0.0.1:{srv.getsockname()[1]}/proxy") is None
+    # no port named: the SDK's default for the scheme (https: 443?) is not guessed
+    assert listening("rerun+https://viewer.example/proxy") is None
+
+
+def test_the_sdk_log_is_off_for_its_import_only():
+    """RUST_LOG=off while rerun loads (its Rust log reads it then), unset after: a spawned
+    Viewer or any other child gets the user's environment."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    code = ("import os, sys\nfrom vsim.outputs.live import import_rerun_quietly\n"
+            "import_rerun_quietly()\nprint('rerun' in sys.modules, os.environ.get('RUST_LOG'))")
+    env = {k: v for k, v in os.environ.items() if k != "RUST_LOG"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, env=env, check=True, timeout=120)
+    assert out.stdout.split() == ["True", "None"], out
+
+
 def _cli_run(out, *extra: str) -> tuple[float, str]:
     """``python -m vsim -q run`` of a 3-s step in a new interpreter: (wall s, stderr)."""
     import os

@@ -42,8 +42,8 @@ CLOSE_TIMEOUT_S = 2.0
 #: Bound on the check that something listens at ``--connect``'s address, s: a local
 #: Viewer accepts in well under a millisecond; a remote one across a WAN in ~0.3 s.
 PROBE_TIMEOUT_S = 1.0
-#: The port a Rerun Viewer's gRPC server listens on when the address names none.
-DEFAULT_VIEWER_PORT = 9876
+#: Where the SDK streams when given no address (a Viewer started with ``rerun``).
+DEFAULT_VIEWER_URL = "rerun+http://127.0.0.1:9876/proxy"
 
 
 def listening(url: str, timeout_s: float = PROBE_TIMEOUT_S) -> str | None:
@@ -52,7 +52,8 @@ def listening(url: str, timeout_s: float = PROBE_TIMEOUT_S) -> str | None:
     Parameters
     ----------
     url : str
-        A Viewer's gRPC address (``rerun+http://127.0.0.1:9876/proxy``).
+        A Viewer's gRPC address (``rerun+http://127.0.0.1:9876/proxy``; empty: that one).
+        One without a port is not probed (its scheme's default is the SDK's to choose).
     timeout_s : float
         Longest wait for the TCP connection, s.
 
@@ -61,12 +62,14 @@ def listening(url: str, timeout_s: float = PROBE_TIMEOUT_S) -> str | None:
     str or None
         One clause for the user (no Viewer listens, the name does not resolve), else None.
     """
-    parts = urlsplit(url)
-    host = parts.hostname or "127.0.0.1"
+    parts = urlsplit(url or DEFAULT_VIEWER_URL)
     try:
-        port = parts.port or DEFAULT_VIEWER_PORT
-    except ValueError:
-        return f"{url} names no port"
+        port = parts.port
+    except ValueError:  # not a number: the SDK's connect says what is wrong with it
+        return None
+    if port is None or not parts.hostname:  # the SDK's default for its scheme: not guessed
+        return None
+    host = parts.hostname
     try:
         with socket.create_connection((host, port), timeout=timeout_s):
             return None
