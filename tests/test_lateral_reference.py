@@ -125,6 +125,7 @@ def test_closed_loop_runs_are_compared_in_windows_and_direct_runs_not(tmp_path):
     th = runner.run(sc)
     assert "closed loop" in th.meta.lateral_reference
     assert "every 20 s" in th.meta.lateral_reference
+    assert th.meta.pilot_flown is True  # the ILS pilot model: its lateral rows by design
     k = int(np.searchsorted(th.t_s, CLOSED_LOOP_WINDOW_S - 1e-9))
     for q in LATERAL_SIGNALS:
         err = th[f"error/{q}"]
@@ -153,6 +154,7 @@ def test_closed_loop_runs_are_compared_in_windows_and_direct_runs_not(tmp_path):
                                       duration_s=2.0))
     assert "model/p_deg_s" not in direct
     assert direct.meta.lateral_reference.startswith("no lateral model")
+    assert direct.meta.pilot_flown is False  # a script: whatever closes a loop, judged
 
 
 class _Replay:

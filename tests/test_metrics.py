@@ -353,7 +353,8 @@ def test_the_headline_groups_met_not_met_and_by_design():
     ok = verdicts({**APPROACH_MAXIMA, "p_error_max_deg_s": 1.0, "phi_error_max_deg": 1.0},
                   mode="pitch_following")
     assert verdict_headline(ok, {}).startswith(
-        "every bar met: 4 met, 0 not met, 5 not followed by design; not followed by design in "
+        "every bar met of the quantities followed: 4 met, 0 not met, 5 not followed by "
+        "design; not followed by design in "
         "pitch-angle following: alpha")
 
 
@@ -370,9 +371,14 @@ def test_a_pilot_flown_response_feedback_run_sets_its_lateral_rows_apart():
         verdict_headline,
     )
 
-    assert lateral_mode(SimpleNamespace(lateral_restart_s=20.0)) == LATERAL_CLOSED_LOOP
-    for scripted in (SimpleNamespace(lateral_restart_s=None), SimpleNamespace()):
-        assert lateral_mode(scripted) is None  # one flight from rest: judged
+    flown = SimpleNamespace(lateral_restart_s=20.0, pilot_flown=True)
+    assert lateral_mode(flown) == LATERAL_CLOSED_LOOP
+    # scripted: one flight from rest, or a script beside a wing leveler (freq_roll's sweep,
+    # restarted in windows as a closed loop): its inputs are the script's, judged
+    for scripted in (SimpleNamespace(lateral_restart_s=None, pilot_flown=False),
+                     SimpleNamespace(lateral_restart_s=20.0, pilot_flown=False),
+                     SimpleNamespace(lateral_restart_s=20.0), SimpleNamespace()):
+        assert lateral_mode(scripted) is None
     rows = {r["metric"]: r for r in verdicts(APPROACH_MAXIMA, mode="pitch_following",
                                               lateral=LATERAL_CLOSED_LOOP)}
     for metric in ("p_error_max_deg_s", "phi_error_max_deg"):
@@ -380,7 +386,8 @@ def test_a_pilot_flown_response_feedback_run_sets_its_lateral_rows_apart():
         assert rows[metric]["passed_part60"] is False  # 5.73 > 2 deg/s, 3.1 > 2 deg: shown
     assert rows["theta_error_max_deg"]["status"] == "met"  # followed: judged as ever
     head = verdict_headline(list(rows.values()), {})
-    assert head.startswith("every bar met: 2 met, 0 not met, 7 not followed by design; "
+    assert head.startswith("every bar met of the quantities followed: 2 met, 0 not met, "
+                           "7 not followed by design; "
                            "not followed by design in pitch-angle following: alpha 4.07 deg")
     assert head.endswith("; not followed by design in lateral response feedback on a "
                          "pilot-flown run: p 5.73 deg/s, phi 3.1 deg")

@@ -713,7 +713,8 @@ def test_the_report_groups_verdicts_and_says_the_reason_by_design_once(tmp_path)
     reason = "the B-26 lift-curve slope is about twice the C-5A"
     assert text.count(reason) == 1 and "seed 001 Sec. 2 and Fig. 11" in banner
     # the table: one group each, named as the banner counts them
-    assert banner.startswith("Verdict: every bar met: 2 met, 0 not met, 5 not followed by design")
+    assert banner.startswith("Verdict: every bar met of the quantities followed: 2 met, 0 "
+                             "not met, 5 not followed by design")
     groups = re.findall(r"<tr class='group'><th colspan='9'>([^<(]+)", text)
     assert [g.split(":")[0].strip() for g in groups] == [
         "Met", "Not followed by design in pitch-angle following", "No bar"]

@@ -586,7 +586,8 @@ def test_a_whole_run_judged_says_so(tmp_path):
     assert not any(k.startswith("after_disengage/") for k in flat)
     html = (tmp_path / "report.html").read_text()
     # the met bars counted, then what pitch-angle following leaves to the host, named
-    assert ("Verdict: every bar met: 2 met, 0 not met, 5 not followed by design; not followed"
+    assert ("Verdict: every bar met of the quantities followed: 2 met, 0 not met, 5 not "
+            "followed by design; not followed"
             " by design in pitch-angle ") in html
     assert "; judged 0-40 s, the whole span asked." in html
 

@@ -299,12 +299,12 @@ NOT_FOLLOWED_BY_DESIGN: dict[str, ModeExceptions] = {
         ("beta", "p", "r", "phi"),
         "CAL's lateral system, response feedback, gives the host the model's "
         "lateral-directional modes (seed 001 Sec. 3 and Table I), not the model's "
-        "response to turbulence: the gust rolls and yaws the host through its own "
-        "damping, which the gyro feedback does not reshape, and the gains are set at one "
-        "airspeed; the pilot closes the loop on the host, and the model is flown beside "
-        "it in 20-s windows. Part 60's roll-rate and bank bars are for a scripted test, "
-        "which the scripted lateral runs judge; [vss] lateral = \"explicit\" follows "
-        "these quantities (docs/lateral_vss.md)"),
+        "response: its roll rate per unit wheel differs, and the gust rolls and yaws the "
+        "host through its own damping, which the gyro feedback does not reshape; here "
+        "the pilot closes the loop on the host and the model is flown beside it in 20-s "
+        "windows. Part 60's roll-rate and bank bars are for a scripted test, which the "
+        "scripted lateral runs judge; [vss] lateral = \"explicit\" follows these "
+        "quantities (docs/lateral_vss.md)"),
 }
 
 #: The :data:`NOT_FOLLOWED_BY_DESIGN` entry of the lateral response feedback on a run the
@@ -334,15 +334,18 @@ def vss_mode(meta: Any) -> str:
 def lateral_mode(meta: Any) -> str | None:
     """The lateral law's :data:`NOT_FOLLOWED_BY_DESIGN` entry for a run, or None.
 
-    :data:`LATERAL_CLOSED_LOOP` when the lateral model was formed after a run the pilot
-    model flew, beside response feedback (``meta.lateral_restart_s`` set: the model
-    restarted from the host every 20 s, vsim.targets.lateral_reference); None for a
-    scripted run (one flight from rest: its beta, p, r and phi are judged, as CAL
-    compared seed 001 Figs. 15-19), a lateral model flown in the loop (the explicit
-    follower, six_dof), or no lateral model.
+    :data:`LATERAL_CLOSED_LOOP` when the pilot model flew the run (``meta.pilot_flown``)
+    and its lateral model was formed after it beside response feedback
+    (``meta.lateral_restart_s`` set: restarted from the host every 20 s,
+    vsim.targets.lateral_reference); None for a scripted run, a wing leveler's too (its
+    inputs are the script's: its beta, p, r and phi are judged, as CAL compared seed 001
+    Figs. 15-19), a lateral model flown in the loop (the explicit follower, six_dof), no
+    lateral model, or a history that does not say who flew it.
     """
     restart = getattr(meta, "lateral_restart_s", None)
-    return LATERAL_CLOSED_LOOP if isinstance(restart, int | float) and restart > 0 else None
+    formed = isinstance(restart, int | float) and restart > 0
+    return LATERAL_CLOSED_LOOP if formed and getattr(meta, "pilot_flown", None) is True \
+        else None
 
 
 def mode_exceptions(mode: str | None) -> ModeExceptions:
@@ -649,8 +652,9 @@ def verdict_headline(rows: Sequence[Mapping[str, Any]], metrics: Mapping[str, An
         lead = "one or more bars not met"
     elif counts["not judged"]:
         lead = "not every bar judged"
-    elif counts["met"]:
-        lead = "every bar met"
+    elif counts["met"]:  # and of the rest, those set apart are the host's own, not met
+        lead = ("every bar met of the quantities followed" if counts["by design"]
+                else "every bar met")
     else:
         lead = "no bar to judge by"
     return "; ".join([f"{lead}: {counts_text(judged)}", *named,

@@ -157,6 +157,10 @@ class RunMeta:
         How often the lateral model formed after a closed-loop run was restarted from
         the host's state, s (the first restart that far after the start); absent when it
         ran from the start alone (open loop) or flew in the loop.
+    pilot_flown : bool or None
+        True when the pilot model flew the run's inceptors (an ILS pass), False when they
+        were scripted (a wing leveler may still close a loop on the bank); absent in a
+        history written before this key.
     lateral_in_loop : bool or None
         True when the lateral target flew in the loop (the explicit lateral follower,
         ``[vss] lateral = "explicit"``: six_dof's, or pitch mode's on aileron and rudder),
@@ -232,6 +236,7 @@ class RunMeta:
     wing_leveler: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     lateral_reference: str | None = field(default=None, metadata=_OPTIONAL)
     lateral_restart_s: float | None = field(default=None, metadata=_OPTIONAL)
+    pilot_flown: bool | None = field(default=None, metadata=_OPTIONAL)
     lateral_in_loop: bool | None = field(default=None, metadata=_OPTIONAL)
     lateral_follow: dict[str, Any] | None = field(default=None, metadata=_OPTIONAL)
     wall_s: float | None = field(default=None, metadata=_OPTIONAL)

@@ -915,7 +915,8 @@ def _history(st: Setup, slots: kernel_loop.Slots, raw: np.ndarray, t_log: list[f
             signals, lat, _open_loop(st), int(st.frame_steps), st.dt_s,
             trim_inceptors(st.lateral_trim, lat, signals))
     signals.update(ref)
-    meta = replace(st.meta, lateral_reference=why, lateral_restart_s=_restart_s(st, ref))
+    meta = replace(st.meta, lateral_reference=why, lateral_restart_s=_restart_s(st, ref),
+                   pilot_flown=not isinstance(st.pilot, ScriptedPilot))
     return TimeHistory(np.array(t_log, dtype=float), signals, events, meta, failure is None,
                        failure)
 
