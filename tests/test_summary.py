@@ -781,3 +781,14 @@ def test_a_scenario_edited_in_a_long_session_is_read_again(tmp_path):
     st = scen.stat()
     os.utime(scen, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))  # a later version
     assert tested_axes({"scenario": str(scen)}) == frozenset({"lat"})
+
+
+def test_a_task_metric_is_never_greyed_as_a_quantity_not_followed():
+    """review37: the ILS task's vt_error_rms_kt (the airspeed against the task's command,
+    the pilot's speed holding) was greyed as pitch-angle following's airspeed."""
+    from vsim.campaign.summary import DESIGN, by_design
+
+    row = {DESIGN: "pitch-angle following: alpha, gamma, h_dot, n_z, vt"}
+    assert by_design(row, "worst_vt_error_max_fps") and by_design(row, "n_z_error_max_g")
+    assert not by_design(row, "vt_error_rms_kt")  # a task metric, not a following one
+    assert not by_design(row, "theta_error_max_deg")  # followed

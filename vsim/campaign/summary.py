@@ -332,11 +332,16 @@ def not_followed_by_design(runs: Sequence[RunOutcome]) -> str | None:
 
 
 def by_design(row: dict[str, Any], metric: str) -> bool:
-    """True when ``metric`` (``worst_n_z_error_max_g``, ``alpha_error_max_deg``) measures a
-    quantity the row's runs do not follow by design (its :data:`DESIGN` column)."""
+    """True when ``metric`` (``worst_n_z_error_max_g``, ``alpha_error_max_deg``) is a
+    model-following mismatch (a verdict's metric, models/tolerances.toml) of a quantity the
+    row's runs do not follow by design (its :data:`DESIGN` column); never a task metric
+    (``vt_error_rms_kt``: the airspeed against the ILS task's command, the pilot's)."""
+    from vsim.analysis.metrics import load_tolerances
+
     _, quantities = design_of(row)
     name = metric.removeprefix(WORST)
-    return "_error_" in name and name.split("_error_")[0] in quantities
+    return (name in load_tolerances()["following"] and "_error_" in name
+            and name.split("_error_")[0] in quantities)
 
 
 def design_of(row: dict[str, Any]) -> tuple[str, tuple[str, ...]]:
