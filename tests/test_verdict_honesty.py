@@ -672,19 +672,33 @@ def test_an_approach_ended_inside_its_window_is_not_judged_unless_already_missed
         == ["met", "not met"]
 
 
-def test_an_off_beam_pass_reports_its_localizer_without_the_standard_bar():
+def test_an_off_beam_pass_judges_its_localizer_only_where_it_flies_the_beam():
     """The review's ils_wing_down: 'loc_dev_max_dots 1.81 dots (CAL bar 1)' FAIL on a pass
-    that holds a wing down on purpose; its glide slope is judged as any approach's."""
-    from vsim.outputs.write import OFF_BEAM_NOTE, _approach_rows
+    that puts a wing down at 800 ft on purpose, and ils_offset_sturn's 1.18 dots on a pass
+    flown offset from the outer marker on. The wing-down pass is judged up to its wing
+    going down (review37: 76 s of normal tracking), the offset one has no bar; the glide
+    slope of both is judged as any approach's."""
+    from vsim.outputs.write import _approach_rows
 
-    events = {"outer_marker": 20.0, "decision_height": 80.0}
-    flat = {"gs_dev_max_dots": 0.53, "loc_dev_max_dots": 1.81, "standard_pass": False}
-    gs, loc = vm.settle_rows(_approach_rows(flat, events), run_history(30.0))
+    th = run_history(30.0, meta={"pilot": {"task": {"wing_down_height_ft": 800.0}}})
+    t = th.t_s  # on the beam to 0.1 dot until the wing goes down at 20 s, then 1.8 dots
+    th.signals["ils/loc_dev_dots"] = np.where(t < 20.0, 0.1 * np.sin(t), 1.8 * (t - 20) / 10)
+    events = {"outer_marker": 5.0, "wing_down": 20.0, "decision_height": 28.0}
+    flat = {"gs_dev_max_dots": 0.53, "loc_dev_max_dots": 1.8, "standard_pass": False}
+    gs, loc = vm.settle_rows(_approach_rows(flat, events, th), th)
     assert gs["status"] == "met" and gs["bar_cal"] == 1.0
-    assert (loc["status"], loc["bar_cal"], loc["note"]) == ("no bar", None, OFF_BEAM_NOTE)
-    standard = vm.settle_rows(_approach_rows({**flat, "standard_pass": True}, events),
-                              run_history(30.0))
-    assert [r["status"] for r in standard] == ["met", "not met"]  # 1.81 > 1 dot
+    assert loc["status"] == "met" and loc["bar_cal"] == 1.0
+    assert loc["value"] == pytest.approx(np.max(np.abs(th["ils/loc_dev_dots"][(t >= 5.0)
+                                                                          & (t < 20.0)])))
+    assert "judged over 5.0-20.0 s" in loc["note"] and "wing put down at 800 ft" in loc["note"]
+    assert "1.80 dots over the whole window" in loc["note"]
+    offset = run_history(30.0, meta={"pilot": {"task": {"lateral_offset_ft": 250.0}}})
+    events = {"outer_marker": 5.0, "offset_start": 5.0, "decision_height": 28.0}
+    gs, loc = vm.settle_rows(_approach_rows(flat, events, offset), offset)
+    assert (loc["status"], loc["bar_cal"]) == ("no bar", None)
+    assert "250-ft offset flown back in an S-turn" in loc["note"]
+    standard = vm.settle_rows(_approach_rows({**flat, "standard_pass": True}, events, th), th)
+    assert [r["status"] for r in standard] == ["met", "not met"]  # 1.8 > 1 dot
 
 
 def test_a_span_judged_to_a_frame_of_its_end_is_the_whole_span():

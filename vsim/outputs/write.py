@@ -69,10 +69,41 @@ def _identified(th: TimeHistory) -> dict[str, float]:
             if isinstance(v, int | float) and not isinstance(v, bool)}
 
 
-#: The localizer row's note on a pass flown off the beam on purpose.
-OFF_BEAM_NOTE = ("no bar: this pass leaves the localizer on purpose (a lateral offset and "
-                 "S-turn, or a wing held down), so the standard approach's 1-dot bar is not "
-                 "its bar; reported for information")
+def _off_beam_note(th: TimeHistory | None) -> str:
+    """The localizer row's note on a pass flown off the beam on purpose, naming its
+    manoeuvre (the ILS task's ``lateral_offset_ft`` / ``wing_down_height_ft``)."""
+    pilot = th.meta.pilot if th is not None else None
+    task = pilot.get("task") if isinstance(pilot, Mapping) else None
+    task = task if isinstance(task, Mapping) else {}
+    if task.get("lateral_offset_ft"):
+        what = f"a {float(task['lateral_offset_ft']):g}-ft offset flown back in an S-turn"
+    elif task.get("wing_down_height_ft") is not None:
+        what = f"a wing put down at {float(task['wing_down_height_ft']):g} ft"
+    else:
+        what = "an offset or a wing put down"
+    return (f"this pass leaves the localizer on purpose ({what}), so the standard "
+            "approach's 1-dot bar is not its bar over the whole window")
+
+
+def _wing_down_part(row: dict[str, Any], events: Mapping[str, float],
+                    th: TimeHistory | None) -> dict[str, Any]:
+    """A wing-down pass's localizer row: the standard bar over the window's part before
+    the wing goes down (``wing_down`` event), the rest reported; no bar without it."""
+    import numpy as np
+
+    starts = [float(events[k]) for k in ("outer_marker", "gs_capture") if k in events]
+    down = events.get("wing_down")
+    column = "ils/loc_dev_dots"
+    if th is None or column not in th or not starts or down is None or down <= min(starts):
+        return {**row, "bar_cal": None, "source_cal": "", "note": _off_beam_note(th)}
+    start, t = min(starts), th.t_s
+    part = np.abs(th[column][(t >= start - 1e-9) & (t < float(down) - 1e-9)])
+    value = float(part.max()) if part.size and np.isfinite(part).all() else None
+    whole = row.get("value")
+    after = "" if whole is None else f"; {float(whole):.2f} dots over the whole window"
+    return {**row, "value": value,
+            "note": f"judged over {start:.1f}-{float(down):.1f} s, the outer marker to the "
+                    f"wing going down; {_off_beam_note(th)}{after}"}
 
 
 def _approach_rows(flat: Mapping[str, Any], events: Mapping[str, float],
@@ -89,15 +120,12 @@ def _approach_rows(flat: Mapping[str, Any], events: Mapping[str, float],
     if "gs_dev_max_dots" not in flat:
         return []
     src = "ILS task bar: within +/-1 dot from the outer marker to 200 ft (seed 001 Sec. 4 task)"
-    # an offset S-turn or wing-down pass leaves the localizer on purpose (vsim.task.metrics
-    # standard_pass): its needle is reported, the standard approach's bar is not its bar
-    off_beam = flat.get("standard_pass") is False
     rows = [
         make_row("gs_dev_max_dots", flat.get("gs_dev_max_dots"), "dots", 1.0, None, src),
-        make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots",
-                 None if off_beam else 1.0, None, "" if off_beam else src,
-                 note=OFF_BEAM_NOTE if off_beam else ""),
+        make_row("loc_dev_max_dots", flat.get("loc_dev_max_dots"), "dots", 1.0, None, src),
     ]
+    if flat.get("standard_pass") is False:  # an offset S-turn or a wing-down pass
+        rows[1] = _off_beam_row(rows[1], events, th)
     # the window the metrics have (vsim.task.metrics.approach_metrics), from the events the
     # run reached: a run that ended before it, or inside it, is not judged on it
     window = "outer marker to 200 ft"
@@ -108,6 +136,16 @@ def _approach_rows(flat: Mapping[str, Any], events: Mapping[str, float],
     elif _disengaged_before(events, "decision_height"):
         rows = [_engaged_part(r, events, th) for r in rows]
     return rows
+
+
+def _off_beam_row(row: dict[str, Any], events: Mapping[str, float],
+                  th: TimeHistory | None) -> dict[str, Any]:
+    """The localizer row of a pass that leaves the beam on purpose (vsim.task.metrics
+    ``standard_pass`` false): an offset pass's has no bar (its offset starts at the outer
+    marker), a wing-down pass's is judged up to the wing going down."""
+    if "offset_start" in events or events.get("wing_down") is None:
+        return {**row, "bar_cal": None, "source_cal": "", "note": _off_beam_note(th)}
+    return _wing_down_part(row, events, th)
 
 
 def _engaged_part(row: dict[str, Any], events: Mapping[str, float],
