@@ -960,6 +960,21 @@ def test_the_ils_figure_zooms_its_needles_and_overlays_on_the_graded_peak():
     assert lo <= -1.0 and hi >= 1.0  # the needle's zoom read against its +/-1 dot lines
 
 
+def test_the_ils_zoom_stays_inside_the_graded_window_it_is_titled_for():
+    """review37: the main job's peak sat at 200 ft (326.9 s), so the zoom ran 317-337 s and
+    showed the needle at 0.97 dot below 200 ft under the title 'outer marker to 200 ft'.
+    A peak at the graded window's end now has its zoom end there."""
+    from vsim.outputs.report import ZOOM_WIDTH_S, ils_zoom
+
+    th = _ils_approach()
+    t = th.t_s
+    th.signals["ils/gs_dev_dots"] = th["ils/gs_dev_dots"] + 0.9 * np.exp(
+        -((t - 89.5) / 1.0) ** 2)  # the graded peak half a second before 200 ft (90 s)
+    (t0, t1), why = ils_zoom(th, ["ils/gs_dev_dots"])
+    assert "outer marker to 200 ft" in why
+    assert t1 == pytest.approx(90.0, abs=0.05) and t1 - t0 == pytest.approx(ZOOM_WIDTH_S)
+
+
 def test_the_control_figure_zooms_its_overlays_on_the_largest_servo_gap():
     """The pilot's commands with what the airplane flew and each surface's command with
     its position get a zoom, on the largest engaged command-minus-position gap (the

@@ -323,8 +323,9 @@ def window_at_largest(th: TimeHistory, value: np.ndarray | None,
     """:data:`ZOOM_WIDTH_S` around the largest engaged ``|value|``, s (None if the run is short).
 
     Only the samples that are engaged and ``where`` (all of them when None) compete;
-    the window is then kept inside the engaged span. Without a finite such sample
-    (``value`` None), the window around the middle of the engaged span.
+    the window is then kept inside their span (a zoom titled for the graded window
+    stays inside it, as far as it is 20 s long). Without a finite such sample (``value``
+    None), the window around the middle of the engaged span.
     """
     t = th.t_s
     if len(t) < 2 or t[-1] - t[0] <= ZOOM_AFTER_S:
@@ -332,7 +333,9 @@ def window_at_largest(th: TimeHistory, value: np.ndarray | None,
     engaged = _engaged(th).copy()
     if not engaged.any():
         engaged[:] = True
-    lo, hi = float(t[engaged][0]), float(t[engaged][-1])
+    span = engaged & (True if where is None else where)
+    span = span if span.any() else engaged
+    lo, hi = float(t[span][0]), float(t[span][-1])
     center = 0.5 * (lo + hi)
     if value is not None:
         size = np.abs(np.asarray(value, dtype=float))
