@@ -792,3 +792,18 @@ def test_a_task_metric_is_never_greyed_as_a_quantity_not_followed():
     assert by_design(row, "worst_vt_error_max_fps") and by_design(row, "n_z_error_max_g")
     assert not by_design(row, "vt_error_rms_kt")  # a task metric, not a following one
     assert not by_design(row, "theta_error_max_deg")  # followed
+
+
+def test_a_scripted_runs_missed_bar_is_counted_in_a_campaign_of_ils_passes(tmp_path):
+    """review37: in a campaign with ILS passes the Runs table showed the approach columns
+    only, so BASE-T lat_fig15_17_aileron's phi miss (not met) appeared nowhere."""
+    scripted = following_outcome("BASE", "T", "lat_fig15_17_aileron.toml", 1.0)
+    assert scripted.metrics["verdicts_failed"] == 1  # p 3 deg/s > 2
+    runs = [*programme(), scripted]
+    listing = write_summary(runs, tmp_path)["html"].read_text().split("<h2>Runs</h2>")[1]
+    assert "title='verdicts_failed'" in listing
+    row = next(r for r in listing.split("<tr") if "lat_fig15_17_aileron" in r)
+    cells = row.split("<td")
+    head = listing.split("</tr>")[0].split("<th")
+    k = next(i for i, h in enumerate(head) if "title='verdicts_failed'" in h)
+    assert cells[k].split(">", 1)[1].startswith("1<")

@@ -905,11 +905,13 @@ def _bar_text(bar: list[str] | None, metrics: dict[str, Any]) -> str:
 
 def _runs_html(outcomes: Sequence[RunOutcome], out: Path) -> list[str]:
     """Every run, a row: its folder's report linked, its status, a few metrics."""
-    cols = [c for c in RUN_COLUMNS if any(c in o.metrics for o in outcomes)]
+    # an ILS pass's metrics, then every run's verdict counts: a scripted run among ILS
+    # passes (a lateral figure beside the approaches) has its missed bars counted too
+    pool: tuple[str, ...] = (*RUN_COLUMNS, *COUNTED)
     if not any(is_ils_run(o.metrics) for o in outcomes):
         # a model-following campaign: its runs' key mismatches and missed bars
         pool = (*FOLLOWING["longitudinal"][:2], *FOLLOWING["lateral"][:2], *COUNTED)
-        cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
+    cols = [c for c in pool if any(c in o.metrics for o in outcomes)]
     bars = [ils_bar_of(o.metrics) if o.status == "complete" else None for o in outcomes]
     show_bar = any(b is not None for b in bars)
     sink_bar, sink_source = touchdown_bar()
