@@ -1278,7 +1278,7 @@ def _run_batch(client: Any, specs: list[RunSpec], out: Path, run_fn: Callable[..
         outcomes[outcome.run_id] = outcome
         for line in new_warnings(outcome, outcomes):  # once a campaign, not once a run
             logging.getLogger("vsim").warning(
-                f"{line} ({outcome.run_id}; said once a campaign, every run's in its "
+                f"{line} (first from {outcome.run_id}; every run's warnings are in its "
                 "status.json)")
         if progress:
             progress(len(outcomes), total, outcome)
