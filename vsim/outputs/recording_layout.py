@@ -265,7 +265,7 @@ def _keep(views: Iterable[Any | None]) -> list[Any]:
 #: (seed 001 Fig. 11), so the gap is plain between the two lines, and each view costs
 #: the file 12 kB and each line 6.5 kB (the metrics give the errors' peaks).
 FIG11 = (("alpha", "alpha_deg", "deg"), ("gamma", "gamma_deg", "deg"),
-         ("h-dot", "h_dot_fps", "ft/s"), ("n_z", "n_z_g", "g"), ("V", "vt_fps", "ft/s"))
+         ("h-dot", "h_dot_fps", "ft/s"), ("Delta n_z", "n_z_g", "g"), ("V", "vt_fps", "ft/s"))
 
 
 def _pitch_tab(lay: Layout) -> list[Any]:
