@@ -807,3 +807,25 @@ def test_a_scripted_runs_missed_bar_is_counted_in_a_campaign_of_ils_passes(tmp_p
     head = listing.split("</tr>")[0].split("<th")
     k = next(i for i, h in enumerate(head) if "title='verdicts_failed'" in h)
     assert cells[k].split(">", 1)[1].startswith("1<")
+
+
+def test_the_note_lists_only_the_shown_metrics_some_runs_lack():
+    """A campaign mixing a scripted lateral figure with ILS passes listed some eighty
+    'metric (1/2)' entries under each lateral row, most of them in no table."""
+    from vsim.campaign.summary import _fewer_text
+
+    rows = [{"config": "T", "metrics_from_fewer_runs":
+             "after_disengage/alpha_error_max_deg (1/2); gs_dev_max_dots (1/2); "
+             "touchdown_x_ft (1/2)"},
+            {"config": "N", "metrics_from_fewer_runs": None}]
+    text = _fewer_text(rows, {"gs_dev_max_dots", "bank_max_deg"})
+    assert text == (" Metrics some complete runs lack, the mean of those that have them: "
+                    "T: gs_dev_max_dots (1/2); 2 more not shown here (summary.csv).")
+    assert _fewer_text(rows[1:], {"gs_dev_max_dots"}) == ""
+
+
+def test_a_rows_failed_runs_are_named_apart_from_its_missed_bars(tmp_path):
+    """A row's 'failed' counts the runs that raised; beside 'verdicts failed' in the same
+    page it read as missed bars (a row of two runs that each missed a bar said 0)."""
+    page = write_summary(programme(), tmp_path)["html"].read_text()
+    assert "title='failed'>runs failed<" in page

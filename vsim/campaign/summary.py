@@ -1128,10 +1128,7 @@ def _section_html(name: str, title: str, rows: list[dict[str, Any]],
     metrics = [m for m in pool if any(m in r for r in rows) and m not in head]
     parts += _tables_html(head, metrics, rows, _footers(name, metrics, rhos, following, rows))
     worst = " worst: the worst of the row's runs (a bar holds each run)." if following else ""
-    fewer = [f"{r['config']}: {r['metrics_from_fewer_runs']}" for r in rows
-             if r.get("metrics_from_fewer_runs")]
-    fewer_text = (" Metrics some complete runs lack, the mean of those that have them: "
-                  + html.escape(" | ".join(fewer)) + "." if fewer else "")
+    fewer_text = _fewer_text(rows, {*head, *metrics})
     cut = sum(r.get("partly_judged") or 0 for r in rows)
     runs_were = f"{cut} complete runs were" if cut != 1 else "1 complete run was"
     cut_text = (f" {runs_were} cut short (partly judged: a safety-pilot trip, a late "
@@ -1149,6 +1146,26 @@ def _section_html(name: str, title: str, rows: list[dict[str, Any]],
             sweep_svg := sweep_figure(rows, sweep_metrics(rows, axis))) is not None:
         parts.append(sweep_svg)
     return parts
+
+
+def _fewer_text(rows: Sequence[dict[str, Any]], shown: set[str]) -> str:
+    """The note's line on the shown metrics some complete runs lack (each the mean of the
+    runs that have it, ``metric (k/n)``); those the tables do not show are counted, not
+    listed (summary.csv has them all): a campaign mixing scripted runs with ILS passes
+    had some eighty listed under each row."""
+    named, hidden = [], 0
+    for r in rows:
+        entries = str(r.get("metrics_from_fewer_runs") or "").split("; ")
+        mine = [e for e in entries if e and e.split(" (")[0] in shown]
+        hidden += sum(1 for e in entries if e and e.split(" (")[0] not in shown)
+        if mine:
+            named.append(f"{r['config']}: {'; '.join(mine)}")
+    if not named and not hidden:
+        return ""
+    more = (f"{'; ' if named else ''}{hidden} more not shown here (summary.csv)"
+            if hidden else "")
+    return (" Metrics some complete runs lack, the mean of those that have them: "
+            + html.escape(" | ".join(named) + more) + ".")
 
 
 def _rated_html(tables: dict[str, list[dict[str, Any]]], rated_fig: str) -> list[str]:

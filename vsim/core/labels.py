@@ -37,6 +37,8 @@ NAMES = {
     "rating_sd": "S_R, sd", "n_ratings": "n, ratings",
     "f_nsp_cps": "f_nsp, c/s", "zeta_sp": "zeta_sp", "tau_r_s": "tau_R, s",
     "pb2u_max": "(pb/2u) max", "engaged_s": "time engaged, s",
+    # a campaign row's run counts: "failed" is runs that raised, not verdicts not met
+    "failed": "runs failed",
 }
 
 #: Named quantities of an error metric (``alpha_error_max_deg``): the symbol, not a word.
