@@ -85,24 +85,39 @@ def _off_beam_note(th: TimeHistory | None) -> str:
             "approach's 1-dot bar is not its bar over the whole window")
 
 
-def _wing_down_part(row: dict[str, Any], events: Mapping[str, float],
-                    th: TimeHistory | None) -> dict[str, Any]:
-    """A wing-down pass's localizer row: the standard bar over the window's part before
-    the wing goes down (``wing_down`` event), the rest reported; no bar without it."""
+def _window_start(events: Mapping[str, float]) -> float | None:
+    """Where the needles' window starts, s: the first of the outer marker and the glide
+    slope's capture (None: the run reached neither)."""
+    starts = [float(events[k]) for k in ("outer_marker", "gs_capture") if k in events]
+    return min(starts) if starts else None
+
+
+def _needle_max(th: TimeHistory | None, column: str, t0_s: float, t1_s: float
+                ) -> float | None:
+    """The largest ``|column|`` over ``t0_s <= t < t1_s``, dots (None: no history, no such
+    signal, no sample, or one not finite)."""
     import numpy as np
 
-    starts = [float(events[k]) for k in ("outer_marker", "gs_capture") if k in events]
-    down = events.get("wing_down")
-    column = "ils/loc_dev_dots"
-    if th is None or column not in th or not starts or down is None or down <= min(starts):
-        return {**row, "bar_cal": None, "source_cal": "", "note": _off_beam_note(th)}
-    start, t = min(starts), th.t_s
-    part = np.abs(th[column][(t >= start - 1e-9) & (t < float(down) - 1e-9)])
-    value = float(part.max()) if part.size and np.isfinite(part).all() else None
+    if th is None or column not in th:
+        return None
+    t = th.t_s
+    part = np.abs(th[column][(t >= t0_s - 1e-9) & (t < t1_s - 1e-9)])
+    return float(part.max()) if part.size and np.isfinite(part).all() else None
+
+
+def _no_bar(row: dict[str, Any], th: TimeHistory | None) -> dict[str, Any]:
+    """The localizer row of an off-beam pass without the standard bar, saying why."""
+    return {**row, "bar_cal": None, "source_cal": "", "note": _off_beam_note(th)}
+
+
+def _wing_down_part(row: dict[str, Any], start_s: float, down_s: float,
+                    th: TimeHistory) -> dict[str, Any]:
+    """A wing-down pass's localizer row: the standard bar over the window's part before
+    the wing goes down (``start_s`` to ``down_s``, s), the whole window's max reported."""
     whole = row.get("value")
     after = "" if whole is None else f"; {float(whole):.2f} dots over the whole window"
-    return {**row, "value": value,
-            "note": f"judged over {start:.1f}-{float(down):.1f} s, the outer marker to the "
+    return {**row, "value": _needle_max(th, "ils/loc_dev_dots", start_s, down_s),
+            "note": f"judged over {start_s:.1f}-{down_s:.1f} s, the outer marker to the "
                     f"wing going down; {_off_beam_note(th)}{after}"}
 
 
@@ -143,9 +158,11 @@ def _off_beam_row(row: dict[str, Any], events: Mapping[str, float],
     """The localizer row of a pass that leaves the beam on purpose (vsim.task.metrics
     ``standard_pass`` false): an offset pass's has no bar (its offset starts at the outer
     marker), a wing-down pass's is judged up to the wing going down."""
-    if "offset_start" in events or events.get("wing_down") is None:
-        return {**row, "bar_cal": None, "source_cal": "", "note": _off_beam_note(th)}
-    return _wing_down_part(row, events, th)
+    start, down = _window_start(events), events.get("wing_down")
+    if ("offset_start" in events or down is None or start is None or th is None
+            or "ils/loc_dev_dots" not in th or float(down) <= start):
+        return _no_bar(row, th)
+    return _wing_down_part(row, start, float(down), th)
 
 
 def _engaged_part(row: dict[str, Any], events: Mapping[str, float],
@@ -158,16 +175,12 @@ def _engaged_part(row: dict[str, Any], events: Mapping[str, float],
     whole window's max in its note. Before the window, or without the history, there is
     no engaged part: no value.
     """
-    import numpy as np
-
     dis = float(events["disengage"])
-    start = min(float(events[k]) for k in ("outer_marker", "gs_capture") if k in events)
+    start = _window_start(events)
+    if start is None:  # _approach_rows calls it only once the window was reached
+        raise ValueError("_engaged_part: the run reached no outer marker or capture")
     column = f"ils/{row['metric'].split('_')[0]}_dev_dots"
-    value = None
-    if th is not None and column in th and dis > start:
-        t = th.t_s
-        part = np.abs(th[column][(t >= start - 1e-9) & (t < dis - 1e-9)])
-        value = float(part.max()) if part.size and np.isfinite(part).all() else None
+    value = _needle_max(th, column, start, dis) if dis > start else None
     where = (f"before its outer marker to 200 ft window ({start:.1f} s)" if dis <= start
              else f"inside its outer marker to 200 ft window: judged over {start:.1f}-"
                   f"{dis:.1f} s")
