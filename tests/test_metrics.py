@@ -322,7 +322,7 @@ def test_the_mode_comes_from_the_run_meta_and_defaults_to_pitch_following():
 
 
 def test_the_headline_groups_met_not_met_and_by_design():
-    from vsim.analysis.metrics import by_design_reason, verdict_headline, verdict_line
+    from vsim.analysis.metrics import by_design_reasons, verdict_headline, verdict_line
 
     rows = verdicts(APPROACH_MAXIMA, mode="pitch_following")
     head = verdict_headline(rows, {})
@@ -347,7 +347,7 @@ def test_the_headline_groups_met_not_met_and_by_design():
             "2.e.1: 1.5 deg)") in line
     assert ("h_dot_error_max_fps 18.7 ft/s (outside vsim's bar, derived from Part 60 "
             "2.e.1: 5.39 ft/s)") in line
-    reason = by_design_reason(rows)
+    [(_, reason)] = by_design_reasons(rows)
     assert "seed 001 Sec. 2" in reason and "lift-curve slope" in reason
     # followed quantities only: every bar met reads so, with the exceptions named
     ok = verdicts({**APPROACH_MAXIMA, "p_error_max_deg_s": 1.0, "phi_error_max_deg": 1.0},

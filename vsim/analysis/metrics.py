@@ -587,9 +587,7 @@ def _outside_words(row: Mapping[str, Any]) -> str:
     its parentheses, for a list that sits in parentheses."""
     text = _outside(row)
     head, _, bars = text.rpartition(" (")
-    bars = bars.removesuffix(")")
-    article = "" if bars.startswith("vsim's") else "the "  # a possessive takes none
-    return f"{head}, outside {article}{bars}" if head else text
+    return f"{head}, {_outside_phrase(bars.removesuffix(')'))}" if head else text
 
 
 def _partly_text(judged: Sequence[Mapping[str, Any]], span: JudgedSpan) -> str:
@@ -711,8 +709,7 @@ def _by_design_named(r: Mapping[str, Any], bars: bool) -> str:
         return f"{_quantity_word(r['metric'])} {shown} {r.get('unit', '')}"
     missed = [outside_text(r, key) for key in ("cal", "part60")
               if r.get(f"passed_{key}") is False]
-    inside = any(r.get(f"passed_{key}") for key in ("cal", "part60"))
-    held = ", ".join(missed) or ("inside its bar" if inside else "no bar")
+    held = ", ".join(missed) or ("inside its bar" if _inside(r) else "no bar")
     return f"{r['metric']} {shown} {r.get('unit', '')} ({held})"
 
 
@@ -723,15 +720,6 @@ def by_design_reasons(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, str]
                          if r["status"] == "by design")
     found = [mode_exceptions(k) for k in keys]
     return [(e.title, e.reason) for e in found if e.reason]
-
-
-def by_design_reason(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Why the "by design" rows are not followed, in one text ("" if none): each entry's
-    reason (:func:`by_design_reasons`), after its title when there are two or more."""
-    found = by_design_reasons(rows)
-    if len(found) == 1:
-        return found[0][1]
-    return "; ".join(f"{title}: {reason}" for title, reason in found)
 
 
 def make_row(
@@ -1085,9 +1073,13 @@ def bar_text(row: Mapping[str, Any], key: str) -> str:
 
 def outside_text(row: Mapping[str, Any], key: str) -> str:
     """``outside the Part 60 bar 1.5 deg``, ``outside vsim's bar, derived from ...``: a
-    row's missed bar after "outside" (a possessive takes no article)."""
-    text = bar_text(row, key)
-    return f"outside {text}" if text.startswith("vsim's") else f"outside the {text}"
+    row's missed bar after "outside" (:func:`_outside_phrase`)."""
+    return _outside_phrase(bar_text(row, key))
+
+
+def _outside_phrase(bars: str) -> str:
+    """``outside the <bars>``, or ``outside vsim's ...``: a possessive takes no article."""
+    return f"outside {bars}" if bars.startswith("vsim's") else f"outside the {bars}"
 
 
 def _outside(row: Mapping[str, Any]) -> str:
