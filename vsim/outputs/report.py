@@ -333,13 +333,13 @@ def window_at_largest(th: TimeHistory, value: np.ndarray | None,
     engaged = _engaged(th).copy()
     if not engaged.any():
         engaged[:] = True
-    span = engaged & (True if where is None else where)
-    span = span if span.any() else engaged
+    competing = engaged if where is None else engaged & where
+    span = competing if competing.any() else engaged
     lo, hi = float(t[span][0]), float(t[span][-1])
     center = 0.5 * (lo + hi)
     if value is not None:
         size = np.abs(np.asarray(value, dtype=float))
-        pick = engaged & np.isfinite(size) & (True if where is None else where)
+        pick = competing & np.isfinite(size)
         if pick.any():
             center = float(t[int(np.argmax(np.where(pick, size, -1.0)))])
     half = 0.5 * min(ZOOM_WIDTH_S, hi - lo) if hi > lo else 0.5 * ZOOM_WIDTH_S
@@ -861,8 +861,8 @@ def draw_ils(th: TimeHistory) -> Any | None:
     # the needles and what is read against a reference (the beam, the command)
     zoomed = [n in dots or n in ("ils/height_ft", "host/vt_fps") for n in dots + others]
     zooms = _add_zoom(fig, axes, th, window, why, only=zoomed)
-    for z, n in zip(zooms, [n for n, z in zip(dots + others, zoomed, strict=True) if z],
-                    strict=False):
+    zoomed_names = [n for n, on in zip(dots + others, zoomed, strict=True) if on]
+    for z, n in zip(zooms, zoomed_names, strict=False):  # no zooms in a short run
         if n in dots:  # read against the bar; the +/-1 lines widen the zoom to show it
             for s in (1, -1):
                 z.axhline(s, color="0.3", lw=0.8, ls="--")
@@ -1120,9 +1120,11 @@ def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
             continue
         # the "by design" rows: one group for each entry that sets them apart (the VSS
         # mode's, the lateral law's), each under its own title
-        keys = dict.fromkeys(str(r.get("by_design") or "") for r in group)
-        for key in keys if status == "by design" else [""]:
-            part = [r for r in group if status != "by design" or str(r["by_design"]) == key]
+        parts: dict[str, list[dict[str, Any]]] = {}
+        for r in group:
+            parts.setdefault(str(r.get("by_design") or "") if status == "by design" else "",
+                             []).append(r)
+        for key, part in parts.items():
             title = mode_exceptions(key).title
             out.append(f"<tr class='group'><th colspan='9'>"
                        f"{html.escape(heading.format(title=title))} ({len(part)})</th></tr>")
@@ -1677,10 +1679,10 @@ def _head_html(th: TimeHistory, rows: Sequence[Mapping[str, Any]], metrics: Mapp
         cls = ("banner ok" if headline.startswith("every bar met") and th.complete else
                "banner unjudged" if headline.startswith("not every bar judged") else "banner")
         reasons = by_design_reasons(rows)  # said once, here
-        ids = [" id='by-design'", *[""] * len(reasons)]  # the first: the tests' anchor
         why = "".join(
-            f"<div class='why'{ids[i]}>Not followed by design in {html.escape(title)}: "
-            f"{html.escape(reason)}.</div>" for i, (title, reason) in enumerate(reasons))
+            f"<div class='why'{' id=' + repr('by-design') if i == 0 else ''}>"  # the anchor
+            f"Not followed by design in {html.escape(title)}: {html.escape(reason)}.</div>"
+            for i, (title, reason) in enumerate(reasons))
         parts.append(f"<div class='{cls}' id='overall'>Verdict: {html.escape(headline)}.{why}"
                      "</div>")
     return parts
