@@ -56,6 +56,8 @@ ENGAGED_SIGNAL = "vss/engaged"
 AFTER_DISENGAGE = "after_disengage"
 #: scripted input channels that move the pitch axis: only they make a run one of CAL's cases
 PITCH_CHANNELS = ("computer_elevator_deg", "stick_in", "stick_lb", "stick_g", "pitch_trim_deg")
+#: scripted input channels that move the lateral-directional axes (the wheel, the pedals)
+LATERAL_CHANNELS = ("wheel_deg", "pedal_in")
 CASES = ("step", "doublet", "general")
 
 
@@ -349,9 +351,12 @@ def lateral_mode(meta: Any) -> str | None:
 
 
 def mode_exceptions(mode: str | None) -> ModeExceptions:
-    """What ``mode`` does not follow by design; a mode not in the table exempts nothing."""
-    mode = mode or DEFAULT_VSS_MODE
+    """What ``mode`` does not follow by design (a scenario's name for it too,
+    :data:`MODE_ALIASES`); a mode not in the table exempts nothing."""
+    mode = MODE_ALIASES.get(mode, mode) if mode else DEFAULT_VSS_MODE
     return NOT_FOLLOWED_BY_DESIGN.get(mode, ModeExceptions(mode, mode, (), ""))
+
+
 def _s(seconds: float) -> str:
     """Seconds for a reason: one decimal, no trailing zero (40, 0.5, 13.8)."""
     return f"{seconds:.1f}".rstrip("0").rstrip(".")

@@ -242,9 +242,6 @@ def _cfg(spec: dict[str, Any], kind: str) -> str:
     return name if row is None else f"{name}:{row}"
 
 
-#: Scripted input channels that test the lateral-directional axis (the wheel, the pedals);
-#: :data:`vsim.analysis.metrics.PITCH_CHANNELS` and the throttle test the longitudinal one.
-LATERAL_CHANNELS = ("wheel_deg", "pedal_in")
 #: Both axes: an ILS pass (the pilot flies stick and wheel), a run with no scripted input
 #: (a hold in turbulence), or a run whose scenario file can no longer be read.
 BOTH_AXES = frozenset(("long", "lat"))
@@ -271,7 +268,7 @@ def _scenario_facts(path: str) -> ScenarioFacts:
 def _read_scenario_facts(path: str, stamp: int) -> ScenarioFacts:
     """:func:`_scenario_facts` of the file at ``path`` as of ``stamp`` (ns; -1: unread)."""
     del stamp  # the cache's key only
-    from vsim.analysis.metrics import PITCH_CHANNELS
+    from vsim.analysis.metrics import LATERAL_CHANNELS, PITCH_CHANNELS
     from vsim.sim.scenario import load_scenario
 
     try:
@@ -293,10 +290,10 @@ def tested_axes(spec: dict[str, Any]) -> frozenset[str]:
 
     A scripted pitch input (elevator into the computer, stick, pitch trim, throttle)
     tests the longitudinal configuration; a wheel or pedal input the lateral one
-    (:data:`LATERAL_CHANNELS`); an ILS pass, or a run with no scripted input, both
-    (:data:`BOTH_AXES`). A Table II row pools only the runs that test ``long``, a Table
-    III row only those that test ``lat``: a full-wheel roll on BASE-T measures T's
-    following, not BASE's (seed 001 Sec. 3 flew the lateral figures on BASE).
+    (:data:`vsim.analysis.metrics.LATERAL_CHANNELS`); an ILS pass, or a run with no
+    scripted input, both (:data:`BOTH_AXES`). A Table II row pools only the runs that
+    test ``long``, a Table III row only those that test ``lat``: a full-wheel roll on
+    BASE-T measures T's following, not BASE's (seed 001 Sec. 3 flew the lateral figures on BASE).
     """
     return _scenario_facts(str(spec.get("scenario", ""))).axes
 
@@ -316,14 +313,14 @@ def not_followed_by_design(runs: Sequence[RunOutcome]) -> str | None:
     seed 001 Sec. 2), so a row's bars on them are drawn but never a miss, as each run's
     verdicts count them (``verdicts_by_design``).
     """
-    from vsim.analysis.metrics import FOLLOWED, MODE_ALIASES, mode_exceptions
+    from vsim.analysis.metrics import FOLLOWED, mode_exceptions
 
     common: set[str] | None = None
     titles: dict[str, None] = {}
     for r in runs:
         mode = r.spec.get("vss_mode") or _scenario_facts(str(r.spec.get("scenario", ""))
                                                          ).vss_mode
-        exceptions = mode_exceptions(MODE_ALIASES.get(mode, mode) if mode else None)
+        exceptions = mode_exceptions(mode)
         titles[exceptions.title] = None
         quantities = set(exceptions.quantities)
         common = quantities if common is None else common & quantities
