@@ -1047,9 +1047,13 @@ def test_the_lateral_figure_marks_where_the_model_restarted_from_the_host():
     fig = draw_lateral(th)
     panels = [ax for ax in fig.axes if not ax.get_title().startswith("zoom")][:4]
     for ax in panels:
-        xs = sorted(line.get_xdata()[0] for line in ax.get_lines()
-                    if line.get_gid() == "restart")
-        assert xs == pytest.approx([20.0, 40.0])
+        (line,) = (line for line in ax.get_lines() if line.get_gid() == "restart")
+        x, y = np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
+        drawn = np.isfinite(x) & np.isfinite(y)
+        assert sorted(set(x[drawn])) == pytest.approx([20.0, 40.0])
+        assert line.get_transform() == ax.get_xaxis_transform()  # the panel's whole height
+        assert sorted(set(y[drawn])) == [0.0, 1.0]
+        assert np.isnan(x[2::3]).all()  # each vertical apart: none joined to the next
     labels = panels[0].get_legend_handles_labels()[1]
     assert "model restarted from the host" in labels
     caption = next(c for name, _, c, _ in _sections(th, None) if name.startswith("Lateral"))
