@@ -1029,6 +1029,31 @@ def test_a_figure_title_keeps_clear_of_the_note_under_it(height_in):
     assert fig.bbox.y1 - title_box.y1 < 0.15 * fig.dpi  # near the top on either height
 
 
+def test_the_lateral_zoom_marks_a_restart_inside_its_window():
+    """The zoom beside a long closed-loop run's lateral panels shows the model's jump at a
+    restart as the full panel does: with its dotted line (the main job's bank zoom,
+    88-108 s, holds the restart at 100 s)."""
+    from dataclasses import replace as dc_replace
+
+    from vsim.outputs.report import draw_lateral
+
+    th = _approach_like(duration_s=120.0, disengage_s=110.0)
+    t = th.t_s
+    for q in ("phi_deg", "p_deg_s", "beta_deg", "r_deg_s"):
+        th.signals[f"model/{q}"] = np.sin(t) + 3.0 * np.exp(-((t - 70.0) / 2.0) ** 2)
+        th.signals[f"host/{q}"] = np.sin(t)
+    th.meta = dc_replace(th.meta, lateral_restart_s=20.0, lat_law="feedback")
+    fig = draw_lateral(th)
+    zooms = [ax for ax in fig.axes if ax.get_xlim()[1] - ax.get_xlim()[0] < 30.0]
+    assert len(zooms) == 4  # the four lateral panels' (no surfaces in this history)
+    for z in zooms:
+        lo, hi = z.get_xlim()
+        (line,) = (ln for ln in z.get_lines() if ln.get_gid() == "restart")
+        x = np.asarray(line.get_xdata())
+        inside = sorted({v for v in x[np.isfinite(x)] if lo <= v <= hi})
+        assert inside == pytest.approx([60.0, 80.0])
+
+
 def test_the_lateral_figure_marks_where_the_model_restarted_from_the_host():
     """A closed-loop run's lateral model restarts from the host every 20 s (its trace
     jumps there by design): each lateral panel gets a dotted line at 20, 40, ... s, the

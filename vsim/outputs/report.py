@@ -689,7 +689,8 @@ def draw_lateral(th: TimeHistory) -> Any | None:
     _decorate(axes, th)
     _mark_restarts(axes[:len(names)], th)
     legend_above(axes[0])
-    _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "largest engaged bank error")
+    zooms = _add_zoom(fig, axes, th, zoom_window(th, "phi_deg"), "largest engaged bank error")
+    _mark_restarts(zooms[:len(names)], th)  # a jump inside the zoom is marked there too
     return _finish(
         fig, axes, "Lateral-directional responses: model vs host (as seed 001 Figs. 15-19)"
     )
