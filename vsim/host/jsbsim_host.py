@@ -520,6 +520,21 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
 
         return read, command_surfaces, self._fdm.run
 
+    def native_inner_handles(self) -> np.ndarray | None:
+        """:meth:`inner_io`'s reads, servo writes and step as addresses the compiled loop
+        calls JSBSim's C++ at (:func:`vsim.host.native.inner_handles`), or None: a stock
+        host (its commands go through the probed maps), a class whose :meth:`inner_io`
+        is not this one's (what it hands the loop is then what the loop calls), or no
+        such way on this machine.
+        """
+        if not self.native or type(self).inner_io is not _OWN_INNER_IO:
+            return None
+        from vsim.host.native import inner_handles
+
+        g = self._read_nodes  # theta, q, alpha, beta, p, r, phi, ...
+        return inner_handles(self._fdm, [g[0], g[1], g[3], g[4], g[5], g[6]],
+                             self._command_nodes)
+
     def servo_io(self) -> tuple[Callable[[float], None], Callable[[float], None],
                                 Callable[[float], None], Callable[[float], None],
                                 Callable[[], Any]]:
@@ -570,3 +585,7 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
             allowed = ", ".join(k for k in _P if "{" not in _P[k])
             raise VsimError(f"host signal {key!r}: allowed {allowed}")
         return self._get(key)
+
+
+#: :meth:`Host.inner_io` as written: what :meth:`Host.native_inner_handles` stands in for.
+_OWN_INNER_IO = Host.inner_io

@@ -32,6 +32,7 @@ import numpy as np
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.inceptors import Inceptors
 from vsim.core.units import DEG2RAD, RAD2DEG
+from vsim.host import native as hn
 from vsim.sim.kernels import COMPILE_COST_TEXT, compiled_here, jit, loop_cache_folder
 from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral
 from vsim.task import pilot_law as kp
@@ -638,6 +639,28 @@ def inner_kernel(j: int, theta: float, q: float, beta: float, p: float, r: float
     return de_cmd, 0.0, 0.0
 
 
+@numba.njit(cache=True)  # holding the GIL (not jit's nogil): JSBSim may log through Python
+def native_inner_steps(n_in: int, W: np.ndarray, I: np.ndarray, H: np.ndarray) -> None:
+    """A frame's host steps 1 .. ``n_in`` - 1, each JSBSim call made from here.
+
+    What :func:`fly`'s inner loop does through Python (read the six feedback signals,
+    :func:`inner_step`, write the three servo commands, step), with the same C++
+    calls on the same objects (:mod:`vsim.host.native`; ``H`` its
+    :func:`vsim.host.native.inner_handles`).
+    """
+    get, put = H[hn.H_GET], H[hn.H_SET]
+    r0, w0 = hn.H_READ, hn.H_WRITE
+    for j in range(1, n_in):
+        de, ail, rud = inner_step(
+            j, hn.node_get(get, H[r0]), hn.node_get(get, H[r0 + 1]),
+            hn.node_get(get, H[r0 + 2]), hn.node_get(get, H[r0 + 3]),
+            hn.node_get(get, H[r0 + 4]), hn.node_get(get, H[r0 + 5]), W, I)
+        hn.node_set(put, H[w0], de)
+        hn.node_set(put, H[w0 + 1], ail)
+        hn.node_set(put, H[w0 + 2], rud)
+        hn.jsbsim_run(H[hn.H_RUN], H[hn.H_FDM])
+
+
 # --- the workspace: every float array the kernels run on is a view of one array ``W``,
 # every int array a view of one array ``I`` (a numba call costs about 85 ns an array
 # argument; the loop calls a kernel every host step). ``I`` starts with the layout: per
@@ -1030,6 +1053,10 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
     S = arrays["S"]
     inner = machine_code(inner_step, (1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, W, I))
     steps = range(1, n_in)
+    handles = _native_handles(host) if lat_inner is None and n_in > 1 else None
+    if handles is not None:  # the inner steps' JSBSim calls made by the compiled code
+        native_steps = machine_code(native_inner_steps, (n_in, W, I, handles))
+        steps = range(0)
     m_typed, frame = None, frame_step
     for k in range(n_frames):
         t_s = k * dt_frame
@@ -1062,6 +1089,8 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
             forces(S[x_dlc], S[x_dlc + 1], S[x_dlc + 2])
         host_command(de, ail, rud, thr)
         host_step()
+        if handles is not None:
+            native_steps(n_in, W, I, handles)
         for j in steps:
             theta, q, beta, p, r, phi = read_inner()
             de, ail, rud = inner(j, theta, q, beta, p, r, phi, W, I)
@@ -1069,6 +1098,15 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
                 ail, rud = lat_inner(j, beta, p, r)
             command_surfaces(de, ail, rud)
             host_step()
+
+
+def _native_handles(host: Any) -> np.ndarray | None:
+    """The host's way for the compiled inner steps into JSBSim
+    (:meth:`vsim.host.jsbsim_host.Host.native_inner_handles`), or None: a host without
+    one (linear, stock) is stepped through Python, as is one wrapped by an object whose
+    own class does not have it (a wrapper may change what its ``inner_io`` hands on)."""
+    handles = getattr(type(host), "native_inner_handles", None)
+    return handles(host) if callable(handles) else None
 
 
 def _fly_every_step(host: Any, arrays: dict[str, Any], n_frames: int, dt_frame: float,
