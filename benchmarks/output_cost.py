@@ -95,27 +95,44 @@ def folder_bytes(out: Path) -> dict[str, int]:
 
 
 def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) -> None:
-    """Print the per-second and fixed costs from two durations, and the files' sizes."""
+    """Print the per-second and fixed costs from two durations, and the files' sizes.
+
+    Two estimates: from the best wall time of each duration (what load lifts least), and
+    the median over the pairs of each pair's own slope and its ratio to the bare
+    stepping timed just before it. On a shared machine a pair's two runs meet different
+    loads and the best-of slope is the difference of two lucky minima; the pairs' median
+    and range say how far one can trust either. Each pair runs its two durations in
+    alternating order, so a drift in the machine's speed does not lean every slope the
+    same way.
+    """
     best: dict[float, float] = {}
-    bare = []
+    bare, slopes = [], []
+    (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
             bare.append(bare_jsbsim_s_per_s())
-            for d in durations:  # the two durations side by side: the same load on both
+            wall: dict[float, float] = {}
+            for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
-                wall = process_wall_s(scenario, d, out)
-                best[d] = min(best.get(d, float("inf")), wall)
-                print(f"  {d:7.1f} s flown: {wall:6.2f} s wall; "
+                wall[d] = process_wall_s(scenario, d, out)
+                best[d] = min(best.get(d, float("inf")), wall[d])
+                print(f"  {d:7.1f} s flown: {wall[d]:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
                       flush=True)
-    (d1, d2) = durations
+            slopes.append((wall[d2] - wall[d1]) / (d2 - d1))
     slope = (best[d2] - best[d1]) / (d2 - d1)
     fixed = best[d1] - d1 * slope
     ref = min(bare)
     print(f"bare JSBSim B26 stepping: {ref:.5f} s a second flown (1/{1.0 / ref:.0f}), "
           f"best of {len(bare)}")
-    print(f"each further second flown: {slope:.5f} s (1/{1.0 / slope:.0f}; goal under 1/700), "
-          f"{slope / ref:.2f} x bare JSBSim (goal under 1.43)")
+    print(f"each further second flown (best of each duration): {slope:.5f} s "
+          f"(1/{1.0 / slope:.0f}; goal under 1/700), {slope / ref:.2f} x bare JSBSim "
+          "(goal under 1.43)")
+    ratios = np.array(slopes) / np.array(bare)
+    print(f"each further second flown (median of {repeat} pairs): "
+          f"{np.median(slopes):.5f} s, {np.median(ratios):.2f} x the pair's bare JSBSim "
+          f"(pairs {ratios.min():.2f}..{ratios.max():.2f}; quartiles "
+          f"{np.percentile(ratios, 25):.2f}..{np.percentile(ratios, 75):.2f})")
     print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
 
