@@ -523,11 +523,14 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
     def native_inner_handles(self) -> np.ndarray | None:
         """:meth:`inner_io`'s reads, servo writes and step as addresses the compiled loop
         calls JSBSim's C++ at (:func:`vsim.host.native.inner_handles`), or None: a stock
-        host (its commands go through the probed maps), a class whose :meth:`inner_io`
-        is not this one's (what it hands the loop is then what the loop calls), or no
-        such way on this machine.
+        host (its commands go through the probed maps), an :meth:`inner_io` that is not
+        this class's own, replaced on a subclass or on the object (what it hands the
+        loop is then what the loop calls), or no such way on this machine. The
+        addresses keep nothing alive: only for the loop that flies this host.
         """
-        if not self.native or type(self).inner_io is not _OWN_INNER_IO:
+        # the bound inner_io the loop would call: replaced on the class or the instance,
+        # what it hands on is what the loop must call
+        if not self.native or getattr(self.inner_io, "__func__", None) is not _OWN_INNER_IO:
             return None
         from vsim.host.native import inner_handles
 

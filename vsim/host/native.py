@@ -17,11 +17,10 @@ after that word was found inside a readable mapping of this process
 laid out otherwise, gives None and the loop keeps the Python path; so does
 ``VSIM_NATIVE_STEP=0`` and numba's ``NUMBA_DISABLE_JIT=1``.
 
-A C++ exception thrown by ``Run`` through the compiled loop would end the process
-(the Python path turns it into a Python error). JSBSim's ``Run`` throws only on an
-integrator it was not given or a property its model names but never bound: both
-happen at the first step, which vsim's trim takes through Python, and every frame's
-first step still goes through Python.
+A C++ exception thrown by ``Run`` through the compiled loop ends the process (the Python
+path turns it into a Python error): docs/architecture.md says where JSBSim throws
+inside ``Run`` and why vsim's own hosts never reach those places (docs/host.md says
+what a new native host must avoid, or set ``VSIM_NATIVE_STEP=0`` for).
 """
 
 from __future__ import annotations
@@ -71,16 +70,16 @@ def _library() -> tuple[int, int, int, int, int] | None:
 
 def _readable_ranges() -> list[tuple[int, int]]:
     """This process's readable mappings, ``(start, end)`` addresses (empty off Linux)."""
-    try:
-        with open("/proc/self/maps", encoding="ascii") as f:
-            lines = f.readlines()
+    try:  # bytes: a mapped file's path may be in any encoding; only the first two fields
+        with open("/proc/self/maps", "rb") as f:
+            lines = f.read().splitlines()
     except OSError:
         return []
     ranges = []
     for line in lines:
-        span, perms = line.split()[:2]
-        if perms.startswith("r"):
-            lo, hi = span.split("-")
+        fields = line.split(maxsplit=2)
+        if len(fields) >= 2 and fields[1].startswith(b"r"):
+            lo, _, hi = fields[0].partition(b"-")
             ranges.append((int(lo, 16), int(hi, 16)))
     return ranges
 
@@ -125,14 +124,20 @@ def inner_handles(fdm: Any, reads: Sequence[Any], writes: Sequence[Any]) -> np.n
     -------
     ndarray of int64, shape (H_SIZE,), or None
         Addresses in the :data:`H_RUN` ... :data:`H_WRITE` layout. They are valid while
-        ``fdm`` and the nodes live (the host holds them).
+        ``fdm`` and the nodes live and keep neither alive: use them while the host
+        that holds them flies, never after.
     """
     if os.environ.get("VSIM_NATIVE_STEP", "1") == "0" or len(reads) != 6 or len(writes) != 3:
         return None
+    import jsbsim
     from numba import config
 
     lib = _library()
     if lib is None or config.DISABLE_JIT:
+        return None
+    # the module's own classes only: a subclass's override (its run, say) would be skipped
+    if type(fdm) is not jsbsim.FGFDMExec or any(
+            type(n) is not jsbsim.FGPropertyNode for n in (*reads, *writes)):
         return None
     run, get, put, vt_fdm, vt_node = lib
     ranges = _readable_ranges()
