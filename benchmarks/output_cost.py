@@ -125,8 +125,9 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     ref = min(bare)
     print(f"bare JSBSim B26 stepping: {ref:.5f} s a second flown (1/{1.0 / ref:.0f}), "
           f"best of {len(bare)}")
+    inverse = f"1/{1.0 / slope:.0f}" if slope > 0 else "no positive slope: load"
     print(f"each further second flown (best of each duration): {slope:.5f} s "
-          f"(1/{1.0 / slope:.0f}; goal under 1/700), {slope / ref:.2f} x bare JSBSim "
+          f"({inverse}; goal under 1/700), {slope / ref:.2f} x bare JSBSim "
           "(goal under 1.43)")
     ratios = np.array(slopes) / np.array(bare)
     print(f"each further second flown (median of {repeat} pairs): "
