@@ -148,44 +148,33 @@ def inner_handles(fdm: Any, reads: Sequence[Any], writes: Sequence[Any]) -> np.n
     return np.array([run, get, put, *objects], dtype=np.int64)
 
 
-def _pointer(builder: Any, value: Any) -> Any:
-    return builder.inttoptr(value, ir.IntType(8).as_pointer())
+def _call_at(ret: Any, params: list[Any]) -> Any:
+    """An intrinsic's code: call the function at address ``args[0]`` with the object at
+    address ``args[1]`` as ``this`` and any further arguments as they are."""
+    byte_ptr = ir.IntType(8).as_pointer()
+    fnty = ir.FunctionType(ret, [byte_ptr, *params])
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(fn, [builder.inttoptr(args[1], byte_ptr), *args[2:]])
+
+    return codegen
 
 
 @intrinsic
 def jsbsim_run(typingctx: Any, fn: Any, this: Any) -> Any:
     """``FGFDMExec::Run()`` at address ``fn`` on the executive at ``this`` (int64s)."""
-    sig = types.uint8(types.int64, types.int64)
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        fnty = ir.FunctionType(ir.IntType(8), [ir.IntType(8).as_pointer()])
-        return builder.call(builder.inttoptr(args[0], fnty.as_pointer()),
-                            [_pointer(builder, args[1])])
-
-    return sig, codegen
+    return types.uint8(types.int64, types.int64), _call_at(ir.IntType(8), [])
 
 
 @intrinsic
 def node_get(typingctx: Any, fn: Any, this: Any) -> Any:
     """``SGPropertyNode::getDoubleValue()`` at ``fn`` on the node at ``this``."""
-    sig = types.float64(types.int64, types.int64)
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        fnty = ir.FunctionType(ir.DoubleType(), [ir.IntType(8).as_pointer()])
-        return builder.call(builder.inttoptr(args[0], fnty.as_pointer()),
-                            [_pointer(builder, args[1])])
-
-    return sig, codegen
+    return types.float64(types.int64, types.int64), _call_at(ir.DoubleType(), [])
 
 
 @intrinsic
 def node_set(typingctx: Any, fn: Any, this: Any, value: Any) -> Any:
     """``SGPropertyNode::setDoubleValue(value)`` at ``fn`` on the node at ``this``."""
-    sig = types.uint8(types.int64, types.int64, types.float64)
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        fnty = ir.FunctionType(ir.IntType(8), [ir.IntType(8).as_pointer(), ir.DoubleType()])
-        return builder.call(builder.inttoptr(args[0], fnty.as_pointer()),
-                            [_pointer(builder, args[1]), args[2]])
-
-    return sig, codegen
+    return (types.uint8(types.int64, types.int64, types.float64),
+            _call_at(ir.IntType(8), [ir.DoubleType()]))
