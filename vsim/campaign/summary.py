@@ -100,14 +100,24 @@ def is_following(rows: Sequence[dict[str, Any]]) -> bool:
     return bool(rows) and not any(r.get("ils_passes") for r in rows)
 
 
+@functools.cache
+def _tolerances() -> Any:
+    """The shipped models/tolerances.toml, read once (shipped data never changes while
+    vsim runs), read-only: the summary asks it for every cell of every table, and a
+    read and check of the file costs about 1 ms."""
+    from types import MappingProxyType
+
+    from vsim.analysis.metrics import load_tolerances
+
+    return MappingProxyType(load_tolerances())
+
+
 def part60_bar(metric: str) -> float | None:
     """The 14 CFR Part 60 bar of a following metric (models/tolerances.toml), or None.
 
     ``worst_<metric>`` (the worst run of a row) is held to ``<metric>``'s bar.
     """
-    from vsim.analysis.metrics import load_tolerances
-
-    return load_tolerances()["following"].get(metric.removeprefix(WORST), {}).get("part60")
+    return _tolerances()["following"].get(metric.removeprefix(WORST), {}).get("part60")
 
 
 #: The sections laid out like seed 001's tables, rated by its pilots; a sweep section
@@ -132,9 +142,7 @@ TABLE_III_COLUMNS = ("tau_r_s", "pb2u_max", "rating_mean", "rating_range", "rati
 
 def touchdown_bar() -> tuple[float, str]:
     """The touchdown sink a landing is held to, ft/s, and its source (models/tolerances.toml)."""
-    from vsim.analysis.metrics import load_tolerances
-
-    landing = load_tolerances().get("landing", {})
+    landing = _tolerances().get("landing", {})
     return float(landing.get("touchdown_sink_max_fps", 10.0)), str(
         landing.get("touchdown_sink_source", "14 CFR 25.473(a)(2)"))
 
@@ -333,11 +341,9 @@ def by_design(row: dict[str, Any], metric: str) -> bool:
     model-following mismatch (a verdict's metric, models/tolerances.toml) of a quantity the
     row's runs do not follow by design (its :data:`DESIGN` column); never a task metric
     (``vt_error_rms_kt``: the airspeed against the ILS task's command, the pilot's)."""
-    from vsim.analysis.metrics import load_tolerances
-
     _, quantities = design_of(row)
     name = metric.removeprefix(WORST)
-    return (name in load_tolerances()["following"] and "_error_" in name
+    return (name in _tolerances()["following"] and "_error_" in name
             and name.split("_error_")[0] in quantities)
 
 
