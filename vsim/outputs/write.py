@@ -88,7 +88,9 @@ def _off_beam_note(th: TimeHistory | None) -> str:
 def _window_start(events: Mapping[str, float]) -> float | None:
     """Where the needles' window starts, s: the first of the outer marker and the glide
     slope's capture (None: the run reached neither)."""
-    starts = [float(events[k]) for k in ("outer_marker", "gs_capture") if k in events]
+    from vsim.task.metrics import WINDOW_START_EVENTS
+
+    starts = [float(events[k]) for k in WINDOW_START_EVENTS if k in events]
     return min(starts) if starts else None
 
 
@@ -144,7 +146,7 @@ def _approach_rows(flat: Mapping[str, Any], events: Mapping[str, float],
     # the window the metrics have (vsim.task.metrics.approach_metrics), from the events the
     # run reached: a run that ended before it, or inside it, is not judged on it
     window = "outer marker to 200 ft"
-    if not {"outer_marker", "gs_capture"} & set(events):
+    if _window_start(events) is None:
         rows = [{**r, "window_not_flown": window} for r in rows]
     elif "decision_height" not in events:
         rows = [{**r, "window_cut": window} for r in rows]

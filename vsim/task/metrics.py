@@ -44,13 +44,18 @@ def _rate_rms(t: np.ndarray, a: np.ndarray) -> float:
     return _rms(np.diff(a) / np.diff(t))
 
 
+#: The events the graded window "OM to 200 ft" starts at: the outer marker, or the glide
+#: slope's capture for a run started inside it.
+WINDOW_START_EVENTS = ("outer_marker", "gs_capture")
+
+
 def graded_window(th: TimeHistory) -> np.ndarray:
     """The samples of the window "OM to 200 ft" the approach is graded over (bool).
 
     From the ``outer_marker`` (or ``gs_capture`` for a run started inside it) event
     to the ``decision_height`` event; none without either start.
     """
-    return _window_mask(th, ("outer_marker", "gs_capture"), ("decision_height",))
+    return _window_mask(th, WINDOW_START_EVENTS, ("decision_height",))
 
 
 def approach_metrics(th: TimeHistory) -> dict[str, Any]:
@@ -117,7 +122,7 @@ def _speed_and_bank(th: TimeHistory, ils_win: np.ndarray) -> dict[str, float]:
         err = (th[vt_name] - th["ils/vt_cmd_fps"])[ils_win] * FPS2KT
         out["vt_error_rms_kt"] = _rms(err)
         out["vt_error_max_kt"] = _absmax(err)
-    flare_win = _window_mask(th, ("outer_marker", "gs_capture"), ("flare", "touchdown"))
+    flare_win = _window_mask(th, WINDOW_START_EVENTS, ("flare", "touchdown"))
     vis_win = _window_mask(th, ("breakout",), ("flare", "touchdown"))
     phi_name = "host/phi_deg" if "host/phi_deg" in th else "model/phi_deg"
     if phi_name in th:
