@@ -977,8 +977,8 @@ def controls_zoom(th: TimeHistory, surfaces: Sequence[str]
                       - np.asarray(th[f"surfaces/{s}_deg"], dtype=float))
             for s in surfaces if f"surfaces/{s}_cmd_deg" in th and f"surfaces/{s}_deg" in th}
     engaged = _engaged(th)
-    peaks = {s: float(np.nanmax(np.where(engaged, g, np.nan))) for s, g in gaps.items()
-             if np.isfinite(np.where(engaged, g, np.nan)).any()}
+    shown = {s: np.where(engaged, g, np.nan) for s, g in gaps.items()}
+    peaks = {s: float(np.nanmax(g)) for s, g in shown.items() if np.isfinite(g).any()}
     if not peaks:
         return zoom_window(th), "largest engaged theta error"
     worst = max(peaks, key=peaks.__getitem__)
