@@ -677,11 +677,10 @@ def by_design_text(rows: Sequence[Mapping[str, Any]], bars: bool = True,
     law's: :func:`lateral_mode`) are one group each, in the order their first row comes.
     The reasons are :func:`by_design_reasons`'.
     """
-    out = [r for r in map(judge_row, rows) if r["status"] == "by design"
-           and (not outside_only or False in (r.get("passed_cal"), r.get("passed_part60")))]
-    groups: dict[str, list[dict[str, Any]]] = {}
-    for r in out:
-        groups.setdefault(str(r["by_design"]), []).append(r)
+    groups = by_design_groups(map(judge_row, rows))
+    if outside_only:
+        groups = {key: kept for key, group in groups.items() if (kept := [
+            r for r in group if False in (r.get("passed_cal"), r.get("passed_part60"))])}
     return "; ".join(
         f"not followed by design in {mode_exceptions(key).title}: "
         + ("; ".join(_by_design_named(r, True) for r in group) if bars
@@ -721,10 +720,19 @@ def _by_design_named(r: Mapping[str, Any], bars: bool) -> str:
 def by_design_reasons(rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, str]]:
     """Why the "by design" rows are not followed: (title, reason) of each entry they name
     (the VSS mode's, the lateral law's), in the order their first row comes."""
-    keys = dict.fromkeys(str(r["by_design"]) for r in map(judge_row, rows)
-                         if r["status"] == "by design")
-    found = [mode_exceptions(k) for k in keys]
+    found = [mode_exceptions(k) for k in by_design_groups(map(judge_row, rows))]
     return [(e.title, e.reason) for e in found if e.reason]
+
+
+def by_design_groups(judged: Iterable[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Judged rows (:func:`judge_row`) "by design", grouped by the entry that sets them
+    apart (:func:`mode_exceptions`' key: the VSS mode's, the lateral law's), in the order
+    their first row comes."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for r in judged:
+        if r["status"] == "by design":
+            groups.setdefault(str(r["by_design"]), []).append(r)
+    return groups
 
 
 def make_row(

@@ -1114,7 +1114,7 @@ def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
     and counting its rows; a "by design" row's note is its mode's reason, said once in
     the headline instead.
     """
-    from vsim.analysis.metrics import judge_row, mode_exceptions
+    from vsim.analysis.metrics import by_design_groups, judge_row, mode_exceptions
 
     if not rows:
         return '<p class="na">No verdicts: the history has no model-following signals.</p>'
@@ -1130,10 +1130,7 @@ def verdict_table_html(rows: Sequence[Mapping[str, Any]]) -> str:
             continue
         # the "by design" rows: one group for each entry that sets them apart (the VSS
         # mode's, the lateral law's), each under its own title
-        parts: dict[str, list[dict[str, Any]]] = {}
-        for r in group:
-            parts.setdefault(str(r.get("by_design") or "") if status == "by design" else "",
-                             []).append(r)
+        parts = by_design_groups(group) if status == "by design" else {"": group}
         for key, part in parts.items():
             title = mode_exceptions(key).title
             out.append(f"<tr class='group'><th colspan='9'>"
