@@ -121,6 +121,21 @@ def name_and_unit(name: str) -> tuple[str, str]:
     return words, unit
 
 
+#: The quantities pitch-angle following does not hold (seed 001 Fig. 11), as the report's
+#: figure and the recording's views show them: (label, signal quantity, unit). Model and
+#: host n_z are both the increment from the trim's 1 g (docs/conventions.md; the host's
+#: less its trim value), so a level flight reads 0, not 1.
+FIG11_QUANTITIES = (("alpha", "alpha_deg", "deg"), ("gamma", "gamma_deg", "deg"),
+                    ("h-dot", "h_dot_fps", "ft/s"), ("Delta n_z", "n_z_g", "g"),
+                    ("V", "vt_fps", "ft/s"))
+#: The lateral-directional quantities model and host are compared on, as the report's
+#: figure and the recording's views show them: (label, signal quantity, unit, the seed
+#: 001 figures that show them).
+LATERAL_QUANTITIES = (("beta", "beta_deg", "deg", "Fig. 15"),
+                      ("p", "p_deg_s", "deg/s", "Figs. 16, 19"),
+                      ("r", "r_deg_s", "deg/s", "Figs. 17, 18"), ("phi", "phi_deg", "deg", ""))
+
+
 def significant(value: float, digits: int = 3) -> str:
     """A measured number to the digits that matter: ``digits`` significant, no exponent
     from 1e-4 to 1e6, thousands grouped, trailing zeros kept (``1.00``: known to 3).

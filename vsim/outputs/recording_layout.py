@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from vsim.core.history import TimeHistory
+from vsim.core.labels import FIG11_QUANTITIES, LATERAL_QUANTITIES
 from vsim.core.memory import purge_native_heap_promptly
 from vsim.core.units import split_unit
 
@@ -264,8 +265,7 @@ def _keep(views: Iterable[Any | None]) -> list[Any]:
 #: errors (``error/alpha_deg``, ...) get no view: pitch following does not hold these
 #: (seed 001 Fig. 11), so the gap is plain between the two lines, and each view costs
 #: the file 12 kB and each line 6.5 kB (the metrics give the errors' peaks).
-FIG11 = (("alpha", "alpha_deg", "deg"), ("gamma", "gamma_deg", "deg"),
-         ("h-dot", "h_dot_fps", "ft/s"), ("Delta n_z", "n_z_g", "g"), ("V", "vt_fps", "ft/s"))
+FIG11 = FIG11_QUANTITIES
 
 
 def _pitch_tab(lay: Layout) -> list[Any]:
@@ -297,8 +297,7 @@ def _lateral_tab(lay: Layout) -> list[Any]:
     """beta, p, r and phi: model and host in one view, the error in the next (same unit);
     the turbulence (``gust/``: side gust, ft/s; roll and yaw gust rates, deg/s)."""
     views = []
-    for label, q, unit in (("beta", "beta_deg", "deg"), ("p", "p_deg_s", "deg/s"),
-                           ("r", "r_deg_s", "deg/s"), ("phi", "phi_deg", "deg")):
+    for label, q, unit, _ in LATERAL_QUANTITIES:
         views.append(lay.view(f"{label}: model vs host ({unit})",
                               lay.series([f"model/{q}", f"host/{q}"])))
         views.append(lay.view(f"{label} error ({unit})", lay.series([f"error/{q}"])))

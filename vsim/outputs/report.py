@@ -26,7 +26,15 @@ from vsim import __version__
 from vsim.core.errors import VsimError
 from vsim.core.figures import FIGURE_CSS, figure_html, legend_above, new_figure, svg_settings
 from vsim.core.history import Event, TimeHistory
-from vsim.core.labels import UNITS, name_and_unit, readable, significant, split_unit
+from vsim.core.labels import (
+    FIG11_QUANTITIES,
+    LATERAL_QUANTITIES,
+    UNITS,
+    name_and_unit,
+    readable,
+    significant,
+    split_unit,
+)
 from vsim.core.run_meta import DESIGNED_AT_START, RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
 
@@ -36,21 +44,8 @@ MODEL_NAMES = {"c5a": "C-5A", "ryan92": "Ryan 92"}
 HOST_STYLE = {"color": "#d62728", "lw": 1.1, "ls": "--", "label": "host (airplane)"}
 ERROR_STYLE = {"color": "#2ca02c", "lw": 1.1}
 
-_FIG11 = (
-    ("alpha_deg", "alpha, deg"),
-    ("gamma_deg", "gamma, deg"),
-    ("h_dot_fps", "h-dot, ft/s"),
-    # model and host n_z are both the increment from the trim's 1 g (docs/conventions.md;
-    # the host's less its trim value), so a level flight reads 0, not 1
-    ("n_z_g", "Delta n_z, g"),
-    ("vt_fps", "V, ft/s"),
-)
-_LATERAL = (
-    ("beta_deg", "beta, deg", "Fig. 15"),
-    ("p_deg_s", "p, deg/s", "Figs. 16, 19"),
-    ("r_deg_s", "r, deg/s", "Figs. 17, 18"),
-    ("phi_deg", "phi, deg", ""),
-)
+_FIG11 = tuple((q, f"{label}, {unit}") for label, q, unit in FIG11_QUANTITIES)
+_LATERAL = tuple((q, f"{label}, {unit}", figs) for label, q, unit, figs in LATERAL_QUANTITIES)
 DOTS_SHOWN = 3.0  # deviation plots span +/-3 dots: the 2-dot indicator and a margin
 _SURFACES = (("elevator", "elevator"), ("aileron", "aileron"), ("rudder", "rudder"),
              ("dlc", "direct-lift flap"), ("side_force", "side-force panels"),
