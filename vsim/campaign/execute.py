@@ -1175,6 +1175,9 @@ def _run_on_cluster(client: Any, cluster: Any | None, campaign: Campaign,
     from vsim.core.paths import output_dir
 
     interrupted = False
+    loop_errors = logging.getLogger("tornado.application")
+    quiet = _DistributedCallbackErrors()
+    loop_errors.addFilter(quiet)
     try:
         _write_manifest(campaign, output_dir(out, "campaign folder"))  # once the cluster is up
         for start in range(0, len(todo), batch):
@@ -1190,7 +1193,30 @@ def _run_on_cluster(client: Any, cluster: Any | None, campaign: Campaign,
         interrupted = True
     finally:
         _close(client, cluster)
+        loop_errors.removeFilter(quiet)
     return interrupted
+
+
+class _DistributedCallbackErrors(logging.Filter):
+    """Drops the tracebacks the event loop logs of ``distributed``'s own callbacks.
+
+    A Ctrl-C that lands while the client waits on the loop has ``distributed.utils.sync``
+    schedule a ``cancel`` whose future may not exist yet: distributed 2026.11 raises a
+    NameError there, and tornado logs it at ERROR (``tornado.application``) as a
+    16-line traceback under the campaign's one line. Such an error is distributed's,
+    not a run's: every run's own failure is in its status.json.
+    """
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        import distributed
+
+        tb = record.exc_info[2] if record.exc_info else None
+        inside = os.path.dirname(distributed.__file__)
+        while tb is not None:
+            if tb.tb_frame.f_code.co_filename.startswith(inside):
+                return False
+            tb = tb.tb_next
+        return True
 
 
 def _reused_and_todo(campaign: Campaign, out: Path
