@@ -22,18 +22,33 @@ from vsim.sim.scenario import load_scenario
 ILS = ROOT / "scenarios" / "ils_standard.toml"
 
 
-def _flown(monkeypatch: pytest.MonkeyPatch, native_step: str, calls: list[int],
-           **overrides: object):
-    """20 s of the ILS; ``calls`` gets one entry a frame the compiled inner steps flew."""
+def _counting(monkeypatch: pytest.MonkeyPatch, kernel: str, calls: list[int]) -> None:
+    """``calls`` gets one entry a frame whose kernel the compiled frames ran
+    (``native_frames``: each call's frames flown whole, and the flagged one it returns),
+    or whose inner steps the compiled inner steps flew (``native_inner_steps``).
+
+    Only what Python calls is wrapped: a kernel the compiled code calls is left as it is
+    (numba would compile the wrapper into its caller).
+    """
     from vsim.sim.kernels import loop
 
-    compiled = loop.native_inner_steps
+    compiled = getattr(loop, kernel)
 
-    def counted(*args: object) -> None:  # machine_code hands a plain function on as it is
-        calls.append(1)
-        compiled(*args)
+    def counted(*args: object) -> object:  # machine_code hands a plain function on as is
+        out = compiled(*args)
+        if kernel == "native_frames":
+            calls.extend([1] * (out[0] - args[0] + (1 if out[1] else 0)))
+        else:
+            calls.append(1)
+        return out
 
-    monkeypatch.setattr(loop, "native_inner_steps", counted)
+    monkeypatch.setattr(loop, kernel, counted)
+
+
+def _flown(monkeypatch: pytest.MonkeyPatch, native_step: str, calls: list[int],
+           counted_kernel: str = "native_frames", **overrides: object):
+    """20 s of the ILS, ``calls`` counting as :func:`_counting` does."""
+    _counting(monkeypatch, counted_kernel, calls)
     monkeypatch.setenv("VSIM_NATIVE_STEP", native_step)
     sc = load_scenario(ILS, duration_s=20.0, **overrides)
     st = runner.prepare(sc)
@@ -61,19 +76,30 @@ def _setter(handles: np.ndarray):
     return fn(int(handles[native.H_SET]))
 
 
-def test_an_approach_flies_to_the_same_bits_through_python_or_compiled(monkeypatch) -> None:
-    """20 s of the turbulent ILS, every signal the same bit for bit: the inner steps'
-    reads, laws, servo writes and JSBSim steps are the same calls either way."""
+@pytest.mark.parametrize("way", ["frame", "inner"])
+def test_an_approach_flies_to_the_same_bits_through_python_or_compiled(monkeypatch, way
+                                                                        ) -> None:
+    """20 s of the turbulent ILS, every signal the same bit for bit: a whole frame's
+    JSBSim calls (the servo and throttle writes, the steps, the next frame's
+    measurements and gust) or the inner steps' alone (a host without the frame's way)
+    are the same calls, and the reads the same sums, either way."""
+    from vsim.host.jsbsim_host import Host
+
+    kernel = "native_frames"
+    if way == "inner":  # the frame's way withheld: the inner steps alone are compiled
+        monkeypatch.setattr(Host, "native_frame_handles", lambda self: None)
+        kernel = "native_inner_steps"
     calls_c: list[int] = []
     calls_p: list[int] = []
-    _, compiled = _flown(monkeypatch, "1", calls_c)
-    _, python = _flown(monkeypatch, "0", calls_p)
-    # the compiled way took every frame's inner steps (the last row's frame steps none);
-    # the switched-off run never
-    assert len(calls_c) == len(compiled) - 1 and not calls_p
+    _, compiled = _flown(monkeypatch, "1", calls_c, kernel)
+    _, python = _flown(monkeypatch, "0", calls_p, kernel)
+    # the compiled frames ran every row's kernel, the compiled inner steps flew every
+    # frame's (the last row's frame steps none); the switched-off run neither
+    assert len(calls_c) == len(compiled) - (way == "inner") and not calls_p
     assert compiled.complete and len(compiled) > 500
     _same(compiled, python)
     assert np.ptp(compiled["host/phi_deg"]) > 1.0  # a flown approach, not a held trim
+    assert np.ptp(compiled["gust/v_fps"]) > 1.0  # the gust read and logged every frame
 
 
 def test_an_object_that_is_not_the_class_it_claims_gives_no_pointer() -> None:
@@ -189,3 +215,110 @@ def test_a_native_hosts_logic_gives_jsbsim_nothing_to_throw_in_its_step(model) -
                 assert children and children[0] in _ZERO_OR_ONE, f"{path.name}: <ifthen>"
             assert not el.tag.startswith("waypoint"), f"{path.name}: <{el.tag}>"
     assert logic > 0 or model.stem not in ("B26", "B26-DLC")  # the checker saw their or's
+
+
+def test_the_compiled_remainder_is_pythons_to_the_bit() -> None:
+    """numba has no ``math.remainder``; the frame's heading and east position need it
+    exact: random values across many turns, the ties (odd and even halves, which an
+    IEEE remainder rounds to the even multiple), signed zeros and multiples of 2 pi."""
+    import math
+
+    two_pi = 2.0 * math.pi
+    rng = np.random.default_rng(25)
+    xs = [*rng.normal(0.0, 40.0, 2000), *rng.uniform(-1e-9, 1e-9, 200), 0.0, -0.0,
+          *(n * two_pi for n in range(-6, 7)), *((n + 0.5) * two_pi for n in range(-6, 7))]
+    for x in xs:
+        for y in (two_pi, 1.0, 0.75):
+            want, got = math.remainder(x, y), native.remainder(x, y)
+            assert got == want and math.copysign(1.0, got) == math.copysign(1.0, want), (x, y)
+    assert native.remainder(2.5, 1.0) == 0.5 and native.remainder(3.5, 1.0) == -0.5
+    assert math.isnan(native.remainder(math.nan, two_pi))
+
+
+def test_the_compiled_reads_are_the_hosts_reads_to_the_bit() -> None:
+    """:func:`vsim.host.native.read_measured` and ``read_side_gust`` read a turbulent
+    host in a bank and a turn, away from its trim's heading and place, as ``Host.read``
+    and ``Host.gust`` do: every measurement and gust component the same bits."""
+    sc = load_scenario(ILS, duration_s=5.0)
+    st = runner.prepare(sc)
+    host = st.host
+    io = host.native_frame_handles()
+    assert io is not None
+    H, R = io
+    tr = st.trim
+    host.command(tr.elevator_rad, tr.aileron_rad + 0.05, tr.rudder_rad, tr.throttle)
+    m, g = np.empty(len(host.read())), np.empty(3)
+    for k in range(600):
+        host.step()
+        if k % 50:
+            continue
+        want = host.read().copy()
+        native.read_measured(H, R, m)
+        assert m.tobytes() == want.tobytes(), k
+        native.read_side_gust(H, g)
+        assert g.tobytes() == np.array(host.gust()).tobytes(), k
+    assert abs(host.read()[6]) > 0.1 and abs(host.read()[15]) > 1.0  # banked, moved east
+    assert abs(g[0]) > 0.0  # a gust felt, not calm air
+
+
+@pytest.mark.parametrize("name", ["read", "gust", "command"])
+@pytest.mark.parametrize("on", ["class", "object"])
+def test_a_host_whose_frame_io_is_replaced_gets_no_compiled_frame(monkeypatch, name, on
+                                                                   ) -> None:
+    """A host whose ``read``, ``gust`` or ``command`` is not its class's own (a spy on the
+    class or on the object) gets no compiled frame: the loop calls what it was given."""
+    from vsim.host import jsbsim_host
+
+    monkeypatch.delenv("VSIM_NATIVE_STEP", raising=False)
+    st = runner.prepare(load_scenario(ILS, duration_s=2.0))
+    assert st.host.native_frame_handles() is not None
+    own = getattr(jsbsim_host.Host, name)
+    calls: list[int] = []
+
+    def spy(self, *args):  # noqa: ANN001, ANN202
+        calls.append(1)
+        return own(self, *args)
+
+    if on == "class":
+        monkeypatch.setattr(jsbsim_host.Host, name, spy)
+    else:
+        setattr(st.host, name, spy.__get__(st.host))
+    assert st.host.native_frame_handles() is None
+    runner.run(load_scenario(ILS, duration_s=2.0), setup=st)
+    assert len(calls) >= 60  # a call every frame of the 2 s (30 Hz): through Python
+
+
+class _Watcher:
+    """A live viewer's side of the loop's tap: every row sent, in order."""
+
+    every_s = 0.25
+
+    def __init__(self) -> None:
+        self.t: list[np.ndarray] = []
+        self.theta: list[np.ndarray] = []
+
+    def rows(self, t_s: np.ndarray, signals: dict) -> None:
+        self.t.append(t_s)
+        self.theta.append(signals["host/theta_deg"])
+
+
+def test_a_watched_approach_is_fed_every_row_through_the_compiled_frames(monkeypatch
+                                                                        ) -> None:
+    """A live viewer's tap every 0.25 s (7.5 frames: between the compiled frames'
+    calls): the viewer gets every row once, in order, as it was logged, and the run's
+    bits are those of the same watched run through Python."""
+    calls: list[int] = []
+    _counting(monkeypatch, "native_frames", calls)
+    flown = {}
+    for switch in ("1", "0"):
+        monkeypatch.setenv("VSIM_NATIVE_STEP", switch)
+        watch = _Watcher()
+        flown[switch] = (runner.run(load_scenario(ILS, duration_s=20.0), watch=watch), watch)
+    (th, watch), (th_py, _) = flown["1"], flown["0"]
+    _same(th, th_py)
+    # the compiled frames ran every row's kernel but the taps' (Python runs those)
+    assert len(calls) == len(th) - len(watch.t)
+    sent = np.concatenate(watch.t)
+    assert len(watch.t) > 70 and np.array_equal(sent, th.t_s[:len(sent)])
+    assert len(th) - len(sent) < 8  # all but the rows after the last tap
+    assert np.array_equal(np.concatenate(watch.theta), th["host/theta_deg"][:len(sent)])

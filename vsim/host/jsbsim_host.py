@@ -538,6 +538,33 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         return inner_handles(self._fdm, [g[0], g[1], g[3], g[4], g[5], g[6]],
                              self._command_nodes)
 
+    def native_frame_handles(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """A whole frame's JSBSim calls as addresses for the compiled loop, and the read's
+        references (:func:`vsim.host.native.frame_handles`, its ``R_*`` layout), or None.
+
+        What :meth:`native_inner_handles` gives, and :meth:`read`'s, :meth:`gust`'s and
+        :meth:`command`'s nodes: the frame's outer step, its measurements and its gust
+        made from compiled code too. None where the inner handles are, or where
+        :meth:`read`, :meth:`gust` or :meth:`command` is not this class's own (on a
+        subclass or the object). The references are the reader's now: a trim, a wind or
+        a probe after this call is not seen (none comes while the loop flies).
+        """
+        if any(getattr(getattr(self, name), "__func__", None) is not own
+               for name, own in _OWN_FRAME_IO.items()) or self.native_inner_handles() is None:
+            return None
+        from vsim.host.native import frame_handles
+
+        g = self._read_nodes
+        gust = tuple(get.__self__ for get in self._gust_getters())
+        handles = frame_handles(self._fdm, [g[0], g[1], g[3], g[4], g[5], g[6]],
+                                self._command_nodes, g, self._surface_nodes, gust,
+                                self._thrust_nodes, self._throttle_nodes)
+        if handles is None:
+            return None
+        refs = np.array([self._psi_ref, self._radius_ft, self._nz_trim, self._lat0,
+                         self._lon0, self._cos_lat0])
+        return handles, refs
+
     def servo_io(self) -> tuple[Callable[[float], None], Callable[[float], None],
                                 Callable[[float], None], Callable[[float], None],
                                 Callable[[], Any]]:
@@ -592,3 +619,6 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
 
 #: :meth:`Host.inner_io` as written: what :meth:`Host.native_inner_handles` stands in for.
 _OWN_INNER_IO = Host.inner_io
+#: What :meth:`Host.native_frame_handles` stands in for, as written.
+_OWN_FRAME_IO = {"read": Host.read, "gust": Host.gust, "command": Host.command,
+                 "_gust_getters": Host._gust_getters}

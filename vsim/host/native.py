@@ -27,14 +27,17 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import math
 import os
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from llvmlite import ir
-from numba import types
+from numba import njit, types
 from numba.extending import intrinsic
+
+from vsim.core.units import G_FPS2
 
 #: JSBSim's exported C++ functions and virtual tables the compiled loop calls or checks.
 _RUN = "_ZN6JSBSim9FGFDMExec3RunEv"  # bool JSBSim::FGFDMExec::Run()
@@ -49,6 +52,13 @@ _VPTR_OFFSET = 2 * ctypes.sizeof(ctypes.c_void_p)
 #: :func:`inner_handles`' layout: the three functions, the executive, the six reads
 #: (theta, q, beta, p, r, phi) and the three servo commands (elevator, aileron, rudder).
 H_RUN, H_GET, H_SET, H_FDM, H_READ, H_WRITE, H_SIZE = 0, 1, 2, 3, 4, 10, 13
+#: :func:`frame_handles`' layout after :func:`inner_handles`': the engines' count, the
+#: measured nodes (:meth:`vsim.host.jsbsim_host.Host.read`'s 22, in its order), the
+#: three surface positions, the gust's eleven (:meth:`vsim.host.atmosphere.Atmosphere.gust`'s,
+#: in its order), then each engine's thrust and, after them, each engine's throttle command.
+H_ENGINES, H_MEASURED, H_SURFACES, H_GUST, H_THRUST = 13, 14, 36, 39, 50
+#: How many nodes each part of :func:`frame_handles` takes.
+N_MEASURED, N_SURFACES, N_GUST = 22, 3, 11
 
 
 @functools.lru_cache(maxsize=1)
@@ -127,7 +137,50 @@ def inner_handles(fdm: Any, reads: Sequence[Any], writes: Sequence[Any]) -> np.n
         ``fdm`` and the nodes live and keep neither alive: use them while the host
         that holds them flies, never after.
     """
-    if os.environ.get("VSIM_NATIVE_STEP", "1") == "0" or len(reads) != 6 or len(writes) != 3:
+    if len(reads) != 6 or len(writes) != 3:
+        return None
+    return _handles(fdm, [*reads, *writes])
+
+
+def frame_handles(fdm: Any, reads: Sequence[Any], writes: Sequence[Any],
+                  measured: Sequence[Any], surfaces: Sequence[Any], gust: Sequence[Any],
+                  thrust: Sequence[Any], throttles: Sequence[Any]) -> np.ndarray | None:
+    """:func:`inner_handles` and the rest of a frame's nodes: what the compiled loop needs
+    to make a whole frame's JSBSim calls (its outer step's writes and step, its inner
+    steps, the next frame's measurements and gust), or None (the Python path then).
+
+    Parameters
+    ----------
+    fdm, reads, writes
+        As :func:`inner_handles`'.
+    measured : sequence of jsbsim.FGPropertyNode
+        :meth:`vsim.host.jsbsim_host.Host.read`'s 22 nodes, in its order.
+    surfaces : sequence of jsbsim.FGPropertyNode
+        The elevator, aileron and rudder positions, rad (a native host's: vsim's signs).
+    gust : sequence of jsbsim.FGPropertyNode
+        :meth:`vsim.host.atmosphere.Atmosphere.gust`'s eleven nodes, in its order.
+    thrust, throttles : sequence of jsbsim.FGPropertyNode
+        Each engine's thrust, lbf, and throttle command, 0..1 (as many of each).
+
+    Returns
+    -------
+    ndarray of int64, or None
+        Addresses in the :data:`H_RUN` ... :data:`H_THRUST` layout, valid as
+        :func:`inner_handles`' are.
+    """
+    if (len(reads), len(writes), len(measured), len(surfaces), len(gust)) != (
+            6, 3, N_MEASURED, N_SURFACES, N_GUST) or len(thrust) != len(throttles):
+        return None
+    nodes = [*reads, *writes, *measured, *surfaces, *gust, *thrust, *throttles]
+    handles = _handles(fdm, nodes)
+    if handles is None:
+        return None
+    return np.concatenate([handles[:H_SIZE], [len(thrust)], handles[H_SIZE:]]).astype(np.int64)
+
+
+def _handles(fdm: Any, nodes: Sequence[Any]) -> np.ndarray | None:
+    """The three functions' addresses, the executive's and every node's, or None."""
+    if os.environ.get("VSIM_NATIVE_STEP", "1") == "0":
         return None
     import jsbsim
     from numba import config
@@ -137,12 +190,12 @@ def inner_handles(fdm: Any, reads: Sequence[Any], writes: Sequence[Any]) -> np.n
         return None
     # the module's own classes only: a subclass's override (its run, say) would be skipped
     if type(fdm) is not jsbsim.FGFDMExec or any(
-            type(n) is not jsbsim.FGPropertyNode for n in (*reads, *writes)):
+            type(n) is not jsbsim.FGPropertyNode for n in nodes):
         return None
     run, get, put, vt_fdm, vt_node = lib
     ranges = _readable_ranges()
     objects = [wrapped_pointer(fdm, vt_fdm, ranges)]
-    objects += [wrapped_pointer(node, vt_node, ranges) for node in (*reads, *writes)]
+    objects += [wrapped_pointer(node, vt_node, ranges) for node in nodes]
     if any(p is None for p in objects):
         return None
     return np.array([run, get, put, *objects], dtype=np.int64)
@@ -178,3 +231,91 @@ def node_set(typingctx: Any, fn: Any, this: Any, value: Any) -> Any:
     """``SGPropertyNode::setDoubleValue(value)`` at ``fn`` on the node at ``this``."""
     return (types.uint8(types.int64, types.int64, types.float64),
             _call_at(ir.IntType(8), [ir.DoubleType()]))
+
+
+#: :func:`read_measured`'s references, as :meth:`vsim.host.jsbsim_host.Host.read` holds
+#: them: the trim's heading (rad), the earth's radius (ft), the trim's load factor, its
+#: latitude and longitude (rad) and the latitude's cosine.
+R_PSI, R_RADIUS, R_NZ, R_LAT, R_LON, R_COS_LAT, R_SIZE = range(7)
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def remainder(x: float, y: float) -> float:
+    """``math.remainder(x, y)``, which numba lacks: ``x - n y`` for the integer ``n``
+    nearest ``x / y`` (the even one on a tie), exact (an IEEE remainder is always
+    representable), so the same bits as Python's for finite ``x`` and ``y != 0``; a NaN
+    for an infinite ``x`` (Python raises)."""
+    ax, ay = abs(x), abs(y)
+    m = np.fmod(ax, ay)  # numba has no math.fmod
+    c = ay - m
+    if m < c:
+        r = m
+    elif m > c:
+        r = -c
+    else:  # a tie: the even multiple
+        r = m - 2.0 * np.fmod(0.5 * (ax - m), ay)
+    return math.copysign(1.0, x) * r
+
+
+@njit(cache=True)
+def read_measured(H: np.ndarray, R: np.ndarray, m: np.ndarray) -> None:
+    """:meth:`vsim.host.jsbsim_host.Host.read` made from the compiled loop: the same
+    nodes (:func:`frame_handles`), the same sums, into ``m`` (the host's buffer)."""
+    get, a = H[H_GET], H_MEASURED
+    for i in range(7):  # theta, q, alpha, beta, p, r, phi
+        m[i] = node_get(get, H[a + i])
+    psi_ref, r_ft = R[R_PSI], R[R_RADIUS]
+    m[7] = psi_ref + remainder(node_get(get, H[a + 7]) - psi_ref, _TWO_PI)
+    for i in range(8, 11):  # vt, gamma, h-dot
+        m[i] = node_get(get, H[a + i])
+    m[11] = -node_get(get, H[a + 20]) / (node_get(get, H[a + 21]) * G_FPS2) - R[R_NZ]
+    m[12] = node_get(get, H[a + 11])  # h
+    m[13] = node_get(get, H[a + 12])  # h above ground
+    m[14] = (node_get(get, H[a + 13]) - R[R_LAT]) * r_ft
+    m[15] = remainder(node_get(get, H[a + 14]) - R[R_LON], _TWO_PI) * r_ft * R[R_COS_LAT]
+    n_eng = H[H_ENGINES]
+    thrust = 0.0
+    for i in range(n_eng):
+        thrust += node_get(get, H[H_THRUST + i])
+    m[16] = thrust
+    for i in range(N_SURFACES):
+        m[17 + i] = node_get(get, H[H_SURFACES + i])
+    m[20] = node_get(get, H[a + 15])  # q-dot
+    m[21] = node_get(get, H[a + 19])  # throttle position
+    for i in range(3):  # n_y, p-dot, r-dot
+        m[22 + i] = node_get(get, H[a + 16 + i])
+
+
+@njit(cache=True)
+def read_side_gust(H: np.ndarray, g: np.ndarray) -> None:
+    """:meth:`vsim.host.atmosphere.Atmosphere.gust` made from the compiled loop, into
+    ``g`` (v_g ft/s, p_g, r_g rad/s): the same nodes, the same products in its order."""
+    get, a = H[H_GET], H_GUST
+    tn, te, td = node_get(get, H[a]), node_get(get, H[a + 1]), node_get(get, H[a + 2])
+    wn, we, wd = node_get(get, H[a + 3]), node_get(get, H[a + 4]), node_get(get, H[a + 5])
+    p_turb, r_turb = node_get(get, H[a + 6]), node_get(get, H[a + 7])
+    phi, theta, psi = node_get(get, H[a + 8]), node_get(get, H[a + 9]), node_get(get, H[a + 10])
+    cf, sf = math.cos(phi), math.sin(phi)
+    st_ = math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    w_y = ((sf * st_ * cp - cf * sp) * (tn - wn) + (sf * st_ * sp + cf * cp) * (te - we)
+           + sf * math.cos(theta) * (td - wd))
+    g[0] = -w_y
+    g[1] = -p_turb
+    g[2] = -r_turb
+
+
+@njit(cache=True)
+def command_frame(H: np.ndarray, elevator_rad: float, aileron_rad: float, rudder_rad: float,
+                  throttle: float) -> None:
+    """A native host's :meth:`vsim.host.jsbsim_host.Host.command` made from the compiled
+    loop: the three servo commands, then the throttle, clipped to 0..1, to every engine."""
+    put, w = H[H_SET], H_WRITE
+    node_set(put, H[w], elevator_rad)
+    node_set(put, H[w + 1], aileron_rad)
+    node_set(put, H[w + 2], rudder_rad)
+    th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
+    n_eng = H[H_ENGINES]
+    for i in range(n_eng):
+        node_set(put, H[H_THRUST + n_eng + i], th)

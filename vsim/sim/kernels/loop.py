@@ -661,6 +661,50 @@ def native_inner_steps(n_in: int, W: np.ndarray, I: np.ndarray, H: np.ndarray) -
         hn.jsbsim_run(H[hn.H_RUN], H[hn.H_FDM])
 
 
+@numba.njit(cache=True)  # holding the GIL, as native_inner_steps
+def native_frame_rest(k_next: int, n_in: int, de: float, ail: float, rud: float, thr: float,
+                      W: np.ndarray, I: np.ndarray, H: np.ndarray, R: np.ndarray,
+                      m: np.ndarray, G: np.ndarray) -> None:
+    """A frame after its kernel, and the next frame's reads, each JSBSim call made here.
+
+    What :func:`fly` does through Python from the frame's commands on: the servo and
+    throttle writes (:func:`vsim.host.native.command_frame`), the step, the inner steps
+    (:func:`native_inner_steps`), then the next frame's measurements into the host's
+    buffer ``m`` (:func:`vsim.host.native.read_measured`, ``R`` its references) and, when
+    ``G`` has row ``k_next``, its gust there (:func:`vsim.host.native.read_side_gust`).
+    ``H`` is :func:`vsim.host.native.frame_handles`'.
+    """
+    hn.command_frame(H, de, ail, rud, thr)
+    hn.jsbsim_run(H[hn.H_RUN], H[hn.H_FDM])
+    native_inner_steps(n_in, W, I, H)
+    hn.read_measured(H, R, m)
+    if k_next < G.shape[0]:
+        hn.read_side_gust(H, G[k_next])
+
+
+@numba.njit(cache=True)  # holding the GIL, as native_inner_steps
+def native_frames(k: int, stop: int, dt_frame: float, n_in: int, W: np.ndarray,
+                  I: np.ndarray, H: np.ndarray, R: np.ndarray, m: np.ndarray, G: np.ndarray
+                  ) -> tuple[int, int, float, float, float, float]:
+    """Frames ``k`` .. ``stop`` - 1 flown whole, each :func:`frame_step` then
+    :func:`native_frame_rest`, until one raises a flag (an event, a stop).
+
+    Returns
+    -------
+    (k, flags, elevator_rad, aileron_rad, rudder_rad, throttle)
+        ``flags`` 0: frames up to ``stop`` flown, ``k == stop``. Otherwise frame ``k``'s
+        kernel has run (its row logged, its flags and commands returned) and the frame
+        is not yet stepped: Python takes its events and steps it.
+    """
+    while k < stop:
+        flags, de, ail, rud, thr = frame_step(k, k * dt_frame, m, W, I)
+        if flags:
+            return k, flags, de, ail, rud, thr
+        native_frame_rest(k + 1, n_in, de, ail, rud, thr, W, I, H, R, m, G)
+        k += 1
+    return k, 0, 0.0, 0.0, 0.0, 0.0
+
+
 # --- the workspace: every float array the kernels run on is a view of one array ``W``,
 # every int array a view of one array ``I`` (a numba call costs about 85 ns an array
 # argument; the loop calls a kernel every host step). ``I`` starts with the layout: per
@@ -1050,6 +1094,12 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
         _fly_every_step(host, arrays, n_frames, dt_frame, event, t_log, clock, meta_long,
                         tap, tap_every)
         return
+    io = _native_frame(host, n_in, (ask_pilot, lat_frame, lat_inner, model_gust, forces),
+                       host_gust)
+    if io is not None:
+        _fly_native(host, arrays, n_frames, dt_frame, event, t_log, clock, meta_long, tap,
+                    tap_every, n_in, io)
+        return
     S = arrays["S"]
     inner = machine_code(inner_step, (1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, W, I))
     steps = range(1, n_in)
@@ -1098,6 +1148,79 @@ def fly(st: Setup, arrays: dict[str, Any], slots: Slots, n_frames: int, dt_frame
                 ail, rud = lat_inner(j, beta, p, r)
             command_surfaces(de, ail, rud)
             host_step()
+
+
+def _native_frame(host: Any, n_in: int, python_parts: tuple[Any, ...], host_gust: Any
+                  ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The host's way for a whole frame's JSBSim calls from compiled code
+    (:meth:`vsim.host.jsbsim_host.Host.native_frame_handles`), or None: an occupant or
+    a force control called from Python, a gust fed to a follower, a frame of one step,
+    or a host without that way (then :func:`_native_handles` may still take the inner
+    steps)."""
+    if n_in < 2 or any(part is not None for part in python_parts):
+        return None
+    if host_gust is not None and host_gust != getattr(host, "gust", None):
+        return None
+    handles = getattr(type(host), "native_frame_handles", None)
+    return handles(host) if callable(handles) else None
+
+
+#: Frames :func:`native_frames` flies at most before Python runs again (30 s flown at
+#: 30 Hz, about 25 ms): a Ctrl-C, which Python sees only between its own operations,
+#: stops the run within that.
+BATCH_FRAMES = 900
+
+
+def _fly_native(host: Any, arrays: dict[str, Any], n_frames: int, dt_frame: float,
+                event: Callable[[float, str, str], None], t_log: list[float],
+                clock: list[float], meta_long: str, tap: Callable[[], None] | None,
+                tap_every: int, n_in: int, io: tuple[np.ndarray, np.ndarray]) -> None:
+    """:func:`fly`'s loop when every occupant is compiled and the host's frames are made
+    from compiled code (``io``: :func:`_native_frame`'s): :func:`native_frames` flies
+    them up to a flagged frame or the tap's, which Python finishes; the same rows,
+    events and stops as :func:`fly`.
+
+    The first frame's measurements and gust are read through Python; every later
+    frame's by the frame before, after its steps, where :func:`fly` reads them (nothing
+    changes the host between). The rows' times go to ``t_log`` as ``k * dt_frame``
+    (the values the kernel was given), those complete whatever raises.
+    """
+    H, R = io
+    W, I = arrays["W"], arrays["I"]
+    gust_log = arrays.get("gust")
+    G = gust_log if gust_log is not None else np.empty((0, 3))
+    m = host.read()
+    if gust_log is not None and n_frames > 0:
+        gust_log[0] = host.gust()
+    frame = machine_code(frame_step, (0, 0.0, m, W, I))
+    frames = machine_code(native_frames, (0, 1, dt_frame, n_in, W, I, H, R, m, G))
+    rest = machine_code(native_frame_rest, (1, n_in, 0.0, 0.0, 0.0, 0.0, W, I, H, R, m, G))
+    tap_at = tap_every if tap is not None and tap_every > 0 else -1
+    k = rows = 0  # rows: those complete (logged), whatever raises
+    try:
+        while k < n_frames:
+            stop = min(tap_at if 0 <= tap_at < n_frames else n_frames, k + BATCH_FRAMES)
+            k, flags, de, ail, rud, thr = frames(k, stop, dt_frame, n_in, W, I, H, R, m, G)
+            rows = k
+            if k >= n_frames:
+                break
+            t_s = k * dt_frame
+            if not flags:  # the tap's frame: its kernel here
+                flags, de, ail, rud, thr = frame(k, t_s, m, W, I)
+            if flags:  # the rare frame: events, a stop
+                _frame_events(t_s, m, flags, arrays, event, meta_long)
+            rows = k + 1
+            if k == tap_at:  # the tap reads t_log: the times so far first
+                _times_up_to(t_log, rows, dt_frame)
+                tap()
+                tap_at += tap_every
+            if flags & (F_DONE | F_LAST):
+                break
+            rest(k + 1, n_in, de, ail, rud, thr, W, I, H, R, m, G)
+            k += 1
+    finally:
+        _times_up_to(t_log, rows, dt_frame)
+        clock[0] = k * dt_frame
 
 
 def _native_handles(host: Any) -> np.ndarray | None:
