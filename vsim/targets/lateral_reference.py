@@ -45,6 +45,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from vsim.core.compiled import jit
 from vsim.core.stepper import zoh_matrices
 from vsim.core.units import DEG2RAD, RAD2DEG
 
@@ -155,16 +156,51 @@ def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float,
     phi_n = np.linalg.matrix_power(phi, n_steps)
     n_frames = u_steps.shape[0] // n_steps
     w = np.einsum("jsi,kji->ks", g, u_steps[: n_frames * n_steps].reshape(n_frames, n_steps, ni))
-    rows = _state_rows(C) if restarts else []
-    x = np.zeros(ns)
+    at = np.array(sorted(k for k in restarts or {} if 0 <= k < n_frames), dtype=np.int64)
+    rows = np.array(_state_rows(C) if len(at) else [], dtype=np.int64)
+    states = np.array([np.asarray(restarts[k], float) for k in at]).reshape(len(at), len(rows))
+    return frame_states(phi_n, np.ascontiguousarray(w), at, states, rows) @ C.T
+
+
+@jit
+def frame_states(phi_n: np.ndarray, w: np.ndarray, at: np.ndarray, states: np.ndarray,
+                 rows: np.ndarray) -> np.ndarray:
+    """The model's state at the start of every frame, ``x' = phi_n x + w_k`` from rest.
+
+    Parameters
+    ----------
+    phi_n : ndarray, shape (ns, ns)
+        A frame's transition.
+    w : ndarray, shape (n_frames, ns)
+        Each frame's forced part.
+    at : ndarray of int, increasing
+        Frames where the state restarts: zero, but ``states[i]`` in ``rows``.
+    states : ndarray, shape (len(at), len(rows))
+    rows : ndarray of int
+
+    Returns
+    -------
+    ndarray, shape (n_frames, ns)
+        Row ``k``: the state before frame ``k``'s inputs.
+    """
+    n_frames, ns = w.shape
     xs = np.empty((n_frames, ns))
+    x, nxt = np.zeros(ns), np.empty(ns)
+    r = 0
     for k in range(n_frames):
-        if restarts and k in restarts:
-            x = np.zeros(ns)
-            x[rows] = restarts[k]
+        if r < len(at) and at[r] == k:
+            x[:] = 0.0
+            for i in range(len(rows)):
+                x[rows[i]] = states[r, i]
+            r += 1
         xs[k] = x
-        x = phi_n @ x + w[k]
-    return xs @ C.T
+        for i in range(ns):
+            acc = 0.0
+            for j in range(ns):
+                acc += phi_n[i, j] * x[j]
+            nxt[i] = acc + w[k, i]
+        x, nxt = nxt, x
+    return xs
 def reference_signals(signals: Mapping[str, np.ndarray], law: Any, n_steps: int,
                       dt_s: float, window_s: float | None = None,
                       trim_inceptors: tuple[np.ndarray, np.ndarray] | None = None
