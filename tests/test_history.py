@@ -86,6 +86,40 @@ def test_saved_history_equals_as_stored_and_time_is_exact(tmp_path):
     assert np.max(np.abs(back["host/theta_deg"] - th["host/theta_deg"])) <= 2e-5  # 1e-5 of 2
 
 
+def test_a_stored_history_saves_the_columns_it_was_narrowed_to(tmp_path):
+    """``as_stored`` narrows each signal once and ``save`` writes those columns: a
+    distance of 60,000 ft on a 1-ft grid (float32 within 1e-5 of its range: 0.6 ft)
+    stays float32 in the file (a second narrowing would make it int32: the
+    same values, another type); its values are read-only (a write would leave the
+    file behind them); a signal replaced after is narrowed anew; a pickle (to the
+    recording's process) carries no second copy."""
+    import pickle
+
+    import pyarrow.parquet as pq
+
+    from vsim.core.history import stored_column
+
+    t = np.arange(0.0, 300.0, 1 / 30)
+    dist = 65000.0 - 200.0 * t + 0.3 * np.sin(t)  # ft: the grid rounds it to whole feet
+    assert stored_column(dist).dtype == np.float32
+    th = TimeHistory(t, {"ils/dist_to_threshold_ft": dist, "host/theta_deg": np.sin(t)})
+    stored = th.as_stored()
+    assert stored_column(stored["ils/dist_to_threshold_ft"]).dtype == np.int32  # twice
+    with pytest.raises(ValueError):
+        stored["host/theta_deg"][0] = 1.0
+    stored.signals["host/theta_deg"] = np.cos(t)  # replaced: narrowed again
+    path = stored.save(tmp_path)
+    schema = pq.read_schema(path)
+    assert schema.field("ils/dist_to_threshold_ft").type == "float"  # float32, once
+    back = TimeHistory.load(tmp_path)
+    np.testing.assert_array_equal(back["ils/dist_to_threshold_ft"],
+                                  stored["ils/dist_to_threshold_ft"])
+    np.testing.assert_array_equal(back["host/theta_deg"],
+                                  stored_column(np.cos(t)).astype(float))
+    assert "_narrow" not in pickle.loads(pickle.dumps(stored)).__dict__
+    assert len(pickle.dumps(stored)) < 1.1 * len(pickle.dumps(th))
+
+
 def test_float_signals_stored_on_a_binary_grid_within_their_bar(tmp_path):
     """A noisy signal: within 1e-5 of its range, on a grid of a power of two, and smaller.
 

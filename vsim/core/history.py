@@ -81,6 +81,11 @@ class TimeHistory:
                 raise ValueError(f"signal {name!r} has shape {arr.shape}, expected ({n},)")
             self.signals[name] = arr
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled (to the recording's process, a Dask worker's result) without
+        :meth:`as_stored`'s narrow columns: :meth:`save` narrows again where needed."""
+        return {k: v for k, v in self.__dict__.items() if k != "_narrow"}
+
     def __getitem__(self, name: str) -> np.ndarray:
         try:
             return self.signals[name]
@@ -136,11 +141,15 @@ class TimeHistory:
         integer, or float64: :func:`stored_column`), so metrics computed from it equal
         those ``vsim report`` computes from the saved file.
         """
-        return TimeHistory(
-            self.t_s,
-            {k: stored_column(v).astype(float) for k, v in self.signals.items()},
-            list(self.events), self.meta, self.complete, self.failure,
-        )
+        narrow = {k: stored_column(v) for k, v in self.signals.items()}
+        th = TimeHistory(self.t_s, {k: _read_only(v.astype(float)) for k, v in narrow.items()},
+                         list(self.events), self.meta, self.complete, self.failure)
+        # what save writes, kept with the very arrays it was widened to (read-only: a
+        # signal replaced after is narrowed again): a history is narrowed once, and the
+        # file holds the values these metrics are computed from (narrowing twice may
+        # store a grid's whole numbers as integers: the same values, another type)
+        th._narrow = {k: (th.signals[k], v) for k, v in narrow.items()}
+        return th
 
     def save(self, path: str | Path) -> Path:
         """Write the history to ``path`` (a folder, or a ``.parquet`` file); the file.
@@ -174,8 +183,11 @@ class TimeHistory:
 
         fields = [pa.field(T_COLUMN, pa.float64(), metadata={"unit": "s"})]
         columns = [arrow_array(np.asarray(self.t_s, dtype=np.float64))]
+        narrow = getattr(self, "_narrow", {})
         for name, values in self.signals.items():
-            stored = stored_column(values)
+            wide, stored = narrow.get(name, (None, None))
+            if wide is not values:
+                stored = stored_column(values)
             fields.append(pa.field(name, pa.from_numpy_dtype(stored.dtype),
                                    metadata={"unit": unit_of(name)}))
             columns.append(arrow_array(stored))
@@ -337,6 +349,11 @@ def stored_column(values: np.ndarray) -> np.ndarray:
         return v
     grid = quantized(v, tol).astype(np.float32)
     return grid if _max_error(grid, v, finite) <= tol else single
+
+
+def _read_only(values: np.ndarray) -> np.ndarray:
+    values.setflags(write=False)
+    return values
 
 
 def quantized(values: np.ndarray, tol: float) -> np.ndarray:
