@@ -151,3 +151,13 @@ def test_pitch_rate_is_compared_as_the_hosts_euler_rate(forced):
     # wings level it is the body q itself
     assert host_theta_dot_deg_s(np.array([0.1]), np.array([0.3]), np.array([0.0]))[0] == (
         pytest.approx(math.degrees(0.1), rel=1e-15))
+    # sample by sample the law's own rate, to the bit (the loop's law compares the same),
+    # on the strided columns a history is cut from
+    from vsim.core.units import RAD2DEG
+    from vsim.vss.following import euler_pitch_rate
+
+    raw = np.random.default_rng(3).normal(0.0, 0.4, (500, 4))
+    q, r, phi = raw[:, 0], raw[:, 1], raw[:, 3]
+    want = np.array([euler_pitch_rate(a, b, c) for a, b, c in zip(q, r, phi, strict=True)])
+    assert np.array_equal(host_theta_dot_deg_s(q, r, phi), want * RAD2DEG)
+    assert host_theta_dot_deg_s(q[:0], r[:0], phi[:0]).shape == (0,)

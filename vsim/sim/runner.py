@@ -80,7 +80,7 @@ from vsim.vss.feel import elevator_feel
 from vsim.vss.following import (
     PitchFollowingLaw,
     design_pitch_gains,
-    euler_pitch_rate,
+    euler_pitch_rates,
     feedforward_matrices,
     pack_turn_table,
     turn_coupling_gains,
@@ -661,8 +661,7 @@ def host_theta_dot_deg_s(q_rad_s: np.ndarray, r_rad_s: np.ndarray, phi_rad: np.n
     """The host's Euler pitch rate, deg/s, sample by sample: the pitch law's own
     :func:`vsim.vss.following.euler_pitch_rate` (body rates rad/s, bank rad), what a
     wings-level linear model's q is."""
-    rate = np.vectorize(euler_pitch_rate, otypes=[float])
-    return rate(q_rad_s, r_rad_s, phi_rad) * RAD2DEG if len(q_rad_s) else q_rad_s * RAD2DEG
+    return euler_pitch_rates(q_rad_s, r_rad_s, phi_rad) * RAD2DEG
 
 
 def _signals_from_raw(

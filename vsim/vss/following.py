@@ -837,6 +837,17 @@ def euler_pitch_rate(q_rad_s: float, r_rad_s: float, phi_rad: float) -> float:
 
 
 @jit
+def euler_pitch_rates(q_rad_s: np.ndarray, r_rad_s: np.ndarray, phi_rad: np.ndarray
+                      ) -> np.ndarray:
+    """:func:`euler_pitch_rate` sample by sample (a run's history), rad/s; arrays of
+    one length."""
+    out = np.empty(len(q_rad_s))
+    for i in range(len(out)):
+        out[i] = euler_pitch_rate(q_rad_s[i], r_rad_s[i], phi_rad[i])
+    return out
+
+
+@jit
 def pitch_command(theta_err_rad: float, q_err_rad_s: float, delta_ff_rad: float,
                   P: np.ndarray, S: np.ndarray) -> float:
     """Elevator command (absolute, rad) for this step; advances the integral in ``S``.
