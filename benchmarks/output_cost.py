@@ -11,7 +11,9 @@ Two parts:
    machine may be loaded by others: beside each pair of runs, bare JSBSim stepping of
    the B26 at 120 Hz (no vsim, the issue's "about 1/1000") is timed in this process,
    and the per-second cost is also given as a ratio to it (goal: under 1000/700 =
-   1.43 x bare), which load moves less than the seconds themselves.
+   1.43 x bare), which load moves less than the seconds themselves. The scenario's
+   own host stepped alone (its trim, wind and turbulence: JSBSim's work in the run)
+   is timed too: the run's cost over it is vsim's.
 2. **a campaign worker's memory** (``--memory N``): ``N`` runs of ``--memory-duration``
    seconds in one process through ``run_scenario_to_dir`` (what a Dask worker calls),
    the resident set after each; the slope (MiB a run, least squares over runs 2..N) is
@@ -89,6 +91,33 @@ def bare_jsbsim_s_per_s(seconds: float = 30.0, dt_s: float = 1.0 / 120.0) -> flo
     return best / seconds
 
 
+def scenario_host_s_per_s(scenario: str, seconds: float = 30.0) -> float:
+    """Wall time of the scenario's own host stepped alone, s per second flown (best of 3).
+
+    JSBSim's share of what a run steps: the host vsim flies, trimmed at the
+    scenario's condition, in its wind and turbulence (JSBSim's gust model runs every
+    step), held at its trim's commands, with no reads or laws. The difference to
+    :func:`bare_jsbsim_s_per_s` is JSBSim's own cost of the scenario's air and
+    configuration; the difference to a run's per-second cost is vsim's.
+    """
+    sys.path.insert(0, str(ROOT))
+    from vsim.sim.runner import prepare
+    from vsim.sim.scenario import load_scenario
+
+    st = prepare(load_scenario(ROOT / scenario))
+    host, trim = st.host, st.trim
+    best = float("inf")
+    for _ in range(3):
+        host.reset()
+        host.command(trim.elevator_rad, trim.aileron_rad, trim.rudder_rad, trim.throttle)
+        step = host.step
+        t0 = time.perf_counter()
+        for _ in range(int(round(seconds / st.dt_s))):
+            step()
+        best = min(best, time.perf_counter() - t0)
+    return best / seconds
+
+
 def folder_bytes(out: Path) -> dict[str, int]:
     """Bytes of each file of a run folder."""
     return {p.name: p.stat().st_size for p in sorted(out.iterdir()) if p.is_file()}
@@ -106,11 +135,12 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     same way.
     """
     best: dict[float, float] = {}
-    bare, slopes = [], []
+    bare, own, slopes = [], [], []
     (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
             bare.append(bare_jsbsim_s_per_s())
+            own.append(scenario_host_s_per_s(scenario))
             wall: dict[float, float] = {}
             for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
@@ -134,6 +164,11 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
           f"{np.median(slopes):.5f} s, {np.median(ratios):.2f} x the pair's bare JSBSim "
           f"(pairs {ratios.min():.2f}..{ratios.max():.2f}; quartiles "
           f"{np.percentile(ratios, 25):.2f}..{np.percentile(ratios, 75):.2f})")
+    own_ratios = np.array(slopes) / np.array(own)
+    print(f"the scenario's host stepped alone (its trim, wind and turbulence): "
+          f"{min(own):.5f} s a second flown, {min(own) / ref:.2f} x bare; each further "
+          f"second flown, median of pairs: {np.median(own_ratios):.2f} x it "
+          f"(pairs {own_ratios.min():.2f}..{own_ratios.max():.2f})")
     print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
 
