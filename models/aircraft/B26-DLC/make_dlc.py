@@ -115,7 +115,7 @@ def _poly(name: str, description: str, ref: list[str], b: float, c: float) -> st
           </sum>
         </product>
       </function>
-"""
+"""  # noqa: E501 (the XML as JSBSim reads it, one element a line)
 
 
 def _linear(name: str, description: str, ref: list[str], prop: str | None, k: float) -> str:
@@ -257,7 +257,7 @@ def _sfg_induced() -> str:
           <value> {SFG_CD2:.4f} </value>
         </product>
       </function>
-"""
+"""  # noqa: E501 (the XML as JSBSim reads it, one element a line)
 
 
 HEADER = """<!--
