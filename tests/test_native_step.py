@@ -261,12 +261,13 @@ def test_the_compiled_reads_are_the_hosts_reads_to_the_bit() -> None:
     assert abs(g[0]) > 0.0  # a gust felt, not calm air
 
 
-@pytest.mark.parametrize("name", ["read", "gust", "command"])
+@pytest.mark.parametrize("name", ["read", "gust", "command", "command_surfaces"])
 @pytest.mark.parametrize("on", ["class", "object"])
 def test_a_host_whose_frame_io_is_replaced_gets_no_compiled_frame(monkeypatch, name, on
                                                                    ) -> None:
-    """A host whose ``read``, ``gust`` or ``command`` is not its class's own (a spy on the
-    class or on the object) gets no compiled frame: the loop calls what it was given."""
+    """A host whose ``read``, ``gust``, ``command`` or the ``command_surfaces`` that
+    ``command`` calls is not its class's own (a spy on the class or on the object) gets
+    no compiled frame: the loop calls what it was given."""
     from vsim.host import jsbsim_host
 
     monkeypatch.delenv("VSIM_NATIVE_STEP", raising=False)
@@ -322,3 +323,44 @@ def test_a_watched_approach_is_fed_every_row_through_the_compiled_frames(monkeyp
     assert len(watch.t) > 70 and np.array_equal(sent, th.t_s[:len(sent)])
     assert len(th) - len(sent) < 8  # all but the rows after the last tap
     assert np.array_equal(np.concatenate(watch.theta), th["host/theta_deg"][:len(sent)])
+
+
+@pytest.mark.parametrize("name", ["_read_now", "_set_throttle", "_gust_side"])
+def test_a_host_whose_bound_reader_or_writer_is_replaced_gets_no_compiled_frame(
+        monkeypatch, name) -> None:
+    """``read`` calls the reader the host bound, ``command`` its throttle writer and
+    ``gust`` its side-gust reader: one replaced on the object is what the loop calls,
+    every frame, and the compiled frame stands in for none of them."""
+    monkeypatch.delenv("VSIM_NATIVE_STEP", raising=False)
+    sc = load_scenario(ILS, duration_s=2.0)
+    st = runner.prepare(sc)
+    st.host.gust()  # the side-gust reader bound, as the first frame would
+    own = getattr(st.host, name)
+    calls: list[int] = []
+
+    def spy(*args):  # noqa: ANN002, ANN202
+        calls.append(1)
+        return own(*args)
+
+    setattr(st.host, name, spy)
+    assert st.host.native_frame_handles() is None
+    runner.run(sc, setup=st)
+    assert len(calls) >= 60  # every frame of the 2 s (30 Hz): through Python
+
+
+def test_a_subclass_with_its_own_reader_gets_no_compiled_frame(monkeypatch) -> None:
+    """A subclass's ``_reader`` (what binds ``read``'s body) is not the class's own: no
+    compiled frame, whose reads are the class's."""
+    from vsim.host import jsbsim_host
+
+    monkeypatch.delenv("VSIM_NATIVE_STEP", raising=False)
+    st = runner.prepare(load_scenario(ILS, duration_s=2.0))
+    assert st.host.native_frame_handles() is not None
+
+    class Offset(jsbsim_host.Host):
+        def _reader(self):  # noqa: ANN202
+            return super()._reader()
+
+    st.host.__class__ = Offset
+    assert st.host.native_frame_handles() is None
+

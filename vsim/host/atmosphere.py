@@ -142,8 +142,9 @@ class Atmosphere:
             Side gust, ft/s; roll and yaw gust rates, rad/s.
         """
         read = getattr(self, "_gust_side", None)
-        if read is None:  # bound once: it is read every frame
-            read = self._gust_side = _side_gust_reader(self._gust_getters())
+        if read is None:  # bound once: it is read every frame (and kept as bound)
+            read = self._gust_side = self._bound_gust_side = _side_gust_reader(
+                self._gust_getters())
         return read()
 
     def _gust_getters(self) -> tuple[Callable[[], float], ...]:

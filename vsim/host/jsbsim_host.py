@@ -117,7 +117,7 @@ class _ReaderRef:
     def __set__(self, obj: Any, value: Any) -> None:
         obj.__dict__[self.key] = value
         if "_read_now" in obj.__dict__:  # the nodes are bound: bind the reader anew
-            obj._read_now = obj._reader()
+            obj._read_now = obj._bound_read = obj._reader()
 
 
 class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
@@ -268,9 +268,11 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         self._thrust_getters = [nd.get_double_value for nd in self._thrust_nodes]
         self._surface_getters = [nd.get_double_value for nd in self._surface_nodes]
         self._command_setters = [nd.set_double_value for nd in self._command_nodes]
-        self._set_throttle = _throttle_writer(
+        # each also kept as bound here: native_frame_handles stands in for these, not
+        # for a replacement set on the object
+        self._set_throttle = self._bound_throttle = _throttle_writer(
             tuple(nd.set_double_value for nd in self._throttle_nodes))
-        self._read_now = self._reader()
+        self._read_now = self._bound_read = self._reader()
         # _pin's ten initial-condition writes, in its order: the engine balance pins the
         # airframe at every one of its steps (about 9,000 a run), where a lookup by name
         # cost as much as JSBSim's own work
@@ -544,13 +546,12 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
 
         What :meth:`native_inner_handles` gives, and :meth:`read`'s, :meth:`gust`'s and
         :meth:`command`'s nodes: the frame's outer step, its measurements and its gust
-        made from compiled code too. None where the inner handles are, or where
-        :meth:`read`, :meth:`gust` or :meth:`command` is not this class's own (on a
-        subclass or the object). The references are the reader's now: a trim, a wind or
+        made from compiled code too. None where the inner handles are None, or where
+        anything those three go through is not this class's own as bound
+        (:func:`_own_frame_io`). The references are the reader's now: a trim, a wind or
         a probe after this call is not seen (none comes while the loop flies).
         """
-        if any(getattr(getattr(self, name), "__func__", None) is not own
-               for name, own in _OWN_FRAME_IO.items()) or self.native_inner_handles() is None:
+        if not _own_frame_io(self) or self.native_inner_handles() is None:
             return None
         from vsim.host.native import frame_handles
 
@@ -619,6 +620,24 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
 
 #: :meth:`Host.inner_io` as written: what :meth:`Host.native_inner_handles` stands in for.
 _OWN_INNER_IO = Host.inner_io
-#: What :meth:`Host.native_frame_handles` stands in for, as written.
-_OWN_FRAME_IO = {"read": Host.read, "gust": Host.gust, "command": Host.command,
-                 "_gust_getters": Host._gust_getters}
+#: What :meth:`Host.native_frame_handles` stands in for, as written: the methods
+#: :meth:`Host.read`, :meth:`Host.gust` and :meth:`Host.command` are and call.
+_OWN_FRAME_IO = {"read": Host.read, "_reader": Host._reader, "gust": Host.gust,
+                 "_gust_getters": Host._gust_getters, "command": Host.command,
+                 "command_surfaces": Host.command_surfaces}
+
+
+def _own_frame_io(host: Host) -> bool:
+    """Whether ``host`` reads, feels its gust and takes commands through this class's own
+    code: each of :data:`_OWN_FRAME_IO` this class's function bound to ``host`` (not a
+    subclass's, not one set on the object or bound to another host), and its reader
+    and throttle writer the ones it bound itself."""
+    for name, own in _OWN_FRAME_IO.items():
+        bound = getattr(host, name)
+        if (getattr(bound, "__func__", None) is not own
+                or getattr(bound, "__self__", None) is not host):
+            return False
+    d = host.__dict__
+    return (d.get("_read_now") is d.get("_bound_read") is not None
+            and d.get("_set_throttle") is d.get("_bound_throttle") is not None
+            and d.get("_gust_side") is d.get("_bound_gust_side"))
