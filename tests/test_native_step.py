@@ -364,3 +364,36 @@ def test_a_subclass_with_its_own_reader_gets_no_compiled_frame(monkeypatch) -> N
     st.host.__class__ = Offset
     assert st.host.native_frame_handles() is None
 
+
+def test_a_run_stopped_by_the_ground_ends_alike_across_the_compiled_batches(monkeypatch
+                                                                            ) -> None:
+    """The ground floor raised to 2,000 ft (the approach starts 2,488 ft above the
+    ground and passes 2,000 ft about 34 s in): a flagged frame stops the run mid-batch
+    (batches of 7 frames here, so a hundred batch ends come before it).
+    The compiled and the Python run stop at the same frame with the same failure and
+    events, every row the same bits."""
+    from vsim.sim.kernels import loop
+
+    pack = loop.pack
+
+    def high_floor(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        arrays = pack(*args, **kwargs)
+        arrays["P"][loop.R_FLOOR_FT] = 2000.0
+        return arrays
+
+    monkeypatch.setattr(loop, "pack", high_floor)
+    monkeypatch.setattr(loop, "BATCH_FRAMES", 7)
+    calls: list[int] = []
+    _counting(monkeypatch, "native_frames", calls)
+    flown = {}
+    for switch in ("1", "0"):
+        monkeypatch.setenv("VSIM_NATIVE_STEP", switch)
+        flown[switch] = runner.run(load_scenario(ILS, duration_s=60.0))
+    th, th_py = flown["1"], flown["0"]
+    assert not th.complete and th.failure == th_py.failure
+    assert "ground_contact" in [e.kind for e in th.events]
+    assert [(e.t_s, e.kind) for e in th.events] == [(e.t_s, e.kind) for e in th_py.events]
+    _same(th, th_py)
+    assert 900 < len(th) < 1200  # stopped at 30-40 s
+    # the compiled frames ran every row's kernel, and the stopping frame's (no row)
+    assert len(calls) == len(th) + 1

@@ -1166,8 +1166,8 @@ def _native_frame(host: Any, n_in: int, python_parts: tuple[Any, ...], host_gust
 
 
 #: Frames :func:`native_frames` flies at most before Python runs again (30 s flown at
-#: 30 Hz, about 25 ms): a Ctrl-C, which Python sees only between its own operations,
-#: stops the run within that.
+#: 30 Hz, 25-35 ms on the ILS approach): a Ctrl-C, which Python sees only between its
+#: own operations, stops the run within that.
 BATCH_FRAMES = 900
 
 
@@ -1204,6 +1204,8 @@ def _fly_native(host: Any, arrays: dict[str, Any], n_frames: int, dt_frame: floa
             rows = k
             if k >= n_frames:
                 break
+            if not flags and k != tap_at:  # a batch's end: the next one flies frame k
+                continue
             t_s = k * dt_frame
             if not flags:  # the tap's frame: its kernel here
                 flags, de, ail, rud, thr = frame(k, t_s, m, W, I)
