@@ -37,6 +37,9 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+# first: it names numba's cache folder by the loop's sources, this file's among them,
+# before any function here is decorated (vsim.core.compiled)
+import vsim.core.compiled  # noqa: F401
 from vsim.core.units import G_FPS2
 
 #: JSBSim's exported C++ functions and virtual tables the compiled loop calls or checks.
