@@ -91,8 +91,9 @@ def test_a_stored_history_saves_the_columns_it_was_narrowed_to(tmp_path):
     distance of 60,000 ft on a 1-ft grid (float32 within 1e-5 of its range: 0.6 ft)
     stays float32 in the file (a second narrowing would make it int32: the
     same values, another type); its values are read-only (a write would leave the
-    file behind them); a signal replaced after is narrowed anew; a pickle (to the
-    recording's process) carries no second copy."""
+    file behind them), a float64 column the stored one, not the source's; a signal
+    replaced after is narrowed anew; a pickle (to the recording's process) carries no
+    second copy. A plain ``as_stored`` (a user's, vsim.run's) stays writable."""
     import pickle
 
     import pyarrow.parquet as pq
@@ -102,12 +103,16 @@ def test_a_stored_history_saves_the_columns_it_was_narrowed_to(tmp_path):
     t = np.arange(0.0, 300.0, 1 / 30)
     dist = 65000.0 - 200.0 * t + 0.3 * np.sin(t)  # ft: the grid rounds it to whole feet
     assert stored_column(dist).dtype == np.float32
-    th = TimeHistory(t, {"ils/dist_to_threshold_ft": dist, "host/theta_deg": np.sin(t)})
-    stored = th.as_stored()
+    gain = np.full(t.size, 0.123456789)  # kept float64: stored_column hands it back
+    th = TimeHistory(t, {"ils/dist_to_threshold_ft": dist, "host/theta_deg": np.sin(t),
+                         "vss/k_theta": gain})
+    assert th.as_stored()["host/theta_deg"].flags.writeable  # a user's copy: writable
+    stored = th.as_stored(for_saving=True)
     assert stored_column(stored["ils/dist_to_threshold_ft"]).dtype == np.int32  # twice
     with pytest.raises(ValueError):
         stored["host/theta_deg"][0] = 1.0
     stored.signals["host/theta_deg"] = np.cos(t)  # replaced: narrowed again
+    th["vss/k_theta"][:] = 9.0  # the source changed after: not the stored history's
     path = stored.save(tmp_path)
     schema = pq.read_schema(path)
     assert schema.field("ils/dist_to_threshold_ft").type == "float"  # float32, once
@@ -116,6 +121,7 @@ def test_a_stored_history_saves_the_columns_it_was_narrowed_to(tmp_path):
                                   stored["ils/dist_to_threshold_ft"])
     np.testing.assert_array_equal(back["host/theta_deg"],
                                   stored_column(np.cos(t)).astype(float))
+    assert np.all(back["vss/k_theta"] == 0.123456789)
     assert "_narrow" not in pickle.loads(pickle.dumps(stored)).__dict__
     assert len(pickle.dumps(stored)) < 1.1 * len(pickle.dumps(th))
 

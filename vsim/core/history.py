@@ -134,21 +134,28 @@ class TimeHistory:
         """Events of one kind, in time order."""
         return [e for e in self.events if e.kind == kind]
 
-    def as_stored(self) -> TimeHistory:
+    def as_stored(self, for_saving: bool = False) -> TimeHistory:
         """This history as :meth:`save` stores it and :meth:`load` reads it back.
 
         Each signal rounded through the type the file keeps it in (float32, an
         integer, or float64: :func:`stored_column`), so metrics computed from it equal
         those ``vsim report`` computes from the saved file.
+
+        Parameters
+        ----------
+        for_saving : bool
+            Also keep the narrow columns for :meth:`save` to write as they are (what a
+            run folder does: the history narrowed once, not again when saved). Its
+            signals are then read-only, so no write leaves the file behind them.
         """
         narrow = {k: stored_column(v) for k, v in self.signals.items()}
-        th = TimeHistory(self.t_s, {k: _read_only(v.astype(float)) for k, v in narrow.items()},
+        th = TimeHistory(self.t_s, {k: v.astype(float) for k, v in narrow.items()},
                          list(self.events), self.meta, self.complete, self.failure)
-        # what save writes, kept with the very arrays it was widened to (read-only: a
-        # signal replaced after is narrowed again): a history is narrowed once, and the
-        # file holds the values these metrics are computed from (narrowing twice may
-        # store a grid's whole numbers as integers: the same values, another type)
-        th._narrow = {k: (th.signals[k], v) for k, v in narrow.items()}
+        if for_saving:
+            # each kept with the very array it was widened to (a signal replaced after
+            # is narrowed again); narrowing twice may store a grid's whole numbers as
+            # integers: the same values, another type than these metrics were taken from
+            th._narrow = {k: _kept(th.signals[k], narrow[k]) for k in narrow}
         return th
 
     def save(self, path: str | Path) -> Path:
@@ -351,9 +358,12 @@ def stored_column(values: np.ndarray) -> np.ndarray:
     return grid if _max_error(grid, v, finite) <= tol else single
 
 
-def _read_only(values: np.ndarray) -> np.ndarray:
-    values.setflags(write=False)
-    return values
+def _kept(wide: np.ndarray, narrow: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(wide, what save writes for it)``, ``wide`` made read-only: a float64 column
+    is ``wide`` itself (``stored_column`` hands a float64 input back as it is: the
+    source history's array, which may still change)."""
+    wide.setflags(write=False)
+    return wide, (wide if narrow.dtype == np.float64 else narrow)
 
 
 def quantized(values: np.ndarray, tol: float) -> np.ndarray:

@@ -137,7 +137,8 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
     from vsim.outputs.write import estimate_output_bytes, log_written, write_outputs
 
     folder = stage.begin()
-    th = th.as_stored()  # the metrics of the history as saved: vsim report gives the same
+    # the metrics of the history as saved: vsim report gives the same
+    th = th.as_stored(for_saving=True)
     ensure_free_space(folder, estimate_output_bytes(
         th, recording=scenario.recording, report=scenario.report,
         recording_rate_hz=scenario.recording_rate_hz))
