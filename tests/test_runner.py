@@ -161,3 +161,5 @@ def test_pitch_rate_is_compared_as_the_hosts_euler_rate(forced):
     want = np.array([euler_pitch_rate(a, b, c) for a, b, c in zip(q, r, phi, strict=True)])
     assert np.array_equal(host_theta_dot_deg_s(q, r, phi), want * RAD2DEG)
     assert host_theta_dot_deg_s(q[:0], r[:0], phi[:0]).shape == (0,)
+    with pytest.raises(ValueError, match="different lengths"):
+        host_theta_dot_deg_s(q, r[:2], phi[:1])

@@ -840,7 +840,9 @@ def euler_pitch_rate(q_rad_s: float, r_rad_s: float, phi_rad: float) -> float:
 def euler_pitch_rates(q_rad_s: np.ndarray, r_rad_s: np.ndarray, phi_rad: np.ndarray
                       ) -> np.ndarray:
     """:func:`euler_pitch_rate` sample by sample (a run's history), rad/s; arrays of
-    one length."""
+    one length (a ValueError otherwise)."""
+    if len(r_rad_s) != len(q_rad_s) or len(phi_rad) != len(q_rad_s):
+        raise ValueError("euler_pitch_rates: q, r and phi of different lengths")
     out = np.empty(len(q_rad_s))
     for i in range(len(out)):
         out[i] = euler_pitch_rate(q_rad_s[i], r_rad_s[i], phi_rad[i])
