@@ -375,8 +375,6 @@ def _warm_up(figures: bool) -> None:
     from vsim.core.figures import new_figure
 
     new_figure(1.0, 1.0)
-    # the traces' compiled simplification: its machine code loaded now, not on a figure
-    vsim.outputs.report.simplified(np.arange(3.0), np.zeros(3), 0.2)
 
 
 if __name__ == "__main__":

@@ -37,7 +37,6 @@ from vsim.core.labels import (
 )
 from vsim.core.run_meta import DESIGNED_AT_START, RunMeta
 from vsim.core.runfolder import REPORT_FILE, write_bytes_whole, written_whole
-from vsim.outputs.polyline import simplified_indices
 
 MODEL_STYLE = {"color": "#1f77b4", "lw": 1.4, "label": "model (C-5A computer)"}
 #: the legend's name of each model airplane (``meta.long_model``, ``meta.lat_model``)
@@ -224,9 +223,12 @@ SIMPLIFY_PX = 0.2
 
 
 def simplified(x: np.ndarray, y: np.ndarray, tol: float) -> np.ndarray:
-    """Indices of the vertices of a polyline that draws within ``tol`` of ``(x, y)``:
-    Douglas-Peucker at ``tol`` pixels, peaks kept exactly
-    (:func:`vsim.outputs.polyline.simplified_indices`, compiled).
+    """Indices of the vertices of a polyline that draws within ``tol`` of ``(x, y)``.
+
+    Douglas-Peucker, every segment of a level split at once: a segment keeps the
+    vertex farthest from it (vertically, which is never less than the perpendicular
+    distance) while that is over ``tol``. The first and last vertex and the largest
+    and smallest ``y`` are always kept, so a peak is drawn where it is, exactly.
 
     Parameters
     ----------
@@ -235,8 +237,31 @@ def simplified(x: np.ndarray, y: np.ndarray, tol: float) -> np.ndarray:
     tol : float
         Pixels.
     """
-    return simplified_indices(np.ascontiguousarray(x, dtype=float),
-                              np.ascontiguousarray(y, dtype=float), float(tol))
+    n = len(x)
+    keep = np.zeros(n, dtype=bool)
+    if n <= 2:
+        return np.arange(n)
+    keep[[0, n - 1, int(np.argmax(y)), int(np.argmin(y))]] = True
+    idx = np.arange(n)
+    while True:
+        kept = np.flatnonzero(keep)
+        seg = np.searchsorted(kept, idx, side="right") - 1
+        a = kept[np.minimum(seg, len(kept) - 2)]
+        b = kept[np.minimum(seg, len(kept) - 2) + 1]
+        span = x[b] - x[a]
+        frac = np.divide(x - x[a], span, out=np.zeros(n), where=span > 0)
+        dev = np.abs(y - (y[a] + frac * (y[b] - y[a])))
+        dev[keep] = 0.0
+        worst = np.maximum.reduceat(dev, kept[:-1])
+        split = worst > tol
+        if not split.any():
+            return kept
+        # the first vertex of each segment to split that is its farthest
+        hit = (dev == worst[np.minimum(seg, len(kept) - 2)]) & split[np.minimum(seg, len(kept) - 2)]
+        hit &= ~keep
+        first = np.flatnonzero(hit)
+        _, one = np.unique(seg[first], return_index=True)
+        keep[first[one]] = True
 
 
 def _words(name: str) -> str:
