@@ -44,21 +44,30 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def process_wall_s(scenario: str, duration_s: float, out: Path) -> float:
-    """Wall time of one ``vsim run`` process, s (every output written).
+def process_wall_s(scenario: str, duration_s: float, out: Path,
+                   cpu: list[float] | None = None) -> float:
+    """Wall time of one ``vsim run`` process, s (every output written); ``cpu`` gets its
+    CPU time, s (user and system, the recording's child included: it is waited for).
 
     The process may write its bytecode cache, as an installed vsim's does (pip compiles
     it; an editable install writes it on the first import): with
     ``PYTHONDONTWRITEBYTECODE`` set in the caller's environment, every run recompiled
     vsim's own modules from source, 0.5-0.6 s of each, which no user's run pays twice.
     """
+    import resource
+
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     env.pop("PYTHONDONTWRITEBYTECODE", None)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "vsim", "run", scenario, "--out", str(out),
                     "--duration", f"{duration_s:g}"], check=True, env=env, cwd=ROOT,
                    stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if cpu is not None:
+        cpu.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+    return wall
 
 
 def bare_jsbsim_s_per_s(seconds: float = 30.0, dt_s: float = 1.0 / 120.0) -> float:
@@ -135,21 +144,25 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     same way.
     """
     best: dict[float, float] = {}
-    bare, own, slopes = [], [], []
+    bare, own, slopes, cpu_slopes = [], [], [], []
     (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
             bare.append(bare_jsbsim_s_per_s())
             own.append(scenario_host_s_per_s(scenario))
             wall: dict[float, float] = {}
+            cpu: dict[float, float] = {}
             for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
-                wall[d] = process_wall_s(scenario, d, out)
+                used: list[float] = []
+                wall[d] = process_wall_s(scenario, d, out, used)
+                cpu[d] = used[0]
                 best[d] = min(best.get(d, float("inf")), wall[d])
                 print(f"  {d:7.1f} s flown: {wall[d]:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
                       flush=True)
             slopes.append((wall[d2] - wall[d1]) / (d2 - d1))
+            cpu_slopes.append((cpu[d2] - cpu[d1]) / (d2 - d1))
     slope = (best[d2] - best[d1]) / (d2 - d1)
     fixed = best[d1] - d1 * slope
     ref = min(bare)
@@ -169,6 +182,11 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
           f"{min(own):.5f} s a second flown, {min(own) / ref:.2f} x bare; each further "
           f"second flown, median of pairs: {np.median(own_ratios):.2f} x it "
           f"(pairs {own_ratios.min():.2f}..{own_ratios.max():.2f})")
+    cpu_ratios = np.array(cpu_slopes) / np.array(bare)
+    print(f"CPU time (both processes, which a loaded machine moves less than wall time) "
+          f"each further second flown, median of pairs: {np.median(cpu_slopes):.5f} s, "
+          f"{np.median(cpu_ratios):.2f} x the pair's bare JSBSim "
+          f"(pairs {cpu_ratios.min():.2f}..{cpu_ratios.max():.2f})")
     print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
 
