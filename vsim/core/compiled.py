@@ -33,7 +33,7 @@ _SOURCES = ("sim/kernels/*.py", "sim/frame.py", "core/compiled.py", "core/flight
             "vss/sensors.py", "vss/following.py", "vss/safety.py", "targets/aileron_lag.py",
             "vss/feel.py", "vss/linkage.py", "vss/direct.py",
             "vss/wing_leveler.py", "vss/six_dof_law.py", "vss/lateral_follow.py",
-            "host/protocol.py", "host/native.py")
+            "host/protocol.py", "host/native.py", "host/read_math.py")
 
 
 def cache_dir() -> Path:

@@ -12,6 +12,7 @@ from collections.abc import Callable
 import numpy as np
 
 from vsim.core.errors import VsimError
+from vsim.host import read_math
 
 #: Turbulence severity names -> JSBSim's MIL-F-8785C probability-of-exceedance index
 #: (FGWinds.h: 3 = light, 1e-2; 4 = moderate, 1e-3; 6 = severe, 1e-5).
@@ -192,19 +193,11 @@ def _side_gust_reader(getters: tuple[Callable[[], float], ...]
     against 0.96 us with the getters called through a generator each time.
     """
     g_tn, g_te, g_td, g_wn, g_we, g_wd, g_p, g_r, g_phi, g_theta, g_psi = getters
-    cos, sin = math.cos, math.sin
+    side_gust = read_math.side_gust
 
     def read() -> tuple[float, float, float]:
-        tn, te, td, wn, we, wd = g_tn(), g_te(), g_td(), g_wn(), g_we(), g_wd()
-        p_turb, r_turb, phi, theta, psi = g_p(), g_r(), g_phi(), g_theta(), g_psi()
-        # the body y row of the NED-to-body direction cosines (3-2-1), in scalars: a 3x3
-        # array there cost the ILS loop a fifth of its speed
-        cf, sf = cos(phi), sin(phi)
-        st_ = sin(theta)
-        cp, sp = cos(psi), sin(psi)
-        w_y = ((sf * st_ * cp - cf * sp) * (tn - wn) + (sf * st_ * sp + cf * cp) * (te - we)
-               + sf * cos(theta) * (td - wd))
-        return -w_y, -p_turb, -r_turb
+        return side_gust(g_tn(), g_te(), g_td(), g_wn(), g_we(), g_wd(), g_p(), g_r(),
+                         g_phi(), g_theta(), g_psi())
 
     return read
 

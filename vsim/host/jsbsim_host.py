@@ -22,7 +22,6 @@ Two kinds of aircraft load through :class:`Host`:
 
 from __future__ import annotations
 
-import math
 import struct
 from collections.abc import Callable
 from typing import Any
@@ -31,7 +30,7 @@ import numpy as np
 
 from vsim.core.errors import VsimError
 from vsim.core.flight import MEASUREMENTS, FlightCondition, Trim
-from vsim.core.units import G_FPS2
+from vsim.host import read_math
 from vsim.host.atmosphere import Atmosphere
 from vsim.host.engines import EngineBalance
 from vsim.host.linearize import Linearization
@@ -51,8 +50,6 @@ from vsim.host.probe import SurfaceProbe, _invert
 from vsim.host.protocol import ForceControls, ForceServo, LateralServos
 from vsim.host.servos import jsbsim_lateral_servos
 from vsim.host.trim import Trimming
-
-_TWO_PI = 2.0 * math.pi
 
 
 def _thrust_sum(getters: list[Callable[[], float]]) -> Callable[[], float]:
@@ -80,8 +77,10 @@ def _throttle_writer(setters: tuple[Callable[[float], None], ...]
     """The throttle written to every engine, clipped to 0..1: :meth:`Host.command`'s and
     :meth:`Host.servo_io`'s one writer."""
 
+    clipped = read_math.clipped_throttle
+
     def set_throttle(throttle: float) -> None:
-        th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
+        th = clipped(throttle)
         for set_one in setters:
             set_one(th)
 
@@ -390,7 +389,9 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         buf = self._buf
         view = memoryview(buf)  # pack_into reaches a memoryview's memory faster than numpy's
         pack_into = self._pack_into
-        remainder = math.remainder
+        heading, load_factor, north, east = (
+            read_math.heading_rad, read_math.load_factor_change_g, read_math.north_ft,
+            read_math.east_ft)
         psi_ref, r_ft, nz_trim = self._psi_ref, self._radius_ft, self._nz_trim
         lat0, lon0, cos_lat0 = self._lat0, self._lon0, self._cos_lat0
 
@@ -398,10 +399,9 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
             pack_into(
                 view, 0,
                 g_theta(), g_q(), g_alpha(), g_beta(), g_p(), g_r(), g_phi(),
-                psi_ref + remainder(g_psi() - psi_ref, _TWO_PI), g_vt(), g_gamma(),
-                g_hdot(), -g_fz() / (g_m() * G_FPS2) - nz_trim, g_h(), g_hagl(),
-                (g_lat() - lat0) * r_ft,
-                remainder(g_lon() - lon0, _TWO_PI) * r_ft * cos_lat0,
+                heading(g_psi(), psi_ref), g_vt(), g_gamma(), g_hdot(),
+                load_factor(g_fz(), g_m(), nz_trim), g_h(), g_hagl(),
+                north(g_lat(), lat0, r_ft), east(g_lon(), lon0, r_ft, cos_lat0),
                 thrust(), get_e(), get_a(), get_r(), g_qdot(), g_throttle(), g_ny(), g_pdot(),
                 g_rdot(),
             )

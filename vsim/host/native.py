@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import math
 import os
 from collections.abc import Sequence
 from typing import Any
@@ -35,12 +34,12 @@ from typing import Any
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, register_jitable
 
 # first: it names numba's cache folder by the loop's sources, this file's among them,
 # before any function here is decorated (vsim.core.compiled)
 import vsim.core.compiled  # noqa: F401
-from vsim.core.units import G_FPS2
+from vsim.host import read_math as rm
 
 #: JSBSim's exported C++ functions and virtual tables the compiled loop calls or checks.
 _RUN = "_ZN6JSBSim9FGFDMExec3RunEv"  # bool JSBSim::FGFDMExec::Run()
@@ -240,43 +239,35 @@ def node_set(typingctx: Any, fn: Any, this: Any, value: Any) -> Any:
 #: them: the trim's heading (rad), the earth's radius (ft), the trim's load factor, its
 #: latitude and longitude (rad) and the latitude's cosine.
 R_PSI, R_RADIUS, R_NZ, R_LAT, R_LON, R_COS_LAT, R_SIZE = range(7)
-_TWO_PI = 2.0 * math.pi
 
-
-@njit(cache=True)
-def remainder(x: float, y: float) -> float:
-    """``math.remainder(x, y)``, which numba lacks: ``x - n y`` for the integer ``n``
-    nearest ``x / y`` (the even one on a tie), exact (an IEEE remainder is always
-    representable), so the same bits as Python's for finite ``x`` and ``y != 0``; a NaN
-    for an infinite ``x`` (Python raises)."""
-    ax, ay = abs(x), abs(y)
-    m = np.fmod(ax, ay)  # numba has no math.fmod
-    c = ay - m
-    if m < c:
-        r = m
-    elif m > c:
-        r = -c
-    else:  # a tie: the even multiple
-        r = m - 2.0 * np.fmod(0.5 * (ax - m), ay)
-    return math.copysign(1.0, x) * r
+# the host's read math (vsim.host.read_math), compiled: the Python reads call the same
+# functions as they are; the one they call among themselves is made callable here
+register_jitable(rm.ieee_remainder)
+remainder = njit(cache=True)(rm.ieee_remainder)
+_heading = njit(cache=True)(rm.heading_rad)
+_load_factor = njit(cache=True)(rm.load_factor_change_g)
+_north = njit(cache=True)(rm.north_ft)
+_east = njit(cache=True)(rm.east_ft)
+_throttle = njit(cache=True)(rm.clipped_throttle)
+_side_gust = njit(cache=True)(rm.side_gust)
 
 
 @njit(cache=True)
 def read_measured(H: np.ndarray, R: np.ndarray, m: np.ndarray) -> None:
     """:meth:`vsim.host.jsbsim_host.Host.read` made from the compiled loop: the same
-    nodes (:func:`frame_handles`), the same sums, into ``m`` (the host's buffer)."""
+    nodes (:func:`frame_handles`), the same :mod:`vsim.host.read_math`, into ``m`` (the
+    host's buffer)."""
     get, a = H[H_GET], H_MEASURED
     for i in range(7):  # theta, q, alpha, beta, p, r, phi
         m[i] = node_get(get, H[a + i])
-    psi_ref, r_ft = R[R_PSI], R[R_RADIUS]
-    m[7] = psi_ref + remainder(node_get(get, H[a + 7]) - psi_ref, _TWO_PI)
+    m[7] = _heading(node_get(get, H[a + 7]), R[R_PSI])
     for i in range(8, 11):  # vt, gamma, h-dot
         m[i] = node_get(get, H[a + i])
-    m[11] = -node_get(get, H[a + 20]) / (node_get(get, H[a + 21]) * G_FPS2) - R[R_NZ]
+    m[11] = _load_factor(node_get(get, H[a + 20]), node_get(get, H[a + 21]), R[R_NZ])
     m[12] = node_get(get, H[a + 11])  # h
     m[13] = node_get(get, H[a + 12])  # h above ground
-    m[14] = (node_get(get, H[a + 13]) - R[R_LAT]) * r_ft
-    m[15] = remainder(node_get(get, H[a + 14]) - R[R_LON], _TWO_PI) * r_ft * R[R_COS_LAT]
+    m[14] = _north(node_get(get, H[a + 13]), R[R_LAT], R[R_RADIUS])
+    m[15] = _east(node_get(get, H[a + 14]), R[R_LON], R[R_RADIUS], R[R_COS_LAT])
     n_eng = H[H_ENGINES]
     thrust = 0.0
     for i in range(n_eng):
@@ -293,20 +284,13 @@ def read_measured(H: np.ndarray, R: np.ndarray, m: np.ndarray) -> None:
 @njit(cache=True)
 def read_side_gust(H: np.ndarray, g: np.ndarray) -> None:
     """:meth:`vsim.host.atmosphere.Atmosphere.gust` made from the compiled loop, into
-    ``g`` (v_g ft/s, p_g, r_g rad/s): the same nodes, the same products in its order."""
+    ``g`` (v_g ft/s, p_g, r_g rad/s): the same nodes, :func:`vsim.host.read_math.side_gust`."""
     get, a = H[H_GET], H_GUST
     tn, te, td = node_get(get, H[a]), node_get(get, H[a + 1]), node_get(get, H[a + 2])
     wn, we, wd = node_get(get, H[a + 3]), node_get(get, H[a + 4]), node_get(get, H[a + 5])
     p_turb, r_turb = node_get(get, H[a + 6]), node_get(get, H[a + 7])
     phi, theta, psi = node_get(get, H[a + 8]), node_get(get, H[a + 9]), node_get(get, H[a + 10])
-    cf, sf = math.cos(phi), math.sin(phi)
-    st_ = math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    w_y = ((sf * st_ * cp - cf * sp) * (tn - wn) + (sf * st_ * sp + cf * cp) * (te - we)
-           + sf * math.cos(theta) * (td - wd))
-    g[0] = -w_y
-    g[1] = -p_turb
-    g[2] = -r_turb
+    g[0], g[1], g[2] = _side_gust(tn, te, td, wn, we, wd, p_turb, r_turb, phi, theta, psi)
 
 
 @njit(cache=True)
@@ -318,7 +302,7 @@ def command_frame(H: np.ndarray, elevator_rad: float, aileron_rad: float, rudder
     node_set(put, H[w], elevator_rad)
     node_set(put, H[w + 1], aileron_rad)
     node_set(put, H[w + 2], rudder_rad)
-    th = 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)
+    th = _throttle(throttle)
     n_eng = H[H_ENGINES]
     for i in range(n_eng):
         node_set(put, H[H_THRUST + n_eng + i], th)
