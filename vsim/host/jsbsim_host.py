@@ -530,15 +530,22 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         loop is then what the loop calls), or no such way on this machine. The
         addresses keep nothing alive: only for the loop that flies this host.
         """
-        # the bound inner_io the loop would call: replaced on the class or the instance,
-        # what it hands on is what the loop must call
-        if not self.native or getattr(self.inner_io, "__func__", None) is not _OWN_INNER_IO:
+        if not self._own_native_inner_io():
             return None
         from vsim.host.native import inner_handles
 
+        return inner_handles(self._fdm, self._inner_read_nodes(), self._command_nodes)
+
+    def _own_native_inner_io(self) -> bool:
+        """A native host whose :meth:`inner_io` is this class's own: the bound one the
+        loop would call, replaced on the class or the instance, hands on what the loop
+        must call."""
+        return self.native and getattr(self.inner_io, "__func__", None) is _OWN_INNER_IO
+
+    def _inner_read_nodes(self) -> list[Any]:
+        """:meth:`inner_io`'s six read nodes: theta, q, beta, p, r, phi."""
         g = self._read_nodes  # theta, q, alpha, beta, p, r, phi, ...
-        return inner_handles(self._fdm, [g[0], g[1], g[3], g[4], g[5], g[6]],
-                             self._command_nodes)
+        return [g[0], g[1], g[3], g[4], g[5], g[6]]
 
     def native_frame_handles(self) -> tuple[np.ndarray, np.ndarray] | None:
         """A whole frame's JSBSim calls as addresses for the compiled loop, and the read's
@@ -551,14 +558,13 @@ class Host(SurfaceProbe, Trimming, EngineBalance, Atmosphere, Linearization):
         (:func:`_own_frame_io`). The references are the reader's now: a trim, a wind or
         a probe after this call is not seen (none comes while the loop flies).
         """
-        if not _own_frame_io(self) or self.native_inner_handles() is None:
+        if not (self._own_native_inner_io() and _own_frame_io(self)):
             return None
         from vsim.host.native import frame_handles
 
-        g = self._read_nodes
         gust = tuple(get.__self__ for get in self._gust_getters())
-        handles = frame_handles(self._fdm, [g[0], g[1], g[3], g[4], g[5], g[6]],
-                                self._command_nodes, g, self._surface_nodes, gust,
+        handles = frame_handles(self._fdm, self._inner_read_nodes(), self._command_nodes,
+                                self._read_nodes, self._surface_nodes, gust,
                                 self._thrust_nodes, self._throttle_nodes)
         if handles is None:
             return None
