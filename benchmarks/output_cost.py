@@ -110,21 +110,15 @@ def scenario_host_s_per_s(scenario: str, seconds: float = 30.0) -> float:
     configuration; the difference to a run's per-second cost is vsim's.
     """
     sys.path.insert(0, str(ROOT))
+    from loop_rate import bare_rate  # benchmarks/: the loop's own bare reference
+
     from vsim.sim.runner import prepare
     from vsim.sim.scenario import load_scenario
 
     st = prepare(load_scenario(ROOT / scenario))
-    host, trim = st.host, st.trim
-    best = float("inf")
-    for _ in range(3):
-        host.reset()
-        host.command(trim.elevator_rad, trim.aileron_rad, trim.rudder_rad, trim.throttle)
-        step = host.step
-        t0 = time.perf_counter()
-        for _ in range(int(round(seconds / st.dt_s))):
-            step()
-        best = min(best, time.perf_counter() - t0)
-    return best / seconds
+    n_steps = int(round(seconds / st.dt_s))
+    steps_per_s = max(bare_rate(st.host, n_steps, st.trim) for _ in range(3))
+    return 1.0 / (steps_per_s * st.dt_s)
 
 
 def folder_bytes(out: Path) -> dict[str, int]:
