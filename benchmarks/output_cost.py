@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -44,10 +45,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 
 
+#: The line ``vsim -v run`` logs as its loop ends, with the loop's own wall time, s.
+LOOP_ENDED = re.compile(r"loop ended at t = .* wall ([0-9.]+) s")
+
+
 def process_wall_s(scenario: str, duration_s: float, out: Path,
-                   cpu: list[float] | None = None) -> float:
+                   cpu: list[float] | None = None, loop: list[float] | None = None) -> float:
     """Wall time of one ``vsim run`` process, s (every output written); ``cpu`` gets its
-    CPU time, s (user and system, the recording's child included: it is waited for).
+    CPU time, s (user and system, the recording's child included: it is waited for),
+    ``loop`` the wall time of its flight loop alone, s (its ``-v`` log).
 
     The process may write its bytecode cache, as an installed vsim's does (pip compiles
     it; an editable install writes it on the first import): with
@@ -60,10 +66,13 @@ def process_wall_s(scenario: str, duration_s: float, out: Path,
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "vsim", "run", scenario, "--out", str(out),
-                    "--duration", f"{duration_s:g}"], check=True, env=env, cwd=ROOT,
-                   stdout=subprocess.DEVNULL)
+    done = subprocess.run([sys.executable, "-m", "vsim", "-v", "run", scenario, "--out",
+                           str(out), "--duration", f"{duration_s:g}"], check=True, env=env,
+                          cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
+    if loop is not None:
+        found = LOOP_ENDED.search(done.stderr)
+        loop.append(float(found.group(1)) if found else float("nan"))
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if cpu is not None:
         cpu.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
@@ -138,7 +147,7 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     same way.
     """
     best: dict[float, float] = {}
-    bare, own, slopes, cpu_slopes = [], [], [], []
+    bare, own, slopes, cpu_slopes, loop_slopes = [], [], [], [], []
     (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
@@ -146,17 +155,20 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
             own.append(scenario_host_s_per_s(scenario))
             wall: dict[float, float] = {}
             cpu: dict[float, float] = {}
+            loop: dict[float, float] = {}
             for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
                 used: list[float] = []
-                wall[d] = process_wall_s(scenario, d, out, used)
-                cpu[d] = used[0]
+                flown: list[float] = []
+                wall[d] = process_wall_s(scenario, d, out, used, flown)
+                cpu[d], loop[d] = used[0], flown[0]
                 best[d] = min(best.get(d, float("inf")), wall[d])
                 print(f"  {d:7.1f} s flown: {wall[d]:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
                       flush=True)
             slopes.append((wall[d2] - wall[d1]) / (d2 - d1))
             cpu_slopes.append((cpu[d2] - cpu[d1]) / (d2 - d1))
+            loop_slopes.append((loop[d2] - loop[d1]) / (d2 - d1))
     slope = (best[d2] - best[d1]) / (d2 - d1)
     fixed = best[d1] - d1 * slope
     ref = min(bare)
@@ -176,6 +188,14 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
           f"{min(own):.5f} s a second flown, {min(own) / ref:.2f} x bare; each further "
           f"second flown, median of pairs: {np.median(own_ratios):.2f} x it "
           f"(pairs {own_ratios.min():.2f}..{own_ratios.max():.2f})")
+    loop_ratios = np.array(loop_slopes) / np.array(bare)
+    rest_ratios = ratios - loop_ratios
+    print(f"of which the flight loop (its own wall time, the -v log): median of pairs "
+          f"{np.median(loop_ratios):.2f} x bare (pairs {loop_ratios.min():.2f}.."
+          f"{loop_ratios.max():.2f}); the rest (the history, metrics, recording and report "
+          f"after it): {np.median(rest_ratios):.2f} x (pairs {rest_ratios.min():.2f}.."
+          f"{rest_ratios.max():.2f}). The goal leaves "
+          f"{1000 / 700 - np.median(loop_ratios):.2f} x bare for everything after the loop")
     cpu_ratios = np.array(cpu_slopes) / np.array(bare)
     print(f"CPU time (both processes, which a loaded machine moves less than wall time) "
           f"each further second flown, median of pairs: {np.median(cpu_slopes):.5f} s, "

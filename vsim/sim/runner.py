@@ -854,7 +854,7 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
         event(clock[0], "failure", failure)
     wall_s = time.perf_counter() - wall0  # the loop's, not the history's assembly
     log.debug(f"loop ended at t = {clock[0]:.2f} s: {len(t_log)} frames logged, "
-              f"wall {wall_s:.2f} s"
+              f"wall {wall_s:.3f} s"
               + (f" ({failure})" if failure else ""))
     gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
     th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
