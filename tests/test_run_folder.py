@@ -274,6 +274,64 @@ def test_ctrl_c_while_the_outputs_are_written_marks_the_run_and_names_what_is_mi
     assert main(["report", str(out)]) == 0  # what was missing, written from the history
 
 
+def test_ctrl_c_before_the_history_was_written_still_keeps_the_flight(
+        tmp_path, capsys, monkeypatch):
+    """The history is written once the recording's child has the run (it is no longer the
+    first file): a stop that comes before it, as the verdicts are taken, still leaves
+    the flight in the folder, and ``vsim report`` writes the rest from it."""
+    import vsim.outputs.write
+
+    def ctrl_c(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(vsim.outputs.write, "_metrics_and_verdicts", ctrl_c)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
+    line = _one_line(capsys)
+    assert str(out) in line and "metrics" in line
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False and sorted(doc["files"]) == ["history.parquet"]
+    assert {"recording.rrd", "report.html"} <= set(doc["missing_outputs"])
+    assert _leftovers(tmp_path) == []
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 0
+    assert (out / "report.html").exists() and (out / "recording.rrd").exists()
+
+
+@pytest.mark.parametrize("apart", [False, True], ids=["recording_here", "recording_apart"])
+def test_the_history_is_written_while_the_recordings_child_records(tmp_path, monkeypatch,
+                                                                   apart):
+    """The child's recording and figures end a run's critical path: the child is sent the
+    run before this process spends its time writing the history file (with the
+    recording written here, the history still comes first)."""
+    import vsim.cli.run
+    import vsim.outputs.recording
+    import vsim.outputs.recording_child
+    from vsim.core.history import TimeHistory
+
+    order: list[str] = []
+
+    def spy(name, real):
+        def call(*args, **kwargs):
+            order.append(name)
+            return real(*args, **kwargs)
+        return call
+
+    monkeypatch.setattr(TimeHistory, "save", spy("history", TimeHistory.save))
+    child = vsim.outputs.recording_child.RecordingChild
+    monkeypatch.setattr(child, "__init__", spy("child", child.__init__))
+    monkeypatch.setattr(vsim.outputs.recording, "write_recording",
+                        spy("recording", vsim.outputs.recording.write_recording))
+    monkeypatch.setattr(vsim.cli.run, "RECORDING_APART", apart)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+    assert order == (["child", "history"] if apart else ["history", "recording"])
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is True
+    assert {"history.parquet", "recording.rrd", "report.html"} <= set(doc["files"])
+
+
 @pytest.mark.slow  # a `vsim run` process, 4.5 s; Ctrl-C's path is test_interrupt's
 def test_sigterm_stops_a_run_like_ctrl_c_and_exits_143(tmp_path):
     scen = (ROOT / "scenarios" / "ils_standard.toml")

@@ -8,7 +8,7 @@ What ``vsim run`` and every campaign run call. The folder is written through
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -127,14 +127,14 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
                recording_apart: bool = False) -> dict[str, Any]:
     """Write ``th`` and its outputs into the stage and swap it in; a stop midway is kept.
 
-    A Ctrl-C while the outputs are written keeps what is whole (the history, any
-    output finished), with a ``metrics.json`` saying ``complete: false`` and which
-    outputs are missing, and raises :class:`RunInterrupted` naming them.
+    A Ctrl-C while the outputs are written keeps what is whole (the history, written
+    then if the stop came before it; any output finished), with a ``metrics.json``
+    saying ``complete: false`` and which outputs are missing, and raises
+    :class:`RunInterrupted` naming them. The history is written once the recording's
+    child has the run (:func:`vsim.outputs.write.write_outputs`' ``save_history``).
     """
-    import time
-
-    from vsim.core.runfolder import HISTORY_FILE, ensure_free_space
-    from vsim.outputs.write import estimate_output_bytes, log_written, write_outputs
+    from vsim.core.runfolder import ensure_free_space
+    from vsim.outputs.write import estimate_output_bytes, write_outputs
 
     folder = stage.begin()
     # the metrics of the history as saved: vsim report gives the same
@@ -142,20 +142,19 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
     ensure_free_space(folder, estimate_output_bytes(
         th, recording=scenario.recording, report=scenario.report,
         recording_rate_hz=scenario.recording_rate_hz))
+    save_history = _history_saver(th, folder)
     try:
-        t0 = time.perf_counter()
-        th.save(folder)
-        log_written(folder / HISTORY_FILE, t0)
         metrics = write_outputs(th, folder, recording=scenario.recording,
                                 report=scenario.report,
                                 recording_rate_hz=scenario.recording_rate_hz,
-                                recording_apart=recording_apart)
+                                recording_apart=recording_apart, save_history=save_history)
     except KeyboardInterrupt:
         from vsim.core.runfolder import HISTORY_FILE, METRICS_FILE, signals_deferred
 
         if (folder / METRICS_FILE).exists():  # written last: the outputs are whole
             return _commit_whole(stage, folder)
         with signals_deferred():  # a second Ctrl-C must not cut the marking short
+            save_history()  # a stop before the history was written still keeps the flight
             missing = _mark_cut(folder, th, scenario)
             if (folder / HISTORY_FILE).exists():
                 stage.commit()
@@ -163,6 +162,28 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
         raise RunInterrupted(cut, stage.shown if stage.committed else None, missing) from None
     _commit(stage)
     return metrics
+
+
+def _history_saver(th: TimeHistory, folder: Path) -> Callable[[], None]:
+    """A call that writes ``th`` to ``folder``'s history file once (again: nothing).
+
+    :func:`vsim.outputs.write.write_outputs` calls it once the recording's child has the
+    run; a stop before that calls it too, so a cut run folder always keeps its flight.
+    """
+    import time
+
+    from vsim.core.runfolder import HISTORY_FILE
+    from vsim.outputs.write import log_written
+
+    written: list[Path] = []
+
+    def save() -> None:
+        if not written:
+            t0 = time.perf_counter()
+            written.append(th.save(folder))
+            log_written(folder / HISTORY_FILE, t0)
+
+    return save
 
 
 def _commit_whole(stage: Any, folder: Path) -> dict[str, Any]:

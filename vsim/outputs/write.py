@@ -12,7 +12,7 @@ import json
 import logging
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -224,6 +224,7 @@ def write_outputs(
     report: bool = True,
     recording_rate_hz: float | None | str = "default",
     recording_apart: bool = False,
+    save_history: Callable[[], object] | None = None,
 ) -> dict[str, Any]:
     """Write metrics.json, recording.rrd and report.html for one run.
 
@@ -260,6 +261,11 @@ def write_outputs(
         Write the recording in a child process while this one draws the report
         (:mod:`vsim.outputs.recording_child`): the same file, and this process never
         holds a Rerun stream (what a campaign worker, flying run after run, asks).
+    save_history : callable, optional
+        Writes the run's history file (a run folder's): called once the recording's
+        child has the run, so that the child records while this process saves (the
+        child's recording and figures are the end of a run's critical path), or before
+        the views when there is no child.
 
     Returns
     -------
@@ -277,7 +283,8 @@ def write_outputs(
     _count_frequency_rows(flat, freq_rows)
     timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
                            recording=recording, report=report,
-                           recording_rate_hz=recording_rate_hz, apart=recording_apart)
+                           recording_rate_hz=recording_rate_hz, apart=recording_apart,
+                           save_history=save_history)
     _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span, freq_rows)
     return _clean(flat)
 
@@ -382,13 +389,15 @@ def _metrics_and_verdicts(
 def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[dict[str, Any]],
                  chosen: str | None, table_i: Mapping[str, Any] | None, *, recording: bool,
                  report: bool, recording_rate_hz: float | None | str,
-                 apart: bool = False) -> dict[str, float]:
+                 apart: bool = False,
+                 save_history: Callable[[], object] | None = None) -> dict[str, float]:
     """Write the recording and the report as asked; their wall times, s, by file.
 
     ``apart``: the recording by a child process, started first and waited for after the
     report (its time is then from its start to its end, beside the report's); with a
     report too, the child then draws some of its figures while this process draws the
-    others (:class:`vsim.outputs.report.FigureShare`).
+    others (:class:`vsim.outputs.report.FigureShare`). ``save_history``
+    (:func:`write_outputs`') runs once that child has the run, else first.
     """
     timings: dict[str, float] = {}
     child = None
@@ -400,6 +409,8 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
                                rate_hz=_rate_hz(recording_rate_hz),
                                figures_case=chosen if report else False)
     try:
+        if save_history is not None:
+            save_history()
         if recording and not apart:
             from vsim.outputs.recording import write_recording
 
