@@ -89,6 +89,38 @@ def test_every_split_of_the_figures_gives_the_page_one_process_draws(short_appro
     assert share.asked == (first_theirs < 5)  # asked only when it took some
 
 
+def test_this_process_frees_its_figures_before_it_waits_for_the_others(short_approach,
+                                                                       monkeypatch):
+    """The other's figures end a run's critical path: this process collects its own
+    figures' cycles while it waits for them, not after; and the child, which answers
+    first and collects after (``collect=False``), is left its collection."""
+    import gc
+
+    calls: list[str] = []
+    real = gc.collect
+
+    def collect(generation: int = 2) -> int:
+        calls.append(f"collect({generation})")
+        return real(generation)
+
+    monkeypatch.setattr(gc, "collect", collect)
+
+    class Waited(_Split):
+        def drawn(self):
+            calls.append(f"wait, collector {'on' if gc.isenabled() else 'off'}")
+            return super().drawn()
+
+    th = short_approach
+    share = Waited(th, 3)
+    assert gc.isenabled()
+    figures = rep._figures(th, rep._cal_bar_deg(None), share)
+    assert [m for _, m, _, _ in figures] == [m for _, m, _, _ in rep._figures(th, None)]
+    assert calls[:2] == ["collect(1)", "wait, collector on"]
+    calls.clear()
+    rep.draw_taken(th, None, lambda i: i >= 4, collect=False)
+    assert calls == [] and gc.isenabled()
+
+
 def test_each_figure_is_taken_once_by_two_claimants(tmp_path):
     """Taken from both ends, as the run and its child do, every index goes to exactly one,
     and a claims folder removed (the run stopped sharing) takes nothing more."""

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import gc
 import os
 import pickle
 import shutil
@@ -305,11 +306,13 @@ def main() -> int:
         args = pickle.loads(inp.read(int.from_bytes(head, "little")))
         from vsim.core.memory import release_freed_memory
 
-        reply = _write(args)
-        release_freed_memory()
-        data = pickle.dumps(reply)
+        data = pickle.dumps(_write(args))
         out.write(len(data).to_bytes(_HEAD, "little") + data)
         out.flush()
+        # once answered: the parent waits for the answer, not for these
+        del args, data
+        gc.collect(1)  # the figures' objects (draw_taken leaves them to this)
+        release_freed_memory()
     return 0
 
 
@@ -331,7 +334,7 @@ def _write(args: dict[str, Any]) -> tuple[str, str, dict[int, str | None]]:
 
     try:
         return ("ok", "", draw_taken(args["th"], figures["case"],
-                                     FigureClaims(figures["claims"]).take))
+                                     FigureClaims(figures["claims"]).take, collect=False))
     except Exception:  # noqa: BLE001 - the parent draws what was taken, raising it there
         traceback.print_exc()
         return ("ok", "", {})

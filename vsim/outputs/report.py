@@ -76,7 +76,7 @@ TABLE_I_LABELS = (
 
 
 @contextlib.contextmanager
-def _collector_held() -> Iterator[None]:
+def _collector_held(collect: bool = True) -> Iterator[None]:
     """Keep the cyclic garbage collector off while figures are built; then free them.
 
     A figure is tens of thousands of objects in reference cycles, alive while it
@@ -84,7 +84,9 @@ def _collector_held() -> Iterator[None]:
     where only a full collection (of every object in the process: about 0.1 s
     after a run) frees them. Collecting the two young generations once at the
     end frees them for about a third of that. Another thread finishing its own
-    hold first turns collection back on early: slower, never wrong.
+    hold first turns collection back on early: slower, never wrong. ``collect``
+    False: the caller collects them itself (the recording's child, once it has
+    answered: :func:`draw_taken`).
     """
     was_on = gc.isenabled()
     gc.disable()
@@ -93,7 +95,8 @@ def _collector_held() -> Iterator[None]:
     finally:
         if was_on:
             gc.enable()
-            gc.collect(1)
+            if collect:
+                gc.collect(1)
 
 
 def thin_for_plot(
@@ -1487,22 +1490,27 @@ def _figures(
     With ``share``, this process draws figures from the first on while the other takes
     them from the last back (they meet where one finds the next one taken); any the other
     took but did not send (it failed) are drawn here, so its error is raised here too.
+    This process's figures are freed (:func:`_collector_held`) before it waits for the
+    other's, which end a run's critical path.
     """
     sections = _sections(th, bar_deg)
     mine: dict[int, str | None] = {}
-    for i, section in enumerate(sections):
-        if share is not None and not share.take(i):
-            break
-        mine[i] = _markup(section)
+    with _collector_held():
+        for i, section in enumerate(sections):
+            if share is not None and not share.take(i):
+                break
+            mine[i] = _markup(section)
     theirs = share.drawn() if share is not None and len(mine) < len(sections) else {}
-    return tuple(
-        (name, mine[i] if i in mine else theirs[i] if i in theirs else _markup(sections[i]),
-         caption, why_absent)
-        for i, (name, _, caption, why_absent) in enumerate(sections))
+    with _collector_held():
+        unsent = {i: _markup(sections[i]) for i in range(len(sections))
+                  if i not in mine and i not in theirs}
+    drawn = {**mine, **theirs, **unsent}
+    return tuple((name, drawn[i], caption, why_absent)
+                 for i, (name, _, caption, why_absent) in enumerate(sections))
 
 
-def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool]
-               ) -> dict[int, str | None]:
+def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool],
+               collect: bool = True) -> dict[int, str | None]:
     """The report's figures this process takes, from the last one back (the other side of
     :func:`_figures`' ``share``): markup (None: no figure) by index.
 
@@ -1513,10 +1521,13 @@ def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool]
         The test-input case, as :func:`build_report`'s.
     take : callable
         ``take(index)``: True when this process draws that figure; the first False ends.
+    collect : bool
+        Free the figures' objects before returning (:func:`_collector_held`); False: the
+        caller does, once it has sent their markup (the recording's child).
     """
     sections = _sections(th, _cal_bar_deg(case))
     out: dict[int, str | None] = {}
-    with _collector_held():
+    with _collector_held(collect):
         for i in reversed(range(len(sections))):
             if not take(i):
                 break
@@ -1759,9 +1770,7 @@ def _figure_sections_html(th: TimeHistory, case: str | None,
                           share: FigureShare | None = None) -> list[str]:
     """One section per figure, with its caption, or why it is absent."""
     parts = []
-    with _collector_held():
-        figures = _figures(th, _cal_bar_deg(case), share)
-    for name, markup, caption, why_absent in figures:
+    for name, markup, caption, why_absent in _figures(th, _cal_bar_deg(case), share):
         slug = section_slug(name)
         if markup is None:
             if why_absent:
