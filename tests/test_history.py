@@ -122,8 +122,16 @@ def test_a_stored_history_saves_the_columns_it_was_narrowed_to(tmp_path):
     np.testing.assert_array_equal(back["host/theta_deg"],
                                   stored_column(np.cos(t)).astype(float))
     assert np.all(back["vss/k_theta"] == 0.123456789)
-    assert "_narrow" not in pickle.loads(pickle.dumps(stored)).__dict__
-    assert len(pickle.dumps(stored)) < 1.1 * len(pickle.dumps(th))
+    sent = pickle.loads(pickle.dumps(stored))
+    assert "_narrow" not in sent.__dict__
+    for name in stored.names:  # the narrow columns travel, widened to the same bits
+        assert sent[name].dtype == np.float64 and sent[name].flags.writeable
+        assert sent[name].tobytes() == stored[name].tobytes()
+    stored.signals["host/theta_deg"] = np.cos(t) + 0.1  # replaced: travels as it is
+    assert pickle.loads(pickle.dumps(stored))["host/theta_deg"].tobytes() == (
+        (np.cos(t) + 0.1).tobytes())
+    # float32 and an int column for two float64 ones, beside a float64 gain and time
+    assert len(pickle.dumps(th.as_stored(for_saving=True))) < 0.65 * len(pickle.dumps(th))
 
 
 def test_float_signals_stored_on_a_binary_grid_within_their_bar(tmp_path):

@@ -83,8 +83,21 @@ class TimeHistory:
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickled (to the recording's process, a Dask worker's result) without
-        :meth:`as_stored`'s narrow columns: :meth:`save` narrows again where needed."""
-        return {k: v for k, v in self.__dict__.items() if k != "_narrow"}
+        :meth:`as_stored`'s narrow columns (:meth:`save` narrows again where needed);
+        a history narrowed for saving sends each signal as its narrow column instead of
+        its float64 copy (340 s of the main job: 3.8 MB, not 7.7), widened back on arrival
+        (:meth:`__setstate__`) to the same values."""
+        state = {k: v for k, v in self.__dict__.items() if k != "_narrow"}
+        narrow = self.__dict__.get("_narrow", {})
+        state["signals"] = {k: (narrow[k][1] if k in narrow and narrow[k][0] is v else v)
+                            for k, v in self.signals.items()}
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """A pickled history back, each signal float64 as :meth:`as_stored` widened it."""
+        state["signals"] = {k: np.asarray(v, dtype=float)
+                            for k, v in state["signals"].items()}
+        self.__dict__.update(state)
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
