@@ -92,8 +92,8 @@ def test_every_split_of_the_figures_gives_the_page_one_process_draws(short_appro
 def test_this_process_frees_its_figures_before_it_waits_for_the_others(short_approach,
                                                                        monkeypatch):
     """The other's figures end a run's critical path: this process collects its own
-    figures' cycles while it waits for them, not after; and the child, which answers
-    first and collects after (``collect=False``), is left its collection."""
+    figures' cycles while it waits for them, not after; inside a caller's own hold (the
+    child's, until it has answered) the collection is left to the caller."""
     import gc
 
     calls: list[str] = []
@@ -117,8 +117,48 @@ def test_this_process_frees_its_figures_before_it_waits_for_the_others(short_app
     assert [m for _, m, _, _ in figures] == [m for _, m, _, _ in rep._figures(th, None)]
     assert calls[:2] == ["collect(1)", "wait, collector on"]
     calls.clear()
-    rep.draw_taken(th, None, lambda i: i >= 4, collect=False)
-    assert calls == [] and gc.isenabled()
+    gc.disable()
+    try:
+        rep.draw_taken(th, None, lambda i: i >= 4)
+        assert calls == [] and not gc.isenabled()
+    finally:
+        gc.enable()
+
+
+def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, monkeypatch):
+    """The child's answer ends a run's critical path: its collector stays off until the
+    answer is written (an automatic collection of its figures' objects as the answer was
+    pickled took 50-110 ms), and it collects after."""
+    import gc
+    import io
+    import pickle
+    import types
+
+    th = short_approach
+    metrics, rows = run_metrics(th)
+    args = {"th": th, "out_dir": str(tmp_path), "metrics": metrics, "rows": rows,
+            "rate_hz": 10.0, "flown": [], "figures": None}
+    payload = pickle.dumps(args)
+    answers: list[bool] = []
+
+    class Out(io.BytesIO):
+        def write(self, data):
+            answers.append(gc.isenabled())
+            return super().write(data)
+
+    out = Out()
+    monkeypatch.setattr(recording_child.sys, "stdin", types.SimpleNamespace(
+        buffer=io.BytesIO(len(payload).to_bytes(8, "little") + payload)))
+    monkeypatch.setattr(recording_child.sys, "stdout", types.SimpleNamespace(buffer=out))
+    collected: list[bool] = []
+    real = gc.collect
+    monkeypatch.setattr(gc, "collect", lambda gen=2: collected.append(gc.isenabled())
+                        or real(gen))
+    assert recording_child.main() == 0
+    assert answers == [False] and collected and all(collected) and gc.isenabled()
+    head = out.getvalue()[:8]
+    reply = pickle.loads(out.getvalue()[8:8 + int.from_bytes(head, "little")])
+    assert reply[0] == "ok" and (tmp_path / "recording.rrd").stat().st_size > 0
 
 
 def test_each_figure_is_taken_once_by_two_claimants(tmp_path):

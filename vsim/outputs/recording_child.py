@@ -306,12 +306,18 @@ def main() -> int:
         args = pickle.loads(inp.read(int.from_bytes(head, "little")))
         from vsim.core.memory import release_freed_memory
 
-        data = pickle.dumps(_write(args))
-        out.write(len(data).to_bytes(_HEAD, "little") + data)
-        out.flush()
-        # once answered: the parent waits for the answer, not for these
+        # The collector stays off until the parent has its answer: the figures' objects
+        # (a hundred thousand, in cycles) are freed after it, not by an automatic
+        # collection as the answer is pickled (50-110 ms on the run's critical path).
+        gc.disable()
+        try:
+            data = pickle.dumps(_write(args))
+            out.write(len(data).to_bytes(_HEAD, "little") + data)
+            out.flush()
+        finally:
+            gc.enable()
         del args, data
-        gc.collect(1)  # the figures' objects (draw_taken leaves them to this)
+        gc.collect(1)
         release_freed_memory()
     return 0
 
@@ -334,7 +340,7 @@ def _write(args: dict[str, Any]) -> tuple[str, str, dict[int, str | None]]:
 
     try:
         return ("ok", "", draw_taken(args["th"], figures["case"],
-                                     FigureClaims(figures["claims"]).take, collect=False))
+                                     FigureClaims(figures["claims"]).take))
     except Exception:  # noqa: BLE001 - the parent draws what was taken, raising it there
         traceback.print_exc()
         return ("ok", "", {})

@@ -76,7 +76,7 @@ TABLE_I_LABELS = (
 
 
 @contextlib.contextmanager
-def _collector_held(collect: bool = True) -> Iterator[None]:
+def _collector_held() -> Iterator[None]:
     """Keep the cyclic garbage collector off while figures are built; then free them.
 
     A figure is tens of thousands of objects in reference cycles, alive while it
@@ -84,9 +84,9 @@ def _collector_held(collect: bool = True) -> Iterator[None]:
     where only a full collection (of every object in the process: about 0.1 s
     after a run) frees them. Collecting the two young generations once at the
     end frees them for about a third of that. Another thread finishing its own
-    hold first turns collection back on early: slower, never wrong. ``collect``
-    False: the caller collects them itself (the recording's child, once it has
-    answered: :func:`draw_taken`).
+    hold first turns collection back on early: slower, never wrong. Inside a caller's
+    own hold (the collector already off: the recording's child, until it has
+    answered) it leaves the collection to the caller.
     """
     was_on = gc.isenabled()
     gc.disable()
@@ -95,8 +95,7 @@ def _collector_held(collect: bool = True) -> Iterator[None]:
     finally:
         if was_on:
             gc.enable()
-            if collect:
-                gc.collect(1)
+            gc.collect(1)
 
 
 def thin_for_plot(
@@ -1509,8 +1508,8 @@ def _figures(
                  for i, (name, _, caption, why_absent) in enumerate(sections))
 
 
-def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool],
-               collect: bool = True) -> dict[int, str | None]:
+def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool]
+               ) -> dict[int, str | None]:
     """The report's figures this process takes, from the last one back (the other side of
     :func:`_figures`' ``share``): markup (None: no figure) by index.
 
@@ -1521,13 +1520,10 @@ def draw_taken(th: TimeHistory, case: str | None, take: Callable[[int], bool],
         The test-input case, as :func:`build_report`'s.
     take : callable
         ``take(index)``: True when this process draws that figure; the first False ends.
-    collect : bool
-        Free the figures' objects before returning (:func:`_collector_held`); False: the
-        caller does, once it has sent their markup (the recording's child).
     """
     sections = _sections(th, _cal_bar_deg(case))
     out: dict[int, str | None] = {}
-    with _collector_held(collect):
+    with _collector_held():
         for i in reversed(range(len(sections))):
             if not take(i):
                 break
