@@ -361,7 +361,23 @@ def _exit_now(code: int) -> None:
 def _warm_up(figures: bool) -> None:
     """Import what a recording needs before the first one arrives (and with ``figures``
     what the report's figures need): the child is started early (:func:`prestart`), so
-    this runs while the parent still flies."""
+    this runs while the parent still flies.
+
+    The modules' objects live as long as the child: its collector is off while they
+    load, and they are then frozen out of its collections (``gc.freeze``). Its full
+    passes over them as they loaded took 110 ms (a run's child that was still warming
+    up when its run arrived), and each later pass would scan them again.
+    """
+    gc.disable()
+    try:
+        _import_for(figures)
+    finally:
+        gc.freeze()
+        gc.enable()
+
+
+def _import_for(figures: bool) -> None:
+    """The imports of :func:`_warm_up`."""
     import numpy as np
     import pyarrow as pa
 
