@@ -63,3 +63,48 @@ def test_a_profiled_process_exits_normally_so_the_profiler_writes_its_file():
     done = _run("profiled")
     assert done.returncode == 4, done
     assert "atexit ran" in done.stdout
+
+
+def test_a_run_process_keeps_no_collector_and_a_call_in_process_keeps_its_own(tmp_path):
+    """The console script's ``vsim run`` turns the cyclic collector off (its passes over
+    the imports, the setup and the figures cost 0.15-0.25 s, and the exit frees the
+    figures' cycles); ``main([...])`` in a notebook or a test leaves the caller's on."""
+    from vsim.cli.main import main
+
+    code = (
+        "import gc, sys\n"
+        "import vsim.cli.main as m\n"
+        "real = m.exit_without_teardown\n"
+        "def end(code):\n"
+        "    print('collector', 'on' if gc.isenabled() else 'off', flush=True)\n"
+        "    real(code)\n"
+        "m.exit_without_teardown = end\n"
+        "sys.exit(m.main())\n"
+    )
+    scenario = str(ROOT / "scenarios" / "ils_standard.toml")
+    done = subprocess.run(
+        [sys.executable, "-c", code, "run", scenario, "--out", str(tmp_path / "a"),
+         "--duration", "1", "--no-recording"], capture_output=True, text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)}, cwd=ROOT, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[-2:] == ["collector", "off"], done.stdout
+    assert main(["run", scenario, "--out", str(tmp_path / "b"), "--duration", "1",
+                 "--no-recording"]) == 0
+    import gc
+
+    assert gc.isenabled()
+
+
+def test_the_recording_childs_imports_are_frozen_out_of_its_collections():
+    """The child's warm-up loads rerun, pyarrow and pandas with its collector off, then
+    freezes them (``gc.freeze``): no pass scans them again; the collector is back on."""
+    import gc
+
+    from vsim.outputs import recording_child
+
+    gc.unfreeze()
+    try:
+        recording_child._warm_up(False)
+        assert gc.isenabled() and gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
