@@ -299,6 +299,27 @@ def test_ctrl_c_before_the_history_was_written_still_keeps_the_flight(
     assert (out / "report.html").exists() and (out / "recording.rrd").exists()
 
 
+def test_the_recording_time_written_here_is_the_recordings_not_the_historys(
+        tmp_path, monkeypatch):
+    """With the recording written in this process (a live view's run), the history is
+    saved first; metrics.json's recording time starts after it."""
+    import vsim.cli.run
+    from vsim.core.history import TimeHistory
+
+    real = TimeHistory.save
+
+    def slow_save(self, path):
+        time.sleep(1.5)
+        return real(self, path)
+
+    monkeypatch.setattr(TimeHistory, "save", slow_save)
+    monkeypatch.setattr(vsim.cli.run, "RECORDING_APART", False)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 0
+    cost = json.loads((out / "metrics.json").read_text())["output_cost_s"]
+    assert 0.0 < cost["recording_s"] < 1.5
+
+
 @pytest.mark.parametrize("apart", [False, True], ids=["recording_here", "recording_apart"])
 def test_the_history_is_written_while_the_recordings_child_records(tmp_path, monkeypatch,
                                                                    apart):

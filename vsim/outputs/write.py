@@ -2,8 +2,9 @@
 
 ``write_outputs(th, DIR)`` writes ``DIR/metrics.json``, ``DIR/recording.rrd``
 and ``DIR/report.html`` from a finished (or stopped) time history. ``vsim
-run`` calls it after saving ``DIR/history.parquet``; ``vsim report DIR`` calls it
-again from the saved history.
+run`` calls it with the writer of ``DIR/history.parquet`` (``save_history``: once the
+recording's child has the run); ``vsim report DIR`` calls it again from the saved
+history.
 """
 
 from __future__ import annotations
@@ -413,6 +414,8 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
             save_history()
         if recording and not apart:
             from vsim.outputs.recording import write_recording
+
+            t_rec = time.perf_counter()  # the recording's own time, not the history's
 
             write_recording(th, out, metrics=flat, rows=rows, rate_hz=_rate_hz(recording_rate_hz))
             from vsim.core.memory import release_freed_memory
