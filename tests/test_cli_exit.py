@@ -95,16 +95,36 @@ def test_a_run_process_keeps_no_collector_and_a_call_in_process_keeps_its_own(tm
     assert gc.isenabled()
 
 
-def test_the_recording_childs_imports_are_frozen_out_of_its_collections():
-    """The child's warm-up loads rerun, pyarrow and pandas with its collector off, then
-    freezes them (``gc.freeze``): no pass scans them again; the collector is back on."""
+def test_the_recording_childs_imports_are_frozen_out_of_its_collections(monkeypatch):
+    """The child's warm-up loads rerun, pyarrow, pandas and matplotlib with its collector
+    off, then freezes them (``gc.freeze``): no pass scans them again. The collector is
+    back on, and the warm-up's own figure, drawn after the freeze, is still collected."""
     import gc
+    import weakref
 
+    import vsim.core.figures
     from vsim.outputs import recording_child
 
+    seen: list[bool] = []
+    real_import, real_figure = recording_child._import_for, vsim.core.figures.new_figure
+    figures: list[weakref.ref] = []
+
+    def imports(with_figures: bool) -> None:
+        seen.append(gc.isenabled())
+        real_import(with_figures)
+
+    def figure(*args):
+        fig = real_figure(*args)
+        figures.append(weakref.ref(fig))
+        return fig
+
+    monkeypatch.setattr(recording_child, "_import_for", imports)
+    monkeypatch.setattr(vsim.core.figures, "new_figure", figure)
     gc.unfreeze()
     try:
-        recording_child._warm_up(False)
-        assert gc.isenabled() and gc.get_freeze_count() > 0
+        recording_child._warm_up(True)
+        assert seen == [False] and gc.isenabled() and gc.get_freeze_count() > 0
+        gc.collect()
+        assert len(figures) == 1 and figures[0]() is None
     finally:
         gc.unfreeze()

@@ -147,6 +147,8 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
             return super().write(data)
 
     out = Out()
+    # its imports are this process's already; its warm-up would freeze the whole session
+    monkeypatch.setattr(recording_child, "_warm_up", lambda figures: None)
     monkeypatch.setattr(recording_child.sys, "stdin", types.SimpleNamespace(
         buffer=io.BytesIO(len(payload).to_bytes(8, "little") + payload)))
     monkeypatch.setattr(recording_child.sys, "stdout", types.SimpleNamespace(buffer=out))

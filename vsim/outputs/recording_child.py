@@ -366,7 +366,10 @@ def _warm_up(figures: bool) -> None:
     The modules' objects live as long as the child: its collector is off while they
     load, and they are then frozen out of its collections (``gc.freeze``). Its full
     passes over them as they loaded took 110 ms (a run's child that was still warming
-    up when its run arrived), and each later pass would scan them again.
+    up when its run arrived), and each later pass would scan them again. What the
+    imports left in cycles is frozen with them, once a child (about 9,000 objects,
+    found by a collection after ``gc.unfreeze``); the first figure, drawn after, is
+    the collector's as any other.
     """
     gc.disable()
     try:
@@ -374,6 +377,10 @@ def _warm_up(figures: bool) -> None:
     finally:
         gc.freeze()
         gc.enable()
+    if figures:  # matplotlib's first figure (its fonts, its caches), beside the flight
+        from vsim.core.figures import new_figure
+
+        new_figure(1.0, 1.0)
 
 
 def _import_for(figures: bool) -> None:
@@ -396,10 +403,8 @@ def _import_for(figures: bool) -> None:
     if not figures:
         return
     # the report's figures it will share (RecordingChild's figures_case): matplotlib too
+    import vsim.core.figures  # noqa: F401
     import vsim.outputs.report  # noqa: F401
-    from vsim.core.figures import new_figure
-
-    new_figure(1.0, 1.0)
 
 
 if __name__ == "__main__":
