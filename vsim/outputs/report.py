@@ -1500,10 +1500,11 @@ def _figures(
                 break
             mine[i] = _markup(section)
     theirs = share.drawn() if share is not None and len(mine) < len(sections) else {}
-    with _collector_held():
-        unsent = {i: _markup(sections[i]) for i in range(len(sections))
-                  if i not in mine and i not in theirs}
-    drawn = {**mine, **theirs, **unsent}
+    unsent = [i for i in range(len(sections)) if i not in mine and i not in theirs]
+    drawn = {**mine, **theirs}
+    if unsent:
+        with _collector_held():
+            drawn.update({i: _markup(sections[i]) for i in unsent})
     return tuple((name, drawn[i], caption, why_absent)
                  for i, (name, _, caption, why_absent) in enumerate(sections))
 

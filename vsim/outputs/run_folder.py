@@ -168,7 +168,9 @@ def _history_saver(th: TimeHistory, folder: Path) -> Callable[[], None]:
     """A call that writes ``th`` to ``folder``'s history file once (again: nothing).
 
     :func:`vsim.outputs.write.write_outputs` calls it once the recording's child has the
-    run; a stop before that calls it too, so a cut run folder always keeps its flight.
+    run; a stop after the outputs are begun and before that calls it too, so a folder
+    cut then keeps its flight (a full disk then ends the run as the machine's error,
+    exit 1, as the save itself does).
     """
     import time
 
