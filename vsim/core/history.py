@@ -355,14 +355,17 @@ def stored_column(values: np.ndarray) -> np.ndarray:
     """
     v = np.asarray(values, dtype=float)
     finite = np.isfinite(v)
-    if finite.all() and v.size and np.array_equal(v, np.round(v)):
-        for kind in (np.int8, np.int16, np.int32):
-            info = np.iinfo(kind)
-            if info.min <= v.min() and v.max() <= info.max:
-                return v.astype(kind)
     if not finite.any():
-        return v.astype(np.float32)  # NaN and infinities are float32 as they are
-    low, high = float(v[finite].min()), float(v[finite].max())
+        return v.astype(np.float32)  # none, or NaN and infinities: float32 as they are
+    if finite.all():  # every flight signal: its samples as they are, not a masked copy
+        finite = None
+        if np.array_equal(v, np.round(v)):
+            for kind in (np.int8, np.int16, np.int32):
+                info = np.iinfo(kind)
+                if info.min <= v.min() and v.max() <= info.max:
+                    return v.astype(kind)
+    seen = v if finite is None else v[finite]
+    low, high = float(seen.min()), float(seen.max())
     tol = FLOAT32_REL_RANGE * (high - low)
     single = v.astype(np.float32)
     if not (high > low and _max_error(single, v, finite) <= tol):
@@ -393,7 +396,10 @@ def quantized(values: np.ndarray, tol: float) -> np.ndarray:
         return np.round(values / step) * step
 
 
-def _max_error(stored: np.ndarray, values: np.ndarray, finite: np.ndarray) -> float:
+def _max_error(stored: np.ndarray, values: np.ndarray, finite: np.ndarray | None) -> float:
+    """The largest ``|stored - values|`` over the finite samples (``finite`` None: all)."""
+    if finite is None:
+        return float(np.max(np.abs(stored.astype(float) - values)))
     return float(np.max(np.abs(stored[finite].astype(float) - values[finite])))
 
 
