@@ -125,13 +125,20 @@ def test_this_process_frees_its_figures_before_it_waits_for_the_others(short_app
         gc.enable()
 
 
-def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, monkeypatch):
+@pytest.mark.parametrize("input_ends_after_s", [0.0, 2.0], ids=["ends", "stays_open"])
+def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, monkeypatch,
+                                                     input_ends_after_s):
     """The child's answer ends a run's critical path: its collector stays off until the
     answer is written (an automatic collection of its figures' objects as the answer was
-    pickled took 50-110 ms), and it collects after."""
+    pickled took 50-110 ms). Its input ending right after (`vsim run`, which waits for
+    the child to exit) it exits without collecting; its input still open past the
+    grace (a campaign's worker flying its next run), it collects, with the collector on."""
     import gc
     import io
+    import os
     import pickle
+    import threading
+    import time
     import types
 
     th = short_approach
@@ -146,18 +153,40 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
             answers.append(gc.isenabled())
             return super().write(data)
 
+    read_fd, write_fd = os.pipe()
+
+    def parent() -> None:  # a pipe holds 64 KiB: written beside the child's reading
+        with os.fdopen(write_fd, "wb") as w:
+            w.write(len(payload).to_bytes(8, "little") + payload)
+            w.flush()
+            while not answers:
+                time.sleep(0.01)
+            time.sleep(input_ends_after_s)
+
     out = Out()
     # its imports are this process's already; its warm-up would freeze the whole session
     monkeypatch.setattr(recording_child, "_warm_up", lambda figures: None)
-    monkeypatch.setattr(recording_child.sys, "stdin", types.SimpleNamespace(
-        buffer=io.BytesIO(len(payload).to_bytes(8, "little") + payload)))
-    monkeypatch.setattr(recording_child.sys, "stdout", types.SimpleNamespace(buffer=out))
+    monkeypatch.setattr(recording_child, "ANSWER_GRACE_S", 1.0)  # a loaded machine
     collected: list[bool] = []
     real = gc.collect
     monkeypatch.setattr(gc, "collect", lambda gen=2: collected.append(gc.isenabled())
                         or real(gen))
-    assert recording_child.main() == 0
-    assert answers == [False] and collected and all(collected) and gc.isenabled()
+    writer = threading.Thread(target=parent)
+    with os.fdopen(read_fd, "rb") as inp:
+        monkeypatch.setattr(recording_child.sys, "stdin", types.SimpleNamespace(buffer=inp))
+        monkeypatch.setattr(recording_child.sys, "stdout", types.SimpleNamespace(buffer=out))
+        writer.start()
+        try:
+            assert recording_child.main() == 0
+        finally:
+            writer.join()
+            gc_was_on = gc.isenabled()
+            gc.enable()
+    assert answers == [False]
+    if input_ends_after_s:
+        assert collected == [True] and gc_was_on
+    else:
+        assert collected == [] and not gc_was_on  # the exit frees it all
     head = out.getvalue()[:8]
     reply = pickle.loads(out.getvalue()[8:8 + int.from_bytes(head, "little")])
     assert reply[0] == "ok" and (tmp_path / "recording.rrd").stat().st_size > 0

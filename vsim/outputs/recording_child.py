@@ -35,6 +35,7 @@ import errno
 import gc
 import os
 import pickle
+import select
 import shutil
 import subprocess
 import sys
@@ -303,23 +304,52 @@ def main() -> int:
     sys.stdout = sys.stderr  # the answers own standard output
     _warm_up(FIGURES_FLAG in sys.argv[1:])
     while len(head := inp.read(_HEAD)) == _HEAD:
+        if not gc.isenabled():  # a run came within the grace: the last one's garbage first
+            _collect()
         args = pickle.loads(inp.read(int.from_bytes(head, "little")))
-        from vsim.core.memory import release_freed_memory
-
         # The collector stays off until the parent has its answer: the figures' objects
         # (a hundred thousand, in cycles) are freed after it, not by an automatic
         # collection as the answer is pickled (50-110 ms on the run's critical path).
         gc.disable()
-        try:
-            data = pickle.dumps(_write(args))
-            out.write(len(data).to_bytes(_HEAD, "little") + data)
-            out.flush()
-        finally:
-            gc.enable()
+        data = pickle.dumps(_write(args))
+        out.write(len(data).to_bytes(_HEAD, "little") + data)
+        out.flush()
         del args, data
-        gc.collect(1)
-        release_freed_memory()
+        # ... nor before the input ends, when the exit frees them: `vsim run` waits for
+        # this process to exit, and the collection took 60-86 ms. Idle past the grace
+        # (a campaign worker flying its next run), it collects.
+        if not _input_within(inp, ANSWER_GRACE_S):
+            _collect()
     return 0
+
+
+#: How long the child waits, its answer sent, for its input to end (or a next run to
+#: come) before it collects that run's garbage, s: a `vsim run`'s parent closes it
+#: 15-20 ms after the answer.
+ANSWER_GRACE_S = 0.25
+
+
+def _input_within(inp: Any, timeout_s: float) -> bool:
+    """Whether the input has more for the child (a run, or its end) within ``timeout_s``.
+
+    The input is read a whole message at a time and the parent sends the next only
+    after this answer, so nothing of it waits in ``inp``'s buffer: its descriptor says.
+    """
+    try:
+        ready, _, _ = select.select([inp], [], [], timeout_s)
+    except (OSError, ValueError):  # a platform whose select takes no pipes: collect now
+        return False
+    return bool(ready)
+
+
+def _collect() -> None:
+    """Free the last run's garbage: the collector on, the young generations collected,
+    the native heap's freed pages given back."""
+    from vsim.core.memory import release_freed_memory
+
+    gc.enable()
+    gc.collect(1)
+    release_freed_memory()
 
 
 def _write(args: dict[str, Any]) -> tuple[str, str, dict[int, str | None]]:
