@@ -7,8 +7,9 @@ What ``vsim run`` and every campaign run call. The folder is written through
 
 from __future__ import annotations
 
+import functools
 import logging
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -142,7 +143,7 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
     ensure_free_space(folder, estimate_output_bytes(
         th, recording=scenario.recording, report=scenario.report,
         recording_rate_hz=scenario.recording_rate_hz))
-    save_history = _history_saver(th, folder)
+    save_history = functools.partial(_save_history, th, folder)
     try:
         metrics = write_outputs(th, folder, recording=scenario.recording,
                                 report=scenario.report,
@@ -154,7 +155,8 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
         if (folder / METRICS_FILE).exists():  # written last: the outputs are whole
             return _commit_whole(stage, folder)
         with signals_deferred():  # a second Ctrl-C must not cut the marking short
-            save_history()  # a stop before the history was written still keeps the flight
+            if not (folder / HISTORY_FILE).exists():  # a stop before it: the flight kept
+                save_history()
             missing = _mark_cut(folder, th, scenario)
             if (folder / HISTORY_FILE).exists():
                 stage.commit()
@@ -164,28 +166,22 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
     return metrics
 
 
-def _history_saver(th: TimeHistory, folder: Path) -> Callable[[], None]:
-    """A call that writes ``th`` to ``folder``'s history file once (again: nothing).
+def _save_history(th: TimeHistory, folder: Path) -> None:
+    """Write ``th`` to ``folder``'s history file (whole or not at all), and log it.
 
     :func:`vsim.outputs.write.write_outputs` calls it once the recording's child has the
-    run; a stop after the outputs are begun and before that calls it too, so a folder
-    cut then keeps its flight (a full disk then ends the run as the machine's error,
-    exit 1, as the save itself does).
+    run; a stop after the outputs are begun and before the file is there calls it too,
+    so a folder cut then keeps its flight (a full disk then ends the run as the
+    machine's error, exit 1, as the save itself does).
     """
     import time
 
     from vsim.core.runfolder import HISTORY_FILE
     from vsim.outputs.write import log_written
 
-    written: list[Path] = []
-
-    def save() -> None:
-        if not written:
-            t0 = time.perf_counter()
-            written.append(th.save(folder))
-            log_written(folder / HISTORY_FILE, t0)
-
-    return save
+    t0 = time.perf_counter()
+    th.save(folder)
+    log_written(folder / HISTORY_FILE, t0)
 
 
 def _commit_whole(stage: Any, folder: Path) -> dict[str, Any]:
