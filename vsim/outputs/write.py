@@ -402,10 +402,10 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
     """
     timings: dict[str, float] = {}
     child = None
-    t_rec = time.perf_counter()
     if recording and apart:
         from vsim.outputs.recording_child import RecordingChild
 
+        t_rec = time.perf_counter()
         child = RecordingChild(th, out, metrics=flat, rows=rows,
                                rate_hz=_rate_hz(recording_rate_hz),
                                figures_case=chosen if report else False)
@@ -416,7 +416,6 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
             from vsim.outputs.recording import write_recording
 
             t_rec = time.perf_counter()  # the recording's own time, not the history's
-
             write_recording(th, out, metrics=flat, rows=rows, rate_hz=_rate_hz(recording_rate_hz))
             from vsim.core.memory import release_freed_memory
 
