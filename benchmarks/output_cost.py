@@ -39,6 +39,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -49,11 +50,18 @@ ROOT = Path(__file__).resolve().parent.parent
 LOOP_ENDED = re.compile(r"loop ended at t = .* wall ([0-9.]+) s")
 
 
-def process_wall_s(scenario: str, duration_s: float, out: Path,
-                   cpu: list[float] | None = None, loop: list[float] | None = None) -> float:
-    """Wall time of one ``vsim run`` process, s (every output written); ``cpu`` gets its
-    CPU time, s (user and system, the recording's child included: it is waited for),
-    ``loop`` the wall time of its flight loop alone, s (its ``-v`` log).
+class ProcessTimes(NamedTuple):
+    """One ``vsim run`` process's times, s."""
+
+    wall_s: float
+    #: user and system CPU, the recording's child included (it is waited for)
+    cpu_s: float
+    #: its flight loop's own wall time (its ``-v`` log; NaN if the line is missing)
+    loop_s: float
+
+
+def process_times(scenario: str, duration_s: float, out: Path) -> ProcessTimes:
+    """The times of one ``vsim run`` process with every output written.
 
     The process may write its bytecode cache, as an installed vsim's does (pip compiles
     it; an editable install writes it on the first import): with
@@ -70,13 +78,11 @@ def process_wall_s(scenario: str, duration_s: float, out: Path,
                            str(out), "--duration", f"{duration_s:g}"], check=True, env=env,
                           cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
-    if loop is not None:
-        found = LOOP_ENDED.search(done.stderr)
-        loop.append(float(found.group(1)) if found else float("nan"))
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if cpu is not None:
-        cpu.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
-    return wall
+    found = LOOP_ENDED.search(done.stderr)
+    return ProcessTimes(
+        wall, after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime,
+        float(found.group(1)) if found else float("nan"))
 
 
 def bare_jsbsim_s_per_s(seconds: float = 30.0, dt_s: float = 1.0 / 120.0) -> float:
@@ -158,10 +164,7 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
             loop: dict[float, float] = {}
             for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
-                used: list[float] = []
-                flown: list[float] = []
-                wall[d] = process_wall_s(scenario, d, out, used, flown)
-                cpu[d], loop[d] = used[0], flown[0]
+                wall[d], cpu[d], loop[d] = process_times(scenario, d, out)
                 best[d] = min(best.get(d, float("inf")), wall[d])
                 print(f"  {d:7.1f} s flown: {wall[d]:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
@@ -180,29 +183,27 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
           "(goal under 1.43)")
     ratios = np.array(slopes) / np.array(bare)
     print(f"each further second flown (median of {repeat} pairs): "
-          f"{np.median(slopes):.5f} s, {np.median(ratios):.2f} x the pair's bare JSBSim "
-          f"(pairs {ratios.min():.2f}..{ratios.max():.2f}; quartiles "
-          f"{np.percentile(ratios, 25):.2f}..{np.percentile(ratios, 75):.2f})")
-    own_ratios = np.array(slopes) / np.array(own)
+          f"{np.median(slopes):.5f} s, {_spread(ratios)} the pair's bare JSBSim; quartiles "
+          f"{np.percentile(ratios, 25):.2f}..{np.percentile(ratios, 75):.2f}")
     print(f"the scenario's host stepped alone (its trim, wind and turbulence): "
           f"{min(own):.5f} s a second flown, {min(own) / ref:.2f} x bare; each further "
-          f"second flown, median of pairs: {np.median(own_ratios):.2f} x it "
-          f"(pairs {own_ratios.min():.2f}..{own_ratios.max():.2f})")
+          f"second flown, median of pairs: {_spread(np.array(slopes) / np.array(own))} it")
     loop_ratios = np.array(loop_slopes) / np.array(bare)
-    rest_ratios = ratios - loop_ratios
     print(f"of which the flight loop (its own wall time, the -v log): median of pairs "
-          f"{np.median(loop_ratios):.2f} x bare (pairs {loop_ratios.min():.2f}.."
-          f"{loop_ratios.max():.2f}); the rest (the history, metrics, recording and report "
-          f"after it): {np.median(rest_ratios):.2f} x (pairs {rest_ratios.min():.2f}.."
-          f"{rest_ratios.max():.2f}). The goal leaves "
+          f"{_spread(loop_ratios)} bare; the rest (the history, metrics, recording and "
+          f"report after it): {_spread(ratios - loop_ratios)}. The goal leaves "
           f"{1000 / 700 - np.median(loop_ratios):.2f} x bare for everything after the loop")
-    cpu_ratios = np.array(cpu_slopes) / np.array(bare)
     print(f"CPU time (both processes, which a loaded machine moves less than wall time) "
           f"each further second flown, median of pairs: {np.median(cpu_slopes):.5f} s, "
-          f"{np.median(cpu_ratios):.2f} x the pair's bare JSBSim "
-          f"(pairs {cpu_ratios.min():.2f}..{cpu_ratios.max():.2f})")
+          f"{_spread(np.array(cpu_slopes) / np.array(bare))} the pair's bare JSBSim")
     print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
+
+
+def _spread(ratios: np.ndarray) -> str:
+    """``ratios``' median and range, as the report prints each: ``1.39 x (pairs 0.4..2.1)``."""
+    return (f"{np.median(ratios):.2f} x (pairs {np.min(ratios):.2f}.."
+            f"{np.max(ratios):.2f})")
 
 
 def rss_mib(pid: int | str = "self") -> float:
