@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from vsim.core.figures import _short_path, new_figure
-from vsim.outputs.report import _plot, fit_to_pixels, simplified
+from vsim.outputs.report import _plot, fit_to_pixels, simplified, simplified_together
 
 
 def _noisy_run(n: int = 11_065, seed: int = 3) -> tuple[np.ndarray, np.ndarray]:
@@ -50,6 +50,48 @@ def test_simplified_line_within_tolerance_of_every_vertex():
     assert np.max(np.abs(drawn - y)) <= 0.2 + 1e-9
     smooth = simplified(x, 40.0 * np.sin(x / 50.0), 0.2)
     assert len(smooth) < 0.1 * x.size  # a smooth trace needs few vertices
+
+
+def _douglas_peucker(x: np.ndarray, y: np.ndarray, tol: float) -> list[int]:
+    """The textbook recursion, one segment at a time: the reference the levels match."""
+    n = len(x)
+    if n <= 2:
+        return list(range(n))
+    keep = {0, n - 1, int(np.argmax(y)), int(np.argmin(y))}
+    stack = list(zip(sorted(keep)[:-1], sorted(keep)[1:], strict=True))
+    while stack:
+        a, b = stack.pop()
+        best, at = -1.0, -1
+        for i in range(a + 1, b):
+            frac = (x[i] - x[a]) / (x[b] - x[a]) if x[b] > x[a] else 0.0
+            dev = abs(y[i] - (y[a] + frac * (y[b] - y[a])))
+            if dev > best:
+                best, at = dev, i
+        if at >= 0 and best > tol:
+            keep.add(at)
+            stack += [(a, at), (at, b)]
+    return sorted(keep)
+
+
+def test_lines_simplified_together_keep_what_each_keeps_alone():
+    """A figure's traces are simplified in one pass of levels (fit_to_pixels): each keeps
+    the vertices the recursion keeps for it alone, whatever lines sit beside it (a
+    segment running from one line into the next, or a level ended early, would not)."""
+    rng = np.random.default_rng(5)
+    lines = []
+    for n in (0, 1, 2, 3, 40, 700, 1145):
+        x = np.sort(rng.integers(0, n + 1, n)).astype(float) * 0.7  # repeated x: zero spans
+        y = np.cumsum(rng.normal(0.0, 1.0, n)) * rng.uniform(0.05, 4.0)
+        lines.append((x, np.round(y) if n == 40 else y))  # ties of the farthest vertex
+    x = np.arange(1145.0) * 0.75
+    lines.append((x, 30.0 * np.sin(x / 40.0) + rng.normal(0.0, 0.1, x.size)))
+    got = simplified_together(lines, 0.2)
+    assert [len(k) for k in got][:4] == [0, 1, 2, 3]
+    for (x, y), kept in zip(lines, got, strict=True):
+        assert kept.tolist() == _douglas_peucker(x, y, 0.2)
+    assert len(got[-1]) < 0.5 * 1145  # the test's lines do simplify
+    alone = simplified_together(lines[-3:-2], 0.2)[0]
+    assert alone.tolist() == got[-3].tolist()
 
 
 def _vertices(d: str) -> list[tuple[float, float]]:
