@@ -145,7 +145,7 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
     metrics, rows = run_metrics(th)
     args = {"th": th, "out_dir": str(tmp_path), "metrics": metrics, "rows": rows,
             "rate_hz": 10.0, "flown": [], "figures": None}
-    payload = pickle.dumps(args)
+    message = recording_child.Message(args)
     answers: list[bool] = []
 
     class Out(io.BytesIO):
@@ -157,8 +157,7 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
 
     def parent() -> None:  # a pipe holds 64 KiB: written beside the child's reading
         with os.fdopen(write_fd, "wb") as w:
-            w.write(len(payload).to_bytes(8, "little") + payload)
-            w.flush()
+            message.write_to(w)
             while not answers:
                 time.sleep(0.01)
             time.sleep(input_ends_after_s)

@@ -508,3 +508,32 @@ def test_a_prestarted_child_is_used_by_the_next_recording_and_ended_by_close(tmp
     unused = recording_child._threads.process.proc
     recording_child.close()
     assert unused.returncode is not None
+
+
+def test_a_message_to_the_recording_child_carries_its_columns_out_of_band():
+    """The recording's child gets a run's columns beside the pickle, each written from
+    its own memory and read into a buffer of its own (the pickle holds none of their
+    bytes; a strided column, in band): the same values and types on arrival; a message cut
+    off midway (the parent gone) reads as the input's end, not as an error."""
+    import io
+
+    from vsim.outputs.recording_child import Message, read_message
+
+    n = 100_000
+    columns = {"f32": np.linspace(0.0, 1.0, n, dtype=np.float32),
+               "i8": (np.arange(n) % 3).astype(np.int8),
+               "f64": np.sin(np.arange(n, dtype=float)),
+               "strided": np.arange(2.0 * n)[::2]}
+    message = Message({"columns": columns, "name": "run"})
+    assert len(message.buffers) == 3  # the contiguous ones; a strided one goes in band
+    assert len(message.data) < 4096 + columns["strided"].nbytes
+    wire = io.BytesIO()
+    message.write_to(wire)
+    wire.seek(0)
+    got = read_message(wire)
+    assert got["name"] == "run" and read_message(wire) is None
+    for key, value in columns.items():
+        assert got["columns"][key].dtype == value.dtype
+        assert got["columns"][key].tobytes() == value.tobytes()
+    for cut in (5, 20, len(wire.getvalue()) - 1):
+        assert read_message(io.BytesIO(wire.getvalue()[:cut])) is None

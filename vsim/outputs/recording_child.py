@@ -56,6 +56,59 @@ RECORDINGS_PER_CHILD = 20
 
 _HEAD = 8  # bytes of a message's length, little-endian, before its pickle
 
+
+class Message:
+    """A recording's arguments as the child reads them: a pickle whose arrays travel
+    beside it, out of band (pickle protocol 5), each written from its own memory.
+
+    On the wire: the pickle's length, the arrays' count and each array's length (each
+    :data:`_HEAD` bytes, little-endian), the pickle, then the arrays' bytes. In band, a
+    340-s run's 3.8 MB of columns were copied into the pickle and again into the
+    length-prefixed message before they were written, and the child read them into one
+    more copy before unpickling them into their arrays.
+    """
+
+    def __init__(self, args: Mapping[str, Any]) -> None:
+        self.buffers: list[pickle.PickleBuffer] = []
+        self.data = pickle.dumps(dict(args), protocol=5, buffer_callback=self.buffers.append)
+
+    def write_to(self, stream: Any) -> None:
+        """Write the message to ``stream`` (a binary file) and flush it."""
+        views = [b.raw() for b in self.buffers]
+        sizes = [len(self.data), len(views), *(v.nbytes for v in views)]
+        stream.write(b"".join(n.to_bytes(_HEAD, "little") for n in sizes))
+        stream.write(self.data)
+        for view in views:
+            stream.write(view)
+        stream.flush()
+
+
+def read_message(stream: Any) -> dict[str, Any] | None:
+    """The next :class:`Message`'s arguments from ``stream``; None at the input's end."""
+    head = stream.read(2 * _HEAD)
+    if len(head) < 2 * _HEAD:
+        return None
+    size, count = (int.from_bytes(head[i:i + _HEAD], "little") for i in (0, _HEAD))
+    sizes = stream.read(count * _HEAD)
+    data = stream.read(size)
+    buffers = [_read_exactly(stream, int.from_bytes(sizes[i:i + _HEAD], "little"))
+               for i in range(0, count * _HEAD, _HEAD)]
+    if len(sizes) < count * _HEAD or len(data) < size or None in buffers:
+        return None  # the parent went away midway: no recording to write
+    return pickle.loads(data, buffers=buffers)
+
+
+def _read_exactly(stream: Any, n: int) -> bytearray | None:
+    """``n`` bytes of ``stream`` in a buffer of their own (an array's memory); None at its end."""
+    buf = bytearray(n)
+    view, got = memoryview(buf), 0
+    while got < n:
+        part = stream.readinto(view[got:])
+        if not part:
+            return None
+        got += part
+    return buf
+
 _threads = threading.local()
 
 
@@ -78,9 +131,8 @@ class _Process:
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err, env=_child_env())
         self.written = 0
 
-    def send(self, payload: bytes) -> None:
-        self.proc.stdin.write(len(payload).to_bytes(_HEAD, "little") + payload)
-        self.proc.stdin.flush()
+    def send(self, message: Message) -> None:
+        message.write_to(self.proc.stdin)
 
     def receive(self, target: Path) -> dict[int, str | None]:
         """The child's answer: the report's figures it drew (by index); OSError naming
@@ -202,11 +254,10 @@ class RecordingChild:
         self._answer: dict[int, str | None] | OSError | None = None
         self._proc: _Process | None = None
         try:
-            payload = pickle.dumps(
+            payload = Message(
                 {"th": th, "out_dir": str(out_dir), "metrics": dict(metrics or {}),
                  "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz,
-                 "flown": list(flown), "figures": figures},
-                protocol=pickle.HIGHEST_PROTOCOL)
+                 "flown": list(flown), "figures": figures})
             self._proc = _process()
         except BaseException:  # no child to share with: its claims folder goes now
             self._drop_claims()
@@ -303,10 +354,9 @@ def main() -> int:
     inp, out = sys.stdin.buffer, sys.stdout.buffer
     sys.stdout = sys.stderr  # the answers own standard output
     _warm_up(FIGURES_FLAG in sys.argv[1:])
-    while len(head := inp.read(_HEAD)) == _HEAD:
+    while (args := read_message(inp)) is not None:
         if not gc.isenabled():  # a run came within the grace: the last one's garbage first
             _collect()
-        args = pickle.loads(inp.read(int.from_bytes(head, "little")))
         # The collector stays off until the parent has its answer: the figures' objects
         # (a hundred thousand, in cycles) are freed after it, not by an automatic
         # collection as the answer is pickled (50-110 ms on the run's critical path).
