@@ -182,7 +182,7 @@ def test_run_starts_a_recording_child_only_for_a_file_that_records(tmp_path, mon
 
     calls: list[bool] = []  # each start's figures flag (matplotlib in its warm-up)
     monkeypatch.setattr(recording_child, "prestart",
-                        lambda figures=True: calls.append(figures))
+                        lambda figures=True, one_recording=False: calls.append(figures))
     path = write_scenario(tmp_path, STEP_SCENARIO + outputs)
     assert main(["run", str(path), "--out", str(tmp_path / "run"), "--duration", "0.5"]) == 0
     assert bool(calls) is started

@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -508,6 +509,49 @@ def test_a_prestarted_child_is_used_by_the_next_recording_and_ended_by_close(tmp
     unused = recording_child._threads.process.proc
     recording_child.close()
     assert unused.returncode is not None
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_only_a_one_recording_child_keeps_the_pages_the_sdk_frees(monkeypatch):
+    """vsim run's child writes one recording and exits: mimalloc's purge off in it (its
+    pages were faulted in again as the SDK reused them). A child that writes recording
+    after recording (a campaign's, a notebook's) purges them at once; a user's own
+    setting goes to both."""
+    from vsim.core.memory import MIMALLOC_PURGE_ENV
+    from vsim.outputs import recording_child
+
+    def child_purge(**kw) -> str | None:
+        monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+        recording_child.prestart(figures=False, **kw)
+        pid = recording_child._threads.process.proc.pid
+        for _ in range(500):  # until the child has exec'd (before, the environ is ours)
+            if b"recording_child" in open(f"/proc/{pid}/cmdline", "rb").read():
+                break
+            time.sleep(0.01)
+        env = dict(v.split(b"=", 1) for v in
+                   open(f"/proc/{pid}/environ", "rb").read().split(b"\0") if b"=" in v)
+        recording_child.close()
+        value = env.get(MIMALLOC_PURGE_ENV.encode())
+        return None if value is None else value.decode()
+
+    monkeypatch.delenv(MIMALLOC_PURGE_ENV, raising=False)
+    assert child_purge(one_recording=True) == "-1"
+    assert child_purge() is None  # its warm-up sets 0 before rerun loads
+    monkeypatch.setenv(MIMALLOC_PURGE_ENV, "25")
+    assert child_purge(one_recording=True) == child_purge() == "25"
+
+
+def test_vsim_run_prestarts_a_child_for_its_one_recording(tmp_path, monkeypatch):
+    """The command's child is told it writes one recording (and is ended after it)."""
+    from vsim.cli.main import main
+    from vsim.outputs import recording_child
+
+    asked = []
+    monkeypatch.setattr(recording_child, "prestart", lambda **kw: asked.append(kw))
+    assert main(["run", str(SCENARIOS / "ils_standard.toml"), "--out", str(tmp_path / "r"),
+                 "--duration", "1"]) == 0
+    assert asked[0] == {"one_recording": True}  # first; the run folder asks again: a no-op
+    assert (tmp_path / "r" / "recording.rrd").stat().st_size > 0
 
 
 def test_a_message_to_the_recording_child_carries_its_columns_out_of_band():

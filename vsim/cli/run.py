@@ -64,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
 
     apart = RECORDING_APART and not (args.spawn or args.connect)
     if apart and not args.no_recording and _file_records(args.scenario):
-        recording_child.prestart()  # first: its imports beside this process's
+        # first: its imports beside this process's; ended after this run's recording
+        recording_child.prestart(one_recording=True)
     from vsim.analysis.metrics import judged_span, read_run_verdicts
     from vsim.outputs.run_folder import run_scenario_to_dir
 

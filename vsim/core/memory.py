@@ -52,6 +52,9 @@ def release_freed_memory() -> bool:
 
 #: mimalloc's option, read when the Rerun SDK's library loads: purge freed pages at once.
 MIMALLOC_PURGE_ENV = "MIMALLOC_PURGE_DELAY"
+#: Its value that never purges: for a process that exits after one recording
+#: (:func:`vsim.outputs.recording_child.prestart`).
+PURGE_NEVER = "-1"
 
 
 def purge_native_heap_promptly() -> None:

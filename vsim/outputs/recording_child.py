@@ -122,13 +122,15 @@ class _Process:
     ``figures``: it imports what drawing the report's figures needs in its warm-up too
     (matplotlib and the report: 0.3-0.45 s of CPU, about 27 MiB); else on its first
     figure (a child that never draws one, as a campaign's without reports, never does).
+    ``one_recording``: it will write one recording and exit (:func:`prestart`'s).
     """
 
-    def __init__(self, figures: bool = False) -> None:
+    def __init__(self, figures: bool = False, one_recording: bool = False) -> None:
         self.err = tempfile.TemporaryFile()  # a file: a full pipe would stall the child
         self.proc = subprocess.Popen(
             [sys.executable, "-m", __name__, *([FIGURES_FLAG] if figures else [])],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err, env=_child_env())
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err,
+            env=_child_env(one_recording))
         self.written = 0
 
     def send(self, message: Message) -> None:
@@ -166,20 +168,29 @@ class _Process:
         self.proc.wait()
 
 
-def _process(figures: bool = False) -> _Process:
-    """This thread's child, started if it has none (``figures``: :class:`_Process`'s)."""
+def _process(figures: bool = False, one_recording: bool = False) -> _Process:
+    """This thread's child, started if it has none (the flags: :class:`_Process`'s)."""
     proc = getattr(_threads, "process", None)
     if proc is None or proc.proc.poll() is not None:
-        proc = _threads.process = _Process(figures)
+        proc = _threads.process = _Process(figures, one_recording)
     return proc
 
 
-def prestart(figures: bool = True) -> None:
+def prestart(figures: bool = True, one_recording: bool = False) -> None:
     """Start this thread's child now, if it has none, so that its imports (Python, numpy,
     pyarrow, rerun: about 1.2 s of CPU; with ``figures``, matplotlib and the report too)
     run beside the parent's trim and flight instead of after them: ``vsim run`` calls it
-    as soon as its scenario is read."""
-    _process(figures)
+    as soon as its scenario is read.
+
+    ``one_recording``: the caller ends the child (:func:`close`) after one recording, as
+    ``vsim run`` does. Such a child keeps the pages the Rerun SDK frees (mimalloc's
+    ``MIMALLOC_PURGE_DELAY=-1``, unless set) where one that writes recording after
+    recording hands them back at once (:func:`vsim.core.memory.purge_native_heap_promptly`):
+    handed back, each was faulted in again as the SDK reused it: the main job's
+    ``vsim run`` took 84,100 page faults (both processes) at 100 s and 93,900 at 340 s,
+    with them kept 78,000 and 85,100 (at about 3 us each here). Its exit gives them back.
+    """
+    _process(figures, one_recording)
 
 
 def close() -> None:
@@ -341,11 +352,16 @@ class RecordingChild:
             self._claims = None
 
 
-def _child_env() -> dict[str, str]:
-    """The parent's environment, with this vsim first on the child's import path."""
+def _child_env(one_recording: bool = False) -> dict[str, str]:
+    """The parent's environment, with this vsim first on the child's import path (and,
+    for a child of ``one_recording``, mimalloc's purge off unless the user set it)."""
+    from vsim.core.memory import MIMALLOC_PURGE_ENV, PURGE_NEVER
+
     root = str(Path(__file__).resolve().parents[2])
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+    if one_recording:
+        env.setdefault(MIMALLOC_PURGE_ENV, PURGE_NEVER)
     return env
 
 
