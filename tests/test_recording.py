@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -581,3 +582,48 @@ def test_a_message_to_the_recording_child_carries_its_columns_out_of_band():
         assert got["columns"][key].tobytes() == value.tobytes()
     for cut in (5, 20, len(wire.getvalue()) - 1):
         assert read_message(io.BytesIO(wire.getvalue()[:cut])) is None
+
+
+def test_a_stop_midway_through_sending_a_run_ends_the_child(tmp_path, monkeypatch):
+    """Ctrl-C while a run is being written to the child (a notebook's; the child still
+    importing, the pipe full) leaves part of a message in its input: the child is ended
+    then, and the thread's next recording goes to a new one, not read as the rest of the
+    cut message (its columns' bytes are not checked: a recording of the stopped run, in
+    its folder, with the next run's bytes, answered as the next run's)."""
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+
+    class Cut:  # the pipe, written until a Ctrl-C arrives midway through the columns
+        def __init__(self, stream, after: int) -> None:
+            self.stream, self.left = stream, after
+
+        def write(self, data) -> int:
+            data = memoryview(data).cast("B")
+            if len(data) >= self.left:
+                self.stream.write(data[:self.left])
+                self.stream.flush()
+                raise KeyboardInterrupt
+            self.left -= len(data)
+            return self.stream.write(data)
+
+        def flush(self) -> None:
+            self.stream.flush()
+
+    send = recording_child._Process.send
+    monkeypatch.setattr(recording_child._Process, "send",
+                        lambda self, message: message.write_to(Cut(self.proc.stdin, 60_000)))
+    before = set(os.listdir(tempfile.gettempdir()))
+    with pytest.raises(KeyboardInterrupt):
+        recording_child.RecordingChild(approach_history(duration_s=20.0), tmp_path / "a",
+                                       metrics={}, rows=[], rate_hz=None, figures_case=None)
+    assert getattr(recording_child._threads, "process", None) is None  # ended, forgotten
+    assert not {n for n in set(os.listdir(tempfile.gettempdir())) - before
+                if n.startswith("vsim-figures-")}  # its figures' claims folder gone too
+    monkeypatch.setattr(recording_child._Process, "send", send)
+    child = recording_child.RecordingChild(approach_history(duration_s=20.0), tmp_path / "b",
+                                           metrics={}, rows=[], rate_hz=None)
+    verify(child.wait())
+    assert not (tmp_path / "a").exists()
+    recording_child.close()
+

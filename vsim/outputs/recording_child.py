@@ -274,13 +274,21 @@ class RecordingChild:
             self._drop_claims()
             raise
         try:
-            self._proc.send(payload)
-        except OSError:  # it died since its last recording (a Ctrl-C reached it): anew
-            self._proc.kill()
-            _forget(self._proc)
-            self._proc = _process()
-            with contextlib.suppress(OSError):  # dead at its start too: wait() says why
+            try:
                 self._proc.send(payload)
+            except OSError:  # it died since its last recording (a Ctrl-C reached it): anew
+                self._proc.kill()
+                _forget(self._proc)
+                self._proc = _process()
+                with contextlib.suppress(OSError):  # dead at its start too: wait() says why
+                    self._proc.send(payload)
+        except BaseException:
+            # a stop midway (Ctrl-C, the child still importing and the pipe full) leaves
+            # part of the message in its input: the next run's would be read as its rest,
+            # its columns' bytes unchecked (the stopped run's recording written with them,
+            # answered as the next run's), or the child wait for bytes that never come
+            self.stop()
+            raise
 
     def take(self, index: int) -> bool:
         """Whether this process draws report figure ``index`` (the child did not take it)."""
