@@ -627,3 +627,20 @@ def test_a_stop_midway_through_sending_a_run_ends_the_child(tmp_path, monkeypatc
     assert not (tmp_path / "a").exists()
     recording_child.close()
 
+
+def test_vsim_run_ends_its_one_recording_child_whatever_stops_it_after_its_start(
+        tmp_path, monkeypatch):
+    """A stop between the child's start and the run (the run's imports: a Ctrl-C in a
+    notebook, which then runs on) ends the child: else the notebook's next recordings
+    went to it, its freed pages never handed back (MIMALLOC_PURGE_DELAY=-1)."""
+    from vsim.cli.main import main
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+    monkeypatch.setitem(sys.modules, "vsim.outputs.run_folder", None)  # its import fails
+    try:
+        with pytest.raises(ImportError):
+            main(["run", str(SCENARIOS / "ils_standard.toml"), "--out", str(tmp_path / "r")])
+        assert getattr(recording_child._threads, "process", None) is None
+    finally:
+        recording_child.close()

@@ -63,14 +63,14 @@ def run(args: argparse.Namespace) -> int:
     from vsim.outputs import recording_child
 
     apart = RECORDING_APART and not (args.spawn or args.connect)
-    if apart and not args.no_recording and _file_records(args.scenario):
-        # first: its imports beside this process's; ended after this run's recording
-        recording_child.prestart(one_recording=True)
-    from vsim.analysis.metrics import judged_span, read_run_verdicts
-    from vsim.outputs.run_folder import run_scenario_to_dir
+    try:  # the child ended whatever stops this, its imports too (a Ctrl-C in a notebook)
+        if apart and not args.no_recording and _file_records(args.scenario):
+            # first: its imports beside this process's; ended after this run's recording
+            recording_child.prestart(one_recording=True)
+        from vsim.analysis.metrics import judged_span, read_run_verdicts
+        from vsim.outputs.run_folder import run_scenario_to_dir
 
-    live = _live(args)
-    try:
+        live = _live(args)
         metrics = run_scenario_to_dir(
             args.scenario,
             args.out,
