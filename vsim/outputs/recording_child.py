@@ -22,10 +22,10 @@ cost 3.6-4.6 s of CPU instead of 2.3-3.0 (three runs, loaded machine).
 The child is a plain ``python -m vsim.outputs.recording_child`` (not multiprocessing:
 its spawn and forkserver start methods run the parent's ``__main__`` again, which for
 ``python -m vsim`` is the command line itself), one a thread (a Dask worker runs tasks
-on several). It reads each recording's arguments, pickled and length-prefixed, on its
-standard input, calls :func:`vsim.outputs.recording.write_recording` with them and
-answers on its standard output, so the file holds what one written in the parent would
-(tests/test_recording.py).
+on several). It reads each recording's arguments (a :class:`Message`: a pickle, its
+columns beside it) on its standard input, calls
+:func:`vsim.outputs.recording.write_recording` with them and answers on its standard
+output, so the file holds what one written in the parent would (tests/test_recording.py).
 """
 
 from __future__ import annotations
@@ -379,7 +379,7 @@ def main() -> int:
     sys.stdout = sys.stderr  # the answers own standard output
     _warm_up(FIGURES_FLAG in sys.argv[1:])
     while (args := read_message(inp)) is not None:
-        if not gc.isenabled():  # a run came within the grace: the last one's garbage first
+        if not gc.isenabled():  # a run came within the grace: the last one's garbage now
             _collect()
         # The collector stays off until the parent has its answer: the figures' objects
         # (a hundred thousand, in cycles) are freed after it, not by an automatic
