@@ -136,7 +136,6 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
     import gc
     import io
     import os
-    import pickle
     import threading
     import time
     import types
@@ -186,8 +185,7 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
         assert collected == [True] and gc_was_on
     else:
         assert collected == [] and not gc_was_on  # the exit frees it all
-    head = out.getvalue()[:8]
-    reply = pickle.loads(out.getvalue()[8:8 + int.from_bytes(head, "little")])
+    reply = recording_child.read_message(io.BytesIO(out.getvalue()))
     assert reply[0] == "ok" and (tmp_path / "recording.rrd").stat().st_size > 0
 
 

@@ -54,12 +54,13 @@ if TYPE_CHECKING:  # the child reads its input before it imports anything heavy
 #: are at most this many (about 3 MiB each), its start shared by as many runs.
 RECORDINGS_PER_CHILD = 20
 
-_HEAD = 8  # bytes of a message's length, little-endian, before its pickle
+_HEAD = 8  # bytes of each length at the head of a Message, little-endian
 
 
 class Message:
-    """A recording's arguments as the child reads them: a pickle whose arrays travel
-    beside it, out of band (pickle protocol 5), each written from its own memory.
+    """What goes through the child's pipes (a recording's arguments in, its answer
+    out): a pickle whose arrays travel beside it, out of band (pickle protocol 5), each
+    written from its own memory.
 
     On the wire: the pickle's length, the arrays' count and each array's length (each
     :data:`_HEAD` bytes, little-endian), the pickle, then the arrays' bytes. In band, a
@@ -68,23 +69,24 @@ class Message:
     more copy before unpickling them into their arrays.
     """
 
-    def __init__(self, args: Mapping[str, Any]) -> None:
+    def __init__(self, obj: Any) -> None:
         self.buffers: list[pickle.PickleBuffer] = []
-        self.data = pickle.dumps(dict(args), protocol=5, buffer_callback=self.buffers.append)
+        self.data = pickle.dumps(obj, protocol=5, buffer_callback=self.buffers.append)
 
     def write_to(self, stream: Any) -> None:
         """Write the message to ``stream`` (a binary file) and flush it."""
         views = [b.raw() for b in self.buffers]
         sizes = [len(self.data), len(views), *(v.nbytes for v in views)]
-        stream.write(b"".join(n.to_bytes(_HEAD, "little") for n in sizes))
-        stream.write(self.data)
+        # the head and the pickle in one write (the pickle is small: the arrays are apart)
+        stream.write(b"".join(n.to_bytes(_HEAD, "little") for n in sizes) + self.data)
         for view in views:
             stream.write(view)
         stream.flush()
 
 
-def read_message(stream: Any) -> dict[str, Any] | None:
-    """The next :class:`Message`'s arguments from ``stream``; None at the input's end."""
+def read_message(stream: Any) -> Any:
+    """The next :class:`Message`'s object from ``stream``; None at the input's end (or
+    cut off midway: the other side went away)."""
     head = stream.read(2 * _HEAD)
     if len(head) < 2 * _HEAD:
         return None
@@ -94,7 +96,7 @@ def read_message(stream: Any) -> dict[str, Any] | None:
     buffers = [_read_exactly(stream, int.from_bytes(sizes[i:i + _HEAD], "little"))
                for i in range(0, count * _HEAD, _HEAD)]
     if len(sizes) < count * _HEAD or len(data) < size or None in buffers:
-        return None  # the parent went away midway: no recording to write
+        return None
     return pickle.loads(data, buffers=buffers)
 
 
@@ -139,9 +141,7 @@ class _Process:
     def receive(self, target: Path) -> dict[int, str | None]:
         """The child's answer: the report's figures it drew (by index); OSError naming
         ``target`` when it failed or died."""
-        head = self.proc.stdout.read(_HEAD)
-        reply = (pickle.loads(self.proc.stdout.read(int.from_bytes(head, "little")))
-                 if len(head) == _HEAD else None)
+        reply = read_message(self.proc.stdout)
         if reply is not None and reply[0] == "ok":
             return reply[2]
         if reply is None:  # it died: its exit status and its last line of error
@@ -265,30 +265,30 @@ class RecordingChild:
         self._answer: dict[int, str | None] | OSError | None = None
         self._proc: _Process | None = None
         try:
-            payload = Message(
+            self._send(Message(
                 {"th": th, "out_dir": str(out_dir), "metrics": dict(metrics or {}),
                  "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz,
-                 "flown": list(flown), "figures": figures})
-            self._proc = _process()
-        except BaseException:  # no child to share with: its claims folder goes now
-            self._drop_claims()
-            raise
-        try:
-            try:
-                self._proc.send(payload)
-            except OSError:  # it died since its last recording (a Ctrl-C reached it): anew
-                self._proc.kill()
-                _forget(self._proc)
-                self._proc = _process()
-                with contextlib.suppress(OSError):  # dead at its start too: wait() says why
-                    self._proc.send(payload)
+                 "flown": list(flown), "figures": figures}))
         except BaseException:
-            # a stop midway (Ctrl-C, the child still importing and the pipe full) leaves
-            # part of the message in its input: the next run's would be read as its rest,
-            # its columns' bytes unchecked (the stopped run's recording written with them,
+            # no child to share with (its claims folder goes now), or a stop midway
+            # (Ctrl-C, the child still importing and the pipe full), which leaves part of
+            # the message in its input: the next run's would be read as its rest, its
+            # columns' bytes unchecked (the stopped run's recording written with them,
             # answered as the next run's), or the child wait for bytes that never come
             self.stop()
             raise
+
+    def _send(self, message: Message) -> None:
+        """Send ``message`` to this thread's child; once more to a new one if it had died."""
+        self._proc = _process()
+        try:
+            self._proc.send(message)
+        except OSError:  # it died since its last recording (a Ctrl-C reached it): anew
+            self._proc.kill()
+            _forget(self._proc)
+            self._proc = _process()
+            with contextlib.suppress(OSError):  # dead at its start too: wait() says why
+                self._proc.send(message)
 
     def take(self, index: int) -> bool:
         """Whether this process draws report figure ``index`` (the child did not take it)."""
@@ -385,10 +385,8 @@ def main() -> int:
         # (a hundred thousand, in cycles) are freed after it, not by an automatic
         # collection as the answer is pickled (50-110 ms on the run's critical path).
         gc.disable()
-        data = pickle.dumps(_write(args))
-        out.write(len(data).to_bytes(_HEAD, "little") + data)
-        out.flush()
-        del args, data
+        Message(_write(args)).write_to(out)
+        del args
         # ... nor before the input ends, when the exit frees them: `vsim run` waits for
         # this process to exit, and the collection took 60-86 ms. Idle past the grace
         # (a campaign worker flying its next run), it collects.
