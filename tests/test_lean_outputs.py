@@ -120,6 +120,24 @@ def test_relative_path_draws_the_vertices_to_a_tenth_of_a_point():
     assert len(short) < 0.8 * len(re.sub(r"(\d+\.\d)\d+", r"\1", d))
 
 
+def test_relative_path_keeps_long_steps_and_negative_places():
+    """Steps longer than the looked-up span (2048 tenths) and vertices left of or above
+    the origin are written as the short ones are: each vertex cut to its tenth."""
+    xs = np.array([-12.34, -3.05, 250.0, 250.07, -0.04, 0.0, 1000.5])
+    ys = np.array([5.0, -400.99, -400.9, 399.96, 0.05, -0.05, -1000.5])
+    d = "M " + " \nL ".join(f"{x:.6f} {y:.6f}" for x, y in zip(xs, ys, strict=True))
+    d += " \nM 7.5 -7.25 \nL 6000.25 -6000.75"  # a second subpath, steps of 600 points
+    short = _short_path(re.match(r"(.*)", d, re.S))[4:-1]
+    assert short.count("M") == 2
+    got = np.array(_vertices(short))
+    want_x = np.trunc(np.append(xs, [7.5, 6000.25]) * 10) / 10
+    want_y = np.trunc(np.append(ys, [-7.25, -6000.75]) * 10) / 10
+    np.testing.assert_allclose(got[:, 0], want_x, atol=1e-9)
+    np.testing.assert_allclose(got[:, 1], want_y, atol=1e-9)
+    steps = re.findall(r"l([^M]*)", short)
+    assert len(steps) == 2 and not any(" -" in t or t.startswith(" ") for t in steps)
+
+
 @pytest.mark.slow
 def test_main_job_outputs_under_5_mb(tmp_path):
     """Issue 25: the 6-minute ILS approach with every output under 5 MB (4.78 MB on

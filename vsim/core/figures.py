@@ -130,7 +130,6 @@ def _short_path(m: re.Match[str]) -> str:
 
 _LETTERS = re.compile(r"[A-Za-z]")
 _TO_TENTH = re.compile(r"(\d+\.\d)\d+")
-_NUMBER = re.compile(r"-?[\d.]+(?:e-?\d+)?")
 
 
 def _first_group(m: re.Match[str]) -> str:
@@ -142,16 +141,19 @@ def _relative_lines(d: str) -> str:
 
     Each coordinate is cut (not rounded) to its tenth, as the decimal text is: in
     numpy, a whole figure's paths at once took 0.85 s in Python's loops (the five
-    figures of a 300-s ILS report, a loaded machine).
+    figures of a 300-s ILS report, a loaded machine). numpy's own parser reads the
+    numbers and the steps' text is looked up a step at a time: the main job's
+    biggest figure took 31 ms here with a regular expression and a call a number,
+    10 ms so (340 s flown).
     """
     import numpy as np
 
     out = []
-    for sub in re.split(r"\s*M\s*", d):
-        vals = _NUMBER.findall(sub)
-        if len(vals) < 2:
+    for sub in d.split("M"):
+        v = np.fromstring(sub.replace("L", " "), sep=" ")
+        if len(v) < 2:
             continue
-        v = np.array(vals, dtype=float) * 10.0
+        v = v * 10.0
         # matplotlib writes at most six decimals, so 1e-7 of a tenth lifts a cut
         # that the binary product left a hair below its whole number, and no other
         nums = np.trunc(v + np.copysign(1e-7, v)).astype(np.int64)
@@ -160,7 +162,7 @@ def _relative_lines(d: str) -> str:
         if len(x) > 1:
             m = min(len(x), len(y))
             steps = np.column_stack([np.diff(x[:m]), np.diff(y[:m])]).ravel()
-            parts.append("l" + _joined(steps.tolist()))
+            parts.append("l" + _joined(steps))
         out.append("".join(parts))
     return "".join(out)
 
@@ -179,10 +181,42 @@ def _tenths(n: int) -> str:
     return f"{sign}{whole if whole else ''}.{frac}"
 
 
-def _joined(values: list[int]) -> str:
-    """Numbers in tenths joined as the path grammar allows: no space before a minus."""
-    text = [_tenths(v) for v in values]
-    return text[0] + "".join(t if t[0] == "-" else " " + t for t in text[1:])
+def _spaced(n: int) -> str:
+    """``n`` tenths as it follows another number: after a space, or after none if
+    negative (the path grammar's minus ends the number before it)."""
+    text = _tenths(n)
+    return text if n < 0 else " " + text
+
+
+#: The steps :func:`_step_texts` holds the text of, tenths of a point either way: a
+#: trace's steps between neighbouring vertices are a few points (a figure is 500-700
+#: points wide); a longer one is written by :func:`_spaced` itself.
+_STEP_SPAN = 2048
+
+
+@functools.cache
+def _step_texts() -> Any:
+    """Each step's :func:`_spaced` text, ``-_STEP_SPAN`` tenths first (an object array)."""
+    import numpy as np
+
+    return np.array([_spaced(n) for n in range(-_STEP_SPAN, _STEP_SPAN + 1)], dtype=object)
+
+
+def _joined(steps: Any) -> str:
+    """Numbers in tenths (an int64 array) joined as the path grammar allows: no space
+    before a minus."""
+    import numpy as np
+
+    at = steps + _STEP_SPAN
+    near = (at >= 0) & (at <= 2 * _STEP_SPAN)
+    if near.all():
+        texts = _step_texts()[at]
+    else:
+        texts = np.empty(len(steps), dtype=object)
+        texts[near] = _step_texts()[at[near]]
+        texts[~near] = [_spaced(n) for n in steps[~near].tolist()]
+    joined = "".join(texts.tolist())
+    return joined[1:] if joined.startswith(" ") else joined
 
 
 def svg_settings(name: str) -> Any:
