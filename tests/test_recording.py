@@ -512,6 +512,39 @@ def test_a_prestarted_child_is_used_by_the_next_recording_and_ended_by_close(tmp
     assert unused.returncode is not None
 
 
+def test_a_dead_child_is_replaced_by_one_started_as_it_was(tmp_path, monkeypatch):
+    """vsim run's prestarted child (figures, one recording) dies before its recording (a
+    Ctrl-C reached it, say): the one that writes it is started as it was, and the dead
+    one's error file is closed. So too when it dies between the check and the send."""
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+    recording_child.prestart(figures=True, one_recording=True)
+    dead = recording_child._threads.process
+    dead.proc.kill()
+    dead.proc.wait()
+    again = recording_child._process()
+    assert again is not dead and dead.err.closed
+    assert (again.figures, again.one_recording) == (True, True)
+    assert recording_child.FIGURES_FLAG in again.proc.args
+
+    real, failed = recording_child._Process.send, []
+
+    def broken_once(self, message):
+        if not failed:
+            failed.append(self)
+            raise BrokenPipeError(32, "Broken pipe")
+        real(self, message)
+
+    monkeypatch.setattr(recording_child._Process, "send", broken_once)
+    child = recording_child.RecordingChild(approach_history(duration_s=2.0), tmp_path,
+                                           metrics={}, rows=[], rate_hz=None)
+    assert failed == [again] and again.err.closed and again.proc.poll() is not None
+    assert (child._proc.figures, child._proc.one_recording) == (True, True)
+    verify(child.wait())
+    recording_child.close()
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_only_a_one_recording_child_keeps_the_pages_the_sdk_frees(monkeypatch):
     """vsim run's child writes one recording and exits: mimalloc's purge off in it (its

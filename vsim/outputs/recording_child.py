@@ -128,6 +128,7 @@ class _Process:
     """
 
     def __init__(self, figures: bool = False, one_recording: bool = False) -> None:
+        self.figures, self.one_recording = figures, one_recording
         self.err = tempfile.TemporaryFile()  # a file: a full pipe would stall the child
         self.proc = subprocess.Popen(
             [sys.executable, "-m", __name__, *([FIGURES_FLAG] if figures else [])],
@@ -167,11 +168,24 @@ class _Process:
             self.proc.kill()
         self.proc.wait()
 
+    def discard(self) -> None:
+        """End it at once, its error file with it (nothing of it is read after)."""
+        self.kill()
+        self.err.close()
+
 
 def _process(figures: bool = False, one_recording: bool = False) -> _Process:
-    """This thread's child, started if it has none (the flags: :class:`_Process`'s)."""
+    """This thread's child, started if it has none (the flags: :class:`_Process`'s).
+
+    One that has died is replaced by one started as it was, or as asked where more:
+    ``vsim run``'s prestarted child stays the one-recording child it was started as.
+    """
     proc = getattr(_threads, "process", None)
-    if proc is None or proc.proc.poll() is not None:
+    if proc is not None and proc.proc.poll() is not None:
+        proc.discard()
+        figures, one_recording = figures or proc.figures, one_recording or proc.one_recording
+        proc = None
+    if proc is None:
         proc = _threads.process = _Process(figures, one_recording)
     return proc
 
@@ -203,8 +217,7 @@ def close() -> None:
         if proc.written:
             proc.close()
         else:
-            proc.kill()
-            proc.err.close()
+            proc.discard()
 
 
 def _forget(proc: _Process) -> None:
@@ -284,9 +297,10 @@ class RecordingChild:
         try:
             self._proc.send(message)
         except OSError:  # it died since its last recording (a Ctrl-C reached it): anew
-            self._proc.kill()
-            _forget(self._proc)
-            self._proc = _process()
+            dead = self._proc
+            dead.discard()
+            _forget(dead)
+            self._proc = _process(dead.figures, dead.one_recording)
             with contextlib.suppress(OSError):  # dead at its start too: wait() says why
                 self._proc.send(message)
 
@@ -332,8 +346,7 @@ class RecordingChild:
             # this answer in the pipe, read as the next recording's: its figures in the
             # next run's report. Ended so too.
             _forget(proc)
-            proc.kill()
-            proc.err.close()
+            proc.discard()
             if not isinstance(exc, OSError):
                 raise
             self._answer = exc
@@ -349,7 +362,7 @@ class RecordingChild:
     def stop(self) -> None:
         """End the child if this recording is still being written (Ctrl-C, an error)."""
         if self._proc is not None:
-            self._proc.kill()
+            self._proc.discard()
             _forget(self._proc)
             self._proc = None
         self._drop_claims()
