@@ -299,6 +299,36 @@ def test_ctrl_c_before_the_history_was_written_still_keeps_the_flight(
     assert (out / "report.html").exists() and (out / "recording.rrd").exists()
 
 
+@pytest.mark.parametrize(("sig", "code"), [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_stop_as_the_flown_rows_become_the_history_keeps_the_flight(
+        tmp_path, capsys, monkeypatch, sig, code):
+    """Ctrl-C (or SIGTERM) in the 10-20 ms after the loop's end, while its rows become
+    the history: held, the flight kept whole and marked stopped on its last frame, and
+    the exit status the signal's."""
+    import signal
+
+    import vsim.sim.runner
+    from vsim.core.history import TimeHistory
+
+    real, sent = vsim.sim.runner._history, []
+
+    def stopped(*args, **kwargs):
+        if not sent:
+            sent.append(signal.raise_signal(getattr(signal, sig)))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(vsim.sim.runner, "_history", stopped)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out),
+                 "--duration", "4"]) == code
+    assert _one_line(capsys).endswith(f"what was flown is in {out} (incomplete)")
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False
+    th = TimeHistory.load(out)
+    assert th.t_s[-1] == pytest.approx(4.0) and th.failure.startswith("interrupted at t = 4.0")
+    assert [e.kind for e in th.events].count("failure") == 1 and _leftovers(tmp_path) == []
+
+
 def test_the_recording_time_written_here_is_the_recordings_not_the_historys(
         tmp_path, monkeypatch):
     """With the recording written in this process (a live view's run), the history is

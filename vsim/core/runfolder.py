@@ -208,19 +208,38 @@ def signals_deferred() -> Iterator[None]:
 
     Only the main thread handles signals; elsewhere (a campaign worker) a no-op.
     """
-    if threading.current_thread() is not threading.main_thread():
+    with signals_held() as caught:
         yield
-        return
+    pass_on(caught)
+
+
+@contextmanager
+def signals_held() -> Iterator[list[int]]:
+    """Hold Ctrl-C and SIGTERM over a short step; the list of those that came, for the
+    caller to :func:`pass_on` once it has kept what the step made.
+
+    Only the main thread handles signals; elsewhere (a campaign worker) none come.
+    """
     caught: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield caught
+        return
     sigs = (signal.SIGINT, signal.SIGTERM)
     old = {s: signal.signal(s, lambda n, _f: caught.append(n)) for s in sigs}
     try:
-        yield
+        yield caught
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
-        if caught:
-            raise KeyboardInterrupt
+
+
+def pass_on(caught: list[int]) -> None:
+    """Deliver the first of the signals :func:`signals_held` held, now, to the handler
+    it held them from: Python's for Ctrl-C and ``vsim``'s for both raise
+    KeyboardInterrupt (``vsim``'s noting a SIGTERM, for its exit status); one ignored
+    stays ignored."""
+    if caught:
+        signal.raise_signal(caught[0])
 
 
 def _make_parents(folder: Path) -> list[Path]:

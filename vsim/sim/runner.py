@@ -38,6 +38,7 @@ called as ``factory(scenario, host, trim, dt_s)``; default ``direct``). The host
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import time
@@ -54,6 +55,7 @@ from vsim.core.errors import ConfigError, VsimError
 from vsim.core.flight import MEASUREMENTS
 from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import FeelMeta, RunMeta
+from vsim.core.runfolder import pass_on, signals_held
 from vsim.core.units import G_FPS2, RAD2DEG
 from vsim.host.jsbsim_host import Host as JsbsimHost
 from vsim.host.protocol import ForceControlHost, HostSlot, missing_members
@@ -856,12 +858,29 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     log.debug(f"loop ended at t = {clock[0]:.2f} s: {len(t_log)} frames logged, "
               f"wall {wall_s:.3f} s"
               + (f" ({failure})" if failure else ""))
-    gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
-    th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
+    th, caught = _history_held(st, slots, arrays, t_log, events, failure, clock[0])
     th.meta = replace(th.meta, wall_s=wall_s)
-    if interrupted:
+    if interrupted or caught:
+        with contextlib.suppress(KeyboardInterrupt):  # vsim's handler notes a SIGTERM
+            pass_on(caught)
         raise RunInterrupted(th)
     return th
+
+
+def _history_held(st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
+                  t_log: list[float], events: list[Event], failure: str | None, t_s: float
+                  ) -> tuple[TimeHistory, list[int]]:
+    """:func:`_history` of the flown rows, Ctrl-C and SIGTERM held while it is made (10-20
+    ms, which a stop would lose the flight in): one that came makes it a run stopped on
+    its last frame (at ``t_s``, s). The history, and the signals held, to pass on."""
+    gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
+    with signals_held() as caught:
+        th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
+        if caught and failure is None:
+            failure = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
+            events.append(Event(float(t_s), "failure", failure))
+            th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
+    return th, caught
 
 
 def _tap(watch: Any, st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
