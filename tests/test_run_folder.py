@@ -329,6 +329,32 @@ def test_a_stop_as_the_flown_rows_become_the_history_keeps_the_flight(
     assert [e.kind for e in th.events].count("failure") == 1 and _leftovers(tmp_path) == []
 
 
+def test_a_stop_as_the_history_is_narrowed_keeps_the_flight(tmp_path, capsys, monkeypatch):
+    """Ctrl-C before the outputs' first file, as the history is rounded to what the file
+    keeps: the flight is written and the run marked, as a stop among the outputs is."""
+    from vsim.core.history import TimeHistory
+
+    real, stops = TimeHistory.as_stored, []
+
+    def ctrl_c(self, *args, **kwargs):
+        if not stops:
+            stops.append(1)
+            raise KeyboardInterrupt
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(TimeHistory, "as_stored", ctrl_c)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
+    assert str(out) in _one_line(capsys)
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False and sorted(doc["files"]) == ["history.parquet"]
+    assert {"recording.rrd", "report.html"} <= set(doc["missing_outputs"])
+    assert _leftovers(tmp_path) == []
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 0
+
+
 def test_the_recording_time_written_here_is_the_recordings_not_the_historys(
         tmp_path, monkeypatch):
     """With the recording written in this process (a live view's run), the history is

@@ -138,13 +138,14 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
     from vsim.outputs.write import estimate_output_bytes, write_outputs
 
     folder = stage.begin()
-    # the metrics of the history as saved: vsim report gives the same
-    th = th.as_stored(for_saving=True)
-    ensure_free_space(folder, estimate_output_bytes(
-        th, recording=scenario.recording, report=scenario.report,
-        recording_rate_hz=scenario.recording_rate_hz))
-    save_history = functools.partial(_save_history, th, folder)
+    save_history = functools.partial(_save_history, th, folder)  # a stop before it narrows
     try:
+        # the metrics of the history as saved: vsim report gives the same
+        th = th.as_stored(for_saving=True)
+        save_history = functools.partial(_save_history, th, folder)
+        ensure_free_space(folder, estimate_output_bytes(
+            th, recording=scenario.recording, report=scenario.report,
+            recording_rate_hz=scenario.recording_rate_hz))
         metrics = write_outputs(th, folder, recording=scenario.recording,
                                 report=scenario.report,
                                 recording_rate_hz=scenario.recording_rate_hz,
