@@ -568,11 +568,19 @@ def test_only_a_one_recording_child_keeps_the_pages_the_sdk_frees(monkeypatch):
         value = env.get(MIMALLOC_PURGE_ENV.encode())
         return None if value is None else value.decode()
 
+    from vsim.core import memory
+
     monkeypatch.delenv(MIMALLOC_PURGE_ENV, raising=False)
+    monkeypatch.setattr(memory, "_set_here", [])
     assert child_purge(one_recording=True) == "-1"
     assert child_purge() is None  # its warm-up sets 0 before rerun loads
+    memory.purge_native_heap_promptly()  # a recording written here first (a notebook's)
+    assert child_purge(one_recording=True) == "-1" and child_purge() == "0"
     monkeypatch.setenv(MIMALLOC_PURGE_ENV, "25")
     assert child_purge(one_recording=True) == child_purge() == "25"
+    monkeypatch.setattr(memory, "_set_here", [])  # a process the user started with 0
+    monkeypatch.setenv(MIMALLOC_PURGE_ENV, "0")
+    assert child_purge(one_recording=True) == "0"
 
 
 def test_vsim_run_prestarts_a_child_for_its_one_recording(tmp_path, monkeypatch):

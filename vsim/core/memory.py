@@ -57,10 +57,24 @@ MIMALLOC_PURGE_ENV = "MIMALLOC_PURGE_DELAY"
 PURGE_NEVER = "-1"
 
 
+#: The value :func:`purge_native_heap_promptly` set in this process's environment, if it
+#: set one (then not the user's).
+_set_here: list[str] = []
+
+
 def purge_native_heap_promptly() -> None:
     """Have the Rerun SDK's mimalloc give freed pages back at once (before rerun loads).
 
     Called where vsim first imports rerun; a user's own ``MIMALLOC_PURGE_DELAY`` wins,
     and once the SDK's library is loaded the setting no longer changes anything.
     """
-    os.environ.setdefault(MIMALLOC_PURGE_ENV, "0")
+    if MIMALLOC_PURGE_ENV not in os.environ:
+        os.environ[MIMALLOC_PURGE_ENV] = "0"
+        _set_here[:] = ["0"]
+
+
+def users_purge_delay() -> str | None:
+    """The user's own ``MIMALLOC_PURGE_DELAY``, or None: unset, or the one
+    :func:`purge_native_heap_promptly` set here (an earlier recording in this process)."""
+    value = os.environ.get(MIMALLOC_PURGE_ENV)
+    return None if value is None or _set_here == [value] else value

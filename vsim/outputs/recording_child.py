@@ -376,13 +376,13 @@ class RecordingChild:
 def _child_env(one_recording: bool = False) -> dict[str, str]:
     """The parent's environment, with this vsim first on the child's import path (and,
     for a child of ``one_recording``, mimalloc's purge off unless the user set it)."""
-    from vsim.core.memory import MIMALLOC_PURGE_ENV, PURGE_NEVER
+    from vsim.core.memory import MIMALLOC_PURGE_ENV, PURGE_NEVER, users_purge_delay
 
     root = str(Path(__file__).resolve().parents[2])
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
-    if one_recording:
-        env.setdefault(MIMALLOC_PURGE_ENV, PURGE_NEVER)
+    if one_recording:  # the user's setting, not the one an earlier recording here left
+        env[MIMALLOC_PURGE_ENV] = users_purge_delay() or PURGE_NEVER
     return env
 
 
