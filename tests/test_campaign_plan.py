@@ -130,20 +130,20 @@ def test_only_a_complete_run_of_the_same_inputs_is_reused(run_id):
 
 
 def test_a_warning_is_new_until_another_run_of_this_pass_gave_it():
-    from vsim.campaign.execute import new_warnings
+    from vsim.campaign.execute import SaidWarnings
 
     def said(run_id: str, *lines: str, skipped: bool = False) -> RunOutcome:
         o = _prior(run_id, "complete", "abc")
         o.warnings, o.skipped = list(lines), skipped
         return o
 
-    first = said("a", "w1", "w1", "w2")
-    assert new_warnings(first, {"a": first}) == ["w1", "w2"]  # repeated in a run: once
-    second = said("b", "w1", "w3")
-    assert new_warnings(second, {"a": first, "b": second}) == ["w3"]
+    pass_ = SaidWarnings()
     # a run reused from an earlier pass said its warnings then, not in this one
-    old = said("c", "w3", skipped=True)
-    assert new_warnings(second, {"c": old, "b": second}) == ["w1", "w3"]
+    assert pass_.new(said("c", "w3", skipped=True)) == []
+    assert pass_.new(said("a", "w1", "w1", "w2")) == ["w1", "w2"]  # repeated in a run: once
+    assert pass_.new(said("b", "w1", "w3")) == ["w3"]
+    assert pass_.new(said("d", "w2", "w3", "w1")) == []
+    assert SaidWarnings().new(said("b", "w1", "w3")) == ["w1", "w3"]  # a new pass: anew
 
 
 def test_a_plan_splits_into_reused_outcomes_and_runs_left_in_order():

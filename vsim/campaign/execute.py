@@ -128,7 +128,7 @@ class RunOutcome:
     finished_unix_s: float = 0.0
     inputs: str = ""  # run_inputs() of what was run: a complete run is reused only if equal
     # the warning lines vsim's logger gave while it ran (a feasibility warning): the command
-    # says each distinct one once a campaign (:func:`new_warnings`), not once a run
+    # says each distinct one once a campaign (:class:`SaidWarnings`), not once a run
     warnings: list[str] = field(default_factory=list)
 
 
@@ -813,7 +813,7 @@ def _caught_warnings() -> Iterator[list[str]]:
     In a worker process vsim's logger has no handler of its own, so each line went to
     stderr through Python's last-resort handler, once a run: three runs of one scenario,
     three identical feasibility warnings. With this handler the worker says nothing; the
-    command says each distinct line once (:func:`new_warnings`). Where the logger has
+    command says each distinct line once (:class:`SaidWarnings`). Where the logger has
     handlers (a run in the command's own process), they still get every record.
     """
     handler = _Caught()
@@ -825,12 +825,22 @@ def _caught_warnings() -> Iterator[list[str]]:
         logger.removeHandler(handler)
 
 
-def new_warnings(outcome: RunOutcome, outcomes: dict[str, RunOutcome]) -> list[str]:
-    """``outcome``'s warning lines that no other run of this campaign gave (``outcomes``:
-    those in so far; the runs reused from an earlier pass said theirs then)."""
-    said = {w for o in outcomes.values() if o is not outcome and not o.skipped
-            for w in o.warnings}
-    return [w for w in dict.fromkeys(outcome.warnings) if w not in said]
+class SaidWarnings:
+    """The warning lines this pass of a campaign has said, each distinct one once: a run
+    reused from an earlier pass said its warnings then. A set, not the outcomes searched
+    again for every run (a 10,000-run sweep: 10^8 lines looked through)."""
+
+    def __init__(self) -> None:
+        self._said: set[str] = set()
+
+    def new(self, outcome: RunOutcome) -> list[str]:
+        """``outcome``'s warning lines that no run before it in this pass gave; all of
+        them count as said from now on."""
+        if outcome.skipped:
+            return []
+        lines = [w for w in dict.fromkeys(outcome.warnings) if w not in self._said]
+        self._said.update(lines)
+        return lines
 
 
 def warm_worker() -> float:
@@ -1180,12 +1190,13 @@ def _run_on_cluster(client: Any, cluster: Any | None, campaign: Campaign,
     loop_errors.addFilter(quiet)
     try:
         _write_manifest(campaign, output_dir(out, "campaign folder"))  # once the cluster is up
+        said = SaidWarnings()
         for start in range(0, len(todo), batch):
             if start:  # between batches: nothing is executing
                 with _workers_ignore_sigint() if cluster is not None else _nothing():
                     client.restart()
             _run_batch(client, todo[start:start + batch], out, run_fn, inputs, outcomes,
-                       len(campaign.runs), progress, waits)
+                       len(campaign.runs), progress, waits, said)
     except KeyboardInterrupt:
         # closing mid-run, Dask logs each cancelled task and lost connection: the
         # user asked to stop, and hears one line (vsim.cli.main) of what was kept
@@ -1280,11 +1291,12 @@ def _local_cluster(workers: int) -> tuple[Any, Any]:
 def _run_batch(client: Any, specs: list[RunSpec], out: Path, run_fn: Callable[..., dict] | None,
                inputs: dict[str, str], outcomes: dict[str, RunOutcome], total: int,
                progress: Callable[[int, int, RunOutcome], None] | None,
-               waits: tuple[float, float]) -> None:
+               waits: tuple[float, float], said: SaidWarnings) -> None:
     """Submit ``specs`` and record each outcome in ``outcomes`` as it comes in.
 
     ``total``: the campaign's runs (the progress counts against it); ``waits``:
-    :func:`_as_finished`'s note and timeout without a worker, s.
+    :func:`_as_finished`'s note and timeout without a worker, s; ``said``: the
+    warnings said in this pass so far (its batches share it).
     """
     from dask.distributed import as_completed
 
@@ -1302,7 +1314,7 @@ def _run_batch(client: Any, specs: list[RunSpec], out: Path, run_fn: Callable[..
         except Exception as exc:  # the worker died under it (KilledWorker)
             outcome = _lost(by_key[fut.key], out, exc)
         outcomes[outcome.run_id] = outcome
-        for line in new_warnings(outcome, outcomes):  # once a campaign, not once a run
+        for line in said.new(outcome):  # once a campaign, not once a run
             logging.getLogger("vsim").warning(
                 f"{line} (first from {outcome.run_id}; every run's warnings are in its "
                 "status.json)")
