@@ -960,6 +960,29 @@ def test_the_ils_figure_zooms_its_needles_and_overlays_on_the_graded_peak():
     assert lo <= -1.0 and hi >= 1.0  # the needle's zoom read against its +/-1 dot lines
 
 
+def test_a_needle_zoom_far_inside_its_dot_lines_is_scaled_to_its_trace():
+    """A localizer held within 0.1 dot (the main job's: 0.11 dot max): drawn against its
+    +/-1 dot lines its zoom was a flat line. Under a fifth of a dot (the pitch error's
+    rule for the CAL bar) the zoom is scaled to the trace and the lines are written;
+    the glide slope's 0.7 dots keeps them drawn."""
+    from vsim.outputs.report import ZOOM_WIDTH_S, draw_ils
+
+    th = _ils_approach()
+    th.signals["ils/loc_dev_dots"] = 0.1 * np.cos(0.3 * th.t_s)
+    fig = draw_ils(th)
+    zooms = [ax for ax in fig.axes if ax.get_xlim()[1] - ax.get_xlim()[0] < 2 * ZOOM_WIDTH_S]
+    gs, loc = zooms[:2]
+
+    def dot_lines(z):
+        return [ln for ln in z.get_lines() if list(ln.get_ydata()) in ([1, 1], [-1, -1])]
+
+    assert len(dot_lines(gs)) == 2 and gs.get_ylim()[0] <= -1.0 <= 1.0 <= gs.get_ylim()[1]
+    lo, hi = loc.get_ylim()
+    assert not dot_lines(loc) and -0.2 < lo < -0.09 and 0.09 < hi < 0.2
+    notes = [t.get_text() for t in loc.texts]
+    assert notes == ["+/-1 dot off scale (max 0.1 dots)"], notes
+
+
 def test_the_ils_zoom_stays_inside_the_graded_window_it_is_titled_for():
     """review37: the main job's peak sat at 200 ft (326.9 s), so the zoom ran 317-337 s and
     showed the needle at 0.97 dot below 200 ft under the title 'outer marker to 200 ft'.

@@ -47,6 +47,9 @@ ERROR_STYLE = {"color": "#2ca02c", "lw": 1.1}
 _FIG11 = tuple((q, f"{label}, {unit}") for label, q, unit in FIG11_QUANTITIES)
 _LATERAL = tuple((q, f"{label}, {unit}", figs) for label, q, unit, figs in LATERAL_QUANTITIES)
 DOTS_SHOWN = 3.0  # deviation plots span +/-3 dots: the 2-dot indicator and a margin
+#: A bar is drawn to scale beside a trace when the trace reaches within this factor of
+#: it; further off, drawn so it would flatten the trace: its value is written instead.
+BAR_DRAWN_WITHIN = 5.0
 _SURFACES = (("elevator", "elevator"), ("aileron", "aileron"), ("rudder", "rudder"),
              ("dlc", "direct-lift flap"), ("side_force", "side-force panels"),
              ("speed_brake", "drag petals"))
@@ -655,7 +658,7 @@ def draw_pitch_following(th: TimeHistory, bar_deg: float | None = None) -> Any |
     _plot(axes[1], t, err, **ERROR_STYLE)
     e_max = _scale_to_engaged(axes[1], [err], _engaged(th), "deg")
     _ylabel(axes[1], "theta_m - theta_a, deg")
-    if bar_deg is not None and bar_deg <= 5.0 * e_max:
+    if bar_deg is not None and bar_deg <= BAR_DRAWN_WITHIN * e_max:
         for s in (1, -1):
             axes[1].axhline(s * bar_deg, color="0.4", lw=0.8, ls="--")
         lo, hi = axes[1].get_ylim()
@@ -839,6 +842,32 @@ def _place_event_labels(ax: Any, labels: Sequence[tuple[float, list[str]]],
 _ILS_ZOOM_ON = (("ils/gs_dev_dots", "glide-slope"), ("ils/loc_dev_dots", "localizer"))
 
 
+#: The least span of a needle's zoom, dots: a steady needle's last hundredths unmagnified.
+DOT_ZOOM_SPAN = 0.2
+
+
+def _dot_lines(z: Any) -> None:
+    """A needle's zoom read against its +/-1 dot lines, drawn to scale where its trace
+    comes within :data:`BAR_DRAWN_WITHIN` of them (as the pitch error's CAL bar); else
+    scaled to the trace (at least :data:`DOT_ZOOM_SPAN`, the beam's centre in view) and
+    the lines written: drawn, a 0.1-dot localizer would read as a flat line."""
+    dev = [np.asarray(line.get_ydata(), float) for line in z.get_lines()]
+    finite = np.concatenate([d[np.isfinite(d)] for d in dev]) if dev else np.empty(0)
+    reach = float(np.abs(finite).max()) if finite.size else 0.0
+    z.axhline(0, color="0.6", lw=0.5)
+    if BAR_DRAWN_WITHIN * reach >= 1.0:
+        for s in (1, -1):
+            z.axhline(s, color="0.3", lw=0.8, ls="--")
+        return
+    lo, hi = z.get_ylim()
+    if hi - lo < DOT_ZOOM_SPAN:
+        mid = 0.5 * (lo + hi)
+        z.set_ylim(mid - 0.5 * DOT_ZOOM_SPAN, mid + 0.5 * DOT_ZOOM_SPAN)
+    # above the panel, in the gap to the one above: inside, it would lie on the trace
+    z.text(0.0, 1.02, f"+/-1 dot off scale (max {reach:.2g} dots)", transform=z.transAxes,
+           fontsize=6, va="bottom")
+
+
 def ils_zoom(th: TimeHistory, dots: Sequence[str]) -> tuple[tuple[float, float] | None, str]:
     """The ILS figure's zoom window, s, and why it is there (the window None if short).
 
@@ -910,9 +939,8 @@ def draw_ils(th: TimeHistory) -> Any | None:
     zooms = _add_zoom(fig, axes, th, window, why, only=zoomed)
     zoomed_names = [n for n, on in zip(dots + others, zoomed, strict=True) if on]
     for z, n in zip(zooms, zoomed_names, strict=False):  # no zooms in a short run
-        if n in dots:  # read against the bar; the +/-1 lines widen the zoom to show it
-            for s in (1, -1):
-                z.axhline(s, color="0.3", lw=0.8, ls="--")
+        if n in dots:
+            _dot_lines(z)
     if th.events:
         # one collection a panel, not a Line2D an event a panel (a hundred artists);
         # zorder of a line, so the markers still lie over the traces
