@@ -329,6 +329,35 @@ def test_a_stop_as_the_flown_rows_become_the_history_keeps_the_flight(
     assert [e.kind for e in th.events].count("failure") == 1 and _leftovers(tmp_path) == []
 
 
+def test_a_stop_the_process_ignores_is_not_held_as_the_rows_become_the_history(
+        tmp_path, monkeypatch):
+    """A process that ignores Ctrl-C (a script's job started with ``&``: SIGINT is
+    SIG_IGN) flies on through one, as it does in the loop: the hold over the history's
+    assembly takes no signal the process would not have stopped for."""
+    import signal
+
+    import vsim.sim.runner
+    from vsim.sim.scenario import load_scenario
+
+    real, sent = vsim.sim.runner._history, []
+
+    def stopped(*args, **kwargs):
+        if not sent:
+            sent.append(signal.raise_signal(signal.SIGINT))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(vsim.sim.runner, "_history", stopped)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        th = vsim.sim.runner.run(load_scenario(write_scenario(tmp_path), duration_s=2.0))
+    except vsim.sim.runner.RunInterrupted as stop:  # a KeyboardInterrupt: pytest's own stop
+        pytest.fail(f"an ignored Ctrl-C stopped the run: {stop}")
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert sent and th.complete and th.failure is None
+    assert "failure" not in [e.kind for e in th.events]
+
+
 def test_a_stop_as_the_history_is_narrowed_keeps_the_flight(tmp_path, capsys, monkeypatch):
     """Ctrl-C before the outputs' first file, as the history is rounded to what the file
     keeps: the flight is written and the run marked, as a stop among the outputs is."""

@@ -218,13 +218,16 @@ def signals_held() -> Iterator[list[int]]:
     """Hold Ctrl-C and SIGTERM over a short step; the list of those that came, for the
     caller to :func:`pass_on` once it has kept what the step made.
 
-    Only the main thread handles signals; elsewhere (a campaign worker) none come.
+    Only the main thread handles signals; elsewhere (a campaign worker) none come. One
+    the process ignores (SIG_IGN: a script's job started with ``&`` ignores Ctrl-C) is
+    left ignored: held, it would stop a run that the same signal in its loop does not.
     """
     caught: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield caught
         return
-    sigs = (signal.SIGINT, signal.SIGTERM)
+    sigs = [s for s in (signal.SIGINT, signal.SIGTERM)
+            if signal.getsignal(s) is not signal.SIG_IGN]
     old = {s: signal.signal(s, lambda n, _f: caught.append(n)) for s in sigs}
     try:
         yield caught
