@@ -506,3 +506,17 @@ def test_report_rebuilds_an_old_npz_folder_and_keeps_its_history(tmp_path, capsy
     assert main(["run", str(write_scenario(tmp_path, NO_OUTPUTS, "bare.toml")), "--out",
                  str(out)]) == 0  # a new run replaces the old one whole: no npz beside it
     assert sorted(p.name for p in out.iterdir()) == ["history.parquet", "metrics.json"]
+
+
+def test_a_stop_held_over_a_step_that_fails_is_still_passed_on():
+    """Ctrl-C held over a commit whose step then fails (a rename refused): the stop is
+    still the user's, raised with the failure as its context, not lost with the step."""
+    import signal
+
+    from vsim.core.runfolder import signals_deferred
+
+    with pytest.raises(KeyboardInterrupt) as stop:
+        with signals_deferred():
+            signal.raise_signal(signal.SIGINT)
+            raise OSError("the rename was refused")
+    assert isinstance(stop.value.__context__, OSError)

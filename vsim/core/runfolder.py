@@ -208,9 +208,12 @@ def signals_deferred() -> Iterator[None]:
 
     Only the main thread handles signals; elsewhere (a campaign worker) a no-op.
     """
-    with signals_held() as caught:
-        yield
-    pass_on(caught)
+    caught: list[int] = []
+    try:
+        with signals_held() as caught:
+            yield
+    finally:  # a step that failed keeps the stop held over it: raised, the failure its context
+        pass_on(caught)
 
 
 @contextmanager
