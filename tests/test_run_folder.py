@@ -520,3 +520,35 @@ def test_a_stop_held_over_a_step_that_fails_is_still_passed_on():
             signal.raise_signal(signal.SIGINT)
             raise OSError("the rename was refused")
     assert isinstance(stop.value.__context__, OSError)
+
+
+def test_a_second_stop_as_a_cut_run_is_marked_still_names_its_folder(
+        tmp_path, capsys, monkeypatch):
+    """Ctrl-C before the outputs, then a second one while the cut run is marked: held
+    over the marking, it stops nothing more, and the line still says where the flight
+    is (it said only "interrupted", the folder written all the same)."""
+    import signal
+
+    import vsim.outputs.run_folder
+    from vsim.core.history import TimeHistory
+
+    real_stored, real_mark, stops = TimeHistory.as_stored, vsim.outputs.run_folder._mark_cut, []
+
+    def ctrl_c(self, *args, **kwargs):
+        if not stops:
+            stops.append(1)
+            raise KeyboardInterrupt
+        return real_stored(self, *args, **kwargs)
+
+    def again(*args, **kwargs):
+        signal.raise_signal(signal.SIGINT)
+        return real_mark(*args, **kwargs)
+
+    monkeypatch.setattr(TimeHistory, "as_stored", ctrl_c)
+    monkeypatch.setattr(vsim.outputs.run_folder, "_mark_cut", again)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
+    assert f"what was flown is in {out} (incomplete: missing" in _one_line(capsys)
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["complete"] is False and sorted(doc["files"]) == ["history.parquet"]
+    assert _leftovers(tmp_path) == []

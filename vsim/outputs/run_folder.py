@@ -7,6 +7,7 @@ What ``vsim run`` and every campaign run call. The folder is written through
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import logging
 from collections.abc import Mapping
@@ -155,7 +156,10 @@ def _write_run(stage: Any, th: TimeHistory, scenario: Scenario,
 
         if (folder / METRICS_FILE).exists():  # written last: the outputs are whole
             return _commit_whole(stage, folder)
-        with signals_deferred():  # a second Ctrl-C must not cut the marking short
+        missing: tuple[str, ...] = ()
+        # a second Ctrl-C, held over the marking and passed on after it, stops nothing
+        # more: this stop's line below still says where the flight was kept
+        with contextlib.suppress(KeyboardInterrupt), signals_deferred():
             if not (folder / HISTORY_FILE).exists():  # a stop before it: the flight kept
                 save_history()
             missing = _mark_cut(folder, th, scenario)
