@@ -358,6 +358,35 @@ def test_a_stop_the_process_ignores_is_not_held_as_the_rows_become_the_history(
     assert "failure" not in [e.kind for e in th.events]
 
 
+def test_a_signal_a_handler_only_notes_does_not_stop_the_run_as_its_history_is_made(
+        tmp_path, monkeypatch):
+    """A SIGTERM handler that notes the signal and lets the run finish (a batch script's
+    "stop after this run"): held over the history's assembly, the signal reaches it once
+    and the run ends as flown, as one in the loop does, not stopped on its last frame."""
+    import signal
+
+    import vsim.sim.runner
+    from vsim.sim.scenario import load_scenario
+
+    real, noted = vsim.sim.runner._history, []
+
+    def termed(*args, **kwargs):
+        if not getattr(termed, "sent", False):
+            termed.sent = True
+            signal.raise_signal(signal.SIGTERM)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(vsim.sim.runner, "_history", termed)
+    previous = signal.signal(signal.SIGTERM, lambda n, _f: noted.append(n))
+    try:
+        th = vsim.sim.runner.run(load_scenario(write_scenario(tmp_path), duration_s=2.0))
+    except vsim.sim.runner.RunInterrupted as stop:  # a KeyboardInterrupt: pytest's own stop
+        pytest.fail(f"a noted SIGTERM stopped the run: {stop}")
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert noted == [signal.SIGTERM] and th.complete and th.failure is None
+
+
 def test_a_stop_as_the_history_is_narrowed_keeps_the_flight(tmp_path, capsys, monkeypatch):
     """Ctrl-C before the outputs' first file, as the history is rounded to what the file
     keeps: the flight is written and the run marked, as a stop among the outputs is."""

@@ -858,29 +858,42 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     log.debug(f"loop ended at t = {clock[0]:.2f} s: {len(t_log)} frames logged, "
               f"wall {wall_s:.3f} s"
               + (f" ({failure})" if failure else ""))
-    th, caught = _history_held(st, slots, arrays, t_log, events, failure, clock[0])
+    th, stopped = _history_held(st, slots, arrays, t_log, events, failure, clock[0])
     th.meta = replace(th.meta, wall_s=wall_s)
-    if interrupted or caught:
-        with contextlib.suppress(KeyboardInterrupt):  # vsim's handler notes a SIGTERM
-            pass_on(caught)
+    if interrupted or stopped:
         raise RunInterrupted(th)
     return th
 
 
 def _history_held(st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
                   t_log: list[float], events: list[Event], failure: str | None, t_s: float
-                  ) -> tuple[TimeHistory, list[int]]:
+                  ) -> tuple[TimeHistory, bool]:
     """:func:`_history` of the flown rows, Ctrl-C and SIGTERM held while it is made (10-20
-    ms, which a stop would lose the flight in): one that came makes it a run stopped on
-    its last frame (at ``t_s``, s). The history, and the signals held, to pass on."""
+    ms, which a stop would lose the flight in), and whether one stopped the run.
+
+    A held signal is passed on to its handler after: one that stops (raises
+    KeyboardInterrupt, vsim's noting a SIGTERM) makes it a run stopped on its last frame
+    (at ``t_s``, s); one that does not (a handler that only notes it, as in the loop)
+    lets the run end as flown.
+    """
     gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
     with signals_held() as caught:
         th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
-        if caught and failure is None:
-            failure = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
-            events.append(Event(float(t_s), "failure", failure))
-            th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
-    return th, caught
+    try:
+        pass_on(caught)
+    except KeyboardInterrupt:
+        if failure is None:
+            with signals_held() as more:
+                failure = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
+                events.append(Event(float(t_s), "failure", failure))
+                th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure,
+                              gust)
+            # this stop is being kept: a further one only reaches its handler (vsim's
+            # notes a SIGTERM, for exit 143)
+            with contextlib.suppress(KeyboardInterrupt):
+                pass_on(more)
+        return th, True
+    return th, False
 
 
 def _tap(watch: Any, st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
