@@ -329,6 +329,30 @@ def test_a_stop_as_the_flown_rows_become_the_history_keeps_the_flight(
     assert [e.kind for e in th.events].count("failure") == 1 and _leftovers(tmp_path) == []
 
 
+def test_a_sigterm_after_a_ctrl_c_held_as_the_history_is_made_is_exit_143(
+        tmp_path, capsys, monkeypatch):
+    """Ctrl-C and then SIGTERM (a supervisor's) while the flown rows become the history:
+    both reach vsim's handler, which notes the SIGTERM, so the exit status is 143 as for
+    a SIGTERM at any other moment of the run (the second one was dropped: 130)."""
+    import signal
+
+    import vsim.sim.runner
+
+    real, sent = vsim.sim.runner._history, []
+
+    def stopped(*args, **kwargs):
+        if not sent:
+            sent.append(signal.raise_signal(signal.SIGINT))
+            signal.raise_signal(signal.SIGTERM)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(vsim.sim.runner, "_history", stopped)
+    out = tmp_path / "run"
+    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out),
+                 "--duration", "2"]) == 143
+    assert _one_line(capsys).endswith(f"what was flown is in {out} (incomplete)")
+
+
 def test_a_stop_the_process_ignores_is_not_held_as_the_rows_become_the_history(
         tmp_path, monkeypatch):
     """A process that ignores Ctrl-C (a script's job started with ``&``: SIGINT is

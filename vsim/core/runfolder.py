@@ -240,12 +240,21 @@ def signals_held() -> Iterator[list[int]]:
 
 
 def pass_on(caught: list[int]) -> None:
-    """Deliver the first of the signals :func:`signals_held` held, now, to the handler
-    it held them from: Python's for Ctrl-C and ``vsim``'s for both raise
-    KeyboardInterrupt (``vsim``'s noting a SIGTERM, for its exit status); one ignored
-    stays ignored."""
-    if caught:
-        signal.raise_signal(caught[0])
+    """Deliver the signals :func:`signals_held` held, now, each once and in the order
+    they came, to the handlers it held them from: Python's for Ctrl-C and ``vsim``'s for
+    both raise KeyboardInterrupt (``vsim``'s noting a SIGTERM, for its exit status); one
+    ignored stays ignored. Each is delivered though the one before raised: a SIGTERM
+    after a Ctrl-C is still noted (exit 143), or, left to its default, ends the process."""
+    _deliver(list(dict.fromkeys(caught)))
+
+
+def _deliver(signums: list[int]) -> None:
+    """Raise each of ``signums`` in turn, the rest after one whose handler raised."""
+    if signums:
+        try:
+            signal.raise_signal(signums[0])
+        finally:
+            _deliver(signums[1:])
 
 
 def _make_parents(folder: Path) -> list[Path]:
