@@ -629,3 +629,22 @@ def test_a_second_stop_as_a_cut_run_is_marked_still_names_its_folder(
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["complete"] is False and sorted(doc["files"]) == ["history.parquet"]
     assert _leftovers(tmp_path) == []
+
+
+def test_a_hold_leaves_an_ignored_signal_ignored():
+    """signals_held lists only signals the process would have acted on: under SIG_IGN
+    its handler is not put in, so a caller that reads the list (runner.run did) never
+    takes an ignored Ctrl-C for a stop."""
+    import signal
+
+    from vsim.core.runfolder import signals_held
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with signals_held() as caught:
+            held_from = signal.getsignal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)
+        after = signal.getsignal(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert caught == [] and held_from is signal.SIG_IGN and after is signal.SIG_IGN
