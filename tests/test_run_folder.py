@@ -592,10 +592,16 @@ def test_a_stop_held_over_a_step_that_fails_is_still_passed_on():
 
     from vsim.core.runfolder import signals_deferred
 
-    with pytest.raises(KeyboardInterrupt) as stop:
-        with signals_deferred():
-            signal.raise_signal(signal.SIGINT)
-            raise OSError("the rename was refused")
+    # Python's own Ctrl-C handler: a process started in the background by a shell
+    # script (a CI job under `&`) inherits SIGINT ignored, which the hold leaves alone
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt) as stop:
+            with signals_deferred():
+                signal.raise_signal(signal.SIGINT)
+                raise OSError("the rename was refused")
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert isinstance(stop.value.__context__, OSError)
 
 
