@@ -285,6 +285,13 @@ def test_ctrl_c_before_the_history_was_written_still_keeps_the_flight(
         raise KeyboardInterrupt
 
     monkeypatch.setattr(vsim.outputs.write, "_metrics_and_verdicts", ctrl_c)
+    _stopped_with_the_flight_alone(tmp_path, capsys, monkeypatch)
+
+
+def _stopped_with_the_flight_alone(tmp_path, capsys, monkeypatch) -> None:
+    """``vsim run`` stopped (exit 130) before any output but the history: the folder
+    holds the flight and a metrics.json naming what is missing, and ``vsim report``
+    writes the rest from it (the test's stop undone)."""
     out = tmp_path / "run"
     assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
     line = _one_line(capsys)
@@ -384,24 +391,8 @@ def test_a_stop_the_process_ignores_is_not_held_as_the_rows_become_the_history(
     assembly takes no signal the process would not have stopped for."""
     import signal
 
-    import vsim.sim.runner
-    from vsim.sim.scenario import load_scenario
-
-    real, sent = vsim.sim.runner._history, []
-
-    def stopped(*args, **kwargs):
-        if not sent:
-            sent.append(signal.raise_signal(signal.SIGINT))
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(vsim.sim.runner, "_history", stopped)
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        th = vsim.sim.runner.run(load_scenario(write_scenario(tmp_path), duration_s=2.0))
-    except vsim.sim.runner.RunInterrupted as stop:  # a KeyboardInterrupt: pytest's own stop
-        pytest.fail(f"an ignored Ctrl-C stopped the run: {stop}")
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    th, sent = _flown_with_a_signal_as_its_history_is_made(
+        tmp_path, monkeypatch, signal.SIGINT, signal.SIG_IGN)
     assert sent and th.complete and th.failure is None
     assert "failure" not in [e.kind for e in th.events]
 
@@ -413,26 +404,38 @@ def test_a_signal_a_handler_only_notes_does_not_stop_the_run_as_its_history_is_m
     and the run ends as flown, as one in the loop does, not stopped on its last frame."""
     import signal
 
+    noted: list[int] = []
+    th, sent = _flown_with_a_signal_as_its_history_is_made(
+        tmp_path, monkeypatch, signal.SIGTERM, lambda n, _f: noted.append(n))
+    assert sent and noted == [signal.SIGTERM] and th.complete and th.failure is None
+
+
+def _flown_with_a_signal_as_its_history_is_made(tmp_path, monkeypatch, signum: int,
+                                                handler: object) -> tuple[object, bool]:
+    """A 2-s run whose process has ``handler`` for ``signum`` and is sent ``signum`` once
+    as the loop's rows become its history: its history, and whether it was sent. A
+    RunInterrupted (a KeyboardInterrupt: pytest's own stop) fails the test."""
+    import signal
+
     import vsim.sim.runner
     from vsim.sim.scenario import load_scenario
 
-    real, noted = vsim.sim.runner._history, []
+    real, sent = vsim.sim.runner._history, []
 
-    def termed(*args, **kwargs):
-        if not getattr(termed, "sent", False):
-            termed.sent = True
-            signal.raise_signal(signal.SIGTERM)
+    def signalled(*args, **kwargs):
+        if not sent:
+            sent.append(signal.raise_signal(signum))
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(vsim.sim.runner, "_history", termed)
-    previous = signal.signal(signal.SIGTERM, lambda n, _f: noted.append(n))
+    monkeypatch.setattr(vsim.sim.runner, "_history", signalled)
+    previous = signal.signal(signum, handler)
     try:
         th = vsim.sim.runner.run(load_scenario(write_scenario(tmp_path), duration_s=2.0))
-    except vsim.sim.runner.RunInterrupted as stop:  # a KeyboardInterrupt: pytest's own stop
-        pytest.fail(f"a noted SIGTERM stopped the run: {stop}")
+    except vsim.sim.runner.RunInterrupted as stop:
+        pytest.fail(f"signal {signum} stopped the run: {stop}")
     finally:
-        signal.signal(signal.SIGTERM, previous)
-    assert noted == [signal.SIGTERM] and th.complete and th.failure is None
+        signal.signal(signum, previous)
+    return th, bool(sent)
 
 
 def test_a_stop_as_the_history_is_narrowed_keeps_the_flight(tmp_path, capsys, monkeypatch):
@@ -449,16 +452,7 @@ def test_a_stop_as_the_history_is_narrowed_keeps_the_flight(tmp_path, capsys, mo
         return real(self, *args, **kwargs)
 
     monkeypatch.setattr(TimeHistory, "as_stored", ctrl_c)
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out)]) == 130
-    assert str(out) in _one_line(capsys)
-    doc = json.loads((out / "metrics.json").read_text())
-    assert doc["complete"] is False and sorted(doc["files"]) == ["history.parquet"]
-    assert {"recording.rrd", "report.html"} <= set(doc["missing_outputs"])
-    assert _leftovers(tmp_path) == []
-    monkeypatch.undo()
-    capsys.readouterr()
-    assert main(["report", str(out)]) == 0
+    _stopped_with_the_flight_alone(tmp_path, capsys, monkeypatch)
 
 
 def test_the_recording_time_written_here_is_the_recordings_not_the_historys(
