@@ -360,30 +360,6 @@ def test_a_sigterm_after_a_ctrl_c_held_as_the_history_is_made_is_exit_143(
     assert _one_line(capsys).endswith(f"what was flown is in {out} (incomplete)")
 
 
-def test_a_sigterm_as_a_held_ctrl_c_is_taken_as_a_stop_is_exit_143(
-        tmp_path, capsys, monkeypatch):
-    """Ctrl-C as the flown rows become the history, then SIGTERM as the history is made
-    again as a stopped one: the SIGTERM still reaches vsim's handler (exit 143)."""
-    import signal
-
-    import vsim.sim.runner
-
-    real, calls = vsim.sim.runner._history, []
-
-    def stopped(*args, **kwargs):
-        calls.append(1)
-        if len(calls) <= 2:
-            signal.raise_signal(signal.SIGINT if len(calls) == 1 else signal.SIGTERM)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(vsim.sim.runner, "_history", stopped)
-    out = tmp_path / "run"
-    assert main(["run", str(write_scenario(tmp_path)), "--out", str(out),
-                 "--duration", "2"]) == 143
-    assert len(calls) == 2
-    assert _one_line(capsys).endswith(f"what was flown is in {out} (incomplete)")
-
-
 def test_a_stop_the_process_ignores_is_not_held_as_the_rows_become_the_history(
         tmp_path, monkeypatch):
     """A process that ignores Ctrl-C (a script's job started with ``&``: SIGINT is

@@ -38,7 +38,6 @@ called as ``factory(scenario, host, trim, dt_s)``; default ``direct``). The host
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 import time
@@ -879,20 +878,16 @@ def _history_held(st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
     gust = arrays["gust"][:len(t_log)] if "gust" in arrays else None
     with signals_held() as caught:
         th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
+        if failure is None:  # the same rows as a stopped run, ready before the stop is
+            why = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
+            cut = replace(th, events=[*th.events, Event(float(t_s), "failure", why)],
+                          complete=False, failure=why)
+        else:
+            cut = th
     try:
         pass_on(caught)
     except KeyboardInterrupt:
-        if failure is None:
-            with signals_held() as more:
-                failure = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
-                events.append(Event(float(t_s), "failure", failure))
-                th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure,
-                              gust)
-            # this stop is being kept: a further one only reaches its handler (vsim's
-            # notes a SIGTERM, for exit 143)
-            with contextlib.suppress(KeyboardInterrupt):
-                pass_on(more)
-        return th, True
+        return cut, True
     return th, False
 
 
