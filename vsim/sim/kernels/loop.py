@@ -34,6 +34,7 @@ from vsim.core.inceptors import Inceptors
 from vsim.core.units import DEG2RAD, RAD2DEG
 from vsim.host import native as hn
 from vsim.sim.kernels import COMPILE_COST_TEXT, compiled_here, jit, loop_cache_folder
+from vsim.sim.kernels.borrow import borrowed
 from vsim.sim.slots import INC_COLUMNS, StepOnlyLateral
 from vsim.task import pilot_law as kp
 from vsim.task import task_law as kt
@@ -648,6 +649,7 @@ def native_inner_steps(n_in: int, W: np.ndarray, I: np.ndarray, H: np.ndarray) -
     calls on the same objects (:mod:`vsim.host.native`; ``H`` its
     :func:`vsim.host.native.inner_handles`).
     """
+    W, I, H = borrowed(W), borrowed(I), borrowed(H)  # Python holds them: uncounted
     get, put = H[hn.H_GET], H[hn.H_SET]
     r0, w0 = hn.H_READ, hn.H_WRITE
     for j in range(1, n_in):
@@ -674,6 +676,8 @@ def native_frame_rest(k_next: int, n_in: int, de: float, ail: float, rud: float,
     ``G`` has row ``k_next``, its gust there (:func:`vsim.host.native.read_side_gust`).
     ``H`` is :func:`vsim.host.native.frame_handles`'.
     """
+    W, I, H, R = borrowed(W), borrowed(I), borrowed(H), borrowed(R)  # as native_frames
+    m, G = borrowed(m), borrowed(G)
     hn.command_frame(H, de, ail, rud, thr)
     hn.jsbsim_run(H[hn.H_RUN], H[hn.H_FDM])
     native_inner_steps(n_in, W, I, H)
@@ -696,6 +700,9 @@ def native_frames(k: int, stop: int, dt_frame: float, n_in: int, W: np.ndarray,
         kernel has run (its row logged, its flags and commands returned) and the frame
         is not yet stepped: Python takes its events and steps it.
     """
+    # Python holds every array over the call: the frames count no references
+    W, I, H, R = borrowed(W), borrowed(I), borrowed(H), borrowed(R)
+    m, G = borrowed(m), borrowed(G)
     while k < stop:
         flags, de, ail, rud, thr = frame_step(k, k * dt_frame, m, W, I)
         if flags:
@@ -749,6 +756,7 @@ def frame_step(k: int, t_s: float, m: np.ndarray, W: np.ndarray, I: np.ndarray
     (flags, elevator_rad, aileron_rad, rudder_rad, throttle)
         As :func:`frame_kernel`'s; its ``n_events`` goes to ``I[L_NEV]``.
     """
+    m, W, I = borrowed(m), borrowed(W), borrowed(I)  # Python holds them: uncounted
     P = _part(W, I, L_P)
     ZL = _part2(W, I, L_ZL)
     if P[R_PILOT] == PILOT_ILS:  # the task's and the pilot's arrays; no given inceptors
@@ -766,6 +774,7 @@ def frame_step(k: int, t_s: float, m: np.ndarray, W: np.ndarray, I: np.ndarray
 def inner_step(j: int, theta: float, q: float, beta: float, p: float, r: float, phi: float,
                W: np.ndarray, I: np.ndarray) -> tuple[float, float, float]:
     """:func:`inner_kernel` on the workspace (:func:`workspace`)."""
+    W, I = borrowed(W), borrowed(I)  # Python holds them: uncounted
     return inner_kernel(j, theta, q, beta, p, r, phi, _part(W, I, L_P), _part(W, I, L_S),
                         I[L_OFF:L_OFF + 16], _part2(W, I, L_ZL))
 
