@@ -45,6 +45,27 @@ def test_a_setup_flies_again_from_the_same_start() -> None:
     _same(first, run(sc, setup=dataclasses.replace(st, host=prepare(sc).host)))
 
 
+def test_a_setup_flown_again_starts_where_it_ended_and_a_reset_one_on_the_same_draws(
+        ) -> None:
+    """run's ``setup``: the host is left where the flight ended; after its reset the same
+    turbulence and the same remnant are flown (the trim seeds JSBSim's turbulence again,
+    the compiled pilot flies a copy of its draws), the bits off by the re-trim's."""
+    sc = load_scenario(ILS, duration_s=20.0)
+    st = prepare(sc)
+    first = run(sc, setup=st)
+    again = run(sc, setup=st)
+    # the last row is logged before its frame is stepped: the next run reads that state
+    assert again["world/h_agl_ft"][0] == first["world/h_agl_ft"][-1]
+    assert first["world/h_agl_ft"][0] - again["world/h_agl_ft"][0] > 100.0  # 20 s descended
+    st.host.reset()
+    reset = run(sc, setup=st)
+    assert len(reset.t_s) == len(first.t_s)
+    # other draws would differ by their own size; the re-trim's last bits grow to ~1e-12
+    for name in ("gust/v_fps", "pilot/remnant_lb", "host/theta_deg"):
+        x, y = first[name], reset[name]
+        assert np.max(np.abs(y - x)) <= 1e-9 * np.max(np.abs(x)), name
+
+
 def test_safety_trip_hands_over_to_the_direct_elevator() -> None:
     """A bank limit the wing-down pass exceeds: the trip's event, and the VSS off after it."""
     sc = load_scenario(ROOT / "scenarios" / "ils_wing_down.toml")

@@ -807,7 +807,13 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
         Objects for the host, pilot and lateral-law slots (default from the scenario;
         :class:`vsim.sim.slots.PilotSlot`, :class:`vsim.sim.slots.LateralSlot`).
     setup : Setup, optional
-        A prepared setup (:func:`prepare`), e.g. to reuse a trimmed host.
+        A prepared setup (:func:`prepare`), e.g. one whose parts were replaced. The run
+        leaves its host where the flight ended; the compiled laws fly copies of their
+        objects' state and draws, which stay as they were. Another run of it starts
+        where this one ended; after ``setup.host.reset()`` it starts trimmed, on the
+        same draws (a trim seeds the turbulence again), off this run's bits by the
+        re-trim's round-off (4e-11 relative at most over 60 s of the ILS approach); with
+        a host trimmed anew (``prepare(scenario).host``) it flies this run's bits.
     watch : optional
         A live feed while the run flies (``vsim run --spawn``): an object with
         ``every_s`` (float, s of flight between feeds) and ``rows(t_s, signals)``, given
