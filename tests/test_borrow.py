@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import ast
+import inspect
+
+import numba
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
+from numba.core.registry import CPUDispatcher
 from numba.extending import intrinsic
 
+from vsim.sim.kernels import loop
 from vsim.sim.kernels.borrow import borrowed
 
 
@@ -82,3 +88,90 @@ def test_a_borrowed_array_and_its_views_have_no_owner() -> None:
     own, mine, view, view2 = _owners(W)
     assert own != 0, "an array from Python has an owner in compiled code"
     assert mine == view == view2 == 0
+
+
+#: The loop's kernels Python calls every frame or host step, which borrow their arrays.
+ENTRY_POINTS = ("frame_step", "inner_step", "native_inner_steps", "native_frame_rest",
+                "native_frames")
+#: Called from Python too, once a frame on a Python pilot's path: two arrays read, no view
+#: made of them, so nothing counted to save.
+UNBORROWED = ("_unflyable",)
+
+
+def _loop_functions() -> dict[str, ast.FunctionDef]:
+    tree = ast.parse(inspect.getsource(loop))
+    return {f.name: f for f in tree.body if isinstance(f, ast.FunctionDef)}
+
+
+def _borrowed_names(stmt: ast.stmt) -> list[str]:
+    """The names ``stmt`` rebinds each to its own borrowed self (``W, I = borrowed(W),
+    borrowed(I)``); empty for any other statement."""
+    if not (isinstance(stmt, ast.Assign) and len(stmt.targets) == 1):
+        return []
+    target, value = stmt.targets[0], stmt.value
+    names = target.elts if isinstance(target, ast.Tuple) else [target]
+    calls = value.elts if isinstance(value, ast.Tuple) else [value]
+    pairs = list(zip(names, calls, strict=False))
+    ok = len(names) == len(calls) and all(
+        isinstance(n, ast.Name) and isinstance(c, ast.Call) and isinstance(c.func, ast.Name)
+        and c.func.id == "borrowed" and len(c.args) == 1 and isinstance(c.args[0], ast.Name)
+        and c.args[0].id == n.id for n, c in pairs)
+    return [n.id for n, _ in pairs] if ok else []
+
+
+def test_the_kernels_python_calls_are_the_ones_that_borrow() -> None:
+    """Every compiled function the loop's Python side names is listed here: a new one
+    must borrow its arrays or say why not."""
+    funcs = _loop_functions()
+    kernels = {n for n, v in vars(loop).items() if isinstance(v, CPUDispatcher)}
+    called = {n.id for name, f in funcs.items() if name not in kernels
+              for n in ast.walk(f) if isinstance(n, ast.Name) and n.id in kernels}
+    assert called == set(ENTRY_POINTS) | set(UNBORROWED)
+
+
+def test_the_entry_points_borrow_every_array_first_and_only_arguments() -> None:
+    """Each entry point rebinds each array argument to its borrowed self before anything
+    else; ``borrowed`` is called nowhere else in the loop (an array a function made is
+    freed after its last use: a borrowed copy of it would outlive it)."""
+    funcs = _loop_functions()
+    for name, f in funcs.items():
+        body = f.body[1:] if isinstance(f.body[0], ast.Expr) else f.body  # the docstring
+        lead: list[str] = []
+        for stmt in body:
+            names = _borrowed_names(stmt)
+            if not names:
+                break
+            lead += names
+        params = {a.arg for a in f.args.args}
+        arrays = {a.arg for a in f.args.args if a.annotation is not None
+                  and ast.unparse(a.annotation) == "np.ndarray"}
+        calls = sum(isinstance(n, ast.Call) and isinstance(n.func, ast.Name)
+                    and n.func.id == "borrowed" for n in ast.walk(f))
+        assert calls == len(lead) and set(lead) <= params, name
+        if name in ENTRY_POINTS:
+            assert arrays and sorted(lead) == sorted(arrays), name
+
+
+def _holds_array(ty: types.Type) -> bool:
+    if isinstance(ty, types.Array):
+        return True
+    return isinstance(ty, types.BaseTuple) and any(_holds_array(t) for t in ty.types)
+
+
+def test_the_entry_points_return_no_array() -> None:
+    """A borrowed array returned to Python would be one without an owner: its memory
+    freed under it once the caller's is. The entry points, typed as the loop calls them
+    (:func:`vsim.sim.kernels.loop.machine_code`), return numbers only."""
+    f1, i1, f2 = np.zeros(3), np.zeros(3, dtype=np.int64), np.zeros((0, 3))
+    args = {"frame_step": (0, 0.0, f1, f1, i1),
+            "inner_step": (1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, f1, i1),
+            "native_inner_steps": (2, f1, i1, i1),
+            "native_frame_rest": (1, 2, 0.0, 0.0, 0.0, 0.0, f1, i1, i1, f1, f1, f2),
+            "native_frames": (0, 1, 0.1, 2, f1, i1, i1, f1, f1, f2)}
+    assert sorted(args) == sorted(ENTRY_POINTS)
+    for name, a in args.items():
+        kernel = getattr(loop, name)
+        sig = tuple(numba.typeof(x) for x in a)
+        kernel.compile(sig)
+        ret = kernel.overloads[sig].signature.return_type
+        assert not _holds_array(ret), (name, ret)
