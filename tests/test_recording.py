@@ -330,6 +330,24 @@ def test_every_signal_a_run_logs_is_in_a_view_of_one_quantity_kind_and_unit(tmp_
         assert title in titles, titles
 
 
+
+def test_the_recording_groups_the_vss_as_the_report_draws_it():
+    """The Controls tab's VSS views are the report's Control activity panels, by the same
+    names: each panel's signals one family (``VSS <family>``), and the signals no panel
+    draws (the host's throttle, the thrust's pull) in the family their names say."""
+    from vsim.core.labels import VSS_LAWS
+    from vsim.outputs import report
+    from vsim.outputs.recording_layout import vss_part
+
+    for (family, unit, names), (label, drawn) in zip(VSS_LAWS, report._VSS_PANELS,
+                                                     strict=True):
+        assert label == f"{family}, {unit}" and drawn == names
+        assert {vss_part(n) for n in names} == {f"VSS {family}"}, family
+    assert vss_part("vss/host_throttle") == vss_part("vss/thrust_accel_fps2") == (
+        "VSS throttle law")
+    assert vss_part("vss/dlc_cmd_deg") == "VSS direct-lift law"
+    assert vss_part("vss/elevator_cmd_deg") == "VSS pitch law"
+
 def test_recording_states_its_viewer_and_has_the_report_tab(tmp_path):
     from vsim.analysis.metrics import make_row
 

@@ -136,6 +136,21 @@ LATERAL_QUANTITIES = (("beta", "beta_deg", "deg", "Fig. 15"),
                       ("r", "r_deg_s", "deg/s", "Figs. 17, 18"), ("phi", "phi_deg", "deg", ""))
 
 
+#: The VSS's signals by the law or part each belongs to, as the report's Control
+#: activity figure draws them (a panel a law: its y label the family and the unit) and
+#: the recording's Controls tab groups them (a view a family and unit, ``VSS <family>``):
+#: (family, unit as the panel prints it, signals). What makes up each surface command.
+VSS_LAWS = (
+    ("pitch law", "deg", ("vss/elevator_ff_deg", "vss/elevator_fb_deg", "vss/elevator_i_deg")),
+    ("lateral law", "deg", ("vss/aileron_ff_deg", "vss/aileron_fb_deg", "vss/rudder_ff_deg",
+                            "vss/rudder_fb_deg")),
+    ("model surfaces", "deg", ("vss/model_elevator_deg", "vss/delta_a_model_deg",
+                               "vss/delta_r_model_deg")),
+    ("direct-lift law", "deg", ("vss/dlc_ff_deg",)),
+    ("throttle law", "0-1", ("vss/throttle_ff", "vss/throttle_fb")),
+)
+
+
 def significant(value: float, digits: int = 3) -> str:
     """A measured number to the digits that matter: ``digits`` significant, no exponent
     from 1e-4 to 1e6, thousands grouped, trailing zeros kept (``1.00``: known to 3).

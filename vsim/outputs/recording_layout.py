@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from vsim.core.history import TimeHistory
-from vsim.core.labels import FIG11_QUANTITIES, LATERAL_QUANTITIES
+from vsim.core.labels import FIG11_QUANTITIES, LATERAL_QUANTITIES, VSS_LAWS
 from vsim.core.memory import purge_native_heap_promptly
 from vsim.core.units import split_unit
 
@@ -307,19 +307,25 @@ def _lateral_tab(lay: Layout) -> list[Any]:
 
 
 def vss_part(name: str) -> str:
-    """The view family of a ``vss/`` signal, as the report's Control activity figure
-    splits the VSS: its pitch law, its lateral law, the model's surfaces, the sensors."""
+    """The view family of a ``vss/`` signal: the report's Control activity panel it is
+    drawn in (:data:`vsim.core.labels.VSS_LAWS`), else the law or part its name says (the
+    sensors, the saturation flags, the host's throttle and the thrust's pull)."""
+    for family, _, names in VSS_LAWS:
+        if name in names:
+            return f"VSS {family}"
     quantity = name.split("/", 1)[-1]
     if "model" in quantity:
         return "VSS model surfaces"
     if quantity.endswith(("_sensed_deg", "_sensed_deg_s")):
         return "VSS sensed"
-    if quantity.startswith(("elevator_", "dlc_")):
+    if quantity.startswith("elevator_"):
         return "VSS pitch law"
+    if quantity.startswith("dlc_"):
+        return "VSS direct-lift law"
     if quantity.startswith(("aileron_", "rudder_")):
         return "VSS lateral law"
     if "throttle" in quantity or "thrust" in quantity:
-        return "VSS speed law"
+        return "VSS throttle law"
     return "VSS"
 
 

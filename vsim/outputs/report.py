@@ -30,6 +30,7 @@ from vsim.core.labels import (
     FIG11_QUANTITIES,
     LATERAL_QUANTITIES,
     UNITS,
+    VSS_LAWS,
     name_and_unit,
     readable,
     significant,
@@ -987,15 +988,7 @@ def _spring_gradient(th: TimeHistory, name: str) -> float | None:
 
 
 #: The VSS panels of the control figure: (y label, signals), drawn where they move.
-_VSS_PANELS = (
-    ("pitch law, deg", ("vss/elevator_ff_deg", "vss/elevator_fb_deg", "vss/elevator_i_deg")),
-    ("lateral law, deg", ("vss/aileron_ff_deg", "vss/aileron_fb_deg", "vss/rudder_ff_deg",
-                          "vss/rudder_fb_deg")),
-    ("model surfaces, deg", ("vss/model_elevator_deg", "vss/delta_a_model_deg",
-                             "vss/delta_r_model_deg")),
-    ("direct-lift law, deg", ("vss/dlc_ff_deg",)),
-    ("throttle law, 0-1", ("vss/throttle_ff", "vss/throttle_fb")),
-)
+_VSS_PANELS = tuple((f"{family}, {unit}", names) for family, unit, names in VSS_LAWS)
 
 
 def _force_travel_deg(th: TimeHistory, surface: str) -> tuple[float, float] | None:
