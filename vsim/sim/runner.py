@@ -856,7 +856,7 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
                         str(st.meta.long), tap, tap_every)
     except (KeyboardInterrupt, Exception) as exc:  # the partial history is the evidence
         interrupted = isinstance(exc, KeyboardInterrupt)  # the user's stop: passed on below
-        failure = (f"interrupted at t = {clock[0]:.3f} s (Ctrl-C)" if interrupted
+        failure = (_interrupted_at(clock[0]) if interrupted
                    else f"stopped at t = {clock[0]:.3f} s: {type(exc).__name__}: {exc}")
         event(clock[0], "failure", failure)
     wall_s = time.perf_counter() - wall0  # the loop's, not the history's assembly
@@ -868,6 +868,12 @@ def run(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: Any = 
     if interrupted or stopped:
         raise RunInterrupted(th)
     return th
+
+
+def _interrupted_at(t_s: float) -> str:
+    """The failure of a run the user stopped at ``t_s``, s (a Ctrl-C, or a SIGTERM, which
+    vsim's handler turns into the same KeyboardInterrupt)."""
+    return f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
 
 
 def _history_held(st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
@@ -885,7 +891,7 @@ def _history_held(st: Setup, slots: kernel_loop.Slots, arrays: dict[str, Any],
     with signals_held() as caught:
         th = _history(st, slots, arrays["log"][:len(t_log)], t_log, events, failure, gust)
         if failure is None:  # the same rows as a stopped run, ready before the stop is
-            why = f"interrupted at t = {t_s:.3f} s (Ctrl-C)"
+            why = _interrupted_at(t_s)
             cut = replace(th, events=[*th.events, Event(float(t_s), "failure", why)],
                           complete=False, failure=why)
         else:
