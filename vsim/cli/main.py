@@ -167,9 +167,26 @@ def one_blas_thread() -> None:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
+def arrow_without_huge_pages() -> None:
+    """No transparent huge pages for pyarrow's allocator in this process and those it starts.
+
+    pyarrow allocates through mimalloc 3, which asks for huge pages where the kernel
+    allows them on request; the kernel then zeroes two megabytes at the first touch of
+    any page in them. A run writes its history once, into fresh memory: measured
+    (``perf`` of ``vsim run`` of the main job), zeroing under mimalloc's
+    ``mi_page_free_list_extend`` was the history writer's largest cost, which took 29-44 ms
+    for a 340-s approach and 11-17 ms for a 100-s one, against 15-16 ms and 8-11 ms
+    without huge pages (medians of 5-6 runs each). Read when pyarrow's library loads:
+    set before anything imports it, as OpenBLAS's thread count is (:func:`one_blas_thread`);
+    a user's own ``MIMALLOC_ALLOW_THP`` wins.
+    """
+    os.environ.setdefault("MIMALLOC_ALLOW_THP", "0")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``vsim`` console script."""
     one_blas_thread()
+    arrow_without_huge_pages()
     words = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(words)
     args = parser.parse_args(words)
