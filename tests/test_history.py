@@ -134,6 +134,28 @@ def test_a_stored_history_saves_the_columns_it_was_narrowed_to(tmp_path):
     assert len(pickle.dumps(th.as_stored(for_saving=True))) < 0.65 * len(pickle.dumps(th))
 
 
+def test_samples_that_are_not_finite_leave_the_range_and_stay_as_they_are():
+    """A signal's range, and the rounding it allows, is its finite samples': a NaN or an
+    infinity among them (a stopped run's last row, a division by zero) is kept as it is
+    and moves neither; the rest are stored on the grid of their own range."""
+    from vsim.core.history import stored_column
+
+    walk = np.cumsum(np.random.default_rng(8).normal(0.0, 0.05, 2000))
+    signal = walk.copy()
+    signal[[100, 700, 1500]] = np.nan, np.inf, -np.inf
+    stored = stored_column(signal)
+    finite = np.isfinite(signal)
+    assert stored.dtype == np.float32
+    assert np.isnan(stored[100]) and stored[700] == np.inf and stored[1500] == -np.inf
+    tol = 1e-5 * np.ptp(walk[finite])
+    assert 0.0 < np.max(np.abs(stored[finite] - walk[finite])) <= tol
+    step = 2.0 ** np.floor(np.log2(2.0 * tol))
+    np.testing.assert_array_equal(np.mod(stored[finite].astype(float), step), 0.0)
+    # whole numbers with a NaN among them are not a flag: float32, not an integer type
+    assert stored_column(np.array([0.0, 1.0, np.nan])).dtype == np.float32
+    assert stored_column(np.array([np.inf, -np.inf])).dtype == np.float32  # nothing finite
+
+
 def test_float_signals_stored_on_a_binary_grid_within_their_bar(tmp_path):
     """A noisy signal: within 1e-5 of its range, on a grid of a power of two, and smaller.
 
