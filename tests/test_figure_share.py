@@ -142,9 +142,10 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
 
     th = short_approach
     metrics, rows = run_metrics(th)
-    args = {"th": th, "out_dir": str(tmp_path), "metrics": metrics, "rows": rows,
-            "rate_hz": 10.0, "flown": [], "figures": None}
-    message = recording_child.Message(args)
+    # a run, then its verdicts (RecordingChild.send_verdicts)
+    messages = [recording_child.Message({"th": th, "out_dir": str(tmp_path), "rate_hz": 10.0,
+                                         "figures": None}),
+                recording_child.Message({"metrics": metrics, "rows": rows, "flown": []})]
     answers: list[bool] = []
 
     class Out(io.BytesIO):
@@ -156,7 +157,8 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
 
     def parent() -> None:  # a pipe holds 64 KiB: written beside the child's reading
         with os.fdopen(write_fd, "wb") as w:
-            message.write_to(w)
+            for message in messages:
+                message.write_to(w)
             while not answers:
                 time.sleep(0.01)
             time.sleep(input_ends_after_s)

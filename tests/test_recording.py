@@ -475,6 +475,53 @@ def test_a_child_that_answers_an_error_is_ended_not_left_running(tmp_path, monke
     assert getattr(recording_child._threads, "process", None) is None
 
 
+def test_a_run_whose_flight_the_child_failed_is_answered_once_its_verdicts_come(
+        tmp_path, monkeypatch):
+    """The child records a run's flight as it comes and reads its verdicts after, also
+    when the flight's part failed (its folder is a file): the answer is that failure,
+    and the next run goes to a new child and is recorded whole."""
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("")
+    th = approach_history(duration_s=2.0)
+    first = recording_child.RecordingChild(th, not_a_folder, rate_hz=None, verdicts_later=True)
+    proc = first._proc
+    first.send_verdicts({"theta_error_max_deg": 0.5}, [])
+    with pytest.raises(OSError, match=r"the recording's process failed \(exit 1\): "
+                       r"FileExistsError"):
+        first.wait()
+    second = recording_child.RecordingChild(th, tmp_path / "b", rate_hz=None,
+                                            verdicts_later=True)
+    assert second._proc is not proc
+    second.send_verdicts({"theta_error_max_deg": 0.5}, [])
+    verify(second.wait())
+    recording_child.close()
+
+
+def test_a_run_whose_verdicts_never_come_ends_its_child_not_a_hang(tmp_path, monkeypatch):
+    """Waiting for a recording whose verdicts were not sent would wait for ever (the child
+    for them, this process for its answer): it raises and ends the child. A child whose
+    input ends between a run and its verdicts (its parent gone) exits."""
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+    th = approach_history(duration_s=2.0)
+    child = recording_child.RecordingChild(th, tmp_path / "a", rate_hz=None,
+                                           verdicts_later=True)
+    proc = child._proc.proc
+    with pytest.raises(RuntimeError, match="send_verdicts"):
+        child.wait()
+    assert proc.poll() is not None and recording_child._threads.process is None
+    orphan = recording_child.RecordingChild(th, tmp_path / "b", rate_hz=None,
+                                            verdicts_later=True)._proc
+    orphan.proc.stdin.close()
+    assert orphan.proc.wait(timeout=60) == 0
+    assert not (tmp_path / "b" / "recording.rrd").exists()
+    orphan.discard()
+
+
 def test_one_recording_child_writes_several_then_gives_way_to_a_new_one(tmp_path, monkeypatch):
     """Its start is shared by RECORDINGS_PER_CHILD runs; then it exits, its streams with it."""
     from vsim.outputs import recording_child

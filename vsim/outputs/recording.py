@@ -315,22 +315,64 @@ def write_recording(
         ``complete = false`` and the failure in its ``vsim`` properties and as an
         ERROR entry in ``/vss/events``.
     """
-    import rerun as rr
+    draft = RecordingDraft(th, out_dir, path=path, rate_hz=rate_hz, freq=freq)
+    return draft.finish(metrics=metrics, rows=rows, flown=flown)
 
-    whole = th
-    th, stride = decimated(th, rate_hz)
-    target = Path(path) if path is not None else Path(out_dir) / RECORDING_FILE
-    target.parent.mkdir(parents=True, exist_ok=True)
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(th), send_properties=False)
-    # into memory, then written by plain file I/O: the SDK's own file sink could hang in its
-    # flush on a full disk (Ctrl-C could not stop it) and left a cut file to be renamed in
-    memory = rec.memory_recording()
-    send_run(rec, th, whole, metrics=metrics, rows=rows, stride=stride, freq=freq, flown=flown)
-    data = _drained(rec, memory, target)
-    del rec  # the stream's native buffers go before the file is written
-    from vsim.core.runfolder import write_bytes_whole
 
-    return write_bytes_whole(target, data, check=check_rrd)
+class RecordingDraft:
+    """A recording begun from the flight alone, finished once its verdicts are known.
+
+    What the flight gives (the time series, events, 3D scene, a sweep's Bode data) is
+    sent to the stream at once; :meth:`finish` adds what the run's metrics and verdicts
+    give (the layout, which has a report view only with verdicts; the name; the
+    properties; the report text) and writes the file. The recording's child begins a
+    run's recording so while its parent works out the metrics
+    (:mod:`vsim.outputs.recording_child`). The parameters are :func:`write_recording`'s.
+    """
+
+    def __init__(self, th: TimeHistory, out_dir: str | Path | None = None, *,
+                 path: str | Path | None = None, rate_hz: float | None = None,
+                 freq: Mapping[str, Any] | None = None) -> None:
+        import rerun as rr
+
+        self.whole = th
+        self.th, self.stride = decimated(th, rate_hz)
+        if path is None and out_dir is None:
+            raise TypeError("RecordingDraft: out_dir or path")
+        self.target = Path(path) if path is not None else Path(out_dir) / RECORDING_FILE
+        self.target.parent.mkdir(parents=True, exist_ok=True)
+        self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(self.th),
+                                      send_properties=False)
+        # into memory, then written by plain file I/O: the SDK's own file sink could hang
+        # in its flush on a full disk (Ctrl-C could not stop it) and left a cut file
+        self.memory = self.rec.memory_recording()
+        self.freq = frequency_result(th) if freq is None else freq
+        try:
+            _send_flight(self.rec, self.th, signals=True)
+            if self.freq:
+                _send_bode(self.rec, self.freq)
+        except BaseException:
+            self.rec.disconnect()
+            raise
+
+    def finish(self, *, metrics: Mapping[str, Any] | None = None,
+               rows: Sequence[Mapping[str, Any]] | None = None,
+               flown: Sequence[Any] | None = None) -> Path:
+        """Send the verdicts' part and write the file (whole or not at all); its path."""
+        rec, self.rec = self.rec, None
+        if rec is None:
+            raise RuntimeError(f"{self.target}: this recording was finished already")
+        try:
+            _send_header(rec, self.th, metrics, rows, self.stride, self.freq)
+            _send_report(rec, self.th, metrics, rows, flown)
+        except BaseException:
+            rec.disconnect()
+            raise
+        data = _drained(rec, self.memory, self.target)
+        del rec  # the stream's native buffers go before the file is written
+        from vsim.core.runfolder import write_bytes_whole
+
+        return write_bytes_whole(self.target, data, check=check_rrd)
 
 
 def send_run(rec: Any, th: TimeHistory, whole: TimeHistory, *,
@@ -345,29 +387,52 @@ def send_run(rec: Any, th: TimeHistory, whole: TimeHistory, *,
     data are estimated from; ``signals`` False leaves the time series out (a live
     stream sent them while the run flew). ``flown``: :func:`write_recording`'s.
     """
-    import rerun as rr
-
     if freq is None:
         freq = frequency_result(whole)
+    _send_header(rec, th, metrics, rows, stride, freq)
+    _send_flight(rec, th, signals)
+    _send_report(rec, th, metrics, rows, flown)
+    if freq:
+        _send_bode(rec, freq)
+
+
+def _send_header(rec: Any, th: TimeHistory, metrics: Mapping[str, Any] | None,
+                 rows: Sequence[Mapping[str, Any]] | None, stride: int,
+                 freq: Mapping[str, Any] | None) -> None:
+    """The layout (a report view with verdicts, a sweep's Bode views), name and properties."""
     bode = list(freq["quantities"]) if freq else []
     rec.send_blueprint(blueprint(th, report=bool(rows), bode=bode), make_active=False,
                        make_default=True)
     rec.send_recording_name(recording_name(th))
-    stopped_at_s = float(th.t_s[-1]) if len(th) else 0.0
-    _send_properties(rec, th, metrics, stride, stopped_at_s)
+    _send_properties(rec, th, metrics, stride, _stopped_at_s(th))
+
+
+def _send_flight(rec: Any, th: TimeHistory, signals: bool) -> None:
+    """The flown rows: time series (unless ``signals`` is False), events, the 3D scene."""
     if len(th):
         if signals:
             send_signals(rec, th, whole_run=True)
-        _send_events(rec, th, stopped_at_s)
+        _send_events(rec, th, _stopped_at_s(th))
         _send_world(rec, th)
+
+
+def _send_report(rec: Any, th: TimeHistory, metrics: Mapping[str, Any] | None,
+                 rows: Sequence[Mapping[str, Any]] | None, flown: Sequence[Any] | None
+                 ) -> None:
+    """The verdicts as the ``/report`` text document (none without verdicts)."""
+    import rerun as rr
+
     if rows:
         rec.log(
             "report",
             rr.TextDocument(_rows_markdown(th, rows, metrics, flown), media_type="text/markdown"),
             static=True,
         )
-    if freq:
-        _send_bode(rec, freq)
+
+
+def _stopped_at_s(th: TimeHistory) -> float:
+    """Where the recorded rows end, s (0 for none)."""
+    return float(th.t_s[-1]) if len(th) else 0.0
 
 
 def viewer_needed() -> str:

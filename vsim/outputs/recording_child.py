@@ -22,10 +22,12 @@ cost 3.6-4.6 s of CPU instead of 2.3-3.0 (three runs, loaded machine).
 The child is a plain ``python -m vsim.outputs.recording_child`` (not multiprocessing:
 its spawn and forkserver start methods run the parent's ``__main__`` again, which for
 ``python -m vsim`` is the command line itself), one a thread (a Dask worker runs tasks
-on several). It reads each recording's arguments (a :class:`Message`: a pickle, its
-columns beside it) on its standard input, calls
-:func:`vsim.outputs.recording.write_recording` with them and answers on its standard
-output, so the file holds what one written in the parent would (tests/test_recording.py).
+on several). It reads each recording's arguments on its standard input as two
+:class:`Message` s (a pickle, its columns beside it): the run, whose flight it records
+at once, and then the run's metrics and verdicts, which the parent works out meanwhile
+(:meth:`RecordingChild.send_verdicts`) and which finish the recording
+(:class:`vsim.outputs.recording.RecordingDraft`); it answers on its standard output.
+The file holds what one written in the parent would (tests/test_recording.py).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 import traceback
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -260,34 +263,70 @@ class RecordingChild:
     figures_case : str or None or False
         The report's test-input case (:func:`vsim.outputs.report.build_report`'s
         ``case``) when the child shares its figures; False: it draws none.
+    verdicts_later : bool
+        Send only the run now (the child records its flight at once) and ``metrics``
+        and ``rows`` by :meth:`send_verdicts`, before :meth:`wait`; else both now.
+
+    Attributes
+    ----------
+    started_s : float
+        When it was made (``time.perf_counter``), s: the recording's time runs from it.
     """
 
     def __init__(self, th: TimeHistory, out_dir: str | Path, *,
-                 metrics: Mapping[str, Any] | None, rows: Sequence[Mapping[str, Any]] | None,
-                 rate_hz: float | None, figures_case: str | None | bool = False) -> None:
-        from vsim.analysis.hq import flown_configurations
-
-        # graded here, where the report grades them too (cached): the child would
-        # otherwise import python-control and design the model airplanes to grade them
-        flown = flown_configurations(th.meta)
+                 metrics: Mapping[str, Any] | None = None,
+                 rows: Sequence[Mapping[str, Any]] | None = None,
+                 rate_hz: float | None, figures_case: str | None | bool = False,
+                 verdicts_later: bool = False) -> None:
+        self.started_s = time.perf_counter()
         self._claims = (None if figures_case is False else
                         FigureClaims(tempfile.mkdtemp(prefix="vsim-figures-")))
         figures = (None if self._claims is None else
                    {"claims": str(self._claims.folder), "case": figures_case})
         self.target = Path(out_dir) / "recording.rrd"
+        self._meta = th.meta
         self._answer: dict[int, str | None] | OSError | None = None
         self._proc: _Process | None = None
+        self._verdicts_sent = False
         try:
-            self._send(Message(
-                {"th": th, "out_dir": str(out_dir), "metrics": dict(metrics or {}),
-                 "rows": [dict(r) for r in rows or []], "rate_hz": rate_hz,
-                 "flown": list(flown), "figures": figures}))
+            self._send(Message({"th": th, "out_dir": str(out_dir), "rate_hz": rate_hz,
+                                "figures": figures}))
         except BaseException:
             # no child to share with (its claims folder goes now), or a stop midway
             # (Ctrl-C, the child still importing and the pipe full), which leaves part of
             # the message in its input: the next run's would be read as its rest, its
             # columns' bytes unchecked (the stopped run's recording written with them,
             # answered as the next run's), or the child wait for bytes that never come
+            self.stop()
+            raise
+        if not verdicts_later:
+            self.send_verdicts(metrics, rows)
+
+    def send_verdicts(self, metrics: Mapping[str, Any] | None,
+                      rows: Sequence[Mapping[str, Any]] | None) -> None:
+        """Send the run's metrics and verdict rows, which finish its recording.
+
+        With ``verdicts_later``, the child records the flight while this process works
+        them out (:class:`vsim.outputs.recording.RecordingDraft`). A child that died
+        since it was sent the run is found by :meth:`wait`, which says why.
+        """
+        from vsim.analysis.hq import flown_configurations
+
+        if self._verdicts_sent:
+            raise RuntimeError(f"{self.target}: its verdicts were sent already")
+        self._verdicts_sent = True
+        if self._proc is None:  # stopped: nothing waits for them
+            return
+        # graded here, where the report grades them too (cached): the child would
+        # otherwise import python-control and design the model airplanes to grade them
+        flown = flown_configurations(self._meta)
+        message = Message({"metrics": dict(metrics or {}), "rows": [dict(r) for r in rows or []],
+                           "flown": list(flown)})
+        try:
+            self._proc.send(message)
+        except OSError:  # it died after the run came: wait() says how
+            pass
+        except BaseException:  # a stop midway: the child's input is cut, so it goes
             self.stop()
             raise
 
@@ -332,6 +371,11 @@ class RecordingChild:
         """The child's one answer, read once (the figures, or its error)."""
         if self._answer is not None:
             return self._answer
+        if self._proc is not None and not self._verdicts_sent:
+            # the child would wait for them and this process for its answer; the child
+            # goes, or it would read the next run as this one's verdicts
+            self.stop()
+            raise RuntimeError(f"{self.target}: send_verdicts before the answer is read")
         proc, self._proc = self._proc, None
         if proc is None:
             self._drop_claims()
@@ -398,8 +442,11 @@ def main() -> int:
         # (a hundred thousand, in cycles) are freed after it, not by an automatic
         # collection as the answer is pickled (50-110 ms on the run's critical path).
         gc.disable()
-        Message(_write(args)).write_to(out)
-        del args
+        answer = _write(args, inp)
+        if answer is None:  # its parent went away between the run and its verdicts
+            break
+        Message(answer).write_to(out)
+        del args, answer
         # ... nor before the input ends, when the exit frees them: `vsim run` waits for
         # this process to exit, and the collection took 60-86 ms. Idle past the grace
         # (a campaign worker flying its next run), it collects.
@@ -437,17 +484,36 @@ def _collect() -> None:
     release_freed_memory()
 
 
-def _write(args: dict[str, Any]) -> tuple[str, str, dict[int, str | None]]:
+def _write(args: dict[str, Any], inp: Any) -> tuple[str, str, dict[int, str | None]] | None:
     """One recording, then the report figures it takes: ("ok", "", figures) or
-    ("error", why, {}) (then it takes none: the parent draws them all)."""
-    from vsim.outputs.recording import write_recording
+    ("error", why, {}) (then it takes none: the parent draws them all); None when the
+    input ends before the run's verdicts come (:meth:`RecordingChild.send_verdicts`).
 
+    The flight is recorded as soon as the run comes; the verdicts, read from ``inp``
+    after it, finish the recording. They are read even when the flight's part failed,
+    so that the next message read is the next run's.
+    """
+    from vsim.outputs.recording import RecordingDraft
+
+    draft, error = None, None
     try:
-        write_recording(args["th"], args["out_dir"], metrics=args["metrics"],
-                        rows=args["rows"], rate_hz=args["rate_hz"], flown=args["flown"])
+        draft = RecordingDraft(args["th"], args["out_dir"], rate_hz=args["rate_hz"])
     except Exception as exc:  # noqa: BLE001 - the parent raises it, naming the file
         traceback.print_exc()
-        return ("error", f"{type(exc).__name__}: {exc}", {})
+        error = exc
+    verdicts = read_message(inp)
+    if verdicts is None:
+        return None
+    if draft is not None:
+        try:
+            draft.finish(metrics=verdicts["metrics"], rows=verdicts["rows"],
+                         flown=verdicts["flown"])
+        except Exception as exc:  # noqa: BLE001 - as above
+            traceback.print_exc()
+            error = exc
+        del draft
+    if error is not None:
+        return ("error", f"{type(error).__name__}: {error}", {})
     figures = args.get("figures")
     if figures is None:
         return ("ok", "", {})

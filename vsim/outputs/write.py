@@ -9,11 +9,12 @@ history.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -274,17 +275,21 @@ def write_outputs(
         Flat metrics (numbers only, plus ``complete``), the same as
         ``metrics.json["metrics"]``: what the campaign summary averages.
     """
+    from vsim.analysis.metrics import input_case
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
-                                                           extra_metrics)
-    # a sweep's MUAD bars, counted with the rows in every view and in the flat counts
-    # (the verdicts list stays the time domain's: metrics.json keeps them apart)
-    freq_rows = frequency_rows(th)
-    _count_frequency_rows(flat, freq_rows)
+    chosen = input_case(th, case)
+    # the child records the flight while the metrics are worked out here
+    child = (_recording_child(th, out, recording_rate_hz, chosen if report else False)
+             if recording and recording_apart else None)
+    with _ended_on_error(child):
+        chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
+                                                               extra_metrics)
+        freq_rows = _counted_frequency_rows(th, flat)
     timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
                            recording=recording, report=report,
-                           recording_rate_hz=recording_rate_hz, apart=recording_apart,
+                           recording_rate_hz=recording_rate_hz, child=child,
                            save_history=save_history)
     _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span, freq_rows)
     return _clean(flat)
@@ -322,9 +327,30 @@ def run_metrics(th: TimeHistory, case: str | None = None
         ``metrics.json``'s ``metrics`` and ``verdicts``, JSON-safe (NaN as None).
     """
     _, _, flat, rows, _ = _metrics_and_verdicts(th, case, None, (), None)
+    freq_rows = _counted_frequency_rows(th, flat)
+    return _clean(flat), _clean(rows + freq_rows)
+
+
+def _counted_frequency_rows(th: TimeHistory, flat: dict[str, Any]) -> list[dict[str, Any]]:
+    """A sweep's MUAD rows (:func:`frequency_rows`), counted into ``flat``'s verdict counts.
+
+    They count with the rows in every view and in the flat counts; the verdicts list
+    stays the time domain's (metrics.json keeps them apart).
+    """
     freq_rows = frequency_rows(th)
     _count_frequency_rows(flat, freq_rows)
-    return _clean(flat), _clean(rows + freq_rows)
+    return freq_rows
+
+
+@contextlib.contextmanager
+def _ended_on_error(child: Any) -> Iterator[None]:
+    """The recording's child (None: none) ended if the block raises (a stop, an error)."""
+    try:
+        yield
+    except BaseException:
+        if child is not None:
+            child.stop()
+        raise
 
 
 def _count_frequency_rows(flat: dict[str, Any], freq_rows: Sequence[Mapping[str, Any]]
@@ -387,29 +413,35 @@ def _metrics_and_verdicts(
     return chosen, wins, flat, rows, span
 
 
+def _recording_child(th: TimeHistory, out: Path, recording_rate_hz: float | None | str,
+                     figures_case: str | None | bool) -> Any:
+    """The recording's child, sent the run (its verdicts to follow)."""
+    from vsim.outputs.recording_child import RecordingChild
+
+    return RecordingChild(th, out, rate_hz=_rate_hz(recording_rate_hz),
+                          figures_case=figures_case, verdicts_later=True)
+
+
 def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[dict[str, Any]],
                  chosen: str | None, table_i: Mapping[str, Any] | None, *, recording: bool,
                  report: bool, recording_rate_hz: float | None | str,
-                 apart: bool = False,
+                 child: Any = None,
                  save_history: Callable[[], object] | None = None) -> dict[str, float]:
     """Write the recording and the report as asked; their wall times, s, by file.
 
-    ``apart``: the recording by a child process, started first and waited for after the
+    ``child``: the recording's child process (:func:`_recording_child`), sent the run
+    before its metrics were worked out, here sent its verdicts and waited for after the
     report (its time is then from its start to its end, beside the report's); with a
     report too, the child then draws some of its figures while this process draws the
-    others (:class:`vsim.outputs.report.FigureShare`). ``save_history``
-    (:func:`write_outputs`') runs once that child has the run, else first.
+    others (:class:`vsim.outputs.report.FigureShare`). Without it, the recording is
+    written here. ``save_history`` (:func:`write_outputs`') runs once the child has its
+    verdicts, else first.
     """
     timings: dict[str, float] = {}
-    child = None
-    if recording and apart:
-        from vsim.outputs.recording_child import RecordingChild
-
-        t_rec = time.perf_counter()
-        child = RecordingChild(th, out, metrics=flat, rows=rows,
-                               rate_hz=_rate_hz(recording_rate_hz),
-                               figures_case=chosen if report else False)
+    apart = child is not None
     try:
+        if child is not None:
+            child.send_verdicts(flat, rows)
         if save_history is not None:
             save_history()
         if recording and not apart:
@@ -432,8 +464,8 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
             log_written(out / "report.html", t0)
         if child is not None:
             child.wait()
-            timings["recording_s"] = time.perf_counter() - t_rec
-            log_written(out / "recording.rrd", t_rec)
+            timings["recording_s"] = time.perf_counter() - child.started_s
+            log_written(out / "recording.rrd", child.started_s)
     finally:
         if child is not None:  # a stop or an error here: the child goes with it
             child.stop()
