@@ -58,6 +58,9 @@ class ProcessTimes(NamedTuple):
     cpu_s: float
     #: its flight loop's own wall time (its ``-v`` log; NaN if the line is missing)
     loop_s: float
+    #: from its loop's end (the ``-v`` line's arrival here) to its exit: the history,
+    #: metrics, recording and report (NaN if the line is missing)
+    after_loop_s: float
 
 
 def process_times(scenario: str, duration_s: float, out: Path) -> ProcessTimes:
@@ -74,15 +77,20 @@ def process_times(scenario: str, duration_s: float, out: Path) -> ProcessTimes:
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "vsim", "-v", "run", scenario, "--out",
-                           str(out), "--duration", f"{duration_s:g}"], check=True, env=env,
-                          cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wall = time.perf_counter() - t0
+    proc = subprocess.Popen([sys.executable, "-m", "vsim", "-v", "run", scenario, "--out",
+                             str(out), "--duration", f"{duration_s:g}"], env=env, cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    loop_s, loop_end = float("nan"), float("nan")
+    for line in proc.stderr:  # each log line as it is written: the loop's end, timed
+        found = LOOP_ENDED.search(line)
+        if found:
+            loop_s, loop_end = float(found.group(1)), time.perf_counter()
+    if proc.wait():
+        raise subprocess.CalledProcessError(proc.returncode, proc.args)
+    end = time.perf_counter()
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    found = LOOP_ENDED.search(done.stderr)
-    return ProcessTimes(
-        wall, after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime,
-        float(found.group(1)) if found else float("nan"))
+    return ProcessTimes(end - t0, after.ru_utime + after.ru_stime - before.ru_utime
+                        - before.ru_stime, loop_s, end - loop_end)
 
 
 def bare_jsbsim_s_per_s(seconds: float = 30.0, dt_s: float = 1.0 / 120.0) -> float:
@@ -153,7 +161,7 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     same way.
     """
     best: dict[float, float] = {}
-    bare, own, slopes, cpu_slopes, loop_slopes = [], [], [], [], []
+    bare, own, slopes, cpu_slopes, loop_slopes, after_slopes = [], [], [], [], [], []
     (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
@@ -162,9 +170,10 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
             wall: dict[float, float] = {}
             cpu: dict[float, float] = {}
             loop: dict[float, float] = {}
+            after: dict[float, float] = {}
             for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
-                wall[d], cpu[d], loop[d] = process_times(scenario, d, out)
+                wall[d], cpu[d], loop[d], after[d] = process_times(scenario, d, out)
                 best[d] = min(best.get(d, float("inf")), wall[d])
                 print(f"  {d:7.1f} s flown: {wall[d]:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
@@ -172,6 +181,7 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
             slopes.append((wall[d2] - wall[d1]) / (d2 - d1))
             cpu_slopes.append((cpu[d2] - cpu[d1]) / (d2 - d1))
             loop_slopes.append((loop[d2] - loop[d1]) / (d2 - d1))
+            after_slopes.append((after[d2] - after[d1]) / (d2 - d1))
     slope = (best[d2] - best[d1]) / (d2 - d1)
     fixed = best[d1] - d1 * slope
     ref = min(bare)
@@ -193,11 +203,29 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
           f"{_spread(loop_ratios)} bare; the rest (the history, metrics, recording and "
           f"report after it): {_spread(ratios - loop_ratios)}. The goal leaves "
           f"{1000 / 700 - np.median(loop_ratios):.2f} x bare for everything after the loop")
+    _print_without_the_start(ratios, loop_ratios, np.array(after_slopes) / np.array(bare))
     print(f"CPU time (both processes, which a loaded machine moves less than wall time) "
           f"each further second flown, median of pairs: {np.median(cpu_slopes):.5f} s, "
           f"{_spread(np.array(cpu_slopes) / np.array(bare))} the pair's bare JSBSim")
     print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
+
+
+def _print_without_the_start(ratios: np.ndarray, loop_ratios: np.ndarray,
+                             after_ratios: np.ndarray) -> None:
+    """The per-second cost as the loop's and what follows it, each timed in the process.
+
+    A pair's whole-process slope also carries the noise of the two processes' starts
+    (imports, trim, gain design: about a second each, which does not grow with the
+    duration flown); the loop's own wall time and the time from its end to the exit
+    leave it out. Their sum, median of pairs, is the per-second cost with that noise
+    left out; the start's own share (the whole slope less both) should be about zero.
+    """
+    start = ratios - loop_ratios - after_ratios
+    print(f"from the loop's end to the exit, each further second flown: median of pairs "
+          f"{_spread(after_ratios)} bare; the loop and it: "
+          f"{_spread(loop_ratios + after_ratios)} bare (the process's start, which does not "
+          f"grow with the duration, left out: its share {_spread(start)})")
 
 
 def _spread(ratios: np.ndarray) -> str:
