@@ -522,6 +522,24 @@ def test_a_run_whose_verdicts_never_come_ends_its_child_not_a_hang(tmp_path, mon
     orphan.discard()
 
 
+def test_a_stop_before_the_verdicts_are_sent_ends_the_child(tmp_path, monkeypatch):
+    """write_outputs sends its child the run before the metrics; a Ctrl-C landing after
+    them and before the verdicts go (as _write_views is entered) ends the child, which
+    would otherwise wait for them and read the next run in their place."""
+    from vsim.outputs import recording_child, write
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+
+    def stopped(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(write, "_write_views", stopped)
+    with pytest.raises(KeyboardInterrupt):
+        write.write_outputs(approach_history(duration_s=2.0), tmp_path / "a", report=False,
+                            recording_apart=True)
+    assert getattr(recording_child._threads, "process", None) is None
+
+
 def test_one_recording_child_writes_several_then_gives_way_to_a_new_one(tmp_path, monkeypatch):
     """Its start is shared by RECORDINGS_PER_CHILD runs; then it exits, its streams with it."""
     from vsim.outputs import recording_child

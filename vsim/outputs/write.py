@@ -283,14 +283,16 @@ def write_outputs(
     # the child records the flight while the metrics are worked out here
     child = (_recording_child(th, out, recording_rate_hz, chosen if report else False)
              if recording and recording_apart else None)
+    # and up to _write_views' own ending of it: a Ctrl-C landing between the two would
+    # leave the child waiting for verdicts, to read the next run as them
     with _ended_on_error(child):
         chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
                                                                extra_metrics)
         freq_rows = _counted_frequency_rows(th, flat)
-    timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
-                           recording=recording, report=report,
-                           recording_rate_hz=recording_rate_hz, child=child,
-                           save_history=save_history)
+        timings = _write_views(th, out, flat, rows + freq_rows, chosen, table_i,
+                               recording=recording, report=report,
+                               recording_rate_hz=recording_rate_hz, child=child,
+                               save_history=save_history)
     _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span, freq_rows)
     return _clean(flat)
 
