@@ -540,6 +540,24 @@ def test_a_stop_before_the_verdicts_are_sent_ends_the_child(tmp_path, monkeypatc
     assert getattr(recording_child._threads, "process", None) is None
 
 
+def test_verdicts_that_cannot_be_sent_end_the_child(tmp_path, monkeypatch):
+    """The verdicts' grading (or pickling) failing after the run was sent ends the
+    child: left, it would wait for them and read the next run in their place."""
+    import vsim.analysis.hq
+    from vsim.outputs import recording_child
+
+    monkeypatch.setattr(recording_child, "_threads", __import__("threading").local())
+
+    def unknown(meta):
+        raise ValueError("no such configuration")
+
+    monkeypatch.setattr(vsim.analysis.hq, "flown_configurations", unknown)
+    with pytest.raises(ValueError, match="no such configuration"):
+        recording_child.RecordingChild(approach_history(duration_s=2.0), tmp_path / "a",
+                                       metrics={}, rows=[], rate_hz=None)
+    assert getattr(recording_child._threads, "process", None) is None
+
+
 def test_one_recording_child_writes_several_then_gives_way_to_a_new_one(tmp_path, monkeypatch):
     """Its start is shared by RECORDINGS_PER_CHILD runs; then it exits, its streams with it."""
     from vsim.outputs import recording_child

@@ -319,9 +319,13 @@ class RecordingChild:
             return
         # graded here, where the report grades them too (cached): the child would
         # otherwise import python-control and design the model airplanes to grade them
-        flown = flown_configurations(self._meta)
-        message = Message({"metrics": dict(metrics or {}), "rows": [dict(r) for r in rows or []],
-                           "flown": list(flown)})
+        try:
+            flown = flown_configurations(self._meta)
+            message = Message({"metrics": dict(metrics or {}),
+                               "rows": [dict(r) for r in rows or []], "flown": list(flown)})
+        except BaseException:  # never sent: the child, sent the run, would wait for them
+            self.stop()
+            raise
         try:
             self._proc.send(message)
         except OSError:  # it died after the run came: wait() says how
