@@ -57,3 +57,39 @@ def test_pyarrows_allocator_reads_it():
         pytest.skip(f"pyarrow allocates through {backend}, without mimalloc 3's allow_thp")
     assert "option 'allow_thp': 1" in default
     assert "option 'allow_thp': 0" in _allocator_options("off")[1]
+
+
+#: Loads pyarrow's library as ``_PROBE`` does, then prints the kernel's huge-page flag
+#: of this process and of a process it starts (``THP_enabled`` of /proc/<pid>/status).
+_PROCESS_PROBE = (
+    "import subprocess, sys\n"
+    "if sys.argv[1] == 'off':\n"
+    "    from vsim.cli.main import arrow_without_huge_pages; arrow_without_huge_pages()\n"
+    "import pyarrow as pa\n"
+    "pa.array([1.0, 2.0])\n"
+    "def flag(text):\n"
+    "    return [w.split()[1] for w in text.splitlines() if w.startswith('THP_enabled')]\n"
+    "child = subprocess.run(['cat', '/proc/self/status'], capture_output=True, text=True)\n"
+    "print(*flag(open('/proc/self/status').read()), *flag(child.stdout))\n"
+)
+
+
+def _huge_page_flags(mode: str) -> list[str]:
+    """The kernel's THP_enabled of a fresh process and of its child ([] where not shown)."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MIMALLOC_")}
+    env.update(PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", _PROCESS_PROBE, mode], capture_output=True,
+                          text=True, env=env, check=True, timeout=120)
+    return done.stdout.split()
+
+
+def test_the_whole_process_and_its_children_go_without_huge_pages():
+    """Not pyarrow's memory alone: mimalloc told not to sets the process's own flag
+    (prctl PR_SET_THP_DISABLE), which the processes it starts inherit, so numpy's
+    arrays, the recording's child and Dask workers go without huge pages too."""
+    backend, options = _allocator_options("default")
+    default = _huge_page_flags("default")
+    if backend != "mimalloc" or "'allow_thp'" not in options or len(default) != 2:
+        pytest.skip("no mimalloc 3 under pyarrow, or no THP_enabled in /proc/self/status")
+    assert default == ["1", "1"]
+    assert _huge_page_flags("off") == ["0", "0"]

@@ -168,11 +168,15 @@ def one_blas_thread() -> None:
 
 
 def arrow_without_huge_pages() -> None:
-    """No transparent huge pages for pyarrow's allocator in this process and those it starts.
+    """No transparent huge pages in this process, once pyarrow loads, nor in those it starts.
 
     pyarrow allocates through mimalloc 3, which asks for huge pages where the kernel
     allows them on request; the kernel then zeroes two megabytes at the first touch of
-    any page in them. A run writes its history once, into fresh memory: measured
+    any page in them. Told not to, mimalloc turns them off for the whole process
+    (``prctl(PR_SET_THP_DISABLE)``, inherited by every process it starts), not for its own
+    memory alone: numpy's large arrays, which it asks huge pages for, get none either
+    (a 64-MiB array here: 66 MiB of huge pages without the setting, none with it).
+    A run writes its history once, into fresh memory: measured
     (``perf`` of ``vsim run`` of the main job), zeroing under mimalloc's
     ``mi_page_free_list_extend`` was the history writer's largest cost, which took 29-44 ms
     for a 340-s approach and 11-17 ms for a 100-s one, against 15-16 ms and 8-11 ms
