@@ -365,6 +365,9 @@ class RecordingChild:
         OSError
             The child failed (the machine's error, as a full disk is), naming the file:
             its error, or its exit status and last line of error if it died.
+        RuntimeError
+            Made with ``verdicts_later`` and :meth:`send_verdicts` not called: the child,
+            which would wait for them, is ended.
         """
         answer = self._receive()
         if isinstance(answer, OSError):
