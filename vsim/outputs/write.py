@@ -265,9 +265,9 @@ def write_outputs(
         holds a Rerun stream (what a campaign worker, flying run after run, asks).
     save_history : callable, optional
         Writes the run's history file (a run folder's): called once the recording's
-        child has the run, so that the child records while this process saves (the
-        child's recording and figures are the end of a run's critical path), or before
-        the views when there is no child.
+        child has the run and its verdicts, so that the child records while this process
+        saves (the child's recording and figures are the end of a run's critical path),
+        or before the views when there is no child.
 
     Returns
     -------
