@@ -265,9 +265,8 @@ def write_outputs(
         holds a Rerun stream (what a campaign worker, flying run after run, asks).
     save_history : callable, optional
         Writes the run's history file (a run folder's): called once the recording's
-        child has the run and its verdicts, so that the child records while this process
-        saves (the child's recording and figures are the end of a run's critical path),
-        or before the views when there is no child.
+        child has the run and its verdicts (it records while this process saves), or
+        before the views when there is no child.
 
     Returns
     -------
@@ -280,11 +279,10 @@ def write_outputs(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     chosen = input_case(th, case)
-    # the child records the flight while the metrics are worked out here
+    # the child records the flight while the metrics are worked out here; ended on a stop
+    # up to _write_views' own ending of it (else it would read the next run as verdicts)
     child = (_recording_child(th, out, recording_rate_hz, chosen if report else False)
              if recording and recording_apart else None)
-    # and up to _write_views' own ending of it: a Ctrl-C landing between the two would
-    # leave the child waiting for verdicts, to read the next run as them
     with _ended_on_error(child):
         chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
                                                                extra_metrics)
