@@ -335,7 +335,6 @@ class RecordingDraft:
                  freq: Mapping[str, Any] | None = None) -> None:
         import rerun as rr
 
-        self.whole = th
         self.th, self.stride = decimated(th, rate_hz)
         if path is None and out_dir is None:
             raise TypeError("RecordingDraft: out_dir or path")
