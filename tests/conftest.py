@@ -17,7 +17,9 @@ set wind on or edit what they give; a test that flies ``b26_trimmed`` resets it 
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import subprocess
 import tempfile
 from collections.abc import Callable
@@ -38,7 +40,12 @@ if TYPE_CHECKING:
     from vsim.core.history import TimeHistory
     from vsim.host.jsbsim_host import Host
 
-os.environ["VSIM_GAINS_DIR"] = tempfile.mkdtemp(prefix="vsim-test-gains-")
+# The tests' calibrations never touch the user's own gains: each test process gets a
+# folder of its own, removed as the process ends (left, one a process a session piled up
+# in the temporary folder: 2,143 of them on the machine this was found on).
+_GAINS = tempfile.mkdtemp(prefix="vsim-test-gains-")
+atexit.register(shutil.rmtree, _GAINS, ignore_errors=True)
+os.environ["VSIM_GAINS_DIR"] = _GAINS
 
 #: The checkout: ``vsim/``, ``scenarios/``, ``models/`` and ``tests/`` are in it.
 ROOT = Path(__file__).resolve().parents[1]

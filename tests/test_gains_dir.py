@@ -1,6 +1,12 @@
 """The user's gains folder is worked out in one place: runs and the campaign digest agree."""
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
+from conftest import ROOT
 
 from vsim.campaign.execute import models_digest
 from vsim.cli.main import main
@@ -24,3 +30,17 @@ def test_calibrate_help_names_the_gains_folder_variable(capsys):
     with pytest.raises(SystemExit):
         main(["calibrate", "--help"])
     assert "$VSIM_GAINS_DIR" in capsys.readouterr().out
+
+
+def test_each_test_process_removes_its_own_gains_folder_as_it_ends(tmp_path):
+    # conftest gives every test process (each xdist worker too) a gains folder of its own
+    probe = ("import os, sys; sys.path.insert(0, 'tests'); import conftest; "
+             "folder = os.environ['VSIM_GAINS_DIR']; open(folder + '/B26.toml', 'w').close(); "
+             "print(folder)")
+    env = {**os.environ, "TMPDIR": str(tmp_path)}
+    env.pop("VSIM_GAINS_DIR", None)
+    run = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, env=env, check=True,
+                         capture_output=True, text=True, timeout=120)
+    folder = Path(run.stdout.strip())
+    assert folder.parent == tmp_path
+    assert not folder.exists(), "the test gains folder outlived its process"
