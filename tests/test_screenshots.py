@@ -10,11 +10,13 @@ a machine without one.
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import re
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +28,12 @@ from vsim.outputs.write import write_outputs
 CHROMIUM = next((p for p in (os.environ.get("VSIM_CHROMIUM"), shutil.which("chromium"),
                              shutil.which("chromium-browser"), shutil.which("google-chrome"))
                  if p), None)
+#: Chromium's own temporary files (an ``org.chromium.Chromium.*`` folder, left in /tmp by
+#: every session) go in a folder of this process's, removed as it ends. Not the test's
+#: folder: its singleton socket's path must stay under the 108 bytes a socket's may have.
+_CHROMIUM_TMP = tempfile.mkdtemp(prefix="vsim-chromium-")
+atexit.register(shutil.rmtree, _CHROMIUM_TMP, ignore_errors=True)
+CHROMIUM_ENV = {**os.environ, "TMPDIR": _CHROMIUM_TMP}
 needs_chromium = pytest.mark.skipif(
     CHROMIUM is None, reason="no chromium on this machine (.ci/run installs Debian's chromium; "
     "or set VSIM_CHROMIUM to a Chrome or Chromium binary)")
@@ -70,7 +78,8 @@ def _chromium(args: list[str], profile: Path) -> subprocess.CompletedProcess[str
            "--no-first-run", "--disable-background-networking", "--disable-component-update",
            "--disable-sync", "--hide-scrollbars", f"--user-data-dir={profile}",
            "--enable-logging=stderr", "--v=0", *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=180, check=False)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=180, check=False,
+                          env=CHROMIUM_ENV)
 
 
 def render(page: Path, tmp_path: Path) -> tuple[dict, np.ndarray, str]:
@@ -300,7 +309,7 @@ class _Cdp:
              "--hide-scrollbars", f"--user-data-dir={profile}", "--remote-debugging-pipe",
              f"--window-size={w},{h}", *SOFTWARE_GL, "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=wire,
-            close_fds=False)
+            close_fds=False, env=CHROMIUM_ENV)
         os.close(to_child_r)
         os.close(from_child_w)
         self._buf, self._n, self.console = b"", 0, []
