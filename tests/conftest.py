@@ -17,7 +17,6 @@ set wind on or edit what they give; a test that flies ``b26_trimmed`` resets it 
 
 from __future__ import annotations
 
-import atexit
 import os
 import shutil
 import subprocess
@@ -40,12 +39,6 @@ if TYPE_CHECKING:
     from vsim.core.history import TimeHistory
     from vsim.host.jsbsim_host import Host
 
-# The tests' calibrations never touch the user's own gains: each test process gets a
-# folder of its own, removed as the process ends (left, one a process a session piled up
-# in the temporary folder: 2,143 of them on the machine this was found on).
-_GAINS = tempfile.mkdtemp(prefix="vsim-test-gains-")
-atexit.register(shutil.rmtree, _GAINS, ignore_errors=True)
-os.environ["VSIM_GAINS_DIR"] = _GAINS
 
 #: The checkout: ``vsim/``, ``scenarios/``, ``models/`` and ``tests/`` are in it.
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,6 +46,31 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 #: The shipped model data (aircraft, C-5A tables, gains): read-only.
 MODELS = ROOT / "models"
+
+
+#: This test process's gains folder (:func:`pytest_configure`); empty outside a session.
+_gains_dir: list[str] = []
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Give this test process's calibrations a gains folder of its own.
+
+    The tests never touch the user's own gains. The folder is made here, not as this
+    module is imported: a Dask worker the tests start imports it too (to unpickle a test
+    module's function) and is killed at the end, which no clean-up survives; it uses its
+    parent's folder, whose ``$VSIM_GAINS_DIR`` it inherits. An xdist worker is a session
+    of its own and gets its own. Left behind, one a process piled up in the temporary
+    folder: 2,143 of them on the machine this was found on.
+    """
+    _gains_dir.append(tempfile.mkdtemp(prefix="vsim-test-gains-"))
+    os.environ["VSIM_GAINS_DIR"] = _gains_dir[-1]
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    """Remove this process's gains folder (an xdist worker leaves by ``os._exit``,
+    past ``atexit``)."""
+    while _gains_dir:
+        shutil.rmtree(_gains_dir.pop(), ignore_errors=True)
 
 
 def pytest_sessionstart(session: pytest.Session) -> None:

@@ -32,15 +32,35 @@ def test_calibrate_help_names_the_gains_folder_variable(capsys):
     assert "$VSIM_GAINS_DIR" in capsys.readouterr().out
 
 
-def test_each_test_process_removes_its_own_gains_folder_as_it_ends(tmp_path):
-    # conftest gives every test process (each xdist worker too) a gains folder of its own
-    probe = ("import os, sys; sys.path.insert(0, 'tests'); import conftest; "
-             "folder = os.environ['VSIM_GAINS_DIR']; open(folder + '/B26.toml', 'w').close(); "
-             "print(folder)")
-    env = {**os.environ, "TMPDIR": str(tmp_path)}
+
+def test_the_tests_calibrate_into_a_gains_folder_of_their_own():
+    folder = Path(os.environ["VSIM_GAINS_DIR"])
+    assert folder.name.startswith("vsim-test-gains-") and folder.is_dir()
+    assert user_gains_file("B26").parent == folder
+
+
+def _child_env(tmp: Path) -> dict[str, str]:
+    env = {**os.environ, "TMPDIR": str(tmp)}
     env.pop("VSIM_GAINS_DIR", None)
-    run = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, env=env, check=True,
-                         capture_output=True, text=True, timeout=120)
-    folder = Path(run.stdout.strip())
-    assert folder.parent == tmp_path
-    assert not folder.exists(), "the test gains folder outlived its process"
+    env.pop("PYTEST_XDIST_WORKER", None)
+    return env
+
+
+def test_a_test_session_removes_its_gains_folder_as_it_ends(tmp_path):
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist",
+         "--basetemp", str(tmp_path / "base"), "tests/test_gains_dir.py", "-k",
+         "folder_of_their_own"], cwd=ROOT, env=_child_env(scratch), capture_output=True,
+        text=True, timeout=300, check=False)
+    assert run.returncode == 0 and "1 passed" in run.stdout, run.stdout + run.stderr
+    assert list(scratch.iterdir()) == [], "the session's gains folder outlived it"
+
+
+def test_a_process_that_imports_conftest_makes_no_gains_folder(tmp_path):
+    # a Dask worker does, to unpickle a test module's function, and is killed at the end
+    probe = "import sys; sys.path.insert(0, 'tests'); import conftest, os; os._exit(0)"
+    subprocess.run([sys.executable, "-c", probe], cwd=ROOT, env=_child_env(tmp_path),
+                   check=True, timeout=120)
+    assert list(tmp_path.iterdir()) == []
