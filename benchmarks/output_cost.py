@@ -22,9 +22,16 @@ Two parts:
    which keeps each recording's stream until it is replaced
    (``vsim.outputs.recording_child.RECORDINGS_PER_CHILD``): its resident set is shown.
 
-    python benchmarks/output_cost.py [--scenario scenarios/ils_standard.toml]
-        [--durations 100 300] [--repeat 1] [--memory 6] [--memory-duration 60]
+    python benchmarks/output_cost.py [--scenario benchmarks/ils_long_approach.toml]
+        [--durations 100 1100] [--repeat 1] [--memory 6] [--memory-duration 60]
         [--recording-in-process]
+
+The default scenario is ``benchmarks/ils_long_approach.toml``, the main job's approach
+from 33 NM out (1,145 s flown), at 100 and 1,100 s: a whole process's wall time varies
+from run to run by 0.3-0.6 s even on a quiet machine, which the standard approach's
+240 s between durations (``--scenario scenarios/ils_standard.toml --durations 100 340``)
+turn into pair slopes from -4 to 5 times bare (quartiles -0.3..2.1 in 60 pairs); 1,000 s
+between them narrow the quartiles to 1.0..1.7 in 20.
 
 The first run on a machine compiles the loop (docs/architecture.md): run once before.
 """
@@ -275,8 +282,8 @@ def worker_memory(scenario: str, runs: int, duration_s: float, in_process: bool 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenario", default="scenarios/ils_standard.toml")
-    ap.add_argument("--durations", type=float, nargs=2, default=(100.0, 300.0))
+    ap.add_argument("--scenario", default="benchmarks/ils_long_approach.toml")
+    ap.add_argument("--durations", type=float, nargs=2, default=(100.0, 1100.0))
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--memory", type=int, default=0, help="runs in one process (0: skip)")
     ap.add_argument("--memory-duration", type=float, default=60.0)
