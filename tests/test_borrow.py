@@ -175,3 +175,21 @@ def test_the_entry_points_return_no_array() -> None:
         kernel.compile(sig)
         ret = kernel.overloads[sig].signature.return_type
         assert not _holds_array(ret), (name, ret)
+
+
+def test_the_workspace_holds_given_parts_and_makes_a_shape_its_own_zeros() -> None:
+    from vsim.sim.kernels import loop
+
+    given = {name: np.arange(1.0, 7.0).reshape(2, 3) for name in loop.W_PARTS}
+    given["log"] = (4, 5)  # the log: zeros of W's own
+    given["OFF"] = np.arange(16, dtype=np.int64)
+    given["ev_code"] = np.ones(loop.L_SIZE - loop.L_EVC, dtype=np.int64)
+    ws = loop.workspace(given)
+    assert ws["log"].shape == (4, 5) and not ws["log"].any()
+    assert np.shares_memory(ws["log"], ws["W"]) and ws["log"].flags.writeable
+    for name in set(loop.W_PARTS) - {"log"}:
+        np.testing.assert_array_equal(ws[name], np.arange(1.0, 7.0).reshape(2, 3))
+        assert np.shares_memory(ws[name], ws["W"])
+    assert ws["W"].size == 6 * (len(loop.W_PARTS) - 1) + 20
+    ws["log"][3, 4] = 2.5  # what the loop logs is what Python reads
+    assert ws["W"][int(ws["I"][loop.L_LOG]) + 19] == 2.5

@@ -782,8 +782,13 @@ def inner_step(j: int, theta: float, q: float, beta: float, p: float, r: float, 
 def workspace(arrays: dict[str, Any]) -> dict[str, Any]:
     """``arrays`` with its float parts moved into one array ``W`` and its int parts
     (``OFF``, ``ev_code``) into one ``I``: each entry becomes a view of them, with the
-    same values, so Python reads and writes the very memory the kernels do."""
-    parts = [np.asarray(arrays[name], dtype=np.float64) for name in W_PARTS]
+    same values, so Python reads and writes the very memory the kernels do.
+
+    A float part given as its shape, ``(rows, cols)``, is zeros: ``W``'s own, not an
+    array of zeros made and copied in. The log is one (37 MB for a 1,100-s approach),
+    which the copy made a fresh process touch twice before the loop's first frame.
+    """
+    parts = [_float_part(arrays[name]) for name in W_PARTS]
     W = np.zeros(sum(a.size for a in parts))
     I = np.zeros(L_SIZE, dtype=np.int64)
     out = dict(arrays)
@@ -792,7 +797,8 @@ def workspace(arrays: dict[str, Any]) -> dict[str, Any]:
         rows, cols = (1, a.shape[0]) if a.ndim == 1 else a.shape
         I[3 * i:3 * i + 3] = at, rows, cols
         view = W[at:at + a.size]
-        view[:] = a.ravel()
+        if not isinstance(arrays[name], tuple):  # zeros are W's already
+            view[:] = a.ravel()
         out[name] = view if a.ndim == 1 else view.reshape(rows, cols)
         at += a.size
     I[L_OFF:L_OFF + 16] = arrays["OFF"]
@@ -800,6 +806,14 @@ def workspace(arrays: dict[str, Any]) -> dict[str, Any]:
     out["OFF"], out["ev_code"] = I[L_OFF:L_OFF + 16], I[L_EVC:L_SIZE]
     out["W"], out["I"] = W, I
     return out
+
+
+def _float_part(part: np.ndarray | tuple[int, int]) -> np.ndarray:
+    """A float part of :func:`workspace`: an array as float64, or a shape as zeros that
+    take no memory (every stride 0)."""
+    if isinstance(part, tuple):
+        return np.broadcast_to(np.float64(0.0), part)
+    return np.asarray(part, dtype=np.float64)
 
 
 def machine_code(kernel: Callable[..., Any], args: tuple) -> Callable[..., Any]:
@@ -956,7 +970,7 @@ def pack(st: Setup, scenario: Scenario, computer: AnalogComputer, safety: Safety
     return workspace({
         "P": np.concatenate(parts_p), "S": np.concatenate(parts_s), "OFF": OFF,
         "ZP": ZP, "ZL": ZL, "F": F, "INC": INC,
-        "log": np.zeros((n_frames, n_cols)),
+        "log": (n_frames, n_cols),
         "ev_code": np.zeros(kt.EV_MAX, dtype=np.int64), "ev_val": np.zeros((kt.EV_MAX, 3)),
     })
 
