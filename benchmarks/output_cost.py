@@ -31,7 +31,10 @@ from 33 NM out (1,145 s flown), at 100 and 1,100 s: a whole process's wall time 
 from run to run by 0.3-0.6 s even on a quiet machine, which the standard approach's
 240 s between durations (``--scenario scenarios/ils_standard.toml --durations 100 340``)
 turn into pair slopes from -4 to 5 times bare (quartiles -0.3..2.1 in 60 pairs); 1,000 s
-between them narrow the quartiles to 1.0..1.7 in 20.
+between them narrow the quartiles to 0.9..1.7 (100 pairs), a median's standard error of
+about 0.07. The machine's speed also changes in regimes of seconds: the best run of
+each duration pairs a short run's luckiest regime with a long run's, so the median of
+the pairs, each against the bare stepping timed beside it, is the figure to read.
 
 The first run on a machine compiles the loop (docs/architecture.md): run once before.
 """
@@ -159,11 +162,12 @@ def folder_bytes(out: Path) -> dict[str, int]:
 def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) -> None:
     """Print the per-second and fixed costs from two durations, and the files' sizes.
 
-    Two estimates: from the best wall time of each duration (what load lifts least), and
-    the median over the pairs of each pair's own slope and its ratio to the bare
-    stepping timed just before it. On a shared machine a pair's two runs meet different
-    loads and the best-of slope is the difference of two lucky minima; the pairs' median
-    and range say how far one can trust either. Each pair runs its two durations in
+    Two estimates: from the best wall time of each duration, and the median over the
+    pairs of each pair's own slope and its ratio to the bare stepping timed just before
+    it. A pair's two runs may meet different loads or speed regimes, and the best-of
+    slope is the difference of two lucky minima, the shorter run's luckier (a short run
+    fits in one fast regime more often); the pairs' median and range say how far one
+    can trust either. Each pair runs its two durations in
     alternating order, so a drift in the machine's speed does not lean every slope the
     same way.
     """

@@ -67,8 +67,9 @@ def pytest_configure(config: pytest.Config) -> None:
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
-    """Remove this process's gains folder (an xdist worker leaves by ``os._exit``,
-    past ``atexit``)."""
+    """Remove this process's gains folder at its session's end, not by ``atexit``: a Dask
+    worker that imported this module is killed and runs no exit hooks, so the folder
+    is made and removed by sessions only."""
     while _gains_dir:
         shutil.rmtree(_gains_dir.pop(), ignore_errors=True)
 

@@ -50,4 +50,3 @@ def test_ci_run_removes_its_venv_when_a_step_fails(tmp_path: Path) -> None:
     assert "fake venv activated" in run.stdout, run.stdout + run.stderr
     assert run.returncode == 3, run.stdout + run.stderr
     assert list(scratch.iterdir()) == [], "the venv's temporary folder is left behind"
-

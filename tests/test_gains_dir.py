@@ -32,7 +32,6 @@ def test_calibrate_help_names_the_gains_folder_variable(capsys):
     assert "$VSIM_GAINS_DIR" in capsys.readouterr().out
 
 
-
 def test_the_tests_calibrate_into_a_gains_folder_of_their_own():
     folder = Path(os.environ["VSIM_GAINS_DIR"])
     assert folder.name.startswith("vsim-test-gains-") and folder.is_dir()

@@ -155,7 +155,8 @@ def model_response(target: Any, u_steps: np.ndarray, n_steps: int, dt_s: float,
         acc = phi @ acc
     phi_n = np.linalg.matrix_power(phi, n_steps)
     n_frames = u_steps.shape[0] // n_steps
-    # one matrix product (BLAS): 0.1 ms for a 340-s approach, against einsum's 2.4 ms
+    # w[k] = sum_j g[j] @ u[k, j]: frame k's steps and inputs flattened into one axis
+    # make the sum one BLAS product (an einsum over j took 20 times as long)
     u_frames = u_steps[: n_frames * n_steps].reshape(n_frames, n_steps * ni)
     w = u_frames @ g.transpose(0, 2, 1).reshape(n_steps * ni, ns)
     at = np.array(sorted(k for k in restarts or {} if 0 <= k < n_frames), dtype=np.int64)

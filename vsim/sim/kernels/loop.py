@@ -784,10 +784,12 @@ def workspace(arrays: dict[str, Any]) -> dict[str, Any]:
     (``OFF``, ``ev_code``) into one ``I``: each entry becomes a view of them, with the
     same values, so Python reads and writes the very memory the kernels do.
 
-    A float part given as its shape, ``(rows, cols)``, is zeros: ``W``'s own, not an
-    array of zeros made and copied in. The log is one (37 MB for a 1,100-s approach),
-    which the copy made a fresh process touch twice before the loop's first frame.
+    A float part given as its shape, ``(rows, cols)``, is zeros: ``W``'s own, untouched
+    pages until the loop writes them. The log is one (22 MB for a 1,100-s approach):
+    as an array of zeros copied in, a fresh process read and wrote all of it before
+    the loop's first frame.
     """
+    shapes = {name for name in W_PARTS if isinstance(arrays[name], tuple)}
     parts = [_float_part(arrays[name]) for name in W_PARTS]
     W = np.zeros(sum(a.size for a in parts))
     I = np.zeros(L_SIZE, dtype=np.int64)
@@ -797,7 +799,7 @@ def workspace(arrays: dict[str, Any]) -> dict[str, Any]:
         rows, cols = (1, a.shape[0]) if a.ndim == 1 else a.shape
         I[3 * i:3 * i + 3] = at, rows, cols
         view = W[at:at + a.size]
-        if not isinstance(arrays[name], tuple):  # zeros are W's already
+        if name not in shapes:  # a shape's zeros are W's already
             view[:] = a.ravel()
         out[name] = view if a.ndim == 1 else view.reshape(rows, cols)
         at += a.size
@@ -808,7 +810,7 @@ def workspace(arrays: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _float_part(part: np.ndarray | tuple[int, int]) -> np.ndarray:
+def _float_part(part: np.ndarray | tuple[int, ...]) -> np.ndarray:
     """A float part of :func:`workspace`: an array as float64, or a shape as zeros that
     take no memory (every stride 0)."""
     if isinstance(part, tuple):
