@@ -167,32 +167,28 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     it. A pair's two runs may meet different loads or speed regimes, and the best-of
     slope is the difference of two lucky minima, the shorter run's luckier (a short run
     fits in one fast regime more often); the pairs' median and range say how far one
-    can trust either. Each pair runs its two durations in
-    alternating order, so a drift in the machine's speed does not lean every slope the
-    same way.
+    can trust either. Each pair runs its two durations in alternating order, so a drift
+    in the machine's speed does not lean every slope the same way.
     """
     best: dict[float, float] = {}
-    bare, own, slopes, cpu_slopes, loop_slopes, after_slopes = [], [], [], [], [], []
+    bare, own, pair_slopes = [], [], []
     (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeat):
             bare.append(bare_jsbsim_s_per_s())
             own.append(scenario_host_s_per_s(scenario))
-            wall: dict[float, float] = {}
-            cpu: dict[float, float] = {}
-            loop: dict[float, float] = {}
-            after: dict[float, float] = {}
+            times: dict[float, ProcessTimes] = {}
             for d in (durations if i % 2 == 0 else durations[::-1]):
                 out = Path(tmp) / f"run_{d:g}_{i}"
-                wall[d], cpu[d], loop[d], after[d] = process_times(scenario, d, out)
-                best[d] = min(best.get(d, float("inf")), wall[d])
-                print(f"  {d:7.1f} s flown: {wall[d]:6.2f} s wall; "
+                times[d] = process_times(scenario, d, out)
+                best[d] = min(best.get(d, float("inf")), times[d].wall_s)
+                print(f"  {d:7.1f} s flown: {times[d].wall_s:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
                       flush=True)
-            slopes.append((wall[d2] - wall[d1]) / (d2 - d1))
-            cpu_slopes.append((cpu[d2] - cpu[d1]) / (d2 - d1))
-            loop_slopes.append((loop[d2] - loop[d1]) / (d2 - d1))
-            after_slopes.append((after[d2] - after[d1]) / (d2 - d1))
+            # each of the pair's times, s per further second flown
+            pair_slopes.append((np.array(times[d2]) - np.array(times[d1])) / (d2 - d1))
+    # columns as ProcessTimes' fields: wall, cpu, loop and after the loop
+    slopes, cpu_slopes, loop_slopes, after_slopes = np.array(pair_slopes).T
     slope = (best[d2] - best[d1]) / (d2 - d1)
     fixed = best[d1] - d1 * slope
     ref = min(bare)
@@ -202,22 +198,22 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     print(f"each further second flown (best of each duration): {slope:.5f} s "
           f"({inverse}; goal under 1/700), {slope / ref:.2f} x bare JSBSim "
           "(goal under 1.43)")
-    ratios = np.array(slopes) / np.array(bare)
+    ratios = slopes / np.array(bare)
     print(f"each further second flown (median of {repeat} pairs): "
           f"{np.median(slopes):.5f} s, {_spread(ratios)} the pair's bare JSBSim; quartiles "
           f"{np.percentile(ratios, 25):.2f}..{np.percentile(ratios, 75):.2f}")
     print(f"the scenario's host stepped alone (its trim, wind and turbulence): "
           f"{min(own):.5f} s a second flown, {min(own) / ref:.2f} x bare; each further "
-          f"second flown, median of pairs: {_spread(np.array(slopes) / np.array(own))} it")
-    loop_ratios = np.array(loop_slopes) / np.array(bare)
+          f"second flown, median of pairs: {_spread(slopes / np.array(own))} it")
+    loop_ratios = loop_slopes / np.array(bare)
     print(f"of which the flight loop (its own wall time, the -v log): median of pairs "
           f"{_spread(loop_ratios)} bare; the rest (the history, metrics, recording and "
           f"report after it): {_spread(ratios - loop_ratios)}. The goal leaves "
           f"{1000 / 700 - np.median(loop_ratios):.2f} x bare for everything after the loop")
-    _print_without_the_start(ratios, loop_ratios, np.array(after_slopes) / np.array(bare))
+    _print_without_the_start(ratios, loop_ratios, after_slopes / np.array(bare))
     print(f"CPU time (both processes, which a loaded machine moves less than wall time) "
           f"each further second flown, median of pairs: {np.median(cpu_slopes):.5f} s, "
-          f"{_spread(np.array(cpu_slopes) / np.array(bare))} the pair's bare JSBSim")
+          f"{_spread(cpu_slopes / np.array(bare))} the pair's bare JSBSim")
     print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
 
