@@ -9,12 +9,11 @@ history.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import logging
 import math
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -264,9 +263,8 @@ def write_outputs(
         (:mod:`vsim.outputs.recording_child`): the same file, and this process never
         holds a Rerun stream (what a campaign worker, flying run after run, asks).
     save_history : callable, optional
-        Writes the run's history file (a run folder's): called once the recording's
-        child has the run and its verdicts (it records while this process saves), or
-        before the views when there is no child.
+        Writes the run's history file (a run folder's): called once the recording's child
+        has the run and its verdicts (it records while this process saves), else first.
 
     Returns
     -------
@@ -279,11 +277,9 @@ def write_outputs(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     chosen = input_case(th, case)
-    # the child records the flight while the metrics are worked out here; ended on a stop
-    # up to _write_views' own ending of it (else it would read the next run as verdicts)
-    child = (_recording_child(th, out, recording_rate_hz, chosen if report else False)
-             if recording and recording_apart else None)
-    with _ended_on_error(child):
+    child = _recording_child(th, out, recording and recording_apart, recording_rate_hz,
+                             chosen if report else False)
+    try:
         chosen, wins, flat, rows, span = _metrics_and_verdicts(th, case, windows, extra_rows,
                                                                extra_metrics)
         freq_rows = _counted_frequency_rows(th, flat)
@@ -291,6 +287,9 @@ def write_outputs(
                                recording=recording, report=report,
                                recording_rate_hz=recording_rate_hz, child=child,
                                save_history=save_history)
+    finally:  # a stop or an error: the child goes (it would read the next run as verdicts)
+        if child is not None:  # once it has answered, there is nothing to end
+            child.stop()
     _write_metrics_file(th, out, chosen, rows, flat, wins, timings, span, freq_rows)
     return _clean(flat)
 
@@ -340,17 +339,6 @@ def _counted_frequency_rows(th: TimeHistory, flat: dict[str, Any]) -> list[dict[
     freq_rows = frequency_rows(th)
     _count_frequency_rows(flat, freq_rows)
     return freq_rows
-
-
-@contextlib.contextmanager
-def _ended_on_error(child: Any) -> Iterator[None]:
-    """The recording's child (None: none) ended if the block raises (a stop, an error)."""
-    try:
-        yield
-    except BaseException:
-        if child is not None:
-            child.stop()
-        raise
 
 
 def _count_frequency_rows(flat: dict[str, Any], freq_rows: Sequence[Mapping[str, Any]]
@@ -413,9 +401,13 @@ def _metrics_and_verdicts(
     return chosen, wins, flat, rows, span
 
 
-def _recording_child(th: TimeHistory, out: Path, recording_rate_hz: float | None | str,
+def _recording_child(th: TimeHistory, out: Path, apart: bool,
+                     recording_rate_hz: float | None | str,
                      figures_case: str | None | bool) -> Any:
-    """The recording's child, sent the run (its verdicts to follow)."""
+    """The recording's child, sent the run, if it is to be written ``apart`` (else None):
+    it records the flight while this process works out the metrics, which follow."""
+    if not apart:
+        return None
     from vsim.outputs.recording_child import RecordingChild
 
     return RecordingChild(th, out, rate_hz=_rate_hz(recording_rate_hz),
@@ -433,42 +425,37 @@ def _write_views(th: TimeHistory, out: Path, flat: dict[str, Any], rows: list[di
     before its metrics were worked out, here sent its verdicts and waited for after the
     report (its time is then from its start to its end, beside the report's); with a
     report too, the child then draws some of its figures while this process draws the
-    others (:class:`vsim.outputs.report.FigureShare`). Without it, the recording is
-    written here. ``save_history`` (:func:`write_outputs`') runs once the child has its
-    verdicts, else first.
+    others (:class:`vsim.outputs.report.FigureShare`); the caller ends it on a stop or an
+    error. Without it, the recording is written here. ``save_history``
+    (:func:`write_outputs`') runs once the child has its verdicts, else first.
     """
     timings: dict[str, float] = {}
-    apart = child is not None
-    try:
-        if child is not None:
-            child.send_verdicts(flat, rows)
-        if save_history is not None:
-            save_history()
-        if recording and not apart:
-            from vsim.outputs.recording import write_recording
+    if child is not None:
+        child.send_verdicts(flat, rows)
+    if save_history is not None:
+        save_history()
+    if recording and child is None:
+        from vsim.outputs.recording import write_recording
 
-            t_rec = time.perf_counter()  # the recording's own time, not the history's
-            write_recording(th, out, metrics=flat, rows=rows, rate_hz=_rate_hz(recording_rate_hz))
-            from vsim.core.memory import release_freed_memory
+        t_rec = time.perf_counter()  # the recording's own time, not the history's
+        write_recording(th, out, metrics=flat, rows=rows, rate_hz=_rate_hz(recording_rate_hz))
+        from vsim.core.memory import release_freed_memory
 
-            release_freed_memory()  # the SDK's freed buffers, kept by glibc's arenas otherwise
-            timings["recording_s"] = time.perf_counter() - t_rec
-            log_written(out / "recording.rrd", t_rec)
-        if report:
-            from vsim.outputs.report import build_report
+        release_freed_memory()  # the SDK's freed buffers, kept by glibc's arenas otherwise
+        timings["recording_s"] = time.perf_counter() - t_rec
+        log_written(out / "recording.rrd", t_rec)
+    if report:
+        from vsim.outputs.report import build_report
 
-            t0 = time.perf_counter()
-            build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i,
-                         share=child)
-            timings["report_s"] = time.perf_counter() - t0
-            log_written(out / "report.html", t0)
-        if child is not None:
-            child.wait()
-            timings["recording_s"] = time.perf_counter() - child.started_s
-            log_written(out / "recording.rrd", child.started_s)
-    finally:
-        if child is not None:  # a stop or an error here: the child goes with it
-            child.stop()
+        t0 = time.perf_counter()
+        build_report(th, out, metrics=flat, rows=rows, case=chosen, table_i=table_i,
+                     share=child)
+        timings["report_s"] = time.perf_counter() - t0
+        log_written(out / "report.html", t0)
+    if child is not None:
+        child.wait()
+        timings["recording_s"] = time.perf_counter() - child.started_s
+        log_written(out / "recording.rrd", child.started_s)
     return timings
 
 
