@@ -18,6 +18,7 @@ import pytest
 from conftest import ROOT
 
 from vsim.core.paths import user_cache_dir
+from vsim.host.balanced_trim import trim_balanced
 from vsim.host.lin_cache import FOLDER, linearization_digest, run_linearization, trim_digest
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
@@ -43,10 +44,11 @@ def lin_cache(tmp_path, monkeypatch) -> Path:
 
 
 def _trimmed(scenario):
-    """A B26 as prepare makes it: the scenario's wind and turbulence, then the trim."""
+    """A B26 as prepare makes it: the scenario's wind and turbulence, then the trim (its
+    engine balance from the cached throttle)."""
     host = runner.make_host(scenario.aircraft, scenario.dt_s)
     apply_wind(host, scenario)
-    host.trim(scenario.flight_condition())
+    trim_balanced(host, scenario.flight_condition())
     return host
 
 

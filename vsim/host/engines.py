@@ -63,6 +63,24 @@ def _propeller_geometry(aircraft: str) -> PropellerGeometry:
 class EngineBalance:
     """Engine settling, a part of :class:`vsim.host.jsbsim_host.Host` (uses its nodes)."""
 
+    @property
+    def balances_engines(self) -> bool:
+        """Whether its trim balances its engines (:meth:`_balance_engines`: piston engines)."""
+        return bool(self._pistons)
+
+    def balanced_throttle(self, cond: FlightCondition) -> float | None:
+        """The throttle, 0..1, its engines settled at the trim thrust at ``cond``; None
+        before it has trimmed there (or when it balances none)."""
+        return self._throttle_trim.get(cond)
+
+    def start_balance_at(self, cond: FlightCondition, throttle: float) -> None:
+        """Start the engine balance of its trims at ``cond`` from ``throttle`` (0..1), as
+        its own first trim there would have found it: its next trim there is then one
+        JSBSim trim, not two (:meth:`trim`). A throttle it balanced at itself is kept."""
+        if not 0.0 <= throttle <= 1.0:
+            raise ValueError(f"throttle {throttle!r}: allowed 0..1")
+        self._throttle_trim.setdefault(cond, float(throttle))
+
     def _balance_engines(self, cond: FlightCondition) -> None:
         """Piston hosts: move the throttle until the engines *settle* at the trim thrust.
 

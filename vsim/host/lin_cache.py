@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from vsim.core.statespace import StateSpace
+from vsim.host.balanced_trim import trim_balanced
 from vsim.host.trim_schedule import host_digest, measured_on_own_host
 
 #: The folder of the user cache the linearizations are kept in
@@ -83,7 +84,7 @@ def run_linearization(host: Any) -> StateSpace:
         # the run's host had its wind before its trim; its turbulence is off while it
         # linearizes and leaves the matrices alone (tests/test_lin_cache.py)
         own.set_wind(*wind_fps)
-        own.trim(cond)
+        trim_balanced(own, cond)  # as the run's host trimmed
         return own.linearize_matrices(), dict(own.engine_model)
 
     lin, engine = measured_on_own_host(host, cond, FOLDER, _what(host), measure,

@@ -188,14 +188,15 @@ def run_trim_schedule(host: Any, cond: Any) -> LateralTrimSchedule:
 
 def measured_on_own_host(host: Any, cond: Any, folder: str, what: tuple[Any, ...],
                          measure: Callable[[Any], T], to_json: Callable[[T], Any],
-                         from_json: Callable[[Any], T]) -> T:
+                         from_json: Callable[[Any], T], announce: bool = True) -> T:
     """A measurement of ``host``'s airplane at ``cond``, flown on a fresh host, cached.
 
     Read from ``<user cache>/folder/<digest>.json`` (:func:`host_digest` of the host,
     ``cond`` and ``what``) when it is there and whole; else ``measure(own)`` on a new
     host of the same aircraft, step and terrain, written back (:func:`write_quietly`).
     The run's own host is never touched: JSBSim's next trim or step depends on the
-    state it is left in, to 1e-12.
+    state it is left in, to 1e-12. ``announce``: a miss says so at the info level (a
+    measurement of seconds), else only in the debug log.
     """
     path = user_cache_dir() / folder / f"{host_digest(host, cond, *what)}.json"
     try:
@@ -205,8 +206,9 @@ def measured_on_own_host(host: Any, cond: Any, folder: str, what: tuple[Any, ...
     except (OSError, ValueError, KeyError, TypeError):
         pass
     # a first run's silent tens of seconds otherwise (the trim schedule: 65 JSBSim trims)
-    log.info(f"{folder}: measuring {host.aircraft} at this condition on a host of its own, "
-             f"once (cached in {path.parent})")
+    log.log(logging.INFO if announce else logging.DEBUG,
+            f"{folder}: measuring {host.aircraft} at this condition on a host of its own, "
+            f"once (cached in {path.parent})")
     t0 = time.perf_counter()
     result = measure(type(host)(host.aircraft, host.dt_s, host.terrain_ft))
     write_quietly(path, json.dumps(to_json(result)))

@@ -56,6 +56,7 @@ from vsim.core.history import Event, TimeHistory
 from vsim.core.run_meta import FeelMeta, RunMeta
 from vsim.core.runfolder import pass_on, signals_held
 from vsim.core.units import G_FPS2, RAD2DEG
+from vsim.host.balanced_trim import trim_balanced
 from vsim.host.jsbsim_host import Host as JsbsimHost
 from vsim.host.protocol import ForceControlHost, HostSlot, missing_members
 from vsim.sim.frame import (
@@ -247,7 +248,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         from vsim.task.slot import apply_wind
 
         apply_wind(host, scenario)
-    trim = host.trim(scenario.flight_condition())  # first: an untrimmable run says so
+    # first: an untrimmable run says so
+    trim = trim_balanced(host, scenario.flight_condition())
     log.debug(f"host trimmed: {_trim_text(trim)}")
     lateral_trim = _lateral_trim(scenario, host, pilot, lateral)
     dt_s = host.dt_s
