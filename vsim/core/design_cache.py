@@ -17,6 +17,7 @@ computed (importing python-control then) and written whole (:func:`vsim.core.pat
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import logging
@@ -40,7 +41,10 @@ LIBRARIES = ("numpy", "scipy", "control", "slycot")
 _VSIM = Path(__file__).resolve().parents[1]
 
 
+@functools.cache
 def _version(dist: str) -> str:
+    """``dist``'s installed version, read once a process (a metadata read is 1-2 ms, and a
+    run's three designs read four each: the process runs the libraries it loaded)."""
     try:  # the installed metadata: no import of the library itself
         return metadata.version(dist)
     except metadata.PackageNotFoundError:
