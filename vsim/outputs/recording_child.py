@@ -23,8 +23,9 @@ The child is a plain ``python -m vsim.outputs.recording_child`` (not multiproces
 its spawn and forkserver start methods run the parent's ``__main__`` again, which for
 ``python -m vsim`` is the command line itself), one a thread (a Dask worker runs tasks
 on several). It reads each recording's arguments on its standard input as two
-:class:`Message` s (a pickle, its columns beside it): the run, whose flight it records
-at once, and then the run's metrics and verdicts, which the parent works out meanwhile
+:class:`Message` s (a pickle, its columns beside it; taken as they come, while it
+imports: :class:`Inbox`): the run, whose flight it records at once, and then the
+run's metrics and verdicts, which the parent works out meanwhile
 (:meth:`RecordingChild.send_verdicts`) and which finish the recording
 (:class:`vsim.outputs.recording.RecordingDraft`); it answers on its standard output.
 The file holds what one written in the parent would (tests/test_recording.py).
@@ -37,7 +38,7 @@ import errno
 import gc
 import os
 import pickle
-import select
+import queue
 import shutil
 import subprocess
 import sys
@@ -90,6 +91,13 @@ class Message:
 def read_message(stream: Any) -> Any:
     """The next :class:`Message`'s object from ``stream``; None at the input's end (or
     cut off midway: the other side went away)."""
+    raw = read_raw_message(stream)
+    return None if raw is None else pickle.loads(raw[0], buffers=raw[1])
+
+
+def read_raw_message(stream: Any) -> tuple[bytes, list[bytearray]] | None:
+    """The next :class:`Message`'s pickle and arrays' bytes from ``stream``, not unpickled
+    (:func:`read_message`); None at the input's end or cut off midway."""
     head = stream.read(2 * _HEAD)
     if len(head) < 2 * _HEAD:
         return None
@@ -100,7 +108,7 @@ def read_message(stream: Any) -> Any:
                for i in range(0, count * _HEAD, _HEAD)]
     if len(sizes) < count * _HEAD or len(data) < size or None in buffers:
         return None
-    return pickle.loads(data, buffers=buffers)
+    return data, buffers
 
 
 def _read_exactly(stream: Any, n: int) -> bytearray | None:
@@ -439,17 +447,18 @@ def _child_env(one_recording: bool = False) -> dict[str, str]:
 
 def main() -> int:
     """The child: write each recording its input asks for, answer each; exit at its end."""
-    inp, out = sys.stdin.buffer, sys.stdout.buffer
+    inbox = Inbox(sys.stdin.buffer)  # read from now on, while the imports run
+    out = sys.stdout.buffer
     sys.stdout = sys.stderr  # the answers own standard output
     _warm_up(FIGURES_FLAG in sys.argv[1:])
-    while (args := read_message(inp)) is not None:
+    while (args := inbox.next()) is not None:
         if not gc.isenabled():  # a run came within the grace: the last one's garbage now
             _collect()
         # The collector stays off until the parent has its answer: the figures' objects
         # (a hundred thousand, in cycles) are freed after it, not by an automatic
         # collection as the answer is pickled (50-110 ms on the run's critical path).
         gc.disable()
-        answer = _write(args, inp)
+        answer = _write(args, inbox)
         if answer is None:  # its parent went away between the run and its verdicts
             break
         Message(answer).write_to(out)
@@ -457,28 +466,68 @@ def main() -> int:
         # ... nor before the input ends, when the exit frees them: `vsim run` waits for
         # this process to exit, and the collection took 60-86 ms. Idle past the grace
         # (a campaign worker flying its next run), it collects.
-        if not _input_within(inp, ANSWER_GRACE_S):
+        if not inbox.within(ANSWER_GRACE_S):
             _collect()
     return 0
+
+
+class Inbox:
+    """The child's input, read by a thread of its own as it comes, unpickled when taken.
+
+    Why a thread: the parent's write of a run (its columns: 2 MB for 100 s flown, 22 MB
+    for 1,100 s) waits, once the pipe is full, until the child reads it, and ``vsim
+    run``'s child is still importing (rerun, matplotlib: :func:`_warm_up`) when a short
+    run's flight ends: the parent waited 0.06-0.53 s there for the imports to finish
+    (three 100-s runs of the long approach) instead of working out the metrics and
+    drawing its figures. The thread takes the bytes while the imports run; what they
+    are is unpickled in the child's main thread, after them (so no class is imported
+    from the reader's thread).
+    """
+
+    def __init__(self, stream: Any) -> None:
+        self._queue: queue.SimpleQueue[tuple[bytes, list[bytearray]] | None] = (
+            queue.SimpleQueue())
+        self._held: list[tuple[bytes, list[bytearray]] | None] = []
+        self._ended = False
+        threading.Thread(target=self._read, args=(stream,), name="vsim-inbox",
+                         daemon=True).start()
+
+    def _read(self, stream: Any) -> None:
+        raw: tuple[bytes, list[bytearray]] | None = None
+        try:
+            while (raw := read_raw_message(stream)) is not None:
+                self._queue.put(raw)
+        except (OSError, ValueError):  # the input broken or closed under it: its end
+            traceback.print_exc()
+        finally:
+            self._queue.put(None)
+
+    def next(self) -> Any:
+        """The next message's object (waiting for it); None at the input's end."""
+        if self._ended:
+            return None
+        raw = self._held.pop() if self._held else self._queue.get()
+        if raw is None:
+            self._ended = True
+            return None
+        return pickle.loads(raw[0], buffers=raw[1])
+
+    def within(self, timeout_s: float) -> bool:
+        """Whether a message, or the input's end, comes within ``timeout_s``, s (it is
+        then the next one :meth:`next` takes)."""
+        if self._ended or self._held:
+            return True
+        try:
+            self._held.append(self._queue.get(timeout=timeout_s))
+        except queue.Empty:
+            return False
+        return True
 
 
 #: How long the child waits, its answer sent, for its input to end (or a next run to
 #: come) before it collects that run's garbage, s: a `vsim run`'s parent closes it
 #: 15-20 ms after the answer.
 ANSWER_GRACE_S = 0.25
-
-
-def _input_within(inp: Any, timeout_s: float) -> bool:
-    """Whether the input has more for the child (a run, or its end) within ``timeout_s``.
-
-    The input is read a whole message at a time and the parent sends the next only
-    after this answer, so nothing of it waits in ``inp``'s buffer: its descriptor says.
-    """
-    try:
-        ready, _, _ = select.select([inp], [], [], timeout_s)
-    except (OSError, ValueError):  # a platform whose select takes no pipes: collect now
-        return False
-    return bool(ready)
 
 
 def _collect() -> None:
@@ -491,12 +540,12 @@ def _collect() -> None:
     release_freed_memory()
 
 
-def _write(args: dict[str, Any], inp: Any) -> tuple[str, str, dict[int, str | None]] | None:
+def _write(args: dict[str, Any], inbox: Inbox) -> tuple[str, str, dict[int, str | None]] | None:
     """One recording, then the report figures it takes: ("ok", "", figures) or
     ("error", why, {}) (then it takes none: the parent draws them all); None when the
     input ends before the run's verdicts come (:meth:`RecordingChild.send_verdicts`).
 
-    The flight is recorded as soon as the run comes; the verdicts, read from ``inp``
+    The flight is recorded as soon as the run comes; the verdicts, taken from ``inbox``
     after it, finish the recording. They are read even when the flight's part failed,
     so that the next message read is the next run's.
     """
@@ -508,7 +557,7 @@ def _write(args: dict[str, Any], inp: Any) -> tuple[str, str, dict[int, str | No
     except Exception as exc:  # noqa: BLE001 - the parent raises it, naming the file
         traceback.print_exc()
         error = exc
-    verdicts = read_message(inp)
+    verdicts = inbox.next()
     if verdicts is None:
         return None
     if draft is not None:

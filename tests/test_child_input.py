@@ -1,0 +1,67 @@
+"""The recording child's input: read as it comes, while the child still imports
+(vsim/outputs/recording_child.py's Inbox).
+
+A ``vsim run`` child that is still importing rerun and matplotlib when a short run's
+flight ends must not make the parent wait on a full pipe: its reader thread takes the
+bytes though the child's main thread never asks for them yet.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import numpy as np
+
+from vsim.outputs.recording_child import Inbox, Message
+
+
+def _write_in_thread(fd: int, messages: list[Message]) -> threading.Thread:
+    def write() -> None:
+        with os.fdopen(fd, "wb") as stream:
+            for m in messages:
+                m.write_to(stream)
+
+    writer = threading.Thread(target=write, daemon=True)
+    writer.start()
+    return writer
+
+
+def test_the_inbox_drains_the_pipe_before_anything_is_taken():
+    """Two messages of 4 MB each (64 times the default pipe) are written whole while the
+    taker takes nothing; then taken in order, the same columns, and the input's end is
+    None from then on."""
+    r, w = os.pipe()
+    columns = [np.arange(500_000, dtype=float) * k for k in (1.0, -2.0)]
+    writer = _write_in_thread(w, [Message({"k": k, "x": x}) for k, x in enumerate(columns)])
+    inbox = Inbox(os.fdopen(r, "rb"))
+    writer.join(timeout=60)
+    assert not writer.is_alive(), "the writer waits on a full pipe: nothing drained it"
+    for k, x in enumerate(columns):
+        got = inbox.next()
+        assert got["k"] == k and np.array_equal(got["x"], x)
+    assert inbox.within(5.0)  # the end has come: within says so, next takes it
+    assert inbox.next() is None and inbox.next() is None
+
+
+def test_within_waits_for_a_message_and_keeps_it_next():
+    """Nothing within the timeout: False; a message then: True, and next() gives it."""
+    r, w = os.pipe()
+    inbox = Inbox(os.fdopen(r, "rb"))
+    assert not inbox.within(0.05)
+    writer = _write_in_thread(w, [Message("run")])
+    assert inbox.within(30.0)
+    writer.join(timeout=30)
+    assert inbox.next() == "run"
+    assert inbox.next() is None  # the writer closed its end
+
+
+def test_a_message_cut_off_midway_ends_the_input():
+    """The parent gone halfway through a run: the rest never comes; no error, the end."""
+    r, w = os.pipe()
+    m = Message({"x": np.ones(10_000)})
+    head = b"".join(n.to_bytes(8, "little") for n in (len(m.data), 1, 80_000))
+    with os.fdopen(w, "wb") as stream:  # the head, the pickle, 100 of the 80,000 bytes
+        stream.write(head + m.data + b"\0" * 100)
+    inbox = Inbox(os.fdopen(r, "rb"))
+    assert inbox.next() is None
