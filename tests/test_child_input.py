@@ -1,5 +1,5 @@
 """The recording child's input: read as it comes, while the child still imports
-(vsim/outputs/recording_child.py's Inbox).
+(vsim/outputs/recording_child.py's Inbox), through a widened pipe.
 
 A ``vsim run`` child that is still importing rerun and matplotlib when a short run's
 flight ends must not make the parent wait on a full pipe: its reader thread takes the
@@ -9,11 +9,14 @@ bytes though the child's main thread never asks for them yet.
 from __future__ import annotations
 
 import os
+import sys
 import threading
 
 import numpy as np
+import pytest
 
-from vsim.outputs.recording_child import Inbox, Message
+from vsim.outputs import recording_child
+from vsim.outputs.recording_child import PIPE_BYTES, Inbox, Message
 
 
 def _write_in_thread(fd: int, messages: list[Message]) -> threading.Thread:
@@ -65,3 +68,15 @@ def test_a_message_cut_off_midway_ends_the_input():
         stream.write(head + m.data + b"\0" * 100)
     inbox = Inbox(os.fdopen(r, "rb"))
     assert inbox.next() is None
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="F_SETPIPE_SZ is Linux's")
+def test_the_childs_input_pipe_is_widened():
+    """A child's input pipe holds PIPE_BYTES (1 MiB), not the 64 KiB default."""
+    import fcntl
+
+    proc = recording_child._Process()
+    try:
+        assert fcntl.fcntl(proc.proc.stdin.fileno(), fcntl.F_GETPIPE_SZ) == PIPE_BYTES
+    finally:
+        proc.discard()

@@ -145,6 +145,7 @@ class _Process:
             [sys.executable, "-m", __name__, *([FIGURES_FLAG] if figures else [])],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err,
             env=_child_env(one_recording))
+        _widen(self.proc.stdin)
         self.written = 0
 
     def send(self, message: Message) -> None:
@@ -183,6 +184,30 @@ class _Process:
         """End it at once, its error file with it (nothing of it is read after)."""
         self.kill()
         self.err.close()
+
+
+#: The child's input pipe's capacity asked for, bytes: Linux's most for a user
+#: (/proc/sys/fs/pipe-max-size's default), sixteen times its default 64 KiB.
+PIPE_BYTES = 1 << 20
+
+
+def _widen(stream: Any) -> None:
+    """Give the pipe behind ``stream`` :data:`PIPE_BYTES` where the platform lets it.
+
+    The child's :class:`Inbox` takes a run's columns while its imports hold its GIL, a
+    pipe's fill at a time, each after waiting up to the interpreter's switch interval
+    (5 ms) for the GIL: a 100-s run's 2 MB were 32 fills at 64 KiB, 2 at 1 MiB. A
+    platform without ``F_SETPIPE_SZ`` (not Linux), or a machine that refuses the size,
+    keeps its own.
+    """
+    try:
+        import fcntl
+    except ImportError:
+        return
+    set_size = getattr(fcntl, "F_SETPIPE_SZ", None)
+    if set_size is not None:
+        with contextlib.suppress(OSError):
+            fcntl.fcntl(stream.fileno(), set_size, PIPE_BYTES)
 
 
 def _process(figures: bool = False, one_recording: bool = False) -> _Process:
