@@ -1,5 +1,5 @@
 """The recording child's input: read as it comes, while the child still imports
-(vsim/outputs/recording_child.py's Inbox), through a widened pipe.
+(vsim/outputs/recording_child.py's Inbox), through a widened pipe, without pandas.
 
 A ``vsim run`` child that is still importing rerun and matplotlib when a short run's
 flight ends must not make the parent wait on a full pipe: its reader thread takes the
@@ -9,6 +9,7 @@ bytes though the child's main thread never asks for them yet.
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
 import threading
 
@@ -80,3 +81,24 @@ def test_the_childs_input_pipe_is_widened():
         assert fcntl.fcntl(proc.proc.stdin.fileno(), fcntl.F_GETPIPE_SZ) == PIPE_BYTES
     finally:
         proc.discard()
+
+
+def test_the_childs_warm_up_imports_no_pandas():
+    """The child's imports (the figures' too) and pyarrow's first arrays leave pandas
+    unimported, and an import of it then fails as if it were not installed."""
+    code = (
+        "import sys\n"
+        "from vsim.outputs.recording_child import _warm_up\n"
+        "_warm_up(True)\n"
+        "import numpy as np, pyarrow as pa\n"
+        "assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]\n"
+        "assert 'pandas' not in sys.modules, 'pandas imported'\n"
+        "try:\n"
+        "    import pandas\n"
+        "except ModuleNotFoundError:\n"
+        "    print('hidden')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "hidden"

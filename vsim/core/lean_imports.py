@@ -16,6 +16,7 @@ imports scipy); :func:`defer_numpy_tools` is the same, for a caller's own order.
 
 from __future__ import annotations
 
+import importlib.abc
 import importlib.util
 import sys
 
@@ -45,3 +46,29 @@ def defer_numpy_tools(names: tuple[str, ...] = DEFERRED) -> None:
 
 
 defer_numpy_tools()
+
+
+class _Hidden(importlib.abc.MetaPathFinder):
+    """An import finder before every other that says a module is not installed."""
+
+    def __init__(self, top: str) -> None:
+        self.top = top
+
+    def find_spec(self, name: str, path: object = None, target: object = None) -> None:
+        if name == self.top or name.startswith(f"{self.top}."):
+            raise ModuleNotFoundError(f"{name}: hidden from this process", name=name)
+        return None
+
+
+def hide_pandas() -> None:
+    """Make ``import pandas`` fail in this process, as if it were not installed.
+
+    For the recording's child (:mod:`vsim.outputs.recording_child`), which never uses
+    pandas: pyarrow's ``pa.array``, which the Rerun SDK builds its arrays with, imports
+    pandas on its first call only to ask whether its input is a pandas object (0.17 s
+    of CPU of the child's start, uncontended), and takes a failed import as "no pandas".
+    A process that imported pandas already keeps it.
+    """
+    if "pandas" in sys.modules or any(isinstance(f, _Hidden) for f in sys.meta_path):
+        return
+    sys.meta_path.insert(0, _Hidden("pandas"))

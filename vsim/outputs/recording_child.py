@@ -647,6 +647,9 @@ def _warm_up(figures: bool) -> None:
 
 def _import_for(figures: bool) -> None:
     """The imports of :func:`_warm_up`."""
+    from vsim.core.lean_imports import hide_pandas
+
+    hide_pandas()  # pyarrow's first pa.array would import it, unused
     import numpy as np
     import pyarrow as pa
 
@@ -659,8 +662,7 @@ def _import_for(figures: bool) -> None:
 
     import vsim.outputs.recording_layout  # noqa: F401
 
-    # rerun's archetypes build their arrays with pa.array, whose first call imports
-    # pandas (pyarrow asks it whether the array is a Series): that import too, now
+    # rerun's archetypes build their arrays with pa.array: its first call's own set-up
     pa.array(np.zeros(1))
     if not figures:
         return
