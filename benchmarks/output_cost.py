@@ -171,6 +171,7 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     in the machine's speed does not lean every slope the same way.
     """
     best: dict[float, float] = {}
+    walls: dict[float, list[float]] = {d: [] for d in durations}
     bare, own, pair_slopes = [], [], []
     (d1, d2) = durations
     with tempfile.TemporaryDirectory() as tmp:
@@ -182,6 +183,7 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
                 out = Path(tmp) / f"run_{d:g}_{i}"
                 times[d] = process_times(scenario, d, out)
                 best[d] = min(best.get(d, float("inf")), times[d].wall_s)
+                walls[d].append(times[d].wall_s)
                 print(f"  {d:7.1f} s flown: {times[d].wall_s:6.2f} s wall; "
                       + ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in folder_bytes(out).items()),
                       flush=True)
@@ -214,8 +216,25 @@ def cost_per_second(scenario: str, durations: tuple[float, float], repeat: int) 
     print(f"CPU time (both processes, which a loaded machine moves less than wall time) "
           f"each further second flown, median of pairs: {np.median(cpu_slopes):.5f} s, "
           f"{_spread(cpu_slopes / np.array(bare))} the pair's bare JSBSim")
-    print(f"fixed cost: {fixed:.2f} s (goal under 2 s), "
+    print(f"fixed cost: {fixed:.2f} s from the best runs (goal under 2 s), "
           f"as long as bare JSBSim flies {fixed / ref:.0f} s")
+    _print_fixed_typical(walls, durations, slopes)
+
+
+def _print_fixed_typical(walls: dict[float, list[float]], durations: tuple[float, float],
+                         slopes: np.ndarray) -> None:
+    """The fixed cost at the machine's typical speed: from each duration's median wall
+    time, and as the median of each pair's own (its short run less its own slope's
+    share), s. The best runs' fixed cost is the fast regime's."""
+    d1, d2 = durations
+    short, long_ = np.array(walls[d1]), np.array(walls[d2])
+    median_slope = (np.median(long_) - np.median(short)) / (d2 - d1)
+    pairs = short - d1 * slopes
+    print(f"fixed cost from the medians: {np.median(short) - d1 * median_slope:.2f} s "
+          f"({d1:g}-s runs {np.median(short):.2f} s, quartiles "
+          f"{np.percentile(short, 25):.2f}..{np.percentile(short, 75):.2f}; {d2:g}-s runs "
+          f"{np.median(long_):.2f} s); median of the pairs' own {np.median(pairs):.2f} s "
+          f"(quartiles {np.percentile(pairs, 25):.2f}..{np.percentile(pairs, 75):.2f})")
 
 
 def _print_without_the_start(ratios: np.ndarray, loop_ratios: np.ndarray,
