@@ -1,5 +1,6 @@
 """The recording child's input: read as it comes, while the child still imports
-(vsim/outputs/recording_child.py's Inbox), through a widened pipe, without pandas.
+(vsim/outputs/recording_child.py's Inbox), through a widened pipe, without pandas, and
+what the child does when its input cannot be read.
 
 A ``vsim run`` child that is still importing rerun and matplotlib when a short run's
 flight ends must not make the parent wait on a full pipe: its reader thread takes the
@@ -81,6 +82,18 @@ def test_the_childs_input_pipe_is_widened():
         assert fcntl.fcntl(proc.proc.stdin.fileno(), fcntl.F_GETPIPE_SZ) == PIPE_BYTES
     finally:
         proc.discard()
+
+
+def test_an_unreadable_message_is_the_childs_error_not_a_crash(tmp_path):
+    """A message that is no pickle: the child prints its error and exits 1 (it used to
+    abort at its shutdown, the reader thread holding its input's lock), and the parent
+    names the error."""
+    proc = recording_child._Process()
+    bad = b"not a pickle"
+    proc.proc.stdin.write(len(bad).to_bytes(8, "little") + (0).to_bytes(8, "little") + bad)
+    proc.proc.stdin.flush()
+    with pytest.raises(OSError, match=r"\(exit 1\): .*UnpicklingError"):
+        proc.receive(tmp_path / "recording.rrd")
 
 
 def test_the_childs_warm_up_imports_no_pandas():

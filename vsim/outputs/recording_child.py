@@ -613,7 +613,7 @@ def _exit_now(code: int) -> None:
 
     Every recording was written whole by plain file I/O and answered before its input
     ended, so nothing is left to flush but the error stream; the teardown (rerun's
-    threads, pyarrow's and pandas' modules) took 0.3-0.5 s, for which ``vsim run`` waited
+    threads, pyarrow's and matplotlib's modules) took 0.3-0.5 s, for which ``vsim run`` waited
     at its end (:func:`close`).
     """
     sys.stderr.flush()
@@ -671,5 +671,23 @@ def _import_for(figures: bool) -> None:
     import vsim.outputs.report  # noqa: F401
 
 
+def _run_main() -> int:
+    """:func:`main`'s exit status; an error that escapes it printed, and exit 1 (130 for
+    a Ctrl-C, as a shell reports it).
+
+    Every end goes through :func:`_exit_now`: the interpreter's own shutdown, with the
+    :class:`Inbox` thread blocked in a read of standard input (holding its buffer's
+    lock), aborted the child ("could not acquire lock for <stdin> at interpreter
+    shutdown"), and the parent read that signal instead of the error.
+    """
+    try:
+        return main()
+    except KeyboardInterrupt:
+        return 130
+    except BaseException:  # noqa: BLE001 - its last line is what the parent reports
+        traceback.print_exc()
+        return 1
+
+
 if __name__ == "__main__":
-    _exit_now(main())
+    _exit_now(_run_main())
