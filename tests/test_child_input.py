@@ -96,6 +96,19 @@ def test_an_unreadable_message_is_the_childs_error_not_a_crash(tmp_path):
         proc.receive(tmp_path / "recording.rrd")
 
 
+def test_a_reader_error_is_raised_where_the_message_is_taken():
+    """The input breaking under the reader thread is not a quiet end: next() raises it."""
+
+    class Broken:
+        def read(self, n: int) -> bytes:
+            raise OSError("the input went away")
+
+    inbox = Inbox(Broken())
+    with pytest.raises(OSError, match="the input went away"):
+        inbox.next()
+    assert inbox.next() is None
+
+
 def test_the_childs_warm_up_imports_no_pandas():
     """The child's imports (the figures' too) and pyarrow's first arrays leave pandas
     unimported, and an import of it then fails as if it were not installed."""

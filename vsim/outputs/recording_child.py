@@ -95,7 +95,11 @@ def read_message(stream: Any) -> Any:
     return None if raw is None else pickle.loads(raw[0], buffers=raw[1])
 
 
-def read_raw_message(stream: Any) -> tuple[bytes, list[bytearray]] | None:
+#: A :class:`Message` as read, not unpickled: its pickle and its arrays' bytes.
+_Raw = tuple[bytes, list[bytearray]]
+
+
+def read_raw_message(stream: Any) -> _Raw | None:
     """The next :class:`Message`'s pickle and arrays' bytes from ``stream``, not unpickled
     (:func:`read_message`); None at the input's end or cut off midway."""
     head = stream.read(2 * _HEAD)
@@ -510,30 +514,37 @@ class Inbox:
     """
 
     def __init__(self, stream: Any) -> None:
-        self._queue: queue.SimpleQueue[tuple[bytes, list[bytearray]] | None] = (
-            queue.SimpleQueue())
-        self._held: list[tuple[bytes, list[bytearray]] | None] = []
+        self._queue: queue.SimpleQueue[_Raw | BaseException | None] = queue.SimpleQueue()
+        self._held: list[_Raw | BaseException | None] = []
         self._ended = False
         threading.Thread(target=self._read, args=(stream,), name="vsim-inbox",
                          daemon=True).start()
 
     def _read(self, stream: Any) -> None:
-        raw: tuple[bytes, list[bytearray]] | None = None
         try:
             while (raw := read_raw_message(stream)) is not None:
                 self._queue.put(raw)
-        except (OSError, ValueError):  # the input broken or closed under it: its end
-            traceback.print_exc()
-        finally:
+        except BaseException as exc:  # noqa: BLE001 - raised where the message is taken
+            self._queue.put(exc)
+        else:
             self._queue.put(None)
 
     def next(self) -> Any:
-        """The next message's object (waiting for it); None at the input's end."""
+        """The next message's object (waiting for it); None at the input's end.
+
+        Raises
+        ------
+        BaseException
+            What the reader met instead of the next message (a broken input, a length
+            no memory holds): raised here, in the child's main thread, which exits 1.
+        """
         if self._ended:
             return None
         raw = self._held.pop() if self._held else self._queue.get()
-        if raw is None:
+        if raw is None or isinstance(raw, BaseException):
             self._ended = True
+            if raw is not None:
+                raise raw
             return None
         return pickle.loads(raw[0], buffers=raw[1])
 
