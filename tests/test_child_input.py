@@ -109,22 +109,30 @@ def test_a_reader_error_is_raised_where_the_message_is_taken():
     assert inbox.next() is None
 
 
-def test_the_childs_warm_up_imports_no_pandas():
-    """The child's imports (the figures' too) and pyarrow's first arrays leave pandas
-    unimported, and an import of it then fails as if it were not installed."""
-    code = (
-        "import sys\n"
-        "from vsim.outputs.recording_child import _warm_up\n"
-        "_warm_up(True)\n"
-        "import numpy as np, pyarrow as pa\n"
-        "assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]\n"
-        "assert 'pandas' not in sys.modules, 'pandas imported'\n"
-        "try:\n"
-        "    import pandas\n"
-        "except ModuleNotFoundError:\n"
-        "    print('hidden')\n"
-    )
+_NO_PANDAS = """\
+import sys
+from vsim.core.lean_imports import _Hidden, hide_pandas
+from vsim.outputs.recording_child import _warm_up
+{hide}_warm_up(True)
+import numpy as np, pyarrow as pa
+assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]
+print("pandas" in sys.modules, any(isinstance(f, _Hidden) for f in sys.meta_path))
+try:
+    import pandas
+except ModuleNotFoundError:
+    print("hidden")
+"""
+
+
+@pytest.mark.parametrize("hidden", [True, False], ids=["hidden", "not hidden"])
+def test_hide_pandas_keeps_it_from_the_childs_imports_and_only_there(hidden):
+    """With :func:`hide_pandas` (the child's main calls it) the warm-up and pyarrow's
+    first arrays leave pandas unimported, and an import of it fails as if it were not
+    installed; the warm-up alone (a test that calls it in its own process) hides nothing."""
+    code = _NO_PANDAS.format(hide="hide_pandas()\n" if hidden else "")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "hidden"
+    lines = done.stdout.split("\n")
+    assert lines[0] == ("False True" if hidden else "True False")
+    assert (lines[1] == "hidden") == hidden

@@ -96,7 +96,7 @@ def test_a_run_process_keeps_no_collector_and_a_call_in_process_keeps_its_own(tm
 
 
 def test_the_recording_childs_imports_are_frozen_out_of_its_collections(monkeypatch):
-    """The child's warm-up loads rerun, pyarrow, pandas and matplotlib with its collector
+    """The child's warm-up loads rerun, pyarrow and matplotlib with its collector
     off, then freezes them (``gc.freeze``): no pass scans them again. The collector is
     back on, and the warm-up's own figure, drawn after the freeze, is still collected."""
     import gc

@@ -12,6 +12,8 @@ as before. Nothing else changes: the same modules, the same objects, later.
 
 Importing this module defers them (``vsim.sim.runner`` imports it before anything
 imports scipy); :func:`defer_numpy_tools` is the same, for a caller's own order.
+:func:`hide_pandas` (the recording's child calls it) makes pandas unimportable in a
+process that never uses it, where pyarrow would import it only to ask a question.
 """
 
 from __future__ import annotations
@@ -67,7 +69,8 @@ def hide_pandas() -> None:
     pandas: pyarrow's ``pa.array``, which the Rerun SDK builds its arrays with, imports
     pandas on its first call only to ask whether its input is a pandas object (0.17 s
     of CPU of the child's start, uncontended), and takes a failed import as "no pandas".
-    A process that imported pandas already keeps it.
+    A process that imported pandas already keeps it. ``importlib.util.find_spec("pandas")``
+    then raises ModuleNotFoundError too, instead of returning None.
     """
     if "pandas" in sys.modules or any(isinstance(f, _Hidden) for f in sys.meta_path):
         return

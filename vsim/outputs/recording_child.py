@@ -476,9 +476,12 @@ def _child_env(one_recording: bool = False) -> dict[str, str]:
 
 def main() -> int:
     """The child: write each recording its input asks for, answer each; exit at its end."""
+    from vsim.core.lean_imports import hide_pandas
+
     inbox = Inbox(sys.stdin.buffer)  # read from now on, while the imports run
     out = sys.stdout.buffer
     sys.stdout = sys.stderr  # the answers own standard output
+    hide_pandas()  # pyarrow's first pa.array would import it, unused (this process only)
     _warm_up(FIGURES_FLAG in sys.argv[1:])
     while (args := inbox.next()) is not None:
         if not gc.isenabled():  # a run came within the grace: the last one's garbage now
@@ -658,9 +661,6 @@ def _warm_up(figures: bool) -> None:
 
 def _import_for(figures: bool) -> None:
     """The imports of :func:`_warm_up`."""
-    from vsim.core.lean_imports import hide_pandas
-
-    hide_pandas()  # pyarrow's first pa.array would import it, unused
     import numpy as np
     import pyarrow as pa
 
