@@ -13,6 +13,7 @@ import os
 import subprocess
 import sys
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -72,11 +73,24 @@ def test_a_message_cut_off_midway_ends_the_input():
     assert inbox.next() is None
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="F_SETPIPE_SZ is Linux's")
+def _pipe_max_bytes() -> int:
+    try:
+        return int(Path("/proc/sys/fs/pipe-max-size").read_text())
+    except (OSError, ValueError):
+        return 0
+
+
+@pytest.mark.skipif(_pipe_max_bytes() < PIPE_BYTES,
+                    reason="no F_SETPIPE_SZ here, or pipes capped under 1 MiB")
 def test_the_childs_input_pipe_is_widened():
-    """A child's input pipe holds PIPE_BYTES (1 MiB), not the 64 KiB default."""
+    """A pipe :func:`_widen` is given holds PIPE_BYTES (1 MiB), not the 64 KiB default;
+    the child's input is one (the platform's cap allowing)."""
     import fcntl
 
+    r, w = os.pipe()
+    with os.fdopen(r, "rb"), os.fdopen(w, "wb") as ws:
+        recording_child._widen(ws)
+        assert fcntl.fcntl(ws.fileno(), fcntl.F_GETPIPE_SZ) == PIPE_BYTES
     proc = recording_child._Process()
     try:
         assert fcntl.fcntl(proc.proc.stdin.fileno(), fcntl.F_GETPIPE_SZ) == PIPE_BYTES
