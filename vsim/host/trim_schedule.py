@@ -218,7 +218,8 @@ def measured_on_own_host(host: Any, cond: Any, folder: str, what: tuple[Any, ...
 
 
 def host_digest(host: Any, cond: Any, *what: Any) -> str:
-    """A digest of what a host measurement depends on: host files, step, condition, code.
+    """A digest of what a host measurement depends on: host class, files, step, condition,
+    code (a measurement is flown on a fresh host of ``host``'s own class).
 
     ``what`` names the measurement and its own settings (a grid), so that two kinds of
     measurement at one condition never share a key.
@@ -226,7 +227,8 @@ def host_digest(host: Any, cond: Any, *what: Any) -> str:
     import jsbsim
 
     h = hashlib.sha256()
-    h.update(json.dumps([host.aircraft, host.dt_s, host.terrain_ft, asdict(cond),
+    kind = f"{type(host).__module__}.{type(host).__qualname__}"  # the class measured on
+    h.update(json.dumps([kind, host.aircraft, host.dt_s, host.terrain_ft, asdict(cond),
                          *what, jsbsim.__version__],
                         sort_keys=True, default=str).encode())
     folder = models_dir() / "aircraft" / host.aircraft
