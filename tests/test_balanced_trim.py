@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -52,18 +53,21 @@ def _trim_fields(trim) -> dict:
             if isinstance(getattr(trim, f.name), float)}
 
 
-def test_the_run_host_trims_alike_measured_or_read(throttle_cache):
-    """The first host measures the throttle (one file), the second reads it: both trim
-    to the same bits, read the same, and fly the same first second; the throttle is the
-    one a fresh host balances at on its own."""
+def test_the_run_host_trims_alike_measured_or_read(throttle_cache, caplog):
+    """The first host measures the throttle (one file), the second reads it (the log
+    says a hit): both trim to the same bits, read the same, and fly the same first
+    second; the throttle is the one a fresh host balances at on its own."""
     sc = load_scenario(ILS)
     cond = sc.flight_condition()
     own = _host(sc)
     own.trim(cond)
     hosts, trims = [], []
-    for _ in range(2):
+    for said in ("cache miss", "cache hit"):
         host = _host(sc)
-        trims.append(trim_balanced(host, cond))
+        caplog.clear()
+        with caplog.at_level(logging.DEBUG, logger="vsim.host.trim_schedule"):
+            trims.append(trim_balanced(host, cond))
+        assert any(f"{FOLDER}: {said}" in r.getMessage() for r in caplog.records), said
         hosts.append(host)
         assert host.balanced_throttle(cond) == own.balanced_throttle(cond)
     assert len(list(throttle_cache.glob("*.json"))) == 1

@@ -13,9 +13,11 @@ aircraft, step, terrain and steady wind balanced at, trimmed at the same conditi
 kept in ``<user cache>/balanced_throttles``
 (:func:`vsim.host.trim_schedule.measured_on_own_host`), and its first trim is as a
 reset's. The run's host trims so whether the throttle was measured or read, so a run's
-bits depend on neither (tests/test_balanced_trim.py). The host measurements made on
-fresh hosts that must trim as the run's host does (the linearization:
-:mod:`vsim.host.lin_cache`) trim so too.
+bits depend on neither (tests/test_balanced_trim.py). A host a caller passes to
+:func:`vsim.sim.runner.prepare` trims so too, as a fresh one would, unless it balanced
+its engines at the condition itself (then it keeps its own throttle, as its resets do).
+The host measurements made on fresh hosts that must trim as the run's host
+does (the linearization: :mod:`vsim.host.lin_cache`) trim so too.
 """
 
 from __future__ import annotations
@@ -34,15 +36,20 @@ FOLDER = "balanced_throttles"
 def trim_balanced(host: Any, cond: FlightCondition) -> Trim:
     """``host.trim(cond)``, its engine balance started from the cached throttle.
 
-    A host that balances no engines (a jet, a turboprop, the linear host), or that
-    balanced its own at ``cond`` before, trims as ever.
+    A host that balances no engines (a jet, a turboprop; the linear host, which is not a
+    JSBSim one), or that balanced its own at ``cond`` before, trims as ever.
 
     Parameters
     ----------
-    host : Host
-        A JSBSim host, its steady wind set (it is in the key) before the trim.
+    host : Host or LinearHost
+        The run's host, its steady wind set (it is in the key) before the trim.
     cond : FlightCondition
         Where to trim it.
+
+    Returns
+    -------
+    Trim
+        The host's trim (``host.trim(cond)``'s).
 
     Raises
     ------
@@ -56,16 +63,33 @@ def trim_balanced(host: Any, cond: FlightCondition) -> Trim:
 
 
 def balanced_throttle(host: Host, cond: FlightCondition) -> float:
-    """The throttle, 0..1, at which a fresh host like ``host`` balanced its engines at
-    ``cond`` (measured once, in 0.2 s, said in the debug log only; then read); ``host``
-    is not touched."""
+    """The throttle at which a fresh host like ``host`` balances its engines at ``cond``.
+
+    Measured once on a host of its own (0.2 s, said in the debug log only), then read;
+    ``host`` is not touched. The steady wind is in the key and given to the measuring
+    host as a precaution: the trim and the balance run in still air
+    (:meth:`vsim.host.trim.Trimming.trim`), so it should not move the throttle.
+
+    Parameters
+    ----------
+    host : Host
+        A JSBSim host whose engines balance (its aircraft, step, terrain, wind).
+    cond : FlightCondition
+        The condition.
+
+    Returns
+    -------
+    float
+        The throttle, 0..1.
+    """
     wind_fps = host.wind_ned_fps
 
     def measure(own: Host) -> float:
         own.set_wind(*wind_fps)
         own.trim(cond)
         found = own.balanced_throttle(cond)
-        assert found is not None  # a host that balances its engines keeps the throttle
+        if found is None:  # a host that balances its engines keeps the throttle it found
+            raise RuntimeError(f"{own.aircraft}: trimmed, but no balanced throttle kept")
         return found
 
     return measured_on_own_host(host, cond, FOLDER, ("balanced_throttle", wind_fps),

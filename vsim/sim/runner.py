@@ -248,7 +248,8 @@ def prepare(scenario: Scenario, host: Any = None, pilot: Any = None, lateral: An
         from vsim.task.slot import apply_wind
 
         apply_wind(host, scenario)
-    # first: an untrimmable run says so
+    # first: an untrimmable run says so. A caller's host too, as a fresh one would (the
+    # same bits: tests/test_lin_cache.py), unless it balanced at this condition itself
     trim = trim_balanced(host, scenario.flight_condition())
     log.debug(f"host trimmed: {_trim_text(trim)}")
     lateral_trim = _lateral_trim(scenario, host, pilot, lateral)
