@@ -44,7 +44,8 @@ _VSIM = Path(__file__).resolve().parents[1]
 @functools.cache
 def _version(dist: str) -> str:
     """``dist``'s installed version, read once a process (a metadata read is 1-2 ms, and a
-    run's three designs read four each: the process runs the libraries it loaded)."""
+    run's three designs read four each). A library upgraded while a notebook's process
+    lives keys its designs by the version read first, until the process restarts."""
     try:  # the installed metadata: no import of the library itself
         return metadata.version(dist)
     except metadata.PackageNotFoundError:
