@@ -103,11 +103,15 @@ def test_an_unreadable_message_is_the_childs_error_not_a_crash(tmp_path):
     abort at its shutdown, the reader thread holding its input's lock), and the parent
     names the error."""
     proc = recording_child._Process()
-    bad = b"not a pickle"
-    proc.proc.stdin.write(len(bad).to_bytes(8, "little") + (0).to_bytes(8, "little") + bad)
-    proc.proc.stdin.flush()
-    with pytest.raises(OSError, match=r"\(exit 1\): .*UnpicklingError"):
-        proc.receive(tmp_path / "recording.rrd")
+    try:
+        bad = b"not a pickle"
+        proc.proc.stdin.write(len(bad).to_bytes(8, "little") + (0).to_bytes(8, "little")
+                              + bad)
+        proc.proc.stdin.flush()
+        with pytest.raises(OSError, match=r"\(exit 1\): .*UnpicklingError"):
+            proc.receive(tmp_path / "recording.rrd")
+    finally:
+        proc.discard()
 
 
 def test_a_reader_error_is_raised_where_the_message_is_taken():
@@ -125,9 +129,9 @@ def test_a_reader_error_is_raised_where_the_message_is_taken():
 
 _NO_PANDAS = """\
 import sys
-from vsim.core.lean_imports import _Hidden, hide_pandas
+from vsim.core.lean_imports import _Hidden
 from vsim.outputs.recording_child import _warm_up
-{hide}_warm_up(True)
+_warm_up(True{hide})
 import numpy as np, pyarrow as pa
 assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]
 print("pandas" in sys.modules, any(isinstance(f, _Hidden) for f in sys.meta_path))
@@ -139,14 +143,30 @@ except ModuleNotFoundError:
 
 
 @pytest.mark.parametrize("hidden", [True, False], ids=["hidden", "not hidden"])
-def test_hide_pandas_keeps_it_from_the_childs_imports_and_only_there(hidden):
-    """With :func:`hide_pandas` (the child's main calls it) the warm-up and pyarrow's
-    first arrays leave pandas unimported, and an import of it fails as if it were not
-    installed; the warm-up alone (a test that calls it in its own process) hides nothing."""
-    code = _NO_PANDAS.format(hide="hide_pandas()\n" if hidden else "")
+def test_the_warm_up_hides_pandas_only_when_asked(hidden):
+    """Asked (the child's main asks), the warm-up and pyarrow's first arrays leave pandas
+    unimported, and an import of it fails as if it were not installed; not asked (a test
+    that warms up in its own process), it hides nothing and pyarrow imports pandas."""
+    if not hidden:
+        pytest.importorskip("pandas")  # installed (the test extra): pyarrow then imports it
+    code = _NO_PANDAS.format(hide=", without_pandas=True" if hidden else "")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
     lines = done.stdout.split("\n")
     assert lines[0] == ("False True" if hidden else "True False")
     assert (lines[1] == "hidden") == hidden
+
+
+def test_the_childs_main_asks_its_warm_up_to_hide_pandas():
+    """``python -m vsim.outputs.recording_child``'s main warms up without pandas (its
+    warm-up stubbed here, its input empty: it then exits 0)."""
+    code = (
+        "import vsim.outputs.recording_child as rc\n"
+        "rc._warm_up = lambda figures, without_pandas=False: print(without_pandas)\n"
+        "raise SystemExit(rc.main())\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.strip().splitlines()[-1:] == ["True"]  # its stdout is the answers'

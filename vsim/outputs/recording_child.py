@@ -476,13 +476,10 @@ def _child_env(one_recording: bool = False) -> dict[str, str]:
 
 def main() -> int:
     """The child: write each recording its input asks for, answer each; exit at its end."""
-    from vsim.core.lean_imports import hide_pandas
-
     inbox = Inbox(sys.stdin.buffer)  # read from now on, while the imports run
     out = sys.stdout.buffer
     sys.stdout = sys.stderr  # the answers own standard output
-    hide_pandas()  # pyarrow's first pa.array would import it, unused (this process only)
-    _warm_up(FIGURES_FLAG in sys.argv[1:])
+    _warm_up(FIGURES_FLAG in sys.argv[1:], without_pandas=True)
     while (args := inbox.next()) is not None:
         if not gc.isenabled():  # a run came within the grace: the last one's garbage now
             _collect()
@@ -634,10 +631,13 @@ def _exit_now(code: int) -> None:
     os._exit(code)
 
 
-def _warm_up(figures: bool) -> None:
+def _warm_up(figures: bool, without_pandas: bool = False) -> None:
     """Import what a recording needs before the first one arrives (and with ``figures``
     what the report's figures need): the child is started early (:func:`prestart`), so
-    this runs while the parent still flies.
+    this runs while the parent still flies. ``without_pandas`` (the child's own, not a
+    caller's in its process): pandas is hidden first
+    (:func:`vsim.core.lean_imports.hide_pandas`: pyarrow's first ``pa.array`` would
+    import it, unused).
 
     The modules' objects live as long as the child: its collector is off while they
     load, and they are then frozen out of its collections (``gc.freeze``). Its full
@@ -649,6 +649,10 @@ def _warm_up(figures: bool) -> None:
     """
     gc.disable()
     try:
+        if without_pandas:
+            from vsim.core.lean_imports import hide_pandas
+
+            hide_pandas()
         _import_for(figures)
     finally:
         gc.freeze()
