@@ -698,7 +698,10 @@ def _run_main() -> int:
     try:
         return main()
     except KeyboardInterrupt:
+        print("KeyboardInterrupt", file=sys.stderr)  # the parent's last line, not an older
         return 130
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 1
     except BaseException:  # noqa: BLE001 - its last line is what the parent reports
         traceback.print_exc()
         return 1
