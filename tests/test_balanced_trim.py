@@ -136,3 +136,20 @@ def test_a_host_that_balanced_itself_keeps_its_throttle(throttle_cache):
     linear = runner.make_host("linear", None)
     trim_balanced(linear, cond)
     assert not list(throttle_cache.glob("*.json"))
+
+
+def test_the_key_holds_the_host_class():
+    """A measurement is flown on a fresh host of the run host's class: two classes at
+    the same aircraft, step, terrain and condition never share an entry."""
+    from vsim.core.flight import FlightCondition
+    from vsim.host.trim_schedule import host_digest
+
+    class Host:
+        aircraft, dt_s, terrain_ft = "B26", 1.0 / 120.0, 0.0
+
+    class Other(Host):
+        pass
+
+    cond = FlightCondition()
+    assert host_digest(Host(), cond, "x") == host_digest(Host(), cond, "x")
+    assert host_digest(Host(), cond, "x") != host_digest(Other(), cond, "x")
