@@ -159,13 +159,15 @@ def test_the_child_answers_before_its_collector_runs(short_approach, tmp_path, m
         with os.fdopen(write_fd, "wb") as w:
             for message in messages:
                 message.write_to(w)
-            while not answers:
+            deadline = time.monotonic() + 120.0  # a child that never answers fails the test
+            while not answers and time.monotonic() < deadline:
                 time.sleep(0.01)
             time.sleep(input_ends_after_s)
 
     out = Out()
     # its imports are this process's already; its warm-up would freeze the whole session
-    monkeypatch.setattr(recording_child, "_warm_up", lambda figures: None)
+    monkeypatch.setattr(recording_child, "_warm_up",
+                        lambda figures, without_pandas=False: None)
     monkeypatch.setattr(recording_child, "ANSWER_GRACE_S", 1.0)  # a loaded machine
     collected: list[bool] = []
     real = gc.collect
