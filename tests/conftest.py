@@ -108,6 +108,25 @@ computer_elevator_deg = { type = "step", amplitude = -2.0, t_s = 0.5 }
 """
 
 
+def cache_with_own_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                          folder: str) -> Path:
+    """A user cache (``VSIM_CACHE_DIR``) under ``tmp_path`` whose ``folder`` is the test's
+    own and empty; every other folder (compiled loop, designs, host measurements) is the
+    user's, linked, so that a run does not compile and measure everything again.
+    Returns the cache's root."""
+    from vsim.core.paths import user_cache_dir
+
+    real = user_cache_dir()
+    real.mkdir(parents=True, exist_ok=True)
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    for entry in real.iterdir():
+        if entry.name != folder:
+            (cache / entry.name).symlink_to(entry, target_is_directory=entry.is_dir())
+    monkeypatch.setenv("VSIM_CACHE_DIR", str(cache))
+    return cache
+
+
 def write_scenario(folder: Path, text: str = STEP_SCENARIO, name: str = "step.toml") -> Path:
     """``text`` written as ``folder/name``; the file's path."""
     path = folder / name

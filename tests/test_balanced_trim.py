@@ -15,9 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, cache_with_own_folder
 
-from vsim.core.paths import user_cache_dir
 from vsim.host.balanced_trim import FOLDER, balanced_throttle, trim_balanced
 from vsim.sim import runner
 from vsim.sim.scenario import load_scenario
@@ -30,15 +29,7 @@ ILS = ROOT / "scenarios" / "ils_standard.toml"
 def throttle_cache(tmp_path, monkeypatch) -> Path:
     """A user cache whose balanced-throttle folder is the test's own and empty; the
     others (compiled loop, designs, schedules) are the user's, linked."""
-    real = user_cache_dir()
-    real.mkdir(parents=True, exist_ok=True)
-    cache = tmp_path / "cache"
-    cache.mkdir()
-    for entry in real.iterdir():
-        if entry.name != FOLDER:
-            (cache / entry.name).symlink_to(entry, target_is_directory=entry.is_dir())
-    monkeypatch.setenv("VSIM_CACHE_DIR", str(cache))
-    return cache / FOLDER
+    return cache_with_own_folder(tmp_path, monkeypatch, FOLDER) / FOLDER
 
 
 def _host(scenario):

@@ -15,9 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, cache_with_own_folder
 
-from vsim.core.paths import user_cache_dir
 from vsim.host.balanced_trim import trim_balanced
 from vsim.host.lin_cache import FOLDER, linearization_digest, run_linearization, trim_digest
 from vsim.sim import runner
@@ -32,15 +31,7 @@ def lin_cache(tmp_path, monkeypatch) -> Path:
     """A user cache whose linearizations folder is empty and the test's own; every other
     folder (compiled loop, designs, trim schedules) is the user's, linked, so that a run
     does not compile and trim everything again."""
-    real = user_cache_dir()
-    real.mkdir(parents=True, exist_ok=True)
-    cache = tmp_path / "cache"
-    cache.mkdir()
-    for entry in real.iterdir():
-        if entry.name != FOLDER:
-            (cache / entry.name).symlink_to(entry, target_is_directory=entry.is_dir())
-    monkeypatch.setenv("VSIM_CACHE_DIR", str(cache))
-    return cache
+    return cache_with_own_folder(tmp_path, monkeypatch, FOLDER)
 
 
 def _trimmed(scenario):
